@@ -1,0 +1,28 @@
+// Errors for bad input: every message names the file, the line (when there
+// is one) or field, and what was expected, so tools print it as one line.
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace tga {
+
+class InputError : public std::runtime_error {
+ public:
+  // line <= 0: no line (e.g. a JSON field, or the file as a whole).
+  InputError(const std::string& file, int line, const std::string& what);
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+
+ private:
+  std::string file_;
+  int line_;
+};
+
+// Reads a whole file; InputError if it cannot be opened.
+std::string read_file(const std::string& path);
+
+// Writes through a temporary file in the same folder and renames it over
+// `path`, so a reader never sees a half-written file.
+void write_file_atomic(const std::string& path, const std::string& content);
+
+}  // namespace tga

@@ -1,0 +1,11 @@
+// ginga's TGA library: motion capture on the TGA-20 body (no MuJoCo here).
+//   recording.h     Recording, units, resampling, centroid normalisation
+//   bvh.h           BVH read / forward kinematics / write, TGA-20 encoding
+//   position_io.h   joint-position CSV and music-to-dance JSON
+//   skeleton_map.h  source skeleton -> TGA-20 maps (YAML, built-ins)
+//   import.h        any motion file -> TGA-20 at 100 Hz
+//   reference_dancer.h  procedural samba and Charleston dancers
+#pragma once
+#include "tga/error.h"
+#include "tga/import.h"
+#include "tga/reference_dancer.h"

@@ -1,0 +1,82 @@
+// ginga bench: throughput figures, each against a baseline from the same run.
+#include <charconv>
+#include <chrono>
+#include <cstdio>
+
+#include "tga/tga.h"
+#include "tools/commands.h"
+
+namespace ginga_cli {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Baseline: the cheapest possible read of the same text, every number
+// converted once with std::from_chars and summed.
+double scan_numbers(const std::string& text) {
+  double sum = 0, v;
+  const char* p = text.data();
+  const char* end = p + text.size();
+  while (p < end) {
+    while (p < end && (*p == ' ' || *p == '\n' || *p == '\t' || *p == '\r')) ++p;
+    const char* q = p;
+    while (q < end && *q != ' ' && *q != '\n' && *q != '\t' && *q != '\r') ++q;
+    if (std::from_chars(p, q, v).ec == std::errc()) sum += v;
+    p = q;
+  }
+  return sum;
+}
+
+int bench_io(double seconds, double rate_hz, int repeats) {
+  tga::ReferenceDanceSpec spec;
+  spec.seconds = seconds;
+  spec.frame_rate_hz = rate_hz;
+  const std::string text = tga::format_bvh(tga::make_reference_dance(spec).clip);
+  std::printf("bench io: %.0f s reference dance at %.0f Hz, %.1f MB of BVH, best of %d runs\n", seconds, rate_hz,
+              static_cast<double>(text.size()) / 1e6, repeats);
+  double t_scan = 1e30, t_parse = 1e30, t_fk = 1e30, t_fk100 = 1e30;
+  volatile double sink = 0;
+  int frames = 0;
+  for (int r = 0; r < repeats; ++r) {
+    auto t0 = std::chrono::steady_clock::now();
+    sink = sink + scan_numbers(text);
+    t_scan = std::min(t_scan, seconds_since(t0));
+    t0 = std::chrono::steady_clock::now();
+    const tga::BvhClip clip = tga::parse_bvh(text, "bench");
+    t_parse = std::min(t_parse, seconds_since(t0));
+    frames = clip.frames;
+    t0 = std::chrono::steady_clock::now();
+    const auto rec = tga::bvh_to_recording(clip, 0.01, tga::UpAxis::y, 0);
+    t_fk = std::min(t_fk, seconds_since(t0));
+    t0 = std::chrono::steady_clock::now();
+    const auto rec100 = tga::bvh_to_recording(clip, 0.01, tga::UpAxis::y, 100.0);
+    t_fk100 = std::min(t_fk100, seconds_since(t0));
+    sink = sink + rec.positions.back().x() + rec100.positions.back().x();
+  }
+  std::printf("  baseline number scan : %9.0f frames/s\n", frames / t_scan);
+  std::printf("  BVH parse            : %9.0f frames/s  (%.2fx the baseline's time)\n", frames / t_parse, t_parse / t_scan);
+  std::printf("  forward kinematics   : %9.0f frames/s\n", frames / t_fk);
+  std::printf("  FK + slerp to 100 Hz : %9.0f source frames/s\n", frames / t_fk100);
+  std::printf("  parse + FK           : %9.0f frames/s  (%.2fx the baseline's time)\n", frames / (t_parse + t_fk),
+              (t_parse + t_fk) / t_scan);
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app, Action& action) {
+  auto* bench = app.add_subcommand("bench", "Measure throughput against same-run baselines");
+  bench->require_subcommand(1);
+  auto* io = bench->add_subcommand("io", "BVH parse + forward kinematics on a generated 60 s file");
+  auto seconds = std::make_shared<double>(60), rate = std::make_shared<double>(120);
+  auto repeats = std::make_shared<int>(5);
+  io->add_option("--seconds", *seconds, "Length of the generated dance")->capture_default_str()->check(CLI::Range(1.0, 3600.0));
+  io->add_option("--rate", *rate, "Frame rate of the generated file (Hz)")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
+  io->add_option("--repeats", *repeats, "Runs; the best is reported")->capture_default_str()->check(CLI::Range(1, 100));
+  io->callback([=, &action] { action = [=] { return bench_io(*seconds, *rate, *repeats); }; });
+}
+
+}  // namespace ginga_cli

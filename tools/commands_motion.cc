@@ -1,0 +1,201 @@
+// info, convert, reference, demo.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+
+#include "tga/tga.h"
+#include "tools/commands.h"
+
+namespace ginga_cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Import options shared by every command that reads motion.
+struct MotionInput {
+  std::string units, up, map_path;
+  bool keep_first_frame = false;
+
+  void add(CLI::App* cmd) {
+    cmd->add_option("--units", units, "Length unit of the file: m, cm, mm, in, cmu (default: from the file or guessed from standing height)")
+        ->check(CLI::IsMember({"m", "cm", "mm", "in", "cmu"}));
+    cmd->add_option("--up", up, "Up axis of the file: y or z (default: y for BVH/JSON, the file's own for CSV)")
+        ->check(CLI::IsMember({"y", "z"}));
+    cmd->add_option("--map", map_path, "Skeleton map YAML (source joints -> TGA-20); default: a built-in map, auto-detected")
+        ->check(CLI::ExistingFile);
+    cmd->add_flag("--keep-first-frame", keep_first_frame, "Keep frame 0 even when it is an added rest pose");
+  }
+
+  tga::ImportOptions options(double rate_hz) const {
+    tga::ImportOptions o;
+    if (!units.empty()) o.units = tga::parse_length_unit(units);
+    if (!up.empty()) o.up = up == "y" ? tga::UpAxis::y : tga::UpAxis::z;
+    o.map_path = map_path;
+    o.rate_hz = rate_hz;
+    o.keep_first_frame = keep_first_frame;
+    return o;
+  }
+};
+
+std::string lower_extension(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+void print_summary(const tga::ImportedMotion& m, bool show_map) {
+  const tga::SourceInfo& s = m.source.source;
+  int sites = 0;
+  for (const auto& n : m.source.joint_names) sites += n.size() > 4 && n.compare(n.size() - 4, 4, "_End") == 0;
+  std::printf("file:            %s\n", s.path.c_str());
+  std::printf("format:          %s, %d frames at %.6g Hz, %.3f s\n", s.format.c_str(), s.frames, s.frame_rate_hz,
+              s.frames / s.frame_rate_hz);
+  std::printf("joints:          %d (%d end sites)\n", m.source.joints() - sites, sites);
+  std::printf("units:           %s (%.6g m per unit%s)\n", s.units.c_str(), s.metres_per_unit,
+              s.units_guessed ? ", guessed" : "");
+  for (const auto& n : s.notes) std::printf("note:            %s\n", n.c_str());
+  std::printf("TGA-20 map:      %s (%s), 20 of 20 joints mapped\n", m.map.name.c_str(), m.map.origin.c_str());
+  if (show_map)
+    for (int j = 0; j < tga::kTga20JointCount; ++j) {
+      const auto& e = m.map.joints[static_cast<size_t>(j)];
+      std::string src;
+      for (const auto& n : e.sources) src += (src.empty() ? "" : " + ") + n;
+      if (e.sources.size() > 1) src = "mean(" + src + ")";
+      if (e.has_offset) src += " + offset (" + std::to_string(e.offset.x()) + ", " + std::to_string(e.offset.y()) + ", " + std::to_string(e.offset.z()) + ")";
+      std::printf("  %2d %-15s <- %s\n", j + 1, std::string(tga::tga20_name(j)).c_str(), src.c_str());
+    }
+  std::printf("analysis rate:   %.6g Hz, %d frames, %.3f s\n", m.tga20.frame_rate_hz, m.tga20.frames(), m.tga20.duration());
+  std::printf("standing height: %.3f m\n", tga::standing_height(m.source));
+  std::printf("segment lengths (TGA-20, mm): mean [min, max]\n");
+  const auto len = tga::tga20_segment_lengths(m.tga20);
+  for (int j = 1; j < tga::kTga20JointCount; ++j) {
+    const auto& l = len[static_cast<size_t>(j)];
+    std::printf("  %-15s -> %-15s %7.1f [%7.1f, %7.1f]\n", std::string(tga::tga20_name(tga::tga20_parent(j))).c_str(),
+                std::string(tga::tga20_name(j)).c_str(), 1000 * l.mean, 1000 * l.min, 1000 * l.max);
+  }
+}
+
+// Writes a TGA-20 (or any) recording as CSV or BVH, by extension.
+void write_motion(const tga::Recording& rec, const std::string& out, bool tga20) {
+  const std::string ext = lower_extension(out);
+  if (ext == ".csv") {
+    tga::write_file_atomic(out, tga::format_position_csv(rec));
+  } else if (ext == ".bvh") {
+    if (!tga20) throw tga::InputError(out, 0, "BVH output holds the TGA-20 skeleton; drop --all-joints");
+    const auto enc = tga::encode_tga20_bvh(rec);
+    tga::write_file_atomic(out, tga::format_bvh(enc.clip));
+    std::printf("BVH encoding: fixed bone lengths moved joints by at most %.1f mm\n", 1000 * enc.max_position_error);
+  } else {
+    throw tga::InputError(out, 0, "unknown output format '" + ext + "' (expected .csv or .bvh)");
+  }
+}
+
+}  // namespace
+
+void add_motion_commands(CLI::App& app, Action& action) {
+  {
+    auto* cmd = app.add_subcommand("info", "Summarise a motion file: frames, rate, joints, TGA-20 map, bone lengths, height");
+    auto in = std::make_shared<MotionInput>();
+    auto file = std::make_shared<std::string>();
+    auto show_map = std::make_shared<bool>(false);
+    cmd->add_option("FILE", *file, "Motion file: .bvh, .csv, .json or a music-to-dance folder")->required();
+    in->add(cmd);
+    cmd->add_flag("--show-map", *show_map, "List which source joints make each TGA-20 joint");
+    cmd->callback([=, &action] {
+      action = [=] {
+        print_summary(tga::import_motion(*file, in->options(tga::kAnalysisRateHz)), *show_map);
+        return kExitOk;
+      };
+    });
+  }
+  {
+    auto* cmd = app.add_subcommand("convert", "Convert BVH/CSV/JSON motion to a TGA-20 CSV or BVH (resampled)");
+    auto in = std::make_shared<MotionInput>();
+    auto src = std::make_shared<std::string>(), dst = std::make_shared<std::string>();
+    auto rate = std::make_shared<double>(tga::kAnalysisRateHz);
+    auto all = std::make_shared<bool>(false);
+    cmd->add_option("IN", *src, "Input motion file")->required();
+    cmd->add_option("OUT", *dst, "Output file: .csv or .bvh")->required();
+    in->add(cmd);
+    cmd->add_option("--rate", *rate, "Output frame rate in Hz (0 keeps the source rate)")->capture_default_str()->check(CLI::Range(0.0, 10000.0));
+    cmd->add_flag("--all-joints", *all, "CSV: write every source joint, not the TGA-20 view");
+    cmd->callback([=, &action] {
+      action = [=] {
+        const auto m = tga::import_motion(*src, in->options(*rate));
+        for (const auto& n : m.source.source.notes) std::printf("note: %s\n", n.c_str());
+        write_motion(*all ? m.source : m.tga20, *dst, !*all);
+        std::printf("wrote %s: %d frames at %.6g Hz, %s\n", dst->c_str(), m.tga20.frames(), m.tga20.frame_rate_hz,
+                    *all ? "all source joints" : "TGA-20");
+        return kExitOk;
+      };
+    });
+  }
+  {
+    auto* cmd = app.add_subcommand("reference", "Make a built-in reference dance (samba or charleston) with its beat file");
+    auto style = std::make_shared<std::string>();
+    auto spec = std::make_shared<tga::ReferenceDanceSpec>();
+    auto out = std::make_shared<std::string>(), beats = std::make_shared<std::string>();
+    cmd->add_option("STYLE", *style, "samba (2-beat bar, 80 BPM) or charleston (4-beat bar, 111 BPM)")
+        ->required()->check(CLI::IsMember({"samba", "charleston"}));
+    cmd->add_option("--bpm", spec->bpm, "Tempo (default: the style's)")->check(CLI::Range(30.0, 300.0));
+    cmd->add_option("--seconds", spec->seconds, "Length in seconds")->capture_default_str()->check(CLI::Range(1.0, 36000.0));
+    cmd->add_option("--seed", spec->seed, "Seed of the cycle-to-cycle variation")->capture_default_str();
+    cmd->add_option("--variation", spec->variation, "0: exactly periodic, 1: captured-like variation")->capture_default_str()->check(CLI::Range(0.0, 3.0));
+    cmd->add_option("--rate", spec->frame_rate_hz, "Frame rate in Hz")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
+    cmd->add_option("-o,--output", *out, "Output motion: .bvh or .csv (TGA-20)")->required();
+    cmd->add_option("--beats", *beats, "Write the exact beat times here (time<TAB>bar.beat per line)");
+    cmd->callback([=, &action] {
+      action = [=] {
+        tga::ReferenceDanceSpec s = *spec;
+        s.style = *tga::parse_dance_style(*style);
+        const auto dance = tga::make_reference_dance(s);
+        if (lower_extension(*out) == ".bvh") {
+          tga::write_file_atomic(*out, tga::format_bvh(dance.clip));
+        } else {
+          auto rec = tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 0);
+          write_motion(tga::apply_skeleton_map(rec, tga::builtin_skeleton_map("tga20"), *out), *out, true);
+        }
+        if (!beats->empty()) tga::write_file_atomic(*beats, tga::format_beat_file(dance.beat_times, dance.beats_per_bar));
+        std::printf("%s: %.0f s at %.6g BPM, %d beats to the bar, %zu beats, seed %llu, variation %.2f -> %s%s%s\n",
+                    style->c_str(), s.seconds, dance.bpm, dance.beats_per_bar, dance.beat_times.size(),
+                    static_cast<unsigned long long>(dance.seed), s.variation, out->c_str(),
+                    beats->empty() ? "" : ", beats -> ", beats->c_str());
+        return kExitOk;
+      };
+    });
+  }
+  {
+    auto* cmd = app.add_subcommand("demo", "Run the pipeline on the built-in reference dancer (no data needed)");
+    auto dir = std::make_shared<std::string>("ginga-demo");
+    auto seed = std::make_shared<uint64_t>(1);
+    cmd->add_option("-o,--output-dir", *dir, "Folder for the demo's files")->capture_default_str();
+    cmd->add_option("--seed", *seed, "Seed of the reference dancer")->capture_default_str();
+    cmd->callback([=, &action] {
+      action = [=] {
+        fs::create_directories(*dir);
+        tga::ReferenceDanceSpec spec;
+        spec.style = tga::DanceStyle::samba;
+        spec.seconds = 20;
+        spec.seed = *seed;
+        const auto dance = tga::make_reference_dance(spec);
+        const std::string bvh = (fs::path(*dir) / "samba.bvh").string(), beats = (fs::path(*dir) / "samba.beats.txt").string();
+        tga::write_file_atomic(bvh, tga::format_bvh(dance.clip));
+        tga::write_file_atomic(beats, tga::format_beat_file(dance.beat_times, dance.beats_per_bar));
+        std::printf("== 1. reference dance: samba, %.0f BPM, %d-beat bar, %.0f s, seed %llu\n   %s\n   %s (%zu beats)\n",
+                    dance.bpm, dance.beats_per_bar, spec.seconds, static_cast<unsigned long long>(dance.seed), bvh.c_str(),
+                    beats.c_str(), dance.beat_times.size());
+        std::printf("== 2. import it back onto TGA-20\n");
+        const auto m = tga::import_motion(bvh, tga::ImportOptions{});
+        print_summary(m, false);
+        const std::string csv = (fs::path(*dir) / "samba.tga20.csv").string();
+        tga::write_file_atomic(csv, tga::format_position_csv(m.tga20));
+        std::printf("== 3. TGA-20 positions at 100 Hz -> %s\n", csv.c_str());
+        return kExitOk;
+      };
+    });
+  }
+}
+
+}  // namespace ginga_cli

@@ -1,0 +1,45 @@
+// ginga: dance motion capture -> beat-synchronous, checked robot trajectories.
+#include <mujoco/mujoco.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "tga/error.h"
+#include "tools/commands.h"
+
+int main(int argc, char** argv) {
+  using namespace ginga_cli;
+  CLI::App app{"ginga: dance motion capture -> beat-synchronous, physically checked humanoid trajectories"};
+  app.require_subcommand(1);
+  Action action;
+
+  auto* version = app.add_subcommand("version", "Print the ginga and MuJoCo versions");
+  version->callback([&] {
+    action = [] {
+      std::printf("ginga %s\nMuJoCo %s (headers %d)\n", GINGA_VERSION, mj_versionString(), mjVERSION_HEADER);
+      return kExitOk;
+    };
+  });
+  add_motion_commands(app, action);
+  add_bench_command(app, action);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "ginga: " << e.what() << " (see --help)\n";
+    return kExitUsage;
+  }
+  try {
+    return action ? action() : kExitUsage;
+  } catch (const tga::InputError& e) {
+    std::cerr << "ginga: error: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "ginga: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+}
