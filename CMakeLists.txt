@@ -13,6 +13,10 @@ option(GINGA_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(GINGA_TESTS "Build the tests" ON)
 
 add_compile_options(-Wall -Wextra)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 false positive inside std::string concatenation (GCC bug 105651).
+  add_compile_options(-Wno-restrict)
+endif()
 if(GINGA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -93,7 +93,7 @@ ImportedMotion import_bvh(const std::string& path, const ImportOptions& opt) {
     unit = guess_length_unit(h);
     info.units_guessed = true;
     char buf[160];
-    std::snprintf(buf, sizeof buf, "units guessed from standing height %.4g file units: %s (%.2f m)", h,
+    std::snprintf(buf, sizeof buf, "units guessed from body extent %.4g file units: %s (%.2f m)", h,
                   std::string(length_unit_name(unit)).c_str(), h * metres_per_unit(unit));
     info.notes.emplace_back(buf);
   }
@@ -113,11 +113,33 @@ ImportedMotion import_bvh(const std::string& path, const ImportOptions& opt) {
   return out;
 }
 
+bool is_arm(int tga_joint) { return tga_joint >= kLeftShoulder; }
+
+double height_without_arms(const Recording& source, const Recording& tga20) {
+  std::vector<bool> arm(static_cast<size_t>(source.joints()), false);
+  if (tga20.frames() == 0) return 0;
+  for (int i = 0; i < source.joints(); ++i) {
+    int best = 0;
+    double best_d = INFINITY;
+    for (int j = 0; j < kTga20JointCount; ++j) {
+      const double d = (source.at(0, i) - tga20.at(0, j)).norm();
+      if (d < best_d) best_d = d, best = j;
+    }
+    arm[static_cast<size_t>(i)] = is_arm(best);
+  }
+  return standing_height(source, arm);
+}
+
+ImportedMotion finish(ImportedMotion m) {
+  m.standing_height_m = height_without_arms(m.source, m.tga20);
+  return m;
+}
+
 }  // namespace
 
 ImportedMotion import_motion(const std::string& path, const ImportOptions& opt) {
   const std::string ext = extension(path);
-  if (ext == ".bvh") return import_bvh(path, opt);
+  if (ext == ".bvh") return finish(import_bvh(path, opt));
   Recording rec;
   if (ext == ".csv" || ext == ".txt") rec = read_position_csv(path, opt.units, opt.up);
   else if (ext == ".json" || std::filesystem::is_directory(path)) rec = read_music_to_dance_json(path, opt.units);
@@ -129,7 +151,7 @@ ImportedMotion import_motion(const std::string& path, const ImportOptions& opt) 
     if (e.has_offset) throw InputError(opt.map_path, 0, "offsets in a skeleton map need a BVH skeleton; " + path + " has positions only");
   out.source = std::move(rec);
   out.tga20 = apply_skeleton_map(out.source, out.map, path);
-  return out;
+  return finish(std::move(out));
 }
 
 }  // namespace tga

@@ -23,6 +23,9 @@ struct ImportedMotion {
   Recording source;  // every source joint (and End Site), metres, z up
   Recording tga20;   // the TGA-20 view, joints in TGA-20 order
   SkeletonMap map;
+  // Standing height without the arms (raised hands would count otherwise):
+  // source points nearest to a TGA-20 arm joint are left out.
+  double standing_height_m = 0;
 };
 
 // .bvh, .csv, .json or a music-to-dance folder.

@@ -49,7 +49,7 @@ void apply_units(Recording& rec, std::optional<LengthUnit> units, const std::str
     u = guess_length_unit(h);
     rec.source.units_guessed = true;
     char buf[160];
-    std::snprintf(buf, sizeof buf, "units guessed from standing height %.4g %s: %s", h, what.c_str(),
+    std::snprintf(buf, sizeof buf, "units guessed from body extent %.4g%s: %s", h, what.c_str(),
                   std::string(length_unit_name(u)).c_str());
     rec.source.notes.emplace_back(buf);
   }

@@ -89,12 +89,13 @@ CentroidNormalized normalize_to_centroid(const Recording& rec) {
   return out;
 }
 
-double standing_height(const Recording& rec) {
+double standing_height(const Recording& rec, const std::vector<bool>& exclude) {
   std::vector<double> extent;
   extent.reserve(static_cast<size_t>(rec.frames()));
   for (int f = 0; f < rec.frames(); ++f) {
     double lo = INFINITY, hi = -INFINITY;
     for (int j = 0; j < rec.joints(); ++j) {
+      if (!exclude.empty() && exclude[static_cast<size_t>(j)]) continue;
       lo = std::min(lo, rec.at(f, j).z());
       hi = std::max(hi, rec.at(f, j).z());
     }

@@ -57,8 +57,9 @@ struct CentroidNormalized {
 };
 CentroidNormalized normalize_to_centroid(const Recording& rec);
 
-// Vertical extent of the body: 90th percentile over frames of max z - min z.
-double standing_height(const Recording& rec);
+// Vertical extent of the body: 90th percentile over frames of max z - min z
+// over the points not masked out (all points when `exclude` is empty).
+double standing_height(const Recording& rec, const std::vector<bool>& exclude = {});
 
 // Per TGA-20 bone (indexed by child joint, 1..19), length statistics over
 // all frames of a TGA-20 recording.

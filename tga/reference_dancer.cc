@@ -62,10 +62,14 @@ struct CycleStyle {
   std::array<double, 6> offset;
 };
 
-CycleStyle draw_cycle(Rng& rng, double variation) {
+// Spread per style, set so that the mean variance across cycles lands near
+// the paper's captured dancers (samba ~650 mm^2, Charleston ~3800 mm^2).
+CycleStyle draw_cycle(Rng& rng, DanceStyle style, double variation) {
+  const double gain_sd = style == DanceStyle::samba ? 0.45 : 0.65;
+  const double offset_sd = style == DanceStyle::samba ? 4.5 : 8.0;
   CycleStyle c;
-  for (double& g : c.gain) g = 1.0 + 0.2 * variation * rng.normal();
-  for (double& o : c.offset) o = 2.0 * variation * rng.normal();
+  for (double& g : c.gain) g = std::clamp(1.0 + gain_sd * variation * rng.normal(), 0.2, 2.0);
+  for (double& o : c.offset) o = offset_sd * variation * rng.normal();
   return c;
 }
 
@@ -184,7 +188,7 @@ void write_pose(const BvhSkeleton& skel, const DancePose& p, double* values) {
     const Mat3 shin_world = pelvis * hip * rx(knee);
     set_rotation(skel, ankles[side], shin_world.transpose() * ry(p.foot_yaw[side]), values);
   }
-  auto euler = [](const Vec3& pyr) { return ry(pyr.y()) * rx(pyr.x()) * rz(pyr.z()); };
+  auto euler = [](const Vec3& pyr) -> Mat3 { return ry(pyr.y()) * rx(pyr.x()) * rz(pyr.z()); };
   set_rotation(skel, kMidTorso, euler(p.torso), values);
   set_rotation(skel, kNeck, euler(p.neck), values);
   set_rotation(skel, kHead, euler(p.head), values);
@@ -225,7 +229,7 @@ ReferenceDance make_reference_dance(const ReferenceDanceSpec& spec) {
   for (int k = 0; k <= n_beats; ++k)
     hit[static_cast<size_t>(k)] = spec.first_downbeat_s + (k - 1) * period + 0.010 * spec.variation * rng.normal();
   std::vector<CycleStyle> cycles;
-  for (int c = 0; c <= n_beats / bar + 2; ++c) cycles.push_back(draw_cycle(rng, spec.variation));
+  for (int c = 0; c <= n_beats / bar + 2; ++c) cycles.push_back(draw_cycle(rng, spec.style, spec.variation));
 
   BvhClip& clip = out.clip;
   clip.skeleton = dancer_skeleton();

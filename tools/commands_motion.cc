@@ -67,7 +67,7 @@ void print_summary(const tga::ImportedMotion& m, bool show_map) {
       std::printf("  %2d %-15s <- %s\n", j + 1, std::string(tga::tga20_name(j)).c_str(), src.c_str());
     }
   std::printf("analysis rate:   %.6g Hz, %d frames, %.3f s\n", m.tga20.frame_rate_hz, m.tga20.frames(), m.tga20.duration());
-  std::printf("standing height: %.3f m\n", tga::standing_height(m.source));
+  std::printf("standing height: %.3f m (without the arms)\n", m.standing_height_m);
   std::printf("segment lengths (TGA-20, mm): mean [min, max]\n");
   const auto len = tga::tga20_segment_lengths(m.tga20);
   for (int j = 1; j < tga::kTga20JointCount; ++j) {
