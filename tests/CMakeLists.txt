@@ -1,1 +1,28 @@
+find_package(Catch2 REQUIRED)
+include(Catch)
 
+# Where the shared real recordings live (tests skip with a message if absent).
+set(GINGA_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Folder with the shared mocap recordings")
+
+# Parser and I/O tests: also run under AddressSanitizer + UBSan in CI.
+add_executable(test_tga_io
+  tga/test_bvh.cc tga/test_position_io.cc tga/test_skeleton_map.cc tga/test_shared_data.cc)
+# Everything else on the TGA library.
+add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc)
+
+foreach(t test_tga_io test_tga)
+  target_link_libraries(${t} PRIVATE tga Catch2::Catch2WithMain)
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${t} PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}")
+endforeach()
+catch_discover_tests(test_tga_io PROPERTIES LABELS io)
+catch_discover_tests(test_tga PROPERTIES LABELS tga)
+
+# The command line: exit codes and messages.
+add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.cmake)
+set_tests_properties(cli PROPERTIES LABELS "cli")
+
+if(GINGA_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -142,13 +142,14 @@ Recording parse_position_csv(const std::string& text, const std::string& src, st
   }
   const size_t n = times.size();
   if (n < 2) throw InputError(src, 0, "need at least two frames, found " + std::to_string(n));
-  const double dt = (times.back() - times.front()) / static_cast<double>(n - 1);
+  // The first two rows set the rate; every row must keep it.
+  const double dt = times[1] - times[0];
   if (!(dt > 0)) throw InputError(src, line_of[1], "time must increase");
-  for (size_t i = 1; i < n; ++i)
+  for (size_t i = 2; i < n; ++i)
     if (std::abs(times[i] - times[0] - static_cast<double>(i) * dt) > 1e-3 * dt + 1e-6)
       throw InputError(src, line_of[i], "time " + std::to_string(times[i]) + " breaks the uniform frame rate (" +
-                                            std::to_string(1.0 / dt) + " Hz)");
-  rec.frame_rate_hz = 1.0 / dt;
+                                            std::to_string(1.0 / dt) + " Hz) of the first rows");
+  rec.frame_rate_hz = static_cast<double>(n - 1) / (times.back() - times.front());
   rec.source.frame_rate_hz = rec.frame_rate_hz;
   rec.source.frames = static_cast<int>(n);
   rec.source.start_time_s = times[0];

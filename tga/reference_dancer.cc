@@ -25,7 +25,9 @@ const Vec3 kToeOffset(0, -kAnkleHeight, 13);
 constexpr double kStandingRootHeight = kAnkleHeight + kShin + kThigh + 4;
 
 BvhSkeleton dancer_skeleton() {
-  std::array<Vec3, kTga20JointCount> o{}, e{};
+  std::array<Vec3, kTga20JointCount> o, e;  // Eigen leaves vectors uninitialised
+  o.fill(Vec3::Zero());
+  e.fill(Vec3::Zero());
   o[kLeftHip] = kHipOffset;
   o[kRightHip] = Vec3(-kHipOffset.x(), kHipOffset.y(), 0);
   o[kLeftKnee] = o[kRightKnee] = Vec3(0, -kThigh, 0);

@@ -75,7 +75,8 @@ Tga20BvhEncoding encode_tga20_bvh(const Recording& r) {
   // Rest offsets (internal axes): children of the root and the neck keep the
   // mean shape they have in their parent's body frame; chains hang straight
   // down (legs, arms), go up (spine) or forward (feet).
-  std::array<Vec3, kTga20JointCount> rest{};
+  std::array<Vec3, kTga20JointCount> rest;
+  rest.fill(Vec3::Zero());
   for (int j = 1; j < kTga20JointCount; ++j) {
     const int p = tga20_parent(j);
     Vec3 dir;
@@ -92,7 +93,8 @@ Tga20BvhEncoding encode_tga20_bvh(const Recording& r) {
     }
     rest[static_cast<size_t>(j)] = lengths[static_cast<size_t>(j)].mean * dir;
   }
-  std::array<Vec3, kTga20JointCount> offsets{}, sites{};
+  std::array<Vec3, kTga20JointCount> offsets, sites;
+  sites.fill(Vec3::Zero());
   for (int j = 0; j < kTga20JointCount; ++j) offsets[static_cast<size_t>(j)] = kCm * c.transpose() * rest[static_cast<size_t>(j)];
 
   Tga20BvhEncoding enc;

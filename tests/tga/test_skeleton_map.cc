@@ -1,0 +1,92 @@
+#include <catch2/catch.hpp>
+
+#include "tga/error.h"
+#include "tga/skeleton_map.h"
+
+using namespace tga;
+
+namespace {
+std::string full_map(const std::string& override_line = "") {
+  std::string s = "name: mine\njoints:\n";
+  for (int j = 0; j < kTga20JointCount; ++j) {
+    const std::string n(tga20_name(j));
+    if (!override_line.empty() && override_line.rfind("  " + n + ":", 0) == 0) s += override_line + "\n";
+    else s += "  " + n + ": src_" + n + "\n";
+  }
+  return s;
+}
+
+std::string map_error(const std::string& text) {
+  try {
+    parse_skeleton_map(text, "map.yaml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+std::vector<std::string> names_of(const SkeletonMap& m, const std::string& prefix = "") {
+  std::vector<std::string> out;
+  for (const auto& e : m.joints)
+    for (const auto& s : e.sources) out.push_back(prefix + s);
+  return out;
+}
+}  // namespace
+
+TEST_CASE("Skeleton map YAML: names and means and offsets", "[map]") {
+  const auto m = parse_skeleton_map(full_map("  head: {joint: Skull, offset: [0, 10, 0]}").replace(
+                                        full_map().find("  root: src_root"), 16, "  root: [LHip, RHip]"),
+                                    "map.yaml");
+  CHECK(m.name == "mine");
+  CHECK(m.joints[kRoot].sources == std::vector<std::string>{"LHip", "RHip"});
+  CHECK(m.joints[kHead].has_offset);
+  CHECK(m.joints[kHead].offset.isApprox(Vec3(0, 10, 0)));
+  CHECK(m.joints[kRightFinger].sources == std::vector<std::string>{"src_right_finger"});
+}
+
+TEST_CASE("Mapping means several source joints", "[map]") {
+  Recording src;
+  src.joint_names = {"a", "b"};
+  src.positions = {Vec3(0, 0, 0), Vec3(2, 4, 6)};
+  SkeletonMap m;
+  m.name = "t";
+  for (auto& e : m.joints) e.sources = {"a"};
+  m.joints[kHead].sources = {"a", "b", "b"};
+  const Recording t = apply_skeleton_map(src, m, "x");
+  REQUIRE(t.frames() == 1);
+  CHECK(t.at(0, kHead).isApprox(Vec3(4.0 / 3, 8.0 / 3, 4)));
+  CHECK(t.joint_names[kHead] == "head");
+}
+
+TEST_CASE("Bad skeleton maps are clear errors with the line", "[map]") {
+  CHECK_THAT(map_error("joints: [1, 2"), Catch::Contains("map.yaml:") && Catch::Contains("invalid YAML"));
+  CHECK_THAT(map_error("name: x\n"), Catch::Contains("'joints'"));
+  std::string unknown = full_map() + "  tail: Tail\n";
+  CHECK_THAT(map_error(unknown), Catch::Contains("map.yaml:23:") && Catch::Contains("'tail' is not a TGA-20 joint"));
+  std::string missing = full_map();
+  missing.erase(missing.find("  neck: src_neck\n"), 17);
+  CHECK_THAT(map_error(missing), Catch::Contains("lacks TGA-20 joint 'neck'"));
+  CHECK_THAT(map_error(full_map("  head: {joint: Skull, offset: [0, 10]}")), Catch::Contains("map.yaml:14:") && Catch::Contains("offset"));
+  CHECK_THAT(map_error(full_map("  head: []")), Catch::Contains("empty list"));
+}
+
+TEST_CASE("Built-in maps are detected from joint names", "[map]") {
+  for (const auto& m : builtin_skeleton_maps()) {
+    INFO(m.name);
+    CHECK(detect_skeleton_map(names_of(m), "x").name == m.name);
+  }
+  // Mixamo exports prefix every joint.
+  CHECK(detect_skeleton_map(names_of(builtin_skeleton_map("mixamo"), "mixamorig:"), "x").name == "mixamo");
+}
+
+TEST_CASE("An unmappable skeleton lists what is missing and what was found", "[map]") {
+  auto names = names_of(builtin_skeleton_map("cmu"));
+  names.erase(std::remove(names.begin(), names.end(), "LeftToe"), names.end());
+  try {
+    detect_skeleton_map(names, "odd.bvh");
+    FAIL("expected an error");
+  } catch (const InputError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("odd.bvh") && Catch::Contains("closest: 'cmu'") && Catch::Contains("missing LeftToe") &&
+                             Catch::Contains("joints found: Hips"));
+  }
+}
