@@ -23,7 +23,7 @@ std::vector<bool> translating_joints(const BvhClip& clip) {
     for (size_t k = 0; k < j.channels.size(); ++k)
       if (j.channels[k] <= BvhChannel::Zposition)
         for (int f = 1; f < clip.frames && !moves; ++f)
-          moves = clip.frame(f)[j.first_channel + static_cast<int>(k)] != clip.frame(0)[j.first_channel + static_cast<int>(k)];
+          moves = std::abs(clip.frame(f)[j.first_channel + static_cast<int>(k)] - clip.frame(0)[j.first_channel + static_cast<int>(k)]) > 1e-6;
     out.push_back(moves);
   }
   return out;
