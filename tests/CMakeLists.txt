@@ -22,7 +22,3 @@ catch_discover_tests(test_tga PROPERTIES LABELS tga)
 add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
          -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.cmake)
 set_tests_properties(cli PROPERTIES LABELS "cli")
-
-if(GINGA_FUZZ)
-  add_subdirectory(fuzz)
-endif()

@@ -117,7 +117,8 @@ std::string_view channel_name(BvhChannel c) {
   return kNames[static_cast<int>(c)];
 }
 
-void parse_joint(Lexer& lx, BvhSkeleton& skel, int parent) {
+void parse_joint(Lexer& lx, BvhSkeleton& skel, int parent, int depth) {
+  if (depth > 1000) lx.fail("joints nested more than 1000 deep");
   BvhJoint joint;
   joint.name = std::string(lx.rest_of_line());
   if (joint.name.empty()) lx.fail("joint without a name");
@@ -156,7 +157,7 @@ void parse_joint(Lexer& lx, BvhSkeleton& skel, int parent) {
       skel.channel_count += n;
       have_channels = true;
     } else if (t == "JOINT") {
-      parse_joint(lx, skel, self);
+      parse_joint(lx, skel, self, depth + 1);
     } else if (t == "End") {
       lx.expect("Site");
       BvhJoint site;
@@ -220,7 +221,7 @@ BvhClip parse_bvh(std::string_view text, const std::string& source) {
   std::string_view t = lx.next();
   if (t != "ROOT") lx.fail("expected 'ROOT', found " + Lexer::describe(t));
   while (t == "ROOT") {
-    parse_joint(lx, clip.skeleton, -1);
+    parse_joint(lx, clip.skeleton, -1, 0);
     t = lx.next();
   }
   if (t != "MOTION") lx.fail("expected 'MOTION' or another 'ROOT', found " + Lexer::describe(t));
@@ -241,7 +242,8 @@ BvhClip parse_bvh(std::string_view text, const std::string& source) {
   lx.take_line();  // rest of the Frame Time line
 
   const int nch = clip.skeleton.channel_count;
-  clip.values.reserve(static_cast<size_t>(clip.frames) * static_cast<size_t>(nch));
+  // A header may claim any frame count: reserve no more than the text can hold.
+  clip.values.reserve(std::min(static_cast<size_t>(clip.frames) * static_cast<size_t>(nch), text.size() / 2));
   int frame = 0;
   while (!lx.at_end()) {
     std::string_view line = lx.take_line();
