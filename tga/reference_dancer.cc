@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "tga/random.h"
 
@@ -93,65 +92,69 @@ struct DancePose {
   double arm_flex[2] = {0, 0}, arm_abduct[2] = {10, 10}, elbow_flex[2] = {20, 20};
 };
 
-// Samba no pe, 2 beats to the bar: quick weight changes on the half beats,
-// down-bounce on every half beat, hip sway and twist, arms in opposition.
+// Every movement turns (velocity zero) on the beats, where steps land, so
+// the body's speed dips on the beat as in captured dance.
+
+// Samba no pe, 2 beats to the bar: weight changes from foot to foot, a step
+// back on each beat, down-bounce on every half beat, hip sway and twist,
+// arms in opposition.
 DancePose samba_pose(double u, const CycleStyle& s) {
   constexpr double bar = 2;
   const auto& g = s.gain;
   DancePose p;
-  const double w = std::sin(M_PI * u);  // weight: + over the left foot
+  const double w = std::cos(M_PI * u);  // weight: + over the left foot on beat 1
   p.pelvis.x() += 4.0 * g[0] * w + 0.5 * s.offset[0];
   p.pelvis.y() += -5.0 - 2.5 * g[1] * (0.5 + 0.5 * std::cos(4 * M_PI * u));
-  p.pelvis.z() += 1.5 * std::sin(2 * M_PI * u) + 0.5 * s.offset[1];
+  p.pelvis.z() += 1.5 * std::cos(2 * M_PI * u) + 0.5 * s.offset[1];
   p.pelvis_roll = -7.0 * g[2] * w;
-  p.pelvis_yaw = 10.0 * g[3] * std::sin(M_PI * u + 0.6) + s.offset[2];
+  p.pelvis_yaw = 10.0 * g[3] * w + s.offset[2];
   p.pelvis_pitch = 6.0 + 3.0 * std::cos(4 * M_PI * u);
-  // Each foot steps back and returns while the weight is on the other one.
-  const double lstep = bump(u, 1.0, 0.9, bar), rstep = bump(u, 0.0, 0.9, bar);
+  // The free foot steps back and returns between two beats.
+  const double rstep = bump(u, 0.0, 1.0, bar), lstep = bump(u, 1.0, 1.0, bar);
   p.foot[0] += Vec3(0.3 * s.offset[3], 5.0 * g[4] * lstep, -9.0 * g[4] * lstep);
   p.foot[1] += Vec3(0.3 * s.offset[4], 5.0 * g[5] * rstep, -9.0 * g[5] * rstep);
   p.foot_yaw[0] = 12 + 8 * lstep;
   p.foot_yaw[1] = -12 - 8 * rstep;
-  p.torso = Vec3(-4.0 + 3.0 * g[7] * std::cos(4 * M_PI * u), -9.0 * g[8] * std::sin(M_PI * u + 0.6), 4.0 * w);
-  p.neck = Vec3(-2, 4.0 * std::sin(M_PI * u + 0.6), -3.0 * w);
-  p.head = Vec3(3.0 * std::sin(4 * M_PI * u), 0, 0);
-  p.arm_flex[0] = -25.0 * g[9] * std::sin(M_PI * u) - 15 + s.offset[5];
-  p.arm_flex[1] = 25.0 * g[10] * std::sin(M_PI * u) - 15 - s.offset[5];
+  p.torso = Vec3(-4.0 + 3.0 * g[7] * std::cos(4 * M_PI * u), -9.0 * g[8] * w, 4.0 * w);
+  p.neck = Vec3(-2, 4.0 * w, -3.0 * w);
+  p.head = Vec3(3.0 * std::cos(4 * M_PI * u), 0, 0);
+  p.arm_flex[0] = -25.0 * g[9] * w - 15 + s.offset[5];
+  p.arm_flex[1] = 25.0 * g[10] * w - 15 - s.offset[5];
   p.arm_abduct[0] = p.arm_abduct[1] = 25.0 + 8.0 * g[11] * std::cos(2 * M_PI * u);
-  p.elbow_flex[0] = 75.0 + 20.0 * g[11] * std::sin(M_PI * u);
-  p.elbow_flex[1] = 75.0 - 20.0 * g[11] * std::sin(M_PI * u);
+  p.elbow_flex[0] = 75.0 + 20.0 * g[11] * w;
+  p.elbow_flex[1] = 75.0 - 20.0 * g[11] * w;
   return p;
 }
 
-// Charleston, 4 beats to the bar: right foot kicks forward (beats 1-2), left
-// foot kicks back (beats 3-4), feet swivel on every beat, knees bounce down
-// on the beat, torso counter-leans, arms swing in parallel.
+// Charleston, 4 beats to the bar: right foot kicks forward (out on beat 2),
+// left foot kicks back (out on beat 4), feet swivel on every beat, knees
+// bounce down on the beat, torso counter-leans, arms swing in parallel.
 DancePose charleston_pose(double u, const CycleStyle& s) {
   constexpr double bar = 4;
   const auto& g = s.gain;
   DancePose p;
-  const double kick_fwd = bump(u, 0.25, 1.5, bar), kick_back = bump(u, 2.25, 1.5, bar);
-  const double support = std::sin(M_PI * u / 2);  // + over the left foot in beats 1-2
+  const double kick_fwd = bump(u, 0.0, 2.0, bar), kick_back = bump(u, 2.0, 2.0, bar);
+  const double support = std::cos(M_PI * u / 2);  // + over the left foot around beat 1
+  const double beat = std::cos(M_PI * u);         // +1 on odd beats, -1 on even ones
   p.pelvis.x() += 6.0 * g[0] * support + 0.5 * s.offset[0];
-  p.pelvis.y() += -7.0 - 3.5 * g[1] * (0.5 + 0.5 * std::cos(2 * M_PI * u));
+  p.pelvis.y() += -7.0 - 3.5 * g[1] * (0.5 - 0.5 * std::cos(2 * M_PI * u));
   p.pelvis.z() += -3.0 * kick_fwd + 3.0 * kick_back + 0.5 * s.offset[1];
   p.pelvis_roll = -6.0 * g[2] * support;
-  p.pelvis_yaw = 14.0 * g[3] * std::sin(M_PI * u) + s.offset[2];
+  p.pelvis_yaw = 14.0 * g[3] * beat + s.offset[2];
   p.pelvis_pitch = 8.0 + 6.0 * kick_back;
   p.foot[1] += Vec3(0.3 * s.offset[3], 16.0 * g[4] * kick_fwd, 28.0 * g[4] * kick_fwd);
   p.foot[0] += Vec3(0.3 * s.offset[4], 20.0 * g[5] * kick_back, -26.0 * g[5] * kick_back);
   // Swivel: toes in, toes out, on every beat.
-  const double swivel = 28.0 * g[6] * std::sin(M_PI * u);
+  const double swivel = 28.0 * g[6] * beat;
   p.foot_yaw[0] = swivel;
   p.foot_yaw[1] = -swivel;
-  p.torso = Vec3(8.0 * g[7] * kick_fwd - 12.0 * g[7] * kick_back - 2, -12.0 * g[8] * std::sin(M_PI * u), 5.0 * support);
-  p.neck = Vec3(-3.0 * kick_fwd + 6.0 * kick_back, 6.0 * std::sin(M_PI * u), 0);
+  p.torso = Vec3(8.0 * g[7] * kick_fwd - 12.0 * g[7] * kick_back - 2, -12.0 * g[8] * beat, 5.0 * support);
+  p.neck = Vec3(-3.0 * kick_fwd + 6.0 * kick_back, 6.0 * beat, 0);
   p.head = Vec3(4.0 * std::cos(2 * M_PI * u), 0, 0);
-  const double swing = std::sin(M_PI * u);
-  p.arm_flex[0] = -45.0 * g[9] * swing - 20 + s.offset[5];
-  p.arm_flex[1] = -45.0 * g[10] * swing - 20 - s.offset[5];
+  p.arm_flex[0] = -45.0 * g[9] * beat - 20 + s.offset[5];
+  p.arm_flex[1] = -45.0 * g[10] * beat - 20 - s.offset[5];
   p.arm_abduct[0] = p.arm_abduct[1] = 30.0 + 10.0 * g[11] * std::cos(2 * M_PI * u);
-  p.elbow_flex[0] = p.elbow_flex[1] = 40.0 + 30.0 * g[11] * (0.5 + 0.5 * swing);
+  p.elbow_flex[0] = p.elbow_flex[1] = 40.0 + 30.0 * g[11] * (0.5 + 0.5 * beat);
   return p;
 }
 
@@ -221,7 +224,8 @@ ReferenceDance make_reference_dance(const ReferenceDanceSpec& spec) {
   out.seed = spec.seed;
   const double period = 60.0 / out.bpm;
   const int bar = out.beats_per_bar;
-  for (double t = spec.first_downbeat_s; t <= spec.seconds + 1e-9; t += period) out.beat_times.push_back(t);
+  out.beats = constant_tempo_beats(out.bpm, spec.first_downbeat_s, spec.seconds);
+  out.beats.source = "reference " + std::string(dance_style_name(spec.style));
 
   // The dancer's own timing: each beat is hit a little early or late
   // (micro-timing, sd 10 ms at variation 1), linearly in between.
@@ -251,17 +255,6 @@ ReferenceDance make_reference_dance(const ReferenceDanceSpec& spec) {
     const CycleStyle style = blend(cycles[c], cycles[std::min(c + 1, cycles.size() - 1)], w);
     const DancePose pose = spec.style == DanceStyle::samba ? samba_pose(u, style) : charleston_pose(u, style);
     write_pose(clip.skeleton, pose, clip.values.data() + static_cast<size_t>(f) * static_cast<size_t>(clip.skeleton.channel_count));
-  }
-  return out;
-}
-
-std::string format_beat_file(const std::vector<double>& beats, int beats_per_bar) {
-  std::string out;
-  char buf[64];
-  for (size_t k = 0; k < beats.size(); ++k) {
-    const int n = std::snprintf(buf, sizeof buf, "%.6f\t%zu.%zu\n", beats[k], k / static_cast<size_t>(beats_per_bar) + 1,
-                                k % static_cast<size_t>(beats_per_bar) + 1);
-    out.append(buf, static_cast<size_t>(n));
   }
   return out;
 }

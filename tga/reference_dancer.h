@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "tga/bvh.h"
+#include "tga/meter.h"
 
 namespace tga {
 
@@ -29,16 +30,12 @@ struct ReferenceDanceSpec {
 
 struct ReferenceDance {
   BvhClip clip;  // centimetres, y up (as BVH files usually are)
-  std::vector<double> beat_times;  // exact beats of the music, seconds
+  BeatList beats;  // exact beats of the music, seconds; downbeat first
   int beats_per_bar = 2;
   double bpm = 0;
   uint64_t seed = 0;
 };
 
 ReferenceDance make_reference_dance(const ReferenceDanceSpec& spec);
-
-// Beat file: "time<TAB>bar.beat" per line (Sonic Visualiser reads it as a
-// time instant layer with labels; bar.beat 1 is the downbeat).
-std::string format_beat_file(const std::vector<double>& beat_times, int beats_per_bar);
 
 }  // namespace tga

@@ -157,9 +157,9 @@ void add_motion_commands(CLI::App& app, Action& action) {
           auto rec = tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 0);
           write_motion(tga::apply_skeleton_map(rec, tga::builtin_skeleton_map("tga20"), *out), *out, true);
         }
-        if (!beats->empty()) tga::write_file_atomic(*beats, tga::format_beat_file(dance.beat_times, dance.beats_per_bar));
+        if (!beats->empty()) tga::write_file_atomic(*beats, tga::format_beat_file(dance.beats, dance.beats_per_bar));
         std::printf("%s: %.0f s at %.6g BPM, %d beats to the bar, %zu beats, seed %llu, variation %.2f -> %s%s%s\n",
-                    style->c_str(), s.seconds, dance.bpm, dance.beats_per_bar, dance.beat_times.size(),
+                    style->c_str(), s.seconds, dance.bpm, dance.beats_per_bar, dance.beats.times.size(),
                     static_cast<unsigned long long>(dance.seed), s.variation, out->c_str(),
                     beats->empty() ? "" : ", beats -> ", beats->c_str());
         return kExitOk;
@@ -182,10 +182,10 @@ void add_motion_commands(CLI::App& app, Action& action) {
         const auto dance = tga::make_reference_dance(spec);
         const std::string bvh = (fs::path(*dir) / "samba.bvh").string(), beats = (fs::path(*dir) / "samba.beats.txt").string();
         tga::write_file_atomic(bvh, tga::format_bvh(dance.clip));
-        tga::write_file_atomic(beats, tga::format_beat_file(dance.beat_times, dance.beats_per_bar));
+        tga::write_file_atomic(beats, tga::format_beat_file(dance.beats, dance.beats_per_bar));
         std::printf("== 1. reference dance: samba, %.0f BPM, %d-beat bar, %.0f s, seed %llu\n   %s\n   %s (%zu beats)\n",
                     dance.bpm, dance.beats_per_bar, spec.seconds, static_cast<unsigned long long>(dance.seed), bvh.c_str(),
-                    beats.c_str(), dance.beat_times.size());
+                    beats.c_str(), dance.beats.times.size());
         std::printf("== 2. import it back onto TGA-20\n");
         const auto m = tga::import_motion(bvh, tga::ImportOptions{});
         print_summary(m, false);

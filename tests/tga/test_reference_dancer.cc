@@ -112,8 +112,8 @@ TEST_CASE("The beat file matches the tempo and bar", "[reference]") {
   const auto d = make_reference_dance(spec);
   CHECK(d.bpm == 111);
   CHECK(d.beats_per_bar == 4);
-  REQUIRE(d.beat_times.size() == 19);  // 0.25 s + k * 60/111 s up to 10 s
-  std::istringstream in(format_beat_file(d.beat_times, d.beats_per_bar));
+  REQUIRE(d.beats.times.size() == 19);  // 0.25 s + k * 60/111 s up to 10 s
+  std::istringstream in(format_beat_file(d.beats, d.beats_per_bar));
   std::string line;
   int k = 0;
   while (std::getline(in, line)) {

@@ -1,0 +1,72 @@
+// The musical meter: beat lists from annotations, a tempo or the motion
+// itself, and the metric grid they define (tga-method.md s.3, paper 2.2).
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tga/recording.h"
+
+namespace tga {
+
+// Beat instants in seconds on the recording's clock, with the first
+// downbeat (beat 1 of a bar) marked.
+struct BeatList {
+  std::vector<double> times;
+  int downbeat = 0;            // index into times
+  std::string source;          // file or description, for messages
+  std::vector<int> lines;      // line of each beat in its file (empty if none)
+  std::vector<std::string> notes;
+};
+
+// One time per line, or Sonic Visualiser exports: "time", "time,label",
+// "time<TAB>label", "time label", with or without a header line; '#'
+// comments. Labels "bar.beat" or "beat" mark the downbeat (beat 1); else
+// `downbeat_s` picks the beat nearest to it; else the first beat is it.
+BeatList parse_beat_file(const std::string& text, const std::string& source, std::optional<double> downbeat_s);
+BeatList read_beat_file(const std::string& path, std::optional<double> downbeat_s);
+// "time<TAB>bar.beat" per line (beats before the downbeat are bar 0).
+std::string format_beat_file(const BeatList& beats, int beats_per_bar);
+
+// Constant tempo from the downbeat to end_s.
+BeatList constant_tempo_beats(double bpm, double downbeat_s, double end_s);
+
+// Beats estimated from the motion when no music is at hand: tempo from the
+// periodicity of joint speeds in [min_bpm, max_bpm], beats placed at the
+// speed minima by dynamic programming (tempo may drift), the downbeat at
+// the bar position with the strongest accent. confidence in [0, 1]: the
+// mean autocorrelation of the speed dips at 1-4 motion periods.
+struct BeatEstimate {
+  BeatList beats;
+  double bpm = 0;
+  double confidence = 0;
+};
+BeatEstimate estimate_beats_from_motion(const Recording& tga20, int beats_per_bar, double min_bpm = 60,
+                                        double max_bpm = 180);
+
+// Throws InputError (naming the beat's line) for beats that are not finite
+// and increasing, fewer than one bar from the downbeat, or outside
+// [start_s, end_s].
+void validate_beats(const BeatList& beats, int beats_per_bar, double start_s, double end_s);
+
+// Time points of the metric classes: every beat interval split into
+// `resolution` equal parts; W = beats_per_bar * resolution classes per
+// cycle, class 0 on the downbeat; only complete cycles from the downbeat.
+struct MetricGrid {
+  int beats_per_bar = 0;
+  int resolution = 0;
+  int cycles = 0;
+  std::vector<double> times;      // cycles * W points, in time order
+  std::vector<int> metric_class;  // class of each point, 0..W-1
+  std::vector<double> beat_times; // beats of the complete cycles, closing downbeat included
+  int classes() const { return beats_per_bar * resolution; }
+  double mean_bpm() const;        // over the cycles covered
+};
+MetricGrid make_metric_grid(const BeatList& beats, int beats_per_bar, int resolution);
+
+// Positions of every joint at time t (linear between frames); the time of
+// frame f is source.start_time_s + f / frame_rate_hz.
+void positions_at(const Recording& rec, double t, std::vector<Vec3>& out);
+double frame_time(const Recording& rec, int frame);
+
+}  // namespace tga
