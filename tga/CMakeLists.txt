@@ -1,5 +1,5 @@
 add_library(tga
   error.cc tga20.cc recording.cc bvh.cc tga20_bvh.cc position_io.cc
-  skeleton_map.cc import.cc reference_dancer.cc meter.cc beat_estimation.cc)
+  skeleton_map.cc import.cc reference_dancer.cc meter.cc beat_estimation.cc analysis.cc model_io.cc)
 target_include_directories(tga PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tga PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json)

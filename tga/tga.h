@@ -5,7 +5,10 @@
 //   skeleton_map.h  source skeleton -> TGA-20 maps (YAML, built-ins)
 //   import.h        any motion file -> TGA-20 at 100 Hz
 //   reference_dancer.h  procedural samba and Charleston dancers
+//   meter.h         beat lists (files, tempo, estimated from motion), metric grids
+//   analysis.h      LDA discrimination, class spheres, the TGA model file
 #pragma once
 #include "tga/error.h"
 #include "tga/import.h"
 #include "tga/reference_dancer.h"
+#include "tga/analysis.h"

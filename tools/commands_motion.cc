@@ -1,51 +1,12 @@
-// info, convert, reference, demo.
+// info, convert, reference.
 #include <cstdio>
-#include <filesystem>
-#include <iostream>
-#include <map>
 
-#include "tga/tga.h"
 #include "tools/commands.h"
+#include "tools/motion_input.h"
 
 namespace ginga_cli {
 
-namespace {
-
-namespace fs = std::filesystem;
-
-// Import options shared by every command that reads motion.
-struct MotionInput {
-  std::string units, up, map_path;
-  bool keep_first_frame = false;
-
-  void add(CLI::App* cmd) {
-    cmd->add_option("--units", units, "Length unit of the file: m, cm, mm, in, cmu (default: from the file or guessed from standing height)")
-        ->check(CLI::IsMember({"m", "cm", "mm", "in", "cmu"}));
-    cmd->add_option("--up", up, "Up axis of the file: y or z (default: y for BVH/JSON, the file's own for CSV)")
-        ->check(CLI::IsMember({"y", "z"}));
-    cmd->add_option("--map", map_path, "Skeleton map YAML (source joints -> TGA-20); default: a built-in map, auto-detected")
-        ->check(CLI::ExistingFile);
-    cmd->add_flag("--keep-first-frame", keep_first_frame, "Keep frame 0 even when it is an added rest pose");
-  }
-
-  tga::ImportOptions options(double rate_hz) const {
-    tga::ImportOptions o;
-    if (!units.empty()) o.units = tga::parse_length_unit(units);
-    if (!up.empty()) o.up = up == "y" ? tga::UpAxis::y : tga::UpAxis::z;
-    o.map_path = map_path;
-    o.rate_hz = rate_hz;
-    o.keep_first_frame = keep_first_frame;
-    return o;
-  }
-};
-
-std::string lower_extension(const std::string& path) {
-  std::string e = fs::path(path).extension().string();
-  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
-
-void print_summary(const tga::ImportedMotion& m, bool show_map) {
+void print_import_summary(const tga::ImportedMotion& m, bool show_map) {
   const tga::SourceInfo& s = m.source.source;
   int sites = 0;
   for (const auto& n : m.source.joint_names) sites += n.size() > 4 && n.compare(n.size() - 4, 4, "_End") == 0;
@@ -77,6 +38,8 @@ void print_summary(const tga::ImportedMotion& m, bool show_map) {
   }
 }
 
+namespace {
+
 // Writes a TGA-20 (or any) recording as CSV or BVH, by extension.
 void write_motion(const tga::Recording& rec, const std::string& out, bool tga20) {
   const std::string ext = lower_extension(out);
@@ -105,7 +68,7 @@ void add_motion_commands(CLI::App& app, Action& action) {
     cmd->add_flag("--show-map", *show_map, "List which source joints make each TGA-20 joint");
     cmd->callback([=, &action] {
       action = [=] {
-        print_summary(tga::import_motion(*file, in->options(tga::kAnalysisRateHz)), *show_map);
+        print_import_summary(tga::import_motion(*file, in->options(tga::kAnalysisRateHz)), *show_map);
         return kExitOk;
       };
     });
@@ -162,36 +125,6 @@ void add_motion_commands(CLI::App& app, Action& action) {
                     style->c_str(), s.seconds, dance.bpm, dance.beats_per_bar, dance.beats.times.size(),
                     static_cast<unsigned long long>(dance.seed), s.variation, out->c_str(),
                     beats->empty() ? "" : ", beats -> ", beats->c_str());
-        return kExitOk;
-      };
-    });
-  }
-  {
-    auto* cmd = app.add_subcommand("demo", "Run the pipeline on the built-in reference dancer (no data needed)");
-    auto dir = std::make_shared<std::string>("ginga-demo");
-    auto seed = std::make_shared<uint64_t>(1);
-    cmd->add_option("-o,--output-dir", *dir, "Folder for the demo's files")->capture_default_str();
-    cmd->add_option("--seed", *seed, "Seed of the reference dancer")->capture_default_str();
-    cmd->callback([=, &action] {
-      action = [=] {
-        fs::create_directories(*dir);
-        tga::ReferenceDanceSpec spec;
-        spec.style = tga::DanceStyle::samba;
-        spec.seconds = 20;
-        spec.seed = *seed;
-        const auto dance = tga::make_reference_dance(spec);
-        const std::string bvh = (fs::path(*dir) / "samba.bvh").string(), beats = (fs::path(*dir) / "samba.beats.txt").string();
-        tga::write_file_atomic(bvh, tga::format_bvh(dance.clip));
-        tga::write_file_atomic(beats, tga::format_beat_file(dance.beats, dance.beats_per_bar));
-        std::printf("== 1. reference dance: samba, %.0f BPM, %d-beat bar, %.0f s, seed %llu\n   %s\n   %s (%zu beats)\n",
-                    dance.bpm, dance.beats_per_bar, spec.seconds, static_cast<unsigned long long>(dance.seed), bvh.c_str(),
-                    beats.c_str(), dance.beats.times.size());
-        std::printf("== 2. import it back onto TGA-20\n");
-        const auto m = tga::import_motion(bvh, tga::ImportOptions{});
-        print_summary(m, false);
-        const std::string csv = (fs::path(*dir) / "samba.tga20.csv").string();
-        tga::write_file_atomic(csv, tga::format_position_csv(m.tga20));
-        std::printf("== 3. TGA-20 positions at 100 Hz -> %s\n", csv.c_str());
         return kExitOk;
       };
     });

@@ -1,0 +1,63 @@
+// demo: what ginga can do, on the built-in reference dancer.
+#include <cstdio>
+#include <filesystem>
+
+#include "tools/commands.h"
+
+namespace ginga_cli {
+
+void add_demo_command(CLI::App& app, Action& action) {
+  namespace fs = std::filesystem;
+  auto* cmd = app.add_subcommand("demo", "Run the pipeline on the built-in reference dancer (no data needed)");
+  auto dir = std::make_shared<std::string>("ginga-demo");
+  auto seed = std::make_shared<uint64_t>(1);
+  cmd->add_option("-o,--output-dir", *dir, "Folder for the demo's files")->capture_default_str();
+  cmd->add_option("--seed", *seed, "Seed of the reference dancer")->capture_default_str();
+  cmd->callback([=, &action] {
+    action = [=] {
+      fs::create_directories(*dir);
+      tga::ReferenceDanceSpec spec;
+      spec.style = tga::DanceStyle::samba;
+      spec.seconds = 20;
+      spec.seed = *seed;
+      const auto dance = tga::make_reference_dance(spec);
+      const std::string bvh = (fs::path(*dir) / "samba.bvh").string(), beats = (fs::path(*dir) / "samba.beats.txt").string();
+      tga::write_file_atomic(bvh, tga::format_bvh(dance.clip));
+      tga::write_file_atomic(beats, tga::format_beat_file(dance.beats, dance.beats_per_bar));
+      std::printf("== 1. reference dance: samba, %.0f BPM, %d-beat bar, %.0f s, seed %llu\n   %s\n   %s (%zu beats)\n", dance.bpm,
+                  dance.beats_per_bar, spec.seconds, static_cast<unsigned long long>(dance.seed), bvh.c_str(), beats.c_str(),
+                  dance.beats.times.size());
+
+      std::printf("\n== 2. import it back onto TGA-20\n");
+      const auto m = tga::import_motion(bvh, tga::ImportOptions{});
+      print_import_summary(m, false);
+      const std::string csv = (fs::path(*dir) / "samba.tga20.csv").string();
+      tga::write_file_atomic(csv, tga::format_position_csv(m.tga20));
+      std::printf("-> %s\n", csv.c_str());
+
+      std::printf("\n== 3. TGA analysis at quarter-beat resolution\n");
+      const tga::BeatList b = tga::read_beat_file(beats, std::nullopt);
+      tga::validate_beats(b, dance.beats_per_bar, tga::frame_time(m.tga20, 0), tga::frame_time(m.tga20, m.tga20.frames() - 1));
+      const tga::TgaModel model = tga::analyse_tga(m.tga20, tga::make_metric_grid(b, dance.beats_per_bar, 4), "samba");
+      const std::string path = (fs::path(*dir) / "samba.model.yaml").string();
+      tga::write_file_atomic(path, tga::format_tga_model(model));
+      print_model_summary(model);
+      std::printf("-> %s\n", path.c_str());
+
+      std::printf("\n== 4. the same beats estimated from the motion alone\n");
+      const auto est = tga::estimate_beats_from_motion(m.tga20, dance.beats_per_bar);
+      double offset = 0;
+      int matched = 0;
+      for (double t : est.beats.times) {
+        double best = 1e9;
+        for (double u : dance.beats.times) best = std::abs(t - u) < std::abs(best) ? t - u : best;
+        if (std::abs(best) < 0.25 * 60 / dance.bpm) offset += best, ++matched;
+      }
+      std::printf("estimated %.2f BPM (true %.0f), confidence %.2f, %d of %zu beats within a quarter beat, mean offset %+.1f ms\n",
+                  est.bpm, dance.bpm, est.confidence, matched, est.beats.times.size(), matched ? 1000 * offset / matched : 0.0);
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace ginga_cli

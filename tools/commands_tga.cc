@@ -1,0 +1,163 @@
+// beats (from motion), analyze.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "tools/commands.h"
+#include "tools/motion_input.h"
+
+namespace ginga_cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Where the beats come from: a file, a tempo, or the motion itself.
+struct BeatInput {
+  std::string file;
+  double bpm = 0;
+  double downbeat = NAN;
+  bool estimate = false;
+  double min_bpm = 60, max_bpm = 180;
+  std::string beats_out;
+
+  void add(CLI::App* cmd) {
+    auto* f = cmd->add_option("--beats", file, "Beat annotations: one time per line, or a Sonic Visualiser CSV/TXT export")
+                  ->check(CLI::ExistingFile);
+    auto* b = cmd->add_option("--bpm", bpm, "Constant tempo (needs --downbeat)")->check(CLI::Range(10.0, 400.0));
+    auto* e = cmd->add_flag("--estimate-beats", estimate, "Estimate the beats from the motion (no music at hand)");
+    f->excludes(b)->excludes(e);
+    b->excludes(e);
+    cmd->add_option("--downbeat", downbeat, "Time (s) of a first beat of a bar: with --bpm, or to pick the downbeat in --beats");
+    cmd->add_option("--min-bpm", min_bpm, "Slowest tempo --estimate-beats considers")->capture_default_str()->check(CLI::Range(20.0, 400.0));
+    cmd->add_option("--max-bpm", max_bpm, "Fastest tempo --estimate-beats considers")->capture_default_str()->check(CLI::Range(20.0, 400.0));
+    cmd->add_option("--beats-out", beats_out, "Write the beats used (e.g. estimated ones, to correct in Sonic Visualiser)");
+  }
+
+  tga::BeatList load(const tga::Recording& rec, int beats_per_bar) const {
+    const double t0 = tga::frame_time(rec, 0), t1 = tga::frame_time(rec, rec.frames() - 1);
+    tga::BeatList beats;
+    if (!file.empty()) {
+      beats = tga::read_beat_file(file, std::isnan(downbeat) ? std::nullopt : std::optional<double>(downbeat));
+    } else if (bpm > 0) {
+      if (std::isnan(downbeat)) throw CLI::ValidationError("--bpm", "needs --downbeat T");
+      beats = tga::constant_tempo_beats(bpm, downbeat, t1);
+    } else if (estimate) {
+      if (min_bpm >= max_bpm) throw CLI::ValidationError("--min-bpm", "must be below --max-bpm");
+      const auto est = tga::estimate_beats_from_motion(rec, beats_per_bar, min_bpm, max_bpm);
+      beats = est.beats;
+      if (!std::isnan(downbeat)) beats = tga::parse_beat_file(tga::format_beat_file(beats, beats_per_bar), beats.source, downbeat);
+    } else {
+      throw CLI::ValidationError("beats", "give --beats FILE, --bpm X --downbeat T, or --estimate-beats");
+    }
+    tga::validate_beats(beats, beats_per_bar, t0, t1);
+    for (const auto& n : beats.notes) std::printf("beats: %s\n", n.c_str());
+    if (!beats_out.empty()) {
+      tga::write_file_atomic(beats_out, tga::format_beat_file(beats, beats_per_bar));
+      std::printf("beats: %zu written to %s\n", beats.times.size(), beats_out.c_str());
+    }
+    return beats;
+  }
+};
+
+std::string with_resolution(const std::string& path, int r) {
+  const fs::path p(path);
+  return (p.parent_path() / (p.stem().string() + ".r" + std::to_string(r) + p.extension().string())).string();
+}
+
+}  // namespace
+
+void print_model_summary(const tga::TgaModel& m) {
+  const int W = m.classes();
+  std::printf("model:      %s, %d beats to the bar, resolution %d: W = %d classes per cycle\n", m.style.c_str(), m.beats_per_bar,
+              m.resolution, W);
+  std::printf("cycles:     %d at %.2f BPM\n", m.cycles, m.source_bpm);
+  int lo = 1 << 30, hi = 0, points = 0, kept = 0;
+  for (const auto& j : m.joints)
+    for (const auto& c : j.classes) lo = std::min(lo, c.points), hi = std::max(hi, c.points), points += c.points, kept += c.kept;
+  std::printf("points:     %d to %d per class and joint; LDA discarded %.1f%% (chance level: %.1f%% kept)\n", lo, hi,
+              100.0 * (points - kept) / std::max(points, 1), 100.0 / W);
+  std::string dropped;
+  for (int j = 0; j < tga::kTga20JointCount; ++j) {
+    const int k = m.joints[static_cast<size_t>(j)].kept_classes();
+    if (k < W) dropped += " " + std::string(tga::tga20_name(j)) + " " + std::to_string(k);
+  }
+  std::printf("W':         %s\n", dropped.empty() ? ("all joints keep all " + std::to_string(W) + " classes").c_str()
+                                                   : ("classes kept where some were dropped:" + dropped).c_str());
+  std::printf("mean radius per joint (mm), discarded share:\n");
+  auto row = [&](const std::string& name, const tga::JointTopology& t) {
+    double r = 0;
+    int n = 0, pts = 0, kp = 0;
+    for (const auto& c : t.classes) {
+      pts += c.points, kp += c.kept;
+      if (c.present()) r += c.radius, ++n;
+    }
+    std::printf("  %-15s %7.1f  %5.1f%%\n", name.c_str(), n ? 1000 * r / n : 0.0, 100.0 * (pts - kp) / std::max(pts, 1));
+  };
+  for (int j = 0; j < tga::kTga20JointCount; ++j) row(std::string(tga::tga20_name(j)), m.joints[static_cast<size_t>(j)]);
+  row("(centroid)", m.centroid_track);
+  std::printf("Dim:        fixed 20x3x%d = %d, variability 20x4x%d = %d\n", W, tga::model_dimensionality(20, 3, W), W,
+              tga::model_dimensionality(20, 4, W));
+}
+
+void add_tga_commands(CLI::App& app, Action& action) {
+  {
+    auto* cmd = app.add_subcommand("beats", "Estimate beats from a dancer's motion and write a beat file");
+    auto in = std::make_shared<MotionInput>();
+    auto file = std::make_shared<std::string>(), out = std::make_shared<std::string>();
+    auto bar = std::make_shared<int>(4);
+    auto lo = std::make_shared<double>(60), hi = std::make_shared<double>(180);
+    cmd->add_option("MOTION", *file, "Motion file (.bvh, .csv, .json, music-to-dance folder)")->required();
+    cmd->add_option("-o,--output", *out, "Beat file to write (time<TAB>bar.beat per line)")->required();
+    cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->capture_default_str()->check(CLI::Range(1, 32));
+    cmd->add_option("--min-bpm", *lo, "Slowest tempo considered")->capture_default_str()->check(CLI::Range(20.0, 400.0));
+    cmd->add_option("--max-bpm", *hi, "Fastest tempo considered")->capture_default_str()->check(CLI::Range(20.0, 400.0));
+    in->add(cmd);
+    cmd->callback([=, &action] {
+      action = [=] {
+        if (*lo >= *hi) throw CLI::ValidationError("--min-bpm", "must be below --max-bpm");
+        const auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
+        const auto est = tga::estimate_beats_from_motion(m.tga20, *bar, *lo, *hi);
+        tga::write_file_atomic(*out, tga::format_beat_file(est.beats, *bar));
+        for (const auto& n : est.beats.notes) std::printf("%s\n", n.c_str());
+        std::printf("%zu beats, %.2f BPM, confidence %.2f -> %s\n", est.beats.times.size(), est.bpm, est.confidence, out->c_str());
+        return kExitOk;
+      };
+    });
+  }
+  {
+    auto* cmd = app.add_subcommand("analyze", "TGA analysis: metric classes, LDA, class spheres -> dance model (YAML)");
+    auto in = std::make_shared<MotionInput>();
+    auto beats = std::make_shared<BeatInput>();
+    auto file = std::make_shared<std::string>(), out = std::make_shared<std::string>(), style = std::make_shared<std::string>();
+    auto res = std::make_shared<std::string>("4");
+    auto bar = std::make_shared<int>(0);
+    cmd->add_option("MOTION", *file, "Motion file (.bvh, .csv, .json, music-to-dance folder)")->required();
+    beats->add(cmd);
+    cmd->add_option("--beats-per-bar", *bar, "Beats per bar (samba 2, Charleston 4)")->required()->check(CLI::Range(1, 32));
+    cmd->add_option("--resolution", *res, "Beat subdivisions: 1, 2, 4, 8 or all")->capture_default_str()
+        ->check(CLI::IsMember({"1", "2", "4", "8", "all"}));
+    cmd->add_option("--style", *style, "Style name stored in the model (default: the file name)");
+    cmd->add_option("-o,--output", *out, "Model file (.yaml); with --resolution all, NAME.rR.yaml per resolution")->required();
+    in->add(cmd);
+    cmd->callback([=, &action] {
+      action = [=] {
+        const auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
+        const tga::BeatList b = beats->load(m.tga20, *bar);
+        const std::string name = style->empty() ? fs::path(*file).stem().string() : *style;
+        const std::vector<int> rs = *res == "all" ? std::vector<int>{1, 2, 4, 8} : std::vector<int>{std::stoi(*res)};
+        for (int r : rs) {
+          const tga::MetricGrid grid = tga::make_metric_grid(b, *bar, r);
+          const tga::TgaModel model = tga::analyse_tga(m.tga20, grid, name);
+          const std::string path = rs.size() > 1 ? with_resolution(*out, r) : *out;
+          tga::write_file_atomic(path, tga::format_tga_model(model));
+          print_model_summary(model);
+          std::printf("-> %s\n", path.c_str());
+        }
+        return kExitOk;
+      };
+    });
+  }
+}
+
+}  // namespace ginga_cli
