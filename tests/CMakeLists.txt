@@ -8,10 +8,11 @@ set(GINGA_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Folder 
 add_executable(test_tga_io
   tga/test_bvh.cc tga/test_position_io.cc tga/test_skeleton_map.cc tga/test_shared_data.cc)
 # Everything else on the TGA library.
-add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc)
+add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/test_meter.cc
+  tga/test_beat_estimation.cc tga/test_analysis.cc)
 
 foreach(t test_tga_io test_tga)
-  target_link_libraries(${t} PRIVATE tga Catch2::Catch2WithMain)
+  target_link_libraries(${t} PRIVATE tga Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${t} PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}")
 endforeach()
