@@ -242,10 +242,10 @@ ReferenceDance make_reference_dance(const ReferenceDanceSpec& spec) {
   clip.frame_time = 1.0 / spec.frame_rate_hz;
   clip.frames = static_cast<int>(std::floor(spec.seconds * spec.frame_rate_hz + 1e-9)) + 1;
   clip.values.assign(static_cast<size_t>(clip.frames) * static_cast<size_t>(clip.skeleton.channel_count), 0.0);
+  size_t k = 0;  // hit interval holding t; t only grows
   for (int f = 0; f < clip.frames; ++f) {
     const double t = f * clip.frame_time;
     // Dance phase u in beats since the first downbeat (hit[1]).
-    size_t k = 0;
     while (k + 2 < hit.size() && hit[k + 1] <= t) ++k;
     const double u = (static_cast<double>(k) - 1.0) + (t - hit[k]) / (hit[k + 1] - hit[k]);
     const double bars = std::floor(u / bar);

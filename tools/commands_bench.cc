@@ -1,4 +1,5 @@
 // ginga bench: throughput figures, each against a baseline from the same run.
+#include <vector>
 #include <charconv>
 #include <chrono>
 #include <cstdio>
@@ -65,6 +66,40 @@ int bench_io(double seconds, double rate_hz, int repeats) {
   return kExitOk;
 }
 
+// TGA analysis at all four resolutions on ever longer dances: the cost per
+// hour must not grow with length. Baseline: projecting the same grids
+// (interpolating every joint at every grid point), the least any analysis does.
+int bench_analysis(double max_minutes) {
+  std::printf("bench analysis: reference samba at 100 Hz, resolutions 1, 2, 4 and 8, one core\n");
+  std::printf("  %8s %10s %12s %12s %14s %10s\n", "minutes", "frames", "analysis s", "baseline s", "s per hour", "x baseline");
+  for (double minutes = max_minutes / 4; minutes <= max_minutes + 1e-9; minutes *= 2) {
+    tga::ReferenceDanceSpec spec;
+    spec.seconds = 60 * minutes;
+    const auto dance = tga::make_reference_dance(spec);
+    const auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 0),
+                                             tga::builtin_skeleton_map("tga20"), "bench");
+    double t_analysis = 0, t_base = 0;
+    volatile double sink = 0;
+    std::vector<tga::Vec3> pose;
+    for (int r : {1, 2, 4, 8}) {
+      const auto grid = tga::make_metric_grid(dance.beats, dance.beats_per_bar, r);
+      auto t0 = std::chrono::steady_clock::now();
+      for (double t : grid.times) {
+        tga::positions_at(rec, t, pose);
+        sink = sink + pose[0].x();
+      }
+      t_base += seconds_since(t0);
+      t0 = std::chrono::steady_clock::now();
+      const auto model = tga::analyse_tga(rec, grid, "bench");
+      t_analysis += seconds_since(t0);
+      sink = sink + model.joints[0].classes[0].radius;
+    }
+    std::printf("  %8.1f %10d %12.3f %12.4f %14.3f %10.1f\n", minutes, rec.frames(), t_analysis, t_base, t_analysis * 60 / minutes,
+                t_analysis / t_base);
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app, Action& action) {
@@ -77,6 +112,10 @@ void add_bench_command(CLI::App& app, Action& action) {
   io->add_option("--rate", *rate, "Frame rate of the generated file (Hz)")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
   io->add_option("--repeats", *repeats, "Runs; the best is reported")->capture_default_str()->check(CLI::Range(1, 100));
   io->callback([=, &action] { action = [=] { return bench_io(*seconds, *rate, *repeats); }; });
+  auto* an = bench->add_subcommand("analysis", "TGA analysis (all resolutions) of 15, 30 and 60 minutes of motion");
+  auto minutes = std::make_shared<double>(60);
+  an->add_option("--minutes", *minutes, "Longest dance; also a quarter and half of it")->capture_default_str()->check(CLI::Range(1.0, 600.0));
+  an->callback([=, &action] { action = [=] { return bench_analysis(*minutes); }; });
 }
 
 }  // namespace ginga_cli
