@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <string>
 
+#include "tga/error.h"
+
 namespace test_util {
 
 // A fresh folder under the system temp dir for one test.
@@ -11,6 +13,17 @@ inline std::filesystem::path temp_dir(const std::string& name) {
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;
+}
+
+// The message of the InputError that f throws, or "no error".
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const tga::InputError& e) {
+    return e.what();
+  }
+  return "no error";
 }
 
 inline std::string shared_data(const std::string& rel) { return std::string(GINGA_SHARED_DATA) + "/" + rel; }

@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "tga/error.h"
+#include "tga/text_util.h"
 
 namespace tga {
 
@@ -14,7 +15,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
+using text::is_space;
 
 // Whitespace tokenizer that counts lines for CR, LF and CRLF alike.
 class Lexer {
@@ -78,12 +79,7 @@ class Lexer {
     return v;
   }
 
-  static bool parse_double(std::string_view t, double& v) {
-    if (!t.empty() && t.front() == '+') t.remove_prefix(1);
-    if (t.empty()) return false;
-    auto r = std::from_chars(t.data(), t.data() + t.size(), v);
-    return r.ec == std::errc() && r.ptr == t.data() + t.size() && std::isfinite(v);
-  }
+  static bool parse_double(std::string_view t, double& v) { return text::parse_number(t, v) && std::isfinite(v); }
 
  private:
   void skip_space() {
@@ -188,11 +184,6 @@ Eigen::Quaterniond axis_rotation(BvhChannel c, double deg) {
     case BvhChannel::Yrotation: return Eigen::Quaterniond(Eigen::AngleAxisd(a, Vec3::UnitY()));
     default: return Eigen::Quaterniond(Eigen::AngleAxisd(a, Vec3::UnitZ()));
   }
-}
-
-Vec3 to_z_up(const Vec3& v, UpAxis up) {
-  // A y-up file is rotated +90 degrees about x: (x, y, z) -> (x, -z, y).
-  return up == UpAxis::y ? Vec3(v.x(), -v.z(), v.y()) : v;
 }
 
 }  // namespace

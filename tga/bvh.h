@@ -57,7 +57,6 @@ void bvh_local_pose(const BvhSkeleton& skel, const double* values, BvhPose& pose
 // World positions of all joints in file units and axes.
 void bvh_world_positions(const BvhSkeleton& skel, const BvhPose& pose, std::vector<Vec3>& out);
 
-enum class UpAxis { y, z };
 // Samples the clip at k / rate_hz (rate_hz <= 0: the clip's own frames),
 // interpolating local rotations as quaternions (shortest arc) so Euler
 // wrap-arounds and bone lengths survive; converts to metres, z up.

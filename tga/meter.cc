@@ -6,23 +6,13 @@
 #include <cstdio>
 
 #include "tga/error.h"
+#include "tga/text_util.h"
 
 namespace tga {
 
 namespace {
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
-bool to_double(std::string_view t, double& v) {
-  if (!t.empty() && t.front() == '+') t.remove_prefix(1);
-  if (t.empty()) return false;
-  auto r = std::from_chars(t.data(), t.data() + t.size(), v);
-  return r.ec == std::errc() && r.ptr == t.data() + t.size();
-}
+using text::trim;
 
 // Beat-in-bar from a label: "3.1" (bar.beat) or "1" (beat); 0 if neither.
 int beat_in_bar(std::string_view label) {
@@ -60,7 +50,7 @@ BeatList parse_beat_file(const std::string& text, const std::string& src, std::o
     const std::string_view first = trim(line.substr(0, cut));
     const std::string_view label = cut == std::string_view::npos ? std::string_view() : trim(line.substr(cut + 1));
     double t;
-    if (!to_double(first, t)) {
+    if (!text::parse_number(first, t)) {
       if (!seen_data) {  // a header line ("time,label")
         seen_data = true;
         continue;

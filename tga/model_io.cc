@@ -1,12 +1,11 @@
 // The dance model file (YAML). Numbers carry 17 significant digits, so a
 // model reads back bit for bit.
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <cstdio>
 
 #include "tga/analysis.h"
 #include "tga/error.h"
+#include "tga/yaml_util.h"
 
 namespace tga {
 
@@ -40,13 +39,11 @@ void emit_topology(std::string& out, const JointTopology& t, const std::string& 
   }
 }
 
-int line_of(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
-
 struct Reader {
   const std::string& src;
   YAML::Node require(const YAML::Node& parent, const std::string& key, const std::string& field) const {
     const YAML::Node n = parent[key];
-    if (!n) throw InputError(src, line_of(parent), "missing field '" + field + "'");
+    if (!n) throw InputError(src, yaml_line(parent), "missing field '" + field + "'");
     return n;
   }
   template <typename T>
@@ -55,41 +52,41 @@ struct Reader {
     try {
       return n.as<T>();
     } catch (const YAML::Exception&) {
-      throw InputError(src, line_of(n), "field '" + field + "': expected " + (std::is_same_v<T, int> ? "an integer" : std::is_same_v<T, double> ? "a number" : "a string"));
+      throw InputError(src, yaml_line(n), "field '" + field + "': expected " + (std::is_same_v<T, int> ? "an integer" : std::is_same_v<T, double> ? "a number" : "a string"));
     }
   }
   double finite(const YAML::Node& parent, const std::string& key, const std::string& field) const {
     const double v = value<double>(parent, key, field);
-    if (!std::isfinite(v)) throw InputError(src, line_of(parent[key]), "field '" + field + "': not a finite number");
+    if (!std::isfinite(v)) throw InputError(src, yaml_line(parent[key]), "field '" + field + "': not a finite number");
     return v;
   }
 
   JointTopology topology(const YAML::Node& list, const std::string& field, int classes) const {
     if (!list.IsSequence() || static_cast<int>(list.size()) != classes)
-      throw InputError(src, line_of(list), "field '" + field + "': expected a list of " + std::to_string(classes) + " classes");
+      throw InputError(src, yaml_line(list), "field '" + field + "': expected a list of " + std::to_string(classes) + " classes");
     JointTopology t;
     t.classes.resize(static_cast<size_t>(classes));
     for (int m = 0; m < classes; ++m) {
       const YAML::Node e = list[static_cast<size_t>(m)];
       const std::string f = field + "[" + std::to_string(m) + "]";
-      if (value<int>(e, "class", f + ".class") != m) throw InputError(src, line_of(e), "field '" + f + ".class': expected " + std::to_string(m));
+      if (value<int>(e, "class", f + ".class") != m) throw InputError(src, yaml_line(e), "field '" + f + ".class': expected " + std::to_string(m));
       ClassSphere& c = t.classes[static_cast<size_t>(m)];
       c.points = value<int>(e, "points", f + ".points");
       c.kept = value<int>(e, "kept", f + ".kept");
       if (c.points < 0 || c.kept < 0 || c.kept > c.points)
-        throw InputError(src, line_of(e), "field '" + f + "': expected 0 <= kept <= points");
+        throw InputError(src, yaml_line(e), "field '" + f + "': expected 0 <= kept <= points");
       if (!c.present()) continue;
       c.radius = finite(e, "radius", f + ".radius");
-      if (c.radius < 0) throw InputError(src, line_of(e), "field '" + f + ".radius': negative");
+      if (c.radius < 0) throw InputError(src, yaml_line(e), "field '" + f + ".radius': negative");
       const YAML::Node cn = require(e, "centroid", f + ".centroid");
-      if (!cn.IsSequence() || cn.size() != 3) throw InputError(src, line_of(cn), "field '" + f + ".centroid': expected [x, y, z]");
+      if (!cn.IsSequence() || cn.size() != 3) throw InputError(src, yaml_line(cn), "field '" + f + ".centroid': expected [x, y, z]");
       for (int k = 0; k < 3; ++k) {
         try {
           c.centroid[k] = cn[static_cast<size_t>(k)].as<double>();
         } catch (const YAML::Exception&) {
-          throw InputError(src, line_of(cn), "field '" + f + ".centroid': expected numbers");
+          throw InputError(src, yaml_line(cn), "field '" + f + ".centroid': expected numbers");
         }
-        if (!std::isfinite(c.centroid[k])) throw InputError(src, line_of(cn), "field '" + f + ".centroid': not finite");
+        if (!std::isfinite(c.centroid[k])) throw InputError(src, yaml_line(cn), "field '" + f + ".centroid': not finite");
       }
     }
     return t;
@@ -120,29 +117,24 @@ std::string format_tga_model(const TgaModel& m) {
 }
 
 TgaModel parse_tga_model(const std::string& text, const std::string& src) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(src, e.mark.line + 1, "invalid YAML: " + e.msg);
-  }
+  const YAML::Node root = load_yaml(text, src);
   if (!root.IsMap()) throw InputError(src, 0, "not a ginga TGA model (expected a YAML map)");
   const Reader r{src};
   if (r.value<std::string>(root, "format", "format") != kFormat)
-    throw InputError(src, line_of(root["format"]), std::string("field 'format': expected '") + kFormat + "'");
+    throw InputError(src, yaml_line(root["format"]), std::string("field 'format': expected '") + kFormat + "'");
   const int version = r.value<int>(root, "version", "version");
   if (version != TgaModel::kSchemaVersion)
-    throw InputError(src, line_of(root["version"]), "model version " + std::to_string(version) + " is not supported (this ginga reads version " +
+    throw InputError(src, yaml_line(root["version"]), "model version " + std::to_string(version) + " is not supported (this ginga reads version " +
                                                         std::to_string(TgaModel::kSchemaVersion) + ")");
   TgaModel m;
   m.style = r.value<std::string>(root, "style", "style");
   m.beats_per_bar = r.value<int>(root, "beats_per_bar", "beats_per_bar");
   m.resolution = r.value<int>(root, "resolution", "resolution");
-  if (m.beats_per_bar < 1) throw InputError(src, line_of(root["beats_per_bar"]), "field 'beats_per_bar': expected >= 1");
+  if (m.beats_per_bar < 1) throw InputError(src, yaml_line(root["beats_per_bar"]), "field 'beats_per_bar': expected >= 1");
   if (m.resolution != 1 && m.resolution != 2 && m.resolution != 4 && m.resolution != 8)
-    throw InputError(src, line_of(root["resolution"]), "field 'resolution': expected 1, 2, 4 or 8");
+    throw InputError(src, yaml_line(root["resolution"]), "field 'resolution': expected 1, 2, 4 or 8");
   if (r.value<int>(root, "classes", "classes") != m.classes())
-    throw InputError(src, line_of(root["classes"]), "field 'classes': expected beats_per_bar * resolution = " + std::to_string(m.classes()));
+    throw InputError(src, yaml_line(root["classes"]), "field 'classes': expected beats_per_bar * resolution = " + std::to_string(m.classes()));
   const YAML::Node source = r.require(root, "source", "source");
   m.source = r.value<std::string>(source, "file", "source.file");
   m.source_bpm = r.finite(source, "bpm", "source.bpm");
@@ -151,7 +143,7 @@ TgaModel parse_tga_model(const std::string& text, const std::string& src) {
   for (int j = 1; j < kTga20JointCount; ++j) {
     const std::string name(tga20_name(j));
     m.segment_lengths[static_cast<size_t>(j)] = r.finite(seg, name, "segment_lengths_m." + name);
-    if (m.segment_lengths[static_cast<size_t>(j)] < 0) throw InputError(src, line_of(seg[name]), "field 'segment_lengths_m." + name + "': negative");
+    if (m.segment_lengths[static_cast<size_t>(j)] < 0) throw InputError(src, yaml_line(seg[name]), "field 'segment_lengths_m." + name + "': negative");
   }
   const YAML::Node joints = r.require(root, "joints", "joints");
   for (int j = 0; j < kTga20JointCount; ++j) {

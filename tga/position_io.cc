@@ -8,36 +8,15 @@
 #include <filesystem>
 
 #include "tga/error.h"
+#include "tga/text_util.h"
 
 namespace tga {
 
 namespace {
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string_view> split(std::string_view line, char sep) {
-  std::vector<std::string_view> out;
-  size_t start = 0;
-  for (size_t i = 0; i <= line.size(); ++i)
-    if (i == line.size() || line[i] == sep) {
-      out.push_back(trim(line.substr(start, i - start)));
-      start = i + 1;
-    }
-  return out;
-}
-
-bool to_double(std::string_view t, double& v) {
-  if (!t.empty() && t.front() == '+') t.remove_prefix(1);
-  if (t.empty()) return false;
-  auto r = std::from_chars(t.data(), t.data() + t.size(), v);
-  return r.ec == std::errc() && r.ptr == t.data() + t.size();
-}
-
-Vec3 to_z_up(const Vec3& v, UpAxis up) { return up == UpAxis::y ? Vec3(v.x(), -v.z(), v.y()) : v; }
+using text::parse_number;
+using text::split;
+using text::trim;
 
 void apply_units(Recording& rec, std::optional<LengthUnit> units, const std::string& what) {
   // positions hold source units here
@@ -131,7 +110,7 @@ Recording parse_position_csv(const std::string& text, const std::string& src, st
       throw InputError(src, ln, "expected " + std::to_string(header.size()) + " values, found " + std::to_string(cells.size()));
     double v;
     for (size_t c = 0; c < cells.size(); ++c) {
-      if (!to_double(cells[c], v) || !std::isfinite(v))
+      if (!parse_number(cells[c], v) || !std::isfinite(v))
         throw InputError(src, ln, "column '" + std::string(header[c]) + "': expected a finite number, found '" +
                                       std::string(cells[c].substr(0, 30)) + "'");
       if (c == 0) times.push_back(v);

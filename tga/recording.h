@@ -18,6 +18,11 @@ double metres_per_unit(LengthUnit unit);
 // 1.7 m in log ratio.
 LengthUnit guess_length_unit(double standing_height_source_units);
 
+// Up axis of a source file; ginga itself is z up.
+enum class UpAxis { y, z };
+// A y-up file is rotated +90 degrees about x: (x, y, z) -> (x, -z, y).
+inline Vec3 to_z_up(const Vec3& v, UpAxis up) { return up == UpAxis::y ? Vec3(v.x(), -v.z(), v.y()) : v; }
+
 // Where a recording came from; kept through conversion and resampling.
 struct SourceInfo {
   std::string path;

@@ -1,10 +1,9 @@
 #include "tga/skeleton_map.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 
 #include "tga/error.h"
+#include "tga/yaml_util.h"
 
 namespace tga {
 
@@ -153,8 +152,6 @@ joints:
 )",
 };
 
-int yaml_line(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
-
 std::string scalar(const YAML::Node& n, const std::string& src, const std::string& field) {
   if (!n.IsScalar() || n.Scalar().empty())
     throw InputError(src, yaml_line(n), field + ": expected a source joint name");
@@ -169,12 +166,7 @@ std::string_view strip_namespace(std::string_view s) {
 }  // namespace
 
 SkeletonMap parse_skeleton_map(const std::string& text, const std::string& src) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(src, e.mark.line + 1, "invalid YAML: " + e.msg);
-  }
+  const YAML::Node root = load_yaml(text, src);
   if (!root.IsMap()) throw InputError(src, 0, "expected a map with 'name' and 'joints'");
   SkeletonMap map;
   map.origin = src;

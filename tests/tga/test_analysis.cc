@@ -29,12 +29,7 @@ Recording reference_tga20(DanceStyle style, double variation, double seconds, Re
 }
 
 std::string model_error(const std::string& text) {
-  try {
-    parse_tga_model(text, "model.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return test_util::error_of([&] { parse_tga_model(text, "model.yaml"); });
 }
 
 std::string replace(std::string s, const std::string& from, const std::string& to) {

@@ -6,6 +6,7 @@
 #include "tga/error.h"
 #include "tga/reference_dancer.h"
 #include "tga/skeleton_map.h"
+#include "test_util.h"
 
 using namespace tga;
 
@@ -39,12 +40,7 @@ std::vector<Vec3> world(const BvhClip& clip, int frame) {
 }
 
 std::string expect_error(const std::string& text) {
-  try {
-    parse_bvh(text, "bad.bvh");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return test_util::error_of([&] { parse_bvh(text, "bad.bvh"); });
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include "test_util.h"
 #include "tga/error.h"
 #include "tga/meter.h"
 
@@ -7,21 +8,11 @@ using namespace tga;
 
 namespace {
 std::string beat_error(const std::string& text, std::optional<double> downbeat = std::nullopt) {
-  try {
-    parse_beat_file(text, "beats.txt", downbeat);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return test_util::error_of([&] { parse_beat_file(text, "beats.txt", downbeat); });
 }
 
 std::string validate_error(const BeatList& b, int bar, double t0, double t1) {
-  try {
-    validate_beats(b, bar, t0, t1);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return test_util::error_of([&] { validate_beats(b, bar, t0, t1); });
 }
 }  // namespace
 

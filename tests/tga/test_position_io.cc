@@ -21,12 +21,7 @@ Recording line_motion(int frames, double rate) {
 }
 
 std::string csv_error(const std::string& text) {
-  try {
-    parse_position_csv(text, "bad.csv", std::nullopt, std::nullopt);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return test_util::error_of([&] { parse_position_csv(text, "bad.csv", std::nullopt, std::nullopt); });
 }
 }  // namespace
 
@@ -111,12 +106,7 @@ TEST_CASE("Malformed music-to-dance JSON is a clear error", "[json]") {
   const auto dir = test_util::temp_dir("m2d-bad");
   auto err = [&](const std::string& text) {
     std::ofstream(dir / "skeletons.json") << text;
-    try {
-      read_music_to_dance_json((dir / "skeletons.json").string(), std::nullopt);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return test_util::error_of([&] { read_music_to_dance_json((dir / "skeletons.json").string(), std::nullopt); });
   };
   CHECK_THAT(err("{\"skeletons\": [1, 2"), Catch::Contains("invalid JSON"));
   CHECK_THAT(err("{\"frames\": []}"), Catch::Contains("'skeletons'"));

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include "test_util.h"
 #include "tga/error.h"
 #include "tga/skeleton_map.h"
 
@@ -17,12 +18,7 @@ std::string full_map(const std::string& override_line = "") {
 }
 
 std::string map_error(const std::string& text) {
-  try {
-    parse_skeleton_map(text, "map.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return test_util::error_of([&] { parse_skeleton_map(text, "map.yaml"); });
 }
 
 std::vector<std::string> names_of(const SkeletonMap& m, const std::string& prefix = "") {
