@@ -9,7 +9,8 @@ add_executable(test_tga_io
   tga/test_bvh.cc tga/test_position_io.cc tga/test_skeleton_map.cc tga/test_shared_data.cc)
 # Everything else on the TGA library.
 add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/test_meter.cc
-  tga/test_beat_estimation.cc tga/test_analysis.cc)
+  tga/test_beat_estimation.cc tga/test_analysis.cc tga/test_spline.cc tga/test_synthesis.cc
+  tga/test_evaluation.cc tga/test_experiment.cc)
 
 foreach(t test_tga_io test_tga)
   target_link_libraries(${t} PRIVATE tga Catch2::Catch2WithMain nlohmann_json::nlohmann_json)

@@ -80,6 +80,33 @@ JointTopology summarise_classes(const std::vector<Vec3>& x, const std::vector<in
   return t;
 }
 
+GridProjection project_on_grid(const Recording& rec, const MetricGrid& grid) {
+  const size_t q = grid.times.size();
+  const int W = grid.classes();
+  GridProjection out;
+  for (auto& c : out.joints) c.resize(q);
+  out.centroid.resize(q);
+  out.centroid_absolute.resize(q);
+  std::vector<Vec3> pose;
+  for (size_t i = 0; i < q; ++i) {
+    positions_at(rec, grid.times[i], pose);
+    Vec3 c = Vec3::Zero();
+    for (const Vec3& p : pose) c += p;
+    c /= kTga20JointCount;
+    out.centroid_absolute[i] = c;
+    for (int j = 0; j < kTga20JointCount; ++j) out.joints[static_cast<size_t>(j)][i] = pose[static_cast<size_t>(j)] - c;
+  }
+  // The centroid track relative to each cycle's own mean, so travel across
+  // the floor does not smear the classes.
+  for (int c = 0; c < grid.cycles; ++c) {
+    Vec3 m = Vec3::Zero();
+    for (int k = 0; k < W; ++k) m += out.centroid_absolute[static_cast<size_t>(c * W + k)];
+    m /= W;
+    for (int k = 0; k < W; ++k) out.centroid[static_cast<size_t>(c * W + k)] = out.centroid_absolute[static_cast<size_t>(c * W + k)] - m;
+  }
+  return out;
+}
+
 TgaModel analyse_tga(const Recording& rec, const MetricGrid& grid, const std::string& style) {
   if (rec.joints() != kTga20JointCount) throw InputError(rec.source.path, 0, "analysis needs a TGA-20 recording");
   if (grid.cycles == 0) throw InputError(rec.source.path, 0, "the beats give no complete cycle");
@@ -96,30 +123,12 @@ TgaModel analyse_tga(const Recording& rec, const MetricGrid& grid, const std::st
   const auto lengths = tga20_segment_lengths(rec);
   for (int j = 1; j < kTga20JointCount; ++j) model.segment_lengths[static_cast<size_t>(j)] = lengths[static_cast<size_t>(j)].mean;
 
-  const size_t q = grid.times.size();
+  const GridProjection p = project_on_grid(rec, grid);
+  for (const Vec3& c : p.centroid_absolute) model.centroid_height += c.z() / static_cast<double>(p.centroid_absolute.size());
   const int W = grid.classes();
-  std::array<std::vector<Vec3>, kTga20JointCount> clouds;
-  for (auto& c : clouds) c.resize(q);
-  std::vector<Vec3> centroid(q), pose;
-  for (size_t i = 0; i < q; ++i) {
-    positions_at(rec, grid.times[i], pose);
-    Vec3 c = Vec3::Zero();
-    for (const Vec3& p : pose) c += p;
-    c /= kTga20JointCount;
-    centroid[i] = c;
-    for (int j = 0; j < kTga20JointCount; ++j) clouds[static_cast<size_t>(j)][i] = pose[static_cast<size_t>(j)] - c;
-  }
-  // The centroid track relative to each cycle's own mean, so travel across
-  // the floor does not smear the classes.
-  for (int c = 0; c < grid.cycles; ++c) {
-    Vec3 m = Vec3::Zero();
-    for (int k = 0; k < W; ++k) m += centroid[static_cast<size_t>(c * W + k)];
-    m /= W;
-    for (int k = 0; k < W; ++k) centroid[static_cast<size_t>(c * W + k)] -= m;
-  }
   for (int j = 0; j < kTga20JointCount; ++j)
-    model.joints[static_cast<size_t>(j)] = summarise_classes(clouds[static_cast<size_t>(j)], grid.metric_class, W);
-  model.centroid_track = summarise_classes(centroid, grid.metric_class, W);
+    model.joints[static_cast<size_t>(j)] = summarise_classes(p.joints[static_cast<size_t>(j)], grid.metric_class, W);
+  model.centroid_track = summarise_classes(p.centroid, grid.metric_class, W);
   return model;
 }
 

@@ -31,6 +31,7 @@ struct TgaModel {
   int resolution = 0;
   double source_bpm = 0;
   int cycles = 0;
+  double centroid_height = 0;  // mean height of the body centroid (m), to stand synthesized dances on the floor
   std::string source;  // the recording analysed
   // Segment lengths: [j] is the bone from tga20_parent(j) to j (mean over
   // the recording), [0] unused.
@@ -55,6 +56,16 @@ std::vector<int> lda_predict(const std::vector<Vec3>& points, const std::vector<
 // Discards the points LDA assigns to another class, then summarises each
 // class as centroid + radius; classes left empty are dropped.
 JointTopology summarise_classes(const std::vector<Vec3>& points, const std::vector<int>& labels, int classes);
+
+// Every TGA-20 joint relative to the body centroid at every grid point
+// (positions interpolated at the exact times), and the centroid itself
+// relative to its mean over each cycle.
+struct GridProjection {
+  std::array<std::vector<Vec3>, kTga20JointCount> joints;
+  std::vector<Vec3> centroid;
+  std::vector<Vec3> centroid_absolute;
+};
+GridProjection project_on_grid(const Recording& tga20, const MetricGrid& grid);
 
 // The whole analysis of a TGA-20 recording on a metric grid whose points
 // must lie inside the recording.

@@ -102,7 +102,8 @@ std::string format_tga_model(const TgaModel& m) {
   out += "style: " + quoted(m.style) + "\n";
   out += "beats_per_bar: " + std::to_string(m.beats_per_bar) + "\nresolution: " + std::to_string(m.resolution) +
          "\nclasses: " + std::to_string(m.classes()) + "\n";
-  out += "source: {file: " + quoted(m.source) + ", bpm: " + num(m.source_bpm) + ", cycles: " + std::to_string(m.cycles) + "}\n";
+  out += "source: {file: " + quoted(m.source) + ", bpm: " + num(m.source_bpm) + ", cycles: " + std::to_string(m.cycles) +
+         ", centroid_height_m: " + num(m.centroid_height) + "}\n";
   out += "segment_lengths_m:\n";
   for (int j = 1; j < kTga20JointCount; ++j)
     out += "  " + std::string(tga20_name(j)) + ": " + num(m.segment_lengths[static_cast<size_t>(j)]) + "\n";
@@ -139,6 +140,7 @@ TgaModel parse_tga_model(const std::string& text, const std::string& src) {
   m.source = r.value<std::string>(source, "file", "source.file");
   m.source_bpm = r.finite(source, "bpm", "source.bpm");
   m.cycles = r.value<int>(source, "cycles", "source.cycles");
+  m.centroid_height = r.finite(source, "centroid_height_m", "source.centroid_height_m");
   const YAML::Node seg = r.require(root, "segment_lengths_m", "segment_lengths_m");
   for (int j = 1; j < kTga20JointCount; ++j) {
     const std::string name(tga20_name(j));

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 
+#include "tga/experiment.h"
 #include "tga/tga.h"
 
 namespace ginga_cli {
@@ -16,11 +17,17 @@ using Action = std::function<int()>;
 
 void add_motion_commands(CLI::App& app, Action& action);  // info, convert, reference
 void add_tga_commands(CLI::App& app, Action& action);     // beats, analyze
+void add_synth_commands(CLI::App& app, Action& action);   // synth, eval, experiment
 void add_demo_command(CLI::App& app, Action& action);     // demo
 void add_bench_command(CLI::App& app, Action& action);    // bench io, bench analysis
 
 // Reports shared by several commands.
 void print_import_summary(const tga::ImportedMotion& m, bool show_map);
 void print_model_summary(const tga::TgaModel& model);
+// The experiment with its table and figures written to dir (also run by the demo).
+int run_experiment_command(const tga::Recording& tga20, const tga::BeatList& beats, int beats_per_bar,
+                           const tga::ExperimentSpec& spec, const std::string& dir);
+// A recording as CSV or BVH (TGA-20 only), by the file's extension.
+void write_motion(const tga::Recording& rec, const std::string& path, bool tga20 = true);
 
 }  // namespace ginga_cli

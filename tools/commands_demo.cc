@@ -18,7 +18,7 @@ void add_demo_command(CLI::App& app, Action& action) {
       fs::create_directories(*dir);
       tga::ReferenceDanceSpec spec;
       spec.style = tga::DanceStyle::samba;
-      spec.seconds = 20;
+      spec.seconds = 30;
       spec.seed = *seed;
       const auto dance = tga::make_reference_dance(spec);
       const std::string bvh = (fs::path(*dir) / "samba.bvh").string(), beats = (fs::path(*dir) / "samba.beats.txt").string();
@@ -55,7 +55,12 @@ void add_demo_command(CLI::App& app, Action& action) {
       }
       std::printf("estimated %.2f BPM (true %.0f), confidence %.2f, %d of %zu beats within a quarter beat, mean offset %+.1f ms\n",
                   est.bpm, dance.bpm, est.confidence, matched, est.beats.times.size(), matched ? 1000 * offset / matched : 0.0);
-      return kExitOk;
+
+      std::printf("\n== 5. the paper's experiment (Table 2, Figs. 6 and 11) on the reference samba\n");
+      tga::ExperimentSpec es;
+      es.style = "samba (reference)";
+      es.seed = *seed;
+      return run_experiment_command(m.tga20, b, dance.beats_per_bar, es, (fs::path(*dir) / "experiment").string());
     };
   });
 }

@@ -38,9 +38,6 @@ void print_import_summary(const tga::ImportedMotion& m, bool show_map) {
   }
 }
 
-namespace {
-
-// Writes a TGA-20 (or any) recording as CSV or BVH, by extension.
 void write_motion(const tga::Recording& rec, const std::string& out, bool tga20) {
   const std::string ext = lower_extension(out);
   if (ext == ".csv") {
@@ -54,8 +51,6 @@ void write_motion(const tga::Recording& rec, const std::string& out, bool tga20)
     throw tga::InputError(out, 0, "unknown output format '" + ext + "' (expected .csv or .bvh)");
   }
 }
-
-}  // namespace
 
 void add_motion_commands(CLI::App& app, Action& action) {
   {

@@ -145,6 +145,7 @@ TEST_CASE("The model file round-trips exactly", "[analysis]") {
   CHECK(b.resolution == a.resolution);
   CHECK(b.source_bpm == a.source_bpm);
   CHECK(b.cycles == a.cycles);
+  CHECK(b.centroid_height == a.centroid_height);
   CHECK(b.segment_lengths == a.segment_lengths);
   for (int j = 0; j <= kTga20JointCount; ++j) {
     const JointTopology& ta = j < kTga20JointCount ? a.joints[static_cast<size_t>(j)] : a.centroid_track;

@@ -1,0 +1,61 @@
+#include <catch2/catch.hpp>
+
+#include "tga/experiment.h"
+#include "tga/figures.h"
+#include "tga/reference_dancer.h"
+#include "tga/skeleton_map.h"
+
+using namespace tga;
+
+namespace {
+ExperimentResult experiment_on(DanceStyle style, int runs = 5) {
+  ReferenceDanceSpec spec;
+  spec.style = style;
+  spec.seconds = 30;
+  const auto d = make_reference_dance(spec);
+  const Recording rec = apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+  ExperimentSpec es;
+  es.runs = runs;
+  es.style = std::string(dance_style_name(style));
+  return run_experiment(rec, d.beats, d.beats_per_bar, es);
+}
+
+const ExperimentRow& row(const ExperimentResult& e, const std::string& name) {
+  for (const auto& r : e.rows)
+    if (r.name == name) return r;
+  FAIL("no row " << name);
+  return e.rows.front();
+}
+}  // namespace
+
+TEST_CASE("The paper's trends on the reference samba and Charleston", "[experiment]") {
+  for (DanceStyle style : {DanceStyle::samba, DanceStyle::charleston}) {
+    const ExperimentResult e = experiment_on(style);
+    INFO(experiment_markdown(e));
+    REQUIRE(e.rows.size() == 9);
+    CHECK(e.frames == 1500);
+    CHECK(row(e, "Fixed-4").r.mean > row(e, "Fixed-1").r.mean);
+    for (int res : {1, 2, 4, 8}) {
+      const std::string n = std::to_string(res);
+      CHECK(row(e, "Variability-" + n).v_mm2.mean > row(e, "Fixed-" + n).v_mm2.mean);
+      CHECK(row(e, "Variability-" + n).v_mm2.mean < row(e, "Original").v_mm2.mean);  // far below the capture's own
+    }
+    // Similarity saturates at quarter-beat resolution.
+    CHECK(row(e, "Fixed-8").r.mean - row(e, "Fixed-4").r.mean <= 0.02);
+    CHECK(row(e, "Variability-8").r.mean - row(e, "Variability-4").r.mean <= 0.02);
+    CHECK(row(e, "Fixed-4").dim == model_dimensionality(20, 3, e.beats_per_bar * 4));
+    CHECK(row(e, "Fixed-1").r.std == 0);
+  }
+}
+
+TEST_CASE("The experiment is reproducible and writes its tables and figures", "[experiment]") {
+  const ExperimentResult a = experiment_on(DanceStyle::samba, 2), b = experiment_on(DanceStyle::samba, 2);
+  CHECK(experiment_json(a) == experiment_json(b));
+  const std::string md = experiment_markdown(a), csv = experiment_csv(a);
+  CHECK_THAT(md, Catch::Contains("| Fixed-4 |") && Catch::Contains("0.13N") && Catch::Contains("20x3x8 = 480"));
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 10);
+  const Figure f = trajectory_figure(a);
+  CHECK(f.png.substr(1, 3) == "PNG");
+  CHECK(f.png.size() > 20000);
+  CHECK_THAT(f.svg, Catch::Contains("<svg"));
+}

@@ -1,0 +1,206 @@
+// synth, eval, experiment.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <unistd.h>
+
+#include "tga/experiment.h"
+#include "tga/figures.h"
+#include "tools/beat_input.h"
+#include "tools/commands.h"
+#include "tools/motion_input.h"
+
+namespace ginga_cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+void print_metric_pair(const char* name, double a, double b, const char* unit) {
+  std::printf("  %-34s %12.4f %12.4f  %s\n", name, a, b, unit);
+}
+
+}  // namespace
+
+int run_experiment_command(const tga::Recording& rec, const tga::BeatList& beats, int bar, const tga::ExperimentSpec& spec,
+                           const std::string& dir) {
+  const auto t0 = std::chrono::steady_clock::now();
+  fs::create_directories(dir);
+  const bool tty = isatty(fileno(stderr));
+  const tga::ExperimentResult e = tga::run_experiment(rec, beats, bar, spec, [tty](int done, int total) {
+    if (tty) std::fprintf(stderr, "\rexperiment: %3d/%d syntheses%s", done, total, done == total ? "\n" : "");
+    else if (done % 10 == 0 || done == total) std::fprintf(stderr, "experiment: %d/%d syntheses\n", done, total);
+  });
+  const std::string md = tga::experiment_markdown(e);
+  const fs::path d(dir);
+  tga::write_file_atomic((d / "table2.md").string(), md);
+  tga::write_file_atomic((d / "table2.csv").string(), tga::experiment_csv(e));
+  tga::write_file_atomic((d / "table2.json").string(), tga::experiment_json(e));
+  const tga::Figure fig11 = tga::trajectory_figure(e);
+  tga::write_file_atomic((d / "fig11_trajectories.png").string(), fig11.png);
+  tga::write_file_atomic((d / "fig11_trajectories.svg").string(), fig11.svg);
+  const tga::MetricGrid grid4 = tga::make_metric_grid(beats, bar, 4);
+  const tga::Figure fig6 = tga::point_cloud_figure(
+      rec, grid4, tga::kRightWrist, "right wrist (joint 19) point cloud per metric class, " + spec.style + ", resolution 4 (W = " + std::to_string(bar * 4) + ")");
+  tga::write_file_atomic((d / "fig6_point_cloud.png").string(), fig6.png);
+  tga::write_file_atomic((d / "fig6_point_cloud.svg").string(), fig6.svg);
+  std::printf("%s\n", md.c_str());
+  std::printf("captured v over the compared window: %.2f mm^2\n", e.captured_v_mm2);
+  std::printf("wrote %s/{table2.md,table2.csv,table2.json,fig11_trajectories.png,fig11_trajectories.svg,fig6_point_cloud.png,fig6_point_cloud.svg}\n",
+              dir.c_str());
+  std::printf("experiment wall time: %.2f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return kExitOk;
+}
+
+void add_synth_commands(CLI::App& app, Action& action) {
+  {
+    auto* cmd = app.add_subcommand("synth", "Synthesize a dance from a TGA model, re-timed to a tempo or a beat list");
+    auto model_path = std::make_shared<std::string>(), out = std::make_shared<std::string>(), beats = std::make_shared<std::string>();
+    auto seconds = std::make_shared<double>(0), bpm = std::make_shared<double>(0), downbeat = std::make_shared<double>(NAN);
+    auto cycles = std::make_shared<int>(0);
+    auto variability = std::make_shared<bool>(false);
+    auto seed = std::make_shared<uint64_t>(1);
+    cmd->add_option("MODEL", *model_path, "TGA model (.yaml) from ginga analyze")->required()->check(CLI::ExistingFile);
+    auto* s = cmd->add_option("--seconds", *seconds, "Length in seconds")->check(CLI::Range(0.1, 36000.0));
+    auto* c = cmd->add_option("--cycles", *cycles, "Length in cycles (bars)")->check(CLI::Range(1, 1000000));
+    s->excludes(c);
+    auto* b = cmd->add_option("--bpm", *bpm, "Tempo (default: the model's source tempo)")->check(CLI::Range(10.0, 400.0));
+    auto* f = cmd->add_option("--beats", *beats, "Beat list to dance to (a new piece of music)")->check(CLI::ExistingFile);
+    b->excludes(f);
+    cmd->add_option("--downbeat", *downbeat, "With --beats: time of a downbeat, if the file has no labels");
+    cmd->add_flag("--variability", *variability, "Key-poses drawn inside the spheres (default: fixed, the centroids)");
+    cmd->add_option("--seed", *seed, "Seed of the variability draws")->capture_default_str();
+    cmd->add_option("-o,--output", *out, "Output: .csv or .bvh (100 Hz, TGA-20)")->required();
+    cmd->callback([=, &action] {
+      action = [=] {
+        const tga::TgaModel model = tga::load_tga_model(*model_path);
+        const int B = model.beats_per_bar;
+        tga::BeatList target;
+        if (!beats->empty()) {
+          target = tga::read_beat_file(*beats, std::isnan(*downbeat) ? std::nullopt : std::optional<double>(*downbeat));
+          const int have = tga::make_metric_grid(target, B, 1).cycles;
+          int want = *cycles > 0 ? *cycles : have;
+          if (*seconds > 0) {
+            want = 0;
+            const double start = target.times[static_cast<size_t>(target.downbeat)];
+            while (want < have && target.times[static_cast<size_t>(target.downbeat + want * B)] < start + *seconds) ++want;
+          }
+          if (want > have || want == 0)
+            throw tga::InputError(*beats, 0, "holds " + std::to_string(have) + " complete cycles of " + std::to_string(B) + " beats; " +
+                                                 std::to_string(want) + " asked for");
+          target.times.resize(static_cast<size_t>(target.downbeat + want * B + 1));
+        } else {
+          const double tempo = *bpm > 0 ? *bpm : model.source_bpm;
+          const int n = *cycles > 0 ? *cycles
+                                    : std::max(1, static_cast<int>(std::ceil((*seconds > 0 ? *seconds : 15.0) * tempo / 60.0 / B - 1e-9)));
+          target = tga::beats_for_cycles(tempo, B, n);
+        }
+        const tga::MetricGrid grid = tga::make_metric_grid(target, B, model.resolution);
+        tga::SynthesisOptions opt;
+        opt.variability = *variability;
+        opt.seed = *seed;
+        const tga::KeyPoses keys = tga::synthesize_key_poses(model, grid, opt);
+        tga::Recording dance = tga::interpolate_key_poses(keys, model);
+        if (*seconds > 0 && beats->empty()) {
+          const int frames = std::min(dance.frames(), static_cast<int>(std::lround(*seconds * 100)) + 1);
+          dance.positions.resize(static_cast<size_t>(frames) * tga::kTga20JointCount);
+        }
+        write_motion(dance, *out);
+        std::printf("%s: %d cycles at %.2f BPM, resolution %d (W = %d), %s, seed %llu\n", model.style.c_str(), grid.cycles, grid.mean_bpm(),
+                    model.resolution, model.classes(), *variability ? "variability" : "fixed key-poses",
+                    static_cast<unsigned long long>(*seed));
+        if (keys.bridged_classes) std::printf("bridged %d dropped classes from their neighbours\n", keys.bridged_classes);
+        if (*variability) {
+          std::string per;
+          for (int n : keys.forced_per_cycle) per += " " + std::to_string(n);
+          std::printf("forced joints: %d in all (per cycle:%s)\n", keys.forced, per.c_str());
+        }
+        std::printf("wrote %s: %d frames at 100 Hz, %.2f s\n", out->c_str(), dance.frames(), (dance.frames() - 1) / 100.0);
+        return kExitOk;
+      };
+    });
+  }
+  {
+    auto* cmd = app.add_subcommand("eval", "Score a synthesized dance against a captured one (r, v, e_i, BAS, PFC, Dim, Reduction)");
+    auto in = std::make_shared<MotionInput>();
+    auto bi = std::make_shared<BeatInput>();
+    auto captured = std::make_shared<std::string>(), synth = std::make_shared<std::string>(), model_path = std::make_shared<std::string>();
+    auto bar = std::make_shared<int>(0);
+    cmd->add_option("CAPTURED", *captured, "Captured motion")->required();
+    cmd->add_option("SYNTHESIZED", *synth, "Synthesized motion (e.g. from ginga synth)")->required();
+    bi->add(cmd);
+    cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->required()->check(CLI::Range(1, 32));
+    cmd->add_option("--model", *model_path, "The TGA model behind the synthesis: adds Dim and Reduction")->check(CLI::ExistingFile);
+    in->add(cmd);
+    cmd->callback([=, &action] {
+      action = [=] {
+        const auto cap = tga::import_motion(*captured, in->options(100)).tga20;
+        const auto syn = tga::import_motion(*synth, in->options(100)).tga20;
+        const tga::BeatList beats = bi->load(cap, *bar);
+        const double t0 = std::max(tga::frame_time(cap, 0), tga::frame_time(syn, 0));
+        const double t1 = std::min(tga::frame_time(cap, cap.frames() - 1), tga::frame_time(syn, syn.frames() - 1));
+        const int n = static_cast<int>(std::floor((t1 - t0) * 100 + 1e-9)) + 1;
+        if (n < 10) throw tga::InputError(*synth, 0, "does not overlap the captured recording in time");
+        const auto ca = tga::excerpt(cap, t0, n, false), sa = tga::excerpt(syn, t0, n, false);
+        const auto cr = tga::normalize_to_centroid(ca).relative, sr = tga::normalize_to_centroid(sa).relative;
+        std::vector<double> bounds, music;
+        for (size_t i = static_cast<size_t>(beats.downbeat); i < beats.times.size(); i += static_cast<size_t>(*bar))
+          if (beats.times[i] >= t0 - 1e-9 && beats.times[i] <= t1 + 1e-9) bounds.push_back(beats.times[i]);
+        for (double b : beats.times)
+          if (b >= t0 - 1e-9 && b <= t1 + 1e-9) music.push_back(b);
+        std::array<double, tga::kTga20JointCount> lengths{};
+        const auto seg = tga::tga20_segment_lengths(cap);
+        for (int j = 1; j < tga::kTga20JointCount; ++j) lengths[static_cast<size_t>(j)] = seg[static_cast<size_t>(j)].mean;
+        std::printf("compared: %.3f to %.3f s (%d frames at 100 Hz), %zu cycles, %zu beats\n", t0, t1, n, bounds.size() ? bounds.size() - 1 : 0,
+                    music.size());
+        std::printf("  similarity r (Eq. 7, centroid-relative)   %.4f\n", tga::similarity_r(sr, cr, n));
+        std::printf("  %-34s %12s %12s\n", "", "captured", "synthesized");
+        if (bounds.size() >= 3)
+          print_metric_pair("v, variance across cycles (Eq. 8)", tga::cycle_variance_mm2(cr, bounds), tga::cycle_variance_mm2(sr, bounds), "mm^2");
+        print_metric_pair("e_i, body size error (Eq. 11)", tga::interpolation_error_percent(ca, lengths),
+                          tga::interpolation_error_percent(sa, lengths), "%");
+        const auto bc = tga::beat_alignment(tga::motion_beats(ca), music), bs = tga::beat_alignment(tga::motion_beats(sa), music);
+        print_metric_pair("BAS, FACT (over motion beats)", bc.fact, bs.fact, "sigma 50 ms");
+        print_metric_pair("BAS, Bailando (over music beats)", bc.bailando, bs.bailando, "sigma 50 ms");
+        print_metric_pair("PFC (EDGE, x 10^4, lower is better)", tga::physical_foot_contact(ca), tga::physical_foot_contact(sa), "");
+        if (!model_path->empty()) {
+          const tga::TgaModel m = tga::load_tga_model(*model_path);
+          for (int S : {3, 4})
+            std::printf("  Dim %s: 20x%dx%d = %d, Reduction %.3f x N = %.0f\n", S == 3 ? "fixed" : "variability", S, m.classes(),
+                        tga::model_dimensionality(20, S, m.classes()), tga::reduction_factor(S, m.classes()),
+                        tga::reduction_factor(S, m.classes()) * n);
+        }
+        return kExitOk;
+      };
+    });
+  }
+  {
+    auto* cmd = app.add_subcommand("experiment", "The paper's Table 2 and Figs. 6 and 11 for a recording");
+    auto in = std::make_shared<MotionInput>();
+    auto bi = std::make_shared<BeatInput>();
+    auto file = std::make_shared<std::string>(), dir = std::make_shared<std::string>();
+    auto bar = std::make_shared<int>(0);
+    auto spec = std::make_shared<tga::ExperimentSpec>();
+    cmd->add_option("MOTION", *file, "Captured motion")->required();
+    bi->add(cmd);
+    cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->required()->check(CLI::Range(1, 32));
+    cmd->add_option("--seconds", spec->seconds, "Compared length")->capture_default_str()->check(CLI::Range(2.0, 3600.0));
+    cmd->add_option("--runs", spec->runs, "Syntheses per parameterization")->capture_default_str()->check(CLI::Range(1, 1000));
+    cmd->add_option("--seed", spec->seed, "First seed (runs use seed .. seed + runs - 1)")->capture_default_str();
+    cmd->add_option("--style", spec->style, "Style name (default: the file name)");
+    cmd->add_option("-o,--output-dir", *dir, "Folder for the table and figures")->required();
+    in->add(cmd);
+    cmd->callback([=, &action] {
+      action = [=] {
+        const auto m = tga::import_motion(*file, in->options(100));
+        const tga::BeatList beats = bi->load(m.tga20, *bar);
+        tga::ExperimentSpec s = *spec;
+        if (s.style.empty()) s.style = fs::path(*file).stem().string();
+        return run_experiment_command(m.tga20, beats, *bar, s, *dir);
+      };
+    });
+  }
+}
+
+}  // namespace ginga_cli
