@@ -62,12 +62,15 @@ void bvh_world_positions(const BvhSkeleton& skel, const BvhPose& pose, std::vect
 // wrap-arounds and bone lengths survive; converts to metres, z up.
 Recording bvh_to_recording(const BvhClip& clip, double metres_per_unit, UpAxis up, double rate_hz);
 
-// Encodes a TGA-20 recording as a BVH clip (centimetres, y up). Bones get
-// their mean length; rotations are derived from bone directions. Joints
-// with several children (root, neck) take the frame their children span.
+// Encodes a TGA-20 recording as a BVH clip (centimetres, y up). Rotations
+// are derived from bone directions (joints with several children, root and
+// neck, take the frame their children span); the rest pose has the mean
+// bone lengths, and every joint also carries position channels (which
+// replace the OFFSET, as Bandai's files do) for what rotations cannot say:
+// bones that stretch, a pelvis that is not rigid. Decoding is exact.
 struct Tga20BvhEncoding {
   BvhClip clip;
-  double max_position_error = 0;  // metres, after decoding again
+  double max_position_error = 0;  // metres, after decoding again (rounding only)
 };
 Tga20BvhEncoding encode_tga20_bvh(const Recording& tga20);
 
@@ -75,8 +78,9 @@ Tga20BvhEncoding encode_tga20_bvh(const Recording& tga20);
 // tga20_name(); root with 6 channels, the others with 3 (ZXY); End Sites on
 // toes, head and fingers. Offsets in file units and axes, per joint from its
 // TGA-20 parent (offsets[0] unused); end_sites[j] for the three leaf kinds.
+// position_channels: the non-root joints get 6 channels instead of 3.
 BvhSkeleton tga20_bvh_skeleton(const std::array<Vec3, kTga20JointCount>& offsets,
-                               const std::array<Vec3, kTga20JointCount>& end_sites);
+                               const std::array<Vec3, kTga20JointCount>& end_sites, bool position_channels = false);
 
 // Rotation of the ZXY channel order (R = Rz Rx Ry), degrees; and its inverse.
 Eigen::Matrix3d rotation_zxy_deg(const Vec3& zxy_deg);

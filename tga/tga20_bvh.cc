@@ -45,7 +45,7 @@ Eigen::Matrix3d min_rotation(const Vec3& a, const Vec3& b) {
 }  // namespace
 
 BvhSkeleton tga20_bvh_skeleton(const std::array<Vec3, kTga20JointCount>& offsets,
-                               const std::array<Vec3, kTga20JointCount>& end_sites) {
+                               const std::array<Vec3, kTga20JointCount>& end_sites, bool position_channels) {
   using C = BvhChannel;
   BvhSkeleton skel;
   std::array<int, kTga20JointCount> at{};
@@ -54,9 +54,9 @@ BvhSkeleton tga20_bvh_skeleton(const std::array<Vec3, kTga20JointCount>& offsets
     jt.name = std::string(tga20_name(j));
     jt.parent = j == kRoot ? -1 : at[static_cast<size_t>(tga20_parent(j))];
     jt.offset = j == kRoot ? Vec3::Zero() : offsets[static_cast<size_t>(j)];
-    jt.channels = j == kRoot ? std::vector<C>{C::Xposition, C::Yposition, C::Zposition, C::Zrotation, C::Xrotation,
-                                              C::Yrotation}
-                             : std::vector<C>{C::Zrotation, C::Xrotation, C::Yrotation};
+    jt.channels = j == kRoot || position_channels
+                      ? std::vector<C>{C::Xposition, C::Yposition, C::Zposition, C::Zrotation, C::Xrotation, C::Yrotation}
+                      : std::vector<C>{C::Zrotation, C::Xrotation, C::Yrotation};
     jt.first_channel = skel.channel_count;
     skel.channel_count += static_cast<int>(jt.channels.size());
     at[static_cast<size_t>(j)] = static_cast<int>(skel.joints.size());
@@ -99,7 +99,7 @@ Tga20BvhEncoding encode_tga20_bvh(const Recording& r) {
 
   Tga20BvhEncoding enc;
   BvhClip& clip = enc.clip;
-  clip.skeleton = tga20_bvh_skeleton(offsets, sites);
+  clip.skeleton = tga20_bvh_skeleton(offsets, sites, true);
   clip.frames = n;
   clip.frame_time = 1.0 / r.frame_rate_hz;
   clip.values.assign(static_cast<size_t>(n) * static_cast<size_t>(clip.skeleton.channel_count), 0.0);
@@ -129,15 +129,11 @@ Tga20BvhEncoding encode_tga20_bvh(const Recording& r) {
       world[static_cast<size_t>(j)] = w;
       const Eigen::Matrix3d local_bvh = c.transpose() * (parent.transpose() * w) * c;
       const int ch = clip.skeleton.joints[static_cast<size_t>(clip.skeleton.index(tga20_name(j)))].first_channel;
-      if (j == kRoot) {
-        const Vec3 pos = kCm * c.transpose() * r.at(f, kRoot);
-        v[ch] = pos.x(), v[ch + 1] = pos.y(), v[ch + 2] = pos.z();
-        const Vec3 e = zxy_deg_from_rotation(local_bvh);
-        v[ch + 3] = e[0], v[ch + 4] = e[1], v[ch + 5] = e[2];
-      } else {
-        const Vec3 e = zxy_deg_from_rotation(local_bvh);
-        v[ch] = e[0], v[ch + 1] = e[1], v[ch + 2] = e[2];
-      }
+      // Position channels: the root's place, else the bone as the parent's frame sees it.
+      const Vec3 local = j == kRoot ? r.at(f, kRoot) : Vec3(parent.transpose() * (r.at(f, j) - r.at(f, p)));
+      const Vec3 pos = kCm * c.transpose() * local, e = zxy_deg_from_rotation(local_bvh);
+      v[ch] = pos.x(), v[ch + 1] = pos.y(), v[ch + 2] = pos.z();
+      v[ch + 3] = e[0], v[ch + 4] = e[1], v[ch + 5] = e[2];
     }
   }
 

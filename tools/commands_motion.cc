@@ -46,7 +46,8 @@ void write_motion(const tga::Recording& rec, const std::string& out, bool tga20)
     if (!tga20) throw tga::InputError(out, 0, "BVH output holds the TGA-20 skeleton; drop --all-joints");
     const auto enc = tga::encode_tga20_bvh(rec);
     tga::write_file_atomic(out, tga::format_bvh(enc.clip));
-    std::printf("BVH encoding: fixed bone lengths moved joints by at most %.1f mm\n", 1000 * enc.max_position_error);
+    if (enc.max_position_error > 1e-6)
+      std::printf("BVH encoding: joints moved by up to %.3f mm in decoding\n", 1000 * enc.max_position_error);
   } else {
     throw tga::InputError(out, 0, "unknown output format '" + ext + "' (expected .csv or .bvh)");
   }
