@@ -34,6 +34,7 @@ find_package(CLI11 REQUIRED)
 find_package(mujoco REQUIRED)
 
 add_subdirectory(tga)
+add_subdirectory(retarget)
 add_subdirectory(tools)
 
 if(GINGA_TESTS)

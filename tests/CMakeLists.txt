@@ -12,13 +12,18 @@ add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/t
   tga/test_beat_estimation.cc tga/test_analysis.cc tga/test_spline.cc tga/test_synthesis.cc
   tga/test_evaluation.cc tga/test_experiment.cc)
 
-foreach(t test_tga_io test_tga)
+# Retargeting (MuJoCo).
+add_executable(test_retarget retarget/test_robot.cc retarget/test_ik.cc)
+
+foreach(t test_tga_io test_tga test_retarget)
   target_link_libraries(${t} PRIVATE tga Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_definitions(${t} PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}")
+  target_compile_definitions(${t} PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 catch_discover_tests(test_tga_io PROPERTIES LABELS io)
 catch_discover_tests(test_tga PROPERTIES LABELS tga)
+target_link_libraries(test_retarget PRIVATE retarget)
+catch_discover_tests(test_retarget PROPERTIES LABELS retarget)
 
 # The command line: exit codes and messages.
 add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli

@@ -1,0 +1,3 @@
+add_library(retarget robot.cc ik.cc)
+target_include_directories(retarget PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(retarget PUBLIC tga mujoco::mujoco Eigen3::Eigen PRIVATE yaml-cpp)

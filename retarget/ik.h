@@ -1,0 +1,43 @@
+// Inverse kinematics for key-poses: weighted landmark position targets,
+// posture regularisation, hard joint limits; damped least squares on
+// MuJoCo's Jacobians (no general-purpose solver).
+#pragma once
+#include <array>
+#include <vector>
+
+#include "retarget/robot.h"
+
+namespace retarget {
+
+struct IkTargets {
+  std::array<Vec3, tga::kTga20JointCount> position;  // world frame
+  std::array<double, tga::kTga20JointCount> weight{};  // 0: not a target
+};
+
+struct IkOptions {
+  int max_iterations = 200;
+  double damping = 1e-4;          // Levenberg-Marquardt lambda (m^2)
+  double posture_weight = 1e-4;   // pull towards the posture qpos (per rad^2)
+  double tolerance = 1e-7;        // stop when the step is this small (rad)
+  bool move_root = false;         // solve the floating base too (else it stays where q_init has it)
+  // Local minima (an arm folded the other way, a joint parked at its
+  // limit): if a landmark stays further than this from its target, restart
+  // from jittered copies of q_init (a fixed seed: results are repeatable).
+  double restart_above_m = 1e-4;
+  int restarts = 8;
+};
+
+struct IkResult {
+  std::vector<double> qpos;
+  std::array<double, tga::kTga20JointCount> residual_m{};  // distance to each target (0 if unweighted)
+  int iterations = 0;  // in the attempt kept
+  int attempts = 0;
+};
+
+// Starts from q_init (nq values); posture: the qpos the regulariser pulls
+// towards. Limited joints are projected into their range after every step,
+// so the result never leaves it, whatever the targets.
+IkResult solve_ik(const mjModel* m, mjData* scratch, const Morphology& morph, const LandmarkMap& map, const IkTargets& targets,
+                  const std::vector<double>& q_init, const std::vector<double>& posture, const IkOptions& options = {});
+
+}  // namespace retarget

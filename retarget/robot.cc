@@ -1,0 +1,195 @@
+#include "retarget/robot.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+#include "tga/error.h"
+
+namespace retarget {
+
+namespace {
+
+int yaml_line(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
+
+// The chains of tga/synthesis, anchored at the root and the neck.
+const std::vector<std::pair<std::string, std::vector<int>>>& chain_layout() {
+  using namespace tga;
+  static const std::vector<std::pair<std::string, std::vector<int>>> c = {
+      {"spine", {kRoot, kMidTorso, kNeck}},
+      {"left leg", {kRoot, kLeftHip, kLeftKnee, kLeftAnkle, kLeftToe}},
+      {"right leg", {kRoot, kRightHip, kRightKnee, kRightAnkle, kRightToe}},
+      {"head", {kNeck, kHead}},
+      {"left arm", {kNeck, kLeftShoulder, kLeftElbow, kLeftWrist, kLeftFinger}},
+      {"right arm", {kNeck, kRightShoulder, kRightElbow, kRightWrist, kRightFinger}},
+  };
+  return c;
+}
+
+}  // namespace
+
+ModelPtr load_model(const std::string& path) {
+  char err[1024] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
+  if (!m) {
+    std::string msg = err;
+    for (char& c : msg)
+      if (c == '\n') c = ' ';
+    throw tga::InputError(path, 0, "MuJoCo cannot load it: " + msg);
+  }
+  return ModelPtr(m);
+}
+
+DataPtr make_data(const mjModel* m) { return DataPtr(mj_makeData(m)); }
+
+LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, const mjModel* m) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw tga::InputError(src, e.mark.line + 1, "invalid YAML: " + e.msg);
+  }
+  if (!root.IsMap() || !root["landmarks"] || !root["landmarks"].IsMap())
+    throw tga::InputError(src, 0, "expected 'robot' and a map 'landmarks' of TGA-20 joints");
+  LandmarkMap map;
+  map.robot = root["robot"] && root["robot"].IsScalar() ? root["robot"].Scalar() : "";
+  std::array<bool, tga::kTga20JointCount> seen{};
+  for (const auto& kv : root["landmarks"]) {
+    const std::string key = kv.first.Scalar();
+    const int j = tga::tga20_index(key);
+    if (j < 0) throw tga::InputError(src, yaml_line(kv.first), "'" + key + "' is not a TGA-20 joint name");
+    const YAML::Node& v = kv.second;
+    const std::string field = "landmarks." + key;
+    Landmark& l = map.landmarks[static_cast<size_t>(j)];
+    if (!v.IsMap() || (!v["site"] && !v["body"]))
+      throw tga::InputError(src, yaml_line(v), field + ": expected {site: NAME} or {body: NAME, offset: [x, y, z]}");
+    if (v["site"]) {
+      const std::string name = v["site"].Scalar();
+      l.site = mj_name2id(m, mjOBJ_SITE, name.c_str());
+      if (l.site < 0) throw tga::InputError(src, yaml_line(v), field + ": the model has no site '" + name + "'");
+    } else {
+      const std::string name = v["body"].Scalar();
+      l.body = mj_name2id(m, mjOBJ_BODY, name.c_str());
+      if (l.body < 0) throw tga::InputError(src, yaml_line(v), field + ": the model has no body '" + name + "'");
+    }
+    if (const YAML::Node o = v["offset"]) {
+      if (!o.IsSequence() || o.size() != 3) throw tga::InputError(src, yaml_line(o), field + ".offset: expected [x, y, z]");
+      for (int k = 0; k < 3; ++k) {
+        try {
+          l.offset[k] = o[static_cast<size_t>(k)].as<double>();
+        } catch (const YAML::Exception&) {
+          throw tga::InputError(src, yaml_line(o), field + ".offset: expected numbers");
+        }
+      }
+      if (l.site >= 0) throw tga::InputError(src, yaml_line(o), field + ": an offset goes with a body, not a site");
+    }
+    seen[static_cast<size_t>(j)] = true;
+  }
+  for (int j = 0; j < tga::kTga20JointCount; ++j)
+    if (!seen[static_cast<size_t>(j)])
+      throw tga::InputError(src, yaml_line(root["landmarks"]), "landmark '" + std::string(tga::tga20_name(j)) + "' is not mapped (all 20 TGA-20 joints are required)");
+  return map;
+}
+
+LandmarkMap load_landmark_map(const std::string& path, const mjModel* m) { return parse_landmark_map(tga::read_file(path), path, m); }
+
+Vec3 landmark_position(const mjModel*, const mjData* d, const Landmark& l) {
+  if (l.site >= 0) return Vec3(d->site_xpos[3 * l.site], d->site_xpos[3 * l.site + 1], d->site_xpos[3 * l.site + 2]);
+  const double* x = d->xpos + 3 * l.body;
+  const double* r = d->xmat + 9 * l.body;
+  const Vec3& o = l.offset;
+  return Vec3(x[0] + r[0] * o.x() + r[1] * o.y() + r[2] * o.z(), x[1] + r[3] * o.x() + r[4] * o.y() + r[5] * o.z(),
+              x[2] + r[6] * o.x() + r[7] * o.y() + r[8] * o.z());
+}
+
+Morphology describe_robot(const mjModel* m, const LandmarkMap& map, const std::string& path) {
+  Morphology mo;
+  mo.path = path;
+  mo.name = map.robot;
+  // Joints: the free one is the floating base; all others need limits.
+  std::vector<int> index_of(static_cast<size_t>(m->njnt), -1);
+  for (int j = 0; j < m->njnt; ++j) {
+    const char* name = mj_id2name(m, mjOBJ_JOINT, j);
+    if (m->jnt_type[j] == mjJNT_FREE) {
+      if (mo.free_joint >= 0) throw tga::InputError(path, 0, "more than one free joint: ginga drives one robot");
+      mo.free_joint = j;
+      mo.root_body = m->jnt_bodyid[j];
+      continue;
+    }
+    JointInfo info;
+    info.id = j;
+    info.name = name ? name : "joint" + std::to_string(j);
+    info.type = m->jnt_type[j];
+    info.qpos = m->jnt_qposadr[j];
+    info.dof = m->jnt_dofadr[j];
+    if (info.type == mjJNT_HINGE || info.type == mjJNT_SLIDE) {
+      if (!m->jnt_limited[j])
+        throw tga::InputError(path, 0, "joint '" + info.name + "' has no range: ginga needs the limits of every hinge and slide joint (limited=\"true\" range=\"...\")");
+      info.lower = m->jnt_range[2 * j];
+      info.upper = m->jnt_range[2 * j + 1];
+    }
+    index_of[static_cast<size_t>(j)] = static_cast<int>(mo.joints.size());
+    mo.joints.push_back(info);
+  }
+  if (mo.root_body < 0) mo.root_body = 1;
+  for (int a = 0; a < m->nu; ++a) {
+    const int j = m->actuator_trntype[a] == mjTRN_JOINT ? m->actuator_trnid[2 * a] : -1;
+    const int k = j >= 0 ? index_of[static_cast<size_t>(j)] : -1;
+    mo.actuator_joints.push_back(k);
+    if (k >= 0 && mo.joints[static_cast<size_t>(k)].actuator < 0) mo.joints[static_cast<size_t>(k)].actuator = a;
+  }
+  // Stand pose: keyframe "stand", else the model's reference pose.
+  const int key = mj_name2id(m, mjOBJ_KEY, "stand");
+  mo.stand_qpos.assign(key >= 0 ? m->key_qpos + key * m->nq : m->qpos0, (key >= 0 ? m->key_qpos + key * m->nq : m->qpos0) + m->nq);
+  DataPtr d = make_data(m);
+  mju_copy(d->qpos, mo.stand_qpos.data(), m->nq);
+  mj_kinematics(m, d.get());
+  for (int j = 0; j < tga::kTga20JointCount; ++j) {
+    const Landmark& l = map.landmarks[static_cast<size_t>(j)];
+    if (landmark_body(m, l) <= 0)
+      throw tga::InputError(path, 0, "landmark '" + std::string(tga::tga20_name(j)) + "' is on the world body: it must move with the robot");
+    mo.stand_landmarks[static_cast<size_t>(j)] = landmark_position(m, d.get(), l);
+  }
+  for (int j = 1; j < tga::kTga20JointCount; ++j)
+    mo.segment_lengths[static_cast<size_t>(j)] =
+        (mo.stand_landmarks[static_cast<size_t>(j)] - mo.stand_landmarks[static_cast<size_t>(tga::tga20_parent(j))]).norm();
+  // Chain joints: those on the tree path between the anchor's body and the
+  // end landmark's body (through their common ancestor: MuJoCo's humanoid
+  // hangs the pelvis below the torso).
+  auto ancestors = [&](int b) {
+    std::vector<int> out;
+    for (; b > 0; b = m->body_parentid[b]) out.push_back(b);
+    return out;
+  };
+  auto path_joints = [&](int from_body, int to_body) {
+    const std::vector<int> a = ancestors(from_body), b = ancestors(to_body);
+    std::vector<int> out;
+    auto add = [&](int body) {
+      for (int j = m->body_jntadr[body]; j >= 0 && j < m->body_jntadr[body] + m->body_jntnum[body]; ++j)
+        if (index_of[static_cast<size_t>(j)] >= 0) out.push_back(index_of[static_cast<size_t>(j)]);
+    };
+    for (int x : a)
+      if (std::find(b.begin(), b.end(), x) == b.end()) add(x);
+    for (int x : b)
+      if (std::find(a.begin(), a.end(), x) == a.end()) add(x);
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  for (const auto& [name, marks] : chain_layout()) {
+    Chain c;
+    c.name = name;
+    c.landmarks = marks;
+    c.joints = path_joints(landmark_body(m, map.landmarks[static_cast<size_t>(marks.front())]),
+                           landmark_body(m, map.landmarks[static_cast<size_t>(marks.back())]));
+    for (int k : c.joints) {
+      const int t = mo.joints[static_cast<size_t>(k)].type;
+      c.dofs += t == mjJNT_BALL ? 3 : 1;
+    }
+    mo.chains.push_back(c);
+  }
+  return mo;
+}
+
+}  // namespace retarget
