@@ -1,3 +1,4 @@
-add_library(retarget robot.cc ik.cc)
+find_package(OpenSSL REQUIRED)
+add_library(retarget robot.cc ik.cc retarget.cc trajectory_io.cc)
 target_include_directories(retarget PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(retarget PUBLIC tga mujoco::mujoco Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(retarget PUBLIC tga mujoco::mujoco Eigen3::Eigen PRIVATE yaml-cpp OpenSSL::Crypto nlohmann_json::nlohmann_json)

@@ -9,6 +9,14 @@ namespace retarget {
 
 namespace {
 
+Vec3 point_position(const mjData* d, const PointTarget& pt) {
+  const double* x = d->xpos + 3 * pt.body;
+  const double* r = d->xmat + 9 * pt.body;
+  const Vec3& o = pt.offset;
+  return Vec3(x[0] + r[0] * o.x() + r[1] * o.y() + r[2] * o.z(), x[1] + r[3] * o.x() + r[4] * o.y() + r[5] * o.z(),
+              x[2] + r[6] * o.x() + r[7] * o.y() + r[8] * o.z());
+}
+
 IkResult descend(const mjModel* m, mjData* d, const Morphology& morph, const LandmarkMap& map, const IkTargets& t,
                  const std::vector<double>& q_init, const std::vector<double>& posture, const IkOptions& opt) {
   const int nv = m->nv;
@@ -16,11 +24,14 @@ IkResult descend(const mjModel* m, mjData* d, const Morphology& morph, const Lan
   out.qpos = q_init;
   // Which dofs the solver may move.
   std::vector<bool> active(static_cast<size_t>(nv), false);
-  for (const auto& j : morph.joints) {
+  for (size_t i = 0; i < morph.joints.size(); ++i) {
+    if (!opt.only_joints.empty() && std::find(opt.only_joints.begin(), opt.only_joints.end(), static_cast<int>(i)) == opt.only_joints.end())
+      continue;
+    const auto& j = morph.joints[i];
     const int n = j.type == mjJNT_BALL ? 3 : 1;
     for (int k = 0; k < n; ++k) active[static_cast<size_t>(j.dof + k)] = true;
   }
-  if (opt.move_root && morph.free_joint >= 0)
+  if (opt.move_root && opt.only_joints.empty() && morph.free_joint >= 0)
     for (int k = 0; k < 6; ++k) active[static_cast<size_t>(m->jnt_dofadr[morph.free_joint] + k)] = true;
 
   Eigen::MatrixXd jac_point(3, nv);
@@ -36,6 +47,7 @@ IkResult descend(const mjModel* m, mjData* d, const Morphology& morph, const Lan
       if (t.weight[static_cast<size_t>(j)] > 0)
         c += t.weight[static_cast<size_t>(j)] *
              (t.position[static_cast<size_t>(j)] - landmark_position(m, d, map.landmarks[static_cast<size_t>(j)])).squaredNorm();
+    for (const auto& pt : t.points) c += pt.weight * (pt.position - point_position(d, pt)).squaredNorm();
     mj_differentiatePos(m, qerr.data(), 1.0, q.data(), posture.data());
     for (int c2 = 0; c2 < nv; ++c2)
       if (active[static_cast<size_t>(c2)]) c += opt.posture_weight * qerr(c2) * qerr(c2);
@@ -66,6 +78,14 @@ IkResult descend(const mjModel* m, mjData* d, const Morphology& morph, const Lan
       const Vec3 e = t.position[static_cast<size_t>(j)] - p;
       h.noalias() += w * jac_point.transpose() * jac_point;
       g.noalias() += w * jac_point.transpose() * e;
+    }
+    for (const auto& pt : t.points) {
+      const Vec3 p = point_position(d, pt);
+      mj_jac(m, d, jacp.data(), nullptr, p.data(), pt.body);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < nv; ++c) jac_point(r, c) = active[static_cast<size_t>(c)] ? jacp[static_cast<size_t>(r * nv + c)] : 0.0;
+      h.noalias() += pt.weight * jac_point.transpose() * jac_point;
+      g.noalias() += pt.weight * jac_point.transpose() * (pt.position - p);
     }
     // Posture: the difference to the posture qpos in velocity space.
     mj_differentiatePos(m, qerr.data(), 1.0, out.qpos.data(), posture.data());

@@ -9,9 +9,18 @@
 
 namespace retarget {
 
+// A point fixed in a body's frame (e.g. the side of a foot, to hold it flat).
+struct PointTarget {
+  int body = -1;
+  Vec3 offset = Vec3::Zero();
+  Vec3 position = Vec3::Zero();  // world frame
+  double weight = 1;
+};
+
 struct IkTargets {
   std::array<Vec3, tga::kTga20JointCount> position;  // world frame
   std::array<double, tga::kTga20JointCount> weight{};  // 0: not a target
+  std::vector<PointTarget> points;
 };
 
 struct IkOptions {
@@ -25,6 +34,8 @@ struct IkOptions {
   // from jittered copies of q_init (a fixed seed: results are repeatable).
   double restart_above_m = 1e-4;
   int restarts = 8;
+  // Only these joints move (indices into Morphology::joints); empty: all.
+  std::vector<int> only_joints;
 };
 
 struct IkResult {

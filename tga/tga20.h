@@ -2,6 +2,7 @@
 // Index = paper joint number - 1.
 #pragma once
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products and rotations on Vec3 everywhere
 #include <array>
 #include <string_view>
 

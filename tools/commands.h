@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 
+#include "retarget/trajectory_io.h"
 #include "tga/experiment.h"
 #include "tga/tga.h"
 
@@ -18,6 +19,7 @@ using Action = std::function<int()>;
 void add_motion_commands(CLI::App& app, Action& action);  // info, convert, reference
 void add_tga_commands(CLI::App& app, Action& action);     // beats, analyze
 void add_synth_commands(CLI::App& app, Action& action);   // synth, eval, experiment
+void add_retarget_commands(CLI::App& app, Action& action);  // retarget
 void add_demo_command(CLI::App& app, Action& action);     // demo
 void add_bench_command(CLI::App& app, Action& action);    // bench io, bench analysis
 
@@ -27,6 +29,22 @@ void print_model_summary(const tga::TgaModel& model);
 // The experiment with its table and figures written to dir (also run by the demo).
 int run_experiment_command(const tga::Recording& tga20, const tga::BeatList& beats, int beats_per_bar,
                            const tga::ExperimentSpec& spec, const std::string& dir);
+// Retargeting a model onto a robot (ginga retarget, and the demo).
+struct RetargetRequest {
+  std::string model, robot, map, beats, mode = "planted";
+  double bpm = 0, seconds = 15, rate_hz = 500, velocity_limit = 6.0;
+  bool variability = false;
+  uint64_t seed = 1;
+};
+struct RetargetRun {
+  retarget::TrajectoryFile file;
+  int key_poses = 0, forced = 0;
+  double seconds_per_key_pose = 0;
+};
+RetargetRun retarget_dance(const RetargetRequest& request);
+void print_retarget_summary(const RetargetRun& run);
+void write_trajectory(const RetargetRun& run, const std::string& json_path);
+
 // A recording as CSV or BVH (TGA-20 only), by the file's extension.
 void write_motion(const tga::Recording& rec, const std::string& path, bool tga20 = true);
 

@@ -1,0 +1,309 @@
+#include "retarget/retarget.h"
+
+#include <openssl/evp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "tga/error.h"
+#include "tga/spline.h"
+
+namespace retarget {
+
+namespace {
+
+using Mat3 = Eigen::Matrix3d;
+
+// TGA canonical axes (left, -forward, up) -> robot axes (forward, left, up).
+Vec3 to_robot_axes(const Vec3& v) { return Vec3(-v.y(), v.x(), v.z()); }
+
+// The yaw that turns the dancer's mean facing onto the canonical one:
+// facing from the hips, averaged over the key-poses.
+Mat3 dance_frame(const tga::KeyPoses& k) {
+  Vec3 left = Vec3::Zero();
+  for (const auto& p : k.poses) left += p[tga::kLeftHip] - p[tga::kRightHip];
+  left.z() = 0;
+  left.normalize();
+  const Vec3 up = Vec3::UnitZ();
+  Mat3 f;
+  f.col(0) = left;
+  f.col(1) = up.cross(left);
+  f.col(2) = up;
+  return f;  // world = f * canonical
+}
+
+std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  if (p.size() < 3) return p;
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  size_t k = 0;
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;  // counter-clockwise
+}
+
+}  // namespace
+
+tga::TgaModel rescale_model(const tga::TgaModel& in, const Morphology& robot) {
+  tga::TgaModel out = in;
+  for (size_t m = 0; m < static_cast<size_t>(in.classes()); ++m)
+    for (int j = 1; j < tga::kTga20JointCount; ++j) {  // parents come first
+      const int p = tga::tga20_parent(j);
+      const double src = in.segment_lengths[static_cast<size_t>(j)];
+      const double s = src > 0 ? robot.segment_lengths[static_cast<size_t>(j)] / src : 1.0;
+      const auto& a = in.joints[static_cast<size_t>(j)].classes[m];
+      auto& b = out.joints[static_cast<size_t>(j)].classes[m];
+      b.centroid = out.joints[static_cast<size_t>(p)].classes[m].centroid +
+                   s * (a.centroid - in.joints[static_cast<size_t>(p)].classes[m].centroid);
+      b.radius = s * a.radius;
+    }
+  // The centroid track scales with the legs, which carry it.
+  const double legs = in.segment_lengths[tga::kLeftKnee] + in.segment_lengths[tga::kLeftAnkle];
+  const double s = legs > 0 ? (robot.segment_lengths[tga::kLeftKnee] + robot.segment_lengths[tga::kLeftAnkle]) / legs : 1.0;
+  for (auto& c : out.centroid_track.classes) c.centroid *= s, c.radius *= s;
+  out.centroid_height *= s;
+  for (int j = 1; j < tga::kTga20JointCount; ++j) out.segment_lengths[static_cast<size_t>(j)] = robot.segment_lengths[static_cast<size_t>(j)];
+  return out;
+}
+
+std::vector<Eigen::Vector2d> stand_support_polygon(const mjModel* m, const Morphology& robot, const LandmarkMap& map) {
+  DataPtr d = make_data(m);
+  mju_copy(d->qpos, robot.stand_qpos.data(), m->nq);
+  mj_kinematics(m, d.get());
+  std::vector<int> feet;
+  for (int j : {tga::kLeftAnkle, tga::kLeftToe, tga::kRightAnkle, tga::kRightToe}) {
+    const int b = landmark_body(m, map.landmarks[static_cast<size_t>(j)]);
+    if (std::find(feet.begin(), feet.end(), b) == feet.end()) feet.push_back(b);
+  }
+  std::vector<Eigen::Vector2d> pts;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (std::find(feet.begin(), feet.end(), m->geom_bodyid[g]) == feet.end()) continue;
+    const double* x = d->geom_xpos + 3 * g;
+    const double* r = d->geom_xmat + 9 * g;
+    const double* s = m->geom_size + 3 * g;
+    auto add = [&](double a, double b, double c) {
+      pts.emplace_back(x[0] + r[0] * a + r[1] * b + r[2] * c, x[1] + r[3] * a + r[4] * b + r[5] * c);
+    };
+    if (m->geom_type[g] == mjGEOM_BOX) {
+      for (double sx : {-1.0, 1.0})
+        for (double sy : {-1.0, 1.0}) add(sx * s[0], sy * s[1], -s[2]);
+    } else if (m->geom_type[g] == mjGEOM_CAPSULE) {
+      add(0, 0, -s[1]), add(0, 0, s[1]);
+    } else {
+      add(0, 0, 0);
+    }
+  }
+  if (pts.size() < 3) throw tga::InputError(robot.path, 0, "the feet have no geoms to stand on (boxes or capsules on the ankle and toe bodies)");
+  return convex_hull(pts);
+}
+
+double polygon_margin(const std::vector<Eigen::Vector2d>& h, const Eigen::Vector2d& p) {
+  double margin = INFINITY;
+  for (size_t i = 0; i < h.size(); ++i) {
+    const Eigen::Vector2d a = h[i], b = h[(i + 1) % h.size()];
+    const Eigen::Vector2d e = (b - a).normalized();
+    const double inside = e.x() * (p - a).y() - e.y() * (p - a).x();  // left of a counter-clockwise edge
+    margin = std::min(margin, inside);
+  }
+  return margin;
+}
+
+std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology& robot, const LandmarkMap& map, const tga::KeyPoses& k,
+                                             const RetargetOptions& opt) {
+  using namespace tga;
+  DataPtr d = make_data(m);
+  const Mat3 dance = dance_frame(k);
+  const Vec3 l_ankle = robot.stand_landmarks[kLeftAnkle], r_ankle = robot.stand_landmarks[kRightAnkle];
+  const Vec3 feet_mid = 0.5 * (l_ankle + r_ankle);
+  const auto hull = stand_support_polygon(m, robot, map);
+  Eigen::Vector2d hull_centre = Eigen::Vector2d::Zero();
+  for (const auto& p : hull) hull_centre += p / static_cast<double>(hull.size());
+  const std::vector<PointTarget> feet = planted_feet(m, robot, map);
+  std::vector<RobotKeyPose> out;
+  std::vector<double> q = robot.stand_qpos;
+  IkOptions ik = opt.ik;
+  ik.move_root = robot.free_joint >= 0;
+  for (size_t i = 0; i < k.poses.size(); ++i) {
+    // The key-pose in the robot's axes, relative to its root.
+    std::array<Vec3, kTga20JointCount> rel;
+    for (int j = 0; j < kTga20JointCount; ++j)
+      rel[static_cast<size_t>(j)] = to_robot_axes(dance.transpose() * (k.poses[i][static_cast<size_t>(j)] - k.poses[i][kRoot]));
+    // The root where the dance puts it above the feet (both modes), plus
+    // the centroid track's horizontal sway.
+    const Vec3 dance_feet = 0.5 * (rel[kLeftAnkle] + rel[kRightAnkle]);
+    const Vec3 sway = to_robot_axes(dance.transpose() * k.centroid[i]);
+    Vec3 root = feet_mid - dance_feet + Vec3(sway.x(), sway.y(), 0);
+    IkTargets t;
+    Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+    RobotKeyPose kp;
+    kp.time = k.times[i];
+    for (int it = 0; it < std::max(1, opt.balance_iterations); ++it) {
+      const Vec3 base = root + Vec3(shift.x(), shift.y(), 0);
+      for (int j = 0; j < kTga20JointCount; ++j) {
+        t.position[static_cast<size_t>(j)] = base + rel[static_cast<size_t>(j)];
+        t.weight[static_cast<size_t>(j)] = 1.0;
+      }
+      if (opt.mode == FootMode::planted) {
+        // Feet flat and fixed: where they stand, heavily weighted.
+        for (int j : {kLeftAnkle, kLeftToe, kRightAnkle, kRightToe}) t.weight[static_cast<size_t>(j)] = 0;
+        t.points = feet;
+      }
+      const IkResult r = solve_ik(m, d.get(), robot, map, t, q, robot.stand_qpos, ik);
+      kp.qpos = r.qpos;
+      kp.residual_m = r.residual_m;
+      mju_copy(d->qpos, r.qpos.data(), m->nq);
+      mj_kinematics(m, d.get());
+      mj_comPos(m, d.get());
+      const double* com = d->subtree_com + 3 * robot.root_body;
+      const Eigen::Vector2d c(com[0], com[1]);
+      kp.com_margin_m = polygon_margin(hull, c);
+      if (opt.mode != FootMode::planted || kp.com_margin_m >= opt.com_margin_m) break;
+      // Move the body (not the feet) so the COM heads for the polygon's centre.
+      const Eigen::Vector2d to_centre = hull_centre - c;
+      shift += to_centre.normalized() * std::min(to_centre.norm(), opt.com_margin_m - kp.com_margin_m + 1e-3);
+    }
+    q = kp.qpos;  // warm start the next key-pose
+    out.push_back(kp);
+  }
+  return out;
+}
+
+JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys, double rate_hz,
+                                 double vlimit) {
+  JointTrajectory tr;
+  tr.rate_hz = rate_hz;
+  const int nq = m->nq, n = static_cast<int>(keys.size());
+  std::vector<double> t(static_cast<size_t>(n));
+  Eigen::MatrixXd v(n, nq);
+  for (int i = 0; i < n; ++i) {
+    t[static_cast<size_t>(i)] = keys[static_cast<size_t>(i)].time;
+    for (int c = 0; c < nq; ++c) v(i, c) = keys[static_cast<size_t>(i)].qpos[static_cast<size_t>(c)];
+  }
+  // Quaternions: keep each next one on the same hemisphere as the last.
+  for (int j = 0; j < m->njnt; ++j) {
+    const int type = m->jnt_type[j];
+    if (type != mjJNT_FREE && type != mjJNT_BALL) continue;
+    const int a = m->jnt_qposadr[j] + (type == mjJNT_FREE ? 3 : 0);
+    for (int i = 1; i < n; ++i)
+      if (v.row(i).segment(a, 4).dot(v.row(i - 1).segment(a, 4)) < 0) v.row(i).segment(a, 4) *= -1;
+  }
+  const tga::NaturalCubicSpline spline(t, v);
+  tr.start_s = t.front();
+  tr.frames = static_cast<int>(std::floor((t.back() - t.front()) * rate_hz + 1e-9)) + 1;
+  std::vector<double> ts(static_cast<size_t>(tr.frames));
+  for (int f = 0; f < tr.frames; ++f) ts[static_cast<size_t>(f)] = t.front() + f / rate_hz;
+  Eigen::MatrixXd s = spline.sample(ts);
+  // Velocity limits: a hinge too fast is scaled about its mean, keeping its
+  // timing (the beat cannot move).
+  for (const auto& jt : robot.joints) {
+    if (jt.type != mjJNT_HINGE) continue;
+    double peak = 0;
+    for (int f = 1; f < tr.frames; ++f) peak = std::max(peak, std::abs(s(f, jt.qpos) - s(f - 1, jt.qpos)) * rate_hz);
+    if (peak <= vlimit) continue;
+    const double mean = s.col(jt.qpos).mean(), k = vlimit / peak;
+    s.col(jt.qpos) = (s.col(jt.qpos).array() - mean) * k + mean;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s: peak %.2f rad/s over the %.2f rad/s limit, amplitude x %.2f", jt.name.c_str(), peak, vlimit, k);
+    tr.scaled.emplace_back(buf);
+  }
+  for (int j = 0; j < m->njnt; ++j) {
+    const int type = m->jnt_type[j];
+    if (type != mjJNT_FREE && type != mjJNT_BALL) continue;
+    const int a = m->jnt_qposadr[j] + (type == mjJNT_FREE ? 3 : 0);
+    for (int f = 0; f < tr.frames; ++f) s.row(f).segment(a, 4).normalize();
+  }
+  tr.qpos.resize(static_cast<size_t>(tr.frames * nq));
+  for (int f = 0; f < tr.frames; ++f)
+    for (int c = 0; c < nq; ++c) tr.qpos[static_cast<size_t>(f * nq + c)] = s(f, c);
+  fill_derivatives(m, tr);
+  return tr;
+}
+
+void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map, JointTrajectory& tr) {
+  IkTargets t;
+  t.points = planted_feet(m, robot, map);
+  IkOptions opt;
+  opt.restarts = 0;
+  opt.max_iterations = 30;
+  opt.posture_weight = 1e-6;
+  for (size_t c = 0; c < robot.chains.size(); ++c)
+    if (robot.chains[c].name == "left leg" || robot.chains[c].name == "right leg")
+      opt.only_joints.insert(opt.only_joints.end(), robot.chains[c].joints.begin(), robot.chains[c].joints.end());
+  DataPtr d = make_data(m);
+  const int nq = m->nq;
+  std::vector<double> q(static_cast<size_t>(nq));
+  for (int f = 0; f < tr.frames; ++f) {
+    std::copy(tr.qpos.begin() + f * nq, tr.qpos.begin() + (f + 1) * nq, q.begin());
+    const IkResult r = solve_ik(m, d.get(), robot, map, t, q, q, opt);
+    std::copy(r.qpos.begin(), r.qpos.end(), tr.qpos.begin() + f * nq);
+  }
+  fill_derivatives(m, tr);
+}
+
+std::vector<PointTarget> planted_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map) {
+  DataPtr d = make_data(m);
+  mju_copy(d->qpos, robot.stand_qpos.data(), m->nq);
+  mj_kinematics(m, d.get());
+  std::vector<PointTarget> out;
+  for (auto [ankle, toe] : {std::pair{tga::kLeftAnkle, tga::kLeftToe}, std::pair{tga::kRightAnkle, tga::kRightToe}}) {
+    for (int j : {ankle, toe}) {
+      const Landmark& l = map.landmarks[static_cast<size_t>(j)];
+      PointTarget p;
+      p.body = landmark_body(m, l);
+      // The landmark as a point in its body's frame.
+      const Vec3 w = landmark_position(m, d.get(), l);
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(d->xmat + 9 * p.body);
+      p.offset = r.transpose() * (w - Vec3(d->xpos[3 * p.body], d->xpos[3 * p.body + 1], d->xpos[3 * p.body + 2]));
+      p.position = w;
+      p.weight = 100;
+      out.push_back(p);
+    }
+    // A point beside the toe fixes the foot's roll too.
+    PointTarget side = out.back();
+    side.offset += Vec3(0, 0.02, 0);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(d->xmat + 9 * side.body);
+    side.position = Vec3(d->xpos[3 * side.body], d->xpos[3 * side.body + 1], d->xpos[3 * side.body + 2]) + r * side.offset;
+    out.push_back(side);
+  }
+  return out;
+}
+
+void fill_derivatives(const mjModel* m, JointTrajectory& tr) {
+  const int nq = m->nq, nv = m->nv;
+  tr.qvel.assign(static_cast<size_t>(tr.frames * nv), 0.0);
+  tr.qacc.assign(static_cast<size_t>(tr.frames * nv), 0.0);
+  const double dt = 1 / tr.rate_hz;
+  for (int f = 0; f < tr.frames; ++f) {
+    const int a = std::max(0, f - 1), b = std::min(tr.frames - 1, f + 1);
+    if (b > a) mj_differentiatePos(m, &tr.qvel[static_cast<size_t>(f * nv)], (b - a) * dt, &tr.qpos[static_cast<size_t>(a * nq)], &tr.qpos[static_cast<size_t>(b * nq)]);
+  }
+  for (int f = 0; f < tr.frames; ++f) {
+    const int a = std::max(0, f - 1), b = std::min(tr.frames - 1, f + 1);
+    for (int c = 0; c < nv && b > a; ++c)
+      tr.qacc[static_cast<size_t>(f * nv + c)] = (tr.qvel[static_cast<size_t>(b * nv + c)] - tr.qvel[static_cast<size_t>(a * nv + c)]) / ((b - a) * dt);
+  }
+}
+
+std::string sha256_file(const std::string& path) {
+  const std::string data = tga::read_file(path);
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  EVP_Digest(data.data(), data.size(), md, &len, EVP_sha256(), nullptr);
+  std::string hex;
+  char buf[3];
+  for (unsigned int i = 0; i < len; ++i) std::snprintf(buf, sizeof buf, "%02x", md[i]), hex += buf;
+  return hex;
+}
+
+}  // namespace retarget

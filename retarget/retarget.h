@@ -1,0 +1,75 @@
+// Retargeting a TGA dance model onto a robot (tga-method.md s.8, paper 4.5):
+// the model rescaled to the robot's segment lengths, every key-pose solved
+// for the robot's joints (balance-aware), and a joint-space trajectory on
+// the music grid.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "retarget/ik.h"
+#include "tga/synthesis.h"
+
+namespace retarget {
+
+// Walks every chain from the anchors and rescales each centroid offset (from
+// the parent's centroid) and each radius by robot / source segment length.
+tga::TgaModel rescale_model(const tga::TgaModel& model, const Morphology& robot);
+
+enum class FootMode { planted, follow };
+
+struct RetargetOptions {
+  FootMode mode = FootMode::planted;
+  double com_margin_m = 0.01;  // COM ground projection this far inside the support polygon
+  int balance_iterations = 6;
+  IkOptions ik = [] {
+    IkOptions o;
+    o.restart_above_m = 0.02;  // retargeted targets are seldom reachable exactly; restart only when far off
+    return o;
+  }();
+};
+
+struct RobotKeyPose {
+  double time = 0;
+  std::vector<double> qpos;
+  std::array<double, tga::kTga20JointCount> residual_m{};
+  double com_margin_m = 0;  // signed distance of the COM projection to the support polygon edge (planted)
+};
+
+// Support polygon of the feet in the stand pose: convex hull (x, y) of the
+// bottom of the geoms on the bodies of the ankle and toe landmarks.
+std::vector<Eigen::Vector2d> stand_support_polygon(const mjModel* m, const Morphology& robot, const LandmarkMap& map);
+// Signed distance of p to the polygon's boundary: positive inside.
+double polygon_margin(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p);
+
+// Key-poses of a model already rescaled to the robot.
+std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology& robot, const LandmarkMap& map,
+                                             const tga::KeyPoses& keys, const RetargetOptions& options);
+
+// Joint trajectory at rate_hz through the key-poses: natural cubic splines
+// per qpos coordinate (quaternions sign-aligned and renormalised), qvel and
+// qacc by finite differences in MuJoCo's velocity space.
+struct JointTrajectory {
+  double rate_hz = 500;
+  double start_s = 0;
+  int frames = 0;
+  std::vector<double> qpos, qvel, qacc;  // frames * nq, frames * nv, frames * nv
+  std::vector<std::string> scaled;       // joints whose amplitude was scaled to meet velocity limits
+};
+JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys, double rate_hz,
+                                 double velocity_limit_rad_s);
+
+// qvel and qacc of a trajectory from its qpos (central differences).
+void fill_derivatives(const mjModel* m, JointTrajectory& trajectory);
+
+// Planted mode between the key-poses: every sample's legs re-solved so both
+// feet stay where they stand (ankle, toe and a point on the foot's side:
+// position and orientation), then qvel and qacc recomputed.
+void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map, JointTrajectory& trajectory);
+
+// The stand-pose targets that hold both feet flat and fixed.
+std::vector<PointTarget> planted_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map);
+
+// SHA-256 of a file, hex.
+std::string sha256_file(const std::string& path);
+
+}  // namespace retarget

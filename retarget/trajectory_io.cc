@@ -1,0 +1,71 @@
+#include "retarget/trajectory_io.h"
+
+#include <nlohmann/json.hpp>
+
+namespace retarget {
+
+std::vector<std::string> qpos_names(const mjModel* m) {
+  std::vector<std::string> out;
+  for (int j = 0; j < m->njnt; ++j) {
+    const char* n = mj_id2name(m, mjOBJ_JOINT, j);
+    const std::string name = n ? n : "joint" + std::to_string(j);
+    switch (m->jnt_type[j]) {
+      case mjJNT_FREE:
+        for (const char* s : {"x", "y", "z", "qw", "qx", "qy", "qz"}) out.push_back(name + "_" + s);
+        break;
+      case mjJNT_BALL:
+        for (const char* s : {"qw", "qx", "qy", "qz"}) out.push_back(name + "_" + s);
+        break;
+      default: out.push_back(name);
+    }
+  }
+  return out;
+}
+
+std::string format_trajectory_json(const TrajectoryFile& t) {
+  nlohmann::json j;
+  j["format"] = "ginga-trajectory";
+  j["version"] = TrajectoryFile::kSchemaVersion;
+  j["robot"] = {{"file", t.robot_path}, {"sha256", t.robot_sha256}, {"name", t.robot_name}, {"nq", t.nq}, {"nv", t.nv},
+                {"qpos_names", t.qpos_names}, {"quaternion_order", "wxyz (MuJoCo)"}};
+  j["source"] = {{"model", t.model_path}, {"mode", t.mode}, {"variability", t.variability}, {"seed", t.seed}};
+  j["rate_hz"] = t.trajectory.rate_hz;
+  j["start_s"] = t.trajectory.start_s;
+  j["frames"] = t.trajectory.frames;
+  j["beat_times"] = t.beat_times;
+  j["key_pose_times"] = t.key_times;
+  nlohmann::json res;
+  for (int k = 0; k < tga::kTga20JointCount; ++k)
+    res[std::string(tga::tga20_name(k))] = {{"mean_mm", t.residual_mean_mm[static_cast<size_t>(k)]}, {"max_mm", t.residual_max_mm[static_cast<size_t>(k)]}};
+  j["report"] = {{"landmark_residual", res}, {"min_com_margin_mm", t.min_com_margin_mm}, {"velocity_scaled", t.scaled}};
+  auto rows = [&](const std::vector<double>& v, int width) {
+    nlohmann::json a = nlohmann::json::array();
+    for (int f = 0; f < t.trajectory.frames; ++f)
+      a.push_back(std::vector<double>(v.begin() + f * width, v.begin() + (f + 1) * width));
+    return a;
+  };
+  j["qpos"] = rows(t.trajectory.qpos, t.nq);
+  j["qvel"] = rows(t.trajectory.qvel, t.nv);
+  j["qacc"] = rows(t.trajectory.qacc, t.nv);
+  return j.dump() + "\n";
+}
+
+std::string format_trajectory_csv(const TrajectoryFile& t) {
+  std::string out = "# ginga trajectory: qpos at " + std::to_string(t.trajectory.rate_hz) + " Hz, robot " + t.robot_path + " (sha256 " +
+                    t.robot_sha256 + "), quaternions wxyz\ntime";
+  for (const auto& n : t.qpos_names) out += "," + n;
+  out += "\n";
+  char buf[48];
+  for (int f = 0; f < t.trajectory.frames; ++f) {
+    int n = std::snprintf(buf, sizeof buf, "%.6f", t.trajectory.start_s + f / t.trajectory.rate_hz);
+    out.append(buf, static_cast<size_t>(n));
+    for (int c = 0; c < t.nq; ++c) {
+      n = std::snprintf(buf, sizeof buf, ",%.9g", t.trajectory.qpos[static_cast<size_t>(f * t.nq + c)]);
+      out.append(buf, static_cast<size_t>(n));
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace retarget

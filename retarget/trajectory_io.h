@@ -1,0 +1,31 @@
+// The trajectory file ginga hands to simulation and hardware: JSON (all of
+// it) and CSV (time + qpos).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "retarget/retarget.h"
+
+namespace retarget {
+
+struct TrajectoryFile {
+  static constexpr int kSchemaVersion = 1;
+  std::string robot_path, robot_sha256, robot_name;
+  std::vector<std::string> qpos_names;  // nq names (free joint: x y z qw qx qy qz)
+  int nq = 0, nv = 0;
+  std::string mode;  // planted | follow
+  uint64_t seed = 0;
+  bool variability = false;
+  std::string model_path;
+  std::vector<double> beat_times, key_times;
+  std::vector<std::string> scaled;
+  std::array<double, tga::kTga20JointCount> residual_mean_mm{}, residual_max_mm{};
+  double min_com_margin_mm = 0;
+  JointTrajectory trajectory;
+};
+
+std::vector<std::string> qpos_names(const mjModel* m);
+std::string format_trajectory_json(const TrajectoryFile& t);
+std::string format_trajectory_csv(const TrajectoryFile& t);
+
+}  // namespace retarget

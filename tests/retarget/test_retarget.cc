@@ -1,0 +1,124 @@
+#include <catch2/catch.hpp>
+
+#include "retarget/retarget.h"
+#include "tga/reference_dancer.h"
+#include "tga/skeleton_map.h"
+
+using namespace retarget;
+
+namespace {
+struct Robot {
+  std::string path;
+  ModelPtr m;
+  LandmarkMap map;
+  Morphology mo;
+  explicit Robot(const std::string& name)
+      : path(std::string(GINGA_SOURCE_DIR) + "/models/" + name + "/" + name + ".xml"),
+        m(load_model(path)),
+        map(load_landmark_map(std::string(GINGA_SOURCE_DIR) + "/models/" + name + "/tga_map.yaml", m.get())),
+        mo(describe_robot(m.get(), map, path)) {}
+};
+
+tga::TgaModel reference_model(tga::DanceStyle style, int resolution) {
+  tga::ReferenceDanceSpec spec;
+  spec.style = style;
+  spec.seconds = 20;
+  const auto d = tga::make_reference_dance(spec);
+  const auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(d.clip, 0.01, tga::UpAxis::y, 100), tga::builtin_skeleton_map("tga20"), "ref");
+  return tga::analyse_tga(rec, tga::make_metric_grid(d.beats, d.beats_per_bar, resolution), "ref");
+}
+
+JointTrajectory retarget_reference(const Robot& r, tga::DanceStyle style, FootMode mode, std::vector<RobotKeyPose>* keys_out = nullptr) {
+  const tga::TgaModel model = rescale_model(reference_model(style, 4), r.mo);
+  const tga::MetricGrid grid = tga::make_metric_grid(tga::beats_for_cycles(model.source_bpm, model.beats_per_bar, 3), model.beats_per_bar, 4);
+  const tga::KeyPoses k = tga::synthesize_key_poses(model, grid, tga::SynthesisOptions{});
+  RetargetOptions opt;
+  opt.mode = mode;
+  const auto keys = retarget_key_poses(r.m.get(), r.mo, r.map, k, opt);
+  if (keys_out) *keys_out = keys;
+  JointTrajectory tr = joint_trajectory(r.m.get(), r.mo, keys, 500, 6.0);
+  if (mode == FootMode::planted) plant_feet(r.m.get(), r.mo, r.map, tr);
+  return tr;
+}
+}  // namespace
+
+TEST_CASE("Rescaling walks the chains: offsets and radii scale with the segment lengths", "[retarget]") {
+  const Robot r("ginga_mini");
+  const tga::TgaModel src = reference_model(tga::DanceStyle::samba, 2);
+  const tga::TgaModel dst = rescale_model(src, r.mo);
+  for (int j = 1; j < tga::kTga20JointCount; ++j) {
+    const int p = tga::tga20_parent(j);
+    const double s = r.mo.segment_lengths[static_cast<size_t>(j)] / src.segment_lengths[static_cast<size_t>(j)];
+    for (size_t m = 0; m < dst.joints[0].classes.size(); ++m) {
+      const Vec3 a = src.joints[static_cast<size_t>(j)].classes[m].centroid - src.joints[static_cast<size_t>(p)].classes[m].centroid;
+      const Vec3 b = dst.joints[static_cast<size_t>(j)].classes[m].centroid - dst.joints[static_cast<size_t>(p)].classes[m].centroid;
+      CHECK((b - s * a).norm() < 1e-12);
+      CHECK(dst.joints[static_cast<size_t>(j)].classes[m].radius == Approx(s * src.joints[static_cast<size_t>(j)].classes[m].radius));
+    }
+    CHECK(dst.segment_lengths[static_cast<size_t>(j)] == r.mo.segment_lengths[static_cast<size_t>(j)]);
+  }
+}
+
+TEST_CASE("Planted mode: feet flat and fixed and the COM over the feet at every sample", "[retarget]") {
+  for (const char* name : {"ginga_mini", "ginga_h"})
+    for (tga::DanceStyle style : {tga::DanceStyle::samba, tga::DanceStyle::charleston}) {
+      INFO(name << " " << tga::dance_style_name(style));
+      const Robot r(name);
+      const JointTrajectory tr = retarget_reference(r, style, FootMode::planted);
+      const auto feet = planted_feet(r.m.get(), r.mo, r.map);
+      const auto hull = stand_support_polygon(r.m.get(), r.mo, r.map);
+      DataPtr d = make_data(r.m.get());
+      mju_copy(d->qpos, r.mo.stand_qpos.data(), r.m->nq);
+      mj_kinematics(r.m.get(), d.get());
+      std::vector<Eigen::Matrix3d> stand_rot;
+      for (const auto& p : feet) stand_rot.push_back(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * p.body));
+      double worst_mm = 0, worst_deg = 0, min_margin = 1e9;
+      for (int f = 0; f < tr.frames; ++f) {
+        mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * r.m->nq)], r.m->nq);
+        mj_kinematics(r.m.get(), d.get());
+        mj_comPos(r.m.get(), d.get());
+        for (size_t i = 0; i < feet.size(); ++i) {
+          const auto& p = feet[i];
+          const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rot(d->xmat + 9 * p.body);
+          const Vec3 w = Vec3(d->xpos[3 * p.body], d->xpos[3 * p.body + 1], d->xpos[3 * p.body + 2]) + rot * p.offset;
+          worst_mm = std::max(worst_mm, 1000 * (w - p.position).norm());
+          if (p.body != landmark_body(r.m.get(), r.map.landmarks[tga::kLeftToe]) && p.body != landmark_body(r.m.get(), r.map.landmarks[tga::kRightToe]))
+            continue;  // the ankle point may sit on a link between the ankle's two joints; the foot is the toe's body
+          const Eigen::AngleAxisd turn(Eigen::Matrix3d(rot * stand_rot[i].transpose()));
+          worst_deg = std::max(worst_deg, turn.angle() * 180 / M_PI);
+        }
+        const double* com = d->subtree_com + 3 * r.mo.root_body;
+        min_margin = std::min(min_margin, polygon_margin(hull, Eigen::Vector2d(com[0], com[1])));
+      }
+      CHECK(worst_mm < 1.0);
+      CHECK(worst_deg < 1.0);
+      CHECK(min_margin > 0);
+      for (const auto& j : r.mo.joints)
+        for (int f = 0; f < tr.frames; ++f) {
+          const double q = tr.qpos[static_cast<size_t>(f * r.m->nq + j.qpos)];
+          if (j.type == mjJNT_HINGE && (q < j.lower - 1e-9 || q > j.upper + 1e-9)) FAIL(j.name << " leaves its range at frame " << f);
+        }
+    }
+}
+
+TEST_CASE("Follow mode lets the feet dance; the trajectory is on the music grid", "[retarget]") {
+  const Robot r("ginga_mini");
+  std::vector<RobotKeyPose> keys;
+  const JointTrajectory tr = retarget_reference(r, tga::DanceStyle::charleston, FootMode::follow, &keys);
+  CHECK(tr.frames == static_cast<int>(std::floor((keys.back().time - keys.front().time) * 500 + 1e-9)) + 1);
+  // The trajectory passes through the key-poses at the key-pose times.
+  for (const auto& k : keys) {
+    const int f = static_cast<int>(std::lround((k.time - tr.start_s) * 500));
+    if (std::abs(tr.start_s + f / 500.0 - k.time) > 1e-9) continue;  // between samples
+    for (const auto& j : r.mo.joints) CHECK(tr.qpos[static_cast<size_t>(f * r.m->nq + j.qpos)] == Approx(k.qpos[static_cast<size_t>(j.qpos)]).margin(1e-9));
+  }
+  // The kicks lift a foot: the feet are not held.
+  double lift = 0;
+  DataPtr d = make_data(r.m.get());
+  for (int f = 0; f < tr.frames; f += 10) {
+    mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * r.m->nq)], r.m->nq);
+    mj_kinematics(r.m.get(), d.get());
+    lift = std::max(lift, landmark_position(r.m.get(), d.get(), r.map.landmarks[tga::kRightAnkle]).z() - r.mo.stand_landmarks[tga::kRightAnkle].z());
+  }
+  CHECK(lift > 0.005);
+}

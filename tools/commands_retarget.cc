@@ -1,0 +1,131 @@
+// retarget.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "retarget/trajectory_io.h"
+#include "tools/commands.h"
+
+namespace ginga_cli {
+
+namespace fs = std::filesystem;
+
+RetargetRun retarget_dance(const RetargetRequest& q) {
+  RetargetRun run;
+  const auto t0 = std::chrono::steady_clock::now();
+  const retarget::ModelPtr m = retarget::load_model(q.robot);
+  std::string map_path = q.map;
+  if (map_path.empty()) {
+    map_path = (fs::path(q.robot).parent_path() / "tga_map.yaml").string();
+    if (!fs::exists(map_path)) throw tga::InputError(q.robot, 0, "no tga_map.yaml beside the robot: give --map FILE");
+  }
+  const retarget::LandmarkMap map = retarget::load_landmark_map(map_path, m.get());
+  const retarget::Morphology robot = retarget::describe_robot(m.get(), map, q.robot);
+  const tga::TgaModel model = tga::load_tga_model(q.model);
+  const tga::TgaModel scaled = retarget::rescale_model(model, robot);
+  const int B = model.beats_per_bar;
+  tga::BeatList beats;
+  if (!q.beats.empty()) {
+    beats = tga::read_beat_file(q.beats, std::nullopt);
+  } else {
+    const double bpm = q.bpm > 0 ? q.bpm : model.source_bpm;
+    beats = tga::beats_for_cycles(bpm, B, std::max(1, static_cast<int>(std::ceil(q.seconds * bpm / 60.0 / B - 1e-9))));
+  }
+  const tga::MetricGrid grid = tga::make_metric_grid(beats, B, model.resolution);
+  tga::SynthesisOptions so;
+  so.variability = q.variability;
+  so.seed = q.seed;
+  const tga::KeyPoses keys = tga::synthesize_key_poses(scaled, grid, so);
+  retarget::RetargetOptions ro;
+  ro.mode = q.mode == "follow" ? retarget::FootMode::follow : retarget::FootMode::planted;
+  const auto poses = retarget::retarget_key_poses(m.get(), robot, map, keys, ro);
+  const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  retarget::TrajectoryFile& f = run.file;
+  f.robot_path = q.robot;
+  f.robot_sha256 = retarget::sha256_file(q.robot);
+  f.robot_name = robot.name;
+  f.qpos_names = retarget::qpos_names(m.get());
+  f.nq = m->nq;
+  f.nv = m->nv;
+  f.mode = q.mode;
+  f.seed = q.seed;
+  f.variability = q.variability;
+  f.model_path = q.model;
+  f.beat_times = grid.beat_times;
+  f.key_times = keys.times;
+  f.trajectory = retarget::joint_trajectory(m.get(), robot, poses, q.rate_hz, q.velocity_limit);
+  if (ro.mode == retarget::FootMode::planted) retarget::plant_feet(m.get(), robot, map, f.trajectory);
+  f.scaled = f.trajectory.scaled;
+  f.min_com_margin_mm = 1e9;
+  for (const auto& p : poses) {
+    for (int j = 0; j < tga::kTga20JointCount; ++j) {
+      f.residual_mean_mm[static_cast<size_t>(j)] += 1000 * p.residual_m[static_cast<size_t>(j)] / static_cast<double>(poses.size());
+      f.residual_max_mm[static_cast<size_t>(j)] = std::max(f.residual_max_mm[static_cast<size_t>(j)], 1000 * p.residual_m[static_cast<size_t>(j)]);
+    }
+    f.min_com_margin_mm = std::min(f.min_com_margin_mm, 1000 * p.com_margin_m);
+  }
+  run.key_poses = static_cast<int>(poses.size());
+  run.seconds_per_key_pose = solve_s / std::max<size_t>(1, poses.size());
+  run.forced = keys.forced;
+  return run;
+}
+
+void print_retarget_summary(const RetargetRun& run) {
+  const auto& f = run.file;
+  std::printf("robot:      %s (%s), sha256 %.16s...\n", f.robot_name.c_str(), f.robot_path.c_str(), f.robot_sha256.c_str());
+  std::printf("key-poses:  %d solved, %.2f ms each; mode %s; %s, seed %llu%s\n", run.key_poses, 1000 * run.seconds_per_key_pose,
+              f.mode.c_str(), f.variability ? "variability" : "fixed", static_cast<unsigned long long>(f.seed),
+              f.variability ? (", " + std::to_string(run.forced) + " forced joints").c_str() : "");
+  std::printf("balance:    COM projection at least %.1f mm inside the support polygon%s\n", f.min_com_margin_mm,
+              f.min_com_margin_mm < 0 ? " (OUTSIDE: the dance leans beyond the feet)" : "");
+  std::printf("residual per landmark (mm, mean / max):\n");
+  for (int j = 0; j < tga::kTga20JointCount; ++j) {
+    const bool foot = j == tga::kLeftAnkle || j == tga::kLeftToe || j == tga::kRightAnkle || j == tga::kRightToe;
+    if (foot && f.mode == "planted") std::printf("  %-15s planted: flat and fixed where it stands\n", std::string(tga::tga20_name(j)).c_str());
+    else std::printf("  %-15s %7.1f %7.1f\n", std::string(tga::tga20_name(j)).c_str(), f.residual_mean_mm[static_cast<size_t>(j)],
+                     f.residual_max_mm[static_cast<size_t>(j)]);
+  }
+  for (const auto& s : f.scaled) std::printf("velocity limit: %s\n", s.c_str());
+  std::printf("trajectory: %d frames at %.0f Hz (%.2f s), %zu beats\n", f.trajectory.frames, f.trajectory.rate_hz,
+              (f.trajectory.frames - 1) / f.trajectory.rate_hz, f.beat_times.size());
+}
+
+void write_trajectory(const RetargetRun& run, const std::string& json_path) {
+  tga::write_file_atomic(json_path, retarget::format_trajectory_json(run.file));
+  const std::string csv = (fs::path(json_path).replace_extension(".csv")).string();
+  tga::write_file_atomic(csv, retarget::format_trajectory_csv(run.file));
+  std::printf("-> %s, %s\n", json_path.c_str(), csv.c_str());
+}
+
+void add_retarget_commands(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("retarget", "Retarget a TGA model onto an MJCF humanoid: joint trajectory on the music grid");
+  auto q = std::make_shared<RetargetRequest>();
+  auto out = std::make_shared<std::string>();
+  cmd->add_option("MODEL", q->model, "TGA model (.yaml) from ginga analyze")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--robot", q->robot, "Robot MJCF (e.g. models/ginga_mini/ginga_mini.xml)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--map", q->map, "TGA-20 landmark map (default: tga_map.yaml beside the robot)")->check(CLI::ExistingFile);
+  auto* b = cmd->add_option("--bpm", q->bpm, "Tempo (default: the model's)")->check(CLI::Range(10.0, 400.0));
+  auto* f = cmd->add_option("--beats", q->beats, "Beat list to dance to")->check(CLI::ExistingFile);
+  b->excludes(f);
+  cmd->add_option("--mode", q->mode, "planted: feet flat and fixed, balance kept; follow: feet follow the dance")
+      ->capture_default_str()->check(CLI::IsMember({"planted", "follow"}));
+  cmd->add_option("--seconds", q->seconds, "Length (with --bpm or the model's tempo)")->capture_default_str()->check(CLI::Range(0.5, 3600.0));
+  cmd->add_flag("--variability", q->variability, "Key-poses with variability");
+  cmd->add_option("--seed", q->seed, "Seed of the variability draws")->capture_default_str();
+  cmd->add_option("--rate", q->rate_hz, "Control rate (Hz)")->capture_default_str()->check(CLI::Range(50.0, 2000.0));
+  cmd->add_option("--velocity-limit", q->velocity_limit, "Joint velocity limit (rad/s); faster joints are scaled")
+      ->capture_default_str()->check(CLI::Range(0.1, 100.0));
+  cmd->add_option("-o,--output", *out, "Trajectory (.json; a .csv of qpos is written beside it)")->required();
+  cmd->callback([=, &action] {
+    action = [=] {
+      const RetargetRun run = retarget_dance(*q);
+      print_retarget_summary(run);
+      write_trajectory(run, *out);
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace ginga_cli
