@@ -26,6 +26,6 @@ target_link_libraries(test_retarget PRIVATE retarget)
 catch_discover_tests(test_retarget PROPERTIES LABELS retarget)
 
 # The command line: exit codes and messages.
-add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
+add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -DSRC=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.cmake)
 set_tests_properties(cli PROPERTIES LABELS "cli")

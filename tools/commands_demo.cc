@@ -1,10 +1,21 @@
 // demo: what ginga can do, on the built-in reference dancer.
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "tools/commands.h"
 
 namespace ginga_cli {
+
+namespace {
+// The built-in robots ship in models/ of the source tree (the demo runs
+// from a checkout); GINGA_MODELS_DIR overrides it.
+std::string robot_file(const std::string& name) {
+  const char* env = std::getenv("GINGA_MODELS_DIR");
+  const std::filesystem::path dir = env ? env : GINGA_MODELS_DIR;
+  return (dir / name / (name + ".xml")).string();
+}
+}  // namespace
 
 void add_demo_command(CLI::App& app, Action& action) {
   namespace fs = std::filesystem;
@@ -60,7 +71,18 @@ void add_demo_command(CLI::App& app, Action& action) {
       tga::ExperimentSpec es;
       es.style = "samba (reference)";
       es.seed = *seed;
-      return run_experiment_command(m.tga20, b, dance.beats_per_bar, es, (fs::path(*dir) / "experiment").string());
+      run_experiment_command(m.tga20, b, dance.beats_per_bar, es, (fs::path(*dir) / "experiment").string());
+
+      std::printf("\n== 6. retarget the quarter-beat model onto the small humanoid (planted feet)\n");
+      RetargetRequest rq;
+      rq.model = path;
+      rq.robot = robot_file("ginga_mini");
+      rq.seconds = 15;
+      rq.seed = *seed;
+      const RetargetRun run = retarget_dance(rq);
+      print_retarget_summary(run);
+      write_trajectory(run, (fs::path(*dir) / "samba.ginga_mini.traj.json").string());
+      return kExitOk;
     };
   });
 }

@@ -111,3 +111,13 @@ foreach(f table2.md table2.csv table2.json fig11_trajectories.png fig11_trajecto
     message(FATAL_ERROR "experiment did not write ${f}")
   endif()
 endforeach()
+
+# Retargeting.
+run(0 retarget "${WORK}/m.yaml" --robot "${SRC}/models/ginga_mini/ginga_mini.xml" --seconds 3 -o "${WORK}/traj.json")
+expect("COM projection" "${OUT}")
+if(NOT EXISTS "${WORK}/traj.json" OR NOT EXISTS "${WORK}/traj.csv")
+  message(FATAL_ERROR "retarget did not write traj.json and traj.csv")
+endif()
+run(0 retarget "${WORK}/m.yaml" --robot "${SRC}/models/ginga_h/ginga_h.xml" --mode follow --seconds 3 -o "${WORK}/traj_h.json")
+run(2 retarget "${WORK}/m.yaml" --robot "${WORK}/bad.bvh" -o "${WORK}/none.json")
+expect("MuJoCo cannot load it" "${ERR}")
