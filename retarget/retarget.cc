@@ -77,6 +77,32 @@ tga::TgaModel rescale_model(const tga::TgaModel& in, const Morphology& robot) {
   return out;
 }
 
+tga::KeyPoses key_poses_of_recording(const tga::Recording& rec_in, const Morphology& robot, double rate_hz) {
+  const tga::Recording rec = std::abs(rec_in.frame_rate_hz - rate_hz) < 1e-9 ? rec_in : tga::resample(rec_in, rate_hz);
+  const auto lengths = tga::tga20_segment_lengths(rec);
+  const auto norm = tga::normalize_to_centroid(rec);
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& c : norm.centroid_path) mean += c / static_cast<double>(norm.centroid_path.size());
+  tga::KeyPoses k;
+  const int n = rec.frames();
+  k.times.resize(static_cast<size_t>(n));
+  k.poses.resize(static_cast<size_t>(n));
+  k.centroid.resize(static_cast<size_t>(n));
+  for (int f = 0; f < n; ++f) {
+    k.times[static_cast<size_t>(f)] = tga::frame_time(rec, f);
+    auto& pose = k.poses[static_cast<size_t>(f)];
+    pose[tga::kRoot] = norm.relative.at(f, tga::kRoot);
+    for (int j = 1; j < tga::kTga20JointCount; ++j) {  // parents first
+      const int p = tga::tga20_parent(j);
+      const double src = lengths[static_cast<size_t>(j)].mean;
+      const double s = src > 0 ? robot.segment_lengths[static_cast<size_t>(j)] / src : 1.0;
+      pose[static_cast<size_t>(j)] = pose[static_cast<size_t>(p)] + s * (norm.relative.at(f, j) - norm.relative.at(f, p));
+    }
+    k.centroid[static_cast<size_t>(f)] = norm.centroid_path[static_cast<size_t>(f)] - mean;
+  }
+  return k;
+}
+
 std::vector<Eigen::Vector2d> stand_support_polygon(const mjModel* m, const Morphology& robot, const LandmarkMap& map) {
   DataPtr d = make_data(m);
   mju_copy(d->qpos, robot.stand_qpos.data(), m->nq);
@@ -127,6 +153,8 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
   const Vec3 l_ankle = robot.stand_landmarks[kLeftAnkle], r_ankle = robot.stand_landmarks[kRightAnkle];
   const Vec3 feet_mid = 0.5 * (l_ankle + r_ankle);
   const auto hull = stand_support_polygon(m, robot, map);
+  const Vec3 stand_root = robot.stand_landmarks[kRoot];
+  const double leg = robot.segment_lengths[kLeftKnee] + robot.segment_lengths[kLeftAnkle];
   Eigen::Vector2d hull_centre = Eigen::Vector2d::Zero();
   for (const auto& p : hull) hull_centre += p / static_cast<double>(hull.size());
   const std::vector<PointTarget> feet = planted_feet(m, robot, map);
@@ -144,6 +172,9 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
     const Vec3 dance_feet = 0.5 * (rel[kLeftAnkle] + rel[kRightAnkle]);
     const Vec3 sway = to_robot_axes(dance.transpose() * k.centroid[i]);
     Vec3 root = feet_mid - dance_feet + Vec3(sway.x(), sway.y(), 0);
+    // Pelvis height bounded: never so high that the knees must lock straight
+    // (the IK would flip at the singularity), never a deep squat.
+    root.z() = std::clamp(root.z(), stand_root.z() - opt.max_pelvis_drop * leg, stand_root.z() - opt.min_pelvis_drop * leg);
     IkTargets t;
     Eigen::Vector2d shift = Eigen::Vector2d::Zero();
     RobotKeyPose kp;
@@ -159,7 +190,8 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
         for (int j : {kLeftAnkle, kLeftToe, kRightAnkle, kRightToe}) t.weight[static_cast<size_t>(j)] = 0;
         t.points = feet;
       }
-      const IkResult r = solve_ik(m, d.get(), robot, map, t, q, robot.stand_qpos, ik);
+      // Regularised towards the previous pose: continuity, no jumps between IK branches.
+      const IkResult r = solve_ik(m, d.get(), robot, map, t, q, q, ik);
       kp.qpos = r.qpos;
       kp.residual_m = r.residual_m;
       mju_copy(d->qpos, r.qpos.data(), m->nq);

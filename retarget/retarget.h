@@ -21,9 +21,12 @@ struct RetargetOptions {
   FootMode mode = FootMode::planted;
   double com_margin_m = 0.01;  // COM ground projection this far inside the support polygon
   int balance_iterations = 6;
+  // Pelvis height below the stand pose, in leg lengths (thigh + shin).
+  double min_pelvis_drop = 0.03, max_pelvis_drop = 0.35;
   IkOptions ik = [] {
     IkOptions o;
-    o.restart_above_m = 0.02;  // retargeted targets are seldom reachable exactly; restart only when far off
+    o.restarts = 0;        // each pose starts from the last: restarts would jump between IK branches
+    o.tolerance = 1e-5;    // rad; micrometres at the hands
     return o;
   }();
 };
@@ -40,6 +43,12 @@ struct RobotKeyPose {
 std::vector<Eigen::Vector2d> stand_support_polygon(const mjModel* m, const Morphology& robot, const LandmarkMap& map);
 // Signed distance of p to the polygon's boundary: positive inside.
 double polygon_margin(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p);
+
+// Every frame of a TGA-20 recording as a key-pose (frame-by-frame
+// retargeting, to compare with the TGA model's): centroid-relative, each
+// bone rescaled to the robot's segment length along the chains, the
+// centroid's sway relative to the recording's mean. Frames at rate_hz.
+tga::KeyPoses key_poses_of_recording(const tga::Recording& tga20, const Morphology& robot, double rate_hz);
 
 // Key-poses of a model already rescaled to the robot.
 std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology& robot, const LandmarkMap& map,

@@ -32,7 +32,7 @@ int run_experiment_command(const tga::Recording& tga20, const tga::BeatList& bea
 // Retargeting a model onto a robot (ginga retarget, and the demo).
 struct RetargetRequest {
   std::string model, robot, map, beats, mode = "planted";
-  double bpm = 0, seconds = 15, rate_hz = 500, velocity_limit = 6.0;
+  double bpm = 0, seconds = 15, rate_hz = 500, velocity_limit = 6.0, frame_rate_hz = 50;
   bool variability = false;
   uint64_t seed = 1;
 };

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "retarget/retarget.h"
 #include "tga/tga.h"
 #include "tools/commands.h"
 
@@ -100,6 +101,55 @@ int bench_analysis(double max_minutes) {
   return kExitOk;
 }
 
+// Retargeting onto both robots: time per key-pose (TGA model, quarter beat)
+// and frames per second frame by frame, next to the bare cost of one IK
+// iteration's kinematics (mj_kinematics + 20 landmark Jacobians).
+int bench_retarget(double seconds) {
+  tga::ReferenceDanceSpec spec;
+  spec.seconds = seconds;
+  const auto dance = tga::make_reference_dance(spec);
+  const auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 0), tga::builtin_skeleton_map("tga20"), "bench");
+  const tga::TgaModel model = tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, 4), "samba");
+  std::printf("bench retarget: reference samba, %.0f s at 100 Hz, one core\n", seconds);
+  std::printf("  %-11s %14s %14s %16s %18s\n", "robot", "ms / key-pose", "frames / s", "bare FK+jac / s", "frame = N FK+jac");
+  for (const char* name : {"ginga_mini", "ginga_h"}) {
+    const std::string path = std::string(GINGA_MODELS_DIR) + "/" + name + "/" + name + ".xml";
+    const retarget::ModelPtr m = retarget::load_model(path);
+    const retarget::LandmarkMap map = retarget::load_landmark_map(std::string(GINGA_MODELS_DIR) + "/" + name + "/tga_map.yaml", m.get());
+    const retarget::Morphology robot = retarget::describe_robot(m.get(), map, path);
+    retarget::DataPtr d = retarget::make_data(m.get());
+    // Baseline.
+    std::vector<double> jac(static_cast<size_t>(3 * m->nv));
+    int reps = 0;
+    auto t0 = std::chrono::steady_clock::now();
+    while (seconds_since(t0) < 0.3) {
+      mj_kinematics(m.get(), d.get());
+      mj_comPos(m.get(), d.get());
+      for (int j = 0; j < tga::kTga20JointCount; ++j) {
+        const retarget::Landmark& l = map.landmarks[static_cast<size_t>(j)];
+        const tga::Vec3 p = retarget::landmark_position(m.get(), d.get(), l);
+        mj_jac(m.get(), d.get(), jac.data(), nullptr, p.data(), retarget::landmark_body(m.get(), l));
+      }
+      ++reps;
+    }
+    const double bare = reps / seconds_since(t0);
+    // Key-poses of the model.
+    const tga::TgaModel scaled = retarget::rescale_model(model, robot);
+    const tga::MetricGrid grid = tga::make_metric_grid(tga::beats_for_cycles(model.source_bpm, 2, 10), 2, 4);
+    const tga::KeyPoses keys = tga::synthesize_key_poses(scaled, grid, tga::SynthesisOptions{});
+    t0 = std::chrono::steady_clock::now();
+    const auto poses = retarget::retarget_key_poses(m.get(), robot, map, keys, retarget::RetargetOptions{});
+    const double per_key = seconds_since(t0) / static_cast<double>(poses.size());
+    // Frame by frame.
+    const tga::KeyPoses frames = retarget::key_poses_of_recording(rec, robot, 100);
+    t0 = std::chrono::steady_clock::now();
+    const auto fposes = retarget::retarget_key_poses(m.get(), robot, map, frames, retarget::RetargetOptions{});
+    const double fps = static_cast<double>(fposes.size()) / seconds_since(t0);
+    std::printf("  %-11s %14.3f %14.0f %16.0f %18.1f\n", name, 1000 * per_key, fps, bare, bare / fps);
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app, Action& action) {
@@ -116,6 +166,10 @@ void add_bench_command(CLI::App& app, Action& action) {
   auto minutes = std::make_shared<double>(60);
   an->add_option("--minutes", *minutes, "Longest dance; also a quarter and half of it")->capture_default_str()->check(CLI::Range(1.0, 600.0));
   an->callback([=, &action] { action = [=] { return bench_analysis(*minutes); }; });
+  auto* rt = bench->add_subcommand("retarget", "Retargeting onto both robots: per key-pose and frame by frame");
+  auto rsec = std::make_shared<double>(60);
+  rt->add_option("--seconds", *rsec, "Length of the reference dance retargeted frame by frame")->capture_default_str()->check(CLI::Range(2.0, 3600.0));
+  rt->callback([=, &action] { action = [=] { return bench_retarget(*rsec); }; });
 }
 
 }  // namespace ginga_cli

@@ -22,21 +22,32 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   }
   const retarget::LandmarkMap map = retarget::load_landmark_map(map_path, m.get());
   const retarget::Morphology robot = retarget::describe_robot(m.get(), map, q.robot);
-  const tga::TgaModel model = tga::load_tga_model(q.model);
-  const tga::TgaModel scaled = retarget::rescale_model(model, robot);
-  const int B = model.beats_per_bar;
-  tga::BeatList beats;
-  if (!q.beats.empty()) {
-    beats = tga::read_beat_file(q.beats, std::nullopt);
-  } else {
-    const double bpm = q.bpm > 0 ? q.bpm : model.source_bpm;
-    beats = tga::beats_for_cycles(bpm, B, std::max(1, static_cast<int>(std::ceil(q.seconds * bpm / 60.0 / B - 1e-9))));
+  tga::KeyPoses keys;
+  std::vector<double> beat_times;
+  const std::string ext = fs::path(q.model).extension().string();
+  if (ext == ".yaml" || ext == ".yml") {
+    const tga::TgaModel model = tga::load_tga_model(q.model);
+    const tga::TgaModel scaled = retarget::rescale_model(model, robot);
+    const int B = model.beats_per_bar;
+    tga::BeatList beats;
+    if (!q.beats.empty()) {
+      beats = tga::read_beat_file(q.beats, std::nullopt);
+    } else {
+      const double bpm = q.bpm > 0 ? q.bpm : model.source_bpm;
+      beats = tga::beats_for_cycles(bpm, B, std::max(1, static_cast<int>(std::ceil(q.seconds * bpm / 60.0 / B - 1e-9))));
+    }
+    const tga::MetricGrid grid = tga::make_metric_grid(beats, B, model.resolution);
+    tga::SynthesisOptions so;
+    so.variability = q.variability;
+    so.seed = q.seed;
+    keys = tga::synthesize_key_poses(scaled, grid, so);
+    beat_times = grid.beat_times;
+  } else {  // a recording: frame by frame, for comparison with the model
+    tga::Recording rec = tga::import_motion(q.model, tga::ImportOptions{}).tga20;
+    const int frames = std::min(rec.frames(), static_cast<int>(std::lround(q.seconds * rec.frame_rate_hz)) + 1);
+    rec.positions.resize(static_cast<size_t>(frames) * tga::kTga20JointCount);
+    keys = retarget::key_poses_of_recording(rec, robot, q.frame_rate_hz);
   }
-  const tga::MetricGrid grid = tga::make_metric_grid(beats, B, model.resolution);
-  tga::SynthesisOptions so;
-  so.variability = q.variability;
-  so.seed = q.seed;
-  const tga::KeyPoses keys = tga::synthesize_key_poses(scaled, grid, so);
   retarget::RetargetOptions ro;
   ro.mode = q.mode == "follow" ? retarget::FootMode::follow : retarget::FootMode::planted;
   const auto poses = retarget::retarget_key_poses(m.get(), robot, map, keys, ro);
@@ -53,7 +64,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.seed = q.seed;
   f.variability = q.variability;
   f.model_path = q.model;
-  f.beat_times = grid.beat_times;
+  f.beat_times = beat_times;
   f.key_times = keys.times;
   f.trajectory = retarget::joint_trajectory(m.get(), robot, poses, q.rate_hz, q.velocity_limit);
   if (ro.mode == retarget::FootMode::planted) retarget::plant_feet(m.get(), robot, map, f.trajectory);
@@ -103,7 +114,9 @@ void add_retarget_commands(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("retarget", "Retarget a TGA model onto an MJCF humanoid: joint trajectory on the music grid");
   auto q = std::make_shared<RetargetRequest>();
   auto out = std::make_shared<std::string>();
-  cmd->add_option("MODEL", q->model, "TGA model (.yaml) from ginga analyze")->required()->check(CLI::ExistingFile);
+  cmd->add_option("MODEL", q->model, "TGA model (.yaml) from ginga analyze, or a recording (retargeted frame by frame)")
+      ->required()->check(CLI::ExistingPath);
+  cmd->add_option("--frame-rate", q->frame_rate_hz, "Recording input: key-poses per second")->capture_default_str()->check(CLI::Range(1.0, 500.0));
   cmd->add_option("--robot", q->robot, "Robot MJCF (e.g. models/ginga_mini/ginga_mini.xml)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--map", q->map, "TGA-20 landmark map (default: tga_map.yaml beside the robot)")->check(CLI::ExistingFile);
   auto* b = cmd->add_option("--bpm", q->bpm, "Tempo (default: the model's)")->check(CLI::Range(10.0, 400.0));
