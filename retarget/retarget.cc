@@ -53,6 +53,30 @@ std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> p) {
   return h;  // counter-clockwise
 }
 
+// Limbs that may be pushed out of a self-contact, and the landmarks that
+// move them: 0 left arm, 1 right arm, 2 left leg, 3 right leg.
+const std::vector<int>& limb_landmarks(int limb) {
+  using namespace tga;
+  static const std::vector<int> l[4] = {{kLeftElbow, kLeftWrist, kLeftFinger},
+                                        {kRightElbow, kRightWrist, kRightFinger},
+                                        {kLeftKnee, kLeftAnkle, kLeftToe},
+                                        {kRightKnee, kRightAnkle, kRightToe}};
+  return l[limb];
+}
+
+// The limb a body belongs to: at or below the body of the limb's shoulder or
+// hip landmark; -1 for the trunk.
+int limb_of(const mjModel* m, const LandmarkMap& map, int body) {
+  using namespace tga;
+  const int roots[4] = {kLeftShoulder, kRightShoulder, kLeftHip, kRightHip};
+  for (int limb = 0; limb < 4; ++limb) {
+    const int top = landmark_body(m, map.landmarks[static_cast<size_t>(roots[limb])]);
+    for (int b = body; b > 0; b = m->body_parentid[b])
+      if (b == top) return limb;
+  }
+  return -1;
+}
+
 }  // namespace
 
 tga::TgaModel rescale_model(const tga::TgaModel& in, const Morphology& robot) {
@@ -204,6 +228,34 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
       // Move the body (not the feet) so the COM heads for the polygon's centre.
       const Eigen::Vector2d to_centre = hull_centre - c;
       shift += to_centre.normalized() * std::min(to_centre.norm(), opt.com_margin_m - kp.com_margin_m + 1e-3);
+    }
+    // Self-intersection (hands and forearms vs torso and head, legs vs each
+    // other): MuJoCo's collision detection on the solved pose; every contact
+    // pushes the landmarks of the limb involved out along the contact normal.
+    for (int pass = 0; pass <= opt.avoidance_passes; ++pass) {
+      mju_copy(d->qpos, kp.qpos.data(), m->nq);
+      mj_fwdPosition(m, d.get());
+      kp.self_contacts = 0;
+      bool moved = false;
+      for (int c = 0; c < d->ncon; ++c) {
+        const mjContact& con = d->contact[c];
+        const int b1 = m->geom_bodyid[con.geom1], b2 = m->geom_bodyid[con.geom2];
+        if (b1 == 0 || b2 == 0) continue;  // the floor
+        ++kp.self_contacts;
+        if (pass == opt.avoidance_passes) continue;
+        for (auto [body, sign] : {std::pair{b2, 1.0}, std::pair{b1, -1.0}}) {
+          const int limb = limb_of(m, map, body);
+          if (limb < 0) continue;
+          const Vec3 n(con.frame[0], con.frame[1], con.frame[2]);
+          for (int j : limb_landmarks(limb)) t.position[static_cast<size_t>(j)] += sign * (opt.clearance_m - con.dist) * n;
+          moved = true;
+          break;
+        }
+      }
+      if (!moved) break;
+      const IkResult r = solve_ik(m, d.get(), robot, map, t, kp.qpos, kp.qpos, ik);
+      kp.qpos = r.qpos;
+      kp.residual_m = r.residual_m;
     }
     q = kp.qpos;  // warm start the next key-pose
     out.push_back(kp);

@@ -21,6 +21,10 @@ struct RetargetOptions {
   FootMode mode = FootMode::planted;
   double com_margin_m = 0.01;  // COM ground projection this far inside the support polygon
   int balance_iterations = 6;
+  // Self-intersection: passes that push a touching limb's landmarks apart
+  // (by this clearance) and solve again.
+  int avoidance_passes = 3;
+  double clearance_m = 0.01;
   // Pelvis height below the stand pose, in leg lengths (thigh + shin).
   double min_pelvis_drop = 0.03, max_pelvis_drop = 0.35;
   IkOptions ik = [] {
@@ -36,6 +40,7 @@ struct RobotKeyPose {
   std::vector<double> qpos;
   std::array<double, tga::kTga20JointCount> residual_m{};
   double com_margin_m = 0;  // signed distance of the COM projection to the support polygon edge (planted)
+  int self_contacts = 0;    // robot geoms still touching each other after the avoidance passes
 };
 
 // Support polygon of the feet in the stand pose: convex hull (x, y) of the

@@ -21,6 +21,7 @@ struct TrajectoryFile {
   std::vector<std::string> scaled;
   std::array<double, tga::kTga20JointCount> residual_mean_mm{}, residual_max_mm{};
   double min_com_margin_mm = 0;
+  int self_contact_key_poses = 0;  // key-poses left touching themselves after avoidance
   JointTrajectory trajectory;
 };
 

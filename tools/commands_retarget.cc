@@ -76,6 +76,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
       f.residual_max_mm[static_cast<size_t>(j)] = std::max(f.residual_max_mm[static_cast<size_t>(j)], 1000 * p.residual_m[static_cast<size_t>(j)]);
     }
     f.min_com_margin_mm = std::min(f.min_com_margin_mm, 1000 * p.com_margin_m);
+    f.self_contact_key_poses += p.self_contacts > 0;
   }
   run.key_poses = static_cast<int>(poses.size());
   run.seconds_per_key_pose = solve_s / std::max<size_t>(1, poses.size());
@@ -91,6 +92,7 @@ void print_retarget_summary(const RetargetRun& run) {
               f.variability ? (", " + std::to_string(run.forced) + " forced joints").c_str() : "");
   std::printf("balance:    COM projection at least %.1f mm inside the support polygon%s\n", f.min_com_margin_mm,
               f.min_com_margin_mm < 0 ? " (OUTSIDE: the dance leans beyond the feet)" : "");
+  std::printf("self-contact: %d key-poses still touching after avoidance\n", f.self_contact_key_poses);
   std::printf("residual per landmark (mm, mean / max):\n");
   for (int j = 0; j < tga::kTga20JointCount; ++j) {
     const bool foot = j == tga::kLeftAnkle || j == tga::kLeftToe || j == tga::kRightAnkle || j == tga::kRightToe;

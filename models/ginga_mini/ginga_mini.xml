@@ -37,12 +37,12 @@
           </body>
         </body>
 
-        <body name="l_shoulder" pos="0 0.075 0.105">
+        <body name="l_shoulder" pos="0 0.082 0.105">
           <joint name="l_shoulder_pitch" axis="0 1 0" range="-180 60"/>
           <geom name="l_shoulder" type="sphere" size="0.016" mass="0.04"/>
           <site name="tga_l_shoulder" pos="0 0 0"/>
           <body name="l_upper_arm" pos="0 0 0">
-            <joint name="l_shoulder_roll" axis="1 0 0" range="-10 100"/>
+            <joint name="l_shoulder_roll" axis="1 0 0" range="-5 100"/>
             <geom name="l_upper_arm" type="capsule" fromto="0 0 -0.012 0 0 -0.06" size="0.014" mass="0.12"/>
             <body name="l_forearm" pos="0 0 -0.075">
               <joint name="l_elbow" axis="0 1 0" range="-135 0"/>
@@ -55,12 +55,12 @@
           </body>
         </body>
 
-        <body name="r_shoulder" pos="0 -0.075 0.105">
+        <body name="r_shoulder" pos="0 -0.082 0.105">
           <joint name="r_shoulder_pitch" axis="0 1 0" range="-180 60"/>
           <geom name="r_shoulder" type="sphere" size="0.016" mass="0.04"/>
           <site name="tga_r_shoulder" pos="0 0 0"/>
           <body name="r_upper_arm" pos="0 0 0">
-            <joint name="r_shoulder_roll" axis="1 0 0" range="-100 10"/>
+            <joint name="r_shoulder_roll" axis="1 0 0" range="-100 5"/>
             <geom name="r_upper_arm" type="capsule" fromto="0 0 -0.012 0 0 -0.06" size="0.014" mass="0.12"/>
             <body name="r_forearm" pos="0 0 -0.075">
               <joint name="r_elbow" axis="0 1 0" range="-135 0"/>
@@ -135,6 +135,12 @@
   </worldbody>
 
   <!-- Position targets are joint angles in radians (ctrlrange is not converted by angle="degree"). -->
+  <!-- The hip servo housings join pelvis and thighs: their geoms may meet by design. -->
+  <contact>
+    <exclude body1="pelvis" body2="l_thigh"/>
+    <exclude body1="pelvis" body2="r_thigh"/>
+  </contact>
+
   <actuator>
     <position name="l_hip_yaw" joint="l_hip_yaw" ctrlrange="-0.7854 0.7854"/>
     <position name="l_hip_roll" joint="l_hip_roll" ctrlrange="-0.4363 0.7854"/>
@@ -151,10 +157,10 @@
     <position name="neck_yaw" joint="neck_yaw" ctrlrange="-1.5708 1.5708"/>
     <position name="neck_pitch" joint="neck_pitch" ctrlrange="-0.5236 0.7854"/>
     <position name="l_shoulder_pitch" joint="l_shoulder_pitch" ctrlrange="-3.1416 1.0472"/>
-    <position name="l_shoulder_roll" joint="l_shoulder_roll" ctrlrange="-0.1745 1.7453"/>
+    <position name="l_shoulder_roll" joint="l_shoulder_roll" ctrlrange="-0.0873 1.7453"/>
     <position name="l_elbow" joint="l_elbow" ctrlrange="-2.3562 0.0000"/>
     <position name="r_shoulder_pitch" joint="r_shoulder_pitch" ctrlrange="-3.1416 1.0472"/>
-    <position name="r_shoulder_roll" joint="r_shoulder_roll" ctrlrange="-1.7453 0.1745"/>
+    <position name="r_shoulder_roll" joint="r_shoulder_roll" ctrlrange="-1.7453 0.0873"/>
     <position name="r_elbow" joint="r_elbow" ctrlrange="-2.3562 0.0000"/>
   </actuator>
 

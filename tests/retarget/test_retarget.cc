@@ -122,3 +122,29 @@ TEST_CASE("Follow mode lets the feet dance; the trajectory is on the music grid"
   }
   CHECK(lift > 0.005);
 }
+
+TEST_CASE("A hand driven into the torso is pushed out of it", "[retarget]") {
+  const Robot r("ginga_h");  // its 3-axis shoulders can reach the chest (ginga_mini's arms cannot)
+  // The robot's own stand landmarks as a two-frame recording, but with the
+  // left forearm aimed at the middle of the torso.
+  tga::Recording rec;
+  for (int j = 0; j < tga::kTga20JointCount; ++j) rec.joint_names.emplace_back(tga::tga20_name(j));
+  rec.frame_rate_hz = 10;
+  for (int f = 0; f < 2; ++f)
+    for (int j = 0; j < tga::kTga20JointCount; ++j) {
+      Vec3 p = r.mo.stand_landmarks[static_cast<size_t>(j)];
+      const Vec3 into = r.mo.stand_landmarks[tga::kMidTorso] + Vec3(0.05, 0.02, 0.1);
+      if (j == tga::kLeftWrist) p = into;
+      if (j == tga::kLeftFinger) p = into + Vec3(0, -0.1, 0);
+      rec.positions.push_back(p);
+    }
+  const tga::KeyPoses keys = key_poses_of_recording(rec, r.mo, 10);
+  RetargetOptions opt;
+  opt.avoidance_passes = 0;
+  const auto touching = retarget_key_poses(r.m.get(), r.mo, r.map, keys, opt);
+  REQUIRE(touching.front().self_contacts > 0);  // the case is real
+  opt.avoidance_passes = 3;
+  const auto clear = retarget_key_poses(r.m.get(), r.mo, r.map, keys, opt);
+  CHECK(clear.front().self_contacts == 0);
+  CHECK(clear.back().self_contacts == 0);
+}
