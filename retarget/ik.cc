@@ -9,13 +9,7 @@ namespace retarget {
 
 namespace {
 
-Vec3 point_position(const mjData* d, const PointTarget& pt) {
-  const double* x = d->xpos + 3 * pt.body;
-  const double* r = d->xmat + 9 * pt.body;
-  const Vec3& o = pt.offset;
-  return Vec3(x[0] + r[0] * o.x() + r[1] * o.y() + r[2] * o.z(), x[1] + r[3] * o.x() + r[4] * o.y() + r[5] * o.z(),
-              x[2] + r[6] * o.x() + r[7] * o.y() + r[8] * o.z());
-}
+Vec3 point_position(const mjData* d, const PointTarget& pt) { return body_point(d, pt.body, pt.offset); }
 
 IkResult descend(const mjModel* m, mjData* d, const Morphology& morph, const LandmarkMap& map, const IkTargets& t,
                  const std::vector<double>& q_init, const std::vector<double>& posture, const IkOptions& opt) {

@@ -356,8 +356,7 @@ std::vector<PointTarget> planted_feet(const mjModel* m, const Morphology& robot,
     // A point beside the toe fixes the foot's roll too.
     PointTarget side = out.back();
     side.offset += Vec3(0, 0.02, 0);
-    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(d->xmat + 9 * side.body);
-    side.position = Vec3(d->xpos[3 * side.body], d->xpos[3 * side.body + 1], d->xpos[3 * side.body + 2]) + r * side.offset;
+    side.position = body_point(d.get(), side.body, side.offset);
     out.push_back(side);
   }
   return out;

@@ -1,34 +1,13 @@
 #include "retarget/robot.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <functional>
 
 #include "tga/error.h"
+#include "tga/yaml_util.h"
 
 namespace retarget {
-
-namespace {
-
-int yaml_line(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
-
-// The chains of tga/synthesis, anchored at the root and the neck.
-const std::vector<std::pair<std::string, std::vector<int>>>& chain_layout() {
-  using namespace tga;
-  static const std::vector<std::pair<std::string, std::vector<int>>> c = {
-      {"spine", {kRoot, kMidTorso, kNeck}},
-      {"left leg", {kRoot, kLeftHip, kLeftKnee, kLeftAnkle, kLeftToe}},
-      {"right leg", {kRoot, kRightHip, kRightKnee, kRightAnkle, kRightToe}},
-      {"head", {kNeck, kHead}},
-      {"left arm", {kNeck, kLeftShoulder, kLeftElbow, kLeftWrist, kLeftFinger}},
-      {"right arm", {kNeck, kRightShoulder, kRightElbow, kRightWrist, kRightFinger}},
-  };
-  return c;
-}
-
-}  // namespace
 
 ModelPtr load_model(const std::string& path) {
   char err[1024] = "";
@@ -45,12 +24,7 @@ ModelPtr load_model(const std::string& path) {
 DataPtr make_data(const mjModel* m) { return DataPtr(mj_makeData(m)); }
 
 LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, const mjModel* m) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw tga::InputError(src, e.mark.line + 1, "invalid YAML: " + e.msg);
-  }
+  const YAML::Node root = tga::load_yaml(text, src);
   if (!root.IsMap() || !root["landmarks"] || !root["landmarks"].IsMap())
     throw tga::InputError(src, 0, "expected 'robot' and a map 'landmarks' of TGA-20 joints");
   LandmarkMap map;
@@ -59,49 +33,52 @@ LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, 
   for (const auto& kv : root["landmarks"]) {
     const std::string key = kv.first.Scalar();
     const int j = tga::tga20_index(key);
-    if (j < 0) throw tga::InputError(src, yaml_line(kv.first), "'" + key + "' is not a TGA-20 joint name");
+    if (j < 0) throw tga::InputError(src, tga::yaml_line(kv.first), "'" + key + "' is not a TGA-20 joint name");
     const YAML::Node& v = kv.second;
     const std::string field = "landmarks." + key;
     Landmark& l = map.landmarks[static_cast<size_t>(j)];
     if (!v.IsMap() || (!v["site"] && !v["body"]))
-      throw tga::InputError(src, yaml_line(v), field + ": expected {site: NAME} or {body: NAME, offset: [x, y, z]}");
+      throw tga::InputError(src, tga::yaml_line(v), field + ": expected {site: NAME} or {body: NAME, offset: [x, y, z]}");
     if (v["site"]) {
       const std::string name = v["site"].Scalar();
       l.site = mj_name2id(m, mjOBJ_SITE, name.c_str());
-      if (l.site < 0) throw tga::InputError(src, yaml_line(v), field + ": the model has no site '" + name + "'");
+      if (l.site < 0) throw tga::InputError(src, tga::yaml_line(v), field + ": the model has no site '" + name + "'");
     } else {
       const std::string name = v["body"].Scalar();
       l.body = mj_name2id(m, mjOBJ_BODY, name.c_str());
-      if (l.body < 0) throw tga::InputError(src, yaml_line(v), field + ": the model has no body '" + name + "'");
+      if (l.body < 0) throw tga::InputError(src, tga::yaml_line(v), field + ": the model has no body '" + name + "'");
     }
     if (const YAML::Node o = v["offset"]) {
-      if (!o.IsSequence() || o.size() != 3) throw tga::InputError(src, yaml_line(o), field + ".offset: expected [x, y, z]");
+      if (!o.IsSequence() || o.size() != 3) throw tga::InputError(src, tga::yaml_line(o), field + ".offset: expected [x, y, z]");
       for (int k = 0; k < 3; ++k) {
         try {
           l.offset[k] = o[static_cast<size_t>(k)].as<double>();
         } catch (const YAML::Exception&) {
-          throw tga::InputError(src, yaml_line(o), field + ".offset: expected numbers");
+          throw tga::InputError(src, tga::yaml_line(o), field + ".offset: expected numbers");
         }
       }
-      if (l.site >= 0) throw tga::InputError(src, yaml_line(o), field + ": an offset goes with a body, not a site");
+      if (l.site >= 0) throw tga::InputError(src, tga::yaml_line(o), field + ": an offset goes with a body, not a site");
     }
     seen[static_cast<size_t>(j)] = true;
   }
   for (int j = 0; j < tga::kTga20JointCount; ++j)
     if (!seen[static_cast<size_t>(j)])
-      throw tga::InputError(src, yaml_line(root["landmarks"]), "landmark '" + std::string(tga::tga20_name(j)) + "' is not mapped (all 20 TGA-20 joints are required)");
+      throw tga::InputError(src, tga::yaml_line(root["landmarks"]), "landmark '" + std::string(tga::tga20_name(j)) + "' is not mapped (all 20 TGA-20 joints are required)");
   return map;
 }
 
 LandmarkMap load_landmark_map(const std::string& path, const mjModel* m) { return parse_landmark_map(tga::read_file(path), path, m); }
 
-Vec3 landmark_position(const mjModel*, const mjData* d, const Landmark& l) {
-  if (l.site >= 0) return Vec3(d->site_xpos[3 * l.site], d->site_xpos[3 * l.site + 1], d->site_xpos[3 * l.site + 2]);
-  const double* x = d->xpos + 3 * l.body;
-  const double* r = d->xmat + 9 * l.body;
-  const Vec3& o = l.offset;
+Vec3 body_point(const mjData* d, int body, const Vec3& o) {
+  const double* x = d->xpos + 3 * body;
+  const double* r = d->xmat + 9 * body;
   return Vec3(x[0] + r[0] * o.x() + r[1] * o.y() + r[2] * o.z(), x[1] + r[3] * o.x() + r[4] * o.y() + r[5] * o.z(),
               x[2] + r[6] * o.x() + r[7] * o.y() + r[8] * o.z());
+}
+
+Vec3 landmark_position(const mjModel*, const mjData* d, const Landmark& l) {
+  if (l.site >= 0) return Vec3(d->site_xpos[3 * l.site], d->site_xpos[3 * l.site + 1], d->site_xpos[3 * l.site + 2]);
+  return body_point(d, l.body, l.offset);
 }
 
 Morphology describe_robot(const mjModel* m, const LandmarkMap& map, const std::string& path) {
@@ -177,9 +154,10 @@ Morphology describe_robot(const mjModel* m, const LandmarkMap& map, const std::s
     std::sort(out.begin(), out.end());
     return out;
   };
-  for (const auto& [name, marks] : chain_layout()) {
+  for (const auto& tc : tga::tga20_chains()) {
+    const std::vector<int>& marks = tc.joints;
     Chain c;
-    c.name = name;
+    c.name = std::string(tc.name);
     c.landmarks = marks;
     c.joints = path_joints(landmark_body(m, map.landmarks[static_cast<size_t>(marks.front())]),
                            landmark_body(m, map.landmarks[static_cast<size_t>(marks.back())]));

@@ -44,6 +44,8 @@ struct LandmarkMap {
 LandmarkMap parse_landmark_map(const std::string& yaml_text, const std::string& source, const mjModel* m);
 LandmarkMap load_landmark_map(const std::string& path, const mjModel* m);
 
+// World position of a point fixed in a body's frame (after mj_kinematics).
+Vec3 body_point(const mjData* d, int body, const Vec3& offset);
 // World position of a landmark in the state `d` (after mj_kinematics).
 Vec3 landmark_position(const mjModel* m, const mjData* d, const Landmark& l);
 // Body the landmark moves with.

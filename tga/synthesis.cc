@@ -10,21 +10,6 @@ namespace tga {
 
 namespace {
 
-// Kinematic chains grown from the anchors (tga-method.md s.1): the anchor
-// segment root -> mid torso -> neck, then legs from the root and head and
-// arms from the neck.
-const std::vector<std::vector<int>>& chains() {
-  static const std::vector<std::vector<int>> c = {
-      {kMidTorso, kNeck},
-      {kLeftHip, kLeftKnee, kLeftAnkle, kLeftToe},
-      {kRightHip, kRightKnee, kRightAnkle, kRightToe},
-      {kHead},
-      {kLeftShoulder, kLeftElbow, kLeftWrist, kLeftFinger},
-      {kRightShoulder, kRightElbow, kRightWrist, kRightFinger},
-  };
-  return c;
-}
-
 Vec3 unit_random(Rng& rng) {
   const double z = 2 * rng.uniform() - 1, phi = 2 * M_PI * rng.uniform();
   const double s = std::sqrt(std::max(0.0, 1 - z * z));
@@ -62,9 +47,11 @@ Vec3 place_joint(const Vec3& from, double length, const ClassSphere& s, Rng& rng
   return from + length * (cos_theta * u + sin_theta * (std::cos(phi) * e1 + std::sin(phi) * e2));
 }
 
+// Places the chain's joints after its anchor.
 int draw_chain(const TgaModel& m, int cls, const std::vector<int>& chain, std::array<Vec3, kTga20JointCount>& pose, Rng& rng) {
   int forced = 0;
-  for (int j : chain) {
+  for (size_t k = 1; k < chain.size(); ++k) {
+    const int j = chain[k];
     bool f = false;
     pose[static_cast<size_t>(j)] = place_joint(pose[static_cast<size_t>(tga20_parent(j))], m.segment_lengths[static_cast<size_t>(j)],
                                                m.joints[static_cast<size_t>(j)].classes[static_cast<size_t>(cls)], rng, f);
@@ -78,7 +65,8 @@ int draw_chain(const TgaModel& m, int cls, const std::vector<int>& chain, std::a
 int draw_key_pose(const TgaModel& m, int cls, int max_attempts, std::array<Vec3, kTga20JointCount>& pose, Rng& rng) {
   pose[kRoot] = uniform_in_ball(m.joints[kRoot].classes[static_cast<size_t>(cls)], rng);
   int forced = 0;
-  for (const auto& chain : chains()) {
+  for (const auto& c : tga20_chains()) {
+    const std::vector<int>& chain = c.joints;
     std::array<Vec3, kTga20JointCount> best = pose, trial = pose;
     int best_forced = 1 << 30;
     for (int a = 0; a < max_attempts && best_forced > 0; ++a) {

@@ -29,4 +29,16 @@ int tga20_index(std::string_view name) {
 
 int tga20_parent(int joint) { return kParents.at(static_cast<size_t>(joint)); }
 
+const std::vector<Tga20Chain>& tga20_chains() {
+  static const std::vector<Tga20Chain> c = {
+      {"spine", {kRoot, kMidTorso, kNeck}},
+      {"left leg", {kRoot, kLeftHip, kLeftKnee, kLeftAnkle, kLeftToe}},
+      {"right leg", {kRoot, kRightHip, kRightKnee, kRightAnkle, kRightToe}},
+      {"head", {kNeck, kHead}},
+      {"left arm", {kNeck, kLeftShoulder, kLeftElbow, kLeftWrist, kLeftFinger}},
+      {"right arm", {kNeck, kRightShoulder, kRightElbow, kRightWrist, kRightFinger}},
+  };
+  return c;
+}
+
 }  // namespace tga

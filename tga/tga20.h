@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>  // cross products and rotations on Vec3 everywhere
 #include <array>
 #include <string_view>
+#include <vector>
 
 namespace tga {
 
@@ -25,5 +26,14 @@ std::string_view tga20_name(int joint);
 int tga20_index(std::string_view name);
 // Parent along the chains from the anchors (1 -> 10 -> 11); -1 for the root.
 int tga20_parent(int joint);
+
+// The kinematic chains grown from the anchors (tga-method.md s.1): the
+// spine from the root to the neck, the legs from the root, head and arms
+// from the neck. joints[0] is the chain's anchor.
+struct Tga20Chain {
+  std::string_view name;
+  std::vector<int> joints;
+};
+const std::vector<Tga20Chain>& tga20_chains();
 
 }  // namespace tga
