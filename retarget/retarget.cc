@@ -229,6 +229,35 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
       const Eigen::Vector2d to_centre = hull_centre - c;
       shift += to_centre.normalized() * std::min(to_centre.norm(), opt.com_margin_m - kp.com_margin_m + 1e-3);
     }
+    // Pelvis orientation bounded: a tilt past the bound is rotated back to it
+    // about the horizontal axis it tilts around, and held there.
+    if (robot.free_joint >= 0) {
+      mju_copy(d->qpos, kp.qpos.data(), m->nq);
+      mj_kinematics(m, d.get());
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rot(d->xmat + 9 * robot.root_body);
+      const Vec3 up = rot.col(2);
+      const double tilt = std::acos(std::clamp(up.z(), -1.0, 1.0));
+      if (tilt > opt.max_pelvis_tilt_rad) {
+        const Vec3 axis = up.cross(Vec3::UnitZ()).normalized();
+        const Mat3 held = Eigen::AngleAxisd(tilt - opt.max_pelvis_tilt_rad, axis).toRotationMatrix() * Mat3(rot);
+        const Vec3 origin = body_point(d.get(), robot.root_body, Vec3::Zero());
+        for (const Vec3& o : {Vec3(0.1, 0, 0), Vec3(0, 0.1, 0), Vec3(0, 0, 0.1)}) {
+          PointTarget pt;
+          pt.body = robot.root_body;
+          pt.offset = o;
+          pt.position = origin + held * o;
+          pt.weight = 10;
+          t.points.push_back(pt);
+        }
+        const IkResult r = solve_ik(m, d.get(), robot, map, t, kp.qpos, kp.qpos, ik);
+        kp.qpos = r.qpos;
+        kp.residual_m = r.residual_m;
+        t.points.resize(t.points.size() - 3);
+        mju_copy(d->qpos, kp.qpos.data(), m->nq);
+        mj_kinematics(m, d.get());
+      }
+      kp.pelvis_tilt_rad = std::acos(std::clamp(d->xmat[9 * robot.root_body + 8], -1.0, 1.0));
+    }
     // Self-intersection (hands and forearms vs torso and head, legs vs each
     // other): MuJoCo's collision detection on the solved pose; every contact
     // pushes the landmarks of the limb involved out along the contact normal.

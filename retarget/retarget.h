@@ -25,6 +25,9 @@ struct RetargetOptions {
   // (by this clearance) and solve again.
   int avoidance_passes = 3;
   double clearance_m = 0.01;
+  // Pelvis tilt (from upright) at most this; beyond it the pelvis is held
+  // at the bound by two points on it and the pose solved again.
+  double max_pelvis_tilt_rad = 0.35;
   // Pelvis height below the stand pose, in leg lengths (thigh + shin).
   double min_pelvis_drop = 0.03, max_pelvis_drop = 0.35;
   IkOptions ik = [] {
@@ -41,6 +44,7 @@ struct RobotKeyPose {
   std::array<double, tga::kTga20JointCount> residual_m{};
   double com_margin_m = 0;  // signed distance of the COM projection to the support polygon edge (planted)
   int self_contacts = 0;    // robot geoms still touching each other after the avoidance passes
+  double pelvis_tilt_rad = 0;
 };
 
 // Support polygon of the feet in the stand pose: convex hull (x, y) of the

@@ -37,7 +37,8 @@ std::string format_trajectory_json(const TrajectoryFile& t) {
   nlohmann::json res;
   for (int k = 0; k < tga::kTga20JointCount; ++k)
     res[std::string(tga::tga20_name(k))] = {{"mean_mm", t.residual_mean_mm[static_cast<size_t>(k)]}, {"max_mm", t.residual_max_mm[static_cast<size_t>(k)]}};
-  j["report"] = {{"landmark_residual", res}, {"min_com_margin_mm", t.min_com_margin_mm}, {"self_contact_key_poses", t.self_contact_key_poses}, {"velocity_scaled", t.scaled}};
+  j["report"] = {{"landmark_residual", res}, {"min_com_margin_mm", t.min_com_margin_mm}, {"self_contact_key_poses", t.self_contact_key_poses},
+                 {"max_pelvis_tilt_deg", t.max_pelvis_tilt_deg}, {"velocity_scaled", t.scaled}};
   auto rows = [&](const std::vector<double>& v, int width) {
     nlohmann::json a = nlohmann::json::array();
     for (int f = 0; f < t.trajectory.frames; ++f)

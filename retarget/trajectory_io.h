@@ -22,6 +22,7 @@ struct TrajectoryFile {
   std::array<double, tga::kTga20JointCount> residual_mean_mm{}, residual_max_mm{};
   double min_com_margin_mm = 0;
   int self_contact_key_poses = 0;  // key-poses left touching themselves after avoidance
+  double max_pelvis_tilt_deg = 0;
   JointTrajectory trajectory;
 };
 

@@ -13,7 +13,7 @@ add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/t
   tga/test_evaluation.cc tga/test_experiment.cc)
 
 # Retargeting (MuJoCo).
-add_executable(test_retarget retarget/test_robot.cc retarget/test_ik.cc retarget/test_retarget.cc)
+add_executable(test_retarget retarget/test_robot.cc retarget/test_ik.cc retarget/test_retarget.cc retarget/test_job.cc)
 
 foreach(t test_tga_io test_tga test_retarget)
   target_link_libraries(${t} PRIVATE tga Catch2::Catch2WithMain nlohmann_json::nlohmann_json)

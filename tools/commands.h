@@ -4,6 +4,7 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <optional>
 
 #include "retarget/trajectory_io.h"
 #include "tga/experiment.h"
@@ -32,6 +33,7 @@ int run_experiment_command(const tga::Recording& tga20, const tga::BeatList& bea
 // Retargeting a model onto a robot (ginga retarget, and the demo).
 struct RetargetRequest {
   std::string model, robot, map, beats, mode = "planted";
+  std::optional<tga::TgaModel> model_data;  // a model made in memory (a job's reference dancer)
   double bpm = 0, seconds = 15, rate_hz = 500, velocity_limit = 6.0, frame_rate_hz = 50;
   bool variability = false;
   uint64_t seed = 1;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "retarget/job.h"
 #include "retarget/trajectory_io.h"
 #include "tools/commands.h"
 
@@ -25,8 +26,8 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   tga::KeyPoses keys;
   std::vector<double> beat_times;
   const std::string ext = fs::path(q.model).extension().string();
-  if (ext == ".yaml" || ext == ".yml") {
-    const tga::TgaModel model = tga::load_tga_model(q.model);
+  if (q.model_data || ext == ".yaml" || ext == ".yml") {
+    const tga::TgaModel model = q.model_data ? *q.model_data : tga::load_tga_model(q.model);
     const tga::TgaModel scaled = retarget::rescale_model(model, robot);
     const int B = model.beats_per_bar;
     tga::BeatList beats;
@@ -77,6 +78,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     }
     f.min_com_margin_mm = std::min(f.min_com_margin_mm, 1000 * p.com_margin_m);
     f.self_contact_key_poses += p.self_contacts > 0;
+    f.max_pelvis_tilt_deg = std::max(f.max_pelvis_tilt_deg, p.pelvis_tilt_rad * 180 / M_PI);
   }
   run.key_poses = static_cast<int>(poses.size());
   run.seconds_per_key_pose = solve_s / std::max<size_t>(1, poses.size());
@@ -92,7 +94,8 @@ void print_retarget_summary(const RetargetRun& run) {
               f.variability ? (", " + std::to_string(run.forced) + " forced joints").c_str() : "");
   std::printf("balance:    COM projection at least %.1f mm inside the support polygon%s\n", f.min_com_margin_mm,
               f.min_com_margin_mm < 0 ? " (OUTSIDE: the dance leans beyond the feet)" : "");
-  std::printf("self-contact: %d key-poses still touching after avoidance\n", f.self_contact_key_poses);
+  std::printf("self-contact: %d key-poses still touching after avoidance; pelvis tilt at most %.1f deg\n", f.self_contact_key_poses,
+              f.max_pelvis_tilt_deg);
   std::printf("residual per landmark (mm, mean / max):\n");
   for (int j = 0; j < tga::kTga20JointCount; ++j) {
     const bool foot = j == tga::kLeftAnkle || j == tga::kLeftToe || j == tga::kRightAnkle || j == tga::kRightToe;
@@ -112,14 +115,46 @@ void write_trajectory(const RetargetRun& run, const std::string& json_path) {
   std::printf("-> %s, %s\n", json_path.c_str(), csv.c_str());
 }
 
+// A job's dance as a request: a reference dancer is made and analysed here.
+RetargetRequest request_of_job(const retarget::Job& job) {
+  RetargetRequest q;
+  q.robot = job.robot;
+  q.map = job.map;
+  q.mode = job.mode;
+  q.bpm = job.bpm;
+  q.seconds = job.seconds;
+  q.rate_hz = job.control_rate_hz;
+  q.velocity_limit = job.velocity_limit_rad_s;
+  q.variability = job.variability;
+  q.seed = job.seed;
+  q.beats = job.beats;
+  if (!job.reference.empty()) {
+    tga::ReferenceDanceSpec spec;
+    spec.style = *tga::parse_dance_style(job.reference);
+    spec.seconds = std::max(20.0, job.seconds);
+    spec.seed = job.seed;
+    const auto dance = tga::make_reference_dance(spec);
+    const auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 100), tga::builtin_skeleton_map("tga20"),
+                                             "reference " + job.reference);
+    q.model_data = tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, job.resolution), job.reference);
+    q.model = "reference " + job.reference + " (job " + job.path + ")";
+  } else {
+    q.model = job.model.empty() ? job.recording : job.model;
+  }
+  return q;
+}
+
 void add_retarget_commands(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("retarget", "Retarget a TGA model onto an MJCF humanoid: joint trajectory on the music grid");
   auto q = std::make_shared<RetargetRequest>();
   auto out = std::make_shared<std::string>();
-  cmd->add_option("MODEL", q->model, "TGA model (.yaml) from ginga analyze, or a recording (retargeted frame by frame)")
-      ->required()->check(CLI::ExistingPath);
+  auto job = std::make_shared<std::string>();
+  auto* model_opt = cmd->add_option("MODEL", q->model, "TGA model (.yaml) from ginga analyze, or a recording (retargeted frame by frame)")
+                        ->check(CLI::ExistingPath);
+  auto* job_opt = cmd->add_option("--job", *job, "Job file (scenes/*.yaml): dance, robot and parameters in one")->check(CLI::ExistingFile);
+  model_opt->excludes(job_opt);
   cmd->add_option("--frame-rate", q->frame_rate_hz, "Recording input: key-poses per second")->capture_default_str()->check(CLI::Range(1.0, 500.0));
-  cmd->add_option("--robot", q->robot, "Robot MJCF (e.g. models/ginga_mini/ginga_mini.xml)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--robot", q->robot, "Robot MJCF (e.g. models/ginga_mini/ginga_mini.xml)")->check(CLI::ExistingFile);
   cmd->add_option("--map", q->map, "TGA-20 landmark map (default: tga_map.yaml beside the robot)")->check(CLI::ExistingFile);
   auto* b = cmd->add_option("--bpm", q->bpm, "Tempo (default: the model's)")->check(CLI::Range(10.0, 400.0));
   auto* f = cmd->add_option("--beats", q->beats, "Beat list to dance to")->check(CLI::ExistingFile);
@@ -135,7 +170,8 @@ void add_retarget_commands(CLI::App& app, Action& action) {
   cmd->add_option("-o,--output", *out, "Trajectory (.json; a .csv of qpos is written beside it)")->required();
   cmd->callback([=, &action] {
     action = [=] {
-      const RetargetRun run = retarget_dance(*q);
+      if (job->empty() && (q->model.empty() || q->robot.empty())) throw CLI::ValidationError("retarget", "give MODEL and --robot, or --job FILE");
+      const RetargetRun run = retarget_dance(job->empty() ? *q : request_of_job(retarget::load_job(*job)));
       print_retarget_summary(run);
       write_trajectory(run, *out);
       return kExitOk;

@@ -93,6 +93,14 @@ TEST_CASE("Planted mode: feet flat and fixed and the COM over the feet at every 
       CHECK(worst_mm < 1.0);
       CHECK(worst_deg < 1.0);
       CHECK(min_margin > 0);
+      // Pelvis tilt within the bound at every sample (0.35 rad plus the spline's overshoot).
+      double tilt = 0;
+      for (int f = 0; f < tr.frames; ++f) {
+        mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * r.m->nq)], r.m->nq);
+        mj_kinematics(r.m.get(), d.get());
+        tilt = std::max(tilt, std::acos(std::clamp(d->xmat[9 * r.mo.root_body + 8], -1.0, 1.0)));
+      }
+      CHECK(tilt < 0.4);
       for (const auto& j : r.mo.joints)
         for (int f = 0; f < tr.frames; ++f) {
           const double q = tr.qpos[static_cast<size_t>(f * r.m->nq + j.qpos)];

@@ -125,3 +125,7 @@ run(0 retarget "${WORK}/s.bvh" --robot "${SRC}/models/ginga_mini/ginga_mini.xml"
 expect("51 solved" "${OUT}")
 run(0 bench retarget --seconds 3)
 expect("frames / s" "${OUT}")
+run(0 retarget --job "${SRC}/scenes/samba_mini.yaml" -o "${WORK}/job.json")
+expect("ginga_mini" "${OUT}")
+run(2 retarget -o "${WORK}/none.json")
+expect("--job" "${ERR}")

@@ -1,0 +1,59 @@
+#include "retarget/job.h"
+
+#include <filesystem>
+
+#include "tga/error.h"
+#include "tga/yaml_util.h"
+
+namespace retarget {
+
+Job load_job(const std::string& path) {
+  namespace fs = std::filesystem;
+  const YAML::Node root = tga::load_yaml(tga::read_file(path), path);
+  if (!root.IsMap()) throw tga::InputError(path, 0, "expected a job: a map with 'dance' and 'robot'");
+  Job j;
+  j.path = path;
+  const fs::path dir = fs::path(path).parent_path();
+  auto resolve = [&](const std::string& p) { return p.empty() || fs::path(p).is_absolute() ? p : (dir / p).lexically_normal().string(); };
+  auto get = [&](const YAML::Node& n, const char* key, auto& out, const std::string& field) {
+    if (!n[key]) return;
+    try {
+      out = n[key].as<std::remove_reference_t<decltype(out)>>();
+    } catch (const YAML::Exception&) {
+      throw tga::InputError(path, tga::yaml_line(n[key]), "field '" + field + "': wrong type");
+    }
+  };
+  const YAML::Node dance = root["dance"];
+  if (!dance || !dance.IsMap()) throw tga::InputError(path, tga::yaml_line(root), "missing map 'dance' (reference, model or recording)");
+  get(dance, "reference", j.reference, "dance.reference");
+  get(dance, "model", j.model, "dance.model");
+  get(dance, "recording", j.recording, "dance.recording");
+  get(dance, "beats", j.beats, "dance.beats");
+  get(dance, "bpm", j.bpm, "dance.bpm");
+  get(dance, "seconds", j.seconds, "dance.seconds");
+  get(dance, "resolution", j.resolution, "dance.resolution");
+  get(dance, "variability", j.variability, "dance.variability");
+  get(dance, "seed", j.seed, "dance.seed");
+  const int sources = !j.reference.empty() + !j.model.empty() + !j.recording.empty();
+  if (sources != 1) throw tga::InputError(path, tga::yaml_line(dance), "field 'dance': give exactly one of reference, model, recording");
+  if (!j.reference.empty() && j.reference != "samba" && j.reference != "charleston")
+    throw tga::InputError(path, tga::yaml_line(dance["reference"]), "field 'dance.reference': expected samba or charleston");
+  if (j.resolution != 1 && j.resolution != 2 && j.resolution != 4 && j.resolution != 8)
+    throw tga::InputError(path, tga::yaml_line(dance["resolution"]), "field 'dance.resolution': expected 1, 2, 4 or 8");
+  if (!(j.seconds > 0)) throw tga::InputError(path, tga::yaml_line(dance["seconds"]), "field 'dance.seconds': expected a positive number");
+  get(root, "robot", j.robot, "robot");
+  if (j.robot.empty()) throw tga::InputError(path, tga::yaml_line(root), "missing field 'robot' (an MJCF file)");
+  get(root, "scene", j.scene, "scene");
+  get(root, "map", j.map, "map");
+  get(root, "mode", j.mode, "mode");
+  if (j.mode != "planted" && j.mode != "follow") throw tga::InputError(path, tga::yaml_line(root["mode"]), "field 'mode': expected planted or follow");
+  get(root, "control_rate_hz", j.control_rate_hz, "control_rate_hz");
+  get(root, "velocity_limit_rad_s", j.velocity_limit_rad_s, "velocity_limit_rad_s");
+  j.model = resolve(j.model), j.recording = resolve(j.recording), j.beats = resolve(j.beats);
+  j.robot = resolve(j.robot), j.scene = resolve(j.scene), j.map = resolve(j.map);
+  for (const std::string* f : {&j.model, &j.recording, &j.beats, &j.robot, &j.scene, &j.map})
+    if (!f->empty() && !fs::exists(*f)) throw tga::InputError(path, 0, "names a file that does not exist: " + *f);
+  return j;
+}
+
+}  // namespace retarget

@@ -1,0 +1,13 @@
+# ginga job: the built-in charleston dancer, analysed at quarter-beat resolution,
+# retargeted onto ginga_mini with the feet planted. Paths are relative to this file.
+dance:
+  reference: charleston
+  seconds: 20
+  resolution: 4
+  variability: false
+  seed: 1
+robot: ../models/ginga_mini/ginga_mini.xml
+scene: ginga_mini_floor.xml
+mode: planted
+control_rate_hz: 500
+velocity_limit_rad_s: 6
