@@ -35,6 +35,7 @@ find_package(mujoco REQUIRED)
 
 add_subdirectory(tga)
 add_subdirectory(retarget)
+add_subdirectory(sim)
 add_subdirectory(tools)
 
 if(GINGA_TESTS)

@@ -15,7 +15,10 @@ add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/t
 # Retargeting (MuJoCo).
 add_executable(test_retarget retarget/test_robot.cc retarget/test_ik.cc retarget/test_retarget.cc retarget/test_job.cc)
 
-foreach(t test_tga_io test_tga test_retarget)
+# Simulation (MuJoCo).
+add_executable(test_sim sim/test_sim.cc)
+
+foreach(t test_tga_io test_tga test_retarget test_sim)
   target_link_libraries(${t} PRIVATE tga Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${t} PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -24,6 +27,8 @@ catch_discover_tests(test_tga_io PROPERTIES LABELS io)
 catch_discover_tests(test_tga PROPERTIES LABELS tga)
 target_link_libraries(test_retarget PRIVATE retarget)
 catch_discover_tests(test_retarget PROPERTIES LABELS retarget)
+target_link_libraries(test_sim PRIVATE sim)
+catch_discover_tests(test_sim PROPERTIES LABELS sim)
 
 # The command line: exit codes and messages.
 add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -DSRC=${PROJECT_SOURCE_DIR}

@@ -21,6 +21,7 @@ void add_motion_commands(CLI::App& app, Action& action);  // info, convert, refe
 void add_tga_commands(CLI::App& app, Action& action);     // beats, analyze
 void add_synth_commands(CLI::App& app, Action& action);   // synth, eval, experiment
 void add_retarget_commands(CLI::App& app, Action& action);  // retarget
+void add_check_command(CLI::App& app, Action& action);    // check
 void add_demo_command(CLI::App& app, Action& action);     // demo
 void add_bench_command(CLI::App& app, Action& action);    // bench io, bench analysis
 

@@ -20,7 +20,7 @@ function(expect text haystack)
 endfunction()
 
 run(0 --help)
-foreach(cmd version info convert reference demo bench beats analyze synth eval experiment retarget)
+foreach(cmd version info convert reference demo bench beats analyze synth eval experiment retarget check)
   run(0 ${cmd} --help)
 endforeach()
 run(0 bench io --help)
@@ -131,3 +131,13 @@ run(2 retarget -o "${WORK}/none.json")
 expect("--job" "${ERR}")
 run(0 bench analysis --help)
 run(0 bench retarget --help)
+
+# The simulation check: exit 2 on bad input; 0 or 1 otherwise.
+file(WRITE "${WORK}/notatraj.json" "{\"format\": \"something else\"}")
+run(2 check "${WORK}/notatraj.json" --robot "${SRC}/scenes/ginga_mini_floor.xml")
+expect("not a ginga trajectory" "${ERR}")
+execute_process(COMMAND ${GINGA} check "${WORK}/traj.json" --robot "${SRC}/scenes/ginga_mini_floor.xml" --report "${WORK}/report.json"
+                RESULT_VARIABLE code OUTPUT_VARIABLE out)
+if(NOT (code EQUAL 0 OR code EQUAL 1) OR NOT EXISTS "${WORK}/report.json")
+  message(FATAL_ERROR "ginga check: exit ${code}, no report\n${out}")
+endif()

@@ -1,0 +1,3 @@
+add_library(sim sim.cc)
+target_include_directories(sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sim PUBLIC retarget mujoco::mujoco PRIVATE nlohmann_json::nlohmann_json)

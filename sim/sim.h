@@ -1,0 +1,57 @@
+// Simulation (MuJoCo): a trajectory tracked by the PD controller the
+// hardware runs, and the checks that certify it before a robot dances it.
+// One mjModel (the scene) is shared; each run owns its mjData.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "retarget/retarget.h"
+#include "retarget/trajectory_io.h"
+
+namespace sim {
+
+using retarget::Vec3;
+
+struct CheckThresholds {
+  double min_root_height_share = 0.6;   // fall: root below this share of its starting height
+  double max_torso_tilt_rad = 0.7;      // fall: pelvis tilt from upright
+  double min_balance_margin_m = -0.005; // COM projection vs the feet's contact hull
+  double max_outside_s = 0.2;           // time the COM may spend outside the hull
+  double max_joint_excess_rad = 0.02;   // beyond the joint range
+  double max_tracking_rms_rad = 0.15;   // per joint
+};
+
+struct SimOptions {
+  double control_rate_hz = 500;  // zero-order hold between control updates
+  double settle_s = 0.5;         // hold the first pose before the dance starts
+  double natural_frequency_hz = 8;  // default PD gains: kp = I w^2, kd = 2 zeta I w
+  double damping_ratio = 1.0;
+  CheckThresholds thresholds;
+};
+
+struct Check {
+  std::string name;
+  bool pass = true;
+  double value = 0, threshold = 0;
+  double first_failure_s = -1;
+  std::string detail;  // bodies, joints, reasons
+};
+
+struct BalanceReport {
+  static constexpr int kSchemaVersion = 1;
+  bool pass = true;
+  double simulated_s = 0;
+  std::vector<Check> checks;
+};
+
+// Tracks the trajectory in the scene (which must hold the trajectory's
+// robot: same joints). motor actuators get tau = kp (q* - q) + kd (dq* - dq)
+// clamped to their ctrlrange; position actuators get q*.
+BalanceReport track_and_check(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const SimOptions& options);
+
+// The trajectory file written by ginga retarget.
+retarget::TrajectoryFile read_trajectory_json(const std::string& path);
+
+std::string format_report_json(const BalanceReport& report, const retarget::TrajectoryFile& trajectory, const std::string& scene_path);
+
+}  // namespace sim

@@ -1,0 +1,34 @@
+// check: the balance / self-collision certificate of a trajectory.
+#include <cstdio>
+
+#include "sim/sim.h"
+#include "tools/commands.h"
+
+namespace ginga_cli {
+
+void add_check_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("check", "Track a trajectory with PD control in MuJoCo and check balance, contacts, limits (exit 1 on failure)");
+  auto traj = std::make_shared<std::string>(), scene = std::make_shared<std::string>(), report = std::make_shared<std::string>();
+  auto opt = std::make_shared<sim::SimOptions>();
+  cmd->add_option("TRAJECTORY", *traj, "Trajectory (.json) from ginga retarget")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--robot", *scene, "Scene MJCF holding the robot (e.g. scenes/ginga_mini_floor.xml)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--report", *report, "Write the JSON report here");
+  cmd->add_option("--control-rate", opt->control_rate_hz, "Control rate (Hz), zero-order hold")->capture_default_str()->check(CLI::Range(10.0, 5000.0));
+  cmd->add_option("--settle", opt->settle_s, "Seconds holding the first pose before the dance")->capture_default_str()->check(CLI::Range(0.0, 10.0));
+  cmd->callback([=, &action] {
+    action = [=] {
+      const retarget::TrajectoryFile t = sim::read_trajectory_json(*traj);
+      const retarget::ModelPtr m = retarget::load_model(*scene);
+      const sim::BalanceReport r = sim::track_and_check(m.get(), t, *opt);
+      std::printf("%s: %s after %.2f simulated s\n", traj->c_str(), r.pass ? "PASS" : "FAIL", r.simulated_s);
+      for (const auto& c : r.checks)
+        std::printf("  %-17s %s  value %.4g (threshold %.4g)%s%s\n", c.name.c_str(), c.pass ? "pass" : "FAIL", c.value, c.threshold,
+                    c.first_failure_s >= 0 ? (", first at " + std::to_string(c.first_failure_s) + " s").c_str() : "",
+                    c.detail.empty() ? "" : (": " + c.detail).c_str());
+      if (!report->empty()) tga::write_file_atomic(*report, sim::format_report_json(r, t, *scene));
+      return r.pass ? kExitOk : kExitCheckFailed;
+    };
+  });
+}
+
+}  // namespace ginga_cli
