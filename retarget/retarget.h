@@ -50,6 +50,9 @@ struct RobotKeyPose {
 // Support polygon of the feet in the stand pose: convex hull (x, y) of the
 // bottom of the geoms on the bodies of the ankle and toe landmarks.
 std::vector<Eigen::Vector2d> stand_support_polygon(const mjModel* m, const Morphology& robot, const LandmarkMap& map);
+// Convex hull of points in the plane, counter-clockwise (fewer than 3
+// points come back as they are).
+std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points);
 // Signed distance of p to the polygon's boundary: positive inside.
 double polygon_margin(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p);
 

@@ -17,30 +17,15 @@ bool finite(const double* x, int n) {
   return true;
 }
 
-// Convex hull (x, y), counter-clockwise; a signed margin as in retarget.
-double hull_margin(std::vector<Eigen::Vector2d> p, const Eigen::Vector2d& c) {
-  if (p.size() < 3) {
-    double d = INFINITY;
-    for (const auto& q : p) d = std::min(d, (q - c).norm());
-    return p.empty() ? -INFINITY : -d;
-  }
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  size_t k = 0;
-  for (size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  if (h.size() < 3) return hull_margin({}, c);
-  return retarget::polygon_margin(h, c);
+// Signed margin of c in the hull of the contact points; without a
+// polygon (fewer than three distinct points) minus the distance to the
+// nearest point, -inf without contact.
+double hull_margin(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& c) {
+  const std::vector<Eigen::Vector2d> h = retarget::convex_hull(points);
+  if (h.size() >= 3) return retarget::polygon_margin(h, c);
+  double d = INFINITY;
+  for (const auto& q : points) d = std::min(d, (q - c).norm());
+  return -d;
 }
 
 }  // namespace
