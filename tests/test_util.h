@@ -1,6 +1,7 @@
 // Small helpers shared by the tests.
 #pragma once
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 
 #include "tga/error.h"
@@ -24,6 +25,15 @@ std::string error_of(F&& f) {
     return e.what();
   }
   return "no error";
+}
+
+// The element of `items` named `name` (its .name); throws if none, which
+// fails the test that asked.
+template <class Items>
+const typename Items::value_type& named(const Items& items, const std::string& name) {
+  for (const auto& x : items)
+    if (x.name == name) return x;
+  throw std::runtime_error("no element named '" + name + "'");
 }
 
 inline std::string shared_data(const std::string& rel) { return std::string(GINGA_SHARED_DATA) + "/" + rel; }

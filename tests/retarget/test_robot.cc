@@ -15,12 +15,7 @@ const std::string kHMap = std::string(GINGA_SOURCE_DIR) + "/models/ginga_h/tga_m
 
 double deg(double d) { return d * M_PI / 180; }
 
-const Chain& chain(const Morphology& m, const std::string& name) {
-  for (const auto& c : m.chains)
-    if (c.name == name) return c;
-  FAIL("no chain " << name);
-  return m.chains.front();
-}
+const Chain& chain(const Morphology& m, const std::string& name) { return test_util::named(m.chains, name); }
 }  // namespace
 
 TEST_CASE("Morphology of the small humanoid: lengths, chains, limits, actuators", "[robot]") {

@@ -1,4 +1,6 @@
 #include <catch2/catch.hpp>
+
+#include "test_util.h"
 #include <cmath>
 
 #include "sim/sim.h"
@@ -26,12 +28,7 @@ retarget::TrajectoryFile trajectory(const mjModel* m, double seconds, const std:
   return t;
 }
 
-const Check& check(const BalanceReport& r, const std::string& name) {
-  for (const auto& c : r.checks)
-    if (c.name == name) return c;
-  FAIL("no check " << name);
-  return r.checks.front();
-}
+const Check& check(const BalanceReport& r, const std::string& name) { return test_util::named(r.checks, name); }
 }  // namespace
 
 TEST_CASE("A standing robot holding its pose passes", "[sim]") {

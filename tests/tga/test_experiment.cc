@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include "test_util.h"
+
 #include "tga/experiment.h"
 #include "tga/figures.h"
 #include "tga/reference_dancer.h"
@@ -20,12 +22,7 @@ ExperimentResult experiment_on(DanceStyle style, int runs = 5) {
   return run_experiment(rec, d.beats, d.beats_per_bar, es);
 }
 
-const ExperimentRow& row(const ExperimentResult& e, const std::string& name) {
-  for (const auto& r : e.rows)
-    if (r.name == name) return r;
-  FAIL("no row " << name);
-  return e.rows.front();
-}
+const ExperimentRow& row(const ExperimentResult& e, const std::string& name) { return test_util::named(e.rows, name); }
 }  // namespace
 
 TEST_CASE("The paper's trends on the reference samba and Charleston", "[experiment]") {
