@@ -28,6 +28,69 @@ double hull_margin(const std::vector<Eigen::Vector2d>& points, const Eigen::Vect
   return -d;
 }
 
+void fail(Check& c, double t, const std::string& why) {
+  if (c.pass) c.first_failure_s = t, c.detail = why;
+  c.pass = false;
+}
+
+// Contacts: feet with the floor make the support; any other body on the
+// floor is a fall; robot geoms on each other are self-collision.
+void check_contacts(const mjModel* m, const mjData* d, double t, Check& fall, Check& self, std::vector<Eigen::Vector2d>* support) {
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    const int b1 = m->geom_bodyid[con.geom1], b2 = m->geom_bodyid[con.geom2];
+    if (b1 == 0 || b2 == 0) {
+      const int body = b1 == 0 ? b2 : b1;
+      const std::string name = mj_id2name(m, mjOBJ_BODY, body) ? mj_id2name(m, mjOBJ_BODY, body) : "body";
+      const bool foot = name.find("foot") != std::string::npos || name.find("ankle") != std::string::npos || name.find("toe") != std::string::npos;
+      if (!foot) fail(fall, t, "'" + name + "' touched the floor");
+      if (support) support->emplace_back(con.pos[0], con.pos[1]);
+    } else {
+      const char* n1 = mj_id2name(m, mjOBJ_BODY, b1);
+      const char* n2 = mj_id2name(m, mjOBJ_BODY, b2);
+      self.value = std::max(self.value, -con.dist);
+      fail(self, t, std::string(n1 ? n1 : "?") + " and " + (n2 ? n2 : "?") + " collide, penetration " + std::to_string(-con.dist) + " m");
+    }
+  }
+}
+
+void check_limits(const mjModel* m, const mjData* d, double t, const CheckThresholds& th, Check& limits) {
+  for (int j = 0; j < m->njnt; ++j) {
+    if (!m->jnt_limited[j] || (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE)) continue;
+    const double q = d->qpos[m->jnt_qposadr[j]];
+    const double excess = std::max(m->jnt_range[2 * j] - q, q - m->jnt_range[2 * j + 1]);
+    limits.value = std::max(limits.value, excess);
+    if (excess > th.max_joint_excess_rad) fail(limits, t, std::string(mj_id2name(m, mjOBJ_JOINT, j)) + " beyond its range");
+  }
+}
+
+// The trajectory's first pose with its lowest robot geom point on the floor:
+// the lift to add to the root height.
+double floor_lift(const mjModel* m, mjData* d, const double* qpos) {
+  mju_copy(d->qpos, qpos, m->nq);
+  mj_forward(m, d);
+  // Lowest point of every robot geom: box corners, capsule ends, spheres;
+  // other shapes by their bounding sphere.
+  double lowest = INFINITY;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] == 0) continue;
+    const double* x = d->geom_xpos + 3 * g;
+    const double* r = d->geom_xmat + 9 * g;
+    const double* sz = m->geom_size + 3 * g;
+    switch (m->geom_type[g]) {
+      case mjGEOM_BOX:
+        lowest = std::min(lowest, x[2] - std::abs(r[6]) * sz[0] - std::abs(r[7]) * sz[1] - std::abs(r[8]) * sz[2]);
+        break;
+      case mjGEOM_CAPSULE:
+        lowest = std::min(lowest, x[2] - std::abs(r[8]) * sz[1] - sz[0]);
+        break;
+      case mjGEOM_SPHERE: lowest = std::min(lowest, x[2] - sz[0]); break;
+      default: lowest = std::min(lowest, x[2] - m->geom_rbound[g]);
+    }
+  }
+  return std::isfinite(lowest) ? -lowest : 0.0;
+}
+
 }  // namespace
 
 retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
@@ -88,28 +151,7 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
   for (int j = 0; j < m->njnt; ++j)
     if (m->jnt_type[j] == mjJNT_FREE) root = m->jnt_bodyid[j];
   // Start on the first pose, the lowest robot geom point on the floor.
-  mju_copy(d->qpos, tr.qpos.data(), nq);
-  mj_forward(m, d);
-  // Lowest point of every robot geom: box corners, capsule ends, spheres;
-  // other shapes by their bounding sphere.
-  double lowest = INFINITY;
-  for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_bodyid[g] == 0) continue;
-    const double* x = d->geom_xpos + 3 * g;
-    const double* r = d->geom_xmat + 9 * g;
-    const double* sz = m->geom_size + 3 * g;
-    switch (m->geom_type[g]) {
-      case mjGEOM_BOX:
-        lowest = std::min(lowest, x[2] - std::abs(r[6]) * sz[0] - std::abs(r[7]) * sz[1] - std::abs(r[8]) * sz[2]);
-        break;
-      case mjGEOM_CAPSULE:
-        lowest = std::min(lowest, x[2] - std::abs(r[8]) * sz[1] - sz[0]);
-        break;
-      case mjGEOM_SPHERE: lowest = std::min(lowest, x[2] - sz[0]); break;
-      default: lowest = std::min(lowest, x[2] - m->geom_rbound[g]);
-    }
-  }
-  const double lift = root >= 0 && std::isfinite(lowest) ? -lowest : 0;
+  const double lift = root >= 0 ? floor_lift(m, d, tr.qpos.data()) : 0;
   std::vector<double> offset(static_cast<size_t>(nq), 0.0);
   if (root >= 0) offset[static_cast<size_t>(m->jnt_qposadr[0]) + 2] = lift;
   for (int i = 0; i < nq; ++i) d->qpos[i] = tr.qpos[static_cast<size_t>(i)] + offset[static_cast<size_t>(i)];
@@ -138,10 +180,6 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
   double outside_s = 0, min_height_share = INFINITY;
   std::vector<double> sq_err(static_cast<size_t>(m->nu), 0.0);
   int samples = 0;
-  auto fail = [&](Check& c, double t, const std::string& why) {
-    if (c.pass) c.first_failure_s = t, c.detail = why;
-    c.pass = false;
-  };
   for (double t = 0; t <= total + 1e-9 && health.pass; t += steps_per_control * m->opt.timestep) {
     // Reference: held at the first pose while settling.
     const double tt = std::max(0.0, t - opt.settle_s) * tr.rate_hz;
@@ -175,25 +213,8 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
       const double tilt = std::acos(std::clamp(d->xmat[9 * root + 8], -1.0, 1.0));
       if (tilt > opt.thresholds.max_torso_tilt_rad) fail(fall, t, "the pelvis tilted " + std::to_string(tilt) + " rad");
     }
-    // Contacts: feet with the floor make the support; other bodies on the
-    // floor are a fall; robot geoms on each other are self-collision.
     std::vector<Eigen::Vector2d> support;
-    for (int c = 0; c < d->ncon; ++c) {
-      const mjContact& con = d->contact[c];
-      const int b1 = m->geom_bodyid[con.geom1], b2 = m->geom_bodyid[con.geom2];
-      if (b1 == 0 || b2 == 0) {
-        const int body = b1 == 0 ? b2 : b1;
-        const std::string name = mj_id2name(m, mjOBJ_BODY, body) ? mj_id2name(m, mjOBJ_BODY, body) : "body";
-        const bool foot = name.find("foot") != std::string::npos || name.find("ankle") != std::string::npos || name.find("toe") != std::string::npos;
-        if (!foot) fail(fall, t, "'" + name + "' touched the floor");
-        support.emplace_back(con.pos[0], con.pos[1]);
-      } else {
-        const char* n1 = mj_id2name(m, mjOBJ_BODY, b1);
-        const char* n2 = mj_id2name(m, mjOBJ_BODY, b2);
-        self.value = std::max(self.value, -con.dist);
-        fail(self, t, std::string(n1 ? n1 : "?") + " and " + (n2 ? n2 : "?") + " collide, penetration " + std::to_string(-con.dist) + " m");
-      }
-    }
+    check_contacts(m, d, t, fall, self, &support);
     if (root >= 0 && t >= opt.settle_s) {
       const double* com = d->subtree_com + 3 * root;
       const double margin = hull_margin(support, Eigen::Vector2d(com[0], com[1]));
@@ -203,13 +224,7 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
         if (outside_s > opt.thresholds.max_outside_s) fail(balance, t, "the COM projection left the support polygon of the feet");
       }
     }
-    for (int j = 0; j < m->njnt; ++j) {
-      if (!m->jnt_limited[j] || (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE)) continue;
-      const double q = d->qpos[m->jnt_qposadr[j]];
-      const double excess = std::max(m->jnt_range[2 * j] - q, q - m->jnt_range[2 * j + 1]);
-      limits.value = std::max(limits.value, excess);
-      if (excess > opt.thresholds.max_joint_excess_rad) fail(limits, t, std::string(mj_id2name(m, mjOBJ_JOINT, j)) + " beyond its range");
-    }
+    check_limits(m, d, t, opt.thresholds, limits);
   }
   fall.value = min_height_share;
   for (int a = 0; a < m->nu; ++a) {
@@ -220,6 +235,38 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
   rep.checks = {fall, balance, self, limits, tracking, health};
   for (const auto& c : rep.checks) rep.pass = rep.pass && c.pass;
   rep.simulated_s = d->time;
+  return rep;
+}
+
+BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
+  const auto& tr = tf.trajectory;
+  if (tf.nq != m->nq) throw tga::InputError(tf.robot_path, 0, "the scene's robot has nq " + std::to_string(m->nq) + ", the trajectory " + std::to_string(tf.nq));
+  retarget::DataPtr dp = retarget::make_data(m);
+  mjData* d = dp.get();
+  int root_q = -1;
+  for (int j = 0; j < m->njnt; ++j)
+    if (m->jnt_type[j] == mjJNT_FREE) root_q = m->jnt_qposadr[j];
+  const double lift = root_q >= 0 ? floor_lift(m, d, tr.qpos.data()) : 0;
+  BalanceReport rep;
+  Check floor{"floor contact", true, 0, 0, -1, ""};
+  Check self{"self-collision", true, 0, 0, -1, ""};
+  Check limits{"joint limits", true, 0, opt.thresholds.max_joint_excess_rad, -1, ""};
+  Check health{"numerical health", true, 0, 0, -1, ""};
+  for (int f = 0; f < tr.frames; ++f) {
+    const double t = f / tr.rate_hz;
+    mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * m->nq)], m->nq);
+    if (!finite(d->qpos, m->nq)) {
+      fail(health, t, "non-finite qpos in the trajectory");
+      break;
+    }
+    if (root_q >= 0) d->qpos[root_q + 2] += lift;
+    mj_fwdPosition(m, d);
+    check_contacts(m, d, t, floor, self, nullptr);
+    check_limits(m, d, t, opt.thresholds, limits);
+  }
+  rep.checks = {floor, self, limits, health};
+  for (const auto& c : rep.checks) rep.pass = rep.pass && c.pass;
+  rep.simulated_s = 0;
   return rep;
 }
 

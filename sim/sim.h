@@ -49,6 +49,10 @@ struct BalanceReport {
 // clamped to their ctrlrange; position actuators get q*.
 BalanceReport track_and_check(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const SimOptions& options);
 
+// No dynamics: replays the reference and checks joint limits, self-collision
+// and non-foot floor contact along it (a fast pre-check).
+BalanceReport kinematic_check(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const SimOptions& options);
+
 // The trajectory file written by ginga retarget.
 retarget::TrajectoryFile read_trajectory_json(const std::string& path);
 

@@ -6,6 +6,7 @@
 #include <functional>
 #include <optional>
 
+#include "retarget/job.h"
 #include "retarget/trajectory_io.h"
 #include "tga/experiment.h"
 #include "tga/tga.h"
@@ -45,6 +46,7 @@ struct RetargetRun {
   double seconds_per_key_pose = 0;
 };
 RetargetRun retarget_dance(const RetargetRequest& request);
+RetargetRequest request_of_job(const retarget::Job& job);
 void print_retarget_summary(const RetargetRun& run);
 void write_trajectory(const RetargetRun& run, const std::string& json_path);
 

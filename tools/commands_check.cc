@@ -1,6 +1,8 @@
 // check: the balance / self-collision certificate of a trajectory.
 #include <cstdio>
+#include <filesystem>
 
+#include "retarget/job.h"
 #include "sim/sim.h"
 #include "tools/commands.h"
 
@@ -10,22 +12,35 @@ void add_check_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("check", "Track a trajectory with PD control in MuJoCo and check balance, contacts, limits (exit 1 on failure)");
   auto traj = std::make_shared<std::string>(), scene = std::make_shared<std::string>(), report = std::make_shared<std::string>();
   auto opt = std::make_shared<sim::SimOptions>();
-  cmd->add_option("TRAJECTORY", *traj, "Trajectory (.json) from ginga retarget")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--robot", *scene, "Scene MJCF holding the robot (e.g. scenes/ginga_mini_floor.xml)")->required()->check(CLI::ExistingFile);
+  auto kinematic = std::make_shared<bool>(false);
+  cmd->add_option("INPUT", *traj, "Trajectory (.json) from ginga retarget, or a job (.yaml, scenes/*.yaml) retargeted first")
+      ->required()->check(CLI::ExistingFile);
+  cmd->add_option("--robot", *scene, "Scene MJCF holding the robot (default for a job: its scene)")->check(CLI::ExistingFile);
+  cmd->add_flag("--kinematic-only", *kinematic, "No dynamics: replay the reference, check limits, self-collision and floor contact");
   cmd->add_option("--report", *report, "Write the JSON report here");
   cmd->add_option("--control-rate", opt->control_rate_hz, "Control rate (Hz), zero-order hold")->capture_default_str()->check(CLI::Range(10.0, 5000.0));
   cmd->add_option("--settle", opt->settle_s, "Seconds holding the first pose before the dance")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   cmd->callback([=, &action] {
     action = [=] {
-      const retarget::TrajectoryFile t = sim::read_trajectory_json(*traj);
-      const retarget::ModelPtr m = retarget::load_model(*scene);
-      const sim::BalanceReport r = sim::track_and_check(m.get(), t, *opt);
+      retarget::TrajectoryFile t;
+      std::string scene_path = *scene;
+      const std::string ext = std::filesystem::path(*traj).extension().string();
+      if (ext == ".yaml" || ext == ".yml") {
+        const retarget::Job job = retarget::load_job(*traj);
+        if (scene_path.empty()) scene_path = job.scene;
+        t = retarget_dance(request_of_job(job)).file;
+      } else {
+        t = sim::read_trajectory_json(*traj);
+      }
+      if (scene_path.empty()) throw CLI::ValidationError("--robot", "give the scene holding the robot");
+      const retarget::ModelPtr m = retarget::load_model(scene_path);
+      const sim::BalanceReport r = *kinematic ? sim::kinematic_check(m.get(), t, *opt) : sim::track_and_check(m.get(), t, *opt);
       std::printf("%s: %s after %.2f simulated s\n", traj->c_str(), r.pass ? "PASS" : "FAIL", r.simulated_s);
       for (const auto& c : r.checks)
         std::printf("  %-17s %s  value %.4g (threshold %.4g)%s%s\n", c.name.c_str(), c.pass ? "pass" : "FAIL", c.value, c.threshold,
                     c.first_failure_s >= 0 ? (", first at " + std::to_string(c.first_failure_s) + " s").c_str() : "",
                     c.detail.empty() ? "" : (": " + c.detail).c_str());
-      if (!report->empty()) tga::write_file_atomic(*report, sim::format_report_json(r, t, *scene));
+      if (!report->empty()) tga::write_file_atomic(*report, sim::format_report_json(r, t, scene_path));
       return r.pass ? kExitOk : kExitCheckFailed;
     };
   });
