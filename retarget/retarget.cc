@@ -128,34 +128,48 @@ tga::KeyPoses key_poses_of_recording(const tga::Recording& rec_in, const Morphol
   return k;
 }
 
-std::vector<Eigen::Vector2d> stand_support_polygon(const mjModel* m, const Morphology& robot, const LandmarkMap& map) {
+void geom_footprint(const mjModel* m, const mjData* d, int g, std::vector<Eigen::Vector2d>& out) {
+  const double* x = d->geom_xpos + 3 * g;
+  const double* r = d->geom_xmat + 9 * g;
+  const double* sz = m->geom_size + 3 * g;
+  auto add = [&](double a, double b, double c) { out.emplace_back(x[0] + r[0] * a + r[1] * b + r[2] * c, x[1] + r[3] * a + r[4] * b + r[5] * c); };
+  if (m->geom_type[g] == mjGEOM_BOX) {
+    for (double sx : {-1.0, 1.0})
+      for (double sy : {-1.0, 1.0}) add(sx * sz[0], sy * sz[1], -sz[2]);
+  } else if (m->geom_type[g] == mjGEOM_CAPSULE) {
+    add(0, 0, -sz[1]), add(0, 0, sz[1]);
+  } else {
+    add(0, 0, 0);
+  }
+}
+
+std::array<FootSole, 2> foot_soles(const mjModel* m, const Morphology& robot, const LandmarkMap& map) {
   DataPtr d = make_data(m);
   mju_copy(d->qpos, robot.stand_qpos.data(), m->nq);
   mj_kinematics(m, d.get());
-  std::vector<int> feet;
-  for (int j : {tga::kLeftAnkle, tga::kLeftToe, tga::kRightAnkle, tga::kRightToe}) {
-    const int b = landmark_body(m, map.landmarks[static_cast<size_t>(j)]);
-    if (std::find(feet.begin(), feet.end(), b) == feet.end()) feet.push_back(b);
-  }
-  std::vector<Eigen::Vector2d> pts;
-  for (int g = 0; g < m->ngeom; ++g) {
-    if (std::find(feet.begin(), feet.end(), m->geom_bodyid[g]) == feet.end()) continue;
-    const double* x = d->geom_xpos + 3 * g;
-    const double* r = d->geom_xmat + 9 * g;
-    const double* s = m->geom_size + 3 * g;
-    auto add = [&](double a, double b, double c) {
-      pts.emplace_back(x[0] + r[0] * a + r[1] * b + r[2] * c, x[1] + r[3] * a + r[4] * b + r[5] * c);
-    };
-    if (m->geom_type[g] == mjGEOM_BOX) {
-      for (double sx : {-1.0, 1.0})
-        for (double sy : {-1.0, 1.0}) add(sx * s[0], sy * s[1], -s[2]);
-    } else if (m->geom_type[g] == mjGEOM_CAPSULE) {
-      add(0, 0, -s[1]), add(0, 0, s[1]);
-    } else {
-      add(0, 0, 0);
+  std::array<FootSole, 2> soles;
+  const int foot_landmarks[2][2] = {{tga::kLeftAnkle, tga::kLeftToe}, {tga::kRightAnkle, tga::kRightToe}};
+  for (int side = 0; side < 2; ++side) {
+    FootSole& sole = soles[static_cast<size_t>(side)];
+    for (int j : foot_landmarks[side]) {
+      const int b = landmark_body(m, map.landmarks[static_cast<size_t>(j)]);
+      if (std::find(sole.bodies.begin(), sole.bodies.end(), b) == sole.bodies.end()) sole.bodies.push_back(b);
     }
+    std::vector<Eigen::Vector2d> pts;
+    for (int g = 0; g < m->ngeom; ++g)
+      if (std::find(sole.bodies.begin(), sole.bodies.end(), m->geom_bodyid[g]) != sole.bodies.end()) geom_footprint(m, d.get(), g, pts);
+    sole.hull = convex_hull(pts);
+    if (sole.hull.size() < 3)
+      throw tga::InputError(robot.path, 0, std::string("the ") + (side ? "right" : "left") + " foot has no geoms to stand on (boxes or capsules on the ankle and toe bodies)");
+    for (const auto& p : sole.hull) sole.centre += p / static_cast<double>(sole.hull.size());
   }
-  if (pts.size() < 3) throw tga::InputError(robot.path, 0, "the feet have no geoms to stand on (boxes or capsules on the ankle and toe bodies)");
+  return soles;
+}
+
+std::vector<Eigen::Vector2d> stand_support_polygon(const mjModel* m, const Morphology& robot, const LandmarkMap& map) {
+  const auto soles = foot_soles(m, robot, map);
+  std::vector<Eigen::Vector2d> pts = soles[0].hull;
+  pts.insert(pts.end(), soles[1].hull.begin(), soles[1].hull.end());
   return convex_hull(pts);
 }
 
@@ -390,6 +404,29 @@ std::vector<PointTarget> planted_feet(const mjModel* m, const Morphology& robot,
     out.push_back(side);
   }
   return out;
+}
+
+void fade_in_out(const mjModel* m, JointTrajectory& tr, double seconds) {
+  const int nq = m->nq, n = tr.frames;
+  const int k = std::min(n / 2, static_cast<int>(std::lround(seconds * tr.rate_hz)));
+  if (k < 2) return;
+  const std::vector<double> first(tr.qpos.begin(), tr.qpos.begin() + nq), last(tr.qpos.end() - nq, tr.qpos.end());
+  for (int i = 0; i < k; ++i) {
+    const double s = static_cast<double>(i) / k, w = s * s * s * (10 - 15 * s + 6 * s * s);
+    for (int c = 0; c < nq; ++c) {
+      double& head = tr.qpos[static_cast<size_t>(i * nq + c)];
+      double& tail = tr.qpos[static_cast<size_t>((n - 1 - i) * nq + c)];
+      head = first[static_cast<size_t>(c)] + w * (head - first[static_cast<size_t>(c)]);
+      tail = last[static_cast<size_t>(c)] + w * (tail - last[static_cast<size_t>(c)]);
+    }
+  }
+  for (int j = 0; j < m->njnt; ++j) {  // blended quaternions back to unit length
+    const int type = m->jnt_type[j];
+    if (type != mjJNT_FREE && type != mjJNT_BALL) continue;
+    const int a = m->jnt_qposadr[j] + (type == mjJNT_FREE ? 3 : 0);
+    for (int i = 0; i < n; ++i) mju_normalize4(&tr.qpos[static_cast<size_t>(i * nq + a)]);
+  }
+  fill_derivatives(m, tr);
 }
 
 void fill_derivatives(const mjModel* m, JointTrajectory& tr) {

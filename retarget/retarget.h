@@ -47,8 +47,18 @@ struct RobotKeyPose {
   double pelvis_tilt_rad = 0;
 };
 
-// Support polygon of the feet in the stand pose: convex hull (x, y) of the
-// bottom of the geoms on the bodies of the ankle and toe landmarks.
+// One foot's sole in the stand pose: the bodies of its ankle and toe
+// landmarks and the convex hull (x, y) of the bottom of their geoms.
+struct FootSole {
+  std::vector<int> bodies;
+  std::vector<Eigen::Vector2d> hull;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // mean of the hull's corners
+};
+// Appends the ground footprint (x, y) of geom g: a box's bottom corners,
+// a capsule's end centres, other shapes' centre (after mj_kinematics).
+void geom_footprint(const mjModel* m, const mjData* d, int g, std::vector<Eigen::Vector2d>& out);
+std::array<FootSole, 2> foot_soles(const mjModel* m, const Morphology& robot, const LandmarkMap& map);  // left, right
+// Support polygon of both feet in the stand pose: the hull of both soles.
 std::vector<Eigen::Vector2d> stand_support_polygon(const mjModel* m, const Morphology& robot, const LandmarkMap& map);
 // Convex hull of points in the plane, counter-clockwise (fewer than 3
 // points come back as they are).
@@ -74,10 +84,18 @@ struct JointTrajectory {
   double start_s = 0;
   int frames = 0;
   std::vector<double> qpos, qvel, qacc;  // frames * nq, frames * nv, frames * nv
+  std::vector<double> tau_ff;            // frames * nu, actuator order (feedforward_torques); empty if not computed
   std::vector<std::string> scaled;       // joints whose amplitude was scaled to meet velocity limits
 };
 JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys, double rate_hz,
                                  double velocity_limit_rad_s);
+
+// The motion faded in from rest at the first pose and out to rest at the
+// last over `seconds` each (quintic smooth step on the offset from that
+// pose: position, velocity and acceleration continuous, zero velocity and
+// acceleration at both ends), timing kept; then qvel and qacc recomputed.
+// A robot cannot go from standing still to full speed in one control tick.
+void fade_in_out(const mjModel* m, JointTrajectory& trajectory, double seconds);
 
 // qvel and qacc of a trajectory from its qpos (central differences).
 void fill_derivatives(const mjModel* m, JointTrajectory& trajectory);

@@ -22,6 +22,15 @@ std::vector<std::string> qpos_names(const mjModel* m) {
   return out;
 }
 
+std::vector<std::string> actuator_names(const mjModel* m) {
+  std::vector<std::string> out;
+  for (int a = 0; a < m->nu; ++a) {
+    const char* n = mj_id2name(m, mjOBJ_ACTUATOR, a);
+    out.push_back(n ? n : "actuator" + std::to_string(a));
+  }
+  return out;
+}
+
 std::string format_trajectory_json(const TrajectoryFile& t) {
   nlohmann::json j;
   j["format"] = "ginga-trajectory";
@@ -38,7 +47,11 @@ std::string format_trajectory_json(const TrajectoryFile& t) {
   for (int k = 0; k < tga::kTga20JointCount; ++k)
     res[std::string(tga::tga20_name(k))] = {{"mean_mm", t.residual_mean_mm[static_cast<size_t>(k)]}, {"max_mm", t.residual_max_mm[static_cast<size_t>(k)]}};
   j["report"] = {{"landmark_residual", res}, {"min_com_margin_mm", t.min_com_margin_mm}, {"self_contact_key_poses", t.self_contact_key_poses},
-                 {"max_pelvis_tilt_deg", t.max_pelvis_tilt_deg}, {"velocity_scaled", t.scaled}};
+                 {"max_pelvis_tilt_deg", t.max_pelvis_tilt_deg}, {"velocity_scaled", t.scaled},
+                 {"zmp", {{"min_margin_before_mm", 1000 * t.zmp.zmp_margin_before_m}, {"min_margin_mm", 1000 * t.zmp.zmp_margin_after_m},
+                          {"outside_before_s", t.zmp.outside_before_s}, {"outside_s", t.zmp.outside_after_s},
+                          {"max_pelvis_shift_mm", 1000 * t.zmp.max_shift_m}, {"passes", t.zmp.passes},
+                          {"target_mm", 1000 * t.zmp.zmp_margin_target_m}, {"amplitude", t.zmp.amplitude}, {"reached", t.zmp.reached}}}};
   auto rows = [&](const std::vector<double>& v, int width) {
     nlohmann::json a = nlohmann::json::array();
     for (int f = 0; f < t.trajectory.frames; ++f)
@@ -48,6 +61,10 @@ std::string format_trajectory_json(const TrajectoryFile& t) {
   j["qpos"] = rows(t.trajectory.qpos, t.nq);
   j["qvel"] = rows(t.trajectory.qvel, t.nv);
   j["qacc"] = rows(t.trajectory.qacc, t.nv);
+  if (!t.trajectory.tau_ff.empty()) {
+    j["actuator_names"] = t.actuator_names;
+    j["tau_ff"] = rows(t.trajectory.tau_ff, static_cast<int>(t.actuator_names.size()));
+  }
   return j.dump() + "\n";
 }
 

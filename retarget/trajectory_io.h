@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "retarget/balance.h"
 #include "retarget/retarget.h"
 
 namespace retarget {
@@ -12,6 +13,7 @@ struct TrajectoryFile {
   static constexpr int kSchemaVersion = 1;
   std::string robot_path, robot_sha256, robot_name;
   std::vector<std::string> qpos_names;  // nq names (free joint: x y z qw qx qy qz)
+  std::vector<std::string> actuator_names;  // the order of tau_ff
   int nq = 0, nv = 0;
   std::string mode;  // planted | follow
   uint64_t seed = 0;
@@ -23,10 +25,12 @@ struct TrajectoryFile {
   double min_com_margin_mm = 0;
   int self_contact_key_poses = 0;  // key-poses left touching themselves after avoidance
   double max_pelvis_tilt_deg = 0;
+  BalanceFilterResult zmp;  // planted mode: the ZMP filter's before and after
   JointTrajectory trajectory;
 };
 
 std::vector<std::string> qpos_names(const mjModel* m);
+std::vector<std::string> actuator_names(const mjModel* m);
 std::string format_trajectory_json(const TrajectoryFile& t);
 std::string format_trajectory_csv(const TrajectoryFile& t);
 

@@ -4,12 +4,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <set>
 
+#include "retarget/balance.h"
 #include "tga/error.h"
 
 namespace sim {
 
 namespace {
+
+using retarget::DataPtr;
+using retarget::ModelPtr;
 
 bool finite(const double* x, int n) {
   for (int i = 0; i < n; ++i)
@@ -17,41 +23,104 @@ bool finite(const double* x, int n) {
   return true;
 }
 
-// Signed margin of c in the hull of the contact points; without a
-// polygon (fewer than three distinct points) minus the distance to the
-// nearest point, -inf without contact.
-double hull_margin(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& c) {
-  const std::vector<Eigen::Vector2d> h = retarget::convex_hull(points);
-  if (h.size() >= 3) return retarget::polygon_margin(h, c);
-  double d = INFINITY;
-  for (const auto& q : points) d = std::min(d, (q - c).norm());
-  return -d;
-}
-
 void fail(Check& c, double t, const std::string& why) {
   if (c.pass) c.first_failure_s = t, c.detail = why;
   c.pass = false;
 }
 
-// Contacts: feet with the floor make the support; any other body on the
-// floor is a fall; robot geoms on each other are self-collision.
-void check_contacts(const mjModel* m, const mjData* d, double t, Check& fall, Check& self, std::vector<Eigen::Vector2d>* support) {
-  for (int c = 0; c < d->ncon; ++c) {
-    const mjContact& con = d->contact[c];
-    const int b1 = m->geom_bodyid[con.geom1], b2 = m->geom_bodyid[con.geom2];
-    if (b1 == 0 || b2 == 0) {
-      const int body = b1 == 0 ? b2 : b1;
-      const std::string name = mj_id2name(m, mjOBJ_BODY, body) ? mj_id2name(m, mjOBJ_BODY, body) : "body";
-      const bool foot = name.find("foot") != std::string::npos || name.find("ankle") != std::string::npos || name.find("toe") != std::string::npos;
-      if (!foot) fail(fall, t, "'" + name + "' touched the floor");
-      if (support) support->emplace_back(con.pos[0], con.pos[1]);
-    } else {
-      const char* n1 = mj_id2name(m, mjOBJ_BODY, b1);
-      const char* n2 = mj_id2name(m, mjOBJ_BODY, b2);
-      self.value = std::max(self.value, -con.dist);
-      fail(self, t, std::string(n1 ? n1 : "?") + " and " + (n2 ? n2 : "?") + " collide, penetration " + std::to_string(-con.dist) + " m");
+std::string body_name(const mjModel* m, int b) {
+  const char* n = mj_id2name(m, mjOBJ_BODY, b);
+  return n ? n : "body " + std::to_string(b);
+}
+
+// A duration something lasts without a break, against its limit.
+struct Spell {
+  double current = 0, longest = 0, total = 0;
+  void add(bool on, double dt) {
+    current = on ? current + dt : 0;
+    longest = std::max(longest, current);
+    total += on ? dt : 0;
+  }
+};
+
+// Self-collision seen even where the scene switches it off: a detection
+// copy of the model with every robot geom colliding (excludes and the
+// parent-child filter kept, the floor off), used only when the scene's own
+// contacts would miss a robot pair. Pairs touching in the rest and stand
+// poses are designed overlaps: listed, never failed.
+class SelfCollision {
+ public:
+  explicit SelfCollision(const mjModel* m) : m_(m) {
+    bool missing = false;
+    for (int a = 0; a < m->ngeom && !missing; ++a)
+      for (int b = a + 1; b < m->ngeom && !missing; ++b)
+        if (m->geom_bodyid[a] != 0 && m->geom_bodyid[b] != 0 && m->geom_bodyid[a] != m->geom_bodyid[b] &&
+            !((m->geom_contype[a] & m->geom_conaffinity[b]) || (m->geom_contype[b] & m->geom_conaffinity[a])))
+          missing = true;
+    if (missing) {
+      detect_.reset(mj_copyModel(nullptr, m));
+      for (int g = 0; g < m->ngeom; ++g) {
+        const bool robot = m->geom_bodyid[g] != 0;
+        detect_->geom_contype[g] = detect_->geom_conaffinity[g] = robot ? 1 : 0;
+      }
+    }
+    const mjModel* dm = detect_ ? detect_.get() : m;
+    data_ = retarget::make_data(dm);
+    std::vector<std::vector<double>> poses{std::vector<double>(m->qpos0, m->qpos0 + m->nq)};
+    const int stand = mj_name2id(m, mjOBJ_KEY, "stand");
+    if (stand >= 0) poses.emplace_back(m->key_qpos + stand * m->nq, m->key_qpos + (stand + 1) * m->nq);
+    for (const auto& q : poses) {
+      mju_copy(data_->qpos, q.data(), m->nq);
+      mj_kinematics(dm, data_.get());
+      mj_collision(dm, data_.get());
+      for (int c = 0; c < data_->ncon; ++c) {
+        const auto key = pair_of(data_->contact[c]);
+        if (key.first != 0) designed_.insert(key);
+      }
     }
   }
+  bool uses_detection_copy() const { return detect_ != nullptr; }
+  // Contacts between robot bodies in the state d (after mj_step or
+  // mj_fwdPosition on the scene).
+  template <class F>
+  void each(const mjData* d, F&& f) {
+    const mjData* src = d;
+    if (detect_) {
+      mju_copy(data_->qpos, d->qpos, m_->nq);
+      mj_kinematics(detect_.get(), data_.get());
+      mj_collision(detect_.get(), data_.get());
+      src = data_.get();
+    }
+    for (int c = 0; c < src->ncon; ++c) {
+      const auto key = pair_of(src->contact[c]);
+      if (key.first == 0 || designed_.count(key)) continue;
+      f(key, src->contact[c].dist);
+    }
+  }
+  std::string designed_list() const {
+    std::string out;
+    for (const auto& [a, b] : designed_) out += (out.empty() ? "" : ", ") + body_name(m_, a) + "/" + body_name(m_, b);
+    return out;
+  }
+
+ private:
+  std::pair<int, int> pair_of(const mjContact& con) const {
+    const int a = m_->geom_bodyid[con.geom1], b = m_->geom_bodyid[con.geom2];
+    return a == 0 || b == 0 ? std::pair{0, 0} : std::pair{std::min(a, b), std::max(a, b)};
+  }
+  const mjModel* m_;
+  ModelPtr detect_;
+  DataPtr data_;
+  std::set<std::pair<int, int>> designed_;
+};
+
+void check_self(const mjModel* m, SelfCollision& sc, const mjData* d, double t, Check& self) {
+  sc.each(d, [&](std::pair<int, int> bodies, double dist) {
+    self.value = std::max(self.value, -dist);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, ", penetration %.1f mm", -1000 * dist);
+    fail(self, t, body_name(m, bodies.first) + " and " + body_name(m, bodies.second) + " collide" + buf);
+  });
 }
 
 void check_limits(const mjModel* m, const mjData* d, double t, const CheckThresholds& th, Check& limits) {
@@ -61,34 +130,62 @@ void check_limits(const mjModel* m, const mjData* d, double t, const CheckThresh
     const double excess = std::max(m->jnt_range[2 * j] - q, q - m->jnt_range[2 * j + 1]);
     limits.value = std::max(limits.value, excess);
     if (excess > th.max_joint_excess_rad) fail(limits, t, std::string(mj_id2name(m, mjOBJ_JOINT, j)) + " beyond its range");
+    const double v = std::abs(d->qvel[m->jnt_dofadr[j]]);
+    if (th.max_joint_velocity_rad_s > 0 && v > th.max_joint_velocity_rad_s) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, " at %.2f rad/s, over the %.2f rad/s limit", v, th.max_joint_velocity_rad_s);
+      fail(limits, t, std::string(mj_id2name(m, mjOBJ_JOINT, j)) + buf);
+    }
   }
 }
 
-// The trajectory's first pose with its lowest robot geom point on the floor:
-// the lift to add to the root height.
-double floor_lift(const mjModel* m, mjData* d, const double* qpos) {
-  mju_copy(d->qpos, qpos, m->nq);
-  mj_forward(m, d);
-  // Lowest point of every robot geom: box corners, capsule ends, spheres;
-  // other shapes by their bounding sphere.
+// Robot geoms whose lowest point is within 5 mm of the lowest one in the
+// start pose: what the robot stands on (its feet), whatever their names.
+std::vector<char> standing_geoms(const mjModel* m, mjData* d) {
+  mj_kinematics(m, d);
+  std::vector<double> bottom(static_cast<size_t>(m->ngeom), INFINITY);
   double lowest = INFINITY;
   for (int g = 0; g < m->ngeom; ++g) {
     if (m->geom_bodyid[g] == 0) continue;
-    const double* x = d->geom_xpos + 3 * g;
-    const double* r = d->geom_xmat + 9 * g;
-    const double* sz = m->geom_size + 3 * g;
-    switch (m->geom_type[g]) {
-      case mjGEOM_BOX:
-        lowest = std::min(lowest, x[2] - std::abs(r[6]) * sz[0] - std::abs(r[7]) * sz[1] - std::abs(r[8]) * sz[2]);
-        break;
-      case mjGEOM_CAPSULE:
-        lowest = std::min(lowest, x[2] - std::abs(r[8]) * sz[1] - sz[0]);
-        break;
-      case mjGEOM_SPHERE: lowest = std::min(lowest, x[2] - sz[0]); break;
-      default: lowest = std::min(lowest, x[2] - m->geom_rbound[g]);
-    }
+    bottom[static_cast<size_t>(g)] = retarget::geom_bottom_z(m, d, g);
+    lowest = std::min(lowest, bottom[static_cast<size_t>(g)]);
   }
-  return std::isfinite(lowest) ? -lowest : 0.0;
+  std::vector<char> feet(static_cast<size_t>(m->ngeom), 0);
+  for (int g = 0; g < m->ngeom; ++g) feet[static_cast<size_t>(g)] = bottom[static_cast<size_t>(g)] < lowest + 0.005;
+  return feet;
+}
+
+// Signed distance of p to the edge of the hull of `points` (positive
+// inside); with fewer than three hull corners, minus the distance to the
+// nearest point; -inf without points.
+double support_margin(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& p) {
+  const std::vector<Eigen::Vector2d> h = retarget::convex_hull(points);
+  if (h.size() >= 3) return retarget::polygon_margin(h, p);
+  double d = INFINITY;
+  for (const auto& q : points) d = std::min(d, (q - p).norm());
+  return -d;
+}
+
+// The time shift (s) that best aligns the tracked joints with the
+// reference: the cross-correlation peak within +-max_lag (positive: the
+// robot is late).
+double best_lag(const std::vector<std::vector<double>>& ref, const std::vector<std::vector<double>>& got, double dt, double max_lag) {
+  const int n = ref.empty() ? 0 : static_cast<int>(ref[0].size()), k_max = static_cast<int>(max_lag / dt);
+  double best = -INFINITY;
+  int best_k = 0;
+  // k = 0 first: a reference that does not move has no lag.
+  for (int i = 0; i <= 2 * k_max; ++i) {
+    const int k = (i + 1) / 2 * (i % 2 ? 1 : -1);
+    double score = 0;
+    for (size_t j = 0; j < ref.size(); ++j) {
+      double mr = 0, mg = 0;
+      for (int i = 0; i < n; ++i) mr += ref[j][static_cast<size_t>(i)] / n, mg += got[j][static_cast<size_t>(i)] / n;
+      for (int i = std::max(0, -k); i < std::min(n, n - k); ++i)
+        score += (ref[j][static_cast<size_t>(i)] - mr) * (got[j][static_cast<size_t>(i + k)] - mg);
+    }
+    if (score > best) best = score, best_k = k;
+  }
+  return best_k * dt;
 }
 
 }  // namespace
@@ -118,20 +215,25 @@ retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
     t.trajectory.frames = j["frames"];
     t.beat_times = j["beat_times"].get<std::vector<double>>();
     t.key_times = j["key_pose_times"].get<std::vector<double>>();
-    for (const char* key : {"qpos", "qvel", "qacc"}) {
-      const int width = std::string(key) == "qpos" ? t.nq : t.nv;
-      std::vector<double>& out = std::string(key) == "qpos" ? t.trajectory.qpos : std::string(key) == "qvel" ? t.trajectory.qvel : t.trajectory.qacc;
+    auto read_rows = [&](const std::string& key, int width, std::vector<double>& out) {
       const auto& rows = j[key];
       if (!rows.is_array() || static_cast<int>(rows.size()) != t.trajectory.frames)
-        throw tga::InputError(path, 0, std::string("field '") + key + "': expected " + std::to_string(t.trajectory.frames) + " rows");
+        throw tga::InputError(path, 0, "field '" + key + "': expected " + std::to_string(t.trajectory.frames) + " rows");
       for (size_t f = 0; f < rows.size(); ++f) {
         if (!rows[f].is_array() || static_cast<int>(rows[f].size()) != width)
-          throw tga::InputError(path, 0, std::string("field '") + key + "[" + std::to_string(f) + "]': expected " + std::to_string(width) + " numbers");
+          throw tga::InputError(path, 0, "field '" + key + "[" + std::to_string(f) + "]': expected " + std::to_string(width) + " numbers");
         for (const auto& v : rows[f]) {
-          if (!v.is_number()) throw tga::InputError(path, 0, std::string("field '") + key + "[" + std::to_string(f) + "]': not a number");
+          if (!v.is_number()) throw tga::InputError(path, 0, "field '" + key + "[" + std::to_string(f) + "]': not a number");
           out.push_back(v.get<double>());
         }
       }
+    };
+    read_rows("qpos", t.nq, t.trajectory.qpos);
+    read_rows("qvel", t.nv, t.trajectory.qvel);
+    read_rows("qacc", t.nv, t.trajectory.qacc);
+    if (j.contains("tau_ff")) {
+      t.actuator_names = j["actuator_names"].get<std::vector<std::string>>();
+      read_rows("tau_ff", static_cast<int>(t.actuator_names.size()), t.trajectory.tau_ff);
     }
   } catch (const nlohmann::json::exception& e) {
     throw tga::InputError(path, 0, std::string("malformed trajectory: ") + e.what());
@@ -141,64 +243,93 @@ retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
 
 BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
   const auto& tr = tf.trajectory;
+  const CheckThresholds& th = opt.thresholds;
   if (tf.nq != m->nq || tf.nv != m->nv)
     throw tga::InputError(tf.robot_path, 0, "the scene's robot has nq " + std::to_string(m->nq) + ", the trajectory " + std::to_string(tf.nq));
-  retarget::DataPtr dp = retarget::make_data(m);
+  DataPtr dp = retarget::make_data(m);
   mjData* d = dp.get();
-  const int nq = m->nq, nv = m->nv;
+  const int nq = m->nq, nv = m->nv, nu = m->nu;
   // The floating base: the body of the free joint.
-  int root = -1;
+  int root = -1, root_q = -1;
   for (int j = 0; j < m->njnt; ++j)
-    if (m->jnt_type[j] == mjJNT_FREE) root = m->jnt_bodyid[j];
+    if (m->jnt_type[j] == mjJNT_FREE) root = m->jnt_bodyid[j], root_q = m->jnt_qposadr[j];
   // Start on the first pose, the lowest robot geom point on the floor.
-  const double lift = root >= 0 ? floor_lift(m, d, tr.qpos.data()) : 0;
-  std::vector<double> offset(static_cast<size_t>(nq), 0.0);
-  if (root >= 0) offset[static_cast<size_t>(m->jnt_qposadr[0]) + 2] = lift;
-  for (int i = 0; i < nq; ++i) d->qpos[i] = tr.qpos[static_cast<size_t>(i)] + offset[static_cast<size_t>(i)];
+  const double lift = root >= 0 ? -retarget::lowest_geom_z(m, d, tr.qpos.data()) : 0;
+  mju_copy(d->qpos, tr.qpos.data(), nq);
+  if (root >= 0) d->qpos[root_q + 2] += lift;
   mju_zero(d->qvel, nv);
   mj_forward(m, d);
+  const std::vector<char> foot = standing_geoms(m, d);
+  SelfCollision self_collision(m);
   // PD gains from the reflected inertia at the start pose.
-  std::vector<double> kp(static_cast<size_t>(m->nu)), kd(static_cast<size_t>(m->nu));
+  std::vector<double> kp(static_cast<size_t>(nu)), kd(static_cast<size_t>(nu)), torque_limit(static_cast<size_t>(nu), INFINITY);
   const double w = 2 * M_PI * opt.natural_frequency_hz;
-  for (int a = 0; a < m->nu; ++a) {
+  for (int a = 0; a < nu; ++a) {
     const int dof = m->jnt_dofadr[m->actuator_trnid[2 * a]];
     const double inertia = d->qM[m->dof_Madr[dof]] + m->dof_armature[dof];
     kp[static_cast<size_t>(a)] = inertia * w * w;
     kd[static_cast<size_t>(a)] = 2 * opt.damping_ratio * inertia * w;
+    // The actuator's force limit: forcerange, else (a motor) its ctrlrange times the gear.
+    if (m->actuator_forcelimited[a]) torque_limit[static_cast<size_t>(a)] = std::max(std::abs(m->actuator_forcerange[2 * a]), std::abs(m->actuator_forcerange[2 * a + 1]));
+    else if (m->actuator_ctrllimited[a] && m->actuator_biastype[a] == mjBIAS_NONE)
+      torque_limit[static_cast<size_t>(a)] = m->actuator_gear[6 * a] * std::max(std::abs(m->actuator_ctrlrange[2 * a]), std::abs(m->actuator_ctrlrange[2 * a + 1]));
   }
   const double start_height = root >= 0 ? d->xpos[3 * root + 2] : 0;
+  const bool feedforward = opt.feedforward && static_cast<int>(tr.tau_ff.size()) == tr.frames * nu;
   const int steps_per_control = std::max(1, static_cast<int>(std::lround(1.0 / (opt.control_rate_hz * m->opt.timestep))));
+  const double control_dt = steps_per_control * m->opt.timestep;
   const double total = opt.settle_s + (tr.frames - 1) / tr.rate_hz;
 
   BalanceReport rep;
-  Check fall{"fall", true, 0, opt.thresholds.min_root_height_share, -1, ""};
-  Check balance{"balance margin", true, INFINITY, opt.thresholds.min_balance_margin_m, -1, ""};
+  rep.feedforward = feedforward;
+  rep.self_collision_detection_copy = self_collision.uses_detection_copy();
+  rep.designed_overlaps = self_collision.designed_list();
+  Check fall{"fall", true, 0, th.min_root_height_share, -1, ""};
+  Check feet{"feet", true, 0, th.max_foot_slip_m, -1, ""};
+  Check balance{"balance margin", true, INFINITY, th.min_cop_margin_m, -1, ""};
   Check self{"self-collision", true, 0, 0, -1, ""};
-  Check limits{"joint limits", true, 0, opt.thresholds.max_joint_excess_rad, -1, ""};
-  Check tracking{"tracking", true, 0, opt.thresholds.max_tracking_rms_rad, -1, ""};
+  Check limits{"joint limits", true, 0, th.max_joint_excess_rad, -1, ""};
+  Check torque{"torque", true, 0, th.max_saturation_s, -1, ""};
+  Check tracking{"tracking", true, 0, th.max_tracking_rms_rad, -1, ""};
+  Check sync{"beat sync", true, 0, th.max_beat_lag_s, -1, ""};
   Check health{"numerical health", true, 0, 0, -1, ""};
-  double outside_s = 0, min_height_share = INFINITY;
-  std::vector<double> sq_err(static_cast<size_t>(m->nu), 0.0);
+  double min_height_share = INFINITY, max_penetration = 0, max_slip = 0, min_com_margin = INFINITY, peak_share = 0;
+  Spell com_outside, tipping, flight;
+  std::vector<Spell> saturated(static_cast<size_t>(nu));
+  std::vector<double> sq_err(static_cast<size_t>(nu), 0.0), max_err(static_cast<size_t>(nu), 0.0);
+  std::vector<std::vector<double>> ref_q(static_cast<size_t>(nu)), got_q(static_cast<size_t>(nu));
+  std::map<int, Eigen::Vector2d> planted;  // foot body -> where it was put down
   int samples = 0;
-  for (double t = 0; t <= total + 1e-9 && health.pass; t += steps_per_control * m->opt.timestep) {
+  for (double t = 0; t <= total + 1e-9 && health.pass; t += control_dt) {
+    const bool dancing = t >= opt.settle_s;
     // Reference: held at the first pose while settling.
     const double tt = std::max(0.0, t - opt.settle_s) * tr.rate_hz;
     const int f = std::min(static_cast<int>(tt), tr.frames - 1);
     const double* qref = &tr.qpos[static_cast<size_t>(f * nq)];
     const double* vref = &tr.qvel[static_cast<size_t>(f * nv)];
-    for (int a = 0; a < m->nu; ++a) {
+    const double* ff = feedforward ? &tr.tau_ff[static_cast<size_t>(f * nu)] : nullptr;
+    for (int a = 0; a < nu; ++a) {
       const int j = m->actuator_trnid[2 * a];
       const int qa = m->jnt_qposadr[j], va = m->jnt_dofadr[j];
+      const double tau_ff = ff ? ff[a] : 0.0;
       if (m->actuator_gaintype[a] == mjGAIN_FIXED && m->actuator_biastype[a] == mjBIAS_AFFINE) {
-        d->ctrl[a] = qref[qa];  // position actuator: MuJoCo's own PD
+        // Position actuator (MuJoCo's own PD): the feed-forward torque as a
+        // target offset tau / kp, the compliance compensation servos use.
+        d->ctrl[a] = qref[qa] + tau_ff / m->actuator_gainprm[mjNGAIN * a];
       } else {
-        double u = kp[static_cast<size_t>(a)] * (qref[qa] - d->qpos[qa]) + kd[static_cast<size_t>(a)] * ((t < opt.settle_s ? 0 : vref[va]) - d->qvel[va]);
+        double u = tau_ff + kp[static_cast<size_t>(a)] * (qref[qa] - d->qpos[qa]) + kd[static_cast<size_t>(a)] * ((dancing ? vref[va] : 0) - d->qvel[va]);
         if (m->actuator_ctrllimited[a]) u = std::clamp(u, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
         d->ctrl[a] = u;
       }
-      if (t >= opt.settle_s) sq_err[static_cast<size_t>(a)] += (qref[qa] - d->qpos[qa]) * (qref[qa] - d->qpos[qa]);
+      if (dancing) {
+        const double e = std::abs(qref[qa] - d->qpos[qa]);
+        sq_err[static_cast<size_t>(a)] += e * e;
+        max_err[static_cast<size_t>(a)] = std::max(max_err[static_cast<size_t>(a)], e);
+        ref_q[static_cast<size_t>(a)].push_back(qref[qa]);
+        got_q[static_cast<size_t>(a)].push_back(d->qpos[qa]);
+      }
     }
-    if (t >= opt.settle_s) ++samples;
+    samples += dancing;
     for (int s = 0; s < steps_per_control; ++s) mj_step(m, d);
     // Numerical health first: nothing else is meaningful after a NaN.
     if (!finite(d->qpos, nq) || !finite(d->qvel, nv) || d->warning[mjWARN_BADQACC].number > 0 || d->warning[mjWARN_BADQPOS].number > 0 ||
@@ -209,30 +340,101 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
     if (root >= 0) {
       const double share = d->xpos[3 * root + 2] / start_height;
       min_height_share = std::min(min_height_share, share);
-      if (share < opt.thresholds.min_root_height_share) fail(fall, t, "the pelvis dropped to " + std::to_string(share) + " of its height");
+      if (share < th.min_root_height_share) fail(fall, t, "the pelvis dropped to " + std::to_string(share) + " of its height");
       const double tilt = std::acos(std::clamp(d->xmat[9 * root + 8], -1.0, 1.0));
-      if (tilt > opt.thresholds.max_torso_tilt_rad) fail(fall, t, "the pelvis tilted " + std::to_string(tilt) + " rad");
+      if (tilt > th.max_torso_tilt_rad) fail(fall, t, "the pelvis tilted " + std::to_string(tilt) + " rad");
     }
+    // Floor contacts: the feet's soles in contact make the support polygon,
+    // their normal forces the centre of pressure; anything else on the
+    // floor is a fall.
     std::vector<Eigen::Vector2d> support;
-    check_contacts(m, d, t, fall, self, &support);
-    if (root >= 0 && t >= opt.settle_s) {
-      const double* com = d->subtree_com + 3 * root;
-      const double margin = hull_margin(support, Eigen::Vector2d(com[0], com[1]));
-      balance.value = std::min(balance.value, margin);
-      if (margin < opt.thresholds.min_balance_margin_m) {
-        outside_s += steps_per_control * m->opt.timestep;
-        if (outside_s > opt.thresholds.max_outside_s) fail(balance, t, "the COM projection left the support polygon of the feet");
+    std::map<int, int> foot_contacts;
+    Eigen::Vector2d cop = Eigen::Vector2d::Zero();
+    double normal = 0;
+    for (int c = 0; c < d->ncon; ++c) {
+      const mjContact& con = d->contact[c];
+      const int g = m->geom_bodyid[con.geom1] == 0 ? con.geom2 : con.geom1;
+      if (m->geom_bodyid[con.geom1] != 0 && m->geom_bodyid[con.geom2] != 0) continue;
+      if (!foot[static_cast<size_t>(g)]) {
+        fail(fall, t, "'" + body_name(m, m->geom_bodyid[g]) + "' touched the floor");
+        continue;
       }
+      retarget::geom_footprint(m, d, g, support);
+      ++foot_contacts[m->geom_bodyid[g]];
+      max_penetration = std::max(max_penetration, -con.dist);
+      double force[6];
+      mj_contactForce(m, d, c, force);
+      cop += force[0] * Eigen::Vector2d(con.pos[0], con.pos[1]);
+      normal += force[0];
     }
-    check_limits(m, d, t, opt.thresholds, limits);
+    // A foot flat on the floor (3+ contacts) stays where it was put down.
+    for (auto it = planted.begin(); it != planted.end();)
+      it = foot_contacts.count(it->first) ? std::next(it) : planted.erase(it);
+    for (const auto& [body, n] : foot_contacts) {
+      const Eigen::Vector2d at(d->xpos[3 * body], d->xpos[3 * body + 1]);
+      if (n < 3) continue;
+      if (!planted.count(body) || !dancing) planted[body] = at;
+      const double slip = (at - planted[body]).norm();
+      if (slip > max_slip) max_slip = slip;
+      if (slip > th.max_foot_slip_m) fail(feet, t, "'" + body_name(m, body) + "' slipped " + std::to_string(1000 * slip) + " mm");
+    }
+    if (max_penetration > th.max_penetration_m) fail(feet, t, "a foot sank " + std::to_string(1000 * max_penetration) + " mm into the floor");
+    if (root >= 0 && dancing) {
+      const double* com = d->subtree_com + 3 * root;
+      const double com_margin = support_margin(support, Eigen::Vector2d(com[0], com[1]));
+      min_com_margin = std::min(min_com_margin, com_margin);
+      com_outside.add(com_margin < th.min_com_margin_m, control_dt);
+      if (com_outside.current > th.max_outside_s) fail(balance, t, "the COM projection stayed outside the feet's support polygon");
+      flight.add(normal <= 0, control_dt);
+      if (normal > 0) {
+        const double cop_margin = support_margin(support, cop / normal);
+        balance.value = std::min(balance.value, cop_margin);
+        tipping.add(cop_margin < th.min_cop_margin_m, control_dt);
+        if (tipping.current > th.max_tipping_s) fail(balance, t, "the centre of pressure stayed on the edge of the support polygon: a foot tips");
+      }
+      if (flight.current > th.max_tipping_s) fail(balance, t, "no foot on the floor");
+    }
+    check_self(m, self_collision, d, t, self);
+    check_limits(m, d, t, th, limits);
+    for (int a = 0; a < nu && dancing; ++a) {
+      const double share = std::abs(d->actuator_force[a]) / torque_limit[static_cast<size_t>(a)];
+      peak_share = std::max(peak_share, share);
+      saturated[static_cast<size_t>(a)].add(share > 0.995, control_dt);
+      if (saturated[static_cast<size_t>(a)].current > th.max_saturation_s)
+        fail(torque, t, std::string(mj_id2name(m, mjOBJ_ACTUATOR, a)) + " held at its torque limit");
+    }
   }
   fall.value = min_height_share;
-  for (int a = 0; a < m->nu; ++a) {
-    const double rms = samples ? std::sqrt(sq_err[static_cast<size_t>(a)] / samples) : 0;
-    if (rms > tracking.value) tracking.value = rms, tracking.detail = std::string("worst joint: ") + mj_id2name(m, mjOBJ_ACTUATOR, a);
+  feet.value = max_slip;
+  if (!std::isfinite(balance.value)) balance.value = -1;
+  rep.min_cop_margin_m = balance.value;
+  rep.min_com_margin_m = std::isfinite(min_com_margin) ? min_com_margin : -1;
+  rep.com_outside_s = com_outside.total;
+  rep.tipping_s = tipping.total;
+  rep.max_penetration_m = max_penetration;
+  double saturated_s = 0;
+  for (const auto& s : saturated) saturated_s = std::max(saturated_s, s.total);
+  torque.value = 0;
+  for (const auto& s : saturated) torque.value = std::max(torque.value, s.longest);
+  rep.peak_torque_share = peak_share;
+  rep.time_at_torque_limit_s = saturated_s;
+  for (int a = 0; a < nu; ++a) {
+    JointTracking jt;
+    jt.actuator = mj_id2name(m, mjOBJ_ACTUATOR, a) ? mj_id2name(m, mjOBJ_ACTUATOR, a) : "actuator " + std::to_string(a);
+    jt.rms_rad = samples ? std::sqrt(sq_err[static_cast<size_t>(a)] / samples) : 0;
+    jt.max_rad = max_err[static_cast<size_t>(a)];
+    if (jt.rms_rad > tracking.value) tracking.value = jt.rms_rad, tracking.detail = "worst joint: " + jt.actuator;
+    rep.joints.push_back(jt);
   }
-  tracking.pass = tracking.value <= opt.thresholds.max_tracking_rms_rad;
-  rep.checks = {fall, balance, self, limits, tracking, health};
+  if (tracking.value > th.max_tracking_rms_rad) tracking.pass = false, tracking.first_failure_s = total;
+  // Beat sync: how late the robot's key-pose instants come against the
+  // reference's, which sit on the beat grid.
+  sync.value = best_lag(ref_q, got_q, control_dt, 0.25);
+  if (std::abs(sync.value) > th.max_beat_lag_s) {
+    sync.pass = false, sync.first_failure_s = total;
+    sync.detail = "the robot's key-poses come " + std::to_string(static_cast<int>(std::lround(1000 * sync.value))) + " ms off the beat";
+  }
+  rep.checks = {fall, feet, balance, self, limits, torque, tracking, sync, health};
   for (const auto& c : rep.checks) rep.pass = rep.pass && c.pass;
   rep.simulated_s = d->time;
   return rep;
@@ -241,13 +443,19 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
 BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
   const auto& tr = tf.trajectory;
   if (tf.nq != m->nq) throw tga::InputError(tf.robot_path, 0, "the scene's robot has nq " + std::to_string(m->nq) + ", the trajectory " + std::to_string(tf.nq));
-  retarget::DataPtr dp = retarget::make_data(m);
+  DataPtr dp = retarget::make_data(m);
   mjData* d = dp.get();
   int root_q = -1;
   for (int j = 0; j < m->njnt; ++j)
     if (m->jnt_type[j] == mjJNT_FREE) root_q = m->jnt_qposadr[j];
-  const double lift = root_q >= 0 ? floor_lift(m, d, tr.qpos.data()) : 0;
+  const double lift = root_q >= 0 ? -retarget::lowest_geom_z(m, d, tr.qpos.data()) : 0;
+  mju_copy(d->qpos, tr.qpos.data(), m->nq);
+  if (root_q >= 0) d->qpos[root_q + 2] += lift;
+  const std::vector<char> foot = standing_geoms(m, d);
+  SelfCollision self_collision(m);
   BalanceReport rep;
+  rep.self_collision_detection_copy = self_collision.uses_detection_copy();
+  rep.designed_overlaps = self_collision.designed_list();
   Check floor{"floor contact", true, 0, 0, -1, ""};
   Check self{"self-collision", true, 0, 0, -1, ""};
   Check limits{"joint limits", true, 0, opt.thresholds.max_joint_excess_rad, -1, ""};
@@ -255,18 +463,24 @@ BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& 
   for (int f = 0; f < tr.frames; ++f) {
     const double t = f / tr.rate_hz;
     mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * m->nq)], m->nq);
-    if (!finite(d->qpos, m->nq)) {
-      fail(health, t, "non-finite qpos in the trajectory");
+    mju_copy(d->qvel, &tr.qvel[static_cast<size_t>(f * m->nv)], m->nv);
+    if (!finite(d->qpos, m->nq) || !finite(d->qvel, m->nv)) {
+      fail(health, t, "non-finite qpos or qvel in the trajectory");
       break;
     }
     if (root_q >= 0) d->qpos[root_q + 2] += lift;
     mj_fwdPosition(m, d);
-    check_contacts(m, d, t, floor, self, nullptr);
+    for (int c = 0; c < d->ncon; ++c) {
+      const mjContact& con = d->contact[c];
+      const int g = m->geom_bodyid[con.geom1] == 0 ? con.geom2 : con.geom1;
+      if (m->geom_bodyid[con.geom1] != 0 && m->geom_bodyid[con.geom2] != 0) continue;
+      if (!foot[static_cast<size_t>(g)]) fail(floor, t, "'" + body_name(m, m->geom_bodyid[g]) + "' touches the floor");
+    }
+    check_self(m, self_collision, d, t, self);
     check_limits(m, d, t, opt.thresholds, limits);
   }
   rep.checks = {floor, self, limits, health};
   for (const auto& c : rep.checks) rep.pass = rep.pass && c.pass;
-  rep.simulated_s = 0;
   return rep;
 }
 
@@ -279,6 +493,12 @@ std::string format_report_json(const BalanceReport& r, const retarget::Trajector
   j["robot"] = {{"file", t.robot_path}, {"sha256", t.robot_sha256}};
   j["seed"] = t.seed;
   j["simulated_s"] = r.simulated_s;
+  j["feedforward"] = r.feedforward;
+  j["self_collision"] = {{"detection_copy", r.self_collision_detection_copy}, {"designed_overlaps", r.designed_overlaps}};
+  j["balance"] = {{"min_cop_margin_m", r.min_cop_margin_m}, {"min_com_margin_m", r.min_com_margin_m},
+                  {"com_outside_s", r.com_outside_s}, {"cop_on_edge_s", r.tipping_s}, {"max_penetration_m", r.max_penetration_m}};
+  j["torque"] = {{"peak_share", r.peak_torque_share}, {"time_at_limit_s", r.time_at_torque_limit_s}};
+  for (const auto& jt : r.joints) j["tracking"].push_back({{"actuator", jt.actuator}, {"rms_rad", jt.rms_rad}, {"max_rad", jt.max_rad}});
   for (const auto& c : r.checks)
     j["checks"].push_back({{"name", c.name}, {"pass", c.pass}, {"value", std::isfinite(c.value) ? c.value : 0.0}, {"threshold", c.threshold},
                            {"first_failure_s", c.first_failure_s}, {"detail", c.detail}});

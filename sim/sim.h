@@ -15,17 +15,25 @@ using retarget::Vec3;
 struct CheckThresholds {
   double min_root_height_share = 0.6;   // fall: root below this share of its starting height
   double max_torso_tilt_rad = 0.7;      // fall: pelvis tilt from upright
-  double min_balance_margin_m = -0.005; // COM projection vs the feet's contact hull
-  double max_outside_s = 0.2;           // time the COM may spend outside the hull
+  double max_foot_slip_m = 0.01;        // feet: a flat foot's drift from where it was put down
+  double max_penetration_m = 0.005;     // feet: depth into the floor
+  double min_cop_margin_m = 0.002;      // balance: centre of pressure this close to the support's edge = a foot tipping ...
+  double max_tipping_s = 0.1;           // ... for longer than this (without a break)
+  double min_com_margin_m = -0.005;     // balance: COM projection vs the support polygon ...
+  double max_outside_s = 0.3;           // ... outside for longer than this (without a break)
   double max_joint_excess_rad = 0.02;   // beyond the joint range
+  double max_joint_velocity_rad_s = 0;  // 0: not checked (hardware.yaml sets it)
+  double max_saturation_s = 0.2;        // an actuator held at its torque limit this long
   double max_tracking_rms_rad = 0.15;   // per joint
+  double max_beat_lag_s = 0.05;         // the robot's key-poses against the beat grid
 };
 
 struct SimOptions {
   double control_rate_hz = 500;  // zero-order hold between control updates
   double settle_s = 0.5;         // hold the first pose before the dance starts
-  double natural_frequency_hz = 8;  // default PD gains: kp = I w^2, kd = 2 zeta I w
+  double natural_frequency_hz = 8;  // default PD gains (motor actuators): kp = I w^2, kd = 2 zeta I w
   double damping_ratio = 1.0;
+  bool feedforward = true;  // add the trajectory's inverse-dynamics torques (tau_ff) when it has them
   CheckThresholds thresholds;
 };
 
@@ -37,11 +45,22 @@ struct Check {
   std::string detail;  // bodies, joints, reasons
 };
 
+struct JointTracking {
+  std::string actuator;
+  double rms_rad = 0, max_rad = 0;
+};
+
 struct BalanceReport {
   static constexpr int kSchemaVersion = 1;
   bool pass = true;
   double simulated_s = 0;
   std::vector<Check> checks;
+  bool feedforward = false;
+  bool self_collision_detection_copy = false;  // the scene switches some robot pairs off: checked on a copy
+  std::string designed_overlaps;               // body pairs touching in the rest / stand poses (not failed)
+  double min_cop_margin_m = 0, min_com_margin_m = 0, com_outside_s = 0, tipping_s = 0, max_penetration_m = 0;
+  double peak_torque_share = 0, time_at_torque_limit_s = 0;
+  std::vector<JointTracking> joints;
 };
 
 // Tracks the trajectory in the scene (which must hold the trajectory's

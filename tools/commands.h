@@ -37,6 +37,7 @@ struct RetargetRequest {
   std::string model, robot, map, beats, mode = "planted";
   std::optional<tga::TgaModel> model_data;  // a model made in memory (a job's reference dancer)
   double bpm = 0, seconds = 15, rate_hz = 500, velocity_limit = 6.0, frame_rate_hz = 50;
+  double fade_s = 1.0;  // fade in from rest and out to rest
   bool variability = false;
   uint64_t seed = 1;
 };

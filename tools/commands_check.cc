@@ -17,11 +17,14 @@ void add_check_command(CLI::App& app, Action& action) {
       ->required()->check(CLI::ExistingFile);
   cmd->add_option("--robot", *scene, "Scene MJCF holding the robot (default for a job: its scene)")->check(CLI::ExistingFile);
   cmd->add_flag("--kinematic-only", *kinematic, "No dynamics: replay the reference, check limits, self-collision and floor contact");
+  auto no_ff = std::make_shared<bool>(false);
+  cmd->add_flag("--no-feedforward", *no_ff, "PD feedback only: ignore the trajectory's inverse-dynamics torques");
   cmd->add_option("--report", *report, "Write the JSON report here");
   cmd->add_option("--control-rate", opt->control_rate_hz, "Control rate (Hz), zero-order hold")->capture_default_str()->check(CLI::Range(10.0, 5000.0));
   cmd->add_option("--settle", opt->settle_s, "Seconds holding the first pose before the dance")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   cmd->callback([=, &action] {
     action = [=] {
+      if (*no_ff) opt->feedforward = false;
       retarget::TrajectoryFile t;
       std::string scene_path = *scene;
       const std::string ext = std::filesystem::path(*traj).extension().string();

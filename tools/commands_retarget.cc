@@ -59,6 +59,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.robot_sha256 = retarget::sha256_file(q.robot);
   f.robot_name = robot.name;
   f.qpos_names = retarget::qpos_names(m.get());
+  f.actuator_names = retarget::actuator_names(m.get());
   f.nq = m->nq;
   f.nv = m->nv;
   f.mode = q.mode;
@@ -68,7 +69,12 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.beat_times = beat_times;
   f.key_times = keys.times;
   f.trajectory = retarget::joint_trajectory(m.get(), robot, poses, q.rate_hz, q.velocity_limit);
-  if (ro.mode == retarget::FootMode::planted) retarget::plant_feet(m.get(), robot, map, f.trajectory);
+  retarget::fade_in_out(m.get(), f.trajectory, q.fade_s);
+  if (ro.mode == retarget::FootMode::planted) {
+    retarget::plant_feet(m.get(), robot, map, f.trajectory);
+    f.zmp = retarget::balance_filter(m.get(), robot, map, f.trajectory, retarget::BalanceFilterOptions{});
+  }
+  f.trajectory.tau_ff = retarget::feedforward_torques(m.get(), robot, map, f.trajectory);
   f.scaled = f.trajectory.scaled;
   f.min_com_margin_mm = 1e9;
   for (const auto& p : poses) {
@@ -94,6 +100,11 @@ void print_retarget_summary(const RetargetRun& run) {
               f.variability ? (", " + std::to_string(run.forced) + " forced joints").c_str() : "");
   std::printf("balance:    COM projection at least %.1f mm inside the support polygon%s\n", f.min_com_margin_mm,
               f.min_com_margin_mm < 0 ? " (OUTSIDE: the dance leans beyond the feet)" : "");
+  if (f.mode == "planted")
+    std::printf("dynamics:   ZMP at least %.1f mm inside the feet (target %.1f; %.1f mm, %.2f s outside before the filter); amplitude x %.2f, "
+                "pelvis shifted up to %.1f mm, %d passes%s\n",
+                1000 * f.zmp.zmp_margin_after_m, 1000 * f.zmp.zmp_margin_target_m, 1000 * f.zmp.zmp_margin_before_m, f.zmp.outside_before_s,
+                f.zmp.amplitude, 1000 * f.zmp.max_shift_m, f.zmp.passes, f.zmp.reached ? "" : " (TARGET NOT MET: the dance is too fast for these feet)");
   std::printf("self-contact: %d key-poses still touching after avoidance; pelvis tilt at most %.1f deg\n", f.self_contact_key_poses,
               f.max_pelvis_tilt_deg);
   std::printf("residual per landmark (mm, mean / max):\n");
@@ -162,6 +173,7 @@ void add_retarget_commands(CLI::App& app, Action& action) {
   cmd->add_option("--mode", q->mode, "planted: feet flat and fixed, balance kept; follow: feet follow the dance")
       ->capture_default_str()->check(CLI::IsMember({"planted", "follow"}));
   cmd->add_option("--seconds", q->seconds, "Length (with --bpm or the model's tempo)")->capture_default_str()->check(CLI::Range(0.5, 3600.0));
+  cmd->add_option("--fade", q->fade_s, "Seconds to fade the dance in from rest and out to rest")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   cmd->add_flag("--variability", q->variability, "Key-poses with variability");
   cmd->add_option("--seed", q->seed, "Seed of the variability draws")->capture_default_str();
   cmd->add_option("--rate", q->rate_hz, "Control rate (Hz)")->capture_default_str()->check(CLI::Range(50.0, 2000.0));

@@ -34,7 +34,9 @@ const Check& check(const BalanceReport& r, const std::string& name) { return tes
 TEST_CASE("A standing robot holding its pose passes", "[sim]") {
   const retarget::ModelPtr m = retarget::load_model(kScene);
   const BalanceReport r = track_and_check(m.get(), trajectory(m.get(), 2, [](double, double*) {}), SimOptions{});
-  for (const auto& c : r.checks) INFO(c.name << ": " << c.detail);
+  std::string details;
+  for (const auto& c : r.checks) details += c.name + ": " + c.detail + "; ";
+  INFO(details);
   CHECK(r.pass);
   CHECK(check(r, "fall").value > 0.98);  // starts on the floor, no drop
   CHECK(check(r, "balance margin").value > 0.02);

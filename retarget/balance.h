@@ -1,0 +1,65 @@
+// Dynamic balance of a joint trajectory: its zero-moment point (ZMP) and a
+// filter that moves the pelvis so the ZMP stays inside the feet (Kajita's
+// cart-table model). Kinematic COM margins are not enough: a dance fast
+// enough to be worth watching pushes the ZMP well beyond the COM.
+#pragma once
+#include <vector>
+
+#include "retarget/retarget.h"
+
+namespace retarget {
+
+// Lowest point (z) of the robot's geoms (all but the world body's) at qpos:
+// box corners, capsule ends, spheres; other shapes by their bounding sphere.
+double lowest_geom_z(const mjModel* m, mjData* d, const double* qpos);
+// The same for one geom in the state d (after mj_kinematics).
+double geom_bottom_z(const mjModel* m, const mjData* d, int geom);
+
+// ZMP per frame on the plane z = floor_z: where the ground wrench the motion
+// needs (mj_inverse on the floating base, constraints off) has no horizontal
+// moment. Includes the angular-momentum terms the cart-table model drops.
+// Requires a free joint; qvel and qacc filled (fill_derivatives).
+std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m, const JointTrajectory& trajectory, double floor_z);
+
+// Feed-forward torques of the reference, frames * nu in actuator order
+// (N m at the joint divided by the gear): inverse dynamics (mj_inverse)
+// minus the ground wrench, shared between the soles on the floor by where
+// the ZMP lies between them. Joint-transmission actuators; others get 0.
+std::vector<double> feedforward_torques(const mjModel* m, const Morphology& robot, const LandmarkMap& map, const JointTrajectory& trajectory);
+
+struct BalanceFilterOptions {
+  // ZMP at least this share of the support polygon's inner radius (its
+  // centre's distance to the nearest edge) inside: room for tracking error.
+  double zmp_margin_share = 0.4;
+  int passes = 5;  // ZMP -> pelvis shift -> legs re-planted, repeated
+  // A pelvis shift beyond this share of the inner radius means the dance is
+  // too big for these feet: its amplitude is reduced (x amplitude_step) and
+  // the filter run again, down to min_amplitude.
+  double max_shift_share = 0.5;
+  double amplitude_step = 0.8, min_amplitude = 0.3;
+};
+struct BalanceFilterResult {
+  double zmp_margin_target_m = 0;
+  double zmp_margin_before_m = 0, zmp_margin_after_m = 0;  // minimum over frames, signed (negative: outside)
+  double outside_before_s = 0, outside_after_s = 0;         // time with the ZMP outside the polygon
+  double max_shift_m = 0;                                   // largest horizontal pelvis correction
+  double amplitude = 1;                                     // share of the dance's amplitude kept
+  int passes = 0;
+  bool reached = false;  // the ZMP margin was met
+};
+
+// The motion scaled about its mean pose (joint space: hinge and slide
+// offsets, the root's position; the root's orientation towards its mean)
+// by `amplitude`, timing kept; then qvel and qacc recomputed.
+void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, double amplitude);
+
+// Planted mode: shifts the pelvis horizontally by the cart-table correction
+// dc - (z_com / g) dc'' = e (e: the ZMP's excursion beyond the margin), a
+// tridiagonal system solved in O(frames), the correction zero at both ends;
+// the legs are re-solved so the feet stay planted; repeated until the ZMP
+// is inside or the passes run out. When it takes more than a small pelvis
+// shift, the dance's amplitude is reduced and the filter run again.
+BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, const LandmarkMap& map, JointTrajectory& trajectory,
+                                   const BalanceFilterOptions& options);
+
+}  // namespace retarget
