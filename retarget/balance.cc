@@ -271,13 +271,21 @@ BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, co
       std::vector<double> ex(excess.size()), ey(excess.size());
       for (size_t f = 0; f < excess.size(); ++f) ex[f] = excess[f].x(), ey[f] = excess[f].y();
       const auto dx = solve_cart_table(ex, k), dy = solve_cart_table(ey, k);
+      const JointTrajectory last = tr;
       for (int f = 0; f < tr.frames; ++f) {
         tr.qpos[static_cast<size_t>(f * nq + qa)] += dx[static_cast<size_t>(f)];
         tr.qpos[static_cast<size_t>(f * nq + qa + 1)] += dy[static_cast<size_t>(f)];
         total_x[static_cast<size_t>(f)] += dx[static_cast<size_t>(f)], total_y[static_cast<size_t>(f)] += dy[static_cast<size_t>(f)];
       }
+      const double last_margin = res.zmp_margin_after_m, last_outside = res.outside_after_s;
       plant_feet(m, robot, map, tr);  // also refreshes qvel and qacc
       measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
+      if (res.zmp_margin_after_m < last_margin) {  // the legs' re-solve made it worse (an IK branch change): keep the last
+        tr = last;
+        res.zmp_margin_after_m = last_margin, res.outside_after_s = last_outside;
+        for (int f = 0; f < tr.frames; ++f) total_x[static_cast<size_t>(f)] -= dx[static_cast<size_t>(f)], total_y[static_cast<size_t>(f)] -= dy[static_cast<size_t>(f)];
+        break;
+      }
       res.passes = pass + 1;
     }
     res.max_shift_m = 0;

@@ -13,7 +13,7 @@ add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/t
   tga/test_evaluation.cc tga/test_experiment.cc)
 
 # Retargeting (MuJoCo).
-add_executable(test_retarget retarget/test_robot.cc retarget/test_ik.cc retarget/test_retarget.cc retarget/test_job.cc)
+add_executable(test_retarget retarget/test_robot.cc retarget/test_ik.cc retarget/test_retarget.cc retarget/test_balance.cc retarget/test_job.cc)
 
 # Simulation (MuJoCo).
 add_executable(test_sim sim/test_sim.cc)

@@ -1,0 +1,129 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "retarget/balance.h"
+
+using namespace retarget;
+
+namespace {
+struct Mini {
+  std::string path = std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/ginga_mini.xml";
+  ModelPtr m = load_model(path);
+  LandmarkMap map = load_landmark_map(std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/tga_map.yaml", m.get());
+  Morphology mo = describe_robot(m.get(), map, path);
+};
+
+// The stand pose with the pelvis swaying sideways at `hz` (amplitude in m),
+// feet re-planted.
+JointTrajectory sway(const Mini& r, double seconds, double amplitude, double hz) {
+  JointTrajectory tr;
+  tr.rate_hz = 200;
+  tr.frames = static_cast<int>(seconds * tr.rate_hz) + 1;
+  for (int f = 0; f < tr.frames; ++f) {
+    std::vector<double> q = r.mo.stand_qpos;
+    q[static_cast<size_t>(r.m->jnt_qposadr[r.mo.free_joint] + 1)] += amplitude * std::sin(2 * M_PI * hz * f / tr.rate_hz);
+    q[static_cast<size_t>(r.m->jnt_qposadr[r.mo.free_joint] + 2)] -= 0.02;  // knees bent a little
+    tr.qpos.insert(tr.qpos.end(), q.begin(), q.end());
+  }
+  plant_feet(r.m.get(), r.mo, r.map, tr);
+  return tr;
+}
+
+double floor_of(const Mini& r) {
+  DataPtr d = make_data(r.m.get());
+  return lowest_geom_z(r.m.get(), d.get(), r.mo.stand_qpos.data());
+}
+}  // namespace
+
+TEST_CASE("The ZMP of a pose held still is the COM's ground projection", "[retarget][balance]") {
+  const Mini r;
+  JointTrajectory tr = sway(r, 0.1, 0.0, 1.0);
+  const auto zmp = zero_moment_points(r.m.get(), tr, floor_of(r));
+  DataPtr d = make_data(r.m.get());
+  mju_copy(d->qpos, tr.qpos.data(), r.m->nq);
+  mj_kinematics(r.m.get(), d.get());
+  mj_comPos(r.m.get(), d.get());
+  const double* com = d->subtree_com + 3 * r.mo.root_body;
+  CHECK(zmp[5].x() == Approx(com[0]).margin(1e-4));
+  CHECK(zmp[5].y() == Approx(com[1]).margin(1e-4));
+}
+
+TEST_CASE("A fast sway puts the ZMP beyond the COM, as the cart-table model predicts", "[retarget][balance]") {
+  const Mini r;
+  const double a = 0.01, hz = 2.0;
+  const JointTrajectory tr = sway(r, 2, a, hz);
+  const auto zmp = zero_moment_points(r.m.get(), tr, floor_of(r));
+  DataPtr d = make_data(r.m.get());
+  double com_amp = 0, zmp_amp = 0, z = 0;
+  for (int f = tr.frames / 4; f < 3 * tr.frames / 4; ++f) {
+    mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * r.m->nq)], r.m->nq);
+    mj_kinematics(r.m.get(), d.get());
+    mj_comPos(r.m.get(), d.get());
+    com_amp = std::max(com_amp, std::abs(d->subtree_com[3 * r.mo.root_body + 1]));
+    zmp_amp = std::max(zmp_amp, std::abs(zmp[static_cast<size_t>(f)].y()));
+    z = d->subtree_com[3 * r.mo.root_body + 2] - floor_of(r);
+  }
+  // p = c - (z/g) c'': for c = A sin(wt) the ZMP swings A (1 + z w^2 / g).
+  const double w = 2 * M_PI * hz;
+  CHECK(zmp_amp == Approx(com_amp * (1 + z * w * w / 9.81)).epsilon(0.25));  // the legs and the angular momentum are beyond the cart-table
+}
+
+TEST_CASE("The balance filter brings the ZMP inside the feet with its margin", "[retarget][balance]") {
+  const Mini r;
+  JointTrajectory tr = sway(r, 3, 0.015, 2.0);
+  const auto hull = stand_support_polygon(r.m.get(), r.mo, r.map);
+  double before = INFINITY;
+  for (const auto& p : zero_moment_points(r.m.get(), tr, floor_of(r))) before = std::min(before, polygon_margin(hull, p));
+  REQUIRE(before < 0);  // the sway is too fast for these feet
+  const BalanceFilterResult res = balance_filter(r.m.get(), r.mo, r.map, tr, BalanceFilterOptions{});
+  double after = INFINITY;
+  for (const auto& p : zero_moment_points(r.m.get(), tr, floor_of(r))) after = std::min(after, polygon_margin(hull, p));
+  CHECK(res.zmp_margin_before_m == Approx(before).margin(1e-9));
+  CHECK(after == Approx(res.zmp_margin_after_m).margin(1e-9));
+  CHECK(res.reached);
+  for (double q : tr.qpos) REQUIRE(std::isfinite(q));
+  CHECK(after >= res.zmp_margin_target_m - 1e-3);
+  CHECK(res.zmp_margin_target_m > 0.01);
+}
+
+TEST_CASE("A sway too big for the feet is danced smaller until the ZMP fits", "[retarget][balance]") {
+  const Mini r;
+  JointTrajectory tr = sway(r, 3, 0.04, 1.5);
+  const BalanceFilterResult res = balance_filter(r.m.get(), r.mo, r.map, tr, BalanceFilterOptions{});
+  CHECK(res.amplitude < 1.0);
+  CHECK(res.amplitude >= BalanceFilterOptions{}.min_amplitude);
+  CHECK(res.reached);
+  CHECK(res.max_shift_m <= 0.5 * 0.048 + 1e-9);  // half the inner radius of ginga_mini's feet
+}
+
+TEST_CASE("Fading in and out starts and ends at rest and keeps the middle", "[retarget][balance]") {
+  const Mini r;
+  JointTrajectory tr = sway(r, 4, 0.01, 1.0);
+  const JointTrajectory original = tr;
+  fade_in_out(r.m.get(), tr, 1.0);
+  const int nq = r.m->nq, nv = r.m->nv, mid = tr.frames / 2;
+  for (int c = 0; c < nq; ++c) {
+    CHECK(tr.qpos[static_cast<size_t>(c)] == Approx(original.qpos[static_cast<size_t>(c)]).margin(1e-12));
+    CHECK(tr.qpos[static_cast<size_t>(mid * nq + c)] == Approx(original.qpos[static_cast<size_t>(mid * nq + c)]).margin(1e-12));
+  }
+  for (int c = 0; c < nv; ++c) {
+    CHECK(std::abs(tr.qvel[static_cast<size_t>(c)]) < 1e-3);
+    CHECK(std::abs(tr.qvel[static_cast<size_t>((tr.frames - 1) * nv + c)]) < 1e-3);
+  }
+}
+
+TEST_CASE("Feed-forward torques of a still pose hold it: gravity at the knees", "[retarget][balance]") {
+  const Mini r;
+  const JointTrajectory tr = sway(r, 0.1, 0.0, 1.0);
+  const auto tau = feedforward_torques(r.m.get(), r.mo, r.map, tr);
+  REQUIRE(tau.size() == static_cast<size_t>(tr.frames * r.m->nu));
+  // Symmetric stance: each leg carries half the weight; the knees bend, so
+  // they need a torque, the same on both sides; the arms hang: none.
+  const int lk = mj_name2id(r.m.get(), mjOBJ_ACTUATOR, "l_knee"), rk = mj_name2id(r.m.get(), mjOBJ_ACTUATOR, "r_knee");
+  const int le = mj_name2id(r.m.get(), mjOBJ_ACTUATOR, "l_elbow");
+  const size_t f = 5 * static_cast<size_t>(r.m->nu);
+  CHECK(std::abs(tau[f + static_cast<size_t>(lk)]) > 0.01);
+  CHECK(tau[f + static_cast<size_t>(lk)] == Approx(tau[f + static_cast<size_t>(rk)]).epsilon(0.05));
+  CHECK(std::abs(tau[f + static_cast<size_t>(le)]) < 1e-3);
+}
