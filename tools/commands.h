@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "retarget/job.h"
+#include "sim/sim.h"
 #include "retarget/trajectory_io.h"
 #include "tga/experiment.h"
 #include "tga/tga.h"
@@ -49,6 +50,7 @@ struct RetargetRun {
 RetargetRun retarget_dance(const RetargetRequest& request);
 RetargetRequest request_of_job(const retarget::Job& job);
 void print_retarget_summary(const RetargetRun& run);
+void print_check_report(const std::string& label, const sim::BalanceReport& report);
 void write_trajectory(const RetargetRun& run, const std::string& json_path);
 
 // A recording as CSV or BVH (TGA-20 only), by the file's extension.

@@ -8,6 +8,20 @@
 
 namespace ginga_cli {
 
+void print_check_report(const std::string& label, const sim::BalanceReport& r) {
+  std::printf("%s: %s after %.2f simulated s%s\n", label.c_str(), r.pass ? "PASS" : "FAIL", r.simulated_s,
+              r.simulated_s > 0 ? (r.feedforward ? " (PD + inverse-dynamics feed-forward)" : " (PD only)") : " (kinematic)");
+  for (const auto& c : r.checks)
+    std::printf("  %-17s %s  value %.4g (threshold %.4g)%s%s\n", c.name.c_str(), c.pass ? "pass" : "FAIL", c.value, c.threshold,
+                c.first_failure_s >= 0 ? (", first at " + std::to_string(c.first_failure_s) + " s").c_str() : "",
+                c.detail.empty() ? "" : (": " + c.detail).c_str());
+  if (r.simulated_s > 0)
+    std::printf("  centre of pressure >= %.1f mm inside the feet, COM >= %.1f mm (%.2f s outside); peak torque %.0f %% of the limit\n",
+                1000 * r.min_cop_margin_m, 1000 * r.min_com_margin_m, r.com_outside_s, 100 * r.peak_torque_share);
+  if (!r.designed_overlaps.empty()) std::printf("  designed overlaps (touching in the rest/stand poses, not failed): %s\n", r.designed_overlaps.c_str());
+  if (r.self_collision_detection_copy) std::printf("  self-collision checked on a detection copy: the scene switches some robot pairs off\n");
+}
+
 void add_check_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("check", "Track a trajectory with PD control in MuJoCo and check balance, contacts, limits (exit 1 on failure)");
   auto traj = std::make_shared<std::string>(), scene = std::make_shared<std::string>(), report = std::make_shared<std::string>();
@@ -38,11 +52,7 @@ void add_check_command(CLI::App& app, Action& action) {
       if (scene_path.empty()) throw CLI::ValidationError("--robot", "give the scene holding the robot");
       const retarget::ModelPtr m = retarget::load_model(scene_path);
       const sim::BalanceReport r = *kinematic ? sim::kinematic_check(m.get(), t, *opt) : sim::track_and_check(m.get(), t, *opt);
-      std::printf("%s: %s after %.2f simulated s\n", traj->c_str(), r.pass ? "PASS" : "FAIL", r.simulated_s);
-      for (const auto& c : r.checks)
-        std::printf("  %-17s %s  value %.4g (threshold %.4g)%s%s\n", c.name.c_str(), c.pass ? "pass" : "FAIL", c.value, c.threshold,
-                    c.first_failure_s >= 0 ? (", first at " + std::to_string(c.first_failure_s) + " s").c_str() : "",
-                    c.detail.empty() ? "" : (": " + c.detail).c_str());
+      print_check_report(*traj, r);
       if (!report->empty()) tga::write_file_atomic(*report, sim::format_report_json(r, t, scene_path));
       return r.pass ? kExitOk : kExitCheckFailed;
     };

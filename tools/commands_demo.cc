@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "sim/sim.h"
 #include "tools/commands.h"
 
 namespace ginga_cli {
@@ -82,7 +83,16 @@ void add_demo_command(CLI::App& app, Action& action) {
       const RetargetRun run = retarget_dance(rq);
       print_retarget_summary(run);
       write_trajectory(run, (fs::path(*dir) / "samba.ginga_mini.traj.json").string());
-      return kExitOk;
+
+      std::printf("\n== 7. the certificate: PD tracking in MuJoCo on the floor, balance, self-collision, limits\n");
+      const std::string scene = (fs::path(robot_file("ginga_mini")).parent_path() / "../../scenes/ginga_mini_floor.xml").lexically_normal().string();
+      const retarget::ModelPtr sm = retarget::load_model(scene);
+      const sim::BalanceReport report = sim::track_and_check(sm.get(), run.file, sim::SimOptions{});
+      print_check_report(scene, report);
+      const std::string report_path = (fs::path(*dir) / "samba.ginga_mini.check.json").string();
+      tga::write_file_atomic(report_path, sim::format_report_json(report, run.file, scene));
+      std::printf("-> %s\n", report_path.c_str());
+      return report.pass ? kExitOk : kExitCheckFailed;
     };
   });
 }

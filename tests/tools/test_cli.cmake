@@ -141,3 +141,11 @@ execute_process(COMMAND ${GINGA} check "${WORK}/traj.json" --robot "${SRC}/scene
 if(NOT (code EQUAL 0 OR code EQUAL 1) OR NOT EXISTS "${WORK}/report.json")
   message(FATAL_ERROR "ginga check: exit ${code}, no report\n${out}")
 endif()
+# A job checked end to end: the reference samba on the small humanoid passes
+# (exit 0); the kinematic pre-check too; the report names the robot's hash.
+run(0 check "${SRC}/scenes/samba_mini.yaml" --report "${WORK}/samba_mini.check.json")
+expect("PASS" "${OUT}")
+file(READ "${WORK}/samba_mini.check.json" report)
+expect("\"sha256\"" "${report}")
+run(0 check "${SRC}/scenes/samba_mini.yaml" --kinematic-only)
+expect("(kinematic)" "${OUT}")
