@@ -224,9 +224,7 @@ BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, co
   BalanceFilterResult res;
   if (robot.free_joint < 0 || tr.frames < 3) return res;
   const auto hull = stand_support_polygon(m, robot, map);
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  for (const auto& p : hull) centre += p / static_cast<double>(hull.size());
-  const double inner = polygon_margin(hull, centre);
+  const double inner = polygon_inner_radius(hull);
   const double margin = opt.zmp_margin_share * inner, max_shift = opt.max_shift_share * inner;
   res.zmp_margin_target_m = margin;
   DataPtr d = make_data(m);

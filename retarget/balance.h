@@ -30,7 +30,7 @@ std::vector<double> feedforward_torques(const mjModel* m, const Morphology& robo
 struct BalanceFilterOptions {
   // ZMP at least this share of the support polygon's inner radius (its
   // centre's distance to the nearest edge) inside: room for tracking error.
-  double zmp_margin_share = 0.4;
+  double zmp_margin_share = 0.5;
   int passes = 5;  // ZMP -> pelvis shift -> legs re-planted, repeated
   // A pelvis shift beyond this share of the inner radius means the dance is
   // too big for these feet: its amplitude is reduced (x amplitude_step) and

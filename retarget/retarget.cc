@@ -184,6 +184,12 @@ double polygon_margin(const std::vector<Eigen::Vector2d>& h, const Eigen::Vector
   return margin;
 }
 
+double polygon_inner_radius(const std::vector<Eigen::Vector2d>& hull) {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const auto& p : hull) centre += p / static_cast<double>(hull.size());
+  return polygon_margin(hull, centre);
+}
+
 std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology& robot, const LandmarkMap& map, const tga::KeyPoses& k,
                                              const RetargetOptions& opt) {
   using namespace tga;
@@ -196,6 +202,7 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
   const double leg = robot.segment_lengths[kLeftKnee] + robot.segment_lengths[kLeftAnkle];
   Eigen::Vector2d hull_centre = Eigen::Vector2d::Zero();
   for (const auto& p : hull) hull_centre += p / static_cast<double>(hull.size());
+  const double com_margin = opt.com_margin_share * polygon_inner_radius(hull);
   const std::vector<PointTarget> feet = planted_feet(m, robot, map);
   std::vector<RobotKeyPose> out;
   std::vector<double> q = robot.stand_qpos;
@@ -239,10 +246,10 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
       const double* com = d->subtree_com + 3 * robot.root_body;
       const Eigen::Vector2d c(com[0], com[1]);
       kp.com_margin_m = polygon_margin(hull, c);
-      if (opt.mode != FootMode::planted || kp.com_margin_m >= opt.com_margin_m) break;
+      if (opt.mode != FootMode::planted || kp.com_margin_m >= com_margin) break;
       // Move the body (not the feet) so the COM heads for the polygon's centre.
       const Eigen::Vector2d to_centre = hull_centre - c;
-      shift += to_centre.normalized() * std::min(to_centre.norm(), opt.com_margin_m - kp.com_margin_m + 1e-3);
+      shift += to_centre.normalized() * std::min(to_centre.norm(), com_margin - kp.com_margin_m + 1e-3);
     }
     // Pelvis orientation bounded: a tilt past the bound is rotated back to it
     // about the horizontal axis it tilts around, and held there.

@@ -19,7 +19,9 @@ enum class FootMode { planted, follow };
 
 struct RetargetOptions {
   FootMode mode = FootMode::planted;
-  double com_margin_m = 0.01;  // COM ground projection this far inside the support polygon
+  // COM ground projection at least this share of the support polygon's
+  // inner radius (its centre's distance to the nearest edge) inside.
+  double com_margin_share = 0.5;
   int balance_iterations = 6;
   // Self-intersection: passes that push a touching limb's landmarks apart
   // (by this clearance) and solve again.
@@ -65,6 +67,9 @@ std::vector<Eigen::Vector2d> stand_support_polygon(const mjModel* m, const Morph
 std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points);
 // Signed distance of p to the polygon's boundary: positive inside.
 double polygon_margin(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p);
+// The margin of the mean of the hull's corners: how far inside a point
+// can be (the inner radius, for the rectangles feet make).
+double polygon_inner_radius(const std::vector<Eigen::Vector2d>& hull);
 
 // Every frame of a TGA-20 recording as a key-pose (frame-by-frame
 // retargeting, to compare with the TGA model's): centroid-relative, each

@@ -190,6 +190,63 @@ double best_lag(const std::vector<std::vector<double>>& ref, const std::vector<s
 
 }  // namespace
 
+std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char>& standing, double control_dt, const SimOptions& opt) {
+  mj_kinematics(m, d);
+  mj_comPos(m, d);
+  mj_crb(m, d);  // qM: each joint's reflected inertia of what it moves (armature included)
+  // A joint is in stance when a geom the robot stands on is below it: it
+  // then carries the rest of the robot, shared between the legs on the floor.
+  auto below = [&](int body, int top) {
+    for (int b = body; b > 0; b = m->body_parentid[b])
+      if (b == top) return true;
+    return false;
+  };
+  std::set<int> legs;  // the root's children that hold a standing geom
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (!standing[static_cast<size_t>(g)]) continue;
+    int b = m->geom_bodyid[g];
+    while (m->body_parentid[b] > 0 && m->body_parentid[m->body_parentid[b]] > 0) b = m->body_parentid[b];
+    legs.insert(b);
+  }
+  const double w = 2 * M_PI * opt.natural_frequency_hz, g0 = -m->opt.gravity[2];
+  std::vector<PdGain> out(static_cast<size_t>(m->nu));
+  for (int a = 0; a < m->nu; ++a) {
+    PdGain& pd = out[static_cast<size_t>(a)];
+    const char* name = mj_id2name(m, mjOBJ_ACTUATOR, a);
+    pd.actuator = name ? name : "actuator " + std::to_string(a);
+    const int j = m->actuator_trnid[2 * a], dof = m->jnt_dofadr[j], body = m->jnt_bodyid[j];
+    const double inertia = d->qM[m->dof_Madr[dof]];
+    pd.kp = inertia * w * w;
+    pd.kd = 2 * opt.damping_ratio * inertia * w;
+    bool stance = false;
+    for (int g = 0; g < m->ngeom && !stance; ++g) stance = standing[static_cast<size_t>(g)] && below(m->geom_bodyid[g], body);
+    if (stance && !legs.empty() && (m->jnt_type[j] == mjJNT_HINGE)) {
+      // Gravity's toppling stiffness about the axis, k = sum m g (r_z - a_z (a . r))
+      // over the bodies it carries.
+      const Vec3 p(d->xanchor[3 * j], d->xanchor[3 * j + 1], d->xanchor[3 * j + 2]);
+      const Vec3 ax(d->xaxis[3 * j], d->xaxis[3 * j + 1], d->xaxis[3 * j + 2]);
+      double k_gravity = 0;
+      for (int b = 1; b < m->nbody; ++b) {
+        if (below(b, body)) continue;
+        const Vec3 r = Vec3(d->xipos[3 * b], d->xipos[3 * b + 1], d->xipos[3 * b + 2]) - p;
+        const double mass = m->body_mass[b];
+        k_gravity += mass * g0 * (r.z() - ax.z() * ax.dot(r));
+      }
+      const double n = static_cast<double>(legs.size());
+      pd.stance = true;
+      pd.kp = std::max(pd.kp, opt.stance_stiffness_factor * k_gravity / n);
+      pd.kd = std::max(pd.kd, 2 * opt.damping_ratio * std::sqrt(pd.kp * inertia));
+    }
+    // Explicit PD at the control rate stays stable while kd T / I < 2; keep half that.
+    pd.kd = std::min(pd.kd, inertia / control_dt);
+    for (const auto& [joint_or_actuator, given] : opt.gains) {
+      const char* jn = mj_id2name(m, mjOBJ_JOINT, j);
+      if (joint_or_actuator == pd.actuator || (jn && joint_or_actuator == jn)) pd.kp = given.kp, pd.kd = given.kd, pd.from_job = true;
+    }
+  }
+  return out;
+}
+
 retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
   nlohmann::json j;
   try {
@@ -261,14 +318,10 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
   mj_forward(m, d);
   const std::vector<char> foot = standing_geoms(m, d);
   SelfCollision self_collision(m);
-  // PD gains from the reflected inertia at the start pose.
-  std::vector<double> kp(static_cast<size_t>(nu)), kd(static_cast<size_t>(nu)), torque_limit(static_cast<size_t>(nu), INFINITY);
-  const double w = 2 * M_PI * opt.natural_frequency_hz;
+  const double control_dt = std::max(1, static_cast<int>(std::lround(1.0 / (opt.control_rate_hz * m->opt.timestep)))) * m->opt.timestep;
+  const std::vector<PdGain> gains = pd_gains(m, d, foot, control_dt, opt);
+  std::vector<double> torque_limit(static_cast<size_t>(nu), INFINITY);
   for (int a = 0; a < nu; ++a) {
-    const int dof = m->jnt_dofadr[m->actuator_trnid[2 * a]];
-    const double inertia = d->qM[m->dof_Madr[dof]] + m->dof_armature[dof];
-    kp[static_cast<size_t>(a)] = inertia * w * w;
-    kd[static_cast<size_t>(a)] = 2 * opt.damping_ratio * inertia * w;
     // The actuator's force limit: forcerange, else (a motor) its ctrlrange times the gear.
     if (m->actuator_forcelimited[a]) torque_limit[static_cast<size_t>(a)] = std::max(std::abs(m->actuator_forcerange[2 * a]), std::abs(m->actuator_forcerange[2 * a + 1]));
     else if (m->actuator_ctrllimited[a] && m->actuator_biastype[a] == mjBIAS_NONE)
@@ -276,12 +329,12 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
   }
   const double start_height = root >= 0 ? d->xpos[3 * root + 2] : 0;
   const bool feedforward = opt.feedforward && static_cast<int>(tr.tau_ff.size()) == tr.frames * nu;
-  const int steps_per_control = std::max(1, static_cast<int>(std::lround(1.0 / (opt.control_rate_hz * m->opt.timestep))));
-  const double control_dt = steps_per_control * m->opt.timestep;
+  const int steps_per_control = static_cast<int>(std::lround(control_dt / m->opt.timestep));
   const double total = opt.settle_s + (tr.frames - 1) / tr.rate_hz;
 
   BalanceReport rep;
   rep.feedforward = feedforward;
+  rep.gains = gains;
   rep.self_collision_detection_copy = self_collision.uses_detection_copy();
   rep.designed_overlaps = self_collision.designed_list();
   Check fall{"fall", true, 0, th.min_root_height_share, -1, ""};
@@ -317,7 +370,8 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
         // target offset tau / kp, the compliance compensation servos use.
         d->ctrl[a] = qref[qa] + tau_ff / m->actuator_gainprm[mjNGAIN * a];
       } else {
-        double u = tau_ff + kp[static_cast<size_t>(a)] * (qref[qa] - d->qpos[qa]) + kd[static_cast<size_t>(a)] * ((dancing ? vref[va] : 0) - d->qvel[va]);
+        const PdGain& g = gains[static_cast<size_t>(a)];
+        double u = tau_ff + g.kp * (qref[qa] - d->qpos[qa]) + g.kd * ((dancing ? vref[va] : 0) - d->qvel[va]);
         if (m->actuator_ctrllimited[a]) u = std::clamp(u, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
         d->ctrl[a] = u;
       }

@@ -2,6 +2,7 @@
 // hardware runs, and the checks that certify it before a robot dances it.
 // One mjModel (the scene) is shared; each run owns its mjData.
 #pragma once
+#include <map>
 #include <string>
 #include <vector>
 
@@ -28,11 +29,22 @@ struct CheckThresholds {
   double max_beat_lag_s = 0.05;         // the robot's key-poses against the beat grid
 };
 
+struct PdGain {
+  std::string actuator;
+  double kp = 0, kd = 0;  // N m / rad, N m s / rad
+  bool stance = false;    // raised above gravity's toppling stiffness: the joint carries the robot
+  bool from_job = false;
+};
+
 struct SimOptions {
   double control_rate_hz = 500;  // zero-order hold between control updates
   double settle_s = 0.5;         // hold the first pose before the dance starts
   double natural_frequency_hz = 8;  // default PD gains (motor actuators): kp = I w^2, kd = 2 zeta I w
   double damping_ratio = 1.0;
+  // Stance joints (a standing foot below them) are at least this many times
+  // stiffer than gravity's toppling stiffness of what they carry.
+  double stance_stiffness_factor = 3.0;
+  std::map<std::string, PdGain> gains;  // per joint or actuator name (a job's `gains:`), over the defaults
   bool feedforward = true;  // add the trajectory's inverse-dynamics torques (tau_ff) when it has them
   CheckThresholds thresholds;
 };
@@ -61,7 +73,18 @@ struct BalanceReport {
   double min_cop_margin_m = 0, min_com_margin_m = 0, com_outside_s = 0, tipping_s = 0, max_penetration_m = 0;
   double peak_torque_share = 0, time_at_torque_limit_s = 0;
   std::vector<JointTracking> joints;
+  std::vector<PdGain> gains;  // what the motor actuators ran with
 };
+
+// PD gains per actuator (motor actuators use them; position actuators have
+// their own kp): kp = I w^2, kd = 2 zeta I w with I the reflected inertia of
+// what the joint moves (mass matrix diagonal, armature included); a stance
+// joint at least stance_stiffness_factor x gravity's toppling stiffness of
+// the robot it carries (shared by the legs on the floor), critically damped
+// for its own inertia; kd capped at I / control_dt for a stable explicit PD; the
+// options' named gains override. `standing`: per geom, what the robot
+// stands on; d: the start state.
+std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char>& standing, double control_dt, const SimOptions& options);
 
 // Tracks the trajectory in the scene (which must hold the trajectory's
 // robot: same joints). motor actuators get tau = kp (q* - q) + kd (dq* - dq)
