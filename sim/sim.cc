@@ -213,7 +213,7 @@ std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char
   for (int a = 0; a < m->nu; ++a) {
     PdGain& pd = out[static_cast<size_t>(a)];
     const char* name = mj_id2name(m, mjOBJ_ACTUATOR, a);
-    pd.actuator = name ? name : "actuator " + std::to_string(a);
+    pd.name = name ? name : "actuator " + std::to_string(a);
     const int j = m->actuator_trnid[2 * a], dof = m->jnt_dofadr[j], body = m->jnt_bodyid[j];
     const double inertia = d->qM[m->dof_Madr[dof]];
     pd.kp = inertia * w * w;
@@ -241,7 +241,7 @@ std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char
     pd.kd = std::min(pd.kd, inertia / control_dt);
     for (const auto& [joint_or_actuator, given] : opt.gains) {
       const char* jn = mj_id2name(m, mjOBJ_JOINT, j);
-      if (joint_or_actuator == pd.actuator || (jn && joint_or_actuator == jn)) pd.kp = given.kp, pd.kd = given.kd, pd.from_job = true;
+      if (joint_or_actuator == pd.name || (jn && joint_or_actuator == jn)) pd.kp = given.kp, pd.kd = given.kd, pd.from_job = true;
     }
   }
   return out;

@@ -30,7 +30,7 @@ struct CheckThresholds {
 };
 
 struct PdGain {
-  std::string actuator;
+  std::string name;  // the actuator's
   double kp = 0, kd = 0;  // N m / rad, N m s / rad
   bool stance = false;    // raised above gravity's toppling stiffness: the joint carries the robot
   bool from_job = false;

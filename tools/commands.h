@@ -6,7 +6,7 @@
 #include <functional>
 #include <optional>
 
-#include "retarget/job.h"
+#include "retarget/pipeline.h"
 #include "sim/sim.h"
 #include "retarget/trajectory_io.h"
 #include "tga/experiment.h"
@@ -33,22 +33,11 @@ void print_model_summary(const tga::TgaModel& model);
 // The experiment with its table and figures written to dir (also run by the demo).
 int run_experiment_command(const tga::Recording& tga20, const tga::BeatList& beats, int beats_per_bar,
                            const tga::ExperimentSpec& spec, const std::string& dir);
-// Retargeting a model onto a robot (ginga retarget, and the demo).
-struct RetargetRequest {
-  std::string model, robot, map, beats, mode = "planted";
-  std::optional<tga::TgaModel> model_data;  // a model made in memory (a job's reference dancer)
-  double bpm = 0, seconds = 15, rate_hz = 500, velocity_limit = 6.0, frame_rate_hz = 50;
-  double fade_s = 1.0;  // fade in from rest and out to rest
-  bool variability = false;
-  uint64_t seed = 1;
-};
-struct RetargetRun {
-  retarget::TrajectoryFile file;
-  int key_poses = 0, forced = 0;
-  double seconds_per_key_pose = 0;
-};
-RetargetRun retarget_dance(const RetargetRequest& request);
-RetargetRequest request_of_job(const retarget::Job& job);
+// Retargeting a model onto a robot (ginga retarget, check, and the demo).
+using retarget::RetargetRequest;
+using retarget::RetargetRun;
+using retarget::retarget_dance;
+using retarget::request_of_job;
 void print_retarget_summary(const RetargetRun& run);
 void print_check_report(const std::string& label, const sim::BalanceReport& report);
 void write_trajectory(const RetargetRun& run, const std::string& json_path);

@@ -62,3 +62,50 @@ TEST_CASE("A NaN in the reference ends the run on numerical health, without a cr
   CHECK_FALSE(r.pass);
   CHECK_FALSE(check(r, "numerical health").pass);
 }
+
+TEST_CASE("A hand driven through the torso fails on self-collision naming the two bodies", "[sim]") {
+  const retarget::ModelPtr m = retarget::load_model(std::string(GINGA_SOURCE_DIR) + "/scenes/ginga_h_floor.xml");
+  const double* stand = m->key_qpos + mj_name2id(m.get(), mjOBJ_KEY, "stand") * m->nq;
+  const int yaw = m->jnt_qposadr[mj_name2id(m.get(), mjOBJ_JOINT, "l_shoulder_yaw")];
+  const int el = m->jnt_qposadr[mj_name2id(m.get(), mjOBJ_JOINT, "l_elbow")];
+  // Elbow bent 90 degrees, then the upper arm turned inwards: the forearm
+  // sweeps across the body, through the torso.
+  const auto t = trajectory(m.get(), 2, [&](double time, double* q) {
+    std::copy(stand, stand + m->nq, q);
+    q[el] = -1.57 * std::min(1.0, 2 * time);
+    q[yaw] = -1.5 * std::clamp(time - 0.5, 0.0, 1.0);
+  });
+  for (const bool dynamic : {false, true}) {
+    const BalanceReport r = dynamic ? track_and_check(m.get(), t, SimOptions{}) : kinematic_check(m.get(), t, SimOptions{});
+    CHECK_FALSE(r.pass);
+    const Check& self = check(r, "self-collision");
+    CHECK_FALSE(self.pass);
+    CHECK(self.detail.find("torso") != std::string::npos);
+    CHECK((self.detail.find("l_forearm") != std::string::npos || self.detail.find("l_hand") != std::string::npos));
+    CHECK(self.first_failure_s > 0.5);
+  }
+}
+
+TEST_CASE("Stance joints of the torque-controlled robot are stiffer than gravity topples them", "[sim]") {
+  const retarget::ModelPtr m = retarget::load_model(std::string(GINGA_SOURCE_DIR) + "/scenes/ginga_h_floor.xml");
+  retarget::DataPtr d = retarget::make_data(m.get());
+  mju_copy(d->qpos, m->key_qpos + mj_name2id(m.get(), mjOBJ_KEY, "stand") * m->nq, m->nq);
+  mj_kinematics(m.get(), d.get());
+  std::vector<char> standing(static_cast<size_t>(m->ngeom), 0);
+  for (const char* g : {"l_foot", "r_foot"}) standing[static_cast<size_t>(mj_name2id(m.get(), mjOBJ_GEOM, g))] = 1;
+  const auto gains = pd_gains(m.get(), d.get(), standing, 0.002, SimOptions{});
+  double mass = 0;
+  for (int b = 1; b < m->nbody; ++b) mass += m->body_mass[b];
+  const PdGain& ankle = test_util::named(gains, "l_ankle_pitch");
+  const PdGain& elbow = test_util::named(gains, "l_elbow");
+  // Each ankle carries about half the robot, its COM about 1 m above: m g h / 2.
+  CHECK(ankle.stance);
+  CHECK(ankle.kp > 3 * 0.4 * mass * 9.81 / 2);
+  CHECK_FALSE(elbow.stance);
+  // Explicit PD stays stable: kd T / I below 2 for every joint.
+  mj_crb(m.get(), d.get());
+  for (int a = 0; a < m->nu; ++a) {
+    const int dof = m->jnt_dofadr[m->actuator_trnid[2 * a]];
+    CHECK(gains[static_cast<size_t>(a)].kd * 0.002 / d->qM[m->dof_Madr[dof]] < 2);
+  }
+}

@@ -1,0 +1,37 @@
+// The whole retargeting pipeline as one call (ginga retarget, check, sweep,
+// the demo): a dance (a TGA model, a job's reference dancer, or a recording
+// frame by frame) -> key-poses on the music grid -> the robot's joints ->
+// a joint trajectory with planted feet, dynamic balance (ZMP filter),
+// fade in/out and feed-forward torques.
+#pragma once
+#include <optional>
+#include <string>
+
+#include "retarget/job.h"
+#include "retarget/trajectory_io.h"
+#include "tga/analysis.h"
+
+namespace retarget {
+
+struct RetargetRequest {
+  std::string model, robot, map, beats, mode = "planted";
+  std::optional<tga::TgaModel> model_data;  // a model made in memory (a job's reference dancer)
+  double bpm = 0, seconds = 15, rate_hz = 500, velocity_limit = 6.0, frame_rate_hz = 50;
+  double fade_s = 1.0;  // fade in from rest and out to rest
+  bool variability = false;
+  uint64_t seed = 1;
+};
+
+struct RetargetRun {
+  TrajectoryFile file;
+  int key_poses = 0, forced = 0;
+  double seconds_per_key_pose = 0;
+};
+
+// Throws tga::InputError for bad files.
+RetargetRun retarget_dance(const RetargetRequest& request);
+
+// A job's dance as a request: a reference dancer is made and analysed here.
+RetargetRequest request_of_job(const Job& job);
+
+}  // namespace retarget
