@@ -3,8 +3,11 @@
 // later ginga check and ginga view).
 #pragma once
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace retarget {
 
@@ -24,9 +27,19 @@ struct Job {
   std::string mode = "planted";
   double control_rate_hz = 500;
   double velocity_limit_rad_s = 6;
+  // Simulation (ginga check): physics over the scene's own (0 / empty: keep
+  // the scene's) and PD gains per joint or actuator name: [kp, kd].
+  double timestep_s = 0;
+  std::string integrator, solver;  // Euler | RK4 | implicit; PGS | CG | Newton
+  int solver_iterations = 0;
+  std::map<std::string, std::pair<double, double>> gains;
 };
 
 // Throws tga::InputError naming the field and line.
 Job load_job(const std::string& path);
+
+// Job files, with YAML lists (`jobs: [a.yaml, ...]`, paths relative to the
+// list) replaced by the files they name.
+std::vector<std::string> expand_job_lists(const std::vector<std::string>& paths);
 
 }  // namespace retarget

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <mutex>
 
 #include "tga/error.h"
 #include "tga/yaml_util.h"
@@ -10,6 +11,10 @@
 namespace retarget {
 
 ModelPtr load_model(const std::string& path) {
+  // MuJoCo's XML parser keeps global state: one load at a time (sweeps load
+  // from several threads).
+  static std::mutex parser;
+  const std::lock_guard<std::mutex> lock(parser);
   char err[1024] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
   if (!m) {

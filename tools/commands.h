@@ -24,6 +24,7 @@ void add_tga_commands(CLI::App& app, Action& action);     // beats, analyze
 void add_synth_commands(CLI::App& app, Action& action);   // synth, eval, experiment
 void add_retarget_commands(CLI::App& app, Action& action);  // retarget
 void add_check_command(CLI::App& app, Action& action);    // check
+void add_sweep_command(CLI::App& app, Action& action);    // sweep
 void add_demo_command(CLI::App& app, Action& action);     // demo
 void add_bench_command(CLI::App& app, Action& action);    // bench io, bench analysis
 

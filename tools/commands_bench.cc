@@ -6,6 +6,8 @@
 
 #include "retarget/retarget.h"
 #include "tga/tga.h"
+#include "retarget/balance.h"
+#include "sim/sweep.h"
 #include "tools/commands.h"
 
 namespace ginga_cli {
@@ -150,6 +152,60 @@ int bench_retarget(double seconds) {
   return kExitOk;
 }
 
+// The check: simulated seconds per wall second for a dance on each robot,
+// next to a bare mj_step loop on the same scene model (same steps, a
+// constant control); then a sweep of both styles x 2 robots x 4 resolutions
+// x 2 variability settings on 1 thread and on `threads`.
+int bench_check(double seconds, double sweep_seconds, int threads) {
+  std::printf("bench check: reference samba, %.0f s, one core\n", seconds);
+  std::printf("  %-11s %16s %16s %8s\n", "robot", "check sim s / s", "bare mj_step s/s", "ratio");
+  const std::string scenes = std::string(GINGA_MODELS_DIR) + "/../scenes/";
+  for (const char* name : {"samba_mini", "samba_h"}) {
+    retarget::Job job = retarget::load_job(scenes + name + ".yaml");
+    job.seconds = seconds;
+    const retarget::ModelPtr m = sim::load_scene(job);
+    const retarget::TrajectoryFile t = retarget::retarget_dance(retarget::request_of_job(job)).file;
+    auto t0 = std::chrono::steady_clock::now();
+    const sim::BalanceReport r = sim::track_and_check(m.get(), t, sim::options_of_job(job));
+    const double check_rate = r.simulated_s / seconds_since(t0);
+    // Baseline: the same number of steps from the same start, ctrl held.
+    retarget::DataPtr d = retarget::make_data(m.get());
+    mju_copy(d->qpos, t.trajectory.qpos.data(), m->nq);
+    d->qpos[2] -= retarget::lowest_geom_z(m.get(), d.get(), t.trajectory.qpos.data());
+    mj_forward(m.get(), d.get());
+    for (int a = 0; a < m->nu; ++a) d->ctrl[a] = m->actuator_biastype[a] == mjBIAS_AFFINE ? d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]] : 0;
+    const int steps = static_cast<int>(std::lround(r.simulated_s / m->opt.timestep));
+    t0 = std::chrono::steady_clock::now();
+    for (int s = 0; s < steps; ++s) mj_step(m.get(), d.get());
+    const double bare_rate = steps * m->opt.timestep / seconds_since(t0);
+    std::printf("  %-11s %16.1f %16.1f %8.2f  (%s)\n", t.robot_name.c_str(), check_rate, bare_rate, check_rate / bare_rate, r.pass ? "pass" : "FAIL");
+  }
+  std::vector<retarget::Job> jobs;
+  std::vector<std::string> names;
+  for (const char* name : {"samba_mini", "charleston_mini", "samba_h", "charleston_h"})
+    for (int res : {1, 2, 4, 8})
+      for (bool var : {false, true}) {
+        retarget::Job j = retarget::load_job(scenes + name + ".yaml");
+        j.resolution = res, j.variability = var, j.seconds = sweep_seconds;
+        jobs.push_back(j);
+        names.push_back(std::string(name) + ".r" + std::to_string(res) + (var ? ".var" : ".fixed"));
+      }
+  std::printf("bench check: sweep of %zu jobs (%.0f s dances: retarget + check)\n", jobs.size(), sweep_seconds);
+  double wall[2] = {0, 0};
+  int passed = 0;
+  const int counts[2] = {1, threads};
+  for (int k = 0; k < 2; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto results = sim::run_sweep(jobs, names, counts[k], nullptr);
+    wall[k] = seconds_since(t0);
+    passed = 0;
+    for (const auto& r : results) passed += r.ran && r.report.pass;
+    std::printf("  %d thread%s: %.1f s wall, %d of %zu pass\n", counts[k], counts[k] > 1 ? "s" : "", wall[k], passed, jobs.size());
+  }
+  std::printf("  speed-up on %d threads: %.2f x\n", threads, wall[0] / wall[1]);
+  return kExitOk;
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app, Action& action) {
@@ -170,6 +226,13 @@ void add_bench_command(CLI::App& app, Action& action) {
   auto rsec = std::make_shared<double>(60);
   rt->add_option("--seconds", *rsec, "Length of the reference dance retargeted frame by frame")->capture_default_str()->check(CLI::Range(2.0, 3600.0));
   rt->callback([=, &action] { action = [=] { return bench_retarget(*rsec); }; });
+  auto* ck = bench->add_subcommand("check", "The simulation check against bare mj_step, and a 32-job sweep on 1 and N threads");
+  auto csec = std::make_shared<double>(30), ssec = std::make_shared<double>(8);
+  auto threads = std::make_shared<int>(2);
+  ck->add_option("--seconds", *csec, "Length of the dance checked")->capture_default_str()->check(CLI::Range(2.0, 600.0));
+  ck->add_option("--sweep-seconds", *ssec, "Length of each sweep job's dance")->capture_default_str()->check(CLI::Range(2.0, 600.0));
+  ck->add_option("--threads", *threads, "Threads of the parallel sweep")->capture_default_str()->check(CLI::Range(2, 256));
+  ck->callback([=, &action] { action = [=] { return bench_check(*csec, *ssec, *threads); }; });
 }
 
 }  // namespace ginga_cli

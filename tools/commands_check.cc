@@ -4,6 +4,7 @@
 
 #include "retarget/job.h"
 #include "sim/sim.h"
+#include "sim/sweep.h"
 #include "tools/commands.h"
 
 namespace ginga_cli {
@@ -38,20 +39,28 @@ void add_check_command(CLI::App& app, Action& action) {
   cmd->add_option("--settle", opt->settle_s, "Seconds holding the first pose before the dance")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   cmd->callback([=, &action] {
     action = [=] {
-      if (*no_ff) opt->feedforward = false;
+      sim::SimOptions o = *opt;
       retarget::TrajectoryFile t;
+      retarget::ModelPtr m;
       std::string scene_path = *scene;
       const std::string ext = std::filesystem::path(*traj).extension().string();
       if (ext == ".yaml" || ext == ".yml") {
-        const retarget::Job job = retarget::load_job(*traj);
-        if (scene_path.empty()) scene_path = job.scene;
+        retarget::Job job = retarget::load_job(*traj);
+        if (!scene_path.empty()) job.scene = scene_path;
+        scene_path = job.scene;
+        m = sim::load_scene(job);  // with the job's physics
+        const double rate = o.control_rate_hz, settle = o.settle_s;
+        o = sim::options_of_job(job);  // the job's gains and control rate ...
+        if (rate != sim::SimOptions{}.control_rate_hz) o.control_rate_hz = rate;  // ... unless given here
+        o.settle_s = settle;
         t = retarget_dance(request_of_job(job)).file;
       } else {
+        if (scene_path.empty()) throw CLI::ValidationError("--robot", "give the scene holding the robot");
         t = sim::read_trajectory_json(*traj);
+        m = retarget::load_model(scene_path);
       }
-      if (scene_path.empty()) throw CLI::ValidationError("--robot", "give the scene holding the robot");
-      const retarget::ModelPtr m = retarget::load_model(scene_path);
-      const sim::BalanceReport r = *kinematic ? sim::kinematic_check(m.get(), t, *opt) : sim::track_and_check(m.get(), t, *opt);
+      if (*no_ff) o.feedforward = false;
+      const sim::BalanceReport r = *kinematic ? sim::kinematic_check(m.get(), t, o) : sim::track_and_check(m.get(), t, o);
       print_check_report(*traj, r);
       if (!report->empty()) tga::write_file_atomic(*report, sim::format_report_json(r, t, scene_path));
       return r.pass ? kExitOk : kExitCheckFailed;

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   add_synth_commands(app, action);
   add_retarget_commands(app, action);
   add_check_command(app, action);
+  add_sweep_command(app, action);
   add_demo_command(app, action);
   add_bench_command(app, action);
 
