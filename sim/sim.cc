@@ -155,14 +155,13 @@ std::vector<char> standing_geoms(const mjModel* m, mjData* d) {
   return feet;
 }
 
-// Signed distance of p to the edge of the hull of `points` (positive
-// inside); with fewer than three hull corners, minus the distance to the
-// nearest point; -inf without points.
-double support_margin(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& p) {
-  const std::vector<Eigen::Vector2d> h = retarget::convex_hull(points);
-  if (h.size() >= 3) return retarget::polygon_margin(h, p);
+// Signed distance of p to the edge of a convex hull (positive inside);
+// with fewer than three corners, minus the distance to the nearest one;
+// -inf without any.
+double support_margin(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p) {
+  if (hull.size() >= 3) return retarget::polygon_margin(hull, p);
   double d = INFINITY;
-  for (const auto& q : points) d = std::min(d, (q - p).norm());
+  for (const auto& q : hull) d = std::min(d, (q - p).norm());
   return -d;
 }
 
@@ -171,18 +170,22 @@ double support_margin(const std::vector<Eigen::Vector2d>& points, const Eigen::V
 // robot is late).
 double best_lag(const std::vector<std::vector<double>>& ref, const std::vector<std::vector<double>>& got, double dt, double max_lag) {
   const int n = ref.empty() ? 0 : static_cast<int>(ref[0].size()), k_max = static_cast<int>(max_lag / dt);
+  // Centred once: the score is then a plain dot product per lag.
+  std::vector<std::vector<double>> r = ref, g = got;
+  for (auto* set : {&r, &g})
+    for (auto& v : *set) {
+      double mean = 0;
+      for (double x : v) mean += x / n;
+      for (double& x : v) x -= mean;
+    }
   double best = -INFINITY;
   int best_k = 0;
   // k = 0 first: a reference that does not move has no lag.
   for (int i = 0; i <= 2 * k_max; ++i) {
     const int k = (i + 1) / 2 * (i % 2 ? 1 : -1);
     double score = 0;
-    for (size_t j = 0; j < ref.size(); ++j) {
-      double mr = 0, mg = 0;
-      for (int i = 0; i < n; ++i) mr += ref[j][static_cast<size_t>(i)] / n, mg += got[j][static_cast<size_t>(i)] / n;
-      for (int i = std::max(0, -k); i < std::min(n, n - k); ++i)
-        score += (ref[j][static_cast<size_t>(i)] - mr) * (got[j][static_cast<size_t>(i + k)] - mg);
-    }
+    for (size_t j = 0; j < r.size(); ++j)
+      for (int t = std::max(0, -k); t < std::min(n, n - k); ++t) score += r[j][static_cast<size_t>(t)] * g[j][static_cast<size_t>(t + k)];
     if (score > best) best = score, best_k = k;
   }
   return best_k * dt;
@@ -352,6 +355,8 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
   std::vector<double> sq_err(static_cast<size_t>(nu), 0.0), max_err(static_cast<size_t>(nu), 0.0);
   std::vector<std::vector<double>> ref_q(static_cast<size_t>(nu)), got_q(static_cast<size_t>(nu));
   std::map<int, Eigen::Vector2d> planted;  // foot body -> where it was put down
+  std::vector<Eigen::Vector2d> support;     // this step's sole corners in contact
+  std::map<int, int> foot_contacts;         // foot body -> contacts this step
   int samples = 0;
   for (double t = 0; t <= total + 1e-9 && health.pass; t += control_dt) {
     const bool dancing = t >= opt.settle_s;
@@ -401,8 +406,8 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
     // Floor contacts: the feet's soles in contact make the support polygon,
     // their normal forces the centre of pressure; anything else on the
     // floor is a fall.
-    std::vector<Eigen::Vector2d> support;
-    std::map<int, int> foot_contacts;
+    support.clear();
+    foot_contacts.clear();
     Eigen::Vector2d cop = Eigen::Vector2d::Zero();
     double normal = 0;
     for (int c = 0; c < d->ncon; ++c) {
@@ -435,13 +440,14 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
     if (max_penetration > th.max_penetration_m) fail(feet, t, "a foot sank " + std::to_string(1000 * max_penetration) + " mm into the floor");
     if (root >= 0 && dancing) {
       const double* com = d->subtree_com + 3 * root;
-      const double com_margin = support_margin(support, Eigen::Vector2d(com[0], com[1]));
+      const std::vector<Eigen::Vector2d> hull = retarget::convex_hull(support);
+      const double com_margin = support_margin(hull, Eigen::Vector2d(com[0], com[1]));
       min_com_margin = std::min(min_com_margin, com_margin);
       com_outside.add(com_margin < th.min_com_margin_m, control_dt);
       if (com_outside.current > th.max_outside_s) fail(balance, t, "the COM projection stayed outside the feet's support polygon");
       flight.add(normal <= 0, control_dt);
       if (normal > 0) {
-        const double cop_margin = support_margin(support, cop / normal);
+        const double cop_margin = support_margin(hull, cop / normal);
         balance.value = std::min(balance.value, cop_margin);
         tipping.add(cop_margin < th.min_cop_margin_m, control_dt);
         if (tipping.current > th.max_tipping_s) fail(balance, t, "the centre of pressure stayed on the edge of the support polygon: a foot tips");
@@ -483,7 +489,7 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
   if (tracking.value > th.max_tracking_rms_rad) tracking.pass = false, tracking.first_failure_s = total;
   // Beat sync: how late the robot's key-pose instants come against the
   // reference's, which sit on the beat grid.
-  sync.value = best_lag(ref_q, got_q, control_dt, 0.25);
+  sync.value = best_lag(ref_q, got_q, control_dt, 2 * th.max_beat_lag_s);
   if (std::abs(sync.value) > th.max_beat_lag_s) {
     sync.pass = false, sync.first_failure_s = total;
     sync.detail = "the robot's key-poses come " + std::to_string(static_cast<int>(std::lround(1000 * sync.value))) + " ms off the beat";

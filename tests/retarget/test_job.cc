@@ -33,3 +33,36 @@ TEST_CASE("Bad job files are clear errors", "[job]") {
   CHECK_THAT(err("dance: {reference: samba}\nrobot: nowhere.xml\n"), Catch::Contains("does not exist"));
   CHECK_THAT(err("dance: {reference: samba}\n" + robot + "mode: dance\n"), Catch::Contains("field 'mode'"));
 }
+
+TEST_CASE("Job physics and gains are read and checked", "[job]") {
+  const auto dir = test_util::temp_dir("jobs_physics");
+  const std::string robot = "robot: " + std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/ginga_mini.xml\n";
+  const std::string base = "dance: {reference: samba}\n" + robot;
+  std::ofstream(dir / "ok.yaml") << base << "physics: {timestep: 0.001, integrator: RK4, solver: CG, iterations: 50}\n"
+                                 << "gains:\n  l_knee: [40, 1.5]\n";
+  const Job j = load_job((dir / "ok.yaml").string());
+  CHECK(j.timestep_s == 0.001);
+  CHECK(j.integrator == "RK4");
+  CHECK(j.solver == "CG");
+  CHECK(j.solver_iterations == 50);
+  REQUIRE(j.gains.count("l_knee"));
+  CHECK(j.gains.at("l_knee") == std::pair<double, double>{40, 1.5});
+  auto err = [&](const std::string& text) {
+    std::ofstream(dir / "job.yaml") << base << text;
+    return test_util::error_of([&] { load_job((dir / "job.yaml").string()); });
+  };
+  CHECK_THAT(err("physics: {timestep: 0.5}\n"), Catch::Contains("physics.timestep"));
+  CHECK_THAT(err("physics: {integrator: leapfrog}\n"), Catch::Contains("physics.integrator"));
+  CHECK_THAT(err("physics: {solver: magic}\n"), Catch::Contains("physics.solver"));
+  CHECK_THAT(err("gains:\n  l_knee: [40]\n"), Catch::Contains("job.yaml:4:") && Catch::Contains("gains.l_knee"));
+  CHECK_THAT(err("gains:\n  l_knee: [-1, 2]\n"), Catch::Contains("gains.l_knee"));
+}
+
+TEST_CASE("Job lists expand to the files they name, relative to the list", "[job]") {
+  const std::string list = std::string(GINGA_SOURCE_DIR) + "/scenes/jobs.yaml";
+  const auto jobs = expand_job_lists({list, std::string(GINGA_SOURCE_DIR) + "/scenes/samba_mini.yaml"});
+  REQUIRE(jobs.size() == 5);
+  for (const auto& j : jobs) CHECK(std::filesystem::exists(j));
+  CHECK(std::filesystem::path(jobs[0]).filename() == "samba_mini.yaml");
+  CHECK(std::filesystem::path(jobs[4]).filename() == "samba_mini.yaml");
+}
