@@ -35,6 +35,9 @@ Job load_job(const std::string& path) {
   get(dance, "resolution", j.resolution, "dance.resolution");
   get(dance, "variability", j.variability, "dance.variability");
   get(dance, "seed", j.seed, "dance.seed");
+  get(dance, "amplitude", j.amplitude, "dance.amplitude");
+  if (!(j.amplitude > 0 && j.amplitude <= 10))
+    throw tga::InputError(path, tga::yaml_line(dance["amplitude"]), "field 'dance.amplitude': expected a share in (0, 10]");
   const int sources = !j.reference.empty() + !j.model.empty() + !j.recording.empty();
   if (sources != 1) throw tga::InputError(path, tga::yaml_line(dance), "field 'dance': give exactly one of reference, model, recording");
   if (!j.reference.empty() && j.reference != "samba" && j.reference != "charleston")
@@ -48,6 +51,8 @@ Job load_job(const std::string& path) {
   get(root, "map", j.map, "map");
   get(root, "mode", j.mode, "mode");
   if (j.mode != "planted" && j.mode != "follow") throw tga::InputError(path, tga::yaml_line(root["mode"]), "field 'mode': expected planted or follow");
+  get(root, "balance", j.balance, "balance");
+  if (j.balance != "zmp" && j.balance != "off") throw tga::InputError(path, tga::yaml_line(root["balance"]), "field 'balance': expected zmp or off");
   get(root, "control_rate_hz", j.control_rate_hz, "control_rate_hz");
   get(root, "velocity_limit_rad_s", j.velocity_limit_rad_s, "velocity_limit_rad_s");
   if (const YAML::Node physics = root["physics"]) {

@@ -22,9 +22,11 @@ struct Job {
   int resolution = 4;
   bool variability = false;
   uint64_t seed = 1;
+  double amplitude = 1;  // the dance scaled about its mean pose before balancing
   // The robot.
   std::string robot, scene, map;  // paths resolved against the job's folder
   std::string mode = "planted";
+  std::string balance = "zmp";  // zmp: the ZMP filter (planted mode); off: measured only
   double control_rate_hz = 500;
   double velocity_limit_rad_s = 6;
   // Simulation (ginga check): physics over the scene's own (0 / empty: keep

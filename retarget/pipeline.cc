@@ -68,10 +68,13 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.beat_times = beat_times;
   f.key_times = keys.times;
   f.trajectory = joint_trajectory(m.get(), robot, poses, q.rate_hz, q.velocity_limit);
+  scale_amplitude(m.get(), f.trajectory, q.amplitude);
   fade_in_out(m.get(), f.trajectory, q.fade_s);
   if (ro.mode == FootMode::planted) {
     plant_feet(m.get(), robot, map, f.trajectory);
-    f.zmp = balance_filter(m.get(), robot, map, f.trajectory, BalanceFilterOptions{});
+    BalanceFilterOptions bo;
+    if (!q.zmp_filter) bo.passes = 0, bo.min_amplitude = 1;  // measure only
+    f.zmp = balance_filter(m.get(), robot, map, f.trajectory, bo);
   }
   f.trajectory.tau_ff = feedforward_torques(m.get(), robot, map, f.trajectory);
   f.scaled = f.trajectory.scaled;
@@ -103,6 +106,8 @@ RetargetRequest request_of_job(const Job& job) {
   q.variability = job.variability;
   q.seed = job.seed;
   q.beats = job.beats;
+  q.amplitude = job.amplitude;
+  q.zmp_filter = job.balance == "zmp";
   if (!job.reference.empty()) {
     tga::ReferenceDanceSpec spec;
     spec.style = *tga::parse_dance_style(job.reference);

@@ -18,6 +18,8 @@ struct RetargetRequest {
   std::optional<tga::TgaModel> model_data;  // a model made in memory (a job's reference dancer)
   double bpm = 0, seconds = 15, rate_hz = 500, velocity_limit = 6.0, frame_rate_hz = 50;
   double fade_s = 1.0;  // fade in from rest and out to rest
+  double amplitude = 1.0;  // the dance scaled about its mean pose (joint space) before balancing
+  bool zmp_filter = true;  // planted mode: the ZMP filter (off: the ZMP is only measured)
   bool variability = false;
   uint64_t seed = 1;
 };

@@ -62,6 +62,10 @@ void add_retarget_commands(CLI::App& app, Action& action) {
   cmd->add_option("--mode", q->mode, "planted: feet flat and fixed, balance kept; follow: feet follow the dance")
       ->capture_default_str()->check(CLI::IsMember({"planted", "follow"}));
   cmd->add_option("--seconds", q->seconds, "Length (with --bpm or the model's tempo)")->capture_default_str()->check(CLI::Range(0.5, 3600.0));
+  cmd->add_option("--amplitude", q->amplitude, "Scale the dance about its mean pose (joint space) before balancing")
+      ->capture_default_str()->check(CLI::Range(0.01, 10.0));
+  auto no_zmp = std::make_shared<bool>(false);
+  cmd->add_flag("--no-zmp-filter", *no_zmp, "Planted mode without the ZMP filter (the ZMP is only measured)");
   cmd->add_option("--fade", q->fade_s, "Seconds to fade the dance in from rest and out to rest")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   cmd->add_flag("--variability", q->variability, "Key-poses with variability");
   cmd->add_option("--seed", q->seed, "Seed of the variability draws")->capture_default_str();
@@ -72,7 +76,9 @@ void add_retarget_commands(CLI::App& app, Action& action) {
   cmd->callback([=, &action] {
     action = [=] {
       if (job->empty() && (q->model.empty() || q->robot.empty())) throw CLI::ValidationError("retarget", "give MODEL and --robot, or --job FILE");
-      const RetargetRun run = retarget_dance(job->empty() ? *q : request_of_job(retarget::load_job(*job)));
+      RetargetRequest request = job->empty() ? *q : request_of_job(retarget::load_job(*job));
+      if (*no_zmp) request.zmp_filter = false;
+      const RetargetRun run = retarget_dance(request);
       print_retarget_summary(run);
       write_trajectory(run, *out);
       return kExitOk;

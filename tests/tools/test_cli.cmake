@@ -159,3 +159,7 @@ foreach(f summary.md summary.csv samba_mini.r2.check.json samba_mini.r4.check.js
   endif()
 endforeach()
 run(2 sweep "${WORK}/notatraj.json" -o "${WORK}/sweep_bad")
+# The documented bad case: the ZMP filter off, the check fails it (exit 1) on balance.
+run(1 check "${SRC}/scenes/bad_unbalanced_mini.yaml")
+expect("balance margin    FAIL" "${OUT}")
+expect("a foot tips" "${OUT}")
