@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "retarget/balance.h"
+#include "retarget/hardware.h"
 #include "tga/tga.h"
 
 namespace retarget {
@@ -67,7 +68,11 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.model_path = q.model;
   f.beat_times = beat_times;
   f.key_times = keys.times;
-  f.trajectory = joint_trajectory(m.get(), robot, poses, q.rate_hz, q.velocity_limit);
+  // The velocity limit: the request's, within the hardware's (with its margin).
+  double velocity_limit = q.velocity_limit;
+  if (const auto hw = hardware_limits_beside(q.robot); hw && hw->velocity_limit_rad_s > 0)
+    velocity_limit = std::min(velocity_limit, hw->velocity_share * hw->velocity_limit_rad_s);
+  f.trajectory = joint_trajectory(m.get(), robot, poses, q.rate_hz, velocity_limit);
   scale_amplitude(m.get(), f.trajectory, q.amplitude);
   fade_in_out(m.get(), f.trajectory, q.fade_s);
   if (ro.mode == FootMode::planted) {

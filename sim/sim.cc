@@ -123,18 +123,22 @@ void check_self(const mjModel* m, SelfCollision& sc, const mjData* d, double t, 
   });
 }
 
-void check_limits(const mjModel* m, const mjData* d, double t, const CheckThresholds& th, Check& limits) {
+void check_limits(const mjModel* m, const mjData* d, double t, const SimOptions& opt, Check& limits) {
   for (int j = 0; j < m->njnt; ++j) {
-    if (!m->jnt_limited[j] || (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE)) continue;
-    const double q = d->qpos[m->jnt_qposadr[j]];
-    const double excess = std::max(m->jnt_range[2 * j] - q, q - m->jnt_range[2 * j + 1]);
-    limits.value = std::max(limits.value, excess);
-    if (excess > th.max_joint_excess_rad) fail(limits, t, std::string(mj_id2name(m, mjOBJ_JOINT, j)) + " beyond its range");
+    if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) continue;
+    const char* name = mj_id2name(m, mjOBJ_JOINT, j);
+    if (m->jnt_limited[j]) {
+      const double q = d->qpos[m->jnt_qposadr[j]];
+      const double excess = std::max(m->jnt_range[2 * j] - q, q - m->jnt_range[2 * j + 1]);
+      limits.value = std::max(limits.value, excess);
+      if (excess > opt.thresholds.max_joint_excess_rad) fail(limits, t, std::string(name ? name : "?") + " beyond its range");
+    }
+    const double limit = opt.hardware && name ? opt.hardware->velocity_limit(name) : 0;
     const double v = std::abs(d->qvel[m->jnt_dofadr[j]]);
-    if (th.max_joint_velocity_rad_s > 0 && v > th.max_joint_velocity_rad_s) {
+    if (limit > 0 && v > limit) {
       char buf[96];
-      std::snprintf(buf, sizeof buf, " at %.2f rad/s, over the %.2f rad/s limit", v, th.max_joint_velocity_rad_s);
-      fail(limits, t, std::string(mj_id2name(m, mjOBJ_JOINT, j)) + buf);
+      std::snprintf(buf, sizeof buf, " at %.2f rad/s, over its %.2f rad/s limit", v, limit);
+      fail(limits, t, std::string(name) + buf);
     }
   }
 }
@@ -329,6 +333,7 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
     if (m->actuator_forcelimited[a]) torque_limit[static_cast<size_t>(a)] = std::max(std::abs(m->actuator_forcerange[2 * a]), std::abs(m->actuator_forcerange[2 * a + 1]));
     else if (m->actuator_ctrllimited[a] && m->actuator_biastype[a] == mjBIAS_NONE)
       torque_limit[static_cast<size_t>(a)] = m->actuator_gear[6 * a] * std::max(std::abs(m->actuator_ctrlrange[2 * a]), std::abs(m->actuator_ctrlrange[2 * a + 1]));
+    if (opt.hardware && opt.hardware->torque_limit_nm > 0) torque_limit[static_cast<size_t>(a)] = std::min(torque_limit[static_cast<size_t>(a)], opt.hardware->torque_limit_nm);
   }
   const double start_height = root >= 0 ? d->xpos[3 * root + 2] : 0;
   const bool feedforward = opt.feedforward && static_cast<int>(tr.tau_ff.size()) == tr.frames * nu;
@@ -455,7 +460,7 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
       if (flight.current > th.max_tipping_s) fail(balance, t, "no foot on the floor");
     }
     check_self(m, self_collision, d, t, self);
-    check_limits(m, d, t, th, limits);
+    check_limits(m, d, t, opt, limits);
     for (int a = 0; a < nu && dancing; ++a) {
       const double share = std::abs(d->actuator_force[a]) / torque_limit[static_cast<size_t>(a)];
       peak_share = std::max(peak_share, share);
@@ -537,7 +542,7 @@ BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& 
       if (!foot[static_cast<size_t>(g)]) fail(floor, t, "'" + body_name(m, m->geom_bodyid[g]) + "' touches the floor");
     }
     check_self(m, self_collision, d, t, self);
-    check_limits(m, d, t, opt.thresholds, limits);
+    check_limits(m, d, t, opt, limits);
   }
   rep.checks = {floor, self, limits, health};
   for (const auto& c : rep.checks) rep.pass = rep.pass && c.pass;

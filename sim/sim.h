@@ -3,9 +3,11 @@
 // One mjModel (the scene) is shared; each run owns its mjData.
 #pragma once
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "retarget/hardware.h"
 #include "retarget/retarget.h"
 #include "retarget/trajectory_io.h"
 
@@ -23,7 +25,6 @@ struct CheckThresholds {
   double min_com_margin_m = -0.005;     // balance: COM projection vs the support polygon ...
   double max_outside_s = 0.3;           // ... outside for longer than this (without a break)
   double max_joint_excess_rad = 0.02;   // beyond the joint range
-  double max_joint_velocity_rad_s = 0;  // 0: not checked (hardware.yaml sets it)
   double max_saturation_s = 0.2;        // an actuator held at its torque limit this long
   double max_tracking_rms_rad = 0.15;   // per joint
   double max_beat_lag_s = 0.05;         // the robot's key-poses against the beat grid
@@ -44,6 +45,7 @@ struct SimOptions {
   // Stance joints (a standing foot below them) are at least this many times
   // stiffer than gravity's toppling stiffness of what they carry.
   double stance_stiffness_factor = 3.0;
+  std::optional<retarget::HardwareLimits> hardware;  // velocity (and torque) limits checked; hardware.yaml
   std::map<std::string, PdGain> gains;  // per joint or actuator name (a job's `gains:`), over the defaults
   bool feedforward = true;  // add the trajectory's inverse-dynamics torques (tau_ff) when it has them
   CheckThresholds thresholds;

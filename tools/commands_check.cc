@@ -58,6 +58,7 @@ void add_check_command(CLI::App& app, Action& action) {
         if (scene_path.empty()) throw CLI::ValidationError("--robot", "give the scene holding the robot");
         t = sim::read_trajectory_json(*traj);
         m = retarget::load_model(scene_path);
+        o.hardware = retarget::hardware_limits_beside(t.robot_path);
       }
       if (*no_ff) o.feedforward = false;
       const sim::BalanceReport r = *kinematic ? sim::kinematic_check(m.get(), t, o) : sim::track_and_check(m.get(), t, o);

@@ -1,0 +1,56 @@
+#include "retarget/hardware.h"
+
+#include <filesystem>
+
+#include "tga/error.h"
+#include "tga/yaml_util.h"
+
+namespace retarget {
+
+HardwareLimits load_hardware_limits(const std::string& path) {
+  const YAML::Node root = tga::load_yaml(tga::read_file(path), path);
+  if (!root.IsMap()) throw tga::InputError(path, 0, "expected hardware limits: a map (robot, control_rate_hz, joint_velocity_limit_rad_s, ...)");
+  HardwareLimits h;
+  h.path = path;
+  auto number = [&](const YAML::Node& n, const std::string& field, double lo, double hi) {
+    double v = 0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      throw tga::InputError(path, tga::yaml_line(n), "field '" + field + "': expected a number");
+    }
+    if (!(v >= lo && v <= hi)) throw tga::InputError(path, tga::yaml_line(n), "field '" + field + "': out of range");
+    return v;
+  };
+  if (root["robot"]) h.robot = root["robot"].as<std::string>();
+  if (root["control_rate_hz"]) h.control_rate_hz = number(root["control_rate_hz"], "control_rate_hz", 1, 100000);
+  if (const YAML::Node v = root["joint_velocity_limit_rad_s"]) {
+    if (v.IsMap()) {
+      for (const auto& kv : v) {
+        const std::string joint = kv.first.as<std::string>();
+        const double lim = number(kv.second, "joint_velocity_limit_rad_s." + joint, 1e-3, 1000);
+        if (joint == "default") h.velocity_limit_rad_s = lim;
+        else h.joint_velocity_rad_s[joint] = lim;
+      }
+    } else {
+      h.velocity_limit_rad_s = number(v, "joint_velocity_limit_rad_s", 1e-3, 1000);
+    }
+  }
+  if (const YAML::Node t = root["torque_limit_nm"]) {
+    if (!(t.IsScalar() && t.as<std::string>() == "from_actuators")) h.torque_limit_nm = number(t, "torque_limit_nm", 1e-6, 1e6);
+  }
+  if (const YAML::Node m = root["margins"]) {
+    if (m["position_rad"]) h.position_margin_rad = number(m["position_rad"], "margins.position_rad", 0, 1);
+    if (m["velocity_share"]) h.velocity_share = number(m["velocity_share"], "margins.velocity_share", 0.01, 1);
+    if (m["torque_share"]) h.torque_share = number(m["torque_share"], "margins.torque_share", 0.01, 1);
+  }
+  return h;
+}
+
+std::optional<HardwareLimits> hardware_limits_beside(const std::string& robot_path) {
+  const std::filesystem::path p = std::filesystem::path(robot_path).parent_path() / "hardware.yaml";
+  if (!std::filesystem::exists(p)) return std::nullopt;
+  return load_hardware_limits(p.string());
+}
+
+}  // namespace retarget
