@@ -341,6 +341,7 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
   const double total = opt.settle_s + (tr.frames - 1) / tr.rate_hz;
 
   BalanceReport rep;
+  rep.thresholds = th;
   rep.feedforward = feedforward;
   rep.gains = gains;
   rep.self_collision_detection_copy = self_collision.uses_detection_copy();
@@ -519,6 +520,7 @@ BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& 
   const std::vector<char> foot = standing_geoms(m, d);
   SelfCollision self_collision(m);
   BalanceReport rep;
+  rep.thresholds = opt.thresholds;
   rep.self_collision_detection_copy = self_collision.uses_detection_copy();
   rep.designed_overlaps = self_collision.designed_list();
   Check floor{"floor contact", true, 0, 0, -1, ""};
@@ -555,6 +557,14 @@ std::string format_report_json(const BalanceReport& r, const retarget::Trajector
   j["version"] = BalanceReport::kSchemaVersion;
   j["pass"] = r.pass;
   j["scene"] = scene;
+  j["job"] = r.job;
+  j["thresholds"] = {{"min_root_height_share", r.thresholds.min_root_height_share}, {"max_torso_tilt_rad", r.thresholds.max_torso_tilt_rad},
+                     {"max_foot_slip_m", r.thresholds.max_foot_slip_m}, {"max_penetration_m", r.thresholds.max_penetration_m},
+                     {"min_cop_margin_m", r.thresholds.min_cop_margin_m}, {"max_tipping_s", r.thresholds.max_tipping_s},
+                     {"min_com_margin_m", r.thresholds.min_com_margin_m}, {"max_outside_s", r.thresholds.max_outside_s},
+                     {"max_joint_excess_rad", r.thresholds.max_joint_excess_rad}, {"max_saturation_s", r.thresholds.max_saturation_s},
+                     {"max_tracking_rms_rad", r.thresholds.max_tracking_rms_rad}, {"max_beat_lag_s", r.thresholds.max_beat_lag_s}};
+  for (const auto& g : r.gains) j["gains"].push_back({{"actuator", g.name}, {"kp", g.kp}, {"kd", g.kd}, {"stance", g.stance}, {"from_job", g.from_job}});
   j["robot"] = {{"file", t.robot_path}, {"sha256", t.robot_sha256}};
   j["seed"] = t.seed;
   j["simulated_s"] = r.simulated_s;

@@ -66,6 +66,7 @@ struct JointTracking {
 
 struct BalanceReport {
   static constexpr int kSchemaVersion = 1;
+  std::string job;  // the job file, when the run came from one
   bool pass = true;
   double simulated_s = 0;
   std::vector<Check> checks;
@@ -76,6 +77,7 @@ struct BalanceReport {
   double peak_torque_share = 0, time_at_torque_limit_s = 0;
   std::vector<JointTracking> joints;
   std::vector<PdGain> gains;  // what the motor actuators ran with
+  CheckThresholds thresholds;
 };
 
 // PD gains per actuator (motor actuators use them; position actuators have

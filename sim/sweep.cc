@@ -72,6 +72,7 @@ std::vector<JobResult> run_sweep(const std::vector<retarget::Job>& jobs, const s
         try {
           r.trajectory = retarget::retarget_dance(retarget::request_of_job(r.job)).file;
           r.report = track_and_check(scene_of[static_cast<size_t>(i)], r.trajectory, options_of_job(r.job));
+          r.report.job = r.job.path;
           r.ran = true;
         } catch (const tga::InputError& e) {
           r.error = e.what();

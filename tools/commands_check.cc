@@ -61,7 +61,8 @@ void add_check_command(CLI::App& app, Action& action) {
         o.hardware = retarget::hardware_limits_beside(t.robot_path);
       }
       if (*no_ff) o.feedforward = false;
-      const sim::BalanceReport r = *kinematic ? sim::kinematic_check(m.get(), t, o) : sim::track_and_check(m.get(), t, o);
+      sim::BalanceReport r = *kinematic ? sim::kinematic_check(m.get(), t, o) : sim::track_and_check(m.get(), t, o);
+      if (ext == ".yaml" || ext == ".yml") r.job = *traj;
       print_check_report(*traj, r);
       if (!report->empty()) tga::write_file_atomic(*report, sim::format_report_json(r, t, scene_path));
       return r.pass ? kExitOk : kExitCheckFailed;
