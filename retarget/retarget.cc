@@ -452,8 +452,9 @@ void fill_derivatives(const mjModel* m, JointTrajectory& tr) {
   }
 }
 
-std::string sha256_file(const std::string& path) {
-  const std::string data = tga::read_file(path);
+std::string sha256_file(const std::string& path) { return sha256_hex(tga::read_file(path)); }
+
+std::string sha256_hex(const std::string& data) {
   unsigned char md[EVP_MAX_MD_SIZE];
   unsigned int len = 0;
   EVP_Digest(data.data(), data.size(), md, &len, EVP_sha256(), nullptr);

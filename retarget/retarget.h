@@ -113,7 +113,8 @@ void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& ma
 // The stand-pose targets that hold both feet flat and fixed.
 std::vector<PointTarget> planted_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map);
 
-// SHA-256 of a file, hex.
+// SHA-256 of a file / of bytes, hex.
 std::string sha256_file(const std::string& path);
+std::string sha256_hex(const std::string& data);
 
 }  // namespace retarget

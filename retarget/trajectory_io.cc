@@ -86,4 +86,17 @@ std::string format_trajectory_csv(const TrajectoryFile& t) {
   return out;
 }
 
+std::string trajectory_digest(const TrajectoryFile& t) {
+  std::string bytes = t.robot_sha256 + "\n" + std::to_string(t.nq) + " " + std::to_string(t.nv) + " " + std::to_string(t.seed) + "\n";
+  for (const auto& n : t.qpos_names) bytes += n + ",";
+  for (const auto& n : t.actuator_names) bytes += n + ",";
+  auto add = [&](const std::vector<double>& v) {
+    bytes += "|" + std::to_string(v.size()) + "|";
+    bytes.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+  };
+  add({t.trajectory.rate_hz, t.trajectory.start_s, static_cast<double>(t.trajectory.frames)});
+  for (const auto* v : {&t.beat_times, &t.key_times, &t.trajectory.qpos, &t.trajectory.qvel, &t.trajectory.qacc, &t.trajectory.tau_ff}) add(*v);
+  return sha256_hex(bytes);
+}
+
 }  // namespace retarget

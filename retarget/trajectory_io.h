@@ -33,5 +33,9 @@ std::vector<std::string> qpos_names(const mjModel* m);
 std::vector<std::string> actuator_names(const mjModel* m);
 std::string format_trajectory_json(const TrajectoryFile& t);
 std::string format_trajectory_csv(const TrajectoryFile& t);
+// SHA-256 of what the trajectory is (robot hash, names, timing, beats,
+// seed, qpos/qvel/qacc/tau_ff bytes), not of its text: equal for a file and
+// the same trajectory read back; any edit to the numbers changes it.
+std::string trajectory_digest(const TrajectoryFile& t);
 
 }  // namespace retarget

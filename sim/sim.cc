@@ -566,6 +566,7 @@ std::string format_report_json(const BalanceReport& r, const retarget::Trajector
                      {"max_tracking_rms_rad", r.thresholds.max_tracking_rms_rad}, {"max_beat_lag_s", r.thresholds.max_beat_lag_s}};
   for (const auto& g : r.gains) j["gains"].push_back({{"actuator", g.name}, {"kp", g.kp}, {"kd", g.kd}, {"stance", g.stance}, {"from_job", g.from_job}});
   j["robot"] = {{"file", t.robot_path}, {"sha256", t.robot_sha256}};
+  j["trajectory"] = {{"sha256", retarget::trajectory_digest(t)}, {"frames", t.trajectory.frames}, {"rate_hz", t.trajectory.rate_hz}};
   j["seed"] = t.seed;
   j["simulated_s"] = r.simulated_s;
   j["feedforward"] = r.feedforward;

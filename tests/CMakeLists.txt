@@ -16,7 +16,7 @@ add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/t
 add_executable(test_retarget retarget/test_robot.cc retarget/test_ik.cc retarget/test_retarget.cc retarget/test_balance.cc retarget/test_job.cc)
 
 # Simulation (MuJoCo).
-add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc)
+add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc sim/test_export.cc)
 
 foreach(t test_tga_io test_tga test_retarget test_sim)
   target_link_libraries(${t} PRIVATE tga Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
@@ -27,7 +27,7 @@ catch_discover_tests(test_tga_io PROPERTIES LABELS io)
 catch_discover_tests(test_tga PROPERTIES LABELS tga)
 target_link_libraries(test_retarget PRIVATE retarget)
 catch_discover_tests(test_retarget PROPERTIES LABELS retarget)
-target_link_libraries(test_sim PRIVATE sim)
+target_link_libraries(test_sim PRIVATE sim PkgConfig::LIBZIP)
 catch_discover_tests(test_sim PROPERTIES LABELS sim)
 
 # The command line: exit codes and messages.

@@ -25,6 +25,7 @@ void add_synth_commands(CLI::App& app, Action& action);   // synth, eval, experi
 void add_retarget_commands(CLI::App& app, Action& action);  // retarget
 void add_check_command(CLI::App& app, Action& action);    // check
 void add_sweep_command(CLI::App& app, Action& action);    // sweep
+void add_export_command(CLI::App& app, Action& action);   // export
 void add_demo_command(CLI::App& app, Action& action);     // demo
 void add_bench_command(CLI::App& app, Action& action);    // bench io, bench analysis
 
@@ -42,6 +43,14 @@ using retarget::request_of_job;
 void print_retarget_summary(const RetargetRun& run);
 void print_check_report(const std::string& label, const sim::BalanceReport& report);
 void write_trajectory(const RetargetRun& run, const std::string& json_path);
+
+// Export of a checked trajectory (ginga export, and the demo).
+struct ExportRequest {
+  std::string trajectory, report, output, limits, format = "ginga-csv";
+  double rate_hz = 0;  // 0: the hardware's control rate
+  bool velocity = true, torque = true, force = false, overwrite = false;
+};
+int run_export(const ExportRequest& request);
 
 // A recording as CSV or BVH (TGA-20 only), by the file's extension.
 void write_motion(const tga::Recording& rec, const std::string& path, bool tga20 = true);

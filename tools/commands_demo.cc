@@ -92,7 +92,15 @@ void add_demo_command(CLI::App& app, Action& action) {
       const std::string report_path = (fs::path(*dir) / "samba.ginga_mini.check.json").string();
       tga::write_file_atomic(report_path, sim::format_report_json(report, run.file, scene));
       std::printf("-> %s\n", report_path.c_str());
-      return report.pass ? kExitOk : kExitCheckFailed;
+      if (!report.pass) return kExitCheckFailed;
+
+      std::printf("\n== 8. export the checked dance for the robot's controller (ginga CSV at its control rate)\n");
+      ExportRequest ex;
+      ex.trajectory = (fs::path(*dir) / "samba.ginga_mini.traj.json").string();
+      ex.report = report_path;
+      ex.output = (fs::path(*dir) / "samba.ginga_mini.export.csv").string();
+      ex.overwrite = true;  // the demo's own folder, rewritten on every run
+      return run_export(ex);
     };
   });
 }

@@ -61,8 +61,8 @@ void add_retarget_commands(CLI::App& app, Action& action) {
   b->excludes(f);
   cmd->add_option("--mode", q->mode, "planted: feet flat and fixed, balance kept; follow: feet follow the dance")
       ->capture_default_str()->check(CLI::IsMember({"planted", "follow"}));
-  cmd->add_option("--seconds", q->seconds, "Length (with --bpm or the model's tempo)")->capture_default_str()->check(CLI::Range(0.5, 3600.0));
-  cmd->add_option("--amplitude", q->amplitude, "Scale the dance about its mean pose (joint space) before balancing")
+  auto* seconds_opt = cmd->add_option("--seconds", q->seconds, "Length (with --bpm or the model's tempo)")->capture_default_str()->check(CLI::Range(0.5, 3600.0));
+  auto* amplitude_opt = cmd->add_option("--amplitude", q->amplitude, "Scale the dance about its mean pose (joint space) before balancing")
       ->capture_default_str()->check(CLI::Range(0.01, 10.0));
   auto no_zmp = std::make_shared<bool>(false);
   cmd->add_flag("--no-zmp-filter", *no_zmp, "Planted mode without the ZMP filter (the ZMP is only measured)");
@@ -77,6 +77,8 @@ void add_retarget_commands(CLI::App& app, Action& action) {
     action = [=] {
       if (job->empty() && (q->model.empty() || q->robot.empty())) throw CLI::ValidationError("retarget", "give MODEL and --robot, or --job FILE");
       RetargetRequest request = job->empty() ? *q : request_of_job(retarget::load_job(*job));
+      if (!job->empty() && seconds_opt->count()) request.seconds = q->seconds;  // given here: over the job's
+      if (!job->empty() && amplitude_opt->count()) request.amplitude = q->amplitude;
       if (*no_zmp) request.zmp_filter = false;
       const RetargetRun run = retarget_dance(request);
       print_retarget_summary(run);

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   add_retarget_commands(app, action);
   add_check_command(app, action);
   add_sweep_command(app, action);
+  add_export_command(app, action);
   add_demo_command(app, action);
   add_bench_command(app, action);
 

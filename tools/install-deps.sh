@@ -7,7 +7,7 @@ packages=(
   cmake g++ make pkg-config git
   libmujoco-dev libmujoco-samples libqhull-dev
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-  catch2 libbenchmark-dev libcairo2-dev libssl-dev
+  catch2 libbenchmark-dev libcairo2-dev libssl-dev libzip-dev
   clang libclang-rt-14-dev
   libglfw3-dev libimgui-dev libgl-dev libegl-dev libopengl-dev
 )

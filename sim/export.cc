@@ -1,0 +1,408 @@
+#include "sim/export.h"
+
+#include <zip.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#include "tga/error.h"
+#include "tga/spline.h"
+
+namespace sim {
+
+CheckReportSummary read_check_report(const std::string& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(tga::read_file(path));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw tga::InputError(path, 0, std::string("invalid JSON: ") + e.what());
+  }
+  if (!j.is_object() || j.value("format", "") != "ginga-check-report") throw tga::InputError(path, 0, "not a ginga check report (format: ginga-check-report)");
+  if (j.value("version", 0) != BalanceReport::kSchemaVersion)
+    throw tga::InputError(path, 0, "check report version " + std::to_string(j.value("version", 0)) + " is not supported");
+  CheckReportSummary r;
+  r.path = path;
+  try {
+    r.pass = j.at("pass").get<bool>();
+    r.robot_sha256 = j.at("robot").at("sha256").get<std::string>();
+    if (!j.contains("trajectory")) throw tga::InputError(path, 0, "field 'trajectory': missing (a report from before trajectory hashes: check again)");
+    r.trajectory_sha256 = j.at("trajectory").at("sha256").get<std::string>();
+    r.scene = j.value("scene", "");
+    r.job = j.value("job", "");
+    r.simulated_s = j.value("simulated_s", 0.0);
+    for (const auto& c : j.at("checks"))
+      if (!c.at("pass").get<bool>()) r.failed.push_back(c.at("name").get<std::string>());
+    if (j.contains("gains"))
+      for (const auto& g : j["gains"]) {
+        PdGain pd;
+        pd.name = g.at("actuator").get<std::string>();
+        pd.kp = g.at("kp").get<double>(), pd.kd = g.at("kd").get<double>();
+        r.gains.push_back(pd);
+      }
+  } catch (const nlohmann::json::exception& e) {
+    throw tga::InputError(path, 0, std::string("malformed check report: ") + e.what());
+  }
+  return r;
+}
+
+std::string validation_problem(const CheckReportSummary& r, const retarget::TrajectoryFile& t) {
+  if (!r.pass) {
+    std::string failed;
+    for (const auto& f : r.failed) failed += (failed.empty() ? "" : ", ") + f;
+    return "the check report is a FAIL (" + failed + ")";
+  }
+  const std::string digest = retarget::trajectory_digest(t);
+  if (digest != r.trajectory_sha256)
+    return "the report checked another trajectory (sha256 " + r.trajectory_sha256.substr(0, 16) + "...), this one is " + digest.substr(0, 16) + "...";
+  if (r.robot_sha256 != t.robot_sha256) return "the report checked another robot file (sha256 " + r.robot_sha256.substr(0, 16) + "...)";
+  const std::string now = retarget::sha256_file(t.robot_path);
+  if (now != t.robot_sha256) return "the robot file " + t.robot_path + " changed since the trajectory was made (sha256 " + now.substr(0, 16) + "...)";
+  return "";
+}
+
+std::optional<ExportFormat> parse_export_format(const std::string& s) {
+  if (s == "ginga-csv") return ExportFormat::ginga_csv;
+  if (s == "unitree-csv") return ExportFormat::unitree_csv;
+  if (s == "npz") return ExportFormat::npz;
+  if (s == "ros-yaml") return ExportFormat::ros_yaml;
+  if (s == "ros-json") return ExportFormat::ros_json;
+  return std::nullopt;
+}
+
+HardwareTrajectory resample_for_hardware(const mjModel* m, const retarget::TrajectoryFile& t, double rate_hz) {
+  const auto& src = t.trajectory;
+  if (src.frames < 2) throw tga::InputError(t.robot_path, 0, "the trajectory has fewer than 2 frames");
+  const int nq = m->nq, nu = m->nu;
+  std::vector<double> knots(static_cast<size_t>(src.frames));
+  Eigen::MatrixXd q(src.frames, nq);
+  for (int f = 0; f < src.frames; ++f) {
+    knots[static_cast<size_t>(f)] = f / src.rate_hz;
+    for (int c = 0; c < nq; ++c) q(f, c) = src.qpos[static_cast<size_t>(f * nq + c)];
+  }
+  std::vector<std::pair<int, int>> quats;  // (qpos address, 4)
+  for (int j = 0; j < m->njnt; ++j)
+    if (m->jnt_type[j] == mjJNT_FREE || m->jnt_type[j] == mjJNT_BALL) quats.emplace_back(m->jnt_qposadr[j] + (m->jnt_type[j] == mjJNT_FREE ? 3 : 0), 4);
+  for (const auto& [a, n] : quats)
+    for (int f = 1; f < src.frames; ++f)
+      if (q.row(f).segment(a, n).dot(q.row(f - 1).segment(a, n)) < 0) q.row(f).segment(a, n) *= -1;
+  HardwareTrajectory h;
+  h.rate_hz = rate_hz;
+  h.nq = nq;
+  const double duration = knots.back();
+  h.frames = static_cast<int>(std::floor(duration * rate_hz + 1e-9)) + 1;
+  for (int f = 0; f < h.frames; ++f) h.time.push_back(std::min(duration, f / rate_hz));
+  const Eigen::MatrixXd s = tga::NaturalCubicSpline(knots, q).sample(h.time);
+  retarget::JointTrajectory jt;
+  jt.rate_hz = rate_hz;
+  jt.frames = h.frames;
+  jt.qpos.resize(static_cast<size_t>(h.frames * nq));
+  for (int f = 0; f < h.frames; ++f) {
+    for (int c = 0; c < nq; ++c) jt.qpos[static_cast<size_t>(f * nq + c)] = s(f, c);
+    for (const auto& [a, n] : quats) mju_normalize4(&jt.qpos[static_cast<size_t>(f * nq + a)]);
+  }
+  retarget::fill_derivatives(m, jt);
+  h.qpos = jt.qpos;
+  Eigen::MatrixXd tau;
+  if (static_cast<int>(src.tau_ff.size()) == src.frames * nu) {
+    Eigen::MatrixXd tf(src.frames, nu);
+    for (int f = 0; f < src.frames; ++f)
+      for (int a = 0; a < nu; ++a) tf(f, a) = src.tau_ff[static_cast<size_t>(f * nu + a)];
+    tau = tga::NaturalCubicSpline(knots, tf).sample(h.time);
+  }
+  for (int a = 0; a < nu; ++a) {
+    const char* n = mj_id2name(m, mjOBJ_ACTUATOR, a);
+    h.joint_names.push_back(n ? n : "actuator" + std::to_string(a));
+  }
+  for (int f = 0; f < h.frames; ++f)
+    for (int a = 0; a < nu; ++a) {
+      const int j = m->actuator_trnid[2 * a];
+      h.joint_pos.push_back(jt.qpos[static_cast<size_t>(f * nq + m->jnt_qposadr[j])]);
+      h.joint_vel.push_back(jt.qvel[static_cast<size_t>(f * m->nv + m->jnt_dofadr[j])]);
+      h.joint_acc.push_back(jt.qacc[static_cast<size_t>(f * m->nv + m->jnt_dofadr[j])]);
+      h.joint_tau.push_back(tau.size() ? tau(f, a) : 0.0);
+    }
+  return h;
+}
+
+std::vector<std::string> verify_hardware_limits(const mjModel* m, const HardwareTrajectory& h, const retarget::HardwareLimits& lim) {
+  std::vector<std::string> out;
+  const int nj = static_cast<int>(h.joint_names.size());
+  char buf[256];
+  for (int a = 0; a < nj; ++a) {
+    const int j = m->actuator_trnid[2 * a];
+    const char* jn = mj_id2name(m, mjOBJ_JOINT, j);
+    const std::string joint = jn ? jn : h.joint_names[static_cast<size_t>(a)];
+    const double vmax = lim.velocity_share * lim.velocity_limit(joint);
+    double tmax = INFINITY;
+    if (m->actuator_forcelimited[a]) tmax = std::max(std::abs(m->actuator_forcerange[2 * a]), std::abs(m->actuator_forcerange[2 * a + 1]));
+    else if (m->actuator_ctrllimited[a] && m->actuator_biastype[a] == mjBIAS_NONE)
+      tmax = m->actuator_gear[6 * a] * std::max(std::abs(m->actuator_ctrlrange[2 * a]), std::abs(m->actuator_ctrlrange[2 * a + 1]));
+    if (lim.torque_limit_nm > 0) tmax = std::min(tmax, lim.torque_limit_nm);
+    tmax *= lim.torque_share;
+    bool pos = false, vel = false, tq = false;
+    for (int f = 0; f < h.frames; ++f) {
+      const size_t i = static_cast<size_t>(f * nj + a);
+      const double q = h.joint_pos[i], v = std::abs(h.joint_vel[i]), t = std::abs(h.joint_tau[i]);
+      if (!pos && m->jnt_limited[j] && (q < m->jnt_range[2 * j] + lim.position_margin_rad || q > m->jnt_range[2 * j + 1] - lim.position_margin_rad)) {
+        std::snprintf(buf, sizeof buf, "%s at %.3f rad (t %.3f s): within %.3f rad of its range [%.3f, %.3f]", joint.c_str(), q, h.time[static_cast<size_t>(f)],
+                      lim.position_margin_rad, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
+        out.emplace_back(buf), pos = true;
+      }
+      if (!vel && vmax > 0 && v > vmax) {
+        std::snprintf(buf, sizeof buf, "%s at %.2f rad/s (t %.3f s): over %.2f rad/s (%.0f %% of its limit)", joint.c_str(), v, h.time[static_cast<size_t>(f)], vmax,
+                      100 * lim.velocity_share);
+        out.emplace_back(buf), vel = true;
+      }
+      if (!tq && t > tmax) {
+        std::snprintf(buf, sizeof buf, "%s feed-forward %.2f N m (t %.3f s): over %.2f N m (%.0f %% of its limit)", joint.c_str(), t, h.time[static_cast<size_t>(f)], tmax,
+                      100 * lim.torque_share);
+        out.emplace_back(buf), tq = true;
+      }
+    }
+  }
+  return out;
+}
+
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  const int n = std::snprintf(buf, sizeof buf, "%.9g", v);
+  return std::string(buf, static_cast<size_t>(n));
+}
+
+// Shortest text that reads back to the same double (ginga's own CSV is exact).
+std::string exact(double v) {
+  char buf[32];
+  for (int digits = 15; digits <= 17; ++digits) {
+    const int n = std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v || digits == 17) return std::string(buf, static_cast<size_t>(n));
+  }
+  return buf;
+}
+
+// A .npy (format 1.0) of little-endian doubles with the given shape.
+std::string npy(const std::vector<double>& data, const std::vector<size_t>& shape) {
+  std::string dims;  // as numpy writes them: (), (n,), (a, b)
+  for (size_t i = 0; i < shape.size(); ++i) dims += (i ? ", " : "") + std::to_string(shape[i]);
+  if (shape.size() == 1) dims += ",";
+  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (" + dims + "), }";
+  while ((10 + header.size() + 1) % 64 != 0) header += ' ';
+  header += '\n';
+  std::string out = "\x93NUMPY";
+  out += '\x01', out += '\x00';
+  const uint16_t len = static_cast<uint16_t>(header.size());
+  out += static_cast<char>(len & 0xff), out += static_cast<char>(len >> 8);
+  out += header;
+  out.append(reinterpret_cast<const char*>(data.data()), data.size() * sizeof(double));
+  return out;
+}
+
+// A zip (stored) of named members, in memory, with libzip.
+std::string zip_of(const std::vector<std::pair<std::string, std::string>>& members) {
+  zip_error_t error;
+  zip_error_init(&error);
+  zip_source_t* buffer = zip_source_buffer_create(nullptr, 0, 0, &error);
+  zip_t* archive = buffer ? zip_open_from_source(buffer, ZIP_TRUNCATE, &error) : nullptr;
+  if (!archive) throw std::runtime_error(std::string("libzip: ") + zip_error_strerror(&error));
+  zip_source_keep(buffer);
+  for (const auto& [name, bytes] : members) {
+    zip_source_t* s = zip_source_buffer(archive, bytes.data(), bytes.size(), 0);
+    if (!s || zip_file_add(archive, name.c_str(), s, ZIP_FL_OVERWRITE) < 0) throw std::runtime_error(std::string("libzip: ") + zip_strerror(archive));
+  }
+  if (zip_close(archive) < 0) throw std::runtime_error(std::string("libzip: ") + zip_strerror(archive));
+  std::string out;
+  if (zip_source_open(buffer) < 0) throw std::runtime_error("libzip: cannot read the archive back");
+  zip_source_seek(buffer, 0, SEEK_END);
+  out.resize(static_cast<size_t>(zip_source_tell(buffer)));
+  zip_source_seek(buffer, 0, SEEK_SET);
+  zip_source_read(buffer, out.data(), out.size());
+  zip_source_close(buffer);
+  zip_source_free(buffer);
+  return out;
+}
+
+}  // namespace
+
+std::string format_export(const mjModel* m, const HardwareTrajectory& h, ExportFormat format, ExportMetadata& meta, bool vel, bool tau) {
+  const int nj = static_cast<int>(h.joint_names.size()), nq = h.nq;
+  const int root_q = [&] {
+    for (int j = 0; j < m->njnt; ++j)
+      if (m->jnt_type[j] == mjJNT_FREE) return m->jnt_qposadr[j];
+    return -1;
+  }();
+  std::string out;
+  switch (format) {
+    case ExportFormat::ginga_csv: {
+      out = "# ginga export (ginga-csv v1)" + std::string(meta.validated ? "" : " UNVALIDATED: " + meta.unvalidated_reason) + "\n";
+      out += "# robot " + meta.robot_file + " sha256 " + meta.robot_sha256 + "; trajectory sha256 " + meta.trajectory_sha256 + "\n";
+      out += "# " + num(h.rate_hz) + " Hz; radians, rad/s, N m; joints in actuator order; metadata in the .meta.json sidecar\n";
+      out += "time";
+      for (const auto& n : h.joint_names) out += "," + n;
+      if (vel) for (const auto& n : h.joint_names) out += "," + n + "_vel";
+      if (tau) for (const auto& n : h.joint_names) out += "," + n + "_tau_ff";
+      out += "\n";
+      for (int f = 0; f < h.frames; ++f) {
+        out += exact(h.time[static_cast<size_t>(f)]);
+        for (int a = 0; a < nj; ++a) out += "," + exact(h.joint_pos[static_cast<size_t>(f * nj + a)]);
+        if (vel) for (int a = 0; a < nj; ++a) out += "," + exact(h.joint_vel[static_cast<size_t>(f * nj + a)]);
+        if (tau) for (int a = 0; a < nj; ++a) out += "," + exact(h.joint_tau[static_cast<size_t>(f * nj + a)]);
+        out += "\n";
+      }
+      break;
+    }
+    case ExportFormat::unitree_csv: {
+      // No header (the sidecar holds the order): root x y z, root quaternion
+      // x y z w (converted from MuJoCo's w x y z), joint angles.
+      if (root_q < 0) throw tga::InputError(meta.robot_file, 0, "unitree-csv needs a floating base (free joint)");
+      for (int f = 0; f < h.frames; ++f) {
+        const double* q = &h.qpos[static_cast<size_t>(f * nq + root_q)];
+        out += num(q[0]) + "," + num(q[1]) + "," + num(q[2]) + "," + num(q[4]) + "," + num(q[5]) + "," + num(q[6]) + "," + num(q[3]);
+        for (int a = 0; a < nj; ++a) out += "," + num(h.joint_pos[static_cast<size_t>(f * nj + a)]);
+        out += "\n";
+      }
+      break;
+    }
+    case ExportFormat::npz: {
+      // BeyondMimic-style: bodies in model order (world excluded), world
+      // frame, quaternions w x y z (MuJoCo's order).
+      retarget::DataPtr d = retarget::make_data(m);
+      const int nb = m->nbody - 1;
+      meta.body_names.clear();
+      for (int b = 1; b < m->nbody; ++b) meta.body_names.push_back(mj_id2name(m, mjOBJ_BODY, b) ? mj_id2name(m, mjOBJ_BODY, b) : "body" + std::to_string(b));
+      std::vector<double> pos, quat;
+      for (int f = 0; f < h.frames; ++f) {
+        mju_copy(d->qpos, &h.qpos[static_cast<size_t>(f * nq)], nq);
+        mj_kinematics(m, d.get());
+        for (int b = 1; b < m->nbody; ++b) {
+          pos.insert(pos.end(), d->xpos + 3 * b, d->xpos + 3 * b + 3);
+          quat.insert(quat.end(), d->xquat + 4 * b, d->xquat + 4 * b + 4);
+        }
+      }
+      // Body velocities by central differences of the poses (world frame).
+      std::vector<double> lin(pos.size(), 0.0), ang(pos.size(), 0.0);
+      const double dt = 1 / h.rate_hz;
+      for (int f = 0; f < h.frames; ++f) {
+        const int a = std::max(0, f - 1), c = std::min(h.frames - 1, f + 1);
+        if (c == a) continue;
+        for (int b = 0; b < nb; ++b) {
+          for (int k = 0; k < 3; ++k)
+            lin[static_cast<size_t>((f * nb + b) * 3 + k)] = (pos[static_cast<size_t>((c * nb + b) * 3 + k)] - pos[static_cast<size_t>((a * nb + b) * 3 + k)]) / ((c - a) * dt);
+          double w_local[3], w_world[3], mat[9];
+          mju_subQuat(w_local, &quat[static_cast<size_t>((c * nb + b) * 4)], &quat[static_cast<size_t>((a * nb + b) * 4)]);
+          mju_quat2Mat(mat, &quat[static_cast<size_t>((a * nb + b) * 4)]);
+          mju_mulMatVec(w_world, mat, w_local, 3, 3);
+          for (int k = 0; k < 3; ++k) ang[static_cast<size_t>((f * nb + b) * 3 + k)] = w_world[k] / ((c - a) * dt);
+        }
+      }
+      const size_t T = static_cast<size_t>(h.frames), J = static_cast<size_t>(nj), B = static_cast<size_t>(nb);
+      out = zip_of({{"fps.npy", npy({h.rate_hz}, {})},
+                    {"joint_pos.npy", npy(h.joint_pos, {T, J})},
+                    {"joint_vel.npy", npy(h.joint_vel, {T, J})},
+                    {"body_pos_w.npy", npy(pos, {T, B, 3})},
+                    {"body_quat_w.npy", npy(quat, {T, B, 4})},
+                    {"body_lin_vel_w.npy", npy(lin, {T, B, 3})},
+                    {"body_ang_vel_w.npy", npy(ang, {T, B, 3})}});
+      break;
+    }
+    case ExportFormat::ros_yaml:
+    case ExportFormat::ros_json: {
+      // trajectory_msgs/JointTrajectory: joint_names and points.
+      nlohmann::json j;
+      j["header"] = {{"frame_id", ""}, {"comment", meta.validated ? "ginga export" : "ginga export UNVALIDATED: " + meta.unvalidated_reason}};
+      j["joint_names"] = h.joint_names;
+      j["points"] = nlohmann::json::array();
+      for (int f = 0; f < h.frames; ++f) {
+        const auto row = [&](const std::vector<double>& v) { return std::vector<double>(v.begin() + f * nj, v.begin() + (f + 1) * nj); };
+        const double t = h.time[static_cast<size_t>(f)];
+        const int64_t ns = static_cast<int64_t>(std::llround(t * 1e9));
+        j["points"].push_back({{"positions", row(h.joint_pos)}, {"velocities", row(h.joint_vel)}, {"accelerations", row(h.joint_acc)},
+                               {"effort", row(h.joint_tau)}, {"time_from_start", {{"sec", ns / 1000000000}, {"nanosec", ns % 1000000000}}}});
+      }
+      if (format == ExportFormat::ros_json) {
+        out = j.dump() + "\n";
+      } else {
+        // Flow-style YAML (JSON is YAML 1.2) with a comment header.
+        out = "# trajectory_msgs/JointTrajectory from ginga" + std::string(meta.validated ? "" : " (UNVALIDATED)") + "\n" + j.dump(1) + "\n";
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+std::string format_export_metadata(const ExportMetadata& meta, const HardwareTrajectory& h, ExportFormat format, const std::string& data_sha256) {
+  static const char* names[] = {"ginga-csv", "unitree-csv", "npz", "ros-yaml", "ros-json"};
+  nlohmann::json j;
+  j["format"] = "ginga-export-metadata";
+  j["version"] = 1;
+  j["data_format"] = names[static_cast<int>(format)];
+  j["validated"] = meta.validated;
+  if (!meta.validated) j["unvalidated_reason"] = meta.unvalidated_reason;
+  j["ginga_version"] = meta.ginga_version;
+  j["robot"] = {{"file", meta.robot_file}, {"sha256", meta.robot_sha256}};
+  j["trajectory_sha256"] = meta.trajectory_sha256;
+  j["check_report"] = {{"file", meta.report_path}, {"failed_checks", meta.failed_checks}};
+  j["data_sha256"] = data_sha256;
+  j["rate_hz"] = h.rate_hz;
+  j["frames"] = h.frames;
+  j["joint_names"] = h.joint_names;
+  j["joint_order"] = "actuator order of the robot's MJCF";
+  j["quaternion_order"] = format == ExportFormat::unitree_csv ? "xyzw (root quaternion columns 4-7)" : "wxyz (MuJoCo)";
+  if (format == ExportFormat::unitree_csv) j["columns"] = "root x y z, root qx qy qz qw, joint angles in joint_names order; no header";
+  if (!meta.body_names.empty()) j["body_names"] = meta.body_names;
+  j["units"] = "m, rad, s, N m";
+  j["seed"] = meta.seed;
+  j["tempo_bpm"] = meta.tempo_bpm;
+  j["beat_times"] = meta.beat_times;
+  j["limits"] = {{"file", meta.limits.path}, {"velocity_limit_rad_s", meta.limits.velocity_limit_rad_s},
+                 {"joint_velocity_rad_s", meta.limits.joint_velocity_rad_s}, {"torque_limit_nm", meta.limits.torque_limit_nm},
+                 {"margins", {{"position_rad", meta.limits.position_margin_rad}, {"velocity_share", meta.limits.velocity_share}, {"torque_share", meta.limits.torque_share}}}};
+  j["control_rate_hz"] = meta.limits.control_rate_hz;
+  for (const auto& g : meta.gains) j["pd_gains"].push_back({{"actuator", g.name}, {"kp", g.kp}, {"kd", g.kd}});
+  return j.dump(2) + "\n";
+}
+
+HardwareTrajectory read_ginga_csv(const std::string& path) {
+  const std::string text = tga::read_file(path);
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  HardwareTrajectory h;
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>*> target;  // per column after time
+  auto ends_with = [](const std::string& s, const std::string& end) { return s.size() > end.size() && s.compare(s.size() - end.size(), end.size(), end) == 0; };
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (columns.empty()) {
+      if (cells.empty() || cells[0] != "time") throw tga::InputError(path, line_no, "expected the header 'time,<joints>...'");
+      columns = cells;
+      for (size_t i = 1; i < cells.size(); ++i) {
+        if (ends_with(cells[i], "_vel")) target.push_back(&h.joint_vel);
+        else if (ends_with(cells[i], "_tau_ff")) target.push_back(&h.joint_tau);
+        else target.push_back(&h.joint_pos), h.joint_names.push_back(cells[i]);
+      }
+      continue;
+    }
+    if (cells.size() != columns.size()) throw tga::InputError(path, line_no, "expected " + std::to_string(columns.size()) + " values");
+    for (size_t i = 0; i < cells.size(); ++i) {
+      char* end = nullptr;
+      const double v = std::strtod(cells[i].c_str(), &end);
+      if (end == cells[i].c_str() || *end != '\0' || !std::isfinite(v)) throw tga::InputError(path, line_no, "column '" + columns[i] + "': not a number");
+      (i == 0 ? h.time : *target[i - 1]).push_back(v);
+    }
+    ++h.frames;
+  }
+  if (h.frames < 1) throw tga::InputError(path, 0, "no data rows");
+  h.rate_hz = h.frames > 1 ? (h.frames - 1) / (h.time.back() - h.time.front()) : 0;
+  return h;
+}
+
+}  // namespace sim

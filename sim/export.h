@@ -1,0 +1,75 @@
+// Export of checked trajectories for hardware: what leaves ginga is exactly
+// what was checked (the report's pass and hashes are verified), resampled
+// to the controller's rate, its limits verified again with the hardware
+// margins, in formats deployment pipelines read, with a metadata sidecar.
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "retarget/hardware.h"
+#include "retarget/trajectory_io.h"
+#include "sim/sim.h"
+
+namespace sim {
+
+// What export needs from a check report (ginga-check-report v1).
+struct CheckReportSummary {
+  std::string path;
+  bool pass = false;
+  std::string robot_sha256, trajectory_sha256, scene, job;
+  double simulated_s = 0;
+  std::vector<std::string> failed;  // names of the failed checks
+  std::vector<PdGain> gains;
+};
+CheckReportSummary read_check_report(const std::string& path);
+
+// Why the report does not validate this trajectory on this robot file
+// (empty: it does): not a pass, or a hash that does not match.
+std::string validation_problem(const CheckReportSummary& report, const retarget::TrajectoryFile& trajectory);
+
+enum class ExportFormat { ginga_csv, unitree_csv, npz, ros_yaml, ros_json };
+std::optional<ExportFormat> parse_export_format(const std::string& name);  // ginga-csv unitree-csv npz ros-yaml ros-json
+
+// The trajectory on the hardware's time grid: qpos splined per coordinate
+// (exact at the source's samples; quaternions renormalised), velocities
+// and accelerations re-derived, feed-forward torques splined; the
+// actuated joints in actuator order.
+struct HardwareTrajectory {
+  double rate_hz = 0;
+  int frames = 0, nq = 0;
+  std::vector<std::string> joint_names;  // actuator order
+  std::vector<double> time;              // s, from the dance's start
+  std::vector<double> qpos;              // frames * nq (the floating base included)
+  std::vector<double> joint_pos, joint_vel, joint_acc, joint_tau;  // frames * joints
+};
+HardwareTrajectory resample_for_hardware(const mjModel* m, const retarget::TrajectoryFile& t, double rate_hz);
+
+// Position within range minus the margin, velocity within the share of the
+// limit, feed-forward torque within the share of the torque limit; every
+// violation named (first frame, joint, value, limit). Empty: within.
+std::vector<std::string> verify_hardware_limits(const mjModel* m, const HardwareTrajectory& h, const retarget::HardwareLimits& limits);
+
+struct ExportMetadata {
+  bool validated = true;
+  std::string unvalidated_reason;
+  std::string ginga_version, robot_file, robot_sha256, trajectory_sha256, report_path;
+  uint64_t seed = 0;
+  std::vector<double> beat_times;
+  double tempo_bpm = 0;
+  retarget::HardwareLimits limits;
+  std::vector<PdGain> gains;
+  std::vector<std::string> failed_checks;
+  std::vector<std::string> body_names;  // npz body order
+};
+
+// The exported bytes of each format, and the JSON sidecar (`FILE.meta.json`)
+// with the data's checksum. Quaternion order and body order are stated in
+// every file or its sidecar.
+std::string format_export(const mjModel* m, const HardwareTrajectory& h, ExportFormat format, ExportMetadata& meta, bool with_velocity, bool with_torque);
+std::string format_export_metadata(const ExportMetadata& meta, const HardwareTrajectory& h, ExportFormat format, const std::string& data_sha256);
+
+// Reads ginga's own CSV export back (the round trip).
+HardwareTrajectory read_ginga_csv(const std::string& path);
+
+}  // namespace sim

@@ -1,0 +1,150 @@
+#include <catch2/catch.hpp>
+#include <zip.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "retarget/pipeline.h"
+#include "sim/export.h"
+#include "sim/sweep.h"
+#include "test_util.h"
+#include "tga/error.h"
+
+using namespace sim;
+
+namespace {
+// The samba job on ginga_mini, 4 s, retargeted and checked once for all tests.
+struct Checked {
+  retarget::TrajectoryFile t;
+  BalanceReport report;
+  retarget::ModelPtr m;
+  std::filesystem::path dir = test_util::temp_dir("export");
+  std::string report_path;
+  Checked() {
+    const retarget::Job job = retarget::load_job(std::string(GINGA_SOURCE_DIR) + "/scenes/samba_mini.yaml");
+    retarget::RetargetRequest q = retarget::request_of_job(job);
+    q.seconds = 4;
+    t = retarget::retarget_dance(q).file;
+    const retarget::ModelPtr scene = retarget::load_model(job.scene);
+    report = track_and_check(scene.get(), t, options_of_job(job));
+    m = retarget::load_model(t.robot_path);
+    report_path = (dir / "report.json").string();
+    tga::write_file_atomic(report_path, format_report_json(report, t, job.scene));
+  }
+};
+const Checked& checked() {
+  static const Checked c;
+  return c;
+}
+}  // namespace
+
+TEST_CASE("Export validates: a passing report for this trajectory, robot unchanged", "[sim][export]") {
+  const Checked& c = checked();
+  REQUIRE(c.report.pass);
+  const CheckReportSummary r = read_check_report(c.report_path);
+  CHECK(validation_problem(r, c.t).empty());
+  // A failing report refuses.
+  CheckReportSummary failing = r;
+  failing.pass = false, failing.failed = {"balance margin"};
+  CHECK_THAT(validation_problem(failing, c.t), Catch::Contains("FAIL") && Catch::Contains("balance margin"));
+  // A tampered trajectory (one joint angle moved by a microradian) refuses.
+  retarget::TrajectoryFile tampered = c.t;
+  tampered.trajectory.qpos[100] += 1e-6;
+  CHECK_THAT(validation_problem(r, tampered), Catch::Contains("another trajectory"));
+  // And the report of another robot file.
+  retarget::TrajectoryFile other = c.t;
+  other.robot_sha256 = std::string(64, '0');
+  CHECK_FALSE(validation_problem(r, other).empty());
+}
+
+TEST_CASE("The trajectory digest survives the JSON round trip", "[sim][export]") {
+  const Checked& c = checked();
+  const std::string path = (c.dir / "traj.json").string();
+  tga::write_file_atomic(path, retarget::format_trajectory_json(c.t));
+  CHECK(retarget::trajectory_digest(read_trajectory_json(path)) == retarget::trajectory_digest(c.t));
+}
+
+TEST_CASE("Resampling keeps the values at shared instants and stays within the hardware limits", "[sim][export]") {
+  const Checked& c = checked();
+  const HardwareTrajectory h = resample_for_hardware(c.m.get(), c.t, 100);  // 500 Hz -> 100 Hz: every 5th sample
+  const int nq = c.m->nq, nj = static_cast<int>(h.joint_names.size());
+  REQUIRE(h.frames == (c.t.trajectory.frames - 1) / 5 + 1);
+  for (int f = 0; f < h.frames; f += 7)
+    for (int a = 0; a < nj; ++a) {
+      const int qa = c.m->jnt_qposadr[c.m->actuator_trnid[2 * a]];
+      CHECK(h.joint_pos[static_cast<size_t>(f * nj + a)] == Approx(c.t.trajectory.qpos[static_cast<size_t>(5 * f * nq + qa)]).margin(1e-12));
+    }
+  const auto limits = retarget::load_hardware_limits(std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/hardware.yaml");
+  CHECK(verify_hardware_limits(c.m.get(), h, limits).empty());
+  // A slower servo: the same dance breaks its velocity limit, named.
+  retarget::HardwareLimits slow = limits;
+  slow.velocity_limit_rad_s = 0.2;
+  const auto v = verify_hardware_limits(c.m.get(), h, slow);
+  REQUIRE_FALSE(v.empty());
+  CHECK_THAT(v.front(), Catch::Contains("rad/s"));
+}
+
+TEST_CASE("ginga's CSV export reads back exactly", "[sim][export]") {
+  const Checked& c = checked();
+  const HardwareTrajectory h = resample_for_hardware(c.m.get(), c.t, 250);
+  ExportMetadata meta;
+  const std::string path = (c.dir / "out.csv").string();
+  tga::write_file_atomic(path, format_export(c.m.get(), h, ExportFormat::ginga_csv, meta, true, true));
+  const HardwareTrajectory back = read_ginga_csv(path);
+  CHECK(back.joint_names == h.joint_names);
+  CHECK(back.frames == h.frames);
+  CHECK(back.time == h.time);
+  CHECK(back.joint_pos == h.joint_pos);
+  CHECK(back.joint_vel == h.joint_vel);
+  CHECK(back.joint_tau == h.joint_tau);
+  // A broken row is a clear error naming the line.
+  std::ofstream(c.dir / "bad.csv") << "time,a,b\n0,1,2\n0.1,1\n";
+  CHECK_THAT(test_util::error_of([&] { read_ginga_csv((c.dir / "bad.csv").string()); }), Catch::Contains("bad.csv:3"));
+}
+
+TEST_CASE("The NPZ holds the BeyondMimic arrays with their shapes", "[sim][export]") {
+  const Checked& c = checked();
+  const HardwareTrajectory h = resample_for_hardware(c.m.get(), c.t, 50);
+  ExportMetadata meta;
+  const std::string bytes = format_export(c.m.get(), h, ExportFormat::npz, meta, true, true);
+  zip_error_t err;
+  zip_source_t* src = zip_source_buffer_create(bytes.data(), bytes.size(), 0, &err);
+  zip_t* z = zip_open_from_source(src, ZIP_RDONLY, &err);
+  REQUIRE(z);
+  const std::string T = std::to_string(h.frames), B = std::to_string(c.m->nbody - 1), J = std::to_string(h.joint_names.size());
+  const std::vector<std::pair<std::string, std::string>> expected = {{"fps.npy", "()"},
+                                                                     {"joint_pos.npy", "(" + T + ", " + J + ")"},
+                                                                     {"joint_vel.npy", "(" + T + ", " + J + ")"},
+                                                                     {"body_pos_w.npy", "(" + T + ", " + B + ", 3)"},
+                                                                     {"body_quat_w.npy", "(" + T + ", " + B + ", 4)"},
+                                                                     {"body_lin_vel_w.npy", "(" + T + ", " + B + ", 3)"},
+                                                                     {"body_ang_vel_w.npy", "(" + T + ", " + B + ", 3)"}};
+  for (const auto& [name, shape] : expected) {
+    zip_file_t* f = zip_fopen(z, name.c_str(), 0);
+    REQUIRE(f);
+    char head[128] = {};
+    zip_fread(f, head, sizeof head - 1);
+    zip_fclose(f);
+    const std::string header(head + 10, 100);
+    INFO(name << ": " << header);
+    CHECK(std::string(head, 6) == "\x93NUMPY");
+    CHECK(header.find("'shape': " + shape.substr(0, shape.size() - 1)) != std::string::npos);
+  }
+  zip_close(z);
+  CHECK(meta.body_names.size() == static_cast<size_t>(c.m->nbody - 1));
+}
+
+TEST_CASE("A failed write leaves no file behind", "[sim][export]") {
+  const Checked& c = checked();
+  const std::string missing_dir = (c.dir / "no_such_dir" / "out.csv").string();
+  CHECK_THROWS_AS(tga::write_file_atomic(missing_dir, "data"), tga::InputError);
+  CHECK_FALSE(std::filesystem::exists(c.dir / "no_such_dir"));
+  // An existing file is replaced whole or not at all: no temp files remain.
+  const std::string path = (c.dir / "keep.csv").string();
+  tga::write_file_atomic(path, "old\n");
+  tga::write_file_atomic(path, "new\n");
+  CHECK(tga::read_file(path) == "new\n");
+  int leftovers = 0;
+  for (const auto& e : std::filesystem::directory_iterator(c.dir)) leftovers += e.path().string().find(".tmp.") != std::string::npos;
+  CHECK(leftovers == 0);
+}
