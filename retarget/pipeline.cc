@@ -32,7 +32,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     const int B = model.beats_per_bar;
     tga::BeatList beats;
     if (!q.beats.empty()) {
-      beats = tga::read_beat_file(q.beats, std::nullopt);
+      beats = tga::is_audio_file(q.beats) ? tga::track_beats_from_audio(q.beats).beats : tga::read_beat_file(q.beats, std::nullopt);
     } else {
       const double bpm = q.bpm > 0 ? q.bpm : model.source_bpm;
       beats = tga::beats_for_cycles(bpm, B, std::max(1, static_cast<int>(std::ceil(q.seconds * bpm / 60.0 / B - 1e-9))));

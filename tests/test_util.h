@@ -1,5 +1,7 @@
 // Small helpers shared by the tests.
 #pragma once
+#include <unistd.h>
+
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -8,9 +10,10 @@
 
 namespace test_util {
 
-// A fresh folder under the system temp dir for one test.
+// A fresh folder under the system temp dir for one test, private to this
+// process (ctest -j runs the test cases of one file side by side).
 inline std::filesystem::path temp_dir(const std::string& name) {
-  auto p = std::filesystem::temp_directory_path() / ("ginga-test-" + name);
+  auto p = std::filesystem::temp_directory_path() / ("ginga-test-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;

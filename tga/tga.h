@@ -12,3 +12,4 @@
 #include "tga/import.h"
 #include "tga/reference_dancer.h"
 #include "tga/analysis.h"
+#include "tga/audio_beats.h"

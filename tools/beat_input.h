@@ -5,14 +5,18 @@
 #include <cmath>
 #include <cstdio>
 
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
 #include "tga/tga.h"
 
 namespace ginga_cli {
 
 struct BeatInput {
-  std::string file;
+  std::string file, audio;
   double bpm = 0;
   double downbeat = NAN;
+  double audio_offset = NAN;  // where the motion's t = 0 is in the song (s); NaN: config.json of a music-to-dance folder, else 0
   bool estimate = false;
   double min_bpm = 60, max_bpm = 180;
   std::string beats_out;
@@ -22,19 +26,52 @@ struct BeatInput {
                   ->check(CLI::ExistingFile);
     auto* b = cmd->add_option("--bpm", bpm, "Constant tempo (needs --downbeat)")->check(CLI::Range(10.0, 400.0));
     auto* e = cmd->add_flag("--estimate-beats", estimate, "Estimate the beats from the motion (no music at hand)");
-    f->excludes(b)->excludes(e);
-    b->excludes(e);
+    auto* a = cmd->add_option("--audio", audio, "The song (.wav .flac .ogg .mp3): its beats tracked with aubio")->check(CLI::ExistingFile);
+    f->excludes(b)->excludes(e)->excludes(a);
+    b->excludes(e)->excludes(a);
+    e->excludes(a);
+    cmd->add_option("--audio-offset", audio_offset, "With --audio: the song time (s) of the motion's start (default: a music-to-dance config.json, else 0)");
     cmd->add_option("--downbeat", downbeat, "Time (s) of a first beat of a bar: with --bpm, or to pick the downbeat in --beats");
     cmd->add_option("--min-bpm", min_bpm, "Slowest tempo --estimate-beats considers")->capture_default_str()->check(CLI::Range(20.0, 400.0));
     cmd->add_option("--max-bpm", max_bpm, "Fastest tempo --estimate-beats considers")->capture_default_str()->check(CLI::Range(20.0, 400.0));
     cmd->add_option("--beats-out", beats_out, "Write the beats used (e.g. estimated ones, to correct in Sonic Visualiser)");
   }
 
-  tga::BeatList load(const tga::Recording& rec, int beats_per_bar) const {
+  // The song time of the motion's start: --audio-offset, else a
+  // music-to-dance folder's config.json (start_position, 25 fps), else 0.
+  double offset_of(const std::string& motion) const {
+    if (!std::isnan(audio_offset)) return audio_offset;
+    const std::filesystem::path config = std::filesystem::is_directory(motion) ? std::filesystem::path(motion) / "config.json"
+                                                                               : std::filesystem::path(motion).parent_path() / "config.json";
+    if (!std::filesystem::exists(config)) return 0;
+    const auto j = nlohmann::json::parse(tga::read_file(config.string()), nullptr, false);
+    return j.is_object() && j.contains("start_position") && j["start_position"].is_number() ? j["start_position"].get<double>() / 25.0 : 0;
+  }
+
+  tga::BeatList load(const tga::Recording& rec, int beats_per_bar, const std::string& motion = "") const {
     const double t0 = tga::frame_time(rec, 0), t1 = tga::frame_time(rec, rec.frames() - 1);
     tga::BeatList beats;
     if (!file.empty()) {
       beats = tga::read_beat_file(file, std::isnan(downbeat) ? std::nullopt : std::optional<double>(downbeat));
+    } else if (!audio.empty()) {
+      const double offset = offset_of(motion);
+      tga::AudioBeats ab = tga::track_beats_from_audio(audio, std::isnan(downbeat) ? NAN : downbeat + offset);
+      std::printf("beats: %zu tracked in %s: %.2f BPM, confidence %.2f; the motion starts %.2f s into the song\n", ab.beats.times.size(),
+                  audio.c_str(), ab.bpm, ab.confidence, offset);
+      // On the motion's clock, only the beats inside it.
+      beats.source = audio;
+      beats.notes = ab.beats.notes;
+      // The downbeat: the first beat inside the motion in the same bar
+      // position as the song's.
+      int first = -1;
+      for (size_t i = 0; i < ab.beats.times.size(); ++i) {
+        const double t = ab.beats.times[i] - offset;
+        if (t < t0 || t > t1) continue;
+        const int from = static_cast<int>(i) - ab.beats.downbeat;
+        if (first < 0 && ((from % beats_per_bar) + beats_per_bar) % beats_per_bar == 0) first = static_cast<int>(beats.times.size());
+        beats.times.push_back(t);
+      }
+      beats.downbeat = std::max(first, 0);
     } else if (bpm > 0) {
       if (std::isnan(downbeat)) throw CLI::ValidationError("--bpm", "needs --downbeat T");
       beats = tga::constant_tempo_beats(bpm, downbeat, t1);
@@ -44,7 +81,7 @@ struct BeatInput {
       beats = est.beats;
       if (!std::isnan(downbeat)) beats = tga::parse_beat_file(tga::format_beat_file(beats, beats_per_bar), beats.source, downbeat);
     } else {
-      throw CLI::ValidationError("beats", "give --beats FILE, --bpm X --downbeat T, or --estimate-beats");
+      throw CLI::ValidationError("beats", "give --beats FILE, --audio SONG, --bpm X --downbeat T, or --estimate-beats");
     }
     tga::validate_beats(beats, beats_per_bar, t0, t1);
     for (const auto& n : beats.notes) std::printf("beats: %s\n", n.c_str());

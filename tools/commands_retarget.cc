@@ -57,7 +57,8 @@ void add_retarget_commands(CLI::App& app, Action& action) {
   cmd->add_option("--robot", q->robot, "Robot MJCF (e.g. models/ginga_mini/ginga_mini.xml)")->check(CLI::ExistingFile);
   cmd->add_option("--map", q->map, "TGA-20 landmark map (default: tga_map.yaml beside the robot)")->check(CLI::ExistingFile);
   auto* b = cmd->add_option("--bpm", q->bpm, "Tempo (default: the model's)")->check(CLI::Range(10.0, 400.0));
-  auto* f = cmd->add_option("--beats", q->beats, "Beat list to dance to")->check(CLI::ExistingFile);
+  auto* f = cmd->add_option("--beats,--audio", q->beats, "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
+                ->check(CLI::ExistingFile);
   b->excludes(f);
   cmd->add_option("--mode", q->mode, "planted: feet flat and fixed, balance kept; follow: feet follow the dance")
       ->capture_default_str()->check(CLI::IsMember({"planted", "follow"}));

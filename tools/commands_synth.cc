@@ -66,7 +66,8 @@ void add_synth_commands(CLI::App& app, Action& action) {
     auto* c = cmd->add_option("--cycles", *cycles, "Length in cycles (bars)")->check(CLI::Range(1, 1000000));
     s->excludes(c);
     auto* b = cmd->add_option("--bpm", *bpm, "Tempo (default: the model's source tempo)")->check(CLI::Range(10.0, 400.0));
-    auto* f = cmd->add_option("--beats", *beats, "Beat list to dance to (a new piece of music)")->check(CLI::ExistingFile);
+    auto* f = cmd->add_option("--beats,--audio", *beats, "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
+                  ->check(CLI::ExistingFile);
     b->excludes(f);
     cmd->add_option("--downbeat", *downbeat, "With --beats: time of a downbeat, if the file has no labels");
     cmd->add_flag("--variability", *variability, "Key-poses drawn inside the spheres (default: fixed, the centroids)");
@@ -78,7 +79,8 @@ void add_synth_commands(CLI::App& app, Action& action) {
         const int B = model.beats_per_bar;
         tga::BeatList target;
         if (!beats->empty()) {
-          target = tga::read_beat_file(*beats, std::isnan(*downbeat) ? std::nullopt : std::optional<double>(*downbeat));
+          target = tga::is_audio_file(*beats) ? tga::track_beats_from_audio(*beats, *downbeat).beats
+                                              : tga::read_beat_file(*beats, std::isnan(*downbeat) ? std::nullopt : std::optional<double>(*downbeat));
           const int have = tga::make_metric_grid(target, B, 1).cycles;
           int want = *cycles > 0 ? *cycles : have;
           if (*seconds > 0) {
@@ -137,7 +139,7 @@ void add_synth_commands(CLI::App& app, Action& action) {
       action = [=] {
         const auto cap = tga::import_motion(*captured, in->options(100)).tga20;
         const auto syn = tga::import_motion(*synth, in->options(100)).tga20;
-        const tga::BeatList beats = bi->load(cap, *bar);
+        const tga::BeatList beats = bi->load(cap, *bar, *captured);
         const double t0 = std::max(tga::frame_time(cap, 0), tga::frame_time(syn, 0));
         const double t1 = std::min(tga::frame_time(cap, cap.frames() - 1), tga::frame_time(syn, syn.frames() - 1));
         const int n = static_cast<int>(std::floor((t1 - t0) * 100 + 1e-9)) + 1;
@@ -194,7 +196,7 @@ void add_synth_commands(CLI::App& app, Action& action) {
     cmd->callback([=, &action] {
       action = [=] {
         const auto m = tga::import_motion(*file, in->options(100));
-        const tga::BeatList beats = bi->load(m.tga20, *bar);
+        const tga::BeatList beats = bi->load(m.tga20, *bar, *file);
         tga::ExperimentSpec s = *spec;
         if (s.style.empty()) s.style = fs::path(*file).stem().string();
         return run_experiment_command(m.tga20, beats, *bar, s, *dir);
