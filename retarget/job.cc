@@ -31,6 +31,8 @@ Job load_job(const std::string& path) {
   get(dance, "recording", j.recording, "dance.recording");
   get(dance, "beats", j.beats, "dance.beats");
   get(dance, "bpm", j.bpm, "dance.bpm");
+  get(dance, "beats_per_bar", j.beats_per_bar, "dance.beats_per_bar");
+  if (j.beats_per_bar < 1 || j.beats_per_bar > 32) throw tga::InputError(path, tga::yaml_line(dance["beats_per_bar"]), "field 'dance.beats_per_bar': expected 1-32");
   get(dance, "seconds", j.seconds, "dance.seconds");
   get(dance, "resolution", j.resolution, "dance.resolution");
   get(dance, "variability", j.variability, "dance.variability");

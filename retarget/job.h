@@ -18,6 +18,7 @@ struct Job {
   std::string reference;  // "samba" | "charleston"
   std::string model, recording, beats;
   double bpm = 0;         // 0: the dance's own tempo
+  int beats_per_bar = 4;  // a recording's meter (with its beats or song)
   double seconds = 15;
   int resolution = 4;
   bool variability = false;

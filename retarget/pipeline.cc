@@ -123,6 +123,20 @@ RetargetRequest request_of_job(const Job& job) {
                                              "reference " + job.reference);
     q.model_data = tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, job.resolution), job.reference);
     q.model = "reference " + job.reference + " (job " + job.path + ")";
+  } else if (!job.recording.empty() && !job.beats.empty()) {
+    // A recording with its music (a beat file, or the song itself): analysed
+    // here, then danced to the same beats.
+    const tga::Recording rec = tga::import_motion(job.recording, tga::ImportOptions{}).tga20;
+    const double t0 = tga::frame_time(rec, 0), t1 = tga::frame_time(rec, rec.frames() - 1);
+    const tga::BeatList beats =
+        tga::is_audio_file(job.beats)
+            ? tga::beats_on_motion_clock(tga::track_beats_from_audio(job.beats, NAN, job.beats_per_bar).beats, tga::music_to_dance_song_offset(job.recording),
+                                         t0, t1, job.beats_per_bar)
+            : tga::read_beat_file(job.beats, std::nullopt);
+    tga::validate_beats(beats, job.beats_per_bar, t0, t1);
+    q.model_data = tga::analyse_tga(rec, tga::make_metric_grid(beats, job.beats_per_bar, job.resolution), std::filesystem::path(job.recording).stem().string());
+    q.model = job.recording + " (job " + job.path + ")";
+    q.beats.clear();  // the model's own tempo, q.seconds long
   } else {
     q.model = job.model.empty() ? job.recording : job.model;
   }

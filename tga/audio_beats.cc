@@ -31,43 +31,9 @@ void capture_log(sint_t level, const char_t* message, void* data) {
   }
 }
 
-// aubio's tracker switches between metrical levels within a song (a rumba
-// at 88 BPM tracked at 176 for a while). Keep one level: the beat period
-// whose intervals cover most of the song's time (its mean interval is the
-// tempo: single intervals are quantised to the hop, 11.6 ms at 44.1 kHz);
-// drop beats closer than 3/4 of it to the last one kept, fill gaps over
-// 1.5 periods evenly.
-std::vector<double> one_metrical_level(const std::vector<double>& t, double& period) {
-  period = 0;
-  if (t.size() < 3) return t;
-  std::vector<double> iv;
-  for (size_t i = 1; i < t.size(); ++i) iv.push_back(t[i] - t[i - 1]);
-  double best_period = 0, best_cover = -1;
-  for (double p : iv) {
-    double cover = 0;
-    for (double x : iv)
-      if (std::abs(x - p) <= 0.04 * p) cover += x;
-    if (cover > best_cover) best_cover = cover, best_period = p;
-  }
-  double sum = 0;
-  int n = 0;
-  for (double x : iv)
-    if (std::abs(x - best_period) <= 0.04 * best_period) sum += x, ++n;
-  period = sum / n;
-  std::vector<double> kept{t[0]};
-  for (size_t i = 1; i < t.size(); ++i) {
-    const double gap = t[i] - kept.back();
-    if (gap < 0.75 * period) continue;
-    const int missing = static_cast<int>(std::round(gap / period)) - 1;
-    for (int k = 1; k <= missing && gap > 1.5 * period; ++k) kept.push_back(kept.back() + gap / (missing + 1));
-    kept.push_back(t[i]);
-  }
-  return kept;
-}
-
 }  // namespace
 
-AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s) {
+AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s, int beats_per_bar, double min_bpm, double max_bpm) {
   if (!std::filesystem::exists(path)) throw InputError(path, 0, "no such audio file");
   static std::mutex log_lock;  // aubio's log hook is global
   const std::lock_guard<std::mutex> lock(log_lock);
@@ -82,44 +48,60 @@ AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s) {
   }
   AudioBeats out;
   out.samplerate = static_cast<int>(aubio_source_get_samplerate(src.get()));
-  std::unique_ptr<aubio_tempo_t, void (*)(aubio_tempo_t*)> tempo(new_aubio_tempo("default", win, hop, static_cast<uint_t>(out.samplerate)),
-                                                                 del_aubio_tempo);
-  std::unique_ptr<fvec_t, void (*)(fvec_t*)> in(new_fvec(hop), del_fvec), beat(new_fvec(1), del_fvec);
+  // Onset strength: aubio's spectral flux per hop (86 per second at 44.1 kHz).
+  std::unique_ptr<aubio_pvoc_t, void (*)(aubio_pvoc_t*)> pv(new_aubio_pvoc(win, hop), del_aubio_pvoc);
+  std::unique_ptr<aubio_specdesc_t, void (*)(aubio_specdesc_t*)> flux(new_aubio_specdesc("specflux", win), del_aubio_specdesc);
+  std::unique_ptr<fvec_t, void (*)(fvec_t*)> in(new_fvec(hop), del_fvec), desc(new_fvec(1), del_fvec);
+  std::unique_ptr<cvec_t, void (*)(cvec_t*)> spectrum(new_cvec(win), del_cvec);
   aubio_log_reset();
-  if (!tempo) throw InputError(path, 0, "aubio cannot track beats at " + std::to_string(out.samplerate) + " Hz");
+  if (!pv || !flux) throw InputError(path, 0, "aubio cannot analyse audio at " + std::to_string(out.samplerate) + " Hz");
   uint_t read = 0;
   uint64_t total = 0;
   double peak = 0;
-  std::vector<double> times;
+  std::vector<double> strength;
   do {
     aubio_source_do(src.get(), in.get(), &read);
     for (uint_t i = 0; i < read; ++i) peak = std::max(peak, static_cast<double>(std::abs(in->data[i])));
-    aubio_tempo_do(tempo.get(), in.get(), beat.get());
-    if (beat->data[0] != 0) times.push_back(aubio_tempo_get_last_s(tempo.get()));
+    aubio_pvoc_do(pv.get(), in.get(), spectrum.get());
+    aubio_specdesc_do(flux.get(), spectrum.get(), desc.get());
+    strength.push_back(desc->data[0]);
     total += read;
   } while (read == hop);
   out.duration_s = static_cast<double>(total) / out.samplerate;
   if (total == 0) throw InputError(path, 0, "the audio is empty");
   if (peak < 1e-4) throw InputError(path, 0, "the audio is silent (peak " + std::to_string(peak) + "): no beats to track");
-  if (times.size() < 4) throw InputError(path, 0, "no beats found in " + std::to_string(out.duration_s) + " s of audio");
-  double period = 0;
-  times = one_metrical_level(times, period);
-  if (times.size() < 4 || !(period > 0)) throw InputError(path, 0, "no steady beat found in " + std::to_string(out.duration_s) + " s of audio");
-  out.bpm = 60.0 / period;
-  out.confidence = std::clamp(static_cast<double>(aubio_tempo_get_confidence(tempo.get())), 0.0, 1.0);
-  out.beats.times = times;
-  out.beats.source = path;
-  if (std::isnan(downbeat_s)) {
-    out.beats.downbeat = 0;
-    out.beats.notes.push_back("aubio finds no downbeat: the first beat is taken as one (give --downbeat T to choose)");
-  } else {
+  // The analysis window ends at each hop: its onset sits half a window back.
+  const double rate = static_cast<double>(out.samplerate) / hop, start = -0.5 * win / out.samplerate + static_cast<double>(hop) / out.samplerate;
+  const std::vector<double> o = above_local_mean(strength, static_cast<int>(60.0 / min_bpm * rate / 2));
+  BeatEstimate est = beats_from_onset_strength(o, rate, start, beats_per_bar, min_bpm, max_bpm, false, path);
+  out.beats = est.beats;
+  out.bpm = est.bpm;
+  out.confidence = est.confidence;
+  if (!std::isnan(downbeat_s)) {
     size_t best = 0;
-    for (size_t i = 1; i < times.size(); ++i)
-      if (std::abs(times[i] - downbeat_s) < std::abs(times[best] - downbeat_s)) best = i;
+    for (size_t i = 1; i < out.beats.times.size(); ++i)
+      if (std::abs(out.beats.times[i] - downbeat_s) < std::abs(out.beats.times[best] - downbeat_s)) best = i;
     out.beats.downbeat = static_cast<int>(best);
+    out.beats.notes.push_back("downbeat: the beat nearest to " + std::to_string(downbeat_s) + " s (--downbeat)");
   }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
+}
+
+BeatList beats_on_motion_clock(const BeatList& song, double offset, double start_s, double end_s, int beats_per_bar) {
+  BeatList b;
+  b.source = song.source;
+  b.notes = song.notes;
+  int first = -1;
+  for (size_t i = 0; i < song.times.size(); ++i) {
+    const double t = song.times[i] - offset;
+    if (t < start_s || t > end_s) continue;
+    const int from = static_cast<int>(i) - song.downbeat;
+    if (first < 0 && ((from % beats_per_bar) + beats_per_bar) % beats_per_bar == 0) first = static_cast<int>(b.times.size());
+    b.times.push_back(t);
+  }
+  b.downbeat = std::max(first, 0);
+  return b;
 }
 
 double beat_f_measure(const std::vector<double>& ref, const std::vector<double>& est, double tol) {

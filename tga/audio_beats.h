@@ -1,8 +1,9 @@
 // Beats from a song (tga-method.md s.3: a beat source like annotations):
-// aubio's beat tracker on the decoded audio (aubio's sources: libsndfile
-// for wav/flac/ogg/aiff, libav for mp3), as the same BeatList, with tempo
-// and confidence; aubio finds no downbeat, so --downbeat picks it (else
-// the first beat, noted).
+// the audio decoded by aubio's sources (libsndfile for wav/flac/ogg/aiff,
+// libav for mp3), aubio's spectral flux as the onset strength, and the
+// same tracker as beats from motion (tempo comb, dynamic programming,
+// downbeat at the strongest bar position; --downbeat overrides) — aubio's
+// own beat tracker switches metrical levels within a song.
 #pragma once
 #include <cmath>
 #include <string>
@@ -16,15 +17,21 @@ bool is_audio_file(const std::string& path);
 
 struct AudioBeats {
   BeatList beats;
-  double bpm = 0;         // from the dominant beat period (one metrical level)
-  double confidence = 0;  // aubio's, in [0, 1]
+  double bpm = 0;         // least-squares slope of beat time over beat index
+  double confidence = 0;  // the tempo comb's mean autocorrelation, in [0, 1]
   double duration_s = 0;  // of the audio
   int samplerate = 0;
   double wall_s = 0;      // time the tracking took
 };
 
 // Throws InputError for unreadable files, silence, or no beats found.
-AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s = NAN);
+AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s = NAN, int beats_per_bar = 4, double min_bpm = 60,
+                                  double max_bpm = 180);
+
+// A song's beats on a motion's clock: shifted by the song time of the
+// motion's start, only those inside [start_s, end_s], the downbeat the
+// first beat inside in the song's bar position.
+BeatList beats_on_motion_clock(const BeatList& song, double song_offset_s, double start_s, double end_s, int beats_per_bar);
 
 // Beat-tracking F-measure (one-to-one matches within +-tolerance_s), the
 // MIREX measure (70 ms).

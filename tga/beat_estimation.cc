@@ -65,28 +65,26 @@ double acf_at(const std::vector<double>& a, double lag) {
 
 }  // namespace
 
-BeatEstimate estimate_beats_from_motion(const Recording& r, int beats_per_bar, double min_bpm, double max_bpm) {
-  const double rate = r.frame_rate_hz;
-  const int n = r.frames();
+std::vector<double> above_local_mean(const std::vector<double>& s, int half) {
+  const int n = static_cast<int>(s.size());
+  std::vector<double> o(s.size()), cum(s.size() + 1, 0.0);
+  for (size_t i = 0; i < s.size(); ++i) cum[i + 1] = cum[i] + s[i];
+  for (int i = 0; i < n; ++i) {
+    const int a0 = std::max(0, i - half), a1 = std::min(n, i + half + 1);
+    o[static_cast<size_t>(i)] = s[static_cast<size_t>(i)] - (cum[static_cast<size_t>(a1)] - cum[static_cast<size_t>(a0)]) / (a1 - a0);
+  }
+  return o;
+}
+
+BeatEstimate beats_from_onset_strength(const std::vector<double>& o, double rate, double start_s, int beats_per_bar, double min_bpm, double max_bpm,
+                                       bool slow_period_is_two_beats, const std::string& source) {
+  const int n = static_cast<int>(o.size());
   const double shortest = 60.0 / max_bpm * rate, longest = 60.0 / min_bpm * rate;
   if (n < static_cast<int>(4 * longest))
-    throw InputError(r.source.path, 0, "too short to estimate beats: need at least 4 beats at " + std::to_string(min_bpm) + " BPM");
-  std::vector<double> s = body_speed(r);
-  // Onset strength: how far the speed dips below its local mean (over one
-  // slowest beat), so slow swells of activity do not mask the beat.
-  std::vector<double> o(s.size());
-  {
-    const int half = static_cast<int>(longest / 2);
-    std::vector<double> cum(s.size() + 1, 0.0);
-    for (size_t i = 0; i < s.size(); ++i) cum[i + 1] = cum[i] + s[i];
-    for (int i = 0; i < n; ++i) {
-      const int a0 = std::max(0, i - half), a1 = std::min(n, i + half + 1);
-      o[static_cast<size_t>(i)] = (cum[static_cast<size_t>(a1)] - cum[static_cast<size_t>(a0)]) / (a1 - a0) - s[static_cast<size_t>(i)];
-    }
-  }
+    throw InputError(source, 0, "too short to estimate beats: need at least 4 beats at " + std::to_string(min_bpm) + " BPM");
   double energy = 0;
   for (double v : o) energy += v * v;
-  if (energy <= 0) throw InputError(r.source.path, 0, "the body does not move: no beats to estimate");
+  if (energy <= 0) throw InputError(source, 0, "the signal does not move: no beats to estimate");
 
   const int max_lag = std::min(n - 1, static_cast<int>(std::ceil(4 * longest)) + 2);
   std::vector<double> a(static_cast<size_t>(max_lag + 1));
@@ -105,7 +103,7 @@ BeatEstimate estimate_beats_from_motion(const Recording& r, int beats_per_bar, d
   // 95 BPM) is read as two beats when the double tempo is in the range.
   constexpr double kSlowestSingleBeatBpm = 67;
   bool doubled = false;
-  if (60 * rate / best_p < kSlowestSingleBeatBpm && 2 * 60 * rate / best_p <= max_bpm) best_p /= 2, doubled = true;
+  if (slow_period_is_two_beats && 60 * rate / best_p < kSlowestSingleBeatBpm && 2 * 60 * rate / best_p <= max_bpm) best_p /= 2, doubled = true;
 
   // Beats by dynamic programming (Ellis 2007): onset strength at each beat,
   // penalised by the squared log deviation of every interval from the period.
@@ -136,16 +134,16 @@ BeatEstimate estimate_beats_from_motion(const Recording& r, int beats_per_bar, d
 
   BeatEstimate est;
   BeatList& b = est.beats;
-  b.source = "beats estimated from " + r.source.path;
+  b.source = source;
   for (int f : frames) {
-    // Sub-frame position of the dip: parabola through the three samples.
+    // Sub-frame position of the peak: parabola through the three samples.
     double t = f;
     if (f > 0 && f + 1 < n) {
       const double y0 = on[static_cast<size_t>(f - 1)], y1 = on[static_cast<size_t>(f)], y2 = on[static_cast<size_t>(f + 1)];
       const double den = y0 - 2 * y1 + y2;
       if (den < 0) t += std::clamp(0.5 * (y0 - y2) / den, -0.5, 0.5);
     }
-    b.times.push_back(frame_time(r, 0) + t / rate);
+    b.times.push_back(start_s + t / rate);
   }
   // Tempo: least-squares slope of beat time over beat index.
   const double m = static_cast<double>(b.times.size());
@@ -156,7 +154,7 @@ BeatEstimate estimate_beats_from_motion(const Recording& r, int beats_per_bar, d
   est.bpm = 60.0 / ((m * sxy - sx * sy) / (m * sxx - sx * sx));
   est.confidence = std::clamp(best_score / 4, 0.0, 1.0);
 
-  // Downbeat: the bar position whose beats dip deepest on average.
+  // Downbeat: the bar position whose beats are strongest on average.
   double best_acc = -1e300;
   for (int d = 0; d < beats_per_bar && d < static_cast<int>(frames.size()); ++d) {
     double acc = 0;
@@ -166,9 +164,19 @@ BeatEstimate estimate_beats_from_motion(const Recording& r, int beats_per_bar, d
     if (acc / cnt > best_acc) best_acc = acc / cnt, b.downbeat = d;
   }
   char buf[200];
-  std::snprintf(buf, sizeof buf, "tempo %.2f BPM (searched %.0f-%.0f%s), confidence %.2f; downbeat guessed at the deepest dip of the bar",
+  std::snprintf(buf, sizeof buf, "tempo %.2f BPM (searched %.0f-%.0f%s), confidence %.2f; downbeat guessed at the strongest beat of the bar",
                 est.bpm, min_bpm, max_bpm, doubled ? ", motion period read as two beats" : "", est.confidence);
   b.notes.emplace_back(buf);
+  return est;
+}
+
+BeatEstimate estimate_beats_from_motion(const Recording& r, int beats_per_bar, double min_bpm, double max_bpm) {
+  // Onset strength: how far the speed dips below its local mean (over one
+  // slowest beat), so slow swells of activity do not mask the beat.
+  std::vector<double> o = above_local_mean(body_speed(r), static_cast<int>(60.0 / min_bpm * r.frame_rate_hz / 2));
+  for (double& v : o) v = -v;
+  BeatEstimate est = beats_from_onset_strength(o, r.frame_rate_hz, frame_time(r, 0), beats_per_bar, min_bpm, max_bpm, true, r.source.path);
+  est.beats.source = "beats estimated from " + r.source.path;
   return est;
 }
 

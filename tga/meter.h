@@ -44,6 +44,17 @@ struct BeatEstimate {
 BeatEstimate estimate_beats_from_motion(const Recording& tga20, int beats_per_bar, double min_bpm = 60,
                                         double max_bpm = 180);
 
+// The beat tracker under both (motion and audio): tempo from the comb of
+// the onset strength's autocorrelation in [min_bpm, max_bpm], beats by
+// dynamic programming (Ellis 2007), downbeat at the strongest bar position.
+// onset: one value per frame at rate_hz (larger = more of a beat), the
+// first frame at start_s. slow_period_is_two_beats: a period under 67 BPM
+// is read as two beats (dancers' bodies repeat every two beats).
+BeatEstimate beats_from_onset_strength(const std::vector<double>& onset, double rate_hz, double start_s, int beats_per_bar, double min_bpm,
+                                       double max_bpm, bool slow_period_is_two_beats, const std::string& source);
+// s minus its mean over +-half samples (running, linear time).
+std::vector<double> above_local_mean(const std::vector<double>& s, int half);
+
 // Throws InputError (naming the beat's line) for beats that are not finite
 // and increasing, fewer than one bar from the downbeat, or outside
 // [start_s, end_s].

@@ -247,4 +247,14 @@ Recording read_music_to_dance_json(const std::string& given, std::optional<Lengt
   return rec;
 }
 
+double music_to_dance_song_offset(const std::string& motion) {
+  namespace fs = std::filesystem;
+  const fs::path config = fs::is_directory(motion) ? fs::path(motion) / "config.json" : fs::path(motion).parent_path() / "config.json";
+  if (!fs::exists(config)) return 0;
+  const auto j = nlohmann::json::parse(read_file(config.string()), nullptr, false);
+  if (!j.is_object() || !j.contains("start_position") || !j["start_position"].is_number())
+    throw InputError(config.string(), 0, "field 'start_position': expected the music frame (25 fps) where the dance starts");
+  return j["start_position"].get<double>() / 25.0;
+}
+
 }  // namespace tga

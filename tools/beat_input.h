@@ -5,9 +5,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include <filesystem>
-#include <nlohmann/json.hpp>
-
 #include "tga/tga.h"
 
 namespace ginga_cli {
@@ -37,41 +34,17 @@ struct BeatInput {
     cmd->add_option("--beats-out", beats_out, "Write the beats used (e.g. estimated ones, to correct in Sonic Visualiser)");
   }
 
-  // The song time of the motion's start: --audio-offset, else a
-  // music-to-dance folder's config.json (start_position, 25 fps), else 0.
-  double offset_of(const std::string& motion) const {
-    if (!std::isnan(audio_offset)) return audio_offset;
-    const std::filesystem::path config = std::filesystem::is_directory(motion) ? std::filesystem::path(motion) / "config.json"
-                                                                               : std::filesystem::path(motion).parent_path() / "config.json";
-    if (!std::filesystem::exists(config)) return 0;
-    const auto j = nlohmann::json::parse(tga::read_file(config.string()), nullptr, false);
-    return j.is_object() && j.contains("start_position") && j["start_position"].is_number() ? j["start_position"].get<double>() / 25.0 : 0;
-  }
-
   tga::BeatList load(const tga::Recording& rec, int beats_per_bar, const std::string& motion = "") const {
     const double t0 = tga::frame_time(rec, 0), t1 = tga::frame_time(rec, rec.frames() - 1);
     tga::BeatList beats;
     if (!file.empty()) {
       beats = tga::read_beat_file(file, std::isnan(downbeat) ? std::nullopt : std::optional<double>(downbeat));
     } else if (!audio.empty()) {
-      const double offset = offset_of(motion);
-      tga::AudioBeats ab = tga::track_beats_from_audio(audio, std::isnan(downbeat) ? NAN : downbeat + offset);
+      const double offset = std::isnan(audio_offset) ? tga::music_to_dance_song_offset(motion) : audio_offset;
+      const tga::AudioBeats ab = tga::track_beats_from_audio(audio, std::isnan(downbeat) ? NAN : downbeat + offset, beats_per_bar);
       std::printf("beats: %zu tracked in %s: %.2f BPM, confidence %.2f; the motion starts %.2f s into the song\n", ab.beats.times.size(),
                   audio.c_str(), ab.bpm, ab.confidence, offset);
-      // On the motion's clock, only the beats inside it.
-      beats.source = audio;
-      beats.notes = ab.beats.notes;
-      // The downbeat: the first beat inside the motion in the same bar
-      // position as the song's.
-      int first = -1;
-      for (size_t i = 0; i < ab.beats.times.size(); ++i) {
-        const double t = ab.beats.times[i] - offset;
-        if (t < t0 || t > t1) continue;
-        const int from = static_cast<int>(i) - ab.beats.downbeat;
-        if (first < 0 && ((from % beats_per_bar) + beats_per_bar) % beats_per_bar == 0) first = static_cast<int>(beats.times.size());
-        beats.times.push_back(t);
-      }
-      beats.downbeat = std::max(first, 0);
+      beats = tga::beats_on_motion_clock(ab.beats, offset, t0, t1, beats_per_bar);
     } else if (bpm > 0) {
       if (std::isnan(downbeat)) throw CLI::ValidationError("--bpm", "needs --downbeat T");
       beats = tga::constant_tempo_beats(bpm, downbeat, t1);

@@ -182,3 +182,8 @@ file(READ "${WORK}/forced.csv" forced)
 expect("UNVALIDATED" "${forced}")
 file(READ "${WORK}/forced.csv.meta.json" forced_meta)
 expect("\"validated\": false" "${forced_meta}")
+# Beats from audio: an unreadable song is an input error naming the file.
+file(WRITE "${WORK}/song.wav" "not audio")
+run(2 beats "${WORK}/song.wav" -o "${WORK}/song.beats.txt")
+expect("song.wav" "${ERR}")
+expect("cannot read the audio" "${ERR}")
