@@ -43,6 +43,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     so.seed = q.seed;
     keys = tga::synthesize_key_poses(scaled, grid, so);
     beat_times = grid.beat_times;
+    run.file.beats_per_bar = B;
   } else {  // a recording: frame by frame, for comparison with the model
     tga::Recording rec = tga::import_motion(q.model, tga::ImportOptions{}).tga20;
     const int frames = std::min(rec.frames(), static_cast<int>(std::lround(q.seconds * rec.frame_rate_hz)) + 1);

@@ -42,6 +42,7 @@ std::string format_trajectory_json(const TrajectoryFile& t) {
   j["start_s"] = t.trajectory.start_s;
   j["frames"] = t.trajectory.frames;
   j["beat_times"] = t.beat_times;
+  j["beats_per_bar"] = t.beats_per_bar;
   j["key_pose_times"] = t.key_times;
   nlohmann::json res;
   for (int k = 0; k < tga::kTga20JointCount; ++k)

@@ -20,6 +20,7 @@ struct TrajectoryFile {
   bool variability = false;
   std::string model_path;
   std::vector<double> beat_times, key_times;
+  int beats_per_bar = 0;  // 0: not known (beat_times[0] is a downbeat when known)
   std::vector<std::string> scaled;
   std::array<double, tga::kTga20JointCount> residual_mean_mm{}, residual_max_mm{};
   double min_com_margin_mm = 0;

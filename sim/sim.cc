@@ -278,6 +278,7 @@ retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
     t.trajectory.start_s = j["start_s"];
     t.trajectory.frames = j["frames"];
     t.beat_times = j["beat_times"].get<std::vector<double>>();
+    t.beats_per_bar = j.value("beats_per_bar", 0);
     t.key_times = j["key_pose_times"].get<std::vector<double>>();
     auto read_rows = [&](const std::string& key, int width, std::vector<double>& out) {
       const auto& rows = j[key];

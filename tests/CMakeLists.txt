@@ -35,3 +35,10 @@ catch_discover_tests(test_sim PROPERTIES LABELS sim)
 add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -DSRC=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.cmake)
 set_tests_properties(cli PROPERTIES LABELS "cli")
+
+# The viewer: a headless screenshot (xvfb-run), checked by a small PNG reader.
+add_executable(png_check tools/png_check.cc)
+target_link_libraries(png_check PRIVATE PkgConfig::CAIRO)
+add_test(NAME view COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DPNG_CHECK=$<TARGET_FILE:png_check> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view
+         -DSRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_view.cmake)
+set_tests_properties(view PROPERTIES LABELS "view")

@@ -3,7 +3,7 @@ add_library(tga
   skeleton_map.cc import.cc reference_dancer.cc meter.cc beat_estimation.cc analysis.cc model_io.cc spline.cc synthesis.cc evaluation.cc experiment.cc figures.cc audio_beats.cc)
 target_include_directories(tga PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo cairo-svg)
 pkg_check_modules(AUBIO REQUIRED IMPORTED_TARGET GLOBAL aubio)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET GLOBAL sndfile)  # tests write their own audio
 target_link_libraries(tga PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO PkgConfig::AUBIO)

@@ -26,6 +26,7 @@ void add_retarget_commands(CLI::App& app, Action& action);  // retarget
 void add_check_command(CLI::App& app, Action& action);    // check
 void add_sweep_command(CLI::App& app, Action& action);    // sweep
 void add_export_command(CLI::App& app, Action& action);   // export
+void add_view_command(CLI::App& app, Action& action);     // view
 void add_demo_command(CLI::App& app, Action& action);     // demo
 void add_bench_command(CLI::App& app, Action& action);    // bench io, bench analysis
 

@@ -11,6 +11,7 @@ packages=(
   libaubio-dev libsndfile1-dev
   clang libclang-rt-14-dev
   libglfw3-dev libimgui-dev libgl-dev libegl-dev libopengl-dev
+  xvfb mesa-utils libgl1-mesa-dri
 )
 
 missing=()

@@ -20,7 +20,7 @@ function(expect text haystack)
 endfunction()
 
 run(0 --help)
-foreach(cmd version info convert reference demo bench beats analyze synth eval experiment retarget check sweep export)
+foreach(cmd version info convert reference demo bench beats analyze synth eval experiment retarget check sweep export view)
   run(0 ${cmd} --help)
 endforeach()
 run(0 bench io --help)
