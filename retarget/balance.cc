@@ -30,12 +30,6 @@ double lowest_geom_z(const mjModel* m, mjData* d, const double* qpos) {
 
 namespace {
 
-int free_joint_of(const mjModel* m) {
-  for (int j = 0; j < m->njnt; ++j)
-    if (m->jnt_type[j] == mjJNT_FREE) return j;
-  return -1;
-}
-
 // The point of the support polygon shrunk by `margin` nearest to p (p itself
 // when inside): the ZMP's target.
 Eigen::Vector2d clamp_into(const std::vector<Eigen::Vector2d>& hull, double margin, const Eigen::Vector2d& p) {
@@ -202,19 +196,12 @@ void scale_amplitude(const mjModel* m, JointTrajectory& tr, double k) {
   std::vector<double> mean(static_cast<size_t>(nq), 0.0);
   for (int f = 0; f < n; ++f)
     for (int c = 0; c < nq; ++c) mean[static_cast<size_t>(c)] += tr.qpos[static_cast<size_t>(f * nq + c)] / n;
-  std::vector<char> quat(static_cast<size_t>(nq), 0);
-  for (int j = 0; j < m->njnt; ++j) {
-    const int type = m->jnt_type[j];
-    if (type != mjJNT_FREE && type != mjJNT_BALL) continue;
-    const int a = m->jnt_qposadr[j] + (type == mjJNT_FREE ? 3 : 0);
-    mju_normalize4(&mean[static_cast<size_t>(a)]);
-    for (int c = 0; c < 4; ++c) quat[static_cast<size_t>(a + c)] = 1;
-  }
+  const std::vector<int> quats = quaternion_qpos(m);
+  for (int a : quats) mju_normalize4(&mean[static_cast<size_t>(a)]);
   for (int f = 0; f < n; ++f) {
     double* q = &tr.qpos[static_cast<size_t>(f * nq)];
     for (int c = 0; c < nq; ++c) q[c] = mean[static_cast<size_t>(c)] + k * (q[c] - mean[static_cast<size_t>(c)]);
-    for (int c = 0; c < nq; ++c)
-      if (quat[static_cast<size_t>(c)] && (c == 0 || !quat[static_cast<size_t>(c - 1)])) mju_normalize4(q + c);  // nlerp towards the mean
+    for (int a : quats) mju_normalize4(q + a);  // nlerp towards the mean
   }
   fill_derivatives(m, tr);
 }

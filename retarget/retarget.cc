@@ -314,6 +314,18 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
   return out;
 }
 
+Eigen::MatrixXd spline_qpos(const mjModel* m, const std::vector<double>& knots, Eigen::MatrixXd v, const std::vector<double>& times) {
+  const std::vector<int> quats = quaternion_qpos(m);
+  // Keep each next quaternion on the same hemisphere as the last.
+  for (int a : quats)
+    for (int i = 1; i < v.rows(); ++i)
+      if (v.row(i).segment(a, 4).dot(v.row(i - 1).segment(a, 4)) < 0) v.row(i).segment(a, 4) *= -1;
+  Eigen::MatrixXd s = tga::NaturalCubicSpline(knots, v).sample(times);
+  for (int a : quats)
+    for (int f = 0; f < s.rows(); ++f) s.row(f).segment(a, 4).normalize();
+  return s;
+}
+
 JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys, double rate_hz,
                                  double vlimit) {
   JointTrajectory tr;
@@ -325,20 +337,11 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
     t[static_cast<size_t>(i)] = keys[static_cast<size_t>(i)].time;
     for (int c = 0; c < nq; ++c) v(i, c) = keys[static_cast<size_t>(i)].qpos[static_cast<size_t>(c)];
   }
-  // Quaternions: keep each next one on the same hemisphere as the last.
-  for (int j = 0; j < m->njnt; ++j) {
-    const int type = m->jnt_type[j];
-    if (type != mjJNT_FREE && type != mjJNT_BALL) continue;
-    const int a = m->jnt_qposadr[j] + (type == mjJNT_FREE ? 3 : 0);
-    for (int i = 1; i < n; ++i)
-      if (v.row(i).segment(a, 4).dot(v.row(i - 1).segment(a, 4)) < 0) v.row(i).segment(a, 4) *= -1;
-  }
-  const tga::NaturalCubicSpline spline(t, v);
   tr.start_s = t.front();
   tr.frames = static_cast<int>(std::floor((t.back() - t.front()) * rate_hz + 1e-9)) + 1;
   std::vector<double> ts(static_cast<size_t>(tr.frames));
   for (int f = 0; f < tr.frames; ++f) ts[static_cast<size_t>(f)] = t.front() + f / rate_hz;
-  Eigen::MatrixXd s = spline.sample(ts);
+  Eigen::MatrixXd s = spline_qpos(m, t, v, ts);
   // Velocity limits: a hinge too fast is scaled about its mean, keeping its
   // timing (the beat cannot move).
   for (const auto& jt : robot.joints) {
@@ -351,12 +354,6 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
     char buf[160];
     std::snprintf(buf, sizeof buf, "%s: peak %.2f rad/s over the %.2f rad/s limit, amplitude x %.2f", jt.name.c_str(), peak, vlimit, k);
     tr.scaled.emplace_back(buf);
-  }
-  for (int j = 0; j < m->njnt; ++j) {
-    const int type = m->jnt_type[j];
-    if (type != mjJNT_FREE && type != mjJNT_BALL) continue;
-    const int a = m->jnt_qposadr[j] + (type == mjJNT_FREE ? 3 : 0);
-    for (int f = 0; f < tr.frames; ++f) s.row(f).segment(a, 4).normalize();
   }
   tr.qpos.resize(static_cast<size_t>(tr.frames * nq));
   for (int f = 0; f < tr.frames; ++f)
@@ -427,12 +424,8 @@ void fade_in_out(const mjModel* m, JointTrajectory& tr, double seconds) {
       tail = last[static_cast<size_t>(c)] + w * (tail - last[static_cast<size_t>(c)]);
     }
   }
-  for (int j = 0; j < m->njnt; ++j) {  // blended quaternions back to unit length
-    const int type = m->jnt_type[j];
-    if (type != mjJNT_FREE && type != mjJNT_BALL) continue;
-    const int a = m->jnt_qposadr[j] + (type == mjJNT_FREE ? 3 : 0);
+  for (int a : quaternion_qpos(m))  // blended quaternions back to unit length
     for (int i = 0; i < n; ++i) mju_normalize4(&tr.qpos[static_cast<size_t>(i * nq + a)]);
-  }
   fill_derivatives(m, tr);
 }
 

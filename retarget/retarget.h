@@ -92,6 +92,11 @@ struct JointTrajectory {
   std::vector<double> tau_ff;            // frames * nu, actuator order (feedforward_torques); empty if not computed
   std::vector<std::string> scaled;       // joints whose amplitude was scaled to meet velocity limits
 };
+// qpos rows (one per knot) splined per coordinate (natural cubic) and
+// sampled at increasing times: quaternions sign-aligned along the knots
+// first and renormalised after. One row per time.
+Eigen::MatrixXd spline_qpos(const mjModel* m, const std::vector<double>& knots, Eigen::MatrixXd rows, const std::vector<double>& times);
+
 JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys, double rate_hz,
                                  double velocity_limit_rad_s);
 

@@ -28,6 +28,26 @@ ModelPtr load_model(const std::string& path) {
 
 DataPtr make_data(const mjModel* m) { return DataPtr(mj_makeData(m)); }
 
+int free_joint_of(const mjModel* m) {
+  for (int j = 0; j < m->njnt; ++j)
+    if (m->jnt_type[j] == mjJNT_FREE) return j;
+  return -1;
+}
+
+std::vector<int> quaternion_qpos(const mjModel* m) {
+  std::vector<int> out;
+  for (int j = 0; j < m->njnt; ++j)
+    if (m->jnt_type[j] == mjJNT_FREE || m->jnt_type[j] == mjJNT_BALL) out.push_back(m->jnt_qposadr[j] + (m->jnt_type[j] == mjJNT_FREE ? 3 : 0));
+  return out;
+}
+
+double actuator_force_limit(const mjModel* m, int a) {
+  if (m->actuator_forcelimited[a]) return std::max(std::abs(m->actuator_forcerange[2 * a]), std::abs(m->actuator_forcerange[2 * a + 1]));
+  if (m->actuator_ctrllimited[a] && m->actuator_biastype[a] == mjBIAS_NONE)
+    return m->actuator_gear[6 * a] * std::max(std::abs(m->actuator_ctrlrange[2 * a]), std::abs(m->actuator_ctrlrange[2 * a + 1]));
+  return INFINITY;
+}
+
 LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, const mjModel* m) {
   const YAML::Node root = tga::load_yaml(text, src);
   if (!root.IsMap() || !root["landmarks"] || !root["landmarks"].IsMap())

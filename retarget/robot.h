@@ -82,6 +82,14 @@ struct Morphology {
   std::vector<int> actuator_joints;  // per actuator, index into joints
 };
 
+// The free joint (floating base), -1 if none.
+int free_joint_of(const mjModel* m);
+// qpos address of every quaternion (free joints' orientation, ball joints).
+std::vector<int> quaternion_qpos(const mjModel* m);
+// An actuator's force limit: its forcerange, else (a motor) its ctrlrange
+// times the gear; infinite if neither.
+double actuator_force_limit(const mjModel* m, int actuator);
+
 // Throws tga::InputError for joints without limits, or landmarks that do
 // not move with the robot.
 Morphology describe_robot(const mjModel* m, const LandmarkMap& map, const std::string& path);

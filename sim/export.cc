@@ -8,21 +8,14 @@
 #include <cstring>
 #include <sstream>
 
+#include "sim/json_file.h"
 #include "tga/error.h"
 #include "tga/spline.h"
 
 namespace sim {
 
 CheckReportSummary read_check_report(const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(tga::read_file(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw tga::InputError(path, 0, std::string("invalid JSON: ") + e.what());
-  }
-  if (!j.is_object() || j.value("format", "") != "ginga-check-report") throw tga::InputError(path, 0, "not a ginga check report (format: ginga-check-report)");
-  if (j.value("version", 0) != BalanceReport::kSchemaVersion)
-    throw tga::InputError(path, 0, "check report version " + std::to_string(j.value("version", 0)) + " is not supported");
+  const nlohmann::json j = read_versioned_json(path, "ginga-check-report", BalanceReport::kSchemaVersion, "ginga check report");
   CheckReportSummary r;
   r.path = path;
   try {
@@ -82,27 +75,19 @@ HardwareTrajectory resample_for_hardware(const mjModel* m, const retarget::Traje
     knots[static_cast<size_t>(f)] = f / src.rate_hz;
     for (int c = 0; c < nq; ++c) q(f, c) = src.qpos[static_cast<size_t>(f * nq + c)];
   }
-  std::vector<std::pair<int, int>> quats;  // (qpos address, 4)
-  for (int j = 0; j < m->njnt; ++j)
-    if (m->jnt_type[j] == mjJNT_FREE || m->jnt_type[j] == mjJNT_BALL) quats.emplace_back(m->jnt_qposadr[j] + (m->jnt_type[j] == mjJNT_FREE ? 3 : 0), 4);
-  for (const auto& [a, n] : quats)
-    for (int f = 1; f < src.frames; ++f)
-      if (q.row(f).segment(a, n).dot(q.row(f - 1).segment(a, n)) < 0) q.row(f).segment(a, n) *= -1;
   HardwareTrajectory h;
   h.rate_hz = rate_hz;
   h.nq = nq;
   const double duration = knots.back();
   h.frames = static_cast<int>(std::floor(duration * rate_hz + 1e-9)) + 1;
   for (int f = 0; f < h.frames; ++f) h.time.push_back(std::min(duration, f / rate_hz));
-  const Eigen::MatrixXd s = tga::NaturalCubicSpline(knots, q).sample(h.time);
+  const Eigen::MatrixXd s = retarget::spline_qpos(m, knots, q, h.time);
   retarget::JointTrajectory jt;
   jt.rate_hz = rate_hz;
   jt.frames = h.frames;
   jt.qpos.resize(static_cast<size_t>(h.frames * nq));
-  for (int f = 0; f < h.frames; ++f) {
+  for (int f = 0; f < h.frames; ++f)
     for (int c = 0; c < nq; ++c) jt.qpos[static_cast<size_t>(f * nq + c)] = s(f, c);
-    for (const auto& [a, n] : quats) mju_normalize4(&jt.qpos[static_cast<size_t>(f * nq + a)]);
-  }
   retarget::fill_derivatives(m, jt);
   h.qpos = jt.qpos;
   Eigen::MatrixXd tau;
@@ -136,10 +121,7 @@ std::vector<std::string> verify_hardware_limits(const mjModel* m, const Hardware
     const char* jn = mj_id2name(m, mjOBJ_JOINT, j);
     const std::string joint = jn ? jn : h.joint_names[static_cast<size_t>(a)];
     const double vmax = lim.velocity_share * lim.velocity_limit(joint);
-    double tmax = INFINITY;
-    if (m->actuator_forcelimited[a]) tmax = std::max(std::abs(m->actuator_forcerange[2 * a]), std::abs(m->actuator_forcerange[2 * a + 1]));
-    else if (m->actuator_ctrllimited[a] && m->actuator_biastype[a] == mjBIAS_NONE)
-      tmax = m->actuator_gear[6 * a] * std::max(std::abs(m->actuator_ctrlrange[2 * a]), std::abs(m->actuator_ctrlrange[2 * a + 1]));
+    double tmax = retarget::actuator_force_limit(m, a);
     if (lim.torque_limit_nm > 0) tmax = std::min(tmax, lim.torque_limit_nm);
     tmax *= lim.torque_share;
     bool pos = false, vel = false, tq = false;
@@ -229,11 +211,7 @@ std::string zip_of(const std::vector<std::pair<std::string, std::string>>& membe
 
 std::string format_export(const mjModel* m, const HardwareTrajectory& h, ExportFormat format, ExportMetadata& meta, bool vel, bool tau) {
   const int nj = static_cast<int>(h.joint_names.size()), nq = h.nq;
-  const int root_q = [&] {
-    for (int j = 0; j < m->njnt; ++j)
-      if (m->jnt_type[j] == mjJNT_FREE) return m->jnt_qposadr[j];
-    return -1;
-  }();
+  const int fj = retarget::free_joint_of(m), root_q = fj >= 0 ? m->jnt_qposadr[fj] : -1;
   std::string out;
   switch (format) {
     case ExportFormat::ginga_csv: {

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "retarget/balance.h"
+#include "sim/json_file.h"
 #include "tga/error.h"
 
 namespace sim {
@@ -255,15 +256,7 @@ std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char
 }
 
 retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(tga::read_file(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw tga::InputError(path, 0, std::string("invalid JSON: ") + e.what());
-  }
-  if (!j.is_object() || j.value("format", "") != "ginga-trajectory") throw tga::InputError(path, 0, "not a ginga trajectory (format: ginga-trajectory)");
-  if (j.value("version", 0) != retarget::TrajectoryFile::kSchemaVersion)
-    throw tga::InputError(path, 0, "trajectory version " + std::to_string(j.value("version", 0)) + " is not supported");
+  const nlohmann::json j = read_versioned_json(path, "ginga-trajectory", retarget::TrajectoryFile::kSchemaVersion, "ginga trajectory");
   retarget::TrajectoryFile t;
   try {
     t.robot_path = j["robot"]["file"];
@@ -315,9 +308,7 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
   mjData* d = dp.get();
   const int nq = m->nq, nv = m->nv, nu = m->nu;
   // The floating base: the body of the free joint.
-  int root = -1, root_q = -1;
-  for (int j = 0; j < m->njnt; ++j)
-    if (m->jnt_type[j] == mjJNT_FREE) root = m->jnt_bodyid[j], root_q = m->jnt_qposadr[j];
+  const int fj = retarget::free_joint_of(m), root = fj >= 0 ? m->jnt_bodyid[fj] : -1, root_q = fj >= 0 ? m->jnt_qposadr[fj] : -1;
   // Start on the first pose, the lowest robot geom point on the floor.
   const double lift = root >= 0 ? -retarget::lowest_geom_z(m, d, tr.qpos.data()) : 0;
   mju_copy(d->qpos, tr.qpos.data(), nq);
@@ -330,10 +321,7 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
   const std::vector<PdGain> gains = pd_gains(m, d, foot, control_dt, opt);
   std::vector<double> torque_limit(static_cast<size_t>(nu), INFINITY);
   for (int a = 0; a < nu; ++a) {
-    // The actuator's force limit: forcerange, else (a motor) its ctrlrange times the gear.
-    if (m->actuator_forcelimited[a]) torque_limit[static_cast<size_t>(a)] = std::max(std::abs(m->actuator_forcerange[2 * a]), std::abs(m->actuator_forcerange[2 * a + 1]));
-    else if (m->actuator_ctrllimited[a] && m->actuator_biastype[a] == mjBIAS_NONE)
-      torque_limit[static_cast<size_t>(a)] = m->actuator_gear[6 * a] * std::max(std::abs(m->actuator_ctrlrange[2 * a]), std::abs(m->actuator_ctrlrange[2 * a + 1]));
+    torque_limit[static_cast<size_t>(a)] = retarget::actuator_force_limit(m, a);
     if (opt.hardware && opt.hardware->torque_limit_nm > 0) torque_limit[static_cast<size_t>(a)] = std::min(torque_limit[static_cast<size_t>(a)], opt.hardware->torque_limit_nm);
   }
   const double start_height = root >= 0 ? d->xpos[3 * root + 2] : 0;
@@ -512,9 +500,7 @@ BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& 
   if (tf.nq != m->nq) throw tga::InputError(tf.robot_path, 0, "the scene's robot has nq " + std::to_string(m->nq) + ", the trajectory " + std::to_string(tf.nq));
   DataPtr dp = retarget::make_data(m);
   mjData* d = dp.get();
-  int root_q = -1;
-  for (int j = 0; j < m->njnt; ++j)
-    if (m->jnt_type[j] == mjJNT_FREE) root_q = m->jnt_qposadr[j];
+  const int fj = retarget::free_joint_of(m), root_q = fj >= 0 ? m->jnt_qposadr[fj] : -1;
   const double lift = root_q >= 0 ? -retarget::lowest_geom_z(m, d, tr.qpos.data()) : 0;
   mju_copy(d->qpos, tr.qpos.data(), m->nq);
   if (root_q >= 0) d->qpos[root_q + 2] += lift;

@@ -111,9 +111,7 @@ int run_view(const ViewRequest& q) {
   retarget::DataPtr dp = retarget::make_data(m.get());
   mjData* d = dp.get();
   const double lift = -retarget::lowest_geom_z(m.get(), d, t.trajectory.qpos.data());
-  int root_q = -1, root_body = -1;
-  for (int j = 0; j < m->njnt; ++j)
-    if (m->jnt_type[j] == mjJNT_FREE) root_q = m->jnt_qposadr[j], root_body = m->jnt_bodyid[j];
+  const int fj = retarget::free_joint_of(m.get()), root_q = fj >= 0 ? m->jnt_qposadr[fj] : -1, root_body = fj >= 0 ? m->jnt_bodyid[fj] : -1;
   mj_forward(m.get(), d);  // the first pose (lowest_geom_z set it): the COM height frames the camera
   const double duration = (t.trajectory.frames - 1) / t.trajectory.rate_hz;
 
