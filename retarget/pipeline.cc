@@ -43,6 +43,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     so.seed = q.seed;
     keys = tga::synthesize_key_poses(scaled, grid, so);
     beat_times = grid.beat_times;
+    run.robot_model = scaled;
     run.file.beats_per_bar = B;
   } else {  // a recording: frame by frame, for comparison with the model
     tga::Recording rec = tga::import_motion(q.model, tga::ImportOptions{}).tga20;
@@ -97,6 +98,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   run.key_poses = static_cast<int>(poses.size());
   run.seconds_per_key_pose = solve_s / std::max<size_t>(1, poses.size());
   run.forced = keys.forced;
+  run.keys = std::move(keys);
   return run;
 }
 
@@ -123,6 +125,8 @@ RetargetRequest request_of_job(const Job& job) {
     const auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 100), tga::builtin_skeleton_map("tga20"),
                                              "reference " + job.reference);
     q.model_data = tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, job.resolution), job.reference);
+    q.captured = rec;
+    q.captured_beat_times.assign(dance.beats.times.begin() + dance.beats.downbeat, dance.beats.times.end());
     q.model = "reference " + job.reference + " (job " + job.path + ")";
   } else if (!job.recording.empty() && !job.beats.empty()) {
     // A recording with its music (a beat file, or the song itself): analysed
@@ -136,6 +140,8 @@ RetargetRequest request_of_job(const Job& job) {
             : tga::read_beat_file(job.beats, std::nullopt);
     tga::validate_beats(beats, job.beats_per_bar, t0, t1);
     q.model_data = tga::analyse_tga(rec, tga::make_metric_grid(beats, job.beats_per_bar, job.resolution), std::filesystem::path(job.recording).stem().string());
+    q.captured = rec;
+    q.captured_beat_times.assign(beats.times.begin() + beats.downbeat, beats.times.end());
     q.model = job.recording + " (job " + job.path + ")";
     q.beats.clear();  // the model's own tempo, q.seconds long
   } else {

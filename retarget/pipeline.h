@@ -10,6 +10,7 @@
 #include "retarget/job.h"
 #include "retarget/trajectory_io.h"
 #include "tga/analysis.h"
+#include "tga/synthesis.h"
 
 namespace retarget {
 
@@ -22,10 +23,19 @@ struct RetargetRequest {
   bool zmp_filter = true;  // planted mode: the ZMP filter (off: the ZMP is only measured)
   bool variability = false;
   uint64_t seed = 1;
+  // The recording the model was analysed from, with its beats (a job's
+  // reference dancer or recording): kept to be shown beside the synthesis.
+  std::optional<tga::Recording> captured;
+  std::vector<double> captured_beat_times;
 };
 
 struct RetargetRun {
   TrajectoryFile file;
+  // Synthesis from a model: the model rescaled to the robot's segments and
+  // its key-poses on the beats danced (empty when a recording was
+  // retargeted frame by frame).
+  std::optional<tga::TgaModel> robot_model;
+  tga::KeyPoses keys;
   int key_poses = 0, forced = 0;
   double seconds_per_key_pose = 0;
 };

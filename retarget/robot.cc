@@ -41,6 +41,11 @@ std::vector<int> quaternion_qpos(const mjModel* m) {
   return out;
 }
 
+std::string body_name(const mjModel* m, int b) {
+  const char* n = mj_id2name(m, mjOBJ_BODY, b);
+  return n ? n : "body " + std::to_string(b);
+}
+
 double actuator_force_limit(const mjModel* m, int a) {
   if (m->actuator_forcelimited[a]) return std::max(std::abs(m->actuator_forcerange[2 * a]), std::abs(m->actuator_forcerange[2 * a + 1]));
   if (m->actuator_ctrllimited[a] && m->actuator_biastype[a] == mjBIAS_NONE)

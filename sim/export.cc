@@ -250,7 +250,7 @@ std::string format_export(const mjModel* m, const HardwareTrajectory& h, ExportF
       retarget::DataPtr d = retarget::make_data(m);
       const int nb = m->nbody - 1;
       meta.body_names.clear();
-      for (int b = 1; b < m->nbody; ++b) meta.body_names.push_back(mj_id2name(m, mjOBJ_BODY, b) ? mj_id2name(m, mjOBJ_BODY, b) : "body" + std::to_string(b));
+      for (int b = 1; b < m->nbody; ++b) meta.body_names.push_back(retarget::body_name(m, b));
       std::vector<double> pos, quat;
       for (int f = 0; f < h.frames; ++f) {
         mju_copy(d->qpos, &h.qpos[static_cast<size_t>(f * nq)], nq);

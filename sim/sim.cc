@@ -9,12 +9,14 @@
 
 #include "retarget/balance.h"
 #include "sim/json_file.h"
+#include "sim/tracker.h"
 #include "tga/error.h"
 
 namespace sim {
 
 namespace {
 
+using retarget::body_name;
 using retarget::DataPtr;
 using retarget::ModelPtr;
 
@@ -29,11 +31,6 @@ void fail(Check& c, double t, const std::string& why) {
   c.pass = false;
 }
 
-std::string body_name(const mjModel* m, int b) {
-  const char* n = mj_id2name(m, mjOBJ_BODY, b);
-  return n ? n : "body " + std::to_string(b);
-}
-
 // A duration something lasts without a break, against its limit.
 struct Spell {
   double current = 0, longest = 0, total = 0;
@@ -44,84 +41,13 @@ struct Spell {
   }
 };
 
-// Self-collision seen even where the scene switches it off: a detection
-// copy of the model with every robot geom colliding (excludes and the
-// parent-child filter kept, the floor off), used only when the scene's own
-// contacts would miss a robot pair. Pairs touching in the rest and stand
-// poses are designed overlaps: listed, never failed.
-class SelfCollision {
- public:
-  explicit SelfCollision(const mjModel* m) : m_(m) {
-    bool missing = false;
-    for (int a = 0; a < m->ngeom && !missing; ++a)
-      for (int b = a + 1; b < m->ngeom && !missing; ++b)
-        if (m->geom_bodyid[a] != 0 && m->geom_bodyid[b] != 0 && m->geom_bodyid[a] != m->geom_bodyid[b] &&
-            !((m->geom_contype[a] & m->geom_conaffinity[b]) || (m->geom_contype[b] & m->geom_conaffinity[a])))
-          missing = true;
-    if (missing) {
-      detect_.reset(mj_copyModel(nullptr, m));
-      for (int g = 0; g < m->ngeom; ++g) {
-        const bool robot = m->geom_bodyid[g] != 0;
-        detect_->geom_contype[g] = detect_->geom_conaffinity[g] = robot ? 1 : 0;
-      }
-    }
-    const mjModel* dm = detect_ ? detect_.get() : m;
-    data_ = retarget::make_data(dm);
-    std::vector<std::vector<double>> poses{std::vector<double>(m->qpos0, m->qpos0 + m->nq)};
-    const int stand = mj_name2id(m, mjOBJ_KEY, "stand");
-    if (stand >= 0) poses.emplace_back(m->key_qpos + stand * m->nq, m->key_qpos + (stand + 1) * m->nq);
-    for (const auto& q : poses) {
-      mju_copy(data_->qpos, q.data(), m->nq);
-      mj_kinematics(dm, data_.get());
-      mj_collision(dm, data_.get());
-      for (int c = 0; c < data_->ncon; ++c) {
-        const auto key = pair_of(data_->contact[c]);
-        if (key.first != 0) designed_.insert(key);
-      }
-    }
-  }
-  bool uses_detection_copy() const { return detect_ != nullptr; }
-  // Contacts between robot bodies in the state d (after mj_step or
-  // mj_fwdPosition on the scene).
-  template <class F>
-  void each(const mjData* d, F&& f) {
-    const mjData* src = d;
-    if (detect_) {
-      mju_copy(data_->qpos, d->qpos, m_->nq);
-      mj_kinematics(detect_.get(), data_.get());
-      mj_collision(detect_.get(), data_.get());
-      src = data_.get();
-    }
-    for (int c = 0; c < src->ncon; ++c) {
-      const auto key = pair_of(src->contact[c]);
-      if (key.first == 0 || designed_.count(key)) continue;
-      f(key, src->contact[c].dist);
-    }
-  }
-  std::string designed_list() const {
-    std::string out;
-    for (const auto& [a, b] : designed_) out += (out.empty() ? "" : ", ") + body_name(m_, a) + "/" + body_name(m_, b);
-    return out;
-  }
-
- private:
-  std::pair<int, int> pair_of(const mjContact& con) const {
-    const int a = m_->geom_bodyid[con.geom1], b = m_->geom_bodyid[con.geom2];
-    return a == 0 || b == 0 ? std::pair{0, 0} : std::pair{std::min(a, b), std::max(a, b)};
-  }
-  const mjModel* m_;
-  ModelPtr detect_;
-  DataPtr data_;
-  std::set<std::pair<int, int>> designed_;
-};
-
-void check_self(const mjModel* m, SelfCollision& sc, const mjData* d, double t, Check& self) {
-  sc.each(d, [&](std::pair<int, int> bodies, double dist) {
-    self.value = std::max(self.value, -dist);
+void check_self(const mjModel* m, const std::vector<SelfCollision::Contact>& contacts, double t, Check& self) {
+  for (const auto& c : contacts) {
+    self.value = std::max(self.value, c.depth_m);
     char buf[64];
-    std::snprintf(buf, sizeof buf, ", penetration %.1f mm", -1000 * dist);
-    fail(self, t, body_name(m, bodies.first) + " and " + body_name(m, bodies.second) + " collide" + buf);
-  });
+    std::snprintf(buf, sizeof buf, ", penetration %.1f mm", 1000 * c.depth_m);
+    fail(self, t, body_name(m, c.body1) + " and " + body_name(m, c.body2) + " collide" + buf);
+  }
 }
 
 void check_limits(const mjModel* m, const mjData* d, double t, const SimOptions& opt, Check& limits) {
@@ -142,32 +68,6 @@ void check_limits(const mjModel* m, const mjData* d, double t, const SimOptions&
       fail(limits, t, std::string(name) + buf);
     }
   }
-}
-
-// Robot geoms whose lowest point is within 5 mm of the lowest one in the
-// start pose: what the robot stands on (its feet), whatever their names.
-std::vector<char> standing_geoms(const mjModel* m, mjData* d) {
-  mj_kinematics(m, d);
-  std::vector<double> bottom(static_cast<size_t>(m->ngeom), INFINITY);
-  double lowest = INFINITY;
-  for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_bodyid[g] == 0) continue;
-    bottom[static_cast<size_t>(g)] = retarget::geom_bottom_z(m, d, g);
-    lowest = std::min(lowest, bottom[static_cast<size_t>(g)]);
-  }
-  std::vector<char> feet(static_cast<size_t>(m->ngeom), 0);
-  for (int g = 0; g < m->ngeom; ++g) feet[static_cast<size_t>(g)] = bottom[static_cast<size_t>(g)] < lowest + 0.005;
-  return feet;
-}
-
-// Signed distance of p to the edge of a convex hull (positive inside);
-// with fewer than three corners, minus the distance to the nearest one;
-// -inf without any.
-double support_margin(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p) {
-  if (hull.size() >= 3) return retarget::polygon_margin(hull, p);
-  double d = INFINITY;
-  for (const auto& q : hull) d = std::min(d, (q - p).norm());
-  return -d;
 }
 
 // The time shift (s) that best aligns the tracked joints with the
@@ -300,41 +200,16 @@ retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
 }
 
 BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
-  const auto& tr = tf.trajectory;
   const CheckThresholds& th = opt.thresholds;
-  if (tf.nq != m->nq || tf.nv != m->nv)
-    throw tga::InputError(tf.robot_path, 0, "the scene's robot has nq " + std::to_string(m->nq) + ", the trajectory " + std::to_string(tf.nq));
-  DataPtr dp = retarget::make_data(m);
-  mjData* d = dp.get();
-  const int nq = m->nq, nv = m->nv, nu = m->nu;
-  // The floating base: the body of the free joint.
-  const int fj = retarget::free_joint_of(m), root = fj >= 0 ? m->jnt_bodyid[fj] : -1, root_q = fj >= 0 ? m->jnt_qposadr[fj] : -1;
-  // Start on the first pose, the lowest robot geom point on the floor.
-  const double lift = root >= 0 ? -retarget::lowest_geom_z(m, d, tr.qpos.data()) : 0;
-  mju_copy(d->qpos, tr.qpos.data(), nq);
-  if (root >= 0) d->qpos[root_q + 2] += lift;
-  mju_zero(d->qvel, nv);
-  mj_forward(m, d);
-  const std::vector<char> foot = standing_geoms(m, d);
-  SelfCollision self_collision(m);
-  const double control_dt = std::max(1, static_cast<int>(std::lround(1.0 / (opt.control_rate_hz * m->opt.timestep)))) * m->opt.timestep;
-  const std::vector<PdGain> gains = pd_gains(m, d, foot, control_dt, opt);
-  std::vector<double> torque_limit(static_cast<size_t>(nu), INFINITY);
-  for (int a = 0; a < nu; ++a) {
-    torque_limit[static_cast<size_t>(a)] = retarget::actuator_force_limit(m, a);
-    if (opt.hardware && opt.hardware->torque_limit_nm > 0) torque_limit[static_cast<size_t>(a)] = std::min(torque_limit[static_cast<size_t>(a)], opt.hardware->torque_limit_nm);
-  }
-  const double start_height = root >= 0 ? d->xpos[3 * root + 2] : 0;
-  const bool feedforward = opt.feedforward && static_cast<int>(tr.tau_ff.size()) == tr.frames * nu;
-  const int steps_per_control = static_cast<int>(std::lround(control_dt / m->opt.timestep));
-  const double total = opt.settle_s + (tr.frames - 1) / tr.rate_hz;
-
+  Tracker tracker(m, tf, opt);
+  const int nu = m->nu;
+  const double dt = tracker.control_dt(), total = tracker.total_s();
   BalanceReport rep;
   rep.thresholds = th;
-  rep.feedforward = feedforward;
-  rep.gains = gains;
-  rep.self_collision_detection_copy = self_collision.uses_detection_copy();
-  rep.designed_overlaps = self_collision.designed_list();
+  rep.feedforward = tracker.feedforward();
+  rep.gains = tracker.gains();
+  rep.self_collision_detection_copy = tracker.self_collision().uses_detection_copy();
+  rep.designed_overlaps = tracker.self_collision().designed_list();
   Check fall{"fall", true, 0, th.min_root_height_share, -1, ""};
   Check feet{"feet", true, 0, th.max_foot_slip_m, -1, ""};
   Check balance{"balance margin", true, INFINITY, th.min_cop_margin_m, -1, ""};
@@ -350,111 +225,62 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
   std::vector<double> sq_err(static_cast<size_t>(nu), 0.0), max_err(static_cast<size_t>(nu), 0.0);
   std::vector<std::vector<double>> ref_q(static_cast<size_t>(nu)), got_q(static_cast<size_t>(nu));
   std::map<int, Eigen::Vector2d> planted;  // foot body -> where it was put down
-  std::vector<Eigen::Vector2d> support;     // this step's sole corners in contact
-  std::map<int, int> foot_contacts;         // foot body -> contacts this step
   int samples = 0;
-  for (double t = 0; t <= total + 1e-9 && health.pass; t += control_dt) {
-    const bool dancing = t >= opt.settle_s;
-    // Reference: held at the first pose while settling.
-    const double tt = std::max(0.0, t - opt.settle_s) * tr.rate_hz;
-    const int f = std::min(static_cast<int>(tt), tr.frames - 1);
-    const double* qref = &tr.qpos[static_cast<size_t>(f * nq)];
-    const double* vref = &tr.qvel[static_cast<size_t>(f * nv)];
-    const double* ff = feedforward ? &tr.tau_ff[static_cast<size_t>(f * nu)] : nullptr;
-    for (int a = 0; a < nu; ++a) {
-      const int j = m->actuator_trnid[2 * a];
-      const int qa = m->jnt_qposadr[j], va = m->jnt_dofadr[j];
-      const double tau_ff = ff ? ff[a] : 0.0;
-      if (m->actuator_gaintype[a] == mjGAIN_FIXED && m->actuator_biastype[a] == mjBIAS_AFFINE) {
-        // Position actuator (MuJoCo's own PD): the feed-forward torque as a
-        // target offset tau / kp, the compliance compensation servos use.
-        d->ctrl[a] = qref[qa] + tau_ff / m->actuator_gainprm[mjNGAIN * a];
-      } else {
-        const PdGain& g = gains[static_cast<size_t>(a)];
-        double u = tau_ff + g.kp * (qref[qa] - d->qpos[qa]) + g.kd * ((dancing ? vref[va] : 0) - d->qvel[va]);
-        if (m->actuator_ctrllimited[a]) u = std::clamp(u, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
-        d->ctrl[a] = u;
-      }
-      if (dancing) {
-        const double e = std::abs(qref[qa] - d->qpos[qa]);
-        sq_err[static_cast<size_t>(a)] += e * e;
-        max_err[static_cast<size_t>(a)] = std::max(max_err[static_cast<size_t>(a)], e);
-        ref_q[static_cast<size_t>(a)].push_back(qref[qa]);
-        got_q[static_cast<size_t>(a)].push_back(d->qpos[qa]);
-      }
+  const mjData* d = tracker.data();
+  while (!tracker.finished()) {
+    const ControlStep& s = tracker.step();
+    const double t = s.t;
+    for (int a = 0; a < nu && s.dancing; ++a) {
+      const size_t i = static_cast<size_t>(a);
+      const double e = std::abs(s.q_ref[i] - s.q[i]);
+      sq_err[i] += e * e;
+      max_err[i] = std::max(max_err[i], e);
+      ref_q[i].push_back(s.q_ref[i]);
+      got_q[i].push_back(s.q[i]);
     }
-    samples += dancing;
-    for (int s = 0; s < steps_per_control; ++s) mj_step(m, d);
-    // Numerical health first: nothing else is meaningful after a NaN.
-    if (!finite(d->qpos, nq) || !finite(d->qvel, nv) || d->warning[mjWARN_BADQACC].number > 0 || d->warning[mjWARN_BADQPOS].number > 0 ||
-        d->warning[mjWARN_BADQVEL].number > 0 || d->warning[mjWARN_BADCTRL].number > 0) {
+    samples += s.dancing;
+    if (!s.healthy) {
       fail(health, t, "non-finite state or MuJoCo warning (bad qpos/qvel/qacc/ctrl): the run stops here");
       break;
     }
-    if (root >= 0) {
-      const double share = d->xpos[3 * root + 2] / start_height;
-      min_height_share = std::min(min_height_share, share);
-      if (share < th.min_root_height_share) fail(fall, t, "the pelvis dropped to " + std::to_string(share) + " of its height");
-      const double tilt = std::acos(std::clamp(d->xmat[9 * root + 8], -1.0, 1.0));
-      if (tilt > th.max_torso_tilt_rad) fail(fall, t, "the pelvis tilted " + std::to_string(tilt) + " rad");
+    if (tracker.root_body() >= 0) {
+      min_height_share = std::min(min_height_share, s.root_height_share);
+      if (s.root_height_share < th.min_root_height_share) fail(fall, t, "the pelvis dropped to " + std::to_string(s.root_height_share) + " of its height");
+      if (s.torso_tilt_rad > th.max_torso_tilt_rad) fail(fall, t, "the pelvis tilted " + std::to_string(s.torso_tilt_rad) + " rad");
     }
-    // Floor contacts: the feet's soles in contact make the support polygon,
-    // their normal forces the centre of pressure; anything else on the
-    // floor is a fall.
-    support.clear();
-    foot_contacts.clear();
-    Eigen::Vector2d cop = Eigen::Vector2d::Zero();
-    double normal = 0;
-    for (int c = 0; c < d->ncon; ++c) {
-      const mjContact& con = d->contact[c];
-      const int g = m->geom_bodyid[con.geom1] == 0 ? con.geom2 : con.geom1;
-      if (m->geom_bodyid[con.geom1] != 0 && m->geom_bodyid[con.geom2] != 0) continue;
-      if (!foot[static_cast<size_t>(g)]) {
-        fail(fall, t, "'" + body_name(m, m->geom_bodyid[g]) + "' touched the floor");
-        continue;
-      }
-      retarget::geom_footprint(m, d, g, support);
-      ++foot_contacts[m->geom_bodyid[g]];
-      max_penetration = std::max(max_penetration, -con.dist);
-      double force[6];
-      mj_contactForce(m, d, c, force);
-      cop += force[0] * Eigen::Vector2d(con.pos[0], con.pos[1]);
-      normal += force[0];
-    }
+    // Anything but a foot on the floor is a fall.
+    for (int body : s.floor_bodies) fail(fall, t, "'" + body_name(m, body) + "' touched the floor");
+    max_penetration = std::max(max_penetration, s.max_penetration_m);
     // A foot flat on the floor (3+ contacts) stays where it was put down.
     for (auto it = planted.begin(); it != planted.end();)
-      it = foot_contacts.count(it->first) ? std::next(it) : planted.erase(it);
-    for (const auto& [body, n] : foot_contacts) {
+      it = s.foot_contacts.count(it->first) ? std::next(it) : planted.erase(it);
+    for (const auto& [body, n] : s.foot_contacts) {
       const Eigen::Vector2d at(d->xpos[3 * body], d->xpos[3 * body + 1]);
       if (n < 3) continue;
-      if (!planted.count(body) || !dancing) planted[body] = at;
+      if (!planted.count(body) || !s.dancing) planted[body] = at;
       const double slip = (at - planted[body]).norm();
       if (slip > max_slip) max_slip = slip;
       if (slip > th.max_foot_slip_m) fail(feet, t, "'" + body_name(m, body) + "' slipped " + std::to_string(1000 * slip) + " mm");
     }
     if (max_penetration > th.max_penetration_m) fail(feet, t, "a foot sank " + std::to_string(1000 * max_penetration) + " mm into the floor");
-    if (root >= 0 && dancing) {
-      const double* com = d->subtree_com + 3 * root;
-      const std::vector<Eigen::Vector2d> hull = retarget::convex_hull(support);
-      const double com_margin = support_margin(hull, Eigen::Vector2d(com[0], com[1]));
-      min_com_margin = std::min(min_com_margin, com_margin);
-      com_outside.add(com_margin < th.min_com_margin_m, control_dt);
+    if (tracker.root_body() >= 0 && s.dancing) {
+      min_com_margin = std::min(min_com_margin, s.com_margin_m);
+      com_outside.add(s.com_margin_m < th.min_com_margin_m, dt);
       if (com_outside.current > th.max_outside_s) fail(balance, t, "the COM projection stayed outside the feet's support polygon");
-      flight.add(normal <= 0, control_dt);
-      if (normal > 0) {
-        const double cop_margin = support_margin(hull, cop / normal);
-        balance.value = std::min(balance.value, cop_margin);
-        tipping.add(cop_margin < th.min_cop_margin_m, control_dt);
+      flight.add(s.normal_force <= 0, dt);
+      if (s.normal_force > 0) {
+        balance.value = std::min(balance.value, s.cop_margin_m);
+        tipping.add(s.cop_margin_m < th.min_cop_margin_m, dt);
         if (tipping.current > th.max_tipping_s) fail(balance, t, "the centre of pressure stayed on the edge of the support polygon: a foot tips");
       }
       if (flight.current > th.max_tipping_s) fail(balance, t, "no foot on the floor");
     }
-    check_self(m, self_collision, d, t, self);
+    check_self(m, s.self_contacts, t, self);
     check_limits(m, d, t, opt, limits);
-    for (int a = 0; a < nu && dancing; ++a) {
-      const double share = std::abs(d->actuator_force[a]) / torque_limit[static_cast<size_t>(a)];
+    for (int a = 0; a < nu && s.dancing; ++a) {
+      const double share = s.torque_share[static_cast<size_t>(a)];
       peak_share = std::max(peak_share, share);
-      saturated[static_cast<size_t>(a)].add(share > 0.995, control_dt);
+      saturated[static_cast<size_t>(a)].add(share > 0.995, dt);
       if (saturated[static_cast<size_t>(a)].current > th.max_saturation_s)
         fail(torque, t, std::string(mj_id2name(m, mjOBJ_ACTUATOR, a)) + " held at its torque limit");
     }
@@ -484,7 +310,7 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
   if (tracking.value > th.max_tracking_rms_rad) tracking.pass = false, tracking.first_failure_s = total;
   // Beat sync: how late the robot's key-pose instants come against the
   // reference's, which sit on the beat grid.
-  sync.value = best_lag(ref_q, got_q, control_dt, 2 * th.max_beat_lag_s);
+  sync.value = best_lag(ref_q, got_q, dt, 2 * th.max_beat_lag_s);
   if (std::abs(sync.value) > th.max_beat_lag_s) {
     sync.pass = false, sync.first_failure_s = total;
     sync.detail = "the robot's key-poses come " + std::to_string(static_cast<int>(std::lround(1000 * sync.value))) + " ms off the beat";
@@ -506,6 +332,7 @@ BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& 
   if (root_q >= 0) d->qpos[root_q + 2] += lift;
   const std::vector<char> foot = standing_geoms(m, d);
   SelfCollision self_collision(m);
+  std::vector<SelfCollision::Contact> self_contacts;
   BalanceReport rep;
   rep.thresholds = opt.thresholds;
   rep.self_collision_detection_copy = self_collision.uses_detection_copy();
@@ -530,7 +357,8 @@ BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& 
       if (m->geom_bodyid[con.geom1] != 0 && m->geom_bodyid[con.geom2] != 0) continue;
       if (!foot[static_cast<size_t>(g)]) fail(floor, t, "'" + body_name(m, m->geom_bodyid[g]) + "' touches the floor");
     }
-    check_self(m, self_collision, d, t, self);
+    self_collision.contacts(d, self_contacts);
+    check_self(m, self_contacts, t, self);
     check_limits(m, d, t, opt, limits);
   }
   rep.checks = {floor, self, limits, health};

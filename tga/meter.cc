@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "tga/error.h"
 #include "tga/text_util.h"
@@ -162,6 +163,21 @@ MetricGrid make_metric_grid(const BeatList& beats, int beats_per_bar, int resolu
 double MetricGrid::mean_bpm() const {
   if (beat_times.size() < 2) return 0;
   return 60.0 * static_cast<double>(beat_times.size() - 1) / (beat_times.back() - beat_times.front());
+}
+
+double same_metrical_position(double t, const std::vector<double>& from, const std::vector<double>& to, int beats_per_bar) {
+  if (from.size() < 2 || to.size() < 2 || beats_per_bar < 1) throw std::invalid_argument("same_metrical_position: two beats or more on each side");
+  // Beat position in `from`: the interval holding t (binary search), its phase.
+  const size_t n = from.size();
+  size_t i = static_cast<size_t>(std::upper_bound(from.begin(), from.end(), t) - from.begin());
+  i = std::clamp<size_t>(i, 1, n - 1) - 1;
+  double pos = static_cast<double>(i) + (t - from[i]) / (from[i + 1] - from[i]);
+  const int bars = static_cast<int>(to.size() - 1) / beats_per_bar;
+  const double span = bars > 0 ? bars * beats_per_bar : static_cast<double>(to.size() - 1);
+  pos = std::fmod(pos, span);
+  if (pos < 0) pos += span;
+  const size_t k = std::min(static_cast<size_t>(pos), to.size() - 2);
+  return to[k] + (pos - static_cast<double>(k)) * (to[k + 1] - to[k]);
 }
 
 double frame_time(const Recording& rec, int frame) { return rec.source.start_time_s + frame / rec.frame_rate_hz; }

@@ -80,4 +80,11 @@ MetricGrid make_metric_grid(const BeatList& beats, int beats_per_bar, int resolu
 void positions_at(const Recording& rec, double t, std::vector<Vec3>& out);
 double frame_time(const Recording& rec, int frame);
 
+// The instant at the same metrical position (beat number + phase) on
+// another beat list, both starting on a downbeat: how a captured dance is
+// shown in step with its re-timed synthesis. Before the first or after the
+// last beat of `from`, its nearest interval is extended; past the whole
+// bars of `to`, the position wraps by them. Both need 2+ beats.
+double same_metrical_position(double t, const std::vector<double>& from, const std::vector<double>& to, int beats_per_bar);
+
 }  // namespace tga

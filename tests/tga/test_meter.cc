@@ -102,3 +102,19 @@ TEST_CASE("Positions are interpolated at exact times", "[meter]") {
   CHECK(p[0].isApprox(Vec3(2.5, 2, 1.5)));
   CHECK(frame_time(r, 2) == Approx(2.2));
 }
+
+TEST_CASE("The same metrical position on another beat list", "[meter]") {
+  // 1 beat/s against 2 beats/s from t = 10, two 2-beat bars there.
+  const std::vector<double> from = {0, 1, 2, 3, 4, 5, 6, 7, 8};
+  const std::vector<double> to = {10, 10.5, 11, 11.5, 12};
+  CHECK(same_metrical_position(2.5, from, to, 2) == Approx(11.25));
+  CHECK(same_metrical_position(0, from, to, 2) == Approx(10));
+  // Past the two bars of `to`: wrapped by them (beat 4.5 -> 0.5).
+  CHECK(same_metrical_position(4.5, from, to, 2) == Approx(10.25));
+  // Before the first beat: the first interval extended, then wrapped.
+  CHECK(same_metrical_position(-0.5, from, to, 2) == Approx(11.75));
+  // Uneven beats: the phase inside each interval is kept.
+  const std::vector<double> uneven = {0, 1, 3, 4, 6};
+  CHECK(same_metrical_position(2, uneven, from, 2) == Approx(1.5));
+  CHECK_THROWS(same_metrical_position(1, {0}, to, 2));
+}

@@ -1,0 +1,18 @@
+// The one place where ginga meets API differences between MuJoCo 2.2.2
+// (Debian's) and current 3.x releases.
+#pragma once
+#include <mujoco/mujoco.h>
+
+namespace retarget {
+
+// A connector geom (capsule, line, arrow) from a to b. MuJoCo 3.2 replaced
+// mjv_makeConnector with mjv_connector.
+inline void make_connector(mjvGeom* geom, int type, double width, const double a[3], const double b[3]) {
+#if mjVERSION_HEADER >= 320
+  mjv_connector(geom, type, width, a, b);
+#else
+  mjv_makeConnector(geom, type, width, a[0], a[1], a[2], b[0], b[1], b[2]);
+#endif
+}
+
+}  // namespace retarget

@@ -1,0 +1,218 @@
+#include "sim/tracker.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "retarget/balance.h"
+#include "tga/error.h"
+
+namespace sim {
+
+namespace {
+
+bool finite(const double* x, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(x[i])) return false;
+  return true;
+}
+
+// Signed distance of p to the edge of a convex hull (positive inside);
+// with fewer than three corners, minus the distance to the nearest one;
+// -inf without any.
+double support_margin(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p) {
+  if (hull.size() >= 3) return retarget::polygon_margin(hull, p);
+  double d = INFINITY;
+  for (const auto& q : hull) d = std::min(d, (q - p).norm());
+  return -d;
+}
+
+}  // namespace
+
+SelfCollision::SelfCollision(const mjModel* m) : m_(m) {
+  bool missing = false;
+  for (int a = 0; a < m->ngeom && !missing; ++a)
+    for (int b = a + 1; b < m->ngeom && !missing; ++b)
+      if (m->geom_bodyid[a] != 0 && m->geom_bodyid[b] != 0 && m->geom_bodyid[a] != m->geom_bodyid[b] &&
+          !((m->geom_contype[a] & m->geom_conaffinity[b]) || (m->geom_contype[b] & m->geom_conaffinity[a])))
+        missing = true;
+  if (missing) {
+    detect_.reset(mj_copyModel(nullptr, m));
+    for (int g = 0; g < m->ngeom; ++g) {
+      const bool robot = m->geom_bodyid[g] != 0;
+      detect_->geom_contype[g] = detect_->geom_conaffinity[g] = robot ? 1 : 0;
+    }
+  }
+  const mjModel* dm = detect_ ? detect_.get() : m;
+  data_ = retarget::make_data(dm);
+  std::vector<std::vector<double>> poses{std::vector<double>(m->qpos0, m->qpos0 + m->nq)};
+  const int stand = mj_name2id(m, mjOBJ_KEY, "stand");
+  if (stand >= 0) poses.emplace_back(m->key_qpos + stand * m->nq, m->key_qpos + (stand + 1) * m->nq);
+  for (const auto& q : poses) {
+    mju_copy(data_->qpos, q.data(), m->nq);
+    mj_kinematics(dm, data_.get());
+    mj_collision(dm, data_.get());
+    for (int c = 0; c < data_->ncon; ++c) {
+      const auto key = pair_of(data_->contact[c]);
+      if (key.first != 0) designed_.insert(key);
+    }
+  }
+}
+
+void SelfCollision::contacts(const mjData* d, std::vector<Contact>& out) {
+  out.clear();
+  const mjData* src = d;
+  if (detect_) {
+    mju_copy(data_->qpos, d->qpos, m_->nq);
+    mj_kinematics(detect_.get(), data_.get());
+    mj_collision(detect_.get(), data_.get());
+    src = data_.get();
+  }
+  for (int c = 0; c < src->ncon; ++c) {
+    const auto key = pair_of(src->contact[c]);
+    if (key.first == 0 || designed_.count(key)) continue;
+    out.push_back({key.first, key.second, -src->contact[c].dist});
+  }
+}
+
+std::string SelfCollision::designed_list() const {
+  std::string out;
+  for (const auto& [a, b] : designed_) out += (out.empty() ? "" : ", ") + retarget::body_name(m_, a) + "/" + retarget::body_name(m_, b);
+  return out;
+}
+
+std::pair<int, int> SelfCollision::pair_of(const mjContact& con) const {
+  const int a = m_->geom_bodyid[con.geom1], b = m_->geom_bodyid[con.geom2];
+  return a == 0 || b == 0 ? std::pair{0, 0} : std::pair{std::min(a, b), std::max(a, b)};
+}
+
+std::vector<char> standing_geoms(const mjModel* m, mjData* d) {
+  mj_kinematics(m, d);
+  std::vector<double> bottom(static_cast<size_t>(m->ngeom), INFINITY);
+  double lowest = INFINITY;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] == 0) continue;
+    bottom[static_cast<size_t>(g)] = retarget::geom_bottom_z(m, d, g);
+    lowest = std::min(lowest, bottom[static_cast<size_t>(g)]);
+  }
+  std::vector<char> feet(static_cast<size_t>(m->ngeom), 0);
+  for (int g = 0; g < m->ngeom; ++g) feet[static_cast<size_t>(g)] = bottom[static_cast<size_t>(g)] < lowest + 0.005;
+  return feet;
+}
+
+Tracker::Tracker(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt)
+    : m_(m), tf_(tf), opt_(opt), d_(retarget::make_data(m)), self_(m) {
+  const auto& tr = tf.trajectory;
+  if (tf.nq != m->nq || tf.nv != m->nv)
+    throw tga::InputError(tf.robot_path, 0, "the scene's robot has nq " + std::to_string(m->nq) + ", the trajectory " + std::to_string(tf.nq));
+  if (tr.frames < 1) throw tga::InputError(tf.robot_path, 0, "the trajectory has no frames");
+  mjData* d = d_.get();
+  const int fj = retarget::free_joint_of(m);
+  root_ = fj >= 0 ? m->jnt_bodyid[fj] : -1;
+  root_q_ = fj >= 0 ? m->jnt_qposadr[fj] : -1;
+  const double lift = root_ >= 0 ? -retarget::lowest_geom_z(m, d, tr.qpos.data()) : 0;
+  mju_copy(d->qpos, tr.qpos.data(), m->nq);
+  if (root_ >= 0) d->qpos[root_q_ + 2] += lift;
+  mju_zero(d->qvel, m->nv);
+  mj_forward(m, d);
+  foot_ = standing_geoms(m, d);
+  control_dt_ = std::max(1, static_cast<int>(std::lround(1.0 / (opt.control_rate_hz * m->opt.timestep)))) * m->opt.timestep;
+  steps_per_control_ = static_cast<int>(std::lround(control_dt_ / m->opt.timestep));
+  gains_ = pd_gains(m, d, foot_, control_dt_, opt);
+  torque_limit_.assign(static_cast<size_t>(m->nu), INFINITY);
+  for (int a = 0; a < m->nu; ++a) {
+    torque_limit_[static_cast<size_t>(a)] = retarget::actuator_force_limit(m, a);
+    if (opt.hardware && opt.hardware->torque_limit_nm > 0)
+      torque_limit_[static_cast<size_t>(a)] = std::min(torque_limit_[static_cast<size_t>(a)], opt.hardware->torque_limit_nm);
+  }
+  start_height_ = root_ >= 0 ? d->xpos[3 * root_ + 2] : 0;
+  feedforward_ = opt.feedforward && static_cast<int>(tr.tau_ff.size()) == tr.frames * m->nu;
+  total_s_ = opt.settle_s + (tr.frames - 1) / tr.rate_hz;
+  for (auto* v : {&last_.q_ref, &last_.q, &last_.torque_share}) v->assign(static_cast<size_t>(m->nu), 0.0);
+}
+
+const ControlStep& Tracker::step() {
+  const mjModel* m = m_;
+  mjData* d = d_.get();
+  const auto& tr = tf_.trajectory;
+  const int nq = m->nq, nv = m->nv, nu = m->nu;
+  ControlStep& s = last_;
+  s.t = t_;
+  s.dancing = t_ >= opt_.settle_s;
+  // Reference: held at the first pose while settling.
+  const double tt = std::max(0.0, t_ - opt_.settle_s) * tr.rate_hz;
+  const int f = std::min(static_cast<int>(tt), tr.frames - 1);
+  const double* qref = &tr.qpos[static_cast<size_t>(f * nq)];
+  const double* vref = &tr.qvel[static_cast<size_t>(f * nv)];
+  const double* ff = feedforward_ ? &tr.tau_ff[static_cast<size_t>(f * nu)] : nullptr;
+  s.max_tracking_error_rad = 0;
+  for (int a = 0; a < nu; ++a) {
+    const int j = m->actuator_trnid[2 * a];
+    const int qa = m->jnt_qposadr[j], va = m->jnt_dofadr[j];
+    const double tau_ff = ff ? ff[a] : 0.0;
+    if (m->actuator_gaintype[a] == mjGAIN_FIXED && m->actuator_biastype[a] == mjBIAS_AFFINE) {
+      // Position actuator (MuJoCo's own PD): the feed-forward torque as a
+      // target offset tau / kp, the compliance compensation servos use.
+      d->ctrl[a] = qref[qa] + tau_ff / m->actuator_gainprm[mjNGAIN * a];
+    } else {
+      const PdGain& g = gains_[static_cast<size_t>(a)];
+      double u = tau_ff + g.kp * (qref[qa] - d->qpos[qa]) + g.kd * ((s.dancing ? vref[va] : 0) - d->qvel[va]);
+      if (m->actuator_ctrllimited[a]) u = std::clamp(u, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
+      d->ctrl[a] = u;
+    }
+    s.q_ref[static_cast<size_t>(a)] = qref[qa];
+    s.q[static_cast<size_t>(a)] = d->qpos[qa];
+    s.max_tracking_error_rad = std::max(s.max_tracking_error_rad, std::abs(qref[qa] - d->qpos[qa]));
+  }
+  for (int k = 0; k < steps_per_control_; ++k) mj_step(m, d);
+  t_ += control_dt_;
+  // Numerical health first: nothing else is meaningful after a NaN.
+  s.healthy = finite(d->qpos, nq) && finite(d->qvel, nv) && d->warning[mjWARN_BADQACC].number == 0 && d->warning[mjWARN_BADQPOS].number == 0 &&
+              d->warning[mjWARN_BADQVEL].number == 0 && d->warning[mjWARN_BADCTRL].number == 0;
+  if (!s.healthy) return s;
+  if (root_ >= 0) {
+    s.root_height_share = d->xpos[3 * root_ + 2] / start_height_;
+    s.torso_tilt_rad = std::acos(std::clamp(d->xmat[9 * root_ + 8], -1.0, 1.0));
+  }
+  // Floor contacts: the feet's soles in contact make the support polygon,
+  // their normal forces the centre of pressure.
+  corners_.clear();
+  s.foot_contacts.clear();
+  s.floor_bodies.clear();
+  s.max_penetration_m = 0;
+  Eigen::Vector2d cop = Eigen::Vector2d::Zero();
+  s.normal_force = 0;
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    if (m->geom_bodyid[con.geom1] != 0 && m->geom_bodyid[con.geom2] != 0) continue;
+    const int g = m->geom_bodyid[con.geom1] == 0 ? con.geom2 : con.geom1;
+    if (!foot_[static_cast<size_t>(g)]) {
+      s.floor_bodies.push_back(m->geom_bodyid[g]);
+      continue;
+    }
+    retarget::geom_footprint(m, d, g, corners_);
+    ++s.foot_contacts[m->geom_bodyid[g]];
+    s.max_penetration_m = std::max(s.max_penetration_m, -con.dist);
+    double force[6];
+    mj_contactForce(m, d, c, force);
+    cop += force[0] * Eigen::Vector2d(con.pos[0], con.pos[1]);
+    s.normal_force += force[0];
+  }
+  s.support = retarget::convex_hull(corners_);
+  if (root_ >= 0) {
+    const double* com = d->subtree_com + 3 * root_;
+    s.com = Eigen::Vector2d(com[0], com[1]);
+    s.com_margin_m = support_margin(s.support, s.com);
+  }
+  s.cop = s.normal_force > 0 ? Eigen::Vector2d(cop / s.normal_force) : s.com;
+  s.cop_margin_m = s.normal_force > 0 ? support_margin(s.support, s.cop) : -INFINITY;
+  self_.contacts(d, s.self_contacts);
+  s.peak_torque_share = 0;
+  for (int a = 0; a < nu; ++a) {
+    const double share = std::abs(d->actuator_force[a]) / torque_limit_[static_cast<size_t>(a)];
+    s.torque_share[static_cast<size_t>(a)] = share;
+    s.peak_torque_share = std::max(s.peak_torque_share, share);
+  }
+  return s;
+}
+
+}  // namespace sim

@@ -1,0 +1,131 @@
+// What ginga view and ginga render show: a dance on its robot (kinematic
+// replay or PD tracking in MuJoCo), drawn with mjv/mjr and ginga's
+// overlays (support polygon, centre of pressure, self-collision, TGA
+// spheres and centroid paths, stick figures of the captured and the
+// synthesized dance). Needs a current OpenGL context for DanceRenderer only.
+#pragma once
+#include <array>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "retarget/job.h"
+#include "retarget/pipeline.h"
+#include "sim/tracker.h"
+#include "tga/analysis.h"
+
+namespace ginga_view {
+
+// The dance to show, immutable once built.
+struct DanceShow {
+  std::string title;  // the input file
+  std::string scene_path;
+  std::shared_ptr<const mjModel> scene;
+  retarget::TrajectoryFile trajectory;
+  sim::SimOptions sim_options;  // the job's physics and gains, as ginga check
+  // Synthesis only (empty otherwise): the TGA model on the robot's
+  // segments, and TGA-20 stick figures of the synthesized dance (on the
+  // trajectory's clock) and of the capture it was analysed from (on its own
+  // beats, `captured_beats`).
+  std::optional<tga::TgaModel> robot_model;
+  tga::Recording synthesized, captured;
+  std::vector<double> captured_beats;
+  double captured_scale = 1;  // captured figure scaled to the robot's size
+  // The song whose clock the trajectory's beats are on (empty: none):
+  // trajectory time t is song time song_offset_s + t.
+  std::string song;
+  double song_offset_s = 0;
+  double duration_s() const { return (trajectory.trajectory.frames - 1) / trajectory.trajectory.rate_hz; }
+};
+
+// A job, retargeted here (seconds of work), with its scene (or
+// scene_override); a trajectory file with the scene holding its robot.
+DanceShow show_of_job(const retarget::Job& job, const std::string& scene_override = "");
+DanceShow show_of_trajectory(const std::string& trajectory_path, const std::string& scene_path);
+// A trajectory's beat and the time since it (s), at dance time t; beat -1
+// before the first.
+struct BeatAt {
+  int beat = -1;
+  double since_s = INFINITY;
+  bool downbeat = false;
+};
+BeatAt beat_at(const retarget::TrajectoryFile& trajectory, double t);
+
+enum class PlaybackMode { kinematic, simulation };
+
+// Live readouts (simulation), one sample per displayed frame.
+struct Readouts {
+  static constexpr size_t kSamples = 300;
+  std::deque<float> cop_margin_mm, torque_share, tracking_error_deg;
+  void add(const sim::ControlStep& s);
+};
+
+// The state of the show at a dance time: the reference pose (kinematic) or
+// the PD-tracked robot (simulation, stepped forward from the start; seeking
+// back restarts it).
+class Playback {
+ public:
+  Playback(const DanceShow& show, PlaybackMode mode);
+  void seek(double t);
+  double time_s() const { return t_; }
+  PlaybackMode mode() const { return mode_; }
+  const mjData* data() const { return mode_ == PlaybackMode::simulation ? tracker_->data() : d_.get(); }
+  // Simulation: the last control period (nullptr before the first).
+  const sim::ControlStep* control_step() const { return stepped_ ? &tracker_->step_state() : nullptr; }
+  bool fell() const { return fell_at_s_ >= 0; }
+  double fell_at_s() const { return fell_at_s_; }
+  const std::vector<sim::SelfCollision::Contact>& self_contacts() const { return self_contacts_; }
+  const Readouts& readouts() const { return readouts_; }
+  int root_body() const { return root_body_; }
+
+ private:
+  const DanceShow& show_;
+  PlaybackMode mode_;
+  retarget::DataPtr d_;
+  std::unique_ptr<sim::Tracker> tracker_;
+  std::unique_ptr<sim::SelfCollision> self_;
+  std::vector<sim::SelfCollision::Contact> self_contacts_;
+  Readouts readouts_;
+  double t_ = -1, lift_ = 0, fell_at_s_ = -1;
+  int root_q_ = -1, root_body_ = -1;
+  bool stepped_ = false;
+};
+
+struct Overlays {
+  bool com = true, support = true, cop = true, contact_forces = false, self_collision = true;
+  bool stick_figures = true, spheres = true, centroid_paths = true;
+  std::array<bool, tga::kTga20JointCount> sphere_joints{};  // whose TGA spheres and paths
+  Overlays();  // wrists and ankles
+};
+
+// mjv scene + mjr context for one model (make a new one when the robot
+// changes); a GL context must be current.
+class DanceRenderer {
+ public:
+  explicit DanceRenderer(const mjModel* m, int max_geoms = 6000);
+  ~DanceRenderer();
+  DanceRenderer(const DanceRenderer&) = delete;
+  DanceRenderer& operator=(const DanceRenderer&) = delete;
+  // Frames the camera on the robot (tracking its root), four COM heights away.
+  void frame_camera(const DanceShow& show, const Playback& playback);
+  void render(const DanceShow& show, const Playback& playback, const Overlays& overlays, const mjrRect& viewport, const std::string& status);
+  // RGB, rows top-down.
+  std::vector<unsigned char> read_rgb(const mjrRect& viewport);
+  mjvCamera camera;
+  mjvOption option;
+  mjvScene scene;
+  mjrContext context;
+
+ private:
+  const mjModel* m_;
+};
+
+// The status line burnt into frames: beat indicator, time, mode.
+std::string status_line(const DanceShow& show, const Playback& playback);
+
+// PNG from top-down RGB rows (cairo), written atomically.
+void write_png(const std::string& path, const std::vector<unsigned char>& rgb, int width, int height);
+
+}  // namespace ginga_view
