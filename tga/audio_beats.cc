@@ -33,43 +33,53 @@ void capture_log(sint_t level, const char_t* message, void* data) {
 
 }  // namespace
 
-AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s, int beats_per_bar, double min_bpm, double max_bpm) {
+AudioSamples read_audio(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path, 0, "no such audio file");
   static std::mutex log_lock;  // aubio's log hook is global
   const std::lock_guard<std::mutex> lock(log_lock);
   std::string aubio_error;
   aubio_log_set_function(capture_log, &aubio_error);
-  const auto t0 = std::chrono::steady_clock::now();
-  const uint_t win = 1024, hop = 512;
+  const uint_t hop = 4096;
   std::unique_ptr<aubio_source_t, void (*)(aubio_source_t*)> src(new_aubio_source(path.c_str(), 0, hop), del_aubio_source);
-  if (!src) {
-    aubio_log_reset();
-    throw InputError(path, 0, "cannot read the audio" + (aubio_error.empty() ? std::string() : ": " + aubio_error));
-  }
-  AudioBeats out;
+  aubio_log_reset();
+  if (!src) throw InputError(path, 0, "cannot read the audio" + (aubio_error.empty() ? std::string() : ": " + aubio_error));
+  AudioSamples out;
   out.samplerate = static_cast<int>(aubio_source_get_samplerate(src.get()));
+  std::unique_ptr<fvec_t, void (*)(fvec_t*)> in(new_fvec(hop), del_fvec);
+  uint_t read = 0;
+  do {
+    aubio_source_do(src.get(), in.get(), &read);
+    out.mono.insert(out.mono.end(), in->data, in->data + read);
+  } while (read == hop);
+  if (out.mono.empty()) throw InputError(path, 0, "the audio is empty");
+  return out;
+}
+
+AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s, int beats_per_bar, double min_bpm, double max_bpm) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const AudioSamples audio = read_audio(path);
+  const uint_t win = 1024, hop = 512;
+  AudioBeats out;
+  out.samplerate = audio.samplerate;
+  out.duration_s = audio.duration_s();
   // Onset strength: aubio's spectral flux per hop (86 per second at 44.1 kHz).
   std::unique_ptr<aubio_pvoc_t, void (*)(aubio_pvoc_t*)> pv(new_aubio_pvoc(win, hop), del_aubio_pvoc);
   std::unique_ptr<aubio_specdesc_t, void (*)(aubio_specdesc_t*)> flux(new_aubio_specdesc("specflux", win), del_aubio_specdesc);
   std::unique_ptr<fvec_t, void (*)(fvec_t*)> in(new_fvec(hop), del_fvec), desc(new_fvec(1), del_fvec);
   std::unique_ptr<cvec_t, void (*)(cvec_t*)> spectrum(new_cvec(win), del_cvec);
-  aubio_log_reset();
   if (!pv || !flux) throw InputError(path, 0, "aubio cannot analyse audio at " + std::to_string(out.samplerate) + " Hz");
-  uint_t read = 0;
-  uint64_t total = 0;
   double peak = 0;
+  for (float x : audio.mono) peak = std::max(peak, static_cast<double>(std::abs(x)));
+  if (peak < 1e-4) throw InputError(path, 0, "the audio is silent (peak " + std::to_string(peak) + "): no beats to track");
   std::vector<double> strength;
-  do {
-    aubio_source_do(src.get(), in.get(), &read);
-    for (uint_t i = 0; i < read; ++i) peak = std::max(peak, static_cast<double>(std::abs(in->data[i])));
+  for (size_t at = 0; at < audio.mono.size(); at += hop) {
+    const size_t n = std::min<size_t>(hop, audio.mono.size() - at);
+    std::copy_n(&audio.mono[at], n, in->data);
+    std::fill(in->data + n, in->data + hop, 0.0f);  // the last block zero-padded, as aubio's sources do
     aubio_pvoc_do(pv.get(), in.get(), spectrum.get());
     aubio_specdesc_do(flux.get(), spectrum.get(), desc.get());
     strength.push_back(desc->data[0]);
-    total += read;
-  } while (read == hop);
-  out.duration_s = static_cast<double>(total) / out.samplerate;
-  if (total == 0) throw InputError(path, 0, "the audio is empty");
-  if (peak < 1e-4) throw InputError(path, 0, "the audio is silent (peak " + std::to_string(peak) + "): no beats to track");
+  }
   // The analysis window ends at each hop: its onset sits half a window back.
   const double rate = static_cast<double>(out.samplerate) / hop, start = -0.5 * win / out.samplerate + static_cast<double>(hop) / out.samplerate;
   const std::vector<double> o = above_local_mean(strength, static_cast<int>(60.0 / min_bpm * rate / 2));

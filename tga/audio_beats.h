@@ -7,6 +7,7 @@
 #pragma once
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "tga/meter.h"
 
@@ -23,6 +24,15 @@ struct AudioBeats {
   int samplerate = 0;
   double wall_s = 0;      // time the tracking took
 };
+
+// A whole song decoded to mono at its own sample rate (aubio's sources).
+// Throws InputError for missing, unreadable or empty files.
+struct AudioSamples {
+  std::vector<float> mono;
+  int samplerate = 0;
+  double duration_s() const { return samplerate > 0 ? static_cast<double>(mono.size()) / samplerate : 0; }
+};
+AudioSamples read_audio(const std::string& path);
 
 // Throws InputError for unreadable files, silence, or no beats found.
 AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s = NAN, int beats_per_bar = 4, double min_bpm = 60,

@@ -27,8 +27,14 @@ void add_check_command(CLI::App& app, Action& action);    // check
 void add_sweep_command(CLI::App& app, Action& action);    // sweep
 void add_export_command(CLI::App& app, Action& action);   // export
 void add_view_command(CLI::App& app, Action& action);     // view
+void add_render_command(CLI::App& app, Action& action);   // render
 void add_demo_command(CLI::App& app, Action& action);     // demo
 void add_bench_command(CLI::App& app, Action& action);    // bench io, bench analysis
+
+// The built-in robots' folder: models/ of the source tree (the demo and
+// the viewer run from a checkout); the GINGA_MODELS_DIR environment
+// variable overrides it.
+std::string models_dir();
 
 // Reports shared by several commands.
 void print_import_summary(const tga::ImportedMotion& m, bool show_map);

@@ -115,9 +115,9 @@ int bench_retarget(double seconds) {
   std::printf("bench retarget: reference samba, %.0f s at 100 Hz, one core\n", seconds);
   std::printf("  %-11s %14s %14s %16s %18s\n", "robot", "ms / key-pose", "frames / s", "bare FK+jac / s", "frame = N FK+jac");
   for (const char* name : {"ginga_mini", "ginga_h"}) {
-    const std::string path = std::string(GINGA_MODELS_DIR) + "/" + name + "/" + name + ".xml";
+    const std::string path = models_dir() + "/" + name + "/" + name + ".xml";
     const retarget::ModelPtr m = retarget::load_model(path);
-    const retarget::LandmarkMap map = retarget::load_landmark_map(std::string(GINGA_MODELS_DIR) + "/" + name + "/tga_map.yaml", m.get());
+    const retarget::LandmarkMap map = retarget::load_landmark_map(models_dir() + "/" + name + "/tga_map.yaml", m.get());
     const retarget::Morphology robot = retarget::describe_robot(m.get(), map, path);
     retarget::DataPtr d = retarget::make_data(m.get());
     // Baseline.
@@ -159,7 +159,7 @@ int bench_retarget(double seconds) {
 int bench_check(double seconds, double sweep_seconds, int threads) {
   std::printf("bench check: reference samba, %.0f s, one core\n", seconds);
   std::printf("  %-11s %16s %16s %8s\n", "robot", "check sim s / s", "bare mj_step s/s", "ratio");
-  const std::string scenes = std::string(GINGA_MODELS_DIR) + "/../scenes/";
+  const std::string scenes = models_dir() + "/../scenes/";
   for (const char* name : {"samba_mini", "samba_h"}) {
     retarget::Job job = retarget::load_job(scenes + name + ".yaml");
     job.seconds = seconds;

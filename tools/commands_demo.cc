@@ -8,14 +8,13 @@
 
 namespace ginga_cli {
 
-namespace {
-// The built-in robots ship in models/ of the source tree (the demo runs
-// from a checkout); GINGA_MODELS_DIR overrides it.
-std::string robot_file(const std::string& name) {
+std::string models_dir() {
   const char* env = std::getenv("GINGA_MODELS_DIR");
-  const std::filesystem::path dir = env ? env : GINGA_MODELS_DIR;
-  return (dir / name / (name + ".xml")).string();
+  return env ? env : GINGA_MODELS_DIR;
 }
+
+namespace {
+std::string robot_file(const std::string& name) { return (std::filesystem::path(models_dir()) / name / (name + ".xml")).string(); }
 }  // namespace
 
 void add_demo_command(CLI::App& app, Action& action) {

@@ -1,32 +1,91 @@
 // view: a humanoid dancing in a GLFW window (MuJoCo's mjv/mjr rendering,
-// Dear ImGui panels), kinematic replay of a checked trajectory; and
-// --screenshot for headless renders (under Xvfb).
+// Dear ImGui panels): kinematic replay or PD tracking, live re-synthesis,
+// overlays, readouts; --screenshot for headless renders (under Xvfb).
+// render: every frame offscreen, to PNG files or an MP4 through ffmpeg.
 #include <GLFW/glfw3.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
-#include <cairo.h>
 #include <imgui.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
+#include <random>
 
-#include "retarget/balance.h"
-#include "sim/sweep.h"
 #include "tools/commands.h"
+#include "tools/view/dance_view.h"
+#include "tools/view/song_player.h"
 
 namespace ginga_cli {
 
 namespace {
 
 namespace fs = std::filesystem;
+using ginga_view::DanceRenderer;
+using ginga_view::DanceShow;
+using ginga_view::Playback;
+using ginga_view::PlaybackMode;
 
 struct ViewRequest {
-  std::string input, robot, screenshot;
-  double at_s = 1.0;
+  std::string input, robot, screenshot, audio;
+  double at_s = 1.0, audio_offset = 0;
   int width = 1280, height = 720;
   int frames = 60;  // headless: frames rendered to measure the frame rate
+  bool simulate = false;
+};
+
+struct RenderRequest {
+  std::string input, robot, output, audio;
+  double fps = 30, from_s = 0, to_s = 0, audio_offset = 0;  // to 0: the end
+  int width = 1280, height = 720;
+  bool simulate = false, no_song = false, overwrite = false;
+};
+
+std::string scenes_dir() { return (fs::path(models_dir()) / ".." / "scenes").lexically_normal().string(); }
+
+// The show for an input: a job or TGA model (retargeted here), or a
+// trajectory with the scene holding its robot; --audio names its song.
+DanceShow load_show(const std::string& input, const std::string& robot, const std::string& audio, double audio_offset) {
+  const auto job = ginga_view::job_of_input(input, models_dir(), scenes_dir());
+  DanceShow show;
+  if (job) {
+    std::printf("retargeting %s ...\n", input.c_str());
+    std::fflush(stdout);
+    show = ginga_view::show_of_job(*job, robot);
+  } else {
+    if (robot.empty()) throw CLI::ValidationError("--robot", "give the scene holding the trajectory's robot");
+    show = ginga_view::show_of_trajectory(input, robot);
+  }
+  if (!audio.empty()) show.song = audio, show.song_offset_s = audio_offset;
+  return show;
+}
+
+// A GLFW window with an OpenGL context: hidden for offscreen work.
+struct Window {
+  GLFWwindow* w = nullptr;
+  Window(int width, int height, bool visible, const std::string& title) {
+    if (!glfwInit()) throw tga::InputError("display", 0, "GLFW cannot start: no X server? (headless: xvfb-run -a ginga ...)");
+    glfwWindowHint(GLFW_VISIBLE, visible ? GLFW_TRUE : GLFW_FALSE);
+    w = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
+    if (!w) {
+      glfwTerminate();
+      throw tga::InputError("display", 0, "no OpenGL window could be created (headless: xvfb-run -a ginga ...)");
+    }
+    glfwMakeContextCurrent(w);
+    glfwSwapInterval(visible ? 1 : 0);
+  }
+  ~Window() {
+    glfwDestroyWindow(w);
+    glfwTerminate();
+  }
+  mjrRect viewport() const {
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(w, &fw, &fh);
+    return {0, 0, fw, fh};
+  }
 };
 
 // Mouse as in MuJoCo's simulate: left drag rotates, right drag pans
@@ -35,21 +94,16 @@ struct Mouse {
   bool left = false, right = false, middle = false;
   double x = 0, y = 0;
 };
-
-struct Viewer {
+struct CameraControl {
   const mjModel* m = nullptr;
-  mjData* d = nullptr;
-  mjvCamera cam;
-  mjvOption opt;
-  mjvScene scn;
-  mjrContext con;
+  DanceRenderer* renderer = nullptr;
   Mouse mouse;
 };
-Viewer* g_viewer = nullptr;  // GLFW callbacks carry no user data we can type
+CameraControl g_camera;  // GLFW callbacks carry no user data we can type
 
 void on_button(GLFWwindow* w, int, int, int) {
   if (ImGui::GetIO().WantCaptureMouse) return;
-  Mouse& ms = g_viewer->mouse;
+  Mouse& ms = g_camera.mouse;
   ms.left = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
   ms.right = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
   ms.middle = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
@@ -57,201 +111,424 @@ void on_button(GLFWwindow* w, int, int, int) {
 }
 
 void on_move(GLFWwindow* w, double x, double y) {
-  Mouse& ms = g_viewer->mouse;
+  Mouse& ms = g_camera.mouse;
   const double dx = x - ms.x, dy = y - ms.y;
   ms.x = x, ms.y = y;
   if (!ms.left && !ms.right && !ms.middle) return;
   int width = 1, height = 1;
   glfwGetWindowSize(w, &width, &height);
   const mjtMouse action = ms.right ? mjMOUSE_MOVE_H : ms.left ? mjMOUSE_ROTATE_V : mjMOUSE_ZOOM;
-  mjv_moveCamera(g_viewer->m, action, dx / height, dy / height, &g_viewer->scn, &g_viewer->cam);
+  mjv_moveCamera(g_camera.m, action, dx / height, dy / height, &g_camera.renderer->scene, &g_camera.renderer->camera);
 }
 
 void on_scroll(GLFWwindow*, double, double dy) {
   if (ImGui::GetIO().WantCaptureMouse) return;
-  mjv_moveCamera(g_viewer->m, mjMOUSE_ZOOM, 0, -0.05 * dy, &g_viewer->scn, &g_viewer->cam);
+  mjv_moveCamera(g_camera.m, mjMOUSE_ZOOM, 0, -0.05 * dy, &g_camera.renderer->scene, &g_camera.renderer->camera);
 }
 
-// RGB rows bottom-up (mjr_readPixels) -> PNG through cairo.
-void write_png(const std::string& path, const std::vector<unsigned char>& rgb, int w, int h) {
-  cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
-  unsigned char* px = cairo_image_surface_get_data(s);
-  const int stride = cairo_image_surface_get_stride(s);
-  cairo_surface_flush(s);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const unsigned char* src = &rgb[static_cast<size_t>(((h - 1 - y) * w + x) * 3)];
-      uint32_t* dst = reinterpret_cast<uint32_t*>(px + y * stride) + x;
-      *dst = (uint32_t{src[0]} << 16) | (uint32_t{src[1]} << 8) | src[2];
-    }
-  cairo_surface_mark_dirty(s);
-  const std::string tmp = path + ".tmp.png";
-  const cairo_status_t st = cairo_surface_write_to_png(s, tmp.c_str());
-  cairo_surface_destroy(s);
-  if (st != CAIRO_STATUS_SUCCESS || std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw tga::InputError(path, 0, std::string("cannot write the screenshot: ") + cairo_status_to_string(st));
+// A timeline marked with beats (short ticks) and bars (long ticks); a click
+// or drag seeks. Returns true when the user moved the time.
+bool timeline(const DanceShow& show, double& t) {
+  const float width = ImGui::GetContentRegionAvail().x, height = 28;
+  const ImVec2 p = ImGui::GetCursorScreenPos();
+  ImGui::InvisibleButton("timeline", ImVec2(width, height));
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  dl->AddRectFilled(p, ImVec2(p.x + width, p.y + height), IM_COL32(40, 40, 48, 255));
+  const double duration = show.duration_s(), start = show.trajectory.trajectory.start_s;
+  const int bar = show.trajectory.beats_per_bar;
+  for (size_t i = 0; i < show.trajectory.beat_times.size(); ++i) {
+    const double bt = show.trajectory.beat_times[i] - start;
+    if (bt < 0 || bt > duration) continue;
+    const float x = p.x + static_cast<float>(bt / duration) * width;
+    const bool downbeat = bar > 0 && i % static_cast<size_t>(bar) == 0;
+    dl->AddLine(ImVec2(x, p.y + (downbeat ? 0 : height * 0.55f)), ImVec2(x, p.y + height), downbeat ? IM_COL32(255, 200, 80, 255) : IM_COL32(160, 160, 170, 255));
+  }
+  const float now = p.x + static_cast<float>(t / duration) * width;
+  dl->AddLine(ImVec2(now, p.y), ImVec2(now, p.y + height), IM_COL32(255, 60, 60, 255), 2);
+  if (ImGui::IsItemActive()) {
+    t = std::clamp(static_cast<double>((ImGui::GetIO().MousePos.x - p.x) / width), 0.0, 1.0) * duration;
+    return true;
+  }
+  return false;
 }
+
+void plot(const char* label, const std::deque<float>& values, const char* unit) {
+  std::vector<float> v(values.begin(), values.end());
+  char overlay[64];
+  std::snprintf(overlay, sizeof overlay, "%.1f %s", v.empty() ? 0.0f : v.back(), unit);
+  ImGui::PlotLines(label, v.data(), static_cast<int>(v.size()), 0, overlay, FLT_MAX, FLT_MAX, ImVec2(0, 50));
+}
+
+std::string screenshot_name() {
+  char name[64];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(name, sizeof name, "ginga-%Y%m%d-%H%M%S.png", std::localtime(&now));
+  return name;
+}
+
+// The dance controls of a job: what re-synthesis changes.
+struct DanceControls {
+  retarget::Job job;
+  std::vector<ginga_view::RobotChoice> robots;
+  int style = 0;  // 0: the job's own dance, 1 samba, 2 Charleston
+  int resolution_index = 2;
+  int robot = -1;
+  bool follow = false;
+  float bpm = 0;
+  int seed = 1;
+  explicit DanceControls(const retarget::Job& j) : job(j), robots(ginga_view::builtin_robots(models_dir(), scenes_dir())) {
+    const int res[] = {1, 2, 4, 8};
+    for (int i = 0; i < 4; ++i)
+      if (res[i] == j.resolution) resolution_index = i;
+    for (size_t i = 0; i < robots.size(); ++i)
+      if (fs::weakly_canonical(robots[i].robot) == fs::weakly_canonical(j.robot)) robot = static_cast<int>(i);
+    follow = j.mode == "follow";
+    bpm = static_cast<float>(j.bpm);
+    seed = static_cast<int>(j.seed);
+  }
+  // The panel; true when the dance must be made again.
+  bool panel() {
+    bool changed = false;
+    const char* styles[] = {"the job's own", "samba (reference)", "Charleston (reference)"};
+    changed |= ImGui::Combo("dance", &style, styles, 3);
+    const char* resolutions[] = {"1 (beats)", "2 (half beats)", "4 (quarter beats)", "8 (eighth beats)"};
+    const bool fixed_model = !job.model.empty() && style == 0;  // a model file carries its own resolution
+    if (fixed_model) ImGui::BeginDisabled();
+    changed |= ImGui::Combo("resolution", &resolution_index, resolutions, 4);
+    if (fixed_model) ImGui::EndDisabled();
+    changed |= ImGui::Checkbox("variability", &job.variability);
+    ImGui::SameLine();
+    if (ImGui::Button("re-roll seed")) seed = static_cast<int>(std::random_device{}() % 1000000), changed = true;
+    ImGui::SameLine();
+    ImGui::Text("seed %d", seed);
+    ImGui::SliderFloat("tempo (BPM, 0: own)", &bpm, 0, 200, "%.0f");
+    changed |= ImGui::IsItemDeactivatedAfterEdit();
+    if (!robots.empty()) {
+      std::vector<const char*> names;
+      for (const auto& r : robots) names.push_back(r.name.c_str());
+      changed |= ImGui::Combo("robot", &robot, names.data(), static_cast<int>(names.size()));
+    }
+    changed |= ImGui::Checkbox("feet follow the dancer (off: planted)", &follow);
+    return changed;
+  }
+  retarget::Job edited() const {
+    retarget::Job j = job;
+    if (style > 0) {
+      j.reference = style == 1 ? "samba" : "charleston";
+      j.model.clear(), j.recording.clear(), j.beats.clear();
+    }
+    const int res[] = {1, 2, 4, 8};
+    j.resolution = res[resolution_index];
+    j.bpm = bpm;
+    j.seed = static_cast<uint64_t>(seed);
+    j.mode = follow ? "follow" : "planted";
+    if (robot >= 0) j.robot = robots[static_cast<size_t>(robot)].robot, j.scene = robots[static_cast<size_t>(robot)].scene, j.map.clear();
+    return j;
+  }
+};
 
 int run_view(const ViewRequest& q) {
-  // The dance: a job (retargeted here) or a trajectory with its scene.
-  retarget::TrajectoryFile t;
-  std::string scene = q.robot;
-  const std::string ext = fs::path(q.input).extension().string();
-  if (ext == ".yaml" || ext == ".yml") {
-    const retarget::Job job = retarget::load_job(q.input);
-    if (scene.empty()) scene = job.scene;
-    std::printf("view: retargeting %s ...\n", q.input.c_str());
-    t = retarget_dance(request_of_job(job)).file;
-  } else {
-    if (scene.empty()) throw CLI::ValidationError("--robot", "give the scene holding the robot");
-    t = sim::read_trajectory_json(q.input);
-  }
-  const retarget::ModelPtr m = retarget::load_model(scene);
-  if (m->nq != t.nq) throw tga::InputError(scene, 0, "the scene's robot has nq " + std::to_string(m->nq) + ", the trajectory " + std::to_string(t.nq));
-  retarget::DataPtr dp = retarget::make_data(m.get());
-  mjData* d = dp.get();
-  const double lift = -retarget::lowest_geom_z(m.get(), d, t.trajectory.qpos.data());
-  const int fj = retarget::free_joint_of(m.get()), root_q = fj >= 0 ? m->jnt_qposadr[fj] : -1, root_body = fj >= 0 ? m->jnt_bodyid[fj] : -1;
-  mj_forward(m.get(), d);  // the first pose (lowest_geom_z set it): the COM height frames the camera
-  const double duration = (t.trajectory.frames - 1) / t.trajectory.rate_hz;
-
-  if (!glfwInit()) throw tga::InputError("display", 0, "GLFW cannot start: no X server? (headless: xvfb-run -a ginga view ...)");
+  auto show = std::make_unique<DanceShow>(load_show(q.input, q.robot, q.audio, q.audio_offset));
   const bool headless = !q.screenshot.empty();
-  glfwWindowHint(GLFW_VISIBLE, headless ? GLFW_FALSE : GLFW_TRUE);
-  GLFWwindow* window = glfwCreateWindow(q.width, q.height, ("ginga view: " + q.input).c_str(), nullptr, nullptr);
-  if (!window) {
-    glfwTerminate();
-    throw tga::InputError("display", 0, "no OpenGL window could be created (headless: xvfb-run -a ginga view ...)");
+  Window window(q.width, q.height, !headless, "ginga view: " + q.input);
+  PlaybackMode mode = q.simulate ? PlaybackMode::simulation : PlaybackMode::kinematic;
+  auto playback = std::make_unique<Playback>(*show, mode);
+  auto renderer = std::make_unique<DanceRenderer>(show->scene.get());
+  renderer->frame_camera(*show, *playback);
+  ginga_view::Overlays overlays;
+
+  if (headless) {
+    // Frames rendered at the same instant measure the frame rate.
+    playback->seek(q.at_s);
+    const mjrRect viewport = window.viewport();
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < q.frames; ++i) {
+      renderer->render(*show, *playback, overlays, viewport, ginga_view::status_line(*show, *playback));
+      glfwSwapBuffers(window.w);
+    }
+    const double fps = q.frames / std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ginga_view::write_png(q.screenshot, renderer->read_rgb(viewport), viewport.width, viewport.height);
+    std::printf("view: %dx%d screenshot at t %.2f s (%s) -> %s; %d frames rendered at %.1f frames/s\n", viewport.width, viewport.height, playback->time_s(),
+                mode == PlaybackMode::simulation ? "simulation" : "kinematic", q.screenshot.c_str(), q.frames, fps);
+    return kExitOk;
   }
-  glfwMakeContextCurrent(window);
-  glfwSwapInterval(headless ? 0 : 1);
-  Viewer v;
-  v.m = m.get(), v.d = d;
-  g_viewer = &v;
-  mjv_defaultCamera(&v.cam);
-  mjv_defaultOption(&v.opt);
-  mjv_defaultScene(&v.scn);
-  mjr_defaultContext(&v.con);
-  mjv_makeScene(m.get(), &v.scn, 2000);
-  mjr_makeContext(m.get(), &v.con, mjFONTSCALE_100);
-  v.cam.type = mjCAMERA_TRACKING;
-  v.cam.trackbodyid = std::max(root_body, 0);
-  // Framed on the robot, whatever the floor's size: four COM heights away.
-  v.cam.distance = root_body >= 0 ? 4.0 * (d->subtree_com[3 * root_body + 2] + lift) : 2.0 * m->stat.extent;
-  v.cam.elevation = -15;
-  v.cam.azimuth = 150;
-  glfwSetMouseButtonCallback(window, on_button);
-  glfwSetCursorPosCallback(window, on_move);
-  glfwSetScrollCallback(window, on_scroll);
+
+  g_camera = {show->scene.get(), renderer.get(), {}};
+  glfwSetMouseButtonCallback(window.w, on_button);
+  glfwSetCursorPosCallback(window.w, on_move);
+  glfwSetScrollCallback(window.w, on_scroll);
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
-  ImGui_ImplGlfw_InitForOpenGL(window, true);  // chains the callbacks above
+  ImGui_ImplGlfw_InitForOpenGL(window.w, true);  // chains the callbacks above
   ImGui_ImplOpenGL3_Init("#version 130");
 
-  double time_s = headless ? q.at_s : 0, speed = 1;
-  bool playing = !headless, loop = true, show_com = true, show_contacts = false, show_help = false;
+  const auto job = ginga_view::job_of_input(q.input, models_dir(), scenes_dir());
+  std::optional<DanceControls> controls;
+  if (job) controls.emplace(*job);
+  std::future<DanceShow> remaking;
+  std::string message, remake_error;
+  std::unique_ptr<ginga_view::SongPlayer> song;
+  auto open_song = [&] {
+    song.reset();
+    if (show->song.empty()) return;
+    try {
+      song = std::make_unique<ginga_view::SongPlayer>(show->song, show->song_offset_s);
+      message = song->status();
+    } catch (const std::exception& e) {
+      message = e.what();
+    }
+  };
+  open_song();
+
+  double time_s = 0, speed = 1;
+  bool playing = true, loop = true, show_help = false;
   auto last = std::chrono::steady_clock::now();
-  int rendered = 0;
-  const auto start = std::chrono::steady_clock::now();
-  std::vector<unsigned char> rgb;
-  while (!glfwWindowShouldClose(window)) {
+  while (!glfwWindowShouldClose(window.w)) {
     const auto now = std::chrono::steady_clock::now();
     const double wall_dt = std::chrono::duration<double>(now - last).count();
     last = now;
+    // A re-synthesis finished: swap the show in (a new robot needs a new renderer).
+    if (remaking.valid() && remaking.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+      try {
+        auto made = std::make_unique<DanceShow>(remaking.get());
+        const bool new_robot = made->scene_path != show->scene_path;
+        playback.reset();
+        show = std::move(made);
+        playback = std::make_unique<Playback>(*show, mode);
+        if (new_robot) {
+          renderer = std::make_unique<DanceRenderer>(show->scene.get());
+          renderer->frame_camera(*show, *playback);
+          g_camera = {show->scene.get(), renderer.get(), {}};
+        }
+        time_s = std::min(time_s, show->duration_s());
+        remake_error.clear();
+        open_song();
+      } catch (const std::exception& e) {
+        remake_error = e.what();
+      }
+    }
+    const double duration = show->duration_s();
     if (playing) time_s += wall_dt * speed;
     if (time_s > duration) time_s = loop ? std::fmod(time_s, duration) : duration;
-    // Kinematic replay: the reference pose, standing on the floor.
-    const int f = std::clamp(static_cast<int>(std::lround(time_s * t.trajectory.rate_hz)), 0, t.trajectory.frames - 1);
-    mju_copy(d->qpos, &t.trajectory.qpos[static_cast<size_t>(f * m->nq)], m->nq);
-    if (root_q >= 0) d->qpos[root_q + 2] += lift;
-    mj_forward(m.get(), d);
-    // Beat and bar: the last beat at or before now.
-    int beat = -1;
-    for (size_t i = 0; i < t.beat_times.size(); ++i)
-      if (t.beat_times[i] - t.trajectory.start_s <= time_s) beat = static_cast<int>(i);
-    const double since_beat = beat >= 0 ? time_s - (t.beat_times[static_cast<size_t>(beat)] - t.trajectory.start_s) : 1e9;
+    playback->seek(time_s);
+    if (song) song->sync(time_s, playing && std::abs(speed - 1) < 1e-3);
+    const mjrRect viewport = window.viewport();
+    renderer->render(*show, *playback, overlays, viewport, ginga_view::status_line(*show, *playback));
+    bool take_screenshot = false;
 
-    int fw = 0, fh = 0;
-    glfwGetFramebufferSize(window, &fw, &fh);
-    const mjrRect viewport{0, 0, fw, fh};
-    v.opt.flags[mjVIS_CONTACTPOINT] = show_contacts;
-    v.opt.flags[mjVIS_CONTACTFORCE] = show_contacts;
-    mjv_updateScene(m.get(), d, &v.opt, nullptr, &v.cam, mjCAT_ALL, &v.scn);
-    if (show_com && root_body >= 0 && v.scn.ngeom < v.scn.maxgeom) {
-      // The COM's ground projection: a small red disc on the floor.
-      mjvGeom* g = &v.scn.geoms[v.scn.ngeom++];
-      const double r = 0.04 * (d->subtree_com[3 * root_body + 2]);
-      const double size[3] = {r, r, 0.002};
-      const double pos[3] = {d->subtree_com[3 * root_body], d->subtree_com[3 * root_body + 1], 0.003};
-      const float rgba[4] = {0.9f, 0.1f, 0.1f, 1};
-      mjv_initGeom(g, mjGEOM_CYLINDER, size, pos, nullptr, rgba);
-    }
-    mjr_render(viewport, &v.scn, &v.con);
-    // The beat indicator, burnt into the frame (screenshots too).
-    const bool flash = since_beat < 0.12;
-    const bool downbeat = beat >= 0 && t.beats_per_bar > 0 && beat % t.beats_per_bar == 0;
-    char status[160];
-    std::snprintf(status, sizeof status, "%s  t %.2f / %.2f s  beat %d%s", flash ? (downbeat ? "[ DOWNBEAT ]" : "[ BEAT ]") : "            ", time_s,
-                  duration, beat + 1, playing ? "" : "  (paused)");
-    mjr_overlay(mjFONT_BIG, mjGRID_TOPLEFT, viewport, status, nullptr, &v.con);
-
-    if (headless) {
-      ++rendered;
-      if (rendered >= q.frames) {
-        rgb.resize(static_cast<size_t>(fw * fh * 3));
-        mjr_readPixels(rgb.data(), nullptr, viewport, &v.con);
-        write_png(q.screenshot, rgb, fw, fh);
-        const double fps = rendered / std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        std::printf("view: %dx%d screenshot at t %.2f s -> %s; %d frames rendered at %.1f frames/s\n", fw, fh, time_s, q.screenshot.c_str(), rendered, fps);
-        break;
-      }
-      glfwSwapBuffers(window);
-      continue;
-    }
-    // Panels.
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
+    ImGui::SetNextWindowPos(ImVec2(10, 40), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(420, 0), ImGuiCond_FirstUseEver);
     ImGui::Begin("ginga");
     if (ImGui::Button(playing ? "pause" : "play")) playing = !playing;
     ImGui::SameLine();
-    if (ImGui::Button("<")) time_s = std::max(0.0, time_s - 1 / t.trajectory.rate_hz * 10), playing = false;
+    const double frame = 1 / show->trajectory.trajectory.rate_hz;
+    if (ImGui::Button("<")) time_s = std::max(0.0, time_s - 10 * frame), playing = false;
     ImGui::SameLine();
-    if (ImGui::Button(">")) time_s = std::min(duration, time_s + 1 / t.trajectory.rate_hz * 10), playing = false;
+    if (ImGui::Button(">")) time_s = std::min(duration, time_s + 10 * frame), playing = false;
     ImGui::SameLine();
     ImGui::Checkbox("loop", &loop);
-    float ts = static_cast<float>(time_s), sp = static_cast<float>(speed);
-    if (ImGui::SliderFloat("time (s)", &ts, 0, static_cast<float>(duration))) time_s = ts;
+    ImGui::SameLine();
+    if (ImGui::Button("screenshot")) take_screenshot = true;
+    if (timeline(*show, time_s)) playing = false;
+    float sp = static_cast<float>(speed);
     if (ImGui::SliderFloat("speed", &sp, 0.1f, 2.0f)) speed = sp;
-    ImGui::TextColored(flash ? ImVec4(1, downbeat ? 0.2f : 0.8f, 0.2f, 1) : ImVec4(0.5f, 0.5f, 0.5f, 1), "%s beat %d of %zu",
-                       flash ? (downbeat ? "DOWNBEAT" : "BEAT") : "    ", beat + 1, t.beat_times.size());
-    ImGui::Checkbox("COM ground projection", &show_com);
-    ImGui::Checkbox("contacts and forces", &show_contacts);
+    const ginga_view::BeatAt beat = ginga_view::beat_at(show->trajectory, time_s);
+    const bool flash = beat.since_s < 0.12;
+    ImGui::TextColored(flash ? ImVec4(1, beat.downbeat ? 0.2f : 0.8f, 0.2f, 1) : ImVec4(0.5f, 0.5f, 0.5f, 1), "%s beat %d of %zu",
+                       flash ? (beat.downbeat ? "DOWNBEAT" : "BEAT    ") : "        ", beat.beat + 1, show->trajectory.beat_times.size());
+    int m = mode == PlaybackMode::simulation ? 1 : 0;
+    ImGui::RadioButton("kinematic (reference)", &m, 0);
+    ImGui::SameLine();
+    ImGui::RadioButton("simulation (PD, as ginga check)", &m, 1);
+    if (m != (mode == PlaybackMode::simulation ? 1 : 0)) {
+      mode = m ? PlaybackMode::simulation : PlaybackMode::kinematic;
+      playback = std::make_unique<Playback>(*show, mode);
+    }
+    if (mode == PlaybackMode::simulation) {
+      const auto& r = playback->readouts();
+      plot("CoP margin", r.cop_margin_mm, "mm");
+      plot("peak torque", r.torque_share, "of limit");
+      plot("tracking", r.tracking_error_deg, "deg");
+      if (playback->fell()) ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "fell at %.2f s", playback->fell_at_s());
+    }
+    if (ImGui::CollapsingHeader("overlays")) {
+      ImGui::Checkbox("COM ground projection", &overlays.com);
+      ImGui::SameLine();
+      ImGui::Checkbox("support polygon", &overlays.support);
+      ImGui::Checkbox("centre of pressure", &overlays.cop);
+      ImGui::SameLine();
+      ImGui::Checkbox("contact forces", &overlays.contact_forces);
+      ImGui::Checkbox("self-collision", &overlays.self_collision);
+      ImGui::SameLine();
+      ImGui::Checkbox("stick figures", &overlays.stick_figures);
+      ImGui::Checkbox("TGA spheres", &overlays.spheres);
+      ImGui::SameLine();
+      ImGui::Checkbox("centroid paths", &overlays.centroid_paths);
+      for (int j = 0; j < tga::kTga20JointCount; ++j) {
+        bool on = overlays.sphere_joints[static_cast<size_t>(j)];
+        if (j % 4) ImGui::SameLine();
+        if (ImGui::Checkbox(std::string(tga::tga20_name(j)).c_str(), &on)) overlays.sphere_joints[static_cast<size_t>(j)] = on;
+      }
+    }
+    if (controls && ImGui::CollapsingHeader("dance", ImGuiTreeNodeFlags_DefaultOpen)) {
+      if (controls->panel() && !remaking.valid()) {
+        const retarget::Job edited = controls->edited();
+        remaking = std::async(std::launch::async, [edited] { return ginga_view::show_of_job(edited); });
+      }
+      if (remaking.valid()) ImGui::TextColored(ImVec4(1, 0.8f, 0.2f, 1), "re-synthesizing ...");
+      if (!remake_error.empty()) ImGui::TextWrapped("error: %s", remake_error.c_str());
+    }
     ImGui::Checkbox("help", &show_help);
     if (show_help)
-      ImGui::TextUnformatted("space: play/pause   left/right: step   home: restart\nmouse: left drag rotate, right drag pan, scroll zoom");
-    ImGui::Text("robot %s, %d frames at %.0f Hz, mode %s", t.robot_name.c_str(), t.trajectory.frames, t.trajectory.rate_hz, t.mode.c_str());
+      ImGui::TextUnformatted(
+          "space play/pause   left/right step   home restart\n"
+          "k kinematic / simulation   p screenshot (PNG)\n"
+          "mouse: left drag rotate, right drag pan, scroll zoom");
+    ImGui::Text("robot %s, %d frames at %.0f Hz, %s", show->trajectory.robot_name.c_str(), show->trajectory.trajectory.frames,
+                show->trajectory.trajectory.rate_hz, show->trajectory.mode.c_str());
+    if (!message.empty()) ImGui::TextWrapped("%s", message.c_str());
     ImGui::End();
     if (!ImGui::GetIO().WantCaptureKeyboard) {
       if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space))) playing = !playing;
-      if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow))) time_s = std::min(duration, time_s + 0.02), playing = false;
-      if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) time_s = std::max(0.0, time_s - 0.02), playing = false;
+      if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow))) time_s = std::min(duration, time_s + frame), playing = false;
+      if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) time_s = std::max(0.0, time_s - frame), playing = false;
       if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Home))) time_s = 0;
+      if (ImGui::IsKeyPressed(GLFW_KEY_P)) take_screenshot = true;
+      if (ImGui::IsKeyPressed(GLFW_KEY_K)) {
+        mode = mode == PlaybackMode::simulation ? PlaybackMode::kinematic : PlaybackMode::simulation;
+        playback = std::make_unique<Playback>(*show, mode);
+      }
+    }
+    if (take_screenshot) {
+      // The scene without the panels, as rendered this frame.
+      const std::string name = screenshot_name();
+      try {
+        ginga_view::write_png(name, renderer->read_rgb(viewport), viewport.width, viewport.height);
+        message = "screenshot: " + name;
+      } catch (const std::exception& e) {
+        message = e.what();
+      }
     }
     ImGui::Render();
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-    glfwSwapBuffers(window);
+    glfwSwapBuffers(window.w);
     glfwPollEvents();
   }
+  if (remaking.valid()) remaking.wait();
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext();
-  mjv_freeScene(&v.scn);
-  mjr_freeContext(&v.con);
-  glfwDestroyWindow(window);
-  glfwTerminate();
-  g_viewer = nullptr;
+  renderer.reset();
   return kExitOk;
+}
+
+// A progress bar on stderr: redrawn in place on a terminal, every 10 %
+// in a log.
+void progress(int done, int total, double fps) {
+  static int last_decile = -1;
+  const bool tty = isatty(fileno(stderr));
+  const int decile = 10 * done / std::max(1, total);
+  if (!tty && decile == last_decile && done != total) return;
+  last_decile = decile;
+  const int width = 30, filled = width * done / std::max(1, total);
+  std::fprintf(stderr, "%srender [%s%s] %3d %%  %d/%d frames  %.1f frames/s%s", tty ? "\r" : "", std::string(static_cast<size_t>(filled), '#').c_str(),
+               std::string(static_cast<size_t>(width - filled), ' ').c_str(), 100 * done / std::max(1, total), done, total, fps, tty && done < total ? "" : "\n");
+}
+
+bool is_video(const std::string& path) {
+  const std::string ext = fs::path(path).extension().string();
+  return ext == ".mp4" || ext == ".mkv" || ext == ".mov";
+}
+
+std::string quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+int run_render(const RenderRequest& q) {
+  const bool video = is_video(q.output);
+  if (!q.overwrite && fs::exists(q.output) && (video || !fs::is_empty(q.output)))
+    throw tga::InputError(q.output, 0, "exists (give --overwrite to replace it)");
+  const DanceShow show = load_show(q.input, q.robot, q.audio, q.audio_offset);
+  const double end = q.to_s > 0 ? std::min(q.to_s, show.duration_s()) : show.duration_s();
+  if (q.from_s >= end) throw CLI::ValidationError("--from", "starts after the dance ends (" + std::to_string(show.duration_s()) + " s)");
+  const int frames = static_cast<int>(std::floor((end - q.from_s) * q.fps + 1e-9)) + 1;
+  Window window(q.width, q.height, false, "ginga render");
+  const mjrRect viewport = window.viewport();
+  if (viewport.width != q.width || viewport.height != q.height)
+    throw tga::InputError("display", 0, "the frame is " + std::to_string(viewport.width) + "x" + std::to_string(viewport.height) +
+                                            ", not the size asked: is the X screen smaller? (xvfb-run -a -s '-screen 0 1920x1080x24')");
+  Playback playback(show, q.simulate ? PlaybackMode::simulation : PlaybackMode::kinematic);
+  DanceRenderer renderer(show.scene.get());
+  renderer.frame_camera(show, playback);
+  const ginga_view::Overlays overlays;
+
+  // MP4: raw RGB frames into ffmpeg (H.264), the song muxed from the
+  // dance's start; written to a temporary file renamed at the end.
+  FILE* pipe = nullptr;
+  const std::string tmp = video ? (fs::path(q.output).parent_path() / ("." + fs::path(q.output).filename().string() + ".tmp" + fs::path(q.output).extension().string())).string() : "";
+  const bool with_song = video && !show.song.empty() && !q.no_song;
+  if (video) {
+    std::string cmd = "ffmpeg -y -loglevel error -f rawvideo -pix_fmt rgb24 -s " + std::to_string(q.width) + "x" + std::to_string(q.height) + " -r " +
+                      std::to_string(q.fps) + " -i -";
+    if (with_song) {
+      const double song_start = show.song_offset_s + q.from_s;
+      cmd += song_start >= 0 ? " -ss " + std::to_string(song_start) + " -i " + quoted(show.song)
+                             : " -itsoffset " + std::to_string(-song_start) + " -i " + quoted(show.song);
+      cmd += " -map 0:v -map 1:a -c:a aac -shortest";
+    }
+    cmd += " -c:v libx264 -pix_fmt yuv420p -preset veryfast " + quoted(tmp);
+    pipe = popen(cmd.c_str(), "w");
+    if (!pipe) throw tga::InputError(q.output, 0, "cannot start ffmpeg (install it: tools/install-deps.sh)");
+  } else {
+    fs::create_directories(q.output);
+  }
+  std::printf("render: %d frames %dx%d at %.0f frames/s (%.2f-%.2f s, %s)%s -> %s\n", frames, q.width, q.height, q.fps, q.from_s, end,
+              q.simulate ? "simulation" : "kinematic", with_song ? ", song " + show.song : "", q.output.c_str());
+  const auto start = std::chrono::steady_clock::now();
+  for (int f = 0; f < frames; ++f) {
+    playback.seek(q.from_s + f / q.fps);
+    renderer.render(show, playback, overlays, viewport, ginga_view::status_line(show, playback));
+    const std::vector<unsigned char> rgb = renderer.read_rgb(viewport);
+    if (pipe) {
+      if (std::fwrite(rgb.data(), 1, rgb.size(), pipe) != rgb.size()) {
+        pclose(pipe);
+        std::remove(tmp.c_str());
+        throw tga::InputError(q.output, 0, "ffmpeg stopped taking frames");
+      }
+    } else {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%05d.png", f);
+      ginga_view::write_png((fs::path(q.output) / name).string(), rgb, viewport.width, viewport.height);
+    }
+    glfwSwapBuffers(window.w);
+    progress(f + 1, frames, (f + 1) / std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  if (pipe) {
+    const int rc = pclose(pipe);
+    if (rc != 0 || !fs::exists(tmp)) {
+      std::remove(tmp.c_str());
+      throw tga::InputError(q.output, 0, "ffmpeg failed (exit " + std::to_string(rc) + ")");
+    }
+    fs::rename(tmp, q.output);
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("render: %d frames in %.1f s (%.1f frames/s)%s -> %s\n", frames, wall, frames / wall, playback.fell() ? "; the robot fell" : "", q.output.c_str());
+  return kExitOk;
+}
+
+void add_show_options(CLI::App* cmd, std::string& input, std::string& robot, std::string& audio, double& audio_offset, bool& simulate) {
+  cmd->add_option("INPUT", input, "Job (.yaml), TGA model (.yaml, danced on ginga_mini) or trajectory (.json from ginga retarget)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--robot", robot, "Scene MJCF holding the robot (default for a job: its scene)")->check(CLI::ExistingFile);
+  cmd->add_option("--audio", audio, "The song the dance's beats came from (default: a job's song)")->check(CLI::ExistingFile);
+  cmd->add_option("--audio-offset", audio_offset, "With --audio: the song time (s) of the dance's t = 0")->capture_default_str();
+  cmd->add_flag("--simulate", simulate, "Start in simulation mode (PD tracking in MuJoCo, as ginga check)");
 }
 
 }  // namespace
@@ -259,14 +536,31 @@ int run_view(const ViewRequest& q) {
 void add_view_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("view", "Watch the dance in a window (MuJoCo rendering, ImGui panels), or write a screenshot");
   auto q = std::make_shared<ViewRequest>();
-  cmd->add_option("INPUT", q->input, "Job (.yaml, retargeted first) or trajectory (.json) from ginga retarget")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--robot", q->robot, "Scene MJCF holding the robot (default for a job: its scene)")->check(CLI::ExistingFile);
+  add_show_options(cmd, q->input, q->robot, q->audio, q->audio_offset, q->simulate);
   cmd->add_option("--screenshot", q->screenshot, "Render offscreen (hidden window; works under xvfb-run) and write this PNG");
   cmd->add_option("--at", q->at_s, "Screenshot time (s into the dance)")->capture_default_str()->check(CLI::Range(0.0, 36000.0));
   cmd->add_option("--width", q->width, "Window width (pixels)")->capture_default_str()->check(CLI::Range(64, 8192));
   cmd->add_option("--height", q->height, "Window height (pixels)")->capture_default_str()->check(CLI::Range(64, 8192));
   cmd->add_option("--frames", q->frames, "Screenshot: frames rendered first (the frame rate is reported)")->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->callback([=, &action] { action = [=] { return run_view(*q); }; });
+}
+
+void add_render_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("render", "Render the dance offscreen to PNG frames (a folder) or an MP4 (ffmpeg), beat indicator burnt in");
+  auto q = std::make_shared<RenderRequest>();
+  add_show_options(cmd, q->input, q->robot, q->audio, q->audio_offset, q->simulate);
+  cmd->add_option("-o,--output", q->output, "out.mp4 (.mkv, .mov) or a folder for frame_NNNNN.png")->required();
+  cmd->add_option("--fps", q->fps, "Frames per second")->capture_default_str()->check(CLI::Range(1.0, 240.0));
+  cmd->add_option("--from", q->from_s, "Start (s into the dance)")->capture_default_str()->check(CLI::Range(0.0, 36000.0));
+  cmd->add_option("--to", q->to_s, "End (s into the dance; 0: the end)")->capture_default_str()->check(CLI::Range(0.0, 36000.0));
+  cmd->add_option("--width", q->width, "Frame width (pixels, even for MP4)")->capture_default_str()->check(CLI::Range(64, 8192));
+  cmd->add_option("--height", q->height, "Frame height (pixels, even for MP4)")->capture_default_str()->check(CLI::Range(64, 8192));
+  cmd->add_flag("--no-song", q->no_song, "MP4 without the song");
+  cmd->add_flag("--overwrite", q->overwrite, "Replace an existing output");
+  cmd->callback([=, &action] {
+    if (is_video(q->output) && (q->width % 2 || q->height % 2)) throw CLI::ValidationError("--width/--height", "H.264 needs even frame sizes");
+    action = [=] { return run_render(*q); };
+  });
 }
 
 }  // namespace ginga_cli

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   add_sweep_command(app, action);
   add_export_command(app, action);
   add_view_command(app, action);
+  add_render_command(app, action);
   add_demo_command(app, action);
   add_bench_command(app, action);
 

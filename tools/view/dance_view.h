@@ -30,15 +30,26 @@ struct DanceShow {
   // trajectory's clock) and of the capture it was analysed from (on its own
   // beats, `captured_beats`).
   std::optional<tga::TgaModel> robot_model;
-  tga::Recording synthesized, captured;
+  tga::Recording synthesized, captured;  // the capture centred and scaled to the robot's size
   std::vector<double> captured_beats;
-  double captured_scale = 1;  // captured figure scaled to the robot's size
   // The song whose clock the trajectory's beats are on (empty: none):
   // trajectory time t is song time song_offset_s + t.
   std::string song;
   double song_offset_s = 0;
   double duration_s() const { return (trajectory.trajectory.frames - 1) / trajectory.trajectory.rate_hz; }
 };
+
+// What an input names: a job (.yaml with a robot), or a TGA model (.yaml:
+// a job dancing it for 20 s on the built-in ginga_mini); nullopt for a
+// trajectory (.json).
+std::optional<retarget::Job> job_of_input(const std::string& path, const std::string& models_dir, const std::string& scenes_dir);
+
+// The robots ginga ships: models/NAME/NAME.xml with its floor scene
+// scenes/NAME_floor.xml.
+struct RobotChoice {
+  std::string name, robot, scene;
+};
+std::vector<RobotChoice> builtin_robots(const std::string& models_dir, const std::string& scenes_dir);
 
 // A job, retargeted here (seconds of work), with its scene (or
 // scene_override); a trajectory file with the scene holding its robot.
@@ -110,7 +121,7 @@ class DanceRenderer {
   DanceRenderer& operator=(const DanceRenderer&) = delete;
   // Frames the camera on the robot (tracking its root), four COM heights away.
   void frame_camera(const DanceShow& show, const Playback& playback);
-  void render(const DanceShow& show, const Playback& playback, const Overlays& overlays, const mjrRect& viewport, const std::string& status);
+  void render(const DanceShow& show, Playback& playback, const Overlays& overlays, const mjrRect& viewport, const std::string& status);
   // RGB, rows top-down.
   std::vector<unsigned char> read_rgb(const mjrRect& viewport);
   mjvCamera camera;

@@ -1,0 +1,389 @@
+#include "tools/view/dance_view.h"
+
+#include <cairo.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <set>
+
+#include "retarget/balance.h"
+#include "retarget/mujoco_compat.h"
+#include "sim/sweep.h"
+#include "tga/tga.h"
+
+namespace ginga_view {
+
+namespace {
+
+using tga::Vec3;
+
+std::shared_ptr<const mjModel> shared_model(retarget::ModelPtr m) { return {m.release(), [](const mjModel* p) { mj_deleteModel(const_cast<mjModel*>(p)); }}; }
+
+double segment_sum(const tga::TgaModel& m) {
+  double s = 0;
+  for (double l : m.segment_lengths) s += l;
+  return s;
+}
+
+// The capture centred on the floor under its mean centroid and scaled
+// (about that point) to the robot's size, so it stands beside the robot.
+void fit_capture(tga::Recording& rec, double scale) {
+  Vec3 mean = Vec3::Zero();
+  double lowest = INFINITY;
+  for (const Vec3& p : rec.positions) mean += p / static_cast<double>(rec.positions.size()), lowest = std::min(lowest, p.z());
+  const Vec3 origin(mean.x(), mean.y(), lowest);
+  for (Vec3& p : rec.positions) p = scale * (p - origin);
+}
+
+struct Decor {
+  mjvScene& scn;
+  bool room() const { return scn.ngeom < scn.maxgeom; }
+  void geom(int type, const double size[3], const double pos[3], const float rgba[4]) {
+    if (!room()) return;
+    mjv_initGeom(&scn.geoms[scn.ngeom++], type, size, pos, nullptr, rgba);
+  }
+  void sphere(const Vec3& p, double r, const float rgba[4]) {
+    const double size[3] = {r, r, r};
+    geom(mjGEOM_SPHERE, size, p.data(), rgba);
+  }
+  void disc(double x, double y, double r, const float rgba[4]) {
+    const double size[3] = {r, r, 0.0015}, pos[3] = {x, y, 0.002};
+    geom(mjGEOM_CYLINDER, size, pos, rgba);
+  }
+  void segment(const Vec3& a, const Vec3& b, double r, const float rgba[4]) {
+    if (!room() || (a - b).norm() < 1e-6) return;
+    mjvGeom* g = &scn.geoms[scn.ngeom++];
+    const double size[3] = {r, r, r}, zero[3] = {0, 0, 0};
+    mjv_initGeom(g, mjGEOM_CAPSULE, size, zero, nullptr, rgba);
+    retarget::make_connector(g, mjGEOM_CAPSULE, r, a.data(), b.data());
+  }
+};
+
+// A TGA-20 stick figure: bones as capsules, joints as spheres.
+void stick_figure(Decor& decor, const std::vector<Vec3>& joints, const Vec3& offset, double bone_r, const float rgba[4]) {
+  for (int j = 0; j < tga::kTga20JointCount; ++j) {
+    const int p = tga::tga20_parent(j);
+    if (p >= 0) decor.segment(joints[static_cast<size_t>(p)] + offset, joints[static_cast<size_t>(j)] + offset, bone_r, rgba);
+    decor.sphere(joints[static_cast<size_t>(j)] + offset, 1.6 * bone_r, rgba);
+  }
+}
+
+void class_colour(int c, int classes, float alpha, float rgba[4]) {
+  // Hue round the bar: class 0 (the downbeat) red.
+  const double h = 6.0 * c / std::max(1, classes);
+  const int i = static_cast<int>(h) % 6;
+  const float f = static_cast<float>(h - std::floor(h));
+  const float v[6][3] = {{1, f, 0}, {1 - f, 1, 0}, {0, 1, f}, {0, 1 - f, 1}, {f, 0, 1}, {1, 0, 1 - f}};
+  rgba[0] = 0.15f + 0.85f * v[i][0], rgba[1] = 0.15f + 0.85f * v[i][1], rgba[2] = 0.15f + 0.85f * v[i][2], rgba[3] = alpha;
+}
+
+}  // namespace
+
+Overlays::Overlays() {
+  for (int j : {tga::kLeftWrist, tga::kRightWrist, tga::kLeftAnkle, tga::kRightAnkle}) sphere_joints[static_cast<size_t>(j)] = true;
+}
+
+std::optional<retarget::Job> job_of_input(const std::string& path, const std::string& models_dir, const std::string& scenes_dir) {
+  namespace fs = std::filesystem;
+  const std::string ext = fs::path(path).extension().string();
+  if (ext != ".yaml" && ext != ".yml") return std::nullopt;
+  if (tga::read_file(path).find("format: ginga-tga-model") == std::string::npos) return retarget::load_job(path);
+  tga::load_tga_model(path);  // a malformed model fails here, named
+  retarget::Job job;
+  job.path = path;
+  job.model = path;
+  job.seconds = 20;
+  job.robot = (fs::path(models_dir) / "ginga_mini" / "ginga_mini.xml").string();
+  job.scene = (fs::path(scenes_dir) / "ginga_mini_floor.xml").string();
+  return job;
+}
+
+std::vector<RobotChoice> builtin_robots(const std::string& models_dir, const std::string& scenes_dir) {
+  namespace fs = std::filesystem;
+  std::vector<RobotChoice> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(models_dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const fs::path robot = e.path() / (name + ".xml"), scene = fs::path(scenes_dir) / (name + "_floor.xml");
+    if (fs::exists(robot) && fs::exists(scene) && fs::exists(e.path() / "tga_map.yaml")) out.push_back({name, robot.string(), scene.string()});
+  }
+  std::sort(out.begin(), out.end(), [](const RobotChoice& a, const RobotChoice& b) { return a.name < b.name; });
+  return out;
+}
+
+DanceShow show_of_job(const retarget::Job& job_in, const std::string& scene_override) {
+  retarget::Job job = job_in;
+  if (!scene_override.empty()) job.scene = scene_override;
+  DanceShow s;
+  s.title = job.path;
+  s.scene_path = job.scene;
+  s.scene = shared_model(sim::load_scene(job));
+  s.sim_options = sim::options_of_job(job);
+  const retarget::RetargetRequest q = retarget::request_of_job(job);
+  retarget::RetargetRun run = retarget::retarget_dance(q);
+  s.trajectory = std::move(run.file);
+  if (s.scene->nq != s.trajectory.nq) throw tga::InputError(s.scene_path, 0, "the scene's robot is not the job's robot (nq differs)");
+  if (run.robot_model) {
+    s.robot_model = run.robot_model;
+    s.synthesized = tga::interpolate_key_poses(run.keys, *run.robot_model, 100);
+    if (q.captured && q.model_data && q.captured_beat_times.size() >= 2) {
+      s.captured = *q.captured;
+      fit_capture(s.captured, segment_sum(*run.robot_model) / segment_sum(*q.model_data));
+      s.captured_beats = q.captured_beat_times;
+    }
+  }
+  // A song's beats put the trajectory on the song's clock.
+  if (!job.beats.empty() && job.recording.empty() && tga::is_audio_file(job.beats)) s.song = job.beats, s.song_offset_s = s.trajectory.trajectory.start_s;
+  return s;
+}
+
+DanceShow show_of_trajectory(const std::string& path, const std::string& scene_path) {
+  DanceShow s;
+  s.title = path;
+  s.scene_path = scene_path;
+  s.trajectory = sim::read_trajectory_json(path);
+  s.scene = shared_model(retarget::load_model(scene_path));
+  if (s.scene->nq != s.trajectory.nq)
+    throw tga::InputError(scene_path, 0, "the scene's robot has nq " + std::to_string(s.scene->nq) + ", the trajectory " + std::to_string(s.trajectory.nq));
+  s.sim_options.hardware = retarget::hardware_limits_beside(s.trajectory.robot_path);
+  return s;
+}
+
+BeatAt beat_at(const retarget::TrajectoryFile& tf, double t) {
+  BeatAt b;
+  const double clock = tf.trajectory.start_s + t;
+  const auto it = std::upper_bound(tf.beat_times.begin(), tf.beat_times.end(), clock);
+  b.beat = static_cast<int>(it - tf.beat_times.begin()) - 1;
+  if (b.beat >= 0) {
+    b.since_s = clock - tf.beat_times[static_cast<size_t>(b.beat)];
+    b.downbeat = tf.beats_per_bar > 0 && b.beat % tf.beats_per_bar == 0;
+  }
+  return b;
+}
+
+void Readouts::add(const sim::ControlStep& s) {
+  auto push = [](std::deque<float>& q, double v) {
+    q.push_back(static_cast<float>(std::isfinite(v) ? v : 0));
+    if (q.size() > kSamples) q.pop_front();
+  };
+  push(cop_margin_mm, 1000 * s.cop_margin_m);
+  push(torque_share, s.peak_torque_share);
+  push(tracking_error_deg, s.max_tracking_error_rad * 180 / M_PI);
+}
+
+Playback::Playback(const DanceShow& show, PlaybackMode mode) : show_(show), mode_(mode), d_(retarget::make_data(show.scene.get())) {
+  const mjModel* m = show.scene.get();
+  const int fj = retarget::free_joint_of(m);
+  root_q_ = fj >= 0 ? m->jnt_qposadr[fj] : -1;
+  root_body_ = fj >= 0 ? m->jnt_bodyid[fj] : -1;
+  lift_ = root_q_ >= 0 ? -retarget::lowest_geom_z(m, d_.get(), show.trajectory.trajectory.qpos.data()) : 0;
+  if (mode == PlaybackMode::kinematic) self_ = std::make_unique<sim::SelfCollision>(m);
+  seek(0);
+}
+
+void Playback::seek(double t) {
+  const mjModel* m = show_.scene.get();
+  const auto& tr = show_.trajectory.trajectory;
+  t = std::clamp(t, 0.0, show_.duration_s());
+  if (mode_ == PlaybackMode::kinematic) {
+    const int f = std::clamp(static_cast<int>(std::lround(t * tr.rate_hz)), 0, tr.frames - 1);
+    mju_copy(d_->qpos, &tr.qpos[static_cast<size_t>(f * m->nq)], m->nq);
+    mju_copy(d_->qvel, &tr.qvel[static_cast<size_t>(f * m->nv)], m->nv);
+    if (root_q_ >= 0) d_->qpos[root_q_ + 2] += lift_;
+    mj_forward(m, d_.get());
+    self_->contacts(d_.get(), self_contacts_);
+    t_ = t;
+    return;
+  }
+  // Simulation: the dance starts after the tracker's settling hold.
+  if (!tracker_ || t < t_ - 1e-9) {
+    tracker_ = std::make_unique<sim::Tracker>(m, show_.trajectory, show_.sim_options);
+    fell_at_s_ = -1;
+    stepped_ = false;
+    readouts_ = Readouts{};
+  }
+  const double settle = show_.sim_options.settle_s;
+  const auto& th = show_.sim_options.thresholds;
+  while (!tracker_->finished() && tracker_->time_s() <= t + settle) {
+    const sim::ControlStep& s = tracker_->step();
+    stepped_ = true;
+    const bool down = !s.healthy || s.root_height_share < th.min_root_height_share || s.torso_tilt_rad > th.max_torso_tilt_rad || !s.floor_bodies.empty();
+    if (down && fell_at_s_ < 0) fell_at_s_ = std::max(0.0, s.t - settle);
+  }
+  if (stepped_) {
+    readouts_.add(tracker_->step_state());
+    self_contacts_ = tracker_->step_state().self_contacts;
+  }
+  t_ = t;
+}
+
+DanceRenderer::DanceRenderer(const mjModel* m, int max_geoms) : m_(m) {
+  mjv_defaultCamera(&camera);
+  mjv_defaultOption(&option);
+  mjv_defaultScene(&scene);
+  mjr_defaultContext(&context);
+  mjv_makeScene(m, &scene, max_geoms);
+  mjr_makeContext(m, &context, mjFONTSCALE_100);
+}
+
+DanceRenderer::~DanceRenderer() {
+  mjv_freeScene(&scene);
+  mjr_freeContext(&context);
+}
+
+void DanceRenderer::frame_camera(const DanceShow& show, const Playback& playback) {
+  const int root = playback.root_body();
+  camera.type = mjCAMERA_TRACKING;
+  camera.trackbodyid = std::max(root, 0);
+  const mjData* d = playback.data();
+  camera.distance = root >= 0 ? 4.0 * d->subtree_com[3 * root + 2] : 2.0 * m_->stat.extent;
+  // The stick figures stand beside the robot: step back to see all three.
+  if (show.robot_model) camera.distance *= 1.5;
+  camera.elevation = -15;
+  camera.azimuth = 150;
+}
+
+void DanceRenderer::render(const DanceShow& show, Playback& playback, const Overlays& ov, const mjrRect& viewport, const std::string& status) {
+  const mjData* d = playback.data();
+  mjData* dm = const_cast<mjData*>(d);  // mjv_updateScene reads it only
+  option.flags[mjVIS_CONTACTPOINT] = ov.contact_forces;
+  option.flags[mjVIS_CONTACTFORCE] = ov.contact_forces;
+  mjv_updateScene(m_, dm, &option, nullptr, &camera, mjCAT_ALL, &scene);
+  // Self-collision: the bodies in contact turn red.
+  if (ov.self_collision && !playback.self_contacts().empty()) {
+    std::set<int> bodies;
+    for (const auto& c : playback.self_contacts()) bodies.insert(c.body1), bodies.insert(c.body2);
+    for (int i = 0; i < scene.ngeom; ++i) {
+      mjvGeom& g = scene.geoms[i];
+      if (g.objtype == mjOBJ_GEOM && g.objid >= 0 && bodies.count(m_->geom_bodyid[g.objid]))
+        g.rgba[0] = 1, g.rgba[1] = 0.1f, g.rgba[2] = 0.1f, g.emission = 0.4f;
+    }
+  }
+  Decor decor{scene};
+  const int root = playback.root_body();
+  const double height = root >= 0 ? d->subtree_com[3 * root + 2] : 0.5;
+  if (ov.com && root >= 0) {
+    const float red[4] = {0.9f, 0.1f, 0.1f, 1};
+    decor.disc(d->subtree_com[3 * root], d->subtree_com[3 * root + 1], 0.04 * height, red);
+  }
+  if (const sim::ControlStep* s = playback.control_step()) {
+    if (ov.support && s->support.size() >= 2) {
+      const float green[4] = {0.1f, 0.8f, 0.2f, 1};
+      for (size_t i = 0; i < s->support.size(); ++i) {
+        const auto& a = s->support[i];
+        const auto& b = s->support[(i + 1) % s->support.size()];
+        decor.segment(Vec3(a.x(), a.y(), 0.002), Vec3(b.x(), b.y(), 0.002), 0.003, green);
+      }
+    }
+    if (ov.cop && s->normal_force > 0) {
+      const float yellow[4] = {1, 0.85f, 0.1f, 1};
+      decor.disc(s->cop.x(), s->cop.y(), 0.025 * height, yellow);
+    }
+  }
+  // Stick figures beside the robot: the synthesis (with its TGA spheres)
+  // on the robot's left, the capture on its right.
+  if (show.robot_model && !show.synthesized.positions.empty()) {
+    const double spacing = 2.2 * show.robot_model->centroid_height;
+    const auto& q0 = show.trajectory.trajectory.qpos;
+    const int fj = retarget::free_joint_of(m_);
+    const Vec3 base = fj >= 0 ? Vec3(q0[static_cast<size_t>(m_->jnt_qposadr[fj])], q0[static_cast<size_t>(m_->jnt_qposadr[fj]) + 1], 0) : Vec3::Zero();
+    const double clock = show.trajectory.trajectory.start_s + playback.time_s();
+    std::vector<Vec3> joints;
+    tga::positions_at(show.synthesized, clock, joints);
+    const Vec3 synth_at = base + Vec3(0, spacing, 0);
+    const double bone = 0.01 * show.robot_model->centroid_height;
+    if (ov.stick_figures) {
+      const float blue[4] = {0.25f, 0.45f, 0.95f, 1};
+      stick_figure(decor, joints, synth_at, bone, blue);
+    }
+    if (ov.spheres || ov.centroid_paths) {
+      Vec3 centroid = Vec3::Zero();
+      for (const Vec3& p : joints) centroid += p / tga::kTga20JointCount;
+      const auto& model = *show.robot_model;
+      const int W = model.classes();
+      // The class of now: the last grid point (key-pose) passed.
+      const auto& keys = show.trajectory.key_times;
+      const int k = static_cast<int>(std::upper_bound(keys.begin(), keys.end(), clock) - keys.begin()) - 1;
+      const int now = W > 0 && k >= 0 ? k % W : -1;
+      const float cream[4] = {1, 0.95f, 0.6f, 0.8f};
+      for (int j = 0; j < tga::kTga20JointCount; ++j) {
+        if (!ov.sphere_joints[static_cast<size_t>(j)]) continue;
+        const auto& cls = model.joints[static_cast<size_t>(j)].classes;
+        Vec3 prev = Vec3::Zero();
+        bool have_prev = false;
+        Vec3 first = Vec3::Zero();
+        for (int c = 0; c < static_cast<int>(cls.size()); ++c) {
+          if (!cls[static_cast<size_t>(c)].present()) continue;
+          const Vec3 p = synth_at + centroid + cls[static_cast<size_t>(c)].centroid;
+          float rgba[4];
+          class_colour(c, W, c == now ? 0.75f : 0.25f, rgba);
+          if (ov.spheres) decor.sphere(p, std::max(cls[static_cast<size_t>(c)].radius, 0.5 * bone), rgba);
+          if (ov.centroid_paths) {
+            if (have_prev) decor.segment(prev, p, 0.3 * bone, cream);
+            else first = p;
+            prev = p, have_prev = true;
+          }
+        }
+        if (ov.centroid_paths && have_prev) {
+          decor.segment(prev, first, 0.3 * bone, cream);  // the cycle closes on the downbeat
+        }
+      }
+    }
+    if (ov.stick_figures && !show.captured.positions.empty()) {
+      const double captured_clock = tga::same_metrical_position(clock, show.trajectory.beat_times, show.captured_beats, std::max(1, show.trajectory.beats_per_bar));
+      tga::positions_at(show.captured, captured_clock, joints);
+      const float orange[4] = {0.95f, 0.55f, 0.15f, 1};
+      stick_figure(decor, joints, base - Vec3(0, spacing, 0), bone, orange);
+    }
+  }
+  mjr_render(viewport, &scene, &context);
+  mjr_overlay(mjFONT_BIG, mjGRID_TOPLEFT, viewport, status.c_str(), nullptr, &context);
+  if (const sim::ControlStep* s = playback.control_step()) {
+    char readout[200];
+    std::snprintf(readout, sizeof readout, "CoP margin %.1f mm   peak torque %.0f %%   tracking %.1f deg%s", 1000 * s->cop_margin_m, 100 * s->peak_torque_share,
+                  s->max_tracking_error_rad * 180 / M_PI, playback.fell() ? "   FELL" : "");
+    mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMLEFT, viewport, readout, nullptr, &context);
+  }
+}
+
+std::vector<unsigned char> DanceRenderer::read_rgb(const mjrRect& v) {
+  std::vector<unsigned char> up(static_cast<size_t>(v.width * v.height * 3)), out(up.size());
+  mjr_readPixels(up.data(), nullptr, v, &context);
+  const size_t row = static_cast<size_t>(v.width * 3);
+  for (int y = 0; y < v.height; ++y) std::copy_n(&up[static_cast<size_t>(v.height - 1 - y) * row], row, &out[static_cast<size_t>(y) * row]);
+  return out;
+}
+
+std::string status_line(const DanceShow& show, const Playback& playback) {
+  const BeatAt b = beat_at(show.trajectory, playback.time_s());
+  const bool flash = b.since_s < 0.12;
+  char status[200];
+  std::snprintf(status, sizeof status, "%s  t %.2f / %.2f s  beat %d  %s", flash ? (b.downbeat ? "[ DOWNBEAT ]" : "[ BEAT ]") : "            ",
+                playback.time_s(), show.duration_s(), b.beat + 1, playback.mode() == PlaybackMode::simulation ? "simulation" : "kinematic");
+  return status;
+}
+
+void write_png(const std::string& path, const std::vector<unsigned char>& rgb, int w, int h) {
+  cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
+  unsigned char* px = cairo_image_surface_get_data(s);
+  const int stride = cairo_image_surface_get_stride(s);
+  cairo_surface_flush(s);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const unsigned char* src = &rgb[static_cast<size_t>((y * w + x) * 3)];
+      uint32_t* dst = reinterpret_cast<uint32_t*>(px + y * stride) + x;
+      *dst = (uint32_t{src[0]} << 16) | (uint32_t{src[1]} << 8) | src[2];
+    }
+  cairo_surface_mark_dirty(s);
+  const std::string tmp = path + ".tmp.png";
+  const cairo_status_t st = cairo_surface_write_to_png(s, tmp.c_str());
+  cairo_surface_destroy(s);
+  if (st != CAIRO_STATUS_SUCCESS || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw tga::InputError(path, 0, std::string("cannot write the PNG: ") + cairo_status_to_string(st));
+  }
+}
+
+}  // namespace ginga_view
