@@ -31,6 +31,13 @@ catch_discover_tests(test_retarget PROPERTIES LABELS retarget)
 target_link_libraries(test_sim PRIVATE sim PkgConfig::LIBZIP)
 catch_discover_tests(test_sim PROPERTIES LABELS sim)
 
+# What the viewer shows, without OpenGL.
+add_executable(test_view_lib tools/test_dance_view.cc)
+target_link_libraries(test_view_lib PRIVATE ginga_view Catch2::Catch2WithMain)
+target_include_directories(test_view_lib PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(test_view_lib PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+catch_discover_tests(test_view_lib PROPERTIES LABELS tools)
+
 # The command line: exit codes and messages.
 add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -DSRC=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.cmake)

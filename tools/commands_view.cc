@@ -46,13 +46,15 @@ struct RenderRequest {
 
 std::string scenes_dir() { return (fs::path(models_dir()) / ".." / "scenes").lexically_normal().string(); }
 
-// The show for an input: a job or TGA model (retargeted here), or a
-// trajectory with the scene holding its robot; --audio names its song.
+// The show for an input: a job or TGA model (retargeted here; with
+// --audio, danced to the song's beats), or a trajectory with the scene
+// holding its robot (--audio: the song its beats came from).
 DanceShow load_show(const std::string& input, const std::string& robot, const std::string& audio, double audio_offset) {
-  const auto job = ginga_view::job_of_input(input, models_dir(), scenes_dir());
+  auto job = ginga_view::job_of_input(input, models_dir(), scenes_dir());
   DanceShow show;
   if (job) {
-    std::printf("retargeting %s ...\n", input.c_str());
+    if (!audio.empty() && job->recording.empty()) job->beats = audio;
+    std::printf("retargeting %s%s ...\n", input.c_str(), audio.empty() ? "" : (" to the beats of " + audio).c_str());
     std::fflush(stdout);
     show = ginga_view::show_of_job(*job, robot);
   } else {
@@ -129,7 +131,7 @@ void on_scroll(GLFWwindow*, double, double dy) {
 // A timeline marked with beats (short ticks) and bars (long ticks); a click
 // or drag seeks. Returns true when the user moved the time.
 bool timeline(const DanceShow& show, double& t) {
-  const float width = ImGui::GetContentRegionAvail().x, height = 28;
+  const float width = 400, height = 28;
   const ImVec2 p = ImGui::GetCursorScreenPos();
   ImGui::InvisibleButton("timeline", ImVec2(width, height));
   ImDrawList* dl = ImGui::GetWindowDrawList();
@@ -169,38 +171,33 @@ std::string screenshot_name() {
 // The dance controls of a job: what re-synthesis changes.
 struct DanceControls {
   retarget::Job job;
+  ginga_view::DanceSettings settings;
   std::vector<ginga_view::RobotChoice> robots;
-  int style = 0;  // 0: the job's own dance, 1 samba, 2 Charleston
-  int resolution_index = 2;
-  int robot = -1;
-  bool follow = false;
+  int dance = 0, resolution_index = 2, robot = -1;
   float bpm = 0;
-  int seed = 1;
-  explicit DanceControls(const retarget::Job& j) : job(j), robots(ginga_view::builtin_robots(models_dir(), scenes_dir())) {
-    const int res[] = {1, 2, 4, 8};
+  explicit DanceControls(const retarget::Job& j)
+      : job(j), settings(ginga_view::settings_of_job(j)), robots(ginga_view::builtin_robots(models_dir(), scenes_dir())), bpm(static_cast<float>(j.bpm)) {
     for (int i = 0; i < 4; ++i)
-      if (res[i] == j.resolution) resolution_index = i;
+      if (kResolutions[i] == j.resolution) resolution_index = i;
     for (size_t i = 0; i < robots.size(); ++i)
       if (fs::weakly_canonical(robots[i].robot) == fs::weakly_canonical(j.robot)) robot = static_cast<int>(i);
-    follow = j.mode == "follow";
-    bpm = static_cast<float>(j.bpm);
-    seed = static_cast<int>(j.seed);
   }
+  static constexpr int kResolutions[4] = {1, 2, 4, 8};
   // The panel; true when the dance must be made again.
   bool panel() {
     bool changed = false;
-    const char* styles[] = {"the job's own", "samba (reference)", "Charleston (reference)"};
-    changed |= ImGui::Combo("dance", &style, styles, 3);
+    const char* dances[] = {"the job's own", "samba (reference)", "Charleston (reference)"};
+    changed |= ImGui::Combo("dance", &dance, dances, 3);
     const char* resolutions[] = {"1 (beats)", "2 (half beats)", "4 (quarter beats)", "8 (eighth beats)"};
-    const bool fixed_model = !job.model.empty() && style == 0;  // a model file carries its own resolution
+    const bool fixed_model = !job.model.empty() && dance == 0;  // a model file carries its own resolution
     if (fixed_model) ImGui::BeginDisabled();
     changed |= ImGui::Combo("resolution", &resolution_index, resolutions, 4);
     if (fixed_model) ImGui::EndDisabled();
-    changed |= ImGui::Checkbox("variability", &job.variability);
+    changed |= ImGui::Checkbox("variability", &settings.variability);
     ImGui::SameLine();
-    if (ImGui::Button("re-roll seed")) seed = static_cast<int>(std::random_device{}() % 1000000), changed = true;
+    if (ImGui::Button("re-roll seed")) settings.seed = std::random_device{}() % 1000000, changed = true;
     ImGui::SameLine();
-    ImGui::Text("seed %d", seed);
+    ImGui::Text("seed %llu", static_cast<unsigned long long>(settings.seed));
     ImGui::SliderFloat("tempo (BPM, 0: own)", &bpm, 0, 200, "%.0f");
     changed |= ImGui::IsItemDeactivatedAfterEdit();
     if (!robots.empty()) {
@@ -208,22 +205,12 @@ struct DanceControls {
       for (const auto& r : robots) names.push_back(r.name.c_str());
       changed |= ImGui::Combo("robot", &robot, names.data(), static_cast<int>(names.size()));
     }
-    changed |= ImGui::Checkbox("feet follow the dancer (off: planted)", &follow);
+    changed |= ImGui::Checkbox("feet follow the dancer (off: planted)", &settings.follow);
+    settings.dance = static_cast<ginga_view::DanceSettings::Dance>(dance);
+    settings.resolution = kResolutions[resolution_index];
+    settings.bpm = bpm;
+    if (robot >= 0) settings.robot = robots[static_cast<size_t>(robot)];
     return changed;
-  }
-  retarget::Job edited() const {
-    retarget::Job j = job;
-    if (style > 0) {
-      j.reference = style == 1 ? "samba" : "charleston";
-      j.model.clear(), j.recording.clear(), j.beats.clear();
-    }
-    const int res[] = {1, 2, 4, 8};
-    j.resolution = res[resolution_index];
-    j.bpm = bpm;
-    j.seed = static_cast<uint64_t>(seed);
-    j.mode = follow ? "follow" : "planted";
-    if (robot >= 0) j.robot = robots[static_cast<size_t>(robot)].robot, j.scene = robots[static_cast<size_t>(robot)].scene, j.map.clear();
-    return j;
   }
 };
 
@@ -266,13 +253,15 @@ int run_view(const ViewRequest& q) {
   std::optional<DanceControls> controls;
   if (job) controls.emplace(*job);
   std::future<DanceShow> remaking;
+  bool pending = false;
+  auto remake_started = std::chrono::steady_clock::now();
   std::string message, remake_error;
   std::unique_ptr<ginga_view::SongPlayer> song;
   auto open_song = [&] {
     song.reset();
     if (show->song.empty()) return;
     try {
-      song = std::make_unique<ginga_view::SongPlayer>(show->song, show->song_offset_s);
+      song = std::make_unique<ginga_view::SongPlayer>(show->song, show->song_time(0));
       message = song->status();
     } catch (const std::exception& e) {
       message = e.what();
@@ -295,13 +284,16 @@ int run_view(const ViewRequest& q) {
         playback.reset();
         show = std::move(made);
         playback = std::make_unique<Playback>(*show, mode);
-        if (new_robot) {
-          renderer = std::make_unique<DanceRenderer>(show->scene.get());
-          renderer->frame_camera(*show, *playback);
-          g_camera = {show->scene.get(), renderer.get(), {}};
-        }
+        // A new show holds a new mjModel: the renderer is made again (the
+        // camera kept for the same robot).
+        const mjvCamera camera = renderer->camera;
+        renderer = std::make_unique<DanceRenderer>(show->scene.get());
+        renderer->frame_camera(*show, *playback);
+        if (!new_robot) renderer->camera = camera;
+        g_camera = {show->scene.get(), renderer.get(), {}};
         time_s = std::min(time_s, show->duration_s());
         remake_error.clear();
+        message = "re-synthesized: " + show->trajectory.robot_name + ", seed " + std::to_string(show->trajectory.seed);
         open_song();
       } catch (const std::exception& e) {
         remake_error = e.what();
@@ -320,8 +312,8 @@ int run_view(const ViewRequest& q) {
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
     ImGui::SetNextWindowPos(ImVec2(10, 40), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(420, 0), ImGuiCond_FirstUseEver);
-    ImGui::Begin("ginga");
+    ImGui::SetNextWindowBgAlpha(0.7f);  // the captured dancer stands behind it
+    ImGui::Begin("ginga", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
     if (ImGui::Button(playing ? "pause" : "play")) playing = !playing;
     ImGui::SameLine();
     const double frame = 1 / show->trajectory.trajectory.rate_hz;
@@ -342,7 +334,7 @@ int run_view(const ViewRequest& q) {
     int m = mode == PlaybackMode::simulation ? 1 : 0;
     ImGui::RadioButton("kinematic (reference)", &m, 0);
     ImGui::SameLine();
-    ImGui::RadioButton("simulation (PD, as ginga check)", &m, 1);
+    ImGui::RadioButton("simulation (PD tracking)", &m, 1);
     if (m != (mode == PlaybackMode::simulation ? 1 : 0)) {
       mode = m ? PlaybackMode::simulation : PlaybackMode::kinematic;
       playback = std::make_unique<Playback>(*show, mode);
@@ -374,11 +366,20 @@ int run_view(const ViewRequest& q) {
       }
     }
     if (controls && ImGui::CollapsingHeader("dance", ImGuiTreeNodeFlags_DefaultOpen)) {
-      if (controls->panel() && !remaking.valid()) {
-        const retarget::Job edited = controls->edited();
+      pending |= controls->panel();
+      if (pending && !remaking.valid()) {
+        // Changes made while a re-synthesis runs wait for it, then go together.
+        pending = false;
+        remake_started = std::chrono::steady_clock::now();
+        const retarget::Job edited = ginga_view::apply_settings(controls->job, controls->settings);
+        std::printf("view: re-synthesizing (%s on %s, resolution %d, %s, seed %llu, %.0f BPM (0: own), %s)\n", edited.reference.empty() ? edited.path.c_str() : edited.reference.c_str(), fs::path(edited.robot).stem().c_str(),
+                    edited.resolution, edited.variability ? "variability" : "fixed", static_cast<unsigned long long>(edited.seed), edited.bpm, edited.mode.c_str());
+        std::fflush(stdout);
         remaking = std::async(std::launch::async, [edited] { return ginga_view::show_of_job(edited); });
       }
-      if (remaking.valid()) ImGui::TextColored(ImVec4(1, 0.8f, 0.2f, 1), "re-synthesizing ...");
+      if (remaking.valid())
+        ImGui::TextColored(ImVec4(1, 0.8f, 0.2f, 1), "re-synthesizing ... %.0f s%s", std::chrono::duration<double>(now - remake_started).count(),
+                           pending ? " (then again, with the newer changes)" : "");
       if (!remake_error.empty()) ImGui::TextWrapped("error: %s", remake_error.c_str());
     }
     ImGui::Checkbox("help", &show_help);
@@ -476,7 +477,7 @@ int run_render(const RenderRequest& q) {
     std::string cmd = "ffmpeg -y -loglevel error -f rawvideo -pix_fmt rgb24 -s " + std::to_string(q.width) + "x" + std::to_string(q.height) + " -r " +
                       std::to_string(q.fps) + " -i -";
     if (with_song) {
-      const double song_start = show.song_offset_s + q.from_s;
+      const double song_start = show.song_time(q.from_s);
       cmd += song_start >= 0 ? " -ss " + std::to_string(song_start) + " -i " + quoted(show.song)
                              : " -itsoffset " + std::to_string(-song_start) + " -i " + quoted(show.song);
       cmd += " -map 0:v -map 1:a -c:a aac -shortest";
@@ -488,7 +489,7 @@ int run_render(const RenderRequest& q) {
     fs::create_directories(q.output);
   }
   std::printf("render: %d frames %dx%d at %.0f frames/s (%.2f-%.2f s, %s)%s -> %s\n", frames, q.width, q.height, q.fps, q.from_s, end,
-              q.simulate ? "simulation" : "kinematic", with_song ? ", song " + show.song : "", q.output.c_str());
+              q.simulate ? "simulation" : "kinematic", with_song ? (", song " + show.song).c_str() : "", q.output.c_str());
   const auto start = std::chrono::steady_clock::now();
   for (int f = 0; f < frames; ++f) {
     playback.seek(q.from_s + f / q.fps);
@@ -526,8 +527,9 @@ void add_show_options(CLI::App* cmd, std::string& input, std::string& robot, std
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--robot", robot, "Scene MJCF holding the robot (default for a job: its scene)")->check(CLI::ExistingFile);
-  cmd->add_option("--audio", audio, "The song the dance's beats came from (default: a job's song)")->check(CLI::ExistingFile);
-  cmd->add_option("--audio-offset", audio_offset, "With --audio: the song time (s) of the dance's t = 0")->capture_default_str();
+  cmd->add_option("--audio", audio, "The song: a job dances to its beats (aubio); a trajectory's beats came from it")->check(CLI::ExistingFile);
+  cmd->add_option("--audio-offset", audio_offset, "With --audio: the song time (s) of the beats' clock zero (0: the beats came from the song)")
+      ->capture_default_str();
   cmd->add_flag("--simulate", simulate, "Start in simulation mode (PD tracking in MuJoCo, as ginga check)");
 }
 

@@ -113,6 +113,31 @@ std::vector<RobotChoice> builtin_robots(const std::string& models_dir, const std
   return out;
 }
 
+DanceSettings settings_of_job(const retarget::Job& job) {
+  DanceSettings s;
+  s.resolution = job.resolution;
+  s.variability = job.variability;
+  s.seed = job.seed;
+  s.bpm = job.bpm;
+  s.follow = job.mode == "follow";
+  return s;
+}
+
+retarget::Job apply_settings(const retarget::Job& job, const DanceSettings& s) {
+  retarget::Job j = job;
+  if (s.dance != DanceSettings::Dance::job) {
+    j.reference = s.dance == DanceSettings::Dance::samba ? "samba" : "charleston";
+    j.model.clear(), j.recording.clear(), j.beats.clear();
+  }
+  j.resolution = s.resolution;
+  j.variability = s.variability;
+  j.seed = s.seed;
+  j.bpm = s.bpm;
+  j.mode = s.follow ? "follow" : "planted";
+  if (s.robot) j.robot = s.robot->robot, j.scene = s.robot->scene, j.map.clear();
+  return j;
+}
+
 DanceShow show_of_job(const retarget::Job& job_in, const std::string& scene_override) {
   retarget::Job job = job_in;
   if (!scene_override.empty()) job.scene = scene_override;
@@ -135,7 +160,7 @@ DanceShow show_of_job(const retarget::Job& job_in, const std::string& scene_over
     }
   }
   // A song's beats put the trajectory on the song's clock.
-  if (!job.beats.empty() && job.recording.empty() && tga::is_audio_file(job.beats)) s.song = job.beats, s.song_offset_s = s.trajectory.trajectory.start_s;
+  if (!job.beats.empty() && job.recording.empty() && tga::is_audio_file(job.beats)) s.song = job.beats;
   return s;
 }
 

@@ -32,11 +32,13 @@ struct DanceShow {
   std::optional<tga::TgaModel> robot_model;
   tga::Recording synthesized, captured;  // the capture centred and scaled to the robot's size
   std::vector<double> captured_beats;
-  // The song whose clock the trajectory's beats are on (empty: none):
-  // trajectory time t is song time song_offset_s + t.
+  // The song (empty: none) and the song time of the beats' clock zero (0
+  // when the beats came from the song): dance time t is heard at song time
+  // song_offset_s + trajectory.start_s + t.
   std::string song;
   double song_offset_s = 0;
   double duration_s() const { return (trajectory.trajectory.frames - 1) / trajectory.trajectory.rate_hz; }
+  double song_time(double t) const { return song_offset_s + trajectory.trajectory.start_s + t; }
 };
 
 // What an input names: a job (.yaml with a robot), or a TGA model (.yaml:
@@ -51,8 +53,24 @@ struct RobotChoice {
 };
 std::vector<RobotChoice> builtin_robots(const std::string& models_dir, const std::string& scenes_dir);
 
+// The viewer's live dance controls, applied to a job: the job's own dance
+// or a built-in reference dancer, resolution (1/2/4/8), variability and
+// its seed, tempo (0: the dance's own), robot, feet planted or following.
+struct DanceSettings {
+  enum class Dance { job, samba, charleston } dance = Dance::job;
+  int resolution = 4;
+  bool variability = false;
+  uint64_t seed = 1;
+  double bpm = 0;
+  std::optional<RobotChoice> robot;  // none: the job's
+  bool follow = false;
+};
+DanceSettings settings_of_job(const retarget::Job& job);
+retarget::Job apply_settings(const retarget::Job& job, const DanceSettings& settings);
+
 // A job, retargeted here (seconds of work), with its scene (or
-// scene_override); a trajectory file with the scene holding its robot.
+// scene_override); a job whose beats are a song keeps it as its song. A
+// trajectory file with the scene holding its robot.
 DanceShow show_of_job(const retarget::Job& job, const std::string& scene_override = "");
 DanceShow show_of_trajectory(const std::string& trajectory_path, const std::string& scene_path);
 // A trajectory's beat and the time since it (s), at dance time t; beat -1

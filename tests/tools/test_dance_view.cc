@@ -1,0 +1,155 @@
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+
+#include "retarget/balance.h"
+#include "test_util.h"
+#include "tools/view/dance_view.h"
+#include "tools/view/song_player.h"
+
+// What the viewer and the renderer show, without OpenGL: inputs, live
+// dance settings, the playback state in both modes, beats and the song.
+namespace {
+namespace fs = std::filesystem;
+const std::string kModels = std::string(GINGA_SOURCE_DIR) + "/models", kScenes = std::string(GINGA_SOURCE_DIR) + "/scenes";
+
+retarget::Job short_job(const std::string& name, double seconds = 4) {
+  retarget::Job job = retarget::load_job(kScenes + "/" + name + ".yaml");
+  job.seconds = seconds;
+  return job;
+}
+}  // namespace
+
+TEST_CASE("The beat at a dance time, on the trajectory's clock", "[view]") {
+  retarget::TrajectoryFile t;
+  t.trajectory.start_s = 1.0;
+  t.beat_times = {1.0, 1.5, 2.0, 2.5, 3.0};
+  t.beats_per_bar = 2;
+  auto b = ginga_view::beat_at(t, 0);
+  CHECK(b.beat == 0);
+  CHECK(b.downbeat);
+  CHECK(b.since_s == Approx(0).margin(1e-12));
+  b = ginga_view::beat_at(t, 0.6);
+  CHECK(b.beat == 1);
+  CHECK_FALSE(b.downbeat);
+  CHECK(b.since_s == Approx(0.1));
+  CHECK(ginga_view::beat_at(t, 1.0).downbeat);
+  CHECK(ginga_view::beat_at(t, -0.1).beat == -1);
+}
+
+TEST_CASE("The song sample heard at a dance time", "[view]") {
+  CHECK(ginga_view::song_sample_at(0.25, 1.5, 100, 1000) == 175);
+  CHECK(ginga_view::song_sample_at(-5, 1.5, 100, 1000) == 0);
+  CHECK(ginga_view::song_sample_at(100, 1.5, 100, 1000) == 1000);
+}
+
+TEST_CASE("Inputs: a job, a TGA model danced on ginga_mini, a trajectory", "[view]") {
+  const auto job = ginga_view::job_of_input(kScenes + "/samba_mini.yaml", kModels, kScenes);
+  REQUIRE(job);
+  CHECK(job->reference == "samba");
+  CHECK_FALSE(ginga_view::job_of_input("dance.traj.json", kModels, kScenes));
+
+  const fs::path dir = test_util::temp_dir("view-inputs");
+  // A TGA model from the reference samba (analysed in memory).
+  const retarget::RetargetRequest q = retarget::request_of_job(*job);
+  REQUIRE(q.model_data);
+  const std::string model = (dir / "samba.model.yaml").string();
+  tga::write_file_atomic(model, tga::format_tga_model(*q.model_data));
+  const auto model_job = ginga_view::job_of_input(model, kModels, kScenes);
+  REQUIRE(model_job);
+  CHECK(model_job->model == model);
+  CHECK(fs::path(model_job->robot).filename() == "ginga_mini.xml");
+  CHECK(fs::exists(model_job->robot));
+  CHECK(fs::exists(model_job->scene));
+  // A broken model is named.
+  const std::string broken = (dir / "broken.yaml").string();
+  tga::write_file_atomic(broken, "format: ginga-tga-model\nversion: 1\nstyle: [\n");
+  CHECK_THAT(test_util::error_of([&] { ginga_view::job_of_input(broken, kModels, kScenes); }), Catch::Contains("broken.yaml"));
+}
+
+TEST_CASE("The built-in robots with their floor scenes", "[view]") {
+  const auto robots = ginga_view::builtin_robots(kModels, kScenes);
+  REQUIRE(robots.size() == 2);
+  CHECK(robots[0].name == "ginga_h");
+  CHECK(robots[1].name == "ginga_mini");
+  for (const auto& r : robots) CHECK((fs::exists(r.robot) && fs::exists(r.scene)));
+}
+
+TEST_CASE("Live dance settings applied to a job", "[view]") {
+  const retarget::Job job = short_job("samba_mini");
+  // The job's own settings change nothing.
+  const retarget::Job same = ginga_view::apply_settings(job, ginga_view::settings_of_job(job));
+  CHECK(same.reference == job.reference);
+  CHECK(same.resolution == job.resolution);
+  CHECK(same.seed == job.seed);
+  CHECK(same.mode == job.mode);
+  CHECK(same.robot == job.robot);
+  ginga_view::DanceSettings s;
+  s.dance = ginga_view::DanceSettings::Dance::charleston;
+  s.resolution = 2;
+  s.variability = true;
+  s.seed = 7;
+  s.bpm = 120;
+  s.follow = true;
+  s.robot = ginga_view::builtin_robots(kModels, kScenes)[0];
+  const retarget::Job j = ginga_view::apply_settings(job, s);
+  CHECK(j.reference == "charleston");
+  CHECK(j.resolution == 2);
+  CHECK(j.variability);
+  CHECK(j.seed == 7);
+  CHECK(j.bpm == 120);
+  CHECK(j.mode == "follow");
+  CHECK(fs::path(j.robot).filename() == "ginga_h.xml");
+  CHECK(fs::path(j.scene).filename() == "ginga_h_floor.xml");
+}
+
+TEST_CASE("A job's show: trajectory, stick figures, TGA model on the robot", "[view]") {
+  const ginga_view::DanceShow show = ginga_view::show_of_job(short_job("samba_mini"));
+  CHECK(show.scene->nq == show.trajectory.nq);
+  REQUIRE(show.robot_model);
+  REQUIRE(show.synthesized.joints() == tga::kTga20JointCount);
+  REQUIRE(show.captured.joints() == tga::kTga20JointCount);
+  CHECK(show.captured_beats.size() >= 2);
+  CHECK(show.song.empty());
+  // The capture stands on the floor at the robot's size: its highest
+  // point within 30 % of the synthesized (robot-sized) figure's.
+  double captured_low = INFINITY, captured_high = -INFINITY, synth_high = -INFINITY;
+  for (const auto& p : show.captured.positions) captured_low = std::min(captured_low, p.z()), captured_high = std::max(captured_high, p.z());
+  for (const auto& p : show.synthesized.positions) synth_high = std::max(synth_high, p.z());
+  CHECK(captured_low == Approx(0).margin(1e-9));
+  CHECK(captured_high == Approx(synth_high).epsilon(0.3));
+  // The synthesis spans the trajectory's clock.
+  CHECK(show.synthesized.source.start_time_s == Approx(show.trajectory.key_times.front()));
+}
+
+TEST_CASE("Playback: kinematic replay and PD simulation, seeking back restarts", "[view]") {
+  const ginga_view::DanceShow show = ginga_view::show_of_job(short_job("samba_mini"));
+  const mjModel* m = show.scene.get();
+  const auto& tr = show.trajectory.trajectory;
+  ginga_view::Playback kin(show, ginga_view::PlaybackMode::kinematic);
+  const int f = static_cast<int>(std::lround(1.5 * tr.rate_hz));
+  kin.seek(1.5);
+  const int root_q = m->jnt_qposadr[retarget::free_joint_of(m)];
+  for (int i = 0; i < m->nq; ++i)
+    if (i != root_q + 2) CHECK(kin.data()->qpos[i] == Approx(tr.qpos[static_cast<size_t>(f * m->nq + i)]).margin(1e-12));
+  kin.seek(0);
+  retarget::DataPtr d = retarget::make_data(m);
+  mju_copy(d->qpos, kin.data()->qpos, m->nq);
+  CHECK(retarget::lowest_geom_z(m, d.get(), kin.data()->qpos) == Approx(0).margin(1e-6));  // standing on the floor
+  CHECK(kin.control_step() == nullptr);
+
+  ginga_view::Playback sim(show, ginga_view::PlaybackMode::simulation);
+  sim.seek(1.0);
+  REQUIRE(sim.control_step());
+  const double settle = show.sim_options.settle_s;
+  CHECK(sim.data()->time == Approx(1.0 + settle).margin(0.01));
+  CHECK(sim.control_step()->normal_force > 0);
+  CHECK(sim.control_step()->cop_margin_m > 0);  // the samba stands: CoP inside the feet
+  CHECK(sim.control_step()->support.size() >= 3);
+  CHECK_FALSE(sim.fell());
+  const size_t samples = sim.readouts().cop_margin_mm.size();
+  CHECK(samples >= 1);
+  sim.seek(0.2);  // back: the run restarts from the first pose
+  CHECK(sim.data()->time == Approx(0.2 + settle).margin(0.01));
+  CHECK(sim.readouts().cop_margin_mm.size() == 1);
+}
