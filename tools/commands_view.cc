@@ -490,6 +490,7 @@ int run_render(const RenderRequest& q) {
   }
   std::printf("render: %d frames %dx%d at %.0f frames/s (%.2f-%.2f s, %s)%s -> %s\n", frames, q.width, q.height, q.fps, q.from_s, end,
               q.simulate ? "simulation" : "kinematic", with_song ? (", song " + show.song).c_str() : "", q.output.c_str());
+  std::fflush(stdout);
   const auto start = std::chrono::steady_clock::now();
   for (int f = 0; f < frames; ++f) {
     playback.seek(q.from_s + f / q.fps);

@@ -1,6 +1,8 @@
 #include "tools/view/song_player.h"
 
+#include <fcntl.h>
 #include <portaudio.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -13,7 +15,26 @@ long long song_sample_at(double t, double offset, int rate, size_t samples) {
   return static_cast<long long>(std::clamp(s, 0.0, static_cast<double>(samples)));
 }
 
+namespace {
+// ALSA and JACK print pages of probing errors to stderr on machines without
+// a sound card; PortAudio's own result says what matters.
+class QuietStderr {
+ public:
+  QuietStderr() : saved_(dup(2)) {
+    const int null = open("/dev/null", O_WRONLY);
+    if (null >= 0) dup2(null, 2), close(null);
+  }
+  ~QuietStderr() {
+    if (saved_ >= 0) dup2(saved_, 2), close(saved_);
+  }
+
+ private:
+  int saved_;
+};
+}  // namespace
+
 SongPlayer::SongPlayer(const std::string& path, double offset) : audio_(tga::read_audio(path)), offset_s_(offset) {
+  const QuietStderr quiet;
   if (Pa_Initialize() != paNoError) {
     status_ = "no audio system: the song is not played";
     return;
