@@ -5,10 +5,10 @@
 
 namespace retarget {
 
-// A connector geom (capsule, line, arrow) from a to b. MuJoCo 3.2 replaced
-// mjv_makeConnector with mjv_connector.
+// A connector geom (capsule, line, arrow) from a to b. mjv_connector came
+// in MuJoCo 2.3.7; mjv_makeConnector (2.2.2's) was removed in 3.2.5.
 inline void make_connector(mjvGeom* geom, int type, double width, const double a[3], const double b[3]) {
-#if mjVERSION_HEADER >= 320
+#if mjVERSION_HEADER >= 237
   mjv_connector(geom, type, width, a, b);
 #else
   mjv_makeConnector(geom, type, width, a[0], a[1], a[2], b[0], b[1], b[2]);
