@@ -137,6 +137,12 @@ TEST_CASE("Playback: kinematic replay and PD simulation, seeking back restarts",
   mju_copy(d->qpos, kin.data()->qpos, m->nq);
   CHECK(retarget::lowest_geom_z(m, d.get(), kin.data()->qpos) == Approx(0).margin(1e-6));  // standing on the floor
   CHECK(kin.control_step() == nullptr);
+  // Both feet flat on the floor at the start: a support polygon holding the
+  // COM's projection.
+  REQUIRE(kin.support().size() >= 4);
+  const int root = kin.root_body();
+  const Eigen::Vector2d com(kin.data()->subtree_com[3 * root], kin.data()->subtree_com[3 * root + 1]);
+  CHECK(retarget::polygon_margin(kin.support(), com) > 0);
 
   ginga_view::Playback sim(show, ginga_view::PlaybackMode::simulation);
   sim.seek(1.0);
@@ -146,6 +152,7 @@ TEST_CASE("Playback: kinematic replay and PD simulation, seeking back restarts",
   CHECK(sim.control_step()->normal_force > 0);
   CHECK(sim.control_step()->cop_margin_m > 0);  // the samba stands: CoP inside the feet
   CHECK(sim.control_step()->support.size() >= 3);
+  CHECK(sim.support() == sim.control_step()->support);
   CHECK_FALSE(sim.fell());
   const size_t samples = sim.readouts().cop_margin_mm.size();
   CHECK(samples >= 1);

@@ -204,7 +204,11 @@ Playback::Playback(const DanceShow& show, PlaybackMode mode) : show_(show), mode
   root_q_ = fj >= 0 ? m->jnt_qposadr[fj] : -1;
   root_body_ = fj >= 0 ? m->jnt_bodyid[fj] : -1;
   lift_ = root_q_ >= 0 ? -retarget::lowest_geom_z(m, d_.get(), show.trajectory.trajectory.qpos.data()) : 0;
-  if (mode == PlaybackMode::kinematic) self_ = std::make_unique<sim::SelfCollision>(m);
+  if (mode == PlaybackMode::kinematic) {
+    self_ = std::make_unique<sim::SelfCollision>(m);
+    mju_copy(d_->qpos, show.trajectory.trajectory.qpos.data(), m->nq);
+    standing_ = sim::standing_geoms(m, d_.get());
+  }
   seek(0);
 }
 
@@ -219,6 +223,10 @@ void Playback::seek(double t) {
     if (root_q_ >= 0) d_->qpos[root_q_ + 2] += lift_;
     mj_forward(m, d_.get());
     self_->contacts(d_.get(), self_contacts_);
+    std::vector<Eigen::Vector2d> corners;
+    for (int g = 0; g < m->ngeom; ++g)
+      if (standing_[static_cast<size_t>(g)] && retarget::geom_bottom_z(m, d_.get(), g) < 0.002) retarget::geom_footprint(m, d_.get(), g, corners);
+    support_ = retarget::convex_hull(std::move(corners));
     t_ = t;
     return;
   }
@@ -240,6 +248,7 @@ void Playback::seek(double t) {
   if (stepped_) {
     readouts_.add(tracker_->step_state());
     self_contacts_ = tracker_->step_state().self_contacts;
+    support_ = tracker_->step_state().support;
   }
   t_ = t;
 }
@@ -293,15 +302,16 @@ void DanceRenderer::render(const DanceShow& show, Playback& playback, const Over
     const float red[4] = {0.9f, 0.1f, 0.1f, 1};
     decor.disc(d->subtree_com[3 * root], d->subtree_com[3 * root + 1], 0.04 * height, red);
   }
-  if (const sim::ControlStep* s = playback.control_step()) {
-    if (ov.support && s->support.size() >= 2) {
-      const float green[4] = {0.1f, 0.8f, 0.2f, 1};
-      for (size_t i = 0; i < s->support.size(); ++i) {
-        const auto& a = s->support[i];
-        const auto& b = s->support[(i + 1) % s->support.size()];
-        decor.segment(Vec3(a.x(), a.y(), 0.002), Vec3(b.x(), b.y(), 0.002), 0.003, green);
-      }
+  const auto& support = playback.support();
+  if (ov.support && support.size() >= 2) {
+    const float green[4] = {0.1f, 0.8f, 0.2f, 1};
+    for (size_t i = 0; i < support.size(); ++i) {
+      const auto& a = support[i];
+      const auto& b = support[(i + 1) % support.size()];
+      decor.segment(Vec3(a.x(), a.y(), 0.002), Vec3(b.x(), b.y(), 0.002), 0.003, green);
     }
+  }
+  if (const sim::ControlStep* s = playback.control_step()) {
     if (ov.cop && s->normal_force > 0) {
       const float yellow[4] = {1, 0.85f, 0.1f, 1};
       decor.disc(s->cop.x(), s->cop.y(), 0.025 * height, yellow);

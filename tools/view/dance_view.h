@@ -106,6 +106,9 @@ class Playback {
   bool fell() const { return fell_at_s_ >= 0; }
   double fell_at_s() const { return fell_at_s_; }
   const std::vector<sim::SelfCollision::Contact>& self_contacts() const { return self_contacts_; }
+  // The support polygon: the soles in contact (simulation), or the feet's
+  // soles within 2 mm of the floor (kinematic).
+  const std::vector<Eigen::Vector2d>& support() const { return support_; }
   const Readouts& readouts() const { return readouts_; }
   int root_body() const { return root_body_; }
 
@@ -116,6 +119,8 @@ class Playback {
   std::unique_ptr<sim::Tracker> tracker_;
   std::unique_ptr<sim::SelfCollision> self_;
   std::vector<sim::SelfCollision::Contact> self_contacts_;
+  std::vector<Eigen::Vector2d> support_;
+  std::vector<char> standing_;  // kinematic: the geoms the robot stands on
   Readouts readouts_;
   double t_ = -1, lift_ = 0, fell_at_s_ = -1;
   int root_q_ = -1, root_body_ = -1;
