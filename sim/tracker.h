@@ -69,6 +69,7 @@ class Tracker {
  public:
   // Starts on the trajectory's first pose, the lowest robot geom on the
   // floor, at rest. Throws tga::InputError if the scene's robot differs.
+  // The scene and the trajectory must outlive the tracker.
   Tracker(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const SimOptions& options);
   // One control period: PD (+ feed-forward) control from the current state,
   // then the physics steps, then the measurements.

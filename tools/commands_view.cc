@@ -382,11 +382,18 @@ int run_view(const ViewRequest& q) {
                            pending ? " (then again, with the newer changes)" : "");
       if (!remake_error.empty()) ImGui::TextWrapped("error: %s", remake_error.c_str());
     }
+    bool tracking = renderer->camera.type == mjCAMERA_TRACKING;
+    if (ImGui::Checkbox("camera tracks the robot", &tracking)) {
+      // Free: the camera stays where tracking left it (mjv_updateScene
+      // keeps its lookat on the tracked body while tracking).
+      renderer->camera.type = tracking ? mjCAMERA_TRACKING : mjCAMERA_FREE;
+    }
+    ImGui::SameLine();
     ImGui::Checkbox("help", &show_help);
     if (show_help)
       ImGui::TextUnformatted(
           "space play/pause   left/right step   home restart\n"
-          "k kinematic / simulation   p screenshot (PNG)\n"
+          "k kinematic / simulation   p screenshot (PNG)   t camera tracking\n"
           "mouse: left drag rotate, right drag pan, scroll zoom");
     ImGui::Text("robot %s, %d frames at %.0f Hz, %s", show->trajectory.robot_name.c_str(), show->trajectory.trajectory.frames,
                 show->trajectory.trajectory.rate_hz, show->trajectory.mode.c_str());
@@ -398,6 +405,7 @@ int run_view(const ViewRequest& q) {
       if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) time_s = std::max(0.0, time_s - frame), playing = false;
       if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Home))) time_s = 0;
       if (ImGui::IsKeyPressed(GLFW_KEY_P)) take_screenshot = true;
+      if (ImGui::IsKeyPressed(GLFW_KEY_T)) renderer->camera.type = renderer->camera.type == mjCAMERA_TRACKING ? mjCAMERA_FREE : mjCAMERA_TRACKING;
       if (ImGui::IsKeyPressed(GLFW_KEY_K)) {
         mode = mode == PlaybackMode::simulation ? PlaybackMode::kinematic : PlaybackMode::simulation;
         playback = std::make_unique<Playback>(*show, mode);
