@@ -100,8 +100,15 @@ struct CameraControl {
   const mjModel* m = nullptr;
   DanceRenderer* renderer = nullptr;
   Mouse mouse;
+  // Keys pressed since the last frame: ImGui 1.86 polls key state once a
+  // frame and misses a press released within it.
+  std::vector<int> keys;
 };
 CameraControl g_camera;  // GLFW callbacks carry no user data we can type
+
+void on_key(GLFWwindow*, int key, int, int action, int) {
+  if (action == GLFW_PRESS || action == GLFW_REPEAT) g_camera.keys.push_back(key);
+}
 
 void on_button(GLFWwindow* w, int, int, int) {
   if (ImGui::GetIO().WantCaptureMouse) return;
@@ -240,10 +247,11 @@ int run_view(const ViewRequest& q) {
     return kExitOk;
   }
 
-  g_camera = {show->scene.get(), renderer.get(), {}};
+  g_camera.m = show->scene.get(), g_camera.renderer = renderer.get();
   glfwSetMouseButtonCallback(window.w, on_button);
   glfwSetCursorPosCallback(window.w, on_move);
   glfwSetScrollCallback(window.w, on_scroll);
+  glfwSetKeyCallback(window.w, on_key);
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGui_ImplGlfw_InitForOpenGL(window.w, true);  // chains the callbacks above
@@ -290,7 +298,7 @@ int run_view(const ViewRequest& q) {
         renderer = std::make_unique<DanceRenderer>(show->scene.get());
         renderer->frame_camera(*show, *playback);
         if (!new_robot) renderer->camera = camera;
-        g_camera = {show->scene.get(), renderer.get(), {}};
+        g_camera.m = show->scene.get(), g_camera.renderer = renderer.get();
         time_s = std::min(time_s, show->duration_s());
         remake_error.clear();
         message = "re-synthesized: " + show->trajectory.robot_name + ", seed " + std::to_string(show->trajectory.seed);
@@ -399,18 +407,20 @@ int run_view(const ViewRequest& q) {
                 show->trajectory.trajectory.rate_hz, show->trajectory.mode.c_str());
     if (!message.empty()) ImGui::TextWrapped("%s", message.c_str());
     ImGui::End();
-    if (!ImGui::GetIO().WantCaptureKeyboard) {
-      if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space))) playing = !playing;
-      if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow))) time_s = std::min(duration, time_s + frame), playing = false;
-      if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) time_s = std::max(0.0, time_s - frame), playing = false;
-      if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Home))) time_s = 0;
-      if (ImGui::IsKeyPressed(GLFW_KEY_P)) take_screenshot = true;
-      if (ImGui::IsKeyPressed(GLFW_KEY_T)) renderer->camera.type = renderer->camera.type == mjCAMERA_TRACKING ? mjCAMERA_FREE : mjCAMERA_TRACKING;
-      if (ImGui::IsKeyPressed(GLFW_KEY_K)) {
+    for (const int key : g_camera.keys) {
+      if (ImGui::GetIO().WantCaptureKeyboard) break;  // typing into a panel
+      if (key == GLFW_KEY_SPACE) playing = !playing;
+      if (key == GLFW_KEY_RIGHT) time_s = std::min(duration, time_s + frame), playing = false;
+      if (key == GLFW_KEY_LEFT) time_s = std::max(0.0, time_s - frame), playing = false;
+      if (key == GLFW_KEY_HOME) time_s = 0;
+      if (key == GLFW_KEY_P) take_screenshot = true;
+      if (key == GLFW_KEY_T) renderer->camera.type = renderer->camera.type == mjCAMERA_TRACKING ? mjCAMERA_FREE : mjCAMERA_TRACKING;
+      if (key == GLFW_KEY_K) {
         mode = mode == PlaybackMode::simulation ? PlaybackMode::kinematic : PlaybackMode::simulation;
         playback = std::make_unique<Playback>(*show, mode);
       }
     }
+    g_camera.keys.clear();
     if (take_screenshot) {
       // The scene without the panels, as rendered this frame.
       const std::string name = screenshot_name();
