@@ -99,7 +99,11 @@ void add_demo_command(CLI::App& app, Action& action) {
       ex.report = report_path;
       ex.output = (fs::path(*dir) / "samba.ginga_mini.export.csv").string();
       ex.overwrite = true;  // the demo's own folder, rewritten on every run
-      return run_export(ex);
+      const int code = run_export(ex);
+      if (code == kExitOk)
+        std::printf("\nwatch it: ginga view %s --robot %s   (or ginga render ... -o samba.mp4; xvfb-run -a without a display)\n", ex.trajectory.c_str(),
+                    scene.c_str());
+      return code;
     };
   });
 }

@@ -278,6 +278,7 @@ int run_view(const ViewRequest& q) {
   open_song();
 
   double time_s = 0, speed = 1;
+  bool catching_up = false;
   bool playing = true, loop = true, show_help = false;
   auto last = std::chrono::steady_clock::now();
   while (!glfwWindowShouldClose(window.w)) {
@@ -308,10 +309,12 @@ int run_view(const ViewRequest& q) {
       }
     }
     const double duration = show->duration_s();
-    if (playing) time_s += wall_dt * speed;
+    if (playing && !catching_up) time_s += wall_dt * speed;
     if (time_s > duration) time_s = loop ? std::fmod(time_s, duration) : duration;
-    playback->seek(time_s);
-    if (song) song->sync(time_s, playing && std::abs(speed - 1) < 1e-3);
+    // A long way ahead in simulation: 50 ms of stepping a frame, the clock
+    // held until the robot gets there.
+    catching_up = !playback->seek(time_s, 0.05);
+    if (song) song->sync(playback->time_s(), !catching_up && playing && std::abs(speed - 1) < 1e-3);
     const mjrRect viewport = window.viewport();
     renderer->render(*show, *playback, overlays, viewport, ginga_view::status_line(*show, *playback));
     bool take_screenshot = false;
@@ -335,7 +338,7 @@ int run_view(const ViewRequest& q) {
     if (timeline(*show, time_s)) playing = false;
     float sp = static_cast<float>(speed);
     if (ImGui::SliderFloat("speed", &sp, 0.1f, 2.0f)) speed = sp;
-    const ginga_view::BeatAt beat = ginga_view::beat_at(show->trajectory, time_s);
+    const ginga_view::BeatAt beat = ginga_view::beat_at(show->trajectory, playback->time_s());
     const bool flash = beat.since_s < 0.12;
     ImGui::TextColored(flash ? ImVec4(1, beat.downbeat ? 0.2f : 0.8f, 0.2f, 1) : ImVec4(0.5f, 0.5f, 0.5f, 1), "%s beat %d of %zu",
                        flash ? (beat.downbeat ? "DOWNBEAT" : "BEAT    ") : "        ", beat.beat + 1, show->trajectory.beat_times.size());
@@ -347,6 +350,7 @@ int run_view(const ViewRequest& q) {
       mode = m ? PlaybackMode::simulation : PlaybackMode::kinematic;
       playback = std::make_unique<Playback>(*show, mode);
     }
+    if (catching_up) ImGui::TextColored(ImVec4(1, 0.8f, 0.2f, 1), "simulating to %.2f s: at %.2f s", time_s, playback->time_s());
     if (mode == PlaybackMode::simulation) {
       const auto& r = playback->readouts();
       plot("CoP margin", r.cop_margin_mm, "mm");

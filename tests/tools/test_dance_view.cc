@@ -156,6 +156,12 @@ TEST_CASE("Playback: kinematic replay and PD simulation, seeking back restarts",
   CHECK_FALSE(sim.fell());
   const size_t samples = sim.readouts().cop_margin_mm.size();
   CHECK(samples >= 1);
+  // A wall-time budget stops short of the target and says how far it got.
+  CHECK_FALSE(sim.seek(3.0, 0.0));
+  CHECK(sim.time_s() >= 1.0);
+  CHECK(sim.time_s() < 3.0);
+  CHECK(sim.seek(3.0));
+  CHECK(sim.time_s() == 3.0);
   sim.seek(0.2);  // back: the run restarts from the first pose
   CHECK(sim.data()->time == Approx(0.2 + settle).margin(0.01));
   CHECK(sim.readouts().cop_margin_mm.size() == 1);

@@ -3,6 +3,7 @@
 #include <cairo.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -212,7 +213,7 @@ Playback::Playback(const DanceShow& show, PlaybackMode mode) : show_(show), mode
   seek(0);
 }
 
-void Playback::seek(double t) {
+bool Playback::seek(double t, double budget_s) {
   const mjModel* m = show_.scene.get();
   const auto& tr = show_.trajectory.trajectory;
   t = std::clamp(t, 0.0, show_.duration_s());
@@ -228,7 +229,7 @@ void Playback::seek(double t) {
       if (standing_[static_cast<size_t>(g)] && retarget::geom_bottom_z(m, d_.get(), g) < 0.002) retarget::geom_footprint(m, d_.get(), g, corners);
     support_ = retarget::convex_hull(std::move(corners));
     t_ = t;
-    return;
+    return true;
   }
   // Simulation: the dance starts after the tracker's settling hold.
   if (!tracker_ || t < t_ - 1e-9) {
@@ -239,7 +240,13 @@ void Playback::seek(double t) {
   }
   const double settle = show_.sim_options.settle_s;
   const auto& th = show_.sim_options.thresholds;
-  while (!tracker_->finished() && tracker_->time_s() <= t + settle) {
+  const auto start = std::chrono::steady_clock::now();
+  bool reached = true;
+  for (int n = 1; !tracker_->finished() && tracker_->time_s() <= t + settle; ++n) {
+    if (n % 50 == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > budget_s) {
+      reached = false;
+      break;
+    }
     const sim::ControlStep& s = tracker_->step();
     stepped_ = true;
     const bool down = !s.healthy || s.root_height_share < th.min_root_height_share || s.torso_tilt_rad > th.max_torso_tilt_rad || !s.floor_bodies.empty();
@@ -250,7 +257,8 @@ void Playback::seek(double t) {
     self_contacts_ = tracker_->step_state().self_contacts;
     support_ = tracker_->step_state().support;
   }
-  t_ = t;
+  t_ = reached ? t : std::max(0.0, tracker_->time_s() - settle);
+  return reached;
 }
 
 DanceRenderer::DanceRenderer(const mjModel* m, int max_geoms) : m_(m) {

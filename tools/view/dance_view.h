@@ -97,7 +97,9 @@ struct Readouts {
 class Playback {
  public:
   Playback(const DanceShow& show, PlaybackMode mode);
-  void seek(double t);
+  // Simulation stops after budget_s of wall time (the window stays live):
+  // false when t is not reached yet, time_s() then says how far it got.
+  bool seek(double t, double budget_s = INFINITY);
   double time_s() const { return t_; }
   PlaybackMode mode() const { return mode_; }
   const mjData* data() const { return mode_ == PlaybackMode::simulation ? tracker_->data() : d_.get(); }
