@@ -285,7 +285,7 @@ int run_view(const ViewRequest& q) {
     const auto now = std::chrono::steady_clock::now();
     const double wall_dt = std::chrono::duration<double>(now - last).count();
     last = now;
-    // A re-synthesis finished: swap the show in (a new robot needs a new renderer).
+    // A re-synthesis finished: swap the show in, with a renderer for its model.
     if (remaking.valid() && remaking.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
       try {
         auto made = std::make_unique<DanceShow>(remaking.get());
