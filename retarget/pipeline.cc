@@ -122,16 +122,16 @@ RetargetRequest request_of_job(const Job& job) {
     spec.seconds = std::max(20.0, job.seconds);
     spec.seed = job.seed;
     const auto dance = tga::make_reference_dance(spec);
-    const auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 100), tga::builtin_skeleton_map("tga20"),
+    auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 100), tga::builtin_skeleton_map("tga20"),
                                              "reference " + job.reference);
     q.model_data = tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, job.resolution), job.reference);
-    q.captured = rec;
+    q.captured = std::move(rec);
     q.captured_beat_times.assign(dance.beats.times.begin() + dance.beats.downbeat, dance.beats.times.end());
     q.model = "reference " + job.reference + " (job " + job.path + ")";
   } else if (!job.recording.empty() && !job.beats.empty()) {
     // A recording with its music (a beat file, or the song itself): analysed
     // here, then danced to the same beats.
-    const tga::Recording rec = tga::import_motion(job.recording, tga::ImportOptions{}).tga20;
+    tga::Recording rec = tga::import_motion(job.recording, tga::ImportOptions{}).tga20;
     const double t0 = tga::frame_time(rec, 0), t1 = tga::frame_time(rec, rec.frames() - 1);
     const tga::BeatList beats =
         tga::is_audio_file(job.beats)
@@ -140,7 +140,7 @@ RetargetRequest request_of_job(const Job& job) {
             : tga::read_beat_file(job.beats, std::nullopt);
     tga::validate_beats(beats, job.beats_per_bar, t0, t1);
     q.model_data = tga::analyse_tga(rec, tga::make_metric_grid(beats, job.beats_per_bar, job.resolution), std::filesystem::path(job.recording).stem().string());
-    q.captured = rec;
+    q.captured = std::move(rec);
     q.captured_beat_times.assign(beats.times.begin() + beats.downbeat, beats.times.end());
     q.model = job.recording + " (job " + job.path + ")";
     q.beats.clear();  // the model's own tempo, q.seconds long

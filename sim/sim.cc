@@ -20,12 +20,6 @@ using retarget::body_name;
 using retarget::DataPtr;
 using retarget::ModelPtr;
 
-bool finite(const double* x, int n) {
-  for (int i = 0; i < n; ++i)
-    if (!std::isfinite(x[i])) return false;
-  return true;
-}
-
 void fail(Check& c, double t, const std::string& why) {
   if (c.pass) c.first_failure_s = t, c.detail = why;
   c.pass = false;
@@ -345,7 +339,7 @@ BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& 
     const double t = f / tr.rate_hz;
     mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * m->nq)], m->nq);
     mju_copy(d->qvel, &tr.qvel[static_cast<size_t>(f * m->nv)], m->nv);
-    if (!finite(d->qpos, m->nq) || !finite(d->qvel, m->nv)) {
+    if (!finite_state(m, d)) {
       fail(health, t, "non-finite qpos or qvel in the trajectory");
       break;
     }

@@ -10,12 +10,6 @@ namespace sim {
 
 namespace {
 
-bool finite(const double* x, int n) {
-  for (int i = 0; i < n; ++i)
-    if (!std::isfinite(x[i])) return false;
-  return true;
-}
-
 // Signed distance of p to the edge of a convex hull (positive inside);
 // with fewer than three corners, minus the distance to the nearest one;
 // -inf without any.
@@ -83,6 +77,11 @@ std::string SelfCollision::designed_list() const {
 std::pair<int, int> SelfCollision::pair_of(const mjContact& con) const {
   const int a = m_->geom_bodyid[con.geom1], b = m_->geom_bodyid[con.geom2];
   return a == 0 || b == 0 ? std::pair{0, 0} : std::pair{std::min(a, b), std::max(a, b)};
+}
+
+bool finite_state(const mjModel* m, const mjData* d) {
+  auto finite = [](const double* x, int n) { return std::all_of(x, x + n, [](double v) { return std::isfinite(v); }); };
+  return finite(d->qpos, m->nq) && finite(d->qvel, m->nv);
 }
 
 std::vector<char> standing_geoms(const mjModel* m, mjData* d) {
@@ -166,7 +165,7 @@ const ControlStep& Tracker::step() {
   for (int k = 0; k < steps_per_control_; ++k) mj_step(m, d);
   t_ += control_dt_;
   // Numerical health first: nothing else is meaningful after a NaN.
-  s.healthy = finite(d->qpos, nq) && finite(d->qvel, nv) && d->warning[mjWARN_BADQACC].number == 0 && d->warning[mjWARN_BADQPOS].number == 0 &&
+  s.healthy = finite_state(m, d) && d->warning[mjWARN_BADQACC].number == 0 && d->warning[mjWARN_BADQPOS].number == 0 &&
               d->warning[mjWARN_BADQVEL].number == 0 && d->warning[mjWARN_BADCTRL].number == 0;
   if (!s.healthy) return s;
   if (root_ >= 0) {

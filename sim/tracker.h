@@ -41,6 +41,9 @@ class SelfCollision {
   std::set<std::pair<int, int>> designed_;
 };
 
+// qpos and qvel finite.
+bool finite_state(const mjModel* m, const mjData* d);
+
 // Robot geoms whose lowest point is within 5 mm of the lowest one in the
 // state d: what the robot stands on (its feet), whatever their names.
 std::vector<char> standing_geoms(const mjModel* m, mjData* d);

@@ -35,6 +35,7 @@ void add_bench_command(CLI::App& app, Action& action);    // bench io, bench ana
 // the viewer run from a checkout); the GINGA_MODELS_DIR environment
 // variable overrides it.
 std::string models_dir();
+std::string scenes_dir();  // scenes/ beside it
 
 // Reports shared by several commands.
 void print_import_summary(const tga::ImportedMotion& m, bool show_map);

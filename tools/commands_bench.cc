@@ -159,7 +159,7 @@ int bench_retarget(double seconds) {
 int bench_check(double seconds, double sweep_seconds, int threads) {
   std::printf("bench check: reference samba, %.0f s, one core\n", seconds);
   std::printf("  %-11s %16s %16s %8s\n", "robot", "check sim s / s", "bare mj_step s/s", "ratio");
-  const std::string scenes = models_dir() + "/../scenes/";
+  const std::string scenes = scenes_dir() + "/";
   for (const char* name : {"samba_mini", "samba_h"}) {
     retarget::Job job = retarget::load_job(scenes + name + ".yaml");
     job.seconds = seconds;

@@ -1,17 +1,11 @@
 // demo: what ginga can do, on the built-in reference dancer.
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 
 #include "sim/sim.h"
 #include "tools/commands.h"
 
 namespace ginga_cli {
-
-std::string models_dir() {
-  const char* env = std::getenv("GINGA_MODELS_DIR");
-  return env ? env : GINGA_MODELS_DIR;
-}
 
 namespace {
 std::string robot_file(const std::string& name) { return (std::filesystem::path(models_dir()) / name / (name + ".xml")).string(); }
@@ -84,7 +78,7 @@ void add_demo_command(CLI::App& app, Action& action) {
       write_trajectory(run, (fs::path(*dir) / "samba.ginga_mini.traj.json").string());
 
       std::printf("\n== 7. the certificate: PD tracking in MuJoCo on the floor, balance, self-collision, limits\n");
-      const std::string scene = (fs::path(robot_file("ginga_mini")).parent_path() / "../../scenes/ginga_mini_floor.xml").lexically_normal().string();
+      const std::string scene = (fs::path(scenes_dir()) / "ginga_mini_floor.xml").string();
       const retarget::ModelPtr sm = retarget::load_model(scene);
       const sim::BalanceReport report = sim::track_and_check(sm.get(), run.file, sim::SimOptions{});
       print_check_report(scene, report);

@@ -44,19 +44,24 @@ struct RenderRequest {
   bool simulate = false, no_song = false, overwrite = false;
 };
 
-std::string scenes_dir() { return (fs::path(models_dir()) / ".." / "scenes").lexically_normal().string(); }
-
-// The show for an input: a job or TGA model (retargeted here; with
-// --audio, danced to the song's beats), or a trajectory with the scene
-// holding its robot (--audio: the song its beats came from).
-DanceShow load_show(const std::string& input, const std::string& robot, const std::string& audio, double audio_offset) {
+// What an input dances: a job or TGA model with --robot (its scene) and
+// --audio (danced to the song's beats) applied; none for a trajectory.
+std::optional<retarget::Job> job_for(const std::string& input, const std::string& robot, const std::string& audio) {
   auto job = ginga_view::job_of_input(input, models_dir(), scenes_dir());
+  if (job && !robot.empty()) job->scene = robot;
+  if (job && !audio.empty() && job->recording.empty()) job->beats = audio;
+  return job;
+}
+
+// The show: the job retargeted here, or a trajectory with the scene
+// holding its robot (--audio: the song its beats came from).
+DanceShow load_show(const std::optional<retarget::Job>& job, const std::string& input, const std::string& robot, const std::string& audio,
+                    double audio_offset) {
   DanceShow show;
   if (job) {
-    if (!audio.empty() && job->recording.empty()) job->beats = audio;
     std::printf("retargeting %s%s ...\n", input.c_str(), audio.empty() ? "" : (" to the beats of " + audio).c_str());
     std::fflush(stdout);
-    show = ginga_view::show_of_job(*job, robot);
+    show = ginga_view::show_of_job(*job);
   } else {
     if (robot.empty()) throw CLI::ValidationError("--robot", "give the scene holding the trajectory's robot");
     show = ginga_view::show_of_trajectory(input, robot);
@@ -222,7 +227,8 @@ struct DanceControls {
 };
 
 int run_view(const ViewRequest& q) {
-  auto show = std::make_unique<DanceShow>(load_show(q.input, q.robot, q.audio, q.audio_offset));
+  const auto job = job_for(q.input, q.robot, q.audio);
+  auto show = std::make_unique<DanceShow>(load_show(job, q.input, q.robot, q.audio, q.audio_offset));
   const bool headless = !q.screenshot.empty();
   Window window(q.width, q.height, !headless, "ginga view: " + q.input);
   PlaybackMode mode = q.simulate ? PlaybackMode::simulation : PlaybackMode::kinematic;
@@ -257,8 +263,7 @@ int run_view(const ViewRequest& q) {
   ImGui_ImplGlfw_InitForOpenGL(window.w, true);  // chains the callbacks above
   ImGui_ImplOpenGL3_Init("#version 130");
 
-  const auto job = ginga_view::job_of_input(q.input, models_dir(), scenes_dir());
-  std::optional<DanceControls> controls;
+  std::optional<DanceControls> controls;  // on the job as given: --robot and --audio kept
   if (job) controls.emplace(*job);
   std::future<DanceShow> remaking;
   bool pending = false;
@@ -339,7 +344,7 @@ int run_view(const ViewRequest& q) {
     float sp = static_cast<float>(speed);
     if (ImGui::SliderFloat("speed", &sp, 0.1f, 2.0f)) speed = sp;
     const ginga_view::BeatAt beat = ginga_view::beat_at(show->trajectory, playback->time_s());
-    const bool flash = beat.since_s < 0.12;
+    const bool flash = beat.flash();
     ImGui::TextColored(flash ? ImVec4(1, beat.downbeat ? 0.2f : 0.8f, 0.2f, 1) : ImVec4(0.5f, 0.5f, 0.5f, 1), "%s beat %d of %zu",
                        flash ? (beat.downbeat ? "DOWNBEAT" : "BEAT    ") : "        ", beat.beat + 1, show->trajectory.beat_times.size());
     int m = mode == PlaybackMode::simulation ? 1 : 0;
@@ -359,18 +364,15 @@ int run_view(const ViewRequest& q) {
       if (playback->fell()) ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "fell at %.2f s", playback->fell_at_s());
     }
     if (ImGui::CollapsingHeader("overlays")) {
-      ImGui::Checkbox("COM ground projection", &overlays.com);
-      ImGui::SameLine();
-      ImGui::Checkbox("support polygon", &overlays.support);
-      ImGui::Checkbox("centre of pressure", &overlays.cop);
-      ImGui::SameLine();
-      ImGui::Checkbox("contact forces", &overlays.contact_forces);
-      ImGui::Checkbox("self-collision", &overlays.self_collision);
-      ImGui::SameLine();
-      ImGui::Checkbox("stick figures", &overlays.stick_figures);
-      ImGui::Checkbox("TGA spheres", &overlays.spheres);
-      ImGui::SameLine();
-      ImGui::Checkbox("centroid paths", &overlays.centroid_paths);
+      const std::pair<const char*, bool*> toggles[] = {
+          {"COM ground projection", &overlays.com}, {"support polygon", &overlays.support},   {"centre of pressure", &overlays.cop},
+          {"contact forces", &overlays.contact_forces}, {"self-collision", &overlays.self_collision}, {"stick figures", &overlays.stick_figures},
+          {"TGA spheres", &overlays.spheres},          {"centroid paths", &overlays.centroid_paths}};
+      for (size_t i = 0; i < std::size(toggles); ++i) {
+        if (i % 2) ImGui::SameLine();
+        ImGui::Checkbox(toggles[i].first, toggles[i].second);
+      }
+      ImGui::TextUnformatted("spheres and paths of:");
       for (int j = 0; j < tga::kTga20JointCount; ++j) {
         bool on = overlays.sphere_joints[static_cast<size_t>(j)];
         if (j % 4) ImGui::SameLine();
@@ -476,7 +478,7 @@ int run_render(const RenderRequest& q) {
   const bool video = is_video(q.output);
   if (!q.overwrite && fs::exists(q.output) && (video || !fs::is_empty(q.output)))
     throw tga::InputError(q.output, 0, "exists (give --overwrite to replace it)");
-  const DanceShow show = load_show(q.input, q.robot, q.audio, q.audio_offset);
+  const DanceShow show = load_show(job_for(q.input, q.robot, q.audio), q.input, q.robot, q.audio, q.audio_offset);
   const double end = q.to_s > 0 ? std::min(q.to_s, show.duration_s()) : show.duration_s();
   if (q.from_s >= end) throw CLI::ValidationError("--from", "starts after the dance ends (" + std::to_string(show.duration_s()) + " s)");
   const int frames = static_cast<int>(std::floor((end - q.from_s) * q.fps + 1e-9)) + 1;

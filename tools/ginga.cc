@@ -2,10 +2,23 @@
 #include <mujoco/mujoco.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 
 #include "tga/error.h"
 #include "tools/commands.h"
+
+namespace ginga_cli {
+
+std::string models_dir() {
+  const char* env = std::getenv("GINGA_MODELS_DIR");
+  return env ? env : GINGA_MODELS_DIR;
+}
+
+std::string scenes_dir() { return (std::filesystem::path(models_dir()) / ".." / "scenes").lexically_normal().string(); }
+
+}  // namespace ginga_cli
 
 int main(int argc, char** argv) {
   using namespace ginga_cli;

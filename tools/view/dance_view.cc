@@ -60,6 +60,10 @@ struct Decor {
     mjv_initGeom(g, mjGEOM_CAPSULE, size, zero, nullptr, rgba);
     retarget::make_connector(g, mjGEOM_CAPSULE, r, a.data(), b.data());
   }
+  // A closed polyline (support polygon, a centroid path round the bar).
+  void loop(const std::vector<Vec3>& points, double r, const float rgba[4]) {
+    for (size_t i = 0; i < points.size() && points.size() >= 2; ++i) segment(points[i], points[(i + 1) % points.size()], r, rgba);
+  }
 };
 
 // A TGA-20 stick figure: bones as capsules, joints as spheres.
@@ -78,6 +82,26 @@ void class_colour(int c, int classes, float alpha, float rgba[4]) {
   const float f = static_cast<float>(h - std::floor(h));
   const float v[6][3] = {{1, f, 0}, {1 - f, 1, 0}, {0, 1, f}, {0, 1 - f, 1}, {f, 0, 1}, {1, 0, 1 - f}};
   rgba[0] = 0.15f + 0.85f * v[i][0], rgba[1] = 0.15f + 0.85f * v[i][1], rgba[2] = 0.15f + 0.85f * v[i][2], rgba[3] = alpha;
+}
+
+// The TGA spheres of the chosen joints round the figure's centroid, the
+// class of now (-1: none) opaque, and the centroid paths through them.
+void tga_spheres(Decor& decor, const tga::TgaModel& model, const Overlays& ov, const Vec3& centroid, int now, double bone) {
+  const float cream[4] = {1, 0.95f, 0.6f, 0.8f};
+  for (int j = 0; j < tga::kTga20JointCount; ++j) {
+    if (!ov.sphere_joints[static_cast<size_t>(j)]) continue;
+    std::vector<Vec3> path;
+    const auto& cls = model.joints[static_cast<size_t>(j)].classes;
+    for (int c = 0; c < static_cast<int>(cls.size()); ++c) {
+      const tga::ClassSphere& sphere = cls[static_cast<size_t>(c)];
+      if (!sphere.present()) continue;
+      path.push_back(centroid + sphere.centroid);
+      float rgba[4];
+      class_colour(c, model.classes(), c == now ? 0.75f : 0.25f, rgba);
+      if (ov.spheres) decor.sphere(path.back(), std::max(sphere.radius, 0.5 * bone), rgba);
+    }
+    if (ov.centroid_paths) decor.loop(path, 0.3 * bone, cream);  // the cycle closes on the downbeat
+  }
 }
 
 }  // namespace
@@ -139,9 +163,7 @@ retarget::Job apply_settings(const retarget::Job& job, const DanceSettings& s) {
   return j;
 }
 
-DanceShow show_of_job(const retarget::Job& job_in, const std::string& scene_override) {
-  retarget::Job job = job_in;
-  if (!scene_override.empty()) job.scene = scene_override;
+DanceShow show_of_job(const retarget::Job& job) {
   DanceShow s;
   s.title = job.path;
   s.scene_path = job.scene;
@@ -235,24 +257,23 @@ bool Playback::seek(double t, double budget_s) {
   if (!tracker_ || t < t_ - 1e-9) {
     tracker_ = std::make_unique<sim::Tracker>(m, show_.trajectory, show_.sim_options);
     fell_at_s_ = -1;
-    stepped_ = false;
     readouts_ = Readouts{};
   }
   const double settle = show_.sim_options.settle_s;
   const auto& th = show_.sim_options.thresholds;
   const auto start = std::chrono::steady_clock::now();
-  bool reached = true;
+  bool reached = true, stepped_now = false;
   for (int n = 1; !tracker_->finished() && tracker_->time_s() <= t + settle; ++n) {
     if (n % 50 == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > budget_s) {
       reached = false;
       break;
     }
     const sim::ControlStep& s = tracker_->step();
-    stepped_ = true;
+    stepped_now = true;
     const bool down = !s.healthy || s.root_height_share < th.min_root_height_share || s.torso_tilt_rad > th.max_torso_tilt_rad || !s.floor_bodies.empty();
     if (down && fell_at_s_ < 0) fell_at_s_ = std::max(0.0, s.t - settle);
   }
-  if (stepped_) {
+  if (stepped_now) {  // paused: no new sample
     readouts_.add(tracker_->step_state());
     self_contacts_ = tracker_->step_state().self_contacts;
     support_ = tracker_->step_state().support;
@@ -310,14 +331,11 @@ void DanceRenderer::render(const DanceShow& show, Playback& playback, const Over
     const float red[4] = {0.9f, 0.1f, 0.1f, 1};
     decor.disc(d->subtree_com[3 * root], d->subtree_com[3 * root + 1], 0.04 * height, red);
   }
-  const auto& support = playback.support();
-  if (ov.support && support.size() >= 2) {
+  if (ov.support) {
     const float green[4] = {0.1f, 0.8f, 0.2f, 1};
-    for (size_t i = 0; i < support.size(); ++i) {
-      const auto& a = support[i];
-      const auto& b = support[(i + 1) % support.size()];
-      decor.segment(Vec3(a.x(), a.y(), 0.002), Vec3(b.x(), b.y(), 0.002), 0.003, green);
-    }
+    std::vector<Vec3> polygon;
+    for (const auto& p : playback.support()) polygon.emplace_back(p.x(), p.y(), 0.002);
+    decor.loop(polygon, 0.003, green);
   }
   if (const sim::ControlStep* s = playback.control_step()) {
     if (ov.cop && s->normal_force > 0) {
@@ -325,8 +343,8 @@ void DanceRenderer::render(const DanceShow& show, Playback& playback, const Over
       decor.disc(s->cop.x(), s->cop.y(), 0.025 * height, yellow);
     }
   }
-  // Stick figures beside the robot: the synthesis (with its TGA spheres)
-  // on the robot's left, the capture on its right.
+  // Stick figures beside the robot's start: the synthesis (with its TGA
+  // spheres) at +y, the capture at -y.
   if (show.robot_model && !show.synthesized.positions.empty()) {
     const double spacing = 2.2 * show.robot_model->centroid_height;
     const auto& q0 = show.trajectory.trajectory.qpos;
@@ -344,35 +362,11 @@ void DanceRenderer::render(const DanceShow& show, Playback& playback, const Over
     if (ov.spheres || ov.centroid_paths) {
       Vec3 centroid = Vec3::Zero();
       for (const Vec3& p : joints) centroid += p / tga::kTga20JointCount;
-      const auto& model = *show.robot_model;
-      const int W = model.classes();
       // The class of now: the last grid point (key-pose) passed.
+      const int W = show.robot_model->classes();
       const auto& keys = show.trajectory.key_times;
       const int k = static_cast<int>(std::upper_bound(keys.begin(), keys.end(), clock) - keys.begin()) - 1;
-      const int now = W > 0 && k >= 0 ? k % W : -1;
-      const float cream[4] = {1, 0.95f, 0.6f, 0.8f};
-      for (int j = 0; j < tga::kTga20JointCount; ++j) {
-        if (!ov.sphere_joints[static_cast<size_t>(j)]) continue;
-        const auto& cls = model.joints[static_cast<size_t>(j)].classes;
-        Vec3 prev = Vec3::Zero();
-        bool have_prev = false;
-        Vec3 first = Vec3::Zero();
-        for (int c = 0; c < static_cast<int>(cls.size()); ++c) {
-          if (!cls[static_cast<size_t>(c)].present()) continue;
-          const Vec3 p = synth_at + centroid + cls[static_cast<size_t>(c)].centroid;
-          float rgba[4];
-          class_colour(c, W, c == now ? 0.75f : 0.25f, rgba);
-          if (ov.spheres) decor.sphere(p, std::max(cls[static_cast<size_t>(c)].radius, 0.5 * bone), rgba);
-          if (ov.centroid_paths) {
-            if (have_prev) decor.segment(prev, p, 0.3 * bone, cream);
-            else first = p;
-            prev = p, have_prev = true;
-          }
-        }
-        if (ov.centroid_paths && have_prev) {
-          decor.segment(prev, first, 0.3 * bone, cream);  // the cycle closes on the downbeat
-        }
-      }
+      tga_spheres(decor, *show.robot_model, ov, synth_at + centroid, W > 0 && k >= 0 ? k % W : -1, bone);
     }
     if (ov.stick_figures && !show.captured.positions.empty()) {
       const double captured_clock = tga::same_metrical_position(clock, show.trajectory.beat_times, show.captured_beats, std::max(1, show.trajectory.beats_per_bar));
@@ -401,9 +395,8 @@ std::vector<unsigned char> DanceRenderer::read_rgb(const mjrRect& v) {
 
 std::string status_line(const DanceShow& show, const Playback& playback) {
   const BeatAt b = beat_at(show.trajectory, playback.time_s());
-  const bool flash = b.since_s < 0.12;
   char status[200];
-  std::snprintf(status, sizeof status, "%s  t %.2f / %.2f s  beat %d  %s", flash ? (b.downbeat ? "[ DOWNBEAT ]" : "[ BEAT ]") : "            ",
+  std::snprintf(status, sizeof status, "%s  t %.2f / %.2f s  beat %d  %s", b.flash() ? (b.downbeat ? "[ DOWNBEAT ]" : "[ BEAT ]") : "            ",
                 playback.time_s(), show.duration_s(), b.beat + 1, playback.mode() == PlaybackMode::simulation ? "simulation" : "kinematic");
   return status;
 }

@@ -68,10 +68,10 @@ struct DanceSettings {
 DanceSettings settings_of_job(const retarget::Job& job);
 retarget::Job apply_settings(const retarget::Job& job, const DanceSettings& settings);
 
-// A job, retargeted here (seconds of work), with its scene (or
-// scene_override); a job whose beats are a song keeps it as its song. A
-// trajectory file with the scene holding its robot.
-DanceShow show_of_job(const retarget::Job& job, const std::string& scene_override = "");
+// A job, retargeted here (seconds of work), with its scene; a job whose
+// beats are a song keeps it as its song. A trajectory file with the scene
+// holding its robot.
+DanceShow show_of_job(const retarget::Job& job);
 DanceShow show_of_trajectory(const std::string& trajectory_path, const std::string& scene_path);
 // A trajectory's beat and the time since it (s), at dance time t; beat -1
 // before the first.
@@ -79,6 +79,7 @@ struct BeatAt {
   int beat = -1;
   double since_s = INFINITY;
   bool downbeat = false;
+  bool flash() const { return since_s < 0.12; }  // the indicator lights this long after a beat
 };
 BeatAt beat_at(const retarget::TrajectoryFile& trajectory, double t);
 
@@ -104,7 +105,7 @@ class Playback {
   PlaybackMode mode() const { return mode_; }
   const mjData* data() const { return mode_ == PlaybackMode::simulation ? tracker_->data() : d_.get(); }
   // Simulation: the last control period (nullptr before the first).
-  const sim::ControlStep* control_step() const { return stepped_ ? &tracker_->step_state() : nullptr; }
+  const sim::ControlStep* control_step() const { return tracker_ && tracker_->time_s() > 0 ? &tracker_->step_state() : nullptr; }
   bool fell() const { return fell_at_s_ >= 0; }
   double fell_at_s() const { return fell_at_s_; }
   const std::vector<sim::SelfCollision::Contact>& self_contacts() const { return self_contacts_; }
@@ -126,7 +127,6 @@ class Playback {
   Readouts readouts_;
   double t_ = -1, lift_ = 0, fell_at_s_ = -1;
   int root_q_ = -1, root_body_ = -1;
-  bool stepped_ = false;
 };
 
 struct Overlays {
