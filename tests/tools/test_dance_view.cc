@@ -101,6 +101,17 @@ TEST_CASE("Live dance settings applied to a job", "[view]") {
   CHECK(j.mode == "follow");
   CHECK(fs::path(j.robot).filename() == "ginga_h.xml");
   CHECK(fs::path(j.scene).filename() == "ginga_h_floor.xml");
+  // Music given for the dance stays with another dance; a recording's own
+  // beats go with the recording.
+  retarget::Job with_song = job;
+  with_song.beats = "song.wav";
+  CHECK(ginga_view::apply_settings(with_song, s).beats == "song.wav");
+  retarget::Job recording = job;
+  recording.reference.clear();
+  recording.recording = "dance.bvh", recording.beats = "dance.beats.txt";
+  const retarget::Job from_recording = ginga_view::apply_settings(recording, s);
+  CHECK(from_recording.recording.empty());
+  CHECK(from_recording.beats.empty());
 }
 
 TEST_CASE("A job's show: trajectory, stick figures, TGA model on the robot", "[view]") {

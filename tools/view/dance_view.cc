@@ -152,7 +152,9 @@ retarget::Job apply_settings(const retarget::Job& job, const DanceSettings& s) {
   retarget::Job j = job;
   if (s.dance != DanceSettings::Dance::job) {
     j.reference = s.dance == DanceSettings::Dance::samba ? "samba" : "charleston";
-    j.model.clear(), j.recording.clear(), j.beats.clear();
+    // A recording's beats go with it; music given for the dance stays.
+    if (!j.recording.empty()) j.beats.clear();
+    j.model.clear(), j.recording.clear();
   }
   j.resolution = s.resolution;
   j.variability = s.variability;
