@@ -555,7 +555,7 @@ void add_show_options(CLI::App* cmd, std::string& input, std::string& robot, std
   cmd->add_option("--audio", audio, "The song: a job dances to its beats (aubio); a trajectory's beats came from it")->check(CLI::ExistingFile);
   cmd->add_option("--audio-offset", audio_offset, "With --audio: the song time (s) of the beats' clock zero (0: the beats came from the song)")
       ->capture_default_str();
-  cmd->add_flag("--simulate", simulate, "Start in simulation mode (PD tracking in MuJoCo, as ginga check)");
+  cmd->add_flag("--simulate", simulate, "Simulation mode (PD tracking in MuJoCo, as ginga check); default: kinematic replay");
 }
 
 }  // namespace
