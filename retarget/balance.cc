@@ -7,27 +7,6 @@
 
 namespace retarget {
 
-double geom_bottom_z(const mjModel* m, const mjData* d, int g) {
-  const double* x = d->geom_xpos + 3 * g;
-  const double* r = d->geom_xmat + 9 * g;
-  const double* sz = m->geom_size + 3 * g;
-  switch (m->geom_type[g]) {
-    case mjGEOM_BOX: return x[2] - std::abs(r[6]) * sz[0] - std::abs(r[7]) * sz[1] - std::abs(r[8]) * sz[2];
-    case mjGEOM_CAPSULE: return x[2] - std::abs(r[8]) * sz[1] - sz[0];
-    case mjGEOM_SPHERE: return x[2] - sz[0];
-    default: return x[2] - m->geom_rbound[g];
-  }
-}
-
-double lowest_geom_z(const mjModel* m, mjData* d, const double* qpos) {
-  mju_copy(d->qpos, qpos, m->nq);
-  mj_kinematics(m, d);
-  double lowest = INFINITY;
-  for (int g = 0; g < m->ngeom; ++g)
-    if (m->geom_bodyid[g] != 0) lowest = std::min(lowest, geom_bottom_z(m, d, g));
-  return lowest;
-}
-
 namespace {
 
 // The point of the support polygon shrunk by `margin` nearest to p (p itself
@@ -95,9 +74,11 @@ BaseWrench base_wrench(const mjModel* m, const mjData* d, int free_joint) {
 
 // Where on the floor z = floor_z the wrench has no horizontal moment:
 // torque + (origin - p) x force has zero x and y.
-Eigen::Vector2d zmp_of(const BaseWrench& w, double floor_z) {
-  const double h = w.origin.z() - floor_z;
-  const double fz = std::max(w.force.z(), 1e-9);  // a robot in flight has no ZMP; keep it finite
+// Undefined (NaN) when the floor would carry less than min_fz: a motion
+// that lifts the robot (or needs the floor to pull) has no ZMP.
+Eigen::Vector2d zmp_of(const BaseWrench& w, double floor_z, double min_fz) {
+  const double h = w.origin.z() - floor_z, fz = w.force.z();
+  if (!(fz > min_fz)) return {NAN, NAN};
   return {w.origin.x() - (w.torque.y() + h * w.force.x()) / fz, w.origin.y() - (h * w.force.y() - w.torque.x()) / fz};
 }
 
@@ -109,10 +90,12 @@ std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m_in, const Joint
   const ModelPtr m = inverse_model(m_in);
   DataPtr d = make_data(m.get());
   std::vector<Eigen::Vector2d> out(static_cast<size_t>(tr.frames));
+  double weight = 0;
+  for (int b = 1; b < m->nbody; ++b) weight += m->body_mass[b] * -m->opt.gravity[2];
   for (int f = 0; f < tr.frames; ++f) {
     set_frame(m.get(), d.get(), tr, f);
     mj_inverse(m.get(), d.get());
-    out[static_cast<size_t>(f)] = zmp_of(base_wrench(m.get(), d.get(), fj), floor_z);
+    out[static_cast<size_t>(f)] = zmp_of(base_wrench(m.get(), d.get(), fj), floor_z, 0.01 * weight);
   }
   return out;
 }
@@ -150,7 +133,7 @@ std::vector<double> feedforward_torques(const mjModel* m_in, const Morphology& r
     set_frame(m.get(), d.get(), tr, f);
     mj_inverse(m.get(), d.get());
     const BaseWrench w = base_wrench(m.get(), d.get(), robot.free_joint);
-    const Eigen::Vector2d p = zmp_of(w, floor_z);
+    const Eigen::Vector2d p = zmp_of(w, floor_z, 0);  // undefined only when the floor carries nothing: then split evenly
     std::array<Vec3, 2> c;
     std::array<double, 2> share{0, 0};
     for (int s = 0; s < 2; ++s) {
@@ -162,7 +145,7 @@ std::vector<double> feedforward_torques(const mjModel* m_in, const Morphology& r
     // (Kajita et al., Introduction to Humanoid Robotics, 4.4).
     if (share[0] > 0 && share[1] > 0) {
       const Eigen::Vector2d a = c[0].head<2>(), b = c[1].head<2>();
-      share[0] = std::clamp((p - b).dot(a - b) / std::max((a - b).squaredNorm(), 1e-12), 0.0, 1.0);
+      share[0] = p.allFinite() ? std::clamp((p - b).dot(a - b) / std::max((a - b).squaredNorm(), 1e-12), 0.0, 1.0) : 0.5;
       share[1] = 1 - share[0];
     }
     const Eigen::Vector2d mid = share[0] * c[0].head<2>() + share[1] * c[1].head<2>();
@@ -218,11 +201,16 @@ BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, co
   const double floor_z = lowest_geom_z(m, d.get(), robot.stand_qpos.data());
   const int nq = m->nq, qa = m->jnt_qposadr[robot.free_joint];
   const double dt = 1 / tr.rate_hz;
+  // An undefined ZMP counts as outside (no shift of the pelvis brings it in).
   auto measure = [&](const JointTrajectory& t, std::vector<Eigen::Vector2d>& excess, double& min_margin, double& outside) {
     const auto zmp = zero_moment_points(m, t, floor_z);
-    min_margin = INFINITY, outside = 0;
+    min_margin = INFINITY, outside = 0, res.zmp_undefined_s = 0;
     excess.resize(zmp.size());
     for (size_t f = 0; f < zmp.size(); ++f) {
+      if (!zmp[f].allFinite()) {
+        outside += dt, res.zmp_undefined_s += dt, excess[f].setZero();
+        continue;
+      }
       const double mg = polygon_margin(hull, zmp[f]);
       min_margin = std::min(min_margin, mg);
       if (mg < 0) outside += dt;
@@ -275,7 +263,7 @@ BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, co
     }
     res.max_shift_m = 0;
     for (int f = 0; f < tr.frames; ++f) res.max_shift_m = std::max(res.max_shift_m, std::hypot(total_x[static_cast<size_t>(f)], total_y[static_cast<size_t>(f)]));
-    res.reached = res.zmp_margin_after_m >= margin - 1e-3;
+    res.reached = res.zmp_margin_after_m >= margin - 1e-3 && res.zmp_undefined_s == 0;
     if ((res.reached && res.max_shift_m <= max_shift) || amplitude <= opt.min_amplitude) break;
   }
   return res;

@@ -5,20 +5,16 @@
 #pragma once
 #include <vector>
 
+#include "retarget/floor.h"
 #include "retarget/retarget.h"
 
 namespace retarget {
 
-// Lowest point (z) of the robot's geoms (all but the world body's) at qpos:
-// box corners, capsule ends, spheres; other shapes by their bounding sphere.
-double lowest_geom_z(const mjModel* m, mjData* d, const double* qpos);
-// The same for one geom in the state d (after mj_kinematics).
-double geom_bottom_z(const mjModel* m, const mjData* d, int geom);
-
 // ZMP per frame on the plane z = floor_z: where the ground wrench the motion
 // needs (mj_inverse on the floating base, constraints off) has no horizontal
 // moment. Includes the angular-momentum terms the cart-table model drops.
-// Requires a free joint; qvel and qacc filled (fill_derivatives).
+// Requires a free joint; qvel and qacc filled (fill_derivatives). NaN where
+// the floor would carry under 1 % of the weight: there is no ZMP then.
 std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m, const JointTrajectory& trajectory, double floor_z);
 
 // Feed-forward torques of the reference, frames * nu in actuator order
@@ -40,9 +36,10 @@ struct BalanceFilterOptions {
 };
 struct BalanceFilterResult {
   double zmp_margin_target_m = 0;
-  double zmp_margin_before_m = 0, zmp_margin_after_m = 0;  // minimum over frames, signed (negative: outside)
+  double zmp_margin_before_m = 0, zmp_margin_after_m = 0;  // minimum over frames where defined, signed (negative: outside); +inf if none
   double outside_before_s = 0, outside_after_s = 0;         // time with the ZMP outside the polygon
   double max_shift_m = 0;                                   // largest horizontal pelvis correction
+  double zmp_undefined_s = 0;  // after: frames where the floor carries (almost) nothing: no ZMP (counted outside)
   double amplitude = 1;                                     // share of the dance's amplitude kept
   int passes = 0;
   bool reached = false;  // the ZMP margin was met

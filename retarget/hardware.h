@@ -1,19 +1,43 @@
 // Hardware limits of a robot (models/NAME/hardware.yaml): what the check
 // verifies and the export enforces, with the safety margins to keep.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <optional>
 #include <string>
 
 namespace retarget {
 
+// What the hardware's controller is sent each period: position,
+// velocity and torque feed-forward (ginga CSV, ROS), or positions only
+// (Unitree CSV, NPZ: the servo's own PD against zero velocity).
+enum class CommandKind { full, position_only };
+const char* command_kind_name(CommandKind kind);  // "position+velocity+torque", "position"
+
 struct HardwareLimits {
   std::string path, robot;
   double control_rate_hz = 500;
+  // The controller (hardware.yaml `controller:`): what the check simulates.
+  int latency_periods = 0;
+  bool feedforward = true;
+  CommandKind command = CommandKind::full;
   double velocity_limit_rad_s = 0;                    // every joint (0: none given)
   std::map<std::string, double> joint_velocity_rad_s;  // per joint, over the default
-  double torque_limit_nm = 0;                          // 0: the actuators' own (forcerange / ctrlrange)
+  double torque_limit_nm = 0;                          // stall torque; 0: the actuators' own (forcerange / ctrlrange)
+  double acceleration_limit_rad_s2 = 0;                // every joint (0: none given)
+  double continuous_torque_nm = 0;                     // RMS over the dance, every joint (0: none given)
+  // Torque-speed envelope (0: none given): a servo driving at speed v gives
+  // at most stall x (1 - |v| / no_load_speed), the stall torque being the
+  // joint's torque limit.
+  double no_load_speed_rad_s = 0;
   double position_margin_rad = 0, velocity_share = 1, torque_share = 1;
+  // The torque the envelope allows at joint speed v while driving (torque
+  // and speed of one sign); braking is bounded by the stall torque alone.
+  double envelope_torque_nm(double stall_nm, double torque_nm, double speed) const {
+    if (no_load_speed_rad_s <= 0 || torque_nm * speed <= 0) return stall_nm;
+    return stall_nm * std::max(0.0, 1 - std::abs(speed) / no_load_speed_rad_s);
+  }
   double velocity_limit(const std::string& joint) const {
     const auto it = joint_velocity_rad_s.find(joint);
     return it != joint_velocity_rad_s.end() ? it->second : velocity_limit_rad_s;

@@ -66,6 +66,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.nv = m->nv;
   f.mode = q.mode;
   f.seed = q.seed;
+  f.amplitude_asked = q.amplitude;
   f.variability = q.variability;
   f.model_path = q.model;
   f.beat_times = beat_times;

@@ -128,21 +128,6 @@ tga::KeyPoses key_poses_of_recording(const tga::Recording& rec_in, const Morphol
   return k;
 }
 
-void geom_footprint(const mjModel* m, const mjData* d, int g, std::vector<Eigen::Vector2d>& out) {
-  const double* x = d->geom_xpos + 3 * g;
-  const double* r = d->geom_xmat + 9 * g;
-  const double* sz = m->geom_size + 3 * g;
-  auto add = [&](double a, double b, double c) { out.emplace_back(x[0] + r[0] * a + r[1] * b + r[2] * c, x[1] + r[3] * a + r[4] * b + r[5] * c); };
-  if (m->geom_type[g] == mjGEOM_BOX) {
-    for (double sx : {-1.0, 1.0})
-      for (double sy : {-1.0, 1.0}) add(sx * sz[0], sy * sz[1], -sz[2]);
-  } else if (m->geom_type[g] == mjGEOM_CAPSULE) {
-    add(0, 0, -sz[1]), add(0, 0, sz[1]);
-  } else {
-    add(0, 0, 0);
-  }
-}
-
 std::array<FootSole, 2> foot_soles(const mjModel* m, const Morphology& robot, const LandmarkMap& map) {
   DataPtr d = make_data(m);
   mju_copy(d->qpos, robot.stand_qpos.data(), m->nq);
@@ -157,10 +142,11 @@ std::array<FootSole, 2> foot_soles(const mjModel* m, const Morphology& robot, co
     }
     std::vector<Eigen::Vector2d> pts;
     for (int g = 0; g < m->ngeom; ++g)
-      if (std::find(sole.bodies.begin(), sole.bodies.end(), m->geom_bodyid[g]) != sole.bodies.end()) geom_footprint(m, d.get(), g, pts);
+      if (collides_with_floor(m, g) && std::find(sole.bodies.begin(), sole.bodies.end(), m->geom_bodyid[g]) != sole.bodies.end())
+        geom_footprint(m, d.get(), g, pts);
     sole.hull = convex_hull(pts);
     if (sole.hull.size() < 3)
-      throw tga::InputError(robot.path, 0, std::string("the ") + (side ? "right" : "left") + " foot has no geoms to stand on (boxes or capsules on the ankle and toe bodies)");
+      throw tga::InputError(robot.path, 0, std::string("the ") + (side ? "right" : "left") + " foot has no floor-colliding geoms to stand on (on the ankle and toe bodies)");
     for (const auto& p : sole.hull) sole.centre += p / static_cast<double>(sole.hull.size());
   }
   return soles;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "retarget/floor.h"
 #include "retarget/ik.h"
 #include "tga/synthesis.h"
 
@@ -56,9 +57,6 @@ struct FootSole {
   std::vector<Eigen::Vector2d> hull;
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // mean of the hull's corners
 };
-// Appends the ground footprint (x, y) of geom g: a box's bottom corners,
-// a capsule's end centres, other shapes' centre (after mj_kinematics).
-void geom_footprint(const mjModel* m, const mjData* d, int g, std::vector<Eigen::Vector2d>& out);
 std::array<FootSole, 2> foot_soles(const mjModel* m, const Morphology& robot, const LandmarkMap& map);  // left, right
 // Support polygon of both feet in the stand pose: the hull of both soles.
 std::vector<Eigen::Vector2d> stand_support_polygon(const mjModel* m, const Morphology& robot, const LandmarkMap& map);

@@ -46,13 +46,6 @@ std::string body_name(const mjModel* m, int b) {
   return n ? n : "body " + std::to_string(b);
 }
 
-double actuator_force_limit(const mjModel* m, int a) {
-  if (m->actuator_forcelimited[a]) return std::max(std::abs(m->actuator_forcerange[2 * a]), std::abs(m->actuator_forcerange[2 * a + 1]));
-  if (m->actuator_ctrllimited[a] && m->actuator_biastype[a] == mjBIAS_NONE)
-    return m->actuator_gear[6 * a] * std::max(std::abs(m->actuator_ctrlrange[2 * a]), std::abs(m->actuator_ctrlrange[2 * a + 1]));
-  return INFINITY;
-}
-
 LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, const mjModel* m) {
   const YAML::Node root = tga::load_yaml(text, src);
   if (!root.IsMap() || !root["landmarks"] || !root["landmarks"].IsMap())

@@ -86,9 +86,6 @@ struct Morphology {
 int free_joint_of(const mjModel* m);
 // qpos address of every quaternion (free joints' orientation, ball joints).
 std::vector<int> quaternion_qpos(const mjModel* m);
-// An actuator's force limit: its forcerange, else (a motor) its ctrlrange
-// times the gear; infinite if neither.
-double actuator_force_limit(const mjModel* m, int actuator);
 // A body's name, "body N" when it has none.
 std::string body_name(const mjModel* m, int body);
 

@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+
 namespace retarget {
 
 std::vector<std::string> qpos_names(const mjModel* m) {
@@ -31,13 +33,20 @@ std::vector<std::string> actuator_names(const mjModel* m) {
   return out;
 }
 
+namespace {
+
+// A margin in mm, null where undefined (no ZMP, or none measured).
+nlohmann::json mm_or_null(double m) { return std::isfinite(m) ? nlohmann::json(1000 * m) : nlohmann::json(nullptr); }
+
+}  // namespace
+
 std::string format_trajectory_json(const TrajectoryFile& t) {
   nlohmann::json j;
   j["format"] = "ginga-trajectory";
   j["version"] = TrajectoryFile::kSchemaVersion;
   j["robot"] = {{"file", t.robot_path}, {"sha256", t.robot_sha256}, {"name", t.robot_name}, {"nq", t.nq}, {"nv", t.nv},
                 {"qpos_names", t.qpos_names}, {"quaternion_order", "wxyz (MuJoCo)"}};
-  j["source"] = {{"model", t.model_path}, {"mode", t.mode}, {"variability", t.variability}, {"seed", t.seed}};
+  j["source"] = {{"model", t.model_path}, {"mode", t.mode}, {"variability", t.variability}, {"seed", t.seed}, {"amplitude", t.amplitude_asked}};
   j["rate_hz"] = t.trajectory.rate_hz;
   j["start_s"] = t.trajectory.start_s;
   j["frames"] = t.trajectory.frames;
@@ -49,8 +58,8 @@ std::string format_trajectory_json(const TrajectoryFile& t) {
     res[std::string(tga::tga20_name(k))] = {{"mean_mm", t.residual_mean_mm[static_cast<size_t>(k)]}, {"max_mm", t.residual_max_mm[static_cast<size_t>(k)]}};
   j["report"] = {{"landmark_residual", res}, {"min_com_margin_mm", t.min_com_margin_mm}, {"self_contact_key_poses", t.self_contact_key_poses},
                  {"max_pelvis_tilt_deg", t.max_pelvis_tilt_deg}, {"velocity_scaled", t.scaled},
-                 {"zmp", {{"min_margin_before_mm", 1000 * t.zmp.zmp_margin_before_m}, {"min_margin_mm", 1000 * t.zmp.zmp_margin_after_m},
-                          {"outside_before_s", t.zmp.outside_before_s}, {"outside_s", t.zmp.outside_after_s},
+                 {"zmp", {{"min_margin_before_mm", mm_or_null(t.zmp.zmp_margin_before_m)}, {"min_margin_mm", mm_or_null(t.zmp.zmp_margin_after_m)},
+                          {"outside_before_s", t.zmp.outside_before_s}, {"outside_s", t.zmp.outside_after_s}, {"undefined_s", t.zmp.zmp_undefined_s},
                           {"max_pelvis_shift_mm", 1000 * t.zmp.max_shift_m}, {"passes", t.zmp.passes},
                           {"target_mm", 1000 * t.zmp.zmp_margin_target_m}, {"amplitude", t.zmp.amplitude}, {"reached", t.zmp.reached}}}};
   auto rows = [&](const std::vector<double>& v, int width) {

@@ -27,6 +27,7 @@ struct TrajectoryFile {
   int self_contact_key_poses = 0;  // key-poses left touching themselves after avoidance
   double max_pelvis_tilt_deg = 0;
   BalanceFilterResult zmp;  // planted mode: the ZMP filter's before and after
+  double amplitude_asked = 1;  // the request's; kept: amplitude_asked x zmp.amplitude
   JointTrajectory trajectory;
 };
 

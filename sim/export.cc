@@ -6,28 +6,56 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <sstream>
 
+#include "retarget/actuator.h"
+#include "retarget/model_files.h"
 #include "sim/json_file.h"
 #include "tga/error.h"
 #include "tga/spline.h"
 
 namespace sim {
 
+namespace {
+
+// A check's verdict from its own value, threshold and bound: what the
+// report says must follow from what it measured.
+bool check_holds(const nlohmann::json& c, const std::string& path) {
+  const nlohmann::json& v = c.at("value");
+  if (v.is_null()) return false;  // undefined: nothing proved
+  const double value = v.get<double>(), threshold = c.at("threshold").get<double>();
+  const std::string bound = c.at("bound").get<std::string>();
+  if (bound != "at most" && bound != "at least") throw tga::InputError(path, 0, "check '" + c.at("name").get<std::string>() + "': unknown bound '" + bound + "'");
+  return bound == "at most" ? value <= threshold : value >= threshold;
+}
+
+}  // namespace
+
 CheckReportSummary read_check_report(const std::string& path) {
   const nlohmann::json j = read_versioned_json(path, "ginga-check-report", BalanceReport::kSchemaVersion, "ginga check report");
   CheckReportSummary r;
   r.path = path;
   try {
+    r.digest_ok = j.contains("digest") && j.at("digest").get<std::string>() == report_digest(j);
+    r.kind = j.at("kind").get<std::string>();
     r.pass = j.at("pass").get<bool>();
     r.robot_sha256 = j.at("robot").at("sha256").get<std::string>();
-    if (!j.contains("trajectory")) throw tga::InputError(path, 0, "field 'trajectory': missing (a report from before trajectory hashes: check again)");
     r.trajectory_sha256 = j.at("trajectory").at("sha256").get<std::string>();
-    r.scene = j.value("scene", "");
+    r.scene = j.at("scene").at("file").get<std::string>();
+    r.scene_sha256 = j.at("scene").at("sha256").get<std::string>();
     r.job = j.value("job", "");
+    const nlohmann::json& c = j.at("controller");
+    r.controller = {c.at("rate_hz").get<double>(), c.at("latency_periods").get<int>(), c.at("feedforward").get<bool>(), c.at("command").get<std::string>()};
     r.simulated_s = j.value("simulated_s", 0.0);
-    for (const auto& c : j.at("checks"))
-      if (!c.at("pass").get<bool>()) r.failed.push_back(c.at("name").get<std::string>());
+    bool all_hold = !j.at("checks").empty();
+    for (const auto& c : j.at("checks")) {
+      const bool holds = check_holds(c, path);
+      all_hold = all_hold && holds;
+      if (!holds) r.failed.push_back(c.at("name").get<std::string>());
+      if (holds != c.at("pass").get<bool>()) r.inconsistent.push_back(c.at("name").get<std::string>());
+    }
+    if (all_hold != r.pass) r.inconsistent.push_back("pass");
     if (j.contains("gains"))
       for (const auto& g : j["gains"]) {
         PdGain pd;
@@ -42,18 +70,34 @@ CheckReportSummary read_check_report(const std::string& path) {
 }
 
 std::string validation_problem(const CheckReportSummary& r, const retarget::TrajectoryFile& t) {
-  if (!r.pass) {
-    std::string failed;
-    for (const auto& f : r.failed) failed += (failed.empty() ? "" : ", ") + f;
-    return "the check report is a FAIL (" + failed + ")";
-  }
+  auto list = [](const std::vector<std::string>& names) {
+    std::string out;
+    for (const auto& f : names) out += (out.empty() ? "" : ", ") + f;
+    return out;
+  };
+  if (!r.digest_ok) return "the check report was edited after ginga wrote it (its digest does not match)";
+  if (!r.inconsistent.empty()) return "the check report's verdicts do not follow from its values (" + list(r.inconsistent) + ")";
+  if (r.kind == "kinematic") return "the check report is kinematic only: it proves no balance (run ginga check without --kinematic-only)";
+  if (r.kind != "robust") return "the check report is a single nominal rollout: export needs the robust check (run ginga check without --nominal)";
+  if (!r.failed.empty()) return "the check report is a FAIL (" + list(r.failed) + ")";
   const std::string digest = retarget::trajectory_digest(t);
   if (digest != r.trajectory_sha256)
     return "the report checked another trajectory (sha256 " + r.trajectory_sha256.substr(0, 16) + "...), this one is " + digest.substr(0, 16) + "...";
   if (r.robot_sha256 != t.robot_sha256) return "the report checked another robot file (sha256 " + r.robot_sha256.substr(0, 16) + "...)";
   const std::string now = retarget::sha256_file(t.robot_path);
   if (now != t.robot_sha256) return "the robot file " + t.robot_path + " changed since the trajectory was made (sha256 " + now.substr(0, 16) + "...)";
+  if (r.scene.empty() || !std::filesystem::is_regular_file(r.scene)) return "the scene the report simulated (" + r.scene + ") is not there to verify";
+  if (retarget::model_digest(r.scene) != r.scene_sha256) return "the scene " + r.scene + " (or a file it includes) changed since the check";
   return "";
+}
+
+bool position_only(ExportFormat f) { return f == ExportFormat::unitree_csv || f == ExportFormat::npz; }
+
+std::string controller_problem(const CheckReportSummary& r, ExportFormat format) {
+  const std::string needed = retarget::command_kind_name(position_only(format) ? retarget::CommandKind::position_only : retarget::CommandKind::full);
+  if (r.controller.command == needed) return "";
+  return "this format sends the controller " + needed + " commands, the report certified " + r.controller.command +
+         " commands (set controller.command in hardware.yaml to what the robot runs and check again)";
 }
 
 std::optional<ExportFormat> parse_export_format(const std::string& s) {
@@ -112,37 +156,94 @@ HardwareTrajectory resample_for_hardware(const mjModel* m, const retarget::Traje
   return h;
 }
 
+namespace {
+
+// One joint's first violation of each limit, and its RMS torque.
+struct JointLimitScan {
+  std::string joint;
+  double lower = -INFINITY, upper = INFINITY;  // range minus the margin
+  double vmax = 0, amax = 0, stall = INFINITY, gear = 1;
+  bool pos = false, vel = false, acc = false, tq = false;
+  double sq_torque = 0;
+};
+
+void scan_frame(JointLimitScan& s, const HardwareTrajectory& h, const retarget::HardwareLimits& lim, size_t i, double t, std::vector<std::string>& out) {
+  char buf[256];
+  const double q = h.joint_pos[i], v = h.joint_vel[i], acc = std::abs(h.joint_acc[i]), tau = s.gear * h.joint_tau[i];
+  s.sq_torque += tau * tau;
+  if (!s.pos && (q < s.lower || q > s.upper)) {
+    std::snprintf(buf, sizeof buf, "%s at %.3f rad (t %.3f s): outside [%.3f, %.3f], its range less the %.3f rad margin", s.joint.c_str(), q, t, s.lower, s.upper,
+                  lim.position_margin_rad);
+    out.emplace_back(buf), s.pos = true;
+  }
+  if (!s.vel && s.vmax > 0 && std::abs(v) > s.vmax) {
+    std::snprintf(buf, sizeof buf, "%s at %.2f rad/s (t %.3f s): over %.2f rad/s (%.0f %% of its limit)", s.joint.c_str(), std::abs(v), t, s.vmax, 100 * lim.velocity_share);
+    out.emplace_back(buf), s.vel = true;
+  }
+  if (!s.acc && s.amax > 0 && acc > s.amax) {
+    std::snprintf(buf, sizeof buf, "%s at %.1f rad/s^2 (t %.3f s): over its %.1f rad/s^2 acceleration limit", s.joint.c_str(), acc, t, s.amax);
+    out.emplace_back(buf), s.acc = true;
+  }
+  const double allowed = lim.torque_share * lim.envelope_torque_nm(s.stall, tau, v);
+  if (!s.tq && std::abs(tau) > allowed) {
+    std::snprintf(buf, sizeof buf, "%s feed-forward %.2f N m at %.2f rad/s (t %.3f s): over %.2f N m (%.0f %% of what the servo gives at that speed)", s.joint.c_str(),
+                  std::abs(tau), v, t, allowed, 100 * lim.torque_share);
+    out.emplace_back(buf), s.tq = true;
+  }
+}
+
+// The data itself: every number finite, the floating base continuous (no
+// faster than a dancing robot's base moves) and near where it started.
+void scan_data(const mjModel* m, const HardwareTrajectory& h, std::vector<std::string>& out) {
+  char buf[200];
+  for (size_t i = 0; i < h.qpos.size(); ++i)
+    if (!std::isfinite(h.qpos[i])) {
+      std::snprintf(buf, sizeof buf, "qpos[%zu] is not finite at t %.3f s", i % static_cast<size_t>(h.nq), h.time[i / static_cast<size_t>(h.nq)]);
+      out.emplace_back(buf);
+      return;
+    }
+  const int fj = retarget::free_joint_of(m);
+  if (fj < 0) return;
+  const int a = m->jnt_qposadr[fj];
+  constexpr double kMaxBaseSpeed = 3.0, kMaxTravel = 20.0;  // m/s, m
+  const Eigen::Vector3d start(h.qpos[static_cast<size_t>(a)], h.qpos[static_cast<size_t>(a + 1)], h.qpos[static_cast<size_t>(a + 2)]);
+  Eigen::Vector3d last = start;
+  for (int f = 1; f < h.frames; ++f) {
+    const double* q = &h.qpos[static_cast<size_t>(f * h.nq + a)];
+    const Eigen::Vector3d p(q[0], q[1], q[2]);
+    const double speed = (p - last).norm() * h.rate_hz, travel = (p - start).norm();
+    if (speed > kMaxBaseSpeed || travel > kMaxTravel) {
+      std::snprintf(buf, sizeof buf, "the floating base jumps at t %.3f s (%.3g m/s, %.3g m from its start): over %.0f m/s or %.0f m", h.time[static_cast<size_t>(f)],
+                    speed, travel, kMaxBaseSpeed, kMaxTravel);
+      out.emplace_back(buf);
+      return;
+    }
+    last = p;
+  }
+}
+
+}  // namespace
+
 std::vector<std::string> verify_hardware_limits(const mjModel* m, const HardwareTrajectory& h, const retarget::HardwareLimits& lim) {
   std::vector<std::string> out;
+  scan_data(m, h, out);
   const int nj = static_cast<int>(h.joint_names.size());
-  char buf[256];
   for (int a = 0; a < nj; ++a) {
     const int j = m->actuator_trnid[2 * a];
     const char* jn = mj_id2name(m, mjOBJ_JOINT, j);
-    const std::string joint = jn ? jn : h.joint_names[static_cast<size_t>(a)];
-    const double vmax = lim.velocity_share * lim.velocity_limit(joint);
-    double tmax = retarget::actuator_force_limit(m, a);
-    if (lim.torque_limit_nm > 0) tmax = std::min(tmax, lim.torque_limit_nm);
-    tmax *= lim.torque_share;
-    bool pos = false, vel = false, tq = false;
-    for (int f = 0; f < h.frames; ++f) {
-      const size_t i = static_cast<size_t>(f * nj + a);
-      const double q = h.joint_pos[i], v = std::abs(h.joint_vel[i]), t = std::abs(h.joint_tau[i]);
-      if (!pos && m->jnt_limited[j] && (q < m->jnt_range[2 * j] + lim.position_margin_rad || q > m->jnt_range[2 * j + 1] - lim.position_margin_rad)) {
-        std::snprintf(buf, sizeof buf, "%s at %.3f rad (t %.3f s): within %.3f rad of its range [%.3f, %.3f]", joint.c_str(), q, h.time[static_cast<size_t>(f)],
-                      lim.position_margin_rad, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
-        out.emplace_back(buf), pos = true;
-      }
-      if (!vel && vmax > 0 && v > vmax) {
-        std::snprintf(buf, sizeof buf, "%s at %.2f rad/s (t %.3f s): over %.2f rad/s (%.0f %% of its limit)", joint.c_str(), v, h.time[static_cast<size_t>(f)], vmax,
-                      100 * lim.velocity_share);
-        out.emplace_back(buf), vel = true;
-      }
-      if (!tq && t > tmax) {
-        std::snprintf(buf, sizeof buf, "%s feed-forward %.2f N m (t %.3f s): over %.2f N m (%.0f %% of its limit)", joint.c_str(), t, h.time[static_cast<size_t>(f)], tmax,
-                      100 * lim.torque_share);
-        out.emplace_back(buf), tq = true;
-      }
+    JointLimitScan s;
+    s.joint = jn ? jn : h.joint_names[static_cast<size_t>(a)];
+    if (m->jnt_limited[j]) s.lower = m->jnt_range[2 * j] + lim.position_margin_rad, s.upper = m->jnt_range[2 * j + 1] - lim.position_margin_rad;
+    s.vmax = lim.velocity_share * lim.velocity_limit(s.joint);
+    s.amax = lim.acceleration_limit_rad_s2;
+    s.stall = retarget::joint_torque_limit_nm(m, a, lim.torque_limit_nm);
+    s.gear = m->actuator_gear[6 * a];
+    for (int f = 0; f < h.frames; ++f) scan_frame(s, h, lim, static_cast<size_t>(f * nj + a), h.time[static_cast<size_t>(f)], out);
+    const double rms = h.frames ? std::sqrt(s.sq_torque / h.frames) : 0;
+    if (lim.continuous_torque_nm > 0 && rms > lim.continuous_torque_nm) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s feed-forward RMS %.2f N m over the dance: over its %.2f N m continuous torque", s.joint.c_str(), rms, lim.continuous_torque_nm);
+      out.emplace_back(buf);
     }
   }
   return out;
@@ -340,6 +441,8 @@ std::string format_export_metadata(const ExportMetadata& meta, const HardwareTra
                  {"joint_velocity_rad_s", meta.limits.joint_velocity_rad_s}, {"torque_limit_nm", meta.limits.torque_limit_nm},
                  {"margins", {{"position_rad", meta.limits.position_margin_rad}, {"velocity_share", meta.limits.velocity_share}, {"torque_share", meta.limits.torque_share}}}};
   j["control_rate_hz"] = meta.limits.control_rate_hz;
+  j["certified_controller"] = {{"rate_hz", meta.controller.rate_hz}, {"latency_periods", meta.controller.latency_periods},
+                               {"feedforward", meta.controller.feedforward}, {"command", meta.controller.command}};
   for (const auto& g : meta.gains) j["pd_gains"].push_back({{"actuator", g.name}, {"kp", g.kp}, {"kd", g.kd}});
   return j.dump(2) + "\n";
 }

@@ -14,21 +14,40 @@
 namespace sim {
 
 // What export needs from a check report (ginga-check-report v1).
+// The controller a report certified (what the check simulated).
+struct CertifiedController {
+  double rate_hz = 0;
+  int latency_periods = 0;
+  bool feedforward = false;
+  std::string command;  // retarget::command_kind_name
+};
+
+// Read as written; export decides (validation_problem) from what was
+// measured, not from the report's own word.
 struct CheckReportSummary {
   std::string path;
-  bool pass = false;
-  std::string robot_sha256, trajectory_sha256, scene, job;
+  bool pass = false;       // as the report says
+  bool digest_ok = false;  // the report is as ginga wrote it
+  std::string kind;        // robust, dynamic (one nominal rollout) or kinematic
+  std::vector<std::string> inconsistent;  // checks (or "pass") whose verdict does not follow from value, bound and threshold
+  std::string robot_sha256, trajectory_sha256, scene, scene_sha256, job;
+  CertifiedController controller;
   double simulated_s = 0;
-  std::vector<std::string> failed;  // names of the failed checks
+  std::vector<std::string> failed;  // checks whose value is past the threshold
   std::vector<PdGain> gains;
 };
 CheckReportSummary read_check_report(const std::string& path);
 
-// Why the report does not validate this trajectory on this robot file
-// (empty: it does): not a pass, or a hash that does not match.
+// Why the report does not validate this trajectory on this robot and scene
+// (empty: it does): edited, inconsistent, kinematic only, a failed check,
+// or a trajectory, robot or scene (any file it includes) that changed.
 std::string validation_problem(const CheckReportSummary& report, const retarget::TrajectoryFile& trajectory);
 
 enum class ExportFormat { ginga_csv, unitree_csv, npz, ros_yaml, ros_json };
+// Unitree CSV and NPZ carry positions only; the others velocities and torques too.
+bool position_only(ExportFormat format);
+// Why the report's controller is not the one this format drives (empty: it is).
+std::string controller_problem(const CheckReportSummary& report, ExportFormat format);
 std::optional<ExportFormat> parse_export_format(const std::string& name);  // ginga-csv unitree-csv npz ros-yaml ros-json
 
 // The trajectory on the hardware's time grid: qpos splined per coordinate
@@ -45,7 +64,8 @@ struct HardwareTrajectory {
 };
 HardwareTrajectory resample_for_hardware(const mjModel* m, const retarget::TrajectoryFile& t, double rate_hz);
 
-// Position within range minus the margin, velocity within the share of the
+// The data finite with a continuous floating base; position within range
+// minus the margin, velocity within the share of the
 // limit, feed-forward torque within the share of the torque limit; every
 // violation named (first frame, joint, value, limit). Empty: within.
 std::vector<std::string> verify_hardware_limits(const mjModel* m, const HardwareTrajectory& h, const retarget::HardwareLimits& limits);
@@ -59,6 +79,7 @@ struct ExportMetadata {
   double tempo_bpm = 0;
   retarget::HardwareLimits limits;
   std::vector<PdGain> gains;
+  CertifiedController controller;
   std::vector<std::string> failed_checks;
   std::vector<std::string> body_names;  // npz body order
 };

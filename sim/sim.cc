@@ -7,12 +7,23 @@
 #include <map>
 #include <set>
 
+#include "retarget/actuator.h"
 #include "retarget/balance.h"
+#include "retarget/model_files.h"
+#include "sim/export.h"
+#include "sim/foot_slip.h"
 #include "sim/json_file.h"
 #include "sim/tracker.h"
 #include "tga/error.h"
 
 namespace sim {
+
+void Check::observe(double v, double t, const std::string& why) {
+  const bool worse = bound == Bound::at_most ? v > value : v < value;
+  if (!worse) return;
+  value = v;
+  if (!within(v) && first_failure_s < 0) first_failure_s = t, detail = why;
+}
 
 namespace {
 
@@ -20,12 +31,7 @@ using retarget::body_name;
 using retarget::DataPtr;
 using retarget::ModelPtr;
 
-void fail(Check& c, double t, const std::string& why) {
-  if (c.pass) c.first_failure_s = t, c.detail = why;
-  c.pass = false;
-}
-
-// A duration something lasts without a break, against its limit.
+// A duration something lasts without a break.
 struct Spell {
   double current = 0, longest = 0, total = 0;
   void add(bool on, double dt) {
@@ -35,31 +41,32 @@ struct Spell {
   }
 };
 
-void check_self(const mjModel* m, const std::vector<SelfCollision::Contact>& contacts, double t, Check& self) {
-  for (const auto& c : contacts) {
-    self.value = std::max(self.value, c.depth_m);
-    char buf[64];
-    std::snprintf(buf, sizeof buf, ", penetration %.1f mm", 1000 * c.depth_m);
-    fail(self, t, body_name(m, c.body1) + " and " + body_name(m, c.body2) + " collide" + buf);
-  }
+std::string mm(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f mm", 1000 * m);
+  return buf;
 }
 
-void check_limits(const mjModel* m, const mjData* d, double t, const SimOptions& opt, Check& limits) {
+void check_self(const mjModel* m, const std::vector<SelfCollision::Contact>& contacts, double t, Check& self) {
+  for (const auto& c : contacts) self.observe(c.depth_m, t, body_name(m, c.body1) + " and " + body_name(m, c.body2) + " collide, penetration " + mm(c.depth_m));
+}
+
+// Range excess and velocity share of every limited joint in the state d.
+void check_limits(const mjModel* m, const mjData* d, double t, const SimOptions& opt, Check& range, Check& velocity) {
   for (int j = 0; j < m->njnt; ++j) {
     if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) continue;
-    const char* name = mj_id2name(m, mjOBJ_JOINT, j);
+    const char* jn = mj_id2name(m, mjOBJ_JOINT, j);
+    const std::string name = jn ? jn : "joint " + std::to_string(j);
     if (m->jnt_limited[j]) {
       const double q = d->qpos[m->jnt_qposadr[j]];
-      const double excess = std::max(m->jnt_range[2 * j] - q, q - m->jnt_range[2 * j + 1]);
-      limits.value = std::max(limits.value, excess);
-      if (excess > opt.thresholds.max_joint_excess_rad) fail(limits, t, std::string(name ? name : "?") + " beyond its range");
+      range.observe(std::max(m->jnt_range[2 * j] - q, q - m->jnt_range[2 * j + 1]), t, name + " beyond its range");
     }
-    const double limit = opt.hardware && name ? opt.hardware->velocity_limit(name) : 0;
-    const double v = std::abs(d->qvel[m->jnt_dofadr[j]]);
-    if (limit > 0 && v > limit) {
+    const double limit = opt.hardware ? opt.hardware->velocity_limit(name) : 0;
+    if (limit > 0) {
       char buf[96];
-      std::snprintf(buf, sizeof buf, " at %.2f rad/s, over its %.2f rad/s limit", v, limit);
-      fail(limits, t, std::string(name) + buf);
+      const double v = std::abs(d->qvel[m->jnt_dofadr[j]]);
+      std::snprintf(buf, sizeof buf, " at %.2f rad/s against its %.2f rad/s limit", v, limit);
+      velocity.observe(v / limit, t, name + buf);
     }
   }
 }
@@ -161,6 +168,11 @@ retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
     t.qpos_names = j["robot"]["qpos_names"].get<std::vector<std::string>>();
     t.mode = j["source"]["mode"];
     t.seed = j["source"]["seed"];
+    t.amplitude_asked = j["source"].value("amplitude", 1.0);
+    if (j.contains("report") && j["report"].contains("zmp")) {
+      const auto& z = j["report"]["zmp"];
+      t.zmp.amplitude = z.value("amplitude", 1.0), t.zmp.reached = z.value("reached", true);
+    }
     t.trajectory.rate_hz = j["rate_hz"];
     t.trajectory.start_s = j["start_s"];
     t.trajectory.frames = j["frames"];
@@ -193,125 +205,235 @@ retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
   return t;
 }
 
-BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
-  const CheckThresholds& th = opt.thresholds;
-  Tracker tracker(m, tf, opt);
-  const int nu = m->nu;
-  const double dt = tracker.control_dt(), total = tracker.total_s();
-  BalanceReport rep;
-  rep.thresholds = th;
-  rep.feedforward = tracker.feedforward();
-  rep.gains = tracker.gains();
-  rep.self_collision_detection_copy = tracker.self_collision().uses_detection_copy();
-  rep.designed_overlaps = tracker.self_collision().designed_list();
-  Check fall{"fall", true, 0, th.min_root_height_share, -1, ""};
-  Check feet{"feet", true, 0, th.max_foot_slip_m, -1, ""};
-  Check balance{"balance margin", true, INFINITY, th.min_cop_margin_m, -1, ""};
-  Check self{"self-collision", true, 0, 0, -1, ""};
-  Check limits{"joint limits", true, 0, th.max_joint_excess_rad, -1, ""};
-  Check torque{"torque", true, 0, th.max_saturation_s, -1, ""};
-  Check tracking{"tracking", true, 0, th.max_tracking_rms_rad, -1, ""};
-  Check sync{"beat sync", true, 0, th.max_beat_lag_s, -1, ""};
-  Check health{"numerical health", true, 0, 0, -1, ""};
-  double min_height_share = INFINITY, max_penetration = 0, max_slip = 0, min_com_margin = INFINITY, peak_share = 0;
-  Spell com_outside, tipping, flight;
-  std::vector<Spell> saturated(static_cast<size_t>(nu));
-  std::vector<double> sq_err(static_cast<size_t>(nu), 0.0), max_err(static_cast<size_t>(nu), 0.0);
-  std::vector<std::vector<double>> ref_q(static_cast<size_t>(nu)), got_q(static_cast<size_t>(nu));
-  std::map<int, Eigen::Vector2d> planted;  // foot body -> where it was put down
-  int samples = 0;
-  const mjData* d = tracker.data();
-  while (!tracker.finished()) {
-    const ControlStep& s = tracker.step();
+namespace {
+
+// The reference itself must be physically consistent: on the floor (its
+// lowest floor-colliding point within the tolerance of the floor, but for
+// brief flights), the base upright and at a standing height.
+std::vector<Check> reference_checks(const mjModel* m, const retarget::TrajectoryFile& tf, const CheckThresholds& th) {
+  const int fj = retarget::free_joint_of(m);
+  if (fj < 0) return {};
+  const int rq = m->jnt_qposadr[fj];
+  const auto& tr = tf.trajectory;
+  DataPtr d = retarget::make_data(m);
+  const int stand = mj_name2id(m, mjOBJ_KEY, "stand");
+  retarget::put_on_floor(m, d.get(), stand >= 0 ? m->key_qpos + stand * m->nq : m->qpos0);
+  const double stand_height = d->qpos[rq + 2];
+  const double lift = retarget::put_on_floor(m, d.get(), tr.qpos.data());
+  Check airborne("reference on the floor", Bound::at_most, th.max_reference_airborne_s, "s");
+  Check tilt("reference tilt", Bound::at_most, th.max_torso_tilt_rad, "rad");
+  Check height("reference root height", Bound::at_least, th.min_root_height_share, "share");
+  Spell off;
+  const double dt = 1 / tr.rate_hz;
+  for (int f = 0; f < tr.frames; ++f) {
+    const double t = f * dt, *q = &tr.qpos[static_cast<size_t>(f * m->nq)];
+    const double lowest = retarget::lowest_geom_z(m, d.get(), q) + lift;
+    off.add(std::abs(lowest) > th.reference_floor_tolerance_m, dt);
+    airborne.observe(off.current, t, "its lowest point " + mm(lowest) + " from the floor");
+    const double w = q[rq + 3], x = q[rq + 4], y = q[rq + 5], z = q[rq + 6], n2 = w * w + x * x + y * y + z * z;
+    tilt.observe(std::acos(std::clamp(1 - 2 * (x * x + y * y) / n2, -1.0, 1.0)), t, "the base tilted from upright");
+    height.observe((q[rq + 2] + lift) / stand_height, t, "the base below the robot's standing height");
+  }
+  return {airborne, tilt, height};
+}
+
+// The reference on the controller's time grid against hardware.yaml, by
+// the function export applies: a pass here is a pass there at that rate.
+Check hardware_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
+  Check c("hardware limits", Bound::at_most, 0, "count");
+  if (!opt.hardware) {
+    c.detail = "no hardware.yaml beside the robot: only the MJCF's limits checked";
+    return c;
+  }
+  const HardwareTrajectory h = resample_for_hardware(m, tf, opt.hardware->control_rate_hz);
+  const std::vector<std::string> violations = verify_hardware_limits(m, h, *opt.hardware);
+  c.value = static_cast<double>(violations.size());
+  for (const auto& v : violations) c.detail += (c.detail.empty() ? "" : "; ") + v;
+  if (!violations.empty()) c.first_failure_s = 0;
+  return c;
+}
+
+// The dynamic checks, folded over the tracker's control periods.
+struct DynamicChecks {
+  explicit DynamicChecks(const mjModel* m, const SimOptions& o)
+      : m(m), opt(o), th(o.thresholds), slip(o.thresholds.max_tipping_s), saturated(static_cast<size_t>(m->nu)), beyond_envelope(static_cast<size_t>(m->nu)) {}
+  const mjModel* m;
+  const SimOptions& opt;
+  const CheckThresholds& th;
+  Check root_height{"root height", Bound::at_least, th.min_root_height_share, "share"};
+  Check tilt{"torso tilt", Bound::at_most, th.max_torso_tilt_rad, "rad"};
+  Check floor{"floor contact", Bound::at_most, 0, "s"};
+  Check foot_slip{"foot slip", Bound::at_most, th.max_foot_slip_m, "m"};
+  Check penetration{"penetration", Bound::at_most, th.max_penetration_m, "m"};
+  Check cop_edge{"CoP on the edge", Bound::at_most, th.max_tipping_s, "s"};
+  Check com_outside{"COM outside", Bound::at_most, th.max_outside_s, "s"};
+  Check flight{"no foot on the floor", Bound::at_most, th.max_tipping_s, "s"};
+  Check base_position{"base position", Bound::at_most, th.max_base_position_error_m, "m"};
+  Check base_orientation{"base orientation", Bound::at_most, th.max_base_orientation_error_rad, "rad"};
+  Check self{"self-collision", Bound::at_most, 0, "m"};
+  Check range{"joint range", Bound::at_most, th.max_joint_excess_rad, "rad"};
+  Check velocity{"joint velocity", Bound::at_most, 1, "share"};
+  Check torque{"torque saturation", Bound::at_most, th.max_saturation_s, "s"};
+  Check envelope{"torque-speed envelope", Bound::at_most, th.max_saturation_s, "s"};
+  Check health{"numerical health", Bound::at_most, 0, "count"};
+  FootSlip slip;
+  Spell floor_spell, cop_spell, com_spell, flight_spell;
+  std::vector<Spell> saturated, beyond_envelope;
+  double min_cop = INFINITY, min_com = INFINITY, max_penetration = 0, peak_share = 0;
+
+  void observe(const Tracker& tracker, const ControlStep& s, double dt) {
     const double t = s.t;
-    for (int a = 0; a < nu && s.dancing; ++a) {
+    if (!s.healthy) return health.observe(1, t, "non-finite state or MuJoCo warning (bad qpos/qvel/qacc/ctrl): the run stops here");
+    if (tracker.root_body() >= 0) observe_base(s);
+    floor_spell.add(!s.floor_bodies.empty(), dt);
+    for (int body : s.floor_bodies) floor.observe(floor_spell.total, t, "'" + body_name(m, body) + "' touched the floor");
+    observe_feet(tracker.data(), s, dt);
+    if (tracker.root_body() >= 0 && s.dancing) observe_balance(s, dt);
+    check_self(m, s.self_contacts, t, self);
+    check_limits(m, tracker.data(), t, opt, range, velocity);
+    if (s.dancing) observe_torque(tracker, s, dt);
+  }
+  void observe_base(const ControlStep& s) {
+    root_height.observe(s.root_height_share, s.t, "the pelvis dropped to " + std::to_string(s.root_height_share) + " of its height");
+    tilt.observe(s.torso_tilt_rad, s.t, "the pelvis tilted " + std::to_string(s.torso_tilt_rad) + " rad");
+    base_position.observe(s.base_position_error_m, s.t, "the base " + mm(s.base_position_error_m) + " from the reference's");
+    base_orientation.observe(s.base_orientation_error_rad, s.t, "the base turned " + std::to_string(s.base_orientation_error_rad) + " rad from the reference's");
+  }
+  void observe_feet(const mjData* d, const ControlStep& s, double dt) {
+    max_penetration = std::max(max_penetration, s.max_penetration_m);
+    penetration.observe(s.max_penetration_m, s.t, "a foot sank " + mm(s.max_penetration_m) + " into the floor");
+    slip.lifted_all_but(s.foot_contacts, dt);
+    for (const auto& [body, n] : s.foot_contacts) {
+      const double total = slip.observe(body, Eigen::Vector2d(d->xpos[3 * body], d->xpos[3 * body + 1]), n >= 3, s.dancing, dt);
+      foot_slip.observe(total, s.t, "'" + body_name(m, body) + "' slipped " + mm(total) + " in all");
+    }
+  }
+  void observe_balance(const ControlStep& s, double dt) {
+    min_com = std::min(min_com, s.com_margin_m);
+    com_spell.add(s.com_margin_m < th.min_com_margin_m, dt);
+    com_outside.observe(com_spell.current, s.t, "the COM projection stayed outside the feet's support polygon");
+    flight_spell.add(s.normal_force <= 0, dt);
+    flight.observe(flight_spell.current, s.t, "no foot on the floor");
+    if (s.normal_force <= 0) return;
+    min_cop = std::min(min_cop, s.cop_margin_m);
+    cop_spell.add(s.cop_margin_m < th.min_cop_margin_m, dt);
+    cop_edge.observe(cop_spell.current, s.t, "the centre of pressure stayed on the edge of the support polygon: a foot tips");
+  }
+  void observe_torque(const Tracker& tracker, const ControlStep& s, double dt) {
+    for (int a = 0; a < m->nu; ++a) {
       const size_t i = static_cast<size_t>(a);
+      peak_share = std::max(peak_share, s.torque_share[i]);
+      saturated[i].add(s.torque_share[i] > 0.995, dt);
+      torque.observe(saturated[i].current, s.t, retarget::actuator_name(m, a) + " held at its torque limit");
+      if (!opt.hardware) continue;
+      const double allowed = opt.hardware->envelope_torque_nm(tracker.torque_limits_nm()[i], s.joint_torque_nm[i], s.joint_speed[i]);
+      beyond_envelope[i].add(std::abs(s.joint_torque_nm[i]) > allowed * 1.005, dt);
+      envelope.observe(beyond_envelope[i].current, s.t, retarget::actuator_name(m, a) + " asked more torque than its servo gives at that speed");
+    }
+  }
+  std::vector<Check> checks() const {
+    return {root_height, tilt, floor, foot_slip, penetration, cop_edge, com_outside, flight, base_position, base_orientation,
+            self, range, velocity, torque, envelope, health};
+  }
+};
+
+// Per-joint tracking (RMS and worst error) and the beat-sync lag.
+struct TrackingChecks {
+  explicit TrackingChecks(int nu, const CheckThresholds& th)
+      : sq_err(static_cast<size_t>(nu), 0.0), max_err(static_cast<size_t>(nu), 0.0), ref_q(static_cast<size_t>(nu)), got_q(static_cast<size_t>(nu)),
+        tracking("tracking", Bound::at_most, th.max_tracking_rms_rad, "rad"), sync("beat sync", Bound::at_most, th.max_beat_lag_s, "s") {}
+  std::vector<double> sq_err, max_err;
+  std::vector<std::vector<double>> ref_q, got_q;
+  int samples = 0;
+  Check tracking, sync;
+
+  void observe(const ControlStep& s) {
+    if (!s.dancing) return;
+    ++samples;
+    for (size_t i = 0; i < sq_err.size(); ++i) {
       const double e = std::abs(s.q_ref[i] - s.q[i]);
       sq_err[i] += e * e;
       max_err[i] = std::max(max_err[i], e);
       ref_q[i].push_back(s.q_ref[i]);
       got_q[i].push_back(s.q[i]);
     }
-    samples += s.dancing;
-    if (!s.healthy) {
-      fail(health, t, "non-finite state or MuJoCo warning (bad qpos/qvel/qacc/ctrl): the run stops here");
-      break;
-    }
-    if (tracker.root_body() >= 0) {
-      min_height_share = std::min(min_height_share, s.root_height_share);
-      if (s.root_height_share < th.min_root_height_share) fail(fall, t, "the pelvis dropped to " + std::to_string(s.root_height_share) + " of its height");
-      if (s.torso_tilt_rad > th.max_torso_tilt_rad) fail(fall, t, "the pelvis tilted " + std::to_string(s.torso_tilt_rad) + " rad");
-    }
-    // Anything but a foot on the floor is a fall.
-    for (int body : s.floor_bodies) fail(fall, t, "'" + body_name(m, body) + "' touched the floor");
-    max_penetration = std::max(max_penetration, s.max_penetration_m);
-    // A foot flat on the floor (3+ contacts) stays where it was put down.
-    for (auto it = planted.begin(); it != planted.end();)
-      it = s.foot_contacts.count(it->first) ? std::next(it) : planted.erase(it);
-    for (const auto& [body, n] : s.foot_contacts) {
-      const Eigen::Vector2d at(d->xpos[3 * body], d->xpos[3 * body + 1]);
-      if (n < 3) continue;
-      if (!planted.count(body) || !s.dancing) planted[body] = at;
-      const double slip = (at - planted[body]).norm();
-      if (slip > max_slip) max_slip = slip;
-      if (slip > th.max_foot_slip_m) fail(feet, t, "'" + body_name(m, body) + "' slipped " + std::to_string(1000 * slip) + " mm");
-    }
-    if (max_penetration > th.max_penetration_m) fail(feet, t, "a foot sank " + std::to_string(1000 * max_penetration) + " mm into the floor");
-    if (tracker.root_body() >= 0 && s.dancing) {
-      min_com_margin = std::min(min_com_margin, s.com_margin_m);
-      com_outside.add(s.com_margin_m < th.min_com_margin_m, dt);
-      if (com_outside.current > th.max_outside_s) fail(balance, t, "the COM projection stayed outside the feet's support polygon");
-      flight.add(s.normal_force <= 0, dt);
-      if (s.normal_force > 0) {
-        balance.value = std::min(balance.value, s.cop_margin_m);
-        tipping.add(s.cop_margin_m < th.min_cop_margin_m, dt);
-        if (tipping.current > th.max_tipping_s) fail(balance, t, "the centre of pressure stayed on the edge of the support polygon: a foot tips");
-      }
-      if (flight.current > th.max_tipping_s) fail(balance, t, "no foot on the floor");
-    }
-    check_self(m, s.self_contacts, t, self);
-    check_limits(m, d, t, opt, limits);
-    for (int a = 0; a < nu && s.dancing; ++a) {
-      const double share = s.torque_share[static_cast<size_t>(a)];
-      peak_share = std::max(peak_share, share);
-      saturated[static_cast<size_t>(a)].add(share > 0.995, dt);
-      if (saturated[static_cast<size_t>(a)].current > th.max_saturation_s)
-        fail(torque, t, std::string(mj_id2name(m, mjOBJ_ACTUATOR, a)) + " held at its torque limit");
-    }
   }
-  fall.value = min_height_share;
-  feet.value = max_slip;
-  if (!std::isfinite(balance.value)) balance.value = -1;
-  rep.min_cop_margin_m = balance.value;
-  rep.min_com_margin_m = std::isfinite(min_com_margin) ? min_com_margin : -1;
-  rep.com_outside_s = com_outside.total;
-  rep.tipping_s = tipping.total;
-  rep.max_penetration_m = max_penetration;
-  double saturated_s = 0;
-  for (const auto& s : saturated) saturated_s = std::max(saturated_s, s.total);
-  torque.value = 0;
-  for (const auto& s : saturated) torque.value = std::max(torque.value, s.longest);
-  rep.peak_torque_share = peak_share;
-  rep.time_at_torque_limit_s = saturated_s;
-  for (int a = 0; a < nu; ++a) {
-    JointTracking jt;
-    jt.actuator = mj_id2name(m, mjOBJ_ACTUATOR, a) ? mj_id2name(m, mjOBJ_ACTUATOR, a) : "actuator " + std::to_string(a);
-    jt.rms_rad = samples ? std::sqrt(sq_err[static_cast<size_t>(a)] / samples) : 0;
-    jt.max_rad = max_err[static_cast<size_t>(a)];
-    if (jt.rms_rad > tracking.value) tracking.value = jt.rms_rad, tracking.detail = "worst joint: " + jt.actuator;
-    rep.joints.push_back(jt);
+  std::vector<JointTracking> finish(const mjModel* m, double dt, double total, const CheckThresholds& th) {
+    std::vector<JointTracking> joints;
+    for (int a = 0; a < m->nu; ++a) {
+      JointTracking jt;
+      jt.actuator = retarget::actuator_name(m, a);
+      jt.rms_rad = samples ? std::sqrt(sq_err[static_cast<size_t>(a)] / samples) : 0;
+      jt.max_rad = max_err[static_cast<size_t>(a)];
+      tracking.observe(jt.rms_rad, total, "worst joint: " + jt.actuator);
+      joints.push_back(jt);
+    }
+    // Beat sync: how late the robot's key-pose instants come against the
+    // reference's, which sit on the beat grid.
+    const double lag = best_lag(ref_q, got_q, dt, 2 * th.max_beat_lag_s);
+    sync.observe(std::abs(lag), total, "the robot's key-poses come " + std::to_string(static_cast<int>(std::lround(1000 * lag))) + " ms off the beat");
+    return joints;
   }
-  if (tracking.value > th.max_tracking_rms_rad) tracking.pass = false, tracking.first_failure_s = total;
-  // Beat sync: how late the robot's key-pose instants come against the
-  // reference's, which sit on the beat grid.
-  sync.value = best_lag(ref_q, got_q, dt, 2 * th.max_beat_lag_s);
-  if (std::abs(sync.value) > th.max_beat_lag_s) {
-    sync.pass = false, sync.first_failure_s = total;
-    sync.detail = "the robot's key-poses come " + std::to_string(static_cast<int>(std::lround(1000 * sync.value))) + " ms off the beat";
+};
+
+BalanceReport report_of(std::vector<Check> checks, const CheckThresholds& th, CheckKind kind) {
+  BalanceReport rep;
+  rep.kind = kind;
+  rep.thresholds = th;
+  rep.checks = std::move(checks);
+  for (auto& c : rep.checks) c.finish(), rep.pass = rep.pass && c.pass;
+  return rep;
+}
+
+std::vector<Check> joined(std::vector<Check> a, const std::vector<Check>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+}  // namespace
+
+void apply_controller(const retarget::HardwareLimits& hardware, SimOptions& o) {
+  o.latency_periods = hardware.latency_periods;
+  o.feedforward = o.feedforward && hardware.feedforward;
+  o.command = hardware.command;
+}
+
+BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
+  Tracker tracker(m, tf, opt);
+  const double dt = tracker.control_dt();
+  DynamicChecks dyn(m, opt);
+  TrackingChecks trk(m->nu, opt.thresholds);
+  while (!tracker.finished()) {
+    const ControlStep& s = tracker.step();
+    trk.observe(s);
+    dyn.observe(tracker, s, dt);
+    if (!s.healthy) break;
   }
-  rep.checks = {fall, feet, balance, self, limits, torque, tracking, sync, health};
-  for (const auto& c : rep.checks) rep.pass = rep.pass && c.pass;
-  rep.simulated_s = d->time;
+  std::vector<JointTracking> joints = trk.finish(m, dt, tracker.total_s(), opt.thresholds);
+  std::vector<Check> checks = joined(reference_checks(m, tf, opt.thresholds), dyn.checks());
+  checks = joined(std::move(checks), {hardware_check(m, tf, opt), trk.tracking, trk.sync});
+  if (tracker.root_body() < 0) {
+    Check base("floating base", Bound::at_least, 1, "count");
+    base.value = 0, base.first_failure_s = 0, base.detail = "a fixed-base robot: the simulation proves no balance";
+    checks.push_back(base);
+  }
+  BalanceReport rep = report_of(std::move(checks), opt.thresholds, CheckKind::dynamic);
+  rep.feedforward = tracker.feedforward();
+  rep.control_rate_hz = 1 / dt;
+  rep.latency_periods = opt.latency_periods;
+  rep.command = opt.command;
+  rep.gains = tracker.gains();
+  rep.self_collision_detection_copy = tracker.self_collision().uses_detection_copy();
+  rep.designed_overlaps = tracker.self_collision().designed_list();
+  rep.joints = std::move(joints);
+  rep.min_cop_margin_m = std::isfinite(dyn.min_cop) ? dyn.min_cop : NAN;
+  rep.min_com_margin_m = std::isfinite(dyn.min_com) ? dyn.min_com : NAN;
+  rep.com_outside_s = dyn.com_spell.total;
+  rep.tipping_s = dyn.cop_spell.total;
+  rep.max_penetration_m = dyn.max_penetration;
+  rep.peak_torque_share = dyn.peak_share;
+  for (const auto& sp : dyn.saturated) rep.time_at_torque_limit_s = std::max(rep.time_at_torque_limit_s, sp.total);
+  rep.simulated_s = tracker.data()->time;
   return rep;
 }
 
@@ -321,72 +443,103 @@ BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& 
   DataPtr dp = retarget::make_data(m);
   mjData* d = dp.get();
   const int fj = retarget::free_joint_of(m), root_q = fj >= 0 ? m->jnt_qposadr[fj] : -1;
-  const double lift = root_q >= 0 ? -retarget::lowest_geom_z(m, d, tr.qpos.data()) : 0;
-  mju_copy(d->qpos, tr.qpos.data(), m->nq);
-  if (root_q >= 0) d->qpos[root_q + 2] += lift;
+  const double lift = retarget::put_on_floor(m, d, tr.qpos.data());
   const std::vector<char> foot = standing_geoms(m, d);
   SelfCollision self_collision(m);
   std::vector<SelfCollision::Contact> self_contacts;
-  BalanceReport rep;
-  rep.thresholds = opt.thresholds;
-  rep.self_collision_detection_copy = self_collision.uses_detection_copy();
-  rep.designed_overlaps = self_collision.designed_list();
-  Check floor{"floor contact", true, 0, 0, -1, ""};
-  Check self{"self-collision", true, 0, 0, -1, ""};
-  Check limits{"joint limits", true, 0, opt.thresholds.max_joint_excess_rad, -1, ""};
-  Check health{"numerical health", true, 0, 0, -1, ""};
+  const CheckThresholds& th = opt.thresholds;
+  Check floor("floor contact", Bound::at_most, 0, "s"), self("self-collision", Bound::at_most, 0, "m");
+  Check range("joint range", Bound::at_most, th.max_joint_excess_rad, "rad"), velocity("joint velocity", Bound::at_most, 1, "share");
+  Check health("numerical health", Bound::at_most, 0, "count");
+  Spell touching;
   for (int f = 0; f < tr.frames; ++f) {
     const double t = f / tr.rate_hz;
     mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * m->nq)], m->nq);
     mju_copy(d->qvel, &tr.qvel[static_cast<size_t>(f * m->nv)], m->nv);
     if (!finite_state(m, d)) {
-      fail(health, t, "non-finite qpos or qvel in the trajectory");
+      health.observe(1, t, "non-finite qpos or qvel in the trajectory");
       break;
     }
     if (root_q >= 0) d->qpos[root_q + 2] += lift;
     mj_fwdPosition(m, d);
+    bool touches = false;
     for (int c = 0; c < d->ncon; ++c) {
       const mjContact& con = d->contact[c];
       const int g = m->geom_bodyid[con.geom1] == 0 ? con.geom2 : con.geom1;
       if (m->geom_bodyid[con.geom1] != 0 && m->geom_bodyid[con.geom2] != 0) continue;
-      if (!foot[static_cast<size_t>(g)]) fail(floor, t, "'" + body_name(m, m->geom_bodyid[g]) + "' touches the floor");
+      if (foot[static_cast<size_t>(g)]) continue;
+      touches = true;
+      floor.observe(touching.total + 1 / tr.rate_hz, t, "'" + body_name(m, m->geom_bodyid[g]) + "' touches the floor");
     }
+    touching.add(touches, 1 / tr.rate_hz);
     self_collision.contacts(d, self_contacts);
     check_self(m, self_contacts, t, self);
-    check_limits(m, d, t, opt, limits);
+    check_limits(m, d, t, opt, range, velocity);
   }
-  rep.checks = {floor, self, limits, health};
-  for (const auto& c : rep.checks) rep.pass = rep.pass && c.pass;
+  std::vector<Check> checks = joined(reference_checks(m, tf, th), {floor, self, range, velocity, hardware_check(m, tf, opt), health});
+  BalanceReport rep = report_of(std::move(checks), th, CheckKind::kinematic);
+  rep.self_collision_detection_copy = self_collision.uses_detection_copy();
+  rep.designed_overlaps = self_collision.designed_list();
   return rep;
+}
+
+namespace {
+
+nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json thresholds_json(const CheckThresholds& t) {
+  return {{"min_root_height_share", t.min_root_height_share}, {"max_torso_tilt_rad", t.max_torso_tilt_rad}, {"max_foot_slip_m", t.max_foot_slip_m},
+          {"max_penetration_m", t.max_penetration_m}, {"min_cop_margin_m", t.min_cop_margin_m}, {"max_tipping_s", t.max_tipping_s},
+          {"min_com_margin_m", t.min_com_margin_m}, {"max_outside_s", t.max_outside_s}, {"max_base_position_error_m", t.max_base_position_error_m},
+          {"max_base_orientation_error_rad", t.max_base_orientation_error_rad}, {"max_reference_airborne_s", t.max_reference_airborne_s},
+          {"reference_floor_tolerance_m", t.reference_floor_tolerance_m}, {"max_joint_excess_rad", t.max_joint_excess_rad},
+          {"max_saturation_s", t.max_saturation_s}, {"max_tracking_rms_rad", t.max_tracking_rms_rad}, {"max_beat_lag_s", t.max_beat_lag_s}};
+}
+
+}  // namespace
+
+const char* check_kind_name(CheckKind k) { return k == CheckKind::robust ? "robust" : k == CheckKind::dynamic ? "dynamic" : "kinematic"; }
+
+const char* bound_name(Bound b) { return b == Bound::at_most ? "at most" : "at least"; }
+
+std::string report_digest(const nlohmann::json& report) {
+  nlohmann::json copy = report;
+  copy.erase("digest");
+  return retarget::sha256_hex(copy.dump());
 }
 
 std::string format_report_json(const BalanceReport& r, const retarget::TrajectoryFile& t, const std::string& scene) {
   nlohmann::json j;
   j["format"] = "ginga-check-report";
   j["version"] = BalanceReport::kSchemaVersion;
+  j["kind"] = check_kind_name(r.kind);
   j["pass"] = r.pass;
-  j["scene"] = scene;
+  j["scene"] = {{"file", scene}, {"sha256", scene.empty() ? "" : retarget::model_digest(scene)}};
   j["job"] = r.job;
-  j["thresholds"] = {{"min_root_height_share", r.thresholds.min_root_height_share}, {"max_torso_tilt_rad", r.thresholds.max_torso_tilt_rad},
-                     {"max_foot_slip_m", r.thresholds.max_foot_slip_m}, {"max_penetration_m", r.thresholds.max_penetration_m},
-                     {"min_cop_margin_m", r.thresholds.min_cop_margin_m}, {"max_tipping_s", r.thresholds.max_tipping_s},
-                     {"min_com_margin_m", r.thresholds.min_com_margin_m}, {"max_outside_s", r.thresholds.max_outside_s},
-                     {"max_joint_excess_rad", r.thresholds.max_joint_excess_rad}, {"max_saturation_s", r.thresholds.max_saturation_s},
-                     {"max_tracking_rms_rad", r.thresholds.max_tracking_rms_rad}, {"max_beat_lag_s", r.thresholds.max_beat_lag_s}};
+  j["thresholds"] = thresholds_json(r.thresholds);
   for (const auto& g : r.gains) j["gains"].push_back({{"actuator", g.name}, {"kp", g.kp}, {"kd", g.kd}, {"stance", g.stance}, {"from_job", g.from_job}});
   j["robot"] = {{"file", t.robot_path}, {"sha256", t.robot_sha256}};
   j["trajectory"] = {{"sha256", retarget::trajectory_digest(t)}, {"frames", t.trajectory.frames}, {"rate_hz", t.trajectory.rate_hz}};
   j["seed"] = t.seed;
+  j["amplitude"] = {{"asked", t.amplitude_asked}, {"kept", t.amplitude_asked * t.zmp.amplitude}};
   j["simulated_s"] = r.simulated_s;
   j["feedforward"] = r.feedforward;
+  j["controller"] = {{"rate_hz", r.control_rate_hz}, {"latency_periods", r.latency_periods}, {"feedforward", r.feedforward},
+                     {"command", retarget::command_kind_name(r.command)}};
   j["self_collision"] = {{"detection_copy", r.self_collision_detection_copy}, {"designed_overlaps", r.designed_overlaps}};
-  j["balance"] = {{"min_cop_margin_m", r.min_cop_margin_m}, {"min_com_margin_m", r.min_com_margin_m},
+  j["balance"] = {{"min_cop_margin_m", number_or_null(r.min_cop_margin_m)}, {"min_com_margin_m", number_or_null(r.min_com_margin_m)},
                   {"com_outside_s", r.com_outside_s}, {"cop_on_edge_s", r.tipping_s}, {"max_penetration_m", r.max_penetration_m}};
   j["torque"] = {{"peak_share", r.peak_torque_share}, {"time_at_limit_s", r.time_at_torque_limit_s}};
   for (const auto& jt : r.joints) j["tracking"].push_back({{"actuator", jt.actuator}, {"rms_rad", jt.rms_rad}, {"max_rad", jt.max_rad}});
   for (const auto& c : r.checks)
-    j["checks"].push_back({{"name", c.name}, {"pass", c.pass}, {"value", std::isfinite(c.value) ? c.value : 0.0}, {"threshold", c.threshold},
-                           {"first_failure_s", c.first_failure_s}, {"detail", c.detail}});
+    j["checks"].push_back({{"name", c.name}, {"pass", c.pass}, {"bound", bound_name(c.bound)}, {"value", number_or_null(c.value)}, {"threshold", c.threshold},
+                           {"unit", c.unit}, {"first_failure_s", c.first_failure_s}, {"detail", c.detail}});
+  if (r.kind == CheckKind::robust) {
+    j["robustness"] = {{"seed", r.robustness_seed}, {"rollouts", nlohmann::json::array()}};
+    for (const auto& ro : r.rollouts)
+      j["robustness"]["rollouts"].push_back({{"index", ro.index}, {"perturbation", ro.perturbation}, {"pass", ro.pass}, {"failed", ro.failed}});
+  }
+  j["digest"] = report_digest(j);
   return j.dump(2) + "\n";
 }
 

@@ -32,6 +32,7 @@ SimOptions options_of_job(const retarget::Job& job) {
   SimOptions o;
   o.control_rate_hz = job.control_rate_hz;
   o.hardware = retarget::hardware_limits_beside(job.robot);
+  if (o.hardware) apply_controller(*o.hardware, o);
   for (const auto& [name, g] : job.gains) {
     PdGain pd;
     pd.name = name, pd.kp = g.first, pd.kd = g.second, pd.from_job = true;
@@ -124,13 +125,21 @@ std::vector<Row> rows_of(const std::vector<JobResult>& results) {
 
 }  // namespace
 
+// A margin in mm, "undefined" where the run never had one (NaN).
+std::string margin_mm(double mm, const char* format) {
+  if (!std::isfinite(mm)) return "undefined";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, format, mm);
+  return buf;
+}
+
 std::string format_sweep_markdown(const std::vector<JobResult>& results) {
   std::string out = "| job | result | failed checks | CoP margin (mm) | ZMP margin (mm) | amplitude | tracking RMS (rad) | peak torque |\n"
                     "|---|---|---|---:|---:|---:|---:|---:|\n";
   char buf[512];
   for (const Row& r : rows_of(results)) {
-    std::snprintf(buf, sizeof buf, "| %s | %s | %s | %.1f | %.1f | %.2f | %.4f | %.0f %% |\n", r.name.c_str(), r.result.c_str(),
-                  r.failed.empty() ? "-" : r.failed.c_str(), r.cop_mm, r.zmp_mm, r.amplitude, r.tracking_rad, 100 * r.torque_share);
+    std::snprintf(buf, sizeof buf, "| %s | %s | %s | %s | %s | %.2f | %.4f | %.0f %% |\n", r.name.c_str(), r.result.c_str(), r.failed.empty() ? "-" : r.failed.c_str(),
+                  margin_mm(r.cop_mm, "%.1f").c_str(), margin_mm(r.zmp_mm, "%.1f").c_str(), r.amplitude, r.tracking_rad, 100 * r.torque_share);
     out += buf;
   }
   return out;
@@ -142,8 +151,8 @@ std::string format_sweep_csv(const std::vector<JobResult>& results) {
   for (Row r : rows_of(results)) {
     std::replace(r.failed.begin(), r.failed.end(), ',', ';');
     std::replace(r.failed.begin(), r.failed.end(), '"', '\'');
-    std::snprintf(buf, sizeof buf, "%s,%s,\"%s\",%.2f,%.2f,%.3f,%.5f,%.3f\n", r.name.c_str(), r.result.c_str(), r.failed.c_str(), r.cop_mm,
-                  r.zmp_mm, r.amplitude, r.tracking_rad, r.torque_share);
+    std::snprintf(buf, sizeof buf, "%s,%s,\"%s\",%s,%s,%.3f,%.5f,%.3f\n", r.name.c_str(), r.result.c_str(), r.failed.c_str(), margin_mm(r.cop_mm, "%.2f").c_str(),
+                  margin_mm(r.zmp_mm, "%.2f").c_str(), r.amplitude, r.tracking_rad, r.torque_share);
     out += buf;
   }
   return out;

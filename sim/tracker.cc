@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "retarget/actuator.h"
 #include "retarget/balance.h"
 #include "tga/error.h"
 
@@ -89,7 +90,7 @@ std::vector<char> standing_geoms(const mjModel* m, mjData* d) {
   std::vector<double> bottom(static_cast<size_t>(m->ngeom), INFINITY);
   double lowest = INFINITY;
   for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_bodyid[g] == 0) continue;
+    if (!retarget::collides_with_floor(m, g)) continue;
     bottom[static_cast<size_t>(g)] = retarget::geom_bottom_z(m, d, g);
     lowest = std::min(lowest, bottom[static_cast<size_t>(g)]);
   }
@@ -108,60 +109,99 @@ Tracker::Tracker(const mjModel* m, const retarget::TrajectoryFile& tf, const Sim
   const int fj = retarget::free_joint_of(m);
   root_ = fj >= 0 ? m->jnt_bodyid[fj] : -1;
   root_q_ = fj >= 0 ? m->jnt_qposadr[fj] : -1;
-  const double lift = root_ >= 0 ? -retarget::lowest_geom_z(m, d, tr.qpos.data()) : 0;
-  mju_copy(d->qpos, tr.qpos.data(), m->nq);
-  if (root_ >= 0) d->qpos[root_q_ + 2] += lift;
+  lift_ = retarget::put_on_floor(m, d, tr.qpos.data());
   mju_zero(d->qvel, m->nv);
   mj_forward(m, d);
   foot_ = standing_geoms(m, d);
   control_dt_ = std::max(1, static_cast<int>(std::lround(1.0 / (opt.control_rate_hz * m->opt.timestep)))) * m->opt.timestep;
   steps_per_control_ = static_cast<int>(std::lround(control_dt_ / m->opt.timestep));
   gains_ = pd_gains(m, d, foot_, control_dt_, opt);
-  torque_limit_.assign(static_cast<size_t>(m->nu), INFINITY);
   for (int a = 0; a < m->nu; ++a) {
-    torque_limit_[static_cast<size_t>(a)] = retarget::actuator_force_limit(m, a);
-    if (opt.hardware && opt.hardware->torque_limit_nm > 0)
-      torque_limit_[static_cast<size_t>(a)] = std::min(torque_limit_[static_cast<size_t>(a)], opt.hardware->torque_limit_nm);
+    actuators_.push_back(retarget::actuator_model(m, a));
+    if (actuators_.back().kind == retarget::ActuatorKind::unsupported)
+      throw tga::InputError(tf.robot_path, 0, "actuator '" + retarget::actuator_name(m, a) +
+                                                  "': not a joint motor or position servo (gain, bias, dynamics or transmission ginga cannot drive)");
+    torque_limit_.push_back(retarget::joint_torque_limit_nm(m, a, opt.hardware ? opt.hardware->torque_limit_nm : 0));
   }
   start_height_ = root_ >= 0 ? d->xpos[3 * root_ + 2] : 0;
-  feedforward_ = opt.feedforward && static_cast<int>(tr.tau_ff.size()) == tr.frames * m->nu;
+  feedforward_ = opt.feedforward && opt.command == retarget::CommandKind::full && static_cast<int>(tr.tau_ff.size()) == tr.frames * m->nu;
+  latency_ = opt.latency_periods + opt.disturbance.extra_latency_periods;
+  rng_.seed(opt.disturbance.noise_seed);
+  ctrl_.assign(static_cast<size_t>(m->nu), 0.0);
   total_s_ = opt.settle_s + (tr.frames - 1) / tr.rate_hz;
-  for (auto* v : {&last_.q_ref, &last_.q, &last_.torque_share}) v->assign(static_cast<size_t>(m->nu), 0.0);
+  for (auto* v : {&last_.q_ref, &last_.q, &last_.torque_share, &last_.joint_torque_nm, &last_.joint_speed}) v->assign(static_cast<size_t>(m->nu), 0.0);
+}
+
+void Tracker::measure_base(const double* qref, ControlStep& s) const {
+  const double* q = d_->qpos + root_q_;
+  const double* r = qref + root_q_;
+  s.base_position_error_m = std::hypot(q[0] - r[0], q[1] - r[1], q[2] - r[2] - lift_);
+  const double dot = std::abs(q[3] * r[3] + q[4] * r[4] + q[5] * r[5] + q[6] * r[6]) / std::sqrt(mju_dot(q + 3, q + 3, 4) * mju_dot(r + 3, r + 3, 4));
+  s.base_orientation_error_rad = 2 * std::acos(std::min(1.0, dot));
+}
+
+// The controller's command from the state it measures (with the rollout's
+// sensor noise), for the reference frame f, into ctrl_.
+void Tracker::command(int f, ControlStep& s) {
+  const mjModel* m = m_;
+  const mjData* d = d_.get();
+  const auto& tr = tf_.trajectory;
+  const double* qref = &tr.qpos[static_cast<size_t>(f * m->nq)];
+  const double* vref = &tr.qvel[static_cast<size_t>(f * m->nv)];
+  const double* ff = feedforward_ ? &tr.tau_ff[static_cast<size_t>(f * m->nu)] : nullptr;
+  const bool velocity_ref = s.dancing && opt_.command == retarget::CommandKind::full;
+  const Disturbance& dist = opt_.disturbance;
+  s.max_tracking_error_rad = 0;
+  for (int a = 0; a < m->nu; ++a) {
+    const retarget::ActuatorModel& act = actuators_[static_cast<size_t>(a)];
+    const int qa = m->jnt_qposadr[act.joint], va = m->jnt_dofadr[act.joint];
+    const double tau_ff = ff ? ff[a] : 0.0;  // actuator units (joint torque / gear)
+    if (act.kind == retarget::ActuatorKind::position_servo) {
+      // The servo's own PD: the feed-forward as a target offset, the
+      // compliance compensation servos use.
+      ctrl_[static_cast<size_t>(a)] = retarget::servo_ctrl(act, qref[qa], tau_ff);
+    } else {
+      const double q = d->qpos[qa] + dist.position_noise_rad * noise_(rng_), dq = d->qvel[va] + dist.velocity_noise_rad_s * noise_(rng_);
+      const PdGain& g = gains_[static_cast<size_t>(a)];
+      const double feedback = dist.kp_scale * g.kp * (qref[qa] - q) + dist.kd_scale * g.kd * ((velocity_ref ? vref[va] : 0) - dq);
+      ctrl_[static_cast<size_t>(a)] = retarget::motor_ctrl(act, act.gear * tau_ff + feedback);
+    }
+    s.q_ref[static_cast<size_t>(a)] = qref[qa];
+    s.q[static_cast<size_t>(a)] = d->qpos[qa];
+    s.max_tracking_error_rad = std::max(s.max_tracking_error_rad, std::abs(qref[qa] - d->qpos[qa]));
+  }
+}
+
+// The command reaches the actuators latency periods late: until then they
+// hold the first one.
+void Tracker::send_command() {
+  pending_.push_back(ctrl_);
+  while (static_cast<int>(pending_.size()) > latency_ + 1) pending_.pop_front();
+  mju_copy(d_->ctrl, pending_.front().data(), m_->nu);
+}
+
+void Tracker::push(double t) {
+  const Disturbance& dist = opt_.disturbance;
+  if (root_ < 0 || dist.push_at_s < 0) return;
+  const double dance_t = t - opt_.settle_s;
+  const bool on = dance_t >= dist.push_at_s && dance_t < dist.push_at_s + dist.push_duration_s;
+  for (int i = 0; i < 3; ++i) d_->xfrc_applied[6 * root_ + i] = on ? dist.push_force_n[i] : 0;
 }
 
 const ControlStep& Tracker::step() {
   const mjModel* m = m_;
   mjData* d = d_.get();
   const auto& tr = tf_.trajectory;
-  const int nq = m->nq, nv = m->nv, nu = m->nu;
   ControlStep& s = last_;
   s.t = t_;
   s.dancing = t_ >= opt_.settle_s;
   // Reference: held at the first pose while settling.
   const double tt = std::max(0.0, t_ - opt_.settle_s) * tr.rate_hz;
   const int f = std::min(static_cast<int>(tt), tr.frames - 1);
-  const double* qref = &tr.qpos[static_cast<size_t>(f * nq)];
-  const double* vref = &tr.qvel[static_cast<size_t>(f * nv)];
-  const double* ff = feedforward_ ? &tr.tau_ff[static_cast<size_t>(f * nu)] : nullptr;
-  s.max_tracking_error_rad = 0;
-  for (int a = 0; a < nu; ++a) {
-    const int j = m->actuator_trnid[2 * a];
-    const int qa = m->jnt_qposadr[j], va = m->jnt_dofadr[j];
-    const double tau_ff = ff ? ff[a] : 0.0;
-    if (m->actuator_gaintype[a] == mjGAIN_FIXED && m->actuator_biastype[a] == mjBIAS_AFFINE) {
-      // Position actuator (MuJoCo's own PD): the feed-forward torque as a
-      // target offset tau / kp, the compliance compensation servos use.
-      d->ctrl[a] = qref[qa] + tau_ff / m->actuator_gainprm[mjNGAIN * a];
-    } else {
-      const PdGain& g = gains_[static_cast<size_t>(a)];
-      double u = tau_ff + g.kp * (qref[qa] - d->qpos[qa]) + g.kd * ((s.dancing ? vref[va] : 0) - d->qvel[va]);
-      if (m->actuator_ctrllimited[a]) u = std::clamp(u, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
-      d->ctrl[a] = u;
-    }
-    s.q_ref[static_cast<size_t>(a)] = qref[qa];
-    s.q[static_cast<size_t>(a)] = d->qpos[qa];
-    s.max_tracking_error_rad = std::max(s.max_tracking_error_rad, std::abs(qref[qa] - d->qpos[qa]));
-  }
+  const double* qref = &tr.qpos[static_cast<size_t>(f * m->nq)];
+  command(f, s);
+  send_command();
+  push(t_);
   for (int k = 0; k < steps_per_control_; ++k) mj_step(m, d);
   t_ += control_dt_;
   // Numerical health first: nothing else is meaningful after a NaN.
@@ -171,6 +211,7 @@ const ControlStep& Tracker::step() {
   if (root_ >= 0) {
     s.root_height_share = d->xpos[3 * root_ + 2] / start_height_;
     s.torso_tilt_rad = std::acos(std::clamp(d->xmat[9 * root_ + 8], -1.0, 1.0));
+    measure_base(qref, s);
   }
   // Floor contacts: the feet's soles in contact make the support polygon,
   // their normal forces the centre of pressure.
@@ -206,9 +247,11 @@ const ControlStep& Tracker::step() {
   s.cop_margin_m = s.normal_force > 0 ? support_margin(s.support, s.cop) : -INFINITY;
   self_.contacts(d, s.self_contacts);
   s.peak_torque_share = 0;
-  for (int a = 0; a < nu; ++a) {
-    const double share = std::abs(d->actuator_force[a]) / torque_limit_[static_cast<size_t>(a)];
+  for (int a = 0; a < m->nu; ++a) {
+    const double share = std::abs(actuators_[static_cast<size_t>(a)].gear * d->actuator_force[a]) / torque_limit_[static_cast<size_t>(a)];
     s.torque_share[static_cast<size_t>(a)] = share;
+    s.joint_torque_nm[static_cast<size_t>(a)] = actuators_[static_cast<size_t>(a)].gear * d->actuator_force[a];
+    s.joint_speed[static_cast<size_t>(a)] = d->qvel[m->jnt_dofadr[actuators_[static_cast<size_t>(a)].joint]];
     s.peak_torque_share = std::max(s.peak_torque_share, share);
   }
   return s;

@@ -5,11 +5,14 @@
 // draws them live. The scene (mjModel) is shared; the tracker owns its mjData.
 #pragma once
 #include <Eigen/Core>
+#include <deque>
 #include <map>
+#include <random>
 #include <set>
 #include <utility>
 #include <vector>
 
+#include "retarget/actuator.h"
 #include "retarget/robot.h"
 #include "sim/sim.h"
 
@@ -65,6 +68,8 @@ struct ControlStep {
   // Per actuator: the reference and the joint before the step, and
   // |actuator force| / its torque limit after it.
   std::vector<double> q_ref, q, torque_share;
+  std::vector<double> joint_torque_nm, joint_speed;  // per actuator, at the joint, after the step
+  double base_position_error_m = 0, base_orientation_error_rad = 0;  // against the reference's base
   double peak_torque_share = 0, max_tracking_error_rad = 0;
 };
 
@@ -87,20 +92,32 @@ class Tracker {
   const std::vector<char>& standing() const { return foot_; }
   const SelfCollision& self_collision() const { return self_; }
   bool feedforward() const { return feedforward_; }
+  double floor_lift() const { return lift_; }  // added to the reference's base height
+  const std::vector<double>& torque_limits_nm() const { return torque_limit_; }
   const ControlStep& step_state() const { return last_; }  // the last period's
 
  private:
+  void measure_base(const double* qref, ControlStep& s) const;
+  void command(int frame, ControlStep& s);
+  void send_command();
+  void push(double t);
   const mjModel* m_;
   const retarget::TrajectoryFile& tf_;
   SimOptions opt_;
   retarget::DataPtr d_;
   int root_ = -1, root_q_ = -1, steps_per_control_ = 1;
-  double control_dt_ = 0, total_s_ = 0, start_height_ = 0, t_ = 0;
+  double control_dt_ = 0, total_s_ = 0, start_height_ = 0, t_ = 0, lift_ = 0;
   bool feedforward_ = false;
   std::vector<char> foot_;
   SelfCollision self_;
   std::vector<PdGain> gains_;
-  std::vector<double> torque_limit_;
+  std::vector<retarget::ActuatorModel> actuators_;
+  int latency_ = 0;
+  std::vector<double> ctrl_;                 // the command computed this period
+  std::deque<std::vector<double>> pending_;  // commands on their way (latency)
+  std::mt19937_64 rng_;                      // sensor noise, seeded by the disturbance
+  std::normal_distribution<double> noise_;
+  std::vector<double> torque_limit_;  // per actuator, at the joint (N m)
   std::vector<Eigen::Vector2d> corners_;
   ControlStep last_;
 };

@@ -16,7 +16,7 @@ add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/t
 add_executable(test_retarget retarget/test_robot.cc retarget/test_ik.cc retarget/test_retarget.cc retarget/test_balance.cc retarget/test_job.cc)
 
 # Simulation (MuJoCo).
-add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc sim/test_export.cc)
+add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc sim/test_export.cc sim/test_certificate.cc)
 
 foreach(t test_tga_io test_tga test_retarget test_sim)
   target_link_libraries(${t} PRIVATE tga Catch2::Catch2WithMain nlohmann_json::nlohmann_json)

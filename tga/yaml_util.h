@@ -2,11 +2,30 @@
 #pragma once
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <initializer_list>
 #include <string>
+#include <vector>
 
 #include "tga/error.h"
 
 namespace tga {
+
+// Levenshtein distance, for "did you mean" hints.
+inline size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
 
 inline int yaml_line(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
 
@@ -15,6 +34,26 @@ inline YAML::Node load_yaml(const std::string& text, const std::string& source) 
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InputError(source, e.mark.line + 1, "invalid YAML: " + e.msg);
+  }
+}
+
+// Every key of the map `n` is one of `known`, else InputError naming the
+// key, its line and the closest valid key.
+inline void require_known_keys(const YAML::Node& n, std::initializer_list<const char*> known, const std::string& source, const std::string& where = "") {
+  for (const auto& kv : n) {
+    const std::string key = kv.first.as<std::string>();
+    std::string closest;
+    size_t best = std::string::npos;
+    for (const char* k : known) {
+      if (key == k) {
+        closest.clear(), best = 0;
+        break;
+      }
+      const size_t d = edit_distance(key, k);
+      if (d < best) best = d, closest = k;
+    }
+    if (best != 0)
+      throw InputError(source, yaml_line(kv.first), "unknown field '" + where + key + "'" + (closest.empty() ? "" : " (did you mean '" + where + closest + "'?)"));
   }
 }
 

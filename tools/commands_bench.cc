@@ -1,12 +1,15 @@
 // ginga bench: throughput figures, each against a baseline from the same run.
 #include <vector>
 #include <charconv>
+#include <atomic>
 #include <chrono>
+#include <thread>
 #include <cstdio>
 
 #include "retarget/retarget.h"
 #include "tga/tga.h"
 #include "retarget/balance.h"
+#include "sim/robustness.h"
 #include "sim/sweep.h"
 #include "tools/commands.h"
 
@@ -152,6 +155,46 @@ int bench_retarget(double seconds) {
   return kExitOk;
 }
 
+// `loops` bare mj_step loops of `steps` from the trajectory's first pose
+// on the floor, ctrl held, on `threads` threads (one mjData each): the
+// baseline of the robust check.
+double bare_loops_s(const mjModel* m, const retarget::TrajectoryFile& t, int steps, int loops, int threads) {
+  std::atomic<int> next{0};
+  auto worker = [&] {
+    for (int i = next++; i < loops; i = next++) {
+      retarget::DataPtr d = retarget::make_data(m);
+      retarget::put_on_floor(m, d.get(), t.trajectory.qpos.data());
+      mj_forward(m, d.get());
+      for (int a = 0; a < m->nu; ++a) d->ctrl[a] = m->actuator_biastype[a] == mjBIAS_AFFINE ? d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]] : 0;
+      for (int s = 0; s < steps; ++s) mj_step(m, d.get());
+    }
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::thread> pool;
+  for (int k = 0; k < threads; ++k) pool.emplace_back(worker);
+  for (auto& th : pool) th.join();
+  return seconds_since(t0);
+}
+
+// The robust check (16 perturbed rollouts) of a dance on ginga_mini on
+// `threads` threads, against 16 bare mj_step loops of the same length.
+void bench_robust_check(double seconds, int threads) {
+  retarget::Job job = retarget::load_job(scenes_dir() + "/samba_mini.yaml");
+  job.seconds = seconds;
+  const retarget::ModelPtr m = sim::load_scene(job);
+  const retarget::TrajectoryFile t = retarget::retarget_dance(retarget::request_of_job(job)).file;
+  sim::RobustnessOptions ro;
+  ro.threads = threads;
+  auto t0 = std::chrono::steady_clock::now();
+  const sim::RobustReport r = sim::robust_check(m.get(), t, sim::options_of_job(job), ro);
+  const double robust_s = seconds_since(t0);
+  const int steps = static_cast<int>(std::lround(r.worst.simulated_s / m->opt.timestep));
+  const double bare_s = bare_loops_s(m.get(), t, steps, ro.rollouts, threads);
+  std::printf("bench check: robust check, ginga_mini, %.0f s samba, %d rollouts on %d threads: %.1f s wall; %d bare mj_step loops %.1f s; ratio %.2f "
+              "(target <= 1.3; %s)\n",
+              seconds, ro.rollouts, threads, robust_s, ro.rollouts, bare_s, robust_s / bare_s, r.worst.pass ? "pass" : "FAIL");
+}
+
 // The check: simulated seconds per wall second for a dance on each robot,
 // next to a bare mj_step loop on the same scene model (same steps, a
 // constant control); then a sweep of both styles x 2 robots x 4 resolutions
@@ -170,8 +213,7 @@ int bench_check(double seconds, double sweep_seconds, int threads) {
     const double check_rate = r.simulated_s / seconds_since(t0);
     // Baseline: the same number of steps from the same start, ctrl held.
     retarget::DataPtr d = retarget::make_data(m.get());
-    mju_copy(d->qpos, t.trajectory.qpos.data(), m->nq);
-    d->qpos[2] -= retarget::lowest_geom_z(m.get(), d.get(), t.trajectory.qpos.data());
+    retarget::put_on_floor(m.get(), d.get(), t.trajectory.qpos.data());
     mj_forward(m.get(), d.get());
     for (int a = 0; a < m->nu; ++a) d->ctrl[a] = m->actuator_biastype[a] == mjBIAS_AFFINE ? d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]] : 0;
     const int steps = static_cast<int>(std::lround(r.simulated_s / m->opt.timestep));
@@ -180,6 +222,7 @@ int bench_check(double seconds, double sweep_seconds, int threads) {
     const double bare_rate = steps * m->opt.timestep / seconds_since(t0);
     std::printf("  %-11s %16.1f %16.1f %8.2f  (%s)\n", t.robot_name.c_str(), check_rate, bare_rate, check_rate / bare_rate, r.pass ? "pass" : "FAIL");
   }
+  bench_robust_check(seconds, threads);
   std::vector<retarget::Job> jobs;
   std::vector<std::string> names;
   for (const char* name : {"samba_mini", "charleston_mini", "samba_h", "charleston_h"})

@@ -1,70 +1,136 @@
 // check: the balance / self-collision certificate of a trajectory.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include "retarget/job.h"
+#include "sim/robustness.h"
 #include "sim/sim.h"
 #include "sim/sweep.h"
 #include "tools/commands.h"
+#include "tools/progress.h"
 
 namespace ginga_cli {
 
+namespace {
+
+std::string quantity(double v, const std::string& unit) {
+  if (std::isnan(v)) return "undefined";
+  char buf[48];
+  if (unit == "m") std::snprintf(buf, sizeof buf, "%.1f mm", 1000 * v);
+  else if (unit == "share") std::snprintf(buf, sizeof buf, "%.0f %%", 100 * v);
+  else if (unit == "count") std::snprintf(buf, sizeof buf, "%.0f", v);
+  else std::snprintf(buf, sizeof buf, "%.3g %s", v, unit.c_str());
+  return buf;
+}
+
+}  // namespace
+
 void print_check_report(const std::string& label, const sim::BalanceReport& r) {
   std::printf("%s: %s after %.2f simulated s%s\n", label.c_str(), r.pass ? "PASS" : "FAIL", r.simulated_s,
-              r.simulated_s > 0 ? (r.feedforward ? " (PD + inverse-dynamics feed-forward)" : " (PD only)") : " (kinematic)");
+              r.kind == sim::CheckKind::kinematic ? " (kinematic: proves no balance)" : r.feedforward ? " (PD + inverse-dynamics feed-forward)" : " (PD only)");
+  if (r.kind != sim::CheckKind::kinematic)
+    std::printf("  controller: %.0f Hz, latency %d periods, %s commands\n", r.control_rate_hz, r.latency_periods, retarget::command_kind_name(r.command));
   for (const auto& c : r.checks)
-    std::printf("  %-17s %s  value %.4g (threshold %.4g)%s%s\n", c.name.c_str(), c.pass ? "pass" : "FAIL", c.value, c.threshold,
-                c.first_failure_s >= 0 ? (", first at " + std::to_string(c.first_failure_s) + " s").c_str() : "",
+    std::printf("  %-24s %s  %s (%s %s)%s%s\n", c.name.c_str(), c.pass ? "pass" : "FAIL", quantity(c.value, c.unit).c_str(), sim::bound_name(c.bound),
+                quantity(c.threshold, c.unit).c_str(), c.first_failure_s >= 0 ? (", first at " + std::to_string(c.first_failure_s) + " s").c_str() : "",
                 c.detail.empty() ? "" : (": " + c.detail).c_str());
-  if (r.simulated_s > 0)
-    std::printf("  centre of pressure >= %.1f mm inside the feet, COM >= %.1f mm (%.2f s outside); peak torque %.0f %% of the limit\n",
-                1000 * r.min_cop_margin_m, 1000 * r.min_com_margin_m, r.com_outside_s, 100 * r.peak_torque_share);
+  if (r.kind != sim::CheckKind::kinematic)
+    std::printf("  centre of pressure >= %s inside the feet, COM >= %s (%.2f s outside); peak torque %.0f %% of the limit\n",
+                quantity(r.min_cop_margin_m, "m").c_str(), quantity(r.min_com_margin_m, "m").c_str(), r.com_outside_s, 100 * r.peak_torque_share);
   if (!r.designed_overlaps.empty()) std::printf("  designed overlaps (touching in the rest/stand poses, not failed): %s\n", r.designed_overlaps.c_str());
   if (r.self_collision_detection_copy) std::printf("  self-collision checked on a detection copy: the scene switches some robot pairs off\n");
 }
 
+namespace {
+
+struct CheckRequest {
+  std::string input, scene, report;
+  sim::SimOptions options;
+  sim::RobustnessOptions robustness;
+  bool kinematic = false, nominal = false, no_feedforward = false;
+  std::string command;  // "", full or position: over hardware.yaml's
+};
+
+// The trajectory, its scene and the check's options: from a job
+// (retargeted first, with the job's physics, gains and control rate unless
+// given here) or a trajectory file with --robot.
+struct CheckInput {
+  retarget::TrajectoryFile trajectory;
+  retarget::ModelPtr scene;
+  std::string scene_path, job;
+  sim::SimOptions options;
+};
+
+CheckInput load_check_input(const CheckRequest& q) {
+  CheckInput in;
+  in.options = q.options;
+  in.scene_path = q.scene;
+  const std::string ext = std::filesystem::path(q.input).extension().string();
+  if (ext == ".yaml" || ext == ".yml") {
+    retarget::Job job = retarget::load_job(q.input);
+    if (!in.scene_path.empty()) job.scene = in.scene_path;
+    in.scene_path = job.scene, in.job = q.input;
+    in.scene = sim::load_scene(job);
+    in.options = sim::options_of_job(job);
+    if (q.options.control_rate_hz != sim::SimOptions{}.control_rate_hz) in.options.control_rate_hz = q.options.control_rate_hz;
+    in.options.settle_s = q.options.settle_s;
+    in.trajectory = retarget_dance(request_of_job(job)).file;
+  } else {
+    if (in.scene_path.empty()) throw CLI::ValidationError("--robot", "give the scene holding the robot");
+    in.trajectory = sim::read_trajectory_json(q.input);
+    in.scene = retarget::load_model(in.scene_path);
+    in.options.hardware = retarget::hardware_limits_beside(in.trajectory.robot_path);
+    if (in.options.hardware) sim::apply_controller(*in.options.hardware, in.options);
+  }
+  if (q.no_feedforward) in.options.feedforward = false;
+  if (!q.command.empty()) in.options.command = q.command == "position" ? retarget::CommandKind::position_only : retarget::CommandKind::full;
+  return in;
+}
+
+sim::BalanceReport run_check(const CheckRequest& q, const CheckInput& in) {
+  if (q.kinematic) return sim::kinematic_check(in.scene.get(), in.trajectory, in.options);
+  if (q.nominal) return sim::track_and_check(in.scene.get(), in.trajectory, in.options);
+  Progress progress("check", q.robustness.rollouts, " rollouts");
+  const sim::RobustReport robust = sim::robust_check(in.scene.get(), in.trajectory, in.options, q.robustness, [&](int done, int) { progress.update(done); });
+  progress.finish();
+  return robust.worst;
+}
+
+void print_rollouts(const sim::BalanceReport& r) {
+  for (const auto& ro : r.rollouts)
+    if (!ro.pass) std::printf("  rollout %2d FAIL (%s): %s\n", ro.index, ro.perturbation.c_str(), ro.failed.c_str());
+  if (!r.rollouts.empty())
+    std::printf("  robust: %zu rollouts (seed %llu), worst value of each check shown\n", r.rollouts.size(), static_cast<unsigned long long>(r.robustness_seed));
+}
+
+}  // namespace
+
 void add_check_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("check", "Track a trajectory with PD control in MuJoCo and check balance, contacts, limits (exit 1 on failure)");
-  auto traj = std::make_shared<std::string>(), scene = std::make_shared<std::string>(), report = std::make_shared<std::string>();
-  auto opt = std::make_shared<sim::SimOptions>();
-  auto kinematic = std::make_shared<bool>(false);
-  cmd->add_option("INPUT", *traj, "Trajectory (.json) from ginga retarget, or a job (.yaml, scenes/*.yaml) retargeted first")
+  auto* cmd = app.add_subcommand("check", "Track a trajectory with PD control in MuJoCo over perturbed rollouts; check balance, contacts, limits (exit 1 on failure)");
+  auto q = std::make_shared<CheckRequest>();
+  cmd->add_option("INPUT", q->input, "Trajectory (.json) from ginga retarget, or a job (.yaml, scenes/*.yaml) retargeted first")
       ->required()->check(CLI::ExistingFile);
-  cmd->add_option("--robot", *scene, "Scene MJCF holding the robot (default for a job: its scene)")->check(CLI::ExistingFile);
-  cmd->add_flag("--kinematic-only", *kinematic, "No dynamics: replay the reference, check limits, self-collision and floor contact");
-  auto no_ff = std::make_shared<bool>(false);
-  cmd->add_flag("--no-feedforward", *no_ff, "PD feedback only: ignore the trajectory's inverse-dynamics torques");
-  cmd->add_option("--report", *report, "Write the JSON report here");
-  cmd->add_option("--control-rate", opt->control_rate_hz, "Control rate (Hz), zero-order hold")->capture_default_str()->check(CLI::Range(10.0, 5000.0));
-  cmd->add_option("--settle", opt->settle_s, "Seconds holding the first pose before the dance")->capture_default_str()->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--robot", q->scene, "Scene MJCF holding the robot (default for a job: its scene)")->check(CLI::ExistingFile);
+  cmd->add_flag("--kinematic-only", q->kinematic, "No dynamics: replay the reference, check limits, self-collision and floor contact");
+  cmd->add_flag("--nominal", q->nominal, "One unperturbed rollout (export needs the robust check)");
+  cmd->add_option("--rollouts", q->robustness.rollouts, "Robust check: rollouts, the first nominal")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--seed", q->robustness.seed, "Robust check: seed of the perturbations")->capture_default_str();
+  cmd->add_option("--threads", q->robustness.threads, "Robust check: threads (0: all cores)")->capture_default_str()->check(CLI::Range(0, 256));
+  cmd->add_flag("--no-feedforward", q->no_feedforward, "PD feedback only: ignore the trajectory's inverse-dynamics torques");
+  cmd->add_option("--command", q->command, "What the controller is sent (default: hardware.yaml's controller.command)")
+      ->check(CLI::IsMember({"full", "position"}));
+  cmd->add_option("--report", q->report, "Write the JSON report here");
+  cmd->add_option("--control-rate", q->options.control_rate_hz, "Control rate (Hz), zero-order hold")->capture_default_str()->check(CLI::Range(10.0, 5000.0));
+  cmd->add_option("--settle", q->options.settle_s, "Seconds holding the first pose before the dance")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   cmd->callback([=, &action] {
     action = [=] {
-      sim::SimOptions o = *opt;
-      retarget::TrajectoryFile t;
-      retarget::ModelPtr m;
-      std::string scene_path = *scene;
-      const std::string ext = std::filesystem::path(*traj).extension().string();
-      if (ext == ".yaml" || ext == ".yml") {
-        retarget::Job job = retarget::load_job(*traj);
-        if (!scene_path.empty()) job.scene = scene_path;
-        scene_path = job.scene;
-        m = sim::load_scene(job);  // with the job's physics
-        const double rate = o.control_rate_hz, settle = o.settle_s;
-        o = sim::options_of_job(job);  // the job's gains and control rate ...
-        if (rate != sim::SimOptions{}.control_rate_hz) o.control_rate_hz = rate;  // ... unless given here
-        o.settle_s = settle;
-        t = retarget_dance(request_of_job(job)).file;
-      } else {
-        if (scene_path.empty()) throw CLI::ValidationError("--robot", "give the scene holding the robot");
-        t = sim::read_trajectory_json(*traj);
-        m = retarget::load_model(scene_path);
-        o.hardware = retarget::hardware_limits_beside(t.robot_path);
-      }
-      if (*no_ff) o.feedforward = false;
-      sim::BalanceReport r = *kinematic ? sim::kinematic_check(m.get(), t, o) : sim::track_and_check(m.get(), t, o);
-      if (ext == ".yaml" || ext == ".yml") r.job = *traj;
-      print_check_report(*traj, r);
-      if (!report->empty()) tga::write_file_atomic(*report, sim::format_report_json(r, t, scene_path));
+      const CheckInput in = load_check_input(*q);
+      sim::BalanceReport r = run_check(*q, in);
+      r.job = in.job;
+      print_check_report(q->input, r);
+      print_rollouts(r);
+      if (!q->report.empty()) tga::write_file_atomic(q->report, sim::format_report_json(r, in.trajectory, in.scene_path));
       return r.pass ? kExitOk : kExitCheckFailed;
     };
   });

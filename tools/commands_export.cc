@@ -16,7 +16,9 @@ int run_export(const ExportRequest& q) {
   const auto format = sim::parse_export_format(q.format);
   if (!format) throw tga::InputError(q.format, 0, "unknown format (ginga-csv, unitree-csv, npz, ros-yaml, ros-json)");
   sim::ExportMetadata meta;
-  if (const std::string problem = sim::validation_problem(report, t); !problem.empty()) {
+  std::string problem = sim::validation_problem(report, t);
+  if (problem.empty()) problem = sim::controller_problem(report, *format);
+  if (!problem.empty()) {
     if (!q.force) {
       std::fprintf(stderr, "ginga: export refused: %s; nothing written (--force writes it marked UNVALIDATED)\n", problem.c_str());
       return kExitCheckFailed;
@@ -28,7 +30,7 @@ int run_export(const ExportRequest& q) {
   const std::optional<retarget::HardwareLimits> beside = q.limits.empty() ? retarget::hardware_limits_beside(t.robot_path) : retarget::load_hardware_limits(q.limits);
   const retarget::HardwareLimits limits = beside.value_or(retarget::HardwareLimits{});
   const double rate = q.rate_hz > 0 ? q.rate_hz : limits.control_rate_hz;
-  if (rate < 50 || rate > 1000) throw tga::InputError(q.output, 0, "export rate " + std::to_string(rate) + " Hz: expected 50-1000 Hz");
+  if (rate < 25 || rate > 1000) throw tga::InputError(q.output, 0, "export rate " + std::to_string(rate) + " Hz: expected 25-1000 Hz");
   const sim::HardwareTrajectory h = sim::resample_for_hardware(m.get(), t, rate);
   const std::vector<std::string> violations = sim::verify_hardware_limits(m.get(), h, limits);
   if (!violations.empty()) {
@@ -51,6 +53,7 @@ int run_export(const ExportRequest& q) {
   if (t.beat_times.size() > 1) meta.tempo_bpm = 60.0 * static_cast<double>(t.beat_times.size() - 1) / (t.beat_times.back() - t.beat_times.front());
   meta.limits = limits;
   meta.gains = report.gains;
+  meta.controller = report.controller;
   const std::string data = sim::format_export(m.get(), h, *format, meta, q.velocity, q.torque);
   const std::string sha = retarget::sha256_hex(data);
   tga::write_file_atomic(q.output, data);
@@ -66,7 +69,7 @@ void add_export_command(CLI::App& app, Action& action) {
   auto q = std::make_shared<ExportRequest>();
   cmd->add_option("TRAJECTORY", q->trajectory, "Trajectory (.json) from ginga retarget")->required()->check(CLI::ExistingFile);
   cmd->add_option("--report", q->report, "Check report (.json) of this trajectory from ginga check")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--rate", q->rate_hz, "Output rate, 50-1000 Hz (default: hardware.yaml's control rate)")->check(CLI::Range(50.0, 1000.0));
+  cmd->add_option("--rate", q->rate_hz, "Output rate, 25-1000 Hz (default: hardware.yaml's control rate)")->check(CLI::Range(25.0, 1000.0));
   cmd->add_option("--format", q->format, "ginga-csv, unitree-csv (LAFAN1-style), npz (BeyondMimic-style), ros-yaml, ros-json")
       ->capture_default_str()->check(CLI::IsMember({"ginga-csv", "unitree-csv", "npz", "ros-yaml", "ros-json"}));
   cmd->add_option("--limits", q->limits, "Hardware limits (default: hardware.yaml beside the robot)")->check(CLI::ExistingFile);

@@ -10,6 +10,28 @@ namespace ginga_cli {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+std::string margin_text(double m) {
+  if (!std::isfinite(m)) return "undefined";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f mm", 1000 * m);
+  return buf;
+}
+
+void print_zmp_summary(const retarget::TrajectoryFile& f) {
+  const auto& z = f.zmp;
+  std::printf("dynamics:   ZMP at least %s inside the feet (target %s; %s, %.2f s outside before the filter); amplitude asked %.2f, kept %.2f; "
+              "pelvis shifted up to %.1f mm, %d passes%s\n",
+              margin_text(z.zmp_margin_after_m).c_str(), margin_text(z.zmp_margin_target_m).c_str(), margin_text(z.zmp_margin_before_m).c_str(),
+              z.outside_before_s, f.amplitude_asked, f.amplitude_asked * z.amplitude, 1000 * z.max_shift_m, z.passes,
+              z.reached ? "" : " (TARGET NOT MET: the dance is too fast for these feet)");
+  if (z.zmp_undefined_s > 0)
+    std::printf("            no ZMP for %.2f s: the motion asks the floor to carry almost nothing (it would lift the robot)\n", z.zmp_undefined_s);
+}
+
+}  // namespace
+
 void print_retarget_summary(const RetargetRun& run) {
   const auto& f = run.file;
   std::printf("robot:      %s (%s), sha256 %.16s...\n", f.robot_name.c_str(), f.robot_path.c_str(), f.robot_sha256.c_str());
@@ -18,11 +40,7 @@ void print_retarget_summary(const RetargetRun& run) {
               f.variability ? (", " + std::to_string(run.forced) + " forced joints").c_str() : "");
   std::printf("balance:    COM projection at least %.1f mm inside the support polygon%s\n", f.min_com_margin_mm,
               f.min_com_margin_mm < 0 ? " (OUTSIDE: the dance leans beyond the feet)" : "");
-  if (f.mode == "planted")
-    std::printf("dynamics:   ZMP at least %.1f mm inside the feet (target %.1f; %.1f mm, %.2f s outside before the filter); amplitude x %.2f, "
-                "pelvis shifted up to %.1f mm, %d passes%s\n",
-                1000 * f.zmp.zmp_margin_after_m, 1000 * f.zmp.zmp_margin_target_m, 1000 * f.zmp.zmp_margin_before_m, f.zmp.outside_before_s,
-                f.zmp.amplitude, 1000 * f.zmp.max_shift_m, f.zmp.passes, f.zmp.reached ? "" : " (TARGET NOT MET: the dance is too fast for these feet)");
+  if (f.mode == "planted") print_zmp_summary(f);
   std::printf("self-contact: %d key-poses still touching after avoidance; pelvis tilt at most %.1f deg\n", f.self_contact_key_poses,
               f.max_pelvis_tilt_deg);
   std::printf("residual per landmark (mm, mean / max):\n");
@@ -67,6 +85,8 @@ void add_retarget_commands(CLI::App& app, Action& action) {
       ->capture_default_str()->check(CLI::Range(0.01, 10.0));
   auto no_zmp = std::make_shared<bool>(false);
   cmd->add_flag("--no-zmp-filter", *no_zmp, "Planted mode without the ZMP filter (the ZMP is only measured)");
+  auto write_unbalanced = std::make_shared<bool>(false);
+  cmd->add_flag("--write-unbalanced", *write_unbalanced, "Write the trajectory even when the ZMP target is not met (marked reached: false; exit 1 all the same)");
   cmd->add_option("--fade", q->fade_s, "Seconds to fade the dance in from rest and out to rest")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   cmd->add_flag("--variability", q->variability, "Key-poses with variability");
   cmd->add_option("--seed", q->seed, "Seed of the variability draws")->capture_default_str();
@@ -83,8 +103,13 @@ void add_retarget_commands(CLI::App& app, Action& action) {
       if (*no_zmp) request.zmp_filter = false;
       const RetargetRun run = retarget_dance(request);
       print_retarget_summary(run);
+      const bool missed = run.file.mode == "planted" && request.zmp_filter && !run.file.zmp.reached;
+      if (missed && !*write_unbalanced) {
+        std::fprintf(stderr, "ginga: retarget: the ZMP target was not met; nothing written (--write-unbalanced writes it anyway, marked)\n");
+        return kExitCheckFailed;
+      }
       write_trajectory(run, *out);
-      return kExitOk;
+      return missed ? kExitCheckFailed : kExitOk;
     };
   });
 }

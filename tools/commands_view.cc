@@ -16,6 +16,7 @@
 #include <random>
 
 #include "tools/commands.h"
+#include "tools/progress.h"
 #include "tools/view/dance_view.h"
 #include "tools/view/song_player.h"
 
@@ -450,19 +451,6 @@ int run_view(const ViewRequest& q) {
   return kExitOk;
 }
 
-// A progress bar on stderr: redrawn in place on a terminal, every 10 %
-// in a log.
-void progress(int done, int total, double fps) {
-  static int last_decile = -1;
-  const bool tty = isatty(fileno(stderr));
-  const int decile = 10 * done / std::max(1, total);
-  if (!tty && decile == last_decile && done != total) return;
-  last_decile = decile;
-  const int width = 30, filled = width * done / std::max(1, total);
-  std::fprintf(stderr, "%srender [%s%s] %3d %%  %d/%d frames  %.1f frames/s%s", tty ? "\r" : "", std::string(static_cast<size_t>(filled), '#').c_str(),
-               std::string(static_cast<size_t>(width - filled), ' ').c_str(), 100 * done / std::max(1, total), done, total, fps, tty && done < total ? "" : "\n");
-}
-
 bool is_video(const std::string& path) {
   const std::string ext = fs::path(path).extension().string();
   return ext == ".mp4" || ext == ".mkv" || ext == ".mov";
@@ -515,6 +503,7 @@ int run_render(const RenderRequest& q) {
   std::printf("render: %d frames %dx%d at %.0f frames/s (%.2f-%.2f s, %s)%s -> %s\n", frames, q.width, q.height, q.fps, q.from_s, end,
               q.simulate ? "simulation" : "kinematic", with_song ? (", song " + show.song).c_str() : "", q.output.c_str());
   std::fflush(stdout);
+  Progress bar("render", frames, " frames");
   const auto start = std::chrono::steady_clock::now();
   for (int f = 0; f < frames; ++f) {
     playback.seek(q.from_s + f / q.fps);
@@ -532,7 +521,7 @@ int run_render(const RenderRequest& q) {
       ginga_view::write_png((fs::path(q.output) / name).string(), rgb, viewport.width, viewport.height);
     }
     glfwSwapBuffers(window.w);
-    progress(f + 1, frames, (f + 1) / std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    bar.update(f + 1);
   }
   if (pipe) {
     const int rc = pclose(pipe);

@@ -12,7 +12,7 @@ packages=(
   clang libclang-rt-14-dev
   libglfw3-dev libimgui-dev libgl-dev libegl-dev libopengl-dev
   xvfb mesa-utils libgl1-mesa-dri
-  ffmpeg portaudio19-dev
+  ffmpeg portaudio19-dev libtinyxml2-dev
 )
 
 missing=()

@@ -45,8 +45,8 @@ TEST_CASE("Export validates: a passing report for this trajectory, robot unchang
   CHECK(validation_problem(r, c.t).empty());
   // A failing report refuses.
   CheckReportSummary failing = r;
-  failing.pass = false, failing.failed = {"balance margin"};
-  CHECK_THAT(validation_problem(failing, c.t), Catch::Contains("FAIL") && Catch::Contains("balance margin"));
+  failing.failed = {"CoP on the edge"};
+  CHECK_THAT(validation_problem(failing, c.t), Catch::Contains("FAIL") && Catch::Contains("CoP on the edge"));
   // A tampered trajectory (one joint angle moved by a microradian) refuses.
   retarget::TrajectoryFile tampered = c.t;
   tampered.trajectory.qpos[100] += 1e-6;

@@ -38,8 +38,9 @@ TEST_CASE("A standing robot holding its pose passes", "[sim]") {
   for (const auto& c : r.checks) details += c.name + ": " + c.detail + "; ";
   INFO(details);
   CHECK(r.pass);
-  CHECK(check(r, "fall").value > 0.98);  // starts on the floor, no drop
-  CHECK(check(r, "balance margin").value > 0.02);
+  CHECK(check(r, "root height").value > 0.98);  // starts on the floor, no drop
+  CHECK(r.min_cop_margin_m > 0.02);
+  CHECK(check(r, "base position").value < 0.01);
 }
 
 TEST_CASE("Leaning the body past the feet fails on balance", "[sim]") {
@@ -50,7 +51,8 @@ TEST_CASE("Leaning the body past the feet fails on balance", "[sim]") {
   const auto t = trajectory(m.get(), 2, [&](double time, double* q) { q[lp] = q[rp] = -0.6 * std::min(1.0, time); });
   const BalanceReport r = track_and_check(m.get(), t, SimOptions{});
   CHECK_FALSE(r.pass);
-  CHECK_FALSE(check(r, "balance margin").pass);
+  const Check& edge = check(r, "CoP on the edge"), &com = check(r, "COM outside");
+  CHECK((!edge.pass || !com.pass));
 }
 
 TEST_CASE("A NaN in the reference ends the run on numerical health, without a crash", "[sim]") {

@@ -161,7 +161,7 @@ endforeach()
 run(2 sweep "${WORK}/notatraj.json" -o "${WORK}/sweep_bad")
 # The documented bad case: the ZMP filter off, the check fails it (exit 1) on balance.
 run(1 check "${SRC}/scenes/bad_unbalanced_mini.yaml")
-expect("balance margin    FAIL" "${OUT}")
+expect("CoP on the edge          FAIL" "${OUT}")
 expect("a foot tips" "${OUT}")
 # Export: refused without a passing report for this trajectory (exit 1, no file);
 # --force writes it marked UNVALIDATED; no overwrite without --overwrite (exit 2).

@@ -228,7 +228,7 @@ Playback::Playback(const DanceShow& show, PlaybackMode mode) : show_(show), mode
   const int fj = retarget::free_joint_of(m);
   root_q_ = fj >= 0 ? m->jnt_qposadr[fj] : -1;
   root_body_ = fj >= 0 ? m->jnt_bodyid[fj] : -1;
-  lift_ = root_q_ >= 0 ? -retarget::lowest_geom_z(m, d_.get(), show.trajectory.trajectory.qpos.data()) : 0;
+  lift_ = retarget::put_on_floor(m, d_.get(), show.trajectory.trajectory.qpos.data());
   if (mode == PlaybackMode::kinematic) {
     self_ = std::make_unique<sim::SelfCollision>(m);
     mju_copy(d_->qpos, show.trajectory.trajectory.qpos.data(), m->nq);

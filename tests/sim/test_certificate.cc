@@ -1,0 +1,273 @@
+// The certificate's ways to lie, one test each: every case is built so the
+// old check passed it, and must now fail for the right, named reason.
+#include <catch2/catch.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "retarget/pipeline.h"
+#include "sim/export.h"
+#include "sim/foot_slip.h"
+#include "sim/robustness.h"
+#include "sim/sweep.h"
+#include "test_util.h"
+
+using namespace sim;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kSrc = GINGA_SOURCE_DIR;
+
+const Check& check(const BalanceReport& r, const std::string& name) { return test_util::named(r.checks, name); }
+
+std::string failures(const BalanceReport& r) {
+  std::string out;
+  for (const auto& c : r.checks)
+    if (!c.pass) out += c.name + ": " + c.detail + "; ";
+  return out;
+}
+
+// The robot held in its stand pose (or qpos0) for `seconds` at 500 Hz.
+retarget::TrajectoryFile standing(const mjModel* m, double seconds) {
+  retarget::TrajectoryFile t;
+  t.nq = m->nq, t.nv = m->nv;
+  t.trajectory.rate_hz = 500;
+  t.trajectory.frames = static_cast<int>(seconds * 500) + 1;
+  const int stand = mj_name2id(m, mjOBJ_KEY, "stand");
+  const double* q = stand >= 0 ? m->key_qpos + stand * m->nq : m->qpos0;
+  for (int f = 0; f < t.trajectory.frames; ++f) t.trajectory.qpos.insert(t.trajectory.qpos.end(), q, q + m->nq);
+  retarget::fill_derivatives(m, t.trajectory);
+  return t;
+}
+
+// The samba job on ginga_mini, 4 s, retargeted once for the tests here.
+struct Samba {
+  retarget::Job job = retarget::load_job(kSrc + "/scenes/samba_mini.yaml");
+  retarget::TrajectoryFile t;
+  retarget::ModelPtr scene;
+  Samba() {
+    retarget::RetargetRequest q = retarget::request_of_job(job);
+    q.seconds = 4;
+    t = retarget::retarget_dance(q).file;
+    scene = load_scene(job);
+  }
+};
+const Samba& samba() {
+  static const Samba s;
+  return s;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+}  // namespace
+
+TEST_CASE("Foot slip adds up over the dance: creep across contact losses counts, a real step does not", "[sim][certificate]") {
+  const double dt = 0.002;
+  FootSlip slip(0.1);
+  Eigen::Vector2d at(0, 0);
+  double total = 0;
+  // Creeping 0.1 mm a period for 250 periods (25 mm), losing contact for
+  // one period in every five: the old anchor reset at each loss saw < 1 mm.
+  for (int k = 0; k < 250; ++k) {
+    at.x() += 0.0001;
+    total = slip.observe(7, at, k % 5 != 0, true, dt);
+  }
+  CHECK(total == Approx(0.025).margin(0.0015));
+  // Lifted for 0.3 s and put down 20 cm away: a step, not slip.
+  for (int k = 0; k < 150; ++k) slip.observe(7, at, false, true, dt);
+  at.x() += 0.2;
+  CHECK(slip.observe(7, at, true, true, dt) == Approx(total).margin(1e-12));
+  // Jitter under the 1 mm dead band adds nothing.
+  for (int k = 0; k < 1000; ++k) CHECK(slip.observe(7, at + Eigen::Vector2d(0.0004 * (k % 2), 0), true, true, dt) == Approx(total).margin(1e-12));
+}
+
+TEST_CASE("A reference tilted and off the floor fails before and during simulation", "[sim][certificate]") {
+  const retarget::ModelPtr m = retarget::load_model(kSrc + "/scenes/ginga_mini_floor.xml");
+  retarget::TrajectoryFile t = standing(m.get(), 2);
+  // From 0.5 s on, the pelvis tilted 0.9 rad about x and the robot 0.2 m up.
+  for (int f = 250; f < t.trajectory.frames; ++f) {
+    double* q = &t.trajectory.qpos[static_cast<size_t>(f * m->nq)];
+    q[2] += 0.2, q[3] = std::cos(0.45), q[4] = std::sin(0.45), q[5] = q[6] = 0;
+  }
+  retarget::fill_derivatives(m.get(), t.trajectory);
+  for (const bool dynamic : {false, true}) {
+    SimOptions o;
+    const BalanceReport r = dynamic ? track_and_check(m.get(), t, o) : kinematic_check(m.get(), t, o);
+    INFO(failures(r));
+    CHECK_FALSE(r.pass);
+    CHECK_FALSE(check(r, "reference tilt").pass);
+    CHECK(check(r, "reference tilt").value == Approx(0.9).margin(1e-6));
+    CHECK_FALSE(check(r, "reference on the floor").pass);
+    CHECK(check(r, "reference on the floor").first_failure_s == Approx(0.6).margin(0.01));
+  }
+}
+
+TEST_CASE("A one-frame knee spike fails the check on the limits export applies", "[sim][certificate]") {
+  const Samba& s = samba();
+  SimOptions o = options_of_job(s.job);
+  REQUIRE(o.hardware);
+  const BalanceReport clean = track_and_check(s.scene.get(), s.t, o);
+  INFO(failures(clean));
+  REQUIRE(clean.pass);
+  retarget::TrajectoryFile spiked = s.t;
+  const int knee = s.scene->jnt_qposadr[mj_name2id(s.scene.get(), mjOBJ_JOINT, "l_knee")];
+  spiked.trajectory.qpos[static_cast<size_t>(spiked.trajectory.frames / 2 * s.scene->nq + knee)] -= 0.3;
+  retarget::fill_derivatives(s.scene.get(), spiked.trajectory);
+  const BalanceReport r = track_and_check(s.scene.get(), spiked, o);
+  CHECK_FALSE(r.pass);
+  const Check& hw = check(r, "hardware limits");
+  CHECK_FALSE(hw.pass);
+  CHECK_THAT(hw.detail, Catch::Contains("l_knee"));
+  // The same function export runs, at the same rate, says the same.
+  const retarget::ModelPtr robot = retarget::load_model(spiked.robot_path);
+  CHECK(static_cast<double>(verify_hardware_limits(robot.get(), resample_for_hardware(robot.get(), spiked, o.hardware->control_rate_hz), *o.hardware).size()) == hw.value);
+}
+
+TEST_CASE("A geared motor is driven as the same motor without the gear", "[sim][certificate]") {
+  const fs::path dir = test_util::temp_dir("geared");
+  std::string robot = read(kSrc + "/models/ginga_h/ginga_h.xml");
+  // Every motor through a 20:1 gear: ctrl (and its range) 20 times smaller.
+  const std::regex motor(R"(<motor name="([^"]+)" joint="([^"]+)" ctrlrange="(-?[0-9.]+) (-?[0-9.]+)"/>)");
+  std::string geared;
+  std::sregex_iterator it(robot.begin(), robot.end(), motor), end;
+  size_t last = 0;
+  int motors = 0;
+  for (; it != end; ++it, ++motors) {
+    const std::smatch& mt = *it;
+    geared += robot.substr(last, static_cast<size_t>(mt.position(0)) - last);
+    geared += "<motor name=\"" + mt[1].str() + "\" joint=\"" + mt[2].str() + "\" gear=\"20\" ctrlrange=\"" + std::to_string(std::stod(mt[3]) / 20) + " " +
+              std::to_string(std::stod(mt[4]) / 20) + "\"/>";
+    last = static_cast<size_t>(mt.position(0) + mt.length(0));
+  }
+  geared += robot.substr(last);
+  REQUIRE(motors == 25);
+  write(dir / "ginga_h.xml", geared);
+  std::string scene = read(kSrc + "/scenes/ginga_h_floor.xml");
+  scene = std::regex_replace(scene, std::regex("\\.\\./models/ginga_h/ginga_h\\.xml"), "ginga_h.xml");
+  write(dir / "scene.xml", scene);
+  const retarget::ModelPtr plain = retarget::load_model(kSrc + "/scenes/ginga_h_floor.xml"), gear = retarget::load_model((dir / "scene.xml").string());
+  const retarget::TrajectoryFile t = standing(plain.get(), 1);
+  const BalanceReport a = track_and_check(plain.get(), t, SimOptions{}), b = track_and_check(gear.get(), t, SimOptions{});
+  INFO(failures(b));
+  CHECK(b.pass == a.pass);
+  CHECK(b.peak_torque_share == Approx(a.peak_torque_share).epsilon(1e-6));
+  CHECK(check(b, "tracking").value == Approx(check(a, "tracking").value).epsilon(1e-6));
+  CHECK(retarget::actuator_model(gear.get(), 0).joint_torque_limit_nm() == Approx(retarget::actuator_model(plain.get(), 0).joint_torque_limit_nm()));
+}
+
+TEST_CASE("Latency is simulated: the robot lags the reference by the periods asked", "[sim][certificate]") {
+  const Samba& s = samba();
+  SimOptions o = options_of_job(s.job);
+  o.latency_periods = 0;
+  const double lag0 = check(track_and_check(s.scene.get(), s.t, o), "beat sync").value;
+  o.latency_periods = 10;  // 20 ms at 500 Hz
+  const double lag10 = check(track_and_check(s.scene.get(), s.t, o), "beat sync").value;
+  CHECK(lag10 - lag0 == Approx(0.020).margin(0.006));
+}
+
+TEST_CASE("The robust check runs seeded perturbed rollouts and reports the worst", "[sim][certificate]") {
+  const Samba& s = samba();
+  RobustnessOptions ro;
+  ro.rollouts = 4, ro.seed = 7, ro.threads = 2;
+  const auto p1 = draw_perturbations(ro, s.t, s.scene.get()), p2 = draw_perturbations(ro, s.t, s.scene.get());
+  REQUIRE(p1.size() == 4);
+  CHECK(p1[0].describe() == "nominal");
+  CHECK(p1[2].describe() == p2[2].describe());  // deterministic from the seed
+  CHECK(p1[1].describe() != p1[2].describe());
+  const RobustReport r = robust_check(s.scene.get(), s.t, options_of_job(s.job), ro);
+  CHECK(r.worst.kind == CheckKind::robust);
+  REQUIRE(r.worst.rollouts.size() == 4);
+  for (size_t c = 0; c < r.worst.checks.size(); ++c) {
+    const Check& w = r.worst.checks[c];
+    for (const auto& run : r.rollouts) {
+      if (w.bound == Bound::at_most) CHECK(w.value >= run.checks[c].value);
+      else CHECK(w.value <= run.checks[c].value);
+    }
+  }
+  // The nominal rollout is the plain check.
+  CHECK(r.rollouts[0].checks[0].value == track_and_check(s.scene.get(), s.t, options_of_job(s.job)).checks[0].value);
+}
+
+TEST_CASE("Export refuses an edited, kinematic, nominal or position-mismatched report, and a changed scene", "[sim][certificate][export]") {
+  const Samba& s = samba();
+  const fs::path dir = test_util::temp_dir("certificate-export");
+  // The scene copied beside its own robot so it can be edited.
+  fs::copy_file(kSrc + "/models/ginga_mini/ginga_mini.xml", dir / "ginga_mini.xml");
+  write(dir / "scene.xml", std::regex_replace(read(kSrc + "/scenes/ginga_mini_floor.xml"), std::regex("\\.\\./models/ginga_mini/ginga_mini\\.xml"), "ginga_mini.xml"));
+  const std::string scene = (dir / "scene.xml").string();
+  BalanceReport r = track_and_check(s.scene.get(), s.t, options_of_job(s.job));
+  REQUIRE(r.pass);
+  auto problem_of = [&](const BalanceReport& rep, const std::function<void(nlohmann::json&)>& edit = {}) {
+    std::string text = format_report_json(rep, s.t, scene);
+    if (edit) {
+      nlohmann::json j = nlohmann::json::parse(text);
+      edit(j);
+      text = j.dump(2);
+    }
+    write(dir / "report.json", text);
+    return validation_problem(read_check_report((dir / "report.json").string()), s.t);
+  };
+  r.kind = CheckKind::robust;
+  CHECK(problem_of(r).empty());
+  CHECK_THAT(problem_of(r, [](nlohmann::json& j) { j["checks"][0]["value"] = 1e9; }), Catch::Contains("edited"));
+  // A FAIL edited into a pass with its digest recomputed: the values still say FAIL.
+  BalanceReport failing = r;
+  failing.checks[0].value = -1, failing.checks[0].bound = Bound::at_least, failing.checks[0].threshold = 0.6;
+  CHECK_THAT(problem_of(failing, [](nlohmann::json& j) { j["digest"] = report_digest(j); }), Catch::Contains("do not follow"));
+  BalanceReport kin = r;
+  kin.kind = CheckKind::kinematic;
+  CHECK_THAT(problem_of(kin), Catch::Contains("kinematic"));
+  BalanceReport nominal = r;
+  nominal.kind = CheckKind::dynamic;
+  CHECK_THAT(problem_of(nominal), Catch::Contains("nominal"));
+  // Positions only (Unitree CSV) were not what this report certified.
+  problem_of(r);
+  const CheckReportSummary summary = read_check_report((dir / "report.json").string());
+  CHECK_THAT(controller_problem(summary, ExportFormat::unitree_csv), Catch::Contains("position"));
+  CHECK(controller_problem(summary, ExportFormat::ginga_csv).empty());
+  // The scene's included robot edited after the check (one comment).
+  std::ofstream(dir / "ginga_mini.xml", std::ios::app) << "<!-- edited -->\n";
+  CHECK_THAT(validation_problem(summary, s.t), Catch::Contains("changed since the check"));
+}
+
+TEST_CASE("A fixed-base robot proves no balance; a root jump to 1e300 is refused", "[sim][certificate]") {
+  const retarget::ModelPtr m = retarget::load_model(kSrc + "/scenes/ginga_mini_floor.xml");
+  const Samba& s = samba();
+  // A trajectory whose base jumps for one frame.
+  retarget::TrajectoryFile t = s.t;
+  t.trajectory.qpos[static_cast<size_t>(t.trajectory.frames / 2 * m->nq)] = 1e300;
+  const retarget::ModelPtr robot = retarget::load_model(t.robot_path);
+  const auto problems = verify_hardware_limits(robot.get(), resample_for_hardware(robot.get(), t, 500), retarget::HardwareLimits{});
+  REQUIRE_FALSE(problems.empty());
+  CHECK_THAT(problems.front(), Catch::Contains("not finite") || Catch::Contains("jumps"));
+  // No free joint: the "floating base" check fails by itself.
+  const std::string fixed = std::regex_replace(read(kSrc + "/models/ginga_mini/ginga_mini.xml"), std::regex("<freejoint[^>]*/>"), "");
+  const fs::path dir = test_util::temp_dir("fixed-base");
+  write(dir / "ginga_mini.xml", fixed);
+  write(dir / "scene.xml", std::regex_replace(read(kSrc + "/scenes/ginga_mini_floor.xml"), std::regex("\\.\\./models/ginga_mini/ginga_mini\\.xml"), "ginga_mini.xml"));
+  const retarget::ModelPtr fm = retarget::load_model((dir / "scene.xml").string());
+  REQUIRE(retarget::free_joint_of(fm.get()) < 0);
+  const BalanceReport r = track_and_check(fm.get(), standing(fm.get(), 0.5), SimOptions{});
+  CHECK_FALSE(r.pass);
+  CHECK_FALSE(check(r, "floating base").pass);
+}
+
+TEST_CASE("The amplitude asked and kept reach the check report", "[sim][certificate]") {
+  retarget::RetargetRequest q = retarget::request_of_job(samba().job);
+  q.seconds = 2, q.amplitude = 2;
+  const retarget::TrajectoryFile t = retarget::retarget_dance(q).file;
+  CHECK(t.amplitude_asked == 2);
+  const nlohmann::json j = nlohmann::json::parse(format_report_json(BalanceReport{}, t, ""));
+  CHECK(j["amplitude"]["asked"] == 2.0);
+  CHECK(j["amplitude"]["kept"].get<double>() == Approx(2 * t.zmp.amplitude));
+  CHECK(t.zmp.amplitude < 1);  // twice the dance does not fit ginga_mini's feet
+}
