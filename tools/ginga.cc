@@ -5,6 +5,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
+#include <set>
+#include <string>
 
 #include "tga/error.h"
 #include "tools/commands.h"
@@ -18,10 +21,25 @@ std::string models_dir() {
 
 std::string scenes_dir() { return (std::filesystem::path(models_dir()) / ".." / "scenes").lexically_normal().string(); }
 
+namespace {
+
+// MuJoCo's warnings go to ginga's stderr, each distinct text once, instead
+// of MUJOCO_LOG.TXT in the working folder. The checks see them through
+// mjData::warning, not through this text. Sweeps warn from several threads.
+void print_mujoco_warning(const char* text) {
+  static std::mutex mutex;
+  static std::set<std::string> seen;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (seen.insert(text).second) std::fprintf(stderr, "ginga: MuJoCo warning: %s\n", text);
+}
+
+}  // namespace
+
 }  // namespace ginga_cli
 
 int main(int argc, char** argv) {
   using namespace ginga_cli;
+  mju_user_warning = print_mujoco_warning;
   CLI::App app{"ginga: dance motion capture -> beat-synchronous, physically checked humanoid trajectories"};
   app.require_subcommand(1);
   Action action;
