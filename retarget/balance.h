@@ -1,7 +1,7 @@
 // Dynamic balance of a joint trajectory: its zero-moment point (ZMP) and a
 // filter that moves the pelvis so the ZMP stays inside the feet (Kajita's
 // cart-table model). Kinematic COM margins are not enough: a dance fast
-// enough to be worth watching pushes the ZMP well beyond the COM.
+// enough to be worth watching pushes the ZMP well beyond the COM. docs/method.md s.8.
 #pragma once
 #include <vector>
 
@@ -15,7 +15,7 @@ double lowest_geom_z(const mjModel* m, mjData* d, const double* qpos);
 // The same for one geom in the state d (after mj_kinematics).
 double geom_bottom_z(const mjModel* m, const mjData* d, int geom);
 
-// ZMP per frame on the plane z = floor_z: where the ground wrench the motion
+// ZMP per frame (docs/method.md (20)) on the plane z = floor_z: where the ground wrench the motion
 // needs (mj_inverse on the floating base, constraints off) has no horizontal
 // moment. Includes the angular-momentum terms the cart-table model drops.
 // Requires a free joint; qvel and qacc filled (fill_derivatives).
@@ -53,7 +53,7 @@ struct BalanceFilterResult {
 // by `amplitude`, timing kept; then qvel and qacc recomputed.
 void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, double amplitude);
 
-// Planted mode: shifts the pelvis horizontally by the cart-table correction
+// Planted mode (docs/method.md (21)): shifts the pelvis horizontally by the cart-table correction
 // dc - (z_com / g) dc'' = e (e: the ZMP's excursion beyond the margin), a
 // tridiagonal system solved in O(frames), the correction zero at both ends;
 // the legs are re-solved so the feet stay planted; repeated until the ZMP

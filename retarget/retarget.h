@@ -1,4 +1,4 @@
-// Retargeting a TGA dance model onto a robot (tga-method.md s.8, paper 4.5):
+// Retargeting a TGA dance model onto a robot (docs/method.md s.7, paper 4.5):
 // the model rescaled to the robot's segment lengths, every key-pose solved
 // for the robot's joints (balance-aware), and a joint-space trajectory on
 // the music grid.

@@ -1,5 +1,6 @@
 // Simulation (MuJoCo): a trajectory tracked by the PD controller the
-// hardware runs, and the checks that certify it before a robot dances it.
+// hardware runs, and the checks that certify it before a robot dances it
+// (docs/method.md s.9).
 // One mjModel (the scene) is shared; each run owns its mjData.
 #pragma once
 #include <map>
@@ -80,7 +81,7 @@ struct BalanceReport {
   CheckThresholds thresholds;
 };
 
-// PD gains per actuator (motor actuators use them; position actuators have
+// PD gains per actuator (docs/method.md (23)-(24); motor actuators use them; position actuators have
 // their own kp): kp = I w^2, kd = 2 zeta I w with I the reflected inertia of
 // what the joint moves (mass matrix diagonal, armature included); a stance
 // joint at least stance_stiffness_factor x gravity's toppling stiffness of

@@ -1,4 +1,4 @@
-// TGA analysis (paper 2.2; tga-method.md s.4): the metric grid projected on
+// TGA analysis (paper 2.2; docs/method.md s.4): the metric grid projected on
 // every joint, the per-class point clouds discriminated by Fisher LDA, each
 // kept class summarised as a sphere. The result is the dance model.
 #pragma once

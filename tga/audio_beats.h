@@ -1,4 +1,4 @@
-// Beats from a song (tga-method.md s.3: a beat source like annotations):
+// Beats from a song (docs/method.md s.3: a beat source like annotations):
 // the audio decoded by aubio's sources (libsndfile for wav/flac/ogg/aiff,
 // libav for mp3), aubio's spectral flux as the onset strength, and the
 // same tracker as beats from motion (tempo comb, dynamic programming,

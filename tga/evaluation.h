@@ -1,4 +1,4 @@
-// Evaluation metrics: the paper's (section 3.2, as tga-method.md s.6 reads
+// Evaluation metrics: the paper's (section 3.2, as docs/method.md s.6 reads
 // them) and the music-to-dance field's beat alignment and foot contact.
 #pragma once
 #include <array>

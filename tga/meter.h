@@ -1,5 +1,5 @@
 // The musical meter: beat lists from annotations, a tempo or the motion
-// itself, and the metric grid they define (tga-method.md s.3, paper 2.2).
+// itself, and the metric grid they define (docs/method.md s.3, paper 2.2).
 #pragma once
 #include <optional>
 #include <string>

@@ -55,7 +55,7 @@ struct Recording {
 Recording resample(const Recording& rec, double rate_hz);
 
 // Joint positions relative to the body centroid (mean of all joints), frame
-// by frame, with the centroid's own path kept (tga-method.md s.2).
+// by frame, with the centroid's own path kept (docs/method.md s.2).
 struct CentroidNormalized {
   Recording relative;
   std::vector<Vec3> centroid_path;

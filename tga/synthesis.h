@@ -1,4 +1,4 @@
-// Synthesis from a TGA model (paper 2.3; tga-method.md s.5): key-poses on a
+// Synthesis from a TGA model (paper 2.3; docs/method.md s.5): key-poses on a
 // target metric grid, fixed (centroids) or with variability (drawn inside
 // the spheres with bone lengths kept), joined by natural cubic splines.
 #pragma once

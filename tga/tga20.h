@@ -1,4 +1,4 @@
-// The TGA-20 body model (paper Fig. 5a; ../shared/docs/tga-method.md s.1).
+// The TGA-20 body model (paper Fig. 5a; docs/method.md s.1).
 // Index = paper joint number - 1.
 #pragma once
 #include <Eigen/Core>
@@ -27,7 +27,7 @@ int tga20_index(std::string_view name);
 // Parent along the chains from the anchors (1 -> 10 -> 11); -1 for the root.
 int tga20_parent(int joint);
 
-// The kinematic chains grown from the anchors (tga-method.md s.1): the
+// The kinematic chains grown from the anchors (docs/method.md s.1): the
 // spine from the root to the neck, the legs from the root, head and arms
 // from the neck. joints[0] is the chain's anchor.
 struct Tga20Chain {
