@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "retarget/actuator.h"
+#include "retarget/floor.h"
 
 namespace sim {
 
@@ -28,6 +29,16 @@ void draw_push(std::mt19937_64& rng, const retarget::TrajectoryFile& t, const mj
   for (int b = 1; b < m->nbody; ++b) mass += m->body_mass[b];
   const double angle = uniform(rng, 0, 2 * M_PI), force = mass * delta_v / d.push_duration_s;
   d.push_force_n[0] = force * std::cos(angle), d.push_force_n[1] = force * std::sin(angle), d.push_force_n[2] = 0;
+}
+
+// The highest body origin with the rest pose on the floor: the robot's
+// scale, for perturbations that should scale with it.
+double standing_height(const mjModel* m) {
+  retarget::DataPtr d = retarget::make_data(m);
+  retarget::put_on_floor(m, d.get(), m->qpos0);
+  double top = 0;
+  for (int b = 1; b < m->nbody; ++b) top = std::max(top, d->xpos[3 * b + 2]);
+  return top;
 }
 
 std::string fixed(double v, int digits) {
@@ -103,10 +114,11 @@ retarget::ModelPtr perturbed_model(const mjModel* scene, const Perturbation& p, 
   if (p.index == 0) return m;
   for (int g = 0; g < m->ngeom; ++g) m->geom_friction[3 * g] *= p.friction;
   std::mt19937_64 rng(p.body_seed);
+  const double com_offset_m = o.com_offset_share * standing_height(scene);
   for (int b = 1; b < m->nbody; ++b) {
     const double s = uniform(rng, 1 - o.mass_spread, 1 + o.mass_spread);
     m->body_mass[b] *= s;
-    for (int i = 0; i < 3; ++i) m->body_inertia[3 * b + i] *= s, m->body_ipos[3 * b + i] += uniform(rng, -o.com_offset_m, o.com_offset_m);
+    for (int i = 0; i < 3; ++i) m->body_inertia[3 * b + i] *= s, m->body_ipos[3 * b + i] += uniform(rng, -com_offset_m, com_offset_m);
   }
   for (int a = 0; a < m->nu; ++a) {
     m->actuator_forcerange[2 * a] *= p.strength, m->actuator_forcerange[2 * a + 1] *= p.strength;

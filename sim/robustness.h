@@ -20,7 +20,7 @@ struct RobustnessOptions {
   int threads = 0;  // 0: all cores
   double friction_min = 0.5, friction_max = 1.5;  // x the scene's
   double mass_spread = 0.10;                      // each body's mass x (1 +- this)
-  double com_offset_m = 0.005;                    // each body's centre of mass moved up to this per axis
+  double com_offset_share = 0.005;                // each body's centre of mass moved up to this share of the robot's height, per axis
   double strength_min = 0.85;                     // actuator strength x [this, 1]
   double gain_spread = 0.20;                      // kp, kd x (1 +- this)
   int max_extra_latency_periods = 2;

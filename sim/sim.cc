@@ -99,6 +99,13 @@ double best_lag(const std::vector<std::vector<double>>& ref, const std::vector<s
 
 }  // namespace
 
+double max_stable_damping(int latency_periods) {
+  // The damping loop I dv = -kd T v[k - L] per period: z^(L+1) - z^L + a = 0,
+  // a = kd T / I, is stable while a < 2 sin(pi / (2 (2L + 1))) (2 without
+  // latency, 1 with one period, 0.618 with two; docs/method.md s.9).
+  return 2 * std::sin(M_PI / (2 * (2 * latency_periods + 1)));
+}
+
 std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char>& standing, double control_dt, const SimOptions& opt) {
   mj_kinematics(m, d);
   mj_comPos(m, d);
@@ -146,8 +153,7 @@ std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char
       pd.kp = std::max(pd.kp, opt.stance_stiffness_factor * k_gravity / n);
       pd.kd = std::max(pd.kd, 2 * opt.damping_ratio * std::sqrt(pd.kp * inertia));
     }
-    // Explicit PD at the control rate stays stable while kd T / I < 2; keep half that.
-    pd.kd = std::min(pd.kd, inertia / control_dt);
+    pd.kd = std::min(pd.kd, max_stable_damping(opt.design_latency_periods) / 2 * inertia / control_dt);
     for (const auto& [joint_or_actuator, given] : opt.gains) {
       const char* jn = mj_id2name(m, mjOBJ_JOINT, j);
       if (joint_or_actuator == pd.name || (jn && joint_or_actuator == jn)) pd.kp = given.kp, pd.kd = given.kd, pd.from_job = true;
@@ -394,6 +400,7 @@ std::vector<Check> joined(std::vector<Check> a, const std::vector<Check>& b) {
 
 void apply_controller(const retarget::HardwareLimits& hardware, SimOptions& o) {
   o.latency_periods = hardware.latency_periods;
+  o.design_latency_periods = hardware.latency_periods + 2;
   o.feedforward = o.feedforward && hardware.feedforward;
   o.command = hardware.command;
 }

@@ -72,6 +72,9 @@ struct SimOptions {
   bool feedforward = true;  // add the trajectory's inverse-dynamics torques (tau_ff) when it has them
   retarget::CommandKind command = retarget::CommandKind::full;  // what the hardware's controller is sent
   int latency_periods = 0;  // commands applied this many control periods after the state they were computed from
+  // The default gains stay stable up to this latency (the robust check's
+  // worst: the hardware's latency plus 2 periods).
+  int design_latency_periods = 2;
   Disturbance disturbance;  // a robustness rollout's (none by default)
   CheckThresholds thresholds;
 };
@@ -146,10 +149,13 @@ struct BalanceReport {
 // what the joint moves (mass matrix diagonal, armature included); a stance
 // joint at least stance_stiffness_factor x gravity's toppling stiffness of
 // the robot it carries (shared by the legs on the floor), critically damped
-// for its own inertia; kd capped at I / control_dt for a stable explicit PD; the
+// for its own inertia; kd capped at half the stable damping of an explicit
+// PD at the control rate with design_latency_periods of latency; the
 // options' named gains override. `standing`: per geom, what the robot
 // stands on; d: the start state.
 std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char>& standing, double control_dt, const SimOptions& options);
+// kd T / I below which an explicit PD with this latency (control periods) is stable.
+double max_stable_damping(int latency_periods);
 
 // Tracks the trajectory in the scene (which must hold the trajectory's
 // robot: same joints). motor actuators get tau = kp (q* - q) + kd (dq* - dq)

@@ -108,6 +108,21 @@ TEST_CASE("Stance joints of the torque-controlled robot are stiffer than gravity
   mj_crb(m.get(), d.get());
   for (int a = 0; a < m->nu; ++a) {
     const int dof = m->jnt_dofadr[m->actuator_trnid[2 * a]];
-    CHECK(gains[static_cast<size_t>(a)].kd * 0.002 / d->qM[m->dof_Madr[dof]] < 2);
+    CHECK(gains[static_cast<size_t>(a)].kd * 0.002 / d->qM[m->dof_Madr[dof]] < max_stable_damping(2));
+  }
+}
+
+TEST_CASE("The damping bound with latency is where the delayed recurrence turns unstable", "[sim]") {
+  CHECK(max_stable_damping(0) == Approx(2));
+  CHECK(max_stable_damping(1) == Approx(1));
+  // v[k+1] = v[k] - a v[k-L]: decays just below the bound, grows just above.
+  for (int latency : {1, 2, 3}) {
+    for (const double share : {0.97, 1.03}) {
+      const double a = share * max_stable_damping(latency);
+      std::vector<double> v(static_cast<size_t>(latency + 1), 1.0);
+      for (int k = 0; k < 4000; ++k) v.push_back(v.back() - a * v[v.size() - 1 - static_cast<size_t>(latency)]);
+      if (share < 1) CHECK(std::abs(v.back()) < 1e-3);
+      else CHECK(std::abs(v.back()) > 1e3);
+    }
   }
 }
