@@ -405,6 +405,13 @@ void apply_controller(const retarget::HardwareLimits& hardware, SimOptions& o) {
   o.command = hardware.command;
 }
 
+SimOptions options_for_robot(const std::string& robot_path) {
+  SimOptions o;
+  o.hardware = retarget::hardware_limits_beside(robot_path);
+  if (o.hardware) apply_controller(*o.hardware, o);
+  return o;
+}
+
 BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
   Tracker tracker(m, tf, opt);
   const double dt = tracker.control_dt();

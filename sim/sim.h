@@ -82,6 +82,9 @@ struct SimOptions {
 // The hardware's controller from hardware.yaml over the defaults: rate,
 // latency, feed-forward, command kind.
 void apply_controller(const retarget::HardwareLimits& hardware, SimOptions& options);
+// The check's options for a robot file: its hardware.yaml (limits and
+// controller), when it has one, over the defaults.
+SimOptions options_for_robot(const std::string& robot_path);
 
 // One certified quantity: the check passes when its value is within its
 // threshold, read one way for every check (at most / at least), so a

@@ -29,10 +29,8 @@ retarget::ModelPtr load_scene(const retarget::Job& job) {
 }
 
 SimOptions options_of_job(const retarget::Job& job) {
-  SimOptions o;
+  SimOptions o = options_for_robot(job.robot);
   o.control_rate_hz = job.control_rate_hz;
-  o.hardware = retarget::hardware_limits_beside(job.robot);
-  if (o.hardware) apply_controller(*o.hardware, o);
   for (const auto& [name, g] : job.gains) {
     PdGain pd;
     pd.name = name, pd.kp = g.first, pd.kd = g.second, pd.from_job = true;

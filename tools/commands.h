@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "retarget/pipeline.h"
+#include "sim/robustness.h"
 #include "sim/sim.h"
 #include "retarget/trajectory_io.h"
 #include "tga/experiment.h"
@@ -50,6 +51,9 @@ using retarget::retarget_dance;
 using retarget::request_of_job;
 void print_retarget_summary(const RetargetRun& run);
 void print_check_report(const std::string& label, const sim::BalanceReport& report);
+// The robust check with a progress bar; the worst of the rollouts.
+sim::BalanceReport robust_check_with_progress(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const sim::SimOptions& options,
+                                              const sim::RobustnessOptions& robustness);
 void write_trajectory(const RetargetRun& run, const std::string& json_path);
 
 // Export of a checked trajectory (ginga export, and the demo).

@@ -26,6 +26,13 @@ std::string quantity(double v, const std::string& unit) {
 
 }  // namespace
 
+sim::BalanceReport robust_check_with_progress(const mjModel* scene, const retarget::TrajectoryFile& t, const sim::SimOptions& o, const sim::RobustnessOptions& ro) {
+  Progress progress("check", ro.rollouts, " rollouts");
+  const sim::RobustReport robust = sim::robust_check(scene, t, o, ro, [&](int done, int) { progress.update(done); });
+  progress.finish();
+  return robust.worst;
+}
+
 void print_check_report(const std::string& label, const sim::BalanceReport& r) {
   std::printf("%s: %s after %.2f simulated s%s\n", label.c_str(), r.pass ? "PASS" : "FAIL", r.simulated_s,
               r.kind == sim::CheckKind::kinematic ? " (kinematic: proves no balance)" : r.feedforward ? " (PD + inverse-dynamics feed-forward)" : " (PD only)");
@@ -80,7 +87,8 @@ CheckInput load_check_input(const CheckRequest& q) {
     if (in.scene_path.empty()) throw CLI::ValidationError("--robot", "give the scene holding the robot");
     in.trajectory = sim::read_trajectory_json(q.input);
     in.scene = retarget::load_model(in.scene_path);
-    in.options.hardware = retarget::hardware_limits_beside(in.trajectory.robot_path);
+    const sim::SimOptions robot = sim::options_for_robot(in.trajectory.robot_path);
+    in.options.hardware = robot.hardware;
     if (in.options.hardware) sim::apply_controller(*in.options.hardware, in.options);
   }
   if (q.no_feedforward) in.options.feedforward = false;
@@ -91,10 +99,7 @@ CheckInput load_check_input(const CheckRequest& q) {
 sim::BalanceReport run_check(const CheckRequest& q, const CheckInput& in) {
   if (q.kinematic) return sim::kinematic_check(in.scene.get(), in.trajectory, in.options);
   if (q.nominal) return sim::track_and_check(in.scene.get(), in.trajectory, in.options);
-  Progress progress("check", q.robustness.rollouts, " rollouts");
-  const sim::RobustReport robust = sim::robust_check(in.scene.get(), in.trajectory, in.options, q.robustness, [&](int done, int) { progress.update(done); });
-  progress.finish();
-  return robust.worst;
+  return robust_check_with_progress(in.scene.get(), in.trajectory, in.options, q.robustness);
 }
 
 void print_rollouts(const sim::BalanceReport& r) {

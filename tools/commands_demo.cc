@@ -77,10 +77,10 @@ void add_demo_command(CLI::App& app, Action& action) {
       print_retarget_summary(run);
       write_trajectory(run, (fs::path(*dir) / "samba.ginga_mini.traj.json").string());
 
-      std::printf("\n== 7. the certificate: PD tracking in MuJoCo on the floor, balance, self-collision, limits\n");
+      std::printf("\n== 7. the certificate: PD tracking in MuJoCo on the floor over 16 perturbed rollouts: balance, self-collision, limits\n");
       const std::string scene = (fs::path(scenes_dir()) / "ginga_mini_floor.xml").string();
       const retarget::ModelPtr sm = retarget::load_model(scene);
-      const sim::BalanceReport report = sim::track_and_check(sm.get(), run.file, sim::SimOptions{});
+      const sim::BalanceReport report = robust_check_with_progress(sm.get(), run.file, sim::options_for_robot(rq.robot), sim::RobustnessOptions{});
       print_check_report(scene, report);
       const std::string report_path = (fs::path(*dir) / "samba.ginga_mini.check.json").string();
       tga::write_file_atomic(report_path, sim::format_report_json(report, run.file, scene));

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <regex>
 
+#include "retarget/actuator.h"
 #include "retarget/pipeline.h"
 #include "sim/export.h"
 #include "sim/foot_slip.h"
@@ -136,7 +137,7 @@ TEST_CASE("A geared motor is driven as the same motor without the gear", "[sim][
   const fs::path dir = test_util::temp_dir("geared");
   std::string robot = read(kSrc + "/models/ginga_h/ginga_h.xml");
   // Every motor through a 20:1 gear: ctrl (and its range) 20 times smaller.
-  const std::regex motor(R"(<motor name="([^"]+)" joint="([^"]+)" ctrlrange="(-?[0-9.]+) (-?[0-9.]+)"/>)");
+  const std::regex motor(R"re(<motor name="([^"]+)" joint="([^"]+)" ctrlrange="(-?[0-9.]+) (-?[0-9.]+)"/>)re");
   std::string geared;
   std::sregex_iterator it(robot.begin(), robot.end(), motor), end;
   size_t last = 0;
