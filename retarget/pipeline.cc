@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "retarget/balance.h"
 #include "retarget/hardware.h"
@@ -11,6 +12,18 @@
 namespace retarget {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// The joint ranges the key-poses are solved in, less the hardware's
+// position margin (what the check and export require of the result).
+Morphology within_margin(Morphology robot, double margin) {
+  for (auto& j : robot.joints)
+    if (j.upper - j.lower > 4 * margin) j.lower += margin, j.upper -= margin;
+  return robot;
+}
+
+}  // namespace
 
 RetargetRun retarget_dance(const RetargetRequest& q) {
   RetargetRun run;
@@ -22,7 +35,8 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     if (!fs::exists(map_path)) throw tga::InputError(q.robot, 0, "no tga_map.yaml beside the robot: give --map FILE");
   }
   const LandmarkMap map = load_landmark_map(map_path, m.get());
-  const Morphology robot = describe_robot(m.get(), map, q.robot);
+  const std::optional<HardwareLimits> hardware = hardware_limits_beside(q.robot);
+  const Morphology robot = within_margin(describe_robot(m.get(), map, q.robot), hardware ? hardware->position_margin_rad : 0);
   tga::KeyPoses keys;
   std::vector<double> beat_times;
   const std::string ext = fs::path(q.model).extension().string();
@@ -73,8 +87,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.key_times = keys.times;
   // The velocity limit: the request's, within the hardware's (with its margin).
   double velocity_limit = q.velocity_limit;
-  if (const auto hw = hardware_limits_beside(q.robot); hw && hw->velocity_limit_rad_s > 0)
-    velocity_limit = std::min(velocity_limit, hw->velocity_share * hw->velocity_limit_rad_s);
+  if (hardware && hardware->velocity_limit_rad_s > 0) velocity_limit = std::min(velocity_limit, hardware->velocity_share * hardware->velocity_limit_rad_s);
   f.trajectory = joint_trajectory(m.get(), robot, poses, q.rate_hz, velocity_limit);
   scale_amplitude(m.get(), f.trajectory, q.amplitude);
   fade_in_out(m.get(), f.trajectory, q.fade_s);

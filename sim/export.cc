@@ -39,6 +39,7 @@ CheckReportSummary read_check_report(const std::string& path) {
   try {
     r.digest_ok = j.contains("digest") && j.at("digest").get<std::string>() == report_digest(j);
     r.kind = j.at("kind").get<std::string>();
+    if (r.kind == "robust") r.rollouts = static_cast<int>(j.at("robustness").at("rollouts").size());
     r.pass = j.at("pass").get<bool>();
     r.robot_sha256 = j.at("robot").at("sha256").get<std::string>();
     r.trajectory_sha256 = j.at("trajectory").at("sha256").get<std::string>();
@@ -79,6 +80,8 @@ std::string validation_problem(const CheckReportSummary& r, const retarget::Traj
   if (!r.inconsistent.empty()) return "the check report's verdicts do not follow from its values (" + list(r.inconsistent) + ")";
   if (r.kind == "kinematic") return "the check report is kinematic only: it proves no balance (run ginga check without --kinematic-only)";
   if (r.kind != "robust") return "the check report is a single nominal rollout: export needs the robust check (run ginga check without --nominal)";
+  if (r.rollouts < kMinExportRollouts)
+    return "the robust check ran " + std::to_string(r.rollouts) + " rollouts: export needs at least " + std::to_string(kMinExportRollouts);
   if (!r.failed.empty()) return "the check report is a FAIL (" + list(r.failed) + ")";
   const std::string digest = retarget::trajectory_digest(t);
   if (digest != r.trajectory_sha256)

@@ -29,6 +29,7 @@ struct CheckReportSummary {
   bool pass = false;       // as the report says
   bool digest_ok = false;  // the report is as ginga wrote it
   std::string kind;        // robust, dynamic (one nominal rollout) or kinematic
+  int rollouts = 0;        // robust: how many
   std::vector<std::string> inconsistent;  // checks (or "pass") whose verdict does not follow from value, bound and threshold
   std::string robot_sha256, trajectory_sha256, scene, scene_sha256, job;
   CertifiedController controller;
@@ -37,6 +38,9 @@ struct CheckReportSummary {
   std::vector<PdGain> gains;
 };
 CheckReportSummary read_check_report(const std::string& path);
+
+// The fewest robust rollouts export accepts (the check's default).
+inline constexpr int kMinExportRollouts = 16;
 
 // Why the report does not validate this trajectory on this robot and scene
 // (empty: it does): edited, inconsistent, kinematic only, a failed check,

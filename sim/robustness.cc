@@ -56,6 +56,7 @@ BalanceReport worst_of(const std::vector<BalanceReport>& runs, const std::vector
     for (size_t c = 0; c < w.checks.size() && c < run.checks.size(); ++c) {
       Check& worst = w.checks[c];
       const Check& got = run.checks[c];
+      if (worst.of_reference) continue;  // the same reference for every rollout: the nominal robot's limits
       const bool worse = std::isnan(got.value) || (worst.bound == Bound::at_most ? got.value > worst.value : got.value < worst.value);
       if (worse && !std::isnan(worst.value)) {
         worst = got;

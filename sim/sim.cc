@@ -240,13 +240,16 @@ std::vector<Check> reference_checks(const mjModel* m, const retarget::Trajectory
     tilt.observe(std::acos(std::clamp(1 - 2 * (x * x + y * y) / n2, -1.0, 1.0)), t, "the base tilted from upright");
     height.observe((q[rq + 2] + lift) / stand_height, t, "the base below the robot's standing height");
   }
-  return {airborne, tilt, height};
+  std::vector<Check> out{airborne, tilt, height};
+  for (auto& c : out) c.of_reference = true;
+  return out;
 }
 
 // The reference on the controller's time grid against hardware.yaml, by
 // the function export applies: a pass here is a pass there at that rate.
 Check hardware_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
   Check c("hardware limits", Bound::at_most, 0, "count");
+  c.of_reference = true;
   if (!opt.hardware) {
     c.detail = "no hardware.yaml beside the robot: only the MJCF's limits checked";
     return c;

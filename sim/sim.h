@@ -79,8 +79,9 @@ struct SimOptions {
   CheckThresholds thresholds;
 };
 
-// The hardware's controller from hardware.yaml over the defaults: rate,
-// latency, feed-forward, command kind.
+// The hardware's controller from hardware.yaml over the defaults: latency
+// (and the latency the default gains are designed for), feed-forward,
+// command kind. The control rate stays the job's or the command line's.
 void apply_controller(const retarget::HardwareLimits& hardware, SimOptions& options);
 // The check's options for a robot file: its hardware.yaml (limits and
 // controller), when it has one, over the defaults.
@@ -103,6 +104,7 @@ struct Check {
   bool pass = true;  // set by finish()
   double first_failure_s = -1;  // when the value first passed the threshold
   std::string detail;           // bodies, joints, reasons
+  bool of_reference = false;    // measured on the reference against the nominal robot, not on a rollout
   bool within(double v) const { return bound == Bound::at_most ? v <= threshold : v >= threshold; }
   // Worsens the value to v (at time t, with why) if v is worse.
   void observe(double v, double t, const std::string& why = "");

@@ -168,11 +168,14 @@ TEST_CASE("A geared motor is driven as the same motor without the gear", "[sim][
 TEST_CASE("Latency is simulated: the robot lags the reference by the periods asked", "[sim][certificate]") {
   const Samba& s = samba();
   SimOptions o = options_of_job(s.job);
-  o.latency_periods = 0;
-  const double lag0 = check(track_and_check(s.scene.get(), s.t, o), "beat sync").value;
-  o.latency_periods = 10;  // 20 ms at 500 Hz
+  // Past the servo's own lag (the lag search prefers zero on a tie): ten
+  // more periods of latency, 20 ms at 500 Hz, make the robot 20 ms later.
+  o.latency_periods = 10;
   const double lag10 = check(track_and_check(s.scene.get(), s.t, o), "beat sync").value;
-  CHECK(lag10 - lag0 == Approx(0.020).margin(0.006));
+  o.latency_periods = 20;
+  const double lag20 = check(track_and_check(s.scene.get(), s.t, o), "beat sync").value;
+  CHECK(lag10 > 0);
+  CHECK(lag20 - lag10 == Approx(0.020).margin(0.004));
 }
 
 TEST_CASE("The robust check runs seeded perturbed rollouts and reports the worst", "[sim][certificate]") {
@@ -189,6 +192,7 @@ TEST_CASE("The robust check runs seeded perturbed rollouts and reports the worst
   REQUIRE(r.worst.rollouts.size() == 4);
   for (size_t c = 0; c < r.worst.checks.size(); ++c) {
     const Check& w = r.worst.checks[c];
+    if (w.of_reference) continue;  // the nominal robot's, by design
     for (const auto& run : r.rollouts) {
       if (w.bound == Bound::at_most) CHECK(w.value >= run.checks[c].value);
       else CHECK(w.value <= run.checks[c].value);
@@ -218,7 +222,11 @@ TEST_CASE("Export refuses an edited, kinematic, nominal or position-mismatched r
     return validation_problem(read_check_report((dir / "report.json").string()), s.t);
   };
   r.kind = CheckKind::robust;
+  r.rollouts.assign(kMinExportRollouts, RolloutSummary{});
   CHECK(problem_of(r).empty());
+  BalanceReport few = r;
+  few.rollouts.resize(1);
+  CHECK_THAT(problem_of(few), Catch::Contains("rollouts"));
   CHECK_THAT(problem_of(r, [](nlohmann::json& j) { j["checks"][0]["value"] = 1e9; }), Catch::Contains("edited"));
   // A FAIL edited into a pass with its digest recomputed: the values still say FAIL.
   BalanceReport failing = r;
@@ -251,7 +259,8 @@ TEST_CASE("A fixed-base robot proves no balance; a root jump to 1e300 is refused
   REQUIRE_FALSE(problems.empty());
   CHECK_THAT(problems.front(), Catch::Contains("not finite") || Catch::Contains("jumps"));
   // No free joint: the "floating base" check fails by itself.
-  const std::string fixed = std::regex_replace(read(kSrc + "/models/ginga_mini/ginga_mini.xml"), std::regex("<freejoint[^>]*/>"), "");
+  std::string fixed = std::regex_replace(read(kSrc + "/models/ginga_mini/ginga_mini.xml"), std::regex("<freejoint[^>]*/>"), "");
+  fixed = std::regex_replace(fixed, std::regex("<keyframe>[\\s\\S]*</keyframe>"), "");  // its qpos had the free joint
   const fs::path dir = test_util::temp_dir("fixed-base");
   write(dir / "ginga_mini.xml", fixed);
   write(dir / "scene.xml", std::regex_replace(read(kSrc + "/scenes/ginga_mini_floor.xml"), std::regex("\\.\\./models/ginga_mini/ginga_mini\\.xml"), "ginga_mini.xml"));
