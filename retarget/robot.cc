@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <cstdio>
 #include <mutex>
 
 #include "tga/error.h"
@@ -53,13 +54,13 @@ double actuator_force_limit(const mjModel* m, int a) {
   return INFINITY;
 }
 
-LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, const mjModel* m) {
+LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, const mjModel* m, MapCoverage coverage) {
   const YAML::Node root = tga::load_yaml(text, src);
   if (!root.IsMap() || !root["landmarks"] || !root["landmarks"].IsMap())
     throw tga::InputError(src, 0, "expected 'robot' and a map 'landmarks' of TGA-20 joints");
   LandmarkMap map;
+  map.source = src;
   map.robot = root["robot"] && root["robot"].IsScalar() ? root["robot"].Scalar() : "";
-  std::array<bool, tga::kTga20JointCount> seen{};
   for (const auto& kv : root["landmarks"]) {
     const std::string key = kv.first.Scalar();
     const int j = tga::tga20_index(key);
@@ -86,18 +87,38 @@ LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, 
         } catch (const YAML::Exception&) {
           throw tga::InputError(src, tga::yaml_line(o), field + ".offset: expected numbers");
         }
+        // yaml-cpp reads .nan and .inf as numbers: a landmark must be a point.
+        if (!std::isfinite(l.offset[k])) throw tga::InputError(src, tga::yaml_line(o), field + ".offset: not a finite number");
       }
       if (l.site >= 0) throw tga::InputError(src, tga::yaml_line(o), field + ": an offset goes with a body, not a site");
     }
-    seen[static_cast<size_t>(j)] = true;
   }
-  for (int j = 0; j < tga::kTga20JointCount; ++j)
-    if (!seen[static_cast<size_t>(j)])
-      throw tga::InputError(src, tga::yaml_line(root["landmarks"]), "landmark '" + std::string(tga::tga20_name(j)) + "' is not mapped (all 20 TGA-20 joints are required)");
-  return map;
+  const std::vector<int> missing = unmapped_landmarks(map);
+  if (coverage == MapCoverage::partial || missing.empty()) return map;
+  const int line = tga::yaml_line(root["landmarks"]);
+  if (missing.size() == 1)
+    throw tga::InputError(src, line, "landmark '" + std::string(tga::tga20_name(missing[0])) + "' is not mapped (all 20 TGA-20 joints are required)");
+  throw tga::InputError(src, line, "the map gives no site or body for " + std::to_string(missing.size()) + " TGA-20 landmarks: " +
+                                       landmark_names(missing) +
+                                       "; all 20 are required (a robot that lacks them cannot dance a TGA-20 model: `ginga robot inspect ROBOT` lists what it has)");
 }
 
-LandmarkMap load_landmark_map(const std::string& path, const mjModel* m) { return parse_landmark_map(tga::read_file(path), path, m); }
+std::vector<int> unmapped_landmarks(const LandmarkMap& map) {
+  std::vector<int> out;
+  for (int j = 0; j < tga::kTga20JointCount; ++j)
+    if (!map.landmarks[static_cast<size_t>(j)].mapped()) out.push_back(j);
+  return out;
+}
+
+std::string landmark_names(const std::vector<int>& joints) {
+  std::string out;
+  for (int j : joints) out += (out.empty() ? "" : ", ") + std::string(tga::tga20_name(j));
+  return out;
+}
+
+LandmarkMap load_landmark_map(const std::string& path, const mjModel* m, MapCoverage coverage) {
+  return parse_landmark_map(tga::read_file(path), path, m, coverage);
+}
 
 Vec3 body_point(const mjData* d, int body, const Vec3& o) {
   const double* x = d->xpos + 3 * body;
@@ -109,6 +130,75 @@ Vec3 body_point(const mjData* d, int body, const Vec3& o) {
 Vec3 landmark_position(const mjModel*, const mjData* d, const Landmark& l) {
   if (l.site >= 0) return Vec3(d->site_xpos[3 * l.site], d->site_xpos[3 * l.site + 1], d->site_xpos[3 * l.site + 2]);
   return body_point(d, l.body, l.offset);
+}
+
+std::vector<double> stand_qpos(const mjModel* m) {
+  const int key = mj_name2id(m, mjOBJ_KEY, "stand");
+  const double* q = key >= 0 ? m->key_qpos + key * m->nq : m->qpos0;
+  return std::vector<double>(q, q + m->nq);
+}
+
+namespace {
+
+// Does a joint (not the floating base) sit on the tree path from `upper`
+// (exclusive) down to `lower` (inclusive)?
+bool joint_between(const mjModel* m, int upper, int lower) {
+  for (int b = lower; b > 0 && b != upper; b = m->body_parentid[b])
+    for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j)
+      if (m->jnt_type[j] != mjJNT_FREE) return true;
+  return false;
+}
+
+}  // namespace
+
+int common_ancestor(const mjModel* m, int a, int b) {
+  for (int x = a;; x = m->body_parentid[x]) {
+    for (int y = b;; y = m->body_parentid[y]) {
+      if (x == y) return x;
+      if (y == 0) break;
+    }
+    if (x == 0) return 0;
+  }
+}
+
+std::vector<std::string> landmark_map_problems(const mjModel* m, const Morphology& mo, const LandmarkMap& map) {
+  using namespace tga;
+  std::vector<std::string> out;
+  auto name = [](int j) { return "'" + std::string(tga20_name(j)) + "'"; };
+  auto body_of = [&](int j) { return landmark_body(m, map.landmarks[static_cast<size_t>(j)]); };
+  char buf[200];
+  for (int j = 1; j < kTga20JointCount; ++j)
+    if (mo.segment_lengths[static_cast<size_t>(j)] < 1e-3) {
+      std::snprintf(buf, sizeof buf, "%s and %s are at the same point (%.1f mm apart): every TGA-20 bone needs a length", name(j).c_str(),
+                    name(tga20_parent(j)).c_str(), 1000 * mo.segment_lengths[static_cast<size_t>(j)]);
+      out.emplace_back(buf);
+    }
+  // A limb's knee/elbow, ankle/wrist and toe/finger must each be moved by a
+  // joint that does not also move the limb's anchor (root or neck).
+  const std::vector<int> limbs[4] = {{kLeftKnee, kLeftAnkle, kLeftToe}, {kRightKnee, kRightAnkle, kRightToe},
+                                     {kLeftElbow, kLeftWrist, kLeftFinger}, {kRightElbow, kRightWrist, kRightFinger}};
+  const char* limb_names[4] = {"left leg", "right leg", "left arm", "right arm"};
+  for (int i = 0; i < 4; ++i) {
+    const int anchor = i < 2 ? kRoot : kNeck;
+    std::vector<int> still;
+    for (int j : limbs[i])
+      if (!joint_between(m, common_ancestor(m, body_of(anchor), body_of(j)), body_of(j))) still.push_back(j);
+    if (!still.empty())
+      out.push_back(std::string(limb_names[i]) + ": no joint of its own moves " + landmark_names(still) + " (on body '" + body_name(m, body_of(still[0])) +
+                    "') relative to " + name(anchor) + " (on '" + body_name(m, body_of(anchor)) + "'): a TGA-20 limb needs a chain of joints");
+  }
+  // Left and right limbs on one body: one limb mapped twice.
+  for (int pair = 0; pair < 2; ++pair) {
+    const int first = pair == 0 ? kLeftHip : kLeftShoulder, other = pair == 0 ? kRightHip : kRightShoulder;
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b)
+        if (body_of(first + a) == body_of(other + b) && body_of(first + a) != body_of(pair == 0 ? kRoot : kNeck)) {
+          out.push_back(name(first + a) + " and " + name(other + b) + " are both on body '" + body_name(m, body_of(first + a)) +
+                        "': the left and right " + (pair == 0 ? "legs" : "arms") + " need bodies of their own");
+          a = b = 4;
+        }
+  }
+  return out;
 }
 
 Morphology describe_robot(const mjModel* m, const LandmarkMap& map, const std::string& path) {
@@ -147,9 +237,9 @@ Morphology describe_robot(const mjModel* m, const LandmarkMap& map, const std::s
     mo.actuator_joints.push_back(k);
     if (k >= 0 && mo.joints[static_cast<size_t>(k)].actuator < 0) mo.joints[static_cast<size_t>(k)].actuator = a;
   }
-  // Stand pose: keyframe "stand", else the model's reference pose.
-  const int key = mj_name2id(m, mjOBJ_KEY, "stand");
-  mo.stand_qpos.assign(key >= 0 ? m->key_qpos + key * m->nq : m->qpos0, (key >= 0 ? m->key_qpos + key * m->nq : m->qpos0) + m->nq);
+  mo.stand_qpos = stand_qpos(m);
+  if (const std::vector<int> missing = unmapped_landmarks(map); !missing.empty())
+    throw tga::InputError(map.source.empty() ? path : map.source, 0, "no site or body for the TGA-20 landmarks " + landmark_names(missing));
   DataPtr d = make_data(m);
   mju_copy(d->qpos, mo.stand_qpos.data(), m->nq);
   mj_kinematics(m, d.get());
@@ -196,6 +286,12 @@ Morphology describe_robot(const mjModel* m, const LandmarkMap& map, const std::s
       c.dofs += t == mjJNT_BALL ? 3 : 1;
     }
     mo.chains.push_back(c);
+  }
+  const std::vector<std::string> problems = landmark_map_problems(m, mo, map);
+  if (!problems.empty()) {
+    std::string msg = "degenerate landmark map (" + path + "): ";
+    for (size_t i = 0; i < problems.size(); ++i) msg += (i ? "; " : "") + problems[i];
+    throw tga::InputError(map.source.empty() ? path : map.source, 0, msg);
   }
   return mo;
 }

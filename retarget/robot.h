@@ -33,16 +33,26 @@ struct Landmark {
   int body = -1;
   int site = -1;
   Vec3 offset = Vec3::Zero();
+  bool mapped() const { return body >= 0 || site >= 0; }
 };
 
 // The landmark map (YAML): `robot: NAME`, `landmarks:` with every TGA-20
 // joint name -> {site: NAME} or {body: NAME, offset: [x, y, z]}.
 struct LandmarkMap {
   std::string robot;
+  std::string source;  // the file it was read from
   std::array<Landmark, tga::kTga20JointCount> landmarks;
 };
-LandmarkMap parse_landmark_map(const std::string& yaml_text, const std::string& source, const mjModel* m);
-LandmarkMap load_landmark_map(const std::string& path, const mjModel* m);
+// complete: all 20 landmarks or an error naming every one missing; partial:
+// missing ones stay unmapped (what `ginga robot inspect --map` reports).
+enum class MapCoverage { complete, partial };
+LandmarkMap parse_landmark_map(const std::string& yaml_text, const std::string& source, const mjModel* m,
+                               MapCoverage coverage = MapCoverage::complete);
+LandmarkMap load_landmark_map(const std::string& path, const mjModel* m, MapCoverage coverage = MapCoverage::complete);
+// TGA-20 joints the map gives no site or body.
+std::vector<int> unmapped_landmarks(const LandmarkMap& map);
+// "left_shoulder, left_elbow, ..." for a list of TGA-20 joints.
+std::string landmark_names(const std::vector<int>& joints);
 
 // World position of a point fixed in a body's frame (after mj_kinematics).
 Vec3 body_point(const mjData* d, int body, const Vec3& offset);
@@ -91,9 +101,19 @@ std::vector<int> quaternion_qpos(const mjModel* m);
 double actuator_force_limit(const mjModel* m, int actuator);
 // A body's name, "body N" when it has none.
 std::string body_name(const mjModel* m, int body);
+// The deepest body both are in (0: the world).
+int common_ancestor(const mjModel* m, int a, int b);
+// The stand pose: keyframe "stand", else the model's reference pose qpos0.
+std::vector<double> stand_qpos(const mjModel* m);
 
-// Throws tga::InputError for joints without limits, or landmarks that do
-// not move with the robot.
+// Throws tga::InputError for joints without limits, landmarks that do not
+// move with the robot, or a degenerate map (landmark_map_problems).
 Morphology describe_robot(const mjModel* m, const LandmarkMap& map, const std::string& path);
+
+// What makes a map unusable for a TGA-20 skeleton, one line each (empty:
+// none): a bone of zero length (two landmarks at one point), a limb landmark
+// that no joint of its own moves relative to the limb's anchor (arm
+// landmarks parked on the pelvis), a body shared by a left and a right limb.
+std::vector<std::string> landmark_map_problems(const mjModel* m, const Morphology& robot, const LandmarkMap& map);
 
 }  // namespace retarget

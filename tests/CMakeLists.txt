@@ -13,7 +13,7 @@ add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/t
   tga/test_evaluation.cc tga/test_experiment.cc tga/test_audio_beats.cc)
 
 # Retargeting (MuJoCo).
-add_executable(test_retarget retarget/test_robot.cc retarget/test_ik.cc retarget/test_retarget.cc retarget/test_balance.cc retarget/test_job.cc)
+add_executable(test_retarget retarget/test_robot.cc retarget/test_robot_inspect.cc retarget/test_ik.cc retarget/test_retarget.cc retarget/test_balance.cc retarget/test_job.cc)
 
 # Simulation (MuJoCo).
 add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc sim/test_export.cc)
@@ -42,6 +42,9 @@ catch_discover_tests(test_view_lib PROPERTIES LABELS tools)
 add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -DSRC=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.cmake)
 set_tests_properties(cli PROPERTIES LABELS "cli")
+add_test(NAME cli_robot COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_robot -DSRC=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_robot_cli.cmake)
+set_tests_properties(cli_robot PROPERTIES LABELS "cli")
 
 # The viewer: a headless screenshot (xvfb-run), checked by a small PNG reader.
 add_executable(png_check tools/png_check.cc)

@@ -30,6 +30,7 @@ void add_view_command(CLI::App& app, Action& action);     // view
 void add_render_command(CLI::App& app, Action& action);   // render
 void add_demo_command(CLI::App& app, Action& action);     // demo
 void add_bench_command(CLI::App& app, Action& action);    // bench io, bench analysis
+void add_robot_commands(CLI::App& app, Action& action);   // robot inspect, robot map
 
 // The built-in robots' folder: models/ of the source tree (the demo and
 // the viewer run from a checkout); the GINGA_MODELS_DIR environment

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   add_render_command(app, action);
   add_demo_command(app, action);
   add_bench_command(app, action);
+  add_robot_commands(app, action);
 
   try {
     app.parse(argc, argv);
