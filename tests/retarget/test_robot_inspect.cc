@@ -149,6 +149,22 @@ TEST_CASE("The proposed map of the shipped robots puts every landmark on the shi
   }
 }
 
+TEST_CASE("MuJoCo's humanoid: the proposed map's bodies are those of its shipped map", "[robot]") {
+  const std::string path = "/usr/share/mujoco/model/humanoid/humanoid.xml";
+  if (!std::filesystem::exists(path)) {
+    WARN("skipped: " << path << " is absent (Debian package libmujoco-samples)");
+    return;
+  }
+  const ModelPtr m = load_model(path);
+  const LandmarkMap shipped = load_landmark_map(kModels + "mujoco_humanoid/tga_map.yaml", m.get());
+  const ProposedMap p = propose_landmark_map(m.get());
+  for (int j = 0; j < tga::kTga20JointCount; ++j) {
+    INFO(tga::tga20_name(j));
+    REQUIRE(p.map.landmarks[static_cast<size_t>(j)].mapped());
+    CHECK(body_name(m.get(), p.map.landmarks[static_cast<size_t>(j)].body) == body_name(m.get(), shipped.landmarks[static_cast<size_t>(j)].body));
+  }
+}
+
 TEST_CASE("Unitree G1: proposed and shipped maps load and describe it", "[robot][g1]") {
   if (!std::filesystem::exists(kG1)) {
     WARN("skipped: " << kG1 << " is absent (../shared/robots is not on this machine)");
