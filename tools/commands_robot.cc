@@ -46,6 +46,7 @@ void print_actuators(const mjModel* m) {
     char ctrl[40] = "-", force[40] = "-", kp[16] = "-", kv[16] = "-";
     if (x.ctrl_limited) std::snprintf(ctrl, sizeof ctrl, "%.4g .. %.4g", x.ctrl_lower, x.ctrl_upper);
     if (x.force_limited) std::snprintf(force, sizeof force, "%.4g .. %.4g", x.force_lower, x.force_upper);
+    else if (std::isfinite(retarget::actuator_force_limit(m, a))) std::snprintf(force, sizeof force, "+-%.4g (gear x ctrl)", retarget::actuator_force_limit(m, a));
     if (x.kind == ActuatorKind::position_servo) std::snprintf(kp, sizeof kp, "%.4g", x.kp);
     if (x.kind == ActuatorKind::position_servo || x.kind == ActuatorKind::velocity_servo) std::snprintf(kv, sizeof kv, "%.4g", x.kv);
     std::printf("  %-28s %-17s %6.4g %-20s %-18s %8s %8s%s\n", x.name.c_str(), std::string(retarget::actuator_kind_name(x.kind)).c_str(), x.gear, ctrl,

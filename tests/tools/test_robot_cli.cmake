@@ -22,8 +22,21 @@ ginga_expect(2 "exists: give --overwrite" robot map "${MINI}" -o "${WORK}/mini_m
 ginga_expect(0 "20 landmarks" robot map "${MINI}" -o "${WORK}/mini_map.yaml" --overwrite)
 ginga_expect(0 "all 20 landmarks placed" robot inspect "${MINI}" --map "${WORK}/mini_map.yaml")
 
+# Third-party robots, when present: gears and Menagerie's servos read right.
+set(HUMANOID "/usr/share/mujoco/model/humanoid/humanoid.xml")
+if(EXISTS "${HUMANOID}")
+  ginga_expect(0 "+-120 (gear x ctrl)" robot inspect "${HUMANOID}")
+endif()
+set(G1 "${SRC}/../shared/robots/unitree_g1/g1.xml")
+if(EXISTS "${G1}")
+  ginga_expect(0 "left_hip_pitch_joint         position servo         1" robot inspect "${G1}" --map "${SRC}/models/unitree_g1/tga_map.yaml")
+  ginga_expect(0 "collision feet: left 'left_ankle_roll_link' (4 geoms)" robot inspect "${G1}")
+else()
+  message(STATUS "skipped the G1: ${G1} is absent")
+endif()
+
 # A legs-only robot: described, exit 1 naming what it lacks; no map written.
-file(WRITE "${WORK}/legs.xml" "<mujoco><worldbody><body name='pelvis' pos='0 0 0.5'><freejoint/><geom type='box' size='.05 .1 .03'/>
+file(WRITE "${WORK}/legs.xml" "<mujoco><compiler angle='radian'/><worldbody><body name='pelvis' pos='0 0 0.5'><freejoint/><geom type='box' size='.05 .1 .03'/>
 <body name='l_thigh' pos='0 .06 -.03'><joint axis='0 1 0' range='-1 1' limited='true'/><geom type='capsule' fromto='0 0 0 0 0 -.2' size='.02'/>
 <body name='l_shin' pos='0 0 -.2'><joint axis='0 1 0' range='0 2' limited='true'/><geom type='capsule' fromto='0 0 0 0 0 -.2' size='.02'/>
 <body name='l_foot' pos='0 0 -.2'><joint axis='0 1 0' range='-1 1' limited='true'/><geom type='box' pos='.02 0 -.04' size='.06 .03 .01'/></body></body></body>
