@@ -53,6 +53,13 @@ landmarks:
   right_toe: {body: r_foot, offset: [0.08, 0, -0.045]}
 )";
 
+// Third-party files: tests skip with a message when they are absent.
+bool present(const std::string& path, const char* where) {
+  if (std::filesystem::exists(path)) return true;
+  WARN("skipped: " << path << " is absent (" << where << ")");
+  return false;
+}
+
 Vec3 world(const mjModel* m, const Landmark& l) {
   DataPtr d = make_data(m);
   const std::vector<double> q = stand_qpos(m);
@@ -151,10 +158,7 @@ TEST_CASE("The proposed map of the shipped robots puts every landmark on the shi
 
 TEST_CASE("MuJoCo's humanoid: the proposed map's bodies are those of its shipped map", "[robot]") {
   const std::string path = "/usr/share/mujoco/model/humanoid/humanoid.xml";
-  if (!std::filesystem::exists(path)) {
-    WARN("skipped: " << path << " is absent (Debian package libmujoco-samples)");
-    return;
-  }
+  if (!present(path, "Debian package libmujoco-samples")) return;
   const ModelPtr m = load_model(path);
   const LandmarkMap shipped = load_landmark_map(kModels + "mujoco_humanoid/tga_map.yaml", m.get());
   const ProposedMap p = propose_landmark_map(m.get());
@@ -166,10 +170,7 @@ TEST_CASE("MuJoCo's humanoid: the proposed map's bodies are those of its shipped
 }
 
 TEST_CASE("Unitree G1: proposed and shipped maps load and describe it", "[robot][g1]") {
-  if (!std::filesystem::exists(kG1)) {
-    WARN("skipped: " << kG1 << " is absent (../shared/robots is not on this machine)");
-    return;
-  }
+  if (!present(kG1, "../shared/robots is not on this machine")) return;
   const ModelPtr m = load_model(kG1);
   const ProposedMap p = propose_landmark_map(m.get());
   const LandmarkMap proposed = parse_landmark_map(format_landmark_map(m.get(), p.map, {}), "proposed.yaml", m.get());
