@@ -13,23 +13,26 @@ namespace retarget {
 
 enum class ActuatorKind {
   motor,           // gain fixed, no bias: the controller's torque, scaled by the gear
-  position_servo,  // gain fixed, affine bias: the servo's own PD on the joint
-  unsupported,     // other gains, dynamics (filters, muscles) or transmissions
+  position_servo,  // gain kp, bias (0, -kp, -kv): the servo's own PD on the joint
+  velocity_servo,  // gain kv, bias (0, 0, -kv)
+  general_affine,  // another affine gain or bias (a spring, a biased servo)
+  unsupported,     // dynamics (filters, muscles) or other gains
 };
 
 struct ActuatorModel {
+  std::string name, target;  // target: the joint (or tendon, site) driven
   ActuatorKind kind = ActuatorKind::unsupported;
-  int joint = -1;
+  int joint = -1;  // a joint transmission's joint, else -1
   double gear = 1, gain = 1;  // gainprm[0]
   double bias[3] = {0, 0, 0};  // biasprm: force += bias0 + bias1 (gear q) + bias2 (gear dq)
-  bool ctrl_limited = false;
-  double ctrl_min = 0, ctrl_max = 0;
+  double kp = 0, kv = 0;       // servos' gains (actuator units); 0 where the kind has none
+  bool ctrl_limited = false, force_limited = false;
+  double ctrl_min = 0, ctrl_max = 0, force_min = 0, force_max = 0;
   double force_limit = 0;  // bound on |actuator force|: forcerange, or a motor's gain x ctrlrange; +inf
+  // What the tracker drives: a motor or a position servo on a joint.
+  bool drivable() const { return joint >= 0 && (kind == ActuatorKind::motor || kind == ActuatorKind::position_servo); }
   // The bound on the joint torque, N m.
   double joint_torque_limit_nm() const;
-  // A servo's stiffness and damping at the joint (N m/rad, N m s/rad).
-  double joint_kp() const { return -bias[1] * gear * gear; }
-  double joint_kv() const { return -bias[2] * gear * gear; }
 };
 
 ActuatorModel actuator_model(const mjModel* m, int actuator);

@@ -41,25 +41,42 @@ bool collides_with_floor(const mjModel* m, int g) {
   return false;
 }
 
-double geom_bottom_z(const mjModel* m, const mjData* d, int g) {
-  const double* x = d->geom_xpos + 3 * g;
-  const double* r = d->geom_xmat + 9 * g;  // row-major: r[6..8] = world z of the local axes
-  const double* sz = m->geom_size + 3 * g;
+Eigen::Vector3d geom_support_point(const mjModel* m, const mjData* d, int g, const Eigen::Vector3d& dir) {
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(d->geom_xmat + 9 * g);
+  const Eigen::Vector3d x(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+  const Eigen::Vector3d u = (r.transpose() * dir).normalized();
+  const double* s = m->geom_size + 3 * g;
+  auto sign = [](double v) { return v > 1e-12 ? 1.0 : v < -1e-12 ? -1.0 : 0.0; };
+  Eigen::Vector3d local = Eigen::Vector3d::Zero();
   switch (m->geom_type[g]) {
-    case mjGEOM_BOX: return x[2] - std::abs(r[6]) * sz[0] - std::abs(r[7]) * sz[1] - std::abs(r[8]) * sz[2];
-    case mjGEOM_CAPSULE: return x[2] - std::abs(r[8]) * sz[1] - sz[0];
-    case mjGEOM_SPHERE: return x[2] - sz[0];
-    case mjGEOM_CYLINDER: return x[2] - std::abs(r[8]) * sz[1] - sz[0] * std::sqrt(std::max(0.0, 1 - r[8] * r[8]));
-    case mjGEOM_ELLIPSOID: return x[2] - std::hypot(r[6] * sz[0], r[7] * sz[1], r[8] * sz[2]);
+    case mjGEOM_SPHERE: local = s[0] * u; break;
+    case mjGEOM_CAPSULE: local = Eigen::Vector3d(0, 0, sign(u.z()) * s[1]) + s[0] * u; break;
+    case mjGEOM_CYLINDER: {
+      const double radial = std::hypot(u.x(), u.y());
+      local = Eigen::Vector3d(radial > 1e-12 ? s[0] * u.x() / radial : 0, radial > 1e-12 ? s[0] * u.y() / radial : 0, sign(u.z()) * s[1]);
+      break;
+    }
+    case mjGEOM_BOX: local = Eigen::Vector3d(sign(u.x()) * s[0], sign(u.y()) * s[1], sign(u.z()) * s[2]); break;
+    case mjGEOM_ELLIPSOID: {
+      const Eigen::Vector3d e(s[0], s[1], s[2]);
+      local = e.cwiseProduct(e).cwiseProduct(u) / e.cwiseProduct(u).norm();
+      break;
+    }
     case mjGEOM_MESH: {
       const int mesh = m->geom_dataid[g];
-      double lowest = INFINITY;
-      for (int v = m->mesh_vertadr[mesh]; v < m->mesh_vertadr[mesh] + m->mesh_vertnum[mesh]; ++v) lowest = std::min(lowest, vertex_z(m, d, g, v));
-      return lowest;
+      double best = -INFINITY;
+      for (int v = m->mesh_vertadr[mesh]; v < m->mesh_vertadr[mesh] + m->mesh_vertnum[mesh]; ++v) {
+        const Eigen::Vector3d p(m->mesh_vert[3 * v], m->mesh_vert[3 * v + 1], m->mesh_vert[3 * v + 2]);
+        if (p.dot(u) > best) best = p.dot(u), local = p;
+      }
+      break;
     }
-    default: return x[2] - m->geom_rbound[g];
+    default: local = m->geom_rbound[g] * u; break;
   }
+  return x + r * local;
 }
+
+double geom_bottom_z(const mjModel* m, const mjData* d, int g) { return geom_support_point(m, d, g, -Eigen::Vector3d::UnitZ()).z(); }
 
 double lowest_geom_z(const mjModel* m, mjData* d, const double* qpos) {
   mju_copy(d->qpos, qpos, m->nq);

@@ -16,9 +16,13 @@ namespace retarget {
 // conaffinity = 1).
 bool collides_with_floor(const mjModel* m, int geom);
 
-// Lowest point (z) of one geom in the state d (after mj_kinematics), exact
-// for every primitive and for meshes (the lowest vertex: MuJoCo collides
-// with the convex hull of the vertices).
+// The point of a geom farthest along `direction` (world, after
+// mj_kinematics): exact for primitives and for meshes (their vertices:
+// MuJoCo collides with their convex hull); planes and height fields by
+// their bounding sphere.
+Eigen::Vector3d geom_support_point(const mjModel* m, const mjData* d, int geom, const Eigen::Vector3d& direction);
+
+// Lowest point (z) of one geom in the state d: its support point downwards.
 double geom_bottom_z(const mjModel* m, const mjData* d, int geom);
 
 // Lowest point (z) of the robot's floor-colliding geoms at qpos (d's qpos

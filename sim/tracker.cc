@@ -118,9 +118,9 @@ Tracker::Tracker(const mjModel* m, const retarget::TrajectoryFile& tf, const Sim
   gains_ = pd_gains(m, d, foot_, control_dt_, opt);
   for (int a = 0; a < m->nu; ++a) {
     actuators_.push_back(retarget::actuator_model(m, a));
-    if (actuators_.back().kind == retarget::ActuatorKind::unsupported)
-      throw tga::InputError(tf.robot_path, 0, "actuator '" + retarget::actuator_name(m, a) +
-                                                  "': not a joint motor or position servo (gain, bias, dynamics or transmission ginga cannot drive)");
+    if (!actuators_.back().drivable())
+      throw tga::InputError(tf.robot_path, 0, "actuator '" + actuators_.back().name + "': a " + retarget::actuator_kind_name(actuators_.back().kind) +
+                                                  (actuators_.back().joint < 0 ? " without a joint transmission" : "") + "; ginga drives joint motors and position servos");
     torque_limit_.push_back(retarget::joint_torque_limit_nm(m, a, opt.hardware ? opt.hardware->torque_limit_nm : 0));
   }
   start_height_ = root_ >= 0 ? d->xpos[3 * root_ + 2] : 0;

@@ -6,6 +6,7 @@
 
 #include "retarget/pipeline.h"
 #include "sim/export.h"
+#include "sim/robustness.h"
 #include "sim/sweep.h"
 #include "test_util.h"
 #include "tga/error.h"
@@ -13,7 +14,7 @@
 using namespace sim;
 
 namespace {
-// The samba job on ginga_mini, 4 s, retargeted and checked once for all tests.
+// The samba job on ginga_mini, 4 s, retargeted and given the robust check once for all tests.
 struct Checked {
   retarget::TrajectoryFile t;
   BalanceReport report;
@@ -26,7 +27,9 @@ struct Checked {
     q.seconds = 4;
     t = retarget::retarget_dance(q).file;
     const retarget::ModelPtr scene = retarget::load_model(job.scene);
-    report = track_and_check(scene.get(), t, options_of_job(job));
+    RobustnessOptions ro;
+    ro.threads = 2;
+    report = robust_check(scene.get(), t, options_of_job(job), ro).worst;
     m = retarget::load_model(t.robot_path);
     report_path = (dir / "report.json").string();
     tga::write_file_atomic(report_path, format_report_json(report, t, job.scene));
