@@ -6,6 +6,9 @@ dance:
   resolution: 4
   variability: false
   seed: 1
+  # At 0.6 of the dancer's amplitude the dance passes the robust check (16
+  # perturbed rollouts); at full amplitude mass and COM errors topple it.
+  amplitude: 0.6
 robot: ../models/ginga_mini/ginga_mini.xml
 scene: ginga_mini_floor.xml
 mode: planted

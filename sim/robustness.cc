@@ -129,6 +129,12 @@ retarget::ModelPtr perturbed_model(const mjModel* scene, const Perturbation& p, 
     if (kind == retarget::ActuatorKind::motor) gain[0] *= p.strength;
     if (kind == retarget::ActuatorKind::position_servo) gain[0] *= p.disturbance.kp_scale, bias[1] *= p.disturbance.kp_scale, bias[2] *= p.disturbance.kd_scale;
   }
+  // The compiler's shortcuts tie geoms and sites to the inertial frame
+  // (sameframe 2) and the inertial frame to the body's (body_sameframe):
+  // with the centres of mass moved, every frame is placed by its own pose.
+  for (int b = 0; b < m->nbody; ++b) m->body_sameframe[b] = 0;
+  for (int g = 0; g < m->ngeom; ++g) m->geom_sameframe[g] = 0;
+  for (int i = 0; i < m->nsite; ++i) m->site_sameframe[i] = 0;
   retarget::DataPtr d = retarget::make_data(m.get());
   mj_setConst(m.get(), d.get());  // subtree masses and the like, from the new masses
   return m;

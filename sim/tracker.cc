@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "retarget/actuator.h"
 #include "retarget/balance.h"
@@ -94,8 +95,13 @@ std::vector<char> standing_geoms(const mjModel* m, mjData* d) {
     bottom[static_cast<size_t>(g)] = retarget::geom_bottom_z(m, d, g);
     lowest = std::min(lowest, bottom[static_cast<size_t>(g)]);
   }
+  // A foot is every floor-colliding geom of a body that stands: its heel or
+  // toe touching later is the foot rolling, not a fall.
+  std::set<int> foot_bodies;
+  for (int g = 0; g < m->ngeom; ++g)
+    if (bottom[static_cast<size_t>(g)] < lowest + 0.005) foot_bodies.insert(m->geom_bodyid[g]);
   std::vector<char> feet(static_cast<size_t>(m->ngeom), 0);
-  for (int g = 0; g < m->ngeom; ++g) feet[static_cast<size_t>(g)] = bottom[static_cast<size_t>(g)] < lowest + 0.005;
+  for (int g = 0; g < m->ngeom; ++g) feet[static_cast<size_t>(g)] = std::isfinite(bottom[static_cast<size_t>(g)]) && foot_bodies.count(m->geom_bodyid[g]);
   return feet;
 }
 

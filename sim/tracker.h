@@ -47,8 +47,9 @@ class SelfCollision {
 // qpos and qvel finite.
 bool finite_state(const mjModel* m, const mjData* d);
 
-// Robot geoms whose lowest point is within 5 mm of the lowest one in the
-// state d: what the robot stands on (its feet), whatever their names.
+// The floor-colliding geoms of the bodies whose lowest point is within 5 mm
+// of the lowest one in the state d: what the robot stands on (its feet),
+// whatever their names.
 std::vector<char> standing_geoms(const mjModel* m, mjData* d);
 
 // What one control period left (the state after its physics steps).

@@ -72,6 +72,7 @@ void add_demo_command(CLI::App& app, Action& action) {
       rq.model = path;
       rq.robot = robot_file("ginga_mini");
       rq.seconds = 15;
+      rq.amplitude = 0.6;  // what the small humanoid keeps through the robust check's perturbed rollouts
       rq.seed = *seed;
       const RetargetRun run = retarget_dance(rq);
       print_retarget_summary(run);

@@ -202,6 +202,25 @@ TEST_CASE("The robust check runs seeded perturbed rollouts and reports the worst
   CHECK(r.rollouts[0].checks[0].value == track_and_check(s.scene.get(), s.t, options_of_job(s.job)).checks[0].value);
 }
 
+TEST_CASE("A perturbed model moves centres of mass, never the geometry", "[sim][certificate]") {
+  const retarget::ModelPtr m = retarget::load_model(kSrc + "/scenes/ginga_h_floor.xml");
+  RobustnessOptions ro;
+  Perturbation p;
+  p.index = 1, p.body_seed = 1;
+  const retarget::ModelPtr pm = perturbed_model(m.get(), p, ro);
+  retarget::DataPtr a = retarget::make_data(m.get()), b = retarget::make_data(pm.get());
+  mj_kinematics(m.get(), a.get());
+  mj_kinematics(pm.get(), b.get());
+  // The compiler ties single-geom bodies' geoms to the inertial frame: moving
+  // it must not move them (the feet would leave the floor).
+  double geom_moved = 0, com_moved = 0;
+  for (int i = 0; i < 3 * m->ngeom; ++i) geom_moved = std::max(geom_moved, std::abs(a->geom_xpos[i] - b->geom_xpos[i]));
+  for (int i = 3; i < 3 * m->nbody; ++i) com_moved = std::max(com_moved, std::abs(a->xipos[i] - b->xipos[i]));
+  CHECK(geom_moved < 1e-12);
+  CHECK(com_moved > 0.002);
+  CHECK(com_moved <= ro.com_offset_share * 1.8 + 1e-9);  // ginga_h stands 1.77 m
+}
+
 TEST_CASE("Export refuses an edited, kinematic, nominal or position-mismatched report, and a changed scene", "[sim][certificate][export]") {
   const Samba& s = samba();
   const fs::path dir = test_util::temp_dir("certificate-export");

@@ -127,9 +127,9 @@ run(0 bench retarget --seconds 3)
 expect("frames / s" "${OUT}")
 run(0 retarget --job "${SRC}/scenes/samba_mini.yaml" -o "${WORK}/job.json")
 expect("ginga_mini" "${OUT}")
-# A dance too fast for the feet (Charleston at eighth-beat key-poses): the
+# A dance too fast for the feet (Charleston at 200 BPM, eighth-beat key-poses): the
 # ZMP target is missed, so retarget exits 1 and writes nothing, unless asked.
-file(WRITE "${WORK}/ch8.yaml" "dance:\n  reference: charleston\n  seconds: 6\n  resolution: 8\n  seed: 1\nrobot: ${SRC}/models/ginga_mini/ginga_mini.xml\nscene: ${SRC}/scenes/ginga_mini_floor.xml\nmode: planted\n")
+file(WRITE "${WORK}/ch8.yaml" "dance:\n  reference: charleston\n  seconds: 6\n  resolution: 8\n  seed: 1\n  bpm: 200\nrobot: ${SRC}/models/ginga_mini/ginga_mini.xml\nscene: ${SRC}/scenes/ginga_mini_floor.xml\nmode: planted\n")
 run(1 retarget --job "${WORK}/ch8.yaml" -o "${WORK}/ch8.json")
 expect("TARGET NOT MET" "${OUT}")
 expect("nothing written" "${ERR}")
