@@ -70,10 +70,13 @@ HardwareLimits load_hardware_limits(const std::string& path) {
 
 const char* command_kind_name(CommandKind kind) { return kind == CommandKind::full ? "position+velocity+torque" : "position"; }
 
-std::optional<HardwareLimits> hardware_limits_beside(const std::string& robot_path) {
-  const std::filesystem::path p = std::filesystem::path(robot_path).parent_path() / "hardware.yaml";
-  if (!std::filesystem::exists(p)) return std::nullopt;
-  return load_hardware_limits(p.string());
+std::optional<HardwareLimits> hardware_limits_beside(const std::string& robot_path, const std::string& map_path) {
+  for (const std::string& beside : {robot_path, map_path}) {
+    if (beside.empty()) continue;
+    const std::filesystem::path p = std::filesystem::path(beside).parent_path() / "hardware.yaml";
+    if (std::filesystem::exists(p)) return load_hardware_limits(p.string());
+  }
+  return std::nullopt;
 }
 
 }  // namespace retarget

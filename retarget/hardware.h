@@ -46,7 +46,9 @@ struct HardwareLimits {
 
 // Throws tga::InputError naming the field and line.
 HardwareLimits load_hardware_limits(const std::string& path);
-// hardware.yaml beside the robot's MJCF, if there is one.
-std::optional<HardwareLimits> hardware_limits_beside(const std::string& robot_path);
+// hardware.yaml beside the robot's MJCF, else beside its landmark map (a
+// third-party MJCF kept elsewhere, its map and limits in models/NAME/), if
+// there is one.
+std::optional<HardwareLimits> hardware_limits_beside(const std::string& robot_path, const std::string& map_path = "");
 
 }  // namespace retarget

@@ -7,6 +7,7 @@
 
 #include "retarget/balance.h"
 #include "retarget/hardware.h"
+#include "retarget/model_files.h"
 #include "tga/tga.h"
 
 namespace retarget {
@@ -35,7 +36,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     if (!fs::exists(map_path)) throw tga::InputError(q.robot, 0, "no tga_map.yaml beside the robot: give --map FILE");
   }
   const LandmarkMap map = load_landmark_map(map_path, m.get());
-  const std::optional<HardwareLimits> hardware = hardware_limits_beside(q.robot);
+  const std::optional<HardwareLimits> hardware = hardware_limits_beside(q.robot, map_path);
   const Morphology robot = within_margin(describe_robot(m.get(), map, q.robot), hardware ? hardware->position_margin_rad : 0);
   tga::KeyPoses keys;
   std::vector<double> beat_times;
@@ -72,7 +73,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
 
   TrajectoryFile& f = run.file;
   f.robot_path = q.robot;
-  f.robot_sha256 = sha256_file(q.robot);
+  f.robot_sha256 = model_digest(q.robot);  // the file and every file it includes or loads
   f.robot_name = robot.name;
   f.qpos_names = qpos_names(m.get());
   f.actuator_names = actuator_names(m.get());
@@ -81,6 +82,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.mode = q.mode;
   f.seed = q.seed;
   f.amplitude_asked = q.amplitude;
+  f.map_path = map_path;
   f.variability = q.variability;
   f.model_path = q.model;
   f.beat_times = beat_times;

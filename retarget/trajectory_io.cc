@@ -46,7 +46,7 @@ std::string format_trajectory_json(const TrajectoryFile& t) {
   j["version"] = TrajectoryFile::kSchemaVersion;
   j["robot"] = {{"file", t.robot_path}, {"sha256", t.robot_sha256}, {"name", t.robot_name}, {"nq", t.nq}, {"nv", t.nv},
                 {"qpos_names", t.qpos_names}, {"quaternion_order", "wxyz (MuJoCo)"}};
-  j["source"] = {{"model", t.model_path}, {"mode", t.mode}, {"variability", t.variability}, {"seed", t.seed}, {"amplitude", t.amplitude_asked}};
+  j["source"] = {{"model", t.model_path}, {"mode", t.mode}, {"variability", t.variability}, {"seed", t.seed}, {"amplitude", t.amplitude_asked}, {"map", t.map_path}};
   j["rate_hz"] = t.trajectory.rate_hz;
   j["start_s"] = t.trajectory.start_s;
   j["frames"] = t.trajectory.frames;

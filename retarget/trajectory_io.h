@@ -18,7 +18,7 @@ struct TrajectoryFile {
   std::string mode;  // planted | follow
   uint64_t seed = 0;
   bool variability = false;
-  std::string model_path;
+  std::string model_path, map_path;  // the dance model (or recording) and the landmark map it was retargeted with
   std::vector<double> beat_times, key_times;
   int beats_per_bar = 0;  // 0: not known (beat_times[0] is a downbeat when known)
   std::vector<std::string> scaled;

@@ -6,6 +6,10 @@ dance:
   resolution: 4
   variability: false
   seed: 1
+  # At 0.5 of the dancer's amplitude the dance passes the robust check (16
+  # perturbed rollouts); at full amplitude its feed-forward exceeds 80 % of
+  # the servos' torque (hardware.yaml's margin) and mass errors tip it.
+  amplitude: 0.5
 robot: ../models/ginga_mini/ginga_mini.xml
 scene: ginga_mini_floor.xml
 mode: planted

@@ -87,8 +87,8 @@ std::string validation_problem(const CheckReportSummary& r, const retarget::Traj
   if (digest != r.trajectory_sha256)
     return "the report checked another trajectory (sha256 " + r.trajectory_sha256.substr(0, 16) + "...), this one is " + digest.substr(0, 16) + "...";
   if (r.robot_sha256 != t.robot_sha256) return "the report checked another robot file (sha256 " + r.robot_sha256.substr(0, 16) + "...)";
-  const std::string now = retarget::sha256_file(t.robot_path);
-  if (now != t.robot_sha256) return "the robot file " + t.robot_path + " changed since the trajectory was made (sha256 " + now.substr(0, 16) + "...)";
+  const std::string now = retarget::model_digest(t.robot_path);
+  if (now != t.robot_sha256) return "the robot file " + t.robot_path + " (or a file it includes) changed since the trajectory was made (sha256 " + now.substr(0, 16) + "...)";
   if (r.scene.empty() || !std::filesystem::is_regular_file(r.scene)) return "the scene the report simulated (" + r.scene + ") is not there to verify";
   if (retarget::model_digest(r.scene) != r.scene_sha256) return "the scene " + r.scene + " (or a file it includes) changed since the check";
   return "";

@@ -175,6 +175,7 @@ retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
     t.mode = j["source"]["mode"];
     t.seed = j["source"]["seed"];
     t.amplitude_asked = j["source"].value("amplitude", 1.0);
+    t.map_path = j["source"].value("map", "");
     if (j.contains("report") && j["report"].contains("zmp")) {
       const auto& z = j["report"]["zmp"];
       t.zmp.amplitude = z.value("amplitude", 1.0), t.zmp.reached = z.value("reached", true);
@@ -408,9 +409,9 @@ void apply_controller(const retarget::HardwareLimits& hardware, SimOptions& o) {
   o.command = hardware.command;
 }
 
-SimOptions options_for_robot(const std::string& robot_path) {
+SimOptions options_for_robot(const std::string& robot_path, const std::string& map_path) {
   SimOptions o;
-  o.hardware = retarget::hardware_limits_beside(robot_path);
+  o.hardware = retarget::hardware_limits_beside(robot_path, map_path);
   if (o.hardware) apply_controller(*o.hardware, o);
   return o;
 }

@@ -84,8 +84,8 @@ struct SimOptions {
 // command kind. The control rate stays the job's or the command line's.
 void apply_controller(const retarget::HardwareLimits& hardware, SimOptions& options);
 // The check's options for a robot file: its hardware.yaml (limits and
-// controller), when it has one, over the defaults.
-SimOptions options_for_robot(const std::string& robot_path);
+// controller; beside the robot or its map), when it has one, over the defaults.
+SimOptions options_for_robot(const std::string& robot_path, const std::string& map_path = "");
 
 // One certified quantity: the check passes when its value is within its
 // threshold, read one way for every check (at most / at least), so a

@@ -87,7 +87,7 @@ CheckInput load_check_input(const CheckRequest& q) {
     if (in.scene_path.empty()) throw CLI::ValidationError("--robot", "give the scene holding the robot");
     in.trajectory = sim::read_trajectory_json(q.input);
     in.scene = retarget::load_model(in.scene_path);
-    const sim::SimOptions robot = sim::options_for_robot(in.trajectory.robot_path);
+    const sim::SimOptions robot = sim::options_for_robot(in.trajectory.robot_path, in.trajectory.map_path);
     in.options.hardware = robot.hardware;
     if (in.options.hardware) sim::apply_controller(*in.options.hardware, in.options);
   }

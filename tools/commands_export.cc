@@ -27,7 +27,7 @@ int run_export(const ExportRequest& q) {
   }
   if (fs::exists(q.output) && !q.overwrite) throw tga::InputError(q.output, 0, "exists: give --overwrite to replace it");
   const retarget::ModelPtr m = retarget::load_model(t.robot_path);
-  const std::optional<retarget::HardwareLimits> beside = q.limits.empty() ? retarget::hardware_limits_beside(t.robot_path) : retarget::load_hardware_limits(q.limits);
+  const std::optional<retarget::HardwareLimits> beside = q.limits.empty() ? retarget::hardware_limits_beside(t.robot_path, t.map_path) : retarget::load_hardware_limits(q.limits);
   const retarget::HardwareLimits limits = beside.value_or(retarget::HardwareLimits{});
   const double rate = q.rate_hz > 0 ? q.rate_hz : limits.control_rate_hz;
   if (rate < 25 || rate > 1000) throw tga::InputError(q.output, 0, "export rate " + std::to_string(rate) + " Hz: expected 25-1000 Hz");

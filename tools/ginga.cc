@@ -11,6 +11,7 @@
 
 #include "tga/error.h"
 #include "tools/commands.h"
+#include "tools/progress.h"
 
 namespace ginga_cli {
 
@@ -42,6 +43,8 @@ int main(int argc, char** argv) {
   mju_user_warning = print_mujoco_warning;
   CLI::App app{"ginga: dance motion capture -> beat-synchronous, physically checked humanoid trajectories"};
   app.require_subcommand(1);
+  app.add_flag("-q,--quiet", Progress::quiet(), "No progress bars (for logs)");
+  app.fallthrough();  // --quiet after the command too
   Action action;
 
   auto* version = app.add_subcommand("version", "Print the ginga and MuJoCo versions");

@@ -197,7 +197,7 @@ DanceShow show_of_trajectory(const std::string& path, const std::string& scene_p
   s.scene = shared_model(retarget::load_model(scene_path));
   if (s.scene->nq != s.trajectory.nq)
     throw tga::InputError(scene_path, 0, "the scene's robot has nq " + std::to_string(s.scene->nq) + ", the trajectory " + std::to_string(s.trajectory.nq));
-  s.sim_options.hardware = retarget::hardware_limits_beside(s.trajectory.robot_path);
+  s.sim_options.hardware = retarget::hardware_limits_beside(s.trajectory.robot_path, s.trajectory.map_path);
   return s;
 }
 
