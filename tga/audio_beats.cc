@@ -85,6 +85,7 @@ AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s, in
   const std::vector<double> o = above_local_mean(strength, static_cast<int>(60.0 / min_bpm * rate / 2));
   BeatEstimate est = beats_from_onset_strength(o, rate, start, beats_per_bar, min_bpm, max_bpm, false, path);
   out.beats = est.beats;
+  out.beats.clock = BeatClock::song;
   out.bpm = est.bpm;
   out.confidence = est.confidence;
   if (!std::isnan(downbeat_s)) {
@@ -100,11 +101,12 @@ AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s, in
 
 BeatList beats_on_motion_clock(const BeatList& song, double offset, double start_s, double end_s, int beats_per_bar) {
   BeatList b;
+  b.clock = BeatClock::motion;
   b.source = song.source;
   b.notes = song.notes;
   int first = -1;
   for (size_t i = 0; i < song.times.size(); ++i) {
-    const double t = song.times[i] - offset;
+    const double t = song.times[i] - offset + start_s;
     if (t < start_s || t > end_s) continue;
     const int from = static_cast<int>(i) - song.downbeat;
     if (first < 0 && ((from % beats_per_bar) + beats_per_bar) % beats_per_bar == 0) first = static_cast<int>(b.times.size());
@@ -112,6 +114,57 @@ BeatList beats_on_motion_clock(const BeatList& song, double offset, double start
   }
   b.downbeat = std::max(first, 0);
   return b;
+}
+
+namespace {
+
+// Motion beats within tol of a song beat under the map, as index pairs.
+std::vector<std::pair<size_t, size_t>> matches(const std::vector<double>& motion, const std::vector<double>& song, double rate, double offset,
+                                               double tol) {
+  std::vector<std::pair<size_t, size_t>> out;
+  for (size_t i = 0; i < motion.size(); ++i) {
+    const double t = offset + rate * motion[i];
+    const auto it = std::lower_bound(song.begin(), song.end(), t - tol);
+    if (it != song.end() && *it <= t + tol) out.emplace_back(i, static_cast<size_t>(it - song.begin()));
+  }
+  return out;
+}
+
+}  // namespace
+
+ClockFit fit_clock(const std::vector<double>& motion, const std::vector<double>& song, double max_drift, double max_offset_s) {
+  ClockFit fit;
+  fit.motion_beats = static_cast<int>(motion.size());
+  if (motion.size() < 2 || song.size() < 2) return fit;
+  constexpr double kTolerance = 0.07;
+  // Pivot on the middle motion beat so rate and offset search independently;
+  // steps small enough to move the ends by 10 ms and 5 ms.
+  const double pivot = 0.5 * (motion.front() + motion.back()), half_span = std::max(0.5 * (motion.back() - motion.front()), 1.0);
+  const double rate_step = 0.010 / half_span, shift_step = 0.005;
+  int best = -1;
+  double best_rate = 1, best_shift = 0;
+  for (double r = 1 - max_drift; r <= 1 + max_drift + 1e-12; r += rate_step)
+    for (double sh = -max_offset_s; sh <= max_offset_s + 1e-12; sh += shift_step) {
+      const int n = static_cast<int>(matches(motion, song, r, pivot + sh - r * pivot, kTolerance).size());
+      // Ties (a whole beat away, or nearly): the map nearest the clocks as given.
+      if (n > best || (n == best && std::abs(sh) + std::abs(r - 1) * half_span < std::abs(best_shift) + std::abs(best_rate - 1) * half_span))
+        best = n, best_rate = r, best_shift = sh;
+    }
+  fit.rate = best_rate, fit.offset_s = pivot + best_shift - best_rate * pivot;
+  const auto pairs = matches(motion, song, fit.rate, fit.offset_s, kTolerance);
+  if (pairs.size() >= 3) {  // least squares: song = offset + rate * motion
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    const double m = static_cast<double>(pairs.size());
+    for (auto [i, j] : pairs) sx += motion[i], sy += song[j], sxx += motion[i] * motion[i], sxy += motion[i] * song[j];
+    fit.rate = (m * sxy - sx * sy) / (m * sxx - sx * sx);
+    fit.offset_s = (sy - fit.rate * sx) / m;
+  }
+  const auto final_pairs = matches(motion, song, fit.rate, fit.offset_s, kTolerance);
+  fit.matched = static_cast<int>(final_pairs.size());
+  double ss = 0;
+  for (auto [i, j] : final_pairs) ss += std::pow(song[j] - fit.to_song(motion[i]), 2);
+  fit.residual_s = final_pairs.empty() ? 0 : std::sqrt(ss / static_cast<double>(final_pairs.size()));
+  return fit;
 }
 
 double beat_f_measure(const std::vector<double>& ref, const std::vector<double>& est, double tol) {

@@ -38,10 +38,29 @@ AudioSamples read_audio(const std::string& path);
 AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s = NAN, int beats_per_bar = 4, double min_bpm = 60,
                                   double max_bpm = 180);
 
-// A song's beats on a motion's clock: shifted by the song time of the
-// motion's start, only those inside [start_s, end_s], the downbeat the
-// first beat inside in the song's bar position.
+// A song's beats on a motion's clock: song time song_offset_s is the
+// motion's first frame, at start_s on its own clock (a music-to-dance
+// recording's clock is already its song's: offset and start are equal);
+// only beats inside [start_s, end_s], the downbeat the first beat inside
+// in the song's bar position.
 BeatList beats_on_motion_clock(const BeatList& song, double song_offset_s, double start_s, double end_s, int beats_per_bar);
+
+// The linear map between a motion's clock and its song's, song time =
+// offset_s + rate * motion time, fitted to beats on both: recorded motion
+// clocks drift (the music-to-dance ones by about 1.5 % at their stated
+// 25 fps). The fit puts the most motion beats within 70 ms of a song
+// beat (rate within +-max_drift, offset within +-max_offset_s of the
+// clocks as given), then refines by least squares over those pairs.
+struct ClockFit {
+  double rate = 1, offset_s = 0;
+  int matched = 0, motion_beats = 0;  // motion beats within 70 ms of a song beat after the fit
+  double residual_s = 0;              // rms over the matched pairs
+  double drift_percent() const { return 100 * (rate - 1); }
+  double to_song(double motion_s) const { return offset_s + rate * motion_s; }
+  double to_motion(double song_s) const { return (song_s - offset_s) / rate; }
+};
+ClockFit fit_clock(const std::vector<double>& motion_beats, const std::vector<double>& song_beats, double max_drift = 0.05,
+                   double max_offset_s = 2.0);
 
 // Beat-tracking F-measure (one-to-one matches within +-tolerance_s), the
 // MIREX measure (70 ms).

@@ -46,7 +46,17 @@ BeatList parse_beat_file(const std::string& text, const std::string& src, std::o
     std::string_view line = trim(std::string_view(text).substr(start, end - start));
     start = end + 1;
     if (end < text.size() && text[end] == '\r' && end + 1 < text.size() && text[end + 1] == '\n') ++start;
-    if (line.empty() || line.front() == '#') continue;
+    if (!line.empty() && line.front() == '#') {
+      const std::string_view c = trim(line.substr(1));
+      if (c.substr(0, 6) == "clock:") {
+        const std::string_view v = trim(c.substr(6));
+        if (v == "song") out.clock = BeatClock::song;
+        else if (v == "motion") out.clock = BeatClock::motion;
+        else throw InputError(src, line_no, "clock: expected 'song' or 'motion', found '" + std::string(v.substr(0, 30)) + "'");
+      }
+      continue;
+    }
+    if (line.empty()) continue;
     size_t cut = line.find_first_of(",\t ");
     const std::string_view first = trim(line.substr(0, cut));
     const std::string_view label = cut == std::string_view::npos ? std::string_view() : trim(line.substr(cut + 1));
@@ -95,6 +105,7 @@ BeatList read_beat_file(const std::string& path, std::optional<double> downbeat_
 
 std::string format_beat_file(const BeatList& beats, int beats_per_bar) {
   std::string out;
+  if (beats.clock != BeatClock::unstated) out = beats.clock == BeatClock::song ? "# clock: song\n" : "# clock: motion\n";
   char buf[64];
   for (size_t k = 0; k < beats.times.size(); ++k) {
     const long rel = static_cast<long>(k) - beats.downbeat;
@@ -108,6 +119,7 @@ std::string format_beat_file(const BeatList& beats, int beats_per_bar) {
 
 BeatList constant_tempo_beats(double bpm, double downbeat_s, double end_s) {
   BeatList out;
+  out.clock = BeatClock::motion;
   char buf[96];
   std::snprintf(buf, sizeof buf, "--bpm %.6g --downbeat %.6g", bpm, downbeat_s);
   out.source = buf;

@@ -2,6 +2,7 @@
 // itself, and the metric grid they define (tga-method.md s.3, paper 2.2).
 #pragma once
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -9,9 +10,15 @@
 
 namespace tga {
 
+// Which clock a beat file is on: a song's (beats tracked from audio: song
+// time 0 is the song's start) or a motion's (the recording's frame times).
+// Files without a "# clock:" header line are unstated, read as the motion's.
+enum class BeatClock { unstated, motion, song };
+
 // Beat instants in seconds on the recording's clock, with the first
 // downbeat (beat 1 of a bar) marked.
 struct BeatList {
+  BeatClock clock = BeatClock::unstated;
   std::vector<double> times;
   int downbeat = 0;            // index into times
   std::string source;          // file or description, for messages
@@ -21,25 +28,42 @@ struct BeatList {
 
 // One time per line, or Sonic Visualiser exports: "time", "time,label",
 // "time<TAB>label", "time label", with or without a header line; '#'
-// comments. Labels "bar.beat" or "beat" mark the downbeat (beat 1); else
+// comments, "# clock: song" or "# clock: motion" the file's clock. Labels "bar.beat" or "beat" mark the downbeat (beat 1); else
 // `downbeat_s` picks the beat nearest to it; else the first beat is it.
 BeatList parse_beat_file(const std::string& text, const std::string& source, std::optional<double> downbeat_s);
 BeatList read_beat_file(const std::string& path, std::optional<double> downbeat_s);
-// "time<TAB>bar.beat" per line (beats before the downbeat are bar 0).
+// "# clock: song|motion" (when stated), then "time<TAB>bar.beat" per line
+// (beats before the downbeat are bar 0).
 std::string format_beat_file(const BeatList& beats, int beats_per_bar);
 
 // Constant tempo from the downbeat to end_s.
 BeatList constant_tempo_beats(double bpm, double downbeat_s, double end_s);
 
-// Beats estimated from the motion when no music is at hand: tempo from the
-// periodicity of joint speeds in [min_bpm, max_bpm], beats placed at the
-// speed minima by dynamic programming (tempo may drift), the downbeat at
-// the bar position with the strongest accent. confidence in [0, 1]: the
-// mean autocorrelation of the speed dips at 1-4 motion periods.
+// Beats estimated from the motion when no music is at hand. Two onset
+// signals: the body's speed dips and its feet landing (a foot coming to
+// rest, the weight arriving on it). The beat period in [min_bpm, max_bpm]
+// is the one whose bar of beats_per_bar beats the body repeats on (a
+// rumba's 3 steps a bar are not 3 beats); among its octaves in the range,
+// the one the speed dips repeat on most (a period under 67 BPM read as two
+// beats). Beats by dynamic programming on both signals (a tight grid:
+// the tempo may drift slowly), always inside the range. Downbeat: the
+// lowest pelvis of the bar when the body rises and falls 3 cm or more with
+// the bar (waltz), else the bar position with the strongest accent. The
+// notes say which level was chosen and why. confidence in [0, 1]: the
+// mean autocorrelation of both signals over the bar's beats, the bar and
+// two bars.
 struct BeatEstimate {
   BeatList beats;
   double bpm = 0;
   double confidence = 0;
+  bool reliable() const { return confidence >= kReliableConfidence; }
+  static constexpr double kReliableConfidence = 0.05;
+};
+
+// No beat found in the tempo range asked for (exit 1 in ginga, not an input error).
+class BeatsNotFound : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 BeatEstimate estimate_beats_from_motion(const Recording& tga20, int beats_per_bar, double min_bpm = 60,
                                         double max_bpm = 180);
@@ -52,6 +76,8 @@ BeatEstimate estimate_beats_from_motion(const Recording& tga20, int beats_per_ba
 // is read as two beats (dancers' bodies repeat every two beats).
 BeatEstimate beats_from_onset_strength(const std::vector<double>& onset, double rate_hz, double start_s, int beats_per_bar, double min_bpm,
                                        double max_bpm, bool slow_period_is_two_beats, const std::string& source);
+// Tempo of a beat list: least-squares slope of beat time over beat index.
+double beat_list_bpm(const std::vector<double>& times);
 // s minus its mean over +-half samples (running, linear time).
 std::vector<double> above_local_mean(const std::vector<double>& s, int half);
 

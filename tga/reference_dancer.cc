@@ -226,6 +226,7 @@ ReferenceDance make_reference_dance(const ReferenceDanceSpec& spec) {
   const int bar = out.beats_per_bar;
   out.beats = constant_tempo_beats(out.bpm, spec.first_downbeat_s, spec.seconds);
   out.beats.source = "reference " + std::string(dance_style_name(spec.style));
+  out.beats.clock = BeatClock::motion;
 
   // The dancer's own timing: each beat is hit a little early or late
   // (micro-timing, sd 10 ms at variation 1), linearly in between.

@@ -55,7 +55,8 @@ void print_model_summary(const tga::TgaModel& m) {
 
 void add_tga_commands(CLI::App& app, Action& action) {
   {
-    auto* cmd = app.add_subcommand("beats", "Beats of a song (aubio) or estimated from a dancer's motion, written as a beat file");
+    auto* cmd = app.add_subcommand("beats", "Beats of a song (aubio) or estimated from a dancer's motion, written as a beat file "
+                                            "(exit 1: nothing in the range, or the tempo is unreliable)");
     auto in = std::make_shared<MotionInput>();
     auto file = std::make_shared<std::string>(), out = std::make_shared<std::string>();
     auto bar = std::make_shared<int>(4);
@@ -63,28 +64,32 @@ void add_tga_commands(CLI::App& app, Action& action) {
     auto downbeat = std::make_shared<double>(NAN);
     cmd->add_option("INPUT", *file, "A song (.wav .flac .ogg .mp3) or a motion file (.bvh, .csv, .json, music-to-dance folder)")->required();
     cmd->add_option("-o,--output", *out, "Beat file to write (time<TAB>bar.beat per line)")->required();
-    cmd->add_option("--downbeat", *downbeat, "Song: time (s) of a first beat of a bar (aubio finds none; default: the first beat)");
+    cmd->add_option("--downbeat", *downbeat, "Song: time (s) of a first beat of a bar (default: the strongest bar position)");
     cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->capture_default_str()->check(CLI::Range(1, 32));
-    cmd->add_option("--min-bpm", *lo, "Slowest tempo considered")->capture_default_str()->check(CLI::Range(20.0, 400.0));
+    cmd->add_option("--min-bpm", *lo, "Slowest tempo considered (exit 1 when no beat is found in the range)")->capture_default_str()->check(CLI::Range(20.0, 400.0));
     cmd->add_option("--max-bpm", *hi, "Fastest tempo considered")->capture_default_str()->check(CLI::Range(20.0, 400.0));
     in->add(cmd);
     cmd->callback([=, &action] {
       action = [=] {
-        if (tga::is_audio_file(*file)) {
-          const tga::AudioBeats ab = tga::track_beats_from_audio(*file, *downbeat);
-          tga::write_file_atomic(*out, tga::format_beat_file(ab.beats, *bar));
-          for (const auto& n : ab.beats.notes) std::printf("%s\n", n.c_str());
-          std::printf("%zu beats, %.2f BPM, confidence %.2f; %.1f s of audio at %d Hz tracked in %.2f s (%.0fx real time) -> %s\n",
-                      ab.beats.times.size(), ab.bpm, ab.confidence, ab.duration_s, ab.samplerate, ab.wall_s, ab.duration_s / ab.wall_s, out->c_str());
-          return kExitOk;
-        }
         if (*lo >= *hi) throw CLI::ValidationError("--min-bpm", "must be below --max-bpm");
-        const auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
-        const auto est = tga::estimate_beats_from_motion(m.tga20, *bar, *lo, *hi);
-        tga::write_file_atomic(*out, tga::format_beat_file(est.beats, *bar));
-        for (const auto& n : est.beats.notes) std::printf("%s\n", n.c_str());
-        std::printf("%zu beats, %.2f BPM, confidence %.2f -> %s\n", est.beats.times.size(), est.bpm, est.confidence, out->c_str());
-        return kExitOk;
+        tga::BeatList beats;
+        double bpm = 0, confidence = 0;
+        if (tga::is_audio_file(*file)) {
+          const tga::AudioBeats ab = tga::track_beats_from_audio(*file, *downbeat, *bar, *lo, *hi);
+          beats = ab.beats, bpm = ab.bpm, confidence = ab.confidence;
+          std::printf("%.1f s of audio at %d Hz tracked in %.2f s (%.0fx real time); beats on the song's clock\n", ab.duration_s, ab.samplerate,
+                      ab.wall_s, ab.duration_s / ab.wall_s);
+        } else {
+          const auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
+          const auto est = tga::estimate_beats_from_motion(m.tga20, *bar, *lo, *hi);
+          beats = est.beats, bpm = est.bpm, confidence = est.confidence;
+        }
+        tga::write_file_atomic(*out, tga::format_beat_file(beats, *bar));
+        for (const auto& n : beats.notes) std::printf("%s\n", n.c_str());
+        std::printf("%zu beats, %.2f BPM, confidence %.2f -> %s\n", beats.times.size(), bpm, confidence, out->c_str());
+        if (confidence >= tga::BeatEstimate::kReliableConfidence) return kExitOk;
+        std::printf("%s\n", BeatInput::unreliable_verdict(*file, confidence).c_str());
+        return kExitCheckFailed;
       };
     });
   }

@@ -60,6 +60,9 @@ int main(int argc, char** argv) {
   } catch (const tga::InputError& e) {
     std::cerr << "ginga: error: " << e.what() << "\n";
     return kExitUsage;
+  } catch (const tga::BeatsNotFound& e) {  // the input is fine; the search found nothing
+    std::cerr << "ginga: " << e.what() << "\n";
+    return kExitCheckFailed;
   } catch (const std::exception& e) {
     std::cerr << "ginga: error: " << e.what() << "\n";
     return kExitUsage;
