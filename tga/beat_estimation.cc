@@ -194,7 +194,9 @@ BeatEstimate place_beats(const std::vector<double>& o, double rate, double start
     }
     b.times.push_back(start_s + t / rate);
   }
-  est.bpm = beat_list_bpm(b.times);
+  // Every interval is inside the range; the sub-frame refinement can move
+  // the slope a hair past its end.
+  est.bpm = std::clamp(beat_list_bpm(b.times), 60 * rate / longest, 60 * rate / shortest);
   double best_acc = -1e300;
   for (int d = 0; d < beats_per_bar && d < static_cast<int>(frames.size()); ++d) {
     double acc = 0;
@@ -368,63 +370,123 @@ bool downbeat_after_highest_pelvis(const Recording& r, BeatList& b, int beats_pe
 
 }  // namespace
 
-BeatEstimate estimate_beats_from_motion(const Recording& r, int beats_per_bar, double min_bpm, double max_bpm) {
-  const std::string& source = r.source.path;
-  const double rate = r.frame_rate_hz;
-  check_length(static_cast<size_t>(r.frames()), rate, min_bpm, source);
-  // Onset strengths, each above its local mean over one slowest beat so
-  // slow swells of activity do not mask the beat: speed dips, foot landings.
-  const int half = static_cast<int>(60.0 / min_bpm * rate / 2);
-  std::vector<double> dips = above_local_mean(body_speed(r), half);
-  for (double& v : dips) v = -v;
-  const std::vector<double> landings = foot_landings(r);
-  const std::vector<double> feet = above_local_mean(landings, half);
-  const double shortest = 60.0 / max_bpm * rate, longest = 60.0 / min_bpm * rate;
-  const int max_lag = static_cast<int>(std::ceil(2 * beats_per_bar * longest)) + 2;
-  // Feet that never move (a seated or upper-body dance) leave the dips alone.
-  const Autocorrelation a_dips = autocorrelation(dips, max_lag), a_feet = autocorrelation(feet, max_lag);
-  if (a_dips.a.empty()) throw InputError(source, 0, "the body does not move: no beats to estimate");
+namespace {
 
+// The two onset signals of a motion, each above its local mean over one
+// slowest beat so slow swells of activity do not mask the beat.
+struct MotionOnsets {
+  std::vector<double> dips, feet, landings;
+};
+
+MotionOnsets motion_onsets(const Recording& r, double min_bpm) {
+  const int half = static_cast<int>(60.0 / min_bpm * r.frame_rate_hz / 2);
+  MotionOnsets m;
+  m.dips = above_local_mean(body_speed(r), half);
+  for (double& v : m.dips) v = -v;
+  m.landings = foot_landings(r);
+  m.feet = above_local_mean(m.landings, half);
+  return m;
+}
+
+struct MotionPeriod {
+  double period = 0, score = 0;  // samples; bar score at the period
+  Autocorrelation dips, feet;
+};
+
+// The beat period of [from, to) of the onsets. Feet that never move (a
+// seated or upper-body dance) leave the dips alone.
+MotionPeriod motion_period(const MotionOnsets& m, size_t from, size_t to, int beats_per_bar, double shortest, double longest) {
+  const int max_lag = static_cast<int>(std::ceil(2 * beats_per_bar * longest)) + 2;
+  MotionPeriod out;
+  out.dips = autocorrelation(std::vector<double>(m.dips.begin() + static_cast<long>(from), m.dips.begin() + static_cast<long>(to)), max_lag);
+  out.feet = autocorrelation(std::vector<double>(m.feet.begin() + static_cast<long>(from), m.feet.begin() + static_cast<long>(to)), max_lag);
+  if (out.dips.a.empty()) return out;
   // The beat whose bar (--beats-per-bar beats) the body repeats on: this
   // tells 3 from 4 to the bar (a rumba's 3 steps a bar are not 3 beats).
-  auto bar_score = [&](double p) { return (a_dips.bar_comb(p, beats_per_bar) + a_feet.bar_comb(p, beats_per_bar)) / 2; };
-  double score = 0;
-  const double p_bar = best_period(shortest, longest, bar_score, &score);
-  require_periodicity(score, min_bpm, max_bpm, source);
+  auto bar_score = [&](double p) { return (out.dips.bar_comb(p, beats_per_bar) + out.feet.bar_comb(p, beats_per_bar)) / 2; };
+  const double p_bar = best_period(shortest, longest, bar_score, &out.score);
   // The bar cannot tell an octave (4 beats at half tempo are 2 bars): the
   // speed dips' beat-level comb picks among the octaves in the range.
   double p = p_bar;
   for (double q : {p_bar / 2, 2 * p_bar})
-    if (q >= shortest - 1e-9 && q <= longest + 1e-9 && a_dips.beat_comb(q) > a_dips.beat_comb(p)) p = q;
+    if (q >= shortest - 1e-9 && q <= longest + 1e-9 && out.dips.beat_comb(q) > out.dips.beat_comb(p)) p = q;
+  out.period = p;
+  return out;
+}
+
+// One onset for placing the beats: both signals over their rms. The feet
+// come to rest a little before the body's speed dips: the landings are
+// moved by the lag (within 150 ms) that best lines them up.
+std::vector<double> motion_onset(const MotionOnsets& m, double rate) {
+  auto rms = [](const std::vector<double>& v) { return std::sqrt(std::inner_product(v.begin(), v.end(), v.begin(), 0.0) / static_cast<double>(v.size())); };
+  const double sd_dips = rms(m.dips), sd_feet = rms(m.feet);
+  const int lag = sd_feet > 0 ? best_alignment(m.dips, m.feet, static_cast<int>(0.15 * rate)) : 0;
+  std::vector<double> onset(m.dips.size());
+  for (size_t i = 0; i < onset.size(); ++i) {
+    const long j = static_cast<long>(i) - lag;
+    const bool inside = sd_feet > 0 && j >= 0 && j < static_cast<long>(m.feet.size());
+    onset[i] = m.dips[i] / sd_dips + (inside ? m.feet[static_cast<size_t>(j)] / sd_feet : 0.0);
+  }
+  return onset;
+}
+
+// A dancer keeps the music's tempo while single steps land early or late:
+// a tight grid (twice a song's tightness) follows the tempo, not each
+// step, and lands within 70 ms of the song's beats far more often.
+constexpr double kMotionTightness = 3200;
+
+// Both halves of the recording give the whole one's period within 5 %
+// (a body that moves at random gives a different tempo in each). True
+// when the halves are too short to tell (under 8 slowest beats each).
+bool halves_agree(const MotionOnsets& m, double rate, double period, int beats_per_bar, double shortest, double longest, std::string& note) {
+  const size_t n = m.dips.size(), half = n / 2;
+  if (static_cast<double>(half) < 8 * longest) return true;
+  bool agree = true;
+  note = "the halves of the recording give";
+  for (size_t from : {size_t{0}, half}) {
+    const MotionPeriod h = motion_period(m, from, from + half, beats_per_bar, shortest, longest);
+    double p = h.period;
+    for (double q : {p / 2, 2 * p})  // the same level as the whole (octaves are the whole's to decide)
+      if (std::abs(std::log(q / period)) < std::abs(std::log(p / period))) p = q;
+    agree = agree && h.period > 0 && std::abs(p / period - 1) < 0.05;
+    char buf[32];
+    std::snprintf(buf, sizeof buf, " %.1f", h.period > 0 ? 60 * rate / p : 0.0);
+    note += buf;
+  }
+  note += std::string(" BPM at the whole's level (") + (agree ? "they agree" : "they disagree") + " with it within 5 %)";
+  return agree;
+}
+
+}  // namespace
+
+BeatEstimate estimate_beats_from_motion(const Recording& r, int beats_per_bar, double min_bpm, double max_bpm) {
+  const std::string& source = r.source.path;
+  const double rate = r.frame_rate_hz;
+  check_length(static_cast<size_t>(r.frames()), rate, min_bpm, source);
+  const MotionOnsets m = motion_onsets(r, min_bpm);
+  const double shortest = 60.0 / max_bpm * rate, longest = 60.0 / min_bpm * rate;
+  MotionPeriod mp = motion_period(m, 0, m.dips.size(), beats_per_bar, shortest, longest);
+  if (mp.dips.a.empty()) throw InputError(source, 0, "the body does not move: no beats to estimate");
+  require_periodicity(mp.score, min_bpm, max_bpm, source);
+  double p = mp.period;
   const bool doubled = 60 * rate / p < kSlowestSingleBeatBpm && 2 * 60 * rate / p <= max_bpm;
   if (doubled) p /= 2;
 
-  std::vector<double> onset(dips.size());
-  const double sd_dips = std::sqrt(std::inner_product(dips.begin(), dips.end(), dips.begin(), 0.0) / static_cast<double>(dips.size()));
-  const double sd_feet = std::sqrt(std::inner_product(feet.begin(), feet.end(), feet.begin(), 0.0) / static_cast<double>(feet.size()));
-  // The feet come to rest a little before the body's speed dips: the
-  // landings are moved by the lag (within 150 ms) that best lines them up.
-  const int lag = sd_feet > 0 ? best_alignment(dips, feet, static_cast<int>(0.15 * rate)) : 0;
-  for (size_t i = 0; i < onset.size(); ++i) {
-    const long j = static_cast<long>(i) - lag;
-    onset[i] = dips[i] / sd_dips + (sd_feet > 0 && j >= 0 && j < static_cast<long>(feet.size()) ? feet[static_cast<size_t>(j)] / sd_feet : 0.0);
-  }
-  // A dancer keeps the music's tempo while single steps land early or
-  // late: a tight grid (32 times a song's tightness) follows the tempo,
-  // not each step, and lands within 70 ms of the song's beats far more often.
-  constexpr double kMotionTightness = 3200;
-  BeatEstimate est = place_beats(onset, rate, frame_time(r, 0), std::vector<double>(onset.size(), p), shortest, longest, kMotionTightness, beats_per_bar,
-                                 "beats estimated from " + source);
+  BeatEstimate est = place_beats(motion_onset(m, rate), rate, frame_time(r, 0), std::vector<double>(m.dips.size(), p), shortest, longest,
+                                 kMotionTightness, beats_per_bar, "beats estimated from " + source);
   est.beats.clock = BeatClock::motion;
-  est.confidence = std::clamp(bar_score(p), 0.0, 1.0);
+  est.confidence = std::clamp((mp.dips.bar_comb(p, beats_per_bar) + mp.feet.bar_comb(p, beats_per_bar)) / 2, 0.0, 1.0);
+  std::string halves;
+  est.halves_agree = halves_agree(m, rate, p, beats_per_bar, shortest, longest, halves);
   const bool rise_and_fall = downbeat_after_highest_pelvis(r, est.beats, beats_per_bar);
-  const double landings_per_beat = count_landings(landings, rate) / std::max(1.0, static_cast<double>(est.beats.times.size()));
+  const double landings_per_beat = count_landings(m.landings, rate) / std::max(1.0, static_cast<double>(est.beats.times.size()));
   char buf[240];
   std::snprintf(buf, sizeof buf, "tempo %.2f BPM (searched %s%s), confidence %.2f; downbeat guessed at %s", est.bpm,
                 range_text(min_bpm, max_bpm).c_str(), doubled ? ", the motion period read as two beats" : "", est.confidence,
                 rise_and_fall ? "the beat after the highest pelvis of the bar (the body rises and falls with the bar)" : "the strongest beat of the bar");
   est.beats.notes.emplace_back(buf);
-  est.beats.notes.push_back(level_note(a_dips, a_feet, p, beats_per_bar, landings_per_beat));
+  est.beats.notes.push_back(level_note(mp.dips, mp.feet, p, beats_per_bar, landings_per_beat));
+  if (!halves.empty()) est.beats.notes.push_back(halves);
   return est;
 }
 

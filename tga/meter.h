@@ -51,12 +51,17 @@ BeatList constant_tempo_beats(double bpm, double downbeat_s, double end_s);
 // the bar (waltz), else the bar position with the strongest accent. The
 // notes say which level was chosen and why. confidence in [0, 1]: the
 // mean autocorrelation of both signals over the bar's beats, the bar and
-// two bars.
+// two bars. The verdict (reliable()): confidence at least 0.05 and both
+// halves of the recording giving the tempo within 5 % (a body moving at
+// random gives a different one in each). Throws BeatsNotFound when
+// nothing repeats at any tempo in the range.
 struct BeatEstimate {
   BeatList beats;
   double bpm = 0;
   double confidence = 0;
-  bool reliable() const { return confidence >= kReliableConfidence; }
+  bool halves_agree = true;  // from motion: both halves give the tempo within 5 % (or too short to tell)
+  // The verdict: a tempo below this confidence, or whose halves disagree, is unreliable.
+  bool reliable() const { return confidence >= kReliableConfidence && halves_agree; }
   static constexpr double kReliableConfidence = 0.05;
 };
 
@@ -68,9 +73,11 @@ class BeatsNotFound : public std::runtime_error {
 BeatEstimate estimate_beats_from_motion(const Recording& tga20, int beats_per_bar, double min_bpm = 60,
                                         double max_bpm = 180);
 
-// The beat tracker under both (motion and audio): tempo from the comb of
-// the onset strength's autocorrelation in [min_bpm, max_bpm], beats by
-// dynamic programming (Ellis 2007), downbeat at the strongest bar position.
+// The beat tracker of songs: tempo from the comb of the onset strength's
+// autocorrelation in [min_bpm, max_bpm], beats by dynamic programming
+// (Ellis 2007) against the local period (8-beat windows, within 15 % of
+// the whole's), always inside the range; downbeat at the strongest bar
+// position. Throws BeatsNotFound when nothing repeats in the range.
 // onset: one value per frame at rate_hz (larger = more of a beat), the
 // first frame at start_s. slow_period_is_two_beats: a period under 67 BPM
 // is read as two beats (dancers' bodies repeat every two beats).

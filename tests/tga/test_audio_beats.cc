@@ -11,6 +11,7 @@
 #include "tga/audio_beats.h"
 #include "tga/import.h"
 #include "tga/random.h"
+#include "choreonet.h"
 
 using namespace tga;
 
@@ -82,6 +83,33 @@ TEST_CASE("A tempo change is followed", "[tga][audio]") {
   CHECK(60 * (late.size() - 1) / (late.back() - late.front()) == Approx(105).epsilon(0.03));
 }
 
+TEST_CASE("A song readable at two levels gives the level inside the range asked for", "[tga][audio]") {
+  // Kicks at 64 BPM with a hi-hat between: a tango read at 64 or at 128.
+  const auto dir = test_util::temp_dir("audio_levels");
+  const std::string path = (dir / "two_levels.wav").string();
+  const auto kicks = write_pattern(path, [](double) { return 64.0; }, 40);
+  std::vector<double> eighths;
+  for (double t : kicks) eighths.push_back(t), eighths.push_back(t + 60.0 / 64 / 2);
+  eighths.pop_back();
+  const AudioBeats fast = track_beats_from_audio(path, NAN, 4, 100, 160);
+  INFO("100-160 BPM: " << fast.bpm);
+  CHECK(fast.bpm == Approx(128).epsilon(0.02));
+  CHECK(beat_f_measure(eighths, fast.beats.times) > 0.9);
+  CHECK_THAT(fast.beats.notes[0], Catch::Contains("searched 100-160 BPM"));
+  const AudioBeats slow = track_beats_from_audio(path, NAN, 4, 40, 90);
+  INFO("40-90 BPM: " << slow.bpm);
+  CHECK(slow.bpm == Approx(64).epsilon(0.02));
+  CHECK(beat_f_measure(kicks, slow.beats.times) > 0.9);
+  // No level of this song lies in 140-150 BPM: the tracker says so or stays inside.
+  try {
+    const AudioBeats none = track_beats_from_audio(path, NAN, 4, 140, 150);
+    CHECK(none.bpm >= 140);
+    CHECK(none.bpm <= 150);
+  } catch (const BeatsNotFound& e) {
+    CHECK_THAT(e.what(), Catch::Contains("no beat found in 140-150 BPM"));
+  }
+}
+
 TEST_CASE("The beat F-measure of hand-made lists", "[tga][audio]") {
   CHECK(beat_f_measure({1, 2, 3, 4}, {1, 2, 3, 4}) == 1.0);
   CHECK(beat_f_measure({1, 2, 3, 4}, {1.06, 2.05, 2.96, 4.0}) == 1.0);
@@ -115,28 +143,21 @@ TEST_CASE("Real songs: tempo of the ChoreoNet beat counts, phase of the dancer's
     WARN("skipped: " << root << " is absent (the shared recordings are not on this machine)");
     return;
   }
-  for (const auto& [dance, style] : {std::pair{"DANCE_C_2", "C"}, std::pair{"DANCE_R_2", "R"}}) {
-    // ChoreoNet: beats per CAU between start_pos and end_pos (music frames at 25 fps).
-    const auto notes = nlohmann::json::parse(read_file(root + "/choreonet_annotations/" + style + ".json"));
-    double choreonet_bpm = 0;
-    for (const auto& e : notes)
-      if (e["name"] == dance) {
-        double beats = 0;
-        for (double d : e["durations"]) beats += d;
-        choreonet_bpm = 60 * beats / ((e["end_pos"].get<double>() - e["start_pos"].get<double>()) / 25);
-      }
+  for (const auto& [dance, bar] : {std::pair{"DANCE_C_2", 4}, std::pair{"DANCE_R_2", 4}, std::pair{"DANCE_W_3", 3}, std::pair{"DANCE_R_3", 4}}) {
+    const double choreonet_bpm = test_util::choreonet_counts(root + "/choreonet_annotations", dance).bpm;
     REQUIRE(choreonet_bpm > 0);
-    const AudioBeats ab = track_beats_from_audio(root + "/" + dance + "/audio.mp3");
+    const AudioBeats ab = track_beats_from_audio(root + "/" + dance + "/audio.mp3", NAN, bar);
     INFO(dance << ": audio " << ab.bpm << " BPM, ChoreoNet " << choreonet_bpm << "; " << ab.duration_s / ab.wall_s << "x real time");
     CHECK(ab.bpm == Approx(choreonet_bpm).epsilon(0.02));
-    // The dancer's beats (speed dips), on the song's clock through
-    // config.json's start (music frames at 25 fps), agree in phase with
-    // the audio's within 10 s windows (the mocap clock drifts ~1.5 %
-    // against the song over the whole dance, so the whole-dance phase does not hold).
+    // The dancer's beats agree in phase with the audio's within 10 s
+    // windows, with no clock fit (the mocap clock drifts 1-2.5 % against
+    // the song over the whole dance, so the whole-dance phase does not
+    // hold). The recording's clock is its song's: frame 0 plays at
+    // config.json's start (music frames at 25 fps).
     const auto config = nlohmann::json::parse(read_file(root + "/" + dance + "/config.json"));
-    const double offset = config["start_position"].get<double>() / 25;
     const ImportedMotion m = import_motion(root + "/" + dance, ImportOptions{});
-    const BeatEstimate motion = estimate_beats_from_motion(m.tga20, 4);
+    CHECK(frame_time(m.tga20, 0) == Approx(config["start_position"].get<double>() / 25));
+    const BeatEstimate motion = estimate_beats_from_motion(m.tga20, bar);
     const double period = 60 / ab.bpm;
     std::vector<double> resultants;
     for (double w0 = 0; w0 + 10 <= motion.beats.times.back(); w0 += 10) {
@@ -144,7 +165,7 @@ TEST_CASE("Real songs: tempo of the ChoreoNet beat counts, phase of the dancer's
       int n = 0;
       for (double t : motion.beats.times) {
         if (t < w0 || t >= w0 + 10) continue;
-        const double song = t + offset;
+        const double song = t;
         double nearest = ab.beats.times.front();
         for (double u : ab.beats.times)
           if (std::abs(u - song) < std::abs(nearest - song)) nearest = u;
@@ -156,4 +177,44 @@ TEST_CASE("Real songs: tempo of the ChoreoNet beat counts, phase of the dancer's
     std::sort(resultants.begin(), resultants.end());
     CHECK(resultants[resultants.size() / 2] > 0.7);  // random phases: about 0.3 for 20 beats
   }
+}
+
+TEST_CASE("A song's beats on a motion's clock", "[tga][audio]") {
+  BeatList song = constant_tempo_beats(120, 0.0, 10.0);  // 0, 0.5, ..., 10 s; downbeat 0
+  song.clock = BeatClock::song;
+  // A music-to-dance recording: its clock is the song's (frame 0 at 2 s).
+  BeatList on = beats_on_motion_clock(song, 2.0, 2.0, 5.0, 4);
+  CHECK(on.clock == BeatClock::motion);
+  REQUIRE(on.times.size() == 7);
+  CHECK(on.times.front() == Approx(2.0));
+  CHECK(on.times[static_cast<size_t>(on.downbeat)] == Approx(2.0));  // song beat 4: a downbeat
+  // A BVH starting at 0, its first frame 3.25 s into the song.
+  on = beats_on_motion_clock(song, 3.25, 0.0, 4.0, 4);
+  CHECK(on.times.front() == Approx(0.25));  // song beat at 3.5 s
+  CHECK(on.times[static_cast<size_t>(on.downbeat)] == Approx(0.75));  // song 4.0 s, beat 9: a downbeat
+}
+
+TEST_CASE("The clock fit finds the drift and offset between a motion's beats and its song's", "[tga][audio]") {
+  // Song beats at 100 BPM; the motion's clock runs 1.5 % slow and starts
+  // 0.3 s late; its beats jitter by up to 30 ms, one in ten is missing and
+  // there are two spurious ones.
+  Rng rng(5);
+  std::vector<double> song, motion;
+  for (int k = 0; k < 150; ++k) song.push_back(1.0 + 0.6 * k);
+  for (int k = 0; k < 150; ++k) {
+    if (k % 10 == 3) continue;
+    motion.push_back((song[static_cast<size_t>(k)] - 0.3) / 1.015 + 0.03 * (2 * rng.uniform() - 1));
+    if (k == 40 || k == 90) motion.push_back(motion.back() + 0.25);
+  }
+  const ClockFit fit = fit_clock(motion, song);
+  CHECK(fit.rate == Approx(1.015).margin(0.0005));
+  CHECK(fit.offset_s == Approx(0.3).margin(0.02));
+  CHECK(fit.drift_percent() == Approx(1.5).margin(0.05));
+  CHECK(fit.matched == fit.motion_beats - 2);
+  CHECK(fit.residual_s < 0.03);
+  CHECK(fit.to_motion(fit.to_song(12.3)) == Approx(12.3));
+  // Without a drift, the identity (not a whole beat away).
+  const ClockFit same = fit_clock(song, song);
+  CHECK(same.rate == Approx(1).margin(1e-9));
+  CHECK(same.offset_s == Approx(0).margin(1e-6));
 }

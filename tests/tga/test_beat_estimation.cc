@@ -7,6 +7,9 @@
 #include "tga/import.h"
 #include "tga/meter.h"
 #include "tga/reference_dancer.h"
+#include "tga/audio_beats.h"
+#include "tga/random.h"
+#include "choreonet.h"
 
 using namespace tga;
 
@@ -47,26 +50,98 @@ TEST_CASE("A body that does not move has no beats", "[beats]") {
   CHECK_THROWS_WITH(estimate_beats_from_motion(r, 4), Catch::Contains("too short"));
 }
 
-TEST_CASE("Beats estimated from real dances: tempo within 3% of the ChoreoNet counts", "[beats][data]") {
-  const std::string notes = test_util::shared_data("mocap/music_to_dance/choreonet_annotations");
-  for (auto [dance, file] : {std::pair{"DANCE_C_2", "C.json"}, std::pair{"DANCE_R_2", "R.json"}}) {
-    const std::string path = test_util::shared_data(std::string("mocap/music_to_dance/") + dance);
-    if (!std::filesystem::exists(path) || !std::filesystem::exists(notes)) {
-      WARN("skipped: " << path << " or its annotations are absent");
+namespace {
+
+// The song's beats inside the span of the motion beats mapped onto its clock.
+std::vector<double> song_beats_in(const std::vector<double>& song, const std::vector<double>& mapped) {
+  std::vector<double> out;
+  for (double t : song)
+    if (t >= mapped.front() - 0.07 && t <= mapped.back() + 0.07) out.push_back(t);
+  return out;
+}
+
+}  // namespace
+
+// The done-when of issue 16 on the four music-to-dance recordings.
+TEST_CASE("Beats estimated from real dances: ChoreoNet tempo, the song's beats, the waltz's bar", "[beats][data]") {
+  const std::string root = test_util::shared_data("mocap/music_to_dance");
+  for (auto [dance, bar] : {std::pair{"DANCE_W_3", 3}, std::pair{"DANCE_R_3", 4}, std::pair{"DANCE_C_2", 4}, std::pair{"DANCE_R_2", 4}}) {
+    const std::string path = root + "/" + dance;
+    if (!std::filesystem::exists(path + "/audio.mp3") || !std::filesystem::exists(root + "/choreonet_annotations")) {
+      WARN("skipped: " << path << " or its annotations are absent (the shared mocap data is not on this machine)");
       continue;
     }
-    // Tempo = 60 * beats counted / duration of the counted span (25 fps).
-    double truth = 0;
-    for (const auto& d : nlohmann::json::parse(std::ifstream(notes + "/" + file)))
-      if (d["name"] == dance) {
-        double beats = 0;
-        for (double b : d["durations"]) beats += b;
-        truth = 60 * beats / ((d["end_pos"].get<double>() - d["start_pos"].get<double>()) / 25);
-      }
-    REQUIRE(truth > 0);
+    const auto counts = test_util::choreonet_counts(root + "/choreonet_annotations", dance);
+    REQUIRE(counts.bpm > 0);
     const auto m = import_motion(path, ImportOptions{});
-    const BeatEstimate est = estimate_beats_from_motion(m.tga20, 4);
-    INFO(dance << ": estimated " << est.bpm << " BPM, ChoreoNet " << truth);
-    CHECK(std::abs(est.bpm / truth - 1) < 0.03);
+    const BeatEstimate est = estimate_beats_from_motion(m.tga20, bar);
+    // The song's beats (aubio), on the motion's clock through the linear
+    // clock fit (the mocap clock drifts 1-2.5 % against the song).
+    const AudioBeats song = track_beats_from_audio(path + "/audio.mp3", NAN, bar);
+    const ClockFit fit = fit_clock(est.beats.times, song.beats.times);
+    std::vector<double> mapped;
+    for (double t : est.beats.times) mapped.push_back(fit.to_song(t));
+    const double f = beat_f_measure(song_beats_in(song.beats.times, mapped), mapped);
+    INFO(dance << ": motion " << est.bpm << " BPM, ChoreoNet " << counts.bpm << ", confidence " << est.confidence << "; clock drift "
+               << fit.drift_percent() << " %, F " << f << "; " << est.beats.notes[1]);
+    CHECK(std::abs(est.bpm / counts.bpm - 1) < 0.03);
+    CHECK(f >= 0.8);
+    CHECK(est.reliable());
+    CHECK_THAT(est.beats.notes[1], Catch::Contains("metrical level"));
+    if (bar != 3) continue;
+    // The waltz's bars: ChoreoNet's units are whole bars from its first
+    // counted beat, so a beat labelled 1 is a whole number of bars after
+    // the estimated beat nearest that start.
+    size_t first = 0;
+    for (size_t i = 0; i < est.beats.times.size(); ++i)
+      if (std::abs(est.beats.times[i] - counts.start_s) < std::abs(est.beats.times[first] - counts.start_s)) first = i;
+    REQUIRE(std::abs(est.beats.times[first] - counts.start_s) < 0.25 * 60 / counts.bpm);
+    int on_one = 0, labelled = 0;
+    for (size_t i = static_cast<size_t>(est.beats.downbeat); i < est.beats.times.size(); i += 3, ++labelled)
+      on_one += (static_cast<long>(i) - static_cast<long>(first)) % 3 == 0;
+    INFO("downbeats on the bar's first beat: " << on_one << " of " << labelled);
+    CHECK(on_one >= 0.8 * labelled);
   }
+}
+
+TEST_CASE("Random jitter has no reliable tempo", "[beats]") {
+  // A body standing still with 1 cm of tracking noise: whatever period
+  // comes out, its confidence or its halves say it is not a beat.
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    Recording r;
+    for (int j = 0; j < kTga20JointCount; ++j) r.joint_names.emplace_back(tga20_name(j));
+    Rng rng(seed);
+    r.positions.resize(6000 * kTga20JointCount);
+    for (auto& p : r.positions) p = Vec3(0, 0, 1) + 0.01 * Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+    r.source.path = "jitter.csv";
+    try {
+      const BeatEstimate est = estimate_beats_from_motion(r, 4);
+      INFO("seed " << seed << ": " << est.bpm << " BPM, confidence " << est.confidence);
+      CHECK_FALSE(est.reliable());
+    } catch (const BeatsNotFound&) {
+      SUCCEED("nothing repeats");
+    }
+  }
+}
+
+TEST_CASE("The tempo from motion stays inside the range asked for", "[beats]") {
+  ReferenceDanceSpec spec;
+  spec.style = DanceStyle::samba, spec.bpm = 96, spec.seconds = 30, spec.seed = 11;
+  const auto d = make_reference_dance(spec);
+  const Recording rec = apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+  // 96 BPM is outside 80-95: the result is inside it (or nothing is found).
+  for (auto [lo, hi] : {std::pair{80.0, 95.0}, std::pair{100.0, 120.0}, std::pair{40.0, 60.0}, std::pair{60.0, 180.0}}) {
+    try {
+      const BeatEstimate est = estimate_beats_from_motion(rec, 2, lo, hi);
+      INFO(lo << "-" << hi << ": " << est.bpm);
+      CHECK(est.bpm >= lo);
+      CHECK(est.bpm <= hi);
+      CHECK_THAT(est.beats.notes[0], Catch::Contains("searched " + std::to_string(static_cast<int>(lo)) + "-" + std::to_string(static_cast<int>(hi))));
+    } catch (const BeatsNotFound& e) {
+      CHECK_THAT(e.what(), Catch::Contains("no beat found"));
+    }
+  }
+  // Inside the range, the true level: 48 BPM at half tempo.
+  CHECK(estimate_beats_from_motion(rec, 2, 40, 60).bpm == Approx(48).epsilon(0.01));
+  CHECK(estimate_beats_from_motion(rec, 2).bpm == Approx(96).epsilon(0.01));
 }

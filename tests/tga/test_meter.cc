@@ -118,3 +118,18 @@ TEST_CASE("The same metrical position on another beat list", "[meter]") {
   CHECK(same_metrical_position(2, uneven, from, 2) == Approx(1.5));
   CHECK_THROWS(same_metrical_position(1, {0}, to, 2));
 }
+
+TEST_CASE("A beat file says which clock it is on", "[meter]") {
+  BeatList b = constant_tempo_beats(120, 1.0, 3.0);
+  b.clock = BeatClock::song;
+  const std::string text = format_beat_file(b, 4);
+  CHECK(text.rfind("# clock: song\n", 0) == 0);
+  const BeatList back = parse_beat_file(text, "song.beats.txt", std::nullopt);
+  CHECK(back.clock == BeatClock::song);
+  CHECK(back.times == b.times);
+  CHECK(parse_beat_file("# clock: motion\n0.5\n1.0\n", "m.txt", std::nullopt).clock == BeatClock::motion);
+  // Old files without the header still read, on no stated clock.
+  CHECK(parse_beat_file("0.5\n1.0\n", "old.txt", std::nullopt).clock == BeatClock::unstated);
+  CHECK(parse_beat_file("# made by hand\n0.5\n", "old.txt", std::nullopt).clock == BeatClock::unstated);
+  CHECK_THAT(beat_error("0.5\n# clock: wall\n1.0\n"), Catch::Contains("beats.txt:2") && Catch::Contains("'song' or 'motion'"));
+}

@@ -115,6 +115,8 @@ TEST_CASE("The beat file matches the tempo and bar", "[reference]") {
   REQUIRE(d.beats.times.size() == 19);  // 0.25 s + k * 60/111 s up to 10 s
   std::istringstream in(format_beat_file(d.beats, d.beats_per_bar));
   std::string line;
+  REQUIRE(std::getline(in, line));
+  CHECK(line == "# clock: motion");  // the dance's own clock
   int k = 0;
   while (std::getline(in, line)) {
     double t = 0;
