@@ -61,7 +61,7 @@ struct BeatInput {
     } else if (estimate) {
       const auto est = tga::estimate_beats_from_motion(rec, beats_per_bar, min_bpm, max_bpm);
       for (const auto& n : est.beats.notes) std::printf("beats: %s\n", n.c_str());
-      if (!est.reliable()) throw tga::BeatsNotFound(unreliable_verdict(motion, est.confidence));
+      if (!est.reliable()) throw tga::BeatsNotFound(unreliable_verdict(motion, est.confidence, true));
       beats = est.beats;
       beats.notes.clear();
       if (!std::isnan(downbeat)) beats = tga::parse_beat_file(tga::format_beat_file(beats, beats_per_bar), beats.source, downbeat);
@@ -77,10 +77,13 @@ struct BeatInput {
     return beats;
   }
 
-  static std::string unreliable_verdict(const std::string& what, double confidence) {
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "the tempo is unreliable (confidence %.2f, below %.2f)", confidence, tga::BeatEstimate::kReliableConfidence);
-    return what + ": " + buf + "; give it: --bpm X --downbeat T, a beat file (--beats), or the song (--audio)";
+  // Below BeatEstimate::kReliableConfidence, or (motion) halves that disagree.
+  static std::string unreliable_verdict(const std::string& what, double confidence, bool motion) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "the tempo is unreliable (confidence %.2f; reliable from %.2f%s)", confidence,
+                  tga::BeatEstimate::kReliableConfidence, motion ? " with both halves of the recording agreeing within 5 %" : "");
+    return what + ": " + buf + "; give it: --bpm X --downbeat T, a beat file (--beats)" + (motion ? ", or the song (--audio)" : "") +
+           ", or try another --min-bpm/--max-bpm";
   }
 
  private:
@@ -97,10 +100,10 @@ struct BeatInput {
     if (sync_clock) {
       if (const auto fit = fit_to_song(rec, song, beats_per_bar, offset)) {
         for (double& t : warped.times) t = fit->to_motion(t);
-        std::printf("clock: the motion's clock runs %.2f %% %s against the song's, offset %+.3f s; %d of %d motion beats within 70 ms "
-                    "of a song beat after the fit (rms %.0f ms); corrected (--no-sync-clock keeps the clocks as given)\n",
-                    std::abs(fit->drift_percent()), fit->rate >= 1 ? "slow" : "fast", fit->offset_s, fit->matched, fit->motion_beats,
-                    1000 * fit->residual_s);
+        std::printf("clock: the motion's clock runs %.2f %% %s against the song's, %+.3f s off it at the first frame; %d of %d motion beats "
+                    "within 70 ms of a song beat after the fit (rms %.0f ms); corrected (--no-sync-clock keeps the clocks as given)\n",
+                    std::abs(fit->drift_percent()), fit->rate >= 1 ? "slow" : "fast", fit->to_song(offset) - offset, fit->matched,
+                    fit->motion_beats, 1000 * fit->residual_s);
       }
     }
     return tga::beats_on_motion_clock(warped, offset, t0, t1, beats_per_bar);

@@ -74,21 +74,24 @@ void add_tga_commands(CLI::App& app, Action& action) {
         if (*lo >= *hi) throw CLI::ValidationError("--min-bpm", "must be below --max-bpm");
         tga::BeatList beats;
         double bpm = 0, confidence = 0;
-        if (tga::is_audio_file(*file)) {
+        bool reliable = false;
+        const bool song = tga::is_audio_file(*file);
+        if (song) {
           const tga::AudioBeats ab = tga::track_beats_from_audio(*file, *downbeat, *bar, *lo, *hi);
           beats = ab.beats, bpm = ab.bpm, confidence = ab.confidence;
+          reliable = confidence >= tga::BeatEstimate::kReliableConfidence;
           std::printf("%.1f s of audio at %d Hz tracked in %.2f s (%.0fx real time); beats on the song's clock\n", ab.duration_s, ab.samplerate,
                       ab.wall_s, ab.duration_s / ab.wall_s);
         } else {
           const auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
           const auto est = tga::estimate_beats_from_motion(m.tga20, *bar, *lo, *hi);
-          beats = est.beats, bpm = est.bpm, confidence = est.confidence;
+          beats = est.beats, bpm = est.bpm, confidence = est.confidence, reliable = est.reliable();
         }
         tga::write_file_atomic(*out, tga::format_beat_file(beats, *bar));
         for (const auto& n : beats.notes) std::printf("%s\n", n.c_str());
         std::printf("%zu beats, %.2f BPM, confidence %.2f -> %s\n", beats.times.size(), bpm, confidence, out->c_str());
-        if (confidence >= tga::BeatEstimate::kReliableConfidence) return kExitOk;
-        std::printf("%s\n", BeatInput::unreliable_verdict(*file, confidence).c_str());
+        if (reliable) return kExitOk;
+        std::printf("%s\n", BeatInput::unreliable_verdict(*file, confidence, !song).c_str());
         return kExitCheckFailed;
       };
     });

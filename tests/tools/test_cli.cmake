@@ -86,6 +86,52 @@ expect("outside the recording" "${ERR}")
 if(EXISTS "${WORK}/x.yaml")
   message(FATAL_ERROR "a failed analyze left a model file")
 endif()
+# One clock: a song's beat file ('# clock: song') on a motion whose first
+# frame is 3 s into the song (--audio-offset): the samba's beats at
+# 0.25 + 0.75 k s on its own clock are 3.25 + 0.75 k s in the song.
+set(song "# clock: song\n")
+foreach(k RANGE 0 10)
+  math(EXPR ms "3250 + 750 * ${k}")
+  math(EXPR whole "${ms} / 1000")
+  math(EXPR part "${ms} % 1000 + 1000")
+  string(SUBSTRING "${part}" 1 3 part)
+  string(APPEND song "${whole}.${part}\n")
+endforeach()
+file(WRITE "${WORK}/song.clock.txt" "${song}")
+run(0 analyze "${WORK}/s.bvh" --beats "${WORK}/song.clock.txt" --audio-offset 3 --no-sync-clock --beats-per-bar 2 -o "${WORK}/song.yaml"
+    --beats-out "${WORK}/song.used.txt")
+file(READ "${WORK}/song.used.txt" used)
+expect("# clock: motion\n0.250000\t1.1\n1.000000\t1.2\n" "${used}")
+# With the clock fit (the default): the samba's own beats follow the song's.
+run(0 analyze "${WORK}/s.bvh" --beats "${WORK}/song.clock.txt" --audio-offset 3 --beats-per-bar 2 -o "${WORK}/song.yaml")
+expect("clock: the motion's clock runs" "${OUT}")
+# Without the header the file is on the motion's clock: beats past its 8 s end.
+string(REPLACE "# clock: song\n" "" old_style "${song}")
+file(WRITE "${WORK}/old.txt" "${old_style}")
+run(2 analyze "${WORK}/s.bvh" --beats "${WORK}/old.txt" --beats-per-bar 2 -o "${WORK}/x.yaml")
+expect("outside the recording" "${ERR}")
+
+# A music-to-dance folder and its song (skipped without the shared data):
+# ginga beats SONG, then analyze DANCE --beats that-file.
+set(m2d "${SRC}/../shared/data/mocap/music_to_dance/DANCE_W_3")
+if(EXISTS "${m2d}/audio.mp3")
+  run(0 beats "${m2d}/audio.mp3" --beats-per-bar 3 -o "${WORK}/w3.song.txt")
+  file(READ "${WORK}/w3.song.txt" w3)
+  expect("# clock: song\n" "${w3}")
+  run(0 analyze "${m2d}" --beats "${WORK}/w3.song.txt" --beats-per-bar 3 -o "${WORK}/w3.yaml")
+  expect("clock: the motion's clock runs" "${OUT}")
+  expect("W = 12 classes" "${OUT}")
+  run(0 beats "${m2d}" --beats-per-bar 3 -o "${WORK}/w3.motion.txt")
+  expect("metrical level: the body repeats every bar" "${OUT}")
+  # The range is the song's too, and the tempo inside it.
+  run(0 beats "${m2d}/audio.mp3" --beats-per-bar 3 --min-bpm 100 --max-bpm 180 -o "${WORK}/w3.fast.txt")
+  expect("searched 100-180 BPM" "${OUT}")
+  # Outside the dance's tempo the motion's verdict is unreliable (exit 1).
+  run(1 beats "${m2d}" --beats-per-bar 3 --min-bpm 100 --max-bpm 120 -o "${WORK}/w3.none.txt")
+  expect("the tempo is unreliable" "${OUT}")
+else()
+  message(STATUS "skipped the music-to-dance checks: ${m2d} is absent")
+endif()
 run(0 bench analysis --minutes 1)
 expect("s per hour" "${OUT}")
 
