@@ -29,6 +29,14 @@ void print_import_summary(const tga::ImportedMotion& m, bool show_map) {
     }
   std::printf("analysis rate:   %.6g Hz, %d frames, %.3f s\n", m.tga20.frame_rate_hz, m.tga20.frames(), m.tga20.duration());
   std::printf("standing height: %.3f m (without the arms)\n", m.standing_height_m);
+  const tga::GlitchReport g = tga::find_glitches(m.tga20);
+  std::printf("glitches:        %s%s\n", glitch_summary(g, m.tga20).c_str(),
+              g.frames.empty() ? "" : "; --repair-glitches (convert, analyze) interpolates them");
+  if (!g.frames.empty()) {
+    std::string at;
+    for (size_t i = 0; i < g.frames.size() && i < 12; ++i) at += " " + std::to_string(g.frames[i]);
+    std::printf("  glitched frames at %.6g Hz:%s%s\n", m.tga20.frame_rate_hz, at.c_str(), g.frames.size() > 12 ? " ..." : "");
+  }
   std::printf("segment lengths (TGA-20, mm): mean [min, max]\n");
   const auto len = tga::tga20_segment_lengths(m.tga20);
   for (int j = 1; j < tga::kTga20JointCount; ++j) {
@@ -74,16 +82,19 @@ void add_motion_commands(CLI::App& app, Action& action) {
     auto in = std::make_shared<MotionInput>();
     auto src = std::make_shared<std::string>(), dst = std::make_shared<std::string>();
     auto rate = std::make_shared<double>(tga::kAnalysisRateHz);
-    auto all = std::make_shared<bool>(false);
+    auto all = std::make_shared<bool>(false), repair = std::make_shared<bool>(false);
     cmd->add_option("IN", *src, "Input motion file")->required();
     cmd->add_option("OUT", *dst, "Output file: .csv or .bvh")->required();
     in->add(cmd);
     cmd->add_option("--rate", *rate, "Output frame rate in Hz (0 keeps the source rate)")->capture_default_str()->check(CLI::Range(0.0, 10000.0));
     cmd->add_flag("--all-joints", *all, "CSV: write every source joint, not the TGA-20 view");
+    cmd->add_flag("--repair-glitches", *repair, "Replace the TGA-20 frames where a joint moves faster than 8 m/s or a bone jumps by interpolation")
+        ->excludes("--all-joints");
     cmd->callback([=, &action] {
       action = [=] {
-        const auto m = tga::import_motion(*src, in->options(*rate));
+        auto m = tga::import_motion(*src, in->options(*rate));
         for (const auto& n : m.source.source.notes) std::printf("note: %s\n", n.c_str());
+        repair_glitches_if(*repair, m.tga20);
         write_motion(*all ? m.source : m.tga20, *dst, !*all);
         std::printf("wrote %s: %d frames at %.6g Hz, %s\n", dst->c_str(), m.tga20.frames(), m.tga20.frame_rate_hz,
                     *all ? "all source joints" : "TGA-20");

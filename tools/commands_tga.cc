@@ -103,8 +103,10 @@ void add_tga_commands(CLI::App& app, Action& action) {
     auto file = std::make_shared<std::string>(), out = std::make_shared<std::string>(), style = std::make_shared<std::string>();
     auto res = std::make_shared<std::string>("4");
     auto bar = std::make_shared<int>(0);
+    auto repair = std::make_shared<bool>(false);
     cmd->add_option("MOTION", *file, "Motion file (.bvh, .csv, .json, music-to-dance folder)")->required();
     beats->add(cmd);
+    cmd->add_flag("--repair-glitches", *repair, "Replace the frames where a joint moves faster than 8 m/s or a bone jumps by interpolation");
     cmd->add_option("--beats-per-bar", *bar, "Beats per bar (samba 2, Charleston 4)")->required()->check(CLI::Range(1, 32));
     cmd->add_option("--resolution", *res, "Beat subdivisions: 1, 2, 4, 8 or all")->capture_default_str()
         ->check(CLI::IsMember({"1", "2", "4", "8", "all"}));
@@ -113,7 +115,8 @@ void add_tga_commands(CLI::App& app, Action& action) {
     in->add(cmd);
     cmd->callback([=, &action] {
       action = [=] {
-        const auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
+        auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
+        repair_glitches_if(*repair, m.tga20);
         const tga::BeatList b = beats->load(m.tga20, *bar, *file);
         const std::string name = style->empty() ? fs::path(*file).stem().string() : *style;
         const std::vector<int> rs = *res == "all" ? std::vector<int>{1, 2, 4, 8} : std::vector<int>{std::stoi(*res)};
