@@ -406,10 +406,12 @@ MotionPeriod motion_period(const MotionOnsets& m, size_t from, size_t to, int be
   auto bar_score = [&](double p) { return (out.dips.bar_comb(p, beats_per_bar) + out.feet.bar_comb(p, beats_per_bar)) / 2; };
   const double p_bar = best_period(shortest, longest, bar_score, &out.score);
   // The bar cannot tell an octave (4 beats at half tempo are 2 bars): the
-  // speed dips' beat-level comb picks among the octaves in the range.
+  // speed dips' beat-level comb picks among the octaves in the range whose
+  // bar the body still repeats on (half its score at least: half a waltz
+  // beat makes no bar of 3).
   double p = p_bar;
   for (double q : {p_bar / 2, 2 * p_bar})
-    if (q >= shortest - 1e-9 && q <= longest + 1e-9 && out.dips.beat_comb(q) > out.dips.beat_comb(p)) p = q;
+    if (q >= shortest - 1e-9 && q <= longest + 1e-9 && out.dips.beat_comb(q) > out.dips.beat_comb(p) && bar_score(q) >= 0.5 * out.score) p = q;
   out.period = p;
   return out;
 }

@@ -66,8 +66,8 @@ struct CycleStyle {
 // Spread per style, set so that the mean variance across cycles lands near
 // the paper's captured dancers (samba ~650 mm^2, Charleston ~3800 mm^2).
 CycleStyle draw_cycle(Rng& rng, DanceStyle style, double variation) {
-  const double gain_sd = style == DanceStyle::samba ? 0.45 : 0.65;
-  const double offset_sd = style == DanceStyle::samba ? 4.5 : 8.0;
+  const double gain_sd = style == DanceStyle::charleston ? 0.65 : 0.45;  // the waltz as steady as the samba
+  const double offset_sd = style == DanceStyle::charleston ? 8.0 : 4.5;
   CycleStyle c;
   for (double& g : c.gain) g = std::clamp(1.0 + gain_sd * variation * rng.normal(), 0.2, 2.0);
   for (double& o : c.offset) o = offset_sd * variation * rng.normal();
@@ -158,6 +158,72 @@ DancePose charleston_pose(double u, const CycleStyle& s) {
   return p;
 }
 
+// One foot's steps in the waltz's box (6 beats, two bars): where it lands
+// (x left, z forward, cm) and on which beat; it travels during the beat
+// before, lifted a little, and stands still otherwise.
+struct BoxStep {
+  double land;
+  double x, z;
+};
+
+Vec3 box_foot(double u, const std::array<BoxStep, 3>& steps) {
+  constexpr double box = 6;
+  double b = std::fmod(u, box);
+  if (b < 0) b += box;
+  for (size_t i = 0; i < steps.size(); ++i) {
+    const BoxStep& to = steps[i];
+    const BoxStep& from = steps[(i + steps.size() - 1) % steps.size()];
+    double s = std::fmod(b - (to.land - 1), box);  // in (0, 1] while travelling to `to`
+    if (s <= 0) s += box;
+    if (s > 0 && s <= 1) {
+      const double e = 0.5 - 0.5 * std::cos(M_PI * s);  // lands with zero velocity
+      const double lift = std::sin(M_PI * s);
+      return Vec3((1 - e) * from.x + e * to.x, kAnkleHeight + 4.0 * lift * lift, (1 - e) * from.z + e * to.z);
+    }
+  }
+  // Standing: on the last landing at or before b.
+  const BoxStep* at = &steps.back();
+  for (const BoxStep& st : steps)
+    if (st.land <= b) at = &st;
+  return Vec3(at->x, kAnkleHeight, at->z);
+}
+
+// A value given on each beat k by `at`, eased in between (zero velocity on
+// the beats, as every movement of the reference dancers).
+template <class At>
+double on_the_beats(double u, At at) {
+  const double k = std::floor(u), e = 0.5 - 0.5 * std::cos(M_PI * (u - k));
+  return (1 - e) * at(static_cast<long>(k)) + e * at(static_cast<long>(k) + 1);
+}
+
+// Slow waltz, 3 beats to the bar: the box step (left forward, right side,
+// left close; right back, left side, right close), a step landing on every
+// beat; rise and fall: lowest on 1, rising through 2 to the top on 3,
+// lowering at the end of 3; sway with the box, the arms in a closed hold.
+DancePose waltz_pose(double u, const CycleStyle& s) {
+  const auto& g = s.gain;
+  DancePose p;
+  const double step = 35.0 * g[4], side = 30.0 * g[5];
+  p.foot[0] = box_foot(u, {BoxStep{0, 8, step}, BoxStep{2, 8 - side, step}, BoxStep{4, 8, 0}});
+  p.foot[1] = box_foot(u, {BoxStep{1, -8 - side, step}, BoxStep{3, -8 - side, 0}, BoxStep{5, -8, 0}});
+  // Rise: 0 on 1, half on 2, the top on 3, down again by the next 1.
+  const double rise = on_the_beats(u, [](long k) { return std::array<double, 3>{0, 0.5, 1}[static_cast<size_t>(((k % 3) + 3) % 3)]; });
+  const Vec3 mid = 0.5 * (p.foot[0] + p.foot[1]);
+  p.pelvis = Vec3(mid.x() + 0.5 * s.offset[0], kStandingRootHeight - 10.0 + 5.0 * g[1] * rise, mid.z() + 0.5 * s.offset[1]);
+  const double sway = on_the_beats(u, [](long k) { return std::sin(M_PI * static_cast<double>(k) / 3); });  // with the box
+  p.pelvis_roll = 3.0 * g[2] * sway;
+  p.pelvis_yaw = 4.0 * g[3] * sway + 0.5 * s.offset[2];
+  p.pelvis_pitch = 2.0;
+  p.foot_yaw[0] = 5, p.foot_yaw[1] = -5;
+  p.torso = Vec3(-5.0 - 2.0 * g[7] * rise, 3.0 * g[8] * sway, -4.0 * sway);
+  p.neck = Vec3(-4, 20.0 + s.offset[3], 0);  // head turned to the left, as in the hold
+  p.head = Vec3(-8.0 * (0.5 + 0.5 * rise), 0, 0);
+  p.arm_flex[0] = -40.0 + 0.5 * s.offset[4], p.arm_flex[1] = -55.0 - 0.5 * s.offset[5];
+  p.arm_abduct[0] = 75.0 * g[9], p.arm_abduct[1] = 60.0 * g[10];
+  p.elbow_flex[0] = 100.0 + 10.0 * g[11] * rise, p.elbow_flex[1] = 80.0;
+  return p;
+}
+
 // Two-bone leg: hip rotation and knee flexion (degrees) that put the ankle
 // at `v` (pelvis frame, from the hip), knee pointing forward.
 void leg_ik(const Vec3& v, Mat3& hip, double& knee_deg) {
@@ -210,12 +276,16 @@ void write_pose(const BvhSkeleton& skel, const DancePose& p, double* values) {
 std::optional<DanceStyle> parse_dance_style(std::string_view name) {
   if (name == "samba") return DanceStyle::samba;
   if (name == "charleston") return DanceStyle::charleston;
+  if (name == "waltz") return DanceStyle::waltz;
   return std::nullopt;
 }
 
-std::string_view dance_style_name(DanceStyle s) { return s == DanceStyle::samba ? "samba" : "charleston"; }
-int default_beats_per_bar(DanceStyle s) { return s == DanceStyle::samba ? 2 : 4; }
-double default_bpm(DanceStyle s) { return s == DanceStyle::samba ? 80.0 : 111.0; }
+std::string_view dance_style_name(DanceStyle s) {
+  return s == DanceStyle::samba ? "samba" : s == DanceStyle::charleston ? "charleston" : "waltz";
+}
+int default_beats_per_bar(DanceStyle s) { return s == DanceStyle::samba ? 2 : s == DanceStyle::charleston ? 4 : 3; }
+// A slow waltz at 29 bars a minute.
+double default_bpm(DanceStyle s) { return s == DanceStyle::samba ? 80.0 : s == DanceStyle::charleston ? 111.0 : 87.0; }
 
 ReferenceDance make_reference_dance(const ReferenceDanceSpec& spec) {
   ReferenceDance out;
@@ -254,7 +324,9 @@ ReferenceDance make_reference_dance(const ReferenceDanceSpec& spec) {
     const size_t c = static_cast<size_t>(std::max(0.0, bars + 1));  // cycles[0] covers the lead-in
     const double w = in_bar * in_bar * (3 - 2 * in_bar);  // smoothstep to the next cycle's style
     const CycleStyle style = blend(cycles[c], cycles[std::min(c + 1, cycles.size() - 1)], w);
-    const DancePose pose = spec.style == DanceStyle::samba ? samba_pose(u, style) : charleston_pose(u, style);
+    const DancePose pose = spec.style == DanceStyle::samba        ? samba_pose(u, style)
+                           : spec.style == DanceStyle::charleston ? charleston_pose(u, style)
+                                                                  : waltz_pose(u, style);
     write_pose(clip.skeleton, pose, clip.values.data() + static_cast<size_t>(f) * static_cast<size_t>(clip.skeleton.channel_count));
   }
   return out;

@@ -12,11 +12,11 @@
 
 namespace tga {
 
-enum class DanceStyle { samba, charleston };
+enum class DanceStyle { samba, charleston, waltz };
 std::optional<DanceStyle> parse_dance_style(std::string_view name);
 std::string_view dance_style_name(DanceStyle style);
-int default_beats_per_bar(DanceStyle style);  // samba 2, Charleston 4
-double default_bpm(DanceStyle style);         // samba 80, Charleston 111
+int default_beats_per_bar(DanceStyle style);  // samba 2, Charleston 4, waltz 3
+double default_bpm(DanceStyle style);         // samba 80, Charleston 111, waltz 87
 
 struct ReferenceDanceSpec {
   DanceStyle style = DanceStyle::samba;

@@ -103,12 +103,12 @@ void add_motion_commands(CLI::App& app, Action& action) {
     });
   }
   {
-    auto* cmd = app.add_subcommand("reference", "Make a built-in reference dance (samba or charleston) with its beat file");
+    auto* cmd = app.add_subcommand("reference", "Make a built-in reference dance (samba, charleston or waltz) with its beat file");
     auto style = std::make_shared<std::string>();
     auto spec = std::make_shared<tga::ReferenceDanceSpec>();
     auto out = std::make_shared<std::string>(), beats = std::make_shared<std::string>();
-    cmd->add_option("STYLE", *style, "samba (2-beat bar, 80 BPM) or charleston (4-beat bar, 111 BPM)")
-        ->required()->check(CLI::IsMember({"samba", "charleston"}));
+    cmd->add_option("STYLE", *style, "samba (2-beat bar, 80 BPM), charleston (4-beat bar, 111 BPM) or waltz (3-beat bar, 87 BPM)")
+        ->required()->check(CLI::IsMember({"samba", "charleston", "waltz"}));
     cmd->add_option("--bpm", spec->bpm, "Tempo (default: the style's)")->check(CLI::Range(30.0, 300.0));
     cmd->add_option("--seconds", spec->seconds, "Length in seconds")->capture_default_str()->check(CLI::Range(1.0, 36000.0));
     cmd->add_option("--seed", spec->seed, "Seed of the cycle-to-cycle variation")->capture_default_str();

@@ -145,3 +145,31 @@ TEST_CASE("The tempo from motion stays inside the range asked for", "[beats]") {
   CHECK(estimate_beats_from_motion(rec, 2, 40, 60).bpm == Approx(48).epsilon(0.01));
   CHECK(estimate_beats_from_motion(rec, 2).bpm == Approx(96).epsilon(0.01));
 }
+
+TEST_CASE("The waltz reference dancer: 3/4 from its motion, the downbeat on 1", "[beats]") {
+  for (double bpm : {78.0, 87.0, 96.0}) {
+    ReferenceDanceSpec spec;
+    spec.style = DanceStyle::waltz, spec.bpm = bpm, spec.seconds = 30, spec.seed = 4;
+    const auto d = make_reference_dance(spec);
+    REQUIRE(d.beats_per_bar == 3);
+    const Recording rec = apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+    const BeatEstimate est = estimate_beats_from_motion(rec, 3);
+    INFO("waltz at " << bpm << " BPM: estimated " << est.bpm << ", confidence " << est.confidence << "; " << est.beats.notes[0]);
+    CHECK(std::abs(est.bpm / bpm - 1) < 0.01);
+    CHECK(est.reliable());
+    CHECK_THAT(est.beats.notes[0], Catch::Contains("rises and falls"));
+    // Every estimated beat labelled 1 is a true downbeat (true beat k with k % 3 == 0).
+    const double period = 60 / bpm;
+    int on_one = 0, labelled = 0, phase_matched = 0;
+    double offset = 0;
+    for (size_t i = 0; i < est.beats.times.size(); ++i) {
+      const long k = std::lround((est.beats.times[i] - d.beats.times[0]) / period);
+      if (std::abs(est.beats.times[i] - d.beats.times[0] - k * period) < 0.25 * period)
+        offset += est.beats.times[i] - d.beats.times[0] - k * period, ++phase_matched;
+      if ((static_cast<long>(i) - est.beats.downbeat) % 3 == 0 && static_cast<long>(i) >= est.beats.downbeat) on_one += k % 3 == 0, ++labelled;
+    }
+    CHECK(on_one == labelled);
+    CHECK(phase_matched >= static_cast<int>(est.beats.times.size()) - 2);
+    CHECK(std::abs(offset / phase_matched) < 0.020);
+  }
+}

@@ -90,6 +90,12 @@ expect("outside the recording" "${ERR}")
 if(EXISTS "${WORK}/x.yaml")
   message(FATAL_ERROR "a failed analyze left a model file")
 endif()
+# The waltz reference: 3/4 from its motion, the downbeat from its rise and fall.
+run(0 reference waltz --seconds 12 -o "${WORK}/w.bvh" --beats "${WORK}/w.beats.txt")
+run(0 beats "${WORK}/w.bvh" --beats-per-bar 3 -o "${WORK}/w.est.txt")
+expect("rises and falls" "${OUT}")
+expect("metrical level" "${OUT}")
+
 # One clock: a song's beat file ('# clock: song') on a motion whose first
 # frame is 3 s into the song (--audio-offset): the samba's beats at
 # 0.25 + 0.75 k s on its own clock are 3.25 + 0.75 k s in the song.
