@@ -55,7 +55,8 @@ void print_model_summary(const tga::TgaModel& m) {
 
 void add_tga_commands(CLI::App& app, Action& action) {
   {
-    auto* cmd = app.add_subcommand("beats", "Beats of a song (aubio) or estimated from a dancer's motion, written as a beat file");
+    auto* cmd = app.add_subcommand("beats", "Beats of a song (aubio) or estimated from a dancer's motion, written as a beat file "
+                                            "(exit 1: nothing in the range, or the tempo is unreliable)");
     auto in = std::make_shared<MotionInput>();
     auto file = std::make_shared<std::string>(), out = std::make_shared<std::string>();
     auto bar = std::make_shared<int>(4);
@@ -63,28 +64,35 @@ void add_tga_commands(CLI::App& app, Action& action) {
     auto downbeat = std::make_shared<double>(NAN);
     cmd->add_option("INPUT", *file, "A song (.wav .flac .ogg .mp3) or a motion file (.bvh, .csv, .json, music-to-dance folder)")->required();
     cmd->add_option("-o,--output", *out, "Beat file to write (time<TAB>bar.beat per line)")->required();
-    cmd->add_option("--downbeat", *downbeat, "Song: time (s) of a first beat of a bar (aubio finds none; default: the first beat)");
+    cmd->add_option("--downbeat", *downbeat, "Song: time (s) of a first beat of a bar (default: the strongest bar position)");
     cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->capture_default_str()->check(CLI::Range(1, 32));
-    cmd->add_option("--min-bpm", *lo, "Slowest tempo considered")->capture_default_str()->check(CLI::Range(20.0, 400.0));
+    cmd->add_option("--min-bpm", *lo, "Slowest tempo considered (exit 1 when no beat is found in the range)")->capture_default_str()->check(CLI::Range(20.0, 400.0));
     cmd->add_option("--max-bpm", *hi, "Fastest tempo considered")->capture_default_str()->check(CLI::Range(20.0, 400.0));
     in->add(cmd);
     cmd->callback([=, &action] {
       action = [=] {
-        if (tga::is_audio_file(*file)) {
-          const tga::AudioBeats ab = tga::track_beats_from_audio(*file, *downbeat);
-          tga::write_file_atomic(*out, tga::format_beat_file(ab.beats, *bar));
-          for (const auto& n : ab.beats.notes) std::printf("%s\n", n.c_str());
-          std::printf("%zu beats, %.2f BPM, confidence %.2f; %.1f s of audio at %d Hz tracked in %.2f s (%.0fx real time) -> %s\n",
-                      ab.beats.times.size(), ab.bpm, ab.confidence, ab.duration_s, ab.samplerate, ab.wall_s, ab.duration_s / ab.wall_s, out->c_str());
-          return kExitOk;
-        }
         if (*lo >= *hi) throw CLI::ValidationError("--min-bpm", "must be below --max-bpm");
-        const auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
-        const auto est = tga::estimate_beats_from_motion(m.tga20, *bar, *lo, *hi);
-        tga::write_file_atomic(*out, tga::format_beat_file(est.beats, *bar));
-        for (const auto& n : est.beats.notes) std::printf("%s\n", n.c_str());
-        std::printf("%zu beats, %.2f BPM, confidence %.2f -> %s\n", est.beats.times.size(), est.bpm, est.confidence, out->c_str());
-        return kExitOk;
+        tga::BeatList beats;
+        double bpm = 0, confidence = 0;
+        bool reliable = false;
+        const bool song = tga::is_audio_file(*file);
+        if (song) {
+          const tga::AudioBeats ab = tga::track_beats_from_audio(*file, *downbeat, *bar, *lo, *hi);
+          beats = ab.beats, bpm = ab.bpm, confidence = ab.confidence;
+          reliable = confidence >= tga::BeatEstimate::kReliableConfidence;
+          std::printf("%.1f s of audio at %d Hz tracked in %.2f s (%.0fx real time); beats on the song's clock\n", ab.duration_s, ab.samplerate,
+                      ab.wall_s, ab.duration_s / ab.wall_s);
+        } else {
+          const auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
+          const auto est = tga::estimate_beats_from_motion(m.tga20, *bar, *lo, *hi);
+          beats = est.beats, bpm = est.bpm, confidence = est.confidence, reliable = est.reliable();
+        }
+        tga::write_file_atomic(*out, tga::format_beat_file(beats, *bar));
+        for (const auto& n : beats.notes) std::printf("%s\n", n.c_str());
+        std::printf("%zu beats, %.2f BPM, confidence %.2f -> %s\n", beats.times.size(), bpm, confidence, out->c_str());
+        if (reliable) return kExitOk;
+        std::printf("%s\n", BeatInput::unreliable_verdict(*file, confidence, !song).c_str());
+        return kExitCheckFailed;
       };
     });
   }
@@ -95,8 +103,10 @@ void add_tga_commands(CLI::App& app, Action& action) {
     auto file = std::make_shared<std::string>(), out = std::make_shared<std::string>(), style = std::make_shared<std::string>();
     auto res = std::make_shared<std::string>("4");
     auto bar = std::make_shared<int>(0);
+    auto repair = std::make_shared<bool>(false);
     cmd->add_option("MOTION", *file, "Motion file (.bvh, .csv, .json, music-to-dance folder)")->required();
     beats->add(cmd);
+    cmd->add_flag("--repair-glitches", *repair, "Replace the frames where a joint moves faster than 8 m/s or a bone jumps by interpolation");
     cmd->add_option("--beats-per-bar", *bar, "Beats per bar (samba 2, Charleston 4)")->required()->check(CLI::Range(1, 32));
     cmd->add_option("--resolution", *res, "Beat subdivisions: 1, 2, 4, 8 or all")->capture_default_str()
         ->check(CLI::IsMember({"1", "2", "4", "8", "all"}));
@@ -105,7 +115,8 @@ void add_tga_commands(CLI::App& app, Action& action) {
     in->add(cmd);
     cmd->callback([=, &action] {
       action = [=] {
-        const auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
+        auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
+        repair_glitches_if(*repair, m.tga20);
         const tga::BeatList b = beats->load(m.tga20, *bar, *file);
         const std::string name = style->empty() ? fs::path(*file).stem().string() : *style;
         const std::vector<int> rs = *res == "all" ? std::vector<int>{1, 2, 4, 8} : std::vector<int>{std::stoi(*res)};
