@@ -480,7 +480,7 @@ BeatEstimate estimate_beats_from_motion(const Recording& r, int beats_per_bar, d
   est.confidence = std::clamp((mp.dips.bar_comb(p, beats_per_bar) + mp.feet.bar_comb(p, beats_per_bar)) / 2, 0.0, 1.0);
   std::string halves;
   est.halves_agree = halves_agree(m, rate, p, beats_per_bar, shortest, longest, halves);
-  const bool rise_and_fall = downbeat_after_highest_pelvis(r, est.beats, beats_per_bar);
+  const bool rise_and_fall = est.downbeat_from_body = downbeat_after_highest_pelvis(r, est.beats, beats_per_bar);
   const double landings_per_beat = count_landings(m.landings, rate) / std::max(1.0, static_cast<double>(est.beats.times.size()));
   char buf[240];
   std::snprintf(buf, sizeof buf, "tempo %.2f BPM (searched %s%s), confidence %.2f; downbeat guessed at %s", est.bpm,

@@ -59,6 +59,7 @@ struct BeatEstimate {
   BeatList beats;
   double bpm = 0;
   double confidence = 0;
+  bool downbeat_from_body = false;  // from motion: the downbeat from the rise and fall, not the strongest accent
   bool halves_agree = true;  // from motion: both halves give the tempo within 5 % (or too short to tell)
   // The verdict: a tempo below this confidence, or whose halves disagree, is unreliable.
   bool reliable() const { return confidence >= kReliableConfidence && halves_agree; }

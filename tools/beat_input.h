@@ -91,6 +91,13 @@ struct BeatInput {
     return std::isnan(audio_offset) ? tga::music_to_dance_song_offset(motion) : audio_offset;
   }
 
+  // The motion's clock fitted to the song's, and the motion's downbeat on
+  // the song's clock when its body shows it (rise and fall).
+  struct MotionSync {
+    tga::ClockFit fit;
+    double downbeat_song_s = NAN;
+  };
+
   // A song's beats on the motion's clock: through --audio-offset (or
   // config.json), then, with --sync-clock, through the linear fit of the
   // motion's own beats to the song's (drift and offset).
@@ -98,35 +105,54 @@ struct BeatInput {
     const double t0 = tga::frame_time(rec, 0), t1 = tga::frame_time(rec, rec.frames() - 1), offset = song_offset(motion);
     tga::BeatList warped = song;
     if (sync_clock) {
-      if (const auto fit = fit_to_song(rec, song, beats_per_bar, offset)) {
-        for (double& t : warped.times) t = fit->to_motion(t);
+      if (const auto sync = fit_to_song(rec, song, beats_per_bar, offset)) {
+        const tga::ClockFit& fit = sync->fit;
+        for (double& t : warped.times) t = fit.to_motion(t);
         std::printf("clock: the motion's clock runs %.2f %% %s against the song's, %+.3f s off it at the first frame; %d of %d motion beats "
                     "within 70 ms of a song beat after the fit (rms %.0f ms); corrected (--no-sync-clock keeps the clocks as given)\n",
-                    std::abs(fit->drift_percent()), fit->rate >= 1 ? "slow" : "fast", fit->to_song(offset) - offset, fit->matched,
-                    fit->motion_beats, 1000 * fit->residual_s);
+                    std::abs(fit.drift_percent()), fit.rate >= 1 ? "slow" : "fast", fit.to_song(offset) - offset, fit.matched,
+                    fit.motion_beats, 1000 * fit.residual_s);
+        if (!std::isnan(sync->downbeat_song_s) && std::isnan(downbeat)) take_downbeat(warped, sync->downbeat_song_s, song);
       }
     }
     return tga::beats_on_motion_clock(warped, offset, t0, t1, beats_per_bar);
   }
 
+  // The song's downbeat moved to its beat nearest the body's (the song's
+  // own is only its strongest beat of the bar); --downbeat still wins.
+  static void take_downbeat(tga::BeatList& b, double song_s, const tga::BeatList& song) {
+    size_t best = 0;
+    for (size_t i = 1; i < song.times.size(); ++i)
+      if (std::abs(song.times[i] - song_s) < std::abs(song.times[best] - song_s)) best = i;
+    b.downbeat = static_cast<int>(best);
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "downbeat: moved to the dancer's rise and fall, the song's beat at %.3f s", song.times[best]);
+    b.notes.emplace_back(buf);
+  }
+
   // The fit between the motion's beats (at song time via the offset) and
   // the song's; none when the motion has no reliable beats or they do not
   // follow the song (under half within 70 ms).
-  std::optional<tga::ClockFit> fit_to_song(const tga::Recording& rec, const tga::BeatList& song, int beats_per_bar, double offset) const {
+  std::optional<MotionSync> fit_to_song(const tga::Recording& rec, const tga::BeatList& song, int beats_per_bar, double offset) const {
     std::vector<double> motion;
+    MotionSync sync;
     try {
       const auto est = tga::estimate_beats_from_motion(rec, beats_per_bar, min_bpm, max_bpm);
       if (!est.reliable()) throw tga::BeatsNotFound("confidence " + std::to_string(est.confidence));
       for (double t : est.beats.times) motion.push_back(t - tga::frame_time(rec, 0) + offset);
+      if (est.downbeat_from_body) sync.downbeat_song_s = motion[static_cast<size_t>(est.beats.downbeat)];
     } catch (const std::exception& e) {
       std::printf("clock: not synchronised (no reliable beats in the motion: %s); clocks kept as given\n", e.what());
       return std::nullopt;
     }
-    const tga::ClockFit fit = tga::fit_clock(motion, song.times);
-    if (2 * fit.matched >= fit.motion_beats) return fit;
-    std::printf("clock: not synchronised: only %d of %d motion beats follow the song's after the best linear fit; clocks kept as given\n",
-                fit.matched, fit.motion_beats);
-    return std::nullopt;
+    sync.fit = tga::fit_clock(motion, song.times);
+    if (2 * sync.fit.matched < sync.fit.motion_beats) {
+      std::printf("clock: not synchronised: only %d of %d motion beats follow the song's after the best linear fit; clocks kept as given\n",
+                  sync.fit.matched, sync.fit.motion_beats);
+      return std::nullopt;
+    }
+    if (!std::isnan(sync.downbeat_song_s)) sync.downbeat_song_s = sync.fit.to_song(sync.downbeat_song_s);
+    return sync;
   }
 };
 
