@@ -18,7 +18,12 @@ class InputError : public std::runtime_error {
   int line_;
 };
 
-// Reads a whole file; InputError if it cannot be opened.
+// The largest input file ginga reads (motion, models, jobs, maps, reports).
+inline constexpr unsigned long long kMaxInputFileBytes = 1ull << 30;
+
+// Reads a whole regular file of at most kMaxInputFileBytes; InputError if
+// it cannot be opened, is not a regular file (a device, FIFO or folder) or
+// is larger.
 std::string read_file(const std::string& path);
 
 // Writes through a temporary file in the same folder and renames it over

@@ -1,4 +1,6 @@
 #include <catch2/catch.hpp>
+#include <sys/stat.h>
+
 #include <fstream>
 
 #include "test_util.h"
@@ -123,4 +125,17 @@ TEST_CASE("Resampling linear motion is exact", "[recording]") {
     CHECK((b.at(f, 0) - Vec3(0.1 + 0.5 * t, -0.2 * t, 1.0)).norm() < 1e-12);
     CHECK((b.at(f, 1) - Vec3(0.3, 0.25 * t, 1.5 - 0.1 * t)).norm() < 1e-12);
   }
+}
+
+TEST_CASE("Devices, pipes and folders are refused as input files, at once", "[csv][io]") {
+  // Read as files, /dev/zero would fill memory and a FIFO would block.
+  CHECK_THAT(test_util::error_of([] { read_file("/dev/zero"); }), Catch::Contains("/dev/zero") && Catch::Contains("not a regular file"));
+  const auto dir = test_util::temp_dir("not-a-file");
+  CHECK_THAT(test_util::error_of([&] { read_file(dir.string()); }), Catch::Contains("not a regular file"));
+  const std::string fifo = (dir / "pipe.csv").string();
+  REQUIRE(mkfifo(fifo.c_str(), 0600) == 0);
+  CHECK_THAT(test_util::error_of([&] { import_motion(fifo, ImportOptions{}); }), Catch::Contains("not a regular file"));
+  // A regular file still reads.
+  std::ofstream(dir / "ok.txt") << "fine";
+  CHECK(read_file((dir / "ok.txt").string()) == "fine");
 }
