@@ -56,7 +56,6 @@ BalanceReport worst_of(const std::vector<BalanceReport>& runs, const std::vector
     for (size_t c = 0; c < w.checks.size() && c < run.checks.size(); ++c) {
       Check& worst = w.checks[c];
       const Check& got = run.checks[c];
-      if (worst.of_reference) continue;  // the same reference for every rollout: the nominal robot's limits
       const bool worse = std::isnan(got.value) || (worst.bound == Bound::at_most ? got.value > worst.value : got.value < worst.value);
       if (worse && !std::isnan(worst.value)) {
         worst = got;
@@ -146,6 +145,9 @@ RobustReport robust_check(const mjModel* scene, const retarget::TrajectoryFile& 
   out.perturbations = draw_perturbations(o, t, scene);
   const int n = static_cast<int>(out.perturbations.size());
   out.rollouts.resize(static_cast<size_t>(n));
+  // The reference is the same for every rollout: checked once, against the
+  // nominal robot's limits.
+  const ReferenceChecks reference = check_reference(scene, t, opt);
   std::atomic<int> next{0};
   int done = 0;
   std::mutex lock;
@@ -157,7 +159,7 @@ RobustReport robust_check(const mjModel* scene, const retarget::TrajectoryFile& 
         const retarget::ModelPtr m = perturbed_model(scene, p, o);
         SimOptions ro = opt;
         ro.disturbance = p.disturbance;
-        out.rollouts[static_cast<size_t>(i)] = track_and_check(m.get(), t, ro);
+        out.rollouts[static_cast<size_t>(i)] = track_and_check(m.get(), t, ro, reference);
       } catch (...) {
         const std::lock_guard<std::mutex> g(lock);
         if (!error) error = std::current_exception();

@@ -241,16 +241,13 @@ std::vector<Check> reference_checks(const mjModel* m, const retarget::Trajectory
     tilt.observe(std::acos(std::clamp(1 - 2 * (x * x + y * y) / n2, -1.0, 1.0)), t, "the base tilted from upright");
     height.observe((q[rq + 2] + lift) / stand_height, t, "the base below the robot's standing height");
   }
-  std::vector<Check> out{airborne, tilt, height};
-  for (auto& c : out) c.of_reference = true;
-  return out;
+  return {airborne, tilt, height};
 }
 
 // The reference on the controller's time grid against hardware.yaml, by
 // the function export applies: a pass here is a pass there at that rate.
 Check hardware_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
   Check c("hardware limits", Bound::at_most, 0, "count");
-  c.of_reference = true;
   if (!opt.hardware) {
     c.detail = "no hardware.yaml beside the robot: only the MJCF's limits checked";
     return c;
@@ -416,7 +413,15 @@ SimOptions options_for_robot(const std::string& robot_path, const std::string& m
   return o;
 }
 
+ReferenceChecks check_reference(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
+  return {reference_checks(m, tf, opt.thresholds), hardware_check(m, tf, opt)};
+}
+
 BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
+  return track_and_check(m, tf, opt, check_reference(m, tf, opt));
+}
+
+BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt, const ReferenceChecks& ref) {
   Tracker tracker(m, tf, opt);
   const double dt = tracker.control_dt();
   DynamicChecks dyn(m, opt);
@@ -428,8 +433,8 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
     if (!s.healthy) break;
   }
   std::vector<JointTracking> joints = trk.finish(m, dt, tracker.total_s(), opt.thresholds);
-  std::vector<Check> checks = joined(reference_checks(m, tf, opt.thresholds), dyn.checks());
-  checks = joined(std::move(checks), {hardware_check(m, tf, opt), trk.tracking, trk.sync});
+  std::vector<Check> checks = joined(ref.reference, dyn.checks());
+  checks = joined(std::move(checks), {ref.hardware, trk.tracking, trk.sync});
   if (tracker.root_body() < 0) {
     Check base("floating base", Bound::at_least, 1, "count");
     base.value = 0, base.first_failure_s = 0, base.detail = "a fixed-base robot: the simulation proves no balance";
@@ -494,7 +499,8 @@ BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& 
     check_self(m, self_contacts, t, self);
     check_limits(m, d, t, opt, range, velocity);
   }
-  std::vector<Check> checks = joined(reference_checks(m, tf, th), {floor, self, range, velocity, hardware_check(m, tf, opt), health});
+  const ReferenceChecks ref = check_reference(m, tf, opt);
+  std::vector<Check> checks = joined(ref.reference, {floor, self, range, velocity, ref.hardware, health});
   BalanceReport rep = report_of(std::move(checks), th, CheckKind::kinematic);
   rep.self_collision_detection_copy = self_collision.uses_detection_copy();
   rep.designed_overlaps = self_collision.designed_list();

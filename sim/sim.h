@@ -104,7 +104,6 @@ struct Check {
   bool pass = true;  // set by finish()
   double first_failure_s = -1;  // when the value first passed the threshold
   std::string detail;           // bodies, joints, reasons
-  bool of_reference = false;    // measured on the reference against the nominal robot, not on a rollout
   bool within(double v) const { return bound == Bound::at_most ? v <= threshold : v >= threshold; }
   // Worsens the value to v (at time t, with why) if v is worse.
   void observe(double v, double t, const std::string& why = "");
@@ -166,6 +165,16 @@ double max_stable_damping(int latency_periods);
 // robot: same joints). motor actuators get tau = kp (q* - q) + kd (dq* - dq)
 // clamped to their ctrlrange; position actuators get q*.
 BalanceReport track_and_check(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const SimOptions& options);
+
+// The checks of the reference itself (on the floor, tilt, root height) and
+// of its hardware limits: the same for every rollout of one trajectory.
+struct ReferenceChecks {
+  std::vector<Check> reference;
+  Check hardware;
+};
+ReferenceChecks check_reference(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const SimOptions& options);
+// track_and_check with the reference checks already made (robust rollouts).
+BalanceReport track_and_check(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const SimOptions& options, const ReferenceChecks& reference);
 
 // No dynamics: replays the reference and checks joint limits, self-collision
 // and non-foot floor contact along it (a fast pre-check).

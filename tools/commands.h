@@ -52,6 +52,8 @@ using retarget::retarget_dance;
 using retarget::request_of_job;
 void print_retarget_summary(const RetargetRun& run);
 void print_check_report(const std::string& label, const sim::BalanceReport& report);
+// A value for people: m as mm, share as %, "undefined" where not finite.
+std::string quantity(double value, const std::string& unit);
 // The robust check with a progress bar; the worst of the rollouts.
 sim::BalanceReport robust_check_with_progress(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const sim::SimOptions& options,
                                               const sim::RobustnessOptions& robustness);

@@ -12,10 +12,8 @@
 
 namespace ginga_cli {
 
-namespace {
-
 std::string quantity(double v, const std::string& unit) {
-  if (std::isnan(v)) return "undefined";
+  if (!std::isfinite(v)) return "undefined";
   char buf[48];
   if (unit == "m") std::snprintf(buf, sizeof buf, "%.1f mm", 1000 * v);
   else if (unit == "share") std::snprintf(buf, sizeof buf, "%.0f %%", 100 * v);
@@ -23,8 +21,6 @@ std::string quantity(double v, const std::string& unit) {
   else std::snprintf(buf, sizeof buf, "%.3g %s", v, unit.c_str());
   return buf;
 }
-
-}  // namespace
 
 sim::BalanceReport robust_check_with_progress(const mjModel* scene, const retarget::TrajectoryFile& t, const sim::SimOptions& o, const sim::RobustnessOptions& ro) {
   Progress progress("check", ro.rollouts, " rollouts");
@@ -71,7 +67,6 @@ struct CheckInput {
 
 CheckInput load_check_input(const CheckRequest& q) {
   CheckInput in;
-  in.options = q.options;
   in.scene_path = q.scene;
   const std::string ext = std::filesystem::path(q.input).extension().string();
   if (ext == ".yaml" || ext == ".yml") {
@@ -80,17 +75,16 @@ CheckInput load_check_input(const CheckRequest& q) {
     in.scene_path = job.scene, in.job = q.input;
     in.scene = sim::load_scene(job);
     in.options = sim::options_of_job(job);
-    if (q.options.control_rate_hz != sim::SimOptions{}.control_rate_hz) in.options.control_rate_hz = q.options.control_rate_hz;
-    in.options.settle_s = q.options.settle_s;
     in.trajectory = retarget_dance(request_of_job(job)).file;
   } else {
     if (in.scene_path.empty()) throw CLI::ValidationError("--robot", "give the scene holding the robot");
     in.trajectory = sim::read_trajectory_json(q.input);
     in.scene = retarget::load_model(in.scene_path);
-    const sim::SimOptions robot = sim::options_for_robot(in.trajectory.robot_path, in.trajectory.map_path);
-    in.options.hardware = robot.hardware;
-    if (in.options.hardware) sim::apply_controller(*in.options.hardware, in.options);
+    in.options = sim::options_for_robot(in.trajectory.robot_path, in.trajectory.map_path);
   }
+  // The command line over the job's and the robot's.
+  if (q.options.control_rate_hz != sim::SimOptions{}.control_rate_hz) in.options.control_rate_hz = q.options.control_rate_hz;
+  in.options.settle_s = q.options.settle_s;
   if (q.no_feedforward) in.options.feedforward = false;
   if (!q.command.empty()) in.options.command = q.command == "position" ? retarget::CommandKind::position_only : retarget::CommandKind::full;
   return in;

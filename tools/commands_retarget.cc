@@ -12,18 +12,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string margin_text(double m) {
-  if (!std::isfinite(m)) return "undefined";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f mm", 1000 * m);
-  return buf;
-}
-
 void print_zmp_summary(const retarget::TrajectoryFile& f) {
   const auto& z = f.zmp;
   std::printf("dynamics:   ZMP at least %s inside the feet (target %s; %s, %.2f s outside before the filter); amplitude asked %.2f, kept %.2f; "
               "pelvis shifted up to %.1f mm, %d passes%s\n",
-              margin_text(z.zmp_margin_after_m).c_str(), margin_text(z.zmp_margin_target_m).c_str(), margin_text(z.zmp_margin_before_m).c_str(),
+              quantity(z.zmp_margin_after_m, "m").c_str(), quantity(z.zmp_margin_target_m, "m").c_str(), quantity(z.zmp_margin_before_m, "m").c_str(),
               z.outside_before_s, f.amplitude_asked, f.amplitude_asked * z.amplitude, 1000 * z.max_shift_m, z.passes,
               z.reached ? "" : " (TARGET NOT MET: the dance is too fast for these feet)");
   if (z.zmp_undefined_s > 0)

@@ -192,7 +192,6 @@ TEST_CASE("The robust check runs seeded perturbed rollouts and reports the worst
   REQUIRE(r.worst.rollouts.size() == 4);
   for (size_t c = 0; c < r.worst.checks.size(); ++c) {
     const Check& w = r.worst.checks[c];
-    if (w.of_reference) continue;  // the nominal robot's, by design
     for (const auto& run : r.rollouts) {
       if (w.bound == Bound::at_most) CHECK(w.value >= run.checks[c].value);
       else CHECK(w.value <= run.checks[c].value);
