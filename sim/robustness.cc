@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "retarget/actuator.h"
-#include "retarget/floor.h"
+#include "retarget/robot_inspect.h"
 
 namespace sim {
 
@@ -31,14 +31,12 @@ void draw_push(std::mt19937_64& rng, const retarget::TrajectoryFile& t, const mj
   d.push_force_n[0] = force * std::cos(angle), d.push_force_n[1] = force * std::sin(angle), d.push_force_n[2] = 0;
 }
 
-// The highest body origin with the rest pose on the floor: the robot's
-// scale, for perturbations that should scale with it.
-double standing_height(const mjModel* m) {
+// The robot's height in its rest pose (qpos0): its scale, for
+// perturbations that should scale with it.
+double rest_height(const mjModel* m) {
   retarget::DataPtr d = retarget::make_data(m);
-  retarget::put_on_floor(m, d.get(), m->qpos0);
-  double top = 0;
-  for (int b = 1; b < m->nbody; ++b) top = std::max(top, d->xpos[3 * b + 2]);
-  return top;
+  mj_kinematics(m, d.get());
+  return retarget::standing_height(m, d.get(), retarget::find_collision_feet(m, d.get()));
 }
 
 std::string fixed(double v, int digits) {
@@ -114,7 +112,7 @@ retarget::ModelPtr perturbed_model(const mjModel* scene, const Perturbation& p, 
   if (p.index == 0) return m;
   for (int g = 0; g < m->ngeom; ++g) m->geom_friction[3 * g] *= p.friction;
   std::mt19937_64 rng(p.body_seed);
-  const double com_offset_m = o.com_offset_share * standing_height(scene);
+  const double com_offset_m = o.com_offset_share * rest_height(scene);
   for (int b = 1; b < m->nbody; ++b) {
     const double s = uniform(rng, 1 - o.mass_spread, 1 + o.mass_spread);
     m->body_mass[b] *= s;
