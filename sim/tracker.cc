@@ -133,7 +133,7 @@ Tracker::Tracker(const mjModel* m, const retarget::TrajectoryFile& tf, const Sim
   feedforward_ = opt.feedforward && opt.command == retarget::CommandKind::full && static_cast<int>(tr.tau_ff.size()) == tr.frames * m->nu;
   latency_ = opt.latency_periods + opt.disturbance.extra_latency_periods;
   rng_.seed(opt.disturbance.noise_seed);
-  ctrl_.assign(static_cast<size_t>(m->nu), 0.0);
+  in_flight_.assign(static_cast<size_t>((latency_ + 1) * m->nu), 0.0);
   total_s_ = opt.settle_s + (tr.frames - 1) / tr.rate_hz;
   for (auto* v : {&last_.q_ref, &last_.q, &last_.torque_share, &last_.joint_torque_nm, &last_.joint_speed}) v->assign(static_cast<size_t>(m->nu), 0.0);
 }
@@ -147,8 +147,8 @@ void Tracker::measure_base(const double* qref, ControlStep& s) const {
 }
 
 // The controller's command from the state it measures (with the rollout's
-// sensor noise), for the reference frame f, into ctrl_.
-void Tracker::command(int f, ControlStep& s) {
+// sensor noise), for the reference frame f, into ctrl.
+void Tracker::command(int f, ControlStep& s, double* ctrl) {
   const mjModel* m = m_;
   const mjData* d = d_.get();
   const auto& tr = tf_.trajectory;
@@ -165,12 +165,13 @@ void Tracker::command(int f, ControlStep& s) {
     if (act.kind == retarget::ActuatorKind::position_servo) {
       // The servo's own PD: the feed-forward as a target offset, the
       // compliance compensation servos use.
-      ctrl_[static_cast<size_t>(a)] = retarget::servo_ctrl(act, qref[qa], tau_ff);
+      ctrl[a] = retarget::servo_ctrl(act, qref[qa], tau_ff);
     } else {
-      const double q = d->qpos[qa] + dist.position_noise_rad * noise_(rng_), dq = d->qvel[va] + dist.velocity_noise_rad_s * noise_(rng_);
+      const double q = d->qpos[qa] + (dist.position_noise_rad > 0 ? dist.position_noise_rad * noise_(rng_) : 0);
+      const double dq = d->qvel[va] + (dist.velocity_noise_rad_s > 0 ? dist.velocity_noise_rad_s * noise_(rng_) : 0);
       const PdGain& g = gains_[static_cast<size_t>(a)];
       const double feedback = dist.kp_scale * g.kp * (qref[qa] - q) + dist.kd_scale * g.kd * ((velocity_ref ? vref[va] : 0) - dq);
-      ctrl_[static_cast<size_t>(a)] = retarget::motor_ctrl(act, act.gear * tau_ff + feedback);
+      ctrl[a] = retarget::motor_ctrl(act, act.gear * tau_ff + feedback);
     }
     s.q_ref[static_cast<size_t>(a)] = qref[qa];
     s.q[static_cast<size_t>(a)] = d->qpos[qa];
@@ -178,12 +179,14 @@ void Tracker::command(int f, ControlStep& s) {
   }
 }
 
-// The command reaches the actuators latency periods late: until then they
-// hold the first one.
-void Tracker::send_command() {
-  pending_.push_back(ctrl_);
-  while (static_cast<int>(pending_.size()) > latency_ + 1) pending_.pop_front();
-  mju_copy(d_->ctrl, pending_.front().data(), m_->nu);
+// The command reaches the actuators latency periods late (until then they
+// hold the first one): commands in flight in a ring of latency + 1 slots.
+void Tracker::command_with_latency(int f, ControlStep& s) {
+  const int slots = latency_ + 1, nu = m_->nu;
+  command(f, s, &in_flight_[static_cast<size_t>(period_ % slots * nu)]);
+  const long sent = std::max(0L, period_ - latency_);
+  mju_copy(d_->ctrl, &in_flight_[static_cast<size_t>(sent % slots * nu)], nu);
+  ++period_;
 }
 
 void Tracker::push(double t) {
@@ -205,8 +208,7 @@ const ControlStep& Tracker::step() {
   const double tt = std::max(0.0, t_ - opt_.settle_s) * tr.rate_hz;
   const int f = std::min(static_cast<int>(tt), tr.frames - 1);
   const double* qref = &tr.qpos[static_cast<size_t>(f * m->nq)];
-  command(f, s);
-  send_command();
+  command_with_latency(f, s);
   push(t_);
   for (int k = 0; k < steps_per_control_; ++k) mj_step(m, d);
   t_ += control_dt_;

@@ -5,7 +5,6 @@
 // draws them live. The scene (mjModel) is shared; the tracker owns its mjData.
 #pragma once
 #include <Eigen/Core>
-#include <deque>
 #include <map>
 #include <random>
 #include <set>
@@ -99,8 +98,8 @@ class Tracker {
 
  private:
   void measure_base(const double* qref, ControlStep& s) const;
-  void command(int frame, ControlStep& s);
-  void send_command();
+  void command(int frame, ControlStep& s, double* ctrl);
+  void command_with_latency(int frame, ControlStep& s);
   void push(double t);
   const mjModel* m_;
   const retarget::TrajectoryFile& tf_;
@@ -114,8 +113,8 @@ class Tracker {
   std::vector<PdGain> gains_;
   std::vector<retarget::ActuatorModel> actuators_;
   int latency_ = 0;
-  std::vector<double> ctrl_;                 // the command computed this period
-  std::deque<std::vector<double>> pending_;  // commands on their way (latency)
+  std::vector<double> in_flight_;  // latency + 1 commands (nu each), a ring
+  long period_ = 0;                // control periods commanded so far
   std::mt19937_64 rng_;                      // sensor noise, seeded by the disturbance
   std::normal_distribution<double> noise_;
   std::vector<double> torque_limit_;  // per actuator, at the joint (N m)
