@@ -1,6 +1,9 @@
 #include "retarget/job.h"
 
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <sstream>
 #include <vector>
 
 #include "tga/error.h"
@@ -8,91 +11,194 @@
 
 namespace retarget {
 
+namespace fs = std::filesystem;
+
+namespace {
+
+// Reads the fields of one job file: each value typed, finite and in range,
+// or an InputError naming the field and its line.
+struct FieldReader {
+  const std::string& path;
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& field, const std::string& what) const {
+    throw tga::InputError(path, tga::yaml_line(n), "field '" + field + "': " + what);
+  }
+  template <class T>
+  bool get(const YAML::Node& map, const char* key, T& out, const std::string& field) const {
+    if (!map[key]) return false;
+    try {
+      out = map[key].as<T>();
+    } catch (const YAML::Exception&) {
+      fail(map[key], field, "wrong type");
+    }
+    return true;
+  }
+  template <class T>
+  void number(const YAML::Node& map, const char* key, T& out, const std::string& field, double lo, double hi) const {
+    if (get(map, key, out, field) && !(static_cast<double>(out) >= lo && static_cast<double>(out) <= hi))
+      fail(map[key], field, "expected a number in [" + tga_number(lo) + ", " + tga_number(hi) + "]");
+  }
+  void choice(const YAML::Node& map, const char* key, std::string& out, const std::string& field, std::initializer_list<const char*> allowed) const {
+    if (!get(map, key, out, field) || (out.empty() && field.rfind("physics.", 0) == 0)) return;
+    std::string list;
+    for (const char* a : allowed) {
+      if (out == a) return;
+      list += (list.empty() ? "" : ", ") + std::string(a);
+    }
+    fail(map[key], field, "expected one of " + list);
+  }
+  static std::string tga_number(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  }
+};
+
+void read_dance(const FieldReader& r, const YAML::Node& dance, Job& j) {
+  tga::require_known_keys(dance, {"reference", "model", "recording", "beats", "bpm", "downbeat", "audio_offset", "estimate_beats", "sync_clock",
+                                  "beats_per_bar", "seconds", "resolution", "variability", "seed", "amplitude"},
+                          r.path, "dance.");
+  r.get(dance, "reference", j.reference, "dance.reference");
+  r.get(dance, "model", j.model, "dance.model");
+  r.get(dance, "recording", j.recording, "dance.recording");
+  r.get(dance, "beats", j.beats, "dance.beats");
+  r.number(dance, "bpm", j.bpm, "dance.bpm", 10, 400);
+  r.number(dance, "downbeat", j.downbeat_s, "dance.downbeat", -1e6, 1e6);
+  r.number(dance, "audio_offset", j.audio_offset_s, "dance.audio_offset", -1e6, 1e6);
+  r.get(dance, "estimate_beats", j.estimate_beats, "dance.estimate_beats");
+  r.get(dance, "sync_clock", j.sync_clock, "dance.sync_clock");
+  r.number(dance, "beats_per_bar", j.beats_per_bar, "dance.beats_per_bar", 1, 32);
+  r.number(dance, "seconds", j.seconds, "dance.seconds", 0.5, 3600);
+  r.number(dance, "resolution", j.resolution, "dance.resolution", 1, 8);
+  if (j.resolution != 1 && j.resolution != 2 && j.resolution != 4 && j.resolution != 8) r.fail(dance["resolution"], "dance.resolution", "expected 1, 2, 4 or 8");
+  r.get(dance, "variability", j.variability, "dance.variability");
+  r.get(dance, "seed", j.seed, "dance.seed");
+  r.number(dance, "amplitude", j.amplitude, "dance.amplitude", 0.01, 10);
+  r.choice(dance, "reference", j.reference, "dance.reference", {"", "samba", "charleston"});
+  if (!j.reference.empty() + !j.model.empty() + !j.recording.empty() != 1) r.fail(dance, "dance", "give exactly one of reference, model, recording");
+  if (!j.beats.empty() && j.estimate_beats) r.fail(dance, "dance", "give beats or estimate_beats, not both");
+}
+
+void read_physics(const FieldReader& r, const YAML::Node& physics, Job& j) {
+  if (!physics.IsMap()) r.fail(physics, "physics", "expected a map (timestep, integrator, solver, iterations)");
+  tga::require_known_keys(physics, {"timestep", "integrator", "solver", "iterations"}, r.path, "physics.");
+  r.number(physics, "timestep", j.timestep_s, "physics.timestep", 1e-5, 0.01);
+  r.choice(physics, "integrator", j.integrator, "physics.integrator", {"Euler", "RK4", "implicit"});
+  r.choice(physics, "solver", j.solver, "physics.solver", {"PGS", "CG", "Newton"});
+  r.number(physics, "iterations", j.solver_iterations, "physics.iterations", 1, 10000);
+}
+
+void read_gains(const FieldReader& r, const YAML::Node& gains, Job& j) {
+  if (!gains.IsMap()) r.fail(gains, "gains", "expected a map of joint -> [kp, kd]");
+  for (const auto& kv : gains) {
+    const std::string name = kv.first.as<std::string>();
+    std::vector<double> v;
+    try {
+      v = kv.second.as<std::vector<double>>();
+    } catch (const YAML::Exception&) {
+    }
+    if (v.size() != 2 || !(v[0] >= 0 && v[0] <= 1e6) || !(v[1] >= 0 && v[1] <= 1e5))
+      r.fail(kv.second, "gains." + name, "expected [kp, kd], finite, kp in [0, 1e6] and kd in [0, 1e5]");
+    j.gains[name] = {v[0], v[1]};
+  }
+}
+
+void read_robot(const FieldReader& r, const YAML::Node& root, Job& j) {
+  r.get(root, "robot", j.robot, "robot");
+  if (j.robot.empty()) throw tga::InputError(r.path, tga::yaml_line(root), "missing field 'robot' (an MJCF file)");
+  r.get(root, "scene", j.scene, "scene");
+  r.get(root, "map", j.map, "map");
+  r.choice(root, "mode", j.mode, "mode", {"planted", "follow"});
+  r.choice(root, "balance", j.balance, "balance", {"zmp", "off"});
+  r.number(root, "control_rate_hz", j.control_rate_hz, "control_rate_hz", 50, 5000);
+  r.number(root, "velocity_limit_rad_s", j.velocity_limit_rad_s, "velocity_limit_rad_s", 0.1, 100);
+}
+
+}  // namespace
+
 Job load_job(const std::string& path) {
-  namespace fs = std::filesystem;
   const YAML::Node root = tga::load_yaml(tga::read_file(path), path);
   if (!root.IsMap()) throw tga::InputError(path, 0, "expected a job: a map with 'dance' and 'robot'");
+  if (root["jobs"]) throw tga::InputError(path, tga::yaml_line(root["jobs"]), "a list of jobs, not a job: give it to ginga sweep");
+  tga::require_known_keys(root, {"dance", "robot", "scene", "map", "mode", "balance", "control_rate_hz", "velocity_limit_rad_s", "physics", "gains"}, path);
+  const FieldReader r{path};
   Job j;
   j.path = path;
-  const fs::path dir = fs::path(path).parent_path();
-  auto resolve = [&](const std::string& p) { return p.empty() || fs::path(p).is_absolute() ? p : (dir / p).lexically_normal().string(); };
-  auto get = [&](const YAML::Node& n, const char* key, auto& out, const std::string& field) {
-    if (!n[key]) return;
-    try {
-      out = n[key].as<std::remove_reference_t<decltype(out)>>();
-    } catch (const YAML::Exception&) {
-      throw tga::InputError(path, tga::yaml_line(n[key]), "field '" + field + "': wrong type");
-    }
-  };
   const YAML::Node dance = root["dance"];
   if (!dance || !dance.IsMap()) throw tga::InputError(path, tga::yaml_line(root), "missing map 'dance' (reference, model or recording)");
-  get(dance, "reference", j.reference, "dance.reference");
-  get(dance, "model", j.model, "dance.model");
-  get(dance, "recording", j.recording, "dance.recording");
-  get(dance, "beats", j.beats, "dance.beats");
-  get(dance, "bpm", j.bpm, "dance.bpm");
-  get(dance, "beats_per_bar", j.beats_per_bar, "dance.beats_per_bar");
-  if (j.beats_per_bar < 1 || j.beats_per_bar > 32) throw tga::InputError(path, tga::yaml_line(dance["beats_per_bar"]), "field 'dance.beats_per_bar': expected 1-32");
-  get(dance, "seconds", j.seconds, "dance.seconds");
-  get(dance, "resolution", j.resolution, "dance.resolution");
-  get(dance, "variability", j.variability, "dance.variability");
-  get(dance, "seed", j.seed, "dance.seed");
-  get(dance, "amplitude", j.amplitude, "dance.amplitude");
-  if (!(j.amplitude > 0 && j.amplitude <= 10))
-    throw tga::InputError(path, tga::yaml_line(dance["amplitude"]), "field 'dance.amplitude': expected a share in (0, 10]");
-  const int sources = !j.reference.empty() + !j.model.empty() + !j.recording.empty();
-  if (sources != 1) throw tga::InputError(path, tga::yaml_line(dance), "field 'dance': give exactly one of reference, model, recording");
-  if (!j.reference.empty() && j.reference != "samba" && j.reference != "charleston")
-    throw tga::InputError(path, tga::yaml_line(dance["reference"]), "field 'dance.reference': expected samba or charleston");
-  if (j.resolution != 1 && j.resolution != 2 && j.resolution != 4 && j.resolution != 8)
-    throw tga::InputError(path, tga::yaml_line(dance["resolution"]), "field 'dance.resolution': expected 1, 2, 4 or 8");
-  if (!(j.seconds > 0)) throw tga::InputError(path, tga::yaml_line(dance["seconds"]), "field 'dance.seconds': expected a positive number");
-  get(root, "robot", j.robot, "robot");
-  if (j.robot.empty()) throw tga::InputError(path, tga::yaml_line(root), "missing field 'robot' (an MJCF file)");
-  get(root, "scene", j.scene, "scene");
-  get(root, "map", j.map, "map");
-  get(root, "mode", j.mode, "mode");
-  if (j.mode != "planted" && j.mode != "follow") throw tga::InputError(path, tga::yaml_line(root["mode"]), "field 'mode': expected planted or follow");
-  get(root, "balance", j.balance, "balance");
-  if (j.balance != "zmp" && j.balance != "off") throw tga::InputError(path, tga::yaml_line(root["balance"]), "field 'balance': expected zmp or off");
-  get(root, "control_rate_hz", j.control_rate_hz, "control_rate_hz");
-  get(root, "velocity_limit_rad_s", j.velocity_limit_rad_s, "velocity_limit_rad_s");
-  if (const YAML::Node physics = root["physics"]) {
-    if (!physics.IsMap()) throw tga::InputError(path, tga::yaml_line(physics), "field 'physics': expected a map (timestep, integrator, solver, iterations)");
-    get(physics, "timestep", j.timestep_s, "physics.timestep");
-    get(physics, "integrator", j.integrator, "physics.integrator");
-    get(physics, "solver", j.solver, "physics.solver");
-    get(physics, "iterations", j.solver_iterations, "physics.iterations");
-    if (physics["timestep"] && !(j.timestep_s > 0 && j.timestep_s <= 0.01))
-      throw tga::InputError(path, tga::yaml_line(physics["timestep"]), "field 'physics.timestep': expected seconds in (0, 0.01]");
-    if (!j.integrator.empty() && j.integrator != "Euler" && j.integrator != "RK4" && j.integrator != "implicit")
-      throw tga::InputError(path, tga::yaml_line(physics["integrator"]), "field 'physics.integrator': expected Euler, RK4 or implicit");
-    if (!j.solver.empty() && j.solver != "PGS" && j.solver != "CG" && j.solver != "Newton")
-      throw tga::InputError(path, tga::yaml_line(physics["solver"]), "field 'physics.solver': expected PGS, CG or Newton");
-  }
-  if (const YAML::Node gains = root["gains"]) {
-    if (!gains.IsMap()) throw tga::InputError(path, tga::yaml_line(gains), "field 'gains': expected a map of joint -> [kp, kd]");
-    for (const auto& kv : gains) {
-      const std::string name = kv.first.as<std::string>();
-      std::vector<double> v;
-      try {
-        v = kv.second.as<std::vector<double>>();
-      } catch (const YAML::Exception&) {
-      }
-      if (v.size() != 2 || !(v[0] >= 0) || !(v[1] >= 0))
-        throw tga::InputError(path, tga::yaml_line(kv.second), "field 'gains." + name + "': expected [kp, kd], both >= 0");
-      j.gains[name] = {v[0], v[1]};
-    }
-  }
-  j.model = resolve(j.model), j.recording = resolve(j.recording), j.beats = resolve(j.beats);
-  j.robot = resolve(j.robot), j.scene = resolve(j.scene), j.map = resolve(j.map);
-  for (const std::string* f : {&j.model, &j.recording, &j.beats, &j.robot, &j.scene, &j.map})
+  read_dance(r, dance, j);
+  read_robot(r, root, j);
+  if (const YAML::Node physics = root["physics"]) read_physics(r, physics, j);
+  if (const YAML::Node gains = root["gains"]) read_gains(r, gains, j);
+  const fs::path dir = fs::path(path).parent_path();
+  for (std::string* f : {&j.model, &j.recording, &j.beats, &j.robot, &j.scene, &j.map}) {
+    if (!f->empty() && !fs::path(*f).is_absolute()) *f = (dir / *f).lexically_normal().string();
     if (!f->empty() && !fs::exists(*f)) throw tga::InputError(path, 0, "names a file that does not exist: " + *f);
+  }
   return j;
 }
 
+namespace {
+
+std::string relative_to(const std::string& file, const fs::path& dir) {
+  if (file.empty()) return file;
+  const fs::path abs = fs::absolute(file).lexically_normal();
+  const fs::path rel = abs.lexically_relative(fs::absolute(dir).lexically_normal());
+  return rel.empty() || *rel.begin() == ".." ? abs.string() : rel.string();
+}
+
+// The shortest text that reads back as the same double.
+std::string exact(double v) {
+  char buf[32];
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+}  // namespace
+
+std::string format_job(const Job& j, const std::string& path) {
+  const fs::path dir = fs::path(path).parent_path();
+  YAML::Emitter e;
+  e << YAML::BeginMap << YAML::Key << "dance" << YAML::Value << YAML::BeginMap;
+  auto text = [&](const char* key, const std::string& v, bool file) {
+    if (!v.empty()) e << YAML::Key << key << YAML::Value << (file ? relative_to(v, dir) : v);
+  };
+  text("reference", j.reference, false);
+  text("model", j.model, true);
+  text("recording", j.recording, true);
+  text("beats", j.beats, true);
+  if (j.bpm > 0) e << YAML::Key << "bpm" << YAML::Value << exact(j.bpm);
+  if (std::isfinite(j.downbeat_s)) e << YAML::Key << "downbeat" << YAML::Value << exact(j.downbeat_s);
+  if (std::isfinite(j.audio_offset_s)) e << YAML::Key << "audio_offset" << YAML::Value << exact(j.audio_offset_s);
+  if (j.estimate_beats) e << YAML::Key << "estimate_beats" << YAML::Value << true;
+  if (!j.sync_clock) e << YAML::Key << "sync_clock" << YAML::Value << false;
+  e << YAML::Key << "beats_per_bar" << YAML::Value << j.beats_per_bar << YAML::Key << "seconds" << YAML::Value << exact(j.seconds);
+  e << YAML::Key << "resolution" << YAML::Value << j.resolution << YAML::Key << "variability" << YAML::Value << j.variability;
+  e << YAML::Key << "seed" << YAML::Value << j.seed << YAML::Key << "amplitude" << YAML::Value << exact(j.amplitude) << YAML::EndMap;
+  text("robot", j.robot, true);
+  text("scene", j.scene, true);
+  text("map", j.map, true);
+  e << YAML::Key << "mode" << YAML::Value << j.mode << YAML::Key << "balance" << YAML::Value << j.balance;
+  e << YAML::Key << "control_rate_hz" << YAML::Value << exact(j.control_rate_hz) << YAML::Key << "velocity_limit_rad_s" << YAML::Value
+    << exact(j.velocity_limit_rad_s);
+  e << YAML::EndMap;
+  return std::string("# ginga job (replay: ginga dance --job FILE, or ginga check FILE). Paths are relative to this file.\n") + e.c_str() + "\n";
+}
+
+std::optional<tga::BeatSource> beat_source_of_job(const Job& j) {
+  tga::BeatSource s;
+  if (!j.beats.empty()) s = tga::beat_source_of_path(j.beats);
+  else if (j.estimate_beats) s.origin = tga::BeatOrigin::motion;
+  else if (j.bpm > 0) s.origin = tga::BeatOrigin::tempo, s.bpm = j.bpm;
+  else return std::nullopt;
+  s.downbeat_s = j.downbeat_s, s.audio_offset_s = j.audio_offset_s, s.sync_clock = j.sync_clock;
+  return s;
+}
+
 std::vector<std::string> expand_job_lists(const std::vector<std::string>& paths) {
-  namespace fs = std::filesystem;
   std::vector<std::string> out;
   for (const auto& in : paths) {
     const YAML::Node root = tga::load_yaml(tga::read_file(in), in);
@@ -101,8 +207,15 @@ std::vector<std::string> expand_job_lists(const std::vector<std::string>& paths)
       continue;
     }
     if (!root["jobs"].IsSequence()) throw tga::InputError(in, tga::yaml_line(root["jobs"]), "field 'jobs': expected a list of job files");
+    if (root["jobs"].size() == 0) throw tga::InputError(in, tga::yaml_line(root["jobs"]), "field 'jobs': the list is empty");
     for (const auto& j : root["jobs"]) {
-      const fs::path p = j.as<std::string>();
+      std::string name;
+      try {
+        name = j.as<std::string>();
+      } catch (const YAML::Exception&) {
+        throw tga::InputError(in, tga::yaml_line(j), "field 'jobs': expected file names");
+      }
+      const fs::path p = name;
       out.push_back(p.is_absolute() ? p.string() : (fs::path(in).parent_path() / p).lexically_normal().string());
     }
   }

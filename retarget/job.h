@@ -2,12 +2,15 @@
 // parameters, so a run can be named and repeated (ginga retarget --job;
 // later ginga check and ginga view).
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "tga/beat_source.h"
 
 namespace retarget {
 
@@ -16,8 +19,15 @@ struct Job {
   // The dance: exactly one of a built-in reference dancer, a TGA model, or
   // a recording (with its beats, or none to retarget it frame by frame).
   std::string reference;  // "samba" | "charleston"
-  std::string model, recording, beats;
-  double bpm = 0;         // 0: the dance's own tempo
+  std::string model, recording;
+  // A recording's beats: a beat file or its song (`beats`), estimated from
+  // the motion, or (neither given) a constant tempo `bpm` from `downbeat`
+  // (NaN: the motion's own phase at that tempo).
+  std::string beats;
+  double bpm = 0;         // the tempo danced (0: the dance's own); a recording's own without beats
+  double downbeat_s = NAN;
+  double audio_offset_s = NAN;  // song time of the recording's first frame (NaN: its config.json, else 0)
+  bool estimate_beats = false, sync_clock = true;
   int beats_per_bar = 4;  // a recording's meter (with its beats or song)
   double seconds = 15;
   int resolution = 4;
@@ -38,8 +48,17 @@ struct Job {
   std::map<std::string, std::pair<double, double>> gains;
 };
 
-// Throws tga::InputError naming the field and line.
+// Throws tga::InputError naming the field and line: unknown keys (with the
+// closest valid one), values of the wrong type, out of range or not finite.
 Job load_job(const std::string& path);
+
+// The job as a file load_job reads back (paths relative to the file's
+// folder when under it); written by ginga dance to replay its run.
+std::string format_job(const Job& job, const std::string& path);
+
+// A recording's beat source; nullopt when the job retargets it frame by
+// frame (no beats).
+std::optional<tga::BeatSource> beat_source_of_job(const Job& job);
 
 // Job files, with YAML lists (`jobs: [a.yaml, ...]`, paths relative to the
 // list) replaced by the files they name.

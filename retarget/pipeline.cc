@@ -1,5 +1,6 @@
 #include "retarget/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include "retarget/balance.h"
 #include "retarget/hardware.h"
 #include "retarget/model_files.h"
+#include "tga/beat_source.h"
 #include "tga/tga.h"
 
 namespace retarget {
@@ -47,7 +49,14 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     const int B = model.beats_per_bar;
     tga::BeatList beats;
     if (!q.beats.empty()) {
-      beats = tga::is_audio_file(q.beats) ? tga::track_beats_from_audio(q.beats).beats : tga::read_beat_file(q.beats, std::nullopt);
+      beats = tga::is_audio_file(q.beats) ? tga::track_beats_from_audio(q.beats, NAN, B).beats : tga::read_beat_file(q.beats, std::nullopt);
+      // --seconds honoured: the beats from the downbeat up to that length (whole bars, at least one).
+      const auto first = beats.times.begin() + beats.downbeat;
+      auto last = std::upper_bound(first, beats.times.end(), *first + q.seconds + 1e-9);
+      last = std::min(beats.times.end(), std::max(last, first + B + 1));
+      const auto kept = static_cast<size_t>(last - beats.times.begin());
+      beats.times.resize(kept);
+      if (beats.lines.size() > kept) beats.lines.resize(kept);
     } else {
       const double bpm = q.bpm > 0 ? q.bpm : model.source_bpm;
       beats = tga::beats_for_cycles(bpm, B, std::max(1, static_cast<int>(std::ceil(q.seconds * bpm / 60.0 / B - 1e-9))));
@@ -144,22 +153,19 @@ RetargetRequest request_of_job(const Job& job) {
     q.captured = std::move(rec);
     q.captured_beat_times.assign(dance.beats.times.begin() + dance.beats.downbeat, dance.beats.times.end());
     q.model = "reference " + job.reference + " (job " + job.path + ")";
-  } else if (!job.recording.empty() && !job.beats.empty()) {
-    // A recording with its music (a beat file, or the song itself): analysed
-    // here, then danced to the same beats.
+  } else if (const auto source = beat_source_of_job(job); source && !job.recording.empty()) {
+    // A recording with its music (a beat file, the song itself, a tempo or
+    // the motion's own beats): analysed here, then danced at its tempo.
     tga::Recording rec = tga::import_motion(job.recording, tga::ImportOptions{}).tga20;
-    const double t0 = tga::frame_time(rec, 0), t1 = tga::frame_time(rec, rec.frames() - 1);
-    const tga::BeatList beats =
-        tga::is_audio_file(job.beats)
-            ? tga::beats_on_motion_clock(tga::track_beats_from_audio(job.beats, NAN, job.beats_per_bar).beats, tga::music_to_dance_song_offset(job.recording),
-                                         t0, t1, job.beats_per_bar)
-            : tga::read_beat_file(job.beats, std::nullopt);
-    tga::validate_beats(beats, job.beats_per_bar, t0, t1);
+    const tga::BeatList beats = tga::beats_of_recording(rec, *source, job.beats_per_bar, job.recording);
     q.model_data = tga::analyse_tga(rec, tga::make_metric_grid(beats, job.beats_per_bar, job.resolution), std::filesystem::path(job.recording).stem().string());
     q.captured = std::move(rec);
     q.captured_beat_times.assign(beats.times.begin() + beats.downbeat, beats.times.end());
+    q.beat_notes = beats.notes;
     q.model = job.recording + " (job " + job.path + ")";
-    q.beats.clear();  // the model's own tempo, q.seconds long
+    // Danced to its song's own beats (the trajectory on the song's clock),
+    // else at the model's tempo, q.seconds long.
+    if (source->origin != tga::BeatOrigin::song) q.beats.clear();
   } else {
     q.model = job.model.empty() ? job.recording : job.model;
   }

@@ -27,6 +27,7 @@ struct RetargetRequest {
   // reference dancer or recording): kept to be shown beside the synthesis.
   std::optional<tga::Recording> captured;
   std::vector<double> captured_beat_times;
+  std::vector<std::string> beat_notes;  // how the recording's beats were found, for the user
 };
 
 struct RetargetRun {

@@ -329,13 +329,15 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
   for (int f = 0; f < tr.frames; ++f) ts[static_cast<size_t>(f)] = t.front() + f / rate_hz;
   Eigen::MatrixXd s = spline_qpos(m, t, v, ts);
   // Velocity limits: a hinge too fast is scaled about its mean, keeping its
-  // timing (the beat cannot move).
+  // timing (the beat cannot move), to 97 % of the limit: the feet re-planted
+  // afterwards and the check's derivatives move a peak by up to about 1 %.
+  const double target = 0.97 * vlimit;
   for (const auto& jt : robot.joints) {
     if (jt.type != mjJNT_HINGE) continue;
     double peak = 0;
     for (int f = 1; f < tr.frames; ++f) peak = std::max(peak, std::abs(s(f, jt.qpos) - s(f - 1, jt.qpos)) * rate_hz);
-    if (peak <= vlimit) continue;
-    const double mean = s.col(jt.qpos).mean(), k = vlimit / peak;
+    if (peak <= target) continue;
+    const double mean = s.col(jt.qpos).mean(), k = target / peak;
     s.col(jt.qpos) = (s.col(jt.qpos).array() - mean) * k + mean;
     char buf[160];
     std::snprintf(buf, sizeof buf, "%s: peak %.2f rad/s over the %.2f rad/s limit, amplitude x %.2f", jt.name.c_str(), peak, vlimit, k);

@@ -10,10 +10,12 @@ add_executable(test_tga_io
 # Everything else on the TGA library.
 add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/test_meter.cc
   tga/test_beat_estimation.cc tga/test_analysis.cc tga/test_spline.cc tga/test_synthesis.cc
-  tga/test_evaluation.cc tga/test_experiment.cc tga/test_audio_beats.cc tga/test_glitches.cc)
+  tga/test_evaluation.cc tga/test_experiment.cc tga/test_audio_beats.cc tga/test_glitches.cc
+  tga/test_beat_source.cc)
 
 # Retargeting (MuJoCo).
-add_executable(test_retarget retarget/test_robot.cc retarget/test_robot_inspect.cc retarget/test_ik.cc retarget/test_retarget.cc retarget/test_balance.cc retarget/test_job.cc)
+add_executable(test_retarget retarget/test_robot.cc retarget/test_robot_inspect.cc retarget/test_ik.cc retarget/test_retarget.cc retarget/test_balance.cc retarget/test_job.cc
+  retarget/test_job_file.cc)
 
 # Simulation (MuJoCo).
 add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc sim/test_export.cc sim/test_certificate.cc)
@@ -38,6 +40,13 @@ target_include_directories(test_view_lib PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_view_lib PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(test_view_lib PROPERTIES LABELS tools)
 
+# The application layer (tools/app): the decisions the commands share.
+add_executable(test_app tools/test_app.cc)
+target_link_libraries(test_app PRIVATE ginga_app Catch2::Catch2WithMain)
+target_include_directories(test_app PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(test_app PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+catch_discover_tests(test_app PROPERTIES LABELS tools)
+
 # The command line: exit codes and messages.
 add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -DSRC=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.cmake)
@@ -45,6 +54,11 @@ set_tests_properties(cli PROPERTIES LABELS "cli")
 add_test(NAME cli_robot COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_robot -DSRC=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_robot_cli.cmake)
 set_tests_properties(cli_robot PROPERTIES LABELS "cli")
+
+# ginga dance end to end (retargeting, the robust check and a render: about a minute).
+add_test(NAME dance COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/dance -DSRC=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_dance.cmake)
+set_tests_properties(dance PROPERTIES LABELS "cli")
 
 # The viewer: a headless screenshot (xvfb-run), checked by a small PNG reader.
 add_executable(png_check tools/png_check.cc)

@@ -7,3 +7,6 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo cairo-svg)
 pkg_check_modules(AUBIO REQUIRED IMPORTED_TARGET GLOBAL aubio)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET GLOBAL sndfile)  # tests write their own audio
 target_link_libraries(tga PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO PkgConfig::AUBIO)
+target_sources(tga PRIVATE beat_source.cc)
+pkg_check_modules(AVUTIL REQUIRED IMPORTED_TARGET libavutil)  # to quiet the mp3 decoder's warnings
+target_link_libraries(tga PRIVATE PkgConfig::AVUTIL)

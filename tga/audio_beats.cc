@@ -1,6 +1,9 @@
 #include "tga/audio_beats.h"
 
 #include <aubio/aubio.h>
+extern "C" {
+#include <libavutil/log.h>
+}
 
 #include <algorithm>
 #include <chrono>
@@ -39,6 +42,9 @@ AudioSamples read_audio(const std::string& path) {
   const std::lock_guard<std::mutex> lock(log_lock);
   std::string aubio_error;
   aubio_log_set_function(capture_log, &aubio_error);
+  // libav's decoder warnings (mp3 "Could not update timestamps ...") are
+  // not the user's concern; its errors still reach aubio's message.
+  av_log_set_level(AV_LOG_ERROR);
   const uint_t hop = 4096;
   std::unique_ptr<aubio_source_t, void (*)(aubio_source_t*)> src(new_aubio_source(path.c_str(), 0, hop), del_aubio_source);
   aubio_log_reset();

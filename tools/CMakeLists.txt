@@ -9,6 +9,11 @@ add_library(ginga_view view/dance_view.cc view/song_player.cc)
 target_include_directories(ginga_view PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ginga_view PUBLIC tga retarget sim mujoco::mujoco PRIVATE PkgConfig::CAIRO PkgConfig::PORTAUDIO)
 
-add_executable(ginga ginga.cc commands_motion.cc commands_tga.cc commands_synth.cc commands_retarget.cc commands_check.cc commands_sweep.cc commands_export.cc commands_view.cc commands_demo.cc commands_bench.cc commands_robot.cc)
-target_link_libraries(ginga PRIVATE tga retarget sim ginga_view mujoco::mujoco CLI11::CLI11 glfw OpenGL::GL PkgConfig::IMGUI)
+# The application layer: the decisions the commands share (which robot, a dance run).
+add_library(ginga_app app/robot_choice.cc app/dance.cc)
+target_include_directories(ginga_app PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ginga_app PUBLIC tga retarget sim mujoco::mujoco PRIVATE yaml-cpp)
+
+add_executable(ginga ginga.cc commands_dance.cc commands_motion.cc commands_tga.cc commands_synth.cc commands_retarget.cc commands_check.cc commands_sweep.cc commands_export.cc commands_view.cc commands_demo.cc commands_bench.cc commands_robot.cc)
+target_link_libraries(ginga PRIVATE tga retarget sim ginga_app ginga_view mujoco::mujoco CLI11::CLI11 glfw OpenGL::GL PkgConfig::IMGUI)
 target_compile_definitions(ginga PRIVATE GINGA_VERSION="${PROJECT_VERSION}" GINGA_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

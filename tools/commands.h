@@ -32,6 +32,7 @@ void add_render_command(CLI::App& app, Action& action);   // render
 void add_demo_command(CLI::App& app, Action& action);     // demo
 void add_bench_command(CLI::App& app, Action& action);    // bench io, bench analysis
 void add_robot_commands(CLI::App& app, Action& action);   // robot inspect, robot map
+void add_dance_command(CLI::App& app, Action& action);    // dance
 
 // The built-in robots' folder: models/ of the source tree (the demo and
 // the viewer run from a checkout); the GINGA_MODELS_DIR environment
@@ -66,6 +67,16 @@ struct ExportRequest {
   bool velocity = true, torque = true, force = false, overwrite = false;
 };
 int run_export(const ExportRequest& request);
+
+// A trajectory on its scene, with its song (empty: none; the trajectory's
+// clock is the song's): a video (ginga render), or the window (ginga view).
+struct VideoRequest {
+  std::string trajectory, scene, song, output;
+  int width = 1280, height = 720;
+  bool overwrite = false;
+};
+int render_video(const VideoRequest& request);
+int view_window(const std::string& trajectory, const std::string& scene, const std::string& song);
 
 // A recording as CSV or BVH (TGA-20 only), by the file's extension.
 void write_motion(const tga::Recording& rec, const std::string& path, bool tga20 = true);

@@ -91,7 +91,7 @@ void add_tga_commands(CLI::App& app, Action& action) {
         for (const auto& n : beats.notes) std::printf("%s\n", n.c_str());
         std::printf("%zu beats, %.2f BPM, confidence %.2f -> %s\n", beats.times.size(), bpm, confidence, out->c_str());
         if (reliable) return kExitOk;
-        std::printf("%s\n", BeatInput::unreliable_verdict(*file, confidence, !song).c_str());
+        std::printf("%s\n", tga::unreliable_tempo_verdict(*file, confidence, !song).c_str());
         return kExitCheckFailed;
       };
     });

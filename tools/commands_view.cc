@@ -549,6 +549,19 @@ void add_show_options(CLI::App* cmd, std::string& input, std::string& robot, std
 
 }  // namespace
 
+int render_video(const VideoRequest& v) {
+  RenderRequest q;
+  q.input = v.trajectory, q.robot = v.scene, q.audio = v.song, q.output = v.output, q.overwrite = v.overwrite;
+  q.width = v.width, q.height = v.height;
+  return run_render(q);
+}
+
+int view_window(const std::string& trajectory, const std::string& scene, const std::string& song) {
+  ViewRequest q;
+  q.input = trajectory, q.robot = scene, q.audio = song;
+  return run_view(q);
+}
+
 void add_view_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("view", "Watch the dance in a window (MuJoCo rendering, ImGui panels), or write a screenshot");
   auto q = std::make_shared<ViewRequest>();

@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
   add_demo_command(app, action);
   add_bench_command(app, action);
   add_robot_commands(app, action);
+  add_dance_command(app, action);
 
   try {
     app.parse(argc, argv);

@@ -8,7 +8,7 @@ packages=(
   libmujoco-dev libmujoco-samples libqhull-dev
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   catch2 libbenchmark-dev libcairo2-dev libssl-dev libzip-dev
-  libaubio-dev libsndfile1-dev
+  libaubio-dev libsndfile1-dev libavutil-dev
   clang libclang-rt-14-dev
   libglfw3-dev libimgui-dev libgl-dev libegl-dev libopengl-dev
   xvfb mesa-utils libgl1-mesa-dri

@@ -1,0 +1,83 @@
+// The application layer: which robot a user means, and the plan of a dance run.
+#include <catch2/catch.hpp>
+#include <fstream>
+
+#include "retarget/job.h"
+#include "test_util.h"
+#include "tools/app/dance.h"
+#include "tools/app/robot_choice.h"
+
+namespace fs = std::filesystem;
+using ginga_app::resolve_robot;
+
+namespace {
+const std::string kModels = std::string(GINGA_SOURCE_DIR) + "/models", kScenes = std::string(GINGA_SOURCE_DIR) + "/scenes";
+bool same(const std::string& a, const std::string& b) { return fs::equivalent(a, b); }
+}  // namespace
+
+TEST_CASE("Robots by name, folder or file resolve to the same robot, scene and map", "[app]") {
+  const auto by_name = resolve_robot("ginga_h", kModels, kScenes);
+  CHECK(by_name.name == "ginga_h");
+  CHECK(same(by_name.robot, kModels + "/ginga_h/ginga_h.xml"));
+  CHECK(same(by_name.scene, kScenes + "/ginga_h_floor.xml"));
+  CHECK(same(by_name.map, kModels + "/ginga_h/tga_map.yaml"));
+  for (const std::string& spec : {kModels + "/ginga_h", kModels + "/ginga_h/ginga_h.xml"}) {
+    const auto c = resolve_robot(spec, kModels, kScenes);
+    CHECK(same(c.robot, by_name.robot));
+    CHECK(same(c.scene, by_name.scene));
+    CHECK(same(c.map, by_name.map));
+  }
+  CHECK_THAT(test_util::error_of([] { resolve_robot("ginga_xl", kModels, kScenes); }),
+             Catch::Contains("no such robot") && Catch::Contains("ginga_mini"));
+}
+
+TEST_CASE("A third-party MJCF: its robot.yaml, a scene.xml beside it, or its own floor", "[app]") {
+  if (fs::exists(test_util::shared_data("../robots/unitree_g1/g1.xml"))) {
+    const auto g1 = resolve_robot("unitree_g1", kModels, kScenes);
+    CHECK(fs::path(g1.robot).filename() == "g1.xml");
+    CHECK(fs::path(g1.scene).filename() == "scene.xml");
+    CHECK(same(g1.map, kModels + "/unitree_g1/tga_map.yaml"));
+    // The MJCF named directly finds the map through the folder naming it.
+    CHECK(same(resolve_robot(g1.robot, kModels, kScenes).map, g1.map));
+  } else {
+    WARN("../shared/robots/unitree_g1 absent: the G1 case is skipped");
+  }
+  const auto dir = test_util::temp_dir("robot_choice");
+  const std::string body = "<worldbody><body name='b'><freejoint/><geom type='box' size='.1 .1 .1'/></body></worldbody>";
+  std::ofstream(dir / "bare.xml") << "<mujoco>" << body << "</mujoco>";
+  CHECK_THAT(test_util::error_of([&] { resolve_robot((dir / "bare.xml").string(), kModels, kScenes); }), Catch::Contains("no scene with a floor"));
+  std::ofstream(dir / "scene.xml") << "<mujoco><include file='bare.xml'/><worldbody><geom type='plane' size='5 5 .1'/></worldbody></mujoco>";
+  const auto bare = resolve_robot((dir / "bare.xml").string(), kModels, kScenes);
+  CHECK(same(bare.scene, (dir / "scene.xml").string()));
+  CHECK(bare.map.empty());  // none: ginga dance proposes one
+  std::ofstream(dir / "floored.xml") << "<mujoco><worldbody><geom type=\"plane\" size='5 5 .1'/>" << body.substr(11);
+  CHECK(same(resolve_robot((dir / "floored.xml").string(), kModels, kScenes).scene, (dir / "floored.xml").string()));
+}
+
+TEST_CASE("A dance plan: the song beside the recording, or the motion's own beats", "[app]") {
+  const auto dir = test_util::temp_dir("dance_plan");
+  fs::create_directories(dir / "take");
+  std::ofstream(dir / "take" / "skeletons.json") << "{}";
+  std::ofstream(dir / "take" / "audio.mp3") << "";
+  std::ofstream(dir / "solo.bvh") << "";
+  CHECK(ginga_app::song_of_recording((dir / "take").string()) == (dir / "take" / "audio.mp3").string());
+  CHECK(ginga_app::song_of_recording((dir / "solo.bvh").string()).empty());
+  std::ofstream(dir / "solo.wav") << "";
+  CHECK(ginga_app::song_of_recording((dir / "solo.bvh").string()) == (dir / "solo.wav").string());
+
+  ginga_app::DanceRequest q;
+  q.recording = (dir / "take").string();
+  q.output_dir = (dir / "out").string();
+  q.seconds = 12;
+  const auto plan = ginga_app::plan_dance(q, kModels, kScenes);
+  CHECK(plan.job.beats == (dir / "take" / "audio.mp3").string());
+  CHECK_FALSE(plan.job.estimate_beats);
+  CHECK(fs::path(plan.job_path).filename() == "take.ginga_mini.job.yaml");
+  CHECK(ginga_app::dance_files(plan.job_path).report == (dir / "out" / "take.ginga_mini.check.json").string());
+  q.recording = (dir / "solo.bvh").string();
+  fs::remove(dir / "solo.wav");
+  q.robot = "ginga_h";
+  const auto solo = ginga_app::plan_dance(q, kModels, kScenes);
+  CHECK(solo.job.estimate_beats);
+  CHECK(solo.job.beats.empty());
+}
