@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "tga/error.h"
+#include "tga/rig_proposal.h"
 
 namespace tga {
 
@@ -61,22 +62,39 @@ bool first_frame_is_added_pose(const BvhClip& clip, double scale) {
   return first > 0.05 && first > 20 * median;
 }
 
+// The --map file, else the first built-in map that fits, else the map
+// proposed from the hierarchy, with notes saying so.
+SkeletonMap bvh_skeleton_map(const BvhClip& clip, const ImportOptions& opt, UpAxis up, const std::string& path,
+                             std::vector<std::string>& notes) {
+  if (!opt.map_path.empty()) return load_skeleton_map(opt.map_path);
+  std::vector<std::string> names;
+  for (const auto& j : clip.skeleton.joints) names.push_back(j.name);
+  if (const SkeletonMap* m = fitting_builtin_skeleton_map(names)) return *m;
+  try {
+    RigProposal p = propose_skeleton_map(clip, up, path);
+    notes.push_back("no built-in skeleton map fits: using a map proposed from the hierarchy (review it: ginga info " + path +
+                    " --propose-map)");
+    for (const auto& n : p.notes) notes.push_back("proposed map: " + n);
+    return p.map;
+  } catch (const InputError& e) {
+    const std::string what = e.what(), prefix = path + ": ";
+    throw no_fitting_map_error(names, path, what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
+  }
+}
+
 ImportedMotion import_bvh(const std::string& path, const ImportOptions& opt) {
   BvhClip clip = read_bvh(path);
   if (clip.frames < 2) throw InputError(path, 0, "need at least two frames, found " + std::to_string(clip.frames));
   ImportedMotion out;
-  std::vector<std::string> names;
-  for (const auto& j : clip.skeleton.joints) names.push_back(j.name);
-  out.map = opt.map_path.empty() ? detect_skeleton_map(names, path) : load_skeleton_map(opt.map_path);
-  SkeletonMap resolved = out.map;
-  attach_offset_sites(clip.skeleton, resolved, path);
-
   SourceInfo info;
   info.path = path;
   info.format = "bvh";
   info.frame_rate_hz = 1.0 / clip.frame_time;
   info.frames = clip.frames;
   const UpAxis up = opt.up.value_or(UpAxis::y);
+  out.map = bvh_skeleton_map(clip, opt, up, path, info.notes);
+  SkeletonMap resolved = out.map;
+  attach_offset_sites(clip.skeleton, resolved, path);
 
   LengthUnit unit;
   if (opt.units) {

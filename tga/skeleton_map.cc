@@ -1,6 +1,9 @@
 #include "tga/skeleton_map.h"
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
 
 #include "tga/error.h"
 #include "tga/yaml_util.h"
@@ -10,9 +13,33 @@ namespace tga {
 namespace {
 
 // Built-in maps are written in the same YAML a user writes, so one parser
-// serves both and `ginga info --show-map` can print them as examples.
-constexpr const char* kBuiltinMaps[] = {
-    R"(name: cmu
+// serves both. MotionBuilder's limb names, shared by CMU's MotionBuilder
+// conversions and Mixamo (which differ in spine, head and hand tips):
+constexpr const char* kMotionBuilderLimbs = R"(  root: Hips
+  left_hip: LeftUpLeg
+  left_knee: LeftLeg
+  left_ankle: LeftFoot
+  left_toe: LeftToeBase
+  right_hip: RightUpLeg
+  right_knee: RightLeg
+  right_ankle: RightFoot
+  right_toe: RightToeBase
+  left_shoulder: LeftArm
+  left_elbow: LeftForeArm
+  left_wrist: LeftHand
+  right_shoulder: RightArm
+  right_elbow: RightForeArm
+  right_wrist: RightHand
+)";
+
+// A map's own lines, then the lines it shares with others.
+struct BuiltinMapText {
+  const char* own;
+  const char* shared = "";
+};
+
+constexpr BuiltinMapText kBuiltinMaps[] = {
+    {R"(name: cmu
 joints:
   root: Hips
   left_hip: LeftHip
@@ -34,54 +61,24 @@ joints:
   right_elbow: RightElbow
   right_wrist: RightWrist
   right_finger: RFingers_End
-)",
-    R"(name: cmu-motionbuilder
+)"},
+    {R"(name: cmu-motionbuilder
 joints:
-  root: Hips
-  left_hip: LeftUpLeg
-  left_knee: LeftLeg
-  left_ankle: LeftFoot
-  left_toe: LeftToeBase
-  right_hip: RightUpLeg
-  right_knee: RightLeg
-  right_ankle: RightFoot
-  right_toe: RightToeBase
   mid_torso: Spine
   neck: Neck1
   head: [Head, Head_End]
-  left_shoulder: LeftArm
-  left_elbow: LeftForeArm
-  left_wrist: LeftHand
   left_finger: LeftHandIndex1_End
-  right_shoulder: RightArm
-  right_elbow: RightForeArm
-  right_wrist: RightHand
   right_finger: RightHandIndex1_End
-)",
-    R"(name: mixamo
+)", kMotionBuilderLimbs},
+    {R"(name: mixamo
 joints:
-  root: Hips
-  left_hip: LeftUpLeg
-  left_knee: LeftLeg
-  left_ankle: LeftFoot
-  left_toe: LeftToeBase
-  right_hip: RightUpLeg
-  right_knee: RightLeg
-  right_ankle: RightFoot
-  right_toe: RightToeBase
   mid_torso: Spine1
   neck: Neck
   head: Head
-  left_shoulder: LeftArm
-  left_elbow: LeftForeArm
-  left_wrist: LeftHand
   left_finger: LeftHandIndex1
-  right_shoulder: RightArm
-  right_elbow: RightForeArm
-  right_wrist: RightHand
   right_finger: RightHandIndex1
-)",
-    R"(name: bandai-namco
+)", kMotionBuilderLimbs},
+    {R"(name: bandai-namco
 joints:
   root: Hips
   left_hip: UpperLeg_L
@@ -103,8 +100,8 @@ joints:
   right_elbow: LowerArm_R
   right_wrist: Hand_R
   right_finger: {joint: Hand_R, offset: [-9, 0, 0]}
-)",
-    R"(name: music-to-dance
+)"},
+    {R"(name: music-to-dance
 joints:
   root: [left_hip, right_hip]
   left_hip: left_hip
@@ -126,8 +123,8 @@ joints:
   right_elbow: right_elbow
   right_wrist: right_wrist
   right_finger: right_hand
-)",
-    R"(name: tga20
+)"},
+    {R"(name: tga20
 joints:
   root: root
   left_hip: left_hip
@@ -149,13 +146,39 @@ joints:
   right_elbow: right_elbow
   right_wrist: right_wrist
   right_finger: right_finger
-)",
+)"},
 };
 
 std::string scalar(const YAML::Node& n, const std::string& src, const std::string& field) {
   if (!n.IsScalar() || n.Scalar().empty())
     throw InputError(src, yaml_line(n), field + ": expected a source joint name");
   return n.Scalar();
+}
+
+std::string closest_tga20_name(const std::string& key) {
+  std::string best;
+  for (int j = 0; j < kTga20JointCount; ++j) {
+    const std::string n(tga20_name(j));
+    if (best.empty() || edit_distance(key, n) < edit_distance(key, best)) best = n;
+  }
+  return best;
+}
+
+// A source joint name as YAML: plain when it is safe, else double-quoted.
+std::string yaml_name(const std::string& s) {
+  const bool plain = !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
+    return std::isalnum(c) || c == '_' || c == '.' || c == '-';
+  }) && s[0] != '-' && s[0] != '.';
+  if (plain) return s;
+  std::string q = "\"";
+  for (char c : s) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  return q + "\"";
+}
+
+std::string yaml_number(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 std::string_view strip_namespace(std::string_view s) {
@@ -168,6 +191,7 @@ std::string_view strip_namespace(std::string_view s) {
 SkeletonMap parse_skeleton_map(const std::string& text, const std::string& src) {
   const YAML::Node root = load_yaml(text, src);
   if (!root.IsMap()) throw InputError(src, 0, "expected a map with 'name' and 'joints'");
+  require_known_keys(root, {"name", "joints"}, src);
   SkeletonMap map;
   map.origin = src;
   map.name = root["name"] && root["name"].IsScalar() ? root["name"].Scalar() : src;
@@ -177,7 +201,7 @@ SkeletonMap parse_skeleton_map(const std::string& text, const std::string& src) 
   for (const auto& kv : joints) {
     const std::string key = kv.first.as<std::string>();
     const int j = tga20_index(key);
-    if (j < 0) throw InputError(src, yaml_line(kv.first), "'" + key + "' is not a TGA-20 joint name (e.g. root, left_hip, right_finger)");
+    if (j < 0) throw InputError(src, yaml_line(kv.first), "'" + key + "' is not a TGA-20 joint name (did you mean '" + closest_tga20_name(key) + "'?)");
     const std::string field = "joints." + key;
     SkeletonMapEntry& e = map.joints[static_cast<size_t>(j)];
     const YAML::Node& v = kv.second;
@@ -187,6 +211,7 @@ SkeletonMap parse_skeleton_map(const std::string& text, const std::string& src) 
       if (v.size() == 0) throw InputError(src, yaml_line(v), field + ": empty list");
       for (const auto& s : v) e.sources.push_back(scalar(s, src, field));
     } else if (v.IsMap()) {
+      require_known_keys(v, {"joint", "offset"}, src, field + ".");
       if (!v["joint"]) throw InputError(src, yaml_line(v), field + ": expected 'joint' (and optional 'offset')");
       e.sources.push_back(scalar(v["joint"], src, field + ".joint"));
       if (const YAML::Node o = v["offset"]) {
@@ -212,13 +237,33 @@ SkeletonMap parse_skeleton_map(const std::string& text, const std::string& src) 
   return map;
 }
 
+std::string format_skeleton_map(const SkeletonMap& map) {
+  std::string out = "name: " + yaml_name(map.name) + "\njoints:\n";
+  for (int j = 0; j < kTga20JointCount; ++j) {
+    const SkeletonMapEntry& e = map.joints[static_cast<size_t>(j)];
+    out += "  " + std::string(tga20_name(j)) + ": ";
+    if (e.has_offset) {
+      out += "{joint: " + yaml_name(e.sources.at(0)) + ", offset: [" + yaml_number(e.offset.x()) + ", " + yaml_number(e.offset.y()) +
+             ", " + yaml_number(e.offset.z()) + "]}";
+    } else if (e.sources.size() == 1) {
+      out += yaml_name(e.sources[0]);
+    } else {
+      out += "[";
+      for (size_t i = 0; i < e.sources.size(); ++i) out += (i ? ", " : "") + yaml_name(e.sources[i]);
+      out += "]";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
 SkeletonMap load_skeleton_map(const std::string& path) { return parse_skeleton_map(read_file(path), path); }
 
 const std::vector<SkeletonMap>& builtin_skeleton_maps() {
   static const std::vector<SkeletonMap> maps = [] {
     std::vector<SkeletonMap> out;
-    for (const char* text : kBuiltinMaps) {
-      out.push_back(parse_skeleton_map(text, "built-in"));
+    for (const BuiltinMapText& text : kBuiltinMaps) {
+      out.push_back(parse_skeleton_map(std::string(text.own) + text.shared, "built-in"));
       out.back().origin = "built-in";
     }
     return out;
@@ -249,25 +294,35 @@ std::vector<std::string> missing_sources(const std::vector<std::string>& names, 
   return missing;
 }
 
-std::string join(const std::vector<std::string>& v, size_t limit) {
+// Every name: an error that cuts the list off hides what is missing.
+std::string join(const std::vector<std::string>& v) {
   std::string out;
-  for (size_t i = 0; i < v.size() && i < limit; ++i) out += (i ? ", " : "") + v[i];
-  if (v.size() > limit) out += ", ... (" + std::to_string(v.size()) + " in all)";
+  for (size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + v[i];
   return out;
 }
 }  // namespace
 
-const SkeletonMap& detect_skeleton_map(const std::vector<std::string>& names, const std::string& file) {
+const SkeletonMap* fitting_builtin_skeleton_map(const std::vector<std::string>& names) {
+  for (const auto& map : builtin_skeleton_maps())
+    if (missing_sources(names, map).empty()) return &map;
+  return nullptr;
+}
+
+InputError no_fitting_map_error(const std::vector<std::string>& names, const std::string& file, const std::string& also) {
   const SkeletonMap* best = nullptr;
   std::vector<std::string> best_missing;
   for (const auto& map : builtin_skeleton_maps()) {
     auto missing = missing_sources(names, map);
-    if (missing.empty()) return map;
     if (!best || missing.size() < best_missing.size()) best = &map, best_missing = missing;
   }
-  throw InputError(file, 0,
-                   "no built-in skeleton map fits (closest: '" + best->name + "', missing " + join(best_missing, 8) +
-                       "); joints found: " + join(names, 40) + "; write a map and pass --map FILE");
+  return InputError(file, 0,
+                    "no built-in skeleton map fits (closest: '" + best->name + "', missing " + join(best_missing) + ")" +
+                        (also.empty() ? "" : "; " + also) + "; joints found: " + join(names) + "; write a map and pass --map FILE");
+}
+
+const SkeletonMap& detect_skeleton_map(const std::vector<std::string>& names, const std::string& file) {
+  if (const SkeletonMap* m = fitting_builtin_skeleton_map(names)) return *m;
+  throw no_fitting_map_error(names, file, "");
 }
 
 Recording apply_skeleton_map(const Recording& source, const SkeletonMap& map, const std::string& file) {
@@ -278,7 +333,7 @@ Recording apply_skeleton_map(const Recording& source, const SkeletonMap& map, co
       if (i < 0)
         throw InputError(file, 0, "skeleton map '" + map.name + "': TGA joint '" + std::string(tga20_name(j)) +
                                       "' needs source joint '" + s + "', which the recording lacks; joints found: " +
-                                      join(source.joint_names, 40));
+                                      join(source.joint_names));
       idx[static_cast<size_t>(j)].push_back(i);
     }
   Recording out;

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "tga/error.h"
 #include "tga/recording.h"
 
 namespace tga {
@@ -26,6 +27,9 @@ struct SkeletonMap {
 // source joint name, a list of names (mean), or {joint: NAME, offset: [x, y, z]}.
 SkeletonMap parse_skeleton_map(const std::string& yaml_text, const std::string& source);
 SkeletonMap load_skeleton_map(const std::string& path);
+// The YAML that parse_skeleton_map reads back to the same map (offsets to
+// the last digit).
+std::string format_skeleton_map(const SkeletonMap& map);
 
 // CMU (3dsMax and MotionBuilder namings), Mixamo (with or without the
 // "mixamorig:" prefix), Bandai Namco, the music-to-dance JSON points and
@@ -34,8 +38,12 @@ const std::vector<SkeletonMap>& builtin_skeleton_maps();
 // A built-in map by name ("tga20", "cmu", ...); std::out_of_range if none.
 const SkeletonMap& builtin_skeleton_map(std::string_view name);
 
-// The first built-in map whose every source joint is present; otherwise an
-// InputError that lists the closest map's missing joints and what was found.
+// The first built-in map whose every source joint is present, or nullptr.
+const SkeletonMap* fitting_builtin_skeleton_map(const std::vector<std::string>& joint_names);
+// The error when none fits: every missing joint of the closest map, `also`
+// (e.g. why no map could be proposed) and every joint found.
+InputError no_fitting_map_error(const std::vector<std::string>& joint_names, const std::string& file, const std::string& also);
+// fitting_builtin_skeleton_map, else throws no_fitting_map_error.
 const SkeletonMap& detect_skeleton_map(const std::vector<std::string>& joint_names, const std::string& file);
 
 // Index of a source joint by name, ignoring namespace prefixes

@@ -3,6 +3,7 @@
 
 #include "tools/commands.h"
 #include "tools/motion_input.h"
+#include "tga/rig_proposal.h"
 
 namespace ginga_cli {
 
@@ -46,6 +47,24 @@ void print_import_summary(const tga::ImportedMotion& m, bool show_map) {
   }
 }
 
+namespace {
+// info --propose-map: the proposal as a map file, its notes as comments.
+int print_proposed_map(const std::string& file, const tga::ImportOptions& opt, const std::string& out) {
+  if (lower_extension(file) != ".bvh") throw tga::InputError(file, 0, "a map is proposed from a BVH hierarchy; this file has positions only");
+  const tga::RigProposal p = tga::propose_skeleton_map(tga::read_bvh(file), opt.up.value_or(tga::UpAxis::y), file);
+  std::string text = "# skeleton map proposed from the hierarchy of " + file + "; review it, then pass --map\n";
+  for (const auto& n : p.notes) text += "# note: " + n + "\n";
+  text += tga::format_skeleton_map(p.map);
+  if (out.empty()) {
+    std::fputs(text.c_str(), stdout);
+  } else {
+    tga::write_file_atomic(out, text);
+    std::printf("wrote %s: skeleton map proposed from %s\n", out.c_str(), file.c_str());
+  }
+  return kExitOk;
+}
+}  // namespace
+
 void write_motion(const tga::Recording& rec, const std::string& out, bool tga20) {
   const std::string ext = lower_extension(out);
   if (ext == ".csv") {
@@ -66,12 +85,17 @@ void add_motion_commands(CLI::App& app, Action& action) {
     auto* cmd = app.add_subcommand("info", "Summarise a motion file: frames, rate, joints, TGA-20 map, bone lengths, height");
     auto in = std::make_shared<MotionInput>();
     auto file = std::make_shared<std::string>();
-    auto show_map = std::make_shared<bool>(false);
+    auto show_map = std::make_shared<bool>(false), propose = std::make_shared<bool>(false);
+    auto out = std::make_shared<std::string>();
     cmd->add_option("FILE", *file, "Motion file: .bvh, .csv, .json or a music-to-dance folder")->required();
     in->add(cmd);
     cmd->add_flag("--show-map", *show_map, "List which source joints make each TGA-20 joint");
+    cmd->add_flag("--propose-map", *propose, "Print the skeleton map proposed from the BVH hierarchy (YAML that --map reads), for review")
+        ->excludes("--show-map");
+    cmd->add_option("-o,--output", *out, "With --propose-map: write the map to this YAML file instead")->needs("--propose-map");
     cmd->callback([=, &action] {
       action = [=] {
+        if (*propose) return print_proposed_map(*file, in->options(tga::kAnalysisRateHz), *out);
         print_import_summary(tga::import_motion(*file, in->options(tga::kAnalysisRateHz)), *show_map);
         return kExitOk;
       };

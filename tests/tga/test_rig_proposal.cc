@@ -1,0 +1,361 @@
+// Skeleton maps proposed from BVH hierarchies: hand-built rigs in the
+// common namings (BVH text generated here), and the shared recordings.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <map>
+#include <optional>
+
+#include "test_util.h"
+#include "tga/error.h"
+#include "tga/import.h"
+#include "tga/rig_proposal.h"
+
+using namespace tga;
+
+namespace {
+
+// A hierarchy built joint by joint; text() is its BVH with two frames of
+// zero channels (the rest pose).
+struct RigBuilder {
+  BvhSkeleton skel;
+  void add(const std::string& name, const std::string& parent, const Vec3& offset) {
+    BvhJoint j;
+    j.name = name;
+    j.parent = parent.empty() ? -1 : skel.index(parent);
+    REQUIRE((parent.empty() || j.parent >= 0));
+    j.offset = offset;
+    j.first_channel = skel.channel_count;
+    using C = BvhChannel;
+    j.channels = parent.empty() ? std::vector<C>{C::Xposition, C::Yposition, C::Zposition, C::Zrotation, C::Xrotation, C::Yrotation}
+                                : std::vector<C>{C::Zrotation, C::Xrotation, C::Yrotation};
+    skel.channel_count += static_cast<int>(j.channels.size());
+    skel.joints.push_back(j);
+  }
+  void end(const std::string& parent, const Vec3& offset) { skel.add_site(skel.index(parent), parent + "_End", offset); }
+  std::string text() const {
+    BvhClip c;
+    c.skeleton = skel;
+    c.frames = 2;
+    c.frame_time = 0.01;
+    c.values.assign(static_cast<size_t>(2 * skel.channel_count), 0.0);
+    return format_bvh(c);
+  }
+};
+
+// One naming of a humanoid (y up, facing +z, left at +x, cm). "{S}" in a
+// pattern is the side word; an empty name is a joint the rig lacks.
+struct Naming {
+  std::string label;
+  std::string left, right;              // side words
+  std::vector<std::string> spine;       // root first, chest (where arms and neck part) last
+  std::string neck, head;
+  bool head_end = true;
+  std::string hip_joint;                // a joint at the root's place carrying the leg (CMU's LHipJoint)
+  std::string pelvis;                   // one joint carrying both thighs (Daz)
+  std::string thigh, shin, foot, toe;
+  bool foot_end = true;                 // End Site after the last foot joint
+  std::string collar, upper_arm, upper_twist, forearm, forearm_twist, hand, finger;
+  bool hand_end = true;
+  // Expected where the rule is a judgement: mid_torso, neck, head.
+  std::vector<std::string> mid_torso, expect_neck, expect_head;
+};
+
+Naming naming(std::string label, std::string left, std::string right, std::vector<std::string> spine, std::string neck, std::string head) {
+  Naming n;
+  n.label = std::move(label), n.left = std::move(left), n.right = std::move(right);
+  n.spine = std::move(spine), n.neck = std::move(neck), n.head = std::move(head);
+  return n;
+}
+
+std::string sided(const std::string& pattern, const std::string& side) {
+  std::string s = pattern;
+  if (const size_t p = s.find("{S}"); p != std::string::npos) s.replace(p, 3, side);
+  return s;
+}
+
+// Legs: thigh top 9 cm out and 5 down, thigh 43, shin 42, foot to the ball
+// 13 forward and 5 down; arms: collar 3 out and 4 up, upper arm 28,
+// forearm 25, hand 10 to the knuckle.
+std::string build(const Naming& n) {
+  RigBuilder b;
+  b.add(n.spine[0], "", Vec3(0, 95, 0));
+  const double first = 10, rest = n.spine.size() > 2 ? 35.0 / static_cast<double>(n.spine.size() - 2) : 35;
+  for (size_t i = 1; i < n.spine.size(); ++i) b.add(n.spine[i], n.spine[i - 1], Vec3(0, i == 1 ? first : rest, 0));
+  const std::string& chest = n.spine.back();
+  if (!n.neck.empty()) b.add(n.neck, chest, Vec3(0, 8, 0));
+  b.add(n.head, n.neck.empty() ? chest : n.neck, Vec3(0, 12, 0));
+  if (n.head_end) b.end(n.head, Vec3(0, 15, 0));
+  if (!n.pelvis.empty()) b.add(n.pelvis, n.spine[0], Vec3(0, -3, 0));
+  for (const auto& [side, sx] : {std::pair{n.left, 1.0}, std::pair{n.right, -1.0}}) {
+    std::string at = n.pelvis.empty() ? n.spine[0] : n.pelvis;
+    auto chain = [&](const std::string& name, const Vec3& off) {
+      if (name.empty()) return;
+      b.add(sided(name, side), at, off);
+      at = sided(name, side);
+    };
+    chain(n.hip_joint, Vec3::Zero());
+    chain(n.thigh, Vec3(9 * sx, n.pelvis.empty() ? -5 : -2, 0));
+    chain(n.shin, Vec3(0, -43, 0));
+    chain(n.foot, Vec3(0, -42, 0));
+    chain(n.toe, Vec3(0, -5, 13));
+    if (n.foot_end) b.end(at, n.toe.empty() ? Vec3(0, -5, 18) : Vec3(0, 0, 5));
+    at = chest;
+    chain(n.collar, Vec3(3 * sx, 4, 0));
+    chain(n.upper_arm, Vec3((n.collar.empty() ? 16 : 13) * sx, n.collar.empty() ? 4 : 0, 0));
+    chain(n.upper_twist, Vec3(14 * sx, 0, 0));
+    chain(n.forearm, Vec3((n.upper_twist.empty() ? 28 : 14) * sx, 0, 0));
+    chain(n.forearm_twist, Vec3(12 * sx, 0, 0));
+    chain(n.hand, Vec3((n.forearm_twist.empty() ? 25 : 13) * sx, 0, 0));
+    chain(n.finger, Vec3(10 * sx, 0, 0));
+    if (n.hand_end) b.end(at, Vec3((n.finger.empty() ? 18 : 8) * sx, 0, 0));
+  }
+  return b.text();
+}
+
+std::vector<std::string> one(const std::string& s) { return {s}; }
+
+// The TGA-20 assignment a person reads off the naming.
+std::map<int, std::vector<std::string>> expected(const Naming& n) {
+  std::map<int, std::vector<std::string>> e;
+  e[kRoot] = one(n.spine[0]);
+  e[kMidTorso] = n.mid_torso;
+  e[kNeck] = n.expect_neck;
+  e[kHead] = n.expect_head;
+  for (const auto& [side, hip, shoulder] : {std::tuple{n.left, kLeftHip, kLeftShoulder}, std::tuple{n.right, kRightHip, kRightShoulder}}) {
+    e[hip] = one(sided(n.thigh, side));
+    e[hip + 1] = one(sided(n.shin, side));
+    e[hip + 2] = one(sided(n.foot, side));
+    if (!n.toe.empty()) e[hip + 3] = one(sided(n.toe, side));
+    else if (n.foot_end) e[hip + 3] = one(sided(n.foot, side) + "_End");
+    e[shoulder] = one(sided(n.upper_arm, side));
+    e[shoulder + 1] = one(sided(n.forearm, side));
+    e[shoulder + 2] = one(sided(n.hand, side));
+    const std::string last = n.finger.empty() ? n.hand : n.finger;
+    e[shoulder + 3] = one(n.hand_end ? sided(last, side) + "_End" : sided(last, side));
+  }
+  return e;
+}
+
+RigProposal propose_text(const std::string& text, const std::string& file = "rig.bvh") {
+  return propose_skeleton_map(parse_bvh(text, file), UpAxis::y, file);
+}
+
+void check_naming(const Naming& n) {
+  INFO(n.label);
+  const std::string text = build(n);
+  const RigProposal p = propose_text(text);
+  for (const auto& [j, sources] : expected(n)) {
+    INFO("TGA-20 joint " << tga20_name(j));
+    CHECK(p.map.joints[static_cast<size_t>(j)].sources == sources);
+    CHECK_FALSE(p.map.joints[static_cast<size_t>(j)].has_offset);
+  }
+}
+
+const std::vector<Naming>& namings() {
+  static const std::vector<Naming> all = [] {
+    std::vector<Naming> v;
+    Naming c = naming("CMU (3dsMax naming, cgspeed)", "Left", "Right", {"Hips", "lowerback", "Chest", "Chest2"}, "Neck", "Head");
+    c.hip_joint = "{S}HipJoint";
+    c.thigh = "{S}Hip", c.shin = "{S}Knee", c.foot = "{S}Ankle", c.toe = "{S}Toe";
+    c.collar = "{S}Collar", c.upper_arm = "{S}Shoulder", c.forearm = "{S}Elbow", c.hand = "{S}Wrist";
+    c.mid_torso = one("Chest"), c.expect_neck = one("Neck"), c.expect_head = {"Head", "Head_End"};
+    v.push_back(c);
+
+    Naming m = naming("Mixamo without fingers", "Left", "Right", {"mixamorig:Hips", "mixamorig:Spine", "mixamorig:Spine1", "mixamorig:Spine2"},
+             "mixamorig:Neck", "mixamorig:Head");
+    m.thigh = "mixamorig:{S}UpLeg", m.shin = "mixamorig:{S}Leg", m.foot = "mixamorig:{S}Foot", m.toe = "mixamorig:{S}ToeBase";
+    m.collar = "mixamorig:{S}Shoulder", m.upper_arm = "mixamorig:{S}Arm", m.forearm = "mixamorig:{S}ForeArm", m.hand = "mixamorig:{S}Hand";
+    m.mid_torso = one("mixamorig:Spine1"), m.expect_neck = one("mixamorig:Neck"), m.expect_head = {"mixamorig:Head", "mixamorig:Head_End"};
+    v.push_back(m);
+
+    Naming h = naming("MotionBuilder/HumanIK without toes", "Left", "Right", {"Character1_Hips", "Character1_Spine", "Character1_Spine1"},
+             "Character1_Neck", "Character1_Head");
+    h.thigh = "Character1_{S}UpLeg", h.shin = "Character1_{S}Leg", h.foot = "Character1_{S}Foot";
+    h.collar = "Character1_{S}Shoulder", h.upper_arm = "Character1_{S}Arm", h.forearm = "Character1_{S}ForeArm",
+    h.hand = "Character1_{S}Hand", h.finger = "Character1_{S}HandIndex1";
+    h.mid_torso = one("Character1_Spine"), h.expect_neck = one("Character1_Neck"), h.expect_head = {"Character1_Head", "Character1_Head_End"};
+    v.push_back(h);
+
+    Naming d = naming("Daz/Poser (pelvis carrying the thighs, twist joints)", "l", "r", {"hip", "abdomen", "chest"}, "neck", "head");
+    d.pelvis = "pelvis";
+    d.thigh = "{S}Thigh", d.shin = "{S}Shin", d.foot = "{S}Foot", d.toe = "{S}Toe";
+    d.collar = "{S}Collar", d.upper_arm = "{S}ShldrBend", d.upper_twist = "{S}ShldrTwist", d.forearm = "{S}ForearmBend",
+    d.forearm_twist = "{S}ForearmTwist", d.hand = "{S}Hand";
+    d.mid_torso = one("abdomen"), d.expect_neck = one("neck"), d.expect_head = {"head", "head_End"};
+    v.push_back(d);
+
+    Naming k = naming("Kinect/Brekel", "Left", "Right", {"SpineBase", "SpineMid", "SpineShoulder"}, "Neck", "Head");
+    k.thigh = "Hip{S}", k.shin = "Knee{S}", k.foot = "Ankle{S}", k.toe = "Foot{S}";
+    k.upper_arm = "Shoulder{S}", k.forearm = "Elbow{S}", k.hand = "Wrist{S}", k.finger = "Hand{S}";
+    k.head_end = false, k.foot_end = false, k.hand_end = false;
+    k.mid_torso = one("SpineMid"), k.expect_neck = one("Neck"), k.expect_head = one("Head");
+    v.push_back(k);
+
+    Naming pf = naming("Perfume (Chest2..Chest4)", "Left", "Right", {"Hips", "Chest", "Chest2", "Chest3", "Chest4"}, "Neck", "Head");
+    pf.thigh = "{S}Hip", pf.shin = "{S}Knee", pf.foot = "{S}Ankle", pf.toe = "{S}Toe";
+    pf.collar = "{S}Collar", pf.upper_arm = "{S}Shoulder", pf.forearm = "{S}Elbow", pf.hand = "{S}Wrist";
+    pf.mid_torso = one("Chest2"), pf.expect_neck = one("Neck"), pf.expect_head = {"Head", "Head_End"};
+    v.push_back(pf);
+
+    Naming t = naming("three.js sample (CMU MotionBuilder naming, no fingers)", "Left", "Right", {"Hips", "LowerBack", "Spine", "Spine1"}, "Neck", "Head");
+    t.hip_joint = "{S}HipJoint";
+    t.thigh = "{S}UpLeg", t.shin = "{S}Leg", t.foot = "{S}Foot", t.toe = "{S}ToeBase";
+    t.collar = "{S}Shoulder", t.upper_arm = "{S}Arm", t.forearm = "{S}ForeArm", t.hand = "{S}Hand";
+    t.mid_torso = one("Spine"), t.expect_neck = one("Neck"), t.expect_head = {"Head", "Head_End"};
+    v.push_back(t);
+
+    Naming bn = naming("Bandai Namco", "L", "R", {"Hips", "Spine", "Chest"}, "Neck", "Head");
+    bn.thigh = "UpperLeg_{S}", bn.shin = "LowerLeg_{S}", bn.foot = "Foot_{S}", bn.toe = "Toes_{S}";
+    bn.collar = "Shoulder_{S}", bn.upper_arm = "UpperArm_{S}", bn.forearm = "LowerArm_{S}", bn.hand = "Hand_{S}";
+    bn.mid_torso = one("Spine"), bn.expect_neck = one("Neck"), bn.expect_head = {"Head", "Head_End"};
+    v.push_back(bn);
+
+    Naming s = naming("SMPL", "L", "R", {"Pelvis", "Spine1", "Spine2", "Spine3"}, "Neck", "Head");
+    s.thigh = "{S}_Hip", s.shin = "{S}_Knee", s.foot = "{S}_Ankle", s.toe = "{S}_Foot";
+    s.collar = "{S}_Collar", s.upper_arm = "{S}_Shoulder", s.forearm = "{S}_Elbow", s.hand = "{S}_Wrist", s.finger = "{S}_Hand";
+    s.head_end = false, s.foot_end = false, s.hand_end = false;
+    s.mid_torso = one("Spine2"), s.expect_neck = one("Neck"), s.expect_head = one("Head");
+    v.push_back(s);
+    return v;
+  }();
+  return all;
+}
+
+}  // namespace
+
+TEST_CASE("Side words in the common namings", "[rig]") {
+  for (const char* l : {"LeftUpLeg", "mixamorig:LeftHand", "HipLeft", "L_Hip", "Hand_L", "LHipJoint", "lThigh", "lhand", "lShldrBend",
+                        "Character1_LeftArm", "Bip01_L_Thigh", "lefteye", "LFingers"})
+    CHECK(name_side(l) == 1);
+  for (const char* r : {"RightToeBase", "ShoulderRight", "R_Knee", "Toes_R", "rShin", "rcollar", "RThumb", "rthumb1"}) CHECK(name_side(r) == -1);
+  for (const char* n : {"Hips", "lowerback", "LowerLeg", "Spine1", "Head", "ring", "Chest2", "leg"}) CHECK(name_side(n) == 0);
+}
+
+TEST_CASE("A map is proposed from the hierarchy in each common naming", "[rig]") {
+  for (const Naming& n : namings()) check_naming(n);
+}
+
+TEST_CASE("The tree, not the names, decides legs and arms; sides from the feet", "[rig]") {
+  // Names say nothing: the chains and the feet decide.
+  Naming n = naming("names that say nothing", "A", "B", {"J0", "J1", "J2"}, "J3", "Jhead");
+  n.thigh = "Limb{S}1", n.shin = "Limb{S}2", n.foot = "Limb{S}3", n.toe = "Limb{S}4";
+  n.collar = "Branch{S}1", n.upper_arm = "Branch{S}2", n.forearm = "Branch{S}3", n.hand = "Branch{S}4";
+  n.mid_torso = one("J1"), n.expect_neck = one("J3"), n.expect_head = {"Jhead", "Jhead_End"};
+  // No side words: A is built at +x and the toes point +z, so A is left
+  // (left = up x forward).
+  check_naming(n);
+  const RigProposal p = propose_text(build(n));
+  CHECK(std::any_of(p.notes.begin(), p.notes.end(), [](const std::string& s) { return s.find("feet's direction") != std::string::npos; }));
+}
+
+TEST_CASE("A missing toe or hand tip is a point in the foot's or hand's frame", "[rig]") {
+  Naming n = namings()[1];  // Mixamo
+  n.label = "Mixamo, no toes, no End Sites on feet and hands";
+  n.toe.clear(), n.foot_end = false, n.hand_end = false;
+  const RigProposal p = propose_text(build(n));
+  for (const auto& [tga, joint, along] : {std::tuple{kLeftToe, "mixamorig:LeftFoot", Vec3(0, 0, 0.35 * 42)},
+                                          std::tuple{kRightToe, "mixamorig:RightFoot", Vec3(0, 0, 0.35 * 42)},
+                                          std::tuple{kLeftFinger, "mixamorig:LeftHand", Vec3(0.7 * 25, 0, 0)},
+                                          std::tuple{kRightFinger, "mixamorig:RightHand", Vec3(-0.7 * 25, 0, 0)}}) {
+    INFO(tga20_name(tga));
+    const auto& e = p.map.joints[static_cast<size_t>(tga)];
+    CHECK(e.sources == one(joint));
+    REQUIRE(e.has_offset);
+    CHECK((e.offset - along).norm() < 1e-9);
+  }
+  CHECK(std::count_if(p.notes.begin(), p.notes.end(), [](const std::string& s) { return s.find("added") != std::string::npos; }) == 4);
+}
+
+TEST_CASE("A hierarchy without two legs is refused with every TGA-20 joint it lacks", "[rig]") {
+  RigBuilder b;
+  b.add("Hips", "", Vec3(0, 95, 0));
+  b.add("LeftUpLeg", "Hips", Vec3(9, -5, 0));
+  b.add("LeftLeg", "LeftUpLeg", Vec3(0, -43, 0));
+  b.add("LeftFoot", "LeftLeg", Vec3(0, -42, 0));
+  b.end("LeftFoot", Vec3(0, -5, 15));
+  b.add("Spine", "Hips", Vec3(0, 20, 0));
+  b.add("Chest", "Spine", Vec3(0, 25, 0));
+  b.add("Head", "Chest", Vec3(0, 20, 0));
+  b.end("Head", Vec3(0, 15, 0));
+  for (const auto& [s, x] : {std::pair{"Left", 1.0}, std::pair{"Right", -1.0}}) {
+    const std::string S = s;
+    b.add(S + "Arm", "Chest", Vec3(16 * x, 0, 0));
+    b.add(S + "ForeArm", S + "Arm", Vec3(28 * x, 0, 0));
+    b.add(S + "Hand", S + "ForeArm", Vec3(25 * x, 0, 0));
+    b.end(S + "Hand", Vec3(18 * x, 0, 0));
+  }
+  const std::string err = test_util::error_of([&] { propose_text(b.text(), "oneleg.bvh"); });
+  CHECK_THAT(err, Catch::Contains("oneleg.bvh") && Catch::Contains("found 1 leg(s)") &&
+                      Catch::Contains("TGA-20 joints not placed: left_hip, left_knee, left_ankle, left_toe, right_hip, right_knee, right_ankle, right_toe"));
+  CHECK_THAT(err, !Catch::Contains("left_shoulder"));
+
+  // Import: the closest built-in map's missing joints and every joint found, not cut off.
+  const auto dir = test_util::temp_dir("rig-refused");
+  const std::string path = (dir / "oneleg.bvh").string();
+  write_file_atomic(path, b.text());
+  const std::string imp = test_util::error_of([&] { import_motion(path, ImportOptions{}); });
+  CHECK_THAT(imp, Catch::Contains("no built-in skeleton map fits") && Catch::Contains("found 1 leg(s)") &&
+                      Catch::Contains("right_toe") && Catch::Contains("joints found: Hips, LeftUpLeg") && Catch::Contains("RightHand_End"));
+  CHECK_THAT(imp, !Catch::Contains("..."));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("Import uses a proposed map when no built-in one fits, and it round-trips through --map", "[rig]") {
+  const Naming& n = namings()[1];  // Mixamo without fingers: the built-in mixamo map needs LeftHandIndex1
+  const auto dir = test_util::temp_dir("rig-import");
+  const std::string path = (dir / "mixamo.bvh").string();
+  write_file_atomic(path, build(n));
+  const ImportedMotion m = import_motion(path, ImportOptions{});
+  CHECK(m.map.name == "proposed");
+  const auto& notes = m.source.source.notes;
+  CHECK(std::count_if(notes.begin(), notes.end(), [](const std::string& s) { return s.find("proposed from the hierarchy") != std::string::npos; }) == 1);
+  // Left hand tip: the hand's End Site, 18 cm on from the wrist (+x in the file is +x in ginga).
+  CHECK((m.tga20.at(0, kLeftFinger) - m.tga20.at(0, kLeftWrist)).isApprox(Vec3(0.18, 0, 0), 1e-6));
+
+  const std::string map_path = (dir / "map.yaml").string();
+  write_file_atomic(map_path, format_skeleton_map(m.map));
+  ImportOptions with_map;
+  with_map.map_path = map_path;
+  const ImportedMotion again = import_motion(path, with_map);
+  REQUIRE(again.tga20.positions.size() == m.tga20.positions.size());
+  for (size_t i = 0; i < m.tga20.positions.size(); ++i) CHECK(again.tga20.positions[i] == m.tga20.positions[i]);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("Every shared recording imports; the maps proposed for the shared BVHs agree with the built-in ones", "[rig][data]") {
+  const std::string root = test_util::shared_data("mocap");
+  if (!std::filesystem::exists(root)) {
+    WARN("skipped: " << root << " is absent (the shared mocap data is not on this machine)");
+    return;
+  }
+  int bvh = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
+    const std::string path = entry.path().string();
+    const bool is_bvh = entry.path().extension() == ".bvh";
+    const bool is_dance = entry.is_directory() && std::filesystem::exists(entry.path() / "skeletons.json");
+    if (!is_bvh && !is_dance) continue;
+    INFO(path);
+    const ImportedMotion builtin = import_motion(path, ImportOptions{});
+    CHECK(builtin.map.origin == "built-in");
+    if (!is_bvh) continue;
+    ++bvh;
+    const RigProposal p = propose_skeleton_map(read_bvh(path), UpAxis::y, path);
+    const auto dir = test_util::temp_dir("rig-shared");
+    ImportOptions opt;
+    opt.map_path = (dir / "proposed.yaml").string();
+    write_file_atomic(opt.map_path, format_skeleton_map(p.map));
+    const ImportedMotion proposed = import_motion(path, opt);
+    std::filesystem::remove_all(dir);
+    // Same joints where the built-in map names a joint of the file; the
+    // head and hand tips (points the built-in map adds) within 10 cm.
+    for (int j = 0; j < kTga20JointCount; ++j) {
+      INFO(tga20_name(j));
+      const auto& want = builtin.map.joints[static_cast<size_t>(j)];
+      double worst = 0;
+      for (int f = 0; f < builtin.tga20.frames(); ++f) worst = std::max(worst, (proposed.tga20.at(f, j) - builtin.tga20.at(f, j)).norm());
+      if (!want.has_offset) CHECK(p.map.joints[static_cast<size_t>(j)].sources == want.sources);
+      CHECK(worst < (want.has_offset ? 0.12 : 1e-9));
+    }
+  }
+  CHECK(bvh == 3);
+}
