@@ -66,6 +66,39 @@ TEST_CASE("Bad skeleton maps are clear errors with the line", "[map]") {
   CHECK_THAT(map_error(full_map("  head: []")), Catch::Contains("empty list"));
 }
 
+TEST_CASE("Unknown keys in a skeleton map are errors with the closest valid key", "[map]") {
+  std::string top = full_map();
+  top.replace(top.find("joints:"), 7, "joint:");
+  CHECK_THAT(map_error(top), Catch::Contains("map.yaml:2:") && Catch::Contains("unknown field 'joint'") && Catch::Contains("did you mean 'joints'"));
+  CHECK_THAT(map_error("nmae: x\n" + full_map().substr(full_map().find("joints:"))),
+             Catch::Contains("map.yaml:1:") && Catch::Contains("did you mean 'name'"));
+  CHECK_THAT(map_error(full_map("  head: {joint: Skull, ofset: [0, 10, 0]}")),
+             Catch::Contains("map.yaml:14:") && Catch::Contains("'joints.head.ofset'") && Catch::Contains("did you mean 'joints.head.offset'"));
+  CHECK_THAT(map_error(full_map() + "  left_hipp: X\n"), Catch::Contains("'left_hipp' is not a TGA-20 joint name (did you mean 'left_hip'?)"));
+}
+
+TEST_CASE("A skeleton map written as YAML reads back the same", "[map]") {
+  auto same = [](const SkeletonMap& a, const SkeletonMap& b) {
+    CHECK(a.name == b.name);
+    for (int j = 0; j < kTga20JointCount; ++j) {
+      INFO(tga20_name(j));
+      const auto &x = a.joints[static_cast<size_t>(j)], &y = b.joints[static_cast<size_t>(j)];
+      CHECK(x.sources == y.sources);
+      CHECK(x.has_offset == y.has_offset);
+      CHECK(x.offset == y.offset);  // to the last digit
+    }
+  };
+  for (const auto& m : builtin_skeleton_maps()) {
+    INFO(m.name);
+    same(parse_skeleton_map(format_skeleton_map(m), "again.yaml"), m);
+  }
+  SkeletonMap odd = builtin_skeleton_map("bandai-namco");
+  odd.name = "odd: \"quoted\"";
+  odd.joints[kRoot].sources = {"mixamorig:Hips", "a b\\c"};
+  odd.joints[kHead].offset = Vec3(0.1, -1.0 / 3, 1e-300);
+  same(parse_skeleton_map(format_skeleton_map(odd), "again.yaml"), odd);
+}
+
 TEST_CASE("Built-in maps are detected from joint names", "[map]") {
   for (const auto& m : builtin_skeleton_maps()) {
     INFO(m.name);
@@ -78,11 +111,14 @@ TEST_CASE("Built-in maps are detected from joint names", "[map]") {
 TEST_CASE("An unmappable skeleton lists what is missing and what was found", "[map]") {
   auto names = names_of(builtin_skeleton_map("cmu"));
   names.erase(std::remove(names.begin(), names.end(), "LeftToe"), names.end());
+  for (int k = 0; k < 50; ++k) names.push_back("Finger" + std::to_string(k));  // a rig with many joints
   try {
     detect_skeleton_map(names, "odd.bvh");
     FAIL("expected an error");
   } catch (const InputError& e) {
     CHECK_THAT(e.what(), Catch::Contains("odd.bvh") && Catch::Contains("closest: 'cmu'") && Catch::Contains("missing LeftToe") &&
                              Catch::Contains("joints found: Hips"));
+    // Every joint found, none cut off.
+    CHECK_THAT(e.what(), Catch::Contains(names.back()) && !Catch::Contains("..."));
   }
 }
