@@ -124,29 +124,6 @@ joints:
   right_wrist: right_wrist
   right_finger: right_hand
 )"},
-    {R"(name: tga20
-joints:
-  root: root
-  left_hip: left_hip
-  left_knee: left_knee
-  left_ankle: left_ankle
-  left_toe: left_toe
-  right_hip: right_hip
-  right_knee: right_knee
-  right_ankle: right_ankle
-  right_toe: right_toe
-  mid_torso: mid_torso
-  neck: neck
-  head: head
-  left_shoulder: left_shoulder
-  left_elbow: left_elbow
-  left_wrist: left_wrist
-  left_finger: left_finger
-  right_shoulder: right_shoulder
-  right_elbow: right_elbow
-  right_wrist: right_wrist
-  right_finger: right_finger
-)"},
 };
 
 std::string scalar(const YAML::Node& n, const std::string& src, const std::string& field) {
@@ -266,6 +243,12 @@ const std::vector<SkeletonMap>& builtin_skeleton_maps() {
       out.push_back(parse_skeleton_map(std::string(text.own) + text.shared, "built-in"));
       out.back().origin = "built-in";
     }
+    // ginga's own files: every TGA-20 joint under its own name.
+    SkeletonMap own;
+    own.name = "tga20";
+    own.origin = "built-in";
+    for (int j = 0; j < kTga20JointCount; ++j) own.joints[static_cast<size_t>(j)].sources = {std::string(tga20_name(j))};
+    out.push_back(own);
     return out;
   }();
   return maps;

@@ -2,6 +2,7 @@
 // common namings (BVH text generated here), and the shared recordings.
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <array>
 #include <map>
 #include <optional>
 
@@ -151,71 +152,55 @@ void check_naming(const Naming& n) {
   }
 }
 
+// Legs: thigh, shin, foot, toe; arms: collar, upper arm, forearm, hand;
+// expected: mid_torso, neck, head (a mean of two when two are given).
+Naming with(Naming n, std::array<std::string, 4> leg, std::array<std::string, 4> arm, std::array<std::string, 4> expect) {
+  n.thigh = leg[0], n.shin = leg[1], n.foot = leg[2], n.toe = leg[3];
+  n.collar = arm[0], n.upper_arm = arm[1], n.forearm = arm[2], n.hand = arm[3];
+  n.mid_torso = one(expect[0]), n.expect_neck = one(expect[1]), n.expect_head = one(expect[2]);
+  if (!expect[3].empty()) n.expect_head.push_back(expect[3]);
+  return n;
+}
+
 const std::vector<Naming>& namings() {
   static const std::vector<Naming> all = [] {
     std::vector<Naming> v;
-    Naming c = naming("CMU (3dsMax naming, cgspeed)", "Left", "Right", {"Hips", "lowerback", "Chest", "Chest2"}, "Neck", "Head");
-    c.hip_joint = "{S}HipJoint";
-    c.thigh = "{S}Hip", c.shin = "{S}Knee", c.foot = "{S}Ankle", c.toe = "{S}Toe";
-    c.collar = "{S}Collar", c.upper_arm = "{S}Shoulder", c.forearm = "{S}Elbow", c.hand = "{S}Wrist";
-    c.mid_torso = one("Chest"), c.expect_neck = one("Neck"), c.expect_head = {"Head", "Head_End"};
-    v.push_back(c);
-
-    Naming m = naming("Mixamo without fingers", "Left", "Right", {"mixamorig:Hips", "mixamorig:Spine", "mixamorig:Spine1", "mixamorig:Spine2"},
-             "mixamorig:Neck", "mixamorig:Head");
-    m.thigh = "mixamorig:{S}UpLeg", m.shin = "mixamorig:{S}Leg", m.foot = "mixamorig:{S}Foot", m.toe = "mixamorig:{S}ToeBase";
-    m.collar = "mixamorig:{S}Shoulder", m.upper_arm = "mixamorig:{S}Arm", m.forearm = "mixamorig:{S}ForeArm", m.hand = "mixamorig:{S}Hand";
-    m.mid_torso = one("mixamorig:Spine1"), m.expect_neck = one("mixamorig:Neck"), m.expect_head = {"mixamorig:Head", "mixamorig:Head_End"};
-    v.push_back(m);
-
-    Naming h = naming("MotionBuilder/HumanIK without toes", "Left", "Right", {"Character1_Hips", "Character1_Spine", "Character1_Spine1"},
-             "Character1_Neck", "Character1_Head");
-    h.thigh = "Character1_{S}UpLeg", h.shin = "Character1_{S}Leg", h.foot = "Character1_{S}Foot";
-    h.collar = "Character1_{S}Shoulder", h.upper_arm = "Character1_{S}Arm", h.forearm = "Character1_{S}ForeArm",
-    h.hand = "Character1_{S}Hand", h.finger = "Character1_{S}HandIndex1";
-    h.mid_torso = one("Character1_Spine"), h.expect_neck = one("Character1_Neck"), h.expect_head = {"Character1_Head", "Character1_Head_End"};
-    v.push_back(h);
-
-    Naming d = naming("Daz/Poser (pelvis carrying the thighs, twist joints)", "l", "r", {"hip", "abdomen", "chest"}, "neck", "head");
-    d.pelvis = "pelvis";
-    d.thigh = "{S}Thigh", d.shin = "{S}Shin", d.foot = "{S}Foot", d.toe = "{S}Toe";
-    d.collar = "{S}Collar", d.upper_arm = "{S}ShldrBend", d.upper_twist = "{S}ShldrTwist", d.forearm = "{S}ForearmBend",
-    d.forearm_twist = "{S}ForearmTwist", d.hand = "{S}Hand";
-    d.mid_torso = one("abdomen"), d.expect_neck = one("neck"), d.expect_head = {"head", "head_End"};
-    v.push_back(d);
-
-    Naming k = naming("Kinect/Brekel", "Left", "Right", {"SpineBase", "SpineMid", "SpineShoulder"}, "Neck", "Head");
-    k.thigh = "Hip{S}", k.shin = "Knee{S}", k.foot = "Ankle{S}", k.toe = "Foot{S}";
-    k.upper_arm = "Shoulder{S}", k.forearm = "Elbow{S}", k.hand = "Wrist{S}", k.finger = "Hand{S}";
-    k.head_end = false, k.foot_end = false, k.hand_end = false;
-    k.mid_torso = one("SpineMid"), k.expect_neck = one("Neck"), k.expect_head = one("Head");
-    v.push_back(k);
-
-    Naming pf = naming("Perfume (Chest2..Chest4)", "Left", "Right", {"Hips", "Chest", "Chest2", "Chest3", "Chest4"}, "Neck", "Head");
-    pf.thigh = "{S}Hip", pf.shin = "{S}Knee", pf.foot = "{S}Ankle", pf.toe = "{S}Toe";
-    pf.collar = "{S}Collar", pf.upper_arm = "{S}Shoulder", pf.forearm = "{S}Elbow", pf.hand = "{S}Wrist";
-    pf.mid_torso = one("Chest2"), pf.expect_neck = one("Neck"), pf.expect_head = {"Head", "Head_End"};
-    v.push_back(pf);
-
-    Naming t = naming("three.js sample (CMU MotionBuilder naming, no fingers)", "Left", "Right", {"Hips", "LowerBack", "Spine", "Spine1"}, "Neck", "Head");
-    t.hip_joint = "{S}HipJoint";
-    t.thigh = "{S}UpLeg", t.shin = "{S}Leg", t.foot = "{S}Foot", t.toe = "{S}ToeBase";
-    t.collar = "{S}Shoulder", t.upper_arm = "{S}Arm", t.forearm = "{S}ForeArm", t.hand = "{S}Hand";
-    t.mid_torso = one("Spine"), t.expect_neck = one("Neck"), t.expect_head = {"Head", "Head_End"};
-    v.push_back(t);
-
-    Naming bn = naming("Bandai Namco", "L", "R", {"Hips", "Spine", "Chest"}, "Neck", "Head");
-    bn.thigh = "UpperLeg_{S}", bn.shin = "LowerLeg_{S}", bn.foot = "Foot_{S}", bn.toe = "Toes_{S}";
-    bn.collar = "Shoulder_{S}", bn.upper_arm = "UpperArm_{S}", bn.forearm = "LowerArm_{S}", bn.hand = "Hand_{S}";
-    bn.mid_torso = one("Spine"), bn.expect_neck = one("Neck"), bn.expect_head = {"Head", "Head_End"};
-    v.push_back(bn);
-
-    Naming s = naming("SMPL", "L", "R", {"Pelvis", "Spine1", "Spine2", "Spine3"}, "Neck", "Head");
-    s.thigh = "{S}_Hip", s.shin = "{S}_Knee", s.foot = "{S}_Ankle", s.toe = "{S}_Foot";
-    s.collar = "{S}_Collar", s.upper_arm = "{S}_Shoulder", s.forearm = "{S}_Elbow", s.hand = "{S}_Wrist", s.finger = "{S}_Hand";
-    s.head_end = false, s.foot_end = false, s.hand_end = false;
-    s.mid_torso = one("Spine2"), s.expect_neck = one("Neck"), s.expect_head = one("Head");
-    v.push_back(s);
+    v.push_back(with(naming("CMU (3dsMax naming, cgspeed)", "Left", "Right", {"Hips", "lowerback", "Chest", "Chest2"}, "Neck", "Head"),
+                     {"{S}Hip", "{S}Knee", "{S}Ankle", "{S}Toe"}, {"{S}Collar", "{S}Shoulder", "{S}Elbow", "{S}Wrist"},
+                     {"Chest", "Neck", "Head", "Head_End"}));
+    v.back().hip_joint = "{S}HipJoint";
+    const std::string mx = "mixamorig:";
+    v.push_back(with(naming("Mixamo without fingers", "Left", "Right", {mx + "Hips", mx + "Spine", mx + "Spine1", mx + "Spine2"}, mx + "Neck", mx + "Head"),
+                     {mx + "{S}UpLeg", mx + "{S}Leg", mx + "{S}Foot", mx + "{S}ToeBase"},
+                     {mx + "{S}Shoulder", mx + "{S}Arm", mx + "{S}ForeArm", mx + "{S}Hand"},
+                     {mx + "Spine1", mx + "Neck", mx + "Head", mx + "Head_End"}));
+    const std::string c1 = "Character1_";
+    v.push_back(with(naming("MotionBuilder/HumanIK without toes", "Left", "Right", {c1 + "Hips", c1 + "Spine", c1 + "Spine1"}, c1 + "Neck", c1 + "Head"),
+                     {c1 + "{S}UpLeg", c1 + "{S}Leg", c1 + "{S}Foot", ""}, {c1 + "{S}Shoulder", c1 + "{S}Arm", c1 + "{S}ForeArm", c1 + "{S}Hand"},
+                     {c1 + "Spine", c1 + "Neck", c1 + "Head", c1 + "Head_End"}));
+    v.back().finger = c1 + "{S}HandIndex1";
+    v.push_back(with(naming("Daz/Poser (pelvis carrying the thighs, twist joints)", "l", "r", {"hip", "abdomen", "chest"}, "neck", "head"),
+                     {"{S}Thigh", "{S}Shin", "{S}Foot", "{S}Toe"}, {"{S}Collar", "{S}ShldrBend", "{S}ForearmBend", "{S}Hand"},
+                     {"abdomen", "neck", "head", "head_End"}));
+    v.back().pelvis = "pelvis", v.back().upper_twist = "{S}ShldrTwist", v.back().forearm_twist = "{S}ForearmTwist";
+    v.push_back(with(naming("Kinect/Brekel (no End Sites)", "Left", "Right", {"SpineBase", "SpineMid", "SpineShoulder"}, "Neck", "Head"),
+                     {"Hip{S}", "Knee{S}", "Ankle{S}", "Foot{S}"}, {"", "Shoulder{S}", "Elbow{S}", "Wrist{S}"}, {"SpineMid", "Neck", "Head", ""}));
+    v.back().finger = "Hand{S}";
+    v.push_back(with(naming("Perfume (Chest2..Chest4)", "Left", "Right", {"Hips", "Chest", "Chest2", "Chest3", "Chest4"}, "Neck", "Head"),
+                     {"{S}Hip", "{S}Knee", "{S}Ankle", "{S}Toe"}, {"{S}Collar", "{S}Shoulder", "{S}Elbow", "{S}Wrist"},
+                     {"Chest2", "Neck", "Head", "Head_End"}));
+    v.push_back(with(naming("three.js sample (CMU MotionBuilder naming, no fingers)", "Left", "Right", {"Hips", "LowerBack", "Spine", "Spine1"}, "Neck", "Head"),
+                     {"{S}UpLeg", "{S}Leg", "{S}Foot", "{S}ToeBase"}, {"{S}Shoulder", "{S}Arm", "{S}ForeArm", "{S}Hand"},
+                     {"Spine", "Neck", "Head", "Head_End"}));
+    v.back().hip_joint = "{S}HipJoint";
+    v.push_back(with(naming("Bandai Namco", "L", "R", {"Hips", "Spine", "Chest"}, "Neck", "Head"),
+                     {"UpperLeg_{S}", "LowerLeg_{S}", "Foot_{S}", "Toes_{S}"}, {"Shoulder_{S}", "UpperArm_{S}", "LowerArm_{S}", "Hand_{S}"},
+                     {"Spine", "Neck", "Head", "Head_End"}));
+    v.push_back(with(naming("SMPL (no End Sites)", "L", "R", {"Pelvis", "Spine1", "Spine2", "Spine3"}, "Neck", "Head"),
+                     {"{S}_Hip", "{S}_Knee", "{S}_Ankle", "{S}_Foot"}, {"{S}_Collar", "{S}_Shoulder", "{S}_Elbow", "{S}_Wrist"},
+                     {"Spine2", "Neck", "Head", ""}));
+    v.back().finger = "{S}_Hand";
+    for (size_t i : {4u, 8u}) v[i].head_end = v[i].foot_end = v[i].hand_end = false;
     return v;
   }();
   return all;
@@ -237,10 +222,8 @@ TEST_CASE("A map is proposed from the hierarchy in each common naming", "[rig]")
 
 TEST_CASE("The tree, not the names, decides legs and arms; sides from the feet", "[rig]") {
   // Names say nothing: the chains and the feet decide.
-  Naming n = naming("names that say nothing", "A", "B", {"J0", "J1", "J2"}, "J3", "Jhead");
-  n.thigh = "Limb{S}1", n.shin = "Limb{S}2", n.foot = "Limb{S}3", n.toe = "Limb{S}4";
-  n.collar = "Branch{S}1", n.upper_arm = "Branch{S}2", n.forearm = "Branch{S}3", n.hand = "Branch{S}4";
-  n.mid_torso = one("J1"), n.expect_neck = one("J3"), n.expect_head = {"Jhead", "Jhead_End"};
+  const Naming n = with(naming("names that say nothing", "A", "B", {"J0", "J1", "J2"}, "J3", "Jhead"), {"Limb{S}1", "Limb{S}2", "Limb{S}3", "Limb{S}4"},
+                        {"Branch{S}1", "Branch{S}2", "Branch{S}3", "Branch{S}4"}, {"J1", "J3", "Jhead", "Jhead_End"});
   // No side words: A is built at +x and the toes point +z, so A is left
   // (left = up x forward).
   check_naming(n);
