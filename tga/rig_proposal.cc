@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cmath>
 #include <optional>
+#include <string>
 
 #include "tga/error.h"
 
@@ -44,8 +45,18 @@ bool is_body_part(std::string_view w) {
   static const char* const parts[] = {"hip", "thigh", "shin", "knee", "upleg", "foot", "ankle", "toe", "toes", "heel", "buttock",
                                       "collar", "clavicle", "shoulder", "shldr", "uparm", "forearm", "loarm", "elbow", "wrist",
                                       "hand", "finger", "fingers", "thumb", "index", "mid", "middle", "ring", "pinky", "eye",
-                                      "ear", "pectoral", "metatarsals", "bigtoe", "arm", "leg", "calf", "lowerarm", "lowerleg"};
+                                      "ear", "pectoral", "metatarsals", "bigtoe", "arm", "leg", "calf", "lowerarm", "lowerleg", "bicep"};
   return std::any_of(std::begin(parts), std::end(parts), [&](const char* p) { return w == p; });
+}
+
+// The length of a side prefix on a body part ("l"/"r" of lThigh or
+// rcollar, "lf"/"rt" of lfThigh or rtbicep), 0 if none; `side` gets it.
+size_t side_prefix(const std::string& t, int& side) {
+  for (const auto& [p, s] : {std::pair{"lf", 1}, std::pair{"rt", -1}, std::pair{"l", 1}, std::pair{"r", -1}}) {
+    const size_t n = std::char_traits<char>::length(p);
+    if (t.size() > n + 1 && t.compare(0, n, p) == 0 && is_body_part(std::string_view(t).substr(n))) return side = s, n;
+  }
+  return 0;
 }
 
 int token_side(const std::string& t) {
@@ -53,14 +64,15 @@ int token_side(const std::string& t) {
   if (t == "right" || t == "r" || t == "rt" || t == "rgt") return -1;
   if (t.size() > 4 && t.rfind("left", 0) == 0) return 1;
   if (t.size() > 5 && t.rfind("right", 0) == 0) return -1;
-  if (t.size() > 2 && (t[0] == 'l' || t[0] == 'r') && is_body_part(std::string_view(t).substr(1))) return t[0] == 'l' ? 1 : -1;
-  return 0;
+  int side = 0;
+  side_prefix(t, side);
+  return side;
 }
 
-// A token without a one-letter side prefix ("rshin" -> "shin").
+// A token without its side prefix ("rshin" -> "shin").
 std::string part_word(const std::string& t) {
-  if (t.size() > 2 && (t[0] == 'l' || t[0] == 'r') && is_body_part(std::string_view(t).substr(1))) return t.substr(1);
-  return t;
+  int side = 0;
+  return t.substr(side_prefix(t, side));
 }
 
 // An elbow or a knee by its name: Elbow, Knee, Shin, Calf, ForeArm,
@@ -80,7 +92,7 @@ bool names_middle_joint(std::string_view name) {
 bool has_token(std::string_view name, std::initializer_list<const char*> words) {
   for (const auto& t : name_tokens(name))
     for (const char* w : words)
-      if (t == w) return true;
+      if (part_word(t) == w) return true;
   return false;
 }
 
@@ -198,7 +210,7 @@ LimbPoints limb_points(const RestTree& t, int hub, int a, bool highest) {
   for (size_t i = 0; i < path.size(); ++i) {
     const int j = path[i];
     l.side_vote += name_side(t.name(j));
-    if (i + 1 < path.size() && has_token(t.name(j), {"twist", "roll"})) continue;
+    if (i + 1 < path.size() && has_token(t.name(j), {"twist", "roll", "bicep"})) continue;
     if (t.same_place(j, l.pts.back())) {
       if (l.pts.size() == 1) l.at_hub = j;
       continue;

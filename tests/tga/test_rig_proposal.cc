@@ -200,6 +200,11 @@ const std::vector<Naming>& namings() {
                      {"{S}_Hip", "{S}_Knee", "{S}_Ankle", "{S}_Foot"}, {"{S}_Collar", "{S}_Shoulder", "{S}_Elbow", "{S}_Wrist"},
                      {"Spine2", "Neck", "Head", ""}));
     v.back().finger = "{S}_Hand";
+    v.push_back(with(naming("IMVU-style lf/rt prefixes (a bicep joint in the upper arm)", "lf", "rt",
+                            {"PelvisNode", "Spine01", "Spine02", "Spine03", "Spine04"}, "Neck01", "Head"),
+                     {"{S}Thigh", "{S}Calf", "{S}Foot", "{S}Toes"}, {"{S}Clavicle", "{S}Shoulder", "{S}Elbow", "{S}Wrist"},
+                     {"Spine02", "Neck01", "Head", "Head_End"}));
+    v.back().hip_joint = "{S}Hip", v.back().upper_twist = "{S}bicep";
     for (size_t i : {4u, 8u}) v[i].head_end = v[i].foot_end = v[i].hand_end = false;
     return v;
   }();
@@ -210,9 +215,9 @@ const std::vector<Naming>& namings() {
 
 TEST_CASE("Side words in the common namings", "[rig]") {
   for (const char* l : {"LeftUpLeg", "mixamorig:LeftHand", "HipLeft", "L_Hip", "Hand_L", "LHipJoint", "lThigh", "lhand", "lShldrBend",
-                        "Character1_LeftArm", "Bip01_L_Thigh", "lefteye", "LFingers"})
+                        "Character1_LeftArm", "Bip01_L_Thigh", "lefteye", "LFingers", "lfThigh", "lfbicep", "mHipLeft"})
     CHECK(name_side(l) == 1);
-  for (const char* r : {"RightToeBase", "ShoulderRight", "R_Knee", "Toes_R", "rShin", "rcollar", "RThumb", "rthumb1"}) CHECK(name_side(r) == -1);
+  for (const char* r : {"RightToeBase", "ShoulderRight", "R_Knee", "Toes_R", "rShin", "rcollar", "RThumb", "rthumb1", "rtCalf"}) CHECK(name_side(r) == -1);
   for (const char* n : {"Hips", "lowerback", "LowerLeg", "Spine1", "Head", "ring", "Chest2", "leg"}) CHECK(name_side(n) == 0);
 }
 
