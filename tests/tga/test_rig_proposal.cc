@@ -347,3 +347,15 @@ TEST_CASE("Every shared recording imports; the maps proposed for the shared BVHs
   }
   CHECK(bvh == 3);
 }
+
+TEST_CASE("A z-up hierarchy gives the same map with up = z", "[rig]") {
+  const Naming& n = namings()[0];  // CMU
+  const std::string text = build(n);
+  BvhClip y_up = parse_bvh(text, "y.bvh");
+  BvhClip z_up = y_up;
+  for (auto& j : z_up.skeleton.joints) j.offset = to_z_up(j.offset, UpAxis::y);
+  const RigProposal a = propose_skeleton_map(y_up, UpAxis::y, "y.bvh"), b = propose_skeleton_map(z_up, UpAxis::z, "z.bvh");
+  for (int j = 0; j < kTga20JointCount; ++j) CHECK(a.map.joints[static_cast<size_t>(j)].sources == b.map.joints[static_cast<size_t>(j)].sources);
+  // Read as y-up, the same file is a body lying down: no legs reach down.
+  CHECK_THAT(test_util::error_of([&] { propose_skeleton_map(z_up, UpAxis::y, "z.bvh"); }), Catch::Contains("TGA-20 joints not placed"));
+}
