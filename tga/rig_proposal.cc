@@ -171,15 +171,22 @@ struct RestTree {
   Vec3 horizontal(const Vec3& v) const { return v - up * up.dot(v); }
 };
 
-// Where a branch that looks like one limb parts into two (Daz's pelvis
-// carrying both thighs), its two long branches; else the branch itself.
-std::vector<int> limb_starts(const RestTree& t, int c) {
-  for (int j = c;;) {
+// Down from `j` along its one long branch, the first joint where two long
+// branches part (pelvis, chest), or -1 where the long branches end.
+int first_parting(const RestTree& t, int j) {
+  while (j >= 0) {
     const auto lc = t.long_children(j);
-    if (lc.size() >= 2) return lc;
-    if (lc.empty()) return {c};
-    j = lc[0];
+    if (lc.size() >= 2) return j;
+    j = lc.empty() ? -1 : lc[0];
   }
+  return -1;
+}
+
+// Where a branch that looks like one limb parts into two (Daz's pelvis
+// carrying both thighs), its long branches; else the branch itself.
+std::vector<int> limb_starts(const RestTree& t, int c) {
+  const int j = first_parting(t, c);
+  return j < 0 ? std::vector<int>{c} : t.long_children(j);
 }
 
 // From `a` down, always into the child that reaches furthest (or highest).
@@ -310,13 +317,9 @@ class Proposer {
     for (size_t j = 0; j < t_.skel.joints.size(); ++j)
       if (t_.skel.joints[j].parent < 0 && (root < 0 || t_.subtree_size[j] > t_.subtree_size[static_cast<size_t>(root)]))
         root = static_cast<int>(j);
-    for (int j = root; j >= 0;) {
-      const auto lc = t_.long_children(j);
-      if (lc.size() >= 2) return j;
-      j = lc.empty() ? -1 : lc[0];
-    }
-    problems_.push_back("no joint where two long branches (legs, torso) part");
-    return -1;
+    const int pelvis = first_parting(t_, root);
+    if (pelvis < 0) problems_.push_back("no joint where two long branches (legs, torso) part");
+    return pelvis;
   }
 
   // Which of two limbs is the left one: by names, else by `left` (a
@@ -390,17 +393,8 @@ class Proposer {
     add_tip(shoulder + 3, l.joints[2], 0.7 * t_.joint(l.joints[2]).offset, side + " hand tip (the hand has no finger or End Site)");
   }
 
-  int find_chest(int torso) {
-    for (int j = torso;;) {
-      const auto lc = t_.long_children(j);
-      if (lc.size() >= 2) return j;
-      if (lc.empty()) return -1;
-      j = lc[0];
-    }
-  }
-
   void torso_and_arms(int pelvis, int torso) {
-    const int chest = find_chest(torso);
+    const int chest = first_parting(t_, torso);
     if (chest < 0) {
       problems_.push_back("the torso from '" + t_.name(torso) + "' parts into no two arms");
       return;
@@ -414,7 +408,7 @@ class Proposer {
     const auto head_it = std::max_element(cands.begin(), cands.end(), [&](int a, int b) { return top(a) < top(b); });
     const int head_start = *head_it;
     cands.erase(head_it);
-    neck_and_head(chest, head_start);
+    neck_and_head(t_.joint(head_start).parent, head_start);
     auto lateral = [&](int c) {
       double m = 0;
       for (int j : main_path(t_, c, false)) m = std::max(m, t_.horizontal(t_.at(j) - t_.at(chest)).norm());
@@ -455,10 +449,12 @@ class Proposer {
     else set(kMidTorso, {t_.name(pelvis), t_.name(chest)});
   }
 
-  void neck_and_head(int chest, int head_start) {
-    const LimbPoints b = limb_points(t_, chest, head_start, true);
+  // The head branch from the joint it hangs from (the chest, or the joint
+  // below it where its long branch parts).
+  void neck_and_head(int hub, int head_start) {
+    const LimbPoints b = limb_points(t_, hub, head_start, true);
     if (b.pts.size() < 2) {
-      problems_.push_back("no neck or head above chest '" + t_.name(chest) + "'");
+      problems_.push_back("no neck or head above '" + t_.name(hub) + "'");
       return;
     }
     int head = -1;
@@ -466,7 +462,7 @@ class Proposer {
       if (!t_.joint(b.pts[i]).end_site && has_token(t_.name(b.pts[i]), {"head"}) && !has_token(t_.name(b.pts[i]), {"top", "end", "nub", "tip"}))
         head = b.pts[i];
     if (head < 0) head = t_.joint(b.pts.back()).end_site && b.pts.size() > 2 ? b.pts[b.pts.size() - 2] : b.pts.back();
-    set(kNeck, {t_.name(head == b.pts[1] ? chest : b.pts[1])});
+    set(kNeck, {t_.name(head == b.pts[1] ? hub : b.pts[1])});
     const auto& ch = t_.children[static_cast<size_t>(head)];
     if (ch.size() == 1 && !t_.same_place(ch[0], head)) set(kHead, {t_.name(head), t_.name(ch[0])});
     else set(kHead, {t_.name(head)});
