@@ -359,3 +359,32 @@ TEST_CASE("A z-up hierarchy gives the same map with up = z", "[rig]") {
   // Read as y-up, the same file is a body lying down: no legs reach down.
   CHECK_THAT(test_util::error_of([&] { propose_skeleton_map(z_up, UpAxis::y, "z.bvh"); }), Catch::Contains("TGA-20 joints not placed"));
 }
+
+TEST_CASE("OFFSETs in turned frames (as Bandai's): the chains are read from frame 0's pose", "[rig]") {
+  Naming n = namings()[1];  // Mixamo, here without toes and End Sites
+  n.toe.clear(), n.foot_end = false, n.hand_end = false;
+  BvhClip clip = parse_bvh(build(n), "turned.bvh");
+  // Every OFFSET turned by -90 degrees about z; frame 0 turns the root back,
+  // so frame 0 stands upright while the rest pose lies on its side.
+  const Eigen::Matrix3d q = rotation_zxy_deg(Vec3(90, 0, 0));
+  for (auto& j : clip.skeleton.joints) j.offset = q.transpose() * j.offset;
+  for (int f = 0; f < clip.frames; ++f) clip.values[static_cast<size_t>(f * clip.skeleton.channel_count + 3)] = 90;  // root Zrotation
+  const auto dir = test_util::temp_dir("rig-turned");
+  const std::string path = (dir / "turned.bvh").string();
+  write_file_atomic(path, format_bvh(clip));
+  const ImportedMotion m = import_motion(path, ImportOptions{});
+  std::filesystem::remove_all(dir);
+  CHECK(m.map.name == "proposed");
+  const auto& notes = m.source.source.notes;
+  CHECK(std::any_of(notes.begin(), notes.end(), [](const std::string& s) { return s.find("frame 0's pose") != std::string::npos; }));
+  CHECK(m.map.joints[kLeftHip].sources == one("mixamorig:LeftUpLeg"));
+  // The added hand tip goes on along the forearm by 0.7 of it, the toe
+  // forward (horizontal) by 0.35 of the shin, in the upright frame.
+  const Vec3 forearm = m.tga20.at(0, kLeftWrist) - m.tga20.at(0, kLeftElbow);
+  CHECK((m.tga20.at(0, kLeftFinger) - m.tga20.at(0, kLeftWrist) - 0.7 * forearm).norm() < 1e-9);
+  const Vec3 toe = m.tga20.at(0, kLeftToe) - m.tga20.at(0, kLeftAnkle);
+  const double shin = (m.tga20.at(0, kLeftAnkle) - m.tga20.at(0, kLeftKnee)).norm();
+  CHECK(toe.norm() == Approx(0.35 * shin));
+  CHECK(std::abs(toe.z()) < 1e-9);                                         // horizontal (ginga is z up)
+  CHECK(toe.dot(m.tga20.at(0, kLeftShoulder) - m.tga20.at(0, kRightShoulder)) == Approx(0).margin(1e-9));  // not sideways
+}
