@@ -16,28 +16,9 @@
 
 namespace ginga_view {
 
-namespace {
-
 using tga::Vec3;
 
-std::shared_ptr<const mjModel> shared_model(retarget::ModelPtr m) { return {m.release(), [](const mjModel* p) { mj_deleteModel(const_cast<mjModel*>(p)); }}; }
-
-double segment_sum(const tga::TgaModel& m) {
-  double s = 0;
-  for (double l : m.segment_lengths) s += l;
-  return s;
-}
-
-// The capture centred on the floor under its mean centroid and scaled
-// (about that point) to the robot's size, so it stands beside the robot.
-void fit_capture(tga::Recording& rec, double scale) {
-  Vec3 mean = Vec3::Zero();
-  double lowest = INFINITY;
-  for (const Vec3& p : rec.positions) mean += p / static_cast<double>(rec.positions.size()), lowest = std::min(lowest, p.z());
-  const Vec3 origin(mean.x(), mean.y(), lowest);
-  for (Vec3& p : rec.positions) p = scale * (p - origin);
-}
-
+// ginga's own geoms, added to the scene while room is left.
 struct Decor {
   mjvScene& scn;
   bool room() const { return scn.ngeom < scn.maxgeom; }
@@ -65,6 +46,26 @@ struct Decor {
     for (size_t i = 0; i < points.size() && points.size() >= 2; ++i) segment(points[i], points[(i + 1) % points.size()], r, rgba);
   }
 };
+
+namespace {
+
+std::shared_ptr<const mjModel> shared_model(retarget::ModelPtr m) { return {m.release(), [](const mjModel* p) { mj_deleteModel(const_cast<mjModel*>(p)); }}; }
+
+double segment_sum(const tga::TgaModel& m) {
+  double s = 0;
+  for (double l : m.segment_lengths) s += l;
+  return s;
+}
+
+// The capture centred on the floor under its mean centroid and scaled
+// (about that point) to the robot's size, so it stands beside the robot.
+void fit_capture(tga::Recording& rec, double scale) {
+  Vec3 mean = Vec3::Zero();
+  double lowest = INFINITY;
+  for (const Vec3& p : rec.positions) mean += p / static_cast<double>(rec.positions.size()), lowest = std::min(lowest, p.z());
+  const Vec3 origin(mean.x(), mean.y(), lowest);
+  for (Vec3& p : rec.positions) p = scale * (p - origin);
+}
 
 // A TGA-20 stick figure: bones as capsules, joints as spheres.
 void stick_figure(Decor& decor, const std::vector<Vec3>& joints, const Vec3& offset, double bone_r, const float rgba[4]) {
@@ -108,21 +109,6 @@ void tga_spheres(Decor& decor, const tga::TgaModel& model, const Overlays& ov, c
 
 Overlays::Overlays() {
   for (int j : {tga::kLeftWrist, tga::kRightWrist, tga::kLeftAnkle, tga::kRightAnkle}) sphere_joints[static_cast<size_t>(j)] = true;
-}
-
-std::optional<retarget::Job> job_of_input(const std::string& path, const std::string& models_dir, const std::string& scenes_dir) {
-  namespace fs = std::filesystem;
-  const std::string ext = fs::path(path).extension().string();
-  if (ext != ".yaml" && ext != ".yml") return std::nullopt;
-  if (tga::read_file(path).find("format: ginga-tga-model") == std::string::npos) return retarget::load_job(path);
-  tga::load_tga_model(path);  // a malformed model fails here, named
-  retarget::Job job;
-  job.path = path;
-  job.model = path;
-  job.seconds = 20;
-  job.robot = (fs::path(models_dir) / "ginga_mini" / "ginga_mini.xml").string();
-  job.scene = (fs::path(scenes_dir) / "ginga_mini_floor.xml").string();
-  return job;
 }
 
 std::vector<RobotChoice> builtin_robots(const std::string& models_dir, const std::string& scenes_dir) {
@@ -213,14 +199,15 @@ BeatAt beat_at(const retarget::TrajectoryFile& tf, double t) {
   return b;
 }
 
+void push_sample(std::deque<float>& q, double v, size_t samples) {
+  q.push_back(static_cast<float>(std::isfinite(v) ? v : 0));
+  while (q.size() > samples) q.pop_front();
+}
+
 void Readouts::add(const sim::ControlStep& s) {
-  auto push = [](std::deque<float>& q, double v) {
-    q.push_back(static_cast<float>(std::isfinite(v) ? v : 0));
-    if (q.size() > kSamples) q.pop_front();
-  };
-  push(cop_margin_mm, 1000 * s.cop_margin_m);
-  push(torque_share, s.peak_torque_share);
-  push(tracking_error_deg, s.max_tracking_error_rad * 180 / M_PI);
+  push_sample(cop_margin_mm, 1000 * s.cop_margin_m, kSamples);
+  push_sample(torque_share, s.peak_torque_share, kSamples);
+  push_sample(tracking_error_deg, s.max_tracking_error_rad * 180 / M_PI, kSamples);
 }
 
 Playback::Playback(const DanceShow& show, PlaybackMode mode) : show_(show), mode_(mode), d_(retarget::make_data(show.scene.get())) {
@@ -228,7 +215,8 @@ Playback::Playback(const DanceShow& show, PlaybackMode mode) : show_(show), mode
   const int fj = retarget::free_joint_of(m);
   root_q_ = fj >= 0 ? m->jnt_qposadr[fj] : -1;
   root_body_ = fj >= 0 ? m->jnt_bodyid[fj] : -1;
-  lift_ = retarget::put_on_floor(m, d_.get(), show.trajectory.trajectory.qpos.data());
+  if (show.recording_only() && mode == PlaybackMode::simulation) throw tga::InputError(show.title, 0, "a recording plays kinematically (no robot to simulate)");
+  if (!show.recording_only()) lift_ = retarget::put_on_floor(m, d_.get(), show.trajectory.trajectory.qpos.data());
   if (mode == PlaybackMode::kinematic) {
     self_ = std::make_unique<sim::SelfCollision>(m);
     mju_copy(d_->qpos, show.trajectory.trajectory.qpos.data(), m->nq);
@@ -243,8 +231,8 @@ bool Playback::seek(double t, double budget_s) {
   t = std::clamp(t, 0.0, show_.duration_s());
   if (mode_ == PlaybackMode::kinematic) {
     const int f = std::clamp(static_cast<int>(std::lround(t * tr.rate_hz)), 0, tr.frames - 1);
-    mju_copy(d_->qpos, &tr.qpos[static_cast<size_t>(f * m->nq)], m->nq);
-    mju_copy(d_->qvel, &tr.qvel[static_cast<size_t>(f * m->nv)], m->nv);
+    if (m->nq > 0) mju_copy(d_->qpos, &tr.qpos[static_cast<size_t>(f * m->nq)], m->nq);
+    if (m->nv > 0) mju_copy(d_->qvel, &tr.qvel[static_cast<size_t>(f * m->nv)], m->nv);
     if (root_q_ >= 0) d_->qpos[root_q_ + 2] += lift_;
     mj_forward(m, d_.get());
     self_->contacts(d_.get(), self_contacts_);
@@ -260,6 +248,7 @@ bool Playback::seek(double t, double budget_s) {
     tracker_ = std::make_unique<sim::Tracker>(m, show_.trajectory, show_.sim_options);
     fell_at_s_ = -1;
     readouts_ = Readouts{};
+    perturbed_ = false;
   }
   const double settle = show_.sim_options.settle_s;
   const auto& th = show_.sim_options.thresholds;
@@ -270,6 +259,7 @@ bool Playback::seek(double t, double budget_s) {
       reached = false;
       break;
     }
+    apply_perturbation();
     const sim::ControlStep& s = tracker_->step();
     stepped_now = true;
     const bool down = !s.healthy || s.root_height_share < th.min_root_height_share || s.torso_tilt_rad > th.max_torso_tilt_rad || !s.floor_bodies.empty();
@@ -282,6 +272,16 @@ bool Playback::seek(double t, double budget_s) {
   }
   t_ = reached ? t : std::max(0.0, tracker_->time_s() - settle);
   return reached;
+}
+
+void Playback::apply_perturbation() {
+  if (!pert_.active && !perturbed_) return;
+  // xfrc_applied is an input mj_step reads; the tracker writes it only for
+  // a scheduled push, which the viewer never sets.
+  mjData* d = const_cast<mjData*>(tracker_->data());
+  mju_zero(d->xfrc_applied, 6 * show_.scene->nbody);
+  if (pert_.active) mjv_applyPerturbForce(show_.scene.get(), d, &pert_);
+  perturbed_ = pert_.active != 0;
 }
 
 DanceRenderer::DanceRenderer(const mjModel* m, int max_geoms) : m_(m) {
@@ -310,23 +310,72 @@ void DanceRenderer::frame_camera(const DanceShow& show, const Playback& playback
   camera.azimuth = 150;
 }
 
-void DanceRenderer::render(const DanceShow& show, Playback& playback, const Overlays& ov, const mjrRect& viewport, const std::string& status) {
-  const mjData* d = playback.data();
-  mjData* dm = const_cast<mjData*>(d);  // mjv_updateScene reads it only
-  option.flags[mjVIS_CONTACTPOINT] = ov.contact_forces;
-  option.flags[mjVIS_CONTACTFORCE] = ov.contact_forces;
-  mjv_updateScene(m_, dm, &option, nullptr, &camera, mjCAT_ALL, &scene);
-  // Self-collision: the bodies in contact turn red.
-  if (ov.self_collision && !playback.self_contacts().empty()) {
-    std::set<int> bodies;
-    for (const auto& c : playback.self_contacts()) bodies.insert(c.body1), bodies.insert(c.body2);
-    for (int i = 0; i < scene.ngeom; ++i) {
-      mjvGeom& g = scene.geoms[i];
-      if (g.objtype == mjOBJ_GEOM && g.objid >= 0 && bodies.count(m_->geom_bodyid[g.objid]))
-        g.rgba[0] = 1, g.rgba[1] = 0.1f, g.rgba[2] = 0.1f, g.emission = 0.4f;
-    }
+namespace {
+
+// Geoms of the given bodies tinted (self-collision red, the selection cyan).
+void tint_bodies(const mjModel* m, mjvScene& scene, const std::set<int>& bodies, const float rgb[3], float emission) {
+  for (int i = 0; i < scene.ngeom; ++i) {
+    mjvGeom& g = scene.geoms[i];
+    if (g.objtype == mjOBJ_GEOM && g.objid >= 0 && bodies.count(m->geom_bodyid[g.objid]))
+      g.rgba[0] = rgb[0], g.rgba[1] = rgb[1], g.rgba[2] = rgb[2], g.emission = emission;
   }
-  Decor decor{scene};
+}
+
+// The beat indicator: a border round the frame, yellow on a beat, red on a
+// downbeat, for BeatAt::flash() after it.
+void beat_border(const BeatAt& b, const mjrRect& v) {
+  if (!b.flash()) return;
+  const int w = std::max(4, v.height / 90);
+  const float g = b.downbeat ? 0.15f : 0.9f, bl = b.downbeat ? 0.15f : 0.1f;
+  for (const mjrRect r : {mjrRect{v.left, v.bottom, v.width, w}, mjrRect{v.left, v.bottom + v.height - w, v.width, w}, mjrRect{v.left, v.bottom, w, v.height},
+                          mjrRect{v.left + v.width - w, v.bottom, w, v.height}})
+    mjr_rectangle(r, 1, g, bl, 1);
+}
+
+}  // namespace
+
+void DanceRenderer::figures(Decor& decor, const DanceShow& show, const Playback& playback, const Overlays& ov) const {
+  const double clock = show.trajectory.trajectory.start_s + playback.time_s();
+  std::vector<Vec3> joints;
+  if (show.recording_only()) {  // the recording itself, on its own clock
+    const float orange[4] = {0.95f, 0.55f, 0.15f, 1};
+    tga::positions_at(show.captured, clock, joints);
+    stick_figure(decor, joints, Vec3::Zero(), 0.012, orange);
+    return;
+  }
+  if (!show.robot_model || show.synthesized.positions.empty()) return;
+  // Beside the robot's start: the synthesis (with its TGA spheres) at +y,
+  // the capture at -y.
+  const double spacing = 2.2 * show.robot_model->centroid_height;
+  const auto& q0 = show.trajectory.trajectory.qpos;
+  const int fj = retarget::free_joint_of(m_);
+  const Vec3 base = fj >= 0 ? Vec3(q0[static_cast<size_t>(m_->jnt_qposadr[fj])], q0[static_cast<size_t>(m_->jnt_qposadr[fj]) + 1], 0) : Vec3::Zero();
+  tga::positions_at(show.synthesized, clock, joints);
+  const Vec3 synth_at = base + Vec3(0, spacing, 0);
+  const double bone = 0.01 * show.robot_model->centroid_height;
+  if (ov.stick_figures) {
+    const float blue[4] = {0.25f, 0.45f, 0.95f, 1};
+    stick_figure(decor, joints, synth_at, bone, blue);
+  }
+  if (ov.spheres || ov.centroid_paths) {
+    Vec3 centroid = Vec3::Zero();
+    for (const Vec3& p : joints) centroid += p / tga::kTga20JointCount;
+    // The class of now: the last grid point (key-pose) passed.
+    const int W = show.robot_model->classes();
+    const auto& keys = show.trajectory.key_times;
+    const int k = static_cast<int>(std::upper_bound(keys.begin(), keys.end(), clock) - keys.begin()) - 1;
+    tga_spheres(decor, *show.robot_model, ov, synth_at + centroid, W > 0 && k >= 0 ? k % W : -1, bone);
+  }
+  if (ov.stick_figures && !show.captured.positions.empty()) {
+    const double captured_clock = tga::same_metrical_position(clock, show.trajectory.beat_times, show.captured_beats, std::max(1, show.trajectory.beats_per_bar));
+    tga::positions_at(show.captured, captured_clock, joints);
+    const float orange[4] = {0.95f, 0.55f, 0.15f, 1};
+    stick_figure(decor, joints, base - Vec3(0, spacing, 0), bone, orange);
+  }
+}
+
+void DanceRenderer::balance_marks(Decor& decor, const Playback& playback, const Overlays& ov) const {
+  const mjData* d = playback.data();
   const int root = playback.root_body();
   const double height = root >= 0 ? d->subtree_com[3 * root + 2] : 0.5;
   if (ov.com && root >= 0) {
@@ -339,45 +388,34 @@ void DanceRenderer::render(const DanceShow& show, Playback& playback, const Over
     for (const auto& p : playback.support()) polygon.emplace_back(p.x(), p.y(), 0.002);
     decor.loop(polygon, 0.003, green);
   }
-  if (const sim::ControlStep* s = playback.control_step()) {
-    if (ov.cop && s->normal_force > 0) {
-      const float yellow[4] = {1, 0.85f, 0.1f, 1};
-      decor.disc(s->cop.x(), s->cop.y(), 0.025 * height, yellow);
-    }
+  const sim::ControlStep* s = playback.control_step();
+  if (s && ov.cop && s->normal_force > 0) {
+    const float yellow[4] = {1, 0.85f, 0.1f, 1};
+    decor.disc(s->cop.x(), s->cop.y(), 0.025 * height, yellow);
   }
-  // Stick figures beside the robot's start: the synthesis (with its TGA
-  // spheres) at +y, the capture at -y.
-  if (show.robot_model && !show.synthesized.positions.empty()) {
-    const double spacing = 2.2 * show.robot_model->centroid_height;
-    const auto& q0 = show.trajectory.trajectory.qpos;
-    const int fj = retarget::free_joint_of(m_);
-    const Vec3 base = fj >= 0 ? Vec3(q0[static_cast<size_t>(m_->jnt_qposadr[fj])], q0[static_cast<size_t>(m_->jnt_qposadr[fj]) + 1], 0) : Vec3::Zero();
-    const double clock = show.trajectory.trajectory.start_s + playback.time_s();
-    std::vector<Vec3> joints;
-    tga::positions_at(show.synthesized, clock, joints);
-    const Vec3 synth_at = base + Vec3(0, spacing, 0);
-    const double bone = 0.01 * show.robot_model->centroid_height;
-    if (ov.stick_figures) {
-      const float blue[4] = {0.25f, 0.45f, 0.95f, 1};
-      stick_figure(decor, joints, synth_at, bone, blue);
-    }
-    if (ov.spheres || ov.centroid_paths) {
-      Vec3 centroid = Vec3::Zero();
-      for (const Vec3& p : joints) centroid += p / tga::kTga20JointCount;
-      // The class of now: the last grid point (key-pose) passed.
-      const int W = show.robot_model->classes();
-      const auto& keys = show.trajectory.key_times;
-      const int k = static_cast<int>(std::upper_bound(keys.begin(), keys.end(), clock) - keys.begin()) - 1;
-      tga_spheres(decor, *show.robot_model, ov, synth_at + centroid, W > 0 && k >= 0 ? k % W : -1, bone);
-    }
-    if (ov.stick_figures && !show.captured.positions.empty()) {
-      const double captured_clock = tga::same_metrical_position(clock, show.trajectory.beat_times, show.captured_beats, std::max(1, show.trajectory.beats_per_bar));
-      tga::positions_at(show.captured, captured_clock, joints);
-      const float orange[4] = {0.95f, 0.55f, 0.15f, 1};
-      stick_figure(decor, joints, base - Vec3(0, spacing, 0), bone, orange);
-    }
+}
+
+void DanceRenderer::render(const DanceShow& show, Playback& playback, const Overlays& ov, const mjrRect& viewport, const std::string& status,
+                           const mjvPerturb* pert) {
+  mjData* dm = const_cast<mjData*>(playback.data());  // mjv_updateScene reads it only
+  option.flags[mjVIS_CONTACTPOINT] = ov.contact_forces;
+  option.flags[mjVIS_CONTACTFORCE] = ov.contact_forces;
+  mjv_updateScene(m_, dm, &option, pert, &camera, mjCAT_ALL, &scene);
+  if (ov.self_collision && !playback.self_contacts().empty()) {
+    std::set<int> bodies;
+    for (const auto& c : playback.self_contacts()) bodies.insert(c.body1), bodies.insert(c.body2);
+    const float red[3] = {1, 0.1f, 0.1f};
+    tint_bodies(m_, scene, bodies, red, 0.4f);
   }
+  if (pert && pert->select > 0) {
+    const float cyan[3] = {0.1f, 0.9f, 0.9f};
+    tint_bodies(m_, scene, {pert->select}, cyan, 0.5f);
+  }
+  Decor decor{scene};
+  balance_marks(decor, playback, ov);
+  figures(decor, show, playback, ov);
   mjr_render(viewport, &scene, &context);
+  beat_border(beat_at(show.trajectory, playback.time_s()), viewport);
   mjr_overlay(mjFONT_BIG, mjGRID_TOPLEFT, viewport, status.c_str(), nullptr, &context);
   if (const sim::ControlStep* s = playback.control_step()) {
     char readout[200];

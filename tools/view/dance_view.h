@@ -39,12 +39,10 @@ struct DanceShow {
   double song_offset_s = 0;
   double duration_s() const { return (trajectory.trajectory.frames - 1) / trajectory.trajectory.rate_hz; }
   double song_time(double t) const { return song_offset_s + trajectory.trajectory.start_s + t; }
+  // A recording shown as it is: a floor, no robot (nq 0), the TGA-20 stick
+  // figure in `captured` on the trajectory's clock.
+  bool recording_only() const { return trajectory.nq == 0; }
 };
-
-// What an input names: a job (.yaml with a robot), or a TGA model (.yaml:
-// a job dancing it for 20 s on the built-in ginga_mini); nullopt for a
-// trajectory (.json).
-std::optional<retarget::Job> job_of_input(const std::string& path, const std::string& models_dir, const std::string& scenes_dir);
 
 // The robots ginga ships: models/NAME/NAME.xml with its floor scene
 // scenes/NAME_floor.xml.
@@ -85,6 +83,10 @@ BeatAt beat_at(const retarget::TrajectoryFile& trajectory, double t);
 
 enum class PlaybackMode { kinematic, simulation };
 
+// A sample appended to a plot's history, the oldest dropped past `samples`
+// (a non-finite value as 0).
+void push_sample(std::deque<float>& history, double value, size_t samples);
+
 // Live readouts (simulation), one sample per displayed frame.
 struct Readouts {
   static constexpr size_t kSamples = 300;
@@ -114,8 +116,12 @@ class Playback {
   const std::vector<Eigen::Vector2d>& support() const { return support_; }
   const Readouts& readouts() const { return readouts_; }
   int root_body() const { return root_body_; }
+  // Simulation: a mouse perturbation (mjv_applyPerturbForce on the selected
+  // body before every control period) until pert.active is 0.
+  void perturb(const mjvPerturb& pert) { pert_ = pert; }
 
  private:
+  void apply_perturbation();
   const DanceShow& show_;
   PlaybackMode mode_;
   retarget::DataPtr d_;
@@ -127,6 +133,8 @@ class Playback {
   Readouts readouts_;
   double t_ = -1, lift_ = 0, fell_at_s_ = -1;
   int root_q_ = -1, root_body_ = -1;
+  mjvPerturb pert_{};
+  bool perturbed_ = false;  // forces were applied: cleared once after release
 };
 
 struct Overlays {
@@ -135,6 +143,8 @@ struct Overlays {
   std::array<bool, tga::kTga20JointCount> sphere_joints{};  // whose TGA spheres and paths
   Overlays();  // wrists and ankles
 };
+
+struct Decor;  // ginga's geoms added to an mjvScene
 
 // mjv scene + mjr context for one model (make a new one when the robot
 // changes); a GL context must be current.
@@ -146,7 +156,9 @@ class DanceRenderer {
   DanceRenderer& operator=(const DanceRenderer&) = delete;
   // Frames the camera on the robot (tracking its root), four COM heights away.
   void frame_camera(const DanceShow& show, const Playback& playback);
-  void render(const DanceShow& show, Playback& playback, const Overlays& overlays, const mjrRect& viewport, const std::string& status);
+  // pert: the selected body (tinted) and a perturbation in progress (drawn).
+  void render(const DanceShow& show, Playback& playback, const Overlays& overlays, const mjrRect& viewport, const std::string& status,
+              const mjvPerturb* pert = nullptr);
   // RGB, rows top-down.
   std::vector<unsigned char> read_rgb(const mjrRect& viewport);
   mjvCamera camera;
@@ -155,6 +167,8 @@ class DanceRenderer {
   mjrContext context;
 
  private:
+  void balance_marks(Decor& decor, const Playback& playback, const Overlays& overlays) const;
+  void figures(Decor& decor, const DanceShow& show, const Playback& playback, const Overlays& overlays) const;
   const mjModel* m_;
 };
 
