@@ -123,11 +123,15 @@ std::string scene_of_trajectory(const retarget::TrajectoryFile& t, const std::st
                                 const std::string& scenes_dir) {
   fs::path robot = t.robot_path;
   if (robot.is_relative() && !fs::exists(robot)) robot = fs::path(trajectory_path).parent_path() / t.robot_path;
+  const std::vector<RobotChoice> builtin = builtin_robots(models_dir, scenes_dir);
+  std::error_code ec;
+  for (const RobotChoice& r : builtin)
+    if (fs::equivalent(r.robot, robot, ec)) return r.scene;
+  // The file named from another working folder: the built-in robot of that name.
+  for (const RobotChoice& r : builtin)
+    if (!fs::exists(robot) && r.name == t.robot_name && fs::path(t.robot_path).filename() == fs::path(r.robot).filename()) return r.scene;
   if (t.robot_path.empty() || !fs::exists(robot))
     throw tga::InputError(trajectory_path, 0, "its robot '" + t.robot_path + "' is not there: give the scene holding it (--robot SCENE.xml)");
-  std::error_code ec;
-  for (const RobotChoice& r : builtin_robots(models_dir, scenes_dir))
-    if (fs::equivalent(r.robot, robot, ec)) return r.scene;
   std::printf("view: %s is not a built-in robot: shown from its own file (--robot SCENE.xml for a floor scene)\n", robot.c_str());
   return robot.string();
 }

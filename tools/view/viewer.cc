@@ -236,7 +236,8 @@ void Viewer::sample_body() {
 
 void Viewer::draw_panels() {
   const float height = static_cast<float>(window_.height());
-  ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+  // On the right: the status line stays readable at the top left.
+  ImGui::SetNextWindowPos(ImVec2(static_cast<float>(window_.width()) - 428, 8), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(420, std::min(height - 16, 700.0f)), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowBgAlpha(0.75f);  // the dancers stand behind it
   ImGui::Begin("ginga");
@@ -327,8 +328,10 @@ void Viewer::write_screenshot(const std::string& path, const std::vector<unsigne
 bool Viewer::run_script() {
   if (wait_frames_ > 0) return --wait_frames_, true;
   while (next_step_ < script_.size()) {
-    if (!run_script_step(script_[next_step_])) return true;  // it lets frames pass
+    const ScriptStep& s = script_[next_step_];
+    if (!run_script_step(s)) return true;  // it lets frames pass
     ++next_step_;
+    if (s.kind == ScriptStep::Kind::screenshot) return true;  // taken this frame, before later input
   }
   return false;
 }
