@@ -52,3 +52,7 @@ target_link_libraries(png_check PRIVATE PkgConfig::CAIRO)
 add_test(NAME view COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DPNG_CHECK=$<TARGET_FILE:png_check> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view
          -DSRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_view.cmake)
 set_tests_properties(view PROPERTIES LABELS "view")
+# The window driven by scripted input (xvfb-run): keys, mouse, screenshots.
+add_test(NAME view_script COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DPNG_CHECK=$<TARGET_FILE:png_check> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view_script
+         -DSRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_view_script.cmake)
+set_tests_properties(view_script PROPERTIES LABELS "view")

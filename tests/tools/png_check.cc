@@ -3,7 +3,7 @@
 // (synthesized) stick figures' and the cyan (selected body) pixels' (share
 // of the image, centroid as a fraction of width and height); the share of
 // the outer 3-pixel frame lit as the beat indicator (yellow: a beat, red:
-// a downbeat); and the robot's head (centroid of its topmost 6 %, in
+// a downbeat); and the robot's head (centroid of its topmost 10 %, in
 // pixels), where a test can click. Exit 1 if it cannot read the PNG.
 #include <cairo.h>
 
@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
       if (b > 170 && r < 110 && g < 160) blue.add(x, y);
       if (r < 90 && g > 180 && b > 180) cyan.add(x, y);
     }
-  for (int y = top; y <= top + 0.06 * (bottom - top) && bottom >= 0; ++y)
+  for (int y = top; y <= top + 0.10 * (bottom - top) && bottom >= 0; ++y)
     for (int x = 3; x < w - 3; ++x) {
       int r, g, b;
       rgb(x, y, r, g, b);

@@ -299,11 +299,24 @@ DanceRenderer::~DanceRenderer() {
 }
 
 void DanceRenderer::frame_camera(const DanceShow& show, const Playback& playback) {
+  if (show.recording_only()) {
+    // The whole of the recording's floor space in view, about its middle.
+    Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+    for (const Vec3& p : show.captured.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    camera.type = mjCAMERA_FREE;
+    for (int i = 0; i < 3; ++i) camera.lookat[i] = 0.5 * (lo[i] + hi[i]);
+    camera.distance = std::max(2.5 * (hi.z() - lo.z()), 1.2 * (hi - lo).head<2>().norm());
+    camera.elevation = -15;
+    camera.azimuth = 150;
+    return;
+  }
   const int root = playback.root_body();
   camera.type = mjCAMERA_TRACKING;
   camera.trackbodyid = std::max(root, 0);
   const mjData* d = playback.data();
   camera.distance = root >= 0 ? 4.0 * d->subtree_com[3 * root + 2] : 2.0 * m_->stat.extent;
+  // Looking at the robot from the first frame (tracking only eases towards it).
+  if (root >= 0) mju_copy3(camera.lookat, d->subtree_com + 3 * root);
   // The stick figures stand beside the robot: step back to see all three.
   if (show.robot_model) camera.distance *= 1.5;
   camera.elevation = -15;
