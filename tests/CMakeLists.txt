@@ -32,7 +32,7 @@ target_link_libraries(test_sim PRIVATE sim PkgConfig::LIBZIP)
 catch_discover_tests(test_sim PROPERTIES LABELS sim)
 
 # What the viewer shows, without OpenGL.
-add_executable(test_view_lib tools/test_dance_view.cc)
+add_executable(test_view_lib tools/test_dance_view.cc tools/test_view_state.cc)
 target_link_libraries(test_view_lib PRIVATE ginga_view Catch2::Catch2WithMain)
 target_include_directories(test_view_lib PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_view_lib PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

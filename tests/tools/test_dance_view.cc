@@ -5,6 +5,7 @@
 #include "retarget/balance.h"
 #include "test_util.h"
 #include "tools/view/dance_view.h"
+#include "tools/view/inputs.h"
 #include "tools/view/song_player.h"
 
 // What the viewer and the renderer show, without OpenGL: inputs, live
@@ -47,9 +48,11 @@ TEST_CASE("Inputs: a job, a TGA model danced on ginga_mini, a trajectory", "[vie
   const auto job = ginga_view::job_of_input(kScenes + "/samba_mini.yaml", kModels, kScenes);
   REQUIRE(job);
   CHECK(job->reference == "samba");
-  CHECK_FALSE(ginga_view::job_of_input("dance.traj.json", kModels, kScenes));
-
   const fs::path dir = test_util::temp_dir("view-inputs");
+  const std::string trajectory = (dir / "dance.traj.json").string();
+  tga::write_file_atomic(trajectory, "{\"format\": \"ginga-trajectory\"}");
+  CHECK_FALSE(ginga_view::job_of_input(trajectory, kModels, kScenes));
+
   // A TGA model from the reference samba (analysed in memory).
   const retarget::RetargetRequest q = retarget::request_of_job(*job);
   REQUIRE(q.model_data);

@@ -17,7 +17,7 @@ function(shot name)
   execute_process(COMMAND ${WRAP} ${GINGA} view "${SRC}/scenes/samba_mini.yaml" --screenshot "${WORK}/${name}.png" --at 3 --width 640 --height 480 ${ARGN}
                   RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT code EQUAL 0)
-    if(err MATCHES "GLFW cannot start|no OpenGL window")
+    if(err MATCHES "no X display|no OpenGL window")
       message(STATUS "SKIPPED: no X server could start: ${err}")
       set(skipped TRUE PARENT_SCOPE)
       return()
