@@ -4,13 +4,9 @@
 # on its right; then ginga render to PNG frames and to an MP4 with a song.
 # Under xvfb-run when there is no display; skipped with a message where no
 # X server can start.
-if(NOT DEFINED ENV{DISPLAY} OR "$ENV{DISPLAY}" STREQUAL "")
-  find_program(XVFB_RUN xvfb-run)
-  if(NOT XVFB_RUN)
-    message(STATUS "SKIPPED: no display and no xvfb-run (apt-get install xvfb): the viewer is not tested here")
-    return()
-  endif()
-  set(WRAP ${XVFB_RUN} -a -s "-screen 0 1280x720x24")
+include(${CMAKE_CURRENT_LIST_DIR}/view_common.cmake)
+if(VIEW_SKIP)
+  return()
 endif()
 file(MAKE_DIRECTORY "${WORK}")
 function(shot name)

@@ -17,12 +17,10 @@ if(NOT code EQUAL 2 OR NOT err MATCHES "xvfb-run -a ginga render")
   message(FATAL_ERROR "render without a display: exit ${code} (want 2, naming xvfb-run -a)\n${err}")
 endif()
 
-find_program(XVFB_RUN xvfb-run)
-if(NOT XVFB_RUN)
-  message(STATUS "SKIPPED: no xvfb-run (apt-get install xvfb): the window is not tested here")
+include(${CMAKE_CURRENT_LIST_DIR}/view_common.cmake)
+if(VIEW_SKIP)
   return()
 endif()
-set(WRAP ${XVFB_RUN} -a -s "-screen 0 1280x720x24")
 
 function(run_checked what)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -66,9 +64,10 @@ if(first_beat STREQUAL "" OR next_bar STREQUAL "")
   message(FATAL_ERROR "samba6.json: no beat and bar to step to (${beats} beats, ${per_bar} a bar)")
 endif()
 
-# The head at the start, from a screenshot of the same window size.
+# The head at the start, from a screenshot the size of the window's scene
+# (1280 less the 436-pixel panel on the right).
 file(REMOVE "${WORK}/start.png")
-run_checked("view --screenshot" ${WRAP} ${GINGA} view "${WORK}/samba6.json" --screenshot "${WORK}/start.png" --at 0 --frames 1 WORKING_DIRECTORY "${WORK}")
+run_checked("view --screenshot" ${WRAP} ${GINGA} view "${WORK}/samba6.json" --screenshot "${WORK}/start.png" --at 0 --frames 1 --width 844 WORKING_DIRECTORY "${WORK}")
 execute_process(COMMAND ${WRAP} ${GINGA} view "${WORK}/samba6.json" --screenshot "${WORK}/start.png" --at 0 RESULT_VARIABLE code ERROR_VARIABLE err)
 if(NOT code EQUAL 2 OR NOT err MATCHES "overwrite")
   message(FATAL_ERROR "view --screenshot over an existing file: exit ${code} (want 2, naming --overwrite)\n${err}")
@@ -83,7 +82,7 @@ endif()
 math(EXPR push_x "${hx} + 80")
 
 file(WRITE "${WORK}/keys.txt" "key space\nkey home\nwait 2\ndoubleclick ${hx} ${hy}\nstate\nscreenshot selected.png\n"
-     "key right shift\nstate\nscreenshot beat.png\nkey right ctrl\nstate\nkey left\nstate\nkey k\nsettle\nstate\n"
+     "key right shift\nstate\nscreenshot beat.png\nkey right ctrl\nstate\nkey left\nstate\nscreenshot off.png\nkey k\nsettle\nstate\n"
      "press right ctrl\nmove ${push_x} ${hy}\nkey space\nwait 3\nstate\nrelease right\nkey q\nwait 300\nstate\n")
 run_checked("view --script keys.txt" ${WRAP} ${GINGA} view "${WORK}/samba6.json" --script "${WORK}/keys.txt" WORKING_DIRECTORY "${WORK}")
 message(STATUS "${out}")
@@ -166,12 +165,28 @@ if(NOT out MATCHES "view: closed")
   message(FATAL_ERROR "q did not close the window")
 endif()
 
-# The screenshots: the beat border lit on the beat; the selected body cyan where the head is.
-png(beat.png)
-string(REGEX MATCH "border_yellow ([0-9.]+) border_red ([0-9.]+)" _ "${stats}")
-if(CMAKE_MATCH_1 LESS 0.9 AND CMAKE_MATCH_2 LESS 0.9)
-  message(FATAL_ERROR "beat.png: the beat border is not lit (${stats})")
-endif()
+# The screenshots: the beat border round the scene (over half the
+# window's edge: the panel takes the rest) yellow on a beat, red on the
+# downbeat, off between; the selected body cyan where the head is.
+function(border name want_yellow want_red)
+  png(${name})
+  string(REGEX MATCH "border_yellow ([0-9.]+) border_red ([0-9.]+)" _ "${stats}")
+  foreach(lit yellow red)
+    if(lit STREQUAL "yellow")
+      set(share ${CMAKE_MATCH_1})
+      set(want ${want_yellow})
+    else()
+      set(share ${CMAKE_MATCH_2})
+      set(want ${want_red})
+    endif()
+    if((want AND share LESS 0.5) OR (NOT want AND share GREATER 0.05))
+      message(FATAL_ERROR "${name}: the beat border ${lit}: want ${want}, ${share} of the edge (${stats})")
+    endif()
+  endforeach()
+endfunction()
+border(beat.png TRUE FALSE)
+border(selected.png FALSE TRUE)
+border(off.png FALSE FALSE)
 png(selected.png)
 string(REGEX MATCH "cyan_share ([0-9.]+) centroid ([-0-9.]+) ([-0-9.]+)" _ "${stats}")
 set(cyan ${CMAKE_MATCH_1})

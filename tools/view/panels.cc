@@ -204,6 +204,23 @@ DanceControls::DanceControls(const retarget::Job& j, const std::string& models_d
     if (fs::equivalent(robots_[i].robot, j.robot, ec)) robot_ = static_cast<int>(i);
 }
 
+// A robot file typed in: offered in the robot list and chosen (its floor
+// scene when it is a built-in robot, else the file itself).
+bool DanceControls::robot_file_panel() {
+  ImGui::InputTextWithHint("##robot file", "another robot: path/to/robot.xml", robot_file_, sizeof robot_file_);
+  ImGui::SameLine();
+  if (!ImGui::Button("use") || !*robot_file_) return false;
+  const fs::path file(robot_file_);
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return false;
+  RobotChoice choice{file.stem().string(), file.string(), file.string()};
+  for (const RobotChoice& r : robots_)
+    if (fs::equivalent(r.robot, file, ec)) choice = r;
+  robots_.push_back(choice);
+  robot_ = static_cast<int>(robots_.size()) - 1;
+  return true;
+}
+
 bool DanceControls::panel() {
   bool changed = false;
   const char* dances[] = {"the job's own", "samba (reference)", "Charleston (reference)"};
@@ -225,6 +242,7 @@ bool DanceControls::panel() {
     for (const auto& r : robots_) names.push_back(r.name.c_str());
     changed |= ImGui::Combo("robot", &robot_, names.data(), static_cast<int>(names.size()));
   }
+  changed |= robot_file_panel();
   changed |= ImGui::Checkbox("feet follow the dancer (off: planted)", &settings_.follow);
   settings_.dance = static_cast<DanceSettings::Dance>(dance_);
   settings_.resolution = kResolutions[resolution_index_];

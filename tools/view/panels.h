@@ -46,8 +46,10 @@ class DanceControls {
   retarget::Job job_;
   DanceSettings settings_;
   std::vector<RobotChoice> robots_;
+  bool robot_file_panel();
   int dance_ = 0, resolution_index_ = 2, robot_ = -1;
   float bpm_ = 0;
+  char robot_file_[512] = "";  // any robot MJCF with its map (tga_map.yaml) beside it
 };
 
 }  // namespace ginga_view

@@ -22,6 +22,8 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
+constexpr int kPanelWidth = 436;  // window pixels, on the right of the scene
+
 std::string screenshot_name() {
   char name[64];
   const std::time_t now = std::time(nullptr);
@@ -55,7 +57,9 @@ class Viewer final : public InputHandler {
   void start_remake();
   void take_remade_show();
   void open_song();
-  void write_screenshot(const std::string& path, const std::vector<unsigned char>& rgb);
+  void write_screenshot(const std::string& path, const std::vector<unsigned char>& rgb, const mjrRect& size);
+  mjrRect scene_viewport() const;
+  int scene_width() const;  // window pixels
   bool run_script();  // false: the script has ended
   bool run_script_step(const ScriptStep& s);
   void print_state() const;
@@ -140,13 +144,14 @@ void Viewer::frame(double wall_dt_s) {
   state_.catching_up = !playback_->seek(state_.time_s, 0.05);
   if (song_) song_->sync(playback_->time_s(), !state_.catching_up && state_.playing && std::abs(state_.speed - 1) < 1e-3);
   sample_body();
-  const mjrRect viewport = window_.viewport();
+  const mjrRect viewport = scene_viewport();
+  window_.clear();
   renderer_->render(*show_, *playback_, overlays_, viewport, status_line(*show_, *playback_), &pert_);
-  if (std::exchange(scene_screenshot_, false)) write_screenshot(screenshot_name(), renderer_->read_rgb(viewport));
+  if (std::exchange(scene_screenshot_, false)) write_screenshot(screenshot_name(), renderer_->read_rgb(viewport), viewport);
   window_.begin_ui_frame();
   draw_panels();
   window_.end_ui_frame();
-  for (const std::string& path : std::exchange(window_screenshots_, {})) write_screenshot(path, window_.read_shown_rgb());
+  for (const std::string& path : std::exchange(window_screenshots_, {})) write_screenshot(path, window_.read_shown_rgb(), window_.viewport());
   window_.swap();
   window_.poll();
 }
@@ -192,7 +197,8 @@ void Viewer::switch_mode() {
 }
 
 void Viewer::select_body(double x, double y) {
-  const int w = std::max(1, window_.width()), h = std::max(1, window_.height());
+  const int w = std::max(1, scene_width()), h = std::max(1, window_.height());
+  if (x > w) return;  // on the panel
   mjtNum point[3];
   int geom = -1, skin = -1;
   const int body = mjv_select(show_->scene.get(), playback_->data(), &renderer_->option, static_cast<mjtNum>(w) / h, x / w, (h - y) / h,
@@ -237,9 +243,8 @@ void Viewer::sample_body() {
 void Viewer::draw_panels() {
   const float height = static_cast<float>(window_.height());
   // On the right: the status line stays readable at the top left.
-  ImGui::SetNextWindowPos(ImVec2(static_cast<float>(window_.width()) - 428, 8), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(420, std::min(height - 16, 700.0f)), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowBgAlpha(0.75f);  // the dancers stand behind it
+  ImGui::SetNextWindowPos(ImVec2(static_cast<float>(scene_width()) + 4, 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(kPanelWidth - 8, height - 16), ImGuiCond_FirstUseEver);
   ImGui::Begin("ginga");
   playback_panel(state_);
   timeline_panel(*show_, state_);
@@ -314,8 +319,19 @@ void Viewer::open_song() {
   }
 }
 
-void Viewer::write_screenshot(const std::string& path, const std::vector<unsigned char>& rgb) {
-  const mjrRect v = window_.viewport();
+// The scene left of the panel, where the window is wide enough for both.
+mjrRect Viewer::scene_viewport() const {
+  mjrRect v = window_.viewport();
+  v.width = v.width * scene_width() / std::max(1, window_.width());
+  return v;
+}
+
+int Viewer::scene_width() const {
+  const int w = window_.width();
+  return w >= 2 * kPanelWidth ? w - kPanelWidth : w;
+}
+
+void Viewer::write_screenshot(const std::string& path, const std::vector<unsigned char>& rgb, const mjrRect& v) {
   try {
     write_png(path, rgb, v.width, v.height);
     state_.message = "screenshot: " + path;

@@ -106,6 +106,14 @@ int Window::height() const {
   return h;
 }
 
+void Window::clear() {
+  const mjrRect v = viewport();
+  glViewport(0, 0, v.width, v.height);
+  glDisable(GL_SCISSOR_TEST);
+  glClearColor(0.06f, 0.06f, 0.08f, 1);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+}
+
 void Window::begin_ui_frame() {
   ImGui_ImplOpenGL3_NewFrame();
   ImGui_ImplGlfw_NewFrame();

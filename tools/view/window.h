@@ -40,6 +40,7 @@ class Window {
   mjrRect viewport() const;  // the framebuffer
   int width() const;         // the window, in cursor pixels
   int height() const;
+  void clear();  // the whole framebuffer, before the scene is drawn
   void begin_ui_frame();
   void end_ui_frame();       // ImGui drawn over the scene
   void swap();
