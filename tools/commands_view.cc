@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "tools/commands.h"
+#include "tools/view/input_script.h"
 #include "tools/view/inputs.h"
 #include "tools/view/offscreen.h"
 #include "tools/view/view_state.h"
@@ -50,12 +51,13 @@ struct ViewRequest {
 int run_view(const ViewRequest& q) {
   ginga_view::require_display("view");
   if (!q.screenshot.empty()) ginga_view::refuse_existing(q.screenshot, q.overwrite);
+  const std::vector<ginga_view::ScriptStep> script = q.script.empty() ? std::vector<ginga_view::ScriptStep>{} : ginga_view::read_input_script(q.script);
   const ginga_view::ShowRequest request = q.show.request();
   const auto job = ginga_view::job_of_request(request);
   auto show = std::make_unique<ginga_view::DanceShow>(ginga_view::show_of_request(request, job));
   if (!q.screenshot.empty())
     return ginga_view::write_screenshot(*show, {q.screenshot, q.at_s, q.width, q.height, q.frames, q.show.simulate && !show->recording_only()});
-  return ginga_view::run_viewer(std::move(show), job, {q.width, q.height, q.show.simulate, q.script, models_dir(), scenes_dir()});
+  return ginga_view::run_viewer(std::move(show), job, {q.width, q.height, q.show.simulate, script, models_dir(), scenes_dir()});
 }
 
 struct RenderOptions {

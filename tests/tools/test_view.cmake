@@ -10,6 +10,7 @@ if(VIEW_SKIP)
 endif()
 file(MAKE_DIRECTORY "${WORK}")
 function(shot name)
+  file(REMOVE "${WORK}/${name}.png")  # an existing screenshot is refused
   execute_process(COMMAND ${WRAP} ${GINGA} view "${SRC}/scenes/samba_mini.yaml" --screenshot "${WORK}/${name}.png" --at 3 --width 640 --height 480 ${ARGN}
                   RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT code EQUAL 0)

@@ -82,7 +82,7 @@ class Viewer final : public InputHandler {
   std::unique_ptr<SongPlayer> song_;
   bool scene_screenshot_ = false;
   std::vector<std::string> window_screenshots_;  // after the panels are drawn
-  std::vector<ScriptStep> script_;
+  const std::vector<ScriptStep>& script_ = options_.script;
   size_t next_step_ = 0;
   int wait_frames_ = 0, settle_frames_ = 0;
   double sampled_at_s_ = -1;
@@ -97,7 +97,6 @@ Viewer::Viewer(std::unique_ptr<DanceShow> show, const std::optional<retarget::Jo
   renderer_->frame_camera(*show_, *playback_);
   window_.attach(this, true);
   if (job) controls_.emplace(*job, o.models_dir, o.scenes_dir);  // the job as given: --robot and --audio kept
-  if (!o.script.empty()) script_ = read_input_script(o.script);
   open_song();
 }
 

@@ -8,13 +8,14 @@
 
 #include "retarget/job.h"
 #include "tools/view/dance_view.h"
+#include "tools/view/input_script.h"
 
 namespace ginga_view {
 
 struct ViewerOptions {
   int width = 1280, height = 720;
   bool simulate = false;
-  std::string script;  // empty: interactive
+  std::vector<ScriptStep> script;  // empty: interactive
   std::string models_dir, scenes_dir;  // the robots offered in the dance panel
 };
 
