@@ -34,7 +34,7 @@ target_link_libraries(test_sim PRIVATE sim PkgConfig::LIBZIP)
 catch_discover_tests(test_sim PROPERTIES LABELS sim)
 
 # What the viewer shows, without OpenGL.
-add_executable(test_view_lib tools/test_dance_view.cc)
+add_executable(test_view_lib tools/test_dance_view.cc tools/test_view_state.cc)
 target_link_libraries(test_view_lib PRIVATE ginga_view Catch2::Catch2WithMain)
 target_include_directories(test_view_lib PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_view_lib PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -66,3 +66,7 @@ target_link_libraries(png_check PRIVATE PkgConfig::CAIRO)
 add_test(NAME view COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DPNG_CHECK=$<TARGET_FILE:png_check> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view
          -DSRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_view.cmake)
 set_tests_properties(view PROPERTIES LABELS "view")
+# The window driven by scripted input (xvfb-run): keys, mouse, screenshots.
+add_test(NAME view_script COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DPNG_CHECK=$<TARGET_FILE:png_check> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view_script
+         -DSRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_view_script.cmake)
+set_tests_properties(view_script PROPERTIES LABELS "view")

@@ -1,7 +1,6 @@
 // dance: a recording and its song to a checked robot trajectory in one
 // command (tools/app/dance.h), then a video, an export or the window.
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 
 #include "sim/sim.h"
@@ -9,6 +8,7 @@
 #include "tools/beat_input.h"
 #include "tools/commands.h"
 #include "tools/progress.h"
+#include "tools/view/window.h"
 
 namespace ginga_cli {
 
@@ -96,8 +96,7 @@ int finish(const DanceOptions& o, const retarget::Job& job, const std::string& j
 
 int run_dance_command(const DanceOptions& o) {
   // Before minutes of work: a window needs a display.
-  if ((!o.render.empty() || o.view) && !std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY"))
-    throw tga::InputError("display", 0, "--render and --view need a display: run under xvfb-run -a (e.g. xvfb-run -a ginga dance ... --render out.mp4)");
+  if (!o.render.empty() || o.view) ginga_view::require_display("dance");
   retarget::Job job;
   std::string job_path;
   bool search = false;

@@ -4,20 +4,17 @@
 # on its right; then ginga render to PNG frames and to an MP4 with a song.
 # Under xvfb-run when there is no display; skipped with a message where no
 # X server can start.
-if(NOT DEFINED ENV{DISPLAY} OR "$ENV{DISPLAY}" STREQUAL "")
-  find_program(XVFB_RUN xvfb-run)
-  if(NOT XVFB_RUN)
-    message(STATUS "SKIPPED: no display and no xvfb-run (apt-get install xvfb): the viewer is not tested here")
-    return()
-  endif()
-  set(WRAP ${XVFB_RUN} -a -s "-screen 0 1280x720x24")
+include(${CMAKE_CURRENT_LIST_DIR}/view_common.cmake)
+if(VIEW_SKIP)
+  return()
 endif()
 file(MAKE_DIRECTORY "${WORK}")
 function(shot name)
+  file(REMOVE "${WORK}/${name}.png")  # an existing screenshot is refused
   execute_process(COMMAND ${WRAP} ${GINGA} view "${SRC}/scenes/samba_mini.yaml" --screenshot "${WORK}/${name}.png" --at 3 --width 640 --height 480 ${ARGN}
                   RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT code EQUAL 0)
-    if(err MATCHES "GLFW cannot start|no OpenGL window")
+    if(err MATCHES "no X display|no OpenGL window")
       message(STATUS "SKIPPED: no X server could start: ${err}")
       set(skipped TRUE PARENT_SCOPE)
       return()
