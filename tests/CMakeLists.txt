@@ -12,13 +12,16 @@ add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/t
   tga/test_beat_estimation.cc tga/test_analysis.cc tga/test_spline.cc tga/test_synthesis.cc
   tga/test_evaluation.cc tga/test_experiment.cc tga/test_audio_beats.cc tga/test_glitches.cc)
 
+# Choreography models (issue 17).
+add_executable(test_choreography tga/test_choreography.cc)
+
 # Retargeting (MuJoCo).
 add_executable(test_retarget retarget/test_robot.cc retarget/test_robot_inspect.cc retarget/test_ik.cc retarget/test_retarget.cc retarget/test_balance.cc retarget/test_job.cc)
 
 # Simulation (MuJoCo).
 add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc sim/test_export.cc sim/test_certificate.cc)
 
-foreach(t test_tga_io test_tga test_retarget test_sim)
+foreach(t test_tga_io test_tga test_choreography test_retarget test_sim)
   target_link_libraries(${t} PRIVATE tga Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${t} PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -26,6 +29,7 @@ endforeach()
 catch_discover_tests(test_tga_io PROPERTIES LABELS io)
 target_link_libraries(test_tga PRIVATE PkgConfig::SNDFILE)
 catch_discover_tests(test_tga PROPERTIES LABELS tga)
+catch_discover_tests(test_choreography PROPERTIES LABELS tga)
 target_link_libraries(test_retarget PRIVATE retarget)
 catch_discover_tests(test_retarget PROPERTIES LABELS retarget)
 target_link_libraries(test_sim PRIVATE sim PkgConfig::LIBZIP)

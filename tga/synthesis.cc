@@ -16,9 +16,6 @@ Vec3 unit_random(Rng& rng) {
   return Vec3(s * std::cos(phi), s * std::sin(phi), z);
 }
 
-Vec3 uniform_in_ball(const ClassSphere& s, Rng& rng) {
-  return s.centroid + s.radius * std::cbrt(rng.uniform()) * unit_random(rng);
-}
 
 // A point at distance `length` from `from` inside the class sphere: uniform
 // over the cap where the sphere of radius `length` around `from` meets the
@@ -60,8 +57,12 @@ int draw_chain(const TgaModel& m, int cls, const std::vector<int>& chain, std::a
   return forced;
 }
 
-// A key-pose with variability (paper 2.3.1): each chain retried up to
-// max_attempts times, keeping the attempt with the fewest forced joints.
+}  // namespace
+
+Vec3 uniform_in_ball(const ClassSphere& s, Rng& rng) {
+  return s.centroid + s.radius * std::cbrt(rng.uniform()) * unit_random(rng);
+}
+
 int draw_key_pose(const TgaModel& m, int cls, int max_attempts, std::array<Vec3, kTga20JointCount>& pose, Rng& rng) {
   pose[kRoot] = uniform_in_ball(m.joints[kRoot].classes[static_cast<size_t>(cls)], rng);
   int forced = 0;
@@ -79,7 +80,19 @@ int draw_key_pose(const TgaModel& m, int cls, int max_attempts, std::array<Vec3,
   return forced;
 }
 
-}  // namespace
+void keep_bone_lengths(std::array<Vec3, kTga20JointCount>& pose, const std::array<double, kTga20JointCount>& lengths) {
+  const std::array<Vec3, kTga20JointCount> given = pose;
+  for (const auto& c : tga20_chains())
+    for (size_t k = 1; k < c.joints.size(); ++k) {
+      const size_t j = static_cast<size_t>(c.joints[k]), p = static_cast<size_t>(tga20_parent(c.joints[k]));
+      const Vec3 bone = given[j] - given[p];
+      const double n = bone.norm();
+      pose[j] = pose[p] + lengths[j] * (n > 1e-12 ? Vec3(bone / n) : Vec3::UnitZ());
+    }
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& x : pose) mean += x / kTga20JointCount;
+  for (Vec3& x : pose) x -= mean;
+}
 
 TgaModel bridge_missing_classes(const TgaModel& model, int* bridged) {
   TgaModel out = model;
@@ -134,6 +147,7 @@ KeyPoses synthesize_key_poses(const TgaModel& model_in, const MetricGrid& grid, 
       k.centroid[i] = uniform_in_ball(m.centroid_track.classes[static_cast<size_t>(cls)], rng);
     } else {
       for (int j = 0; j < kTga20JointCount; ++j) pose[static_cast<size_t>(j)] = m.joints[static_cast<size_t>(j)].classes[static_cast<size_t>(cls)].centroid;
+      if (opt.bones == BoneLengths::kept) keep_bone_lengths(pose, m.segment_lengths);
       k.centroid[i] = m.centroid_track.classes[static_cast<size_t>(cls)].centroid;
     }
   }

@@ -6,12 +6,19 @@
 #include <vector>
 
 #include "tga/analysis.h"
+#include "tga/random.h"
 #include "tga/spline.h"
 
 namespace tga {
 
+// Fixed key-poses: the class centroids as they are (the paper's), or with
+// every bone set to the model's length along the centroids' bone direction
+// (averaged centroids shorten bones: 15-17 % on real dances, issue 17).
+enum class BoneLengths { kept, centroids };
+
 struct SynthesisOptions {
   bool variability = false;
+  BoneLengths bones = BoneLengths::kept;
   uint64_t seed = 1;
   int max_attempts = 25;  // per chain and key-pose (paper 2.3.1)
 };
@@ -32,6 +39,16 @@ struct KeyPoses {
 // bridged: centroid and radius interpolated linearly in time between the
 // nearest kept classes before and after it (cyclically).
 TgaModel bridge_missing_classes(const TgaModel& model, int* bridged = nullptr);
+
+// Walks every chain from the root and sets each bone to lengths[j] along
+// its direction in the pose, then re-centres the pose on its centroid.
+void keep_bone_lengths(std::array<Vec3, kTga20JointCount>& pose, const std::array<double, kTga20JointCount>& lengths);
+
+// A key-pose with variability (paper 2.3.1) in class `cls` of the model's
+// spheres: the root uniform in its sphere, each chain drawn up to
+// max_attempts times, the fewest forced joints kept. Returns the forced.
+int draw_key_pose(const TgaModel& model, int cls, int max_attempts, std::array<Vec3, kTga20JointCount>& pose, Rng& rng);
+Vec3 uniform_in_ball(const ClassSphere& sphere, Rng& rng);
 
 KeyPoses synthesize_key_poses(const TgaModel& model, const MetricGrid& target, const SynthesisOptions& options);
 

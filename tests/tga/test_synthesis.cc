@@ -59,7 +59,7 @@ TgaModel straight_model(double rho) {
 TEST_CASE("Fixed synthesis on the source grid passes through the centroids at the knots", "[synthesis]") {
   // 120 BPM at half-beat resolution: every knot falls on a 100 Hz frame.
   const Analysed a = analysed(DanceStyle::samba, 120, 2, 12);
-  const KeyPoses k = synthesize_key_poses(a.model, a.grid, SynthesisOptions{});
+  const KeyPoses k = synthesize_key_poses(a.model, a.grid, SynthesisOptions{.bones = BoneLengths::centroids});
   CHECK(k.forced == 0);
   const Recording s = interpolate_key_poses(k, a.model);
   CHECK(s.source.start_time_s == Approx(a.grid.times.front()));
@@ -78,7 +78,7 @@ TEST_CASE("Re-timing: the key-poses follow a new drifting beat list", "[synthesi
   for (int i = 0; i <= 12; ++i) drift.times.push_back(1.0 + 0.5 * i + 0.01 * i * i);  // slowing down
   const MetricGrid g = make_metric_grid(drift, 4, 1);
   REQUIRE(g.cycles == 3);
-  const KeyPoses k = synthesize_key_poses(a.model, g, SynthesisOptions{});
+  const KeyPoses k = synthesize_key_poses(a.model, g, SynthesisOptions{.bones = BoneLengths::centroids});
   const Recording s = interpolate_key_poses(k, a.model);
   CHECK(s.source.start_time_s == Approx(1.0));
   CHECK((s.frames() - 1) / 100.0 == Approx(drift.times.back() - 1.0).margin(0.01));

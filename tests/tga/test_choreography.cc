@@ -1,0 +1,355 @@
+// Choreography models (issue 17): hand-built dances with known units, the
+// model file, synthesis, the decision, and the shared real dances.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "choreonet.h"
+#include "test_util.h"
+#include "tga/audio_beats.h"
+#include "tga/choreography.h"
+#include "tga/evaluation.h"
+#include "tga/import.h"
+#include "tga/reference_dancer.h"
+#include "tga/skeleton_map.h"
+
+using namespace tga;
+
+namespace {
+
+// A standing TGA-20 body (m), root at 1 m.
+Pose standing_body() {
+  Pose p;
+  const double z[kTga20JointCount] = {1.0, 0.98, 0.55, 0.1, 0.05, 0.98, 0.55, 0.1, 0.05, 1.25, 1.5, 1.7, 1.45, 1.2, 0.95, 0.85, 1.45, 1.2, 0.95, 0.85};
+  const double y[kTga20JointCount] = {0, 0.1, 0.1, 0.1, 0.1, -0.1, -0.1, -0.1, -0.1, 0, 0, 0, 0.18, 0.2, 0.2, 0.2, -0.18, -0.2, -0.2, -0.2};
+  for (int j = 0; j < kTga20JointCount; ++j) p[static_cast<size_t>(j)] = Vec3(j == kLeftToe || j == kRightToe ? 0.12 : 0, y[j], z[j]);
+  return p;
+}
+
+// Unit u's displacement of the arms and a knee at bar phase s in [0, 1]:
+// zero at both ends, so bars join smoothly whatever the order.
+Vec3 unit_move(int u, double s, int joint) {
+  const double bump = std::sin(M_PI * s) * std::sin(M_PI * s);
+  const Vec3 dir[3] = {Vec3(0.3, 0, 0.2), Vec3(0, 0.25, 0.35), Vec3(-0.25, 0, -0.1)};
+  const double side = joint == kRightWrist || joint == kRightFinger || joint == kRightElbow ? -1 : 1;
+  const double reach = joint == kLeftElbow || joint == kRightElbow ? 0.5 : 1;
+  const double wave = u == 2 ? std::sin(2 * M_PI * s) : bump;
+  return reach * wave * Vec3(dir[u].x(), side * dir[u].y(), dir[u].z());
+}
+
+// A dance of known units in a known order: 2 s bars of 4 beats at 120 BPM,
+// 100 Hz, from t = 0; 1 mm of seeded noise so no two bars are equal.
+Recording dance_of_units(const std::vector<int>& order, uint64_t seed = 3) {
+  Recording r;
+  for (int j = 0; j < kTga20JointCount; ++j) r.joint_names.emplace_back(tga20_name(j));
+  r.source.path = "units.csv";
+  const Pose body = standing_body();
+  Rng rng(seed);
+  const int per_bar = 200;
+  for (size_t b = 0; b < order.size(); ++b)
+    for (int f = 0; f < per_bar + (b + 1 == order.size() ? 1 : 0); ++f) {
+      const double s = static_cast<double>(f) / per_bar;
+      for (int j = 0; j < kTga20JointCount; ++j) {
+        Vec3 x = body[static_cast<size_t>(j)] + 0.001 * Vec3(rng.uniform(), rng.uniform(), rng.uniform());
+        if (j == kLeftElbow || j == kLeftWrist || j == kLeftFinger || j == kRightElbow || j == kRightWrist || j == kRightFinger)
+          x += unit_move(order[b], s, j);
+        if (j == kLeftKnee) x += 0.05 * std::sin(M_PI * s) * Vec3(1, 0, 0) * (order[b] + 1);
+        r.positions.push_back(x);
+      }
+    }
+  return r;
+}
+
+BeatList beats_every(double period_s, int beats) {
+  BeatList b;
+  for (int i = 0; i <= beats; ++i) b.times.push_back(i * period_s);
+  return b;
+}
+
+std::vector<int> unit_sequence(const ChoreographyModel& m, int dance = 0) {
+  std::vector<int> s;
+  for (const DanceBar& b : m.dances[static_cast<size_t>(dance)].bars) s.push_back(b.unit);
+  return s;
+}
+
+// Largest relative bone-length error over the key-poses.
+double worst_bone_error(const KeyPoses& k, const std::array<double, kTga20JointCount>& lengths) {
+  double worst = 0;
+  for (const Pose& p : k.poses)
+    for (int j = 1; j < kTga20JointCount; ++j) {
+      const double l = (p[static_cast<size_t>(j)] - p[static_cast<size_t>(tga20_parent(j))]).norm();
+      worst = std::max(worst, std::abs(l / lengths[static_cast<size_t>(j)] - 1));
+    }
+  return worst;
+}
+
+// r (Eq. 7) of a synthesis against the capture over the synthesis's span.
+double r_against(const Recording& syn, const Recording& cap) {
+  const double t0 = frame_time(syn, 0);
+  INFO("synthesis " << t0 << " + " << syn.frames() << " frames; capture to " << frame_time(cap, cap.frames() - 1));
+  const int n = std::min(syn.frames(), static_cast<int>(std::floor((frame_time(cap, cap.frames() - 1) - t0) * 100)));
+  return similarity_r(excerpt(syn, t0, n, true), excerpt(cap, t0, n, true), n);
+}
+
+}  // namespace
+
+TEST_CASE("A dance of 3 known units in a known order gives back 3 units and that order", "[choreography]") {
+  const std::vector<int> order = {0, 1, 0, 2, 1, 0, 2, 2};
+  const Recording rec = dance_of_units(order);
+  const MetricGrid grid = make_metric_grid(beats_every(0.5, 4 * 8), 4, 2);
+  REQUIRE(grid.cycles == 8);
+  const Score score = make_score(rec, grid);
+  const ChoreographyModel m = analyse_choreography({score}, "units");
+  REQUIRE(m.units.size() == 3);
+  CHECK(unit_sequence(m) == order);  // first appearances number the units 0, 1, 2 as the order does
+  CHECK(m.units[0].occurrences == 3);
+  CHECK(m.units[2].occurrences == 3);
+  CHECK(m.units[1].occurrences == 2);
+  // The transition graph: unit 0 was followed by 1, 2 and 2.
+  CHECK(m.units[0].successors == std::vector<int>{1, 2, 2});
+  // Spheres over 3 occurrences of a unit with 1 mm noise: millimetres.
+  for (const auto& c : m.units[0].joints[kLeftWrist].classes) CHECK(c.radius < 0.003);
+}
+
+TEST_CASE("Choreography model file: format and version checked, reads back bit for bit", "[choreography]") {
+  const Recording rec = dance_of_units({0, 1, 2, 1});
+  const ChoreographyModel m = analyse_choreography({make_score(rec, make_metric_grid(beats_every(0.5, 16), 4, 2))}, "units");
+  const std::string text = format_choreography_model(m);
+  CHECK(model_file_format(text, "m.yaml") == kChoreographyFormat);
+  const ChoreographyModel back = parse_choreography_model(text, "m.yaml");
+  CHECK(format_choreography_model(back) == text);
+  CHECK(back.units[1].joints[kRightWrist].classes[3].centroid == m.units[1].joints[kRightWrist].classes[3].centroid);
+  auto error = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    t.replace(t.find(from), from.size(), to);
+    return test_util::error_of([&] { parse_choreography_model(t, "m.yaml"); });
+  };
+  CHECK_THAT(error("version: 1", "version: 2"), Catch::Contains("version 2 is not supported"));
+  CHECK_THAT(error("format: ginga-choreography-model", "format: ginga-tga-model"), Catch::Contains("field 'format'"));
+  CHECK_THAT(error("      - [0, ", "      - [9, "), Catch::Contains("dances[0].bars[0]"));
+  CHECK_THAT(error("    successors: [", "    successors: [7, "), Catch::Contains("units[0].successors"));
+  CHECK_THAT(error("  left_knee:", "  knee:"), Catch::Contains("segment_lengths_m.left_knee"));
+  CHECK_THAT(test_util::error_of([&] { parse_choreography_model(text.substr(0, text.size() / 3), "m.yaml"); }), Catch::Contains("m.yaml"));
+  CHECK(model_file_format(format_tga_model(TgaModel{}), "t.yaml") == kTgaModelFormat);
+}
+
+TEST_CASE("Choreography synthesis: the dance back, bones kept, seeded, walking or stopping", "[choreography]") {
+  const std::vector<int> order = {0, 1, 0, 2, 1, 0, 2, 2};
+  const Recording rec = dance_of_units(order);
+  const MetricGrid grid = make_metric_grid(beats_every(0.5, 32), 4, 4);
+  const ChoreographyModel m = analyse_choreography({make_score(rec, grid)}, "units");
+  const KeyPoses fixed = synthesize_choreography(m, grid, {});
+  CHECK(fixed.poses.size() == grid.times.size() + 1);
+  CHECK(worst_bone_error(fixed, m.segment_lengths) < 1e-9);
+  CHECK(r_against(interpolate_key_poses(fixed, cycle_view(m)), rec) > 0.98);
+
+  ChoreographySynthesisOptions opt;
+  opt.variability = true;
+  opt.seed = 11;
+  const KeyPoses a = synthesize_choreography(m, grid, opt), b = synthesize_choreography(m, grid, opt);
+  CHECK(a.poses == b.poses);
+  CHECK(worst_bone_error(a, m.segment_lengths) < 1e-9);
+  opt.seed = 12;
+  CHECK_FALSE(synthesize_choreography(m, grid, opt).poses == a.poses);
+
+  // 20 bars from an 8-bar dance: 12 walked, each unit one the last was seen followed by.
+  const MetricGrid longer = make_metric_grid(beats_every(0.5, 80), 4, 4);
+  opt.variability = false;
+  const auto plan = plan_choreography(m, 20, opt);
+  int walked = 0;
+  for (size_t i = 1; i < plan.size(); ++i) {
+    const auto& s = m.units[static_cast<size_t>(plan[i - 1].bar.unit)].successors;
+    if (plan[i].walked) CHECK(std::find(s.begin(), s.end(), plan[i].bar.unit) != s.end());
+    walked += plan[i].walked;
+  }
+  CHECK(walked == 12);
+  int reported = 0;
+  const KeyPoses walk = synthesize_choreography(m, longer, opt, &reported);
+  CHECK(reported == 12);
+  // Blended joins: no key-pose step larger than the dance's own largest.
+  auto largest_step = [](const KeyPoses& k) {
+    double s = 0;
+    for (size_t i = 1; i < k.poses.size(); ++i)
+      for (int j = 0; j < kTga20JointCount; ++j) s = std::max(s, (k.poses[i][static_cast<size_t>(j)] - k.poses[i - 1][static_cast<size_t>(j)]).norm());
+    return s;
+  };
+  CHECK(largest_step(walk) <= 1.05 * largest_step(fixed));
+  opt.continuation = Continuation::stop;
+  const KeyPoses stop = synthesize_choreography(m, longer, opt);
+  REQUIRE(stop.poses.size() == longer.times.size() + 1);
+  CHECK(stop.poses.back() == stop.poses[8 * 16]);  // the closing pose of bar 8 held to the end
+}
+
+TEST_CASE("Fixed TGA synthesis keeps the bone lengths at every key-pose", "[choreography][synthesis]") {
+  const Recording rec = dance_of_units({0, 1, 2, 0, 1, 2});
+  const MetricGrid grid = make_metric_grid(beats_every(0.5, 24), 4, 2);
+  const TgaModel cycle = analyse_tga(rec, grid, "units");
+  CHECK(worst_bone_error(synthesize_key_poses(cycle, grid, {}), cycle.segment_lengths) < 1e-9);
+  // The paper's centroids as they are: averaging bars of different units shortens the arms.
+  CHECK(worst_bone_error(synthesize_key_poses(cycle, grid, {.bones = BoneLengths::centroids}), cycle.segment_lengths) > 0.05);
+}
+
+TEST_CASE("Which model fits: reference dancers cyclic, a dance of units a choreography", "[choreography]") {
+  for (DanceStyle style : {DanceStyle::samba, DanceStyle::charleston, DanceStyle::waltz}) {
+    ReferenceDanceSpec spec;
+    spec.style = style;
+    spec.seconds = 30;
+    const ReferenceDance d = make_reference_dance(spec);
+    const Recording rec = apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+    const MetricGrid grid = make_metric_grid(d.beats, d.beats_per_bar, 2);
+    const Score s = make_score(rec, grid);
+    const ModelEvidence e = decide_model(s, analyse_tga(rec, grid, "ref"), analyse_choreography({s}, "ref"));
+    INFO(dance_style_name(style) << ": " << e.line());
+    CHECK(e.kind == DanceModelKind::cycle);
+  }
+  const Recording rec = dance_of_units({0, 1, 0, 2, 1, 2, 2, 0, 1, 1, 0, 2});
+  const MetricGrid grid = make_metric_grid(beats_every(0.5, 48), 4, 2);
+  const Score s = make_score(rec, grid);
+  const ModelEvidence e = decide_model(s, analyse_tga(rec, grid, "units"), analyse_choreography({s}, "units"));
+  INFO(e.line());
+  CHECK(e.kind == DanceModelKind::choreography);
+  CHECK(e.units == 3);
+  CHECK_THAT(e.line(), Catch::StartsWith("a choreography: 12 bars, 3 units"));
+}
+
+// ---- The shared real dances (skipped without ../shared).
+namespace {
+
+struct RealDance {
+  ImportedMotion motion;
+  BeatList beats;
+  int bar = 4;
+};
+
+RealDance real_dance(const std::string& path, int bar) {
+  RealDance d{import_motion(path, ImportOptions{}), {}, bar};
+  d.beats = estimate_beats_from_motion(d.motion.tga20, bar).beats;
+  return d;
+}
+
+// The capture's beats from the downbeat scaled by 1/speed about it.
+BeatList scaled_beats(const BeatList& b, double speed) {
+  BeatList out;
+  const double t0 = b.times[static_cast<size_t>(b.downbeat)];
+  for (size_t i = static_cast<size_t>(b.downbeat); i < b.times.size(); ++i) out.times.push_back(t0 + (b.times[i] - t0) / speed);
+  return out;
+}
+
+// The synthesis on re-timed beats, read back at the capture's metrical
+// positions, against the capture.
+double retimed_r(const ChoreographyModel& m, const RealDance& d, double speed) {
+  const BeatList target = scaled_beats(d.beats, speed);
+  const MetricGrid grid = make_metric_grid(target, d.bar, m.resolution);
+  const Recording syn = interpolate_key_poses(synthesize_choreography(m, grid, {}), cycle_view(m));
+  std::vector<double> from(d.beats.times.begin() + d.beats.downbeat, d.beats.times.end());
+  const double t0 = from.front(), end = from[static_cast<size_t>(grid.cycles * d.bar)];
+  Recording back = syn;
+  back.positions.clear();
+  back.source.start_time_s = t0;
+  std::vector<Vec3> pose;
+  for (double t = t0; t <= end - 0.01; t += 0.01) {
+    positions_at(syn, same_metrical_position(t, from, target.times, d.bar), pose);
+    back.positions.insert(back.positions.end(), pose.begin(), pose.end());
+  }
+  return r_against(back, d.motion.tga20);
+}
+
+// Boundaries of runs of one unit (and every bar's), against ChoreoNet's.
+struct BoundaryFit {
+  double f_bars = 0, f_runs = 0, repeats_same_unit = 0;
+};
+
+BoundaryFit choreonet_fit(const std::string& root, const std::string& dance, const Score& s, const ChoreographyModel& m) {
+  const auto counts = test_util::choreonet_counts(root + "/choreonet_annotations", dance);
+  const double beat_s = 60 / counts.bpm;
+  std::vector<double> reference;
+  std::map<std::string, std::vector<double>> starts;
+  for (const auto& e : nlohmann::json::parse(read_file(root + "/choreonet_annotations/" + dance.substr(6, 1) + ".json")))
+    if (e["name"] == dance) {
+      double beats = 0;
+      for (size_t i = 0; i < e["durations"].size(); ++i) {
+        reference.push_back(counts.start_s + beats * beat_s);
+        starts[e["movements"][i].get<std::string>()].push_back(reference.back());
+        beats += e["durations"][i].get<double>();
+      }
+      reference.push_back(counts.start_s + beats * beat_s);
+    }
+  std::vector<double> bars, runs;
+  for (size_t b = 0; b < s.bars.size(); ++b) {
+    bars.push_back(s.bars[b].start_s);
+    if (b == 0 || m.dances[0].bars[b].unit != m.dances[0].bars[b - 1].unit) runs.push_back(s.bars[b].start_s);
+  }
+  auto unit_at = [&](double t) {
+    for (size_t b = 0; b < s.bars.size(); ++b)
+      if (std::abs(s.bars[b].start_s - t) <= beat_s) return m.dances[0].bars[b].unit;
+    return -1;
+  };
+  int pairs = 0, same = 0;
+  for (const auto& [name, at] : starts)
+    for (size_t i = 1; i < at.size(); ++i) {
+      const int a = unit_at(at[0]), b = unit_at(at[i]);
+      if (a < 0 || b < 0) continue;
+      ++pairs, same += a == b;
+    }
+  return {beat_f_measure(reference, bars, beat_s), beat_f_measure(reference, runs, beat_s), pairs ? static_cast<double>(same) / pairs : 0};
+}
+
+}  // namespace
+
+TEST_CASE("Real dances: choreography model r at half-beat, 1/10 of the numbers, re-timed, called choreographies", "[choreography][data]") {
+  const std::string root = test_util::shared_data("mocap/music_to_dance");
+  for (auto [dance, bar] : {std::pair{"DANCE_C_2", 4}, std::pair{"DANCE_R_2", 4}, std::pair{"DANCE_R_3", 4}, std::pair{"DANCE_W_3", 3}}) {
+    const std::string path = root + "/" + dance;
+    if (!std::filesystem::exists(path + "/skeletons.json") || !std::filesystem::exists(root + "/choreonet_annotations")) {
+      WARN("skipped: " << path << " or its annotations are absent (the shared mocap data is not on this machine)");
+      continue;
+    }
+    const RealDance d = real_dance(path, bar);
+    const MetricGrid grid = make_metric_grid(d.beats, bar, 2);
+    const Score s = make_score(d.motion.tga20, grid);
+    const ChoreographyModel m = analyse_choreography({s}, dance);
+    const Recording syn = interpolate_key_poses(synthesize_choreography(m, grid, {}), cycle_view(m));
+    const double r = r_against(syn, d.motion.tga20);
+    const double numbers = static_cast<double>(m.numbers_stored()) / (3.0 * kTga20JointCount * d.motion.tga20.frames());
+    const double faster = retimed_r(m, d, 1.15), slower = retimed_r(m, d, 1 / 1.15);
+    const ModelEvidence e = decide_model(s, analyse_tga(d.motion.tga20, grid, dance), m);
+    const BoundaryFit f = choreonet_fit(root, dance, s, m);
+    WARN(dance << ": r " << r << ", numbers " << numbers << " of the 100 Hz recording's, re-timed r " << faster << " (15 % faster) " << slower
+               << " (slower); " << e.line() << "; ChoreoNet boundary F (+-1 beat) " << f.f_bars << " (bars) " << f.f_runs
+               << " (runs of a unit); repeats in the same unit " << f.repeats_same_unit);
+    CHECK(r >= 0.95);
+    CHECK(numbers <= 0.1);
+    CHECK(faster >= 0.9);
+    CHECK(slower >= 0.9);
+    CHECK(e.kind == DanceModelKind::choreography);
+  }
+}
+
+TEST_CASE("Real dances: a vocabulary from one dance explains bars of another of its style", "[choreography][data]") {
+  const std::string root = test_util::shared_data("mocap/music_to_dance");
+  if (!std::filesystem::exists(root + "/DANCE_R_2/skeletons.json") || !std::filesystem::exists(root + "/DANCE_C_2/skeletons.json")) {
+    WARN("skipped: " << root << " is absent (the shared mocap data is not on this machine)");
+    return;
+  }
+  // The two rumbas.
+  const RealDance r2 = real_dance(root + "/DANCE_R_2", 4), r3 = real_dance(root + "/DANCE_R_3", 4);
+  const Score s2 = make_score(r2.motion.tga20, make_metric_grid(r2.beats, 4, 2));
+  const Score s3 = make_score(r3.motion.tga20, make_metric_grid(r3.beats, 4, 2));
+  const VocabularyFit rumba = explain_bars(analyse_choreography({s2}, "rumba"), s3);
+  // The one cha-cha's first half as the vocabulary of its second half.
+  const RealDance c2 = real_dance(root + "/DANCE_C_2", 4);
+  const Score s = make_score(c2.motion.tga20, make_metric_grid(c2.beats, 4, 2));
+  Score first = s, second = s;
+  first.bars.resize(s.bars.size() / 2);
+  second.bars.erase(second.bars.begin(), second.bars.begin() + static_cast<long>(s.bars.size() / 2));
+  const VocabularyFit chacha = explain_bars(analyse_choreography({first}, "cha-cha"), second);
+  WARN("R_2's units explain " << rumba.matched << " of " << rumba.unit.size() << " R_3 bars (r " << rumba.matched_r << "); C_2's first half explains "
+                              << chacha.matched << " of " << chacha.unit.size() << " bars of its second (r " << chacha.matched_r << ")");
+  CHECK(chacha.matched > 0);
+  CHECK(chacha.matched_r >= 0.9);
+  // One vocabulary from both rumbas: R_3's bars that matched R_2's units reuse them.
+  const ChoreographyModel both = analyse_choreography({s2, s3}, "rumba");
+  CHECK(both.dances.size() == 2);
+  CHECK(both.units.size() < analyse_choreography({s2}, "r").units.size() + analyse_choreography({s3}, "r").units.size());
+}
