@@ -325,8 +325,8 @@ std::string ModelEvidence::line() const {
   char buf[400];
   const char* head = kind == DanceModelKind::cycle ? "cyclic: the TGA cycle model fits" : "a choreography";
   if (kind == DanceModelKind::cycle)
-    std::snprintf(buf, sizeof buf, "%s (r %.2f one period of %d bar%s later; LDA keeps %.2fx chance; %.0f %% classes empty)", head,
-                  self_similarity_r, period_bars, period_bars > 1 ? "s" : "", lda_kept_share / chance_share, 100 * empty_class_share);
+    std::snprintf(buf, sizeof buf, "%s (cycle model r %.2f; r %.2f one period of %d bar%s later; LDA keeps %.2fx chance; %.0f %% classes empty)",
+                  head, cycle_r, self_similarity_r, period_bars, period_bars > 1 ? "s" : "", lda_kept_share / chance_share, 100 * empty_class_share);
   else
     std::snprintf(buf, sizeof buf, "%s: %d bars, %d units; cycle model r would be %.2f (r %.2f at its best period of %d bar%s; LDA keeps %.2fx chance; "
                   "%.0f %% classes empty)", head, bars, units, cycle_r, self_similarity_r, period_bars, period_bars > 1 ? "s" : "",

@@ -121,9 +121,11 @@ struct ModelEvidence {
   int bars = 0, units = 0;
   std::string line() const;     // the one-line verdict with its evidence
 };
-// Cyclic when the dance resembles itself at its period (r >= 0.6) and LDA
-// keeps at least 3x chance; else a choreography.
-constexpr double kCyclicSelfSimilarity = 0.6, kCyclicKeptOverChance = 3.0;
+// Cyclic when the dance resembles itself at its period (r >= 0.45) and LDA
+// keeps at least 2x chance; else a choreography. Measured (docs/method.md
+// s.5a): the reference dancers 0.59-0.83 and 3.0-5.5x, the real dances
+// 0.12-0.30 and 1.3-1.8x.
+constexpr double kCyclicSelfSimilarity = 0.45, kCyclicKeptOverChance = 2.0;
 ModelEvidence decide_model(const Score& score, const TgaModel& cycle, const ChoreographyModel& choreography);
 
 // ---- Synthesis (docs/method.md s.5a).
