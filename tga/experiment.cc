@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "tga/choreography.h"
 #include "tga/error.h"
 
 namespace tga {
@@ -65,7 +66,7 @@ ExperimentResult run_experiment(const Recording& rec, const BeatList& beats, int
   e.captured = excerpt(rec, t0, e.frames, true);
   const Recording captured_abs = excerpt(rec, t0, e.frames, false);
   e.captured_v_mm2 = cycle_variance_mm2(e.captured, e.downbeats);
-  const int total = 1 + static_cast<int>(std::size(kResolutions)) * (1 + spec.runs);  // original, fixed once, variability runs
+  const int total = 1 + (1 + static_cast<int>(std::size(kResolutions))) * (1 + spec.runs);  // original, fixed once, variability runs
   int done = 0;
   auto tick = [&] {
     if (progress) progress(++done, total);
@@ -101,6 +102,7 @@ ExperimentResult run_experiment(const Recording& rec, const BeatList& beats, int
       if (b >= t1 - 1e-9 && b <= t1 + span + 1e-9) beats_shifted.push_back(b - (t1 - t0));
     score(rel, abs, shifted, beats_shifted, nullptr, s);
     e.rows.push_back(row("Original", 0, false, s));
+    e.rows.back().numbers_per_second = 3.0 * kTga20JointCount * rec.frame_rate_hz;
     tick();
   }
   for (bool var : {false, true})
@@ -129,8 +131,32 @@ ExperimentResult run_experiment(const Recording& rec, const BeatList& beats, int
       r.dim = model_dimensionality(kTga20JointCount, var ? 4 : 3, model.classes());
       r.reduction = reduction_factor(var ? 4 : 3, model.classes());
       r.forced = forced;
+      r.numbers_per_second = r.dim / rec.duration();
       e.rows.push_back(r);
     }
+  const MetricGrid grid = make_metric_grid(beats, B, spec.choreography_resolution);
+  const ChoreographyModel choreo = analyse_choreography({make_score(rec, grid)}, spec.style);
+  e.choreography_units = static_cast<int>(choreo.units.size()), e.choreography_bars = choreo.bars();
+  const TgaModel view = cycle_view(choreo);
+  for (bool var : {false, true}) {
+    Scores s;
+    int forced = 0;
+    for (int run = 0; run < (var ? spec.runs : 1); ++run) {
+      ChoreographySynthesisOptions opt;
+      opt.variability = var;
+      opt.seed = spec.seed + static_cast<uint64_t>(run);
+      const KeyPoses keys = synthesize_choreography(choreo, grid, opt);
+      forced += keys.forced;
+      const Recording abs = excerpt(interpolate_key_poses(keys, view), t0, e.frames, false);
+      score(normalize_to_centroid(abs).relative, abs, e.downbeats, music, &choreo.segment_lengths, s);
+      tick();
+    }
+    ExperimentRow r = row(std::string(var ? "Choreography-Variability-" : "Choreography-Fixed-") + std::to_string(grid.resolution), grid.resolution, var, s);
+    r.choreography = true, r.forced = forced, r.dim = choreo.numbers_stored();
+    r.numbers_per_second = r.dim / (grid.beat_times.back() - grid.beat_times.front());
+    r.reduction = 3.0 * kTga20JointCount * rec.frame_rate_hz / r.numbers_per_second;  // a constant factor: the model grows with the dance
+    e.rows.push_back(r);
+  }
   return e;
 }
 
@@ -143,6 +169,7 @@ std::string fmt(const char* f, double v) {
 std::string ms(const MeanStd& m, const char* f) { return fmt(f, m.mean) + " (" + fmt(f, m.std) + ")"; }
 std::string dim_text(const ExperimentRow& r, int B, int res) {
   if (r.dim == 0) return "20x3xN";
+  if (r.choreography) return std::to_string(r.dim) + " numbers";
   return "20x" + std::to_string(r.variability ? 4 : 3) + "x" + std::to_string(B * res) + " = " + std::to_string(r.dim);
 }
 }  // namespace
@@ -153,13 +180,16 @@ std::string experiment_markdown(const ExperimentResult& e) {
                     " beats to the bar): N = " + std::to_string(e.frames) + " frames, " + std::to_string(e.cycles) + " cycles, " +
                     std::to_string(e.runs) + " runs (seeds " + std::to_string(e.seed) + "-" + std::to_string(e.seed + static_cast<uint64_t>(e.runs) - 1) +
                     "), mean (std)\n\n";
-  out += "| sequence | r | v (mm²) | Dim | Reduction | e_i (%) | BAS FACT | BAS Bailando | PFC |\n";
-  out += "|---|---|---|---|---|---|---|---|---|\n";
+  out += "| sequence | r | v (mm²) | Dim | Reduction | numbers/s | e_i (%) | BAS FACT | BAS Bailando | PFC |\n";
+  out += "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : e.rows) {
-    out += "| " + r.name + " | " + ms(r.r, "%.2f") + " | " + ms(r.v_mm2, "%.2f") + " | " + dim_text(r, e.beats_per_bar, r.resolution) + " | " +
-           (r.dim ? fmt("%.2f", std::floor(r.reduction * 100 + 0.5) / 100) + "N" : "0") + " | " + (r.dim ? ms(r.e_i, "%.2f") : "-") + " | " + ms(r.bas_fact, "%.3f") +
-           " | " + ms(r.bas_bailando, "%.3f") + " | " + ms(r.pfc, "%.4f") + " |\n";
+    const std::string reduction = !r.dim ? "0" : r.choreography ? fmt("%.0f", r.reduction) + "x" : fmt("%.2f", std::floor(r.reduction * 100 + 0.5) / 100) + "N";
+    out += "| " + r.name + " | " + ms(r.r, "%.2f") + " | " + ms(r.v_mm2, "%.2f") + " | " + dim_text(r, e.beats_per_bar, r.resolution) + " | " + reduction +
+           " | " + fmt("%.0f", r.numbers_per_second) + " | " + (r.dim ? ms(r.e_i, "%.2f") : "-") + " | " + ms(r.bas_fact, "%.3f") + " | " +
+           ms(r.bas_bailando, "%.3f") + " | " + ms(r.pfc, "%.4f") + " |\n";
   }
+  out += "\nChoreography rows: " + std::to_string(e.choreography_units) + " movement units over " + std::to_string(e.choreography_bars) +
+         " bars; Dim is the numbers the model stores, Reduction the capture's numbers per second over the model's (it grows with the dance).\n";
   out += "\nr (Eq. 7) and v (Eq. 8, a variance) on centroid-relative positions; BAS with sigma = 50 ms on kinetic-velocity minima "
          "(smoothing sigma 83 ms); PFC as EDGE at 30 fps (lower is better). Fixed syntheses are deterministic (std 0).\n";
   return out;
@@ -168,13 +198,14 @@ std::string experiment_markdown(const ExperimentResult& e) {
 std::string experiment_csv(const ExperimentResult& e) {
   std::string out =
       "sequence,resolution,variability,r_mean,r_std,v_mm2_mean,v_mm2_std,dim,reduction_per_frame,e_i_mean,e_i_std,bas_fact_mean,bas_fact_std,"
-      "bas_bailando_mean,bas_bailando_std,pfc_mean,pfc_std,forced_joints\n";
+      "bas_bailando_mean,bas_bailando_std,pfc_mean,pfc_std,forced_joints,choreography,numbers_per_second\n";
   for (const auto& r : e.rows) {
-    char buf[512];
-    std::snprintf(buf, sizeof buf, "%s,%d,%d,%.6g,%.6g,%.6g,%.6g,%d,%.6g,%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", r.name.c_str(), r.resolution,
+    char buf[600];
+    std::snprintf(buf, sizeof buf, "%s,%d,%d,%.6g,%.6g,%.6g,%.6g,%d,%.6g,%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%.6g\n", r.name.c_str(), r.resolution,
                   r.variability ? 1 : 0, r.r.mean, r.r.std, r.v_mm2.mean, r.v_mm2.std, r.dim, r.reduction,
                   r.dim ? fmt("%.6g", r.e_i.mean).c_str() : "", r.dim ? fmt("%.6g", r.e_i.std).c_str() : "", r.bas_fact.mean,
-                  r.bas_fact.std, r.bas_bailando.mean, r.bas_bailando.std, r.pfc.mean, r.pfc.std, r.forced);
+                  r.bas_fact.std, r.bas_bailando.mean, r.bas_bailando.std, r.pfc.mean, r.pfc.std, r.forced, r.choreography ? 1 : 0,
+                  r.numbers_per_second);
     out += buf;
   }
   return out;
@@ -195,7 +226,8 @@ std::string experiment_json(const ExperimentResult& e) {
   for (const auto& r : e.rows) {
     nlohmann::json row = {{"sequence", r.name},           {"resolution", r.resolution}, {"variability", r.variability},
                           {"r", ms_json(r.r)},            {"v_mm2", ms_json(r.v_mm2)},  {"bas_fact", ms_json(r.bas_fact)},
-                          {"bas_bailando", ms_json(r.bas_bailando)}, {"pfc", ms_json(r.pfc)}, {"forced_joints", r.forced}};
+                          {"bas_bailando", ms_json(r.bas_bailando)}, {"pfc", ms_json(r.pfc)}, {"forced_joints", r.forced},
+                          {"choreography", r.choreography}, {"numbers_per_second", r.numbers_per_second}};
     if (r.dim) row["dim"] = r.dim, row["reduction_per_frame"] = r.reduction, row["e_i_percent"] = ms_json(r.e_i);
     j["rows"].push_back(row);
   }

@@ -1,6 +1,8 @@
 // The paper's experiment (section 3, Tables 1-2): the eight parameterizations
 // (Fixed / Variability x resolution 1, 2, 4, 8) plus "original" (the capture
-// one cycle later), each compared with the capture from its first downbeat.
+// one cycle later), each compared with the capture from its first downbeat;
+// then the choreography model's rows (fixed and variability) on the same
+// window, so both models are compared on any recording.
 #pragma once
 #include <functional>
 #include <string>
@@ -16,6 +18,7 @@ struct ExperimentSpec {
   int runs = 10;        // syntheses per parameterization (seeds seed .. seed + runs - 1)
   uint64_t seed = 1;
   std::string style;
+  int choreography_resolution = 2;  // the choreography model's rows (docs/method.md s.5a)
 };
 
 struct MeanStd {
@@ -30,6 +33,8 @@ struct ExperimentRow {
   int dim = 0;             // 0 for the original (20 x 3 x N)
   double reduction = 0;    // times N
   int forced = 0;          // forced joints, summed over runs
+  bool choreography = false;       // a choreography model's row (dim: the numbers it stores)
+  double numbers_per_second = 0;   // numbers stored per second of dance (the capture: 20 x 3 x 100)
 };
 
 struct ExperimentResult {
@@ -45,6 +50,7 @@ struct ExperimentResult {
   // Kept for the figures: the models per resolution, and the captured,
   // fixed and variability (first run) sequences, centroid-relative.
   std::vector<TgaModel> models;  // resolutions 1, 2, 4, 8
+  int choreography_units = 0, choreography_bars = 0;
   Recording captured;
   std::vector<Recording> fixed, varied;
   std::vector<double> downbeats;  // cycle boundaries of the compared window

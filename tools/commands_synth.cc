@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <unistd.h>
 
+#include "tga/choreography.h"
 #include "tga/experiment.h"
 #include "tga/figures.h"
 #include "tools/beat_input.h"
@@ -19,6 +20,105 @@ namespace fs = std::filesystem;
 
 void print_metric_pair(const char* name, double a, double b, const char* unit) {
   std::printf("  %-34s %12.4f %12.4f  %s\n", name, a, b, unit);
+}
+
+struct SynthRequest {
+  std::string model_path, out, beats;
+  double seconds = 0, bpm = 0, downbeat = NAN;
+  int cycles = 0, dance = 0;
+  bool variability = false;
+  uint64_t seed = 1;
+  tga::Continuation continuation = tga::Continuation::walk;
+};
+
+// The beats to dance to: a beat list or song cut to --cycles/--seconds, or
+// a constant tempo for --cycles, --seconds or default_seconds.
+tga::BeatList synth_target(const SynthRequest& o, int B, double source_bpm, double default_seconds) {
+  if (o.beats.empty()) {
+    const double tempo = o.bpm > 0 ? o.bpm : source_bpm;
+    const double seconds = o.seconds > 0 ? o.seconds : default_seconds;
+    return tga::beats_for_cycles(tempo, B, o.cycles > 0 ? o.cycles : std::max(1, static_cast<int>(std::ceil(seconds * tempo / 60.0 / B - 1e-9))));
+  }
+  tga::BeatList target = tga::is_audio_file(o.beats) ? tga::track_beats_from_audio(o.beats, o.downbeat).beats
+                                                     : tga::read_beat_file(o.beats, std::isnan(o.downbeat) ? std::nullopt : std::optional<double>(o.downbeat));
+  const int have = tga::make_metric_grid(target, B, 1).cycles;
+  int want = o.cycles > 0 ? o.cycles : have;
+  if (o.seconds > 0) {
+    want = 0;
+    const double start = target.times[static_cast<size_t>(target.downbeat)];
+    while (want < have && target.times[static_cast<size_t>(target.downbeat + want * B)] < start + o.seconds) ++want;
+  }
+  if (want > have || want == 0)
+    throw tga::InputError(o.beats, 0, "holds " + std::to_string(have) + " complete cycles of " + std::to_string(B) + " beats; " +
+                                          std::to_string(want) + " asked for");
+  target.times.resize(static_cast<size_t>(target.downbeat + want * B + 1));
+  return target;
+}
+
+struct Synthesized {
+  tga::KeyPoses keys;
+  tga::TgaModel model;  // what the splines read (a choreography's cycle view)
+  int bars = 0;
+  double bpm = 0;
+};
+
+Synthesized synth_cycle(const SynthRequest& o) {
+  Synthesized s;
+  s.model = tga::load_tga_model(o.model_path);
+  const tga::MetricGrid grid = tga::make_metric_grid(synth_target(o, s.model.beats_per_bar, s.model.source_bpm, 15), s.model.beats_per_bar, s.model.resolution);
+  tga::SynthesisOptions opt;
+  opt.variability = o.variability;
+  opt.seed = o.seed;
+  s.keys = tga::synthesize_key_poses(s.model, grid, opt);
+  s.bars = grid.cycles, s.bpm = grid.mean_bpm();
+  std::printf("%s: %d cycles at %.2f BPM, resolution %d (W = %d), %s, seed %llu\n", s.model.style.c_str(), grid.cycles, grid.mean_bpm(),
+              s.model.resolution, s.model.classes(), o.variability ? "variability" : "fixed key-poses", static_cast<unsigned long long>(o.seed));
+  if (s.keys.bridged_classes) std::printf("bridged %d dropped classes from their neighbours\n", s.keys.bridged_classes);
+  return s;
+}
+
+Synthesized synth_choreography(const SynthRequest& o) {
+  const tga::ChoreographyModel m = tga::load_choreography_model(o.model_path);
+  if (o.dance < 0 || static_cast<size_t>(o.dance) >= m.dances.size())
+    throw CLI::ValidationError("--dance", "the model holds " + std::to_string(m.dances.size()) + " dance(s)");
+  const int bars = static_cast<int>(m.dances[static_cast<size_t>(o.dance)].bars.size());
+  const tga::MetricGrid grid = tga::make_metric_grid(synth_target(o, m.beats_per_bar, m.source_bpm, bars * m.beats_per_bar * 60.0 / m.source_bpm),
+                                                     m.beats_per_bar, m.resolution);
+  tga::ChoreographySynthesisOptions opt;
+  opt.variability = o.variability, opt.seed = o.seed, opt.continuation = o.continuation, opt.dance = o.dance;
+  Synthesized s;
+  int walked = 0;
+  s.keys = tga::synthesize_choreography(m, grid, opt, &walked);
+  s.model = tga::cycle_view(m);
+  s.bars = grid.cycles, s.bpm = grid.mean_bpm();
+  std::printf("%s (choreography, %zu units): %d bars at %.2f BPM, resolution %d (W = %d), %s, seed %llu\n", m.style.c_str(), m.units.size(),
+              grid.cycles, grid.mean_bpm(), m.resolution, m.classes(), o.variability ? "variability" : "fixed key-poses",
+              static_cast<unsigned long long>(o.seed));
+  if (grid.cycles > bars)
+    std::printf("the dance has %d bars: %s\n", bars, o.continuation == tga::Continuation::walk
+                                                       ? ("continued for " + std::to_string(walked) + " bars by a walk on its unit transitions").c_str()
+                                                       : ("its closing pose held for " + std::to_string(grid.cycles - bars) + " bars (--continue stop)").c_str());
+  return s;
+}
+
+int run_synth(const SynthRequest& o) {
+  const std::string format = tga::model_file_format(tga::read_file(o.model_path), o.model_path);
+  if (format != tga::kChoreographyFormat && format != tga::kTgaModelFormat)
+    throw tga::InputError(o.model_path, 0, "field 'format': expected '" + std::string(tga::kTgaModelFormat) + "' or '" + tga::kChoreographyFormat + "'");
+  const Synthesized s = format == tga::kChoreographyFormat ? synth_choreography(o) : synth_cycle(o);
+  tga::Recording dance = tga::interpolate_key_poses(s.keys, s.model);
+  if (o.seconds > 0 && o.beats.empty()) {
+    const int frames = std::min(dance.frames(), static_cast<int>(std::lround(o.seconds * 100)) + 1);
+    dance.positions.resize(static_cast<size_t>(frames) * tga::kTga20JointCount);
+  }
+  write_motion(dance, o.out);
+  if (o.variability) {
+    std::string per;
+    for (int n : s.keys.forced_per_cycle) per += " " + std::to_string(n);
+    std::printf("forced joints: %d in all (per cycle:%s)\n", s.keys.forced, per.c_str());
+  }
+  std::printf("wrote %s: %d frames at 100 Hz, %.2f s\n", o.out.c_str(), dance.frames(), (dance.frames() - 1) / 100.0);
+  return kExitOk;
 }
 
 }  // namespace
@@ -55,73 +155,25 @@ int run_experiment_command(const tga::Recording& rec, const tga::BeatList& beats
 
 void add_synth_commands(CLI::App& app, Action& action) {
   {
-    auto* cmd = app.add_subcommand("synth", "Synthesize a dance from a TGA model, re-timed to a tempo or a beat list");
-    auto model_path = std::make_shared<std::string>(), out = std::make_shared<std::string>(), beats = std::make_shared<std::string>();
-    auto seconds = std::make_shared<double>(0), bpm = std::make_shared<double>(0), downbeat = std::make_shared<double>(NAN);
-    auto cycles = std::make_shared<int>(0);
-    auto variability = std::make_shared<bool>(false);
-    auto seed = std::make_shared<uint64_t>(1);
-    cmd->add_option("MODEL", *model_path, "TGA model (.yaml) from ginga analyze")->required()->check(CLI::ExistingFile);
-    auto* s = cmd->add_option("--seconds", *seconds, "Length in seconds")->check(CLI::Range(0.1, 36000.0));
-    auto* c = cmd->add_option("--cycles", *cycles, "Length in cycles (bars)")->check(CLI::Range(1, 1000000));
+    auto* cmd = app.add_subcommand("synth", "Synthesize a dance from a model (TGA cycle or choreography), re-timed to a tempo, a beat list or a song");
+    auto o = std::make_shared<SynthRequest>();
+    cmd->add_option("MODEL", o->model_path, "Model (.yaml) from ginga analyze: a TGA cycle model or a choreography model")->required()->check(CLI::ExistingFile);
+    auto* s = cmd->add_option("--seconds", o->seconds, "Length in seconds (default: 15 s; a choreography: its dance)")->check(CLI::Range(0.1, 36000.0));
+    auto* c = cmd->add_option("--cycles", o->cycles, "Length in cycles (bars)")->check(CLI::Range(1, 1000000));
     s->excludes(c);
-    auto* b = cmd->add_option("--bpm", *bpm, "Tempo (default: the model's source tempo)")->check(CLI::Range(10.0, 400.0));
-    auto* f = cmd->add_option("--beats,--audio", *beats, "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
+    auto* b = cmd->add_option("--bpm", o->bpm, "Tempo (default: the model's source tempo)")->check(CLI::Range(10.0, 400.0));
+    auto* f = cmd->add_option("--beats,--audio", o->beats, "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
                   ->check(CLI::ExistingFile);
     b->excludes(f);
-    cmd->add_option("--downbeat", *downbeat, "With --beats: time of a downbeat, if the file has no labels");
-    cmd->add_flag("--variability", *variability, "Key-poses drawn inside the spheres (default: fixed, the centroids)");
-    cmd->add_option("--seed", *seed, "Seed of the variability draws")->capture_default_str();
-    cmd->add_option("-o,--output", *out, "Output: .csv or .bvh (100 Hz, TGA-20)")->required();
-    cmd->callback([=, &action] {
-      action = [=] {
-        const tga::TgaModel model = tga::load_tga_model(*model_path);
-        const int B = model.beats_per_bar;
-        tga::BeatList target;
-        if (!beats->empty()) {
-          target = tga::is_audio_file(*beats) ? tga::track_beats_from_audio(*beats, *downbeat).beats
-                                              : tga::read_beat_file(*beats, std::isnan(*downbeat) ? std::nullopt : std::optional<double>(*downbeat));
-          const int have = tga::make_metric_grid(target, B, 1).cycles;
-          int want = *cycles > 0 ? *cycles : have;
-          if (*seconds > 0) {
-            want = 0;
-            const double start = target.times[static_cast<size_t>(target.downbeat)];
-            while (want < have && target.times[static_cast<size_t>(target.downbeat + want * B)] < start + *seconds) ++want;
-          }
-          if (want > have || want == 0)
-            throw tga::InputError(*beats, 0, "holds " + std::to_string(have) + " complete cycles of " + std::to_string(B) + " beats; " +
-                                                 std::to_string(want) + " asked for");
-          target.times.resize(static_cast<size_t>(target.downbeat + want * B + 1));
-        } else {
-          const double tempo = *bpm > 0 ? *bpm : model.source_bpm;
-          const int n = *cycles > 0 ? *cycles
-                                    : std::max(1, static_cast<int>(std::ceil((*seconds > 0 ? *seconds : 15.0) * tempo / 60.0 / B - 1e-9)));
-          target = tga::beats_for_cycles(tempo, B, n);
-        }
-        const tga::MetricGrid grid = tga::make_metric_grid(target, B, model.resolution);
-        tga::SynthesisOptions opt;
-        opt.variability = *variability;
-        opt.seed = *seed;
-        const tga::KeyPoses keys = tga::synthesize_key_poses(model, grid, opt);
-        tga::Recording dance = tga::interpolate_key_poses(keys, model);
-        if (*seconds > 0 && beats->empty()) {
-          const int frames = std::min(dance.frames(), static_cast<int>(std::lround(*seconds * 100)) + 1);
-          dance.positions.resize(static_cast<size_t>(frames) * tga::kTga20JointCount);
-        }
-        write_motion(dance, *out);
-        std::printf("%s: %d cycles at %.2f BPM, resolution %d (W = %d), %s, seed %llu\n", model.style.c_str(), grid.cycles, grid.mean_bpm(),
-                    model.resolution, model.classes(), *variability ? "variability" : "fixed key-poses",
-                    static_cast<unsigned long long>(*seed));
-        if (keys.bridged_classes) std::printf("bridged %d dropped classes from their neighbours\n", keys.bridged_classes);
-        if (*variability) {
-          std::string per;
-          for (int n : keys.forced_per_cycle) per += " " + std::to_string(n);
-          std::printf("forced joints: %d in all (per cycle:%s)\n", keys.forced, per.c_str());
-        }
-        std::printf("wrote %s: %d frames at 100 Hz, %.2f s\n", out->c_str(), dance.frames(), (dance.frames() - 1) / 100.0);
-        return kExitOk;
-      };
-    });
+    cmd->add_option("--downbeat", o->downbeat, "With --beats: time of a downbeat, if the file has no labels");
+    cmd->add_flag("--variability", o->variability, "Key-poses drawn inside the spheres (default: fixed, the centroids)");
+    cmd->add_option("--seed", o->seed, "Seed of the variability draws and of the walk")->capture_default_str();
+    cmd->add_option("--continue", o->continuation, "A choreography longer than its dance: walk (the unit transition graph, seeded) or stop "
+                                                   "(the closing pose held)")
+        ->transform(CLI::CheckedTransformer(std::map<std::string, tga::Continuation>{{"walk", tga::Continuation::walk}, {"stop", tga::Continuation::stop}}));
+    cmd->add_option("--dance", o->dance, "A choreography of several recordings: which one's sequence (0 = the first)")->capture_default_str();
+    cmd->add_option("-o,--output", o->out, "Output: .csv or .bvh (100 Hz, TGA-20)")->required();
+    cmd->callback([o, &action] { action = [o] { return run_synth(*o); }; });
   }
   {
     auto* cmd = app.add_subcommand("eval", "Score a synthesized dance against a captured one (r, v, e_i, BAS, PFC, Dim, Reduction)");

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "tga/choreography.h"
 #include "tools/commands.h"
 #include "tools/beat_input.h"
 #include "tools/motion_input.h"
@@ -16,6 +17,60 @@ namespace fs = std::filesystem;
 std::string with_resolution(const std::string& path, int r) {
   const fs::path p(path);
   return (p.parent_path() / (p.stem().string() + ".r" + std::to_string(r) + p.extension().string())).string();
+}
+
+enum class ModelChoice { fitting, cycle, choreography };
+
+struct Analysed {
+  tga::ImportedMotion motion;
+  tga::BeatList beats;
+  std::string file;
+};
+
+void print_choreography_summary(const tga::ChoreographyModel& m, int captured_frames) {
+  int repeated = 0, bars_repeated = 0;
+  for (const auto& u : m.units)
+    if (u.occurrences > 1) ++repeated, bars_repeated += u.occurrences;
+  std::printf("model:      %s, %d beats to the bar, resolution %d: W = %d key-poses per bar (and the closing downbeat)\n", m.style.c_str(),
+              m.beats_per_bar, m.resolution, m.classes());
+  std::printf("units:      %zu movement units over %d bars in %zu dance%s; %d units recur, covering %d bars (joined within %.0f mm)\n",
+              m.units.size(), m.bars(), m.dances.size(), m.dances.size() > 1 ? "s" : "", repeated, bars_repeated, 1000 * m.join_distance_m);
+  std::printf("numbers:    %d stored, %.1f %% of the %d of the 100 Hz recording%s\n", m.numbers_stored(),
+              100.0 * m.numbers_stored() / (3.0 * tga::kTga20JointCount * captured_frames), 3 * tga::kTga20JointCount * captured_frames,
+              m.dances.size() > 1 ? "s" : "");
+}
+
+// Both models of one resolution, the verdict per recording in one line,
+// and the fitting (or forced) model written.
+void write_fitting_model(const std::vector<Analysed>& recs, int bar, int r, const std::string& name, ModelChoice choice, const std::string& path) {
+  std::vector<tga::Score> scores;
+  std::vector<tga::MetricGrid> grids;
+  int frames = 0;
+  for (const Analysed& a : recs) {
+    grids.push_back(tga::make_metric_grid(a.beats, bar, r));
+    scores.push_back(tga::make_score(a.motion.tga20, grids.back()));
+    frames += a.motion.tga20.frames();
+  }
+  const tga::ChoreographyModel choreo = tga::analyse_choreography(scores, name);
+  const tga::TgaModel cycle = tga::analyse_tga(recs[0].motion.tga20, grids[0], name);
+  bool any_choreography = false;
+  for (size_t i = 0; i < recs.size(); ++i) {
+    const tga::ModelEvidence e = tga::decide_model(scores[i], i == 0 ? cycle : tga::analyse_tga(recs[i].motion.tga20, grids[i], name), choreo);
+    any_choreography |= e.kind == tga::DanceModelKind::choreography;
+    std::printf("%s%s%s\n", recs.size() > 1 ? recs[i].file.c_str() : "", recs.size() > 1 ? ": " : "", e.line().c_str());
+  }
+  const bool write_choreography = choice == ModelChoice::fitting ? any_choreography : choice == ModelChoice::choreography;
+  if (choice != ModelChoice::fitting && write_choreography != any_choreography)
+    std::printf("the %s model, as asked (--model)\n", write_choreography ? "choreography" : "cycle");
+  if (write_choreography) {
+    tga::write_file_atomic(path, tga::format_choreography_model(choreo));
+    print_choreography_summary(choreo, frames);
+  } else {
+    if (recs.size() > 1) std::printf("the cycle model is analysed from %s only\n", recs[0].file.c_str());
+    tga::write_file_atomic(path, tga::format_tga_model(cycle));
+    print_model_summary(cycle);
+  }
+  std::printf("-> %s\n", path.c_str());
 }
 
 }  // namespace
@@ -97,37 +152,42 @@ void add_tga_commands(CLI::App& app, Action& action) {
     });
   }
   {
-    auto* cmd = app.add_subcommand("analyze", "TGA analysis: metric classes, LDA, class spheres -> dance model (YAML)");
+    auto* cmd = app.add_subcommand("analyze", "Dance analysis: decides whether the TGA cycle model or a choreography model fits and writes it "
+                                              "(metric classes, LDA, class spheres; movement units for a choreography)");
     auto in = std::make_shared<MotionInput>();
     auto beats = std::make_shared<BeatInput>();
-    auto file = std::make_shared<std::string>(), out = std::make_shared<std::string>(), style = std::make_shared<std::string>();
+    auto files = std::make_shared<std::vector<std::string>>();
+    auto out = std::make_shared<std::string>(), style = std::make_shared<std::string>();
     auto res = std::make_shared<std::string>("4");
     auto bar = std::make_shared<int>(0);
     auto repair = std::make_shared<bool>(false);
-    cmd->add_option("MOTION", *file, "Motion file (.bvh, .csv, .json, music-to-dance folder)")->required();
+    auto choice = std::make_shared<ModelChoice>(ModelChoice::fitting);
+    cmd->add_option("MOTION", *files, "Motion files (.bvh, .csv, .json, music-to-dance folder); several of one style build one vocabulary")
+        ->required();
     beats->add(cmd);
     cmd->add_flag("--repair-glitches", *repair, "Replace the frames where a joint moves faster than 8 m/s or a bone jumps by interpolation");
     cmd->add_option("--beats-per-bar", *bar, "Beats per bar (samba 2, Charleston 4)")->required()->check(CLI::Range(1, 32));
     cmd->add_option("--resolution", *res, "Beat subdivisions: 1, 2, 4, 8 or all")->capture_default_str()
         ->check(CLI::IsMember({"1", "2", "4", "8", "all"}));
+    cmd->add_option("--model", *choice, "cycle or choreography (default: the one that fits)")
+        ->transform(CLI::CheckedTransformer(std::map<std::string, ModelChoice>{{"cycle", ModelChoice::cycle}, {"choreography", ModelChoice::choreography}}));
     cmd->add_option("--style", *style, "Style name stored in the model (default: the file name)");
     cmd->add_option("-o,--output", *out, "Model file (.yaml); with --resolution all, NAME.rR.yaml per resolution")->required();
     in->add(cmd);
     cmd->callback([=, &action] {
       action = [=] {
-        auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
-        repair_glitches_if(*repair, m.tga20);
-        const tga::BeatList b = beats->load(m.tga20, *bar, *file);
-        const std::string name = style->empty() ? fs::path(*file).stem().string() : *style;
-        const std::vector<int> rs = *res == "all" ? std::vector<int>{1, 2, 4, 8} : std::vector<int>{std::stoi(*res)};
-        for (int r : rs) {
-          const tga::MetricGrid grid = tga::make_metric_grid(b, *bar, r);
-          const tga::TgaModel model = tga::analyse_tga(m.tga20, grid, name);
-          const std::string path = rs.size() > 1 ? with_resolution(*out, r) : *out;
-          tga::write_file_atomic(path, tga::format_tga_model(model));
-          print_model_summary(model);
-          std::printf("-> %s\n", path.c_str());
+        if (files->size() > 1 && (!beats->file.empty() || !beats->audio.empty()))
+          throw CLI::ValidationError("--beats/--audio", "several recordings need their own beats: give --estimate-beats (or --bpm with --downbeat)");
+        std::vector<Analysed> recs;
+        for (const std::string& f : *files) {
+          Analysed a{tga::import_motion(f, in->options(tga::kAnalysisRateHz)), {}, f};
+          repair_glitches_if(*repair, a.motion.tga20);
+          a.beats = beats->load(a.motion.tga20, *bar, f);
+          recs.push_back(std::move(a));
         }
+        const std::string name = style->empty() ? fs::path(files->front()).stem().string() : *style;
+        const std::vector<int> rs = *res == "all" ? std::vector<int>{1, 2, 4, 8} : std::vector<int>{std::stoi(*res)};
+        for (int r : rs) write_fitting_model(recs, *bar, r, name, *choice, rs.size() > 1 ? with_resolution(*out, r) : *out);
         return kExitOk;
       };
     });

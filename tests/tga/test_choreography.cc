@@ -10,6 +10,7 @@
 #include "tga/audio_beats.h"
 #include "tga/choreography.h"
 #include "tga/evaluation.h"
+#include "tga/experiment.h"
 #include "tga/import.h"
 #include "tga/reference_dancer.h"
 #include "tga/skeleton_map.h"
@@ -365,4 +366,20 @@ TEST_CASE("Real dances: a vocabulary from one dance explains bars of another of 
   const ChoreographyModel both = analyse_choreography({s2, s3}, "rumba");
   CHECK(both.dances.size() == 2);
   CHECK(both.units.size() < analyse_choreography({s2}, "r").units.size() + analyse_choreography({s3}, "r").units.size());
+}
+
+TEST_CASE("The experiment reports both models' rows: the choreography beats the cycle on a dance of units", "[choreography][experiment]") {
+  const Recording rec = dance_of_units({0, 1, 0, 2, 1, 2, 2, 0, 1, 1, 0, 2});
+  ExperimentSpec spec;
+  spec.runs = 2;
+  spec.style = "units";
+  const ExperimentResult e = run_experiment(rec, beats_every(0.5, 48), 4, spec);
+  INFO(experiment_markdown(e));
+  const ExperimentRow& choreo = test_util::named(e.rows, "Choreography-Fixed-2");
+  CHECK(choreo.choreography);
+  CHECK(choreo.r.mean > 0.98);
+  CHECK(choreo.r.mean > test_util::named(e.rows, "Fixed-2").r.mean + 0.1);
+  CHECK(choreo.dim == analyse_choreography({make_score(rec, make_metric_grid(beats_every(0.5, 48), 4, 2))}, "units").numbers_stored());
+  CHECK(test_util::named(e.rows, "Original").numbers_per_second == 6000);
+  CHECK(test_util::named(e.rows, "Choreography-Variability-2").r.std > 0);
 }

@@ -29,7 +29,7 @@ TEST_CASE("The paper's trends on the reference samba and Charleston", "[experime
   for (DanceStyle style : {DanceStyle::samba, DanceStyle::charleston}) {
     const ExperimentResult e = experiment_on(style);
     INFO(experiment_markdown(e));
-    REQUIRE(e.rows.size() == 9);
+    REQUIRE(e.rows.size() == 11);
     CHECK(e.frames == 1500);
     CHECK(row(e, "Fixed-4").r.mean > row(e, "Fixed-1").r.mean);
     for (int res : {1, 2, 4, 8}) {
@@ -50,7 +50,7 @@ TEST_CASE("The experiment is reproducible and writes its tables and figures", "[
   CHECK(experiment_json(a) == experiment_json(b));
   const std::string md = experiment_markdown(a), csv = experiment_csv(a);
   CHECK_THAT(md, Catch::Contains("| Fixed-4 |") && Catch::Contains("0.13N") && Catch::Contains("20x3x8 = 480"));
-  CHECK(std::count(csv.begin(), csv.end(), '\n') == 10);
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 12);
   const Figure f = trajectory_figure(a);
   CHECK(f.png.substr(1, 3) == "PNG");
   CHECK(f.png.size() > 20000);
