@@ -117,11 +117,27 @@ std::vector<Pose> unit_poses(const MovementUnit& u) {
   return p;
 }
 
-double pose_distance(const std::vector<Pose>& a, const std::vector<Pose>& b) {
+// The RMS joint distance of two key-pose lists; INFINITY as soon as it
+// must exceed `bound`.
+double pose_distance(const std::vector<Pose>& a, const std::vector<Pose>& b, double bound = INFINITY) {
+  const double n = static_cast<double>(a.size() * kTga20JointCount), limit = bound * bound * n;
   double s = 0;
-  for (size_t m = 0; m < a.size(); ++m)
+  for (size_t m = 0; m < a.size(); ++m) {
     for (int j = 0; j < kTga20JointCount; ++j) s += (a[m][static_cast<size_t>(j)] - b[m][static_cast<size_t>(j)]).squaredNorm();
-  return std::sqrt(s / static_cast<double>(a.size() * kTga20JointCount));
+    if (s > limit) return INFINITY;
+  }
+  return std::sqrt(s / n);
+}
+
+// The mean of a bar's key-poses: the RMS distance of two means is a lower
+// bound of the bars' distance (a mean of squares is at least the square of
+// the mean), so most units are ruled out at 1/(W+1) of the cost.
+Pose mean_pose(const std::vector<Pose>& poses) {
+  Pose m;
+  m.fill(Vec3::Zero());
+  for (const Pose& p : poses)
+    for (int j = 0; j < kTga20JointCount; ++j) m[static_cast<size_t>(j)] += p[static_cast<size_t>(j)] / static_cast<double>(poses.size());
+  return m;
 }
 
 // Eq. 7 over paired pose lists: every (joint, axis) channel centred on its
@@ -208,6 +224,7 @@ ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const s
   }
   model.join_distance_m = join_m > 0 ? join_m : join_distance(all);
   std::vector<std::vector<BarRef>> members;
+  std::vector<Pose> exemplar_means;
   std::vector<std::vector<int>> unit_of(scores.size());
   double frames = 0;
   for (size_t si = 0; si < scores.size(); ++si) {
@@ -219,11 +236,13 @@ ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const s
     for (size_t b = 0; b < s.bars.size(); ++b) {
       int best = -1;
       double best_d = model.join_distance_m;
+      const Pose mean = mean_pose(s.bars[b].poses);
       for (size_t u = 0; u < members.size(); ++u) {
-        const double d = bar_distance(s.bars[b], members[u][0].score->bars[members[u][0].bar]);
+        if (pose_distance({mean}, {exemplar_means[u]}, best_d) > best_d) continue;
+        const double d = pose_distance(s.bars[b].poses, members[u][0].score->bars[members[u][0].bar].poses, best_d);
         if (d <= best_d) best_d = d, best = static_cast<int>(u);
       }
-      if (best < 0) best = static_cast<int>(members.size()), members.emplace_back();
+      if (best < 0) best = static_cast<int>(members.size()), members.emplace_back(), exemplar_means.push_back(mean);
       members[static_cast<size_t>(best)].push_back({&s, b});
       unit_of[si].push_back(best);
     }
@@ -293,6 +312,13 @@ std::vector<Pose> score_poses(const Score& s) {
 ModelEvidence decide_model(const Score& s, const TgaModel& cycle, const ChoreographyModel& choreo) {
   ModelEvidence e;
   e.bars = static_cast<int>(s.bars.size()), e.units = static_cast<int>(choreo.units.size());
+  for (const Dance& d : choreo.dances)  // several recordings: the units this one dances
+    if (d.source == s.source && choreo.dances.size() > 1) {
+      std::vector<int> used;
+      for (const DanceBar& b : d.bars) used.push_back(b.unit);
+      std::sort(used.begin(), used.end());
+      e.units = static_cast<int>(std::unique(used.begin(), used.end()) - used.begin());
+    }
   const std::vector<Pose> poses = score_poses(s);
   const size_t W = static_cast<size_t>(s.classes());
   e.self_similarity_r = -1;

@@ -11,6 +11,7 @@
 #include "retarget/balance.h"
 #include "sim/robustness.h"
 #include "sim/sweep.h"
+#include "tga/choreography.h"
 #include "tools/commands.h"
 
 namespace ginga_cli {
@@ -75,9 +76,11 @@ int bench_io(double seconds, double rate_hz, int repeats) {
 // TGA analysis at all four resolutions on ever longer dances: the cost per
 // hour must not grow with length. Baseline: projecting the same grids
 // (interpolating every joint at every grid point), the least any analysis does.
+// Then the choreography analysis (score and movement units, half-beat).
 int bench_analysis(double max_minutes) {
-  std::printf("bench analysis: reference samba at 100 Hz, resolutions 1, 2, 4 and 8, one core\n");
-  std::printf("  %8s %10s %12s %12s %14s %10s\n", "minutes", "frames", "analysis s", "baseline s", "s per hour", "x baseline");
+  std::printf("bench analysis: reference samba at 100 Hz, resolutions 1, 2, 4 and 8, one core; choreography at resolution 2\n");
+  std::printf("  %8s %10s %12s %12s %14s %10s %14s %8s %14s\n", "minutes", "frames", "analysis s", "baseline s", "s per hour", "x baseline",
+              "choreography s", "units", "s per hour");
   for (double minutes = max_minutes / 4; minutes <= max_minutes + 1e-9; minutes *= 2) {
     tga::ReferenceDanceSpec spec;
     spec.seconds = 60 * minutes;
@@ -100,8 +103,12 @@ int bench_analysis(double max_minutes) {
       t_analysis += seconds_since(t0);
       sink = sink + model.joints[0].classes[0].radius;
     }
-    std::printf("  %8.1f %10d %12.3f %12.4f %14.3f %10.1f\n", minutes, rec.frames(), t_analysis, t_base, t_analysis * 60 / minutes,
-                t_analysis / t_base);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto score = tga::make_score(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, 2));
+    const auto choreo = tga::analyse_choreography({score}, "bench");
+    const double t_choreo = seconds_since(t0);
+    std::printf("  %8.1f %10d %12.3f %12.4f %14.3f %10.1f %14.3f %8zu %14.3f\n", minutes, rec.frames(), t_analysis, t_base, t_analysis * 60 / minutes,
+                t_analysis / t_base, t_choreo, choreo.units.size(), t_choreo * 60 / minutes);
   }
   return kExitOk;
 }
@@ -261,7 +268,7 @@ void add_bench_command(CLI::App& app, Action& action) {
   io->add_option("--rate", *rate, "Frame rate of the generated file (Hz)")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
   io->add_option("--repeats", *repeats, "Runs; the best is reported")->capture_default_str()->check(CLI::Range(1, 100));
   io->callback([=, &action] { action = [=] { return bench_io(*seconds, *rate, *repeats); }; });
-  auto* an = bench->add_subcommand("analysis", "TGA analysis (all resolutions) of 15, 30 and 60 minutes of motion");
+  auto* an = bench->add_subcommand("analysis", "TGA analysis (all resolutions) and the choreography analysis of 15, 30 and 60 minutes of motion");
   auto minutes = std::make_shared<double>(60);
   an->add_option("--minutes", *minutes, "Longest dance; also a quarter and half of it")->capture_default_str()->check(CLI::Range(1.0, 600.0));
   an->callback([=, &action] { action = [=] { return bench_analysis(*minutes); }; });
