@@ -24,7 +24,99 @@ Morphology within_margin(Morphology robot, double margin) {
   return robot;
 }
 
+// The target beats of a synthesis: the request's file or song, else its
+// tempo (the model's by default) for q.seconds.
+tga::MetricGrid target_grid(const RetargetRequest& q, int B, int resolution, double source_bpm) {
+  tga::BeatList beats;
+  if (!q.beats.empty()) {
+    beats = tga::is_audio_file(q.beats) ? tga::track_beats_from_audio(q.beats).beats : tga::read_beat_file(q.beats, std::nullopt);
+  } else {
+    const double bpm = q.bpm > 0 ? q.bpm : source_bpm;
+    beats = tga::beats_for_cycles(bpm, B, std::max(1, static_cast<int>(std::ceil(q.seconds * bpm / 60.0 / B - 1e-9))));
+  }
+  return tga::make_metric_grid(beats, B, resolution);
+}
+
+bool is_choreography_file(const std::string& path) {
+  return tga::model_file_format(tga::read_file(path), path) == tga::kChoreographyFormat;
+}
+
+// Eq. 7 over the three axes of two paths, and the RMS ratio about their means.
+std::pair<double, double> path_correlation(const std::vector<Vec3>& robot, const std::vector<Vec3>& human) {
+  Vec3 mr = Vec3::Zero(), mh = Vec3::Zero();
+  for (size_t i = 0; i < robot.size(); ++i) mr += robot[i] / static_cast<double>(robot.size()), mh += human[i] / static_cast<double>(robot.size());
+  double rh = 0, rr = 0, hh = 0;
+  for (size_t i = 0; i < robot.size(); ++i) {
+    const Vec3 a = robot[i] - mr, b = human[i] - mh;
+    rh += a.dot(b), rr += a.squaredNorm(), hh += b.squaredNorm();
+  }
+  return {rr > 0 && hh > 0 ? rh / std::sqrt(rr * hh) : 0, hh > 0 ? std::sqrt(rr / hh) : 0};
+}
+
 }  // namespace
+
+tga::ChoreographyModel rescale_choreography(const tga::ChoreographyModel& in, const Morphology& robot, bool planted) {
+  tga::ChoreographyModel out = in;
+  for (auto& u : out.units) {
+    tga::TgaModel unit;  // W + 1 classes as one "bar" of W + 1 beats, for rescale_model
+    unit.beats_per_bar = in.classes() + 1, unit.resolution = 1;
+    unit.segment_lengths = in.segment_lengths, unit.centroid_height = in.centroid_height;
+    unit.joints = u.joints, unit.centroid_track = u.centroid_track;
+    const tga::TgaModel scaled = rescale_model(unit, robot);
+    u.joints = scaled.joints, u.centroid_track = scaled.centroid_track;
+    out.centroid_height = scaled.centroid_height, out.segment_lengths = scaled.segment_lengths;
+  }
+  const double legs = in.segment_lengths[tga::kLeftKnee] + in.segment_lengths[tga::kLeftAnkle];
+  const double s = legs > 0 ? (robot.segment_lengths[tga::kLeftKnee] + robot.segment_lengths[tga::kLeftAnkle]) / legs : 1.0;
+  for (auto& u : out.units) {
+    u.travel = s * (planted ? Vec3(0, 0, u.travel.z()) : u.travel);
+    if (planted) u.turn_rad = 0;
+  }
+  // The dance starts where the robot stands: its first bar's place is the origin.
+  for (auto& d : out.dances) {
+    const tga::DanceBar first = d.bars.front();
+    const Vec3 origin(first.mean_centroid.x(), first.mean_centroid.y(), 0);
+    for (auto& b : d.bars) {
+      const Vec3 c = planted ? Vec3(origin.x(), origin.y(), b.mean_centroid.z()) : b.mean_centroid;
+      b.mean_centroid = s * (c - origin);
+      if (planted) b.heading_rad = first.heading_rad;
+    }
+  }
+  return out;
+}
+
+DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const JointTrajectory& tr, const tga::KeyPoses& keys) {
+  DanceFidelity f;
+  if (keys.times.size() < 2 || tr.frames < 2) return f;
+  Eigen::MatrixXd values(static_cast<Eigen::Index>(keys.times.size()), 3 * tga::kTga20JointCount);
+  for (size_t i = 0; i < keys.times.size(); ++i)
+    for (int j = 0; j < tga::kTga20JointCount; ++j)
+      values.block<1, 3>(static_cast<Eigen::Index>(i), 3 * j) = (keys.poses[i][static_cast<size_t>(j)] + keys.centroid[i]).transpose();
+  const tga::NaturalCubicSpline human(keys.times, values);
+  std::vector<double> times;
+  std::vector<int> frames;
+  const int step = std::max(1, static_cast<int>(std::lround(tr.rate_hz / 50)));
+  for (int k = 0; k < tr.frames; k += step) {
+    const double t = tr.start_s + k / tr.rate_hz;
+    if (t >= keys.times.front() && t <= keys.times.back()) times.push_back(t), frames.push_back(k);
+  }
+  if (times.size() < 2) return f;
+  const Eigen::MatrixXd h = human.sample(times);
+  std::array<std::vector<Vec3>, tga::kTga20JointCount> robot_path, human_path;
+  const DataPtr d = make_data(m);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    for (int q = 0; q < m->nq; ++q) d->qpos[q] = tr.qpos[static_cast<size_t>(frames[i]) * static_cast<size_t>(m->nq) + static_cast<size_t>(q)];
+    mj_kinematics(m, d.get());
+    for (int j = 0; j < tga::kTga20JointCount; ++j) {
+      robot_path[static_cast<size_t>(j)].push_back(landmark_position(m, d.get(), map.landmarks[static_cast<size_t>(j)]));
+      human_path[static_cast<size_t>(j)].push_back(h.block<1, 3>(static_cast<Eigen::Index>(i), 3 * j).transpose());
+    }
+  }
+  for (int j = 0; j < tga::kTga20JointCount; ++j)
+    std::tie(f.path_r[static_cast<size_t>(j)], f.amplitude_kept[static_cast<size_t>(j)]) = path_correlation(robot_path[static_cast<size_t>(j)], human_path[static_cast<size_t>(j)]);
+  f.samples = static_cast<int>(times.size());
+  return f;
+}
 
 RetargetRun retarget_dance(const RetargetRequest& q) {
   RetargetRun run;
@@ -41,25 +133,29 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   tga::KeyPoses keys;
   std::vector<double> beat_times;
   const std::string ext = fs::path(q.model).extension().string();
-  if (q.model_data || ext == ".yaml" || ext == ".yml") {
+  const bool model_file = !q.model_data && (ext == ".yaml" || ext == ".yml");
+  if (model_file && is_choreography_file(q.model)) {
+    const tga::ChoreographyModel scaled = rescale_choreography(tga::load_choreography_model(q.model), robot, q.mode != "follow");
+    const tga::MetricGrid grid = target_grid(q, scaled.beats_per_bar, scaled.resolution, scaled.source_bpm);
+    tga::ChoreographySynthesisOptions so;
+    so.variability = q.variability;
+    so.seed = q.seed;
+    keys = tga::synthesize_choreography(scaled, grid, so);
+    beat_times = grid.beat_times;
+    run.robot_model = tga::cycle_view(scaled);
+    run.choreography = true;
+    run.file.beats_per_bar = scaled.beats_per_bar;
+  } else if (q.model_data || model_file) {
     const tga::TgaModel model = q.model_data ? *q.model_data : tga::load_tga_model(q.model);
     const tga::TgaModel scaled = rescale_model(model, robot);
-    const int B = model.beats_per_bar;
-    tga::BeatList beats;
-    if (!q.beats.empty()) {
-      beats = tga::is_audio_file(q.beats) ? tga::track_beats_from_audio(q.beats).beats : tga::read_beat_file(q.beats, std::nullopt);
-    } else {
-      const double bpm = q.bpm > 0 ? q.bpm : model.source_bpm;
-      beats = tga::beats_for_cycles(bpm, B, std::max(1, static_cast<int>(std::ceil(q.seconds * bpm / 60.0 / B - 1e-9))));
-    }
-    const tga::MetricGrid grid = tga::make_metric_grid(beats, B, model.resolution);
+    const tga::MetricGrid grid = target_grid(q, model.beats_per_bar, model.resolution, model.source_bpm);
     tga::SynthesisOptions so;
     so.variability = q.variability;
     so.seed = q.seed;
     keys = tga::synthesize_key_poses(scaled, grid, so);
     beat_times = grid.beat_times;
     run.robot_model = scaled;
-    run.file.beats_per_bar = B;
+    run.file.beats_per_bar = model.beats_per_bar;
   } else {  // a recording: frame by frame, for comparison with the model
     tga::Recording rec = tga::import_motion(q.model, tga::ImportOptions{}).tga20;
     const int frames = std::min(rec.frames(), static_cast<int>(std::lround(q.seconds * rec.frame_rate_hz)) + 1);
@@ -111,6 +207,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     f.self_contact_key_poses += p.self_contacts > 0;
     f.max_pelvis_tilt_deg = std::max(f.max_pelvis_tilt_deg, p.pelvis_tilt_rad * 180 / M_PI);
   }
+  run.fidelity = dance_fidelity(m.get(), map, f.trajectory, keys);
   run.key_poses = static_cast<int>(poses.size());
   run.seconds_per_key_pose = solve_s / std::max<size_t>(1, poses.size());
   run.forced = keys.forced;

@@ -4,12 +4,14 @@
 // a joint trajectory with planted feet, dynamic balance (ZMP filter),
 // fade in/out and feed-forward torques.
 #pragma once
+#include <array>
 #include <optional>
 #include <string>
 
 #include "retarget/job.h"
 #include "retarget/trajectory_io.h"
 #include "tga/analysis.h"
+#include "tga/choreography.h"
 #include "tga/synthesis.h"
 
 namespace retarget {
@@ -29,6 +31,15 @@ struct RetargetRequest {
   std::vector<double> captured_beat_times;
 };
 
+// How much of the dance the robot keeps, per TGA-20 landmark: the
+// correlation (Eq. 7 over the three axes) of the robot's landmark path
+// with the scaled human's key-poses splined, and the amplitude kept (RMS
+// about the mean path, robot over human), both at 50 Hz over the dance.
+struct DanceFidelity {
+  std::array<double, tga::kTga20JointCount> path_r{}, amplitude_kept{};
+  int samples = 0;
+};
+
 struct RetargetRun {
   TrajectoryFile file;
   // Synthesis from a model: the model rescaled to the robot's segments and
@@ -37,11 +48,23 @@ struct RetargetRun {
   std::optional<tga::TgaModel> robot_model;
   tga::KeyPoses keys;
   int key_poses = 0, forced = 0;
+  bool choreography = false;  // the model was a choreography (its units rescaled like a cycle's classes)
+  DanceFidelity fidelity;
   double seconds_per_key_pose = 0;
 };
 
-// Throws tga::InputError for bad files.
+// Throws tga::InputError for bad files. A model file is a TGA cycle model
+// or a choreography model (by its format field).
 RetargetRun retarget_dance(const RetargetRequest& request);
+
+// Every movement unit's spheres rescaled to the robot's segments as
+// rescale_model does a cycle's classes; the dance's travel with the legs.
+// Planted feet: the dance faces its first bar's way on the spot (turns and
+// travel need steps, which ginga does not make yet).
+tga::ChoreographyModel rescale_choreography(const tga::ChoreographyModel& model, const Morphology& robot, bool planted);
+
+// The fidelity of a joint trajectory to the key-poses it was made from.
+DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const JointTrajectory& trajectory, const tga::KeyPoses& keys);
 
 // A job's dance as a request: a reference dancer is made and analysed here.
 RetargetRequest request_of_job(const Job& job);

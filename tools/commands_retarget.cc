@@ -25,6 +25,20 @@ void print_zmp_summary(const retarget::TrajectoryFile& f) {
 
 }  // namespace
 
+namespace {
+
+void print_dance_fidelity(const RetargetRun& run) {
+  const auto& fi = run.fidelity;
+  if (fi.samples == 0) return;
+  std::printf("fidelity:   %s; robot landmark paths against the scaled human's (%d samples at 50 Hz): path r, amplitude kept\n",
+              run.choreography ? "a choreography" : "a TGA cycle or a recording", fi.samples);
+  for (int j = 0; j < tga::kTga20JointCount; ++j)
+    std::printf("  %-15s %6.2f %6.2f%s", std::string(tga::tga20_name(j)).c_str(), fi.path_r[static_cast<size_t>(j)], fi.amplitude_kept[static_cast<size_t>(j)],
+                j % 2 == 1 ? "\n" : "");
+}
+
+}  // namespace
+
 void print_retarget_summary(const RetargetRun& run) {
   const auto& f = run.file;
   std::printf("robot:      %s (%s), sha256 %.16s...\n", f.robot_name.c_str(), f.robot_path.c_str(), f.robot_sha256.c_str());
@@ -43,6 +57,7 @@ void print_retarget_summary(const RetargetRun& run) {
     else std::printf("  %-15s %7.1f %7.1f\n", std::string(tga::tga20_name(j)).c_str(), f.residual_mean_mm[static_cast<size_t>(j)],
                      f.residual_max_mm[static_cast<size_t>(j)]);
   }
+  print_dance_fidelity(run);
   for (const auto& s : f.scaled) std::printf("velocity limit: %s\n", s.c_str());
   std::printf("trajectory: %d frames at %.0f Hz (%.2f s), %zu beats\n", f.trajectory.frames, f.trajectory.rate_hz,
               (f.trajectory.frames - 1) / f.trajectory.rate_hz, f.beat_times.size());
