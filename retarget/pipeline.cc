@@ -93,6 +93,13 @@ DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const Joi
     for (int j = 0; j < tga::kTga20JointCount; ++j)
       values.block<1, 3>(static_cast<Eigen::Index>(i), 3 * j) = (keys.poses[i][static_cast<size_t>(j)] + keys.centroid[i]).transpose();
   const tga::NaturalCubicSpline human(keys.times, values);
+  // The human's paths in the robot's axes (forward, left, up), as the IK
+  // targets are: the dancer's mean facing from the hips.
+  Vec3 left = Vec3::Zero();
+  for (const auto& p : keys.poses) left += p[tga::kLeftHip] - p[tga::kRightHip];
+  left.z() = 0;
+  left.normalize();
+  const Vec3 forward = left.cross(Vec3::UnitZ());
   std::vector<double> times;
   std::vector<int> frames;
   const int step = std::max(1, static_cast<int>(std::lround(tr.rate_hz / 50)));
@@ -109,7 +116,8 @@ DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const Joi
     mj_kinematics(m, d.get());
     for (int j = 0; j < tga::kTga20JointCount; ++j) {
       robot_path[static_cast<size_t>(j)].push_back(landmark_position(m, d.get(), map.landmarks[static_cast<size_t>(j)]));
-      human_path[static_cast<size_t>(j)].push_back(h.block<1, 3>(static_cast<Eigen::Index>(i), 3 * j).transpose());
+      const Vec3 w = h.block<1, 3>(static_cast<Eigen::Index>(i), 3 * j).transpose();
+      human_path[static_cast<size_t>(j)].push_back(Vec3(forward.dot(w), left.dot(w), w.z()));
     }
   }
   for (int j = 0; j < tga::kTga20JointCount; ++j)
