@@ -37,6 +37,14 @@ tga::MetricGrid target_grid(const RetargetRequest& q, int B, int resolution, dou
   return tga::make_metric_grid(beats, B, resolution);
 }
 
+// Either model's synthesis options from the request.
+template <class Options>
+Options synthesis_options(const RetargetRequest& q) {
+  Options o;
+  o.variability = q.variability, o.seed = q.seed;
+  return o;
+}
+
 bool is_choreography_file(const std::string& path) {
   return tga::model_file_format(tga::read_file(path), path) == tga::kChoreographyFormat;
 }
@@ -145,10 +153,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   if (model_file && is_choreography_file(q.model)) {
     const tga::ChoreographyModel scaled = rescale_choreography(tga::load_choreography_model(q.model), robot, q.mode != "follow");
     const tga::MetricGrid grid = target_grid(q, scaled.beats_per_bar, scaled.resolution, scaled.source_bpm);
-    tga::ChoreographySynthesisOptions so;
-    so.variability = q.variability;
-    so.seed = q.seed;
-    keys = tga::synthesize_choreography(scaled, grid, so);
+    keys = tga::synthesize_choreography(scaled, grid, synthesis_options<tga::ChoreographySynthesisOptions>(q));
     beat_times = grid.beat_times;
     run.robot_model = tga::cycle_view(scaled);
     run.choreography = true;
@@ -157,10 +162,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     const tga::TgaModel model = q.model_data ? *q.model_data : tga::load_tga_model(q.model);
     const tga::TgaModel scaled = rescale_model(model, robot);
     const tga::MetricGrid grid = target_grid(q, model.beats_per_bar, model.resolution, model.source_bpm);
-    tga::SynthesisOptions so;
-    so.variability = q.variability;
-    so.seed = q.seed;
-    keys = tga::synthesize_key_poses(scaled, grid, so);
+    keys = tga::synthesize_key_poses(scaled, grid, synthesis_options<tga::SynthesisOptions>(q));
     beat_times = grid.beat_times;
     run.robot_model = scaled;
     run.file.beats_per_bar = model.beats_per_bar;

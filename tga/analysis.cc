@@ -107,12 +107,15 @@ GridProjection project_on_grid(const Recording& rec, const MetricGrid& grid) {
   return out;
 }
 
-TgaModel analyse_tga(const Recording& rec, const MetricGrid& grid, const std::string& style) {
-  if (rec.joints() != kTga20JointCount) throw InputError(rec.source.path, 0, "analysis needs a TGA-20 recording");
+void check_grid_inside(const Recording& rec, const MetricGrid& grid, double last_s, const std::string& analysis) {
+  if (rec.joints() != kTga20JointCount) throw InputError(rec.source.path, 0, analysis + " needs a TGA-20 recording");
   if (grid.cycles == 0) throw InputError(rec.source.path, 0, "the beats give no complete cycle");
   const double t0 = frame_time(rec, 0), t1 = frame_time(rec, rec.frames() - 1);
-  if (grid.times.front() < t0 - 1e-9 || grid.times.back() > t1 + 1e-9)
-    throw InputError(rec.source.path, 0, "the metric grid reaches outside the recording");
+  if (grid.times.front() < t0 - 1e-9 || last_s > t1 + 1e-9) throw InputError(rec.source.path, 0, "the metric grid reaches outside the recording");
+}
+
+TgaModel analyse_tga(const Recording& rec, const MetricGrid& grid, const std::string& style) {
+  check_grid_inside(rec, grid, grid.times.empty() ? 0 : grid.times.back(), "analysis");
   TgaModel model;
   model.style = style;
   model.beats_per_bar = grid.beats_per_bar;

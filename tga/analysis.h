@@ -67,6 +67,10 @@ struct GridProjection {
 };
 GridProjection project_on_grid(const Recording& tga20, const MetricGrid& grid);
 
+// Throws InputError unless rec is TGA-20 and the grid has a complete cycle
+// with its points from the first to `last_s` inside the recording.
+void check_grid_inside(const Recording& rec, const MetricGrid& grid, double last_s, const std::string& analysis);
+
 // The whole analysis of a TGA-20 recording on a metric grid whose points
 // must lie inside the recording.
 TgaModel analyse_tga(const Recording& tga20, const MetricGrid& grid, const std::string& style);

@@ -160,11 +160,7 @@ double pose_correlation(const std::vector<Pose>& a, const std::vector<Pose>& b) 
 }  // namespace
 
 Score make_score(const Recording& rec, const MetricGrid& grid) {
-  if (rec.joints() != kTga20JointCount) throw InputError(rec.source.path, 0, "the choreography analysis needs a TGA-20 recording");
-  if (grid.cycles == 0) throw InputError(rec.source.path, 0, "the beats give no complete bar");
-  const double t0 = frame_time(rec, 0), t1 = frame_time(rec, rec.frames() - 1);
-  if (grid.times.front() < t0 - 1e-9 || grid.beat_times.back() > t1 + 1e-9)
-    throw InputError(rec.source.path, 0, "the metric grid reaches outside the recording");
+  check_grid_inside(rec, grid, grid.beat_times.empty() ? 0 : grid.beat_times.back(), "the choreography analysis");
   Score s;
   s.beats_per_bar = grid.beats_per_bar, s.resolution = grid.resolution, s.bpm = grid.mean_bpm(), s.source = rec.source.path;
   const auto lengths = tga20_segment_lengths(rec);

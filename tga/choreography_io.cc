@@ -1,7 +1,9 @@
 // The choreography model file (YAML; docs/formats.md). Numbers carry 17
 // significant digits, so a model reads back bit for bit.
 #include <cmath>
-#include <cstdio>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "tga/choreography.h"
 #include "tga/error.h"
@@ -12,21 +14,15 @@ namespace tga {
 namespace {
 
 std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+  std::ostringstream o;
+  o << std::setprecision(17) << v;  // as %.17g: enough digits to read back the same double
+  return o.str();
 }
 
 std::string vec(const Vec3& v) { return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]"; }
 
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
+// A JSON string is a YAML double-quoted scalar, escapes and all.
+std::string quoted(const std::string& s) { return nlohmann::json(s).dump(); }
 
 // One class per line: [x, y, z, radius, points, kept].
 void emit_classes(std::string& out, const JointTopology& t, const std::string& indent) {
@@ -51,24 +47,31 @@ void emit_unit(std::string& out, const MovementUnit& u) {
 struct Reader {
   const std::string& src;
   YAML::Node require(const YAML::Node& parent, const std::string& key, const std::string& field) const {
-    const YAML::Node n = parent[key];
-    if (!n) throw InputError(src, yaml_line(parent), "missing field '" + field + "'");
-    return n;
+    if (const YAML::Node n = parent[key]) return n;
+    throw InputError(src, yaml_line(parent), "missing field '" + field + "'");
+  }
+  template <typename T>
+  static const char* kind() {
+    return std::is_same_v<T, int> ? "an integer" : std::is_same_v<T, double> ? "a number" : "a string";
   }
   template <typename T>
   T as(const YAML::Node& n, const std::string& field) const {
-    try {
-      const T v = n.as<T>();
-      if constexpr (std::is_same_v<T, double>)
-        if (!std::isfinite(v)) throw InputError(src, yaml_line(n), "field '" + field + "': not a finite number");
-      return v;
-    } catch (const YAML::Exception&) {
-      throw InputError(src, yaml_line(n), "field '" + field + "': expected " + (std::is_same_v<T, int> ? "an integer" : std::is_same_v<T, double> ? "a number" : "a string"));
-    }
+    T v{};
+    if (!n.IsScalar() || !YAML::convert<T>::decode(n, v)) throw InputError(src, yaml_line(n), "field '" + field + "': expected " + kind<T>());
+    if constexpr (std::is_same_v<T, double>)
+      if (!std::isfinite(v)) throw InputError(src, yaml_line(n), "field '" + field + "': not a finite number");
+    return v;
   }
   template <typename T>
   T value(const YAML::Node& parent, const std::string& key, const std::string& field) const {
     return as<T>(require(parent, key, field), field);
+  }
+  // A value that must pass `ok`, else "field 'F': expected ...".
+  template <typename T, typename Ok>
+  T checked(const YAML::Node& parent, const std::string& key, const std::string& field, Ok ok, const std::string& expected) const {
+    const T v = value<T>(parent, key, field);
+    if (!ok(v)) throw InputError(src, yaml_line(parent[key]), "field '" + field + "': expected " + expected);
+    return v;
   }
   YAML::Node list(const YAML::Node& n, size_t size, const std::string& field) const {
     if (!n.IsSequence() || (size > 0 && n.size() != size))
@@ -163,29 +166,24 @@ ChoreographyModel parse_choreography_model(const std::string& text, const std::s
   const YAML::Node root = load_yaml(text, src);
   if (!root.IsMap()) throw InputError(src, 0, "not a ginga choreography model (expected a YAML map)");
   const Reader r{src};
-  if (r.value<std::string>(root, "format", "format") != kChoreographyFormat)
-    throw InputError(src, yaml_line(root["format"]), std::string("field 'format': expected '") + kChoreographyFormat + "'");
+  r.checked<std::string>(root, "format", "format", [](const std::string& f) { return f == kChoreographyFormat; },
+                         std::string("'") + kChoreographyFormat + "'");
   const int version = r.value<int>(root, "version", "version");
   if (version != ChoreographyModel::kSchemaVersion)
     throw InputError(src, yaml_line(root["version"]), "choreography model version " + std::to_string(version) +
                                                         " is not supported (this ginga reads version " + std::to_string(ChoreographyModel::kSchemaVersion) + ")");
   ChoreographyModel m;
   m.style = r.value<std::string>(root, "style", "style");
-  m.beats_per_bar = r.value<int>(root, "beats_per_bar", "beats_per_bar");
-  m.resolution = r.value<int>(root, "resolution", "resolution");
-  if (m.beats_per_bar < 1) throw InputError(src, yaml_line(root["beats_per_bar"]), "field 'beats_per_bar': expected >= 1");
-  if (m.resolution != 1 && m.resolution != 2 && m.resolution != 4 && m.resolution != 8)
-    throw InputError(src, yaml_line(root["resolution"]), "field 'resolution': expected 1, 2, 4 or 8");
-  if (r.value<int>(root, "classes", "classes") != m.classes())
-    throw InputError(src, yaml_line(root["classes"]), "field 'classes': expected beats_per_bar * resolution = " + std::to_string(m.classes()));
+  m.beats_per_bar = r.checked<int>(root, "beats_per_bar", "beats_per_bar", [](int b) { return b >= 1; }, ">= 1");
+  m.resolution = r.checked<int>(root, "resolution", "resolution", [](int x) { return x == 1 || x == 2 || x == 4 || x == 8; }, "1, 2, 4 or 8");
+  r.checked<int>(root, "classes", "classes", [&](int c) { return c == m.classes(); }, "beats_per_bar * resolution = " + std::to_string(m.classes()));
   m.source_bpm = r.value<double>(root, "source_bpm", "source_bpm");
   m.centroid_height = r.value<double>(root, "centroid_height_m", "centroid_height_m");
   m.join_distance_m = r.value<double>(root, "join_distance_m", "join_distance_m");
   const YAML::Node seg = r.require(root, "segment_lengths_m", "segment_lengths_m");
   for (int j = 1; j < kTga20JointCount; ++j) {
     const std::string name(tga20_name(j));
-    m.segment_lengths[static_cast<size_t>(j)] = r.value<double>(seg, name, "segment_lengths_m." + name);
-    if (m.segment_lengths[static_cast<size_t>(j)] < 0) throw InputError(src, yaml_line(seg[name]), "field 'segment_lengths_m." + name + "': negative");
+    m.segment_lengths[static_cast<size_t>(j)] = r.checked<double>(seg, name, "segment_lengths_m." + name, [](double l) { return l >= 0; }, ">= 0");
   }
   const YAML::Node units = r.list(r.require(root, "units", "units"), 0, "units");
   if (units.size() == 0) throw InputError(src, yaml_line(units), "field 'units': a model needs at least one unit");
