@@ -7,7 +7,9 @@
 
 namespace retarget {
 
-HardwareLimits load_hardware_limits(const std::string& path) {
+namespace {
+
+HardwareLimits read_hardware_limits(const std::string& path) {
   const YAML::Node root = tga::load_yaml(tga::read_file(path), path);
   if (!root.IsMap()) throw tga::InputError(path, 0, "expected hardware limits: a map (robot, control_rate_hz, joint_velocity_limit_rad_s, ...)");
   HardwareLimits h;
@@ -66,6 +68,12 @@ HardwareLimits load_hardware_limits(const std::string& path) {
     if (m["torque_share"]) h.torque_share = number(m["torque_share"], "margins.torque_share", 0.01, 1);
   }
   return h;
+}
+
+}  // namespace
+
+HardwareLimits load_hardware_limits(const std::string& path) {
+  return tga::with_yaml_errors(path, [&] { return read_hardware_limits(path); });
 }
 
 const char* command_kind_name(CommandKind kind) { return kind == CommandKind::full ? "position+velocity+torque" : "position"; }

@@ -7,9 +7,45 @@
 #include <mutex>
 
 #include "tga/error.h"
+#include "tga/limits.h"
 #include "tga/yaml_util.h"
 
 namespace retarget {
+
+namespace {
+
+// MuJoCo accepts "nan" in an MJCF number: a body, joint, geom or actuator
+// with a non-finite value gives null torques downstream, so it is refused
+// here, named.
+void require_finite_model(const mjModel* m, const std::string& path) {
+  struct Field {
+    const char* name;
+    const mjtNum* values;
+    int count, width;
+    mjtObj obj;
+  };
+  const Field fields[] = {
+      {"pos", m->body_pos, m->nbody, 3, mjOBJ_BODY},          {"quat", m->body_quat, m->nbody, 4, mjOBJ_BODY},
+      {"mass", m->body_mass, m->nbody, 1, mjOBJ_BODY},        {"inertia", m->body_inertia, m->nbody, 3, mjOBJ_BODY},
+      {"ipos", m->body_ipos, m->nbody, 3, mjOBJ_BODY},        {"pos", m->jnt_pos, m->njnt, 3, mjOBJ_JOINT},
+      {"axis", m->jnt_axis, m->njnt, 3, mjOBJ_JOINT},         {"range", m->jnt_range, m->njnt, 2, mjOBJ_JOINT},
+      {"pos", m->geom_pos, m->ngeom, 3, mjOBJ_GEOM},          {"size", m->geom_size, m->ngeom, 3, mjOBJ_GEOM},
+      {"pos", m->site_pos, m->nsite, 3, mjOBJ_SITE},          {"gear", m->actuator_gear, m->nu, 6, mjOBJ_ACTUATOR},
+      {"ctrlrange", m->actuator_ctrlrange, m->nu, 2, mjOBJ_ACTUATOR}, {"forcerange", m->actuator_forcerange, m->nu, 2, mjOBJ_ACTUATOR},
+      {"qpos0", m->qpos0, 1, m->nq, mjOBJ_UNKNOWN},           {"armature", m->dof_armature, m->nv, 1, mjOBJ_DOF},
+      {"damping", m->dof_damping, m->nv, 1, mjOBJ_DOF},
+  };
+  for (const Field& f : fields)
+    for (int i = 0; i < f.count; ++i)
+      for (int k = 0; k < f.width; ++k)
+        if (!std::isfinite(f.values[static_cast<size_t>(i) * static_cast<size_t>(f.width) + static_cast<size_t>(k)])) {
+          const char* n = f.obj == mjOBJ_UNKNOWN ? nullptr : mj_id2name(m, f.obj, i);
+          const std::string what = f.obj == mjOBJ_UNKNOWN ? std::string("model") : std::string(mju_type2Str(f.obj)) + " " + (n ? "'" + std::string(n) + "'" : std::to_string(i));
+          throw tga::InputError(path, 0, what + ": field '" + f.name + "' is not a finite number");
+        }
+}
+
+}  // namespace
 
 ModelPtr load_model(const std::string& path) {
   // MuJoCo's XML parser keeps global state: one load at a time (sweeps load
@@ -24,7 +60,9 @@ ModelPtr load_model(const std::string& path) {
       if (c == '\n') c = ' ';
     throw tga::InputError(path, 0, "MuJoCo cannot load it: " + msg);
   }
-  return ModelPtr(m);
+  ModelPtr model(m);
+  require_finite_model(model.get(), path);
+  return model;
 }
 
 DataPtr make_data(const mjModel* m) { return DataPtr(mj_makeData(m)); }
@@ -47,7 +85,9 @@ std::string body_name(const mjModel* m, int b) {
   return n ? n : "body " + std::to_string(b);
 }
 
-LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, const mjModel* m, MapCoverage coverage) {
+namespace {
+
+LandmarkMap read_landmark_fields(const std::string& text, const std::string& src, const mjModel* m, MapCoverage coverage) {
   const YAML::Node root = tga::load_yaml(text, src);
   if (!root.IsMap() || !root["landmarks"] || !root["landmarks"].IsMap())
     throw tga::InputError(src, 0, "expected 'robot' and a map 'landmarks' of TGA-20 joints");
@@ -82,6 +122,7 @@ LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, 
         }
         // yaml-cpp reads .nan and .inf as numbers: a landmark must be a point.
         if (!std::isfinite(l.offset[k])) throw tga::InputError(src, tga::yaml_line(o), field + ".offset: not a finite number");
+        tga::limits::require_length_m(l.offset[k], src, tga::yaml_line(o), field + ".offset");
       }
       if (l.site >= 0) throw tga::InputError(src, tga::yaml_line(o), field + ": an offset goes with a body, not a site");
     }
@@ -94,6 +135,12 @@ LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, 
   throw tga::InputError(src, line, "the map gives no site or body for " + std::to_string(missing.size()) + " TGA-20 landmarks: " +
                                        landmark_names(missing) +
                                        "; all 20 are required (a robot that lacks them cannot dance a TGA-20 model: `ginga robot inspect ROBOT` lists what it has)");
+}
+
+}  // namespace
+
+LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, const mjModel* m, MapCoverage coverage) {
+  return tga::with_yaml_errors(src, [&] { return read_landmark_fields(text, src, m, coverage); });
 }
 
 std::vector<int> unmapped_landmarks(const LandmarkMap& map) {

@@ -4,6 +4,9 @@
 
 #include <cmath>
 
+#include "tga/error.h"
+#include "tga/limits.h"
+
 namespace retarget {
 
 std::vector<std::string> qpos_names(const mjModel* m) {
@@ -39,6 +42,50 @@ namespace {
 nlohmann::json mm_or_null(double m) { return std::isfinite(m) ? nlohmann::json(1000 * m) : nlohmann::json(nullptr); }
 
 }  // namespace
+
+void validate_trajectory_file(const TrajectoryFile& t, const std::string& path) {
+  namespace lim = tga::limits;
+  const JointTrajectory& tr = t.trajectory;
+  lim::require_rate_hz(tr.rate_hz, path, 0, "field 'rate_hz'");
+  lim::require_time_s(tr.start_s, path, 0, "field 'start_s'");
+  if (tr.frames < 1) throw tga::InputError(path, 0, "field 'frames': expected at least 1");
+  lim::require_motion_work(tr.frames / tr.rate_hz, tr.rate_hz, 1, path, "field 'frames'");
+  if (t.nq < 1 || t.nv < 0 || t.nq > 100 * lim::kMaxJoints || t.nv > 100 * lim::kMaxJoints)
+    throw tga::InputError(path, 0, "fields 'robot.nq', 'robot.nv': " + std::to_string(t.nq) + ", " + std::to_string(t.nv) + " out of range");
+  if (static_cast<int>(t.qpos_names.size()) != t.nq)
+    throw tga::InputError(path, 0, "field 'robot.qpos_names': " + std::to_string(t.qpos_names.size()) + " names for nq " + std::to_string(t.nq));
+  if (t.beats_per_bar < 0 || t.beats_per_bar > lim::kMaxBeatsPerBar)
+    throw tga::InputError(path, 0, "field 'beats_per_bar': expected 0 .. " + std::to_string(lim::kMaxBeatsPerBar));
+  lim::require_range(t.amplitude_asked, 0, 10, path, 0, "field 'source.amplitude'", "", "amplitude limit");
+  auto times = [&](const std::vector<double>& v, const char* field) {
+    lim::require_count(static_cast<double>(v.size()), lim::kMaxBeats, path, 0, std::string("field '") + field + "'", "times");
+    for (size_t i = 0; i < v.size(); ++i) {
+      lim::require_time_s(v[i], path, 0, std::string("field '") + field + "[" + std::to_string(i) + "]'");
+      if (i > 0 && !(v[i] > v[i - 1])) throw tga::InputError(path, 0, std::string("field '") + field + "': times must increase");
+    }
+  };
+  times(t.beat_times, "beat_times");
+  times(t.key_times, "key_pose_times");
+  const std::pair<const char*, const std::vector<double>*> rows[] = {{"qpos", &tr.qpos}, {"qvel", &tr.qvel}, {"qacc", &tr.qacc}, {"tau_ff", &tr.tau_ff}};
+  for (const auto& [name, v] : rows)
+    for (size_t i = 0; i < v->size(); ++i)
+      if (!std::isfinite((*v)[i])) throw tga::InputError(path, 0, std::string("field '") + name + "': value " + std::to_string(i) + " is not finite");
+}
+
+void require_matches_robot(const mjModel* m, const TrajectoryFile& t, const std::string& path) {
+  if (t.nq != m->nq || t.nv != m->nv)
+    throw tga::InputError(path, 0, "the scene's robot has nq " + std::to_string(m->nq) + ", nv " + std::to_string(m->nv) + "; the trajectory " +
+                                       std::to_string(t.nq) + ", " + std::to_string(t.nv));
+  if (t.trajectory.tau_ff.empty()) return;
+  const std::vector<std::string> robot = actuator_names(m);
+  if (t.actuator_names.size() != robot.size())
+    throw tga::InputError(path, 0, "field 'actuator_names': " + std::to_string(t.actuator_names.size()) + " names, the robot has " +
+                                       std::to_string(robot.size()) + " actuators");
+  for (size_t a = 0; a < robot.size(); ++a)
+    if (t.actuator_names[a] != robot[a])
+      throw tga::InputError(path, 0, "field 'actuator_names[" + std::to_string(a) + "]': '" + t.actuator_names[a] + "', the robot's actuator " +
+                                         std::to_string(a) + " is '" + robot[a] + "'");
+}
 
 std::string format_trajectory_json(const TrajectoryFile& t) {
   nlohmann::json j;

@@ -31,6 +31,16 @@ struct TrajectoryFile {
   JointTrajectory trajectory;
 };
 
+// A trajectory as read from `path`, within docs/formats.md's limits: rate
+// 1 .. 10000 Hz, at least one frame, a bounded duration, one name per
+// qpos, finite numbers throughout, beat times increasing. InputError
+// naming the field otherwise.
+void validate_trajectory_file(const TrajectoryFile& t, const std::string& path);
+// The trajectory was made for this robot's layout: nq, nv and, when it
+// carries feed-forward torques, the robot's actuator names in order (a
+// mismatch is a wrong input, exit 2, not a failed check).
+void require_matches_robot(const mjModel* m, const TrajectoryFile& t, const std::string& path);
+
 std::vector<std::string> qpos_names(const mjModel* m);
 std::vector<std::string> actuator_names(const mjModel* m);
 std::string format_trajectory_json(const TrajectoryFile& t);

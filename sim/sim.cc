@@ -209,6 +209,7 @@ retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw tga::InputError(path, 0, std::string("malformed trajectory: ") + e.what());
   }
+  retarget::validate_trajectory_file(t, path);
   return t;
 }
 

@@ -108,8 +108,7 @@ std::vector<char> standing_geoms(const mjModel* m, mjData* d) {
 Tracker::Tracker(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt)
     : m_(m), tf_(tf), opt_(opt), d_(retarget::make_data(m)), self_(m) {
   const auto& tr = tf.trajectory;
-  if (tf.nq != m->nq || tf.nv != m->nv)
-    throw tga::InputError(tf.robot_path, 0, "the scene's robot has nq " + std::to_string(m->nq) + ", the trajectory " + std::to_string(tf.nq));
+  retarget::require_matches_robot(m, tf, tf.robot_path);
   if (tr.frames < 1) throw tga::InputError(tf.robot_path, 0, "the trajectory has no frames");
   mjData* d = d_.get();
   const int fj = retarget::free_joint_of(m);

@@ -6,7 +6,7 @@ set(GINGA_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Folder 
 
 # Parser and I/O tests: also run under AddressSanitizer + UBSan in CI.
 add_executable(test_tga_io
-  tga/test_bvh.cc tga/test_position_io.cc tga/test_skeleton_map.cc tga/test_shared_data.cc)
+  tga/test_bvh.cc tga/test_position_io.cc tga/test_skeleton_map.cc tga/test_shared_data.cc tga/test_limits.cc)
 # Everything else on the TGA library.
 add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/test_meter.cc
   tga/test_beat_estimation.cc tga/test_analysis.cc tga/test_spline.cc tga/test_synthesis.cc

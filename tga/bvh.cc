@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "tga/error.h"
+#include "tga/limits.h"
 #include "tga/text_util.h"
 
 namespace tga {
@@ -119,6 +120,9 @@ void parse_joint(Lexer& lx, BvhSkeleton& skel, int parent, int depth) {
   joint.name = std::string(lx.rest_of_line());
   if (joint.name.empty()) lx.fail("joint without a name");
   if (skel.index(joint.name) >= 0) lx.fail("joint name '" + joint.name + "' used twice");
+  // Bounded first: name lookups are linear, so joints x joints stays small.
+  if (skel.joints.size() >= static_cast<size_t>(limits::kMaxJoints))
+    lx.fail("more than " + std::to_string(limits::kMaxJoints) + " joints and end sites (joint limit, docs/formats.md Limits)");
   joint.parent = parent;
   lx.expect("{");
   const int self = static_cast<int>(skel.joints.size());
@@ -166,6 +170,8 @@ void parse_joint(Lexer& lx, BvhSkeleton& skel, int parent, int depth) {
       for (int k = 0; k < 3; ++k) site.offset[k] = lx.number("End Site OFFSET");
       lx.expect("}");
       if (skel.index(site.name) >= 0) lx.fail("End Site name '" + site.name + "' collides with a joint");
+      if (skel.joints.size() >= static_cast<size_t>(limits::kMaxJoints))
+        lx.fail("more than " + std::to_string(limits::kMaxJoints) + " joints and end sites (joint limit, docs/formats.md Limits)");
       skel.joints.push_back(site);
     } else if (t == "}") {
       break;
@@ -223,12 +229,18 @@ BvhClip parse_bvh(std::string_view text, const std::string& source) {
   auto r = std::from_chars(nt.data(), nt.data() + nt.size(), clip.frames);
   if (r.ec != std::errc() || r.ptr != nt.data() + nt.size() || clip.frames < 0)
     lx.fail("expected a frame count, found " + Lexer::describe(nt));
+  limits::require_count(clip.frames, limits::kMaxFrames, source, lx.line(), "Frames", "frames");
   lx.expect("Frame");
   t = lx.next();
   if (t == "Time") lx.expect(":");
   else if (t != "Time:") lx.fail("expected 'Time:', found " + Lexer::describe(t));
   clip.frame_time = lx.number("Frame Time");
   if (clip.frame_time <= 0) lx.fail("Frame Time must be positive");
+  // The rate and the clip's length bound all later work (resampling).
+  limits::require_range(clip.frame_time, 1 / limits::kMaxRateHz, 1 / limits::kMinRateHz, source, lx.line(), "Frame Time", "s",
+                        "frame rate limit 1 .. 10000 Hz");
+  limits::require_range(clip.frames * clip.frame_time, 0, limits::kMaxDurationS, source, lx.line(), "Frames x Frame Time", "s",
+                        "duration limit");
   const int header_line = lx.line();
   lx.take_line();  // rest of the Frame Time line
 
@@ -364,6 +376,9 @@ Recording bvh_to_recording(const BvhClip& clip, double scale, UpAxis up, double 
 
   const bool same_rate = rate_hz <= 0 || std::abs(rate_hz - src_rate) < 1e-9 * src_rate;
   const double span = (clip.frames - 1) * clip.frame_time;
+  // A clip built in code skips parse_bvh's bounds: the work is checked here.
+  limits::require_motion_work(span, same_rate ? src_rate : rate_hz, J, "BVH", same_rate ? "Frame Time" : "resampling rate");
+  if (!same_rate) limits::require_rate_hz(rate_hz, "BVH", 0, "resampling rate");
   const int n_out = same_rate ? clip.frames : static_cast<int>(std::floor(span * rate_hz + 1e-9)) + 1;
   rec.positions.resize(static_cast<size_t>(n_out) * static_cast<size_t>(J));
 

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "tga/error.h"
+#include "tga/limits.h"
 #include "tga/text_util.h"
 
 namespace tga {
@@ -70,14 +71,21 @@ BeatList parse_beat_file(const std::string& text, const std::string& src, std::o
     }
     seen_data = true;
     if (!std::isfinite(t)) throw InputError(src, line_no, "beat time is not a finite number");
+    limits::require_time_s(t, src, line_no, "beat time");
     if (!out.times.empty() && t <= out.times.back())
       throw InputError(src, line_no, "beat times must increase (" + fmt(t) + " s after " + fmt(out.times.back()) + " s)");
+    if (!out.times.empty() && t - out.times.back() < limits::kMinBeatIntervalS)
+      throw InputError(src, line_no, "beat " + fmt(t - out.times.back()) + " s after the previous one: beats must be at least " +
+                                         fmt(limits::kMinBeatIntervalS) + " s apart (tempo limit " + fmt(limits::kMaxBpm) + " BPM, docs/formats.md Limits)");
+    if (out.times.size() >= static_cast<size_t>(limits::kMaxBeats))
+      throw InputError(src, line_no, "more than " + std::to_string(limits::kMaxBeats) + " beats (beat limit, docs/formats.md Limits)");
     out.times.push_back(t);
     out.lines.push_back(line_no);
     label_beat.push_back(beat_in_bar(label));
   }
   if (out.times.empty()) throw InputError(src, 0, "no beat times found");
   if (downbeat_s) {
+    limits::require_time_s(*downbeat_s, src, 0, "--downbeat");
     size_t best = 0;
     for (size_t i = 1; i < out.times.size(); ++i)
       if (std::abs(out.times[i] - *downbeat_s) < std::abs(out.times[best] - *downbeat_s)) best = i;
@@ -123,7 +131,12 @@ BeatList constant_tempo_beats(double bpm, double downbeat_s, double end_s) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "--bpm %.6g --downbeat %.6g", bpm, downbeat_s);
   out.source = buf;
+  // Bounded first: a downbeat of -1e300 would loop forever (t never moves).
+  limits::require_bpm(bpm, out.source, 0, "--bpm");
+  limits::require_time_s(downbeat_s, out.source, 0, "--downbeat");
+  limits::require_time_s(end_s, out.source, 0, "end of the motion");
   const double period = 60.0 / bpm;
+  limits::require_count(std::max(0.0, (end_s - downbeat_s) / period), limits::kMaxBeats, out.source, 0, "beats from --downbeat to the end", "beats");
   for (long k = 0;; ++k) {
     const double t = downbeat_s + static_cast<double>(k) * period;
     if (t > end_s + 1e-9) break;

@@ -5,6 +5,7 @@
 
 #include "tga/analysis.h"
 #include "tga/error.h"
+#include "tga/limits.h"
 #include "tga/yaml_util.h"
 
 namespace tga {
@@ -60,6 +61,12 @@ struct Reader {
     if (!std::isfinite(v)) throw InputError(src, yaml_line(parent[key]), "field '" + field + "': not a finite number");
     return v;
   }
+  // A length in metres within the length limit.
+  double length(const YAML::Node& parent, const std::string& key, const std::string& field) const {
+    const double v = finite(parent, key, field);
+    limits::require_length_m(v, src, yaml_line(parent[key]), "field '" + field + "'");
+    return v;
+  }
 
   JointTopology topology(const YAML::Node& list, const std::string& field, int classes) const {
     if (!list.IsSequence() || static_cast<int>(list.size()) != classes)
@@ -76,7 +83,7 @@ struct Reader {
       if (c.points < 0 || c.kept < 0 || c.kept > c.points)
         throw InputError(src, yaml_line(e), "field '" + f + "': expected 0 <= kept <= points");
       if (!c.present()) continue;
-      c.radius = finite(e, "radius", f + ".radius");
+      c.radius = length(e, "radius", f + ".radius");
       if (c.radius < 0) throw InputError(src, yaml_line(e), "field '" + f + ".radius': negative");
       const YAML::Node cn = require(e, "centroid", f + ".centroid");
       if (!cn.IsSequence() || cn.size() != 3) throw InputError(src, yaml_line(cn), "field '" + f + ".centroid': expected [x, y, z]");
@@ -87,6 +94,7 @@ struct Reader {
           throw InputError(src, yaml_line(cn), "field '" + f + ".centroid': expected numbers");
         }
         if (!std::isfinite(c.centroid[k])) throw InputError(src, yaml_line(cn), "field '" + f + ".centroid': not finite");
+        limits::require_length_m(c.centroid[k], src, yaml_line(cn), "field '" + f + ".centroid'");
       }
     }
     return t;
@@ -117,7 +125,9 @@ std::string format_tga_model(const TgaModel& m) {
   return out;
 }
 
-TgaModel parse_tga_model(const std::string& text, const std::string& src) {
+namespace {
+
+TgaModel parse_model_fields(const std::string& text, const std::string& src) {
   const YAML::Node root = load_yaml(text, src);
   if (!root.IsMap()) throw InputError(src, 0, "not a ginga TGA model (expected a YAML map)");
   const Reader r{src};
@@ -131,7 +141,10 @@ TgaModel parse_tga_model(const std::string& text, const std::string& src) {
   m.style = r.value<std::string>(root, "style", "style");
   m.beats_per_bar = r.value<int>(root, "beats_per_bar", "beats_per_bar");
   m.resolution = r.value<int>(root, "resolution", "resolution");
-  if (m.beats_per_bar < 1) throw InputError(src, yaml_line(root["beats_per_bar"]), "field 'beats_per_bar': expected >= 1");
+  // Bounded before beats_per_bar x resolution is formed (no int overflow).
+  if (m.beats_per_bar < 1 || m.beats_per_bar > limits::kMaxBeatsPerBar)
+    throw InputError(src, yaml_line(root["beats_per_bar"]), "field 'beats_per_bar': expected 1 .. " + std::to_string(limits::kMaxBeatsPerBar) +
+                                                                " (bar limit, docs/formats.md Limits)");
   if (m.resolution != 1 && m.resolution != 2 && m.resolution != 4 && m.resolution != 8)
     throw InputError(src, yaml_line(root["resolution"]), "field 'resolution': expected 1, 2, 4 or 8");
   if (r.value<int>(root, "classes", "classes") != m.classes())
@@ -139,12 +152,14 @@ TgaModel parse_tga_model(const std::string& text, const std::string& src) {
   const YAML::Node source = r.require(root, "source", "source");
   m.source = r.value<std::string>(source, "file", "source.file");
   m.source_bpm = r.finite(source, "bpm", "source.bpm");
+  limits::require_bpm(m.source_bpm, src, yaml_line(source["bpm"]), "field 'source.bpm'");
   m.cycles = r.value<int>(source, "cycles", "source.cycles");
-  m.centroid_height = r.finite(source, "centroid_height_m", "source.centroid_height_m");
+  limits::require_count(m.cycles, limits::kMaxCycles, src, yaml_line(source["cycles"]), "field 'source.cycles'", "cycles");
+  m.centroid_height = r.length(source, "centroid_height_m", "source.centroid_height_m");
   const YAML::Node seg = r.require(root, "segment_lengths_m", "segment_lengths_m");
   for (int j = 1; j < kTga20JointCount; ++j) {
     const std::string name(tga20_name(j));
-    m.segment_lengths[static_cast<size_t>(j)] = r.finite(seg, name, "segment_lengths_m." + name);
+    m.segment_lengths[static_cast<size_t>(j)] = r.length(seg, name, "segment_lengths_m." + name);
     if (m.segment_lengths[static_cast<size_t>(j)] < 0) throw InputError(src, yaml_line(seg[name]), "field 'segment_lengths_m." + name + "': negative");
   }
   const YAML::Node joints = r.require(root, "joints", "joints");
@@ -154,6 +169,12 @@ TgaModel parse_tga_model(const std::string& text, const std::string& src) {
   }
   m.centroid_track = r.topology(r.require(root, "centroid_track", "centroid_track"), "centroid_track", m.classes());
   return m;
+}
+
+}  // namespace
+
+TgaModel parse_tga_model(const std::string& text, const std::string& src) {
+  return with_yaml_errors(src, [&] { return parse_model_fields(text, src); });
 }
 
 TgaModel load_tga_model(const std::string& path) { return parse_tga_model(read_file(path), path); }

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "tga/error.h"
+#include "tga/limits.h"
 #include "tga/text_util.h"
 
 namespace tga {
@@ -98,6 +99,7 @@ Recording parse_position_csv(const std::string& text, const std::string& src, st
     }
     rec.joint_names.emplace_back(name);
   }
+  limits::require_count(static_cast<double>(rec.joint_names.size()), limits::kMaxJoints, src, header_line, "joints (header columns)", "joints");
   const int J = rec.joints();
   std::vector<double> times;
   std::vector<int> line_of;
@@ -129,6 +131,9 @@ Recording parse_position_csv(const std::string& text, const std::string& src, st
       throw InputError(src, line_of[i], "time " + std::to_string(times[i]) + " breaks the uniform frame rate (" +
                                             std::to_string(1.0 / dt) + " Hz) of the first rows");
   rec.frame_rate_hz = static_cast<double>(n - 1) / (times.back() - times.front());
+  limits::require_rate_hz(rec.frame_rate_hz, src, line_of[1], "frame rate (from the time column)");
+  limits::require_time_s(times[0], src, line_of[0], "time");
+  limits::require_range(times.back() - times.front(), 0, limits::kMaxDurationS, src, line_of.back(), "duration", "s", "duration limit");
   rec.source.frame_rate_hz = rec.frame_rate_hz;
   rec.source.frames = static_cast<int>(n);
   rec.source.start_time_s = times[0];
@@ -185,6 +190,7 @@ Recording read_music_to_dance_json(const std::string& given, std::optional<Lengt
   if (has_center && (!j["center"].is_array() || j["center"].size() != n))
     throw InputError(path, 0, "'center' must hold one [x, y, z] per frame (" + std::to_string(n) + ")");
   if (n < 2) throw InputError(path, 0, "need at least two frames");
+  limits::require_motion_work(static_cast<double>(n) / 25.0, 25.0, 23, path, "skeletons");
   constexpr int kPoints = 23;
   auto vec = [&](const nlohmann::json& a, const std::string& field) {
     if (!a.is_array() || a.size() != 3) throw InputError(path, 0, field + ": expected [x, y, z]");
@@ -238,8 +244,10 @@ Recording read_music_to_dance_json(const std::string& given, std::optional<Lengt
   if (fs::exists(config)) {
     try {
       auto cj = nlohmann::json::parse(read_file(config.string()));
-      if (cj.contains("start_position") && cj["start_position"].is_number())
+      if (cj.contains("start_position") && cj["start_position"].is_number()) {
         rec.source.start_time_s = cj["start_position"].get<double>() / 25.0;
+        limits::require_time_s(rec.source.start_time_s, config.string(), 0, "start_position / 25");
+      }
     } catch (const nlohmann::json::exception& e) {
       throw InputError(config.string(), 0, std::string("invalid config.json: ") + e.what());
     }
@@ -254,7 +262,9 @@ double music_to_dance_song_offset(const std::string& motion) {
   const auto j = nlohmann::json::parse(read_file(config.string()), nullptr, false);
   if (!j.is_object() || !j.contains("start_position") || !j["start_position"].is_number())
     throw InputError(config.string(), 0, "field 'start_position': expected the music frame (25 fps) where the dance starts");
-  return j["start_position"].get<double>() / 25.0;
+  const double offset_s = j["start_position"].get<double>() / 25.0;
+  limits::require_time_s(offset_s, config.string(), 0, "start_position / 25");
+  return offset_s;
 }
 
 }  // namespace tga

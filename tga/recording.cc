@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "tga/error.h"
+#include "tga/limits.h"
 
 namespace tga {
 
@@ -62,7 +63,11 @@ Recording resample(const Recording& rec, double rate_hz) {
   const int n_in = rec.frames();
   const int J = rec.joints();
   if (n_in == 0) return out;
+  const std::string src = rec.source.path.empty() ? std::string("recording") : rec.source.path;
+  limits::require_rate_hz(rec.frame_rate_hz, src, 0, "frame rate");
+  limits::require_rate_hz(rate_hz, src, 0, "resampling rate");
   const double span = (n_in - 1) / rec.frame_rate_hz;
+  limits::require_motion_work(span, rate_hz, J, src, "resampling rate");
   const int n_out = static_cast<int>(std::floor(span * rate_hz + 1e-9)) + 1;
   out.positions.resize(static_cast<size_t>(n_out) * static_cast<size_t>(J));
   for (int k = 0; k < n_out; ++k) {

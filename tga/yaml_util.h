@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <initializer_list>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,20 @@ inline YAML::Node load_yaml(const std::string& text, const std::string& source) 
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InputError(source, e.mark.line + 1, "invalid YAML: " + e.msg);
+  }
+}
+
+// Runs `parse` (which reads `source`), turning what yaml-cpp or the
+// allocator throws (bad conversion, bad subscript, bad_alloc) into one
+// InputError naming the file and line: no raw exception text reaches the user.
+template <typename Parse>
+auto with_yaml_errors(const std::string& source, Parse&& parse) -> decltype(parse()) {
+  try {
+    return parse();
+  } catch (const YAML::Exception& e) {
+    throw InputError(source, e.mark.line >= 0 ? e.mark.line + 1 : 0, "malformed file: " + e.msg);
+  } catch (const std::bad_alloc&) {
+    throw InputError(source, 0, "too large to hold in memory (docs/formats.md Limits)");
   }
 }
 

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "tools/commands.h"
+#include "tga/limits.h"
 #include "tools/motion_input.h"
 
 namespace ginga_cli {
@@ -92,6 +93,7 @@ void add_motion_commands(CLI::App& app, Action& action) {
         ->excludes("--all-joints");
     cmd->callback([=, &action] {
       action = [=] {
+        if (*rate != 0) tga::limits::require_rate_hz(*rate, "convert", 0, "--rate");  // one bound for options and files
         auto m = tga::import_motion(*src, in->options(*rate));
         for (const auto& n : m.source.source.notes) std::printf("note: %s\n", n.c_str());
         repair_glitches_if(*repair, m.tga20);
