@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
 
 #include "tga/error.h"
@@ -53,7 +54,22 @@ ModelPtr load_model(const std::string& path) {
   static std::mutex parser;
   const std::lock_guard<std::mutex> lock(parser);
   char err[1024] = "";
+  // MuJoCo 2.2 reads "nan" in a number as 0 (the whole attribute) with only
+  // a warning: a robot other than the file says. Its warning is caught here.
+  static bool saw_nan;
+  static void (*previous)(const char*);
+  saw_nan = false;
+  previous = mju_user_warning;
+  mju_user_warning = [](const char* text) {
+    if (std::strstr(text, "NaN")) saw_nan = true;
+    else if (previous) previous(text);
+  };
   mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
+  mju_user_warning = previous;
+  if (m && saw_nan) {
+    mj_deleteModel(m);
+    throw tga::InputError(path, 0, "a number is NaN (in a body, joint, geom or actuator attribute): give finite numbers");
+  }
   if (!m) {
     std::string msg = err;
     for (char& c : msg)

@@ -79,11 +79,11 @@ void require_matches_robot(const mjModel* m, const TrajectoryFile& t, const std:
   if (t.trajectory.tau_ff.empty()) return;
   const std::vector<std::string> robot = actuator_names(m);
   if (t.actuator_names.size() != robot.size())
-    throw tga::InputError(path, 0, "field 'actuator_names': " + std::to_string(t.actuator_names.size()) + " names, the robot has " +
+    throw tga::InputError(path, 0, "the trajectory's field 'actuator_names': " + std::to_string(t.actuator_names.size()) + " names, this robot has " +
                                        std::to_string(robot.size()) + " actuators");
   for (size_t a = 0; a < robot.size(); ++a)
     if (t.actuator_names[a] != robot[a])
-      throw tga::InputError(path, 0, "field 'actuator_names[" + std::to_string(a) + "]': '" + t.actuator_names[a] + "', the robot's actuator " +
+      throw tga::InputError(path, 0, "the trajectory's field 'actuator_names[" + std::to_string(a) + "]' is '" + t.actuator_names[a] + "', this robot's actuator " +
                                          std::to_string(a) + " is '" + robot[a] + "'");
 }
 

@@ -75,8 +75,8 @@ BeatList parse_beat_file(const std::string& text, const std::string& src, std::o
     if (!out.times.empty() && t <= out.times.back())
       throw InputError(src, line_no, "beat times must increase (" + fmt(t) + " s after " + fmt(out.times.back()) + " s)");
     if (!out.times.empty() && t - out.times.back() < limits::kMinBeatIntervalS)
-      throw InputError(src, line_no, "beat " + fmt(t - out.times.back()) + " s after the previous one: beats must be at least " +
-                                         fmt(limits::kMinBeatIntervalS) + " s apart (tempo limit " + fmt(limits::kMaxBpm) + " BPM, docs/formats.md Limits)");
+      throw InputError(src, line_no, "beat " + limits::num(t - out.times.back()) + " s after the previous one: beats must be at least " +
+                                         limits::num(limits::kMinBeatIntervalS) + " s apart (tempo limit " + limits::num(limits::kMaxBpm) + " BPM, docs/formats.md Limits)");
     if (out.times.size() >= static_cast<size_t>(limits::kMaxBeats))
       throw InputError(src, line_no, "more than " + std::to_string(limits::kMaxBeats) + " beats (beat limit, docs/formats.md Limits)");
     out.times.push_back(t);
