@@ -170,13 +170,10 @@ std::string format_position_csv(const Recording& rec) {
   return out;
 }
 
-Recording read_music_to_dance_json(const std::string& given, std::optional<LengthUnit> units) {
-  namespace fs = std::filesystem;
-  std::string path = given;
-  if (fs::is_directory(path)) path = (fs::path(path) / "skeletons.json").string();
+Recording parse_music_to_dance_json(const std::string& text, const std::string& path, std::optional<LengthUnit> units) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(read_file(path));
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(path, 0, std::string("invalid JSON at byte ") + std::to_string(e.byte) + ": " + e.what());
   }
@@ -240,6 +237,14 @@ Recording read_music_to_dance_json(const std::string& given, std::optional<Lengt
   rec.source.notes.push_back(std::string("left/right from facing direction: points 3-11 are the ") +
                              (a_is_left ? "left" : "right") + " side");
   apply_units(rec, units ? units : std::optional<LengthUnit>(LengthUnit::cm), "");
+  return rec;
+}
+
+Recording read_music_to_dance_json(const std::string& given, std::optional<LengthUnit> units) {
+  namespace fs = std::filesystem;
+  std::string path = given;
+  if (fs::is_directory(path)) path = (fs::path(path) / "skeletons.json").string();
+  Recording rec = parse_music_to_dance_json(read_file(path), path, units);
   const fs::path config = fs::path(path).parent_path() / "config.json";
   if (fs::exists(config)) {
     try {

@@ -1,18 +1,16 @@
-// libFuzzer target: the BVH reader must reject any input with InputError,
-// never crash, hang or read out of bounds.
-#include <cstdint>
+// libFuzzer target: the BVH reader, then forward kinematics and resampling
+// (the input's first byte picks the rate), bounded by tga/limits.h.
 #include <string_view>
 
+#include "fuzz_util.h"
 #include "tga/bvh.h"
-#include "tga/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  try {
-    const tga::BvhClip clip = tga::parse_bvh(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.bvh");
-    if (clip.frames > 0 && clip.frames < 64 && clip.skeleton.joints.size() < 256) {
-      tga::bvh_to_recording(clip, 0.01, tga::UpAxis::y, 0);
-    }
-  } catch (const tga::InputError&) {
-  }
-  return 0;
+  if (size == 0) return 0;
+  static constexpr double kRates[] = {0, 1e-9, 0.5, 30, 100, 120, 1000, 1e6};
+  const double rate = kRates[data[0] % 8];
+  return fuzz::run([&] {
+    const tga::BvhClip clip = tga::parse_bvh(std::string_view(reinterpret_cast<const char*>(data + 1), size - 1), "fuzz.bvh");
+    tga::bvh_to_recording(clip, 0.01, tga::UpAxis::y, rate);
+  });
 }

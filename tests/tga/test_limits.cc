@@ -11,6 +11,7 @@
 #include "tga/bvh.h"
 #include "tga/limits.h"
 #include "tga/meter.h"
+#include "tga/output.h"
 #include "tga/position_io.h"
 #include "tga/recording.h"
 #include "tga/reference_dancer.h"
@@ -129,4 +130,24 @@ TEST_CASE("Model files: bpm 1e300 or NaN, bars that overflow, far-off lengths ar
   const std::string msg = err(replace(good, "source: {", "source: 3\nx: {"));
   CHECK_THAT(msg, Catch::Contains("model.yaml"));
   CHECK(msg.find('\n') == std::string::npos);
+}
+
+TEST_CASE("Output policy: an existing output is refused unless overwrite; files that belong together are written together", "[limits][output]") {
+  const auto dir = test_util::temp_dir("output-policy");
+  const std::string data = (dir / "x.csv").string(), meta = data + ".meta.json";
+  CHECK(error_of([&] { require_writable_output(data, false); }) == "no error");
+  CHECK_THAT(error_of([&] { require_writable_output((dir / "no" / "x.csv").string(), false); }), Catch::Contains("does not exist"));
+  write_files_atomic({{meta, "{}\n"}, {data, "1,2\n"}});
+  CHECK(read_file(data) == "1,2\n");
+  CHECK(read_file(meta) == "{}\n");
+  CHECK_THAT(error_of([&] { require_writable_output(data, false); }), Catch::Contains("x.csv") && Catch::Contains("--overwrite"));
+  CHECK(error_of([&] { require_writable_output(data, true); }) == "no error");
+  CHECK_THAT(error_of([&] { require_writable_output(dir.string(), true); }), Catch::Contains("not a regular file"));
+  // A pair whose second file cannot be created leaves neither (nor any temporary).
+  CHECK_THAT(error_of([&] { write_files_atomic({{(dir / "y.meta.json").string(), "{}"}, {(dir / "no" / "y.csv").string(), "1"}}); }),
+             Catch::Contains("cannot create output"));
+  size_t files = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
+  CHECK(files == 2);
+  std::filesystem::remove_all(dir);
 }
