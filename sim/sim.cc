@@ -163,7 +163,9 @@ std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char
 }
 
 retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
-  const nlohmann::json j = read_versioned_json(path, "ginga-trajectory", retarget::TrajectoryFile::kSchemaVersion, "ginga trajectory");
+  // Not const: a missing key then reads as null (a type_error, caught below);
+  // const operator[] on a missing key is undefined behaviour (found by fuzzing).
+  nlohmann::json j = read_versioned_json(path, "ginga-trajectory", retarget::TrajectoryFile::kSchemaVersion, "ginga trajectory");
   retarget::TrajectoryFile t;
   try {
     t.robot_path = j["robot"]["file"];

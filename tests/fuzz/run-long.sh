@@ -5,6 +5,7 @@
 #   CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGINGA_FUZZ=ON -DGINGA_TESTS=OFF
 #   cmake --build build-fuzz --target fuzz_all -j1
 # Usage: tests/fuzz/run-long.sh [SECONDS=3600] [KIND...]   (exit 1 if any target crashed)
+# FUZZ_RUNS=N also stops each target after N executions.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 seconds=${1:-3600}
@@ -20,7 +21,7 @@ for kind in "${kinds[@]}"; do
   log=$(mktemp)
   # Crash inputs land in build-fuzz/crashes/<kind>/ for a reproducer: $bin FILE
   mkdir -p build-fuzz/crashes/"$kind"
-  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 "$bin" -max_total_time="$seconds" -max_len=16384 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 "$bin" -max_total_time="$seconds" -runs="${FUZZ_RUNS:--1}" -max_len=16384 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix=build-fuzz/crashes/"$kind"/ "$work" >"$log" 2>&1
   rc=$?
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$')
