@@ -14,7 +14,7 @@ inline nlohmann::json read_versioned_json(const std::string& path, const std::st
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(tga::read_file(path));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range.406 for a number like 1e999
     throw tga::InputError(path, 0, std::string("invalid JSON: ") + e.what());
   }
   if (!j.is_object() || j.value("format", "") != format) throw tga::InputError(path, 0, "not a " + what + " (format: " + format + ")");

@@ -176,6 +176,8 @@ Recording parse_music_to_dance_json(const std::string& text, const std::string& 
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(path, 0, std::string("invalid JSON at byte ") + std::to_string(e.byte) + ": " + e.what());
+  } catch (const nlohmann::json::exception& e) {  // out_of_range.406: a number like 1e999
+    throw InputError(path, 0, std::string("invalid JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("skeletons") || !j["skeletons"].is_array())
     throw InputError(path, 0, "expected an object with 'skeletons' (music-to-dance layout)");

@@ -151,3 +151,9 @@ TEST_CASE("Output policy: an existing output is refused unless overwrite; files 
   CHECK(files == 2);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("JSON numbers too large for a double are an InputError, not nlohmann's out_of_range", "[limits]") {
+  // Found by fuzz_music_to_dance: the parser throws out_of_range.406, not parse_error.
+  const std::string msg = error_of([] { parse_music_to_dance_json("{\"skeletons\": [1e999]}", "big/skeletons.json", std::nullopt); });
+  CHECK_THAT(msg, Catch::Contains("big/skeletons.json") && Catch::Contains("invalid JSON"));
+}
