@@ -4,12 +4,49 @@
 #include <cmath>
 #include <functional>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
 
 #include "tga/error.h"
+#include "tga/limits.h"
 #include "tga/yaml_util.h"
 
 namespace retarget {
+
+namespace {
+
+// MuJoCo accepts "nan" in an MJCF number: a body, joint, geom or actuator
+// with a non-finite value gives null torques downstream, so it is refused
+// here, named.
+void require_finite_model(const mjModel* m, const std::string& path) {
+  struct Field {
+    const char* name;
+    const mjtNum* values;
+    int count, width;
+    mjtObj obj;
+  };
+  const Field fields[] = {
+      {"pos", m->body_pos, m->nbody, 3, mjOBJ_BODY},          {"quat", m->body_quat, m->nbody, 4, mjOBJ_BODY},
+      {"mass", m->body_mass, m->nbody, 1, mjOBJ_BODY},        {"inertia", m->body_inertia, m->nbody, 3, mjOBJ_BODY},
+      {"ipos", m->body_ipos, m->nbody, 3, mjOBJ_BODY},        {"pos", m->jnt_pos, m->njnt, 3, mjOBJ_JOINT},
+      {"axis", m->jnt_axis, m->njnt, 3, mjOBJ_JOINT},         {"range", m->jnt_range, m->njnt, 2, mjOBJ_JOINT},
+      {"pos", m->geom_pos, m->ngeom, 3, mjOBJ_GEOM},          {"size", m->geom_size, m->ngeom, 3, mjOBJ_GEOM},
+      {"pos", m->site_pos, m->nsite, 3, mjOBJ_SITE},          {"gear", m->actuator_gear, m->nu, 6, mjOBJ_ACTUATOR},
+      {"ctrlrange", m->actuator_ctrlrange, m->nu, 2, mjOBJ_ACTUATOR}, {"forcerange", m->actuator_forcerange, m->nu, 2, mjOBJ_ACTUATOR},
+      {"qpos0", m->qpos0, 1, m->nq, mjOBJ_UNKNOWN},           {"armature", m->dof_armature, m->nv, 1, mjOBJ_DOF},
+      {"damping", m->dof_damping, m->nv, 1, mjOBJ_DOF},
+  };
+  for (const Field& f : fields)
+    for (int i = 0; i < f.count; ++i)
+      for (int k = 0; k < f.width; ++k)
+        if (!std::isfinite(f.values[static_cast<size_t>(i) * static_cast<size_t>(f.width) + static_cast<size_t>(k)])) {
+          const char* n = f.obj == mjOBJ_UNKNOWN ? nullptr : mj_id2name(m, f.obj, i);
+          const std::string what = f.obj == mjOBJ_UNKNOWN ? std::string("model") : std::string(mju_type2Str(f.obj)) + " " + (n ? "'" + std::string(n) + "'" : std::to_string(i));
+          throw tga::InputError(path, 0, what + ": field '" + f.name + "' is not a finite number");
+        }
+}
+
+}  // namespace
 
 ModelPtr load_model(const std::string& path) {
   // MuJoCo's XML parser keeps global state: one load at a time (sweeps load
@@ -17,14 +54,31 @@ ModelPtr load_model(const std::string& path) {
   static std::mutex parser;
   const std::lock_guard<std::mutex> lock(parser);
   char err[1024] = "";
+  // MuJoCo 2.2 reads "nan" in a number as 0 (the whole attribute) with only
+  // a warning: a robot other than the file says. Its warning is caught here.
+  static bool saw_nan;
+  static void (*previous)(const char*);
+  saw_nan = false;
+  previous = mju_user_warning;
+  mju_user_warning = [](const char* text) {
+    if (std::strstr(text, "NaN")) saw_nan = true;
+    else if (previous) previous(text);
+  };
   mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
+  mju_user_warning = previous;
+  if (m && saw_nan) {
+    mj_deleteModel(m);
+    throw tga::InputError(path, 0, "a number is NaN (in a body, joint, geom or actuator attribute): give finite numbers");
+  }
   if (!m) {
     std::string msg = err;
     for (char& c : msg)
       if (c == '\n') c = ' ';
     throw tga::InputError(path, 0, "MuJoCo cannot load it: " + msg);
   }
-  return ModelPtr(m);
+  ModelPtr model(m);
+  require_finite_model(model.get(), path);
+  return model;
 }
 
 DataPtr make_data(const mjModel* m) { return DataPtr(mj_makeData(m)); }
@@ -47,7 +101,9 @@ std::string body_name(const mjModel* m, int b) {
   return n ? n : "body " + std::to_string(b);
 }
 
-LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, const mjModel* m, MapCoverage coverage) {
+namespace {
+
+LandmarkMap read_landmark_fields(const std::string& text, const std::string& src, const mjModel* m, MapCoverage coverage) {
   const YAML::Node root = tga::load_yaml(text, src);
   if (!root.IsMap() || !root["landmarks"] || !root["landmarks"].IsMap())
     throw tga::InputError(src, 0, "expected 'robot' and a map 'landmarks' of TGA-20 joints");
@@ -82,6 +138,7 @@ LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, 
         }
         // yaml-cpp reads .nan and .inf as numbers: a landmark must be a point.
         if (!std::isfinite(l.offset[k])) throw tga::InputError(src, tga::yaml_line(o), field + ".offset: not a finite number");
+        tga::limits::require_length_m(l.offset[k], src, tga::yaml_line(o), field + ".offset");
       }
       if (l.site >= 0) throw tga::InputError(src, tga::yaml_line(o), field + ": an offset goes with a body, not a site");
     }
@@ -94,6 +151,12 @@ LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, 
   throw tga::InputError(src, line, "the map gives no site or body for " + std::to_string(missing.size()) + " TGA-20 landmarks: " +
                                        landmark_names(missing) +
                                        "; all 20 are required (a robot that lacks them cannot dance a TGA-20 model: `ginga robot inspect ROBOT` lists what it has)");
+}
+
+}  // namespace
+
+LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, const mjModel* m, MapCoverage coverage) {
+  return tga::with_yaml_errors(src, [&] { return read_landmark_fields(text, src, m, coverage); });
 }
 
 std::vector<int> unmapped_landmarks(const LandmarkMap& map) {

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "tga/error.h"
+#include "tga/limits.h"
 #include "tga/text_util.h"
 
 namespace tga {
@@ -98,6 +99,7 @@ Recording parse_position_csv(const std::string& text, const std::string& src, st
     }
     rec.joint_names.emplace_back(name);
   }
+  limits::require_count(static_cast<double>(rec.joint_names.size()), limits::kMaxJoints, src, header_line, "joints (header columns)", "joints");
   const int J = rec.joints();
   std::vector<double> times;
   std::vector<int> line_of;
@@ -129,6 +131,9 @@ Recording parse_position_csv(const std::string& text, const std::string& src, st
       throw InputError(src, line_of[i], "time " + std::to_string(times[i]) + " breaks the uniform frame rate (" +
                                             std::to_string(1.0 / dt) + " Hz) of the first rows");
   rec.frame_rate_hz = static_cast<double>(n - 1) / (times.back() - times.front());
+  limits::require_rate_hz(rec.frame_rate_hz, src, line_of[1], "frame rate (from the time column)");
+  limits::require_time_s(times[0], src, line_of[0], "time");
+  limits::require_range(times.back() - times.front(), 0, limits::kMaxDurationS, src, line_of.back(), "duration", "s", "duration limit");
   rec.source.frame_rate_hz = rec.frame_rate_hz;
   rec.source.frames = static_cast<int>(n);
   rec.source.start_time_s = times[0];
@@ -165,15 +170,14 @@ std::string format_position_csv(const Recording& rec) {
   return out;
 }
 
-Recording read_music_to_dance_json(const std::string& given, std::optional<LengthUnit> units) {
-  namespace fs = std::filesystem;
-  std::string path = given;
-  if (fs::is_directory(path)) path = (fs::path(path) / "skeletons.json").string();
+Recording parse_music_to_dance_json(const std::string& text, const std::string& path, std::optional<LengthUnit> units) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(read_file(path));
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(path, 0, std::string("invalid JSON at byte ") + std::to_string(e.byte) + ": " + e.what());
+  } catch (const nlohmann::json::exception& e) {  // out_of_range.406: a number like 1e999
+    throw InputError(path, 0, std::string("invalid JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("skeletons") || !j["skeletons"].is_array())
     throw InputError(path, 0, "expected an object with 'skeletons' (music-to-dance layout)");
@@ -185,6 +189,7 @@ Recording read_music_to_dance_json(const std::string& given, std::optional<Lengt
   if (has_center && (!j["center"].is_array() || j["center"].size() != n))
     throw InputError(path, 0, "'center' must hold one [x, y, z] per frame (" + std::to_string(n) + ")");
   if (n < 2) throw InputError(path, 0, "need at least two frames");
+  limits::require_motion_work(static_cast<double>(n) / 25.0, 25.0, 23, path, "skeletons");
   constexpr int kPoints = 23;
   auto vec = [&](const nlohmann::json& a, const std::string& field) {
     if (!a.is_array() || a.size() != 3) throw InputError(path, 0, field + ": expected [x, y, z]");
@@ -234,12 +239,22 @@ Recording read_music_to_dance_json(const std::string& given, std::optional<Lengt
   rec.source.notes.push_back(std::string("left/right from facing direction: points 3-11 are the ") +
                              (a_is_left ? "left" : "right") + " side");
   apply_units(rec, units ? units : std::optional<LengthUnit>(LengthUnit::cm), "");
+  return rec;
+}
+
+Recording read_music_to_dance_json(const std::string& given, std::optional<LengthUnit> units) {
+  namespace fs = std::filesystem;
+  std::string path = given;
+  if (fs::is_directory(path)) path = (fs::path(path) / "skeletons.json").string();
+  Recording rec = parse_music_to_dance_json(read_file(path), path, units);
   const fs::path config = fs::path(path).parent_path() / "config.json";
   if (fs::exists(config)) {
     try {
       auto cj = nlohmann::json::parse(read_file(config.string()));
-      if (cj.contains("start_position") && cj["start_position"].is_number())
+      if (cj.contains("start_position") && cj["start_position"].is_number()) {
         rec.source.start_time_s = cj["start_position"].get<double>() / 25.0;
+        limits::require_time_s(rec.source.start_time_s, config.string(), 0, "start_position / 25");
+      }
     } catch (const nlohmann::json::exception& e) {
       throw InputError(config.string(), 0, std::string("invalid config.json: ") + e.what());
     }
@@ -254,7 +269,9 @@ double music_to_dance_song_offset(const std::string& motion) {
   const auto j = nlohmann::json::parse(read_file(config.string()), nullptr, false);
   if (!j.is_object() || !j.contains("start_position") || !j["start_position"].is_number())
     throw InputError(config.string(), 0, "field 'start_position': expected the music frame (25 fps) where the dance starts");
-  return j["start_position"].get<double>() / 25.0;
+  const double offset_s = j["start_position"].get<double>() / 25.0;
+  limits::require_time_s(offset_s, config.string(), 0, "start_position / 25");
+  return offset_s;
 }
 
 }  // namespace tga

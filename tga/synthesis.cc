@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "tga/error.h"
+#include "tga/limits.h"
 #include "tga/random.h"
 
 namespace tga {
@@ -185,6 +186,10 @@ Recording interpolate_key_poses(const KeyPoses& k, const TgaModel& model, double
 BeatList beats_for_cycles(double bpm, int beats_per_bar, int cycles) {
   BeatList b;
   b.source = std::to_string(cycles) + " cycles at " + std::to_string(bpm) + " BPM";
+  // Bounded before any allocation: the cycles, and the motion they imply at 100 Hz (docs/formats.md Limits).
+  limits::require_bpm(bpm, b.source, 0, "tempo");
+  limits::require_count(cycles, limits::kMaxCycles, b.source, 0, "cycles", "cycle limit");
+  limits::require_motion_work(cycles * beats_per_bar * 60.0 / bpm, 100, kTga20JointCount, b.source, "cycles");
   for (int i = 0; i <= cycles * beats_per_bar; ++i) b.times.push_back(i * 60.0 / bpm);
   return b;
 }

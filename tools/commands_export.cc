@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "sim/export.h"
+#include "tga/output.h"
 #include "tools/commands.h"
 
 namespace ginga_cli {
@@ -25,7 +26,8 @@ int run_export(const ExportRequest& q) {
     }
     meta.validated = false, meta.unvalidated_reason = problem;
   }
-  if (fs::exists(q.output) && !q.overwrite) throw tga::InputError(q.output, 0, "exists: give --overwrite to replace it");
+  tga::require_writable_output(q.output, q.overwrite);
+  tga::require_writable_output(q.output + ".meta.json", q.overwrite);
   const retarget::ModelPtr m = retarget::load_model(t.robot_path);
   const std::optional<retarget::HardwareLimits> beside = q.limits.empty() ? retarget::hardware_limits_beside(t.robot_path, t.map_path) : retarget::load_hardware_limits(q.limits);
   const retarget::HardwareLimits limits = beside.value_or(retarget::HardwareLimits{});
@@ -56,8 +58,8 @@ int run_export(const ExportRequest& q) {
   meta.controller = report.controller;
   const std::string data = sim::format_export(m.get(), h, *format, meta, q.velocity, q.torque);
   const std::string sha = retarget::sha256_hex(data);
-  tga::write_file_atomic(q.output, data);
-  tga::write_file_atomic(q.output + ".meta.json", sim::format_export_metadata(meta, h, *format, sha));
+  // Data and sidecar together: the sidecar renamed first, so a kill never leaves data without it.
+  tga::write_files_atomic({{q.output + ".meta.json", sim::format_export_metadata(meta, h, *format, sha)}, {q.output, data}});
   std::printf("export: %s, %d frames at %.0f Hz, %zu joints%s\n-> %s (sha256 %.16s...), %s.meta.json\n", q.format.c_str(), h.frames, rate, h.joint_names.size(),
               (meta.validated ? ", validated by " + q.report : " UNVALIDATED (" + meta.unvalidated_reason + ")").c_str(), q.output.c_str(), sha.c_str(),
               q.output.c_str());
