@@ -81,87 +81,97 @@ void write_motion(const tga::Recording& rec, const std::string& out, bool tga20)
   }
 }
 
+namespace {
+
+void add_info_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("info", "Summarise a motion file: frames, rate, joints, TGA-20 map, bone lengths, height");
+  auto in = std::make_shared<MotionInput>();
+  auto file = std::make_shared<std::string>();
+  auto show_map = std::make_shared<bool>(false), propose = std::make_shared<bool>(false);
+  auto out = std::make_shared<std::string>();
+  cmd->add_option("FILE", *file, "Motion file: .bvh, .csv, .json or a music-to-dance folder")->required();
+  in->add(cmd);
+  cmd->add_flag("--show-map", *show_map, "List which source joints make each TGA-20 joint");
+  cmd->add_flag("--propose-map", *propose, "Print the skeleton map proposed from the BVH hierarchy (YAML that --map reads), for review")
+      ->excludes("--show-map");
+  cmd->add_option("-o,--output", *out, "With --propose-map: write the map to this YAML file instead")->needs("--propose-map");
+  cmd->callback([=, &action] {
+    action = [=] {
+      if (*propose) return print_proposed_map(*file, in->options(tga::kAnalysisRateHz), *out);
+      print_import_summary(tga::import_motion(*file, in->options(tga::kAnalysisRateHz)), *show_map);
+      return kExitOk;
+    };
+  });
+}
+
+void add_convert_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("convert", "Convert BVH/CSV/JSON motion to a TGA-20 CSV or BVH (resampled)");
+  auto in = std::make_shared<MotionInput>();
+  auto src = std::make_shared<std::string>(), dst = std::make_shared<std::string>();
+  auto rate = std::make_shared<double>(tga::kAnalysisRateHz);
+  auto all = std::make_shared<bool>(false), repair = std::make_shared<bool>(false);
+  cmd->add_option("IN", *src, "Input motion file")->required();
+  cmd->add_option("OUT", *dst, "Output file: .csv or .bvh")->required();
+  in->add(cmd);
+  cmd->add_option("--rate", *rate, "Output frame rate in Hz (0 keeps the source rate)")->capture_default_str()->check(CLI::Range(0.0, 10000.0));
+  cmd->add_flag("--all-joints", *all, "CSV: write every source joint, not the TGA-20 view");
+  cmd->add_flag("--repair-glitches", *repair, "Replace the TGA-20 frames where a joint moves faster than 8 m/s or a bone jumps by interpolation")
+      ->excludes("--all-joints");
+  cmd->callback([=, &action] {
+    action = [=] {
+      if (*rate != 0) tga::limits::require_rate_hz(*rate, "convert", 0, "--rate");  // one bound for options and files
+      auto m = tga::import_motion(*src, in->options(*rate));
+      for (const auto& n : m.source.source.notes) std::printf("note: %s\n", n.c_str());
+      repair_glitches_if(*repair, m.tga20);
+      write_motion(*all ? m.source : m.tga20, *dst, !*all);
+      std::printf("wrote %s: %d frames at %.6g Hz, %s\n", dst->c_str(), m.tga20.frames(), m.tga20.frame_rate_hz,
+                  *all ? "all source joints" : "TGA-20");
+      return kExitOk;
+    };
+  });
+}
+
+void add_reference_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("reference", "Make a built-in reference dance (samba, charleston or waltz) with its beat file");
+  auto style = std::make_shared<std::string>();
+  auto spec = std::make_shared<tga::ReferenceDanceSpec>();
+  auto out = std::make_shared<std::string>(), beats = std::make_shared<std::string>();
+  cmd->add_option("STYLE", *style, "samba (2-beat bar, 80 BPM), charleston (4-beat bar, 111 BPM) or waltz (3-beat bar, 87 BPM)")
+      ->required()->check(CLI::IsMember({"samba", "charleston", "waltz"}));
+  cmd->add_option("--bpm", spec->bpm, "Tempo (default: the style's)")->check(CLI::Range(30.0, 300.0));
+  cmd->add_option("--seconds", spec->seconds, "Length in seconds")->capture_default_str()->check(CLI::Range(1.0, 36000.0));
+  cmd->add_option("--seed", spec->seed, "Seed of the cycle-to-cycle variation")->capture_default_str();
+  cmd->add_option("--variation", spec->variation, "0: exactly periodic, 1: captured-like variation")->capture_default_str()->check(CLI::Range(0.0, 3.0));
+  cmd->add_option("--rate", spec->frame_rate_hz, "Frame rate in Hz")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
+  cmd->add_option("-o,--output", *out, "Output motion: .bvh or .csv (TGA-20)")->required();
+  cmd->add_option("--beats", *beats, "Write the exact beat times here (time<TAB>bar.beat per line)");
+  cmd->callback([=, &action] {
+    action = [=] {
+      tga::ReferenceDanceSpec s = *spec;
+      s.style = *tga::parse_dance_style(*style);
+      const auto dance = tga::make_reference_dance(s);
+      if (lower_extension(*out) == ".bvh") {
+        tga::write_file_atomic(*out, tga::format_bvh(dance.clip));
+      } else {
+        auto rec = tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 0);
+        write_motion(tga::apply_skeleton_map(rec, tga::builtin_skeleton_map("tga20"), *out), *out, true);
+      }
+      if (!beats->empty()) tga::write_file_atomic(*beats, tga::format_beat_file(dance.beats, dance.beats_per_bar));
+      std::printf("%s: %.0f s at %.6g BPM, %d beats to the bar, %zu beats, seed %llu, variation %.2f -> %s%s%s\n",
+                  style->c_str(), s.seconds, dance.bpm, dance.beats_per_bar, dance.beats.times.size(),
+                  static_cast<unsigned long long>(dance.seed), s.variation, out->c_str(),
+                  beats->empty() ? "" : ", beats -> ", beats->c_str());
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace
+
 void add_motion_commands(CLI::App& app, Action& action) {
-  {
-    auto* cmd = app.add_subcommand("info", "Summarise a motion file: frames, rate, joints, TGA-20 map, bone lengths, height");
-    auto in = std::make_shared<MotionInput>();
-    auto file = std::make_shared<std::string>();
-    auto show_map = std::make_shared<bool>(false), propose = std::make_shared<bool>(false);
-    auto out = std::make_shared<std::string>();
-    cmd->add_option("FILE", *file, "Motion file: .bvh, .csv, .json or a music-to-dance folder")->required();
-    in->add(cmd);
-    cmd->add_flag("--show-map", *show_map, "List which source joints make each TGA-20 joint");
-    cmd->add_flag("--propose-map", *propose, "Print the skeleton map proposed from the BVH hierarchy (YAML that --map reads), for review")
-        ->excludes("--show-map");
-    cmd->add_option("-o,--output", *out, "With --propose-map: write the map to this YAML file instead")->needs("--propose-map");
-    cmd->callback([=, &action] {
-      action = [=] {
-        if (*propose) return print_proposed_map(*file, in->options(tga::kAnalysisRateHz), *out);
-        print_import_summary(tga::import_motion(*file, in->options(tga::kAnalysisRateHz)), *show_map);
-        return kExitOk;
-      };
-    });
-  }
-  {
-    auto* cmd = app.add_subcommand("convert", "Convert BVH/CSV/JSON motion to a TGA-20 CSV or BVH (resampled)");
-    auto in = std::make_shared<MotionInput>();
-    auto src = std::make_shared<std::string>(), dst = std::make_shared<std::string>();
-    auto rate = std::make_shared<double>(tga::kAnalysisRateHz);
-    auto all = std::make_shared<bool>(false), repair = std::make_shared<bool>(false);
-    cmd->add_option("IN", *src, "Input motion file")->required();
-    cmd->add_option("OUT", *dst, "Output file: .csv or .bvh")->required();
-    in->add(cmd);
-    cmd->add_option("--rate", *rate, "Output frame rate in Hz (0 keeps the source rate)")->capture_default_str()->check(CLI::Range(0.0, 10000.0));
-    cmd->add_flag("--all-joints", *all, "CSV: write every source joint, not the TGA-20 view");
-    cmd->add_flag("--repair-glitches", *repair, "Replace the TGA-20 frames where a joint moves faster than 8 m/s or a bone jumps by interpolation")
-        ->excludes("--all-joints");
-    cmd->callback([=, &action] {
-      action = [=] {
-        if (*rate != 0) tga::limits::require_rate_hz(*rate, "convert", 0, "--rate");  // one bound for options and files
-        auto m = tga::import_motion(*src, in->options(*rate));
-        for (const auto& n : m.source.source.notes) std::printf("note: %s\n", n.c_str());
-        repair_glitches_if(*repair, m.tga20);
-        write_motion(*all ? m.source : m.tga20, *dst, !*all);
-        std::printf("wrote %s: %d frames at %.6g Hz, %s\n", dst->c_str(), m.tga20.frames(), m.tga20.frame_rate_hz,
-                    *all ? "all source joints" : "TGA-20");
-        return kExitOk;
-      };
-    });
-  }
-  {
-    auto* cmd = app.add_subcommand("reference", "Make a built-in reference dance (samba, charleston or waltz) with its beat file");
-    auto style = std::make_shared<std::string>();
-    auto spec = std::make_shared<tga::ReferenceDanceSpec>();
-    auto out = std::make_shared<std::string>(), beats = std::make_shared<std::string>();
-    cmd->add_option("STYLE", *style, "samba (2-beat bar, 80 BPM), charleston (4-beat bar, 111 BPM) or waltz (3-beat bar, 87 BPM)")
-        ->required()->check(CLI::IsMember({"samba", "charleston", "waltz"}));
-    cmd->add_option("--bpm", spec->bpm, "Tempo (default: the style's)")->check(CLI::Range(30.0, 300.0));
-    cmd->add_option("--seconds", spec->seconds, "Length in seconds")->capture_default_str()->check(CLI::Range(1.0, 36000.0));
-    cmd->add_option("--seed", spec->seed, "Seed of the cycle-to-cycle variation")->capture_default_str();
-    cmd->add_option("--variation", spec->variation, "0: exactly periodic, 1: captured-like variation")->capture_default_str()->check(CLI::Range(0.0, 3.0));
-    cmd->add_option("--rate", spec->frame_rate_hz, "Frame rate in Hz")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
-    cmd->add_option("-o,--output", *out, "Output motion: .bvh or .csv (TGA-20)")->required();
-    cmd->add_option("--beats", *beats, "Write the exact beat times here (time<TAB>bar.beat per line)");
-    cmd->callback([=, &action] {
-      action = [=] {
-        tga::ReferenceDanceSpec s = *spec;
-        s.style = *tga::parse_dance_style(*style);
-        const auto dance = tga::make_reference_dance(s);
-        if (lower_extension(*out) == ".bvh") {
-          tga::write_file_atomic(*out, tga::format_bvh(dance.clip));
-        } else {
-          auto rec = tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 0);
-          write_motion(tga::apply_skeleton_map(rec, tga::builtin_skeleton_map("tga20"), *out), *out, true);
-        }
-        if (!beats->empty()) tga::write_file_atomic(*beats, tga::format_beat_file(dance.beats, dance.beats_per_bar));
-        std::printf("%s: %.0f s at %.6g BPM, %d beats to the bar, %zu beats, seed %llu, variation %.2f -> %s%s%s\n",
-                    style->c_str(), s.seconds, dance.bpm, dance.beats_per_bar, dance.beats.times.size(),
-                    static_cast<unsigned long long>(dance.seed), s.variation, out->c_str(),
-                    beats->empty() ? "" : ", beats -> ", beats->c_str());
-        return kExitOk;
-      };
-    });
-  }
+  add_info_command(app, action);
+  add_convert_command(app, action);
+  add_reference_command(app, action);
 }
 
 }  // namespace ginga_cli

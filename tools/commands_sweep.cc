@@ -1,6 +1,7 @@
 // sweep: many jobs checked on all cores, a report per job and a summary.
 #include <cstdio>
 #include <filesystem>
+#include <map>
 
 #include "sim/sweep.h"
 #include "tools/commands.h"
@@ -8,6 +9,38 @@
 namespace ginga_cli {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// Every job of the inputs at each resolution and variability asked, named
+// by its file's stem and the overrides (-2, -3 for repeated names).
+void expand_sweep(const std::vector<std::string>& inputs, const std::vector<int>& resolutions, const std::string& variability, double seconds,
+                  std::vector<retarget::Job>& jobs, std::vector<std::string>& names) {
+  const std::vector<int> rs = resolutions.empty() ? std::vector<int>{0} : resolutions;
+  std::vector<int> vs = {-1};
+  if (variability == "off") vs = {0};
+  if (variability == "on") vs = {1};
+  if (variability == "both") vs = {0, 1};
+  for (const auto& path : retarget::expand_job_lists(inputs)) {
+    const retarget::Job base = retarget::load_job(path);
+    for (int r : rs)
+      for (int v : vs) {
+        retarget::Job j = base;
+        std::string name = fs::path(path).stem().string();
+        if (r) j.resolution = r, name += ".r" + std::to_string(r);
+        if (v >= 0) j.variability = v == 1, name += v ? ".var" : ".fixed";
+        if (seconds > 0) j.seconds = seconds;
+        jobs.push_back(j);
+        names.push_back(name);
+      }
+  }
+  // Jobs of one name from different folders get their own reports.
+  std::map<std::string, int> seen;
+  for (auto& n : names)
+    if (const int k = ++seen[n]; k > 1) n += "-" + std::to_string(k);
+}
+
+}  // namespace
 
 void add_sweep_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("sweep", "Check many jobs on all cores: a report per job, a summary table (exit 1 if any fails)");
@@ -27,24 +60,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
     action = [=] {
       std::vector<retarget::Job> jobs;
       std::vector<std::string> names;
-      const std::vector<int> rs = resolutions->empty() ? std::vector<int>{0} : *resolutions;
-      std::vector<int> vs = {-1};
-      if (*variability == "off") vs = {0};
-      if (*variability == "on") vs = {1};
-      if (*variability == "both") vs = {0, 1};
-      for (const auto& path : retarget::expand_job_lists(*inputs)) {
-        const retarget::Job base = retarget::load_job(path);
-        for (int r : rs)
-          for (int v : vs) {
-            retarget::Job j = base;
-            std::string name = fs::path(path).stem().string();
-            if (r) j.resolution = r, name += ".r" + std::to_string(r);
-            if (v >= 0) j.variability = v == 1, name += v ? ".var" : ".fixed";
-            if (*seconds > 0) j.seconds = *seconds;
-            jobs.push_back(j);
-            names.push_back(name);
-          }
-      }
+      expand_sweep(*inputs, *resolutions, *variability, *seconds, jobs, names);
       fs::create_directories(*out);
       std::fprintf(stderr, "sweep: %zu jobs\n", jobs.size());
       const auto results = sim::run_sweep(jobs, names, *threads, [](int done, int total, const sim::JobResult& r) {

@@ -153,108 +153,118 @@ int run_experiment_command(const tga::Recording& rec, const tga::BeatList& beats
   return kExitOk;
 }
 
+namespace {
+
+void add_synth_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("synth", "Synthesize a dance from a model (TGA cycle or choreography), re-timed to a tempo, a beat list or a song");
+  auto o = std::make_shared<SynthRequest>();
+  cmd->add_option("MODEL", o->model_path, "Model (.yaml) from ginga analyze: a TGA cycle model or a choreography model")->required()->check(CLI::ExistingFile);
+  auto* s = cmd->add_option("--seconds", o->seconds, "Length in seconds (default: 15 s; a choreography: its dance)")->check(CLI::Range(0.1, 36000.0));
+  auto* c = cmd->add_option("--cycles", o->cycles, "Length in cycles (bars)")->check(CLI::Range(1, 1000000));
+  s->excludes(c);
+  auto* b = cmd->add_option("--bpm", o->bpm, "Tempo (default: the model's source tempo)")->check(CLI::Range(10.0, 400.0));
+  auto* f = cmd->add_option("--beats,--audio", o->beats, "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
+                ->check(CLI::ExistingFile);
+  b->excludes(f);
+  cmd->add_option("--downbeat", o->downbeat, "With --beats: time of a downbeat, if the file has no labels");
+  cmd->add_flag("--variability", o->variability, "Key-poses drawn inside the spheres (default: fixed, the centroids)");
+  cmd->add_option("--seed", o->seed, "Seed of the variability draws and of the walk")->capture_default_str();
+  cmd->add_option("--continue", o->continuation, "A choreography longer than its dance: walk (the unit transition graph, seeded) or stop "
+                                                 "(the closing pose held)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, tga::Continuation>{{"walk", tga::Continuation::walk}, {"stop", tga::Continuation::stop}}));
+  cmd->add_option("--dance", o->dance, "A choreography of several recordings: which one's sequence (0 = the first)")->capture_default_str();
+  cmd->add_option("-o,--output", o->out, "Output: .csv or .bvh (100 Hz, TGA-20)")->required();
+  cmd->callback([o, &action] { action = [o] { return run_synth(*o); }; });
+}
+
+void add_eval_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("eval", "Score a synthesized dance against a captured one (r, v, e_i, BAS, PFC, Dim, Reduction)");
+  auto in = std::make_shared<MotionInput>();
+  auto bi = std::make_shared<BeatInput>();
+  auto captured = std::make_shared<std::string>(), synth = std::make_shared<std::string>(), model_path = std::make_shared<std::string>();
+  auto bar = std::make_shared<int>(0);
+  cmd->add_option("CAPTURED", *captured, "Captured motion")->required();
+  cmd->add_option("SYNTHESIZED", *synth, "Synthesized motion (e.g. from ginga synth)")->required();
+  bi->add(cmd);
+  cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->required()->check(CLI::Range(1, 32));
+  cmd->add_option("--model", *model_path, "The TGA model behind the synthesis: adds Dim and Reduction")->check(CLI::ExistingFile);
+  in->add(cmd);
+  cmd->callback([=, &action] {
+    action = [=] {
+      const auto cap = tga::import_motion(*captured, in->options(100)).tga20;
+      const auto syn = tga::import_motion(*synth, in->options(100)).tga20;
+      const tga::BeatList beats = bi->load(cap, *bar, *captured);
+      const double t0 = std::max(tga::frame_time(cap, 0), tga::frame_time(syn, 0));
+      const double t1 = std::min(tga::frame_time(cap, cap.frames() - 1), tga::frame_time(syn, syn.frames() - 1));
+      const int n = static_cast<int>(std::floor((t1 - t0) * 100 + 1e-9)) + 1;
+      if (n < 10) throw tga::InputError(*synth, 0, "does not overlap the captured recording in time");
+      const auto ca = tga::excerpt(cap, t0, n, false), sa = tga::excerpt(syn, t0, n, false);
+      const auto cr = tga::normalize_to_centroid(ca).relative, sr = tga::normalize_to_centroid(sa).relative;
+      std::vector<double> bounds, music;
+      for (size_t i = static_cast<size_t>(beats.downbeat); i < beats.times.size(); i += static_cast<size_t>(*bar))
+        if (beats.times[i] >= t0 - 1e-9 && beats.times[i] <= t1 + 1e-9) bounds.push_back(beats.times[i]);
+      for (double b : beats.times)
+        if (b >= t0 - 1e-9 && b <= t1 + 1e-9) music.push_back(b);
+      std::array<double, tga::kTga20JointCount> lengths{};
+      const auto seg = tga::tga20_segment_lengths(cap);
+      for (int j = 1; j < tga::kTga20JointCount; ++j) lengths[static_cast<size_t>(j)] = seg[static_cast<size_t>(j)].mean;
+      std::printf("compared: %.3f to %.3f s (%d frames at 100 Hz), %zu cycles, %zu beats\n", t0, t1, n, bounds.size() ? bounds.size() - 1 : 0,
+                  music.size());
+      std::printf("  similarity r (Eq. 7, centroid-relative)   %.4f\n", tga::similarity_r(sr, cr, n));
+      std::printf("  %-34s %12s %12s\n", "", "captured", "synthesized");
+      if (bounds.size() >= 3)
+        print_metric_pair("v, variance across cycles (Eq. 8)", tga::cycle_variance_mm2(cr, bounds), tga::cycle_variance_mm2(sr, bounds), "mm^2");
+      print_metric_pair("e_i, body size error (Eq. 11)", tga::interpolation_error_percent(ca, lengths),
+                        tga::interpolation_error_percent(sa, lengths), "%");
+      const auto bc = tga::beat_alignment(tga::motion_beats(ca), music), bs = tga::beat_alignment(tga::motion_beats(sa), music);
+      print_metric_pair("BAS, FACT (over motion beats)", bc.fact, bs.fact, "sigma 50 ms");
+      print_metric_pair("BAS, Bailando (over music beats)", bc.bailando, bs.bailando, "sigma 50 ms");
+      print_metric_pair("PFC (EDGE, x 10^4, lower is better)", tga::physical_foot_contact(ca), tga::physical_foot_contact(sa), "");
+      if (!model_path->empty()) {
+        const tga::TgaModel m = tga::load_tga_model(*model_path);
+        for (int S : {3, 4})
+          std::printf("  Dim %s: 20x%dx%d = %d, Reduction %.3f x N = %.0f\n", S == 3 ? "fixed" : "variability", S, m.classes(),
+                      tga::model_dimensionality(20, S, m.classes()), tga::reduction_factor(S, m.classes()),
+                      tga::reduction_factor(S, m.classes()) * n);
+      }
+      return kExitOk;
+    };
+  });
+}
+
+void add_experiment_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("experiment", "The paper's Table 2 and Figs. 6 and 11 for a recording");
+  auto in = std::make_shared<MotionInput>();
+  auto bi = std::make_shared<BeatInput>();
+  auto file = std::make_shared<std::string>(), dir = std::make_shared<std::string>();
+  auto bar = std::make_shared<int>(0);
+  auto spec = std::make_shared<tga::ExperimentSpec>();
+  cmd->add_option("MOTION", *file, "Captured motion")->required();
+  bi->add(cmd);
+  cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->required()->check(CLI::Range(1, 32));
+  cmd->add_option("--seconds", spec->seconds, "Compared length")->capture_default_str()->check(CLI::Range(2.0, 3600.0));
+  cmd->add_option("--runs", spec->runs, "Syntheses per parameterization")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--seed", spec->seed, "First seed (runs use seed .. seed + runs - 1)")->capture_default_str();
+  cmd->add_option("--style", spec->style, "Style name (default: the file name)");
+  cmd->add_option("-o,--output-dir", *dir, "Folder for the table and figures")->required();
+  in->add(cmd);
+  cmd->callback([=, &action] {
+    action = [=] {
+      const auto m = tga::import_motion(*file, in->options(100));
+      const tga::BeatList beats = bi->load(m.tga20, *bar, *file);
+      tga::ExperimentSpec s = *spec;
+      if (s.style.empty()) s.style = fs::path(*file).stem().string();
+      return run_experiment_command(m.tga20, beats, *bar, s, *dir);
+    };
+  });
+}
+
+}  // namespace
+
 void add_synth_commands(CLI::App& app, Action& action) {
-  {
-    auto* cmd = app.add_subcommand("synth", "Synthesize a dance from a model (TGA cycle or choreography), re-timed to a tempo, a beat list or a song");
-    auto o = std::make_shared<SynthRequest>();
-    cmd->add_option("MODEL", o->model_path, "Model (.yaml) from ginga analyze: a TGA cycle model or a choreography model")->required()->check(CLI::ExistingFile);
-    auto* s = cmd->add_option("--seconds", o->seconds, "Length in seconds (default: 15 s; a choreography: its dance)")->check(CLI::Range(0.1, 36000.0));
-    auto* c = cmd->add_option("--cycles", o->cycles, "Length in cycles (bars)")->check(CLI::Range(1, 1000000));
-    s->excludes(c);
-    auto* b = cmd->add_option("--bpm", o->bpm, "Tempo (default: the model's source tempo)")->check(CLI::Range(10.0, 400.0));
-    auto* f = cmd->add_option("--beats,--audio", o->beats, "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
-                  ->check(CLI::ExistingFile);
-    b->excludes(f);
-    cmd->add_option("--downbeat", o->downbeat, "With --beats: time of a downbeat, if the file has no labels");
-    cmd->add_flag("--variability", o->variability, "Key-poses drawn inside the spheres (default: fixed, the centroids)");
-    cmd->add_option("--seed", o->seed, "Seed of the variability draws and of the walk")->capture_default_str();
-    cmd->add_option("--continue", o->continuation, "A choreography longer than its dance: walk (the unit transition graph, seeded) or stop "
-                                                   "(the closing pose held)")
-        ->transform(CLI::CheckedTransformer(std::map<std::string, tga::Continuation>{{"walk", tga::Continuation::walk}, {"stop", tga::Continuation::stop}}));
-    cmd->add_option("--dance", o->dance, "A choreography of several recordings: which one's sequence (0 = the first)")->capture_default_str();
-    cmd->add_option("-o,--output", o->out, "Output: .csv or .bvh (100 Hz, TGA-20)")->required();
-    cmd->callback([o, &action] { action = [o] { return run_synth(*o); }; });
-  }
-  {
-    auto* cmd = app.add_subcommand("eval", "Score a synthesized dance against a captured one (r, v, e_i, BAS, PFC, Dim, Reduction)");
-    auto in = std::make_shared<MotionInput>();
-    auto bi = std::make_shared<BeatInput>();
-    auto captured = std::make_shared<std::string>(), synth = std::make_shared<std::string>(), model_path = std::make_shared<std::string>();
-    auto bar = std::make_shared<int>(0);
-    cmd->add_option("CAPTURED", *captured, "Captured motion")->required();
-    cmd->add_option("SYNTHESIZED", *synth, "Synthesized motion (e.g. from ginga synth)")->required();
-    bi->add(cmd);
-    cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->required()->check(CLI::Range(1, 32));
-    cmd->add_option("--model", *model_path, "The TGA model behind the synthesis: adds Dim and Reduction")->check(CLI::ExistingFile);
-    in->add(cmd);
-    cmd->callback([=, &action] {
-      action = [=] {
-        const auto cap = tga::import_motion(*captured, in->options(100)).tga20;
-        const auto syn = tga::import_motion(*synth, in->options(100)).tga20;
-        const tga::BeatList beats = bi->load(cap, *bar, *captured);
-        const double t0 = std::max(tga::frame_time(cap, 0), tga::frame_time(syn, 0));
-        const double t1 = std::min(tga::frame_time(cap, cap.frames() - 1), tga::frame_time(syn, syn.frames() - 1));
-        const int n = static_cast<int>(std::floor((t1 - t0) * 100 + 1e-9)) + 1;
-        if (n < 10) throw tga::InputError(*synth, 0, "does not overlap the captured recording in time");
-        const auto ca = tga::excerpt(cap, t0, n, false), sa = tga::excerpt(syn, t0, n, false);
-        const auto cr = tga::normalize_to_centroid(ca).relative, sr = tga::normalize_to_centroid(sa).relative;
-        std::vector<double> bounds, music;
-        for (size_t i = static_cast<size_t>(beats.downbeat); i < beats.times.size(); i += static_cast<size_t>(*bar))
-          if (beats.times[i] >= t0 - 1e-9 && beats.times[i] <= t1 + 1e-9) bounds.push_back(beats.times[i]);
-        for (double b : beats.times)
-          if (b >= t0 - 1e-9 && b <= t1 + 1e-9) music.push_back(b);
-        std::array<double, tga::kTga20JointCount> lengths{};
-        const auto seg = tga::tga20_segment_lengths(cap);
-        for (int j = 1; j < tga::kTga20JointCount; ++j) lengths[static_cast<size_t>(j)] = seg[static_cast<size_t>(j)].mean;
-        std::printf("compared: %.3f to %.3f s (%d frames at 100 Hz), %zu cycles, %zu beats\n", t0, t1, n, bounds.size() ? bounds.size() - 1 : 0,
-                    music.size());
-        std::printf("  similarity r (Eq. 7, centroid-relative)   %.4f\n", tga::similarity_r(sr, cr, n));
-        std::printf("  %-34s %12s %12s\n", "", "captured", "synthesized");
-        if (bounds.size() >= 3)
-          print_metric_pair("v, variance across cycles (Eq. 8)", tga::cycle_variance_mm2(cr, bounds), tga::cycle_variance_mm2(sr, bounds), "mm^2");
-        print_metric_pair("e_i, body size error (Eq. 11)", tga::interpolation_error_percent(ca, lengths),
-                          tga::interpolation_error_percent(sa, lengths), "%");
-        const auto bc = tga::beat_alignment(tga::motion_beats(ca), music), bs = tga::beat_alignment(tga::motion_beats(sa), music);
-        print_metric_pair("BAS, FACT (over motion beats)", bc.fact, bs.fact, "sigma 50 ms");
-        print_metric_pair("BAS, Bailando (over music beats)", bc.bailando, bs.bailando, "sigma 50 ms");
-        print_metric_pair("PFC (EDGE, x 10^4, lower is better)", tga::physical_foot_contact(ca), tga::physical_foot_contact(sa), "");
-        if (!model_path->empty()) {
-          const tga::TgaModel m = tga::load_tga_model(*model_path);
-          for (int S : {3, 4})
-            std::printf("  Dim %s: 20x%dx%d = %d, Reduction %.3f x N = %.0f\n", S == 3 ? "fixed" : "variability", S, m.classes(),
-                        tga::model_dimensionality(20, S, m.classes()), tga::reduction_factor(S, m.classes()),
-                        tga::reduction_factor(S, m.classes()) * n);
-        }
-        return kExitOk;
-      };
-    });
-  }
-  {
-    auto* cmd = app.add_subcommand("experiment", "The paper's Table 2 and Figs. 6 and 11 for a recording");
-    auto in = std::make_shared<MotionInput>();
-    auto bi = std::make_shared<BeatInput>();
-    auto file = std::make_shared<std::string>(), dir = std::make_shared<std::string>();
-    auto bar = std::make_shared<int>(0);
-    auto spec = std::make_shared<tga::ExperimentSpec>();
-    cmd->add_option("MOTION", *file, "Captured motion")->required();
-    bi->add(cmd);
-    cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->required()->check(CLI::Range(1, 32));
-    cmd->add_option("--seconds", spec->seconds, "Compared length")->capture_default_str()->check(CLI::Range(2.0, 3600.0));
-    cmd->add_option("--runs", spec->runs, "Syntheses per parameterization")->capture_default_str()->check(CLI::Range(1, 1000));
-    cmd->add_option("--seed", spec->seed, "First seed (runs use seed .. seed + runs - 1)")->capture_default_str();
-    cmd->add_option("--style", spec->style, "Style name (default: the file name)");
-    cmd->add_option("-o,--output-dir", *dir, "Folder for the table and figures")->required();
-    in->add(cmd);
-    cmd->callback([=, &action] {
-      action = [=] {
-        const auto m = tga::import_motion(*file, in->options(100));
-        const tga::BeatList beats = bi->load(m.tga20, *bar, *file);
-        tga::ExperimentSpec s = *spec;
-        if (s.style.empty()) s.style = fs::path(*file).stem().string();
-        return run_experiment_command(m.tga20, beats, *bar, s, *dir);
-      };
-    });
-  }
+  add_synth_command(app, action);
+  add_eval_command(app, action);
+  add_experiment_command(app, action);
 }
 
 }  // namespace ginga_cli

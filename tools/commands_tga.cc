@@ -108,90 +108,98 @@ void print_model_summary(const tga::TgaModel& m) {
               tga::model_dimensionality(20, 4, W));
 }
 
+namespace {
+
+void add_beats_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("beats", "Beats of a song (aubio) or estimated from a dancer's motion, written as a beat file "
+                                          "(exit 1: nothing in the range, or the tempo is unreliable)");
+  auto in = std::make_shared<MotionInput>();
+  auto file = std::make_shared<std::string>(), out = std::make_shared<std::string>();
+  auto bar = std::make_shared<int>(4);
+  auto lo = std::make_shared<double>(60), hi = std::make_shared<double>(180);
+  auto downbeat = std::make_shared<double>(NAN);
+  cmd->add_option("INPUT", *file, "A song (.wav .flac .ogg .mp3) or a motion file (.bvh, .csv, .json, music-to-dance folder)")->required();
+  cmd->add_option("-o,--output", *out, "Beat file to write (time<TAB>bar.beat per line)")->required();
+  cmd->add_option("--downbeat", *downbeat, "Song: time (s) of a first beat of a bar (default: the strongest bar position)");
+  cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->capture_default_str()->check(CLI::Range(1, 32));
+  cmd->add_option("--min-bpm", *lo, "Slowest tempo considered (exit 1 when no beat is found in the range)")->capture_default_str()->check(CLI::Range(20.0, 400.0));
+  cmd->add_option("--max-bpm", *hi, "Fastest tempo considered")->capture_default_str()->check(CLI::Range(20.0, 400.0));
+  in->add(cmd);
+  cmd->callback([=, &action] {
+    action = [=] {
+      if (*lo >= *hi) throw CLI::ValidationError("--min-bpm", "must be below --max-bpm");
+      tga::BeatList beats;
+      double bpm = 0, confidence = 0;
+      bool reliable = false;
+      const bool song = tga::is_audio_file(*file);
+      if (song) {
+        const tga::AudioBeats ab = tga::track_beats_from_audio(*file, *downbeat, *bar, *lo, *hi);
+        beats = ab.beats, bpm = ab.bpm, confidence = ab.confidence;
+        reliable = confidence >= tga::BeatEstimate::kReliableConfidence;
+        std::printf("%.1f s of audio at %d Hz tracked in %.2f s (%.0fx real time); beats on the song's clock\n", ab.duration_s, ab.samplerate,
+                    ab.wall_s, ab.duration_s / ab.wall_s);
+      } else {
+        const auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
+        const auto est = tga::estimate_beats_from_motion(m.tga20, *bar, *lo, *hi);
+        beats = est.beats, bpm = est.bpm, confidence = est.confidence, reliable = est.reliable();
+      }
+      tga::write_file_atomic(*out, tga::format_beat_file(beats, *bar));
+      for (const auto& n : beats.notes) std::printf("%s\n", n.c_str());
+      std::printf("%zu beats, %.2f BPM, confidence %.2f -> %s\n", beats.times.size(), bpm, confidence, out->c_str());
+      if (reliable) return kExitOk;
+      std::printf("%s\n", tga::unreliable_tempo_verdict(*file, confidence, !song).c_str());
+      return kExitCheckFailed;
+    };
+  });
+}
+
+void add_analyze_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("analyze", "Dance analysis: decides whether the TGA cycle model or a choreography model fits and writes it "
+                                            "(metric classes, LDA, class spheres; movement units for a choreography)");
+  auto in = std::make_shared<MotionInput>();
+  auto beats = std::make_shared<BeatInput>();
+  auto files = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>(), style = std::make_shared<std::string>();
+  auto res = std::make_shared<std::string>("4");
+  auto bar = std::make_shared<int>(0);
+  auto repair = std::make_shared<bool>(false);
+  auto choice = std::make_shared<ModelChoice>(ModelChoice::fitting);
+  cmd->add_option("MOTION", *files, "Motion files (.bvh, .csv, .json, music-to-dance folder); several of one style build one vocabulary")
+      ->required();
+  beats->add(cmd);
+  cmd->add_flag("--repair-glitches", *repair, "Replace the frames where a joint moves faster than 8 m/s or a bone jumps by interpolation");
+  cmd->add_option("--beats-per-bar", *bar, "Beats per bar (samba 2, Charleston 4)")->required()->check(CLI::Range(1, 32));
+  cmd->add_option("--resolution", *res, "Beat subdivisions: 1, 2, 4, 8 or all")->capture_default_str()
+      ->check(CLI::IsMember({"1", "2", "4", "8", "all"}));
+  cmd->add_option("--model", *choice, "cycle or choreography (default: the one that fits)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, ModelChoice>{{"cycle", ModelChoice::cycle}, {"choreography", ModelChoice::choreography}}));
+  cmd->add_option("--style", *style, "Style name stored in the model (default: the file name)");
+  cmd->add_option("-o,--output", *out, "Model file (.yaml); with --resolution all, NAME.rR.yaml per resolution")->required();
+  in->add(cmd);
+  cmd->callback([=, &action] {
+    action = [=] {
+      if (files->size() > 1 && (!beats->file.empty() || !beats->audio.empty()))
+        throw CLI::ValidationError("--beats/--audio", "several recordings need their own beats: give --estimate-beats (or --bpm with --downbeat)");
+      std::vector<Analysed> recs;
+      for (const std::string& f : *files) {
+        Analysed a{tga::import_motion(f, in->options(tga::kAnalysisRateHz)), {}, f};
+        repair_glitches_if(*repair, a.motion.tga20);
+        a.beats = beats->load(a.motion.tga20, *bar, f);
+        recs.push_back(std::move(a));
+      }
+      const std::string name = style->empty() ? fs::path(files->front()).stem().string() : *style;
+      const std::vector<int> rs = *res == "all" ? std::vector<int>{1, 2, 4, 8} : std::vector<int>{std::stoi(*res)};
+      for (int r : rs) write_fitting_model(recs, *bar, r, name, *choice, rs.size() > 1 ? with_resolution(*out, r) : *out);
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace
+
 void add_tga_commands(CLI::App& app, Action& action) {
-  {
-    auto* cmd = app.add_subcommand("beats", "Beats of a song (aubio) or estimated from a dancer's motion, written as a beat file "
-                                            "(exit 1: nothing in the range, or the tempo is unreliable)");
-    auto in = std::make_shared<MotionInput>();
-    auto file = std::make_shared<std::string>(), out = std::make_shared<std::string>();
-    auto bar = std::make_shared<int>(4);
-    auto lo = std::make_shared<double>(60), hi = std::make_shared<double>(180);
-    auto downbeat = std::make_shared<double>(NAN);
-    cmd->add_option("INPUT", *file, "A song (.wav .flac .ogg .mp3) or a motion file (.bvh, .csv, .json, music-to-dance folder)")->required();
-    cmd->add_option("-o,--output", *out, "Beat file to write (time<TAB>bar.beat per line)")->required();
-    cmd->add_option("--downbeat", *downbeat, "Song: time (s) of a first beat of a bar (default: the strongest bar position)");
-    cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->capture_default_str()->check(CLI::Range(1, 32));
-    cmd->add_option("--min-bpm", *lo, "Slowest tempo considered (exit 1 when no beat is found in the range)")->capture_default_str()->check(CLI::Range(20.0, 400.0));
-    cmd->add_option("--max-bpm", *hi, "Fastest tempo considered")->capture_default_str()->check(CLI::Range(20.0, 400.0));
-    in->add(cmd);
-    cmd->callback([=, &action] {
-      action = [=] {
-        if (*lo >= *hi) throw CLI::ValidationError("--min-bpm", "must be below --max-bpm");
-        tga::BeatList beats;
-        double bpm = 0, confidence = 0;
-        bool reliable = false;
-        const bool song = tga::is_audio_file(*file);
-        if (song) {
-          const tga::AudioBeats ab = tga::track_beats_from_audio(*file, *downbeat, *bar, *lo, *hi);
-          beats = ab.beats, bpm = ab.bpm, confidence = ab.confidence;
-          reliable = confidence >= tga::BeatEstimate::kReliableConfidence;
-          std::printf("%.1f s of audio at %d Hz tracked in %.2f s (%.0fx real time); beats on the song's clock\n", ab.duration_s, ab.samplerate,
-                      ab.wall_s, ab.duration_s / ab.wall_s);
-        } else {
-          const auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
-          const auto est = tga::estimate_beats_from_motion(m.tga20, *bar, *lo, *hi);
-          beats = est.beats, bpm = est.bpm, confidence = est.confidence, reliable = est.reliable();
-        }
-        tga::write_file_atomic(*out, tga::format_beat_file(beats, *bar));
-        for (const auto& n : beats.notes) std::printf("%s\n", n.c_str());
-        std::printf("%zu beats, %.2f BPM, confidence %.2f -> %s\n", beats.times.size(), bpm, confidence, out->c_str());
-        if (reliable) return kExitOk;
-        std::printf("%s\n", tga::unreliable_tempo_verdict(*file, confidence, !song).c_str());
-        return kExitCheckFailed;
-      };
-    });
-  }
-  {
-    auto* cmd = app.add_subcommand("analyze", "Dance analysis: decides whether the TGA cycle model or a choreography model fits and writes it "
-                                              "(metric classes, LDA, class spheres; movement units for a choreography)");
-    auto in = std::make_shared<MotionInput>();
-    auto beats = std::make_shared<BeatInput>();
-    auto files = std::make_shared<std::vector<std::string>>();
-    auto out = std::make_shared<std::string>(), style = std::make_shared<std::string>();
-    auto res = std::make_shared<std::string>("4");
-    auto bar = std::make_shared<int>(0);
-    auto repair = std::make_shared<bool>(false);
-    auto choice = std::make_shared<ModelChoice>(ModelChoice::fitting);
-    cmd->add_option("MOTION", *files, "Motion files (.bvh, .csv, .json, music-to-dance folder); several of one style build one vocabulary")
-        ->required();
-    beats->add(cmd);
-    cmd->add_flag("--repair-glitches", *repair, "Replace the frames where a joint moves faster than 8 m/s or a bone jumps by interpolation");
-    cmd->add_option("--beats-per-bar", *bar, "Beats per bar (samba 2, Charleston 4)")->required()->check(CLI::Range(1, 32));
-    cmd->add_option("--resolution", *res, "Beat subdivisions: 1, 2, 4, 8 or all")->capture_default_str()
-        ->check(CLI::IsMember({"1", "2", "4", "8", "all"}));
-    cmd->add_option("--model", *choice, "cycle or choreography (default: the one that fits)")
-        ->transform(CLI::CheckedTransformer(std::map<std::string, ModelChoice>{{"cycle", ModelChoice::cycle}, {"choreography", ModelChoice::choreography}}));
-    cmd->add_option("--style", *style, "Style name stored in the model (default: the file name)");
-    cmd->add_option("-o,--output", *out, "Model file (.yaml); with --resolution all, NAME.rR.yaml per resolution")->required();
-    in->add(cmd);
-    cmd->callback([=, &action] {
-      action = [=] {
-        if (files->size() > 1 && (!beats->file.empty() || !beats->audio.empty()))
-          throw CLI::ValidationError("--beats/--audio", "several recordings need their own beats: give --estimate-beats (or --bpm with --downbeat)");
-        std::vector<Analysed> recs;
-        for (const std::string& f : *files) {
-          Analysed a{tga::import_motion(f, in->options(tga::kAnalysisRateHz)), {}, f};
-          repair_glitches_if(*repair, a.motion.tga20);
-          a.beats = beats->load(a.motion.tga20, *bar, f);
-          recs.push_back(std::move(a));
-        }
-        const std::string name = style->empty() ? fs::path(files->front()).stem().string() : *style;
-        const std::vector<int> rs = *res == "all" ? std::vector<int>{1, 2, 4, 8} : std::vector<int>{std::stoi(*res)};
-        for (int r : rs) write_fitting_model(recs, *bar, r, name, *choice, rs.size() > 1 ? with_resolution(*out, r) : *out);
-        return kExitOk;
-      };
-    });
-  }
+  add_beats_command(app, action);
+  add_analyze_command(app, action);
 }
 
 }  // namespace ginga_cli

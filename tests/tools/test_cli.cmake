@@ -223,10 +223,11 @@ file(READ "${WORK}/samba_mini.check.json" report)
 expect("\"sha256\"" "${report}")
 run(0 check "${SRC}/scenes/samba_mini.yaml" --kinematic-only)
 expect("(kinematic: proves no balance)" "${OUT}")
-# A sweep: every job of a list, a report each and the summary; exit 0 when all pass.
-run(0 sweep "${SRC}/scenes/samba_mini.yaml" --seconds 3 --resolution 2 4 -o "${WORK}/sweep")
-expect("2 jobs: 2 pass" "${OUT}")
-foreach(f summary.md summary.csv samba_mini.r2.check.json samba_mini.r4.check.json)
+# A sweep: every job of a list, a report each and the summary; exit 0 when
+# all pass. Two jobs of one name (here the same file twice) keep two reports.
+run(0 sweep "${SRC}/scenes/samba_mini.yaml" "${SRC}/scenes/samba_mini.yaml" --seconds 3 --resolution 2 4 -o "${WORK}/sweep")
+expect("4 jobs: 4 pass" "${OUT}")
+foreach(f summary.md summary.csv samba_mini.r2.check.json samba_mini.r4.check.json samba_mini.r2-2.check.json samba_mini.r4-2.check.json)
   if(NOT EXISTS "${WORK}/sweep/${f}")
     message(FATAL_ERROR "ginga sweep wrote no ${f}")
   endif()
