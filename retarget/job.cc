@@ -114,9 +114,8 @@ void read_robot(const FieldReader& r, const YAML::Node& root, Job& j) {
   r.number(root, "velocity_limit_rad_s", j.velocity_limit_rad_s, "velocity_limit_rad_s", 0.1, 100);
 }
 
-}  // namespace
-
-Job load_job(const std::string& path) {
+// The job file, every field read and checked.
+Job read_job(const std::string& path) {
   const YAML::Node root = tga::load_yaml(tga::read_file(path), path);
   if (!root.IsMap()) throw tga::InputError(path, 0, "expected a job: a map with 'dance' and 'robot'");
   if (root["jobs"]) throw tga::InputError(path, tga::yaml_line(root["jobs"]), "a list of jobs, not a job: give it to ginga sweep");
@@ -133,10 +132,22 @@ Job load_job(const std::string& path) {
   const fs::path dir = fs::path(path).parent_path();
   for (std::string* f : {&j.model, &j.recording, &j.beats, &j.robot, &j.scene, &j.map}) {
     if (!f->empty() && !fs::path(*f).is_absolute()) *f = (dir / *f).lexically_normal().string();
-    if (!f->empty() && !fs::exists(*f)) throw tga::InputError(path, 0, "names a file that does not exist: " + *f);
+    std::error_code ec;  // a name too long for the file system is a missing file, not an exception
+    if (!f->empty() && !fs::exists(*f, ec)) throw tga::InputError(path, 0, "names a file that does not exist: " + *f);
   }
   return j;
 }
+
+}  // namespace
+
+Job load_job(const std::string& path) {
+  try {
+    return read_job(path);
+  } catch (const YAML::Exception& e) {  // a node of an unexpected kind anywhere: one line, named
+    throw tga::InputError(path, e.mark.line + 1, "unexpected value: " + e.msg);
+  }
+}
+
 
 namespace {
 

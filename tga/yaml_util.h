@@ -56,6 +56,7 @@ auto with_yaml_errors(const std::string& source, Parse&& parse) -> decltype(pars
 // key, its line and the closest valid key.
 inline void require_known_keys(const YAML::Node& n, std::initializer_list<const char*> known, const std::string& source, const std::string& where = "") {
   for (const auto& kv : n) {
+    if (!kv.first.IsScalar()) throw InputError(source, yaml_line(kv.first), "expected a field name" + (where.empty() ? std::string() : " in '" + where + "'"));
     const std::string key = kv.first.as<std::string>();
     std::string closest;
     size_t best = std::string::npos;
