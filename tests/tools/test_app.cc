@@ -50,7 +50,7 @@ TEST_CASE("A third-party MJCF: its robot.yaml, a scene.xml beside it, or its own
   const auto bare = resolve_robot((dir / "bare.xml").string(), kModels, kScenes);
   CHECK(same(bare.scene, (dir / "scene.xml").string()));
   CHECK(bare.map.empty());  // none: ginga dance proposes one
-  std::ofstream(dir / "floored.xml") << "<mujoco><worldbody><geom type=\"plane\" size='5 5 .1'/>" << body.substr(11);
+  std::ofstream(dir / "floored.xml") << "<mujoco><worldbody><geom type=\"plane\" size='5 5 .1'/>" << body.substr(11) << "</mujoco>";
   CHECK(same(resolve_robot((dir / "floored.xml").string(), kModels, kScenes).scene, (dir / "floored.xml").string()));
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "retarget/model_files.h"
+#include "retarget/robot.h"
 #include "tga/error.h"
 #include "tga/yaml_util.h"
 
@@ -45,9 +47,18 @@ std::string folder_naming(const std::string& mjcf, const std::string& models_dir
   return "";
 }
 
+// A plane geom on the world body of the compiled model.
 bool holds_floor(const std::string& mjcf) {
-  const std::string text = tga::read_file(mjcf);
-  return text.find("type=\"plane\"") != std::string::npos || text.find("type='plane'") != std::string::npos;
+  const retarget::ModelPtr m = retarget::load_model(mjcf);
+  for (int g = 0; g < m->ngeom; ++g)
+    if (m->geom_bodyid[g] == 0 && m->geom_type[g] == mjGEOM_PLANE) return true;
+  return false;
+}
+
+// The scene includes the robot's MJCF (MJCF includes, parsed).
+bool includes(const std::string& scene, const std::string& robot) {
+  const std::vector<std::string> files = retarget::model_files(scene);
+  return std::any_of(files.begin() + 1, files.end(), [&](const std::string& f) { return same_file(f, robot); });
 }
 
 std::string scene_for(const RobotChoice& c, const RobotFile& file, const std::string& scenes_dir) {
@@ -55,7 +66,7 @@ std::string scene_for(const RobotChoice& c, const RobotFile& file, const std::st
   const fs::path builtin = fs::path(scenes_dir) / (c.name + "_floor.xml");
   if (fs::exists(builtin)) return builtin.string();
   const fs::path beside = fs::path(c.robot).parent_path() / "scene.xml";
-  if (fs::exists(beside) && tga::read_file(beside.string()).find(fs::path(c.robot).filename().string()) != std::string::npos) return beside.string();
+  if (fs::exists(beside) && includes(beside.string(), c.robot)) return beside.string();
   if (holds_floor(c.robot)) return c.robot;
   throw tga::InputError(c.robot, 0, "no scene with a floor for this robot: put a scene.xml that includes it beside it, or add a floor plane");
 }
