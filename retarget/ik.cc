@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <cmath>
 
 #include "tga/random.h"
 
@@ -9,111 +10,135 @@ namespace retarget {
 
 namespace {
 
-Vec3 point_position(const mjData* d, const PointTarget& pt) { return body_point(d, pt.body, pt.offset); }
+// A weighted point target at the current kinematics.
+struct PointError {
+  int body;
+  Vec3 now, target;
+  double weight;
+};
 
-IkResult descend(const mjModel* m, mjData* d, const Morphology& morph, const LandmarkMap& map, const IkTargets& t,
-                 const std::vector<double>& q_init, const std::vector<double>& posture, const IkOptions& opt) {
-  const int nv = m->nv;
-  IkResult out;
-  out.qpos = q_init;
-  // Which dofs the solver may move.
-  std::vector<bool> active(static_cast<size_t>(nv), false);
+// The least-squares problem of one solve (docs/method.md s.7): weighted
+// point targets plus a pull towards the posture, over the dofs that may
+// move only (a legs-only solve factors 12 dofs, not the whole body's).
+struct Problem {
+  const mjModel* m;
+  mjData* d;
+  const LandmarkMap& map;
+  const IkTargets& targets;
+  const std::vector<double>& posture;
+  const IkOptions& opt;
+  std::vector<int> dofs;
+  std::vector<PointError> errors;
+  Eigen::VectorXd qerr;
+  std::vector<double> jacp;
+
+  // Every weighted target where it is now (after mj_kinematics).
+  void measure() {
+    errors.clear();
+    for (int j = 0; j < tga::kTga20JointCount; ++j) {
+      const double w = targets.weight[static_cast<size_t>(j)];
+      if (w <= 0) continue;
+      const Landmark& l = map.landmarks[static_cast<size_t>(j)];
+      errors.push_back({landmark_body(m, l), landmark_position(m, d, l), targets.position[static_cast<size_t>(j)], w});
+    }
+    for (const auto& pt : targets.points) errors.push_back({pt.body, body_point(d, pt.body, pt.offset), pt.position, pt.weight});
+  }
+
+  double posture_cost(const std::vector<double>& q) {
+    mj_differentiatePos(m, qerr.data(), 1.0, q.data(), posture.data());
+    double c = 0;
+    for (int v : dofs) c += opt.posture_weight * qerr(v) * qerr(v);
+    return c;
+  }
+
+  double cost(const std::vector<double>& q) {
+    mju_copy(d->qpos, q.data(), m->nq);
+    mj_kinematics(m, d);
+    measure();
+    double c = posture_cost(q);
+    for (const auto& e : errors) c += e.weight * (e.target - e.now).squaredNorm();
+    return c;
+  }
+
+  // Gauss-Newton normal equations at q: h = J'WJ + posture, g = J'We + posture.
+  void normal_equations(const std::vector<double>& q, Eigen::MatrixXd& h, Eigen::VectorXd& g) {
+    mju_copy(d->qpos, q.data(), m->nq);
+    mj_kinematics(m, d);
+    mj_comPos(m, d);  // mj_jac reads cdof and the subtree COMs
+    measure();
+    const int nv = m->nv, na = static_cast<int>(dofs.size());
+    Eigen::MatrixXd jac(3 * static_cast<int>(errors.size()), na);
+    Eigen::VectorXd e(jac.rows());
+    for (size_t i = 0; i < errors.size(); ++i) {
+      const double root_w = std::sqrt(errors[i].weight);
+      mj_jac(m, d, jacp.data(), nullptr, errors[i].now.data(), errors[i].body);
+      for (int r = 0; r < 3; ++r)
+        for (int a = 0; a < na; ++a) jac(static_cast<Eigen::Index>(3 * i) + r, a) = root_w * jacp[static_cast<size_t>(r * nv + dofs[static_cast<size_t>(a)])];
+      e.segment<3>(static_cast<Eigen::Index>(3 * i)) = root_w * (errors[i].target - errors[i].now);
+    }
+    h.setZero(na, na);
+    h.selfadjointView<Eigen::Lower>().rankUpdate(jac.transpose());
+    g.noalias() = jac.transpose() * e;
+    mj_differentiatePos(m, qerr.data(), 1.0, q.data(), posture.data());
+    for (int a = 0; a < na; ++a) {
+      h(a, a) += opt.posture_weight;
+      g(a) += opt.posture_weight * qerr(dofs[static_cast<size_t>(a)]);
+    }
+  }
+};
+
+std::vector<int> active_dofs(const mjModel* m, const Morphology& morph, const IkOptions& opt) {
+  std::vector<bool> active(static_cast<size_t>(m->nv), false);
   for (size_t i = 0; i < morph.joints.size(); ++i) {
     if (!opt.only_joints.empty() && std::find(opt.only_joints.begin(), opt.only_joints.end(), static_cast<int>(i)) == opt.only_joints.end())
       continue;
     const auto& j = morph.joints[i];
-    const int n = j.type == mjJNT_BALL ? 3 : 1;
-    for (int k = 0; k < n; ++k) active[static_cast<size_t>(j.dof + k)] = true;
+    for (int k = 0; k < (j.type == mjJNT_BALL ? 3 : 1); ++k) active[static_cast<size_t>(j.dof + k)] = true;
   }
   if (opt.move_root && opt.only_joints.empty() && morph.free_joint >= 0)
     for (int k = 0; k < 6; ++k) active[static_cast<size_t>(m->jnt_dofadr[morph.free_joint] + k)] = true;
+  std::vector<int> dofs;
+  for (int v = 0; v < m->nv; ++v)
+    if (active[static_cast<size_t>(v)]) dofs.push_back(v);
+  return dofs;
+}
 
-  Eigen::MatrixXd jac_point(3, nv);
-  Eigen::MatrixXd h(nv, nv);
-  Eigen::VectorXd g(nv), dq(nv), qerr(nv);
-  std::vector<double> jacp(static_cast<size_t>(3 * nv));
-  // Weighted squared target error plus the posture term at q.
-  auto cost = [&](const std::vector<double>& q) {
-    mju_copy(d->qpos, q.data(), m->nq);
-    mj_kinematics(m, d);
-    double c = 0;
-    for (int j = 0; j < tga::kTga20JointCount; ++j)
-      if (t.weight[static_cast<size_t>(j)] > 0)
-        c += t.weight[static_cast<size_t>(j)] *
-             (t.position[static_cast<size_t>(j)] - landmark_position(m, d, map.landmarks[static_cast<size_t>(j)])).squaredNorm();
-    for (const auto& pt : t.points) c += pt.weight * (pt.position - point_position(d, pt)).squaredNorm();
-    mj_differentiatePos(m, qerr.data(), 1.0, q.data(), posture.data());
-    for (int c2 = 0; c2 < nv; ++c2)
-      if (active[static_cast<size_t>(c2)]) c += opt.posture_weight * qerr(c2) * qerr(c2);
-    return c;
-  };
-  auto project = [&](std::vector<double>& q) {
-    for (const auto& jt : morph.joints)
-      if (jt.type == mjJNT_HINGE || jt.type == mjJNT_SLIDE)
-        q[static_cast<size_t>(jt.qpos)] = std::clamp(q[static_cast<size_t>(jt.qpos)], jt.lower, jt.upper);
-  };
-  double lambda = opt.damping;
-  double current = cost(out.qpos);
+void project_into_limits(const Morphology& morph, std::vector<double>& q) {
+  for (const auto& jt : morph.joints)
+    if (jt.type == mjJNT_HINGE || jt.type == mjJNT_SLIDE) q[static_cast<size_t>(jt.qpos)] = std::clamp(q[static_cast<size_t>(jt.qpos)], jt.lower, jt.upper);
+}
+
+// Levenberg-Marquardt: the damping shrinks after a step that lowers the cost
+// and grows (the step retried) after one that does not. Hard limits: every
+// limited hinge and slide is projected back into its range after each step.
+IkResult descend(const mjModel* m, mjData* d, const Morphology& morph, const LandmarkMap& map, const IkTargets& t,
+                 const std::vector<double>& q_init, const std::vector<double>& posture, const IkOptions& opt) {
+  Problem pb{m, d, map, t, posture, opt, active_dofs(m, morph, opt), {}, Eigen::VectorXd(m->nv), std::vector<double>(static_cast<size_t>(3 * m->nv))};
+  IkResult out;
+  out.qpos = q_init;
+  Eigen::MatrixXd h, hl;
+  Eigen::VectorXd g, step;
+  Eigen::VectorXd dq = Eigen::VectorXd::Zero(m->nv);
+  double lambda = opt.damping, current = pb.cost(out.qpos);
   std::vector<double> trial;
-  for (out.iterations = 0; out.iterations < opt.max_iterations; ++out.iterations) {
-    mju_copy(d->qpos, out.qpos.data(), m->nq);
-    mj_kinematics(m, d);
-    mj_comPos(m, d);
-    h.setZero();
-    g.setZero();
-    for (int j = 0; j < tga::kTga20JointCount; ++j) {
-      const double w = t.weight[static_cast<size_t>(j)];
-      if (w <= 0) continue;
-      const Landmark& l = map.landmarks[static_cast<size_t>(j)];
-      const Vec3 p = landmark_position(m, d, l);
-      mj_jac(m, d, jacp.data(), nullptr, p.data(), landmark_body(m, l));
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < nv; ++c) jac_point(r, c) = active[static_cast<size_t>(c)] ? jacp[static_cast<size_t>(r * nv + c)] : 0.0;
-      const Vec3 e = t.position[static_cast<size_t>(j)] - p;
-      h.noalias() += w * jac_point.transpose() * jac_point;
-      g.noalias() += w * jac_point.transpose() * e;
-    }
-    for (const auto& pt : t.points) {
-      const Vec3 p = point_position(d, pt);
-      mj_jac(m, d, jacp.data(), nullptr, p.data(), pt.body);
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < nv; ++c) jac_point(r, c) = active[static_cast<size_t>(c)] ? jacp[static_cast<size_t>(r * nv + c)] : 0.0;
-      h.noalias() += pt.weight * jac_point.transpose() * jac_point;
-      g.noalias() += pt.weight * jac_point.transpose() * (pt.position - p);
-    }
-    // Posture: the difference to the posture qpos in velocity space.
-    mj_differentiatePos(m, qerr.data(), 1.0, out.qpos.data(), posture.data());
-    for (int c = 0; c < nv; ++c) {
-      if (!active[static_cast<size_t>(c)]) {
-        h(c, c) = 1;
-        g(c) = 0;
-        continue;
-      }
-      h(c, c) += opt.posture_weight;
-      g(c) += opt.posture_weight * qerr(c);
-    }
-    // Levenberg-Marquardt: shrink the damping after a step that lowers the
-    // cost, grow it (and retry) after one that does not. Hard limits: every
-    // limited hinge and slide is projected back into its range.
+  for (out.iterations = 0; out.iterations < opt.max_iterations && !pb.dofs.empty(); ++out.iterations) {
+    pb.normal_equations(out.qpos, h, g);
     bool accepted = false;
+    const double before = current;
     for (int tries = 0; tries < 12 && !accepted; ++tries) {
-      Eigen::MatrixXd hl = h;
+      hl = h;
       hl.diagonal().array() += lambda;
-      dq = hl.ldlt().solve(g);
+      step = hl.ldlt().solve(g);
+      for (size_t a = 0; a < pb.dofs.size(); ++a) dq(pb.dofs[a]) = step(static_cast<Eigen::Index>(a));
       trial = out.qpos;
       mj_integratePos(m, trial.data(), dq.data(), 1.0);
-      project(trial);
-      const double c = cost(trial);
-      if (c <= current) {
-        accepted = true;
-        out.qpos = trial;
-        current = c;
-        lambda = std::max(lambda / 3, 1e-9);
-      } else {
-        lambda *= 4;
-      }
+      project_into_limits(morph, trial);
+      const double c = pb.cost(trial);
+      accepted = c <= current;
+      if (accepted) out.qpos = trial, current = c, lambda = std::max(lambda / 3, 1e-9);
+      else lambda *= 4;
     }
-    if (!accepted || dq.lpNorm<Eigen::Infinity>() < opt.tolerance) break;
+    if (!accepted || step.lpNorm<Eigen::Infinity>() < opt.tolerance || before - current <= opt.cost_tolerance * before) break;
   }
   mju_copy(d->qpos, out.qpos.data(), m->nq);
   mj_kinematics(m, d);

@@ -28,6 +28,10 @@ struct IkOptions {
   double damping = 1e-4;          // Levenberg-Marquardt lambda (m^2)
   double posture_weight = 1e-4;   // pull towards the posture qpos (per rad^2)
   double tolerance = 1e-7;        // stop when the step is this small (rad)
+  // ... or when a step lowers the cost by less than this share of it: with
+  // targets the robot cannot all reach, the last steps only creep along a
+  // valley (C_2 onto ginga_h: 200 iterations for sub-millimetre changes).
+  double cost_tolerance = 0;
   bool move_root = false;         // solve the floating base too (else it stays where q_init has it)
   // Local minima (an arm folded the other way, a joint parked at its
   // limit): if a landmark stays further than this from its target, restart

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "retarget/velocity_limit.h"
 #include "tga/error.h"
 #include "tga/spline.h"
 
@@ -328,19 +329,21 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
   std::vector<double> ts(static_cast<size_t>(tr.frames));
   for (int f = 0; f < tr.frames; ++f) ts[static_cast<size_t>(f)] = t.front() + f / rate_hz;
   Eigen::MatrixXd s = spline_qpos(m, t, v, ts);
-  // Velocity limits: a hinge too fast is scaled about its mean, keeping its
-  // timing (the beat cannot move), to 97 % of the limit: the feet re-planted
-  // afterwards and the check's derivatives move a peak by up to about 1 %.
-  const double target = 0.97 * vlimit;
+  // The spline may overshoot a key-pose that sits at a joint's limit: the
+  // range is hard, so the overshoot is cut (scaling below keeps it inside).
+  for (const auto& jt : robot.joints)
+    if (jt.type == mjJNT_HINGE || jt.type == mjJNT_SLIDE) s.col(jt.qpos) = s.col(jt.qpos).cwiseMax(jt.lower).cwiseMin(jt.upper);
+  // Velocity limits: a hinge too fast is scaled about its mean where it is
+  // too fast, keeping its timing (the beat cannot move), to 97 % of the
+  // limit: the feet re-planted afterwards and the check's derivatives move a
+  // peak by up to about 1 %.
   for (const auto& jt : robot.joints) {
     if (jt.type != mjJNT_HINGE) continue;
-    double peak = 0;
-    for (int f = 1; f < tr.frames; ++f) peak = std::max(peak, std::abs(s(f, jt.qpos) - s(f - 1, jt.qpos)) * rate_hz);
-    if (peak <= target) continue;
-    const double mean = s.col(jt.qpos).mean(), k = target / peak;
-    s.col(jt.qpos) = (s.col(jt.qpos).array() - mean) * k + mean;
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%s: peak %.2f rad/s over the %.2f rad/s limit, amplitude x %.2f", jt.name.c_str(), peak, vlimit, k);
+    const VelocityLimitResult v = limit_velocity(s.col(jt.qpos), rate_hz, 0.97 * vlimit);
+    if (v.peak_before <= 0.97 * vlimit) continue;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%s: peak %.2f rad/s over the %.2f rad/s limit, amplitude x %.2f at the least, %.0f %% of the dance scaled",
+                  jt.name.c_str(), v.peak_before, vlimit, v.min_gain, 100 * v.scaled_share);
     tr.scaled.emplace_back(buf);
   }
   tr.qpos.resize(static_cast<size_t>(tr.frames * nq));
@@ -350,23 +353,90 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
   return tr;
 }
 
+namespace {
+
+// Planting is solved on this grid and splined between (docs/method.md s.8):
+// the legs' correction is smooth, so the cost follows the dance's length,
+// not the control rate. Between two solved frames a foot may drift this much
+// beyond the solved frames' own residual before the interval is halved.
+constexpr double kPlantRateHz = 50, kPlantToleranceM = 2e-4;
+
+std::vector<int> leg_joints(const Morphology& robot) {
+  std::vector<int> out;
+  for (const auto& c : robot.chains)
+    if (c.name == "left leg" || c.name == "right leg") out.insert(out.end(), c.joints.begin(), c.joints.end());
+  return out;
+}
+
+double foot_error(const mjModel* m, mjData* d, const std::vector<PointTarget>& feet, const double* qpos) {
+  mju_copy(d->qpos, qpos, m->nq);
+  mj_kinematics(m, d);
+  double e = 0;
+  for (const auto& p : feet) e = std::max(e, (body_point(d, p.body, p.offset) - p.position).norm());
+  return e;
+}
+
+// The legs' correction (solved minus given qpos) splined through the solved
+// frames onto every other frame.
+void spline_correction(const std::vector<int>& knots, const Eigen::MatrixXd& correction, const std::vector<int>& legs_qpos,
+                       const std::vector<double>& given, int nq, JointTrajectory& tr) {
+  std::vector<double> kt(knots.size()), times(static_cast<size_t>(tr.frames));
+  Eigen::MatrixXd values(static_cast<Eigen::Index>(knots.size()), correction.cols());
+  for (size_t i = 0; i < knots.size(); ++i) kt[i] = knots[i], values.row(static_cast<Eigen::Index>(i)) = correction.row(knots[i]);
+  for (int f = 0; f < tr.frames; ++f) times[static_cast<size_t>(f)] = f;
+  const Eigen::MatrixXd c = knots.size() > 1 ? tga::NaturalCubicSpline(kt, values).sample(times) : correction;
+  for (int f = 0; f < tr.frames; ++f)
+    for (size_t j = 0; j < legs_qpos.size(); ++j) {
+      const size_t i = static_cast<size_t>(f * nq + legs_qpos[j]);
+      tr.qpos[i] = given[i] + c(f, static_cast<Eigen::Index>(j));
+    }
+}
+
+}  // namespace
+
 void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map, JointTrajectory& tr) {
+  const std::vector<PointTarget> feet = planted_feet(m, robot, map);
   IkTargets t;
-  t.points = planted_feet(m, robot, map);
+  t.points = feet;
   IkOptions opt;
   opt.restarts = 0;
   opt.max_iterations = 30;
   opt.posture_weight = 1e-6;
-  for (size_t c = 0; c < robot.chains.size(); ++c)
-    if (robot.chains[c].name == "left leg" || robot.chains[c].name == "right leg")
-      opt.only_joints.insert(opt.only_joints.end(), robot.chains[c].joints.begin(), robot.chains[c].joints.end());
+  opt.only_joints = leg_joints(robot);
+  std::vector<int> legs_qpos;
+  for (int j : opt.only_joints) legs_qpos.push_back(robot.joints[static_cast<size_t>(j)].qpos);
   DataPtr d = make_data(m);
-  const int nq = m->nq;
+  const int nq = m->nq, n = tr.frames, stride = std::max(1, static_cast<int>(std::lround(tr.rate_hz / kPlantRateHz)));
+  const std::vector<double> given = tr.qpos;
+  Eigen::MatrixXd correction = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(legs_qpos.size()));
+  std::vector<double> residual(static_cast<size_t>(n), -1);  // >= 0: solved
+  std::vector<int> todo;
+  for (int f = 0; f < n; f += stride) todo.push_back(f);
+  if (n > 0 && todo.back() != n - 1) todo.push_back(n - 1);
   std::vector<double> q(static_cast<size_t>(nq));
-  for (int f = 0; f < tr.frames; ++f) {
-    std::copy(tr.qpos.begin() + f * nq, tr.qpos.begin() + (f + 1) * nq, q.begin());
-    const IkResult r = solve_ik(m, d.get(), robot, map, t, q, q, opt);
-    std::copy(r.qpos.begin(), r.qpos.end(), tr.qpos.begin() + f * nq);
+  while (!todo.empty()) {
+    for (int f : todo) {
+      std::copy(given.begin() + f * nq, given.begin() + (f + 1) * nq, q.begin());
+      const IkResult r = solve_ik(m, d.get(), robot, map, t, q, q, opt);
+      for (size_t j = 0; j < legs_qpos.size(); ++j)
+        correction(f, static_cast<Eigen::Index>(j)) = r.qpos[static_cast<size_t>(legs_qpos[j])] - q[static_cast<size_t>(legs_qpos[j])];
+      residual[static_cast<size_t>(f)] = foot_error(m, d.get(), feet, r.qpos.data());
+    }
+    std::vector<int> knots;
+    for (int f = 0; f < n; ++f)
+      if (residual[static_cast<size_t>(f)] >= 0) knots.push_back(f);
+    spline_correction(knots, correction, legs_qpos, given, nq, tr);
+    // An interval whose splined frames let a foot drift is halved.
+    todo.clear();
+    for (size_t i = 0; i + 1 < knots.size(); ++i) {
+      const int a = knots[i], b = knots[i + 1];
+      const double allowed = kPlantToleranceM + std::max(residual[static_cast<size_t>(a)], residual[static_cast<size_t>(b)]);
+      for (int f = a + 1; f < b; ++f)
+        if (foot_error(m, d.get(), feet, &tr.qpos[static_cast<size_t>(f * nq)]) > allowed) {
+          todo.push_back((a + b) / 2);
+          break;
+        }
+    }
   }
   fill_derivatives(m, tr);
 }

@@ -37,6 +37,7 @@ struct RetargetOptions {
     IkOptions o;
     o.restarts = 0;        // each pose starts from the last: restarts would jump between IK branches
     o.tolerance = 1e-5;    // rad; micrometres at the hands
+    o.cost_tolerance = 1e-5;
     return o;
   }();
 };
@@ -108,9 +109,11 @@ void fade_in_out(const mjModel* m, JointTrajectory& trajectory, double seconds);
 // qvel and qacc of a trajectory from its qpos (central differences).
 void fill_derivatives(const mjModel* m, JointTrajectory& trajectory);
 
-// Planted mode between the key-poses: every sample's legs re-solved so both
-// feet stay where they stand (ankle, toe and a point on the foot's side:
-// position and orientation), then qvel and qacc recomputed.
+// Planted mode between the key-poses: the legs re-solved so both feet stay
+// where they stand (ankle, toe and a point on the foot's side: position and
+// orientation), then qvel and qacc recomputed. Solved at 50 Hz and splined
+// between; an interval where a foot drifts over 0.2 mm is halved until it
+// does not, so the cost follows the dance's length, not the control rate.
 void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map, JointTrajectory& trajectory);
 
 // The stand-pose targets that hold both feet flat and fixed.

@@ -18,7 +18,7 @@ add_executable(test_choreography tga/test_choreography.cc)
 
 # Retargeting (MuJoCo).
 add_executable(test_retarget tga/test_choreography_retarget.cc retarget/test_robot.cc retarget/test_robot_inspect.cc retarget/test_ik.cc retarget/test_retarget.cc
-  retarget/test_balance.cc retarget/test_job.cc retarget/test_job_file.cc)
+  retarget/test_balance.cc retarget/test_job.cc retarget/test_job_file.cc retarget/test_velocity_limit.cc)
 
 # Simulation (MuJoCo).
 add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc sim/test_export.cc sim/test_certificate.cc)
@@ -28,28 +28,29 @@ foreach(t test_tga_io test_tga test_choreography test_retarget test_sim)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${t} PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
-catch_discover_tests(test_tga_io PROPERTIES LABELS io)
+# --warn NoTests: a test name ctest cannot run (one with a ";") fails instead of running nothing.
+catch_discover_tests(test_tga_io EXTRA_ARGS --warn NoTests PROPERTIES LABELS io)
 target_link_libraries(test_tga PRIVATE PkgConfig::SNDFILE)
-catch_discover_tests(test_tga PROPERTIES LABELS tga)
-catch_discover_tests(test_choreography PROPERTIES LABELS tga)
+catch_discover_tests(test_tga EXTRA_ARGS --warn NoTests PROPERTIES LABELS tga)
+catch_discover_tests(test_choreography EXTRA_ARGS --warn NoTests PROPERTIES LABELS tga)
 target_link_libraries(test_retarget PRIVATE retarget)
-catch_discover_tests(test_retarget PROPERTIES LABELS retarget)
+catch_discover_tests(test_retarget EXTRA_ARGS --warn NoTests PROPERTIES LABELS retarget)
 target_link_libraries(test_sim PRIVATE sim PkgConfig::LIBZIP)
-catch_discover_tests(test_sim PROPERTIES LABELS sim)
+catch_discover_tests(test_sim EXTRA_ARGS --warn NoTests PROPERTIES LABELS sim)
 
 # What the viewer shows, without OpenGL.
 add_executable(test_view_lib tools/test_dance_view.cc tools/test_view_state.cc)
 target_link_libraries(test_view_lib PRIVATE ginga_view Catch2::Catch2WithMain)
 target_include_directories(test_view_lib PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_view_lib PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-catch_discover_tests(test_view_lib PROPERTIES LABELS tools)
+catch_discover_tests(test_view_lib EXTRA_ARGS --warn NoTests PROPERTIES LABELS tools)
 
 # The application layer (tools/app): the decisions the commands share.
 add_executable(test_app tools/test_app.cc)
 target_link_libraries(test_app PRIVATE ginga_app Catch2::Catch2WithMain)
 target_include_directories(test_app PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_app PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-catch_discover_tests(test_app PROPERTIES LABELS tools)
+catch_discover_tests(test_app EXTRA_ARGS --warn NoTests PROPERTIES LABELS tools)
 
 # The command line: exit codes and messages.
 add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -DSRC=${PROJECT_SOURCE_DIR}

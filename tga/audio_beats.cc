@@ -136,6 +136,19 @@ std::vector<std::pair<size_t, size_t>> matches(const std::vector<double>& motion
   return out;
 }
 
+// How many of them: one merge pass over both increasing lists (the search
+// below asks this for every candidate map).
+int count_matches(const std::vector<double>& motion, const std::vector<double>& song, double rate, double offset, double tol) {
+  int n = 0;
+  size_t j = 0;
+  for (double m : motion) {
+    const double t = offset + rate * m;
+    while (j < song.size() && song[j] < t - tol) ++j;
+    n += j < song.size() && song[j] <= t + tol;
+  }
+  return n;
+}
+
 }  // namespace
 
 ClockFit fit_clock(const std::vector<double>& motion, const std::vector<double>& song, double max_drift, double max_offset_s) {
@@ -151,7 +164,7 @@ ClockFit fit_clock(const std::vector<double>& motion, const std::vector<double>&
   double best_rate = 1, best_shift = 0;
   for (double r = 1 - max_drift; r <= 1 + max_drift + 1e-12; r += rate_step)
     for (double sh = -max_offset_s; sh <= max_offset_s + 1e-12; sh += shift_step) {
-      const int n = static_cast<int>(matches(motion, song, r, pivot + sh - r * pivot, kTolerance).size());
+      const int n = count_matches(motion, song, r, pivot + sh - r * pivot, kTolerance);
       // Ties (a whole beat away, or nearly): the map nearest the clocks as given.
       if (n > best || (n == best && std::abs(sh) + std::abs(r - 1) * half_span < std::abs(best_shift) + std::abs(best_rate - 1) * half_span))
         best = n, best_rate = r, best_shift = sh;

@@ -68,7 +68,7 @@ TEST_CASE("Job lists expand to the files they name, relative to the list", "[job
   CHECK(std::filesystem::path(jobs[4]).filename() == "samba_mini.yaml");
 }
 
-TEST_CASE("Hardware limits: the shipped files load; bad ones are clear errors", "[job]") {
+TEST_CASE("Hardware limits: the shipped files load, bad ones are clear errors", "[job]") {
   const auto mini = load_hardware_limits(std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/hardware.yaml");
   CHECK(mini.velocity_limit("l_knee") == 5.5);
   CHECK(mini.torque_limit_nm == 2.5);

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include "retarget/retarget.h"
 #include "tga/reference_dancer.h"
 #include "tga/skeleton_map.h"
@@ -109,17 +111,27 @@ TEST_CASE("Planted mode: feet flat and fixed and the COM over the feet at every 
     }
 }
 
-TEST_CASE("Follow mode lets the feet dance; the trajectory is on the music grid", "[retarget]") {
+TEST_CASE("Follow mode lets the feet dance, the trajectory is on the music grid", "[retarget]") {
   const Robot r("ginga_mini");
   std::vector<RobotKeyPose> keys;
   const JointTrajectory tr = retarget_reference(r, tga::DanceStyle::charleston, FootMode::follow, &keys);
   CHECK(tr.frames == static_cast<int>(std::floor((keys.back().time - keys.front().time) * 500 + 1e-9)) + 1);
-  // The trajectory passes through the key-poses at the key-pose times.
+  // The trajectory passes through the key-poses at the key-pose times, but
+  // for the joints slowed to their velocity limit (listed as scaled).
+  auto slowed = [&](const std::string& joint) {
+    return std::any_of(tr.scaled.begin(), tr.scaled.end(), [&](const std::string& s) { return s.rfind(joint + ":", 0) == 0; });
+  };
+  int checked = 0;
   for (const auto& k : keys) {
     const int f = static_cast<int>(std::lround((k.time - tr.start_s) * 500));
     if (std::abs(tr.start_s + f / 500.0 - k.time) > 1e-9) continue;  // between samples
-    for (const auto& j : r.mo.joints) CHECK(tr.qpos[static_cast<size_t>(f * r.m->nq + j.qpos)] == Approx(k.qpos[static_cast<size_t>(j.qpos)]).margin(1e-9));
+    for (const auto& j : r.mo.joints) {
+      if (slowed(j.name)) continue;
+      ++checked;
+      CHECK(tr.qpos[static_cast<size_t>(f * r.m->nq + j.qpos)] == Approx(k.qpos[static_cast<size_t>(j.qpos)]).margin(1e-9));
+    }
   }
+  CHECK(checked >= static_cast<int>(r.mo.joints.size()));  // at least a whole key-pose
   // The kicks lift a foot: the feet are not held.
   double lift = 0;
   DataPtr d = make_data(r.m.get());

@@ -266,7 +266,7 @@ TEST_CASE("Export refuses an edited, kinematic, nominal or position-mismatched r
   CHECK_THAT(validation_problem(summary, s.t), Catch::Contains("changed since the check"));
 }
 
-TEST_CASE("A fixed-base robot proves no balance; a root jump to 1e300 is refused", "[sim][certificate]") {
+TEST_CASE("A fixed-base robot proves no balance, a root jump to 1e300 is refused", "[sim][certificate]") {
   const retarget::ModelPtr m = retarget::load_model(kSrc + "/scenes/ginga_mini_floor.xml");
   const Samba& s = samba();
   // A trajectory whose base jumps for one frame.

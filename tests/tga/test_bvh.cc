@@ -89,7 +89,7 @@ TEST_CASE("BVH position channels replace the OFFSET on any joint", "[bvh]") {
   CHECK((p[1] - Vec3(3, 0, 0)).norm() < 1e-12);  // not 6: the channel replaces the offset
 }
 
-TEST_CASE("BVH grammar: any line ending and whitespace; names with spaces; several roots", "[bvh]") {
+TEST_CASE("BVH grammar: any line ending and whitespace, names with spaces, several roots", "[bvh]") {
   std::string text =
       "HIERARCHY\r\nROOT Left Hip Joint\r{\n\t OFFSET\t0 0 0\r\n CHANNELS 3 Xposition Yposition Zposition\n"
       "End Site {\r\n OFFSET 1 0 0 }\r}\nROOT Other\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Yrotation Xrotation\n}\n"

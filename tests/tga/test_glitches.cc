@@ -38,7 +38,7 @@ TEST_CASE("A tracking spike: too fast and a bone jumping, found and interpolated
   CHECK(find_glitches(r).frames.empty());
 }
 
-TEST_CASE("A marker swap moves a bone without speed; glitches at the ends are held", "[glitches]") {
+TEST_CASE("A marker swap moves a bone without speed, glitches at the ends are held", "[glitches]") {
   Recording r = charleston_100hz();
   for (int f = 500; f < 510; ++f) r.at(f, kRightKnee) += Vec3(0, 0, 0.06);  // 6 cm: 6 m/s, under the limit
   const GlitchReport g = find_glitches(r);

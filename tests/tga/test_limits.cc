@@ -132,7 +132,7 @@ TEST_CASE("Model files: bpm 1e300 or NaN, bars that overflow, far-off lengths ar
   CHECK(msg.find('\n') == std::string::npos);
 }
 
-TEST_CASE("Output policy: an existing output is refused unless overwrite; files that belong together are written together", "[limits][output]") {
+TEST_CASE("Output policy: an existing output is refused unless overwrite, files that belong together are written together", "[limits][output]") {
   const auto dir = test_util::temp_dir("output-policy");
   const std::string data = (dir / "x.csv").string(), meta = data + ".meta.json";
   CHECK(error_of([&] { require_writable_output(data, false); }) == "no error");

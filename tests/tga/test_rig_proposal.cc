@@ -225,7 +225,7 @@ TEST_CASE("A map is proposed from the hierarchy in each common naming", "[rig]")
   for (const Naming& n : namings()) check_naming(n);
 }
 
-TEST_CASE("The tree, not the names, decides legs and arms; sides from the feet", "[rig]") {
+TEST_CASE("The tree, not the names, decides legs and arms, sides from the feet", "[rig]") {
   // Names say nothing: the chains and the feet decide.
   const Naming n = with(naming("names that say nothing", "A", "B", {"J0", "J1", "J2"}, "J3", "Jhead"), {"Limb{S}1", "Limb{S}2", "Limb{S}3", "Limb{S}4"},
                         {"Branch{S}1", "Branch{S}2", "Branch{S}3", "Branch{S}4"}, {"J1", "J3", "Jhead", "Jhead_End"});
@@ -310,7 +310,7 @@ TEST_CASE("Import uses a proposed map when no built-in one fits, and it round-tr
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("Every shared recording imports; the maps proposed for the shared BVHs agree with the built-in ones", "[rig][data]") {
+TEST_CASE("Every shared recording imports, the maps proposed for the shared BVHs agree with the built-in ones", "[rig][data]") {
   const std::string root = test_util::shared_data("mocap");
   if (!std::filesystem::exists(root)) {
     WARN("skipped: " << root << " is absent (the shared mocap data is not on this machine)");

@@ -1,0 +1,86 @@
+#include "retarget/velocity_limit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+namespace retarget {
+
+namespace {
+
+double peak_speed(const Eigen::VectorXd& q, double rate_hz) {
+  double peak = 0;
+  for (Eigen::Index f = 1; f < q.size(); ++f) peak = std::max(peak, std::abs(q(f) - q(f - 1)) * rate_hz);
+  return peak;
+}
+
+// Minimum over [f - h, f + h], in O(n) (a monotonic deque).
+Eigen::VectorXd moving_min(const Eigen::VectorXd& x, int h) {
+  const Eigen::Index n = x.size();
+  Eigen::VectorXd out(n);
+  std::deque<Eigen::Index> window;
+  for (Eigen::Index i = 0; i < n + h; ++i) {
+    if (i < n) {
+      while (!window.empty() && x(window.back()) >= x(i)) window.pop_back();
+      window.push_back(i);
+    }
+    const Eigen::Index f = i - h;
+    if (f < 0) continue;
+    while (window.front() < f - h) window.pop_front();
+    out(f) = x(window.front());
+  }
+  return out;
+}
+
+// Mean over [f - h, f + h] (clipped at the ends), from prefix sums.
+Eigen::VectorXd moving_mean(const Eigen::VectorXd& x, int h) {
+  const Eigen::Index n = x.size();
+  Eigen::VectorXd sum(n + 1);
+  sum(0) = 0;
+  for (Eigen::Index i = 0; i < n; ++i) sum(i + 1) = sum(i) + x(i);
+  Eigen::VectorXd out(n);
+  for (Eigen::Index f = 0; f < n; ++f) {
+    const Eigen::Index a = std::max<Eigen::Index>(0, f - h), b = std::min<Eigen::Index>(n, f + h + 1);
+    out(f) = (sum(b) - sum(a)) / static_cast<double>(b - a);
+  }
+  return out;
+}
+
+}  // namespace
+
+VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s) {
+  VelocityLimitResult r;
+  const Eigen::VectorXd given = q;
+  r.peak_before = r.peak_after = peak_speed(given, rate_hz);
+  if (r.peak_before <= limit || given.size() < 2) return r;
+  const double mean = given.mean();
+  const Eigen::VectorXd deviation = given.array() - mean;
+  const int h = std::max(1, static_cast<int>(std::lround(half_width_s * rate_hz)));
+  Eigen::VectorXd gain = Eigen::VectorXd::Ones(given.size()), scaled = given;
+  // Each pass asks, at every too-fast sample, for the gain that would bring
+  // it to 98 % of the limit, spread so the ask holds over the whole window
+  // (min over 2h, then two means over h: the C1 gain never exceeds the ask
+  // at the sample itself). The gain's own rate adds speed; the next pass sees it.
+  for (int pass = 0; pass < 8 && peak_speed(scaled, rate_hz) > limit; ++pass) {
+    Eigen::VectorXd ask = gain;
+    for (Eigen::Index f = 1; f < scaled.size(); ++f) {
+      const double v = std::abs(scaled(f) - scaled(f - 1)) * rate_hz;
+      if (v <= 0.98 * limit) continue;
+      const double g = gain(f) * 0.98 * limit / v;
+      ask(f) = std::min(ask(f), g), ask(f - 1) = std::min(ask(f - 1), g);
+    }
+    gain = gain.cwiseMin(moving_mean(moving_mean(moving_min(ask, 2 * h), h), h));
+    scaled = mean + (gain.array() * deviation.array());
+  }
+  if (const double p = peak_speed(scaled, rate_hz); p > limit) {  // the guarantee
+    gain *= limit / p;
+    scaled = mean + (gain.array() * deviation.array());
+  }
+  q = scaled;
+  r.peak_after = peak_speed(scaled, rate_hz);
+  r.min_gain = gain.minCoeff();
+  r.scaled_share = static_cast<double>((gain.array() < 0.99).count()) / static_cast<double>(gain.size());
+  return r;
+}
+
+}  // namespace retarget

@@ -1,0 +1,23 @@
+// Joint velocity limits that keep the dance's timing (docs/method.md s.7):
+// a joint too fast is scaled about its mean only where it is too fast, by a
+// gain that eases in and out over about a beat, so one fast arm swing does
+// not shrink the whole dance. Free of MuJoCo: one joint's samples in.
+#pragma once
+#include <Eigen/Core>
+
+namespace retarget {
+
+struct VelocityLimitResult {
+  double peak_before = 0, peak_after = 0;  // rad/s (or m/s for a slide)
+  double min_gain = 1;                     // smallest share of the motion kept at any sample
+  double scaled_share = 0;                 // share of the samples with less than 99 % kept
+};
+
+// Samples q at rate_hz, scaled about their mean by a smooth gain g(t) in
+// (0, 1] so that |dq/dt| (backward differences) stays within limit. The gain
+// is C1 (a minimum filter, then two box filters of half_width_s), so the
+// acceleration stays bounded; if the eased passes do not get there, the
+// remainder is scaled uniformly, so the limit always holds.
+VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s = 0.15);
+
+}  // namespace retarget
