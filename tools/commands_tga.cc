@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "tga/choreography.h"
+#include "tga/dance_fit.h"
 #include "tools/commands.h"
 #include "tools/beat_input.h"
 #include "tools/motion_input.h"
@@ -19,7 +20,7 @@ std::string with_resolution(const std::string& path, int r) {
   return (p.parent_path() / (p.stem().string() + ".r" + std::to_string(r) + p.extension().string())).string();
 }
 
-enum class ModelChoice { fitting, cycle, choreography };
+using tga::ModelChoice;
 
 struct Analysed {
   tga::ImportedMotion motion;
@@ -43,25 +44,17 @@ void print_choreography_summary(const tga::ChoreographyModel& m, int captured_fr
 // Both models of one resolution, the verdict per recording in one line,
 // and the fitting (or forced) model written.
 void write_fitting_model(const std::vector<Analysed>& recs, int bar, int r, const std::string& name, ModelChoice choice, const std::string& path) {
-  std::vector<tga::Score> scores;
-  std::vector<tga::MetricGrid> grids;
-  int frames = 0;
-  for (const Analysed& a : recs) {
-    grids.push_back(tga::make_metric_grid(a.beats, bar, r));
-    scores.push_back(tga::make_score(a.motion.tga20, grids.back()));
-    frames += a.motion.tga20.frames();
-  }
-  const tga::ChoreographyModel choreo = tga::analyse_choreography(scores, name);
-  const tga::TgaModel cycle = tga::analyse_tga(recs[0].motion.tga20, grids[0], name);
-  bool any_choreography = false;
-  for (size_t i = 0; i < recs.size(); ++i) {
-    const tga::ModelEvidence e = tga::decide_model(scores[i], i == 0 ? cycle : tga::analyse_tga(recs[i].motion.tga20, grids[i], name), choreo);
-    any_choreography |= e.kind == tga::DanceModelKind::choreography;
-    std::printf("%s%s%s\n", recs.size() > 1 ? recs[i].file.c_str() : "", recs.size() > 1 ? ": " : "", e.line().c_str());
-  }
-  const bool write_choreography = choice == ModelChoice::fitting ? any_choreography : choice == ModelChoice::choreography;
-  if (choice != ModelChoice::fitting && write_choreography != any_choreography)
-    std::printf("the %s model, as asked (--model)\n", write_choreography ? "choreography" : "cycle");
+  std::vector<const tga::Recording*> motions;
+  std::vector<tga::BeatList> beats;
+  for (const Analysed& a : recs) motions.push_back(&a.motion.tga20), beats.push_back(a.beats);
+  const tga::DanceFit fit = tga::fit_dance_model(motions, beats, {bar, r, name, choice});
+  for (size_t i = 0; i < recs.size(); ++i)
+    std::printf("%s%s%s\n", recs.size() > 1 ? recs[i].file.c_str() : "", recs.size() > 1 ? ": " : "", fit.evidence[i].line().c_str());
+  const bool write_choreography = fit.kind == tga::DanceModelKind::choreography;
+  if (fit.forced()) std::printf("the %s model, as asked (--model)\n", write_choreography ? "choreography" : "cycle");
+  const tga::ChoreographyModel& choreo = fit.choreography;
+  const tga::TgaModel& cycle = fit.cycle;
+  const int frames = fit.frames;
   if (write_choreography) {
     tga::write_file_atomic(path, tga::format_choreography_model(choreo));
     print_choreography_summary(choreo, frames);

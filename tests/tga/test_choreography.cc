@@ -9,6 +9,7 @@
 #include "test_util.h"
 #include "tga/audio_beats.h"
 #include "tga/choreography.h"
+#include "tga/dance_fit.h"
 #include "tga/evaluation.h"
 #include "tga/experiment.h"
 #include "tga/import.h"
@@ -213,6 +214,42 @@ TEST_CASE("Which model fits: reference dancers cyclic, a dance of units a choreo
   CHECK(e.kind == DanceModelKind::choreography);
   CHECK(e.units == 3);
   CHECK_THAT(e.line(), Catch::StartsWith("a choreography: 12 bars, 3 units"));
+}
+
+TEST_CASE("fit_dance_model: the fitting model kept, or the one asked for; several recordings one vocabulary", "[choreography]") {
+  const Recording units = dance_of_units({0, 1, 0, 2, 1, 2, 2, 0, 1, 1, 0, 2});
+  const BeatList beats = beats_every(0.5, 48);
+  const DanceFit fit = fit_dance_model(units, beats, {.beats_per_bar = 4, .resolution = 2, .style = "units"});
+  CHECK(fit.kind == DanceModelKind::choreography);
+  CHECK_FALSE(fit.forced());
+  REQUIRE(fit.evidence.size() == 1);
+  CHECK(fit.evidence[0].units == 3);
+  CHECK(fit.choreography.units.size() == 3);
+  CHECK(fit.cycle.classes() == 8);  // B 4 x r 2, analysed beside it
+  CHECK(fit.frames == units.frames());
+  const DanceFit cycle = fit_dance_model(units, beats, {.beats_per_bar = 4, .resolution = 2, .style = "units", .choice = ModelChoice::cycle});
+  CHECK(cycle.kind == DanceModelKind::cycle);
+  CHECK(cycle.fitting == DanceModelKind::choreography);
+  CHECK(cycle.forced());
+
+  ReferenceDanceSpec spec;
+  spec.seconds = 30;
+  const ReferenceDance d = make_reference_dance(spec);
+  const Recording samba = apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+  const DanceFit cyclic = fit_dance_model(samba, d.beats, {.beats_per_bar = d.beats_per_bar, .resolution = 2, .style = "samba"});
+  CHECK(cyclic.kind == DanceModelKind::cycle);
+  CHECK(fit_dance_model(samba, d.beats, {.beats_per_bar = d.beats_per_bar, .resolution = 2, .choice = ModelChoice::choreography}).forced());
+
+  // Two dances of the same units: one vocabulary of both, a verdict each,
+  // the cycle from the first alone (12 bars, not 12 + 6).
+  const Recording other = dance_of_units({2, 1, 0, 0, 2, 1}, 5);
+  const DanceFit both = fit_dance_model({&units, &other}, {beats, beats_every(0.5, 24)}, {.beats_per_bar = 4, .resolution = 2, .style = "units"});
+  CHECK(both.evidence.size() == 2);
+  CHECK(both.choreography.dances.size() == 2);
+  CHECK(both.choreography.units.size() == 3);
+  CHECK(both.cycle.cycles == fit.cycle.cycles);
+  CHECK(both.frames == units.frames() + other.frames());
+  CHECK_THROWS(fit_dance_model({&units, &other}, {beats}, {}));
 }
 
 // ---- The shared real dances (skipped without ../shared).
