@@ -7,6 +7,7 @@
 #include "sim/robustness.h"
 #include "sim/sim.h"
 #include "sim/sweep.h"
+#include "tools/app/input_kind.h"
 #include "tools/commands.h"
 #include "tools/progress.h"
 
@@ -68,8 +69,10 @@ struct CheckInput {
 CheckInput load_check_input(const CheckRequest& q) {
   CheckInput in;
   in.scene_path = q.scene;
-  const std::string ext = std::filesystem::path(q.input).extension().string();
-  if (ext == ".yaml" || ext == ".yml") {
+  const ginga_app::InputKind kind = ginga_app::kind_of_input(q.input);
+  if (kind != ginga_app::InputKind::job && kind != ginga_app::InputKind::trajectory)
+    throw tga::InputError(q.input, 0, std::string("a ") + ginga_app::name_of(kind) + ", not a job or a trajectory to check");
+  if (kind == ginga_app::InputKind::job) {
     retarget::Job job = retarget::load_job(q.input);
     if (!in.scene_path.empty()) job.scene = in.scene_path;
     in.scene_path = job.scene, in.job = q.input;

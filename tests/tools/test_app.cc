@@ -4,7 +4,9 @@
 
 #include "retarget/job.h"
 #include "test_util.h"
+#include "tga/error.h"
 #include "tools/app/dance.h"
+#include "tools/app/input_kind.h"
 #include "tools/app/robot_choice.h"
 
 namespace fs = std::filesystem;
@@ -80,4 +82,36 @@ TEST_CASE("A dance plan: the song beside the recording, or the motion's own beat
   const auto solo = ginga_app::plan_dance(q, kModels, kScenes);
   CHECK(solo.job.estimate_beats);
   CHECK(solo.job.beats.empty());
+}
+
+TEST_CASE("The robots offered: models/ folders with a map, sorted, each with its floor scene", "[app]") {
+  const auto robots = ginga_app::available_robots(kModels, kScenes);
+  REQUIRE(robots.size() >= 2);  // the shared robots (mujoco_humanoid, unitree_g1) too when ../shared is there
+  CHECK(robots[0].name == "ginga_h");
+  CHECK(robots[1].name == "ginga_mini");
+  CHECK(same(robots[1].scene, kScenes + "/ginga_mini_floor.xml"));
+  for (size_t i = 0; i < robots.size(); ++i) {
+    CHECK((fs::exists(robots[i].robot) && fs::exists(robots[i].scene) && fs::exists(robots[i].map)));
+    if (i > 0) CHECK(robots[i - 1].name < robots[i].name);
+  }
+}
+
+TEST_CASE("Input kinds from the parsed file, not its name", "[app]") {
+  using ginga_app::InputKind;
+  const fs::path dir = test_util::temp_dir("view-kinds");
+  auto write = [&](const std::string& name, const std::string& text) {
+    tga::write_file_atomic((dir / name).string(), text);
+    return (dir / name).string();
+  };
+  CHECK(ginga_app::kind_of_input(kScenes + "/samba_mini.yaml") == InputKind::job);
+  CHECK(ginga_app::kind_of_input(write("m.yaml", "# format: ginga-tga-model in a comment\nformat: ginga-tga-model\n")) == InputKind::tga_model);
+  // The words in a comment do not make a model.
+  CHECK(ginga_app::kind_of_input(write("j.yaml", "# not a format: ginga-tga-model\ndance: {reference: samba}\n")) == InputKind::job);
+  CHECK(ginga_app::kind_of_input(write("t.json", "{\"format\": \"ginga-trajectory\", \"version\": 1}")) == InputKind::trajectory);
+  CHECK(ginga_app::kind_of_input(write("r.json", "{\"length\": 2, \"skeletons\": []}")) == InputKind::recording);
+  CHECK(ginga_app::kind_of_input(write("d.bvh", "HIERARCHY\n")) == InputKind::recording);
+  CHECK_THAT(test_util::error_of([&] { ginga_app::kind_of_input(write("c.json", "{\"format\": \"ginga-check-report\"}")); }),
+             Catch::Contains("ginga-check-report"));
+  CHECK_THAT(test_util::error_of([&] { ginga_app::kind_of_input(write("x.yaml", "format: other\n")); }), Catch::Contains("x.yaml:1"));
+  CHECK_THAT(test_util::error_of([&] { ginga_app::kind_of_input(write("x.txt", "")); }), Catch::Contains("x.txt"));
 }

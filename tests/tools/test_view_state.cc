@@ -152,26 +152,6 @@ TEST_CASE("A selected body's joints, limits and samples", "[view]") {
   CHECK(b.joints.empty());
 }
 
-TEST_CASE("Input kinds from the parsed file, not its name", "[view]") {
-  using ginga_view::InputKind;
-  const fs::path dir = test_util::temp_dir("view-kinds");
-  auto write = [&](const std::string& name, const std::string& text) {
-    tga::write_file_atomic((dir / name).string(), text);
-    return (dir / name).string();
-  };
-  CHECK(ginga_view::kind_of_input(kSrc + "/scenes/samba_mini.yaml") == InputKind::job);
-  CHECK(ginga_view::kind_of_input(write("m.yaml", "# format: ginga-tga-model in a comment\nformat: ginga-tga-model\n")) == InputKind::tga_model);
-  // The words in a comment do not make a model.
-  CHECK(ginga_view::kind_of_input(write("j.yaml", "# not a format: ginga-tga-model\ndance: {reference: samba}\n")) == InputKind::job);
-  CHECK(ginga_view::kind_of_input(write("t.json", "{\"format\": \"ginga-trajectory\", \"version\": 1}")) == InputKind::trajectory);
-  CHECK(ginga_view::kind_of_input(write("r.json", "{\"length\": 2, \"skeletons\": []}")) == InputKind::recording);
-  CHECK(ginga_view::kind_of_input(write("d.bvh", "HIERARCHY\n")) == InputKind::recording);
-  CHECK_THAT(test_util::error_of([&] { ginga_view::kind_of_input(write("c.json", "{\"format\": \"ginga-check-report\"}")); }),
-             Catch::Contains("ginga-check-report"));
-  CHECK_THAT(test_util::error_of([&] { ginga_view::kind_of_input(write("x.yaml", "format: other\n")); }), Catch::Contains("x.yaml:1"));
-  CHECK_THAT(test_util::error_of([&] { ginga_view::kind_of_input(write("x.txt", "")); }), Catch::Contains("x.txt"));
-}
-
 TEST_CASE("A trajectory's robot: the built-in scene for it, or its own file", "[view]") {
   const std::string models = kSrc + "/models", scenes = kSrc + "/scenes";
   retarget::TrajectoryFile t;

@@ -1,11 +1,8 @@
 #include "tools/view/inputs.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 
 #include "tga/audio_beats.h"
 #include "tga/import.h"
@@ -18,39 +15,6 @@ namespace ginga_view {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string lower_extension(const std::string& path) {
-  std::string e = fs::path(path).extension().string();
-  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
-
-InputKind kind_of_yaml(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(tga::read_file(path));
-  } catch (const YAML::Exception& e) {
-    throw tga::InputError(path, e.mark.line + 1, "not YAML: " + e.msg);
-  }
-  if (!root.IsMap()) throw tga::InputError(path, 0, "expected a job or a TGA model (a YAML mapping)");
-  if (!root["format"]) return InputKind::job;
-  const std::string format = root["format"].as<std::string>("");
-  if (format == "ginga-tga-model") return InputKind::tga_model;
-  throw tga::InputError(path, root["format"].Mark().line + 1, "field 'format': '" + format + "' is neither a job nor a TGA model (ginga-tga-model)");
-}
-
-InputKind kind_of_json(const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(tga::read_file(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw tga::InputError(path, 0, std::string("not JSON: ") + e.what());
-  }
-  if (!j.is_object() || !j.contains("format")) return InputKind::recording;
-  const std::string format = j["format"].is_string() ? j["format"].get<std::string>() : "";
-  if (format == "ginga-trajectory") return InputKind::trajectory;
-  throw tga::InputError(path, 0, "field 'format': '" + format + "' is not a dance to show (a ginga-trajectory, a job, a model or a recording)");
-}
 
 std::shared_ptr<const mjModel> floor_model() {
   // A floor, light and nothing else, from memory (a virtual file).
@@ -86,25 +50,6 @@ tga::BeatList recording_beats(const tga::Recording& rec, const std::string& beat
 
 }  // namespace
 
-const char* name_of(InputKind kind) {
-  switch (kind) {
-    case InputKind::job: return "job";
-    case InputKind::tga_model: return "TGA model";
-    case InputKind::trajectory: return "trajectory";
-    case InputKind::recording: return "recording";
-  }
-  return "?";
-}
-
-InputKind kind_of_input(const std::string& path) {
-  if (fs::is_directory(path)) return InputKind::recording;
-  const std::string ext = lower_extension(path);
-  if (ext == ".yaml" || ext == ".yml") return kind_of_yaml(path);
-  if (ext == ".json") return kind_of_json(path);
-  if (ext == ".bvh" || ext == ".csv") return InputKind::recording;
-  throw tga::InputError(path, 0, "not a dance to show: give a job or model (.yaml), a trajectory (.json), or a recording (.bvh .csv .json, a folder)");
-}
-
 std::optional<retarget::Job> job_of_input(const std::string& path, const std::string& models_dir, const std::string& scenes_dir) {
   const InputKind kind = kind_of_input(path);
   if (kind == InputKind::job) return retarget::load_job(path);
@@ -123,7 +68,7 @@ std::string scene_of_trajectory(const retarget::TrajectoryFile& t, const std::st
                                 const std::string& scenes_dir) {
   fs::path robot = t.robot_path;
   if (robot.is_relative() && !fs::exists(robot)) robot = fs::path(trajectory_path).parent_path() / t.robot_path;
-  const std::vector<RobotChoice> builtin = builtin_robots(models_dir, scenes_dir);
+  const std::vector<RobotChoice> builtin = ginga_app::available_robots(models_dir, scenes_dir);
   std::error_code ec;
   for (const RobotChoice& r : builtin)
     if (fs::equivalent(r.robot, robot, ec)) return r.scene;

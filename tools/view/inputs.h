@@ -1,24 +1,21 @@
 // What ginga view and ginga render open: a job, a TGA model (danced on
 // ginga_mini), a trajectory (on the robot it names) or a raw recording
 // (BVH, CSV, JSON or a music-to-dance folder: its TGA-20 stick figure),
-// the kind decided by parsing the file, not by its name alone.
+// the kind decided by ginga_app::kind_of_input.
 #pragma once
 #include <cmath>
 #include <optional>
 #include <string>
 
 #include "retarget/job.h"
+#include "tools/app/input_kind.h"
 #include "tools/view/dance_view.h"
 
 namespace ginga_view {
 
-enum class InputKind { job, tga_model, trajectory, recording };
-const char* name_of(InputKind kind);
-
-// YAML: its `format` field (ginga-tga-model: a model; none: a job); JSON:
-// its `format` field (ginga-trajectory: a trajectory; another ginga format
-// is refused, named; none: a recording); BVH, CSV, a folder: a recording.
-InputKind kind_of_input(const std::string& path);
+using ginga_app::InputKind;
+using ginga_app::kind_of_input;
+using ginga_app::name_of;
 
 // What an input names as a job: a job file, or a TGA model (a job dancing
 // it for 20 s on the built-in ginga_mini); nullopt for a trajectory or a

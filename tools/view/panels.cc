@@ -196,7 +196,7 @@ void info_panel(const DanceShow& show, const std::string& message) {
 }
 
 DanceControls::DanceControls(const retarget::Job& j, const std::string& models_dir, const std::string& scenes_dir)
-    : job_(j), settings_(settings_of_job(j)), robots_(builtin_robots(models_dir, scenes_dir)), bpm_(static_cast<float>(j.bpm)) {
+    : job_(j), settings_(settings_of_job(j)), robots_(ginga_app::available_robots(models_dir, scenes_dir)), bpm_(static_cast<float>(j.bpm)) {
   for (int i = 0; i < 4; ++i)
     if (kResolutions[i] == j.resolution) resolution_index_ = i;
   std::error_code ec;
@@ -213,7 +213,7 @@ bool DanceControls::robot_file_panel() {
   const fs::path file(robot_file_);
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) return false;
-  RobotChoice choice{file.stem().string(), file.string(), file.string()};
+  RobotChoice choice{file.stem().string(), file.string(), file.string(), ""};  // map: beside it
   for (const RobotChoice& r : robots_)
     if (fs::equivalent(r.robot, file, ec)) choice = r;
   robots_.push_back(choice);
