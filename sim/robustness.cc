@@ -138,16 +138,17 @@ retarget::ModelPtr perturbed_model(const mjModel* scene, const Perturbation& p, 
 }
 
 RobustReport robust_check(const mjModel* scene, const retarget::TrajectoryFile& t, const SimOptions& opt, const RobustnessOptions& o,
-                          const std::function<void(int, int)>& progress) {
+                          const std::function<void(int, int)>& progress, const BalanceReport* nominal) {
   RobustReport out;
   out.perturbations = draw_perturbations(o, t, scene);
   const int n = static_cast<int>(out.perturbations.size());
   out.rollouts.resize(static_cast<size_t>(n));
+  if (nominal) out.rollouts[0] = *nominal;
   // The reference is the same for every rollout: checked once, against the
   // nominal robot's limits.
   const ReferenceChecks reference = check_reference(scene, t, opt);
-  std::atomic<int> next{0};
-  int done = 0;
+  std::atomic<int> next{nominal ? 1 : 0};
+  int done = nominal ? 1 : 0;
   std::mutex lock;
   std::exception_ptr error;
   auto worker = [&] {

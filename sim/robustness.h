@@ -49,7 +49,10 @@ struct RobustReport {
 };
 
 // progress(done, total) is called (serialised) as each rollout ends.
+// nominal: rollout 0 when already run (track_and_check of this trajectory
+// on this scene with these options, e.g. a pre-check), taken as it is
+// instead of being run again.
 RobustReport robust_check(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const SimOptions& options, const RobustnessOptions& robustness,
-                          const std::function<void(int, int)>& progress = {});
+                          const std::function<void(int, int)>& progress = {}, const BalanceReport* nominal = nullptr);
 
 }  // namespace sim

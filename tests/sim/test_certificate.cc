@@ -198,7 +198,14 @@ TEST_CASE("The robust check runs seeded perturbed rollouts and reports the worst
     }
   }
   // The nominal rollout is the plain check.
-  CHECK(r.rollouts[0].checks[0].value == track_and_check(s.scene.get(), s.t, options_of_job(s.job)).checks[0].value);
+  const BalanceReport nominal = track_and_check(s.scene.get(), s.t, options_of_job(s.job));
+  CHECK(r.rollouts[0].checks[0].value == nominal.checks[0].value);
+  // A pre-check's nominal report given in: not run again, the same report.
+  const RobustReport reused = robust_check(s.scene.get(), s.t, options_of_job(s.job), ro, {}, &nominal);
+  CHECK(format_report_json(reused.worst, s.t, "scene.xml") == format_report_json(r.worst, s.t, "scene.xml"));
+  BalanceReport marked = nominal;
+  marked.checks[0].detail = "given in";
+  CHECK(robust_check(s.scene.get(), s.t, options_of_job(s.job), ro, {}, &marked).rollouts[0].checks[0].detail == "given in");
 }
 
 TEST_CASE("A perturbed model moves centres of mass, never the geometry", "[sim][certificate]") {
