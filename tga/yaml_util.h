@@ -1,4 +1,9 @@
-// yaml-cpp with ginga's errors (internal to tga/).
+// Reading ginga's YAML files (models, maps, hardware limits, jobs, robot
+// folders) with ginga's errors: every failure one tga::InputError naming
+// the file, the line and the field, with the closest valid key for a
+// misspelt one. A public tga header, used by tga/, retarget/ and
+// tools/app/ alike, so each file format reports errors the same way. It
+// exposes yaml-cpp's types: a target including it links yaml-cpp itself.
 #pragma once
 #include <yaml-cpp/yaml.h>
 
@@ -28,8 +33,10 @@ inline size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
+// A node's line, 1-based (0: unknown, e.g. a node made in memory).
 inline int yaml_line(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
 
+// The text parsed; a syntax error is an InputError naming `source` and its line.
 inline YAML::Node load_yaml(const std::string& text, const std::string& source) {
   try {
     return YAML::Load(text);
