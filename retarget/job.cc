@@ -6,12 +6,21 @@
 #include <sstream>
 #include <vector>
 
+#include "retarget/pipeline.h"
 #include "tga/error.h"
 #include "tga/yaml_util.h"
 
 namespace retarget {
 
 namespace fs = std::filesystem;
+
+const char* balance_setting_name(BalanceSetting balance) { return balance == BalanceSetting::off ? "off" : "zmp"; }
+
+std::optional<BalanceSetting> parse_balance_setting(const std::string& name) {
+  for (BalanceSetting b : {BalanceSetting::zmp, BalanceSetting::off})
+    if (name == balance_setting_name(b)) return b;
+  return std::nullopt;
+}
 
 namespace {
 
@@ -46,6 +55,13 @@ struct FieldReader {
       list += (list.empty() ? "" : ", ") + std::string(a);
     }
     fail(map[key], field, "expected one of " + list);
+  }
+  // An enum by its name: parse(name) or the field named with the names allowed.
+  template <class E, class Parse>
+  void named(const YAML::Node& map, const char* key, E& out, const std::string& field, Parse parse, std::initializer_list<const char*> names) const {
+    std::string name;
+    choice(map, key, name, field, names);
+    if (map[key]) out = *parse(name);
   }
   static std::string tga_number(double v) {
     std::ostringstream s;
@@ -108,8 +124,8 @@ void read_robot(const FieldReader& r, const YAML::Node& root, Job& j) {
   if (j.robot.empty()) throw tga::InputError(r.path, tga::yaml_line(root), "missing field 'robot' (an MJCF file)");
   r.get(root, "scene", j.scene, "scene");
   r.get(root, "map", j.map, "map");
-  r.choice(root, "mode", j.mode, "mode", {"planted", "follow"});
-  r.choice(root, "balance", j.balance, "balance", {"zmp", "off"});
+  r.named(root, "mode", j.mode, "mode", parse_foot_mode, {"planted", "follow"});
+  r.named(root, "balance", j.balance, "balance", parse_balance_setting, {"zmp", "off"});
   r.number(root, "control_rate_hz", j.control_rate_hz, "control_rate_hz", 50, 5000);
   r.number(root, "velocity_limit_rad_s", j.velocity_limit_rad_s, "velocity_limit_rad_s", 0.1, 100);
 }
@@ -192,7 +208,7 @@ std::string format_job(const Job& j, const std::string& path) {
   text("robot", j.robot, true);
   text("scene", j.scene, true);
   text("map", j.map, true);
-  e << YAML::Key << "mode" << YAML::Value << j.mode << YAML::Key << "balance" << YAML::Value << j.balance;
+  e << YAML::Key << "mode" << YAML::Value << foot_mode_name(j.mode) << YAML::Key << "balance" << YAML::Value << balance_setting_name(j.balance);
   e << YAML::Key << "control_rate_hz" << YAML::Value << exact(j.control_rate_hz) << YAML::Key << "velocity_limit_rad_s" << YAML::Value
     << exact(j.velocity_limit_rad_s);
   e << YAML::EndMap;

@@ -10,9 +10,15 @@
 #include <utility>
 #include <vector>
 
+#include "retarget/retarget.h"
 #include "tga/beat_source.h"
 
 namespace retarget {
+
+// zmp: the ZMP filter (planted mode); off: the ZMP measured only.
+enum class BalanceSetting { zmp, off };
+const char* balance_setting_name(BalanceSetting balance);
+std::optional<BalanceSetting> parse_balance_setting(const std::string& name);  // nullopt: another name
 
 struct Job {
   std::string path;
@@ -36,8 +42,8 @@ struct Job {
   double amplitude = 1;  // the dance scaled about its mean pose before balancing
   // The robot.
   std::string robot, scene, map;  // paths resolved against the job's folder
-  std::string mode = "planted";
-  std::string balance = "zmp";  // zmp: the ZMP filter (planted mode); off: measured only
+  FootMode mode = FootMode::planted;
+  BalanceSetting balance = BalanceSetting::zmp;
   double control_rate_hz = 500;
   double velocity_limit_rad_s = 6;
   // Simulation (ginga check): physics over the scene's own (0 / empty: keep

@@ -10,6 +10,7 @@
 #include "retarget/hardware.h"
 #include "retarget/model_files.h"
 #include "tga/beat_source.h"
+#include "tga/dance_fit.h"
 #include "tga/tga.h"
 
 namespace retarget {
@@ -143,6 +144,14 @@ DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const Joi
   return f;
 }
 
+const char* foot_mode_name(FootMode mode) { return mode == FootMode::follow ? "follow" : "planted"; }
+
+std::optional<FootMode> parse_foot_mode(const std::string& name) {
+  for (FootMode m : {FootMode::planted, FootMode::follow})
+    if (name == foot_mode_name(m)) return m;
+  return std::nullopt;
+}
+
 RetargetRun retarget_dance(const RetargetRequest& q) {
   RetargetRun run;
   const auto t0 = std::chrono::steady_clock::now();
@@ -161,7 +170,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   const bool model_file = !q.model_data && (ext == ".yaml" || ext == ".yml");
   if (q.choreography_data || (model_file && is_choreography_file(q.model))) {
     const tga::ChoreographyModel scaled =
-        rescale_choreography(q.choreography_data ? *q.choreography_data : tga::load_choreography_model(q.model), robot, q.mode != "follow");
+        rescale_choreography(q.choreography_data ? *q.choreography_data : tga::load_choreography_model(q.model), robot, q.mode == FootMode::planted);
     const tga::MetricGrid grid = target_grid(q, scaled.beats_per_bar, scaled.resolution, scaled.source_bpm);
     keys = tga::synthesize_choreography(scaled, grid, synthesis_options<tga::ChoreographySynthesisOptions>(q));
     beat_times = grid.beat_times;
@@ -183,7 +192,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     keys = key_poses_of_recording(rec, robot, q.frame_rate_hz);
   }
   RetargetOptions ro;
-  ro.mode = q.mode == "follow" ? FootMode::follow : FootMode::planted;
+  ro.mode = q.mode;
   const auto poses = retarget_key_poses(m.get(), robot, map, keys, ro);
   const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -195,7 +204,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.actuator_names = actuator_names(m.get());
   f.nq = m->nq;
   f.nv = m->nv;
-  f.mode = q.mode;
+  f.mode = foot_mode_name(q.mode);
   f.seed = q.seed;
   f.amplitude_asked = q.amplitude;
   f.map_path = map_path;
@@ -248,7 +257,7 @@ RetargetRequest request_of_job(const Job& job) {
   q.seed = job.seed;
   q.beats = job.beats;
   q.amplitude = job.amplitude;
-  q.zmp_filter = job.balance == "zmp";
+  q.zmp_filter = job.balance == BalanceSetting::zmp;
   if (!job.reference.empty()) {
     tga::ReferenceDanceSpec spec;
     spec.style = *tga::parse_dance_style(job.reference);
@@ -266,20 +275,15 @@ RetargetRequest request_of_job(const Job& job) {
     // the motion's own beats): analysed here, then danced at its tempo.
     tga::Recording rec = tga::import_motion(job.recording, tga::ImportOptions{}).tga20;
     const tga::BeatList beats = tga::beats_of_recording(rec, *source, job.beats_per_bar, job.recording);
-    const tga::MetricGrid grid = tga::make_metric_grid(beats, job.beats_per_bar, job.resolution);
     fs::path named = fs::path(job.recording).lexically_normal();
     if (!named.has_filename()) named = named.parent_path();
-    const std::string style = named.stem().string();
-    const tga::Score score = tga::make_score(rec, grid);
-    tga::TgaModel cycle = tga::analyse_tga(rec, grid, style);
-    tga::ChoreographyModel choreography = tga::analyse_choreography({score}, style);
-    const tga::ModelEvidence fit = tga::decide_model(score, cycle, choreography);
-    if (fit.kind == tga::DanceModelKind::choreography) q.choreography_data = std::move(choreography);
-    else q.model_data = std::move(cycle);
+    tga::DanceFit fit = tga::fit_dance_model(rec, beats, {job.beats_per_bar, job.resolution, named.stem().string()});
+    if (fit.kind == tga::DanceModelKind::choreography) q.choreography_data = std::move(fit.choreography);
+    else q.model_data = std::move(fit.cycle);
     q.captured = std::move(rec);
     q.captured_beat_times.assign(beats.times.begin() + beats.downbeat, beats.times.end());
     q.beat_notes = beats.notes;
-    q.beat_notes.push_back("model: " + fit.line());
+    q.beat_notes.push_back("model: " + fit.evidence.front().line());
     q.model = job.recording + " (job " + job.path + ")";
     // Danced to its song's own beats (the trajectory on the song's clock),
     // else at the model's tempo, q.seconds long.

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "retarget/job.h"
+#include "retarget/retarget.h"
 #include "retarget/trajectory_io.h"
 #include "tga/analysis.h"
 #include "tga/choreography.h"
@@ -17,7 +18,8 @@
 namespace retarget {
 
 struct RetargetRequest {
-  std::string model, robot, map, beats, mode = "planted";
+  std::string model, robot, map, beats;
+  FootMode mode = FootMode::planted;
   std::optional<tga::TgaModel> model_data;  // a model made in memory (a job's reference dancer)
   std::optional<tga::ChoreographyModel> choreography_data;  // a job's recording when a choreography fits it
   double bpm = 0, seconds = 15, rate_hz = 500, velocity_limit = 6.0, frame_rate_hz = 50;
@@ -54,6 +56,11 @@ struct RetargetRun {
   DanceFidelity fidelity;
   double seconds_per_key_pose = 0;
 };
+
+// The feet's mode by its name in job files, options and trajectories
+// ("planted", "follow"); nullopt for another name.
+const char* foot_mode_name(FootMode mode);
+std::optional<FootMode> parse_foot_mode(const std::string& name);
 
 // Throws tga::InputError for bad files. A model file is a TGA cycle model
 // or a choreography model (by its format field).

@@ -86,8 +86,9 @@ void add_retarget_commands(CLI::App& app, Action& action) {
   auto* f = cmd->add_option("--beats,--audio", q->beats, "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
                 ->check(CLI::ExistingFile);
   b->excludes(f);
-  cmd->add_option("--mode", q->mode, "planted: feet flat and fixed, balance kept; follow: feet follow the dance")
-      ->capture_default_str()->check(CLI::IsMember({"planted", "follow"}));
+  cmd->add_option("--mode", q->mode, "planted (default): feet flat and fixed, balance kept; follow: feet follow the dance")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, retarget::FootMode>{
+          {"planted", retarget::FootMode::planted}, {"follow", retarget::FootMode::follow}}));
   auto* seconds_opt = cmd->add_option("--seconds", q->seconds, "Length (with --bpm or the model's tempo)")->capture_default_str()->check(CLI::Range(0.5, 3600.0));
   auto* amplitude_opt = cmd->add_option("--amplitude", q->amplitude, "Scale the dance about its mean pose (joint space) before balancing")
       ->capture_default_str()->check(CLI::Range(0.01, 10.0));
@@ -111,7 +112,7 @@ void add_retarget_commands(CLI::App& app, Action& action) {
       if (*no_zmp) request.zmp_filter = false;
       const RetargetRun run = retarget_dance(request);
       print_retarget_summary(run);
-      const bool missed = run.file.mode == "planted" && request.zmp_filter && !run.file.zmp.reached;
+      const bool missed = request.mode == retarget::FootMode::planted && request.zmp_filter && !run.file.zmp.reached;
       if (missed && !*write_unbalanced) {
         std::fprintf(stderr, "ginga: retarget: the ZMP target was not met; nothing written (--write-unbalanced writes it anyway, marked)\n");
         return kExitCheckFailed;

@@ -12,7 +12,7 @@ TEST_CASE("Job files: every shipped job loads and paths resolve", "[job]") {
     const Job j = load_job(std::string(GINGA_SOURCE_DIR) + "/scenes/" + name + ".yaml");
     CHECK(std::filesystem::exists(j.robot));
     CHECK(std::filesystem::exists(j.scene));
-    CHECK(j.mode == "planted");
+    CHECK(j.mode == FootMode::planted);
     CHECK(j.resolution == 4);
   }
 }
@@ -33,6 +33,7 @@ TEST_CASE("Bad job files are clear errors", "[job]") {
   CHECK_THAT(err("dance: {reference: samba}\n"), Catch::Contains("missing field 'robot'"));
   CHECK_THAT(err("dance: {reference: samba}\nrobot: nowhere.xml\n"), Catch::Contains("does not exist"));
   CHECK_THAT(err("dance: {reference: samba}\n" + robot + "mode: dance\n"), Catch::Contains("field 'mode'"));
+  CHECK_THAT(err("dance: {reference: samba}\n" + robot + "balance: maybe\n"), Catch::Contains("field 'balance': expected one of zmp, off"));
 }
 
 TEST_CASE("Job physics and gains are read and checked", "[job]") {

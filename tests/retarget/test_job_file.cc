@@ -54,7 +54,7 @@ TEST_CASE("format_job reads back as the same job, paths relative to its folder",
   j.beats_per_bar = 3, j.seconds = 12.5, j.resolution = 8, j.variability = true, j.seed = 42, j.amplitude = 0.3;
   j.robot = std::string(GINGA_SOURCE_DIR) + "/models/ginga_h/ginga_h.xml";
   j.scene = std::string(GINGA_SOURCE_DIR) + "/scenes/ginga_h_floor.xml";
-  j.mode = "follow", j.balance = "off", j.control_rate_hz = 1000, j.velocity_limit_rad_s = 4.5;
+  j.mode = FootMode::follow, j.balance = BalanceSetting::off, j.control_rate_hz = 1000, j.velocity_limit_rad_s = 4.5;
   const std::string path = (dir / "run.job.yaml").string();
   const std::string text = format_job(j, path);
   CHECK_THAT(text, Catch::Contains("recording: take.bvh") && Catch::Contains("amplitude: 0.3\n"));
@@ -73,8 +73,8 @@ TEST_CASE("format_job reads back as the same job, paths relative to its folder",
   CHECK(r.seed == 42);
   CHECK(r.amplitude == 0.3);
   CHECK(std::filesystem::equivalent(r.robot, j.robot));
-  CHECK(r.mode == "follow");
-  CHECK(r.balance == "off");
+  CHECK(r.mode == FootMode::follow);
+  CHECK(r.balance == BalanceSetting::off);
   CHECK(r.control_rate_hz == 1000);
   CHECK(r.velocity_limit_rad_s == 4.5);
   const auto source = beat_source_of_job(r);

@@ -70,14 +70,6 @@ TEST_CASE("Inputs: a job, a TGA model danced on ginga_mini, a trajectory", "[vie
   CHECK_THAT(test_util::error_of([&] { ginga_view::job_of_input(broken, kModels, kScenes); }), Catch::Contains("broken.yaml"));
 }
 
-TEST_CASE("The built-in robots with their floor scenes", "[view]") {
-  const auto robots = ginga_view::builtin_robots(kModels, kScenes);
-  REQUIRE(robots.size() == 2);
-  CHECK(robots[0].name == "ginga_h");
-  CHECK(robots[1].name == "ginga_mini");
-  for (const auto& r : robots) CHECK((fs::exists(r.robot) && fs::exists(r.scene)));
-}
-
 TEST_CASE("Live dance settings applied to a job", "[view]") {
   const retarget::Job job = short_job("samba_mini");
   // The job's own settings change nothing.
@@ -94,14 +86,14 @@ TEST_CASE("Live dance settings applied to a job", "[view]") {
   s.seed = 7;
   s.bpm = 120;
   s.follow = true;
-  s.robot = ginga_view::builtin_robots(kModels, kScenes)[0];
+  s.robot = ginga_app::available_robots(kModels, kScenes)[0];
   const retarget::Job j = ginga_view::apply_settings(job, s);
   CHECK(j.reference == "charleston");
   CHECK(j.resolution == 2);
   CHECK(j.variability);
   CHECK(j.seed == 7);
   CHECK(j.bpm == 120);
-  CHECK(j.mode == "follow");
+  CHECK(j.mode == retarget::FootMode::follow);
   CHECK(fs::path(j.robot).filename() == "ginga_h.xml");
   CHECK(fs::path(j.scene).filename() == "ginga_h_floor.xml");
   // Music given for the dance stays with another dance; a recording's own

@@ -86,11 +86,11 @@ DanceAttempt attempt_at(const retarget::RetargetRequest& request, const mjModel*
   retarget::RetargetRequest q = request;
   q.amplitude = amplitude;
   a.run = retarget::retarget_dance(q);
-  a.balanced = a.run.file.mode != "planted" || !q.zmp_filter || a.run.file.zmp.reached;
+  a.balanced = q.mode != retarget::FootMode::planted || !q.zmp_filter || a.run.file.zmp.reached;
   if (!a.balanced) return a;  // the retargeting already failed: no check proves it balanced
   // The nominal rollout first: a dance that falls unperturbed needs no 16.
   a.report = sim::track_and_check(scene, a.run.file, options);
-  if (a.report.pass) a.report = sim::robust_check(scene, a.run.file, options, sim::RobustnessOptions{}, progress.rollouts).worst;
+  if (a.report.pass) a.report = sim::robust_check(scene, a.run.file, options, sim::RobustnessOptions{}, progress.rollouts, &a.report).worst;
   return a;
 }
 

@@ -111,26 +111,13 @@ Overlays::Overlays() {
   for (int j : {tga::kLeftWrist, tga::kRightWrist, tga::kLeftAnkle, tga::kRightAnkle}) sphere_joints[static_cast<size_t>(j)] = true;
 }
 
-std::vector<RobotChoice> builtin_robots(const std::string& models_dir, const std::string& scenes_dir) {
-  namespace fs = std::filesystem;
-  std::vector<RobotChoice> out;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(models_dir, ec)) {
-    const std::string name = e.path().filename().string();
-    const fs::path robot = e.path() / (name + ".xml"), scene = fs::path(scenes_dir) / (name + "_floor.xml");
-    if (fs::exists(robot) && fs::exists(scene) && fs::exists(e.path() / "tga_map.yaml")) out.push_back({name, robot.string(), scene.string()});
-  }
-  std::sort(out.begin(), out.end(), [](const RobotChoice& a, const RobotChoice& b) { return a.name < b.name; });
-  return out;
-}
-
 DanceSettings settings_of_job(const retarget::Job& job) {
   DanceSettings s;
   s.resolution = job.resolution;
   s.variability = job.variability;
   s.seed = job.seed;
   s.bpm = job.bpm;
-  s.follow = job.mode == "follow";
+  s.follow = job.mode == retarget::FootMode::follow;
   return s;
 }
 
@@ -146,8 +133,8 @@ retarget::Job apply_settings(const retarget::Job& job, const DanceSettings& s) {
   j.variability = s.variability;
   j.seed = s.seed;
   j.bpm = s.bpm;
-  j.mode = s.follow ? "follow" : "planted";
-  if (s.robot) j.robot = s.robot->robot, j.scene = s.robot->scene, j.map.clear();
+  j.mode = s.follow ? retarget::FootMode::follow : retarget::FootMode::planted;
+  if (s.robot) j.robot = s.robot->robot, j.scene = s.robot->scene, j.map = s.robot->map;  // empty: the map beside the robot
   return j;
 }
 

@@ -14,6 +14,7 @@
 #include "retarget/job.h"
 #include "retarget/pipeline.h"
 #include "sim/tracker.h"
+#include "tools/app/robot_choice.h"
 #include "tga/analysis.h"
 
 namespace ginga_view {
@@ -44,12 +45,8 @@ struct DanceShow {
   bool recording_only() const { return trajectory.nq == 0; }
 };
 
-// The robots ginga ships: models/NAME/NAME.xml with its floor scene
-// scenes/NAME_floor.xml.
-struct RobotChoice {
-  std::string name, robot, scene;
-};
-std::vector<RobotChoice> builtin_robots(const std::string& models_dir, const std::string& scenes_dir);
+// The robots offered: ginga_app::available_robots (models/ with a map).
+using ginga_app::RobotChoice;
 
 // The viewer's live dance controls, applied to a job: the job's own dance
 // or a built-in reference dancer, resolution (1/2/4/8), variability and
