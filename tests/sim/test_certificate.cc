@@ -202,7 +202,7 @@ TEST_CASE("The robust check runs seeded perturbed rollouts and reports the worst
   CHECK(r.rollouts[0].checks[0].value == nominal.checks[0].value);
   // A pre-check's nominal report given in: not run again, the same report.
   const RobustReport reused = robust_check(s.scene.get(), s.t, options_of_job(s.job), ro, {}, &nominal);
-  CHECK(format_report_json(reused.worst, s.t, "scene.xml") == format_report_json(r.worst, s.t, "scene.xml"));
+  CHECK(format_report_json(reused.worst, s.t, s.job.scene) == format_report_json(r.worst, s.t, s.job.scene));
   BalanceReport marked = nominal;
   marked.checks[0].detail = "given in";
   CHECK(robust_check(s.scene.get(), s.t, options_of_job(s.job), ro, {}, &marked).rollouts[0].checks[0].detail == "given in");
