@@ -74,3 +74,10 @@ set_tests_properties(view PROPERTIES LABELS "view")
 add_test(NAME view_script COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DPNG_CHECK=$<TARGET_FILE:png_check> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view_script
          -DSRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_view_script.cmake)
 set_tests_properties(view_script PROPERTIES LABELS "view")
+
+# ginga sweep --shard K/N and sweep merge: the merged shards equal a one-machine sweep.
+add_test(NAME sweep_shard COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/sweep_shard -DSRC=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_sweep_shard.cmake)
+set_tests_properties(sweep_shard PROPERTIES LABELS "cli")
+# The sweep's shards and their merge on hand-built summaries.
+target_sources(test_sim PRIVATE sim/test_sweep.cc)

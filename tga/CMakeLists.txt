@@ -1,7 +1,7 @@
 add_library(tga
-  error.cc tga20.cc recording.cc bvh.cc tga20_bvh.cc position_io.cc
-  skeleton_map.cc rig_proposal.cc import.cc reference_dancer.cc meter.cc beat_estimation.cc analysis.cc model_io.cc spline.cc synthesis.cc
-  choreography.cc choreography_synthesis.cc choreography_io.cc evaluation.cc experiment.cc figures.cc audio_beats.cc glitches.cc)
+  error.cc output.cc tga20.cc recording.cc bvh.cc position_io.cc
+  skeleton_map.cc rig_proposal.cc import.cc reference_dancer.cc meter.cc analysis.cc spline.cc synthesis.cc
+  choreography.cc model_text.cc evaluation.cc experiment.cc figures.cc audio_beats.cc glitches.cc)
 target_include_directories(tga PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo cairo-svg)

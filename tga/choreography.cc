@@ -5,6 +5,8 @@
 #include <cstdio>
 
 #include "tga/error.h"
+#include "tga/model_text.h"
+#include "tga/yaml_util.h"
 
 namespace tga {
 
@@ -355,5 +357,318 @@ std::string ModelEvidence::line() const {
                   lda_kept_share / chance_share, 100 * empty_class_share);
   return buf;
 }
+
+// Synthesis of a choreography (docs/method.md s.5a): the dance's units on
+// a target metric grid, continued by a seeded walk or held, joins blended.
+
+namespace {
+
+// A unit's spheres as a TGA model with W + 1 classes, for draw_key_pose.
+TgaModel unit_model(const ChoreographyModel& m, const MovementUnit& u) {
+  TgaModel t;
+  t.beats_per_bar = m.beats_per_bar, t.resolution = m.resolution;
+  t.segment_lengths = m.segment_lengths;
+  t.joints = u.joints;
+  t.centroid_track = u.centroid_track;
+  return t;
+}
+
+// A bar's W + 1 key-poses and centroid track in the dance's frame
+// (centroid-relative poses, centroid about the standing height).
+struct BarKeys {
+  std::vector<Pose> poses;
+  std::vector<Vec3> centroid;
+};
+
+BarKeys bar_keys(const ChoreographyModel& m, const std::vector<TgaModel>& units, const PlannedBar& p, const ChoreographySynthesisOptions& opt,
+                 Rng& rng, int& forced) {
+  const TgaModel& u = units[static_cast<size_t>(p.bar.unit)];
+  const int n = m.classes() + 1;
+  const Eigen::Matrix3d turn = turn_about_z(p.bar.heading_rad);
+  const Vec3 base = p.bar.mean_centroid - Vec3(0, 0, m.centroid_height);
+  BarKeys k;
+  for (int c = 0; c < n; ++c) {
+    const int cls = p.held ? n - 1 : c;
+    Pose pose;
+    Vec3 centroid;
+    if (opt.variability) {
+      forced += draw_key_pose(u, cls, opt.max_attempts, pose, rng);
+      centroid = uniform_in_ball(u.centroid_track.classes[static_cast<size_t>(cls)], rng);
+    } else {
+      for (int j = 0; j < kTga20JointCount; ++j) pose[static_cast<size_t>(j)] = u.joints[static_cast<size_t>(j)].classes[static_cast<size_t>(cls)].centroid;
+      centroid = u.centroid_track.classes[static_cast<size_t>(cls)].centroid;
+    }
+    for (Vec3& x : pose) x = turn * x;
+    k.poses.push_back(pose);
+    k.centroid.push_back(base + turn * centroid);
+  }
+  return k;
+}
+
+// Joins: the gap between a bar's own closing pose and the next bar's
+// downbeat is spread linearly over the bar, so no joint jumps.
+void blend_join(BarKeys& bar, const BarKeys& next) {
+  const size_t n = bar.poses.size();
+  Pose gap;
+  for (int j = 0; j < kTga20JointCount; ++j) gap[static_cast<size_t>(j)] = next.poses[0][static_cast<size_t>(j)] - bar.poses[n - 1][static_cast<size_t>(j)];
+  const Vec3 centroid_gap = next.centroid[0] - bar.centroid[n - 1];
+  for (size_t c = 1; c < n; ++c) {
+    const double w = static_cast<double>(c) / static_cast<double>(n - 1);
+    for (int j = 0; j < kTga20JointCount; ++j) bar.poses[c][static_cast<size_t>(j)] += w * gap[static_cast<size_t>(j)];
+    bar.centroid[c] += w * centroid_gap;
+  }
+}
+
+}  // namespace
+
+std::vector<PlannedBar> plan_choreography(const ChoreographyModel& m, int bars, const ChoreographySynthesisOptions& opt) {
+  if (opt.dance < 0 || static_cast<size_t>(opt.dance) >= m.dances.size() || m.dances[static_cast<size_t>(opt.dance)].bars.empty())
+    throw InputError(m.style, 0, "the model has no dance " + std::to_string(opt.dance));
+  const Dance& dance = m.dances[static_cast<size_t>(opt.dance)];
+  Rng rng(opt.seed);
+  std::vector<PlannedBar> plan;
+  for (int i = 0; i < bars; ++i) {
+    if (static_cast<size_t>(i) < dance.bars.size()) {
+      plan.push_back({dance.bars[static_cast<size_t>(i)], false, false});
+      continue;
+    }
+    const PlannedBar& prev = plan.back();
+    if (opt.continuation == Continuation::stop || prev.held) {
+      plan.push_back({prev.bar, true, false});
+      continue;
+    }
+    const MovementUnit& u = m.units[static_cast<size_t>(prev.bar.unit)];
+    DanceBar next;
+    // A unit never followed by another (it closed the recording) hands on to the dance's first.
+    next.unit = u.successors.empty() ? dance.bars[0].unit
+                                     : u.successors[static_cast<size_t>(rng.uniform() * static_cast<double>(u.successors.size()))];
+    next.heading_rad = prev.bar.heading_rad + u.turn_rad;
+    next.mean_centroid = prev.bar.mean_centroid + turn_about_z(prev.bar.heading_rad) * u.travel;
+    plan.push_back({next, false, true});
+  }
+  return plan;
+}
+
+KeyPoses synthesize_choreography(const ChoreographyModel& m, const MetricGrid& grid, const ChoreographySynthesisOptions& opt, int* walked_bars) {
+  const std::string src = m.style;
+  if (grid.beats_per_bar != m.beats_per_bar || grid.resolution != m.resolution)
+    throw InputError(src, 0, "the target grid's bar and resolution differ from the choreography's");
+  if (grid.cycles == 0) throw InputError(src, 0, "the target grid has no complete bar");
+  const std::vector<PlannedBar> plan = plan_choreography(m, grid.cycles, opt);
+  if (walked_bars) *walked_bars = static_cast<int>(std::count_if(plan.begin(), plan.end(), [](const PlannedBar& p) { return p.walked; }));
+  Rng rng(opt.seed ^ 0x9e3779b97f4a7c15ULL);  // the draws' own stream: the plan does not shift them
+  std::vector<TgaModel> units;
+  for (const MovementUnit& u : m.units) units.push_back(unit_model(m, u));
+  KeyPoses k;
+  k.seed = opt.seed;
+  k.forced_per_cycle.assign(static_cast<size_t>(grid.cycles) + 1, 0);
+  std::vector<BarKeys> bars;
+  for (size_t b = 0; b < plan.size(); ++b) bars.push_back(bar_keys(m, units, plan[b], opt, rng, k.forced_per_cycle[b]));
+  for (size_t b = 0; b + 1 < bars.size(); ++b) blend_join(bars[b], bars[b + 1]);
+  const size_t W = static_cast<size_t>(m.classes());
+  for (size_t b = 0; b < bars.size(); ++b)
+    for (size_t c = 0; c < W + (b + 1 == bars.size() ? 1 : 0); ++c) {
+      k.poses.push_back(bars[b].poses[c]);
+      k.centroid.push_back(bars[b].centroid[c]);
+    }
+  for (auto& pose : k.poses) keep_bone_lengths(pose, m.segment_lengths);
+  k.times = grid.times;
+  k.times.push_back(grid.beat_times.back());
+  for (int f : k.forced_per_cycle) k.forced += f;
+  return k;
+}
+
+TgaModel cycle_view(const ChoreographyModel& m) {
+  TgaModel t;
+  t.style = m.style;
+  t.beats_per_bar = m.beats_per_bar, t.resolution = m.resolution;
+  t.source_bpm = m.source_bpm, t.cycles = m.bars(), t.centroid_height = m.centroid_height;
+  t.source = m.dances.empty() ? m.style : m.dances[0].source;
+  t.segment_lengths = m.segment_lengths;
+  const MovementUnit& u = m.units.at(0);
+  for (int j = 0; j < kTga20JointCount; ++j) {
+    t.joints[static_cast<size_t>(j)] = u.joints[static_cast<size_t>(j)];
+    t.joints[static_cast<size_t>(j)].classes.resize(static_cast<size_t>(m.classes()));
+  }
+  t.centroid_track = u.centroid_track;
+  t.centroid_track.classes.resize(static_cast<size_t>(m.classes()));
+  return t;
+}
+
+// The choreography model file (YAML; docs/formats.md). Numbers carry 17
+// significant digits, so a model reads back bit for bit.
+
+namespace {
+
+std::string vec(const Vec3& v) { return "[" + exact_number(v.x()) + ", " + exact_number(v.y()) + ", " + exact_number(v.z()) + "]"; }
+
+// One class per line: [x, y, z, radius, points, kept].
+void emit_classes(std::string& out, const JointTopology& t, const std::string& indent) {
+  for (const ClassSphere& c : t.classes)
+    out += indent + "- [" + exact_number(c.centroid.x()) + ", " + exact_number(c.centroid.y()) + ", " + exact_number(c.centroid.z()) + ", " + exact_number(c.radius) + ", " +
+           std::to_string(c.points) + ", " + std::to_string(c.kept) + "]\n";
+}
+
+void emit_unit(std::string& out, const MovementUnit& u) {
+  out += "  - occurrences: " + std::to_string(u.occurrences) + "\n    turn_rad: " + exact_number(u.turn_rad) + "\n    travel_m: " + vec(u.travel) +
+         "\n    successors: [";
+  for (size_t i = 0; i < u.successors.size(); ++i) out += (i ? ", " : "") + std::to_string(u.successors[i]);
+  out += "]\n    joints:\n";
+  emit_per_joint(out, "      ", [&](int j) { emit_classes(out, u.joints[static_cast<size_t>(j)], "        "); });
+  out += "    centroid_track:\n";
+  emit_classes(out, u.centroid_track, "      ");
+}
+
+struct Reader {
+  const std::string& src;
+  YAML::Node require(const YAML::Node& parent, const std::string& key, const std::string& field) const {
+    if (const YAML::Node n = parent[key]) return n;
+    throw InputError(src, yaml_line(parent), "missing field '" + field + "'");
+  }
+  template <typename T>
+  static const char* kind() {
+    return std::is_same_v<T, int> ? "an integer" : std::is_same_v<T, double> ? "a number" : "a string";
+  }
+  template <typename T>
+  T as(const YAML::Node& n, const std::string& field) const {
+    T v{};
+    if (!n.IsScalar() || !YAML::convert<T>::decode(n, v)) throw InputError(src, yaml_line(n), "field '" + field + "': expected " + kind<T>());
+    if constexpr (std::is_same_v<T, double>)
+      if (!std::isfinite(v)) throw InputError(src, yaml_line(n), "field '" + field + "': not a finite number");
+    return v;
+  }
+  template <typename T>
+  T value(const YAML::Node& parent, const std::string& key, const std::string& field) const {
+    return as<T>(require(parent, key, field), field);
+  }
+  // A value that must pass `ok`, else "field 'F': expected ...".
+  template <typename T, typename Ok>
+  T checked(const YAML::Node& parent, const std::string& key, const std::string& field, Ok ok, const std::string& expected) const {
+    const T v = value<T>(parent, key, field);
+    if (!ok(v)) throw InputError(src, yaml_line(parent[key]), "field '" + field + "': expected " + expected);
+    return v;
+  }
+  YAML::Node list(const YAML::Node& n, size_t size, const std::string& field) const {
+    if (!n.IsSequence() || (size > 0 && n.size() != size))
+      throw InputError(src, yaml_line(n), "field '" + field + "': expected a list" + (size > 0 ? " of " + std::to_string(size) : ""));
+    return n;
+  }
+  Vec3 vec3(const YAML::Node& n, const std::string& field) const {
+    list(n, 3, field);
+    return Vec3(as<double>(n[0], field), as<double>(n[1], field), as<double>(n[2], field));
+  }
+  int index(const YAML::Node& n, int count, const std::string& field) const {
+    const int i = as<int>(n, field);
+    if (i < 0 || i >= count) throw InputError(src, yaml_line(n), "field '" + field + "': expected a unit index 0.." + std::to_string(count - 1));
+    return i;
+  }
+  JointTopology spheres(const YAML::Node& n, int count, const std::string& field) const {
+    list(n, static_cast<size_t>(count), field);
+    JointTopology t;
+    for (int m = 0; m < count; ++m) {
+      const std::string f = field + "[" + std::to_string(m) + "]";
+      const YAML::Node e = list(n[static_cast<size_t>(m)], 6, f);
+      ClassSphere c;
+      c.centroid = Vec3(as<double>(e[0], f), as<double>(e[1], f), as<double>(e[2], f));
+      c.radius = as<double>(e[3], f);
+      c.points = as<int>(e[4], f), c.kept = as<int>(e[5], f);
+      if (c.radius < 0 || c.points < 1 || c.kept < 1 || c.kept > c.points)
+        throw InputError(src, yaml_line(e), "field '" + f + "': expected radius >= 0 and 1 <= kept <= points");
+      t.classes.push_back(c);
+    }
+    return t;
+  }
+  MovementUnit unit(const YAML::Node& n, int classes, int units, const std::string& field) const {
+    MovementUnit u;
+    u.occurrences = value<int>(n, "occurrences", field + ".occurrences");
+    if (u.occurrences < 1) throw InputError(src, yaml_line(n["occurrences"]), "field '" + field + ".occurrences': expected >= 1");
+    u.turn_rad = value<double>(n, "turn_rad", field + ".turn_rad");
+    u.travel = vec3(require(n, "travel_m", field + ".travel_m"), field + ".travel_m");
+    for (const auto& s : list(require(n, "successors", field + ".successors"), 0, field + ".successors"))
+      u.successors.push_back(index(s, units, field + ".successors"));
+    const YAML::Node joints = require(n, "joints", field + ".joints");
+    for (int j = 0; j < kTga20JointCount; ++j) {
+      const std::string name(tga20_name(j)), f = field + ".joints." + name;
+      u.joints[static_cast<size_t>(j)] = spheres(require(joints, name, f), classes, f);
+    }
+    u.centroid_track = spheres(require(n, "centroid_track", field + ".centroid_track"), classes, field + ".centroid_track");
+    return u;
+  }
+  Dance dance(const YAML::Node& n, int units, const std::string& field) const {
+    Dance d;
+    d.source = value<std::string>(n, "source", field + ".source");
+    const YAML::Node bars = list(require(n, "bars", field + ".bars"), 0, field + ".bars");
+    for (size_t i = 0; i < bars.size(); ++i) {
+      const std::string f = field + ".bars[" + std::to_string(i) + "]";
+      const YAML::Node b = list(bars[i], 5, f);
+      d.bars.push_back({index(b[0], units, f), as<double>(b[1], f), Vec3(as<double>(b[2], f), as<double>(b[3], f), as<double>(b[4], f))});
+    }
+    if (d.bars.empty()) throw InputError(src, yaml_line(n), "field '" + field + ".bars': a dance needs at least one bar");
+    return d;
+  }
+};
+
+}  // namespace
+
+std::string format_choreography_model(const ChoreographyModel& m) {
+  std::string out = "# ginga choreography model: movement units (TGA class spheres over W + 1 key-poses, the last the\n"
+                    "# closing downbeat; per class [x, y, z, radius, points, kept], m, centroid-relative, in the bar's heading\n"
+                    "# frame, z up) and the dances as bars [unit, heading_rad, centroid x, y, z].\n";
+  out += std::string("format: ") + kChoreographyFormat + "\nversion: " + std::to_string(ChoreographyModel::kSchemaVersion) + "\n";
+  out += "style: " + yaml_quoted(m.style) + "\nbeats_per_bar: " + std::to_string(m.beats_per_bar) + "\nresolution: " + std::to_string(m.resolution) +
+         "\nclasses: " + std::to_string(m.classes()) + "\nsource_bpm: " + exact_number(m.source_bpm) + "\ncentroid_height_m: " + exact_number(m.centroid_height) +
+         "\njoin_distance_m: " + exact_number(m.join_distance_m) + "\n" + format_segment_lengths(m.segment_lengths);
+  out += "units:\n";
+  for (const MovementUnit& u : m.units) emit_unit(out, u);
+  out += "dances:\n";
+  for (const Dance& d : m.dances) {
+    out += "  - source: " + yaml_quoted(d.source) + "\n    bars:\n";
+    for (const DanceBar& b : d.bars)
+      out += "      - [" + std::to_string(b.unit) + ", " + exact_number(b.heading_rad) + ", " + exact_number(b.mean_centroid.x()) + ", " + exact_number(b.mean_centroid.y()) +
+             ", " + exact_number(b.mean_centroid.z()) + "]\n";
+  }
+  return out;
+}
+
+std::string model_file_format(const std::string& text, const std::string& src) {
+  const YAML::Node root = load_yaml(text, src);
+  if (!root.IsMap() || !root["format"]) throw InputError(src, 0, "not a ginga model (no 'format' field)");
+  return Reader{src}.as<std::string>(root["format"], "format");
+}
+
+ChoreographyModel parse_choreography_model(const std::string& text, const std::string& src) {
+  const YAML::Node root = load_yaml(text, src);
+  if (!root.IsMap()) throw InputError(src, 0, "not a ginga choreography model (expected a YAML map)");
+  const Reader r{src};
+  r.checked<std::string>(root, "format", "format", [](const std::string& f) { return f == kChoreographyFormat; },
+                         std::string("'") + kChoreographyFormat + "'");
+  const int version = r.value<int>(root, "version", "version");
+  if (version != ChoreographyModel::kSchemaVersion)
+    throw InputError(src, yaml_line(root["version"]), "choreography model version " + std::to_string(version) +
+                                                        " is not supported (this ginga reads version " + std::to_string(ChoreographyModel::kSchemaVersion) + ")");
+  ChoreographyModel m;
+  m.style = r.value<std::string>(root, "style", "style");
+  m.beats_per_bar = r.checked<int>(root, "beats_per_bar", "beats_per_bar", [](int b) { return b >= 1; }, ">= 1");
+  m.resolution = r.checked<int>(root, "resolution", "resolution", [](int x) { return x == 1 || x == 2 || x == 4 || x == 8; }, "1, 2, 4 or 8");
+  r.checked<int>(root, "classes", "classes", [&](int c) { return c == m.classes(); }, "beats_per_bar * resolution = " + std::to_string(m.classes()));
+  m.source_bpm = r.value<double>(root, "source_bpm", "source_bpm");
+  m.centroid_height = r.value<double>(root, "centroid_height_m", "centroid_height_m");
+  m.join_distance_m = r.value<double>(root, "join_distance_m", "join_distance_m");
+  const YAML::Node seg = r.require(root, "segment_lengths_m", "segment_lengths_m");
+  for (int j = 1; j < kTga20JointCount; ++j) {
+    const std::string name(tga20_name(j));
+    m.segment_lengths[static_cast<size_t>(j)] = r.checked<double>(seg, name, "segment_lengths_m." + name, [](double l) { return l >= 0; }, ">= 0");
+  }
+  const YAML::Node units = r.list(r.require(root, "units", "units"), 0, "units");
+  if (units.size() == 0) throw InputError(src, yaml_line(units), "field 'units': a model needs at least one unit");
+  for (size_t u = 0; u < units.size(); ++u)
+    m.units.push_back(r.unit(units[u], m.classes() + 1, static_cast<int>(units.size()), "units[" + std::to_string(u) + "]"));
+  const YAML::Node dances = r.list(r.require(root, "dances", "dances"), 0, "dances");
+  for (size_t d = 0; d < dances.size(); ++d) m.dances.push_back(r.dance(dances[d], static_cast<int>(units.size()), "dances[" + std::to_string(d) + "]"));
+  if (m.dances.empty()) throw InputError(src, yaml_line(dances), "field 'dances': a model needs at least one dance");
+  return m;
+}
+
+ChoreographyModel load_choreography_model(const std::string& path) { return parse_choreography_model(read_file(path), path); }
 
 }  // namespace tga

@@ -1,6 +1,7 @@
-// The output policy, one for every writer (implemented in tga/error.cc
-// beside write_file_atomic): may a command write a file, files that belong
-// together written together, and no temporary left behind by a signal.
+// The output policy, one for every writer (write_file_atomic in
+// tga/error.h is its one-file case): may a command write a file, files
+// that belong together written together, and no temporary left behind by
+// a signal.
 #pragma once
 #include <string>
 #include <utility>

@@ -1,17 +1,18 @@
 // ginga bench: throughput figures, each against a baseline from the same run.
-#include <vector>
-#include <charconv>
 #include <atomic>
+#include <charconv>
 #include <chrono>
-#include <thread>
 #include <cstdio>
+#include <functional>
+#include <thread>
+#include <vector>
 
-#include "retarget/retarget.h"
-#include "tga/tga.h"
 #include "retarget/balance.h"
+#include "retarget/retarget.h"
 #include "sim/robustness.h"
 #include "sim/sweep.h"
 #include "tga/choreography.h"
+#include "tga/tga.h"
 #include "tools/commands.h"
 
 namespace ginga_cli {
@@ -65,7 +66,8 @@ int bench_io(double seconds, double rate_hz, int repeats) {
     sink = sink + rec.positions.back().x() + rec100.positions.back().x();
   }
   std::printf("  baseline number scan : %9.0f frames/s\n", frames / t_scan);
-  std::printf("  BVH parse            : %9.0f frames/s  (%.2fx the baseline's time)\n", frames / t_parse, t_parse / t_scan);
+  std::printf("  BVH parse            : %9.0f frames/s  (%.2fx the baseline's time)\n", frames / t_parse,
+              t_parse / t_scan);
   std::printf("  forward kinematics   : %9.0f frames/s\n", frames / t_fk);
   std::printf("  FK + slerp to 100 Hz : %9.0f source frames/s\n", frames / t_fk100);
   std::printf("  parse + FK           : %9.0f frames/s  (%.2fx the baseline's time)\n", frames / (t_parse + t_fk),
@@ -78,9 +80,10 @@ int bench_io(double seconds, double rate_hz, int repeats) {
 // (interpolating every joint at every grid point), the least any analysis does.
 // Then the choreography analysis (score and movement units, half-beat).
 int bench_analysis(double max_minutes) {
-  std::printf("bench analysis: reference samba at 100 Hz, resolutions 1, 2, 4 and 8, one core; choreography at resolution 2\n");
-  std::printf("  %8s %10s %12s %12s %14s %10s %14s %8s %14s\n", "minutes", "frames", "analysis s", "baseline s", "s per hour", "x baseline",
-              "choreography s", "units", "s per hour");
+  std::printf(
+      "bench analysis: reference samba at 100 Hz, resolutions 1, 2, 4 and 8, one core; choreography at resolution 2\n");
+  std::printf("  %8s %10s %12s %12s %14s %10s %14s %8s %14s\n", "minutes", "frames", "analysis s", "baseline s",
+              "s per hour", "x baseline", "choreography s", "units", "s per hour");
   for (double minutes = max_minutes / 4; minutes <= max_minutes + 1e-9; minutes *= 2) {
     tga::ReferenceDanceSpec spec;
     spec.seconds = 60 * minutes;
@@ -107,8 +110,9 @@ int bench_analysis(double max_minutes) {
     const auto score = tga::make_score(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, 2));
     const auto choreo = tga::analyse_choreography({score}, "bench");
     const double t_choreo = seconds_since(t0);
-    std::printf("  %8.1f %10d %12.3f %12.4f %14.3f %10.1f %14.3f %8zu %14.3f\n", minutes, rec.frames(), t_analysis, t_base, t_analysis * 60 / minutes,
-                t_analysis / t_base, t_choreo, choreo.units.size(), t_choreo * 60 / minutes);
+    std::printf("  %8.1f %10d %12.3f %12.4f %14.3f %10.1f %14.3f %8zu %14.3f\n", minutes, rec.frames(), t_analysis,
+                t_base, t_analysis * 60 / minutes, t_analysis / t_base, t_choreo, choreo.units.size(),
+                t_choreo * 60 / minutes);
   }
   return kExitOk;
 }
@@ -120,10 +124,13 @@ int bench_retarget(double seconds) {
   tga::ReferenceDanceSpec spec;
   spec.seconds = seconds;
   const auto dance = tga::make_reference_dance(spec);
-  const auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 0), tga::builtin_skeleton_map("tga20"), "bench");
-  const tga::TgaModel model = tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, 4), "samba");
+  const auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 0),
+                                           tga::builtin_skeleton_map("tga20"), "bench");
+  const tga::TgaModel model =
+      tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, 4), "samba");
   std::printf("bench retarget: reference samba, %.0f s at 100 Hz, one core\n", seconds);
-  std::printf("  %-11s %14s %14s %16s %18s\n", "robot", "ms / key-pose", "frames / s", "bare FK+jac / s", "frame = N FK+jac");
+  std::printf("  %-11s %14s %14s %16s %18s\n", "robot", "ms / key-pose", "frames / s", "bare FK+jac / s",
+              "frame = N FK+jac");
   for (const char* name : {"ginga_mini", "ginga_h"}) {
     const std::string path = models_dir() + "/" + name + "/" + name + ".xml";
     const retarget::ModelPtr m = retarget::load_model(path);
@@ -172,7 +179,8 @@ double bare_loops_s(const mjModel* m, const retarget::TrajectoryFile& t, int ste
       retarget::DataPtr d = retarget::make_data(m);
       retarget::put_on_floor(m, d.get(), t.trajectory.qpos.data());
       mj_forward(m, d.get());
-      for (int a = 0; a < m->nu; ++a) d->ctrl[a] = m->actuator_biastype[a] == mjBIAS_AFFINE ? d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]] : 0;
+      for (int a = 0; a < m->nu; ++a)
+        d->ctrl[a] = m->actuator_biastype[a] == mjBIAS_AFFINE ? d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]] : 0;
       for (int s = 0; s < steps; ++s) mj_step(m, d.get());
     }
   };
@@ -197,9 +205,11 @@ void bench_robust_check(double seconds, int threads) {
   const double robust_s = seconds_since(t0);
   const int steps = static_cast<int>(std::lround(r.worst.simulated_s / m->opt.timestep));
   const double bare_s = bare_loops_s(m.get(), t, steps, ro.rollouts, threads);
-  std::printf("bench check: robust check, ginga_mini, %.0f s samba, %d rollouts on %d threads: %.1f s wall; %d bare mj_step loops %.1f s; ratio %.2f "
-              "(target <= 1.3; %s)\n",
-              seconds, ro.rollouts, threads, robust_s, ro.rollouts, bare_s, robust_s / bare_s, r.worst.pass ? "pass" : "FAIL");
+  std::printf(
+      "bench check: robust check, ginga_mini, %.0f s samba, %d rollouts on %d threads: %.1f s wall; %d bare mj_step "
+      "loops %.1f s; ratio %.2f "
+      "(target <= 1.3; %s)\n",
+      seconds, ro.rollouts, threads, robust_s, ro.rollouts, bare_s, robust_s / bare_s, r.worst.pass ? "pass" : "FAIL");
 }
 
 // The check: simulated seconds per wall second for a dance on each robot,
@@ -222,12 +232,14 @@ int bench_check(double seconds, double sweep_seconds, int threads) {
     retarget::DataPtr d = retarget::make_data(m.get());
     retarget::put_on_floor(m.get(), d.get(), t.trajectory.qpos.data());
     mj_forward(m.get(), d.get());
-    for (int a = 0; a < m->nu; ++a) d->ctrl[a] = m->actuator_biastype[a] == mjBIAS_AFFINE ? d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]] : 0;
+    for (int a = 0; a < m->nu; ++a)
+      d->ctrl[a] = m->actuator_biastype[a] == mjBIAS_AFFINE ? d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]] : 0;
     const int steps = static_cast<int>(std::lround(r.simulated_s / m->opt.timestep));
     t0 = std::chrono::steady_clock::now();
     for (int s = 0; s < steps; ++s) mj_step(m.get(), d.get());
     const double bare_rate = steps * m->opt.timestep / seconds_since(t0);
-    std::printf("  %-11s %16.1f %16.1f %8.2f  (%s)\n", t.robot_name.c_str(), check_rate, bare_rate, check_rate / bare_rate, r.pass ? "pass" : "FAIL");
+    std::printf("  %-11s %16.1f %16.1f %8.2f  (%s)\n", t.robot_name.c_str(), check_rate, bare_rate,
+                check_rate / bare_rate, r.pass ? "pass" : "FAIL");
   }
   bench_robust_check(seconds, threads);
   std::vector<retarget::Job> jobs;
@@ -250,10 +262,37 @@ int bench_check(double seconds, double sweep_seconds, int threads) {
     wall[k] = seconds_since(t0);
     passed = 0;
     for (const auto& r : results) passed += r.ran && r.report.pass;
-    std::printf("  %d thread%s: %.1f s wall, %d of %zu pass\n", counts[k], counts[k] > 1 ? "s" : "", wall[k], passed, jobs.size());
+    std::printf("  %d thread%s: %.1f s wall, %d of %zu pass\n", counts[k], counts[k] > 1 ? "s" : "", wall[k], passed,
+                jobs.size());
   }
   std::printf("  speed-up on %d threads: %.2f x\n", threads, wall[0] / wall[1]);
   return kExitOk;
+}
+
+// A number a bench subcommand takes: its option, help, default and range;
+// `integer`: a count (a fraction is a usage error).
+struct BenchOption {
+  const char* name;
+  const char* help;
+  double value, low, high;
+  bool integer = false;
+};
+
+// A bench subcommand: its options, and what it runs with their values (in order).
+void add_bench(CLI::App& bench, Action& action, const char* name, const char* help,
+               const std::vector<BenchOption>& options, const std::function<int(const std::vector<double>&)>& run) {
+  auto* cmd = bench.add_subcommand(name, help);
+  auto values = std::make_shared<std::vector<double>>();
+  for (const BenchOption& o : options) values->push_back(o.value);
+  for (size_t i = 0; i < options.size(); ++i) {
+    const BenchOption& o = options[i];
+    auto* opt = cmd->add_option(o.name, (*values)[i], o.help)->capture_default_str();
+    if (o.integer)
+      opt->type_name("INT")->check(CLI::Range(static_cast<int>(o.low), static_cast<int>(o.high)));
+    else
+      opt->check(CLI::Range(o.low, o.high));
+  }
+  cmd->callback([=, &action] { action = [=] { return run(*values); }; });
 }
 
 }  // namespace
@@ -261,28 +300,23 @@ int bench_check(double seconds, double sweep_seconds, int threads) {
 void add_bench_command(CLI::App& app, Action& action) {
   auto* bench = app.add_subcommand("bench", "Measure throughput against same-run baselines");
   bench->require_subcommand(1);
-  auto* io = bench->add_subcommand("io", "BVH parse + forward kinematics on a generated 60 s file");
-  auto seconds = std::make_shared<double>(60), rate = std::make_shared<double>(120);
-  auto repeats = std::make_shared<int>(5);
-  io->add_option("--seconds", *seconds, "Length of the generated dance")->capture_default_str()->check(CLI::Range(1.0, 3600.0));
-  io->add_option("--rate", *rate, "Frame rate of the generated file (Hz)")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
-  io->add_option("--repeats", *repeats, "Runs; the best is reported")->capture_default_str()->check(CLI::Range(1, 100));
-  io->callback([=, &action] { action = [=] { return bench_io(*seconds, *rate, *repeats); }; });
-  auto* an = bench->add_subcommand("analysis", "TGA analysis (all resolutions) and the choreography analysis of 15, 30 and 60 minutes of motion");
-  auto minutes = std::make_shared<double>(60);
-  an->add_option("--minutes", *minutes, "Longest dance; also a quarter and half of it")->capture_default_str()->check(CLI::Range(1.0, 600.0));
-  an->callback([=, &action] { action = [=] { return bench_analysis(*minutes); }; });
-  auto* rt = bench->add_subcommand("retarget", "Retargeting onto both robots: per key-pose and frame by frame");
-  auto rsec = std::make_shared<double>(60);
-  rt->add_option("--seconds", *rsec, "Length of the reference dance retargeted frame by frame")->capture_default_str()->check(CLI::Range(2.0, 3600.0));
-  rt->callback([=, &action] { action = [=] { return bench_retarget(*rsec); }; });
-  auto* ck = bench->add_subcommand("check", "The simulation check against bare mj_step, and a 32-job sweep on 1 and N threads");
-  auto csec = std::make_shared<double>(30), ssec = std::make_shared<double>(8);
-  auto threads = std::make_shared<int>(2);
-  ck->add_option("--seconds", *csec, "Length of the dance checked")->capture_default_str()->check(CLI::Range(2.0, 600.0));
-  ck->add_option("--sweep-seconds", *ssec, "Length of each sweep job's dance")->capture_default_str()->check(CLI::Range(2.0, 600.0));
-  ck->add_option("--threads", *threads, "Threads of the parallel sweep")->capture_default_str()->check(CLI::Range(2, 256));
-  ck->callback([=, &action] { action = [=] { return bench_check(*csec, *ssec, *threads); }; });
+  add_bench(*bench, action, "io", "BVH parse + forward kinematics on a generated 60 s file",
+            {{"--seconds", "Length of the generated dance", 60, 1, 3600},
+             {"--rate", "Frame rate of the generated file (Hz)", 120, 10, 1000},
+             {"--repeats", "Runs; the best is reported", 5, 1, 100, true}},
+            [](const std::vector<double>& v) { return bench_io(v[0], v[1], static_cast<int>(v[2])); });
+  add_bench(*bench, action, "analysis",
+            "TGA analysis (all resolutions) and the choreography analysis of 15, 30 and 60 minutes of motion",
+            {{"--minutes", "Longest dance; also a quarter and half of it", 60, 1, 600}},
+            [](const std::vector<double>& v) { return bench_analysis(v[0]); });
+  add_bench(*bench, action, "retarget", "Retargeting onto both robots: per key-pose and frame by frame",
+            {{"--seconds", "Length of the reference dance retargeted frame by frame", 60, 2, 3600}},
+            [](const std::vector<double>& v) { return bench_retarget(v[0]); });
+  add_bench(*bench, action, "check", "The simulation check against bare mj_step, and a 32-job sweep on 1 and N threads",
+            {{"--seconds", "Length of the dance checked", 30, 2, 600},
+             {"--sweep-seconds", "Length of each sweep job's dance", 8, 2, 600},
+             {"--threads", "Threads of the parallel sweep", 2, 2, 256, true}},
+            [](const std::vector<double>& v) { return bench_check(v[0], v[1], static_cast<int>(v[2])); });
 }
 
 }  // namespace ginga_cli

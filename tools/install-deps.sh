@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   catch2 libbenchmark-dev libcairo2-dev libssl-dev libzip-dev
   libaubio-dev libsndfile1-dev libavutil-dev
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-format clang-tidy
   libglfw3-dev libimgui-dev libgl-dev libegl-dev libopengl-dev
   xvfb mesa-utils libgl1-mesa-dri
   ffmpeg portaudio19-dev libtinyxml2-dev
