@@ -73,11 +73,8 @@ int run_sweep_shard(const std::vector<retarget::Job>& all_jobs, const std::vecto
   fs::create_directories(out);
   std::fprintf(stderr, "sweep: %zu jobs\n", jobs.size());
   const auto results = sim::run_sweep(jobs, names, threads, [](int done, int total, const sim::JobResult& r) {
-    std::fprintf(stderr, "[%3d/%d] %-32s %s  %.1f s\n", done, total, r.name.c_str(),
-                 !r.ran          ? "ERROR"
-                 : r.report.pass ? "PASS"
-                                 : "FAIL",
-                 r.wall_s);
+    const char* verdict = !r.ran ? "ERROR" : r.report.pass ? "PASS" : "FAIL";
+    std::fprintf(stderr, "[%3d/%d] %-32s %s  %.1f s\n", done, total, r.name.c_str(), verdict, r.wall_s);
   });
   for (const auto& r : results) {
     if (!r.ran) {
