@@ -544,7 +544,7 @@ struct Reader {
   // A value that must pass `ok`, else "field 'F': expected ...".
   template <typename T, typename Ok>
   T checked(const YAML::Node& parent, const std::string& key, const std::string& field, Ok ok, const std::string& expected) const {
-    const T v = value<T>(parent, key, field);
+    T v = value<T>(parent, key, field);  // not const: returned by move
     if (!ok(v)) throw InputError(src, yaml_line(parent[key]), "field '" + field + "': expected " + expected);
     return v;
   }
