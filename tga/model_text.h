@@ -1,5 +1,5 @@
 // Writing ginga's model files (internal to tga/: the dance model in
-// model_io.cc, the choreography model in choreography_io.cc): numbers that
+// analysis.cc, the choreography model in choreography.cc): numbers that
 // read back exactly, quoted strings, a block per TGA-20 joint.
 #pragma once
 #include <array>
