@@ -216,7 +216,7 @@ TEST_CASE("Which model fits: reference dancers cyclic, a dance of units a choreo
   CHECK_THAT(e.line(), Catch::StartsWith("a choreography: 12 bars, 3 units"));
 }
 
-TEST_CASE("fit_dance_model: the fitting model kept, or the one asked for; several recordings one vocabulary", "[choreography]") {
+TEST_CASE("fit_dance_model: the fitting model kept, or the one asked for, several recordings one vocabulary", "[choreography]") {
   const Recording units = dance_of_units({0, 1, 0, 2, 1, 2, 2, 0, 1, 1, 0, 2});
   const BeatList beats = beats_every(0.5, 48);
   const DanceFit fit = fit_dance_model(units, beats, {.beats_per_bar = 4, .resolution = 2, .style = "units"});
@@ -238,7 +238,7 @@ TEST_CASE("fit_dance_model: the fitting model kept, or the one asked for; severa
   const Recording samba = apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
   const DanceFit cyclic = fit_dance_model(samba, d.beats, {.beats_per_bar = d.beats_per_bar, .resolution = 2, .style = "samba"});
   CHECK(cyclic.kind == DanceModelKind::cycle);
-  CHECK(fit_dance_model(samba, d.beats, {.beats_per_bar = d.beats_per_bar, .resolution = 2, .choice = ModelChoice::choreography}).forced());
+  CHECK(fit_dance_model(samba, d.beats, {.beats_per_bar = d.beats_per_bar, .resolution = 2, .style = "samba", .choice = ModelChoice::choreography}).forced());
 
   // Two dances of the same units: one vocabulary of both, a verdict each,
   // the cycle from the first alone (12 bars, not 12 + 6).
