@@ -219,6 +219,9 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   scale_amplitude(m.get(), f.trajectory, q.amplitude);
   fade_in_out(m.get(), f.trajectory, q.fade_s);
   if (ro.mode == FootMode::planted) {
+    // The hip yaw joints carry the pelvis turn: slower than them, with room
+    // for the legs' own share of their speed.
+    limit_pelvis_turn(m.get(), robot, f.trajectory, 0.8 * velocity_limit);
     plant_feet(m.get(), robot, map, f.trajectory);
     BalanceFilterOptions bo;
     if (!q.zmp_filter) bo.passes = 0, bo.min_amplitude = 1;  // measure only

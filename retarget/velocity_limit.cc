@@ -83,4 +83,24 @@ VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz
   return r;
 }
 
+VelocityLimitResult limit_slew(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s) {
+  VelocityLimitResult r;
+  const Eigen::VectorXd given = q;
+  const Eigen::Index n = given.size();
+  r.peak_before = r.peak_after = peak_speed(given, rate_hz);
+  if (r.peak_before <= limit || n < 2) return r;
+  const double step = limit / rate_hz;
+  Eigen::VectorXd forward = given, backward = given;
+  for (Eigen::Index f = 1; f < n; ++f) forward(f) = std::clamp(given(f), forward(f - 1) - step, forward(f - 1) + step);
+  for (Eigen::Index f = n - 2; f >= 0; --f) backward(f) = std::clamp(given(f), backward(f + 1) - step, backward(f + 1) + step);
+  const int h = std::max(1, static_cast<int>(std::lround(half_width_s * rate_hz)));
+  const Eigen::VectorXd correction = moving_mean(moving_mean(0.5 * (forward + backward) - given, h), h);
+  q = given + correction;
+  const VelocityLimitResult guarantee = limit_velocity(q, rate_hz, limit);
+  r.peak_after = guarantee.peak_after;
+  r.min_gain = guarantee.min_gain;
+  r.scaled_share = static_cast<double>((correction.array().abs() > 1e-9).count()) / static_cast<double>(n);
+  return r;
+}
+
 }  // namespace retarget

@@ -20,4 +20,12 @@ struct VelocityLimitResult {
 // remainder is scaled uniformly, so the limit always holds.
 VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s = 0.15);
 
+// For a motion that travels (a turn: the yaw ramps from one heading to the
+// next), scaling about the mean would shrink the turn: a too-fast stretch is
+// stretched in time instead, centred where it was (slew-limited forwards
+// and backwards, averaged: each is within the limit, so is their mean), the
+// correction eased over half_width_s; limit_velocity guarantees the limit
+// if the easing overshoots it. Samples away from a fast stretch are kept.
+VelocityLimitResult limit_slew(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s = 0.05);
+
 }  // namespace retarget

@@ -168,3 +168,38 @@ TEST_CASE("A hand driven into the torso is pushed out of it", "[retarget]") {
   CHECK(clear.front().self_contacts == 0);
   CHECK(clear.back().self_contacts == 0);
 }
+
+TEST_CASE("Planted feet cannot follow a spin: the pelvis turns no faster than the limit, its tilt kept", "[retarget]") {
+  const Robot r("ginga_mini");
+  const int nq = r.m->nq, qa = r.m->jnt_qposadr[r.mo.free_joint] + 3;
+  JointTrajectory tr;
+  tr.rate_hz = 500;
+  tr.frames = 2000;  // 4 s; a 3 rad turn in 0.2 s at 2 s (15 rad/s), over a steady 0.1 rad lean forward
+  const Eigen::Quaterniond lean(Eigen::AngleAxisd(0.1, Vec3::UnitY()));
+  auto yaw_at = [](double t) { return t < 2 ? 0.0 : t > 2.2 ? 3.0 : 3.0 * (t - 2) / 0.2; };
+  for (int f = 0; f < tr.frames; ++f) {
+    std::vector<double> q = r.mo.stand_qpos;
+    const Eigen::Quaterniond o = Eigen::Quaterniond(Eigen::AngleAxisd(yaw_at(f / 500.0), Vec3::UnitZ())) * lean;
+    q[static_cast<size_t>(qa)] = o.w(), q[static_cast<size_t>(qa + 1)] = o.x(), q[static_cast<size_t>(qa + 2)] = o.y(), q[static_cast<size_t>(qa + 3)] = o.z();
+    tr.qpos.insert(tr.qpos.end(), q.begin(), q.end());
+  }
+  const std::vector<double> given = tr.qpos;
+  limit_pelvis_turn(r.m.get(), r.mo, tr, 3.0);
+  REQUIRE(tr.scaled.size() == 1);
+  double previous = 0, peak = 0;
+  for (int f = 0; f < tr.frames; ++f) {
+    const double* w = &tr.qpos[static_cast<size_t>(f * nq + qa)];
+    const Eigen::Quaterniond o(w[0], w[1], w[2], w[3]);
+    CHECK(o.norm() == Approx(1).margin(1e-12));
+    // Tilt kept: the body's up axis leans 0.1 rad whatever the yaw.
+    CHECK(std::acos(o.toRotationMatrix()(2, 2)) == Approx(0.1).margin(1e-9));
+    const Vec3 forward = o.toRotationMatrix().col(0);
+    const double yaw = std::atan2(forward.y(), forward.x());
+    if (f > 0) peak = std::max(peak, std::abs(std::remainder(yaw - previous, 2 * M_PI)) * 500);
+    previous = yaw;
+    // Far from the turn (before it, by more than the eased window) nothing moved.
+    if (f < 500) CHECK(std::equal(given.begin() + f * nq, given.begin() + (f + 1) * nq, tr.qpos.begin() + f * nq));
+  }
+  CHECK(peak <= 3.0 * 1.001);
+  CHECK(peak > 2.5);  // slowed, not frozen
+}
