@@ -21,51 +21,58 @@ namespace {
 
 // A check's verdict from its own value, threshold and bound: what the
 // report says must follow from what it measured.
-bool check_holds(const nlohmann::json& c, const std::string& path) {
-  const nlohmann::json& v = c.at("value");
-  if (v.is_null()) return false;  // undefined: nothing proved
-  const double value = v.get<double>(), threshold = c.at("threshold").get<double>();
-  const std::string bound = c.at("bound").get<std::string>();
-  if (bound != "at most" && bound != "at least") throw tga::InputError(path, 0, "check '" + c.at("name").get<std::string>() + "': unknown bound '" + bound + "'");
+bool check_holds(const JsonObject& c) {
+  if (!c.has("value")) return false;  // null: undefined, nothing proved
+  const double value = c.number("value"), threshold = c.number("threshold");
+  const std::string bound = c.string("bound");
+  if (bound != "at most" && bound != "at least") c.fail("bound", "must be 'at most' or 'at least', not '" + bound + "'");
   return bound == "at most" ? value <= threshold : value >= threshold;
+}
+
+// The checks' verdicts recomputed: failed and inconsistent ones named.
+void read_checks(const JsonObject& j, CheckReportSummary& r) {
+  const nlohmann::json& checks = j.array("checks");
+  bool all_hold = !checks.empty();
+  for (size_t i = 0; i < checks.size(); ++i) {
+    const JsonObject c(checks[i], j.path(), "checks[" + std::to_string(i) + "]");
+    const bool holds = check_holds(c);
+    all_hold = all_hold && holds;
+    const std::string name = c.string("name");
+    if (!holds) r.failed.push_back(name);
+    if (holds != c.boolean("pass")) r.inconsistent.push_back(name);
+  }
+  if (all_hold != r.pass) r.inconsistent.push_back("pass");
 }
 
 }  // namespace
 
 CheckReportSummary read_check_report(const std::string& path) {
-  const nlohmann::json j = read_versioned_json(path, "ginga-check-report", BalanceReport::kSchemaVersion, "ginga check report");
+  const nlohmann::json doc = read_versioned_json(path, "ginga-check-report", BalanceReport::kSchemaVersion, "ginga check report");
+  const JsonObject j(doc, path);
   CheckReportSummary r;
   r.path = path;
-  try {
-    r.digest_ok = j.contains("digest") && j.at("digest").get<std::string>() == report_digest(j);
-    r.kind = j.at("kind").get<std::string>();
-    if (r.kind == "robust") r.rollouts = static_cast<int>(j.at("robustness").at("rollouts").size());
-    r.pass = j.at("pass").get<bool>();
-    r.robot_sha256 = j.at("robot").at("sha256").get<std::string>();
-    r.trajectory_sha256 = j.at("trajectory").at("sha256").get<std::string>();
-    r.scene = j.at("scene").at("file").get<std::string>();
-    r.scene_sha256 = j.at("scene").at("sha256").get<std::string>();
-    r.job = j.value("job", "");
-    const nlohmann::json& c = j.at("controller");
-    r.controller = {c.at("rate_hz").get<double>(), c.at("latency_periods").get<int>(), c.at("feedforward").get<bool>(), c.at("command").get<std::string>()};
-    r.simulated_s = j.value("simulated_s", 0.0);
-    bool all_hold = !j.at("checks").empty();
-    for (const auto& c : j.at("checks")) {
-      const bool holds = check_holds(c, path);
-      all_hold = all_hold && holds;
-      if (!holds) r.failed.push_back(c.at("name").get<std::string>());
-      if (holds != c.at("pass").get<bool>()) r.inconsistent.push_back(c.at("name").get<std::string>());
+  r.digest_ok = j.has("digest") && j.string("digest") == report_digest(doc);
+  r.kind = j.string("kind");
+  if (r.kind == "robust") r.rollouts = static_cast<int>(j.object("robustness").array("rollouts").size());
+  r.pass = j.boolean("pass");
+  r.robot_sha256 = j.object("robot").string("sha256");
+  r.trajectory_sha256 = j.object("trajectory").string("sha256");
+  r.scene = j.object("scene").string("file");
+  r.scene_sha256 = j.object("scene").string("sha256");
+  r.job = j.string_or("job", "");
+  const JsonObject c = j.object("controller");
+  r.controller = {c.number("rate_hz"), static_cast<int>(c.integer("latency_periods", 0, 1000000)), c.boolean("feedforward"), c.string("command")};
+  r.simulated_s = j.number_or("simulated_s", 0.0);
+  read_checks(j, r);
+  if (j.has("gains")) {
+    const nlohmann::json& gains = j.array("gains");
+    for (size_t i = 0; i < gains.size(); ++i) {
+      const JsonObject g(gains[i], path, "gains[" + std::to_string(i) + "]");
+      PdGain pd;
+      pd.name = g.string("actuator");
+      pd.kp = g.number("kp"), pd.kd = g.number("kd");
+      r.gains.push_back(pd);
     }
-    if (all_hold != r.pass) r.inconsistent.push_back("pass");
-    if (j.contains("gains"))
-      for (const auto& g : j["gains"]) {
-        PdGain pd;
-        pd.name = g.at("actuator").get<std::string>();
-        pd.kp = g.at("kp").get<double>(), pd.kd = g.at("kd").get<double>();
-        r.gains.push_back(pd);
-      }
-  } catch (const nlohmann::json::exception& e) {
-    throw tga::InputError(path, 0, std::string("malformed check report: ") + e.what());
   }
   return r;
 }

@@ -162,54 +162,59 @@ std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char
   return out;
 }
 
+namespace {
+
+// Rows of `width` numbers, one per frame, appended to `out`.
+void read_rows(const JsonObject& j, const std::string& key, int frames, int width, std::vector<double>& out) {
+  const nlohmann::json& rows = j.array(key);
+  if (static_cast<long long>(rows.size()) != frames) j.fail(key, "must hold " + std::to_string(frames) + " rows (frames), not " + std::to_string(rows.size()));
+  out.reserve(out.size() + rows.size() * static_cast<size_t>(width));
+  for (size_t f = 0; f < rows.size(); ++f) {
+    const std::string row = key + "[" + std::to_string(f) + "]";
+    if (!rows[f].is_array() || static_cast<int>(rows[f].size()) != width) j.fail(row, "must be an array of " + std::to_string(width) + " numbers");
+    for (const auto& v : rows[f]) {
+      if (!v.is_number()) j.fail(row, "must hold numbers only");
+      out.push_back(v.get<double>());
+    }
+  }
+}
+
+}  // namespace
+
 retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
-  // Not const: a missing key then reads as null (a type_error, caught below);
-  // const operator[] on a missing key is undefined behaviour (found by fuzzing).
-  nlohmann::json j = read_versioned_json(path, "ginga-trajectory", retarget::TrajectoryFile::kSchemaVersion, "ginga trajectory");
+  const nlohmann::json doc = read_versioned_json(path, "ginga-trajectory", retarget::TrajectoryFile::kSchemaVersion, "ginga trajectory");
+  const JsonObject j(doc, path);
+  constexpr long long kMaxInt = std::numeric_limits<int>::max();
   retarget::TrajectoryFile t;
-  try {
-    t.robot_path = j["robot"]["file"];
-    t.robot_sha256 = j["robot"]["sha256"];
-    t.robot_name = j["robot"]["name"];
-    t.nq = j["robot"]["nq"];
-    t.nv = j["robot"]["nv"];
-    t.qpos_names = j["robot"]["qpos_names"].get<std::vector<std::string>>();
-    t.mode = j["source"]["mode"];
-    t.seed = j["source"]["seed"];
-    t.amplitude_asked = j["source"].value("amplitude", 1.0);
-    t.map_path = j["source"].value("map", "");
-    if (j.contains("report") && j["report"].contains("zmp")) {
-      const auto& z = j["report"]["zmp"];
-      t.zmp.amplitude = z.value("amplitude", 1.0), t.zmp.reached = z.value("reached", true);
-    }
-    t.trajectory.rate_hz = j["rate_hz"];
-    t.trajectory.start_s = j["start_s"];
-    t.trajectory.frames = j["frames"];
-    t.beat_times = j["beat_times"].get<std::vector<double>>();
-    t.beats_per_bar = j.value("beats_per_bar", 0);
-    t.key_times = j["key_pose_times"].get<std::vector<double>>();
-    auto read_rows = [&](const std::string& key, int width, std::vector<double>& out) {
-      const auto& rows = j[key];
-      if (!rows.is_array() || static_cast<int>(rows.size()) != t.trajectory.frames)
-        throw tga::InputError(path, 0, "field '" + key + "': expected " + std::to_string(t.trajectory.frames) + " rows");
-      for (size_t f = 0; f < rows.size(); ++f) {
-        if (!rows[f].is_array() || static_cast<int>(rows[f].size()) != width)
-          throw tga::InputError(path, 0, "field '" + key + "[" + std::to_string(f) + "]': expected " + std::to_string(width) + " numbers");
-        for (const auto& v : rows[f]) {
-          if (!v.is_number()) throw tga::InputError(path, 0, "field '" + key + "[" + std::to_string(f) + "]': not a number");
-          out.push_back(v.get<double>());
-        }
-      }
-    };
-    read_rows("qpos", t.nq, t.trajectory.qpos);
-    read_rows("qvel", t.nv, t.trajectory.qvel);
-    read_rows("qacc", t.nv, t.trajectory.qacc);
-    if (j.contains("tau_ff")) {
-      t.actuator_names = j["actuator_names"].get<std::vector<std::string>>();
-      read_rows("tau_ff", static_cast<int>(t.actuator_names.size()), t.trajectory.tau_ff);
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw tga::InputError(path, 0, std::string("malformed trajectory: ") + e.what());
+  const JsonObject robot = j.object("robot"), source = j.object("source");
+  t.robot_path = robot.string("file");
+  t.robot_sha256 = robot.string("sha256");
+  t.robot_name = robot.string("name");
+  t.nq = static_cast<int>(robot.integer("nq", 1, kMaxInt));
+  t.nv = static_cast<int>(robot.integer("nv", 0, kMaxInt));
+  t.qpos_names = robot.strings("qpos_names");
+  t.mode = source.string("mode");
+  t.seed = source.unsigned_integer("seed");
+  t.amplitude_asked = source.number_or("amplitude", 1.0);
+  t.map_path = source.string_or("map", "");
+  if (j.has("report") && j.object("report").has("zmp")) {
+    const JsonObject z = j.object("report").object("zmp");
+    t.zmp.amplitude = z.number_or("amplitude", 1.0), t.zmp.reached = z.boolean_or("reached", true);
+  }
+  t.trajectory.rate_hz = j.number("rate_hz");
+  t.trajectory.start_s = j.number("start_s");
+  t.trajectory.frames = static_cast<int>(j.integer("frames", 1, kMaxInt));
+  t.beat_times = j.numbers("beat_times");
+  t.beats_per_bar = j.has("beats_per_bar") ? static_cast<int>(j.integer("beats_per_bar", 0, kMaxInt)) : 0;
+  t.key_times = j.numbers("key_pose_times");
+  // Bounded before the rows are read: the work the header implies.
+  retarget::validate_trajectory_file(t, path);
+  read_rows(j, "qpos", t.trajectory.frames, t.nq, t.trajectory.qpos);
+  read_rows(j, "qvel", t.trajectory.frames, t.nv, t.trajectory.qvel);
+  read_rows(j, "qacc", t.trajectory.frames, t.nv, t.trajectory.qacc);
+  if (j.has("tau_ff")) {
+    t.actuator_names = j.strings("actuator_names");
+    read_rows(j, "tau_ff", t.trajectory.frames, static_cast<int>(t.actuator_names.size()), t.trajectory.tau_ff);
   }
   retarget::validate_trajectory_file(t, path);
   return t;

@@ -1,5 +1,5 @@
 add_library(tga
-  error.cc tga20.cc recording.cc bvh.cc tga20_bvh.cc position_io.cc
+  error.cc output.cc tga20.cc recording.cc bvh.cc tga20_bvh.cc position_io.cc
   skeleton_map.cc rig_proposal.cc import.cc reference_dancer.cc meter.cc beat_estimation.cc analysis.cc model_io.cc spline.cc synthesis.cc
   choreography.cc choreography_synthesis.cc choreography_io.cc evaluation.cc experiment.cc figures.cc audio_beats.cc glitches.cc)
 target_include_directories(tga PUBLIC ${PROJECT_SOURCE_DIR})

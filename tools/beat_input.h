@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "tga/beat_source.h"
+#include "tga/output.h"
 #include "tga/tga.h"
 
 namespace ginga_cli {
@@ -20,6 +21,7 @@ struct BeatInput {
   bool sync_clock = true;
   double min_bpm = 60, max_bpm = 180;
   std::string beats_out;
+  bool overwrite = false;  // of beats_out: set from the command's --overwrite
 
   void add(CLI::App* cmd) {
     auto* f = cmd->add_option("--beats", file, "Beat annotations: one time per line, or a Sonic Visualiser CSV/TXT export; "
@@ -58,6 +60,11 @@ struct BeatInput {
     s.downbeat_s = downbeat, s.audio_offset_s = audio_offset, s.sync_clock = sync_clock;
     s.min_bpm = min_bpm, s.max_bpm = max_bpm;
     return s;
+  }
+
+  // Refuses an existing --beats-out before any work (the output policy).
+  void require_writable() const {
+    if (!beats_out.empty()) tga::require_writable_output(beats_out, overwrite);
   }
 
   // The beats of the recording read from `motion`, their notes printed;

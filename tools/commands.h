@@ -11,6 +11,7 @@
 #include "sim/sim.h"
 #include "retarget/trajectory_io.h"
 #include "tga/experiment.h"
+#include "tga/output.h"
 #include "tga/tga.h"
 
 namespace ginga_cli {
@@ -77,6 +78,12 @@ struct VideoRequest {
 };
 int render_video(const VideoRequest& request);
 int view_window(const std::string& trajectory, const std::string& scene, const std::string& song);
+
+// --overwrite on a command that writes files: existing outputs are
+// refused (exit 2) unless it is given (tga::require_writable_output).
+inline void add_overwrite_flag(CLI::App* cmd, bool& overwrite) {
+  cmd->add_flag("--overwrite", overwrite, "Replace existing output files (without it an existing output is refused, exit 2)");
+}
 
 // A recording as CSV or BVH (TGA-20 only), by the file's extension.
 void write_motion(const tga::Recording& rec, const std::string& path, bool tga20 = true);

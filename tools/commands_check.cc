@@ -51,7 +51,7 @@ struct CheckRequest {
   std::string input, scene, report;
   sim::SimOptions options;
   sim::RobustnessOptions robustness;
-  bool kinematic = false, nominal = false, no_feedforward = false;
+  bool kinematic = false, nominal = false, no_feedforward = false, overwrite = false;
   std::string command;  // "", full or position: over hardware.yaml's
 };
 
@@ -120,10 +120,12 @@ void add_check_command(CLI::App& app, Action& action) {
   cmd->add_option("--command", q->command, "What the controller is sent (default: hardware.yaml's controller.command)")
       ->check(CLI::IsMember({"full", "position"}));
   cmd->add_option("--report", q->report, "Write the JSON report here");
+  add_overwrite_flag(cmd, q->overwrite);  // the report
   cmd->add_option("--control-rate", q->options.control_rate_hz, "Control rate (Hz), zero-order hold")->capture_default_str()->check(CLI::Range(10.0, 5000.0));
   cmd->add_option("--settle", q->options.settle_s, "Seconds holding the first pose before the dance")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   cmd->callback([=, &action] {
     action = [=] {
+      if (!q->report.empty()) tga::require_writable_output(q->report, q->overwrite);
       const CheckInput in = load_check_input(*q);
       sim::BalanceReport r = run_check(*q, in);
       r.job = in.job;

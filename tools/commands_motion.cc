@@ -89,14 +89,17 @@ void add_info_command(CLI::App& app, Action& action) {
   auto file = std::make_shared<std::string>();
   auto show_map = std::make_shared<bool>(false), propose = std::make_shared<bool>(false);
   auto out = std::make_shared<std::string>();
+  auto overwrite = std::make_shared<bool>(false);
   cmd->add_option("FILE", *file, "Motion file: .bvh, .csv, .json or a music-to-dance folder")->required();
   in->add(cmd);
   cmd->add_flag("--show-map", *show_map, "List which source joints make each TGA-20 joint");
   cmd->add_flag("--propose-map", *propose, "Print the skeleton map proposed from the BVH hierarchy (YAML that --map reads), for review")
       ->excludes("--show-map");
   cmd->add_option("-o,--output", *out, "With --propose-map: write the map to this YAML file instead")->needs("--propose-map");
+  add_overwrite_flag(cmd, *overwrite);
   cmd->callback([=, &action] {
     action = [=] {
+      if (!out->empty()) tga::require_writable_output(*out, *overwrite);
       if (*propose) return print_proposed_map(*file, in->options(tga::kAnalysisRateHz), *out);
       print_import_summary(tga::import_motion(*file, in->options(tga::kAnalysisRateHz)), *show_map);
       return kExitOk;
@@ -109,7 +112,7 @@ void add_convert_command(CLI::App& app, Action& action) {
   auto in = std::make_shared<MotionInput>();
   auto src = std::make_shared<std::string>(), dst = std::make_shared<std::string>();
   auto rate = std::make_shared<double>(tga::kAnalysisRateHz);
-  auto all = std::make_shared<bool>(false), repair = std::make_shared<bool>(false);
+  auto all = std::make_shared<bool>(false), repair = std::make_shared<bool>(false), overwrite = std::make_shared<bool>(false);
   cmd->add_option("IN", *src, "Input motion file")->required();
   cmd->add_option("OUT", *dst, "Output file: .csv or .bvh")->required();
   in->add(cmd);
@@ -117,8 +120,10 @@ void add_convert_command(CLI::App& app, Action& action) {
   cmd->add_flag("--all-joints", *all, "CSV: write every source joint, not the TGA-20 view");
   cmd->add_flag("--repair-glitches", *repair, "Replace the TGA-20 frames where a joint moves faster than 8 m/s or a bone jumps by interpolation")
       ->excludes("--all-joints");
+  add_overwrite_flag(cmd, *overwrite);
   cmd->callback([=, &action] {
     action = [=] {
+      tga::require_writable_output(*dst, *overwrite);
       if (*rate != 0) tga::limits::require_rate_hz(*rate, "convert", 0, "--rate");  // one bound for options and files
       auto m = tga::import_motion(*src, in->options(*rate));
       for (const auto& n : m.source.source.notes) std::printf("note: %s\n", n.c_str());
@@ -136,6 +141,7 @@ void add_reference_command(CLI::App& app, Action& action) {
   auto style = std::make_shared<std::string>();
   auto spec = std::make_shared<tga::ReferenceDanceSpec>();
   auto out = std::make_shared<std::string>(), beats = std::make_shared<std::string>();
+  auto overwrite = std::make_shared<bool>(false);
   cmd->add_option("STYLE", *style, "samba (2-beat bar, 80 BPM), charleston (4-beat bar, 111 BPM) or waltz (3-beat bar, 87 BPM)")
       ->required()->check(CLI::IsMember({"samba", "charleston", "waltz"}));
   cmd->add_option("--bpm", spec->bpm, "Tempo (default: the style's)")->check(CLI::Range(30.0, 300.0));
@@ -145,8 +151,11 @@ void add_reference_command(CLI::App& app, Action& action) {
   cmd->add_option("--rate", spec->frame_rate_hz, "Frame rate in Hz")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
   cmd->add_option("-o,--output", *out, "Output motion: .bvh or .csv (TGA-20)")->required();
   cmd->add_option("--beats", *beats, "Write the exact beat times here (time<TAB>bar.beat per line)");
+  add_overwrite_flag(cmd, *overwrite);
   cmd->callback([=, &action] {
     action = [=] {
+      tga::require_writable_output(*out, *overwrite);
+      if (!beats->empty()) tga::require_writable_output(*beats, *overwrite);
       tga::ReferenceDanceSpec s = *spec;
       s.style = *tga::parse_dance_style(*style);
       const auto dance = tga::make_reference_dance(s);

@@ -63,10 +63,14 @@ void print_retarget_summary(const RetargetRun& run) {
               (f.trajectory.frames - 1) / f.trajectory.rate_hz, f.beat_times.size());
 }
 
+namespace {
+std::string trajectory_csv_path(const std::string& json_path) { return fs::path(json_path).replace_extension(".csv").string(); }
+}  // namespace
+
 void write_trajectory(const RetargetRun& run, const std::string& json_path) {
-  tga::write_file_atomic(json_path, retarget::format_trajectory_json(run.file));
-  const std::string csv = (fs::path(json_path).replace_extension(".csv")).string();
-  tga::write_file_atomic(csv, retarget::format_trajectory_csv(run.file));
+  const std::string csv = trajectory_csv_path(json_path);
+  // The CSV first: the JSON (what check reads) never appears without it.
+  tga::write_files_atomic({{csv, retarget::format_trajectory_csv(run.file)}, {json_path, retarget::format_trajectory_json(run.file)}});
   std::printf("-> %s, %s\n", json_path.c_str(), csv.c_str());
 }
 
@@ -102,8 +106,12 @@ void add_retarget_commands(CLI::App& app, Action& action) {
   cmd->add_option("--velocity-limit", q->velocity_limit, "Joint velocity limit (rad/s); faster joints are scaled")
       ->capture_default_str()->check(CLI::Range(0.1, 100.0));
   cmd->add_option("-o,--output", *out, "Trajectory (.json; a .csv of qpos is written beside it)")->required();
+  auto overwrite = std::make_shared<bool>(false);
+  add_overwrite_flag(cmd, *overwrite);
   cmd->callback([=, &action] {
     action = [=] {
+      tga::require_writable_output(*out, *overwrite);
+      tga::require_writable_output(trajectory_csv_path(*out), *overwrite);
       if (job->empty() && (q->model.empty() || q->robot.empty())) throw CLI::ValidationError("retarget", "give MODEL and --robot, or --job FILE");
       RetargetRequest request = job->empty() ? *q : request_of_job(retarget::load_job(*job));
       if (!job->empty() && seconds_opt->count()) request.seconds = q->seconds;  // given here: over the job's

@@ -26,7 +26,7 @@ struct SynthRequest {
   std::string model_path, out, beats;
   double seconds = 0, bpm = 0, downbeat = NAN;
   int cycles = 0, dance = 0;
-  bool variability = false;
+  bool variability = false, overwrite = false;
   uint64_t seed = 1;
   tga::Continuation continuation = tga::Continuation::walk;
 };
@@ -102,6 +102,7 @@ Synthesized synth_choreography(const SynthRequest& o) {
 }
 
 int run_synth(const SynthRequest& o) {
+  tga::require_writable_output(o.out, o.overwrite);
   const std::string format = tga::model_file_format(tga::read_file(o.model_path), o.model_path);
   if (format != tga::kChoreographyFormat && format != tga::kTgaModelFormat)
     throw tga::InputError(o.model_path, 0, "field 'format': expected '" + std::string(tga::kTgaModelFormat) + "' or '" + tga::kChoreographyFormat + "'");
@@ -121,6 +122,12 @@ int run_synth(const SynthRequest& o) {
   return kExitOk;
 }
 
+}  // namespace
+
+namespace {
+// What run_experiment_command writes into its folder.
+constexpr const char* kExperimentFiles[] = {"table2.md", "table2.csv", "table2.json", "fig11_trajectories.png", "fig11_trajectories.svg",
+                                             "fig6_point_cloud.png", "fig6_point_cloud.svg"};
 }  // namespace
 
 int run_experiment_command(const tga::Recording& rec, const tga::BeatList& beats, int bar, const tga::ExperimentSpec& spec,
@@ -174,6 +181,7 @@ void add_synth_command(CLI::App& app, Action& action) {
       ->transform(CLI::CheckedTransformer(std::map<std::string, tga::Continuation>{{"walk", tga::Continuation::walk}, {"stop", tga::Continuation::stop}}));
   cmd->add_option("--dance", o->dance, "A choreography of several recordings: which one's sequence (0 = the first)")->capture_default_str();
   cmd->add_option("-o,--output", o->out, "Output: .csv or .bvh (100 Hz, TGA-20)")->required();
+  add_overwrite_flag(cmd, o->overwrite);
   cmd->callback([o, &action] { action = [o] { return run_synth(*o); }; });
 }
 
@@ -189,8 +197,10 @@ void add_eval_command(CLI::App& app, Action& action) {
   cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->required()->check(CLI::Range(1, 32));
   cmd->add_option("--model", *model_path, "The TGA model behind the synthesis: adds Dim and Reduction")->check(CLI::ExistingFile);
   in->add(cmd);
+  add_overwrite_flag(cmd, bi->overwrite);  // --beats-out
   cmd->callback([=, &action] {
     action = [=] {
+      bi->require_writable();
       const auto cap = tga::import_motion(*captured, in->options(100)).tga20;
       const auto syn = tga::import_motion(*synth, in->options(100)).tga20;
       const tga::BeatList beats = bi->load(cap, *bar, *captured);
@@ -248,8 +258,12 @@ void add_experiment_command(CLI::App& app, Action& action) {
   cmd->add_option("--style", spec->style, "Style name (default: the file name)");
   cmd->add_option("-o,--output-dir", *dir, "Folder for the table and figures")->required();
   in->add(cmd);
+  add_overwrite_flag(cmd, bi->overwrite);  // the table, the figures and --beats-out
   cmd->callback([=, &action] {
     action = [=] {
+      if (fs::is_directory(*dir))
+        for (const char* name : kExperimentFiles) tga::require_writable_output((fs::path(*dir) / name).string(), bi->overwrite);
+      bi->require_writable();
       const auto m = tga::import_motion(*file, in->options(100));
       const tga::BeatList beats = bi->load(m.tga20, *bar, *file);
       tga::ExperimentSpec s = *spec;

@@ -118,6 +118,7 @@ void add_beats_command(CLI::App& app, Action& action) {
   auto bar = std::make_shared<int>(4);
   auto lo = std::make_shared<double>(60), hi = std::make_shared<double>(180);
   auto downbeat = std::make_shared<double>(NAN);
+  auto overwrite = std::make_shared<bool>(false);
   cmd->add_option("INPUT", *file, "A song (.wav .flac .ogg .mp3) or a motion file (.bvh, .csv, .json, music-to-dance folder)")->required();
   cmd->add_option("-o,--output", *out, "Beat file to write (time<TAB>bar.beat per line)")->required();
   cmd->add_option("--downbeat", *downbeat, "Song: time (s) of a first beat of a bar (default: the strongest bar position)");
@@ -125,9 +126,11 @@ void add_beats_command(CLI::App& app, Action& action) {
   cmd->add_option("--min-bpm", *lo, "Slowest tempo considered (exit 1 when no beat is found in the range)")->capture_default_str()->check(CLI::Range(20.0, 400.0));
   cmd->add_option("--max-bpm", *hi, "Fastest tempo considered")->capture_default_str()->check(CLI::Range(20.0, 400.0));
   in->add(cmd);
+  add_overwrite_flag(cmd, *overwrite);
   cmd->callback([=, &action] {
     action = [=] {
       if (*lo >= *hi) throw CLI::ValidationError("--min-bpm", "must be below --max-bpm");
+      tga::require_writable_output(*out, *overwrite);
       tga::BeatList beats;
       double bpm = 0, confidence = 0;
       bool reliable = false;
@@ -176,8 +179,12 @@ void add_analyze_command(CLI::App& app, Action& action) {
   cmd->add_option("--style", *style, "Style name stored in the model (default: the file name)");
   cmd->add_option("-o,--output", *out, "Model file (.yaml); with --resolution all, NAME.rR.yaml per resolution")->required();
   in->add(cmd);
+  add_overwrite_flag(cmd, beats->overwrite);  // the model(s) and --beats-out
   cmd->callback([=, &action] {
     action = [=] {
+      const std::vector<int> rs = *res == "all" ? std::vector<int>{1, 2, 4, 8} : std::vector<int>{std::stoi(*res)};
+      for (int r : rs) tga::require_writable_output(rs.size() > 1 ? with_resolution(*out, r) : *out, beats->overwrite);
+      beats->require_writable();
       if (files->size() > 1 && (!beats->file.empty() || !beats->audio.empty()))
         throw CLI::ValidationError("--beats/--audio", "several recordings need their own beats: give --estimate-beats (or --bpm with --downbeat)");
       std::vector<Analysed> recs;
@@ -188,7 +195,6 @@ void add_analyze_command(CLI::App& app, Action& action) {
         recs.push_back(std::move(a));
       }
       const std::string name = style->empty() ? fs::path(files->front()).stem().string() : *style;
-      const std::vector<int> rs = *res == "all" ? std::vector<int>{1, 2, 4, 8} : std::vector<int>{std::stoi(*res)};
       for (int r : rs) write_fitting_model(recs, *bar, r, name, *choice, rs.size() > 1 ? with_resolution(*out, r) : *out);
       return kExitOk;
     };

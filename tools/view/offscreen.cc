@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
+#include "tga/output.h"
 #include "tga/tga.h"
 #include "tools/progress.h"
 #include "tools/view/window.h"
@@ -35,8 +37,8 @@ std::string ffmpeg_command(const DanceShow& show, const RenderRequest& q, bool w
   return cmd + " -c:v libx264 -pix_fmt yuv420p -preset veryfast " + quoted(tmp);
 }
 
-// Where the frames go: ffmpeg's pipe (a temporary file renamed at the
-// end), or a folder of PNGs.
+// Where the frames go: ffmpeg's pipe (into a held temporary renamed at
+// the end; ffmpeg dies with ginga), or a folder of PNGs.
 class FrameSink {
  public:
   FrameSink(const DanceShow& show, const RenderRequest& q, bool with_song) : q_(q) {
@@ -44,42 +46,38 @@ class FrameSink {
       fs::create_directories(q.output);
       return;
     }
-    const fs::path out(q.output);
-    tmp_ = (out.parent_path() / ("." + out.filename().string() + ".tmp" + out.extension().string())).string();
-    pipe_ = popen(ffmpeg_command(show, q, with_song, tmp_).c_str(), "w");
-    if (!pipe_) throw tga::InputError(q.output, 0, "cannot start ffmpeg (install it: tools/install-deps.sh)");
-  }
-  ~FrameSink() {
-    if (pipe_) pclose(pipe_), std::remove(tmp_.c_str());
+    tmp_ = std::make_unique<tga::TemporaryOutput>(q.output, fs::path(q.output).extension().string());
+    ffmpeg_ = std::make_unique<tga::ChildInputPipe>(ffmpeg_command(show, q, with_song, tmp_->name()));
+    if (!ffmpeg_->stream()) throw tga::InputError(q.output, 0, "cannot start ffmpeg (install it: tools/install-deps.sh)");
   }
   void write(const std::vector<unsigned char>& rgb, int frame) {
-    if (!pipe_) {
+    if (!ffmpeg_) {
       char name[32];
       std::snprintf(name, sizeof name, "frame_%05d.png", frame);
       write_png((fs::path(q_.output) / name).string(), rgb, q_.width, q_.height);
-    } else if (std::fwrite(rgb.data(), 1, rgb.size(), pipe_) != rgb.size()) {
+    } else if (std::fwrite(rgb.data(), 1, rgb.size(), ffmpeg_->stream()) != rgb.size()) {
       throw tga::InputError(q_.output, 0, "ffmpeg stopped taking frames");
     }
   }
   void finish() {
-    if (!pipe_) return;
-    const int rc = pclose(std::exchange(pipe_, nullptr));
-    if (rc != 0 || !fs::exists(tmp_)) {
-      std::remove(tmp_.c_str());
-      throw tga::InputError(q_.output, 0, "ffmpeg failed (exit " + std::to_string(rc) + ")");
-    }
-    fs::rename(tmp_, q_.output);
+    if (!ffmpeg_) return;
+    const int rc = ffmpeg_->close();
+    std::error_code ec;
+    const auto bytes = fs::file_size(tmp_->name(), ec);
+    if (rc != 0 || ec || bytes == 0) throw tga::InputError(q_.output, 0, "ffmpeg failed (exit " + std::to_string(rc) + ")");
+    tmp_->commit();
   }
 
  private:
   const RenderRequest& q_;
-  std::string tmp_;
-  FILE* pipe_ = nullptr;
+  std::unique_ptr<tga::TemporaryOutput> tmp_;  // outlives ffmpeg_ (destroyed after it)
+  std::unique_ptr<tga::ChildInputPipe> ffmpeg_;
 };
 
 }  // namespace
 
 void refuse_existing(const std::string& path, bool overwrite) {
+  if (is_video(path)) return tga::require_writable_output(path, overwrite);  // the policy of every output file
   std::error_code ec;
   if (overwrite || !fs::exists(path, ec)) return;
   if (fs::is_directory(path, ec) && fs::is_empty(path, ec)) return;
