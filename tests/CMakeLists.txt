@@ -6,7 +6,7 @@ set(GINGA_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Folder 
 
 # Parser and I/O tests: also run under AddressSanitizer + UBSan in CI.
 add_executable(test_tga_io
-  tga/test_bvh.cc tga/test_position_io.cc tga/test_skeleton_map.cc tga/test_rig_proposal.cc tga/test_shared_data.cc tga/test_limits.cc)
+  tga/test_bvh.cc tga/test_position_io.cc tga/test_skeleton_map.cc tga/test_rig_proposal.cc tga/test_shared_data.cc tga/test_limits.cc tga/test_output.cc)
 # Everything else on the TGA library.
 add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/test_meter.cc
   tga/test_beat_estimation.cc tga/test_analysis.cc tga/test_spline.cc tga/test_synthesis.cc
@@ -55,6 +55,12 @@ catch_discover_tests(test_app PROPERTIES LABELS tools)
 add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -DSRC=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.cmake)
 set_tests_properties(cli PROPERTIES LABELS "cli")
+# The output policy and hostile inputs on the command line (issue 15).
+add_test(NAME cli_outputs COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_outputs -DSRC=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_outputs_cli.cmake)
+add_test(NAME cli_hostile COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_hostile -DSRC=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_hostile_cli.cmake)
+set_tests_properties(cli_outputs cli_hostile PROPERTIES LABELS "cli")
 add_test(NAME cli_robot COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_robot -DSRC=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_robot_cli.cmake)
 set_tests_properties(cli_robot PROPERTIES LABELS "cli")

@@ -7,6 +7,7 @@
 
 #include "tga/choreography.h"
 #include "tga/error.h"
+#include "tga/limits.h"
 #include "tga/yaml_util.h"
 
 namespace tga {
@@ -174,12 +175,18 @@ ChoreographyModel parse_choreography_model(const std::string& text, const std::s
                                                         " is not supported (this ginga reads version " + std::to_string(ChoreographyModel::kSchemaVersion) + ")");
   ChoreographyModel m;
   m.style = r.value<std::string>(root, "style", "style");
-  m.beats_per_bar = r.checked<int>(root, "beats_per_bar", "beats_per_bar", [](int b) { return b >= 1; }, ">= 1");
+  // Bounded before beats_per_bar x resolution is formed (no int overflow).
+  m.beats_per_bar = r.checked<int>(root, "beats_per_bar", "beats_per_bar", [](int b) { return b >= 1 && b <= limits::kMaxBeatsPerBar; },
+                                   "1 .. " + std::to_string(limits::kMaxBeatsPerBar));
   m.resolution = r.checked<int>(root, "resolution", "resolution", [](int x) { return x == 1 || x == 2 || x == 4 || x == 8; }, "1, 2, 4 or 8");
   r.checked<int>(root, "classes", "classes", [&](int c) { return c == m.classes(); }, "beats_per_bar * resolution = " + std::to_string(m.classes()));
+  // The same bounds as the cycle model's (a tempo of 1e300 made a grid of -nan).
   m.source_bpm = r.value<double>(root, "source_bpm", "source_bpm");
+  limits::require_bpm(m.source_bpm, src, yaml_line(root["source_bpm"]), "field 'source_bpm'");
   m.centroid_height = r.value<double>(root, "centroid_height_m", "centroid_height_m");
+  limits::require_length_m(m.centroid_height, src, yaml_line(root["centroid_height_m"]), "field 'centroid_height_m'");
   m.join_distance_m = r.value<double>(root, "join_distance_m", "join_distance_m");
+  limits::require_length_m(m.join_distance_m, src, yaml_line(root["join_distance_m"]), "field 'join_distance_m'");
   const YAML::Node seg = r.require(root, "segment_lengths_m", "segment_lengths_m");
   for (int j = 1; j < kTga20JointCount; ++j) {
     const std::string name(tga20_name(j));

@@ -131,7 +131,7 @@ std::vector<std::string> remove_stale_temporaries(const std::string& path) {
   if (!d) return removed;
   std::vector<std::string> candidates;
   while (const dirent* e = ::readdir(d))
-    if (is_temporary_of(e->d_name, base)) candidates.push_back(dir + "/" + e->d_name);
+    if (is_temporary_of(e->d_name, base)) candidates.push_back(base.size() == path.size() ? e->d_name : dir + "/" + e->d_name);
   ::closedir(d);
   for (const auto& c : candidates)
     if (remove_if_unheld(c)) removed.push_back(c);

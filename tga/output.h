@@ -52,9 +52,10 @@ class TemporaryOutput {
   int fd_ = -1, slot_ = -1;
 };
 
-// `sh -c COMMAND` with its standard input a pipe, as popen(COMMAND, "w"),
-// but the child dies with ginga (PR_SET_PDEATHSIG): a killed render leaves
-// no ffmpeg finishing its file. close() waits and returns the exit status
+// `sh -c "exec COMMAND"` with its standard input a pipe, as
+// popen(COMMAND, "w"), but the child dies with ginga (PR_SET_PDEATHSIG): a
+// killed render leaves no ffmpeg finishing its file. COMMAND is one program
+// with its arguments and redirections (exec replaces the shell by it). close() waits and returns the exit status
 // (as pclose), -1 if it could not be waited for.
 class ChildInputPipe {
  public:
@@ -63,6 +64,7 @@ class ChildInputPipe {
   ChildInputPipe(const ChildInputPipe&) = delete;
   ChildInputPipe& operator=(const ChildInputPipe&) = delete;
   FILE* stream() const { return stream_; }
+  pid_t pid() const { return pid_; }
   int close();
 
  private:

@@ -113,7 +113,7 @@ run(0 analyze "${WORK}/s.bvh" --beats "${WORK}/song.clock.txt" --audio-offset 3 
 file(READ "${WORK}/song.used.txt" used)
 expect("# clock: motion\n0.250000\t1.1\n1.000000\t1.2\n" "${used}")
 # With the clock fit (the default): the samba's own beats follow the song's.
-run(0 analyze "${WORK}/s.bvh" --beats "${WORK}/song.clock.txt" --audio-offset 3 --beats-per-bar 2 -o "${WORK}/song.yaml")
+run(0 analyze "${WORK}/s.bvh" --beats "${WORK}/song.clock.txt" --audio-offset 3 --beats-per-bar 2 -o "${WORK}/song.yaml" --overwrite)
 expect("clock: the motion's clock runs" "${OUT}")
 # Without the header the file is on the motion's clock: beats past its 8 s end.
 string(REPLACE "# clock: song\n" "" old_style "${song}")
