@@ -2,7 +2,6 @@
 // TGA-20 landmark map for it (the logic is in retarget/robot_inspect).
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 
 #include "retarget/robot_inspect.h"
 #include "tools/commands.h"
@@ -11,7 +10,6 @@ namespace ginga_cli {
 
 namespace {
 
-namespace fs = std::filesystem;
 using retarget::ActuatorKind;
 
 const char* joint_type_name(int type) {
@@ -109,6 +107,7 @@ int run_inspect(const std::string& path, const std::string& map_path) {
 }
 
 int run_map(const std::string& path, const std::string& output, bool overwrite) {
+  tga::require_writable_output(output, overwrite);  // before any work
   const retarget::ModelPtr m = retarget::load_model(path);
   const retarget::ProposedMap p = retarget::propose_landmark_map(m.get());
   if (const std::vector<int> missing = retarget::unmapped_landmarks(p.map); !missing.empty()) {
@@ -116,7 +115,6 @@ int run_map(const std::string& path, const std::string& output, bool overwrite) 
     for (const auto& n : p.notes) why += "; " + n;
     throw tga::InputError(path, 0, "no complete TGA-20 map: no body found for " + retarget::landmark_names(missing) + why);
   }
-  if (fs::exists(output) && !overwrite) throw tga::InputError(output, 0, "exists: give --overwrite to replace it");
   const retarget::Morphology mo = retarget::describe_robot(m.get(), p.map, path);  // a proposal it would refuse is not written
   std::vector<std::string> comment = {
       "TGA-20 landmarks on " + std::string(m->names) + " (" + path + "), proposed by `ginga robot map`: REVIEW BEFORE USE.",

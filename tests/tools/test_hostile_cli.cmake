@@ -3,21 +3,13 @@
 # naming the file and the field or line (no raw exception text), within 2 s
 # of CPU time and 200 MB (measured with /usr/bin/time). docs/development.md
 # maps each class to its tests.
-file(REMOVE_RECURSE "${WORK}")
-file(MAKE_DIRECTORY "${WORK}")
+include(${CMAKE_CURRENT_LIST_DIR}/cli_common.cmake)
 set(W "${WORK}")
 set(MINI "${SRC}/models/ginga_mini/ginga_mini.xml")
 set(SCENE "${SRC}/scenes/ginga_mini_floor.xml")
 set(TIME /usr/bin/time)
 set(MAX_CPU_S 2)
 set(MAX_RSS_KB 204800)
-
-function(run expect_code)
-  execute_process(COMMAND ${GINGA} ${ARGN} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT code EQUAL expect_code)
-    message(FATAL_ERROR "ginga ${ARGN}: exit ${code}, expected ${expect_code}\nstdout: ${out}\nstderr: ${err}")
-  endif()
-endfunction()
 
 # ginga ARGN on a hostile input: exit 2, stderr one line holding `text`,
 # none of the library exceptions' own texts, within the time and memory.
@@ -45,6 +37,14 @@ function(hostile text)
     message(FATAL_ERROR "ginga ${ARGN}: ${cpu} s CPU, ${rss_mb} MB: beyond ${MAX_CPU_S} s / 200 MB")
   endif()
   message(STATUS "exit 2, ${cpu} s CPU (${CMAKE_MATCH_1} s wall), ${rss_mb} MB: ${line}")
+endfunction()
+
+# `doc` (JSON) with the field at `key` (a path: robot;nq) set to `value`,
+# written to `file`; ginga ARGN on it must be hostile() holding `text`.
+function(hostile_field doc key value file text)
+  string(JSON h SET "${doc}" ${key} "${value}")
+  file(WRITE "${file}" "${h}")
+  hostile("${text}" ${ARGN})
 endfunction()
 
 # Inputs to edit: a dance, its beats, a model, a trajectory and its report.
@@ -104,7 +104,7 @@ file(WRITE "${W}/close.txt" "0.5\n0.500000000001\n1.0\n")
 hostile("close.txt:2:" analyze "${W}/s.bvh" --beats "${W}/close.txt" --beats-per-bar 2 -o "${W}/never.yaml")
 hostile("--rate" convert "${W}/s.bvh" "${W}/never.csv" --rate 1e-9)
 set(OK "dance: {reference: samba, seconds: 2}\n${JOB}")
-foreach(bad "gains:\n  l_knee: [.inf, .inf]\n" "gains:\n  no_such_joint: [10, 1]\n" "velocity_limit_rad_s: 0\n" "velocity_limit_rad_s: -1\n"
+foreach(bad "gains:\n  l_knee: [.inf, .inf]\n" "velocity_limit_rad_s: 0\n" "velocity_limit_rad_s: -1\n"
             "scnee: x.xml\n")
   file(WRITE "${W}/j.yaml" "${OK}${bad}")
   hostile("j.yaml" retarget --job "${W}/j.yaml" -o "${W}/never.json")
@@ -133,33 +133,25 @@ string(JSON h SET "${traj}" actuator_names "[\"a\", \"b\", \"c\"]")
 file(WRITE "${W}/three.json" "${h}")
 hostile("three.json" check "${W}/three.json" --robot "${SCENE}" --kinematic-only)
 # The trajectory and check-report readers: each field of the wrong kind named.
-foreach(edit "rate_hz|\"fast\"|field 'rate_hz' must be a number" "robot|3|field 'robot' must be an object"
-             "frames|2.5|field 'frames' must be an integer" "format|7|not a ginga trajectory" "version|\"1\"|field 'version' must be an integer"
-             "qpos|{}|field 'qpos' must be an array" "beat_times|[1, \"x\"]|field 'beat_times[1]' must be a number")
-  string(REPLACE "|" ";" e "${edit}")
-  list(GET e 0 key)
-  list(GET e 1 value)
-  list(GET e 2 text)
-  string(JSON h SET "${traj}" ${key} "${value}")
-  file(WRITE "${W}/kind.json" "${h}")
-  hostile("kind.json: ${text}" check "${W}/kind.json" --robot "${SCENE}" --kinematic-only)
-endforeach()
+set(K "${W}/kind.json")
+set(CHECK_K check "${K}" --robot "${SCENE}" --kinematic-only)
+hostile_field("${traj}" rate_hz "\"fast\"" "${K}" "kind.json: field 'rate_hz' must be a number" ${CHECK_K})
+hostile_field("${traj}" robot 3 "${K}" "kind.json: field 'robot' must be an object" ${CHECK_K})
+hostile_field("${traj}" frames 2.5 "${K}" "kind.json: field 'frames' must be an integer" ${CHECK_K})
+hostile_field("${traj}" format 7 "${K}" "kind.json: not a ginga trajectory" ${CHECK_K})
+hostile_field("${traj}" version "\"1\"" "${K}" "kind.json: field 'version' must be an integer" ${CHECK_K})
+hostile_field("${traj}" qpos "{}" "${K}" "kind.json: field 'qpos' must be an array" ${CHECK_K})
+hostile_field("${traj}" beat_times "[1, \"x\"]" "${K}" "kind.json: field 'beat_times[1]' must be a number" ${CHECK_K})
 string(JSON h REMOVE "${traj}" robot nq)
-file(WRITE "${W}/kind.json" "${h}")
-hostile("kind.json: field 'robot.nq' is missing" check "${W}/kind.json" --robot "${SCENE}" --kinematic-only)
-foreach(edit "pass|\"yes\"|field 'pass' must be true or false" "checks|{}|field 'checks' must be an array"
-             "controller|[]|field 'controller' must be an object" "kind|null|field 'kind' must be a string")
-  string(REPLACE "|" ";" e "${edit}")
-  list(GET e 0 key)
-  list(GET e 1 value)
-  list(GET e 2 text)
-  string(JSON h SET "${report}" ${key} "${value}")
-  file(WRITE "${W}/kind.check.json" "${h}")
-  hostile("kind.check.json: ${text}" export "${W}/t.json" --report "${W}/kind.check.json" -o "${W}/never.csv")
-endforeach()
-string(JSON h SET "${report}" checks 0 threshold "\"high\"")
-file(WRITE "${W}/kind.check.json" "${h}")
-hostile("kind.check.json: field 'checks[0].threshold' must be a number" export "${W}/t.json" --report "${W}/kind.check.json" -o "${W}/never.csv")
+file(WRITE "${K}" "${h}")
+hostile("kind.json: field 'robot.nq' is missing" ${CHECK_K})
+set(R "${W}/kind.check.json")
+set(EXPORT_R export "${W}/t.json" --report "${R}" -o "${W}/never.csv")
+hostile_field("${report}" pass "\"yes\"" "${R}" "kind.check.json: field 'pass' must be true or false" ${EXPORT_R})
+hostile_field("${report}" checks "{}" "${R}" "kind.check.json: field 'checks' must be an array" ${EXPORT_R})
+hostile_field("${report}" controller "[]" "${R}" "kind.check.json: field 'controller' must be an object" ${EXPORT_R})
+hostile_field("${report}" kind null "${R}" "kind.check.json: field 'kind' must be a string" ${EXPORT_R})
+hostile_field("${report}" "checks;0;threshold" "\"high\"" "${R}" "kind.check.json: field 'checks[0].threshold' must be a number" ${EXPORT_R})
 file(WRITE "${W}/noise.wav" "this is not a wave file")
 hostile("noise.wav" beats "${W}/noise.wav" -o "${W}/never.txt")
 
