@@ -1,6 +1,8 @@
-# What the command-line tests share: run(EXPECTED_EXIT ginga-args...) runs
-# ${GINGA} and fails on another exit code (its stdout and stderr in OUT and
-# ERR after it), expect(TEXT HAYSTACK) fails unless TEXT is in HAYSTACK.
+# Shared by the command-line tests: a fresh WORK folder, run() (ginga ARGN
+# must exit expect_code; its stdout and stderr in OUT and ERR) and expect().
+file(REMOVE_RECURSE "${WORK}")
+file(MAKE_DIRECTORY "${WORK}")
+
 function(run expect_code)
   execute_process(COMMAND ${GINGA} ${ARGN} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT code EQUAL expect_code)
