@@ -92,7 +92,8 @@ VelocityLimitResult limit_slew(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, do
   const double step = limit / rate_hz;
   Eigen::VectorXd forward = given, backward = given;
   for (Eigen::Index f = 1; f < n; ++f) forward(f) = std::clamp(given(f), forward(f - 1) - step, forward(f - 1) + step);
-  for (Eigen::Index f = n - 2; f >= 0; --f) backward(f) = std::clamp(given(f), backward(f + 1) - step, backward(f + 1) + step);
+  for (Eigen::Index f = n - 2; f >= 0; --f)
+    backward(f) = std::clamp(given(f), backward(f + 1) - step, backward(f + 1) + step);
   const int h = std::max(1, static_cast<int>(std::lround(half_width_s * rate_hz)));
   const Eigen::VectorXd correction = moving_mean(moving_mean(0.5 * (forward + backward) - given, h), h);
   q = given + correction;

@@ -18,7 +18,8 @@ struct VelocityLimitResult {
 // is C1 (a minimum filter, then two box filters of half_width_s), so the
 // acceleration stays bounded; if the eased passes do not get there, the
 // remainder is scaled uniformly, so the limit always holds.
-VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s = 0.15);
+VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit,
+                                   double half_width_s = 0.15);
 
 // For a motion that travels (a turn: the yaw ramps from one heading to the
 // next), scaling about the mean would shrink the turn: a too-fast stretch is

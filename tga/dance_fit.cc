@@ -4,8 +4,10 @@
 
 namespace tga {
 
-DanceFit fit_dance_model(const std::vector<const Recording*>& recs, const std::vector<BeatList>& beats, const DanceFitOptions& o) {
-  if (recs.empty() || recs.size() != beats.size()) throw std::invalid_argument("fit_dance_model: one beat list per recording, at least one");
+DanceFit fit_dance_model(const std::vector<const Recording*>& recs, const std::vector<BeatList>& beats,
+                         const DanceFitOptions& o) {
+  if (recs.empty() || recs.size() != beats.size())
+    throw std::invalid_argument("fit_dance_model: one beat list per recording, at least one");
   DanceFit fit;
   std::vector<Score> scores;
   std::vector<MetricGrid> grids;
@@ -18,10 +20,13 @@ DanceFit fit_dance_model(const std::vector<const Recording*>& recs, const std::v
   fit.cycle = analyse_tga(*recs[0], grids[0], o.style);
   for (size_t i = 0; i < recs.size(); ++i) {
     // Each recording judged against its own cycle: does it repeat itself?
-    fit.evidence.push_back(decide_model(scores[i], i == 0 ? fit.cycle : analyse_tga(*recs[i], grids[i], o.style), fit.choreography));
+    fit.evidence.push_back(
+        decide_model(scores[i], i == 0 ? fit.cycle : analyse_tga(*recs[i], grids[i], o.style), fit.choreography));
     if (fit.evidence.back().kind == DanceModelKind::choreography) fit.fitting = DanceModelKind::choreography;
   }
-  fit.kind = o.choice == ModelChoice::fitting ? fit.fitting : o.choice == ModelChoice::cycle ? DanceModelKind::cycle : DanceModelKind::choreography;
+  fit.kind = o.choice == ModelChoice::fitting ? fit.fitting
+             : o.choice == ModelChoice::cycle ? DanceModelKind::cycle
+                                              : DanceModelKind::choreography;
   return fit;
 }
 

@@ -23,18 +23,19 @@ struct DanceFitOptions {
 };
 
 struct DanceFit {
-  DanceModelKind kind = DanceModelKind::cycle;  // the model kept
+  DanceModelKind kind = DanceModelKind::cycle;     // the model kept
   DanceModelKind fitting = DanceModelKind::cycle;  // the one the evidence names
-  TgaModel cycle;  // from the first recording (one cycle cannot average several dances)
-  ChoreographyModel choreography;  // one vocabulary over all recordings
-  std::vector<ModelEvidence> evidence;  // per recording, in order
-  int frames = 0;  // the recordings' frames, together
+  TgaModel cycle;                                  // from the first recording (one cycle cannot average several dances)
+  ChoreographyModel choreography;                  // one vocabulary over all recordings
+  std::vector<ModelEvidence> evidence;             // per recording, in order
+  int frames = 0;                                  // the recordings' frames, together
   bool forced() const { return kind != fitting; }
 };
 
 // One beat list per recording (same count, at least one). Throws what the
 // grids and analyses throw (tga::InputError for beats that do not cover a bar).
-DanceFit fit_dance_model(const std::vector<const Recording*>& recordings, const std::vector<BeatList>& beats, const DanceFitOptions& options);
+DanceFit fit_dance_model(const std::vector<const Recording*>& recordings, const std::vector<BeatList>& beats,
+                         const DanceFitOptions& options);
 DanceFit fit_dance_model(const Recording& recording, const BeatList& beats, const DanceFitOptions& options);
 
 }  // namespace tga

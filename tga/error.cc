@@ -27,7 +27,9 @@ std::string read_file(const std::string& path) {
   if (::stat(path.c_str(), &st) == 0) {
     if (!S_ISREG(st.st_mode)) throw InputError(path, 0, "not a regular file (a device, pipe or folder): give a file");
     if (static_cast<unsigned long long>(st.st_size) > kMaxInputFileBytes)
-      throw InputError(path, 0, "larger than the " + std::to_string(kMaxInputFileBytes >> 20) + " MiB ginga reads from one input file");
+      throw InputError(
+          path, 0,
+          "larger than the " + std::to_string(kMaxInputFileBytes >> 20) + " MiB ginga reads from one input file");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, std::string("cannot open file: ") + std::strerror(errno));

@@ -72,7 +72,8 @@ HeldTemporary create_held_temporary(const std::string& path, const std::string& 
     }
     ::close(t.fd);
   }
-  throw InputError(path, 0, "cannot create output: its temporary keeps disappearing (another ginga cleaning this folder?)");
+  throw InputError(path, 0,
+                   "cannot create output: its temporary keeps disappearing (another ginga cleaning this folder?)");
 }
 
 void drop(HeldTemporary& t, bool unlink) {
@@ -131,7 +132,8 @@ std::vector<std::string> remove_stale_temporaries(const std::string& path) {
   if (!d) return removed;
   std::vector<std::string> candidates;
   while (const dirent* e = ::readdir(d))
-    if (is_temporary_of(e->d_name, base)) candidates.push_back(base.size() == path.size() ? e->d_name : dir + "/" + e->d_name);
+    if (is_temporary_of(e->d_name, base))
+      candidates.push_back(base.size() == path.size() ? e->d_name : dir + "/" + e->d_name);
   ::closedir(d);
   for (const auto& c : candidates)
     if (remove_if_unheld(c)) removed.push_back(c);
@@ -169,12 +171,14 @@ void require_writable_output(const std::string& path, bool overwrite) {
     std::fprintf(stderr, "ginga: removed %s: a temporary an interrupted run left behind\n", stale.c_str());
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0) {
-    if (!S_ISREG(st.st_mode)) throw InputError(path, 0, "exists and is not a regular file (a folder or device): give a file name");
+    if (!S_ISREG(st.st_mode))
+      throw InputError(path, 0, "exists and is not a regular file (a folder or device): give a file name");
     if (!overwrite) throw InputError(path, 0, "exists: give --overwrite to replace it");
     return;
   }
   const std::string dir = folder_of(path);
-  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) throw InputError(path, 0, "its folder " + dir + " does not exist");
+  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    throw InputError(path, 0, "its folder " + dir + " does not exist");
 }
 
 TemporaryOutput::TemporaryOutput(const std::string& path, const std::string& suffix) : path_(path) {
@@ -188,7 +192,8 @@ TemporaryOutput::~TemporaryOutput() {
 }
 
 void TemporaryOutput::commit() {
-  if (std::rename(name_.c_str(), path_.c_str()) != 0) throw InputError(path_, 0, error_text("cannot rename output into place"));
+  if (std::rename(name_.c_str(), path_.c_str()) != 0)
+    throw InputError(path_, 0, error_text("cannot rename output into place"));
   HeldTemporary t{name_, fd_, slot_};
   drop(t, false);
   fd_ = slot_ = -1;

@@ -17,7 +17,8 @@ double peak(const Eigen::VectorXd& q) {
 }
 double peak_acceleration(const Eigen::VectorXd& q) {
   double p = 0;
-  for (Eigen::Index f = 1; f + 1 < q.size(); ++f) p = std::max(p, std::abs(q(f + 1) - 2 * q(f) + q(f - 1)) * kRate * kRate);
+  for (Eigen::Index f = 1; f + 1 < q.size(); ++f)
+    p = std::max(p, std::abs(q(f + 1) - 2 * q(f) + q(f - 1)) * kRate * kRate);
   return p;
 }
 // 10 s of a 1 Hz sway (peak pi rad/s) with a 10 Hz flick (0.3 rad: 19 rad/s) from 4 to 4.5 s.

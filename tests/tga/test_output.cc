@@ -9,9 +9,9 @@
 #include <fstream>
 #include <thread>
 
+#include "test_util.h"
 #include "tga/error.h"
 #include "tga/output.h"
-#include "test_util.h"
 
 namespace fs = std::filesystem;
 

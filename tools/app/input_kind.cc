@@ -31,7 +31,8 @@ InputKind kind_of_yaml(const std::string& path) {
   if (!root["format"]) return InputKind::job;
   const std::string format = root["format"].as<std::string>("");
   if (format == "ginga-tga-model") return InputKind::tga_model;
-  throw tga::InputError(path, root["format"].Mark().line + 1, "field 'format': '" + format + "' is neither a job nor a TGA model (ginga-tga-model)");
+  throw tga::InputError(path, root["format"].Mark().line + 1,
+                        "field 'format': '" + format + "' is neither a job nor a TGA model (ginga-tga-model)");
 }
 
 InputKind kind_of_json(const std::string& path) {
@@ -44,7 +45,8 @@ InputKind kind_of_json(const std::string& path) {
   if (!j.is_object() || !j.contains("format")) return InputKind::recording;
   const std::string format = j["format"].is_string() ? j["format"].get<std::string>() : "";
   if (format == "ginga-trajectory") return InputKind::trajectory;
-  throw tga::InputError(path, 0, "field 'format': '" + format + "' is not a ginga trajectory (nor a job, a model or a recording)");
+  throw tga::InputError(
+      path, 0, "field 'format': '" + format + "' is not a ginga trajectory (nor a job, a model or a recording)");
 }
 
 }  // namespace
@@ -65,7 +67,9 @@ InputKind kind_of_input(const std::string& path) {
   if (ext == ".yaml" || ext == ".yml") return kind_of_yaml(path);
   if (ext == ".json") return kind_of_json(path);
   if (ext == ".bvh" || ext == ".csv") return InputKind::recording;
-  throw tga::InputError(path, 0, "not a ginga input: give a job or model (.yaml), a trajectory (.json), or a recording (.bvh .csv .json, a folder)");
+  throw tga::InputError(path, 0,
+                        "not a ginga input: give a job or model (.yaml), a trajectory (.json), or a recording (.bvh "
+                        ".csv .json, a folder)");
 }
 
 }  // namespace ginga_app
