@@ -20,12 +20,18 @@ std::string format_message(const std::string& file, int line, const std::string&
 InputError::InputError(const std::string& file, int line, const std::string& what)
     : std::runtime_error(format_message(file, line, what)), file_(file), line_(line) {}
 
+void require_regular_file(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    throw InputError(path, 0, "not a regular file (a device, pipe or folder): give a file");
+}
+
 std::string read_file(const std::string& path) {
   // Only regular files of a bounded size: /dev/zero or a FIFO would be read
   // until memory runs out, a folder gives a confusing read error.
+  require_regular_file(path);
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0) {
-    if (!S_ISREG(st.st_mode)) throw InputError(path, 0, "not a regular file (a device, pipe or folder): give a file");
     if (static_cast<unsigned long long>(st.st_size) > kMaxInputFileBytes)
       throw InputError(
           path, 0,

@@ -21,6 +21,10 @@ class InputError : public std::runtime_error {
 // The largest input file ginga reads (motion, models, jobs, maps, reports).
 inline constexpr unsigned long long kMaxInputFileBytes = 1ull << 30;
 
+// InputError unless path is missing (the reader says so) or a regular file:
+// a device or FIFO would be read without end.
+void require_regular_file(const std::string& path);
+
 // Reads a whole regular file of at most kMaxInputFileBytes; InputError if
 // it cannot be opened, is not a regular file (a device, FIFO or folder) or
 // is larger.

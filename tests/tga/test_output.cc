@@ -36,7 +36,7 @@ bool dies(pid_t pid) {
 
 }  // namespace
 
-TEST_CASE("Temporaries: a live writer's is kept, a killed run's removed and named; commit renames", "[output]") {
+TEST_CASE("Temporaries: a live writer's is kept, a killed run's removed and named, commit renames", "[output]") {
   const auto dir = test_util::temp_dir("output-temps");
   const std::string out = (dir / "take.mp4").string();
   {

@@ -38,7 +38,7 @@ endfunction()
 
 # A 6 s samba on ginga_mini, its robot named in the file (relative to the
 # source folder: the viewer, run from elsewhere, finds it by name).
-execute_process(COMMAND ${GINGA} retarget --job scenes/samba_mini.yaml --seconds 6 -o "${WORK}/samba6.json" WORKING_DIRECTORY "${SRC}" RESULT_VARIABLE code OUTPUT_QUIET)
+execute_process(COMMAND ${GINGA} retarget --job scenes/samba_mini.yaml --seconds 6 --overwrite -o "${WORK}/samba6.json" WORKING_DIRECTORY "${SRC}" RESULT_VARIABLE code OUTPUT_QUIET)
 if(NOT code EQUAL 0)
   message(FATAL_ERROR "ginga retarget: exit ${code}")
 endif()

@@ -43,7 +43,9 @@ InputKind kind_of_json(const std::string& path) {
     throw tga::InputError(path, 0, std::string("not JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("format")) return InputKind::recording;
-  const std::string format = j["format"].is_string() ? j["format"].get<std::string>() : "";
+  if (!j["format"].is_string())
+    throw tga::InputError(path, 0, "field 'format' must be a string (a trajectory's is 'ginga-trajectory')");
+  const std::string format = j["format"].get<std::string>();
   if (format == "ginga-trajectory") return InputKind::trajectory;
   throw tga::InputError(
       path, 0, "field 'format': '" + format + "' is not a ginga trajectory (nor a job, a model or a recording)");
@@ -63,6 +65,7 @@ const char* name_of(InputKind kind) {
 
 InputKind kind_of_input(const std::string& path) {
   if (fs::is_directory(path)) return InputKind::recording;
+  tga::require_regular_file(path);
   const std::string ext = lower_extension(path);
   if (ext == ".yaml" || ext == ".yml") return kind_of_yaml(path);
   if (ext == ".json") return kind_of_json(path);
