@@ -29,6 +29,11 @@ retarget::ModelPtr load_scene(const retarget::Job& job) {
   if (job.solver == "CG") m->opt.solver = mjSOL_CG;
   if (job.solver == "Newton") m->opt.solver = mjSOL_NEWTON;
   if (job.solver_iterations > 0) m->opt.iterations = job.solver_iterations;
+  // A gain for a joint or actuator the scene does not have would be ignored.
+  for (const auto& [name, gain] : job.gains)
+    if (mj_name2id(m.get(), mjOBJ_JOINT, name.c_str()) < 0 && mj_name2id(m.get(), mjOBJ_ACTUATOR, name.c_str()) < 0)
+      throw tga::InputError(job.path, 0,
+                            "field 'gains." + name + "': " + job.scene + " has no joint or actuator of that name");
   return m;
 }
 

@@ -109,6 +109,9 @@ foreach(bad "gains:\n  l_knee: [.inf, .inf]\n" "velocity_limit_rad_s: 0\n" "velo
   file(WRITE "${W}/j.yaml" "${OK}${bad}")
   hostile("j.yaml" retarget --job "${W}/j.yaml" -o "${W}/never.json")
 endforeach()
+# A gain for a joint the robot does not have (it was silently ignored).
+file(WRITE "${W}/j.yaml" "${OK}gains:\n  no_such_joint: [10, 1]\n")
+hostile("gains.no_such_joint" check "${W}/j.yaml" --nominal)
 foreach(bpm 0 -5 .nan)
   file(WRITE "${W}/j.yaml" "dance: {reference: samba, bpm: ${bpm}}\n${JOB}")
   hostile("j.yaml" retarget --job "${W}/j.yaml" -o "${W}/never.json")
