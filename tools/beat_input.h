@@ -23,7 +23,8 @@ struct BeatInput {
   std::string beats_out;
   bool overwrite = false;  // of beats_out: set from the command's --overwrite
 
-  void add(CLI::App* cmd) {
+  // with_beats_out: the command writes the beats it used (ginga dance keeps them in its job instead).
+  void add(CLI::App* cmd, bool with_beats_out = true) {
     auto* f = cmd->add_option("--beats", file, "Beat annotations: one time per line, or a Sonic Visualiser CSV/TXT export; "
                                                 "a '# clock: song' file (ginga beats SONG) is put on the motion's clock")
                   ->check(CLI::ExistingFile);
@@ -41,7 +42,8 @@ struct BeatInput {
     cmd->add_option("--downbeat", downbeat, "Time (s) of a first beat of a bar: with --bpm, or to pick the downbeat in --beats");
     cmd->add_option("--min-bpm", min_bpm, "Slowest tempo considered (songs and motion)")->capture_default_str()->check(CLI::Range(20.0, 400.0));
     cmd->add_option("--max-bpm", max_bpm, "Fastest tempo considered (songs and motion)")->capture_default_str()->check(CLI::Range(20.0, 400.0));
-    cmd->add_option("--beats-out", beats_out, "Write the beats used (e.g. estimated ones, to correct in Sonic Visualiser)");
+    if (with_beats_out)
+      cmd->add_option("--beats-out", beats_out, "Write the beats used (e.g. estimated ones, to correct in Sonic Visualiser)");
   }
 
   // The source the options name; throws for combinations that name none.

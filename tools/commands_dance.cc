@@ -130,7 +130,7 @@ void add_dance_command(CLI::App& app, Action& action) {
                   ->check(CLI::ExistingPath);
   auto* job = cmd->add_option("--job", o->job, "Replay a job written by an earlier ginga dance")->check(CLI::ExistingFile);
   rec->excludes(job);
-  o->beats.add(cmd);
+  o->beats.add(cmd, false);
   cmd->add_option("--robot", o->request.robot, "Robot: a name (ginga_mini, ginga_h, unitree_g1, ...), a folder with a tga_map.yaml, or an MJCF file")
       ->capture_default_str();
   cmd->add_option("--beats-per-bar", o->request.beats_per_bar, "Beats per bar of the music (waltz 3)")->capture_default_str()->check(CLI::Range(1, 32));
