@@ -13,6 +13,7 @@
 #include "retarget/mujoco_compat.h"
 #include "sim/sweep.h"
 #include "tga/tga.h"
+#include "tga/output.h"
 
 namespace ginga_view {
 
@@ -453,13 +454,12 @@ void write_png(const std::string& path, const std::vector<unsigned char>& rgb, i
       *dst = (uint32_t{src[0]} << 16) | (uint32_t{src[1]} << 8) | src[2];
     }
   cairo_surface_mark_dirty(s);
-  const std::string tmp = path + ".tmp.png";
-  const cairo_status_t st = cairo_surface_write_to_png(s, tmp.c_str());
+  // The output policy's temporary: held while written, cleaned after a kill.
+  tga::TemporaryOutput tmp(path, ".png");
+  const cairo_status_t st = cairo_surface_write_to_png(s, tmp.name().c_str());
   cairo_surface_destroy(s);
-  if (st != CAIRO_STATUS_SUCCESS || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw tga::InputError(path, 0, std::string("cannot write the PNG: ") + cairo_status_to_string(st));
-  }
+  if (st != CAIRO_STATUS_SUCCESS) throw tga::InputError(path, 0, std::string("cannot write the PNG: ") + cairo_status_to_string(st));
+  tmp.commit();
 }
 
 }  // namespace ginga_view
