@@ -8,7 +8,9 @@ namespace retarget {
 
 namespace {
 
-double clamp_ctrl(const ActuatorModel& a, double u) { return a.ctrl_limited ? std::clamp(u, a.ctrl_min, a.ctrl_max) : u; }
+double clamp_ctrl(const ActuatorModel& a, double u) {
+  return a.ctrl_limited ? std::clamp(u, a.ctrl_min, a.ctrl_max) : u;
+}
 
 double max_abs(double lo, double hi) { return std::max(std::abs(lo), std::abs(hi)); }
 
@@ -34,9 +36,12 @@ void classify(const mjModel* m, int a, ActuatorModel& am) {
   } else if (m->actuator_biastype[a] == mjBIAS_NONE) {
     am.kind = g != 0 ? ActuatorKind::motor : ActuatorKind::unsupported;
   } else if (m->actuator_biastype[a] == mjBIAS_AFFINE) {
-    if (g > 0 && b[0] == 0 && same(b[1], -g) && b[2] <= 0) am.kind = ActuatorKind::position_servo, am.kp = g, am.kv = -b[2];
-    else if (g > 0 && b[0] == 0 && b[1] == 0 && same(b[2], -g)) am.kind = ActuatorKind::velocity_servo, am.kv = g;
-    else am.kind = ActuatorKind::general_affine;
+    if (g > 0 && b[0] == 0 && same(b[1], -g) && b[2] <= 0)
+      am.kind = ActuatorKind::position_servo, am.kp = g, am.kv = -b[2];
+    else if (g > 0 && b[0] == 0 && b[1] == 0 && same(b[2], -g))
+      am.kind = ActuatorKind::velocity_servo, am.kv = g;
+    else
+      am.kind = ActuatorKind::general_affine;
   }
 }
 
@@ -46,8 +51,9 @@ ActuatorModel actuator_model(const mjModel* m, int a) {
   ActuatorModel am;
   am.name = object_name(m, mjOBJ_ACTUATOR, a, "actuator");
   const int id = m->actuator_trnid[2 * a], trn = m->actuator_trntype[a];
-  am.target = trn == mjTRN_TENDON ? object_name(m, mjOBJ_TENDON, id, "tendon") : trn == mjTRN_SITE ? object_name(m, mjOBJ_SITE, id, "site")
-                                                                                                   : object_name(m, mjOBJ_JOINT, id, "joint");
+  am.target = trn == mjTRN_TENDON ? object_name(m, mjOBJ_TENDON, id, "tendon")
+              : trn == mjTRN_SITE ? object_name(m, mjOBJ_SITE, id, "site")
+                                  : object_name(m, mjOBJ_JOINT, id, "joint");
   am.joint = trn == mjTRN_JOINT ? id : -1;
   am.gear = m->actuator_gear[6 * a];
   am.gain = m->actuator_gainprm[mjNGAIN * a];
@@ -57,7 +63,8 @@ ActuatorModel actuator_model(const mjModel* m, int a) {
   am.force_min = m->actuator_forcerange[2 * a], am.force_max = m->actuator_forcerange[2 * a + 1];
   classify(m, a, am);
   am.force_limit = am.force_limited ? max_abs(am.force_min, am.force_max) : INFINITY;
-  if (am.kind == ActuatorKind::motor && am.ctrl_limited) am.force_limit = std::min(am.force_limit, std::abs(am.gain) * max_abs(am.ctrl_min, am.ctrl_max));
+  if (am.kind == ActuatorKind::motor && am.ctrl_limited)
+    am.force_limit = std::min(am.force_limit, std::abs(am.gain) * max_abs(am.ctrl_min, am.ctrl_max));
   return am;
 }
 
@@ -74,7 +81,9 @@ const char* actuator_kind_name(ActuatorKind kind) {
   return "unsupported";
 }
 
-double motor_ctrl(const ActuatorModel& a, double joint_torque_nm) { return clamp_ctrl(a, joint_torque_nm / (a.gear * a.gain)); }
+double motor_ctrl(const ActuatorModel& a, double joint_torque_nm) {
+  return clamp_ctrl(a, joint_torque_nm / (a.gear * a.gain));
+}
 
 double servo_ctrl(const ActuatorModel& a, double q_target, double extra_force) {
   // force = gain ctrl + bias0 + bias1 gear q (at rest on the target) = extra_force

@@ -22,8 +22,8 @@ enum class ActuatorKind {
 struct ActuatorModel {
   std::string name, target;  // target: the joint (or tendon, site) driven
   ActuatorKind kind = ActuatorKind::unsupported;
-  int joint = -1;  // a joint transmission's joint, else -1
-  double gear = 1, gain = 1;  // gainprm[0]
+  int joint = -1;              // a joint transmission's joint, else -1
+  double gear = 1, gain = 1;   // gainprm[0]
   double bias[3] = {0, 0, 0};  // biasprm: force += bias0 + bias1 (gear q) + bias2 (gear dq)
   double kp = 0, kv = 0;       // servos' gains (actuator units); 0 where the kind has none
   bool ctrl_limited = false, force_limited = false;

@@ -100,7 +100,8 @@ std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m_in, const Joint
   return out;
 }
 
-std::vector<double> feedforward_torques(const mjModel* m_in, const Morphology& robot, const LandmarkMap& map, const JointTrajectory& tr) {
+std::vector<double> feedforward_torques(const mjModel* m_in, const Morphology& robot, const LandmarkMap& map,
+                                        const JointTrajectory& tr) {
   const int nu = m_in->nu, nv = m_in->nv;
   std::vector<double> tau(static_cast<size_t>(tr.frames * nu), 0.0);
   if (robot.free_joint < 0) {  // fixed base: the world takes any wrench
@@ -111,7 +112,8 @@ std::vector<double> feedforward_torques(const mjModel* m_in, const Morphology& r
       mj_inverse(m.get(), d.get());
       for (int a = 0; a < nu; ++a)
         if (m->actuator_trntype[a] == mjTRN_JOINT)
-          tau[static_cast<size_t>(f * nu + a)] = d->qfrc_inverse[m->jnt_dofadr[m->actuator_trnid[2 * a]]] / m->actuator_gear[6 * a];
+          tau[static_cast<size_t>(f * nu + a)] =
+              d->qfrc_inverse[m->jnt_dofadr[m->actuator_trnid[2 * a]]] / m->actuator_gear[6 * a];
     }
     return tau;
   }
@@ -128,12 +130,14 @@ std::vector<double> feedforward_torques(const mjModel* m_in, const Morphology& r
     const Vec3 w(soles[static_cast<size_t>(s)].centre.x(), soles[static_cast<size_t>(s)].centre.y(), floor_z);
     local[static_cast<size_t>(s)] = r.transpose() * (w - Vec3(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]));
   }
-  std::vector<double> jacp(static_cast<size_t>(3 * nv)), jacr(static_cast<size_t>(3 * nv)), qfrc(static_cast<size_t>(nv)), tmp(static_cast<size_t>(nv));
+  std::vector<double> jacp(static_cast<size_t>(3 * nv)), jacr(static_cast<size_t>(3 * nv)),
+      qfrc(static_cast<size_t>(nv)), tmp(static_cast<size_t>(nv));
   for (int f = 0; f < tr.frames; ++f) {
     set_frame(m.get(), d.get(), tr, f);
     mj_inverse(m.get(), d.get());
     const BaseWrench w = base_wrench(m.get(), d.get(), robot.free_joint);
-    const Eigen::Vector2d p = zmp_of(w, floor_z, 0);  // undefined only when the floor carries nothing: then split evenly
+    const Eigen::Vector2d p =
+        zmp_of(w, floor_z, 0);  // undefined only when the floor carries nothing: then split evenly
     std::array<Vec3, 2> c;
     std::array<double, 2> share{0, 0};
     for (int s = 0; s < 2; ++s) {
@@ -145,7 +149,8 @@ std::vector<double> feedforward_torques(const mjModel* m_in, const Morphology& r
     // (Kajita et al., Introduction to Humanoid Robotics, 4.4).
     if (share[0] > 0 && share[1] > 0) {
       const Eigen::Vector2d a = c[0].head<2>(), b = c[1].head<2>();
-      share[0] = p.allFinite() ? std::clamp((p - b).dot(a - b) / std::max((a - b).squaredNorm(), 1e-12), 0.0, 1.0) : 0.5;
+      share[0] =
+          p.allFinite() ? std::clamp((p - b).dot(a - b) / std::max((a - b).squaredNorm(), 1e-12), 0.0, 1.0) : 0.5;
       share[1] = 1 - share[0];
     }
     const Eigen::Vector2d mid = share[0] * c[0].head<2>() + share[1] * c[1].head<2>();
@@ -160,7 +165,8 @@ std::vector<double> feedforward_torques(const mjModel* m_in, const Morphology& r
       at.head<2>() += p - mid;
       at.z() = floor_z;
       mj_jac(m.get(), d.get(), jacp.data(), jacr.data(), at.data(), soles[static_cast<size_t>(s)].bodies.front());
-      const Vec3 force = share[static_cast<size_t>(s)] * w.force, moment(0, 0, share[static_cast<size_t>(s)] * yaw_moment);
+      const Vec3 force = share[static_cast<size_t>(s)] * w.force,
+                 moment(0, 0, share[static_cast<size_t>(s)] * yaw_moment);
       mju_mulMatTVec(tmp.data(), jacp.data(), force.data(), 3, nv);
       for (int i = 0; i < nv; ++i) qfrc[static_cast<size_t>(i)] -= tmp[static_cast<size_t>(i)];
       mju_mulMatTVec(tmp.data(), jacr.data(), moment.data(), 3, nv);
@@ -168,7 +174,8 @@ std::vector<double> feedforward_torques(const mjModel* m_in, const Morphology& r
     }
     for (int a = 0; a < nu; ++a)
       if (m->actuator_trntype[a] == mjTRN_JOINT)
-        tau[static_cast<size_t>(f * nu + a)] = qfrc[static_cast<size_t>(m->jnt_dofadr[m->actuator_trnid[2 * a]])] / m->actuator_gear[6 * a];
+        tau[static_cast<size_t>(f * nu + a)] =
+            qfrc[static_cast<size_t>(m->jnt_dofadr[m->actuator_trnid[2 * a]])] / m->actuator_gear[6 * a];
   }
   return tau;
 }
@@ -189,8 +196,8 @@ void scale_amplitude(const mjModel* m, JointTrajectory& tr, double k) {
   fill_derivatives(m, tr);
 }
 
-BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, const LandmarkMap& map, JointTrajectory& tr,
-                                   const BalanceFilterOptions& opt) {
+BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, const LandmarkMap& map,
+                                   JointTrajectory& tr, const BalanceFilterOptions& opt) {
   BalanceFilterResult res;
   if (robot.free_joint < 0 || tr.frames < 3) return res;
   const auto hull = stand_support_polygon(m, robot, map);
@@ -202,7 +209,8 @@ BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, co
   const int nq = m->nq, qa = m->jnt_qposadr[robot.free_joint];
   const double dt = 1 / tr.rate_hz;
   // An undefined ZMP counts as outside (no shift of the pelvis brings it in).
-  auto measure = [&](const JointTrajectory& t, std::vector<Eigen::Vector2d>& excess, double& min_margin, double& outside) {
+  auto measure = [&](const JointTrajectory& t, std::vector<Eigen::Vector2d>& excess, double& min_margin,
+                     double& outside) {
     const auto zmp = zero_moment_points(m, t, floor_z);
     min_margin = INFINITY, outside = 0, res.zmp_undefined_s = 0;
     excess.resize(zmp.size());
@@ -229,7 +237,7 @@ BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, co
   std::vector<Eigen::Vector2d> excess;
   measure(tr, excess, res.zmp_margin_before_m, res.outside_before_s);
   const JointTrajectory original = tr;
-  for (double amplitude = 1; ; amplitude *= opt.amplitude_step) {
+  for (double amplitude = 1;; amplitude *= opt.amplitude_step) {
     amplitude = std::max(amplitude, opt.min_amplitude);
     tr = original;
     if (amplitude < 1) {
@@ -248,21 +256,27 @@ BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, co
       for (int f = 0; f < tr.frames; ++f) {
         tr.qpos[static_cast<size_t>(f * nq + qa)] += dx[static_cast<size_t>(f)];
         tr.qpos[static_cast<size_t>(f * nq + qa + 1)] += dy[static_cast<size_t>(f)];
-        total_x[static_cast<size_t>(f)] += dx[static_cast<size_t>(f)], total_y[static_cast<size_t>(f)] += dy[static_cast<size_t>(f)];
+        total_x[static_cast<size_t>(f)] += dx[static_cast<size_t>(f)],
+            total_y[static_cast<size_t>(f)] += dy[static_cast<size_t>(f)];
       }
       const double last_margin = res.zmp_margin_after_m, last_outside = res.outside_after_s;
       plant_feet(m, robot, map, tr);  // also refreshes qvel and qacc
       measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
-      if (res.zmp_margin_after_m < last_margin) {  // the legs' re-solve made it worse (an IK branch change): keep the last
+      if (res.zmp_margin_after_m <
+          last_margin) {  // the legs' re-solve made it worse (an IK branch change): keep the last
         tr = last;
         res.zmp_margin_after_m = last_margin, res.outside_after_s = last_outside;
-        for (int f = 0; f < tr.frames; ++f) total_x[static_cast<size_t>(f)] -= dx[static_cast<size_t>(f)], total_y[static_cast<size_t>(f)] -= dy[static_cast<size_t>(f)];
+        for (int f = 0; f < tr.frames; ++f)
+          total_x[static_cast<size_t>(f)] -= dx[static_cast<size_t>(f)],
+              total_y[static_cast<size_t>(f)] -= dy[static_cast<size_t>(f)];
         break;
       }
       res.passes = pass + 1;
     }
     res.max_shift_m = 0;
-    for (int f = 0; f < tr.frames; ++f) res.max_shift_m = std::max(res.max_shift_m, std::hypot(total_x[static_cast<size_t>(f)], total_y[static_cast<size_t>(f)]));
+    for (int f = 0; f < tr.frames; ++f)
+      res.max_shift_m =
+          std::max(res.max_shift_m, std::hypot(total_x[static_cast<size_t>(f)], total_y[static_cast<size_t>(f)]));
     res.reached = res.zmp_margin_after_m >= margin - 1e-3 && res.zmp_undefined_s == 0;
     if ((res.reached && res.max_shift_m <= max_shift) || amplitude <= opt.min_amplitude) break;
   }

@@ -21,7 +21,8 @@ std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m, const JointTra
 // (N m at the joint divided by the gear): inverse dynamics (mj_inverse)
 // minus the ground wrench, shared between the soles on the floor by where
 // the ZMP lies between them. Joint-transmission actuators; others get 0.
-std::vector<double> feedforward_torques(const mjModel* m, const Morphology& robot, const LandmarkMap& map, const JointTrajectory& trajectory);
+std::vector<double> feedforward_torques(const mjModel* m, const Morphology& robot, const LandmarkMap& map,
+                                        const JointTrajectory& trajectory);
 
 struct BalanceFilterOptions {
   // ZMP at least this share of the support polygon's inner radius (its
@@ -36,11 +37,12 @@ struct BalanceFilterOptions {
 };
 struct BalanceFilterResult {
   double zmp_margin_target_m = 0;
-  double zmp_margin_before_m = 0, zmp_margin_after_m = 0;  // minimum over frames where defined, signed (negative: outside); +inf if none
-  double outside_before_s = 0, outside_after_s = 0;         // time with the ZMP outside the polygon
-  double max_shift_m = 0;                                   // largest horizontal pelvis correction
+  double zmp_margin_before_m = 0,
+         zmp_margin_after_m = 0;  // minimum over frames where defined, signed (negative: outside); +inf if none
+  double outside_before_s = 0, outside_after_s = 0;  // time with the ZMP outside the polygon
+  double max_shift_m = 0;                            // largest horizontal pelvis correction
   double zmp_undefined_s = 0;  // after: frames where the floor carries (almost) nothing: no ZMP (counted outside)
-  double amplitude = 1;                                     // share of the dance's amplitude kept
+  double amplitude = 1;        // share of the dance's amplitude kept
   int passes = 0;
   bool reached = false;  // the ZMP margin was met
 };
@@ -56,7 +58,7 @@ void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, double ampli
 // the legs are re-solved so the feet stay planted; repeated until the ZMP
 // is inside or the passes run out. When it takes more than a small pelvis
 // shift, the dance's amplitude is reduced and the filter run again.
-BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, const LandmarkMap& map, JointTrajectory& trajectory,
-                                   const BalanceFilterOptions& options);
+BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, const LandmarkMap& map,
+                                   JointTrajectory& trajectory, const BalanceFilterOptions& options);
 
 }  // namespace retarget

@@ -53,7 +53,8 @@ Eigen::Vector3d geom_support_point(const mjModel* m, const mjData* d, int g, con
     case mjGEOM_CAPSULE: local = Eigen::Vector3d(0, 0, sign(u.z()) * s[1]) + s[0] * u; break;
     case mjGEOM_CYLINDER: {
       const double radial = std::hypot(u.x(), u.y());
-      local = Eigen::Vector3d(radial > 1e-12 ? s[0] * u.x() / radial : 0, radial > 1e-12 ? s[0] * u.y() / radial : 0, sign(u.z()) * s[1]);
+      local = Eigen::Vector3d(radial > 1e-12 ? s[0] * u.x() / radial : 0, radial > 1e-12 ? s[0] * u.y() / radial : 0,
+                              sign(u.z()) * s[1]);
       break;
     }
     case mjGEOM_BOX: local = Eigen::Vector3d(sign(u.x()) * s[0], sign(u.y()) * s[1], sign(u.z()) * s[2]); break;
@@ -76,7 +77,9 @@ Eigen::Vector3d geom_support_point(const mjModel* m, const mjData* d, int g, con
   return x + r * local;
 }
 
-double geom_bottom_z(const mjModel* m, const mjData* d, int g) { return geom_support_point(m, d, g, -Eigen::Vector3d::UnitZ()).z(); }
+double geom_bottom_z(const mjModel* m, const mjData* d, int g) {
+  return geom_support_point(m, d, g, -Eigen::Vector3d::UnitZ()).z();
+}
 
 double lowest_geom_z(const mjModel* m, mjData* d, const double* qpos) {
   mju_copy(d->qpos, qpos, m->nq);
@@ -102,7 +105,9 @@ void geom_footprint(const mjModel* m, const mjData* d, int g, std::vector<Eigen:
   const double* x = d->geom_xpos + 3 * g;
   const double* r = d->geom_xmat + 9 * g;
   const double* sz = m->geom_size + 3 * g;
-  auto add = [&](double a, double b, double c) { out.emplace_back(x[0] + r[0] * a + r[1] * b + r[2] * c, x[1] + r[3] * a + r[4] * b + r[5] * c); };
+  auto add = [&](double a, double b, double c) {
+    out.emplace_back(x[0] + r[0] * a + r[1] * b + r[2] * c, x[1] + r[3] * a + r[4] * b + r[5] * c);
+  };
   if (m->geom_type[g] == mjGEOM_BOX) {
     for (double sx : {-1.0, 1.0})
       for (double sy : {-1.0, 1.0}) add(sx * sz[0], sy * sz[1], -sz[2]);

@@ -22,7 +22,7 @@ struct HardwareLimits {
   int latency_periods = 0;
   bool feedforward = true;
   CommandKind command = CommandKind::full;
-  double velocity_limit_rad_s = 0;                    // every joint (0: none given)
+  double velocity_limit_rad_s = 0;                     // every joint (0: none given)
   std::map<std::string, double> joint_velocity_rad_s;  // per joint, over the default
   double torque_limit_nm = 0;                          // stall torque; 0: the actuators' own (forcerange / ctrlrange)
   double acceleration_limit_rad_s2 = 0;                // every joint (0: none given)

@@ -41,7 +41,8 @@ struct Problem {
       const Landmark& l = map.landmarks[static_cast<size_t>(j)];
       errors.push_back({landmark_body(m, l), landmark_position(m, d, l), targets.position[static_cast<size_t>(j)], w});
     }
-    for (const auto& pt : targets.points) errors.push_back({pt.body, body_point(d, pt.body, pt.offset), pt.position, pt.weight});
+    for (const auto& pt : targets.points)
+      errors.push_back({pt.body, body_point(d, pt.body, pt.offset), pt.position, pt.weight});
   }
 
   double posture_cost(const std::vector<double>& q) {
@@ -73,7 +74,9 @@ struct Problem {
       const double root_w = std::sqrt(errors[i].weight);
       mj_jac(m, d, jacp.data(), nullptr, errors[i].now.data(), errors[i].body);
       for (int r = 0; r < 3; ++r)
-        for (int a = 0; a < na; ++a) jac(static_cast<Eigen::Index>(3 * i) + r, a) = root_w * jacp[static_cast<size_t>(r * nv + dofs[static_cast<size_t>(a)])];
+        for (int a = 0; a < na; ++a)
+          jac(static_cast<Eigen::Index>(3 * i) + r, a) =
+              root_w * jacp[static_cast<size_t>(r * nv + dofs[static_cast<size_t>(a)])];
       e.segment<3>(static_cast<Eigen::Index>(3 * i)) = root_w * (errors[i].target - errors[i].now);
     }
     h.setZero(na, na);
@@ -90,7 +93,8 @@ struct Problem {
 std::vector<int> active_dofs(const mjModel* m, const Morphology& morph, const IkOptions& opt) {
   std::vector<bool> active(static_cast<size_t>(m->nv), false);
   for (size_t i = 0; i < morph.joints.size(); ++i) {
-    if (!opt.only_joints.empty() && std::find(opt.only_joints.begin(), opt.only_joints.end(), static_cast<int>(i)) == opt.only_joints.end())
+    if (!opt.only_joints.empty() &&
+        std::find(opt.only_joints.begin(), opt.only_joints.end(), static_cast<int>(i)) == opt.only_joints.end())
       continue;
     const auto& j = morph.joints[i];
     for (int k = 0; k < (j.type == mjJNT_BALL ? 3 : 1); ++k) active[static_cast<size_t>(j.dof + k)] = true;
@@ -105,7 +109,8 @@ std::vector<int> active_dofs(const mjModel* m, const Morphology& morph, const Ik
 
 void project_into_limits(const Morphology& morph, std::vector<double>& q) {
   for (const auto& jt : morph.joints)
-    if (jt.type == mjJNT_HINGE || jt.type == mjJNT_SLIDE) q[static_cast<size_t>(jt.qpos)] = std::clamp(q[static_cast<size_t>(jt.qpos)], jt.lower, jt.upper);
+    if (jt.type == mjJNT_HINGE || jt.type == mjJNT_SLIDE)
+      q[static_cast<size_t>(jt.qpos)] = std::clamp(q[static_cast<size_t>(jt.qpos)], jt.lower, jt.upper);
 }
 
 // Levenberg-Marquardt: the damping shrinks after a step that lowers the cost
@@ -113,7 +118,16 @@ void project_into_limits(const Morphology& morph, std::vector<double>& q) {
 // limited hinge and slide is projected back into its range after each step.
 IkResult descend(const mjModel* m, mjData* d, const Morphology& morph, const LandmarkMap& map, const IkTargets& t,
                  const std::vector<double>& q_init, const std::vector<double>& posture, const IkOptions& opt) {
-  Problem pb{m, d, map, t, posture, opt, active_dofs(m, morph, opt), {}, Eigen::VectorXd(m->nv), std::vector<double>(static_cast<size_t>(3 * m->nv))};
+  Problem pb{m,
+             d,
+             map,
+             t,
+             posture,
+             opt,
+             active_dofs(m, morph, opt),
+             {},
+             Eigen::VectorXd(m->nv),
+             std::vector<double>(static_cast<size_t>(3 * m->nv))};
   IkResult out;
   out.qpos = q_init;
   Eigen::MatrixXd h, hl;
@@ -135,16 +149,20 @@ IkResult descend(const mjModel* m, mjData* d, const Morphology& morph, const Lan
       project_into_limits(morph, trial);
       const double c = pb.cost(trial);
       accepted = c <= current;
-      if (accepted) out.qpos = trial, current = c, lambda = std::max(lambda / 3, 1e-9);
-      else lambda *= 4;
+      if (accepted)
+        out.qpos = trial, current = c, lambda = std::max(lambda / 3, 1e-9);
+      else
+        lambda *= 4;
     }
-    if (!accepted || step.lpNorm<Eigen::Infinity>() < opt.tolerance || before - current <= opt.cost_tolerance * before) break;
+    if (!accepted || step.lpNorm<Eigen::Infinity>() < opt.tolerance || before - current <= opt.cost_tolerance * before)
+      break;
   }
   mju_copy(d->qpos, out.qpos.data(), m->nq);
   mj_kinematics(m, d);
   for (int j = 0; j < tga::kTga20JointCount; ++j)
     if (t.weight[static_cast<size_t>(j)] > 0)
-      out.residual_m[static_cast<size_t>(j)] = (t.position[static_cast<size_t>(j)] - landmark_position(m, d, map.landmarks[static_cast<size_t>(j)])).norm();
+      out.residual_m[static_cast<size_t>(j)] =
+          (t.position[static_cast<size_t>(j)] - landmark_position(m, d, map.landmarks[static_cast<size_t>(j)])).norm();
   return out;
 }
 

@@ -47,7 +47,8 @@ struct FieldReader {
     if (get(map, key, out, field) && !(static_cast<double>(out) >= lo && static_cast<double>(out) <= hi))
       fail(map[key], field, "expected a number in [" + tga_number(lo) + ", " + tga_number(hi) + "]");
   }
-  void choice(const YAML::Node& map, const char* key, std::string& out, const std::string& field, std::initializer_list<const char*> allowed) const {
+  void choice(const YAML::Node& map, const char* key, std::string& out, const std::string& field,
+              std::initializer_list<const char*> allowed) const {
     if (!get(map, key, out, field) || (out.empty() && field.rfind("physics.", 0) == 0)) return;
     std::string list;
     for (const char* a : allowed) {
@@ -58,7 +59,8 @@ struct FieldReader {
   }
   // An enum by its name: parse(name) or the field named with the names allowed.
   template <class E, class Parse>
-  void named(const YAML::Node& map, const char* key, E& out, const std::string& field, Parse parse, std::initializer_list<const char*> names) const {
+  void named(const YAML::Node& map, const char* key, E& out, const std::string& field, Parse parse,
+             std::initializer_list<const char*> names) const {
     std::string name;
     choice(map, key, name, field, names);
     if (map[key]) out = *parse(name);
@@ -71,9 +73,11 @@ struct FieldReader {
 };
 
 void read_dance(const FieldReader& r, const YAML::Node& dance, Job& j) {
-  tga::require_known_keys(dance, {"reference", "model", "recording", "beats", "bpm", "downbeat", "audio_offset", "estimate_beats", "sync_clock",
-                                  "beats_per_bar", "seconds", "resolution", "variability", "seed", "amplitude"},
-                          r.path, "dance.");
+  tga::require_known_keys(
+      dance,
+      {"reference", "model", "recording", "beats", "bpm", "downbeat", "audio_offset", "estimate_beats", "sync_clock",
+       "beats_per_bar", "seconds", "resolution", "variability", "seed", "amplitude"},
+      r.path, "dance.");
   r.get(dance, "reference", j.reference, "dance.reference");
   r.get(dance, "model", j.model, "dance.model");
   r.get(dance, "recording", j.recording, "dance.recording");
@@ -86,12 +90,14 @@ void read_dance(const FieldReader& r, const YAML::Node& dance, Job& j) {
   r.number(dance, "beats_per_bar", j.beats_per_bar, "dance.beats_per_bar", 1, 32);
   r.number(dance, "seconds", j.seconds, "dance.seconds", 0.5, 3600);
   r.number(dance, "resolution", j.resolution, "dance.resolution", 1, 8);
-  if (j.resolution != 1 && j.resolution != 2 && j.resolution != 4 && j.resolution != 8) r.fail(dance["resolution"], "dance.resolution", "expected 1, 2, 4 or 8");
+  if (j.resolution != 1 && j.resolution != 2 && j.resolution != 4 && j.resolution != 8)
+    r.fail(dance["resolution"], "dance.resolution", "expected 1, 2, 4 or 8");
   r.get(dance, "variability", j.variability, "dance.variability");
   r.get(dance, "seed", j.seed, "dance.seed");
   r.number(dance, "amplitude", j.amplitude, "dance.amplitude", 0.01, 10);
   r.choice(dance, "reference", j.reference, "dance.reference", {"", "samba", "charleston"});
-  if (!j.reference.empty() + !j.model.empty() + !j.recording.empty() != 1) r.fail(dance, "dance", "give exactly one of reference, model, recording");
+  if (!j.reference.empty() + !j.model.empty() + !j.recording.empty() != 1)
+    r.fail(dance, "dance", "give exactly one of reference, model, recording");
   if (!j.beats.empty() && j.estimate_beats) r.fail(dance, "dance", "give beats or estimate_beats, not both");
 }
 
@@ -134,13 +140,18 @@ void read_robot(const FieldReader& r, const YAML::Node& root, Job& j) {
 Job read_job(const std::string& path) {
   const YAML::Node root = tga::load_yaml(tga::read_file(path), path);
   if (!root.IsMap()) throw tga::InputError(path, 0, "expected a job: a map with 'dance' and 'robot'");
-  if (root["jobs"]) throw tga::InputError(path, tga::yaml_line(root["jobs"]), "a list of jobs, not a job: give it to ginga sweep");
-  tga::require_known_keys(root, {"dance", "robot", "scene", "map", "mode", "balance", "control_rate_hz", "velocity_limit_rad_s", "physics", "gains"}, path);
+  if (root["jobs"])
+    throw tga::InputError(path, tga::yaml_line(root["jobs"]), "a list of jobs, not a job: give it to ginga sweep");
+  tga::require_known_keys(root,
+                          {"dance", "robot", "scene", "map", "mode", "balance", "control_rate_hz",
+                           "velocity_limit_rad_s", "physics", "gains"},
+                          path);
   const FieldReader r{path};
   Job j;
   j.path = path;
   const YAML::Node dance = root["dance"];
-  if (!dance || !dance.IsMap()) throw tga::InputError(path, tga::yaml_line(root), "missing map 'dance' (reference, model or recording)");
+  if (!dance || !dance.IsMap())
+    throw tga::InputError(path, tga::yaml_line(root), "missing map 'dance' (reference, model or recording)");
   read_dance(r, dance, j);
   read_robot(r, root, j);
   if (const YAML::Node physics = root["physics"]) read_physics(r, physics, j);
@@ -163,7 +174,6 @@ Job load_job(const std::string& path) {
     throw tga::InputError(path, e.mark.line + 1, "unexpected value: " + e.msg);
   }
 }
-
 
 namespace {
 
@@ -202,25 +212,35 @@ std::string format_job(const Job& j, const std::string& path) {
   if (std::isfinite(j.audio_offset_s)) e << YAML::Key << "audio_offset" << YAML::Value << exact(j.audio_offset_s);
   if (j.estimate_beats) e << YAML::Key << "estimate_beats" << YAML::Value << true;
   if (!j.sync_clock) e << YAML::Key << "sync_clock" << YAML::Value << false;
-  e << YAML::Key << "beats_per_bar" << YAML::Value << j.beats_per_bar << YAML::Key << "seconds" << YAML::Value << exact(j.seconds);
-  e << YAML::Key << "resolution" << YAML::Value << j.resolution << YAML::Key << "variability" << YAML::Value << j.variability;
-  e << YAML::Key << "seed" << YAML::Value << j.seed << YAML::Key << "amplitude" << YAML::Value << exact(j.amplitude) << YAML::EndMap;
+  e << YAML::Key << "beats_per_bar" << YAML::Value << j.beats_per_bar << YAML::Key << "seconds" << YAML::Value
+    << exact(j.seconds);
+  e << YAML::Key << "resolution" << YAML::Value << j.resolution << YAML::Key << "variability" << YAML::Value
+    << j.variability;
+  e << YAML::Key << "seed" << YAML::Value << j.seed << YAML::Key << "amplitude" << YAML::Value << exact(j.amplitude)
+    << YAML::EndMap;
   text("robot", j.robot, true);
   text("scene", j.scene, true);
   text("map", j.map, true);
-  e << YAML::Key << "mode" << YAML::Value << foot_mode_name(j.mode) << YAML::Key << "balance" << YAML::Value << balance_setting_name(j.balance);
-  e << YAML::Key << "control_rate_hz" << YAML::Value << exact(j.control_rate_hz) << YAML::Key << "velocity_limit_rad_s" << YAML::Value
-    << exact(j.velocity_limit_rad_s);
+  e << YAML::Key << "mode" << YAML::Value << foot_mode_name(j.mode) << YAML::Key << "balance" << YAML::Value
+    << balance_setting_name(j.balance);
+  e << YAML::Key << "control_rate_hz" << YAML::Value << exact(j.control_rate_hz) << YAML::Key << "velocity_limit_rad_s"
+    << YAML::Value << exact(j.velocity_limit_rad_s);
   e << YAML::EndMap;
-  return std::string("# ginga job (replay: ginga dance --job FILE, or ginga check FILE). Paths are relative to this file.\n") + e.c_str() + "\n";
+  return std::string(
+             "# ginga job (replay: ginga dance --job FILE, or ginga check FILE). Paths are relative to this file.\n") +
+         e.c_str() + "\n";
 }
 
 std::optional<tga::BeatSource> beat_source_of_job(const Job& j) {
   tga::BeatSource s;
-  if (!j.beats.empty()) s = tga::beat_source_of_path(j.beats);
-  else if (j.estimate_beats) s.origin = tga::BeatOrigin::motion;
-  else if (j.bpm > 0) s.origin = tga::BeatOrigin::tempo, s.bpm = j.bpm;
-  else return std::nullopt;
+  if (!j.beats.empty())
+    s = tga::beat_source_of_path(j.beats);
+  else if (j.estimate_beats)
+    s.origin = tga::BeatOrigin::motion;
+  else if (j.bpm > 0)
+    s.origin = tga::BeatOrigin::tempo, s.bpm = j.bpm;
+  else
+    return std::nullopt;
   s.downbeat_s = j.downbeat_s, s.audio_offset_s = j.audio_offset_s, s.sync_clock = j.sync_clock;
   return s;
 }
@@ -233,8 +253,10 @@ std::vector<std::string> expand_job_lists(const std::vector<std::string>& paths)
       out.push_back(in);
       continue;
     }
-    if (!root["jobs"].IsSequence()) throw tga::InputError(in, tga::yaml_line(root["jobs"]), "field 'jobs': expected a list of job files");
-    if (root["jobs"].size() == 0) throw tga::InputError(in, tga::yaml_line(root["jobs"]), "field 'jobs': the list is empty");
+    if (!root["jobs"].IsSequence())
+      throw tga::InputError(in, tga::yaml_line(root["jobs"]), "field 'jobs': expected a list of job files");
+    if (root["jobs"].size() == 0)
+      throw tga::InputError(in, tga::yaml_line(root["jobs"]), "field 'jobs': the list is empty");
     for (const auto& j : root["jobs"]) {
       std::string name;
       try {

@@ -30,7 +30,7 @@ struct Job {
   // the motion, or (neither given) a constant tempo `bpm` from `downbeat`
   // (NaN: the motion's own phase at that tempo).
   std::string beats;
-  double bpm = 0;         // the tempo danced (0: the dance's own); a recording's own without beats
+  double bpm = 0;  // the tempo danced (0: the dance's own); a recording's own without beats
   double downbeat_s = NAN;
   double audio_offset_s = NAN;  // song time of the recording's first frame (NaN: its config.json, else 0)
   bool estimate_beats = false, sync_clock = true;

@@ -67,7 +67,8 @@ std::vector<std::string> model_files(const std::string& mjcf_path) {
 std::string model_digest(const std::string& mjcf_path) {
   const fs::path base = fs::path(mjcf_path).parent_path();
   std::string listing;
-  for (const auto& f : model_files(mjcf_path)) listing += fs::path(f).lexically_relative(base).string() + " " + sha256_file(f) + "\n";
+  for (const auto& f : model_files(mjcf_path))
+    listing += fs::path(f).lexically_relative(base).string() + " " + sha256_file(f) + "\n";
   return sha256_hex(listing);
 }
 

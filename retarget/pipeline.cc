@@ -32,7 +32,8 @@ Morphology within_margin(Morphology robot, double margin) {
 tga::MetricGrid target_grid(const RetargetRequest& q, int B, int resolution, double source_bpm) {
   tga::BeatList beats;
   if (!q.beats.empty()) {
-    beats = tga::is_audio_file(q.beats) ? tga::track_beats_from_audio(q.beats, NAN, B).beats : tga::read_beat_file(q.beats, std::nullopt);
+    beats = tga::is_audio_file(q.beats) ? tga::track_beats_from_audio(q.beats, NAN, B).beats
+                                        : tga::read_beat_file(q.beats, std::nullopt);
     // --seconds honoured: the beats from the downbeat up to that length (whole bars, at least one).
     const auto first = beats.times.begin() + beats.downbeat;
     auto last = std::upper_bound(first, beats.times.end(), *first + q.seconds + 1e-9);
@@ -62,7 +63,8 @@ bool is_choreography_file(const std::string& path) {
 // Eq. 7 over the three axes of two paths, and the RMS ratio about their means.
 std::pair<double, double> path_correlation(const std::vector<Vec3>& robot, const std::vector<Vec3>& human) {
   Vec3 mr = Vec3::Zero(), mh = Vec3::Zero();
-  for (size_t i = 0; i < robot.size(); ++i) mr += robot[i] / static_cast<double>(robot.size()), mh += human[i] / static_cast<double>(robot.size());
+  for (size_t i = 0; i < robot.size(); ++i)
+    mr += robot[i] / static_cast<double>(robot.size()), mh += human[i] / static_cast<double>(robot.size());
   double rh = 0, rr = 0, hh = 0;
   for (size_t i = 0; i < robot.size(); ++i) {
     const Vec3 a = robot[i] - mr, b = human[i] - mh;
@@ -85,7 +87,8 @@ tga::ChoreographyModel rescale_choreography(const tga::ChoreographyModel& in, co
     out.centroid_height = scaled.centroid_height, out.segment_lengths = scaled.segment_lengths;
   }
   const double legs = in.segment_lengths[tga::kLeftKnee] + in.segment_lengths[tga::kLeftAnkle];
-  const double s = legs > 0 ? (robot.segment_lengths[tga::kLeftKnee] + robot.segment_lengths[tga::kLeftAnkle]) / legs : 1.0;
+  const double s =
+      legs > 0 ? (robot.segment_lengths[tga::kLeftKnee] + robot.segment_lengths[tga::kLeftAnkle]) / legs : 1.0;
   for (auto& u : out.units) {
     u.travel = s * (planted ? Vec3(0, 0, u.travel.z()) : u.travel);
     if (planted) u.turn_rad = 0;
@@ -103,13 +106,15 @@ tga::ChoreographyModel rescale_choreography(const tga::ChoreographyModel& in, co
   return out;
 }
 
-DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const JointTrajectory& tr, const tga::KeyPoses& keys) {
+DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const JointTrajectory& tr,
+                             const tga::KeyPoses& keys) {
   DanceFidelity f;
   if (keys.times.size() < 2 || tr.frames < 2) return f;
   Eigen::MatrixXd values(static_cast<Eigen::Index>(keys.times.size()), 3 * tga::kTga20JointCount);
   for (size_t i = 0; i < keys.times.size(); ++i)
     for (int j = 0; j < tga::kTga20JointCount; ++j)
-      values.block<1, 3>(static_cast<Eigen::Index>(i), 3 * j) = (keys.poses[i][static_cast<size_t>(j)] + keys.centroid[i]).transpose();
+      values.block<1, 3>(static_cast<Eigen::Index>(i), 3 * j) =
+          (keys.poses[i][static_cast<size_t>(j)] + keys.centroid[i]).transpose();
   const tga::NaturalCubicSpline human(keys.times, values);
   // The human's paths in the robot's axes (forward, left, up), as the IK
   // targets are: the dancer's mean facing from the hips.
@@ -130,16 +135,19 @@ DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const Joi
   std::array<std::vector<Vec3>, tga::kTga20JointCount> robot_path, human_path;
   const DataPtr d = make_data(m);
   for (size_t i = 0; i < frames.size(); ++i) {
-    for (int q = 0; q < m->nq; ++q) d->qpos[q] = tr.qpos[static_cast<size_t>(frames[i]) * static_cast<size_t>(m->nq) + static_cast<size_t>(q)];
+    for (int q = 0; q < m->nq; ++q)
+      d->qpos[q] = tr.qpos[static_cast<size_t>(frames[i]) * static_cast<size_t>(m->nq) + static_cast<size_t>(q)];
     mj_kinematics(m, d.get());
     for (int j = 0; j < tga::kTga20JointCount; ++j) {
-      robot_path[static_cast<size_t>(j)].push_back(landmark_position(m, d.get(), map.landmarks[static_cast<size_t>(j)]));
+      robot_path[static_cast<size_t>(j)].push_back(
+          landmark_position(m, d.get(), map.landmarks[static_cast<size_t>(j)]));
       const Vec3 w = h.block<1, 3>(static_cast<Eigen::Index>(i), 3 * j).transpose();
       human_path[static_cast<size_t>(j)].push_back(Vec3(forward.dot(w), left.dot(w), w.z()));
     }
   }
   for (int j = 0; j < tga::kTga20JointCount; ++j)
-    std::tie(f.path_r[static_cast<size_t>(j)], f.amplitude_kept[static_cast<size_t>(j)]) = path_correlation(robot_path[static_cast<size_t>(j)], human_path[static_cast<size_t>(j)]);
+    std::tie(f.path_r[static_cast<size_t>(j)], f.amplitude_kept[static_cast<size_t>(j)]) =
+        path_correlation(robot_path[static_cast<size_t>(j)], human_path[static_cast<size_t>(j)]);
   f.samples = static_cast<int>(times.size());
   return f;
 }
@@ -163,14 +171,16 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   }
   const LandmarkMap map = load_landmark_map(map_path, m.get());
   const std::optional<HardwareLimits> hardware = hardware_limits_beside(q.robot, map_path);
-  const Morphology robot = within_margin(describe_robot(m.get(), map, q.robot), hardware ? hardware->position_margin_rad : 0);
+  const Morphology robot =
+      within_margin(describe_robot(m.get(), map, q.robot), hardware ? hardware->position_margin_rad : 0);
   tga::KeyPoses keys;
   std::vector<double> beat_times;
   const std::string ext = fs::path(q.model).extension().string();
   const bool model_file = !q.model_data && (ext == ".yaml" || ext == ".yml");
   if (q.choreography_data || (model_file && is_choreography_file(q.model))) {
     const tga::ChoreographyModel scaled =
-        rescale_choreography(q.choreography_data ? *q.choreography_data : tga::load_choreography_model(q.model), robot, q.mode == FootMode::planted);
+        rescale_choreography(q.choreography_data ? *q.choreography_data : tga::load_choreography_model(q.model), robot,
+                             q.mode == FootMode::planted);
     const tga::MetricGrid grid = target_grid(q, scaled.beats_per_bar, scaled.resolution, scaled.source_bpm);
     keys = tga::synthesize_choreography(scaled, grid, synthesis_options<tga::ChoreographySynthesisOptions>(q));
     beat_times = grid.beat_times;
@@ -214,7 +224,8 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.key_times = keys.times;
   // The velocity limit: the request's, within the hardware's (with its margin).
   double velocity_limit = q.velocity_limit;
-  if (hardware && hardware->velocity_limit_rad_s > 0) velocity_limit = std::min(velocity_limit, hardware->velocity_share * hardware->velocity_limit_rad_s);
+  if (hardware && hardware->velocity_limit_rad_s > 0)
+    velocity_limit = std::min(velocity_limit, hardware->velocity_share * hardware->velocity_limit_rad_s);
   f.trajectory = joint_trajectory(m.get(), robot, poses, q.rate_hz, velocity_limit);
   scale_amplitude(m.get(), f.trajectory, q.amplitude);
   fade_in_out(m.get(), f.trajectory, q.fade_s);
@@ -232,8 +243,10 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.min_com_margin_mm = 1e9;
   for (const auto& p : poses) {
     for (int j = 0; j < tga::kTga20JointCount; ++j) {
-      f.residual_mean_mm[static_cast<size_t>(j)] += 1000 * p.residual_m[static_cast<size_t>(j)] / static_cast<double>(poses.size());
-      f.residual_max_mm[static_cast<size_t>(j)] = std::max(f.residual_max_mm[static_cast<size_t>(j)], 1000 * p.residual_m[static_cast<size_t>(j)]);
+      f.residual_mean_mm[static_cast<size_t>(j)] +=
+          1000 * p.residual_m[static_cast<size_t>(j)] / static_cast<double>(poses.size());
+      f.residual_max_mm[static_cast<size_t>(j)] =
+          std::max(f.residual_max_mm[static_cast<size_t>(j)], 1000 * p.residual_m[static_cast<size_t>(j)]);
     }
     f.min_com_margin_mm = std::min(f.min_com_margin_mm, 1000 * p.com_margin_m);
     f.self_contact_key_poses += p.self_contacts > 0;
@@ -267,9 +280,10 @@ RetargetRequest request_of_job(const Job& job) {
     spec.seconds = std::max(20.0, job.seconds);
     spec.seed = job.seed;
     const auto dance = tga::make_reference_dance(spec);
-    auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 100), tga::builtin_skeleton_map("tga20"),
-                                             "reference " + job.reference);
-    q.model_data = tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, job.resolution), job.reference);
+    auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 100),
+                                       tga::builtin_skeleton_map("tga20"), "reference " + job.reference);
+    q.model_data =
+        tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, job.resolution), job.reference);
     q.captured = std::move(rec);
     q.captured_beat_times.assign(dance.beats.times.begin() + dance.beats.downbeat, dance.beats.times.end());
     q.model = "reference " + job.reference + " (job " + job.path + ")";
@@ -281,8 +295,10 @@ RetargetRequest request_of_job(const Job& job) {
     fs::path named = fs::path(job.recording).lexically_normal();
     if (!named.has_filename()) named = named.parent_path();
     tga::DanceFit fit = tga::fit_dance_model(rec, beats, {job.beats_per_bar, job.resolution, named.stem().string()});
-    if (fit.kind == tga::DanceModelKind::choreography) q.choreography_data = std::move(fit.choreography);
-    else q.model_data = std::move(fit.cycle);
+    if (fit.kind == tga::DanceModelKind::choreography)
+      q.choreography_data = std::move(fit.choreography);
+    else
+      q.model_data = std::move(fit.cycle);
     q.captured = std::move(rec);
     q.captured_beat_times.assign(beats.times.begin() + beats.downbeat, beats.times.end());
     q.beat_notes = beats.notes;

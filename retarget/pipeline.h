@@ -20,10 +20,10 @@ namespace retarget {
 struct RetargetRequest {
   std::string model, robot, map, beats;
   FootMode mode = FootMode::planted;
-  std::optional<tga::TgaModel> model_data;  // a model made in memory (a job's reference dancer)
+  std::optional<tga::TgaModel> model_data;                  // a model made in memory (a job's reference dancer)
   std::optional<tga::ChoreographyModel> choreography_data;  // a job's recording when a choreography fits it
   double bpm = 0, seconds = 15, rate_hz = 500, velocity_limit = 6.0, frame_rate_hz = 50;
-  double fade_s = 1.0;  // fade in from rest and out to rest
+  double fade_s = 1.0;     // fade in from rest and out to rest
   double amplitude = 1.0;  // the dance scaled about its mean pose (joint space) before balancing
   bool zmp_filter = true;  // planted mode: the ZMP filter (off: the ZMP is only measured)
   bool variability = false;
@@ -73,7 +73,8 @@ RetargetRun retarget_dance(const RetargetRequest& request);
 tga::ChoreographyModel rescale_choreography(const tga::ChoreographyModel& model, const Morphology& robot, bool planted);
 
 // The fidelity of a joint trajectory to the key-poses it was made from.
-DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const JointTrajectory& trajectory, const tga::KeyPoses& keys);
+DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const JointTrajectory& trajectory,
+                             const tga::KeyPoses& keys);
 
 // A job's dance as a request: a reference dancer is made and analysed here;
 // a recording is analysed with the model that fits it (the verdict in the

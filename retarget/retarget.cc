@@ -34,7 +34,6 @@ Mat3 dance_frame(const tga::KeyPoses& k) {
   return f;  // world = f * canonical
 }
 
-
 // Limbs that may be pushed out of a self-contact, and the landmarks that
 // move them: 0 left arm, 1 right arm, 2 left leg, 3 right leg.
 const std::vector<int>& limb_landmarks(int limb) {
@@ -62,7 +61,8 @@ int limb_of(const mjModel* m, const LandmarkMap& map, int body) {
 }  // namespace
 
 std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  std::sort(p.begin(), p.end(),
+            [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
   if (p.size() < 3) return p;
   std::vector<Eigen::Vector2d> h(2 * p.size());
   size_t k = 0;
@@ -96,10 +96,12 @@ tga::TgaModel rescale_model(const tga::TgaModel& in, const Morphology& robot) {
     }
   // The centroid track scales with the legs, which carry it.
   const double legs = in.segment_lengths[tga::kLeftKnee] + in.segment_lengths[tga::kLeftAnkle];
-  const double s = legs > 0 ? (robot.segment_lengths[tga::kLeftKnee] + robot.segment_lengths[tga::kLeftAnkle]) / legs : 1.0;
+  const double s =
+      legs > 0 ? (robot.segment_lengths[tga::kLeftKnee] + robot.segment_lengths[tga::kLeftAnkle]) / legs : 1.0;
   for (auto& c : out.centroid_track.classes) c.centroid *= s, c.radius *= s;
   out.centroid_height *= s;
-  for (int j = 1; j < tga::kTga20JointCount; ++j) out.segment_lengths[static_cast<size_t>(j)] = robot.segment_lengths[static_cast<size_t>(j)];
+  for (int j = 1; j < tga::kTga20JointCount; ++j)
+    out.segment_lengths[static_cast<size_t>(j)] = robot.segment_lengths[static_cast<size_t>(j)];
   return out;
 }
 
@@ -122,7 +124,8 @@ tga::KeyPoses key_poses_of_recording(const tga::Recording& rec_in, const Morphol
       const int p = tga::tga20_parent(j);
       const double src = lengths[static_cast<size_t>(j)].mean;
       const double s = src > 0 ? robot.segment_lengths[static_cast<size_t>(j)] / src : 1.0;
-      pose[static_cast<size_t>(j)] = pose[static_cast<size_t>(p)] + s * (norm.relative.at(f, j) - norm.relative.at(f, p));
+      pose[static_cast<size_t>(j)] =
+          pose[static_cast<size_t>(p)] + s * (norm.relative.at(f, j) - norm.relative.at(f, p));
     }
     k.centroid[static_cast<size_t>(f)] = norm.centroid_path[static_cast<size_t>(f)] - mean;
   }
@@ -143,11 +146,14 @@ std::array<FootSole, 2> foot_soles(const mjModel* m, const Morphology& robot, co
     }
     std::vector<Eigen::Vector2d> pts;
     for (int g = 0; g < m->ngeom; ++g)
-      if (collides_with_floor(m, g) && std::find(sole.bodies.begin(), sole.bodies.end(), m->geom_bodyid[g]) != sole.bodies.end())
+      if (collides_with_floor(m, g) &&
+          std::find(sole.bodies.begin(), sole.bodies.end(), m->geom_bodyid[g]) != sole.bodies.end())
         geom_footprint(m, d.get(), g, pts);
     sole.hull = convex_hull(pts);
     if (sole.hull.size() < 3)
-      throw tga::InputError(robot.path, 0, std::string("the ") + (side ? "right" : "left") + " foot has no floor-colliding geoms to stand on (on the ankle and toe bodies)");
+      throw tga::InputError(robot.path, 0,
+                            std::string("the ") + (side ? "right" : "left") +
+                                " foot has no floor-colliding geoms to stand on (on the ankle and toe bodies)");
     for (const auto& p : sole.hull) sole.centre += p / static_cast<double>(sole.hull.size());
   }
   return soles;
@@ -177,8 +183,8 @@ double polygon_inner_radius(const std::vector<Eigen::Vector2d>& hull) {
   return polygon_margin(hull, centre);
 }
 
-std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology& robot, const LandmarkMap& map, const tga::KeyPoses& k,
-                                             const RetargetOptions& opt) {
+std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology& robot, const LandmarkMap& map,
+                                             const tga::KeyPoses& k, const RetargetOptions& opt) {
   using namespace tga;
   DataPtr d = make_data(m);
   const Mat3 dance = dance_frame(k);
@@ -199,7 +205,8 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
     // The key-pose in the robot's axes, relative to its root.
     std::array<Vec3, kTga20JointCount> rel;
     for (int j = 0; j < kTga20JointCount; ++j)
-      rel[static_cast<size_t>(j)] = to_robot_axes(dance.transpose() * (k.poses[i][static_cast<size_t>(j)] - k.poses[i][kRoot]));
+      rel[static_cast<size_t>(j)] =
+          to_robot_axes(dance.transpose() * (k.poses[i][static_cast<size_t>(j)] - k.poses[i][kRoot]));
     // The root where the dance puts it above the feet (both modes), plus
     // the centroid track's horizontal sway.
     const Vec3 dance_feet = 0.5 * (rel[kLeftAnkle] + rel[kRightAnkle]);
@@ -207,7 +214,8 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
     Vec3 root = feet_mid - dance_feet + Vec3(sway.x(), sway.y(), 0);
     // Pelvis height bounded: never so high that the knees must lock straight
     // (the IK would flip at the singularity), never a deep squat.
-    root.z() = std::clamp(root.z(), stand_root.z() - opt.max_pelvis_drop * leg, stand_root.z() - opt.min_pelvis_drop * leg);
+    root.z() =
+        std::clamp(root.z(), stand_root.z() - opt.max_pelvis_drop * leg, stand_root.z() - opt.min_pelvis_drop * leg);
     IkTargets t;
     Eigen::Vector2d shift = Eigen::Vector2d::Zero();
     RobotKeyPose kp;
@@ -285,7 +293,8 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
           const int limb = limb_of(m, map, body);
           if (limb < 0) continue;
           const Vec3 n(con.frame[0], con.frame[1], con.frame[2]);
-          for (int j : limb_landmarks(limb)) t.position[static_cast<size_t>(j)] += sign * (opt.clearance_m - con.dist) * n;
+          for (int j : limb_landmarks(limb))
+            t.position[static_cast<size_t>(j)] += sign * (opt.clearance_m - con.dist) * n;
           moved = true;
           break;
         }
@@ -301,7 +310,8 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
   return out;
 }
 
-Eigen::MatrixXd spline_qpos(const mjModel* m, const std::vector<double>& knots, Eigen::MatrixXd v, const std::vector<double>& times) {
+Eigen::MatrixXd spline_qpos(const mjModel* m, const std::vector<double>& knots, Eigen::MatrixXd v,
+                            const std::vector<double>& times) {
   const std::vector<int> quats = quaternion_qpos(m);
   // Keep each next quaternion on the same hemisphere as the last.
   for (int a : quats)
@@ -313,8 +323,8 @@ Eigen::MatrixXd spline_qpos(const mjModel* m, const std::vector<double>& knots, 
   return s;
 }
 
-JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys, double rate_hz,
-                                 double vlimit) {
+JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys,
+                                 double rate_hz, double vlimit) {
   JointTrajectory tr;
   tr.rate_hz = rate_hz;
   const int nq = m->nq, n = static_cast<int>(keys.size());
@@ -332,7 +342,8 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
   // The spline may overshoot a key-pose that sits at a joint's limit: the
   // range is hard, so the overshoot is cut (scaling below keeps it inside).
   for (const auto& jt : robot.joints)
-    if (jt.type == mjJNT_HINGE || jt.type == mjJNT_SLIDE) s.col(jt.qpos) = s.col(jt.qpos).cwiseMax(jt.lower).cwiseMin(jt.upper);
+    if (jt.type == mjJNT_HINGE || jt.type == mjJNT_SLIDE)
+      s.col(jt.qpos) = s.col(jt.qpos).cwiseMax(jt.lower).cwiseMin(jt.upper);
   // Velocity limits: a hinge too fast is scaled about its mean where it is
   // too fast, keeping its timing (the beat cannot move), to 97 % of the
   // limit: the feet re-planted afterwards and the check's derivatives move a
@@ -342,8 +353,10 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
     const VelocityLimitResult v = limit_velocity(s.col(jt.qpos), rate_hz, 0.97 * vlimit);
     if (v.peak_before <= 0.97 * vlimit) continue;
     char buf[200];
-    std::snprintf(buf, sizeof buf, "%s: peak %.2f rad/s over the %.2f rad/s limit, amplitude x %.2f at the least, %.0f %% of the dance scaled",
-                  jt.name.c_str(), v.peak_before, vlimit, v.min_gain, 100 * v.scaled_share);
+    std::snprintf(
+        buf, sizeof buf,
+        "%s: peak %.2f rad/s over the %.2f rad/s limit, amplitude x %.2f at the least, %.0f %% of the dance scaled",
+        jt.name.c_str(), v.peak_before, vlimit, v.min_gain, 100 * v.scaled_share);
     tr.scaled.emplace_back(buf);
   }
   tr.qpos.resize(static_cast<size_t>(tr.frames * nq));
@@ -378,11 +391,13 @@ double foot_error(const mjModel* m, mjData* d, const std::vector<PointTarget>& f
 
 // The legs' correction (solved minus given qpos) splined through the solved
 // frames onto every other frame.
-void spline_correction(const std::vector<int>& knots, const Eigen::MatrixXd& correction, const std::vector<int>& legs_qpos,
-                       const std::vector<double>& given, int nq, JointTrajectory& tr) {
+void spline_correction(const std::vector<int>& knots, const Eigen::MatrixXd& correction,
+                       const std::vector<int>& legs_qpos, const std::vector<double>& given, int nq,
+                       JointTrajectory& tr) {
   std::vector<double> kt(knots.size()), times(static_cast<size_t>(tr.frames));
   Eigen::MatrixXd values(static_cast<Eigen::Index>(knots.size()), correction.cols());
-  for (size_t i = 0; i < knots.size(); ++i) kt[i] = knots[i], values.row(static_cast<Eigen::Index>(i)) = correction.row(knots[i]);
+  for (size_t i = 0; i < knots.size(); ++i)
+    kt[i] = knots[i], values.row(static_cast<Eigen::Index>(i)) = correction.row(knots[i]);
   for (int f = 0; f < tr.frames; ++f) times[static_cast<size_t>(f)] = f;
   const Eigen::MatrixXd c = knots.size() > 1 ? tga::NaturalCubicSpline(kt, values).sample(times) : correction;
   for (int f = 0; f < tr.frames; ++f)
@@ -413,13 +428,16 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
   if (v.peak_before <= limit) return;
   for (int f = 0; f < tr.frames; ++f) {
     if (yaw(f) == given(f)) continue;  // untouched, bit for bit
-    const Eigen::Quaterniond q = Eigen::Quaterniond(Eigen::AngleAxisd(yaw(f), Vec3::UnitZ())) * rest[static_cast<size_t>(f)];
+    const Eigen::Quaterniond q =
+        Eigen::Quaterniond(Eigen::AngleAxisd(yaw(f), Vec3::UnitZ())) * rest[static_cast<size_t>(f)];
     double* w = &tr.qpos[static_cast<size_t>(f * nq + qa)];
     w[0] = q.w(), w[1] = q.x(), w[2] = q.y(), w[3] = q.z();
   }
   char buf[200];
-  std::snprintf(buf, sizeof buf, "pelvis turn: peak %.2f rad/s over the %.2f rad/s the planted hips follow, slowed over %.0f %% of the dance",
-                v.peak_before, limit, 100 * v.scaled_share);
+  std::snprintf(
+      buf, sizeof buf,
+      "pelvis turn: peak %.2f rad/s over the %.2f rad/s the planted hips follow, slowed over %.0f %% of the dance",
+      v.peak_before, limit, 100 * v.scaled_share);
   tr.scaled.emplace_back(buf);
   fill_derivatives(m, tr);
 }
@@ -449,7 +467,8 @@ void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& ma
       std::copy(given.begin() + f * nq, given.begin() + (f + 1) * nq, q.begin());
       const IkResult r = solve_ik(m, d.get(), robot, map, t, q, q, opt);
       for (size_t j = 0; j < legs_qpos.size(); ++j)
-        correction(f, static_cast<Eigen::Index>(j)) = r.qpos[static_cast<size_t>(legs_qpos[j])] - q[static_cast<size_t>(legs_qpos[j])];
+        correction(f, static_cast<Eigen::Index>(j)) =
+            r.qpos[static_cast<size_t>(legs_qpos[j])] - q[static_cast<size_t>(legs_qpos[j])];
       residual[static_cast<size_t>(f)] = foot_error(m, d.get(), feet, r.qpos.data());
     }
     std::vector<int> knots;
@@ -460,7 +479,8 @@ void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& ma
     todo.clear();
     for (size_t i = 0; i + 1 < knots.size(); ++i) {
       const int a = knots[i], b = knots[i + 1];
-      const double allowed = kPlantToleranceM + std::max(residual[static_cast<size_t>(a)], residual[static_cast<size_t>(b)]);
+      const double allowed =
+          kPlantToleranceM + std::max(residual[static_cast<size_t>(a)], residual[static_cast<size_t>(b)]);
       for (int f = a + 1; f < b; ++f)
         if (foot_error(m, d.get(), feet, &tr.qpos[static_cast<size_t>(f * nq)]) > allowed) {
           todo.push_back((a + b) / 2);
@@ -524,12 +544,15 @@ void fill_derivatives(const mjModel* m, JointTrajectory& tr) {
   const double dt = 1 / tr.rate_hz;
   for (int f = 0; f < tr.frames; ++f) {
     const int a = std::max(0, f - 1), b = std::min(tr.frames - 1, f + 1);
-    if (b > a) mj_differentiatePos(m, &tr.qvel[static_cast<size_t>(f * nv)], (b - a) * dt, &tr.qpos[static_cast<size_t>(a * nq)], &tr.qpos[static_cast<size_t>(b * nq)]);
+    if (b > a)
+      mj_differentiatePos(m, &tr.qvel[static_cast<size_t>(f * nv)], (b - a) * dt, &tr.qpos[static_cast<size_t>(a * nq)],
+                          &tr.qpos[static_cast<size_t>(b * nq)]);
   }
   for (int f = 0; f < tr.frames; ++f) {
     const int a = std::max(0, f - 1), b = std::min(tr.frames - 1, f + 1);
     for (int c = 0; c < nv && b > a; ++c)
-      tr.qacc[static_cast<size_t>(f * nv + c)] = (tr.qvel[static_cast<size_t>(b * nv + c)] - tr.qvel[static_cast<size_t>(a * nv + c)]) / ((b - a) * dt);
+      tr.qacc[static_cast<size_t>(f * nv + c)] =
+          (tr.qvel[static_cast<size_t>(b * nv + c)] - tr.qvel[static_cast<size_t>(a * nv + c)]) / ((b - a) * dt);
   }
 }
 

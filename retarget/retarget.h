@@ -35,8 +35,8 @@ struct RetargetOptions {
   double min_pelvis_drop = 0.03, max_pelvis_drop = 0.35;
   IkOptions ik = [] {
     IkOptions o;
-    o.restarts = 0;        // each pose starts from the last: restarts would jump between IK branches
-    o.tolerance = 1e-5;    // rad; micrometres at the hands
+    o.restarts = 0;      // each pose starts from the last: restarts would jump between IK branches
+    o.tolerance = 1e-5;  // rad; micrometres at the hands
     o.cost_tolerance = 1e-5;
     return o;
   }();
@@ -94,10 +94,11 @@ struct JointTrajectory {
 // qpos rows (one per knot) splined per coordinate (natural cubic) and
 // sampled at increasing times: quaternions sign-aligned along the knots
 // first and renormalised after. One row per time.
-Eigen::MatrixXd spline_qpos(const mjModel* m, const std::vector<double>& knots, Eigen::MatrixXd rows, const std::vector<double>& times);
+Eigen::MatrixXd spline_qpos(const mjModel* m, const std::vector<double>& knots, Eigen::MatrixXd rows,
+                            const std::vector<double>& times);
 
-JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys, double rate_hz,
-                                 double velocity_limit_rad_s);
+JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys,
+                                 double rate_hz, double velocity_limit_rad_s);
 
 // The motion faded in from rest at the first pose and out to rest at the
 // last over `seconds` each (quintic smooth step on the offset from that

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <mutex>
 
 #include "tga/error.h"
@@ -26,14 +26,22 @@ void require_finite_model(const mjModel* m, const std::string& path) {
     mjtObj obj;
   };
   const Field fields[] = {
-      {"pos", m->body_pos, m->nbody, 3, mjOBJ_BODY},          {"quat", m->body_quat, m->nbody, 4, mjOBJ_BODY},
-      {"mass", m->body_mass, m->nbody, 1, mjOBJ_BODY},        {"inertia", m->body_inertia, m->nbody, 3, mjOBJ_BODY},
-      {"ipos", m->body_ipos, m->nbody, 3, mjOBJ_BODY},        {"pos", m->jnt_pos, m->njnt, 3, mjOBJ_JOINT},
-      {"axis", m->jnt_axis, m->njnt, 3, mjOBJ_JOINT},         {"range", m->jnt_range, m->njnt, 2, mjOBJ_JOINT},
-      {"pos", m->geom_pos, m->ngeom, 3, mjOBJ_GEOM},          {"size", m->geom_size, m->ngeom, 3, mjOBJ_GEOM},
-      {"pos", m->site_pos, m->nsite, 3, mjOBJ_SITE},          {"gear", m->actuator_gear, m->nu, 6, mjOBJ_ACTUATOR},
-      {"ctrlrange", m->actuator_ctrlrange, m->nu, 2, mjOBJ_ACTUATOR}, {"forcerange", m->actuator_forcerange, m->nu, 2, mjOBJ_ACTUATOR},
-      {"qpos0", m->qpos0, 1, m->nq, mjOBJ_UNKNOWN},           {"armature", m->dof_armature, m->nv, 1, mjOBJ_DOF},
+      {"pos", m->body_pos, m->nbody, 3, mjOBJ_BODY},
+      {"quat", m->body_quat, m->nbody, 4, mjOBJ_BODY},
+      {"mass", m->body_mass, m->nbody, 1, mjOBJ_BODY},
+      {"inertia", m->body_inertia, m->nbody, 3, mjOBJ_BODY},
+      {"ipos", m->body_ipos, m->nbody, 3, mjOBJ_BODY},
+      {"pos", m->jnt_pos, m->njnt, 3, mjOBJ_JOINT},
+      {"axis", m->jnt_axis, m->njnt, 3, mjOBJ_JOINT},
+      {"range", m->jnt_range, m->njnt, 2, mjOBJ_JOINT},
+      {"pos", m->geom_pos, m->ngeom, 3, mjOBJ_GEOM},
+      {"size", m->geom_size, m->ngeom, 3, mjOBJ_GEOM},
+      {"pos", m->site_pos, m->nsite, 3, mjOBJ_SITE},
+      {"gear", m->actuator_gear, m->nu, 6, mjOBJ_ACTUATOR},
+      {"ctrlrange", m->actuator_ctrlrange, m->nu, 2, mjOBJ_ACTUATOR},
+      {"forcerange", m->actuator_forcerange, m->nu, 2, mjOBJ_ACTUATOR},
+      {"qpos0", m->qpos0, 1, m->nq, mjOBJ_UNKNOWN},
+      {"armature", m->dof_armature, m->nv, 1, mjOBJ_DOF},
       {"damping", m->dof_damping, m->nv, 1, mjOBJ_DOF},
   };
   for (const Field& f : fields)
@@ -41,7 +49,9 @@ void require_finite_model(const mjModel* m, const std::string& path) {
       for (int k = 0; k < f.width; ++k)
         if (!std::isfinite(f.values[static_cast<size_t>(i) * static_cast<size_t>(f.width) + static_cast<size_t>(k)])) {
           const char* n = f.obj == mjOBJ_UNKNOWN ? nullptr : mj_id2name(m, f.obj, i);
-          const std::string what = f.obj == mjOBJ_UNKNOWN ? std::string("model") : std::string(mju_type2Str(f.obj)) + " " + (n ? "'" + std::string(n) + "'" : std::to_string(i));
+          const std::string what = f.obj == mjOBJ_UNKNOWN ? std::string("model")
+                                                          : std::string(mju_type2Str(f.obj)) + " " +
+                                                                (n ? "'" + std::string(n) + "'" : std::to_string(i));
           throw tga::InputError(path, 0, what + ": field '" + f.name + "' is not a finite number");
         }
 }
@@ -61,14 +71,17 @@ ModelPtr load_model(const std::string& path) {
   saw_nan = false;
   previous = mju_user_warning;
   mju_user_warning = [](const char* text) {
-    if (std::strstr(text, "NaN")) saw_nan = true;
-    else if (previous) previous(text);
+    if (std::strstr(text, "NaN"))
+      saw_nan = true;
+    else if (previous)
+      previous(text);
   };
   mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
   mju_user_warning = previous;
   if (m && saw_nan) {
     mj_deleteModel(m);
-    throw tga::InputError(path, 0, "a number is NaN (in a body, joint, geom or actuator attribute): give finite numbers");
+    throw tga::InputError(path, 0,
+                          "a number is NaN (in a body, joint, geom or actuator attribute): give finite numbers");
   }
   if (!m) {
     std::string msg = err;
@@ -92,7 +105,8 @@ int free_joint_of(const mjModel* m) {
 std::vector<int> quaternion_qpos(const mjModel* m) {
   std::vector<int> out;
   for (int j = 0; j < m->njnt; ++j)
-    if (m->jnt_type[j] == mjJNT_FREE || m->jnt_type[j] == mjJNT_BALL) out.push_back(m->jnt_qposadr[j] + (m->jnt_type[j] == mjJNT_FREE ? 3 : 0));
+    if (m->jnt_type[j] == mjJNT_FREE || m->jnt_type[j] == mjJNT_BALL)
+      out.push_back(m->jnt_qposadr[j] + (m->jnt_type[j] == mjJNT_FREE ? 3 : 0));
   return out;
 }
 
@@ -103,7 +117,8 @@ std::string body_name(const mjModel* m, int b) {
 
 namespace {
 
-LandmarkMap read_landmark_fields(const std::string& text, const std::string& src, const mjModel* m, MapCoverage coverage) {
+LandmarkMap read_landmark_fields(const std::string& text, const std::string& src, const mjModel* m,
+                                 MapCoverage coverage) {
   const YAML::Node root = tga::load_yaml(text, src);
   if (!root.IsMap() || !root["landmarks"] || !root["landmarks"].IsMap())
     throw tga::InputError(src, 0, "expected 'robot' and a map 'landmarks' of TGA-20 joints");
@@ -118,7 +133,8 @@ LandmarkMap read_landmark_fields(const std::string& text, const std::string& src
     const std::string field = "landmarks." + key;
     Landmark& l = map.landmarks[static_cast<size_t>(j)];
     if (!v.IsMap() || (!v["site"] && !v["body"]))
-      throw tga::InputError(src, tga::yaml_line(v), field + ": expected {site: NAME} or {body: NAME, offset: [x, y, z]}");
+      throw tga::InputError(src, tga::yaml_line(v),
+                            field + ": expected {site: NAME} or {body: NAME, offset: [x, y, z]}");
     if (v["site"]) {
       const std::string name = v["site"].Scalar();
       l.site = mj_name2id(m, mjOBJ_SITE, name.c_str());
@@ -129,7 +145,8 @@ LandmarkMap read_landmark_fields(const std::string& text, const std::string& src
       if (l.body < 0) throw tga::InputError(src, tga::yaml_line(v), field + ": the model has no body '" + name + "'");
     }
     if (const YAML::Node o = v["offset"]) {
-      if (!o.IsSequence() || o.size() != 3) throw tga::InputError(src, tga::yaml_line(o), field + ".offset: expected [x, y, z]");
+      if (!o.IsSequence() || o.size() != 3)
+        throw tga::InputError(src, tga::yaml_line(o), field + ".offset: expected [x, y, z]");
       for (int k = 0; k < 3; ++k) {
         try {
           l.offset[k] = o[static_cast<size_t>(k)].as<double>();
@@ -137,25 +154,32 @@ LandmarkMap read_landmark_fields(const std::string& text, const std::string& src
           throw tga::InputError(src, tga::yaml_line(o), field + ".offset: expected numbers");
         }
         // yaml-cpp reads .nan and .inf as numbers: a landmark must be a point.
-        if (!std::isfinite(l.offset[k])) throw tga::InputError(src, tga::yaml_line(o), field + ".offset: not a finite number");
+        if (!std::isfinite(l.offset[k]))
+          throw tga::InputError(src, tga::yaml_line(o), field + ".offset: not a finite number");
         tga::limits::require_length_m(l.offset[k], src, tga::yaml_line(o), field + ".offset");
       }
-      if (l.site >= 0) throw tga::InputError(src, tga::yaml_line(o), field + ": an offset goes with a body, not a site");
+      if (l.site >= 0)
+        throw tga::InputError(src, tga::yaml_line(o), field + ": an offset goes with a body, not a site");
     }
   }
   const std::vector<int> missing = unmapped_landmarks(map);
   if (coverage == MapCoverage::partial || missing.empty()) return map;
   const int line = tga::yaml_line(root["landmarks"]);
   if (missing.size() == 1)
-    throw tga::InputError(src, line, "landmark '" + std::string(tga::tga20_name(missing[0])) + "' is not mapped (all 20 TGA-20 joints are required)");
-  throw tga::InputError(src, line, "the map gives no site or body for " + std::to_string(missing.size()) + " TGA-20 landmarks: " +
-                                       landmark_names(missing) +
-                                       "; all 20 are required (a robot that lacks them cannot dance a TGA-20 model: `ginga robot inspect ROBOT` lists what it has)");
+    throw tga::InputError(src, line,
+                          "landmark '" + std::string(tga::tga20_name(missing[0])) +
+                              "' is not mapped (all 20 TGA-20 joints are required)");
+  throw tga::InputError(src, line,
+                        "the map gives no site or body for " + std::to_string(missing.size()) +
+                            " TGA-20 landmarks: " + landmark_names(missing) +
+                            "; all 20 are required (a robot that lacks them cannot dance a TGA-20 model: `ginga robot "
+                            "inspect ROBOT` lists what it has)");
 }
 
 }  // namespace
 
-LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, const mjModel* m, MapCoverage coverage) {
+LandmarkMap parse_landmark_map(const std::string& text, const std::string& src, const mjModel* m,
+                               MapCoverage coverage) {
   return tga::with_yaml_errors(src, [&] { return read_landmark_fields(text, src, m, coverage); });
 }
 
@@ -225,14 +249,17 @@ std::vector<std::string> landmark_map_problems(const mjModel* m, const Morpholog
   char buf[200];
   for (int j = 1; j < kTga20JointCount; ++j)
     if (mo.segment_lengths[static_cast<size_t>(j)] < 1e-3) {
-      std::snprintf(buf, sizeof buf, "%s and %s are at the same point (%.1f mm apart): every TGA-20 bone needs a length", name(j).c_str(),
-                    name(tga20_parent(j)).c_str(), 1000 * mo.segment_lengths[static_cast<size_t>(j)]);
+      std::snprintf(buf, sizeof buf,
+                    "%s and %s are at the same point (%.1f mm apart): every TGA-20 bone needs a length",
+                    name(j).c_str(), name(tga20_parent(j)).c_str(), 1000 * mo.segment_lengths[static_cast<size_t>(j)]);
       out.emplace_back(buf);
     }
   // A limb's knee/elbow, ankle/wrist and toe/finger must each be moved by a
   // joint that does not also move the limb's anchor (root or neck).
-  const std::vector<int> limbs[4] = {{kLeftKnee, kLeftAnkle, kLeftToe}, {kRightKnee, kRightAnkle, kRightToe},
-                                     {kLeftElbow, kLeftWrist, kLeftFinger}, {kRightElbow, kRightWrist, kRightFinger}};
+  const std::vector<int> limbs[4] = {{kLeftKnee, kLeftAnkle, kLeftToe},
+                                     {kRightKnee, kRightAnkle, kRightToe},
+                                     {kLeftElbow, kLeftWrist, kLeftFinger},
+                                     {kRightElbow, kRightWrist, kRightFinger}};
   const char* limb_names[4] = {"left leg", "right leg", "left arm", "right arm"};
   for (int i = 0; i < 4; ++i) {
     const int anchor = i < 2 ? kRoot : kNeck;
@@ -240,8 +267,9 @@ std::vector<std::string> landmark_map_problems(const mjModel* m, const Morpholog
     for (int j : limbs[i])
       if (!joint_between(m, common_ancestor(m, body_of(anchor), body_of(j)), body_of(j))) still.push_back(j);
     if (!still.empty())
-      out.push_back(std::string(limb_names[i]) + ": no joint of its own moves " + landmark_names(still) + " (on body '" + body_name(m, body_of(still[0])) +
-                    "') relative to " + name(anchor) + " (on '" + body_name(m, body_of(anchor)) + "'): a TGA-20 limb needs a chain of joints");
+      out.push_back(std::string(limb_names[i]) + ": no joint of its own moves " + landmark_names(still) +
+                    " (on body '" + body_name(m, body_of(still[0])) + "') relative to " + name(anchor) + " (on '" +
+                    body_name(m, body_of(anchor)) + "'): a TGA-20 limb needs a chain of joints");
   }
   // Left and right limbs on one body: one limb mapped twice.
   for (int pair = 0; pair < 2; ++pair) {
@@ -249,8 +277,9 @@ std::vector<std::string> landmark_map_problems(const mjModel* m, const Morpholog
     for (int a = 0; a < 4; ++a)
       for (int b = 0; b < 4; ++b)
         if (body_of(first + a) == body_of(other + b) && body_of(first + a) != body_of(pair == 0 ? kRoot : kNeck)) {
-          out.push_back(name(first + a) + " and " + name(other + b) + " are both on body '" + body_name(m, body_of(first + a)) +
-                        "': the left and right " + (pair == 0 ? "legs" : "arms") + " need bodies of their own");
+          out.push_back(name(first + a) + " and " + name(other + b) + " are both on body '" +
+                        body_name(m, body_of(first + a)) + "': the left and right " + (pair == 0 ? "legs" : "arms") +
+                        " need bodies of their own");
           a = b = 4;
         }
   }
@@ -279,7 +308,10 @@ Morphology describe_robot(const mjModel* m, const LandmarkMap& map, const std::s
     info.dof = m->jnt_dofadr[j];
     if (info.type == mjJNT_HINGE || info.type == mjJNT_SLIDE) {
       if (!m->jnt_limited[j])
-        throw tga::InputError(path, 0, "joint '" + info.name + "' has no range: ginga needs the limits of every hinge and slide joint (limited=\"true\" range=\"...\")");
+        throw tga::InputError(path, 0,
+                              "joint '" + info.name +
+                                  "' has no range: ginga needs the limits of every hinge and slide joint "
+                                  "(limited=\"true\" range=\"...\")");
       info.lower = m->jnt_range[2 * j];
       info.upper = m->jnt_range[2 * j + 1];
     }
@@ -295,19 +327,23 @@ Morphology describe_robot(const mjModel* m, const LandmarkMap& map, const std::s
   }
   mo.stand_qpos = stand_qpos(m);
   if (const std::vector<int> missing = unmapped_landmarks(map); !missing.empty())
-    throw tga::InputError(map.source.empty() ? path : map.source, 0, "no site or body for the TGA-20 landmarks " + landmark_names(missing));
+    throw tga::InputError(map.source.empty() ? path : map.source, 0,
+                          "no site or body for the TGA-20 landmarks " + landmark_names(missing));
   DataPtr d = make_data(m);
   mju_copy(d->qpos, mo.stand_qpos.data(), m->nq);
   mj_kinematics(m, d.get());
   for (int j = 0; j < tga::kTga20JointCount; ++j) {
     const Landmark& l = map.landmarks[static_cast<size_t>(j)];
     if (landmark_body(m, l) <= 0)
-      throw tga::InputError(path, 0, "landmark '" + std::string(tga::tga20_name(j)) + "' is on the world body: it must move with the robot");
+      throw tga::InputError(
+          path, 0,
+          "landmark '" + std::string(tga::tga20_name(j)) + "' is on the world body: it must move with the robot");
     mo.stand_landmarks[static_cast<size_t>(j)] = landmark_position(m, d.get(), l);
   }
   for (int j = 1; j < tga::kTga20JointCount; ++j)
     mo.segment_lengths[static_cast<size_t>(j)] =
-        (mo.stand_landmarks[static_cast<size_t>(j)] - mo.stand_landmarks[static_cast<size_t>(tga::tga20_parent(j))]).norm();
+        (mo.stand_landmarks[static_cast<size_t>(j)] - mo.stand_landmarks[static_cast<size_t>(tga::tga20_parent(j))])
+            .norm();
   // Chain joints: those on the tree path between the anchor's body and the
   // end landmark's body (through their common ancestor: MuJoCo's humanoid
   // hangs the pelvis below the torso).

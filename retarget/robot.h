@@ -65,9 +65,9 @@ struct JointInfo {
   int id = -1;
   std::string name;
   int type = mjJNT_HINGE;
-  int qpos = 0, dof = 0;  // addresses
+  int qpos = 0, dof = 0;        // addresses
   double lower = 0, upper = 0;  // radians (hinge) or metres (slide); ball/free unlimited
-  int actuator = -1;      // first actuator driving it, -1 if none
+  int actuator = -1;            // first actuator driving it, -1 if none
 };
 
 // One chain of TGA-20 landmarks (as in synthesis: spine, legs, head, arms)
@@ -82,12 +82,12 @@ struct Chain {
 struct Morphology {
   std::string path;
   std::string name;
-  int root_body = -1;   // the floating base (body with the free joint)
-  int free_joint = -1;  // -1 for a fixed-base model
-  std::vector<double> stand_qpos;  // keyframe "stand", else qpos0
-  std::array<Vec3, tga::kTga20JointCount> stand_landmarks;  // world, stand pose
+  int root_body = -1;                                           // the floating base (body with the free joint)
+  int free_joint = -1;                                          // -1 for a fixed-base model
+  std::vector<double> stand_qpos;                               // keyframe "stand", else qpos0
+  std::array<Vec3, tga::kTga20JointCount> stand_landmarks;      // world, stand pose
   std::array<double, tga::kTga20JointCount> segment_lengths{};  // [j]: parent(j) -> j in the stand pose
-  std::vector<JointInfo> joints;  // every joint but the free one, in model order
+  std::vector<JointInfo> joints;                                // every joint but the free one, in model order
   std::vector<Chain> chains;
   std::vector<int> actuator_joints;  // per actuator, index into joints
 };

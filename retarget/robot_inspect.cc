@@ -32,7 +32,8 @@ int base_body(const mjModel* m) {
 CollisionFeet find_collision_feet(const mjModel* m, const mjData* d) {
   CollisionFeet f;
   const int base = base_body(m);
-  const Vec3 lateral = rotation(d->xmat + 9 * base).col(1), origin(d->xpos[3 * base], d->xpos[3 * base + 1], d->xpos[3 * base + 2]);
+  const Vec3 lateral = rotation(d->xmat + 9 * base).col(1),
+             origin(d->xpos[3 * base], d->xpos[3 * base + 1], d->xpos[3 * base + 2]);
   std::vector<std::pair<int, Vec3>> low;
   f.sole_z = INFINITY;
   for (int g = 0; g < m->ngeom; ++g)
@@ -99,8 +100,9 @@ struct Tree {
       for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
         const Vec3 anchor(d->xanchor[3 * j], d->xanchor[3 * j + 1], d->xanchor[3 * j + 2]);
         const Vec3 u(d->xaxis[3 * j], d->xaxis[3 * j + 1], d->xaxis[3 * j + 2]);
-        const Mat3 p = m->jnt_type[j] == mjJNT_HINGE ? Mat3(Mat3::Identity() - u * u.transpose())
-                       : m->jnt_type[j] == mjJNT_BALL ? Mat3(Mat3::Identity()) : Mat3(Mat3::Zero());
+        const Mat3 p = m->jnt_type[j] == mjJNT_HINGE  ? Mat3(Mat3::Identity() - u * u.transpose())
+                       : m->jnt_type[j] == mjJNT_BALL ? Mat3(Mat3::Identity())
+                                                      : Mat3(Mat3::Zero());
         a += p;
         rhs += p * anchor;
       }
@@ -120,7 +122,8 @@ struct Tree {
     for (size_t i = 1; i < path.size(); ++i) {
       const double a = (origin(path[i]) - top).norm(), b = (origin(path[i]) - end).norm();
       const double miss = std::abs(a / (a + b) - share);
-      if (std::min(a, b) > 1e-3 && has_joint({path[i]}) && miss < best_miss - 1e-9) best_miss = miss, best = static_cast<int>(i);
+      if (std::min(a, b) > 1e-3 && has_joint({path[i]}) && miss < best_miss - 1e-9)
+        best_miss = miss, best = static_cast<int>(i);
     }
     return best;
   }
@@ -139,7 +142,8 @@ Vec3 toe_point(const Tree& t, const std::vector<int>& geoms, double sole_z) {
   Vec3 mid = Vec3::Zero();
   double front = -INFINITY;
   for (int g : geoms) {
-    mid += Vec3(t.d->geom_xpos[3 * g], t.d->geom_xpos[3 * g + 1], t.d->geom_xpos[3 * g + 2]) / static_cast<double>(geoms.size());
+    mid += Vec3(t.d->geom_xpos[3 * g], t.d->geom_xpos[3 * g + 1], t.d->geom_xpos[3 * g + 2]) /
+           static_cast<double>(geoms.size());
     front = std::max(front, t.forward.dot(geom_support_point(t.m, t.d, g, t.forward)));
   }
   Vec3 p = mid + (front - t.forward.dot(mid)) * t.forward;
@@ -158,7 +162,8 @@ Legs propose_legs(const Tree& t, const CollisionFeet& feet, ProposedMap& out) {
     const int k = t.middle(path, t.origin(path.front()), foot, 0.5);
     const char* name = side ? "right leg" : "left leg";
     if (k < 0 || !t.has_joint(path)) {
-      out.notes.push_back(std::string(name) + ": no knee found between '" + body_name(t.m, path.front()) + "' and the foot '" + body_name(t.m, path.back()) + "'");
+      out.notes.push_back(std::string(name) + ": no knee found between '" + body_name(t.m, path.front()) +
+                          "' and the foot '" + body_name(t.m, path.back()) + "'");
       continue;
     }
     size_t a = path.size() - 1;  // the ankle: the first body past the knee near the foot
@@ -172,7 +177,8 @@ Legs propose_legs(const Tree& t, const CollisionFeet& feet, ProposedMap& out) {
     const int knee = path[static_cast<size_t>(k)];
     out.map.landmarks[j] = t.at(path.front(), hip[static_cast<size_t>(side)]);
     out.map.landmarks[j + 1] = t.at(knee, t.joint_centre({knee}, t.origin(knee)));
-    out.map.landmarks[j + 2] = t.at(path[a], t.joint_centre({path.begin() + static_cast<long>(a), path.end()}, t.origin(path[a])));
+    out.map.landmarks[j + 2] =
+        t.at(path[a], t.joint_centre({path.begin() + static_cast<long>(a), path.end()}, t.origin(path[a])));
     out.map.landmarks[j + 3] = t.at(path.back(), toe_point(t, feet.geoms[static_cast<size_t>(side)], feet.sole_z));
     legs.hip_body[static_cast<size_t>(side)] = path.front();
     ++placed;
@@ -191,7 +197,8 @@ Vec3 arm_tip(const Tree& t, int end, const Vec3& shoulder) {
   std::vector<int> geoms;
   Vec3 centre = Vec3::Zero();
   for (int g = 0; g < t.m->ngeom; ++g)
-    if (t.m->geom_bodyid[g] == end) geoms.push_back(g), centre += Vec3(t.d->geom_xpos[3 * g], t.d->geom_xpos[3 * g + 1], t.d->geom_xpos[3 * g + 2]);
+    if (t.m->geom_bodyid[g] == end)
+      geoms.push_back(g), centre += Vec3(t.d->geom_xpos[3 * g], t.d->geom_xpos[3 * g + 1], t.d->geom_xpos[3 * g + 2]);
   if (geoms.empty()) return t.origin(end);
   const Vec3 u = (centre / static_cast<double>(geoms.size()) - shoulder).normalized();
   Vec3 tip = t.origin(end);
@@ -218,7 +225,8 @@ std::array<int, 2> arm_leaves(const Tree& t, const Legs& legs, double side_margi
   std::array<int, 2> leaf{-1, -1};
   std::array<double, 2> reach{0, 0};
   for (int b = 1; b < t.m->nbody; ++b) {
-    if (has_child[static_cast<size_t>(b)] || t.in_subtree(b, legs.hip_body[0]) || t.in_subtree(b, legs.hip_body[1])) continue;
+    if (has_child[static_cast<size_t>(b)] || t.in_subtree(b, legs.hip_body[0]) || t.in_subtree(b, legs.hip_body[1]))
+      continue;
     double r = 0;
     for (int x = b; x > 0 && x != base; x = t.parent(x)) r += (t.origin(x) - t.origin(t.parent(x))).norm();
     const double y = t.lateral.dot(t.origin(b) - t.origin(base));
@@ -233,8 +241,11 @@ Arms propose_arms(const Tree& t, const Legs& legs, ProposedMap& out) {
   const double half_hips = 0.5 * (t.origin(legs.hip_body[0]) - t.origin(legs.hip_body[1])).norm();
   const std::array<int, 2> leaf = arm_leaves(t, legs, 0.5 * half_hips);
   if (leaf[0] < 0 || leaf[1] < 0) {
-    out.notes.push_back(leaf[0] < 0 && leaf[1] < 0 ? "no arms: besides the legs the kinematic tree has no chain ending left or right of the base"
-                                                   : std::string("no ") + (leaf[0] < 0 ? "left" : "right") + " arm: no chain besides the legs ends on that side of the base");
+    out.notes.push_back(
+        leaf[0] < 0 && leaf[1] < 0
+            ? "no arms: besides the legs the kinematic tree has no chain ending left or right of the base"
+            : std::string("no ") + (leaf[0] < 0 ? "left" : "right") +
+                  " arm: no chain besides the legs ends on that side of the base");
     return arms;
   }
   arms.branch = common_ancestor(t.m, leaf[0], leaf[1]);
@@ -245,7 +256,8 @@ Arms propose_arms(const Tree& t, const Legs& legs, ProposedMap& out) {
     const Vec3 tip = arm_tip(t, end, t.origin(path.front()));
     const int k = t.middle(path, t.origin(path.front()), tip, 0.4);
     if (k < 0 || !t.has_joint(path)) {
-      out.notes.push_back(std::string(side ? "right" : "left") + " arm: no elbow found between '" + body_name(t.m, path.front()) + "' and '" + body_name(t.m, end) + "'");
+      out.notes.push_back(std::string(side ? "right" : "left") + " arm: no elbow found between '" +
+                          body_name(t.m, path.front()) + "' and '" + body_name(t.m, end) + "'");
       continue;
     }
     const int elbow_body = path[static_cast<size_t>(k)];
@@ -275,7 +287,8 @@ int head_body(const Tree& t, const Legs& legs, const Arms& arms) {
     const int b = t.m->geom_bodyid[g];
     if (b == arms.branch || !t.in_subtree(b, arms.branch) || t.in_subtree(legs.branch, b)) continue;
     bool limb = false;
-    for (int x : {arms.shoulder_body[0], arms.shoulder_body[1], legs.hip_body[0], legs.hip_body[1]}) limb = limb || t.in_subtree(b, x);
+    for (int x : {arms.shoulder_body[0], arms.shoulder_body[1], legs.hip_body[0], legs.hip_body[1]})
+      limb = limb || t.in_subtree(b, x);
     const double z = geom_support_point(t.m, t.d, g, Vec3::UnitZ()).z();
     if (!limb && z > top) top = z, best = b;
   }
@@ -290,7 +303,9 @@ bool top_geom_centre(const Tree& t, int body, Vec3& centre) {
     if (t.m->geom_bodyid[g] == body && geom_support_point(t.m, t.d, g, Vec3::UnitZ()).z() > top)
       top = geom_support_point(t.m, t.d, g, Vec3::UnitZ()).z(), best = g;
   if (best < 0) return false;
-  for (int k = 0; k < 3; ++k) centre[k] = 0.5 * (geom_support_point(t.m, t.d, best, Vec3::Unit(k))[k] + geom_support_point(t.m, t.d, best, -Vec3::Unit(k))[k]);
+  for (int k = 0; k < 3; ++k)
+    centre[k] = 0.5 * (geom_support_point(t.m, t.d, best, Vec3::Unit(k))[k] +
+                       geom_support_point(t.m, t.d, best, -Vec3::Unit(k))[k]);
   return true;
 }
 
@@ -308,8 +323,10 @@ void propose_trunk(const Tree& t, const Legs& legs, const Arms& arms, ProposedMa
   out.map.landmarks[tga::kNeck] = t.at(arms.branch, neck);
   Vec3 head;
   const int head_on = hb > 0 ? hb : arms.branch;
-  if (top_geom_centre(t, head_on, head) && head.z() > neck.z() + 0.02) out.map.landmarks[tga::kHead] = t.at(head_on, head);
-  else out.notes.push_back("no head: no geom reaches above the neck on '" + body_name(t.m, head_on) + "'");
+  if (top_geom_centre(t, head_on, head) && head.z() > neck.z() + 0.02)
+    out.map.landmarks[tga::kHead] = t.at(head_on, head);
+  else
+    out.notes.push_back("no head: no geom reaches above the neck on '" + body_name(t.m, head_on) + "'");
   // Mid-torso: halfway from the root to the neck, on the spine body that
   // carries that height.
   const Vec3 mid = 0.5 * (legs.root + neck);
@@ -320,7 +337,8 @@ void propose_trunk(const Tree& t, const Legs& legs, const Arms& arms, ProposedMa
   spine.push_back(top);
   int carrier = legs.branch;
   for (int b : spine)
-    if (t.origin(b).z() <= mid.z() + 1e-9 && t.origin(b).z() >= t.origin(carrier).z()) carrier = b;  // ties: the deeper body
+    if (t.origin(b).z() <= mid.z() + 1e-9 && t.origin(b).z() >= t.origin(carrier).z())
+      carrier = b;  // ties: the deeper body
   out.map.landmarks[tga::kMidTorso] = t.at(carrier, mid);
 }
 
@@ -341,7 +359,8 @@ ProposedMap propose_landmark_map(const mjModel* m) {
   const Tree t{m, d.get(), r.col(1), forward.normalized()};
   const CollisionFeet feet = find_collision_feet(m, d.get());
   if (!feet.found()) {
-    out.notes.push_back("no collision feet: no floor-colliding geoms lowest on both sides of the base in the stand pose, so no legs");
+    out.notes.push_back(
+        "no collision feet: no floor-colliding geoms lowest on both sides of the base in the stand pose, so no legs");
     return out;
   }
   const Legs legs = propose_legs(t, feet, out);
@@ -370,10 +389,15 @@ std::string format_landmark_map(const mjModel* m, const LandmarkMap& map, const 
   for (int j = 0; j < tga::kTga20JointCount; ++j) {
     const Landmark& l = map.landmarks[static_cast<size_t>(j)];
     const std::string key = "  " + std::string(tga::tga20_name(j)) + ": ";
-    if (!l.mapped()) out += "#" + key.substr(1) + "not found\n";
-    else if (l.site >= 0) out += key + "{site: " + object_name(m, mjOBJ_SITE, l.site, "site") + "}\n";
-    else if (l.offset.isZero()) out += key + "{body: " + body_name(m, l.body) + "}\n";
-    else out += key + "{body: " + body_name(m, l.body) + ", offset: [" + num(l.offset.x()) + ", " + num(l.offset.y()) + ", " + num(l.offset.z()) + "]}\n";
+    if (!l.mapped())
+      out += "#" + key.substr(1) + "not found\n";
+    else if (l.site >= 0)
+      out += key + "{site: " + object_name(m, mjOBJ_SITE, l.site, "site") + "}\n";
+    else if (l.offset.isZero())
+      out += key + "{body: " + body_name(m, l.body) + "}\n";
+    else
+      out += key + "{body: " + body_name(m, l.body) + ", offset: [" + num(l.offset.x()) + ", " + num(l.offset.y()) +
+             ", " + num(l.offset.z()) + "]}\n";
   }
   return out;
 }

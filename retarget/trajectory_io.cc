@@ -51,49 +51,68 @@ void validate_trajectory_file(const TrajectoryFile& t, const std::string& path) 
   if (tr.frames < 1) throw tga::InputError(path, 0, "field 'frames': expected at least 1");
   lim::require_motion_work(tr.frames / tr.rate_hz, tr.rate_hz, 1, path, "field 'frames'");
   if (t.nq < 1 || t.nv < 0 || t.nq > 100 * lim::kMaxJoints || t.nv > 100 * lim::kMaxJoints)
-    throw tga::InputError(path, 0, "fields 'robot.nq', 'robot.nv': " + std::to_string(t.nq) + ", " + std::to_string(t.nv) + " out of range");
+    throw tga::InputError(
+        path, 0,
+        "fields 'robot.nq', 'robot.nv': " + std::to_string(t.nq) + ", " + std::to_string(t.nv) + " out of range");
   if (static_cast<int>(t.qpos_names.size()) != t.nq)
-    throw tga::InputError(path, 0, "field 'robot.qpos_names': " + std::to_string(t.qpos_names.size()) + " names for nq " + std::to_string(t.nq));
+    throw tga::InputError(
+        path, 0,
+        "field 'robot.qpos_names': " + std::to_string(t.qpos_names.size()) + " names for nq " + std::to_string(t.nq));
   if (t.beats_per_bar < 0 || t.beats_per_bar > lim::kMaxBeatsPerBar)
     throw tga::InputError(path, 0, "field 'beats_per_bar': expected 0 .. " + std::to_string(lim::kMaxBeatsPerBar));
   lim::require_range(t.amplitude_asked, 0, 10, path, 0, "field 'source.amplitude'", "", "amplitude limit");
   auto times = [&](const std::vector<double>& v, const char* field) {
-    lim::require_count(static_cast<double>(v.size()), lim::kMaxBeats, path, 0, std::string("field '") + field + "'", "times");
+    lim::require_count(static_cast<double>(v.size()), lim::kMaxBeats, path, 0, std::string("field '") + field + "'",
+                       "times");
     for (size_t i = 0; i < v.size(); ++i) {
       lim::require_time_s(v[i], path, 0, std::string("field '") + field + "[" + std::to_string(i) + "]'");
-      if (i > 0 && !(v[i] > v[i - 1])) throw tga::InputError(path, 0, std::string("field '") + field + "': times must increase");
+      if (i > 0 && !(v[i] > v[i - 1]))
+        throw tga::InputError(path, 0, std::string("field '") + field + "': times must increase");
     }
   };
   times(t.beat_times, "beat_times");
   times(t.key_times, "key_pose_times");
-  const std::pair<const char*, const std::vector<double>*> rows[] = {{"qpos", &tr.qpos}, {"qvel", &tr.qvel}, {"qacc", &tr.qacc}, {"tau_ff", &tr.tau_ff}};
+  const std::pair<const char*, const std::vector<double>*> rows[] = {
+      {"qpos", &tr.qpos}, {"qvel", &tr.qvel}, {"qacc", &tr.qacc}, {"tau_ff", &tr.tau_ff}};
   for (const auto& [name, v] : rows)
     for (size_t i = 0; i < v->size(); ++i)
-      if (!std::isfinite((*v)[i])) throw tga::InputError(path, 0, std::string("field '") + name + "': value " + std::to_string(i) + " is not finite");
+      if (!std::isfinite((*v)[i]))
+        throw tga::InputError(path, 0,
+                              std::string("field '") + name + "': value " + std::to_string(i) + " is not finite");
 }
 
 void require_matches_robot(const mjModel* m, const TrajectoryFile& t, const std::string& path) {
   if (t.nq != m->nq || t.nv != m->nv)
-    throw tga::InputError(path, 0, "the scene's robot has nq " + std::to_string(m->nq) + ", nv " + std::to_string(m->nv) + "; the trajectory " +
-                                       std::to_string(t.nq) + ", " + std::to_string(t.nv));
+    throw tga::InputError(path, 0,
+                          "the scene's robot has nq " + std::to_string(m->nq) + ", nv " + std::to_string(m->nv) +
+                              "; the trajectory " + std::to_string(t.nq) + ", " + std::to_string(t.nv));
   if (t.trajectory.tau_ff.empty()) return;
   const std::vector<std::string> robot = actuator_names(m);
   if (t.actuator_names.size() != robot.size())
-    throw tga::InputError(path, 0, "the trajectory's field 'actuator_names': " + std::to_string(t.actuator_names.size()) + " names, this robot has " +
-                                       std::to_string(robot.size()) + " actuators");
+    throw tga::InputError(path, 0,
+                          "the trajectory's field 'actuator_names': " + std::to_string(t.actuator_names.size()) +
+                              " names, this robot has " + std::to_string(robot.size()) + " actuators");
   for (size_t a = 0; a < robot.size(); ++a)
     if (t.actuator_names[a] != robot[a])
-      throw tga::InputError(path, 0, "the trajectory's field 'actuator_names[" + std::to_string(a) + "]' is '" + t.actuator_names[a] + "', this robot's actuator " +
-                                         std::to_string(a) + " is '" + robot[a] + "'");
+      throw tga::InputError(path, 0,
+                            "the trajectory's field 'actuator_names[" + std::to_string(a) + "]' is '" +
+                                t.actuator_names[a] + "', this robot's actuator " + std::to_string(a) + " is '" +
+                                robot[a] + "'");
 }
 
 std::string format_trajectory_json(const TrajectoryFile& t) {
   nlohmann::json j;
   j["format"] = "ginga-trajectory";
   j["version"] = TrajectoryFile::kSchemaVersion;
-  j["robot"] = {{"file", t.robot_path}, {"sha256", t.robot_sha256}, {"name", t.robot_name}, {"nq", t.nq}, {"nv", t.nv},
-                {"qpos_names", t.qpos_names}, {"quaternion_order", "wxyz (MuJoCo)"}};
-  j["source"] = {{"model", t.model_path}, {"mode", t.mode}, {"variability", t.variability}, {"seed", t.seed}, {"amplitude", t.amplitude_asked}, {"map", t.map_path}};
+  j["robot"] = {{"file", t.robot_path},
+                {"sha256", t.robot_sha256},
+                {"name", t.robot_name},
+                {"nq", t.nq},
+                {"nv", t.nv},
+                {"qpos_names", t.qpos_names},
+                {"quaternion_order", "wxyz (MuJoCo)"}};
+  j["source"] = {{"model", t.model_path},          {"mode", t.mode},   {"variability", t.variability}, {"seed", t.seed},
+                 {"amplitude", t.amplitude_asked}, {"map", t.map_path}};
   j["rate_hz"] = t.trajectory.rate_hz;
   j["start_s"] = t.trajectory.start_s;
   j["frames"] = t.trajectory.frames;
@@ -102,13 +121,24 @@ std::string format_trajectory_json(const TrajectoryFile& t) {
   j["key_pose_times"] = t.key_times;
   nlohmann::json res;
   for (int k = 0; k < tga::kTga20JointCount; ++k)
-    res[std::string(tga::tga20_name(k))] = {{"mean_mm", t.residual_mean_mm[static_cast<size_t>(k)]}, {"max_mm", t.residual_max_mm[static_cast<size_t>(k)]}};
-  j["report"] = {{"landmark_residual", res}, {"min_com_margin_mm", t.min_com_margin_mm}, {"self_contact_key_poses", t.self_contact_key_poses},
-                 {"max_pelvis_tilt_deg", t.max_pelvis_tilt_deg}, {"velocity_scaled", t.scaled},
-                 {"zmp", {{"min_margin_before_mm", mm_or_null(t.zmp.zmp_margin_before_m)}, {"min_margin_mm", mm_or_null(t.zmp.zmp_margin_after_m)},
-                          {"outside_before_s", t.zmp.outside_before_s}, {"outside_s", t.zmp.outside_after_s}, {"undefined_s", t.zmp.zmp_undefined_s},
-                          {"max_pelvis_shift_mm", 1000 * t.zmp.max_shift_m}, {"passes", t.zmp.passes},
-                          {"target_mm", 1000 * t.zmp.zmp_margin_target_m}, {"amplitude", t.zmp.amplitude}, {"reached", t.zmp.reached}}}};
+    res[std::string(tga::tga20_name(k))] = {{"mean_mm", t.residual_mean_mm[static_cast<size_t>(k)]},
+                                            {"max_mm", t.residual_max_mm[static_cast<size_t>(k)]}};
+  j["report"] = {{"landmark_residual", res},
+                 {"min_com_margin_mm", t.min_com_margin_mm},
+                 {"self_contact_key_poses", t.self_contact_key_poses},
+                 {"max_pelvis_tilt_deg", t.max_pelvis_tilt_deg},
+                 {"velocity_scaled", t.scaled},
+                 {"zmp",
+                  {{"min_margin_before_mm", mm_or_null(t.zmp.zmp_margin_before_m)},
+                   {"min_margin_mm", mm_or_null(t.zmp.zmp_margin_after_m)},
+                   {"outside_before_s", t.zmp.outside_before_s},
+                   {"outside_s", t.zmp.outside_after_s},
+                   {"undefined_s", t.zmp.zmp_undefined_s},
+                   {"max_pelvis_shift_mm", 1000 * t.zmp.max_shift_m},
+                   {"passes", t.zmp.passes},
+                   {"target_mm", 1000 * t.zmp.zmp_margin_target_m},
+                   {"amplitude", t.zmp.amplitude},
+                   {"reached", t.zmp.reached}}}};
   auto rows = [&](const std::vector<double>& v, int width) {
     nlohmann::json a = nlohmann::json::array();
     for (int f = 0; f < t.trajectory.frames; ++f)
@@ -126,8 +156,8 @@ std::string format_trajectory_json(const TrajectoryFile& t) {
 }
 
 std::string format_trajectory_csv(const TrajectoryFile& t) {
-  std::string out = "# ginga trajectory: qpos at " + std::to_string(t.trajectory.rate_hz) + " Hz, robot " + t.robot_path + " (sha256 " +
-                    t.robot_sha256 + "), quaternions wxyz\ntime";
+  std::string out = "# ginga trajectory: qpos at " + std::to_string(t.trajectory.rate_hz) + " Hz, robot " +
+                    t.robot_path + " (sha256 " + t.robot_sha256 + "), quaternions wxyz\ntime";
   for (const auto& n : t.qpos_names) out += "," + n;
   out += "\n";
   char buf[48];
@@ -144,7 +174,8 @@ std::string format_trajectory_csv(const TrajectoryFile& t) {
 }
 
 std::string trajectory_digest(const TrajectoryFile& t) {
-  std::string bytes = t.robot_sha256 + "\n" + std::to_string(t.nq) + " " + std::to_string(t.nv) + " " + std::to_string(t.seed) + "\n";
+  std::string bytes =
+      t.robot_sha256 + "\n" + std::to_string(t.nq) + " " + std::to_string(t.nv) + " " + std::to_string(t.seed) + "\n";
   for (const auto& n : t.qpos_names) bytes += n + ",";
   for (const auto& n : t.actuator_names) bytes += n + ",";
   auto add = [&](const std::vector<double>& v) {
@@ -152,7 +183,9 @@ std::string trajectory_digest(const TrajectoryFile& t) {
     bytes.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
   };
   add({t.trajectory.rate_hz, t.trajectory.start_s, static_cast<double>(t.trajectory.frames)});
-  for (const auto* v : {&t.beat_times, &t.key_times, &t.trajectory.qpos, &t.trajectory.qvel, &t.trajectory.qacc, &t.trajectory.tau_ff}) add(*v);
+  for (const auto* v :
+       {&t.beat_times, &t.key_times, &t.trajectory.qpos, &t.trajectory.qvel, &t.trajectory.qacc, &t.trajectory.tau_ff})
+    add(*v);
   return sha256_hex(bytes);
 }
 

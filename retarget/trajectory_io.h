@@ -12,7 +12,7 @@ namespace retarget {
 struct TrajectoryFile {
   static constexpr int kSchemaVersion = 1;
   std::string robot_path, robot_sha256, robot_name;
-  std::vector<std::string> qpos_names;  // nq names (free joint: x y z qw qx qy qz)
+  std::vector<std::string> qpos_names;      // nq names (free joint: x y z qw qx qy qz)
   std::vector<std::string> actuator_names;  // the order of tau_ff
   int nq = 0, nv = 0;
   std::string mode;  // planted | follow
@@ -26,7 +26,7 @@ struct TrajectoryFile {
   double min_com_margin_mm = 0;
   int self_contact_key_poses = 0;  // key-poses left touching themselves after avoidance
   double max_pelvis_tilt_deg = 0;
-  BalanceFilterResult zmp;  // planted mode: the ZMP filter's before and after
+  BalanceFilterResult zmp;     // planted mode: the ZMP filter's before and after
   double amplitude_asked = 1;  // the request's; kept: amplitude_asked x zmp.amplitude
   JointTrajectory trajectory;
 };

@@ -25,7 +25,8 @@ bool check_holds(const JsonObject& c) {
   if (!c.has("value")) return false;  // null: undefined, nothing proved
   const double value = c.number("value"), threshold = c.number("threshold");
   const std::string bound = c.string("bound");
-  if (bound != "at most" && bound != "at least") c.fail("bound", "must be 'at most' or 'at least', not '" + bound + "'");
+  if (bound != "at most" && bound != "at least")
+    c.fail("bound", "must be 'at most' or 'at least', not '" + bound + "'");
   return bound == "at most" ? value <= threshold : value >= threshold;
 }
 
@@ -47,7 +48,8 @@ void read_checks(const JsonObject& j, CheckReportSummary& r) {
 }  // namespace
 
 CheckReportSummary read_check_report(const std::string& path) {
-  const nlohmann::json doc = read_versioned_json(path, "ginga-check-report", BalanceReport::kSchemaVersion, "ginga check report");
+  const nlohmann::json doc =
+      read_versioned_json(path, "ginga-check-report", CheckReport::kSchemaVersion, "ginga check report");
   const JsonObject j(doc, path);
   CheckReportSummary r;
   r.path = path;
@@ -61,7 +63,8 @@ CheckReportSummary read_check_report(const std::string& path) {
   r.scene_sha256 = j.object("scene").string("sha256");
   r.job = j.string_or("job", "");
   const JsonObject c = j.object("controller");
-  r.controller = {c.number("rate_hz"), static_cast<int>(c.integer("latency_periods", 0, 1000000)), c.boolean("feedforward"), c.string("command")};
+  r.controller = {c.number("rate_hz"), static_cast<int>(c.integer("latency_periods", 0, 1000000)),
+                  c.boolean("feedforward"), c.string("command")};
   r.simulated_s = j.number_or("simulated_s", 0.0);
   read_checks(j, r);
   if (j.has("gains")) {
@@ -84,27 +87,39 @@ std::string validation_problem(const CheckReportSummary& r, const retarget::Traj
     return out;
   };
   if (!r.digest_ok) return "the check report was edited after ginga wrote it (its digest does not match)";
-  if (!r.inconsistent.empty()) return "the check report's verdicts do not follow from its values (" + list(r.inconsistent) + ")";
-  if (r.kind == "kinematic") return "the check report is kinematic only: it proves no balance (run ginga check without --kinematic-only)";
-  if (r.kind != "robust") return "the check report is a single nominal rollout: export needs the robust check (run ginga check without --nominal)";
+  if (!r.inconsistent.empty())
+    return "the check report's verdicts do not follow from its values (" + list(r.inconsistent) + ")";
+  if (r.kind == "kinematic")
+    return "the check report is kinematic only: it proves no balance (run ginga check without --kinematic-only)";
+  if (r.kind != "robust")
+    return "the check report is a single nominal rollout: export needs the robust check (run ginga check without "
+           "--nominal)";
   if (r.rollouts < kMinExportRollouts)
-    return "the robust check ran " + std::to_string(r.rollouts) + " rollouts: export needs at least " + std::to_string(kMinExportRollouts);
+    return "the robust check ran " + std::to_string(r.rollouts) + " rollouts: export needs at least " +
+           std::to_string(kMinExportRollouts);
   if (!r.failed.empty()) return "the check report is a FAIL (" + list(r.failed) + ")";
   const std::string digest = retarget::trajectory_digest(t);
   if (digest != r.trajectory_sha256)
-    return "the report checked another trajectory (sha256 " + r.trajectory_sha256.substr(0, 16) + "...), this one is " + digest.substr(0, 16) + "...";
-  if (r.robot_sha256 != t.robot_sha256) return "the report checked another robot file (sha256 " + r.robot_sha256.substr(0, 16) + "...)";
+    return "the report checked another trajectory (sha256 " + r.trajectory_sha256.substr(0, 16) + "...), this one is " +
+           digest.substr(0, 16) + "...";
+  if (r.robot_sha256 != t.robot_sha256)
+    return "the report checked another robot file (sha256 " + r.robot_sha256.substr(0, 16) + "...)";
   const std::string now = retarget::model_digest(t.robot_path);
-  if (now != t.robot_sha256) return "the robot file " + t.robot_path + " (or a file it includes) changed since the trajectory was made (sha256 " + now.substr(0, 16) + "...)";
-  if (r.scene.empty() || !std::filesystem::is_regular_file(r.scene)) return "the scene the report simulated (" + r.scene + ") is not there to verify";
-  if (retarget::model_digest(r.scene) != r.scene_sha256) return "the scene " + r.scene + " (or a file it includes) changed since the check";
+  if (now != t.robot_sha256)
+    return "the robot file " + t.robot_path +
+           " (or a file it includes) changed since the trajectory was made (sha256 " + now.substr(0, 16) + "...)";
+  if (r.scene.empty() || !std::filesystem::is_regular_file(r.scene))
+    return "the scene the report simulated (" + r.scene + ") is not there to verify";
+  if (retarget::model_digest(r.scene) != r.scene_sha256)
+    return "the scene " + r.scene + " (or a file it includes) changed since the check";
   return "";
 }
 
 bool position_only(ExportFormat f) { return f == ExportFormat::unitree_csv || f == ExportFormat::npz; }
 
 std::string controller_problem(const CheckReportSummary& r, ExportFormat format) {
-  const std::string needed = retarget::command_kind_name(position_only(format) ? retarget::CommandKind::position_only : retarget::CommandKind::full);
+  const std::string needed = retarget::command_kind_name(position_only(format) ? retarget::CommandKind::position_only
+                                                                               : retarget::CommandKind::full);
   if (r.controller.command == needed) return "";
   return "this format sends the controller " + needed + " commands, the report certified " + r.controller.command +
          " commands (set controller.command in hardware.yaml to what the robot runs and check again)";
@@ -177,27 +192,33 @@ struct JointLimitScan {
   double sq_torque = 0;
 };
 
-void scan_frame(JointLimitScan& s, const HardwareTrajectory& h, const retarget::HardwareLimits& lim, size_t i, double t, std::vector<std::string>& out) {
+void scan_frame(JointLimitScan& s, const HardwareTrajectory& h, const retarget::HardwareLimits& lim, size_t i, double t,
+                std::vector<std::string>& out) {
   char buf[256];
   const double q = h.joint_pos[i], v = h.joint_vel[i], acc = std::abs(h.joint_acc[i]), tau = s.gear * h.joint_tau[i];
   s.sq_torque += tau * tau;
   if (!s.pos && (q < s.lower || q > s.upper)) {
-    std::snprintf(buf, sizeof buf, "%s at %.3f rad (t %.3f s): outside [%.3f, %.3f], its range less the %.3f rad margin", s.joint.c_str(), q, t, s.lower, s.upper,
-                  lim.position_margin_rad);
+    std::snprintf(buf, sizeof buf,
+                  "%s at %.3f rad (t %.3f s): outside [%.3f, %.3f], its range less the %.3f rad margin",
+                  s.joint.c_str(), q, t, s.lower, s.upper, lim.position_margin_rad);
     out.emplace_back(buf), s.pos = true;
   }
   if (!s.vel && s.vmax > 0 && std::abs(v) > s.vmax) {
-    std::snprintf(buf, sizeof buf, "%s at %.2f rad/s (t %.3f s): over %.2f rad/s (%.0f %% of its limit)", s.joint.c_str(), std::abs(v), t, s.vmax, 100 * lim.velocity_share);
+    std::snprintf(buf, sizeof buf, "%s at %.2f rad/s (t %.3f s): over %.2f rad/s (%.0f %% of its limit)",
+                  s.joint.c_str(), std::abs(v), t, s.vmax, 100 * lim.velocity_share);
     out.emplace_back(buf), s.vel = true;
   }
   if (!s.acc && s.amax > 0 && acc > s.amax) {
-    std::snprintf(buf, sizeof buf, "%s at %.1f rad/s^2 (t %.3f s): over its %.1f rad/s^2 acceleration limit", s.joint.c_str(), acc, t, s.amax);
+    std::snprintf(buf, sizeof buf, "%s at %.1f rad/s^2 (t %.3f s): over its %.1f rad/s^2 acceleration limit",
+                  s.joint.c_str(), acc, t, s.amax);
     out.emplace_back(buf), s.acc = true;
   }
   const double allowed = lim.torque_share * lim.envelope_torque_nm(s.stall, tau, v);
   if (!s.tq && std::abs(tau) > allowed) {
-    std::snprintf(buf, sizeof buf, "%s feed-forward %.2f N m at %.2f rad/s (t %.3f s): over %.2f N m (%.0f %% of what the servo gives at that speed)", s.joint.c_str(),
-                  std::abs(tau), v, t, allowed, 100 * lim.torque_share);
+    std::snprintf(buf, sizeof buf,
+                  "%s feed-forward %.2f N m at %.2f rad/s (t %.3f s): over %.2f N m (%.0f %% of what the servo gives "
+                  "at that speed)",
+                  s.joint.c_str(), std::abs(tau), v, t, allowed, 100 * lim.torque_share);
     out.emplace_back(buf), s.tq = true;
   }
 }
@@ -208,7 +229,8 @@ void scan_data(const mjModel* m, const HardwareTrajectory& h, std::vector<std::s
   char buf[200];
   for (size_t i = 0; i < h.qpos.size(); ++i)
     if (!std::isfinite(h.qpos[i])) {
-      std::snprintf(buf, sizeof buf, "qpos[%zu] is not finite at t %.3f s", i % static_cast<size_t>(h.nq), h.time[i / static_cast<size_t>(h.nq)]);
+      std::snprintf(buf, sizeof buf, "qpos[%zu] is not finite at t %.3f s", i % static_cast<size_t>(h.nq),
+                    h.time[i / static_cast<size_t>(h.nq)]);
       out.emplace_back(buf);
       return;
     }
@@ -216,15 +238,17 @@ void scan_data(const mjModel* m, const HardwareTrajectory& h, std::vector<std::s
   if (fj < 0) return;
   const int a = m->jnt_qposadr[fj];
   constexpr double kMaxBaseSpeed = 3.0, kMaxTravel = 20.0;  // m/s, m
-  const Eigen::Vector3d start(h.qpos[static_cast<size_t>(a)], h.qpos[static_cast<size_t>(a + 1)], h.qpos[static_cast<size_t>(a + 2)]);
+  const Eigen::Vector3d start(h.qpos[static_cast<size_t>(a)], h.qpos[static_cast<size_t>(a + 1)],
+                              h.qpos[static_cast<size_t>(a + 2)]);
   Eigen::Vector3d last = start;
   for (int f = 1; f < h.frames; ++f) {
     const double* q = &h.qpos[static_cast<size_t>(f * h.nq + a)];
     const Eigen::Vector3d p(q[0], q[1], q[2]);
     const double speed = (p - last).norm() * h.rate_hz, travel = (p - start).norm();
     if (speed > kMaxBaseSpeed || travel > kMaxTravel) {
-      std::snprintf(buf, sizeof buf, "the floating base jumps at t %.3f s (%.3g m/s, %.3g m from its start): over %.0f m/s or %.0f m", h.time[static_cast<size_t>(f)],
-                    speed, travel, kMaxBaseSpeed, kMaxTravel);
+      std::snprintf(buf, sizeof buf,
+                    "the floating base jumps at t %.3f s (%.3g m/s, %.3g m from its start): over %.0f m/s or %.0f m",
+                    h.time[static_cast<size_t>(f)], speed, travel, kMaxBaseSpeed, kMaxTravel);
       out.emplace_back(buf);
       return;
     }
@@ -234,7 +258,8 @@ void scan_data(const mjModel* m, const HardwareTrajectory& h, std::vector<std::s
 
 }  // namespace
 
-std::vector<std::string> verify_hardware_limits(const mjModel* m, const HardwareTrajectory& h, const retarget::HardwareLimits& lim) {
+std::vector<std::string> verify_hardware_limits(const mjModel* m, const HardwareTrajectory& h,
+                                                const retarget::HardwareLimits& lim) {
   std::vector<std::string> out;
   scan_data(m, h, out);
   const int nj = static_cast<int>(h.joint_names.size());
@@ -243,16 +268,20 @@ std::vector<std::string> verify_hardware_limits(const mjModel* m, const Hardware
     const char* jn = mj_id2name(m, mjOBJ_JOINT, j);
     JointLimitScan s;
     s.joint = jn ? jn : h.joint_names[static_cast<size_t>(a)];
-    if (m->jnt_limited[j]) s.lower = m->jnt_range[2 * j] + lim.position_margin_rad, s.upper = m->jnt_range[2 * j + 1] - lim.position_margin_rad;
+    if (m->jnt_limited[j])
+      s.lower = m->jnt_range[2 * j] + lim.position_margin_rad,
+      s.upper = m->jnt_range[2 * j + 1] - lim.position_margin_rad;
     s.vmax = lim.velocity_share * lim.velocity_limit(s.joint);
     s.amax = lim.acceleration_limit_rad_s2;
     s.stall = retarget::joint_torque_limit_nm(m, a, lim.torque_limit_nm);
     s.gear = m->actuator_gear[6 * a];
-    for (int f = 0; f < h.frames; ++f) scan_frame(s, h, lim, static_cast<size_t>(f * nj + a), h.time[static_cast<size_t>(f)], out);
+    for (int f = 0; f < h.frames; ++f)
+      scan_frame(s, h, lim, static_cast<size_t>(f * nj + a), h.time[static_cast<size_t>(f)], out);
     const double rms = h.frames ? std::sqrt(s.sq_torque / h.frames) : 0;
     if (lim.continuous_torque_nm > 0 && rms > lim.continuous_torque_nm) {
       char buf[160];
-      std::snprintf(buf, sizeof buf, "%s feed-forward RMS %.2f N m over the dance: over its %.2f N m continuous torque", s.joint.c_str(), rms, lim.continuous_torque_nm);
+      std::snprintf(buf, sizeof buf, "%s feed-forward RMS %.2f N m over the dance: over its %.2f N m continuous torque",
+                    s.joint.c_str(), rms, lim.continuous_torque_nm);
       out.emplace_back(buf);
     }
   }
@@ -304,7 +333,8 @@ std::string zip_of(const std::vector<std::pair<std::string, std::string>>& membe
   zip_source_keep(buffer);
   for (const auto& [name, bytes] : members) {
     zip_source_t* s = zip_source_buffer(archive, bytes.data(), bytes.size(), 0);
-    if (!s || zip_file_add(archive, name.c_str(), s, ZIP_FL_OVERWRITE) < 0) throw std::runtime_error(std::string("libzip: ") + zip_strerror(archive));
+    if (!s || zip_file_add(archive, name.c_str(), s, ZIP_FL_OVERWRITE) < 0)
+      throw std::runtime_error(std::string("libzip: ") + zip_strerror(archive));
   }
   if (zip_close(archive) < 0) throw std::runtime_error(std::string("libzip: ") + zip_strerror(archive));
   std::string out;
@@ -320,25 +350,33 @@ std::string zip_of(const std::vector<std::pair<std::string, std::string>>& membe
 
 }  // namespace
 
-std::string format_export(const mjModel* m, const HardwareTrajectory& h, ExportFormat format, ExportMetadata& meta, bool vel, bool tau) {
+std::string format_export(const mjModel* m, const HardwareTrajectory& h, ExportFormat format, ExportMetadata& meta,
+                          bool vel, bool tau) {
   const int nj = static_cast<int>(h.joint_names.size()), nq = h.nq;
   const int fj = retarget::free_joint_of(m), root_q = fj >= 0 ? m->jnt_qposadr[fj] : -1;
   std::string out;
   switch (format) {
     case ExportFormat::ginga_csv: {
-      out = "# ginga export (ginga-csv v1)" + std::string(meta.validated ? "" : " UNVALIDATED: " + meta.unvalidated_reason) + "\n";
-      out += "# robot " + meta.robot_file + " sha256 " + meta.robot_sha256 + "; trajectory sha256 " + meta.trajectory_sha256 + "\n";
-      out += "# " + num(h.rate_hz) + " Hz; radians, rad/s, N m; joints in actuator order; metadata in the .meta.json sidecar\n";
+      out = "# ginga export (ginga-csv v1)" +
+            std::string(meta.validated ? "" : " UNVALIDATED: " + meta.unvalidated_reason) + "\n";
+      out += "# robot " + meta.robot_file + " sha256 " + meta.robot_sha256 + "; trajectory sha256 " +
+             meta.trajectory_sha256 + "\n";
+      out += "# " + num(h.rate_hz) +
+             " Hz; radians, rad/s, N m; joints in actuator order; metadata in the .meta.json sidecar\n";
       out += "time";
       for (const auto& n : h.joint_names) out += "," + n;
-      if (vel) for (const auto& n : h.joint_names) out += "," + n + "_vel";
-      if (tau) for (const auto& n : h.joint_names) out += "," + n + "_tau_ff";
+      if (vel)
+        for (const auto& n : h.joint_names) out += "," + n + "_vel";
+      if (tau)
+        for (const auto& n : h.joint_names) out += "," + n + "_tau_ff";
       out += "\n";
       for (int f = 0; f < h.frames; ++f) {
         out += exact(h.time[static_cast<size_t>(f)]);
         for (int a = 0; a < nj; ++a) out += "," + exact(h.joint_pos[static_cast<size_t>(f * nj + a)]);
-        if (vel) for (int a = 0; a < nj; ++a) out += "," + exact(h.joint_vel[static_cast<size_t>(f * nj + a)]);
-        if (tau) for (int a = 0; a < nj; ++a) out += "," + exact(h.joint_tau[static_cast<size_t>(f * nj + a)]);
+        if (vel)
+          for (int a = 0; a < nj; ++a) out += "," + exact(h.joint_vel[static_cast<size_t>(f * nj + a)]);
+        if (tau)
+          for (int a = 0; a < nj; ++a) out += "," + exact(h.joint_tau[static_cast<size_t>(f * nj + a)]);
         out += "\n";
       }
       break;
@@ -349,7 +387,8 @@ std::string format_export(const mjModel* m, const HardwareTrajectory& h, ExportF
       if (root_q < 0) throw tga::InputError(meta.robot_file, 0, "unitree-csv needs a floating base (free joint)");
       for (int f = 0; f < h.frames; ++f) {
         const double* q = &h.qpos[static_cast<size_t>(f * nq + root_q)];
-        out += num(q[0]) + "," + num(q[1]) + "," + num(q[2]) + "," + num(q[4]) + "," + num(q[5]) + "," + num(q[6]) + "," + num(q[3]);
+        out += num(q[0]) + "," + num(q[1]) + "," + num(q[2]) + "," + num(q[4]) + "," + num(q[5]) + "," + num(q[6]) +
+               "," + num(q[3]);
         for (int a = 0; a < nj; ++a) out += "," + num(h.joint_pos[static_cast<size_t>(f * nj + a)]);
         out += "\n";
       }
@@ -379,9 +418,12 @@ std::string format_export(const mjModel* m, const HardwareTrajectory& h, ExportF
         if (c == a) continue;
         for (int b = 0; b < nb; ++b) {
           for (int k = 0; k < 3; ++k)
-            lin[static_cast<size_t>((f * nb + b) * 3 + k)] = (pos[static_cast<size_t>((c * nb + b) * 3 + k)] - pos[static_cast<size_t>((a * nb + b) * 3 + k)]) / ((c - a) * dt);
+            lin[static_cast<size_t>((f * nb + b) * 3 + k)] =
+                (pos[static_cast<size_t>((c * nb + b) * 3 + k)] - pos[static_cast<size_t>((a * nb + b) * 3 + k)]) /
+                ((c - a) * dt);
           double w_local[3], w_world[3], mat[9];
-          mju_subQuat(w_local, &quat[static_cast<size_t>((c * nb + b) * 4)], &quat[static_cast<size_t>((a * nb + b) * 4)]);
+          mju_subQuat(w_local, &quat[static_cast<size_t>((c * nb + b) * 4)],
+                      &quat[static_cast<size_t>((a * nb + b) * 4)]);
           mju_quat2Mat(mat, &quat[static_cast<size_t>((a * nb + b) * 4)]);
           mju_mulMatVec(w_world, mat, w_local, 3, 3);
           for (int k = 0; k < 3; ++k) ang[static_cast<size_t>((f * nb + b) * 3 + k)] = w_world[k] / ((c - a) * dt);
@@ -401,21 +443,29 @@ std::string format_export(const mjModel* m, const HardwareTrajectory& h, ExportF
     case ExportFormat::ros_json: {
       // trajectory_msgs/JointTrajectory: joint_names and points.
       nlohmann::json j;
-      j["header"] = {{"frame_id", ""}, {"comment", meta.validated ? "ginga export" : "ginga export UNVALIDATED: " + meta.unvalidated_reason}};
+      j["header"] = {
+          {"frame_id", ""},
+          {"comment", meta.validated ? "ginga export" : "ginga export UNVALIDATED: " + meta.unvalidated_reason}};
       j["joint_names"] = h.joint_names;
       j["points"] = nlohmann::json::array();
       for (int f = 0; f < h.frames; ++f) {
-        const auto row = [&](const std::vector<double>& v) { return std::vector<double>(v.begin() + f * nj, v.begin() + (f + 1) * nj); };
+        const auto row = [&](const std::vector<double>& v) {
+          return std::vector<double>(v.begin() + f * nj, v.begin() + (f + 1) * nj);
+        };
         const double t = h.time[static_cast<size_t>(f)];
         const int64_t ns = static_cast<int64_t>(std::llround(t * 1e9));
-        j["points"].push_back({{"positions", row(h.joint_pos)}, {"velocities", row(h.joint_vel)}, {"accelerations", row(h.joint_acc)},
-                               {"effort", row(h.joint_tau)}, {"time_from_start", {{"sec", ns / 1000000000}, {"nanosec", ns % 1000000000}}}});
+        j["points"].push_back({{"positions", row(h.joint_pos)},
+                               {"velocities", row(h.joint_vel)},
+                               {"accelerations", row(h.joint_acc)},
+                               {"effort", row(h.joint_tau)},
+                               {"time_from_start", {{"sec", ns / 1000000000}, {"nanosec", ns % 1000000000}}}});
       }
       if (format == ExportFormat::ros_json) {
         out = j.dump() + "\n";
       } else {
         // Flow-style YAML (JSON is YAML 1.2) with a comment header.
-        out = "# trajectory_msgs/JointTrajectory from ginga" + std::string(meta.validated ? "" : " (UNVALIDATED)") + "\n" + j.dump(1) + "\n";
+        out = "# trajectory_msgs/JointTrajectory from ginga" + std::string(meta.validated ? "" : " (UNVALIDATED)") +
+              "\n" + j.dump(1) + "\n";
       }
       break;
     }
@@ -423,7 +473,8 @@ std::string format_export(const mjModel* m, const HardwareTrajectory& h, ExportF
   return out;
 }
 
-std::string format_export_metadata(const ExportMetadata& meta, const HardwareTrajectory& h, ExportFormat format, const std::string& data_sha256) {
+std::string format_export_metadata(const ExportMetadata& meta, const HardwareTrajectory& h, ExportFormat format,
+                                   const std::string& data_sha256) {
   static const char* names[] = {"ginga-csv", "unitree-csv", "npz", "ros-yaml", "ros-json"};
   nlohmann::json j;
   j["format"] = "ginga-export-metadata";
@@ -441,18 +492,26 @@ std::string format_export_metadata(const ExportMetadata& meta, const HardwareTra
   j["joint_names"] = h.joint_names;
   j["joint_order"] = "actuator order of the robot's MJCF";
   j["quaternion_order"] = format == ExportFormat::unitree_csv ? "xyzw (root quaternion columns 4-7)" : "wxyz (MuJoCo)";
-  if (format == ExportFormat::unitree_csv) j["columns"] = "root x y z, root qx qy qz qw, joint angles in joint_names order; no header";
+  if (format == ExportFormat::unitree_csv)
+    j["columns"] = "root x y z, root qx qy qz qw, joint angles in joint_names order; no header";
   if (!meta.body_names.empty()) j["body_names"] = meta.body_names;
   j["units"] = "m, rad, s, N m";
   j["seed"] = meta.seed;
   j["tempo_bpm"] = meta.tempo_bpm;
   j["beat_times"] = meta.beat_times;
-  j["limits"] = {{"file", meta.limits.path}, {"velocity_limit_rad_s", meta.limits.velocity_limit_rad_s},
-                 {"joint_velocity_rad_s", meta.limits.joint_velocity_rad_s}, {"torque_limit_nm", meta.limits.torque_limit_nm},
-                 {"margins", {{"position_rad", meta.limits.position_margin_rad}, {"velocity_share", meta.limits.velocity_share}, {"torque_share", meta.limits.torque_share}}}};
+  j["limits"] = {{"file", meta.limits.path},
+                 {"velocity_limit_rad_s", meta.limits.velocity_limit_rad_s},
+                 {"joint_velocity_rad_s", meta.limits.joint_velocity_rad_s},
+                 {"torque_limit_nm", meta.limits.torque_limit_nm},
+                 {"margins",
+                  {{"position_rad", meta.limits.position_margin_rad},
+                   {"velocity_share", meta.limits.velocity_share},
+                   {"torque_share", meta.limits.torque_share}}}};
   j["control_rate_hz"] = meta.limits.control_rate_hz;
-  j["certified_controller"] = {{"rate_hz", meta.controller.rate_hz}, {"latency_periods", meta.controller.latency_periods},
-                               {"feedforward", meta.controller.feedforward}, {"command", meta.controller.command}};
+  j["certified_controller"] = {{"rate_hz", meta.controller.rate_hz},
+                               {"latency_periods", meta.controller.latency_periods},
+                               {"feedforward", meta.controller.feedforward},
+                               {"command", meta.controller.command}};
   for (const auto& g : meta.gains) j["pd_gains"].push_back({{"actuator", g.name}, {"kp", g.kp}, {"kd", g.kd}});
   return j.dump(2) + "\n";
 }
@@ -465,7 +524,9 @@ HardwareTrajectory read_ginga_csv(const std::string& path) {
   HardwareTrajectory h;
   std::vector<std::string> columns;
   std::vector<std::vector<double>*> target;  // per column after time
-  auto ends_with = [](const std::string& s, const std::string& end) { return s.size() > end.size() && s.compare(s.size() - end.size(), end.size(), end) == 0; };
+  auto ends_with = [](const std::string& s, const std::string& end) {
+    return s.size() > end.size() && s.compare(s.size() - end.size(), end.size(), end) == 0;
+  };
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty() || line[0] == '#') continue;
@@ -473,20 +534,26 @@ HardwareTrajectory read_ginga_csv(const std::string& path) {
     std::stringstream ss(line);
     for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
     if (columns.empty()) {
-      if (cells.empty() || cells[0] != "time") throw tga::InputError(path, line_no, "expected the header 'time,<joints>...'");
+      if (cells.empty() || cells[0] != "time")
+        throw tga::InputError(path, line_no, "expected the header 'time,<joints>...'");
       columns = cells;
       for (size_t i = 1; i < cells.size(); ++i) {
-        if (ends_with(cells[i], "_vel")) target.push_back(&h.joint_vel);
-        else if (ends_with(cells[i], "_tau_ff")) target.push_back(&h.joint_tau);
-        else target.push_back(&h.joint_pos), h.joint_names.push_back(cells[i]);
+        if (ends_with(cells[i], "_vel"))
+          target.push_back(&h.joint_vel);
+        else if (ends_with(cells[i], "_tau_ff"))
+          target.push_back(&h.joint_tau);
+        else
+          target.push_back(&h.joint_pos), h.joint_names.push_back(cells[i]);
       }
       continue;
     }
-    if (cells.size() != columns.size()) throw tga::InputError(path, line_no, "expected " + std::to_string(columns.size()) + " values");
+    if (cells.size() != columns.size())
+      throw tga::InputError(path, line_no, "expected " + std::to_string(columns.size()) + " values");
     for (size_t i = 0; i < cells.size(); ++i) {
       char* end = nullptr;
       const double v = std::strtod(cells[i].c_str(), &end);
-      if (end == cells[i].c_str() || *end != '\0' || !std::isfinite(v)) throw tga::InputError(path, line_no, "column '" + columns[i] + "': not a number");
+      if (end == cells[i].c_str() || *end != '\0' || !std::isfinite(v))
+        throw tga::InputError(path, line_no, "column '" + columns[i] + "': not a number");
       (i == 0 ? h.time : *target[i - 1]).push_back(v);
     }
     ++h.frames;

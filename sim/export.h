@@ -30,7 +30,8 @@ struct CheckReportSummary {
   bool digest_ok = false;  // the report is as ginga wrote it
   std::string kind;        // robust, dynamic (one nominal rollout) or kinematic
   int rollouts = 0;        // robust: how many
-  std::vector<std::string> inconsistent;  // checks (or "pass") whose verdict does not follow from value, bound and threshold
+  std::vector<std::string>
+      inconsistent;  // checks (or "pass") whose verdict does not follow from value, bound and threshold
   std::string robot_sha256, trajectory_sha256, scene, scene_sha256, job;
   CertifiedController controller;
   double simulated_s = 0;
@@ -52,7 +53,8 @@ enum class ExportFormat { ginga_csv, unitree_csv, npz, ros_yaml, ros_json };
 bool position_only(ExportFormat format);
 // Why the report's controller is not the one this format drives (empty: it is).
 std::string controller_problem(const CheckReportSummary& report, ExportFormat format);
-std::optional<ExportFormat> parse_export_format(const std::string& name);  // ginga-csv unitree-csv npz ros-yaml ros-json
+std::optional<ExportFormat> parse_export_format(
+    const std::string& name);  // ginga-csv unitree-csv npz ros-yaml ros-json
 
 // The trajectory on the hardware's time grid: qpos splined per coordinate
 // (exact at the source's samples; quaternions renormalised), velocities
@@ -61,9 +63,9 @@ std::optional<ExportFormat> parse_export_format(const std::string& name);  // gi
 struct HardwareTrajectory {
   double rate_hz = 0;
   int frames = 0, nq = 0;
-  std::vector<std::string> joint_names;  // actuator order
-  std::vector<double> time;              // s, from the dance's start
-  std::vector<double> qpos;              // frames * nq (the floating base included)
+  std::vector<std::string> joint_names;                            // actuator order
+  std::vector<double> time;                                        // s, from the dance's start
+  std::vector<double> qpos;                                        // frames * nq (the floating base included)
   std::vector<double> joint_pos, joint_vel, joint_acc, joint_tau;  // frames * joints
 };
 HardwareTrajectory resample_for_hardware(const mjModel* m, const retarget::TrajectoryFile& t, double rate_hz);
@@ -72,7 +74,8 @@ HardwareTrajectory resample_for_hardware(const mjModel* m, const retarget::Traje
 // minus the margin, velocity within the share of the
 // limit, feed-forward torque within the share of the torque limit; every
 // violation named (first frame, joint, value, limit). Empty: within.
-std::vector<std::string> verify_hardware_limits(const mjModel* m, const HardwareTrajectory& h, const retarget::HardwareLimits& limits);
+std::vector<std::string> verify_hardware_limits(const mjModel* m, const HardwareTrajectory& h,
+                                                const retarget::HardwareLimits& limits);
 
 struct ExportMetadata {
   bool validated = true;
@@ -91,8 +94,10 @@ struct ExportMetadata {
 // The exported bytes of each format, and the JSON sidecar (`FILE.meta.json`)
 // with the data's checksum. Quaternion order and body order are stated in
 // every file or its sidecar.
-std::string format_export(const mjModel* m, const HardwareTrajectory& h, ExportFormat format, ExportMetadata& meta, bool with_velocity, bool with_torque);
-std::string format_export_metadata(const ExportMetadata& meta, const HardwareTrajectory& h, ExportFormat format, const std::string& data_sha256);
+std::string format_export(const mjModel* m, const HardwareTrajectory& h, ExportFormat format, ExportMetadata& meta,
+                          bool with_velocity, bool with_torque);
+std::string format_export_metadata(const ExportMetadata& meta, const HardwareTrajectory& h, ExportFormat format,
+                                   const std::string& data_sha256);
 
 // Reads ginga's own CSV export back (the round trip).
 HardwareTrajectory read_ginga_csv(const std::string& path);

@@ -14,15 +14,19 @@ namespace sim {
 
 namespace {
 
-double uniform(std::mt19937_64& rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
+double uniform(std::mt19937_64& rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(rng);
+}
 
 // A push at a random beat of the dance (not in its last 0.2 s), in a random
 // horizontal direction, giving the whole robot delta_v in push_duration_s.
-void draw_push(std::mt19937_64& rng, const retarget::TrajectoryFile& t, const mjModel* m, double delta_v, Disturbance& d) {
+void draw_push(std::mt19937_64& rng, const retarget::TrajectoryFile& t, const mjModel* m, double delta_v,
+               Disturbance& d) {
   const double duration = (t.trajectory.frames - 1) / t.trajectory.rate_hz;
   std::vector<double> beats;
   for (double b : t.beat_times)
-    if (b - t.trajectory.start_s > 0 && b - t.trajectory.start_s < duration - 0.2) beats.push_back(b - t.trajectory.start_s);
+    if (b - t.trajectory.start_s > 0 && b - t.trajectory.start_s < duration - 0.2)
+      beats.push_back(b - t.trajectory.start_s);
   if (beats.empty()) beats.push_back(duration / 2);
   d.push_at_s = beats[std::uniform_int_distribution<size_t>(0, beats.size() - 1)(rng)];
   double mass = 0;
@@ -46,18 +50,20 @@ std::string fixed(double v, int digits) {
 }
 
 // Per check, the rollout with the worst value.
-BalanceReport worst_of(const std::vector<BalanceReport>& runs, const std::vector<Perturbation>& perturbations) {
-  BalanceReport w = runs.front();
+CheckReport worst_of(const std::vector<CheckReport>& runs, const std::vector<Perturbation>& perturbations) {
+  CheckReport w = runs.front();
   w.kind = CheckKind::robust;
   for (size_t r = 1; r < runs.size(); ++r) {
-    const BalanceReport& run = runs[r];
+    const CheckReport& run = runs[r];
     for (size_t c = 0; c < w.checks.size() && c < run.checks.size(); ++c) {
       Check& worst = w.checks[c];
       const Check& got = run.checks[c];
-      const bool worse = std::isnan(got.value) || (worst.bound == Bound::at_most ? got.value > worst.value : got.value < worst.value);
+      const bool worse =
+          std::isnan(got.value) || (worst.bound == Bound::at_most ? got.value > worst.value : got.value < worst.value);
       if (worse && !std::isnan(worst.value)) {
         worst = got;
-        worst.detail = "rollout " + std::to_string(r) + " (" + perturbations[r].describe() + ")" + (got.detail.empty() ? "" : ": " + got.detail);
+        worst.detail = "rollout " + std::to_string(r) + " (" + perturbations[r].describe() + ")" +
+                       (got.detail.empty() ? "" : ": " + got.detail);
       }
     }
     w.min_cop_margin_m = std::fmin(w.min_cop_margin_m, run.min_cop_margin_m);
@@ -82,12 +88,14 @@ BalanceReport worst_of(const std::vector<BalanceReport>& runs, const std::vector
 std::string Perturbation::describe() const {
   if (index == 0) return "nominal";
   const Disturbance& d = disturbance;
-  return "friction x" + fixed(friction, 2) + ", strength x" + fixed(strength, 2) + ", kp x" + fixed(d.kp_scale, 2) + ", kd x" + fixed(d.kd_scale, 2) +
-         ", latency +" + std::to_string(d.extra_latency_periods) + ", masses and COMs seed " + std::to_string(body_seed) + ", push " +
+  return "friction x" + fixed(friction, 2) + ", strength x" + fixed(strength, 2) + ", kp x" + fixed(d.kp_scale, 2) +
+         ", kd x" + fixed(d.kd_scale, 2) + ", latency +" + std::to_string(d.extra_latency_periods) +
+         ", masses and COMs seed " + std::to_string(body_seed) + ", push " +
          fixed(std::hypot(d.push_force_n[0], d.push_force_n[1]), 1) + " N at " + fixed(d.push_at_s, 2) + " s";
 }
 
-std::vector<Perturbation> draw_perturbations(const RobustnessOptions& o, const retarget::TrajectoryFile& t, const mjModel* m) {
+std::vector<Perturbation> draw_perturbations(const RobustnessOptions& o, const retarget::TrajectoryFile& t,
+                                             const mjModel* m) {
   std::vector<Perturbation> out(static_cast<size_t>(std::max(1, o.rollouts)));
   for (size_t i = 1; i < out.size(); ++i) {
     Perturbation& p = out[i];
@@ -116,7 +124,8 @@ retarget::ModelPtr perturbed_model(const mjModel* scene, const Perturbation& p, 
   for (int b = 1; b < m->nbody; ++b) {
     const double s = uniform(rng, 1 - o.mass_spread, 1 + o.mass_spread);
     m->body_mass[b] *= s;
-    for (int i = 0; i < 3; ++i) m->body_inertia[3 * b + i] *= s, m->body_ipos[3 * b + i] += uniform(rng, -com_offset_m, com_offset_m);
+    for (int i = 0; i < 3; ++i)
+      m->body_inertia[3 * b + i] *= s, m->body_ipos[3 * b + i] += uniform(rng, -com_offset_m, com_offset_m);
   }
   for (int a = 0; a < m->nu; ++a) {
     m->actuator_forcerange[2 * a] *= p.strength, m->actuator_forcerange[2 * a + 1] *= p.strength;
@@ -124,7 +133,8 @@ retarget::ModelPtr perturbed_model(const mjModel* scene, const Perturbation& p, 
     double* gain = m->actuator_gainprm + mjNGAIN * a;
     double* bias = m->actuator_biasprm + mjNBIAS * a;
     if (kind == retarget::ActuatorKind::motor) gain[0] *= p.strength;
-    if (kind == retarget::ActuatorKind::position_servo) gain[0] *= p.disturbance.kp_scale, bias[1] *= p.disturbance.kp_scale, bias[2] *= p.disturbance.kd_scale;
+    if (kind == retarget::ActuatorKind::position_servo)
+      gain[0] *= p.disturbance.kp_scale, bias[1] *= p.disturbance.kp_scale, bias[2] *= p.disturbance.kd_scale;
   }
   // The compiler's shortcuts tie geoms and sites to the inertial frame
   // (sameframe 2) and the inertial frame to the body's (body_sameframe):
@@ -137,8 +147,9 @@ retarget::ModelPtr perturbed_model(const mjModel* scene, const Perturbation& p, 
   return m;
 }
 
-RobustReport robust_check(const mjModel* scene, const retarget::TrajectoryFile& t, const SimOptions& opt, const RobustnessOptions& o,
-                          const std::function<void(int, int)>& progress, const BalanceReport* nominal) {
+RobustReport robust_check(const mjModel* scene, const retarget::TrajectoryFile& t, const SimOptions& opt,
+                          const RobustnessOptions& o, const std::function<void(int, int)>& progress,
+                          const CheckReport* nominal) {
   RobustReport out;
   out.perturbations = draw_perturbations(o, t, scene);
   const int n = static_cast<int>(out.perturbations.size());
@@ -167,7 +178,8 @@ RobustReport robust_check(const mjModel* scene, const retarget::TrajectoryFile& 
       if (progress) progress(++done, n);
     }
   };
-  const int threads = std::clamp(o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency()), 1, n);
+  const int threads =
+      std::clamp(o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency()), 1, n);
   std::vector<std::thread> pool;
   for (int k = 0; k < threads; ++k) pool.emplace_back(worker);
   for (auto& th : pool) th.join();

@@ -48,7 +48,9 @@ std::string mm(double m) {
 }
 
 void check_self(const mjModel* m, const std::vector<SelfCollision::Contact>& contacts, double t, Check& self) {
-  for (const auto& c : contacts) self.observe(c.depth_m, t, body_name(m, c.body1) + " and " + body_name(m, c.body2) + " collide, penetration " + mm(c.depth_m));
+  for (const auto& c : contacts)
+    self.observe(c.depth_m, t,
+                 body_name(m, c.body1) + " and " + body_name(m, c.body2) + " collide, penetration " + mm(c.depth_m));
 }
 
 // Range excess and velocity share of every limited joint in the state d.
@@ -74,7 +76,8 @@ void check_limits(const mjModel* m, const mjData* d, double t, const SimOptions&
 // The time shift (s) that best aligns the tracked joints with the
 // reference: the cross-correlation peak within +-max_lag (positive: the
 // robot is late).
-double best_lag(const std::vector<std::vector<double>>& ref, const std::vector<std::vector<double>>& got, double dt, double max_lag) {
+double best_lag(const std::vector<std::vector<double>>& ref, const std::vector<std::vector<double>>& got, double dt,
+                double max_lag) {
   const int n = ref.empty() ? 0 : static_cast<int>(ref[0].size()), k_max = static_cast<int>(max_lag / dt);
   // Centred once: the score is then a plain dot product per lag.
   std::vector<std::vector<double>> r = ref, g = got;
@@ -91,7 +94,8 @@ double best_lag(const std::vector<std::vector<double>>& ref, const std::vector<s
     const int k = (i + 1) / 2 * (i % 2 ? 1 : -1);
     double score = 0;
     for (size_t j = 0; j < r.size(); ++j)
-      for (int t = std::max(0, -k); t < std::min(n, n - k); ++t) score += r[j][static_cast<size_t>(t)] * g[j][static_cast<size_t>(t + k)];
+      for (int t = std::max(0, -k); t < std::min(n, n - k); ++t)
+        score += r[j][static_cast<size_t>(t)] * g[j][static_cast<size_t>(t + k)];
     if (score > best) best = score, best_k = k;
   }
   return best_k * dt;
@@ -106,7 +110,8 @@ double max_stable_damping(int latency_periods) {
   return 2 * std::sin(M_PI / (2 * (2 * latency_periods + 1)));
 }
 
-std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char>& standing, double control_dt, const SimOptions& opt) {
+std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char>& standing, double control_dt,
+                             const SimOptions& opt) {
   mj_kinematics(m, d);
   mj_comPos(m, d);
   mj_crb(m, d);  // qM: each joint's reflected inertia of what it moves (armature included)
@@ -135,7 +140,8 @@ std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char
     pd.kp = inertia * w * w;
     pd.kd = 2 * opt.damping_ratio * inertia * w;
     bool stance = false;
-    for (int g = 0; g < m->ngeom && !stance; ++g) stance = standing[static_cast<size_t>(g)] && below(m->geom_bodyid[g], body);
+    for (int g = 0; g < m->ngeom && !stance; ++g)
+      stance = standing[static_cast<size_t>(g)] && below(m->geom_bodyid[g], body);
     if (stance && !legs.empty() && (m->jnt_type[j] == mjJNT_HINGE)) {
       // Gravity's toppling stiffness about the axis, k = sum m g (r_z - a_z (a . r))
       // over the bodies it carries.
@@ -156,7 +162,8 @@ std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char
     pd.kd = std::min(pd.kd, max_stable_damping(opt.design_latency_periods) / 2 * inertia / control_dt);
     for (const auto& [joint_or_actuator, given] : opt.gains) {
       const char* jn = mj_id2name(m, mjOBJ_JOINT, j);
-      if (joint_or_actuator == pd.name || (jn && joint_or_actuator == jn)) pd.kp = given.kp, pd.kd = given.kd, pd.from_job = true;
+      if (joint_or_actuator == pd.name || (jn && joint_or_actuator == jn))
+        pd.kp = given.kp, pd.kd = given.kd, pd.from_job = true;
     }
   }
   return out;
@@ -167,11 +174,13 @@ namespace {
 // Rows of `width` numbers, one per frame, appended to `out`.
 void read_rows(const JsonObject& j, const std::string& key, int frames, int width, std::vector<double>& out) {
   const nlohmann::json& rows = j.array(key);
-  if (static_cast<long long>(rows.size()) != frames) j.fail(key, "must hold " + std::to_string(frames) + " rows (frames), not " + std::to_string(rows.size()));
+  if (static_cast<long long>(rows.size()) != frames)
+    j.fail(key, "must hold " + std::to_string(frames) + " rows (frames), not " + std::to_string(rows.size()));
   out.reserve(out.size() + rows.size() * static_cast<size_t>(width));
   for (size_t f = 0; f < rows.size(); ++f) {
     const std::string row = key + "[" + std::to_string(f) + "]";
-    if (!rows[f].is_array() || static_cast<int>(rows[f].size()) != width) j.fail(row, "must be an array of " + std::to_string(width) + " numbers");
+    if (!rows[f].is_array() || static_cast<int>(rows[f].size()) != width)
+      j.fail(row, "must be an array of " + std::to_string(width) + " numbers");
     for (const auto& v : rows[f]) {
       if (!v.is_number()) j.fail(row, "must hold numbers only");
       out.push_back(v.get<double>());
@@ -182,7 +191,8 @@ void read_rows(const JsonObject& j, const std::string& key, int frames, int widt
 }  // namespace
 
 retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
-  const nlohmann::json doc = read_versioned_json(path, "ginga-trajectory", retarget::TrajectoryFile::kSchemaVersion, "ginga trajectory");
+  const nlohmann::json doc =
+      read_versioned_json(path, "ginga-trajectory", retarget::TrajectoryFile::kSchemaVersion, "ginga trajectory");
   const JsonObject j(doc, path);
   constexpr long long kMaxInt = std::numeric_limits<int>::max();
   retarget::TrajectoryFile t;
@@ -271,7 +281,12 @@ Check hardware_check(const mjModel* m, const retarget::TrajectoryFile& tf, const
 // The dynamic checks, folded over the tracker's control periods.
 struct DynamicChecks {
   explicit DynamicChecks(const mjModel* m, const SimOptions& o)
-      : m(m), opt(o), th(o.thresholds), slip(o.thresholds.max_tipping_s), saturated(static_cast<size_t>(m->nu)), beyond_envelope(static_cast<size_t>(m->nu)) {}
+      : m(m),
+        opt(o),
+        th(o.thresholds),
+        slip(o.thresholds.max_tipping_s),
+        saturated(static_cast<size_t>(m->nu)),
+        beyond_envelope(static_cast<size_t>(m->nu)) {}
   const mjModel* m;
   const SimOptions& opt;
   const CheckThresholds& th;
@@ -298,10 +313,12 @@ struct DynamicChecks {
 
   void observe(const Tracker& tracker, const ControlStep& s, double dt) {
     const double t = s.t;
-    if (!s.healthy) return health.observe(1, t, "non-finite state or MuJoCo warning (bad qpos/qvel/qacc/ctrl): the run stops here");
+    if (!s.healthy)
+      return health.observe(1, t, "non-finite state or MuJoCo warning (bad qpos/qvel/qacc/ctrl): the run stops here");
     if (tracker.root_body() >= 0) observe_base(s);
     floor_spell.add(!s.floor_bodies.empty(), dt);
-    for (int body : s.floor_bodies) floor.observe(floor_spell.total, t, "'" + body_name(m, body) + "' touched the floor");
+    for (int body : s.floor_bodies)
+      floor.observe(floor_spell.total, t, "'" + body_name(m, body) + "' touched the floor");
     observe_feet(tracker.data(), s, dt);
     if (tracker.root_body() >= 0 && s.dancing) observe_balance(s, dt);
     check_self(m, s.self_contacts, t, self);
@@ -309,17 +326,22 @@ struct DynamicChecks {
     if (s.dancing) observe_torque(tracker, s, dt);
   }
   void observe_base(const ControlStep& s) {
-    root_height.observe(s.root_height_share, s.t, "the pelvis dropped to " + std::to_string(s.root_height_share) + " of its height");
+    root_height.observe(s.root_height_share, s.t,
+                        "the pelvis dropped to " + std::to_string(s.root_height_share) + " of its height");
     tilt.observe(s.torso_tilt_rad, s.t, "the pelvis tilted " + std::to_string(s.torso_tilt_rad) + " rad");
-    base_position.observe(s.base_position_error_m, s.t, "the base " + mm(s.base_position_error_m) + " from the reference's");
-    base_orientation.observe(s.base_orientation_error_rad, s.t, "the base turned " + std::to_string(s.base_orientation_error_rad) + " rad from the reference's");
+    base_position.observe(s.base_position_error_m, s.t,
+                          "the base " + mm(s.base_position_error_m) + " from the reference's");
+    base_orientation.observe(
+        s.base_orientation_error_rad, s.t,
+        "the base turned " + std::to_string(s.base_orientation_error_rad) + " rad from the reference's");
   }
   void observe_feet(const mjData* d, const ControlStep& s, double dt) {
     max_penetration = std::max(max_penetration, s.max_penetration_m);
     penetration.observe(s.max_penetration_m, s.t, "a foot sank " + mm(s.max_penetration_m) + " into the floor");
     slip.lifted_all_but(s.foot_contacts, dt);
     for (const auto& [body, n] : s.foot_contacts) {
-      const double total = slip.observe(body, Eigen::Vector2d(d->xpos[3 * body], d->xpos[3 * body + 1]), n >= 3, s.dancing, dt);
+      const double total =
+          slip.observe(body, Eigen::Vector2d(d->xpos[3 * body], d->xpos[3 * body + 1]), n >= 3, s.dancing, dt);
       foot_slip.observe(total, s.t, "'" + body_name(m, body) + "' slipped " + mm(total) + " in all");
     }
   }
@@ -332,7 +354,8 @@ struct DynamicChecks {
     if (s.normal_force <= 0) return;
     min_cop = std::min(min_cop, s.cop_margin_m);
     cop_spell.add(s.cop_margin_m < th.min_cop_margin_m, dt);
-    cop_edge.observe(cop_spell.current, s.t, "the centre of pressure stayed on the edge of the support polygon: a foot tips");
+    cop_edge.observe(cop_spell.current, s.t,
+                     "the centre of pressure stayed on the edge of the support polygon: a foot tips");
   }
   void observe_torque(const Tracker& tracker, const ControlStep& s, double dt) {
     for (int a = 0; a < m->nu; ++a) {
@@ -341,22 +364,28 @@ struct DynamicChecks {
       saturated[i].add(s.torque_share[i] > 0.995, dt);
       torque.observe(saturated[i].current, s.t, retarget::actuator_name(m, a) + " held at its torque limit");
       if (!opt.hardware) continue;
-      const double allowed = opt.hardware->envelope_torque_nm(tracker.torque_limits_nm()[i], s.joint_torque_nm[i], s.joint_speed[i]);
+      const double allowed =
+          opt.hardware->envelope_torque_nm(tracker.torque_limits_nm()[i], s.joint_torque_nm[i], s.joint_speed[i]);
       beyond_envelope[i].add(std::abs(s.joint_torque_nm[i]) > allowed * 1.005, dt);
-      envelope.observe(beyond_envelope[i].current, s.t, retarget::actuator_name(m, a) + " asked more torque than its servo gives at that speed");
+      envelope.observe(beyond_envelope[i].current, s.t,
+                       retarget::actuator_name(m, a) + " asked more torque than its servo gives at that speed");
     }
   }
   std::vector<Check> checks() const {
-    return {root_height, tilt, floor, foot_slip, penetration, cop_edge, com_outside, flight, base_position, base_orientation,
-            self, range, velocity, torque, envelope, health};
+    return {root_height,      tilt, floor, foot_slip, penetration, cop_edge, com_outside, flight, base_position,
+            base_orientation, self, range, velocity,  torque,      envelope, health};
   }
 };
 
 // Per-joint tracking (RMS and worst error) and the beat-sync lag.
 struct TrackingChecks {
   explicit TrackingChecks(int nu, const CheckThresholds& th)
-      : sq_err(static_cast<size_t>(nu), 0.0), max_err(static_cast<size_t>(nu), 0.0), ref_q(static_cast<size_t>(nu)), got_q(static_cast<size_t>(nu)),
-        tracking("tracking", Bound::at_most, th.max_tracking_rms_rad, "rad"), sync("beat sync", Bound::at_most, th.max_beat_lag_s, "s") {}
+      : sq_err(static_cast<size_t>(nu), 0.0),
+        max_err(static_cast<size_t>(nu), 0.0),
+        ref_q(static_cast<size_t>(nu)),
+        got_q(static_cast<size_t>(nu)),
+        tracking("tracking", Bound::at_most, th.max_tracking_rms_rad, "rad"),
+        sync("beat sync", Bound::at_most, th.max_beat_lag_s, "s") {}
   std::vector<double> sq_err, max_err;
   std::vector<std::vector<double>> ref_q, got_q;
   int samples = 0;
@@ -386,13 +415,15 @@ struct TrackingChecks {
     // Beat sync: how late the robot's key-pose instants come against the
     // reference's, which sit on the beat grid.
     const double lag = best_lag(ref_q, got_q, dt, 2 * th.max_beat_lag_s);
-    sync.observe(std::abs(lag), total, "the robot's key-poses come " + std::to_string(static_cast<int>(std::lround(1000 * lag))) + " ms off the beat");
+    sync.observe(
+        std::abs(lag), total,
+        "the robot's key-poses come " + std::to_string(static_cast<int>(std::lround(1000 * lag))) + " ms off the beat");
     return joints;
   }
 };
 
-BalanceReport report_of(std::vector<Check> checks, const CheckThresholds& th, CheckKind kind) {
-  BalanceReport rep;
+CheckReport report_of(std::vector<Check> checks, const CheckThresholds& th, CheckKind kind) {
+  CheckReport rep;
   rep.kind = kind;
   rep.thresholds = th;
   rep.checks = std::move(checks);
@@ -425,11 +456,12 @@ ReferenceChecks check_reference(const mjModel* m, const retarget::TrajectoryFile
   return {reference_checks(m, tf, opt.thresholds), hardware_check(m, tf, opt)};
 }
 
-BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
+CheckReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
   return track_and_check(m, tf, opt, check_reference(m, tf, opt));
 }
 
-BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt, const ReferenceChecks& ref) {
+CheckReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt,
+                            const ReferenceChecks& ref) {
   Tracker tracker(m, tf, opt);
   const double dt = tracker.control_dt();
   DynamicChecks dyn(m, opt);
@@ -448,7 +480,7 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
     base.value = 0, base.first_failure_s = 0, base.detail = "a fixed-base robot: the simulation proves no balance";
     checks.push_back(base);
   }
-  BalanceReport rep = report_of(std::move(checks), opt.thresholds, CheckKind::dynamic);
+  CheckReport rep = report_of(std::move(checks), opt.thresholds, CheckKind::dynamic);
   rep.feedforward = tracker.feedforward();
   rep.control_rate_hz = 1 / dt;
   rep.latency_periods = opt.latency_periods;
@@ -468,9 +500,12 @@ BalanceReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& 
   return rep;
 }
 
-BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
+CheckReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& tf, const SimOptions& opt) {
   const auto& tr = tf.trajectory;
-  if (tf.nq != m->nq) throw tga::InputError(tf.robot_path, 0, "the scene's robot has nq " + std::to_string(m->nq) + ", the trajectory " + std::to_string(tf.nq));
+  if (tf.nq != m->nq)
+    throw tga::InputError(
+        tf.robot_path, 0,
+        "the scene's robot has nq " + std::to_string(m->nq) + ", the trajectory " + std::to_string(tf.nq));
   DataPtr dp = retarget::make_data(m);
   mjData* d = dp.get();
   const int fj = retarget::free_joint_of(m), root_q = fj >= 0 ? m->jnt_qposadr[fj] : -1;
@@ -480,7 +515,8 @@ BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& 
   std::vector<SelfCollision::Contact> self_contacts;
   const CheckThresholds& th = opt.thresholds;
   Check floor("floor contact", Bound::at_most, 0, "s"), self("self-collision", Bound::at_most, 0, "m");
-  Check range("joint range", Bound::at_most, th.max_joint_excess_rad, "rad"), velocity("joint velocity", Bound::at_most, 1, "share");
+  Check range("joint range", Bound::at_most, th.max_joint_excess_rad, "rad"),
+      velocity("joint velocity", Bound::at_most, 1, "share");
   Check health("numerical health", Bound::at_most, 0, "count");
   Spell touching;
   for (int f = 0; f < tr.frames; ++f) {
@@ -509,7 +545,7 @@ BalanceReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& 
   }
   const ReferenceChecks ref = check_reference(m, tf, opt);
   std::vector<Check> checks = joined(ref.reference, {floor, self, range, velocity, ref.hardware, health});
-  BalanceReport rep = report_of(std::move(checks), th, CheckKind::kinematic);
+  CheckReport rep = report_of(std::move(checks), th, CheckKind::kinematic);
   rep.self_collision_detection_copy = self_collision.uses_detection_copy();
   rep.designed_overlaps = self_collision.designed_list();
   return rep;
@@ -520,17 +556,29 @@ namespace {
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 nlohmann::json thresholds_json(const CheckThresholds& t) {
-  return {{"min_root_height_share", t.min_root_height_share}, {"max_torso_tilt_rad", t.max_torso_tilt_rad}, {"max_foot_slip_m", t.max_foot_slip_m},
-          {"max_penetration_m", t.max_penetration_m}, {"min_cop_margin_m", t.min_cop_margin_m}, {"max_tipping_s", t.max_tipping_s},
-          {"min_com_margin_m", t.min_com_margin_m}, {"max_outside_s", t.max_outside_s}, {"max_base_position_error_m", t.max_base_position_error_m},
-          {"max_base_orientation_error_rad", t.max_base_orientation_error_rad}, {"max_reference_airborne_s", t.max_reference_airborne_s},
-          {"reference_floor_tolerance_m", t.reference_floor_tolerance_m}, {"max_joint_excess_rad", t.max_joint_excess_rad},
-          {"max_saturation_s", t.max_saturation_s}, {"max_tracking_rms_rad", t.max_tracking_rms_rad}, {"max_beat_lag_s", t.max_beat_lag_s}};
+  return {{"min_root_height_share", t.min_root_height_share},
+          {"max_torso_tilt_rad", t.max_torso_tilt_rad},
+          {"max_foot_slip_m", t.max_foot_slip_m},
+          {"max_penetration_m", t.max_penetration_m},
+          {"min_cop_margin_m", t.min_cop_margin_m},
+          {"max_tipping_s", t.max_tipping_s},
+          {"min_com_margin_m", t.min_com_margin_m},
+          {"max_outside_s", t.max_outside_s},
+          {"max_base_position_error_m", t.max_base_position_error_m},
+          {"max_base_orientation_error_rad", t.max_base_orientation_error_rad},
+          {"max_reference_airborne_s", t.max_reference_airborne_s},
+          {"reference_floor_tolerance_m", t.reference_floor_tolerance_m},
+          {"max_joint_excess_rad", t.max_joint_excess_rad},
+          {"max_saturation_s", t.max_saturation_s},
+          {"max_tracking_rms_rad", t.max_tracking_rms_rad},
+          {"max_beat_lag_s", t.max_beat_lag_s}};
 }
 
 }  // namespace
 
-const char* check_kind_name(CheckKind k) { return k == CheckKind::robust ? "robust" : k == CheckKind::dynamic ? "dynamic" : "kinematic"; }
+const char* check_kind_name(CheckKind k) {
+  return k == CheckKind::robust ? "robust" : k == CheckKind::dynamic ? "dynamic" : "kinematic";
+}
 
 const char* bound_name(Bound b) { return b == Bound::at_most ? "at most" : "at least"; }
 
@@ -540,36 +588,53 @@ std::string report_digest(const nlohmann::json& report) {
   return retarget::sha256_hex(copy.dump());
 }
 
-std::string format_report_json(const BalanceReport& r, const retarget::TrajectoryFile& t, const std::string& scene) {
+std::string format_report_json(const CheckReport& r, const retarget::TrajectoryFile& t, const std::string& scene) {
   nlohmann::json j;
   j["format"] = "ginga-check-report";
-  j["version"] = BalanceReport::kSchemaVersion;
+  j["version"] = CheckReport::kSchemaVersion;
   j["kind"] = check_kind_name(r.kind);
   j["pass"] = r.pass;
   j["scene"] = {{"file", scene}, {"sha256", scene.empty() ? "" : retarget::model_digest(scene)}};
   j["job"] = r.job;
   j["thresholds"] = thresholds_json(r.thresholds);
-  for (const auto& g : r.gains) j["gains"].push_back({{"actuator", g.name}, {"kp", g.kp}, {"kd", g.kd}, {"stance", g.stance}, {"from_job", g.from_job}});
+  for (const auto& g : r.gains)
+    j["gains"].push_back(
+        {{"actuator", g.name}, {"kp", g.kp}, {"kd", g.kd}, {"stance", g.stance}, {"from_job", g.from_job}});
   j["robot"] = {{"file", t.robot_path}, {"sha256", t.robot_sha256}};
-  j["trajectory"] = {{"sha256", retarget::trajectory_digest(t)}, {"frames", t.trajectory.frames}, {"rate_hz", t.trajectory.rate_hz}};
+  j["trajectory"] = {
+      {"sha256", retarget::trajectory_digest(t)}, {"frames", t.trajectory.frames}, {"rate_hz", t.trajectory.rate_hz}};
   j["seed"] = t.seed;
   j["amplitude"] = {{"asked", t.amplitude_asked}, {"kept", t.amplitude_asked * t.zmp.amplitude}};
   j["simulated_s"] = r.simulated_s;
   j["feedforward"] = r.feedforward;
-  j["controller"] = {{"rate_hz", r.control_rate_hz}, {"latency_periods", r.latency_periods}, {"feedforward", r.feedforward},
+  j["controller"] = {{"rate_hz", r.control_rate_hz},
+                     {"latency_periods", r.latency_periods},
+                     {"feedforward", r.feedforward},
                      {"command", retarget::command_kind_name(r.command)}};
-  j["self_collision"] = {{"detection_copy", r.self_collision_detection_copy}, {"designed_overlaps", r.designed_overlaps}};
-  j["balance"] = {{"min_cop_margin_m", number_or_null(r.min_cop_margin_m)}, {"min_com_margin_m", number_or_null(r.min_com_margin_m)},
-                  {"com_outside_s", r.com_outside_s}, {"cop_on_edge_s", r.tipping_s}, {"max_penetration_m", r.max_penetration_m}};
+  j["self_collision"] = {{"detection_copy", r.self_collision_detection_copy},
+                         {"designed_overlaps", r.designed_overlaps}};
+  j["balance"] = {{"min_cop_margin_m", number_or_null(r.min_cop_margin_m)},
+                  {"min_com_margin_m", number_or_null(r.min_com_margin_m)},
+                  {"com_outside_s", r.com_outside_s},
+                  {"cop_on_edge_s", r.tipping_s},
+                  {"max_penetration_m", r.max_penetration_m}};
   j["torque"] = {{"peak_share", r.peak_torque_share}, {"time_at_limit_s", r.time_at_torque_limit_s}};
-  for (const auto& jt : r.joints) j["tracking"].push_back({{"actuator", jt.actuator}, {"rms_rad", jt.rms_rad}, {"max_rad", jt.max_rad}});
+  for (const auto& jt : r.joints)
+    j["tracking"].push_back({{"actuator", jt.actuator}, {"rms_rad", jt.rms_rad}, {"max_rad", jt.max_rad}});
   for (const auto& c : r.checks)
-    j["checks"].push_back({{"name", c.name}, {"pass", c.pass}, {"bound", bound_name(c.bound)}, {"value", number_or_null(c.value)}, {"threshold", c.threshold},
-                           {"unit", c.unit}, {"first_failure_s", c.first_failure_s}, {"detail", c.detail}});
+    j["checks"].push_back({{"name", c.name},
+                           {"pass", c.pass},
+                           {"bound", bound_name(c.bound)},
+                           {"value", number_or_null(c.value)},
+                           {"threshold", c.threshold},
+                           {"unit", c.unit},
+                           {"first_failure_s", c.first_failure_s},
+                           {"detail", c.detail}});
   if (r.kind == CheckKind::robust) {
     j["robustness"] = {{"seed", r.robustness_seed}, {"rollouts", nlohmann::json::array()}};
     for (const auto& ro : r.rollouts)
-      j["robustness"]["rollouts"].push_back({{"index", ro.index}, {"perturbation", ro.perturbation}, {"pass", ro.pass}, {"failed", ro.failed}});
+      j["robustness"]["rollouts"].push_back(
+          {{"index", ro.index}, {"perturbation", ro.perturbation}, {"pass", ro.pass}, {"failed", ro.failed}});
   }
   j["digest"] = report_digest(j);
   return j.dump(2) + "\n";

@@ -22,26 +22,26 @@ namespace sim {
 using retarget::Vec3;
 
 struct CheckThresholds {
-  double min_root_height_share = 0.6;   // fall: root below this share of its starting height
-  double max_torso_tilt_rad = 0.7;      // fall: pelvis tilt from upright
-  double max_foot_slip_m = 0.01;        // feet: a flat foot's drift, added up over the dance
-  double max_penetration_m = 0.005;     // feet: depth into the floor
-  double min_cop_margin_m = 0.002;      // balance: centre of pressure this close to the support's edge = a foot tipping ...
-  double max_tipping_s = 0.1;           // ... for longer than this (without a break); also no foot on the floor
-  double min_com_margin_m = -0.005;     // balance: COM projection vs the support polygon ...
-  double max_outside_s = 0.3;           // ... outside for longer than this (without a break)
-  double max_base_position_error_m = 0.05;     // the simulated floating base against the reference's
+  double min_root_height_share = 0.6;  // fall: root below this share of its starting height
+  double max_torso_tilt_rad = 0.7;     // fall: pelvis tilt from upright
+  double max_foot_slip_m = 0.01;       // feet: a flat foot's drift, added up over the dance
+  double max_penetration_m = 0.005;    // feet: depth into the floor
+  double min_cop_margin_m = 0.002;  // balance: centre of pressure this close to the support's edge = a foot tipping ...
+  double max_tipping_s = 0.1;       // ... for longer than this (without a break); also no foot on the floor
+  double min_com_margin_m = -0.005;         // balance: COM projection vs the support polygon ...
+  double max_outside_s = 0.3;               // ... outside for longer than this (without a break)
+  double max_base_position_error_m = 0.05;  // the simulated floating base against the reference's
   double max_base_orientation_error_rad = 0.25;
-  double max_reference_airborne_s = 0.1;       // the reference's lowest point off the floor (by the tolerance) this long
+  double max_reference_airborne_s = 0.1;  // the reference's lowest point off the floor (by the tolerance) this long
   double reference_floor_tolerance_m = 0.01;
-  double max_joint_excess_rad = 0.02;   // beyond the joint range
-  double max_saturation_s = 0.2;        // an actuator held at its torque limit (or past its torque-speed envelope) this long
-  double max_tracking_rms_rad = 0.15;   // per joint
-  double max_beat_lag_s = 0.05;         // the robot's key-poses against the beat grid
+  double max_joint_excess_rad = 0.02;  // beyond the joint range
+  double max_saturation_s = 0.2;  // an actuator held at its torque limit (or past its torque-speed envelope) this long
+  double max_tracking_rms_rad = 0.15;  // per joint
+  double max_beat_lag_s = 0.05;        // the robot's key-poses against the beat grid
 };
 
 struct PdGain {
-  std::string name;  // the actuator's
+  std::string name;       // the actuator's
   double kp = 0, kd = 0;  // N m / rad, N m s / rad
   bool stance = false;    // raised above gravity's toppling stiffness: the joint carries the robot
   bool from_job = false;
@@ -60,15 +60,15 @@ struct Disturbance {
 };
 
 struct SimOptions {
-  double control_rate_hz = 500;  // zero-order hold between control updates
-  double settle_s = 0.5;         // hold the first pose before the dance starts
+  double control_rate_hz = 500;     // zero-order hold between control updates
+  double settle_s = 0.5;            // hold the first pose before the dance starts
   double natural_frequency_hz = 8;  // default PD gains (motor actuators): kp = I w^2, kd = 2 zeta I w
   double damping_ratio = 1.0;
   // Stance joints (a standing foot below them) are at least this many times
   // stiffer than gravity's toppling stiffness of what they carry.
   double stance_stiffness_factor = 3.0;
   std::optional<retarget::HardwareLimits> hardware;  // velocity (and torque) limits checked; hardware.yaml
-  std::map<std::string, PdGain> gains;  // per joint or actuator name (a job's `gains:`), over the defaults
+  std::map<std::string, PdGain> gains;               // per joint or actuator name (a job's `gains:`), over the defaults
   bool feedforward = true;  // add the trajectory's inverse-dynamics torques (tau_ff) when it has them
   retarget::CommandKind command = retarget::CommandKind::full;  // what the hardware's controller is sent
   int latency_periods = 0;  // commands applied this many control periods after the state they were computed from
@@ -95,13 +95,17 @@ struct Check {
   Check() = default;
   // The starting value is the best one: 0 for at most, +inf for at least.
   Check(std::string name_, Bound bound_, double threshold_, std::string unit_)
-      : name(std::move(name_)), bound(bound_), threshold(threshold_), unit(std::move(unit_)), value(bound_ == Bound::at_most ? 0 : INFINITY) {}
+      : name(std::move(name_)),
+        bound(bound_),
+        threshold(threshold_),
+        unit(std::move(unit_)),
+        value(bound_ == Bound::at_most ? 0 : INFINITY) {}
   std::string name;
   Bound bound = Bound::at_most;
   double threshold = 0;
-  std::string unit;  // m, s, rad, share, count
-  double value = 0;  // the worst over the run
-  bool pass = true;  // set by finish()
+  std::string unit;             // m, s, rad, share, count
+  double value = 0;             // the worst over the run
+  bool pass = true;             // set by finish()
   double first_failure_s = -1;  // when the value first passed the threshold
   std::string detail;           // bodies, joints, reasons
   bool within(double v) const { return bound == Bound::at_most ? v <= threshold : v >= threshold; }
@@ -115,7 +119,11 @@ struct JointTracking {
   double rms_rad = 0, max_rad = 0;
 };
 
-enum class CheckKind { robust, dynamic, kinematic };  // robust: perturbed rollouts (robustness.h); dynamic: one nominal run
+enum class CheckKind {
+  robust,
+  dynamic,
+  kinematic
+};  // robust: perturbed rollouts (robustness.h); dynamic: one nominal run
 
 // One rollout of a robust check.
 struct RolloutSummary {
@@ -125,7 +133,7 @@ struct RolloutSummary {
   std::string failed;  // the checks it failed
 };
 
-struct BalanceReport {
+struct CheckReport {
   static constexpr int kSchemaVersion = 2;
   std::string job;  // the job file, when the run came from one
   CheckKind kind = CheckKind::dynamic;
@@ -157,14 +165,16 @@ struct BalanceReport {
 // PD at the control rate with design_latency_periods of latency; the
 // options' named gains override. `standing`: per geom, what the robot
 // stands on; d: the start state.
-std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char>& standing, double control_dt, const SimOptions& options);
+std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char>& standing, double control_dt,
+                             const SimOptions& options);
 // kd T / I below which an explicit PD with this latency (control periods) is stable.
 double max_stable_damping(int latency_periods);
 
 // Tracks the trajectory in the scene (which must hold the trajectory's
 // robot: same joints). motor actuators get tau = kp (q* - q) + kd (dq* - dq)
 // clamped to their ctrlrange; position actuators get q*.
-BalanceReport track_and_check(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const SimOptions& options);
+CheckReport track_and_check(const mjModel* scene, const retarget::TrajectoryFile& trajectory,
+                            const SimOptions& options);
 
 // The checks of the reference itself (on the floor, tilt, root height) and
 // of its hardware limits: the same for every rollout of one trajectory.
@@ -172,13 +182,16 @@ struct ReferenceChecks {
   std::vector<Check> reference;
   Check hardware;
 };
-ReferenceChecks check_reference(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const SimOptions& options);
+ReferenceChecks check_reference(const mjModel* scene, const retarget::TrajectoryFile& trajectory,
+                                const SimOptions& options);
 // track_and_check with the reference checks already made (robust rollouts).
-BalanceReport track_and_check(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const SimOptions& options, const ReferenceChecks& reference);
+CheckReport track_and_check(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const SimOptions& options,
+                            const ReferenceChecks& reference);
 
 // No dynamics: replays the reference and checks joint limits, self-collision
 // and non-foot floor contact along it (a fast pre-check).
-BalanceReport kinematic_check(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const SimOptions& options);
+CheckReport kinematic_check(const mjModel* scene, const retarget::TrajectoryFile& trajectory,
+                            const SimOptions& options);
 
 // The trajectory file written by ginga retarget.
 retarget::TrajectoryFile read_trajectory_json(const std::string& path);
@@ -186,8 +199,9 @@ retarget::TrajectoryFile read_trajectory_json(const std::string& path);
 // The report as JSON (ginga-check-report v2): every check with its bound,
 // value (null where undefined), threshold and unit; the scene named with the
 // digest of all its files; the report's own digest over everything else.
-std::string format_report_json(const BalanceReport& report, const retarget::TrajectoryFile& trajectory, const std::string& scene_path);
-const char* bound_name(Bound bound);  // "at most", "at least"
+std::string format_report_json(const CheckReport& report, const retarget::TrajectoryFile& trajectory,
+                               const std::string& scene_path);
+const char* bound_name(Bound bound);          // "at most", "at least"
 const char* check_kind_name(CheckKind kind);  // "robust", "dynamic", "kinematic"
 // SHA-256 of a report's JSON without its "digest" field.
 std::string report_digest(const nlohmann::json& report);

@@ -23,7 +23,7 @@ struct JobResult {
   retarget::Job job;
   bool ran = false;  // false: an input error, in `error`
   std::string error;
-  BalanceReport report;
+  CheckReport report;
   retarget::TrajectoryFile trajectory;
   double wall_s = 0;
 };

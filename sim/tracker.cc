@@ -72,7 +72,8 @@ void SelfCollision::contacts(const mjData* d, std::vector<Contact>& out) {
 
 std::string SelfCollision::designed_list() const {
   std::string out;
-  for (const auto& [a, b] : designed_) out += (out.empty() ? "" : ", ") + retarget::body_name(m_, a) + "/" + retarget::body_name(m_, b);
+  for (const auto& [a, b] : designed_)
+    out += (out.empty() ? "" : ", ") + retarget::body_name(m_, a) + "/" + retarget::body_name(m_, b);
   return out;
 }
 
@@ -101,7 +102,9 @@ std::vector<char> standing_geoms(const mjModel* m, mjData* d) {
   for (int g = 0; g < m->ngeom; ++g)
     if (bottom[static_cast<size_t>(g)] < lowest + 0.005) foot_bodies.insert(m->geom_bodyid[g]);
   std::vector<char> feet(static_cast<size_t>(m->ngeom), 0);
-  for (int g = 0; g < m->ngeom; ++g) feet[static_cast<size_t>(g)] = std::isfinite(bottom[static_cast<size_t>(g)]) && foot_bodies.count(m->geom_bodyid[g]);
+  for (int g = 0; g < m->ngeom; ++g)
+    feet[static_cast<size_t>(g)] =
+        std::isfinite(bottom[static_cast<size_t>(g)]) && foot_bodies.count(m->geom_bodyid[g]);
   return feet;
 }
 
@@ -118,30 +121,37 @@ Tracker::Tracker(const mjModel* m, const retarget::TrajectoryFile& tf, const Sim
   mju_zero(d->qvel, m->nv);
   mj_forward(m, d);
   foot_ = standing_geoms(m, d);
-  control_dt_ = std::max(1, static_cast<int>(std::lround(1.0 / (opt.control_rate_hz * m->opt.timestep)))) * m->opt.timestep;
+  control_dt_ =
+      std::max(1, static_cast<int>(std::lround(1.0 / (opt.control_rate_hz * m->opt.timestep)))) * m->opt.timestep;
   steps_per_control_ = static_cast<int>(std::lround(control_dt_ / m->opt.timestep));
   gains_ = pd_gains(m, d, foot_, control_dt_, opt);
   for (int a = 0; a < m->nu; ++a) {
     actuators_.push_back(retarget::actuator_model(m, a));
     if (!actuators_.back().drivable())
-      throw tga::InputError(tf.robot_path, 0, "actuator '" + actuators_.back().name + "': a " + retarget::actuator_kind_name(actuators_.back().kind) +
-                                                  (actuators_.back().joint < 0 ? " without a joint transmission" : "") + "; ginga drives joint motors and position servos");
+      throw tga::InputError(tf.robot_path, 0,
+                            "actuator '" + actuators_.back().name + "': a " +
+                                retarget::actuator_kind_name(actuators_.back().kind) +
+                                (actuators_.back().joint < 0 ? " without a joint transmission" : "") +
+                                "; ginga drives joint motors and position servos");
     torque_limit_.push_back(retarget::joint_torque_limit_nm(m, a, opt.hardware ? opt.hardware->torque_limit_nm : 0));
   }
   start_height_ = root_ >= 0 ? d->xpos[3 * root_ + 2] : 0;
-  feedforward_ = opt.feedforward && opt.command == retarget::CommandKind::full && static_cast<int>(tr.tau_ff.size()) == tr.frames * m->nu;
+  feedforward_ = opt.feedforward && opt.command == retarget::CommandKind::full &&
+                 static_cast<int>(tr.tau_ff.size()) == tr.frames * m->nu;
   latency_ = opt.latency_periods + opt.disturbance.extra_latency_periods;
   rng_.seed(opt.disturbance.noise_seed);
   in_flight_.assign(static_cast<size_t>((latency_ + 1) * m->nu), 0.0);
   total_s_ = opt.settle_s + (tr.frames - 1) / tr.rate_hz;
-  for (auto* v : {&last_.q_ref, &last_.q, &last_.torque_share, &last_.joint_torque_nm, &last_.joint_speed}) v->assign(static_cast<size_t>(m->nu), 0.0);
+  for (auto* v : {&last_.q_ref, &last_.q, &last_.torque_share, &last_.joint_torque_nm, &last_.joint_speed})
+    v->assign(static_cast<size_t>(m->nu), 0.0);
 }
 
 void Tracker::measure_base(const double* qref, ControlStep& s) const {
   const double* q = d_->qpos + root_q_;
   const double* r = qref + root_q_;
   s.base_position_error_m = std::hypot(q[0] - r[0], q[1] - r[1], q[2] - r[2] - lift_);
-  const double dot = std::abs(q[3] * r[3] + q[4] * r[4] + q[5] * r[5] + q[6] * r[6]) / std::sqrt(mju_dot(q + 3, q + 3, 4) * mju_dot(r + 3, r + 3, 4));
+  const double dot = std::abs(q[3] * r[3] + q[4] * r[4] + q[5] * r[5] + q[6] * r[6]) /
+                     std::sqrt(mju_dot(q + 3, q + 3, 4) * mju_dot(r + 3, r + 3, 4));
   s.base_orientation_error_rad = 2 * std::acos(std::min(1.0, dot));
 }
 
@@ -169,7 +179,8 @@ void Tracker::command(int f, ControlStep& s, double* ctrl) {
       const double q = d->qpos[qa] + (dist.position_noise_rad > 0 ? dist.position_noise_rad * noise_(rng_) : 0);
       const double dq = d->qvel[va] + (dist.velocity_noise_rad_s > 0 ? dist.velocity_noise_rad_s * noise_(rng_) : 0);
       const PdGain& g = gains_[static_cast<size_t>(a)];
-      const double feedback = dist.kp_scale * g.kp * (qref[qa] - q) + dist.kd_scale * g.kd * ((velocity_ref ? vref[va] : 0) - dq);
+      const double feedback =
+          dist.kp_scale * g.kp * (qref[qa] - q) + dist.kd_scale * g.kd * ((velocity_ref ? vref[va] : 0) - dq);
       ctrl[a] = retarget::motor_ctrl(act, act.gear * tau_ff + feedback);
     }
     s.q_ref[static_cast<size_t>(a)] = qref[qa];
@@ -255,7 +266,8 @@ const ControlStep& Tracker::step() {
   self_.contacts(d, s.self_contacts);
   s.peak_torque_share = 0;
   for (int a = 0; a < m->nu; ++a) {
-    const double share = std::abs(actuators_[static_cast<size_t>(a)].gear * d->actuator_force[a]) / torque_limit_[static_cast<size_t>(a)];
+    const double share = std::abs(actuators_[static_cast<size_t>(a)].gear * d->actuator_force[a]) /
+                         torque_limit_[static_cast<size_t>(a)];
     s.torque_share[static_cast<size_t>(a)] = share;
     s.joint_torque_nm[static_cast<size_t>(a)] = actuators_[static_cast<size_t>(a)].gear * d->actuator_force[a];
     s.joint_speed[static_cast<size_t>(a)] = d->qvel[m->jnt_dofadr[actuators_[static_cast<size_t>(a)].joint]];

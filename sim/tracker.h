@@ -59,16 +59,16 @@ struct ControlStep {
   double root_height_share = 1, torso_tilt_rad = 0;
   std::vector<Eigen::Vector2d> support;  // convex hull of the soles in contact
   Eigen::Vector2d com = Eigen::Vector2d::Zero(), cop = Eigen::Vector2d::Zero();
-  double normal_force = 0;  // the CoP is defined when > 0
+  double normal_force = 0;                                    // the CoP is defined when > 0
   double com_margin_m = -INFINITY, cop_margin_m = -INFINITY;  // inside the support: positive
-  std::map<int, int> foot_contacts;  // foot body -> floor contacts
-  std::vector<int> floor_bodies;     // other robot bodies touching the floor
+  std::map<int, int> foot_contacts;                           // foot body -> floor contacts
+  std::vector<int> floor_bodies;                              // other robot bodies touching the floor
   double max_penetration_m = 0;
   std::vector<SelfCollision::Contact> self_contacts;
   // Per actuator: the reference and the joint before the step, and
   // |actuator force| / its torque limit after it.
   std::vector<double> q_ref, q, torque_share;
-  std::vector<double> joint_torque_nm, joint_speed;  // per actuator, at the joint, after the step
+  std::vector<double> joint_torque_nm, joint_speed;                  // per actuator, at the joint, after the step
   double base_position_error_m = 0, base_orientation_error_rad = 0;  // against the reference's base
   double peak_torque_share = 0, max_tracking_error_rad = 0;
 };
@@ -115,7 +115,7 @@ class Tracker {
   int latency_ = 0;
   std::vector<double> in_flight_;  // latency + 1 commands (nu each), a ring
   long period_ = 0;                // control periods commanded so far
-  std::mt19937_64 rng_;                      // sensor noise, seeded by the disturbance
+  std::mt19937_64 rng_;            // sensor noise, seeded by the disturbance
   std::normal_distribution<double> noise_;
   std::vector<double> torque_limit_;  // per actuator, at the joint (N m)
   std::vector<Eigen::Vector2d> corners_;

@@ -12,7 +12,8 @@
 namespace tga {
 
 int JointTopology::kept_classes() const {
-  return static_cast<int>(std::count_if(classes.begin(), classes.end(), [](const ClassSphere& c) { return c.present(); }));
+  return static_cast<int>(
+      std::count_if(classes.begin(), classes.end(), [](const ClassSphere& c) { return c.present(); }));
 }
 
 int model_dimensionality(int joints, int values_per_class, int classes) { return joints * values_per_class * classes; }
@@ -105,7 +106,8 @@ GridProjection project_on_grid(const Recording& rec, const MetricGrid& grid) {
     Vec3 m = Vec3::Zero();
     for (int k = 0; k < W; ++k) m += out.centroid_absolute[static_cast<size_t>(c * W + k)];
     m /= W;
-    for (int k = 0; k < W; ++k) out.centroid[static_cast<size_t>(c * W + k)] = out.centroid_absolute[static_cast<size_t>(c * W + k)] - m;
+    for (int k = 0; k < W; ++k)
+      out.centroid[static_cast<size_t>(c * W + k)] = out.centroid_absolute[static_cast<size_t>(c * W + k)] - m;
   }
   return out;
 }
@@ -114,7 +116,8 @@ void check_grid_inside(const Recording& rec, const MetricGrid& grid, double last
   if (rec.joints() != kTga20JointCount) throw InputError(rec.source.path, 0, analysis + " needs a TGA-20 recording");
   if (grid.cycles == 0) throw InputError(rec.source.path, 0, "the beats give no complete cycle");
   const double t0 = frame_time(rec, 0), t1 = frame_time(rec, rec.frames() - 1);
-  if (grid.times.front() < t0 - 1e-9 || last_s > t1 + 1e-9) throw InputError(rec.source.path, 0, "the metric grid reaches outside the recording");
+  if (grid.times.front() < t0 - 1e-9 || last_s > t1 + 1e-9)
+    throw InputError(rec.source.path, 0, "the metric grid reaches outside the recording");
 }
 
 TgaModel analyse_tga(const Recording& rec, const MetricGrid& grid, const std::string& style) {
@@ -127,10 +130,12 @@ TgaModel analyse_tga(const Recording& rec, const MetricGrid& grid, const std::st
   model.cycles = grid.cycles;
   model.source = rec.source.path;
   const auto lengths = tga20_segment_lengths(rec);
-  for (int j = 1; j < kTga20JointCount; ++j) model.segment_lengths[static_cast<size_t>(j)] = lengths[static_cast<size_t>(j)].mean;
+  for (int j = 1; j < kTga20JointCount; ++j)
+    model.segment_lengths[static_cast<size_t>(j)] = lengths[static_cast<size_t>(j)].mean;
 
   const GridProjection p = project_on_grid(rec, grid);
-  for (const Vec3& c : p.centroid_absolute) model.centroid_height += c.z() / static_cast<double>(p.centroid_absolute.size());
+  for (const Vec3& c : p.centroid_absolute)
+    model.centroid_height += c.z() / static_cast<double>(p.centroid_absolute.size());
   const int W = grid.classes();
   for (int j = 0; j < kTga20JointCount; ++j)
     model.joints[static_cast<size_t>(j)] = summarise_classes(p.joints[static_cast<size_t>(j)], grid.metric_class, W);
@@ -148,10 +153,11 @@ constexpr const char* kFormat = "ginga-tga-model";
 void emit_topology(std::string& out, const JointTopology& t, const std::string& indent) {
   for (size_t m = 0; m < t.classes.size(); ++m) {
     const ClassSphere& c = t.classes[m];
-    out += indent + "- {class: " + std::to_string(m) + ", points: " + std::to_string(c.points) + ", kept: " + std::to_string(c.kept);
+    out += indent + "- {class: " + std::to_string(m) + ", points: " + std::to_string(c.points) +
+           ", kept: " + std::to_string(c.kept);
     if (c.present())
-      out += ", radius: " + exact_number(c.radius) + ", centroid: [" + exact_number(c.centroid.x()) + ", " + exact_number(c.centroid.y()) + ", " +
-             exact_number(c.centroid.z()) + "]";
+      out += ", radius: " + exact_number(c.radius) + ", centroid: [" + exact_number(c.centroid.x()) + ", " +
+             exact_number(c.centroid.y()) + ", " + exact_number(c.centroid.z()) + "]";
     out += "}\n";
   }
 }
@@ -169,7 +175,11 @@ struct Reader {
     try {
       return n.as<T>();
     } catch (const YAML::Exception&) {
-      throw InputError(src, yaml_line(n), "field '" + field + "': expected " + (std::is_same_v<T, int> ? "an integer" : std::is_same_v<T, double> ? "a number" : "a string"));
+      throw InputError(src, yaml_line(n),
+                       "field '" + field + "': expected " +
+                           (std::is_same_v<T, int>      ? "an integer"
+                            : std::is_same_v<T, double> ? "a number"
+                                                        : "a string"));
     }
   }
   double finite(const YAML::Node& parent, const std::string& key, const std::string& field) const {
@@ -186,13 +196,15 @@ struct Reader {
 
   JointTopology topology(const YAML::Node& list, const std::string& field, int classes) const {
     if (!list.IsSequence() || static_cast<int>(list.size()) != classes)
-      throw InputError(src, yaml_line(list), "field '" + field + "': expected a list of " + std::to_string(classes) + " classes");
+      throw InputError(src, yaml_line(list),
+                       "field '" + field + "': expected a list of " + std::to_string(classes) + " classes");
     JointTopology t;
     t.classes.resize(static_cast<size_t>(classes));
     for (int m = 0; m < classes; ++m) {
       const YAML::Node e = list[static_cast<size_t>(m)];
       const std::string f = field + "[" + std::to_string(m) + "]";
-      if (value<int>(e, "class", f + ".class") != m) throw InputError(src, yaml_line(e), "field '" + f + ".class': expected " + std::to_string(m));
+      if (value<int>(e, "class", f + ".class") != m)
+        throw InputError(src, yaml_line(e), "field '" + f + ".class': expected " + std::to_string(m));
       ClassSphere& c = t.classes[static_cast<size_t>(m)];
       c.points = value<int>(e, "points", f + ".points");
       c.kept = value<int>(e, "kept", f + ".kept");
@@ -202,14 +214,16 @@ struct Reader {
       c.radius = length(e, "radius", f + ".radius");
       if (c.radius < 0) throw InputError(src, yaml_line(e), "field '" + f + ".radius': negative");
       const YAML::Node cn = require(e, "centroid", f + ".centroid");
-      if (!cn.IsSequence() || cn.size() != 3) throw InputError(src, yaml_line(cn), "field '" + f + ".centroid': expected [x, y, z]");
+      if (!cn.IsSequence() || cn.size() != 3)
+        throw InputError(src, yaml_line(cn), "field '" + f + ".centroid': expected [x, y, z]");
       for (int k = 0; k < 3; ++k) {
         try {
           c.centroid[k] = cn[static_cast<size_t>(k)].as<double>();
         } catch (const YAML::Exception&) {
           throw InputError(src, yaml_line(cn), "field '" + f + ".centroid': expected numbers");
         }
-        if (!std::isfinite(c.centroid[k])) throw InputError(src, yaml_line(cn), "field '" + f + ".centroid': not finite");
+        if (!std::isfinite(c.centroid[k]))
+          throw InputError(src, yaml_line(cn), "field '" + f + ".centroid': not finite");
         limits::require_length_m(c.centroid[k], src, yaml_line(cn), "field '" + f + ".centroid'");
       }
     }
@@ -220,14 +234,15 @@ struct Reader {
 }  // namespace
 
 std::string format_tga_model(const TgaModel& m) {
-  std::string out = "# ginga TGA dance model (Oliveira et al. 2012): per joint and metric class,\n"
-                    "# centroid (m, relative to the body centroid, z up) and radius (m).\n";
+  std::string out =
+      "# ginga TGA dance model (Oliveira et al. 2012): per joint and metric class,\n"
+      "# centroid (m, relative to the body centroid, z up) and radius (m).\n";
   out += std::string("format: ") + kFormat + "\nversion: " + std::to_string(TgaModel::kSchemaVersion) + "\n";
   out += "style: " + yaml_quoted(m.style) + "\n";
   out += "beats_per_bar: " + std::to_string(m.beats_per_bar) + "\nresolution: " + std::to_string(m.resolution) +
          "\nclasses: " + std::to_string(m.classes()) + "\n";
-  out += "source: {file: " + yaml_quoted(m.source) + ", bpm: " + exact_number(m.source_bpm) + ", cycles: " + std::to_string(m.cycles) +
-         ", centroid_height_m: " + exact_number(m.centroid_height) + "}\n";
+  out += "source: {file: " + yaml_quoted(m.source) + ", bpm: " + exact_number(m.source_bpm) +
+         ", cycles: " + std::to_string(m.cycles) + ", centroid_height_m: " + exact_number(m.centroid_height) + "}\n";
   out += format_segment_lengths(m.segment_lengths) + "joints:\n";
   emit_per_joint(out, "  ", [&](int j) { emit_topology(out, m.joints[static_cast<size_t>(j)], "    "); });
   out += "centroid_track:\n";
@@ -245,37 +260,43 @@ TgaModel parse_model_fields(const std::string& text, const std::string& src) {
     throw InputError(src, yaml_line(root["format"]), std::string("field 'format': expected '") + kFormat + "'");
   const int version = r.value<int>(root, "version", "version");
   if (version != TgaModel::kSchemaVersion)
-    throw InputError(src, yaml_line(root["version"]), "model version " + std::to_string(version) + " is not supported (this ginga reads version " +
-                                                        std::to_string(TgaModel::kSchemaVersion) + ")");
+    throw InputError(src, yaml_line(root["version"]),
+                     "model version " + std::to_string(version) + " is not supported (this ginga reads version " +
+                         std::to_string(TgaModel::kSchemaVersion) + ")");
   TgaModel m;
   m.style = r.value<std::string>(root, "style", "style");
   m.beats_per_bar = r.value<int>(root, "beats_per_bar", "beats_per_bar");
   m.resolution = r.value<int>(root, "resolution", "resolution");
   // Bounded before beats_per_bar x resolution is formed (no int overflow).
   if (m.beats_per_bar < 1 || m.beats_per_bar > limits::kMaxBeatsPerBar)
-    throw InputError(src, yaml_line(root["beats_per_bar"]), "field 'beats_per_bar': expected 1 .. " + std::to_string(limits::kMaxBeatsPerBar) +
-                                                                " (bar limit, docs/formats.md Limits)");
+    throw InputError(src, yaml_line(root["beats_per_bar"]),
+                     "field 'beats_per_bar': expected 1 .. " + std::to_string(limits::kMaxBeatsPerBar) +
+                         " (bar limit, docs/formats.md Limits)");
   if (m.resolution != 1 && m.resolution != 2 && m.resolution != 4 && m.resolution != 8)
     throw InputError(src, yaml_line(root["resolution"]), "field 'resolution': expected 1, 2, 4 or 8");
   if (r.value<int>(root, "classes", "classes") != m.classes())
-    throw InputError(src, yaml_line(root["classes"]), "field 'classes': expected beats_per_bar * resolution = " + std::to_string(m.classes()));
+    throw InputError(src, yaml_line(root["classes"]),
+                     "field 'classes': expected beats_per_bar * resolution = " + std::to_string(m.classes()));
   const YAML::Node source = r.require(root, "source", "source");
   m.source = r.value<std::string>(source, "file", "source.file");
   m.source_bpm = r.finite(source, "bpm", "source.bpm");
   limits::require_bpm(m.source_bpm, src, yaml_line(source["bpm"]), "field 'source.bpm'");
   m.cycles = r.value<int>(source, "cycles", "source.cycles");
-  limits::require_count(m.cycles, limits::kMaxCycles, src, yaml_line(source["cycles"]), "field 'source.cycles'", "cycles");
+  limits::require_count(m.cycles, limits::kMaxCycles, src, yaml_line(source["cycles"]), "field 'source.cycles'",
+                        "cycles");
   m.centroid_height = r.length(source, "centroid_height_m", "source.centroid_height_m");
   const YAML::Node seg = r.require(root, "segment_lengths_m", "segment_lengths_m");
   for (int j = 1; j < kTga20JointCount; ++j) {
     const std::string name(tga20_name(j));
     m.segment_lengths[static_cast<size_t>(j)] = r.length(seg, name, "segment_lengths_m." + name);
-    if (m.segment_lengths[static_cast<size_t>(j)] < 0) throw InputError(src, yaml_line(seg[name]), "field 'segment_lengths_m." + name + "': negative");
+    if (m.segment_lengths[static_cast<size_t>(j)] < 0)
+      throw InputError(src, yaml_line(seg[name]), "field 'segment_lengths_m." + name + "': negative");
   }
   const YAML::Node joints = r.require(root, "joints", "joints");
   for (int j = 0; j < kTga20JointCount; ++j) {
     const std::string name(tga20_name(j));
-    m.joints[static_cast<size_t>(j)] = r.topology(r.require(joints, name, "joints." + name), "joints." + name, m.classes());
+    m.joints[static_cast<size_t>(j)] =
+        r.topology(r.require(joints, name, "joints." + name), "joints." + name, m.classes());
   }
   m.centroid_track = r.topology(r.require(root, "centroid_track", "centroid_track"), "centroid_track", m.classes());
   return m;

@@ -32,7 +32,7 @@ struct TgaModel {
   double source_bpm = 0;
   int cycles = 0;
   double centroid_height = 0;  // mean height of the body centroid (m), to stand synthesized dances on the floor
-  std::string source;  // the recording analysed
+  std::string source;          // the recording analysed
   // Segment lengths: [j] is the bone from tga20_parent(j) to j (mean over
   // the recording), [0] unused.
   std::array<double, kTga20JointCount> segment_lengths{};

@@ -17,7 +17,8 @@ namespace tga {
 
 bool is_audio_file(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   for (const char* e : {".wav", ".flac", ".ogg", ".oga", ".aif", ".aiff", ".mp3"})
     if (ext == e) return true;
   return false;
@@ -46,9 +47,11 @@ AudioSamples read_audio(const std::string& path) {
   // not the user's concern; its errors still reach aubio's message.
   av_log_set_level(AV_LOG_ERROR);
   const uint_t hop = 4096;
-  std::unique_ptr<aubio_source_t, void (*)(aubio_source_t*)> src(new_aubio_source(path.c_str(), 0, hop), del_aubio_source);
+  std::unique_ptr<aubio_source_t, void (*)(aubio_source_t*)> src(new_aubio_source(path.c_str(), 0, hop),
+                                                                 del_aubio_source);
   aubio_log_reset();
-  if (!src) throw InputError(path, 0, "cannot read the audio" + (aubio_error.empty() ? std::string() : ": " + aubio_error));
+  if (!src)
+    throw InputError(path, 0, "cannot read the audio" + (aubio_error.empty() ? std::string() : ": " + aubio_error));
   AudioSamples out;
   out.samplerate = static_cast<int>(aubio_source_get_samplerate(src.get()));
   std::unique_ptr<fvec_t, void (*)(fvec_t*)> in(new_fvec(hop), del_fvec);
@@ -61,7 +64,8 @@ AudioSamples read_audio(const std::string& path) {
   return out;
 }
 
-AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s, int beats_per_bar, double min_bpm, double max_bpm) {
+AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s, int beats_per_bar, double min_bpm,
+                                  double max_bpm) {
   const auto t0 = std::chrono::steady_clock::now();
   const AudioSamples audio = read_audio(path);
   const uint_t win = 1024, hop = 512;
@@ -70,13 +74,16 @@ AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s, in
   out.duration_s = audio.duration_s();
   // Onset strength: aubio's spectral flux per hop (86 per second at 44.1 kHz).
   std::unique_ptr<aubio_pvoc_t, void (*)(aubio_pvoc_t*)> pv(new_aubio_pvoc(win, hop), del_aubio_pvoc);
-  std::unique_ptr<aubio_specdesc_t, void (*)(aubio_specdesc_t*)> flux(new_aubio_specdesc("specflux", win), del_aubio_specdesc);
+  std::unique_ptr<aubio_specdesc_t, void (*)(aubio_specdesc_t*)> flux(new_aubio_specdesc("specflux", win),
+                                                                      del_aubio_specdesc);
   std::unique_ptr<fvec_t, void (*)(fvec_t*)> in(new_fvec(hop), del_fvec), desc(new_fvec(1), del_fvec);
   std::unique_ptr<cvec_t, void (*)(cvec_t*)> spectrum(new_cvec(win), del_cvec);
-  if (!pv || !flux) throw InputError(path, 0, "aubio cannot analyse audio at " + std::to_string(out.samplerate) + " Hz");
+  if (!pv || !flux)
+    throw InputError(path, 0, "aubio cannot analyse audio at " + std::to_string(out.samplerate) + " Hz");
   double peak = 0;
   for (float x : audio.mono) peak = std::max(peak, static_cast<double>(std::abs(x)));
-  if (peak < 1e-4) throw InputError(path, 0, "the audio is silent (peak " + std::to_string(peak) + "): no beats to track");
+  if (peak < 1e-4)
+    throw InputError(path, 0, "the audio is silent (peak " + std::to_string(peak) + "): no beats to track");
   std::vector<double> strength;
   for (size_t at = 0; at < audio.mono.size(); at += hop) {
     const size_t n = std::min<size_t>(hop, audio.mono.size() - at);
@@ -87,7 +94,8 @@ AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s, in
     strength.push_back(desc->data[0]);
   }
   // The analysis window ends at each hop: its onset sits half a window back.
-  const double rate = static_cast<double>(out.samplerate) / hop, start = -0.5 * win / out.samplerate + static_cast<double>(hop) / out.samplerate;
+  const double rate = static_cast<double>(out.samplerate) / hop,
+               start = -0.5 * win / out.samplerate + static_cast<double>(hop) / out.samplerate;
   const std::vector<double> o = above_local_mean(strength, static_cast<int>(60.0 / min_bpm * rate / 2));
   BeatEstimate est = beats_from_onset_strength(o, rate, start, beats_per_bar, min_bpm, max_bpm, false, path);
   out.beats = est.beats;
@@ -115,7 +123,8 @@ BeatList beats_on_motion_clock(const BeatList& song, double offset, double start
     const double t = song.times[i] - offset + start_s;
     if (t < start_s || t > end_s) continue;
     const int from = static_cast<int>(i) - song.downbeat;
-    if (first < 0 && ((from % beats_per_bar) + beats_per_bar) % beats_per_bar == 0) first = static_cast<int>(b.times.size());
+    if (first < 0 && ((from % beats_per_bar) + beats_per_bar) % beats_per_bar == 0)
+      first = static_cast<int>(b.times.size());
     b.times.push_back(t);
   }
   b.downbeat = std::max(first, 0);
@@ -125,8 +134,8 @@ BeatList beats_on_motion_clock(const BeatList& song, double offset, double start
 namespace {
 
 // Motion beats within tol of a song beat under the map, as index pairs.
-std::vector<std::pair<size_t, size_t>> matches(const std::vector<double>& motion, const std::vector<double>& song, double rate, double offset,
-                                               double tol) {
+std::vector<std::pair<size_t, size_t>> matches(const std::vector<double>& motion, const std::vector<double>& song,
+                                               double rate, double offset, double tol) {
   std::vector<std::pair<size_t, size_t>> out;
   for (size_t i = 0; i < motion.size(); ++i) {
     const double t = offset + rate * motion[i];
@@ -138,7 +147,8 @@ std::vector<std::pair<size_t, size_t>> matches(const std::vector<double>& motion
 
 // How many of them: one merge pass over both increasing lists (the search
 // below asks this for every candidate map).
-int count_matches(const std::vector<double>& motion, const std::vector<double>& song, double rate, double offset, double tol) {
+int count_matches(const std::vector<double>& motion, const std::vector<double>& song, double rate, double offset,
+                  double tol) {
   int n = 0;
   size_t j = 0;
   for (double m : motion) {
@@ -151,14 +161,16 @@ int count_matches(const std::vector<double>& motion, const std::vector<double>& 
 
 }  // namespace
 
-ClockFit fit_clock(const std::vector<double>& motion, const std::vector<double>& song, double max_drift, double max_offset_s) {
+ClockFit fit_clock(const std::vector<double>& motion, const std::vector<double>& song, double max_drift,
+                   double max_offset_s) {
   ClockFit fit;
   fit.motion_beats = static_cast<int>(motion.size());
   if (motion.size() < 2 || song.size() < 2) return fit;
   constexpr double kTolerance = 0.07;
   // Pivot on the middle motion beat so rate and offset search independently;
   // steps small enough to move the ends by 10 ms and 5 ms.
-  const double pivot = 0.5 * (motion.front() + motion.back()), half_span = std::max(0.5 * (motion.back() - motion.front()), 1.0);
+  const double pivot = 0.5 * (motion.front() + motion.back()),
+               half_span = std::max(0.5 * (motion.back() - motion.front()), 1.0);
   const double rate_step = 0.010 / half_span, shift_step = 0.005;
   int best = -1;
   double best_rate = 1, best_shift = 0;
@@ -166,7 +178,8 @@ ClockFit fit_clock(const std::vector<double>& motion, const std::vector<double>&
     for (double sh = -max_offset_s; sh <= max_offset_s + 1e-12; sh += shift_step) {
       const int n = count_matches(motion, song, r, pivot + sh - r * pivot, kTolerance);
       // Ties (a whole beat away, or nearly): the map nearest the clocks as given.
-      if (n > best || (n == best && std::abs(sh) + std::abs(r - 1) * half_span < std::abs(best_shift) + std::abs(best_rate - 1) * half_span))
+      if (n > best || (n == best && std::abs(sh) + std::abs(r - 1) * half_span <
+                                        std::abs(best_shift) + std::abs(best_rate - 1) * half_span))
         best = n, best_rate = r, best_shift = sh;
     }
   fit.rate = best_rate, fit.offset_s = pivot + best_shift - best_rate * pivot;
@@ -192,9 +205,12 @@ double beat_f_measure(const std::vector<double>& ref, const std::vector<double>&
   size_t i = 0, j = 0;
   int matched = 0;
   while (i < ref.size() && j < est.size()) {
-    if (std::abs(ref[i] - est[j]) <= tol) ++matched, ++i, ++j;
-    else if (est[j] < ref[i]) ++j;
-    else ++i;
+    if (std::abs(ref[i] - est[j]) <= tol)
+      ++matched, ++i, ++j;
+    else if (est[j] < ref[i])
+      ++j;
+    else
+      ++i;
   }
   const double p = static_cast<double>(matched) / est.size(), r = static_cast<double>(matched) / ref.size();
   return p + r > 0 ? 2 * p * r / (p + r) : 0;

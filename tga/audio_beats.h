@@ -22,7 +22,7 @@ struct AudioBeats {
   double confidence = 0;  // the tempo comb's mean autocorrelation, in [0, 1]
   double duration_s = 0;  // of the audio
   int samplerate = 0;
-  double wall_s = 0;      // time the tracking took
+  double wall_s = 0;  // time the tracking took
 };
 
 // A whole song decoded to mono at its own sample rate (aubio's sources).
@@ -35,15 +35,16 @@ struct AudioSamples {
 AudioSamples read_audio(const std::string& path);
 
 // Throws InputError for unreadable files, silence, or no beats found.
-AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s = NAN, int beats_per_bar = 4, double min_bpm = 60,
-                                  double max_bpm = 180);
+AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s = NAN, int beats_per_bar = 4,
+                                  double min_bpm = 60, double max_bpm = 180);
 
 // A song's beats on a motion's clock: song time song_offset_s is the
 // motion's first frame, at start_s on its own clock (a music-to-dance
 // recording's clock is already its song's: offset and start are equal);
 // only beats inside [start_s, end_s], the downbeat the first beat inside
 // in the song's bar position.
-BeatList beats_on_motion_clock(const BeatList& song, double song_offset_s, double start_s, double end_s, int beats_per_bar);
+BeatList beats_on_motion_clock(const BeatList& song, double song_offset_s, double start_s, double end_s,
+                               int beats_per_bar);
 
 // The linear map between a motion's clock and its song's, song time =
 // offset_s + rate * motion time, fitted to beats on both: recorded motion
@@ -59,11 +60,12 @@ struct ClockFit {
   double to_song(double motion_s) const { return offset_s + rate * motion_s; }
   double to_motion(double song_s) const { return (song_s - offset_s) / rate; }
 };
-ClockFit fit_clock(const std::vector<double>& motion_beats, const std::vector<double>& song_beats, double max_drift = 0.05,
-                   double max_offset_s = 2.0);
+ClockFit fit_clock(const std::vector<double>& motion_beats, const std::vector<double>& song_beats,
+                   double max_drift = 0.05, double max_offset_s = 2.0);
 
 // Beat-tracking F-measure (one-to-one matches within +-tolerance_s), the
 // MIREX measure (70 ms).
-double beat_f_measure(const std::vector<double>& reference, const std::vector<double>& estimated, double tolerance_s = 0.07);
+double beat_f_measure(const std::vector<double>& reference, const std::vector<double>& estimated,
+                      double tolerance_s = 0.07);
 
 }  // namespace tga

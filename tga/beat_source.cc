@@ -30,8 +30,8 @@ struct MotionSync {
   double downbeat_song_s = NAN;
 };
 
-std::optional<MotionSync> fit_to_song(const Recording& rec, const BeatList& song, int beats_per_bar, double offset, const BeatSource& s,
-                                      std::vector<std::string>& notes) {
+std::optional<MotionSync> fit_to_song(const Recording& rec, const BeatList& song, int beats_per_bar, double offset,
+                                      const BeatSource& s, std::vector<std::string>& notes) {
   MotionSync sync;
   std::vector<double> motion;
   try {
@@ -40,13 +40,16 @@ std::optional<MotionSync> fit_to_song(const Recording& rec, const BeatList& song
     for (double t : est.beats.times) motion.push_back(t - frame_time(rec, 0) + offset);
     if (est.downbeat_from_body) sync.downbeat_song_s = motion[static_cast<size_t>(est.beats.downbeat)];
   } catch (const BeatsNotFound& e) {
-    notes.push_back(std::string("clock: not synchronised (no reliable beats in the motion: ") + e.what() + "); clocks kept as given");
+    notes.push_back(std::string("clock: not synchronised (no reliable beats in the motion: ") + e.what() +
+                    "); clocks kept as given");
     return std::nullopt;
   }
   sync.fit = fit_clock(motion, song.times);
   if (2 * sync.fit.matched < sync.fit.motion_beats) {
-    notes.push_back(printed("clock: not synchronised: only %d of %d motion beats follow the song's after the best linear fit; clocks kept as given",
-                            sync.fit.matched, sync.fit.motion_beats));
+    notes.push_back(
+        printed("clock: not synchronised: only %d of %d motion beats follow the song's after the best linear fit; "
+                "clocks kept as given",
+                sync.fit.matched, sync.fit.motion_beats));
     return std::nullopt;
   }
   if (!std::isnan(sync.downbeat_song_s)) sync.downbeat_song_s = sync.fit.to_song(sync.downbeat_song_s);
@@ -60,12 +63,14 @@ void take_downbeat(BeatList& b, double song_s, const BeatList& song, std::vector
   for (size_t i = 1; i < song.times.size(); ++i)
     if (std::abs(song.times[i] - song_s) < std::abs(song.times[best] - song_s)) best = i;
   b.downbeat = static_cast<int>(best);
-  notes.push_back(printed("downbeat: moved to the dancer's rise and fall, the song's beat at %.3f s", song.times[best]));
+  notes.push_back(
+      printed("downbeat: moved to the dancer's rise and fall, the song's beat at %.3f s", song.times[best]));
 }
 
 // A song's beats on the motion's clock: through the offset, then (sync_clock)
 // through the linear fit of the motion's own beats to the song's.
-BeatList song_on_motion_clock(const Recording& rec, const BeatList& song, int beats_per_bar, const std::string& motion_path, const BeatSource& s) {
+BeatList song_on_motion_clock(const Recording& rec, const BeatList& song, int beats_per_bar,
+                              const std::string& motion_path, const BeatSource& s) {
   const double t0 = frame_time(rec, 0), t1 = frame_time(rec, rec.frames() - 1), offset = song_offset(s, motion_path);
   BeatList warped = song;
   std::vector<std::string> notes;
@@ -73,11 +78,15 @@ BeatList song_on_motion_clock(const Recording& rec, const BeatList& song, int be
     if (const auto sync = fit_to_song(rec, song, beats_per_bar, offset, s, notes)) {
       const ClockFit& fit = sync->fit;
       for (double& t : warped.times) t = fit.to_motion(t);
-      notes.push_back(printed("clock: the motion's clock runs %.2f %% %s against the song's, %+.3f s off it at the first frame; %d of %d motion beats "
-                              "within 70 ms of a song beat after the fit (rms %.0f ms); corrected (--no-sync-clock keeps the clocks as given)",
-                              std::abs(fit.drift_percent()), fit.rate >= 1 ? "slow" : "fast", fit.to_song(offset) - offset, fit.matched,
-                              fit.motion_beats, 1000 * fit.residual_s));
-      if (!std::isnan(sync->downbeat_song_s) && std::isnan(s.downbeat_s)) take_downbeat(warped, sync->downbeat_song_s, song, notes);
+      notes.push_back(
+          printed("clock: the motion's clock runs %.2f %% %s against the song's, %+.3f s off it at the first frame; %d "
+                  "of %d motion beats "
+                  "within 70 ms of a song beat after the fit (rms %.0f ms); corrected (--no-sync-clock keeps the "
+                  "clocks as given)",
+                  std::abs(fit.drift_percent()), fit.rate >= 1 ? "slow" : "fast", fit.to_song(offset) - offset,
+                  fit.matched, fit.motion_beats, 1000 * fit.residual_s));
+      if (!std::isnan(sync->downbeat_song_s) && std::isnan(s.downbeat_s))
+        take_downbeat(warped, sync->downbeat_song_s, song, notes);
     }
   }
   BeatList on_motion = beats_on_motion_clock(warped, offset, t0, t1, beats_per_bar);
@@ -91,8 +100,9 @@ BeatList beats_of_song(const Recording& rec, const BeatSource& s, int beats_per_
   const double downbeat = std::isnan(s.downbeat_s) ? NAN : s.downbeat_s - frame_time(rec, 0) + offset;
   const AudioBeats ab = track_beats_from_audio(s.path, downbeat, beats_per_bar, s.min_bpm, s.max_bpm);
   BeatList beats = song_on_motion_clock(rec, ab.beats, beats_per_bar, motion_path, s);
-  beats.notes.insert(beats.notes.begin(), printed("%zu tracked in %s: %.2f BPM, confidence %.2f; the motion starts %.2f s into the song",
-                                                  ab.beats.times.size(), s.path.c_str(), ab.bpm, ab.confidence, offset));
+  beats.notes.insert(beats.notes.begin(),
+                     printed("%zu tracked in %s: %.2f BPM, confidence %.2f; the motion starts %.2f s into the song",
+                             ab.beats.times.size(), s.path.c_str(), ab.bpm, ab.confidence, offset));
   return beats;
 }
 
@@ -112,7 +122,8 @@ BeatList beats_of_motion(const Recording& rec, const BeatSource& s, int beats_pe
 // motion shows at that tempo (+-3 %), else from the first frame.
 BeatList beats_of_tempo(const Recording& rec, const BeatSource& s, int beats_per_bar) {
   const double t0 = frame_time(rec, 0), t1 = frame_time(rec, rec.frames() - 1);
-  if (!(s.bpm >= 10 && s.bpm <= 400)) throw InputError(rec.source.path, 0, "a tempo in [10, 400] BPM is needed, got " + std::to_string(s.bpm));
+  if (!(s.bpm >= 10 && s.bpm <= 400))
+    throw InputError(rec.source.path, 0, "a tempo in [10, 400] BPM is needed, got " + std::to_string(s.bpm));
   std::string note;
   double downbeat = s.downbeat_s;
   if (std::isnan(downbeat)) {
@@ -121,7 +132,8 @@ BeatList beats_of_tempo(const Recording& rec, const BeatSource& s, int beats_per
       downbeat = est.beats.times.at(static_cast<size_t>(est.beats.downbeat));
       const double bar_s = beats_per_bar * 60 / s.bpm;
       downbeat -= bar_s * std::floor((downbeat - t0) / bar_s);  // the first whole bar
-      note = printed("downbeat: %.3f s, the motion's own phase at %.2f BPM (confidence %.2f)", downbeat, s.bpm, est.confidence);
+      note = printed("downbeat: %.3f s, the motion's own phase at %.2f BPM (confidence %.2f)", downbeat, s.bpm,
+                     est.confidence);
     } catch (const BeatsNotFound&) {
       downbeat = t0;
       note = "downbeat: the first frame (the motion shows no beat at this tempo; give the downbeat's time to move it)";
@@ -141,8 +153,10 @@ BeatSource beat_source_of_path(const std::string& path) {
   return s;
 }
 
-BeatList beats_of_recording(const Recording& rec, const BeatSource& s, int beats_per_bar, const std::string& motion_path) {
-  if (!(s.min_bpm < s.max_bpm)) throw InputError(motion_path, 0, "the slowest tempo considered must be below the fastest");
+BeatList beats_of_recording(const Recording& rec, const BeatSource& s, int beats_per_bar,
+                            const std::string& motion_path) {
+  if (!(s.min_bpm < s.max_bpm))
+    throw InputError(motion_path, 0, "the slowest tempo considered must be below the fastest");
   const double t0 = frame_time(rec, 0), t1 = frame_time(rec, rec.frames() - 1);
   BeatList beats;
   switch (s.origin) {
@@ -159,8 +173,10 @@ BeatList beats_of_recording(const Recording& rec, const BeatSource& s, int beats
 }
 
 std::string unreliable_tempo_verdict(const std::string& what, double confidence, bool from_motion) {
-  return what + printed(": the tempo is unreliable (confidence %.2f; reliable from %.2f%s)", confidence, BeatEstimate::kReliableConfidence,
-                        from_motion ? " with both halves of the recording agreeing within 5 %" : "") +
+  return what +
+         printed(": the tempo is unreliable (confidence %.2f; reliable from %.2f%s)", confidence,
+                 BeatEstimate::kReliableConfidence,
+                 from_motion ? " with both halves of the recording agreeing within 5 %" : "") +
          "; give it: --bpm X --downbeat T, a beat file (--beats)" + (from_motion ? ", or the song (--audio)" : "") +
          ", or try another --min-bpm/--max-bpm";
 }

@@ -99,9 +99,8 @@ class Lexer {
 
 bool channel_from_name(std::string_view t, BvhChannel& c) {
   static constexpr std::pair<std::string_view, BvhChannel> kNames[] = {
-      {"Xposition", BvhChannel::Xposition}, {"Yposition", BvhChannel::Yposition},
-      {"Zposition", BvhChannel::Zposition}, {"Xrotation", BvhChannel::Xrotation},
-      {"Yrotation", BvhChannel::Yrotation}, {"Zrotation", BvhChannel::Zrotation},
+      {"Xposition", BvhChannel::Xposition}, {"Yposition", BvhChannel::Yposition}, {"Zposition", BvhChannel::Zposition},
+      {"Xrotation", BvhChannel::Xrotation}, {"Yrotation", BvhChannel::Yrotation}, {"Zrotation", BvhChannel::Zrotation},
   };
   for (const auto& [name, ch] : kNames)
     if (name == t) return c = ch, true;
@@ -122,7 +121,8 @@ void parse_joint(Lexer& lx, BvhSkeleton& skel, int parent, int depth) {
   if (skel.index(joint.name) >= 0) lx.fail("joint name '" + joint.name + "' used twice");
   // Bounded first: name lookups are linear, so joints x joints stays small.
   if (skel.joints.size() >= static_cast<size_t>(limits::kMaxJoints))
-    lx.fail("more than " + std::to_string(limits::kMaxJoints) + " joints and end sites (joint limit, docs/formats.md Limits)");
+    lx.fail("more than " + std::to_string(limits::kMaxJoints) +
+            " joints and end sites (joint limit, docs/formats.md Limits)");
   joint.parent = parent;
   lx.expect("{");
   const int self = static_cast<int>(skel.joints.size());
@@ -148,8 +148,8 @@ void parse_joint(Lexer& lx, BvhSkeleton& skel, int parent, int depth) {
         std::string_view cn = lx.next();
         BvhChannel c;
         if (!channel_from_name(cn, c))
-          lx.fail("expected a channel name (Xposition ... Zrotation), found " + Lexer::describe(cn) +
-                  " (CHANNELS " + std::to_string(n) + " of joint '" + joint.name + "')");
+          lx.fail("expected a channel name (Xposition ... Zrotation), found " + Lexer::describe(cn) + " (CHANNELS " +
+                  std::to_string(n) + " of joint '" + joint.name + "')");
         if (std::find(j.channels.begin(), j.channels.end(), c) != j.channels.end())
           lx.fail("channel " + std::string(cn) + " repeated in joint '" + joint.name + "'");
         j.channels.push_back(c);
@@ -171,7 +171,8 @@ void parse_joint(Lexer& lx, BvhSkeleton& skel, int parent, int depth) {
       lx.expect("}");
       if (skel.index(site.name) >= 0) lx.fail("End Site name '" + site.name + "' collides with a joint");
       if (skel.joints.size() >= static_cast<size_t>(limits::kMaxJoints))
-        lx.fail("more than " + std::to_string(limits::kMaxJoints) + " joints and end sites (joint limit, docs/formats.md Limits)");
+        lx.fail("more than " + std::to_string(limits::kMaxJoints) +
+                " joints and end sites (joint limit, docs/formats.md Limits)");
       skel.joints.push_back(site);
     } else if (t == "}") {
       break;
@@ -223,8 +224,10 @@ BvhClip parse_bvh(std::string_view text, const std::string& source) {
   }
   if (t != "MOTION") lx.fail("expected 'MOTION' or another 'ROOT', found " + Lexer::describe(t));
   t = lx.next();
-  if (t == "Frames") lx.expect(":");
-  else if (t != "Frames:") lx.fail("expected 'Frames:', found " + Lexer::describe(t));
+  if (t == "Frames")
+    lx.expect(":");
+  else if (t != "Frames:")
+    lx.fail("expected 'Frames:', found " + Lexer::describe(t));
   std::string_view nt = lx.next();
   auto r = std::from_chars(nt.data(), nt.data() + nt.size(), clip.frames);
   if (r.ec != std::errc() || r.ptr != nt.data() + nt.size() || clip.frames < 0)
@@ -232,15 +235,17 @@ BvhClip parse_bvh(std::string_view text, const std::string& source) {
   limits::require_count(clip.frames, limits::kMaxFrames, source, lx.line(), "Frames", "frames");
   lx.expect("Frame");
   t = lx.next();
-  if (t == "Time") lx.expect(":");
-  else if (t != "Time:") lx.fail("expected 'Time:', found " + Lexer::describe(t));
+  if (t == "Time")
+    lx.expect(":");
+  else if (t != "Time:")
+    lx.fail("expected 'Time:', found " + Lexer::describe(t));
   clip.frame_time = lx.number("Frame Time");
   if (clip.frame_time <= 0) lx.fail("Frame Time must be positive");
   // The rate and the clip's length bound all later work (resampling).
-  limits::require_range(clip.frame_time, 1 / limits::kMaxRateHz, 1 / limits::kMinRateHz, source, lx.line(), "Frame Time", "s",
-                        "frame rate limit 1 .. 10000 Hz");
-  limits::require_range(clip.frames * clip.frame_time, 0, limits::kMaxDurationS, source, lx.line(), "Frames x Frame Time", "s",
-                        "duration limit");
+  limits::require_range(clip.frame_time, 1 / limits::kMaxRateHz, 1 / limits::kMinRateHz, source, lx.line(),
+                        "Frame Time", "s", "frame rate limit 1 .. 10000 Hz");
+  limits::require_range(clip.frames * clip.frame_time, 0, limits::kMaxDurationS, source, lx.line(),
+                        "Frames x Frame Time", "s", "duration limit");
   const int header_line = lx.line();
   lx.take_line();  // rest of the Frame Time line
 
@@ -263,21 +268,24 @@ BvhClip parse_bvh(std::string_view text, const std::string& source) {
         throw InputError(source, line_no, "more motion data than 'Frames: " + std::to_string(clip.frames) + "'");
       double v;
       if (!Lexer::parse_double(tok, v))
-        throw InputError(source, line_no, "frame " + std::to_string(frame) + ", channel " + std::to_string(count) +
-                                              ": expected a finite number, found " + Lexer::describe(tok));
+        throw InputError(source, line_no,
+                         "frame " + std::to_string(frame) + ", channel " + std::to_string(count) +
+                             ": expected a finite number, found " + Lexer::describe(tok));
       if (count < nch) clip.values.push_back(v);
       ++count;
       p = q;
     }
     if (count == 0) continue;
     if (count != nch)
-      throw InputError(source, line_no, "frame " + std::to_string(frame) + " has " + std::to_string(count) +
-                                            " values, expected " + std::to_string(nch) + " (channels in HIERARCHY)");
+      throw InputError(source, line_no,
+                       "frame " + std::to_string(frame) + " has " + std::to_string(count) + " values, expected " +
+                           std::to_string(nch) + " (channels in HIERARCHY)");
     ++frame;
   }
   if (frame != clip.frames)
-    throw InputError(source, header_line, "'Frames: " + std::to_string(clip.frames) + "' but the file holds " +
-                                              std::to_string(frame) + " frames");
+    throw InputError(
+        source, header_line,
+        "'Frames: " + std::to_string(clip.frames) + "' but the file holds " + std::to_string(frame) + " frames");
   return clip;
 }
 
@@ -340,8 +348,10 @@ void bvh_local_pose(const BvhSkeleton& skel, const double* values, BvhPose& pose
     for (size_t k = 0; k < jt.channels.size(); ++k) {
       const double v = values[jt.first_channel + static_cast<int>(k)];
       const BvhChannel c = jt.channels[k];
-      if (c <= BvhChannel::Zposition) t[static_cast<int>(c)] = v;
-      else q = q * axis_rotation(c, v);
+      if (c <= BvhChannel::Zposition)
+        t[static_cast<int>(c)] = v;
+      else
+        q = q * axis_rotation(c, v);
     }
     pose.rotation[j] = q;
     pose.translation[j] = t;
@@ -377,7 +387,8 @@ Recording bvh_to_recording(const BvhClip& clip, double scale, UpAxis up, double 
   const bool same_rate = rate_hz <= 0 || std::abs(rate_hz - src_rate) < 1e-9 * src_rate;
   const double span = (clip.frames - 1) * clip.frame_time;
   // A clip built in code skips parse_bvh's bounds: the work is checked here.
-  limits::require_motion_work(span, same_rate ? src_rate : rate_hz, J, "BVH", same_rate ? "Frame Time" : "resampling rate");
+  limits::require_motion_work(span, same_rate ? src_rate : rate_hz, J, "BVH",
+                              same_rate ? "Frame Time" : "resampling rate");
   if (!same_rate) limits::require_rate_hz(rate_hz, "BVH", 0, "resampling rate");
   const int n_out = same_rate ? clip.frames : static_cast<int>(std::floor(span * rate_hz + 1e-9)) + 1;
   rec.positions.resize(static_cast<size_t>(n_out) * static_cast<size_t>(J));
@@ -442,9 +453,7 @@ Vec3 zxy_deg_from_rotation(const Eigen::Matrix3d& r) {
 
 namespace {
 
-bool is_leaf(int j) {
-  return j == kLeftToe || j == kRightToe || j == kHead || j == kLeftFinger || j == kRightFinger;
-}
+bool is_leaf(int j) { return j == kLeftToe || j == kRightToe || j == kHead || j == kLeftFinger || j == kRightFinger; }
 
 // Internal (z up) <- BVH (y up): v_internal = kC * v_bvh.
 const Eigen::Matrix3d& axes_c() {
@@ -488,9 +497,9 @@ BvhSkeleton tga20_bvh_skeleton(const std::array<Vec3, kTga20JointCount>& offsets
     jt.name = std::string(tga20_name(j));
     jt.parent = j == kRoot ? -1 : at[static_cast<size_t>(tga20_parent(j))];
     jt.offset = j == kRoot ? Vec3::Zero() : offsets[static_cast<size_t>(j)];
-    jt.channels = j == kRoot || position_channels
-                      ? std::vector<C>{C::Xposition, C::Yposition, C::Zposition, C::Zrotation, C::Xrotation, C::Yrotation}
-                      : std::vector<C>{C::Zrotation, C::Xrotation, C::Yrotation};
+    jt.channels = j == kRoot || position_channels ? std::vector<C>{C::Xposition, C::Yposition, C::Zposition,
+                                                                   C::Zrotation, C::Xrotation, C::Yrotation}
+                                                  : std::vector<C>{C::Zrotation, C::Xrotation, C::Yrotation};
     jt.first_channel = skel.channel_count;
     skel.channel_count += static_cast<int>(jt.channels.size());
     at[static_cast<size_t>(j)] = static_cast<int>(skel.joints.size());
@@ -529,7 +538,8 @@ Tga20BvhEncoding encode_tga20_bvh(const Recording& r) {
   }
   std::array<Vec3, kTga20JointCount> offsets, sites;
   sites.fill(Vec3::Zero());
-  for (int j = 0; j < kTga20JointCount; ++j) offsets[static_cast<size_t>(j)] = kCm * c.transpose() * rest[static_cast<size_t>(j)];
+  for (int j = 0; j < kTga20JointCount; ++j)
+    offsets[static_cast<size_t>(j)] = kCm * c.transpose() * rest[static_cast<size_t>(j)];
 
   Tga20BvhEncoding enc;
   BvhClip& clip = enc.clip;

@@ -34,7 +34,7 @@ struct BvhSkeleton {
 struct BvhClip {
   BvhSkeleton skeleton;
   int frames = 0;
-  double frame_time = 0;  // seconds
+  double frame_time = 0;       // seconds
   std::vector<double> values;  // frames * channel_count
   const double* frame(int f) const { return values.data() + static_cast<size_t>(f) * skeleton.channel_count; }
 };

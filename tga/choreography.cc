@@ -40,7 +40,8 @@ ScoreBar score_bar(const Recording& rec, const std::vector<double>& times) {
   }
   bar.poses.resize(times.size());
   for (size_t k = 0; k < times.size(); ++k) {
-    for (int j = 0; j < kTga20JointCount; ++j) bar.poses[k][static_cast<size_t>(j)] = back * (raw[k][static_cast<size_t>(j)] - centroid[k]);
+    for (int j = 0; j < kTga20JointCount; ++j)
+      bar.poses[k][static_cast<size_t>(j)] = back * (raw[k][static_cast<size_t>(j)] - centroid[k]);
     bar.centroid.push_back(back * (centroid[k] - bar.mean_centroid));
   }
   return bar;
@@ -92,7 +93,8 @@ MovementUnit summarise_unit(const std::vector<BarRef>& occurrences, int classes)
     const ScoreBar& b = o.score->bars[o.bar];
     for (int m = 0; m < classes; ++m) {
       labels.push_back(m);
-      for (int j = 0; j < kTga20JointCount; ++j) joints[static_cast<size_t>(j)].push_back(b.poses[static_cast<size_t>(m)][static_cast<size_t>(j)]);
+      for (int j = 0; j < kTga20JointCount; ++j)
+        joints[static_cast<size_t>(j)].push_back(b.poses[static_cast<size_t>(m)][static_cast<size_t>(j)]);
       centroid.push_back(b.centroid[static_cast<size_t>(m)]);
     }
     if (o.bar + 1 < o.score->bars.size()) {
@@ -103,7 +105,8 @@ MovementUnit summarise_unit(const std::vector<BarRef>& occurrences, int classes)
     }
   }
   if (moves > 0) u.turn_rad /= moves, u.travel /= moves;
-  for (int j = 0; j < kTga20JointCount; ++j) u.joints[static_cast<size_t>(j)] = unit_topology(joints[static_cast<size_t>(j)], labels, classes);
+  for (int j = 0; j < kTga20JointCount; ++j)
+    u.joints[static_cast<size_t>(j)] = unit_topology(joints[static_cast<size_t>(j)], labels, classes);
   u.centroid_track = unit_topology(centroid, labels, classes);
   if (u.occurrences == 1) {
     for (auto& t : u.joints) local_variability_radii(t);
@@ -116,7 +119,8 @@ MovementUnit summarise_unit(const std::vector<BarRef>& occurrences, int classes)
 std::vector<Pose> unit_poses(const MovementUnit& u) {
   std::vector<Pose> p(u.joints[0].classes.size());
   for (size_t m = 0; m < p.size(); ++m)
-    for (int j = 0; j < kTga20JointCount; ++j) p[m][static_cast<size_t>(j)] = u.joints[static_cast<size_t>(j)].classes[m].centroid;
+    for (int j = 0; j < kTga20JointCount; ++j)
+      p[m][static_cast<size_t>(j)] = u.joints[static_cast<size_t>(j)].classes[m].centroid;
   return p;
 }
 
@@ -126,7 +130,8 @@ double pose_distance(const std::vector<Pose>& a, const std::vector<Pose>& b, dou
   const double n = static_cast<double>(a.size() * kTga20JointCount), limit = bound * bound * n;
   double s = 0;
   for (size_t m = 0; m < a.size(); ++m) {
-    for (int j = 0; j < kTga20JointCount; ++j) s += (a[m][static_cast<size_t>(j)] - b[m][static_cast<size_t>(j)]).squaredNorm();
+    for (int j = 0; j < kTga20JointCount; ++j)
+      s += (a[m][static_cast<size_t>(j)] - b[m][static_cast<size_t>(j)]).squaredNorm();
     if (s > limit) return INFINITY;
   }
   return std::sqrt(s / n);
@@ -139,7 +144,8 @@ Pose mean_pose(const std::vector<Pose>& poses) {
   Pose m;
   m.fill(Vec3::Zero());
   for (const Pose& p : poses)
-    for (int j = 0; j < kTga20JointCount; ++j) m[static_cast<size_t>(j)] += p[static_cast<size_t>(j)] / static_cast<double>(poses.size());
+    for (int j = 0; j < kTga20JointCount; ++j)
+      m[static_cast<size_t>(j)] += p[static_cast<size_t>(j)] / static_cast<double>(poses.size());
   return m;
 }
 
@@ -165,12 +171,15 @@ double pose_correlation(const std::vector<Pose>& a, const std::vector<Pose>& b) 
 Score make_score(const Recording& rec, const MetricGrid& grid) {
   check_grid_inside(rec, grid, grid.beat_times.empty() ? 0 : grid.beat_times.back(), "the choreography analysis");
   Score s;
-  s.beats_per_bar = grid.beats_per_bar, s.resolution = grid.resolution, s.bpm = grid.mean_bpm(), s.source = rec.source.path;
+  s.beats_per_bar = grid.beats_per_bar, s.resolution = grid.resolution, s.bpm = grid.mean_bpm(),
+  s.source = rec.source.path;
   const auto lengths = tga20_segment_lengths(rec);
-  for (int j = 1; j < kTga20JointCount; ++j) s.segment_lengths[static_cast<size_t>(j)] = lengths[static_cast<size_t>(j)].mean;
+  for (int j = 1; j < kTga20JointCount; ++j)
+    s.segment_lengths[static_cast<size_t>(j)] = lengths[static_cast<size_t>(j)].mean;
   const size_t W = static_cast<size_t>(grid.classes());
   for (size_t c = 0; c < static_cast<size_t>(grid.cycles); ++c) {
-    std::vector<double> times(grid.times.begin() + static_cast<long>(c * W), grid.times.begin() + static_cast<long>((c + 1) * W));
+    std::vector<double> times(grid.times.begin() + static_cast<long>(c * W),
+                              grid.times.begin() + static_cast<long>((c + 1) * W));
     times.push_back(grid.beat_times[(c + 1) * static_cast<size_t>(grid.beats_per_bar)]);
     s.bars.push_back(score_bar(rec, times));
     s.centroid_height += s.bars.back().mean_centroid.z() / grid.cycles;
@@ -196,7 +205,8 @@ double join_distance(const std::vector<const Score*>& scores) {
   for (const Score* s : scores)
     for (const ScoreBar& b : s->bars)
       for (const Pose& p : b.poses)
-        for (int j = 0; j < kTga20JointCount; ++j) var += (p[static_cast<size_t>(j)] - mean[static_cast<size_t>(j)]).squaredNorm();
+        for (int j = 0; j < kTga20JointCount; ++j)
+          var += (p[static_cast<size_t>(j)] - mean[static_cast<size_t>(j)]).squaredNorm();
   return kJoinShare * std::sqrt(var / static_cast<double>(n * kTga20JointCount));
 }
 
@@ -231,7 +241,8 @@ ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const s
     const double weight = static_cast<double>(s.bars.size());
     frames += weight;
     model.source_bpm += s.bpm * weight, model.centroid_height += s.centroid_height * weight;
-    for (int j = 0; j < kTga20JointCount; ++j) model.segment_lengths[static_cast<size_t>(j)] += s.segment_lengths[static_cast<size_t>(j)] * weight;
+    for (int j = 0; j < kTga20JointCount; ++j)
+      model.segment_lengths[static_cast<size_t>(j)] += s.segment_lengths[static_cast<size_t>(j)] * weight;
     for (size_t b = 0; b < s.bars.size(); ++b) {
       int best = -1;
       double best_d = model.join_distance_m;
@@ -255,7 +266,8 @@ ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const s
     for (size_t b = 0; b < scores[si].bars.size(); ++b) {
       const ScoreBar& sb = scores[si].bars[b];
       d.bars.push_back({unit_of[si][b], sb.heading_rad, sb.mean_centroid});
-      if (b + 1 < scores[si].bars.size()) model.units[static_cast<size_t>(unit_of[si][b])].successors.push_back(unit_of[si][b + 1]);
+      if (b + 1 < scores[si].bars.size())
+        model.units[static_cast<size_t>(unit_of[si][b])].successors.push_back(unit_of[si][b + 1]);
     }
     model.dances.push_back(std::move(d));
   }
@@ -288,7 +300,9 @@ VocabularyFit explain_bars(const ChoreographyModel& vocab, const Score& other) {
 
 // ---- Which model fits.
 
-std::string_view dance_model_kind_name(DanceModelKind kind) { return kind == DanceModelKind::cycle ? "cycle" : "choreography"; }
+std::string_view dance_model_kind_name(DanceModelKind kind) {
+  return kind == DanceModelKind::cycle ? "cycle" : "choreography";
+}
 
 namespace {
 
@@ -299,7 +313,8 @@ std::vector<Pose> score_poses(const Score& s) {
     const Eigen::Matrix3d turn = turn_about_z(b.heading_rad);
     for (int m = 0; m < s.classes(); ++m) {
       Pose p;
-      for (int j = 0; j < kTga20JointCount; ++j) p[static_cast<size_t>(j)] = turn * b.poses[static_cast<size_t>(m)][static_cast<size_t>(j)];
+      for (int j = 0; j < kTga20JointCount; ++j)
+        p[static_cast<size_t>(j)] = turn * b.poses[static_cast<size_t>(m)][static_cast<size_t>(j)];
       out.push_back(p);
     }
   }
@@ -323,7 +338,8 @@ ModelEvidence decide_model(const Score& s, const TgaModel& cycle, const Choreogr
   e.self_similarity_r = -1;
   for (int p = 1; p <= 4 && static_cast<size_t>(p + 1) <= s.bars.size(); ++p) {
     const size_t lag = static_cast<size_t>(p) * W;
-    const std::vector<Pose> a(poses.begin(), poses.end() - static_cast<long>(lag)), b(poses.begin() + static_cast<long>(lag), poses.end());
+    const std::vector<Pose> a(poses.begin(), poses.end() - static_cast<long>(lag)),
+        b(poses.begin() + static_cast<long>(lag), poses.end());
     const double r = pose_correlation(a, b);
     if (r > e.self_similarity_r) e.self_similarity_r = r, e.period_bars = p;
   }
@@ -337,11 +353,13 @@ ModelEvidence decide_model(const Score& s, const TgaModel& cycle, const Choreogr
   std::vector<Pose> centroids;
   for (size_t i = 0; i < poses.size(); ++i) {
     Pose p;
-    for (int j = 0; j < kTga20JointCount; ++j) p[static_cast<size_t>(j)] = bridged.joints[static_cast<size_t>(j)].classes[i % W].centroid;
+    for (int j = 0; j < kTga20JointCount; ++j)
+      p[static_cast<size_t>(j)] = bridged.joints[static_cast<size_t>(j)].classes[i % W].centroid;
     centroids.push_back(p);
   }
   e.cycle_r = pose_correlation(centroids, poses);
-  const bool cyclic = e.self_similarity_r >= kCyclicSelfSimilarity && e.lda_kept_share >= kCyclicKeptOverChance * e.chance_share;
+  const bool cyclic =
+      e.self_similarity_r >= kCyclicSelfSimilarity && e.lda_kept_share >= kCyclicKeptOverChance * e.chance_share;
   e.kind = cyclic ? DanceModelKind::cycle : DanceModelKind::choreography;
   return e;
 }
@@ -350,11 +368,17 @@ std::string ModelEvidence::line() const {
   char buf[400];
   const char* head = kind == DanceModelKind::cycle ? "cyclic: the TGA cycle model fits" : "a choreography";
   if (kind == DanceModelKind::cycle)
-    std::snprintf(buf, sizeof buf, "%s (cycle model r %.2f; r %.2f one period of %d bar%s later; LDA keeps %.2fx chance; %.0f %% classes empty)",
-                  head, cycle_r, self_similarity_r, period_bars, period_bars > 1 ? "s" : "", lda_kept_share / chance_share, 100 * empty_class_share);
+    std::snprintf(
+        buf, sizeof buf,
+        "%s (cycle model r %.2f; r %.2f one period of %d bar%s later; LDA keeps %.2fx chance; %.0f %% classes empty)",
+        head, cycle_r, self_similarity_r, period_bars, period_bars > 1 ? "s" : "", lda_kept_share / chance_share,
+        100 * empty_class_share);
   else
-    std::snprintf(buf, sizeof buf, "%s: %d bars, %d units; cycle model r would be %.2f (r %.2f at its best period of %d bar%s; LDA keeps %.2fx chance; "
-                  "%.0f %% classes empty)", head, bars, units, cycle_r, self_similarity_r, period_bars, period_bars > 1 ? "s" : "",
+    std::snprintf(buf, sizeof buf,
+                  "%s: %d bars, %d units; cycle model r would be %.2f (r %.2f at its best period of %d bar%s; LDA "
+                  "keeps %.2fx chance; "
+                  "%.0f %% classes empty)",
+                  head, bars, units, cycle_r, self_similarity_r, period_bars, period_bars > 1 ? "s" : "",
                   lda_kept_share / chance_share, 100 * empty_class_share);
   return buf;
 }
@@ -381,8 +405,8 @@ struct BarKeys {
   std::vector<Vec3> centroid;
 };
 
-BarKeys bar_keys(const ChoreographyModel& m, const std::vector<TgaModel>& units, const PlannedBar& p, const ChoreographySynthesisOptions& opt,
-                 Rng& rng, int& forced) {
+BarKeys bar_keys(const ChoreographyModel& m, const std::vector<TgaModel>& units, const PlannedBar& p,
+                 const ChoreographySynthesisOptions& opt, Rng& rng, int& forced) {
   const TgaModel& u = units[static_cast<size_t>(p.bar.unit)];
   const int n = m.classes() + 1;
   const Eigen::Matrix3d turn = turn_about_z(p.bar.heading_rad);
@@ -396,7 +420,8 @@ BarKeys bar_keys(const ChoreographyModel& m, const std::vector<TgaModel>& units,
       forced += draw_key_pose(u, cls, opt.max_attempts, pose, rng);
       centroid = uniform_in_ball(u.centroid_track.classes[static_cast<size_t>(cls)], rng);
     } else {
-      for (int j = 0; j < kTga20JointCount; ++j) pose[static_cast<size_t>(j)] = u.joints[static_cast<size_t>(j)].classes[static_cast<size_t>(cls)].centroid;
+      for (int j = 0; j < kTga20JointCount; ++j)
+        pose[static_cast<size_t>(j)] = u.joints[static_cast<size_t>(j)].classes[static_cast<size_t>(cls)].centroid;
       centroid = u.centroid_track.classes[static_cast<size_t>(cls)].centroid;
     }
     for (Vec3& x : pose) x = turn * x;
@@ -411,7 +436,8 @@ BarKeys bar_keys(const ChoreographyModel& m, const std::vector<TgaModel>& units,
 void blend_join(BarKeys& bar, const BarKeys& next) {
   const size_t n = bar.poses.size();
   Pose gap;
-  for (int j = 0; j < kTga20JointCount; ++j) gap[static_cast<size_t>(j)] = next.poses[0][static_cast<size_t>(j)] - bar.poses[n - 1][static_cast<size_t>(j)];
+  for (int j = 0; j < kTga20JointCount; ++j)
+    gap[static_cast<size_t>(j)] = next.poses[0][static_cast<size_t>(j)] - bar.poses[n - 1][static_cast<size_t>(j)];
   const Vec3 centroid_gap = next.centroid[0] - bar.centroid[n - 1];
   for (size_t c = 1; c < n; ++c) {
     const double w = static_cast<double>(c) / static_cast<double>(n - 1);
@@ -422,8 +448,10 @@ void blend_join(BarKeys& bar, const BarKeys& next) {
 
 }  // namespace
 
-std::vector<PlannedBar> plan_choreography(const ChoreographyModel& m, int bars, const ChoreographySynthesisOptions& opt) {
-  if (opt.dance < 0 || static_cast<size_t>(opt.dance) >= m.dances.size() || m.dances[static_cast<size_t>(opt.dance)].bars.empty())
+std::vector<PlannedBar> plan_choreography(const ChoreographyModel& m, int bars,
+                                          const ChoreographySynthesisOptions& opt) {
+  if (opt.dance < 0 || static_cast<size_t>(opt.dance) >= m.dances.size() ||
+      m.dances[static_cast<size_t>(opt.dance)].bars.empty())
     throw InputError(m.style, 0, "the model has no dance " + std::to_string(opt.dance));
   const Dance& dance = m.dances[static_cast<size_t>(opt.dance)];
   Rng rng(opt.seed);
@@ -441,8 +469,9 @@ std::vector<PlannedBar> plan_choreography(const ChoreographyModel& m, int bars, 
     const MovementUnit& u = m.units[static_cast<size_t>(prev.bar.unit)];
     DanceBar next;
     // A unit never followed by another (it closed the recording) hands on to the dance's first.
-    next.unit = u.successors.empty() ? dance.bars[0].unit
-                                     : u.successors[static_cast<size_t>(rng.uniform() * static_cast<double>(u.successors.size()))];
+    next.unit = u.successors.empty()
+                    ? dance.bars[0].unit
+                    : u.successors[static_cast<size_t>(rng.uniform() * static_cast<double>(u.successors.size()))];
     next.heading_rad = prev.bar.heading_rad + u.turn_rad;
     next.mean_centroid = prev.bar.mean_centroid + turn_about_z(prev.bar.heading_rad) * u.travel;
     plan.push_back({next, false, true});
@@ -450,13 +479,16 @@ std::vector<PlannedBar> plan_choreography(const ChoreographyModel& m, int bars, 
   return plan;
 }
 
-KeyPoses synthesize_choreography(const ChoreographyModel& m, const MetricGrid& grid, const ChoreographySynthesisOptions& opt, int* walked_bars) {
+KeyPoses synthesize_choreography(const ChoreographyModel& m, const MetricGrid& grid,
+                                 const ChoreographySynthesisOptions& opt, int* walked_bars) {
   const std::string src = m.style;
   if (grid.beats_per_bar != m.beats_per_bar || grid.resolution != m.resolution)
     throw InputError(src, 0, "the target grid's bar and resolution differ from the choreography's");
   if (grid.cycles == 0) throw InputError(src, 0, "the target grid has no complete bar");
   const std::vector<PlannedBar> plan = plan_choreography(m, grid.cycles, opt);
-  if (walked_bars) *walked_bars = static_cast<int>(std::count_if(plan.begin(), plan.end(), [](const PlannedBar& p) { return p.walked; }));
+  if (walked_bars)
+    *walked_bars =
+        static_cast<int>(std::count_if(plan.begin(), plan.end(), [](const PlannedBar& p) { return p.walked; }));
   Rng rng(opt.seed ^ 0x9e3779b97f4a7c15ULL);  // the draws' own stream: the plan does not shift them
   std::vector<TgaModel> units;
   for (const MovementUnit& u : m.units) units.push_back(unit_model(m, u));
@@ -501,18 +533,21 @@ TgaModel cycle_view(const ChoreographyModel& m) {
 
 namespace {
 
-std::string vec(const Vec3& v) { return "[" + exact_number(v.x()) + ", " + exact_number(v.y()) + ", " + exact_number(v.z()) + "]"; }
+std::string vec(const Vec3& v) {
+  return "[" + exact_number(v.x()) + ", " + exact_number(v.y()) + ", " + exact_number(v.z()) + "]";
+}
 
 // One class per line: [x, y, z, radius, points, kept].
 void emit_classes(std::string& out, const JointTopology& t, const std::string& indent) {
   for (const ClassSphere& c : t.classes)
-    out += indent + "- [" + exact_number(c.centroid.x()) + ", " + exact_number(c.centroid.y()) + ", " + exact_number(c.centroid.z()) + ", " + exact_number(c.radius) + ", " +
-           std::to_string(c.points) + ", " + std::to_string(c.kept) + "]\n";
+    out += indent + "- [" + exact_number(c.centroid.x()) + ", " + exact_number(c.centroid.y()) + ", " +
+           exact_number(c.centroid.z()) + ", " + exact_number(c.radius) + ", " + std::to_string(c.points) + ", " +
+           std::to_string(c.kept) + "]\n";
 }
 
 void emit_unit(std::string& out, const MovementUnit& u) {
-  out += "  - occurrences: " + std::to_string(u.occurrences) + "\n    turn_rad: " + exact_number(u.turn_rad) + "\n    travel_m: " + vec(u.travel) +
-         "\n    successors: [";
+  out += "  - occurrences: " + std::to_string(u.occurrences) + "\n    turn_rad: " + exact_number(u.turn_rad) +
+         "\n    travel_m: " + vec(u.travel) + "\n    successors: [";
   for (size_t i = 0; i < u.successors.size(); ++i) out += (i ? ", " : "") + std::to_string(u.successors[i]);
   out += "]\n    joints:\n";
   emit_per_joint(out, "      ", [&](int j) { emit_classes(out, u.joints[static_cast<size_t>(j)], "        "); });
@@ -533,7 +568,8 @@ struct Reader {
   template <typename T>
   T as(const YAML::Node& n, const std::string& field) const {
     T v{};
-    if (!n.IsScalar() || !YAML::convert<T>::decode(n, v)) throw InputError(src, yaml_line(n), "field '" + field + "': expected " + kind<T>());
+    if (!n.IsScalar() || !YAML::convert<T>::decode(n, v))
+      throw InputError(src, yaml_line(n), "field '" + field + "': expected " + kind<T>());
     if constexpr (std::is_same_v<T, double>)
       if (!std::isfinite(v)) throw InputError(src, yaml_line(n), "field '" + field + "': not a finite number");
     return v;
@@ -544,14 +580,16 @@ struct Reader {
   }
   // A value that must pass `ok`, else "field 'F': expected ...".
   template <typename T, typename Ok>
-  T checked(const YAML::Node& parent, const std::string& key, const std::string& field, Ok ok, const std::string& expected) const {
+  T checked(const YAML::Node& parent, const std::string& key, const std::string& field, Ok ok,
+            const std::string& expected) const {
     T v = value<T>(parent, key, field);  // not const: returned by move
     if (!ok(v)) throw InputError(src, yaml_line(parent[key]), "field '" + field + "': expected " + expected);
     return v;
   }
   YAML::Node list(const YAML::Node& n, size_t size, const std::string& field) const {
     if (!n.IsSequence() || (size > 0 && n.size() != size))
-      throw InputError(src, yaml_line(n), "field '" + field + "': expected a list" + (size > 0 ? " of " + std::to_string(size) : ""));
+      throw InputError(src, yaml_line(n),
+                       "field '" + field + "': expected a list" + (size > 0 ? " of " + std::to_string(size) : ""));
     return n;
   }
   Vec3 vec3(const YAML::Node& n, const std::string& field) const {
@@ -560,7 +598,9 @@ struct Reader {
   }
   int index(const YAML::Node& n, int count, const std::string& field) const {
     const int i = as<int>(n, field);
-    if (i < 0 || i >= count) throw InputError(src, yaml_line(n), "field '" + field + "': expected a unit index 0.." + std::to_string(count - 1));
+    if (i < 0 || i >= count)
+      throw InputError(src, yaml_line(n),
+                       "field '" + field + "': expected a unit index 0.." + std::to_string(count - 1));
     return i;
   }
   JointTopology spheres(const YAML::Node& n, int count, const std::string& field) const {
@@ -582,7 +622,8 @@ struct Reader {
   MovementUnit unit(const YAML::Node& n, int classes, int units, const std::string& field) const {
     MovementUnit u;
     u.occurrences = value<int>(n, "occurrences", field + ".occurrences");
-    if (u.occurrences < 1) throw InputError(src, yaml_line(n["occurrences"]), "field '" + field + ".occurrences': expected >= 1");
+    if (u.occurrences < 1)
+      throw InputError(src, yaml_line(n["occurrences"]), "field '" + field + ".occurrences': expected >= 1");
     u.turn_rad = value<double>(n, "turn_rad", field + ".turn_rad");
     u.travel = vec3(require(n, "travel_m", field + ".travel_m"), field + ".travel_m");
     for (const auto& s : list(require(n, "successors", field + ".successors"), 0, field + ".successors"))
@@ -592,7 +633,8 @@ struct Reader {
       const std::string name(tga20_name(j)), f = field + ".joints." + name;
       u.joints[static_cast<size_t>(j)] = spheres(require(joints, name, f), classes, f);
     }
-    u.centroid_track = spheres(require(n, "centroid_track", field + ".centroid_track"), classes, field + ".centroid_track");
+    u.centroid_track =
+        spheres(require(n, "centroid_track", field + ".centroid_track"), classes, field + ".centroid_track");
     return u;
   }
   Dance dance(const YAML::Node& n, int units, const std::string& field) const {
@@ -602,9 +644,11 @@ struct Reader {
     for (size_t i = 0; i < bars.size(); ++i) {
       const std::string f = field + ".bars[" + std::to_string(i) + "]";
       const YAML::Node b = list(bars[i], 5, f);
-      d.bars.push_back({index(b[0], units, f), as<double>(b[1], f), Vec3(as<double>(b[2], f), as<double>(b[3], f), as<double>(b[4], f))});
+      d.bars.push_back({index(b[0], units, f), as<double>(b[1], f),
+                        Vec3(as<double>(b[2], f), as<double>(b[3], f), as<double>(b[4], f))});
     }
-    if (d.bars.empty()) throw InputError(src, yaml_line(n), "field '" + field + ".bars': a dance needs at least one bar");
+    if (d.bars.empty())
+      throw InputError(src, yaml_line(n), "field '" + field + ".bars': a dance needs at least one bar");
     return d;
   }
 };
@@ -612,12 +656,15 @@ struct Reader {
 }  // namespace
 
 std::string format_choreography_model(const ChoreographyModel& m) {
-  std::string out = "# ginga choreography model: movement units (TGA class spheres over W + 1 key-poses, the last the\n"
-                    "# closing downbeat; per class [x, y, z, radius, points, kept], m, centroid-relative, in the bar's heading\n"
-                    "# frame, z up) and the dances as bars [unit, heading_rad, centroid x, y, z].\n";
-  out += std::string("format: ") + kChoreographyFormat + "\nversion: " + std::to_string(ChoreographyModel::kSchemaVersion) + "\n";
-  out += "style: " + yaml_quoted(m.style) + "\nbeats_per_bar: " + std::to_string(m.beats_per_bar) + "\nresolution: " + std::to_string(m.resolution) +
-         "\nclasses: " + std::to_string(m.classes()) + "\nsource_bpm: " + exact_number(m.source_bpm) + "\ncentroid_height_m: " + exact_number(m.centroid_height) +
+  std::string out =
+      "# ginga choreography model: movement units (TGA class spheres over W + 1 key-poses, the last the\n"
+      "# closing downbeat; per class [x, y, z, radius, points, kept], m, centroid-relative, in the bar's heading\n"
+      "# frame, z up) and the dances as bars [unit, heading_rad, centroid x, y, z].\n";
+  out += std::string("format: ") + kChoreographyFormat +
+         "\nversion: " + std::to_string(ChoreographyModel::kSchemaVersion) + "\n";
+  out += "style: " + yaml_quoted(m.style) + "\nbeats_per_bar: " + std::to_string(m.beats_per_bar) +
+         "\nresolution: " + std::to_string(m.resolution) + "\nclasses: " + std::to_string(m.classes()) +
+         "\nsource_bpm: " + exact_number(m.source_bpm) + "\ncentroid_height_m: " + exact_number(m.centroid_height) +
          "\njoin_distance_m: " + exact_number(m.join_distance_m) + "\n" + format_segment_lengths(m.segment_lengths);
   out += "units:\n";
   for (const MovementUnit& u : m.units) emit_unit(out, u);
@@ -625,8 +672,9 @@ std::string format_choreography_model(const ChoreographyModel& m) {
   for (const Dance& d : m.dances) {
     out += "  - source: " + yaml_quoted(d.source) + "\n    bars:\n";
     for (const DanceBar& b : d.bars)
-      out += "      - [" + std::to_string(b.unit) + ", " + exact_number(b.heading_rad) + ", " + exact_number(b.mean_centroid.x()) + ", " + exact_number(b.mean_centroid.y()) +
-             ", " + exact_number(b.mean_centroid.z()) + "]\n";
+      out += "      - [" + std::to_string(b.unit) + ", " + exact_number(b.heading_rad) + ", " +
+             exact_number(b.mean_centroid.x()) + ", " + exact_number(b.mean_centroid.y()) + ", " +
+             exact_number(b.mean_centroid.z()) + "]\n";
   }
   return out;
 }
@@ -641,19 +689,26 @@ ChoreographyModel parse_choreography_model(const std::string& text, const std::s
   const YAML::Node root = load_yaml(text, src);
   if (!root.IsMap()) throw InputError(src, 0, "not a ginga choreography model (expected a YAML map)");
   const Reader r{src};
-  r.checked<std::string>(root, "format", "format", [](const std::string& f) { return f == kChoreographyFormat; },
-                         std::string("'") + kChoreographyFormat + "'");
+  r.checked<std::string>(
+      root, "format", "format", [](const std::string& f) { return f == kChoreographyFormat; },
+      std::string("'") + kChoreographyFormat + "'");
   const int version = r.value<int>(root, "version", "version");
   if (version != ChoreographyModel::kSchemaVersion)
-    throw InputError(src, yaml_line(root["version"]), "choreography model version " + std::to_string(version) +
-                                                        " is not supported (this ginga reads version " + std::to_string(ChoreographyModel::kSchemaVersion) + ")");
+    throw InputError(src, yaml_line(root["version"]),
+                     "choreography model version " + std::to_string(version) +
+                         " is not supported (this ginga reads version " +
+                         std::to_string(ChoreographyModel::kSchemaVersion) + ")");
   ChoreographyModel m;
   m.style = r.value<std::string>(root, "style", "style");
   // Bounded before beats_per_bar x resolution is formed (no int overflow).
-  m.beats_per_bar = r.checked<int>(root, "beats_per_bar", "beats_per_bar", [](int b) { return b >= 1 && b <= limits::kMaxBeatsPerBar; },
-                                   "1 .. " + std::to_string(limits::kMaxBeatsPerBar));
-  m.resolution = r.checked<int>(root, "resolution", "resolution", [](int x) { return x == 1 || x == 2 || x == 4 || x == 8; }, "1, 2, 4 or 8");
-  r.checked<int>(root, "classes", "classes", [&](int c) { return c == m.classes(); }, "beats_per_bar * resolution = " + std::to_string(m.classes()));
+  m.beats_per_bar = r.checked<int>(
+      root, "beats_per_bar", "beats_per_bar", [](int b) { return b >= 1 && b <= limits::kMaxBeatsPerBar; },
+      "1 .. " + std::to_string(limits::kMaxBeatsPerBar));
+  m.resolution = r.checked<int>(
+      root, "resolution", "resolution", [](int x) { return x == 1 || x == 2 || x == 4 || x == 8; }, "1, 2, 4 or 8");
+  r.checked<int>(
+      root, "classes", "classes", [&](int c) { return c == m.classes(); },
+      "beats_per_bar * resolution = " + std::to_string(m.classes()));
   // The same bounds as the cycle model's (a tempo of 1e300 made a grid of -nan).
   m.source_bpm = r.value<double>(root, "source_bpm", "source_bpm");
   limits::require_bpm(m.source_bpm, src, yaml_line(root["source_bpm"]), "field 'source_bpm'");
@@ -664,18 +719,23 @@ ChoreographyModel parse_choreography_model(const std::string& text, const std::s
   const YAML::Node seg = r.require(root, "segment_lengths_m", "segment_lengths_m");
   for (int j = 1; j < kTga20JointCount; ++j) {
     const std::string name(tga20_name(j));
-    m.segment_lengths[static_cast<size_t>(j)] = r.checked<double>(seg, name, "segment_lengths_m." + name, [](double l) { return l >= 0; }, ">= 0");
+    m.segment_lengths[static_cast<size_t>(j)] = r.checked<double>(
+        seg, name, "segment_lengths_m." + name, [](double l) { return l >= 0; }, ">= 0");
   }
   const YAML::Node units = r.list(r.require(root, "units", "units"), 0, "units");
   if (units.size() == 0) throw InputError(src, yaml_line(units), "field 'units': a model needs at least one unit");
   for (size_t u = 0; u < units.size(); ++u)
-    m.units.push_back(r.unit(units[u], m.classes() + 1, static_cast<int>(units.size()), "units[" + std::to_string(u) + "]"));
+    m.units.push_back(
+        r.unit(units[u], m.classes() + 1, static_cast<int>(units.size()), "units[" + std::to_string(u) + "]"));
   const YAML::Node dances = r.list(r.require(root, "dances", "dances"), 0, "dances");
-  for (size_t d = 0; d < dances.size(); ++d) m.dances.push_back(r.dance(dances[d], static_cast<int>(units.size()), "dances[" + std::to_string(d) + "]"));
+  for (size_t d = 0; d < dances.size(); ++d)
+    m.dances.push_back(r.dance(dances[d], static_cast<int>(units.size()), "dances[" + std::to_string(d) + "]"));
   if (m.dances.empty()) throw InputError(src, yaml_line(dances), "field 'dances': a model needs at least one dance");
   return m;
 }
 
-ChoreographyModel load_choreography_model(const std::string& path) { return parse_choreography_model(read_file(path), path); }
+ChoreographyModel load_choreography_model(const std::string& path) {
+  return parse_choreography_model(read_file(path), path);
+}
 
 }  // namespace tga

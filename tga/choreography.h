@@ -20,8 +20,8 @@ using Pose = std::array<Vec3, kTga20JointCount>;
 
 // One bar of a recording on its metric grid.
 struct ScoreBar {
-  double start_s = 0, end_s = 0;  // its downbeat and the next
-  double heading_rad = 0;         // mean facing over the bar (from the hips), about z
+  double start_s = 0, end_s = 0;      // its downbeat and the next
+  double heading_rad = 0;             // mean facing over the bar (from the hips), about z
   Vec3 mean_centroid = Vec3::Zero();  // the body centroid's mean over the bar (absolute, m)
   // W + 1 key-poses (the closing downbeat last), centroid-relative and
   // turned by -heading; the centroid relative to mean_centroid, turned too.
@@ -51,9 +51,9 @@ struct MovementUnit {
   int occurrences = 0;
   std::array<JointTopology, kTga20JointCount> joints;
   JointTopology centroid_track;
-  double turn_rad = 0;            // mean heading change to the next bar
-  Vec3 travel = Vec3::Zero();     // mean move of the centroid to the next bar, in the unit's heading frame
-  std::vector<int> successors;    // units that followed it in the recordings (with repeats)
+  double turn_rad = 0;          // mean heading change to the next bar
+  Vec3 travel = Vec3::Zero();   // mean move of the centroid to the next bar, in the unit's heading frame
+  std::vector<int> successors;  // units that followed it in the recordings (with repeats)
 };
 
 // One bar of a dance in the model: which unit, facing where, standing where.
@@ -92,7 +92,8 @@ double join_distance(const std::vector<const Score*>& scores);
 // Units from the bars of one or more scores (same B and r): each bar joins
 // the nearest unit whose first occurrence is within join_distance, else
 // starts a new one. join_distance_m <= 0: join_distance(scores).
-ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const std::string& style, double join_distance_m = 0);
+ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const std::string& style,
+                                       double join_distance_m = 0);
 
 // How a vocabulary explains the bars of another score: per bar the nearest
 // unit and its distance; matched within the model's join distance; r of
@@ -112,14 +113,14 @@ std::string_view dance_model_kind_name(DanceModelKind kind);
 
 struct ModelEvidence {
   DanceModelKind kind = DanceModelKind::cycle;
-  int period_bars = 1;          // the lag (1..4 bars) the dance resembles itself best at
-  double self_similarity_r = 0; // r of the key-poses against themselves period_bars later
-  double lda_kept_share = 0;    // points LDA keeps in the cycle model
-  double chance_share = 0;      // 1 / W
-  double empty_class_share = 0; // classes the cycle model drops
-  double cycle_r = 0;           // the cycle model's centroids against the key-poses, on the grid
+  int period_bars = 1;           // the lag (1..4 bars) the dance resembles itself best at
+  double self_similarity_r = 0;  // r of the key-poses against themselves period_bars later
+  double lda_kept_share = 0;     // points LDA keeps in the cycle model
+  double chance_share = 0;       // 1 / W
+  double empty_class_share = 0;  // classes the cycle model drops
+  double cycle_r = 0;            // the cycle model's centroids against the key-poses, on the grid
   int bars = 0, units = 0;
-  std::string line() const;     // the one-line verdict with its evidence
+  std::string line() const;  // the one-line verdict with its evidence
 };
 // Cyclic when the dance resembles itself at its period (r >= 0.45) and LDA
 // keeps at least 2x chance; else a choreography. Measured (docs/method.md
@@ -149,14 +150,15 @@ struct PlannedBar {
   DanceBar bar;
   bool held = false, walked = false;
 };
-std::vector<PlannedBar> plan_choreography(const ChoreographyModel& model, int bars, const ChoreographySynthesisOptions& options);
+std::vector<PlannedBar> plan_choreography(const ChoreographyModel& model, int bars,
+                                          const ChoreographySynthesisOptions& options);
 
 // One key-pose per target grid point plus the closing downbeat; bar i of
 // the target dances bar i of the dance (then the walk, or the held pose).
 // Bone lengths are the model's at every key-pose. walked_bars reports how
 // many bars came from the walk.
-KeyPoses synthesize_choreography(const ChoreographyModel& model, const MetricGrid& target, const ChoreographySynthesisOptions& options,
-                                 int* walked_bars = nullptr);
+KeyPoses synthesize_choreography(const ChoreographyModel& model, const MetricGrid& target,
+                                 const ChoreographySynthesisOptions& options, int* walked_bars = nullptr);
 
 // A TGA model that carries what interpolate_key_poses and retargeting read
 // from a model (style, meter, bone lengths, centroid height, source), its

@@ -25,7 +25,8 @@ Recording excerpt(const Recording& rec, double t0, int frames, bool relative) {
 
 double similarity_r(const Recording& a, const Recording& b, int frames) {
   if (a.joints() != b.joints() || a.frames() < frames || b.frames() < frames || frames < 2)
-    throw InputError(b.source.path, 0, "similarity needs " + std::to_string(frames) + " frames of the same joints in both sequences");
+    throw InputError(b.source.path, 0,
+                     "similarity needs " + std::to_string(frames) + " frames of the same joints in both sequences");
   const int J = a.joints();
   double sab = 0, saa = 0, sbb = 0;
   for (int j = 0; j < J; ++j) {
@@ -49,7 +50,8 @@ double cycle_variance_mm2(const Recording& rec, const std::vector<double>& bound
   for (int c = 0; c < C; ++c) {
     auto& cy = cycles[static_cast<size_t>(c)];
     for (int s = 0; s < samples; ++s) {
-      const double t = bounds[static_cast<size_t>(c)] + (bounds[static_cast<size_t>(c + 1)] - bounds[static_cast<size_t>(c)]) * s / samples;
+      const double t = bounds[static_cast<size_t>(c)] +
+                       (bounds[static_cast<size_t>(c + 1)] - bounds[static_cast<size_t>(c)]) * s / samples;
       positions_at(rec, t, pose);
       cy.insert(cy.end(), pose.begin(), pose.end());
     }
@@ -107,7 +109,8 @@ std::vector<double> motion_beats(const Recording& r) {
   }
   std::vector<double> beats;
   for (int i = 1; i + 1 < m; ++i)
-    if (sm[static_cast<size_t>(i)] < sm[static_cast<size_t>(i - 1)] && sm[static_cast<size_t>(i)] < sm[static_cast<size_t>(i + 1)])
+    if (sm[static_cast<size_t>(i)] < sm[static_cast<size_t>(i - 1)] &&
+        sm[static_cast<size_t>(i)] < sm[static_cast<size_t>(i + 1)])
       beats.push_back(frame_time(r, 0) + (i + 0.5) / r.frame_rate_hz);  // velocity i lies between frames i and i + 1
   return beats;
 }

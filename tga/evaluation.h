@@ -25,7 +25,8 @@ double cycle_variance_mm2(const Recording& rec, const std::vector<double>& cycle
 
 // e_i (Eq. 11): 1 - (mean over frames of the summed TGA-20 segment lengths)
 // / (summed captured segment lengths, [j] = bone parent(j) -> j), in %.
-double interpolation_error_percent(const Recording& tga20, const std::array<double, kTga20JointCount>& captured_lengths);
+double interpolation_error_percent(const Recording& tga20,
+                                   const std::array<double, kTga20JointCount>& captured_lengths);
 
 // Reduction (Eq. 10) per frame of the captured sequence: Dim_o / Dim_s =
 // (20 * 3 * N) / (20 * S * W), so Reduction = factor * N.

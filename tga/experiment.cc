@@ -44,18 +44,24 @@ ExperimentResult run_experiment(const Recording& rec, const BeatList& beats, int
   // Cycle boundaries; the compared window starts at the first downbeat and
   // the original one cycle later, so N is what both can hold.
   std::vector<double> bounds;
-  for (size_t i = 0; i < beat_grid.beat_times.size(); i += static_cast<size_t>(B)) bounds.push_back(beat_grid.beat_times[i]);
+  for (size_t i = 0; i < beat_grid.beat_times.size(); i += static_cast<size_t>(B))
+    bounds.push_back(beat_grid.beat_times[i]);
   const double t0 = bounds[0], t1 = bounds[1];
   const double end = std::min(frame_time(rec, rec.frames() - 1), bounds.back());
-  e.frames = std::min(static_cast<int>(std::lround(spec.seconds * 100)), static_cast<int>(std::floor((end - t1) * 100)) + 1);
-  if (e.frames < 200) throw InputError(rec.source.path, 0, "too short for the experiment: need " + std::to_string(spec.seconds) + " s after the second downbeat");
+  e.frames =
+      std::min(static_cast<int>(std::lround(spec.seconds * 100)), static_cast<int>(std::floor((end - t1) * 100)) + 1);
+  if (e.frames < 200)
+    throw InputError(
+        rec.source.path, 0,
+        "too short for the experiment: need " + std::to_string(spec.seconds) + " s after the second downbeat");
   const double span = (e.frames - 1) / 100.0;
   for (double b : bounds)
     if (b <= t0 + span + 1e-9) e.downbeats.push_back(b);
   e.cycles = static_cast<int>(e.downbeats.size()) - 1;
   if (e.cycles < 2)
-    throw InputError(rec.source.path, 0, "the compared window (" + std::to_string(span) + " s) holds " + std::to_string(e.cycles) +
-                                             " complete cycle(s); the variance across cycles needs 2: compare more seconds");
+    throw InputError(rec.source.path, 0,
+                     "the compared window (" + std::to_string(span) + " s) holds " + std::to_string(e.cycles) +
+                         " complete cycle(s); the variance across cycles needs 2: compare more seconds");
   std::vector<double> shifted;  // the original's cycles: one cycle later
   for (double b : bounds)
     if (b >= t1 - 1e-9 && b <= t1 + span + 1e-9) shifted.push_back(b - (t1 - t0));
@@ -66,14 +72,16 @@ ExperimentResult run_experiment(const Recording& rec, const BeatList& beats, int
   e.captured = excerpt(rec, t0, e.frames, true);
   const Recording captured_abs = excerpt(rec, t0, e.frames, false);
   e.captured_v_mm2 = cycle_variance_mm2(e.captured, e.downbeats);
-  const int total = 1 + (1 + static_cast<int>(std::size(kResolutions))) * (1 + spec.runs);  // original, fixed once, variability runs
+  const int total =
+      1 + (1 + static_cast<int>(std::size(kResolutions))) * (1 + spec.runs);  // original, fixed once, variability runs
   int done = 0;
   auto tick = [&] {
     if (progress) progress(++done, total);
   };
 
   auto score = [&](const Recording& rel, const Recording& abs, const std::vector<double>& cycle_bounds,
-                   const std::vector<double>& beats_in_window, const std::array<double, kTga20JointCount>* lengths, Scores& s) {
+                   const std::vector<double>& beats_in_window, const std::array<double, kTga20JointCount>* lengths,
+                   Scores& s) {
     s.r.push_back(similarity_r(rel, e.captured, e.frames));
     s.v.push_back(cycle_variance_mm2(rel, cycle_bounds));
     if (lengths) s.e.push_back(interpolation_error_percent(abs, *lengths));
@@ -151,10 +159,13 @@ ExperimentResult run_experiment(const Recording& rec, const BeatList& beats, int
       score(normalize_to_centroid(abs).relative, abs, e.downbeats, music, &choreo.segment_lengths, s);
       tick();
     }
-    ExperimentRow r = row(std::string(var ? "Choreography-Variability-" : "Choreography-Fixed-") + std::to_string(grid.resolution), grid.resolution, var, s);
+    ExperimentRow r =
+        row(std::string(var ? "Choreography-Variability-" : "Choreography-Fixed-") + std::to_string(grid.resolution),
+            grid.resolution, var, s);
     r.choreography = true, r.forced = forced, r.dim = choreo.numbers_stored();
     r.numbers_per_second = r.dim / (grid.beat_times.back() - grid.beat_times.front());
-    r.reduction = 3.0 * kTga20JointCount * rec.frame_rate_hz / r.numbers_per_second;  // a constant factor: the model grows with the dance
+    r.reduction = 3.0 * kTga20JointCount * rec.frame_rate_hz /
+                  r.numbers_per_second;  // a constant factor: the model grows with the dance
     e.rows.push_back(r);
   }
   return e;
@@ -176,36 +187,46 @@ std::string dim_text(const ExperimentRow& r, int B, int res) {
 
 // Reductions are rounded half up, as the paper prints them (0.125 -> 0.13).
 std::string experiment_markdown(const ExperimentResult& e) {
-  std::string out = "Table 2 for " + e.recording + " (" + e.style + ", " + fmt("%.2f", e.bpm) + " BPM, " + std::to_string(e.beats_per_bar) +
-                    " beats to the bar): N = " + std::to_string(e.frames) + " frames, " + std::to_string(e.cycles) + " cycles, " +
-                    std::to_string(e.runs) + " runs (seeds " + std::to_string(e.seed) + "-" + std::to_string(e.seed + static_cast<uint64_t>(e.runs) - 1) +
+  std::string out = "Table 2 for " + e.recording + " (" + e.style + ", " + fmt("%.2f", e.bpm) + " BPM, " +
+                    std::to_string(e.beats_per_bar) + " beats to the bar): N = " + std::to_string(e.frames) +
+                    " frames, " + std::to_string(e.cycles) + " cycles, " + std::to_string(e.runs) + " runs (seeds " +
+                    std::to_string(e.seed) + "-" + std::to_string(e.seed + static_cast<uint64_t>(e.runs) - 1) +
                     "), mean (std)\n\n";
   out += "| sequence | r | v (mm²) | Dim | Reduction | numbers/s | e_i (%) | BAS FACT | BAS Bailando | PFC |\n";
   out += "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : e.rows) {
-    const std::string reduction = !r.dim ? "0" : r.choreography ? fmt("%.0f", r.reduction) + "x" : fmt("%.2f", std::floor(r.reduction * 100 + 0.5) / 100) + "N";
-    out += "| " + r.name + " | " + ms(r.r, "%.2f") + " | " + ms(r.v_mm2, "%.2f") + " | " + dim_text(r, e.beats_per_bar, r.resolution) + " | " + reduction +
-           " | " + fmt("%.0f", r.numbers_per_second) + " | " + (r.dim ? ms(r.e_i, "%.2f") : "-") + " | " + ms(r.bas_fact, "%.3f") + " | " +
+    const std::string reduction = !r.dim           ? "0"
+                                  : r.choreography ? fmt("%.0f", r.reduction) + "x"
+                                                   : fmt("%.2f", std::floor(r.reduction * 100 + 0.5) / 100) + "N";
+    out += "| " + r.name + " | " + ms(r.r, "%.2f") + " | " + ms(r.v_mm2, "%.2f") + " | " +
+           dim_text(r, e.beats_per_bar, r.resolution) + " | " + reduction + " | " + fmt("%.0f", r.numbers_per_second) +
+           " | " + (r.dim ? ms(r.e_i, "%.2f") : "-") + " | " + ms(r.bas_fact, "%.3f") + " | " +
            ms(r.bas_bailando, "%.3f") + " | " + ms(r.pfc, "%.4f") + " |\n";
   }
-  out += "\nChoreography rows: " + std::to_string(e.choreography_units) + " movement units over " + std::to_string(e.choreography_bars) +
-         " bars; Dim is the numbers the model stores, Reduction the capture's numbers per second over the model's (it grows with the dance).\n";
-  out += "\nr (Eq. 7) and v (Eq. 8, a variance) on centroid-relative positions; BAS with sigma = 50 ms on kinetic-velocity minima "
-         "(smoothing sigma 83 ms); PFC as EDGE at 30 fps (lower is better). Fixed syntheses are deterministic (std 0).\n";
+  out += "\nChoreography rows: " + std::to_string(e.choreography_units) + " movement units over " +
+         std::to_string(e.choreography_bars) +
+         " bars; Dim is the numbers the model stores, Reduction the capture's numbers per second over the model's (it "
+         "grows with the dance).\n";
+  out +=
+      "\nr (Eq. 7) and v (Eq. 8, a variance) on centroid-relative positions; BAS with sigma = 50 ms on "
+      "kinetic-velocity minima "
+      "(smoothing sigma 83 ms); PFC as EDGE at 30 fps (lower is better). Fixed syntheses are deterministic (std 0).\n";
   return out;
 }
 
 std::string experiment_csv(const ExperimentResult& e) {
   std::string out =
-      "sequence,resolution,variability,r_mean,r_std,v_mm2_mean,v_mm2_std,dim,reduction_per_frame,e_i_mean,e_i_std,bas_fact_mean,bas_fact_std,"
+      "sequence,resolution,variability,r_mean,r_std,v_mm2_mean,v_mm2_std,dim,reduction_per_frame,e_i_mean,e_i_std,bas_"
+      "fact_mean,bas_fact_std,"
       "bas_bailando_mean,bas_bailando_std,pfc_mean,pfc_std,forced_joints,choreography,numbers_per_second\n";
   for (const auto& r : e.rows) {
     char buf[600];
-    std::snprintf(buf, sizeof buf, "%s,%d,%d,%.6g,%.6g,%.6g,%.6g,%d,%.6g,%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%.6g\n", r.name.c_str(), r.resolution,
-                  r.variability ? 1 : 0, r.r.mean, r.r.std, r.v_mm2.mean, r.v_mm2.std, r.dim, r.reduction,
-                  r.dim ? fmt("%.6g", r.e_i.mean).c_str() : "", r.dim ? fmt("%.6g", r.e_i.std).c_str() : "", r.bas_fact.mean,
-                  r.bas_fact.std, r.bas_bailando.mean, r.bas_bailando.std, r.pfc.mean, r.pfc.std, r.forced, r.choreography ? 1 : 0,
-                  r.numbers_per_second);
+    std::snprintf(buf, sizeof buf,
+                  "%s,%d,%d,%.6g,%.6g,%.6g,%.6g,%d,%.6g,%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%.6g\n",
+                  r.name.c_str(), r.resolution, r.variability ? 1 : 0, r.r.mean, r.r.std, r.v_mm2.mean, r.v_mm2.std,
+                  r.dim, r.reduction, r.dim ? fmt("%.6g", r.e_i.mean).c_str() : "",
+                  r.dim ? fmt("%.6g", r.e_i.std).c_str() : "", r.bas_fact.mean, r.bas_fact.std, r.bas_bailando.mean,
+                  r.bas_bailando.std, r.pfc.mean, r.pfc.std, r.forced, r.choreography ? 1 : 0, r.numbers_per_second);
     out += buf;
   }
   return out;
@@ -224,10 +245,17 @@ std::string experiment_json(const ExperimentResult& e) {
   j["captured_v_mm2"] = e.captured_v_mm2;
   auto ms_json = [](const MeanStd& m) { return nlohmann::json{{"mean", m.mean}, {"std", m.std}}; };
   for (const auto& r : e.rows) {
-    nlohmann::json row = {{"sequence", r.name},           {"resolution", r.resolution}, {"variability", r.variability},
-                          {"r", ms_json(r.r)},            {"v_mm2", ms_json(r.v_mm2)},  {"bas_fact", ms_json(r.bas_fact)},
-                          {"bas_bailando", ms_json(r.bas_bailando)}, {"pfc", ms_json(r.pfc)}, {"forced_joints", r.forced},
-                          {"choreography", r.choreography}, {"numbers_per_second", r.numbers_per_second}};
+    nlohmann::json row = {{"sequence", r.name},
+                          {"resolution", r.resolution},
+                          {"variability", r.variability},
+                          {"r", ms_json(r.r)},
+                          {"v_mm2", ms_json(r.v_mm2)},
+                          {"bas_fact", ms_json(r.bas_fact)},
+                          {"bas_bailando", ms_json(r.bas_bailando)},
+                          {"pfc", ms_json(r.pfc)},
+                          {"forced_joints", r.forced},
+                          {"choreography", r.choreography},
+                          {"numbers_per_second", r.numbers_per_second}};
     if (r.dim) row["dim"] = r.dim, row["reduction_per_frame"] = r.reduction, row["e_i_percent"] = ms_json(r.e_i);
     j["rows"].push_back(row);
   }

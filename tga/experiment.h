@@ -26,23 +26,23 @@ struct MeanStd {
 };
 
 struct ExperimentRow {
-  std::string name;        // "Original", "Fixed-4", "Variability-8", ...
-  int resolution = 0;      // 0 for the original
+  std::string name;    // "Original", "Fixed-4", "Variability-8", ...
+  int resolution = 0;  // 0 for the original
   bool variability = false;
   MeanStd r, v_mm2, e_i, bas_fact, bas_bailando, pfc;
-  int dim = 0;             // 0 for the original (20 x 3 x N)
-  double reduction = 0;    // times N
-  int forced = 0;          // forced joints, summed over runs
-  bool choreography = false;       // a choreography model's row (dim: the numbers it stores)
-  double numbers_per_second = 0;   // numbers stored per second of dance (the capture: 20 x 3 x 100)
+  int dim = 0;                    // 0 for the original (20 x 3 x N)
+  double reduction = 0;           // times N
+  int forced = 0;                 // forced joints, summed over runs
+  bool choreography = false;      // a choreography model's row (dim: the numbers it stores)
+  double numbers_per_second = 0;  // numbers stored per second of dance (the capture: 20 x 3 x 100)
 };
 
 struct ExperimentResult {
   std::string recording, style;
   int beats_per_bar = 0;
   double bpm = 0;
-  int frames = 0;          // N
-  int cycles = 0;          // complete cycles inside the compared window
+  int frames = 0;  // N
+  int cycles = 0;  // complete cycles inside the compared window
   int runs = 0;
   uint64_t seed = 0;
   double captured_v_mm2 = 0;
@@ -57,8 +57,8 @@ struct ExperimentResult {
 };
 
 // progress(done, total) is called after every synthesis.
-ExperimentResult run_experiment(const Recording& tga20, const BeatList& beats, int beats_per_bar, const ExperimentSpec& spec,
-                                const std::function<void(int, int)>& progress = {});
+ExperimentResult run_experiment(const Recording& tga20, const BeatList& beats, int beats_per_bar,
+                                const ExperimentSpec& spec, const std::function<void(int, int)>& progress = {});
 
 std::string experiment_markdown(const ExperimentResult& e);
 std::string experiment_csv(const ExperimentResult& e);

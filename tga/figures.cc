@@ -37,8 +37,10 @@ Figure render(int width, int height, const Draw& draw) {
   return fig;
 }
 
-void text(cairo_t* cr, double x, double y, const std::string& s, double size, double align = 0, bool bold = false, bool vertical = false) {
-  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+void text(cairo_t* cr, double x, double y, const std::string& s, double size, double align = 0, bool bold = false,
+          bool vertical = false) {
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL,
+                         bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, size);
   cairo_text_extents_t ext;
   cairo_text_extents(cr, s.c_str(), &ext);
@@ -98,12 +100,18 @@ void class_colour(cairo_t* cr, int m, int classes, double alpha) {
   // Hues around the wheel, so neighbouring classes differ.
   const double h = std::fmod(m * 0.618033988749895, 1.0) * 6, c = 0.8, x = c * (1 - std::abs(std::fmod(h, 2) - 1));
   double r = 0, g = 0, b = 0;
-  if (h < 1) r = c, g = x;
-  else if (h < 2) r = x, g = c;
-  else if (h < 3) g = c, b = x;
-  else if (h < 4) g = x, b = c;
-  else if (h < 5) r = x, b = c;
-  else r = c, b = x;
+  if (h < 1)
+    r = c, g = x;
+  else if (h < 2)
+    r = x, g = c;
+  else if (h < 3)
+    g = c, b = x;
+  else if (h < 4)
+    g = x, b = c;
+  else if (h < 5)
+    r = x, b = c;
+  else
+    r = c, b = x;
   (void)classes;
   cairo_set_source_rgba(cr, r, g, b, alpha);
 }
@@ -120,7 +128,8 @@ Figure trajectory_figure(const ExperimentResult& e, int joint, int cycles) {
   for (int f = 0; f < frames; ++f) {
     for (const Recording* r : {&e.captured}) lo = std::min(lo, z_mm(*r, f)), hi = std::max(hi, z_mm(*r, f));
     for (size_t k = 0; k < e.fixed.size(); ++k)
-      for (const Recording* r : {&e.fixed[k], &e.varied[k]}) lo = std::min(lo, z_mm(*r, f)), hi = std::max(hi, z_mm(*r, f));
+      for (const Recording* r : {&e.fixed[k], &e.varied[k]})
+        lo = std::min(lo, z_mm(*r, f)), hi = std::max(hi, z_mm(*r, f));
   }
   const double pad = 0.08 * (hi - lo + 1);
   lo -= pad, hi += pad;
@@ -128,10 +137,15 @@ Figure trajectory_figure(const ExperimentResult& e, int joint, int cycles) {
     cairo_set_source_rgb(cr, 1, 1, 1);
     cairo_paint(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, W / 2.0, 26, "Fig. 11: " + std::string(tga20_name(joint)) + " (joint " + std::to_string(joint + 1) + "), captured vs fixed vs variability, " +
-                              e.style + ", " + std::to_string(n_cycles) + " cycles", 15, 0.5, true);
+    text(cr, W / 2.0, 26,
+         "Fig. 11: " + std::string(tga20_name(joint)) + " (joint " + std::to_string(joint + 1) +
+             "), captured vs fixed vs variability, " + e.style + ", " + std::to_string(n_cycles) + " cycles",
+         15, 0.5, true);
     for (size_t k = 0; k < e.fixed.size(); ++k) {
-      const Panel p{80, 70.0 + static_cast<double>(k) * (panel_h + 70) + 20, W - 110.0, static_cast<double>(panel_h), 0, t1 - t0, lo, hi};
+      const Panel p{80,        70.0 + static_cast<double>(k) * (panel_h + 70) + 20,
+                    W - 110.0, static_cast<double>(panel_h),
+                    0,         t1 - t0,
+                    lo,        hi};
       // Cycle boundaries.
       cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
       cairo_set_line_width(cr, 1);
@@ -156,8 +170,10 @@ Figure trajectory_figure(const ExperimentResult& e, int joint, int cycles) {
       line(e.fixed[k], 0.1, 0.3, 0.9, {2, 3});
       line(e.varied[k], 0.85, 0.15, 0.1, {7, 4});
       const int res = e.models[k].resolution;
-      p.axes(cr, "resolution " + std::to_string(res) + " (W = " + std::to_string(e.beats_per_bar * res) + "): captured (solid), Fixed-" +
-                     std::to_string(res) + " (dotted), Variability-" + std::to_string(res) + " (dashed)",
+      p.axes(cr,
+             "resolution " + std::to_string(res) + " (W = " + std::to_string(e.beats_per_bar * res) +
+                 "): captured (solid), Fixed-" + std::to_string(res) + " (dotted), Variability-" + std::to_string(res) +
+                 " (dashed)",
              "time from the first downbeat (s); grey lines: cycle boundaries", "height above centroid (mm)");
     }
   });
@@ -193,8 +209,14 @@ Figure point_cloud_figure(const Recording& rec, const MetricGrid& grid, int join
     cairo_set_source_rgb(cr, 0, 0, 0);
     text(cr, Wpx / 2.0, 24, "Fig. 6: " + title, 15, 0.5, true);
     for (int side = 0; side < 2; ++side) {
-      const Panel p{70.0 + side * (size + 80.0), 60, static_cast<double>(size), static_cast<double>(size), c1 - span / 2, c1 + span / 2,
-                    c2 - span / 2, c2 + span / 2};
+      const Panel p{70.0 + side * (size + 80.0),
+                    60,
+                    static_cast<double>(size),
+                    static_cast<double>(size),
+                    c1 - span / 2,
+                    c1 + span / 2,
+                    c2 - span / 2,
+                    c2 + span / 2};
       for (size_t i = 0; i < pts.size(); ++i) {
         const bool kept = pred[i] == grid.metric_class[i];
         if (side == 1 && !kept) continue;
@@ -218,8 +240,10 @@ Figure point_cloud_figure(const Recording& rec, const MetricGrid& grid, int join
           text(cr, p.px(q.x()), p.py(q.y()) + 4, std::to_string(m), 10, 0.5, true);
         }
       p.axes(cr,
-             side == 0 ? "before discrimination: " + std::to_string(pts.size()) + " points, " + std::to_string(W) + " classes"
-                       : "after LDA: " + std::to_string(pts.size() - static_cast<size_t>(discarded)) + " kept, spheres (centroid + radius)",
+             side == 0
+                 ? "before discrimination: " + std::to_string(pts.size()) + " points, " + std::to_string(W) + " classes"
+                 : "after LDA: " + std::to_string(pts.size() - static_cast<size_t>(discarded)) +
+                       " kept, spheres (centroid + radius)",
              "first principal axis (mm)", "second principal axis (mm)");
     }
   });

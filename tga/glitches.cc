@@ -19,7 +19,8 @@ GlitchReport find_glitches(const Recording& r, double max_speed_mps, double max_
   for (int f = 1; tga20 && f < n; ++f)
     for (int j = 1; j < J; ++j) {
       const int p = tga20_parent(j);
-      if (std::abs((r.at(f, j) - r.at(f, p)).norm() - (r.at(f - 1, j) - r.at(f - 1, p)).norm()) > max_bone_jump_m) bone[static_cast<size_t>(f)] = 1;
+      if (std::abs((r.at(f, j) - r.at(f, p)).norm() - (r.at(f - 1, j) - r.at(f - 1, p)).norm()) > max_bone_jump_m)
+        bone[static_cast<size_t>(f)] = 1;
     }
   for (int f = 0; f < n; ++f) {
     out.speed_frames += speed[static_cast<size_t>(f)];
@@ -43,7 +44,7 @@ int repair_glitches(Recording& r, const std::vector<int>& frames) {
     }
     int g = f;
     while (g < n && bad[static_cast<size_t>(g)]) ++g;  // frames f..g-1 are glitched
-    const int a = f - 1, b = g;                          // the good frames around them (-1 or n: none)
+    const int a = f - 1, b = g;                        // the good frames around them (-1 or n: none)
     for (int k = f; k < g; ++k) {
       const double w = a < 0 ? 1.0 : b >= n ? 0.0 : static_cast<double>(k - a) / (b - a);
       for (int j = 0; j < J; ++j) r.at(k, j) = (1 - w) * r.at(a < 0 ? b : a, j) + w * r.at(b >= n ? a : b, j);

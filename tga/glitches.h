@@ -23,7 +23,8 @@ struct GlitchReport {
 // bones wobble slowly, by 1-3.5 cm over many frames; a swapped marker
 // jumps). A marker off for a while is caught where it jumps, not between.
 inline constexpr double kMaxHumanSpeedMps = 8.0;
-GlitchReport find_glitches(const Recording& rec, double max_speed_mps = kMaxHumanSpeedMps, double max_bone_jump_m = 0.05);
+GlitchReport find_glitches(const Recording& rec, double max_speed_mps = kMaxHumanSpeedMps,
+                           double max_bone_jump_m = 0.05);
 
 // Each run of glitched frames replaced by linear interpolation between the
 // good frames on either side (held at the recording's ends). Returns how

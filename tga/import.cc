@@ -28,8 +28,9 @@ void attach_offset_sites(BvhSkeleton& skel, SkeletonMap& map, const std::string&
     if (!e.has_offset) continue;
     const int parent = find_source_joint(names, e.sources.at(0));
     if (parent < 0)
-      throw InputError(file, 0, "skeleton map '" + map.name + "': joint '" + e.sources[0] + "' for '" +
-                                    std::string(tga20_name(j)) + "' is not in the file");
+      throw InputError(file, 0,
+                       "skeleton map '" + map.name + "': joint '" + e.sources[0] + "' for '" +
+                           std::string(tga20_name(j)) + "' is not in the file");
     const std::string site = "ginga_site/" + std::string(tga20_name(j));
     skel.add_site(parent, site, e.offset);
     e.sources = {site};
@@ -72,8 +73,8 @@ SkeletonMap bvh_skeleton_map(const BvhClip& clip, const ImportOptions& opt, UpAx
   if (const SkeletonMap* m = fitting_builtin_skeleton_map(names)) return *m;
   try {
     RigProposal p = propose_skeleton_map(clip, up, path);
-    notes.push_back("no built-in skeleton map fits: using a map proposed from the hierarchy (review it: ginga info " + path +
-                    " --propose-map)");
+    notes.push_back("no built-in skeleton map fits: using a map proposed from the hierarchy (review it: ginga info " +
+                    path + " --propose-map)");
     for (const auto& n : p.notes) notes.push_back("proposed map: " + n);
     return p.map;
   } catch (const InputError& e) {
@@ -159,14 +160,21 @@ ImportedMotion import_motion(const std::string& path, const ImportOptions& opt) 
   const std::string ext = extension(path);
   if (ext == ".bvh") return finish(import_bvh(path, opt));
   Recording rec;
-  if (ext == ".csv" || ext == ".txt") rec = read_position_csv(path, opt.units, opt.up);
-  else if (ext == ".json" || std::filesystem::is_directory(path)) rec = read_music_to_dance_json(path, opt.units);
-  else throw InputError(path, 0, "unknown motion format '" + ext + "' (expected .bvh, .csv, .json or a music-to-dance folder)");
-  if (opt.rate_hz > 0 && std::abs(opt.rate_hz - rec.frame_rate_hz) > 1e-9 * opt.rate_hz) rec = resample(rec, opt.rate_hz);
+  if (ext == ".csv" || ext == ".txt")
+    rec = read_position_csv(path, opt.units, opt.up);
+  else if (ext == ".json" || std::filesystem::is_directory(path))
+    rec = read_music_to_dance_json(path, opt.units);
+  else
+    throw InputError(path, 0,
+                     "unknown motion format '" + ext + "' (expected .bvh, .csv, .json or a music-to-dance folder)");
+  if (opt.rate_hz > 0 && std::abs(opt.rate_hz - rec.frame_rate_hz) > 1e-9 * opt.rate_hz)
+    rec = resample(rec, opt.rate_hz);
   ImportedMotion out;
   out.map = opt.map_path.empty() ? detect_skeleton_map(rec.joint_names, path) : load_skeleton_map(opt.map_path);
   for (const auto& e : out.map.joints)
-    if (e.has_offset) throw InputError(opt.map_path, 0, "offsets in a skeleton map need a BVH skeleton; " + path + " has positions only");
+    if (e.has_offset)
+      throw InputError(opt.map_path, 0,
+                       "offsets in a skeleton map need a BVH skeleton; " + path + " has positions only");
   out.source = std::move(rec);
   out.tga20 = apply_skeleton_map(out.source, out.map, path);
   return finish(std::move(out));

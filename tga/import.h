@@ -12,11 +12,11 @@ namespace tga {
 inline constexpr double kAnalysisRateHz = 100.0;
 
 struct ImportOptions {
-  std::optional<LengthUnit> units;  // unset: from the file, else guessed from standing height
-  std::optional<UpAxis> up;         // unset: y for BVH and JSON, the file's own for CSV
-  std::string map_path;             // unset: a built-in map, auto-detected
-  double rate_hz = kAnalysisRateHz; // <= 0 keeps the source rate
-  bool keep_first_frame = false;    // else an added rest pose at frame 0 is dropped
+  std::optional<LengthUnit> units;   // unset: from the file, else guessed from standing height
+  std::optional<UpAxis> up;          // unset: y for BVH and JSON, the file's own for CSV
+  std::string map_path;              // unset: a built-in map, auto-detected
+  double rate_hz = kAnalysisRateHz;  // <= 0 keeps the source rate
+  bool keep_first_frame = false;     // else an added rest pose at frame 0 is dropped
 };
 
 struct ImportedMotion {

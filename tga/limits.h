@@ -46,8 +46,9 @@ inline void require_range(double v, double lo, double hi, const std::string& fil
                           const char* unit, const char* why) {
   if (!std::isfinite(v)) throw InputError(file, line, field + ": " + num(v) + " is not a finite number");
   if (v < lo || v > hi)
-    throw InputError(file, line, field + ": " + num(v) + (*unit ? " " : "") + unit + " is outside " + num(lo) + " .. " + num(hi) + (*unit ? " " : "") +
-                                     unit + " (" + why + ", docs/formats.md Limits)");
+    throw InputError(file, line,
+                     field + ": " + num(v) + (*unit ? " " : "") + unit + " is outside " + num(lo) + " .. " + num(hi) +
+                         (*unit ? " " : "") + unit + " (" + why + ", docs/formats.md Limits)");
 }
 
 inline void require_rate_hz(double hz, const std::string& file, int line, const std::string& field) {
@@ -62,21 +63,26 @@ inline void require_time_s(double t, const std::string& file, int line, const st
 inline void require_length_m(double m, const std::string& file, int line, const std::string& field) {
   require_range(m, -kMaxAbsLengthM, kMaxAbsLengthM, file, line, field, "m", "length limit");
 }
-inline void require_count(double n, double max, const std::string& file, int line, const std::string& field, const char* what) {
+inline void require_count(double n, double max, const std::string& file, int line, const std::string& field,
+                          const char* what) {
   require_range(n, 0, max, file, line, field, what, "count limit");
 }
 
 // The work a request implies: `duration_s` of motion at `rate_hz` for
 // `points` points, refused when longer than kMaxDurationS or when it would
 // produce more than kMaxPointSamples (estimated in double: no overflow).
-inline void require_motion_work(double duration_s, double rate_hz, double points, const std::string& file, const std::string& field) {
+inline void require_motion_work(double duration_s, double rate_hz, double points, const std::string& file,
+                                const std::string& field) {
   if (!std::isfinite(duration_s) || duration_s > kMaxDurationS)
-    throw InputError(file, 0, field + ": implies " + num(duration_s) + " s of motion, more than the limit of " + num(kMaxDurationS) +
-                                  " s (docs/formats.md Limits)");
+    throw InputError(file, 0,
+                     field + ": implies " + num(duration_s) + " s of motion, more than the limit of " +
+                         num(kMaxDurationS) + " s (docs/formats.md Limits)");
   const double samples = (duration_s * rate_hz + 1) * points;
   if (!(samples <= kMaxPointSamples))
-    throw InputError(file, 0, field + ": implies " + num(samples) + " point samples (" + num(duration_s) + " s at " + num(rate_hz) + " Hz x " +
-                                  num(points) + " points), more than the limit of " + num(kMaxPointSamples) + " (docs/formats.md Limits)");
+    throw InputError(file, 0,
+                     field + ": implies " + num(samples) + " point samples (" + num(duration_s) + " s at " +
+                         num(rate_hz) + " Hz x " + num(points) + " points), more than the limit of " +
+                         num(kMaxPointSamples) + " (docs/formats.md Limits)");
 }
 
 }  // namespace tga::limits

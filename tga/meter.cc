@@ -52,9 +52,13 @@ BeatList parse_beat_file(const std::string& text, const std::string& src, std::o
       const std::string_view c = trim(line.substr(1));
       if (c.substr(0, 6) == "clock:") {
         const std::string_view v = trim(c.substr(6));
-        if (v == "song") out.clock = BeatClock::song;
-        else if (v == "motion") out.clock = BeatClock::motion;
-        else throw InputError(src, line_no, "clock: expected 'song' or 'motion', found '" + std::string(v.substr(0, 30)) + "'");
+        if (v == "song")
+          out.clock = BeatClock::song;
+        else if (v == "motion")
+          out.clock = BeatClock::motion;
+        else
+          throw InputError(src, line_no,
+                           "clock: expected 'song' or 'motion', found '" + std::string(v.substr(0, 30)) + "'");
       }
       continue;
     }
@@ -68,18 +72,25 @@ BeatList parse_beat_file(const std::string& text, const std::string& src, std::o
         seen_data = true;
         continue;
       }
-      throw InputError(src, line_no, "expected a beat time in seconds, found '" + std::string(first.substr(0, 30)) + "'");
+      throw InputError(src, line_no,
+                       "expected a beat time in seconds, found '" + std::string(first.substr(0, 30)) + "'");
     }
     seen_data = true;
     if (!std::isfinite(t)) throw InputError(src, line_no, "beat time is not a finite number");
     limits::require_time_s(t, src, line_no, "beat time");
     if (!out.times.empty() && t <= out.times.back())
-      throw InputError(src, line_no, "beat times must increase (" + fmt(t) + " s after " + fmt(out.times.back()) + " s)");
+      throw InputError(src, line_no,
+                       "beat times must increase (" + fmt(t) + " s after " + fmt(out.times.back()) + " s)");
     if (!out.times.empty() && t - out.times.back() < limits::kMinBeatIntervalS)
-      throw InputError(src, line_no, "beat " + limits::num(t - out.times.back()) + " s after the previous one: beats must be at least " +
-                                         limits::num(limits::kMinBeatIntervalS) + " s apart (tempo limit " + limits::num(limits::kMaxBpm) + " BPM, docs/formats.md Limits)");
+      throw InputError(src, line_no,
+                       "beat " + limits::num(t - out.times.back()) +
+                           " s after the previous one: beats must be at least " +
+                           limits::num(limits::kMinBeatIntervalS) + " s apart (tempo limit " +
+                           limits::num(limits::kMaxBpm) + " BPM, docs/formats.md Limits)");
     if (out.times.size() >= static_cast<size_t>(limits::kMaxBeats))
-      throw InputError(src, line_no, "more than " + std::to_string(limits::kMaxBeats) + " beats (beat limit, docs/formats.md Limits)");
+      throw InputError(
+          src, line_no,
+          "more than " + std::to_string(limits::kMaxBeats) + " beats (beat limit, docs/formats.md Limits)");
     out.times.push_back(t);
     out.lines.push_back(line_no);
     label_beat.push_back(beat_in_bar(label));
@@ -90,10 +101,12 @@ BeatList parse_beat_file(const std::string& text, const std::string& src, std::o
     size_t best = 0;
     for (size_t i = 1; i < out.times.size(); ++i)
       if (std::abs(out.times[i] - *downbeat_s) < std::abs(out.times[best] - *downbeat_s)) best = i;
-    const double ibi = out.times.size() > 1 ? (out.times.back() - out.times.front()) / static_cast<double>(out.times.size() - 1) : 1.0;
+    const double ibi =
+        out.times.size() > 1 ? (out.times.back() - out.times.front()) / static_cast<double>(out.times.size() - 1) : 1.0;
     if (std::abs(out.times[best] - *downbeat_s) > 0.25 * ibi)
-      throw InputError(src, 0, "no beat within a quarter beat of --downbeat " + fmt(*downbeat_s) + " s (nearest: " +
-                                   fmt(out.times[best]) + " s)");
+      throw InputError(src, 0,
+                       "no beat within a quarter beat of --downbeat " + fmt(*downbeat_s) +
+                           " s (nearest: " + fmt(out.times[best]) + " s)");
     out.downbeat = static_cast<int>(best);
     out.notes.push_back("downbeat: beat at " + fmt(out.times[best]) + " s (from --downbeat)");
   } else {
@@ -114,7 +127,8 @@ BeatList read_beat_file(const std::string& path, std::optional<double> downbeat_
 
 std::string format_beat_file(const BeatList& beats, int beats_per_bar) {
   std::string out;
-  if (beats.clock != BeatClock::unstated) out = beats.clock == BeatClock::song ? "# clock: song\n" : "# clock: motion\n";
+  if (beats.clock != BeatClock::unstated)
+    out = beats.clock == BeatClock::song ? "# clock: song\n" : "# clock: motion\n";
   char buf[64];
   for (size_t k = 0; k < beats.times.size(); ++k) {
     const long rel = static_cast<long>(k) - beats.downbeat;
@@ -137,7 +151,8 @@ BeatList constant_tempo_beats(double bpm, double downbeat_s, double end_s) {
   limits::require_time_s(downbeat_s, out.source, 0, "--downbeat");
   limits::require_time_s(end_s, out.source, 0, "end of the motion");
   const double period = 60.0 / bpm;
-  limits::require_count(std::max(0.0, (end_s - downbeat_s) / period), limits::kMaxBeats, out.source, 0, "beats from --downbeat to the end", "beats");
+  limits::require_count(std::max(0.0, (end_s - downbeat_s) / period), limits::kMaxBeats, out.source, 0,
+                        "beats from --downbeat to the end", "beats");
   for (long k = 0;; ++k) {
     const double t = downbeat_s + static_cast<double>(k) * period;
     if (t > end_s + 1e-9) break;
@@ -154,13 +169,15 @@ void validate_beats(const BeatList& b, int beats_per_bar, double start_s, double
   }
   const long from_downbeat = static_cast<long>(b.times.size()) - b.downbeat;
   if (from_downbeat < beats_per_bar + 1)
-    throw InputError(b.source, 0, "fewer beats than one bar: " + std::to_string(from_downbeat) + " from the downbeat, a " +
-                                      std::to_string(beats_per_bar) + "-beat bar needs " + std::to_string(beats_per_bar + 1));
+    throw InputError(b.source, 0,
+                     "fewer beats than one bar: " + std::to_string(from_downbeat) + " from the downbeat, a " +
+                         std::to_string(beats_per_bar) + "-beat bar needs " + std::to_string(beats_per_bar + 1));
   const double slack = 1e-6;
   for (size_t i = 0; i < b.times.size(); ++i)
     if (b.times[i] < start_s - slack || b.times[i] > end_s + slack)
-      throw InputError(b.source, line(i), "beat at " + fmt(b.times[i]) + " s is outside the recording (" + fmt(start_s) +
-                                              " to " + fmt(end_s) + " s)");
+      throw InputError(
+          b.source, line(i),
+          "beat at " + fmt(b.times[i]) + " s is outside the recording (" + fmt(start_s) + " to " + fmt(end_s) + " s)");
 }
 
 MetricGrid make_metric_grid(const BeatList& beats, int beats_per_bar, int resolution) {
@@ -173,8 +190,7 @@ MetricGrid make_metric_grid(const BeatList& beats, int beats_per_bar, int resolu
   const long available = static_cast<long>(t.size()) - beats.downbeat - 1;
   g.cycles = available >= B ? static_cast<int>(available / B) : 0;
   g.times.reserve(static_cast<size_t>(g.cycles) * static_cast<size_t>(g.classes()));
-  if (g.cycles > 0)
-    g.beat_times.assign(t.begin() + beats.downbeat, t.begin() + beats.downbeat + g.cycles * B + 1);
+  if (g.cycles > 0) g.beat_times.assign(t.begin() + beats.downbeat, t.begin() + beats.downbeat + g.cycles * B + 1);
   for (long c = 0; c < g.cycles; ++c)
     for (long k = 0; k < B; ++k) {
       const size_t i = static_cast<size_t>(beats.downbeat + c * B + k);
@@ -191,8 +207,10 @@ double MetricGrid::mean_bpm() const {
   return 60.0 * static_cast<double>(beat_times.size() - 1) / (beat_times.back() - beat_times.front());
 }
 
-double same_metrical_position(double t, const std::vector<double>& from, const std::vector<double>& to, int beats_per_bar) {
-  if (from.size() < 2 || to.size() < 2 || beats_per_bar < 1) throw std::invalid_argument("same_metrical_position: two beats or more on each side");
+double same_metrical_position(double t, const std::vector<double>& from, const std::vector<double>& to,
+                              int beats_per_bar) {
+  if (from.size() < 2 || to.size() < 2 || beats_per_bar < 1)
+    throw std::invalid_argument("same_metrical_position: two beats or more on each side");
   // Beat position in `from`: the interval holding t (binary search), its phase.
   const size_t n = from.size();
   size_t i = static_cast<size_t>(std::upper_bound(from.begin(), from.end(), t) - from.begin());
@@ -320,15 +338,18 @@ Autocorrelation autocorrelation(const std::vector<double>& o, int max_lag) {
   ac.a.resize(static_cast<size_t>(max_lag + 1));
   for (int lag = 0; lag <= max_lag; ++lag) {
     double acc = 0;
-    for (size_t i = 0; i + static_cast<size_t>(lag) < n; ++i) acc += (o[i] - mean) * (o[i + static_cast<size_t>(lag)] - mean);
-    ac.a[static_cast<size_t>(lag)] = acc / energy * static_cast<double>(n) / static_cast<double>(n - static_cast<size_t>(lag));
+    for (size_t i = 0; i + static_cast<size_t>(lag) < n; ++i)
+      acc += (o[i] - mean) * (o[i + static_cast<size_t>(lag)] - mean);
+    ac.a[static_cast<size_t>(lag)] =
+        acc / energy * static_cast<double>(n) / static_cast<double>(n - static_cast<size_t>(lag));
   }
   return ac;
 }
 
 void check_length(size_t n, double rate, double min_bpm, const std::string& source) {
   if (static_cast<double>(n) < 4 * 60.0 / min_bpm * rate)
-    throw InputError(source, 0, "too short to estimate beats: need at least 4 beats at " + std::to_string(min_bpm) + " BPM");
+    throw InputError(source, 0,
+                     "too short to estimate beats: need at least 4 beats at " + std::to_string(min_bpm) + " BPM");
 }
 
 // The period (in samples, searched at tenths of one) in [shortest, longest]
@@ -351,7 +372,8 @@ constexpr double kSlowestSingleBeatBpm = 67;
 // beat, penalised by `tightness` times the squared log deviation of every
 // interval from the period at its end (period[f], samples); intervals kept
 // inside [shortest, longest] so the tempo stays in the range asked for.
-std::vector<int> beat_frames(const std::vector<double>& on, const std::vector<double>& period, double shortest, double longest, double tightness) {
+std::vector<int> beat_frames(const std::vector<double>& on, const std::vector<double>& period, double shortest,
+                             double longest, double tightness) {
   const int n = static_cast<int>(on.size());
   std::vector<double> score(static_cast<size_t>(n));
   std::vector<int> back(static_cast<size_t>(n), -1);
@@ -381,8 +403,9 @@ std::vector<int> beat_frames(const std::vector<double>& on, const std::vector<do
 // Beats at the frames beat_frames picks, refined to the onset's peak;
 // tempo: least-squares slope of beat time over index; downbeat: the bar
 // position whose beats are strongest on average.
-BeatEstimate place_beats(const std::vector<double>& o, double rate, double start_s, const std::vector<double>& period, double shortest,
-                         double longest, double tightness, int beats_per_bar, const std::string& source) {
+BeatEstimate place_beats(const std::vector<double>& o, double rate, double start_s, const std::vector<double>& period,
+                         double shortest, double longest, double tightness, int beats_per_bar,
+                         const std::string& source) {
   const int n = static_cast<int>(o.size());
   double energy = 0;
   for (double v : o) energy += v * v;
@@ -398,7 +421,8 @@ BeatEstimate place_beats(const std::vector<double>& o, double rate, double start
     // Sub-frame position of the peak: parabola through the three samples.
     double t = f;
     if (f > 0 && f + 1 < n) {
-      const double y0 = on[static_cast<size_t>(f - 1)], y1 = on[static_cast<size_t>(f)], y2 = on[static_cast<size_t>(f + 1)];
+      const double y0 = on[static_cast<size_t>(f - 1)], y1 = on[static_cast<size_t>(f)],
+                   y2 = on[static_cast<size_t>(f + 1)];
       const double den = y0 - 2 * y1 + y2;
       if (den < 0) t += std::clamp(0.5 * (y0 - y2) / den, -0.5, 0.5);
     }
@@ -426,17 +450,23 @@ std::vector<double> local_periods(const std::vector<double>& o, double p) {
   const int n = static_cast<int>(o.size()), window = static_cast<int>(8 * p), hop = std::max(1, static_cast<int>(p));
   std::vector<double> centres, periods;
   for (int a = 0; a + window <= n; a += hop) {
-    const Autocorrelation ac = autocorrelation(std::vector<double>(o.begin() + a, o.begin() + a + window), static_cast<int>(4 * 1.15 * p) + 2);
+    const Autocorrelation ac =
+        autocorrelation(std::vector<double>(o.begin() + a, o.begin() + a + window), static_cast<int>(4 * 1.15 * p) + 2);
     double score = 0;
-    periods.push_back(ac.a.empty() ? p : best_period(p / 1.15, p * 1.15, [&](double q) { return ac.beat_comb(q); }, &score));
+    periods.push_back(ac.a.empty() ? p
+                                   : best_period(
+                                         p / 1.15, p * 1.15, [&](double q) { return ac.beat_comb(q); }, &score));
     centres.push_back(a + 0.5 * window);
   }
   std::vector<double> out(o.size(), p);
   if (centres.empty()) return out;
   for (int f = 0; f < n; ++f) {
     const size_t k = static_cast<size_t>(std::upper_bound(centres.begin(), centres.end(), f) - centres.begin());
-    if (k == 0 || k == centres.size()) out[static_cast<size_t>(f)] = periods[k == 0 ? 0 : k - 1];
-    else out[static_cast<size_t>(f)] = periods[k - 1] + (periods[k] - periods[k - 1]) * (f - centres[k - 1]) / (centres[k] - centres[k - 1]);
+    if (k == 0 || k == centres.size())
+      out[static_cast<size_t>(f)] = periods[k == 0 ? 0 : k - 1];
+    else
+      out[static_cast<size_t>(f)] =
+          periods[k - 1] + (periods[k] - periods[k - 1]) * (f - centres[k - 1]) / (centres[k] - centres[k - 1]);
   }
   return out;
 }
@@ -450,9 +480,10 @@ std::string range_text(double min_bpm, double max_bpm) {
 // A best score at or below zero: nothing repeats at any tempo in the range.
 void require_periodicity(double score, double min_bpm, double max_bpm, const std::string& source) {
   if (score > 0) return;
-  throw BeatsNotFound(source + ": no beat found in " + range_text(min_bpm, max_bpm) +
-                      " (nothing repeats at a tempo there); widen --min-bpm/--max-bpm, or give the tempo: --bpm X --downbeat T, "
-                      "--beats FILE or --audio SONG");
+  throw BeatsNotFound(
+      source + ": no beat found in " + range_text(min_bpm, max_bpm) +
+      " (nothing repeats at a tempo there); widen --min-bpm/--max-bpm, or give the tempo: --bpm X --downbeat T, "
+      "--beats FILE or --audio SONG");
 }
 
 }  // namespace
@@ -474,30 +505,37 @@ std::vector<double> above_local_mean(const std::vector<double>& s, int half) {
   for (size_t i = 0; i < s.size(); ++i) cum[i + 1] = cum[i] + s[i];
   for (int i = 0; i < n; ++i) {
     const int a0 = std::max(0, i - half), a1 = std::min(n, i + half + 1);
-    o[static_cast<size_t>(i)] = s[static_cast<size_t>(i)] - (cum[static_cast<size_t>(a1)] - cum[static_cast<size_t>(a0)]) / (a1 - a0);
+    o[static_cast<size_t>(i)] =
+        s[static_cast<size_t>(i)] - (cum[static_cast<size_t>(a1)] - cum[static_cast<size_t>(a0)]) / (a1 - a0);
   }
   return o;
 }
 
-BeatEstimate beats_from_onset_strength(const std::vector<double>& o, double rate, double start_s, int beats_per_bar, double min_bpm, double max_bpm,
-                                       bool slow_period_is_two_beats, const std::string& source) {
+BeatEstimate beats_from_onset_strength(const std::vector<double>& o, double rate, double start_s, int beats_per_bar,
+                                       double min_bpm, double max_bpm, bool slow_period_is_two_beats,
+                                       const std::string& source) {
   check_length(o.size(), rate, min_bpm, source);
   const double shortest = 60.0 / max_bpm * rate, longest = 60.0 / min_bpm * rate;
   const Autocorrelation ac = autocorrelation(o, static_cast<int>(std::ceil(4 * longest)) + 2);
   if (ac.a.empty()) throw InputError(source, 0, "the signal does not move: no beats to estimate");
   double comb = 0;
-  double p = best_period(shortest, longest, [&](double q) { return ac.beat_comb(q); }, &comb);
+  double p = best_period(
+      shortest, longest, [&](double q) { return ac.beat_comb(q); }, &comb);
   require_periodicity(comb, min_bpm, max_bpm, source);
-  const bool doubled = slow_period_is_two_beats && 60 * rate / p < kSlowestSingleBeatBpm && 2 * 60 * rate / p <= max_bpm;
+  const bool doubled =
+      slow_period_is_two_beats && 60 * rate / p < kSlowestSingleBeatBpm && 2 * 60 * rate / p <= max_bpm;
   if (doubled) p /= 2;
   // Tight enough that a syncopated bar does not pull the beats onto the
   // off-beats for a while; a tempo change is still followed within bars.
   constexpr double kSongTightness = 1600;
-  BeatEstimate est = place_beats(o, rate, start_s, local_periods(o, p), shortest, longest, kSongTightness, beats_per_bar, source);
+  BeatEstimate est =
+      place_beats(o, rate, start_s, local_periods(o, p), shortest, longest, kSongTightness, beats_per_bar, source);
   est.confidence = std::clamp(comb, 0.0, 1.0);
   char buf[200];
-  std::snprintf(buf, sizeof buf, "tempo %.2f BPM (searched %s%s), confidence %.2f; downbeat guessed at the strongest beat of the bar", est.bpm,
-                range_text(min_bpm, max_bpm).c_str(), doubled ? ", the period read as two beats" : "", est.confidence);
+  std::snprintf(buf, sizeof buf,
+                "tempo %.2f BPM (searched %s%s), confidence %.2f; downbeat guessed at the strongest beat of the bar",
+                est.bpm, range_text(min_bpm, max_bpm).c_str(), doubled ? ", the period read as two beats" : "",
+                est.confidence);
   est.beats.notes.emplace_back(buf);
   return est;
 }
@@ -526,7 +564,8 @@ int best_alignment(const std::vector<double>& a, const std::vector<double>& b, i
   double best_c = -1e300;
   for (int lag = -max_lag; lag <= max_lag; ++lag) {
     double c = 0;
-    for (size_t i = static_cast<size_t>(std::max(0, lag)); i < a.size() && static_cast<long>(i) - lag < static_cast<long>(b.size()); ++i)
+    for (size_t i = static_cast<size_t>(std::max(0, lag));
+         i < a.size() && static_cast<long>(i) - lag < static_cast<long>(b.size()); ++i)
       c += a[i] * b[static_cast<size_t>(static_cast<long>(i) - lag)];
     if (c > best_c) best_c = c, best = lag;
   }
@@ -534,16 +573,19 @@ int best_alignment(const std::vector<double>& a, const std::vector<double>& b, i
 }
 
 // Which repetition of the body the beat period rests on, for the user.
-std::string level_note(const Autocorrelation& speed, const Autocorrelation& feet, double p, int beats_per_bar, double landings_per_beat) {
+std::string level_note(const Autocorrelation& speed, const Autocorrelation& feet, double p, int beats_per_bar,
+                       double landings_per_beat) {
   auto both = [&](double lag) { return (speed.at(lag) + feet.at(lag)) / 2; };
   // Half a bar is a beat of its own only from 4 beats to the bar.
-  const double beat = both(p), bar = both(beats_per_bar * p), half = beats_per_bar >= 4 && beats_per_bar % 2 == 0 ? both(beats_per_bar * p / 2) : -1;
+  const double beat = both(p), bar = both(beats_per_bar * p),
+               half = beats_per_bar >= 4 && beats_per_bar % 2 == 0 ? both(beats_per_bar * p / 2) : -1;
   const char* level = bar >= beat && bar >= half ? "every bar" : half >= beat ? "every half bar" : "on every beat";
   char halves[48] = "";
   if (half > -1) std::snprintf(halves, sizeof halves, ", %.2f at half a bar", half);
   char buf[260];
   std::snprintf(buf, sizeof buf,
-                "metrical level: the body repeats %s (autocorrelation of speed dips and foot landings %.2f at the bar of %d beats, "
+                "metrical level: the body repeats %s (autocorrelation of speed dips and foot landings %.2f at the bar "
+                "of %d beats, "
                 "%.2f at one beat%s); the feet land %.2f times a beat",
                 level, bar, beats_per_bar, beat, halves, landings_per_beat);
   return buf;
@@ -605,15 +647,20 @@ struct MotionPeriod {
 
 // The beat period of [from, to) of the onsets. Feet that never move (a
 // seated or upper-body dance) leave the dips alone.
-MotionPeriod motion_period(const MotionOnsets& m, size_t from, size_t to, int beats_per_bar, double shortest, double longest) {
+MotionPeriod motion_period(const MotionOnsets& m, size_t from, size_t to, int beats_per_bar, double shortest,
+                           double longest) {
   const int max_lag = static_cast<int>(std::ceil(2 * beats_per_bar * longest)) + 2;
   MotionPeriod out;
-  out.dips = autocorrelation(std::vector<double>(m.dips.begin() + static_cast<long>(from), m.dips.begin() + static_cast<long>(to)), max_lag);
-  out.feet = autocorrelation(std::vector<double>(m.feet.begin() + static_cast<long>(from), m.feet.begin() + static_cast<long>(to)), max_lag);
+  out.dips = autocorrelation(
+      std::vector<double>(m.dips.begin() + static_cast<long>(from), m.dips.begin() + static_cast<long>(to)), max_lag);
+  out.feet = autocorrelation(
+      std::vector<double>(m.feet.begin() + static_cast<long>(from), m.feet.begin() + static_cast<long>(to)), max_lag);
   if (out.dips.a.empty()) return out;
   // The beat whose bar (--beats-per-bar beats) the body repeats on: this
   // tells 3 from 4 to the bar (a rumba's 3 steps a bar are not 3 beats).
-  auto bar_score = [&](double p) { return (out.dips.bar_comb(p, beats_per_bar) + out.feet.bar_comb(p, beats_per_bar)) / 2; };
+  auto bar_score = [&](double p) {
+    return (out.dips.bar_comb(p, beats_per_bar) + out.feet.bar_comb(p, beats_per_bar)) / 2;
+  };
   const double p_bar = best_period(shortest, longest, bar_score, &out.score);
   // The bar cannot tell an octave (4 beats at half tempo are 2 bars): the
   // speed dips' beat-level comb picks among the octaves in the range whose
@@ -621,7 +668,9 @@ MotionPeriod motion_period(const MotionOnsets& m, size_t from, size_t to, int be
   // beat makes no bar of 3).
   double p = p_bar;
   for (double q : {p_bar / 2, 2 * p_bar})
-    if (q >= shortest - 1e-9 && q <= longest + 1e-9 && out.dips.beat_comb(q) > out.dips.beat_comb(p) && bar_score(q) >= 0.5 * out.score) p = q;
+    if (q >= shortest - 1e-9 && q <= longest + 1e-9 && out.dips.beat_comb(q) > out.dips.beat_comb(p) &&
+        bar_score(q) >= 0.5 * out.score)
+      p = q;
   out.period = p;
   return out;
 }
@@ -630,7 +679,9 @@ MotionPeriod motion_period(const MotionOnsets& m, size_t from, size_t to, int be
 // come to rest a little before the body's speed dips: the landings are
 // moved by the lag (within 150 ms) that best lines them up.
 std::vector<double> motion_onset(const MotionOnsets& m, double rate) {
-  auto rms = [](const std::vector<double>& v) { return std::sqrt(std::inner_product(v.begin(), v.end(), v.begin(), 0.0) / static_cast<double>(v.size())); };
+  auto rms = [](const std::vector<double>& v) {
+    return std::sqrt(std::inner_product(v.begin(), v.end(), v.begin(), 0.0) / static_cast<double>(v.size()));
+  };
   const double sd_dips = rms(m.dips), sd_feet = rms(m.feet);
   const int lag = sd_feet > 0 ? best_alignment(m.dips, m.feet, static_cast<int>(0.15 * rate)) : 0;
   std::vector<double> onset(m.dips.size());
@@ -650,7 +701,8 @@ constexpr double kMotionTightness = 3200;
 // Both halves of the recording give the whole one's period within 5 %
 // (a body that moves at random gives a different tempo in each). True
 // when the halves are too short to tell (under 8 slowest beats each).
-bool halves_agree(const MotionOnsets& m, double rate, double period, int beats_per_bar, double shortest, double longest, std::string& note) {
+bool halves_agree(const MotionOnsets& m, double rate, double period, int beats_per_bar, double shortest, double longest,
+                  std::string& note) {
   const size_t n = m.dips.size(), half = n / 2;
   if (static_cast<double>(half) < 8 * longest) return true;
   bool agree = true;
@@ -665,7 +717,8 @@ bool halves_agree(const MotionOnsets& m, double rate, double period, int beats_p
     std::snprintf(buf, sizeof buf, " %.1f", h.period > 0 ? 60 * rate / p : 0.0);
     note += buf;
   }
-  note += std::string(" BPM at the whole's level (") + (agree ? "they agree" : "they disagree") + " with it within 5 %)";
+  note +=
+      std::string(" BPM at the whole's level (") + (agree ? "they agree" : "they disagree") + " with it within 5 %)";
   return agree;
 }
 
@@ -684,18 +737,21 @@ BeatEstimate estimate_beats_from_motion(const Recording& r, int beats_per_bar, d
   const bool doubled = 60 * rate / p < kSlowestSingleBeatBpm && 2 * 60 * rate / p <= max_bpm;
   if (doubled) p /= 2;
 
-  BeatEstimate est = place_beats(motion_onset(m, rate), rate, frame_time(r, 0), std::vector<double>(m.dips.size(), p), shortest, longest,
-                                 kMotionTightness, beats_per_bar, "beats estimated from " + source);
+  BeatEstimate est = place_beats(motion_onset(m, rate), rate, frame_time(r, 0), std::vector<double>(m.dips.size(), p),
+                                 shortest, longest, kMotionTightness, beats_per_bar, "beats estimated from " + source);
   est.beats.clock = BeatClock::motion;
   est.confidence = std::clamp((mp.dips.bar_comb(p, beats_per_bar) + mp.feet.bar_comb(p, beats_per_bar)) / 2, 0.0, 1.0);
   std::string halves;
   est.halves_agree = halves_agree(m, rate, p, beats_per_bar, shortest, longest, halves);
   const bool rise_and_fall = est.downbeat_from_body = downbeat_after_highest_pelvis(r, est.beats, beats_per_bar);
-  const double landings_per_beat = count_landings(m.landings, rate) / std::max(1.0, static_cast<double>(est.beats.times.size()));
+  const double landings_per_beat =
+      count_landings(m.landings, rate) / std::max(1.0, static_cast<double>(est.beats.times.size()));
   char buf[240];
   std::snprintf(buf, sizeof buf, "tempo %.2f BPM (searched %s%s), confidence %.2f; downbeat guessed at %s", est.bpm,
-                range_text(min_bpm, max_bpm).c_str(), doubled ? ", the motion period read as two beats" : "", est.confidence,
-                rise_and_fall ? "the beat after the highest pelvis of the bar (the body rises and falls with the bar)" : "the strongest beat of the bar");
+                range_text(min_bpm, max_bpm).c_str(), doubled ? ", the motion period read as two beats" : "",
+                est.confidence,
+                rise_and_fall ? "the beat after the highest pelvis of the bar (the body rises and falls with the bar)"
+                              : "the strongest beat of the bar");
   est.beats.notes.emplace_back(buf);
   est.beats.notes.push_back(level_note(mp.dips, mp.feet, p, beats_per_bar, landings_per_beat));
   if (!halves.empty()) est.beats.notes.push_back(halves);

@@ -20,16 +20,16 @@ enum class BeatClock { unstated, motion, song };
 struct BeatList {
   BeatClock clock = BeatClock::unstated;
   std::vector<double> times;
-  int downbeat = 0;            // index into times
-  std::string source;          // file or description, for messages
-  std::vector<int> lines;      // line of each beat in its file (empty if none)
+  int downbeat = 0;        // index into times
+  std::string source;      // file or description, for messages
+  std::vector<int> lines;  // line of each beat in its file (empty if none)
   std::vector<std::string> notes;
 };
 
 // One time per line, or Sonic Visualiser exports: "time", "time,label",
 // "time<TAB>label", "time label", with or without a header line; '#'
-// comments, "# clock: song" or "# clock: motion" the file's clock. Labels "bar.beat" or "beat" mark the downbeat (beat 1); else
-// `downbeat_s` picks the beat nearest to it; else the first beat is it.
+// comments, "# clock: song" or "# clock: motion" the file's clock. Labels "bar.beat" or "beat" mark the downbeat (beat
+// 1); else `downbeat_s` picks the beat nearest to it; else the first beat is it.
 BeatList parse_beat_file(const std::string& text, const std::string& source, std::optional<double> downbeat_s);
 BeatList read_beat_file(const std::string& path, std::optional<double> downbeat_s);
 // "# clock: song|motion" (when stated), then "time<TAB>bar.beat" per line
@@ -60,7 +60,7 @@ struct BeatEstimate {
   double bpm = 0;
   double confidence = 0;
   bool downbeat_from_body = false;  // from motion: the downbeat from the rise and fall, not the strongest accent
-  bool halves_agree = true;  // from motion: both halves give the tempo within 5 % (or too short to tell)
+  bool halves_agree = true;         // from motion: both halves give the tempo within 5 % (or too short to tell)
   // The verdict: a tempo below this confidence, or whose halves disagree, is unreliable.
   bool reliable() const { return confidence >= kReliableConfidence && halves_agree; }
   static constexpr double kReliableConfidence = 0.05;
@@ -82,8 +82,9 @@ BeatEstimate estimate_beats_from_motion(const Recording& tga20, int beats_per_ba
 // onset: one value per frame at rate_hz (larger = more of a beat), the
 // first frame at start_s. slow_period_is_two_beats: a period under 67 BPM
 // is read as two beats (dancers' bodies repeat every two beats).
-BeatEstimate beats_from_onset_strength(const std::vector<double>& onset, double rate_hz, double start_s, int beats_per_bar, double min_bpm,
-                                       double max_bpm, bool slow_period_is_two_beats, const std::string& source);
+BeatEstimate beats_from_onset_strength(const std::vector<double>& onset, double rate_hz, double start_s,
+                                       int beats_per_bar, double min_bpm, double max_bpm, bool slow_period_is_two_beats,
+                                       const std::string& source);
 // Tempo of a beat list: least-squares slope of beat time over beat index.
 double beat_list_bpm(const std::vector<double>& times);
 // s minus its mean over +-half samples (running, linear time).
@@ -101,11 +102,11 @@ struct MetricGrid {
   int beats_per_bar = 0;
   int resolution = 0;
   int cycles = 0;
-  std::vector<double> times;      // cycles * W points, in time order
-  std::vector<int> metric_class;  // class of each point, 0..W-1
-  std::vector<double> beat_times; // beats of the complete cycles, closing downbeat included
+  std::vector<double> times;       // cycles * W points, in time order
+  std::vector<int> metric_class;   // class of each point, 0..W-1
+  std::vector<double> beat_times;  // beats of the complete cycles, closing downbeat included
   int classes() const { return beats_per_bar * resolution; }
-  double mean_bpm() const;        // over the cycles covered
+  double mean_bpm() const;  // over the cycles covered
 };
 MetricGrid make_metric_grid(const BeatList& beats, int beats_per_bar, int resolution);
 
@@ -119,6 +120,7 @@ double frame_time(const Recording& rec, int frame);
 // shown in step with its re-timed synthesis. Before the first or after the
 // last beat of `from`, its nearest interval is extended; past the whole
 // bars of `to`, the position wraps by them. Both need 2+ beats.
-double same_metrical_position(double t, const std::vector<double>& from, const std::vector<double>& to, int beats_per_bar);
+double same_metrical_position(double t, const std::vector<double>& from, const std::vector<double>& to,
+                              int beats_per_bar);
 
 }  // namespace tga

@@ -66,11 +66,16 @@ Recording parse_position_csv(const std::string& text, const std::string& src, st
       const std::string_view key = trim(l.substr(0, colon)), val = trim(l.substr(colon + 1));
       if (key == "units" && !units) {
         units = parse_length_unit(val);
-        if (!units) throw InputError(src, static_cast<int>(li + 1), "units: expected m, cm, mm, in or cmu, found '" + std::string(val) + "'");
+        if (!units)
+          throw InputError(src, static_cast<int>(li + 1),
+                           "units: expected m, cm, mm, in or cmu, found '" + std::string(val) + "'");
       } else if (key == "up" && !up) {
-        if (val == "y") up = UpAxis::y;
-        else if (val == "z") up = UpAxis::z;
-        else throw InputError(src, static_cast<int>(li + 1), "up: expected y or z, found '" + std::string(val) + "'");
+        if (val == "y")
+          up = UpAxis::y;
+        else if (val == "z")
+          up = UpAxis::z;
+        else
+          throw InputError(src, static_cast<int>(li + 1), "up: expected y or z, found '" + std::string(val) + "'");
       }
       continue;
     }
@@ -83,23 +88,27 @@ Recording parse_position_csv(const std::string& text, const std::string& src, st
   if (header[0] != "time" && header[0] != "time_s" && header[0] != "t")
     throw InputError(src, header_line, "first column must be 'time', found '" + std::string(header[0]) + "'");
   if ((header.size() - 1) % 3 != 0 || header.size() < 4)
-    throw InputError(src, header_line, "expected 'time' then three columns (x, y, z) per joint, found " +
-                                           std::to_string(header.size()) + " columns");
+    throw InputError(
+        src, header_line,
+        "expected 'time' then three columns (x, y, z) per joint, found " + std::to_string(header.size()) + " columns");
   for (size_t c = 1; c < header.size(); c += 3) {
     const std::string_view h = header[c];
     if (h.size() < 3 || (h[h.size() - 2] != '.' && h[h.size() - 2] != '_'))
-      throw InputError(src, header_line, "column " + std::to_string(c + 1) + " '" + std::string(h) + "': expected '<joint>.x'");
+      throw InputError(src, header_line,
+                       "column " + std::to_string(c + 1) + " '" + std::string(h) + "': expected '<joint>.x'");
     const std::string_view name = h.substr(0, h.size() - 2);
     const char* axes = "xyz";
     for (int k = 0; k < 3; ++k) {
       const std::string_view hk = header[c + static_cast<size_t>(k)];
       if (hk.size() != h.size() || hk.substr(0, name.size()) != name || std::tolower(hk.back()) != axes[k])
-        throw InputError(src, header_line, "column " + std::to_string(c + 1 + static_cast<size_t>(k)) + " '" + std::string(hk) +
-                                               "': expected '" + std::string(name) + "." + axes[k] + "'");
+        throw InputError(src, header_line,
+                         "column " + std::to_string(c + 1 + static_cast<size_t>(k)) + " '" + std::string(hk) +
+                             "': expected '" + std::string(name) + "." + axes[k] + "'");
     }
     rec.joint_names.emplace_back(name);
   }
-  limits::require_count(static_cast<double>(rec.joint_names.size()), limits::kMaxJoints, src, header_line, "joints (header columns)", "joints");
+  limits::require_count(static_cast<double>(rec.joint_names.size()), limits::kMaxJoints, src, header_line,
+                        "joints (header columns)", "joints");
   const int J = rec.joints();
   std::vector<double> times;
   std::vector<int> line_of;
@@ -109,15 +118,20 @@ Recording parse_position_csv(const std::string& text, const std::string& src, st
     const int ln = static_cast<int>(li + 1);
     auto cells = split(l, ',');
     if (cells.size() != header.size())
-      throw InputError(src, ln, "expected " + std::to_string(header.size()) + " values, found " + std::to_string(cells.size()));
+      throw InputError(src, ln,
+                       "expected " + std::to_string(header.size()) + " values, found " + std::to_string(cells.size()));
     double v;
     for (size_t c = 0; c < cells.size(); ++c) {
       if (!parse_number(cells[c], v) || !std::isfinite(v))
-        throw InputError(src, ln, "column '" + std::string(header[c]) + "': expected a finite number, found '" +
-                                      std::string(cells[c].substr(0, 30)) + "'");
-      if (c == 0) times.push_back(v);
-      else if ((c - 1) % 3 == 0) rec.positions.emplace_back(v, 0, 0);
-      else rec.positions.back()[static_cast<int>((c - 1) % 3)] = v;
+        throw InputError(src, ln,
+                         "column '" + std::string(header[c]) + "': expected a finite number, found '" +
+                             std::string(cells[c].substr(0, 30)) + "'");
+      if (c == 0)
+        times.push_back(v);
+      else if ((c - 1) % 3 == 0)
+        rec.positions.emplace_back(v, 0, 0);
+      else
+        rec.positions.back()[static_cast<int>((c - 1) % 3)] = v;
     }
     line_of.push_back(ln);
   }
@@ -128,12 +142,14 @@ Recording parse_position_csv(const std::string& text, const std::string& src, st
   if (!(dt > 0)) throw InputError(src, line_of[1], "time must increase");
   for (size_t i = 2; i < n; ++i)
     if (std::abs(times[i] - times[0] - static_cast<double>(i) * dt) > 1e-3 * dt + 1e-6)
-      throw InputError(src, line_of[i], "time " + std::to_string(times[i]) + " breaks the uniform frame rate (" +
-                                            std::to_string(1.0 / dt) + " Hz) of the first rows");
+      throw InputError(src, line_of[i],
+                       "time " + std::to_string(times[i]) + " breaks the uniform frame rate (" +
+                           std::to_string(1.0 / dt) + " Hz) of the first rows");
   rec.frame_rate_hz = static_cast<double>(n - 1) / (times.back() - times.front());
   limits::require_rate_hz(rec.frame_rate_hz, src, line_of[1], "frame rate (from the time column)");
   limits::require_time_s(times[0], src, line_of[0], "time");
-  limits::require_range(times.back() - times.front(), 0, limits::kMaxDurationS, src, line_of.back(), "duration", "s", "duration limit");
+  limits::require_range(times.back() - times.front(), 0, limits::kMaxDurationS, src, line_of.back(), "duration", "s",
+                        "duration limit");
   rec.source.frame_rate_hz = rec.frame_rate_hz;
   rec.source.frames = static_cast<int>(n);
   rec.source.start_time_s = times[0];
@@ -264,11 +280,13 @@ Recording read_music_to_dance_json(const std::string& given, std::optional<Lengt
 
 double music_to_dance_song_offset(const std::string& motion) {
   namespace fs = std::filesystem;
-  const fs::path config = fs::is_directory(motion) ? fs::path(motion) / "config.json" : fs::path(motion).parent_path() / "config.json";
+  const fs::path config =
+      fs::is_directory(motion) ? fs::path(motion) / "config.json" : fs::path(motion).parent_path() / "config.json";
   if (!fs::exists(config)) return 0;
   const auto j = nlohmann::json::parse(read_file(config.string()), nullptr, false);
   if (!j.is_object() || !j.contains("start_position") || !j["start_position"].is_number())
-    throw InputError(config.string(), 0, "field 'start_position': expected the music frame (25 fps) where the dance starts");
+    throw InputError(config.string(), 0,
+                     "field 'start_position': expected the music frame (25 fps) where the dance starts");
   const double offset_s = j["start_position"].get<double>() / 25.0;
   limits::require_time_s(offset_s, config.string(), 0, "start_position / 25");
   return offset_s;

@@ -24,7 +24,8 @@ std::string format_position_csv(const Recording& rec);
 // beside it sets SourceInfo::start_time_s from "start_position".
 Recording read_music_to_dance_json(const std::string& path, std::optional<LengthUnit> units);
 // The skeletons.json text alone (no config.json); `source` names it in errors.
-Recording parse_music_to_dance_json(const std::string& text, const std::string& source, std::optional<LengthUnit> units);
+Recording parse_music_to_dance_json(const std::string& text, const std::string& source,
+                                    std::optional<LengthUnit> units);
 // Where a music-to-dance recording starts in its song (s): config.json's
 // start_position (music frames at 25 fps) beside the skeletons or in the
 // folder; 0 when there is none.

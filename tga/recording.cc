@@ -15,9 +15,8 @@ struct UnitRow {
   double metres;
 };
 constexpr UnitRow kUnits[] = {
-    {LengthUnit::m, "m", 1.0},        {LengthUnit::cm, "cm", 0.01},
-    {LengthUnit::mm, "mm", 0.001},    {LengthUnit::in, "in", 0.0254},
-    {LengthUnit::cmu, "cmu", 0.056444},
+    {LengthUnit::m, "m", 1.0},      {LengthUnit::cm, "cm", 0.01},       {LengthUnit::mm, "mm", 0.001},
+    {LengthUnit::in, "in", 0.0254}, {LengthUnit::cmu, "cmu", 0.056444},
 };
 }  // namespace
 
@@ -133,8 +132,9 @@ void check_finite(const Recording& rec, const std::string& file) {
   for (int f = 0; f < rec.frames(); ++f)
     for (int j = 0; j < rec.joints(); ++j)
       if (!rec.at(f, j).allFinite())
-        throw InputError(file, 0, "frame " + std::to_string(f) + ", joint '" + rec.joint_names[static_cast<size_t>(j)] +
-                                      "': position is not finite");
+        throw InputError(file, 0,
+                         "frame " + std::to_string(f) + ", joint '" + rec.joint_names[static_cast<size_t>(j)] +
+                             "': position is not finite");
 }
 
 }  // namespace tga

@@ -32,8 +32,8 @@ struct SourceInfo {
   std::string units;
   double metres_per_unit = 1.0;
   bool units_guessed = false;
-  std::string mapping;  // skeleton map used for the TGA-20 view
-  double start_time_s = 0;  // time of frame 0 on the source's own clock (e.g. its music)
+  std::string mapping;             // skeleton map used for the TGA-20 view
+  double start_time_s = 0;         // time of frame 0 on the source's own clock (e.g. its music)
   std::vector<std::string> notes;  // what the importer decided, for the user
 };
 

@@ -207,10 +207,14 @@ DancePose waltz_pose(double u, const CycleStyle& s) {
   p.foot[0] = box_foot(u, {BoxStep{0, 8, step}, BoxStep{2, 8 - side, step}, BoxStep{4, 8, 0}});
   p.foot[1] = box_foot(u, {BoxStep{1, -8 - side, step}, BoxStep{3, -8 - side, 0}, BoxStep{5, -8, 0}});
   // Rise: 0 on 1, half on 2, the top on 3, down again by the next 1.
-  const double rise = on_the_beats(u, [](long k) { return std::array<double, 3>{0, 0.5, 1}[static_cast<size_t>(((k % 3) + 3) % 3)]; });
+  const double rise = on_the_beats(u, [](long k) {
+    return std::array<double, 3>{0, 0.5, 1}[static_cast<size_t>(((k % 3) + 3) % 3)];
+  });
   const Vec3 mid = 0.5 * (p.foot[0] + p.foot[1]);
-  p.pelvis = Vec3(mid.x() + 0.5 * s.offset[0], kStandingRootHeight - 10.0 + 5.0 * g[1] * rise, mid.z() + 0.5 * s.offset[1]);
-  const double sway = on_the_beats(u, [](long k) { return std::sin(M_PI * static_cast<double>(k) / 3); });  // with the box
+  p.pelvis =
+      Vec3(mid.x() + 0.5 * s.offset[0], kStandingRootHeight - 10.0 + 5.0 * g[1] * rise, mid.z() + 0.5 * s.offset[1]);
+  const double sway =
+      on_the_beats(u, [](long k) { return std::sin(M_PI * static_cast<double>(k) / 3); });  // with the box
   p.pelvis_roll = 3.0 * g[2] * sway;
   p.pelvis_yaw = 4.0 * g[3] * sway + 0.5 * s.offset[2];
   p.pelvis_pitch = 2.0;
@@ -228,7 +232,8 @@ DancePose waltz_pose(double u, const CycleStyle& s) {
 // at `v` (pelvis frame, from the hip), knee pointing forward.
 void leg_ik(const Vec3& v, Mat3& hip, double& knee_deg) {
   const double d = std::clamp(v.norm(), std::abs(kThigh - kShin) + 0.01, kThigh + kShin - 0.01);
-  const double inner = std::acos(std::clamp((kThigh * kThigh + kShin * kShin - d * d) / (2 * kThigh * kShin), -1.0, 1.0));
+  const double inner =
+      std::acos(std::clamp((kThigh * kThigh + kShin * kShin - d * d) / (2 * kThigh * kShin), -1.0, 1.0));
   knee_deg = (M_PI - inner) / kDeg;
   const Vec3 ankle_rest = Vec3(0, -kThigh, 0) + rx(knee_deg) * Vec3(0, -kShin, 0);
   hip = Eigen::Quaterniond::FromTwoVectors(ankle_rest, v).toRotationMatrix();
@@ -322,12 +327,13 @@ ReferenceDance make_reference_dance(const ReferenceDanceSpec& spec) {
     const double bars = std::floor(u / bar);
     const double in_bar = u / bar - bars;
     const size_t c = static_cast<size_t>(std::max(0.0, bars + 1));  // cycles[0] covers the lead-in
-    const double w = in_bar * in_bar * (3 - 2 * in_bar);  // smoothstep to the next cycle's style
+    const double w = in_bar * in_bar * (3 - 2 * in_bar);            // smoothstep to the next cycle's style
     const CycleStyle style = blend(cycles[c], cycles[std::min(c + 1, cycles.size() - 1)], w);
     const DancePose pose = spec.style == DanceStyle::samba        ? samba_pose(u, style)
                            : spec.style == DanceStyle::charleston ? charleston_pose(u, style)
                                                                   : waltz_pose(u, style);
-    write_pose(clip.skeleton, pose, clip.values.data() + static_cast<size_t>(f) * static_cast<size_t>(clip.skeleton.channel_count));
+    write_pose(clip.skeleton, pose,
+               clip.values.data() + static_cast<size_t>(f) * static_cast<size_t>(clip.skeleton.channel_count));
   }
   return out;
 }

@@ -20,7 +20,7 @@ double default_bpm(DanceStyle style);         // samba 80, Charleston 111, waltz
 
 struct ReferenceDanceSpec {
   DanceStyle style = DanceStyle::samba;
-  double bpm = 0;          // 0: the style's default
+  double bpm = 0;  // 0: the style's default
   double seconds = 20;
   uint64_t seed = 1;
   double variation = 1.0;  // 0: exactly periodic; 1: captured-like spread in space and timing
@@ -29,7 +29,7 @@ struct ReferenceDanceSpec {
 };
 
 struct ReferenceDance {
-  BvhClip clip;  // centimetres, y up (as BVH files usually are)
+  BvhClip clip;    // centimetres, y up (as BVH files usually are)
   BeatList beats;  // exact beats of the music, seconds; downbeat first
   int beats_per_bar = 2;
   double bpm = 0;

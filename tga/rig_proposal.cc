@@ -42,10 +42,11 @@ std::vector<std::string> name_tokens(std::string_view name) {
 }
 
 bool is_body_part(std::string_view w) {
-  static const char* const parts[] = {"hip", "thigh", "shin", "knee", "upleg", "foot", "ankle", "toe", "toes", "heel", "buttock",
-                                      "collar", "clavicle", "shoulder", "shldr", "uparm", "forearm", "loarm", "elbow", "wrist",
-                                      "hand", "finger", "fingers", "thumb", "index", "mid", "middle", "ring", "pinky", "eye",
-                                      "ear", "pectoral", "metatarsals", "bigtoe", "arm", "leg", "calf", "lowerarm", "lowerleg", "bicep"};
+  static const char* const parts[] = {
+      "hip",     "thigh",    "shin",        "knee",     "upleg", "foot",  "ankle",   "toe",      "toes",     "heel",
+      "buttock", "collar",   "clavicle",    "shoulder", "shldr", "uparm", "forearm", "loarm",    "elbow",    "wrist",
+      "hand",    "finger",   "fingers",     "thumb",    "index", "mid",   "middle",  "ring",     "pinky",    "eye",
+      "ear",     "pectoral", "metatarsals", "bigtoe",   "arm",   "leg",   "calf",    "lowerarm", "lowerleg", "bicep"};
   return std::any_of(std::begin(parts), std::end(parts), [&](const char* p) { return w == p; });
 }
 
@@ -84,7 +85,8 @@ bool names_middle_joint(std::string_view name) {
     for (const char* m : {"elbow", "knee", "shin", "calf", "forearm", "loarm", "lowerarm", "lowerleg"})
       if (w == m) return true;
     const bool lower = prev == "fore" || prev == "lower" || prev == "lo" || prev == "low";
-    if ((w == "arm" && lower) || (w == "leg" && prev != "up" && prev != "upper" && prev != "hi" && prev != "u")) return true;
+    if ((w == "arm" && lower) || (w == "leg" && prev != "up" && prev != "upper" && prev != "hi" && prev != "u"))
+      return true;
   }
   return false;
 }
@@ -129,9 +131,9 @@ struct RestTree {
   WorldPose pose;
   Vec3 up;
   std::vector<std::vector<int>> children;
-  std::vector<double> reach, top, bottom;   // longest path below; highest, lowest point of the subtree
+  std::vector<double> reach, top, bottom;  // longest path below; highest, lowest point of the subtree
   std::vector<int> subtree_size;
-  double size = 0;                          // largest extent of the body along an axis
+  double size = 0;  // largest extent of the body along an axis
 
   RestTree(const BvhSkeleton& s, WorldPose w, const Vec3& up_axis) : skel(s), pose(std::move(w)), up(up_axis) {
     const size_t n = s.joints.size();
@@ -205,8 +207,8 @@ std::vector<int> main_path(const RestTree& t, int a, bool highest) {
 // A limb's points: its hub, then the path without twist/roll joints and
 // without joints at the place of the one before (kept: the first).
 struct LimbPoints {
-  std::vector<int> pts;      // pts[0] is the hub
-  int at_hub = -1;           // last joint of the path at the hub's place, if any
+  std::vector<int> pts;  // pts[0] is the hub
+  int at_hub = -1;       // last joint of the path at the hub's place, if any
   int side_vote = 0;
 };
 
@@ -281,10 +283,13 @@ class Proposer {
     if (pelvis >= 0) {
       set(kRoot, {t_.name(pelvis)});
       const auto long_ch = t_.long_children(pelvis);
-      const int torso = *std::max_element(long_ch.begin(), long_ch.end(), [&](int a, int b) { return top(a) < top(b); });
+      const int torso =
+          *std::max_element(long_ch.begin(), long_ch.end(), [&](int a, int b) { return top(a) < top(b); });
       legs(pelvis, torso, long_ch);
-      if (top(torso) - t_.height(pelvis) < 0.2 * t_.size) problems_.push_back("no branch of pelvis '" + t_.name(pelvis) + "' rises to a torso");
-      else torso_and_arms(pelvis, torso);
+      if (top(torso) - t_.height(pelvis) < 0.2 * t_.size)
+        problems_.push_back("no branch of pelvis '" + t_.name(pelvis) + "' rises to a torso");
+      else
+        torso_and_arms(pelvis, torso);
     }
     finish();
     return out_;
@@ -351,7 +356,8 @@ class Proposer {
       if (found.size() < 2 && bottom(s) < t_.height(pelvis) - 0.25 * t_.size)
         if (auto l = read_limb(t_, t_.joint(s).parent, s)) found.push_back(*l);
     if (found.size() < 2) {
-      problems_.push_back("found " + std::to_string(found.size()) + " leg(s) reaching down from pelvis '" + t_.name(pelvis) + "', need 2");
+      problems_.push_back("found " + std::to_string(found.size()) + " leg(s) reaching down from pelvis '" +
+                          t_.name(pelvis) + "', need 2");
       return;
     }
     const bool first_left = first_is_left(found[0], found[1], left_from_feet(found[0], found[1]), "legs");
@@ -369,7 +375,8 @@ class Proposer {
     const int joint = t_.joint(end).end_site ? t_.joint(end).parent : end;
     const Eigen::Quaterniond to_local = t_.pose.r[static_cast<size_t>(joint)].inverse();
     set_point(tga, joint, to_local * (t_.at(end) - t_.at(joint)) + along_local);
-    out_.notes.push_back(what + " added " + format_length(along_local.norm()) + " file units beyond '" + t_.name(end) + "'");
+    out_.notes.push_back(what + " added " + format_length(along_local.norm()) + " file units beyond '" + t_.name(end) +
+                         "'");
   }
   static std::string format_length(double v) {
     char buf[32];
@@ -390,7 +397,8 @@ class Proposer {
     for (int k = 0; k < 3; ++k) set(shoulder + k, {t_.name(l.joints[static_cast<size_t>(k)])});
     if (l.last >= 0) return set(shoulder + 3, {t_.name(l.last)});
     // On along the forearm as the wrist's own OFFSET points (the same in any pose).
-    add_tip(shoulder + 3, l.joints[2], 0.7 * t_.joint(l.joints[2]).offset, side + " hand tip (the hand has no finger or End Site)");
+    add_tip(shoulder + 3, l.joints[2], 0.7 * t_.joint(l.joints[2]).offset,
+            side + " hand tip (the hand has no finger or End Site)");
   }
 
   void torso_and_arms(int pelvis, int torso) {
@@ -445,8 +453,10 @@ class Proposer {
     size_t best = 0;
     for (size_t i = 1; i + 1 < path.size(); ++i)
       if (best == 0 || std::abs(arc[i] - half) < std::abs(arc[best] - half)) best = i;
-    if (best > 0) set(kMidTorso, {t_.name(path[best])});
-    else set(kMidTorso, {t_.name(pelvis), t_.name(chest)});
+    if (best > 0)
+      set(kMidTorso, {t_.name(path[best])});
+    else
+      set(kMidTorso, {t_.name(pelvis), t_.name(chest)});
   }
 
   // The head branch from the joint it hangs from (the chest, or the joint
@@ -459,13 +469,16 @@ class Proposer {
     }
     int head = -1;
     for (size_t i = 1; i < b.pts.size() && head < 0; ++i)
-      if (!t_.joint(b.pts[i]).end_site && has_token(t_.name(b.pts[i]), {"head"}) && !has_token(t_.name(b.pts[i]), {"top", "end", "nub", "tip"}))
+      if (!t_.joint(b.pts[i]).end_site && has_token(t_.name(b.pts[i]), {"head"}) &&
+          !has_token(t_.name(b.pts[i]), {"top", "end", "nub", "tip"}))
         head = b.pts[i];
     if (head < 0) head = t_.joint(b.pts.back()).end_site && b.pts.size() > 2 ? b.pts[b.pts.size() - 2] : b.pts.back();
     set(kNeck, {t_.name(head == b.pts[1] ? hub : b.pts[1])});
     const auto& ch = t_.children[static_cast<size_t>(head)];
-    if (ch.size() == 1 && !t_.same_place(ch[0], head)) set(kHead, {t_.name(head), t_.name(ch[0])});
-    else set(kHead, {t_.name(head)});
+    if (ch.size() == 1 && !t_.same_place(ch[0], head))
+      set(kHead, {t_.name(head), t_.name(ch[0])});
+    else
+      set(kHead, {t_.name(head)});
   }
 
   void finish() {
@@ -475,7 +488,9 @@ class Proposer {
     if (missing.empty()) return;
     std::string why;
     for (const auto& p : problems_) why += (why.empty() ? "" : "; ") + p;
-    throw InputError(file_, 0, "no skeleton map can be proposed from the hierarchy: " + why + "; TGA-20 joints not placed: " + missing);
+    throw InputError(
+        file_, 0,
+        "no skeleton map can be proposed from the hierarchy: " + why + "; TGA-20 joints not placed: " + missing);
   }
 };
 

@@ -69,7 +69,8 @@ joints:
   head: [Head, Head_End]
   left_finger: LeftHandIndex1_End
   right_finger: RightHandIndex1_End
-)", kMotionBuilderLimbs},
+)",
+     kMotionBuilderLimbs},
     {R"(name: mixamo
 joints:
   mid_torso: Spine1
@@ -77,7 +78,8 @@ joints:
   head: Head
   left_finger: LeftHandIndex1
   right_finger: RightHandIndex1
-)", kMotionBuilderLimbs},
+)",
+     kMotionBuilderLimbs},
     {R"(name: bandai-namco
 joints:
   root: Hips
@@ -143,9 +145,10 @@ std::string closest_tga20_name(const std::string& key) {
 
 // A source joint name as YAML: plain when it is safe, else double-quoted.
 std::string yaml_name(const std::string& s) {
-  const bool plain = !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
-    return std::isalnum(c) || c == '_' || c == '.' || c == '-';
-  }) && s[0] != '-' && s[0] != '.';
+  const bool plain = !s.empty() &&
+                     std::all_of(s.begin(), s.end(),
+                                 [](unsigned char c) { return std::isalnum(c) || c == '_' || c == '.' || c == '-'; }) &&
+                     s[0] != '-' && s[0] != '.';
   if (plain) return s;
   std::string q = "\"";
   for (char c : s) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
@@ -173,12 +176,15 @@ SkeletonMap parse_skeleton_map(const std::string& text, const std::string& src) 
   map.origin = src;
   map.name = root["name"] && root["name"].IsScalar() ? root["name"].Scalar() : src;
   const YAML::Node joints = root["joints"];
-  if (!joints || !joints.IsMap()) throw InputError(src, yaml_line(root), "'joints': expected a map of TGA-20 joint names");
+  if (!joints || !joints.IsMap())
+    throw InputError(src, yaml_line(root), "'joints': expected a map of TGA-20 joint names");
   std::array<bool, kTga20JointCount> seen{};
   for (const auto& kv : joints) {
     const std::string key = kv.first.as<std::string>();
     const int j = tga20_index(key);
-    if (j < 0) throw InputError(src, yaml_line(kv.first), "'" + key + "' is not a TGA-20 joint name (did you mean '" + closest_tga20_name(key) + "'?)");
+    if (j < 0)
+      throw InputError(src, yaml_line(kv.first),
+                       "'" + key + "' is not a TGA-20 joint name (did you mean '" + closest_tga20_name(key) + "'?)");
     const std::string field = "joints." + key;
     SkeletonMapEntry& e = map.joints[static_cast<size_t>(j)];
     const YAML::Node& v = kv.second;
@@ -192,7 +198,8 @@ SkeletonMap parse_skeleton_map(const std::string& text, const std::string& src) 
       if (!v["joint"]) throw InputError(src, yaml_line(v), field + ": expected 'joint' (and optional 'offset')");
       e.sources.push_back(scalar(v["joint"], src, field + ".joint"));
       if (const YAML::Node o = v["offset"]) {
-        if (!o.IsSequence() || o.size() != 3) throw InputError(src, yaml_line(o), field + ".offset: expected [x, y, z]");
+        if (!o.IsSequence() || o.size() != 3)
+          throw InputError(src, yaml_line(o), field + ".offset: expected [x, y, z]");
         for (int k = 0; k < 3; ++k) {
           try {
             e.offset[k] = o[static_cast<size_t>(k)].as<double>();
@@ -220,8 +227,8 @@ std::string format_skeleton_map(const SkeletonMap& map) {
     const SkeletonMapEntry& e = map.joints[static_cast<size_t>(j)];
     out += "  " + std::string(tga20_name(j)) + ": ";
     if (e.has_offset) {
-      out += "{joint: " + yaml_name(e.sources.at(0)) + ", offset: [" + yaml_number(e.offset.x()) + ", " + yaml_number(e.offset.y()) +
-             ", " + yaml_number(e.offset.z()) + "]}";
+      out += "{joint: " + yaml_name(e.sources.at(0)) + ", offset: [" + yaml_number(e.offset.x()) + ", " +
+             yaml_number(e.offset.y()) + ", " + yaml_number(e.offset.z()) + "]}";
     } else if (e.sources.size() == 1) {
       out += yaml_name(e.sources[0]);
     } else {
@@ -247,7 +254,8 @@ const std::vector<SkeletonMap>& builtin_skeleton_maps() {
     SkeletonMap own;
     own.name = "tga20";
     own.origin = "built-in";
-    for (int j = 0; j < kTga20JointCount; ++j) own.joints[static_cast<size_t>(j)].sources = {std::string(tga20_name(j))};
+    for (int j = 0; j < kTga20JointCount; ++j)
+      own.joints[static_cast<size_t>(j)].sources = {std::string(tga20_name(j))};
     out.push_back(own);
     return out;
   }();
@@ -291,7 +299,8 @@ const SkeletonMap* fitting_builtin_skeleton_map(const std::vector<std::string>& 
   return nullptr;
 }
 
-InputError no_fitting_map_error(const std::vector<std::string>& names, const std::string& file, const std::string& also) {
+InputError no_fitting_map_error(const std::vector<std::string>& names, const std::string& file,
+                                const std::string& also) {
   const SkeletonMap* best = nullptr;
   std::vector<std::string> best_missing;
   for (const auto& map : builtin_skeleton_maps()) {
@@ -299,8 +308,9 @@ InputError no_fitting_map_error(const std::vector<std::string>& names, const std
     if (!best || missing.size() < best_missing.size()) best = &map, best_missing = missing;
   }
   return InputError(file, 0,
-                    "no built-in skeleton map fits (closest: '" + best->name + "', missing " + join(best_missing) + ")" +
-                        (also.empty() ? "" : "; " + also) + "; joints found: " + join(names) + "; write a map and pass --map FILE");
+                    "no built-in skeleton map fits (closest: '" + best->name + "', missing " + join(best_missing) +
+                        ")" + (also.empty() ? "" : "; " + also) + "; joints found: " + join(names) +
+                        "; write a map and pass --map FILE");
 }
 
 const SkeletonMap& detect_skeleton_map(const std::vector<std::string>& names, const std::string& file) {
@@ -314,9 +324,10 @@ Recording apply_skeleton_map(const Recording& source, const SkeletonMap& map, co
     for (const auto& s : map.joints[static_cast<size_t>(j)].sources) {
       const int i = find_source_joint(source.joint_names, s);
       if (i < 0)
-        throw InputError(file, 0, "skeleton map '" + map.name + "': TGA joint '" + std::string(tga20_name(j)) +
-                                      "' needs source joint '" + s + "', which the recording lacks; joints found: " +
-                                      join(source.joint_names));
+        throw InputError(file, 0,
+                         "skeleton map '" + map.name + "': TGA joint '" + std::string(tga20_name(j)) +
+                             "' needs source joint '" + s +
+                             "', which the recording lacks; joints found: " + join(source.joint_names));
       idx[static_cast<size_t>(j)].push_back(i);
     }
   Recording out;

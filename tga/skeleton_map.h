@@ -42,7 +42,8 @@ const SkeletonMap& builtin_skeleton_map(std::string_view name);
 const SkeletonMap* fitting_builtin_skeleton_map(const std::vector<std::string>& joint_names);
 // The error when none fits: every missing joint of the closest map, `also`
 // (e.g. why no map could be proposed) and every joint found.
-InputError no_fitting_map_error(const std::vector<std::string>& joint_names, const std::string& file, const std::string& also);
+InputError no_fitting_map_error(const std::vector<std::string>& joint_names, const std::string& file,
+                                const std::string& also);
 // fitting_builtin_skeleton_map, else throws no_fitting_map_error.
 const SkeletonMap& detect_skeleton_map(const std::vector<std::string>& joint_names, const std::string& file);
 

@@ -17,7 +17,6 @@ Vec3 unit_random(Rng& rng) {
   return Vec3(s * std::cos(phi), s * std::sin(phi), z);
 }
 
-
 // A point at distance `length` from `from` inside the class sphere: uniform
 // over the cap where the sphere of radius `length` around `from` meets the
 // ball. Where they do not meet, the segment points at the centroid and the
@@ -46,13 +45,15 @@ Vec3 place_joint(const Vec3& from, double length, const ClassSphere& s, Rng& rng
 }
 
 // Places the chain's joints after its anchor.
-int draw_chain(const TgaModel& m, int cls, const std::vector<int>& chain, std::array<Vec3, kTga20JointCount>& pose, Rng& rng) {
+int draw_chain(const TgaModel& m, int cls, const std::vector<int>& chain, std::array<Vec3, kTga20JointCount>& pose,
+               Rng& rng) {
   int forced = 0;
   for (size_t k = 1; k < chain.size(); ++k) {
     const int j = chain[k];
     bool f = false;
-    pose[static_cast<size_t>(j)] = place_joint(pose[static_cast<size_t>(tga20_parent(j))], m.segment_lengths[static_cast<size_t>(j)],
-                                               m.joints[static_cast<size_t>(j)].classes[static_cast<size_t>(cls)], rng, f);
+    pose[static_cast<size_t>(j)] =
+        place_joint(pose[static_cast<size_t>(tga20_parent(j))], m.segment_lengths[static_cast<size_t>(j)],
+                    m.joints[static_cast<size_t>(j)].classes[static_cast<size_t>(cls)], rng, f);
     forced += f;
   }
   return forced;
@@ -147,7 +148,8 @@ KeyPoses synthesize_key_poses(const TgaModel& model_in, const MetricGrid& grid, 
       k.forced += f;
       k.centroid[i] = uniform_in_ball(m.centroid_track.classes[static_cast<size_t>(cls)], rng);
     } else {
-      for (int j = 0; j < kTga20JointCount; ++j) pose[static_cast<size_t>(j)] = m.joints[static_cast<size_t>(j)].classes[static_cast<size_t>(cls)].centroid;
+      for (int j = 0; j < kTga20JointCount; ++j)
+        pose[static_cast<size_t>(j)] = m.joints[static_cast<size_t>(j)].classes[static_cast<size_t>(cls)].centroid;
       if (opt.bones == BoneLengths::kept) keep_bone_lengths(pose, m.segment_lengths);
       k.centroid[i] = m.centroid_track.classes[static_cast<size_t>(cls)].centroid;
     }
@@ -161,7 +163,9 @@ Recording interpolate_key_poses(const KeyPoses& k, const TgaModel& model, double
   const Vec3 lift(0, 0, model.centroid_height);
   for (Eigen::Index i = 0; i < n; ++i)
     for (int j = 0; j < kTga20JointCount; ++j)
-      values.block<1, 3>(i, 3 * j) = (k.poses[static_cast<size_t>(i)][static_cast<size_t>(j)] + k.centroid[static_cast<size_t>(i)] + lift).transpose();
+      values.block<1, 3>(i, 3 * j) =
+          (k.poses[static_cast<size_t>(i)][static_cast<size_t>(j)] + k.centroid[static_cast<size_t>(i)] + lift)
+              .transpose();
   const NaturalCubicSpline spline(k.times, values);
   Recording out;
   for (int j = 0; j < kTga20JointCount; ++j) out.joint_names.emplace_back(tga20_name(j));

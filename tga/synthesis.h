@@ -31,7 +31,7 @@ struct KeyPoses {
   std::vector<Vec3> centroid;
   std::vector<int> forced_per_cycle;  // joints set towards their centroid
   int forced = 0;
-  int bridged_classes = 0;            // dropped classes filled from their neighbours
+  int bridged_classes = 0;  // dropped classes filled from their neighbours
   uint64_t seed = 0;
 };
 

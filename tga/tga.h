@@ -9,9 +9,9 @@
 //   analysis.h      LDA discrimination, class spheres, the TGA model file
 //   glitches.h      tracking glitches (too fast, bones jumping) and their repair
 #pragma once
-#include "tga/error.h"
-#include "tga/import.h"
-#include "tga/reference_dancer.h"
 #include "tga/analysis.h"
 #include "tga/audio_beats.h"
+#include "tga/error.h"
 #include "tga/glitches.h"
+#include "tga/import.h"
+#include "tga/reference_dancer.h"

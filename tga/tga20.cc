@@ -4,18 +4,15 @@ namespace tga {
 
 namespace {
 constexpr std::array<std::string_view, kTga20JointCount> kNames = {
-    "root",           "left_hip",    "left_knee",   "left_ankle",  "left_toe",
-    "right_hip",      "right_knee",  "right_ankle", "right_toe",   "mid_torso",
-    "neck",           "head",        "left_shoulder", "left_elbow", "left_wrist",
-    "left_finger",    "right_shoulder", "right_elbow", "right_wrist", "right_finger",
+    "root",        "left_hip",    "left_knee",      "left_ankle",  "left_toe",    "right_hip",     "right_knee",
+    "right_ankle", "right_toe",   "mid_torso",      "neck",        "head",        "left_shoulder", "left_elbow",
+    "left_wrist",  "left_finger", "right_shoulder", "right_elbow", "right_wrist", "right_finger",
 };
 // Legs and the spine grow from the root, head and arms from the neck.
 constexpr std::array<int, kTga20JointCount> kParents = {
-    -1, kRoot, kLeftHip, kLeftKnee, kLeftAnkle,
-    kRoot, kRightHip, kRightKnee, kRightAnkle,
-    kRoot, kMidTorso, kNeck,
-    kNeck, kLeftShoulder, kLeftElbow, kLeftWrist,
-    kNeck, kRightShoulder, kRightElbow, kRightWrist,
+    -1,         kRoot,       kLeftHip, kLeftKnee,      kLeftAnkle,  kRoot,       kRightHip,
+    kRightKnee, kRightAnkle, kRoot,    kMidTorso,      kNeck,       kNeck,       kLeftShoulder,
+    kLeftElbow, kLeftWrist,  kNeck,    kRightShoulder, kRightElbow, kRightWrist,
 };
 }  // namespace
 

@@ -12,11 +12,26 @@ namespace tga {
 using Vec3 = Eigen::Vector3d;
 
 enum Tga20Joint : int {
-  kRoot, kLeftHip, kLeftKnee, kLeftAnkle, kLeftToe,
-  kRightHip, kRightKnee, kRightAnkle, kRightToe,
-  kMidTorso, kNeck, kHead,
-  kLeftShoulder, kLeftElbow, kLeftWrist, kLeftFinger,
-  kRightShoulder, kRightElbow, kRightWrist, kRightFinger,
+  kRoot,
+  kLeftHip,
+  kLeftKnee,
+  kLeftAnkle,
+  kLeftToe,
+  kRightHip,
+  kRightKnee,
+  kRightAnkle,
+  kRightToe,
+  kMidTorso,
+  kNeck,
+  kHead,
+  kLeftShoulder,
+  kLeftElbow,
+  kLeftWrist,
+  kLeftFinger,
+  kRightShoulder,
+  kRightElbow,
+  kRightWrist,
+  kRightFinger,
 };
 inline constexpr int kTga20JointCount = 20;
 inline constexpr int kTga20BoneCount = 19;

@@ -61,9 +61,12 @@ auto with_yaml_errors(const std::string& source, Parse&& parse) -> decltype(pars
 
 // Every key of the map `n` is one of `known`, else InputError naming the
 // key, its line and the closest valid key.
-inline void require_known_keys(const YAML::Node& n, std::initializer_list<const char*> known, const std::string& source, const std::string& where = "") {
+inline void require_known_keys(const YAML::Node& n, std::initializer_list<const char*> known, const std::string& source,
+                               const std::string& where = "") {
   for (const auto& kv : n) {
-    if (!kv.first.IsScalar()) throw InputError(source, yaml_line(kv.first), "expected a field name" + (where.empty() ? std::string() : " in '" + where + "'"));
+    if (!kv.first.IsScalar())
+      throw InputError(source, yaml_line(kv.first),
+                       "expected a field name" + (where.empty() ? std::string() : " in '" + where + "'"));
     const std::string key = kv.first.as<std::string>();
     std::string closest;
     size_t best = std::string::npos;
@@ -76,7 +79,9 @@ inline void require_known_keys(const YAML::Node& n, std::initializer_list<const 
       if (d < best) best = d, closest = k;
     }
     if (best != 0)
-      throw InputError(source, yaml_line(kv.first), "unknown field '" + where + key + "'" + (closest.empty() ? "" : " (did you mean '" + where + closest + "'?)"));
+      throw InputError(source, yaml_line(kv.first),
+                       "unknown field '" + where + key + "'" +
+                           (closest.empty() ? "" : " (did you mean '" + where + closest + "'?)"));
   }
 }
 

@@ -16,7 +16,8 @@ struct BeatInput {
   std::string file, audio;
   double bpm = 0;
   double downbeat = NAN;
-  double audio_offset = NAN;  // where the motion's first frame is in the song (s); NaN: config.json of a music-to-dance folder, else 0
+  double audio_offset =
+      NAN;  // where the motion's first frame is in the song (s); NaN: config.json of a music-to-dance folder, else 0
   bool estimate = false;
   bool sync_clock = true;
   double min_bpm = 60, max_bpm = 180;
@@ -25,25 +26,35 @@ struct BeatInput {
 
   // with_beats_out: the command writes the beats it used (ginga dance keeps them in its job instead).
   void add(CLI::App* cmd, bool with_beats_out = true) {
-    auto* f = cmd->add_option("--beats", file, "Beat annotations: one time per line, or a Sonic Visualiser CSV/TXT export; "
-                                                "a '# clock: song' file (ginga beats SONG) is put on the motion's clock")
+    auto* f = cmd->add_option("--beats", file,
+                              "Beat annotations: one time per line, or a Sonic Visualiser CSV/TXT export; "
+                              "a '# clock: song' file (ginga beats SONG) is put on the motion's clock")
                   ->check(CLI::ExistingFile);
     auto* b = cmd->add_option("--bpm", bpm, "Constant tempo (needs --downbeat)")->check(CLI::Range(10.0, 400.0));
     auto* e = cmd->add_flag("--estimate-beats", estimate, "Estimate the beats from the motion (no music at hand)");
-    auto* a = cmd->add_option("--audio", audio, "The song (.wav .flac .ogg .mp3): its beats tracked with aubio")->check(CLI::ExistingFile);
+    auto* a = cmd->add_option("--audio", audio, "The song (.wav .flac .ogg .mp3): its beats tracked with aubio")
+                  ->check(CLI::ExistingFile);
     f->excludes(b)->excludes(e)->excludes(a);
     b->excludes(e)->excludes(a);
     e->excludes(a);
     cmd->add_option("--audio-offset", audio_offset,
-                    "With a song's beats: the song time (s) of the motion's first frame (default: a music-to-dance config.json, else 0)");
-    cmd->add_flag("--sync-clock,!--no-sync-clock", sync_clock,
-                  "With a song's beats: fit the motion's clock to the song's (drift and offset, from the motion's own beats) and "
-                  "correct it (default on)");
-    cmd->add_option("--downbeat", downbeat, "Time (s) of a first beat of a bar: with --bpm, or to pick the downbeat in --beats");
-    cmd->add_option("--min-bpm", min_bpm, "Slowest tempo considered (songs and motion)")->capture_default_str()->check(CLI::Range(20.0, 400.0));
-    cmd->add_option("--max-bpm", max_bpm, "Fastest tempo considered (songs and motion)")->capture_default_str()->check(CLI::Range(20.0, 400.0));
+                    "With a song's beats: the song time (s) of the motion's first frame (default: a music-to-dance "
+                    "config.json, else 0)");
+    cmd->add_flag(
+        "--sync-clock,!--no-sync-clock", sync_clock,
+        "With a song's beats: fit the motion's clock to the song's (drift and offset, from the motion's own beats) and "
+        "correct it (default on)");
+    cmd->add_option("--downbeat", downbeat,
+                    "Time (s) of a first beat of a bar: with --bpm, or to pick the downbeat in --beats");
+    cmd->add_option("--min-bpm", min_bpm, "Slowest tempo considered (songs and motion)")
+        ->capture_default_str()
+        ->check(CLI::Range(20.0, 400.0));
+    cmd->add_option("--max-bpm", max_bpm, "Fastest tempo considered (songs and motion)")
+        ->capture_default_str()
+        ->check(CLI::Range(20.0, 400.0));
     if (with_beats_out)
-      cmd->add_option("--beats-out", beats_out, "Write the beats used (e.g. estimated ones, to correct in Sonic Visualiser)");
+      cmd->add_option("--beats-out", beats_out,
+                      "Write the beats used (e.g. estimated ones, to correct in Sonic Visualiser)");
   }
 
   // The source the options name; throws for combinations that name none.
@@ -51,13 +62,17 @@ struct BeatInput {
   tga::BeatSource source(bool bpm_needs_downbeat = true) const {
     if (min_bpm >= max_bpm) throw CLI::ValidationError("--min-bpm", "must be below --max-bpm");
     tga::BeatSource s;
-    if (!file.empty()) s = tga::beat_source_of_path(file);
-    else if (!audio.empty()) s.origin = tga::BeatOrigin::song, s.path = audio;
+    if (!file.empty())
+      s = tga::beat_source_of_path(file);
+    else if (!audio.empty())
+      s.origin = tga::BeatOrigin::song, s.path = audio;
     else if (bpm > 0) {
       if (bpm_needs_downbeat && std::isnan(downbeat)) throw CLI::ValidationError("--bpm", "needs --downbeat T");
       s.origin = tga::BeatOrigin::tempo, s.bpm = bpm;
-    } else if (estimate) s.origin = tga::BeatOrigin::motion;
-    else throw CLI::ValidationError("beats", "give --beats FILE, --audio SONG, --bpm X --downbeat T, or --estimate-beats");
+    } else if (estimate)
+      s.origin = tga::BeatOrigin::motion;
+    else
+      throw CLI::ValidationError("beats", "give --beats FILE, --audio SONG, --bpm X --downbeat T, or --estimate-beats");
     if (!file.empty()) s.origin = tga::BeatOrigin::file;  // --beats is a beat file even when named .wav
     s.downbeat_s = downbeat, s.audio_offset_s = audio_offset, s.sync_clock = sync_clock;
     s.min_bpm = min_bpm, s.max_bpm = max_bpm;

@@ -7,9 +7,9 @@
 #include <optional>
 
 #include "retarget/pipeline.h"
+#include "retarget/trajectory_io.h"
 #include "sim/robustness.h"
 #include "sim/sim.h"
-#include "retarget/trajectory_io.h"
 #include "tga/experiment.h"
 #include "tga/output.h"
 #include "tga/tga.h"
@@ -21,19 +21,19 @@ inline constexpr int kExitOk = 0, kExitCheckFailed = 1, kExitUsage = 2;
 // The selected subcommand's action; returns the exit code.
 using Action = std::function<int()>;
 
-void add_motion_commands(CLI::App& app, Action& action);  // info, convert, reference
-void add_tga_commands(CLI::App& app, Action& action);     // beats, analyze
-void add_synth_commands(CLI::App& app, Action& action);   // synth, eval, experiment
+void add_motion_commands(CLI::App& app, Action& action);    // info, convert, reference
+void add_tga_commands(CLI::App& app, Action& action);       // beats, analyze
+void add_synth_commands(CLI::App& app, Action& action);     // synth, eval, experiment
 void add_retarget_commands(CLI::App& app, Action& action);  // retarget
-void add_check_command(CLI::App& app, Action& action);    // check
-void add_sweep_command(CLI::App& app, Action& action);    // sweep
-void add_export_command(CLI::App& app, Action& action);   // export
-void add_view_command(CLI::App& app, Action& action);     // view
-void add_render_command(CLI::App& app, Action& action);   // render
-void add_demo_command(CLI::App& app, Action& action);     // demo
-void add_bench_command(CLI::App& app, Action& action);    // bench io, bench analysis
-void add_robot_commands(CLI::App& app, Action& action);   // robot inspect, robot map
-void add_dance_command(CLI::App& app, Action& action);    // dance
+void add_check_command(CLI::App& app, Action& action);      // check
+void add_sweep_command(CLI::App& app, Action& action);      // sweep
+void add_export_command(CLI::App& app, Action& action);     // export
+void add_view_command(CLI::App& app, Action& action);       // view
+void add_render_command(CLI::App& app, Action& action);     // render
+void add_demo_command(CLI::App& app, Action& action);       // demo
+void add_bench_command(CLI::App& app, Action& action);      // bench io, bench analysis
+void add_robot_commands(CLI::App& app, Action& action);     // robot inspect, robot map
+void add_dance_command(CLI::App& app, Action& action);      // dance
 
 // The built-in robots' folder: models/ of the source tree (the demo and
 // the viewer run from a checkout); the GINGA_MODELS_DIR environment
@@ -48,17 +48,17 @@ void print_model_summary(const tga::TgaModel& model);
 int run_experiment_command(const tga::Recording& tga20, const tga::BeatList& beats, int beats_per_bar,
                            const tga::ExperimentSpec& spec, const std::string& dir);
 // Retargeting a model onto a robot (ginga retarget, check, and the demo).
+using retarget::request_of_job;
+using retarget::retarget_dance;
 using retarget::RetargetRequest;
 using retarget::RetargetRun;
-using retarget::retarget_dance;
-using retarget::request_of_job;
 void print_retarget_summary(const RetargetRun& run);
-void print_check_report(const std::string& label, const sim::BalanceReport& report);
+void print_check_report(const std::string& label, const sim::CheckReport& report);
 // A value for people: m as mm, share as %, "undefined" where not finite.
 std::string quantity(double value, const std::string& unit);
 // The robust check with a progress bar; the worst of the rollouts.
-sim::BalanceReport robust_check_with_progress(const mjModel* scene, const retarget::TrajectoryFile& trajectory, const sim::SimOptions& options,
-                                              const sim::RobustnessOptions& robustness);
+sim::CheckReport robust_check_with_progress(const mjModel* scene, const retarget::TrajectoryFile& trajectory,
+                                            const sim::SimOptions& options, const sim::RobustnessOptions& robustness);
 void write_trajectory(const RetargetRun& run, const std::string& json_path);
 
 // Export of a checked trajectory (ginga export, and the demo).
@@ -82,7 +82,8 @@ int view_window(const std::string& trajectory, const std::string& scene, const s
 // --overwrite on a command that writes files: existing outputs are
 // refused (exit 2) unless it is given (tga::require_writable_output).
 inline void add_overwrite_flag(CLI::App* cmd, bool& overwrite) {
-  cmd->add_flag("--overwrite", overwrite, "Replace existing output files (without it an existing output is refused, exit 2)");
+  cmd->add_flag("--overwrite", overwrite,
+                "Replace existing output files (without it an existing output is refused, exit 2)");
 }
 
 // A recording as CSV or BVH (TGA-20 only), by the file's extension.

@@ -226,7 +226,7 @@ int bench_check(double seconds, double sweep_seconds, int threads) {
     const retarget::ModelPtr m = sim::load_scene(job);
     const retarget::TrajectoryFile t = retarget::retarget_dance(retarget::request_of_job(job)).file;
     auto t0 = std::chrono::steady_clock::now();
-    const sim::BalanceReport r = sim::track_and_check(m.get(), t, sim::options_of_job(job));
+    const sim::CheckReport r = sim::track_and_check(m.get(), t, sim::options_of_job(job));
     const double check_rate = r.simulated_s / seconds_since(t0);
     // Baseline: the same number of steps from the same start, ctrl held.
     retarget::DataPtr d = retarget::make_data(m.get());

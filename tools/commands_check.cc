@@ -16,34 +16,48 @@ namespace ginga_cli {
 std::string quantity(double v, const std::string& unit) {
   if (!std::isfinite(v)) return "undefined";
   char buf[48];
-  if (unit == "m") std::snprintf(buf, sizeof buf, "%.1f mm", 1000 * v);
-  else if (unit == "share") std::snprintf(buf, sizeof buf, "%.0f %%", 100 * v);
-  else if (unit == "count") std::snprintf(buf, sizeof buf, "%.0f", v);
-  else std::snprintf(buf, sizeof buf, "%.3g %s", v, unit.c_str());
+  if (unit == "m")
+    std::snprintf(buf, sizeof buf, "%.1f mm", 1000 * v);
+  else if (unit == "share")
+    std::snprintf(buf, sizeof buf, "%.0f %%", 100 * v);
+  else if (unit == "count")
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+  else
+    std::snprintf(buf, sizeof buf, "%.3g %s", v, unit.c_str());
   return buf;
 }
 
-sim::BalanceReport robust_check_with_progress(const mjModel* scene, const retarget::TrajectoryFile& t, const sim::SimOptions& o, const sim::RobustnessOptions& ro) {
+sim::CheckReport robust_check_with_progress(const mjModel* scene, const retarget::TrajectoryFile& t,
+                                            const sim::SimOptions& o, const sim::RobustnessOptions& ro) {
   Progress progress("check", ro.rollouts, " rollouts");
   const sim::RobustReport robust = sim::robust_check(scene, t, o, ro, [&](int done, int) { progress.update(done); });
   progress.finish();
   return robust.worst;
 }
 
-void print_check_report(const std::string& label, const sim::BalanceReport& r) {
+void print_check_report(const std::string& label, const sim::CheckReport& r) {
   std::printf("%s: %s after %.2f simulated s%s\n", label.c_str(), r.pass ? "PASS" : "FAIL", r.simulated_s,
-              r.kind == sim::CheckKind::kinematic ? " (kinematic: proves no balance)" : r.feedforward ? " (PD + inverse-dynamics feed-forward)" : " (PD only)");
+              r.kind == sim::CheckKind::kinematic ? " (kinematic: proves no balance)"
+              : r.feedforward                     ? " (PD + inverse-dynamics feed-forward)"
+                                                  : " (PD only)");
   if (r.kind != sim::CheckKind::kinematic)
-    std::printf("  controller: %.0f Hz, latency %d periods, %s commands\n", r.control_rate_hz, r.latency_periods, retarget::command_kind_name(r.command));
+    std::printf("  controller: %.0f Hz, latency %d periods, %s commands\n", r.control_rate_hz, r.latency_periods,
+                retarget::command_kind_name(r.command));
   for (const auto& c : r.checks)
-    std::printf("  %-24s %s  %s (%s %s)%s%s\n", c.name.c_str(), c.pass ? "pass" : "FAIL", quantity(c.value, c.unit).c_str(), sim::bound_name(c.bound),
-                quantity(c.threshold, c.unit).c_str(), c.first_failure_s >= 0 ? (", first at " + std::to_string(c.first_failure_s) + " s").c_str() : "",
+    std::printf("  %-24s %s  %s (%s %s)%s%s\n", c.name.c_str(), c.pass ? "pass" : "FAIL",
+                quantity(c.value, c.unit).c_str(), sim::bound_name(c.bound), quantity(c.threshold, c.unit).c_str(),
+                c.first_failure_s >= 0 ? (", first at " + std::to_string(c.first_failure_s) + " s").c_str() : "",
                 c.detail.empty() ? "" : (": " + c.detail).c_str());
   if (r.kind != sim::CheckKind::kinematic)
-    std::printf("  centre of pressure >= %s inside the feet, COM >= %s (%.2f s outside); peak torque %.0f %% of the limit\n",
-                quantity(r.min_cop_margin_m, "m").c_str(), quantity(r.min_com_margin_m, "m").c_str(), r.com_outside_s, 100 * r.peak_torque_share);
-  if (!r.designed_overlaps.empty()) std::printf("  designed overlaps (touching in the rest/stand poses, not failed): %s\n", r.designed_overlaps.c_str());
-  if (r.self_collision_detection_copy) std::printf("  self-collision checked on a detection copy: the scene switches some robot pairs off\n");
+    std::printf(
+        "  centre of pressure >= %s inside the feet, COM >= %s (%.2f s outside); peak torque %.0f %% of the limit\n",
+        quantity(r.min_cop_margin_m, "m").c_str(), quantity(r.min_com_margin_m, "m").c_str(), r.com_outside_s,
+        100 * r.peak_torque_share);
+  if (!r.designed_overlaps.empty())
+    std::printf("  designed overlaps (touching in the rest/stand poses, not failed): %s\n",
+                r.designed_overlaps.c_str());
+  if (r.self_collision_detection_copy)
+    std::printf("  self-collision checked on a detection copy: the scene switches some robot pairs off\n");
 }
 
 namespace {
@@ -71,7 +85,8 @@ CheckInput load_check_input(const CheckRequest& q) {
   in.scene_path = q.scene;
   const ginga_app::InputKind kind = ginga_app::kind_of_input(q.input);
   if (kind != ginga_app::InputKind::job && kind != ginga_app::InputKind::trajectory)
-    throw tga::InputError(q.input, 0, std::string("a ") + ginga_app::name_of(kind) + ", not a job or a trajectory to check");
+    throw tga::InputError(q.input, 0,
+                          std::string("a ") + ginga_app::name_of(kind) + ", not a job or a trajectory to check");
   if (kind == ginga_app::InputKind::job) {
     retarget::Job job = retarget::load_job(q.input);
     if (!in.scene_path.empty()) job.scene = in.scene_path;
@@ -86,55 +101,74 @@ CheckInput load_check_input(const CheckRequest& q) {
     in.options = sim::options_for_robot(in.trajectory.robot_path, in.trajectory.map_path);
   }
   // The command line over the job's and the robot's.
-  if (q.options.control_rate_hz != sim::SimOptions{}.control_rate_hz) in.options.control_rate_hz = q.options.control_rate_hz;
+  if (q.options.control_rate_hz != sim::SimOptions{}.control_rate_hz)
+    in.options.control_rate_hz = q.options.control_rate_hz;
   in.options.settle_s = q.options.settle_s;
   if (q.no_feedforward) in.options.feedforward = false;
-  if (!q.command.empty()) in.options.command = q.command == "position" ? retarget::CommandKind::position_only : retarget::CommandKind::full;
+  if (!q.command.empty())
+    in.options.command = q.command == "position" ? retarget::CommandKind::position_only : retarget::CommandKind::full;
   return in;
 }
 
-sim::BalanceReport run_check(const CheckRequest& q, const CheckInput& in) {
+sim::CheckReport run_check(const CheckRequest& q, const CheckInput& in) {
   if (q.kinematic) return sim::kinematic_check(in.scene.get(), in.trajectory, in.options);
   if (q.nominal) return sim::track_and_check(in.scene.get(), in.trajectory, in.options);
   return robust_check_with_progress(in.scene.get(), in.trajectory, in.options, q.robustness);
 }
 
-void print_rollouts(const sim::BalanceReport& r) {
+void print_rollouts(const sim::CheckReport& r) {
   for (const auto& ro : r.rollouts)
     if (!ro.pass) std::printf("  rollout %2d FAIL (%s): %s\n", ro.index, ro.perturbation.c_str(), ro.failed.c_str());
   if (!r.rollouts.empty())
-    std::printf("  robust: %zu rollouts (seed %llu), worst value of each check shown\n", r.rollouts.size(), static_cast<unsigned long long>(r.robustness_seed));
+    std::printf("  robust: %zu rollouts (seed %llu), worst value of each check shown\n", r.rollouts.size(),
+                static_cast<unsigned long long>(r.robustness_seed));
 }
 
 }  // namespace
 
 void add_check_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("check", "Track a trajectory with PD control in MuJoCo over perturbed rollouts; check balance, contacts, limits (exit 1 on failure)");
+  auto* cmd = app.add_subcommand("check",
+                                 "Track a trajectory with PD control in MuJoCo over perturbed rollouts; check balance, "
+                                 "contacts, limits (exit 1 on failure)");
   auto q = std::make_shared<CheckRequest>();
-  cmd->add_option("INPUT", q->input, "Trajectory (.json) from ginga retarget, or a job (.yaml, scenes/*.yaml) retargeted first")
-      ->required()->check(CLI::ExistingFile);
-  cmd->add_option("--robot", q->scene, "Scene MJCF holding the robot (default for a job: its scene)")->check(CLI::ExistingFile);
-  cmd->add_flag("--kinematic-only", q->kinematic, "No dynamics: replay the reference, check limits, self-collision and floor contact");
+  cmd->add_option("INPUT", q->input,
+                  "Trajectory (.json) from ginga retarget, or a job (.yaml, scenes/*.yaml) retargeted first")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--robot", q->scene, "Scene MJCF holding the robot (default for a job: its scene)")
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--kinematic-only", q->kinematic,
+                "No dynamics: replay the reference, check limits, self-collision and floor contact");
   cmd->add_flag("--nominal", q->nominal, "One unperturbed rollout (export needs the robust check)");
-  cmd->add_option("--rollouts", q->robustness.rollouts, "Robust check: rollouts, the first nominal")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--rollouts", q->robustness.rollouts, "Robust check: rollouts, the first nominal")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--seed", q->robustness.seed, "Robust check: seed of the perturbations")->capture_default_str();
-  cmd->add_option("--threads", q->robustness.threads, "Robust check: threads (0: all cores)")->capture_default_str()->check(CLI::Range(0, 256));
-  cmd->add_flag("--no-feedforward", q->no_feedforward, "PD feedback only: ignore the trajectory's inverse-dynamics torques");
+  cmd->add_option("--threads", q->robustness.threads, "Robust check: threads (0: all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+  cmd->add_flag("--no-feedforward", q->no_feedforward,
+                "PD feedback only: ignore the trajectory's inverse-dynamics torques");
   cmd->add_option("--command", q->command, "What the controller is sent (default: hardware.yaml's controller.command)")
       ->check(CLI::IsMember({"full", "position"}));
   cmd->add_option("--report", q->report, "Write the JSON report here");
   add_overwrite_flag(cmd, q->overwrite);  // the report
-  cmd->add_option("--control-rate", q->options.control_rate_hz, "Control rate (Hz), zero-order hold")->capture_default_str()->check(CLI::Range(10.0, 5000.0));
-  cmd->add_option("--settle", q->options.settle_s, "Seconds holding the first pose before the dance")->capture_default_str()->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--control-rate", q->options.control_rate_hz, "Control rate (Hz), zero-order hold")
+      ->capture_default_str()
+      ->check(CLI::Range(10.0, 5000.0));
+  cmd->add_option("--settle", q->options.settle_s, "Seconds holding the first pose before the dance")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
   cmd->callback([=, &action] {
     action = [=] {
       if (!q->report.empty()) tga::require_writable_output(q->report, q->overwrite);
       const CheckInput in = load_check_input(*q);
-      sim::BalanceReport r = run_check(*q, in);
+      sim::CheckReport r = run_check(*q, in);
       r.job = in.job;
       print_check_report(q->input, r);
       print_rollouts(r);
-      if (!q->report.empty()) tga::write_file_atomic(q->report, sim::format_report_json(r, in.trajectory, in.scene_path));
+      if (!q->report.empty())
+        tga::write_file_atomic(q->report, sim::format_report_json(r, in.trajectory, in.scene_path));
       return r.pass ? kExitOk : kExitCheckFailed;
     };
   });

@@ -64,14 +64,16 @@ std::string write_run(retarget::Job job, const std::string& job_path, const ging
   tga::write_file_atomic(job_path, retarget::format_job(job, job_path));
   const ginga_app::DanceFiles files = ginga_app::dance_files(job_path);
   write_trajectory(kept.run, files.trajectory);
-  sim::BalanceReport report = kept.report;
+  sim::CheckReport report = kept.report;
   report.job = job_path;
   if (kept.balanced) tga::write_file_atomic(files.report, sim::format_report_json(report, kept.run.file, job.scene));
-  std::printf("-> %s (replay: ginga dance --job %s)\n%s", job_path.c_str(), job_path.c_str(), kept.balanced ? ("-> " + files.report + "\n").c_str() : "");
+  std::printf("-> %s (replay: ginga dance --job %s)\n%s", job_path.c_str(), job_path.c_str(),
+              kept.balanced ? ("-> " + files.report + "\n").c_str() : "");
   return files.report;
 }
 
-int finish(const DanceOptions& o, const retarget::Job& job, const std::string& job_path, const ginga_app::DanceAttempt& kept) {
+int finish(const DanceOptions& o, const retarget::Job& job, const std::string& job_path,
+           const ginga_app::DanceAttempt& kept) {
   const ginga_app::DanceFiles files = ginga_app::dance_files(job_path);
   const std::string song = tga::is_audio_file(job.beats) ? job.beats : "";
   const bool passed = kept.balanced && kept.report.pass;
@@ -82,15 +84,18 @@ int finish(const DanceOptions& o, const retarget::Job& job, const std::string& j
   }
   if (o.view) view_window(files.trajectory, job.scene, song);
   if (!passed) {
-    std::printf("\nno amplitude passed the check: nothing exported. Watch why: ginga view %s --robot %s --simulate\n", files.trajectory.c_str(), job.scene.c_str());
+    std::printf("\nno amplitude passed the check: nothing exported. Watch why: ginga view %s --robot %s --simulate\n",
+                files.trajectory.c_str(), job.scene.c_str());
     return kExitCheckFailed;
   }
   if (!o.export_file.empty()) {
     ExportRequest ex;
-    ex.trajectory = files.trajectory, ex.report = files.report, ex.output = o.export_file, ex.format = o.export_format, ex.overwrite = o.overwrite;
+    ex.trajectory = files.trajectory, ex.report = files.report, ex.output = o.export_file, ex.format = o.export_format,
+    ex.overwrite = o.overwrite;
     if (const int code = run_export(ex); code != kExitOk) return code;
   }
-  std::printf("\nwatch it: ginga view %s --robot %s%s\n", files.trajectory.c_str(), job.scene.c_str(), song.empty() ? "" : (" --audio " + song).c_str());
+  std::printf("\nwatch it: ginga view %s --robot %s%s\n", files.trajectory.c_str(), job.scene.c_str(),
+              song.empty() ? "" : (" --audio " + song).c_str());
   return kExitOk;
 }
 
@@ -104,14 +109,17 @@ int run_dance_command(const DanceOptions& o) {
     job = retarget::load_job(o.job), job_path = o.job;
   } else {
     ginga_app::DanceRequest q = o.request;
-    if (!o.beats.file.empty() || !o.beats.audio.empty() || o.beats.bpm > 0 || o.beats.estimate) q.beats = o.beats.source(false);
+    if (!o.beats.file.empty() || !o.beats.audio.empty() || o.beats.bpm > 0 || o.beats.estimate)
+      q.beats = o.beats.source(false);
     if (o.amplitude > 0) q.amplitude = o.amplitude;
     const ginga_app::DancePlan plan = ginga_app::plan_dance(q, models_dir(), scenes_dir());
     for (const auto& n : plan.notes) std::printf("%s\n", n.c_str());
-    if (std::filesystem::exists(plan.job_path) && !o.overwrite) throw tga::InputError(plan.job_path, 0, "exists (give --overwrite to replace this run)");
+    if (std::filesystem::exists(plan.job_path) && !o.overwrite)
+      throw tga::InputError(plan.job_path, 0, "exists (give --overwrite to replace this run)");
     job = plan.job, job_path = plan.job_path, search = !q.amplitude;
   }
-  std::printf("dance: %s onto %s, %.0f s%s\n", job.recording.c_str(), job.robot.c_str(), job.seconds, search ? ", amplitude searched down from 1" : "");
+  std::printf("dance: %s onto %s, %.0f s%s\n", job.recording.c_str(), job.robot.c_str(), job.seconds,
+              search ? ", amplitude searched down from 1" : "");
   const auto attempts = run_attempts(job, search);
   const ginga_app::DanceAttempt& kept = attempts.back();
   std::printf("\n");
@@ -124,34 +132,57 @@ int run_dance_command(const DanceOptions& o) {
 }  // namespace
 
 void add_dance_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("dance", "A recording and its song onto a robot in one command: beats, model, synthesis, retargeting, the check, export");
+  auto* cmd = app.add_subcommand(
+      "dance",
+      "A recording and its song onto a robot in one command: beats, model, synthesis, retargeting, the check, export");
   auto o = std::make_shared<DanceOptions>();
-  auto* rec = cmd->add_option("RECORDING", o->request.recording, "Motion (.bvh, .csv, .json) or a music-to-dance folder (its audio.mp3 is the song)")
+  auto* rec = cmd->add_option("RECORDING", o->request.recording,
+                              "Motion (.bvh, .csv, .json) or a music-to-dance folder (its audio.mp3 is the song)")
                   ->check(CLI::ExistingPath);
-  auto* job = cmd->add_option("--job", o->job, "Replay a job written by an earlier ginga dance")->check(CLI::ExistingFile);
+  auto* job =
+      cmd->add_option("--job", o->job, "Replay a job written by an earlier ginga dance")->check(CLI::ExistingFile);
   rec->excludes(job);
   o->beats.add(cmd, false);
-  cmd->add_option("--robot", o->request.robot, "Robot: a name (ginga_mini, ginga_h, unitree_g1, ...), a folder with a tga_map.yaml, or an MJCF file")
+  cmd->add_option("--robot", o->request.robot,
+                  "Robot: a name (ginga_mini, ginga_h, unitree_g1, ...), a folder with a tga_map.yaml, or an MJCF file")
       ->capture_default_str();
-  cmd->add_option("--beats-per-bar", o->request.beats_per_bar, "Beats per bar of the music (waltz 3)")->capture_default_str()->check(CLI::Range(1, 32));
-  cmd->add_option("--seconds", o->request.seconds, "Length of the robot's dance")->capture_default_str()->check(CLI::Range(2.0, 3600.0));
-  cmd->add_option("--amplitude", o->amplitude, "Scale the dance about its mean pose (default: the largest of 1, 0.8, 0.65, 0.5, 0.4, 0.3 that passes)")
+  cmd->add_option("--beats-per-bar", o->request.beats_per_bar, "Beats per bar of the music (waltz 3)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 32));
+  cmd->add_option("--seconds", o->request.seconds, "Length of the robot's dance")
+      ->capture_default_str()
+      ->check(CLI::Range(2.0, 3600.0));
+  cmd->add_option(
+         "--amplitude", o->amplitude,
+         "Scale the dance about its mean pose (default: the largest of 1, 0.8, 0.65, 0.5, 0.4, 0.3 that passes)")
       ->check(CLI::Range(0.01, 10.0));
-  cmd->add_option("--resolution", o->request.resolution, "Beat subdivisions of the model: 1, 2, 4 or 8")->capture_default_str()->check(CLI::IsMember({1, 2, 4, 8}));
+  cmd->add_option("--resolution", o->request.resolution, "Beat subdivisions of the model: 1, 2, 4 or 8")
+      ->capture_default_str()
+      ->check(CLI::IsMember({1, 2, 4, 8}));
   cmd->add_flag("--variability", o->request.variability, "Key-poses drawn inside the model's spheres");
   cmd->add_option("--seed", o->request.seed, "Seed of the variability draws")->capture_default_str();
-  cmd->add_option("-o,--output-dir", o->request.output_dir, "Folder for the job, trajectory, report and proposed map")->capture_default_str();
+  cmd->add_option("-o,--output-dir", o->request.output_dir, "Folder for the job, trajectory, report and proposed map")
+      ->capture_default_str();
   cmd->add_option("--export", o->export_file, "Export the checked trajectory here (only when the check passes)");
-  cmd->add_option("--format", o->export_format, "Export format: ginga-csv, unitree-csv, npz, ros-yaml, ros-json")->capture_default_str();
-  auto* render = cmd->add_option("--render", o->render, "Render the dance with its song to this video (.mp4; under xvfb-run -a without a display)");
+  cmd->add_option("--format", o->export_format, "Export format: ginga-csv, unitree-csv, npz, ros-yaml, ros-json")
+      ->capture_default_str();
+  auto* render =
+      cmd->add_option("--render", o->render,
+                      "Render the dance with its song to this video (.mp4; under xvfb-run -a without a display)");
   auto* view = cmd->add_flag("--view", o->view, "Open the window on the dance when done");
   render->excludes(view);
-  cmd->add_option("--width", o->video.width, "Video width (pixels, even)")->capture_default_str()->check(CLI::Range(64, 8192));
-  cmd->add_option("--height", o->video.height, "Video height (pixels, even)")->capture_default_str()->check(CLI::Range(64, 8192));
+  cmd->add_option("--width", o->video.width, "Video width (pixels, even)")
+      ->capture_default_str()
+      ->check(CLI::Range(64, 8192));
+  cmd->add_option("--height", o->video.height, "Video height (pixels, even)")
+      ->capture_default_str()
+      ->check(CLI::Range(64, 8192));
   cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier run's files and the export");
   cmd->callback([=, &action] {
-    if (o->job.empty() && o->request.recording.empty()) throw CLI::ValidationError("dance", "give a RECORDING, or --job FILE to replay one");
-    if (o->video.width % 2 || o->video.height % 2) throw CLI::ValidationError("--width/--height", "H.264 needs even frame sizes");
+    if (o->job.empty() && o->request.recording.empty())
+      throw CLI::ValidationError("dance", "give a RECORDING, or --job FILE to replay one");
+    if (o->video.width % 2 || o->video.height % 2)
+      throw CLI::ValidationError("--width/--height", "H.264 needs even frame sizes");
     action = [=] { return run_dance_command(*o); };
   });
 }

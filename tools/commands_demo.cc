@@ -33,9 +33,9 @@ DemoDance demo_analysis(const fs::path& dir, uint64_t seed) {
   const std::string bvh = (dir / "samba.bvh").string(), beats = (dir / "samba.beats.txt").string();
   tga::write_file_atomic(bvh, tga::format_bvh(d.dance.clip));
   tga::write_file_atomic(beats, tga::format_beat_file(d.dance.beats, d.dance.beats_per_bar));
-  std::printf("== 1. reference dance: samba, %.0f BPM, %d-beat bar, %.0f s, seed %llu\n   %s\n   %s (%zu beats)\n", d.dance.bpm,
-              d.dance.beats_per_bar, spec.seconds, static_cast<unsigned long long>(d.dance.seed), bvh.c_str(), beats.c_str(),
-              d.dance.beats.times.size());
+  std::printf("== 1. reference dance: samba, %.0f BPM, %d-beat bar, %.0f s, seed %llu\n   %s\n   %s (%zu beats)\n",
+              d.dance.bpm, d.dance.beats_per_bar, spec.seconds, static_cast<unsigned long long>(d.dance.seed),
+              bvh.c_str(), beats.c_str(), d.dance.beats.times.size());
 
   std::printf("\n== 2. import it back onto TGA-20\n");
   const auto m = tga::import_motion(bvh, tga::ImportOptions{});
@@ -47,8 +47,10 @@ DemoDance demo_analysis(const fs::path& dir, uint64_t seed) {
 
   std::printf("\n== 3. TGA analysis at quarter-beat resolution\n");
   d.beats = tga::read_beat_file(beats, std::nullopt);
-  tga::validate_beats(d.beats, d.dance.beats_per_bar, tga::frame_time(d.tga20, 0), tga::frame_time(d.tga20, d.tga20.frames() - 1));
-  const tga::TgaModel model = tga::analyse_tga(d.tga20, tga::make_metric_grid(d.beats, d.dance.beats_per_bar, 4), "samba");
+  tga::validate_beats(d.beats, d.dance.beats_per_bar, tga::frame_time(d.tga20, 0),
+                      tga::frame_time(d.tga20, d.tga20.frames() - 1));
+  const tga::TgaModel model =
+      tga::analyse_tga(d.tga20, tga::make_metric_grid(d.beats, d.dance.beats_per_bar, 4), "samba");
   d.model_path = (dir / "samba.model.yaml").string();
   tga::write_file_atomic(d.model_path, tga::format_tga_model(model));
   print_model_summary(model);
@@ -67,8 +69,9 @@ void demo_beats_from_motion(const DemoDance& d) {
     for (double u : d.dance.beats.times) best = std::abs(t - u) < std::abs(best) ? t - u : best;
     if (std::abs(best) < 0.25 * 60 / d.dance.bpm) offset += best, ++matched;
   }
-  std::printf("estimated %.2f BPM (true %.0f), confidence %.2f, %d of %zu beats within a quarter beat, mean offset %+.1f ms\n", est.bpm,
-              d.dance.bpm, est.confidence, matched, est.beats.times.size(), matched ? 1000 * offset / matched : 0.0);
+  std::printf(
+      "estimated %.2f BPM (true %.0f), confidence %.2f, %d of %zu beats within a quarter beat, mean offset %+.1f ms\n",
+      est.bpm, d.dance.bpm, est.confidence, matched, est.beats.times.size(), matched ? 1000 * offset / matched : 0.0);
 }
 
 // Steps 6-8: onto the small humanoid, the certificate, the export.
@@ -85,10 +88,13 @@ int demo_robot(const fs::path& dir, const std::string& model_path, uint64_t seed
   const std::string trajectory = (dir / "samba.ginga_mini.traj.json").string();
   write_trajectory(run, trajectory);
 
-  std::printf("\n== 7. the certificate: PD tracking in MuJoCo on the floor over 16 perturbed rollouts: balance, self-collision, limits\n");
+  std::printf(
+      "\n== 7. the certificate: PD tracking in MuJoCo on the floor over 16 perturbed rollouts: balance, "
+      "self-collision, limits\n");
   const std::string scene = (fs::path(scenes_dir()) / "ginga_mini_floor.xml").string();
   const retarget::ModelPtr sm = retarget::load_model(scene);
-  const sim::BalanceReport report = robust_check_with_progress(sm.get(), run.file, sim::options_for_robot(rq.robot), sim::RobustnessOptions{});
+  const sim::CheckReport report =
+      robust_check_with_progress(sm.get(), run.file, sim::options_for_robot(rq.robot), sim::RobustnessOptions{});
   print_check_report(scene, report);
   const std::string report_path = (dir / "samba.ginga_mini.check.json").string();
   tga::write_file_atomic(report_path, sim::format_report_json(report, run.file, scene));
@@ -103,8 +109,9 @@ int demo_robot(const fs::path& dir, const std::string& model_path, uint64_t seed
   ex.overwrite = true;  // the demo's own folder, rewritten on every run
   const int code = run_export(ex);
   if (code == kExitOk)
-    std::printf("\nwatch it: ginga view %s --robot %s   (or ginga render ... -o samba.mp4; xvfb-run -a without a display)\n", ex.trajectory.c_str(),
-                scene.c_str());
+    std::printf(
+        "\nwatch it: ginga view %s --robot %s   (or ginga render ... -o samba.mp4; xvfb-run -a without a display)\n",
+        ex.trajectory.c_str(), scene.c_str());
   return code;
 }
 

@@ -21,7 +21,8 @@ int run_export(const ExportRequest& q) {
   if (problem.empty()) problem = sim::controller_problem(report, *format);
   if (!problem.empty()) {
     if (!q.force) {
-      std::fprintf(stderr, "ginga: export refused: %s; nothing written (--force writes it marked UNVALIDATED)\n", problem.c_str());
+      std::fprintf(stderr, "ginga: export refused: %s; nothing written (--force writes it marked UNVALIDATED)\n",
+                   problem.c_str());
       return kExitCheckFailed;
     }
     meta.validated = false, meta.unvalidated_reason = problem;
@@ -29,21 +30,26 @@ int run_export(const ExportRequest& q) {
   tga::require_writable_output(q.output, q.overwrite);
   tga::require_writable_output(q.output + ".meta.json", q.overwrite);
   const retarget::ModelPtr m = retarget::load_model(t.robot_path);
-  const std::optional<retarget::HardwareLimits> beside = q.limits.empty() ? retarget::hardware_limits_beside(t.robot_path, t.map_path) : retarget::load_hardware_limits(q.limits);
+  const std::optional<retarget::HardwareLimits> beside =
+      q.limits.empty() ? retarget::hardware_limits_beside(t.robot_path, t.map_path)
+                       : retarget::load_hardware_limits(q.limits);
   const retarget::HardwareLimits limits = beside.value_or(retarget::HardwareLimits{});
   const double rate = q.rate_hz > 0 ? q.rate_hz : limits.control_rate_hz;
-  if (rate < 25 || rate > 1000) throw tga::InputError(q.output, 0, "export rate " + std::to_string(rate) + " Hz: expected 25-1000 Hz");
+  if (rate < 25 || rate > 1000)
+    throw tga::InputError(q.output, 0, "export rate " + std::to_string(rate) + " Hz: expected 25-1000 Hz");
   const sim::HardwareTrajectory h = sim::resample_for_hardware(m.get(), t, rate);
   const std::vector<std::string> violations = sim::verify_hardware_limits(m.get(), h, limits);
   if (!violations.empty()) {
     for (const auto& v : violations) std::fprintf(stderr, "  limit: %s\n", v.c_str());
     if (!q.force) {
-      std::fprintf(stderr, "ginga: export refused: %zu hardware limits violated at %.0f Hz (margins from %s); nothing written\n", violations.size(), rate,
-                   limits.path.empty() ? "defaults" : limits.path.c_str());
+      std::fprintf(
+          stderr, "ginga: export refused: %zu hardware limits violated at %.0f Hz (margins from %s); nothing written\n",
+          violations.size(), rate, limits.path.empty() ? "defaults" : limits.path.c_str());
       return kExitCheckFailed;
     }
     meta.validated = false;
-    meta.unvalidated_reason += (meta.unvalidated_reason.empty() ? "" : "; ") + std::to_string(violations.size()) + " hardware limits violated";
+    meta.unvalidated_reason +=
+        (meta.unvalidated_reason.empty() ? "" : "; ") + std::to_string(violations.size()) + " hardware limits violated";
   }
   meta.ginga_version = GINGA_VERSION;
   meta.robot_file = t.robot_path, meta.robot_sha256 = t.robot_sha256;
@@ -52,29 +58,42 @@ int run_export(const ExportRequest& q) {
   meta.failed_checks = report.failed;
   meta.seed = t.seed;
   meta.beat_times = t.beat_times;
-  if (t.beat_times.size() > 1) meta.tempo_bpm = 60.0 * static_cast<double>(t.beat_times.size() - 1) / (t.beat_times.back() - t.beat_times.front());
+  if (t.beat_times.size() > 1)
+    meta.tempo_bpm = 60.0 * static_cast<double>(t.beat_times.size() - 1) / (t.beat_times.back() - t.beat_times.front());
   meta.limits = limits;
   meta.gains = report.gains;
   meta.controller = report.controller;
   const std::string data = sim::format_export(m.get(), h, *format, meta, q.velocity, q.torque);
   const std::string sha = retarget::sha256_hex(data);
   // Data and sidecar together: the sidecar renamed first, so a kill never leaves data without it.
-  tga::write_files_atomic({{q.output + ".meta.json", sim::format_export_metadata(meta, h, *format, sha)}, {q.output, data}});
-  std::printf("export: %s, %d frames at %.0f Hz, %zu joints%s\n-> %s (sha256 %.16s...), %s.meta.json\n", q.format.c_str(), h.frames, rate, h.joint_names.size(),
-              (meta.validated ? ", validated by " + q.report : " UNVALIDATED (" + meta.unvalidated_reason + ")").c_str(), q.output.c_str(), sha.c_str(),
-              q.output.c_str());
+  tga::write_files_atomic(
+      {{q.output + ".meta.json", sim::format_export_metadata(meta, h, *format, sha)}, {q.output, data}});
+  std::printf(
+      "export: %s, %d frames at %.0f Hz, %zu joints%s\n-> %s (sha256 %.16s...), %s.meta.json\n", q.format.c_str(),
+      h.frames, rate, h.joint_names.size(),
+      (meta.validated ? ", validated by " + q.report : " UNVALIDATED (" + meta.unvalidated_reason + ")").c_str(),
+      q.output.c_str(), sha.c_str(), q.output.c_str());
   return kExitOk;
 }
 
 void add_export_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("export", "Write a checked trajectory for a robot controller (refused unless its check report passed)");
+  auto* cmd = app.add_subcommand(
+      "export", "Write a checked trajectory for a robot controller (refused unless its check report passed)");
   auto q = std::make_shared<ExportRequest>();
-  cmd->add_option("TRAJECTORY", q->trajectory, "Trajectory (.json) from ginga retarget")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--report", q->report, "Check report (.json) of this trajectory from ginga check")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--rate", q->rate_hz, "Output rate, 25-1000 Hz (default: hardware.yaml's control rate)")->check(CLI::Range(25.0, 1000.0));
-  cmd->add_option("--format", q->format, "ginga-csv, unitree-csv (LAFAN1-style), npz (BeyondMimic-style), ros-yaml, ros-json")
-      ->capture_default_str()->check(CLI::IsMember({"ginga-csv", "unitree-csv", "npz", "ros-yaml", "ros-json"}));
-  cmd->add_option("--limits", q->limits, "Hardware limits (default: hardware.yaml beside the robot)")->check(CLI::ExistingFile);
+  cmd->add_option("TRAJECTORY", q->trajectory, "Trajectory (.json) from ginga retarget")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--report", q->report, "Check report (.json) of this trajectory from ginga check")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--rate", q->rate_hz, "Output rate, 25-1000 Hz (default: hardware.yaml's control rate)")
+      ->check(CLI::Range(25.0, 1000.0));
+  cmd->add_option("--format", q->format,
+                  "ginga-csv, unitree-csv (LAFAN1-style), npz (BeyondMimic-style), ros-yaml, ros-json")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"ginga-csv", "unitree-csv", "npz", "ros-yaml", "ros-json"}));
+  cmd->add_option("--limits", q->limits, "Hardware limits (default: hardware.yaml beside the robot)")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--no-velocity{false}", q->velocity, "ginga-csv: no velocity columns");
   cmd->add_flag("--no-torque{false}", q->torque, "ginga-csv: no feed-forward torque columns");
   cmd->add_flag("--force", q->force, "Write even without a passing report or within limits, marked UNVALIDATED");

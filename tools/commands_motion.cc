@@ -1,10 +1,10 @@
 // info, convert, reference.
 #include <cstdio>
 
-#include "tools/commands.h"
 #include "tga/limits.h"
-#include "tools/motion_input.h"
 #include "tga/rig_proposal.h"
+#include "tools/commands.h"
+#include "tools/motion_input.h"
 
 namespace ginga_cli {
 
@@ -26,10 +26,13 @@ void print_import_summary(const tga::ImportedMotion& m, bool show_map) {
       std::string src;
       for (const auto& n : e.sources) src += (src.empty() ? "" : " + ") + n;
       if (e.sources.size() > 1) src = "mean(" + src + ")";
-      if (e.has_offset) src += " + offset (" + std::to_string(e.offset.x()) + ", " + std::to_string(e.offset.y()) + ", " + std::to_string(e.offset.z()) + ")";
+      if (e.has_offset)
+        src += " + offset (" + std::to_string(e.offset.x()) + ", " + std::to_string(e.offset.y()) + ", " +
+               std::to_string(e.offset.z()) + ")";
       std::printf("  %2d %-15s <- %s\n", j + 1, std::string(tga::tga20_name(j)).c_str(), src.c_str());
     }
-  std::printf("analysis rate:   %.6g Hz, %d frames, %.3f s\n", m.tga20.frame_rate_hz, m.tga20.frames(), m.tga20.duration());
+  std::printf("analysis rate:   %.6g Hz, %d frames, %.3f s\n", m.tga20.frame_rate_hz, m.tga20.frames(),
+              m.tga20.duration());
   std::printf("standing height: %.3f m (without the arms)\n", m.standing_height_m);
   const tga::GlitchReport g = tga::find_glitches(m.tga20);
   std::printf("glitches:        %s%s\n", glitch_summary(g, m.tga20).c_str(),
@@ -37,7 +40,8 @@ void print_import_summary(const tga::ImportedMotion& m, bool show_map) {
   if (!g.frames.empty()) {
     std::string at;
     for (size_t i = 0; i < g.frames.size() && i < 12; ++i) at += " " + std::to_string(g.frames[i]);
-    std::printf("  glitched frames at %.6g Hz:%s%s\n", m.tga20.frame_rate_hz, at.c_str(), g.frames.size() > 12 ? " ..." : "");
+    std::printf("  glitched frames at %.6g Hz:%s%s\n", m.tga20.frame_rate_hz, at.c_str(),
+                g.frames.size() > 12 ? " ..." : "");
   }
   std::printf("segment lengths (TGA-20, mm): mean [min, max]\n");
   const auto len = tga::tga20_segment_lengths(m.tga20);
@@ -51,7 +55,8 @@ void print_import_summary(const tga::ImportedMotion& m, bool show_map) {
 namespace {
 // info --propose-map: the proposal as a map file, its notes as comments.
 int print_proposed_map(const std::string& file, const tga::ImportOptions& opt, const std::string& out) {
-  if (lower_extension(file) != ".bvh") throw tga::InputError(file, 0, "a map is proposed from a BVH hierarchy; this file has positions only");
+  if (lower_extension(file) != ".bvh")
+    throw tga::InputError(file, 0, "a map is proposed from a BVH hierarchy; this file has positions only");
   const tga::RigProposal p = tga::propose_skeleton_map(tga::read_bvh(file), opt.up.value_or(tga::UpAxis::y), file);
   std::string text = "# skeleton map proposed from the hierarchy of " + file + "; review it, then pass --map\n";
   for (const auto& n : p.notes) text += "# note: " + n + "\n";
@@ -84,7 +89,8 @@ void write_motion(const tga::Recording& rec, const std::string& out, bool tga20)
 namespace {
 
 void add_info_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("info", "Summarise a motion file: frames, rate, joints, TGA-20 map, bone lengths, height");
+  auto* cmd =
+      app.add_subcommand("info", "Summarise a motion file: frames, rate, joints, TGA-20 map, bone lengths, height");
   auto in = std::make_shared<MotionInput>();
   auto file = std::make_shared<std::string>();
   auto show_map = std::make_shared<bool>(false), propose = std::make_shared<bool>(false);
@@ -93,9 +99,11 @@ void add_info_command(CLI::App& app, Action& action) {
   cmd->add_option("FILE", *file, "Motion file: .bvh, .csv, .json or a music-to-dance folder")->required();
   in->add(cmd);
   cmd->add_flag("--show-map", *show_map, "List which source joints make each TGA-20 joint");
-  cmd->add_flag("--propose-map", *propose, "Print the skeleton map proposed from the BVH hierarchy (YAML that --map reads), for review")
+  cmd->add_flag("--propose-map", *propose,
+                "Print the skeleton map proposed from the BVH hierarchy (YAML that --map reads), for review")
       ->excludes("--show-map");
-  cmd->add_option("-o,--output", *out, "With --propose-map: write the map to this YAML file instead")->needs("--propose-map");
+  cmd->add_option("-o,--output", *out, "With --propose-map: write the map to this YAML file instead")
+      ->needs("--propose-map");
   add_overwrite_flag(cmd, *overwrite);
   cmd->callback([=, &action] {
     action = [=] {
@@ -112,13 +120,17 @@ void add_convert_command(CLI::App& app, Action& action) {
   auto in = std::make_shared<MotionInput>();
   auto src = std::make_shared<std::string>(), dst = std::make_shared<std::string>();
   auto rate = std::make_shared<double>(tga::kAnalysisRateHz);
-  auto all = std::make_shared<bool>(false), repair = std::make_shared<bool>(false), overwrite = std::make_shared<bool>(false);
+  auto all = std::make_shared<bool>(false), repair = std::make_shared<bool>(false),
+       overwrite = std::make_shared<bool>(false);
   cmd->add_option("IN", *src, "Input motion file")->required();
   cmd->add_option("OUT", *dst, "Output file: .csv or .bvh")->required();
   in->add(cmd);
-  cmd->add_option("--rate", *rate, "Output frame rate in Hz (0 keeps the source rate)")->capture_default_str()->check(CLI::Range(0.0, 10000.0));
+  cmd->add_option("--rate", *rate, "Output frame rate in Hz (0 keeps the source rate)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10000.0));
   cmd->add_flag("--all-joints", *all, "CSV: write every source joint, not the TGA-20 view");
-  cmd->add_flag("--repair-glitches", *repair, "Replace the TGA-20 frames where a joint moves faster than 8 m/s or a bone jumps by interpolation")
+  cmd->add_flag("--repair-glitches", *repair,
+                "Replace the TGA-20 frames where a joint moves faster than 8 m/s or a bone jumps by interpolation")
       ->excludes("--all-joints");
   add_overwrite_flag(cmd, *overwrite);
   cmd->callback([=, &action] {
@@ -137,18 +149,27 @@ void add_convert_command(CLI::App& app, Action& action) {
 }
 
 void add_reference_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("reference", "Make a built-in reference dance (samba, charleston or waltz) with its beat file");
+  auto* cmd = app.add_subcommand("reference",
+                                 "Make a built-in reference dance (samba, charleston or waltz) with its beat file");
   auto style = std::make_shared<std::string>();
   auto spec = std::make_shared<tga::ReferenceDanceSpec>();
   auto out = std::make_shared<std::string>(), beats = std::make_shared<std::string>();
   auto overwrite = std::make_shared<bool>(false);
-  cmd->add_option("STYLE", *style, "samba (2-beat bar, 80 BPM), charleston (4-beat bar, 111 BPM) or waltz (3-beat bar, 87 BPM)")
-      ->required()->check(CLI::IsMember({"samba", "charleston", "waltz"}));
+  cmd->add_option("STYLE", *style,
+                  "samba (2-beat bar, 80 BPM), charleston (4-beat bar, 111 BPM) or waltz (3-beat bar, 87 BPM)")
+      ->required()
+      ->check(CLI::IsMember({"samba", "charleston", "waltz"}));
   cmd->add_option("--bpm", spec->bpm, "Tempo (default: the style's)")->check(CLI::Range(30.0, 300.0));
-  cmd->add_option("--seconds", spec->seconds, "Length in seconds")->capture_default_str()->check(CLI::Range(1.0, 36000.0));
+  cmd->add_option("--seconds", spec->seconds, "Length in seconds")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 36000.0));
   cmd->add_option("--seed", spec->seed, "Seed of the cycle-to-cycle variation")->capture_default_str();
-  cmd->add_option("--variation", spec->variation, "0: exactly periodic, 1: captured-like variation")->capture_default_str()->check(CLI::Range(0.0, 3.0));
-  cmd->add_option("--rate", spec->frame_rate_hz, "Frame rate in Hz")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
+  cmd->add_option("--variation", spec->variation, "0: exactly periodic, 1: captured-like variation")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3.0));
+  cmd->add_option("--rate", spec->frame_rate_hz, "Frame rate in Hz")
+      ->capture_default_str()
+      ->check(CLI::Range(10.0, 1000.0));
   cmd->add_option("-o,--output", *out, "Output motion: .bvh or .csv (TGA-20)")->required();
   cmd->add_option("--beats", *beats, "Write the exact beat times here (time<TAB>bar.beat per line)");
   add_overwrite_flag(cmd, *overwrite);

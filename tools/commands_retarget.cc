@@ -14,13 +14,18 @@ namespace {
 
 void print_zmp_summary(const retarget::TrajectoryFile& f) {
   const auto& z = f.zmp;
-  std::printf("dynamics:   ZMP at least %s inside the feet (target %s; %s, %.2f s outside before the filter); amplitude asked %.2f, kept %.2f; "
-              "pelvis shifted up to %.1f mm, %d passes%s\n",
-              quantity(z.zmp_margin_after_m, "m").c_str(), quantity(z.zmp_margin_target_m, "m").c_str(), quantity(z.zmp_margin_before_m, "m").c_str(),
-              z.outside_before_s, f.amplitude_asked, f.amplitude_asked * z.amplitude, 1000 * z.max_shift_m, z.passes,
-              z.reached ? "" : " (TARGET NOT MET: the dance is too fast for these feet)");
+  std::printf(
+      "dynamics:   ZMP at least %s inside the feet (target %s; %s, %.2f s outside before the filter); amplitude asked "
+      "%.2f, kept %.2f; "
+      "pelvis shifted up to %.1f mm, %d passes%s\n",
+      quantity(z.zmp_margin_after_m, "m").c_str(), quantity(z.zmp_margin_target_m, "m").c_str(),
+      quantity(z.zmp_margin_before_m, "m").c_str(), z.outside_before_s, f.amplitude_asked,
+      f.amplitude_asked * z.amplitude, 1000 * z.max_shift_m, z.passes,
+      z.reached ? "" : " (TARGET NOT MET: the dance is too fast for these feet)");
   if (z.zmp_undefined_s > 0)
-    std::printf("            no ZMP for %.2f s: the motion asks the floor to carry almost nothing (it would lift the robot)\n", z.zmp_undefined_s);
+    std::printf(
+        "            no ZMP for %.2f s: the motion asks the floor to carry almost nothing (it would lift the robot)\n",
+        z.zmp_undefined_s);
 }
 
 }  // namespace
@@ -30,32 +35,37 @@ namespace {
 void print_dance_fidelity(const RetargetRun& run) {
   const auto& fi = run.fidelity;
   if (fi.samples == 0) return;
-  std::printf("fidelity:   %s; robot landmark paths against the scaled human's (%d samples at 50 Hz): path r, amplitude kept\n",
-              run.choreography ? "a choreography" : "a TGA cycle or a recording", fi.samples);
+  std::printf(
+      "fidelity:   %s; robot landmark paths against the scaled human's (%d samples at 50 Hz): path r, amplitude kept\n",
+      run.choreography ? "a choreography" : "a TGA cycle or a recording", fi.samples);
   for (int j = 0; j < tga::kTga20JointCount; ++j)
-    std::printf("  %-15s %6.2f %6.2f%s", std::string(tga::tga20_name(j)).c_str(), fi.path_r[static_cast<size_t>(j)], fi.amplitude_kept[static_cast<size_t>(j)],
-                j % 2 == 1 ? "\n" : "");
+    std::printf("  %-15s %6.2f %6.2f%s", std::string(tga::tga20_name(j)).c_str(), fi.path_r[static_cast<size_t>(j)],
+                fi.amplitude_kept[static_cast<size_t>(j)], j % 2 == 1 ? "\n" : "");
 }
 
 }  // namespace
 
 void print_retarget_summary(const RetargetRun& run) {
   const auto& f = run.file;
-  std::printf("robot:      %s (%s), sha256 %.16s...\n", f.robot_name.c_str(), f.robot_path.c_str(), f.robot_sha256.c_str());
-  std::printf("key-poses:  %d solved, %.2f ms each; mode %s; %s, seed %llu%s\n", run.key_poses, 1000 * run.seconds_per_key_pose,
-              f.mode.c_str(), f.variability ? "variability" : "fixed", static_cast<unsigned long long>(f.seed),
+  std::printf("robot:      %s (%s), sha256 %.16s...\n", f.robot_name.c_str(), f.robot_path.c_str(),
+              f.robot_sha256.c_str());
+  std::printf("key-poses:  %d solved, %.2f ms each; mode %s; %s, seed %llu%s\n", run.key_poses,
+              1000 * run.seconds_per_key_pose, f.mode.c_str(), f.variability ? "variability" : "fixed",
+              static_cast<unsigned long long>(f.seed),
               f.variability ? (", " + std::to_string(run.forced) + " forced joints").c_str() : "");
   std::printf("balance:    COM projection at least %.1f mm inside the support polygon%s\n", f.min_com_margin_mm,
               f.min_com_margin_mm < 0 ? " (OUTSIDE: the dance leans beyond the feet)" : "");
   if (f.mode == "planted") print_zmp_summary(f);
-  std::printf("self-contact: %d key-poses still touching after avoidance; pelvis tilt at most %.1f deg\n", f.self_contact_key_poses,
-              f.max_pelvis_tilt_deg);
+  std::printf("self-contact: %d key-poses still touching after avoidance; pelvis tilt at most %.1f deg\n",
+              f.self_contact_key_poses, f.max_pelvis_tilt_deg);
   std::printf("residual per landmark (mm, mean / max):\n");
   for (int j = 0; j < tga::kTga20JointCount; ++j) {
     const bool foot = j == tga::kLeftAnkle || j == tga::kLeftToe || j == tga::kRightAnkle || j == tga::kRightToe;
-    if (foot && f.mode == "planted") std::printf("  %-15s planted: flat and fixed where it stands\n", std::string(tga::tga20_name(j)).c_str());
-    else std::printf("  %-15s %7.1f %7.1f\n", std::string(tga::tga20_name(j)).c_str(), f.residual_mean_mm[static_cast<size_t>(j)],
-                     f.residual_max_mm[static_cast<size_t>(j)]);
+    if (foot && f.mode == "planted")
+      std::printf("  %-15s planted: flat and fixed where it stands\n", std::string(tga::tga20_name(j)).c_str());
+    else
+      std::printf("  %-15s %7.1f %7.1f\n", std::string(tga::tga20_name(j)).c_str(),
+                  f.residual_mean_mm[static_cast<size_t>(j)], f.residual_max_mm[static_cast<size_t>(j)]);
   }
   print_dance_fidelity(run);
   for (const auto& s : f.scaled) std::printf("velocity limit: %s\n", s.c_str());
@@ -64,48 +74,68 @@ void print_retarget_summary(const RetargetRun& run) {
 }
 
 namespace {
-std::string trajectory_csv_path(const std::string& json_path) { return fs::path(json_path).replace_extension(".csv").string(); }
+std::string trajectory_csv_path(const std::string& json_path) {
+  return fs::path(json_path).replace_extension(".csv").string();
+}
 }  // namespace
 
 void write_trajectory(const RetargetRun& run, const std::string& json_path) {
   const std::string csv = trajectory_csv_path(json_path);
   // The CSV first: the JSON (what check reads) never appears without it.
-  tga::write_files_atomic({{csv, retarget::format_trajectory_csv(run.file)}, {json_path, retarget::format_trajectory_json(run.file)}});
+  tga::write_files_atomic(
+      {{csv, retarget::format_trajectory_csv(run.file)}, {json_path, retarget::format_trajectory_json(run.file)}});
   std::printf("-> %s, %s\n", json_path.c_str(), csv.c_str());
 }
 
 void add_retarget_commands(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("retarget", "Retarget a TGA model onto an MJCF humanoid: joint trajectory on the music grid");
+  auto* cmd =
+      app.add_subcommand("retarget", "Retarget a TGA model onto an MJCF humanoid: joint trajectory on the music grid");
   auto q = std::make_shared<RetargetRequest>();
   auto out = std::make_shared<std::string>();
   auto job = std::make_shared<std::string>();
-  auto* model_opt = cmd->add_option("MODEL", q->model, "TGA model (.yaml) from ginga analyze, or a recording (retargeted frame by frame)")
+  auto* model_opt = cmd->add_option("MODEL", q->model,
+                                    "TGA model (.yaml) from ginga analyze, or a recording (retargeted frame by frame)")
                         ->check(CLI::ExistingPath);
-  auto* job_opt = cmd->add_option("--job", *job, "Job file (scenes/*.yaml): dance, robot and parameters in one")->check(CLI::ExistingFile);
+  auto* job_opt = cmd->add_option("--job", *job, "Job file (scenes/*.yaml): dance, robot and parameters in one")
+                      ->check(CLI::ExistingFile);
   model_opt->excludes(job_opt);
-  cmd->add_option("--frame-rate", q->frame_rate_hz, "Recording input: key-poses per second")->capture_default_str()->check(CLI::Range(1.0, 500.0));
+  cmd->add_option("--frame-rate", q->frame_rate_hz, "Recording input: key-poses per second")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 500.0));
   cmd->add_option("--robot", q->robot, "Robot MJCF (e.g. models/ginga_mini/ginga_mini.xml)")->check(CLI::ExistingFile);
-  cmd->add_option("--map", q->map, "TGA-20 landmark map (default: tga_map.yaml beside the robot)")->check(CLI::ExistingFile);
+  cmd->add_option("--map", q->map, "TGA-20 landmark map (default: tga_map.yaml beside the robot)")
+      ->check(CLI::ExistingFile);
   auto* b = cmd->add_option("--bpm", q->bpm, "Tempo (default: the model's)")->check(CLI::Range(10.0, 400.0));
-  auto* f = cmd->add_option("--beats,--audio", q->beats, "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
+  auto* f = cmd->add_option("--beats,--audio", q->beats,
+                            "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
                 ->check(CLI::ExistingFile);
   b->excludes(f);
-  cmd->add_option("--mode", q->mode, "planted (default): feet flat and fixed, balance kept; follow: feet follow the dance")
+  cmd->add_option("--mode", q->mode,
+                  "planted (default): feet flat and fixed, balance kept; follow: feet follow the dance")
       ->transform(CLI::CheckedTransformer(std::map<std::string, retarget::FootMode>{
           {"planted", retarget::FootMode::planted}, {"follow", retarget::FootMode::follow}}));
-  auto* seconds_opt = cmd->add_option("--seconds", q->seconds, "Length (with --bpm or the model's tempo)")->capture_default_str()->check(CLI::Range(0.5, 3600.0));
-  auto* amplitude_opt = cmd->add_option("--amplitude", q->amplitude, "Scale the dance about its mean pose (joint space) before balancing")
-      ->capture_default_str()->check(CLI::Range(0.01, 10.0));
+  auto* seconds_opt = cmd->add_option("--seconds", q->seconds, "Length (with --bpm or the model's tempo)")
+                          ->capture_default_str()
+                          ->check(CLI::Range(0.5, 3600.0));
+  auto* amplitude_opt =
+      cmd->add_option("--amplitude", q->amplitude, "Scale the dance about its mean pose (joint space) before balancing")
+          ->capture_default_str()
+          ->check(CLI::Range(0.01, 10.0));
   auto no_zmp = std::make_shared<bool>(false);
   cmd->add_flag("--no-zmp-filter", *no_zmp, "Planted mode without the ZMP filter (the ZMP is only measured)");
   auto write_unbalanced = std::make_shared<bool>(false);
-  cmd->add_flag("--write-unbalanced", *write_unbalanced, "Write the trajectory even when the ZMP target is not met (marked reached: false; exit 1 all the same)");
-  cmd->add_option("--fade", q->fade_s, "Seconds to fade the dance in from rest and out to rest")->capture_default_str()->check(CLI::Range(0.0, 10.0));
+  cmd->add_flag(
+      "--write-unbalanced", *write_unbalanced,
+      "Write the trajectory even when the ZMP target is not met (marked reached: false; exit 1 all the same)");
+  cmd->add_option("--fade", q->fade_s, "Seconds to fade the dance in from rest and out to rest")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
   cmd->add_flag("--variability", q->variability, "Key-poses with variability");
   cmd->add_option("--seed", q->seed, "Seed of the variability draws")->capture_default_str();
   cmd->add_option("--rate", q->rate_hz, "Control rate (Hz)")->capture_default_str()->check(CLI::Range(50.0, 2000.0));
   cmd->add_option("--velocity-limit", q->velocity_limit, "Joint velocity limit (rad/s); faster joints are scaled")
-      ->capture_default_str()->check(CLI::Range(0.1, 100.0));
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 100.0));
   cmd->add_option("-o,--output", *out, "Trajectory (.json; a .csv of qpos is written beside it)")->required();
   auto overwrite = std::make_shared<bool>(false);
   add_overwrite_flag(cmd, *overwrite);
@@ -113,7 +143,8 @@ void add_retarget_commands(CLI::App& app, Action& action) {
     action = [=] {
       tga::require_writable_output(*out, *overwrite);
       tga::require_writable_output(trajectory_csv_path(*out), *overwrite);
-      if (job->empty() && (q->model.empty() || q->robot.empty())) throw CLI::ValidationError("retarget", "give MODEL and --robot, or --job FILE");
+      if (job->empty() && (q->model.empty() || q->robot.empty()))
+        throw CLI::ValidationError("retarget", "give MODEL and --robot, or --job FILE");
       RetargetRequest request = job->empty() ? *q : request_of_job(retarget::load_job(*job));
       if (!job->empty() && seconds_opt->count()) request.seconds = q->seconds;  // given here: over the job's
       if (!job->empty() && amplitude_opt->count()) request.amplitude = q->amplitude;
@@ -122,7 +153,9 @@ void add_retarget_commands(CLI::App& app, Action& action) {
       print_retarget_summary(run);
       const bool missed = request.mode == retarget::FootMode::planted && request.zmp_filter && !run.file.zmp.reached;
       if (missed && !*write_unbalanced) {
-        std::fprintf(stderr, "ginga: retarget: the ZMP target was not met; nothing written (--write-unbalanced writes it anyway, marked)\n");
+        std::fprintf(stderr,
+                     "ginga: retarget: the ZMP target was not met; nothing written (--write-unbalanced writes it "
+                     "anyway, marked)\n");
         return kExitCheckFailed;
       }
       write_trajectory(run, *out);

@@ -1,9 +1,9 @@
 // synth, eval, experiment.
+#include <unistd.h>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <unistd.h>
 
 #include "tga/choreography.h"
 #include "tga/experiment.h"
@@ -37,10 +37,14 @@ tga::BeatList synth_target(const SynthRequest& o, int B, double source_bpm, doub
   if (o.beats.empty()) {
     const double tempo = o.bpm > 0 ? o.bpm : source_bpm;
     const double seconds = o.seconds > 0 ? o.seconds : default_seconds;
-    return tga::beats_for_cycles(tempo, B, o.cycles > 0 ? o.cycles : std::max(1, static_cast<int>(std::ceil(seconds * tempo / 60.0 / B - 1e-9))));
+    return tga::beats_for_cycles(
+        tempo, B,
+        o.cycles > 0 ? o.cycles : std::max(1, static_cast<int>(std::ceil(seconds * tempo / 60.0 / B - 1e-9))));
   }
-  tga::BeatList target = tga::is_audio_file(o.beats) ? tga::track_beats_from_audio(o.beats, o.downbeat).beats
-                                                     : tga::read_beat_file(o.beats, std::isnan(o.downbeat) ? std::nullopt : std::optional<double>(o.downbeat));
+  tga::BeatList target =
+      tga::is_audio_file(o.beats)
+          ? tga::track_beats_from_audio(o.beats, o.downbeat).beats
+          : tga::read_beat_file(o.beats, std::isnan(o.downbeat) ? std::nullopt : std::optional<double>(o.downbeat));
   const int have = tga::make_metric_grid(target, B, 1).cycles;
   int want = o.cycles > 0 ? o.cycles : have;
   if (o.seconds > 0) {
@@ -49,8 +53,9 @@ tga::BeatList synth_target(const SynthRequest& o, int B, double source_bpm, doub
     while (want < have && target.times[static_cast<size_t>(target.downbeat + want * B)] < start + o.seconds) ++want;
   }
   if (want > have || want == 0)
-    throw tga::InputError(o.beats, 0, "holds " + std::to_string(have) + " complete cycles of " + std::to_string(B) + " beats; " +
-                                          std::to_string(want) + " asked for");
+    throw tga::InputError(o.beats, 0,
+                          "holds " + std::to_string(have) + " complete cycles of " + std::to_string(B) + " beats; " +
+                              std::to_string(want) + " asked for");
   target.times.resize(static_cast<size_t>(target.downbeat + want * B + 1));
   return target;
 }
@@ -65,14 +70,16 @@ struct Synthesized {
 Synthesized synth_cycle(const SynthRequest& o) {
   Synthesized s;
   s.model = tga::load_tga_model(o.model_path);
-  const tga::MetricGrid grid = tga::make_metric_grid(synth_target(o, s.model.beats_per_bar, s.model.source_bpm, 15), s.model.beats_per_bar, s.model.resolution);
+  const tga::MetricGrid grid = tga::make_metric_grid(synth_target(o, s.model.beats_per_bar, s.model.source_bpm, 15),
+                                                     s.model.beats_per_bar, s.model.resolution);
   tga::SynthesisOptions opt;
   opt.variability = o.variability;
   opt.seed = o.seed;
   s.keys = tga::synthesize_key_poses(s.model, grid, opt);
   s.bars = grid.cycles, s.bpm = grid.mean_bpm();
-  std::printf("%s: %d cycles at %.2f BPM, resolution %d (W = %d), %s, seed %llu\n", s.model.style.c_str(), grid.cycles, grid.mean_bpm(),
-              s.model.resolution, s.model.classes(), o.variability ? "variability" : "fixed key-poses", static_cast<unsigned long long>(o.seed));
+  std::printf("%s: %d cycles at %.2f BPM, resolution %d (W = %d), %s, seed %llu\n", s.model.style.c_str(), grid.cycles,
+              grid.mean_bpm(), s.model.resolution, s.model.classes(), o.variability ? "variability" : "fixed key-poses",
+              static_cast<unsigned long long>(o.seed));
   if (s.keys.bridged_classes) std::printf("bridged %d dropped classes from their neighbours\n", s.keys.bridged_classes);
   return s;
 }
@@ -82,8 +89,9 @@ Synthesized synth_choreography(const SynthRequest& o) {
   if (o.dance < 0 || static_cast<size_t>(o.dance) >= m.dances.size())
     throw CLI::ValidationError("--dance", "the model holds " + std::to_string(m.dances.size()) + " dance(s)");
   const int bars = static_cast<int>(m.dances[static_cast<size_t>(o.dance)].bars.size());
-  const tga::MetricGrid grid = tga::make_metric_grid(synth_target(o, m.beats_per_bar, m.source_bpm, bars * m.beats_per_bar * 60.0 / m.source_bpm),
-                                                     m.beats_per_bar, m.resolution);
+  const tga::MetricGrid grid = tga::make_metric_grid(
+      synth_target(o, m.beats_per_bar, m.source_bpm, bars * m.beats_per_bar * 60.0 / m.source_bpm), m.beats_per_bar,
+      m.resolution);
   tga::ChoreographySynthesisOptions opt;
   opt.variability = o.variability, opt.seed = o.seed, opt.continuation = o.continuation, opt.dance = o.dance;
   Synthesized s;
@@ -91,13 +99,15 @@ Synthesized synth_choreography(const SynthRequest& o) {
   s.keys = tga::synthesize_choreography(m, grid, opt, &walked);
   s.model = tga::cycle_view(m);
   s.bars = grid.cycles, s.bpm = grid.mean_bpm();
-  std::printf("%s (choreography, %zu units): %d bars at %.2f BPM, resolution %d (W = %d), %s, seed %llu\n", m.style.c_str(), m.units.size(),
-              grid.cycles, grid.mean_bpm(), m.resolution, m.classes(), o.variability ? "variability" : "fixed key-poses",
-              static_cast<unsigned long long>(o.seed));
+  std::printf("%s (choreography, %zu units): %d bars at %.2f BPM, resolution %d (W = %d), %s, seed %llu\n",
+              m.style.c_str(), m.units.size(), grid.cycles, grid.mean_bpm(), m.resolution, m.classes(),
+              o.variability ? "variability" : "fixed key-poses", static_cast<unsigned long long>(o.seed));
   if (grid.cycles > bars)
-    std::printf("the dance has %d bars: %s\n", bars, o.continuation == tga::Continuation::walk
-                                                       ? ("continued for " + std::to_string(walked) + " bars by a walk on its unit transitions").c_str()
-                                                       : ("its closing pose held for " + std::to_string(grid.cycles - bars) + " bars (--continue stop)").c_str());
+    std::printf(
+        "the dance has %d bars: %s\n", bars,
+        o.continuation == tga::Continuation::walk
+            ? ("continued for " + std::to_string(walked) + " bars by a walk on its unit transitions").c_str()
+            : ("its closing pose held for " + std::to_string(grid.cycles - bars) + " bars (--continue stop)").c_str());
   return s;
 }
 
@@ -105,7 +115,9 @@ int run_synth(const SynthRequest& o) {
   tga::require_writable_output(o.out, o.overwrite);
   const std::string format = tga::model_file_format(tga::read_file(o.model_path), o.model_path);
   if (format != tga::kChoreographyFormat && format != tga::kTgaModelFormat)
-    throw tga::InputError(o.model_path, 0, "field 'format': expected '" + std::string(tga::kTgaModelFormat) + "' or '" + tga::kChoreographyFormat + "'");
+    throw tga::InputError(
+        o.model_path, 0,
+        "field 'format': expected '" + std::string(tga::kTgaModelFormat) + "' or '" + tga::kChoreographyFormat + "'");
   const Synthesized s = format == tga::kChoreographyFormat ? synth_choreography(o) : synth_cycle(o);
   tga::Recording dance = tga::interpolate_key_poses(s.keys, s.model);
   if (o.seconds > 0 && o.beats.empty()) {
@@ -126,18 +138,25 @@ int run_synth(const SynthRequest& o) {
 
 namespace {
 // What run_experiment_command writes into its folder.
-constexpr const char* kExperimentFiles[] = {"table2.md", "table2.csv", "table2.json", "fig11_trajectories.png", "fig11_trajectories.svg",
-                                             "fig6_point_cloud.png", "fig6_point_cloud.svg"};
+constexpr const char* kExperimentFiles[] = {"table2.md",
+                                            "table2.csv",
+                                            "table2.json",
+                                            "fig11_trajectories.png",
+                                            "fig11_trajectories.svg",
+                                            "fig6_point_cloud.png",
+                                            "fig6_point_cloud.svg"};
 }  // namespace
 
-int run_experiment_command(const tga::Recording& rec, const tga::BeatList& beats, int bar, const tga::ExperimentSpec& spec,
-                           const std::string& dir) {
+int run_experiment_command(const tga::Recording& rec, const tga::BeatList& beats, int bar,
+                           const tga::ExperimentSpec& spec, const std::string& dir) {
   const auto t0 = std::chrono::steady_clock::now();
   fs::create_directories(dir);
   const bool tty = isatty(fileno(stderr));
   const tga::ExperimentResult e = tga::run_experiment(rec, beats, bar, spec, [tty](int done, int total) {
-    if (tty) std::fprintf(stderr, "\rexperiment: %3d/%d syntheses%s", done, total, done == total ? "\n" : "");
-    else if (done % 10 == 0 || done == total) std::fprintf(stderr, "experiment: %d/%d syntheses\n", done, total);
+    if (tty)
+      std::fprintf(stderr, "\rexperiment: %3d/%d syntheses%s", done, total, done == total ? "\n" : "");
+    else if (done % 10 == 0 || done == total)
+      std::fprintf(stderr, "experiment: %d/%d syntheses\n", done, total);
   });
   const std::string md = tga::experiment_markdown(e);
   const fs::path d(dir);
@@ -148,54 +167,74 @@ int run_experiment_command(const tga::Recording& rec, const tga::BeatList& beats
   tga::write_file_atomic((d / "fig11_trajectories.png").string(), fig11.png);
   tga::write_file_atomic((d / "fig11_trajectories.svg").string(), fig11.svg);
   const tga::MetricGrid grid4 = tga::make_metric_grid(beats, bar, 4);
-  const tga::Figure fig6 = tga::point_cloud_figure(
-      rec, grid4, tga::kRightWrist, "right wrist (joint 19) point cloud per metric class, " + spec.style + ", resolution 4 (W = " + std::to_string(bar * 4) + ")");
+  const tga::Figure fig6 =
+      tga::point_cloud_figure(rec, grid4, tga::kRightWrist,
+                              "right wrist (joint 19) point cloud per metric class, " + spec.style +
+                                  ", resolution 4 (W = " + std::to_string(bar * 4) + ")");
   tga::write_file_atomic((d / "fig6_point_cloud.png").string(), fig6.png);
   tga::write_file_atomic((d / "fig6_point_cloud.svg").string(), fig6.svg);
   std::printf("%s\n", md.c_str());
   std::printf("captured v over the compared window: %.2f mm^2\n", e.captured_v_mm2);
-  std::printf("wrote %s/{table2.md,table2.csv,table2.json,fig11_trajectories.png,fig11_trajectories.svg,fig6_point_cloud.png,fig6_point_cloud.svg}\n",
-              dir.c_str());
-  std::printf("experiment wall time: %.2f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  std::printf(
+      "wrote "
+      "%s/"
+      "{table2.md,table2.csv,table2.json,fig11_trajectories.png,fig11_trajectories.svg,fig6_point_cloud.png,fig6_point_"
+      "cloud.svg}\n",
+      dir.c_str());
+  std::printf("experiment wall time: %.2f s\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return kExitOk;
 }
 
 namespace {
 
 void add_synth_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("synth", "Synthesize a dance from a model (TGA cycle or choreography), re-timed to a tempo, a beat list or a song");
+  auto* cmd = app.add_subcommand(
+      "synth",
+      "Synthesize a dance from a model (TGA cycle or choreography), re-timed to a tempo, a beat list or a song");
   auto o = std::make_shared<SynthRequest>();
-  cmd->add_option("MODEL", o->model_path, "Model (.yaml) from ginga analyze: a TGA cycle model or a choreography model")->required()->check(CLI::ExistingFile);
-  auto* s = cmd->add_option("--seconds", o->seconds, "Length in seconds (default: 15 s; a choreography: its dance)")->check(CLI::Range(0.1, 36000.0));
+  cmd->add_option("MODEL", o->model_path, "Model (.yaml) from ginga analyze: a TGA cycle model or a choreography model")
+      ->required()
+      ->check(CLI::ExistingFile);
+  auto* s = cmd->add_option("--seconds", o->seconds, "Length in seconds (default: 15 s; a choreography: its dance)")
+                ->check(CLI::Range(0.1, 36000.0));
   auto* c = cmd->add_option("--cycles", o->cycles, "Length in cycles (bars)")->check(CLI::Range(1, 1000000));
   s->excludes(c);
-  auto* b = cmd->add_option("--bpm", o->bpm, "Tempo (default: the model's source tempo)")->check(CLI::Range(10.0, 400.0));
-  auto* f = cmd->add_option("--beats,--audio", o->beats, "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
+  auto* b =
+      cmd->add_option("--bpm", o->bpm, "Tempo (default: the model's source tempo)")->check(CLI::Range(10.0, 400.0));
+  auto* f = cmd->add_option("--beats,--audio", o->beats,
+                            "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
                 ->check(CLI::ExistingFile);
   b->excludes(f);
   cmd->add_option("--downbeat", o->downbeat, "With --beats: time of a downbeat, if the file has no labels");
   cmd->add_flag("--variability", o->variability, "Key-poses drawn inside the spheres (default: fixed, the centroids)");
   cmd->add_option("--seed", o->seed, "Seed of the variability draws and of the walk")->capture_default_str();
-  cmd->add_option("--continue", o->continuation, "A choreography longer than its dance: walk (the unit transition graph, seeded) or stop "
-                                                 "(the closing pose held)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, tga::Continuation>{{"walk", tga::Continuation::walk}, {"stop", tga::Continuation::stop}}));
-  cmd->add_option("--dance", o->dance, "A choreography of several recordings: which one's sequence (0 = the first)")->capture_default_str();
+  cmd->add_option("--continue", o->continuation,
+                  "A choreography longer than its dance: walk (the unit transition graph, seeded) or stop "
+                  "(the closing pose held)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, tga::Continuation>{{"walk", tga::Continuation::walk},
+                                                                                   {"stop", tga::Continuation::stop}}));
+  cmd->add_option("--dance", o->dance, "A choreography of several recordings: which one's sequence (0 = the first)")
+      ->capture_default_str();
   cmd->add_option("-o,--output", o->out, "Output: .csv or .bvh (100 Hz, TGA-20)")->required();
   add_overwrite_flag(cmd, o->overwrite);
   cmd->callback([o, &action] { action = [o] { return run_synth(*o); }; });
 }
 
 void add_eval_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("eval", "Score a synthesized dance against a captured one (r, v, e_i, BAS, PFC, Dim, Reduction)");
+  auto* cmd = app.add_subcommand(
+      "eval", "Score a synthesized dance against a captured one (r, v, e_i, BAS, PFC, Dim, Reduction)");
   auto in = std::make_shared<MotionInput>();
   auto bi = std::make_shared<BeatInput>();
-  auto captured = std::make_shared<std::string>(), synth = std::make_shared<std::string>(), model_path = std::make_shared<std::string>();
+  auto captured = std::make_shared<std::string>(), synth = std::make_shared<std::string>(),
+       model_path = std::make_shared<std::string>();
   auto bar = std::make_shared<int>(0);
   cmd->add_option("CAPTURED", *captured, "Captured motion")->required();
   cmd->add_option("SYNTHESIZED", *synth, "Synthesized motion (e.g. from ginga synth)")->required();
   bi->add(cmd);
   cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->required()->check(CLI::Range(1, 32));
-  cmd->add_option("--model", *model_path, "The TGA model behind the synthesis: adds Dim and Reduction")->check(CLI::ExistingFile);
+  cmd->add_option("--model", *model_path, "The TGA model behind the synthesis: adds Dim and Reduction")
+      ->check(CLI::ExistingFile);
   in->add(cmd);
   add_overwrite_flag(cmd, bi->overwrite);  // --beats-out
   cmd->callback([=, &action] {
@@ -217,24 +256,28 @@ void add_eval_command(CLI::App& app, Action& action) {
         if (b >= t0 - 1e-9 && b <= t1 + 1e-9) music.push_back(b);
       std::array<double, tga::kTga20JointCount> lengths{};
       const auto seg = tga::tga20_segment_lengths(cap);
-      for (int j = 1; j < tga::kTga20JointCount; ++j) lengths[static_cast<size_t>(j)] = seg[static_cast<size_t>(j)].mean;
-      std::printf("compared: %.3f to %.3f s (%d frames at 100 Hz), %zu cycles, %zu beats\n", t0, t1, n, bounds.size() ? bounds.size() - 1 : 0,
-                  music.size());
+      for (int j = 1; j < tga::kTga20JointCount; ++j)
+        lengths[static_cast<size_t>(j)] = seg[static_cast<size_t>(j)].mean;
+      std::printf("compared: %.3f to %.3f s (%d frames at 100 Hz), %zu cycles, %zu beats\n", t0, t1, n,
+                  bounds.size() ? bounds.size() - 1 : 0, music.size());
       std::printf("  similarity r (Eq. 7, centroid-relative)   %.4f\n", tga::similarity_r(sr, cr, n));
       std::printf("  %-34s %12s %12s\n", "", "captured", "synthesized");
       if (bounds.size() >= 3)
-        print_metric_pair("v, variance across cycles (Eq. 8)", tga::cycle_variance_mm2(cr, bounds), tga::cycle_variance_mm2(sr, bounds), "mm^2");
+        print_metric_pair("v, variance across cycles (Eq. 8)", tga::cycle_variance_mm2(cr, bounds),
+                          tga::cycle_variance_mm2(sr, bounds), "mm^2");
       print_metric_pair("e_i, body size error (Eq. 11)", tga::interpolation_error_percent(ca, lengths),
                         tga::interpolation_error_percent(sa, lengths), "%");
-      const auto bc = tga::beat_alignment(tga::motion_beats(ca), music), bs = tga::beat_alignment(tga::motion_beats(sa), music);
+      const auto bc = tga::beat_alignment(tga::motion_beats(ca), music),
+                 bs = tga::beat_alignment(tga::motion_beats(sa), music);
       print_metric_pair("BAS, FACT (over motion beats)", bc.fact, bs.fact, "sigma 50 ms");
       print_metric_pair("BAS, Bailando (over music beats)", bc.bailando, bs.bailando, "sigma 50 ms");
-      print_metric_pair("PFC (EDGE, x 10^4, lower is better)", tga::physical_foot_contact(ca), tga::physical_foot_contact(sa), "");
+      print_metric_pair("PFC (EDGE, x 10^4, lower is better)", tga::physical_foot_contact(ca),
+                        tga::physical_foot_contact(sa), "");
       if (!model_path->empty()) {
         const tga::TgaModel m = tga::load_tga_model(*model_path);
         for (int S : {3, 4})
-          std::printf("  Dim %s: 20x%dx%d = %d, Reduction %.3f x N = %.0f\n", S == 3 ? "fixed" : "variability", S, m.classes(),
-                      tga::model_dimensionality(20, S, m.classes()), tga::reduction_factor(S, m.classes()),
+          std::printf("  Dim %s: 20x%dx%d = %d, Reduction %.3f x N = %.0f\n", S == 3 ? "fixed" : "variability", S,
+                      m.classes(), tga::model_dimensionality(20, S, m.classes()), tga::reduction_factor(S, m.classes()),
                       tga::reduction_factor(S, m.classes()) * n);
       }
       return kExitOk;
@@ -253,7 +296,9 @@ void add_experiment_command(CLI::App& app, Action& action) {
   bi->add(cmd);
   cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->required()->check(CLI::Range(1, 32));
   cmd->add_option("--seconds", spec->seconds, "Compared length")->capture_default_str()->check(CLI::Range(2.0, 3600.0));
-  cmd->add_option("--runs", spec->runs, "Syntheses per parameterization")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--runs", spec->runs, "Syntheses per parameterization")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--seed", spec->seed, "First seed (runs use seed .. seed + runs - 1)")->capture_default_str();
   cmd->add_option("--style", spec->style, "Style name (default: the file name)");
   cmd->add_option("-o,--output-dir", *dir, "Folder for the table and figures")->required();
@@ -262,7 +307,8 @@ void add_experiment_command(CLI::App& app, Action& action) {
   cmd->callback([=, &action] {
     action = [=] {
       if (fs::is_directory(*dir))
-        for (const char* name : kExperimentFiles) tga::require_writable_output((fs::path(*dir) / name).string(), bi->overwrite);
+        for (const char* name : kExperimentFiles)
+          tga::require_writable_output((fs::path(*dir) / name).string(), bi->overwrite);
       bi->require_writable();
       const auto m = tga::import_motion(*file, in->options(100));
       const tga::BeatList beats = bi->load(m.tga20, *bar, *file);

@@ -5,8 +5,8 @@
 
 #include "tga/choreography.h"
 #include "tga/dance_fit.h"
-#include "tools/commands.h"
 #include "tools/beat_input.h"
+#include "tools/commands.h"
 #include "tools/motion_input.h"
 
 namespace ginga_cli {
@@ -32,24 +32,30 @@ void print_choreography_summary(const tga::ChoreographyModel& m, int captured_fr
   int repeated = 0, bars_repeated = 0;
   for (const auto& u : m.units)
     if (u.occurrences > 1) ++repeated, bars_repeated += u.occurrences;
-  std::printf("model:      %s, %d beats to the bar, resolution %d: W = %d key-poses per bar (and the closing downbeat)\n", m.style.c_str(),
-              m.beats_per_bar, m.resolution, m.classes());
-  std::printf("units:      %zu movement units over %d bars in %zu dance%s; %d units recur, covering %d bars (joined within %.0f mm)\n",
-              m.units.size(), m.bars(), m.dances.size(), m.dances.size() > 1 ? "s" : "", repeated, bars_repeated, 1000 * m.join_distance_m);
+  std::printf(
+      "model:      %s, %d beats to the bar, resolution %d: W = %d key-poses per bar (and the closing downbeat)\n",
+      m.style.c_str(), m.beats_per_bar, m.resolution, m.classes());
+  std::printf(
+      "units:      %zu movement units over %d bars in %zu dance%s; %d units recur, covering %d bars (joined within "
+      "%.0f mm)\n",
+      m.units.size(), m.bars(), m.dances.size(), m.dances.size() > 1 ? "s" : "", repeated, bars_repeated,
+      1000 * m.join_distance_m);
   std::printf("numbers:    %d stored, %.1f %% of the %d of the 100 Hz recording%s\n", m.numbers_stored(),
-              100.0 * m.numbers_stored() / (3.0 * tga::kTga20JointCount * captured_frames), 3 * tga::kTga20JointCount * captured_frames,
-              m.dances.size() > 1 ? "s" : "");
+              100.0 * m.numbers_stored() / (3.0 * tga::kTga20JointCount * captured_frames),
+              3 * tga::kTga20JointCount * captured_frames, m.dances.size() > 1 ? "s" : "");
 }
 
 // Both models of one resolution, the verdict per recording in one line,
 // and the fitting (or forced) model written.
-void write_fitting_model(const std::vector<Analysed>& recs, int bar, int r, const std::string& name, ModelChoice choice, const std::string& path) {
+void write_fitting_model(const std::vector<Analysed>& recs, int bar, int r, const std::string& name, ModelChoice choice,
+                         const std::string& path) {
   std::vector<const tga::Recording*> motions;
   std::vector<tga::BeatList> beats;
   for (const Analysed& a : recs) motions.push_back(&a.motion.tga20), beats.push_back(a.beats);
   const tga::DanceFit fit = tga::fit_dance_model(motions, beats, {bar, r, name, choice});
   for (size_t i = 0; i < recs.size(); ++i)
-    std::printf("%s%s%s\n", recs.size() > 1 ? recs[i].file.c_str() : "", recs.size() > 1 ? ": " : "", fit.evidence[i].line().c_str());
+    std::printf("%s%s%s\n", recs.size() > 1 ? recs[i].file.c_str() : "", recs.size() > 1 ? ": " : "",
+                fit.evidence[i].line().c_str());
   const bool write_choreography = fit.kind == tga::DanceModelKind::choreography;
   if (fit.forced()) std::printf("the %s model, as asked (--model)\n", write_choreography ? "choreography" : "cycle");
   const tga::ChoreographyModel& choreo = fit.choreography;
@@ -70,12 +76,13 @@ void write_fitting_model(const std::vector<Analysed>& recs, int bar, int r, cons
 
 void print_model_summary(const tga::TgaModel& m) {
   const int W = m.classes();
-  std::printf("model:      %s, %d beats to the bar, resolution %d: W = %d classes per cycle\n", m.style.c_str(), m.beats_per_bar,
-              m.resolution, W);
+  std::printf("model:      %s, %d beats to the bar, resolution %d: W = %d classes per cycle\n", m.style.c_str(),
+              m.beats_per_bar, m.resolution, W);
   std::printf("cycles:     %d at %.2f BPM\n", m.cycles, m.source_bpm);
   int lo = 1 << 30, hi = 0, points = 0, kept = 0;
   for (const auto& j : m.joints)
-    for (const auto& c : j.classes) lo = std::min(lo, c.points), hi = std::max(hi, c.points), points += c.points, kept += c.kept;
+    for (const auto& c : j.classes)
+      lo = std::min(lo, c.points), hi = std::max(hi, c.points), points += c.points, kept += c.kept;
   std::printf("points:     %d to %d per class and joint; LDA discarded %.1f%% (chance level: %.1f%% kept)\n", lo, hi,
               100.0 * (points - kept) / std::max(points, 1), 100.0 / W);
   std::string dropped;
@@ -84,7 +91,7 @@ void print_model_summary(const tga::TgaModel& m) {
     if (k < W) dropped += " " + std::string(tga::tga20_name(j)) + " " + std::to_string(k);
   }
   std::printf("W':         %s\n", dropped.empty() ? ("all joints keep all " + std::to_string(W) + " classes").c_str()
-                                                   : ("classes kept where some were dropped:" + dropped).c_str());
+                                                  : ("classes kept where some were dropped:" + dropped).c_str());
   std::printf("mean radius per joint (mm), discarded share:\n");
   auto row = [&](const std::string& name, const tga::JointTopology& t) {
     double r = 0;
@@ -93,9 +100,11 @@ void print_model_summary(const tga::TgaModel& m) {
       pts += c.points, kp += c.kept;
       if (c.present()) r += c.radius, ++n;
     }
-    std::printf("  %-15s %7.1f  %5.1f%%\n", name.c_str(), n ? 1000 * r / n : 0.0, 100.0 * (pts - kp) / std::max(pts, 1));
+    std::printf("  %-15s %7.1f  %5.1f%%\n", name.c_str(), n ? 1000 * r / n : 0.0,
+                100.0 * (pts - kp) / std::max(pts, 1));
   };
-  for (int j = 0; j < tga::kTga20JointCount; ++j) row(std::string(tga::tga20_name(j)), m.joints[static_cast<size_t>(j)]);
+  for (int j = 0; j < tga::kTga20JointCount; ++j)
+    row(std::string(tga::tga20_name(j)), m.joints[static_cast<size_t>(j)]);
   row("(centroid)", m.centroid_track);
   std::printf("Dim:        fixed 20x3x%d = %d, variability 20x4x%d = %d\n", W, tga::model_dimensionality(20, 3, W), W,
               tga::model_dimensionality(20, 4, W));
@@ -104,19 +113,25 @@ void print_model_summary(const tga::TgaModel& m) {
 namespace {
 
 void add_beats_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("beats", "Beats of a song (aubio) or estimated from a dancer's motion, written as a beat file "
-                                          "(exit 1: nothing in the range, or the tempo is unreliable)");
+  auto* cmd = app.add_subcommand("beats",
+                                 "Beats of a song (aubio) or estimated from a dancer's motion, written as a beat file "
+                                 "(exit 1: nothing in the range, or the tempo is unreliable)");
   auto in = std::make_shared<MotionInput>();
   auto file = std::make_shared<std::string>(), out = std::make_shared<std::string>();
   auto bar = std::make_shared<int>(4);
   auto lo = std::make_shared<double>(60), hi = std::make_shared<double>(180);
   auto downbeat = std::make_shared<double>(NAN);
   auto overwrite = std::make_shared<bool>(false);
-  cmd->add_option("INPUT", *file, "A song (.wav .flac .ogg .mp3) or a motion file (.bvh, .csv, .json, music-to-dance folder)")->required();
+  cmd->add_option("INPUT", *file,
+                  "A song (.wav .flac .ogg .mp3) or a motion file (.bvh, .csv, .json, music-to-dance folder)")
+      ->required();
   cmd->add_option("-o,--output", *out, "Beat file to write (time<TAB>bar.beat per line)")->required();
-  cmd->add_option("--downbeat", *downbeat, "Song: time (s) of a first beat of a bar (default: the strongest bar position)");
+  cmd->add_option("--downbeat", *downbeat,
+                  "Song: time (s) of a first beat of a bar (default: the strongest bar position)");
   cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->capture_default_str()->check(CLI::Range(1, 32));
-  cmd->add_option("--min-bpm", *lo, "Slowest tempo considered (exit 1 when no beat is found in the range)")->capture_default_str()->check(CLI::Range(20.0, 400.0));
+  cmd->add_option("--min-bpm", *lo, "Slowest tempo considered (exit 1 when no beat is found in the range)")
+      ->capture_default_str()
+      ->check(CLI::Range(20.0, 400.0));
   cmd->add_option("--max-bpm", *hi, "Fastest tempo considered")->capture_default_str()->check(CLI::Range(20.0, 400.0));
   in->add(cmd);
   add_overwrite_flag(cmd, *overwrite);
@@ -132,8 +147,8 @@ void add_beats_command(CLI::App& app, Action& action) {
         const tga::AudioBeats ab = tga::track_beats_from_audio(*file, *downbeat, *bar, *lo, *hi);
         beats = ab.beats, bpm = ab.bpm, confidence = ab.confidence;
         reliable = confidence >= tga::BeatEstimate::kReliableConfidence;
-        std::printf("%.1f s of audio at %d Hz tracked in %.2f s (%.0fx real time); beats on the song's clock\n", ab.duration_s, ab.samplerate,
-                    ab.wall_s, ab.duration_s / ab.wall_s);
+        std::printf("%.1f s of audio at %d Hz tracked in %.2f s (%.0fx real time); beats on the song's clock\n",
+                    ab.duration_s, ab.samplerate, ab.wall_s, ab.duration_s / ab.wall_s);
       } else {
         const auto m = tga::import_motion(*file, in->options(tga::kAnalysisRateHz));
         const auto est = tga::estimate_beats_from_motion(m.tga20, *bar, *lo, *hi);
@@ -150,8 +165,10 @@ void add_beats_command(CLI::App& app, Action& action) {
 }
 
 void add_analyze_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("analyze", "Dance analysis: decides whether the TGA cycle model or a choreography model fits and writes it "
-                                            "(metric classes, LDA, class spheres; movement units for a choreography)");
+  auto* cmd = app.add_subcommand(
+      "analyze",
+      "Dance analysis: decides whether the TGA cycle model or a choreography model fits and writes it "
+      "(metric classes, LDA, class spheres; movement units for a choreography)");
   auto in = std::make_shared<MotionInput>();
   auto beats = std::make_shared<BeatInput>();
   auto files = std::make_shared<std::vector<std::string>>();
@@ -160,17 +177,24 @@ void add_analyze_command(CLI::App& app, Action& action) {
   auto bar = std::make_shared<int>(0);
   auto repair = std::make_shared<bool>(false);
   auto choice = std::make_shared<ModelChoice>(ModelChoice::fitting);
-  cmd->add_option("MOTION", *files, "Motion files (.bvh, .csv, .json, music-to-dance folder); several of one style build one vocabulary")
+  cmd->add_option("MOTION", *files,
+                  "Motion files (.bvh, .csv, .json, music-to-dance folder); several of one style build one vocabulary")
       ->required();
   beats->add(cmd);
-  cmd->add_flag("--repair-glitches", *repair, "Replace the frames where a joint moves faster than 8 m/s or a bone jumps by interpolation");
-  cmd->add_option("--beats-per-bar", *bar, "Beats per bar (samba 2, Charleston 4)")->required()->check(CLI::Range(1, 32));
-  cmd->add_option("--resolution", *res, "Beat subdivisions: 1, 2, 4, 8 or all")->capture_default_str()
+  cmd->add_flag("--repair-glitches", *repair,
+                "Replace the frames where a joint moves faster than 8 m/s or a bone jumps by interpolation");
+  cmd->add_option("--beats-per-bar", *bar, "Beats per bar (samba 2, Charleston 4)")
+      ->required()
+      ->check(CLI::Range(1, 32));
+  cmd->add_option("--resolution", *res, "Beat subdivisions: 1, 2, 4, 8 or all")
+      ->capture_default_str()
       ->check(CLI::IsMember({"1", "2", "4", "8", "all"}));
   cmd->add_option("--model", *choice, "cycle or choreography (default: the one that fits)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, ModelChoice>{{"cycle", ModelChoice::cycle}, {"choreography", ModelChoice::choreography}}));
+      ->transform(CLI::CheckedTransformer(std::map<std::string, ModelChoice>{
+          {"cycle", ModelChoice::cycle}, {"choreography", ModelChoice::choreography}}));
   cmd->add_option("--style", *style, "Style name stored in the model (default: the file name)");
-  cmd->add_option("-o,--output", *out, "Model file (.yaml); with --resolution all, NAME.rR.yaml per resolution")->required();
+  cmd->add_option("-o,--output", *out, "Model file (.yaml); with --resolution all, NAME.rR.yaml per resolution")
+      ->required();
   in->add(cmd);
   add_overwrite_flag(cmd, beats->overwrite);  // the model(s) and --beats-out
   cmd->callback([=, &action] {
@@ -179,7 +203,9 @@ void add_analyze_command(CLI::App& app, Action& action) {
       for (int r : rs) tga::require_writable_output(rs.size() > 1 ? with_resolution(*out, r) : *out, beats->overwrite);
       beats->require_writable();
       if (files->size() > 1 && (!beats->file.empty() || !beats->audio.empty()))
-        throw CLI::ValidationError("--beats/--audio", "several recordings need their own beats: give --estimate-beats (or --bpm with --downbeat)");
+        throw CLI::ValidationError(
+            "--beats/--audio",
+            "several recordings need their own beats: give --estimate-beats (or --bpm with --downbeat)");
       std::vector<Analysed> recs;
       for (const std::string& f : *files) {
         Analysed a{tga::import_motion(f, in->options(tga::kAnalysisRateHz)), {}, f};
@@ -188,7 +214,8 @@ void add_analyze_command(CLI::App& app, Action& action) {
         recs.push_back(std::move(a));
       }
       const std::string name = style->empty() ? fs::path(files->front()).stem().string() : *style;
-      for (int r : rs) write_fitting_model(recs, *bar, r, name, *choice, rs.size() > 1 ? with_resolution(*out, r) : *out);
+      for (int r : rs)
+        write_fitting_model(recs, *bar, r, name, *choice, rs.size() > 1 ? with_resolution(*out, r) : *out);
       return kExitOk;
     };
   });

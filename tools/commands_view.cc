@@ -23,21 +23,30 @@ struct ShowOptions {
 
   void add(CLI::App* cmd) {
     cmd->add_option("INPUT", input,
-                    "Job (.yaml), TGA model (.yaml, danced on ginga_mini), trajectory (.json from ginga retarget: on the robot it names), "
+                    "Job (.yaml), TGA model (.yaml, danced on ginga_mini), trajectory (.json from ginga retarget: on "
+                    "the robot it names), "
                     "or a recording (.bvh .csv .json, a music-to-dance folder: its stick figure)")
         ->required()
         ->check(CLI::ExistingPath);
-    cmd->add_option("--robot", robot, "Scene MJCF holding the robot, overriding the job's or the trajectory's")->check(CLI::ExistingFile);
-    cmd->add_option("--audio", audio, "The song: a job dances to its beats (aubio); a trajectory's beats came from it; a recording's beats are tracked in it")
+    cmd->add_option("--robot", robot, "Scene MJCF holding the robot, overriding the job's or the trajectory's")
+        ->check(CLI::ExistingFile);
+    cmd->add_option("--audio", audio,
+                    "The song: a job dances to its beats (aubio); a trajectory's beats came from it; a recording's "
+                    "beats are tracked in it")
         ->check(CLI::ExistingFile);
     cmd->add_option("--audio-offset", audio_offset,
-                    "With --audio: the song time (s) of the beats' clock zero (a recording: of its first frame; default 0, or a music-to-dance "
+                    "With --audio: the song time (s) of the beats' clock zero (a recording: of its first frame; "
+                    "default 0, or a music-to-dance "
                     "config.json)");
-    cmd->add_option("--beats", beats, "A recording's beat file (one time per line, or ginga beats output)")->check(CLI::ExistingFile);
-    cmd->add_flag("--simulate", simulate, "Simulation mode (PD tracking in MuJoCo, as ginga check); default: kinematic replay");
+    cmd->add_option("--beats", beats, "A recording's beat file (one time per line, or ginga beats output)")
+        ->check(CLI::ExistingFile);
+    cmd->add_flag("--simulate", simulate,
+                  "Simulation mode (PD tracking in MuJoCo, as ginga check); default: kinematic replay");
   }
 
-  ginga_view::ShowRequest request() const { return {input, robot, audio, beats, audio_offset, models_dir(), scenes_dir()}; }
+  ginga_view::ShowRequest request() const {
+    return {input, robot, audio, beats, audio_offset, models_dir(), scenes_dir()};
+  }
 };
 
 struct ViewRequest {
@@ -51,13 +60,16 @@ struct ViewRequest {
 int run_view(const ViewRequest& q) {
   ginga_view::require_display("view");
   if (!q.screenshot.empty()) ginga_view::refuse_existing(q.screenshot, q.overwrite);
-  const std::vector<ginga_view::ScriptStep> script = q.script.empty() ? std::vector<ginga_view::ScriptStep>{} : ginga_view::read_input_script(q.script);
+  const std::vector<ginga_view::ScriptStep> script =
+      q.script.empty() ? std::vector<ginga_view::ScriptStep>{} : ginga_view::read_input_script(q.script);
   const ginga_view::ShowRequest request = q.show.request();
   const auto job = ginga_view::job_of_request(request);
   auto show = std::make_unique<ginga_view::DanceShow>(ginga_view::show_of_request(request, job));
   if (!q.screenshot.empty())
-    return ginga_view::write_screenshot(*show, {q.screenshot, q.at_s, q.width, q.height, q.frames, q.show.simulate && !show->recording_only()});
-  return ginga_view::run_viewer(std::move(show), job, {q.width, q.height, q.show.simulate, script, models_dir(), scenes_dir()});
+    return ginga_view::write_screenshot(
+        *show, {q.screenshot, q.at_s, q.width, q.height, q.frames, q.show.simulate && !show->recording_only()});
+  return ginga_view::run_viewer(std::move(show), job,
+                                {q.width, q.height, q.show.simulate, script, models_dir(), scenes_dir()});
 }
 
 struct RenderOptions {
@@ -92,37 +104,55 @@ int view_window(const std::string& trajectory, const std::string& scene, const s
 }
 
 void add_view_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("view", "Watch the dance in a window (MuJoCo rendering, ImGui panels), or write a screenshot");
+  auto* cmd =
+      app.add_subcommand("view", "Watch the dance in a window (MuJoCo rendering, ImGui panels), or write a screenshot");
   cmd->footer("Keys and mouse in the window:\n" + ginga_view::keys_help() +
               "Without a display: xvfb-run -a ginga view ... (with --screenshot or --script).");
   auto q = std::make_shared<ViewRequest>();
   q->show.add(cmd);
-  cmd->add_option("--screenshot", q->screenshot, "Render offscreen (hidden window; works under xvfb-run) and write this PNG");
+  cmd->add_option("--screenshot", q->screenshot,
+                  "Render offscreen (hidden window; works under xvfb-run) and write this PNG");
   cmd->add_flag("--overwrite", q->overwrite, "Replace an existing --screenshot");
-  cmd->add_option("--at", q->at_s, "Screenshot time (s into the dance)")->capture_default_str()->check(CLI::Range(0.0, 36000.0));
-  cmd->add_option("--script", q->script, "Replay input from a file (keys, clicks, drags, waits, state lines, screenshots: tools/view/input_script.h)")
+  cmd->add_option("--at", q->at_s, "Screenshot time (s into the dance)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 36000.0));
+  cmd->add_option(
+         "--script", q->script,
+         "Replay input from a file (keys, clicks, drags, waits, state lines, screenshots: tools/view/input_script.h)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--width", q->width, "Window width (pixels)")->capture_default_str()->check(CLI::Range(64, 8192));
   cmd->add_option("--height", q->height, "Window height (pixels)")->capture_default_str()->check(CLI::Range(64, 8192));
-  cmd->add_option("--frames", q->frames, "Screenshot: frames rendered first (the frame rate is reported)")->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd->add_option("--frames", q->frames, "Screenshot: frames rendered first (the frame rate is reported)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   cmd->callback([=, &action] {
-    if (!q->screenshot.empty() && !q->script.empty()) throw CLI::ValidationError("--script", "replays input into the window: not with --screenshot");
+    if (!q->screenshot.empty() && !q->script.empty())
+      throw CLI::ValidationError("--script", "replays input into the window: not with --screenshot");
     action = [=] { return run_view(*q); };
   });
 }
 
 void add_render_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("render", "Render the dance offscreen to PNG frames (a folder) or an MP4 (ffmpeg), beat indicator burnt in");
+  auto* cmd = app.add_subcommand(
+      "render", "Render the dance offscreen to PNG frames (a folder) or an MP4 (ffmpeg), beat indicator burnt in");
   cmd->footer("Without a display: xvfb-run -a ginga render ...");
   auto q = std::make_shared<RenderOptions>();
   q->show.add(cmd);
   ginga_view::RenderRequest& r = q->render;
   cmd->add_option("-o,--output", r.output, "out.mp4 (.mkv, .mov) or a folder for frame_NNNNN.png")->required();
   cmd->add_option("--fps", r.fps, "Frames per second")->capture_default_str()->check(CLI::Range(1.0, 240.0));
-  cmd->add_option("--from", r.from_s, "Start (s into the dance)")->capture_default_str()->check(CLI::Range(0.0, 36000.0));
-  cmd->add_option("--to", r.to_s, "End (s into the dance; 0: the end)")->capture_default_str()->check(CLI::Range(0.0, 36000.0));
-  cmd->add_option("--width", r.width, "Frame width (pixels, even for MP4)")->capture_default_str()->check(CLI::Range(64, 8192));
-  cmd->add_option("--height", r.height, "Frame height (pixels, even for MP4)")->capture_default_str()->check(CLI::Range(64, 8192));
+  cmd->add_option("--from", r.from_s, "Start (s into the dance)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 36000.0));
+  cmd->add_option("--to", r.to_s, "End (s into the dance; 0: the end)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 36000.0));
+  cmd->add_option("--width", r.width, "Frame width (pixels, even for MP4)")
+      ->capture_default_str()
+      ->check(CLI::Range(64, 8192));
+  cmd->add_option("--height", r.height, "Frame height (pixels, even for MP4)")
+      ->capture_default_str()
+      ->check(CLI::Range(64, 8192));
   cmd->add_flag("--no-song", r.no_song, "MP4 without the song");
   cmd->add_flag("--overwrite", q->overwrite, "Replace an existing output");
   cmd->callback([=, &action] {

@@ -5,11 +5,7 @@
 #   tools/lint.sh [--changed REV] [--build DIR] [--jobs N] [--format-only]
 #
 # clang-format: every tracked .cc/.h file must be formatted
-# (`clang-format --dry-run -Werror`), except those in tools/format-pending.txt:
-# files written before .clang-format, not reformatted yet so as not to clash
-# with work in flight. Reformatting one (`clang-format -i F`) takes it off
-# the list; a listed file that is already formatted is an error, so the
-# list only shrinks.
+# (`clang-format --dry-run -Werror`; fix with `clang-format -i FILE`).
 # clang-tidy: the .cc files of tga/ retarget/ sim/ tools/ (all of them, or
 # with --changed REV those changed since REV, and those whose header
 # changed), N at a time (default 2), with DIR/compile_commands.json
@@ -34,24 +30,11 @@ done
 status=0
 start=$(date +%s)
 
-pending=tools/format-pending.txt
 mapfile -t sources < <(git ls-files '*.cc' '*.h')
-declare -A is_pending=() is_unformatted=()
-while read -r f; do [ -n "$f" ] && is_pending[$f]=1; done < "$pending"
-formatted=() waiting=()
-for f in "${sources[@]}"; do
-  if [ -n "${is_pending[$f]:-}" ]; then waiting+=("$f"); else formatted+=("$f"); fi
-done
-# A pending file clang-format has nothing to say about is formatted already.
-while read -r f; do is_unformatted[$f]=1; done < <(clang-format --dry-run "${waiting[@]}" 2>&1 |
-                                                   sed -n 's/^\([^:]*\):[0-9]*:[0-9]*: warning: .*/\1/p' | sort -u)
-for f in "${waiting[@]}"; do
-  [ -n "${is_unformatted[$f]:-}" ] || { echo "lint: $f is formatted: take it off $pending"; status=1; }
-done
-if ! clang-format --dry-run -Werror "${formatted[@]}"; then
+if ! clang-format --dry-run -Werror "${sources[@]}"; then
   echo "lint: clang-format: the files above are not formatted (clang-format -i FILE)"; status=1
 fi
-echo "lint: clang-format: ${#formatted[@]} files checked, $(grep -c . "$pending") pending ($(( $(date +%s) - start )) s)"
+echo "lint: clang-format: ${#sources[@]} files checked ($(( $(date +%s) - start )) s)"
 
 [ $tidy_too = 1 ] || exit $status
 if [ -n "$changed" ]; then

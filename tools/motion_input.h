@@ -16,11 +16,14 @@ struct MotionInput {
   bool keep_first_frame = false;
 
   void add(CLI::App* cmd) {
-    cmd->add_option("--units", units, "Length unit of the file: m, cm, mm, in, cmu (default: from the file or guessed from the body's size)")
+    cmd->add_option(
+           "--units", units,
+           "Length unit of the file: m, cm, mm, in, cmu (default: from the file or guessed from the body's size)")
         ->check(CLI::IsMember({"m", "cm", "mm", "in", "cmu"}));
     cmd->add_option("--up", up, "Up axis of the file: y or z (default: y for BVH/JSON, the file's own for CSV)")
         ->check(CLI::IsMember({"y", "z"}));
-    cmd->add_option("--map", map_path, "Skeleton map YAML (source joints -> TGA-20); default: a built-in map, auto-detected")
+    cmd->add_option("--map", map_path,
+                    "Skeleton map YAML (source joints -> TGA-20); default: a built-in map, auto-detected")
         ->check(CLI::ExistingFile);
     cmd->add_flag("--keep-first-frame", keep_first_frame, "Keep frame 0 even when it is an added rest pose");
   }
@@ -39,7 +42,9 @@ struct MotionInput {
 // The tracking glitches of a TGA-20 recording, one line for the user.
 inline std::string glitch_summary(const tga::GlitchReport& g, const tga::Recording& rec) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%zu frames (%d next to a joint faster than %.0f m/s, %d where a bone's length jumps by over 5 cm); fastest joint %.1f m/s",
+  std::snprintf(buf, sizeof buf,
+                "%zu frames (%d next to a joint faster than %.0f m/s, %d where a bone's length jumps by over 5 cm); "
+                "fastest joint %.1f m/s",
                 g.frames.size(), g.speed_frames, tga::kMaxHumanSpeedMps, g.bone_frames, g.fastest_mps);
   std::string s = buf;
   if (g.fastest_frame >= 0) {
@@ -56,7 +61,8 @@ inline void repair_glitches_if(bool repair, tga::Recording& tga20) {
   if (!repair) return;
   const tga::GlitchReport g = tga::find_glitches(tga20);
   const int n = tga::repair_glitches(tga20, g.frames);
-  std::printf("glitches: %d of %d frames replaced by interpolation (%s)\n", n, tga20.frames(), glitch_summary(g, tga20).c_str());
+  std::printf("glitches: %d of %d frames replaced by interpolation (%s)\n", n, tga20.frames(),
+              glitch_summary(g, tga20).c_str());
 }
 
 inline std::string lower_extension(const std::string& path) {

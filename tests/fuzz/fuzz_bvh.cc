@@ -10,7 +10,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static constexpr double kRates[] = {0, 1e-9, 0.5, 30, 100, 120, 1000, 1e6};
   const double rate = kRates[data[0] % 8];
   return fuzz::run([&] {
-    const tga::BvhClip clip = tga::parse_bvh(std::string_view(reinterpret_cast<const char*>(data + 1), size - 1), "fuzz.bvh");
+    const tga::BvhClip clip =
+        tga::parse_bvh(std::string_view(reinterpret_cast<const char*>(data + 1), size - 1), "fuzz.bvh");
     tga::bvh_to_recording(clip, 0.01, tga::UpAxis::y, rate);
   });
 }

@@ -3,5 +3,6 @@
 #include "tga/position_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  return fuzz::run([&] { tga::parse_music_to_dance_json(fuzz::text(data, size), "fuzz/skeletons.json", std::nullopt); });
+  return fuzz::run(
+      [&] { tga::parse_music_to_dance_json(fuzz::text(data, size), "fuzz/skeletons.json", std::nullopt); });
 }

@@ -12,7 +12,9 @@
 
 namespace fuzz {
 
-inline std::string text(const uint8_t* data, size_t size) { return std::string(reinterpret_cast<const char*>(data), size); }
+inline std::string text(const uint8_t* data, size_t size) {
+  return std::string(reinterpret_cast<const char*>(data), size);
+}
 
 // For readers that take a path: the input written to a file private to this
 // process (libFuzzer -jobs runs several side by side).

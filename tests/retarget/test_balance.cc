@@ -22,7 +22,8 @@ JointTrajectory sway(const Mini& r, double seconds, double amplitude, double hz)
   tr.frames = static_cast<int>(seconds * tr.rate_hz) + 1;
   for (int f = 0; f < tr.frames; ++f) {
     std::vector<double> q = r.mo.stand_qpos;
-    q[static_cast<size_t>(r.m->jnt_qposadr[r.mo.free_joint] + 1)] += amplitude * std::sin(2 * M_PI * hz * f / tr.rate_hz);
+    q[static_cast<size_t>(r.m->jnt_qposadr[r.mo.free_joint] + 1)] +=
+        amplitude * std::sin(2 * M_PI * hz * f / tr.rate_hz);
     q[static_cast<size_t>(r.m->jnt_qposadr[r.mo.free_joint] + 2)] -= 0.02;  // knees bent a little
     tr.qpos.insert(tr.qpos.end(), q.begin(), q.end());
   }
@@ -66,7 +67,8 @@ TEST_CASE("A fast sway puts the ZMP beyond the COM, as the cart-table model pred
   }
   // p = c - (z/g) c'': for c = A sin(wt) the ZMP swings A (1 + z w^2 / g).
   const double w = 2 * M_PI * hz;
-  CHECK(zmp_amp == Approx(com_amp * (1 + z * w * w / 9.81)).epsilon(0.25));  // the legs and the angular momentum are beyond the cart-table
+  CHECK(zmp_amp == Approx(com_amp * (1 + z * w * w / 9.81))
+                       .epsilon(0.25));  // the legs and the angular momentum are beyond the cart-table
 }
 
 TEST_CASE("The balance filter brings the ZMP inside the feet with its margin", "[retarget][balance]") {
@@ -74,7 +76,8 @@ TEST_CASE("The balance filter brings the ZMP inside the feet with its margin", "
   JointTrajectory tr = sway(r, 3, 0.015, 2.0);
   const auto hull = stand_support_polygon(r.m.get(), r.mo, r.map);
   double before = INFINITY;
-  for (const auto& p : zero_moment_points(r.m.get(), tr, floor_of(r))) before = std::min(before, polygon_margin(hull, p));
+  for (const auto& p : zero_moment_points(r.m.get(), tr, floor_of(r)))
+    before = std::min(before, polygon_margin(hull, p));
   REQUIRE(before < 0);  // the sway is too fast for these feet
   const BalanceFilterResult res = balance_filter(r.m.get(), r.mo, r.map, tr, BalanceFilterOptions{});
   double after = INFINITY;
@@ -105,7 +108,8 @@ TEST_CASE("Fading in and out starts and ends at rest and keeps the middle", "[re
   const int nq = r.m->nq, nv = r.m->nv, mid = tr.frames / 2;
   for (int c = 0; c < nq; ++c) {
     CHECK(tr.qpos[static_cast<size_t>(c)] == Approx(original.qpos[static_cast<size_t>(c)]).margin(1e-12));
-    CHECK(tr.qpos[static_cast<size_t>(mid * nq + c)] == Approx(original.qpos[static_cast<size_t>(mid * nq + c)]).margin(1e-12));
+    CHECK(tr.qpos[static_cast<size_t>(mid * nq + c)] ==
+          Approx(original.qpos[static_cast<size_t>(mid * nq + c)]).margin(1e-12));
   }
   for (int c = 0; c < nv; ++c) {
     CHECK(std::abs(tr.qvel[static_cast<size_t>(c)]) < 1e-3);

@@ -34,7 +34,8 @@ struct Fixture {
   }
   bool within_limits(const std::vector<double>& q) const {
     for (const auto& j : mo.joints)
-      if (q[static_cast<size_t>(j.qpos)] < j.lower - 1e-12 || q[static_cast<size_t>(j.qpos)] > j.upper + 1e-12) return false;
+      if (q[static_cast<size_t>(j.qpos)] < j.lower - 1e-12 || q[static_cast<size_t>(j.qpos)] > j.upper + 1e-12)
+        return false;
     return true;
   }
 };
@@ -60,7 +61,7 @@ TEST_CASE("IK recovers known poses within 1 mm", "[ik]") {
 TEST_CASE("IK never leaves the joint limits, even for unreachable targets", "[ik]") {
   Fixture f;
   IkTargets t = f.targets_of(f.mo.stand_qpos);
-  t.position[tga::kLeftFinger] += Vec3(0, 5, 5);   // far out of reach
+  t.position[tga::kLeftFinger] += Vec3(0, 5, 5);  // far out of reach
   t.position[tga::kRightToe] += Vec3(-3, 0, 2);
   t.position[tga::kHead] += Vec3(0, 0, -1);
   const IkResult r = solve_ik(f.m.get(), f.d.get(), f.mo, f.map, t, f.mo.stand_qpos, f.mo.stand_qpos);

@@ -26,14 +26,16 @@ TEST_CASE("Bad job files are clear errors", "[job]") {
   const std::string robot = "robot: " + std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/ginga_mini.xml\n";
   CHECK(err("dance: {reference: samba}\n" + robot) == "no error");
   CHECK_THAT(err(robot), Catch::Contains("missing map 'dance'"));
-  CHECK_THAT(err("dance: {reference: tango}\n" + robot), Catch::Contains("job.yaml:1:") && Catch::Contains("dance.reference"));
+  CHECK_THAT(err("dance: {reference: tango}\n" + robot),
+             Catch::Contains("job.yaml:1:") && Catch::Contains("dance.reference"));
   CHECK_THAT(err("dance: {reference: samba, model: m.yaml}\n" + robot), Catch::Contains("exactly one of"));
   CHECK_THAT(err("dance: {reference: samba, resolution: 3}\n" + robot), Catch::Contains("dance.resolution"));
   CHECK_THAT(err("dance: {reference: samba, seconds: abc}\n" + robot), Catch::Contains("dance.seconds"));
   CHECK_THAT(err("dance: {reference: samba}\n"), Catch::Contains("missing field 'robot'"));
   CHECK_THAT(err("dance: {reference: samba}\nrobot: nowhere.xml\n"), Catch::Contains("does not exist"));
   CHECK_THAT(err("dance: {reference: samba}\n" + robot + "mode: dance\n"), Catch::Contains("field 'mode'"));
-  CHECK_THAT(err("dance: {reference: samba}\n" + robot + "balance: maybe\n"), Catch::Contains("field 'balance': expected one of zmp, off"));
+  CHECK_THAT(err("dance: {reference: samba}\n" + robot + "balance: maybe\n"),
+             Catch::Contains("field 'balance': expected one of zmp, off"));
 }
 
 TEST_CASE("Job physics and gains are read and checked", "[job]") {
@@ -85,6 +87,7 @@ TEST_CASE("Hardware limits: the shipped files load, bad ones are clear errors", 
     std::ofstream(dir / "hardware.yaml") << text;
     return test_util::error_of([&] { load_hardware_limits((dir / "hardware.yaml").string()); });
   };
-  CHECK_THAT(err("robot: x\njoint_velocity_limit_rad_s: fast\n"), Catch::Contains("hardware.yaml:2:") && Catch::Contains("joint_velocity_limit_rad_s"));
+  CHECK_THAT(err("robot: x\njoint_velocity_limit_rad_s: fast\n"),
+             Catch::Contains("hardware.yaml:2:") && Catch::Contains("joint_velocity_limit_rad_s"));
   CHECK_THAT(err("margins:\n  torque_share: 3\n"), Catch::Contains("margins.torque_share"));
 }

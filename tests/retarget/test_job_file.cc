@@ -25,22 +25,27 @@ TEST_CASE("Job values out of range, not finite or of unknown keys are errors nam
   CHECK_THAT(error_of_job("j.yaml", dance + "bpm: 1e9}\n" + kRobot), Catch::Contains("dance.bpm"));
   CHECK_THAT(error_of_job("j.yaml", dance + "bpm: .nan}\n" + kRobot), Catch::Contains("dance.bpm"));
   CHECK_THAT(error_of_job("j.yaml", dance + "bpm: -5}\n" + kRobot), Catch::Contains("dance.bpm"));
-  CHECK_THAT(error_of_job("j.yaml", dance + "amplitud: 0.5}\n" + kRobot), Catch::Contains("unknown field 'dance.amplitud'") && Catch::Contains("dance.amplitude"));
+  CHECK_THAT(error_of_job("j.yaml", dance + "amplitud: 0.5}\n" + kRobot),
+             Catch::Contains("unknown field 'dance.amplitud'") && Catch::Contains("dance.amplitude"));
   const std::string ok = "dance: {reference: samba}\n" + kRobot;
-  CHECK_THAT(error_of_job("j.yaml", ok + "control_rate_hz: 0\n"), Catch::Contains("j.yaml:3:") && Catch::Contains("control_rate_hz"));
+  CHECK_THAT(error_of_job("j.yaml", ok + "control_rate_hz: 0\n"),
+             Catch::Contains("j.yaml:3:") && Catch::Contains("control_rate_hz"));
   CHECK_THAT(error_of_job("j.yaml", ok + "velocity_limit_rad_s: .nan\n"), Catch::Contains("velocity_limit_rad_s"));
   CHECK_THAT(error_of_job("j.yaml", ok + "velocity_limit_rad_s: 0\n"), Catch::Contains("velocity_limit_rad_s"));
   CHECK_THAT(error_of_job("j.yaml", ok + "gains:\n  l_knee: [.inf, .inf]\n"), Catch::Contains("gains.l_knee"));
-  CHECK_THAT(error_of_job("j.yaml", ok + "scnee: x.xml\n"), Catch::Contains("unknown field 'scnee'") && Catch::Contains("'scene'"));
+  CHECK_THAT(error_of_job("j.yaml", ok + "scnee: x.xml\n"),
+             Catch::Contains("unknown field 'scnee'") && Catch::Contains("'scene'"));
   CHECK_THAT(error_of_job("j.yaml", ok + "physics: {timestep: 0.001, solvr: CG}\n"), Catch::Contains("physics.solvr"));
   CHECK_THAT(error_of_job("list.yaml", "jobs: []\n"), Catch::Contains("a list of jobs"));
   // Found by the job fuzzer: keys and values of unexpected kinds are one-line errors, not yaml-cpp's exceptions.
   CHECK_THAT(error_of_job("j.yaml", ok + "gains:\n  ? [a, b]\n  : [1, 2]\n"), Catch::Contains("j.yaml:"));
   CHECK_THAT(error_of_job("j.yaml", ok + "? {x: 1}\n: 2\n"), Catch::Contains("expected a field name"));
-  CHECK_THAT(error_of_job("j.yaml", "dance: {reference: samba, beats: [1, 2]}\n" + kRobot), Catch::Contains("dance.beats"));
+  CHECK_THAT(error_of_job("j.yaml", "dance: {reference: samba, beats: [1, 2]}\n" + kRobot),
+             Catch::Contains("dance.beats"));
   const auto dir = test_util::temp_dir("job_lists");
   std::ofstream(dir / "list.yaml") << "jobs: []\n";
-  CHECK_THAT(test_util::error_of([&] { expand_job_lists({(dir / "list.yaml").string()}); }), Catch::Contains("the list is empty"));
+  CHECK_THAT(test_util::error_of([&] { expand_job_lists({(dir / "list.yaml").string()}); }),
+             Catch::Contains("the list is empty"));
 }
 
 TEST_CASE("format_job reads back as the same job, paths relative to its folder", "[job]") {

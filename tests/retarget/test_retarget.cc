@@ -26,13 +26,16 @@ tga::TgaModel reference_model(tga::DanceStyle style, int resolution) {
   spec.style = style;
   spec.seconds = 20;
   const auto d = tga::make_reference_dance(spec);
-  const auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(d.clip, 0.01, tga::UpAxis::y, 100), tga::builtin_skeleton_map("tga20"), "ref");
+  const auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(d.clip, 0.01, tga::UpAxis::y, 100),
+                                           tga::builtin_skeleton_map("tga20"), "ref");
   return tga::analyse_tga(rec, tga::make_metric_grid(d.beats, d.beats_per_bar, resolution), "ref");
 }
 
-JointTrajectory retarget_reference(const Robot& r, tga::DanceStyle style, FootMode mode, std::vector<RobotKeyPose>* keys_out = nullptr) {
+JointTrajectory retarget_reference(const Robot& r, tga::DanceStyle style, FootMode mode,
+                                   std::vector<RobotKeyPose>* keys_out = nullptr) {
   const tga::TgaModel model = rescale_model(reference_model(style, 4), r.mo);
-  const tga::MetricGrid grid = tga::make_metric_grid(tga::beats_for_cycles(model.source_bpm, model.beats_per_bar, 3), model.beats_per_bar, 4);
+  const tga::MetricGrid grid =
+      tga::make_metric_grid(tga::beats_for_cycles(model.source_bpm, model.beats_per_bar, 3), model.beats_per_bar, 4);
   const tga::KeyPoses k = tga::synthesize_key_poses(model, grid, tga::SynthesisOptions{});
   RetargetOptions opt;
   opt.mode = mode;
@@ -52,10 +55,13 @@ TEST_CASE("Rescaling walks the chains: offsets and radii scale with the segment 
     const int p = tga::tga20_parent(j);
     const double s = r.mo.segment_lengths[static_cast<size_t>(j)] / src.segment_lengths[static_cast<size_t>(j)];
     for (size_t m = 0; m < dst.joints[0].classes.size(); ++m) {
-      const Vec3 a = src.joints[static_cast<size_t>(j)].classes[m].centroid - src.joints[static_cast<size_t>(p)].classes[m].centroid;
-      const Vec3 b = dst.joints[static_cast<size_t>(j)].classes[m].centroid - dst.joints[static_cast<size_t>(p)].classes[m].centroid;
+      const Vec3 a = src.joints[static_cast<size_t>(j)].classes[m].centroid -
+                     src.joints[static_cast<size_t>(p)].classes[m].centroid;
+      const Vec3 b = dst.joints[static_cast<size_t>(j)].classes[m].centroid -
+                     dst.joints[static_cast<size_t>(p)].classes[m].centroid;
       CHECK((b - s * a).norm() < 1e-12);
-      CHECK(dst.joints[static_cast<size_t>(j)].classes[m].radius == Approx(s * src.joints[static_cast<size_t>(j)].classes[m].radius));
+      CHECK(dst.joints[static_cast<size_t>(j)].classes[m].radius ==
+            Approx(s * src.joints[static_cast<size_t>(j)].classes[m].radius));
     }
     CHECK(dst.segment_lengths[static_cast<size_t>(j)] == r.mo.segment_lengths[static_cast<size_t>(j)]);
   }
@@ -73,7 +79,8 @@ TEST_CASE("Planted mode: feet flat and fixed and the COM over the feet at every 
       mju_copy(d->qpos, r.mo.stand_qpos.data(), r.m->nq);
       mj_kinematics(r.m.get(), d.get());
       std::vector<Eigen::Matrix3d> stand_rot;
-      for (const auto& p : feet) stand_rot.push_back(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * p.body));
+      for (const auto& p : feet)
+        stand_rot.push_back(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * p.body));
       double worst_mm = 0, worst_deg = 0, min_margin = 1e9;
       for (int f = 0; f < tr.frames; ++f) {
         mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * r.m->nq)], r.m->nq);
@@ -84,7 +91,8 @@ TEST_CASE("Planted mode: feet flat and fixed and the COM over the feet at every 
           const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rot(d->xmat + 9 * p.body);
           const Vec3 w = Vec3(d->xpos[3 * p.body], d->xpos[3 * p.body + 1], d->xpos[3 * p.body + 2]) + rot * p.offset;
           worst_mm = std::max(worst_mm, 1000 * (w - p.position).norm());
-          if (p.body != landmark_body(r.m.get(), r.map.landmarks[tga::kLeftToe]) && p.body != landmark_body(r.m.get(), r.map.landmarks[tga::kRightToe]))
+          if (p.body != landmark_body(r.m.get(), r.map.landmarks[tga::kLeftToe]) &&
+              p.body != landmark_body(r.m.get(), r.map.landmarks[tga::kRightToe]))
             continue;  // the ankle point may sit on a link between the ankle's two joints; the foot is the toe's body
           const Eigen::AngleAxisd turn(Eigen::Matrix3d(rot * stand_rot[i].transpose()));
           worst_deg = std::max(worst_deg, turn.angle() * 180 / M_PI);
@@ -106,7 +114,8 @@ TEST_CASE("Planted mode: feet flat and fixed and the COM over the feet at every 
       for (const auto& j : r.mo.joints)
         for (int f = 0; f < tr.frames; ++f) {
           const double q = tr.qpos[static_cast<size_t>(f * r.m->nq + j.qpos)];
-          if (j.type == mjJNT_HINGE && (q < j.lower - 1e-9 || q > j.upper + 1e-9)) FAIL(j.name << " leaves its range at frame " << f);
+          if (j.type == mjJNT_HINGE && (q < j.lower - 1e-9 || q > j.upper + 1e-9))
+            FAIL(j.name << " leaves its range at frame " << f);
         }
     }
 }
@@ -119,7 +128,8 @@ TEST_CASE("Follow mode lets the feet dance, the trajectory is on the music grid"
   // The trajectory passes through the key-poses at the key-pose times, but
   // for the joints slowed to their velocity limit (listed as scaled).
   auto slowed = [&](const std::string& joint) {
-    return std::any_of(tr.scaled.begin(), tr.scaled.end(), [&](const std::string& s) { return s.rfind(joint + ":", 0) == 0; });
+    return std::any_of(tr.scaled.begin(), tr.scaled.end(),
+                       [&](const std::string& s) { return s.rfind(joint + ":", 0) == 0; });
   };
   int checked = 0;
   for (const auto& k : keys) {
@@ -128,7 +138,8 @@ TEST_CASE("Follow mode lets the feet dance, the trajectory is on the music grid"
     for (const auto& j : r.mo.joints) {
       if (slowed(j.name)) continue;
       ++checked;
-      CHECK(tr.qpos[static_cast<size_t>(f * r.m->nq + j.qpos)] == Approx(k.qpos[static_cast<size_t>(j.qpos)]).margin(1e-9));
+      CHECK(tr.qpos[static_cast<size_t>(f * r.m->nq + j.qpos)] ==
+            Approx(k.qpos[static_cast<size_t>(j.qpos)]).margin(1e-9));
     }
   }
   CHECK(checked >= static_cast<int>(r.mo.joints.size()));  // at least a whole key-pose
@@ -138,7 +149,8 @@ TEST_CASE("Follow mode lets the feet dance, the trajectory is on the music grid"
   for (int f = 0; f < tr.frames; f += 10) {
     mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * r.m->nq)], r.m->nq);
     mj_kinematics(r.m.get(), d.get());
-    lift = std::max(lift, landmark_position(r.m.get(), d.get(), r.map.landmarks[tga::kRightAnkle]).z() - r.mo.stand_landmarks[tga::kRightAnkle].z());
+    lift = std::max(lift, landmark_position(r.m.get(), d.get(), r.map.landmarks[tga::kRightAnkle]).z() -
+                              r.mo.stand_landmarks[tga::kRightAnkle].z());
   }
   CHECK(lift > 0.005);
 }
@@ -180,7 +192,8 @@ TEST_CASE("Planted feet cannot follow a spin: the pelvis turns no faster than th
   for (int f = 0; f < tr.frames; ++f) {
     std::vector<double> q = r.mo.stand_qpos;
     const Eigen::Quaterniond o = Eigen::Quaterniond(Eigen::AngleAxisd(yaw_at(f / 500.0), Vec3::UnitZ())) * lean;
-    q[static_cast<size_t>(qa)] = o.w(), q[static_cast<size_t>(qa + 1)] = o.x(), q[static_cast<size_t>(qa + 2)] = o.y(), q[static_cast<size_t>(qa + 3)] = o.z();
+    q[static_cast<size_t>(qa)] = o.w(), q[static_cast<size_t>(qa + 1)] = o.x(), q[static_cast<size_t>(qa + 2)] = o.y(),
+    q[static_cast<size_t>(qa + 3)] = o.z();
     tr.qpos.insert(tr.qpos.end(), q.begin(), q.end());
   }
   const std::vector<double> given = tr.qpos;

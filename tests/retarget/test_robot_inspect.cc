@@ -37,8 +37,9 @@ const char* kLegsOnly = R"(<mujoco model="legs_only"><compiler angle="degree" au
     <geom type="box" pos="0.02 0 -0.04" size="0.06 0.03 0.01"/></body></body></body>
 </body></worldbody></mujoco>)";
 
-const std::vector<int> kNoTrunkNoArms = {tga::kMidTorso, tga::kNeck, tga::kHead, tga::kLeftShoulder, tga::kLeftElbow, tga::kLeftWrist, tga::kLeftFinger,
-                                         tga::kRightShoulder, tga::kRightElbow, tga::kRightWrist, tga::kRightFinger};
+const std::vector<int> kNoTrunkNoArms = {tga::kMidTorso,   tga::kNeck,       tga::kHead,       tga::kLeftShoulder,
+                                         tga::kLeftElbow,  tga::kLeftWrist,  tga::kLeftFinger, tga::kRightShoulder,
+                                         tga::kRightElbow, tga::kRightWrist, tga::kRightFinger};
 
 const char* kLegsMap = R"(robot: legs_only
 landmarks:
@@ -82,7 +83,8 @@ TEST_CASE("Actuator kinds from their gain and bias, with gear and limits", "[rob
       <general name="spring" joint="j2" gainprm="1" biastype="affine" biasprm="0.5 -10 0"/>
     </actuator></mujoco>)");
   const ModelPtr m = load_model(path);
-  const ActuatorModel motor = actuator_model(m.get(), 0), pos = actuator_model(m.get(), 1), vel = actuator_model(m.get(), 2);
+  const ActuatorModel motor = actuator_model(m.get(), 0), pos = actuator_model(m.get(), 1),
+                      vel = actuator_model(m.get(), 2);
   const ActuatorModel g1 = actuator_model(m.get(), 3), spring = actuator_model(m.get(), 4);
   CHECK(motor.kind == ActuatorKind::motor);
   CHECK(motor.gear == 50);
@@ -125,7 +127,8 @@ TEST_CASE("Support points are exact, and only floor-colliding geoms make feet", 
   // The tetrahedron's top vertex: (0, 0, 0.1) or (0.1, 0, 0) turned 30 deg about y.
   const double s = std::sin(M_PI / 6), c = std::cos(M_PI / 6);
   const double top = 0.7 + std::max({0.0, -0.1 * s, 0.1 * c});
-  CHECK(geom_support_point(m.get(), d.get(), mj_name2id(m.get(), mjOBJ_GEOM, "tet"), Vec3::UnitZ()).z() == Approx(top).margin(1e-6));
+  CHECK(geom_support_point(m.get(), d.get(), mj_name2id(m.get(), mjOBJ_GEOM, "tet"), Vec3::UnitZ()).z() ==
+        Approx(top).margin(1e-6));
   CHECK(standing_height(m.get(), d.get(), feet) == Approx(top - feet.sole_z).margin(1e-6));
   CHECK_FALSE(collides_with_floor(m.get(), mj_name2id(m.get(), mjOBJ_GEOM, "visual")));
   CHECK(collides_with_floor(m.get(), mj_name2id(m.get(), mjOBJ_GEOM, "tet")));
@@ -149,9 +152,12 @@ TEST_CASE("The proposed map of the shipped robots puts every landmark on the shi
       if (j != tga::kRoot && j != tga::kMidTorso) CHECK((world(m.get(), a) - world(m.get(), b)).norm() < 0.015);
     }
     // Written out, it reads back as the same map and describe_robot takes it.
-    const LandmarkMap again = parse_landmark_map(format_landmark_map(m.get(), p.map, {"test"}), "proposed.yaml", m.get());
+    const LandmarkMap again =
+        parse_landmark_map(format_landmark_map(m.get(), p.map, {"test"}), "proposed.yaml", m.get());
     for (int j = 0; j < tga::kTga20JointCount; ++j)
-      CHECK((world(m.get(), again.landmarks[static_cast<size_t>(j)]) - world(m.get(), p.map.landmarks[static_cast<size_t>(j)])).norm() < 1e-4);
+      CHECK((world(m.get(), again.landmarks[static_cast<size_t>(j)]) -
+             world(m.get(), p.map.landmarks[static_cast<size_t>(j)]))
+                .norm() < 1e-4);
     CHECK_NOTHROW(describe_robot(m.get(), again, path));
   }
 }
@@ -165,7 +171,8 @@ TEST_CASE("MuJoCo's humanoid: the proposed map's bodies are those of its shipped
   for (int j = 0; j < tga::kTga20JointCount; ++j) {
     INFO(tga::tga20_name(j));
     REQUIRE(p.map.landmarks[static_cast<size_t>(j)].mapped());
-    CHECK(body_name(m.get(), p.map.landmarks[static_cast<size_t>(j)].body) == body_name(m.get(), shipped.landmarks[static_cast<size_t>(j)].body));
+    CHECK(body_name(m.get(), p.map.landmarks[static_cast<size_t>(j)].body) ==
+          body_name(m.get(), shipped.landmarks[static_cast<size_t>(j)].body));
   }
 }
 
@@ -184,7 +191,9 @@ TEST_CASE("Unitree G1: proposed and shipped maps load and describe it", "[robot]
   }
   for (int j = 0; j < tga::kTga20JointCount; ++j) {
     INFO(tga::tga20_name(j));
-    CHECK((world(m.get(), proposed.landmarks[static_cast<size_t>(j)]) - world(m.get(), shipped.landmarks[static_cast<size_t>(j)])).norm() < 0.06);
+    CHECK((world(m.get(), proposed.landmarks[static_cast<size_t>(j)]) -
+           world(m.get(), shipped.landmarks[static_cast<size_t>(j)]))
+              .norm() < 0.06);
   }
   DataPtr d = make_data(m.get());
   const std::vector<double> q = stand_qpos(m.get());
@@ -193,7 +202,7 @@ TEST_CASE("Unitree G1: proposed and shipped maps load and describe it", "[robot]
   const CollisionFeet feet = find_collision_feet(m.get(), d.get());
   CHECK(body_name(m.get(), feet.body[0]) == "left_ankle_roll_link");
   CHECK(body_name(m.get(), feet.body[1]) == "right_ankle_roll_link");
-  CHECK(feet.geoms[0].size() == 4);  // the four sole spheres, not the visual mesh
+  CHECK(feet.geoms[0].size() == 4);                      // the four sole spheres, not the visual mesh
   CHECK(standing_height(m.get(), d.get(), feet) > 1.2);  // "1.3 m" (shared README)
   CHECK(standing_height(m.get(), d.get(), feet) < 1.4);
   for (int a = 0; a < m->nu; ++a) CHECK(actuator_model(m.get(), a).kind == ActuatorKind::position_servo);
@@ -211,16 +220,21 @@ TEST_CASE("A legs-only robot: described, and refused for what it lacks", "[robot
   CHECK(world(m.get(), p.map.landmarks[tga::kRightHip]).isApprox(Vec3(0, -0.06, 0.47), 1e-6));
   // Its map names what it lacks, all of it, and nothing incidental.
   const std::string err = test_util::error_of([&] { parse_landmark_map(kLegsMap, "legs_map.yaml", m.get()); });
-  CHECK_THAT(err, Catch::Contains("legs_map.yaml:") && Catch::Contains("11 TGA-20 landmarks") && Catch::Contains(landmark_names(kNoTrunkNoArms)));
+  CHECK_THAT(err, Catch::Contains("legs_map.yaml:") && Catch::Contains("11 TGA-20 landmarks") &&
+                      Catch::Contains(landmark_names(kNoTrunkNoArms)));
   const LandmarkMap partial = parse_landmark_map(kLegsMap, "legs_map.yaml", m.get(), MapCoverage::partial);
   CHECK(unmapped_landmarks(partial) == kNoTrunkNoArms);
-  CHECK_THAT(test_util::error_of([&] { describe_robot(m.get(), partial, path); }), Catch::Contains("no site or body for the TGA-20 landmarks mid_torso, neck"));
+  CHECK_THAT(test_util::error_of([&] { describe_robot(m.get(), partial, path); }),
+             Catch::Contains("no site or body for the TGA-20 landmarks mid_torso, neck"));
   // The trunk and arms parked on the pelvis: rejected, naming them.
   std::string parked = kLegsMap;
   for (int j : kNoTrunkNoArms)
-    parked += "  " + std::string(tga::tga20_name(j)) + ": {body: pelvis, offset: [0, " + std::to_string(0.01 * j) + ", 0.1]}\n";
-  const std::string e = test_util::error_of([&] { describe_robot(m.get(), parse_landmark_map(parked, "parked.yaml", m.get()), path); });
-  CHECK_THAT(e, Catch::Contains("degenerate landmark map") && Catch::Contains("left arm: no joint of its own moves left_elbow, left_wrist, left_finger") &&
+    parked += "  " + std::string(tga::tga20_name(j)) + ": {body: pelvis, offset: [0, " + std::to_string(0.01 * j) +
+              ", 0.1]}\n";
+  const std::string e =
+      test_util::error_of([&] { describe_robot(m.get(), parse_landmark_map(parked, "parked.yaml", m.get()), path); });
+  CHECK_THAT(e, Catch::Contains("degenerate landmark map") &&
+                    Catch::Contains("left arm: no joint of its own moves left_elbow, left_wrist, left_finger") &&
                     Catch::Contains("right arm: no joint of its own moves right_elbow, right_wrist, right_finger"));
 }
 
@@ -228,7 +242,9 @@ TEST_CASE("Degenerate landmark maps are refused, naming the landmarks", "[robot]
   const std::string path = kModels + "ginga_mini/ginga_mini.xml";
   const ModelPtr m = load_model(path);
   const std::string good = tga::read_file(kModels + "ginga_mini/tga_map.yaml");
-  auto replace = [](std::string s, const std::string& a, const std::string& b) { return s.replace(s.find(a), a.size(), b); };
+  auto replace = [](std::string s, const std::string& a, const std::string& b) {
+    return s.replace(s.find(a), a.size(), b);
+  };
   auto err = [&](const std::string& text) {
     return test_util::error_of([&] { describe_robot(m.get(), parse_landmark_map(text, "map.yaml", m.get()), path); });
   };
@@ -238,15 +254,26 @@ TEST_CASE("Degenerate landmark maps are refused, naming the landmarks", "[robot]
   int k = 0;
   for (const std::string s : {"tga_l_shoulder", "tga_l_elbow", "tga_l_wrist", "tga_l_finger"})
     parked = replace(parked, "{site: " + s + "}", "{body: pelvis, offset: [0, 0.0" + std::to_string(++k) + ", 0]}");
-  CHECK_THAT(err(parked), Catch::Contains("map.yaml") && Catch::Contains("left arm: no joint of its own moves left_elbow, left_wrist, left_finger (on body 'pelvis')"));
+  CHECK_THAT(err(parked),
+             Catch::Contains("map.yaml") &&
+                 Catch::Contains(
+                     "left arm: no joint of its own moves left_elbow, left_wrist, left_finger (on body 'pelvis')"));
   // Several landmarks at one point.
-  const std::string same = replace(replace(good, "{site: tga_l_elbow}", "{body: pelvis}"), "{site: tga_l_shoulder}", "{body: pelvis}");
+  const std::string same =
+      replace(replace(good, "{site: tga_l_elbow}", "{body: pelvis}"), "{site: tga_l_shoulder}", "{body: pelvis}");
   CHECK_THAT(err(same), Catch::Contains("'left_elbow' and 'left_shoulder' are at the same point (0.0 mm apart)"));
   // One arm mapped twice.
-  CHECK_THAT(err(replace(good, "{site: tga_r_elbow}", "{site: tga_l_elbow}")), Catch::Contains("'left_elbow' and 'right_elbow' are both on body 'l_forearm'"));
+  CHECK_THAT(err(replace(good, "{site: tga_r_elbow}", "{site: tga_l_elbow}")),
+             Catch::Contains("'left_elbow' and 'right_elbow' are both on body 'l_forearm'"));
   // Not a point.
-  CHECK_THAT(test_util::error_of([&] { parse_landmark_map(replace(good, "{site: tga_l_knee}", "{body: l_shin, offset: [0, .nan, 0]}"), "map.yaml", m.get()); }),
+  CHECK_THAT(test_util::error_of([&] {
+               parse_landmark_map(replace(good, "{site: tga_l_knee}", "{body: l_shin, offset: [0, .nan, 0]}"),
+                                  "map.yaml", m.get());
+             }),
              Catch::Contains("map.yaml:") && Catch::Contains("landmarks.left_knee.offset: not a finite number"));
-  CHECK_THAT(test_util::error_of([&] { parse_landmark_map(replace(good, "{site: tga_l_knee}", "{body: l_shin, offset: [.inf, 0, 0]}"), "map.yaml", m.get()); }),
+  CHECK_THAT(test_util::error_of([&] {
+               parse_landmark_map(replace(good, "{site: tga_l_knee}", "{body: l_shin, offset: [.inf, 0, 0]}"),
+                                  "map.yaml", m.get());
+             }),
              Catch::Contains("not a finite number"));
 }

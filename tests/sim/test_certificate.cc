@@ -24,9 +24,9 @@ namespace {
 
 const std::string kSrc = GINGA_SOURCE_DIR;
 
-const Check& check(const BalanceReport& r, const std::string& name) { return test_util::named(r.checks, name); }
+const Check& check(const CheckReport& r, const std::string& name) { return test_util::named(r.checks, name); }
 
-std::string failures(const BalanceReport& r) {
+std::string failures(const CheckReport& r) {
   std::string out;
   for (const auto& c : r.checks)
     if (!c.pass) out += c.name + ": " + c.detail + "; ";
@@ -71,7 +71,8 @@ void write(const fs::path& p, const std::string& text) { std::ofstream(p) << tex
 
 }  // namespace
 
-TEST_CASE("Foot slip adds up over the dance: creep across contact losses counts, a real step does not", "[sim][certificate]") {
+TEST_CASE("Foot slip adds up over the dance: creep across contact losses counts, a real step does not",
+          "[sim][certificate]") {
   const double dt = 0.002;
   FootSlip slip(0.1);
   Eigen::Vector2d at(0, 0);
@@ -88,7 +89,8 @@ TEST_CASE("Foot slip adds up over the dance: creep across contact losses counts,
   at.x() += 0.2;
   CHECK(slip.observe(7, at, true, true, dt) == Approx(total).margin(1e-12));
   // Jitter under the 1 mm dead band adds nothing.
-  for (int k = 0; k < 1000; ++k) CHECK(slip.observe(7, at + Eigen::Vector2d(0.0004 * (k % 2), 0), true, true, dt) == Approx(total).margin(1e-12));
+  for (int k = 0; k < 1000; ++k)
+    CHECK(slip.observe(7, at + Eigen::Vector2d(0.0004 * (k % 2), 0), true, true, dt) == Approx(total).margin(1e-12));
 }
 
 TEST_CASE("A reference tilted and off the floor fails before and during simulation", "[sim][certificate]") {
@@ -102,7 +104,7 @@ TEST_CASE("A reference tilted and off the floor fails before and during simulati
   retarget::fill_derivatives(m.get(), t.trajectory);
   for (const bool dynamic : {false, true}) {
     SimOptions o;
-    const BalanceReport r = dynamic ? track_and_check(m.get(), t, o) : kinematic_check(m.get(), t, o);
+    const CheckReport r = dynamic ? track_and_check(m.get(), t, o) : kinematic_check(m.get(), t, o);
     INFO(failures(r));
     CHECK_FALSE(r.pass);
     CHECK_FALSE(check(r, "reference tilt").pass);
@@ -116,21 +118,24 @@ TEST_CASE("A one-frame knee spike fails the check on the limits export applies",
   const Samba& s = samba();
   SimOptions o = options_of_job(s.job);
   REQUIRE(o.hardware);
-  const BalanceReport clean = track_and_check(s.scene.get(), s.t, o);
+  const CheckReport clean = track_and_check(s.scene.get(), s.t, o);
   INFO(failures(clean));
   REQUIRE(clean.pass);
   retarget::TrajectoryFile spiked = s.t;
   const int knee = s.scene->jnt_qposadr[mj_name2id(s.scene.get(), mjOBJ_JOINT, "l_knee")];
   spiked.trajectory.qpos[static_cast<size_t>(spiked.trajectory.frames / 2 * s.scene->nq + knee)] -= 0.3;
   retarget::fill_derivatives(s.scene.get(), spiked.trajectory);
-  const BalanceReport r = track_and_check(s.scene.get(), spiked, o);
+  const CheckReport r = track_and_check(s.scene.get(), spiked, o);
   CHECK_FALSE(r.pass);
   const Check& hw = check(r, "hardware limits");
   CHECK_FALSE(hw.pass);
   CHECK_THAT(hw.detail, Catch::Contains("l_knee"));
   // The same function export runs, at the same rate, says the same.
   const retarget::ModelPtr robot = retarget::load_model(spiked.robot_path);
-  CHECK(static_cast<double>(verify_hardware_limits(robot.get(), resample_for_hardware(robot.get(), spiked, o.hardware->control_rate_hz), *o.hardware).size()) == hw.value);
+  CHECK(static_cast<double>(
+            verify_hardware_limits(robot.get(), resample_for_hardware(robot.get(), spiked, o.hardware->control_rate_hz),
+                                   *o.hardware)
+                .size()) == hw.value);
 }
 
 TEST_CASE("A geared motor is driven as the same motor without the gear", "[sim][certificate]") {
@@ -145,8 +150,8 @@ TEST_CASE("A geared motor is driven as the same motor without the gear", "[sim][
   for (; it != end; ++it, ++motors) {
     const std::smatch& mt = *it;
     geared += robot.substr(last, static_cast<size_t>(mt.position(0)) - last);
-    geared += "<motor name=\"" + mt[1].str() + "\" joint=\"" + mt[2].str() + "\" gear=\"20\" ctrlrange=\"" + std::to_string(std::stod(mt[3]) / 20) + " " +
-              std::to_string(std::stod(mt[4]) / 20) + "\"/>";
+    geared += "<motor name=\"" + mt[1].str() + "\" joint=\"" + mt[2].str() + "\" gear=\"20\" ctrlrange=\"" +
+              std::to_string(std::stod(mt[3]) / 20) + " " + std::to_string(std::stod(mt[4]) / 20) + "\"/>";
     last = static_cast<size_t>(mt.position(0) + mt.length(0));
   }
   geared += robot.substr(last);
@@ -155,14 +160,16 @@ TEST_CASE("A geared motor is driven as the same motor without the gear", "[sim][
   std::string scene = read(kSrc + "/scenes/ginga_h_floor.xml");
   scene = std::regex_replace(scene, std::regex("\\.\\./models/ginga_h/ginga_h\\.xml"), "ginga_h.xml");
   write(dir / "scene.xml", scene);
-  const retarget::ModelPtr plain = retarget::load_model(kSrc + "/scenes/ginga_h_floor.xml"), gear = retarget::load_model((dir / "scene.xml").string());
+  const retarget::ModelPtr plain = retarget::load_model(kSrc + "/scenes/ginga_h_floor.xml"),
+                           gear = retarget::load_model((dir / "scene.xml").string());
   const retarget::TrajectoryFile t = standing(plain.get(), 1);
-  const BalanceReport a = track_and_check(plain.get(), t, SimOptions{}), b = track_and_check(gear.get(), t, SimOptions{});
+  const CheckReport a = track_and_check(plain.get(), t, SimOptions{}), b = track_and_check(gear.get(), t, SimOptions{});
   INFO(failures(b));
   CHECK(b.pass == a.pass);
   CHECK(b.peak_torque_share == Approx(a.peak_torque_share).epsilon(1e-6));
   CHECK(check(b, "tracking").value == Approx(check(a, "tracking").value).epsilon(1e-6));
-  CHECK(retarget::actuator_model(gear.get(), 0).joint_torque_limit_nm() == Approx(retarget::actuator_model(plain.get(), 0).joint_torque_limit_nm()));
+  CHECK(retarget::actuator_model(gear.get(), 0).joint_torque_limit_nm() ==
+        Approx(retarget::actuator_model(plain.get(), 0).joint_torque_limit_nm()));
 }
 
 TEST_CASE("Latency is simulated: the robot lags the reference by the periods asked", "[sim][certificate]") {
@@ -193,19 +200,22 @@ TEST_CASE("The robust check runs seeded perturbed rollouts and reports the worst
   for (size_t c = 0; c < r.worst.checks.size(); ++c) {
     const Check& w = r.worst.checks[c];
     for (const auto& run : r.rollouts) {
-      if (w.bound == Bound::at_most) CHECK(w.value >= run.checks[c].value);
-      else CHECK(w.value <= run.checks[c].value);
+      if (w.bound == Bound::at_most)
+        CHECK(w.value >= run.checks[c].value);
+      else
+        CHECK(w.value <= run.checks[c].value);
     }
   }
   // The nominal rollout is the plain check.
-  const BalanceReport nominal = track_and_check(s.scene.get(), s.t, options_of_job(s.job));
+  const CheckReport nominal = track_and_check(s.scene.get(), s.t, options_of_job(s.job));
   CHECK(r.rollouts[0].checks[0].value == nominal.checks[0].value);
   // A pre-check's nominal report given in: not run again, the same report.
   const RobustReport reused = robust_check(s.scene.get(), s.t, options_of_job(s.job), ro, {}, &nominal);
   CHECK(format_report_json(reused.worst, s.t, s.job.scene) == format_report_json(r.worst, s.t, s.job.scene));
-  BalanceReport marked = nominal;
+  CheckReport marked = nominal;
   marked.checks[0].detail = "given in";
-  CHECK(robust_check(s.scene.get(), s.t, options_of_job(s.job), ro, {}, &marked).rollouts[0].checks[0].detail == "given in");
+  CHECK(robust_check(s.scene.get(), s.t, options_of_job(s.job), ro, {}, &marked).rollouts[0].checks[0].detail ==
+        "given in");
 }
 
 TEST_CASE("A perturbed model moves centres of mass, never the geometry", "[sim][certificate]") {
@@ -227,16 +237,19 @@ TEST_CASE("A perturbed model moves centres of mass, never the geometry", "[sim][
   CHECK(com_moved <= ro.com_offset_share * 1.8 + 1e-9);  // ginga_h stands 1.77 m
 }
 
-TEST_CASE("Export refuses an edited, kinematic, nominal or position-mismatched report, and a changed scene", "[sim][certificate][export]") {
+TEST_CASE("Export refuses an edited, kinematic, nominal or position-mismatched report, and a changed scene",
+          "[sim][certificate][export]") {
   const Samba& s = samba();
   const fs::path dir = test_util::temp_dir("certificate-export");
   // The scene copied beside its own robot so it can be edited.
   fs::copy_file(kSrc + "/models/ginga_mini/ginga_mini.xml", dir / "ginga_mini.xml");
-  write(dir / "scene.xml", std::regex_replace(read(kSrc + "/scenes/ginga_mini_floor.xml"), std::regex("\\.\\./models/ginga_mini/ginga_mini\\.xml"), "ginga_mini.xml"));
+  write(dir / "scene.xml",
+        std::regex_replace(read(kSrc + "/scenes/ginga_mini_floor.xml"),
+                           std::regex("\\.\\./models/ginga_mini/ginga_mini\\.xml"), "ginga_mini.xml"));
   const std::string scene = (dir / "scene.xml").string();
-  BalanceReport r = track_and_check(s.scene.get(), s.t, options_of_job(s.job));
+  CheckReport r = track_and_check(s.scene.get(), s.t, options_of_job(s.job));
   REQUIRE(r.pass);
-  auto problem_of = [&](const BalanceReport& rep, const std::function<void(nlohmann::json&)>& edit = {}) {
+  auto problem_of = [&](const CheckReport& rep, const std::function<void(nlohmann::json&)>& edit = {}) {
     std::string text = format_report_json(rep, s.t, scene);
     if (edit) {
       nlohmann::json j = nlohmann::json::parse(text);
@@ -249,18 +262,19 @@ TEST_CASE("Export refuses an edited, kinematic, nominal or position-mismatched r
   r.kind = CheckKind::robust;
   r.rollouts.assign(kMinExportRollouts, RolloutSummary{});
   CHECK(problem_of(r).empty());
-  BalanceReport few = r;
+  CheckReport few = r;
   few.rollouts.resize(1);
   CHECK_THAT(problem_of(few), Catch::Contains("rollouts"));
   CHECK_THAT(problem_of(r, [](nlohmann::json& j) { j["checks"][0]["value"] = 1e9; }), Catch::Contains("edited"));
   // A FAIL edited into a pass with its digest recomputed: the values still say FAIL.
-  BalanceReport failing = r;
+  CheckReport failing = r;
   failing.checks[0].value = -1, failing.checks[0].bound = Bound::at_least, failing.checks[0].threshold = 0.6;
-  CHECK_THAT(problem_of(failing, [](nlohmann::json& j) { j["digest"] = report_digest(j); }), Catch::Contains("do not follow"));
-  BalanceReport kin = r;
+  CHECK_THAT(problem_of(failing, [](nlohmann::json& j) { j["digest"] = report_digest(j); }),
+             Catch::Contains("do not follow"));
+  CheckReport kin = r;
   kin.kind = CheckKind::kinematic;
   CHECK_THAT(problem_of(kin), Catch::Contains("kinematic"));
-  BalanceReport nominal = r;
+  CheckReport nominal = r;
   nominal.kind = CheckKind::dynamic;
   CHECK_THAT(problem_of(nominal), Catch::Contains("nominal"));
   // Positions only (Unitree CSV) were not what this report certified.
@@ -280,18 +294,22 @@ TEST_CASE("A fixed-base robot proves no balance, a root jump to 1e300 is refused
   retarget::TrajectoryFile t = s.t;
   t.trajectory.qpos[static_cast<size_t>(t.trajectory.frames / 2 * m->nq)] = 1e300;
   const retarget::ModelPtr robot = retarget::load_model(t.robot_path);
-  const auto problems = verify_hardware_limits(robot.get(), resample_for_hardware(robot.get(), t, 500), retarget::HardwareLimits{});
+  const auto problems =
+      verify_hardware_limits(robot.get(), resample_for_hardware(robot.get(), t, 500), retarget::HardwareLimits{});
   REQUIRE_FALSE(problems.empty());
   CHECK_THAT(problems.front(), Catch::Contains("not finite") || Catch::Contains("jumps"));
   // No free joint: the "floating base" check fails by itself.
-  std::string fixed = std::regex_replace(read(kSrc + "/models/ginga_mini/ginga_mini.xml"), std::regex("<freejoint[^>]*/>"), "");
+  std::string fixed =
+      std::regex_replace(read(kSrc + "/models/ginga_mini/ginga_mini.xml"), std::regex("<freejoint[^>]*/>"), "");
   fixed = std::regex_replace(fixed, std::regex("<keyframe>[\\s\\S]*</keyframe>"), "");  // its qpos had the free joint
   const fs::path dir = test_util::temp_dir("fixed-base");
   write(dir / "ginga_mini.xml", fixed);
-  write(dir / "scene.xml", std::regex_replace(read(kSrc + "/scenes/ginga_mini_floor.xml"), std::regex("\\.\\./models/ginga_mini/ginga_mini\\.xml"), "ginga_mini.xml"));
+  write(dir / "scene.xml",
+        std::regex_replace(read(kSrc + "/scenes/ginga_mini_floor.xml"),
+                           std::regex("\\.\\./models/ginga_mini/ginga_mini\\.xml"), "ginga_mini.xml"));
   const retarget::ModelPtr fm = retarget::load_model((dir / "scene.xml").string());
   REQUIRE(retarget::free_joint_of(fm.get()) < 0);
-  const BalanceReport r = track_and_check(fm.get(), standing(fm.get(), 0.5), SimOptions{});
+  const CheckReport r = track_and_check(fm.get(), standing(fm.get(), 0.5), SimOptions{});
   CHECK_FALSE(r.pass);
   CHECK_FALSE(check(r, "floating base").pass);
 }
@@ -301,7 +319,7 @@ TEST_CASE("The amplitude asked and kept reach the check report", "[sim][certific
   q.seconds = 2, q.amplitude = 2;
   const retarget::TrajectoryFile t = retarget::retarget_dance(q).file;
   CHECK(t.amplitude_asked == 2);
-  const nlohmann::json j = nlohmann::json::parse(format_report_json(BalanceReport{}, t, ""));
+  const nlohmann::json j = nlohmann::json::parse(format_report_json(CheckReport{}, t, ""));
   CHECK(j["amplitude"]["asked"] == 2.0);
   CHECK(j["amplitude"]["kept"].get<double>() == Approx(2 * t.zmp.amplitude));
   CHECK(t.zmp.amplitude < 1);  // twice the dance does not fit ginga_mini's feet

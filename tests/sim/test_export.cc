@@ -1,5 +1,5 @@
-#include <catch2/catch.hpp>
 #include <zip.h>
+#include <catch2/catch.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -17,7 +17,7 @@ namespace {
 // The samba job on ginga_mini, 4 s, retargeted and given the robust check once for all tests.
 struct Checked {
   retarget::TrajectoryFile t;
-  BalanceReport report;
+  CheckReport report;
   retarget::ModelPtr m;
   std::filesystem::path dir = test_util::temp_dir("export");
   std::string report_path;
@@ -75,9 +75,11 @@ TEST_CASE("Resampling keeps the values at shared instants and stays within the h
   for (int f = 0; f < h.frames; f += 7)
     for (int a = 0; a < nj; ++a) {
       const int qa = c.m->jnt_qposadr[c.m->actuator_trnid[2 * a]];
-      CHECK(h.joint_pos[static_cast<size_t>(f * nj + a)] == Approx(c.t.trajectory.qpos[static_cast<size_t>(5 * f * nq + qa)]).margin(1e-12));
+      CHECK(h.joint_pos[static_cast<size_t>(f * nj + a)] ==
+            Approx(c.t.trajectory.qpos[static_cast<size_t>(5 * f * nq + qa)]).margin(1e-12));
     }
-  const auto limits = retarget::load_hardware_limits(std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/hardware.yaml");
+  const auto limits =
+      retarget::load_hardware_limits(std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/hardware.yaml");
   CHECK(verify_hardware_limits(c.m.get(), h, limits).empty());
   // A slower servo: the same dance breaks its velocity limit, named.
   retarget::HardwareLimits slow = limits;
@@ -114,14 +116,16 @@ TEST_CASE("The NPZ holds the BeyondMimic arrays with their shapes", "[sim][expor
   zip_source_t* src = zip_source_buffer_create(bytes.data(), bytes.size(), 0, &err);
   zip_t* z = zip_open_from_source(src, ZIP_RDONLY, &err);
   REQUIRE(z);
-  const std::string T = std::to_string(h.frames), B = std::to_string(c.m->nbody - 1), J = std::to_string(h.joint_names.size());
-  const std::vector<std::pair<std::string, std::string>> expected = {{"fps.npy", "()"},
-                                                                     {"joint_pos.npy", "(" + T + ", " + J + ")"},
-                                                                     {"joint_vel.npy", "(" + T + ", " + J + ")"},
-                                                                     {"body_pos_w.npy", "(" + T + ", " + B + ", 3)"},
-                                                                     {"body_quat_w.npy", "(" + T + ", " + B + ", 4)"},
-                                                                     {"body_lin_vel_w.npy", "(" + T + ", " + B + ", 3)"},
-                                                                     {"body_ang_vel_w.npy", "(" + T + ", " + B + ", 3)"}};
+  const std::string T = std::to_string(h.frames), B = std::to_string(c.m->nbody - 1),
+                    J = std::to_string(h.joint_names.size());
+  const std::vector<std::pair<std::string, std::string>> expected = {
+      {"fps.npy", "()"},
+      {"joint_pos.npy", "(" + T + ", " + J + ")"},
+      {"joint_vel.npy", "(" + T + ", " + J + ")"},
+      {"body_pos_w.npy", "(" + T + ", " + B + ", 3)"},
+      {"body_quat_w.npy", "(" + T + ", " + B + ", 4)"},
+      {"body_lin_vel_w.npy", "(" + T + ", " + B + ", 3)"},
+      {"body_ang_vel_w.npy", "(" + T + ", " + B + ", 3)"}};
   for (const auto& [name, shape] : expected) {
     zip_file_t* f = zip_fopen(z, name.c_str(), 0);
     REQUIRE(f);
@@ -148,6 +152,7 @@ TEST_CASE("A failed write leaves no file behind", "[sim][export]") {
   tga::write_file_atomic(path, "new\n");
   CHECK(tga::read_file(path) == "new\n");
   int leftovers = 0;
-  for (const auto& e : std::filesystem::directory_iterator(c.dir)) leftovers += e.path().string().find(".tmp.") != std::string::npos;
+  for (const auto& e : std::filesystem::directory_iterator(c.dir))
+    leftovers += e.path().string().find(".tmp.") != std::string::npos;
   CHECK(leftovers == 0);
 }

@@ -13,7 +13,7 @@ void dance_passes(const std::string& job_name) {
   q.seconds = 8;
   const retarget::RetargetRun run = retarget::retarget_dance(q);
   const retarget::ModelPtr scene = retarget::load_model(job.scene);
-  const sim::BalanceReport r = sim::track_and_check(scene.get(), run.file, sim::SimOptions{});
+  const sim::CheckReport r = sim::track_and_check(scene.get(), run.file, sim::SimOptions{});
   std::string failures;
   for (const auto& c : r.checks)
     if (!c.pass) failures += c.name + ": " + c.detail + "; ";

@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 
-#include "test_util.h"
 #include <cmath>
+#include "test_util.h"
 
 #include "sim/sim.h"
 
@@ -11,7 +11,8 @@ namespace {
 const std::string kScene = std::string(GINGA_SOURCE_DIR) + "/scenes/ginga_mini_floor.xml";
 
 // A trajectory of ginga_mini from a qpos function of time.
-retarget::TrajectoryFile trajectory(const mjModel* m, double seconds, const std::function<void(double, double*)>& pose) {
+retarget::TrajectoryFile trajectory(const mjModel* m, double seconds,
+                                    const std::function<void(double, double*)>& pose) {
   retarget::TrajectoryFile t;
   t.nq = m->nq;
   t.nv = m->nv;
@@ -28,12 +29,12 @@ retarget::TrajectoryFile trajectory(const mjModel* m, double seconds, const std:
   return t;
 }
 
-const Check& check(const BalanceReport& r, const std::string& name) { return test_util::named(r.checks, name); }
+const Check& check(const CheckReport& r, const std::string& name) { return test_util::named(r.checks, name); }
 }  // namespace
 
 TEST_CASE("A standing robot holding its pose passes", "[sim]") {
   const retarget::ModelPtr m = retarget::load_model(kScene);
-  const BalanceReport r = track_and_check(m.get(), trajectory(m.get(), 2, [](double, double*) {}), SimOptions{});
+  const CheckReport r = track_and_check(m.get(), trajectory(m.get(), 2, [](double, double*) {}), SimOptions{});
   std::string details;
   for (const auto& c : r.checks) details += c.name + ": " + c.detail + "; ";
   INFO(details);
@@ -49,9 +50,9 @@ TEST_CASE("Leaning the body past the feet fails on balance", "[sim]") {
   const int rp = m->jnt_qposadr[mj_name2id(m.get(), mjOBJ_JOINT, "r_ankle_pitch")];
   // Ankles pitched 35 degrees over a second: the body leans far past the toes.
   const auto t = trajectory(m.get(), 2, [&](double time, double* q) { q[lp] = q[rp] = -0.6 * std::min(1.0, time); });
-  const BalanceReport r = track_and_check(m.get(), t, SimOptions{});
+  const CheckReport r = track_and_check(m.get(), t, SimOptions{});
   CHECK_FALSE(r.pass);
-  const Check& edge = check(r, "CoP on the edge"), &com = check(r, "COM outside");
+  const Check &edge = check(r, "CoP on the edge"), &com = check(r, "COM outside");
   CHECK((!edge.pass || !com.pass));
 }
 
@@ -60,7 +61,7 @@ TEST_CASE("A NaN in the reference ends the run on numerical health, without a cr
   const int knee = m->jnt_qposadr[mj_name2id(m.get(), mjOBJ_JOINT, "l_knee")];
   auto t = trajectory(m.get(), 1, [](double, double*) {});
   for (int f = 200; f < t.trajectory.frames; ++f) t.trajectory.qpos[static_cast<size_t>(f * m->nq + knee)] = NAN;
-  const BalanceReport r = track_and_check(m.get(), t, SimOptions{});
+  const CheckReport r = track_and_check(m.get(), t, SimOptions{});
   CHECK_FALSE(r.pass);
   CHECK_FALSE(check(r, "numerical health").pass);
 }
@@ -78,7 +79,8 @@ TEST_CASE("A hand driven through the torso fails on self-collision naming the tw
     q[yaw] = -1.5 * std::clamp(time - 0.5, 0.0, 1.0);
   });
   for (const bool dynamic : {false, true}) {
-    const BalanceReport r = dynamic ? track_and_check(m.get(), t, SimOptions{}) : kinematic_check(m.get(), t, SimOptions{});
+    const CheckReport r =
+        dynamic ? track_and_check(m.get(), t, SimOptions{}) : kinematic_check(m.get(), t, SimOptions{});
     CHECK_FALSE(r.pass);
     const Check& self = check(r, "self-collision");
     CHECK_FALSE(self.pass);
@@ -121,8 +123,10 @@ TEST_CASE("The damping bound with latency is where the delayed recurrence turns 
       const double a = share * max_stable_damping(latency);
       std::vector<double> v(static_cast<size_t>(latency + 1), 1.0);
       for (int k = 0; k < 4000; ++k) v.push_back(v.back() - a * v[v.size() - 1 - static_cast<size_t>(latency)]);
-      if (share < 1) CHECK(std::abs(v.back()) < 1e-3);
-      else CHECK(std::abs(v.back()) > 1e3);
+      if (share < 1)
+        CHECK(std::abs(v.back()) < 1e-3);
+      else
+        CHECK(std::abs(v.back()) > 1e3);
     }
   }
 }

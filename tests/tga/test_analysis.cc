@@ -11,7 +11,8 @@
 using namespace tga;
 
 namespace {
-void add_cloud(std::vector<Vec3>& pts, std::vector<int>& labels, Rng& rng, const Vec3& centre, double sigma, int n, int label) {
+void add_cloud(std::vector<Vec3>& pts, std::vector<int>& labels, Rng& rng, const Vec3& centre, double sigma, int n,
+               int label) {
   for (int i = 0; i < n; ++i) {
     pts.push_back(centre + sigma * Vec3(rng.normal(), rng.normal(), rng.normal()));
     labels.push_back(label);
@@ -129,9 +130,9 @@ TEST_CASE("The varied reference dance gives millimetre-to-decimetre spheres", "[
 }
 
 TEST_CASE("Dimensionality as in the paper's Table 2", "[analysis]") {
-  CHECK(model_dimensionality(20, 3, 2 * 4) == 480);    // samba Fixed-4
-  CHECK(model_dimensionality(20, 4, 4 * 8) == 2560);   // Charleston Variability-8
-  CHECK(model_dimensionality(20, 3, 2 * 1) == 120);    // samba Fixed-1
+  CHECK(model_dimensionality(20, 3, 2 * 4) == 480);   // samba Fixed-4
+  CHECK(model_dimensionality(20, 4, 4 * 8) == 2560);  // Charleston Variability-8
+  CHECK(model_dimensionality(20, 3, 2 * 1) == 120);   // samba Fixed-1
 }
 
 TEST_CASE("The model file round-trips exactly", "[analysis]") {
@@ -154,7 +155,7 @@ TEST_CASE("The model file round-trips exactly", "[analysis]") {
     for (size_t m = 0; m < ta.classes.size(); ++m) {
       CHECK(ta.classes[m].points == tb.classes[m].points);
       CHECK(ta.classes[m].kept == tb.classes[m].kept);
-      CHECK(ta.classes[m].radius == tb.classes[m].radius);      // bit for bit
+      CHECK(ta.classes[m].radius == tb.classes[m].radius);  // bit for bit
       CHECK(ta.classes[m].centroid == tb.classes[m].centroid);
     }
   }
@@ -166,11 +167,13 @@ TEST_CASE("Malformed or wrong-version model files are clear errors", "[analysis]
   const Recording rec = reference_tga20(DanceStyle::samba, 1.0, 6, &d);
   const std::string good = format_tga_model(analyse_tga(rec, make_metric_grid(d.beats, 2, 1), "samba"));
   CHECK(model_error(good) == "no error");
-  CHECK_THAT(model_error(replace(good, "version: 1", "version: 2")), Catch::Contains("model.yaml:4:") && Catch::Contains("version 2 is not supported"));
+  CHECK_THAT(model_error(replace(good, "version: 1", "version: 2")),
+             Catch::Contains("model.yaml:4:") && Catch::Contains("version 2 is not supported"));
   CHECK_THAT(model_error(replace(good, "format: ginga-tga-model", "format: other")), Catch::Contains("field 'format'"));
   CHECK_THAT(model_error(replace(good, "classes: 2", "classes: 3")), Catch::Contains("field 'classes'"));
   CHECK_THAT(model_error(replace(good, "resolution: 1", "resolution: 3")), Catch::Contains("field 'resolution'"));
-  CHECK_THAT(model_error(replace(good, "  left_knee:\n", "  knee_left:\n")), Catch::Contains("missing field 'joints.left_knee'"));
+  CHECK_THAT(model_error(replace(good, "  left_knee:\n", "  knee_left:\n")),
+             Catch::Contains("missing field 'joints.left_knee'"));
   CHECK_THAT(model_error(replace(good, "centroid: [", "centroid: [nan, ")), Catch::Contains("joints.root[0].centroid"));
   CHECK_THAT(model_error(replace(good, "kept: ", "kept: 99")), Catch::Contains("kept <= points"));
   CHECK_THAT(model_error(good.substr(0, good.size() / 2)), Catch::Contains("model.yaml"));
@@ -178,8 +181,9 @@ TEST_CASE("Malformed or wrong-version model files are clear errors", "[analysis]
 }
 
 TEST_CASE("ginga analyze on every shared recording with estimated beats makes sense", "[analysis][data]") {
-  for (const char* rel : {"mocap/cmu/94_01.bvh", "mocap/cmu/05_20-mb.bvh", "mocap/bandai_namco/dataset-1_dance-short_normal_001.bvh",
-                          "mocap/music_to_dance/DANCE_C_2", "mocap/music_to_dance/DANCE_R_2"}) {
+  for (const char* rel :
+       {"mocap/cmu/94_01.bvh", "mocap/cmu/05_20-mb.bvh", "mocap/bandai_namco/dataset-1_dance-short_normal_001.bvh",
+        "mocap/music_to_dance/DANCE_C_2", "mocap/music_to_dance/DANCE_R_2"}) {
     const std::string path = test_util::shared_data(rel);
     if (!std::filesystem::exists(path)) {
       WARN("skipped: " << path << " is absent");

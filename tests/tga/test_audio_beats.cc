@@ -1,5 +1,5 @@
-#include <catch2/catch.hpp>
 #include <sndfile.h>
+#include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -7,11 +7,11 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "choreonet.h"
 #include "test_util.h"
 #include "tga/audio_beats.h"
 #include "tga/import.h"
 #include "tga/random.h"
-#include "choreonet.h"
 
 using namespace tga;
 
@@ -22,7 +22,8 @@ namespace {
 // the off-beats, over a quiet noise floor (-40 dB: recordings have no
 // digital silence, and aubio's tracker goes quiet in it), at 44.1 kHz.
 // Returns the beat times.
-std::vector<double> write_pattern(const std::string& path, const std::function<double(double)>& bpm_at, double seconds, int format = SF_FORMAT_WAV | SF_FORMAT_PCM_16) {
+std::vector<double> write_pattern(const std::string& path, const std::function<double(double)>& bpm_at, double seconds,
+                                  int format = SF_FORMAT_WAV | SF_FORMAT_PCM_16) {
   const int sr = 44100;
   std::vector<float> audio(static_cast<size_t>(seconds * sr), 0.0f);
   Rng rng(7);
@@ -32,7 +33,8 @@ std::vector<double> write_pattern(const std::string& path, const std::function<d
     const size_t start = static_cast<size_t>(t * sr);
     for (size_t i = 0; i < static_cast<size_t>(0.15 * sr) && start + i < audio.size(); ++i) {
       const double u = static_cast<double>(i) / sr;
-      const double s = kick ? std::sin(2 * M_PI * 60 * u) * std::exp(-u / 0.05) + 0.5 * std::exp(-u / 0.003) * (rng.uniform() * 2 - 1)
+      const double s = kick ? std::sin(2 * M_PI * 60 * u) * std::exp(-u / 0.05) +
+                                  0.5 * std::exp(-u / 0.003) * (rng.uniform() * 2 - 1)
                             : (rng.uniform() * 2 - 1) * std::exp(-u / 0.01);
       audio[start + i] += static_cast<float>(gain * s);
     }
@@ -60,7 +62,8 @@ TEST_CASE("Steady percussion: tempo within 2 % and beats within 70 ms", "[tga][a
   const auto dir = test_util::temp_dir("audio");
   for (double bpm : {90.0, 120.0, 140.0}) {
     const std::string path = (dir / ("steady" + std::to_string(static_cast<int>(bpm)) + ".wav")).string();
-    const auto truth = write_pattern(path, [&](double) { return bpm; }, 30);
+    const auto truth = write_pattern(
+        path, [&](double) { return bpm; }, 30);
     const AudioBeats ab = track_beats_from_audio(path);
     INFO(bpm << " BPM: tracked " << ab.bpm);
     CHECK(ab.bpm == Approx(bpm).epsilon(0.02));
@@ -72,7 +75,8 @@ TEST_CASE("Steady percussion: tempo within 2 % and beats within 70 ms", "[tga][a
 TEST_CASE("A tempo change is followed", "[tga][audio]") {
   const auto dir = test_util::temp_dir("audio_change");
   const std::string path = (dir / "change.flac").string();
-  const auto truth = write_pattern(path, [](double t) { return t < 20 ? 120.0 : 105.0; }, 40, SF_FORMAT_FLAC | SF_FORMAT_PCM_16);
+  const auto truth = write_pattern(
+      path, [](double t) { return t < 20 ? 120.0 : 105.0; }, 40, SF_FORMAT_FLAC | SF_FORMAT_PCM_16);
   const AudioBeats ab = track_beats_from_audio(path);
   // The tracker needs a few beats to settle after the change.
   CHECK(beat_f_measure(truth, ab.beats.times) > 0.8);
@@ -87,7 +91,8 @@ TEST_CASE("A song readable at two levels gives the level inside the range asked 
   // Kicks at 64 BPM with a hi-hat between: a tango read at 64 or at 128.
   const auto dir = test_util::temp_dir("audio_levels");
   const std::string path = (dir / "two_levels.wav").string();
-  const auto kicks = write_pattern(path, [](double) { return 64.0; }, 40);
+  const auto kicks = write_pattern(
+      path, [](double) { return 64.0; }, 40);
   std::vector<double> eighths;
   for (double t : kicks) eighths.push_back(t), eighths.push_back(t + 60.0 / 64 / 2);
   eighths.pop_back();
@@ -122,8 +127,10 @@ TEST_CASE("The beat F-measure of hand-made lists", "[tga][audio]") {
 TEST_CASE("Unreadable and silent audio are clear errors", "[tga][audio]") {
   const auto dir = test_util::temp_dir("audio_bad");
   std::ofstream(dir / "noise.wav") << "this is not a wave file";
-  CHECK_THAT(test_util::error_of([&] { track_beats_from_audio((dir / "noise.wav").string()); }), Catch::Contains("noise.wav") && Catch::Contains("cannot read"));
-  CHECK_THAT(test_util::error_of([&] { track_beats_from_audio((dir / "missing.wav").string()); }), Catch::Contains("no such audio file"));
+  CHECK_THAT(test_util::error_of([&] { track_beats_from_audio((dir / "noise.wav").string()); }),
+             Catch::Contains("noise.wav") && Catch::Contains("cannot read"));
+  CHECK_THAT(test_util::error_of([&] { track_beats_from_audio((dir / "missing.wav").string()); }),
+             Catch::Contains("no such audio file"));
   SF_INFO info{};
   info.samplerate = 44100, info.channels = 1, info.format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
   SNDFILE* f = sf_open((dir / "silent.wav").string().c_str(), SFM_WRITE, &info);
@@ -131,7 +138,8 @@ TEST_CASE("Unreadable and silent audio are clear errors", "[tga][audio]") {
   std::vector<float> zeros(44100 * 5, 0.0f);
   sf_write_float(f, zeros.data(), static_cast<sf_count_t>(zeros.size()));
   sf_close(f);
-  CHECK_THAT(test_util::error_of([&] { track_beats_from_audio((dir / "silent.wav").string()); }), Catch::Contains("silent"));
+  CHECK_THAT(test_util::error_of([&] { track_beats_from_audio((dir / "silent.wav").string()); }),
+             Catch::Contains("silent"));
   CHECK(is_audio_file("a/b/Song.MP3"));
   CHECK_FALSE(is_audio_file("dance.bvh"));
 }
@@ -143,11 +151,13 @@ TEST_CASE("Real songs: tempo of the ChoreoNet beat counts, phase of the dancer's
     WARN("skipped: " << root << " is absent (the shared recordings are not on this machine)");
     return;
   }
-  for (const auto& [dance, bar] : {std::pair{"DANCE_C_2", 4}, std::pair{"DANCE_R_2", 4}, std::pair{"DANCE_W_3", 3}, std::pair{"DANCE_R_3", 4}}) {
+  for (const auto& [dance, bar] :
+       {std::pair{"DANCE_C_2", 4}, std::pair{"DANCE_R_2", 4}, std::pair{"DANCE_W_3", 3}, std::pair{"DANCE_R_3", 4}}) {
     const double choreonet_bpm = test_util::choreonet_counts(root + "/choreonet_annotations", dance).bpm;
     REQUIRE(choreonet_bpm > 0);
     const AudioBeats ab = track_beats_from_audio(root + "/" + dance + "/audio.mp3", NAN, bar);
-    INFO(dance << ": audio " << ab.bpm << " BPM, ChoreoNet " << choreonet_bpm << "; " << ab.duration_s / ab.wall_s << "x real time");
+    INFO(dance << ": audio " << ab.bpm << " BPM, ChoreoNet " << choreonet_bpm << "; " << ab.duration_s / ab.wall_s
+               << "x real time");
     CHECK(ab.bpm == Approx(choreonet_bpm).epsilon(0.02));
     // The dancer's beats agree in phase with the audio's within 10 s
     // windows, with no clock fit (the mocap clock drifts 1-2.5 % against
@@ -190,7 +200,7 @@ TEST_CASE("A song's beats on a motion's clock", "[tga][audio]") {
   CHECK(on.times[static_cast<size_t>(on.downbeat)] == Approx(2.0));  // song beat 4: a downbeat
   // A BVH starting at 0, its first frame 3.25 s into the song.
   on = beats_on_motion_clock(song, 3.25, 0.0, 4.0, 4);
-  CHECK(on.times.front() == Approx(0.25));  // song beat at 3.5 s
+  CHECK(on.times.front() == Approx(0.25));                            // song beat at 3.5 s
   CHECK(on.times[static_cast<size_t>(on.downbeat)] == Approx(0.75));  // song 4.0 s, beat 9: a downbeat
 }
 

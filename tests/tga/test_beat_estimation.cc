@@ -2,14 +2,14 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "choreonet.h"
 #include "test_util.h"
+#include "tga/audio_beats.h"
 #include "tga/error.h"
 #include "tga/import.h"
 #include "tga/meter.h"
-#include "tga/reference_dancer.h"
-#include "tga/audio_beats.h"
 #include "tga/random.h"
-#include "choreonet.h"
+#include "tga/reference_dancer.h"
 
 using namespace tga;
 
@@ -22,7 +22,8 @@ TEST_CASE("Beats estimated from the reference dancers: tempo within 1% and phase
       spec.seconds = 30;
       spec.seed = 11;
       const auto d = make_reference_dance(spec);
-      const Recording rec = apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+      const Recording rec =
+          apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
       const BeatEstimate est = estimate_beats_from_motion(rec, d.beats_per_bar);
       INFO(dance_style_name(style) << " at " << bpm << " BPM: estimated " << est.bpm);
       CHECK(std::abs(est.bpm / bpm - 1) < 0.01);
@@ -65,7 +66,8 @@ std::vector<double> song_beats_in(const std::vector<double>& song, const std::ve
 // The done-when of issue 16 on the four music-to-dance recordings.
 TEST_CASE("Beats estimated from real dances: ChoreoNet tempo, the song's beats, the waltz's bar", "[beats][data]") {
   const std::string root = test_util::shared_data("mocap/music_to_dance");
-  for (auto [dance, bar] : {std::pair{"DANCE_W_3", 3}, std::pair{"DANCE_R_3", 4}, std::pair{"DANCE_C_2", 4}, std::pair{"DANCE_R_2", 4}}) {
+  for (auto [dance, bar] :
+       {std::pair{"DANCE_W_3", 3}, std::pair{"DANCE_R_3", 4}, std::pair{"DANCE_C_2", 4}, std::pair{"DANCE_R_2", 4}}) {
     const std::string path = root + "/" + dance;
     if (!std::filesystem::exists(path + "/audio.mp3") || !std::filesystem::exists(root + "/choreonet_annotations")) {
       WARN("skipped: " << path << " or its annotations are absent (the shared mocap data is not on this machine)");
@@ -82,8 +84,8 @@ TEST_CASE("Beats estimated from real dances: ChoreoNet tempo, the song's beats, 
     std::vector<double> mapped;
     for (double t : est.beats.times) mapped.push_back(fit.to_song(t));
     const double f = beat_f_measure(song_beats_in(song.beats.times, mapped), mapped);
-    INFO(dance << ": motion " << est.bpm << " BPM, ChoreoNet " << counts.bpm << ", confidence " << est.confidence << "; clock drift "
-               << fit.drift_percent() << " %, F " << f << "; " << est.beats.notes[1]);
+    INFO(dance << ": motion " << est.bpm << " BPM, ChoreoNet " << counts.bpm << ", confidence " << est.confidence
+               << "; clock drift " << fit.drift_percent() << " %, F " << f << "; " << est.beats.notes[1]);
     CHECK(std::abs(est.bpm / counts.bpm - 1) < 0.03);
     CHECK(f >= 0.8);
     CHECK(est.reliable());
@@ -112,7 +114,8 @@ TEST_CASE("Random jitter has no reliable tempo", "[beats]") {
     for (int j = 0; j < kTga20JointCount; ++j) r.joint_names.emplace_back(tga20_name(j));
     Rng rng(seed);
     r.positions.resize(6000 * kTga20JointCount);
-    for (auto& p : r.positions) p = Vec3(0, 0, 1) + 0.01 * Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+    for (auto& p : r.positions)
+      p = Vec3(0, 0, 1) + 0.01 * Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
     r.source.path = "jitter.csv";
     try {
       const BeatEstimate est = estimate_beats_from_motion(r, 4);
@@ -128,15 +131,18 @@ TEST_CASE("The tempo from motion stays inside the range asked for", "[beats]") {
   ReferenceDanceSpec spec;
   spec.style = DanceStyle::samba, spec.bpm = 96, spec.seconds = 30, spec.seed = 11;
   const auto d = make_reference_dance(spec);
-  const Recording rec = apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+  const Recording rec =
+      apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
   // 96 BPM is outside 80-95: the result is inside it (or nothing is found).
-  for (auto [lo, hi] : {std::pair{80.0, 95.0}, std::pair{100.0, 120.0}, std::pair{40.0, 60.0}, std::pair{60.0, 180.0}}) {
+  for (auto [lo, hi] :
+       {std::pair{80.0, 95.0}, std::pair{100.0, 120.0}, std::pair{40.0, 60.0}, std::pair{60.0, 180.0}}) {
     try {
       const BeatEstimate est = estimate_beats_from_motion(rec, 2, lo, hi);
       INFO(lo << "-" << hi << ": " << est.bpm);
       CHECK(est.bpm >= lo);
       CHECK(est.bpm <= hi);
-      CHECK_THAT(est.beats.notes[0], Catch::Contains("searched " + std::to_string(static_cast<int>(lo)) + "-" + std::to_string(static_cast<int>(hi))));
+      CHECK_THAT(est.beats.notes[0], Catch::Contains("searched " + std::to_string(static_cast<int>(lo)) + "-" +
+                                                     std::to_string(static_cast<int>(hi))));
     } catch (const BeatsNotFound& e) {
       CHECK_THAT(e.what(), Catch::Contains("no beat found"));
     }
@@ -152,9 +158,11 @@ TEST_CASE("The waltz reference dancer: 3/4 from its motion, the downbeat on 1", 
     spec.style = DanceStyle::waltz, spec.bpm = bpm, spec.seconds = 30, spec.seed = 4;
     const auto d = make_reference_dance(spec);
     REQUIRE(d.beats_per_bar == 3);
-    const Recording rec = apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+    const Recording rec =
+        apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
     const BeatEstimate est = estimate_beats_from_motion(rec, 3);
-    INFO("waltz at " << bpm << " BPM: estimated " << est.bpm << ", confidence " << est.confidence << "; " << est.beats.notes[0]);
+    INFO("waltz at " << bpm << " BPM: estimated " << est.bpm << ", confidence " << est.confidence << "; "
+                     << est.beats.notes[0]);
     CHECK(std::abs(est.bpm / bpm - 1) < 0.01);
     CHECK(est.reliable());
     CHECK_THAT(est.beats.notes[0], Catch::Contains("rises and falls"));
@@ -166,7 +174,8 @@ TEST_CASE("The waltz reference dancer: 3/4 from its motion, the downbeat on 1", 
       const long k = std::lround((est.beats.times[i] - d.beats.times[0]) / period);
       if (std::abs(est.beats.times[i] - d.beats.times[0] - k * period) < 0.25 * period)
         offset += est.beats.times[i] - d.beats.times[0] - k * period, ++phase_matched;
-      if ((static_cast<long>(i) - est.beats.downbeat) % 3 == 0 && static_cast<long>(i) >= est.beats.downbeat) on_one += k % 3 == 0, ++labelled;
+      if ((static_cast<long>(i) - est.beats.downbeat) % 3 == 0 && static_cast<long>(i) >= est.beats.downbeat)
+        on_one += k % 3 == 0, ++labelled;
     }
     CHECK(on_one == labelled);
     CHECK(phase_matched >= static_cast<int>(est.beats.times.size()) - 2);

@@ -21,8 +21,9 @@ Dance reference_samba() {
   spec.style = tga::DanceStyle::samba;
   spec.seconds = 20;
   const auto d = tga::make_reference_dance(spec);
-  return {tga::apply_skeleton_map(tga::bvh_to_recording(d.clip, 0.01, tga::UpAxis::y, 100), tga::builtin_skeleton_map("tga20"), "samba"), d.beats, d.bpm,
-          d.beats_per_bar};
+  return {tga::apply_skeleton_map(tga::bvh_to_recording(d.clip, 0.01, tga::UpAxis::y, 100),
+                                  tga::builtin_skeleton_map("tga20"), "samba"),
+          d.beats, d.bpm, d.beats_per_bar};
 }
 
 // Distance of t to the nearest downbeat of the true beats, in bars' phase (s).
@@ -42,7 +43,8 @@ TEST_CASE("A tempo without a downbeat takes the motion's own phase", "[beats]") 
   const tga::BeatList b = tga::beats_of_recording(d.rec, s, d.beats_per_bar, "samba");
   REQUIRE(b.times.size() > 20);
   CHECK(downbeat_error(d, b.times[static_cast<size_t>(b.downbeat)]) < 0.08);
-  CHECK(b.times[static_cast<size_t>(b.downbeat)] - tga::frame_time(d.rec, 0) < d.beats_per_bar * 60 / d.bpm + 1e-9);  // the first whole bar
+  CHECK(b.times[static_cast<size_t>(b.downbeat)] - tga::frame_time(d.rec, 0) <
+        d.beats_per_bar * 60 / d.bpm + 1e-9);  // the first whole bar
   CHECK(std::abs(tga::beat_list_bpm(b.times) - d.bpm) < 1e-6);
   s.downbeat_s = 1.0;  // given: kept
   CHECK(tga::beats_of_recording(d.rec, s, d.beats_per_bar, "samba").times.front() == Approx(1.0));
@@ -64,9 +66,11 @@ TEST_CASE("Beat files, bad sources and the motion's own beats", "[beats]") {
   CHECK(std::abs(tga::beat_list_bpm(est.times) - d.bpm) < 0.02 * d.bpm);
   tga::BeatSource bad = motion;
   bad.min_bpm = 170, bad.max_bpm = 150;
-  CHECK_THAT(test_util::error_of([&] { tga::beats_of_recording(d.rec, bad, d.beats_per_bar, "samba"); }), Catch::Contains("slowest tempo"));
+  CHECK_THAT(test_util::error_of([&] { tga::beats_of_recording(d.rec, bad, d.beats_per_bar, "samba"); }),
+             Catch::Contains("slowest tempo"));
   tga::BeatSource tempo;
   tempo.origin = tga::BeatOrigin::tempo;
   tempo.bpm = 1e9;
-  CHECK_THAT(test_util::error_of([&] { tga::beats_of_recording(d.rec, tempo, d.beats_per_bar, "samba"); }), Catch::Contains("[10, 400] BPM"));
+  CHECK_THAT(test_util::error_of([&] { tga::beats_of_recording(d.rec, tempo, d.beats_per_bar, "samba"); }),
+             Catch::Contains("[10, 400] BPM"));
 }

@@ -2,11 +2,11 @@
 #include <cmath>
 #include <string>
 
+#include "test_util.h"
 #include "tga/bvh.h"
 #include "tga/error.h"
 #include "tga/reference_dancer.h"
 #include "tga/skeleton_map.h"
-#include "test_util.h"
 
 using namespace tga;
 
@@ -17,9 +17,12 @@ namespace {
 Eigen::Matrix3d hand_rot(char axis, double deg) {
   const double a = deg * M_PI / 180, c = std::cos(a), s = std::sin(a);
   Eigen::Matrix3d m;
-  if (axis == 'X') m << 1, 0, 0, 0, c, -s, 0, s, c;
-  else if (axis == 'Y') m << c, 0, s, 0, 1, 0, -s, 0, c;
-  else m << c, -s, 0, s, c, 0, 0, 0, 1;
+  if (axis == 'X')
+    m << 1, 0, 0, 0, c, -s, 0, s, c;
+  else if (axis == 'Y')
+    m << c, 0, s, 0, 1, 0, -s, 0, c;
+  else
+    m << c, -s, 0, s, c, 0, 0, 0, 1;
   return m;
 }
 
@@ -28,7 +31,8 @@ std::string two_joint_bvh(const std::string& order, const std::string& frame) {
   for (char c : order) ch += std::string(" ") + c + "rotation";
   return "HIERARCHY\nROOT Base\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition" + ch +
          "\n  JOINT Arm\n  {\n    OFFSET 0 10 0\n    CHANNELS 3" + ch +
-         "\n    End Site\n    {\n      OFFSET 5 0 0\n    }\n  }\n}\nMOTION\nFrames: 1\nFrame Time: 0.01\n" + frame + "\n";
+         "\n    End Site\n    {\n      OFFSET 5 0 0\n    }\n  }\n}\nMOTION\nFrames: 1\nFrame Time: 0.01\n" + frame +
+         "\n";
 }
 
 std::vector<Vec3> world(const BvhClip& clip, int frame) {
@@ -81,7 +85,8 @@ TEST_CASE("BVH forward kinematics for every rotation order", "[bvh]") {
 
 TEST_CASE("BVH position channels replace the OFFSET on any joint", "[bvh]") {
   const std::string text =
-      "HIERARCHY\nROOT R\n{\nOFFSET 100 100 100\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+      "HIERARCHY\nROOT R\n{\nOFFSET 100 100 100\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation "
+      "Yrotation\n"
       "JOINT C\n{\nOFFSET 3 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
       "End Site\n{\nOFFSET 0 1 0\n}\n}\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0 0 0 0 3 0 0 0 0 0\n";
   const auto p = world(parse_bvh(text, "six.bvh"), 0);
@@ -108,7 +113,8 @@ TEST_CASE("BVH grammar: any line ending and whitespace, names with spaces, sever
 TEST_CASE("Malformed BVH gives the line and what was expected", "[bvh]") {
   const std::string good = two_joint_bvh("ZXY", "1 2 3 90 0 0 90 0 0");
   SECTION("truncated hierarchy") {
-    CHECK_THAT(expect_error(good.substr(0, good.find("End Site"))), Catch::Contains("bad.bvh:9:") && Catch::Contains("end of file"));
+    CHECK_THAT(expect_error(good.substr(0, good.find("End Site"))),
+               Catch::Contains("bad.bvh:9:") && Catch::Contains("end of file"));
   }
   SECTION("channel count larger than the names given") {
     std::string t = good;
@@ -124,7 +130,8 @@ TEST_CASE("Malformed BVH gives the line and what was expected", "[bvh]") {
   SECTION("NaN in the motion") {
     std::string t = good;
     t.replace(t.find("1 2 3 90"), 8, "1 nan 3 90");
-    CHECK_THAT(expect_error(t), Catch::Contains("bad.bvh:19:") && Catch::Contains("finite number") && Catch::Contains("'nan'"));
+    CHECK_THAT(expect_error(t),
+               Catch::Contains("bad.bvh:19:") && Catch::Contains("finite number") && Catch::Contains("'nan'"));
   }
   SECTION("too few values in a frame") {
     std::string t = good;
@@ -137,7 +144,8 @@ TEST_CASE("Malformed BVH gives the line and what was expected", "[bvh]") {
     CHECK_THAT(expect_error(t), Catch::Contains("'Frames: 3' but the file holds 1 frames"));
   }
   SECTION("more frames than declared") {
-    CHECK_THAT(expect_error(good + "1 2 3 4 5 6 7 8 9\n"), Catch::Contains("bad.bvh:20:") && Catch::Contains("more motion data"));
+    CHECK_THAT(expect_error(good + "1 2 3 4 5 6 7 8 9\n"),
+               Catch::Contains("bad.bvh:20:") && Catch::Contains("more motion data"));
   }
   SECTION("unknown keyword and missing header") {
     std::string t = good;
@@ -197,9 +205,11 @@ TEST_CASE("TGA-20 positions encode into BVH rotations and decode back", "[bvh]")
   const auto enc = encode_tga20_bvh(tga20);
   // The dancer's bones are rigid, so the encoding is exact up to rounding.
   CHECK(enc.max_position_error < 1e-9);
-  const Recording back = apply_skeleton_map(bvh_to_recording(parse_bvh(format_bvh(enc.clip), "enc.bvh"), 0.01, UpAxis::y, 0),
-                                            builtin_skeleton_map("tga20"), "enc");
+  const Recording back =
+      apply_skeleton_map(bvh_to_recording(parse_bvh(format_bvh(enc.clip), "enc.bvh"), 0.01, UpAxis::y, 0),
+                         builtin_skeleton_map("tga20"), "enc");
   double worst = 0;
-  for (size_t i = 0; i < back.positions.size(); ++i) worst = std::max(worst, (back.positions[i] - tga20.positions[i]).norm());
+  for (size_t i = 0; i < back.positions.size(); ++i)
+    worst = std::max(worst, (back.positions[i] - tga20.positions[i]).norm());
   CHECK(worst < 1e-6);  // metres, after six-decimal text
 }

@@ -23,9 +23,12 @@ namespace {
 // A standing TGA-20 body (m), root at 1 m.
 Pose standing_body() {
   Pose p;
-  const double z[kTga20JointCount] = {1.0, 0.98, 0.55, 0.1, 0.05, 0.98, 0.55, 0.1, 0.05, 1.25, 1.5, 1.7, 1.45, 1.2, 0.95, 0.85, 1.45, 1.2, 0.95, 0.85};
-  const double y[kTga20JointCount] = {0, 0.1, 0.1, 0.1, 0.1, -0.1, -0.1, -0.1, -0.1, 0, 0, 0, 0.18, 0.2, 0.2, 0.2, -0.18, -0.2, -0.2, -0.2};
-  for (int j = 0; j < kTga20JointCount; ++j) p[static_cast<size_t>(j)] = Vec3(j == kLeftToe || j == kRightToe ? 0.12 : 0, y[j], z[j]);
+  const double z[kTga20JointCount] = {1.0, 0.98, 0.55, 0.1, 0.05, 0.98, 0.55, 0.1, 0.05, 1.25,
+                                      1.5, 1.7,  1.45, 1.2, 0.95, 0.85, 1.45, 1.2, 0.95, 0.85};
+  const double y[kTga20JointCount] = {0, 0.1, 0.1,  0.1, 0.1, -0.1, -0.1,  -0.1, -0.1, 0,
+                                      0, 0,   0.18, 0.2, 0.2, 0.2,  -0.18, -0.2, -0.2, -0.2};
+  for (int j = 0; j < kTga20JointCount; ++j)
+    p[static_cast<size_t>(j)] = Vec3(j == kLeftToe || j == kRightToe ? 0.12 : 0, y[j], z[j]);
   return p;
 }
 
@@ -38,7 +41,9 @@ Pose unit_pose(const Pose& body, int u, double s) {
   Pose p = body;
   auto turn = [&](int pivot, std::initializer_list<int> joints, const Vec3& axis, double a) {
     const Eigen::Matrix3d rot = Eigen::AngleAxisd(a, axis.normalized()).toRotationMatrix();
-    for (int j : joints) p[static_cast<size_t>(j)] = body[static_cast<size_t>(pivot)] + rot * (body[static_cast<size_t>(j)] - body[static_cast<size_t>(pivot)]);
+    for (int j : joints)
+      p[static_cast<size_t>(j)] =
+          body[static_cast<size_t>(pivot)] + rot * (body[static_cast<size_t>(j)] - body[static_cast<size_t>(pivot)]);
   };
   const Vec3 axis = u == 1 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
   turn(kLeftShoulder, {kLeftElbow, kLeftWrist, kLeftFinger}, axis, -angle);
@@ -117,7 +122,8 @@ TEST_CASE("A dance of 3 known units in a known order gives back 3 units and that
 
 TEST_CASE("Choreography model file: format and version checked, reads back bit for bit", "[choreography]") {
   const Recording rec = dance_of_units({0, 1, 2, 1});
-  const ChoreographyModel m = analyse_choreography({make_score(rec, make_metric_grid(beats_every(0.5, 16), 4, 2))}, "units");
+  const ChoreographyModel m =
+      analyse_choreography({make_score(rec, make_metric_grid(beats_every(0.5, 16), 4, 2))}, "units");
   const std::string text = format_choreography_model(m);
   CHECK(model_file_format(text, "m.yaml") == kChoreographyFormat);
   const ChoreographyModel back = parse_choreography_model(text, "m.yaml");
@@ -133,7 +139,8 @@ TEST_CASE("Choreography model file: format and version checked, reads back bit f
   CHECK_THAT(error("      - [0, ", "      - [9, "), Catch::Contains("dances[0].bars[0]"));
   CHECK_THAT(error("    successors: [", "    successors: [7, "), Catch::Contains("units[0].successors"));
   CHECK_THAT(error("  left_knee:", "  knee:"), Catch::Contains("segment_lengths_m.left_knee"));
-  CHECK_THAT(test_util::error_of([&] { parse_choreography_model(text.substr(0, text.size() / 3), "m.yaml"); }), Catch::Contains("m.yaml"));
+  CHECK_THAT(test_util::error_of([&] { parse_choreography_model(text.substr(0, text.size() / 3), "m.yaml"); }),
+             Catch::Contains("m.yaml"));
   CHECK(model_file_format(format_tga_model(TgaModel{}), "t.yaml") == kTgaModelFormat);
 }
 
@@ -174,7 +181,8 @@ TEST_CASE("Choreography synthesis: the dance back, bones kept, seeded, walking o
   auto largest_step = [](const KeyPoses& k) {
     double s = 0;
     for (size_t i = 1; i < k.poses.size(); ++i)
-      for (int j = 0; j < kTga20JointCount; ++j) s = std::max(s, (k.poses[i][static_cast<size_t>(j)] - k.poses[i - 1][static_cast<size_t>(j)]).norm());
+      for (int j = 0; j < kTga20JointCount; ++j)
+        s = std::max(s, (k.poses[i][static_cast<size_t>(j)] - k.poses[i - 1][static_cast<size_t>(j)]).norm());
     return s;
   };
   CHECK(largest_step(walk) <= 1.05 * largest_step(fixed));
@@ -190,7 +198,8 @@ TEST_CASE("Fixed TGA synthesis keeps the bone lengths at every key-pose", "[chor
   const TgaModel cycle = analyse_tga(rec, grid, "units");
   CHECK(worst_bone_error(synthesize_key_poses(cycle, grid, {}), cycle.segment_lengths) < 1e-9);
   // The paper's centroids as they are: averaging bars of different units shortens the arms.
-  CHECK(worst_bone_error(synthesize_key_poses(cycle, grid, {.bones = BoneLengths::centroids}), cycle.segment_lengths) > 0.05);
+  CHECK(worst_bone_error(synthesize_key_poses(cycle, grid, {.bones = BoneLengths::centroids}), cycle.segment_lengths) >
+        0.05);
 }
 
 TEST_CASE("Which model fits: reference dancers cyclic, a dance of units a choreography", "[choreography]") {
@@ -199,7 +208,8 @@ TEST_CASE("Which model fits: reference dancers cyclic, a dance of units a choreo
     spec.style = style;
     spec.seconds = 30;
     const ReferenceDance d = make_reference_dance(spec);
-    const Recording rec = apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+    const Recording rec =
+        apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
     const MetricGrid grid = make_metric_grid(d.beats, d.beats_per_bar, 2);
     const Score s = make_score(rec, grid);
     const ModelEvidence e = decide_model(s, analyse_tga(rec, grid, "ref"), analyse_choreography({s}, "ref"));
@@ -216,7 +226,8 @@ TEST_CASE("Which model fits: reference dancers cyclic, a dance of units a choreo
   CHECK_THAT(e.line(), Catch::StartsWith("a choreography: 12 bars, 3 units"));
 }
 
-TEST_CASE("fit_dance_model: the fitting model kept, or the one asked for, several recordings one vocabulary", "[choreography]") {
+TEST_CASE("fit_dance_model: the fitting model kept, or the one asked for, several recordings one vocabulary",
+          "[choreography]") {
   const Recording units = dance_of_units({0, 1, 0, 2, 1, 2, 2, 0, 1, 1, 0, 2});
   const BeatList beats = beats_every(0.5, 48);
   const DanceFit fit = fit_dance_model(units, beats, {.beats_per_bar = 4, .resolution = 2, .style = "units"});
@@ -227,7 +238,8 @@ TEST_CASE("fit_dance_model: the fitting model kept, or the one asked for, severa
   CHECK(fit.choreography.units.size() == 3);
   CHECK(fit.cycle.classes() == 8);  // B 4 x r 2, analysed beside it
   CHECK(fit.frames == units.frames());
-  const DanceFit cycle = fit_dance_model(units, beats, {.beats_per_bar = 4, .resolution = 2, .style = "units", .choice = ModelChoice::cycle});
+  const DanceFit cycle = fit_dance_model(
+      units, beats, {.beats_per_bar = 4, .resolution = 2, .style = "units", .choice = ModelChoice::cycle});
   CHECK(cycle.kind == DanceModelKind::cycle);
   CHECK(cycle.fitting == DanceModelKind::choreography);
   CHECK(cycle.forced());
@@ -235,15 +247,21 @@ TEST_CASE("fit_dance_model: the fitting model kept, or the one asked for, severa
   ReferenceDanceSpec spec;
   spec.seconds = 30;
   const ReferenceDance d = make_reference_dance(spec);
-  const Recording samba = apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
-  const DanceFit cyclic = fit_dance_model(samba, d.beats, {.beats_per_bar = d.beats_per_bar, .resolution = 2, .style = "samba"});
+  const Recording samba =
+      apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+  const DanceFit cyclic =
+      fit_dance_model(samba, d.beats, {.beats_per_bar = d.beats_per_bar, .resolution = 2, .style = "samba"});
   CHECK(cyclic.kind == DanceModelKind::cycle);
-  CHECK(fit_dance_model(samba, d.beats, {.beats_per_bar = d.beats_per_bar, .resolution = 2, .style = "samba", .choice = ModelChoice::choreography}).forced());
+  CHECK(fit_dance_model(
+            samba, d.beats,
+            {.beats_per_bar = d.beats_per_bar, .resolution = 2, .style = "samba", .choice = ModelChoice::choreography})
+            .forced());
 
   // Two dances of the same units: one vocabulary of both, a verdict each,
   // the cycle from the first alone (12 bars, not 12 + 6).
   const Recording other = dance_of_units({2, 1, 0, 0, 2, 1}, 5);
-  const DanceFit both = fit_dance_model({&units, &other}, {beats, beats_every(0.5, 24)}, {.beats_per_bar = 4, .resolution = 2, .style = "units"});
+  const DanceFit both = fit_dance_model({&units, &other}, {beats, beats_every(0.5, 24)},
+                                        {.beats_per_bar = 4, .resolution = 2, .style = "units"});
   CHECK(both.evidence.size() == 2);
   CHECK(both.choreography.dances.size() == 2);
   CHECK(both.choreography.units.size() == 3);
@@ -268,7 +286,9 @@ RealDance real_dance(const std::string& path, int bar) {
   RealDance d{import_motion(path, ImportOptions{}), {}, bar};
   d.beats = estimate_beats_from_motion(d.motion.tga20, bar).beats;
   const std::string dance = std::filesystem::path(path).filename().string();
-  const double start = test_util::choreonet_counts(std::filesystem::path(path).parent_path().string() + "/choreonet_annotations", dance).start_s;
+  const double start =
+      test_util::choreonet_counts(std::filesystem::path(path).parent_path().string() + "/choreonet_annotations", dance)
+          .start_s;
   size_t nearest = 0;
   for (size_t i = 0; i < d.beats.times.size(); ++i)
     if (std::abs(d.beats.times[i] - start) < std::abs(d.beats.times[nearest] - start)) nearest = i;
@@ -280,7 +300,8 @@ RealDance real_dance(const std::string& path, int bar) {
 BeatList scaled_beats(const BeatList& b, double speed) {
   BeatList out;
   const double t0 = b.times[static_cast<size_t>(b.downbeat)];
-  for (size_t i = static_cast<size_t>(b.downbeat); i < b.times.size(); ++i) out.times.push_back(t0 + (b.times[i] - t0) / speed);
+  for (size_t i = static_cast<size_t>(b.downbeat); i < b.times.size(); ++i)
+    out.times.push_back(t0 + (b.times[i] - t0) / speed);
   return out;
 }
 
@@ -308,12 +329,14 @@ struct BoundaryFit {
   double f_bars = 0, f_runs = 0, repeats_same_unit = 0;
 };
 
-BoundaryFit choreonet_fit(const std::string& root, const std::string& dance, const Score& s, const ChoreographyModel& m) {
+BoundaryFit choreonet_fit(const std::string& root, const std::string& dance, const Score& s,
+                          const ChoreographyModel& m) {
   const auto counts = test_util::choreonet_counts(root + "/choreonet_annotations", dance);
   const double beat_s = 60 / counts.bpm;
   std::vector<double> reference;
   std::map<std::string, std::vector<double>> starts;
-  for (const auto& e : nlohmann::json::parse(read_file(root + "/choreonet_annotations/" + dance.substr(6, 1) + ".json")))
+  for (const auto& e :
+       nlohmann::json::parse(read_file(root + "/choreonet_annotations/" + dance.substr(6, 1) + ".json")))
     if (e["name"] == dance) {
       double beats = 0;
       for (size_t i = 0; i < e["durations"].size(); ++i) {
@@ -340,16 +363,20 @@ BoundaryFit choreonet_fit(const std::string& root, const std::string& dance, con
       if (a < 0 || b < 0) continue;
       ++pairs, same += a == b;
     }
-  return {beat_f_measure(reference, bars, beat_s), beat_f_measure(reference, runs, beat_s), pairs ? static_cast<double>(same) / pairs : 0};
+  return {beat_f_measure(reference, bars, beat_s), beat_f_measure(reference, runs, beat_s),
+          pairs ? static_cast<double>(same) / pairs : 0};
 }
 
 }  // namespace
 
-TEST_CASE("Real dances: choreography model r at half-beat, 1/10 of the numbers, re-timed, called choreographies", "[choreography][data]") {
+TEST_CASE("Real dances: choreography model r at half-beat, 1/10 of the numbers, re-timed, called choreographies",
+          "[choreography][data]") {
   const std::string root = test_util::shared_data("mocap/music_to_dance");
-  for (auto [dance, bar] : {std::pair{"DANCE_C_2", 4}, std::pair{"DANCE_R_2", 4}, std::pair{"DANCE_R_3", 4}, std::pair{"DANCE_W_3", 3}}) {
+  for (auto [dance, bar] :
+       {std::pair{"DANCE_C_2", 4}, std::pair{"DANCE_R_2", 4}, std::pair{"DANCE_R_3", 4}, std::pair{"DANCE_W_3", 3}}) {
     const std::string path = root + "/" + dance;
-    if (!std::filesystem::exists(path + "/skeletons.json") || !std::filesystem::exists(root + "/choreonet_annotations")) {
+    if (!std::filesystem::exists(path + "/skeletons.json") ||
+        !std::filesystem::exists(root + "/choreonet_annotations")) {
       WARN("skipped: " << path << " or its annotations are absent (the shared mocap data is not on this machine)");
       continue;
     }
@@ -363,9 +390,10 @@ TEST_CASE("Real dances: choreography model r at half-beat, 1/10 of the numbers, 
     const double faster = retimed_r(m, d, 1.15), slower = retimed_r(m, d, 1 / 1.15);
     const ModelEvidence e = decide_model(s, analyse_tga(d.motion.tga20, grid, dance), m);
     const BoundaryFit f = choreonet_fit(root, dance, s, m);
-    WARN(dance << ": r " << r << ", numbers " << numbers << " of the 100 Hz recording's, re-timed r " << faster << " (15 % faster) " << slower
-               << " (slower); " << e.line() << "; ChoreoNet boundary F (+-1 beat) " << f.f_bars << " (bars) " << f.f_runs
-               << " (runs of a unit); repeats in the same unit " << f.repeats_same_unit);
+    WARN(dance << ": r " << r << ", numbers " << numbers << " of the 100 Hz recording's, re-timed r " << faster
+               << " (15 % faster) " << slower << " (slower); " << e.line() << "; ChoreoNet boundary F (+-1 beat) "
+               << f.f_bars << " (bars) " << f.f_runs << " (runs of a unit); repeats in the same unit "
+               << f.repeats_same_unit);
     CHECK(r >= 0.95);
     CHECK(numbers <= 0.1);
     CHECK(faster >= 0.9);
@@ -377,7 +405,8 @@ TEST_CASE("Real dances: choreography model r at half-beat, 1/10 of the numbers, 
 
 TEST_CASE("Real dances: a vocabulary from one dance explains bars of another of its style", "[choreography][data]") {
   const std::string root = test_util::shared_data("mocap/music_to_dance");
-  if (!std::filesystem::exists(root + "/DANCE_R_2/skeletons.json") || !std::filesystem::exists(root + "/DANCE_C_2/skeletons.json")) {
+  if (!std::filesystem::exists(root + "/DANCE_R_2/skeletons.json") ||
+      !std::filesystem::exists(root + "/DANCE_C_2/skeletons.json")) {
     WARN("skipped: " << root << " is absent (the shared mocap data is not on this machine)");
     return;
   }
@@ -393,8 +422,9 @@ TEST_CASE("Real dances: a vocabulary from one dance explains bars of another of 
   first.bars.resize(s.bars.size() / 2);
   second.bars.erase(second.bars.begin(), second.bars.begin() + static_cast<long>(s.bars.size() / 2));
   const VocabularyFit chacha = explain_bars(analyse_choreography({first}, "cha-cha"), second);
-  WARN("R_2's units explain " << rumba.matched << " of " << rumba.unit.size() << " R_3 bars (r " << rumba.matched_r << "); C_2's first half explains "
-                              << chacha.matched << " of " << chacha.unit.size() << " bars of its second (r " << chacha.matched_r << ")");
+  WARN("R_2's units explain " << rumba.matched << " of " << rumba.unit.size() << " R_3 bars (r " << rumba.matched_r
+                              << "); C_2's first half explains " << chacha.matched << " of " << chacha.unit.size()
+                              << " bars of its second (r " << chacha.matched_r << ")");
   CHECK(rumba.matched > 0);
   CHECK(rumba.matched_r >= 0.9);
   CHECK(chacha.matched > 0);
@@ -402,10 +432,12 @@ TEST_CASE("Real dances: a vocabulary from one dance explains bars of another of 
   // One vocabulary from both rumbas: R_3's bars that matched R_2's units reuse them.
   const ChoreographyModel both = analyse_choreography({s2, s3}, "rumba");
   CHECK(both.dances.size() == 2);
-  CHECK(both.units.size() < analyse_choreography({s2}, "r").units.size() + analyse_choreography({s3}, "r").units.size());
+  CHECK(both.units.size() <
+        analyse_choreography({s2}, "r").units.size() + analyse_choreography({s3}, "r").units.size());
 }
 
-TEST_CASE("The experiment reports both models' rows: the choreography beats the cycle on a dance of units", "[choreography][experiment]") {
+TEST_CASE("The experiment reports both models' rows: the choreography beats the cycle on a dance of units",
+          "[choreography][experiment]") {
   const Recording rec = dance_of_units({0, 1, 0, 2, 1, 2, 2, 0, 1, 1, 0, 2});
   ExperimentSpec spec;
   spec.runs = 2;
@@ -416,7 +448,9 @@ TEST_CASE("The experiment reports both models' rows: the choreography beats the 
   CHECK(choreo.choreography);
   CHECK(choreo.r.mean > 0.98);
   CHECK(choreo.r.mean > test_util::named(e.rows, "Fixed-2").r.mean + 0.1);
-  CHECK(choreo.dim == analyse_choreography({make_score(rec, make_metric_grid(beats_every(0.5, 48), 4, 2))}, "units").numbers_stored());
+  CHECK(
+      choreo.dim ==
+      analyse_choreography({make_score(rec, make_metric_grid(beats_every(0.5, 48), 4, 2))}, "units").numbers_stored());
   CHECK(test_util::named(e.rows, "Original").numbers_per_second == 6000);
   CHECK(test_util::named(e.rows, "Choreography-Variability-2").r.std > 0);
 }

@@ -13,8 +13,10 @@ TEST_CASE("A choreography model file retargets onto ginga_mini, with its dance f
   ReferenceDanceSpec spec;
   spec.seconds = 12;
   const ReferenceDance d = make_reference_dance(spec);
-  const Recording rec = apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
-  const ChoreographyModel m = analyse_choreography({make_score(rec, make_metric_grid(d.beats, d.beats_per_bar, 2))}, "samba");
+  const Recording rec =
+      apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+  const ChoreographyModel m =
+      analyse_choreography({make_score(rec, make_metric_grid(d.beats, d.beats_per_bar, 2))}, "samba");
   const auto dir = test_util::temp_dir("choreo-retarget");
   const std::string path = (dir / "samba.choreography.yaml").string();
   write_file_atomic(path, format_choreography_model(m));

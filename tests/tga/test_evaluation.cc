@@ -31,11 +31,14 @@ TEST_CASE("Similarity r is 1 for identical and -1 for negated sequences", "[eval
 
 TEST_CASE("Variance across cycles is zero for identical cycles and d^2/6 for an x offset", "[evaluation]") {
   // Period 1 s at 100 Hz; the second cycle is moved by d along x.
-  auto cycle = [](int f, int j) { return Vec3(0.1 * std::sin(2 * M_PI * f / 100.0 + j), 0.05 * std::cos(2 * M_PI * f / 100.0), 0.2 * j); };
+  auto cycle = [](int f, int j) {
+    return Vec3(0.1 * std::sin(2 * M_PI * f / 100.0 + j), 0.05 * std::cos(2 * M_PI * f / 100.0), 0.2 * j);
+  };
   const Recording same = body(301, 100, cycle);
   CHECK(cycle_variance_mm2(same, {0.0, 1.0, 2.0, 3.0}) < 1e-9);
   const double d = 0.010;
-  const Recording moved = body(201, 100, [&](int f, int j) { return Vec3(cycle(f, j) + (f >= 100 ? Vec3(d, 0, 0) : Vec3::Zero())); });
+  const Recording moved =
+      body(201, 100, [&](int f, int j) { return Vec3(cycle(f, j) + (f >= 100 ? Vec3(d, 0, 0) : Vec3::Zero())); });
   // Two cycles, C - 1 = 1: var = d^2 / 2 on x, 0 on y and z.
   CHECK(cycle_variance_mm2(moved, {0.0, 1.0, 2.0}, 50) == Approx(1e6 * d * d / 2 / 3).epsilon(0.02));
 }
@@ -83,7 +86,8 @@ TEST_CASE("Beat alignment: speed minima on the beats score 1", "[evaluation]") {
   const Recording r = body(1000, 100, [&](int f, int j) { return Vec3(x(f / 100.0), 0, 0.1 * j); });
   const std::vector<double> mb = motion_beats(r);
   std::vector<double> music;
-  for (int k = 1; phase + k * T < 9.99; ++k) music.push_back(phase + k * T);  // k = 0 sits on the first frame pair: no minimum there
+  for (int k = 1; phase + k * T < 9.99; ++k)
+    music.push_back(phase + k * T);  // k = 0 sits on the first frame pair: no minimum there
   REQUIRE(mb.size() == music.size());
   const BeatAlignment on = beat_alignment(mb, music);
   CHECK(on.fact == Approx(1.0).margin(1e-3));

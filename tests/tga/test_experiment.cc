@@ -15,7 +15,8 @@ ExperimentResult experiment_on(DanceStyle style, int runs = 5) {
   spec.style = style;
   spec.seconds = 30;
   const auto d = make_reference_dance(spec);
-  const Recording rec = apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+  const Recording rec =
+      apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
   ExperimentSpec es;
   es.runs = runs;
   es.style = std::string(dance_style_name(style));

@@ -18,9 +18,10 @@ std::string validate_error(const BeatList& b, int bar, double t0, double t1) {
 
 TEST_CASE("Beat files in every annotation layout", "[meter]") {
   const std::vector<double> want = {0.5, 1.0, 1.5, 2.0};
-  for (const std::string& text : {std::string("0.5\n1.0\n1.5\n2.0\n"), std::string("time,label\n0.5,a\n1.0,b\n1.5,c\n2.0,d\n"),
-                                  std::string("0.5\tx\r\n1.0\ty\r\n1.5\tz\r\n2.0\tw\r\n"), std::string("# beats\n0.5 one\n\n1.0 two\n1.5\n2.0\n"),
-                                  std::string("TIME\n0.5\n1\n1.5\n2")}) {
+  for (const std::string& text :
+       {std::string("0.5\n1.0\n1.5\n2.0\n"), std::string("time,label\n0.5,a\n1.0,b\n1.5,c\n2.0,d\n"),
+        std::string("0.5\tx\r\n1.0\ty\r\n1.5\tz\r\n2.0\tw\r\n"), std::string("# beats\n0.5 one\n\n1.0 two\n1.5\n2.0\n"),
+        std::string("TIME\n0.5\n1\n1.5\n2")}) {
     const BeatList b = parse_beat_file(text, "b.txt", std::nullopt);
     CHECK(b.times == want);
     CHECK(b.downbeat == 0);
@@ -46,8 +47,10 @@ TEST_CASE("Bad beat annotations are clear errors", "[meter]") {
   const BeatList b = parse_beat_file("0.5\n1.0\n1.5\n2.0\n", "beats.txt", std::nullopt);
   CHECK_THAT(validate_error(b, 4, 0, 10), Catch::Contains("fewer beats than one bar") && Catch::Contains("needs 5"));
   CHECK(validate_error(b, 3, 0, 10) == "no error");
-  CHECK_THAT(validate_error(b, 2, 0.0, 1.8), Catch::Contains("beats.txt:4:") && Catch::Contains("outside the recording"));
-  CHECK_THAT(validate_error(b, 2, 0.7, 5.0), Catch::Contains("beats.txt:1:") && Catch::Contains("outside the recording"));
+  CHECK_THAT(validate_error(b, 2, 0.0, 1.8),
+             Catch::Contains("beats.txt:4:") && Catch::Contains("outside the recording"));
+  CHECK_THAT(validate_error(b, 2, 0.7, 5.0),
+             Catch::Contains("beats.txt:1:") && Catch::Contains("outside the recording"));
 }
 
 TEST_CASE("Metric grid on hand-built beats with tempo drift", "[meter]") {
@@ -64,7 +67,7 @@ TEST_CASE("Metric grid on hand-built beats with tempo drift", "[meter]") {
 
 TEST_CASE("Metric grid starts at the downbeat and classes run over the bar", "[meter]") {
   BeatList b = constant_tempo_beats(120, 0.25, 10.0);  // 0.25, 0.75, ..., 9.75
-  b.times.insert(b.times.begin(), 0.1);                  // a pickup beat
+  b.times.insert(b.times.begin(), 0.1);                // a pickup beat
   b.downbeat = 1;
   const MetricGrid g = make_metric_grid(b, 4, 8);
   CHECK(g.classes() == 32);
@@ -131,5 +134,6 @@ TEST_CASE("A beat file says which clock it is on", "[meter]") {
   // Old files without the header still read, on no stated clock.
   CHECK(parse_beat_file("0.5\n1.0\n", "old.txt", std::nullopt).clock == BeatClock::unstated);
   CHECK(parse_beat_file("# made by hand\n0.5\n", "old.txt", std::nullopt).clock == BeatClock::unstated);
-  CHECK_THAT(beat_error("0.5\n# clock: wall\n1.0\n"), Catch::Contains("beats.txt:2") && Catch::Contains("'song' or 'motion'"));
+  CHECK_THAT(beat_error("0.5\n# clock: wall\n1.0\n"),
+             Catch::Contains("beats.txt:2") && Catch::Contains("'song' or 'motion'"));
 }

@@ -1,5 +1,5 @@
-#include <catch2/catch.hpp>
 #include <sys/stat.h>
+#include <catch2/catch.hpp>
 
 #include <fstream>
 
@@ -55,11 +55,16 @@ TEST_CASE("Malformed CSV names the line and column", "[csv]") {
   CHECK_THAT(csv_error("frame,a.x,a.y,a.z\n"), Catch::Contains("bad.csv:1:") && Catch::Contains("'time'"));
   CHECK_THAT(csv_error("time,a.x,a.y\n"), Catch::Contains("three columns"));
   CHECK_THAT(csv_error("time,a.x,a.z,a.y\n"), Catch::Contains("expected 'a.y'"));
-  CHECK_THAT(csv_error("time,a.x,a.y,a.z\n0,1,2,3\n0.1,1,2\n"), Catch::Contains("bad.csv:3:") && Catch::Contains("expected 4 values"));
-  CHECK_THAT(csv_error("time,a.x,a.y,a.z\n0,1,2,3\n0.1,1,x,3\n"), Catch::Contains("bad.csv:3:") && Catch::Contains("'a.y'"));
-  CHECK_THAT(csv_error("time,a.x,a.y,a.z\n0,1,2,3\n0.1,1,nan,3\n"), Catch::Contains("bad.csv:3:") && Catch::Contains("finite"));
-  CHECK_THAT(csv_error("time,a.x,a.y,a.z\n0,1,2,3\n0.1,1,2,3\n0.3,1,2,3\n"), Catch::Contains("bad.csv:4:") && Catch::Contains("uniform"));
-  CHECK_THAT(csv_error("# units: furlong\ntime,a.x,a.y,a.z\n"), Catch::Contains("bad.csv:1:") && Catch::Contains("units"));
+  CHECK_THAT(csv_error("time,a.x,a.y,a.z\n0,1,2,3\n0.1,1,2\n"),
+             Catch::Contains("bad.csv:3:") && Catch::Contains("expected 4 values"));
+  CHECK_THAT(csv_error("time,a.x,a.y,a.z\n0,1,2,3\n0.1,1,x,3\n"),
+             Catch::Contains("bad.csv:3:") && Catch::Contains("'a.y'"));
+  CHECK_THAT(csv_error("time,a.x,a.y,a.z\n0,1,2,3\n0.1,1,nan,3\n"),
+             Catch::Contains("bad.csv:3:") && Catch::Contains("finite"));
+  CHECK_THAT(csv_error("time,a.x,a.y,a.z\n0,1,2,3\n0.1,1,2,3\n0.3,1,2,3\n"),
+             Catch::Contains("bad.csv:4:") && Catch::Contains("uniform"));
+  CHECK_THAT(csv_error("# units: furlong\ntime,a.x,a.y,a.z\n"),
+             Catch::Contains("bad.csv:1:") && Catch::Contains("units"));
   CHECK_THAT(csv_error("time,a.x,a.y,a.z\n0,1,2,3\n"), Catch::Contains("two frames"));
 }
 
@@ -75,7 +80,7 @@ TEST_CASE("music-to-dance JSON: sides from the facing direction", "[json]") {
     };
     pt(0, 165, 0), pt(0, 160, 0), pt(0, 105, 0);
     for (double side : {dz_a, -dz_a}) {
-      pt(0, 145, 18 * side), pt(0, 118, 20 * side), pt(0, 92, 20 * side), pt(0, 85, 20 * side);  // arm
+      pt(0, 145, 18 * side), pt(0, 118, 20 * side), pt(0, 92, 20 * side), pt(0, 85, 20 * side);                // arm
       pt(0, 95, 9 * side), pt(2, 50, 9 * side), pt(0, 8, 9 * side), pt(-5, 3, 9 * side), pt(15, 2, 9 * side);  // leg
     }
     pt(0, 85, -25 * dz_a), pt(0, 85, 25 * dz_a);
@@ -129,7 +134,8 @@ TEST_CASE("Resampling linear motion is exact", "[recording]") {
 
 TEST_CASE("Devices, pipes and folders are refused as input files, at once", "[csv][io]") {
   // Read as files, /dev/zero would fill memory and a FIFO would block.
-  CHECK_THAT(test_util::error_of([] { read_file("/dev/zero"); }), Catch::Contains("/dev/zero") && Catch::Contains("not a regular file"));
+  CHECK_THAT(test_util::error_of([] { read_file("/dev/zero"); }),
+             Catch::Contains("/dev/zero") && Catch::Contains("not a regular file"));
   const auto dir = test_util::temp_dir("not-a-file");
   CHECK_THAT(test_util::error_of([&] { read_file(dir.string()); }), Catch::Contains("not a regular file"));
   const std::string fifo = (dir / "pipe.csv").string();

@@ -42,7 +42,8 @@ double cycle_variance_mm2(const Recording& r, double first_downbeat, double bar_
 }  // namespace
 
 TEST_CASE("Reference dancers without variation repeat exactly every bar", "[reference]") {
-  for (auto [style, bpm, bar_frames] : {std::tuple{DanceStyle::samba, 80.0, 150}, std::tuple{DanceStyle::charleston, 120.0, 200}}) {
+  for (auto [style, bpm, bar_frames] :
+       {std::tuple{DanceStyle::samba, 80.0, 150}, std::tuple{DanceStyle::charleston, 120.0, 200}}) {
     ReferenceDanceSpec spec;
     spec.style = style;
     spec.bpm = bpm;
@@ -80,7 +81,8 @@ TEST_CASE("Reference dancers keep bone lengths and feet on the floor", "[referen
 }
 
 TEST_CASE("Reference dancers vary from cycle to cycle like captured dancers", "[reference]") {
-  for (auto [style, lo, hi] : {std::tuple{DanceStyle::samba, 200.0, 2000.0}, std::tuple{DanceStyle::charleston, 1000.0, 8000.0}}) {
+  for (auto [style, lo, hi] :
+       {std::tuple{DanceStyle::samba, 200.0, 2000.0}, std::tuple{DanceStyle::charleston, 1000.0, 8000.0}}) {
     ReferenceDanceSpec spec;
     spec.style = style;
     spec.seconds = 30;
@@ -91,7 +93,8 @@ TEST_CASE("Reference dancers vary from cycle to cycle like captured dancers", "[
     CHECK(v < hi);
     spec.variation = 0;
     const auto d0 = make_reference_dance(spec);
-    CHECK(cycle_variance_mm2(tga20_of(d0), spec.first_downbeat_s, d.beats_per_bar * 60.0 / d.bpm) < 0.01);  // interpolation noise only
+    CHECK(cycle_variance_mm2(tga20_of(d0), spec.first_downbeat_s, d.beats_per_bar * 60.0 / d.bpm) <
+          0.01);  // interpolation noise only
   }
 }
 

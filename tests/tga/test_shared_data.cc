@@ -23,7 +23,8 @@ std::vector<bool> translating_joints(const BvhClip& clip) {
     for (size_t k = 0; k < j.channels.size(); ++k)
       if (j.channels[k] <= BvhChannel::Zposition)
         for (int f = 1; f < clip.frames && !moves; ++f)
-          moves = std::abs(clip.frame(f)[j.first_channel + static_cast<int>(k)] - clip.frame(0)[j.first_channel + static_cast<int>(k)]) > 1e-6;
+          moves = std::abs(clip.frame(f)[j.first_channel + static_cast<int>(k)] -
+                           clip.frame(0)[j.first_channel + static_cast<int>(k)]) > 1e-6;
     out.push_back(moves);
   }
   return out;
@@ -42,8 +43,10 @@ double bone_length_drift(const BvhClip& clip) {
     for (size_t j = 0; j < p.size(); ++j) {
       const int par = clip.skeleton.joints[j].parent;
       const double l = par < 0 || translating[j] ? 0 : (p[j] - p[static_cast<size_t>(par)]).norm();
-      if (f == 0) first.push_back(l);
-      else if (first[j] > 1e-9) worst = std::max(worst, std::abs(l - first[j]) / first[j]);
+      if (f == 0)
+        first.push_back(l);
+      else if (first[j] > 1e-9)
+        worst = std::max(worst, std::abs(l - first[j]) / first[j]);
     }
   }
   return worst;
@@ -58,9 +61,10 @@ struct BvhCase {
 }  // namespace
 
 TEST_CASE("Every shared BVH reads with constant bones and the right frames and map", "[data]") {
-  for (const BvhCase& c : {BvhCase{"mocap/cmu/94_01.bvh", 3602, 120, "cmu"},
-                           BvhCase{"mocap/cmu/05_20-mb.bvh", 1096, 120, "cmu-motionbuilder"},
-                           BvhCase{"mocap/bandai_namco/dataset-1_dance-short_normal_001.bvh", 1901, 30, "bandai-namco"}}) {
+  for (const BvhCase& c :
+       {BvhCase{"mocap/cmu/94_01.bvh", 3602, 120, "cmu"},
+        BvhCase{"mocap/cmu/05_20-mb.bvh", 1096, 120, "cmu-motionbuilder"},
+        BvhCase{"mocap/bandai_namco/dataset-1_dance-short_normal_001.bvh", 1901, 30, "bandai-namco"}}) {
     const std::string path = test_util::shared_data(c.file);
     if (!have(path)) continue;
     INFO(path);
@@ -79,7 +83,8 @@ TEST_CASE("Every shared BVH reads with constant bones and the right frames and m
     // Rigid limb bones stay rigid through quaternion resampling to 100 Hz.
     const auto len = tga20_segment_lengths(m.tga20);
     for (int j : {kLeftKnee, kLeftAnkle, kRightKnee, kRightAnkle, kLeftElbow, kLeftWrist})
-      CHECK(len[static_cast<size_t>(j)].max - len[static_cast<size_t>(j)].min < 1e-6 * len[static_cast<size_t>(j)].mean);
+      CHECK(len[static_cast<size_t>(j)].max - len[static_cast<size_t>(j)].min <
+            1e-6 * len[static_cast<size_t>(j)].mean);
     CHECK(m.tga20.duration() == Approx(c.frames / c.rate).margin(0.05));
   }
 }
@@ -114,13 +119,14 @@ TEST_CASE("Bandai: 6-channel joints do not double the bones", "[data]") {
   if (!have(path)) return;
   const auto m = import_motion(path, ImportOptions{});
   const auto len = tga20_segment_lengths(m.tga20);
-  CHECK(len[kLeftKnee].mean == Approx(0.3908).margin(0.001));   // the OFFSET, 39.08 cm, not twice it
+  CHECK(len[kLeftKnee].mean == Approx(0.3908).margin(0.001));  // the OFFSET, 39.08 cm, not twice it
   CHECK(len[kLeftAnkle].mean == Approx(0.4099).margin(0.001));
   CHECK(m.source.source.units == "cm");
 }
 
 TEST_CASE("music-to-dance JSON recordings map onto TGA-20", "[data]") {
-  for (auto [dir, frames] : {std::pair{"mocap/music_to_dance/DANCE_C_2", 1890}, std::pair{"mocap/music_to_dance/DANCE_R_2", 2312}}) {
+  for (auto [dir, frames] :
+       {std::pair{"mocap/music_to_dance/DANCE_C_2", 1890}, std::pair{"mocap/music_to_dance/DANCE_R_2", 2312}}) {
     const std::string path = test_util::shared_data(dir);
     if (!have(path)) continue;
     INFO(path);

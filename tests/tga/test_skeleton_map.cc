@@ -11,8 +11,10 @@ std::string full_map(const std::string& override_line = "") {
   std::string s = "name: mine\njoints:\n";
   for (int j = 0; j < kTga20JointCount; ++j) {
     const std::string n(tga20_name(j));
-    if (!override_line.empty() && override_line.rfind("  " + n + ":", 0) == 0) s += override_line + "\n";
-    else s += "  " + n + ": src_" + n + "\n";
+    if (!override_line.empty() && override_line.rfind("  " + n + ":", 0) == 0)
+      s += override_line + "\n";
+    else
+      s += "  " + n + ": src_" + n + "\n";
   }
   return s;
 }
@@ -30,8 +32,8 @@ std::vector<std::string> names_of(const SkeletonMap& m, const std::string& prefi
 }  // namespace
 
 TEST_CASE("Skeleton map YAML: names and means and offsets", "[map]") {
-  const auto m = parse_skeleton_map(full_map("  head: {joint: Skull, offset: [0, 10, 0]}").replace(
-                                        full_map().find("  root: src_root"), 16, "  root: [LHip, RHip]"),
+  const auto m = parse_skeleton_map(full_map("  head: {joint: Skull, offset: [0, 10, 0]}")
+                                        .replace(full_map().find("  root: src_root"), 16, "  root: [LHip, RHip]"),
                                     "map.yaml");
   CHECK(m.name == "mine");
   CHECK(m.joints[kRoot].sources == std::vector<std::string>{"LHip", "RHip"});
@@ -62,19 +64,23 @@ TEST_CASE("Bad skeleton maps are clear errors with the line", "[map]") {
   std::string missing = full_map();
   missing.erase(missing.find("  neck: src_neck\n"), 17);
   CHECK_THAT(map_error(missing), Catch::Contains("lacks TGA-20 joint 'neck'"));
-  CHECK_THAT(map_error(full_map("  head: {joint: Skull, offset: [0, 10]}")), Catch::Contains("map.yaml:14:") && Catch::Contains("offset"));
+  CHECK_THAT(map_error(full_map("  head: {joint: Skull, offset: [0, 10]}")),
+             Catch::Contains("map.yaml:14:") && Catch::Contains("offset"));
   CHECK_THAT(map_error(full_map("  head: []")), Catch::Contains("empty list"));
 }
 
 TEST_CASE("Unknown keys in a skeleton map are errors with the closest valid key", "[map]") {
   std::string top = full_map();
   top.replace(top.find("joints:"), 7, "joint:");
-  CHECK_THAT(map_error(top), Catch::Contains("map.yaml:2:") && Catch::Contains("unknown field 'joint'") && Catch::Contains("did you mean 'joints'"));
+  CHECK_THAT(map_error(top), Catch::Contains("map.yaml:2:") && Catch::Contains("unknown field 'joint'") &&
+                                 Catch::Contains("did you mean 'joints'"));
   CHECK_THAT(map_error("nmae: x\n" + full_map().substr(full_map().find("joints:"))),
              Catch::Contains("map.yaml:1:") && Catch::Contains("did you mean 'name'"));
   CHECK_THAT(map_error(full_map("  head: {joint: Skull, ofset: [0, 10, 0]}")),
-             Catch::Contains("map.yaml:14:") && Catch::Contains("'joints.head.ofset'") && Catch::Contains("did you mean 'joints.head.offset'"));
-  CHECK_THAT(map_error(full_map() + "  left_hipp: X\n"), Catch::Contains("'left_hipp' is not a TGA-20 joint name (did you mean 'left_hip'?)"));
+             Catch::Contains("map.yaml:14:") && Catch::Contains("'joints.head.ofset'") &&
+                 Catch::Contains("did you mean 'joints.head.offset'"));
+  CHECK_THAT(map_error(full_map() + "  left_hipp: X\n"),
+             Catch::Contains("'left_hipp' is not a TGA-20 joint name (did you mean 'left_hip'?)"));
 }
 
 TEST_CASE("A skeleton map written as YAML reads back the same", "[map]") {
@@ -116,8 +122,8 @@ TEST_CASE("An unmappable skeleton lists what is missing and what was found", "[m
     detect_skeleton_map(names, "odd.bvh");
     FAIL("expected an error");
   } catch (const InputError& e) {
-    CHECK_THAT(e.what(), Catch::Contains("odd.bvh") && Catch::Contains("closest: 'cmu'") && Catch::Contains("missing LeftToe") &&
-                             Catch::Contains("joints found: Hips"));
+    CHECK_THAT(e.what(), Catch::Contains("odd.bvh") && Catch::Contains("closest: 'cmu'") &&
+                             Catch::Contains("missing LeftToe") && Catch::Contains("joints found: Hips"));
     // Every joint found, none cut off.
     CHECK_THAT(e.what(), Catch::Contains(names.back()) && !Catch::Contains("..."));
   }

@@ -17,9 +17,11 @@ TEST_CASE("Natural spline: knots and end conditions and C2 continuity on driftin
   // Knots of a beat grid whose tempo drifts (intervals shrink then grow).
   const std::vector<double> t = {0.0, 0.6, 1.1, 1.5, 1.85, 2.3, 2.9, 3.6};
   Eigen::MatrixXd v(static_cast<Eigen::Index>(t.size()), 2);
-  for (size_t i = 0; i < t.size(); ++i) v(static_cast<Eigen::Index>(i), 0) = std::sin(3 * t[i]), v(static_cast<Eigen::Index>(i), 1) = t[i] * t[i];
+  for (size_t i = 0; i < t.size(); ++i)
+    v(static_cast<Eigen::Index>(i), 0) = std::sin(3 * t[i]), v(static_cast<Eigen::Index>(i), 1) = t[i] * t[i];
   const NaturalCubicSpline s(t, v);
-  for (size_t i = 0; i < t.size(); ++i) CHECK((s(t[i]) - v.row(static_cast<Eigen::Index>(i)).transpose()).norm() < 1e-12);
+  for (size_t i = 0; i < t.size(); ++i)
+    CHECK((s(t[i]) - v.row(static_cast<Eigen::Index>(i)).transpose()).norm() < 1e-12);
   CHECK(s.derivative(t.front(), 2).norm() < 1e-12);
   CHECK(s.derivative(t.back(), 2).norm() < 1e-12);
   for (size_t i = 1; i + 1 < t.size(); ++i) {
@@ -31,7 +33,8 @@ TEST_CASE("Natural spline: knots and end conditions and C2 continuity on driftin
   // sample() agrees with pointwise evaluation.
   const std::vector<double> ts = {-0.1, 0.0, 0.3, 1.5, 2.0, 3.6};
   const Eigen::MatrixXd m = s.sample(ts);
-  for (size_t k = 0; k < ts.size(); ++k) CHECK((m.row(static_cast<Eigen::Index>(k)).transpose() - s(ts[k])).norm() < 1e-12);
+  for (size_t k = 0; k < ts.size(); ++k)
+    CHECK((m.row(static_cast<Eigen::Index>(k)).transpose() - s(ts[k])).norm() < 1e-12);
 }
 
 TEST_CASE("Natural spline reproduces lines exactly and cubics away from the ends", "[spline]") {

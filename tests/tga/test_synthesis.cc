@@ -23,7 +23,8 @@ Analysed analysed(DanceStyle style, double bpm, int resolution, double seconds =
   spec.bpm = bpm;
   spec.seconds = seconds;
   a.dance = make_reference_dance(spec);
-  a.rec = apply_skeleton_map(bvh_to_recording(a.dance.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+  a.rec =
+      apply_skeleton_map(bvh_to_recording(a.dance.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
   a.grid = make_metric_grid(a.dance.beats, a.dance.beats_per_bar, resolution);
   a.model = analyse_tga(a.rec, a.grid, "ref");
   return a;
@@ -41,8 +42,10 @@ TgaModel straight_model(double rho) {
   std::array<Vec3, kTga20JointCount> p;
   for (int j = 0; j < kTga20JointCount; ++j) {
     const int par = tga20_parent(j);
-    p[static_cast<size_t>(j)] = par < 0 ? Vec3(Vec3::Zero()) : Vec3(p[static_cast<size_t>(par)] + Vec3(0.01 * (j % 3), 0.1, 0.02 * j));
-    m.segment_lengths[static_cast<size_t>(j)] = par < 0 ? 0 : (p[static_cast<size_t>(j)] - p[static_cast<size_t>(par)]).norm();
+    p[static_cast<size_t>(j)] =
+        par < 0 ? Vec3(Vec3::Zero()) : Vec3(p[static_cast<size_t>(par)] + Vec3(0.01 * (j % 3), 0.1, 0.02 * j));
+    m.segment_lengths[static_cast<size_t>(j)] =
+        par < 0 ? 0 : (p[static_cast<size_t>(j)] - p[static_cast<size_t>(par)]).norm();
     ClassSphere s;
     s.centroid = p[static_cast<size_t>(j)];
     s.radius = rho;
@@ -66,9 +69,11 @@ TEST_CASE("Fixed synthesis on the source grid passes through the centroids at th
   for (size_t i = 0; i < a.grid.times.size(); ++i) {
     const int f = static_cast<int>(std::lround((a.grid.times[i] - s.source.start_time_s) * 100));
     const int m = a.grid.metric_class[i];
-    const Vec3 lift = a.model.centroid_track.classes[static_cast<size_t>(m)].centroid + Vec3(0, 0, a.model.centroid_height);
+    const Vec3 lift =
+        a.model.centroid_track.classes[static_cast<size_t>(m)].centroid + Vec3(0, 0, a.model.centroid_height);
     for (int j = 0; j < kTga20JointCount; ++j)
-      CHECK((s.at(f, j) - (a.model.joints[static_cast<size_t>(j)].classes[static_cast<size_t>(m)].centroid + lift)).norm() < 1e-9);
+      CHECK((s.at(f, j) - (a.model.joints[static_cast<size_t>(j)].classes[static_cast<size_t>(m)].centroid + lift))
+                .norm() < 1e-9);
   }
 }
 
@@ -84,7 +89,8 @@ TEST_CASE("Re-timing: the key-poses follow a new drifting beat list", "[synthesi
   CHECK((s.frames() - 1) / 100.0 == Approx(drift.times.back() - 1.0).margin(0.01));
   const NaturalCubicSpline check(k.times, [&] {
     Eigen::MatrixXd v(static_cast<Eigen::Index>(k.times.size()), 3);
-    for (size_t i = 0; i < k.times.size(); ++i) v.row(static_cast<Eigen::Index>(i)) = (k.poses[i][kRightWrist] + k.centroid[i]).transpose();
+    for (size_t i = 0; i < k.times.size(); ++i)
+      v.row(static_cast<Eigen::Index>(i)) = (k.poses[i][kRightWrist] + k.centroid[i]).transpose();
     return v;
   }());
   for (size_t i = 0; i < g.times.size(); ++i) {
@@ -160,5 +166,7 @@ TEST_CASE("Dropped classes are bridged from their neighbours", "[synthesis]") {
   int bridged = 0;
   const TgaModel b = bridge_missing_classes(m, &bridged);
   CHECK(bridged == 1);
-  CHECK((b.joints[kHead].classes[2].centroid - 0.5 * (m.joints[kHead].classes[1].centroid + m.joints[kHead].classes[3].centroid)).norm() < 1e-12);
+  CHECK((b.joints[kHead].classes[2].centroid -
+         0.5 * (m.joints[kHead].classes[1].centroid + m.joints[kHead].classes[3].centroid))
+            .norm() < 1e-12);
 }

@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
   if (argc != 2) return 2;
   cairo_surface_t* s = cairo_image_surface_create_from_png(argv[1]);
   if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) return 1;
-  const int w = cairo_image_surface_get_width(s), h = cairo_image_surface_get_height(s), stride = cairo_image_surface_get_stride(s);
+  const int w = cairo_image_surface_get_width(s), h = cairo_image_surface_get_height(s),
+            stride = cairo_image_surface_get_stride(s);
   const unsigned char* px = cairo_image_surface_get_data(s);
   auto rgb = [&](int x, int y, int& r, int& g, int& b) {
     const uint32_t p = *reinterpret_cast<const uint32_t*>(px + y * stride + 4 * x);
@@ -65,8 +66,8 @@ int main(int argc, char** argv) {
   print("orange", orange);
   print("blue", blue);
   print("cyan", cyan);
-  std::printf(" border_yellow %.3f border_red %.3f head %.0f %.0f\n", static_cast<double>(yellow) / frame, static_cast<double>(red) / frame,
-              head.n ? head.x / head.n : -1, head.n ? head.y / head.n : -1);
+  std::printf(" border_yellow %.3f border_red %.3f head %.0f %.0f\n", static_cast<double>(yellow) / frame,
+              static_cast<double>(red) / frame, head.n ? head.x / head.n : -1, head.n ? head.y / head.n : -1);
   cairo_surface_destroy(s);
   return 0;
 }

@@ -13,7 +13,8 @@ namespace fs = std::filesystem;
 using ginga_app::resolve_robot;
 
 namespace {
-const std::string kModels = std::string(GINGA_SOURCE_DIR) + "/models", kScenes = std::string(GINGA_SOURCE_DIR) + "/scenes";
+const std::string kModels = std::string(GINGA_SOURCE_DIR) + "/models",
+                  kScenes = std::string(GINGA_SOURCE_DIR) + "/scenes";
 bool same(const std::string& a, const std::string& b) { return fs::equivalent(a, b); }
 }  // namespace
 
@@ -45,14 +46,18 @@ TEST_CASE("A third-party MJCF: its robot.yaml, a scene.xml beside it, or its own
     WARN("../shared/robots/unitree_g1 absent: the G1 case is skipped");
   }
   const auto dir = test_util::temp_dir("robot_choice");
-  const std::string body = "<worldbody><body name='b'><freejoint/><geom type='box' size='.1 .1 .1'/></body></worldbody>";
+  const std::string body =
+      "<worldbody><body name='b'><freejoint/><geom type='box' size='.1 .1 .1'/></body></worldbody>";
   std::ofstream(dir / "bare.xml") << "<mujoco>" << body << "</mujoco>";
-  CHECK_THAT(test_util::error_of([&] { resolve_robot((dir / "bare.xml").string(), kModels, kScenes); }), Catch::Contains("no scene with a floor"));
-  std::ofstream(dir / "scene.xml") << "<mujoco><include file='bare.xml'/><worldbody><geom type='plane' size='5 5 .1'/></worldbody></mujoco>";
+  CHECK_THAT(test_util::error_of([&] { resolve_robot((dir / "bare.xml").string(), kModels, kScenes); }),
+             Catch::Contains("no scene with a floor"));
+  std::ofstream(dir / "scene.xml")
+      << "<mujoco><include file='bare.xml'/><worldbody><geom type='plane' size='5 5 .1'/></worldbody></mujoco>";
   const auto bare = resolve_robot((dir / "bare.xml").string(), kModels, kScenes);
   CHECK(same(bare.scene, (dir / "scene.xml").string()));
   CHECK(bare.map.empty());  // none: ginga dance proposes one
-  std::ofstream(dir / "floored.xml") << "<mujoco><worldbody><geom type=\"plane\" size='5 5 .1'/>" << body.substr(11) << "</mujoco>";
+  std::ofstream(dir / "floored.xml") << "<mujoco><worldbody><geom type=\"plane\" size='5 5 .1'/>" << body.substr(11)
+                                     << "</mujoco>";
   CHECK(same(resolve_robot((dir / "floored.xml").string(), kModels, kScenes).scene, (dir / "floored.xml").string()));
 }
 
@@ -104,14 +109,19 @@ TEST_CASE("Input kinds from the parsed file, not its name", "[app]") {
     return (dir / name).string();
   };
   CHECK(ginga_app::kind_of_input(kScenes + "/samba_mini.yaml") == InputKind::job);
-  CHECK(ginga_app::kind_of_input(write("m.yaml", "# format: ginga-tga-model in a comment\nformat: ginga-tga-model\n")) == InputKind::tga_model);
+  CHECK(ginga_app::kind_of_input(write(
+            "m.yaml", "# format: ginga-tga-model in a comment\nformat: ginga-tga-model\n")) == InputKind::tga_model);
   // The words in a comment do not make a model.
-  CHECK(ginga_app::kind_of_input(write("j.yaml", "# not a format: ginga-tga-model\ndance: {reference: samba}\n")) == InputKind::job);
-  CHECK(ginga_app::kind_of_input(write("t.json", "{\"format\": \"ginga-trajectory\", \"version\": 1}")) == InputKind::trajectory);
+  CHECK(ginga_app::kind_of_input(write("j.yaml", "# not a format: ginga-tga-model\ndance: {reference: samba}\n")) ==
+        InputKind::job);
+  CHECK(ginga_app::kind_of_input(write("t.json", "{\"format\": \"ginga-trajectory\", \"version\": 1}")) ==
+        InputKind::trajectory);
   CHECK(ginga_app::kind_of_input(write("r.json", "{\"length\": 2, \"skeletons\": []}")) == InputKind::recording);
   CHECK(ginga_app::kind_of_input(write("d.bvh", "HIERARCHY\n")) == InputKind::recording);
-  CHECK_THAT(test_util::error_of([&] { ginga_app::kind_of_input(write("c.json", "{\"format\": \"ginga-check-report\"}")); }),
-             Catch::Contains("ginga-check-report"));
-  CHECK_THAT(test_util::error_of([&] { ginga_app::kind_of_input(write("x.yaml", "format: other\n")); }), Catch::Contains("x.yaml:1"));
+  CHECK_THAT(
+      test_util::error_of([&] { ginga_app::kind_of_input(write("c.json", "{\"format\": \"ginga-check-report\"}")); }),
+      Catch::Contains("ginga-check-report"));
+  CHECK_THAT(test_util::error_of([&] { ginga_app::kind_of_input(write("x.yaml", "format: other\n")); }),
+             Catch::Contains("x.yaml:1"));
   CHECK_THAT(test_util::error_of([&] { ginga_app::kind_of_input(write("x.txt", "")); }), Catch::Contains("x.txt"));
 }

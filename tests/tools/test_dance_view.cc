@@ -12,7 +12,8 @@
 // dance settings, the playback state in both modes, beats and the song.
 namespace {
 namespace fs = std::filesystem;
-const std::string kModels = std::string(GINGA_SOURCE_DIR) + "/models", kScenes = std::string(GINGA_SOURCE_DIR) + "/scenes";
+const std::string kModels = std::string(GINGA_SOURCE_DIR) + "/models",
+                  kScenes = std::string(GINGA_SOURCE_DIR) + "/scenes";
 
 retarget::Job short_job(const std::string& name, double seconds = 4) {
   retarget::Job job = retarget::load_job(kScenes + "/" + name + ".yaml");
@@ -67,7 +68,8 @@ TEST_CASE("Inputs: a job, a TGA model danced on ginga_mini, a trajectory", "[vie
   // A broken model is named.
   const std::string broken = (dir / "broken.yaml").string();
   tga::write_file_atomic(broken, "format: ginga-tga-model\nversion: 1\nstyle: [\n");
-  CHECK_THAT(test_util::error_of([&] { ginga_view::job_of_input(broken, kModels, kScenes); }), Catch::Contains("broken.yaml"));
+  CHECK_THAT(test_util::error_of([&] { ginga_view::job_of_input(broken, kModels, kScenes); }),
+             Catch::Contains("broken.yaml"));
 }
 
 TEST_CASE("Live dance settings applied to a job", "[view]") {
@@ -120,7 +122,8 @@ TEST_CASE("A job's show: trajectory, stick figures, TGA model on the robot", "[v
   // The capture stands on the floor at the robot's size: its highest
   // point within 30 % of the synthesized (robot-sized) figure's.
   double captured_low = INFINITY, captured_high = -INFINITY, synth_high = -INFINITY;
-  for (const auto& p : show.captured.positions) captured_low = std::min(captured_low, p.z()), captured_high = std::max(captured_high, p.z());
+  for (const auto& p : show.captured.positions)
+    captured_low = std::min(captured_low, p.z()), captured_high = std::max(captured_high, p.z());
   for (const auto& p : show.synthesized.positions) synth_high = std::max(synth_high, p.z());
   CHECK(captured_low == Approx(0).margin(1e-9));
   CHECK(captured_high == Approx(synth_high).epsilon(0.3));
@@ -137,7 +140,8 @@ TEST_CASE("Playback: kinematic replay and PD simulation, seeking back restarts",
   kin.seek(1.5);
   const int root_q = m->jnt_qposadr[retarget::free_joint_of(m)];
   for (int i = 0; i < m->nq; ++i)
-    if (i != root_q + 2) CHECK(kin.data()->qpos[i] == Approx(tr.qpos[static_cast<size_t>(f * m->nq + i)]).margin(1e-12));
+    if (i != root_q + 2)
+      CHECK(kin.data()->qpos[i] == Approx(tr.qpos[static_cast<size_t>(f * m->nq + i)]).margin(1e-12));
   kin.seek(0);
   retarget::DataPtr d = retarget::make_data(m);
   mju_copy(d->qpos, kin.data()->qpos, m->nq);

@@ -95,7 +95,8 @@ TEST_CASE("Keys: one binding table for the window and the help", "[view]") {
   CHECK(bar->direction == -1);
   CHECK_FALSE(ginga_view::action_of_key(GLFW_KEY_Z, 0));
   const std::string help = ginga_view::keys_help();
-  for (const char* k : {"Esc, q", "shift + right", "ctrl + right", "double-click", "ctrl + right drag"}) CHECK_THAT(help, Catch::Contains(k));
+  for (const char* k : {"Esc, q", "shift + right", "ctrl + right", "double-click", "ctrl + right drag"})
+    CHECK_THAT(help, Catch::Contains(k));
 }
 
 TEST_CASE("Mouse gestures: drags, double-click, Ctrl+drag", "[view]") {
@@ -157,13 +158,16 @@ TEST_CASE("A trajectory's robot: the built-in scene for it, or its own file", "[
   retarget::TrajectoryFile t;
   t.robot_path = models + "/ginga_h/ginga_h.xml";
   t.robot_name = "ginga_h";
-  CHECK(fs::path(ginga_view::scene_of_trajectory(t, "/elsewhere/t.json", models, scenes)).filename() == "ginga_h_floor.xml");
+  CHECK(fs::path(ginga_view::scene_of_trajectory(t, "/elsewhere/t.json", models, scenes)).filename() ==
+        "ginga_h_floor.xml");
   t.robot_path = "models/ginga_mini/ginga_mini.xml";  // written from another working folder
   t.robot_name = "ginga_mini";
-  CHECK(fs::path(ginga_view::scene_of_trajectory(t, "/elsewhere/t.json", models, scenes)).filename() == "ginga_mini_floor.xml");
+  CHECK(fs::path(ginga_view::scene_of_trajectory(t, "/elsewhere/t.json", models, scenes)).filename() ==
+        "ginga_mini_floor.xml");
   t.robot_path = "/nowhere/robot.xml";
   t.robot_name = "robot";
-  CHECK_THAT(test_util::error_of([&] { ginga_view::scene_of_trajectory(t, "t.json", models, scenes); }), Catch::Contains("--robot"));
+  CHECK_THAT(test_util::error_of([&] { ginga_view::scene_of_trajectory(t, "t.json", models, scenes); }),
+             Catch::Contains("--robot"));
 }
 
 TEST_CASE("The input script: steps, expansions, errors named", "[view]") {
@@ -184,7 +188,8 @@ TEST_CASE("The input script: steps, expansions, errors named", "[view]") {
   CHECK(steps[7].frames == 5);
   CHECK(steps[9].file == "a.png");
   tga::write_file_atomic(path, "wait 1\nkey nosuchkey\n");
-  CHECK_THAT(test_util::error_of([&] { ginga_view::read_input_script(path); }), Catch::Contains("keys.txt:2") && Catch::Contains("nosuchkey"));
+  CHECK_THAT(test_util::error_of([&] { ginga_view::read_input_script(path); }),
+             Catch::Contains("keys.txt:2") && Catch::Contains("nosuchkey"));
   CHECK(ginga_view::key_of_name("Escape") == GLFW_KEY_ESCAPE);
   CHECK(ginga_view::key_of_name("q") == GLFW_KEY_Q);
 }

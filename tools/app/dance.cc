@@ -38,7 +38,8 @@ std::string map_or_proposal(const RobotChoice& robot, const std::string& dir, st
   const retarget::ProposedMap proposed = retarget::propose_landmark_map(m.get());
   const std::string path = (fs::path(dir) / (robot.name + ".tga_map.yaml")).string();
   tga::write_file_atomic(path, retarget::format_landmark_map(m.get(), proposed.map, proposed.notes));
-  notes.push_back("map: " + robot.robot + " has no tga_map.yaml; one proposed from its kinematic tree -> " + path + " (review it)");
+  notes.push_back("map: " + robot.robot + " has no tga_map.yaml; one proposed from its kinematic tree -> " + path +
+                  " (review it)");
   return path;
 }
 
@@ -50,7 +51,8 @@ void set_beats(const DanceRequest& q, retarget::Job& job, std::vector<std::strin
       notes.push_back("beats: from the song beside the recording, " + song);
     } else {
       source = tga::BeatSource{};
-      notes.push_back("beats: estimated from the motion (no song beside it; --audio SONG, --beats FILE or --bpm X give them)");
+      notes.push_back(
+          "beats: estimated from the motion (no song beside it; --audio SONG, --beats FILE or --bpm X give them)");
     }
   }
   job.beats = source->origin == tga::BeatOrigin::file || source->origin == tga::BeatOrigin::song ? source->path : "";
@@ -79,8 +81,8 @@ DancePlan plan_dance(const DanceRequest& q, const std::string& models_dir, const
 
 namespace {
 
-DanceAttempt attempt_at(const retarget::RetargetRequest& request, const mjModel* scene, const sim::SimOptions& options, double amplitude,
-                        const DanceProgress& progress) {
+DanceAttempt attempt_at(const retarget::RetargetRequest& request, const mjModel* scene, const sim::SimOptions& options,
+                        double amplitude, const DanceProgress& progress) {
   DanceAttempt a;
   a.amplitude = amplitude;
   retarget::RetargetRequest q = request;
@@ -90,7 +92,9 @@ DanceAttempt attempt_at(const retarget::RetargetRequest& request, const mjModel*
   if (!a.balanced) return a;  // the retargeting already failed: no check proves it balanced
   // The nominal rollout first: a dance that falls unperturbed needs no 16.
   a.report = sim::track_and_check(scene, a.run.file, options);
-  if (a.report.pass) a.report = sim::robust_check(scene, a.run.file, options, sim::RobustnessOptions{}, progress.rollouts, &a.report).worst;
+  if (a.report.pass)
+    a.report =
+        sim::robust_check(scene, a.run.file, options, sim::RobustnessOptions{}, progress.rollouts, &a.report).worst;
   return a;
 }
 

@@ -23,9 +23,9 @@ struct DanceRequest {
   std::string recording;                 // BVH, CSV, JSON or a music-to-dance folder
   std::optional<tga::BeatSource> beats;  // none: the song beside the recording, else the motion's own beats
   int beats_per_bar = 4;
-  std::string robot = "ginga_mini";      // a name, a folder or an MJCF file (resolve_robot)
+  std::string robot = "ginga_mini";  // a name, a folder or an MJCF file (resolve_robot)
   double seconds = 30;
-  std::optional<double> amplitude;       // none: searched down kAmplitudeSteps
+  std::optional<double> amplitude;  // none: searched down kAmplitudeSteps
   int resolution = 4;
   bool variability = false;
   uint64_t seed = 1;
@@ -49,7 +49,7 @@ DancePlan plan_dance(const DanceRequest& request, const std::string& models_dir,
 struct DanceAttempt {
   double amplitude = 1;
   retarget::RetargetRun run;
-  sim::BalanceReport report;
+  sim::CheckReport report;
   bool balanced = false;  // the retargeting reached its ZMP target
 };
 
@@ -61,7 +61,8 @@ struct DanceProgress {
   std::function<void(double amplitude, int attempt)> attempt;
   std::function<void(int done, int total)> rollouts;
   std::function<void(const DanceAttempt&)> attempted;
-  std::function<void(const std::vector<std::string>& beat_notes)> analysed;  // the recording's beats found, its model made
+  std::function<void(const std::vector<std::string>& beat_notes)>
+      analysed;  // the recording's beats found, its model made
 };
 
 // The job's dance, at its amplitude or (search) at the largest of

@@ -20,7 +20,8 @@ struct RobotChoice {
 // robot.yaml's scene, a scene.xml beside the MJCF that includes it, or the
 // MJCF itself when it holds a floor plane. InputError naming what is
 // missing.
-RobotChoice resolve_robot(const std::string& name_or_path, const std::string& models_dir, const std::string& scenes_dir);
+RobotChoice resolve_robot(const std::string& name_or_path, const std::string& models_dir,
+                          const std::string& scenes_dir);
 
 // The robots of models/ that resolve, sorted by name.
 std::vector<RobotChoice> available_robots(const std::string& models_dir, const std::string& scenes_dir);

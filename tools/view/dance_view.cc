@@ -12,8 +12,8 @@
 #include "retarget/balance.h"
 #include "retarget/mujoco_compat.h"
 #include "sim/sweep.h"
-#include "tga/tga.h"
 #include "tga/output.h"
+#include "tga/tga.h"
 
 namespace ginga_view {
 
@@ -44,13 +44,16 @@ struct Decor {
   }
   // A closed polyline (support polygon, a centroid path round the bar).
   void loop(const std::vector<Vec3>& points, double r, const float rgba[4]) {
-    for (size_t i = 0; i < points.size() && points.size() >= 2; ++i) segment(points[i], points[(i + 1) % points.size()], r, rgba);
+    for (size_t i = 0; i < points.size() && points.size() >= 2; ++i)
+      segment(points[i], points[(i + 1) % points.size()], r, rgba);
   }
 };
 
 namespace {
 
-std::shared_ptr<const mjModel> shared_model(retarget::ModelPtr m) { return {m.release(), [](const mjModel* p) { mj_deleteModel(const_cast<mjModel*>(p)); }}; }
+std::shared_ptr<const mjModel> shared_model(retarget::ModelPtr m) {
+  return {m.release(), [](const mjModel* p) { mj_deleteModel(const_cast<mjModel*>(p)); }};
+}
 
 double segment_sum(const tga::TgaModel& m) {
   double s = 0;
@@ -63,16 +66,19 @@ double segment_sum(const tga::TgaModel& m) {
 void fit_capture(tga::Recording& rec, double scale) {
   Vec3 mean = Vec3::Zero();
   double lowest = INFINITY;
-  for (const Vec3& p : rec.positions) mean += p / static_cast<double>(rec.positions.size()), lowest = std::min(lowest, p.z());
+  for (const Vec3& p : rec.positions)
+    mean += p / static_cast<double>(rec.positions.size()), lowest = std::min(lowest, p.z());
   const Vec3 origin(mean.x(), mean.y(), lowest);
   for (Vec3& p : rec.positions) p = scale * (p - origin);
 }
 
 // A TGA-20 stick figure: bones as capsules, joints as spheres.
-void stick_figure(Decor& decor, const std::vector<Vec3>& joints, const Vec3& offset, double bone_r, const float rgba[4]) {
+void stick_figure(Decor& decor, const std::vector<Vec3>& joints, const Vec3& offset, double bone_r,
+                  const float rgba[4]) {
   for (int j = 0; j < tga::kTga20JointCount; ++j) {
     const int p = tga::tga20_parent(j);
-    if (p >= 0) decor.segment(joints[static_cast<size_t>(p)] + offset, joints[static_cast<size_t>(j)] + offset, bone_r, rgba);
+    if (p >= 0)
+      decor.segment(joints[static_cast<size_t>(p)] + offset, joints[static_cast<size_t>(j)] + offset, bone_r, rgba);
     decor.sphere(joints[static_cast<size_t>(j)] + offset, 1.6 * bone_r, rgba);
   }
 }
@@ -83,12 +89,14 @@ void class_colour(int c, int classes, float alpha, float rgba[4]) {
   const int i = static_cast<int>(h) % 6;
   const float f = static_cast<float>(h - std::floor(h));
   const float v[6][3] = {{1, f, 0}, {1 - f, 1, 0}, {0, 1, f}, {0, 1 - f, 1}, {f, 0, 1}, {1, 0, 1 - f}};
-  rgba[0] = 0.15f + 0.85f * v[i][0], rgba[1] = 0.15f + 0.85f * v[i][1], rgba[2] = 0.15f + 0.85f * v[i][2], rgba[3] = alpha;
+  rgba[0] = 0.15f + 0.85f * v[i][0], rgba[1] = 0.15f + 0.85f * v[i][1], rgba[2] = 0.15f + 0.85f * v[i][2],
+  rgba[3] = alpha;
 }
 
 // The TGA spheres of the chosen joints round the figure's centroid, the
 // class of now (-1: none) opaque, and the centroid paths through them.
-void tga_spheres(Decor& decor, const tga::TgaModel& model, const Overlays& ov, const Vec3& centroid, int now, double bone) {
+void tga_spheres(Decor& decor, const tga::TgaModel& model, const Overlays& ov, const Vec3& centroid, int now,
+                 double bone) {
   const float cream[4] = {1, 0.95f, 0.6f, 0.8f};
   for (int j = 0; j < tga::kTga20JointCount; ++j) {
     if (!ov.sphere_joints[static_cast<size_t>(j)]) continue;
@@ -109,7 +117,8 @@ void tga_spheres(Decor& decor, const tga::TgaModel& model, const Overlays& ov, c
 }  // namespace
 
 Overlays::Overlays() {
-  for (int j : {tga::kLeftWrist, tga::kRightWrist, tga::kLeftAnkle, tga::kRightAnkle}) sphere_joints[static_cast<size_t>(j)] = true;
+  for (int j : {tga::kLeftWrist, tga::kRightWrist, tga::kLeftAnkle, tga::kRightAnkle})
+    sphere_joints[static_cast<size_t>(j)] = true;
 }
 
 DanceSettings settings_of_job(const retarget::Job& job) {
@@ -135,7 +144,8 @@ retarget::Job apply_settings(const retarget::Job& job, const DanceSettings& s) {
   j.seed = s.seed;
   j.bpm = s.bpm;
   j.mode = s.follow ? retarget::FootMode::follow : retarget::FootMode::planted;
-  if (s.robot) j.robot = s.robot->robot, j.scene = s.robot->scene, j.map = s.robot->map;  // empty: the map beside the robot
+  if (s.robot)
+    j.robot = s.robot->robot, j.scene = s.robot->scene, j.map = s.robot->map;  // empty: the map beside the robot
   return j;
 }
 
@@ -148,7 +158,8 @@ DanceShow show_of_job(const retarget::Job& job) {
   const retarget::RetargetRequest q = retarget::request_of_job(job);
   retarget::RetargetRun run = retarget::retarget_dance(q);
   s.trajectory = std::move(run.file);
-  if (s.scene->nq != s.trajectory.nq) throw tga::InputError(s.scene_path, 0, "the scene's robot is not the job's robot (nq differs)");
+  if (s.scene->nq != s.trajectory.nq)
+    throw tga::InputError(s.scene_path, 0, "the scene's robot is not the job's robot (nq differs)");
   if (run.robot_model) {
     s.robot_model = run.robot_model;
     s.synthesized = tga::interpolate_key_poses(run.keys, *run.robot_model, 100);
@@ -170,7 +181,9 @@ DanceShow show_of_trajectory(const std::string& path, const std::string& scene_p
   s.trajectory = sim::read_trajectory_json(path);
   s.scene = shared_model(retarget::load_model(scene_path));
   if (s.scene->nq != s.trajectory.nq)
-    throw tga::InputError(scene_path, 0, "the scene's robot has nq " + std::to_string(s.scene->nq) + ", the trajectory " + std::to_string(s.trajectory.nq));
+    throw tga::InputError(scene_path, 0,
+                          "the scene's robot has nq " + std::to_string(s.scene->nq) + ", the trajectory " +
+                              std::to_string(s.trajectory.nq));
   s.sim_options.hardware = retarget::hardware_limits_beside(s.trajectory.robot_path, s.trajectory.map_path);
   return s;
 }
@@ -198,12 +211,14 @@ void Readouts::add(const sim::ControlStep& s) {
   push_sample(tracking_error_deg, s.max_tracking_error_rad * 180 / M_PI, kSamples);
 }
 
-Playback::Playback(const DanceShow& show, PlaybackMode mode) : show_(show), mode_(mode), d_(retarget::make_data(show.scene.get())) {
+Playback::Playback(const DanceShow& show, PlaybackMode mode)
+    : show_(show), mode_(mode), d_(retarget::make_data(show.scene.get())) {
   const mjModel* m = show.scene.get();
   const int fj = retarget::free_joint_of(m);
   root_q_ = fj >= 0 ? m->jnt_qposadr[fj] : -1;
   root_body_ = fj >= 0 ? m->jnt_bodyid[fj] : -1;
-  if (show.recording_only() && mode == PlaybackMode::simulation) throw tga::InputError(show.title, 0, "a recording plays kinematically (no robot to simulate)");
+  if (show.recording_only() && mode == PlaybackMode::simulation)
+    throw tga::InputError(show.title, 0, "a recording plays kinematically (no robot to simulate)");
   if (!show.recording_only()) lift_ = retarget::put_on_floor(m, d_.get(), show.trajectory.trajectory.qpos.data());
   if (mode == PlaybackMode::kinematic) {
     self_ = std::make_unique<sim::SelfCollision>(m);
@@ -226,7 +241,8 @@ bool Playback::seek(double t, double budget_s) {
     self_->contacts(d_.get(), self_contacts_);
     std::vector<Eigen::Vector2d> corners;
     for (int g = 0; g < m->ngeom; ++g)
-      if (standing_[static_cast<size_t>(g)] && retarget::geom_bottom_z(m, d_.get(), g) < 0.002) retarget::geom_footprint(m, d_.get(), g, corners);
+      if (standing_[static_cast<size_t>(g)] && retarget::geom_bottom_z(m, d_.get(), g) < 0.002)
+        retarget::geom_footprint(m, d_.get(), g, corners);
     support_ = retarget::convex_hull(std::move(corners));
     t_ = t;
     return true;
@@ -250,7 +266,8 @@ bool Playback::seek(double t, double budget_s) {
     apply_perturbation();
     const sim::ControlStep& s = tracker_->step();
     stepped_now = true;
-    const bool down = !s.healthy || s.root_height_share < th.min_root_height_share || s.torso_tilt_rad > th.max_torso_tilt_rad || !s.floor_bodies.empty();
+    const bool down = !s.healthy || s.root_height_share < th.min_root_height_share ||
+                      s.torso_tilt_rad > th.max_torso_tilt_rad || !s.floor_bodies.empty();
     if (down && fell_at_s_ < 0) fell_at_s_ = std::max(0.0, s.t - settle);
   }
   if (stepped_now) {  // paused: no new sample
@@ -328,8 +345,8 @@ void beat_border(const BeatAt& b, const mjrRect& v) {
   if (!b.flash()) return;
   const int w = std::max(4, v.height / 90);
   const float g = b.downbeat ? 0.15f : 0.9f, bl = b.downbeat ? 0.15f : 0.1f;
-  for (const mjrRect r : {mjrRect{v.left, v.bottom, v.width, w}, mjrRect{v.left, v.bottom + v.height - w, v.width, w}, mjrRect{v.left, v.bottom, w, v.height},
-                          mjrRect{v.left + v.width - w, v.bottom, w, v.height}})
+  for (const mjrRect r : {mjrRect{v.left, v.bottom, v.width, w}, mjrRect{v.left, v.bottom + v.height - w, v.width, w},
+                          mjrRect{v.left, v.bottom, w, v.height}, mjrRect{v.left + v.width - w, v.bottom, w, v.height}})
     mjr_rectangle(r, 1, g, bl, 1);
 }
 
@@ -350,7 +367,9 @@ void DanceRenderer::figures(Decor& decor, const DanceShow& show, const Playback&
   const double spacing = 2.2 * show.robot_model->centroid_height;
   const auto& q0 = show.trajectory.trajectory.qpos;
   const int fj = retarget::free_joint_of(m_);
-  const Vec3 base = fj >= 0 ? Vec3(q0[static_cast<size_t>(m_->jnt_qposadr[fj])], q0[static_cast<size_t>(m_->jnt_qposadr[fj]) + 1], 0) : Vec3::Zero();
+  const Vec3 base =
+      fj >= 0 ? Vec3(q0[static_cast<size_t>(m_->jnt_qposadr[fj])], q0[static_cast<size_t>(m_->jnt_qposadr[fj]) + 1], 0)
+              : Vec3::Zero();
   tga::positions_at(show.synthesized, clock, joints);
   const Vec3 synth_at = base + Vec3(0, spacing, 0);
   const double bone = 0.01 * show.robot_model->centroid_height;
@@ -368,7 +387,8 @@ void DanceRenderer::figures(Decor& decor, const DanceShow& show, const Playback&
     tga_spheres(decor, *show.robot_model, ov, synth_at + centroid, W > 0 && k >= 0 ? k % W : -1, bone);
   }
   if (ov.stick_figures && !show.captured.positions.empty()) {
-    const double captured_clock = tga::same_metrical_position(clock, show.trajectory.beat_times, show.captured_beats, std::max(1, show.trajectory.beats_per_bar));
+    const double captured_clock = tga::same_metrical_position(clock, show.trajectory.beat_times, show.captured_beats,
+                                                              std::max(1, show.trajectory.beats_per_bar));
     tga::positions_at(show.captured, captured_clock, joints);
     const float orange[4] = {0.95f, 0.55f, 0.15f, 1};
     stick_figure(decor, joints, base - Vec3(0, spacing, 0), bone, orange);
@@ -396,8 +416,8 @@ void DanceRenderer::balance_marks(Decor& decor, const Playback& playback, const 
   }
 }
 
-void DanceRenderer::render(const DanceShow& show, Playback& playback, const Overlays& ov, const mjrRect& viewport, const std::string& status,
-                           const mjvPerturb* pert) {
+void DanceRenderer::render(const DanceShow& show, Playback& playback, const Overlays& ov, const mjrRect& viewport,
+                           const std::string& status, const mjvPerturb* pert) {
   mjData* dm = const_cast<mjData*>(playback.data());  // mjv_updateScene reads it only
   option.flags[mjVIS_CONTACTPOINT] = ov.contact_forces;
   option.flags[mjVIS_CONTACTFORCE] = ov.contact_forces;
@@ -420,8 +440,9 @@ void DanceRenderer::render(const DanceShow& show, Playback& playback, const Over
   mjr_overlay(mjFONT_BIG, mjGRID_TOPLEFT, viewport, status.c_str(), nullptr, &context);
   if (const sim::ControlStep* s = playback.control_step()) {
     char readout[200];
-    std::snprintf(readout, sizeof readout, "CoP margin %.1f mm   peak torque %.0f %%   tracking %.1f deg%s", 1000 * s->cop_margin_m, 100 * s->peak_torque_share,
-                  s->max_tracking_error_rad * 180 / M_PI, playback.fell() ? "   FELL" : "");
+    std::snprintf(readout, sizeof readout, "CoP margin %.1f mm   peak torque %.0f %%   tracking %.1f deg%s",
+                  1000 * s->cop_margin_m, 100 * s->peak_torque_share, s->max_tracking_error_rad * 180 / M_PI,
+                  playback.fell() ? "   FELL" : "");
     mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMLEFT, viewport, readout, nullptr, &context);
   }
 }
@@ -430,15 +451,18 @@ std::vector<unsigned char> DanceRenderer::read_rgb(const mjrRect& v) {
   std::vector<unsigned char> up(static_cast<size_t>(v.width * v.height * 3)), out(up.size());
   mjr_readPixels(up.data(), nullptr, v, &context);
   const size_t row = static_cast<size_t>(v.width * 3);
-  for (int y = 0; y < v.height; ++y) std::copy_n(&up[static_cast<size_t>(v.height - 1 - y) * row], row, &out[static_cast<size_t>(y) * row]);
+  for (int y = 0; y < v.height; ++y)
+    std::copy_n(&up[static_cast<size_t>(v.height - 1 - y) * row], row, &out[static_cast<size_t>(y) * row]);
   return out;
 }
 
 std::string status_line(const DanceShow& show, const Playback& playback) {
   const BeatAt b = beat_at(show.trajectory, playback.time_s());
   char status[200];
-  std::snprintf(status, sizeof status, "%s  t %.2f / %.2f s  beat %d  %s", b.flash() ? (b.downbeat ? "[ DOWNBEAT ]" : "[ BEAT ]") : "            ",
-                playback.time_s(), show.duration_s(), b.beat + 1, playback.mode() == PlaybackMode::simulation ? "simulation" : "kinematic");
+  std::snprintf(status, sizeof status, "%s  t %.2f / %.2f s  beat %d  %s",
+                b.flash() ? (b.downbeat ? "[ DOWNBEAT ]" : "[ BEAT ]") : "            ", playback.time_s(),
+                show.duration_s(), b.beat + 1,
+                playback.mode() == PlaybackMode::simulation ? "simulation" : "kinematic");
   return status;
 }
 
@@ -458,7 +482,8 @@ void write_png(const std::string& path, const std::vector<unsigned char>& rgb, i
   tga::TemporaryOutput tmp(path, ".png");
   const cairo_status_t st = cairo_surface_write_to_png(s, tmp.name().c_str());
   cairo_surface_destroy(s);
-  if (st != CAIRO_STATUS_SUCCESS) throw tga::InputError(path, 0, std::string("cannot write the PNG: ") + cairo_status_to_string(st));
+  if (st != CAIRO_STATUS_SUCCESS)
+    throw tga::InputError(path, 0, std::string("cannot write the PNG: ") + cairo_status_to_string(st));
   tmp.commit();
 }
 

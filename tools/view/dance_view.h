@@ -14,8 +14,8 @@
 #include "retarget/job.h"
 #include "retarget/pipeline.h"
 #include "sim/tracker.h"
-#include "tools/app/robot_choice.h"
 #include "tga/analysis.h"
+#include "tools/app/robot_choice.h"
 
 namespace ginga_view {
 
@@ -104,7 +104,9 @@ class Playback {
   PlaybackMode mode() const { return mode_; }
   const mjData* data() const { return mode_ == PlaybackMode::simulation ? tracker_->data() : d_.get(); }
   // Simulation: the last control period (nullptr before the first).
-  const sim::ControlStep* control_step() const { return tracker_ && tracker_->time_s() > 0 ? &tracker_->step_state() : nullptr; }
+  const sim::ControlStep* control_step() const {
+    return tracker_ && tracker_->time_s() > 0 ? &tracker_->step_state() : nullptr;
+  }
   bool fell() const { return fell_at_s_ >= 0; }
   double fell_at_s() const { return fell_at_s_; }
   const std::vector<sim::SelfCollision::Contact>& self_contacts() const { return self_contacts_; }
@@ -138,7 +140,7 @@ struct Overlays {
   bool com = true, support = true, cop = true, contact_forces = false, self_collision = true;
   bool stick_figures = true, spheres = true, centroid_paths = true;
   std::array<bool, tga::kTga20JointCount> sphere_joints{};  // whose TGA spheres and paths
-  Overlays();  // wrists and ankles
+  Overlays();                                               // wrists and ankles
 };
 
 struct Decor;  // ginga's geoms added to an mjvScene
@@ -154,8 +156,8 @@ class DanceRenderer {
   // Frames the camera on the robot (tracking its root), four COM heights away.
   void frame_camera(const DanceShow& show, const Playback& playback);
   // pert: the selected body (tinted) and a perturbation in progress (drawn).
-  void render(const DanceShow& show, Playback& playback, const Overlays& overlays, const mjrRect& viewport, const std::string& status,
-              const mjvPerturb* pert = nullptr);
+  void render(const DanceShow& show, Playback& playback, const Overlays& overlays, const mjrRect& viewport,
+              const std::string& status, const mjvPerturb* pert = nullptr);
   // RGB, rows top-down.
   std::vector<unsigned char> read_rgb(const mjrRect& viewport);
   mjvCamera camera;

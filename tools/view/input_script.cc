@@ -28,9 +28,12 @@ struct LineReader {
   int mods() {
     int m = 0;
     for (std::string w; words >> w;) {
-      if (w == "shift") m |= GLFW_MOD_SHIFT;
-      else if (w == "ctrl") m |= GLFW_MOD_CONTROL;
-      else fail("unknown modifier '" + w + "' (shift, ctrl)");
+      if (w == "shift")
+        m |= GLFW_MOD_SHIFT;
+      else if (w == "ctrl")
+        m |= GLFW_MOD_CONTROL;
+      else
+        fail("unknown modifier '" + w + "' (shift, ctrl)");
     }
     return m;
   }
@@ -99,7 +102,8 @@ void parse_line(LineReader& r, const std::string& verb, std::vector<ScriptStep>&
     if (!(r.words >> file)) r.fail("expected FILE.png");
     out.push_back({Kind::screenshot, 0, 0, 0, 0, 0, file, line});
   } else {
-    r.fail("unknown step '" + verb + "' (key click doubleclick drag move press release scroll wait settle state screenshot)");
+    r.fail("unknown step '" + verb +
+           "' (key click doubleclick drag move press release scroll wait settle state screenshot)");
   }
 }
 
@@ -110,8 +114,9 @@ int key_of_name(const std::string& name) {
   for (char c : name) n += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (n.size() == 1 && n[0] >= 'a' && n[0] <= 'z') return GLFW_KEY_A + (n[0] - 'a');
   if (n.size() == 1 && n[0] >= '0' && n[0] <= '9') return GLFW_KEY_0 + (n[0] - '0');
-  const std::pair<const char*, int> named[] = {{"space", GLFW_KEY_SPACE}, {"escape", GLFW_KEY_ESCAPE}, {"left", GLFW_KEY_LEFT}, {"right", GLFW_KEY_RIGHT},
-                                               {"up", GLFW_KEY_UP},       {"down", GLFW_KEY_DOWN},     {"home", GLFW_KEY_HOME}, {"end", GLFW_KEY_END}};
+  const std::pair<const char*, int> named[] = {
+      {"space", GLFW_KEY_SPACE}, {"escape", GLFW_KEY_ESCAPE}, {"left", GLFW_KEY_LEFT}, {"right", GLFW_KEY_RIGHT},
+      {"up", GLFW_KEY_UP},       {"down", GLFW_KEY_DOWN},     {"home", GLFW_KEY_HOME}, {"end", GLFW_KEY_END}};
   for (const auto& [word, key] : named)
     if (n == word) return key;
   return -1;

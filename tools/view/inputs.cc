@@ -4,9 +4,9 @@
 #include <cstring>
 #include <filesystem>
 
+#include "sim/sim.h"
 #include "tga/audio_beats.h"
 #include "tga/import.h"
-#include "sim/sim.h"
 #include "tga/position_io.h"
 #include "tga/tga.h"
 
@@ -20,9 +20,11 @@ std::shared_ptr<const mjModel> floor_model() {
   // A floor, light and nothing else, from memory (a virtual file).
   static const char kFloor[] =
       "<mujoco model='floor'><visual><headlight ambient='0.4 0.4 0.4' diffuse='0.6 0.6 0.6'/></visual>"
-      "<asset><texture name='grid' type='2d' builtin='checker' rgb1='0.2 0.3 0.4' rgb2='0.1 0.2 0.3' width='512' height='512'/>"
+      "<asset><texture name='grid' type='2d' builtin='checker' rgb1='0.2 0.3 0.4' rgb2='0.1 0.2 0.3' width='512' "
+      "height='512'/>"
       "<material name='grid' texture='grid' texrepeat='8 8' reflectance='0.1'/></asset>"
-      "<worldbody><light pos='0 0 3' dir='0 0 -1' directional='true'/><geom name='floor' type='plane' size='0 0 0.05' material='grid'/>"
+      "<worldbody><light pos='0 0 3' dir='0 0 -1' directional='true'/><geom name='floor' type='plane' size='0 0 0.05' "
+      "material='grid'/>"
       "</worldbody></mujoco>";
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
@@ -36,11 +38,13 @@ std::shared_ptr<const mjModel> floor_model() {
 }
 
 // Beats on the recording's clock, from a beat file or a song.
-tga::BeatList recording_beats(const tga::Recording& rec, const std::string& beats, const std::string& audio, double offset) {
+tga::BeatList recording_beats(const tga::Recording& rec, const std::string& beats, const std::string& audio,
+                              double offset) {
   const double t0 = tga::frame_time(rec, 0), t1 = tga::frame_time(rec, rec.frames() - 1);
   if (!audio.empty()) {
     const tga::AudioBeats ab = tga::track_beats_from_audio(audio);
-    std::printf("beats: %zu tracked in %s: %.2f BPM; the recording starts %.2f s into the song\n", ab.beats.times.size(), audio.c_str(), ab.bpm, offset);
+    std::printf("beats: %zu tracked in %s: %.2f BPM; the recording starts %.2f s into the song\n",
+                ab.beats.times.size(), audio.c_str(), ab.bpm, offset);
     return tga::beats_on_motion_clock(ab.beats, offset, t0, t1, 4);
   }
   tga::BeatList b = tga::read_beat_file(beats, std::nullopt);
@@ -50,7 +54,8 @@ tga::BeatList recording_beats(const tga::Recording& rec, const std::string& beat
 
 }  // namespace
 
-std::optional<retarget::Job> job_of_input(const std::string& path, const std::string& models_dir, const std::string& scenes_dir) {
+std::optional<retarget::Job> job_of_input(const std::string& path, const std::string& models_dir,
+                                          const std::string& scenes_dir) {
   const InputKind kind = kind_of_input(path);
   if (kind == InputKind::job) return retarget::load_job(path);
   if (kind != InputKind::tga_model) return std::nullopt;
@@ -64,8 +69,8 @@ std::optional<retarget::Job> job_of_input(const std::string& path, const std::st
   return job;
 }
 
-std::string scene_of_trajectory(const retarget::TrajectoryFile& t, const std::string& trajectory_path, const std::string& models_dir,
-                                const std::string& scenes_dir) {
+std::string scene_of_trajectory(const retarget::TrajectoryFile& t, const std::string& trajectory_path,
+                                const std::string& models_dir, const std::string& scenes_dir) {
   fs::path robot = t.robot_path;
   if (robot.is_relative() && !fs::exists(robot)) robot = fs::path(trajectory_path).parent_path() / t.robot_path;
   const std::vector<RobotChoice> builtin = ginga_app::available_robots(models_dir, scenes_dir);
@@ -74,14 +79,20 @@ std::string scene_of_trajectory(const retarget::TrajectoryFile& t, const std::st
     if (fs::equivalent(r.robot, robot, ec)) return r.scene;
   // The file named from another working folder: the built-in robot of that name.
   for (const RobotChoice& r : builtin)
-    if (!fs::exists(robot) && r.name == t.robot_name && fs::path(t.robot_path).filename() == fs::path(r.robot).filename()) return r.scene;
+    if (!fs::exists(robot) && r.name == t.robot_name &&
+        fs::path(t.robot_path).filename() == fs::path(r.robot).filename())
+      return r.scene;
   if (t.robot_path.empty() || !fs::exists(robot))
-    throw tga::InputError(trajectory_path, 0, "its robot '" + t.robot_path + "' is not there: give the scene holding it (--robot SCENE.xml)");
-  std::printf("view: %s is not a built-in robot: shown from its own file (--robot SCENE.xml for a floor scene)\n", robot.c_str());
+    throw tga::InputError(
+        trajectory_path, 0,
+        "its robot '" + t.robot_path + "' is not there: give the scene holding it (--robot SCENE.xml)");
+  std::printf("view: %s is not a built-in robot: shown from its own file (--robot SCENE.xml for a floor scene)\n",
+              robot.c_str());
   return robot.string();
 }
 
-DanceShow show_of_recording(const std::string& path, const std::string& beats, const std::string& audio, double audio_offset_s) {
+DanceShow show_of_recording(const std::string& path, const std::string& beats, const std::string& audio,
+                            double audio_offset_s) {
   DanceShow s;
   s.title = path;
   s.scene_path = "(floor)";
@@ -106,7 +117,8 @@ DanceShow show_of_recording(const std::string& path, const std::string& beats, c
   // On the floor under its mean centroid.
   tga::Vec3 mean = tga::Vec3::Zero();
   double lowest = INFINITY;
-  for (const tga::Vec3& p : rec.positions) mean += p / static_cast<double>(rec.positions.size()), lowest = std::min(lowest, p.z());
+  for (const tga::Vec3& p : rec.positions)
+    mean += p / static_cast<double>(rec.positions.size()), lowest = std::min(lowest, p.z());
   for (tga::Vec3& p : rec.positions) p -= tga::Vec3(mean.x(), mean.y(), lowest);
   s.captured = std::move(rec);
   return s;
@@ -123,14 +135,16 @@ DanceShow show_of_request(const ShowRequest& q, const std::optional<retarget::Jo
   DanceShow show;
   const double offset = std::isnan(q.audio_offset_s) ? 0 : q.audio_offset_s;
   if (job) {
-    std::printf("retargeting %s%s ...\n", q.input.c_str(), q.audio.empty() ? "" : (" to the beats of " + q.audio).c_str());
+    std::printf("retargeting %s%s ...\n", q.input.c_str(),
+                q.audio.empty() ? "" : (" to the beats of " + q.audio).c_str());
     std::fflush(stdout);
     show = show_of_job(*job);
   } else if (kind_of_input(q.input) == InputKind::recording) {
     return show_of_recording(q.input, q.beats, q.audio, q.audio_offset_s);
   } else {
     const retarget::TrajectoryFile t = sim::read_trajectory_json(q.input);
-    show = show_of_trajectory(q.input, q.robot.empty() ? scene_of_trajectory(t, q.input, q.models_dir, q.scenes_dir) : q.robot);
+    show = show_of_trajectory(q.input,
+                              q.robot.empty() ? scene_of_trajectory(t, q.input, q.models_dir, q.scenes_dir) : q.robot);
   }
   if (!q.audio.empty()) show.song = q.audio, show.song_offset_s = offset;
   return show;

@@ -20,20 +20,22 @@ using ginga_app::name_of;
 // What an input names as a job: a job file, or a TGA model (a job dancing
 // it for 20 s on the built-in ginga_mini); nullopt for a trajectory or a
 // recording.
-std::optional<retarget::Job> job_of_input(const std::string& path, const std::string& models_dir, const std::string& scenes_dir);
+std::optional<retarget::Job> job_of_input(const std::string& path, const std::string& models_dir,
+                                          const std::string& scenes_dir);
 
 // The scene for a trajectory's robot: the built-in robot's floor scene
 // when the trajectory's robot file is one of them, else the robot file
 // itself (resolved from the working folder, then the trajectory's);
 // tga::InputError when it is neither there nor given.
-std::string scene_of_trajectory(const retarget::TrajectoryFile& trajectory, const std::string& trajectory_path, const std::string& models_dir,
-                                const std::string& scenes_dir);
+std::string scene_of_trajectory(const retarget::TrajectoryFile& trajectory, const std::string& trajectory_path,
+                                const std::string& models_dir, const std::string& scenes_dir);
 
 // A raw recording as a show: a floor and its TGA-20 stick figure; beats
 // from a beat file or a song (tracked), on the recording's clock, when given.
 // audio_offset_s: the song time of the recording's first frame (NaN: a
 // music-to-dance config.json, else 0).
-DanceShow show_of_recording(const std::string& path, const std::string& beats, const std::string& audio, double audio_offset_s);
+DanceShow show_of_recording(const std::string& path, const std::string& beats, const std::string& audio,
+                            double audio_offset_s);
 
 struct ShowRequest {
   std::string input, robot, audio, beats;  // robot: a scene MJCF overriding the input's

@@ -22,7 +22,7 @@ struct ScreenshotRequest {
 int write_screenshot(const DanceShow& show, const ScreenshotRequest& q);
 
 struct RenderRequest {
-  std::string output;  // .mp4 .mkv .mov, or a folder for frame_NNNNN.png
+  std::string output;                     // .mp4 .mkv .mov, or a folder for frame_NNNNN.png
   double fps = 30, from_s = 0, to_s = 0;  // to 0: the end
   int width = 1280, height = 720;
   bool simulate = false, no_song = false;

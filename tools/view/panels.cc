@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 
 const ImVec4 kWarn(1, 0.8f, 0.2f, 1), kBad(1, 0.3f, 0.3f, 1);
 
-void plot(const char* label, const std::deque<float>& values, const char* unit, float lo = FLT_MAX, float hi = FLT_MAX) {
+void plot(const char* label, const std::deque<float>& values, const char* unit, float lo = FLT_MAX,
+          float hi = FLT_MAX) {
   std::vector<float> v(values.begin(), values.end());
   char overlay[64];
   std::snprintf(overlay, sizeof overlay, "%.1f %s", v.empty() ? 0.0f : v.back(), unit);
@@ -48,7 +49,8 @@ void timeline_labels(ImDrawList* dl, const DanceShow& show, ImVec2 p, float widt
   for (double t = 0; t <= duration + 1e-9; t += tick) {
     const float x = p.x + static_cast<float>(t / duration) * width;
     dl->AddLine(ImVec2(x, p.y + height), ImVec2(x, p.y + height + 4), IM_COL32(200, 200, 200, 255));
-    dl->AddText(ImVec2(x + 2, p.y + height), IM_COL32(200, 200, 200, 255), (std::to_string(static_cast<int>(t)) + "s").c_str());
+    dl->AddText(ImVec2(x + 2, p.y + height), IM_COL32(200, 200, 200, 255),
+                (std::to_string(static_cast<int>(t)) + "s").c_str());
   }
 }
 
@@ -85,7 +87,8 @@ void timeline_panel(const DanceShow& show, ViewState& state) {
     if (bt < 0 || bt > duration) continue;
     const float x = p.x + static_cast<float>(bt / duration) * width;
     const bool downbeat = bar > 0 && i % static_cast<size_t>(bar) == 0;
-    dl->AddLine(ImVec2(x, top.y + (downbeat ? 0 : height * 0.55f)), ImVec2(x, top.y + height), downbeat ? IM_COL32(255, 200, 80, 255) : IM_COL32(160, 160, 170, 255));
+    dl->AddLine(ImVec2(x, top.y + (downbeat ? 0 : height * 0.55f)), ImVec2(x, top.y + height),
+                downbeat ? IM_COL32(255, 200, 80, 255) : IM_COL32(160, 160, 170, 255));
   }
   timeline_labels(dl, show, ImVec2(p.x, p.y), width, bar_row + height);
   const float now = p.x + static_cast<float>(state.time_s / duration) * width;
@@ -102,15 +105,16 @@ void beat_panel(const DanceShow& show, const Playback& playback) {
   const ImVec2 p = ImGui::GetCursorScreenPos();
   const float r = 11;
   const ImU32 lit = beat.downbeat ? IM_COL32(255, 50, 50, 255) : IM_COL32(255, 220, 40, 255);
-  ImGui::GetWindowDrawList()->AddCircleFilled(ImVec2(p.x + r, p.y + r), r, beat.flash() ? lit : IM_COL32(70, 70, 80, 255));
+  ImGui::GetWindowDrawList()->AddCircleFilled(ImVec2(p.x + r, p.y + r), r,
+                                              beat.flash() ? lit : IM_COL32(70, 70, 80, 255));
   ImGui::Dummy(ImVec2(2 * r + 4, 2 * r));
   ImGui::SameLine();
   const int bar = show.trajectory.beats_per_bar;
   if (show.trajectory.beat_times.empty())
     ImGui::TextUnformatted("no beats (give --beats or --audio)");
   else if (bar > 0)
-    ImGui::Text("bar %d, beat %d of %d   (beat %d of %zu)", beat.beat < 0 ? 0 : beat.beat / bar + 1, beat.beat < 0 ? 0 : beat.beat % bar + 1, bar, beat.beat + 1,
-                show.trajectory.beat_times.size());
+    ImGui::Text("bar %d, beat %d of %d   (beat %d of %zu)", beat.beat < 0 ? 0 : beat.beat / bar + 1,
+                beat.beat < 0 ? 0 : beat.beat % bar + 1, bar, beat.beat + 1, show.trajectory.beat_times.size());
   else
     ImGui::Text("beat %d of %zu", beat.beat + 1, show.trajectory.beat_times.size());
 }
@@ -152,23 +156,29 @@ void body_panel(const BodyReadouts& body, PlaybackMode mode) {
     ImGui::PushID(j.joint);
     ImGui::Separator();
     const float lo = static_cast<float>(j.range[0] * 180 / M_PI), hi = static_cast<float>(j.range[1] * 180 / M_PI);
-    if (j.limited) ImGui::Text("%s  (limits %.0f .. %.0f deg)", j.name.c_str(), lo, hi);
-    else ImGui::Text("%s  (no limits)", j.name.c_str());
+    if (j.limited)
+      ImGui::Text("%s  (limits %.0f .. %.0f deg)", j.name.c_str(), lo, hi);
+    else
+      ImGui::Text("%s  (no limits)", j.name.c_str());
     plot("angle", j.angle_deg, "deg", j.limited ? lo : FLT_MAX, j.limited ? hi : FLT_MAX);
     plot("velocity", j.velocity_deg_s, "deg/s");
     const float tl = static_cast<float>(j.torque_limit_nm);
-    if (j.actuator < 0) ImGui::TextDisabled("no actuator");
-    else if (mode != PlaybackMode::simulation) ImGui::TextDisabled("torque: simulation only (k)");
-    else plot(tl > 0 ? "torque (limit)" : "torque", j.torque_nm, "N m", tl > 0 ? -tl : FLT_MAX, tl > 0 ? tl : FLT_MAX);
+    if (j.actuator < 0)
+      ImGui::TextDisabled("no actuator");
+    else if (mode != PlaybackMode::simulation)
+      ImGui::TextDisabled("torque: simulation only (k)");
+    else
+      plot(tl > 0 ? "torque (limit)" : "torque", j.torque_nm, "N m", tl > 0 ? -tl : FLT_MAX, tl > 0 ? tl : FLT_MAX);
     ImGui::PopID();
   }
 }
 
 void overlays_panel(Overlays& overlays) {
   const std::pair<const char*, bool*> toggles[] = {
-      {"COM on the floor", &overlays.com},      {"support polygon", &overlays.support},      {"centre of pressure", &overlays.cop},
-      {"contact forces", &overlays.contact_forces}, {"self-collision", &overlays.self_collision}, {"stick figures", &overlays.stick_figures},
-      {"TGA spheres", &overlays.spheres},         {"centroid paths", &overlays.centroid_paths}};
+      {"COM on the floor", &overlays.com},          {"support polygon", &overlays.support},
+      {"centre of pressure", &overlays.cop},        {"contact forces", &overlays.contact_forces},
+      {"self-collision", &overlays.self_collision}, {"stick figures", &overlays.stick_figures},
+      {"TGA spheres", &overlays.spheres},           {"centroid paths", &overlays.centroid_paths}};
   for (size_t i = 0; i < std::size(toggles); ++i) {
     if (i % 2) ImGui::SameLine(200);
     ImGui::Checkbox(toggles[i].first, toggles[i].second);
@@ -177,7 +187,8 @@ void overlays_panel(Overlays& overlays) {
   for (int j = 0; j < tga::kTga20JointCount; ++j) {
     bool on = overlays.sphere_joints[static_cast<size_t>(j)];
     if (j % 3) ImGui::SameLine(static_cast<float>(j % 3) * 125);
-    if (ImGui::Checkbox(std::string(tga::tga20_name(j)).c_str(), &on)) overlays.sphere_joints[static_cast<size_t>(j)] = on;
+    if (ImGui::Checkbox(std::string(tga::tga20_name(j)).c_str(), &on))
+      overlays.sphere_joints[static_cast<size_t>(j)] = on;
   }
   ImGui::TreePop();
 }
@@ -191,12 +202,16 @@ void keys_panel() { ImGui::TextUnformatted(keys_help().c_str()); }
 
 void info_panel(const DanceShow& show, const std::string& message) {
   const auto& t = show.trajectory;
-  ImGui::TextWrapped("%s: %s, %d frames at %.0f Hz, %s", show.title.c_str(), t.robot_name.c_str(), t.trajectory.frames, t.trajectory.rate_hz, t.mode.c_str());
+  ImGui::TextWrapped("%s: %s, %d frames at %.0f Hz, %s", show.title.c_str(), t.robot_name.c_str(), t.trajectory.frames,
+                     t.trajectory.rate_hz, t.mode.c_str());
   if (!message.empty()) ImGui::TextWrapped("%s", message.c_str());
 }
 
 DanceControls::DanceControls(const retarget::Job& j, const std::string& models_dir, const std::string& scenes_dir)
-    : job_(j), settings_(settings_of_job(j)), robots_(ginga_app::available_robots(models_dir, scenes_dir)), bpm_(static_cast<float>(j.bpm)) {
+    : job_(j),
+      settings_(settings_of_job(j)),
+      robots_(ginga_app::available_robots(models_dir, scenes_dir)),
+      bpm_(static_cast<float>(j.bpm)) {
   for (int i = 0; i < 4; ++i)
     if (kResolutions[i] == j.resolution) resolution_index_ = i;
   std::error_code ec;

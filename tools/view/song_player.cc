@@ -45,7 +45,8 @@ SongPlayer::SongPlayer(const std::string& path, double offset) : audio_(tga::rea
     return;
   }
   PaStream* stream = nullptr;
-  const PaError e = Pa_OpenDefaultStream(&stream, 0, 1, paFloat32, audio_.samplerate, paFramesPerBufferUnspecified, &SongPlayer::callback, this);
+  const PaError e = Pa_OpenDefaultStream(&stream, 0, 1, paFloat32, audio_.samplerate, paFramesPerBufferUnspecified,
+                                         &SongPlayer::callback, this);
   if (e != paNoError || Pa_StartStream(stream) != paNoError) {
     status_ = std::string("the audio device did not open (") + Pa_GetErrorText(e) + "): the song is not played";
     if (stream) Pa_CloseStream(stream);
@@ -71,7 +72,8 @@ void SongPlayer::sync(double t, bool running) {
   running_ = running;
 }
 
-int SongPlayer::callback(const void*, void* out, unsigned long frames, const PaStreamCallbackTimeInfo*, unsigned long, void* self) {
+int SongPlayer::callback(const void*, void* out, unsigned long frames, const PaStreamCallbackTimeInfo*, unsigned long,
+                         void* self) {
   auto* p = static_cast<SongPlayer*>(self);
   float* o = static_cast<float*>(out);
   std::memset(o, 0, frames * sizeof(float));

@@ -25,7 +25,8 @@ class SongPlayer {
   void sync(double dance_time_s, bool running);
 
  private:
-  static int callback(const void*, void* out, unsigned long frames, const PaStreamCallbackTimeInfo*, unsigned long flags, void* self);
+  static int callback(const void*, void* out, unsigned long frames, const PaStreamCallbackTimeInfo*,
+                      unsigned long flags, void* self);
   tga::AudioSamples audio_;
   double offset_s_;
   std::atomic<long long> position_{0};  // next sample to play

@@ -52,9 +52,17 @@ const std::vector<KeyBinding>& key_bindings() {
       {GLFW_KEY_SPACE, 0, "space", "play / pause", {Command::play_pause}},
       {GLFW_KEY_RIGHT, 0, "right / left", "a frame on / back (pauses)", {Command::step, StepUnit::frame, 1}},
       {GLFW_KEY_LEFT, 0, "", "", {Command::step, StepUnit::frame, -1}},
-      {GLFW_KEY_RIGHT, GLFW_MOD_SHIFT, "shift + right / left", "to the next / previous beat", {Command::step, StepUnit::beat, 1}},
+      {GLFW_KEY_RIGHT,
+       GLFW_MOD_SHIFT,
+       "shift + right / left",
+       "to the next / previous beat",
+       {Command::step, StepUnit::beat, 1}},
       {GLFW_KEY_LEFT, GLFW_MOD_SHIFT, "", "", {Command::step, StepUnit::beat, -1}},
-      {GLFW_KEY_RIGHT, GLFW_MOD_CONTROL, "ctrl + right / left", "to the next / previous bar (downbeat)", {Command::step, StepUnit::bar, 1}},
+      {GLFW_KEY_RIGHT,
+       GLFW_MOD_CONTROL,
+       "ctrl + right / left",
+       "to the next / previous bar (downbeat)",
+       {Command::step, StepUnit::bar, 1}},
       {GLFW_KEY_LEFT, GLFW_MOD_CONTROL, "", "", {Command::step, StepUnit::bar, -1}},
       {GLFW_KEY_HOME, 0, "home", "back to the start", {Command::restart}},
       {GLFW_KEY_K, 0, "k", "kinematic <-> simulation, at the same time", {Command::switch_mode}},
@@ -74,7 +82,9 @@ std::optional<Action> action_of_key(int key, int mods) {
 std::string keys_help() {
   std::string out;
   for (const KeyBinding& b : key_bindings())
-    if (*b.keys) out += std::string(b.keys) + std::string(std::max<size_t>(2, 24 - std::string(b.keys).size()), ' ') + b.what + "\n";
+    if (*b.keys)
+      out +=
+          std::string(b.keys) + std::string(std::max<size_t>(2, 24 - std::string(b.keys).size()), ' ') + b.what + "\n";
   out +=
       "left drag               rotate the camera\n"
       "right drag              pan\n"
@@ -86,7 +96,10 @@ std::string keys_help() {
 }
 
 void MouseGestures::button(int button, bool press, int mods, double time_s, std::vector<Action>& out) {
-  bool* held = button == GLFW_MOUSE_BUTTON_LEFT ? &left_ : button == GLFW_MOUSE_BUTTON_RIGHT ? &right_ : button == GLFW_MOUSE_BUTTON_MIDDLE ? &middle_ : nullptr;
+  bool* held = button == GLFW_MOUSE_BUTTON_LEFT     ? &left_
+               : button == GLFW_MOUSE_BUTTON_RIGHT  ? &right_
+               : button == GLFW_MOUSE_BUTTON_MIDDLE ? &middle_
+                                                    : nullptr;
   if (!held) return;
   *held = press;
   if (press) shift_ = mods & GLFW_MOD_SHIFT;
@@ -95,7 +108,8 @@ void MouseGestures::button(int button, bool press, int mods, double time_s, std:
     return;
   }
   if ((mods & GLFW_MOD_CONTROL) && button != GLFW_MOUSE_BUTTON_MIDDLE) {
-    out.push_back({Command::perturb_begin, StepUnit::frame, 0, button == GLFW_MOUSE_BUTTON_RIGHT ? mjPERT_TRANSLATE : mjPERT_ROTATE});
+    out.push_back({Command::perturb_begin, StepUnit::frame, 0,
+                   button == GLFW_MOUSE_BUTTON_RIGHT ? mjPERT_TRANSLATE : mjPERT_ROTATE});
     perturbing_ = true;
     return;
   }
@@ -116,7 +130,8 @@ void MouseGestures::move(double x, double y, int window_height, std::vector<Acti
   if (!dragging() || (dx == 0 && dy == 0)) return;
   if (perturbing_) {
     // As simulate: right drag moves (vertical plane, shift: horizontal), left rotates.
-    const int action = right_ ? (shift ? mjMOUSE_MOVE_H : mjMOUSE_MOVE_V) : (shift ? mjMOUSE_ROTATE_H : mjMOUSE_ROTATE_V);
+    const int action =
+        right_ ? (shift ? mjMOUSE_MOVE_H : mjMOUSE_MOVE_V) : (shift ? mjMOUSE_ROTATE_H : mjMOUSE_ROTATE_V);
     out.push_back({Command::perturb_move, StepUnit::frame, 0, action, dx, dy});
     return;
   }
@@ -152,7 +167,9 @@ void BodyReadouts::select(const mjModel* m, int b) {
     for (int a = 0; a < m->nu; ++a)
       if (m->actuator_trntype[a] == mjTRN_JOINT && m->actuator_trnid[2 * a] == j) {
         r.actuator = a;
-        if (m->actuator_forcelimited[a]) r.torque_limit_nm = std::max(std::abs(m->actuator_forcerange[2 * a]), std::abs(m->actuator_forcerange[2 * a + 1]));
+        if (m->actuator_forcelimited[a])
+          r.torque_limit_nm =
+              std::max(std::abs(m->actuator_forcerange[2 * a]), std::abs(m->actuator_forcerange[2 * a + 1]));
       }
     joints.push_back(std::move(r));
   }

@@ -26,9 +26,9 @@ double step_time(const retarget::TrajectoryFile& trajectory, double t, StepUnit 
 enum class Command {
   quit,
   play_pause,
-  step,             // unit, direction
+  step,  // unit, direction
   restart,
-  switch_mode,      // kinematic <-> simulation, at the same dance time
+  switch_mode,  // kinematic <-> simulation, at the same dance time
   screenshot,
   camera_tracking,  // toggle
   camera_move,      // mouse (mjtMouse), dx, dy as fractions of the window height
@@ -98,8 +98,8 @@ struct JointReadout {
   std::string name;
   int joint = -1, actuator = -1;  // actuator: -1 when none drives it
   bool limited = false;
-  double range[2] = {0, 0};        // rad
-  double torque_limit_nm = 0;      // 0: none stated
+  double range[2] = {0, 0};    // rad
+  double torque_limit_nm = 0;  // 0: none stated
   std::deque<float> angle_deg, velocity_deg_s, torque_nm;
 };
 struct BodyReadouts {

@@ -60,7 +60,7 @@ class Viewer final : public InputHandler {
   void write_screenshot(const std::string& path, const std::vector<unsigned char>& rgb, const mjrRect& size);
   mjrRect scene_viewport() const;
   int scene_width() const;  // window pixels
-  bool run_script();  // false: the script has ended
+  bool run_script();        // false: the script has ended
   bool run_script_step(const ScriptStep& s);
   void print_state() const;
 
@@ -141,16 +141,19 @@ void Viewer::frame(double wall_dt_s) {
   // A long way ahead in simulation: 50 ms of stepping a frame, the clock
   // held until the robot gets there.
   state_.catching_up = !playback_->seek(state_.time_s, 0.05);
-  if (song_) song_->sync(playback_->time_s(), !state_.catching_up && state_.playing && std::abs(state_.speed - 1) < 1e-3);
+  if (song_)
+    song_->sync(playback_->time_s(), !state_.catching_up && state_.playing && std::abs(state_.speed - 1) < 1e-3);
   sample_body();
   const mjrRect viewport = scene_viewport();
   window_.clear();
   renderer_->render(*show_, *playback_, overlays_, viewport, status_line(*show_, *playback_), &pert_);
-  if (std::exchange(scene_screenshot_, false)) write_screenshot(screenshot_name(), renderer_->read_rgb(viewport), viewport);
+  if (std::exchange(scene_screenshot_, false))
+    write_screenshot(screenshot_name(), renderer_->read_rgb(viewport), viewport);
   window_.begin_ui_frame();
   draw_panels();
   window_.end_ui_frame();
-  for (const std::string& path : std::exchange(window_screenshots_, {})) write_screenshot(path, window_.read_shown_rgb(), window_.viewport());
+  for (const std::string& path : std::exchange(window_screenshots_, {}))
+    write_screenshot(path, window_.read_shown_rgb(), window_.viewport());
   window_.swap();
   window_.poll();
 }
@@ -172,7 +175,8 @@ void Viewer::apply(const Action& a) {
     case Command::select: select_body(a.x, a.y); break;
     case Command::perturb_begin: begin_perturbation(a.mouse); break;
     case Command::perturb_move:
-      if (pert_.active) mjv_movePerturb(m, playback_->data(), a.mouse, a.x, a.y, &renderer_->scene, &pert_), playback_->perturb(pert_);
+      if (pert_.active)
+        mjv_movePerturb(m, playback_->data(), a.mouse, a.x, a.y, &renderer_->scene, &pert_), playback_->perturb(pert_);
       break;
     case Command::perturb_end: end_perturbation(); break;
   }
@@ -200,8 +204,8 @@ void Viewer::select_body(double x, double y) {
   if (x > w) return;  // on the panel
   mjtNum point[3];
   int geom = -1, skin = -1;
-  const int body = mjv_select(show_->scene.get(), playback_->data(), &renderer_->option, static_cast<mjtNum>(w) / h, x / w, (h - y) / h,
-                              &renderer_->scene, point, &geom, &skin);
+  const int body = mjv_select(show_->scene.get(), playback_->data(), &renderer_->option, static_cast<mjtNum>(w) / h,
+                              x / w, (h - y) / h, &renderer_->scene, point, &geom, &skin);
   body_.select(show_->scene.get(), body);
   pert_.select = std::max(0, body_.body);
   pert_.active = 0;
@@ -276,8 +280,9 @@ void Viewer::start_remake() {
   remake_started_ = Clock::now();
   const retarget::Job edited = controls_->edited();
   std::printf("view: re-synthesizing (%s on %s, resolution %d, %s, seed %llu, %.0f BPM (0: own), %s)\n",
-              edited.reference.empty() ? edited.path.c_str() : edited.reference.c_str(), fs::path(edited.robot).stem().c_str(), edited.resolution,
-              edited.variability ? "variability" : "fixed", static_cast<unsigned long long>(edited.seed), edited.bpm, retarget::foot_mode_name(edited.mode));
+              edited.reference.empty() ? edited.path.c_str() : edited.reference.c_str(),
+              fs::path(edited.robot).stem().c_str(), edited.resolution, edited.variability ? "variability" : "fixed",
+              static_cast<unsigned long long>(edited.seed), edited.bpm, retarget::foot_mode_name(edited.mode));
   std::fflush(stdout);
   remaking_ = std::async(std::launch::async, [edited] { return show_of_job(edited); });
 }
@@ -300,7 +305,8 @@ void Viewer::take_remade_show() {
     pert_.select = std::max(0, body_.body);
     state_.time_s = std::min(state_.time_s, show_->duration_s());
     remake_error_.clear();
-    state_.message = "re-synthesized: " + show_->trajectory.robot_name + ", seed " + std::to_string(show_->trajectory.seed);
+    state_.message =
+        "re-synthesized: " + show_->trajectory.robot_name + ", seed " + std::to_string(show_->trajectory.seed);
     open_song();
   } catch (const std::exception& e) {
     remake_error_ = e.what();
@@ -356,7 +362,9 @@ bool Viewer::run_script_step(const ScriptStep& s) {
   using Kind = ScriptStep::Kind;
   const bool applied = state_.pending.empty();
   switch (s.kind) {
-    case Kind::key: window_.inject_key(s.code, 1, s.mods), window_.inject_key(s.code, 0, s.mods); return true;  // GLFW_PRESS, GLFW_RELEASE
+    case Kind::key:
+      window_.inject_key(s.code, 1, s.mods), window_.inject_key(s.code, 0, s.mods);
+      return true;  // GLFW_PRESS, GLFW_RELEASE
     case Kind::cursor: window_.inject_cursor(s.x, s.y); return true;
     case Kind::press: window_.inject_button(s.code, 1, s.mods); return true;
     case Kind::release: window_.inject_button(s.code, 0, s.mods); return true;
@@ -381,10 +389,12 @@ void Viewer::print_state() const {
   const BeatAt b = beat_at(show_->trajectory, playback_->time_s());
   double force_n = 0;
   if (body_.body > 0) force_n = mju_norm3(playback_->data()->xfrc_applied + 6 * body_.body);
-  std::printf("state: time=%.4f playback=%.4f beat=%d downbeat=%d since_beat=%.4f mode=%s playing=%d selected=%s joints=%zu perturbing=%d force_n=%.2f\n",
-              state_.time_s, playback_->time_s(), b.beat + 1, b.downbeat ? 1 : 0, b.beat >= 0 ? b.since_s : -1,
-              state_.mode == PlaybackMode::simulation ? "simulation" : "kinematic", state_.playing ? 1 : 0, body_.body > 0 ? body_.name.c_str() : "none",
-              body_.joints.size(), pert_.active ? 1 : 0, force_n);
+  std::printf(
+      "state: time=%.4f playback=%.4f beat=%d downbeat=%d since_beat=%.4f mode=%s playing=%d selected=%s joints=%zu "
+      "perturbing=%d force_n=%.2f\n",
+      state_.time_s, playback_->time_s(), b.beat + 1, b.downbeat ? 1 : 0, b.beat >= 0 ? b.since_s : -1,
+      state_.mode == PlaybackMode::simulation ? "simulation" : "kinematic", state_.playing ? 1 : 0,
+      body_.body > 0 ? body_.name.c_str() : "none", body_.joints.size(), pert_.active ? 1 : 0, force_n);
   std::fflush(stdout);
 }
 

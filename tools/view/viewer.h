@@ -15,7 +15,7 @@ namespace ginga_view {
 struct ViewerOptions {
   int width = 1280, height = 720;
   bool simulate = false;
-  std::vector<ScriptStep> script;  // empty: interactive
+  std::vector<ScriptStep> script;      // empty: interactive
   std::string models_dir, scenes_dir;  // the robots offered in the dance panel
 };
 

@@ -14,7 +14,9 @@ namespace ginga_view {
 namespace {
 
 std::string headless_hint(const std::string& command) {
-  return "no X display (DISPLAY " + std::string(std::getenv("DISPLAY") ? std::string("'") + std::getenv("DISPLAY") + "' cannot be opened" : "is not set") +
+  return "no X display (DISPLAY " +
+         std::string(std::getenv("DISPLAY") ? std::string("'") + std::getenv("DISPLAY") + "' cannot be opened"
+                                            : "is not set") +
          "): run it on a virtual one: xvfb-run -a ginga " + command + " ...";
 }
 
@@ -79,7 +81,7 @@ void Window::attach(InputHandler* handler, bool imgui) {
   if (!imgui || imgui_) return;
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
-  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in the user's folder
+  ImGui::GetIO().IniFilename = nullptr;    // no imgui.ini in the user's folder
   ImGui_ImplGlfw_InitForOpenGL(w_, true);  // chains the callbacks above
   ImGui_ImplOpenGL3_Init("#version 130");
   imgui_ = true;
@@ -137,7 +139,8 @@ std::vector<unsigned char> Window::read_shown_rgb() const {
   glReadBuffer(GL_BACK);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, v.width, v.height, GL_RGB, GL_UNSIGNED_BYTE, up.data());
-  for (int y = 0; y < v.height; ++y) std::copy_n(&up[static_cast<size_t>(v.height - 1 - y) * row], row, &out[static_cast<size_t>(y) * row]);
+  for (int y = 0; y < v.height; ++y)
+    std::copy_n(&up[static_cast<size_t>(v.height - 1 - y) * row], row, &out[static_cast<size_t>(y) * row]);
   return out;
 }
 

@@ -42,7 +42,7 @@ class Window {
   int height() const;
   void clear();  // the whole framebuffer, before the scene is drawn
   void begin_ui_frame();
-  void end_ui_frame();       // ImGui drawn over the scene
+  void end_ui_frame();  // ImGui drawn over the scene
   void swap();
   void poll();
   bool ui_wants_mouse() const;
