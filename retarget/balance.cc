@@ -181,18 +181,17 @@ std::vector<double> feedforward_torques(const mjModel* m_in, const Morphology& r
 }
 
 void scale_amplitude(const mjModel* m, JointTrajectory& tr, double k) {
+  if (tr.frames == 0 || k == 1) return;
+  scale_amplitude(m, tr, std::vector<double>(static_cast<size_t>(tr.frames), k));
+}
+
+void scale_amplitude(const mjModel* m, JointTrajectory& tr, const std::vector<double>& gain) {
   const int nq = m->nq, n = tr.frames;
-  if (n == 0 || k == 1) return;
-  std::vector<double> mean(static_cast<size_t>(nq), 0.0);
-  for (int f = 0; f < n; ++f)
-    for (int c = 0; c < nq; ++c) mean[static_cast<size_t>(c)] += tr.qpos[static_cast<size_t>(f * nq + c)] / n;
-  const std::vector<int> quats = quaternion_qpos(m);
-  for (int a : quats) mju_normalize4(&mean[static_cast<size_t>(a)]);
-  for (int f = 0; f < n; ++f) {
-    double* q = &tr.qpos[static_cast<size_t>(f * nq)];
-    for (int c = 0; c < nq; ++c) q[c] = mean[static_cast<size_t>(c)] + k * (q[c] - mean[static_cast<size_t>(c)]);
-    for (int a : quats) mju_normalize4(q + a);  // nlerp towards the mean
-  }
+  if (n == 0) return;
+  Eigen::MatrixXd rows =
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(tr.qpos.data(), n, nq);
+  scale_about_mean(m, rows, Eigen::Map<const Eigen::VectorXd>(gain.data(), n));
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(tr.qpos.data(), n, nq) = rows;
   fill_derivatives(m, tr);
 }
 

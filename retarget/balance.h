@@ -51,6 +51,9 @@ struct BalanceFilterResult {
 // offsets, the root's position; the root's orientation towards its mean)
 // by `amplitude`, timing kept; then qvel and qacc recomputed.
 void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, double amplitude);
+// The same with a gain per frame (frames values in (0, 1]): the motion kept
+// where the gain is 1, scaled down where it is lower.
+void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, const std::vector<double>& gain);
 
 // Planted mode (docs/method.md (21)): shifts the pelvis horizontally by the cart-table correction
 // dc - (z_com / g) dc'' = e (e: the ZMP's excursion beyond the margin), a

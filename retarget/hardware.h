@@ -38,6 +38,10 @@ struct HardwareLimits {
     if (no_load_speed_rad_s <= 0 || torque_nm * speed <= 0) return stall_nm;
     return stall_nm * std::max(0.0, 1 - std::abs(speed) / no_load_speed_rad_s);
   }
+  // What the check and export allow: the envelope less the torque margin.
+  double allowed_torque_nm(double stall_nm, double torque_nm, double speed) const {
+    return torque_share * envelope_torque_nm(stall_nm, torque_nm, speed);
+  }
   double velocity_limit(const std::string& joint) const {
     const auto it = joint_velocity_rad_s.find(joint);
     return it != joint_velocity_rad_s.end() ? it->second : velocity_limit_rad_s;

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 
 #include "retarget/balance.h"
 #include "retarget/hardware.h"
 #include "retarget/model_files.h"
+#include "retarget/torque_limit.h"
 #include "tga/beat_source.h"
 #include "tga/dance_fit.h"
 #include "tga/tga.h"
@@ -160,6 +162,21 @@ std::optional<FootMode> parse_foot_mode(const std::string& name) {
   return std::nullopt;
 }
 
+namespace {
+
+void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
+  if (r.passes == 0) return;
+  char buf[240];
+  std::snprintf(buf, sizeof buf,
+                "feed-forward torque: peak %.0f %% of what %s may use, %.0f %% after %d passes; amplitude x %.2f at "
+                "the least, %.0f %% of the dance scaled",
+                100 * r.peak_share_before, r.worst_joint.c_str(), 100 * r.peak_share_after, r.passes, r.min_gain,
+                100 * r.scaled_share);
+  tr.scaled.emplace_back(buf);
+}
+
+}  // namespace
+
 RetargetRun retarget_dance(const RetargetRequest& q) {
   RetargetRun run;
   const auto t0 = std::chrono::steady_clock::now();
@@ -226,19 +243,32 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   double velocity_limit = q.velocity_limit;
   if (hardware && hardware->velocity_limit_rad_s > 0)
     velocity_limit = std::min(velocity_limit, hardware->velocity_share * hardware->velocity_limit_rad_s);
-  f.trajectory = joint_trajectory(m.get(), robot, poses, q.rate_hz, velocity_limit);
-  scale_amplitude(m.get(), f.trajectory, q.amplitude);
+  f.trajectory = joint_trajectory(m.get(), robot, poses, q.rate_hz, velocity_limit, q.amplitude);
   fade_in_out(m.get(), f.trajectory, q.fade_s);
-  if (ro.mode == FootMode::planted) {
-    // The hip yaw joints carry the pelvis turn: slower than them, with room
-    // for the legs' own share of their speed.
-    limit_pelvis_turn(m.get(), robot, f.trajectory, 0.8 * velocity_limit);
-    plant_feet(m.get(), robot, map, f.trajectory);
-    BalanceFilterOptions bo;
-    if (!q.zmp_filter) bo.passes = 0, bo.min_amplitude = 1;  // measure only
-    f.zmp = balance_filter(m.get(), robot, map, f.trajectory, bo);
+  // The hip yaw joints carry the pelvis turn: slower than them, with room
+  // for the legs' own share of their speed.
+  if (ro.mode == FootMode::planted) limit_pelvis_turn(m.get(), robot, f.trajectory, 0.8 * velocity_limit);
+  // The ZMP filter may lower the amplitude (its ladder): the torque limit's
+  // passes start from the amplitude it chose, with the ladder off.
+  double ladder_amplitude = 1;
+  const auto balance = [&](JointTrajectory t) {
+    if (ro.mode == FootMode::planted) {
+      plant_feet(m.get(), robot, map, t);
+      BalanceFilterOptions bo;
+      if (!q.zmp_filter || ladder_amplitude < 1) bo.min_amplitude = 1;
+      if (!q.zmp_filter) bo.passes = 0;  // measure only
+      f.zmp = balance_filter(m.get(), robot, map, t, bo);
+      f.zmp.amplitude *= ladder_amplitude;
+    }
+    t.tau_ff = feedforward_torques(m.get(), robot, map, t);
+    return t;
+  };
+  JointTrajectory shaped = f.trajectory;
+  f.trajectory = balance(shaped);
+  if (hardware) {
+    if (f.zmp.amplitude < 1) scale_amplitude(m.get(), shaped, ladder_amplitude = f.zmp.amplitude);
+    note_torque_limit(limit_torque(m.get(), *hardware, shaped, balance, f.trajectory), f.trajectory);
   }
-  f.trajectory.tau_ff = feedforward_torques(m.get(), robot, map, f.trajectory);
   f.scaled = f.trajectory.scaled;
   f.min_com_margin_mm = 1e9;
   for (const auto& p : poses) {

@@ -323,8 +323,34 @@ Eigen::MatrixXd spline_qpos(const mjModel* m, const std::vector<double>& knots, 
   return s;
 }
 
+void scale_about_mean(const mjModel* m, Eigen::MatrixXd& rows, const Eigen::VectorXd& gain) {
+  if (rows.rows() == 0) return;
+  Eigen::RowVectorXd mean = rows.colwise().mean();
+  const std::vector<int> quats = quaternion_qpos(m);
+  for (int a : quats) mean.segment(a, 4).normalize();
+  for (Eigen::Index f = 0; f < rows.rows(); ++f) {
+    rows.row(f) = mean + gain(f) * (rows.row(f) - mean);
+    for (int a : quats) rows.row(f).segment(a, 4).normalize();  // nlerp towards the mean
+  }
+}
+
+namespace {
+
+// The range is hard, but a sample cut at it makes the velocity jump (and
+// the acceleration and the feed-forward torque spike) where the spline
+// overshoots a key-pose at the limit: within `band` of an end the motion
+// is eased into it instead (identity up to the band, C1 there, never past
+// the end).
+double ease_into_range(double x, double lower, double upper, double band) {
+  if (x > upper - band) return upper - band * std::exp(-(x - (upper - band)) / band);
+  if (x < lower + band) return lower + band * std::exp(-((lower + band) - x) / band);
+  return x;
+}
+
+}  // namespace
+
 JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys,
-                                 double rate_hz, double vlimit) {
+                                 double rate_hz, double vlimit, double amplitude) {
   JointTrajectory tr;
   tr.rate_hz = rate_hz;
   const int nq = m->nq, n = static_cast<int>(keys.size());
@@ -339,11 +365,16 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
   std::vector<double> ts(static_cast<size_t>(tr.frames));
   for (int f = 0; f < tr.frames; ++f) ts[static_cast<size_t>(f)] = t.front() + f / rate_hz;
   Eigen::MatrixXd s = spline_qpos(m, t, v, ts);
-  // The spline may overshoot a key-pose that sits at a joint's limit: the
-  // range is hard, so the overshoot is cut (scaling below keeps it inside).
+  // The spline may overshoot a key-pose that sits at a joint's limit: eased
+  // into the range. The amplitude is applied before the velocity limits, so
+  // they hold for the motion danced (and a scaled-down joint is not slowed twice).
   for (const auto& jt : robot.joints)
-    if (jt.type == mjJNT_HINGE || jt.type == mjJNT_SLIDE)
-      s.col(jt.qpos) = s.col(jt.qpos).cwiseMax(jt.lower).cwiseMin(jt.upper);
+    if ((jt.type == mjJNT_HINGE || jt.type == mjJNT_SLIDE) && jt.upper > jt.lower) {
+      const double band = std::min(0.1, 0.25 * (jt.upper - jt.lower));
+      for (Eigen::Index f = 0; f < s.rows(); ++f)
+        s(f, jt.qpos) = ease_into_range(s(f, jt.qpos), jt.lower, jt.upper, band);
+    }
+  if (amplitude != 1) scale_about_mean(m, s, Eigen::VectorXd::Constant(s.rows(), amplitude));
   // Velocity limits: a hinge too fast is scaled about its mean where it is
   // too fast, keeping its timing (the beat cannot move), to 97 % of the
   // limit: the feet re-planted afterwards and the check's derivatives move a

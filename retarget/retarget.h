@@ -97,8 +97,15 @@ struct JointTrajectory {
 Eigen::MatrixXd spline_qpos(const mjModel* m, const std::vector<double>& knots, Eigen::MatrixXd rows,
                             const std::vector<double>& times);
 
+// qpos rows scaled about their mean pose by a gain per row (hinge and slide
+// offsets, the root's position; quaternions nlerped towards their mean).
+void scale_about_mean(const mjModel* m, Eigen::MatrixXd& rows, const Eigen::VectorXd& gain);
+
+// The key-poses splined at rate_hz, eased into the joint ranges, scaled by
+// `amplitude` about the mean pose, then each hinge too fast slowed where it
+// is too fast (limit_velocity), timing kept.
 JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys,
-                                 double rate_hz, double velocity_limit_rad_s);
+                                 double rate_hz, double velocity_limit_rad_s, double amplitude = 1);
 
 // The motion faded in from rest at the first pose and out to rest at the
 // last over `seconds` each (quintic smooth step on the offset from that

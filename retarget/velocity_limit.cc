@@ -48,6 +48,10 @@ Eigen::VectorXd moving_mean(const Eigen::VectorXd& x, int h) {
 
 }  // namespace
 
+Eigen::VectorXd smooth_gain(const Eigen::VectorXd& ask, int half_width) {
+  return moving_mean(moving_mean(moving_min(ask, 2 * half_width), half_width), half_width);
+}
+
 VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s) {
   VelocityLimitResult r;
   const Eigen::VectorXd given = q;
@@ -69,7 +73,7 @@ VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz
       const double g = gain(f) * 0.98 * limit / v;
       ask(f) = std::min(ask(f), g), ask(f - 1) = std::min(ask(f - 1), g);
     }
-    gain = gain.cwiseMin(moving_mean(moving_mean(moving_min(ask, 2 * h), h), h));
+    gain = gain.cwiseMin(smooth_gain(ask, h));
     scaled = mean + (gain.array() * deviation.array());
   }
   if (const double p = peak_speed(scaled, rate_hz); p > limit) {  // the guarantee

@@ -27,6 +27,11 @@ VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz
 // and backwards, averaged: each is within the limit, so is their mean), the
 // correction eased over half_width_s; limit_velocity guarantees the limit
 // if the easing overshoots it. Samples away from a fast stretch are kept.
+// A smooth gain (C1: a minimum over [f - 2h, f + 2h], then two means over
+// [f - h, f + h]) from a per-sample ask in (0, 1]: never above the ask at
+// the sample that asked, easing in and out over about 4h samples.
+Eigen::VectorXd smooth_gain(const Eigen::VectorXd& ask, int half_width);
+
 VelocityLimitResult limit_slew(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s = 0.05);
 
 }  // namespace retarget

@@ -213,7 +213,7 @@ void scan_frame(JointLimitScan& s, const HardwareTrajectory& h, const retarget::
                   s.joint.c_str(), acc, t, s.amax);
     out.emplace_back(buf), s.acc = true;
   }
-  const double allowed = lim.torque_share * lim.envelope_torque_nm(s.stall, tau, v);
+  const double allowed = lim.allowed_torque_nm(s.stall, tau, v);
   if (!s.tq && std::abs(tau) > allowed) {
     std::snprintf(buf, sizeof buf,
                   "%s feed-forward %.2f N m at %.2f rad/s (t %.3f s): over %.2f N m (%.0f %% of what the servo gives "

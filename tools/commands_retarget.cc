@@ -68,7 +68,7 @@ void print_retarget_summary(const RetargetRun& run) {
                   f.residual_mean_mm[static_cast<size_t>(j)], f.residual_max_mm[static_cast<size_t>(j)]);
   }
   print_dance_fidelity(run);
-  for (const auto& s : f.scaled) std::printf("velocity limit: %s\n", s.c_str());
+  for (const auto& s : f.scaled) std::printf("limits: %s\n", s.c_str());
   std::printf("trajectory: %d frames at %.0f Hz (%.2f s), %zu beats\n", f.trajectory.frames, f.trajectory.rate_hz,
               (f.trajectory.frames - 1) / f.trajectory.rate_hz, f.beat_times.size());
 }

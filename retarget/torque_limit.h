@@ -1,0 +1,40 @@
+// Feed-forward torque limits that keep the dance (docs/method.md s.7):
+// where the torque the dance needs passes hardware.yaml's envelope (less
+// its margin), the whole body's motion about its mean pose is scaled down
+// there only, by a smooth gain, and the balance made again; a quick squat
+// or one arm flick does not shrink the whole dance, as the amplitude
+// ladder would.
+#pragma once
+#include <mujoco/mujoco.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "retarget/hardware.h"
+#include "retarget/retarget.h"
+
+namespace retarget {
+
+// Per frame, the largest |feed-forward torque| / allowed torque over the
+// joint actuators (1: at the limit); `worst` gets the joint of the peak.
+std::vector<double> torque_shares(const mjModel* m, const HardwareLimits& hardware, const JointTrajectory& trajectory,
+                                  std::string* worst = nullptr);
+
+struct TorqueLimitResult {
+  double peak_share_before = 0, peak_share_after = 0;  // of the allowed torque
+  std::string worst_joint;                             // the peak's, before
+  double min_gain = 1, scaled_share = 0;               // least share of the motion kept; share of frames under 99 %
+  int passes = 0;
+};
+
+// `balanced` is balance(shaped) (feet planted, balance filtered,
+// feed-forward torques filled in). While a frame needs more than
+// target_share (+ 0.02) of the allowed torque, the gain there is lowered in
+// proportion, shaped is scaled by it (scale_amplitude) and balanced again,
+// up to max_passes times. Not a guarantee: the check verifies the result.
+TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hardware, const JointTrajectory& shaped,
+                               const std::function<JointTrajectory(const JointTrajectory&)>& balance,
+                               JointTrajectory& balanced, double target_share = 0.95, int max_passes = 4);
+
+}  // namespace retarget

@@ -1,0 +1,111 @@
+// The torque limit (retarget/torque_limit.h) on a hand-built pendulum whose
+// torques are known in closed form: tau = m l^2 qdd + m g l cos(q).
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include "retarget/robot.h"
+#include "retarget/torque_limit.h"
+#include "test_util.h"
+
+using namespace retarget;
+
+namespace {
+
+constexpr double kMass = 1, kLength = 0.5, kRate = 500, kGravity = 9.81;
+
+// A point mass on a massless rod, a hinge about y at the origin, a motor.
+ModelPtr pendulum() {
+  const auto dir = test_util::temp_dir("torque_limit");
+  const auto path = dir / "pendulum.xml";
+  std::ofstream(path) << R"(<mujoco><option gravity="0 0 -9.81"/><worldbody><body>
+    <joint name="swing" type="hinge" axis="0 -1 0" damping="0" armature="0"/>
+    <geom type="sphere" size="0.01" pos="0.5 0 0" mass="1" contype="0" conaffinity="0"/>
+    </body></worldbody><actuator><motor name="swing" joint="swing"/></actuator></mujoco>)";
+  return load_model(path.string());
+}
+
+// Exact inverse dynamics of the pendulum, at every frame.
+JointTrajectory with_torques(JointTrajectory t) {
+  t.tau_ff.resize(static_cast<size_t>(t.frames));
+  for (int f = 0; f < t.frames; ++f) {
+    const double q = t.qpos[static_cast<size_t>(f)], qdd = t.qacc[static_cast<size_t>(f)];
+    t.tau_ff[static_cast<size_t>(f)] = kMass * kLength * kLength * qdd + kMass * kGravity * kLength * std::cos(q);
+  }
+  return t;
+}
+
+// 8 s hanging down (q = -pi/2: no gravity torque) swaying +-0.2 rad at
+// 0.5 Hz, with a 4 Hz flick of up to 0.3 rad from 4 to 4.5 s (windowed by
+// sin^2: the acceleration stays continuous).
+JointTrajectory sway_with_flick(const mjModel* m) {
+  JointTrajectory t;
+  t.rate_hz = kRate;
+  t.frames = static_cast<int>(8 * kRate) + 1;
+  for (int f = 0; f < t.frames; ++f) {
+    const double s = f / kRate;
+    t.qpos.push_back(
+        -M_PI / 2 + 0.2 * std::sin(M_PI * s) +
+        (s >= 4 && s < 4.5 ? 0.3 * std::sin(2 * M_PI * 4 * (s - 4)) * std::pow(std::sin(2 * M_PI * (s - 4)), 2) : 0.0));
+  }
+  fill_derivatives(m, t);
+  return t;
+}
+
+HardwareLimits limits(double stall_nm) {
+  HardwareLimits h;
+  h.torque_limit_nm = stall_nm, h.torque_share = 0.8;
+  return h;
+}
+
+}  // namespace
+
+TEST_CASE("torque shares are the feed-forward torque over the allowed torque", "[torque_limit]") {
+  const ModelPtr m = pendulum();
+  JointTrajectory t;
+  t.frames = 2;
+  t.qpos = {0.0, -M_PI / 2};  // held level (m g l), then hanging (no torque)
+  t.qvel = t.qacc = {0.0, 0.0};
+  t = with_torques(t);
+  std::string worst;
+  const auto share = torque_shares(m.get(), limits(5), t, &worst);
+  CHECK(share[0] == Approx(kMass * kGravity * kLength / (0.8 * 5)));
+  CHECK(share[1] == Approx(0).margin(1e-12));
+  CHECK(worst == "swing");
+}
+
+TEST_CASE("a motion within the torque limit is left as it is", "[torque_limit]") {
+  const ModelPtr m = pendulum();
+  const JointTrajectory shaped = sway_with_flick(m.get());
+  JointTrajectory balanced = with_torques(shaped);
+  const auto r = limit_torque(m.get(), limits(100), shaped, with_torques, balanced);
+  CHECK(r.passes == 0);
+  CHECK(balanced.qpos == shaped.qpos);
+}
+
+TEST_CASE("a flick over the torque limit is scaled down there only", "[torque_limit]") {
+  const ModelPtr m = pendulum();
+  const JointTrajectory shaped = sway_with_flick(m.get());
+  JointTrajectory balanced = with_torques(shaped);
+  // The flick needs up to about m l^2 (2 pi 4)^2 0.3 = 47 N m, the sway
+  // under 3 N m.
+  const HardwareLimits hw = limits(20);  // 16 N m allowed
+  const auto shares_before = torque_shares(m.get(), hw, balanced);
+  const double before = *std::max_element(shares_before.begin(), shares_before.end());
+  REQUIRE(before > 2);
+  const auto r = limit_torque(m.get(), hw, shaped, with_torques, balanced);
+  CHECK(r.peak_share_before == Approx(before));
+  CHECK(r.peak_share_after <= 0.97);
+  CHECK(r.min_gain < 0.5);
+  const auto share = torque_shares(m.get(), hw, balanced);
+  CHECK(*std::max_element(share.begin(), share.end()) == Approx(r.peak_share_after));
+  // Away from the flick (the gain eases over about 0.6 s), the dance is kept
+  // about its mean, untouched.
+  for (int f = 0; f < shaped.frames; ++f) {
+    const double s = f / kRate;
+    if (s < 3.2 || s > 5.3)
+      REQUIRE(balanced.qpos[static_cast<size_t>(f)] == Approx(shaped.qpos[static_cast<size_t>(f)]).margin(1e-12));
+  }
+}
