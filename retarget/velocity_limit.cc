@@ -87,6 +87,21 @@ VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz
   return r;
 }
 
+namespace {
+
+// Slew-limited forwards and backwards, averaged: each is within the limit,
+// so is their mean; samples whose neighbourhood is within it are kept.
+Eigen::VectorXd slew_mean(const Eigen::VectorXd& given, double step) {
+  const Eigen::Index n = given.size();
+  Eigen::VectorXd forward = given, backward = given;
+  for (Eigen::Index f = 1; f < n; ++f) forward(f) = std::clamp(given(f), forward(f - 1) - step, forward(f - 1) + step);
+  for (Eigen::Index f = n - 2; f >= 0; --f)
+    backward(f) = std::clamp(given(f), backward(f + 1) - step, backward(f + 1) + step);
+  return 0.5 * (forward + backward);
+}
+
+}  // namespace
+
 VelocityLimitResult limit_slew(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s) {
   VelocityLimitResult r;
   const Eigen::VectorXd given = q;
@@ -94,17 +109,18 @@ VelocityLimitResult limit_slew(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, do
   r.peak_before = r.peak_after = peak_speed(given, rate_hz);
   if (r.peak_before <= limit || n < 2) return r;
   const double step = limit / rate_hz;
-  Eigen::VectorXd forward = given, backward = given;
-  for (Eigen::Index f = 1; f < n; ++f) forward(f) = std::clamp(given(f), forward(f - 1) - step, forward(f - 1) + step);
-  for (Eigen::Index f = n - 2; f >= 0; --f)
-    backward(f) = std::clamp(given(f), backward(f + 1) - step, backward(f + 1) + step);
+  // The slewed turn smoothed (two means over h: its speed stays within the
+  // limit, its acceleration bounded), blended in where it differs from the
+  // dance and eased out over 2h around that; slewed once more, which keeps
+  // every sample already within the limit.
   const int h = std::max(1, static_cast<int>(std::lround(half_width_s * rate_hz)));
-  const Eigen::VectorXd correction = moving_mean(moving_mean(0.5 * (forward + backward) - given, h), h);
-  q = given + correction;
-  const VelocityLimitResult guarantee = limit_velocity(q, rate_hz, limit);
-  r.peak_after = guarantee.peak_after;
-  r.min_gain = guarantee.min_gain;
-  r.scaled_share = static_cast<double>((correction.array().abs() > 1e-9).count()) / static_cast<double>(n);
+  const Eigen::VectorXd slewed = slew_mean(given, step);
+  const Eigen::VectorXd kept = ((slewed - given).array().abs() > 1e-12).select(0.0, Eigen::VectorXd::Ones(n));
+  const Eigen::VectorXd weight = 1 - smooth_gain(kept, h).array();
+  const Eigen::VectorXd smoothed = moving_mean(moving_mean(slewed, h), h);
+  q = slew_mean(given + weight.cwiseProduct(smoothed - given), step);
+  r.peak_after = peak_speed(q, rate_hz);
+  r.scaled_share = static_cast<double>(((q - given).array().abs() > 1e-9).count()) / static_cast<double>(n);
   return r;
 }
 

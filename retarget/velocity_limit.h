@@ -21,17 +21,18 @@ struct VelocityLimitResult {
 VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit,
                                    double half_width_s = 0.15);
 
-// For a motion that travels (a turn: the yaw ramps from one heading to the
-// next), scaling about the mean would shrink the turn: a too-fast stretch is
-// stretched in time instead, centred where it was (slew-limited forwards
-// and backwards, averaged: each is within the limit, so is their mean), the
-// correction eased over half_width_s; limit_velocity guarantees the limit
-// if the easing overshoots it. Samples away from a fast stretch are kept.
 // A smooth gain (C1: a minimum over [f - 2h, f + 2h], then two means over
 // [f - h, f + h]) from a per-sample ask in (0, 1]: never above the ask at
 // the sample that asked, easing in and out over about 4h samples.
 Eigen::VectorXd smooth_gain(const Eigen::VectorXd& ask, int half_width);
 
+// For a motion that travels (a turn: the yaw ramps from one heading to the
+// next), scaling about the mean would shrink the turn: a too-fast stretch is
+// stretched in time instead, centred where it was (slew-limited forwards
+// and backwards, averaged), smoothed (bounded acceleration) and blended in
+// over half_width_s around the stretch; the limit holds exactly and the
+// headings before and after the turn are kept. Samples away from a fast
+// stretch are kept; scaled_share counts the samples changed.
 VelocityLimitResult limit_slew(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s = 0.05);
 
 }  // namespace retarget

@@ -126,7 +126,8 @@ TEST_CASE("Follow mode lets the feet dance, the trajectory is on the music grid"
   const JointTrajectory tr = retarget_reference(r, tga::DanceStyle::charleston, FootMode::follow, &keys);
   CHECK(tr.frames == static_cast<int>(std::floor((keys.back().time - keys.front().time) * 500 + 1e-9)) + 1);
   // The trajectory passes through the key-poses at the key-pose times, but
-  // for the joints slowed to their velocity limit (listed as scaled).
+  // for the joints slowed to their velocity limit (listed as scaled) and
+  // those within 0.1 rad of a range end (eased into the range).
   auto slowed = [&](const std::string& joint) {
     return std::any_of(tr.scaled.begin(), tr.scaled.end(),
                        [&](const std::string& s) { return s.rfind(joint + ":", 0) == 0; });
@@ -136,7 +137,8 @@ TEST_CASE("Follow mode lets the feet dance, the trajectory is on the music grid"
     const int f = static_cast<int>(std::lround((k.time - tr.start_s) * 500));
     if (std::abs(tr.start_s + f / 500.0 - k.time) > 1e-9) continue;  // between samples
     for (const auto& j : r.mo.joints) {
-      if (slowed(j.name)) continue;
+      const double q = k.qpos[static_cast<size_t>(j.qpos)];
+      if (slowed(j.name) || q > j.upper - 0.1 || q < j.lower + 0.1) continue;
       ++checked;
       CHECK(tr.qpos[static_cast<size_t>(f * r.m->nq + j.qpos)] ==
             Approx(k.qpos[static_cast<size_t>(j.qpos)]).margin(1e-9));
@@ -215,4 +217,45 @@ TEST_CASE("Planted feet cannot follow a spin: the pelvis turns no faster than th
   }
   CHECK(peak <= 3.0 * 1.001);
   CHECK(peak > 2.5);  // slowed, not frozen
+  // Stretched, not shrunk: the whole turn is made, centred where it was
+  // (the mean of the ramps slewed forwards, 2.0-3.0 s, and backwards,
+  // 1.2-2.2 s).
+  auto yaw_of = [&](int f) {
+    const double* w = &tr.qpos[static_cast<size_t>(f * nq + qa)];
+    const Vec3 forward = Eigen::Quaterniond(w[0], w[1], w[2], w[3]).toRotationMatrix().col(0);
+    return std::atan2(forward.y(), forward.x());
+  };
+  CHECK(yaw_of(tr.frames - 1) == Approx(3.0).margin(1e-9));
+  CHECK(yaw_of(static_cast<int>(2.1 * 500)) == Approx(1.5).margin(0.05));
+  CHECK(yaw_of(static_cast<int>(1.6 * 500)) == Approx(0.6).margin(0.05));
+  CHECK(yaw_of(static_cast<int>(1.05 * 500)) == Approx(0).margin(0.02));
+  CHECK(yaw_of(static_cast<int>(3.15 * 500)) == Approx(3.0).margin(0.02));
+}
+
+TEST_CASE("A spline overshooting a joint's range is eased into it: inside the range, no acceleration spike",
+          "[retarget]") {
+  const Robot r("ginga_mini");
+  const auto& jt = *std::find_if(r.mo.joints.begin(), r.mo.joints.end(),
+                                 [](const auto& j) { return j.type == mjJNT_HINGE && j.upper > j.lower; });
+  // Rest, the joint at its upper end twice (the spline bulges past it
+  // between them), rest: 0.25 s apart.
+  std::vector<RobotKeyPose> keys(4);
+  for (int i = 0; i < 4; ++i) {
+    keys[static_cast<size_t>(i)].time = 0.25 * i;
+    keys[static_cast<size_t>(i)].qpos = r.mo.stand_qpos;
+    if (i == 1 || i == 2) keys[static_cast<size_t>(i)].qpos[static_cast<size_t>(jt.qpos)] = jt.upper;
+  }
+  const JointTrajectory tr = joint_trajectory(r.m.get(), r.mo, keys, 500, 1e3);
+  double peak_q = -INFINITY, peak_acc = 0;
+  const int dof = jt.dof;
+  for (int f = 0; f < tr.frames; ++f) {
+    peak_q = std::max(peak_q, tr.qpos[static_cast<size_t>(f * r.m->nq + jt.qpos)]);
+    peak_acc = std::max(peak_acc, std::abs(tr.qacc[static_cast<size_t>(f * r.m->nv + dof)]));
+  }
+  CHECK(peak_q <= jt.upper);
+  CHECK(peak_q > jt.upper - 0.05);  // eased, not pulled far in
+  // The spline's own acceleration between the knots is about 6 x range /
+  // 0.25^2; a cut would add the velocity jump over one 2 ms sample (~1e3).
+  const double range = jt.upper - r.mo.stand_qpos[static_cast<size_t>(jt.qpos)];
+  CHECK(peak_acc < 2 * 6 * std::abs(range) / (0.25 * 0.25) + 50);
 }
