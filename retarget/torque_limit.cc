@@ -50,8 +50,8 @@ TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const
   const int h = std::max(1, static_cast<int>(std::lround(0.15 * shaped.rate_hz)));
   Eigen::VectorXd gain = Eigen::VectorXd::Ones(shaped.frames);
   for (; r.passes < max_passes && r.peak_share_after > done; ++r.passes) {
-    // The torque is taken to scale with the motion: the gravity load of
-    // the mean pose does not, which the next pass sees.
+    // Squared: the mean pose's gravity load does not scale with the motion,
+    // so the share falls more slowly than the gain (docs/method.md s.7).
     Eigen::VectorXd ask = gain;
     for (int f = 0; f < shaped.frames; ++f)
       if (share[static_cast<size_t>(f)] > target_share)
