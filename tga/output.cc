@@ -51,7 +51,7 @@ extern "C" void remove_temporaries_and_reraise(int sig) {
 
 std::string error_text(const char* what) { return std::string(what) + ": " + std::strerror(errno); }
 
-// A temporary beside `path` (path.tmp.XXXXXX + suffix), open, held under
+// A temporary beside `path` (path.ginga-tmp.XXXXXX + suffix), open, held under
 // flock and registered for the signal handler. Retried if a cleaner of
 // another run removed it between its creation and the lock.
 struct HeldTemporary {
@@ -61,7 +61,7 @@ struct HeldTemporary {
 
 HeldTemporary create_held_temporary(const std::string& path, const std::string& suffix) {
   for (int attempt = 0; attempt < 8; ++attempt) {
-    HeldTemporary t{path + ".tmp.XXXXXX" + suffix};
+    HeldTemporary t{path + ".ginga-tmp.XXXXXX" + suffix};
     t.fd = ::mkstemps(t.name.data(), static_cast<int>(suffix.size()));
     if (t.fd < 0) throw InputError(path, 0, error_text("cannot create output"));
     struct stat st {};
@@ -96,10 +96,10 @@ void write_all(HeldTemporary& t, const std::string& path, const std::string& con
   if (::fsync(t.fd) != 0) throw InputError(path, 0, error_text("write failed"));
 }
 
-// Is `name` the temporary of `base`: base.tmp. + 6 letters or digits, then
+// Is `name` the temporary of `base`: base.ginga-tmp. + 6 letters or digits, then
 // nothing or a suffix starting with '.'?
 bool is_temporary_of(const std::string& name, const std::string& base) {
-  const std::string head = base + ".tmp.";
+  const std::string head = base + ".ginga-tmp.";
   if (name.size() < head.size() + 6 || name.compare(0, head.size(), head) != 0) return false;
   for (size_t i = head.size(); i < head.size() + 6; ++i)
     if (!std::isalnum(static_cast<unsigned char>(name[i]))) return false;

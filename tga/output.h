@@ -3,7 +3,7 @@
 // together written together, no temporary left behind by a signal, and
 // those a kill left behind found on the next run.
 //
-// Temporaries are named `OUTPUT.tmp.XXXXXX` (a suffix may follow, e.g.
+// Temporaries are named `OUTPUT.ginga-tmp.XXXXXX` (a suffix may follow, e.g.
 // `.mp4` for ffmpeg) in the output's folder, and are held under an
 // exclusive flock(2) while their writer lives: a temporary of that name
 // that nobody holds was left by a killed run.

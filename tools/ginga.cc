@@ -42,7 +42,7 @@ void print_mujoco_warning(const char* text) {
 int main(int argc, char** argv) {
   using namespace ginga_cli;
   mju_user_warning = print_mujoco_warning;
-  tga::remove_temporaries_on_signal();  // no *.tmp.XXXXXX left by Ctrl-C or a kill
+  tga::remove_temporaries_on_signal();  // no *.ginga-tmp.XXXXXX left by Ctrl-C or a kill
   CLI::App app{"ginga: dance motion capture -> beat-synchronous, physically checked humanoid trajectories"};
   app.require_subcommand(1);
   app.add_flag("-q,--quiet", Progress::quiet(), "No progress bars (for logs)");

@@ -153,6 +153,6 @@ TEST_CASE("A failed write leaves no file behind", "[sim][export]") {
   CHECK(tga::read_file(path) == "new\n");
   int leftovers = 0;
   for (const auto& e : std::filesystem::directory_iterator(c.dir))
-    leftovers += e.path().string().find(".tmp.") != std::string::npos;
+    leftovers += e.path().string().find(".ginga-tmp.") != std::string::npos;
   CHECK(leftovers == 0);
 }

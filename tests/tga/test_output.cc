@@ -41,19 +41,23 @@ TEST_CASE("Temporaries: a live writer's is kept, a killed run's removed and name
   const std::string out = (dir / "take.mp4").string();
   {
     tga::TemporaryOutput live(out, ".mp4");
-    CHECK(live.name().rfind(out + ".tmp.", 0) == 0);
-    CHECK(live.name().size() == out.size() + 5 + 6 + 4);
-    std::ofstream(out + ".tmp.Ab12Cd") << "left by a kill";
-    std::ofstream(out + ".tmp.Ab12Cd.mp4") << "left by a killed ffmpeg";
-    std::ofstream(out + ".tmp.short") << "not a temporary of ours";
-    std::ofstream((dir / "other.mp4.tmp.Ab12Cd").string()) << "another output's";
+    CHECK(live.name().rfind(out + ".ginga-tmp.", 0) == 0);
+    CHECK(live.name().size() == out.size() + std::string(".ginga-tmp.").size() + 6 + 4);
+    std::ofstream(out + ".ginga-tmp.Ab12Cd") << "left by a kill";
+    std::ofstream(out + ".ginga-tmp.Ab12Cd.mp4") << "left by a killed ffmpeg";
+    std::ofstream(out + ".ginga-tmp.short") << "not a temporary of ours";
+    std::ofstream(out + ".tmp.backup") << "the user's own";
+    std::ofstream(out + ".tmp.backup.txt") << "the user's own";
+    std::ofstream((dir / "other.mp4.ginga-tmp.Ab12Cd").string()) << "another output's";
     const std::vector<std::string> removed = tga::remove_stale_temporaries(out);
     CHECK(removed.size() == 2);
     CHECK(fs::exists(live.name()));
-    CHECK(!fs::exists(out + ".tmp.Ab12Cd"));
-    CHECK(!fs::exists(out + ".tmp.Ab12Cd.mp4"));
-    CHECK(fs::exists(out + ".tmp.short"));
-    CHECK(fs::exists(dir / "other.mp4.tmp.Ab12Cd"));
+    CHECK(!fs::exists(out + ".ginga-tmp.Ab12Cd"));
+    CHECK(!fs::exists(out + ".ginga-tmp.Ab12Cd.mp4"));
+    CHECK(fs::exists(out + ".ginga-tmp.short"));
+    CHECK(fs::exists(out + ".tmp.backup"));
+    CHECK(fs::exists(out + ".tmp.backup.txt"));
+    CHECK(fs::exists(dir / "other.mp4.ginga-tmp.Ab12Cd"));
     std::ofstream(live.name()) << "frames";
     live.commit();
   }
@@ -67,7 +71,8 @@ TEST_CASE("Temporaries: a live writer's is kept, a killed run's removed and name
   }
   CHECK(!fs::exists(dir / "never.mp4"));
   size_t temps = 0;
-  for (const auto& e : fs::directory_iterator(dir)) temps += e.path().filename().string().find("never.mp4.tmp.") == 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    temps += e.path().filename().string().find("never.mp4.ginga-tmp.") == 0;
   CHECK(temps == 0);
   fs::remove_all(dir);
 }
@@ -130,7 +135,8 @@ TEST_CASE("SIGTERM removes the temporaries in flight, then kills as it would", "
   char ready = 0;
   REQUIRE(::read(report[0], &ready, 1) == 1);
   size_t before = 0;
-  for (const auto& e : fs::directory_iterator(dir)) before += e.path().filename().string().find("take.mp4.tmp.") == 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    before += e.path().filename().string().find("take.mp4.ginga-tmp.") == 0;
   CHECK(before == 1);
   ::kill(writer, SIGTERM);
   int status = 0;
