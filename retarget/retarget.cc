@@ -420,6 +420,20 @@ double foot_error(const mjModel* m, mjData* d, const std::vector<PointTarget>& f
   return e;
 }
 
+// Between the solved frames the splined legs are brought back to what a
+// joint can be: hinges inside their range, ball joints unit quaternions.
+void keep_legs_valid(const Morphology& robot, const std::vector<int>& legs, JointTrajectory& tr) {
+  const size_t nq = tr.qpos.size() / static_cast<size_t>(std::max(1, tr.frames));
+  for (int f = 0; f < tr.frames; ++f)
+    for (int j : legs) {
+      const auto& jt = robot.joints[static_cast<size_t>(j)];
+      double* q = &tr.qpos[static_cast<size_t>(f) * nq + static_cast<size_t>(jt.qpos)];
+      if (jt.type == mjJNT_BALL) mju_normalize4(q);
+      if ((jt.type == mjJNT_HINGE || jt.type == mjJNT_SLIDE) && jt.upper > jt.lower)
+        *q = std::clamp(*q, jt.lower, jt.upper);
+    }
+}
+
 // The legs' correction (solved minus given qpos) splined through the solved
 // frames onto every other frame.
 void spline_correction(const std::vector<int>& knots, const Eigen::MatrixXd& correction,
@@ -482,8 +496,11 @@ void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& ma
   opt.max_iterations = 30;
   opt.posture_weight = 1e-6;
   opt.only_joints = leg_joints(robot);
-  std::vector<int> legs_qpos;
-  for (int j : opt.only_joints) legs_qpos.push_back(robot.joints[static_cast<size_t>(j)].qpos);
+  std::vector<int> legs_qpos;  // every coordinate of the leg joints (a ball joint's four)
+  for (int j : opt.only_joints) {
+    const auto& jt = robot.joints[static_cast<size_t>(j)];
+    for (int c = 0; c < (jt.type == mjJNT_BALL ? 4 : 1); ++c) legs_qpos.push_back(jt.qpos + c);
+  }
   DataPtr d = make_data(m);
   const int nq = m->nq, n = tr.frames, stride = std::max(1, static_cast<int>(std::lround(tr.rate_hz / kPlantRateHz)));
   const std::vector<double> given = tr.qpos;
@@ -506,6 +523,7 @@ void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& ma
     for (int f = 0; f < n; ++f)
       if (residual[static_cast<size_t>(f)] >= 0) knots.push_back(f);
     spline_correction(knots, correction, legs_qpos, given, nq, tr);
+    keep_legs_valid(robot, opt.only_joints, tr);
     // An interval whose splined frames let a foot drift is halved.
     todo.clear();
     for (size_t i = 0; i + 1 < knots.size(); ++i) {
