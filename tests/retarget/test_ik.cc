@@ -68,3 +68,26 @@ TEST_CASE("IK never leaves the joint limits, even for unreachable targets", "[ik
   CHECK(f.within_limits(r.qpos));
   CHECK(r.residual_m[tga::kLeftFinger] > 1.0);  // and says how far it stayed
 }
+
+TEST_CASE("IK stops when its steps only creep: fewer iterations, the same cost within its tolerance", "[ik]") {
+  Fixture f;
+  IkTargets t = f.targets_of(f.mo.stand_qpos);
+  t.position[tga::kLeftWrist] += Vec3(0.3, 0.4, 0.2);  // out of reach: the last steps only creep
+  t.position[tga::kRightFinger] += Vec3(-0.2, -0.5, 0.3);
+  IkOptions full;
+  full.restarts = 0;
+  full.max_iterations = 400;
+  IkOptions early = full;
+  early.cost_tolerance = 1e-5;
+  const IkResult a = solve_ik(f.m.get(), f.d.get(), f.mo, f.map, t, f.mo.stand_qpos, f.mo.stand_qpos, full);
+  const IkResult b = solve_ik(f.m.get(), f.d.get(), f.mo, f.map, t, f.mo.stand_qpos, f.mo.stand_qpos, early);
+  auto cost = [](const IkResult& r) {
+    double c = 0;
+    for (double e : r.residual_m) c += e * e;
+    return c;
+  };
+  INFO("iterations " << a.iterations << " -> " << b.iterations << ", cost " << cost(a) << " -> " << cost(b));
+  CHECK(b.iterations < a.iterations);
+  CHECK(cost(b) <= cost(a) * 1.01);
+  CHECK(cost(b) >= cost(a) * 0.999);  // it stopped early, it did not find better
+}
