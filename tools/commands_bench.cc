@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "retarget/balance.h"
+#include "retarget/pipeline.h"
 #include "retarget/retarget.h"
 #include "sim/robustness.h"
 #include "sim/sweep.h"
@@ -117,9 +118,60 @@ int bench_analysis(double max_minutes) {
   return kExitOk;
 }
 
+namespace {
+
+// One robot's row of bench retarget.
+void bench_retarget_robot(const std::string& name, const tga::TgaModel& model, const tga::Recording& rec,
+                          double seconds) {
+  const std::string path = models_dir() + "/" + name + "/" + name + ".xml";
+  const retarget::ModelPtr m = retarget::load_model(path);
+  const retarget::LandmarkMap map = retarget::load_landmark_map(models_dir() + "/" + name + "/tga_map.yaml", m.get());
+  const retarget::Morphology robot = retarget::describe_robot(m.get(), map, path);
+  retarget::DataPtr d = retarget::make_data(m.get());
+  // Baseline.
+  std::vector<double> jac(static_cast<size_t>(3 * m->nv));
+  int reps = 0;
+  auto t0 = std::chrono::steady_clock::now();
+  while (seconds_since(t0) < 0.3) {
+    mj_kinematics(m.get(), d.get());
+    mj_comPos(m.get(), d.get());
+    for (int j = 0; j < tga::kTga20JointCount; ++j) {
+      const retarget::Landmark& l = map.landmarks[static_cast<size_t>(j)];
+      const tga::Vec3 p = retarget::landmark_position(m.get(), d.get(), l);
+      mj_jac(m.get(), d.get(), jac.data(), nullptr, p.data(), retarget::landmark_body(m.get(), l));
+    }
+    ++reps;
+  }
+  const double bare = reps / seconds_since(t0);
+  // Key-poses of the model.
+  const tga::TgaModel scaled = retarget::rescale_model(model, robot);
+  const tga::MetricGrid grid = tga::make_metric_grid(tga::beats_for_cycles(model.source_bpm, 2, 10), 2, 4);
+  const tga::KeyPoses keys = tga::synthesize_key_poses(scaled, grid, tga::SynthesisOptions{});
+  t0 = std::chrono::steady_clock::now();
+  const auto poses = retarget::retarget_key_poses(m.get(), robot, map, keys, retarget::RetargetOptions{});
+  const double per_key = seconds_since(t0) / static_cast<double>(poses.size());
+  // Frame by frame.
+  const tga::KeyPoses frames = retarget::key_poses_of_recording(rec, robot, 100);
+  t0 = std::chrono::steady_clock::now();
+  const auto fposes = retarget::retarget_key_poses(m.get(), robot, map, frames, retarget::RetargetOptions{});
+  const double fps = static_cast<double>(fposes.size()) / seconds_since(t0);
+  // The whole pipeline (key-poses, feet re-planted, ZMP filter, torque
+  // limit, feed-forward): what the viewer's live re-synthesis waits for.
+  retarget::RetargetRequest q;
+  q.robot = path, q.model = "bench", q.model_data = model, q.seconds = seconds;
+  t0 = std::chrono::steady_clock::now();
+  const retarget::RetargetRun run = retarget::retarget_dance(q);
+  const double pipeline_s = seconds_since(t0), danced_s = run.file.trajectory.frames / run.file.trajectory.rate_hz;
+  std::printf("  %-11s %14.3f %14.0f %16.0f %18.1f %12.2f %12.2f\n", name.c_str(), 1000 * per_key, fps, bare,
+              bare / fps, pipeline_s, pipeline_s / danced_s);
+}
+
+}  // namespace
+
 // Retargeting onto both robots: time per key-pose (TGA model, quarter beat)
 // and frames per second frame by frame, next to the bare cost of one IK
-// iteration's kinematics (mj_kinematics + 20 landmark Jacobians).
+// iteration's kinematics (mj_kinematics + 20 landmark Jacobians); and the
+// whole pipeline for the dance's length, per second danced.
 int bench_retarget(double seconds) {
   tga::ReferenceDanceSpec spec;
   spec.seconds = seconds;
@@ -129,43 +181,9 @@ int bench_retarget(double seconds) {
   const tga::TgaModel model =
       tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, 4), "samba");
   std::printf("bench retarget: reference samba, %.0f s at 100 Hz, one core\n", seconds);
-  std::printf("  %-11s %14s %14s %16s %18s\n", "robot", "ms / key-pose", "frames / s", "bare FK+jac / s",
-              "frame = N FK+jac");
-  for (const char* name : {"ginga_mini", "ginga_h"}) {
-    const std::string path = models_dir() + "/" + name + "/" + name + ".xml";
-    const retarget::ModelPtr m = retarget::load_model(path);
-    const retarget::LandmarkMap map = retarget::load_landmark_map(models_dir() + "/" + name + "/tga_map.yaml", m.get());
-    const retarget::Morphology robot = retarget::describe_robot(m.get(), map, path);
-    retarget::DataPtr d = retarget::make_data(m.get());
-    // Baseline.
-    std::vector<double> jac(static_cast<size_t>(3 * m->nv));
-    int reps = 0;
-    auto t0 = std::chrono::steady_clock::now();
-    while (seconds_since(t0) < 0.3) {
-      mj_kinematics(m.get(), d.get());
-      mj_comPos(m.get(), d.get());
-      for (int j = 0; j < tga::kTga20JointCount; ++j) {
-        const retarget::Landmark& l = map.landmarks[static_cast<size_t>(j)];
-        const tga::Vec3 p = retarget::landmark_position(m.get(), d.get(), l);
-        mj_jac(m.get(), d.get(), jac.data(), nullptr, p.data(), retarget::landmark_body(m.get(), l));
-      }
-      ++reps;
-    }
-    const double bare = reps / seconds_since(t0);
-    // Key-poses of the model.
-    const tga::TgaModel scaled = retarget::rescale_model(model, robot);
-    const tga::MetricGrid grid = tga::make_metric_grid(tga::beats_for_cycles(model.source_bpm, 2, 10), 2, 4);
-    const tga::KeyPoses keys = tga::synthesize_key_poses(scaled, grid, tga::SynthesisOptions{});
-    t0 = std::chrono::steady_clock::now();
-    const auto poses = retarget::retarget_key_poses(m.get(), robot, map, keys, retarget::RetargetOptions{});
-    const double per_key = seconds_since(t0) / static_cast<double>(poses.size());
-    // Frame by frame.
-    const tga::KeyPoses frames = retarget::key_poses_of_recording(rec, robot, 100);
-    t0 = std::chrono::steady_clock::now();
-    const auto fposes = retarget::retarget_key_poses(m.get(), robot, map, frames, retarget::RetargetOptions{});
-    const double fps = static_cast<double>(fposes.size()) / seconds_since(t0);
-    std::printf("  %-11s %14.3f %14.0f %16.0f %18.1f\n", name, 1000 * per_key, fps, bare, bare / fps);
-  }
+  std::printf("  %-11s %14s %14s %16s %18s %12s %12s\n", "robot", "ms / key-pose", "frames / s", "bare FK+jac / s",
+              "frame = N FK+jac", "pipeline s", "s / s danced");
+  for (const char* name : {"ginga_mini", "ginga_h"}) bench_retarget_robot(name, model, rec, seconds);
   return kExitOk;
 }
 
@@ -309,8 +327,9 @@ void add_bench_command(CLI::App& app, Action& action) {
             "TGA analysis (all resolutions) and the choreography analysis of 15, 30 and 60 minutes of motion",
             {{"--minutes", "Longest dance; also a quarter and half of it", 60, 1, 600}},
             [](const std::vector<double>& v) { return bench_analysis(v[0]); });
-  add_bench(*bench, action, "retarget", "Retargeting onto both robots: per key-pose and frame by frame",
-            {{"--seconds", "Length of the reference dance retargeted frame by frame", 60, 2, 3600}},
+  add_bench(*bench, action, "retarget",
+            "Retargeting onto both robots: per key-pose, frame by frame, the whole pipeline",
+            {{"--seconds", "Length of the reference dance (frame by frame, and the whole pipeline)", 60, 2, 3600}},
             [](const std::vector<double>& v) { return bench_retarget(v[0]); });
   add_bench(*bench, action, "check", "The simulation check against bare mj_step, and a 32-job sweep on 1 and N threads",
             {{"--seconds", "Length of the dance checked", 30, 2, 600},
