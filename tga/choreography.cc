@@ -20,30 +20,42 @@ double wrap_angle(double a) { return std::remainder(a, 2 * M_PI); }
 // Facing from the hips: with the body facing f, left - right = z x f.
 Vec3 hips_left(const std::vector<Vec3>& pose) { return pose[kLeftHip] - pose[kRightHip]; }
 
-// One bar's W + 1 key-poses at the given instants (the closing downbeat last).
-ScoreBar score_bar(const Recording& rec, const std::vector<double>& times) {
+// A bar's (or half-bar's) key-poses from the raw poses [begin, end] at
+// the given instants (the closing downbeat last): its heading from the
+// hips, poses centroid-relative and turned by -heading.
+ScoreBar score_segment(const std::vector<std::vector<Vec3>>& raw, const std::vector<double>& times, size_t begin,
+                       size_t end) {
   ScoreBar bar;
-  bar.start_s = times.front(), bar.end_s = times.back();
-  std::vector<std::vector<Vec3>> raw(times.size());
+  bar.start_s = times[begin], bar.end_s = times[end];
   Vec3 left = Vec3::Zero();
-  for (size_t k = 0; k < times.size(); ++k) {
-    positions_at(rec, times[k], raw[k]);
-    left += hips_left(raw[k]);
-  }
+  for (size_t k = begin; k <= end; ++k) left += hips_left(raw[k]);
   const Vec3 facing = left.cross(Vec3::UnitZ());
   bar.heading_rad = std::atan2(facing.y(), facing.x());
   const Eigen::Matrix3d back = turn_about_z(-bar.heading_rad);
-  std::vector<Vec3> centroid(times.size(), Vec3::Zero());
-  for (size_t k = 0; k < times.size(); ++k) {
-    for (const Vec3& p : raw[k]) centroid[k] += p / kTga20JointCount;
-    if (k + 1 < times.size()) bar.mean_centroid += centroid[k] / static_cast<double>(times.size() - 1);
+  const size_t n = end - begin + 1;
+  std::vector<Vec3> centroid(n, Vec3::Zero());
+  for (size_t k = 0; k < n; ++k) {
+    for (const Vec3& p : raw[begin + k]) centroid[k] += p / kTga20JointCount;
+    if (k + 1 < n) bar.mean_centroid += centroid[k] / static_cast<double>(n - 1);
   }
-  bar.poses.resize(times.size());
-  for (size_t k = 0; k < times.size(); ++k) {
+  bar.poses.resize(n);
+  bar.centroid.reserve(n);
+  for (size_t k = 0; k < n; ++k) {
     for (int j = 0; j < kTga20JointCount; ++j)
-      bar.poses[k][static_cast<size_t>(j)] = back * (raw[k][static_cast<size_t>(j)] - centroid[k]);
+      bar.poses[k][static_cast<size_t>(j)] = back * (raw[begin + k][static_cast<size_t>(j)] - centroid[k]);
     bar.centroid.push_back(back * (centroid[k] - bar.mean_centroid));
   }
+  return bar;
+}
+
+// One bar's W + 1 key-poses at the given instants, and its halves where
+// the meter splits.
+ScoreBar score_bar(const Recording& rec, const std::vector<double>& times, bool split) {
+  std::vector<std::vector<Vec3>> raw(times.size());
+  for (size_t k = 0; k < times.size(); ++k) positions_at(rec, times[k], raw[k]);
+  const size_t last = times.size() - 1, mid = last / 2;
+  ScoreBar bar = score_segment(raw, times, 0, last);
+  if (split) bar.halves = {score_segment(raw, times, 0, mid), score_segment(raw, times, mid, last)};
   return bar;
 }
 
@@ -77,37 +89,25 @@ void local_variability_radii(JointTopology& t) {
   }
 }
 
-struct BarRef {
-  const Score* score;
-  size_t bar;
-};
-
-MovementUnit summarise_unit(const std::vector<BarRef>& occurrences, int classes) {
+// A unit's spheres from its occurrences (bars or half-bars, `key_poses`
+// each); turn, travel and successors come from the dances.
+MovementUnit summarise_unit(const std::vector<const ScoreBar*>& occurrences, int beats, int key_poses) {
   MovementUnit u;
   u.occurrences = static_cast<int>(occurrences.size());
+  u.beats = beats;
   std::vector<int> labels;
   std::array<std::vector<Vec3>, kTga20JointCount> joints;
   std::vector<Vec3> centroid;
-  int moves = 0;
-  for (const BarRef& o : occurrences) {
-    const ScoreBar& b = o.score->bars[o.bar];
-    for (int m = 0; m < classes; ++m) {
+  for (const ScoreBar* b : occurrences)
+    for (int m = 0; m < key_poses; ++m) {
       labels.push_back(m);
       for (int j = 0; j < kTga20JointCount; ++j)
-        joints[static_cast<size_t>(j)].push_back(b.poses[static_cast<size_t>(m)][static_cast<size_t>(j)]);
-      centroid.push_back(b.centroid[static_cast<size_t>(m)]);
+        joints[static_cast<size_t>(j)].push_back(b->poses[static_cast<size_t>(m)][static_cast<size_t>(j)]);
+      centroid.push_back(b->centroid[static_cast<size_t>(m)]);
     }
-    if (o.bar + 1 < o.score->bars.size()) {
-      const ScoreBar& next = o.score->bars[o.bar + 1];
-      u.turn_rad += wrap_angle(next.heading_rad - b.heading_rad);
-      u.travel += turn_about_z(-b.heading_rad) * (next.mean_centroid - b.mean_centroid);
-      ++moves;
-    }
-  }
-  if (moves > 0) u.turn_rad /= moves, u.travel /= moves;
   for (int j = 0; j < kTga20JointCount; ++j)
-    u.joints[static_cast<size_t>(j)] = unit_topology(joints[static_cast<size_t>(j)], labels, classes);
-  u.centroid_track = unit_topology(centroid, labels, classes);
+    u.joints[static_cast<size_t>(j)] = unit_topology(joints[static_cast<size_t>(j)], labels, key_poses);
+  u.centroid_track = unit_topology(centroid, labels, key_poses);
   if (u.occurrences == 1) {
     for (auto& t : u.joints) local_variability_radii(t);
     local_variability_radii(u.centroid_track);
@@ -115,9 +115,17 @@ MovementUnit summarise_unit(const std::vector<BarRef>& occurrences, int classes)
   return u;
 }
 
-// The unit's key-poses (class centroids), W + 1 of them.
-std::vector<Pose> unit_poses(const MovementUnit& u) {
-  std::vector<Pose> p(u.joints[0].classes.size());
+// Every unit holds W + 1 classes in memory (choreography.h): a half-bar
+// unit's closing class repeated.
+void pad_classes(MovementUnit& u, int classes) {
+  auto pad = [&](JointTopology& t) { t.classes.resize(static_cast<size_t>(classes), t.classes.back()); };
+  for (auto& t : u.joints) pad(t);
+  pad(u.centroid_track);
+}
+
+// The unit's key-poses (class centroids), its own count of them.
+std::vector<Pose> unit_poses(const MovementUnit& u, int resolution) {
+  std::vector<Pose> p(static_cast<size_t>(u.key_poses(resolution)));
   for (size_t m = 0; m < p.size(); ++m)
     for (int j = 0; j < kTga20JointCount; ++j)
       p[m][static_cast<size_t>(j)] = u.joints[static_cast<size_t>(j)].classes[m].centroid;
@@ -135,6 +143,13 @@ double pose_distance(const std::vector<Pose>& a, const std::vector<Pose>& b, dou
     if (s > limit) return INFINITY;
   }
   return std::sqrt(s / n);
+}
+
+// The RMS joint distance of two poses.
+double pose_rms(const Pose& a, const Pose& b) {
+  double s = 0;
+  for (int j = 0; j < kTga20JointCount; ++j) s += (a[static_cast<size_t>(j)] - b[static_cast<size_t>(j)]).squaredNorm();
+  return std::sqrt(s / kTga20JointCount);
 }
 
 // The mean of a bar's key-poses: the RMS distance of two means is a lower
@@ -177,11 +192,13 @@ Score make_score(const Recording& rec, const MetricGrid& grid) {
   for (int j = 1; j < kTga20JointCount; ++j)
     s.segment_lengths[static_cast<size_t>(j)] = lengths[static_cast<size_t>(j)].mean;
   const size_t W = static_cast<size_t>(grid.classes());
+  const bool split = meter_splits(grid.beats_per_bar);
+  s.bars.reserve(static_cast<size_t>(grid.cycles));
   for (size_t c = 0; c < static_cast<size_t>(grid.cycles); ++c) {
     std::vector<double> times(grid.times.begin() + static_cast<long>(c * W),
                               grid.times.begin() + static_cast<long>((c + 1) * W));
     times.push_back(grid.beat_times[(c + 1) * static_cast<size_t>(grid.beats_per_bar)]);
-    s.bars.push_back(score_bar(rec, times));
+    s.bars.push_back(score_bar(rec, times, split));
     s.centroid_height += s.bars.back().mean_centroid.z() / grid.cycles;
   }
   return s;
@@ -210,15 +227,106 @@ double join_distance(const std::vector<const Score*>& scores) {
   return kJoinShare * std::sqrt(var / static_cast<double>(n * kTga20JointCount));
 }
 
+int ChoreographyModel::dance_bars(int dance) const {
+  int beats = 0;
+  for (const DanceBar& b : dances.at(static_cast<size_t>(dance)).bars) beats += units[static_cast<size_t>(b.unit)].beats;
+  return beats_per_bar > 0 ? beats / beats_per_bar : 0;
+}
+
 int ChoreographyModel::bars() const {
+  int n = 0;
+  for (size_t d = 0; d < dances.size(); ++d) n += dance_bars(static_cast<int>(d));
+  return n;
+}
+
+int ChoreographyModel::placed_units() const {
   int n = 0;
   for (const Dance& d : dances) n += static_cast<int>(d.bars.size());
   return n;
 }
 
 int ChoreographyModel::numbers_stored() const {
-  return static_cast<int>(units.size()) * ((kTga20JointCount + 1) * (classes() + 1) * 4 + 5) + 5 * bars();
+  int n = 5 * placed_units();
+  for (const MovementUnit& u : units) n += (kTga20JointCount + 1) * u.key_poses(resolution) * 4 + 6;
+  return n;
 }
+
+namespace {
+
+// Each unit's successors in the dances, and its mean turn and travel (in
+// its heading frame) to the unit that follows it.
+void add_transitions(ChoreographyModel& model) {
+  std::vector<int> moves(model.units.size(), 0);
+  for (const Dance& d : model.dances)
+    for (size_t k = 0; k + 1 < d.bars.size(); ++k) {
+      const DanceBar &a = d.bars[k], &b = d.bars[k + 1];
+      MovementUnit& u = model.units[static_cast<size_t>(a.unit)];
+      u.successors.push_back(b.unit);
+      u.turn_rad += wrap_angle(b.heading_rad - a.heading_rad);
+      u.travel += turn_about_z(-a.heading_rad) * (b.mean_centroid - a.mean_centroid);
+      ++moves[static_cast<size_t>(a.unit)];
+    }
+  for (size_t u = 0; u < model.units.size(); ++u)
+    if (moves[u] > 0) model.units[u].turn_rad /= moves[u], model.units[u].travel /= moves[u];
+}
+
+// Greedy grouping in order: each segment joins the nearest group whose
+// first member is within `join`, else starts one.
+struct Grouping {
+  std::vector<std::vector<const ScoreBar*>> members;
+  std::vector<int> of;  // per segment, its group
+};
+
+Grouping group_segments(const std::vector<const ScoreBar*>& segments, double join) {
+  Grouping g;
+  std::vector<Pose> exemplar_means;
+  for (const ScoreBar* s : segments) {
+    int best = -1;
+    double best_d = join;
+    const Pose mean = mean_pose(s->poses);
+    for (size_t u = 0; u < g.members.size(); ++u) {
+      if (pose_rms(mean, exemplar_means[u]) > best_d) continue;
+      const double d = pose_distance(s->poses, g.members[u][0]->poses, best_d);
+      if (d <= best_d) best_d = d, best = static_cast<int>(u);
+    }
+    if (best < 0) best = static_cast<int>(g.members.size()), g.members.emplace_back(), exemplar_means.push_back(mean);
+    g.members[static_cast<size_t>(best)].push_back(s);
+    g.of.push_back(best);
+  }
+  return g;
+}
+
+// The dances as sequences of segments and provisional unit ids (bar
+// groups first, then half-bar groups): a bar whose group is its own and
+// whose halves' groups are not their own is danced as its two halves.
+struct Sequences {
+  std::vector<std::vector<int>> unit;
+  std::vector<std::vector<const ScoreBar*>> segment;
+};
+
+Sequences dance_sequences(const std::vector<Score>& scores, const Grouping& whole, const Grouping& half) {
+  Sequences q;
+  const int n_whole = static_cast<int>(whole.members.size());
+  size_t i = 0, h = 0;  // the next bar's index in `whole`, its first half's in `half`
+  auto recurs = [&](size_t k) { return half.members[static_cast<size_t>(half.of[k])].size() >= 2; };
+  for (const Score& s : scores) {
+    q.unit.emplace_back(), q.segment.emplace_back();
+    for (const ScoreBar& b : s.bars) {
+      const int w = whole.of[i++];
+      const bool halves = b.halves.size() == 2;
+      const bool split = halves && whole.members[static_cast<size_t>(w)].size() == 1 && recurs(h) && recurs(h + 1);
+      if (split)
+        for (size_t k = 0; k < 2; ++k)
+          q.unit.back().push_back(n_whole + half.of[h + k]), q.segment.back().push_back(&b.halves[k]);
+      else
+        q.unit.back().push_back(w), q.segment.back().push_back(&b);
+      h += halves ? 2 : 0;
+    }
+  }
+  return q;
+}
+
+}  // namespace
 
 ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const std::string& style, double join_m) {
   if (scores.empty()) throw InputError(style, 0, "no recording to analyse");
@@ -226,73 +334,101 @@ ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const s
   model.style = style;
   model.beats_per_bar = scores[0].beats_per_bar, model.resolution = scores[0].resolution;
   std::vector<const Score*> all;
+  std::vector<const ScoreBar*> bars, halves;
+  double frames = 0;
   for (const Score& s : scores) {
     if (s.beats_per_bar != model.beats_per_bar || s.resolution != model.resolution)
       throw InputError(s.source, 0, "its bar or resolution differs from the first recording's");
     all.push_back(&s);
-  }
-  model.join_distance_m = join_m > 0 ? join_m : join_distance(all);
-  std::vector<std::vector<BarRef>> members;
-  std::vector<Pose> exemplar_means;
-  std::vector<std::vector<int>> unit_of(scores.size());
-  double frames = 0;
-  for (size_t si = 0; si < scores.size(); ++si) {
-    const Score& s = scores[si];
     const double weight = static_cast<double>(s.bars.size());
     frames += weight;
     model.source_bpm += s.bpm * weight, model.centroid_height += s.centroid_height * weight;
     for (int j = 0; j < kTga20JointCount; ++j)
       model.segment_lengths[static_cast<size_t>(j)] += s.segment_lengths[static_cast<size_t>(j)] * weight;
-    for (size_t b = 0; b < s.bars.size(); ++b) {
-      int best = -1;
-      double best_d = model.join_distance_m;
-      const Pose mean = mean_pose(s.bars[b].poses);
-      for (size_t u = 0; u < members.size(); ++u) {
-        if (pose_distance({mean}, {exemplar_means[u]}, best_d) > best_d) continue;
-        const double d = pose_distance(s.bars[b].poses, members[u][0].score->bars[members[u][0].bar].poses, best_d);
-        if (d <= best_d) best_d = d, best = static_cast<int>(u);
-      }
-      if (best < 0) best = static_cast<int>(members.size()), members.emplace_back(), exemplar_means.push_back(mean);
-      members[static_cast<size_t>(best)].push_back({&s, b});
-      unit_of[si].push_back(best);
+    for (const ScoreBar& b : s.bars) {
+      bars.push_back(&b);
+      if (!meter_splits(model.beats_per_bar) || b.halves.size() != 2) continue;
+      for (const ScoreBar& h : b.halves) halves.push_back(&h);
     }
   }
   model.source_bpm /= frames, model.centroid_height /= frames;
   for (double& l : model.segment_lengths) l /= frames;
-  for (const auto& m : members) model.units.push_back(summarise_unit(m, model.classes() + 1));
+  model.join_distance_m = join_m > 0 ? join_m : join_distance(all);
+  const Grouping whole = group_segments(bars, model.join_distance_m);
+  const Grouping half = group_segments(halves, model.join_distance_m);
+  const Sequences q = dance_sequences(scores, whole, half);
+  // Units numbered by first appearance; groups no dance uses are dropped.
+  const size_t n_whole = whole.members.size();
+  std::vector<int> id(n_whole + half.members.size(), -1);
+  const int B = model.beats_per_bar, half_beats = B / 2;
+  for (const auto& seq : q.unit)
+    for (int g : seq) {
+      if (id[static_cast<size_t>(g)] >= 0) continue;
+      id[static_cast<size_t>(g)] = static_cast<int>(model.units.size());
+      const bool is_half = static_cast<size_t>(g) >= n_whole;
+      const int beats = is_half ? half_beats : B;
+      model.units.push_back(summarise_unit(is_half ? half.members[static_cast<size_t>(g) - n_whole]
+                                                   : whole.members[static_cast<size_t>(g)],
+                                           beats, beats * model.resolution + 1));
+      pad_classes(model.units.back(), model.classes() + 1);
+    }
   for (size_t si = 0; si < scores.size(); ++si) {
     Dance d;
     d.source = scores[si].source;
-    for (size_t b = 0; b < scores[si].bars.size(); ++b) {
-      const ScoreBar& sb = scores[si].bars[b];
-      d.bars.push_back({unit_of[si][b], sb.heading_rad, sb.mean_centroid});
-      if (b + 1 < scores[si].bars.size())
-        model.units[static_cast<size_t>(unit_of[si][b])].successors.push_back(unit_of[si][b + 1]);
-    }
+    const auto& seq = q.unit[si];
+    const auto& seg = q.segment[si];
+    for (size_t k = 0; k < seq.size(); ++k)
+      d.bars.push_back({id[static_cast<size_t>(seq[k])], seg[k]->heading_rad, seg[k]->mean_centroid});
     model.dances.push_back(std::move(d));
   }
+  add_transitions(model);
   return model;
 }
+
+namespace {
+
+// The nearest unit of `beats` beats to a segment: its index (-1 when none) and distance.
+std::pair<int, double> nearest_unit(const std::vector<std::vector<Pose>>& exemplars, const ChoreographyModel& vocab,
+                                    const ScoreBar& segment, int beats) {
+  std::pair<int, double> best{-1, INFINITY};
+  for (size_t u = 0; u < exemplars.size(); ++u) {
+    if (vocab.units[u].beats != beats) continue;
+    const double d = pose_distance(segment.poses, exemplars[u], best.second);
+    if (d < best.second) best = {static_cast<int>(u), d};
+  }
+  return best;
+}
+
+}  // namespace
 
 VocabularyFit explain_bars(const ChoreographyModel& vocab, const Score& other) {
   if (other.beats_per_bar != vocab.beats_per_bar || other.resolution != vocab.resolution)
     throw InputError(other.source, 0, "its bar or resolution differs from the vocabulary's");
   std::vector<std::vector<Pose>> exemplars;
-  for (const MovementUnit& u : vocab.units) exemplars.push_back(unit_poses(u));
+  for (const MovementUnit& u : vocab.units) exemplars.push_back(unit_poses(u, vocab.resolution));
   VocabularyFit fit;
   std::vector<Pose> bars, units;
+  auto add = [&](const ScoreBar& segment, int unit) {
+    bars.insert(bars.end(), segment.poses.begin(), segment.poses.end());
+    units.insert(units.end(), exemplars[static_cast<size_t>(unit)].begin(), exemplars[static_cast<size_t>(unit)].end());
+  };
+  const int B = vocab.beats_per_bar;
   for (const ScoreBar& b : other.bars) {
-    int best = 0;
-    double best_d = INFINITY;
-    for (size_t u = 0; u < exemplars.size(); ++u) {
-      const double d = pose_distance(b.poses, exemplars[u]);
-      if (d < best_d) best_d = d, best = static_cast<int>(u);
-    }
-    fit.unit.push_back(best), fit.distance_m.push_back(best_d);
-    if (best_d > vocab.join_distance_m) continue;
+    const auto [whole, d_whole] = nearest_unit(exemplars, vocab, b, B);
+    std::pair<int, double> first{-1, INFINITY}, second{-1, INFINITY};
+    if (b.halves.size() == 2)
+      first = nearest_unit(exemplars, vocab, b.halves[0], B / 2), second = nearest_unit(exemplars, vocab, b.halves[1], B / 2);
+    const double d_halves = std::sqrt((first.second * first.second + second.second * second.second) / 2);
+    const bool halves = d_halves < d_whole;
+    fit.unit.push_back(halves ? first.first : whole), fit.second_half.push_back(halves ? second.first : -1);
+    fit.distance_m.push_back(halves ? d_halves : d_whole);
+    if (fit.distance_m.back() > vocab.join_distance_m) continue;
     ++fit.matched;
-    bars.insert(bars.end(), b.poses.begin(), b.poses.end());
-    units.insert(units.end(), exemplars[static_cast<size_t>(best)].begin(), exemplars[static_cast<size_t>(best)].end());
+    if (!halves) {
+      add(b, whole);
+      continue;
+    }
+    add(b.halves[0], first.first), add(b.halves[1], second.first);
   }
   fit.matched_r = pose_correlation(bars, units);
   return fit;
@@ -398,17 +534,18 @@ TgaModel unit_model(const ChoreographyModel& m, const MovementUnit& u) {
   return t;
 }
 
-// A bar's W + 1 key-poses and centroid track in the dance's frame
-// (centroid-relative poses, centroid about the standing height).
+// A placed unit's key-poses (W + 1 for a bar, W/2 + 1 for a half-bar)
+// and centroid track in the dance's frame (centroid-relative poses,
+// centroid about the standing height).
 struct BarKeys {
   std::vector<Pose> poses;
   std::vector<Vec3> centroid;
 };
 
-BarKeys bar_keys(const ChoreographyModel& m, const std::vector<TgaModel>& units, const PlannedBar& p,
+BarKeys bar_keys(const ChoreographyModel& m, const std::vector<TgaModel>& units, const PlannedUnit& p,
                  const ChoreographySynthesisOptions& opt, Rng& rng, int& forced) {
   const TgaModel& u = units[static_cast<size_t>(p.bar.unit)];
-  const int n = m.classes() + 1;
+  const int n = m.units[static_cast<size_t>(p.bar.unit)].key_poses(m.resolution);
   const Eigen::Matrix3d turn = turn_about_z(p.bar.heading_rad);
   const Vec3 base = p.bar.mean_centroid - Vec3(0, 0, m.centroid_height);
   BarKeys k;
@@ -431,8 +568,8 @@ BarKeys bar_keys(const ChoreographyModel& m, const std::vector<TgaModel>& units,
   return k;
 }
 
-// Joins: the gap between a bar's own closing pose and the next bar's
-// downbeat is spread linearly over the bar, so no joint jumps.
+// Joins: the gap between a unit's own closing pose and the next unit's
+// downbeat is spread linearly over the unit, so no joint jumps.
 void blend_join(BarKeys& bar, const BarKeys& next) {
   const size_t n = bar.poses.size();
   Pose gap;
@@ -448,30 +585,51 @@ void blend_join(BarKeys& bar, const BarKeys& next) {
 
 }  // namespace
 
-std::vector<PlannedBar> plan_choreography(const ChoreographyModel& m, int bars,
-                                          const ChoreographySynthesisOptions& opt) {
+namespace {
+
+// The walk's next unit after `prev`: drawn among its observed successors
+// that fit where it starts (mid-bar: a half-bar unit); none fitting, a
+// unit never followed (it closed the recording) hands on to the dance's
+// first, and at mid-bar to the dance's first second half.
+int next_unit(const ChoreographyModel& m, const Dance& dance, int prev, bool mid_bar, Rng& rng) {
+  const int half = m.beats_per_bar / 2;
+  std::vector<int> fitting;
+  for (int s : m.units[static_cast<size_t>(prev)].successors)
+    if (!mid_bar || m.units[static_cast<size_t>(s)].beats == half) fitting.push_back(s);
+  if (!fitting.empty()) return fitting[static_cast<size_t>(rng.uniform() * static_cast<double>(fitting.size()))];
+  if (!mid_bar) return dance.bars[0].unit;
+  int beats = 0;
+  for (const DanceBar& b : dance.bars) {
+    if (beats % m.beats_per_bar != 0) return b.unit;
+    beats += m.units[static_cast<size_t>(b.unit)].beats;
+  }
+  throw InputError(m.style, 0, "the dance has no half-bar unit to continue a half bar with");
+}
+
+}  // namespace
+
+std::vector<PlannedUnit> plan_choreography(const ChoreographyModel& m, int bars,
+                                           const ChoreographySynthesisOptions& opt) {
   if (opt.dance < 0 || static_cast<size_t>(opt.dance) >= m.dances.size() ||
       m.dances[static_cast<size_t>(opt.dance)].bars.empty())
     throw InputError(m.style, 0, "the model has no dance " + std::to_string(opt.dance));
   const Dance& dance = m.dances[static_cast<size_t>(opt.dance)];
   Rng rng(opt.seed);
-  std::vector<PlannedBar> plan;
-  for (int i = 0; i < bars; ++i) {
-    if (static_cast<size_t>(i) < dance.bars.size()) {
-      plan.push_back({dance.bars[static_cast<size_t>(i)], false, false});
+  std::vector<PlannedUnit> plan;
+  const int total = bars * m.beats_per_bar;
+  for (int beats = 0; beats < total; beats += m.units[static_cast<size_t>(plan.back().bar.unit)].beats) {
+    if (plan.size() < dance.bars.size()) {
+      plan.push_back({dance.bars[plan.size()], false, false});
       continue;
     }
-    const PlannedBar& prev = plan.back();
+    const PlannedUnit& prev = plan.back();
     if (opt.continuation == Continuation::stop || prev.held) {
       plan.push_back({prev.bar, true, false});
       continue;
     }
     const MovementUnit& u = m.units[static_cast<size_t>(prev.bar.unit)];
     DanceBar next;
-    // A unit never followed by another (it closed the recording) hands on to the dance's first.
-    next.unit = u.successors.empty()
-                    ? dance.bars[0].unit
-                    : u.successors[static_cast<size_t>(rng.uniform() * static_cast<double>(u.successors.size()))];
+    next.unit = next_unit(m, dance, prev.bar.unit, beats % m.beats_per_bar != 0, rng);
     next.heading_rad = prev.bar.heading_rad + u.turn_rad;
     next.mean_centroid = prev.bar.mean_centroid + turn_about_z(prev.bar.heading_rad) * u.travel;
     plan.push_back({next, false, true});
@@ -485,24 +643,28 @@ KeyPoses synthesize_choreography(const ChoreographyModel& m, const MetricGrid& g
   if (grid.beats_per_bar != m.beats_per_bar || grid.resolution != m.resolution)
     throw InputError(src, 0, "the target grid's bar and resolution differ from the choreography's");
   if (grid.cycles == 0) throw InputError(src, 0, "the target grid has no complete bar");
-  const std::vector<PlannedBar> plan = plan_choreography(m, grid.cycles, opt);
-  if (walked_bars)
-    *walked_bars =
-        static_cast<int>(std::count_if(plan.begin(), plan.end(), [](const PlannedBar& p) { return p.walked; }));
+  const std::vector<PlannedUnit> plan = plan_choreography(m, grid.cycles, opt);
   Rng rng(opt.seed ^ 0x9e3779b97f4a7c15ULL);  // the draws' own stream: the plan does not shift them
   std::vector<TgaModel> units;
   for (const MovementUnit& u : m.units) units.push_back(unit_model(m, u));
   KeyPoses k;
   k.seed = opt.seed;
   k.forced_per_cycle.assign(static_cast<size_t>(grid.cycles) + 1, 0);
-  std::vector<BarKeys> bars;
-  for (size_t b = 0; b < plan.size(); ++b) bars.push_back(bar_keys(m, units, plan[b], opt, rng, k.forced_per_cycle[b]));
-  for (size_t b = 0; b + 1 < bars.size(); ++b) blend_join(bars[b], bars[b + 1]);
-  const size_t W = static_cast<size_t>(m.classes());
-  for (size_t b = 0; b < bars.size(); ++b)
-    for (size_t c = 0; c < W + (b + 1 == bars.size() ? 1 : 0); ++c) {
-      k.poses.push_back(bars[b].poses[c]);
-      k.centroid.push_back(bars[b].centroid[c]);
+  std::vector<BarKeys> placed;
+  int beats = 0, walked = 0;
+  for (const PlannedUnit& p : plan) {
+    const size_t bar = static_cast<size_t>(beats / m.beats_per_bar);
+    walked += p.walked && beats % m.beats_per_bar == 0;
+    placed.push_back(bar_keys(m, units, p, opt, rng, k.forced_per_cycle[bar]));
+    beats += m.units[static_cast<size_t>(p.bar.unit)].beats;
+  }
+  if (walked_bars) *walked_bars = walked;
+  for (size_t b = 0; b + 1 < placed.size(); ++b) blend_join(placed[b], placed[b + 1]);
+  k.poses.reserve(grid.times.size() + 1), k.centroid.reserve(grid.times.size() + 1);
+  for (size_t b = 0; b < placed.size(); ++b)
+    for (size_t c = 0; c + (b + 1 == placed.size() ? 0 : 1) < placed[b].poses.size(); ++c) {
+      k.poses.push_back(placed[b].poses[c]);
+      k.centroid.push_back(placed[b].centroid[c]);
     }
   for (auto& pose : k.poses) keep_bone_lengths(pose, m.segment_lengths);
   k.times = grid.times;
@@ -537,22 +699,26 @@ std::string vec(const Vec3& v) {
   return "[" + exact_number(v.x()) + ", " + exact_number(v.y()) + ", " + exact_number(v.z()) + "]";
 }
 
-// One class per line: [x, y, z, radius, points, kept].
-void emit_classes(std::string& out, const JointTopology& t, const std::string& indent) {
-  for (const ClassSphere& c : t.classes)
+// One class per line: [x, y, z, radius, points, kept], the unit's own `count`.
+void emit_classes(std::string& out, const JointTopology& t, size_t count, const std::string& indent) {
+  for (size_t m = 0; m < count; ++m) {
+    const ClassSphere& c = t.classes[m];
     out += indent + "- [" + exact_number(c.centroid.x()) + ", " + exact_number(c.centroid.y()) + ", " +
            exact_number(c.centroid.z()) + ", " + exact_number(c.radius) + ", " + std::to_string(c.points) + ", " +
            std::to_string(c.kept) + "]\n";
+  }
 }
 
-void emit_unit(std::string& out, const MovementUnit& u) {
-  out += "  - occurrences: " + std::to_string(u.occurrences) + "\n    turn_rad: " + exact_number(u.turn_rad) +
+void emit_unit(std::string& out, const MovementUnit& u, int resolution) {
+  const size_t n = static_cast<size_t>(u.key_poses(resolution));
+  out += "  - occurrences: " + std::to_string(u.occurrences) + "\n    beats: " + std::to_string(u.beats) +
+         "\n    turn_rad: " + exact_number(u.turn_rad) +
          "\n    travel_m: " + vec(u.travel) + "\n    successors: [";
   for (size_t i = 0; i < u.successors.size(); ++i) out += (i ? ", " : "") + std::to_string(u.successors[i]);
   out += "]\n    joints:\n";
-  emit_per_joint(out, "      ", [&](int j) { emit_classes(out, u.joints[static_cast<size_t>(j)], "        "); });
+  emit_per_joint(out, "      ", [&](int j) { emit_classes(out, u.joints[static_cast<size_t>(j)], n, "        "); });
   out += "    centroid_track:\n";
-  emit_classes(out, u.centroid_track, "      ");
+  emit_classes(out, u.centroid_track, n, "      ");
 }
 
 struct Reader {
@@ -619,11 +785,21 @@ struct Reader {
     }
     return t;
   }
-  MovementUnit unit(const YAML::Node& n, int classes, int units, const std::string& field) const {
+  // Version 1 units are bars; version 2 units carry their beats, B or
+  // (where the meter splits) B/2.
+  MovementUnit unit(const YAML::Node& n, const ChoreographyModel& m, int version, int units,
+                    const std::string& field) const {
     MovementUnit u;
     u.occurrences = value<int>(n, "occurrences", field + ".occurrences");
     if (u.occurrences < 1)
       throw InputError(src, yaml_line(n["occurrences"]), "field '" + field + ".occurrences': expected >= 1");
+    const int B = m.beats_per_bar;
+    u.beats = version == 1 ? B
+                           : checked<int>(
+                                 n, "beats", field + ".beats",
+                                 [&](int b) { return b == B || (meter_splits(B) && b == B / 2); },
+                                 std::to_string(B) + (meter_splits(B) ? " or " + std::to_string(B / 2) : ""));
+    const int classes = u.key_poses(m.resolution);
     u.turn_rad = value<double>(n, "turn_rad", field + ".turn_rad");
     u.travel = vec3(require(n, "travel_m", field + ".travel_m"), field + ".travel_m");
     for (const auto& s : list(require(n, "successors", field + ".successors"), 0, field + ".successors"))
@@ -635,7 +811,21 @@ struct Reader {
     }
     u.centroid_track =
         spheres(require(n, "centroid_track", field + ".centroid_track"), classes, field + ".centroid_track");
+    pad_classes(u, m.classes() + 1);
     return u;
+  }
+  // Bar aligned: a bar unit starts on a downbeat, the dance ends on one.
+  void check_alignment(const YAML::Node& n, const ChoreographyModel& m, const Dance& d, const std::string& field) const {
+    int beats = 0;
+    for (size_t i = 0; i < d.bars.size(); ++i) {
+      const int b = m.units[static_cast<size_t>(d.bars[i].unit)].beats;
+      if (b == m.beats_per_bar && beats % m.beats_per_bar != 0)
+        throw InputError(src, yaml_line(n["bars"][i]),
+                         "field '" + field + ".bars[" + std::to_string(i) + "]': a bar unit starting mid-bar");
+      beats += b;
+    }
+    if (beats % m.beats_per_bar != 0)
+      throw InputError(src, yaml_line(n["bars"]), "field '" + field + ".bars': the dance ends mid-bar");
   }
   Dance dance(const YAML::Node& n, int units, const std::string& field) const {
     Dance d;
@@ -667,7 +857,7 @@ std::string format_choreography_model(const ChoreographyModel& m) {
          "\nsource_bpm: " + exact_number(m.source_bpm) + "\ncentroid_height_m: " + exact_number(m.centroid_height) +
          "\njoin_distance_m: " + exact_number(m.join_distance_m) + "\n" + format_segment_lengths(m.segment_lengths);
   out += "units:\n";
-  for (const MovementUnit& u : m.units) emit_unit(out, u);
+  for (const MovementUnit& u : m.units) emit_unit(out, u, m.resolution);
   out += "dances:\n";
   for (const Dance& d : m.dances) {
     out += "  - source: " + yaml_quoted(d.source) + "\n    bars:\n";
@@ -693,10 +883,10 @@ ChoreographyModel parse_choreography_model(const std::string& text, const std::s
       root, "format", "format", [](const std::string& f) { return f == kChoreographyFormat; },
       std::string("'") + kChoreographyFormat + "'");
   const int version = r.value<int>(root, "version", "version");
-  if (version != ChoreographyModel::kSchemaVersion)
+  if (version != 1 && version != ChoreographyModel::kSchemaVersion)
     throw InputError(src, yaml_line(root["version"]),
                      "choreography model version " + std::to_string(version) +
-                         " is not supported (this ginga reads version " +
+                         " is not supported (this ginga reads versions 1 and " +
                          std::to_string(ChoreographyModel::kSchemaVersion) + ")");
   ChoreographyModel m;
   m.style = r.value<std::string>(root, "style", "style");
@@ -726,10 +916,13 @@ ChoreographyModel parse_choreography_model(const std::string& text, const std::s
   if (units.size() == 0) throw InputError(src, yaml_line(units), "field 'units': a model needs at least one unit");
   for (size_t u = 0; u < units.size(); ++u)
     m.units.push_back(
-        r.unit(units[u], m.classes() + 1, static_cast<int>(units.size()), "units[" + std::to_string(u) + "]"));
+        r.unit(units[u], m, version, static_cast<int>(units.size()), "units[" + std::to_string(u) + "]"));
   const YAML::Node dances = r.list(r.require(root, "dances", "dances"), 0, "dances");
-  for (size_t d = 0; d < dances.size(); ++d)
-    m.dances.push_back(r.dance(dances[d], static_cast<int>(units.size()), "dances[" + std::to_string(d) + "]"));
+  for (size_t d = 0; d < dances.size(); ++d) {
+    const std::string field = "dances[" + std::to_string(d) + "]";
+    m.dances.push_back(r.dance(dances[d], static_cast<int>(units.size()), field));
+    r.check_alignment(dances[d], m, m.dances.back(), field);
+  }
   if (m.dances.empty()) throw InputError(src, yaml_line(dances), "field 'dances': a model needs at least one dance");
   return m;
 }

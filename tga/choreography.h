@@ -18,7 +18,11 @@ namespace tga {
 
 using Pose = std::array<Vec3, kTga20JointCount>;
 
-// One bar of a recording on its metric grid.
+// Where the meter splits a bar into two halves (a 4-beat bar into two
+// 2-beat halves; 3-beat bars and 2-beat bars, whose half is one beat, do not).
+constexpr bool meter_splits(int beats_per_bar) { return beats_per_bar >= 4 && beats_per_bar % 2 == 0; }
+
+// One bar of a recording on its metric grid (or one half of it).
 struct ScoreBar {
   double start_s = 0, end_s = 0;      // its downbeat and the next
   double heading_rad = 0;             // mean facing over the bar (from the hips), about z
@@ -27,6 +31,9 @@ struct ScoreBar {
   // turned by -heading; the centroid relative to mean_centroid, turned too.
   std::vector<Pose> poses;
   std::vector<Vec3> centroid;
+  // Where the meter splits: its two halves, each W/2 + 1 key-poses in its
+  // own heading frame about its own mean centroid (empty otherwise).
+  std::vector<ScoreBar> halves;
 };
 
 struct Score {
@@ -45,31 +52,42 @@ Score make_score(const Recording& tga20, const MetricGrid& grid);
 // W + 1 key-poses and 20 joints of the joint distance (m).
 double bar_distance(const ScoreBar& a, const ScoreBar& b);
 
-// A movement unit: W + 1 classes (the last the closing downbeat) per joint
-// and for the centroid track, from its k occurrences.
+// A movement unit: a bar (beats = B) or a half-bar (beats = B/2); beats r
+// + 1 classes (the last the closing downbeat) per joint and for the
+// centroid track, from its k occurrences. In memory every unit holds W + 1
+// classes: a half-bar unit's past its closing downbeat repeat that class,
+// so code that walks W + 1 classes of any unit (retargeting's rescaling)
+// stays in bounds; the model file stores its own classes only.
 struct MovementUnit {
   int occurrences = 0;
+  int beats = 0;
   std::array<JointTopology, kTga20JointCount> joints;
   JointTopology centroid_track;
   double turn_rad = 0;          // mean heading change to the next bar
   Vec3 travel = Vec3::Zero();   // mean move of the centroid to the next bar, in the unit's heading frame
   std::vector<int> successors;  // units that followed it in the recordings (with repeats)
+  int key_poses(int resolution) const { return beats * resolution + 1; }
 };
 
-// One bar of a dance in the model: which unit, facing where, standing where.
+// One unit placed in a dance (a bar, or half of one for a half-bar unit):
+// which unit, facing where, standing where (its own mean centroid).
 struct DanceBar {
   int unit = 0;
   double heading_rad = 0;
   Vec3 mean_centroid = Vec3::Zero();
 };
 
+// The dance: its units in order, bar aligned (a half-bar unit is always
+// one of two that fill a bar).
 struct Dance {
   std::string source;
   std::vector<DanceBar> bars;
 };
 
 struct ChoreographyModel {
-  static constexpr int kSchemaVersion = 1;
+  // 2: units carry their beats (half-bar units); version 1 files (bar
+  // units only) are read as such.
+  static constexpr int kSchemaVersion = 2;
   std::string style;
   int beats_per_bar = 0, resolution = 0;
   double source_bpm = 0, centroid_height = 0;
@@ -78,9 +96,12 @@ struct ChoreographyModel {
   std::vector<MovementUnit> units;
   std::vector<Dance> dances;  // one per recording analysed
   int classes() const { return beats_per_bar * resolution; }
-  int bars() const;
-  // Numbers the model stores: 4 per class sphere (centroid, radius), 5 per
-  // unit (turn, travel, occurrences), 5 per bar (unit, heading, centroid).
+  int bars() const;                // over all dances
+  int dance_bars(int dance) const;  // bars of one dance (two half-bar units make one)
+  int placed_units() const;        // entries of all dances
+  // Numbers the model stores: 4 per class sphere (centroid, radius), 6 per
+  // unit (beats, turn, travel, occurrences), 5 per placed unit (unit,
+  // heading, centroid).
   int numbers_stored() const;
 };
 
@@ -91,15 +112,25 @@ double join_distance(const std::vector<const Score*>& scores);
 
 // Units from the bars of one or more scores (same B and r): each bar joins
 // the nearest unit whose first occurrence is within join_distance, else
-// starts a new one. join_distance_m <= 0: join_distance(scores).
+// starts a new one. Where the meter splits, the half-bars are grouped the
+// same way, and a bar is danced as two half-bar units when no other bar is
+// within join_distance of it (its unit is its own) while each of its halves
+// is within join_distance of another half (anywhere in the recordings, its
+// sibling included). A half-bar unit's spheres come from all the halves
+// grouped in it. Units are numbered by first appearance in the dances.
+// Bars without halves (a score whose halves were cleared) stay bars.
+// join_distance_m <= 0: join_distance(scores).
 ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const std::string& style,
                                        double join_distance_m = 0);
 
 // How a vocabulary explains the bars of another score: per bar the nearest
-// unit and its distance; matched within the model's join distance; r of
-// the matched bars' key-poses against the unit's centroids (Eq. 7 on the grid).
+// bar unit, or the nearest pair of half-bar units (the RMS of the halves'
+// distances) when that is nearer; matched within the model's join
+// distance; r of the matched bars' key-poses against the units' centroids
+// (Eq. 7 on the grid).
 struct VocabularyFit {
-  std::vector<int> unit;
+  std::vector<int> unit;         // the bar unit, or the first half's unit
+  std::vector<int> second_half;  // the second half's unit, -1 for a bar unit
   std::vector<double> distance_m;
   int matched = 0;
   double matched_r = 0;
@@ -142,16 +173,17 @@ struct ChoreographySynthesisOptions {
   Continuation continuation = Continuation::walk;
 };
 
-// The bars a synthesis of `bars` bars dances: the dance's own, then the
-// walk (each next unit drawn among the observed successors of the last,
-// heading and centroid carried on by its mean turn and travel), or the
-// dance's closing pose held.
-struct PlannedBar {
+// The units a synthesis of `bars` bars dances: the dance's own, then the
+// walk (each next unit drawn among the observed successors of the last
+// that fit where it starts: a half-bar unit at mid-bar; heading and
+// centroid carried on by its mean turn and travel), or the dance's closing
+// pose held.
+struct PlannedUnit {
   DanceBar bar;
   bool held = false, walked = false;
 };
-std::vector<PlannedBar> plan_choreography(const ChoreographyModel& model, int bars,
-                                          const ChoreographySynthesisOptions& options);
+std::vector<PlannedUnit> plan_choreography(const ChoreographyModel& model, int bars,
+                                           const ChoreographySynthesisOptions& options);
 
 // One key-pose per target grid point plus the closing downbeat; bar i of
 // the target dances bar i of the dance (then the walk, or the held pose).

@@ -88,7 +88,7 @@ Synthesized synth_choreography(const SynthRequest& o) {
   const tga::ChoreographyModel m = tga::load_choreography_model(o.model_path);
   if (o.dance < 0 || static_cast<size_t>(o.dance) >= m.dances.size())
     throw CLI::ValidationError("--dance", "the model holds " + std::to_string(m.dances.size()) + " dance(s)");
-  const int bars = static_cast<int>(m.dances[static_cast<size_t>(o.dance)].bars.size());
+  const int bars = m.dance_bars(o.dance);
   const tga::MetricGrid grid = tga::make_metric_grid(
       synth_target(o, m.beats_per_bar, m.source_bpm, bars * m.beats_per_bar * 60.0 / m.source_bpm), m.beats_per_bar,
       m.resolution);

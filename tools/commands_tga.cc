@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "tga/choreography.h"
 #include "tga/dance_fit.h"
@@ -29,26 +30,51 @@ struct Analysed {
 };
 
 void print_choreography_summary(const tga::ChoreographyModel& m, int captured_frames) {
-  int repeated = 0, bars_repeated = 0;
-  for (const auto& u : m.units)
-    if (u.occurrences > 1) ++repeated, bars_repeated += u.occurrences;
+  int repeated = 0, bars_repeated = 0, half_units = 0, halves = 0;
+  for (const auto& u : m.units) {
+    if (u.beats < m.beats_per_bar) ++half_units;
+    if (u.occurrences > 1 && u.beats == m.beats_per_bar) ++repeated, bars_repeated += u.occurrences;
+  }
+  for (const auto& d : m.dances)
+    for (const auto& b : d.bars) halves += m.units[static_cast<size_t>(b.unit)].beats < m.beats_per_bar;
   std::printf(
       "model:      %s, %d beats to the bar, resolution %d: W = %d key-poses per bar (and the closing downbeat)\n",
       m.style.c_str(), m.beats_per_bar, m.resolution, m.classes());
   std::printf(
-      "units:      %zu movement units over %d bars in %zu dance%s; %d units recur, covering %d bars (joined within "
+      "units:      %zu movement units over %d bars in %zu dance%s; %d bar units recur, covering %d bars (joined within "
       "%.0f mm)\n",
       m.units.size(), m.bars(), m.dances.size(), m.dances.size() > 1 ? "s" : "", repeated, bars_repeated,
       1000 * m.join_distance_m);
+  if (tga::meter_splits(m.beats_per_bar))
+    std::printf("half-bars:  %d bars danced as two half-bar units of %d beats, from %d half-bar units\n", halves / 2,
+                m.beats_per_bar / 2, half_units);
   std::printf("numbers:    %d stored, %.1f %% of the %d of the 100 Hz recording%s\n", m.numbers_stored(),
               100.0 * m.numbers_stored() / (3.0 * tga::kTga20JointCount * captured_frames),
               3 * tga::kTga20JointCount * captured_frames, m.dances.size() > 1 ? "s" : "");
 }
 
+// --explain: how the analysed vocabulary explains another recording's
+// bars (tga::explain_bars), in one line.
+void print_vocabulary_fit(const tga::ChoreographyModel& vocabulary, const Analysed& other) {
+  const tga::Score score =
+      tga::make_score(other.motion.tga20,
+                      tga::make_metric_grid(other.beats, vocabulary.beats_per_bar, vocabulary.resolution));
+  const tga::VocabularyFit fit = tga::explain_bars(vocabulary, score);
+  int halves = 0;
+  for (size_t b = 0; b < fit.unit.size(); ++b)
+    halves += fit.second_half[b] >= 0 && fit.distance_m[b] <= vocabulary.join_distance_m;
+  std::printf(
+      "explains:   %d of %zu bars of %s (%.0f %%) within %.0f mm of a unit (%d as two half-bar units), r %.2f on "
+      "the matched bars\n",
+      fit.matched, fit.unit.size(), other.file.c_str(), 100 * fit.share(), 1000 * vocabulary.join_distance_m, halves,
+      fit.matched_r);
+}
+
 // Both models of one resolution, the verdict per recording in one line,
-// and the fitting (or forced) model written.
+// the fitting (or forced) model written, and the vocabulary against
+// `explain` when given.
 void write_fitting_model(const std::vector<Analysed>& recs, int bar, int r, const std::string& name, ModelChoice choice,
-                         const std::string& path) {
+                         const std::string& path, const Analysed* explain) {
   std::vector<const tga::Recording*> motions;
   std::vector<tga::BeatList> beats;
   for (const Analysed& a : recs) motions.push_back(&a.motion.tga20), beats.push_back(a.beats);
@@ -69,6 +95,7 @@ void write_fitting_model(const std::vector<Analysed>& recs, int bar, int r, cons
     tga::write_file_atomic(path, tga::format_tga_model(cycle));
     print_model_summary(cycle);
   }
+  if (explain) print_vocabulary_fit(choreo, *explain);
   std::printf("-> %s\n", path.c_str());
 }
 
@@ -177,6 +204,7 @@ void add_analyze_command(CLI::App& app, Action& action) {
   auto bar = std::make_shared<int>(0);
   auto repair = std::make_shared<bool>(false);
   auto choice = std::make_shared<ModelChoice>(ModelChoice::fitting);
+  auto explain = std::make_shared<std::string>(), explain_beats = std::make_shared<std::string>();
   cmd->add_option("MOTION", *files,
                   "Motion files (.bvh, .csv, .json, music-to-dance folder); several of one style build one vocabulary")
       ->required();
@@ -193,6 +221,12 @@ void add_analyze_command(CLI::App& app, Action& action) {
       ->transform(CLI::CheckedTransformer(std::map<std::string, ModelChoice>{
           {"cycle", ModelChoice::cycle}, {"choreography", ModelChoice::choreography}}));
   cmd->add_option("--style", *style, "Style name stored in the model (default: the file name)");
+  cmd->add_option("--explain", *explain,
+                  "Another recording of the style: report the share of its bars the units explain, and their r")
+      ->check(CLI::ExistingPath);
+  cmd->add_option("--explain-beats", *explain_beats,
+                  "Its beats: a beat file or its song (default: estimated from its motion)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", *out, "Model file (.yaml); with --resolution all, NAME.rR.yaml per resolution")
       ->required();
   in->add(cmd);
@@ -213,9 +247,23 @@ void add_analyze_command(CLI::App& app, Action& action) {
         a.beats = beats->load(a.motion.tga20, *bar, f);
         recs.push_back(std::move(a));
       }
+      std::unique_ptr<Analysed> other;
+      if (!explain->empty()) {
+        other = std::make_unique<Analysed>(
+            Analysed{tga::import_motion(*explain, in->options(tga::kAnalysisRateHz)), {}, *explain});
+        repair_glitches_if(*repair, other->motion.tga20);
+        tga::BeatSource src = beats->source(false);
+        if (explain_beats->empty())
+          src.origin = tga::BeatOrigin::motion;
+        else
+          src = tga::beat_source_of_path(*explain_beats), src.min_bpm = beats->min_bpm, src.max_bpm = beats->max_bpm;
+        src.downbeat_s = NAN, src.audio_offset_s = NAN;
+        other->beats = tga::beats_of_recording(other->motion.tga20, src, *bar, *explain);
+      }
       const std::string name = style->empty() ? fs::path(files->front()).stem().string() : *style;
       for (int r : rs)
-        write_fitting_model(recs, *bar, r, name, *choice, rs.size() > 1 ? with_resolution(*out, r) : *out);
+        write_fitting_model(recs, *bar, r, name, *choice, rs.size() > 1 ? with_resolution(*out, r) : *out,
+                            other.get());
       return kExitOk;
     };
   });

@@ -2,6 +2,7 @@
 // model file, synthesis, the decision, and the shared real dances.
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -52,21 +53,38 @@ Pose unit_pose(const Pose& body, int u, double s) {
   return p;
 }
 
-// A dance of known units in a known order: 2 s bars of 4 beats at 120 BPM,
-// 100 Hz, from t = 0; 1 mm of seeded noise so no two bars are equal.
-Recording dance_of_units(const std::vector<int>& order, uint64_t seed = 3) {
+// A dance of `bars` bars, bar b at phase s in [0, 1] posed by pose_at: 2 s
+// bars of 4 beats at 120 BPM, 100 Hz, from t = 0; 1 mm of seeded noise so
+// no two bars are equal.
+Recording dance_of_bars(size_t bars, const std::function<Pose(size_t, double)>& pose_at, uint64_t seed) {
   Recording r;
   for (int j = 0; j < kTga20JointCount; ++j) r.joint_names.emplace_back(tga20_name(j));
   r.source.path = "units.csv";
-  const Pose body = standing_body();
   Rng rng(seed);
   const int per_bar = 200;
-  for (size_t b = 0; b < order.size(); ++b)
-    for (int f = 0; f < per_bar + (b + 1 == order.size() ? 1 : 0); ++f) {
-      const Pose p = unit_pose(body, order[b], static_cast<double>(f) / per_bar);
+  for (size_t b = 0; b < bars; ++b)
+    for (int f = 0; f < per_bar + (b + 1 == bars ? 1 : 0); ++f) {
+      const Pose p = pose_at(b, static_cast<double>(f) / per_bar);
       for (const Vec3& x : p) r.positions.push_back(x + 0.001 * Vec3(rng.uniform(), rng.uniform(), rng.uniform()));
     }
   return r;
+}
+
+// A dance of known units in a known order.
+Recording dance_of_units(const std::vector<int>& order, uint64_t seed = 3) {
+  const Pose body = standing_body();
+  return dance_of_bars(
+      order.size(), [&](size_t b, double s) { return unit_pose(body, order[b], s); }, seed);
+}
+
+// A dance of bars each made of two half-bar motions (unit_pose's motions
+// danced over half a bar each).
+Recording dance_of_halves(const std::vector<std::array<int, 2>>& bars, uint64_t seed = 3) {
+  const Pose body = standing_body();
+  return dance_of_bars(
+      bars.size(),
+      [&](size_t b, double s) { return s < 0.5 ? unit_pose(body, bars[b][0], 2 * s) : unit_pose(body, bars[b][1], 2 * s - 1); },
+      seed);
 }
 
 BeatList beats_every(double period_s, int beats) {
@@ -120,6 +138,73 @@ TEST_CASE("A dance of 3 known units in a known order gives back 3 units and that
   for (const auto& c : m.units[0].joints[kLeftWrist].classes) CHECK(c.radius < 0.003);
 }
 
+TEST_CASE("A bar made of two halves that recur elsewhere is danced as two half-bar units", "[choreography]") {
+  // P = [0|1] and Q = [1|2] recur as bars; X = [0|2] is no other bar, but
+  // its first half is P's and its second Q's.
+  const std::vector<std::array<int, 2>> bars = {{0, 1}, {1, 2}, {0, 2}, {0, 1}, {1, 2}};
+  const Recording rec = dance_of_halves(bars);
+  const MetricGrid grid = make_metric_grid(beats_every(0.5, 4 * 5), 4, 2);
+  const Score score = make_score(rec, grid);
+  REQUIRE(score.bars[2].halves.size() == 2);
+  CHECK(score.bars[2].halves[0].poses.size() == 5);  // W/2 + 1 at B 4, r 2
+  // The grid-aligned distances the decision reads: X is far from both
+  // bars, its halves are near P's first and Q's second.
+  const ChoreographyModel m = analyse_choreography({score}, "halves");
+  const double tau = m.join_distance_m;
+  CHECK(bar_distance(score.bars[2], score.bars[0]) > tau);
+  CHECK(bar_distance(score.bars[2], score.bars[1]) > tau);
+  CHECK(bar_distance(score.bars[2].halves[0], score.bars[0].halves[0]) < tau);
+  CHECK(bar_distance(score.bars[2].halves[1], score.bars[1].halves[1]) < tau);
+  CHECK(unit_sequence(m) == std::vector<int>{0, 1, 2, 3, 0, 1});
+  REQUIRE(m.units.size() == 4);
+  CHECK(m.units[0].beats == 4);
+  CHECK(m.units[1].beats == 4);
+  CHECK(m.units[2].beats == 2);
+  CHECK(m.units[3].beats == 2);
+  // The half-bar units' spheres pool every half grouped in them: P's first
+  // halves and X's, Q's second halves and X's.
+  CHECK(m.units[2].occurrences == 3);
+  CHECK(m.units[3].occurrences == 3);
+  CHECK(m.dance_bars(0) == 5);
+  CHECK(m.placed_units() == 6);
+  CHECK(m.units[2].successors == std::vector<int>{3});
+  CHECK(m.numbers_stored() == 2 * (21 * 9 * 4 + 6) + 2 * (21 * 5 * 4 + 6) + 6 * 5);
+
+  // The model file keeps the half-bar units (their own W/2 + 1 classes) bit for bit.
+  const std::string text = format_choreography_model(m);
+  CHECK(format_choreography_model(parse_choreography_model(text, "h.yaml")) == text);
+  std::string misaligned = text;  // the first bar unit moved to after a half
+  misaligned.replace(misaligned.find("      - [0, "), 12, "      - [2, ");
+  CHECK_THAT(test_util::error_of([&] { parse_choreography_model(misaligned, "h.yaml"); }),
+             Catch::Contains("mid-bar"));
+
+  // Synthesis: the dance back, bar and half-bar aligned.
+  const KeyPoses fixed = synthesize_choreography(m, grid, {});
+  CHECK(fixed.poses.size() == grid.times.size() + 1);
+  CHECK(r_against(interpolate_key_poses(fixed, cycle_view(m)), rec) > 0.98);
+  // The walk past the dance keeps half-bar units in pairs filling bars.
+  ChoreographySynthesisOptions opt;
+  opt.seed = 4;
+  const std::vector<PlannedUnit> plan = plan_choreography(m, 30, opt);
+  int beats = 0;
+  for (const PlannedUnit& p : plan) {
+    const int b = m.units[static_cast<size_t>(p.bar.unit)].beats;
+    if (b == 4) CHECK(beats % 4 == 0);
+    beats += b;
+  }
+  CHECK(beats == 30 * 4);
+  const MetricGrid longer = make_metric_grid(beats_every(0.5, 4 * 30), 4, 2);
+  int walked = 0;
+  CHECK(synthesize_choreography(m, longer, opt, &walked).poses.size() == longer.times.size() + 1);
+  CHECK(walked == 25);
+
+  // The same bars in 3/4 are not split (the meter does not split a 3-beat bar).
+  const MetricGrid waltz = make_metric_grid(beats_every(2.0 / 3, 3 * 5), 3, 2);
+  const Score three = make_score(rec, waltz);
+  CHECK(three.bars[0].halves.empty());
+  for (const MovementUnit& u : analyse_choreography({three}, "waltz").units) CHECK(u.beats == 3);
+}
+
 TEST_CASE("Choreography model file: format and version checked, reads back bit for bit", "[choreography]") {
   const Recording rec = dance_of_units({0, 1, 2, 1});
   const ChoreographyModel m =
@@ -134,7 +219,13 @@ TEST_CASE("Choreography model file: format and version checked, reads back bit f
     t.replace(t.find(from), from.size(), to);
     return test_util::error_of([&] { parse_choreography_model(t, "m.yaml"); });
   };
-  CHECK_THAT(error("version: 1", "version: 2"), Catch::Contains("version 2 is not supported"));
+  CHECK_THAT(error("version: 2", "version: 3"), Catch::Contains("version 3 is not supported"));
+  // A version 1 file (bar units, no 'beats') reads as the same model.
+  std::string v1 = text;
+  v1.replace(v1.find("version: 2"), 10, "version: 1");
+  for (size_t at; (at = v1.find("    beats: 4\n")) != std::string::npos;) v1.erase(at, 13);
+  CHECK(format_choreography_model(parse_choreography_model(v1, "v1.yaml")) == text);
+  CHECK_THAT(error("    beats: 4", "    beats: 3"), Catch::Contains("units[0].beats"));
   CHECK_THAT(error("format: ginga-choreography-model", "format: ginga-tga-model"), Catch::Contains("field 'format'"));
   CHECK_THAT(error("      - [0, ", "      - [9, "), Catch::Contains("dances[0].bars[0]"));
   CHECK_THAT(error("    successors: [", "    successors: [7, "), Catch::Contains("units[0].successors"));
@@ -166,7 +257,7 @@ TEST_CASE("Choreography synthesis: the dance back, bones kept, seeded, walking o
   // 20 bars from an 8-bar dance: 12 walked, each unit one the last was seen followed by.
   const MetricGrid longer = make_metric_grid(beats_every(0.5, 80), 4, 4);
   opt.variability = false;
-  const auto plan = plan_choreography(m, 20, opt);
+  const std::vector<PlannedUnit> plan = plan_choreography(m, 20, opt);
   int walked = 0;
   for (size_t i = 1; i < plan.size(); ++i) {
     const auto& s = m.units[static_cast<size_t>(plan[i - 1].bar.unit)].successors;
@@ -346,14 +437,20 @@ BoundaryFit choreonet_fit(const std::string& root, const std::string& dance, con
       }
       reference.push_back(counts.start_s + beats * beat_s);
     }
+  // The placed units' starts (a bar's downbeat, or its middle for a second half).
   std::vector<double> bars, runs;
-  for (size_t b = 0; b < s.bars.size(); ++b) {
-    bars.push_back(s.bars[b].start_s);
-    if (b == 0 || m.dances[0].bars[b].unit != m.dances[0].bars[b - 1].unit) runs.push_back(s.bars[b].start_s);
+  std::vector<int> units;
+  int beats = 0;
+  for (const DanceBar& placed : m.dances[0].bars) {
+    const ScoreBar& bar = s.bars[static_cast<size_t>(beats / s.beats_per_bar)];
+    bars.push_back(beats % s.beats_per_bar == 0 ? bar.start_s : bar.halves[1].start_s);
+    if (units.empty() || placed.unit != units.back()) runs.push_back(bars.back());
+    units.push_back(placed.unit);
+    beats += m.units[static_cast<size_t>(placed.unit)].beats;
   }
   auto unit_at = [&](double t) {
-    for (size_t b = 0; b < s.bars.size(); ++b)
-      if (std::abs(s.bars[b].start_s - t) <= beat_s) return m.dances[0].bars[b].unit;
+    for (size_t b = 0; b < bars.size(); ++b)
+      if (std::abs(bars[b] - t) <= beat_s) return units[b];
     return -1;
   };
   int pairs = 0, same = 0;
@@ -384,22 +481,35 @@ TEST_CASE("Real dances: choreography model r at half-beat, 1/10 of the numbers, 
     const MetricGrid grid = make_metric_grid(d.beats, bar, 2);
     const Score s = make_score(d.motion.tga20, grid);
     const ChoreographyModel m = analyse_choreography({s}, dance);
-    const Recording syn = interpolate_key_poses(synthesize_choreography(m, grid, {}), cycle_view(m));
-    const double r = r_against(syn, d.motion.tga20);
-    const double numbers = static_cast<double>(m.numbers_stored()) / (3.0 * kTga20JointCount * d.motion.tga20.frames());
+    const double captured = 3.0 * kTga20JointCount * d.motion.tga20.frames();
+    auto fixed_r = [&](const ChoreographyModel& model) {
+      return r_against(interpolate_key_poses(synthesize_choreography(model, grid, {}), cycle_view(model)),
+                       d.motion.tga20);
+    };
+    const double r = fixed_r(m);
+    const double numbers = m.numbers_stored() / captured;
+    // Beside it, the bars-only model (the halves cleared).
+    Score bars_only = s;
+    for (ScoreBar& b : bars_only.bars) b.halves.clear();
+    const ChoreographyModel whole = analyse_choreography({bars_only}, dance);
+    const BoundaryFit fw = choreonet_fit(root, dance, bars_only, whole);
+    WARN(dance << ": " << m.placed_units() - m.bars() << " of " << m.bars() << " bars as two half-bar units, "
+               << m.units.size() << " units (bars only: " << whole.units.size() << " units, r " << fixed_r(whole)
+               << ", numbers " << whole.numbers_stored() / captured << ", ChoreoNet F " << fw.f_bars << " (units) "
+               << fw.f_runs << " (runs), repeats in the same unit " << fw.repeats_same_unit << ")");
     const double faster = retimed_r(m, d, 1.15), slower = retimed_r(m, d, 1 / 1.15);
     const ModelEvidence e = decide_model(s, analyse_tga(d.motion.tga20, grid, dance), m);
     const BoundaryFit f = choreonet_fit(root, dance, s, m);
     WARN(dance << ": r " << r << ", numbers " << numbers << " of the 100 Hz recording's, re-timed r " << faster
                << " (15 % faster) " << slower << " (slower); " << e.line() << "; ChoreoNet boundary F (+-1 beat) "
-               << f.f_bars << " (bars) " << f.f_runs << " (runs of a unit); repeats in the same unit "
+               << f.f_bars << " (units) " << f.f_runs << " (runs of a unit); repeats in the same unit "
                << f.repeats_same_unit);
     CHECK(r >= 0.95);
     CHECK(numbers <= 0.1);
     CHECK(faster >= 0.9);
     CHECK(slower >= 0.9);
     CHECK(e.kind == DanceModelKind::choreography);
-    CHECK(f.f_bars >= 0.5);  // bars start ChoreoNet's units: most boundaries within a beat
+    CHECK(f.f_bars >= 0.5);  // units start ChoreoNet's units: most boundaries within a beat
   }
 }
 
