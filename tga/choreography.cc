@@ -229,7 +229,8 @@ double join_distance(const std::vector<const Score*>& scores) {
 
 int ChoreographyModel::dance_bars(int dance) const {
   int beats = 0;
-  for (const DanceBar& b : dances.at(static_cast<size_t>(dance)).bars) beats += units[static_cast<size_t>(b.unit)].beats;
+  for (const DanceBar& b : dances.at(static_cast<size_t>(dance)).bars)
+    beats += units[static_cast<size_t>(b.unit)].beats;
   return beats_per_bar > 0 ? beats / beats_per_bar : 0;
 }
 
@@ -367,9 +368,9 @@ ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const s
       id[static_cast<size_t>(g)] = static_cast<int>(model.units.size());
       const bool is_half = static_cast<size_t>(g) >= n_whole;
       const int beats = is_half ? half_beats : B;
-      model.units.push_back(summarise_unit(is_half ? half.members[static_cast<size_t>(g) - n_whole]
-                                                   : whole.members[static_cast<size_t>(g)],
-                                           beats, beats * model.resolution + 1));
+      model.units.push_back(summarise_unit(
+          is_half ? half.members[static_cast<size_t>(g) - n_whole] : whole.members[static_cast<size_t>(g)], beats,
+          beats * model.resolution + 1));
       pad_classes(model.units.back(), model.classes() + 1);
     }
   for (size_t si = 0; si < scores.size(); ++si) {
@@ -417,7 +418,8 @@ VocabularyFit explain_bars(const ChoreographyModel& vocab, const Score& other) {
     const auto [whole, d_whole] = nearest_unit(exemplars, vocab, b, B);
     std::pair<int, double> first{-1, INFINITY}, second{-1, INFINITY};
     if (b.halves.size() == 2)
-      first = nearest_unit(exemplars, vocab, b.halves[0], B / 2), second = nearest_unit(exemplars, vocab, b.halves[1], B / 2);
+      first = nearest_unit(exemplars, vocab, b.halves[0], B / 2),
+      second = nearest_unit(exemplars, vocab, b.halves[1], B / 2);
     const double d_halves = std::sqrt((first.second * first.second + second.second * second.second) / 2);
     const bool halves = d_halves < d_whole;
     fit.unit.push_back(halves ? first.first : whole), fit.second_half.push_back(halves ? second.first : -1);
@@ -712,8 +714,7 @@ void emit_classes(std::string& out, const JointTopology& t, size_t count, const 
 void emit_unit(std::string& out, const MovementUnit& u, int resolution) {
   const size_t n = static_cast<size_t>(u.key_poses(resolution));
   out += "  - occurrences: " + std::to_string(u.occurrences) + "\n    beats: " + std::to_string(u.beats) +
-         "\n    turn_rad: " + exact_number(u.turn_rad) +
-         "\n    travel_m: " + vec(u.travel) + "\n    successors: [";
+         "\n    turn_rad: " + exact_number(u.turn_rad) + "\n    travel_m: " + vec(u.travel) + "\n    successors: [";
   for (size_t i = 0; i < u.successors.size(); ++i) out += (i ? ", " : "") + std::to_string(u.successors[i]);
   out += "]\n    joints:\n";
   emit_per_joint(out, "      ", [&](int j) { emit_classes(out, u.joints[static_cast<size_t>(j)], n, "        "); });
@@ -794,11 +795,11 @@ struct Reader {
     if (u.occurrences < 1)
       throw InputError(src, yaml_line(n["occurrences"]), "field '" + field + ".occurrences': expected >= 1");
     const int B = m.beats_per_bar;
-    u.beats = version == 1 ? B
-                           : checked<int>(
-                                 n, "beats", field + ".beats",
-                                 [&](int b) { return b == B || (meter_splits(B) && b == B / 2); },
-                                 std::to_string(B) + (meter_splits(B) ? " or " + std::to_string(B / 2) : ""));
+    u.beats = version == 1
+                  ? B
+                  : checked<int>(
+                        n, "beats", field + ".beats", [&](int b) { return b == B || (meter_splits(B) && b == B / 2); },
+                        std::to_string(B) + (meter_splits(B) ? " or " + std::to_string(B / 2) : ""));
     const int classes = u.key_poses(m.resolution);
     u.turn_rad = value<double>(n, "turn_rad", field + ".turn_rad");
     u.travel = vec3(require(n, "travel_m", field + ".travel_m"), field + ".travel_m");
@@ -815,7 +816,8 @@ struct Reader {
     return u;
   }
   // Bar aligned: a bar unit starts on a downbeat, the dance ends on one.
-  void check_alignment(const YAML::Node& n, const ChoreographyModel& m, const Dance& d, const std::string& field) const {
+  void check_alignment(const YAML::Node& n, const ChoreographyModel& m, const Dance& d,
+                       const std::string& field) const {
     int beats = 0;
     for (size_t i = 0; i < d.bars.size(); ++i) {
       const int b = m.units[static_cast<size_t>(d.bars[i].unit)].beats;
@@ -915,8 +917,7 @@ ChoreographyModel parse_choreography_model(const std::string& text, const std::s
   const YAML::Node units = r.list(r.require(root, "units", "units"), 0, "units");
   if (units.size() == 0) throw InputError(src, yaml_line(units), "field 'units': a model needs at least one unit");
   for (size_t u = 0; u < units.size(); ++u)
-    m.units.push_back(
-        r.unit(units[u], m, version, static_cast<int>(units.size()), "units[" + std::to_string(u) + "]"));
+    m.units.push_back(r.unit(units[u], m, version, static_cast<int>(units.size()), "units[" + std::to_string(u) + "]"));
   const YAML::Node dances = r.list(r.require(root, "dances", "dances"), 0, "dances");
   for (size_t d = 0; d < dances.size(); ++d) {
     const std::string field = "dances[" + std::to_string(d) + "]";

@@ -96,9 +96,9 @@ struct ChoreographyModel {
   std::vector<MovementUnit> units;
   std::vector<Dance> dances;  // one per recording analysed
   int classes() const { return beats_per_bar * resolution; }
-  int bars() const;                // over all dances
+  int bars() const;                 // over all dances
   int dance_bars(int dance) const;  // bars of one dance (two half-bar units make one)
-  int placed_units() const;        // entries of all dances
+  int placed_units() const;         // entries of all dances
   // Numbers the model stores: 4 per class sphere (centroid, radius), 6 per
   // unit (beats, turn, travel, occurrences), 5 per placed unit (unit,
   // heading, centroid).

@@ -56,9 +56,8 @@ void print_choreography_summary(const tga::ChoreographyModel& m, int captured_fr
 // --explain: how the analysed vocabulary explains another recording's
 // bars (tga::explain_bars), in one line.
 void print_vocabulary_fit(const tga::ChoreographyModel& vocabulary, const Analysed& other) {
-  const tga::Score score =
-      tga::make_score(other.motion.tga20,
-                      tga::make_metric_grid(other.beats, vocabulary.beats_per_bar, vocabulary.resolution));
+  const tga::Score score = tga::make_score(
+      other.motion.tga20, tga::make_metric_grid(other.beats, vocabulary.beats_per_bar, vocabulary.resolution));
   const tga::VocabularyFit fit = tga::explain_bars(vocabulary, score);
   int halves = 0;
   for (size_t b = 0; b < fit.unit.size(); ++b)
@@ -262,8 +261,7 @@ void add_analyze_command(CLI::App& app, Action& action) {
       }
       const std::string name = style->empty() ? fs::path(files->front()).stem().string() : *style;
       for (int r : rs)
-        write_fitting_model(recs, *bar, r, name, *choice, rs.size() > 1 ? with_resolution(*out, r) : *out,
-                            other.get());
+        write_fitting_model(recs, *bar, r, name, *choice, rs.size() > 1 ? with_resolution(*out, r) : *out, other.get());
       return kExitOk;
     };
   });

@@ -83,7 +83,9 @@ Recording dance_of_halves(const std::vector<std::array<int, 2>>& bars, uint64_t 
   const Pose body = standing_body();
   return dance_of_bars(
       bars.size(),
-      [&](size_t b, double s) { return s < 0.5 ? unit_pose(body, bars[b][0], 2 * s) : unit_pose(body, bars[b][1], 2 * s - 1); },
+      [&](size_t b, double s) {
+        return s < 0.5 ? unit_pose(body, bars[b][0], 2 * s) : unit_pose(body, bars[b][1], 2 * s - 1);
+      },
       seed);
 }
 
@@ -175,8 +177,7 @@ TEST_CASE("A bar made of two halves that recur elsewhere is danced as two half-b
   CHECK(format_choreography_model(parse_choreography_model(text, "h.yaml")) == text);
   std::string misaligned = text;  // the first bar unit moved to after a half
   misaligned.replace(misaligned.find("      - [0, "), 12, "      - [2, ");
-  CHECK_THAT(test_util::error_of([&] { parse_choreography_model(misaligned, "h.yaml"); }),
-             Catch::Contains("mid-bar"));
+  CHECK_THAT(test_util::error_of([&] { parse_choreography_model(misaligned, "h.yaml"); }), Catch::Contains("mid-bar"));
 
   // Synthesis: the dance back, bar and half-bar aligned.
   const KeyPoses fixed = synthesize_choreography(m, grid, {});
