@@ -77,16 +77,25 @@ JointTopology unit_topology(const std::vector<Vec3>& points, const std::vector<i
   return t;
 }
 
-// A unit seen once has no spread across occurrences: its radius is the
-// local variability, how far the joint moves in a quarter of a grid step
-// (half the central difference over two steps), the displacement a timing
-// jitter of that size would make.
-void local_variability_radii(JointTopology& t) {
-  const size_t n = t.classes.size();
-  for (size_t m = 0; m < n; ++m) {
-    const size_t a = m == 0 ? 0 : m - 1, b = m + 1 == n ? m : m + 1;
-    t.classes[m].radius = (t.classes[b].centroid - t.classes[a].centroid).norm() / (4.0 * static_cast<double>(b - a));
-  }
+// Local speed of a joint at class m of a unit with n classes (m per
+// beat): the central difference of the class centroids (one-sided at the
+// ends) over its span in beats.
+double local_speed(const JointTopology& t, size_t n, size_t m, int resolution) {
+  const size_t a = m == 0 ? 0 : m - 1, b = m + 1 == n ? m : m + 1;
+  return (t.classes[b].centroid - t.classes[a].centroid).norm() * resolution / static_cast<double>(b - a);
+}
+
+// A unit seen once has no spread across occurrences: its radius is its
+// local variability, kLocalVariabilityBeats times the local speed (choreography.h).
+void local_variability_radii(MovementUnit& u, int resolution) {
+  const size_t n = static_cast<size_t>(u.key_poses(resolution));
+  auto radii = [&](JointTopology& t) {
+    std::vector<double> r(n);
+    for (size_t m = 0; m < n; ++m) r[m] = kLocalVariabilityBeats * local_speed(t, n, m, resolution);
+    for (size_t m = 0; m < n; ++m) t.classes[m].radius = r[m];
+  };
+  for (auto& t : u.joints) radii(t);
+  radii(u.centroid_track);
 }
 
 // A unit's spheres from its occurrences (bars or half-bars, `key_poses`
@@ -108,10 +117,6 @@ MovementUnit summarise_unit(const std::vector<const ScoreBar*>& occurrences, int
   for (int j = 0; j < kTga20JointCount; ++j)
     u.joints[static_cast<size_t>(j)] = unit_topology(joints[static_cast<size_t>(j)], labels, key_poses);
   u.centroid_track = unit_topology(centroid, labels, key_poses);
-  if (u.occurrences == 1) {
-    for (auto& t : u.joints) local_variability_radii(t);
-    local_variability_radii(u.centroid_track);
-  }
   return u;
 }
 
@@ -371,8 +376,11 @@ ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const s
       model.units.push_back(summarise_unit(
           is_half ? half.members[static_cast<size_t>(g) - n_whole] : whole.members[static_cast<size_t>(g)], beats,
           beats * model.resolution + 1));
-      pad_classes(model.units.back(), model.classes() + 1);
     }
+  for (MovementUnit& u : model.units) {
+    if (u.occurrences == 1) local_variability_radii(u, model.resolution);
+    pad_classes(u, model.classes() + 1);
+  }
   for (size_t si = 0; si < scores.size(); ++si) {
     Dance d;
     d.source = scores[si].source;

@@ -105,6 +105,15 @@ struct ChoreographyModel {
   int numbers_stored() const;
 };
 
+// A unit seen once has no spread across occurrences: its radius per joint
+// and class is its local variability, kappa times the joint's local speed
+// (the central difference of the class centroids, m per beat): the mean
+// displacement of a timing error uniform within +-1/16 beat (kappa = 1/32
+// beat), a time in beats rather than a share of the grid step. Measured
+// on the recurring units (their radii over their local speeds): 0.03-0.05
+// beat on C_2 and R_3, 0.003-0.008 on R_2 (docs/method.md s.5a).
+constexpr double kLocalVariabilityBeats = 1.0 / 32;
+
 // Join distance of a score: kJoinShare times the RMS spread of its
 // key-poses about their mean pose (how far a bar may be from a unit).
 constexpr double kJoinShare = 0.25;

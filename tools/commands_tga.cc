@@ -30,9 +30,10 @@ struct Analysed {
 };
 
 void print_choreography_summary(const tga::ChoreographyModel& m, int captured_frames) {
-  int repeated = 0, bars_repeated = 0, half_units = 0, halves = 0;
+  int repeated = 0, bars_repeated = 0, half_units = 0, halves = 0, once = 0;
   for (const auto& u : m.units) {
     if (u.beats < m.beats_per_bar) ++half_units;
+    once += u.occurrences == 1;
     if (u.occurrences > 1 && u.beats == m.beats_per_bar) ++repeated, bars_repeated += u.occurrences;
   }
   for (const auto& d : m.dances)
@@ -45,6 +46,9 @@ void print_choreography_summary(const tga::ChoreographyModel& m, int captured_fr
       "%.0f mm)\n",
       m.units.size(), m.bars(), m.dances.size(), m.dances.size() > 1 ? "s" : "", repeated, bars_repeated,
       1000 * m.join_distance_m);
+  if (once > 0)
+    std::printf("once:       %d units seen once: spheres of their local variability (%.3f beat x local speed)\n", once,
+                tga::kLocalVariabilityBeats);
   if (tga::meter_splits(m.beats_per_bar))
     std::printf("half-bars:  %d bars danced as two half-bar units of %d beats, from %d half-bar units\n", halves / 2,
                 m.beats_per_bar / 2, half_units);
@@ -54,19 +58,31 @@ void print_choreography_summary(const tga::ChoreographyModel& m, int captured_fr
 }
 
 // --explain: how the analysed vocabulary explains another recording's
-// bars (tga::explain_bars), in one line.
+// bars (tga::explain_bars), in one line. Where the meter splits, also with
+// its downbeat half a bar later (a downbeat estimated from motion is often
+// half a bar off), the better of the two reported.
 void print_vocabulary_fit(const tga::ChoreographyModel& vocabulary, const Analysed& other) {
-  const tga::Score score = tga::make_score(
-      other.motion.tga20, tga::make_metric_grid(other.beats, vocabulary.beats_per_bar, vocabulary.resolution));
-  const tga::VocabularyFit fit = tga::explain_bars(vocabulary, score);
+  const int B = vocabulary.beats_per_bar;
+  auto fit_at = [&](int shift) {
+    tga::BeatList beats = other.beats;
+    beats.downbeat += shift;
+    return tga::explain_bars(
+        vocabulary, tga::make_score(other.motion.tga20, tga::make_metric_grid(beats, B, vocabulary.resolution)));
+  };
+  tga::VocabularyFit fit = fit_at(0);
+  bool shifted = false;
+  if (tga::meter_splits(B) && other.beats.downbeat + B / 2 + 2 * B < static_cast<int>(other.beats.times.size())) {
+    tga::VocabularyFit later = fit_at(B / 2);
+    if (later.matched > fit.matched) fit = std::move(later), shifted = true;
+  }
   int halves = 0;
   for (size_t b = 0; b < fit.unit.size(); ++b)
     halves += fit.second_half[b] >= 0 && fit.distance_m[b] <= vocabulary.join_distance_m;
   std::printf(
       "explains:   %d of %zu bars of %s (%.0f %%) within %.0f mm of a unit (%d as two half-bar units), r %.2f on "
-      "the matched bars\n",
+      "the matched bars%s\n",
       fit.matched, fit.unit.size(), other.file.c_str(), 100 * fit.share(), 1000 * vocabulary.join_distance_m, halves,
-      fit.matched_r);
+      fit.matched_r, shifted ? " (its downbeat moved half a bar, where it explains more)" : "");
 }
 
 // Both models of one resolution, the verdict per recording in one line,

@@ -206,6 +206,67 @@ TEST_CASE("A bar made of two halves that recur elsewhere is danced as two half-b
   for (const MovementUnit& u : analyse_choreography({three}, "waltz").units) CHECK(u.beats == 3);
 }
 
+namespace {
+
+// A joint's local speed at class m (m per beat), as choreography.h defines it.
+double speed_at(const JointTopology& t, int n, int m, int resolution) {
+  const int a = std::max(m - 1, 0), b = std::min(m + 1, n - 1);
+  return (t.classes[static_cast<size_t>(b)].centroid - t.classes[static_cast<size_t>(a)].centroid).norm() * resolution /
+         (b - a);
+}
+
+}  // namespace
+
+TEST_CASE("A unit seen once gets spheres of its local variability", "[choreography]") {
+  // Unit 0 recurs (its spheres: the 1 mm noise across its occurrences), unit 1 is seen once.
+  const Recording rec = dance_of_units({0, 0, 1});
+  const MetricGrid grid = make_metric_grid(beats_every(0.5, 12), 4, 2);
+  const ChoreographyModel m = analyse_choreography({make_score(rec, grid)}, "once");
+  REQUIRE(m.units.size() == 2);
+  REQUIRE(m.units[1].occurrences == 1);
+  const int n = m.classes() + 1;
+  double moving = 0;
+  for (const JointTopology& t : m.units[1].joints)
+    for (int c = 0; c < n; ++c) {
+      const double v = speed_at(t, n, c, 2);
+      CHECK(t.classes[static_cast<size_t>(c)].radius == Approx(kLocalVariabilityBeats * v).margin(1e-12));
+      moving = std::max(moving, v);
+    }
+  CHECK(moving > 0.1);                                             // the arms move: the spheres are not empty
+  CHECK(m.units[0].joints[kLeftWrist].classes[2].radius < 0.003);  // the recurring unit's: the noise
+
+  // A dance of one bar: the radius is the same at any resolution (a local
+  // speed, not a grid step).
+  const Recording one = dance_of_units({2});
+  double wrist_mid[2] = {0, 0};
+  for (int r : {2, 8}) {
+    const MetricGrid g = make_metric_grid(beats_every(0.5, 4), 4, r);
+    const ChoreographyModel single = analyse_choreography({make_score(one, g)}, "one");
+    wrist_mid[r == 8] = single.units[0].joints[kLeftWrist].classes[static_cast<size_t>(g.classes() / 4)].radius;
+    // Variability synthesis on the same grid: non-zero, and every joint
+    // within its sphere plus the re-centring shift (the pose's mean
+    // displacement, itself at most the mean radius) and the bone mismatch
+    // of the capture (1 mm noise).
+    ChoreographySynthesisOptions opt;
+    opt.variability = true;
+    opt.seed = 9;
+    const KeyPoses fixed = synthesize_choreography(single, g, {}), var = synthesize_choreography(single, g, opt);
+    double largest = 0;
+    for (size_t c = 0; c < var.poses.size(); ++c) {
+      double mean_radius = 0;
+      for (const JointTopology& t : single.units[0].joints) mean_radius += t.classes[c].radius / kTga20JointCount;
+      for (int j = 0; j < kTga20JointCount; ++j) {
+        const double dev = (var.poses[c][static_cast<size_t>(j)] - fixed.poses[c][static_cast<size_t>(j)]).norm();
+        const double r_j = single.units[0].joints[static_cast<size_t>(j)].classes[c].radius;
+        CHECK(dev <= r_j + mean_radius + 0.005);
+        largest = std::max(largest, dev);
+      }
+    }
+    CHECK(largest > 0.001);
+  }
+  CHECK(wrist_mid[1] == Approx(wrist_mid[0]).epsilon(0.1));
+}
+
 TEST_CASE("Choreography model file: format and version checked, reads back bit for bit", "[choreography]") {
   const Recording rec = dance_of_units({0, 1, 2, 1});
   const ChoreographyModel m =

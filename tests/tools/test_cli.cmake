@@ -62,6 +62,11 @@ foreach(r 1 2 4 8)
   endif()
 endforeach()
 run(0 analyze "${WORK}/s.bvh" --bpm 80 --downbeat 0.25 --beats-per-bar 2 -o "${WORK}/bpm.yaml")
+# A vocabulary explains its own recording on the same beats: every bar, r 1 (issue 17).
+run(0 analyze "${WORK}/s.bvh" --beats "${WORK}/s.beats.txt" --beats-per-bar 2 --resolution 2 --model choreography
+    --explain "${WORK}/s.bvh" --explain-beats "${WORK}/s.beats.txt" -o "${WORK}/explained.yaml")
+expect("explains:   5 of 5 bars" "${OUT}")
+expect("r 1.00 on the matched bars" "${OUT}")
 run(2 analyze "${WORK}/s.bvh" --bpm 80 --beats-per-bar 2 -o "${WORK}/x.yaml")
 expect("--downbeat" "${ERR}")
 run(2 analyze "${WORK}/s.bvh" --beats-per-bar 2 -o "${WORK}/x.yaml")
