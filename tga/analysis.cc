@@ -49,17 +49,21 @@ std::vector<int> lda_predict(const std::vector<Vec3>& x, const std::vector<int>&
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix3d> ges(sb, sw);
   // At most K - 1 discriminant directions; eigenvalues ascend.
   const int dims = std::min(3, static_cast<int>(present.size()) - 1);
-  const Eigen::Matrix3d v = ges.eigenvectors();  // Sw-normalised: projected space is whitened
-  const Eigen::MatrixXd w = v.rightCols(dims);
-  std::vector<Eigen::VectorXd> pm(static_cast<size_t>(classes));
-  for (int m : present) pm[static_cast<size_t>(m)] = w.transpose() * mean[static_cast<size_t>(m)];
+  // Sw-normalised: projected space is whitened. The unused directions are
+  // zero columns, so projections stay fixed-size (no allocation per point).
+  Eigen::Matrix3d w = Eigen::Matrix3d::Zero();
+  w.rightCols(dims) = ges.eigenvectors().rightCols(dims);
+  const Eigen::Matrix3d wt = w.transpose();
+  std::vector<Vec3> pm;
+  pm.reserve(present.size());
+  for (int m : present) pm.push_back(wt * mean[static_cast<size_t>(m)]);
   std::vector<int> out(n);
   for (size_t i = 0; i < n; ++i) {
-    const Eigen::VectorXd y = w.transpose() * x[i];
+    const Vec3 y = wt * x[i];
     double best = INFINITY;
-    for (int m : present) {
-      const double d = (y - pm[static_cast<size_t>(m)]).squaredNorm();
-      if (d < best) best = d, out[i] = m;
+    for (size_t k = 0; k < present.size(); ++k) {
+      const double d = (y - pm[k]).squaredNorm();
+      if (d < best) best = d, out[i] = present[k];
     }
   }
   return out;
@@ -122,6 +126,12 @@ void check_grid_inside(const Recording& rec, const MetricGrid& grid, double last
 
 TgaModel analyse_tga(const Recording& rec, const MetricGrid& grid, const std::string& style) {
   check_grid_inside(rec, grid, grid.times.empty() ? 0 : grid.times.back(), "analysis");
+  return analyse_tga(rec, grid, style, tga20_segment_lengths(rec));
+}
+
+TgaModel analyse_tga(const Recording& rec, const MetricGrid& grid, const std::string& style,
+                     const std::vector<SegmentLength>& lengths) {
+  check_grid_inside(rec, grid, grid.times.empty() ? 0 : grid.times.back(), "analysis");
   TgaModel model;
   model.style = style;
   model.beats_per_bar = grid.beats_per_bar;
@@ -129,7 +139,6 @@ TgaModel analyse_tga(const Recording& rec, const MetricGrid& grid, const std::st
   model.source_bpm = grid.mean_bpm();
   model.cycles = grid.cycles;
   model.source = rec.source.path;
-  const auto lengths = tga20_segment_lengths(rec);
   for (int j = 1; j < kTga20JointCount; ++j)
     model.segment_lengths[static_cast<size_t>(j)] = lengths[static_cast<size_t>(j)].mean;
 

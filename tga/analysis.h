@@ -74,6 +74,10 @@ void check_grid_inside(const Recording& rec, const MetricGrid& grid, double last
 // The whole analysis of a TGA-20 recording on a metric grid whose points
 // must lie inside the recording.
 TgaModel analyse_tga(const Recording& tga20, const MetricGrid& grid, const std::string& style);
+// The same with the recording's bone lengths (tga20_segment_lengths)
+// given: several grids of one recording pass over its frames once.
+TgaModel analyse_tga(const Recording& tga20, const MetricGrid& grid, const std::string& style,
+                     const std::vector<SegmentLength>& lengths);
 
 // Model file: YAML, versioned, lossless (17 significant digits).
 std::string format_tga_model(const TgaModel& model);

@@ -114,17 +114,18 @@ double standing_height(const Recording& rec, const std::vector<bool>& exclude) {
 std::vector<SegmentLength> tga20_segment_lengths(const Recording& tga20) {
   std::vector<SegmentLength> out(kTga20JointCount);
   const int n = tga20.frames();
-  for (int j = 1; j < kTga20JointCount; ++j) {
-    const int p = tga20_parent(j);
-    double sum = 0, lo = INFINITY, hi = -INFINITY;
-    for (int f = 0; f < n; ++f) {
-      const double l = (tga20.at(f, j) - tga20.at(f, p)).norm();
-      sum += l;
-      lo = std::min(lo, l);
-      hi = std::max(hi, l);
+  std::array<double, kTga20JointCount> sum{}, lo, hi;
+  lo.fill(INFINITY), hi.fill(-INFINITY);
+  // Frame by frame, one pass over memory (an hour at 100 Hz is 170 MB).
+  for (int f = 0; f < n; ++f)
+    for (int j = 1; j < kTga20JointCount; ++j) {
+      const double l = (tga20.at(f, j) - tga20.at(f, tga20_parent(j))).norm();
+      sum[static_cast<size_t>(j)] += l;
+      lo[static_cast<size_t>(j)] = std::min(lo[static_cast<size_t>(j)], l);
+      hi[static_cast<size_t>(j)] = std::max(hi[static_cast<size_t>(j)], l);
     }
-    if (n > 0) out[static_cast<size_t>(j)] = {sum / n, lo, hi};
-  }
+  if (n > 0)
+    for (size_t j = 1; j < kTga20JointCount; ++j) out[j] = {sum[j] / n, lo[j], hi[j]};
   return out;
 }
 

@@ -75,13 +75,30 @@ int bench_io(double seconds, double rate_hz, int repeats) {
   return kExitOk;
 }
 
+// The best of `repeats` timings of f (the machine is shared: the least
+// disturbed run is the cost).
+double best_time(int repeats, const std::function<void()>& f) {
+  double best = 1e30;
+  for (int i = 0; i < repeats; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    best = std::min(best, seconds_since(t0));
+  }
+  return best;
+}
+
 // TGA analysis at all four resolutions on ever longer dances: the cost per
 // hour must not grow with length. Baseline: projecting the same grids
 // (interpolating every joint at every grid point), the least any analysis does.
-// Then the choreography analysis (score and movement units, half-beat).
+// The bone lengths are measured once per recording. Then the choreography
+// analysis (score and movement units, half-beat). Each figure the best of
+// 3 runs.
 int bench_analysis(double max_minutes) {
+  constexpr int kRepeats = 3;
   std::printf(
-      "bench analysis: reference samba at 100 Hz, resolutions 1, 2, 4 and 8, one core; choreography at resolution 2\n");
+      "bench analysis: reference samba at 100 Hz, resolutions 1, 2, 4 and 8, one core; choreography at resolution 2; "
+      "best of %d\n",
+      kRepeats);
   std::printf("  %8s %10s %12s %12s %14s %10s %14s %8s %14s\n", "minutes", "frames", "analysis s", "baseline s",
               "s per hour", "x baseline", "choreography s", "units", "s per hour");
   for (double minutes = max_minutes / 4; minutes <= max_minutes + 1e-9; minutes *= 2) {
@@ -90,29 +107,29 @@ int bench_analysis(double max_minutes) {
     const auto dance = tga::make_reference_dance(spec);
     const auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 0),
                                              tga::builtin_skeleton_map("tga20"), "bench");
-    double t_analysis = 0, t_base = 0;
+    // The bone lengths once per recording (they are the frames', not the grid's).
+    std::vector<tga::SegmentLength> lengths;
+    double t_analysis = best_time(kRepeats, [&] { lengths = tga::tga20_segment_lengths(rec); }), t_base = 0;
     volatile double sink = 0;
     std::vector<tga::Vec3> pose;
     for (int r : {1, 2, 4, 8}) {
       const auto grid = tga::make_metric_grid(dance.beats, dance.beats_per_bar, r);
-      auto t0 = std::chrono::steady_clock::now();
-      for (double t : grid.times) {
-        tga::positions_at(rec, t, pose);
-        sink = sink + pose[0].x();
-      }
-      t_base += seconds_since(t0);
-      t0 = std::chrono::steady_clock::now();
-      const auto model = tga::analyse_tga(rec, grid, "bench");
-      t_analysis += seconds_since(t0);
-      sink = sink + model.joints[0].classes[0].radius;
+      t_base += best_time(kRepeats, [&] {
+        for (double t : grid.times) {
+          tga::positions_at(rec, t, pose);
+          sink = sink + pose[0].x();
+        }
+      });
+      t_analysis += best_time(
+          kRepeats, [&] { sink = sink + tga::analyse_tga(rec, grid, "bench", lengths).joints[0].classes[0].radius; });
     }
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto score = tga::make_score(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, 2));
-    const auto choreo = tga::analyse_choreography({score}, "bench");
-    const double t_choreo = seconds_since(t0);
+    size_t units = 0;
+    const double t_choreo = best_time(kRepeats, [&] {
+      const auto score = tga::make_score(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, 2));
+      units = tga::analyse_choreography({score}, "bench").units.size();
+    });
     std::printf("  %8.1f %10d %12.3f %12.4f %14.3f %10.1f %14.3f %8zu %14.3f\n", minutes, rec.frames(), t_analysis,
-                t_base, t_analysis * 60 / minutes, t_analysis / t_base, t_choreo, choreo.units.size(),
-                t_choreo * 60 / minutes);
+                t_base, t_analysis * 60 / minutes, t_analysis / t_base, t_choreo, units, t_choreo * 60 / minutes);
   }
   return kExitOk;
 }
