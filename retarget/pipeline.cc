@@ -10,7 +10,6 @@
 #include "retarget/hardware.h"
 #include "retarget/model_files.h"
 #include "tga/beat_source.h"
-#include "tga/dance_fit.h"
 #include "tga/tga.h"
 
 namespace retarget {
@@ -258,59 +257,6 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   run.forced = keys.forced;
   run.keys = std::move(keys);
   return run;
-}
-
-RetargetRequest request_of_job(const Job& job) {
-  RetargetRequest q;
-  q.robot = job.robot;
-  q.map = job.map;
-  q.mode = job.mode;
-  q.bpm = job.bpm;
-  q.seconds = job.seconds;
-  q.rate_hz = job.control_rate_hz;
-  q.velocity_limit = job.velocity_limit_rad_s;
-  q.variability = job.variability;
-  q.seed = job.seed;
-  q.beats = job.beats;
-  q.amplitude = job.amplitude;
-  q.zmp_filter = job.balance == BalanceSetting::zmp;
-  if (!job.reference.empty()) {
-    tga::ReferenceDanceSpec spec;
-    spec.style = *tga::parse_dance_style(job.reference);
-    spec.seconds = std::max(20.0, job.seconds);
-    spec.seed = job.seed;
-    const auto dance = tga::make_reference_dance(spec);
-    auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 100),
-                                       tga::builtin_skeleton_map("tga20"), "reference " + job.reference);
-    q.model_data =
-        tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, job.resolution), job.reference);
-    q.captured = std::move(rec);
-    q.captured_beat_times.assign(dance.beats.times.begin() + dance.beats.downbeat, dance.beats.times.end());
-    q.model = "reference " + job.reference + " (job " + job.path + ")";
-  } else if (const auto source = beat_source_of_job(job); source && !job.recording.empty()) {
-    // A recording with its music (a beat file, the song itself, a tempo or
-    // the motion's own beats): analysed here, then danced at its tempo.
-    tga::Recording rec = tga::import_motion(job.recording, tga::ImportOptions{}).tga20;
-    const tga::BeatList beats = tga::beats_of_recording(rec, *source, job.beats_per_bar, job.recording);
-    fs::path named = fs::path(job.recording).lexically_normal();
-    if (!named.has_filename()) named = named.parent_path();
-    tga::DanceFit fit = tga::fit_dance_model(rec, beats, {job.beats_per_bar, job.resolution, named.stem().string()});
-    if (fit.kind == tga::DanceModelKind::choreography)
-      q.choreography_data = std::move(fit.choreography);
-    else
-      q.model_data = std::move(fit.cycle);
-    q.captured = std::move(rec);
-    q.captured_beat_times.assign(beats.times.begin() + beats.downbeat, beats.times.end());
-    q.beat_notes = beats.notes;
-    q.beat_notes.push_back("model: " + fit.evidence.front().line());
-    q.model = job.recording + " (job " + job.path + ")";
-    // Danced to its song's own beats (the trajectory on the song's clock),
-    // else at the model's tempo, q.seconds long.
-    if (source->origin != tga::BeatOrigin::song) q.beats.clear();
-  } else {
-    q.model = job.model.empty() ? job.recording : job.model;
-  }
-  return q;
 }
 
 }  // namespace retarget

@@ -8,7 +8,6 @@
 #include <optional>
 #include <string>
 
-#include "retarget/job.h"
 #include "retarget/retarget.h"
 #include "retarget/trajectory_io.h"
 #include "tga/analysis.h"
@@ -75,10 +74,5 @@ tga::ChoreographyModel rescale_choreography(const tga::ChoreographyModel& model,
 // The fidelity of a joint trajectory to the key-poses it was made from.
 DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const JointTrajectory& trajectory,
                              const tga::KeyPoses& keys);
-
-// A job's dance as a request: a reference dancer is made and analysed here;
-// a recording is analysed with the model that fits it (the verdict in the
-// request's beat notes).
-RetargetRequest request_of_job(const Job& job);
 
 }  // namespace retarget

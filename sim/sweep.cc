@@ -4,71 +4,21 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
-#include <tuple>
 
-#include "retarget/pipeline.h"
-#include "retarget/retarget.h"
 #include "sim/json_file.h"
 #include "tga/error.h"
 
 namespace sim {
 
-retarget::ModelPtr load_scene(const retarget::Job& job) {
-  if (job.scene.empty()) throw tga::InputError(job.path, 0, "missing field 'scene' (an MJCF scene holding the robot)");
-  retarget::ModelPtr m = retarget::load_model(job.scene);
-  if (job.timestep_s > 0) m->opt.timestep = job.timestep_s;
-  if (job.integrator == "Euler") m->opt.integrator = mjINT_EULER;
-  if (job.integrator == "RK4") m->opt.integrator = mjINT_RK4;
-  if (job.integrator == "implicit") m->opt.integrator = mjINT_IMPLICIT;
-  if (job.solver == "PGS") m->opt.solver = mjSOL_PGS;
-  if (job.solver == "CG") m->opt.solver = mjSOL_CG;
-  if (job.solver == "Newton") m->opt.solver = mjSOL_NEWTON;
-  if (job.solver_iterations > 0) m->opt.iterations = job.solver_iterations;
-  // A gain for a joint or actuator the scene does not have would be ignored.
-  for (const auto& [name, gain] : job.gains)
-    if (mj_name2id(m.get(), mjOBJ_JOINT, name.c_str()) < 0 && mj_name2id(m.get(), mjOBJ_ACTUATOR, name.c_str()) < 0)
-      throw tga::InputError(job.path, 0,
-                            "field 'gains." + name + "': " + job.scene + " has no joint or actuator of that name");
-  return m;
-}
-
-SimOptions options_of_job(const retarget::Job& job) {
-  SimOptions o = options_for_robot(job.robot);
-  o.control_rate_hz = job.control_rate_hz;
-  for (const auto& [name, g] : job.gains) {
-    PdGain pd;
-    pd.name = name, pd.kp = g.first, pd.kd = g.second, pd.from_job = true;
-    o.gains[name] = pd;
-  }
-  return o;
-}
-
-std::vector<JobResult> run_sweep(const std::vector<retarget::Job>& jobs, const std::vector<std::string>& names,
-                                 int threads, const std::function<void(int, int, const JobResult&)>& progress) {
-  const int n = static_cast<int>(jobs.size());
-  std::vector<JobResult> results(jobs.size());
-  // One mjModel per distinct scene and physics, loaded before the threads start.
-  using SceneKey = std::tuple<std::string, double, std::string, std::string, int>;
-  std::map<SceneKey, retarget::ModelPtr> scenes;
-  std::vector<const mjModel*> scene_of(jobs.size(), nullptr);
-  for (size_t i = 0; i < jobs.size(); ++i) {
-    results[i].job = jobs[i];
-    results[i].name = i < names.size() ? names[i] : jobs[i].path;
-    const retarget::Job& j = jobs[i];
-    const SceneKey key{j.scene, j.timestep_s, j.integrator, j.solver, j.solver_iterations};
-    try {
-      auto it = scenes.find(key);
-      if (it == scenes.end()) it = scenes.emplace(key, load_scene(j)).first;
-      scene_of[i] = it->second.get();
-    } catch (const tga::InputError& e) {
-      results[i].error = e.what();
-    }
-  }
+std::vector<JobResult> run_sweep(const std::vector<std::string>& names, int threads, const SweepWork& run_one,
+                                 const SweepProgress& progress) {
+  const int n = static_cast<int>(names.size());
+  std::vector<JobResult> results(names.size());
+  for (size_t i = 0; i < names.size(); ++i) results[i].name = names[i];
   std::atomic<int> next{0};
   int done = 0;
   std::mutex report;
@@ -76,15 +26,12 @@ std::vector<JobResult> run_sweep(const std::vector<retarget::Job>& jobs, const s
     for (int i = next++; i < n; i = next++) {
       JobResult& r = results[static_cast<size_t>(i)];
       const auto t0 = std::chrono::steady_clock::now();
-      if (scene_of[static_cast<size_t>(i)]) {
-        try {
-          r.trajectory = retarget::retarget_dance(retarget::request_of_job(r.job)).file;
-          r.report = track_and_check(scene_of[static_cast<size_t>(i)], r.trajectory, options_of_job(r.job));
-          r.report.job = r.job.path;
-          r.ran = true;
-        } catch (const tga::InputError& e) {
-          r.error = e.what();
-        }
+      try {
+        SweepRun run = run_one(static_cast<size_t>(i));
+        r.report = std::move(run.report), r.trajectory = std::move(run.trajectory);
+        r.ran = true;
+      } catch (const tga::InputError& e) {
+        r.error = e.what();
       }
       r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const std::lock_guard<std::mutex> lock(report);
@@ -183,17 +130,6 @@ SweepShard parse_sweep_shard(const std::string& text) {
     throw tga::InputError("--shard", 0,
                           "'" + text + "': expected K/N with 1 <= K <= N <= " + std::to_string(kMaxShards));
   return s;
-}
-
-std::string sweep_jobs_digest(const std::vector<retarget::Job>& jobs, const std::vector<std::string>& names) {
-  std::string list;
-  char buf[96];
-  for (size_t i = 0; i < jobs.size(); ++i) {
-    const retarget::Job& j = jobs[i];
-    std::snprintf(buf, sizeof buf, "\t%d\t%d\t%.17g\n", j.resolution, j.variability ? 1 : 0, j.seconds);
-    list += (i < names.size() ? names[i] : j.path) + "\t" + retarget::sha256_file(j.path) + buf;
-  }
-  return retarget::sha256_hex(list);
 }
 
 namespace {

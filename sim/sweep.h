@@ -1,26 +1,20 @@
-// Checking many jobs (ginga sweep, ginga bench check): each job retargeted
-// and checked, on all cores. One mjModel per scene (with the job's physics)
-// shared by every run on it; each run owns its mjData.
+// Checking many jobs (ginga sweep, ginga bench check) on all cores: the
+// work is opaque here (the application layer retargets and checks each job,
+// tools/app/job_run.h); this runs it on threads, makes the summary's rows
+// and tables, and splits and merges a sweep over machines.
 #pragma once
 #include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "retarget/job.h"
+#include "retarget/trajectory_io.h"
 #include "sim/sim.h"
 
 namespace sim {
 
-// The job's scene with its physics options applied (timestep, integrator,
-// solver, iterations); tga::InputError for a job without a scene.
-retarget::ModelPtr load_scene(const retarget::Job& job);
-// The check's options from a job: control rate, gains.
-SimOptions options_of_job(const retarget::Job& job);
-
 struct JobResult {
-  std::string name;  // the job file's stem, with the sweep's overrides
-  retarget::Job job;
+  std::string name;  // the job's, with the sweep's overrides
   bool ran = false;  // false: an input error, in `error`
   std::string error;
   CheckReport report;
@@ -28,11 +22,20 @@ struct JobResult {
   double wall_s = 0;
 };
 
-// Runs every job on `threads` threads (0: all cores); `progress` is called
-// (serialised) as each job ends. Results in the jobs' order.
-std::vector<JobResult> run_sweep(const std::vector<retarget::Job>& jobs, const std::vector<std::string>& names,
-                                 int threads,
-                                 const std::function<void(int done, int total, const JobResult&)>& progress);
+// One job's run: its trajectory and its check; tga::InputError for an
+// input error (the job's row says ERROR, the others run on).
+struct SweepRun {
+  CheckReport report;
+  retarget::TrajectoryFile trajectory;
+};
+using SweepWork = std::function<SweepRun(size_t index)>;
+// Called (serialised) as each job ends.
+using SweepProgress = std::function<void(int done, int total, const JobResult&)>;
+
+// Runs run_one(i) for every job i of `names` on `threads` threads (0: all
+// cores), timed. Results in the jobs' order.
+std::vector<JobResult> run_sweep(const std::vector<std::string>& names, int threads, const SweepWork& run_one,
+                                 const SweepProgress& progress);
 
 // A job's line in the summary: pass/fail, the failing checks and the
 // margins (centre of pressure, ZMP, amplitude kept, tracking, torque).
@@ -68,12 +71,9 @@ struct SweepPart {
   static constexpr int kSchemaVersion = 1;
   SweepShard shard;
   size_t jobs_total = 0;
-  std::string jobs_sha256;                        // sweep_jobs_digest of the whole list: shards of one list agree
+  std::string jobs_sha256;                        // a digest of the whole list: shards of one list agree
   std::vector<std::pair<size_t, SweepRow>> rows;  // by the job's index in the whole list
 };
-// The whole expanded list: each job's name, its file's sha256 and the
-// overrides (resolution, variability, seconds), in order.
-std::string sweep_jobs_digest(const std::vector<retarget::Job>& jobs, const std::vector<std::string>& names);
 std::string format_sweep_part_json(const SweepPart& part);
 SweepPart read_sweep_part(const std::string& path);  // tga::InputError on a malformed file
 

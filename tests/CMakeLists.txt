@@ -18,7 +18,7 @@ add_executable(test_choreography tga/test_choreography.cc)
 
 # Retargeting (MuJoCo).
 add_executable(test_retarget tga/test_choreography_retarget.cc retarget/test_robot.cc retarget/test_robot_inspect.cc retarget/test_ik.cc retarget/test_retarget.cc
-  retarget/test_balance.cc retarget/test_job.cc retarget/test_job_file.cc retarget/test_velocity_limit.cc)
+  retarget/test_balance.cc retarget/test_hardware.cc retarget/test_velocity_limit.cc)
 
 # Simulation (MuJoCo).
 add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc sim/test_export.cc sim/test_certificate.cc)
@@ -35,7 +35,8 @@ catch_discover_tests(test_tga EXTRA_ARGS --warn NoTests PROPERTIES LABELS tga)
 catch_discover_tests(test_choreography EXTRA_ARGS --warn NoTests PROPERTIES LABELS tga)
 target_link_libraries(test_retarget PRIVATE retarget)
 catch_discover_tests(test_retarget EXTRA_ARGS --warn NoTests PROPERTIES LABELS retarget)
-target_link_libraries(test_sim PRIVATE sim PkgConfig::LIBZIP)
+# The reference dances, exports and certificates run the shipped jobs (tools/app).
+target_link_libraries(test_sim PRIVATE sim ginga_app PkgConfig::LIBZIP)
 catch_discover_tests(test_sim EXTRA_ARGS --warn NoTests PROPERTIES LABELS sim)
 
 # What the viewer shows, without OpenGL.
@@ -45,8 +46,8 @@ target_include_directories(test_view_lib PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_view_lib PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(test_view_lib EXTRA_ARGS --warn NoTests PROPERTIES LABELS tools)
 
-# The application layer (tools/app): the decisions the commands share.
-add_executable(test_app tools/test_app.cc)
+# The application layer (tools/app): the decisions the commands share, job files.
+add_executable(test_app tools/test_app.cc tools/test_job.cc tools/test_job_file.cc)
 target_link_libraries(test_app PRIVATE ginga_app Catch2::Catch2WithMain)
 target_include_directories(test_app PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_app PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

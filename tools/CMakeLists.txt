@@ -15,8 +15,9 @@ target_link_libraries(ginga_view PUBLIC tga retarget sim ginga_app mujoco::mujoc
 add_library(ginga_viewer view/window.cc view/panels.cc view/viewer.cc view/offscreen.cc)
 target_link_libraries(ginga_viewer PUBLIC ginga_view PRIVATE glfw OpenGL::GL PkgConfig::IMGUI)
 
-# The application layer: the decisions the commands share (which robot, what kind of input, a dance run).
-add_library(ginga_app app/robot_choice.cc app/input_kind.cc app/dance.cc)
+# The application layer: the decisions the commands share (jobs and their runs, which robot, what kind of
+# input, a dance run).
+add_library(ginga_app app/robot_choice.cc app/input_kind.cc app/dance.cc app/job.cc app/job_run.cc)
 target_include_directories(ginga_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ginga_app PUBLIC tga retarget sim mujoco::mujoco PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 

@@ -13,6 +13,7 @@
 #include "tga/experiment.h"
 #include "tga/output.h"
 #include "tga/tga.h"
+#include "tools/app/job_run.h"
 
 namespace ginga_cli {
 
@@ -48,7 +49,7 @@ void print_model_summary(const tga::TgaModel& model);
 int run_experiment_command(const tga::Recording& tga20, const tga::BeatList& beats, int beats_per_bar,
                            const tga::ExperimentSpec& spec, const std::string& dir);
 // Retargeting a model onto a robot (ginga retarget, check, and the demo).
-using retarget::request_of_job;
+using ginga_app::request_of_job;
 using retarget::retarget_dance;
 using retarget::RetargetRequest;
 using retarget::RetargetRun;

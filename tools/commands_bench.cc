@@ -194,14 +194,14 @@ double bare_loops_s(const mjModel* m, const retarget::TrajectoryFile& t, int ste
 // The robust check (16 perturbed rollouts) of a dance on ginga_mini on
 // `threads` threads, against 16 bare mj_step loops of the same length.
 void bench_robust_check(double seconds, int threads) {
-  retarget::Job job = retarget::load_job(scenes_dir() + "/samba_mini.yaml");
+  ginga_app::Job job = ginga_app::load_job(scenes_dir() + "/samba_mini.yaml");
   job.seconds = seconds;
-  const retarget::ModelPtr m = sim::load_scene(job);
-  const retarget::TrajectoryFile t = retarget::retarget_dance(retarget::request_of_job(job)).file;
+  const retarget::ModelPtr m = ginga_app::load_scene(job);
+  const retarget::TrajectoryFile t = retarget::retarget_dance(ginga_app::request_of_job(job)).file;
   sim::RobustnessOptions ro;
   ro.threads = threads;
   auto t0 = std::chrono::steady_clock::now();
-  const sim::RobustReport r = sim::robust_check(m.get(), t, sim::options_of_job(job), ro);
+  const sim::RobustReport r = sim::robust_check(m.get(), t, ginga_app::options_of_job(job), ro);
   const double robust_s = seconds_since(t0);
   const int steps = static_cast<int>(std::lround(r.worst.simulated_s / m->opt.timestep));
   const double bare_s = bare_loops_s(m.get(), t, steps, ro.rollouts, threads);
@@ -221,12 +221,12 @@ int bench_check(double seconds, double sweep_seconds, int threads) {
   std::printf("  %-11s %16s %16s %8s\n", "robot", "check sim s / s", "bare mj_step s/s", "ratio");
   const std::string scenes = scenes_dir() + "/";
   for (const char* name : {"samba_mini", "samba_h"}) {
-    retarget::Job job = retarget::load_job(scenes + name + ".yaml");
+    ginga_app::Job job = ginga_app::load_job(scenes + name + ".yaml");
     job.seconds = seconds;
-    const retarget::ModelPtr m = sim::load_scene(job);
-    const retarget::TrajectoryFile t = retarget::retarget_dance(retarget::request_of_job(job)).file;
+    const retarget::ModelPtr m = ginga_app::load_scene(job);
+    const retarget::TrajectoryFile t = retarget::retarget_dance(ginga_app::request_of_job(job)).file;
     auto t0 = std::chrono::steady_clock::now();
-    const sim::CheckReport r = sim::track_and_check(m.get(), t, sim::options_of_job(job));
+    const sim::CheckReport r = sim::track_and_check(m.get(), t, ginga_app::options_of_job(job));
     const double check_rate = r.simulated_s / seconds_since(t0);
     // Baseline: the same number of steps from the same start, ctrl held.
     retarget::DataPtr d = retarget::make_data(m.get());
@@ -242,12 +242,12 @@ int bench_check(double seconds, double sweep_seconds, int threads) {
                 check_rate / bare_rate, r.pass ? "pass" : "FAIL");
   }
   bench_robust_check(seconds, threads);
-  std::vector<retarget::Job> jobs;
+  std::vector<ginga_app::Job> jobs;
   std::vector<std::string> names;
   for (const char* name : {"samba_mini", "charleston_mini", "samba_h", "charleston_h"})
     for (int res : {1, 2, 4, 8})
       for (bool var : {false, true}) {
-        retarget::Job j = retarget::load_job(scenes + name + ".yaml");
+        ginga_app::Job j = ginga_app::load_job(scenes + name + ".yaml");
         j.resolution = res, j.variability = var, j.seconds = sweep_seconds;
         jobs.push_back(j);
         names.push_back(std::string(name) + ".r" + std::to_string(res) + (var ? ".var" : ".fixed"));
@@ -258,7 +258,7 @@ int bench_check(double seconds, double sweep_seconds, int threads) {
   const int counts[2] = {1, threads};
   for (int k = 0; k < 2; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
-    const auto results = sim::run_sweep(jobs, names, counts[k], nullptr);
+    const auto results = ginga_app::run_jobs(jobs, names, counts[k], nullptr);
     wall[k] = seconds_since(t0);
     passed = 0;
     for (const auto& r : results) passed += r.ran && r.report.pass;

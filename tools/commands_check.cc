@@ -3,11 +3,10 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "retarget/job.h"
 #include "sim/robustness.h"
 #include "sim/sim.h"
-#include "sim/sweep.h"
 #include "tools/app/input_kind.h"
+#include "tools/app/job_run.h"
 #include "tools/commands.h"
 #include "tools/progress.h"
 
@@ -88,11 +87,11 @@ CheckInput load_check_input(const CheckRequest& q) {
     throw tga::InputError(q.input, 0,
                           std::string("a ") + ginga_app::name_of(kind) + ", not a job or a trajectory to check");
   if (kind == ginga_app::InputKind::job) {
-    retarget::Job job = retarget::load_job(q.input);
+    ginga_app::Job job = ginga_app::load_job(q.input);
     if (!in.scene_path.empty()) job.scene = in.scene_path;
     in.scene_path = job.scene, in.job = q.input;
-    in.scene = sim::load_scene(job);
-    in.options = sim::options_of_job(job);
+    in.scene = ginga_app::load_scene(job);
+    in.options = ginga_app::options_of_job(job);
     in.trajectory = retarget_dance(request_of_job(job)).file;
   } else {
     if (in.scene_path.empty()) throw CLI::ValidationError("--robot", "give the scene holding the robot");

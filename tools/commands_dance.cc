@@ -36,7 +36,7 @@ void print_attempt(const ginga_app::DanceAttempt& a) {
               failed.empty() ? "" : (": " + failed).c_str());
 }
 
-std::vector<ginga_app::DanceAttempt> run_attempts(const retarget::Job& job, bool search) {
+std::vector<ginga_app::DanceAttempt> run_attempts(const ginga_app::Job& job, bool search) {
   std::unique_ptr<Progress> bar;
   ginga_app::DanceProgress progress;
   progress.attempt = [&](double amplitude, int i) {
@@ -59,9 +59,9 @@ std::vector<ginga_app::DanceAttempt> run_attempts(const retarget::Job& job, bool
 }
 
 // Job, trajectory and report of the kept attempt; returns the report's path.
-std::string write_run(retarget::Job job, const std::string& job_path, const ginga_app::DanceAttempt& kept) {
+std::string write_run(ginga_app::Job job, const std::string& job_path, const ginga_app::DanceAttempt& kept) {
   job.amplitude = kept.amplitude;
-  tga::write_file_atomic(job_path, retarget::format_job(job, job_path));
+  tga::write_file_atomic(job_path, ginga_app::format_job(job, job_path));
   const ginga_app::DanceFiles files = ginga_app::dance_files(job_path);
   write_trajectory(kept.run, files.trajectory);
   sim::CheckReport report = kept.report;
@@ -72,7 +72,7 @@ std::string write_run(retarget::Job job, const std::string& job_path, const ging
   return files.report;
 }
 
-int finish(const DanceOptions& o, const retarget::Job& job, const std::string& job_path,
+int finish(const DanceOptions& o, const ginga_app::Job& job, const std::string& job_path,
            const ginga_app::DanceAttempt& kept) {
   const ginga_app::DanceFiles files = ginga_app::dance_files(job_path);
   const std::string song = tga::is_audio_file(job.beats) ? job.beats : "";
@@ -102,11 +102,11 @@ int finish(const DanceOptions& o, const retarget::Job& job, const std::string& j
 int run_dance_command(const DanceOptions& o) {
   // Before minutes of work: a window needs a display.
   if (!o.render.empty() || o.view) ginga_view::require_display("dance");
-  retarget::Job job;
+  ginga_app::Job job;
   std::string job_path;
   bool search = false;
   if (!o.job.empty()) {
-    job = retarget::load_job(o.job), job_path = o.job;
+    job = ginga_app::load_job(o.job), job_path = o.job;
   } else {
     ginga_app::DanceRequest q = o.request;
     if (!o.beats.file.empty() || !o.beats.audio.empty() || o.beats.bpm > 0 || o.beats.estimate)

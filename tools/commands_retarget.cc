@@ -145,7 +145,7 @@ void add_retarget_commands(CLI::App& app, Action& action) {
       tga::require_writable_output(trajectory_csv_path(*out), *overwrite);
       if (job->empty() && (q->model.empty() || q->robot.empty()))
         throw CLI::ValidationError("retarget", "give MODEL and --robot, or --job FILE");
-      RetargetRequest request = job->empty() ? *q : request_of_job(retarget::load_job(*job));
+      RetargetRequest request = job->empty() ? *q : request_of_job(ginga_app::load_job(*job));
       if (!job->empty() && seconds_opt->count()) request.seconds = q->seconds;  // given here: over the job's
       if (!job->empty() && amplitude_opt->count()) request.amplitude = q->amplitude;
       if (*no_zmp) request.zmp_filter = false;

@@ -5,6 +5,7 @@
 
 #include "sim/sweep.h"
 #include "tga/output.h"
+#include "tools/app/job_run.h"
 #include "tools/commands.h"
 
 namespace ginga_cli {
@@ -16,18 +17,18 @@ namespace {
 // Every job of the inputs at each resolution and variability asked, named
 // by its file's stem and the overrides (-2, -3 for repeated names).
 void expand_sweep(const std::vector<std::string>& inputs, const std::vector<int>& resolutions,
-                  const std::string& variability, double seconds, std::vector<retarget::Job>& jobs,
+                  const std::string& variability, double seconds, std::vector<ginga_app::Job>& jobs,
                   std::vector<std::string>& names) {
   const std::vector<int> rs = resolutions.empty() ? std::vector<int>{0} : resolutions;
   std::vector<int> vs = {-1};
   if (variability == "off") vs = {0};
   if (variability == "on") vs = {1};
   if (variability == "both") vs = {0, 1};
-  for (const auto& path : retarget::expand_job_lists(inputs)) {
-    const retarget::Job base = retarget::load_job(path);
+  for (const auto& path : ginga_app::expand_job_lists(inputs)) {
+    const ginga_app::Job base = ginga_app::load_job(path);
     for (int r : rs)
       for (int v : vs) {
-        retarget::Job j = base;
+        ginga_app::Job j = base;
         std::string name = fs::path(path).stem().string();
         if (r) j.resolution = r, name += ".r" + std::to_string(r);
         if (v >= 0) j.variability = v == 1, name += v ? ".var" : ".fixed";
@@ -62,27 +63,28 @@ int write_sweep_summary(const std::string& out, const sim::SweepPart& part) {
 }
 
 // One shard of the expanded list (1/1: all of it): its reports and summary.
-int run_sweep_shard(const std::vector<retarget::Job>& all_jobs, const std::vector<std::string>& all_names,
+int run_sweep_shard(const std::vector<ginga_app::Job>& all_jobs, const std::vector<std::string>& all_names,
                     sim::SweepShard shard, int threads, const std::string& out) {
-  sim::SweepPart part{shard, all_jobs.size(), sim::sweep_jobs_digest(all_jobs, all_names), {}};
-  std::vector<retarget::Job> jobs;
+  sim::SweepPart part{shard, all_jobs.size(), ginga_app::sweep_jobs_digest(all_jobs, all_names), {}};
+  std::vector<ginga_app::Job> jobs;
   std::vector<std::string> names;
   std::vector<size_t> index;
   for (size_t i = 0; i < all_jobs.size(); ++i)
     if (shard.has(i)) jobs.push_back(all_jobs[i]), names.push_back(all_names[i]), index.push_back(i);
   fs::create_directories(out);
   std::fprintf(stderr, "sweep: %zu jobs\n", jobs.size());
-  const auto results = sim::run_sweep(jobs, names, threads, [](int done, int total, const sim::JobResult& r) {
+  const auto results = ginga_app::run_jobs(jobs, names, threads, [](int done, int total, const sim::JobResult& r) {
     const char* verdict = !r.ran ? "ERROR" : r.report.pass ? "PASS" : "FAIL";
     std::fprintf(stderr, "[%3d/%d] %-32s %s  %.1f s\n", done, total, r.name.c_str(), verdict, r.wall_s);
   });
-  for (const auto& r : results) {
+  for (size_t k = 0; k < results.size(); ++k) {
+    const sim::JobResult& r = results[k];
     if (!r.ran) {
       std::fprintf(stderr, "ginga: error: %s: %s\n", r.name.c_str(), r.error.c_str());
       continue;
     }
     tga::write_file_atomic((fs::path(out) / (r.name + ".check.json")).string(),
-                           sim::format_report_json(r.report, r.trajectory, r.job.scene));
+                           sim::format_report_json(r.report, r.trajectory, jobs[k].scene));
   }
   const auto rows = sim::sweep_rows(results);
   for (size_t k = 0; k < rows.size(); ++k) part.rows.emplace_back(index[k], rows[k]);
@@ -156,7 +158,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
     if (out->empty()) throw CLI::RequiredError("--output");
     action = [=] {
       const sim::SweepShard k = sim::parse_sweep_shard(*shard);
-      std::vector<retarget::Job> jobs;
+      std::vector<ginga_app::Job> jobs;
       std::vector<std::string> names;
       expand_sweep(*inputs, *resolutions, *variability, *seconds, jobs, names);
       return run_sweep_shard(jobs, names, k, *threads, *out);

@@ -4,7 +4,7 @@
 #include <filesystem>
 
 #include "fuzz_util.h"
-#include "retarget/job.h"
+#include "tools/app/job.h"
 
 namespace {
 
@@ -29,5 +29,5 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size) std::fwrite(data, 1, size, f);
     std::fclose(f);
   }
-  return fuzz::run([&] { retarget::load_job(path); });
+  return fuzz::run([&] { ginga_app::load_job(path); });
 }

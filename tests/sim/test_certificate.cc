@@ -14,8 +14,8 @@
 #include "sim/export.h"
 #include "sim/foot_slip.h"
 #include "sim/robustness.h"
-#include "sim/sweep.h"
 #include "test_util.h"
+#include "tools/app/job_run.h"
 
 using namespace sim;
 namespace fs = std::filesystem;
@@ -48,11 +48,11 @@ retarget::TrajectoryFile standing(const mjModel* m, double seconds) {
 
 // The samba job on ginga_mini, 4 s, retargeted once for the tests here.
 struct Samba {
-  retarget::Job job = retarget::load_job(kSrc + "/scenes/samba_mini.yaml");
+  ginga_app::Job job = ginga_app::load_job(kSrc + "/scenes/samba_mini.yaml");
   retarget::TrajectoryFile t;
   retarget::ModelPtr scene;
   Samba() {
-    retarget::RetargetRequest q = retarget::request_of_job(job);
+    retarget::RetargetRequest q = ginga_app::request_of_job(job);
     q.seconds = 4;
     t = retarget::retarget_dance(q).file;
     scene = load_scene(job);
@@ -315,7 +315,7 @@ TEST_CASE("A fixed-base robot proves no balance, a root jump to 1e300 is refused
 }
 
 TEST_CASE("The amplitude asked and kept reach the check report", "[sim][certificate]") {
-  retarget::RetargetRequest q = retarget::request_of_job(samba().job);
+  retarget::RetargetRequest q = ginga_app::request_of_job(samba().job);
   q.seconds = 2, q.amplitude = 2;
   const retarget::TrajectoryFile t = retarget::retarget_dance(q).file;
   CHECK(t.amplitude_asked == 2);

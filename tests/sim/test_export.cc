@@ -7,9 +7,9 @@
 #include "retarget/pipeline.h"
 #include "sim/export.h"
 #include "sim/robustness.h"
-#include "sim/sweep.h"
 #include "test_util.h"
 #include "tga/error.h"
+#include "tools/app/job_run.h"
 
 using namespace sim;
 
@@ -22,8 +22,8 @@ struct Checked {
   std::filesystem::path dir = test_util::temp_dir("export");
   std::string report_path;
   Checked() {
-    const retarget::Job job = retarget::load_job(std::string(GINGA_SOURCE_DIR) + "/scenes/samba_mini.yaml");
-    retarget::RetargetRequest q = retarget::request_of_job(job);
+    const ginga_app::Job job = ginga_app::load_job(std::string(GINGA_SOURCE_DIR) + "/scenes/samba_mini.yaml");
+    retarget::RetargetRequest q = ginga_app::request_of_job(job);
     q.seconds = 4;
     t = retarget::retarget_dance(q).file;
     const retarget::ModelPtr scene = retarget::load_model(job.scene);

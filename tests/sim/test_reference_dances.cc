@@ -2,14 +2,15 @@
 
 #include "retarget/pipeline.h"
 #include "sim/sim.h"
+#include "tools/app/job_run.h"
 
 // The acceptance test of the certificate: the built-in reference dances,
 // retargeted with default settings (planted feet), pass the full check on
 // both built-in robots. Shortened to 8 s (4+ bars) to keep the suite fast.
 namespace {
 void dance_passes(const std::string& job_name) {
-  const retarget::Job job = retarget::load_job(std::string(GINGA_SOURCE_DIR) + "/scenes/" + job_name + ".yaml");
-  retarget::RetargetRequest q = retarget::request_of_job(job);
+  const ginga_app::Job job = ginga_app::load_job(std::string(GINGA_SOURCE_DIR) + "/scenes/" + job_name + ".yaml");
+  retarget::RetargetRequest q = ginga_app::request_of_job(job);
   q.seconds = 8;
   const retarget::RetargetRun run = retarget::retarget_dance(q);
   const retarget::ModelPtr scene = retarget::load_model(job.scene);

@@ -117,3 +117,39 @@ TEST_CASE("a summary naming a job by a path, or with no room for its jobs, is re
   CHECK(read_sweep_part(path).rows.at(0).second.name == "a");
   std::filesystem::remove(path);
 }
+
+TEST_CASE("A sweep runs opaque work on threads: results in order, input errors in their rows", "[sweep]") {
+  const std::vector<std::string> names = {"a", "b", "c", "d", "e", "f", "g"};
+  std::vector<int> calls(names.size(), 0);
+  int progress_calls = 0, last_done = 0;
+  const auto results = run_sweep(
+      names, 3,
+      [&](size_t i) {
+        ++calls[i];  // each index is run once, by one thread
+        if (i == 2) throw tga::InputError("job c.yaml", 4, "no such scene");
+        SweepRun r;
+        r.report.pass = i % 2 == 0;
+        r.trajectory.nq = static_cast<int>(10 + i);
+        return r;
+      },
+      [&](int done, int total, const JobResult&) {
+        ++progress_calls;
+        CHECK(total == 7);
+        CHECK(done == last_done + 1);  // serialised: one at a time, counted up
+        last_done = done;
+      });
+  REQUIRE(results.size() == names.size());
+  CHECK(progress_calls == 7);
+  for (size_t i = 0; i < names.size(); ++i) {
+    CHECK(calls[i] == 1);
+    CHECK(results[i].name == names[i]);
+    CHECK(results[i].ran == (i != 2));
+    if (i != 2) CHECK(results[i].trajectory.nq == static_cast<int>(10 + i));
+    if (i != 2) CHECK(results[i].report.pass == (i % 2 == 0));
+  }
+  CHECK_THAT(results[2].error, Catch::Contains("c.yaml:4") && Catch::Contains("no such scene"));
+  const auto rows = sweep_rows(results);
+  CHECK(rows[2].result == "ERROR");
+  CHECK(rows[1].result == "FAIL");
+  CHECK(rows[0].result == "pass");
+}

@@ -2,11 +2,11 @@
 #include <catch2/catch.hpp>
 #include <fstream>
 
-#include "retarget/job.h"
 #include "test_util.h"
 #include "tga/error.h"
 #include "tools/app/dance.h"
 #include "tools/app/input_kind.h"
+#include "tools/app/job.h"
 #include "tools/app/robot_choice.h"
 
 namespace fs = std::filesystem;

@@ -4,6 +4,7 @@
 
 #include "retarget/balance.h"
 #include "test_util.h"
+#include "tools/app/job_run.h"
 #include "tools/view/dance_view.h"
 #include "tools/view/inputs.h"
 #include "tools/view/song_player.h"
@@ -15,8 +16,8 @@ namespace fs = std::filesystem;
 const std::string kModels = std::string(GINGA_SOURCE_DIR) + "/models",
                   kScenes = std::string(GINGA_SOURCE_DIR) + "/scenes";
 
-retarget::Job short_job(const std::string& name, double seconds = 4) {
-  retarget::Job job = retarget::load_job(kScenes + "/" + name + ".yaml");
+ginga_app::Job short_job(const std::string& name, double seconds = 4) {
+  ginga_app::Job job = ginga_app::load_job(kScenes + "/" + name + ".yaml");
   job.seconds = seconds;
   return job;
 }
@@ -55,7 +56,7 @@ TEST_CASE("Inputs: a job, a TGA model danced on ginga_mini, a trajectory", "[vie
   CHECK_FALSE(ginga_view::job_of_input(trajectory, kModels, kScenes));
 
   // A TGA model from the reference samba (analysed in memory).
-  const retarget::RetargetRequest q = retarget::request_of_job(*job);
+  const retarget::RetargetRequest q = ginga_app::request_of_job(*job);
   REQUIRE(q.model_data);
   const std::string model = (dir / "samba.model.yaml").string();
   tga::write_file_atomic(model, tga::format_tga_model(*q.model_data));
@@ -73,9 +74,9 @@ TEST_CASE("Inputs: a job, a TGA model danced on ginga_mini, a trajectory", "[vie
 }
 
 TEST_CASE("Live dance settings applied to a job", "[view]") {
-  const retarget::Job job = short_job("samba_mini");
+  const ginga_app::Job job = short_job("samba_mini");
   // The job's own settings change nothing.
-  const retarget::Job same = ginga_view::apply_settings(job, ginga_view::settings_of_job(job));
+  const ginga_app::Job same = ginga_view::apply_settings(job, ginga_view::settings_of_job(job));
   CHECK(same.reference == job.reference);
   CHECK(same.resolution == job.resolution);
   CHECK(same.seed == job.seed);
@@ -89,7 +90,7 @@ TEST_CASE("Live dance settings applied to a job", "[view]") {
   s.bpm = 120;
   s.follow = true;
   s.robot = ginga_app::available_robots(kModels, kScenes)[0];
-  const retarget::Job j = ginga_view::apply_settings(job, s);
+  const ginga_app::Job j = ginga_view::apply_settings(job, s);
   CHECK(j.reference == "charleston");
   CHECK(j.resolution == 2);
   CHECK(j.variability);
@@ -100,13 +101,13 @@ TEST_CASE("Live dance settings applied to a job", "[view]") {
   CHECK(fs::path(j.scene).filename() == "ginga_h_floor.xml");
   // Music given for the dance stays with another dance; a recording's own
   // beats go with the recording.
-  retarget::Job with_song = job;
+  ginga_app::Job with_song = job;
   with_song.beats = "song.wav";
   CHECK(ginga_view::apply_settings(with_song, s).beats == "song.wav");
-  retarget::Job recording = job;
+  ginga_app::Job recording = job;
   recording.reference.clear();
   recording.recording = "dance.bvh", recording.beats = "dance.beats.txt";
-  const retarget::Job from_recording = ginga_view::apply_settings(recording, s);
+  const ginga_app::Job from_recording = ginga_view::apply_settings(recording, s);
   CHECK(from_recording.recording.empty());
   CHECK(from_recording.beats.empty());
 }

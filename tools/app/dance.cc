@@ -4,9 +4,9 @@
 
 #include "retarget/robot.h"
 #include "retarget/robot_inspect.h"
-#include "sim/sweep.h"
 #include "tga/audio_beats.h"
 #include "tga/error.h"
+#include "tools/app/job_run.h"
 
 namespace ginga_app {
 
@@ -43,7 +43,7 @@ std::string map_or_proposal(const RobotChoice& robot, const std::string& dir, st
   return path;
 }
 
-void set_beats(const DanceRequest& q, retarget::Job& job, std::vector<std::string>& notes) {
+void set_beats(const DanceRequest& q, ginga_app::Job& job, std::vector<std::string>& notes) {
   std::optional<tga::BeatSource> source = q.beats;
   if (!source) {
     if (const std::string song = song_of_recording(q.recording); !song.empty()) {
@@ -68,7 +68,7 @@ DancePlan plan_dance(const DanceRequest& q, const std::string& models_dir, const
   DancePlan plan;
   const RobotChoice robot = resolve_robot(q.robot, models_dir, scenes_dir);
   fs::create_directories(q.output_dir);
-  retarget::Job& job = plan.job;
+  ginga_app::Job& job = plan.job;
   job.recording = fs::absolute(q.recording).lexically_normal().string();
   set_beats(q, job, plan.notes);
   job.beats_per_bar = q.beats_per_bar, job.seconds = q.seconds, job.resolution = q.resolution;
@@ -100,11 +100,11 @@ DanceAttempt attempt_at(const retarget::RetargetRequest& request, const mjModel*
 
 }  // namespace
 
-std::vector<DanceAttempt> run_dance(const retarget::Job& job, bool search, const DanceProgress& progress) {
-  const retarget::RetargetRequest request = retarget::request_of_job(job);
+std::vector<DanceAttempt> run_dance(const ginga_app::Job& job, bool search, const DanceProgress& progress) {
+  const retarget::RetargetRequest request = ginga_app::request_of_job(job);
   if (progress.analysed) progress.analysed(request.beat_notes);
-  const retarget::ModelPtr scene = sim::load_scene(job);
-  const sim::SimOptions options = sim::options_of_job(job);
+  const retarget::ModelPtr scene = ginga_app::load_scene(job);
+  const sim::SimOptions options = ginga_app::options_of_job(job);
   std::vector<double> amplitudes{job.amplitude};
   if (search)
     for (double a : kAmplitudeSteps)

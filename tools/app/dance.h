@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "retarget/job.h"
 #include "retarget/pipeline.h"
 #include "sim/robustness.h"
+#include "tools/app/job.h"
 #include "tools/app/robot_choice.h"
 
 namespace ginga_app {
@@ -39,7 +39,7 @@ std::string song_of_recording(const std::string& recording);
 // The job a request runs, its map proposed (and written into the output
 // folder) when the robot has none; notes say what was decided.
 struct DancePlan {
-  retarget::Job job;
+  ginga_app::Job job;
   std::string job_path;
   std::vector<std::string> notes;
 };
@@ -68,7 +68,7 @@ struct DanceProgress {
 // The job's dance, at its amplitude or (search) at the largest of
 // kAmplitudeSteps at or below it that passes; every attempt returned, the
 // kept one last.
-std::vector<DanceAttempt> run_dance(const retarget::Job& job, bool search_amplitude, const DanceProgress& progress);
+std::vector<DanceAttempt> run_dance(const ginga_app::Job& job, bool search_amplitude, const DanceProgress& progress);
 
 // Where a run's files go: the job's stem in its folder.
 struct DanceFiles {

@@ -11,9 +11,9 @@
 
 #include "retarget/balance.h"
 #include "retarget/mujoco_compat.h"
-#include "sim/sweep.h"
 #include "tga/output.h"
 #include "tga/tga.h"
+#include "tools/app/job_run.h"
 
 namespace ginga_view {
 
@@ -121,7 +121,7 @@ Overlays::Overlays() {
     sphere_joints[static_cast<size_t>(j)] = true;
 }
 
-DanceSettings settings_of_job(const retarget::Job& job) {
+DanceSettings settings_of_job(const ginga_app::Job& job) {
   DanceSettings s;
   s.resolution = job.resolution;
   s.variability = job.variability;
@@ -131,8 +131,8 @@ DanceSettings settings_of_job(const retarget::Job& job) {
   return s;
 }
 
-retarget::Job apply_settings(const retarget::Job& job, const DanceSettings& s) {
-  retarget::Job j = job;
+ginga_app::Job apply_settings(const ginga_app::Job& job, const DanceSettings& s) {
+  ginga_app::Job j = job;
   if (s.dance != DanceSettings::Dance::job) {
     j.reference = s.dance == DanceSettings::Dance::samba ? "samba" : "charleston";
     // A recording's beats go with it; music given for the dance stays.
@@ -149,13 +149,13 @@ retarget::Job apply_settings(const retarget::Job& job, const DanceSettings& s) {
   return j;
 }
 
-DanceShow show_of_job(const retarget::Job& job) {
+DanceShow show_of_job(const ginga_app::Job& job) {
   DanceShow s;
   s.title = job.path;
   s.scene_path = job.scene;
-  s.scene = shared_model(sim::load_scene(job));
-  s.sim_options = sim::options_of_job(job);
-  const retarget::RetargetRequest q = retarget::request_of_job(job);
+  s.scene = shared_model(ginga_app::load_scene(job));
+  s.sim_options = ginga_app::options_of_job(job);
+  const retarget::RetargetRequest q = ginga_app::request_of_job(job);
   retarget::RetargetRun run = retarget::retarget_dance(q);
   s.trajectory = std::move(run.file);
   if (s.scene->nq != s.trajectory.nq)

@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "retarget/job.h"
 #include "retarget/pipeline.h"
 #include "sim/tracker.h"
 #include "tga/analysis.h"
+#include "tools/app/job.h"
 #include "tools/app/robot_choice.h"
 
 namespace ginga_view {
@@ -60,13 +60,13 @@ struct DanceSettings {
   std::optional<RobotChoice> robot;  // none: the job's
   bool follow = false;
 };
-DanceSettings settings_of_job(const retarget::Job& job);
-retarget::Job apply_settings(const retarget::Job& job, const DanceSettings& settings);
+DanceSettings settings_of_job(const ginga_app::Job& job);
+ginga_app::Job apply_settings(const ginga_app::Job& job, const DanceSettings& settings);
 
 // A job, retargeted here (seconds of work), with its scene; a job whose
 // beats are a song keeps it as its song. A trajectory file with the scene
 // holding its robot.
-DanceShow show_of_job(const retarget::Job& job);
+DanceShow show_of_job(const ginga_app::Job& job);
 DanceShow show_of_trajectory(const std::string& trajectory_path, const std::string& scene_path);
 // A trajectory's beat and the time since it (s), at dance time t; beat -1
 // before the first.

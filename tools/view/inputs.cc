@@ -54,13 +54,13 @@ tga::BeatList recording_beats(const tga::Recording& rec, const std::string& beat
 
 }  // namespace
 
-std::optional<retarget::Job> job_of_input(const std::string& path, const std::string& models_dir,
-                                          const std::string& scenes_dir) {
+std::optional<ginga_app::Job> job_of_input(const std::string& path, const std::string& models_dir,
+                                           const std::string& scenes_dir) {
   const InputKind kind = kind_of_input(path);
-  if (kind == InputKind::job) return retarget::load_job(path);
+  if (kind == InputKind::job) return ginga_app::load_job(path);
   if (kind != InputKind::tga_model) return std::nullopt;
   tga::load_tga_model(path);  // a malformed model fails here, named
-  retarget::Job job;
+  ginga_app::Job job;
   job.path = path;
   job.model = path;
   job.seconds = 20;
@@ -124,14 +124,14 @@ DanceShow show_of_recording(const std::string& path, const std::string& beats, c
   return s;
 }
 
-std::optional<retarget::Job> job_of_request(const ShowRequest& q) {
+std::optional<ginga_app::Job> job_of_request(const ShowRequest& q) {
   auto job = job_of_input(q.input, q.models_dir, q.scenes_dir);
   if (job && !q.robot.empty()) job->scene = q.robot;
   if (job && !q.audio.empty() && job->recording.empty()) job->beats = q.audio;
   return job;
 }
 
-DanceShow show_of_request(const ShowRequest& q, const std::optional<retarget::Job>& job) {
+DanceShow show_of_request(const ShowRequest& q, const std::optional<ginga_app::Job>& job) {
   DanceShow show;
   const double offset = std::isnan(q.audio_offset_s) ? 0 : q.audio_offset_s;
   if (job) {

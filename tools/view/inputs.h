@@ -7,8 +7,8 @@
 #include <optional>
 #include <string>
 
-#include "retarget/job.h"
 #include "tools/app/input_kind.h"
+#include "tools/app/job.h"
 #include "tools/view/dance_view.h"
 
 namespace ginga_view {
@@ -20,8 +20,8 @@ using ginga_app::name_of;
 // What an input names as a job: a job file, or a TGA model (a job dancing
 // it for 20 s on the built-in ginga_mini); nullopt for a trajectory or a
 // recording.
-std::optional<retarget::Job> job_of_input(const std::string& path, const std::string& models_dir,
-                                          const std::string& scenes_dir);
+std::optional<ginga_app::Job> job_of_input(const std::string& path, const std::string& models_dir,
+                                           const std::string& scenes_dir);
 
 // The scene for a trajectory's robot: the built-in robot's floor scene
 // when the trajectory's robot file is one of them, else the robot file
@@ -44,9 +44,9 @@ struct ShowRequest {
 };
 // The job of a request (job or model) with --robot (its scene) and --audio
 // (danced to the song's beats) applied; nullopt for the other kinds.
-std::optional<retarget::Job> job_of_request(const ShowRequest& q);
+std::optional<ginga_app::Job> job_of_request(const ShowRequest& q);
 // The show: the job retargeted (seconds of work; says so on stdout), the
 // trajectory on its robot, or the recording.
-DanceShow show_of_request(const ShowRequest& q, const std::optional<retarget::Job>& job);
+DanceShow show_of_request(const ShowRequest& q, const std::optional<ginga_app::Job>& job);
 
 }  // namespace ginga_view

@@ -207,7 +207,7 @@ void info_panel(const DanceShow& show, const std::string& message) {
   if (!message.empty()) ImGui::TextWrapped("%s", message.c_str());
 }
 
-DanceControls::DanceControls(const retarget::Job& j, const std::string& models_dir, const std::string& scenes_dir)
+DanceControls::DanceControls(const ginga_app::Job& j, const std::string& models_dir, const std::string& scenes_dir)
     : job_(j),
       settings_(settings_of_job(j)),
       robots_(ginga_app::available_robots(models_dir, scenes_dir)),

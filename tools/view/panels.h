@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "retarget/job.h"
+#include "tools/app/job.h"
 #include "tools/view/dance_view.h"
 #include "tools/view/view_state.h"
 
@@ -35,15 +35,15 @@ void info_panel(const DanceShow& show, const std::string& message);
 // The dance controls of a job: what re-synthesis changes.
 class DanceControls {
  public:
-  DanceControls(const retarget::Job& job, const std::string& models_dir, const std::string& scenes_dir);
+  DanceControls(const ginga_app::Job& job, const std::string& models_dir, const std::string& scenes_dir);
   // Draws the controls; true when the dance must be made again.
   bool panel();
   // The job with the settings applied.
-  retarget::Job edited() const { return apply_settings(job_, settings_); }
+  ginga_app::Job edited() const { return apply_settings(job_, settings_); }
 
  private:
   static constexpr int kResolutions[4] = {1, 2, 4, 8};
-  retarget::Job job_;
+  ginga_app::Job job_;
   DanceSettings settings_;
   std::vector<RobotChoice> robots_;
   bool robot_file_panel();

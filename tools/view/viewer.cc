@@ -35,7 +35,7 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 
 class Viewer final : public InputHandler {
  public:
-  Viewer(std::unique_ptr<DanceShow> show, const std::optional<retarget::Job>& job, const ViewerOptions& o);
+  Viewer(std::unique_ptr<DanceShow> show, const std::optional<ginga_app::Job>& job, const ViewerOptions& o);
   ~Viewer() override;
   int run();
   void key(int key, int mods) override;
@@ -88,7 +88,7 @@ class Viewer final : public InputHandler {
   double sampled_at_s_ = -1;
 };
 
-Viewer::Viewer(std::unique_ptr<DanceShow> show, const std::optional<retarget::Job>& job, const ViewerOptions& o)
+Viewer::Viewer(std::unique_ptr<DanceShow> show, const std::optional<ginga_app::Job>& job, const ViewerOptions& o)
     : options_(o), window_(o.width, o.height, true, "ginga view: " + show->title), show_(std::move(show)) {
   state_.mode = o.simulate && !show_->recording_only() ? PlaybackMode::simulation : PlaybackMode::kinematic;
   mjv_defaultPerturb(&pert_);
@@ -278,7 +278,7 @@ void Viewer::dance_section() {
 void Viewer::start_remake() {
   remake_pending_ = false;
   remake_started_ = Clock::now();
-  const retarget::Job edited = controls_->edited();
+  const ginga_app::Job edited = controls_->edited();
   std::printf("view: re-synthesizing (%s on %s, resolution %d, %s, seed %llu, %.0f BPM (0: own), %s)\n",
               edited.reference.empty() ? edited.path.c_str() : edited.reference.c_str(),
               fs::path(edited.robot).stem().c_str(), edited.resolution, edited.variability ? "variability" : "fixed",
@@ -400,7 +400,8 @@ void Viewer::print_state() const {
 
 }  // namespace
 
-int run_viewer(std::unique_ptr<DanceShow> show, const std::optional<retarget::Job>& job, const ViewerOptions& options) {
+int run_viewer(std::unique_ptr<DanceShow> show, const std::optional<ginga_app::Job>& job,
+               const ViewerOptions& options) {
   Viewer viewer(std::move(show), job, options);
   return viewer.run();
 }

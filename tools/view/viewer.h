@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "retarget/job.h"
+#include "tools/app/job.h"
 #include "tools/view/dance_view.h"
 #include "tools/view/input_script.h"
 
@@ -21,6 +21,6 @@ struct ViewerOptions {
 
 // Runs until the window closes (Esc, q, the window's close button, or the
 // script's end); returns the exit code.
-int run_viewer(std::unique_ptr<DanceShow> show, const std::optional<retarget::Job>& job, const ViewerOptions& options);
+int run_viewer(std::unique_ptr<DanceShow> show, const std::optional<ginga_app::Job>& job, const ViewerOptions& options);
 
 }  // namespace ginga_view

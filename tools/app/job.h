@@ -1,6 +1,7 @@
-// Job files (YAML, scenes/*.yaml): a dance source, a robot and the
-// parameters, so a run can be named and repeated (ginga retarget --job;
-// later ginga check and ginga view).
+// Job files (YAML, scenes/*.yaml): a dance source, a robot, the
+// retargeting parameters and the simulator's physics and gains, so a run
+// can be named and repeated (ginga retarget --job, check, sweep, dance,
+// view). The format: docs/formats.md#jobs.
 #pragma once
 #include <cmath>
 #include <cstdint>
@@ -13,7 +14,7 @@
 #include "retarget/retarget.h"
 #include "tga/beat_source.h"
 
-namespace retarget {
+namespace ginga_app {
 
 // zmp: the ZMP filter (planted mode); off: the ZMP measured only.
 enum class BalanceSetting { zmp, off };
@@ -42,7 +43,7 @@ struct Job {
   double amplitude = 1;  // the dance scaled about its mean pose before balancing
   // The robot.
   std::string robot, scene, map;  // paths resolved against the job's folder
-  FootMode mode = FootMode::planted;
+  retarget::FootMode mode = retarget::FootMode::planted;
   BalanceSetting balance = BalanceSetting::zmp;
   double control_rate_hz = 500;
   double velocity_limit_rad_s = 6;
@@ -70,4 +71,4 @@ std::optional<tga::BeatSource> beat_source_of_job(const Job& job);
 // list) replaced by the files they name.
 std::vector<std::string> expand_job_lists(const std::vector<std::string>& paths);
 
-}  // namespace retarget
+}  // namespace ginga_app

@@ -1,11 +1,11 @@
 #include <catch2/catch.hpp>
 #include <fstream>
 
-#include "retarget/hardware.h"
-#include "retarget/job.h"
 #include "test_util.h"
+#include "tools/app/job.h"
 
-using namespace retarget;
+using namespace ginga_app;
+using retarget::FootMode;
 
 TEST_CASE("Job files: every shipped job loads and paths resolve", "[job]") {
   for (const char* name : {"samba_mini", "charleston_mini", "samba_h", "charleston_h"}) {
@@ -69,25 +69,4 @@ TEST_CASE("Job lists expand to the files they name, relative to the list", "[job
   for (const auto& j : jobs) CHECK(std::filesystem::exists(j));
   CHECK(std::filesystem::path(jobs[0]).filename() == "samba_mini.yaml");
   CHECK(std::filesystem::path(jobs[4]).filename() == "samba_mini.yaml");
-}
-
-TEST_CASE("Hardware limits: the shipped files load, bad ones are clear errors", "[job]") {
-  const auto mini = load_hardware_limits(std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/hardware.yaml");
-  CHECK(mini.velocity_limit("l_knee") == 5.5);
-  CHECK(mini.torque_limit_nm == 2.5);
-  CHECK(mini.velocity_share == 0.8);
-  const auto h = load_hardware_limits(std::string(GINGA_SOURCE_DIR) + "/models/ginga_h/hardware.yaml");
-  CHECK(h.velocity_limit("l_knee") == 14.0);
-  CHECK(h.velocity_limit("l_hip_pitch") == 9.0);
-  CHECK(h.torque_limit_nm == 0);  // from the actuators
-  CHECK(hardware_limits_beside(std::string(GINGA_SOURCE_DIR) + "/models/ginga_h/ginga_h.xml").has_value());
-  CHECK_FALSE(hardware_limits_beside("/usr/share/mujoco/model/humanoid/humanoid.xml").has_value());
-  const auto dir = test_util::temp_dir("hardware");
-  auto err = [&](const std::string& text) {
-    std::ofstream(dir / "hardware.yaml") << text;
-    return test_util::error_of([&] { load_hardware_limits((dir / "hardware.yaml").string()); });
-  };
-  CHECK_THAT(err("robot: x\njoint_velocity_limit_rad_s: fast\n"),
-             Catch::Contains("hardware.yaml:2:") && Catch::Contains("joint_velocity_limit_rad_s"));
-  CHECK_THAT(err("margins:\n  torque_share: 3\n"), Catch::Contains("margins.torque_share"));
 }

@@ -3,10 +3,11 @@
 #include <catch2/catch.hpp>
 #include <fstream>
 
-#include "retarget/job.h"
 #include "test_util.h"
+#include "tools/app/job.h"
 
-using namespace retarget;
+using namespace ginga_app;
+using retarget::FootMode;
 
 namespace {
 const std::string kRobot = "robot: " + std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/ginga_mini.xml\n";

@@ -1,4 +1,4 @@
-#include "retarget/job.h"
+#include "tools/app/job.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -10,7 +10,7 @@
 #include "tga/error.h"
 #include "tga/yaml_util.h"
 
-namespace retarget {
+namespace ginga_app {
 
 namespace fs = std::filesystem;
 
@@ -130,7 +130,7 @@ void read_robot(const FieldReader& r, const YAML::Node& root, Job& j) {
   if (j.robot.empty()) throw tga::InputError(r.path, tga::yaml_line(root), "missing field 'robot' (an MJCF file)");
   r.get(root, "scene", j.scene, "scene");
   r.get(root, "map", j.map, "map");
-  r.named(root, "mode", j.mode, "mode", parse_foot_mode, {"planted", "follow"});
+  r.named(root, "mode", j.mode, "mode", retarget::parse_foot_mode, {"planted", "follow"});
   r.named(root, "balance", j.balance, "balance", parse_balance_setting, {"zmp", "off"});
   r.number(root, "control_rate_hz", j.control_rate_hz, "control_rate_hz", 50, 5000);
   r.number(root, "velocity_limit_rad_s", j.velocity_limit_rad_s, "velocity_limit_rad_s", 0.1, 100);
@@ -221,7 +221,7 @@ std::string format_job(const Job& j, const std::string& path) {
   text("robot", j.robot, true);
   text("scene", j.scene, true);
   text("map", j.map, true);
-  e << YAML::Key << "mode" << YAML::Value << foot_mode_name(j.mode) << YAML::Key << "balance" << YAML::Value
+  e << YAML::Key << "mode" << YAML::Value << retarget::foot_mode_name(j.mode) << YAML::Key << "balance" << YAML::Value
     << balance_setting_name(j.balance);
   e << YAML::Key << "control_rate_hz" << YAML::Value << exact(j.control_rate_hz) << YAML::Key << "velocity_limit_rad_s"
     << YAML::Value << exact(j.velocity_limit_rad_s);
@@ -271,4 +271,4 @@ std::vector<std::string> expand_job_lists(const std::vector<std::string>& paths)
   return out;
 }
 
-}  // namespace retarget
+}  // namespace ginga_app

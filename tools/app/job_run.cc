@@ -1,0 +1,159 @@
+#include "tools/app/job_run.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <map>
+#include <tuple>
+
+#include "retarget/robot.h"
+#include "tga/beat_source.h"
+#include "tga/dance_fit.h"
+#include "tga/error.h"
+#include "tga/tga.h"
+
+namespace ginga_app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A reference dancer made, analysed at the job's resolution, kept as the captured dance.
+void add_reference_dance(const Job& job, retarget::RetargetRequest& q) {
+  tga::ReferenceDanceSpec spec;
+  spec.style = *tga::parse_dance_style(job.reference);
+  spec.seconds = std::max(20.0, job.seconds);
+  spec.seed = job.seed;
+  const auto dance = tga::make_reference_dance(spec);
+  auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 100),
+                                     tga::builtin_skeleton_map("tga20"), "reference " + job.reference);
+  q.model_data =
+      tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, job.resolution), job.reference);
+  q.captured = std::move(rec);
+  q.captured_beat_times.assign(dance.beats.times.begin() + dance.beats.downbeat, dance.beats.times.end());
+  q.model = "reference " + job.reference + " (job " + job.path + ")";
+}
+
+// A recording with its music (a beat file, the song itself, a tempo or the
+// motion's own beats): analysed with the model that fits it, then danced
+// at its tempo.
+void add_recording_dance(const Job& job, const tga::BeatSource& source, retarget::RetargetRequest& q) {
+  tga::Recording rec = tga::import_motion(job.recording, tga::ImportOptions{}).tga20;
+  const tga::BeatList beats = tga::beats_of_recording(rec, source, job.beats_per_bar, job.recording);
+  fs::path named = fs::path(job.recording).lexically_normal();
+  if (!named.has_filename()) named = named.parent_path();
+  tga::DanceFit fit = tga::fit_dance_model(rec, beats, {job.beats_per_bar, job.resolution, named.stem().string()});
+  if (fit.kind == tga::DanceModelKind::choreography)
+    q.choreography_data = std::move(fit.choreography);
+  else
+    q.model_data = std::move(fit.cycle);
+  q.captured = std::move(rec);
+  q.captured_beat_times.assign(beats.times.begin() + beats.downbeat, beats.times.end());
+  q.beat_notes = beats.notes;
+  q.beat_notes.push_back("model: " + fit.evidence.front().line());
+  q.model = job.recording + " (job " + job.path + ")";
+  // Danced to its song's own beats (the trajectory on the song's clock),
+  // else at the model's tempo, q.seconds long.
+  if (source.origin != tga::BeatOrigin::song) q.beats.clear();
+}
+
+}  // namespace
+
+retarget::RetargetRequest request_of_job(const Job& job) {
+  retarget::RetargetRequest q;
+  q.robot = job.robot;
+  q.map = job.map;
+  q.mode = job.mode;
+  q.bpm = job.bpm;
+  q.seconds = job.seconds;
+  q.rate_hz = job.control_rate_hz;
+  q.velocity_limit = job.velocity_limit_rad_s;
+  q.variability = job.variability;
+  q.seed = job.seed;
+  q.beats = job.beats;
+  q.amplitude = job.amplitude;
+  q.zmp_filter = job.balance == BalanceSetting::zmp;
+  if (!job.reference.empty())
+    add_reference_dance(job, q);
+  else if (const auto source = beat_source_of_job(job); source && !job.recording.empty())
+    add_recording_dance(job, *source, q);
+  else
+    q.model = job.model.empty() ? job.recording : job.model;
+  return q;
+}
+
+retarget::ModelPtr load_scene(const Job& job) {
+  if (job.scene.empty()) throw tga::InputError(job.path, 0, "missing field 'scene' (an MJCF scene holding the robot)");
+  retarget::ModelPtr m = retarget::load_model(job.scene);
+  if (job.timestep_s > 0) m->opt.timestep = job.timestep_s;
+  if (job.integrator == "Euler") m->opt.integrator = mjINT_EULER;
+  if (job.integrator == "RK4") m->opt.integrator = mjINT_RK4;
+  if (job.integrator == "implicit") m->opt.integrator = mjINT_IMPLICIT;
+  if (job.solver == "PGS") m->opt.solver = mjSOL_PGS;
+  if (job.solver == "CG") m->opt.solver = mjSOL_CG;
+  if (job.solver == "Newton") m->opt.solver = mjSOL_NEWTON;
+  if (job.solver_iterations > 0) m->opt.iterations = job.solver_iterations;
+  // A gain for a joint or actuator the scene does not have would be ignored.
+  for (const auto& [name, gain] : job.gains)
+    if (mj_name2id(m.get(), mjOBJ_JOINT, name.c_str()) < 0 && mj_name2id(m.get(), mjOBJ_ACTUATOR, name.c_str()) < 0)
+      throw tga::InputError(job.path, 0,
+                            "field 'gains." + name + "': " + job.scene + " has no joint or actuator of that name");
+  return m;
+}
+
+sim::SimOptions options_of_job(const Job& job) {
+  sim::SimOptions o = sim::options_for_robot(job.robot);
+  o.control_rate_hz = job.control_rate_hz;
+  for (const auto& [name, g] : job.gains) {
+    sim::PdGain pd;
+    pd.name = name, pd.kp = g.first, pd.kd = g.second, pd.from_job = true;
+    o.gains[name] = pd;
+  }
+  return o;
+}
+
+std::vector<sim::JobResult> run_jobs(const std::vector<Job>& jobs, const std::vector<std::string>& names, int threads,
+                                     const sim::SweepProgress& progress) {
+  // One mjModel per distinct scene and physics, loaded before the threads
+  // start; a scene that does not load is its jobs' input error.
+  using SceneKey = std::tuple<std::string, double, std::string, std::string, int>;
+  std::map<SceneKey, retarget::ModelPtr> scenes;
+  std::vector<const mjModel*> scene_of(jobs.size(), nullptr);
+  std::vector<std::exception_ptr> scene_error(jobs.size());
+  std::vector<std::string> named(jobs.size());
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const Job& j = jobs[i];
+    named[i] = i < names.size() ? names[i] : j.path;
+    const SceneKey key{j.scene, j.timestep_s, j.integrator, j.solver, j.solver_iterations};
+    try {
+      auto it = scenes.find(key);
+      if (it == scenes.end()) it = scenes.emplace(key, load_scene(j)).first;
+      scene_of[i] = it->second.get();
+    } catch (const tga::InputError&) {
+      scene_error[i] = std::current_exception();
+    }
+  }
+  const auto run_one = [&](size_t i) {
+    if (scene_error[i]) std::rethrow_exception(scene_error[i]);
+    sim::SweepRun r;
+    r.trajectory = retarget::retarget_dance(request_of_job(jobs[i])).file;
+    r.report = sim::track_and_check(scene_of[i], r.trajectory, options_of_job(jobs[i]));
+    r.report.job = jobs[i].path;
+    return r;
+  };
+  return sim::run_sweep(named, threads, run_one, progress);
+}
+
+std::string sweep_jobs_digest(const std::vector<Job>& jobs, const std::vector<std::string>& names) {
+  std::string list;
+  char buf[96];
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const Job& j = jobs[i];
+    std::snprintf(buf, sizeof buf, "\t%d\t%d\t%.17g\n", j.resolution, j.variability ? 1 : 0, j.seconds);
+    list += (i < names.size() ? names[i] : j.path) + "\t" + retarget::sha256_file(j.path) + buf;
+  }
+  return retarget::sha256_hex(list);
+}
+
+}  // namespace ginga_app

@@ -1,0 +1,39 @@
+// A job run: its dance as a retargeting request, its scene with the job's
+// physics, the check's options, and many jobs checked as a sweep (ginga
+// retarget --job, check, sweep, dance, view and bench).
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "retarget/pipeline.h"
+#include "sim/sim.h"
+#include "sim/sweep.h"
+#include "tools/app/job.h"
+
+namespace ginga_app {
+
+// A job's dance as a request: a reference dancer is made and analysed here;
+// a recording is analysed with the model that fits it (the verdict in the
+// request's beat notes).
+retarget::RetargetRequest request_of_job(const Job& job);
+
+// The job's scene with its physics options applied (timestep, integrator,
+// solver, iterations); tga::InputError for a job without a scene or with
+// gains for a joint or actuator the scene does not have.
+retarget::ModelPtr load_scene(const Job& job);
+// The check's options from a job: control rate, gains.
+sim::SimOptions options_of_job(const Job& job);
+
+// Every job retargeted and checked on `threads` threads (0: all cores),
+// one mjModel per scene and physics shared by the jobs on it; `progress`
+// as sim::run_sweep. Results in the jobs' order, named by `names`.
+std::vector<sim::JobResult> run_jobs(const std::vector<Job>& jobs, const std::vector<std::string>& names, int threads,
+                                     const sim::SweepProgress& progress);
+
+// The whole expanded list of a sweep: each job's name, its file's sha256
+// and the overrides (resolution, variability, seconds), in order (shards
+// of one list agree on it: sim::SweepPart::jobs_sha256).
+std::string sweep_jobs_digest(const std::vector<Job>& jobs, const std::vector<std::string>& names);
+
+}  // namespace ginga_app
