@@ -46,8 +46,8 @@ TEST_CASE("Job physics and gains are read and checked", "[job]") {
                                  << "gains:\n  l_knee: [40, 1.5]\n";
   const Job j = load_job((dir / "ok.yaml").string());
   CHECK(j.timestep_s == 0.001);
-  CHECK(j.integrator == "RK4");
-  CHECK(j.solver == "CG");
+  CHECK(j.integrator == Integrator::rk4);
+  CHECK(j.solver == Solver::cg);
   CHECK(j.solver_iterations == 50);
   REQUIRE(j.gains.count("l_knee"));
   CHECK(j.gains.at("l_knee") == std::pair<double, double>{40, 1.5});
@@ -56,8 +56,15 @@ TEST_CASE("Job physics and gains are read and checked", "[job]") {
     return test_util::error_of([&] { load_job((dir / "job.yaml").string()); });
   };
   CHECK_THAT(err("physics: {timestep: 0.5}\n"), Catch::Contains("physics.timestep"));
-  CHECK_THAT(err("physics: {integrator: leapfrog}\n"), Catch::Contains("physics.integrator"));
-  CHECK_THAT(err("physics: {solver: magic}\n"), Catch::Contains("physics.solver"));
+  CHECK_THAT(err("physics: {integrator: leapfrog}\n"),
+             Catch::Contains("field 'physics.integrator': expected one of Euler, RK4, implicit"));
+  CHECK_THAT(err("physics: {solver: magic}\n"),
+             Catch::Contains("field 'physics.solver': expected one of PGS, CG, Newton"));
+  // Empty names keep the scene's.
+  std::ofstream(dir / "empty.yaml") << base << "physics: {integrator: '', solver: ''}\n";
+  const Job e = load_job((dir / "empty.yaml").string());
+  CHECK_FALSE(e.integrator);
+  CHECK_FALSE(e.solver);
   CHECK_THAT(err("gains:\n  l_knee: [40]\n"), Catch::Contains("job.yaml:4:") && Catch::Contains("gains.l_knee"));
   CHECK_THAT(err("gains:\n  l_knee: [-1, 2]\n"), Catch::Contains("gains.l_knee"));
 }

@@ -88,3 +88,28 @@ TEST_CASE("format_job reads back as the same job, paths relative to its folder",
   CHECK(source->origin == tga::BeatOrigin::song);
   CHECK(source->audio_offset_s == 6.24);
 }
+
+TEST_CASE("format_job writes the physics and gains a job sets, and none it does not", "[job]") {
+  const auto dir = test_util::temp_dir("job_format_physics");
+  Job j;
+  j.reference = "samba";
+  j.robot = std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/ginga_mini.xml";
+  const std::string path = (dir / "run.job.yaml").string();
+  const std::string plain = format_job(j, path);
+  CHECK_THAT(plain, !Catch::Contains("physics") && !Catch::Contains("gains"));
+  for (const Integrator i : {Integrator::euler, Integrator::rk4, Integrator::implicit})
+    for (const Solver s : {Solver::pgs, Solver::cg, Solver::newton}) {
+      j.timestep_s = 0.0015, j.integrator = i, j.solver = s, j.solver_iterations = 40;
+      j.gains = {{"l_knee", {40, 1.5}}, {"r_knee", {35.5, 0.25}}};
+      std::ofstream(path) << format_job(j, path);
+      const Job r = load_job(path);
+      CHECK(r.timestep_s == 0.0015);
+      CHECK(r.integrator == i);
+      CHECK(r.solver == s);
+      CHECK(r.solver_iterations == 40);
+      CHECK(r.gains == j.gains);
+    }
+  CHECK(std::string(integrator_name(Integrator::implicit)) == "implicit");
+  CHECK(parse_solver("Newton") == Solver::newton);
+  CHECK_FALSE(parse_solver("newton"));  // MuJoCo's spelling only, as the error lists it
+}

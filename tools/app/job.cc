@@ -22,6 +22,36 @@ std::optional<BalanceSetting> parse_balance_setting(const std::string& name) {
   return std::nullopt;
 }
 
+const char* integrator_name(Integrator integrator) {
+  switch (integrator) {
+    case Integrator::euler: return "Euler";
+    case Integrator::rk4: return "RK4";
+    case Integrator::implicit: return "implicit";
+  }
+  return "Euler";
+}
+
+std::optional<Integrator> parse_integrator(const std::string& name) {
+  for (Integrator i : {Integrator::euler, Integrator::rk4, Integrator::implicit})
+    if (name == integrator_name(i)) return i;
+  return std::nullopt;
+}
+
+const char* solver_name(Solver solver) {
+  switch (solver) {
+    case Solver::pgs: return "PGS";
+    case Solver::cg: return "CG";
+    case Solver::newton: return "Newton";
+  }
+  return "Newton";
+}
+
+std::optional<Solver> parse_solver(const std::string& name) {
+  for (Solver s : {Solver::pgs, Solver::cg, Solver::newton})
+    if (name == solver_name(s)) return s;
+  return std::nullopt;
+}
+
 namespace {
 
 // Reads the fields of one job file: each value typed, finite and in range,
@@ -57,13 +87,14 @@ struct FieldReader {
     }
     fail(map[key], field, "expected one of " + list);
   }
-  // An enum by its name: parse(name) or the field named with the names allowed.
+  // An enum by its name: parse(name) or the field named with the names
+  // allowed (an empty physics.* name: the scene's, out left as it is).
   template <class E, class Parse>
   void named(const YAML::Node& map, const char* key, E& out, const std::string& field, Parse parse,
              std::initializer_list<const char*> names) const {
     std::string name;
     choice(map, key, name, field, names);
-    if (map[key]) out = *parse(name);
+    if (const auto value = parse(name); map[key] && value) out = *value;
   }
   static std::string tga_number(double v) {
     std::ostringstream s;
@@ -105,8 +136,8 @@ void read_physics(const FieldReader& r, const YAML::Node& physics, Job& j) {
   if (!physics.IsMap()) r.fail(physics, "physics", "expected a map (timestep, integrator, solver, iterations)");
   tga::require_known_keys(physics, {"timestep", "integrator", "solver", "iterations"}, r.path, "physics.");
   r.number(physics, "timestep", j.timestep_s, "physics.timestep", 1e-5, 0.01);
-  r.choice(physics, "integrator", j.integrator, "physics.integrator", {"Euler", "RK4", "implicit"});
-  r.choice(physics, "solver", j.solver, "physics.solver", {"PGS", "CG", "Newton"});
+  r.named(physics, "integrator", j.integrator, "physics.integrator", parse_integrator, {"Euler", "RK4", "implicit"});
+  r.named(physics, "solver", j.solver, "physics.solver", parse_solver, {"PGS", "CG", "Newton"});
   r.number(physics, "iterations", j.solver_iterations, "physics.iterations", 1, 10000);
 }
 
@@ -194,6 +225,24 @@ std::string exact(double v) {
   return buf;
 }
 
+// The physics over the scene's and the gains, when the job sets any.
+void format_simulation(const Job& j, YAML::Emitter& e) {
+  if (j.timestep_s > 0 || j.integrator || j.solver || j.solver_iterations > 0) {
+    e << YAML::Key << "physics" << YAML::Value << YAML::BeginMap;
+    if (j.timestep_s > 0) e << YAML::Key << "timestep" << YAML::Value << exact(j.timestep_s);
+    if (j.integrator) e << YAML::Key << "integrator" << YAML::Value << integrator_name(*j.integrator);
+    if (j.solver) e << YAML::Key << "solver" << YAML::Value << solver_name(*j.solver);
+    if (j.solver_iterations > 0) e << YAML::Key << "iterations" << YAML::Value << j.solver_iterations;
+    e << YAML::EndMap;
+  }
+  if (j.gains.empty()) return;
+  e << YAML::Key << "gains" << YAML::Value << YAML::BeginMap;
+  for (const auto& [name, g] : j.gains)
+    e << YAML::Key << name << YAML::Value << YAML::Flow << YAML::BeginSeq << exact(g.first) << exact(g.second)
+      << YAML::EndSeq;
+  e << YAML::EndMap;
+}
+
 }  // namespace
 
 std::string format_job(const Job& j, const std::string& path) {
@@ -225,6 +274,7 @@ std::string format_job(const Job& j, const std::string& path) {
     << balance_setting_name(j.balance);
   e << YAML::Key << "control_rate_hz" << YAML::Value << exact(j.control_rate_hz) << YAML::Key << "velocity_limit_rad_s"
     << YAML::Value << exact(j.velocity_limit_rad_s);
+  format_simulation(j, e);
   e << YAML::EndMap;
   return std::string(
              "# ginga job (replay: ginga dance --job FILE, or ginga check FILE). Paths are relative to this file.\n") +

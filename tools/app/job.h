@@ -21,6 +21,15 @@ enum class BalanceSetting { zmp, off };
 const char* balance_setting_name(BalanceSetting balance);
 std::optional<BalanceSetting> parse_balance_setting(const std::string& name);  // nullopt: another name
 
+// The simulator's integrator and constraint solver, by MuJoCo's names
+// ("Euler", "RK4", "implicit"; "PGS", "CG", "Newton").
+enum class Integrator { euler, rk4, implicit };
+enum class Solver { pgs, cg, newton };
+const char* integrator_name(Integrator integrator);
+std::optional<Integrator> parse_integrator(const std::string& name);  // nullopt: another name
+const char* solver_name(Solver solver);
+std::optional<Solver> parse_solver(const std::string& name);  // nullopt: another name
+
 struct Job {
   std::string path;
   // The dance: exactly one of a built-in reference dancer, a TGA model, or
@@ -47,10 +56,11 @@ struct Job {
   BalanceSetting balance = BalanceSetting::zmp;
   double control_rate_hz = 500;
   double velocity_limit_rad_s = 6;
-  // Simulation (ginga check): physics over the scene's own (0 / empty: keep
+  // Simulation (ginga check): physics over the scene's own (0 / none: keep
   // the scene's) and PD gains per joint or actuator name: [kp, kd].
   double timestep_s = 0;
-  std::string integrator, solver;  // Euler | RK4 | implicit; PGS | CG | Newton
+  std::optional<Integrator> integrator;
+  std::optional<Solver> solver;
   int solver_iterations = 0;
   std::map<std::string, std::pair<double, double>> gains;
 };

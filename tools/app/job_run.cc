@@ -19,6 +19,25 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The one place the job's integrator and solver become MuJoCo's.
+mjtIntegrator mj_integrator(Integrator integrator) {
+  switch (integrator) {
+    case Integrator::euler: return mjINT_EULER;
+    case Integrator::rk4: return mjINT_RK4;
+    case Integrator::implicit: return mjINT_IMPLICIT;
+  }
+  return mjINT_EULER;
+}
+
+mjtSolver mj_solver(Solver solver) {
+  switch (solver) {
+    case Solver::pgs: return mjSOL_PGS;
+    case Solver::cg: return mjSOL_CG;
+    case Solver::newton: return mjSOL_NEWTON;
+  }
+  return mjSOL_NEWTON;
+}
+
 // A reference dancer made, analysed at the job's resolution, kept as the captured dance.
 void add_reference_dance(const Job& job, retarget::RetargetRequest& q) {
   tga::ReferenceDanceSpec spec;
@@ -87,12 +106,8 @@ retarget::ModelPtr load_scene(const Job& job) {
   if (job.scene.empty()) throw tga::InputError(job.path, 0, "missing field 'scene' (an MJCF scene holding the robot)");
   retarget::ModelPtr m = retarget::load_model(job.scene);
   if (job.timestep_s > 0) m->opt.timestep = job.timestep_s;
-  if (job.integrator == "Euler") m->opt.integrator = mjINT_EULER;
-  if (job.integrator == "RK4") m->opt.integrator = mjINT_RK4;
-  if (job.integrator == "implicit") m->opt.integrator = mjINT_IMPLICIT;
-  if (job.solver == "PGS") m->opt.solver = mjSOL_PGS;
-  if (job.solver == "CG") m->opt.solver = mjSOL_CG;
-  if (job.solver == "Newton") m->opt.solver = mjSOL_NEWTON;
+  if (job.integrator) m->opt.integrator = mj_integrator(*job.integrator);
+  if (job.solver) m->opt.solver = mj_solver(*job.solver);
   if (job.solver_iterations > 0) m->opt.iterations = job.solver_iterations;
   // A gain for a joint or actuator the scene does not have would be ignored.
   for (const auto& [name, gain] : job.gains)
@@ -117,7 +132,7 @@ std::vector<sim::JobResult> run_jobs(const std::vector<Job>& jobs, const std::ve
                                      const sim::SweepProgress& progress) {
   // One mjModel per distinct scene and physics, loaded before the threads
   // start; a scene that does not load is its jobs' input error.
-  using SceneKey = std::tuple<std::string, double, std::string, std::string, int>;
+  using SceneKey = std::tuple<std::string, double, std::optional<Integrator>, std::optional<Solver>, int>;
   std::map<SceneKey, retarget::ModelPtr> scenes;
   std::vector<const mjModel*> scene_of(jobs.size(), nullptr);
   std::vector<std::exception_ptr> scene_error(jobs.size());
