@@ -174,12 +174,12 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
       within_margin(describe_robot(m.get(), map, q.robot), hardware ? hardware->position_margin_rad : 0);
   tga::KeyPoses keys;
   std::vector<double> beat_times;
-  const std::string ext = fs::path(q.model).extension().string();
+  const std::string ext = fs::path(q.model_path).extension().string();
   const bool model_file = !q.model_data && (ext == ".yaml" || ext == ".yml");
-  if (q.choreography_data || (model_file && is_choreography_file(q.model))) {
+  if (q.choreography_data || (model_file && is_choreography_file(q.model_path))) {
     const tga::ChoreographyModel scaled =
-        rescale_choreography(q.choreography_data ? *q.choreography_data : tga::load_choreography_model(q.model), robot,
-                             q.mode == FootMode::planted);
+        rescale_choreography(q.choreography_data ? *q.choreography_data : tga::load_choreography_model(q.model_path),
+                             robot, q.mode == FootMode::planted);
     const tga::MetricGrid grid = target_grid(q, scaled.beats_per_bar, scaled.resolution, scaled.source_bpm);
     keys = tga::synthesize_choreography(scaled, grid, synthesis_options<tga::ChoreographySynthesisOptions>(q));
     beat_times = grid.beat_times;
@@ -187,7 +187,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     run.choreography = true;
     run.file.beats_per_bar = scaled.beats_per_bar;
   } else if (q.model_data || model_file) {
-    const tga::TgaModel model = q.model_data ? *q.model_data : tga::load_tga_model(q.model);
+    const tga::TgaModel model = q.model_data ? *q.model_data : tga::load_tga_model(q.model_path);
     const tga::TgaModel scaled = rescale_model(model, robot);
     const tga::MetricGrid grid = target_grid(q, model.beats_per_bar, model.resolution, model.source_bpm);
     keys = tga::synthesize_key_poses(scaled, grid, synthesis_options<tga::SynthesisOptions>(q));
@@ -195,7 +195,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     run.robot_model = scaled;
     run.file.beats_per_bar = model.beats_per_bar;
   } else {  // a recording: frame by frame, for comparison with the model
-    tga::Recording rec = tga::import_motion(q.model, tga::ImportOptions{}).tga20;
+    tga::Recording rec = tga::import_motion(q.model_path, tga::ImportOptions{}).tga20;
     const int frames = std::min(rec.frames(), static_cast<int>(std::lround(q.seconds * rec.frame_rate_hz)) + 1);
     rec.positions.resize(static_cast<size_t>(frames) * tga::kTga20JointCount);
     keys = key_poses_of_recording(rec, robot, q.frame_rate_hz);
@@ -218,7 +218,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.amplitude_asked = q.amplitude;
   f.map_path = map_path;
   f.variability = q.variability;
-  f.model_path = q.model;
+  f.model_path = q.model_label.empty() ? q.model_path : q.model_label;
   f.beat_times = beat_times;
   f.key_times = keys.times;
   // The velocity limit: the request's, within the hardware's (with its margin).

@@ -17,7 +17,12 @@
 namespace retarget {
 
 struct RetargetRequest {
-  std::string model, robot, map, beats;
+  // The dance's file: a TGA model, a choreography model or a recording
+  // (empty: a dance made in memory, model_data or choreography_data). Its
+  // label names the dance for the user and in the trajectory's source
+  // (empty: the path).
+  std::string model_path, model_label;
+  std::string robot, map, beats;
   FootMode mode = FootMode::planted;
   std::optional<tga::TgaModel> model_data;                  // a model made in memory (a job's reference dancer)
   std::optional<tga::ChoreographyModel> choreography_data;  // a job's recording when a choreography fits it

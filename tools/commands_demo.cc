@@ -78,7 +78,7 @@ void demo_beats_from_motion(const DemoDance& d) {
 int demo_robot(const fs::path& dir, const std::string& model_path, uint64_t seed) {
   std::printf("\n== 6. retarget the quarter-beat model onto the small humanoid (planted feet)\n");
   RetargetRequest rq;
-  rq.model = model_path;
+  rq.model_path = model_path;
   rq.robot = robot_file("ginga_mini");
   rq.seconds = 15;
   rq.amplitude = 0.6;  // what the small humanoid keeps through the robust check's perturbed rollouts

@@ -93,7 +93,7 @@ void add_retarget_commands(CLI::App& app, Action& action) {
   auto q = std::make_shared<RetargetRequest>();
   auto out = std::make_shared<std::string>();
   auto job = std::make_shared<std::string>();
-  auto* model_opt = cmd->add_option("MODEL", q->model,
+  auto* model_opt = cmd->add_option("MODEL", q->model_path,
                                     "TGA model (.yaml) from ginga analyze, or a recording (retargeted frame by frame)")
                         ->check(CLI::ExistingPath);
   auto* job_opt = cmd->add_option("--job", *job, "Job file (scenes/*.yaml): dance, robot and parameters in one")
@@ -143,7 +143,7 @@ void add_retarget_commands(CLI::App& app, Action& action) {
     action = [=] {
       tga::require_writable_output(*out, *overwrite);
       tga::require_writable_output(trajectory_csv_path(*out), *overwrite);
-      if (job->empty() && (q->model.empty() || q->robot.empty()))
+      if (job->empty() && (q->model_path.empty() || q->robot.empty()))
         throw CLI::ValidationError("retarget", "give MODEL and --robot, or --job FILE");
       RetargetRequest request = job->empty() ? *q : request_of_job(ginga_app::load_job(*job));
       if (!job->empty() && seconds_opt->count()) request.seconds = q->seconds;  // given here: over the job's

@@ -21,7 +21,7 @@ TEST_CASE("A choreography model file retargets onto ginga_mini, with its dance f
   const std::string path = (dir / "samba.choreography.yaml").string();
   write_file_atomic(path, format_choreography_model(m));
   retarget::RetargetRequest q;
-  q.model = path;
+  q.model_path = path;
   q.robot = std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/ginga_mini.xml";
   q.seconds = 4;
   const retarget::RetargetRun run = retarget::retarget_dance(q);

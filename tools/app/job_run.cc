@@ -51,7 +51,7 @@ void add_reference_dance(const Job& job, retarget::RetargetRequest& q) {
       tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, job.resolution), job.reference);
   q.captured = std::move(rec);
   q.captured_beat_times.assign(dance.beats.times.begin() + dance.beats.downbeat, dance.beats.times.end());
-  q.model = "reference " + job.reference + " (job " + job.path + ")";
+  q.model_label = "reference " + job.reference + " (job " + job.path + ")";
 }
 
 // A recording with its music (a beat file, the song itself, a tempo or the
@@ -71,7 +71,7 @@ void add_recording_dance(const Job& job, const tga::BeatSource& source, retarget
   q.captured_beat_times.assign(beats.times.begin() + beats.downbeat, beats.times.end());
   q.beat_notes = beats.notes;
   q.beat_notes.push_back("model: " + fit.evidence.front().line());
-  q.model = job.recording + " (job " + job.path + ")";
+  q.model_label = job.recording + " (job " + job.path + ")";
   // Danced to its song's own beats (the trajectory on the song's clock),
   // else at the model's tempo, q.seconds long.
   if (source.origin != tga::BeatOrigin::song) q.beats.clear();
@@ -98,7 +98,7 @@ retarget::RetargetRequest request_of_job(const Job& job) {
   else if (const auto source = beat_source_of_job(job); source && !job.recording.empty())
     add_recording_dance(job, *source, q);
   else
-    q.model = job.model.empty() ? job.recording : job.model;
+    q.model_path = job.model.empty() ? job.recording : job.model;
   return q;
 }
 
