@@ -374,13 +374,6 @@ namespace {
 // beyond the solved frames' own residual before the interval is halved.
 constexpr double kPlantRateHz = 50, kPlantToleranceM = 2e-4;
 
-std::vector<int> leg_joints(const Morphology& robot) {
-  std::vector<int> out;
-  for (const auto& c : robot.chains)
-    if (c.name == "left leg" || c.name == "right leg") out.insert(out.end(), c.joints.begin(), c.joints.end());
-  return out;
-}
-
 double foot_error(const mjModel* m, mjData* d, const std::vector<PointTarget>& feet, const double* qpos) {
   mju_copy(d->qpos, qpos, m->nq);
   mj_kinematics(m, d);
@@ -450,7 +443,7 @@ void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& ma
   opt.restarts = 0;
   opt.max_iterations = 30;
   opt.posture_weight = 1e-6;
-  opt.only_joints = leg_joints(robot);
+  opt.only_joints = limb_joints(m, robot, map, Limbs::legs);
   std::vector<int> legs_qpos;
   for (int j : opt.only_joints) legs_qpos.push_back(robot.joints[static_cast<size_t>(j)].qpos);
   DataPtr d = make_data(m);
@@ -489,6 +482,29 @@ void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& ma
     }
   }
   fill_derivatives(m, tr);
+}
+
+std::vector<int> limb_joints(const mjModel* m, const Morphology& robot, const LandmarkMap& map, Limbs limbs) {
+  using Ends = std::array<std::array<int, 2>, 2>;  // per side, left first: the limb's end landmarks
+  const Ends ends = limbs == Limbs::legs
+                        ? Ends{{{tga::kLeftAnkle, tga::kLeftToe}, {tga::kRightAnkle, tga::kRightToe}}}
+                        : Ends{{{tga::kLeftWrist, tga::kLeftFinger}, {tga::kRightWrist, tga::kRightFinger}}};
+  const auto body = [&](int landmark) { return landmark_body(m, map.landmarks[static_cast<size_t>(landmark)]); };
+  int trunk = body(ends[0][0]);  // the deepest body holding all four ends
+  for (const auto& side : ends)
+    for (int e : side) trunk = common_ancestor(m, trunk, body(e));
+  std::vector<int> out;
+  for (const auto& side : ends) {
+    std::vector<int> limb;
+    for (size_t k = 0; k < robot.joints.size(); ++k)
+      for (int e : side)
+        for (int b = body(e); b != trunk && b > 0; b = m->body_parentid[b])
+          if (m->jnt_bodyid[robot.joints[k].id] == b) limb.push_back(static_cast<int>(k));
+    std::sort(limb.begin(), limb.end());
+    limb.erase(std::unique(limb.begin(), limb.end()), limb.end());
+    out.insert(out.end(), limb.begin(), limb.end());
+  }
+  return out;
 }
 
 std::vector<PointTarget> planted_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map) {

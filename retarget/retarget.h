@@ -123,6 +123,14 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
 // does not, so the cost follows the dance's length, not the control rate.
 void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map, JointTrajectory& trajectory);
 
+// The limbs' joints found from the kinematic tree, not from names: those on
+// the tree's path from the body both limbs hang from (the deepest body that
+// holds both feet, or both hands) to each foot's (hand's) bodies, the
+// landmark map's ankle and toe (wrist and finger). Indices into
+// robot.joints, the left limb's then the right's, each in model order.
+enum class Limbs { legs, arms };
+std::vector<int> limb_joints(const mjModel* m, const Morphology& robot, const LandmarkMap& map, Limbs limbs);
+
 // The stand-pose targets that hold both feet flat and fixed.
 std::vector<PointTarget> planted_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map);
 
