@@ -11,6 +11,54 @@ namespace ginga_cli {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// The hardware limits the export is held to: --limits, else hardware.yaml
+// beside the robot, else the defaults.
+retarget::HardwareLimits export_limits(const ExportRequest& q, const retarget::TrajectoryFile& t) {
+  const std::optional<retarget::HardwareLimits> beside =
+      q.limits.empty() ? retarget::hardware_limits_beside(t.robot_path, t.map_path)
+                       : retarget::load_hardware_limits(q.limits);
+  return beside.value_or(retarget::HardwareLimits{});
+}
+
+// The sidecar's provenance: the robot, the trajectory, its report and beats.
+void describe_source(const ExportRequest& q, const retarget::TrajectoryFile& t, const sim::CheckReportSummary& report,
+                     const retarget::HardwareLimits& limits, sim::ExportMetadata& meta) {
+  meta.ginga_version = GINGA_VERSION;
+  meta.robot_file = t.robot_path, meta.robot_sha256 = t.robot_sha256;
+  meta.trajectory_sha256 = retarget::trajectory_digest(t);
+  meta.report_path = q.report;
+  meta.failed_checks = report.failed;
+  meta.seed = t.seed;
+  meta.beat_times = t.beat_times;
+  if (t.beat_times.size() > 1)
+    meta.tempo_bpm = 60.0 * static_cast<double>(t.beat_times.size() - 1) / (t.beat_times.back() - t.beat_times.front());
+  meta.limits = limits;
+  meta.gains = report.gains;
+  meta.controller = report.controller;
+}
+
+// The hardware limits the resampled trajectory violates, printed; false
+// (refused) unless --force, which marks the export UNVALIDATED.
+bool within_limits_or_forced(const ExportRequest& q, const std::vector<std::string>& violations, double rate,
+                             const retarget::HardwareLimits& limits, sim::ExportMetadata& meta) {
+  if (violations.empty()) return true;
+  for (const auto& v : violations) std::fprintf(stderr, "  limit: %s\n", v.c_str());
+  if (!q.force) {
+    std::fprintf(stderr,
+                 "ginga: export refused: %zu hardware limits violated at %.0f Hz (margins from %s); nothing written\n",
+                 violations.size(), rate, limits.path.empty() ? "defaults" : limits.path.c_str());
+    return false;
+  }
+  meta.validated = false;
+  meta.unvalidated_reason +=
+      (meta.unvalidated_reason.empty() ? "" : "; ") + std::to_string(violations.size()) + " hardware limits violated";
+  return true;
+}
+
+}  // namespace
+
 int run_export(const ExportRequest& q) {
   const retarget::TrajectoryFile t = sim::read_trajectory_json(q.trajectory);
   const sim::CheckReportSummary report = sim::read_check_report(q.report);
@@ -30,39 +78,14 @@ int run_export(const ExportRequest& q) {
   tga::require_writable_output(q.output, q.overwrite);
   tga::require_writable_output(q.output + ".meta.json", q.overwrite);
   const retarget::ModelPtr m = retarget::load_model(t.robot_path);
-  const std::optional<retarget::HardwareLimits> beside =
-      q.limits.empty() ? retarget::hardware_limits_beside(t.robot_path, t.map_path)
-                       : retarget::load_hardware_limits(q.limits);
-  const retarget::HardwareLimits limits = beside.value_or(retarget::HardwareLimits{});
+  const retarget::HardwareLimits limits = export_limits(q, t);
   const double rate = q.rate_hz > 0 ? q.rate_hz : limits.control_rate_hz;
   if (rate < 25 || rate > 1000)
     throw tga::InputError(q.output, 0, "export rate " + std::to_string(rate) + " Hz: expected 25-1000 Hz");
   const sim::HardwareTrajectory h = sim::resample_for_hardware(m.get(), t, rate);
-  const std::vector<std::string> violations = sim::verify_hardware_limits(m.get(), h, limits);
-  if (!violations.empty()) {
-    for (const auto& v : violations) std::fprintf(stderr, "  limit: %s\n", v.c_str());
-    if (!q.force) {
-      std::fprintf(
-          stderr, "ginga: export refused: %zu hardware limits violated at %.0f Hz (margins from %s); nothing written\n",
-          violations.size(), rate, limits.path.empty() ? "defaults" : limits.path.c_str());
-      return kExitCheckFailed;
-    }
-    meta.validated = false;
-    meta.unvalidated_reason +=
-        (meta.unvalidated_reason.empty() ? "" : "; ") + std::to_string(violations.size()) + " hardware limits violated";
-  }
-  meta.ginga_version = GINGA_VERSION;
-  meta.robot_file = t.robot_path, meta.robot_sha256 = t.robot_sha256;
-  meta.trajectory_sha256 = retarget::trajectory_digest(t);
-  meta.report_path = q.report;
-  meta.failed_checks = report.failed;
-  meta.seed = t.seed;
-  meta.beat_times = t.beat_times;
-  if (t.beat_times.size() > 1)
-    meta.tempo_bpm = 60.0 * static_cast<double>(t.beat_times.size() - 1) / (t.beat_times.back() - t.beat_times.front());
-  meta.limits = limits;
-  meta.gains = report.gains;
-  meta.controller = report.controller;
+  if (!within_limits_or_forced(q, sim::verify_hardware_limits(m.get(), h, limits), rate, limits, meta))
+    return kExitCheckFailed;
+  describe_source(q, t, report, limits, meta);
   const std::string data = sim::format_export(m.get(), h, *format, meta, q.velocity, q.torque);
   const std::string sha = retarget::sha256_hex(data);
   // Data and sidecar together: the sidecar renamed first, so a kill never leaves data without it.

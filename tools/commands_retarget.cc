@@ -87,81 +87,101 @@ void write_trajectory(const RetargetRun& run, const std::string& json_path) {
   std::printf("-> %s, %s\n", json_path.c_str(), csv.c_str());
 }
 
+namespace {
+
+// ginga retarget's own options beside the request they fill.
+struct RetargetFlags {
+  std::string out, job;
+  bool no_zmp = false, write_unbalanced = false, overwrite = false;
+  CLI::Option *seconds = nullptr, *amplitude = nullptr;  // given here: over a job's
+};
+
+// What is retargeted onto what: the model or recording (or a job), the robot, its map, the beats and the feet.
+void add_source_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags) {
+  auto* model_opt = cmd->add_option("MODEL", q.model_path,
+                                    "TGA model (.yaml) from ginga analyze, or a recording (retargeted frame by frame)")
+                        ->check(CLI::ExistingPath);
+  auto* job_opt = cmd->add_option("--job", flags.job, "Job file (scenes/*.yaml): dance, robot and parameters in one")
+                      ->check(CLI::ExistingFile);
+  model_opt->excludes(job_opt);
+  cmd->add_option("--frame-rate", q.frame_rate_hz, "Recording input: key-poses per second")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 500.0));
+  cmd->add_option("--robot", q.robot, "Robot MJCF (e.g. models/ginga_mini/ginga_mini.xml)")->check(CLI::ExistingFile);
+  cmd->add_option("--map", q.map, "TGA-20 landmark map (default: tga_map.yaml beside the robot)")
+      ->check(CLI::ExistingFile);
+  auto* b = cmd->add_option("--bpm", q.bpm, "Tempo (default: the model's)")->check(CLI::Range(10.0, 400.0));
+  auto* f = cmd->add_option("--beats,--audio", q.beats,
+                            "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
+                ->check(CLI::ExistingFile);
+  b->excludes(f);
+  cmd->add_option("--mode", q.mode,
+                  "planted (default): feet flat and fixed, balance kept; follow: feet follow the dance")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, retarget::FootMode>{
+          {"planted", retarget::FootMode::planted}, {"follow", retarget::FootMode::follow}}));
+}
+
+// How it is danced: length, amplitude, balance, fades, variability, control rate and velocity limit.
+void add_shaping_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags) {
+  flags.seconds = cmd->add_option("--seconds", q.seconds, "Length (with --bpm or the model's tempo)")
+                      ->capture_default_str()
+                      ->check(CLI::Range(0.5, 3600.0));
+  flags.amplitude =
+      cmd->add_option("--amplitude", q.amplitude, "Scale the dance about its mean pose (joint space) before balancing")
+          ->capture_default_str()
+          ->check(CLI::Range(0.01, 10.0));
+  cmd->add_flag("--no-zmp-filter", flags.no_zmp, "Planted mode without the ZMP filter (the ZMP is only measured)");
+  cmd->add_flag(
+      "--write-unbalanced", flags.write_unbalanced,
+      "Write the trajectory even when the ZMP target is not met (marked reached: false; exit 1 all the same)");
+  cmd->add_option("--fade", q.fade_s, "Seconds to fade the dance in from rest and out to rest")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
+  cmd->add_flag("--variability", q.variability, "Key-poses with variability");
+  cmd->add_option("--seed", q.seed, "Seed of the variability draws")->capture_default_str();
+  cmd->add_option("--rate", q.rate_hz, "Control rate (Hz)")->capture_default_str()->check(CLI::Range(50.0, 2000.0));
+  cmd->add_option("--velocity-limit", q.velocity_limit, "Joint velocity limit (rad/s); faster joints are scaled")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 100.0));
+}
+
+// The request (the job's, with --seconds, --amplitude and --no-zmp-filter
+// over it) retargeted; written unless the ZMP target was missed.
+int run_retarget(const RetargetRequest& q, const RetargetFlags& flags) {
+  tga::require_writable_output(flags.out, flags.overwrite);
+  tga::require_writable_output(trajectory_csv_path(flags.out), flags.overwrite);
+  const bool by_job = !flags.job.empty();
+  if (!by_job && (q.model_path.empty() || q.robot.empty()))
+    throw CLI::ValidationError("retarget", "give MODEL and --robot, or --job FILE");
+  RetargetRequest request = by_job ? request_of_job(ginga_app::load_job(flags.job)) : q;
+  if (by_job && flags.seconds->count()) request.seconds = q.seconds;
+  if (by_job && flags.amplitude->count()) request.amplitude = q.amplitude;
+  if (flags.no_zmp) request.zmp_filter = false;
+  const RetargetRun run = retarget_dance(request);
+  print_retarget_summary(run);
+  const bool missed = request.mode == retarget::FootMode::planted && request.zmp_filter && !run.file.zmp.reached;
+  if (missed && !flags.write_unbalanced) {
+    std::fprintf(stderr,
+                 "ginga: retarget: the ZMP target was not met; nothing written (--write-unbalanced writes it anyway, "
+                 "marked)\n");
+    return kExitCheckFailed;
+  }
+  write_trajectory(run, flags.out);
+  return missed ? kExitCheckFailed : kExitOk;
+}
+
+}  // namespace
+
 void add_retarget_commands(CLI::App& app, Action& action) {
   auto* cmd =
       app.add_subcommand("retarget", "Retarget a TGA model onto an MJCF humanoid: joint trajectory on the music grid");
   auto q = std::make_shared<RetargetRequest>();
-  auto out = std::make_shared<std::string>();
-  auto job = std::make_shared<std::string>();
-  auto* model_opt = cmd->add_option("MODEL", q->model_path,
-                                    "TGA model (.yaml) from ginga analyze, or a recording (retargeted frame by frame)")
-                        ->check(CLI::ExistingPath);
-  auto* job_opt = cmd->add_option("--job", *job, "Job file (scenes/*.yaml): dance, robot and parameters in one")
-                      ->check(CLI::ExistingFile);
-  model_opt->excludes(job_opt);
-  cmd->add_option("--frame-rate", q->frame_rate_hz, "Recording input: key-poses per second")
-      ->capture_default_str()
-      ->check(CLI::Range(1.0, 500.0));
-  cmd->add_option("--robot", q->robot, "Robot MJCF (e.g. models/ginga_mini/ginga_mini.xml)")->check(CLI::ExistingFile);
-  cmd->add_option("--map", q->map, "TGA-20 landmark map (default: tga_map.yaml beside the robot)")
-      ->check(CLI::ExistingFile);
-  auto* b = cmd->add_option("--bpm", q->bpm, "Tempo (default: the model's)")->check(CLI::Range(10.0, 400.0));
-  auto* f = cmd->add_option("--beats,--audio", q->beats,
-                            "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
-                ->check(CLI::ExistingFile);
-  b->excludes(f);
-  cmd->add_option("--mode", q->mode,
-                  "planted (default): feet flat and fixed, balance kept; follow: feet follow the dance")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, retarget::FootMode>{
-          {"planted", retarget::FootMode::planted}, {"follow", retarget::FootMode::follow}}));
-  auto* seconds_opt = cmd->add_option("--seconds", q->seconds, "Length (with --bpm or the model's tempo)")
-                          ->capture_default_str()
-                          ->check(CLI::Range(0.5, 3600.0));
-  auto* amplitude_opt =
-      cmd->add_option("--amplitude", q->amplitude, "Scale the dance about its mean pose (joint space) before balancing")
-          ->capture_default_str()
-          ->check(CLI::Range(0.01, 10.0));
-  auto no_zmp = std::make_shared<bool>(false);
-  cmd->add_flag("--no-zmp-filter", *no_zmp, "Planted mode without the ZMP filter (the ZMP is only measured)");
-  auto write_unbalanced = std::make_shared<bool>(false);
-  cmd->add_flag(
-      "--write-unbalanced", *write_unbalanced,
-      "Write the trajectory even when the ZMP target is not met (marked reached: false; exit 1 all the same)");
-  cmd->add_option("--fade", q->fade_s, "Seconds to fade the dance in from rest and out to rest")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 10.0));
-  cmd->add_flag("--variability", q->variability, "Key-poses with variability");
-  cmd->add_option("--seed", q->seed, "Seed of the variability draws")->capture_default_str();
-  cmd->add_option("--rate", q->rate_hz, "Control rate (Hz)")->capture_default_str()->check(CLI::Range(50.0, 2000.0));
-  cmd->add_option("--velocity-limit", q->velocity_limit, "Joint velocity limit (rad/s); faster joints are scaled")
-      ->capture_default_str()
-      ->check(CLI::Range(0.1, 100.0));
-  cmd->add_option("-o,--output", *out, "Trajectory (.json; a .csv of qpos is written beside it)")->required();
-  auto overwrite = std::make_shared<bool>(false);
-  add_overwrite_flag(cmd, *overwrite);
-  cmd->callback([=, &action] {
-    action = [=] {
-      tga::require_writable_output(*out, *overwrite);
-      tga::require_writable_output(trajectory_csv_path(*out), *overwrite);
-      if (job->empty() && (q->model_path.empty() || q->robot.empty()))
-        throw CLI::ValidationError("retarget", "give MODEL and --robot, or --job FILE");
-      RetargetRequest request = job->empty() ? *q : request_of_job(ginga_app::load_job(*job));
-      if (!job->empty() && seconds_opt->count()) request.seconds = q->seconds;  // given here: over the job's
-      if (!job->empty() && amplitude_opt->count()) request.amplitude = q->amplitude;
-      if (*no_zmp) request.zmp_filter = false;
-      const RetargetRun run = retarget_dance(request);
-      print_retarget_summary(run);
-      const bool missed = request.mode == retarget::FootMode::planted && request.zmp_filter && !run.file.zmp.reached;
-      if (missed && !*write_unbalanced) {
-        std::fprintf(stderr,
-                     "ginga: retarget: the ZMP target was not met; nothing written (--write-unbalanced writes it "
-                     "anyway, marked)\n");
-        return kExitCheckFailed;
-      }
-      write_trajectory(run, *out);
-      return missed ? kExitCheckFailed : kExitOk;
-    };
-  });
+  auto flags = std::make_shared<RetargetFlags>();
+  add_source_options(cmd, *q, *flags);
+  add_shaping_options(cmd, *q, *flags);
+  cmd->add_option("-o,--output", flags->out, "Trajectory (.json; a .csv of qpos is written beside it)")->required();
+  add_overwrite_flag(cmd, flags->overwrite);
+  cmd->callback([=, &action] { action = [=] { return run_retarget(*q, *flags); }; });
 }
 
 }  // namespace ginga_cli

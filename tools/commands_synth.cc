@@ -221,68 +221,91 @@ void add_synth_command(CLI::App& app, Action& action) {
   cmd->callback([o, &action] { action = [o] { return run_synth(*o); }; });
 }
 
+// ginga eval's inputs: the two motions, their beats, and the model (optional).
+struct EvalRequest {
+  std::string captured, synthesized, model_path;
+  int beats_per_bar = 0;
+};
+
+// The two motions over the time both cover, at 100 Hz.
+struct EvalWindow {
+  double t0 = 0, t1 = 0;
+  int frames = 0;
+  tga::Recording captured, synthesized;
+};
+
+EvalWindow overlap_window(const tga::Recording& cap, const tga::Recording& syn, const std::string& synth_path) {
+  EvalWindow w;
+  w.t0 = std::max(tga::frame_time(cap, 0), tga::frame_time(syn, 0));
+  w.t1 = std::min(tga::frame_time(cap, cap.frames() - 1), tga::frame_time(syn, syn.frames() - 1));
+  w.frames = static_cast<int>(std::floor((w.t1 - w.t0) * 100 + 1e-9)) + 1;
+  if (w.frames < 10) throw tga::InputError(synth_path, 0, "does not overlap the captured recording in time");
+  w.captured = tga::excerpt(cap, w.t0, w.frames, false), w.synthesized = tga::excerpt(syn, w.t0, w.frames, false);
+  return w;
+}
+
+// Dim and Reduction of the model behind the synthesis, fixed and with variability.
+void print_model_dimensionality(const std::string& model_path, int frames) {
+  const tga::TgaModel m = tga::load_tga_model(model_path);
+  for (int S : {3, 4})
+    std::printf("  Dim %s: 20x%dx%d = %d, Reduction %.3f x N = %.0f\n", S == 3 ? "fixed" : "variability", S,
+                m.classes(), tga::model_dimensionality(20, S, m.classes()), tga::reduction_factor(S, m.classes()),
+                tga::reduction_factor(S, m.classes()) * frames);
+}
+
+int run_eval(const EvalRequest& q, const MotionInput& in, const BeatInput& bi) {
+  bi.require_writable();
+  const auto cap = tga::import_motion(q.captured, in.options(100)).tga20;
+  const auto syn = tga::import_motion(q.synthesized, in.options(100)).tga20;
+  const tga::BeatList beats = bi.load(cap, q.beats_per_bar, q.captured);
+  const EvalWindow w = overlap_window(cap, syn, q.synthesized);
+  const auto& ca = w.captured;
+  const auto& sa = w.synthesized;
+  const int n = w.frames;
+  const auto cr = tga::normalize_to_centroid(ca).relative, sr = tga::normalize_to_centroid(sa).relative;
+  std::vector<double> bounds, music;
+  for (size_t i = static_cast<size_t>(beats.downbeat); i < beats.times.size();
+       i += static_cast<size_t>(q.beats_per_bar))
+    if (beats.times[i] >= w.t0 - 1e-9 && beats.times[i] <= w.t1 + 1e-9) bounds.push_back(beats.times[i]);
+  for (double b : beats.times)
+    if (b >= w.t0 - 1e-9 && b <= w.t1 + 1e-9) music.push_back(b);
+  std::array<double, tga::kTga20JointCount> lengths{};
+  const auto seg = tga::tga20_segment_lengths(cap);
+  for (int j = 1; j < tga::kTga20JointCount; ++j) lengths[static_cast<size_t>(j)] = seg[static_cast<size_t>(j)].mean;
+  std::printf("compared: %.3f to %.3f s (%d frames at 100 Hz), %zu cycles, %zu beats\n", w.t0, w.t1, n,
+              bounds.size() ? bounds.size() - 1 : 0, music.size());
+  std::printf("  similarity r (Eq. 7, centroid-relative)   %.4f\n", tga::similarity_r(sr, cr, n));
+  std::printf("  %-34s %12s %12s\n", "", "captured", "synthesized");
+  if (bounds.size() >= 3)
+    print_metric_pair("v, variance across cycles (Eq. 8)", tga::cycle_variance_mm2(cr, bounds),
+                      tga::cycle_variance_mm2(sr, bounds), "mm^2");
+  print_metric_pair("e_i, body size error (Eq. 11)", tga::interpolation_error_percent(ca, lengths),
+                    tga::interpolation_error_percent(sa, lengths), "%");
+  const auto bc = tga::beat_alignment(tga::motion_beats(ca), music),
+             bs = tga::beat_alignment(tga::motion_beats(sa), music);
+  print_metric_pair("BAS, FACT (over motion beats)", bc.fact, bs.fact, "sigma 50 ms");
+  print_metric_pair("BAS, Bailando (over music beats)", bc.bailando, bs.bailando, "sigma 50 ms");
+  print_metric_pair("PFC (EDGE, x 10^4, lower is better)", tga::physical_foot_contact(ca),
+                    tga::physical_foot_contact(sa), "");
+  if (!q.model_path.empty()) print_model_dimensionality(q.model_path, n);
+  return kExitOk;
+}
+
 void add_eval_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand(
       "eval", "Score a synthesized dance against a captured one (r, v, e_i, BAS, PFC, Dim, Reduction)");
   auto in = std::make_shared<MotionInput>();
   auto bi = std::make_shared<BeatInput>();
-  auto captured = std::make_shared<std::string>(), synth = std::make_shared<std::string>(),
-       model_path = std::make_shared<std::string>();
-  auto bar = std::make_shared<int>(0);
-  cmd->add_option("CAPTURED", *captured, "Captured motion")->required();
-  cmd->add_option("SYNTHESIZED", *synth, "Synthesized motion (e.g. from ginga synth)")->required();
+  auto q = std::make_shared<EvalRequest>();
+  cmd->add_option("CAPTURED", q->captured, "Captured motion")->required();
+  cmd->add_option("SYNTHESIZED", q->synthesized, "Synthesized motion (e.g. from ginga synth)")->required();
   bi->add(cmd);
-  cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->required()->check(CLI::Range(1, 32));
-  cmd->add_option("--model", *model_path, "The TGA model behind the synthesis: adds Dim and Reduction")
+  cmd->add_option("--beats-per-bar", q->beats_per_bar, "Beats per bar")->required()->check(CLI::Range(1, 32));
+  cmd->add_option("--model", q->model_path, "The TGA model behind the synthesis: adds Dim and Reduction")
       ->check(CLI::ExistingFile);
   in->add(cmd);
   add_overwrite_flag(cmd, bi->overwrite);  // --beats-out
-  cmd->callback([=, &action] {
-    action = [=] {
-      bi->require_writable();
-      const auto cap = tga::import_motion(*captured, in->options(100)).tga20;
-      const auto syn = tga::import_motion(*synth, in->options(100)).tga20;
-      const tga::BeatList beats = bi->load(cap, *bar, *captured);
-      const double t0 = std::max(tga::frame_time(cap, 0), tga::frame_time(syn, 0));
-      const double t1 = std::min(tga::frame_time(cap, cap.frames() - 1), tga::frame_time(syn, syn.frames() - 1));
-      const int n = static_cast<int>(std::floor((t1 - t0) * 100 + 1e-9)) + 1;
-      if (n < 10) throw tga::InputError(*synth, 0, "does not overlap the captured recording in time");
-      const auto ca = tga::excerpt(cap, t0, n, false), sa = tga::excerpt(syn, t0, n, false);
-      const auto cr = tga::normalize_to_centroid(ca).relative, sr = tga::normalize_to_centroid(sa).relative;
-      std::vector<double> bounds, music;
-      for (size_t i = static_cast<size_t>(beats.downbeat); i < beats.times.size(); i += static_cast<size_t>(*bar))
-        if (beats.times[i] >= t0 - 1e-9 && beats.times[i] <= t1 + 1e-9) bounds.push_back(beats.times[i]);
-      for (double b : beats.times)
-        if (b >= t0 - 1e-9 && b <= t1 + 1e-9) music.push_back(b);
-      std::array<double, tga::kTga20JointCount> lengths{};
-      const auto seg = tga::tga20_segment_lengths(cap);
-      for (int j = 1; j < tga::kTga20JointCount; ++j)
-        lengths[static_cast<size_t>(j)] = seg[static_cast<size_t>(j)].mean;
-      std::printf("compared: %.3f to %.3f s (%d frames at 100 Hz), %zu cycles, %zu beats\n", t0, t1, n,
-                  bounds.size() ? bounds.size() - 1 : 0, music.size());
-      std::printf("  similarity r (Eq. 7, centroid-relative)   %.4f\n", tga::similarity_r(sr, cr, n));
-      std::printf("  %-34s %12s %12s\n", "", "captured", "synthesized");
-      if (bounds.size() >= 3)
-        print_metric_pair("v, variance across cycles (Eq. 8)", tga::cycle_variance_mm2(cr, bounds),
-                          tga::cycle_variance_mm2(sr, bounds), "mm^2");
-      print_metric_pair("e_i, body size error (Eq. 11)", tga::interpolation_error_percent(ca, lengths),
-                        tga::interpolation_error_percent(sa, lengths), "%");
-      const auto bc = tga::beat_alignment(tga::motion_beats(ca), music),
-                 bs = tga::beat_alignment(tga::motion_beats(sa), music);
-      print_metric_pair("BAS, FACT (over motion beats)", bc.fact, bs.fact, "sigma 50 ms");
-      print_metric_pair("BAS, Bailando (over music beats)", bc.bailando, bs.bailando, "sigma 50 ms");
-      print_metric_pair("PFC (EDGE, x 10^4, lower is better)", tga::physical_foot_contact(ca),
-                        tga::physical_foot_contact(sa), "");
-      if (!model_path->empty()) {
-        const tga::TgaModel m = tga::load_tga_model(*model_path);
-        for (int S : {3, 4})
-          std::printf("  Dim %s: 20x%dx%d = %d, Reduction %.3f x N = %.0f\n", S == 3 ? "fixed" : "variability", S,
-                      m.classes(), tga::model_dimensionality(20, S, m.classes()), tga::reduction_factor(S, m.classes()),
-                      tga::reduction_factor(S, m.classes()) * n);
-      }
-      return kExitOk;
-    };
-  });
+  cmd->callback([=, &action] { action = [=] { return run_eval(*q, *in, *bi); }; });
 }
 
 void add_experiment_command(CLI::App& app, Action& action) {
