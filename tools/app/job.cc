@@ -1,5 +1,6 @@
 #include "tools/app/job.h"
 
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -22,35 +23,35 @@ std::optional<BalanceSetting> parse_balance_setting(const std::string& name) {
   return std::nullopt;
 }
 
-const char* integrator_name(Integrator integrator) {
-  switch (integrator) {
-    case Integrator::euler: return "Euler";
-    case Integrator::rk4: return "RK4";
-    case Integrator::implicit: return "implicit";
-  }
-  return "Euler";
+namespace {
+
+// An enum's values with their names in job files.
+template <class E, size_t N>
+using NameTable = std::array<std::pair<E, const char*>, N>;
+constexpr NameTable<Integrator, 3> kIntegratorNames{
+    {{Integrator::euler, "Euler"}, {Integrator::rk4, "RK4"}, {Integrator::implicit, "implicit"}}};
+constexpr NameTable<Solver, 3> kSolverNames{{{Solver::pgs, "PGS"}, {Solver::cg, "CG"}, {Solver::newton, "Newton"}}};
+
+template <class E, size_t N>
+const char* name_in(const NameTable<E, N>& table, E value) {
+  for (const auto& [e, name] : table)
+    if (e == value) return name;
+  return table[0].second;
 }
 
-std::optional<Integrator> parse_integrator(const std::string& name) {
-  for (Integrator i : {Integrator::euler, Integrator::rk4, Integrator::implicit})
-    if (name == integrator_name(i)) return i;
+template <class E, size_t N>
+std::optional<E> parse_in(const NameTable<E, N>& table, const std::string& name) {
+  for (const auto& [e, n] : table)
+    if (name == n) return e;
   return std::nullopt;
 }
 
-const char* solver_name(Solver solver) {
-  switch (solver) {
-    case Solver::pgs: return "PGS";
-    case Solver::cg: return "CG";
-    case Solver::newton: return "Newton";
-  }
-  return "Newton";
-}
+}  // namespace
 
-std::optional<Solver> parse_solver(const std::string& name) {
-  for (Solver s : {Solver::pgs, Solver::cg, Solver::newton})
-    if (name == solver_name(s)) return s;
-  return std::nullopt;
-}
+const char* integrator_name(Integrator integrator) { return name_in(kIntegratorNames, integrator); }
+std::optional<Integrator> parse_integrator(const std::string& name) { return parse_in(kIntegratorNames, name); }
+const char* solver_name(Solver solver) { return name_in(kSolverNames, solver); }
+std::optional<Solver> parse_solver(const std::string& name) { return parse_in(kSolverNames, name); }
 
 namespace {
 
