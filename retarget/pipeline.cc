@@ -105,8 +105,7 @@ tga::ChoreographyModel rescale_choreography(const tga::ChoreographyModel& in, co
   return out;
 }
 
-DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const JointTrajectory& tr,
-                             const tga::KeyPoses& keys) {
+DanceFidelity dance_fidelity(Configuration& robot, const JointTrajectory& tr, const tga::KeyPoses& keys) {
   DanceFidelity f;
   if (keys.times.size() < 2 || tr.frames < 2) return f;
   Eigen::MatrixXd values(static_cast<Eigen::Index>(keys.times.size()), 3 * tga::kTga20JointCount);
@@ -132,14 +131,11 @@ DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const Joi
   if (times.size() < 2) return f;
   const Eigen::MatrixXd h = human.sample(times);
   std::array<std::vector<Vec3>, tga::kTga20JointCount> robot_path, human_path;
-  const DataPtr d = make_data(m);
+  const size_t nq = static_cast<size_t>(robot.model()->nq);
   for (size_t i = 0; i < frames.size(); ++i) {
-    for (int q = 0; q < m->nq; ++q)
-      d->qpos[q] = tr.qpos[static_cast<size_t>(frames[i]) * static_cast<size_t>(m->nq) + static_cast<size_t>(q)];
-    mj_kinematics(m, d.get());
+    robot.update(&tr.qpos[static_cast<size_t>(frames[i]) * nq]);
     for (int j = 0; j < tga::kTga20JointCount; ++j) {
-      robot_path[static_cast<size_t>(j)].push_back(
-          landmark_position(m, d.get(), map.landmarks[static_cast<size_t>(j)]));
+      robot_path[static_cast<size_t>(j)].push_back(robot.landmark(j));
       const Vec3 w = h.block<1, 3>(static_cast<Eigen::Index>(i), 3 * j).transpose();
       human_path[static_cast<size_t>(j)].push_back(Vec3(forward.dot(w), left.dot(w), w.z()));
     }
@@ -251,7 +247,8 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     f.self_contact_key_poses += p.self_contacts > 0;
     f.max_pelvis_tilt_deg = std::max(f.max_pelvis_tilt_deg, p.pelvis_tilt_rad * 180 / M_PI);
   }
-  run.fidelity = dance_fidelity(m.get(), map, f.trajectory, keys);
+  Configuration state(m.get(), robot, map);
+  run.fidelity = dance_fidelity(state, f.trajectory, keys);
   run.key_poses = static_cast<int>(poses.size());
   run.seconds_per_key_pose = solve_s / std::max<size_t>(1, poses.size());
   run.forced = keys.forced;

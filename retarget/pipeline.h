@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "retarget/configuration.h"
 #include "retarget/retarget.h"
 #include "retarget/trajectory_io.h"
 #include "tga/analysis.h"
@@ -76,8 +77,8 @@ RetargetRun retarget_dance(const RetargetRequest& request);
 // travel need steps, which ginga does not make yet).
 tga::ChoreographyModel rescale_choreography(const tga::ChoreographyModel& model, const Morphology& robot, bool planted);
 
-// The fidelity of a joint trajectory to the key-poses it was made from.
-DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const JointTrajectory& trajectory,
-                             const tga::KeyPoses& keys);
+// The fidelity of a joint trajectory to the key-poses it was made from
+// (the robot's state is moved along the trajectory).
+DanceFidelity dance_fidelity(Configuration& robot, const JointTrajectory& trajectory, const tga::KeyPoses& keys);
 
 }  // namespace retarget
