@@ -12,7 +12,6 @@
 #include "retarget/model_files.h"
 #include "retarget/torque_limit.h"
 #include "tga/beat_source.h"
-#include "tga/dance_fit.h"
 #include "tga/tga.h"
 
 namespace retarget {
@@ -108,8 +107,7 @@ tga::ChoreographyModel rescale_choreography(const tga::ChoreographyModel& in, co
   return out;
 }
 
-DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const JointTrajectory& tr,
-                             const tga::KeyPoses& keys) {
+DanceFidelity dance_fidelity(Configuration& robot, const JointTrajectory& tr, const tga::KeyPoses& keys) {
   DanceFidelity f;
   if (keys.times.size() < 2 || tr.frames < 2) return f;
   Eigen::MatrixXd values(static_cast<Eigen::Index>(keys.times.size()), 3 * tga::kTga20JointCount);
@@ -135,14 +133,11 @@ DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const Joi
   if (times.size() < 2) return f;
   const Eigen::MatrixXd h = human.sample(times);
   std::array<std::vector<Vec3>, tga::kTga20JointCount> robot_path, human_path;
-  const DataPtr d = make_data(m);
+  const size_t nq = static_cast<size_t>(robot.model()->nq);
   for (size_t i = 0; i < frames.size(); ++i) {
-    for (int q = 0; q < m->nq; ++q)
-      d->qpos[q] = tr.qpos[static_cast<size_t>(frames[i]) * static_cast<size_t>(m->nq) + static_cast<size_t>(q)];
-    mj_kinematics(m, d.get());
+    robot.update(&tr.qpos[static_cast<size_t>(frames[i]) * nq]);
     for (int j = 0; j < tga::kTga20JointCount; ++j) {
-      robot_path[static_cast<size_t>(j)].push_back(
-          landmark_position(m, d.get(), map.landmarks[static_cast<size_t>(j)]));
+      robot_path[static_cast<size_t>(j)].push_back(robot.landmark(j));
       const Vec3 w = h.block<1, 3>(static_cast<Eigen::Index>(i), 3 * j).transpose();
       human_path[static_cast<size_t>(j)].push_back(Vec3(forward.dot(w), left.dot(w), w.z()));
     }
@@ -192,12 +187,12 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
       within_margin(describe_robot(m.get(), map, q.robot), hardware ? hardware->position_margin_rad : 0);
   tga::KeyPoses keys;
   std::vector<double> beat_times;
-  const std::string ext = fs::path(q.model).extension().string();
+  const std::string ext = fs::path(q.model_path).extension().string();
   const bool model_file = !q.model_data && (ext == ".yaml" || ext == ".yml");
-  if (q.choreography_data || (model_file && is_choreography_file(q.model))) {
+  if (q.choreography_data || (model_file && is_choreography_file(q.model_path))) {
     const tga::ChoreographyModel scaled =
-        rescale_choreography(q.choreography_data ? *q.choreography_data : tga::load_choreography_model(q.model), robot,
-                             q.mode == FootMode::planted);
+        rescale_choreography(q.choreography_data ? *q.choreography_data : tga::load_choreography_model(q.model_path),
+                             robot, q.mode == FootMode::planted);
     const tga::MetricGrid grid = target_grid(q, scaled.beats_per_bar, scaled.resolution, scaled.source_bpm);
     keys = tga::synthesize_choreography(scaled, grid, synthesis_options<tga::ChoreographySynthesisOptions>(q));
     beat_times = grid.beat_times;
@@ -205,7 +200,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     run.choreography = true;
     run.file.beats_per_bar = scaled.beats_per_bar;
   } else if (q.model_data || model_file) {
-    const tga::TgaModel model = q.model_data ? *q.model_data : tga::load_tga_model(q.model);
+    const tga::TgaModel model = q.model_data ? *q.model_data : tga::load_tga_model(q.model_path);
     const tga::TgaModel scaled = rescale_model(model, robot);
     const tga::MetricGrid grid = target_grid(q, model.beats_per_bar, model.resolution, model.source_bpm);
     keys = tga::synthesize_key_poses(scaled, grid, synthesis_options<tga::SynthesisOptions>(q));
@@ -213,7 +208,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     run.robot_model = scaled;
     run.file.beats_per_bar = model.beats_per_bar;
   } else {  // a recording: frame by frame, for comparison with the model
-    tga::Recording rec = tga::import_motion(q.model, tga::ImportOptions{}).tga20;
+    tga::Recording rec = tga::import_motion(q.model_path, tga::ImportOptions{}).tga20;
     const int frames = std::min(rec.frames(), static_cast<int>(std::lround(q.seconds * rec.frame_rate_hz)) + 1);
     rec.positions.resize(static_cast<size_t>(frames) * tga::kTga20JointCount);
     keys = key_poses_of_recording(rec, robot, q.frame_rate_hz);
@@ -236,7 +231,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.amplitude_asked = q.amplitude;
   f.map_path = map_path;
   f.variability = q.variability;
-  f.model_path = q.model;
+  f.model_path = q.model_label.empty() ? q.model_path : q.model_label;
   f.beat_times = beat_times;
   f.key_times = keys.times;
   // The velocity limit: the request's, within the hardware's (with its margin).
@@ -282,65 +277,13 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     f.self_contact_key_poses += p.self_contacts > 0;
     f.max_pelvis_tilt_deg = std::max(f.max_pelvis_tilt_deg, p.pelvis_tilt_rad * 180 / M_PI);
   }
-  run.fidelity = dance_fidelity(m.get(), map, f.trajectory, keys);
+  Configuration state(m.get(), robot, map);
+  run.fidelity = dance_fidelity(state, f.trajectory, keys);
   run.key_poses = static_cast<int>(poses.size());
   run.seconds_per_key_pose = solve_s / std::max<size_t>(1, poses.size());
   run.forced = keys.forced;
   run.keys = std::move(keys);
   return run;
-}
-
-RetargetRequest request_of_job(const Job& job) {
-  RetargetRequest q;
-  q.robot = job.robot;
-  q.map = job.map;
-  q.mode = job.mode;
-  q.bpm = job.bpm;
-  q.seconds = job.seconds;
-  q.rate_hz = job.control_rate_hz;
-  q.velocity_limit = job.velocity_limit_rad_s;
-  q.variability = job.variability;
-  q.seed = job.seed;
-  q.beats = job.beats;
-  q.amplitude = job.amplitude;
-  q.zmp_filter = job.balance == BalanceSetting::zmp;
-  if (!job.reference.empty()) {
-    tga::ReferenceDanceSpec spec;
-    spec.style = *tga::parse_dance_style(job.reference);
-    spec.seconds = std::max(20.0, job.seconds);
-    spec.seed = job.seed;
-    const auto dance = tga::make_reference_dance(spec);
-    auto rec = tga::apply_skeleton_map(tga::bvh_to_recording(dance.clip, 0.01, tga::UpAxis::y, 100),
-                                       tga::builtin_skeleton_map("tga20"), "reference " + job.reference);
-    q.model_data =
-        tga::analyse_tga(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, job.resolution), job.reference);
-    q.captured = std::move(rec);
-    q.captured_beat_times.assign(dance.beats.times.begin() + dance.beats.downbeat, dance.beats.times.end());
-    q.model = "reference " + job.reference + " (job " + job.path + ")";
-  } else if (const auto source = beat_source_of_job(job); source && !job.recording.empty()) {
-    // A recording with its music (a beat file, the song itself, a tempo or
-    // the motion's own beats): analysed here, then danced at its tempo.
-    tga::Recording rec = tga::import_motion(job.recording, tga::ImportOptions{}).tga20;
-    const tga::BeatList beats = tga::beats_of_recording(rec, *source, job.beats_per_bar, job.recording);
-    fs::path named = fs::path(job.recording).lexically_normal();
-    if (!named.has_filename()) named = named.parent_path();
-    tga::DanceFit fit = tga::fit_dance_model(rec, beats, {job.beats_per_bar, job.resolution, named.stem().string()});
-    if (fit.kind == tga::DanceModelKind::choreography)
-      q.choreography_data = std::move(fit.choreography);
-    else
-      q.model_data = std::move(fit.cycle);
-    q.captured = std::move(rec);
-    q.captured_beat_times.assign(beats.times.begin() + beats.downbeat, beats.times.end());
-    q.beat_notes = beats.notes;
-    q.beat_notes.push_back("model: " + fit.evidence.front().line());
-    q.model = job.recording + " (job " + job.path + ")";
-    // Danced to its song's own beats (the trajectory on the song's clock),
-    // else at the model's tempo, q.seconds long.
-    if (source->origin != tga::BeatOrigin::song) q.beats.clear();
-  } else {
-    q.model = job.model.empty() ? job.recording : job.model;
-  }
-  return q;
 }
 
 }  // namespace retarget

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "retarget/job.h"
+#include "retarget/configuration.h"
 #include "retarget/retarget.h"
 #include "retarget/trajectory_io.h"
 #include "tga/analysis.h"
@@ -18,7 +18,12 @@
 namespace retarget {
 
 struct RetargetRequest {
-  std::string model, robot, map, beats;
+  // The dance's file: a TGA model, a choreography model or a recording
+  // (empty: a dance made in memory, model_data or choreography_data). Its
+  // label names the dance for the user and in the trajectory's source
+  // (empty: the path).
+  std::string model_path, model_label;
+  std::string robot, map, beats;
   FootMode mode = FootMode::planted;
   std::optional<tga::TgaModel> model_data;                  // a model made in memory (a job's reference dancer)
   std::optional<tga::ChoreographyModel> choreography_data;  // a job's recording when a choreography fits it
@@ -72,13 +77,8 @@ RetargetRun retarget_dance(const RetargetRequest& request);
 // travel need steps, which ginga does not make yet).
 tga::ChoreographyModel rescale_choreography(const tga::ChoreographyModel& model, const Morphology& robot, bool planted);
 
-// The fidelity of a joint trajectory to the key-poses it was made from.
-DanceFidelity dance_fidelity(const mjModel* m, const LandmarkMap& map, const JointTrajectory& trajectory,
-                             const tga::KeyPoses& keys);
-
-// A job's dance as a request: a reference dancer is made and analysed here;
-// a recording is analysed with the model that fits it (the verdict in the
-// request's beat notes).
-RetargetRequest request_of_job(const Job& job);
+// The fidelity of a joint trajectory to the key-poses it was made from
+// (the robot's state is moved along the trajectory).
+DanceFidelity dance_fidelity(Configuration& robot, const JointTrajectory& trajectory, const tga::KeyPoses& keys);
 
 }  // namespace retarget

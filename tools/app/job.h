@@ -1,6 +1,7 @@
-// Job files (YAML, scenes/*.yaml): a dance source, a robot and the
-// parameters, so a run can be named and repeated (ginga retarget --job;
-// later ginga check and ginga view).
+// Job files (YAML, scenes/*.yaml): a dance source, a robot, the
+// retargeting parameters and the simulator's physics and gains, so a run
+// can be named and repeated (ginga retarget --job, check, sweep, dance,
+// view). The format: docs/formats.md#jobs.
 #pragma once
 #include <cmath>
 #include <cstdint>
@@ -13,12 +14,21 @@
 #include "retarget/retarget.h"
 #include "tga/beat_source.h"
 
-namespace retarget {
+namespace ginga_app {
 
 // zmp: the ZMP filter (planted mode); off: the ZMP measured only.
 enum class BalanceSetting { zmp, off };
 const char* balance_setting_name(BalanceSetting balance);
 std::optional<BalanceSetting> parse_balance_setting(const std::string& name);  // nullopt: another name
+
+// The simulator's integrator and constraint solver, by MuJoCo's names
+// ("Euler", "RK4", "implicit"; "PGS", "CG", "Newton").
+enum class Integrator { euler, rk4, implicit };
+enum class Solver { pgs, cg, newton };
+const char* integrator_name(Integrator integrator);
+std::optional<Integrator> parse_integrator(const std::string& name);  // nullopt: another name
+const char* solver_name(Solver solver);
+std::optional<Solver> parse_solver(const std::string& name);  // nullopt: another name
 
 struct Job {
   std::string path;
@@ -42,14 +52,15 @@ struct Job {
   double amplitude = 1;  // the dance scaled about its mean pose before balancing
   // The robot.
   std::string robot, scene, map;  // paths resolved against the job's folder
-  FootMode mode = FootMode::planted;
+  retarget::FootMode mode = retarget::FootMode::planted;
   BalanceSetting balance = BalanceSetting::zmp;
   double control_rate_hz = 500;
   double velocity_limit_rad_s = 6;
-  // Simulation (ginga check): physics over the scene's own (0 / empty: keep
+  // Simulation (ginga check): physics over the scene's own (0 / none: keep
   // the scene's) and PD gains per joint or actuator name: [kp, kd].
   double timestep_s = 0;
-  std::string integrator, solver;  // Euler | RK4 | implicit; PGS | CG | Newton
+  std::optional<Integrator> integrator;
+  std::optional<Solver> solver;
   int solver_iterations = 0;
   std::map<std::string, std::pair<double, double>> gains;
 };
@@ -70,4 +81,4 @@ std::optional<tga::BeatSource> beat_source_of_job(const Job& job);
 // list) replaced by the files they name.
 std::vector<std::string> expand_job_lists(const std::vector<std::string>& paths);
 
-}  // namespace retarget
+}  // namespace ginga_app
