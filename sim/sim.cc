@@ -103,6 +103,14 @@ double best_lag(const std::vector<std::vector<double>>& ref, const std::vector<s
 
 }  // namespace
 
+double apparent_inertia(const mjModel* m, mjData* d, int dof) {
+  // 1 / (M^-1)_ii: column i of M^-1 from the factorised mass matrix (mj_factorM done).
+  std::vector<double> e(static_cast<size_t>(m->nv), 0.0), x(static_cast<size_t>(m->nv), 0.0);
+  e[static_cast<size_t>(dof)] = 1;
+  mj_solveM(m, d, x.data(), e.data(), 1);
+  return 1 / x[static_cast<size_t>(dof)];
+}
+
 double max_stable_damping(int latency_periods) {
   // The damping loop I dv = -kd T v[k - L] per period: z^(L+1) - z^L + a = 0,
   // a = kd T / I, is stable while a < 2 sin(pi / (2 (2L + 1))) (2 without
@@ -114,7 +122,8 @@ std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char
                              const SimOptions& opt) {
   mj_kinematics(m, d);
   mj_comPos(m, d);
-  mj_crb(m, d);  // qM: each joint's reflected inertia of what it moves (armature included)
+  mj_crb(m, d);
+  mj_factorM(m, d);  // for the apparent inertias
   // A joint is in stance when a geom the robot stands on is below it: it
   // then carries the rest of the robot, shared between the legs on the floor.
   auto below = [&](int body, int top) {
@@ -136,7 +145,7 @@ std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char
     const char* name = mj_id2name(m, mjOBJ_ACTUATOR, a);
     pd.name = name ? name : "actuator " + std::to_string(a);
     const int j = m->actuator_trnid[2 * a], dof = m->jnt_dofadr[j], body = m->jnt_bodyid[j];
-    const double inertia = d->qM[m->dof_Madr[dof]];
+    const double inertia = apparent_inertia(m, d, dof);
     pd.kp = inertia * w * w;
     pd.kd = 2 * opt.damping_ratio * inertia * w;
     bool stance = false;

@@ -157,8 +157,8 @@ struct CheckReport {
 };
 
 // PD gains per actuator (docs/method.md (23)-(24); motor actuators use them; position actuators have
-// their own kp): kp = I w^2, kd = 2 zeta I w with I the reflected inertia of
-// what the joint moves (mass matrix diagonal, armature included); a stance
+// their own kp): kp = I w^2, kd = 2 zeta I w with I the joint's apparent
+// inertia (what a torque there moves, the rest of the robot free); a stance
 // joint at least stance_stiffness_factor x gravity's toppling stiffness of
 // the robot it carries (shared by the legs on the floor), critically damped
 // for its own inertia; kd capped at half the stable damping of an explicit
@@ -169,6 +169,11 @@ std::vector<PdGain> pd_gains(const mjModel* m, mjData* d, const std::vector<char
                              const SimOptions& options);
 // kd T / I below which an explicit PD with this latency (control periods) is stable.
 double max_stable_damping(int latency_periods);
+// The inertia a torque at this joint meets with every other joint and the
+// floating base free, 1 / (M^-1)_ii (armature included): at most the mass
+// matrix diagonal (the joint's subtree with the rest locked), far less next
+// to a light floating pelvis. Needs qM factorised (mj_factorM) in d.
+double apparent_inertia(const mjModel* m, mjData* d, int dof);
 
 // Tracks the trajectory in the scene (which must hold the trajectory's
 // robot: same joints). motor actuators get tau = kp (q* - q) + kd (dq* - dq)
