@@ -3,7 +3,9 @@
 #include <cmath>
 #include "test_util.h"
 
+#include "retarget/pipeline.h"
 #include "sim/sim.h"
+#include "sim/sweep.h"
 
 using namespace sim;
 
@@ -30,6 +32,12 @@ retarget::TrajectoryFile trajectory(const mjModel* m, double seconds,
 }
 
 const Check& check(const CheckReport& r, const std::string& name) { return test_util::named(r.checks, name); }
+std::string failures(const CheckReport& r) {
+  std::string out;
+  for (const auto& c : r.checks)
+    if (!c.pass) out += c.name + ": " + c.detail + "; ";
+  return out;
+}
 }  // namespace
 
 TEST_CASE("A standing robot holding its pose passes", "[sim]") {
@@ -129,4 +137,117 @@ TEST_CASE("The damping bound with latency is where the delayed recurrence turns 
         CHECK(std::abs(v.back()) > 1e3);
     }
   }
+}
+
+namespace {
+
+// A light floating pelvis (yaw inertia 0.09 kg m^2) between a heavy torso
+// on a waist yaw and two legs on hip yaws, in free space: ginga_h's yaw chain.
+constexpr const char* kYawChain = R"(<mujoco><compiler autolimits="true"/><option timestep="0.002" gravity="0 0 0"/>
+  <default><joint armature="0.05" damping="1"/></default>
+  <worldbody><body name="pelvis"><freejoint/><geom type="box" size="0.1 0.15 0.07" mass="8"/>
+    <body name="torso" pos="0 0 0.08"><joint name="waist" axis="0 0 1"/>
+      <geom type="box" size="0.11 0.16 0.2" pos="0 0 0.22" mass="18"/>
+      <geom type="capsule" fromto="0 0.3 0.4 0 0.3 -0.1" size="0.04" mass="5"/>
+      <geom type="capsule" fromto="0 -0.3 0.4 0 -0.3 -0.1" size="0.04" mass="5"/></body>
+    <body name="l_leg" pos="0 0.1 -0.08"><joint name="l_hip" axis="0 0 1"/>
+      <geom type="capsule" fromto="0 0 0 0 0 -0.8" size="0.06" mass="12"/>
+      <geom type="box" size="0.12 0.05 0.03" pos="0.1 0 -0.85" mass="4"/></body>
+    <body name="r_leg" pos="0 -0.1 -0.08"><joint name="r_hip" axis="0 0 1"/>
+      <geom type="capsule" fromto="0 0 0 0 0 -0.8" size="0.06" mass="12"/>
+      <geom type="box" size="0.12 0.05 0.03" pos="0.1 0 -0.85" mass="4"/></body>
+  </body></worldbody>
+  <actuator><motor joint="waist" ctrlrange="-2000 2000"/><motor joint="l_hip" ctrlrange="-2000 2000"/>
+    <motor joint="r_hip" ctrlrange="-2000 2000"/></actuator></mujoco>)";
+
+// The joints' speed after 2 s of PD (gains per actuator) toward zero from a
+// 0.05 rad offset, each command applied `latency` periods late: the closed
+// loop's decay (small) or growth.
+double pd_speed_after(const mjModel* m, const std::vector<PdGain>& gains, int latency) {
+  retarget::DataPtr d = retarget::make_data(m);
+  for (int a = 0; a < m->nu; ++a) d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]] = 0.05 * (a % 2 ? 1 : -1);
+  std::vector<std::vector<double>> sent(static_cast<size_t>(latency + 1), std::vector<double>(m->nu, 0.0));
+  for (int k = 0; k < 1000; ++k) {
+    auto& u = sent[static_cast<size_t>(k % (latency + 1))];
+    for (int a = 0; a < m->nu; ++a) {
+      const int j = m->actuator_trnid[2 * a];
+      u[a] = -gains[a].kp * d->qpos[m->jnt_qposadr[j]] - gains[a].kd * d->qvel[m->jnt_dofadr[j]];
+    }
+    const auto& applied = sent[static_cast<size_t>(std::max(0, k - latency) % (latency + 1))];
+    for (int a = 0; a < m->nu; ++a) d->ctrl[a] = std::clamp(applied[a], -2000.0, 2000.0);
+    mj_step(m, d.get());
+  }
+  double speed = 0;
+  for (int a = 0; a < m->nu; ++a) speed = std::max(speed, std::abs(d->qvel[m->jnt_dofadr[m->actuator_trnid[2 * a]]]));
+  return speed;
+}
+
+// The gains (23)-(25) as they were sized before: from the mass matrix
+// diagonal (each joint's subtree, the rest of the robot locked).
+std::vector<PdGain> diagonal_gains(const mjModel* m, mjData* d, std::vector<PdGain> gains, const SimOptions& o) {
+  mj_crb(m, d);
+  const double w = 2 * M_PI * o.natural_frequency_hz;
+  for (int a = 0; a < m->nu; ++a) {
+    const double i = d->qM[m->dof_Madr[m->jnt_dofadr[m->actuator_trnid[2 * a]]]];
+    PdGain& g = gains[static_cast<size_t>(a)];
+    g.kp = std::max(g.kp, i * w * w);
+    g.kd = std::min(std::max(2 * o.damping_ratio * i * w, 2 * o.damping_ratio * std::sqrt(g.kp * i)),
+                    max_stable_damping(o.design_latency_periods) / 2 * i / 0.002);
+  }
+  return gains;
+}
+
+}  // namespace
+
+TEST_CASE("PD gains from the apparent inertia keep a light floating pelvis stable with latency", "[sim]") {
+  char error[1000] = "";
+  const std::string path = (test_util::temp_dir("yaw-chain") / "yaw_chain.xml").string();
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  std::fputs(kYawChain, f);
+  std::fclose(f);
+  const retarget::ModelPtr m(mj_loadXML(path.c_str(), nullptr, error, sizeof error));
+  INFO(error);
+  REQUIRE(m);
+  retarget::DataPtr d = retarget::make_data(m.get());
+  mj_forward(m.get(), d.get());
+  const SimOptions o;
+  const std::vector<char> no_feet(static_cast<size_t>(m->ngeom), 0);
+  const std::vector<PdGain> gains = pd_gains(m.get(), d.get(), no_feet, 0.002, o);
+  const std::vector<PdGain> diagonal = diagonal_gains(m.get(), d.get(), gains, o);
+  // The waist meets far less than the torso's inertia: the pelvis turns too.
+  mj_crb(m.get(), d.get());
+  mj_factorM(m.get(), d.get());
+  const int waist = m->jnt_dofadr[mj_name2id(m.get(), mjOBJ_JOINT, "waist")];
+  CHECK(apparent_inertia(m.get(), d.get(), waist) < 0.5 * d->qM[m->dof_Madr[waist]]);
+  // Up to the 2 periods the gains are designed for, the loop settles; sized
+  // on the diagonal, the waist shakes the pelvis apart at 2 periods.
+  for (int latency : {0, 1, 2}) {
+    INFO("latency " << latency);
+    CHECK(pd_speed_after(m.get(), gains, latency) < 1e-3);
+  }
+  CHECK(pd_speed_after(m.get(), diagonal, 0) < 1e-3);
+  CHECK(pd_speed_after(m.get(), diagonal, 2) > 1);
+}
+
+TEST_CASE("ginga_h's samba with one period of latency: its derived gains hold, diagonal-sized gains fail the check",
+          "[sim]") {
+  const retarget::Job job = retarget::load_job(std::string(GINGA_SOURCE_DIR) + "/scenes/samba_h.yaml");
+  retarget::RetargetRequest q = retarget::request_of_job(job);
+  q.seconds = 2;
+  const retarget::TrajectoryFile t = retarget::retarget_dance(q).file;
+  const retarget::ModelPtr m = load_scene(job);
+  SimOptions o = options_of_job(job);
+  o.latency_periods = 1;  // the design latency stays 2: the robust check's worst
+  const CheckReport derived = track_and_check(m.get(), t, o);
+  INFO(failures(derived));
+  CHECK(derived.pass);
+  // The same controller with each gain sized on the mass matrix diagonal:
+  // the yaw chain (waist, pelvis, hips) shakes and the feet turn.
+  retarget::DataPtr d = retarget::make_data(m.get());
+  retarget::put_on_floor(m.get(), d.get(), t.trajectory.qpos.data());
+  mj_forward(m.get(), d.get());
+  for (const PdGain& g : diagonal_gains(m.get(), d.get(), derived.gains, o)) o.gains[g.name] = g;
+  const CheckReport diagonal = track_and_check(m.get(), t, o);
+  CHECK_FALSE(diagonal.pass);
+  CHECK_FALSE(check(diagonal, "base orientation").pass);
 }
