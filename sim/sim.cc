@@ -328,7 +328,7 @@ struct DynamicChecks {
     floor_spell.add(!s.floor_bodies.empty(), dt);
     for (int body : s.floor_bodies)
       floor.observe(floor_spell.total, t, "'" + body_name(m, body) + "' touched the floor");
-    observe_feet(tracker.data(), s, dt);
+    observe_feet(tracker, s, dt);
     if (tracker.root_body() >= 0 && s.dancing) observe_balance(s, dt);
     check_self(m, s.self_contacts, t, self);
     check_limits(m, tracker.data(), t, opt, range, velocity);
@@ -344,13 +344,12 @@ struct DynamicChecks {
         s.base_orientation_error_rad, s.t,
         "the base turned " + std::to_string(s.base_orientation_error_rad) + " rad from the reference's");
   }
-  void observe_feet(const mjData* d, const ControlStep& s, double dt) {
+  void observe_feet(const Tracker& tracker, const ControlStep& s, double dt) {
     max_penetration = std::max(max_penetration, s.max_penetration_m);
     penetration.observe(s.max_penetration_m, s.t, "a foot sank " + mm(s.max_penetration_m) + " into the floor");
     slip.lifted_all_but(s.foot_contacts, dt);
     for (const auto& [body, n] : s.foot_contacts) {
-      const double total =
-          slip.observe(body, Eigen::Vector2d(d->xpos[3 * body], d->xpos[3 * body + 1]), n >= 3, s.dancing, dt);
+      const double total = slip.observe(body, tracker.sole_point(body), n >= 3, s.dancing, dt);
       foot_slip.observe(total, s.t, "'" + body_name(m, body) + "' slipped " + mm(total) + " in all");
     }
   }

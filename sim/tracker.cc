@@ -121,6 +121,7 @@ Tracker::Tracker(const mjModel* m, const retarget::TrajectoryFile& tf, const Sim
   mju_zero(d->qvel, m->nv);
   mj_forward(m, d);
   foot_ = standing_geoms(m, d);
+  place_soles();
   control_dt_ =
       std::max(1, static_cast<int>(std::lround(1.0 / (opt.control_rate_hz * m->opt.timestep)))) * m->opt.timestep;
   steps_per_control_ = static_cast<int>(std::lround(control_dt_ / m->opt.timestep));
@@ -144,6 +145,33 @@ Tracker::Tracker(const mjModel* m, const retarget::TrajectoryFile& tf, const Sim
   total_s_ = opt.settle_s + (tr.frames - 1) / tr.rate_hz;
   for (auto* v : {&last_.q_ref, &last_.q, &last_.torque_share, &last_.joint_torque_nm, &last_.joint_speed})
     v->assign(static_cast<size_t>(m->nu), 0.0);
+}
+
+void Tracker::place_soles() {
+  const mjData* d = d_.get();
+  std::map<int, std::pair<Eigen::Vector3d, int>> sum;  // foot body -> sum of its geoms' centres, count
+  double floor_z = INFINITY;
+  for (int g = 0; g < m_->ngeom; ++g) {
+    if (!foot_[static_cast<size_t>(g)]) continue;
+    auto& [c, n] = sum.try_emplace(m_->geom_bodyid[g], Eigen::Vector3d::Zero(), 0).first->second;
+    c += Eigen::Vector3d(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]), ++n;
+    floor_z = std::min(floor_z, retarget::geom_bottom_z(m_, d, g));
+  }
+  for (const auto& [body, cn] : sum) {
+    Eigen::Vector3d p = cn.first / cn.second;
+    p.z() = floor_z;
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(d->xmat + 9 * body);
+    sole_[body] = r.transpose() * (p - Eigen::Vector3d(d->xpos[3 * body], d->xpos[3 * body + 1], d->xpos[3 * body + 2]));
+  }
+}
+
+Eigen::Vector2d Tracker::sole_point(int body) const {
+  const mjData* d = d_.get();
+  const auto it = sole_.find(body);
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(d->xmat + 9 * body);
+  const Eigen::Vector3d p = Eigen::Vector3d(d->xpos[3 * body], d->xpos[3 * body + 1], d->xpos[3 * body + 2]) +
+                            (it == sole_.end() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(r * it->second));
+  return p.head<2>();
 }
 
 void Tracker::measure_base(const double* qref, ControlStep& s) const {

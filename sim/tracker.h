@@ -94,9 +94,15 @@ class Tracker {
   bool feedforward() const { return feedforward_; }
   double floor_lift() const { return lift_; }  // added to the reference's base height
   const std::vector<double>& torque_limits_nm() const { return torque_limit_; }
+  // Where a foot's sole is on the floor now: a point fixed in the foot, on
+  // its sole plane under its floor-colliding geoms (from the start pose).
+  // A foot rocking on its edge moves it only to second order, unlike the
+  // ankle-high body origin; a sliding foot moves it as much.
+  Eigen::Vector2d sole_point(int body) const;
   const ControlStep& step_state() const { return last_; }  // the last period's
 
  private:
+  void place_soles();
   void measure_base(const double* qref, ControlStep& s) const;
   void command(int frame, ControlStep& s, double* ctrl);
   void command_with_latency(int frame, ControlStep& s);
@@ -119,6 +125,7 @@ class Tracker {
   std::normal_distribution<double> noise_;
   std::vector<double> torque_limit_;  // per actuator, at the joint (N m)
   std::vector<Eigen::Vector2d> corners_;
+  std::map<int, Eigen::Vector3d> sole_;  // foot body -> its sole point in the body's frame
   ControlStep last_;
 };
 
