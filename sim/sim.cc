@@ -49,26 +49,43 @@ std::string mm(double m) {
 
 void check_self(const mjModel* m, const std::vector<SelfCollision::Contact>& contacts, double t, Check& self) {
   for (const auto& c : contacts)
-    self.observe(c.depth_m, t,
-                 body_name(m, c.body1) + " and " + body_name(m, c.body2) + " collide, penetration " + mm(c.depth_m));
+    self.observe(c.depth_m, t, [&] {
+      return body_name(m, c.body1) + " and " + body_name(m, c.body2) + " collide, penetration " + mm(c.depth_m);
+    });
+}
+
+// Per joint, the hardware's velocity limit (0: none).
+std::vector<double> velocity_limits_of(const mjModel* m, const SimOptions& opt) {
+  std::vector<double> out(static_cast<size_t>(m->njnt), 0.0);
+  for (int j = 0; j < m->njnt && opt.hardware; ++j) {
+    const char* jn = mj_id2name(m, mjOBJ_JOINT, j);
+    out[static_cast<size_t>(j)] = opt.hardware->velocity_limit(jn ? jn : "joint " + std::to_string(j));
+  }
+  return out;
 }
 
 // Range excess and velocity share of every limited joint in the state d.
-void check_limits(const mjModel* m, const mjData* d, double t, const SimOptions& opt, Check& range, Check& velocity) {
+void check_limits(const mjModel* m, const mjData* d, double t, const std::vector<double>& velocity_limits,
+                  Check& range, Check& velocity) {
   for (int j = 0; j < m->njnt; ++j) {
     if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) continue;
-    const char* jn = mj_id2name(m, mjOBJ_JOINT, j);
-    const std::string name = jn ? jn : "joint " + std::to_string(j);
+    auto name = [&] {
+      const char* jn = mj_id2name(m, mjOBJ_JOINT, j);
+      return jn ? std::string(jn) : "joint " + std::to_string(j);
+    };
     if (m->jnt_limited[j]) {
       const double q = d->qpos[m->jnt_qposadr[j]];
-      range.observe(std::max(m->jnt_range[2 * j] - q, q - m->jnt_range[2 * j + 1]), t, name + " beyond its range");
+      range.observe(std::max(m->jnt_range[2 * j] - q, q - m->jnt_range[2 * j + 1]), t,
+                    [&] { return name() + " beyond its range"; });
     }
-    const double limit = opt.hardware ? opt.hardware->velocity_limit(name) : 0;
+    const double limit = velocity_limits[static_cast<size_t>(j)];
     if (limit > 0) {
-      char buf[96];
       const double v = std::abs(d->qvel[m->jnt_dofadr[j]]);
-      std::snprintf(buf, sizeof buf, " at %.2f rad/s against its %.2f rad/s limit", v, limit);
-      velocity.observe(v / limit, t, name + buf);
+      velocity.observe(v / limit, t, [&] {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, " at %.2f rad/s against its %.2f rad/s limit", v, limit);
+        return name() + buf;
+      });
     }
   }
 }
@@ -263,7 +280,7 @@ std::vector<Check> reference_checks(const mjModel* m, const retarget::Trajectory
     const double t = f * dt, *q = &tr.qpos[static_cast<size_t>(f * m->nq)];
     const double lowest = retarget::lowest_geom_z(m, d.get(), q) + lift;
     off.add(std::abs(lowest) > th.reference_floor_tolerance_m, dt);
-    airborne.observe(off.current, t, "its lowest point " + mm(lowest) + " from the floor");
+    airborne.observe(off.current, t, [&] { return "its lowest point " + mm(lowest) + " from the floor"; });
     const double w = q[rq + 3], x = q[rq + 4], y = q[rq + 5], z = q[rq + 6], n2 = w * w + x * x + y * y + z * z;
     tilt.observe(std::acos(std::clamp(1 - 2 * (x * x + y * y) / n2, -1.0, 1.0)), t, "the base tilted from upright");
     height.observe((q[rq + 2] + lift) / stand_height, t, "the base below the robot's standing height");
@@ -294,6 +311,7 @@ struct DynamicChecks {
         opt(o),
         th(o.thresholds),
         slip(o.thresholds.max_tipping_s),
+        velocity_limits(velocity_limits_of(m, o)),
         saturated(static_cast<size_t>(m->nu)),
         beyond_envelope(static_cast<size_t>(m->nu)) {}
   const mjModel* m;
@@ -316,6 +334,7 @@ struct DynamicChecks {
   Check envelope{"torque-speed envelope", Bound::at_most, th.max_saturation_s, "s"};
   Check health{"numerical health", Bound::at_most, 0, "count"};
   FootSlip slip;
+  std::vector<double> velocity_limits;
   Spell floor_spell, cop_spell, com_spell, flight_spell;
   std::vector<Spell> saturated, beyond_envelope;
   double min_cop = INFINITY, min_com = INFINITY, max_penetration = 0, peak_share = 0;
@@ -327,30 +346,33 @@ struct DynamicChecks {
     if (tracker.root_body() >= 0) observe_base(s);
     floor_spell.add(!s.floor_bodies.empty(), dt);
     for (int body : s.floor_bodies)
-      floor.observe(floor_spell.total, t, "'" + body_name(m, body) + "' touched the floor");
+      floor.observe(floor_spell.total, t, [&] { return "'" + body_name(m, body) + "' touched the floor"; });
     observe_feet(tracker, s, dt);
     if (tracker.root_body() >= 0 && s.dancing) observe_balance(s, dt);
     check_self(m, s.self_contacts, t, self);
-    check_limits(m, tracker.data(), t, opt, range, velocity);
+    check_limits(m, tracker.data(), t, velocity_limits, range, velocity);
     if (s.dancing) observe_torque(tracker, s, dt);
   }
   void observe_base(const ControlStep& s) {
-    root_height.observe(s.root_height_share, s.t,
-                        "the pelvis dropped to " + std::to_string(s.root_height_share) + " of its height");
-    tilt.observe(s.torso_tilt_rad, s.t, "the pelvis tilted " + std::to_string(s.torso_tilt_rad) + " rad");
+    root_height.observe(s.root_height_share, s.t, [&] {
+      return "the pelvis dropped to " + std::to_string(s.root_height_share) + " of its height";
+    });
+    tilt.observe(s.torso_tilt_rad, s.t,
+                 [&] { return "the pelvis tilted " + std::to_string(s.torso_tilt_rad) + " rad"; });
     base_position.observe(s.base_position_error_m, s.t,
-                          "the base " + mm(s.base_position_error_m) + " from the reference's");
-    base_orientation.observe(
-        s.base_orientation_error_rad, s.t,
-        "the base turned " + std::to_string(s.base_orientation_error_rad) + " rad from the reference's");
+                          [&] { return "the base " + mm(s.base_position_error_m) + " from the reference's"; });
+    base_orientation.observe(s.base_orientation_error_rad, s.t, [&] {
+      return "the base turned " + std::to_string(s.base_orientation_error_rad) + " rad from the reference's";
+    });
   }
   void observe_feet(const Tracker& tracker, const ControlStep& s, double dt) {
     max_penetration = std::max(max_penetration, s.max_penetration_m);
-    penetration.observe(s.max_penetration_m, s.t, "a foot sank " + mm(s.max_penetration_m) + " into the floor");
+    penetration.observe(s.max_penetration_m, s.t,
+                        [&] { return "a foot sank " + mm(s.max_penetration_m) + " into the floor"; });
     slip.lifted_all_but(s.foot_contacts, dt);
     for (const auto& [body, n] : s.foot_contacts) {
       const double total = slip.observe(body, tracker.sole_point(body), n >= 3, s.dancing, dt);
-      foot_slip.observe(total, s.t, "'" + body_name(m, body) + "' slipped " + mm(total) + " in all");
+      foot_slip.observe(total, s.t, [&] { return "'" + body_name(m, body) + "' slipped " + mm(total) + " in all"; });
     }
   }
   void observe_balance(const ControlStep& s, double dt) {
@@ -370,13 +392,15 @@ struct DynamicChecks {
       const size_t i = static_cast<size_t>(a);
       peak_share = std::max(peak_share, s.torque_share[i]);
       saturated[i].add(s.torque_share[i] > 0.995, dt);
-      torque.observe(saturated[i].current, s.t, retarget::actuator_name(m, a) + " held at its torque limit");
+      torque.observe(saturated[i].current, s.t,
+                     [&] { return retarget::actuator_name(m, a) + " held at its torque limit"; });
       if (!opt.hardware) continue;
       const double allowed =
           opt.hardware->envelope_torque_nm(tracker.torque_limits_nm()[i], s.joint_torque_nm[i], s.joint_speed[i]);
       beyond_envelope[i].add(std::abs(s.joint_torque_nm[i]) > allowed * 1.005, dt);
-      envelope.observe(beyond_envelope[i].current, s.t,
-                       retarget::actuator_name(m, a) + " asked more torque than its servo gives at that speed");
+      envelope.observe(beyond_envelope[i].current, s.t, [&] {
+        return retarget::actuator_name(m, a) + " asked more torque than its servo gives at that speed";
+      });
     }
   }
   std::vector<Check> checks() const {
@@ -527,6 +551,7 @@ CheckReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& tf
       velocity("joint velocity", Bound::at_most, 1, "share");
   Check health("numerical health", Bound::at_most, 0, "count");
   Spell touching;
+  const std::vector<double> velocity_limits = velocity_limits_of(m, opt);
   for (int f = 0; f < tr.frames; ++f) {
     const double t = f / tr.rate_hz;
     mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * m->nq)], m->nq);
@@ -549,7 +574,7 @@ CheckReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& tf
     touching.add(touches, 1 / tr.rate_hz);
     self_collision.contacts(d, self_contacts);
     check_self(m, self_contacts, t, self);
-    check_limits(m, d, t, opt, range, velocity);
+    check_limits(m, d, t, velocity_limits, range, velocity);
   }
   const ReferenceChecks ref = check_reference(m, tf, opt);
   std::vector<Check> checks = joined(ref.reference, {floor, self, range, velocity, ref.hardware, health});

@@ -10,6 +10,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -111,6 +112,19 @@ struct Check {
   bool within(double v) const { return bound == Bound::at_most ? v <= threshold : v >= threshold; }
   // Worsens the value to v (at time t, with why) if v is worse.
   void observe(double v, double t, const std::string& why = "");
+  void observe(double v, double t, const char* why) {
+    observe(v, t, [why] { return std::string(why); });
+  }
+  // The same with why() made only when it is kept (the first failure): the
+  // checks run every control period, their messages almost never.
+  template <class Why>
+    requires std::is_invocable_r_v<std::string, Why>
+  void observe(double v, double t, Why&& why) {
+    if (bound == Bound::at_most ? v > value : v < value) {
+      value = v;
+      if (!within(v) && first_failure_s < 0) first_failure_s = t, detail = why();
+    }
+  }
   void finish() { pass = !std::isnan(value) && within(value); }
 };
 
