@@ -6,6 +6,7 @@
 #include "retarget/pipeline.h"
 #include "sim/sim.h"
 #include "sim/sweep.h"
+#include "sim/tracker.h"
 
 using namespace sim;
 
@@ -250,4 +251,22 @@ TEST_CASE("ginga_h's samba with one period of latency: its derived gains hold, d
   const CheckReport diagonal = track_and_check(m.get(), t, o);
   CHECK_FALSE(diagonal.pass);
   CHECK_FALSE(check(diagonal, "base orientation").pass);
+}
+
+TEST_CASE("Foot slip is measured at the sole, under the foot's geoms, not at the ankle-high body origin", "[sim]") {
+  const retarget::ModelPtr m = retarget::load_model(std::string(GINGA_SOURCE_DIR) + "/scenes/ginga_h_floor.xml");
+  const double* stand = m->key_qpos + mj_name2id(m.get(), mjOBJ_KEY, "stand") * m->nq;
+  retarget::TrajectoryFile t;
+  t.nq = m->nq, t.nv = m->nv;
+  t.trajectory.rate_hz = 50, t.trajectory.frames = 2;
+  for (int f = 0; f < t.trajectory.frames; ++f) t.trajectory.qpos.insert(t.trajectory.qpos.end(), stand, stand + m->nq);
+  retarget::fill_derivatives(m.get(), t.trajectory);
+  const Tracker tracker(m.get(), t, SimOptions{});
+  const int foot = mj_name2id(m.get(), mjOBJ_BODY, "l_foot"), sole = mj_name2id(m.get(), mjOBJ_GEOM, "l_foot");
+  const mjData* d = tracker.data();
+  // ginga_h's sole box is centred 35 mm ahead of the ankle: the point is the box's, on the floor.
+  const Eigen::Vector2d p = tracker.sole_point(foot);
+  CHECK(p.x() == Approx(d->geom_xpos[3 * sole]).margin(1e-9));
+  CHECK(p.y() == Approx(d->geom_xpos[3 * sole + 1]).margin(1e-9));
+  CHECK(std::abs(p.x() - d->xpos[3 * foot]) > 0.03);
 }
