@@ -65,8 +65,8 @@ std::vector<double> velocity_limits_of(const mjModel* m, const SimOptions& opt) 
 }
 
 // Range excess and velocity share of every limited joint in the state d.
-void check_limits(const mjModel* m, const mjData* d, double t, const std::vector<double>& velocity_limits,
-                  Check& range, Check& velocity) {
+void check_limits(const mjModel* m, const mjData* d, double t, const std::vector<double>& velocity_limits, Check& range,
+                  Check& velocity) {
   for (int j = 0; j < m->njnt; ++j) {
     if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) continue;
     auto name = [&] {

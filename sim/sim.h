@@ -118,7 +118,7 @@ struct Check {
   // The same with why() made only when it is kept (the first failure): the
   // checks run every control period, their messages almost never.
   template <class Why>
-    requires std::is_invocable_r_v<std::string, Why>
+  requires std::is_invocable_r_v<std::string, Why>
   void observe(double v, double t, Why&& why) {
     if (bound == Bound::at_most ? v > value : v < value) {
       value = v;

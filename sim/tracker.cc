@@ -161,7 +161,8 @@ void Tracker::place_soles() {
     Eigen::Vector3d p = cn.first / cn.second;
     p.z() = floor_z;
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(d->xmat + 9 * body);
-    sole_[body] = r.transpose() * (p - Eigen::Vector3d(d->xpos[3 * body], d->xpos[3 * body + 1], d->xpos[3 * body + 2]));
+    sole_[body] =
+        r.transpose() * (p - Eigen::Vector3d(d->xpos[3 * body], d->xpos[3 * body + 1], d->xpos[3 * body + 2]));
   }
 }
 
