@@ -370,7 +370,8 @@ struct DynamicChecks {
     penetration.observe(s.max_penetration_m, s.t,
                         [&] { return "a foot sank " + mm(s.max_penetration_m) + " into the floor"; });
     slip.lifted_all_but(s.foot_contacts, dt);
-    for (const auto& [body, n] : s.foot_contacts) {
+    for (const auto& [foot, n] : s.foot_contacts) {
+      const int body = foot;  // a lambda captures a variable, not a structured binding
       const double total = slip.observe(body, tracker.sole_point(body), n >= 3, s.dancing, dt);
       foot_slip.observe(total, s.t, [&] { return "'" + body_name(m, body) + "' slipped " + mm(total) + " in all"; });
     }
