@@ -260,9 +260,19 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   };
   JointTrajectory shaped = f.trajectory;
   f.trajectory = balance(shaped);
-  if (hardware) {
+  // With the balance filter off the dance is checked as it is: a torque
+  // limit would balance it in the filter's place (docs/method.md s.7).
+  if (hardware && q.zmp_filter) {
+    const JointTrajectory unlimited = f.trajectory;
+    const BalanceFilterResult unlimited_zmp = f.zmp;
     if (f.zmp.amplitude < 1) scale_amplitude(m.get(), shaped, ladder_amplitude = f.zmp.amplitude);
-    note_torque_limit(limit_torque(m.get(), *hardware, shaped, balance, f.trajectory), f.trajectory);
+    const TorqueLimitResult torque = limit_torque(m.get(), *hardware, shaped, balance, f.trajectory);
+    if (unlimited_zmp.reached && !f.zmp.reached) {  // kept in torque at the cost of balance: not a trade to make
+      f.trajectory = unlimited, f.zmp = unlimited_zmp;
+      f.trajectory.scaled.emplace_back("feed-forward torque: not limited (the limited dance missed the ZMP target)");
+    } else {
+      note_torque_limit(torque, f.trajectory);
+    }
   }
   f.scaled = f.trajectory.scaled;
   f.min_com_margin_mm = 1e9;

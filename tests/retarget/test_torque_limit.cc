@@ -91,14 +91,15 @@ TEST_CASE("a flick over the torque limit is scaled down there only", "[torque_li
   JointTrajectory balanced = with_torques(shaped);
   // The flick needs up to about m l^2 (2 pi 4)^2 0.3 = 47 N m, the sway
   // under 3 N m.
-  const HardwareLimits hw = limits(20);  // 16 N m allowed
+  const HardwareLimits hw = limits(40);  // 32 N m allowed
   const auto shares_before = torque_shares(m.get(), hw, balanced);
   const double before = *std::max_element(shares_before.begin(), shares_before.end());
-  REQUIRE(before > 2);
+  REQUIRE(before > 1.3);
   const auto r = limit_torque(m.get(), hw, shaped, with_torques, balanced);
   CHECK(r.peak_share_before == Approx(before));
   CHECK(r.peak_share_after <= 0.97);
-  CHECK(r.min_gain < 0.5);
+  CHECK(r.min_gain < 0.8);
+  CHECK(r.min_gain > 0.25);
   const auto share = torque_shares(m.get(), hw, balanced);
   CHECK(*std::max_element(share.begin(), share.end()) == Approx(r.peak_share_after));
   // Away from the flick (the gain eases over about 0.6 s), the dance is kept
@@ -108,4 +109,15 @@ TEST_CASE("a flick over the torque limit is scaled down there only", "[torque_li
     if (s < 3.2 || s > 5.3)
       REQUIRE(balanced.qpos[static_cast<size_t>(f)] == Approx(shaped.qpos[static_cast<size_t>(f)]).margin(1e-12));
   }
+}
+
+TEST_CASE("a flick far over the torque limit is not frozen into passing: the gain stops at its floor",
+          "[torque_limit]") {
+  const ModelPtr m = pendulum();
+  const JointTrajectory shaped = sway_with_flick(m.get());
+  JointTrajectory balanced = with_torques(shaped);
+  const auto r = limit_torque(m.get(), limits(10), shaped, with_torques, balanced);  // 8 N m allowed: x6 over
+  CHECK(r.min_gain == Approx(0.25));
+  CHECK(r.peak_share_after > 1);  // left for the check to fail
+  CHECK(r.passes == 4);
 }

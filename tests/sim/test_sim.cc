@@ -7,6 +7,7 @@
 #include "sim/sim.h"
 #include "sim/sweep.h"
 #include "sim/tracker.h"
+#include "tools/app/job_run.h"
 
 using namespace sim;
 
@@ -232,12 +233,12 @@ TEST_CASE("PD gains from the apparent inertia keep a light floating pelvis stabl
 
 TEST_CASE("ginga_h's samba with one period of latency: its derived gains hold, diagonal-sized gains fail the check",
           "[sim]") {
-  const retarget::Job job = retarget::load_job(std::string(GINGA_SOURCE_DIR) + "/scenes/samba_h.yaml");
-  retarget::RetargetRequest q = retarget::request_of_job(job);
+  const ginga_app::Job job = ginga_app::load_job(std::string(GINGA_SOURCE_DIR) + "/scenes/samba_h.yaml");
+  retarget::RetargetRequest q = ginga_app::request_of_job(job);
   q.seconds = 2;
   const retarget::TrajectoryFile t = retarget::retarget_dance(q).file;
-  const retarget::ModelPtr m = load_scene(job);
-  SimOptions o = options_of_job(job);
+  const retarget::ModelPtr m = ginga_app::load_scene(job);
+  SimOptions o = ginga_app::options_of_job(job);
   o.latency_periods = 1;  // the design latency stays 2: the robust check's worst
   const CheckReport derived = track_and_check(m.get(), t, o);
   INFO(failures(derived));
