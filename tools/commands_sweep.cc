@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include "sim/sweep.h"
 #include "tga/output.h"
@@ -37,10 +38,16 @@ void expand_sweep(const std::vector<std::string>& inputs, const std::vector<int>
         names.push_back(name);
       }
   }
-  // Jobs of one name from different folders get their own reports.
-  std::map<std::string, int> seen;
-  for (auto& n : names)
-    if (const int k = ++seen[n]; k > 1) n += "-" + std::to_string(k);
+  // Jobs of one name from different folders get their own reports: the
+  // next free NAME-2, NAME-3, ... (a job may itself be named NAME-2).
+  std::set<std::string> taken(names.begin(), names.end()), given;
+  for (auto& n : names) {
+    if (given.insert(n).second) continue;
+    int k = 2;
+    while (taken.count(n + "-" + std::to_string(k))) ++k;
+    n += "-" + std::to_string(k);
+    taken.insert(n), given.insert(n);
+  }
 }
 
 // The summary of `rows` into `out` (summary.md, .csv, .json), the table

@@ -220,6 +220,22 @@ foreach(f summary.md summary.csv samba_mini.r2.check.json samba_mini.r4.check.js
     message(FATAL_ERROR "ginga sweep wrote no ${f}")
   endif()
 endforeach()
+# Renamed apart from a job that already has the name a rename would take:
+# A/x, B/x and C/x-2 keep three reports (x, x-3, x-2).
+foreach(d A B C)
+  set(name x)
+  if(d STREQUAL "C")
+    set(name x-2)
+  endif()
+  file(WRITE "${WORK}/names/${d}/${name}.yaml" "dance:\n  reference: samba\n  seconds: 2\n  resolution: 2\nrobot: ${SRC}/models/ginga_mini/ginga_mini.xml\nscene: ${SRC}/scenes/ginga_mini_floor.xml\n")
+endforeach()
+run(0 sweep "${WORK}/names/A/x.yaml" "${WORK}/names/B/x.yaml" "${WORK}/names/C/x-2.yaml" -o "${WORK}/sweep_names")
+expect("3 jobs: 3 pass" "${OUT}")
+foreach(f x x-2 x-3)
+  if(NOT EXISTS "${WORK}/sweep_names/${f}.check.json")
+    message(FATAL_ERROR "ginga sweep wrote no ${f}.check.json: two jobs shared a name")
+  endif()
+endforeach()
 run(2 sweep "${WORK}/notatraj.json" -o "${WORK}/sweep_bad")
 # The documented bad case: the ZMP filter off, the check fails it (exit 1) on balance.
 run(1 check "${SRC}/scenes/bad_unbalanced_mini.yaml")
