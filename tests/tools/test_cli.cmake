@@ -236,6 +236,11 @@ foreach(f x x-2 x-3)
     message(FATAL_ERROR "ginga sweep wrote no ${f}.check.json: two jobs shared a name")
   endif()
 endforeach()
+# A job's gains are checked against its scene even when an earlier job
+# loaded that scene: the job with a gain for no joint is an input error.
+file(WRITE "${WORK}/names/gain.yaml" "dance:\n  reference: samba\n  seconds: 2\n  resolution: 2\nrobot: ${SRC}/models/ginga_mini/ginga_mini.xml\nscene: ${SRC}/scenes/ginga_mini_floor.xml\ngains:\n  no_such_joint: [10, 1]\n")
+run(2 sweep "${WORK}/names/A/x.yaml" "${WORK}/names/gain.yaml" -o "${WORK}/sweep_gain")
+expect("gains.no_such_joint" "${OUT}${ERR}")
 run(2 sweep "${WORK}/notatraj.json" -o "${WORK}/sweep_bad")
 # The documented bad case: the ZMP filter off, the check fails it (exit 1) on balance.
 run(1 check "${SRC}/scenes/bad_unbalanced_mini.yaml")

@@ -109,12 +109,16 @@ retarget::ModelPtr load_scene(const Job& job) {
   if (job.integrator) m->opt.integrator = mj_integrator(*job.integrator);
   if (job.solver) m->opt.solver = mj_solver(*job.solver);
   if (job.solver_iterations > 0) m->opt.iterations = job.solver_iterations;
+  require_gains_in_scene(job, m.get());
+  return m;
+}
+
+void require_gains_in_scene(const Job& job, const mjModel* scene) {
   // A gain for a joint or actuator the scene does not have would be ignored.
   for (const auto& [name, gain] : job.gains)
-    if (mj_name2id(m.get(), mjOBJ_JOINT, name.c_str()) < 0 && mj_name2id(m.get(), mjOBJ_ACTUATOR, name.c_str()) < 0)
+    if (mj_name2id(scene, mjOBJ_JOINT, name.c_str()) < 0 && mj_name2id(scene, mjOBJ_ACTUATOR, name.c_str()) < 0)
       throw tga::InputError(job.path, 0,
                             "field 'gains." + name + "': " + job.scene + " has no joint or actuator of that name");
-  return m;
 }
 
 sim::SimOptions options_of_job(const Job& job) {
@@ -144,6 +148,7 @@ std::vector<sim::JobResult> run_jobs(const std::vector<Job>& jobs, const std::ve
     try {
       auto it = scenes.find(key);
       if (it == scenes.end()) it = scenes.emplace(key, load_scene(j)).first;
+      require_gains_in_scene(j, it->second.get());  // each job's own, also on a scene loaded for another
       scene_of[i] = it->second.get();
     } catch (const tga::InputError&) {
       scene_error[i] = std::current_exception();

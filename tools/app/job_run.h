@@ -22,6 +22,9 @@ retarget::RetargetRequest request_of_job(const Job& job);
 // solver, iterations); tga::InputError for a job without a scene or with
 // gains for a joint or actuator the scene does not have.
 retarget::ModelPtr load_scene(const Job& job);
+// tga::InputError naming `gains.NAME` for a gain on a joint or actuator
+// the scene does not have (it would be ignored).
+void require_gains_in_scene(const Job& job, const mjModel* scene);
 // The check's options from a job: control rate, gains.
 sim::SimOptions options_of_job(const Job& job);
 
