@@ -112,11 +112,6 @@ std::string format_sweep_csv(const std::vector<SweepRow>& rows) {
   return out;
 }
 
-std::string format_sweep_markdown(const std::vector<JobResult>& results) {
-  return format_sweep_markdown(sweep_rows(results));
-}
-std::string format_sweep_csv(const std::vector<JobResult>& results) { return format_sweep_csv(sweep_rows(results)); }
-
 namespace {
 constexpr int kMaxShards = 10000;
 constexpr size_t kMaxSweepJobs = 1000000;  // a summary's bound, far above any sweep's

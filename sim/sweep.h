@@ -52,8 +52,6 @@ std::vector<SweepRow> sweep_rows(const std::vector<JobResult>& results);
 // Summary tables, a row per job.
 std::string format_sweep_markdown(const std::vector<SweepRow>& rows);
 std::string format_sweep_csv(const std::vector<SweepRow>& rows);
-std::string format_sweep_markdown(const std::vector<JobResult>& results);
-std::string format_sweep_csv(const std::vector<JobResult>& results);
 
 // A sweep split over machines (a CI matrix, a Slurm array): shard K of N
 // runs the jobs i (0-based, in the expanded list's order) with i % N == K - 1.

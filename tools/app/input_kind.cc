@@ -31,6 +31,10 @@ InputKind kind_of_yaml(const std::string& path) {
   if (!root["format"]) return InputKind::job;
   const std::string format = root["format"].as<std::string>("");
   if (format == "ginga-tga-model") return InputKind::tga_model;
+  if (format == "ginga-choreography-model")
+    throw tga::InputError(path, root["format"].Mark().line + 1,
+                          "a choreography model: retarget it first (ginga retarget MODEL), then check or view the "
+                          "trajectory");
   throw tga::InputError(path, root["format"].Mark().line + 1,
                         "field 'format': '" + format + "' is neither a job nor a TGA model (ginga-tga-model)");
 }
@@ -40,7 +44,9 @@ InputKind kind_of_json(const std::string& path) {
   try {
     j = nlohmann::json::parse(tga::read_file(path));
   } catch (const nlohmann::json::parse_error& e) {
-    throw tga::InputError(path, 0, std::string("not JSON: ") + e.what());
+    throw tga::InputError(path, 0, "not JSON: a syntax error at byte " + std::to_string(e.byte));
+  } catch (const nlohmann::json::exception&) {
+    throw tga::InputError(path, 0, "not JSON ginga can read: a number out of range (e.g. 1e999) or invalid text");
   }
   if (!j.is_object() || !j.contains("format")) return InputKind::recording;
   if (!j["format"].is_string())
