@@ -148,6 +148,8 @@ void add_shaping_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags
 // The request (the job's, with --seconds, --amplitude and --no-zmp-filter
 // over it) retargeted; written unless the ZMP target was missed.
 int run_retarget(const RetargetRequest& q, const RetargetFlags& flags) {
+  if (trajectory_csv_path(flags.out) == flags.out)  // x.csv: the JSON and its CSV would be one file
+    throw tga::InputError(flags.out, 0, "the trajectory is a .json (its qpos .csv is written beside it)");
   tga::require_writable_output(flags.out, flags.overwrite);
   tga::require_writable_output(trajectory_csv_path(flags.out), flags.overwrite);
   const bool by_job = !flags.job.empty();

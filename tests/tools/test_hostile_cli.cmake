@@ -80,6 +80,8 @@ file(WRITE "${W}/huge.json" "{\"format\": \"ginga-trajectory\", \"rate_hz\": 1e9
 hostile("huge.json: not JSON ginga can read" check "${W}/huge.json" --robot "${SCENE}")
 file(WRITE "${W}/choreo.yaml" "format: ginga-choreography-model\nversion: 2\n")
 hostile("a choreography model: retarget it first" check "${W}/choreo.yaml")
+# retarget -o x.csv: the trajectory and its qpos CSV would be one file.
+hostile("x.csv: the trajectory is a .json" retarget --job "${SRC}/scenes/samba_mini.yaml" -o "${W}/x.csv")
 foreach(rate 0 1e-300)
   string(JSON h SET "${traj}" rate_hz "${rate}")
   file(WRITE "${W}/rate.json" "${h}")
