@@ -4,6 +4,7 @@
 #include <map>
 #include <set>
 
+#include "sim/export.h"
 #include "sim/sweep.h"
 #include "tga/output.h"
 #include "tools/app/job_run.h"
@@ -98,6 +99,18 @@ int run_sweep_shard(const std::vector<ginga_app::Job>& all_jobs, const std::vect
   return write_sweep_summary(out, part);
 }
 
+// A row's verdict is its report's: an edited summary cannot turn a FAIL
+// into a pass (the report's digest says whether it was edited).
+void require_report_agrees(const std::string& path, const sim::SweepRow& row) {
+  const sim::CheckReportSummary r = sim::read_check_report(path);
+  if (!r.digest_ok || !r.inconsistent.empty())
+    throw tga::InputError(path, 0, "the report was edited after ginga wrote it: not merged");
+  if (r.pass != (row.result == "pass"))
+    throw tga::InputError(path, 0,
+                          "the shard's summary says '" + row.result + "', its report says " +
+                              (r.pass ? "pass" : "FAIL") + ": not merged");
+}
+
 // ginga sweep merge: the shards' folders joined into the one-machine
 // sweep's folder (reports copied, summaries of the whole list).
 int merge_sweeps(const std::vector<std::string>& dirs, const std::string& out) {
@@ -108,16 +121,19 @@ int merge_sweeps(const std::vector<std::string>& dirs, const std::string& out) {
     parts.push_back(sim::read_sweep_part(paths.back()));
   }
   const std::vector<sim::SweepRow> rows = sim::merge_sweep_parts(parts, paths);
+  std::vector<fs::path> reports(rows.size());  // the report of job i, in the folder of the shard that ran it
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i].result == "ERROR") continue;
+    for (size_t k = 0; k < parts.size(); ++k)
+      if (parts[k].shard.has(i)) reports[i] = fs::path(dirs[k]) / (rows[i].name + ".check.json");
+    require_report_agrees(reports[i].string(), rows[i]);
+  }
   fs::create_directories(out);
   sim::SweepPart whole{{1, 1}, parts[0].jobs_total, parts[0].jobs_sha256, {}};
   for (size_t i = 0; i < rows.size(); ++i) {
     whole.rows.emplace_back(i, rows[i]);
-    if (rows[i].result == "ERROR") continue;
-    const std::string report = rows[i].name + ".check.json";
-    fs::path dir;  // the folder of the shard that ran job i (the folders come in any order)
-    for (size_t k = 0; k < parts.size(); ++k)
-      if (parts[k].shard.has(i)) dir = dirs[k];
-    tga::write_file_atomic((fs::path(out) / report).string(), tga::read_file((dir / report).string()));
+    if (rows[i].result != "ERROR")
+      tga::write_file_atomic((fs::path(out) / reports[i].filename()).string(), tga::read_file(reports[i].string()));
   }
   return write_sweep_summary(out, whole);
 }
