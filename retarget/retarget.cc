@@ -415,12 +415,11 @@ double foot_error(const mjModel* m, mjData* d, const std::vector<PointTarget>& f
 
 // Between the solved frames the splined legs are brought back to what a
 // joint can be: hinges inside their range, ball joints unit quaternions.
-void keep_legs_valid(const Morphology& robot, const std::vector<int>& legs, JointTrajectory& tr) {
-  const size_t nq = tr.qpos.size() / static_cast<size_t>(std::max(1, tr.frames));
+void keep_legs_valid(const Morphology& robot, const std::vector<int>& legs, int nq, JointTrajectory& tr) {
   for (int f = 0; f < tr.frames; ++f)
     for (int j : legs) {
       const auto& jt = robot.joints[static_cast<size_t>(j)];
-      double* q = &tr.qpos[static_cast<size_t>(f) * nq + static_cast<size_t>(jt.qpos)];
+      double* q = &tr.qpos[static_cast<size_t>(f * nq + jt.qpos)];
       if (jt.type == mjJNT_BALL) mju_normalize4(q);
       if ((jt.type == mjJNT_HINGE || jt.type == mjJNT_SLIDE) && jt.upper > jt.lower)
         *q = std::clamp(*q, jt.lower, jt.upper);
@@ -516,7 +515,7 @@ void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& ma
     for (int f = 0; f < n; ++f)
       if (residual[static_cast<size_t>(f)] >= 0) knots.push_back(f);
     spline_correction(knots, correction, legs_qpos, given, nq, tr);
-    keep_legs_valid(robot, opt.only_joints, tr);
+    keep_legs_valid(robot, opt.only_joints, nq, tr);
     // An interval whose splined frames let a foot drift is halved.
     todo.clear();
     for (size_t i = 0; i + 1 < knots.size(); ++i) {

@@ -11,6 +11,7 @@
 
 #include "retarget/actuator.h"
 #include "retarget/pipeline.h"
+#include "sim/check_util.h"
 #include "sim/export.h"
 #include "sim/foot_slip.h"
 #include "sim/robustness.h"
@@ -24,14 +25,8 @@ namespace {
 
 const std::string kSrc = GINGA_SOURCE_DIR;
 
-const Check& check(const CheckReport& r, const std::string& name) { return test_util::named(r.checks, name); }
-
-std::string failures(const CheckReport& r) {
-  std::string out;
-  for (const auto& c : r.checks)
-    if (!c.pass) out += c.name + ": " + c.detail + "; ";
-  return out;
-}
+using test_util::check;
+using test_util::failures;
 
 // The robot held in its stand pose (or qpos0) for `seconds` at 500 Hz.
 retarget::TrajectoryFile standing(const mjModel* m, double seconds) {

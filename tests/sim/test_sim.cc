@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include "sim/check_util.h"
 #include "test_util.h"
 
 #include "retarget/pipeline.h"
@@ -33,13 +34,8 @@ retarget::TrajectoryFile trajectory(const mjModel* m, double seconds,
   return t;
 }
 
-const Check& check(const CheckReport& r, const std::string& name) { return test_util::named(r.checks, name); }
-std::string failures(const CheckReport& r) {
-  std::string out;
-  for (const auto& c : r.checks)
-    if (!c.pass) out += c.name + ": " + c.detail + "; ";
-  return out;
-}
+using test_util::check;
+using test_util::failures;
 }  // namespace
 
 TEST_CASE("A standing robot holding its pose passes", "[sim]") {
