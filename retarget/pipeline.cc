@@ -245,12 +245,13 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   if (ro.mode == FootMode::planted) limit_pelvis_turn(m.get(), robot, f.trajectory, 0.8 * velocity_limit);
   // The ZMP filter may lower the amplitude (its ladder): the torque limit's
   // passes start from the amplitude it chose, with the ladder off.
+  bool ladder = true;
   double ladder_amplitude = 1;
   const auto balance = [&](JointTrajectory t) {
     if (ro.mode == FootMode::planted) {
       plant_feet(m.get(), robot, map, t);
       BalanceFilterOptions bo;
-      if (!q.zmp_filter || ladder_amplitude < 1) bo.min_amplitude = 1;
+      if (!q.zmp_filter || !ladder) bo.min_amplitude = 1;
       if (!q.zmp_filter) bo.passes = 0;  // measure only
       f.zmp = balance_filter(m.get(), robot, map, t, bo);
       f.zmp.amplitude *= ladder_amplitude;
@@ -260,6 +261,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   };
   JointTrajectory shaped = f.trajectory;
   f.trajectory = balance(shaped);
+  ladder = false;
   // With the balance filter off the dance is checked as it is: a torque
   // limit would balance it in the filter's place (docs/method.md s.7).
   if (hardware && q.zmp_filter) {
