@@ -149,14 +149,6 @@ DanceFidelity dance_fidelity(Configuration& robot, const JointTrajectory& tr, co
   return f;
 }
 
-const char* foot_mode_name(FootMode mode) { return mode == FootMode::follow ? "follow" : "planted"; }
-
-std::optional<FootMode> parse_foot_mode(const std::string& name) {
-  for (FootMode m : {FootMode::planted, FootMode::follow})
-    if (name == foot_mode_name(m)) return m;
-  return std::nullopt;
-}
-
 namespace {
 
 void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
@@ -226,7 +218,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.actuator_names = actuator_names(m.get());
   f.nq = m->nq;
   f.nv = m->nv;
-  f.mode = foot_mode_name(q.mode);
+  f.mode = kFootModeNames.name(q.mode);
   f.seed = q.seed;
   f.amplitude_asked = q.amplitude;
   f.map_path = map_path;

@@ -62,11 +62,6 @@ struct RetargetRun {
   double seconds_per_key_pose = 0;
 };
 
-// The feet's mode by its name in job files, options and trajectories
-// ("planted", "follow"); nullopt for another name.
-const char* foot_mode_name(FootMode mode);
-std::optional<FootMode> parse_foot_mode(const std::string& name);
-
 // Throws tga::InputError for bad files. A model file is a TGA cycle model
 // or a choreography model (by its format field).
 RetargetRun retarget_dance(const RetargetRequest& request);

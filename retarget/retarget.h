@@ -8,6 +8,7 @@
 
 #include "retarget/floor.h"
 #include "retarget/ik.h"
+#include "tga/enum_names.h"
 #include "tga/synthesis.h"
 
 namespace retarget {
@@ -16,7 +17,11 @@ namespace retarget {
 // the parent's centroid) and each radius by robot / source segment length.
 tga::TgaModel rescale_model(const tga::TgaModel& model, const Morphology& robot);
 
+// planted: feet flat and fixed, balance kept; follow: the feet follow the dance.
 enum class FootMode { planted, follow };
+// Its names in job files, options and trajectories.
+inline constexpr tga::EnumNames<FootMode, 2> kFootModeNames{
+    {{{FootMode::planted, "planted"}, {FootMode::follow, "follow"}}}};
 
 struct RetargetOptions {
   FootMode mode = FootMode::planted;

@@ -10,7 +10,7 @@ add_executable(test_tga_io
 # Everything else on the TGA library.
 add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/test_meter.cc
   tga/test_beat_estimation.cc tga/test_analysis.cc tga/test_spline.cc tga/test_synthesis.cc
-  tga/test_evaluation.cc tga/test_experiment.cc tga/test_audio_beats.cc tga/test_glitches.cc
+  tga/test_evaluation.cc tga/test_experiment.cc tga/test_audio_beats.cc tga/test_glitches.cc tga/test_enum_names.cc
   tga/test_beat_source.cc)
 
 # Choreography models (issue 17).

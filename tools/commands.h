@@ -10,6 +10,7 @@
 #include "retarget/trajectory_io.h"
 #include "sim/robustness.h"
 #include "sim/sim.h"
+#include "tga/enum_names.h"
 #include "tga/experiment.h"
 #include "tga/output.h"
 #include "tga/tga.h"
@@ -79,6 +80,19 @@ struct VideoRequest {
 };
 int render_video(const VideoRequest& request);
 int view_window(const std::string& trajectory, const std::string& scene, const std::string& song);
+
+// An enum option taking its names only (CLI11's transformers also accept
+// the enum's numbers, "--mode 1"); the default is shown by name. `names`
+// is a table with static storage.
+template <class E, size_t N>
+CLI::Option* add_enum_option(CLI::App* cmd, const std::string& flags, E& out, const tga::EnumNames<E, N>& names,
+                             const std::string& description) {
+  return cmd
+      ->add_option_function<std::string>(
+          flags, [&out, &names](const std::string& name) { out = *names.parse(name); }, description)
+      ->check(CLI::IsMember(names.names()))
+      ->default_str(names.name(out));
+}
 
 // --overwrite on a command that writes files: existing outputs are
 // refused (exit 2) unless it is given (tga::require_writable_output).

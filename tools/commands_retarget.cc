@@ -115,10 +115,8 @@ void add_source_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags)
                             "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
                 ->check(CLI::ExistingFile);
   b->excludes(f);
-  cmd->add_option("--mode", q.mode,
-                  "planted (default): feet flat and fixed, balance kept; follow: feet follow the dance")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, retarget::FootMode>{
-          {"planted", retarget::FootMode::planted}, {"follow", retarget::FootMode::follow}}));
+  add_enum_option(cmd, "--mode", q.mode, retarget::kFootModeNames,
+                  "planted: feet flat and fixed, balance kept; follow: feet follow the dance");
 }
 
 // How it is danced: length, amplitude, balance, fades, variability, control rate and velocity limit.

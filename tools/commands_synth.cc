@@ -209,11 +209,11 @@ void add_synth_command(CLI::App& app, Action& action) {
   cmd->add_option("--downbeat", o->downbeat, "With --beats: time of a downbeat, if the file has no labels");
   cmd->add_flag("--variability", o->variability, "Key-poses drawn inside the spheres (default: fixed, the centroids)");
   cmd->add_option("--seed", o->seed, "Seed of the variability draws and of the walk")->capture_default_str();
-  cmd->add_option("--continue", o->continuation,
+  static constexpr tga::EnumNames<tga::Continuation, 2> kContinuationNames{
+      {{{tga::Continuation::walk, "walk"}, {tga::Continuation::stop, "stop"}}}};
+  add_enum_option(cmd, "--continue", o->continuation, kContinuationNames,
                   "A choreography longer than its dance: walk (the unit transition graph, seeded) or stop "
-                  "(the closing pose held)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, tga::Continuation>{{"walk", tga::Continuation::walk},
-                                                                                   {"stop", tga::Continuation::stop}}));
+                  "(the closing pose held)");
   cmd->add_option("--dance", o->dance, "A choreography of several recordings: which one's sequence (0 = the first)")
       ->capture_default_str();
   cmd->add_option("-o,--output", o->out, "Output: .csv or .bvh (100 Hz, TGA-20)")->required();

@@ -232,9 +232,10 @@ void add_analyze_command(CLI::App& app, Action& action) {
   cmd->add_option("--resolution", *res, "Beat subdivisions: 1, 2, 4, 8 or all")
       ->capture_default_str()
       ->check(CLI::IsMember({"1", "2", "4", "8", "all"}));
-  cmd->add_option("--model", *choice, "cycle or choreography (default: the one that fits)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, ModelChoice>{
-          {"cycle", ModelChoice::cycle}, {"choreography", ModelChoice::choreography}}));
+  static constexpr tga::EnumNames<ModelChoice, 2> kForcedModelNames{
+      {{{ModelChoice::cycle, "cycle"}, {ModelChoice::choreography, "choreography"}}}};
+  add_enum_option(cmd, "--model", *choice, kForcedModelNames, "cycle or choreography (default: the one that fits)")
+      ->default_str("");
   cmd->add_option("--style", *style, "Style name stored in the model (default: the file name)");
   cmd->add_option("--explain", *explain,
                   "Another recording of the style: report the share of its bars the units explain, and their r")

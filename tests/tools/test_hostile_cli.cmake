@@ -165,6 +165,11 @@ hostile_field("${report}" "checks;0;threshold" "\"high\"" "${R}" "kind.check.jso
 file(WRITE "${W}/noise.wav" "this is not a wave file")
 hostile("noise.wav" beats "${W}/noise.wav" -o "${W}/never.txt")
 
+# An enum option takes its names only, not the enum's numbers (CLI11's
+# transformers accept both: "--mode 1" was taken for "follow").
+hostile("--mode: 1 not in {planted,follow}" retarget --job "${SRC}/scenes/samba_mini.yaml" --mode 1 -o "${W}/never.json")
+hostile("--continue: 0 not in {walk,stop}" synth "${SRC}/scenes/samba_mini.yaml" --continue 0 -o "${W}/never.csv")
+
 # Nothing written by any refused run.
 file(GLOB never "${W}/never*")
 if(never)

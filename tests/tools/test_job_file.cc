@@ -109,7 +109,7 @@ TEST_CASE("format_job writes the physics and gains a job sets, and none it does 
       CHECK(r.solver_iterations == 40);
       CHECK(r.gains == j.gains);
     }
-  CHECK(std::string(integrator_name(Integrator::implicit)) == "implicit");
-  CHECK(parse_solver("Newton") == Solver::newton);
-  CHECK_FALSE(parse_solver("newton"));  // MuJoCo's spelling only, as the error lists it
+  CHECK(std::string(kIntegratorNames.name(Integrator::implicit)) == "implicit");
+  CHECK(kSolverNames.parse("Newton") == Solver::newton);
+  CHECK_FALSE(kSolverNames.parse("newton"));  // MuJoCo's spelling only, as the error lists it
 }

@@ -1,6 +1,5 @@
 #include "tools/app/job.h"
 
-#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -14,44 +13,6 @@
 namespace ginga_app {
 
 namespace fs = std::filesystem;
-
-const char* balance_setting_name(BalanceSetting balance) { return balance == BalanceSetting::off ? "off" : "zmp"; }
-
-std::optional<BalanceSetting> parse_balance_setting(const std::string& name) {
-  for (BalanceSetting b : {BalanceSetting::zmp, BalanceSetting::off})
-    if (name == balance_setting_name(b)) return b;
-  return std::nullopt;
-}
-
-namespace {
-
-// An enum's values with their names in job files.
-template <class E, size_t N>
-using NameTable = std::array<std::pair<E, const char*>, N>;
-constexpr NameTable<Integrator, 3> kIntegratorNames{
-    {{Integrator::euler, "Euler"}, {Integrator::rk4, "RK4"}, {Integrator::implicit, "implicit"}}};
-constexpr NameTable<Solver, 3> kSolverNames{{{Solver::pgs, "PGS"}, {Solver::cg, "CG"}, {Solver::newton, "Newton"}}};
-
-template <class E, size_t N>
-const char* name_in(const NameTable<E, N>& table, E value) {
-  for (const auto& [e, name] : table)
-    if (e == value) return name;
-  return table[0].second;
-}
-
-template <class E, size_t N>
-std::optional<E> parse_in(const NameTable<E, N>& table, const std::string& name) {
-  for (const auto& [e, n] : table)
-    if (name == n) return e;
-  return std::nullopt;
-}
-
-}  // namespace
-
-const char* integrator_name(Integrator integrator) { return name_in(kIntegratorNames, integrator); }
-std::optional<Integrator> parse_integrator(const std::string& name) { return parse_in(kIntegratorNames, name); }
-const char* solver_name(Solver solver) { return name_in(kSolverNames, solver); }
-std::optional<Solver> parse_solver(const std::string& name) { return parse_in(kSolverNames, name); }
 
 namespace {
 
@@ -88,14 +49,16 @@ struct FieldReader {
     }
     fail(map[key], field, "expected one of " + list);
   }
-  // An enum by its name: parse(name) or the field named with the names
+  // An enum by its name in the table, or the field named with the names
   // allowed (an empty physics.* name: the scene's, out left as it is).
-  template <class E, class Parse>
-  void named(const YAML::Node& map, const char* key, E& out, const std::string& field, Parse parse,
-             std::initializer_list<const char*> names) const {
+  template <class Out, class E, size_t N>
+  void named(const YAML::Node& map, const char* key, Out& out, const std::string& field,
+             const tga::EnumNames<E, N>& names) const {
     std::string name;
-    choice(map, key, name, field, names);
-    if (const auto value = parse(name); map[key] && value) out = *value;
+    if (!get(map, key, name, field) || (name.empty() && field.rfind("physics.", 0) == 0)) return;
+    const std::optional<E> value = names.parse(name);
+    if (!value) fail(map[key], field, "expected one of " + names.list());
+    out = *value;
   }
   static std::string tga_number(double v) {
     std::ostringstream s;
@@ -137,8 +100,8 @@ void read_physics(const FieldReader& r, const YAML::Node& physics, Job& j) {
   if (!physics.IsMap()) r.fail(physics, "physics", "expected a map (timestep, integrator, solver, iterations)");
   tga::require_known_keys(physics, {"timestep", "integrator", "solver", "iterations"}, r.path, "physics.");
   r.number(physics, "timestep", j.timestep_s, "physics.timestep", 1e-5, 0.01);
-  r.named(physics, "integrator", j.integrator, "physics.integrator", parse_integrator, {"Euler", "RK4", "implicit"});
-  r.named(physics, "solver", j.solver, "physics.solver", parse_solver, {"PGS", "CG", "Newton"});
+  r.named(physics, "integrator", j.integrator, "physics.integrator", kIntegratorNames);
+  r.named(physics, "solver", j.solver, "physics.solver", kSolverNames);
   r.number(physics, "iterations", j.solver_iterations, "physics.iterations", 1, 10000);
 }
 
@@ -162,8 +125,8 @@ void read_robot(const FieldReader& r, const YAML::Node& root, Job& j) {
   if (j.robot.empty()) throw tga::InputError(r.path, tga::yaml_line(root), "missing field 'robot' (an MJCF file)");
   r.get(root, "scene", j.scene, "scene");
   r.get(root, "map", j.map, "map");
-  r.named(root, "mode", j.mode, "mode", retarget::parse_foot_mode, {"planted", "follow"});
-  r.named(root, "balance", j.balance, "balance", parse_balance_setting, {"zmp", "off"});
+  r.named(root, "mode", j.mode, "mode", retarget::kFootModeNames);
+  r.named(root, "balance", j.balance, "balance", kBalanceSettingNames);
   r.number(root, "control_rate_hz", j.control_rate_hz, "control_rate_hz", 50, 5000);
   r.number(root, "velocity_limit_rad_s", j.velocity_limit_rad_s, "velocity_limit_rad_s", 0.1, 100);
 }
@@ -231,8 +194,8 @@ void format_simulation(const Job& j, YAML::Emitter& e) {
   if (j.timestep_s > 0 || j.integrator || j.solver || j.solver_iterations > 0) {
     e << YAML::Key << "physics" << YAML::Value << YAML::BeginMap;
     if (j.timestep_s > 0) e << YAML::Key << "timestep" << YAML::Value << exact(j.timestep_s);
-    if (j.integrator) e << YAML::Key << "integrator" << YAML::Value << integrator_name(*j.integrator);
-    if (j.solver) e << YAML::Key << "solver" << YAML::Value << solver_name(*j.solver);
+    if (j.integrator) e << YAML::Key << "integrator" << YAML::Value << kIntegratorNames.name(*j.integrator);
+    if (j.solver) e << YAML::Key << "solver" << YAML::Value << kSolverNames.name(*j.solver);
     if (j.solver_iterations > 0) e << YAML::Key << "iterations" << YAML::Value << j.solver_iterations;
     e << YAML::EndMap;
   }
@@ -271,8 +234,8 @@ std::string format_job(const Job& j, const std::string& path) {
   text("robot", j.robot, true);
   text("scene", j.scene, true);
   text("map", j.map, true);
-  e << YAML::Key << "mode" << YAML::Value << retarget::foot_mode_name(j.mode) << YAML::Key << "balance" << YAML::Value
-    << balance_setting_name(j.balance);
+  e << YAML::Key << "mode" << YAML::Value << retarget::kFootModeNames.name(j.mode) << YAML::Key << "balance"
+    << YAML::Value << kBalanceSettingNames.name(j.balance);
   e << YAML::Key << "control_rate_hz" << YAML::Value << exact(j.control_rate_hz) << YAML::Key << "velocity_limit_rad_s"
     << YAML::Value << exact(j.velocity_limit_rad_s);
   format_simulation(j, e);

@@ -13,22 +13,23 @@
 
 #include "retarget/retarget.h"
 #include "tga/beat_source.h"
+#include "tga/enum_names.h"
 
 namespace ginga_app {
 
 // zmp: the ZMP filter (planted mode); off: the ZMP measured only.
 enum class BalanceSetting { zmp, off };
-const char* balance_setting_name(BalanceSetting balance);
-std::optional<BalanceSetting> parse_balance_setting(const std::string& name);  // nullopt: another name
+inline constexpr tga::EnumNames<BalanceSetting, 2> kBalanceSettingNames{
+    {{{BalanceSetting::zmp, "zmp"}, {BalanceSetting::off, "off"}}}};
 
 // The simulator's integrator and constraint solver, by MuJoCo's names
 // ("Euler", "RK4", "implicit"; "PGS", "CG", "Newton").
 enum class Integrator { euler, rk4, implicit };
 enum class Solver { pgs, cg, newton };
-const char* integrator_name(Integrator integrator);
-std::optional<Integrator> parse_integrator(const std::string& name);  // nullopt: another name
-const char* solver_name(Solver solver);
-std::optional<Solver> parse_solver(const std::string& name);  // nullopt: another name
+inline constexpr tga::EnumNames<Integrator, 3> kIntegratorNames{
+    {{{Integrator::euler, "Euler"}, {Integrator::rk4, "RK4"}, {Integrator::implicit, "implicit"}}}};
+inline constexpr tga::EnumNames<Solver, 3> kSolverNames{
+    {{{Solver::pgs, "PGS"}, {Solver::cg, "CG"}, {Solver::newton, "Newton"}}}};
 
 struct Job {
   std::string path;

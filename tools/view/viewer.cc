@@ -282,7 +282,7 @@ void Viewer::start_remake() {
   std::printf("view: re-synthesizing (%s on %s, resolution %d, %s, seed %llu, %.0f BPM (0: own), %s)\n",
               edited.reference.empty() ? edited.path.c_str() : edited.reference.c_str(),
               fs::path(edited.robot).stem().c_str(), edited.resolution, edited.variability ? "variability" : "fixed",
-              static_cast<unsigned long long>(edited.seed), edited.bpm, retarget::foot_mode_name(edited.mode));
+              static_cast<unsigned long long>(edited.seed), edited.bpm, retarget::kFootModeNames.name(edited.mode));
   std::fflush(stdout);
   remaking_ = std::async(std::launch::async, [edited] { return show_of_job(edited); });
 }
