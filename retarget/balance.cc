@@ -100,8 +100,9 @@ std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m_in, const Joint
   return out;
 }
 
-std::vector<double> feedforward_torques(const mjModel* m_in, const Morphology& robot, const LandmarkMap& map,
-                                        const JointTrajectory& tr) {
+std::vector<double> feedforward_torques(const RobotModel& model, const JointTrajectory& tr) {
+  const mjModel* m_in = model.m;
+  const Morphology& robot = model.morphology;
   const int nu = m_in->nu, nv = m_in->nv;
   std::vector<double> tau(static_cast<size_t>(tr.frames * nu), 0.0);
   if (robot.free_joint < 0) {  // fixed base: the world takes any wrench
@@ -117,7 +118,7 @@ std::vector<double> feedforward_torques(const mjModel* m_in, const Morphology& r
     }
     return tau;
   }
-  const auto soles = foot_soles(m_in, robot, map);
+  const auto soles = foot_soles(model);
   const ModelPtr m = inverse_model(m_in);
   DataPtr d = make_data(m.get());
   const double floor_z = lowest_geom_z(m.get(), d.get(), robot.stand_qpos.data());
@@ -195,16 +196,17 @@ void scale_amplitude(const mjModel* m, JointTrajectory& tr, const std::vector<do
   fill_derivatives(m, tr);
 }
 
-BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, const LandmarkMap& map,
-                                   JointTrajectory& tr, const BalanceFilterOptions& opt) {
+BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr, const BalanceFilterOptions& opt) {
+  const mjModel* m = model.m;
+  const Morphology& robot = model.morphology;
   BalanceFilterResult res;
   if (robot.free_joint < 0 || tr.frames < 3) return res;
-  const auto hull = stand_support_polygon(m, robot, map);
+  const auto hull = stand_support_polygon(model);
   const double inner = polygon_inner_radius(hull);
   const double margin = opt.zmp_margin_share * inner, max_shift = opt.max_shift_share * inner;
   res.zmp_margin_target_m = margin;
-  DataPtr d = make_data(m);
-  const double floor_z = lowest_geom_z(m, d.get(), robot.stand_qpos.data());
+  Configuration config(model);
+  const double floor_z = lowest_geom_z(m, config.data(), robot.stand_qpos.data());
   const int nq = m->nq, qa = m->jnt_qposadr[robot.free_joint];
   const double dt = 1 / tr.rate_hz;
   // An undefined ZMP counts as outside (no shift of the pelvis brings it in).
@@ -227,10 +229,9 @@ BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, co
   // COM height above the floor, mean over the dance: the cart-table's z.
   double z_com = 0;
   for (int f = 0; f < tr.frames; ++f) {
-    mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * nq)], nq);
-    mj_kinematics(m, d.get());
-    mj_comPos(m, d.get());
-    z_com += (d->subtree_com[3 * robot.root_body + 2] - floor_z) / tr.frames;
+    config.update(&tr.qpos[static_cast<size_t>(f * nq)]);
+    mj_comPos(m, config.data());
+    z_com += (config.data()->subtree_com[3 * robot.root_body + 2] - floor_z) / tr.frames;
   }
   const double k = z_com / 9.81 / (dt * dt);
   std::vector<Eigen::Vector2d> excess;
@@ -241,7 +242,7 @@ BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, co
     tr = original;
     if (amplitude < 1) {
       scale_amplitude(m, tr, amplitude);
-      plant_feet(m, robot, map, tr);
+      plant_feet(model, tr);
     }
     res.amplitude = amplitude;
     res.passes = 0;
@@ -259,7 +260,7 @@ BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, co
             total_y[static_cast<size_t>(f)] += dy[static_cast<size_t>(f)];
       }
       const double last_margin = res.zmp_margin_after_m, last_outside = res.outside_after_s;
-      plant_feet(m, robot, map, tr);  // also refreshes qvel and qacc
+      plant_feet(model, tr);  // also refreshes qvel and qacc
       measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
       if (res.zmp_margin_after_m <
           last_margin) {  // the legs' re-solve made it worse (an IK branch change): keep the last

@@ -21,8 +21,7 @@ std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m, const JointTra
 // (N m at the joint divided by the gear): inverse dynamics (mj_inverse)
 // minus the ground wrench, shared between the soles on the floor by where
 // the ZMP lies between them. Joint-transmission actuators; others get 0.
-std::vector<double> feedforward_torques(const mjModel* m, const Morphology& robot, const LandmarkMap& map,
-                                        const JointTrajectory& trajectory);
+std::vector<double> feedforward_torques(const RobotModel& robot, const JointTrajectory& trajectory);
 
 struct BalanceFilterOptions {
   // ZMP at least this share of the support polygon's inner radius (its
@@ -61,7 +60,7 @@ void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, const std::v
 // the legs are re-solved so the feet stay planted; repeated until the ZMP
 // is inside or the passes run out. When it takes more than a small pelvis
 // shift, the dance's amplitude is reduced and the filter run again.
-BalanceFilterResult balance_filter(const mjModel* m, const Morphology& robot, const LandmarkMap& map,
-                                   JointTrajectory& trajectory, const BalanceFilterOptions& options);
+BalanceFilterResult balance_filter(const RobotModel& robot, JointTrajectory& trajectory,
+                                   const BalanceFilterOptions& options);
 
 }  // namespace retarget

@@ -2,18 +2,15 @@
 
 namespace retarget {
 
-Configuration::Configuration(const mjModel* m, const Morphology& robot, const LandmarkMap& map)
-    : m_(m), robot_(robot), map_(map), d_(make_data(m)) {
-  update(robot.stand_qpos);
+Configuration::Configuration(const RobotModel& robot) : robot_(robot), d_(make_data(robot.m)) {
+  update(robot.morphology.stand_qpos);
 }
 
 void Configuration::update(const double* qpos) {
-  mju_copy(d_->qpos, qpos, m_->nq);
-  mj_kinematics(m_, d_.get());
+  mju_copy(d_->qpos, qpos, robot_.m->nq);
+  mj_kinematics(robot_.m, d_.get());
 }
 
-Vec3 Configuration::landmark(int j) const {
-  return landmark_position(m_, d_.get(), map_.landmarks[static_cast<size_t>(j)]);
-}
+Vec3 Configuration::landmark(int j) const { return landmark_position(robot_.m, d_.get(), robot_.landmark(j)); }
 
 }  // namespace retarget

@@ -1,9 +1,7 @@
-// One robot in one state, as mink's Configuration: the model, its own
-// mjData, the morphology and the landmark map; update(qpos) sets the
-// joints and runs the kinematics, then landmarks and bodies are read off.
-// Replaces the hand-written qpos copy followed by mj_kinematics (started in
-// dance_fidelity; the IK, planting and balance still pass m, Morphology
-// and LandmarkMap side by side).
+// One state of a robot (RobotModel, robot.h), as mink's Configuration
+// holds model and data: its own mjData; update(qpos) sets the joints and
+// runs the kinematics, then landmarks and bodies are read off. Replaces
+// the hand-written qpos copy followed by mj_kinematics.
 #pragma once
 #include <mujoco/mujoco.h>
 
@@ -15,8 +13,8 @@ namespace retarget {
 
 class Configuration {
  public:
-  // The robot in its stand pose; m, robot and map outlive it.
-  Configuration(const mjModel* m, const Morphology& robot, const LandmarkMap& map);
+  // The robot in its stand pose; the model outlives the configuration.
+  explicit Configuration(const RobotModel& robot);
 
   // The joints set to qpos (m->nq values) and the kinematics run.
   void update(const double* qpos);
@@ -25,15 +23,15 @@ class Configuration {
   // World position of TGA-20 landmark j in the current state.
   Vec3 landmark(int j) const;
 
-  const mjModel* model() const { return m_; }
+  const RobotModel& robot() const { return robot_; }
+  const mjModel* model() const { return robot_.m; }
+  // The state, for MuJoCo's functions beyond the kinematics (Jacobians,
+  // collisions, COM): they read what update() computed.
+  mjData* data() { return d_.get(); }
   const mjData* data() const { return d_.get(); }
-  const Morphology& robot() const { return robot_; }
-  const LandmarkMap& map() const { return map_; }
 
  private:
-  const mjModel* m_;
-  const Morphology& robot_;
-  const LandmarkMap& map_;
+  RobotModel robot_;
   DataPtr d_;
 };
 

@@ -21,9 +21,9 @@ struct PointError {
 // point targets plus a pull towards the posture, over the dofs that may
 // move only (a legs-only solve factors 12 dofs, not the whole body's).
 struct Problem {
+  Configuration& config;
   const mjModel* m;
   mjData* d;
-  const LandmarkMap& map;
   const IkTargets& targets;
   const std::vector<double>& posture;
   const IkOptions& opt;
@@ -38,7 +38,7 @@ struct Problem {
     for (int j = 0; j < tga::kTga20JointCount; ++j) {
       const double w = targets.weight[static_cast<size_t>(j)];
       if (w <= 0) continue;
-      const Landmark& l = map.landmarks[static_cast<size_t>(j)];
+      const Landmark& l = config.robot().landmark(j);
       errors.push_back({landmark_body(m, l), landmark_position(m, d, l), targets.position[static_cast<size_t>(j)], w});
     }
     for (const auto& pt : targets.points)
@@ -53,8 +53,7 @@ struct Problem {
   }
 
   double cost(const std::vector<double>& q) {
-    mju_copy(d->qpos, q.data(), m->nq);
-    mj_kinematics(m, d);
+    config.update(q);
     measure();
     double c = posture_cost(q);
     for (const auto& e : errors) c += e.weight * (e.target - e.now).squaredNorm();
@@ -63,8 +62,7 @@ struct Problem {
 
   // Gauss-Newton normal equations at q: h = J'WJ + posture, g = J'We + posture.
   void normal_equations(const std::vector<double>& q, Eigen::MatrixXd& h, Eigen::VectorXd& g) {
-    mju_copy(d->qpos, q.data(), m->nq);
-    mj_kinematics(m, d);
+    config.update(q);
     mj_comPos(m, d);  // mj_jac reads cdof and the subtree COMs
     measure();
     const int nv = m->nv, na = static_cast<int>(dofs.size());
@@ -116,11 +114,13 @@ void project_into_limits(const Morphology& morph, std::vector<double>& q) {
 // Levenberg-Marquardt: the damping shrinks after a step that lowers the cost
 // and grows (the step retried) after one that does not. Hard limits: every
 // limited hinge and slide is projected back into its range after each step.
-IkResult descend(const mjModel* m, mjData* d, const Morphology& morph, const LandmarkMap& map, const IkTargets& t,
-                 const std::vector<double>& q_init, const std::vector<double>& posture, const IkOptions& opt) {
-  Problem pb{m,
-             d,
-             map,
+IkResult descend(Configuration& config, const IkTargets& t, const std::vector<double>& q_init,
+                 const std::vector<double>& posture, const IkOptions& opt) {
+  const mjModel* m = config.model();
+  const Morphology& morph = config.robot().morphology;
+  Problem pb{config,
+             m,
+             config.data(),
              t,
              posture,
              opt,
@@ -157,12 +157,10 @@ IkResult descend(const mjModel* m, mjData* d, const Morphology& morph, const Lan
     if (!accepted || step.lpNorm<Eigen::Infinity>() < opt.tolerance || before - current <= opt.cost_tolerance * before)
       break;
   }
-  mju_copy(d->qpos, out.qpos.data(), m->nq);
-  mj_kinematics(m, d);
+  config.update(out.qpos);
   for (int j = 0; j < tga::kTga20JointCount; ++j)
     if (t.weight[static_cast<size_t>(j)] > 0)
-      out.residual_m[static_cast<size_t>(j)] =
-          (t.position[static_cast<size_t>(j)] - landmark_position(m, d, map.landmarks[static_cast<size_t>(j)])).norm();
+      out.residual_m[static_cast<size_t>(j)] = (t.position[static_cast<size_t>(j)] - config.landmark(j)).norm();
   return out;
 }
 
@@ -170,11 +168,13 @@ double worst(const IkResult& r) { return *std::max_element(r.residual_m.begin(),
 
 }  // namespace
 
-IkResult solve_ik(const mjModel* m, mjData* d, const Morphology& morph, const LandmarkMap& map, const IkTargets& t,
-                  const std::vector<double>& q_init, const std::vector<double>& posture, const IkOptions& opt) {
-  IkResult best = descend(m, d, morph, map, t, q_init, posture, opt);
+IkResult solve_ik(Configuration& config, const IkTargets& t, const std::vector<double>& q_init,
+                  const std::vector<double>& posture, const IkOptions& opt) {
+  const Morphology& morph = config.robot().morphology;
+  IkResult best = descend(config, t, q_init, posture, opt);
   best.attempts = 1;
   tga::Rng rng(0x9e3779b97f4a7c15ULL);
+  bool state_at_best = true;  // each descent leaves config at its own result
   for (int k = 0; k < opt.restarts && worst(best) > opt.restart_above_m; ++k) {
     std::vector<double> start = q_init;
     for (const auto& jt : morph.joints)
@@ -183,10 +183,12 @@ IkResult solve_ik(const mjModel* m, mjData* d, const Morphology& morph, const La
         const double x = start[static_cast<size_t>(jt.qpos)] + (rng.uniform() - 0.5) * std::min(2.0, span);
         start[static_cast<size_t>(jt.qpos)] = std::clamp(x, jt.lower + 0.05 * span, jt.upper - 0.05 * span);
       }
-    IkResult r = descend(m, d, morph, map, t, start, posture, opt);
-    if (worst(r) < worst(best)) r.attempts = best.attempts, best = std::move(r);
+    IkResult r = descend(config, t, start, posture, opt);
+    state_at_best = worst(r) < worst(best);
+    if (state_at_best) r.attempts = best.attempts, best = std::move(r);
     ++best.attempts;
   }
+  if (!state_at_best) config.update(best.qpos);
   return best;
 }
 

@@ -5,7 +5,7 @@
 #include <array>
 #include <vector>
 
-#include "retarget/robot.h"
+#include "retarget/configuration.h"
 
 namespace retarget {
 
@@ -51,9 +51,9 @@ struct IkResult {
 
 // Starts from q_init (nq values); posture: the qpos the regulariser pulls
 // towards. Limited joints are projected into their range after every step,
-// so the result never leaves it, whatever the targets.
-IkResult solve_ik(const mjModel* m, mjData* scratch, const Morphology& morph, const LandmarkMap& map,
-                  const IkTargets& targets, const std::vector<double>& q_init, const std::vector<double>& posture,
-                  const IkOptions& options = {});
+// so the result never leaves it, whatever the targets. `config` is the
+// solve's scratch state; it is left at the result.
+IkResult solve_ik(Configuration& config, const IkTargets& targets, const std::vector<double>& q_init,
+                  const std::vector<double>& posture, const IkOptions& options = {});
 
 }  // namespace retarget

@@ -207,7 +207,8 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   }
   RetargetOptions ro;
   ro.mode = q.mode;
-  const auto poses = retarget_key_poses(m.get(), robot, map, keys, ro);
+  const RobotModel model{m.get(), robot, map};
+  const auto poses = retarget_key_poses(model, keys, ro);
   const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   TrajectoryFile& f = run.file;
@@ -241,14 +242,14 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   double ladder_amplitude = 1;
   const auto balance = [&](JointTrajectory t) {
     if (ro.mode == FootMode::planted) {
-      plant_feet(m.get(), robot, map, t);
+      plant_feet(model, t);
       BalanceFilterOptions bo;
       if (!q.zmp_filter || !ladder) bo.min_amplitude = 1;
       if (!q.zmp_filter) bo.passes = 0;  // measure only
-      f.zmp = balance_filter(m.get(), robot, map, t, bo);
+      f.zmp = balance_filter(model, t, bo);
       f.zmp.amplitude *= ladder_amplitude;
     }
-    t.tau_ff = feedforward_torques(m.get(), robot, map, t);
+    t.tau_ff = feedforward_torques(model, t);
     return t;
   };
   JointTrajectory shaped = f.trajectory;
@@ -281,7 +282,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     f.self_contact_key_poses += p.self_contacts > 0;
     f.max_pelvis_tilt_deg = std::max(f.max_pelvis_tilt_deg, p.pelvis_tilt_rad * 180 / M_PI);
   }
-  Configuration state(m.get(), robot, map);
+  Configuration state(model);
   run.fidelity = dance_fidelity(state, f.trajectory, keys);
   run.key_poses = static_cast<int>(poses.size());
   run.seconds_per_key_pose = solve_s / std::max<size_t>(1, poses.size());

@@ -132,26 +132,25 @@ tga::KeyPoses key_poses_of_recording(const tga::Recording& rec_in, const Morphol
   return k;
 }
 
-std::array<FootSole, 2> foot_soles(const mjModel* m, const Morphology& robot, const LandmarkMap& map) {
-  DataPtr d = make_data(m);
-  mju_copy(d->qpos, robot.stand_qpos.data(), m->nq);
-  mj_kinematics(m, d.get());
+std::array<FootSole, 2> foot_soles(const RobotModel& robot) {
+  const mjModel* m = robot.m;
+  const Configuration stand(robot);
   std::array<FootSole, 2> soles;
   const int foot_landmarks[2][2] = {{tga::kLeftAnkle, tga::kLeftToe}, {tga::kRightAnkle, tga::kRightToe}};
   for (int side = 0; side < 2; ++side) {
     FootSole& sole = soles[static_cast<size_t>(side)];
     for (int j : foot_landmarks[side]) {
-      const int b = landmark_body(m, map.landmarks[static_cast<size_t>(j)]);
+      const int b = landmark_body(m, robot.landmark(j));
       if (std::find(sole.bodies.begin(), sole.bodies.end(), b) == sole.bodies.end()) sole.bodies.push_back(b);
     }
     std::vector<Eigen::Vector2d> pts;
     for (int g = 0; g < m->ngeom; ++g)
       if (collides_with_floor(m, g) &&
           std::find(sole.bodies.begin(), sole.bodies.end(), m->geom_bodyid[g]) != sole.bodies.end())
-        geom_footprint(m, d.get(), g, pts);
+        geom_footprint(m, stand.data(), g, pts);
     sole.hull = convex_hull(pts);
     if (sole.hull.size() < 3)
-      throw tga::InputError(robot.path, 0,
+      throw tga::InputError(robot.morphology.path, 0,
                             std::string("the ") + (side ? "right" : "left") +
                                 " foot has no floor-colliding geoms to stand on (on the ankle and toe bodies)");
     for (const auto& p : sole.hull) sole.centre += p / static_cast<double>(sole.hull.size());
@@ -159,8 +158,8 @@ std::array<FootSole, 2> foot_soles(const mjModel* m, const Morphology& robot, co
   return soles;
 }
 
-std::vector<Eigen::Vector2d> stand_support_polygon(const mjModel* m, const Morphology& robot, const LandmarkMap& map) {
-  const auto soles = foot_soles(m, robot, map);
+std::vector<Eigen::Vector2d> stand_support_polygon(const RobotModel& robot) {
+  const auto soles = foot_soles(robot);
   std::vector<Eigen::Vector2d> pts = soles[0].hull;
   pts.insert(pts.end(), soles[1].hull.begin(), soles[1].hull.end());
   return convex_hull(pts);
@@ -183,20 +182,23 @@ double polygon_inner_radius(const std::vector<Eigen::Vector2d>& hull) {
   return polygon_margin(hull, centre);
 }
 
-std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology& robot, const LandmarkMap& map,
-                                             const tga::KeyPoses& k, const RetargetOptions& opt) {
+std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& model, const tga::KeyPoses& k,
+                                             const RetargetOptions& opt) {
   using namespace tga;
-  DataPtr d = make_data(m);
+  const mjModel* m = model.m;
+  const Morphology& robot = model.morphology;
+  Configuration config(model);
+  mjData* d = config.data();
   const Mat3 dance = dance_frame(k);
   const Vec3 l_ankle = robot.stand_landmarks[kLeftAnkle], r_ankle = robot.stand_landmarks[kRightAnkle];
   const Vec3 feet_mid = 0.5 * (l_ankle + r_ankle);
-  const auto hull = stand_support_polygon(m, robot, map);
+  const auto hull = stand_support_polygon(model);
   const Vec3 stand_root = robot.stand_landmarks[kRoot];
   const double leg = robot.segment_lengths[kLeftKnee] + robot.segment_lengths[kLeftAnkle];
   Eigen::Vector2d hull_centre = Eigen::Vector2d::Zero();
   for (const auto& p : hull) hull_centre += p / static_cast<double>(hull.size());
   const double com_margin = opt.com_margin_share * polygon_inner_radius(hull);
-  const std::vector<PointTarget> feet = planted_feet(m, robot, map);
+  const std::vector<PointTarget> feet = planted_feet(model);
   std::vector<RobotKeyPose> out;
   std::vector<double> q = robot.stand_qpos;
   IkOptions ik = opt.ik;
@@ -232,12 +234,10 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
         t.points = feet;
       }
       // Regularised towards the previous pose: continuity, no jumps between IK branches.
-      const IkResult r = solve_ik(m, d.get(), robot, map, t, q, q, ik);
+      const IkResult r = solve_ik(config, t, q, q, ik);  // leaves config at r.qpos
       kp.qpos = r.qpos;
       kp.residual_m = r.residual_m;
-      mju_copy(d->qpos, r.qpos.data(), m->nq);
-      mj_kinematics(m, d.get());
-      mj_comPos(m, d.get());
+      mj_comPos(m, d);
       const double* com = d->subtree_com + 3 * robot.root_body;
       const Eigen::Vector2d c(com[0], com[1]);
       kp.com_margin_m = polygon_margin(hull, c);
@@ -249,15 +249,14 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
     // Pelvis orientation bounded: a tilt past the bound is rotated back to it
     // about the horizontal axis it tilts around, and held there.
     if (robot.free_joint >= 0) {
-      mju_copy(d->qpos, kp.qpos.data(), m->nq);
-      mj_kinematics(m, d.get());
+      config.update(kp.qpos);
       const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rot(d->xmat + 9 * robot.root_body);
       const Vec3 up = rot.col(2);
       const double tilt = std::acos(std::clamp(up.z(), -1.0, 1.0));
       if (tilt > opt.max_pelvis_tilt_rad) {
         const Vec3 axis = up.cross(Vec3::UnitZ()).normalized();
         const Mat3 held = Eigen::AngleAxisd(tilt - opt.max_pelvis_tilt_rad, axis).toRotationMatrix() * Mat3(rot);
-        const Vec3 origin = body_point(d.get(), robot.root_body, Vec3::Zero());
+        const Vec3 origin = body_point(d, robot.root_body, Vec3::Zero());
         for (const Vec3& o : {Vec3(0.1, 0, 0), Vec3(0, 0.1, 0), Vec3(0, 0, 0.1)}) {
           PointTarget pt;
           pt.body = robot.root_body;
@@ -266,12 +265,10 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
           pt.weight = 10;
           t.points.push_back(pt);
         }
-        const IkResult r = solve_ik(m, d.get(), robot, map, t, kp.qpos, kp.qpos, ik);
+        const IkResult r = solve_ik(config, t, kp.qpos, kp.qpos, ik);
         kp.qpos = r.qpos;
         kp.residual_m = r.residual_m;
         t.points.resize(t.points.size() - 3);
-        mju_copy(d->qpos, kp.qpos.data(), m->nq);
-        mj_kinematics(m, d.get());
       }
       kp.pelvis_tilt_rad = std::acos(std::clamp(d->xmat[9 * robot.root_body + 8], -1.0, 1.0));
     }
@@ -280,7 +277,7 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
     // pushes the landmarks of the limb involved out along the contact normal.
     for (int pass = 0; pass <= opt.avoidance_passes; ++pass) {
       mju_copy(d->qpos, kp.qpos.data(), m->nq);
-      mj_fwdPosition(m, d.get());
+      mj_fwdPosition(m, d);
       kp.self_contacts = 0;
       bool moved = false;
       for (int c = 0; c < d->ncon; ++c) {
@@ -290,7 +287,7 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
         ++kp.self_contacts;
         if (pass == opt.avoidance_passes) continue;
         for (auto [body, sign] : {std::pair{b2, 1.0}, std::pair{b1, -1.0}}) {
-          const int limb = limb_of(m, map, body);
+          const int limb = limb_of(m, model.map, body);
           if (limb < 0) continue;
           const Vec3 n(con.frame[0], con.frame[1], con.frame[2]);
           for (int j : limb_landmarks(limb))
@@ -300,7 +297,7 @@ std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology&
         }
       }
       if (!moved) break;
-      const IkResult r = solve_ik(m, d.get(), robot, map, t, kp.qpos, kp.qpos, ik);
+      const IkResult r = solve_ik(config, t, kp.qpos, kp.qpos, ik);
       kp.qpos = r.qpos;
       kp.residual_m = r.residual_m;
     }
@@ -405,11 +402,10 @@ namespace {
 // beyond the solved frames' own residual before the interval is halved.
 constexpr double kPlantRateHz = 50, kPlantToleranceM = 2e-4;
 
-double foot_error(const mjModel* m, mjData* d, const std::vector<PointTarget>& feet, const double* qpos) {
-  mju_copy(d->qpos, qpos, m->nq);
-  mj_kinematics(m, d);
+double foot_error(Configuration& config, const std::vector<PointTarget>& feet, const double* qpos) {
+  config.update(qpos);
   double e = 0;
-  for (const auto& p : feet) e = std::max(e, (body_point(d, p.body, p.offset) - p.position).norm());
+  for (const auto& p : feet) e = std::max(e, (body_point(config.data(), p.body, p.offset) - p.position).norm());
   return e;
 }
 
@@ -479,21 +475,23 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
   fill_derivatives(m, tr);
 }
 
-void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map, JointTrajectory& tr) {
-  const std::vector<PointTarget> feet = planted_feet(m, robot, map);
+void plant_feet(const RobotModel& model, JointTrajectory& tr) {
+  const mjModel* m = model.m;
+  const Morphology& robot = model.morphology;
+  const std::vector<PointTarget> feet = planted_feet(model);
   IkTargets t;
   t.points = feet;
   IkOptions opt;
   opt.restarts = 0;
   opt.max_iterations = 30;
   opt.posture_weight = 1e-6;
-  opt.only_joints = limb_joints(m, robot, map, Limbs::legs);
+  opt.only_joints = limb_joints(model, Limbs::legs);
   std::vector<int> legs_qpos;  // every coordinate of the leg joints (a ball joint's four)
   for (int j : opt.only_joints) {
     const auto& jt = robot.joints[static_cast<size_t>(j)];
     for (int c = 0; c < (jt.type == mjJNT_BALL ? 4 : 1); ++c) legs_qpos.push_back(jt.qpos + c);
   }
-  DataPtr d = make_data(m);
+  Configuration config(model);
   const int nq = m->nq, n = tr.frames, stride = std::max(1, static_cast<int>(std::lround(tr.rate_hz / kPlantRateHz)));
   const std::vector<double> given = tr.qpos;
   Eigen::MatrixXd correction = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(legs_qpos.size()));
@@ -505,11 +503,11 @@ void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& ma
   while (!todo.empty()) {
     for (int f : todo) {
       std::copy(given.begin() + f * nq, given.begin() + (f + 1) * nq, q.begin());
-      const IkResult r = solve_ik(m, d.get(), robot, map, t, q, q, opt);
+      const IkResult r = solve_ik(config, t, q, q, opt);
       for (size_t j = 0; j < legs_qpos.size(); ++j)
         correction(f, static_cast<Eigen::Index>(j)) =
             r.qpos[static_cast<size_t>(legs_qpos[j])] - q[static_cast<size_t>(legs_qpos[j])];
-      residual[static_cast<size_t>(f)] = foot_error(m, d.get(), feet, r.qpos.data());
+      residual[static_cast<size_t>(f)] = foot_error(config, feet, r.qpos.data());
     }
     std::vector<int> knots;
     for (int f = 0; f < n; ++f)
@@ -523,7 +521,7 @@ void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& ma
       const double allowed =
           kPlantToleranceM + std::max(residual[static_cast<size_t>(a)], residual[static_cast<size_t>(b)]);
       for (int f = a + 1; f < b; ++f)
-        if (foot_error(m, d.get(), feet, &tr.qpos[static_cast<size_t>(f * nq)]) > allowed) {
+        if (foot_error(config, feet, &tr.qpos[static_cast<size_t>(f * nq)]) > allowed) {
           todo.push_back((a + b) / 2);
           break;
         }
@@ -532,22 +530,24 @@ void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& ma
   fill_derivatives(m, tr);
 }
 
-std::vector<int> limb_joints(const mjModel* m, const Morphology& robot, const LandmarkMap& map, Limbs limbs) {
+std::vector<int> limb_joints(const RobotModel& robot, Limbs limbs) {
+  const mjModel* m = robot.m;
   using Ends = std::array<std::array<int, 2>, 2>;  // per side, left first: the limb's end landmarks
   const Ends ends = limbs == Limbs::legs
                         ? Ends{{{tga::kLeftAnkle, tga::kLeftToe}, {tga::kRightAnkle, tga::kRightToe}}}
                         : Ends{{{tga::kLeftWrist, tga::kLeftFinger}, {tga::kRightWrist, tga::kRightFinger}}};
-  const auto body = [&](int landmark) { return landmark_body(m, map.landmarks[static_cast<size_t>(landmark)]); };
+  const auto body = [&](int landmark) { return landmark_body(m, robot.landmark(landmark)); };
   int trunk = body(ends[0][0]);  // the deepest body holding all four ends
   for (const auto& side : ends)
     for (int e : side) trunk = common_ancestor(m, trunk, body(e));
   std::vector<int> out;
   for (const auto& side : ends) {
     std::vector<int> limb;
-    for (size_t k = 0; k < robot.joints.size(); ++k)
+    const auto& joints = robot.morphology.joints;
+    for (size_t k = 0; k < joints.size(); ++k)
       for (int e : side)
         for (int b = body(e); b != trunk && b > 0; b = m->body_parentid[b])
-          if (m->jnt_bodyid[robot.joints[k].id] == b) limb.push_back(static_cast<int>(k));
+          if (m->jnt_bodyid[joints[k].id] == b) limb.push_back(static_cast<int>(k));
     std::sort(limb.begin(), limb.end());
     limb.erase(std::unique(limb.begin(), limb.end()), limb.end());
     out.insert(out.end(), limb.begin(), limb.end());
@@ -555,18 +555,16 @@ std::vector<int> limb_joints(const mjModel* m, const Morphology& robot, const La
   return out;
 }
 
-std::vector<PointTarget> planted_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map) {
-  DataPtr d = make_data(m);
-  mju_copy(d->qpos, robot.stand_qpos.data(), m->nq);
-  mj_kinematics(m, d.get());
+std::vector<PointTarget> planted_feet(const RobotModel& robot) {
+  const Configuration stand(robot);
+  const mjData* d = stand.data();
   std::vector<PointTarget> out;
   for (auto [ankle, toe] : {std::pair{tga::kLeftAnkle, tga::kLeftToe}, std::pair{tga::kRightAnkle, tga::kRightToe}}) {
     for (int j : {ankle, toe}) {
-      const Landmark& l = map.landmarks[static_cast<size_t>(j)];
       PointTarget p;
-      p.body = landmark_body(m, l);
+      p.body = landmark_body(robot.m, robot.landmark(j));
       // The landmark as a point in its body's frame.
-      const Vec3 w = landmark_position(m, d.get(), l);
+      const Vec3 w = stand.landmark(j);
       const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(d->xmat + 9 * p.body);
       p.offset = r.transpose() * (w - Vec3(d->xpos[3 * p.body], d->xpos[3 * p.body + 1], d->xpos[3 * p.body + 2]));
       p.position = w;
@@ -576,7 +574,7 @@ std::vector<PointTarget> planted_feet(const mjModel* m, const Morphology& robot,
     // A point beside the toe fixes the foot's roll too.
     PointTarget side = out.back();
     side.offset += Vec3(0, 0.02, 0);
-    side.position = body_point(d.get(), side.body, side.offset);
+    side.position = body_point(d, side.body, side.offset);
     out.push_back(side);
   }
   return out;

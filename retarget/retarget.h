@@ -63,9 +63,9 @@ struct FootSole {
   std::vector<Eigen::Vector2d> hull;
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // mean of the hull's corners
 };
-std::array<FootSole, 2> foot_soles(const mjModel* m, const Morphology& robot, const LandmarkMap& map);  // left, right
+std::array<FootSole, 2> foot_soles(const RobotModel& robot);  // left, right
 // Support polygon of both feet in the stand pose: the hull of both soles.
-std::vector<Eigen::Vector2d> stand_support_polygon(const mjModel* m, const Morphology& robot, const LandmarkMap& map);
+std::vector<Eigen::Vector2d> stand_support_polygon(const RobotModel& robot);
 // Convex hull of points in the plane, counter-clockwise (fewer than 3
 // points come back as they are).
 std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points);
@@ -82,8 +82,8 @@ double polygon_inner_radius(const std::vector<Eigen::Vector2d>& hull);
 tga::KeyPoses key_poses_of_recording(const tga::Recording& tga20, const Morphology& robot, double rate_hz);
 
 // Key-poses of a model already rescaled to the robot.
-std::vector<RobotKeyPose> retarget_key_poses(const mjModel* m, const Morphology& robot, const LandmarkMap& map,
-                                             const tga::KeyPoses& keys, const RetargetOptions& options);
+std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& robot, const tga::KeyPoses& keys,
+                                             const RetargetOptions& options);
 
 // Joint trajectory at rate_hz through the key-poses: natural cubic splines
 // per qpos coordinate (quaternions sign-aligned and renormalised), qvel and
@@ -133,7 +133,7 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
 // orientation), then qvel and qacc recomputed. Solved at 50 Hz and splined
 // between; an interval where a foot drifts over 0.2 mm is halved until it
 // does not, so the cost follows the dance's length, not the control rate.
-void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map, JointTrajectory& trajectory);
+void plant_feet(const RobotModel& robot, JointTrajectory& trajectory);
 
 // The limbs' joints found from the kinematic tree, not from names: those on
 // the tree's path from the body both limbs hang from (the deepest body that
@@ -141,10 +141,10 @@ void plant_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& ma
 // landmark map's ankle and toe (wrist and finger). Indices into
 // robot.joints, the left limb's then the right's, each in model order.
 enum class Limbs { legs, arms };
-std::vector<int> limb_joints(const mjModel* m, const Morphology& robot, const LandmarkMap& map, Limbs limbs);
+std::vector<int> limb_joints(const RobotModel& robot, Limbs limbs);
 
 // The stand-pose targets that hold both feet flat and fixed.
-std::vector<PointTarget> planted_feet(const mjModel* m, const Morphology& robot, const LandmarkMap& map);
+std::vector<PointTarget> planted_feet(const RobotModel& robot);
 
 // SHA-256 of a file / of bytes, hex.
 std::string sha256_file(const std::string& path);

@@ -241,8 +241,11 @@ int common_ancestor(const mjModel* m, int a, int b) {
   }
 }
 
-std::vector<std::string> landmark_map_problems(const mjModel* m, const Morphology& mo, const LandmarkMap& map) {
+std::vector<std::string> landmark_map_problems(const RobotModel& robot) {
   using namespace tga;
+  const mjModel* m = robot.m;
+  const Morphology& mo = robot.morphology;
+  const LandmarkMap& map = robot.map;
   std::vector<std::string> out;
   auto name = [](int j) { return "'" + std::string(tga20_name(j)) + "'"; };
   auto body_of = [&](int j) { return landmark_body(m, map.landmarks[static_cast<size_t>(j)]); };
@@ -379,7 +382,7 @@ Morphology describe_robot(const mjModel* m, const LandmarkMap& map, const std::s
     }
     mo.chains.push_back(c);
   }
-  const std::vector<std::string> problems = landmark_map_problems(m, mo, map);
+  const std::vector<std::string> problems = landmark_map_problems({m, mo, map});
   if (!problems.empty()) {
     std::string msg = "degenerate landmark map (" + path + "): ";
     for (size_t i = 0; i < problems.size(); ++i) msg += (i ? "; " : "") + problems[i];

@@ -92,6 +92,18 @@ struct Morphology {
   std::vector<int> actuator_joints;  // per actuator, index into joints
 };
 
+// The robot as the retargeting sees it, split as MuJoCo splits mjModel
+// from mjData: the immutable description -- MuJoCo's model, the morphology
+// read off it, the landmark map -- shared by every run and thread (its
+// states are Configurations, configuration.h).
+struct RobotModel {
+  const mjModel* m;
+  const Morphology& morphology;
+  const LandmarkMap& map;
+
+  const Landmark& landmark(int j) const { return map.landmarks[static_cast<size_t>(j)]; }
+};
+
 // The free joint (floating base), -1 if none.
 int free_joint_of(const mjModel* m);
 // qpos address of every quaternion (free joints' orientation, ball joints).
@@ -111,6 +123,6 @@ Morphology describe_robot(const mjModel* m, const LandmarkMap& map, const std::s
 // none): a bone of zero length (two landmarks at one point), a limb landmark
 // that no joint of its own moves relative to the limb's anchor (arm
 // landmarks parked on the pelvis), a body shared by a left and a right limb.
-std::vector<std::string> landmark_map_problems(const mjModel* m, const Morphology& robot, const LandmarkMap& map);
+std::vector<std::string> landmark_map_problems(const RobotModel& robot);
 
 }  // namespace retarget

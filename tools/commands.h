@@ -81,6 +81,13 @@ struct VideoRequest {
 int render_video(const VideoRequest& request);
 int view_window(const std::string& trajectory, const std::string& scene, const std::string& song);
 
+// A number option that must lie in [lo, hi], its default shown in --help.
+template <class T, class Bound>
+CLI::Option* add_ranged_option(CLI::App* cmd, const std::string& flags, T& value, const std::string& description,
+                               Bound lo, Bound hi) {
+  return cmd->add_option(flags, value, description)->capture_default_str()->check(CLI::Range(lo, hi));
+}
+
 // An enum option taking its names only (CLI11's transformers also accept
 // the enum's numbers, "--mode 1"); the default is shown by name. `names`
 // is a table with static storage.

@@ -165,12 +165,12 @@ void bench_retarget_robot(const std::string& name, const tga::TgaModel& model, c
   const tga::MetricGrid grid = tga::make_metric_grid(tga::beats_for_cycles(model.source_bpm, 2, 10), 2, 4);
   const tga::KeyPoses keys = tga::synthesize_key_poses(scaled, grid, tga::SynthesisOptions{});
   t0 = std::chrono::steady_clock::now();
-  const auto poses = retarget::retarget_key_poses(m.get(), robot, map, keys, retarget::RetargetOptions{});
+  const auto poses = retarget::retarget_key_poses({m.get(), robot, map}, keys, retarget::RetargetOptions{});
   const double per_key = seconds_since(t0) / static_cast<double>(poses.size());
   // Frame by frame.
   const tga::KeyPoses frames = retarget::key_poses_of_recording(rec, robot, 100);
   t0 = std::chrono::steady_clock::now();
-  const auto fposes = retarget::retarget_key_poses(m.get(), robot, map, frames, retarget::RetargetOptions{});
+  const auto fposes = retarget::retarget_key_poses({m.get(), robot, map}, frames, retarget::RetargetOptions{});
   const double fps = static_cast<double>(fposes.size()) / seconds_since(t0);
   // The whole pipeline (key-poses, feet re-planted, ZMP filter, torque
   // limit, feed-forward): what the viewer's live re-synthesis waits for.

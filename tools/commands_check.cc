@@ -139,25 +139,18 @@ void add_check_command(CLI::App& app, Action& action) {
   cmd->add_flag("--kinematic-only", q->kinematic,
                 "No dynamics: replay the reference, check limits, self-collision and floor contact");
   cmd->add_flag("--nominal", q->nominal, "One unperturbed rollout (export needs the robust check)");
-  cmd->add_option("--rollouts", q->robustness.rollouts, "Robust check: rollouts, the first nominal")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
+  add_ranged_option(cmd, "--rollouts", q->robustness.rollouts, "Robust check: rollouts, the first nominal", 1, 1000);
   cmd->add_option("--seed", q->robustness.seed, "Robust check: seed of the perturbations")->capture_default_str();
-  cmd->add_option("--threads", q->robustness.threads, "Robust check: threads (0: all cores)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 256));
+  add_ranged_option(cmd, "--threads", q->robustness.threads, "Robust check: threads (0: all cores)", 0, 256);
   cmd->add_flag("--no-feedforward", q->no_feedforward,
                 "PD feedback only: ignore the trajectory's inverse-dynamics torques");
   cmd->add_option("--command", q->command, "What the controller is sent (default: hardware.yaml's controller.command)")
       ->check(CLI::IsMember({"full", "position"}));
   cmd->add_option("--report", q->report, "Write the JSON report here");
   add_overwrite_flag(cmd, q->overwrite);  // the report
-  cmd->add_option("--control-rate", q->options.control_rate_hz, "Control rate (Hz), zero-order hold")
-      ->capture_default_str()
-      ->check(CLI::Range(10.0, 5000.0));
-  cmd->add_option("--settle", q->options.settle_s, "Seconds holding the first pose before the dance")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 10.0));
+  add_ranged_option(cmd, "--control-rate", q->options.control_rate_hz, "Control rate (Hz), zero-order hold", 10.0,
+                    5000.0);
+  add_ranged_option(cmd, "--settle", q->options.settle_s, "Seconds holding the first pose before the dance", 0.0, 10.0);
   cmd->callback([=, &action] {
     action = [=] {
       if (!q->report.empty()) tga::require_writable_output(q->report, q->overwrite);

@@ -146,12 +146,8 @@ void add_dance_command(CLI::App& app, Action& action) {
   cmd->add_option("--robot", o->request.robot,
                   "Robot: a name (ginga_mini, ginga_h, unitree_g1, ...), a folder with a tga_map.yaml, or an MJCF file")
       ->capture_default_str();
-  cmd->add_option("--beats-per-bar", o->request.beats_per_bar, "Beats per bar of the music (waltz 3)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 32));
-  cmd->add_option("--seconds", o->request.seconds, "Length of the robot's dance")
-      ->capture_default_str()
-      ->check(CLI::Range(2.0, 3600.0));
+  add_ranged_option(cmd, "--beats-per-bar", o->request.beats_per_bar, "Beats per bar of the music (waltz 3)", 1, 32);
+  add_ranged_option(cmd, "--seconds", o->request.seconds, "Length of the robot's dance", 2.0, 3600.0);
   cmd->add_option(
          "--amplitude", o->amplitude,
          "Scale the dance about its mean pose (default: the largest of 1, 0.8, 0.65, 0.5, 0.4, 0.3 that passes)")
@@ -171,12 +167,8 @@ void add_dance_command(CLI::App& app, Action& action) {
                       "Render the dance with its song to this video (.mp4; under xvfb-run -a without a display)");
   auto* view = cmd->add_flag("--view", o->view, "Open the window on the dance when done");
   render->excludes(view);
-  cmd->add_option("--width", o->video.width, "Video width (pixels, even)")
-      ->capture_default_str()
-      ->check(CLI::Range(64, 8192));
-  cmd->add_option("--height", o->video.height, "Video height (pixels, even)")
-      ->capture_default_str()
-      ->check(CLI::Range(64, 8192));
+  add_ranged_option(cmd, "--width", o->video.width, "Video width (pixels, even)", 64, 8192);
+  add_ranged_option(cmd, "--height", o->video.height, "Video height (pixels, even)", 64, 8192);
   cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier run's files and the export");
   cmd->callback([=, &action] {
     if (o->job.empty() && o->request.recording.empty())

@@ -125,9 +125,7 @@ void add_convert_command(CLI::App& app, Action& action) {
   cmd->add_option("IN", *src, "Input motion file")->required();
   cmd->add_option("OUT", *dst, "Output file: .csv or .bvh")->required();
   in->add(cmd);
-  cmd->add_option("--rate", *rate, "Output frame rate in Hz (0 keeps the source rate)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 10000.0));
+  add_ranged_option(cmd, "--rate", *rate, "Output frame rate in Hz (0 keeps the source rate)", 0.0, 10000.0);
   cmd->add_flag("--all-joints", *all, "CSV: write every source joint, not the TGA-20 view");
   cmd->add_flag("--repair-glitches", *repair,
                 "Replace the TGA-20 frames where a joint moves faster than 8 m/s or a bone jumps by interpolation")
@@ -160,16 +158,10 @@ void add_reference_command(CLI::App& app, Action& action) {
       ->required()
       ->check(CLI::IsMember({"samba", "charleston", "waltz"}));
   cmd->add_option("--bpm", spec->bpm, "Tempo (default: the style's)")->check(CLI::Range(30.0, 300.0));
-  cmd->add_option("--seconds", spec->seconds, "Length in seconds")
-      ->capture_default_str()
-      ->check(CLI::Range(1.0, 36000.0));
+  add_ranged_option(cmd, "--seconds", spec->seconds, "Length in seconds", 1.0, 36000.0);
   cmd->add_option("--seed", spec->seed, "Seed of the cycle-to-cycle variation")->capture_default_str();
-  cmd->add_option("--variation", spec->variation, "0: exactly periodic, 1: captured-like variation")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 3.0));
-  cmd->add_option("--rate", spec->frame_rate_hz, "Frame rate in Hz")
-      ->capture_default_str()
-      ->check(CLI::Range(10.0, 1000.0));
+  add_ranged_option(cmd, "--variation", spec->variation, "0: exactly periodic, 1: captured-like variation", 0.0, 3.0);
+  add_ranged_option(cmd, "--rate", spec->frame_rate_hz, "Frame rate in Hz", 10.0, 1000.0);
   cmd->add_option("-o,--output", *out, "Output motion: .bvh or .csv (TGA-20)")->required();
   cmd->add_option("--beats", *beats, "Write the exact beat times here (time<TAB>bar.beat per line)");
   add_overwrite_flag(cmd, *overwrite);

@@ -104,9 +104,7 @@ void add_source_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags)
   auto* job_opt = cmd->add_option("--job", flags.job, "Job file (scenes/*.yaml): dance, robot and parameters in one")
                       ->check(CLI::ExistingFile);
   model_opt->excludes(job_opt);
-  cmd->add_option("--frame-rate", q.frame_rate_hz, "Recording input: key-poses per second")
-      ->capture_default_str()
-      ->check(CLI::Range(1.0, 500.0));
+  add_ranged_option(cmd, "--frame-rate", q.frame_rate_hz, "Recording input: key-poses per second", 1.0, 500.0);
   cmd->add_option("--robot", q.robot, "Robot MJCF (e.g. models/ginga_mini/ginga_mini.xml)")->check(CLI::ExistingFile);
   cmd->add_option("--map", q.map, "TGA-20 landmark map (default: tga_map.yaml beside the robot)")
       ->check(CLI::ExistingFile);
@@ -121,26 +119,20 @@ void add_source_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags)
 
 // How it is danced: length, amplitude, balance, fades, variability, control rate and velocity limit.
 void add_shaping_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags) {
-  flags.seconds = cmd->add_option("--seconds", q.seconds, "Length (with --bpm or the model's tempo)")
-                      ->capture_default_str()
-                      ->check(CLI::Range(0.5, 3600.0));
-  flags.amplitude =
-      cmd->add_option("--amplitude", q.amplitude, "Scale the dance about its mean pose (joint space) before balancing")
-          ->capture_default_str()
-          ->check(CLI::Range(0.01, 10.0));
+  flags.seconds =
+      add_ranged_option(cmd, "--seconds", q.seconds, "Length (with --bpm or the model's tempo)", 0.5, 3600.0);
+  flags.amplitude = add_ranged_option(cmd, "--amplitude", q.amplitude,
+                                      "Scale the dance about its mean pose (joint space) before balancing", 0.01, 10.0);
   cmd->add_flag("--no-zmp-filter", flags.no_zmp, "Planted mode without the ZMP filter (the ZMP is only measured)");
   cmd->add_flag(
       "--write-unbalanced", flags.write_unbalanced,
       "Write the trajectory even when the ZMP target is not met (marked reached: false; exit 1 all the same)");
-  cmd->add_option("--fade", q.fade_s, "Seconds to fade the dance in from rest and out to rest")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 10.0));
+  add_ranged_option(cmd, "--fade", q.fade_s, "Seconds to fade the dance in from rest and out to rest", 0.0, 10.0);
   cmd->add_flag("--variability", q.variability, "Key-poses with variability");
   cmd->add_option("--seed", q.seed, "Seed of the variability draws")->capture_default_str();
-  cmd->add_option("--rate", q.rate_hz, "Control rate (Hz)")->capture_default_str()->check(CLI::Range(50.0, 2000.0));
-  cmd->add_option("--velocity-limit", q.velocity_limit, "Joint velocity limit (rad/s); faster joints are scaled")
-      ->capture_default_str()
-      ->check(CLI::Range(0.1, 100.0));
+  add_ranged_option(cmd, "--rate", q.rate_hz, "Control rate (Hz)", 50.0, 2000.0);
+  add_ranged_option(cmd, "--velocity-limit", q.velocity_limit, "Joint velocity limit (rad/s); faster joints are scaled",
+                    0.1, 100.0);
 }
 
 // The request (the job's, with --seconds, --amplitude and --no-zmp-filter

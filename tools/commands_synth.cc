@@ -318,10 +318,8 @@ void add_experiment_command(CLI::App& app, Action& action) {
   cmd->add_option("MOTION", *file, "Captured motion")->required();
   bi->add(cmd);
   cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->required()->check(CLI::Range(1, 32));
-  cmd->add_option("--seconds", spec->seconds, "Compared length")->capture_default_str()->check(CLI::Range(2.0, 3600.0));
-  cmd->add_option("--runs", spec->runs, "Syntheses per parameterization")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
+  add_ranged_option(cmd, "--seconds", spec->seconds, "Compared length", 2.0, 3600.0);
+  add_ranged_option(cmd, "--runs", spec->runs, "Syntheses per parameterization", 1, 1000);
   cmd->add_option("--seed", spec->seed, "First seed (runs use seed .. seed + runs - 1)")->capture_default_str();
   cmd->add_option("--style", spec->style, "Style name (default: the file name)");
   cmd->add_option("-o,--output-dir", *dir, "Folder for the table and figures")->required();

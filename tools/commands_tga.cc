@@ -170,11 +170,10 @@ void add_beats_command(CLI::App& app, Action& action) {
   cmd->add_option("-o,--output", *out, "Beat file to write (time<TAB>bar.beat per line)")->required();
   cmd->add_option("--downbeat", *downbeat,
                   "Song: time (s) of a first beat of a bar (default: the strongest bar position)");
-  cmd->add_option("--beats-per-bar", *bar, "Beats per bar")->capture_default_str()->check(CLI::Range(1, 32));
-  cmd->add_option("--min-bpm", *lo, "Slowest tempo considered (exit 1 when no beat is found in the range)")
-      ->capture_default_str()
-      ->check(CLI::Range(20.0, 400.0));
-  cmd->add_option("--max-bpm", *hi, "Fastest tempo considered")->capture_default_str()->check(CLI::Range(20.0, 400.0));
+  add_ranged_option(cmd, "--beats-per-bar", *bar, "Beats per bar", 1, 32);
+  add_ranged_option(cmd, "--min-bpm", *lo, "Slowest tempo considered (exit 1 when no beat is found in the range)", 20.0,
+                    400.0);
+  add_ranged_option(cmd, "--max-bpm", *hi, "Fastest tempo considered", 20.0, 400.0);
   in->add(cmd);
   add_overwrite_flag(cmd, *overwrite);
   cmd->callback([=, &action] {

@@ -113,18 +113,15 @@ void add_view_command(CLI::App& app, Action& action) {
   cmd->add_option("--screenshot", q->screenshot,
                   "Render offscreen (hidden window; works under xvfb-run) and write this PNG");
   cmd->add_flag("--overwrite", q->overwrite, "Replace an existing --screenshot");
-  cmd->add_option("--at", q->at_s, "Screenshot time (s into the dance)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 36000.0));
+  add_ranged_option(cmd, "--at", q->at_s, "Screenshot time (s into the dance)", 0.0, 36000.0);
   cmd->add_option(
          "--script", q->script,
          "Replay input from a file (keys, clicks, drags, waits, state lines, screenshots: tools/view/input_script.h)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--width", q->width, "Window width (pixels)")->capture_default_str()->check(CLI::Range(64, 8192));
-  cmd->add_option("--height", q->height, "Window height (pixels)")->capture_default_str()->check(CLI::Range(64, 8192));
-  cmd->add_option("--frames", q->frames, "Screenshot: frames rendered first (the frame rate is reported)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
+  add_ranged_option(cmd, "--width", q->width, "Window width (pixels)", 64, 8192);
+  add_ranged_option(cmd, "--height", q->height, "Window height (pixels)", 64, 8192);
+  add_ranged_option(cmd, "--frames", q->frames, "Screenshot: frames rendered first (the frame rate is reported)", 1,
+                    100000);
   cmd->callback([=, &action] {
     if (!q->screenshot.empty() && !q->script.empty())
       throw CLI::ValidationError("--script", "replays input into the window: not with --screenshot");
@@ -140,19 +137,11 @@ void add_render_command(CLI::App& app, Action& action) {
   q->show.add(cmd);
   ginga_view::RenderRequest& r = q->render;
   cmd->add_option("-o,--output", r.output, "out.mp4 (.mkv, .mov) or a folder for frame_NNNNN.png")->required();
-  cmd->add_option("--fps", r.fps, "Frames per second")->capture_default_str()->check(CLI::Range(1.0, 240.0));
-  cmd->add_option("--from", r.from_s, "Start (s into the dance)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 36000.0));
-  cmd->add_option("--to", r.to_s, "End (s into the dance; 0: the end)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 36000.0));
-  cmd->add_option("--width", r.width, "Frame width (pixels, even for MP4)")
-      ->capture_default_str()
-      ->check(CLI::Range(64, 8192));
-  cmd->add_option("--height", r.height, "Frame height (pixels, even for MP4)")
-      ->capture_default_str()
-      ->check(CLI::Range(64, 8192));
+  add_ranged_option(cmd, "--fps", r.fps, "Frames per second", 1.0, 240.0);
+  add_ranged_option(cmd, "--from", r.from_s, "Start (s into the dance)", 0.0, 36000.0);
+  add_ranged_option(cmd, "--to", r.to_s, "End (s into the dance; 0: the end)", 0.0, 36000.0);
+  add_ranged_option(cmd, "--width", r.width, "Frame width (pixels, even for MP4)", 64, 8192);
+  add_ranged_option(cmd, "--height", r.height, "Frame height (pixels, even for MP4)", 64, 8192);
   cmd->add_flag("--no-song", r.no_song, "MP4 without the song");
   cmd->add_flag("--overwrite", q->overwrite, "Replace an existing output");
   cmd->callback([=, &action] {

@@ -12,6 +12,7 @@ struct Mini {
   ModelPtr m = load_model(path);
   LandmarkMap map = load_landmark_map(std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/tga_map.yaml", m.get());
   Morphology mo = describe_robot(m.get(), map, path);
+  RobotModel model() const { return {m.get(), mo, map}; }
 };
 
 // The stand pose with the pelvis swaying sideways at `hz` (amplitude in m),
@@ -27,7 +28,7 @@ JointTrajectory sway(const Mini& r, double seconds, double amplitude, double hz)
     q[static_cast<size_t>(r.m->jnt_qposadr[r.mo.free_joint] + 2)] -= 0.02;  // knees bent a little
     tr.qpos.insert(tr.qpos.end(), q.begin(), q.end());
   }
-  plant_feet(r.m.get(), r.mo, r.map, tr);
+  plant_feet(r.model(), tr);
   return tr;
 }
 
@@ -74,12 +75,12 @@ TEST_CASE("A fast sway puts the ZMP beyond the COM, as the cart-table model pred
 TEST_CASE("The balance filter brings the ZMP inside the feet with its margin", "[retarget][balance]") {
   const Mini r;
   JointTrajectory tr = sway(r, 3, 0.015, 2.0);
-  const auto hull = stand_support_polygon(r.m.get(), r.mo, r.map);
+  const auto hull = stand_support_polygon(r.model());
   double before = INFINITY;
   for (const auto& p : zero_moment_points(r.m.get(), tr, floor_of(r)))
     before = std::min(before, polygon_margin(hull, p));
   REQUIRE(before < 0);  // the sway is too fast for these feet
-  const BalanceFilterResult res = balance_filter(r.m.get(), r.mo, r.map, tr, BalanceFilterOptions{});
+  const BalanceFilterResult res = balance_filter(r.model(), tr, BalanceFilterOptions{});
   double after = INFINITY;
   for (const auto& p : zero_moment_points(r.m.get(), tr, floor_of(r))) after = std::min(after, polygon_margin(hull, p));
   CHECK(res.zmp_margin_before_m == Approx(before).margin(1e-9));
@@ -93,7 +94,7 @@ TEST_CASE("The balance filter brings the ZMP inside the feet with its margin", "
 TEST_CASE("A sway too big for the feet is danced smaller until the ZMP fits", "[retarget][balance]") {
   const Mini r;
   JointTrajectory tr = sway(r, 3, 0.04, 1.5);
-  const BalanceFilterResult res = balance_filter(r.m.get(), r.mo, r.map, tr, BalanceFilterOptions{});
+  const BalanceFilterResult res = balance_filter(r.model(), tr, BalanceFilterOptions{});
   CHECK(res.amplitude < 1.0);
   CHECK(res.amplitude >= BalanceFilterOptions{}.min_amplitude);
   CHECK(res.reached);
@@ -120,7 +121,7 @@ TEST_CASE("Fading in and out starts and ends at rest and keeps the middle", "[re
 TEST_CASE("Feed-forward torques of a still pose hold it: gravity at the knees", "[retarget][balance]") {
   const Mini r;
   const JointTrajectory tr = sway(r, 0.1, 0.0, 1.0);
-  const auto tau = feedforward_torques(r.m.get(), r.mo, r.map, tr);
+  const auto tau = feedforward_torques(r.model(), tr);
   REQUIRE(tau.size() == static_cast<size_t>(tr.frames * r.m->nu));
   // Symmetric stance: each leg carries half the weight; the knees bend, so
   // they need a torque, the same on both sides; the arms hang: none.

@@ -11,7 +11,7 @@ TEST_CASE("A configuration starts in the stand pose and follows update(qpos)", "
   const ModelPtr m = load_model(path);
   const LandmarkMap map = load_landmark_map(std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/tga_map.yaml", m.get());
   const Morphology robot = describe_robot(m.get(), map, path);
-  Configuration c(m.get(), robot, map);
+  Configuration c({m.get(), robot, map});
   for (int j = 0; j < tga::kTga20JointCount; ++j)
     CHECK((c.landmark(j) - robot.stand_landmarks[static_cast<size_t>(j)]).norm() < 1e-12);
   // The floating base moved 0.1 m forward and 0.05 m up: every landmark with it.

@@ -12,6 +12,7 @@ struct Fixture {
   DataPtr d = make_data(m.get());
   LandmarkMap map = load_landmark_map(std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/tga_map.yaml", m.get());
   Morphology mo = describe_robot(m.get(), map, path);
+  Configuration config{RobotModel{m.get(), mo, map}};
 
   // A random pose inside the limits (a margin off the ends).
   std::vector<double> random_pose(tga::Rng& rng) const {
@@ -49,7 +50,7 @@ TEST_CASE("IK recovers known poses within 1 mm", "[ik]") {
   for (int trial = 0; trial < 20; ++trial) {
     const std::vector<double> truth = f.random_pose(rng);
     const IkTargets t = f.targets_of(truth);
-    const IkResult r = solve_ik(f.m.get(), f.d.get(), f.mo, f.map, t, f.mo.stand_qpos, f.mo.stand_qpos, opt);
+    const IkResult r = solve_ik(f.config, t, f.mo.stand_qpos, f.mo.stand_qpos, opt);
     double worst = 0;
     for (double e : r.residual_m) worst = std::max(worst, e);
     INFO("trial " << trial << ": worst residual " << worst * 1000 << " mm after " << r.iterations << " iterations");
@@ -64,9 +65,15 @@ TEST_CASE("IK never leaves the joint limits, even for unreachable targets", "[ik
   t.position[tga::kLeftFinger] += Vec3(0, 5, 5);  // far out of reach
   t.position[tga::kRightToe] += Vec3(-3, 0, 2);
   t.position[tga::kHead] += Vec3(0, 0, -1);
-  const IkResult r = solve_ik(f.m.get(), f.d.get(), f.mo, f.map, t, f.mo.stand_qpos, f.mo.stand_qpos);
+  const IkResult r = solve_ik(f.config, t, f.mo.stand_qpos, f.mo.stand_qpos);
   CHECK(f.within_limits(r.qpos));
   CHECK(r.residual_m[tga::kLeftFinger] > 1.0);  // and says how far it stayed
+  // Restarts ran, and the configuration is left at the result kept (not at
+  // the last restart's): the callers read the solved pose off it.
+  CHECK(r.attempts > 1);
+  Configuration solved(f.config.robot());
+  solved.update(r.qpos);
+  for (int j = 0; j < tga::kTga20JointCount; ++j) CHECK((f.config.landmark(j) - solved.landmark(j)).norm() < 1e-12);
 }
 
 TEST_CASE("IK stops when its steps only creep: fewer iterations, the same cost within its tolerance", "[ik]") {
@@ -79,8 +86,8 @@ TEST_CASE("IK stops when its steps only creep: fewer iterations, the same cost w
   full.max_iterations = 400;
   IkOptions early = full;
   early.cost_tolerance = 1e-5;
-  const IkResult a = solve_ik(f.m.get(), f.d.get(), f.mo, f.map, t, f.mo.stand_qpos, f.mo.stand_qpos, full);
-  const IkResult b = solve_ik(f.m.get(), f.d.get(), f.mo, f.map, t, f.mo.stand_qpos, f.mo.stand_qpos, early);
+  const IkResult a = solve_ik(f.config, t, f.mo.stand_qpos, f.mo.stand_qpos, full);
+  const IkResult b = solve_ik(f.config, t, f.mo.stand_qpos, f.mo.stand_qpos, early);
   auto cost = [](const IkResult& r) {
     double c = 0;
     for (double e : r.residual_m) c += e * e;

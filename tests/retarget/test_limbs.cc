@@ -90,9 +90,10 @@ TEST_CASE("Legs and arms from the tree: a robot whose names say nothing", "[limb
   const Morphology robot = describe_robot(m.get(), map, path);
   // The legs below the pelvis both hang from (not the waist j0 above it),
   // left then right; the arms below the neck (not the neck's own j2).
-  CHECK(joint_names(robot, limb_joints(m.get(), robot, map, Limbs::legs)) ==
+  CHECK(joint_names(robot, limb_joints({m.get(), robot, map}, Limbs::legs)) ==
         Names{"j10", "j11", "j12", "j13", "j14", "j15", "j16", "j17"});
-  CHECK(joint_names(robot, limb_joints(m.get(), robot, map, Limbs::arms)) == Names{"j4", "j5", "j6", "j7", "j8", "j9"});
+  CHECK(joint_names(robot, limb_joints({m.get(), robot, map}, Limbs::arms)) ==
+        Names{"j4", "j5", "j6", "j7", "j8", "j9"});
 }
 
 TEST_CASE("Legs and arms from the tree: the shipped robots and the Unitree G1", "[limbs]") {
@@ -104,7 +105,7 @@ TEST_CASE("Legs and arms from the tree: the shipped robots and the Unitree G1", 
     const ModelPtr m = load_model(path);
     const LandmarkMap map = load_landmark_map(models + name + "/tga_map.yaml", m.get());
     const Morphology robot = describe_robot(m.get(), map, path);
-    const std::vector<int> legs = limb_joints(m.get(), robot, map, Limbs::legs);
+    const std::vector<int> legs = limb_joints({m.get(), robot, map}, Limbs::legs);
     CHECK(joint_names(robot, legs) == mini_legs);
     // The joints the TGA-20 leg chains (root to toe) hold, in the same order.
     std::vector<int> chains = test_util::named(robot.chains, "left leg").joints;
@@ -127,6 +128,6 @@ TEST_CASE("Legs and arms from the tree: the shipped robots and the Unitree G1", 
          {"shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_roll", "wrist_pitch", "wrist_yaw"})
       arms.push_back(std::string(side) + "_" + j + "_joint");
   }
-  CHECK(joint_names(robot, limb_joints(m.get(), robot, map, Limbs::legs)) == legs);
-  CHECK(joint_names(robot, limb_joints(m.get(), robot, map, Limbs::arms)) == arms);
+  CHECK(joint_names(robot, limb_joints({m.get(), robot, map}, Limbs::legs)) == legs);
+  CHECK(joint_names(robot, limb_joints({m.get(), robot, map}, Limbs::arms)) == arms);
 }

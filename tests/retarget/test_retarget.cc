@@ -19,6 +19,7 @@ struct Robot {
         m(load_model(path)),
         map(load_landmark_map(std::string(GINGA_SOURCE_DIR) + "/models/" + name + "/tga_map.yaml", m.get())),
         mo(describe_robot(m.get(), map, path)) {}
+  RobotModel model() const { return {m.get(), mo, map}; }
 };
 
 tga::TgaModel reference_model(tga::DanceStyle style, int resolution) {
@@ -39,10 +40,10 @@ JointTrajectory retarget_reference(const Robot& r, tga::DanceStyle style, FootMo
   const tga::KeyPoses k = tga::synthesize_key_poses(model, grid, tga::SynthesisOptions{});
   RetargetOptions opt;
   opt.mode = mode;
-  const auto keys = retarget_key_poses(r.m.get(), r.mo, r.map, k, opt);
+  const auto keys = retarget_key_poses(r.model(), k, opt);
   if (keys_out) *keys_out = keys;
   JointTrajectory tr = joint_trajectory(r.m.get(), r.mo, keys, 500, 6.0);
-  if (mode == FootMode::planted) plant_feet(r.m.get(), r.mo, r.map, tr);
+  if (mode == FootMode::planted) plant_feet(r.model(), tr);
   return tr;
 }
 }  // namespace
@@ -73,8 +74,8 @@ TEST_CASE("Planted mode: feet flat and fixed and the COM over the feet at every 
       INFO(name << " " << tga::dance_style_name(style));
       const Robot r(name);
       const JointTrajectory tr = retarget_reference(r, style, FootMode::planted);
-      const auto feet = planted_feet(r.m.get(), r.mo, r.map);
-      const auto hull = stand_support_polygon(r.m.get(), r.mo, r.map);
+      const auto feet = planted_feet(r.model());
+      const auto hull = stand_support_polygon(r.model());
       DataPtr d = make_data(r.m.get());
       mju_copy(d->qpos, r.mo.stand_qpos.data(), r.m->nq);
       mj_kinematics(r.m.get(), d.get());
@@ -175,10 +176,10 @@ TEST_CASE("A hand driven into the torso is pushed out of it", "[retarget]") {
   const tga::KeyPoses keys = key_poses_of_recording(rec, r.mo, 10);
   RetargetOptions opt;
   opt.avoidance_passes = 0;
-  const auto touching = retarget_key_poses(r.m.get(), r.mo, r.map, keys, opt);
+  const auto touching = retarget_key_poses(r.model(), keys, opt);
   REQUIRE(touching.front().self_contacts > 0);  // the case is real
   opt.avoidance_passes = 3;
-  const auto clear = retarget_key_poses(r.m.get(), r.mo, r.map, keys, opt);
+  const auto clear = retarget_key_poses(r.model(), keys, opt);
   CHECK(clear.front().self_contacts == 0);
   CHECK(clear.back().self_contacts == 0);
 }
