@@ -42,22 +42,39 @@ struct Decor {
     mjv_initGeom(g, mjGEOM_CAPSULE, size, zero, nullptr, rgba);
     retarget::make_connector(g, mjGEOM_CAPSULE, r, a.data(), b.data());
   }
-  // A closed polyline (support polygon, a centroid path round the bar).
-  void loop(const std::vector<Vec3>& points, double r, const float rgba[4]) {
-    for (size_t i = 0; i < points.size() && points.size() >= 2; ++i)
-      segment(points[i], points[(i + 1) % points.size()], r, rgba);
+  // A polyline, closed or open (support polygon, a centroid path round the bar).
+  void polyline(const std::vector<Vec3>& points, bool closed, double r, const float rgba[4]) {
+    const size_t n = points.size() < 2 ? 0 : closed ? points.size() : points.size() - 1;
+    for (size_t i = 0; i < n; ++i) segment(points[i], points[(i + 1) % points.size()], r, rgba);
   }
 };
 
 namespace {
 
+// A closed Catmull-Rom curve through the points, `per` pieces between two:
+// through every centroid, without the corners of a polygon.
+std::vector<Vec3> smooth_loop(const std::vector<Vec3>& p, int per) {
+  const size_t n = p.size();
+  if (n < 3) return p;
+  std::vector<Vec3> out;
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3 &p0 = p[(i + n - 1) % n], &p1 = p[i], &p2 = p[(i + 1) % n], &p3 = p[(i + 2) % n];
+    for (int k = 0; k < per; ++k) {
+      const double t = static_cast<double>(k) / per;
+      out.push_back(0.5 * (2 * p1 + (p2 - p0) * t + (2 * p0 - 5 * p1 + 4 * p2 - p3) * t * t +
+                           (3 * p1 - p0 - 3 * p2 + p3) * t * t * t));
+    }
+  }
+  return out;
+}
+
 std::shared_ptr<const mjModel> shared_model(retarget::ModelPtr m) {
   return {m.release(), [](const mjModel* p) { mj_deleteModel(const_cast<mjModel*>(p)); }};
 }
 
-double segment_sum(const tga::TgaModel& m) {
+double segment_sum(const std::array<double, tga::kTga20JointCount>& lengths) {
   double s = 0;
-  for (double l : m.segment_lengths) s += l;
+  for (double l : lengths) s += l;
   return s;
 }
 
@@ -93,11 +110,26 @@ void class_colour(int c, int classes, float alpha, float rgba[4]) {
   rgba[3] = alpha;
 }
 
-// The TGA spheres of the chosen joints round the figure's centroid, the
-// class of now (-1: none) opaque, and the centroid paths through them.
-void tga_spheres(Decor& decor, const tga::TgaModel& model, const Overlays& ov, const Vec3& centroid, int now,
-                 double bone) {
+Vec3 centroid_of(const std::vector<Vec3>& joints) {
+  Vec3 c = Vec3::Zero();
+  for (const Vec3& p : joints) c += p / static_cast<double>(joints.size());
+  return c;
+}
+
+// Where the TGA spheres and paths are drawn: round the synthesized
+// figure's centroid, at the class of now (-1: before the first key-pose).
+struct SphereFrame {
+  Vec3 centroid;
+  int now = -1;
+  double clock = 0, bone = 0;
+};
+
+// The chosen joints of a cycle model: the sphere of the class of now only
+// (the others would hide the figure on a real dance), and a smooth closed
+// path through all the classes' centroids (the cycle closes on the downbeat).
+int cycle_spheres(Decor& decor, const tga::TgaModel& model, const Overlays& ov, const SphereFrame& f) {
   const float cream[4] = {1, 0.95f, 0.6f, 0.8f};
+  int drawn = 0;
   for (int j = 0; j < tga::kTga20JointCount; ++j) {
     if (!ov.sphere_joints[static_cast<size_t>(j)]) continue;
     std::vector<Vec3> path;
@@ -105,13 +137,46 @@ void tga_spheres(Decor& decor, const tga::TgaModel& model, const Overlays& ov, c
     for (int c = 0; c < static_cast<int>(cls.size()); ++c) {
       const tga::ClassSphere& sphere = cls[static_cast<size_t>(c)];
       if (!sphere.present()) continue;
-      path.push_back(centroid + sphere.centroid);
+      path.push_back(f.centroid + sphere.centroid);
+      if (c != f.now || !ov.spheres) continue;
       float rgba[4];
-      class_colour(c, model.classes(), c == now ? 0.75f : 0.25f, rgba);
-      if (ov.spheres) decor.sphere(path.back(), std::max(sphere.radius, 0.5 * bone), rgba);
+      class_colour(c, model.classes(), 0.6f, rgba);
+      decor.sphere(path.back(), std::max(sphere.radius, 0.5 * f.bone), rgba), ++drawn;
     }
-    if (ov.centroid_paths) decor.loop(path, 0.3 * bone, cream);  // the cycle closes on the downbeat
+    if (ov.centroid_paths) decor.polyline(smooth_loop(path, 6), true, 0.3 * f.bone, cream);
   }
+  return drawn;
+}
+
+// The chosen joints of a choreography (its units are not in the show): the
+// joint at the key-pose of now, and its path over the bar about it, both
+// about the figure's centroid.
+int choreography_spheres(Decor& decor, const DanceShow& show, const Overlays& ov, const SphereFrame& f) {
+  const float cream[4] = {1, 0.95f, 0.6f, 0.8f};
+  const auto& keys = show.trajectory.key_times;
+  const int bar = std::max(1, show.trajectory.beats_per_bar) * std::max(1, show.robot_model->resolution);
+  const int k = std::max(0, static_cast<int>(std::upper_bound(keys.begin(), keys.end(), f.clock) - keys.begin()) - 1);
+  if (keys.empty()) return 0;
+  const size_t first = static_cast<size_t>(k - k % bar), last = std::min(keys.size() - 1, first + static_cast<size_t>(bar));
+  std::vector<Vec3> pose;
+  std::array<std::vector<Vec3>, tga::kTga20JointCount> paths;
+  for (double t = keys[first]; t <= keys[last] + 1e-9; t += 0.02) {
+    tga::positions_at(show.synthesized, t, pose);
+    const Vec3 c = centroid_of(pose);
+    for (int j = 0; j < tga::kTga20JointCount; ++j) paths[static_cast<size_t>(j)].push_back(f.centroid + pose[static_cast<size_t>(j)] - c);
+  }
+  tga::positions_at(show.synthesized, keys[static_cast<size_t>(k)], pose);
+  const Vec3 c = centroid_of(pose);
+  int drawn = 0;
+  for (int j = 0; j < tga::kTga20JointCount; ++j) {
+    if (!ov.sphere_joints[static_cast<size_t>(j)]) continue;
+    if (ov.centroid_paths) decor.polyline(paths[static_cast<size_t>(j)], false, 0.3 * f.bone, cream);
+    if (!ov.spheres || f.now < 0) continue;
+    float rgba[4];
+    class_colour(f.now, show.robot_model->classes(), 0.6f, rgba);
+    decor.sphere(f.centroid + pose[static_cast<size_t>(j)] - c, 2.5 * f.bone, rgba), ++drawn;
+  }
+  return drawn;
 }
 
 }  // namespace
@@ -162,10 +227,15 @@ DanceShow show_of_job(const ginga_app::Job& job) {
     throw tga::InputError(s.scene_path, 0, "the scene's robot is not the job's robot (nq differs)");
   if (run.robot_model) {
     s.robot_model = run.robot_model;
+    s.choreography = run.choreography;
     s.synthesized = tga::interpolate_key_poses(run.keys, *run.robot_model, 100);
-    if (q.captured && q.model_data && q.captured_beat_times.size() >= 2) {
+    // The capture's own bones: the model's it was analysed into (a cycle or a choreography).
+    const double captured_size = q.model_data           ? segment_sum(q.model_data->segment_lengths)
+                                 : q.choreography_data ? segment_sum(q.choreography_data->segment_lengths)
+                                                       : 0;
+    if (q.captured && captured_size > 0 && q.captured_beat_times.size() >= 2) {
       s.captured = *q.captured;
-      fit_capture(s.captured, segment_sum(*run.robot_model) / segment_sum(*q.model_data));
+      fit_capture(s.captured, segment_sum(run.robot_model->segment_lengths) / captured_size);
       s.captured_beats = q.captured_beat_times;
     }
   }
@@ -289,6 +359,26 @@ void Playback::apply_perturbation() {
   perturbed_ = pert_.active != 0;
 }
 
+bool Playback::move_paused(const mjvPerturb& pert) {
+  const mjModel* m = show_.scene.get();
+  const int b = pert.select;
+  if (mode_ != PlaybackMode::simulation || !pert.active || root_q_ < 0 || b <= 0 || b >= m->nbody) return false;
+  // The reference of the body's inertial frame, as its body frame (as mjv_applyPerturbPose).
+  mjtNum inv_pos[3], inv_quat[4], ref_pos[3], ref_quat[4];
+  mju_negPose(inv_pos, inv_quat, m->body_ipos + 3 * b, m->body_iquat + 4 * b);
+  mju_mulPose(ref_pos, ref_quat, pert.refpos, pert.refquat, inv_pos, inv_quat);
+  // root' = ref * body^-1 * root: the whole robot carried with the body.
+  mjData* d = const_cast<mjData*>(tracker_->data());  // the state the next control period starts from
+  mjtNum body_pos[3], body_quat[4], rel_pos[3], rel_quat[4];
+  mju_negPose(body_pos, body_quat, d->xpos + 3 * b, d->xquat + 4 * b);
+  mjtNum* root = d->qpos + root_q_;
+  mju_mulPose(rel_pos, rel_quat, body_pos, body_quat, root, root + 3);
+  mju_mulPose(root, root + 3, ref_pos, ref_quat, rel_pos, rel_quat);
+  mju_normalize4(root + 3);
+  mj_forward(m, d);
+  return true;
+}
+
 DanceRenderer::DanceRenderer(const mjModel* m, int max_geoms) : m_(m) {
   mjv_defaultCamera(&camera);
   mjv_defaultOption(&option);
@@ -308,9 +398,11 @@ void DanceRenderer::frame_camera(const DanceShow& show, const Playback& playback
     // The whole of the recording's floor space in view, about its middle.
     Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
     for (const Vec3& p : show.captured.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-    camera.type = mjCAMERA_FREE;
+    // Tracking: the camera follows the dancer's centroid (render()), at a
+    // distance that shows the figure, not the whole floor it travels over.
+    camera.type = mjCAMERA_TRACKING;
     for (int i = 0; i < 3; ++i) camera.lookat[i] = 0.5 * (lo[i] + hi[i]);
-    camera.distance = std::max(2.5 * (hi.z() - lo.z()), 1.2 * (hi - lo).head<2>().norm());
+    camera.distance = 3.0 * (hi.z() - lo.z());
     camera.elevation = -15;
     camera.azimuth = 150;
     return;
@@ -352,16 +444,16 @@ void beat_border(const BeatAt& b, const mjrRect& v) {
 
 }  // namespace
 
-void DanceRenderer::figures(Decor& decor, const DanceShow& show, const Playback& playback, const Overlays& ov) const {
+int DanceRenderer::figures(Decor& decor, const DanceShow& show, const Playback& playback, const Overlays& ov) const {
   const double clock = show.trajectory.trajectory.start_s + playback.time_s();
   std::vector<Vec3> joints;
   if (show.recording_only()) {  // the recording itself, on its own clock
     const float orange[4] = {0.95f, 0.55f, 0.15f, 1};
     tga::positions_at(show.captured, clock, joints);
     stick_figure(decor, joints, Vec3::Zero(), 0.012, orange);
-    return;
+    return 0;
   }
-  if (!show.robot_model || show.synthesized.positions.empty()) return;
+  if (!show.robot_model || show.synthesized.positions.empty()) return 0;
   // Beside the robot's start: the synthesis (with its TGA spheres) at +y,
   // the capture at -y.
   const double spacing = 2.2 * show.robot_model->centroid_height;
@@ -377,14 +469,14 @@ void DanceRenderer::figures(Decor& decor, const DanceShow& show, const Playback&
     const float blue[4] = {0.25f, 0.45f, 0.95f, 1};
     stick_figure(decor, joints, synth_at, bone, blue);
   }
+  int drawn = 0;
   if (ov.spheres || ov.centroid_paths) {
-    Vec3 centroid = Vec3::Zero();
-    for (const Vec3& p : joints) centroid += p / tga::kTga20JointCount;
     // The class of now: the last grid point (key-pose) passed.
     const int W = show.robot_model->classes();
     const auto& keys = show.trajectory.key_times;
     const int k = static_cast<int>(std::upper_bound(keys.begin(), keys.end(), clock) - keys.begin()) - 1;
-    tga_spheres(decor, *show.robot_model, ov, synth_at + centroid, W > 0 && k >= 0 ? k % W : -1, bone);
+    const SphereFrame f{synth_at + centroid_of(joints), W > 0 && k >= 0 ? k % W : -1, clock, bone};
+    drawn = show.choreography ? choreography_spheres(decor, show, ov, f) : cycle_spheres(decor, *show.robot_model, ov, f);
   }
   if (ov.stick_figures && !show.captured.positions.empty()) {
     const double captured_clock = tga::same_metrical_position(clock, show.trajectory.beat_times, show.captured_beats,
@@ -392,6 +484,21 @@ void DanceRenderer::figures(Decor& decor, const DanceShow& show, const Playback&
     tga::positions_at(show.captured, captured_clock, joints);
     const float orange[4] = {0.95f, 0.55f, 0.15f, 1};
     stick_figure(decor, joints, base - Vec3(0, spacing, 0), bone, orange);
+  }
+  return drawn;
+}
+
+void DanceRenderer::follow_dancer(const DanceShow& show, const Playback& playback) {
+  const mjData* d = playback.data();
+  const int root = playback.root_body();
+  if (show.recording_only()) {
+    std::vector<Vec3> joints;
+    tga::positions_at(show.captured, show.trajectory.trajectory.start_s + playback.time_s(), joints);
+    const Vec3 c = centroid_of(joints);
+    std::copy_n(c.data(), 3, dancer);
+    if (camera.type == mjCAMERA_TRACKING) std::copy_n(c.data(), 3, camera.lookat);
+  } else if (root >= 0) {
+    mju_copy3(dancer, d->subtree_com + 3 * root);
   }
 }
 
@@ -407,7 +514,7 @@ void DanceRenderer::balance_marks(Decor& decor, const Playback& playback, const 
     const float green[4] = {0.1f, 0.8f, 0.2f, 1};
     std::vector<Vec3> polygon;
     for (const auto& p : playback.support()) polygon.emplace_back(p.x(), p.y(), 0.002);
-    decor.loop(polygon, 0.003, green);
+    decor.polyline(polygon, true, 0.003, green);
   }
   const sim::ControlStep* s = playback.control_step();
   if (s && ov.cop && s->normal_force > 0) {
@@ -421,7 +528,11 @@ void DanceRenderer::render(const DanceShow& show, Playback& playback, const Over
   mjData* dm = const_cast<mjData*>(playback.data());  // mjv_updateScene reads it only
   option.flags[mjVIS_CONTACTPOINT] = ov.contact_forces;
   option.flags[mjVIS_CONTACTFORCE] = ov.contact_forces;
-  mjv_updateScene(m_, dm, &option, pert, &camera, mjCAT_ALL, &scene);
+  follow_dancer(show, playback);
+  // A recording has no body to track: its camera follows the figure (above), drawn free.
+  mjvCamera free = camera;
+  free.type = mjCAMERA_FREE;
+  mjv_updateScene(m_, dm, &option, pert, show.recording_only() ? &free : &camera, mjCAT_ALL, &scene);
   if (ov.self_collision && !playback.self_contacts().empty()) {
     std::set<int> bodies;
     for (const auto& c : playback.self_contacts()) bodies.insert(c.body1), bodies.insert(c.body2);
@@ -434,7 +545,7 @@ void DanceRenderer::render(const DanceShow& show, Playback& playback, const Over
   }
   Decor decor{scene};
   balance_marks(decor, playback, ov);
-  figures(decor, show, playback, ov);
+  spheres_drawn = figures(decor, show, playback, ov);
   mjr_render(viewport, &scene, &context);
   beat_border(beat_at(show.trajectory, playback.time_s()), viewport);
   mjr_overlay(mjFONT_BIG, mjGRID_TOPLEFT, viewport, status.c_str(), nullptr, &context);

@@ -33,6 +33,7 @@ struct DanceShow {
   std::optional<tga::TgaModel> robot_model;
   tga::Recording synthesized, captured;  // the capture centred and scaled to the robot's size
   std::vector<double> captured_beats;
+  bool choreography = false;  // robot_model is a choreography's unit 0 (tga::cycle_view): its spheres are not the dance's
   // The song (empty: none) and the song time of the beats' clock zero (0
   // when the beats came from the song): dance time t is heard at song time
   // song_offset_s + trajectory.start_s + t.
@@ -118,6 +119,13 @@ class Playback {
   // Simulation: a mouse perturbation (mjv_applyPerturbForce on the selected
   // body before every control period) until pert.active is 0.
   void perturb(const mjvPerturb& pert) { pert_ = pert; }
+  // Simulation, paused (as simulate moves a floating body while paused): the
+  // robot moved rigidly through its free joint so that the selected body
+  // takes the perturbation's reference pose (pert.refpos, refquat: a push
+  // moves it, a twist turns it about its centre of mass); the physics stays
+  // frozen until the dance plays on from there. False when nothing moved
+  // (kinematic mode, no free joint, no active perturbation).
+  bool move_paused(const mjvPerturb& pert);
 
  private:
   void apply_perturbation();
@@ -153,7 +161,8 @@ class DanceRenderer {
   ~DanceRenderer();
   DanceRenderer(const DanceRenderer&) = delete;
   DanceRenderer& operator=(const DanceRenderer&) = delete;
-  // Frames the camera on the robot (tracking its root), four COM heights away.
+  // Frames the camera on the robot (tracking its root), four COM heights
+  // away; a recording's on its figure (following its centroid).
   void frame_camera(const DanceShow& show, const Playback& playback);
   // pert: the selected body (tinted) and a perturbation in progress (drawn).
   void render(const DanceShow& show, Playback& playback, const Overlays& overlays, const mjrRect& viewport,
@@ -164,10 +173,16 @@ class DanceRenderer {
   mjvOption option;
   mjvScene scene;
   mjrContext context;
+  // The dancer's centroid (a recording's figure; a robot's centre of mass),
+  // which a tracking camera keeps in the middle.
+  double dancer[3] = {0, 0, 0};
+  int spheres_drawn = 0;  // TGA spheres in the last frame: one per chosen joint (the class of now)
 
  private:
+  void follow_dancer(const DanceShow& show, const Playback& playback);
   void balance_marks(Decor& decor, const Playback& playback, const Overlays& overlays) const;
-  void figures(Decor& decor, const DanceShow& show, const Playback& playback, const Overlays& overlays) const;
+  // The TGA spheres drawn.
+  int figures(Decor& decor, const DanceShow& show, const Playback& playback, const Overlays& overlays) const;
   const mjModel* m_;
 };
 

@@ -141,6 +141,8 @@ void Viewer::frame(double wall_dt_s) {
   // A long way ahead in simulation: 50 ms of stepping a frame, the clock
   // held until the robot gets there.
   state_.catching_up = !playback_->seek(state_.time_s, 0.05);
+  // Paused: a Ctrl+drag moves the robot itself (the physics frozen).
+  if (!state_.playing && playback_->move_paused(pert_)) sampled_at_s_ = -1;
   if (song_)
     song_->sync(playback_->time_s(), !state_.catching_up && state_.playing && std::abs(state_.speed - 1) < 1e-3);
   sample_body();
@@ -229,6 +231,7 @@ void Viewer::begin_perturbation(int kind) {
     mjv_initPerturb(show_->scene.get(), playback_->data(), &renderer_->scene, &pert_);
     pert_.active = kind;
     playback_->perturb(pert_);
+    if (!state_.playing) state_.message = "paused: the drag moves the robot; play (space) to see whether it recovers";
   }
 }
 
@@ -387,14 +390,24 @@ bool Viewer::run_script_step(const ScriptStep& s) {
 
 void Viewer::print_state() const {
   const BeatAt b = beat_at(show_->trajectory, playback_->time_s());
-  double force_n = 0;
-  if (body_.body > 0) force_n = mju_norm3(playback_->data()->xfrc_applied + 6 * body_.body);
+  double force_n = 0, at[3] = {0, 0, 0};
+  if (body_.body > 0) {
+    force_n = mju_norm3(playback_->data()->xfrc_applied + 6 * body_.body);
+    mju_copy3(at, playback_->data()->xpos + 3 * body_.body);
+  }
+  int chosen = 0;
+  for (bool on : overlays_.sphere_joints) chosen += on;
+  const mjvCamera& c = renderer_->camera;
+  const double* dancer = renderer_->dancer;
   std::printf(
       "state: time=%.4f playback=%.4f beat=%d downbeat=%d since_beat=%.4f mode=%s playing=%d selected=%s joints=%zu "
-      "perturbing=%d force_n=%.2f\n",
+      "perturbing=%d force_n=%.2f selected_at=%.4f,%.4f,%.4f fell=%d spheres=%d chosen=%d lookat=%.4f,%.4f "
+      "dancer=%.4f,%.4f\n",
       state_.time_s, playback_->time_s(), b.beat + 1, b.downbeat ? 1 : 0, b.beat >= 0 ? b.since_s : -1,
       state_.mode == PlaybackMode::simulation ? "simulation" : "kinematic", state_.playing ? 1 : 0,
-      body_.body > 0 ? body_.name.c_str() : "none", body_.joints.size(), pert_.active ? 1 : 0, force_n);
+      body_.body > 0 ? body_.name.c_str() : "none", body_.joints.size(), pert_.active ? 1 : 0, force_n, at[0], at[1],
+      at[2], playback_->fell() ? 1 : 0, renderer_->spheres_drawn, chosen, c.lookat[0], c.lookat[1], dancer[0],
+      dancer[1]);
   std::fflush(stdout);
 }
 
