@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <fstream>
 
 #include "retarget/balance.h"
 #include "test_util.h"
@@ -176,4 +177,48 @@ TEST_CASE("Playback: kinematic replay and PD simulation, seeking back restarts",
   sim.seek(0.2);  // back: the run restarts from the first pose
   CHECK(sim.data()->time == Approx(0.2 + settle).margin(0.01));
   CHECK(sim.readouts().cop_margin_mm.size() == 1);
+}
+
+TEST_CASE("A robot typed into the dance panel: resolved as ginga dance --robot, or why not", "[view]") {
+  // A built-in name: the same choice as the robot list's.
+  const auto mini = ginga_view::robot_typed_in("ginga_mini", kModels, kScenes);
+  REQUIRE(mini.choice);
+  CHECK(mini.error.empty());
+  CHECK(fs::path(mini.choice->robot).filename() == "ginga_mini.xml");
+  CHECK(fs::path(mini.choice->scene).filename() == "ginga_mini_floor.xml");
+  CHECK(fs::path(mini.choice->map).filename() == "tga_map.yaml");
+  // Its MJCF file typed in: the same robot, with its floor scene and map.
+  const auto file = ginga_view::robot_typed_in(mini.choice->robot, kModels, kScenes);
+  REQUIRE(file.choice);
+  CHECK(fs::equivalent(file.choice->scene, mini.choice->scene));
+  // A path that is not there: a message naming it, no choice.
+  const auto bad = ginga_view::robot_typed_in("/no/such/robot.xml", kModels, kScenes);
+  CHECK_FALSE(bad.choice);
+  CHECK(bad.error.find("/no/such/robot.xml") != std::string::npos);
+  // An MJCF with no map anywhere: refused, saying how to make one.
+  const fs::path dir = test_util::temp_dir("typed_robot");
+  fs::copy_file(kModels + "/ginga_mini/ginga_mini.xml", dir / "lonely.xml", fs::copy_options::overwrite_existing);
+  const auto no_scene = ginga_view::robot_typed_in((dir / "lonely.xml").string(), kModels, kScenes);
+  CHECK_FALSE(no_scene.choice);
+  CHECK(no_scene.error.find("no scene with a floor") != std::string::npos);
+  std::ofstream(dir / "scene.xml") << "<mujoco><include file='lonely.xml'/><worldbody><geom type='plane' size='0 0 1'/>"
+                                      "</worldbody></mujoco>\n";
+  const auto lonely = ginga_view::robot_typed_in((dir / "lonely.xml").string(), kModels, kScenes);
+  CHECK_FALSE(lonely.choice);
+  INFO(lonely.error);
+  CHECK(lonely.error.find("ginga robot map") != std::string::npos);
+  // A third-party robot folder (shared data): its MJCF, scene and map.
+  const std::string g1 = test_util::shared_data("../robots/unitree_g1");
+  if (!fs::exists(g1)) {
+    WARN("SKIPPED: no shared robots (" << g1 << "): the third-party folder is not tested here");
+    return;
+  }
+  const auto unitree = ginga_view::robot_typed_in("unitree_g1", kModels, kScenes);
+  REQUIRE(unitree.choice);
+  CHECK(fs::path(unitree.choice->robot).filename() == "g1.xml");
+  CHECK_FALSE(unitree.choice->map.empty());
+  // Its MJCF in the shared folder: the map found in the models/ folder naming it.
+  const auto g1_file = ginga_view::robot_typed_in(g1 + "/g1.xml", kModels, kScenes);
+  REQUIRE(g1_file.choice);
+  CHECK(fs::equivalent(g1_file.choice->map, unitree.choice->map));
 }

@@ -196,6 +196,23 @@ DanceSettings settings_of_job(const ginga_app::Job& job) {
   return s;
 }
 
+TypedRobot robot_typed_in(const std::string& name_or_path, const std::string& models_dir,
+                          const std::string& scenes_dir) {
+  TypedRobot t;
+  try {
+    t.choice = ginga_app::resolve_robot(name_or_path, models_dir, scenes_dir);
+  } catch (const std::exception& e) {
+    t.error = e.what();
+    return t;
+  }
+  if (t.choice->map.empty()) {
+    t.error = t.choice->robot + ": no TGA-20 landmark map found (ginga robot map " + t.choice->robot +
+              " -o tga_map.yaml proposes one, beside the robot)";
+    t.choice.reset();
+  }
+  return t;
+}
+
 ginga_app::Job apply_settings(const ginga_app::Job& job, const DanceSettings& s) {
   ginga_app::Job j = job;
   if (s.dance != DanceSettings::Dance::job) {
@@ -415,7 +432,8 @@ void DanceRenderer::frame_camera(const DanceShow& show, const Playback& playback
   // Looking at the robot from the first frame (tracking only eases towards it).
   if (root >= 0) mju_copy3(camera.lookat, d->subtree_com + 3 * root);
   // The stick figures stand beside the robot: step back to see all three.
-  if (show.robot_model) camera.distance *= 1.5;
+  // (2x: the nearer figure also fits the window's scene, narrower than 16:9.)
+  if (show.robot_model) camera.distance *= 2.0;
   camera.elevation = -15;
   camera.azimuth = 150;
 }

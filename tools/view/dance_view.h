@@ -62,6 +62,16 @@ struct DanceSettings {
   bool follow = false;
 };
 DanceSettings settings_of_job(const ginga_app::Job& job);
+// A robot typed into the dance panel (a name, a folder or an MJCF file),
+// resolved as ginga dance --robot resolves it (ginga_app::resolve_robot):
+// the choice, or why not (a robot without a landmark map is refused,
+// naming how to make one).
+struct TypedRobot {
+  std::optional<RobotChoice> choice;
+  std::string error;
+};
+TypedRobot robot_typed_in(const std::string& name_or_path, const std::string& models_dir,
+                          const std::string& scenes_dir);
 ginga_app::Job apply_settings(const ginga_app::Job& job, const DanceSettings& settings);
 
 // A job, retargeted here (seconds of work), with its scene; a job whose

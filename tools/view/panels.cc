@@ -2,6 +2,7 @@
 
 #include <imgui.h>
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <filesystem>
@@ -209,6 +210,8 @@ void info_panel(const DanceShow& show, const std::string& message) {
 
 DanceControls::DanceControls(const ginga_app::Job& j, const std::string& models_dir, const std::string& scenes_dir)
     : job_(j),
+      models_dir_(models_dir),
+      scenes_dir_(scenes_dir),
       settings_(settings_of_job(j)),
       robots_(ginga_app::available_robots(models_dir, scenes_dir)),
       bpm_(static_cast<float>(j.bpm)) {
@@ -219,21 +222,31 @@ DanceControls::DanceControls(const ginga_app::Job& j, const std::string& models_
     if (fs::equivalent(robots_[i].robot, j.robot, ec)) robot_ = static_cast<int>(i);
 }
 
-// A robot file typed in: offered in the robot list and chosen (its floor
-// scene when it is a built-in robot, else the file itself).
-bool DanceControls::robot_file_panel() {
-  ImGui::InputTextWithHint("##robot file", "another robot: path/to/robot.xml", robot_file_, sizeof robot_file_);
-  ImGui::SameLine();
-  if (!ImGui::Button("use") || !*robot_file_) return false;
-  const fs::path file(robot_file_);
+std::string DanceControls::choose_robot(const std::string& name_or_path) {
+  const TypedRobot typed = robot_typed_in(name_or_path, models_dir_, scenes_dir_);
+  if (!typed.choice) return typed.error;
   std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) return false;
-  RobotChoice choice{file.stem().string(), file.string(), file.string(), ""};  // map: beside it
-  for (const RobotChoice& r : robots_)
-    if (fs::equivalent(r.robot, file, ec)) choice = r;
-  robots_.push_back(choice);
-  robot_ = static_cast<int>(robots_.size()) - 1;
-  return true;
+  const auto same = std::find_if(robots_.begin(), robots_.end(),
+                                 [&](const RobotChoice& r) { return fs::equivalent(r.robot, typed.choice->robot, ec); });
+  if (same == robots_.end()) robots_.push_back(*typed.choice);
+  robot_ = static_cast<int>((same == robots_.end() ? robots_.end() - 1 : same) - robots_.begin());
+  settings_.robot = robots_[static_cast<size_t>(robot_)];
+  return "";
+}
+
+// A robot typed in: offered in the robot list and chosen, or why not shown.
+bool DanceControls::robot_file_panel() {
+  ImGui::InputTextWithHint("##robot file", "another robot: name, folder or robot.xml", robot_file_,
+                           sizeof robot_file_);
+  ImGui::SameLine();
+  const bool use = ImGui::Button("use") && *robot_file_;
+  if (use) robot_error_ = choose_robot(robot_file_);
+  if (!robot_error_.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, kBad);
+    ImGui::TextWrapped("%s", robot_error_.c_str());
+    ImGui::PopStyleColor();
+  }
+  return use && robot_error_.empty();
 }
 
 bool DanceControls::panel() {

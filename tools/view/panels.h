@@ -3,6 +3,7 @@
 // panel reads the state and posts actions; it changes only what it shows
 // (overlay toggles, speed, loop, the dance settings).
 #pragma once
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,16 +41,22 @@ class DanceControls {
   bool panel();
   // The job with the settings applied.
   ginga_app::Job edited() const { return apply_settings(job_, settings_); }
+  // A robot typed in (robot_typed_in) offered and chosen: "" when it was,
+  // else why not (the panel shows it).
+  std::string choose_robot(const std::string& name_or_path);
+  const std::optional<RobotChoice>& robot() const { return settings_.robot; }
 
  private:
   static constexpr int kResolutions[4] = {1, 2, 4, 8};
   ginga_app::Job job_;
+  std::string models_dir_, scenes_dir_;
   DanceSettings settings_;
   std::vector<RobotChoice> robots_;
   bool robot_file_panel();
   int dance_ = 0, resolution_index_ = 2, robot_ = -1;
   float bpm_ = 0;
-  char robot_file_[512] = "";  // any robot MJCF with its map (tga_map.yaml) beside it
+  char robot_file_[512] = "";  // a robot name, folder or MJCF typed in
+  std::string robot_error_;    // why the robot typed in was not taken
 };
 
 }  // namespace ginga_view
