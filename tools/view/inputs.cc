@@ -1,5 +1,6 @@
 #include "tools/view/inputs.h"
 
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -138,7 +139,9 @@ DanceShow show_of_request(const ShowRequest& q, const std::optional<ginga_app::J
     std::printf("retargeting %s%s ...\n", q.input.c_str(),
                 q.audio.empty() ? "" : (" to the beats of " + q.audio).c_str());
     std::fflush(stdout);
+    const auto start = std::chrono::steady_clock::now();
     show = show_of_job(*job);
+    std::printf("retargeted in %.1f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   } else if (kind_of_input(q.input) == InputKind::recording) {
     return show_of_recording(q.input, q.beats, q.audio, q.audio_offset_s);
   } else {

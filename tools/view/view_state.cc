@@ -90,8 +90,8 @@ std::string keys_help() {
       "right drag              pan\n"
       "scroll, middle drag     zoom\n"
       "double-click            select a body (its joints' plots); on the floor: none\n"
-      "ctrl + right drag       push the selected body (simulation)\n"
-      "ctrl + left drag        twist the selected body (simulation)\n";
+      "ctrl + right drag       push the selected body (simulation; paused: slide the robot)\n"
+      "ctrl + left drag        twist the selected body (simulation; paused: turn the robot)\n";
   return out;
 }
 

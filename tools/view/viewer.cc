@@ -308,8 +308,11 @@ void Viewer::take_remade_show() {
     pert_.select = std::max(0, body_.body);
     state_.time_s = std::min(state_.time_s, show_->duration_s());
     remake_error_.clear();
-    state_.message =
-        "re-synthesized: " + show_->trajectory.robot_name + ", seed " + std::to_string(show_->trajectory.seed);
+    char took[32];
+    std::snprintf(took, sizeof took, " in %.1f s", seconds_since(remake_started_));
+    state_.message = "re-synthesized: " + show_->trajectory.robot_name + ", seed " +
+                     std::to_string(show_->trajectory.seed) + took;
+    std::printf("view: %s\n", state_.message.c_str());
     open_song();
   } catch (const std::exception& e) {
     remake_error_ = e.what();
