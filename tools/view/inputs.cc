@@ -10,6 +10,7 @@
 #include "tga/import.h"
 #include "tga/position_io.h"
 #include "tga/tga.h"
+#include "tools/app/dance.h"
 
 namespace ginga_view {
 
@@ -143,7 +144,11 @@ DanceShow show_of_request(const ShowRequest& q, const std::optional<ginga_app::J
     show = show_of_job(*job);
     std::printf("retargeted in %.1f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   } else if (kind_of_input(q.input) == InputKind::recording) {
-    return show_of_recording(q.input, q.beats, q.audio, q.audio_offset_s);
+    // As ginga dance: the song beside the recording when no beats are given.
+    std::string audio = q.audio;
+    if (audio.empty() && q.beats.empty()) audio = ginga_app::song_of_recording(q.input);
+    if (audio != q.audio) std::printf("view: the song beside the recording: %s (its beats tracked)\n", audio.c_str());
+    return show_of_recording(q.input, q.beats, audio, q.audio_offset_s);
   } else {
     const retarget::TrajectoryFile t = sim::read_trajectory_json(q.input);
     show = show_of_trajectory(q.input,
