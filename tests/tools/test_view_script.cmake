@@ -364,3 +364,13 @@ endforeach()
 if(travel LESS 50000)
   message(FATAL_ERROR "recording: the dancer moved ${travel} um between 0 and 4 s: the follow is not tested")
 endif()
+# The cha-cha's folder as it is: its song beside it gives the beats (a
+# step by beat lands on one), as ginga dance takes it.
+file(WRITE "${WORK}/song.txt" "key space\nkey right shift\nkey right shift\nstate\n")
+run_checked("view a music-to-dance folder" ${WRAP} ${GINGA} view "${cha}" --script "${WORK}/song.txt")
+string(REGEX MATCHALL "state: [^\n]*" states "${out}")
+field(beat 0 beat)
+field(since 0 since_beat)
+if(NOT out MATCHES "the song beside the recording" OR beat LESS 1 OR NOT since STREQUAL "0.0000")
+  message(FATAL_ERROR "a music-to-dance folder: want its song's beats (beat ${beat}, since ${since}):\n${out}")
+endif()
