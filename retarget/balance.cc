@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "retarget/mujoco_compat.h"
 #include "tga/error.h"
 
 namespace retarget {
@@ -84,6 +85,28 @@ Eigen::Vector2d zmp_of(const BaseWrench& w, double floor_z, double min_fz) {
 
 }  // namespace
 
+bool newton_euler_suffices(const mjModel* m, int free_joint) {
+  const int va = m->jnt_dofadr[free_joint];
+  for (int k = 0; k < 6; ++k)
+    if (m->dof_armature[va + k] != 0 || m->dof_damping[va + k] != 0 || m->dof_frictionloss[va + k] != 0) return false;
+  return m->jnt_stiffness[free_joint] == 0 && m->opt.density == 0 && m->opt.viscosity == 0 &&
+         !has_gravity_compensation(m);
+}
+
+namespace {
+
+// d->qfrc_inverse's free-joint dofs for frame f (and the kinematics).
+void base_inverse_dynamics(const mjModel* m, mjData* d, const JointTrajectory& tr, int f, bool newton_euler) {
+  set_frame(m, d, tr, f);
+  if (!newton_euler) return mj_inverse(m, d);
+  mj_kinematics(m, d);
+  mj_comPos(m, d);
+  mj_comVel(m, d);
+  mj_rne(m, d, 1, d->qfrc_inverse);
+}
+
+}  // namespace
+
 std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m_in, const JointTrajectory& tr, double floor_z) {
   const int fj = free_joint_of(m_in);
   if (fj < 0) throw tga::InputError("", 0, "the ZMP needs a floating base (free joint)");
@@ -92,9 +115,9 @@ std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m_in, const Joint
   std::vector<Eigen::Vector2d> out(static_cast<size_t>(tr.frames));
   double weight = 0;
   for (int b = 1; b < m->nbody; ++b) weight += m->body_mass[b] * -m->opt.gravity[2];
+  const bool newton_euler = newton_euler_suffices(m.get(), fj);
   for (int f = 0; f < tr.frames; ++f) {
-    set_frame(m.get(), d.get(), tr, f);
-    mj_inverse(m.get(), d.get());
+    base_inverse_dynamics(m.get(), d.get(), tr, f, newton_euler);
     out[static_cast<size_t>(f)] = zmp_of(base_wrench(m.get(), d.get(), fj), floor_z, 0.01 * weight);
   }
   return out;

@@ -16,6 +16,13 @@ namespace retarget {
 // Requires a free joint; qvel and qacc filled (fill_derivatives). NaN where
 // the floor would carry under 1 % of the weight: there is no ZMP then.
 std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m, const JointTrajectory& trajectory, double floor_z);
+// Whether the base wrench is Newton-Euler's alone (mj_rne with the
+// accelerations, O(bodies)): mj_inverse's on the free joint's dofs is
+// M qacc + bias minus their passive force, so with no armature, damping,
+// spring or friction loss on them and no fluid or gravity-compensation
+// forces it is the same, without the mass matrix, tendons and second pass
+// mj_inverse computes. zero_moment_points uses it then, mj_inverse else.
+bool newton_euler_suffices(const mjModel* m, int free_joint);
 
 // Feed-forward torques of the reference, frames * nu in actuator order
 // (N m at the joint divided by the gear): inverse dynamics (mj_inverse)

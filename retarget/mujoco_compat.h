@@ -15,4 +15,16 @@ inline void make_connector(mjvGeom* geom, int type, double width, const double a
 #endif
 }
 
+// Whether the model puts a passive force on a body by gravity compensation
+// (body_gravcomp came in MuJoCo 2.3.2; 2.2.2 has none).
+inline bool has_gravity_compensation(const mjModel* m) {
+#if mjVERSION_HEADER >= 232
+  for (int b = 0; b < m->nbody; ++b)
+    if (m->body_gravcomp[b] != 0) return true;
+#else
+  (void)m;
+#endif
+  return false;
+}
+
 }  // namespace retarget

@@ -19,10 +19,11 @@ add_executable(test_choreography tga/test_choreography.cc)
 # Retargeting (MuJoCo).
 add_executable(test_retarget tga/test_choreography_retarget.cc retarget/test_robot.cc retarget/test_robot_inspect.cc retarget/test_ik.cc retarget/test_retarget.cc
   retarget/test_balance.cc retarget/test_hardware.cc retarget/test_limbs.cc retarget/test_configuration.cc retarget/test_velocity_limit.cc
-  retarget/test_torque_limit.cc)
+  retarget/test_torque_limit.cc mujoco_warnings.cc)
 
 # Simulation (MuJoCo).
-add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc sim/test_export.cc sim/test_certificate.cc)
+add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc sim/test_export.cc sim/test_certificate.cc
+  mujoco_warnings.cc)
 
 foreach(t test_tga_io test_tga test_choreography test_retarget test_sim)
   target_link_libraries(${t} PRIVATE tga Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
@@ -41,14 +42,14 @@ target_link_libraries(test_sim PRIVATE sim ginga_app PkgConfig::LIBZIP)
 catch_discover_tests(test_sim EXTRA_ARGS --warn NoTests PROPERTIES LABELS sim)
 
 # What the viewer shows, without OpenGL.
-add_executable(test_view_lib tools/test_dance_view.cc tools/test_view_state.cc)
+add_executable(test_view_lib tools/test_dance_view.cc tools/test_view_state.cc mujoco_warnings.cc)
 target_link_libraries(test_view_lib PRIVATE ginga_view Catch2::Catch2WithMain)
 target_include_directories(test_view_lib PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_view_lib PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(test_view_lib EXTRA_ARGS --warn NoTests PROPERTIES LABELS tools)
 
 # The application layer (tools/app): the decisions the commands share, job files.
-add_executable(test_app tools/test_app.cc tools/test_job.cc tools/test_job_file.cc)
+add_executable(test_app tools/test_app.cc tools/test_job.cc tools/test_job_file.cc mujoco_warnings.cc)
 target_link_libraries(test_app PRIVATE ginga_app Catch2::Catch2WithMain)
 target_include_directories(test_app PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_app PRIVATE GINGA_SHARED_DATA="${GINGA_SHARED_DATA}" GINGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

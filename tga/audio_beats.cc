@@ -8,8 +8,10 @@ extern "C" {
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <mutex>
+#include <tuple>
 
 #include "tga/error.h"
 
@@ -64,35 +66,81 @@ AudioSamples read_audio(const std::string& path) {
   return out;
 }
 
-AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s, int beats_per_bar, double min_bpm,
-                                  double max_bpm) {
-  const auto t0 = std::chrono::steady_clock::now();
+namespace {
+
+constexpr uint_t kWindow = 1024, kHop = 512;
+
+// A song's onset strength: aubio's spectral flux per hop (86 per second at
+// 44.1 kHz).
+struct OnsetStrength {
+  int samplerate = 0;
+  double duration_s = 0;
+  std::vector<double> strength;
+};
+
+OnsetStrength onset_strength_of(const std::string& path) {
   const AudioSamples audio = read_audio(path);
-  const uint_t win = 1024, hop = 512;
-  AudioBeats out;
+  OnsetStrength out;
   out.samplerate = audio.samplerate;
   out.duration_s = audio.duration_s();
-  // Onset strength: aubio's spectral flux per hop (86 per second at 44.1 kHz).
-  std::unique_ptr<aubio_pvoc_t, void (*)(aubio_pvoc_t*)> pv(new_aubio_pvoc(win, hop), del_aubio_pvoc);
-  std::unique_ptr<aubio_specdesc_t, void (*)(aubio_specdesc_t*)> flux(new_aubio_specdesc("specflux", win),
+  std::unique_ptr<aubio_pvoc_t, void (*)(aubio_pvoc_t*)> pv(new_aubio_pvoc(kWindow, kHop), del_aubio_pvoc);
+  std::unique_ptr<aubio_specdesc_t, void (*)(aubio_specdesc_t*)> flux(new_aubio_specdesc("specflux", kWindow),
                                                                       del_aubio_specdesc);
-  std::unique_ptr<fvec_t, void (*)(fvec_t*)> in(new_fvec(hop), del_fvec), desc(new_fvec(1), del_fvec);
-  std::unique_ptr<cvec_t, void (*)(cvec_t*)> spectrum(new_cvec(win), del_cvec);
+  std::unique_ptr<fvec_t, void (*)(fvec_t*)> in(new_fvec(kHop), del_fvec), desc(new_fvec(1), del_fvec);
+  std::unique_ptr<cvec_t, void (*)(cvec_t*)> spectrum(new_cvec(kWindow), del_cvec);
   if (!pv || !flux)
     throw InputError(path, 0, "aubio cannot analyse audio at " + std::to_string(out.samplerate) + " Hz");
   double peak = 0;
   for (float x : audio.mono) peak = std::max(peak, static_cast<double>(std::abs(x)));
   if (peak < 1e-4)
     throw InputError(path, 0, "the audio is silent (peak " + std::to_string(peak) + "): no beats to track");
-  std::vector<double> strength;
-  for (size_t at = 0; at < audio.mono.size(); at += hop) {
-    const size_t n = std::min<size_t>(hop, audio.mono.size() - at);
+  for (size_t at = 0; at < audio.mono.size(); at += kHop) {
+    const size_t n = std::min<size_t>(kHop, audio.mono.size() - at);
     std::copy_n(&audio.mono[at], n, in->data);
-    std::fill(in->data + n, in->data + hop, 0.0f);  // the last block zero-padded, as aubio's sources do
+    std::fill(in->data + n, in->data + kHop, 0.0f);  // the last block zero-padded, as aubio's sources do
     aubio_pvoc_do(pv.get(), in.get(), spectrum.get());
     aubio_specdesc_do(flux.get(), spectrum.get(), desc.get());
-    strength.push_back(desc->data[0]);
+    out.strength.push_back(desc->data[0]);
   }
+  return out;
+}
+
+// Decoding dominates tracking, and one song is tracked several times in a
+// run (a job's analysis on the motion's clock, then its dance on the
+// song's; every live re-synthesis in the viewer): the onset strength is
+// kept per file, known by its path, size and modification time.
+std::shared_ptr<const OnsetStrength> onset_strength(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  const auto mtime = fs::last_write_time(path, ec);
+  if (ec) return std::make_shared<const OnsetStrength>(onset_strength_of(path));  // read_audio names the problem
+  using Key = std::tuple<std::string, std::uintmax_t, fs::file_time_type>;
+  static std::mutex mutex;
+  static std::map<Key, std::shared_ptr<const OnsetStrength>> kept;
+  const Key key{fs::absolute(path).lexically_normal().string(), size, mtime};
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = kept.find(key); it != kept.end()) return it->second;
+  }
+  auto made = std::make_shared<const OnsetStrength>(onset_strength_of(path));
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (kept.size() >= 8) kept.clear();  // a handful of songs per run; never unbounded
+  kept.emplace(key, made);
+  return made;
+}
+
+}  // namespace
+
+AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s, int beats_per_bar, double min_bpm,
+                                  double max_bpm) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::shared_ptr<const OnsetStrength> onsets = onset_strength(path);
+  const std::vector<double>& strength = onsets->strength;
+  const uint_t win = kWindow, hop = kHop;
+  AudioBeats out;
+  out.samplerate = onsets->samplerate;
+  out.duration_s = onsets->duration_s;
   // The analysis window ends at each hop: its onset sits half a window back.
   const double rate = static_cast<double>(out.samplerate) / hop,
                start = -0.5 * win / out.samplerate + static_cast<double>(hop) / out.samplerate;

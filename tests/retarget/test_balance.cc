@@ -72,6 +72,27 @@ TEST_CASE("A fast sway puts the ZMP beyond the COM, as the cart-table model pred
                        .epsilon(0.25));  // the legs and the angular momentum are beyond the cart-table
 }
 
+TEST_CASE("The ZMP by Newton-Euler alone is mj_inverse's, and armature on the base falls back to it",
+          "[retarget][balance]") {
+  const Mini r;
+  const JointTrajectory tr = sway(r, 2, 0.03, 1.5);
+  REQUIRE(newton_euler_suffices(r.m.get(), r.mo.free_joint));
+  const auto fast = zero_moment_points(r.m.get(), tr, floor_of(r));
+  // A vanishing armature on the base: the same physics, through mj_inverse.
+  ModelPtr slow_model(mj_copyModel(nullptr, r.m.get()));
+  slow_model->dof_armature[slow_model->jnt_dofadr[r.mo.free_joint]] = 1e-300;
+  REQUIRE_FALSE(newton_euler_suffices(slow_model.get(), r.mo.free_joint));
+  const auto slow = zero_moment_points(slow_model.get(), tr, floor_of(r));
+  REQUIRE(fast.size() == slow.size());
+  double worst = 0;
+  for (size_t f = 0; f < fast.size(); ++f) worst = std::max(worst, (fast[f] - slow[f]).norm());
+  CHECK(worst < 1e-9);
+  // Damping on the base is a passive force mj_inverse subtracts: not Newton-Euler's alone.
+  slow_model->dof_armature[slow_model->jnt_dofadr[r.mo.free_joint]] = 0;
+  slow_model->dof_damping[slow_model->jnt_dofadr[r.mo.free_joint] + 2] = 5;
+  CHECK_FALSE(newton_euler_suffices(slow_model.get(), r.mo.free_joint));
+}
+
 TEST_CASE("The balance filter brings the ZMP inside the feet with its margin", "[retarget][balance]") {
   const Mini r;
   JointTrajectory tr = sway(r, 3, 0.015, 2.0);

@@ -228,3 +228,20 @@ TEST_CASE("The clock fit finds the drift and offset between a motion's beats and
   CHECK(same.rate == Approx(1).margin(1e-9));
   CHECK(same.offset_s == Approx(0).margin(1e-6));
 }
+
+TEST_CASE("A song tracked again gives the same beats, and a song rewritten in place is read anew", "[tga][audio]") {
+  const auto dir = test_util::temp_dir("audio_kept");
+  const std::string path = (dir / "song.wav").string();
+  write_pattern(
+      path, [](double) { return 120.0; }, 30);
+  const AudioBeats first = track_beats_from_audio(path);
+  const AudioBeats again = track_beats_from_audio(path);  // the onset strength kept from the first
+  CHECK(again.beats.times == first.beats.times);
+  CHECK(again.bpm == first.bpm);
+  // Another song under the same name (other length, other tempo): not the one kept.
+  write_pattern(
+      path, [](double) { return 90.0; }, 20);
+  const AudioBeats other = track_beats_from_audio(path);
+  CHECK(other.bpm == Approx(90).epsilon(0.02));
+  CHECK(other.duration_s == Approx(20).margin(0.01));
+}
