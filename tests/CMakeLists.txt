@@ -22,7 +22,8 @@ add_executable(test_retarget tga/test_choreography_retarget.cc retarget/test_rob
   retarget/test_torque_limit.cc)
 
 # Simulation (MuJoCo).
-add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc sim/test_export.cc sim/test_certificate.cc)
+add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc sim/test_export.cc sim/test_certificate.cc
+                        sim/test_noslip.cc)
 
 foreach(t test_tga_io test_tga test_choreography test_retarget test_sim)
   target_link_libraries(${t} PRIVATE tga Catch2::Catch2WithMain nlohmann_json::nlohmann_json)

@@ -4,7 +4,7 @@
      Robot only: include it from a scene (../../scenes). -->
 <mujoco model="ginga_h">
   <compiler angle="degree" autolimits="true"/>
-  <option timestep="0.002" noslip_iterations="10"/>
+  <option timestep="0.002" cone="elliptic" noslip_iterations="10"/>
 
   <default>
     <joint damping="1.0" armature="0.05" frictionloss="0.3"/>
