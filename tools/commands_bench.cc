@@ -2,12 +2,15 @@
 #include <atomic>
 #include <charconv>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <functional>
 #include <thread>
 #include <vector>
 
+#include "retarget/actuator.h"
 #include "retarget/balance.h"
+#include "retarget/floor.h"
 #include "retarget/pipeline.h"
 #include "retarget/retarget.h"
 #include "sim/robustness.h"
@@ -204,79 +207,134 @@ int bench_retarget(double seconds) {
   return kExitOk;
 }
 
-// `loops` bare mj_step loops of `steps` from the trajectory's first pose
-// on the floor, ctrl held, on `threads` threads (one mjData each): the
-// baseline of the robust check.
-double bare_loops_s(const mjModel* m, const retarget::TrajectoryFile& t, int steps, int loops, int threads) {
-  std::atomic<int> next{0};
-  auto worker = [&] {
-    for (int i = next++; i < loops; i = next++) {
-      retarget::DataPtr d = retarget::make_data(m);
-      retarget::put_on_floor(m, d.get(), t.trajectory.qpos.data());
-      mj_forward(m, d.get());
-      for (int a = 0; a < m->nu; ++a)
-        d->ctrl[a] = m->actuator_biastype[a] == mjBIAS_AFFINE ? d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]] : 0;
-      for (int s = 0; s < steps; ++s) mj_step(m, d.get());
-    }
-  };
+// Wall and CPU seconds (user + sys, of this thread or the whole process).
+struct Timing {
+  double wall_s = 0, cpu_s = 0;
+};
+double cpu_now(clockid_t clock) {
+  timespec ts{};
+  clock_gettime(clock, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+template <class F>
+Timing timed(clockid_t clock, F&& f) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::thread> pool;
-  for (int k = 0; k < threads; ++k) pool.emplace_back(worker);
-  for (auto& th : pool) th.join();
-  return seconds_since(t0);
+  const double c0 = cpu_now(clock);
+  f();
+  return {seconds_since(t0), cpu_now(clock) - c0};
 }
 
-// The robust check (16 perturbed rollouts) of a dance on ginga_mini on
-// `threads` threads, against 16 bare mj_step loops of the same length.
-void bench_robust_check(double seconds, int threads) {
-  ginga_app::Job job = ginga_app::load_job(scenes_dir() + "/samba_mini.yaml");
-  job.seconds = seconds;
-  const retarget::ModelPtr m = ginga_app::load_scene(job);
-  const retarget::TrajectoryFile t = retarget::retarget_dance(ginga_app::request_of_job(job)).file;
+// The check's physics without the check: from the trajectory's first pose
+// on the floor, mj_step with the check's control law at its rate (the same
+// gains and feed-forward; servos get the reference), the first pose held
+// while settling, nothing measured. The baseline of the check's speed: a
+// loop holding zero torque lets a motor robot fall, and a fallen robot makes
+// more contacts than a dancing one.
+void bare_tracking(const mjModel* m, const retarget::TrajectoryFile& t, const sim::SimOptions& opt,
+                   const std::vector<sim::PdGain>& gains, double total_s) {
+  retarget::DataPtr d = retarget::make_data(m);
+  const auto& tr = t.trajectory;
+  retarget::put_on_floor(m, d.get(), tr.qpos.data());
+  mju_zero(d->qvel, m->nv);
+  mj_forward(m, d.get());
+  std::vector<retarget::ActuatorModel> act;
+  for (int a = 0; a < m->nu; ++a) act.push_back(retarget::actuator_model(m, a));
+  const int per_control = std::max(1, static_cast<int>(std::lround(1.0 / (opt.control_rate_hz * m->opt.timestep))));
+  const bool ff = opt.feedforward && static_cast<int>(tr.tau_ff.size()) == tr.frames * m->nu;
+  for (double time = 0; time < total_s - 1e-9; time += per_control * m->opt.timestep) {
+    const int f = std::min(static_cast<int>(std::max(0.0, time - opt.settle_s) * tr.rate_hz), tr.frames - 1);
+    const double* qref = &tr.qpos[static_cast<size_t>(f * m->nq)];
+    const double* vref = &tr.qvel[static_cast<size_t>(f * m->nv)];
+    for (int a = 0; a < m->nu; ++a) {
+      const retarget::ActuatorModel& x = act[static_cast<size_t>(a)];
+      const int qa = m->jnt_qposadr[x.joint], va = m->jnt_dofadr[x.joint];
+      const double tau_ff = ff ? tr.tau_ff[static_cast<size_t>(f * m->nu + a)] : 0.0;
+      const sim::PdGain& g = gains[static_cast<size_t>(a)];
+      d->ctrl[a] = x.kind == retarget::ActuatorKind::position_servo
+                       ? retarget::servo_ctrl(x, qref[qa], tau_ff)
+                       : retarget::motor_ctrl(x, x.gear * tau_ff + g.kp * (qref[qa] - d->qpos[qa]) +
+                                                     g.kd * ((time >= opt.settle_s ? vref[va] : 0) - d->qvel[va]));
+    }
+    for (int k = 0; k < per_control; ++k) mj_step(m, d.get());
+  }
+}
+
+// One bare tracking loop (above) of `total_s` per rollout of the robust
+// check, each on that rollout's perturbed model with its gain scales, on
+// `threads` threads: the baseline of the robust check. Process CPU time.
+Timing bare_loops(const mjModel* scene, const retarget::TrajectoryFile& t, const sim::SimOptions& opt,
+                  const std::vector<sim::PdGain>& gains, double total_s, const sim::RobustnessOptions& ro) {
+  const std::vector<sim::Perturbation> ps = sim::draw_perturbations(ro, t, scene);
+  std::vector<retarget::ModelPtr> models;
+  std::vector<std::vector<sim::PdGain>> scaled(ps.size(), gains);
+  for (size_t i = 0; i < ps.size(); ++i) {
+    models.push_back(sim::perturbed_model(scene, ps[i], ro));
+    for (sim::PdGain& g : scaled[i]) g.kp *= ps[i].disturbance.kp_scale, g.kd *= ps[i].disturbance.kd_scale;
+  }
+  return timed(CLOCK_PROCESS_CPUTIME_ID, [&] {
+    std::atomic<size_t> next{0};
+    auto worker = [&] {
+      for (size_t i = next++; i < ps.size(); i = next++) bare_tracking(models[i].get(), t, opt, scaled[i], total_s);
+    };
+    std::vector<std::thread> pool;
+    for (int k = 0; k < ro.threads; ++k) pool.emplace_back(worker);
+    for (auto& th : pool) th.join();
+  });
+}
+
+// A job's dance of `seconds`, retargeted, on its scene.
+struct BenchDance {
+  ginga_app::Job job;
+  retarget::ModelPtr scene;
+  retarget::TrajectoryFile trajectory;
+};
+BenchDance bench_dance(const std::string& job_name, double seconds) {
+  BenchDance b{ginga_app::load_job(scenes_dir() + "/" + job_name + ".yaml"), nullptr, {}};
+  b.job.seconds = seconds;
+  b.scene = ginga_app::load_scene(b.job);
+  b.trajectory = retarget::retarget_dance(ginga_app::request_of_job(b.job)).file;
+  return b;
+}
+
+// The robust check (16 perturbed rollouts) of a dance on `threads` threads,
+// against 16 bare tracking loops of the same length on the same perturbed
+// models.
+void bench_robust_check(const std::string& job_name, double seconds, int threads) {
+  const BenchDance b = bench_dance(job_name, seconds);
+  const sim::SimOptions opt = ginga_app::options_of_job(b.job);
   sim::RobustnessOptions ro;
   ro.threads = threads;
-  auto t0 = std::chrono::steady_clock::now();
-  const sim::RobustReport r = sim::robust_check(m.get(), t, ginga_app::options_of_job(job), ro);
-  const double robust_s = seconds_since(t0);
-  const int steps = static_cast<int>(std::lround(r.worst.simulated_s / m->opt.timestep));
-  const double bare_s = bare_loops_s(m.get(), t, steps, ro.rollouts, threads);
+  sim::RobustReport r;
+  const Timing robust =
+      timed(CLOCK_PROCESS_CPUTIME_ID, [&] { r = sim::robust_check(b.scene.get(), b.trajectory, opt, ro); });
+  const Timing bare = bare_loops(b.scene.get(), b.trajectory, opt, r.worst.gains, r.worst.simulated_s, ro);
   std::printf(
-      "bench check: robust check, ginga_mini, %.0f s samba, %d rollouts on %d threads: %.1f s wall; %d bare mj_step "
-      "loops %.1f s; ratio %.2f "
-      "(target <= 1.3; %s)\n",
-      seconds, ro.rollouts, threads, robust_s, ro.rollouts, bare_s, robust_s / bare_s, r.worst.pass ? "pass" : "FAIL");
+      "bench check: robust check, %s, %.0f s, %d rollouts on %d threads: %.1f s wall, %.1f s CPU; %d bare tracking "
+      "loops %.1f s wall, %.1f s CPU; ratio %.2f wall, %.2f CPU (target <= 1.3; %s)\n",
+      b.trajectory.robot_name.c_str(), seconds, ro.rollouts, threads, robust.wall_s, robust.cpu_s, ro.rollouts,
+      bare.wall_s, bare.cpu_s, robust.wall_s / bare.wall_s, robust.cpu_s / bare.cpu_s, r.worst.pass ? "pass" : "FAIL");
 }
 
-// The check: simulated seconds per wall second for a dance on each robot,
-// next to a bare mj_step loop on the same scene model (same steps, a
-// constant control); then a sweep of both styles x 2 robots x 4 resolutions
-// x 2 variability settings on 1 thread and on `threads`.
-int bench_check(double seconds, double sweep_seconds, int threads) {
-  std::printf("bench check: reference samba, %.0f s, one core\n", seconds);
-  std::printf("  %-11s %16s %16s %8s\n", "robot", "check sim s / s", "bare mj_step s/s", "ratio");
+// One nominal check against one bare tracking loop in the same thread:
+// simulated seconds per second, wall and thread CPU.
+void bench_nominal_check(const std::string& job_name, double seconds) {
+  const BenchDance b = bench_dance(job_name, seconds);
+  const sim::SimOptions opt = ginga_app::options_of_job(b.job);
+  sim::CheckReport r;
+  const Timing check =
+      timed(CLOCK_THREAD_CPUTIME_ID, [&] { r = sim::track_and_check(b.scene.get(), b.trajectory, opt); });
+  const Timing bare =
+      timed(CLOCK_THREAD_CPUTIME_ID, [&] { bare_tracking(b.scene.get(), b.trajectory, opt, r.gains, r.simulated_s); });
+  std::printf("  %-11s %11.1f %9.1f %11.1f %9.1f %10.2f %9.2f  (%s)\n", b.trajectory.robot_name.c_str(),
+              r.simulated_s / check.wall_s, r.simulated_s / check.cpu_s, r.simulated_s / bare.wall_s,
+              r.simulated_s / bare.cpu_s, bare.wall_s / check.wall_s, bare.cpu_s / check.cpu_s,
+              r.pass ? "pass" : "FAIL");
+}
+
+// A sweep of both styles x 2 robots x 4 resolutions x 2 variability
+// settings (`sweep_seconds` dances: retarget + check) on 1 thread and on `threads`.
+void bench_sweep(double sweep_seconds, int threads) {
   const std::string scenes = scenes_dir() + "/";
-  for (const char* name : {"samba_mini", "samba_h"}) {
-    ginga_app::Job job = ginga_app::load_job(scenes + name + ".yaml");
-    job.seconds = seconds;
-    const retarget::ModelPtr m = ginga_app::load_scene(job);
-    const retarget::TrajectoryFile t = retarget::retarget_dance(ginga_app::request_of_job(job)).file;
-    auto t0 = std::chrono::steady_clock::now();
-    const sim::CheckReport r = sim::track_and_check(m.get(), t, ginga_app::options_of_job(job));
-    const double check_rate = r.simulated_s / seconds_since(t0);
-    // Baseline: the same number of steps from the same start, ctrl held.
-    retarget::DataPtr d = retarget::make_data(m.get());
-    retarget::put_on_floor(m.get(), d.get(), t.trajectory.qpos.data());
-    mj_forward(m.get(), d.get());
-    for (int a = 0; a < m->nu; ++a)
-      d->ctrl[a] = m->actuator_biastype[a] == mjBIAS_AFFINE ? d->qpos[m->jnt_qposadr[m->actuator_trnid[2 * a]]] : 0;
-    const int steps = static_cast<int>(std::lround(r.simulated_s / m->opt.timestep));
-    t0 = std::chrono::steady_clock::now();
-    for (int s = 0; s < steps; ++s) mj_step(m.get(), d.get());
-    const double bare_rate = steps * m->opt.timestep / seconds_since(t0);
-    std::printf("  %-11s %16.1f %16.1f %8.2f  (%s)\n", t.robot_name.c_str(), check_rate, bare_rate,
-                check_rate / bare_rate, r.pass ? "pass" : "FAIL");
-  }
-  bench_robust_check(seconds, threads);
   std::vector<ginga_app::Job> jobs;
   std::vector<std::string> names;
   for (const char* name : {"samba_mini", "charleston_mini", "samba_h", "charleston_h"})
@@ -301,6 +359,20 @@ int bench_check(double seconds, double sweep_seconds, int threads) {
                 jobs.size());
   }
   std::printf("  speed-up on %d threads: %.2f x\n", threads, wall[0] / wall[1]);
+}
+
+// The check's speed against the same physics without it (simulated seconds
+// per second, wall and CPU), a nominal check on each robot and the robust
+// check on each; then a sweep of both styles x 2 robots x 4 resolutions x 2
+// variability settings on 1 thread and on `threads`.
+int bench_check(double seconds, double sweep_seconds, int threads) {
+  std::printf("bench check: reference samba, %.0f s, one nominal check against a bare tracking loop, one core\n",
+              seconds);
+  std::printf("  %-11s %11s %9s %11s %9s %10s %9s\n", "robot", "check s/s", "(CPU)", "bare s/s", "(CPU)", "ratio",
+              "(CPU)");
+  for (const char* name : {"samba_mini", "samba_h"}) bench_nominal_check(name, seconds);
+  for (const char* name : {"samba_mini", "samba_h"}) bench_robust_check(name, seconds, threads);
+  bench_sweep(sweep_seconds, threads);
   return kExitOk;
 }
 
