@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "retarget/robot.h"
@@ -62,10 +63,10 @@ Push push_foot(const mjModel* m, double cone_share, double heading, double secon
   return out;
 }
 
-}  // namespace
 
-TEST_CASE("ginga_h's noslip pass removes creep inside the whole friction cone and keeps sliding outside it", "[sim]") {
-  const retarget::ModelPtr h = retarget::load_model(std::string(GINGA_SOURCE_DIR) + "/models/ginga_h/ginga_h.xml");
+// The model's noslip pass removes creep inside the whole friction cone and
+// keeps sliding outside it.
+void holds_inside_slides_outside(const mjModel* h) {
   REQUIRE(h->opt.noslip_iterations > 0);
   const std::string cone = h->opt.cone == mjCONE_ELLIPTIC ? "elliptic" : "pyramidal";
   const retarget::ModelPtr noslip = foot_scene(cone, h->opt.noslip_iterations), soft = foot_scene(cone, 0);
@@ -91,4 +92,19 @@ TEST_CASE("ginga_h's noslip pass removes creep inside the whole friction cone an
       CHECK(slid.moved_m == Approx(expected).epsilon(0.03));
       CHECK(slid.slip_m > sim::CheckThresholds{}.max_foot_slip_m);
     }
+}
+}  // namespace
+
+TEST_CASE("ginga_h's noslip pass removes creep inside the whole friction cone and keeps sliding outside it", "[sim]") {
+  holds_inside_slides_outside(
+      retarget::load_model(std::string(GINGA_SOURCE_DIR) + "/models/ginga_h/ginga_h.xml").get());
+}
+
+TEST_CASE("The G1's scene runs a noslip pass that holds a foot inside the whole friction cone", "[sim]") {
+  if (!std::filesystem::exists(test_util::shared_data("../robots/unitree_g1/g1.xml"))) {
+    WARN("../shared/robots/unitree_g1 absent: the G1 case is skipped");
+    return;
+  }
+  holds_inside_slides_outside(
+      retarget::load_model(std::string(GINGA_SOURCE_DIR) + "/models/unitree_g1/scene.xml").get());
 }
