@@ -63,7 +63,6 @@ Push push_foot(const mjModel* m, double cone_share, double heading, double secon
   return out;
 }
 
-
 // The model's noslip pass removes creep inside the whole friction cone and
 // keeps sliding outside it.
 void holds_inside_slides_outside(const mjModel* h) {
