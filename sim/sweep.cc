@@ -137,7 +137,7 @@ nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : 
 }  // namespace
 
 std::string format_sweep_part_json(const SweepPart& part) {
-  nlohmann::json jobs = nlohmann::json::array();
+  nlohmann::json jobs = nlohmann::json::array(), inputs = nlohmann::json::array();
   for (const auto& [index, r] : part.rows)
     jobs.push_back({{"index", index},
                     {"name", r.name},
@@ -149,52 +149,95 @@ std::string format_sweep_part_json(const SweepPart& part) {
                     {"tracking_rms_rad", number(r.tracking_rad)},
                     {"peak_torque_share", number(r.torque_share)},
                     {"wall_s", number(r.wall_s)}});
+  for (const SweepInputs& in : part.inputs) {
+    nlohmann::json files = nlohmann::json::array();
+    for (const auto& [label, sha] : in.files) files.push_back({{"file", label}, {"sha256", sha}});
+    inputs.push_back({{"name", in.name}, {"files", files}});
+  }
   const nlohmann::json j = {{"format", kSweepFormat},
                             {"version", SweepPart::kSchemaVersion},
                             {"shard", {{"index", part.shard.index}, {"count", part.shard.count}}},
                             {"jobs_total", part.jobs_total},
                             {"jobs_sha256", part.jobs_sha256},
-                            {"jobs", jobs}};
+                            {"jobs", jobs},
+                            {"inputs", inputs}};
   return j.dump(1) + "\n";
 }
 
 namespace {
 
-SweepRow row_of_json(const nlohmann::json& j) {
-  const auto num = [&](const char* key) { return j.at(key).is_null() ? std::nan("") : j.at(key).get<double>(); };
+// Every field typed and range-checked; errors name the file and the field.
+SweepRow row_of_json(const JsonObject& o) {
+  const auto num = [&](const char* key) { return o.at(key).is_null() ? std::nan("") : o.number(key); };
   SweepRow r;
-  r.name = j.at("name").get<std::string>(), r.result = j.at("result").get<std::string>(),
-  r.failed = j.at("failed").get<std::string>();
+  r.name = o.string("name"), r.result = o.string("result"), r.failed = o.string("failed");
   if (r.result != "pass" && r.result != "FAIL" && r.result != "ERROR")
-    throw std::out_of_range("result '" + r.result + "': expected pass, FAIL or ERROR");
+    o.fail("result", "'" + r.result + "': expected pass, FAIL or ERROR");
   // The name is a report's file name in the shard's folder: no path.
   if (r.name.empty() || r.name[0] == '.' || r.name.find('/') != std::string::npos)
-    throw std::out_of_range("name '" + r.name + "': expected a job name (no '/', not starting with '.')");
+    o.fail("name", "'" + r.name + "': expected a job name (no '/', not starting with '.')");
   r.cop_mm = num("cop_margin_mm"), r.zmp_mm = num("zmp_margin_mm"), r.amplitude = num("amplitude");
   r.tracking_rad = num("tracking_rms_rad"), r.torque_share = num("peak_torque_share"), r.wall_s = num("wall_s");
   return r;
+}
+
+SweepInputs inputs_of_json(const JsonObject& o) {
+  SweepInputs in{o.string("name"), {}};
+  const nlohmann::json& files = o.array("files");
+  for (size_t i = 0; i < files.size(); ++i) {
+    const JsonObject f(files[i], o.path(), o.field("files") + "[" + std::to_string(i) + "]");
+    in.files.emplace_back(f.string("file"), f.string("sha256"));
+  }
+  return in;
+}
+
+// A list of objects, each read by `read` with its place in the errors.
+template <class Read>
+void each_object(const JsonObject& top, const std::string& key, Read read) {
+  const nlohmann::json& a = top.array(key);
+  for (size_t i = 0; i < a.size(); ++i) read(JsonObject(a[i], top.path(), key + "[" + std::to_string(i) + "]"));
 }
 
 }  // namespace
 
 SweepPart read_sweep_part(const std::string& path) {
   const nlohmann::json j = read_versioned_json(path, kSweepFormat, SweepPart::kSchemaVersion, "ginga sweep summary");
+  const JsonObject top(j, path);
   SweepPart p;
-  try {
-    p.shard.index = j.at("shard").at("index").get<int>(), p.shard.count = j.at("shard").at("count").get<int>();
-    p.jobs_total = j.at("jobs_total").get<size_t>();
-    p.jobs_sha256 = j.at("jobs_sha256").get<std::string>();
-    for (const auto& e : j.at("jobs")) p.rows.emplace_back(e.at("index").get<size_t>(), row_of_json(e));
-  } catch (const std::exception& e) {  // nlohmann's out_of_range / type_error, a bad result
-    throw tga::InputError(path, 0, std::string("malformed sweep summary: ") + e.what());
-  }
-  if (p.shard.count < 1 || p.shard.count > kMaxShards || p.shard.index < 1 || p.shard.index > p.shard.count)
-    throw tga::InputError(path, 0, "field 'shard': expected 1 <= index <= count <= " + std::to_string(kMaxShards));
-  if (p.jobs_total > kMaxSweepJobs || p.rows.size() > p.jobs_total)
-    throw tga::InputError(
-        path, 0, "field 'jobs_total': expected at least its jobs and at most " + std::to_string(kMaxSweepJobs));
+  const JsonObject shard = top.object("shard");
+  p.shard.count = static_cast<int>(shard.integer("count", 1, kMaxShards));
+  p.shard.index = static_cast<int>(shard.integer("index", 1, p.shard.count));
+  p.jobs_total = static_cast<size_t>(top.integer("jobs_total", 0, static_cast<long long>(kMaxSweepJobs)));
+  p.jobs_sha256 = top.string("jobs_sha256");
+  each_object(top, "jobs", [&](const JsonObject& e) {
+    const auto index = static_cast<size_t>(e.integer("index", 0, static_cast<long long>(kMaxSweepJobs) - 1));
+    p.rows.emplace_back(index, row_of_json(e));
+  });
+  each_object(top, "inputs", [&](const JsonObject& e) { p.inputs.push_back(inputs_of_json(e)); });
+  if (p.rows.size() > p.jobs_total) top.fail("jobs_total", "must be at least the number of its jobs");
+  if (p.inputs.size() != p.jobs_total) top.fail("inputs", "must list every job of the list (jobs_total)");
   return p;
 }
+
+namespace {
+
+// The first job of `p` that read another file than in `first`: its
+// description, or "" when every job read the same files.
+std::string other_input(const SweepPart& p, const SweepPart& first, const std::string& first_path) {
+  for (size_t i = 0; i < p.inputs.size() && i < first.inputs.size(); ++i) {
+    const SweepInputs &a = p.inputs[i], &b = first.inputs[i];
+    const std::string job = "job " + std::to_string(i) + " (" + a.name + ")";
+    if (a.name != b.name) return job + " is " + b.name + " in " + first_path;
+    for (size_t f = 0; f < a.files.size(); ++f)
+      if (f >= b.files.size() || a.files[f].second != b.files[f].second)
+        return job + ": its " + a.files[f].first + " is not the file the shard of " + first_path +
+               " read (another SHA-256)";
+    if (b.files.size() > a.files.size()) return job + ": it read fewer files than in " + first_path;
+  }
+  return "";
+}
+
+}  // namespace
 
 std::vector<SweepRow> merge_sweep_parts(const std::vector<SweepPart>& parts, const std::vector<std::string>& paths) {
   if (parts.empty()) throw tga::InputError("sweep merge", 0, "no sweep summaries to merge");
@@ -204,9 +247,14 @@ std::vector<SweepRow> merge_sweep_parts(const std::vector<SweepPart>& parts, con
   std::vector<std::optional<SweepRow>> rows(first.jobs_total);
   for (size_t k = 0; k < parts.size(); ++k) {
     const SweepPart& p = parts[k];
-    if (p.jobs_sha256 != first.jobs_sha256 || p.jobs_total != first.jobs_total || p.shard.count != first.shard.count)
+    if (p.jobs_total != first.jobs_total || p.shard.count != first.shard.count)
+      throw tga::InputError(path(k), 0,
+                            "a shard of another job list than " + path(0) + " (its job count or shard count differ)");
+    if (const std::string other = other_input(p, first, path(0)); !other.empty())
+      throw tga::InputError(path(k), 0, other + ": not merged");
+    if (p.jobs_sha256 != first.jobs_sha256)
       throw tga::InputError(
-          path(k), 0, "a shard of another job list than " + path(0) + " (its jobs, job count or shard count differ)");
+          path(k), 0, "a shard of another job list than " + path(0) + " (its jobs differ)");
     if (shard_seen[static_cast<size_t>(p.shard.index - 1)]++)
       throw tga::InputError(
           path(k), 0, "shard " + std::to_string(p.shard.index) + "/" + std::to_string(p.shard.count) + " given twice");

@@ -65,19 +65,28 @@ SweepShard parse_sweep_shard(const std::string& text);
 // What a shard ran of which list: every sweep writes it as summary.json
 // (format docs/formats.md#sweep-summary), so `ginga sweep merge` can join
 // the shards' folders into the one-machine summary.
+// The files one job of the list read as the shard's machine saw them: a
+// label ("robot robots/g1.xml") and its SHA-256 each, so a merge names the
+// job and the file that differ between shards.
+struct SweepInputs {
+  std::string name;
+  std::vector<std::pair<std::string, std::string>> files;  // (label, sha256)
+};
 struct SweepPart {
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
   SweepShard shard;
   size_t jobs_total = 0;
   std::string jobs_sha256;                        // a digest of the whole list: shards of one list agree
   std::vector<std::pair<size_t, SweepRow>> rows;  // by the job's index in the whole list
+  std::vector<SweepInputs> inputs;                // every job of the whole list, in order
 };
 std::string format_sweep_part_json(const SweepPart& part);
 SweepPart read_sweep_part(const std::string& path);  // tga::InputError on a malformed file
 
 // The shards' rows in the whole list's order; tga::InputError (naming the
-// file) when they are not the shards of one list: a different list (digest,
-// job count, shard count), a shard or job twice, or a job missing.
+// file) when they are not the shards of one list: a job that read another
+// file (naming the job and the file), a different list (digest, job count,
+// shard count), a shard or job twice, or a job missing.
 std::vector<SweepRow> merge_sweep_parts(const std::vector<SweepPart>& parts, const std::vector<std::string>& paths);
 
 }  // namespace sim

@@ -73,7 +73,9 @@ int write_sweep_summary(const std::string& out, const sim::SweepPart& part) {
 // One shard of the expanded list (1/1: all of it): its reports and summary.
 int run_sweep_shard(const std::vector<ginga_app::Job>& all_jobs, const std::vector<std::string>& all_names,
                     sim::SweepShard shard, int threads, const std::string& out) {
-  sim::SweepPart part{shard, all_jobs.size(), ginga_app::sweep_jobs_digest(all_jobs, all_names), {}};
+  std::vector<sim::SweepInputs> inputs;
+  for (size_t i = 0; i < all_jobs.size(); ++i) inputs.push_back(ginga_app::sweep_job_inputs(all_jobs[i], all_names[i]));
+  sim::SweepPart part{shard, all_jobs.size(), ginga_app::sweep_jobs_digest(all_jobs, inputs), {}, inputs};
   std::vector<ginga_app::Job> jobs;
   std::vector<std::string> names;
   std::vector<size_t> index;
@@ -129,7 +131,7 @@ int merge_sweeps(const std::vector<std::string>& dirs, const std::string& out) {
     require_report_agrees(reports[i].string(), rows[i]);
   }
   fs::create_directories(out);
-  sim::SweepPart whole{{1, 1}, parts[0].jobs_total, parts[0].jobs_sha256, {}};
+  sim::SweepPart whole{{1, 1}, parts[0].jobs_total, parts[0].jobs_sha256, {}, parts[0].inputs};
   for (size_t i = 0; i < rows.size(); ++i) {
     whole.rows.emplace_back(i, rows[i]);
     if (rows[i].result != "ERROR")

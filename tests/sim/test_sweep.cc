@@ -24,7 +24,9 @@ SweepRow row(const std::string& name, const std::string& result, double cop_mm) 
 std::vector<SweepPart> two_shards() {
   const std::vector<SweepRow> rows = {row("a", "pass", 1), row("b", "FAIL", -3), row("c", "pass", 2),
                                       row("d", "pass", std::nan("")), row("e", "ERROR", 0)};
-  std::vector<SweepPart> parts = {{{1, 2}, 5, "abc123", {}}, {{2, 2}, 5, "abc123", {}}};
+  std::vector<SweepInputs> inputs;
+  for (const auto& r : rows) inputs.push_back({r.name, {{"job file " + r.name + ".yaml", "11"}, {"robot g1.xml", "22"}}});
+  std::vector<SweepPart> parts = {{{1, 2}, 5, "abc123", {}, inputs}, {{2, 2}, 5, "abc123", {}, inputs}};
   for (size_t i = 0; i < rows.size(); ++i) parts[i % 2].rows.emplace_back(i, rows[i]);
   return parts;
 }
@@ -60,6 +62,9 @@ TEST_CASE("a shard's summary reads back as written, margins that never were as N
   CHECK(back.rows[0].second.failed == "CoP on the edge; tracking");
   CHECK(back.rows[0].second.cop_mm == -3);
   CHECK(std::isnan(back.rows[1].second.cop_mm));
+  REQUIRE(back.inputs.size() == 5);
+  CHECK(back.inputs[1].name == "b");
+  CHECK(back.inputs[1].files == part.inputs[1].files);
   CHECK(format_sweep_markdown({back.rows[0].second, back.rows[1].second}) ==
         format_sweep_markdown({part.rows[0].second, part.rows[1].second}));
 }
@@ -88,6 +93,12 @@ TEST_CASE("shards that are not one list's do not merge") {
     CHECK_THROWS_WITH(merge_sweep_parts(parts, paths),
                       Catch::Contains("s2/summary.json") && Catch::Contains("another job list"));
   }
+  SECTION("a job that read another robot file") {
+    parts[1].inputs[3].files[1].second = "33";
+    CHECK_THROWS_WITH(merge_sweep_parts(parts, paths),
+                      Catch::Contains("s2/summary.json") && Catch::Contains("job 3 (d): its robot g1.xml") &&
+                          Catch::Contains("s1/summary.json"));
+  }
   SECTION("another shard count") {
     parts[1].shard.count = 3;
     CHECK_THROWS_WITH(merge_sweep_parts(parts, paths), Catch::Contains("another job list"));
@@ -102,19 +113,61 @@ TEST_CASE("shards that are not one list's do not merge") {
   }
 }
 
+namespace {
+
+// A one-job summary with `fields` in its job's object and `total` jobs.
+std::string one_job_summary(const std::string& fields, const std::string& total = "1") {
+  std::string inputs = "[";
+  for (int i = 0; i < std::stoi(total); ++i) inputs += std::string(i ? ", " : "") + R"({"name": "a", "files": []})";
+  return R"({"format": "ginga-sweep-summary", "version": 2, "shard": {"index": 1, "count": 1}, "jobs_sha256": "x",
+            "jobs_total": )" +
+         total + R"(, "jobs": [{)" + fields + R"(}], "inputs": )" + inputs + "]}";
+}
+
+const std::string kJobFields = R"("result": "pass", "failed": "", "cop_margin_mm": 1, "zmp_margin_mm": 1,
+    "amplitude": 1, "tracking_rms_rad": 0, "peak_torque_share": 0, "wall_s": 1)";
+
+}  // namespace
+
 TEST_CASE("a summary naming a job by a path, or with no room for its jobs, is refused") {
   const auto path = (std::filesystem::temp_directory_path() / "ginga_test_sweep_bad.json").string();
-  const std::string head =
-      R"({"format": "ginga-sweep-summary", "version": 1, "shard": {"index": 1, "count": 1}, "jobs_sha256": "x", )";
-  const std::string job = R"("result": "pass", "failed": "", "cop_margin_mm": 1, "zmp_margin_mm": 1, "amplitude": 1,
-                             "tracking_rms_rad": 0, "peak_torque_share": 0, "wall_s": 1})";
-  tga::write_file_atomic(path, head + R"("jobs_total": 1, "jobs": [{"index": 0, "name": "../escape", )" + job + "]}");
+  tga::write_file_atomic(path, one_job_summary(R"("index": 0, "name": "../escape", )" + kJobFields));
   CHECK_THROWS_WITH(read_sweep_part(path),
                     Catch::Contains("ginga_test_sweep_bad.json") && Catch::Contains("'../escape'"));
-  tga::write_file_atomic(path, head + R"("jobs_total": 0, "jobs": [{"index": 0, "name": "a", )" + job + "]}");
+  tga::write_file_atomic(path, one_job_summary(R"("index": 0, "name": "a", )" + kJobFields, "0"));
   CHECK_THROWS_WITH(read_sweep_part(path), Catch::Contains("jobs_total"));
-  tga::write_file_atomic(path, head + R"("jobs_total": 1, "jobs": [{"index": 0, "name": "a", )" + job + "]}");
+  tga::write_file_atomic(path, one_job_summary(R"("index": 0, "name": "a", )" + kJobFields));
   CHECK(read_sweep_part(path).rows.at(0).second.name == "a");
+  std::filesystem::remove(path);
+}
+
+TEST_CASE("a hostile summary is refused naming the file and the field, never with nlohmann's text") {
+  const auto path = (std::filesystem::temp_directory_path() / "ginga_test_sweep_hostile.json").string();
+  const auto refused = [&](const std::string& text, const std::string& field) {
+    tga::write_file_atomic(path, text);
+    CHECK_THROWS_WITH(read_sweep_part(path), Catch::Contains("ginga_test_sweep_hostile.json") &&
+                                                 Catch::Contains("field '" + field + "'") &&
+                                                 !Catch::Contains("json.exception"));
+  };
+  const std::string named = R"("name": "a", )" + kJobFields;
+  refused(one_job_summary(R"("index": -1, )" + named), "jobs[0].index");
+  refused(one_job_summary(R"("index": 18446744073709551615, )" + named), "jobs[0].index");
+  refused(one_job_summary(R"("index": "0", )" + named), "jobs[0].index");
+  refused(one_job_summary(R"("index": 0.5, )" + named), "jobs[0].index");
+  refused(one_job_summary(R"("index": 0, )" + kJobFields), "jobs[0].name");  // missing
+  refused(one_job_summary(R"("index": 0, "name": 7, )" + kJobFields), "jobs[0].name");
+  refused(one_job_summary(R"("index": 0, "name": "a", "result": "pass", "failed": "")"), "jobs[0].cop_margin_mm");
+  const std::string text = one_job_summary(R"("index": 0, )" + named);
+  const auto with = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    return t.replace(t.find(from), from.size(), to);
+  };
+  refused(with(R"("count": 1)", R"("count": 4294967297)"), "shard.count");  // get<int> wrapped it to 1
+  refused(with(R"("index": 1, )", R"("index": 2, )"), "shard.index");
+  refused(with(R"("jobs_total": 1)", R"("jobs_total": -1)"), "jobs_total");
+  refused(with(R"("jobs_sha256": "x")", R"("jobs_sha256": 5)"), "jobs_sha256");
+  refused(with(R"("files": [])", R"("files": [{"file": "robot"}])"), "inputs[0].files[0].sha256");
+  refused(with(R"("inputs": [)", R"("x": [)"), "inputs");
   std::filesystem::remove(path);
 }
 

@@ -63,6 +63,18 @@ string(REGEX REPLACE "\"jobs_sha256\": \"[0-9a-f]+\"" "\"jobs_sha256\": \"0123\"
 file(WRITE "${WORK}/other/summary.json" "${part}")
 run(2 -q sweep merge "${WORK}/s1" "${WORK}/other" -o "${WORK}/bad")
 expect("a shard of another job list" "${ERR}")
+# Shard 2/2 of the same job files run on another robot file (a copy of the
+# tree with one comment added to the robot): the merge names the job and the file.
+file(COPY "${SRC}/models/ginga_mini" DESTINATION "${WORK}/alt/models")
+foreach(f samba_mini.yaml bad_unbalanced_mini.yaml ginga_mini_floor.xml)
+  file(COPY "${SRC}/scenes/${f}" DESTINATION "${WORK}/alt/scenes")
+endforeach()
+file(APPEND "${WORK}/alt/models/ginga_mini/ginga_mini.xml" "<!-- another robot file -->\n")
+run(1 -q sweep "${WORK}/alt/scenes/samba_mini.yaml" "${WORK}/alt/scenes/bad_unbalanced_mini.yaml" --seconds 3
+    --resolution 2 4 --shard 2/2 -o "${WORK}/alt_s2")
+run(2 -q sweep merge "${WORK}/s1" "${WORK}/alt_s2" -o "${WORK}/bad")
+expect("alt_s2/summary.json" "${ERR}")
+expect("job 0 (samba_mini.r2): its robot ../models/ginga_mini/ginga_mini.xml is not the file" "${ERR}")
 # A shard's summary edited to turn its FAIL into a pass: its report says otherwise.
 file(MAKE_DIRECTORY "${WORK}/edited")
 file(GLOB s2_files "${WORK}/s2/*")

@@ -7,6 +7,7 @@
 #include <map>
 #include <tuple>
 
+#include "retarget/model_files.h"
 #include "retarget/robot.h"
 #include "tga/beat_source.h"
 #include "tga/dance_fit.h"
@@ -165,13 +166,57 @@ std::vector<sim::JobResult> run_jobs(const std::vector<Job>& jobs, const std::ve
   return sim::run_sweep(named, threads, run_one, progress);
 }
 
-std::string sweep_jobs_digest(const std::vector<Job>& jobs, const std::vector<std::string>& names) {
+namespace {
+
+// A file's SHA-256, a folder's over its files (a recording may be one), an
+// MJCF model's over every file it includes or loads; "unreadable" where
+// the job's run will report the error itself.
+std::string input_digest(const std::string& path, bool mjcf) {
+  std::error_code ec;
+  try {
+    if (mjcf) return retarget::model_digest(path);
+    if (!fs::is_directory(path, ec)) return retarget::sha256_file(path);
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(path, ec))
+      if (e.is_regular_file(ec)) files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    std::string listing;
+    for (const auto& f : files) listing += fs::path(f).filename().string() + " " + retarget::sha256_file(f) + "\n";
+    return retarget::sha256_hex(listing);
+  } catch (const tga::InputError&) {
+    return "unreadable";
+  }
+}
+
+}  // namespace
+
+sim::SweepInputs sweep_job_inputs(const Job& job, const std::string& name) {
+  sim::SweepInputs in{name, {}};
+  const fs::path dir = fs::path(job.path).parent_path();
+  const auto add = [&](const char* what, const std::string& path, bool mjcf) {
+    if (path.empty()) return;
+    const fs::path rel = fs::path(path).lexically_relative(dir);
+    in.files.emplace_back(std::string(what) + " " + (rel.empty() ? path : rel.string()), input_digest(path, mjcf));
+  };
+  add("job file", job.path, false);
+  add("robot", job.robot, true);
+  add("scene", job.scene, true);
+  add("map", job.map, false);
+  add("model", job.model, false);
+  add("recording", job.recording, false);
+  add("beats", job.beats, false);
+  return in;
+}
+
+std::string sweep_jobs_digest(const std::vector<Job>& jobs, const std::vector<sim::SweepInputs>& inputs) {
   std::string list;
   char buf[96];
-  for (size_t i = 0; i < jobs.size(); ++i) {
+  for (size_t i = 0; i < jobs.size() && i < inputs.size(); ++i) {
     const Job& j = jobs[i];
+    list += inputs[i].name;
+    for (const auto& [label, sha] : inputs[i].files) list += "\t" + sha;
     std::snprintf(buf, sizeof buf, "\t%d\t%d\t%.17g\n", j.resolution, j.variability ? 1 : 0, j.seconds);
-    list += (i < names.size() ? names[i] : j.path) + "\t" + retarget::sha256_file(j.path) + buf;
+    list += buf;
   }
   return retarget::sha256_hex(list);
 }
