@@ -2,6 +2,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <vector>
 
 #include "retarget/trajectory_io.h"
 #include "tools/commands.h"
@@ -93,58 +95,94 @@ namespace {
 struct RetargetFlags {
   std::string out, job;
   bool no_zmp = false, write_unbalanced = false, overwrite = false;
-  CLI::Option *seconds = nullptr, *amplitude = nullptr;  // given here: over a job's
+  // The shaping options given on the command line, each copying its value
+  // from the command line's request over the job's.
+  std::vector<std::function<void(RetargetRequest& job, const RetargetRequest& given)>> over_job;
 };
+
+// `o`, when given, sets the request's `field` over a job's (the way
+// --seconds does: the job sets what the command line does not).
+template <class T>
+CLI::Option* over_job(RetargetFlags& flags, CLI::Option* o, T RetargetRequest::*field) {
+  flags.over_job.push_back([o, field](RetargetRequest& job, const RetargetRequest& given) {
+    if (o->count()) job.*field = given.*field;
+  });
+  return o;
+}
 
 // What is retargeted onto what: the model or recording (or a job), the robot, its map, the beats and the feet.
 void add_source_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags) {
   auto* model_opt = cmd->add_option("MODEL", q.model_path,
                                     "TGA model (.yaml) from ginga analyze, or a recording (retargeted frame by frame)")
                         ->check(CLI::ExistingPath);
-  auto* job_opt = cmd->add_option("--job", flags.job, "Job file (scenes/*.yaml): dance, robot and parameters in one")
+  auto* job_opt = cmd->add_option("--job", flags.job,
+                                  "Job file (scenes/*.yaml): dance, robot and parameters in one (the shaping options "
+                                  "and --mode given here override the job's; MODEL, --robot, --map, --bpm, --beats "
+                                  "and --frame-rate are the job's own)")
                       ->check(CLI::ExistingFile);
-  model_opt->excludes(job_opt);
-  cmd->add_option("--frame-rate", q.frame_rate_hz, "Recording input: key-poses per second")
-      ->capture_default_str()
-      ->check(CLI::Range(1.0, 500.0));
-  cmd->add_option("--robot", q.robot, "Robot MJCF (e.g. models/ginga_mini/ginga_mini.xml)")->check(CLI::ExistingFile);
-  cmd->add_option("--map", q.map, "TGA-20 landmark map (default: tga_map.yaml beside the robot)")
-      ->check(CLI::ExistingFile);
+  // What the job names itself: refused beside --job rather than ignored.
+  const auto not_with_job = [&](CLI::Option* o) { o->excludes(job_opt); };
+  not_with_job(model_opt);
+  not_with_job(cmd->add_option("--frame-rate", q.frame_rate_hz, "Recording input: key-poses per second")
+                   ->capture_default_str()
+                   ->check(CLI::Range(1.0, 500.0)));
+  not_with_job(cmd->add_option("--robot", q.robot, "Robot MJCF (e.g. models/ginga_mini/ginga_mini.xml)")
+                   ->check(CLI::ExistingFile));
+  not_with_job(cmd->add_option("--map", q.map, "TGA-20 landmark map (default: tga_map.yaml beside the robot)")
+                   ->check(CLI::ExistingFile));
   auto* b = cmd->add_option("--bpm", q.bpm, "Tempo (default: the model's)")->check(CLI::Range(10.0, 400.0));
   auto* f = cmd->add_option("--beats,--audio", q.beats,
                             "Beat list, or a song (.wav .flac .ogg .mp3: beats tracked with aubio), to dance to")
                 ->check(CLI::ExistingFile);
   b->excludes(f);
-  add_enum_option(cmd, "--mode", q.mode, retarget::kFootModeNames,
-                  "planted: feet flat and fixed, balance kept; follow: feet follow the dance");
+  not_with_job(b), not_with_job(f);
+  over_job(flags,
+           add_enum_option(cmd, "--mode", q.mode, retarget::kFootModeNames,
+                           "planted: feet flat and fixed, balance kept; follow: feet follow the dance"),
+           &RetargetRequest::mode);
 }
 
 // How it is danced: length, amplitude, balance, fades, variability, control rate and velocity limit.
 void add_shaping_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags) {
-  flags.seconds = cmd->add_option("--seconds", q.seconds, "Length (with --bpm or the model's tempo)")
-                      ->capture_default_str()
-                      ->check(CLI::Range(0.5, 3600.0));
-  flags.amplitude =
-      cmd->add_option("--amplitude", q.amplitude, "Scale the dance about its mean pose (joint space) before balancing")
-          ->capture_default_str()
-          ->check(CLI::Range(0.01, 10.0));
+  over_job(flags,
+           cmd->add_option("--seconds", q.seconds, "Length (with --bpm or the model's tempo)")
+               ->capture_default_str()
+               ->check(CLI::Range(0.5, 3600.0)),
+           &RetargetRequest::seconds);
+  over_job(flags,
+           cmd->add_option("--amplitude", q.amplitude,
+                           "Scale the dance about its mean pose (joint space) before balancing")
+               ->capture_default_str()
+               ->check(CLI::Range(0.01, 10.0)),
+           &RetargetRequest::amplitude);
   cmd->add_flag("--no-zmp-filter", flags.no_zmp, "Planted mode without the ZMP filter (the ZMP is only measured)");
   cmd->add_flag(
       "--write-unbalanced", flags.write_unbalanced,
       "Write the trajectory even when the ZMP target is not met (marked reached: false; exit 1 all the same)");
-  cmd->add_option("--fade", q.fade_s, "Seconds to fade the dance in from rest and out to rest")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 10.0));
-  cmd->add_flag("--variability", q.variability, "Key-poses with variability");
-  cmd->add_option("--seed", q.seed, "Seed of the variability draws")->capture_default_str();
-  cmd->add_option("--rate", q.rate_hz, "Control rate (Hz)")->capture_default_str()->check(CLI::Range(50.0, 2000.0));
-  cmd->add_option("--velocity-limit", q.velocity_limit, "Joint velocity limit (rad/s); faster joints are scaled")
-      ->capture_default_str()
-      ->check(CLI::Range(0.1, 100.0));
+  over_job(flags,
+           cmd->add_option("--fade", q.fade_s, "Seconds to fade the dance in from rest and out to rest")
+               ->capture_default_str()
+               ->check(CLI::Range(0.0, 10.0)),
+           &RetargetRequest::fade_s);
+  over_job(flags, cmd->add_flag("--variability", q.variability, "Key-poses with variability"),
+           &RetargetRequest::variability);
+  over_job(flags, cmd->add_option("--seed", q.seed, "Seed of the variability draws")->capture_default_str(),
+           &RetargetRequest::seed);
+  over_job(flags,
+           cmd->add_option("--rate", q.rate_hz, "Control rate (Hz)")
+               ->capture_default_str()
+               ->check(CLI::Range(50.0, 2000.0)),
+           &RetargetRequest::rate_hz);
+  over_job(flags,
+           cmd->add_option("--velocity-limit", q.velocity_limit,
+                           "Joint velocity limit (rad/s); faster joints are scaled")
+               ->capture_default_str()
+               ->check(CLI::Range(0.1, 100.0)),
+           &RetargetRequest::velocity_limit);
 }
 
-// The request (the job's, with --seconds, --amplitude and --no-zmp-filter
-// over it) retargeted; written unless the ZMP target was missed.
+// The request (the job's, with the shaping options and --mode given on
+// the command line over it) retargeted; written unless the ZMP target was missed.
 int run_retarget(const RetargetRequest& q, const RetargetFlags& flags) {
   if (trajectory_csv_path(flags.out) == flags.out)  // x.csv: the JSON and its CSV would be one file
     throw tga::InputError(flags.out, 0, "the trajectory is a .json (its qpos .csv is written beside it)");
@@ -154,8 +192,8 @@ int run_retarget(const RetargetRequest& q, const RetargetFlags& flags) {
   if (!by_job && (q.model_path.empty() || q.robot.empty()))
     throw CLI::ValidationError("retarget", "give MODEL and --robot, or --job FILE");
   RetargetRequest request = by_job ? request_of_job(ginga_app::load_job(flags.job)) : q;
-  if (by_job && flags.seconds->count()) request.seconds = q.seconds;
-  if (by_job && flags.amplitude->count()) request.amplitude = q.amplitude;
+  if (by_job)
+    for (const auto& over : flags.over_job) over(request, q);
   if (flags.no_zmp) request.zmp_filter = false;
   const RetargetRun run = retarget_dance(request);
   print_retarget_summary(run);

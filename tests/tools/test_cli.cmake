@@ -176,6 +176,19 @@ run(0 bench retarget --seconds 3)
 expect("frames / s" "${OUT}")
 run(0 retarget --job "${SRC}/scenes/samba_mini.yaml" -o "${WORK}/job.json")
 expect("ginga_mini" "${OUT}")
+# The shaping options and --mode given with --job override the job's (it says
+# planted, fixed, seed 1, 500 Hz, 6 rad/s); what the job names itself is refused.
+run(0 retarget --job "${SRC}/scenes/samba_mini.yaml" --seconds 2 --mode follow --variability --seed 7 --rate 250
+    --velocity-limit 0.5 --fade 0 -o "${WORK}/job_over.json")
+expect("mode follow; variability, seed 7" "${OUT}")
+expect("over the 0.50 rad/s limit" "${OUT}")
+file(READ "${WORK}/job_over.json" job_over)
+expect("\"rate_hz\":250.0" "${job_over}")
+foreach(flag "--robot;${SRC}/models/ginga_mini/ginga_mini.xml" "--map;${SRC}/models/ginga_mini/tga_map.yaml" "--bpm;120" "--frame-rate;25")
+  run(2 retarget --job "${SRC}/scenes/samba_mini.yaml" ${flag} -o "${WORK}/none.json")
+  list(GET flag 0 name)
+  expect("--job excludes ${name}" "${ERR}")
+endforeach()
 # A dance too fast for the feet (Charleston at 200 BPM, eighth-beat key-poses): the
 # ZMP target is missed, so retarget exits 1 and writes nothing, unless asked.
 file(WRITE "${WORK}/ch8.yaml" "dance:\n  reference: charleston\n  seconds: 6\n  resolution: 8\n  seed: 1\n  bpm: 200\nrobot: ${SRC}/models/ginga_mini/ginga_mini.xml\nscene: ${SRC}/scenes/ginga_mini_floor.xml\nmode: planted\n")
