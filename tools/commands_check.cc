@@ -34,6 +34,20 @@ sim::CheckReport robust_check_with_progress(const mjModel* scene, const retarget
   return robust.worst;
 }
 
+namespace {
+
+// When a failing check first failed, at ms precision; "undefined" where the
+// check has no such time (negative or NaN: a whole-run check).
+std::string first_failure_text(const sim::Check& c) {
+  if (c.pass) return "";
+  if (!(c.first_failure_s >= 0)) return ", first failure time undefined";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, ", first at %.3f s", c.first_failure_s);
+  return buf;
+}
+
+}  // namespace
+
 void print_check_report(const std::string& label, const sim::CheckReport& r) {
   std::printf("%s: %s after %.2f simulated s%s\n", label.c_str(), r.pass ? "PASS" : "FAIL", r.simulated_s,
               r.kind == sim::CheckKind::kinematic ? " (kinematic: proves no balance)"
@@ -45,7 +59,7 @@ void print_check_report(const std::string& label, const sim::CheckReport& r) {
   for (const auto& c : r.checks)
     std::printf("  %-24s %s  %s (%s %s)%s%s\n", c.name.c_str(), c.pass ? "pass" : "FAIL",
                 quantity(c.value, c.unit).c_str(), sim::bound_name(c.bound), quantity(c.threshold, c.unit).c_str(),
-                c.first_failure_s >= 0 ? (", first at " + std::to_string(c.first_failure_s) + " s").c_str() : "",
+                first_failure_text(c).c_str(),
                 c.detail.empty() ? "" : (": " + c.detail).c_str());
   if (r.kind != sim::CheckKind::kinematic)
     std::printf(

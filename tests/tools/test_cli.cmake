@@ -259,6 +259,10 @@ run(2 sweep "${WORK}/notatraj.json" -o "${WORK}/sweep_bad")
 run(1 check "${SRC}/scenes/bad_unbalanced_mini.yaml")
 expect("CoP on the edge          FAIL" "${OUT}")
 expect("a foot tips" "${OUT}")
+# First-failure times in ms (they were std::to_string's "3.638000 s").
+if(NOT OUT MATCHES "torso tilt +FAIL [^\n]*, first at [0-9]+\\.[0-9][0-9][0-9] s: " OR OUT MATCHES "first at [0-9]+\\.[0-9][0-9][0-9][0-9]")
+  message(FATAL_ERROR "first-failure times not at ms precision:\n${OUT}")
+endif()
 # Export: refused without a passing report for this trajectory (exit 1, no file);
 # --force writes it marked UNVALIDATED; no overwrite without --overwrite (exit 2).
 run(0 retarget --job "${SRC}/scenes/samba_mini.yaml" --seconds 3 -o "${WORK}/exp.json")
