@@ -142,43 +142,29 @@ void add_source_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags)
            &RetargetRequest::mode);
 }
 
+// A number option of the request in [lo, hi], its default shown, over a job's.
+void ranged_over_job(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags, const char* name,
+                     double RetargetRequest::*field, const char* what, double lo, double hi) {
+  over_job(flags, cmd->add_option(name, q.*field, what)->capture_default_str()->check(CLI::Range(lo, hi)), field);
+}
+
 // How it is danced: length, amplitude, balance, fades, variability, control rate and velocity limit.
 void add_shaping_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags) {
-  over_job(flags,
-           cmd->add_option("--seconds", q.seconds, "Length (with --bpm or the model's tempo)")
-               ->capture_default_str()
-               ->check(CLI::Range(0.5, 3600.0)),
-           &RetargetRequest::seconds);
-  over_job(flags,
-           cmd->add_option("--amplitude", q.amplitude,
-                           "Scale the dance about its mean pose (joint space) before balancing")
-               ->capture_default_str()
-               ->check(CLI::Range(0.01, 10.0)),
-           &RetargetRequest::amplitude);
+  using R = RetargetRequest;
+  ranged_over_job(cmd, q, flags, "--seconds", &R::seconds, "Length (with --bpm or the model's tempo)", 0.5, 3600.0);
+  ranged_over_job(cmd, q, flags, "--amplitude", &R::amplitude,
+                  "Scale the dance about its mean pose (joint space) before balancing", 0.01, 10.0);
   cmd->add_flag("--no-zmp-filter", flags.no_zmp, "Planted mode without the ZMP filter (the ZMP is only measured)");
   cmd->add_flag(
       "--write-unbalanced", flags.write_unbalanced,
       "Write the trajectory even when the ZMP target is not met (marked reached: false; exit 1 all the same)");
-  over_job(flags,
-           cmd->add_option("--fade", q.fade_s, "Seconds to fade the dance in from rest and out to rest")
-               ->capture_default_str()
-               ->check(CLI::Range(0.0, 10.0)),
-           &RetargetRequest::fade_s);
-  over_job(flags, cmd->add_flag("--variability", q.variability, "Key-poses with variability"),
-           &RetargetRequest::variability);
-  over_job(flags, cmd->add_option("--seed", q.seed, "Seed of the variability draws")->capture_default_str(),
-           &RetargetRequest::seed);
-  over_job(flags,
-           cmd->add_option("--rate", q.rate_hz, "Control rate (Hz)")
-               ->capture_default_str()
-               ->check(CLI::Range(50.0, 2000.0)),
-           &RetargetRequest::rate_hz);
-  over_job(flags,
-           cmd->add_option("--velocity-limit", q.velocity_limit,
-                           "Joint velocity limit (rad/s); faster joints are scaled")
-               ->capture_default_str()
-               ->check(CLI::Range(0.1, 100.0)),
-           &RetargetRequest::velocity_limit);
+  ranged_over_job(cmd, q, flags, "--fade", &R::fade_s, "Seconds to fade the dance in from rest and out to rest", 0.0,
+                  10.0);
+  over_job(flags, cmd->add_flag("--variability", q.variability, "Key-poses with variability"), &R::variability);
+  over_job(flags, cmd->add_option("--seed", q.seed, "Seed of the variability draws")->capture_default_str(), &R::seed);
+  ranged_over_job(cmd, q, flags, "--rate", &R::rate_hz, "Control rate (Hz)", 50.0, 2000.0);
+  ranged_over_job(cmd, q, flags, "--velocity-limit", &R::velocity_limit,
+                  "Joint velocity limit (rad/s); faster joints are scaled", 0.1, 100.0);
 }
 
 // The request (the job's, with the shaping options and --mode given on
