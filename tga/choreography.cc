@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "tga/error.h"
 #include "tga/limits.h"
 #include "tga/model_text.h"
+#include "tga/unit_index.h"
 #include "tga/yaml_util.h"
 
 namespace tga {
@@ -283,19 +285,33 @@ struct Grouping {
   std::vector<int> of;  // per segment, its group
 };
 
-Grouping group_segments(const std::vector<const ScoreBar*>& segments, double join) {
+Grouping group_segments(const std::vector<const ScoreBar*>& segments, double join, UnitSearch search) {
   Grouping g;
   std::vector<Pose> exemplar_means;
-  for (const ScoreBar* s : segments) {
+  std::vector<const std::vector<Pose>*> poses;
+  for (const ScoreBar* s : segments) poses.push_back(&s->poses);
+  std::optional<UnitIndex> index;
+  if (search == UnitSearch::indexed) index.emplace(poses, join);
+  for (size_t i = 0; i < segments.size(); ++i) {
+    const ScoreBar* s = segments[i];
     int best = -1;
     double best_d = join;
     const Pose mean = mean_pose(s->poses);
-    for (size_t u = 0; u < g.members.size(); ++u) {
-      if (pose_rms(mean, exemplar_means[u]) > best_d) continue;
+    auto consider = [&](size_t u) {
+      if (pose_rms(mean, exemplar_means[u]) > best_d) return;
       const double d = pose_distance(s->poses, g.members[u][0]->poses, best_d);
       if (d <= best_d) best_d = d, best = static_cast<int>(u);
+    };
+    if (index) {  // the same units in the same order, less those the bound rules out
+      for (const UnitIndex::Candidate& c : index->candidates(i))
+        if (!UnitIndex::rules_out(c.bound_m, best_d)) consider(static_cast<size_t>(c.unit));
+    } else {
+      for (size_t u = 0; u < g.members.size(); ++u) consider(u);
     }
-    if (best < 0) best = static_cast<int>(g.members.size()), g.members.emplace_back(), exemplar_means.push_back(mean);
+    if (best < 0) {
+      best = static_cast<int>(g.members.size()), g.members.emplace_back(), exemplar_means.push_back(mean);
+      if (index) index->add(i, best);
+    }
     g.members[static_cast<size_t>(best)].push_back(s);
     g.of.push_back(best);
   }
@@ -334,7 +350,8 @@ Sequences dance_sequences(const std::vector<Score>& scores, const Grouping& whol
 
 }  // namespace
 
-ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const std::string& style, double join_m) {
+ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const std::string& style, double join_m,
+                                       UnitSearch search) {
   if (scores.empty()) throw InputError(style, 0, "no recording to analyse");
   ChoreographyModel model;
   model.style = style;
@@ -360,8 +377,8 @@ ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const s
   model.source_bpm /= frames, model.centroid_height /= frames;
   for (double& l : model.segment_lengths) l /= frames;
   model.join_distance_m = join_m > 0 ? join_m : join_distance(all);
-  const Grouping whole = group_segments(bars, model.join_distance_m);
-  const Grouping half = group_segments(halves, model.join_distance_m);
+  const Grouping whole = group_segments(bars, model.join_distance_m, search);
+  const Grouping half = group_segments(halves, model.join_distance_m, search);
   const Sequences q = dance_sequences(scores, whole, half);
   // Units numbered by first appearance; groups no dance uses are dropped.
   const size_t n_whole = whole.members.size();

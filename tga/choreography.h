@@ -129,8 +129,13 @@ double join_distance(const std::vector<const Score*>& scores);
 // grouped in it. Units are numbered by first appearance in the dances.
 // Bars without halves (a score whose halves were cleared) stay bars.
 // join_distance_m <= 0: join_distance(scores).
+// The search for the nearest unit: `indexed` computes the distance only to
+// the units a lower bound cannot rule out (tga/unit_index.h), linear in the
+// dance's length; `exhaustive` to every unit (quadratic; the reference
+// the index is checked against). Both find the same units.
+enum class UnitSearch { indexed, exhaustive };
 ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const std::string& style,
-                                       double join_distance_m = 0);
+                                       double join_distance_m = 0, UnitSearch search = UnitSearch::indexed);
 
 // How a vocabulary explains the bars of another score: per bar the nearest
 // bar unit, or the nearest pair of half-bar units (the RMS of the halves'

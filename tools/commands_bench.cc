@@ -88,20 +88,38 @@ double best_time(int repeats, const std::function<void()>& f) {
   return best;
 }
 
+// The choreography analysis (score and movement units, half-beat) of one
+// recording, with the indexed unit search and the exhaustive one.
+struct ChoreographyTimes {
+  double indexed_s = 0, exhaustive_s = 0;
+  size_t units = 0;
+};
+
+ChoreographyTimes time_choreography(const tga::ReferenceDance& dance, const tga::Recording& rec, int repeats) {
+  ChoreographyTimes t;
+  for (tga::UnitSearch search : {tga::UnitSearch::indexed, tga::UnitSearch::exhaustive})
+    (search == tga::UnitSearch::indexed ? t.indexed_s : t.exhaustive_s) = best_time(repeats, [&] {
+      const auto score = tga::make_score(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, 2));
+      t.units = tga::analyse_choreography({score}, "bench", 0, search).units.size();
+    });
+  return t;
+}
+
 // TGA analysis at all four resolutions on ever longer dances: the cost per
 // hour must not grow with length. Baseline: projecting the same grids
 // (interpolating every joint at every grid point), the least any analysis does.
 // The bone lengths are measured once per recording. Then the choreography
-// analysis (score and movement units, half-beat). Each figure the best of
-// 3 runs.
+// analysis, indexed and exhaustive; its linearity: the longest dance's time
+// over half its length's. Each figure the best of 3 runs.
 int bench_analysis(double max_minutes) {
   constexpr int kRepeats = 3;
   std::printf(
       "bench analysis: reference samba at 100 Hz, resolutions 1, 2, 4 and 8, one core; choreography at resolution 2; "
       "best of %d\n",
       kRepeats);
-  std::printf("  %8s %10s %12s %12s %14s %10s %14s %8s %14s\n", "minutes", "frames", "analysis s", "baseline s",
-              "s per hour", "x baseline", "choreography s", "units", "s per hour");
+  std::printf("  %8s %10s %12s %12s %14s %10s %14s %8s %14s %14s\n", "minutes", "frames", "analysis s", "baseline s",
+              "s per hour", "x baseline", "choreography s", "units", "s per hour", "exhaustive s");
+  std::vector<double> choreo_s;
   for (double minutes = max_minutes / 4; minutes <= max_minutes + 1e-9; minutes *= 2) {
     tga::ReferenceDanceSpec spec;
     spec.seconds = 60 * minutes;
@@ -124,14 +142,15 @@ int bench_analysis(double max_minutes) {
       t_analysis += best_time(
           kRepeats, [&] { sink = sink + tga::analyse_tga(rec, grid, "bench", lengths).joints[0].classes[0].radius; });
     }
-    size_t units = 0;
-    const double t_choreo = best_time(kRepeats, [&] {
-      const auto score = tga::make_score(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, 2));
-      units = tga::analyse_choreography({score}, "bench").units.size();
-    });
-    std::printf("  %8.1f %10d %12.3f %12.4f %14.3f %10.1f %14.3f %8zu %14.3f\n", minutes, rec.frames(), t_analysis,
-                t_base, t_analysis * 60 / minutes, t_analysis / t_base, t_choreo, units, t_choreo * 60 / minutes);
+    const ChoreographyTimes c = time_choreography(dance, rec, kRepeats);
+    choreo_s.push_back(c.indexed_s);
+    std::printf("  %8.1f %10d %12.3f %12.4f %14.3f %10.1f %14.3f %8zu %14.3f %14.3f\n", minutes, rec.frames(),
+                t_analysis, t_base, t_analysis * 60 / minutes, t_analysis / t_base, c.indexed_s, c.units,
+                c.indexed_s * 60 / minutes, c.exhaustive_s);
   }
+  if (choreo_s.size() >= 2)
+    std::printf("  choreography analysis, %.0f min over %.0f min: %.2fx (linear: 2x; the exhaustive search grows 4x)\n",
+                max_minutes, max_minutes / 2, choreo_s.back() / choreo_s[choreo_s.size() - 2]);
   return kExitOk;
 }
 

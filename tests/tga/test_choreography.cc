@@ -16,6 +16,7 @@
 #include "tga/import.h"
 #include "tga/reference_dancer.h"
 #include "tga/skeleton_map.h"
+#include "tga/unit_index.h"
 
 using namespace tga;
 
@@ -353,6 +354,54 @@ TEST_CASE("Fixed TGA synthesis keeps the bone lengths at every key-pose", "[chor
   // The paper's centroids as they are: averaging bars of different units shortens the arms.
   CHECK(worst_bone_error(synthesize_key_poses(cycle, grid, {.bones = BoneLengths::centroids}), cycle.segment_lengths) >
         0.05);
+}
+
+// The unit index (tga/unit_index.h): its bound never exceeds the distance,
+// and the indexed search finds the exhaustive search's units, so the model
+// files are the same bytes: on a dance of units that recur (few units, the
+// halves split), and on the varied reference dancers forced through the
+// choreography analysis, where most bars are units of their own.
+TEST_CASE("Unit index: a lower bound of the bar distance; the same model as the exhaustive search", "[choreography]") {
+  const Score units = make_score(dance_of_units({0, 1, 0, 2, 1, 2, 2, 0, 1, 1, 0, 2}),
+                                 make_metric_grid(beats_every(0.5, 48), 4, 2));
+  std::vector<const std::vector<Pose>*> poses;
+  for (const ScoreBar& b : units.bars) poses.push_back(&b.poses);
+  UnitIndex index(poses, INFINITY);
+  CHECK(index.components() >= 2);
+  for (size_t b = 0; b < units.bars.size(); ++b) index.add(b, static_cast<int>(b));
+  for (size_t a = 0; a < units.bars.size(); ++a) {
+    const auto& found = index.candidates(a);
+    REQUIRE(found.size() == units.bars.size());  // an infinite radius rules nothing out
+    for (const UnitIndex::Candidate& c : found)
+      CHECK(c.bound_m <= bar_distance(units.bars[a], units.bars[static_cast<size_t>(c.unit)]) + 1e-12);
+  }
+  auto same_model = [](const std::vector<Score>& scores) {
+    const ChoreographyModel indexed = analyse_choreography(scores, "x", 0, UnitSearch::indexed);
+    const ChoreographyModel exhaustive = analyse_choreography(scores, "x", 0, UnitSearch::exhaustive);
+    CHECK(format_choreography_model(indexed) == format_choreography_model(exhaustive));
+    return indexed;
+  };
+  CHECK(same_model({units}).units.size() == 3);
+  for (DanceStyle style : {DanceStyle::samba, DanceStyle::charleston}) {
+    ReferenceDanceSpec spec;
+    spec.style = style;
+    spec.seconds = 120;
+    const ReferenceDance d = make_reference_dance(spec);
+    const Recording rec =
+        apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+    const Score s = make_score(rec, make_metric_grid(d.beats, d.beats_per_bar, 2));
+    const ChoreographyModel m = same_model({s});
+    INFO(dance_style_name(style) << ": " << m.units.size() << " units over " << s.bars.size() << " bars");
+    CHECK(m.units.size() > s.bars.size() / 2);  // many units: the search is exercised
+    // Several recordings (the units' dance has the Charleston's meter) and
+    // a wider join distance, so bars also join units.
+    const std::vector<Score> several = {s, style == DanceStyle::charleston ? units : s};
+    const ChoreographyModel wide = analyse_choreography(several, "y", 1.5 * m.join_distance_m);
+    CHECK(wide.units.size() < static_cast<size_t>(wide.placed_units()));
+    CHECK(format_choreography_model(wide) ==
+          format_choreography_model(
+              analyse_choreography(several, "y", 1.5 * m.join_distance_m, UnitSearch::exhaustive)));
+  }
 }
 
 TEST_CASE("Which model fits: reference dancers cyclic, a dance of units a choreography", "[choreography]") {

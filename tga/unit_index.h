@@ -1,0 +1,56 @@
+// The candidate search of the movement-unit grouping (choreography.h,
+// docs/method.md s.5a). Grouping compares each segment (a bar's or a
+// half-bar's key-poses) with the units' first occurrences; done against
+// every unit it grows with the square of the dance (a unit per bar on a
+// varied dance). Here the exact distance is computed only for the units
+// a cheap lower bound of it cannot rule out:
+// - the bound: the distance of the two segments' projections on a few
+//   principal components of the segments (an orthonormal projection
+//   never lengthens a difference, so it never exceeds the RMS distance);
+// - the index: units filed in a grid over the first three components,
+//   cells one join distance wide, so a segment reads only the 3 x 3 x 3
+//   cells about its own, never the whole vocabulary.
+// The components only decide how much is pruned, never what is found:
+// the units found are those of the exhaustive search, bit for bit.
+#pragma once
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include "tga/choreography.h"
+
+namespace tga {
+
+class UnitIndex {
+ public:
+  // segments: every segment's key-poses (one count for all); radius: the
+  // largest distance ever asked about (the join distance).
+  UnitIndex(const std::vector<const std::vector<Pose>*>& segments, double radius);
+
+  struct Candidate {
+    int unit = 0;
+    double bound_m = 0;  // a lower bound of the RMS distance to the unit's first occurrence
+  };
+  // The units whose bound from segment s does not exceed the radius (with
+  // a margin over rounding), in increasing order.
+  const std::vector<Candidate>& candidates(size_t segment);
+  // Segment s is the first occurrence of a new unit.
+  void add(size_t segment, int unit);
+
+  int components() const { return components_; }
+  // True when `bound_m` proves the distance exceeds `distance_m`, rounding included.
+  static bool rules_out(double bound_m, double distance_m) { return bound_m > distance_m * (1 + 1e-7) + 1e-12; }
+
+ private:
+  uint64_t cell_key(size_t segment, const int* offset) const;
+  double bound(size_t a, size_t b) const;
+
+  double radius_ = 0, cell_m_ = 0;
+  int components_ = 0, grid_dims_ = 0;
+  std::vector<double> projection_;  // per segment, `components_` coordinates (m)
+  std::vector<size_t> first_;       // per unit, its first occurrence
+  std::unordered_map<uint64_t, std::vector<int>> cells_;
+  std::vector<Candidate> found_;
+};
+
+}  // namespace tga
