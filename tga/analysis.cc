@@ -18,7 +18,10 @@ int JointTopology::kept_classes() const {
 
 int model_dimensionality(int joints, int values_per_class, int classes) { return joints * values_per_class * classes; }
 
-std::vector<int> lda_predict(const std::vector<Vec3>& x, const std::vector<int>& label, int classes) {
+namespace {
+
+// lda_predict into `out` (a buffer kept by the caller: no allocation per analysis).
+void lda_predict_into(const std::vector<Vec3>& x, const std::vector<int>& label, int classes, std::vector<int>& out) {
   const size_t n = x.size();
   std::vector<Vec3> mean(static_cast<size_t>(classes), Vec3::Zero());
   std::vector<int> count(static_cast<size_t>(classes), 0);
@@ -31,7 +34,10 @@ std::vector<int> lda_predict(const std::vector<Vec3>& x, const std::vector<int>&
       mean[static_cast<size_t>(m)] /= count[static_cast<size_t>(m)];
       present.push_back(m);
     }
-  if (present.size() < 2) return label;
+  if (present.size() < 2) {
+    out = label;
+    return;
+  }
   overall /= static_cast<double>(n);
   Eigen::Matrix3d sw = Eigen::Matrix3d::Zero(), sb = Eigen::Matrix3d::Zero();
   for (size_t i = 0; i < n; ++i) {
@@ -57,7 +63,7 @@ std::vector<int> lda_predict(const std::vector<Vec3>& x, const std::vector<int>&
   std::vector<Vec3> pm;
   pm.reserve(present.size());
   for (int m : present) pm.push_back(wt * mean[static_cast<size_t>(m)]);
-  std::vector<int> out(n);
+  out.assign(n, 0);
   for (size_t i = 0; i < n; ++i) {
     const Vec3 y = wt * x[i];
     double best = INFINITY;
@@ -66,13 +72,22 @@ std::vector<int> lda_predict(const std::vector<Vec3>& x, const std::vector<int>&
       if (d < best) best = d, out[i] = present[k];
     }
   }
+}
+
+}  // namespace
+
+std::vector<int> lda_predict(const std::vector<Vec3>& x, const std::vector<int>& label, int classes) {
+  std::vector<int> out;
+  lda_predict_into(x, label, classes, out);
   return out;
 }
 
 JointTopology summarise_classes(const std::vector<Vec3>& x, const std::vector<int>& label, int classes) {
   JointTopology t;
   t.classes.resize(static_cast<size_t>(classes));
-  const std::vector<int> pred = lda_predict(x, label, classes);
+  // Kept between calls (21 per analysis): fresh pages cost more than the LDA (docs/measurements.md).
+  thread_local std::vector<int> pred;
+  lda_predict_into(x, label, classes, pred);
   for (size_t i = 0; i < x.size(); ++i) {
     ClassSphere& c = t.classes[static_cast<size_t>(label[i])];
     ++c.points;
@@ -88,12 +103,13 @@ JointTopology summarise_classes(const std::vector<Vec3>& x, const std::vector<in
   return t;
 }
 
-GridProjection project_on_grid(const Recording& rec, const MetricGrid& grid) {
+namespace {
+
+void project_into(const Recording& rec, const MetricGrid& grid, GridProjection& out) {
   const size_t q = grid.times.size();
   const int W = grid.classes();
-  GridProjection out;
   for (auto& c : out.joints) c.resize(q);
-  out.centroid.resize(q);
+  out.centroid.assign(q, Vec3::Zero());  // points past the last cycle stay zero, in a reused buffer too
   out.centroid_absolute.resize(q);
   std::vector<Vec3> pose;
   for (size_t i = 0; i < q; ++i) {
@@ -113,6 +129,13 @@ GridProjection project_on_grid(const Recording& rec, const MetricGrid& grid) {
     for (int k = 0; k < W; ++k)
       out.centroid[static_cast<size_t>(c * W + k)] = out.centroid_absolute[static_cast<size_t>(c * W + k)] - m;
   }
+}
+
+}  // namespace
+
+GridProjection project_on_grid(const Recording& rec, const MetricGrid& grid) {
+  GridProjection out;
+  project_into(rec, grid, out);
   return out;
 }
 
@@ -142,7 +165,11 @@ TgaModel analyse_tga(const Recording& rec, const MetricGrid& grid, const std::st
   for (int j = 1; j < kTga20JointCount; ++j)
     model.segment_lengths[static_cast<size_t>(j)] = lengths[static_cast<size_t>(j)].mean;
 
-  const GridProjection p = project_on_grid(rec, grid);
+  // Kept between analyses on a thread (for an hour at r = 8, 20 MB): on
+  // this machine the page faults of fresh buffers cost 7x the
+  // interpolation itself (docs/measurements.md, bench analysis).
+  thread_local GridProjection p;
+  project_into(rec, grid, p);
   for (const Vec3& c : p.centroid_absolute)
     model.centroid_height += c.z() / static_cast<double>(p.centroid_absolute.size());
   const int W = grid.classes();

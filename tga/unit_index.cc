@@ -72,16 +72,20 @@ uint64_t UnitIndex::cell_key(size_t segment, const int* offset) const {
   return key;
 }
 
-double UnitIndex::bound(size_t a, size_t b) const {
+double UnitIndex::bound(size_t a, size_t b, double limit2) const {
   const double* pa = projection_.data() + a * static_cast<size_t>(components_);
   const double* pb = projection_.data() + b * static_cast<size_t>(components_);
   double s = 0;
-  for (int k = 0; k < components_; ++k) s += (pa[k] - pb[k]) * (pa[k] - pb[k]);
+  for (int k = 0; k < components_; ++k) {
+    s += (pa[k] - pb[k]) * (pa[k] - pb[k]);
+    if (s > limit2) return INFINITY;
+  }
   return std::sqrt(s);
 }
 
 const std::vector<UnitIndex::Candidate>& UnitIndex::candidates(size_t segment) {
   found_.clear();
+  const double limit = radius_ * (1 + 1e-6) + 1e-12, limit2 = limit * limit;  // wider than rules_out's margin
   int offset[kGridDims] = {};
   int cells = 1;
   for (int k = 0; k < grid_dims_; ++k) cells *= 3;
@@ -90,7 +94,7 @@ const std::vector<UnitIndex::Candidate>& UnitIndex::candidates(size_t segment) {
     const auto it = cells_.find(cell_key(segment, offset));
     if (it == cells_.end()) continue;
     for (int unit : it->second) {
-      const double b = bound(segment, first_[static_cast<size_t>(unit)]);
+      const double b = bound(segment, first_[static_cast<size_t>(unit)], limit2);
       if (!rules_out(b, radius_)) found_.push_back({unit, b});
     }
   }

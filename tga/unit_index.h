@@ -43,7 +43,7 @@ class UnitIndex {
 
  private:
   uint64_t cell_key(size_t segment, const int* offset) const;
-  double bound(size_t a, size_t b) const;
+  double bound(size_t a, size_t b, double limit2) const;  // INFINITY once its square exceeds limit2
 
   double radius_ = 0, cell_m_ = 0;
   int components_ = 0, grid_dims_ = 0;
