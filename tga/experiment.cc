@@ -143,8 +143,11 @@ ExperimentResult run_experiment(const Recording& rec, const BeatList& beats, int
       e.rows.push_back(r);
     }
   const MetricGrid grid = make_metric_grid(beats, B, spec.choreography_resolution);
-  const ChoreographyModel choreo = analyse_choreography({make_score(rec, grid)}, spec.style);
+  const Score bars = make_score(rec, grid);
+  const ChoreographyModel choreo = analyse_choreography({bars}, spec.style);
   e.choreography_units = static_cast<int>(choreo.units.size()), e.choreography_bars = choreo.bars();
+  if (const auto annotation = find_choreonet_annotation(rec.source.path))
+    e.choreonet = choreonet_report(*annotation, bars, choreo);
   const TgaModel view = cycle_view(choreo);
   for (bool var : {false, true}) {
     Scores s;
@@ -207,6 +210,8 @@ std::string experiment_markdown(const ExperimentResult& e) {
          std::to_string(e.choreography_bars) +
          " bars; Dim is the numbers the model stores, Reduction the capture's numbers per second over the model's (it "
          "grows with the dance).\n";
+  out += "\n" + (e.choreonet ? e.choreonet->line() : std::string("ChoreoNet units: no annotations for this recording")) +
+         ".\n";
   out +=
       "\nr (Eq. 7) and v (Eq. 8, a variance) on centroid-relative positions; BAS with sigma = 50 ms on "
       "kinetic-velocity minima "
@@ -259,6 +264,16 @@ std::string experiment_json(const ExperimentResult& e) {
     if (r.dim) row["dim"] = r.dim, row["reduction_per_frame"] = r.reduction, row["e_i_percent"] = ms_json(r.e_i);
     j["rows"].push_back(row);
   }
+  j["choreonet"] = {{"annotated", e.choreonet.has_value()}};
+  if (const auto& c = e.choreonet)
+    j["choreonet"].update({{"file", c->file},
+                           {"annotated_units", c->reference_units},
+                           {"placed_units", c->placed_units},
+                           {"boundary_f", c->boundary_f},
+                           {"run_boundary_f", c->run_boundary_f},
+                           {"tolerance_beats", 1},
+                           {"repeat_pairs", c->repeat_pairs},
+                           {"repeats_same_unit", c->repeats_same_unit}});
   return j.dump(2) + "\n";
 }
 

@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
+#include "tga/choreonet_reference.h"
 #include "tga/evaluation.h"
 #include "tga/synthesis.h"
 
@@ -51,6 +54,9 @@ struct ExperimentResult {
   // fixed and variability (first run) sequences, centroid-relative.
   std::vector<TgaModel> models;  // resolutions 1, 2, 4, 8
   int choreography_units = 0, choreography_bars = 0;
+  // The choreography model's units against ChoreoNet's annotation of the
+  // recording (tga/choreonet_reference.h), when it has one.
+  std::optional<ChoreoNetReport> choreonet;
   Recording captured;
   std::vector<Recording> fixed, varied;
   std::vector<double> downbeats;  // cycle boundaries of the compared window

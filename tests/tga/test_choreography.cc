@@ -10,6 +10,7 @@
 #include "test_util.h"
 #include "tga/audio_beats.h"
 #include "tga/choreography.h"
+#include "tga/choreonet_reference.h"
 #include "tga/dance_fit.h"
 #include "tga/evaluation.h"
 #include "tga/experiment.h"
@@ -526,56 +527,79 @@ double retimed_r(const ChoreographyModel& m, const RealDance& d, double speed) {
   return r_against(back, d.motion.tga20);
 }
 
-// Boundaries of runs of one unit (and every bar's), against ChoreoNet's.
-struct BoundaryFit {
-  double f_bars = 0, f_runs = 0, repeats_same_unit = 0;
-};
-
-BoundaryFit choreonet_fit(const std::string& root, const std::string& dance, const Score& s,
-                          const ChoreographyModel& m) {
-  const auto counts = test_util::choreonet_counts(root + "/choreonet_annotations", dance);
-  const double beat_s = 60 / counts.bpm;
-  std::vector<double> reference;
-  std::map<std::string, std::vector<double>> starts;
-  for (const auto& e :
-       nlohmann::json::parse(read_file(root + "/choreonet_annotations/" + dance.substr(6, 1) + ".json")))
-    if (e["name"] == dance) {
-      double beats = 0;
-      for (size_t i = 0; i < e["durations"].size(); ++i) {
-        reference.push_back(counts.start_s + beats * beat_s);
-        starts[e["movements"][i].get<std::string>()].push_back(reference.back());
-        beats += e["durations"][i].get<double>();
-      }
-      reference.push_back(counts.start_s + beats * beat_s);
-    }
-  // The placed units' starts (a bar's downbeat, or its middle for a second half).
-  std::vector<double> bars, runs;
-  std::vector<int> units;
-  int beats = 0;
-  for (const DanceBar& placed : m.dances[0].bars) {
-    const ScoreBar& bar = s.bars[static_cast<size_t>(beats / s.beats_per_bar)];
-    bars.push_back(beats % s.beats_per_bar == 0 ? bar.start_s : bar.halves[1].start_s);
-    if (units.empty() || placed.unit != units.back()) runs.push_back(bars.back());
-    units.push_back(placed.unit);
-    beats += m.units[static_cast<size_t>(placed.unit)].beats;
-  }
-  auto unit_at = [&](double t) {
-    for (size_t b = 0; b < bars.size(); ++b)
-      if (std::abs(bars[b] - t) <= beat_s) return units[b];
-    return -1;
-  };
-  int pairs = 0, same = 0;
-  for (const auto& [name, at] : starts)
-    for (size_t i = 1; i < at.size(); ++i) {
-      const int a = unit_at(at[0]), b = unit_at(at[i]);
-      if (a < 0 || b < 0) continue;
-      ++pairs, same += a == b;
-    }
-  return {beat_f_measure(reference, bars, beat_s), beat_f_measure(reference, runs, beat_s),
-          pairs ? static_cast<double>(same) / pairs : 0};
+// The model's units against ChoreoNet's annotation of the dance.
+ChoreoNetReport choreonet_fit(const std::string& root, const std::string& dance, const Score& s,
+                              const ChoreographyModel& m) {
+  const auto annotation = find_choreonet_annotation(root + "/" + dance);
+  REQUIRE(annotation);
+  return choreonet_report(*annotation, s, m);
 }
 
 }  // namespace
+
+// ChoreoNet's annotations as the reference (tga/choreonet_reference.h): a dance of
+// known units, 2 s bars of 4 beats, against annotations made by hand.
+TEST_CASE("ChoreoNet report: boundary F within a beat and repeats in one unit, against hand-made annotations",
+          "[choreography]") {
+  const std::vector<int> order = {0, 1, 0, 2, 1, 2, 2, 0, 1, 1, 0, 2};
+  const Score s = make_score(dance_of_units(order), make_metric_grid(beats_every(0.5, 48), 4, 2));
+  const ChoreographyModel m = analyse_choreography({s}, "units");
+  REQUIRE(unit_sequence(m) == order);
+  ChoreoNetAnnotation bars;  // a unit per bar, named by the movement danced
+  bars.start_s = 0, bars.end_s = 24;
+  for (int u : order) bars.movements.push_back("u" + std::to_string(u)), bars.beats.push_back(4);
+  const ChoreoNetReport exact = choreonet_report(bars, s, m);
+  CHECK(exact.boundary_f == 1.0);
+  CHECK(exact.repeat_pairs == 9);  // each movement four times: three later occurrences each
+  CHECK(exact.repeats_same_unit == 9);
+  CHECK(exact.placed_units == 12);
+  // Runs of one unit: 11 boundaries (bars 6 and 9 continue a run), 11 of the 13 annotated.
+  CHECK(exact.run_boundary_f == Approx(2.0 * 11 / (11 + 13)));
+  ChoreoNetAnnotation pairs = bars;  // two bars per annotated unit, all different
+  pairs.movements.clear(), pairs.beats.clear();
+  for (int k = 0; k < 6; ++k) pairs.movements.push_back("p" + std::to_string(k)), pairs.beats.push_back(8);
+  const ChoreoNetReport coarse = choreonet_report(pairs, s, m);
+  CHECK(coarse.boundary_f == Approx(2.0 * 7 / (13 + 7)));  // 7 annotated boundaries, all found among 13
+  CHECK(coarse.repeat_pairs == 0);
+  ChoreoNetAnnotation off = bars;  // two beats late: no boundary within one beat
+  off.start_s += 1, off.end_s += 1;
+  const ChoreoNetReport late = choreonet_report(off, s, m);
+  CHECK(late.boundary_f == 0.0);
+  CHECK(late.repeat_pairs == 0);
+  ChoreoNetAnnotation one_unit = bars;  // u0 named u1: its repeats now cross units
+  for (std::string& name : one_unit.movements)
+    if (name == "u0") name = "u1";
+  const ChoreoNetReport mixed = choreonet_report(one_unit, s, m);
+  CHECK(mixed.repeat_pairs == 7 + 3);  // "u1" eight times (its first in unit 0), u2 four
+  CHECK(mixed.repeats_same_unit == 3 + 3);  // the three renamed u0 repeats and u2.s three
+}
+
+TEST_CASE("ChoreoNet annotations found beside a music-to-dance folder, none elsewhere, bad files refused",
+          "[choreography]") {
+  const auto root = test_util::temp_dir("choreonet");
+  std::filesystem::create_directories(root / "DANCE_X_1");
+  std::filesystem::create_directories(root / "choreonet_annotations");
+  write_file_atomic((root / "DANCE_X_1" / "skeletons.json").string(), "{}");
+  write_file_atomic((root / "choreonet_annotations" / "X.json").string(),
+             R"([{"name": "DANCE_X_0", "start_pos": 0, "end_pos": 25, "movements": ["a"], "durations": [2]},
+                 {"name": "DANCE_X_1", "start_pos": 50, "end_pos": 650, "movements": ["a", "b", "a"], "durations": [4, 8, 4]}])");
+  for (const auto& path : {root / "DANCE_X_1", root / "DANCE_X_1" / "skeletons.json"}) {
+    const auto a = find_choreonet_annotation(path.string());
+    REQUIRE(a);
+    CHECK(a->dance == "DANCE_X_1");
+    CHECK(a->start_s == 2.0);
+    CHECK(a->end_s == 26.0);
+    CHECK(a->beat_s() == 1.5);
+    CHECK(a->boundaries_s() == std::vector<double>{2, 8, 20, 26});
+  }
+  std::filesystem::create_directories(root / "DANCE_Y_1");
+  CHECK_FALSE(find_choreonet_annotation((root / "DANCE_Y_1").string()));
+  CHECK_FALSE(find_choreonet_annotation((root / "choreonet_annotations" / "X.json").string()));
+  write_file_atomic((root / "choreonet_annotations" / "X.json").string(),
+             R"([{"name": "DANCE_X_1", "start_pos": 50, "movements": ["a"], "durations": [4]}])");
+  CHECK_THROWS_AS(find_choreonet_annotation((root / "DANCE_X_1").string()), InputError);
+  std::filesystem::remove_all(root);
+}
 
 TEST_CASE("Real dances: choreography model r at half-beat, 1/10 of the numbers, re-timed, called choreographies",
           "[choreography][data]") {
@@ -603,24 +627,21 @@ TEST_CASE("Real dances: choreography model r at half-beat, 1/10 of the numbers, 
     Score bars_only = s;
     for (ScoreBar& b : bars_only.bars) b.halves.clear();
     const ChoreographyModel whole = analyse_choreography({bars_only}, dance);
-    const BoundaryFit fw = choreonet_fit(root, dance, bars_only, whole);
+    const ChoreoNetReport fw = choreonet_fit(root, dance, bars_only, whole);
     WARN(dance << ": " << m.placed_units() - m.bars() << " of " << m.bars() << " bars as two half-bar units, "
                << m.units.size() << " units (bars only: " << whole.units.size() << " units, r " << fixed_r(whole)
-               << ", numbers " << whole.numbers_stored() / captured << ", ChoreoNet F " << fw.f_bars << " (units) "
-               << fw.f_runs << " (runs), repeats in the same unit " << fw.repeats_same_unit << ")");
+               << ", numbers " << whole.numbers_stored() / captured << ", " << fw.line() << ")");
     const double faster = retimed_r(m, d, 1.15), slower = retimed_r(m, d, 1 / 1.15);
     const ModelEvidence e = decide_model(s, analyse_tga(d.motion.tga20, grid, dance), m);
-    const BoundaryFit f = choreonet_fit(root, dance, s, m);
+    const ChoreoNetReport f = choreonet_fit(root, dance, s, m);
     WARN(dance << ": r " << r << ", numbers " << numbers << " of the 100 Hz recording's, re-timed r " << faster
-               << " (15 % faster) " << slower << " (slower); " << e.line() << "; ChoreoNet boundary F (+-1 beat) "
-               << f.f_bars << " (units) " << f.f_runs << " (runs of a unit); repeats in the same unit "
-               << f.repeats_same_unit);
+               << " (15 % faster) " << slower << " (slower); " << e.line() << "; " << f.line());
     CHECK(r >= 0.95);
     CHECK(numbers <= 0.1);
     CHECK(faster >= 0.9);
     CHECK(slower >= 0.9);
     CHECK(e.kind == DanceModelKind::choreography);
-    CHECK(f.f_bars >= 0.5);  // units start ChoreoNet's units: most boundaries within a beat
+    CHECK(f.boundary_f >= 0.5);  // units start ChoreoNet's units: most boundaries within a beat
   }
 }
 

@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "test_util.h"
 
@@ -52,6 +53,10 @@ TEST_CASE("The experiment is reproducible and writes its tables and figures", "[
   const std::string md = experiment_markdown(a), csv = experiment_csv(a);
   CHECK_THAT(md, Catch::Contains("| Fixed-4 |") && Catch::Contains("0.13N") && Catch::Contains("20x3x8 = 480"));
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 12);
+  // A reference dancer has no ChoreoNet annotation: said so, in the JSON too.
+  CHECK_FALSE(a.choreonet);
+  CHECK_THAT(md, Catch::Contains("ChoreoNet units: no annotations for this recording"));
+  CHECK(nlohmann::json::parse(experiment_json(a))["choreonet"] == nlohmann::json{{"annotated", false}});
   const Figure f = trajectory_figure(a);
   CHECK(f.png.substr(1, 3) == "PNG");
   CHECK(f.png.size() > 20000);
