@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "choreonet.h"
+#include "reference_tga20.h"
 #include "test_util.h"
 #include "tga/audio_beats.h"
 #include "tga/choreography.h"
@@ -384,12 +385,7 @@ TEST_CASE("Unit index: a lower bound of the bar distance; the same model as the 
   };
   CHECK(same_model({units}).units.size() == 3);
   for (DanceStyle style : {DanceStyle::samba, DanceStyle::charleston}) {
-    ReferenceDanceSpec spec;
-    spec.style = style;
-    spec.seconds = 120;
-    const ReferenceDance d = make_reference_dance(spec);
-    const Recording rec =
-        apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+    const auto [d, rec] = test_util::reference_tga20(style, 120);
     const Score s = make_score(rec, make_metric_grid(d.beats, d.beats_per_bar, 2));
     const ChoreographyModel m = same_model({s});
     INFO(dance_style_name(style) << ": " << m.units.size() << " units over " << s.bars.size() << " bars");
@@ -407,12 +403,7 @@ TEST_CASE("Unit index: a lower bound of the bar distance; the same model as the 
 
 TEST_CASE("Which model fits: reference dancers cyclic, a dance of units a choreography", "[choreography]") {
   for (DanceStyle style : {DanceStyle::samba, DanceStyle::charleston, DanceStyle::waltz}) {
-    ReferenceDanceSpec spec;
-    spec.style = style;
-    spec.seconds = 30;
-    const ReferenceDance d = make_reference_dance(spec);
-    const Recording rec =
-        apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+    const auto [d, rec] = test_util::reference_tga20(style, 30);
     const MetricGrid grid = make_metric_grid(d.beats, d.beats_per_bar, 2);
     const Score s = make_score(rec, grid);
     const ModelEvidence e = decide_model(s, analyse_tga(rec, grid, "ref"), analyse_choreography({s}, "ref"));

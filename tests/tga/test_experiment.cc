@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "reference_tga20.h"
 #include "test_util.h"
 
 #include "tga/experiment.h"
@@ -12,12 +13,7 @@ using namespace tga;
 
 namespace {
 ExperimentResult experiment_on(DanceStyle style, int runs = 5) {
-  ReferenceDanceSpec spec;
-  spec.style = style;
-  spec.seconds = 30;
-  const auto d = make_reference_dance(spec);
-  const Recording rec =
-      apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+  const auto [d, rec] = test_util::reference_tga20(style, 30);
   ExperimentSpec es;
   es.runs = runs;
   es.style = std::string(dance_style_name(style));
