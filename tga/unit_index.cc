@@ -35,7 +35,8 @@ Eigen::MatrixXd principal_basis(const std::vector<const std::vector<Pose>*>& seg
   while (k < std::min<int>(kComponents, static_cast<int>(s) - 1) && values(values.size() - 1 - k) > 1e-12 * values(values.size() - 1))
     ++k;
   if (k == 0) return Eigen::MatrixXd(mean.size(), 0);
-  const Eigen::MatrixXd basis = x.transpose() * eig.eigenvectors().rightCols(k);
+  // The leading component first: the grid and the early exit use the widest spreads.
+  const Eigen::MatrixXd basis = x.transpose() * eig.eigenvectors().rightCols(k).rowwise().reverse();
   // Orthonormal to rounding, so the projection never lengthens a difference.
   return Eigen::HouseholderQR<Eigen::MatrixXd>(basis).householderQ() * Eigen::MatrixXd::Identity(mean.size(), k);
 }
