@@ -130,9 +130,10 @@ double join_distance(const std::vector<const Score*>& scores);
 // Bars without halves (a score whose halves were cleared) stay bars.
 // join_distance_m <= 0: join_distance(scores).
 // The search for the nearest unit: `indexed` computes the distance only to
-// the units a lower bound cannot rule out (tga/unit_index.h), linear in the
-// dance's length; `exhaustive` to every unit (quadratic; the reference
-// the index is checked against). Both find the same units.
+// the units a lower bound cannot rule out (tga/unit_index.h); `exhaustive`
+// to every unit (the reference the index is checked against). Both find
+// the same units; both still grow with the square of the units, the
+// index's term several times smaller (docs/method.md s.5a).
 enum class UnitSearch { indexed, exhaustive };
 ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const std::string& style,
                                        double join_distance_m = 0, UnitSearch search = UnitSearch::indexed);

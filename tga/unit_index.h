@@ -7,9 +7,11 @@
 // - the bound: the distance of the two segments' projections on a few
 //   principal components of the segments (an orthonormal projection
 //   never lengthens a difference, so it never exceeds the RMS distance);
-// - the index: units filed in a grid over the first three components,
+// - the index: units filed in a grid over the three leading components,
 //   cells one join distance wide, so a segment reads only the 3 x 3 x 3
-//   cells about its own, never the whole vocabulary.
+//   cells about its own, not the whole vocabulary (on a dance whose bars
+//   all lie within a few join distances of each other, still a share of
+//   it: docs/method.md s.5a).
 // The components only decide how much is pruned, never what is found:
 // the units found are those of the exhaustive search, bit for bit.
 #pragma once
