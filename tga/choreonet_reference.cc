@@ -32,11 +32,13 @@ namespace {
 
 // One dance's entry of an annotation file, read with its fields checked.
 ChoreoNetAnnotation read_entry(const nlohmann::json& e, const std::string& file) {
-  auto bad = [&](const std::string& what) { throw InputError(file, 0, "dance '" + e.value("name", std::string()) + "': " + what); };
+  auto bad = [&](const std::string& what) {
+    throw InputError(file, 0, "dance '" + e.value("name", std::string()) + "': " + what);
+  };
   if (!e.contains("start_pos") || !e["start_pos"].is_number() || !e.contains("end_pos") || !e["end_pos"].is_number())
     bad("expected numbers 'start_pos' and 'end_pos' (25 fps music frames)");
-  if (!e.contains("movements") || !e["movements"].is_array() || !e.contains("durations") || !e["durations"].is_array() ||
-      e["movements"].size() != e["durations"].size() || e["durations"].empty())
+  if (!e.contains("movements") || !e["movements"].is_array() || !e.contains("durations") ||
+      !e["durations"].is_array() || e["movements"].size() != e["durations"].size() || e["durations"].empty())
     bad("expected lists 'movements' and 'durations' of one length");
   ChoreoNetAnnotation a;
   a.dance = e["name"].get<std::string>(), a.file = file;
@@ -55,7 +57,8 @@ ChoreoNetAnnotation read_entry(const nlohmann::json& e, const std::string& file)
 
 std::optional<ChoreoNetAnnotation> find_choreonet_annotation(const std::string& recording_path) {
   std::error_code ec;
-  const fs::path folder = fs::is_directory(recording_path, ec) ? fs::path(recording_path) : fs::path(recording_path).parent_path();
+  const fs::path folder =
+      fs::is_directory(recording_path, ec) ? fs::path(recording_path) : fs::path(recording_path).parent_path();
   const fs::path annotations = fs::absolute(folder, ec).parent_path() / "choreonet_annotations";
   if (!fs::is_directory(annotations, ec)) return std::nullopt;
   const std::string dance = fs::absolute(folder, ec).filename().string();

@@ -32,19 +32,19 @@ struct ChoreoNetAnnotation {
 std::optional<ChoreoNetAnnotation> find_choreonet_annotation(const std::string& recording_path);
 
 struct ChoreoNetReport {
-  std::string file;              // the annotation's file
-  int reference_units = 0;       // ChoreoNet's units in the dance
-  int placed_units = 0;          // the model's units placed in the dance (bars and half-bars)
+  std::string file;         // the annotation's file
+  int reference_units = 0;  // ChoreoNet's units in the dance
+  int placed_units = 0;     // the model's units placed in the dance (bars and half-bars)
   // Boundaries: the placed units' starts and the dance's end, against
   // ChoreoNet's units' starts and end_pos, matched one to one within +-1
   // beat of the annotation's tempo (tga::beat_f_measure).
   double boundary_f = 0;
-  double run_boundary_f = 0;     // the starts of runs of one unit, the same way
-  int repeat_pairs = 0;          // an annotated movement's later occurrences, paired with its first,
-                                 // both found at a placed unit's start (within +-1 beat)
-  int repeats_same_unit = 0;     // of those, the pairs in the same unit
+  double run_boundary_f = 0;  // the starts of runs of one unit, the same way
+  int repeat_pairs = 0;       // an annotated movement's later occurrences, paired with its first,
+                              // both found at a placed unit's start (within +-1 beat)
+  int repeats_same_unit = 0;  // of those, the pairs in the same unit
   double repeat_share() const { return repeat_pairs ? static_cast<double>(repeats_same_unit) / repeat_pairs : 0; }
-  std::string line() const;      // one line with the figures
+  std::string line() const;  // one line with the figures
 };
 
 // The model's dance `dance` (analysed from `score`) against the annotation.

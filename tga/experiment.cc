@@ -210,7 +210,8 @@ std::string experiment_markdown(const ExperimentResult& e) {
          std::to_string(e.choreography_bars) +
          " bars; Dim is the numbers the model stores, Reduction the capture's numbers per second over the model's (it "
          "grows with the dance).\n";
-  out += "\n" + (e.choreonet ? e.choreonet->line() : std::string("ChoreoNet units: no annotations for this recording")) +
+  out += "\n" +
+         (e.choreonet ? e.choreonet->line() : std::string("ChoreoNet units: no annotations for this recording")) +
          ".\n";
   out +=
       "\nr (Eq. 7) and v (Eq. 8, a variance) on centroid-relative positions; BAS with sigma = 50 ms on "

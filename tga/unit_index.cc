@@ -32,7 +32,8 @@ Eigen::MatrixXd principal_basis(const std::vector<const std::vector<Pose>*>& seg
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(x * x.transpose());
   const Eigen::VectorXd& values = eig.eigenvalues();  // ascending
   int k = 0;
-  while (k < std::min<int>(kComponents, static_cast<int>(s) - 1) && values(values.size() - 1 - k) > 1e-12 * values(values.size() - 1))
+  while (k < std::min<int>(kComponents, static_cast<int>(s) - 1) &&
+         values(values.size() - 1 - k) > 1e-12 * values(values.size() - 1))
     ++k;
   if (k == 0) return Eigen::MatrixXd(mean.size(), 0);
   // The leading component first: the grid and the early exit use the widest spreads.
@@ -66,8 +67,10 @@ UnitIndex::UnitIndex(const std::vector<const std::vector<Pose>*>& segments, doub
 uint64_t UnitIndex::cell_key(size_t segment, const int* offset) const {
   uint64_t key = 0;
   for (int k = 0; k < grid_dims_; ++k) {
-    const double c = std::floor(projection_[segment * static_cast<size_t>(components_) + static_cast<size_t>(k)] / cell_m_);
-    const int64_t cell = static_cast<int64_t>(std::clamp(c, -static_cast<double>(kCellLimit), static_cast<double>(kCellLimit)));
+    const double c =
+        std::floor(projection_[segment * static_cast<size_t>(components_) + static_cast<size_t>(k)] / cell_m_);
+    const int64_t cell =
+        static_cast<int64_t>(std::clamp(c, -static_cast<double>(kCellLimit), static_cast<double>(kCellLimit)));
     key = key << 21 | static_cast<uint64_t>(cell + offset[k] + (kCellLimit + 2));
   }
   return key;

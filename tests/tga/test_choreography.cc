@@ -364,8 +364,8 @@ TEST_CASE("Fixed TGA synthesis keeps the bone lengths at every key-pose", "[chor
 // halves split), and on the varied reference dancers forced through the
 // choreography analysis, where most bars are units of their own.
 TEST_CASE("Unit index: a lower bound of the bar distance; the same model as the exhaustive search", "[choreography]") {
-  const Score units = make_score(dance_of_units({0, 1, 0, 2, 1, 2, 2, 0, 1, 1, 0, 2}),
-                                 make_metric_grid(beats_every(0.5, 48), 4, 2));
+  const Score units =
+      make_score(dance_of_units({0, 1, 0, 2, 1, 2, 2, 0, 1, 1, 0, 2}), make_metric_grid(beats_every(0.5, 48), 4, 2));
   std::vector<const std::vector<Pose>*> poses;
   for (const ScoreBar& b : units.bars) poses.push_back(&b.poses);
   UnitIndex index(poses, INFINITY);
@@ -395,9 +395,8 @@ TEST_CASE("Unit index: a lower bound of the bar distance; the same model as the 
     const std::vector<Score> several = {s, style == DanceStyle::charleston ? units : s};
     const ChoreographyModel wide = analyse_choreography(several, "y", 1.5 * m.join_distance_m);
     CHECK(wide.units.size() < static_cast<size_t>(wide.placed_units()));
-    CHECK(format_choreography_model(wide) ==
-          format_choreography_model(
-              analyse_choreography(several, "y", 1.5 * m.join_distance_m, UnitSearch::exhaustive)));
+    CHECK(format_choreography_model(wide) == format_choreography_model(analyse_choreography(
+                                                 several, "y", 1.5 * m.join_distance_m, UnitSearch::exhaustive)));
   }
 }
 
@@ -561,8 +560,8 @@ TEST_CASE("ChoreoNet report: boundary F within a beat and repeats in one unit, a
   for (std::string& name : one_unit.movements)
     if (name == "u0") name = "u1";
   const ChoreoNetReport mixed = choreonet_report(one_unit, s, m);
-  CHECK(mixed.repeat_pairs == 7 + 3);  // "u1" eight times (its first in unit 0), u2 four
-  CHECK(mixed.repeats_same_unit == 3 + 3);  // the three renamed u0 repeats and u2.s three
+  CHECK(mixed.repeat_pairs == 7 + 3);       // "u1" eight times (its first in unit 0), u2 four
+  CHECK(mixed.repeats_same_unit == 3 + 3);  // the three renamed u0 repeats and u2's three
 }
 
 TEST_CASE("ChoreoNet annotations found beside a music-to-dance folder, none elsewhere, bad files refused",
@@ -572,7 +571,7 @@ TEST_CASE("ChoreoNet annotations found beside a music-to-dance folder, none else
   std::filesystem::create_directories(root / "choreonet_annotations");
   write_file_atomic((root / "DANCE_X_1" / "skeletons.json").string(), "{}");
   write_file_atomic((root / "choreonet_annotations" / "X.json").string(),
-             R"([{"name": "DANCE_X_0", "start_pos": 0, "end_pos": 25, "movements": ["a"], "durations": [2]},
+                    R"([{"name": "DANCE_X_0", "start_pos": 0, "end_pos": 25, "movements": ["a"], "durations": [2]},
                  {"name": "DANCE_X_1", "start_pos": 50, "end_pos": 650, "movements": ["a", "b", "a"], "durations": [4, 8, 4]}])");
   for (const auto& path : {root / "DANCE_X_1", root / "DANCE_X_1" / "skeletons.json"}) {
     const auto a = find_choreonet_annotation(path.string());
@@ -587,7 +586,7 @@ TEST_CASE("ChoreoNet annotations found beside a music-to-dance folder, none else
   CHECK_FALSE(find_choreonet_annotation((root / "DANCE_Y_1").string()));
   CHECK_FALSE(find_choreonet_annotation((root / "choreonet_annotations" / "X.json").string()));
   write_file_atomic((root / "choreonet_annotations" / "X.json").string(),
-             R"([{"name": "DANCE_X_1", "start_pos": 50, "movements": ["a"], "durations": [4]}])");
+                    R"([{"name": "DANCE_X_1", "start_pos": 50, "movements": ["a"], "durations": [4]}])");
   CHECK_THROWS_AS(find_choreonet_annotation((root / "DANCE_X_1").string()), InputError);
   std::filesystem::remove_all(root);
 }
