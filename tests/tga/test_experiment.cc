@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
+#include "reference_tga20.h"
 #include "test_util.h"
 
 #include "tga/experiment.h"
@@ -11,12 +13,7 @@ using namespace tga;
 
 namespace {
 ExperimentResult experiment_on(DanceStyle style, int runs = 5) {
-  ReferenceDanceSpec spec;
-  spec.style = style;
-  spec.seconds = 30;
-  const auto d = make_reference_dance(spec);
-  const Recording rec =
-      apply_skeleton_map(bvh_to_recording(d.clip, 0.01, UpAxis::y, 100), builtin_skeleton_map("tga20"), "ref");
+  const auto [d, rec] = test_util::reference_tga20(style, 30);
   ExperimentSpec es;
   es.runs = runs;
   es.style = std::string(dance_style_name(style));
@@ -52,6 +49,10 @@ TEST_CASE("The experiment is reproducible and writes its tables and figures", "[
   const std::string md = experiment_markdown(a), csv = experiment_csv(a);
   CHECK_THAT(md, Catch::Contains("| Fixed-4 |") && Catch::Contains("0.13N") && Catch::Contains("20x3x8 = 480"));
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 12);
+  // A reference dancer has no ChoreoNet annotation: said so, in the JSON too.
+  CHECK_FALSE(a.choreonet);
+  CHECK_THAT(md, Catch::Contains("ChoreoNet units: no annotations for this recording"));
+  CHECK(nlohmann::json::parse(experiment_json(a))["choreonet"] == nlohmann::json{{"annotated", false}});
   const Figure f = trajectory_figure(a);
   CHECK(f.png.substr(1, 3) == "PNG");
   CHECK(f.png.size() > 20000);
