@@ -6,6 +6,11 @@ dance:
   resolution: 4
   variability: false
   seed: 1
+  # The largest of ginga dance's amplitude ladder (1, 0.8, 0.65, 0.5, 0.4, 0.3)
+  # that passes the robust check (16 rollouts): 0.6 already fails (rollout 5, latency +2: base 57.7 mm of 50); with the
+  # whole amplitude the lesser-loaded foot carries under 5 % of the weight once
+  # a bar and the robot rocks off the reference (docs/method.md s.9).
+  amplitude: 0.5
 robot: ../models/ginga_h/ginga_h.xml
 scene: ginga_h_floor.xml
 mode: planted
