@@ -300,7 +300,7 @@ Check hardware_check(const mjModel* m, const retarget::TrajectoryFile& tf, const
   const std::vector<std::string> violations = verify_hardware_limits(m, h, *opt.hardware);
   c.value = static_cast<double>(violations.size());
   for (const auto& v : violations) c.detail += (c.detail.empty() ? "" : "; ") + v;
-  if (!violations.empty()) c.first_failure_s = 0;
+  // No first time: each violation carries its own in the detail.
   return c;
 }
 
@@ -510,7 +510,7 @@ CheckReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& tf
   checks = joined(std::move(checks), {ref.hardware, trk.tracking, trk.sync});
   if (tracker.root_body() < 0) {
     Check base("floating base", Bound::at_least, 1, "count");
-    base.value = 0, base.first_failure_s = 0, base.detail = "a fixed-base robot: the simulation proves no balance";
+    base.value = 0, base.detail = "a fixed-base robot: the simulation proves no balance";
     checks.push_back(base);
   }
   CheckReport rep = report_of(std::move(checks), opt.thresholds, CheckKind::dynamic);

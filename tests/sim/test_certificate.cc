@@ -125,6 +125,9 @@ TEST_CASE("A one-frame knee spike fails the check on the limits export applies",
   const Check& hw = check(r, "hardware limits");
   CHECK_FALSE(hw.pass);
   CHECK_THAT(hw.detail, Catch::Contains("l_knee"));
+  // No first time of its own (each violation names its time): undefined, not 0 s.
+  CHECK(hw.first_failure_s < 0);
+  CHECK_THAT(hw.detail, Catch::Contains(" s)"));
   // The same function export runs, at the same rate, says the same.
   const retarget::ModelPtr robot = retarget::load_model(spiked.robot_path);
   CHECK(static_cast<double>(
