@@ -138,17 +138,17 @@ nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : 
 
 std::string format_sweep_part_json(const SweepPart& part) {
   nlohmann::json jobs = nlohmann::json::array(), inputs = nlohmann::json::array();
-  for (const auto& [index, r] : part.rows)
-    jobs.push_back({{"index", index},
-                    {"name", r.name},
-                    {"result", r.result},
-                    {"failed", r.failed},
-                    {"cop_margin_mm", number(r.cop_mm)},
-                    {"zmp_margin_mm", number(r.zmp_mm)},
-                    {"amplitude", number(r.amplitude)},
-                    {"tracking_rms_rad", number(r.tracking_rad)},
-                    {"peak_torque_share", number(r.torque_share)},
-                    {"wall_s", number(r.wall_s)}});
+  for (const auto& [index, r] : part.rows) {
+    nlohmann::json row = {{"index", index}, {"name", r.name}, {"result", r.result}, {"failed", r.failed}};
+    for (const auto& [key, value] : {std::pair{"cop_margin_mm", r.cop_mm},
+                                     {"zmp_margin_mm", r.zmp_mm},
+                                     {"amplitude", r.amplitude},
+                                     {"tracking_rms_rad", r.tracking_rad},
+                                     {"peak_torque_share", r.torque_share},
+                                     {"wall_s", r.wall_s}})
+      row[key] = number(value);
+    jobs.push_back(std::move(row));
+  }
   for (const SweepInputs& in : part.inputs) {
     nlohmann::json files = nlohmann::json::array();
     for (const auto& [label, sha] : in.files) files.push_back({{"file", label}, {"sha256", sha}});
@@ -253,8 +253,7 @@ std::vector<SweepRow> merge_sweep_parts(const std::vector<SweepPart>& parts, con
     if (const std::string other = other_input(p, first, path(0)); !other.empty())
       throw tga::InputError(path(k), 0, other + ": not merged");
     if (p.jobs_sha256 != first.jobs_sha256)
-      throw tga::InputError(
-          path(k), 0, "a shard of another job list than " + path(0) + " (its jobs differ)");
+      throw tga::InputError(path(k), 0, "a shard of another job list than " + path(0) + " (its jobs differ)");
     if (shard_seen[static_cast<size_t>(p.shard.index - 1)]++)
       throw tga::InputError(
           path(k), 0, "shard " + std::to_string(p.shard.index) + "/" + std::to_string(p.shard.count) + " given twice");
