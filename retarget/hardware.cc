@@ -93,13 +93,19 @@ const char* command_kind_name(CommandKind kind) {
   return kind == CommandKind::full ? "position+velocity+torque" : "position";
 }
 
-std::optional<HardwareLimits> hardware_limits_beside(const std::string& robot_path, const std::string& map_path) {
+std::string hardware_file_beside(const std::string& robot_path, const std::string& map_path) {
   for (const std::string& beside : {robot_path, map_path}) {
     if (beside.empty()) continue;
     const std::filesystem::path p = std::filesystem::path(beside).parent_path() / "hardware.yaml";
-    if (std::filesystem::exists(p)) return load_hardware_limits(p.string());
+    if (std::filesystem::exists(p)) return p.string();
   }
-  return std::nullopt;
+  return "";
+}
+
+std::optional<HardwareLimits> hardware_limits_beside(const std::string& robot_path, const std::string& map_path) {
+  const std::string file = hardware_file_beside(robot_path, map_path);
+  if (file.empty()) return std::nullopt;
+  return load_hardware_limits(file);
 }
 
 }  // namespace retarget

@@ -54,5 +54,7 @@ HardwareLimits load_hardware_limits(const std::string& path);
 // third-party MJCF kept elsewhere, its map and limits in models/NAME/), if
 // there is one.
 std::optional<HardwareLimits> hardware_limits_beside(const std::string& robot_path, const std::string& map_path = "");
+// The hardware.yaml hardware_limits_beside reads (empty: none).
+std::string hardware_file_beside(const std::string& robot_path, const std::string& map_path = "");
 
 }  // namespace retarget

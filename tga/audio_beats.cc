@@ -111,10 +111,11 @@ OnsetStrength onset_strength_of(const std::string& path) {
 // kept per file, known by its path, size and modification time.
 std::shared_ptr<const OnsetStrength> onset_strength(const std::string& path) {
   namespace fs = std::filesystem;
-  std::error_code ec;
-  const auto size = fs::file_size(path, ec);
-  const auto mtime = fs::last_write_time(path, ec);
-  if (ec) return std::make_shared<const OnsetStrength>(onset_strength_of(path));  // read_audio names the problem
+  std::error_code size_error, time_error;
+  const auto size = fs::file_size(path, size_error);
+  const auto mtime = fs::last_write_time(path, time_error);
+  if (size_error || time_error)
+    return std::make_shared<const OnsetStrength>(onset_strength_of(path));  // read_audio names the problem
   using Key = std::tuple<std::string, std::uintmax_t, fs::file_time_type>;
   static std::mutex mutex;
   static std::map<Key, std::shared_ptr<const OnsetStrength>> kept;

@@ -99,7 +99,7 @@ ChoreoNetReport choreonet_report(const ChoreoNetAnnotation& a, const Score& s, c
   r.boundary_f = beat_f_measure(reference, starts, beat_s);
   r.run_boundary_f = beat_f_measure(reference, runs, beat_s);
   auto unit_at = [&](double t) {
-    for (size_t b = 0; b < starts.size(); ++b)
+    for (size_t b = 0; b < units.size(); ++b)  // starts[units.size()] is the dance's end: no unit begins there
       if (std::abs(starts[b] - t) <= beat_s) return units[b];
     return -1;
   };

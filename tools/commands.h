@@ -96,7 +96,13 @@ CLI::Option* add_enum_option(CLI::App* cmd, const std::string& flags, E& out, co
                              const std::string& description) {
   return cmd
       ->add_option_function<std::string>(
-          flags, [&out, &names](const std::string& name) { out = *names.parse(name); }, description)
+          flags,
+          [&out, &names, flags](const std::string& name) {
+            const auto value = names.parse(name);
+            if (!value) throw CLI::ValidationError(flags, name + " not in {" + names.list() + "}");
+            out = *value;
+          },
+          description)
       ->check(CLI::IsMember(names.names()))
       ->default_str(names.name(out));
 }

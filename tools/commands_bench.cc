@@ -439,7 +439,9 @@ void add_bench_command(CLI::App& app, Action& action) {
             "Retargeting onto both robots: per key-pose, frame by frame, the whole pipeline",
             {{"--seconds", "Length of the reference dance (frame by frame, and the whole pipeline)", 60, 2, 3600}},
             [](const std::vector<double>& v) { return bench_retarget(v[0]); });
-  add_bench(*bench, action, "check", "The simulation check against bare mj_step, and a 32-job sweep on 1 and N threads",
+  add_bench(*bench, action, "check",
+            "The simulation check against its bare tracking loop (mj_step, same control), and a 32-job sweep on 1 and "
+            "N threads",
             {{"--seconds", "Length of the dance checked", 30, 2, 600},
              {"--sweep-seconds", "Length of each sweep job's dance", 8, 2, 600},
              {"--threads", "Threads of the parallel sweep", 2, 2, 256, true}},

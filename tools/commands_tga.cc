@@ -205,82 +205,89 @@ void add_beats_command(CLI::App& app, Action& action) {
   });
 }
 
+// ginga analyze's inputs.
+struct AnalyzeRequest {
+  MotionInput in;
+  BeatInput beats;
+  std::vector<std::string> files;
+  std::string out, style, resolution = "4", explain, explain_beats;
+  int beats_per_bar = 0;
+  bool repair = false;
+  ModelChoice choice = ModelChoice::fitting;
+};
+
+// --explain's recording with its beats: its song or beat file, else its motion's.
+std::unique_ptr<Analysed> load_explained(AnalyzeRequest& q) {
+  if (q.explain.empty()) return nullptr;
+  auto other = std::make_unique<Analysed>(
+      Analysed{tga::import_motion(q.explain, q.in.options(tga::kAnalysisRateHz)), {}, q.explain});
+  repair_glitches_if(q.repair, other->motion.tga20);
+  tga::BeatSource src = q.beats.source(false);
+  if (q.explain_beats.empty())
+    src.origin = tga::BeatOrigin::motion;
+  else
+    src = tga::beat_source_of_path(q.explain_beats), src.min_bpm = q.beats.min_bpm, src.max_bpm = q.beats.max_bpm;
+  src.downbeat_s = NAN, src.audio_offset_s = NAN;
+  other->beats = tga::beats_of_recording(other->motion.tga20, src, q.beats_per_bar, q.explain);
+  return other;
+}
+
+int run_analyze(AnalyzeRequest& q) {
+  const std::vector<int> rs =
+      q.resolution == "all" ? std::vector<int>{1, 2, 4, 8} : std::vector<int>{std::stoi(q.resolution)};
+  const auto output = [&](int r) { return rs.size() > 1 ? with_resolution(q.out, r) : q.out; };
+  for (int r : rs) tga::require_writable_output(output(r), q.beats.overwrite);
+  q.beats.require_writable();
+  if (q.files.size() > 1 && (!q.beats.file.empty() || !q.beats.audio.empty()))
+    throw CLI::ValidationError(
+        "--beats/--audio", "several recordings need their own beats: give --estimate-beats (or --bpm with --downbeat)");
+  std::vector<Analysed> recs;
+  for (const std::string& f : q.files) {
+    Analysed a{tga::import_motion(f, q.in.options(tga::kAnalysisRateHz)), {}, f};
+    repair_glitches_if(q.repair, a.motion.tga20);
+    a.beats = q.beats.load(a.motion.tga20, q.beats_per_bar, f);
+    recs.push_back(std::move(a));
+  }
+  const std::unique_ptr<Analysed> other = load_explained(q);
+  const std::string name = q.style.empty() ? fs::path(q.files.front()).stem().string() : q.style;
+  for (int r : rs) write_fitting_model(recs, q.beats_per_bar, r, name, q.choice, output(r), other.get());
+  return kExitOk;
+}
+
 void add_analyze_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand(
       "analyze",
       "Dance analysis: decides whether the TGA cycle model or a choreography model fits and writes it "
       "(metric classes, LDA, class spheres; movement units for a choreography)");
-  auto in = std::make_shared<MotionInput>();
-  auto beats = std::make_shared<BeatInput>();
-  auto files = std::make_shared<std::vector<std::string>>();
-  auto out = std::make_shared<std::string>(), style = std::make_shared<std::string>();
-  auto res = std::make_shared<std::string>("4");
-  auto bar = std::make_shared<int>(0);
-  auto repair = std::make_shared<bool>(false);
-  auto choice = std::make_shared<ModelChoice>(ModelChoice::fitting);
-  auto explain = std::make_shared<std::string>(), explain_beats = std::make_shared<std::string>();
-  cmd->add_option("MOTION", *files,
+  auto q = std::make_shared<AnalyzeRequest>();
+  cmd->add_option("MOTION", q->files,
                   "Motion files (.bvh, .csv, .json, music-to-dance folder); several of one style build one vocabulary")
       ->required();
-  beats->add(cmd);
-  cmd->add_flag("--repair-glitches", *repair,
+  q->beats.add(cmd);
+  cmd->add_flag("--repair-glitches", q->repair,
                 "Replace the frames where a joint moves faster than 8 m/s or a bone jumps by interpolation");
-  cmd->add_option("--beats-per-bar", *bar, "Beats per bar (samba 2, Charleston 4)")
+  cmd->add_option("--beats-per-bar", q->beats_per_bar, "Beats per bar (samba 2, Charleston 4)")
       ->required()
       ->check(CLI::Range(1, 32));
-  cmd->add_option("--resolution", *res, "Beat subdivisions: 1, 2, 4, 8 or all")
+  cmd->add_option("--resolution", q->resolution, "Beat subdivisions: 1, 2, 4, 8 or all")
       ->capture_default_str()
       ->check(CLI::IsMember({"1", "2", "4", "8", "all"}));
   static constexpr tga::EnumNames<ModelChoice, 2> kForcedModelNames{
       {{{ModelChoice::cycle, "cycle"}, {ModelChoice::choreography, "choreography"}}}};
-  add_enum_option(cmd, "--model", *choice, kForcedModelNames, "cycle or choreography (default: the one that fits)")
+  add_enum_option(cmd, "--model", q->choice, kForcedModelNames, "cycle or choreography (default: the one that fits)")
       ->default_str("");
-  cmd->add_option("--style", *style, "Style name stored in the model (default: the file name)");
-  cmd->add_option("--explain", *explain,
+  cmd->add_option("--style", q->style, "Style name stored in the model (default: the file name)");
+  cmd->add_option("--explain", q->explain,
                   "Another recording of the style: report the share of its bars the units explain, and their r")
       ->check(CLI::ExistingPath);
-  cmd->add_option("--explain-beats", *explain_beats,
+  cmd->add_option("--explain-beats", q->explain_beats,
                   "Its beats: a beat file or its song (default: estimated from its motion)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("-o,--output", *out, "Model file (.yaml); with --resolution all, NAME.rR.yaml per resolution")
+  cmd->add_option("-o,--output", q->out, "Model file (.yaml); with --resolution all, NAME.rR.yaml per resolution")
       ->required();
-  in->add(cmd);
-  add_overwrite_flag(cmd, beats->overwrite);  // the model(s) and --beats-out
-  cmd->callback([=, &action] {
-    action = [=] {
-      const std::vector<int> rs = *res == "all" ? std::vector<int>{1, 2, 4, 8} : std::vector<int>{std::stoi(*res)};
-      for (int r : rs) tga::require_writable_output(rs.size() > 1 ? with_resolution(*out, r) : *out, beats->overwrite);
-      beats->require_writable();
-      if (files->size() > 1 && (!beats->file.empty() || !beats->audio.empty()))
-        throw CLI::ValidationError(
-            "--beats/--audio",
-            "several recordings need their own beats: give --estimate-beats (or --bpm with --downbeat)");
-      std::vector<Analysed> recs;
-      for (const std::string& f : *files) {
-        Analysed a{tga::import_motion(f, in->options(tga::kAnalysisRateHz)), {}, f};
-        repair_glitches_if(*repair, a.motion.tga20);
-        a.beats = beats->load(a.motion.tga20, *bar, f);
-        recs.push_back(std::move(a));
-      }
-      std::unique_ptr<Analysed> other;
-      if (!explain->empty()) {
-        other = std::make_unique<Analysed>(
-            Analysed{tga::import_motion(*explain, in->options(tga::kAnalysisRateHz)), {}, *explain});
-        repair_glitches_if(*repair, other->motion.tga20);
-        tga::BeatSource src = beats->source(false);
-        if (explain_beats->empty())
-          src.origin = tga::BeatOrigin::motion;
-        else
-          src = tga::beat_source_of_path(*explain_beats), src.min_bpm = beats->min_bpm, src.max_bpm = beats->max_bpm;
-        src.downbeat_s = NAN, src.audio_offset_s = NAN;
-        other->beats = tga::beats_of_recording(other->motion.tga20, src, *bar, *explain);
-      }
-      const std::string name = style->empty() ? fs::path(files->front()).stem().string() : *style;
-      for (int r : rs)
-        write_fitting_model(recs, *bar, r, name, *choice, rs.size() > 1 ? with_resolution(*out, r) : *out, other.get());
-      return kExitOk;
-    };
-  });
+  q->in.add(cmd);
+  add_overwrite_flag(cmd, q->beats.overwrite);  // the model(s) and --beats-out
+  cmd->callback([q, &action] { action = [q] { return run_analyze(*q); }; });
 }
 
 }  // namespace

@@ -201,7 +201,10 @@ sim::SweepInputs sweep_job_inputs(const Job& job, const std::string& name) {
   add("job file", job.path, false);
   add("robot", job.robot, true);
   add("scene", job.scene, true);
-  add("map", job.map, false);
+  // The map and hardware.yaml the run reads when the job names none: beside the robot.
+  const std::string map = job.map.empty() ? (fs::path(job.robot).parent_path() / "tga_map.yaml").string() : job.map;
+  add("map", fs::exists(map) ? map : job.map, false);
+  add("hardware", retarget::hardware_file_beside(job.robot, map), false);
   add("model", job.model, false);
   add("recording", job.recording, false);
   add("beats", job.beats, false);

@@ -310,8 +310,8 @@ void Viewer::take_remade_show() {
     remake_error_.clear();
     char took[32];
     std::snprintf(took, sizeof took, " in %.1f s", seconds_since(remake_started_));
-    state_.message = "re-synthesized: " + show_->trajectory.robot_name + ", seed " +
-                     std::to_string(show_->trajectory.seed) + took;
+    state_.message =
+        "re-synthesized: " + show_->trajectory.robot_name + ", seed " + std::to_string(show_->trajectory.seed) + took;
     std::printf("view: %s\n", state_.message.c_str());
     open_song();
   } catch (const std::exception& e) {
