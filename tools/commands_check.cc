@@ -59,8 +59,7 @@ void print_check_report(const std::string& label, const sim::CheckReport& r) {
   for (const auto& c : r.checks)
     std::printf("  %-24s %s  %s (%s %s)%s%s\n", c.name.c_str(), c.pass ? "pass" : "FAIL",
                 quantity(c.value, c.unit).c_str(), sim::bound_name(c.bound), quantity(c.threshold, c.unit).c_str(),
-                first_failure_text(c).c_str(),
-                c.detail.empty() ? "" : (": " + c.detail).c_str());
+                first_failure_text(c).c_str(), c.detail.empty() ? "" : (": " + c.detail).c_str());
   if (r.kind != sim::CheckKind::kinematic)
     std::printf(
         "  centre of pressure >= %s inside the feet, COM >= %s (%.2f s outside); peak torque %.0f %% of the limit\n",

@@ -25,7 +25,8 @@ std::vector<SweepPart> two_shards() {
   const std::vector<SweepRow> rows = {row("a", "pass", 1), row("b", "FAIL", -3), row("c", "pass", 2),
                                       row("d", "pass", std::nan("")), row("e", "ERROR", 0)};
   std::vector<SweepInputs> inputs;
-  for (const auto& r : rows) inputs.push_back({r.name, {{"job file " + r.name + ".yaml", "11"}, {"robot g1.xml", "22"}}});
+  for (const auto& r : rows)
+    inputs.push_back({r.name, {{"job file " + r.name + ".yaml", "11"}, {"robot g1.xml", "22"}}});
   std::vector<SweepPart> parts = {{{1, 2}, 5, "abc123", {}, inputs}, {{2, 2}, 5, "abc123", {}, inputs}};
   for (size_t i = 0; i < rows.size(); ++i) parts[i % 2].rows.emplace_back(i, rows[i]);
   return parts;
@@ -95,9 +96,9 @@ TEST_CASE("shards that are not one list's do not merge") {
   }
   SECTION("a job that read another robot file") {
     parts[1].inputs[3].files[1].second = "33";
-    CHECK_THROWS_WITH(merge_sweep_parts(parts, paths),
-                      Catch::Contains("s2/summary.json") && Catch::Contains("job 3 (d): its robot g1.xml") &&
-                          Catch::Contains("s1/summary.json"));
+    CHECK_THROWS_WITH(merge_sweep_parts(parts, paths), Catch::Contains("s2/summary.json") &&
+                                                           Catch::Contains("job 3 (d): its robot g1.xml") &&
+                                                           Catch::Contains("s1/summary.json"));
   }
   SECTION("another shard count") {
     parts[1].shard.count = 3;

@@ -363,7 +363,8 @@ TEST_CASE("Fixed TGA synthesis keeps the bone lengths at every key-pose", "[chor
 // files are the same bytes: on a dance of units that recur (few units, the
 // halves split), and on the varied reference dancers forced through the
 // choreography analysis, where most bars are units of their own.
-TEST_CASE("Unit index: a lower bound of the bar distance, and the same model as the exhaustive search", "[choreography]") {
+TEST_CASE("Unit index: a lower bound of the bar distance, and the same model as the exhaustive search",
+          "[choreography]") {
   const Score units =
       make_score(dance_of_units({0, 1, 0, 2, 1, 2, 2, 0, 1, 1, 0, 2}), make_metric_grid(beats_every(0.5, 48), 4, 2));
   std::vector<const std::vector<Pose>*> poses;

@@ -157,13 +157,15 @@ int choreography_spheres(Decor& decor, const DanceShow& show, const Overlays& ov
   const int bar = std::max(1, show.trajectory.beats_per_bar) * std::max(1, show.robot_model->resolution);
   const int k = std::max(0, static_cast<int>(std::upper_bound(keys.begin(), keys.end(), f.clock) - keys.begin()) - 1);
   if (keys.empty()) return 0;
-  const size_t first = static_cast<size_t>(k - k % bar), last = std::min(keys.size() - 1, first + static_cast<size_t>(bar));
+  const size_t first = static_cast<size_t>(k - k % bar),
+               last = std::min(keys.size() - 1, first + static_cast<size_t>(bar));
   std::vector<Vec3> pose;
   std::array<std::vector<Vec3>, tga::kTga20JointCount> paths;
   for (double t = keys[first]; t <= keys[last] + 1e-9; t += 0.02) {
     tga::positions_at(show.synthesized, t, pose);
     const Vec3 c = centroid_of(pose);
-    for (int j = 0; j < tga::kTga20JointCount; ++j) paths[static_cast<size_t>(j)].push_back(f.centroid + pose[static_cast<size_t>(j)] - c);
+    for (int j = 0; j < tga::kTga20JointCount; ++j)
+      paths[static_cast<size_t>(j)].push_back(f.centroid + pose[static_cast<size_t>(j)] - c);
   }
   tga::positions_at(show.synthesized, keys[static_cast<size_t>(k)], pose);
   const Vec3 c = centroid_of(pose);
@@ -247,7 +249,7 @@ DanceShow show_of_job(const ginga_app::Job& job) {
     s.choreography = run.choreography;
     s.synthesized = tga::interpolate_key_poses(run.keys, *run.robot_model, 100);
     // The capture's own bones: the model's it was analysed into (a cycle or a choreography).
-    const double captured_size = q.model_data           ? segment_sum(q.model_data->segment_lengths)
+    const double captured_size = q.model_data          ? segment_sum(q.model_data->segment_lengths)
                                  : q.choreography_data ? segment_sum(q.choreography_data->segment_lengths)
                                                        : 0;
     if (q.captured && captured_size > 0 && q.captured_beat_times.size() >= 2) {
@@ -494,7 +496,8 @@ int DanceRenderer::figures(Decor& decor, const DanceShow& show, const Playback& 
     const auto& keys = show.trajectory.key_times;
     const int k = static_cast<int>(std::upper_bound(keys.begin(), keys.end(), clock) - keys.begin()) - 1;
     const SphereFrame f{synth_at + centroid_of(joints), W > 0 && k >= 0 ? k % W : -1, clock, bone};
-    drawn = show.choreography ? choreography_spheres(decor, show, ov, f) : cycle_spheres(decor, *show.robot_model, ov, f);
+    drawn =
+        show.choreography ? choreography_spheres(decor, show, ov, f) : cycle_spheres(decor, *show.robot_model, ov, f);
   }
   if (ov.stick_figures && !show.captured.positions.empty()) {
     const double captured_clock = tga::same_metrical_position(clock, show.trajectory.beat_times, show.captured_beats,

@@ -33,7 +33,8 @@ struct DanceShow {
   std::optional<tga::TgaModel> robot_model;
   tga::Recording synthesized, captured;  // the capture centred and scaled to the robot's size
   std::vector<double> captured_beats;
-  bool choreography = false;  // robot_model is a choreography's unit 0 (tga::cycle_view): its spheres are not the dance's
+  bool choreography =
+      false;  // robot_model is a choreography's unit 0 (tga::cycle_view): its spheres are not the dance's
   // The song (empty: none) and the song time of the beats' clock zero (0
   // when the beats came from the song): dance time t is heard at song time
   // song_offset_s + trajectory.start_s + t.

@@ -142,7 +142,8 @@ DanceShow show_of_request(const ShowRequest& q, const std::optional<ginga_app::J
     std::fflush(stdout);
     const auto start = std::chrono::steady_clock::now();
     show = show_of_job(*job);
-    std::printf("retargeted in %.1f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    std::printf("retargeted in %.1f s\n",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   } else if (kind_of_input(q.input) == InputKind::recording) {
     // As ginga dance: the song beside the recording when no beats are given.
     std::string audio = q.audio;

@@ -226,8 +226,9 @@ std::string DanceControls::choose_robot(const std::string& name_or_path) {
   const TypedRobot typed = robot_typed_in(name_or_path, models_dir_, scenes_dir_);
   if (!typed.choice) return typed.error;
   std::error_code ec;
-  const auto same = std::find_if(robots_.begin(), robots_.end(),
-                                 [&](const RobotChoice& r) { return fs::equivalent(r.robot, typed.choice->robot, ec); });
+  const auto same = std::find_if(robots_.begin(), robots_.end(), [&](const RobotChoice& r) {
+    return fs::equivalent(r.robot, typed.choice->robot, ec);
+  });
   if (same == robots_.end()) robots_.push_back(*typed.choice);
   robot_ = static_cast<int>((same == robots_.end() ? robots_.end() - 1 : same) - robots_.begin());
   settings_.robot = robots_[static_cast<size_t>(robot_)];
@@ -236,8 +237,7 @@ std::string DanceControls::choose_robot(const std::string& name_or_path) {
 
 // A robot typed in: offered in the robot list and chosen, or why not shown.
 bool DanceControls::robot_file_panel() {
-  ImGui::InputTextWithHint("##robot file", "another robot: name, folder or robot.xml", robot_file_,
-                           sizeof robot_file_);
+  ImGui::InputTextWithHint("##robot file", "another robot: name, folder or robot.xml", robot_file_, sizeof robot_file_);
   ImGui::SameLine();
   const bool use = ImGui::Button("use") && *robot_file_;
   if (use) robot_error_ = choose_robot(robot_file_);
