@@ -168,11 +168,8 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   RetargetRun run;
   const auto t0 = std::chrono::steady_clock::now();
   const ModelPtr m = load_model(q.robot);
-  std::string map_path = q.map;
-  if (map_path.empty()) {
-    map_path = (fs::path(q.robot).parent_path() / "tga_map.yaml").string();
-    if (!fs::exists(map_path)) throw tga::InputError(q.robot, 0, "no tga_map.yaml beside the robot: give --map FILE");
-  }
+  const std::string map_path = q.map.empty() ? map_beside(q.robot) : q.map;
+  if (map_path.empty()) throw tga::InputError(q.robot, 0, "no tga_map.yaml beside the robot: give --map FILE");
   const LandmarkMap map = load_landmark_map(map_path, m.get());
   const std::optional<HardwareLimits> hardware = hardware_limits_beside(q.robot, map_path);
   const Morphology robot =

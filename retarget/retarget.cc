@@ -248,8 +248,7 @@ std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& model, const tga:
     }
     // Pelvis orientation bounded: a tilt past the bound is rotated back to it
     // about the horizontal axis it tilts around, and held there.
-    if (robot.free_joint >= 0) {
-      config.update(kp.qpos);
+    if (robot.free_joint >= 0) {  // config is at kp.qpos: the last solve left it there
       const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rot(d->xmat + 9 * robot.root_body);
       const Vec3 up = rot.col(2);
       const double tilt = std::acos(std::clamp(up.z(), -1.0, 1.0));

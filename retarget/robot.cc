@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 #include <mutex>
 
@@ -194,6 +195,11 @@ std::string landmark_names(const std::vector<int>& joints) {
   std::string out;
   for (int j : joints) out += (out.empty() ? "" : ", ") + std::string(tga::tga20_name(j));
   return out;
+}
+
+std::string map_beside(const std::string& robot_path) {
+  const std::filesystem::path map = std::filesystem::path(robot_path).parent_path() / "tga_map.yaml";
+  return std::filesystem::exists(map) ? map.string() : "";
 }
 
 LandmarkMap load_landmark_map(const std::string& path, const mjModel* m, MapCoverage coverage) {

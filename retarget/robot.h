@@ -49,6 +49,9 @@ enum class MapCoverage { complete, partial };
 LandmarkMap parse_landmark_map(const std::string& yaml_text, const std::string& source, const mjModel* m,
                                MapCoverage coverage = MapCoverage::complete);
 LandmarkMap load_landmark_map(const std::string& path, const mjModel* m, MapCoverage coverage = MapCoverage::complete);
+// The map a robot uses when none is given: tga_map.yaml beside its MJCF
+// (empty when there is none).
+std::string map_beside(const std::string& robot_path);
 // TGA-20 joints the map gives no site or body.
 std::vector<int> unmapped_landmarks(const LandmarkMap& map);
 // "left_shoulder, left_elbow, ..." for a list of TGA-20 joints.

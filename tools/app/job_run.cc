@@ -202,8 +202,8 @@ sim::SweepInputs sweep_job_inputs(const Job& job, const std::string& name) {
   add("robot", job.robot, true);
   add("scene", job.scene, true);
   // The map and hardware.yaml the run reads when the job names none: beside the robot.
-  const std::string map = job.map.empty() ? (fs::path(job.robot).parent_path() / "tga_map.yaml").string() : job.map;
-  add("map", fs::exists(map) ? map : job.map, false);
+  const std::string map = job.map.empty() ? retarget::map_beside(job.robot) : job.map;
+  add("map", map, false);
   add("hardware", retarget::hardware_file_beside(job.robot, map), false);
   add("model", job.model, false);
   add("recording", job.recording, false);

@@ -97,8 +97,7 @@ RobotChoice resolve_robot(const std::string& spec, const std::string& models_dir
       return of_folder(folder, scenes_dir);
     RobotChoice c;
     c.name = fs::path(spec).stem().string(), c.robot = spec;
-    const fs::path map = fs::path(spec).parent_path() / "tga_map.yaml";
-    if (fs::exists(map)) c.map = map.string();
+    c.map = retarget::map_beside(spec);
     c.scene = scene_for(c, {}, scenes_dir);
     return c;
   }
