@@ -104,17 +104,40 @@ double best_lag(const std::vector<std::vector<double>>& ref, const std::vector<s
       for (double x : v) mean += x / n;
       for (double& x : v) x -= mean;
     }
+  // Each lag's score summed in the same order as one lag at a time (joint
+  // by joint, t rising), four lags per sweep: their independent sums
+  // overlap in the CPU instead of waiting on one another. The same scores.
+  const int lags = 2 * k_max + 1;
+  auto lag_of = [](int i) { return (i + 1) / 2 * (i % 2 ? 1 : -1); };
+  std::vector<double> score(static_cast<size_t>(lags), 0.0);
+  for (int i0 = 0; i0 < lags; i0 += 4) {
+    const int count = std::min(4, lags - i0);
+    int k[4] = {0, 0, 0, 0}, lo = 0, hi = n;  // [lo, hi): where every lag of the four has both samples
+    for (int c = 0; c < count; ++c) k[c] = lag_of(i0 + c), lo = std::max(lo, -k[c]), hi = std::min(hi, n - k[c]);
+    hi = std::max(hi, lo);
+    double s[4] = {0, 0, 0, 0};
+    for (size_t j = 0; j < r.size(); ++j) {
+      const double* rj = r[j].data();
+      const double* gj = g[j].data();
+      for (int c = 0; c < count; ++c)
+        for (int t = std::max(0, -k[c]); t < std::min({lo, n, n - k[c]}); ++t) s[c] += rj[t] * gj[t + k[c]];
+      if (count == 4)
+        for (int t = lo; t < hi; ++t)
+          s[0] += rj[t] * gj[t + k[0]], s[1] += rj[t] * gj[t + k[1]], s[2] += rj[t] * gj[t + k[2]],
+              s[3] += rj[t] * gj[t + k[3]];
+      else
+        for (int c = 0; c < count; ++c)
+          for (int t = lo; t < hi; ++t) s[c] += rj[t] * gj[t + k[c]];
+      for (int c = 0; c < count; ++c)
+        for (int t = std::max(hi, -k[c]); t < std::min(n, n - k[c]); ++t) s[c] += rj[t] * gj[t + k[c]];
+    }
+    for (int c = 0; c < count; ++c) score[static_cast<size_t>(i0 + c)] = s[c];
+  }
   double best = -INFINITY;
   int best_k = 0;
   // k = 0 first: a reference that does not move has no lag.
-  for (int i = 0; i <= 2 * k_max; ++i) {
-    const int k = (i + 1) / 2 * (i % 2 ? 1 : -1);
-    double score = 0;
-    for (size_t j = 0; j < r.size(); ++j)
-      for (int t = std::max(0, -k); t < std::min(n, n - k); ++t)
-        score += r[j][static_cast<size_t>(t)] * g[j][static_cast<size_t>(t + k)];
-    if (score > best) best = score, best_k = k;
-  }
+  for (int i = 0; i < lags; ++i)
+    if (score[static_cast<size_t>(i)] > best) best = score[static_cast<size_t>(i)], best_k = lag_of(i);
   return best_k * dt;
 }
 
@@ -261,11 +284,18 @@ namespace {
 // The reference itself must be physically consistent: on the floor (its
 // lowest floor-colliding point within the tolerance of the floor, but for
 // brief flights), the base upright and at a standing height.
-std::vector<Check> reference_checks(const mjModel* m, const retarget::TrajectoryFile& tf, const CheckThresholds& th) {
-  const int fj = retarget::free_joint_of(m);
+std::vector<Check> reference_checks(const mjModel* m_in, const retarget::TrajectoryFile& tf,
+                                    const CheckThresholds& th) {
+  const int fj = retarget::free_joint_of(m_in);
   if (fj < 0) return {};
-  const int rq = m->jnt_qposadr[fj];
+  const int rq = m_in->jnt_qposadr[fj];
   const auto& tr = tf.trajectory;
+  // The lowest point needs the bodies and geoms only: mj_kinematics on a
+  // copy without sites (on the humanoids as many as geoms) places the same
+  // geoms, bit for bit; the site arrays stay unused in the copy's buffer.
+  const ModelPtr no_sites(mj_copyModel(nullptr, m_in));
+  no_sites->nsite = 0;
+  const mjModel* m = no_sites.get();
   DataPtr d = retarget::make_data(m);
   const int stand = mj_name2id(m, mjOBJ_KEY, "stand");
   retarget::put_on_floor(m, d.get(), stand >= 0 ? m->key_qpos + stand * m->nq : m->qpos0);
@@ -276,9 +306,19 @@ std::vector<Check> reference_checks(const mjModel* m, const retarget::Trajectory
   Check height("reference root height", Bound::at_least, th.min_root_height_share, "share");
   Spell off;
   const double dt = 1 / tr.rate_hz;
+  // The floor-colliding geoms found once (collides_with_floor scans every
+  // geom pair: per frame it cost more than the kinematics); the same minimum
+  // as lowest_geom_z over the same geoms, every frame.
+  std::vector<int> floor_geoms;
+  for (int g = 0; g < m->ngeom; ++g)
+    if (retarget::collides_with_floor(m, g)) floor_geoms.push_back(g);
   for (int f = 0; f < tr.frames; ++f) {
     const double t = f * dt, *q = &tr.qpos[static_cast<size_t>(f * m->nq)];
-    const double lowest = retarget::lowest_geom_z(m, d.get(), q) + lift;
+    mju_copy(d->qpos, q, m->nq);
+    mj_kinematics(m, d.get());
+    double lowest = INFINITY;
+    for (int g : floor_geoms) lowest = std::min(lowest, retarget::geom_bottom_z(m, d.get(), g));
+    lowest += lift;
     off.add(std::abs(lowest) > th.reference_floor_tolerance_m, dt);
     airborne.observe(off.current, t, [&] { return "its lowest point " + mm(lowest) + " from the floor"; });
     const double w = q[rq + 3], x = q[rq + 4], y = q[rq + 5], z = q[rq + 6], n2 = w * w + x * x + y * y + z * z;

@@ -268,6 +268,10 @@ const ControlStep& Tracker::step() {
   s.max_penetration_m = 0;
   Eigen::Vector2d cop = Eigen::Vector2d::Zero();
   s.normal_force = 0;
+  // A geom's footprint once per period however many contacts it has: the
+  // same points again would leave the hull as it is (the monotone chain
+  // drops repeated points), only slower.
+  footprinted_.assign(static_cast<size_t>(m->ngeom), 0);
   for (int c = 0; c < d->ncon; ++c) {
     const mjContact& con = d->contact[c];
     if (m->geom_bodyid[con.geom1] != 0 && m->geom_bodyid[con.geom2] != 0) continue;
@@ -276,7 +280,8 @@ const ControlStep& Tracker::step() {
       s.floor_bodies.push_back(m->geom_bodyid[g]);
       continue;
     }
-    retarget::geom_footprint(m, d, g, corners_);
+    if (!footprinted_[static_cast<size_t>(g)]) retarget::geom_footprint(m, d, g, corners_);
+    footprinted_[static_cast<size_t>(g)] = 1;
     ++s.foot_contacts[m->geom_bodyid[g]];
     s.max_penetration_m = std::max(s.max_penetration_m, -con.dist);
     double force[6];

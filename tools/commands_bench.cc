@@ -242,6 +242,11 @@ Timing timed(clockid_t clock, F&& f) {
   f();
   return {seconds_since(t0), cpu_now(clock) - c0};
 }
+// Keeps the least wall and the least CPU time of the runs it is given (the
+// shared machine disturbs some of them).
+void keep_best(Timing& best, const Timing& t) {
+  best.wall_s = std::min(best.wall_s, t.wall_s), best.cpu_s = std::min(best.cpu_s, t.cpu_s);
+}
 
 // The check's physics without the check: from the trajectory's first pose
 // on the floor, mj_step with the check's control law at its rate (the same
@@ -329,25 +334,33 @@ void bench_robust_check(const std::string& job_name, double seconds, int threads
   const Timing bare = bare_loops(b.scene.get(), b.trajectory, opt, r.worst.gains, r.worst.simulated_s, ro);
   std::printf(
       "bench check: robust check, %s, %.0f s, %d rollouts on %d threads: %.1f s wall, %.1f s CPU; %d bare tracking "
-      "loops %.1f s wall, %.1f s CPU; ratio %.2f wall, %.2f CPU (target <= 1.3; %s)\n",
+      "loops %.1f s wall, %.1f s CPU; check / bare time %.2f wall, %.2f CPU (target <= 1.3; %s)\n",
       b.trajectory.robot_name.c_str(), seconds, ro.rollouts, threads, robust.wall_s, robust.cpu_s, ro.rollouts,
       bare.wall_s, bare.cpu_s, robust.wall_s / bare.wall_s, robust.cpu_s / bare.cpu_s, r.worst.pass ? "pass" : "FAIL");
 }
 
-// One nominal check against one bare tracking loop in the same thread:
-// simulated seconds per second, wall and thread CPU.
+// One nominal check against one bare tracking loop in the same thread, each
+// the best of 3: simulated seconds per second, wall and thread CPU; the check's time over
+// the loop's, the whole check and its rollout alone (the reference and
+// hardware checks done beforehand, once, as the robust check shares them).
 void bench_nominal_check(const std::string& job_name, double seconds) {
   const BenchDance b = bench_dance(job_name, seconds);
   const sim::SimOptions opt = ginga_app::options_of_job(b.job);
+  constexpr clockid_t kThread = CLOCK_THREAD_CPUTIME_ID;
   sim::CheckReport r;
-  const Timing check =
-      timed(CLOCK_THREAD_CPUTIME_ID, [&] { r = sim::track_and_check(b.scene.get(), b.trajectory, opt); });
-  const Timing bare =
-      timed(CLOCK_THREAD_CPUTIME_ID, [&] { bare_tracking(b.scene.get(), b.trajectory, opt, r.gains, r.simulated_s); });
-  std::printf("  %-11s %11.1f %9.1f %11.1f %9.1f %10.2f %9.2f  (%s)\n", b.trajectory.robot_name.c_str(),
+  sim::ReferenceChecks ref;
+  Timing check{1e30, 1e30}, reference = check, rollout = check, bare = check;
+  // Interleaved, so a spell of load elsewhere slows all four alike.
+  for (int repeat = 0; repeat < 3; ++repeat) {
+    keep_best(check, timed(kThread, [&] { r = sim::track_and_check(b.scene.get(), b.trajectory, opt); }));
+    keep_best(reference, timed(kThread, [&] { ref = sim::check_reference(b.scene.get(), b.trajectory, opt); }));
+    keep_best(rollout, timed(kThread, [&] { sim::track_and_check(b.scene.get(), b.trajectory, opt, ref); }));
+    keep_best(bare, timed(kThread, [&] { bare_tracking(b.scene.get(), b.trajectory, opt, r.gains, r.simulated_s); }));
+  }
+  std::printf("  %-11s %11.1f %9.1f %11.1f %9.1f %13.2f %9.2f %15.2f %14.0f  (%s)\n", b.trajectory.robot_name.c_str(),
               r.simulated_s / check.wall_s, r.simulated_s / check.cpu_s, r.simulated_s / bare.wall_s,
-              r.simulated_s / bare.cpu_s, bare.wall_s / check.wall_s, bare.cpu_s / check.cpu_s,
-              r.pass ? "pass" : "FAIL");
+              r.simulated_s / bare.cpu_s, check.wall_s / bare.wall_s, check.cpu_s / bare.cpu_s,
+              rollout.cpu_s / bare.cpu_s, 1000 * reference.cpu_s, r.pass ? "pass" : "FAIL");
 }
 
 // A sweep of both styles x 2 robots x 4 resolutions x 2 variability
@@ -387,11 +400,14 @@ void bench_sweep(double sweep_seconds, int threads) {
 int bench_check(double seconds, double sweep_seconds, int threads) {
   std::printf("bench check: reference samba, %.0f s, one nominal check against a bare tracking loop, one core\n",
               seconds);
-  std::printf("  %-11s %11s %9s %11s %9s %10s %9s\n", "robot", "check s/s", "(CPU)", "bare s/s", "(CPU)", "ratio",
-              "(CPU)");
+  std::printf(
+      "  check / bare: the check's time over the bare loop's (target <= 1.11: the check at >= 0.9 of the bare loop's "
+      "speed)\n");
+  std::printf("  %-11s %11s %9s %11s %9s %13s %9s %15s %14s\n", "robot", "check s/s", "(CPU)", "bare s/s", "(CPU)",
+              "check / bare", "(CPU)", "rollout / bare", "reference ms");
   for (const char* name : {"samba_mini", "samba_h"}) bench_nominal_check(name, seconds);
   for (const char* name : {"samba_mini", "samba_h"}) bench_robust_check(name, seconds, threads);
-  bench_sweep(sweep_seconds, threads);
+  if (sweep_seconds > 0) bench_sweep(sweep_seconds, threads);
   return kExitOk;
 }
 
@@ -443,7 +459,7 @@ void add_bench_command(CLI::App& app, Action& action) {
             "The simulation check against its bare tracking loop (mj_step, same control), and a 32-job sweep on 1 and "
             "N threads",
             {{"--seconds", "Length of the dance checked", 30, 2, 600},
-             {"--sweep-seconds", "Length of each sweep job's dance", 8, 2, 600},
+             {"--sweep-seconds", "Length of each sweep job's dance (0: no sweep)", 8, 0, 600},
              {"--threads", "Threads of the parallel sweep", 2, 2, 256, true}},
             [](const std::vector<double>& v) { return bench_check(v[0], v[1], static_cast<int>(v[2])); });
 }
