@@ -14,7 +14,7 @@ add_executable(test_tga tga/test_recording.cc tga/test_reference_dancer.cc tga/t
   tga/test_beat_source.cc)
 
 # Choreography models (issue 17).
-add_executable(test_choreography tga/test_choreography.cc)
+add_executable(test_choreography tga/test_choreography.cc tga/test_unit_index.cc)
 
 # Retargeting (MuJoCo).
 add_executable(test_retarget tga/test_choreography_retarget.cc retarget/test_robot.cc retarget/test_robot_inspect.cc retarget/test_ik.cc retarget/test_retarget.cc

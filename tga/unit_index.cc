@@ -44,6 +44,11 @@ Eigen::MatrixXd principal_basis(const std::vector<const std::vector<Pose>*>& seg
 
 }  // namespace
 
+UnitSearchCounts& unit_search_counts() {
+  thread_local UnitSearchCounts counts;
+  return counts;
+}
+
 UnitIndex::UnitIndex(const std::vector<const std::vector<Pose>*>& segments, double radius) : radius_(radius) {
   if (segments.empty()) return;
   const size_t n = segments.size(), poses = segments[0]->size();
@@ -89,6 +94,8 @@ double UnitIndex::bound(size_t a, size_t b, double limit2) const {
 
 const std::vector<UnitIndex::Candidate>& UnitIndex::candidates(size_t segment) {
   found_.clear();
+  UnitSearchCounts& counts = unit_search_counts();
+  ++counts.segments;
   const double limit = radius_ * (1 + 1e-6) + 1e-12, limit2 = limit * limit;  // wider than rules_out's margin
   int offset[kGridDims] = {};
   int cells = 1;
@@ -97,12 +104,14 @@ const std::vector<UnitIndex::Candidate>& UnitIndex::candidates(size_t segment) {
     for (int k = 0, rest = c; k < grid_dims_; ++k, rest /= 3) offset[k] = rest % 3 - 1;
     const auto it = cells_.find(cell_key(segment, offset));
     if (it == cells_.end()) continue;
+    counts.bounds += static_cast<long>(it->second.size());
     for (int unit : it->second) {
       const double b = bound(segment, first_[static_cast<size_t>(unit)], limit2);
       if (!rules_out(b, radius_)) found_.push_back({unit, b});
     }
   }
   std::sort(found_.begin(), found_.end(), [](const Candidate& a, const Candidate& b) { return a.unit < b.unit; });
+  counts.candidates += static_cast<long>(found_.size());
   return found_;
 }
 

@@ -23,6 +23,16 @@
 
 namespace tga {
 
+// The search's work, counted per thread (the analysis runs one grouping
+// per thread): what makes it linear or not, measured without a clock.
+struct UnitSearchCounts {
+  long segments = 0;    // candidate searches
+  long bounds = 0;      // lower bounds evaluated (units read from the grid's cells)
+  long candidates = 0;  // units handed back: at most one exact distance each
+};
+// This thread's counts since it started or since the caller reset them.
+UnitSearchCounts& unit_search_counts();
+
 class UnitIndex {
  public:
   // segments: every segment's key-poses (one count for all); radius: the

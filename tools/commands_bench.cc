@@ -17,6 +17,7 @@
 #include "sim/sweep.h"
 #include "tga/choreography.h"
 #include "tga/tga.h"
+#include "tga/unit_index.h"
 #include "tools/commands.h"
 
 namespace ginga_cli {
@@ -96,6 +97,7 @@ double best_time(int repeats, const std::function<void()>& f) {
 struct ChoreographyTimes {
   double indexed_s = 0, exhaustive_s = 0;
   size_t units = 0;
+  tga::UnitSearchCounts counts;  // of one indexed analysis
 };
 
 ChoreographyTimes time_choreography(const tga::ReferenceDance& dance, const tga::Recording& rec, int repeats) {
@@ -103,7 +105,9 @@ ChoreographyTimes time_choreography(const tga::ReferenceDance& dance, const tga:
   for (tga::UnitSearch search : {tga::UnitSearch::indexed, tga::UnitSearch::exhaustive})
     (search == tga::UnitSearch::indexed ? t.indexed_s : t.exhaustive_s) = best_time(repeats, [&] {
       const auto score = tga::make_score(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, 2));
+      tga::unit_search_counts() = {};
       t.units = tga::analyse_choreography({score}, "bench", 0, search).units.size();
+      if (search == tga::UnitSearch::indexed) t.counts = tga::unit_search_counts();
     });
   return t;
 }
@@ -120,8 +124,9 @@ int bench_analysis(double max_minutes) {
       "bench analysis: reference samba at 100 Hz, resolutions 1, 2, 4 and 8, one core; choreography at resolution 2; "
       "best of %d\n",
       kRepeats);
-  std::printf("  %8s %10s %12s %12s %14s %10s %14s %8s %14s %14s\n", "minutes", "frames", "analysis s", "baseline s",
-              "s per hour", "x baseline", "choreography s", "units", "s per hour", "exhaustive s");
+  std::printf("  %8s %10s %12s %12s %14s %10s %14s %8s %14s %14s %16s %16s\n", "minutes", "frames", "analysis s",
+              "baseline s", "s per hour", "x baseline", "choreography s", "units", "s per hour", "exhaustive s",
+              "bounds / search", "exact / search");
   std::vector<double> choreo_s;
   for (double minutes = max_minutes / 4; minutes <= max_minutes + 1e-9; minutes *= 2) {
     tga::ReferenceDanceSpec spec;
@@ -147,9 +152,11 @@ int bench_analysis(double max_minutes) {
     }
     const ChoreographyTimes c = time_choreography(dance, rec, kRepeats);
     choreo_s.push_back(c.indexed_s);
-    std::printf("  %8.1f %10d %12.3f %12.4f %14.3f %10.1f %14.3f %8zu %14.3f %14.3f\n", minutes, rec.frames(),
-                t_analysis, t_base, t_analysis * 60 / minutes, t_analysis / t_base, c.indexed_s, c.units,
-                c.indexed_s * 60 / minutes, c.exhaustive_s);
+    const double searches = static_cast<double>(std::max(1L, c.counts.segments));
+    std::printf("  %8.1f %10d %12.3f %12.4f %14.3f %10.1f %14.3f %8zu %14.3f %14.3f %16.1f %16.2f\n", minutes,
+                rec.frames(), t_analysis, t_base, t_analysis * 60 / minutes, t_analysis / t_base, c.indexed_s, c.units,
+                c.indexed_s * 60 / minutes, c.exhaustive_s, static_cast<double>(c.counts.bounds) / searches,
+                static_cast<double>(c.counts.candidates) / searches);
   }
   if (choreo_s.size() >= 2)
     std::printf("  choreography analysis, %.0f min over %.0f min: %.2fx (linear: 2x; the exhaustive search grows 4x)\n",
