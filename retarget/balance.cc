@@ -110,17 +110,12 @@ void base_inverse_dynamics(const mjModel* m, mjData* d, const JointTrajectory& t
 std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m_in, const JointTrajectory& tr, double floor_z) {
   const int fj = free_joint_of(m_in);
   if (fj < 0) throw tga::InputError("", 0, "the ZMP needs a floating base (free joint)");
-  const bool newton_euler = newton_euler_suffices(m_in, fj);
   const ModelPtr m = inverse_model(m_in);
-  // Newton-Euler reads the bodies and joints only; mj_kinematics would also
-  // place every geom and site (on the humanoids more of them than bodies),
-  // so the copy has none: their arrays stay unused in the copy's buffer,
-  // which mj_deleteModel frees whole. The same numbers, bit for bit.
-  if (newton_euler) m->ngeom = m->nsite = 0;
   DataPtr d = make_data(m.get());
   std::vector<Eigen::Vector2d> out(static_cast<size_t>(tr.frames));
   double weight = 0;
   for (int b = 1; b < m->nbody; ++b) weight += m->body_mass[b] * -m->opt.gravity[2];
+  const bool newton_euler = newton_euler_suffices(m.get(), fj);
   for (int f = 0; f < tr.frames; ++f) {
     base_inverse_dynamics(m.get(), d.get(), tr, f, newton_euler);
     out[static_cast<size_t>(f)] = zmp_of(base_wrench(m.get(), d.get(), fj), floor_z, 0.01 * weight);

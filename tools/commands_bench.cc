@@ -166,9 +166,31 @@ int bench_analysis(double max_minutes) {
 
 namespace {
 
+// Wall and CPU seconds (user + sys, of this thread or the whole process).
+struct Timing {
+  double wall_s = 0, cpu_s = 0;
+};
+double cpu_now(clockid_t clock) {
+  timespec ts{};
+  clock_gettime(clock, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+template <class F>
+Timing timed(clockid_t clock, F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = cpu_now(clock);
+  f();
+  return {seconds_since(t0), cpu_now(clock) - c0};
+}
+// Keeps the least wall and the least CPU time of the runs it is given (the
+// shared machine disturbs some of them).
+void keep_best(Timing& best, const Timing& t) {
+  best.wall_s = std::min(best.wall_s, t.wall_s), best.cpu_s = std::min(best.cpu_s, t.cpu_s);
+}
+
 // One robot's row of bench retarget.
-void bench_retarget_robot(const std::string& name, const tga::TgaModel& model, const tga::Recording& rec,
-                          double seconds) {
+double bench_retarget_robot(const std::string& name, const tga::TgaModel& model, const tga::Recording& rec,
+                            double seconds) {
   const std::string path = models_dir() + "/" + name + "/" + name + ".xml";
   const retarget::ModelPtr m = retarget::load_model(path);
   const retarget::LandmarkMap map = retarget::load_landmark_map(models_dir() + "/" + name + "/tga_map.yaml", m.get());
@@ -210,6 +232,33 @@ void bench_retarget_robot(const std::string& name, const tga::TgaModel& model, c
   const double pipeline_s = seconds_since(t0), danced_s = run.file.trajectory.frames / run.file.trajectory.rate_hz;
   std::printf("  %-11s %14.3f %14.0f %16.0f %18.1f %12.2f %12.2f\n", name.c_str(), 1000 * per_key, fps, bare,
               bare / fps, pipeline_s, pipeline_s / danced_s);
+  return 1000 * per_key;
+}
+
+// What the viewer's live re-synthesis runs when a dance control changes
+// (tools/view: show_of_job): the job's dance made and analysed, then the
+// whole pipeline, for a 20 s reference samba on each robot, at the job's
+// amplitude and at full amplitude (the ZMP filter's amplitude ladder then
+// runs). Baseline: the key-poses alone at this run's cost per key-pose.
+void bench_resynthesis(const std::vector<double>& ms_per_key) {
+  std::printf("bench retarget: live re-synthesis of a 20 s dance (the viewer's; target: under 3 s), one core\n");
+  std::printf("  %-11s %10s %8s %10s %10s %11s %14s\n", "robot", "amplitude", "kept", "wall s", "CPU s", "key-poses",
+              "x key-poses");
+  const char* jobs[] = {"samba_mini", "samba_h"};
+  for (size_t r = 0; r < 2; ++r) {
+    ginga_app::Job job = ginga_app::load_job(scenes_dir() + "/" + jobs[r] + ".yaml");
+    job.seconds = 20;
+    for (double amplitude : {job.amplitude, 1.0}) {
+      job.amplitude = amplitude;
+      retarget::RetargetRun run;
+      const Timing t = timed(CLOCK_THREAD_CPUTIME_ID,
+                             [&] { run = retarget::retarget_dance(ginga_app::request_of_job(job)); });
+      const double keys_s = run.key_poses * ms_per_key[r] / 1000;
+      std::printf("  %-11s %10.2f %8.2f %10.2f %10.2f %11d %14.1f  (%s)\n", run.file.robot_name.c_str(), amplitude,
+                  amplitude * run.file.zmp.amplitude, t.wall_s, t.cpu_s, run.key_poses, t.cpu_s / keys_s,
+                  t.cpu_s < 3 ? "under 3 s" : "OVER 3 s");
+    }
+  }
 }
 
 }  // namespace
@@ -229,30 +278,10 @@ int bench_retarget(double seconds) {
   std::printf("bench retarget: reference samba, %.0f s at 100 Hz, one core\n", seconds);
   std::printf("  %-11s %14s %14s %16s %18s %12s %12s\n", "robot", "ms / key-pose", "frames / s", "bare FK+jac / s",
               "frame = N FK+jac", "pipeline s", "s / s danced");
-  for (const char* name : {"ginga_mini", "ginga_h"}) bench_retarget_robot(name, model, rec, seconds);
+  std::vector<double> ms_per_key;
+  for (const char* name : {"ginga_mini", "ginga_h"}) ms_per_key.push_back(bench_retarget_robot(name, model, rec, seconds));
+  bench_resynthesis(ms_per_key);
   return kExitOk;
-}
-
-// Wall and CPU seconds (user + sys, of this thread or the whole process).
-struct Timing {
-  double wall_s = 0, cpu_s = 0;
-};
-double cpu_now(clockid_t clock) {
-  timespec ts{};
-  clock_gettime(clock, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-template <class F>
-Timing timed(clockid_t clock, F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const double c0 = cpu_now(clock);
-  f();
-  return {seconds_since(t0), cpu_now(clock) - c0};
-}
-// Keeps the least wall and the least CPU time of the runs it is given (the
-// shared machine disturbs some of them).
-void keep_best(Timing& best, const Timing& t) {
-  best.wall_s = std::min(best.wall_s, t.wall_s), best.cpu_s = std::min(best.cpu_s, t.cpu_s);
 }
 
 // The check's physics without the check: from the trajectory's first pose
