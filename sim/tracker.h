@@ -125,7 +125,7 @@ class Tracker {
   std::normal_distribution<double> noise_;
   std::vector<double> torque_limit_;  // per actuator, at the joint (N m)
   std::vector<Eigen::Vector2d> corners_;
-  std::vector<char> footprinted_;  // per geom: its footprint is in corners_ this period
+  std::vector<char> footprinted_;        // per geom: its footprint is in corners_ this period
   std::map<int, Eigen::Vector3d> sole_;  // foot body -> its sole point in the body's frame
   ControlStep last_;
 };

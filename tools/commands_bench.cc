@@ -237,26 +237,28 @@ double bench_retarget_robot(const std::string& name, const tga::TgaModel& model,
 
 // What the viewer's live re-synthesis runs when a dance control changes
 // (tools/view: show_of_job): the job's dance made and analysed, then the
-// whole pipeline, for a 20 s reference samba on each robot, at the job's
-// amplitude and at full amplitude (the ZMP filter's amplitude ladder then
-// runs). Baseline: the key-poses alone at this run's cost per key-pose.
-void bench_resynthesis(const std::vector<double>& ms_per_key) {
-  std::printf("bench retarget: live re-synthesis of a 20 s dance (the viewer's; target: under 3 s), one core\n");
+// whole pipeline, for `seconds` (20: the case) of reference samba
+// on each robot, at the job's amplitude and at full amplitude (the ZMP
+// filter's amplitude ladder then runs). Baseline: the key-poses alone at
+// this run's cost per key-pose.
+void bench_resynthesis(const std::vector<double>& ms_per_key, double seconds) {
+  std::printf(
+      "bench retarget: live re-synthesis of a %.0f s dance (the viewer's; target for 20 s: under 3 s), one core\n",
+      seconds);
   std::printf("  %-11s %10s %8s %10s %10s %11s %14s\n", "robot", "amplitude", "kept", "wall s", "CPU s", "key-poses",
               "x key-poses");
   const char* jobs[] = {"samba_mini", "samba_h"};
   for (size_t r = 0; r < 2; ++r) {
     ginga_app::Job job = ginga_app::load_job(scenes_dir() + "/" + jobs[r] + ".yaml");
-    job.seconds = 20;
+    job.seconds = seconds;
     for (double amplitude : {job.amplitude, 1.0}) {
       job.amplitude = amplitude;
       retarget::RetargetRun run;
-      const Timing t = timed(CLOCK_THREAD_CPUTIME_ID,
-                             [&] { run = retarget::retarget_dance(ginga_app::request_of_job(job)); });
+      const Timing t =
+          timed(CLOCK_THREAD_CPUTIME_ID, [&] { run = retarget::retarget_dance(ginga_app::request_of_job(job)); });
       const double keys_s = run.key_poses * ms_per_key[r] / 1000;
-      std::printf("  %-11s %10.2f %8.2f %10.2f %10.2f %11d %14.1f  (%s)\n", run.file.robot_name.c_str(), amplitude,
-                  amplitude * run.file.zmp.amplitude, t.wall_s, t.cpu_s, run.key_poses, t.cpu_s / keys_s,
-                  t.cpu_s < 3 ? "under 3 s" : "OVER 3 s");
+      std::printf("  %-11s %10.2f %8.2f %10.2f %10.2f %11d %14.1f\n", run.file.robot_name.c_str(), amplitude,
+                  amplitude * run.file.zmp.amplitude, t.wall_s, t.cpu_s, run.key_poses, t.cpu_s / keys_s);
     }
   }
 }
@@ -267,7 +269,7 @@ void bench_resynthesis(const std::vector<double>& ms_per_key) {
 // and frames per second frame by frame, next to the bare cost of one IK
 // iteration's kinematics (mj_kinematics + 20 landmark Jacobians); and the
 // whole pipeline for the dance's length, per second danced.
-int bench_retarget(double seconds) {
+int bench_retarget(double seconds, double resynthesis_s) {
   tga::ReferenceDanceSpec spec;
   spec.seconds = seconds;
   const auto dance = tga::make_reference_dance(spec);
@@ -279,8 +281,9 @@ int bench_retarget(double seconds) {
   std::printf("  %-11s %14s %14s %16s %18s %12s %12s\n", "robot", "ms / key-pose", "frames / s", "bare FK+jac / s",
               "frame = N FK+jac", "pipeline s", "s / s danced");
   std::vector<double> ms_per_key;
-  for (const char* name : {"ginga_mini", "ginga_h"}) ms_per_key.push_back(bench_retarget_robot(name, model, rec, seconds));
-  bench_resynthesis(ms_per_key);
+  for (const char* name : {"ginga_mini", "ginga_h"})
+    ms_per_key.push_back(bench_retarget_robot(name, model, rec, seconds));
+  if (resynthesis_s > 0) bench_resynthesis(ms_per_key, resynthesis_s);
   return kExitOk;
 }
 
@@ -488,9 +491,10 @@ void add_bench_command(CLI::App& app, Action& action) {
             {{"--minutes", "Longest dance; also a quarter and half of it", 60, 1, 600}},
             [](const std::vector<double>& v) { return bench_analysis(v[0]); });
   add_bench(*bench, action, "retarget",
-            "Retargeting onto both robots: per key-pose, frame by frame, the whole pipeline",
-            {{"--seconds", "Length of the reference dance (frame by frame, and the whole pipeline)", 60, 2, 3600}},
-            [](const std::vector<double>& v) { return bench_retarget(v[0]); });
+            "Retargeting onto both robots: per key-pose, frame by frame, the whole pipeline, the viewer's re-synthesis",
+            {{"--seconds", "Length of the reference dance (frame by frame, and the whole pipeline)", 60, 2, 3600},
+             {"--resynthesis-seconds", "Length of the viewer's re-synthesised dance (0: not timed)", 20, 0, 600}},
+            [](const std::vector<double>& v) { return bench_retarget(v[0], v[1]); });
   add_bench(*bench, action, "check",
             "The simulation check against its bare tracking loop (mj_step, same control), and a 32-job sweep on 1 and "
             "N threads",

@@ -172,7 +172,7 @@ run(2 retarget "${WORK}/m.yaml" --robot "${WORK}/bad.bvh" -o "${WORK}/none.json"
 expect("MuJoCo cannot load it" "${ERR}")
 run(0 retarget "${WORK}/s.bvh" --robot "${SRC}/models/ginga_mini/ginga_mini.xml" --seconds 2 --frame-rate 25 -o "${WORK}/frames.json")
 expect("51 solved" "${OUT}")
-run(0 bench retarget --seconds 3)
+run(0 bench retarget --seconds 3 --resynthesis-seconds 2)
 expect("frames / s" "${OUT}")
 run(0 retarget --job "${SRC}/scenes/samba_mini.yaml" -o "${WORK}/job.json")
 expect("ginga_mini" "${OUT}")
