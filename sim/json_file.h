@@ -101,8 +101,10 @@ inline nlohmann::json read_versioned_json(const std::string& path, const std::st
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(tga::read_file(path));
-  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range.406 for a number like 1e999
-    throw tga::InputError(path, 0, std::string("invalid JSON: ") + e.what());
+  } catch (const nlohmann::json::parse_error& e) {
+    throw tga::InputError(path, 0, "invalid JSON: a syntax error at byte " + std::to_string(e.byte));
+  } catch (const nlohmann::json::exception&) {  // out_of_range.406 for a number like 1e999
+    throw tga::InputError(path, 0, "invalid JSON: a number out of range (e.g. 1e999) or invalid text");
   }
   // A "format" or "version" of another kind is the same refusal, not a type_error.
   const bool format_ok =

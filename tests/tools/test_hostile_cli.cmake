@@ -75,9 +75,9 @@ foreach(i RANGE 999)
 endforeach()
 file(WRITE "${W}/wide.bvh" "HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n${siblings}}\nMOTION\nFrames: 1\nFrame Time: 0.01\n0\n")
 hostile("joint limit" info "${W}/wide.bvh")
-# What kind of input: a number JSON cannot hold, a choreography model given to check.
+# What kind of input: a number JSON cannot hold (the trajectory loader refuses it: the kind is read from "format" alone), a choreography model given to check.
 file(WRITE "${W}/huge.json" "{\"format\": \"ginga-trajectory\", \"rate_hz\": 1e999}")
-hostile("huge.json: not JSON ginga can read" check "${W}/huge.json" --robot "${SCENE}")
+hostile("huge.json: invalid JSON" check "${W}/huge.json" --robot "${SCENE}")
 file(WRITE "${W}/choreo.yaml" "format: ginga-choreography-model\nversion: 2\n")
 hostile("a choreography model: retarget it first" check "${W}/choreo.yaml")
 # retarget -o x.csv: the trajectory and its qpos CSV would be one file.

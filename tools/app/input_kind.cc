@@ -39,22 +39,72 @@ InputKind kind_of_yaml(const std::string& path) {
                         "field 'format': '" + format + "' is neither a job nor a TGA model (ginga-tga-model)");
 }
 
+// Reads a JSON document only as far as its top-level `format` field: a
+// trajectory is megabytes of numbers its loader parses anyway, and the
+// format comes early (keys are written in order, "format" before "qpos").
+class FormatField : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  enum class Found { nothing, string, other, syntax_error };
+  Found found = Found::nothing;
+  std::string format;
+  size_t error_byte = 0;
+
+  bool null() override { return value(false); }
+  bool boolean(bool) override { return value(false); }
+  bool number_integer(number_integer_t) override { return value(false); }
+  bool number_unsigned(number_unsigned_t) override { return value(false); }
+  bool number_float(number_float_t, const string_t&) override { return value(false); }
+  bool string(string_t& s) override {
+    if (format_next_) format = s;
+    return value(true);
+  }
+  bool binary(binary_t&) override { return value(false); }
+  bool start_object(std::size_t) override { return open(); }
+  bool end_object() override { return --depth_, true; }
+  bool start_array(std::size_t) override { return open(); }
+  bool end_array() override { return --depth_, true; }
+  bool key(string_t& k) override {
+    format_next_ = depth_ == 1 && k == "format";
+    return true;
+  }
+  bool parse_error(std::size_t byte, const std::string&, const nlohmann::detail::exception&) override {
+    found = Found::syntax_error, error_byte = byte;
+    return false;
+  }
+
+ private:
+  // False stops the parse: the field has been read.
+  bool value(bool is_string) {
+    if (!format_next_) return true;
+    found = is_string ? Found::string : Found::other;
+    return false;
+  }
+  bool open() {
+    if (format_next_) return value(false);
+    return ++depth_, true;
+  }
+  int depth_ = 0;
+  bool format_next_ = false;
+};
+
 InputKind kind_of_json(const std::string& path) {
-  nlohmann::json j;
+  FormatField field;
   try {
-    j = nlohmann::json::parse(tga::read_file(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw tga::InputError(path, 0, "not JSON: a syntax error at byte " + std::to_string(e.byte));
+    nlohmann::json::sax_parse(tga::read_file(path), &field);
   } catch (const nlohmann::json::exception&) {
     throw tga::InputError(path, 0, "not JSON ginga can read: a number out of range (e.g. 1e999) or invalid text");
   }
-  if (!j.is_object() || !j.contains("format")) return InputKind::recording;
-  if (!j["format"].is_string())
-    throw tga::InputError(path, 0, "field 'format' must be a string (a trajectory's is 'ginga-trajectory')");
-  const std::string format = j["format"].get<std::string>();
-  if (format == "ginga-trajectory") return InputKind::trajectory;
+  switch (field.found) {
+    case FormatField::Found::syntax_error:
+      throw tga::InputError(path, 0, "not JSON: a syntax error at byte " + std::to_string(field.error_byte));
+    case FormatField::Found::nothing: return InputKind::recording;
+    case FormatField::Found::other:
+      throw tga::InputError(path, 0, "field 'format' must be a string (a trajectory's is 'ginga-trajectory')");
+    case FormatField::Found::string: break;
+  }
+  if (field.format == "ginga-trajectory") return InputKind::trajectory;
   throw tga::InputError(
-      path, 0, "field 'format': '" + format + "' is not a ginga trajectory (nor a job, a model or a recording)");
+      path, 0, "field 'format': '" + field.format + "' is not a ginga trajectory (nor a job, a model or a recording)");
 }
 
 }  // namespace
