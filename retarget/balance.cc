@@ -85,12 +85,46 @@ Eigen::Vector2d zmp_of(const BaseWrench& w, double floor_z, double min_fz) {
 
 }  // namespace
 
+namespace {
+
+bool in_subtree(const mjModel* m, int body, int root) {
+  for (; body > 0; body = m->body_parentid[body])
+    if (body == root) return true;
+  return false;
+}
+
+// Whether a spring or damper tendon pulls on the free joint: its length
+// changes when the free body's subtree moves as one, i.e. its path has
+// points both on that subtree and off it (the world, another tree); a
+// tendon wholly inside the robot is an internal force, zero on the base.
+bool passive_tendon_on_base(const mjModel* m, int free_joint) {
+  const int root = m->jnt_bodyid[free_joint];
+  for (int t = 0; t < m->ntendon; ++t) {
+    if (m->tendon_stiffness[t] == 0 && m->tendon_damping[t] == 0) continue;
+    bool inside = false, outside = false;
+    for (int w = m->tendon_adr[t]; w < m->tendon_adr[t] + m->tendon_num[t]; ++w) {
+      const int id = m->wrap_objid[w];
+      int body = -1;
+      if (m->wrap_type[w] == mjWRAP_JOINT && id == free_joint) return true;
+      if (m->wrap_type[w] == mjWRAP_SITE) body = m->site_bodyid[id];
+      if (m->wrap_type[w] == mjWRAP_SPHERE || m->wrap_type[w] == mjWRAP_CYLINDER) body = m->geom_bodyid[id];
+      if (body < 0) continue;
+      (in_subtree(m, body, root) ? inside : outside) = true;
+    }
+    if (inside && outside) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 bool newton_euler_suffices(const mjModel* m, int free_joint) {
   const int va = m->jnt_dofadr[free_joint];
   for (int k = 0; k < 6; ++k)
     if (m->dof_armature[va + k] != 0 || m->dof_damping[va + k] != 0 || m->dof_frictionloss[va + k] != 0) return false;
+  // mj_passive also runs a user callback, whose forces no model field shows.
   return m->jnt_stiffness[free_joint] == 0 && m->opt.density == 0 && m->opt.viscosity == 0 &&
-         !has_gravity_compensation(m);
+         !has_gravity_compensation(m) && !passive_tendon_on_base(m, free_joint) && mjcb_passive == nullptr;
 }
 
 namespace {

@@ -19,9 +19,11 @@ std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m, const JointTra
 // Whether the base wrench is Newton-Euler's alone (mj_rne with the
 // accelerations, O(bodies)): mj_inverse's on the free joint's dofs is
 // M qacc + bias minus their passive force, so with no armature, damping,
-// spring or friction loss on them and no fluid or gravity-compensation
-// forces it is the same, without the mass matrix, tendons and second pass
-// mj_inverse computes. zero_moment_points uses it then, mj_inverse else.
+// spring or friction loss on them, no fluid or gravity-compensation
+// forces, no spring or damper tendon from the robot to anything off it
+// (the world) and no mjcb_passive it is the same, without the mass
+// matrix, tendons and second pass mj_inverse computes.
+// zero_moment_points uses it then, mj_inverse else.
 bool newton_euler_suffices(const mjModel* m, int free_joint);
 
 // Feed-forward torques of the reference, frames * nu in actuator order

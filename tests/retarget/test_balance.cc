@@ -1,6 +1,10 @@
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "retarget/balance.h"
 
@@ -152,4 +156,69 @@ TEST_CASE("Feed-forward torques of a still pose hold it: gravity at the knees", 
   CHECK(std::abs(tau[f + static_cast<size_t>(lk)]) > 0.01);
   CHECK(tau[f + static_cast<size_t>(lk)] == Approx(tau[f + static_cast<size_t>(rk)]).epsilon(0.05));
   CHECK(std::abs(tau[f + static_cast<size_t>(le)]) < 1e-3);
+}
+
+namespace {
+// A block on a free joint with a hinged arm, swaying sideways on a z = 0
+// floor, optionally tied by a spring-damper tendon to the world.
+ModelPtr tied_block(const std::string& name, const std::string& tendon) {
+  const auto path = std::filesystem::temp_directory_path() / ("ginga-test-" + name + "-" + std::to_string(::getpid()) + ".xml");
+  std::ofstream(path) << "<mujoco><worldbody><site name=\"anchor\" pos=\"0 1 0.5\"/>\n"
+                         "<body name=\"block\" pos=\"0 0 0.5\"><freejoint/><geom type=\"box\" size=\".1 .1 .1\"/>\n"
+                         "<site name=\"side\" pos=\"0 .1 0\"/><site name=\"top\" pos=\"0 0 .1\"/>\n"
+                         "<body name=\"arm\" pos=\"0 0 .1\"><joint name=\"elbow\" axis=\"1 0 0\"/>\n"
+                         "<geom type=\"capsule\" fromto=\"0 0 0 0 0 .3\" size=\".02\"/><site name=\"hand\" pos=\"0 0 .3\"/>"
+                         "</body></body></worldbody>\n<tendon>"
+                      << tendon << "</tendon></mujoco>\n";
+  ModelPtr m = load_model(path.string());
+  std::filesystem::remove(path);
+  return m;
+}
+// qpos, qvel, qacc of the block at y = a sin(w t), the arm swinging.
+JointTrajectory block_sway(const mjModel* m) {
+  JointTrajectory tr;
+  tr.rate_hz = 100;
+  tr.frames = 100;
+  const double a = 0.05, w = 2 * M_PI * 1.5;
+  for (int f = 0; f < tr.frames; ++f) {
+    const double t = f / tr.rate_hz, s = std::sin(w * t), c = std::cos(w * t);
+    const std::vector<double> q = {0, a * s, 0.5, 1, 0, 0, 0, 0.3 * s}, v = {0, a * w * c, 0, 0, 0, 0, 0.3 * w * c},
+                              acc = {0, -a * w * w * s, 0, 0, 0, 0, -0.3 * w * w * s};
+    REQUIRE(static_cast<int>(q.size()) == m->nq);
+    tr.qpos.insert(tr.qpos.end(), q.begin(), q.end());
+    tr.qvel.insert(tr.qvel.end(), v.begin(), v.end());
+    tr.qacc.insert(tr.qacc.end(), acc.begin(), acc.end());
+  }
+  return tr;
+}
+double largest_gap(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b) {
+  double worst = 0;
+  for (size_t f = 0; f < a.size(); ++f) worst = std::max(worst, (a[f] - b[f]).norm());
+  return worst;
+}
+}  // namespace
+
+TEST_CASE("A spring tendon from the world to the robot sends the ZMP through mj_inverse", "[retarget][balance]") {
+  const std::string to_world =
+      "<spatial stiffness=\"40\" damping=\"3\" springlength=\"0.2\"><site site=\"anchor\"/><site site=\"side\"/></spatial>";
+  const ModelPtr tied = tied_block("tied", to_world);
+  const int fj = free_joint_of(tied.get());
+  CHECK_FALSE(newton_euler_suffices(tied.get(), fj));
+  const JointTrajectory tr = block_sway(tied.get());
+  // mj_inverse's ZMP, forced by a vanishing armature on the base (the same physics).
+  ModelPtr forced(mj_copyModel(nullptr, tied.get()));
+  forced->dof_armature[forced->jnt_dofadr[fj]] = 1e-300;
+  const auto zmp = zero_moment_points(tied.get(), tr, 0), inverse = zero_moment_points(forced.get(), tr, 0);
+  CHECK(largest_gap(zmp, inverse) < 1e-9);
+  // The tendon does move the ZMP (the case is not vacuous): without it, centimetres away.
+  const ModelPtr free = tied_block("free", "");
+  REQUIRE(newton_euler_suffices(free.get(), fj));
+  CHECK(largest_gap(zmp, zero_moment_points(free.get(), tr, 0)) > 0.01);
+  // A tendon inside the robot (block to arm) is an internal force: Newton-Euler still suffices, and agrees.
+  const ModelPtr inner = tied_block(
+      "inner", "<spatial stiffness=\"40\" damping=\"3\" springlength=\"0.1\"><site site=\"top\"/><site site=\"hand\"/></spatial>");
+  REQUIRE(newton_euler_suffices(inner.get(), fj));
+  ModelPtr inner_forced(mj_copyModel(nullptr, inner.get()));
+  inner_forced->dof_armature[inner_forced->jnt_dofadr[fj]] = 1e-300;
+  CHECK(largest_gap(zero_moment_points(inner.get(), tr, 0), zero_moment_points(inner_forced.get(), tr, 0)) < 1e-9);
 }
