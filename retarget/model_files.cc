@@ -17,6 +17,19 @@ struct AssetDirs {
   fs::path mesh, texture;
 };
 
+// An asset named by the MJCF, resolved only once the whole model is read.
+struct AssetReference {
+  std::string tag, file;     // <mesh file="..."> and the like
+  std::string named_in;      // the MJCF file that names it
+  int line = 0;
+};
+
+// MuJoCo 2.2.2 expands the includes into one document (include paths
+// relative to the top-level file's folder), then applies every <compiler>
+// before any asset: one meshdir/texturedir for the whole model, the last
+// one set in document order, relative to the top-level file's folder. So
+// a robot file's own <compiler meshdir> is overridden by a scene that
+// includes it and sets another after the include.
 class FileCollector {
  public:
   explicit FileCollector(const fs::path& top) : base_(top.parent_path()) {}
@@ -27,19 +40,33 @@ class FileCollector {
     tinyxml2::XMLDocument doc;
     if (doc.LoadFile(file.string().c_str()) != tinyxml2::XML_SUCCESS)
       throw tga::InputError(file.string(), doc.ErrorLineNum(), std::string("cannot read the MJCF: ") + doc.ErrorStr());
-    visit(doc.RootElement());
+    visit(doc.RootElement(), file.string());
+  }
+  // After read: the assets in the order they were named, a missing one an error.
+  void resolve_assets() {
+    for (const AssetReference& a : assets_) {
+      const fs::path dir = a.tag == "texture" ? dirs_.texture : dirs_.mesh;
+      const fs::path relative = dir / a.file;
+      const fs::path p = relative.is_absolute() ? relative : base_ / relative;
+      if (!fs::is_regular_file(p))
+        throw tga::InputError(a.named_in, a.line, "<" + a.tag + " file=\"" + a.file + "\">: no such file " + p.string());
+      files.push_back(p.string());
+    }
   }
 
  private:
-  void visit(const tinyxml2::XMLElement* e) {
+  void visit(const tinyxml2::XMLElement* e, const std::string& named_in) {
     for (; e; e = e->NextSiblingElement()) {
       const std::string tag = e->Name();
       const char* file = e->Attribute("file");
       if (tag == "compiler") compiler(e);
       if (tag == "include" && file) read(base_ / file);
-      if (file && (tag == "mesh" || tag == "skin")) asset(dirs_.mesh / file);
-      if (file && (tag == "texture" || tag == "hfield")) asset((tag == "texture" ? dirs_.texture : dirs_.mesh) / file);
-      visit(e->FirstChildElement());
+      if (file && (tag == "mesh" || tag == "skin" || tag == "texture" || tag == "hfield"))
+        assets_.push_back({tag, file, named_in, e->GetLineNum()});
+      if (tag == "texture")  // a cube texture's faces, each its own file
+        for (const char* face : {"fileright", "fileleft", "fileup", "filedown", "filefront", "fileback"})
+          if (const char* f = e->Attribute(face)) assets_.push_back({tag, f, named_in, e->GetLineNum()});
+      visit(e->FirstChildElement(), named_in);
     }
   }
   void compiler(const tinyxml2::XMLElement* e) {
@@ -48,12 +75,9 @@ class FileCollector {
     if (const char* d = e->Attribute("meshdir")) dirs_.mesh = d;
     if (const char* d = e->Attribute("texturedir")) dirs_.texture = d;
   }
-  void asset(const fs::path& relative) {
-    const fs::path p = relative.is_absolute() ? relative : base_ / relative;
-    if (fs::is_regular_file(p)) files.push_back(p.string());
-  }
   fs::path base_;
   AssetDirs dirs_;
+  std::vector<AssetReference> assets_;
 };
 
 }  // namespace
@@ -61,6 +85,7 @@ class FileCollector {
 std::vector<std::string> model_files(const std::string& mjcf_path) {
   FileCollector c{fs::path(mjcf_path)};
   c.read(mjcf_path);
+  c.resolve_assets();
   return c.files;
 }
 

@@ -9,9 +9,12 @@
 namespace retarget {
 
 // The model file first, then includes and assets in the order MuJoCo
-// reads them; paths as resolved (includes relative to the top-level
-// file's folder, assets under <compiler meshdir/texturedir/assetdir>).
-// tga::InputError for a file that cannot be read or parsed.
+// reads them; paths as MuJoCo 2.2.2 resolves them: includes relative to
+// the top-level file's folder, assets under the one meshdir/texturedir
+// (or assetdir) of the whole model, the last <compiler> in the expanded
+// document that sets it, also relative to the top-level file's folder.
+// tga::InputError for a file that cannot be read or parsed, and for an
+// asset file the MJCF names that does not exist (naming the MJCF and line).
 std::vector<std::string> model_files(const std::string& mjcf_path);
 
 // SHA-256 over every file of the model (name and contents), hex.

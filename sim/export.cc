@@ -62,6 +62,11 @@ CheckReportSummary read_check_report(const std::string& path) {
   r.scene = j.object("scene").string("file");
   r.scene_sha256 = j.object("scene").string("sha256");
   r.job = j.string_or("job", "");
+  if (j.has("hardware")) {
+    const JsonObject h = j.object("hardware");
+    r.hardware_recorded = true;
+    r.hardware_file = h.string("file"), r.hardware_sha256 = h.string("sha256");
+  }
   const JsonObject c = j.object("controller");
   r.controller = {c.number("rate_hz"), static_cast<int>(c.integer("latency_periods", 0, 1000000)),
                   c.boolean("feedforward"), c.string("command")};
@@ -113,6 +118,20 @@ std::string validation_problem(const CheckReportSummary& r, const retarget::Traj
   if (retarget::model_digest(r.scene) != r.scene_sha256)
     return "the scene " + r.scene + " (or a file it includes) changed since the check";
   return "";
+}
+
+std::string hardware_problem(const CheckReportSummary& r, const std::string& limits_path) {
+  if (!r.hardware_recorded)
+    return "the check report does not record the hardware.yaml it used (an older ginga): check again";
+  const std::string used = r.hardware_file.empty() ? "the default limits" : r.hardware_file;
+  if (limits_path.empty())
+    return r.hardware_file.empty() ? "" : "the check used " + used + ", export found no hardware.yaml (give --limits)";
+  if (r.hardware_file.empty()) return "the check used the default limits, export is held to " + limits_path;
+  const std::string now = retarget::sha256_file(limits_path);
+  if (now == r.hardware_sha256) return "";
+  return "the hardware limits " + limits_path + " (sha256 " + now.substr(0, 16) + "...) are not the ones the check used (" +
+         used + ", sha256 " + r.hardware_sha256.substr(0, 16) + "...)" +
+         (limits_path == r.hardware_file ? ": the file changed since the check" : "");
 }
 
 bool position_only(ExportFormat f) { return f == ExportFormat::unitree_csv || f == ExportFormat::npz; }

@@ -33,6 +33,9 @@ struct CheckReportSummary {
   std::vector<std::string>
       inconsistent;  // checks (or "pass") whose verdict does not follow from value, bound and threshold
   std::string robot_sha256, trajectory_sha256, scene, scene_sha256, job;
+  // The hardware.yaml the check used ("": none); false for a report that does not say.
+  bool hardware_recorded = false;
+  std::string hardware_file, hardware_sha256;
   CertifiedController controller;
   double simulated_s = 0;
   std::vector<std::string> failed;  // checks whose value is past the threshold
@@ -47,6 +50,10 @@ inline constexpr int kMinExportRollouts = 16;
 // (empty: it does): edited, inconsistent, kinematic only, a failed check,
 // or a trajectory, robot or scene (any file it includes) that changed.
 std::string validation_problem(const CheckReportSummary& report, const retarget::TrajectoryFile& trajectory);
+// Why the hardware limits export is held to (limits_path, "" for the
+// defaults) are not the ones the check used (empty: they are): another
+// hardware.yaml, the same one changed since, or a report that records none.
+std::string hardware_problem(const CheckReportSummary& report, const std::string& limits_path);
 
 enum class ExportFormat { ginga_csv, unitree_csv, npz, ros_yaml, ros_json };
 // Unitree CSV and NPZ carry positions only; the others velocities and torques too.

@@ -478,6 +478,15 @@ void apply_controller(const retarget::HardwareLimits& hardware, SimOptions& o) {
   o.command = hardware.command;
 }
 
+namespace {
+// The hardware.yaml the options came from, hashed as the check reads it.
+void record_hardware(const SimOptions& opt, CheckReport& rep) {
+  if (!opt.hardware || opt.hardware->path.empty()) return;
+  rep.hardware_file = opt.hardware->path;
+  rep.hardware_sha256 = retarget::sha256_file(opt.hardware->path);
+}
+}  // namespace
+
 SimOptions options_for_robot(const std::string& robot_path, const std::string& map_path) {
   SimOptions o;
   o.hardware = retarget::hardware_limits_beside(robot_path, map_path);
@@ -518,6 +527,7 @@ CheckReport track_and_check(const mjModel* m, const retarget::TrajectoryFile& tf
   rep.control_rate_hz = 1 / dt;
   rep.latency_periods = opt.latency_periods;
   rep.command = opt.command;
+  record_hardware(opt, rep);
   rep.gains = tracker.gains();
   rep.self_collision_detection_copy = tracker.self_collision().uses_detection_copy();
   rep.designed_overlaps = tracker.self_collision().designed_list();
@@ -580,6 +590,7 @@ CheckReport kinematic_check(const mjModel* m, const retarget::TrajectoryFile& tf
   const ReferenceChecks ref = check_reference(m, tf, opt);
   std::vector<Check> checks = joined(ref.reference, {floor, self, range, velocity, ref.hardware, health});
   CheckReport rep = report_of(std::move(checks), th, CheckKind::kinematic);
+  record_hardware(opt, rep);
   rep.self_collision_detection_copy = self_collision.uses_detection_copy();
   rep.designed_overlaps = self_collision.designed_list();
   return rep;
@@ -635,6 +646,7 @@ std::string format_report_json(const CheckReport& r, const retarget::TrajectoryF
     j["gains"].push_back(
         {{"actuator", g.name}, {"kp", g.kp}, {"kd", g.kd}, {"stance", g.stance}, {"from_job", g.from_job}});
   j["robot"] = {{"file", t.robot_path}, {"sha256", t.robot_sha256}};
+  j["hardware"] = {{"file", r.hardware_file}, {"sha256", r.hardware_sha256}};
   j["trajectory"] = {
       {"sha256", retarget::trajectory_digest(t)}, {"frames", t.trajectory.frames}, {"rate_hz", t.trajectory.rate_hz}};
   j["seed"] = t.seed;

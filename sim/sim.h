@@ -168,6 +168,9 @@ struct CheckReport {
   CheckThresholds thresholds;
   std::vector<RolloutSummary> rollouts;  // robust: every rollout, the nominal first
   uint64_t robustness_seed = 0;
+  // The hardware.yaml the check held the robot to (empty: none, the
+  // defaults) and its SHA-256 when the check read it: export refuses other limits.
+  std::string hardware_file, hardware_sha256;
 };
 
 // PD gains per actuator (docs/method.md (23)-(24); motor actuators use them; position actuators have

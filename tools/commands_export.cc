@@ -65,8 +65,10 @@ int run_export(const ExportRequest& q) {
   const auto format = sim::parse_export_format(q.format);
   if (!format) throw tga::InputError(q.format, 0, "unknown format (ginga-csv, unitree-csv, npz, ros-yaml, ros-json)");
   sim::ExportMetadata meta;
+  const retarget::HardwareLimits limits = export_limits(q, t);
   std::string problem = sim::validation_problem(report, t);
   if (problem.empty()) problem = sim::controller_problem(report, *format);
+  if (problem.empty()) problem = sim::hardware_problem(report, limits.path);
   if (!problem.empty()) {
     if (!q.force) {
       std::fprintf(stderr, "ginga: export refused: %s; nothing written (--force writes it marked UNVALIDATED)\n",
@@ -78,7 +80,6 @@ int run_export(const ExportRequest& q) {
   tga::require_writable_output(q.output, q.overwrite);
   tga::require_writable_output(q.output + ".meta.json", q.overwrite);
   const retarget::ModelPtr m = retarget::load_model(t.robot_path);
-  const retarget::HardwareLimits limits = export_limits(q, t);
   const double rate = q.rate_hz > 0 ? q.rate_hz : limits.control_rate_hz;
   if (rate < 25 || rate > 1000)
     throw tga::InputError(q.output, 0, "export rate " + std::to_string(rate) + " Hz: expected 25-1000 Hz");

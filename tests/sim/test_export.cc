@@ -1,10 +1,13 @@
 #include <zip.h>
 #include <catch2/catch.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 
+#include "retarget/model_files.h"
 #include "retarget/pipeline.h"
+#include "retarget/robot.h"
 #include "sim/export.h"
 #include "sim/robustness.h"
 #include "test_util.h"
@@ -58,6 +61,38 @@ TEST_CASE("Export validates: a passing report for this trajectory, robot unchang
   retarget::TrajectoryFile other = c.t;
   other.robot_sha256 = std::string(64, '0');
   CHECK_FALSE(validation_problem(r, other).empty());
+}
+
+TEST_CASE("Export refuses hardware limits other than the ones the check used", "[sim][export]") {
+  const Checked& c = checked();
+  const CheckReportSummary r = read_check_report(c.report_path);
+  const std::string used = std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/hardware.yaml";
+  REQUIRE(r.hardware_recorded);
+  REQUIRE(std::filesystem::equivalent(r.hardware_file, used));
+  CHECK(hardware_problem(r, r.hardware_file).empty());
+  // A copy with one margin loosened: refused, the file named.
+  std::string yaml = tga::read_file(used);
+  const auto at = yaml.find("torque_share: 0.8");
+  REQUIRE(at != std::string::npos);
+  yaml.replace(at, 17, "torque_share: 0.9");
+  const std::string looser = (c.dir / "looser.yaml").string();
+  tga::write_file_atomic(looser, yaml);
+  CHECK_THAT(hardware_problem(r, looser), Catch::Contains(looser) && Catch::Contains("not the ones the check used"));
+  // The check's own file edited after the check (a report naming the copy, hashed before the edit).
+  CheckReportSummary edited = r;
+  edited.hardware_file = looser;
+  edited.hardware_sha256 = retarget::sha256_file(looser);
+  CHECK(hardware_problem(edited, looser).empty());
+  tga::write_file_atomic(looser, yaml + "# edited\n");
+  CHECK_THAT(hardware_problem(edited, looser), Catch::Contains("changed since the check"));
+  // The defaults where the check had a file, a file where it had the defaults, a report that does not say.
+  CHECK_FALSE(hardware_problem(r, "").empty());
+  CheckReportSummary defaults = r;
+  defaults.hardware_file.clear(), defaults.hardware_sha256.clear();
+  CHECK(hardware_problem(defaults, "").empty());
+  CHECK_THAT(hardware_problem(defaults, used), Catch::Contains("default limits"));
+  defaults.hardware_recorded = false;
+  CHECK_THAT(hardware_problem(defaults, ""), Catch::Contains("check again"));
 }
 
 TEST_CASE("The trajectory digest survives the JSON round trip", "[sim][export]") {
@@ -155,4 +190,67 @@ TEST_CASE("A failed write leaves no file behind", "[sim][export]") {
   for (const auto& e : std::filesystem::directory_iterator(c.dir))
     leftovers += e.path().string().find(".ginga-tmp.") != std::string::npos;
   CHECK(leftovers == 0);
+}
+
+namespace {
+// A binary STL of one tetrahedron with its far corners at `size`.
+void write_tetrahedron_stl(const std::filesystem::path& path, float size) {
+  const float v[4][3] = {{0, 0, 0}, {size, 0, 0}, {0, size, 0}, {0, 0, size}};
+  const int faces[4][3] = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  std::ofstream f(path, std::ios::binary);
+  const std::string header(80, ' ');
+  f.write(header.data(), 80);
+  const uint32_t n = 4;
+  f.write(reinterpret_cast<const char*>(&n), 4);
+  for (const auto& face : faces) {
+    const float normal[3] = {0, 0, 0};
+    f.write(reinterpret_cast<const char*>(normal), sizeof normal);
+    for (int k : face) f.write(reinterpret_cast<const char*>(v[k]), sizeof v[k]);
+    const uint16_t attributes = 0;
+    f.write(reinterpret_cast<const char*>(&attributes), 2);
+  }
+}
+}  // namespace
+
+TEST_CASE("The model digest hashes the meshes where MuJoCo finds them: the scene's meshdir", "[sim][export]") {
+  // A scene including a robot whose own <compiler meshdir> MuJoCo overrides by the scene's (set after the include).
+  const auto dir = test_util::temp_dir("model-files");
+  std::filesystem::create_directories(dir / "robot" / "meshes");
+  std::ofstream(dir / "robot" / "robot.xml")
+      << "<mujoco><compiler meshdir=\"assets\"/><asset><mesh name=\"hull\" file=\"hull.stl\"/></asset>\n"
+         "<worldbody><body><freejoint/><geom type=\"mesh\" mesh=\"hull\"/></body></worldbody></mujoco>\n";
+  std::ofstream(dir / "scene.xml") << "<mujoco><include file=\"robot/robot.xml\"/>\n"
+                                      "<compiler meshdir=\"robot/meshes\"/></mujoco>\n";
+  const std::filesystem::path mesh = dir / "robot" / "meshes" / "hull.stl";
+  write_tetrahedron_stl(mesh, 0.1f);
+  const std::string scene = (dir / "scene.xml").string();
+  // MuJoCo itself loads this mesh (no robot/assets folder exists): the rule the digest follows.
+  const retarget::ModelPtr m = retarget::load_model(scene);
+  REQUIRE(m->nmesh == 1);
+  const std::vector<std::string> files = retarget::model_files(scene);
+  REQUIRE(files.size() == 3);
+  CHECK(std::filesystem::equivalent(files[2], mesh));
+  const std::string before = retarget::model_digest(scene);
+  write_tetrahedron_stl(mesh, 0.2f);
+  CHECK(retarget::model_digest(scene) != before);
+  // A mesh the MJCF names but that is missing is an error naming the MJCF, its line and the file.
+  std::filesystem::remove(mesh);
+  CHECK_THAT(test_util::error_of([&] { retarget::model_digest(scene); }),
+             Catch::Contains("robot.xml:1") && Catch::Contains("hull.stl"));
+}
+
+TEST_CASE("The G1 scene's digest covers every mesh MuJoCo loads", "[sim][export]") {
+  const std::string scene = std::string(GINGA_SOURCE_DIR) + "/models/unitree_g1/scene.xml";
+  if (!std::filesystem::exists(test_util::shared_data("../robots/unitree_g1/g1.xml"))) {
+    WARN("../shared/robots/unitree_g1 absent: the G1 scene case is skipped");
+    return;
+  }
+  const retarget::ModelPtr m = retarget::load_model(scene);
+  int meshes = 0;
+  for (const auto& f : retarget::model_files(scene)) {
+    REQUIRE(std::filesystem::is_regular_file(f));
+    meshes += std::filesystem::path(f).parent_path().filename() == "assets";
+  }
+  CHECK(meshes == m->nmesh);
+  CHECK(m->nmesh == 35);
 }

@@ -271,6 +271,13 @@ run(0 export "${WORK}/exp.json" --report "${WORK}/exp.check.json" --format ginga
 expect("validated by" "${OUT}")
 run(2 export "${WORK}/exp.json" --report "${WORK}/exp.check.json" -o "${WORK}/exp.export.csv")
 expect("--overwrite" "${ERR}")
+# Limits other than the hardware.yaml the check used (its digest is in the report): refused, naming the file.
+file(READ "${SRC}/models/ginga_mini/hardware.yaml" hardware_yaml)
+string(REPLACE "torque_share: 0.8" "torque_share: 0.9" hardware_yaml "${hardware_yaml}")
+file(WRITE "${WORK}/looser_hardware.yaml" "${hardware_yaml}")
+run(1 export "${WORK}/exp.json" --report "${WORK}/exp.check.json" --limits "${WORK}/looser_hardware.yaml" -o "${WORK}/looser.csv")
+expect("looser_hardware.yaml" "${ERR}")
+expect("not the ones the check used" "${ERR}")
 # NPZ carries positions only: refused for a report that certified full commands,
 # written from a report of the position-only controller.
 run(1 export "${WORK}/exp.json" --report "${WORK}/exp.check.json" --format npz -o "${WORK}/exp.npz")
