@@ -6,6 +6,7 @@ extern "C" {
 }
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <map>
@@ -78,7 +79,10 @@ struct OnsetStrength {
   std::vector<double> strength;
 };
 
+std::atomic<int> onset_decodes{0};
+
 OnsetStrength onset_strength_of(const std::string& path) {
+  ++onset_decodes;
   const AudioSamples audio = read_audio(path);
   OnsetStrength out;
   out.samplerate = audio.samplerate;
@@ -132,6 +136,8 @@ std::shared_ptr<const OnsetStrength> onset_strength(const std::string& path) {
 }
 
 }  // namespace
+
+int songs_decoded_for_beats() { return onset_decodes.load(); }
 
 AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s, int beats_per_bar, double min_bpm,
                                   double max_bpm) {

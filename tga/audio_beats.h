@@ -37,6 +37,10 @@ AudioSamples read_audio(const std::string& path);
 // Throws InputError for unreadable files, silence, or no beats found.
 AudioBeats track_beats_from_audio(const std::string& path, double downbeat_s = NAN, int beats_per_bar = 4,
                                   double min_bpm = 60, double max_bpm = 180);
+// How many times this process decoded a song for track_beats_from_audio:
+// its onset strength is kept per file (path, size, modification time), so
+// a song tracked again is not decoded again unless it changed.
+int songs_decoded_for_beats();
 
 // A song's beats on a motion's clock: song time song_offset_s is the
 // motion's first frame, at start_s on its own clock (a music-to-dance

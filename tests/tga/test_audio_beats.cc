@@ -234,14 +234,18 @@ TEST_CASE("A song tracked again gives the same beats, and a song rewritten in pl
   const std::string path = (dir / "song.wav").string();
   write_pattern(
       path, [](double) { return 120.0; }, 30);
+  const int decoded = songs_decoded_for_beats();
   const AudioBeats first = track_beats_from_audio(path);
+  CHECK(songs_decoded_for_beats() == decoded + 1);
   const AudioBeats again = track_beats_from_audio(path);  // the onset strength kept from the first
+  CHECK(songs_decoded_for_beats() == decoded + 1);         // a hit: not decoded again
   CHECK(again.beats.times == first.beats.times);
   CHECK(again.bpm == first.bpm);
   // Another song under the same name (other length, other tempo): not the one kept.
   write_pattern(
       path, [](double) { return 90.0; }, 20);
   const AudioBeats other = track_beats_from_audio(path);
+  CHECK(songs_decoded_for_beats() == decoded + 2);
   CHECK(other.bpm == Approx(90).epsilon(0.02));
   CHECK(other.duration_s == Approx(20).margin(0.01));
 }
