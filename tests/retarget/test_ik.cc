@@ -98,3 +98,19 @@ TEST_CASE("IK stops when its steps only creep: fewer iterations, the same cost w
   CHECK(cost(b) <= cost(a) * 1.01);
   CHECK(cost(b) >= cost(a) * 0.999);  // it stopped early, it did not find better
 }
+
+TEST_CASE("IK restarts that find nothing better leave the configuration at the first descent's result", "[ik]") {
+  Fixture f;
+  const IkTargets t = f.targets_of(f.mo.stand_qpos);  // reached exactly from the stand pose
+  IkOptions opt;
+  opt.restart_above_m = -1;  // restart whatever the residual
+  opt.restarts = 3;
+  opt.max_iterations = 2;  // the jittered starts (up to 1 rad per joint) stay centimetres off in 2 steps
+  const IkResult r = solve_ik(f.config, t, f.mo.stand_qpos, f.mo.stand_qpos, opt);
+  REQUIRE(r.attempts == 4);
+  for (int j = 0; j < f.m->nq; ++j) CHECK(r.qpos[static_cast<size_t>(j)] == Approx(f.mo.stand_qpos[static_cast<size_t>(j)]).margin(1e-12));
+  // The state is the kept result's, not the last restart's.
+  for (int j = 0; j < f.m->nq; ++j) CHECK(f.config.data()->qpos[j] == r.qpos[static_cast<size_t>(j)]);
+  for (int j = 0; j < tga::kTga20JointCount; ++j)
+    CHECK((f.config.landmark(j) - t.position[static_cast<size_t>(j)]).norm() < 1e-12);
+}
