@@ -73,8 +73,7 @@ int write_sweep_summary(const std::string& out, const sim::SweepPart& part) {
 // One shard of the expanded list (1/1: all of it): its reports and summary.
 int run_sweep_shard(const std::vector<ginga_app::Job>& all_jobs, const std::vector<std::string>& all_names,
                     sim::SweepShard shard, int threads, const std::string& out) {
-  std::vector<sim::SweepInputs> inputs;
-  for (size_t i = 0; i < all_jobs.size(); ++i) inputs.push_back(ginga_app::sweep_job_inputs(all_jobs[i], all_names[i]));
+  const std::vector<sim::SweepInputs> inputs = ginga_app::sweep_job_inputs(all_jobs, all_names);
   sim::SweepPart part{shard, all_jobs.size(), ginga_app::sweep_jobs_digest(all_jobs, inputs), {}, inputs};
   std::vector<ginga_app::Job> jobs;
   std::vector<std::string> names;

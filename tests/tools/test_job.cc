@@ -3,6 +3,7 @@
 
 #include "test_util.h"
 #include "tools/app/job.h"
+#include "tools/app/job_run.h"
 
 using namespace ginga_app;
 using retarget::FootMode;
@@ -76,4 +77,25 @@ TEST_CASE("Job lists expand to the files they name, relative to the list", "[job
   for (const auto& j : jobs) CHECK(std::filesystem::exists(j));
   CHECK(std::filesystem::path(jobs[0]).filename() == "samba_mini.yaml");
   CHECK(std::filesystem::path(jobs[4]).filename() == "samba_mini.yaml");
+}
+
+TEST_CASE("The sweep digest changes with the hardware.yaml beside the robot", "[job]") {
+  const auto dir = test_util::temp_dir("sweep-hardware");
+  std::ofstream(dir / "robot.xml") << "<mujoco><worldbody><body><freejoint/><geom size=\".1\"/></body></worldbody></mujoco>\n";
+  std::ofstream(dir / "job.yaml") << "# the job's own bytes\n";
+  std::ofstream(dir / "hardware.yaml") << "robot: ball\ncontrol_rate_hz: 500\n";
+  Job job;
+  job.path = (dir / "job.yaml").string();
+  job.robot = job.scene = (dir / "robot.xml").string();
+  const std::vector<Job> jobs = {job, job};
+  const std::vector<std::string> names = {"a", "b"};
+  const auto inputs = sweep_job_inputs(jobs, names);
+  REQUIRE(inputs.size() == 2);
+  bool named = false;
+  for (const auto& [label, sha] : inputs[0].files) named = named || label == "hardware hardware.yaml";
+  CHECK(named);
+  CHECK(inputs[1].files == inputs[0].files);  // the second job's digests are the first's (hashed once)
+  const std::string before = sweep_jobs_digest(jobs, inputs);
+  std::ofstream(dir / "hardware.yaml") << "robot: ball\ncontrol_rate_hz: 250\n";
+  CHECK(sweep_jobs_digest(jobs, sweep_job_inputs(jobs, names)) != before);
 }

@@ -170,7 +170,8 @@ namespace {
 
 // A file's SHA-256, a folder's over its files (a recording may be one), an
 // MJCF model's over every file it includes or loads; "unreadable" where
-// the job's run will report the error itself.
+// the job's run will report the error itself; an InputError naming the
+// file where the file system refuses (a folder on the way not readable).
 std::string input_digest(const std::string& path, bool mjcf) {
   std::error_code ec;
   try {
@@ -185,18 +186,34 @@ std::string input_digest(const std::string& path, bool mjcf) {
     return retarget::sha256_hex(listing);
   } catch (const tga::InputError&) {
     return "unreadable";
+  } catch (const fs::filesystem_error& e) {
+    throw tga::InputError(path, 0, std::string("cannot read it: ") + e.code().message());
   }
 }
 
-}  // namespace
+// The digests of one sweep's inputs, each file hashed once: the jobs of a
+// sweep share robots, scenes and songs (a robot with its meshes is most of
+// the hashing).
+class InputDigests {
+ public:
+  const std::string& of(const std::string& path, bool mjcf) {
+    const auto key = std::make_pair(path, mjcf);
+    auto it = known_.find(key);
+    if (it == known_.end()) it = known_.emplace(key, input_digest(path, mjcf)).first;
+    return it->second;
+  }
 
-sim::SweepInputs sweep_job_inputs(const Job& job, const std::string& name) {
+ private:
+  std::map<std::pair<std::string, bool>, std::string> known_;
+};
+
+sim::SweepInputs job_inputs(const Job& job, const std::string& name, InputDigests& digests) {
   sim::SweepInputs in{name, {}};
   const fs::path dir = fs::path(job.path).parent_path();
   const auto add = [&](const char* what, const std::string& path, bool mjcf) {
     if (path.empty()) return;
     const fs::path rel = fs::path(path).lexically_relative(dir);
-    in.files.emplace_back(std::string(what) + " " + (rel.empty() ? path : rel.string()), input_digest(path, mjcf));
+    in.files.emplace_back(std::string(what) + " " + (rel.empty() ? path : rel.string()), digests.of(path, mjcf));
   };
   add("job file", job.path, false);
   add("robot", job.robot, true);
@@ -209,6 +226,15 @@ sim::SweepInputs sweep_job_inputs(const Job& job, const std::string& name) {
   add("recording", job.recording, false);
   add("beats", job.beats, false);
   return in;
+}
+
+}  // namespace
+
+std::vector<sim::SweepInputs> sweep_job_inputs(const std::vector<Job>& jobs, const std::vector<std::string>& names) {
+  InputDigests digests;
+  std::vector<sim::SweepInputs> out;
+  for (size_t i = 0; i < jobs.size() && i < names.size(); ++i) out.push_back(job_inputs(jobs[i], names[i], digests));
+  return out;
 }
 
 std::string sweep_jobs_digest(const std::vector<Job>& jobs, const std::vector<sim::SweepInputs>& inputs) {

@@ -34,10 +34,12 @@ sim::SimOptions options_of_job(const Job& job);
 std::vector<sim::JobResult> run_jobs(const std::vector<Job>& jobs, const std::vector<std::string>& names, int threads,
                                      const sim::SweepProgress& progress);
 
-// The files a sweep's job named `name` reads, each with its SHA-256: the
-// job file, the robot and the scene (each with every file it includes or
-// loads), the map, the TGA model, the recording and the beats.
-sim::SweepInputs sweep_job_inputs(const Job& job, const std::string& name);
+// The files each of a sweep's jobs (named by `names`) reads, each with its
+// SHA-256: the job file, the robot and the scene (each with every file it
+// includes or loads), the map (the job's, else beside the robot), the
+// hardware.yaml beside the robot or map, the TGA model, the recording and
+// the beats. Each file hashed once per call. tga::InputError naming a file the file system refuses.
+std::vector<sim::SweepInputs> sweep_job_inputs(const std::vector<Job>& jobs, const std::vector<std::string>& names);
 // The whole expanded list of a sweep: each job's name, the digests of its
 // inputs and the overrides (resolution, variability, seconds), in order
 // (shards of one list agree on it: sim::SweepPart::jobs_sha256).
