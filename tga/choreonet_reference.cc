@@ -57,11 +57,15 @@ ChoreoNetAnnotation read_entry(const nlohmann::json& e, const std::string& file)
 
 std::optional<ChoreoNetAnnotation> find_choreonet_annotation(const std::string& recording_path) {
   std::error_code ec;
-  const fs::path folder =
-      fs::is_directory(recording_path, ec) ? fs::path(recording_path) : fs::path(recording_path).parent_path();
-  const fs::path annotations = fs::absolute(folder, ec).parent_path() / "choreonet_annotations";
+  // Resolved from the recording's own path: a file given without a folder
+  // ("skeletons.json") is in the current folder, and its dance is that
+  // folder; "DANCE_X_1/" names the folder DANCE_X_1.
+  fs::path full = fs::absolute(recording_path, ec).lexically_normal();
+  if (!full.has_filename()) full = full.parent_path();
+  const fs::path folder = fs::is_directory(full, ec) ? full : full.parent_path();
+  const fs::path annotations = folder.parent_path() / "choreonet_annotations";
   if (!fs::is_directory(annotations, ec)) return std::nullopt;
-  const std::string dance = fs::absolute(folder, ec).filename().string();
+  const std::string dance = folder.filename().string();
   std::vector<fs::path> files;
   for (const auto& f : fs::directory_iterator(annotations, ec))
     if (f.path().extension() == ".json") files.push_back(f.path());

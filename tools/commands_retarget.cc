@@ -159,7 +159,10 @@ void add_shaping_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags
       "Write the trajectory even when the ZMP target is not met (marked reached: false; exit 1 all the same)");
   ranged_over_job(cmd, q, flags, "--fade", &R::fade_s, "Seconds to fade the dance in from rest and out to rest", 0.0,
                   10.0);
-  over_job(flags, cmd->add_flag("--variability", q.variability, "Key-poses with variability"), &R::variability);
+  over_job(flags,
+           cmd->add_flag("--variability,!--no-variability", q.variability,
+                         "Key-poses with variability (--no-variability: fixed, over a job's variability: true)"),
+           &R::variability);
   over_job(flags, cmd->add_option("--seed", q.seed, "Seed of the variability draws")->capture_default_str(), &R::seed);
   ranged_over_job(cmd, q, flags, "--rate", &R::rate_hz, "Control rate (Hz)", 50.0, 2000.0);
   ranged_over_job(cmd, q, flags, "--velocity-limit", &R::velocity_limit,

@@ -592,6 +592,29 @@ TEST_CASE("ChoreoNet annotations found beside a music-to-dance folder, none else
   std::filesystem::remove_all(root);
 }
 
+TEST_CASE("A ChoreoNet annotation is found from the recording's own folder, however the path is written",
+          "[choreography]") {
+  const auto root = test_util::temp_dir("choreonet_relative");
+  std::filesystem::create_directories(root / "DANCE_X_1");
+  std::filesystem::create_directories(root / "choreonet_annotations");
+  write_file_atomic((root / "DANCE_X_1" / "skeletons.json").string(), "{}");
+  write_file_atomic((root / "choreonet_annotations" / "X.json").string(),
+                    R"([{"name": "DANCE_X_1", "start_pos": 50, "end_pos": 650, "movements": ["a"], "durations": [4]}])");
+  const auto cwd = std::filesystem::current_path();
+  std::filesystem::current_path(root / "DANCE_X_1");  // a file given without a folder: its dance is this one
+  const auto bare = find_choreonet_annotation("skeletons.json");
+  std::filesystem::current_path(root);
+  const auto slash = find_choreonet_annotation("DANCE_X_1/");
+  const auto dotted = find_choreonet_annotation("DANCE_X_1/./skeletons.json");
+  std::filesystem::current_path(cwd);
+  for (const auto& a : {bare, slash, dotted}) {
+    REQUIRE(a);
+    CHECK(a->dance == "DANCE_X_1");
+    CHECK(a->start_s == 2.0);
+  }
+  std::filesystem::remove_all(root);
+}
+
 TEST_CASE("Real dances: choreography model r at half-beat, 1/10 of the numbers, re-timed, called choreographies",
           "[choreography][data]") {
   const std::string root = test_util::shared_data("mocap/music_to_dance");
