@@ -19,8 +19,8 @@ struct AssetDirs {
 
 // An asset named by the MJCF, resolved only once the whole model is read.
 struct AssetReference {
-  std::string tag, file;     // <mesh file="..."> and the like
-  std::string named_in;      // the MJCF file that names it
+  std::string tag, file;  // <mesh file="..."> and the like
+  std::string named_in;   // the MJCF file that names it
   int line = 0;
 };
 
@@ -49,7 +49,8 @@ class FileCollector {
       const fs::path relative = dir / a.file;
       const fs::path p = relative.is_absolute() ? relative : base_ / relative;
       if (!fs::is_regular_file(p))
-        throw tga::InputError(a.named_in, a.line, "<" + a.tag + " file=\"" + a.file + "\">: no such file " + p.string());
+        throw tga::InputError(a.named_in, a.line,
+                              "<" + a.tag + " file=\"" + a.file + "\">: no such file " + p.string());
       files.push_back(p.string());
     }
   }

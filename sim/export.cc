@@ -129,8 +129,8 @@ std::string hardware_problem(const CheckReportSummary& r, const std::string& lim
   if (r.hardware_file.empty()) return "the check used the default limits, export is held to " + limits_path;
   const std::string now = retarget::sha256_file(limits_path);
   if (now == r.hardware_sha256) return "";
-  return "the hardware limits " + limits_path + " (sha256 " + now.substr(0, 16) + "...) are not the ones the check used (" +
-         used + ", sha256 " + r.hardware_sha256.substr(0, 16) + "...)" +
+  return "the hardware limits " + limits_path + " (sha256 " + now.substr(0, 16) +
+         "...) are not the ones the check used (" + used + ", sha256 " + r.hardware_sha256.substr(0, 16) + "...)" +
          (limits_path == r.hardware_file ? ": the file changed since the check" : "");
 }
 

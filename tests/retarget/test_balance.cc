@@ -162,14 +162,16 @@ namespace {
 // A block on a free joint with a hinged arm, swaying sideways on a z = 0
 // floor, optionally tied by a spring-damper tendon to the world.
 ModelPtr tied_block(const std::string& name, const std::string& tendon) {
-  const auto path = std::filesystem::temp_directory_path() / ("ginga-test-" + name + "-" + std::to_string(::getpid()) + ".xml");
-  std::ofstream(path) << "<mujoco><worldbody><site name=\"anchor\" pos=\"0 1 0.5\"/>\n"
-                         "<body name=\"block\" pos=\"0 0 0.5\"><freejoint/><geom type=\"box\" size=\".1 .1 .1\"/>\n"
-                         "<site name=\"side\" pos=\"0 .1 0\"/><site name=\"top\" pos=\"0 0 .1\"/>\n"
-                         "<body name=\"arm\" pos=\"0 0 .1\"><joint name=\"elbow\" axis=\"1 0 0\"/>\n"
-                         "<geom type=\"capsule\" fromto=\"0 0 0 0 0 .3\" size=\".02\"/><site name=\"hand\" pos=\"0 0 .3\"/>"
-                         "</body></body></worldbody>\n<tendon>"
-                      << tendon << "</tendon></mujoco>\n";
+  const auto path =
+      std::filesystem::temp_directory_path() / ("ginga-test-" + name + "-" + std::to_string(::getpid()) + ".xml");
+  std::ofstream(path)
+      << "<mujoco><worldbody><site name=\"anchor\" pos=\"0 1 0.5\"/>\n"
+         "<body name=\"block\" pos=\"0 0 0.5\"><freejoint/><geom type=\"box\" size=\".1 .1 .1\"/>\n"
+         "<site name=\"side\" pos=\"0 .1 0\"/><site name=\"top\" pos=\"0 0 .1\"/>\n"
+         "<body name=\"arm\" pos=\"0 0 .1\"><joint name=\"elbow\" axis=\"1 0 0\"/>\n"
+         "<geom type=\"capsule\" fromto=\"0 0 0 0 0 .3\" size=\".02\"/><site name=\"hand\" pos=\"0 0 .3\"/>"
+         "</body></body></worldbody>\n<tendon>"
+      << tendon << "</tendon></mujoco>\n";
   ModelPtr m = load_model(path.string());
   std::filesystem::remove(path);
   return m;
@@ -200,7 +202,8 @@ double largest_gap(const std::vector<Eigen::Vector2d>& a, const std::vector<Eige
 
 TEST_CASE("A spring tendon from the world to the robot sends the ZMP through mj_inverse", "[retarget][balance]") {
   const std::string to_world =
-      "<spatial stiffness=\"40\" damping=\"3\" springlength=\"0.2\"><site site=\"anchor\"/><site site=\"side\"/></spatial>";
+      "<spatial stiffness=\"40\" damping=\"3\" springlength=\"0.2\"><site site=\"anchor\"/><site "
+      "site=\"side\"/></spatial>";
   const ModelPtr tied = tied_block("tied", to_world);
   const int fj = free_joint_of(tied.get());
   CHECK_FALSE(newton_euler_suffices(tied.get(), fj));
@@ -215,8 +218,9 @@ TEST_CASE("A spring tendon from the world to the robot sends the ZMP through mj_
   REQUIRE(newton_euler_suffices(free.get(), fj));
   CHECK(largest_gap(zmp, zero_moment_points(free.get(), tr, 0)) > 0.01);
   // A tendon inside the robot (block to arm) is an internal force: Newton-Euler still suffices, and agrees.
-  const ModelPtr inner = tied_block(
-      "inner", "<spatial stiffness=\"40\" damping=\"3\" springlength=\"0.1\"><site site=\"top\"/><site site=\"hand\"/></spatial>");
+  const ModelPtr inner = tied_block("inner",
+                                    "<spatial stiffness=\"40\" damping=\"3\" springlength=\"0.1\"><site "
+                                    "site=\"top\"/><site site=\"hand\"/></spatial>");
   REQUIRE(newton_euler_suffices(inner.get(), fj));
   ModelPtr inner_forced(mj_copyModel(nullptr, inner.get()));
   inner_forced->dof_armature[inner_forced->jnt_dofadr[fj]] = 1e-300;

@@ -108,7 +108,8 @@ TEST_CASE("IK restarts that find nothing better leave the configuration at the f
   opt.max_iterations = 2;  // the jittered starts (up to 1 rad per joint) stay centimetres off in 2 steps
   const IkResult r = solve_ik(f.config, t, f.mo.stand_qpos, f.mo.stand_qpos, opt);
   REQUIRE(r.attempts == 4);
-  for (int j = 0; j < f.m->nq; ++j) CHECK(r.qpos[static_cast<size_t>(j)] == Approx(f.mo.stand_qpos[static_cast<size_t>(j)]).margin(1e-12));
+  for (int j = 0; j < f.m->nq; ++j)
+    CHECK(r.qpos[static_cast<size_t>(j)] == Approx(f.mo.stand_qpos[static_cast<size_t>(j)]).margin(1e-12));
   // The state is the kept result's, not the last restart's.
   for (int j = 0; j < f.m->nq; ++j) CHECK(f.config.data()->qpos[j] == r.qpos[static_cast<size_t>(j)]);
   for (int j = 0; j < tga::kTga20JointCount; ++j)

@@ -36,12 +36,13 @@ std::string geom_xml(const mjModel* m, int g, const Eigen::Vector3d& shift = Eig
   mjtNum friction[3], solref[2], solimp[5];
   mju_copy(friction, m->geom_friction + 3 * g, 3), mju_copy(solref, m->geom_solref + 2 * g, 2);
   mju_copy(solimp, m->geom_solimp + 5 * g, 5);
-  const Eigen::Vector3d pos = Eigen::Vector3d(m->geom_pos[3 * g], m->geom_pos[3 * g + 1], m->geom_pos[3 * g + 2]) + shift;
+  const Eigen::Vector3d pos =
+      Eigen::Vector3d(m->geom_pos[3 * g], m->geom_pos[3 * g + 1], m->geom_pos[3 * g + 2]) + shift;
   return std::string("<geom type=\"") + kTypes[m->geom_type[g]] + "\" size=\"" + numbers(m->geom_size + 3 * g, 3) +
-         "\" pos=\"" + numbers(pos.data(), 3) + "\" quat=\"" + numbers(m->geom_quat + 4 * g, 4) +
-         "\" friction=\"" + numbers(friction, 3) + "\" condim=\"" + std::to_string(m->geom_condim[g]) +
-         "\" priority=\"" + std::to_string(m->geom_priority[g]) + "\" solref=\"" + numbers(solref, 2) +
-         "\" solimp=\"" + numbers(solimp, 5) + "\" margin=\"" + numbers(m->geom_margin + g, 1) + "\"/>\n";
+         "\" pos=\"" + numbers(pos.data(), 3) + "\" quat=\"" + numbers(m->geom_quat + 4 * g, 4) + "\" friction=\"" +
+         numbers(friction, 3) + "\" condim=\"" + std::to_string(m->geom_condim[g]) + "\" priority=\"" +
+         std::to_string(m->geom_priority[g]) + "\" solref=\"" + numbers(solref, 2) + "\" solimp=\"" +
+         numbers(solimp, 5) + "\" margin=\"" + numbers(m->geom_margin + g, 1) + "\"/>\n";
 }
 
 struct FootScene {
@@ -64,9 +65,10 @@ FootScene foot_scene(const mjModel* h, const std::string& foot, int noslip_itera
     if (h->geom_bodyid[g] != b || (h->geom_contype[g] == 0 && h->geom_conaffinity[g] == 0)) continue;
     sole_geoms.push_back(g);
     // Upright geoms (a box, sole spheres): their extent along the body's axes.
-    const Eigen::Vector3d half = h->geom_type[g] == mjGEOM_BOX
-                                     ? Eigen::Vector3d(h->geom_size[3 * g], h->geom_size[3 * g + 1], h->geom_size[3 * g + 2])
-                                     : Eigen::Vector3d::Constant(h->geom_size[3 * g]);
+    const Eigen::Vector3d half =
+        h->geom_type[g] == mjGEOM_BOX
+            ? Eigen::Vector3d(h->geom_size[3 * g], h->geom_size[3 * g + 1], h->geom_size[3 * g + 2])
+            : Eigen::Vector3d::Constant(h->geom_size[3 * g]);
     const Eigen::Vector3d at(h->geom_pos[3 * g], h->geom_pos[3 * g + 1], h->geom_pos[3 * g + 2]);
     lo = lo.cwiseMin(at - half), hi = hi.cwiseMax(at + half);
   }
@@ -85,8 +87,10 @@ FootScene foot_scene(const mjModel* h, const std::string& foot, int noslip_itera
                 h->opt.timestep, kIntegrators[h->opt.integrator], kCones[h->opt.cone], h->opt.impratio,
                 noslip_iterations);
   const Eigen::Vector3d size(hi.x() - lo.x(), hi.y() - lo.y(), 2 * kComAboveSoleM);
-  const Eigen::Vector3d square = size.cwiseProduct(size), inertia = out.mass_kg / 12 *
-      Eigen::Vector3d(square.y() + square.z(), square.x() + square.z(), square.x() + square.y());
+  const Eigen::Vector3d square = size.cwiseProduct(size),
+                        inertia =
+                            out.mass_kg / 12 *
+                            Eigen::Vector3d(square.y() + square.z(), square.x() + square.z(), square.x() + square.y());
   char body[400];
   std::snprintf(body, sizeof body,
                 "<body name=\"foot\" pos=\"0 0 %.17g\"><freejoint/>\n"

@@ -238,7 +238,7 @@ TEST_CASE("A song tracked again gives the same beats, and a song rewritten in pl
   const AudioBeats first = track_beats_from_audio(path);
   CHECK(songs_decoded_for_beats() == decoded + 1);
   const AudioBeats again = track_beats_from_audio(path);  // the onset strength kept from the first
-  CHECK(songs_decoded_for_beats() == decoded + 1);         // a hit: not decoded again
+  CHECK(songs_decoded_for_beats() == decoded + 1);        // a hit: not decoded again
   CHECK(again.beats.times == first.beats.times);
   CHECK(again.bpm == first.bpm);
   // Another song under the same name (other length, other tempo): not the one kept.

@@ -595,11 +595,11 @@ TEST_CASE("ChoreoNet annotations found beside a music-to-dance folder, none else
 TEST_CASE("A ChoreoNet annotation is found from the recording's own folder, however the path is written",
           "[choreography]") {
   const auto root = test_util::temp_dir("choreonet_relative");
-  std::filesystem::create_directories(root / "DANCE_X_1");
-  std::filesystem::create_directories(root / "choreonet_annotations");
+  for (const char* folder : {"DANCE_X_1", "choreonet_annotations"}) std::filesystem::create_directories(root / folder);
+  const std::string entry =
+      R"({"name": "DANCE_X_1", "start_pos": 50, "end_pos": 650, "movements": ["a"], "durations": [4]})";
+  write_file_atomic((root / "choreonet_annotations" / "X.json").string(), "[" + entry + "]");
   write_file_atomic((root / "DANCE_X_1" / "skeletons.json").string(), "{}");
-  write_file_atomic((root / "choreonet_annotations" / "X.json").string(),
-                    R"([{"name": "DANCE_X_1", "start_pos": 50, "end_pos": 650, "movements": ["a"], "durations": [4]}])");
   const auto cwd = std::filesystem::current_path();
   std::filesystem::current_path(root / "DANCE_X_1");  // a file given without a folder: its dance is this one
   const auto bare = find_choreonet_annotation("skeletons.json");

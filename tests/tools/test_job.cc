@@ -81,7 +81,8 @@ TEST_CASE("Job lists expand to the files they name, relative to the list", "[job
 
 TEST_CASE("The sweep digest changes with the hardware.yaml beside the robot", "[job]") {
   const auto dir = test_util::temp_dir("sweep-hardware");
-  std::ofstream(dir / "robot.xml") << "<mujoco><worldbody><body><freejoint/><geom size=\".1\"/></body></worldbody></mujoco>\n";
+  std::ofstream(dir / "robot.xml")
+      << "<mujoco><worldbody><body><freejoint/><geom size=\".1\"/></body></worldbody></mujoco>\n";
   std::ofstream(dir / "job.yaml") << "# the job's own bytes\n";
   std::ofstream(dir / "hardware.yaml") << "robot: ball\ncontrol_rate_hz: 500\n";
   Job job;
