@@ -100,3 +100,19 @@ TEST_CASE("The sweep digest changes with the hardware.yaml beside the robot", "[
   std::ofstream(dir / "hardware.yaml") << "robot: ball\ncontrol_rate_hz: 250\n";
   CHECK(sweep_jobs_digest(jobs, sweep_job_inputs(jobs, names)) != before);
 }
+
+TEST_CASE("A job's check reads the hardware.yaml beside its map when the robot has none", "[job]") {
+  // A third-party MJCF kept elsewhere, its map and limits in a models/NAME/ of their own.
+  const auto dir = test_util::temp_dir("job-hardware");
+  std::filesystem::create_directories(dir / "third_party");
+  std::filesystem::create_directories(dir / "limits");
+  std::ofstream(dir / "third_party" / "robot.xml")
+      << "<mujoco><worldbody><body><freejoint/><geom size=\".1\"/></body></worldbody></mujoco>\n";
+  std::ofstream(dir / "limits" / "hardware.yaml") << "robot: ball\ncontrol_rate_hz: 500\n";
+  Job job;
+  job.robot = (dir / "third_party" / "robot.xml").string();
+  job.map = (dir / "limits" / "tga_map.yaml").string();
+  const sim::SimOptions o = options_of_job(job);
+  REQUIRE(o.hardware);
+  CHECK(std::filesystem::equivalent(o.hardware->path, dir / "limits" / "hardware.yaml"));
+}

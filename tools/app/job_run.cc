@@ -122,8 +122,14 @@ void require_gains_in_scene(const Job& job, const mjModel* scene) {
                             "field 'gains." + name + "': " + job.scene + " has no joint or actuator of that name");
 }
 
+namespace {
+// The landmark map a job's run reads: its own, else the one beside the robot.
+std::string map_of_job(const Job& job) { return job.map.empty() ? retarget::map_beside(job.robot) : job.map; }
+}  // namespace
+
 sim::SimOptions options_of_job(const Job& job) {
-  sim::SimOptions o = sim::options_for_robot(job.robot);
+  // hardware.yaml beside the robot, else beside its map (the sweep digest hashes the same file).
+  sim::SimOptions o = sim::options_for_robot(job.robot, map_of_job(job));
   o.control_rate_hz = job.control_rate_hz;
   for (const auto& [name, g] : job.gains) {
     sim::PdGain pd;
@@ -219,7 +225,7 @@ sim::SweepInputs job_inputs(const Job& job, const std::string& name, InputDigest
   add("robot", job.robot, true);
   add("scene", job.scene, true);
   // The map and hardware.yaml the run reads when the job names none: beside the robot.
-  const std::string map = job.map.empty() ? retarget::map_beside(job.robot) : job.map;
+  const std::string map = map_of_job(job);
   add("map", map, false);
   add("hardware", retarget::hardware_file_beside(job.robot, map), false);
   add("model", job.model, false);

@@ -25,7 +25,8 @@ retarget::ModelPtr load_scene(const Job& job);
 // tga::InputError naming `gains.NAME` for a gain on a joint or actuator
 // the scene does not have (it would be ignored).
 void require_gains_in_scene(const Job& job, const mjModel* scene);
-// The check's options from a job: control rate, gains.
+// The check's options from a job: control rate, gains, and the hardware.yaml
+// beside the robot, else beside the job's map (or the map beside the robot).
 sim::SimOptions options_of_job(const Job& job);
 
 // Every job retargeted and checked on `threads` threads (0: all cores),
