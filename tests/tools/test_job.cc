@@ -3,6 +3,7 @@
 
 #include "test_util.h"
 #include "tools/app/job.h"
+#include "tools/app/job_run.h"
 
 using namespace ginga_app;
 using retarget::FootMode;
@@ -76,4 +77,42 @@ TEST_CASE("Job lists expand to the files they name, relative to the list", "[job
   for (const auto& j : jobs) CHECK(std::filesystem::exists(j));
   CHECK(std::filesystem::path(jobs[0]).filename() == "samba_mini.yaml");
   CHECK(std::filesystem::path(jobs[4]).filename() == "samba_mini.yaml");
+}
+
+TEST_CASE("The sweep digest changes with the hardware.yaml beside the robot", "[job]") {
+  const auto dir = test_util::temp_dir("sweep-hardware");
+  std::ofstream(dir / "robot.xml")
+      << "<mujoco><worldbody><body><freejoint/><geom size=\".1\"/></body></worldbody></mujoco>\n";
+  std::ofstream(dir / "job.yaml") << "# the job's own bytes\n";
+  std::ofstream(dir / "hardware.yaml") << "robot: ball\ncontrol_rate_hz: 500\n";
+  Job job;
+  job.path = (dir / "job.yaml").string();
+  job.robot = job.scene = (dir / "robot.xml").string();
+  const std::vector<Job> jobs = {job, job};
+  const std::vector<std::string> names = {"a", "b"};
+  const auto inputs = sweep_job_inputs(jobs, names);
+  REQUIRE(inputs.size() == 2);
+  bool named = false;
+  for (const auto& [label, sha] : inputs[0].files) named = named || label == "hardware hardware.yaml";
+  CHECK(named);
+  CHECK(inputs[1].files == inputs[0].files);  // the second job's digests are the first's (hashed once)
+  const std::string before = sweep_jobs_digest(jobs, inputs);
+  std::ofstream(dir / "hardware.yaml") << "robot: ball\ncontrol_rate_hz: 250\n";
+  CHECK(sweep_jobs_digest(jobs, sweep_job_inputs(jobs, names)) != before);
+}
+
+TEST_CASE("A job's check reads the hardware.yaml beside its map when the robot has none", "[job]") {
+  // A third-party MJCF kept elsewhere, its map and limits in a models/NAME/ of their own.
+  const auto dir = test_util::temp_dir("job-hardware");
+  std::filesystem::create_directories(dir / "third_party");
+  std::filesystem::create_directories(dir / "limits");
+  std::ofstream(dir / "third_party" / "robot.xml")
+      << "<mujoco><worldbody><body><freejoint/><geom size=\".1\"/></body></worldbody></mujoco>\n";
+  std::ofstream(dir / "limits" / "hardware.yaml") << "robot: ball\ncontrol_rate_hz: 500\n";
+  Job job;
+  job.robot = (dir / "third_party" / "robot.xml").string();
+  job.map = (dir / "limits" / "tga_map.yaml").string();
+  const sim::SimOptions o = options_of_job(job);
+  REQUIRE(o.hardware);
+  CHECK(std::filesystem::equivalent(o.hardware->path, dir / "limits" / "hardware.yaml"));
 }

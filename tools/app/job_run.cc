@@ -122,8 +122,14 @@ void require_gains_in_scene(const Job& job, const mjModel* scene) {
                             "field 'gains." + name + "': " + job.scene + " has no joint or actuator of that name");
 }
 
+namespace {
+// The landmark map a job's run reads: its own, else the one beside the robot.
+std::string map_of_job(const Job& job) { return job.map.empty() ? retarget::map_beside(job.robot) : job.map; }
+}  // namespace
+
 sim::SimOptions options_of_job(const Job& job) {
-  sim::SimOptions o = sim::options_for_robot(job.robot);
+  // hardware.yaml beside the robot, else beside its map (the sweep digest hashes the same file).
+  sim::SimOptions o = sim::options_for_robot(job.robot, map_of_job(job));
   o.control_rate_hz = job.control_rate_hz;
   for (const auto& [name, g] : job.gains) {
     sim::PdGain pd;
@@ -170,7 +176,8 @@ namespace {
 
 // A file's SHA-256, a folder's over its files (a recording may be one), an
 // MJCF model's over every file it includes or loads; "unreadable" where
-// the job's run will report the error itself.
+// the job's run will report the error itself; an InputError naming the
+// file where the file system refuses (a folder on the way not readable).
 std::string input_digest(const std::string& path, bool mjcf) {
   std::error_code ec;
   try {
@@ -185,30 +192,55 @@ std::string input_digest(const std::string& path, bool mjcf) {
     return retarget::sha256_hex(listing);
   } catch (const tga::InputError&) {
     return "unreadable";
+  } catch (const fs::filesystem_error& e) {
+    throw tga::InputError(path, 0, std::string("cannot read it: ") + e.code().message());
   }
 }
 
-}  // namespace
+// The digests of one sweep's inputs, each file hashed once: the jobs of a
+// sweep share robots, scenes and songs (a robot with its meshes is most of
+// the hashing).
+class InputDigests {
+ public:
+  const std::string& of(const std::string& path, bool mjcf) {
+    const auto key = std::make_pair(path, mjcf);
+    auto it = known_.find(key);
+    if (it == known_.end()) it = known_.emplace(key, input_digest(path, mjcf)).first;
+    return it->second;
+  }
 
-sim::SweepInputs sweep_job_inputs(const Job& job, const std::string& name) {
+ private:
+  std::map<std::pair<std::string, bool>, std::string> known_;
+};
+
+sim::SweepInputs job_inputs(const Job& job, const std::string& name, InputDigests& digests) {
   sim::SweepInputs in{name, {}};
   const fs::path dir = fs::path(job.path).parent_path();
   const auto add = [&](const char* what, const std::string& path, bool mjcf) {
     if (path.empty()) return;
     const fs::path rel = fs::path(path).lexically_relative(dir);
-    in.files.emplace_back(std::string(what) + " " + (rel.empty() ? path : rel.string()), input_digest(path, mjcf));
+    in.files.emplace_back(std::string(what) + " " + (rel.empty() ? path : rel.string()), digests.of(path, mjcf));
   };
   add("job file", job.path, false);
   add("robot", job.robot, true);
   add("scene", job.scene, true);
   // The map and hardware.yaml the run reads when the job names none: beside the robot.
-  const std::string map = job.map.empty() ? retarget::map_beside(job.robot) : job.map;
+  const std::string map = map_of_job(job);
   add("map", map, false);
   add("hardware", retarget::hardware_file_beside(job.robot, map), false);
   add("model", job.model, false);
   add("recording", job.recording, false);
   add("beats", job.beats, false);
   return in;
+}
+
+}  // namespace
+
+std::vector<sim::SweepInputs> sweep_job_inputs(const std::vector<Job>& jobs, const std::vector<std::string>& names) {
+  InputDigests digests;
+  std::vector<sim::SweepInputs> out;
+  for (size_t i = 0; i < jobs.size() && i < names.size(); ++i) out.push_back(job_inputs(jobs[i], names[i], digests));
+  return out;
 }
 
 std::string sweep_jobs_digest(const std::vector<Job>& jobs, const std::vector<sim::SweepInputs>& inputs) {
