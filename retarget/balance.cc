@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "retarget/contact_wrench.h"
 #include "retarget/mujoco_compat.h"
 #include "tga/error.h"
 
@@ -123,6 +124,67 @@ std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m_in, const Joint
   return out;
 }
 
+namespace {
+
+// The soles on the floor in this frame (centre within 5 mm of it): their
+// corners in world x, y, and which sole each is.
+struct PlantedSoles {
+  std::vector<std::vector<Eigen::Vector2d>> polygons;
+  std::vector<int> bodies;
+};
+PlantedSoles planted_soles(const mjData* d, const std::array<FootSole, 2>& soles,
+                           const std::array<std::vector<Vec3>, 2>& local, double floor_z) {
+  PlantedSoles out;
+  for (size_t s = 0; s < 2; ++s) {
+    const int b = soles[s].bodies.front();
+    if (body_point(d, b, local[s].front()).z() >= floor_z + 0.005) continue;
+    std::vector<Eigen::Vector2d> corners;
+    for (size_t i = 1; i < local[s].size(); ++i) corners.push_back(body_point(d, b, local[s][i]).head<2>());
+    out.polygons.push_back(convex_hull(corners));
+    out.bodies.push_back(b);
+  }
+  return out;
+}
+
+// qfrc minus each planted sole's share of the ground wrench, applied at its
+// centre of pressure (split_ground_wrench, docs/method.md s.8a). A ZMP
+// outside the soles is moved to the nearest point they can reach: the floor
+// gives no more. No ZMP (the floor carries nothing): no ground wrench.
+void subtract_sole_loads(const mjModel* m, mjData* d, const std::array<FootSole, 2>& soles,
+                         const std::array<std::vector<Vec3>, 2>& local, GroundWrench wrench, double floor_z,
+                         std::vector<double>& qfrc) {
+  const PlantedSoles planted = planted_soles(d, soles, local, floor_z);
+  // No minimum load: the floor's soft contacts give a flat sole the load its
+  // depth gives (both soles at the reference's depth: each CoP at its centre,
+  // the share by where the ZMP lies between them); a feed-forward that asks
+  // another share fights them, and its PD error walks the base off the
+  // reference (docs/method.md s.8a, measured).
+  ContactWrenchOptions o;
+  o.min_share = 0;
+  ContactWrenchSplit split = split_ground_wrench(wrench, planted.polygons, o);
+  if (split.status == WrenchSplitStatus::zmp_outside) {
+    std::vector<Eigen::Vector2d> all;
+    for (const auto& p : planted.polygons) all.insert(all.end(), p.begin(), p.end());
+    wrench.zmp = nearest_in_polygon(convex_hull(all), wrench.zmp);
+    split = split_ground_wrench(wrench, planted.polygons, o);
+  }
+  if (split.status != WrenchSplitStatus::split) return;
+  const int nv = m->nv;
+  std::vector<double> jacp(static_cast<size_t>(3 * nv)), jacr(static_cast<size_t>(3 * nv)), tmp(static_cast<size_t>(nv));
+  for (size_t s = 0; s < split.soles.size(); ++s) {
+    const SoleLoad& load = split.soles[s];
+    if (load.share == 0) continue;
+    const Vec3 at(load.cop.x(), load.cop.y(), floor_z), moment(0, 0, load.yaw_moment);
+    mj_jac(m, d, jacp.data(), jacr.data(), at.data(), planted.bodies[s]);
+    mju_mulMatTVec(tmp.data(), jacp.data(), load.force.data(), 3, nv);
+    for (int i = 0; i < nv; ++i) qfrc[static_cast<size_t>(i)] -= tmp[static_cast<size_t>(i)];
+    mju_mulMatTVec(tmp.data(), jacr.data(), moment.data(), 3, nv);
+    for (int i = 0; i < nv; ++i) qfrc[static_cast<size_t>(i)] -= tmp[static_cast<size_t>(i)];
+  }
+}
+
+}  // namespace
+
 std::vector<double> feedforward_torques(const RobotModel& model, const JointTrajectory& tr) {
   const mjModel* m_in = model.m;
   const Morphology& robot = model.morphology;
@@ -145,57 +207,24 @@ std::vector<double> feedforward_torques(const RobotModel& model, const JointTraj
   const ModelPtr m = inverse_model(m_in);
   DataPtr d = make_data(m.get());
   const double floor_z = lowest_geom_z(m.get(), d.get(), robot.stand_qpos.data());
-  // Each sole's centre on the floor as a point of its first body.
-  std::array<Vec3, 2> local;
+  // Each sole (its centre and corners on the floor) as points of its first body.
+  std::array<std::vector<Vec3>, 2> local;
   mj_kinematics(m.get(), d.get());
-  for (int s = 0; s < 2; ++s) {
-    const int b = soles[static_cast<size_t>(s)].bodies.front();
+  for (size_t s = 0; s < 2; ++s) {
+    const int b = soles[s].bodies.front();
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(d->xmat + 9 * b);
-    const Vec3 w(soles[static_cast<size_t>(s)].centre.x(), soles[static_cast<size_t>(s)].centre.y(), floor_z);
-    local[static_cast<size_t>(s)] = r.transpose() * (w - Vec3(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]));
+    const Vec3 origin(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]);
+    local[s].push_back(r.transpose() * (Vec3(soles[s].centre.x(), soles[s].centre.y(), floor_z) - origin));
+    for (const auto& c : soles[s].hull) local[s].push_back(r.transpose() * (Vec3(c.x(), c.y(), floor_z) - origin));
   }
-  std::vector<double> jacp(static_cast<size_t>(3 * nv)), jacr(static_cast<size_t>(3 * nv)),
-      qfrc(static_cast<size_t>(nv)), tmp(static_cast<size_t>(nv));
+  std::vector<double> qfrc(static_cast<size_t>(nv));
   for (int f = 0; f < tr.frames; ++f) {
     set_frame(m.get(), d.get(), tr, f);
     mj_inverse(m.get(), d.get());
     const BaseWrench w = base_wrench(m.get(), d.get(), robot.free_joint);
-    const Eigen::Vector2d p =
-        zmp_of(w, floor_z, 0);  // undefined only when the floor carries nothing: then split evenly
-    std::array<Vec3, 2> c;
-    std::array<double, 2> share{0, 0};
-    for (int s = 0; s < 2; ++s) {
-      const int b = soles[static_cast<size_t>(s)].bodies.front();
-      c[static_cast<size_t>(s)] = body_point(d.get(), b, local[static_cast<size_t>(s)]);
-      share[static_cast<size_t>(s)] = c[static_cast<size_t>(s)].z() < floor_z + 0.005 ? 1.0 : 0.0;  // on the floor
-    }
-    // The ground wrench shared by where the ZMP lies between the soles
-    // (Kajita et al., Introduction to Humanoid Robotics, 4.4).
-    if (share[0] > 0 && share[1] > 0) {
-      const Eigen::Vector2d a = c[0].head<2>(), b = c[1].head<2>();
-      share[0] =
-          p.allFinite() ? std::clamp((p - b).dot(a - b) / std::max((a - b).squaredNorm(), 1e-12), 0.0, 1.0) : 0.5;
-      share[1] = 1 - share[0];
-    }
-    const Eigen::Vector2d mid = share[0] * c[0].head<2>() + share[1] * c[1].head<2>();
-    const Vec3 zmp(p.x(), p.y(), floor_z);
-    const double yaw_moment = (w.torque + (w.origin - zmp).cross(w.force)).z();
     mju_copy(qfrc.data(), d->qfrc_inverse, nv);
-    for (int s = 0; s < 2; ++s) {
-      if (share[static_cast<size_t>(s)] == 0) continue;
-      // This foot's share acts at its sole centre moved by the ZMP's offset
-      // from the shares' mean: the shares then add up to the whole wrench.
-      Vec3 at = c[static_cast<size_t>(s)];
-      at.head<2>() += p - mid;
-      at.z() = floor_z;
-      mj_jac(m.get(), d.get(), jacp.data(), jacr.data(), at.data(), soles[static_cast<size_t>(s)].bodies.front());
-      const Vec3 force = share[static_cast<size_t>(s)] * w.force,
-                 moment(0, 0, share[static_cast<size_t>(s)] * yaw_moment);
-      mju_mulMatTVec(tmp.data(), jacp.data(), force.data(), 3, nv);
-      for (int i = 0; i < nv; ++i) qfrc[static_cast<size_t>(i)] -= tmp[static_cast<size_t>(i)];
-      mju_mulMatTVec(tmp.data(), jacr.data(), moment.data(), 3, nv);
-      for (int i = 0; i < nv; ++i) qfrc[static_cast<size_t>(i)] -= tmp[static_cast<size_t>(i)];
-    }
+    subtract_sole_loads(m.get(), d.get(), soles, local, ground_wrench(w.force, w.torque, w.origin, floor_z), floor_z,
+                        qfrc);
     for (int a = 0; a < nu; ++a)
       if (m->actuator_trntype[a] == mjTRN_JOINT)
         tau[static_cast<size_t>(f * nu + a)] =

@@ -322,3 +322,100 @@ TEST_CASE("The amplitude asked and kept reach the check report", "[sim][certific
   CHECK(j["amplitude"]["kept"].get<double>() == Approx(2 * t.zmp.amplitude));
   CHECK(t.zmp.amplitude < 1);  // twice the dance does not fit ginga_mini's feet
 }
+
+namespace {
+
+// The wrench a foot body takes from the floor, read back from the
+// feed-forward: on the leg's own dofs (the chain from the foot to the
+// floating base) inverse dynamics minus the feed-forward is J^T w, w the
+// force and moment about `at` that the feed-forward leaves to the floor.
+Eigen::Matrix<double, 6, 1> implied_foot_wrench(const mjModel* m, mjData* d, int foot, const retarget::Vec3& at,
+                                                const std::vector<double>& residual) {
+  std::vector<int> dofs;
+  for (int b = foot; b > 0; b = m->body_parentid[b])
+    for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j)
+      if (m->jnt_type[j] == mjJNT_HINGE) dofs.push_back(m->jnt_dofadr[j]);
+  REQUIRE(dofs.size() == 6);
+  std::vector<double> jacp(static_cast<size_t>(3 * m->nv)), jacr(static_cast<size_t>(3 * m->nv));
+  mj_jac(m, d, jacp.data(), jacr.data(), at.data(), foot);
+  Eigen::Matrix<double, 6, 6> jt;  // rows: leg dofs; columns: force, moment
+  Eigen::Matrix<double, 6, 1> r;
+  for (size_t i = 0; i < 6; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      jt(static_cast<int>(i), k) = jacp[static_cast<size_t>(k * m->nv + dofs[i])];
+      jt(static_cast<int>(i), 3 + k) = jacr[static_cast<size_t>(k * m->nv + dofs[i])];
+    }
+    r(static_cast<int>(i)) = residual[static_cast<size_t>(dofs[i])];
+  }
+  return jt.fullPivLu().solve(r);
+}
+
+}  // namespace
+
+TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure inside its sole",
+          "[sim][certificate][contact_wrench]") {
+  // The old split moved both soles' points of action by the ZMP's offset
+  // from the shares' mean: an ankle was asked for a moment no sole gives
+  // (CoP on the edge, a foot tipping under latency and pushes).
+  const ginga_app::Job job = ginga_app::load_job(kSrc + "/scenes/charleston_h.yaml");
+  retarget::RetargetRequest q = ginga_app::request_of_job(job);
+  q.seconds = 6;
+  const retarget::TrajectoryFile t = retarget::retarget_dance(q).file;
+  const retarget::ModelPtr m = retarget::load_model(job.robot);
+  const retarget::LandmarkMap map = retarget::load_landmark_map(kSrc + "/models/ginga_h/tga_map.yaml", m.get());
+  const retarget::Morphology mo = retarget::describe_robot(m.get(), map, job.robot);
+  const retarget::RobotModel robot{m.get(), mo, map};
+  const auto soles = retarget::foot_soles(robot);
+  const retarget::ModelPtr free_model(mj_copyModel(nullptr, m.get()));
+  free_model->opt.disableflags |= mjDSBL_CONSTRAINT;
+  retarget::DataPtr d = retarget::make_data(free_model.get());
+  const double floor_z = retarget::lowest_geom_z(free_model.get(), d.get(), mo.stand_qpos.data());
+  double weight = 0;
+  for (int b = 1; b < m->nbody; ++b) weight += m->body_mass[b] * 9.81;
+  // The soles in their foot bodies' frames (stand pose).
+  std::array<std::vector<retarget::Vec3>, 2> local;
+  for (size_t s = 0; s < 2; ++s)
+    for (const auto& c : soles[s].hull) {
+      const int b = soles[s].bodies.front();
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rot(d->xmat + 9 * b);
+      local[s].push_back(rot.transpose() * (retarget::Vec3(c.x(), c.y(), floor_z) -
+                                            retarget::Vec3(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2])));
+    }
+  const auto& tr = t.trajectory;
+  REQUIRE(tr.tau_ff.size() == static_cast<size_t>(tr.frames * m->nu));
+  int loaded = 0, light = 0;
+  double worst_margin = INFINITY;
+  std::vector<double> residual(static_cast<size_t>(m->nv));
+  for (int f = 0; f < tr.frames; f += 5) {
+    mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * m->nq)], m->nq);
+    mju_copy(d->qvel, &tr.qvel[static_cast<size_t>(f * m->nv)], m->nv);
+    mju_copy(d->qacc, &tr.qacc[static_cast<size_t>(f * m->nv)], m->nv);
+    mj_inverse(free_model.get(), d.get());
+    mju_copy(residual.data(), d->qfrc_inverse, m->nv);
+    for (int a = 0; a < m->nu; ++a)
+      residual[static_cast<size_t>(m->jnt_dofadr[m->actuator_trnid[2 * a]])] -=
+          tr.tau_ff[static_cast<size_t>(f * m->nu + a)] * m->actuator_gear[6 * a];
+    for (size_t s = 0; s < 2; ++s) {
+      const int b = soles[s].bodies.front();
+      std::vector<Eigen::Vector2d> hull;
+      retarget::Vec3 centre = retarget::Vec3::Zero();
+      for (const auto& c : local[s]) {
+        const retarget::Vec3 w = retarget::body_point(d.get(), b, c);
+        hull.push_back(w.head<2>());
+        centre += w / static_cast<double>(local[s].size());
+      }
+      centre.z() = floor_z;
+      const auto w = implied_foot_wrench(free_model.get(), d.get(), b, centre, residual);
+      if (w(2) < 0.02 * weight) {  // (almost) unloaded: no CoP to speak of
+        light += w(2) > -1e-6 * weight;
+        continue;
+      }
+      ++loaded;
+      const Eigen::Vector2d cop(centre.x() - w(4) / w(2), centre.y() + w(3) / w(2));
+      worst_margin = std::min(worst_margin, retarget::polygon_margin(retarget::convex_hull(hull), cop));
+    }
+  }
+  INFO("loaded foot-frames " << loaded << ", light " << light << ", worst CoP margin " << worst_margin << " m");
+  CHECK(loaded > tr.frames / 5);
+  CHECK(worst_margin >= -1e-6);  // inside the sole (its 25 % margin is given up only where the ZMP needs it)
+}
