@@ -126,20 +126,41 @@ std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m_in, const Joint
 
 namespace {
 
+// A sole as points (its centre first, then its corners, on the floor in the
+// stand pose) of the body that carries its floor-colliding geoms: the floor
+// pushes on that body, so its wrench passes every joint above it (the ankle
+// roll between an ankle body and a foot body too).
+struct SoleFrame {
+  int body = -1;
+  std::vector<Vec3> points;
+};
+SoleFrame sole_frame(const mjModel* m, const mjData* d, const FootSole& sole, double floor_z) {
+  SoleFrame out;
+  for (int b : sole.bodies)
+    for (int g = m->body_geomadr[b]; out.body < 0 && g >= 0 && g < m->body_geomadr[b] + m->body_geomnum[b]; ++g)
+      if (collides_with_floor(m, g)) out.body = b;
+  if (out.body < 0) out.body = sole.bodies.front();
+  const int b = out.body;
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(d->xmat + 9 * b);
+  const Vec3 origin(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]);
+  out.points.push_back(r.transpose() * (Vec3(sole.centre.x(), sole.centre.y(), floor_z) - origin));
+  for (const auto& c : sole.hull) out.points.push_back(r.transpose() * (Vec3(c.x(), c.y(), floor_z) - origin));
+  return out;
+}
+
 // The soles on the floor in this frame (centre within 5 mm of it): their
 // corners in world x, y, and which sole each is.
 struct PlantedSoles {
   std::vector<std::vector<Eigen::Vector2d>> polygons;
   std::vector<int> bodies;
 };
-PlantedSoles planted_soles(const mjData* d, const std::array<FootSole, 2>& soles,
-                           const std::array<std::vector<Vec3>, 2>& local, double floor_z) {
+PlantedSoles planted_soles(const mjData* d, const std::array<SoleFrame, 2>& soles, double floor_z) {
   PlantedSoles out;
-  for (size_t s = 0; s < 2; ++s) {
-    const int b = soles[s].bodies.front();
-    if (body_point(d, b, local[s].front()).z() >= floor_z + 0.005) continue;
+  for (const SoleFrame& sole : soles) {
+    const int b = sole.body;
+    if (body_point(d, b, sole.points.front()).z() >= floor_z + 0.005) continue;
     std::vector<Eigen::Vector2d> corners;
-    for (size_t i = 1; i < local[s].size(); ++i) corners.push_back(body_point(d, b, local[s][i]).head<2>());
+    for (size_t i = 1; i < sole.points.size(); ++i) corners.push_back(body_point(d, b, sole.points[i]).head<2>());
     out.polygons.push_back(convex_hull(corners));
     out.bodies.push_back(b);
   }
@@ -150,10 +171,9 @@ PlantedSoles planted_soles(const mjData* d, const std::array<FootSole, 2>& soles
 // centre of pressure (split_ground_wrench, docs/method.md s.8a). A ZMP
 // outside the soles is moved to the nearest point they can reach: the floor
 // gives no more. No ZMP (the floor carries nothing): no ground wrench.
-void subtract_sole_loads(const mjModel* m, mjData* d, const std::array<FootSole, 2>& soles,
-                         const std::array<std::vector<Vec3>, 2>& local, GroundWrench wrench, double floor_z,
-                         std::vector<double>& qfrc) {
-  const PlantedSoles planted = planted_soles(d, soles, local, floor_z);
+void subtract_sole_loads(const mjModel* m, mjData* d, const std::array<SoleFrame, 2>& soles, GroundWrench wrench,
+                         double floor_z, std::vector<double>& qfrc) {
+  const PlantedSoles planted = planted_soles(d, soles, floor_z);
   // No minimum load: the floor's soft contacts give a flat sole the load its
   // depth gives (both soles at the reference's depth: each CoP at its centre,
   // the share by where the ZMP lies between them); a feed-forward that asks
@@ -207,24 +227,16 @@ std::vector<double> feedforward_torques(const RobotModel& model, const JointTraj
   const ModelPtr m = inverse_model(m_in);
   DataPtr d = make_data(m.get());
   const double floor_z = lowest_geom_z(m.get(), d.get(), robot.stand_qpos.data());
-  // Each sole (its centre and corners on the floor) as points of its first body.
-  std::array<std::vector<Vec3>, 2> local;
   mj_kinematics(m.get(), d.get());
-  for (size_t s = 0; s < 2; ++s) {
-    const int b = soles[s].bodies.front();
-    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(d->xmat + 9 * b);
-    const Vec3 origin(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]);
-    local[s].push_back(r.transpose() * (Vec3(soles[s].centre.x(), soles[s].centre.y(), floor_z) - origin));
-    for (const auto& c : soles[s].hull) local[s].push_back(r.transpose() * (Vec3(c.x(), c.y(), floor_z) - origin));
-  }
+  const std::array<SoleFrame, 2> frames{sole_frame(m.get(), d.get(), soles[0], floor_z),
+                                        sole_frame(m.get(), d.get(), soles[1], floor_z)};
   std::vector<double> qfrc(static_cast<size_t>(nv));
   for (int f = 0; f < tr.frames; ++f) {
     set_frame(m.get(), d.get(), tr, f);
     mj_inverse(m.get(), d.get());
     const BaseWrench w = base_wrench(m.get(), d.get(), robot.free_joint);
     mju_copy(qfrc.data(), d->qfrc_inverse, nv);
-    subtract_sole_loads(m.get(), d.get(), soles, local, ground_wrench(w.force, w.torque, w.origin, floor_z), floor_z,
-                        qfrc);
+    subtract_sole_loads(m.get(), d.get(), frames, ground_wrench(w.force, w.torque, w.origin, floor_z), floor_z, qfrc);
     for (int a = 0; a < nu; ++a)
       if (m->actuator_trntype[a] == mjTRN_JOINT)
         tau[static_cast<size_t>(f * nu + a)] =

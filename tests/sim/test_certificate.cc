@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -329,34 +330,43 @@ namespace {
 // feed-forward: on the leg's own dofs (the chain from the foot to the
 // floating base) inverse dynamics minus the feed-forward is J^T w, w the
 // force and moment about `at` that the feed-forward leaves to the floor.
+// base_force accumulates what w does on the floating base's 6 dofs.
 Eigen::Matrix<double, 6, 1> implied_foot_wrench(const mjModel* m, mjData* d, int foot, const retarget::Vec3& at,
-                                                const std::vector<double>& residual) {
+                                                const std::vector<double>& residual,
+                                                Eigen::Matrix<double, 6, 1>& base_force) {
   std::vector<int> dofs;
   for (int b = foot; b > 0; b = m->body_parentid[b])
     for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j)
       if (m->jnt_type[j] == mjJNT_HINGE) dofs.push_back(m->jnt_dofadr[j]);
-  REQUIRE(dofs.size() == 6);
+  REQUIRE(dofs.size() >= 6);  // a leg that can hold a 6-D wrench
   std::vector<double> jacp(static_cast<size_t>(3 * m->nv)), jacr(static_cast<size_t>(3 * m->nv));
   mj_jac(m, d, jacp.data(), jacr.data(), at.data(), foot);
-  Eigen::Matrix<double, 6, 6> jt;  // rows: leg dofs; columns: force, moment
-  Eigen::Matrix<double, 6, 1> r;
-  for (size_t i = 0; i < 6; ++i) {
+  const int n = static_cast<int>(dofs.size());
+  Eigen::MatrixXd jt(n, 6);  // rows: leg dofs; columns: force, moment
+  Eigen::VectorXd r(n);
+  for (size_t i = 0; i < dofs.size(); ++i) {
     for (int k = 0; k < 3; ++k) {
       jt(static_cast<int>(i), k) = jacp[static_cast<size_t>(k * m->nv + dofs[i])];
       jt(static_cast<int>(i), 3 + k) = jacr[static_cast<size_t>(k * m->nv + dofs[i])];
     }
     r(static_cast<int>(i)) = residual[static_cast<size_t>(dofs[i])];
   }
-  return jt.fullPivLu().solve(r);
+  const Eigen::Matrix<double, 6, 1> w = jt.colPivHouseholderQr().solve(r);
+  CHECK((jt * w - r).norm() <= 1e-6 * (1 + r.norm()));  // the legs' torques are a foot wrench's
+  for (int i = 0; i < 6; ++i)
+    for (int k = 0; k < 3; ++k)
+      base_force(i) += jacp[static_cast<size_t>(k * m->nv + i)] * w(k) + jacr[static_cast<size_t>(k * m->nv + i)] * w(3 + k);
+  return w;
 }
 
 }  // namespace
 
 TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure inside its sole",
           "[sim][certificate][contact_wrench]") {
-  // The old split moved both soles' points of action by the ZMP's offset
-  // from the shares' mean: an ankle was asked for a moment no sole gives
-  // (CoP on the edge, a foot tipping under latency and pushes).
+  // The old split put each sole's load on its ankle-pitch body (the ankle
+  // roll joint below it never saw the floor's moment) and moved both soles'
+  // points of action by the ZMP's offset from the shares' mean: an ankle
+  // was asked for a moment no sole gives. Read back on the legs' 6 joints.
   const ginga_app::Job job = ginga_app::load_job(kSrc + "/scenes/charleston_h.yaml");
   retarget::RetargetRequest q = ginga_app::request_of_job(job);
   q.seconds = 6;
@@ -372,11 +382,18 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
   const double floor_z = retarget::lowest_geom_z(free_model.get(), d.get(), mo.stand_qpos.data());
   double weight = 0;
   for (int b = 1; b < m->nbody; ++b) weight += m->body_mass[b] * 9.81;
-  // The soles in their foot bodies' frames (stand pose).
+  // The soles in the frames of the bodies their geoms are on (stand pose):
+  // the floor's wrench reaches the legs there, through every joint above.
   std::array<std::vector<retarget::Vec3>, 2> local;
+  std::array<int, 2> foot{-1, -1};
+  for (int g = 0; g < m->ngeom; ++g)
+    for (size_t s = 0; s < 2; ++s)
+      if (retarget::collides_with_floor(m.get(), g) && m->geom_bodyid[g] != 0 &&
+          std::count(soles[s].bodies.begin(), soles[s].bodies.end(), m->geom_bodyid[g]))
+        foot[s] = m->geom_bodyid[g];
   for (size_t s = 0; s < 2; ++s)
     for (const auto& c : soles[s].hull) {
-      const int b = soles[s].bodies.front();
+      const int b = foot[s];
       const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rot(d->xmat + 9 * b);
       local[s].push_back(rot.transpose() * (retarget::Vec3(c.x(), c.y(), floor_z) -
                                             retarget::Vec3(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2])));
@@ -384,7 +401,7 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
   const auto& tr = t.trajectory;
   REQUIRE(tr.tau_ff.size() == static_cast<size_t>(tr.frames * m->nu));
   int loaded = 0, light = 0;
-  double worst_margin = INFINITY;
+  double worst_margin = INFINITY, worst_sum_error = 0;
   std::vector<double> residual(static_cast<size_t>(m->nv));
   for (int f = 0; f < tr.frames; f += 5) {
     mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * m->nq)], m->nq);
@@ -395,8 +412,9 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
     for (int a = 0; a < m->nu; ++a)
       residual[static_cast<size_t>(m->jnt_dofadr[m->actuator_trnid[2 * a]])] -=
           tr.tau_ff[static_cast<size_t>(f * m->nu + a)] * m->actuator_gear[6 * a];
+    Eigen::Matrix<double, 6, 1> base_force = Eigen::Matrix<double, 6, 1>::Zero();
     for (size_t s = 0; s < 2; ++s) {
-      const int b = soles[s].bodies.front();
+      const int b = foot[s];
       std::vector<Eigen::Vector2d> hull;
       retarget::Vec3 centre = retarget::Vec3::Zero();
       for (const auto& c : local[s]) {
@@ -405,7 +423,7 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
         centre += w / static_cast<double>(local[s].size());
       }
       centre.z() = floor_z;
-      const auto w = implied_foot_wrench(free_model.get(), d.get(), b, centre, residual);
+      const auto w = implied_foot_wrench(free_model.get(), d.get(), b, centre, residual, base_force);
       if (w(2) < 0.02 * weight) {  // (almost) unloaded: no CoP to speak of
         light += w(2) > -1e-6 * weight;
         continue;
@@ -414,8 +432,12 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
       const Eigen::Vector2d cop(centre.x() - w(4) / w(2), centre.y() + w(3) / w(2));
       worst_margin = std::min(worst_margin, retarget::polygon_margin(retarget::convex_hull(hull), cop));
     }
+    // The feet's wrenches, read back from the legs, are the one the base needs.
+    if (base_force.norm() > 0.5 * weight) worst_sum_error = std::max(worst_sum_error, (base_force - Eigen::Map<const Eigen::Matrix<double, 6, 1>>(d->qfrc_inverse)).norm() / weight);
   }
-  INFO("loaded foot-frames " << loaded << ", light " << light << ", worst CoP margin " << worst_margin << " m");
+  INFO("loaded foot-frames " << loaded << ", light " << light << ", worst CoP margin " << worst_margin
+                              << " m, worst sum error " << worst_sum_error << " of the weight");
+  CHECK(worst_sum_error < 1e-6);
   CHECK(loaded > tr.frames / 5);
   CHECK(worst_margin >= -1e-6);  // inside the sole (its 25 % margin is given up only where the ZMP needs it)
 }
