@@ -190,7 +190,8 @@ void subtract_sole_loads(const mjModel* m, mjData* d, const std::array<SoleFrame
   }
   if (split.status != WrenchSplitStatus::split) return;
   const int nv = m->nv;
-  std::vector<double> jacp(static_cast<size_t>(3 * nv)), jacr(static_cast<size_t>(3 * nv)), tmp(static_cast<size_t>(nv));
+  std::vector<double> jacp(static_cast<size_t>(3 * nv)), jacr(static_cast<size_t>(3 * nv)),
+      tmp(static_cast<size_t>(nv));
   for (size_t s = 0; s < split.soles.size(); ++s) {
     const SoleLoad& load = split.soles[s];
     if (load.share == 0) continue;

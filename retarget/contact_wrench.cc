@@ -175,8 +175,10 @@ ContactWrenchSplit split_two(const GroundWrench& w, const Polygon& a, const Poly
     double lo = 0, hi = 1;
     for (int i = 0; i < 40; ++i) {
       const double mid = (lo + hi) / 2;
-      if (auto m = shrunk_split(a, b, margins, p, mid)) lo = mid, s = m;
-      else hi = mid;
+      if (auto m = shrunk_split(a, b, margins, p, mid))
+        lo = mid, s = m;
+      else
+        hi = mid;
     }
     t = lo;
   }

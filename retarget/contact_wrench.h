@@ -24,17 +24,17 @@ GroundWrench ground_wrench(const Eigen::Vector3d& force, const Eigen::Vector3d& 
                            double floor_z);
 
 struct SoleLoad {
-  double share = 0;                              // of the normal force (and of the whole force)
+  double share = 0;                                 // of the normal force (and of the whole force)
   Eigen::Vector3d force = Eigen::Vector3d::Zero();  // share * the wrench's force
   Eigen::Vector2d cop = Eigen::Vector2d::Zero();    // where it acts, on the floor (the sole's centre when unloaded)
-  double yaw_moment = 0;                         // share * the wrench's yaw moment, about cop
+  double yaw_moment = 0;                            // share * the wrench's yaw moment, about cop
 };
 
 enum class WrenchSplitStatus {
-  split,         // the loads add up to the wrench, every CoP inside its sole
+  split,          // the loads add up to the wrench, every CoP inside its sole
   zmp_undefined,  // the floor carries nothing (no ZMP): no loads
-  zmp_outside,   // the ZMP lies outside the soles' convex hull: no split can give the wrench
-  no_sole,       // no sole on the floor
+  zmp_outside,    // the ZMP lies outside the soles' convex hull: no split can give the wrench
+  no_sole,        // no sole on the floor
 };
 
 struct ContactWrenchOptions {
@@ -62,7 +62,8 @@ struct ContactWrenchSplit {
 // [min_share, 1 - min_share]) among the shares for which the ZMP lies in
 // s S0 (+) (1 - s) S1 (the Minkowski sum of the soles shrunk by the margin);
 // then the CoPs nearest to the sole centres moved by one common offset.
-ContactWrenchSplit split_ground_wrench(const GroundWrench& wrench, const std::vector<std::vector<Eigen::Vector2d>>& soles,
+ContactWrenchSplit split_ground_wrench(const GroundWrench& wrench,
+                                       const std::vector<std::vector<Eigen::Vector2d>>& soles,
                                        const ContactWrenchOptions& options = {});
 
 // The point of the convex polygon (counter-clockwise) nearest to p.

@@ -154,6 +154,5 @@ TEST_CASE("Rotated soles, given clockwise: the same split, rotated", "[retarget]
   REQUIRE(turn.status == WrenchSplitStatus::split);
   CHECK(turn.soles[0].share == Approx(flat.soles[0].share));
   CHECK(turn.soles[0].share == Approx(0.8));
-  for (size_t i = 0; i < 2; ++i)
-    CHECK((turn.soles[i].cop - (about + r * (flat.soles[i].cop - about))).norm() < 1e-9);
+  for (size_t i = 0; i < 2; ++i) CHECK((turn.soles[i].cop - (about + r * (flat.soles[i].cop - about))).norm() < 1e-9);
 }

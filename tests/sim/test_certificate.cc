@@ -355,7 +355,8 @@ Eigen::Matrix<double, 6, 1> implied_foot_wrench(const mjModel* m, mjData* d, int
   CHECK((jt * w - r).norm() <= 1e-6 * (1 + r.norm()));  // the legs' torques are a foot wrench's
   for (int i = 0; i < 6; ++i)
     for (int k = 0; k < 3; ++k)
-      base_force(i) += jacp[static_cast<size_t>(k * m->nv + i)] * w(k) + jacr[static_cast<size_t>(k * m->nv + i)] * w(3 + k);
+      base_force(i) +=
+          jacp[static_cast<size_t>(k * m->nv + i)] * w(k) + jacr[static_cast<size_t>(k * m->nv + i)] * w(3 + k);
   return w;
 }
 
@@ -433,10 +434,13 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
       worst_margin = std::min(worst_margin, retarget::polygon_margin(retarget::convex_hull(hull), cop));
     }
     // The feet's wrenches, read back from the legs, are the one the base needs.
-    if (base_force.norm() > 0.5 * weight) worst_sum_error = std::max(worst_sum_error, (base_force - Eigen::Map<const Eigen::Matrix<double, 6, 1>>(d->qfrc_inverse)).norm() / weight);
+    if (base_force.norm() > 0.5 * weight)
+      worst_sum_error =
+          std::max(worst_sum_error,
+                   (base_force - Eigen::Map<const Eigen::Matrix<double, 6, 1>>(d->qfrc_inverse)).norm() / weight);
   }
   INFO("loaded foot-frames " << loaded << ", light " << light << ", worst CoP margin " << worst_margin
-                              << " m, worst sum error " << worst_sum_error << " of the weight");
+                             << " m, worst sum error " << worst_sum_error << " of the weight");
   CHECK(worst_sum_error < 1e-6);
   CHECK(loaded > tr.frames / 5);
   CHECK(worst_margin >= -1e-6);  // inside the sole (its 25 % margin is given up only where the ZMP needs it)
