@@ -7,7 +7,8 @@ dance:
   variability: false
   seed: 1
   # The largest of ginga dance's amplitude ladder (1, 0.8, 0.65, 0.5, 0.4, 0.3)
-  # that passes the robust check (16 rollouts): 0.6 already fails (rollout 5, latency +2: base 57.7 mm of 50); with the
+  # that passes the robust check (16 rollouts): 0.65 fails (rollouts 5 and 9, latency +2 and
+  # +1: base 56.8 mm of 50, with the feed-forward of docs/method.md s.8a); with the
   # whole amplitude the lesser-loaded foot carries under 5 % of the weight once
   # a bar and the robot rocks off the reference (docs/method.md s.9).
   amplitude: 0.5
