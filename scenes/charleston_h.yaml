@@ -9,7 +9,8 @@ dance:
   # The largest of ginga dance's amplitude ladder (1, 0.8, 0.65, 0.5, 0.4, 0.3)
   # that passes the robust check (16 rollouts): 0.5 since the feed-forward puts each sole's
   # load on the foot body, below the ankle roll joint (docs/method.md s.8a): CoP on the edge
-  # 0.094 s of 0.1 (rollout 15, latency +2); 0.65 CHARL065. With the whole amplitude the
+  # 0.094 s of 0.1 (rollout 15, latency +2); 0.65 fails (foot slip 12.2 mm of 10, rollouts 9,
+  # 13, 15). With the whole amplitude the
   # lesser-loaded foot carries under 5 % of the weight once a bar and the robot rocks off the
   # reference (docs/method.md s.9).
   amplitude: 0.5
