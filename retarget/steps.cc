@@ -1,0 +1,195 @@
+#include "retarget/steps.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace retarget {
+
+namespace {
+
+using Vec2 = Eigen::Vector2d;
+
+double wrap(double a) { return std::remainder(a, 2 * M_PI); }
+
+double foot_yaw(const FootSample& s) {
+  const Eigen::Vector3d d = s.toe - s.ankle;
+  return std::atan2(d.y(), d.x());
+}
+
+// Stances as index ranges [first, last] of the samples: low and still,
+// with hysteresis.
+std::vector<std::pair<int, int>> raw_stances(const std::vector<double>& t, const std::vector<FootSample>& foot,
+                                             double floor_z, const StepOptions& o) {
+  const int n = static_cast<int>(t.size());
+  std::vector<std::pair<int, int>> out;
+  bool down = false;
+  for (int i = 0; i < n; ++i) {
+    const int a = std::max(0, i - 1), b = std::min(n - 1, i + 1);
+    const auto mid = [&](int k) {
+      return Vec2(0.5 * (foot[k].ankle.head<2>() + foot[k].toe.head<2>()));
+    };
+    const double speed = b > a ? (mid(b) - mid(a)).norm() / (t[b] - t[a]) : 0;
+    const double h = std::min(foot[i].ankle.z(), foot[i].toe.z()) - floor_z;
+    if (down && (h > o.low_off_m || speed > o.still_off_m_s)) down = false;
+    const bool starts = !down && (i == 0 ? h <= o.low_off_m && speed <= o.still_off_m_s
+                                         : h < o.low_on_m && speed < o.still_on_m_s);
+    if (starts) out.emplace_back(i, i), down = true;
+    else if (down) out.back().second = i;
+  }
+  return out;
+}
+
+// One foot's stances: short touches dropped, the first from the start and
+// the last to the end, footprints moved from the stand as the dancer's move.
+std::vector<Stance> foot_stances(const std::vector<double>& t, const std::vector<FootSample>& foot, double floor_z,
+                                 const Footprint& stand, const StepOptions& o) {
+  std::vector<std::pair<int, int>> ranges;
+  for (auto r : raw_stances(t, foot, floor_z, o))
+    if (t[static_cast<size_t>(r.second)] - t[static_cast<size_t>(r.first)] >= o.min_stance_s) ranges.push_back(r);
+  const int n = static_cast<int>(t.size());
+  if (ranges.empty()) ranges.emplace_back(0, n - 1);  // never still: danced on the spot
+  ranges.front().first = 0, ranges.back().second = n - 1;
+  std::vector<Stance> out;
+  Vec2 first_at = Vec2::Zero();
+  double first_yaw = 0;
+  for (const auto& [a, b] : ranges) {
+    Vec2 at = Vec2::Zero();
+    double yaw = 0;
+    const double ref = foot_yaw(foot[static_cast<size_t>(a)]);
+    for (int i = a; i <= b; ++i)
+      at += foot[static_cast<size_t>(i)].ankle.head<2>() / (b - a + 1),
+          yaw += wrap(foot_yaw(foot[static_cast<size_t>(i)]) - ref) / (b - a + 1);
+    yaw += ref;
+    if (out.empty()) first_at = at, first_yaw = yaw;
+    Stance s;
+    s.start_s = t[static_cast<size_t>(a)], s.end_s = t[static_cast<size_t>(b)];
+    s.footprint.at = stand.at + (at - first_at);
+    s.footprint.yaw_rad = stand.yaw_rad + wrap(yaw - first_yaw);
+    out.push_back(s);
+  }
+  return out;
+}
+
+// Swings shorter than min_swing_s widened into their stances, half each.
+void widen_swings(std::vector<Stance>& s, const StepOptions& o) {
+  for (size_t k = 0; k + 1 < s.size(); ++k) {
+    const double short_by = o.min_swing_s - (s[k + 1].start_s - s[k].end_s);
+    if (short_by <= 0) continue;
+    s[k].end_s = std::max(s[k].start_s, s[k].end_s - 0.5 * short_by);
+    s[k + 1].start_s = std::min(s[k + 1].end_s, s[k].end_s + o.min_swing_s);
+  }
+}
+
+// Mean height of a foot over the samples in [a, b].
+double mean_height(const std::vector<double>& t, const std::vector<FootSample>& foot, double a, double b) {
+  double sum = 0;
+  int n = 0;
+  for (size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= a && t[i] <= b) sum += std::min(foot[i].ankle.z(), foot[i].toe.z()), ++n;
+  return n ? sum / n : 0;
+}
+
+// Foot k waits on the floor until `until`, then swings for at least min_swing_s.
+void wait_then_swing(std::vector<Stance>& s, size_t k, double until, const StepOptions& o) {
+  s[k].end_s = until;
+  s[k + 1].start_s = std::max(s[k + 1].start_s, until + o.min_swing_s);
+  s[k + 1].end_s = std::max(s[k + 1].end_s, s[k + 1].start_s);
+}
+
+// The first pair of swings (left k, right k) in the air together; false if none.
+bool first_overlap(const ContactSchedule& c, std::array<size_t, 2>& at) {
+  const auto& l = c.feet[0];
+  const auto& r = c.feet[1];
+  for (size_t i = 0; i + 1 < l.size(); ++i)
+    for (size_t j = 0; j + 1 < r.size(); ++j)
+      if (std::min(l[i + 1].start_s, r[j + 1].start_s) - std::max(l[i].end_s, r[j].end_s) > 1e-9) {
+        at = {i, j};
+        return true;
+      }
+  return false;
+}
+
+// Never both feet in the air: the lower foot is kept down (a jump is danced
+// with one foot on the floor). The foot that lifted first lands when the
+// other lifts if it has the time for a swing; else the later one waits.
+void one_foot_down(ContactSchedule& c, const std::vector<double>& t, const std::array<std::vector<FootSample>, 2>& feet,
+                   const StepOptions& o) {
+  std::array<size_t, 2> k{};
+  for (int guard = 0; guard < 10000 && first_overlap(c, k); ++guard) {
+    std::array<double, 2> lift{c.feet[0][k[0]].end_s, c.feet[1][k[1]].end_s},
+        land{c.feet[0][k[0] + 1].start_s, c.feet[1][k[1] + 1].start_s};
+    const double a = std::max(lift[0], lift[1]), b = std::min(land[0], land[1]);
+    const int kept = mean_height(t, feet[1], a, b) < mean_height(t, feet[0], a, b) ? 1 : 0, other = 1 - kept;
+    auto& s = c.feet[static_cast<size_t>(kept)];
+    const size_t i = k[static_cast<size_t>(kept)];
+    if (lift[kept] < lift[other] && lift[other] - lift[kept] >= o.min_swing_s)
+      s[i + 1].start_s = lift[other];  // lands as the other lifts
+    else if (lift[kept] < lift[other])
+      wait_then_swing(c.feet[static_cast<size_t>(other)], k[static_cast<size_t>(other)], land[kept], o);
+    else
+      wait_then_swing(s, i, land[other], o);
+  }
+}
+
+// Each stance kept beside the foot standing when it begins (no crossing)
+// and within reach of it, in time order.
+void keep_apart(ContactSchedule& c, const StepOptions& o) {
+  std::array<size_t, 2> next{1, 1};
+  for (;;) {
+    int side = -1;
+    for (int f = 0; f < 2; ++f)
+      if (next[f] < c.feet[f].size() &&
+          (side < 0 || c.feet[f][next[f]].start_s < c.feet[static_cast<size_t>(side)][next[side]].start_s))
+        side = f;
+    if (side < 0) return;
+    Stance& s = c.feet[static_cast<size_t>(side)][next[static_cast<size_t>(side)]++];
+    const auto& others = c.feet[static_cast<size_t>(1 - side)];
+    const Stance* other = &others.front();
+    for (const auto& x : others)
+      if (x.start_s <= s.start_s) other = &x;
+    const double heading = other->footprint.yaw_rad + 0.5 * wrap(s.footprint.yaw_rad - other->footprint.yaw_rad);
+    const Vec2 left(-std::sin(heading), std::cos(heading));
+    const double sign = side == 0 ? 1 : -1;  // the left foot on the left
+    const double beside = sign * (s.footprint.at - other->footprint.at).dot(left);
+    if (beside < o.min_lateral_m) s.footprint.at += sign * (o.min_lateral_m - beside) * left;
+    const Vec2 d = s.footprint.at - other->footprint.at;
+    if (d.norm() > o.max_stride_m) s.footprint.at = other->footprint.at + o.max_stride_m * d.normalized();
+  }
+}
+
+}  // namespace
+
+ContactSchedule contact_schedule(const std::vector<double>& t, const std::array<std::vector<FootSample>, 2>& feet,
+                                 const StepOptions& o) {
+  ContactSchedule c;
+  if (t.empty()) return c;
+  double floor_z = std::numeric_limits<double>::infinity();
+  for (const auto& foot : feet)
+    for (const auto& s : foot) floor_z = std::min({floor_z, s.ankle.z(), s.toe.z()});
+  for (int f = 0; f < 2; ++f) {
+    c.feet[static_cast<size_t>(f)] = foot_stances(t, feet[static_cast<size_t>(f)], floor_z, o.stand[static_cast<size_t>(f)], o);
+    widen_swings(c.feet[static_cast<size_t>(f)], o);
+  }
+  one_foot_down(c, t, feet, o);
+  keep_apart(c, o);
+  return c;
+}
+
+FootPose foot_pose(const std::vector<Stance>& s, double t, double lift_m) {
+  FootPose p;
+  if (s.empty()) return p;
+  size_t k = 0;
+  while (k + 1 < s.size() && s[k + 1].start_s <= t) ++k;
+  p.footprint = s[k].footprint;
+  if (t <= s[k].end_s || k + 1 == s.size()) return p;
+  const Stance &a = s[k], &b = s[k + 1];
+  const double u = (t - a.end_s) / std::max(b.start_s - a.end_s, 1e-9), w = u * u * u * (10 - 15 * u + 6 * u * u);
+  p.footprint.at = a.footprint.at + w * (b.footprint.at - a.footprint.at);
+  p.footprint.yaw_rad = a.footprint.yaw_rad + w * wrap(b.footprint.yaw_rad - a.footprint.yaw_rad);
+  p.lift_m = lift_m * 64 * std::pow(u * (1 - u), 3);
+  p.stance = false;
+  return p;
+}
+
+}  // namespace retarget

@@ -1,0 +1,168 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "retarget/steps.h"
+
+using namespace retarget;
+
+namespace {
+
+// Hand-built dancer's feet at 20 Hz over 3 s, both standing (ankle 5 cm up,
+// toe 10 cm ahead on the floor) at y = +-0.15 unless a move says otherwise.
+// A move lifts a foot by `lift` over the samples strictly between off_s and
+// on_s (first straight up, then across, then straight down) and puts it
+// down at `to` from on_s on.
+struct Move {
+  int side;
+  double off_s, on_s;
+  Eigen::Vector2d to;
+  double lift = 0.1;
+};
+
+struct Dancer {
+  std::vector<double> t;
+  std::array<std::vector<FootSample>, 2> feet;
+  explicit Dancer(const std::vector<Move>& moves) {
+    for (int i = 0; i <= 60; ++i) t.push_back(i * 0.05);
+    for (int side = 0; side < 2; ++side) {
+      Eigen::Vector2d at(0, side == 0 ? 0.15 : -0.15);
+      for (size_t i = 0; i < t.size(); ++i) {
+        Eigen::Vector2d xy = at;
+        double z = 0;
+        for (const Move& m : moves) {
+          if (m.side != side) continue;
+          const int first = static_cast<int>(std::lround(m.off_s / 0.05)) + 1,
+                    last = static_cast<int>(std::lround(m.on_s / 0.05)) - 1, k = static_cast<int>(i);
+          if (k >= first && k <= last) {
+            const double u = last > first ? static_cast<double>(k - first) / (last - first) : 1;
+            xy = at + u * (m.to - at), z = m.lift;
+          }
+          if (k == last + 1) at = m.to, xy = at;
+        }
+        FootSample s;
+        s.ankle = Eigen::Vector3d(xy.x(), xy.y(), 0.05 + z);
+        s.toe = Eigen::Vector3d(xy.x() + 0.1, xy.y(), z);
+        feet[static_cast<size_t>(side)].push_back(s);
+      }
+    }
+  }
+};
+
+StepOptions options() {
+  StepOptions o;
+  o.low_on_m = 0.02, o.low_off_m = 0.04, o.still_on_m_s = 0.2, o.still_off_m_s = 0.4;
+  o.min_stance_s = 0.25, o.min_swing_s = 0.2, o.min_lateral_m = 0.1, o.max_stride_m = 0.6;
+  o.stand[0].at = Eigen::Vector2d(0, 0.1), o.stand[1].at = Eigen::Vector2d(0, -0.1);
+  return o;
+}
+
+void check_stance(const Stance& s, double start, double end, double x, double y) {
+  CHECK(s.start_s == Approx(start));
+  CHECK(s.end_s == Approx(end));
+  CHECK(s.footprint.at.x() == Approx(x).margin(1e-12));
+  CHECK(s.footprint.at.y() == Approx(y).margin(1e-12));
+  CHECK(s.footprint.yaw_rad == Approx(0).margin(1e-12));
+}
+
+ContactSchedule schedule_of(const std::vector<Move>& moves) {
+  const Dancer d(moves);
+  return contact_schedule(d.t, d.feet, options());
+}
+
+}  // namespace
+
+TEST_CASE("Standing still is one stance per foot where the robot stands", "[retarget][steps]") {
+  const ContactSchedule c = schedule_of({});
+  CHECK(c.steps() == 0);
+  REQUIRE(c.feet[0].size() == 1);
+  REQUIRE(c.feet[1].size() == 1);
+  check_stance(c.feet[0][0], 0, 3, 0, 0.1);
+  check_stance(c.feet[1][0], 0, 3, 0, -0.1);
+}
+
+TEST_CASE("A side step: the left foot's stance moves as the dancer's, scaled onto the stand", "[retarget][steps]") {
+  const ContactSchedule c = schedule_of({{0, 1.0, 1.5, Eigen::Vector2d(0, 0.45)}});
+  CHECK(c.steps() == 1);
+  REQUIRE(c.feet[0].size() == 2);
+  check_stance(c.feet[0][0], 0, 1.0, 0, 0.1);
+  check_stance(c.feet[0][1], 1.5, 3, 0, 0.4);
+  REQUIRE(c.feet[1].size() == 1);
+  check_stance(c.feet[1][0], 0, 3, 0, -0.1);
+}
+
+TEST_CASE("A step forward and back is two steps, the middle stance forward", "[retarget][steps]") {
+  const ContactSchedule c =
+      schedule_of({{0, 1.0, 1.5, Eigen::Vector2d(0.3, 0.15)}, {0, 2.0, 2.5, Eigen::Vector2d(0, 0.15)}});
+  CHECK(c.steps() == 2);
+  REQUIRE(c.feet[0].size() == 3);
+  check_stance(c.feet[0][0], 0, 1.0, 0, 0.1);
+  check_stance(c.feet[0][1], 1.5, 2.0, 0.3, 0.1);
+  check_stance(c.feet[0][2], 2.5, 3, 0, 0.1);
+}
+
+TEST_CASE("A stamp in place is a step onto the same footprint", "[retarget][steps]") {
+  const ContactSchedule c = schedule_of({{1, 1.0, 1.5, Eigen::Vector2d(0, -0.15)}});
+  CHECK(c.steps() == 1);
+  REQUIRE(c.feet[1].size() == 2);
+  check_stance(c.feet[1][0], 0, 1.0, 0, -0.1);
+  check_stance(c.feet[1][1], 1.5, 3, 0, -0.1);
+}
+
+TEST_CASE("A touch shorter than the minimum stance is danced in the air", "[retarget][steps]") {
+  // Lifted 1.0-1.5, down 1.5-1.6 (0.1 s), lifted again 1.6-2.0.
+  const ContactSchedule c =
+      schedule_of({{0, 1.0, 1.5, Eigen::Vector2d(0.1, 0.15)}, {0, 1.6, 2.0, Eigen::Vector2d(0.2, 0.15)}});
+  CHECK(c.steps() == 1);
+  REQUIRE(c.feet[0].size() == 2);
+  check_stance(c.feet[0][0], 0, 1.0, 0, 0.1);
+  check_stance(c.feet[0][1], 2.0, 3, 0.2, 0.1);
+}
+
+TEST_CASE("A jump is danced with the lower foot kept down until the other lands", "[retarget][steps]") {
+  Move left{0, 1.0, 1.5, Eigen::Vector2d(0.2, 0.15)}, right{1, 1.0, 1.5, Eigen::Vector2d(0.2, -0.15)};
+  right.lift = 0.12;  // the right foot higher: the left is kept down
+  const ContactSchedule c = schedule_of({left, right});
+  CHECK(c.steps() == 2);
+  REQUIRE(c.feet[0].size() == 2);
+  REQUIRE(c.feet[1].size() == 2);
+  check_stance(c.feet[1][0], 0, 1.0, 0, -0.1);
+  check_stance(c.feet[1][1], 1.5, 3, 0.2, -0.1);
+  // Waits for the right to land at 1.5, then the minimum swing (0.2 s).
+  check_stance(c.feet[0][0], 0, 1.5, 0, 0.1);
+  check_stance(c.feet[0][1], 1.7, 3, 0.2, 0.1);
+}
+
+TEST_CASE("A foot crossing the other is kept the minimum distance beside it", "[retarget][steps]") {
+  // The left foot to y = -0.25 (0.1 right of the right foot): onto the robot
+  // y = 0.1 - 0.4 = -0.3, moved back to 0.1 left of the right foot's -0.1.
+  const ContactSchedule c = schedule_of({{0, 1.0, 1.5, Eigen::Vector2d(0, -0.25)}});
+  REQUIRE(c.feet[0].size() == 2);
+  check_stance(c.feet[0][1], 1.5, 3, 0, 0.0);
+}
+
+TEST_CASE("A step beyond the robot's reach is shortened to it", "[retarget][steps]") {
+  // Forward 0.8: (0.8, 0.1) is 0.82 from the right foot at (0, -0.1).
+  const ContactSchedule c = schedule_of({{0, 1.0, 1.5, Eigen::Vector2d(0.8, 0.15)}});
+  REQUIRE(c.feet[0].size() == 2);
+  const Eigen::Vector2d d = Eigen::Vector2d(0.8, 0.2).normalized() * 0.6;
+  check_stance(c.feet[0][1], 1.5, 3, d.x(), -0.1 + d.y());
+}
+
+TEST_CASE("A swing lifts the foot from footprint to footprint with zero velocity at both ends", "[retarget][steps]") {
+  std::vector<Stance> s(2);
+  s[0].end_s = 1, s[1].start_s = 2, s[1].end_s = 3;
+  s[1].footprint.at = Eigen::Vector2d(0.2, 0.1), s[1].footprint.yaw_rad = 0.4;
+  const FootPose mid = foot_pose(s, 1.5, 0.03);
+  CHECK_FALSE(mid.stance);
+  CHECK(mid.lift_m == Approx(0.03));
+  CHECK(mid.footprint.at.x() == Approx(0.1));
+  CHECK(mid.footprint.yaw_rad == Approx(0.2));
+  CHECK(foot_pose(s, 0.5, 0.03).stance);
+  CHECK(foot_pose(s, 2.5, 0.03).footprint.at.x() == Approx(0.2));
+  const double h = 1e-4;
+  const FootPose a = foot_pose(s, 1 + h, 0.03), b = foot_pose(s, 2 - h, 0.03);
+  CHECK(a.lift_m / h < 1e-6);
+  CHECK((a.footprint.at - s[0].footprint.at).norm() / h < 1e-6);
+  CHECK((s[1].footprint.at - b.footprint.at).norm() / h < 1e-6);
+}
