@@ -219,7 +219,36 @@ void scale_amplitude(const mjModel* m, JointTrajectory& tr, const std::vector<do
   fill_derivatives(m, tr);
 }
 
-BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr, const BalanceFilterOptions& opt) {
+namespace {
+
+// Stepping: each frame's support polygon (the hull of the soles in stance
+// at their footprints) and its ZMP margin target.
+struct FramePolygons {
+  std::vector<std::vector<Eigen::Vector2d>> hull;
+  std::vector<double> margin;
+};
+FramePolygons frame_polygons(const RobotModel& model, const FootTrack& track, double share) {
+  const auto soles = foot_soles(model);
+  FramePolygons out;
+  for (const auto& poses : track) {
+    std::vector<Eigen::Vector2d> pts;
+    for (size_t side = 0; side < 2; ++side) {
+      if (!poses[side].stance) continue;
+      const Eigen::Vector2d ankle =
+          model.morphology.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
+      const Eigen::Rotation2Dd turn(poses[side].footprint.yaw_rad);
+      for (const auto& p : soles[side].hull) pts.push_back(poses[side].footprint.at + turn * (p - ankle));
+    }
+    out.hull.push_back(convex_hull(pts));
+    out.margin.push_back(share * polygon_inner_radius(out.hull.back()));
+  }
+  return out;
+}
+
+}  // namespace
+
+BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr, const BalanceFilterOptions& opt,
+                                   const FootTrack* steps) {
   const mjModel* m = model.m;
   const Morphology& robot = model.morphology;
   BalanceFilterResult res;
@@ -227,6 +256,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
   const auto hull = stand_support_polygon(model);
   const double inner = polygon_inner_radius(hull);
   const double margin = opt.zmp_margin_share * inner, max_shift = opt.max_shift_share * inner;
+  const FramePolygons frames = steps ? frame_polygons(model, *steps, opt.zmp_margin_share) : FramePolygons{};
   res.zmp_margin_target_m = margin;
   Configuration config(model);
   const double floor_z = lowest_geom_z(m, config.data(), robot.stand_qpos.data());
@@ -243,10 +273,12 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
         outside += dt, res.zmp_undefined_s += dt, excess[f].setZero();
         continue;
       }
-      const double mg = polygon_margin(hull, zmp[f]);
-      min_margin = std::min(min_margin, mg);
+      const auto& h = steps ? frames.hull[f] : hull;
+      const double mg = polygon_margin(h, zmp[f]);
+      // Stepping: each frame against its own target, reported on the stand's scale.
+      min_margin = std::min(min_margin, steps ? mg - frames.margin[f] + margin : mg);
       if (mg < 0) outside += dt;
-      excess[f] = clamp_into(hull, margin, zmp[f]) - zmp[f];
+      excess[f] = clamp_into(h, steps ? frames.margin[f] : margin, zmp[f]) - zmp[f];
     }
   };
   // COM height above the floor, mean over the dance: the cart-table's z.
@@ -265,7 +297,13 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     tr = original;
     if (amplitude < 1) {
       scale_amplitude(m, tr, amplitude);
-      plant_feet(model, tr);
+      if (steps) {  // the pelvis keeps the steps' travel
+        for (int f = 0; f < tr.frames; ++f)
+          for (int c = 0; c < 2; ++c)
+            tr.qpos[static_cast<size_t>(f * nq + qa + c)] = original.qpos[static_cast<size_t>(f * nq + qa + c)];
+        fill_derivatives(m, tr);
+      }
+      plant_feet(model, tr, steps);
     }
     res.amplitude = amplitude;
     res.passes = 0;
@@ -283,7 +321,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
             total_y[static_cast<size_t>(f)] += dy[static_cast<size_t>(f)];
       }
       const double last_margin = res.zmp_margin_after_m, last_outside = res.outside_after_s;
-      plant_feet(model, tr);  // also refreshes qvel and qacc
+      plant_feet(model, tr, steps);  // also refreshes qvel and qacc
       measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
       if (res.zmp_margin_after_m <
           last_margin) {  // the legs' re-solve made it worse (an IK branch change): keep the last

@@ -67,7 +67,12 @@ void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, const std::v
 // the legs are re-solved so the feet stay planted; repeated until the ZMP
 // is inside or the passes run out. When it takes more than a small pelvis
 // shift, the dance's amplitude is reduced and the filter run again.
+// Stepping (a foot track): the support polygon is each frame's (double
+// support: the hull of both soles at their footprints; single support: the
+// stance sole), its margin target that polygon's share; the margins are
+// reported as the worst frame's excess over its target plus
+// zmp_margin_target_m (the stand's), so `reached` means the same.
 BalanceFilterResult balance_filter(const RobotModel& robot, JointTrajectory& trajectory,
-                                   const BalanceFilterOptions& options);
+                                   const BalanceFilterOptions& options, const FootTrack* steps = nullptr);
 
 }  // namespace retarget

@@ -57,6 +57,15 @@ Options synthesis_options(const RetargetRequest& q) {
   return o;
 }
 
+// The median beat interval (half a second without beats).
+double beat_period(std::vector<double> beats) {
+  if (beats.size() < 2) return 0.5;
+  for (size_t i = 0; i + 1 < beats.size(); ++i) beats[i] = beats[i + 1] - beats[i];
+  beats.pop_back();
+  std::nth_element(beats.begin(), beats.begin() + static_cast<std::ptrdiff_t>(beats.size() / 2), beats.end());
+  return beats[beats.size() / 2];
+}
+
 bool is_choreography_file(const std::string& path) {
   return tga::model_file_format(tga::read_file(path), path) == tga::kChoreographyFormat;
 }
@@ -151,6 +160,26 @@ DanceFidelity dance_fidelity(Configuration& robot, const JointTrajectory& tr, co
 
 namespace {
 
+// The pelvis's horizontal path, frames x (x, y).
+std::vector<double> root_travel(const mjModel* m, const Morphology& robot, const JointTrajectory& tr) {
+  std::vector<double> xy;
+  if (robot.free_joint < 0) return xy;  // a fixed base has no travel
+  const int qa = m->jnt_qposadr[robot.free_joint];
+  for (int f = 0; f < tr.frames; ++f)
+    for (int c = 0; c < 2; ++c) xy.push_back(tr.qpos[static_cast<size_t>(f * m->nq + qa + c)]);
+  return xy;
+}
+
+// A scaled trajectory given back the pelvis's horizontal path (stepping:
+// the feet's travel is not scaled), qvel and qacc recomputed.
+void keep_travel(const mjModel* m, const Morphology& robot, const std::vector<double>& xy, JointTrajectory& tr) {
+  if (xy.empty()) return;
+  const int qa = m->jnt_qposadr[robot.free_joint];
+  for (int f = 0; f < tr.frames && 2 * static_cast<size_t>(f) + 1 < xy.size(); ++f)
+    for (int c = 0; c < 2; ++c) tr.qpos[static_cast<size_t>(f * m->nq + qa + c)] = xy[static_cast<size_t>(2 * f + c)];
+  fill_derivatives(m, tr);
+}
+
 void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
   if (r.passes == 0) return;
   char buf[240];
@@ -178,16 +207,26 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   std::vector<double> beat_times;
   const std::string ext = fs::path(q.model_path).extension().string();
   const bool model_file = !q.model_data && (ext == ".yaml" || ext == ".yml");
+  const RobotModel model{m.get(), robot, map};
+  run.mode = q.mode;
   if (q.choreography_data || (model_file && is_choreography_file(q.model_path))) {
-    const tga::ChoreographyModel scaled =
-        rescale_choreography(q.choreography_data ? *q.choreography_data : tga::load_choreography_model(q.model_path),
-                             robot, q.mode == FootMode::planted);
-    const tga::MetricGrid grid = target_grid(q, scaled.beats_per_bar, scaled.resolution, scaled.source_bpm);
-    keys = tga::synthesize_choreography(scaled, grid, synthesis_options<tga::ChoreographySynthesisOptions>(q));
-    beat_times = grid.beat_times;
-    run.robot_model = tga::cycle_view(scaled);
+    const tga::ChoreographyModel source =
+        q.choreography_data ? *q.choreography_data : tga::load_choreography_model(q.model_path);
+    const auto synthesize = [&](FootMode mode) {
+      const tga::ChoreographyModel scaled = rescale_choreography(source, robot, mode == FootMode::planted);
+      const tga::MetricGrid grid = target_grid(q, scaled.beats_per_bar, scaled.resolution, scaled.source_bpm);
+      keys = tga::synthesize_choreography(scaled, grid, synthesis_options<tga::ChoreographySynthesisOptions>(q));
+      beat_times = grid.beat_times;
+      run.robot_model = tga::cycle_view(scaled);
+      run.file.beats_per_bar = scaled.beats_per_bar;
+    };
+    synthesize(q.choose_steps ? FootMode::stepping : q.mode);
+    if (q.choose_steps) {  // steps when the dancer makes any, else on the spot
+      run.steps = dance_steps(model, keys, beat_period(beat_times));
+      run.mode = run.steps.steps() > 0 ? FootMode::stepping : FootMode::planted;
+      if (run.mode == FootMode::planted) synthesize(run.mode);
+    }
     run.choreography = true;
-    run.file.beats_per_bar = scaled.beats_per_bar;
   } else if (q.model_data || model_file) {
     const tga::TgaModel model = q.model_data ? *q.model_data : tga::load_tga_model(q.model_path);
     const tga::TgaModel scaled = rescale_model(model, robot);
@@ -203,9 +242,9 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     keys = key_poses_of_recording(rec, robot, q.frame_rate_hz);
   }
   RetargetOptions ro;
-  ro.mode = q.mode;
-  const RobotModel model{m.get(), robot, map};
-  const auto poses = retarget_key_poses(model, keys, ro);
+  ro.mode = run.mode;
+  if (ro.mode == FootMode::stepping && !q.choose_steps) run.steps = dance_steps(model, keys, beat_period(beat_times));
+  const auto poses = retarget_key_poses(model, keys, ro, &run.steps);
   const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   TrajectoryFile& f = run.file;
@@ -216,7 +255,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.actuator_names = actuator_names(m.get());
   f.nq = m->nq;
   f.nv = m->nv;
-  f.mode = kFootModeNames.name(q.mode);
+  f.mode = kFootModeNames.name(ro.mode);
   f.seed = q.seed;
   f.amplitude_asked = q.amplitude;
   f.map_path = map_path;
@@ -229,7 +268,20 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   if (hardware && hardware->velocity_limit_rad_s > 0)
     velocity_limit = std::min(velocity_limit, hardware->velocity_share * hardware->velocity_limit_rad_s);
   f.trajectory = joint_trajectory(m.get(), robot, poses, q.rate_hz, velocity_limit, q.amplitude);
+  const bool stepping = ro.mode == FootMode::stepping;
+  // Stepping: the pelvis's travel is the steps', whatever the amplitude.
+  std::vector<double> travel;
+  if (stepping && q.amplitude != 1) {
+    travel = root_travel(m.get(), robot, joint_trajectory(m.get(), robot, poses, q.rate_hz, velocity_limit, 1));
+    keep_travel(m.get(), robot, travel, f.trajectory);
+  }
   fade_in_out(m.get(), f.trajectory, q.fade_s);
+  if (stepping) travel = root_travel(m.get(), robot, f.trajectory);
+  FootTrack track;
+  if (stepping) {
+    run.step_lift_m = step_lift_m(robot);
+    track = foot_track(run.steps, f.trajectory, run.step_lift_m, q.fade_s);
+  }
   // The hip yaw joints carry the pelvis turn: slower than them, with room
   // for the legs' own share of their speed.
   if (ro.mode == FootMode::planted) limit_pelvis_turn(m.get(), robot, f.trajectory, 0.8 * velocity_limit);
@@ -238,12 +290,13 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   bool ladder = true;
   double ladder_amplitude = 1;
   const auto balance = [&](JointTrajectory t) {
-    if (ro.mode == FootMode::planted) {
-      plant_feet(model, t);
+    if (stepping) keep_travel(m.get(), robot, travel, t);  // the torque limit's scaling kept off the travel
+    if (ro.mode != FootMode::follow) {
+      plant_feet(model, t, stepping ? &track : nullptr);
       BalanceFilterOptions bo;
       if (!q.zmp_filter || !ladder) bo.min_amplitude = 1;
       if (!q.zmp_filter) bo.passes = 0;  // measure only
-      f.zmp = balance_filter(model, t, bo);
+      f.zmp = balance_filter(model, t, bo, stepping ? &track : nullptr);
       f.zmp.amplitude *= ladder_amplitude;
     }
     t.tau_ff = feedforward_torques(model, t);

@@ -25,6 +25,9 @@ struct RetargetRequest {
   std::string model_path, model_label;
   std::string robot, map, beats;
   FootMode mode = FootMode::planted;
+  // A choreography: stepping if its dancer makes steps (dance_steps), else
+  // planted (mode ignored).
+  bool choose_steps = false;
   std::optional<tga::TgaModel> model_data;                  // a model made in memory (a job's reference dancer)
   std::optional<tga::ChoreographyModel> choreography_data;  // a job's recording when a choreography fits it
   double bpm = 0, seconds = 15, rate_hz = 500, velocity_limit = 6.0, frame_rate_hz = 50;
@@ -60,6 +63,9 @@ struct RetargetRun {
   bool choreography = false;  // the model was a choreography (its units rescaled like a cycle's classes)
   DanceFidelity fidelity;
   double seconds_per_key_pose = 0;
+  FootMode mode = FootMode::planted;  // the mode danced (the request's, or the one chosen)
+  ContactSchedule steps;              // stepping: the dance's steps
+  double step_lift_m = 0;             // stepping: how high a swing lifts the foot
 };
 
 // Throws tga::InputError for bad files. A model file is a TGA cycle model
@@ -69,7 +75,7 @@ RetargetRun retarget_dance(const RetargetRequest& request);
 // Every movement unit's spheres rescaled to the robot's segments as
 // rescale_model does a cycle's classes; the dance's travel with the legs.
 // Planted feet: the dance faces its first bar's way on the spot (turns and
-// travel need steps, which ginga does not make yet).
+// travel need steps: the other modes keep them).
 tga::ChoreographyModel rescale_choreography(const tga::ChoreographyModel& model, const Morphology& robot, bool planted);
 
 // The fidelity of a joint trajectory to the key-poses it was made from

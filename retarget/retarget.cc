@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "retarget/velocity_limit.h"
 #include "tga/error.h"
@@ -32,6 +33,12 @@ Mat3 dance_frame(const tga::KeyPoses& k) {
   f.col(1) = up.cross(left);
   f.col(2) = up;
   return f;  // world = f * canonical
+}
+
+// The dancer's landmark j at key-pose i where the dance puts it (the
+// centroid track's travel included), in the robot's axes.
+Vec3 dancer_at(const tga::KeyPoses& k, const Mat3& dance, size_t i, int j) {
+  return to_robot_axes(dance.transpose() * (k.poses[i][static_cast<size_t>(j)] + k.centroid[i]));
 }
 
 // Limbs that may be pushed out of a self-contact, and the landmarks that
@@ -183,8 +190,10 @@ double polygon_inner_radius(const std::vector<Eigen::Vector2d>& hull) {
 }
 
 std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& model, const tga::KeyPoses& k,
-                                             const RetargetOptions& opt) {
+                                             const RetargetOptions& opt, const ContactSchedule* steps) {
   using namespace tga;
+  const bool stepping = opt.mode == FootMode::stepping;
+  if (stepping && !steps) throw std::invalid_argument("retarget_key_poses: stepping needs the dance's steps");
   const mjModel* m = model.m;
   const Morphology& robot = model.morphology;
   Configuration config(model);
@@ -214,6 +223,14 @@ std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& model, const tga:
     const Vec3 dance_feet = 0.5 * (rel[kLeftAnkle] + rel[kRightAnkle]);
     const Vec3 sway = to_robot_axes(dance.transpose() * k.centroid[i]);
     Vec3 root = feet_mid - dance_feet + Vec3(sway.x(), sway.y(), 0);
+    std::array<FootPose, 2> step_feet;
+    if (stepping) {  // above the robot's feet as the dancer's pelvis is above the dancer's: the travel follows the steps
+      for (size_t side = 0; side < 2; ++side)
+        step_feet[side] = foot_pose(steps->feet[side], k.times[i], step_lift_m(robot));
+      const Vec3 over = dancer_at(k, dance, i, kRoot) -
+                        0.5 * (dancer_at(k, dance, i, kLeftAnkle) + dancer_at(k, dance, i, kRightAnkle));
+      root.head<2>() = 0.5 * (step_feet[0].footprint.at + step_feet[1].footprint.at) + over.head<2>();
+    }
     // Pelvis height bounded: never so high that the knees must lock straight
     // (the IK would flip at the singularity), never a deep squat.
     root.z() =
@@ -228,10 +245,10 @@ std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& model, const tga:
         t.position[static_cast<size_t>(j)] = base + rel[static_cast<size_t>(j)];
         t.weight[static_cast<size_t>(j)] = 1.0;
       }
-      if (opt.mode == FootMode::planted) {
-        // Feet flat and fixed: where they stand, heavily weighted.
+      if (opt.mode != FootMode::follow) {
+        // Feet flat: where they stand (or step), heavily weighted.
         for (int j : {kLeftAnkle, kLeftToe, kRightAnkle, kRightToe}) t.weight[static_cast<size_t>(j)] = 0;
-        t.points = feet;
+        t.points = stepping ? feet_at(model, feet, step_feet) : feet;
       }
       // Regularised towards the previous pose: continuity, no jumps between IK branches.
       const IkResult r = solve_ik(config, t, q, q, ik);  // leaves config at r.qpos
@@ -302,6 +319,68 @@ std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& model, const tga:
     }
     q = kp.qpos;  // warm start the next key-pose
     out.push_back(kp);
+  }
+  return out;
+}
+
+ContactSchedule dance_steps(const RobotModel& model, const tga::KeyPoses& k, double beat_s) {
+  const Morphology& robot = model.morphology;
+  const Mat3 dance = dance_frame(k);
+  std::array<std::vector<FootSample>, 2> feet;
+  const int ends[2][2] = {{tga::kLeftAnkle, tga::kLeftToe}, {tga::kRightAnkle, tga::kRightToe}};
+  for (size_t i = 0; i < k.poses.size(); ++i)
+    for (size_t side = 0; side < 2; ++side)
+      feet[side].push_back({dancer_at(k, dance, i, ends[side][0]), dancer_at(k, dance, i, ends[side][1])});
+  const double leg = robot.segment_lengths[tga::kLeftKnee] + robot.segment_lengths[tga::kLeftAnkle];
+  StepOptions o;
+  o.low_on_m *= leg, o.low_off_m *= leg, o.still_on_m_s *= leg, o.still_off_m_s *= leg;
+  o.max_stride_m *= leg;
+  o.min_stance_s = 0.5 * beat_s;
+  o.min_swing_s = std::max(o.min_swing_s, 0.5 * beat_s);
+  for (size_t side = 0; side < 2; ++side)
+    o.stand[side].at = robot.stand_landmarks[static_cast<size_t>(ends[side][0])].head<2>();
+  // Beside the other foot by most of the stand's width: no crossing, no touching.
+  o.min_lateral_m = 0.8 * std::abs(o.stand[0].at.y() - o.stand[1].at.y());
+  return contact_schedule(k.times, feet, o);
+}
+
+double step_lift_m(const Morphology& robot) {
+  return 0.08 * (robot.segment_lengths[tga::kLeftKnee] + robot.segment_lengths[tga::kLeftAnkle]);
+}
+
+FootTrack foot_track(const ContactSchedule& steps, const JointTrajectory& tr, double lift_m, double fade_s) {
+  FootTrack track(static_cast<size_t>(tr.frames));
+  for (int f = 0; f < tr.frames; ++f)
+    for (size_t side = 0; side < 2; ++side)
+      track[static_cast<size_t>(f)][side] = foot_pose(steps.feet[side], tr.start_s + f / tr.rate_hz, lift_m);
+  // Faded as fade_in_out fades the motion: the same weights.
+  const int n = tr.frames, fade = std::min(n / 2, static_cast<int>(std::lround(fade_s * tr.rate_hz)));
+  if (fade < 2) return track;
+  const auto first = track.front(), last = track.back();
+  for (int i = 0; i < fade; ++i) {
+    const double s = static_cast<double>(i) / fade, w = s * s * s * (10 - 15 * s + 6 * s * s);
+    for (auto [frame, end] : {std::pair{i, &first}, std::pair{n - 1 - i, &last}})
+      for (size_t side = 0; side < 2; ++side) {
+        FootPose& p = track[static_cast<size_t>(frame)][side];
+        const FootPose& e = (*end)[side];
+        p.footprint.at = e.footprint.at + w * (p.footprint.at - e.footprint.at);
+        p.footprint.yaw_rad = e.footprint.yaw_rad + w * (p.footprint.yaw_rad - e.footprint.yaw_rad);
+        p.lift_m *= w;
+      }
+  }
+  return track;
+}
+
+std::vector<PointTarget> feet_at(const RobotModel& model, const std::vector<PointTarget>& planted,
+                                 const std::array<FootPose, 2>& poses) {
+  std::vector<PointTarget> out = planted;
+  const size_t per_foot = planted.size() / 2;  // planted_feet: the left foot's points, then the right's
+  for (size_t i = 0; i < out.size(); ++i) {
+    const size_t side = i / per_foot;
+    const FootPose& p = poses[side];
+    const Eigen::Vector2d ankle = model.morphology.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
+    const Eigen::Vector2d xy = Eigen::Rotation2Dd(p.footprint.yaw_rad) * (planted[i].position.head<2>() - ankle);
+    out[i].position = Vec3(p.footprint.at.x() + xy.x(), p.footprint.at.y() + xy.y(), planted[i].position.z() + p.lift_m);
   }
   return out;
 }
@@ -474,12 +553,18 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
   fill_derivatives(m, tr);
 }
 
-void plant_feet(const RobotModel& model, JointTrajectory& tr) {
+void plant_feet(const RobotModel& model, JointTrajectory& tr, const FootTrack* track) {
   const mjModel* m = model.m;
   const Morphology& robot = model.morphology;
-  const std::vector<PointTarget> feet = planted_feet(model);
+  const std::vector<PointTarget> planted = planted_feet(model);
+  std::vector<PointTarget> moved;
+  // The feet's targets at frame f: where they stand, or the track's.
+  const auto feet = [&](int f) -> const std::vector<PointTarget>& {
+    if (!track) return planted;
+    moved = feet_at(model, planted, (*track)[static_cast<size_t>(f)]);
+    return moved;
+  };
   IkTargets t;
-  t.points = feet;
   IkOptions opt;
   opt.restarts = 0;
   opt.max_iterations = 30;
@@ -502,11 +587,12 @@ void plant_feet(const RobotModel& model, JointTrajectory& tr) {
   while (!todo.empty()) {
     for (int f : todo) {
       std::copy(given.begin() + f * nq, given.begin() + (f + 1) * nq, q.begin());
+      t.points = feet(f);
       const IkResult r = solve_ik(config, t, q, q, opt);
       for (size_t j = 0; j < legs_qpos.size(); ++j)
         correction(f, static_cast<Eigen::Index>(j)) =
             r.qpos[static_cast<size_t>(legs_qpos[j])] - q[static_cast<size_t>(legs_qpos[j])];
-      residual[static_cast<size_t>(f)] = foot_error(config, feet, r.qpos.data());
+      residual[static_cast<size_t>(f)] = foot_error(config, t.points, r.qpos.data());
     }
     std::vector<int> knots;
     for (int f = 0; f < n; ++f)
@@ -520,7 +606,7 @@ void plant_feet(const RobotModel& model, JointTrajectory& tr) {
       const double allowed =
           kPlantToleranceM + std::max(residual[static_cast<size_t>(a)], residual[static_cast<size_t>(b)]);
       for (int f = a + 1; f < b; ++f)
-        if (foot_error(config, feet, &tr.qpos[static_cast<size_t>(f * nq)]) > allowed) {
+        if (foot_error(config, feet(f), &tr.qpos[static_cast<size_t>(f * nq)]) > allowed) {
           todo.push_back((a + b) / 2);
           break;
         }

@@ -8,6 +8,7 @@
 
 #include "retarget/floor.h"
 #include "retarget/ik.h"
+#include "retarget/steps.h"
 #include "tga/enum_names.h"
 #include "tga/synthesis.h"
 
@@ -17,11 +18,13 @@ namespace retarget {
 // the parent's centroid) and each radius by robot / source segment length.
 tga::TgaModel rescale_model(const tga::TgaModel& model, const Morphology& robot);
 
-// planted: feet flat and fixed, balance kept; follow: the feet follow the dance.
-enum class FootMode { planted, follow };
+// planted: feet flat and fixed, balance kept; follow: the feet follow the
+// dance; stepping: the dancer's steps (steps.h) danced, feet flat on the
+// floor in each stance, balance kept.
+enum class FootMode { planted, follow, stepping };
 // Its names in job files, options and trajectories.
-inline constexpr tga::EnumNames<FootMode, 2> kFootModeNames{
-    {{{FootMode::planted, "planted"}, {FootMode::follow, "follow"}}}};
+inline constexpr tga::EnumNames<FootMode, 3> kFootModeNames{
+    {{{FootMode::planted, "planted"}, {FootMode::follow, "follow"}, {FootMode::stepping, "stepping"}}}};
 
 struct RetargetOptions {
   FootMode mode = FootMode::planted;
@@ -81,9 +84,29 @@ double polygon_inner_radius(const std::vector<Eigen::Vector2d>& hull);
 // centroid's sway relative to the recording's mean. Frames at rate_hz.
 tga::KeyPoses key_poses_of_recording(const tga::Recording& tga20, const Morphology& robot, double rate_hz);
 
-// Key-poses of a model already rescaled to the robot.
+// Key-poses of a model already rescaled to the robot. Stepping mode needs
+// the dance's steps (dance_steps): the feet where they put them, the
+// pelvis carried by the dance's travel.
 std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& robot, const tga::KeyPoses& keys,
-                                             const RetargetOptions& options);
+                                             const RetargetOptions& options, const ContactSchedule* steps = nullptr);
+
+// The dance's steps onto the robot: the scaled dancer's ankles and toes
+// over the key-poses (in the robot's axes, as the IK targets are), the
+// robot's feet where it stands first; thresholds scaled to the robot's leg,
+// the minimum stance half a beat of beat_s.
+ContactSchedule dance_steps(const RobotModel& robot, const tga::KeyPoses& keys, double beat_s);
+// How high a swing lifts the foot: a few cm for a human-sized leg.
+double step_lift_m(const Morphology& robot);
+// Each foot's pose at every frame of a trajectory (left, right): the
+// schedule's, faded from the first and to the last frame's over fade_s as
+// fade_in_out fades the motion.
+using FootTrack = std::vector<std::array<FootPose, 2>>;
+struct JointTrajectory;
+FootTrack foot_track(const ContactSchedule& steps, const JointTrajectory& trajectory, double lift_m, double fade_s);
+// planted_feet's targets carried onto the feet's poses: each foot's points
+// turned by its yaw about its stand ankle, moved to its footprint, lifted.
+std::vector<PointTarget> feet_at(const RobotModel& robot, const std::vector<PointTarget>& planted,
+                                 const std::array<FootPose, 2>& poses);
 
 // Joint trajectory at rate_hz through the key-poses: natural cubic splines
 // per qpos coordinate (quaternions sign-aligned and renormalised), qvel and
@@ -133,7 +156,8 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
 // orientation), then qvel and qacc recomputed. Solved at 50 Hz and splined
 // between; an interval where a foot drifts over 0.2 mm is halved until it
 // does not, so the cost follows the dance's length, not the control rate.
-void plant_feet(const RobotModel& robot, JointTrajectory& trajectory);
+// With a foot track (stepping) the feet are solved onto its poses per frame.
+void plant_feet(const RobotModel& robot, JointTrajectory& trajectory, const FootTrack* track = nullptr);
 
 // The limbs' joints found from the kinematic tree, not from names: those on
 // the tree's path from the body both limbs hang from (the deepest body that

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace retarget {
 
@@ -17,10 +16,12 @@ double foot_yaw(const FootSample& s) {
   return std::atan2(d.y(), d.x());
 }
 
-// Stances as index ranges [first, last] of the samples: low and still,
-// with hysteresis.
+double lowest(const FootSample& s) { return std::min(s.ankle.z(), s.toe.z()); }
+
+// Stances as index ranges [first, last] of the samples: low (above the
+// lower foot at that key-pose) and still, with hysteresis.
 std::vector<std::pair<int, int>> raw_stances(const std::vector<double>& t, const std::vector<FootSample>& foot,
-                                             double floor_z, const StepOptions& o) {
+                                             const std::vector<double>& floor_z, const StepOptions& o) {
   const int n = static_cast<int>(t.size());
   std::vector<std::pair<int, int>> out;
   bool down = false;
@@ -30,7 +31,7 @@ std::vector<std::pair<int, int>> raw_stances(const std::vector<double>& t, const
       return Vec2(0.5 * (foot[k].ankle.head<2>() + foot[k].toe.head<2>()));
     };
     const double speed = b > a ? (mid(b) - mid(a)).norm() / (t[b] - t[a]) : 0;
-    const double h = std::min(foot[i].ankle.z(), foot[i].toe.z()) - floor_z;
+    const double h = lowest(foot[i]) - floor_z[static_cast<size_t>(i)];
     if (down && (h > o.low_off_m || speed > o.still_off_m_s)) down = false;
     const bool starts = !down && (i == 0 ? h <= o.low_off_m && speed <= o.still_off_m_s
                                          : h < o.low_on_m && speed < o.still_on_m_s);
@@ -42,7 +43,8 @@ std::vector<std::pair<int, int>> raw_stances(const std::vector<double>& t, const
 
 // One foot's stances: short touches dropped, the first from the start and
 // the last to the end, footprints moved from the stand as the dancer's move.
-std::vector<Stance> foot_stances(const std::vector<double>& t, const std::vector<FootSample>& foot, double floor_z,
+std::vector<Stance> foot_stances(const std::vector<double>& t, const std::vector<FootSample>& foot,
+                                 const std::vector<double>& floor_z,
                                  const Footprint& stand, const StepOptions& o) {
   std::vector<std::pair<int, int>> ranges;
   for (auto r : raw_stances(t, foot, floor_z, o))
@@ -86,7 +88,7 @@ double mean_height(const std::vector<double>& t, const std::vector<FootSample>& 
   double sum = 0;
   int n = 0;
   for (size_t i = 0; i < t.size(); ++i)
-    if (t[i] >= a && t[i] <= b) sum += std::min(foot[i].ankle.z(), foot[i].toe.z()), ++n;
+    if (t[i] >= a && t[i] <= b) sum += lowest(foot[i]), ++n;
   return n ? sum / n : 0;
 }
 
@@ -132,8 +134,8 @@ void one_foot_down(ContactSchedule& c, const std::vector<double>& t, const std::
   }
 }
 
-// Each stance kept beside the foot standing when it begins (no crossing)
-// and within reach of it, in time order.
+// Each stance kept beside the foot standing when it begins (no crossing),
+// turned from it at most max_splay_rad and within reach of it, in time order.
 void keep_apart(ContactSchedule& c, const StepOptions& o) {
   std::array<size_t, 2> next{1, 1};
   for (;;) {
@@ -153,6 +155,9 @@ void keep_apart(ContactSchedule& c, const StepOptions& o) {
     const double sign = side == 0 ? 1 : -1;  // the left foot on the left
     const double beside = sign * (s.footprint.at - other->footprint.at).dot(left);
     if (beside < o.min_lateral_m) s.footprint.at += sign * (o.min_lateral_m - beside) * left;
+    const double splay = wrap(s.footprint.yaw_rad - other->footprint.yaw_rad);
+    if (std::abs(splay) > o.max_splay_rad)
+      s.footprint.yaw_rad = other->footprint.yaw_rad + std::copysign(o.max_splay_rad, splay);
     const Vec2 d = s.footprint.at - other->footprint.at;
     if (d.norm() > o.max_stride_m) s.footprint.at = other->footprint.at + o.max_stride_m * d.normalized();
   }
@@ -164,9 +169,10 @@ ContactSchedule contact_schedule(const std::vector<double>& t, const std::array<
                                  const StepOptions& o) {
   ContactSchedule c;
   if (t.empty()) return c;
-  double floor_z = std::numeric_limits<double>::infinity();
-  for (const auto& foot : feet)
-    for (const auto& s : foot) floor_z = std::min({floor_z, s.ankle.z(), s.toe.z()});
+  // The floor at each key-pose: the lower foot (the body's bounce moves
+  // both; in a flight phase the lower foot is taken as down).
+  std::vector<double> floor_z(t.size());
+  for (size_t i = 0; i < t.size(); ++i) floor_z[i] = std::min(lowest(feet[0][i]), lowest(feet[1][i]));
   for (int f = 0; f < 2; ++f) {
     c.feet[static_cast<size_t>(f)] = foot_stances(t, feet[static_cast<size_t>(f)], floor_z, o.stand[static_cast<size_t>(f)], o);
     widen_swings(c.feet[static_cast<size_t>(f)], o);

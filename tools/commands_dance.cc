@@ -21,6 +21,8 @@ struct DanceOptions {
   std::string job, render, export_file, export_format = "ginga-csv";
   bool overwrite = false, view = false;
   VideoRequest video;
+  retarget::FootMode mode = retarget::FootMode::planted;
+  bool mode_given = false;  // else a choreography steps when its dancer does
 };
 
 void print_attempt(const ginga_app::DanceAttempt& a) {
@@ -36,7 +38,7 @@ void print_attempt(const ginga_app::DanceAttempt& a) {
               failed.empty() ? "" : (": " + failed).c_str());
 }
 
-std::vector<ginga_app::DanceAttempt> run_attempts(const ginga_app::Job& job, bool search) {
+std::vector<ginga_app::DanceAttempt> run_attempts(const ginga_app::Job& job, bool search, bool choose_steps) {
   std::unique_ptr<Progress> bar;
   ginga_app::DanceProgress progress;
   progress.attempt = [&](double amplitude, int i) {
@@ -55,12 +57,12 @@ std::vector<ginga_app::DanceAttempt> run_attempts(const ginga_app::Job& job, boo
     bar.reset();
     print_attempt(a);
   };
-  return ginga_app::run_dance(job, search, progress);
+  return ginga_app::run_dance(job, search, progress, choose_steps);
 }
 
 // Job, trajectory and report of the kept attempt; returns the report's path.
 std::string write_run(ginga_app::Job job, const std::string& job_path, const ginga_app::DanceAttempt& kept) {
-  job.amplitude = kept.amplitude;
+  job.amplitude = kept.amplitude, job.mode = kept.run.mode;  // replayed as danced
   tga::write_file_atomic(job_path, ginga_app::format_job(job, job_path));
   const ginga_app::DanceFiles files = ginga_app::dance_files(job_path);
   write_trajectory(kept.run, files.trajectory);
@@ -112,6 +114,7 @@ int run_dance_command(const DanceOptions& o) {
     if (!o.beats.file.empty() || !o.beats.audio.empty() || o.beats.bpm > 0 || o.beats.estimate)
       q.beats = o.beats.source(false);
     if (o.amplitude > 0) q.amplitude = o.amplitude;
+    if (o.mode_given) q.mode = o.mode;
     const ginga_app::DancePlan plan = ginga_app::plan_dance(q, models_dir(), scenes_dir());
     for (const auto& n : plan.notes) std::printf("%s\n", n.c_str());
     if (std::filesystem::exists(plan.job_path) && !o.overwrite)
@@ -120,8 +123,10 @@ int run_dance_command(const DanceOptions& o) {
   }
   std::printf("dance: %s onto %s, %.0f s%s\n", job.recording.c_str(), job.robot.c_str(), job.seconds,
               search ? ", amplitude searched down from 1" : "");
-  const auto attempts = run_attempts(job, search);
+  const bool choose_steps = o.job.empty() && !o.mode_given;
+  const auto attempts = run_attempts(job, search, choose_steps);
   const ginga_app::DanceAttempt& kept = attempts.back();
+  if (choose_steps) std::printf("%s\n", ginga_app::feet_line(kept).c_str());
   std::printf("\n");
   print_retarget_summary(kept.run);
   if (kept.balanced) print_check_report(job_path, kept.report);
@@ -170,7 +175,10 @@ void add_dance_command(CLI::App& app, Action& action) {
   add_ranged_option(cmd, "--width", o->video.width, "Video width (pixels, even)", 64, 8192);
   add_ranged_option(cmd, "--height", o->video.height, "Video height (pixels, even)", 64, 8192);
   cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier run's files and the export");
+  auto* mode = add_enum_option(cmd, "--mode", o->mode, retarget::kFootModeNames,
+                               "Feet: planted, follow or stepping (default: stepping when the dancer makes steps)");
   cmd->callback([=, &action] {
+    o->mode_given = mode->count() > 0;
     if (o->job.empty() && o->request.recording.empty())
       throw CLI::ValidationError("dance", "give a RECORDING, or --job FILE to replay one");
     if (o->video.width % 2 || o->video.height % 2)

@@ -57,7 +57,10 @@ void print_retarget_summary(const RetargetRun& run) {
               f.variability ? (", " + std::to_string(run.forced) + " forced joints").c_str() : "");
   std::printf("balance:    COM projection at least %.1f mm inside the support polygon%s\n", f.min_com_margin_mm,
               f.min_com_margin_mm < 0 ? " (OUTSIDE: the dance leans beyond the feet)" : "");
-  if (f.mode == "planted") print_zmp_summary(f);
+  if (f.mode != "follow") print_zmp_summary(f);
+  if (run.mode == retarget::FootMode::stepping)
+    std::printf("steps:      %d (the dancer's feet: stances low and still, swings lifted %.0f mm)\n", run.steps.steps(),
+                1000 * run.step_lift_m);
   std::printf("self-contact: %d key-poses still touching after avoidance; pelvis tilt at most %.1f deg\n",
               f.self_contact_key_poses, f.max_pelvis_tilt_deg);
   std::printf("residual per landmark (mm, mean / max):\n");
@@ -137,7 +140,8 @@ void add_source_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags)
   not_with_job(b), not_with_job(f);
   over_job(flags,
            add_enum_option(cmd, "--mode", q.mode, retarget::kFootModeNames,
-                           "planted: feet flat and fixed, balance kept; follow: feet follow the dance"),
+                           "planted: feet flat and fixed, balance kept; follow: feet follow the dance; stepping: the dancer's steps, "
+                           "balance kept"),
            &RetargetRequest::mode);
 }
 
@@ -182,7 +186,7 @@ int run_retarget(const RetargetRequest& q, const RetargetFlags& flags) {
   if (flags.no_zmp) request.zmp_filter = false;
   const RetargetRun run = retarget_dance(request);
   print_retarget_summary(run);
-  const bool missed = request.mode == retarget::FootMode::planted && request.zmp_filter && !run.file.zmp.reached;
+  const bool missed = run.mode != retarget::FootMode::follow && request.zmp_filter && !run.file.zmp.reached;
   if (missed && !flags.write_unbalanced) {
     std::fprintf(stderr,
                  "ginga: retarget: the ZMP target was not met; nothing written (--write-unbalanced writes it anyway, "

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "retarget/retarget.h"
 #include "retarget/steps.h"
 
 using namespace retarget;
@@ -121,7 +122,7 @@ TEST_CASE("A touch shorter than the minimum stance is danced in the air", "[reta
 
 TEST_CASE("A jump is danced with the lower foot kept down until the other lands", "[retarget][steps]") {
   Move left{0, 1.0, 1.5, Eigen::Vector2d(0.2, 0.15)}, right{1, 1.0, 1.5, Eigen::Vector2d(0.2, -0.15)};
-  right.lift = 0.12;  // the right foot higher: the left is kept down
+  right.lift = 0.2;  // the right foot higher: the left (the floor in the air) is kept down
   const ContactSchedule c = schedule_of({left, right});
   CHECK(c.steps() == 2);
   REQUIRE(c.feet[0].size() == 2);
@@ -165,4 +166,50 @@ TEST_CASE("A swing lifts the foot from footprint to footprint with zero velocity
   CHECK(a.lift_m / h < 1e-6);
   CHECK((a.footprint.at - s[0].footprint.at).norm() / h < 1e-6);
   CHECK((s[1].footprint.at - b.footprint.at).norm() / h < 1e-6);
+}
+
+namespace {
+struct MiniRobot {
+  std::string path = std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/ginga_mini.xml";
+  ModelPtr m = load_model(path);
+  LandmarkMap map = load_landmark_map(std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/tga_map.yaml", m.get());
+  Morphology mo = describe_robot(m.get(), map, path);
+  RobotModel model() const { return {m.get(), mo, map}; }
+};
+}  // namespace
+
+TEST_CASE("plant_feet solves the legs onto a step's per-frame foot targets", "[retarget][steps]") {
+  const MiniRobot r;
+  // 1 s at 100 Hz: the pelvis 15 mm forward; the left
+  // foot steps 30 mm forward between 0.3 s and 0.7 s.
+  JointTrajectory tr;
+  tr.rate_hz = 100, tr.frames = 101;
+  const int qa = r.m->jnt_qposadr[r.mo.free_joint];
+  for (int f = 0; f < tr.frames; ++f) {
+    std::vector<double> q = r.mo.stand_qpos;
+    q[static_cast<size_t>(qa)] += 0.015 * f / 100.0;
+    tr.qpos.insert(tr.qpos.end(), q.begin(), q.end());
+  }
+  ContactSchedule c;
+  for (size_t side = 0; side < 2; ++side) {
+    Stance s;
+    s.end_s = 1;
+    s.footprint.at = r.mo.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
+    c.feet[side].push_back(s);
+  }
+  c.feet[0][0].end_s = 0.3;
+  Stance forward = c.feet[0][0];
+  forward.start_s = 0.7, forward.end_s = 1, forward.footprint.at.x() += 0.03;
+  c.feet[0].push_back(forward);
+  const FootTrack track = foot_track(c, tr, 0.02, 0);
+  plant_feet(r.model(), tr, &track);
+  Configuration config(r.model());
+  const auto ankle_at = [&](int f, int j) {
+    config.update(&tr.qpos[static_cast<size_t>(f * r.m->nq)]);
+    return config.landmark(j);
+  };
+  const Vec3 stand_left = r.mo.stand_landmarks[tga::kLeftAnkle], stand_right = r.mo.stand_landmarks[tga::kRightAnkle];
+  CHECK((ankle_at(0, tga::kLeftAnkle) - stand_left).norm() < 1e-3);
+  CHECK((ankle_at(100, tga::kLeftAnkle) - (stand_left + Vec3(0.03, 0, 0))).norm() < 1e-3);
+  for (int f : {0, 50, 100}) CHECK((ankle_at(f, tga::kRightAnkle) - stand_right).norm() < 1e-3);  // the stance foot stays
 }

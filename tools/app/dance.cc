@@ -73,6 +73,7 @@ DancePlan plan_dance(const DanceRequest& q, const std::string& models_dir, const
   set_beats(q, job, plan.notes);
   job.beats_per_bar = q.beats_per_bar, job.seconds = q.seconds, job.resolution = q.resolution;
   job.variability = q.variability, job.seed = q.seed, job.amplitude = q.amplitude.value_or(1.0);
+  if (q.mode) job.mode = *q.mode;
   job.robot = robot.robot, job.scene = robot.scene, job.map = map_or_proposal(robot, q.output_dir, plan.notes);
   plan.job_path = (fs::path(q.output_dir) / (dance_name(q.recording) + "." + robot.name + ".job.yaml")).string();
   job.path = plan.job_path;
@@ -88,7 +89,14 @@ DanceAttempt attempt_at(const retarget::RetargetRequest& request, const mjModel*
   retarget::RetargetRequest q = request;
   q.amplitude = amplitude;
   a.run = retarget::retarget_dance(q);
-  a.balanced = q.mode != retarget::FootMode::planted || !q.zmp_filter || a.run.file.zmp.reached;
+  a.balanced = a.run.mode == retarget::FootMode::follow || !q.zmp_filter || a.run.file.zmp.reached;
+  if (!a.balanced && q.choose_steps && a.run.mode == retarget::FootMode::stepping) {
+    // Chosen, not forced: steps the ZMP filter cannot balance are danced on the spot.
+    a.steps_missed = a.run.steps.steps();
+    q.choose_steps = false, q.mode = retarget::FootMode::planted;
+    a.run = retarget::retarget_dance(q);
+    a.balanced = !q.zmp_filter || a.run.file.zmp.reached;
+  }
   if (!a.balanced) return a;  // the retargeting already failed: no check proves it balanced
   // The nominal rollout first: a dance that falls unperturbed needs no 16.
   a.report = sim::track_and_check(scene, a.run.file, options);
@@ -100,8 +108,10 @@ DanceAttempt attempt_at(const retarget::RetargetRequest& request, const mjModel*
 
 }  // namespace
 
-std::vector<DanceAttempt> run_dance(const ginga_app::Job& job, bool search, const DanceProgress& progress) {
-  const retarget::RetargetRequest request = ginga_app::request_of_job(job);
+std::vector<DanceAttempt> run_dance(const ginga_app::Job& job, bool search, const DanceProgress& progress,
+                                    bool choose_steps) {
+  retarget::RetargetRequest request = ginga_app::request_of_job(job);
+  request.choose_steps = choose_steps && request.choreography_data.has_value();
   if (progress.analysed) progress.analysed(request.beat_notes);
   const retarget::ModelPtr scene = ginga_app::load_scene(job);
   const sim::SimOptions options = ginga_app::options_of_job(job);
@@ -117,6 +127,18 @@ std::vector<DanceAttempt> run_dance(const ginga_app::Job& job, bool search, cons
     if (attempts.back().balanced && attempts.back().report.pass) break;
   }
   return attempts;
+}
+
+std::string feet_line(const DanceAttempt& a) {
+  const retarget::RetargetRun& run = a.run;
+  if (a.steps_missed > 0)
+    return "feet: planted (the dancer's " + std::to_string(a.steps_missed) +
+           " steps missed the ZMP target at this amplitude; --mode stepping forces them)";
+  if (run.mode != retarget::FootMode::stepping)
+    return std::string("feet: ") + retarget::kFootModeNames.name(run.mode) +
+           " (the dancer makes no steps; --mode forces)";
+  return "feet: stepping, " + std::to_string(run.steps.steps()) +
+         " steps where the dancer moves a foot (--mode planted dances it on the spot)";
 }
 
 DanceFiles dance_files(const std::string& job_path) {
