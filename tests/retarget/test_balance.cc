@@ -3,17 +3,12 @@
 #include <cmath>
 
 #include "retarget/balance.h"
+#include "retarget/mini_robot.h"
 
 using namespace retarget;
 
 namespace {
-struct Mini {
-  std::string path = std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/ginga_mini.xml";
-  ModelPtr m = load_model(path);
-  LandmarkMap map = load_landmark_map(std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/tga_map.yaml", m.get());
-  Morphology mo = describe_robot(m.get(), map, path);
-  RobotModel model() const { return {m.get(), mo, map}; }
-};
+using Mini = test_util::MiniRobot;
 
 // The stand pose with the pelvis swaying sideways at `hz` (amplitude in m),
 // feet re-planted.

@@ -1,9 +1,12 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "retarget/retarget.h"
+#include "retarget/mini_robot.h"
 #include "retarget/steps.h"
+#include "sim/foot_slip.h"
 
 using namespace retarget;
 
@@ -168,15 +171,7 @@ TEST_CASE("A swing lifts the foot from footprint to footprint with zero velocity
   CHECK((s[1].footprint.at - b.footprint.at).norm() / h < 1e-6);
 }
 
-namespace {
-struct MiniRobot {
-  std::string path = std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/ginga_mini.xml";
-  ModelPtr m = load_model(path);
-  LandmarkMap map = load_landmark_map(std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/tga_map.yaml", m.get());
-  Morphology mo = describe_robot(m.get(), map, path);
-  RobotModel model() const { return {m.get(), mo, map}; }
-};
-}  // namespace
+using test_util::MiniRobot;
 
 TEST_CASE("plant_feet solves the legs onto a step's per-frame foot targets", "[retarget][steps]") {
   const MiniRobot r;
@@ -212,4 +207,27 @@ TEST_CASE("plant_feet solves the legs onto a step's per-frame foot targets", "[r
   CHECK((ankle_at(0, tga::kLeftAnkle) - stand_left).norm() < 1e-3);
   CHECK((ankle_at(100, tga::kLeftAnkle) - (stand_left + Vec3(0.03, 0, 0))).norm() < 1e-3);
   for (int f : {0, 50, 100}) CHECK((ankle_at(f, tga::kRightAnkle) - stand_right).norm() < 1e-3);  // the stance foot stays
+}
+
+TEST_CASE("The check's foot slip: a step re-anchors the swing foot, a dragged stance foot still slips",
+          "[retarget][steps]") {
+  // A step as the schedule makes it (the shortest swing, 18 mm lift), a foot
+  // counted on the floor (flat) below 1 mm; the check's step time 0.1 s.
+  const StepOptions o;
+  std::vector<Stance> s(2);
+  s[0].end_s = 1, s[1].start_s = 1 + o.min_swing_s, s[1].end_s = 3;
+  s[1].footprint.at = Eigen::Vector2d(0.05, 0);
+  sim::FootSlip slip(0.1);
+  const double dt = 0.002;
+  double swing_slip = 0, drag_slip = 0;
+  for (int i = 0; i * dt < 3; ++i) {
+    const double t = i * dt;
+    const FootPose p = foot_pose(s, t, 0.018);
+    swing_slip = slip.observe(0, p.footprint.at, p.lift_m < 0.001, true, dt);
+    // The other foot stands through the step, dragged 20 mm over 1.5-2.5 s.
+    const double drag = 0.02 * std::clamp(t - 1.5, 0.0, 1.0);
+    drag_slip = slip.observe(1, Eigen::Vector2d(drag, -0.1), true, true, dt);
+  }
+  CHECK(swing_slip == 0);                         // the step moved the foot 50 mm: no slip
+  CHECK(drag_slip == Approx(0.02).margin(0.002));  // over the check's 10 mm bound
 }
