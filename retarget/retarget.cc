@@ -224,7 +224,8 @@ std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& model, const tga:
     const Vec3 sway = to_robot_axes(dance.transpose() * k.centroid[i]);
     Vec3 root = feet_mid - dance_feet + Vec3(sway.x(), sway.y(), 0);
     std::array<FootPose, 2> step_feet;
-    if (stepping) {  // above the robot's feet as the dancer's pelvis is above the dancer's: the travel follows the steps
+    if (stepping) {  // above the robot's feet as the dancer's pelvis is above the dancer's: the travel follows the
+                     // steps
       for (size_t side = 0; side < 2; ++side)
         step_feet[side] = foot_pose(steps->feet[side], k.times[i], step_lift_m(robot));
       const Vec3 over = dancer_at(k, dance, i, kRoot) -
@@ -380,7 +381,8 @@ std::vector<PointTarget> feet_at(const RobotModel& model, const std::vector<Poin
     const FootPose& p = poses[side];
     const Eigen::Vector2d ankle = model.morphology.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
     const Eigen::Vector2d xy = Eigen::Rotation2Dd(p.footprint.yaw_rad) * (planted[i].position.head<2>() - ankle);
-    out[i].position = Vec3(p.footprint.at.x() + xy.x(), p.footprint.at.y() + xy.y(), planted[i].position.z() + p.lift_m);
+    out[i].position =
+        Vec3(p.footprint.at.x() + xy.x(), p.footprint.at.y() + xy.y(), planted[i].position.z() + p.lift_m);
   }
   return out;
 }

@@ -27,16 +27,16 @@ std::vector<std::pair<int, int>> raw_stances(const std::vector<double>& t, const
   bool down = false;
   for (int i = 0; i < n; ++i) {
     const int a = std::max(0, i - 1), b = std::min(n - 1, i + 1);
-    const auto mid = [&](int k) {
-      return Vec2(0.5 * (foot[k].ankle.head<2>() + foot[k].toe.head<2>()));
-    };
+    const auto mid = [&](int k) { return Vec2(0.5 * (foot[k].ankle.head<2>() + foot[k].toe.head<2>())); };
     const double speed = b > a ? (mid(b) - mid(a)).norm() / (t[b] - t[a]) : 0;
     const double h = lowest(foot[i]) - floor_z[static_cast<size_t>(i)];
     if (down && (h > o.low_off_m || speed > o.still_off_m_s)) down = false;
-    const bool starts = !down && (i == 0 ? h <= o.low_off_m && speed <= o.still_off_m_s
-                                         : h < o.low_on_m && speed < o.still_on_m_s);
-    if (starts) out.emplace_back(i, i), down = true;
-    else if (down) out.back().second = i;
+    const bool starts =
+        !down && (i == 0 ? h <= o.low_off_m && speed <= o.still_off_m_s : h < o.low_on_m && speed < o.still_on_m_s);
+    if (starts)
+      out.emplace_back(i, i), down = true;
+    else if (down)
+      out.back().second = i;
   }
   return out;
 }
@@ -44,8 +44,7 @@ std::vector<std::pair<int, int>> raw_stances(const std::vector<double>& t, const
 // One foot's stances: short touches dropped, the first from the start and
 // the last to the end, footprints moved from the stand as the dancer's move.
 std::vector<Stance> foot_stances(const std::vector<double>& t, const std::vector<FootSample>& foot,
-                                 const std::vector<double>& floor_z,
-                                 const Footprint& stand, const StepOptions& o) {
+                                 const std::vector<double>& floor_z, const Footprint& stand, const StepOptions& o) {
   std::vector<std::pair<int, int>> ranges;
   for (auto r : raw_stances(t, foot, floor_z, o))
     if (t[static_cast<size_t>(r.second)] - t[static_cast<size_t>(r.first)] >= o.min_stance_s) ranges.push_back(r);
@@ -174,7 +173,8 @@ ContactSchedule contact_schedule(const std::vector<double>& t, const std::array<
   std::vector<double> floor_z(t.size());
   for (size_t i = 0; i < t.size(); ++i) floor_z[i] = std::min(lowest(feet[0][i]), lowest(feet[1][i]));
   for (int f = 0; f < 2; ++f) {
-    c.feet[static_cast<size_t>(f)] = foot_stances(t, feet[static_cast<size_t>(f)], floor_z, o.stand[static_cast<size_t>(f)], o);
+    c.feet[static_cast<size_t>(f)] =
+        foot_stances(t, feet[static_cast<size_t>(f)], floor_z, o.stand[static_cast<size_t>(f)], o);
     widen_swings(c.feet[static_cast<size_t>(f)], o);
   }
   one_foot_down(c, t, feet, o);

@@ -44,8 +44,8 @@ struct StepOptions {
   // `off` ones (hysteresis).
   double low_on_m = 0.06, low_off_m = 0.12;
   double still_on_m_s = 0.3, still_off_m_s = 0.6;
-  double min_stance_s = 0.25;  // about half a beat: shorter touches are danced in the air
-  double min_swing_s = 0.3;    // a swing the robot can make (and the check sees as a step)
+  double min_stance_s = 0.25;   // about half a beat: shorter touches are danced in the air
+  double min_swing_s = 0.3;     // a swing the robot can make (and the check sees as a step)
   double min_lateral_m = 0.12;  // a foot's ankle at least this far beside the other's (no crossing)
   double max_stride_m = 0.7;    // ankle to ankle at most this far (the robot's reach)
   double max_splay_rad = 0.5;   // one foot turned from the other at most this much (the hips' yaw)

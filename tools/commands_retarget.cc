@@ -138,11 +138,13 @@ void add_source_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags)
                 ->check(CLI::ExistingFile);
   b->excludes(f);
   not_with_job(b), not_with_job(f);
-  over_job(flags,
-           add_enum_option(cmd, "--mode", q.mode, retarget::kFootModeNames,
-                           "planted: feet flat and fixed, balance kept; follow: feet follow the dance; stepping: the dancer's steps, "
-                           "balance kept"),
-           &RetargetRequest::mode);
+  over_job(
+      flags,
+      add_enum_option(
+          cmd, "--mode", q.mode, retarget::kFootModeNames,
+          "planted: feet flat and fixed, balance kept; follow: feet follow the dance; stepping: the dancer's steps, "
+          "balance kept"),
+      &RetargetRequest::mode);
 }
 
 // A number option of the request in [lo, hi], its default shown, over a job's.

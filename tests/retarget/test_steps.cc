@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "retarget/retarget.h"
 #include "retarget/mini_robot.h"
+#include "retarget/retarget.h"
 #include "retarget/steps.h"
 #include "sim/foot_slip.h"
 
@@ -206,7 +206,8 @@ TEST_CASE("plant_feet solves the legs onto a step's per-frame foot targets", "[r
   const Vec3 stand_left = r.mo.stand_landmarks[tga::kLeftAnkle], stand_right = r.mo.stand_landmarks[tga::kRightAnkle];
   CHECK((ankle_at(0, tga::kLeftAnkle) - stand_left).norm() < 1e-3);
   CHECK((ankle_at(100, tga::kLeftAnkle) - (stand_left + Vec3(0.03, 0, 0))).norm() < 1e-3);
-  for (int f : {0, 50, 100}) CHECK((ankle_at(f, tga::kRightAnkle) - stand_right).norm() < 1e-3);  // the stance foot stays
+  for (int f : {0, 50, 100})
+    CHECK((ankle_at(f, tga::kRightAnkle) - stand_right).norm() < 1e-3);  // the stance foot stays
 }
 
 TEST_CASE("The check's foot slip: a step re-anchors the swing foot, a dragged stance foot still slips",
@@ -228,6 +229,6 @@ TEST_CASE("The check's foot slip: a step re-anchors the swing foot, a dragged st
     const double drag = 0.02 * std::clamp(t - 1.5, 0.0, 1.0);
     drag_slip = slip.observe(1, Eigen::Vector2d(drag, -0.1), true, true, dt);
   }
-  CHECK(swing_slip == 0);                         // the step moved the foot 50 mm: no slip
+  CHECK(swing_slip == 0);                          // the step moved the foot 50 mm: no slip
   CHECK(drag_slip == Approx(0.02).margin(0.002));  // over the check's 10 mm bound
 }
