@@ -167,7 +167,7 @@ hostile("noise.wav" beats "${W}/noise.wav" -o "${W}/never.txt")
 
 # An enum option takes its names only, not the enum's numbers (CLI11's
 # transformers accept both: "--mode 1" was taken for "follow").
-hostile("--mode: 1 not in {planted,follow}" retarget --job "${SRC}/scenes/samba_mini.yaml" --mode 1 -o "${W}/never.json")
+hostile("--mode: 1 not in {planted,follow,stepping}" retarget --job "${SRC}/scenes/samba_mini.yaml" --mode 1 -o "${W}/never.json")
 hostile("--continue: 0 not in {walk,stop}" synth "${SRC}/scenes/samba_mini.yaml" --continue 0 -o "${W}/never.csv")
 
 # Nothing written by any refused run.
