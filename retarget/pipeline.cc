@@ -210,22 +210,14 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   const RobotModel model{m.get(), robot, map};
   run.mode = q.mode;
   if (q.choreography_data || (model_file && is_choreography_file(q.model_path))) {
-    const tga::ChoreographyModel source =
-        q.choreography_data ? *q.choreography_data : tga::load_choreography_model(q.model_path);
-    const auto synthesize = [&](FootMode mode) {
-      const tga::ChoreographyModel scaled = rescale_choreography(source, robot, mode == FootMode::planted);
-      const tga::MetricGrid grid = target_grid(q, scaled.beats_per_bar, scaled.resolution, scaled.source_bpm);
-      keys = tga::synthesize_choreography(scaled, grid, synthesis_options<tga::ChoreographySynthesisOptions>(q));
-      beat_times = grid.beat_times;
-      run.robot_model = tga::cycle_view(scaled);
-      run.file.beats_per_bar = scaled.beats_per_bar;
-    };
-    synthesize(q.choose_steps ? FootMode::stepping : q.mode);
-    if (q.choose_steps) {  // steps when the dancer makes any, else on the spot
-      run.steps = dance_steps(model, keys, beat_period(beat_times));
-      run.mode = run.steps.steps() > 0 ? FootMode::stepping : FootMode::planted;
-      if (run.mode == FootMode::planted) synthesize(run.mode);
-    }
+    const tga::ChoreographyModel scaled =
+        rescale_choreography(q.choreography_data ? *q.choreography_data : tga::load_choreography_model(q.model_path),
+                             robot, q.mode == FootMode::planted);
+    const tga::MetricGrid grid = target_grid(q, scaled.beats_per_bar, scaled.resolution, scaled.source_bpm);
+    keys = tga::synthesize_choreography(scaled, grid, synthesis_options<tga::ChoreographySynthesisOptions>(q));
+    beat_times = grid.beat_times;
+    run.robot_model = tga::cycle_view(scaled);
+    run.file.beats_per_bar = scaled.beats_per_bar;
     run.choreography = true;
   } else if (q.model_data || model_file) {
     const tga::TgaModel model = q.model_data ? *q.model_data : tga::load_tga_model(q.model_path);
@@ -243,7 +235,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   }
   RetargetOptions ro;
   ro.mode = run.mode;
-  if (ro.mode == FootMode::stepping && !q.choose_steps) run.steps = dance_steps(model, keys, beat_period(beat_times));
+  if (ro.mode == FootMode::stepping) run.steps = dance_steps(model, keys, beat_period(beat_times));
   const auto poses = retarget_key_poses(model, keys, ro, &run.steps);
   const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

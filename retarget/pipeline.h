@@ -25,9 +25,6 @@ struct RetargetRequest {
   std::string model_path, model_label;
   std::string robot, map, beats;
   FootMode mode = FootMode::planted;
-  // A choreography: stepping if its dancer makes steps (dance_steps), else
-  // planted (mode ignored).
-  bool choose_steps = false;
   std::optional<tga::TgaModel> model_data;                  // a model made in memory (a job's reference dancer)
   std::optional<tga::ChoreographyModel> choreography_data;  // a job's recording when a choreography fits it
   double bpm = 0, seconds = 15, rate_hz = 500, velocity_limit = 6.0, frame_rate_hz = 50;

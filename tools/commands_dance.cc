@@ -22,7 +22,7 @@ struct DanceOptions {
   bool overwrite = false, view = false;
   VideoRequest video;
   retarget::FootMode mode = retarget::FootMode::planted;
-  bool mode_given = false;  // else a choreography steps when its dancer does
+  bool mode_given = false;  // else the job's (planted)
 };
 
 void print_attempt(const ginga_app::DanceAttempt& a) {
@@ -38,7 +38,7 @@ void print_attempt(const ginga_app::DanceAttempt& a) {
               failed.empty() ? "" : (": " + failed).c_str());
 }
 
-std::vector<ginga_app::DanceAttempt> run_attempts(const ginga_app::Job& job, bool search, bool choose_steps) {
+std::vector<ginga_app::DanceAttempt> run_attempts(const ginga_app::Job& job, bool search) {
   std::unique_ptr<Progress> bar;
   ginga_app::DanceProgress progress;
   progress.attempt = [&](double amplitude, int i) {
@@ -57,7 +57,7 @@ std::vector<ginga_app::DanceAttempt> run_attempts(const ginga_app::Job& job, boo
     bar.reset();
     print_attempt(a);
   };
-  return ginga_app::run_dance(job, search, progress, choose_steps);
+  return ginga_app::run_dance(job, search, progress);
 }
 
 // Job, trajectory and report of the kept attempt; returns the report's path.
@@ -123,10 +123,9 @@ int run_dance_command(const DanceOptions& o) {
   }
   std::printf("dance: %s onto %s, %.0f s%s\n", job.recording.c_str(), job.robot.c_str(), job.seconds,
               search ? ", amplitude searched down from 1" : "");
-  const bool choose_steps = o.job.empty() && !o.mode_given;
-  const auto attempts = run_attempts(job, search, choose_steps);
+  const auto attempts = run_attempts(job, search);
   const ginga_app::DanceAttempt& kept = attempts.back();
-  if (choose_steps) std::printf("%s\n", ginga_app::feet_line(kept).c_str());
+  std::printf("%s\n", ginga_app::feet_line(kept).c_str());
   std::printf("\n");
   print_retarget_summary(kept.run);
   if (kept.balanced) print_check_report(job_path, kept.report);
@@ -175,8 +174,9 @@ void add_dance_command(CLI::App& app, Action& action) {
   add_ranged_option(cmd, "--width", o->video.width, "Video width (pixels, even)", 64, 8192);
   add_ranged_option(cmd, "--height", o->video.height, "Video height (pixels, even)", 64, 8192);
   cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier run's files and the export");
-  auto* mode = add_enum_option(cmd, "--mode", o->mode, retarget::kFootModeNames,
-                               "Feet: planted, follow or stepping (default: stepping when the dancer makes steps)");
+  auto* mode = add_enum_option(
+      cmd, "--mode", o->mode, retarget::kFootModeNames,
+      "Feet: planted (default), follow, or stepping (the dancer's steps; experimental: docs/method.md s.8.4)");
   cmd->callback([=, &action] {
     o->mode_given = mode->count() > 0;
     if (o->job.empty() && o->request.recording.empty())

@@ -68,8 +68,8 @@ set(verdict "${CMAKE_MATCH_1}")
 if(NOT ((verdict STREQUAL "PASS" AND CODE EQUAL 0) OR (verdict STREQUAL "FAIL" AND CODE EQUAL 1)))
   message(FATAL_ERROR "dance DANCE_C_2: exit ${CODE} with the check saying ${verdict}\n${OUT}\n${ERR}")
 endif()
-# A choreography: the feet's mode chosen and said (stepping with its steps, or planted and why).
-if(NOT OUT MATCHES "feet: (stepping, [0-9]+ steps|planted \\(the dancer)")
+# A choreography: the feet's mode said (planted by default, with how to make its steps).
+if(NOT OUT MATCHES "feet: planted, the dance on the spot \\(--mode stepping")
   message(FATAL_ERROR "dance DANCE_C_2 did not say how its feet dance\n${OUT}")
 endif()
 string(REGEX MATCH "feet: ([a-z]+)" _ "${OUT}")

@@ -90,13 +90,6 @@ DanceAttempt attempt_at(const retarget::RetargetRequest& request, const mjModel*
   q.amplitude = amplitude;
   a.run = retarget::retarget_dance(q);
   a.balanced = a.run.mode == retarget::FootMode::follow || !q.zmp_filter || a.run.file.zmp.reached;
-  if (!a.balanced && q.choose_steps && a.run.mode == retarget::FootMode::stepping) {
-    // Chosen, not forced: steps the ZMP filter cannot balance are danced on the spot.
-    a.steps_missed = a.run.steps.steps();
-    q.choose_steps = false, q.mode = retarget::FootMode::planted;
-    a.run = retarget::retarget_dance(q);
-    a.balanced = !q.zmp_filter || a.run.file.zmp.reached;
-  }
   if (!a.balanced) return a;  // the retargeting already failed: no check proves it balanced
   // The nominal rollout first: a dance that falls unperturbed needs no 16.
   a.report = sim::track_and_check(scene, a.run.file, options);
@@ -108,10 +101,8 @@ DanceAttempt attempt_at(const retarget::RetargetRequest& request, const mjModel*
 
 }  // namespace
 
-std::vector<DanceAttempt> run_dance(const ginga_app::Job& job, bool search, const DanceProgress& progress,
-                                    bool choose_steps) {
-  retarget::RetargetRequest request = ginga_app::request_of_job(job);
-  request.choose_steps = choose_steps && request.choreography_data.has_value();
+std::vector<DanceAttempt> run_dance(const ginga_app::Job& job, bool search, const DanceProgress& progress) {
+  const retarget::RetargetRequest request = ginga_app::request_of_job(job);
   if (progress.analysed) progress.analysed(request.beat_notes);
   const retarget::ModelPtr scene = ginga_app::load_scene(job);
   const sim::SimOptions options = ginga_app::options_of_job(job);
@@ -131,14 +122,13 @@ std::vector<DanceAttempt> run_dance(const ginga_app::Job& job, bool search, cons
 
 std::string feet_line(const DanceAttempt& a) {
   const retarget::RetargetRun& run = a.run;
-  if (a.steps_missed > 0)
-    return "feet: planted (the dancer's " + std::to_string(a.steps_missed) +
-           " steps missed the ZMP target at this amplitude; --mode stepping forces them)";
-  if (run.mode != retarget::FootMode::stepping)
-    return std::string("feet: ") + retarget::kFootModeNames.name(run.mode) +
-           " (the dancer makes no steps; --mode forces)";
-  return "feet: stepping, " + std::to_string(run.steps.steps()) +
-         " steps where the dancer moves a foot (--mode planted dances it on the spot)";
+  if (run.mode == retarget::FootMode::stepping)
+    return "feet: stepping, " + std::to_string(run.steps.steps()) +
+           " steps where the dancer moves a foot (--mode planted dances it on the spot)";
+  if (run.mode == retarget::FootMode::planted && run.choreography)
+    return "feet: planted, the dance on the spot (--mode stepping makes the dancer's steps: the ZMP filter does not "
+           "balance single support yet, docs/method.md s.8.4)";
+  return std::string("feet: ") + retarget::kFootModeNames.name(run.mode);
 }
 
 DanceFiles dance_files(const std::string& job_path) {

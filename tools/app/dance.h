@@ -25,9 +25,8 @@ struct DanceRequest {
   int beats_per_bar = 4;
   std::string robot = "ginga_mini";  // a name, a folder or an MJCF file (resolve_robot)
   double seconds = 30;
-  std::optional<double> amplitude;  // none: searched down kAmplitudeSteps
-  // none: a choreography steps when its dancer does (run_dance's choose_steps), else planted
-  std::optional<retarget::FootMode> mode;
+  std::optional<double> amplitude;         // none: searched down kAmplitudeSteps
+  std::optional<retarget::FootMode> mode;  // none: the job's default (planted)
   int resolution = 4;
   bool variability = false;
   uint64_t seed = 1;
@@ -53,7 +52,6 @@ struct DanceAttempt {
   retarget::RetargetRun run;
   sim::CheckReport report;
   bool balanced = false;  // the retargeting reached its ZMP target
-  int steps_missed = 0;   // steps chosen, their ZMP target missed: danced planted instead
 };
 
 // Called once the recording is analysed (how its beats were found), before
@@ -70,14 +68,11 @@ struct DanceProgress {
 
 // The job's dance, at its amplitude or (search) at the largest of
 // kAmplitudeSteps at or below it that passes; every attempt returned, the
-// kept one last. choose_steps: a choreography is danced stepping when its
-// dancer makes steps and the ZMP filter balances them, planted else (the
-// job's mode ignored; the mode danced is each attempt's run.mode).
-std::vector<DanceAttempt> run_dance(const ginga_app::Job& job, bool search_amplitude, const DanceProgress& progress,
-                                    bool choose_steps = false);
+// kept one last.
+std::vector<DanceAttempt> run_dance(const ginga_app::Job& job, bool search_amplitude, const DanceProgress& progress);
 
-// The feet's mode chosen for a run, in one line: stepping with its number
-// of steps when the dancer makes steps, planted else.
+// The feet's mode of a run in one line: stepping with its number of steps,
+// or planted (a choreography: how to make its steps).
 std::string feet_line(const DanceAttempt& attempt);
 
 // Where a run's files go: the job's stem in its folder.
