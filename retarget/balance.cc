@@ -350,6 +350,10 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
         continue;
       }
       const auto& h = steps ? frames.hull[f] : hull;
+      if (steps && h.size() < 3) {  // no sole in stance (a gap in the schedule): nothing holds the ZMP
+        outside += dt, min_margin = -INFINITY, excess[f].setZero();
+        continue;
+      }
       const double mg = polygon_margin(h, zmp[f]);
       // Stepping: each frame against its own target, reported on the stand's scale.
       min_margin = std::min(min_margin, steps ? mg - frames.margin[f] + margin : mg);

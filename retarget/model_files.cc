@@ -2,6 +2,7 @@
 
 #include <tinyxml2.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "retarget/retarget.h"
@@ -40,7 +41,14 @@ class FileCollector {
     tinyxml2::XMLDocument doc;
     if (doc.LoadFile(file.string().c_str()) != tinyxml2::XML_SUCCESS)
       throw tga::InputError(file.string(), doc.ErrorLineNum(), std::string("cannot read the MJCF: ") + doc.ErrorStr());
+    // A file that includes itself (or one that includes it back) would
+    // recurse until the stack overflows.
+    const std::string key = fs::weakly_canonical(file).string();
+    if (std::find(reading_.begin(), reading_.end(), key) != reading_.end())
+      throw tga::InputError(reading_.back(), 0, "<include file=\"" + file.string() + "\">: includes itself");
+    reading_.push_back(key);
     visit(doc.RootElement(), file.string());
+    reading_.pop_back();
   }
   // After read: the assets in the order they were named, a missing one an error.
   void resolve_assets() {
@@ -56,6 +64,7 @@ class FileCollector {
   }
 
  private:
+  std::vector<std::string> reading_;  // the files being read, outermost first
   void visit(const tinyxml2::XMLElement* e, const std::string& named_in) {
     for (; e; e = e->NextSiblingElement()) {
       const std::string tag = e->Name();

@@ -239,6 +239,14 @@ TEST_CASE("The model digest hashes the meshes where MuJoCo finds them: the scene
              Catch::Contains("robot.xml:1") && Catch::Contains("hull.stl"));
 }
 
+TEST_CASE("A file that includes itself is refused by the model digest, not recursed into", "[sim][export]") {
+  const auto dir = test_util::temp_dir("model-files-cycle");
+  std::ofstream(dir / "a.xml") << "<mujoco><include file=\"b.xml\"/></mujoco>\n";
+  std::ofstream(dir / "b.xml") << "<mujoco><include file=\"a.xml\"/></mujoco>\n";
+  CHECK_THAT(test_util::error_of([&] { retarget::model_digest((dir / "a.xml").string()); }),
+             Catch::Contains("b.xml") && Catch::Contains("a.xml") && Catch::Contains("includes itself"));
+}
+
 TEST_CASE("The G1 scene's digest covers every mesh MuJoCo loads", "[sim][export]") {
   const std::string scene = std::string(GINGA_SOURCE_DIR) + "/models/unitree_g1/scene.xml";
   if (!std::filesystem::exists(test_util::shared_data("../robots/unitree_g1/g1.xml"))) {

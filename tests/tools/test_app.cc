@@ -124,4 +124,18 @@ TEST_CASE("Input kinds from the parsed file, not its name", "[app]") {
   CHECK_THAT(test_util::error_of([&] { ginga_app::kind_of_input(write("x.yaml", "format: other\n")); }),
              Catch::Contains("x.yaml:1"));
   CHECK_THAT(test_util::error_of([&] { ginga_app::kind_of_input(write("x.txt", "")); }), Catch::Contains("x.txt"));
+  // JSON is read only as far as its top-level "format": a nested one is not it, a later one is.
+  CHECK(ginga_app::kind_of_input(write("n.json", "{\"meta\": {\"format\": \"ginga-trajectory\"}}")) ==
+        InputKind::recording);
+  CHECK(ginga_app::kind_of_input(write("a.json", "[{\"format\": \"ginga-trajectory\"}]")) == InputKind::recording);
+  CHECK(ginga_app::kind_of_input(write("l.json", "{\"a\": [1, [2, {\"b\": 3}]], \"format\": \"ginga-trajectory\"}")) ==
+        InputKind::trajectory);
+  for (const char* value : {"{}", "[]", "null", "1"})
+    CHECK_THAT(test_util::error_of(
+                   [&] { ginga_app::kind_of_input(write("f.json", std::string("{\"format\": ") + value + "}")); }),
+               Catch::Contains("must be a string"));
+  CHECK_THAT(test_util::error_of([&] { ginga_app::kind_of_input(write("s.json", "{\"a\": [1,, \"format\": 2}")); }),
+             Catch::Contains("s.json") && Catch::Contains("syntax error"));
+  CHECK_THAT(test_util::error_of([&] { ginga_app::kind_of_input(write("o.json", "{\"a\": 1e999, \"format\": 2}")); }),
+             Catch::Contains("o.json") && Catch::Contains("out of range"));
 }

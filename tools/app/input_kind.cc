@@ -44,7 +44,7 @@ InputKind kind_of_yaml(const std::string& path) {
 // format comes early (keys are written in order, "format" before "qpos").
 class FormatField : public nlohmann::json_sax<nlohmann::json> {
  public:
-  enum class Found { nothing, string, other, syntax_error };
+  enum class Found { nothing, string, other, syntax_error, out_of_range };
   Found found = Found::nothing;
   std::string format;
   size_t error_byte = 0;
@@ -67,8 +67,8 @@ class FormatField : public nlohmann::json_sax<nlohmann::json> {
     format_next_ = depth_ == 1 && k == "format";
     return true;
   }
-  bool parse_error(std::size_t byte, const std::string&, const nlohmann::detail::exception&) override {
-    found = Found::syntax_error, error_byte = byte;
+  bool parse_error(std::size_t byte, const std::string&, const nlohmann::detail::exception& e) override {
+    found = e.id == 406 ? Found::out_of_range : Found::syntax_error, error_byte = byte;  // 406: a number like 1e999
     return false;
   }
 
@@ -89,14 +89,14 @@ class FormatField : public nlohmann::json_sax<nlohmann::json> {
 
 InputKind kind_of_json(const std::string& path) {
   FormatField field;
-  try {
-    nlohmann::json::sax_parse(tga::read_file(path), &field);
-  } catch (const nlohmann::json::exception&) {
-    throw tga::InputError(path, 0, "not JSON ginga can read: a number out of range (e.g. 1e999) or invalid text");
-  }
+  nlohmann::json::sax_parse(tga::read_file(path), &field);
   switch (field.found) {
     case FormatField::Found::syntax_error:
       throw tga::InputError(path, 0, "not JSON: a syntax error at byte " + std::to_string(field.error_byte));
+    case FormatField::Found::out_of_range:
+      throw tga::InputError(
+          path, 0,
+          "not JSON ginga can read: a number out of range (e.g. 1e999) at byte " + std::to_string(field.error_byte));
     case FormatField::Found::nothing: return InputKind::recording;
     case FormatField::Found::other:
       throw tga::InputError(path, 0, "field 'format' must be a string (a trajectory's is 'ginga-trajectory')");
