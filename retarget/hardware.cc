@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "retarget/retarget.h"
 #include "tga/error.h"
 #include "tga/yaml_util.h"
 
@@ -10,12 +11,14 @@ namespace retarget {
 namespace {
 
 HardwareLimits read_hardware_limits(const std::string& path) {
-  const YAML::Node root = tga::load_yaml(tga::read_file(path), path);
+  const std::string text = tga::read_file(path);
+  const YAML::Node root = tga::load_yaml(text, path);
   if (!root.IsMap())
     throw tga::InputError(path, 0,
                           "expected hardware limits: a map (robot, control_rate_hz, joint_velocity_limit_rad_s, ...)");
   HardwareLimits h;
   h.path = path;
+  h.sha256 = sha256_hex(text);
   auto number = [&](const YAML::Node& n, const std::string& field, double lo, double hi) {
     double v = 0;
     try {

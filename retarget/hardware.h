@@ -17,6 +17,7 @@ const char* command_kind_name(CommandKind kind);  // "position+velocity+torque",
 
 struct HardwareLimits {
   std::string path, robot;
+  std::string sha256;  // of the bytes these limits were read from (a file edited later has another)
   double control_rate_hz = 500;
   // The controller (hardware.yaml `controller:`): what the check simulates.
   int latency_periods = 0;

@@ -120,14 +120,15 @@ std::string validation_problem(const CheckReportSummary& r, const retarget::Traj
   return "";
 }
 
-std::string hardware_problem(const CheckReportSummary& r, const std::string& limits_path) {
+std::string hardware_problem(const CheckReportSummary& r, const retarget::HardwareLimits& limits) {
   if (!r.hardware_recorded)
     return "the check report does not record the hardware.yaml it used (an older ginga): check again";
   const std::string used = r.hardware_file.empty() ? "the default limits" : r.hardware_file;
+  const std::string& limits_path = limits.path;
   if (limits_path.empty())
     return r.hardware_file.empty() ? "" : "the check used " + used + ", export found no hardware.yaml (give --limits)";
   if (r.hardware_file.empty()) return "the check used the default limits, export is held to " + limits_path;
-  const std::string now = retarget::sha256_file(limits_path);
+  const std::string& now = limits.sha256;
   if (now == r.hardware_sha256) return "";
   return "the hardware limits " + limits_path + " (sha256 " + now.substr(0, 16) +
          "...) are not the ones the check used (" + used + ", sha256 " + r.hardware_sha256.substr(0, 16) + "...)" +

@@ -50,10 +50,11 @@ inline constexpr int kMinExportRollouts = 16;
 // (empty: it does): edited, inconsistent, kinematic only, a failed check,
 // or a trajectory, robot or scene (any file it includes) that changed.
 std::string validation_problem(const CheckReportSummary& report, const retarget::TrajectoryFile& trajectory);
-// Why the hardware limits export is held to (limits_path, "" for the
-// defaults) are not the ones the check used (empty: they are): another
-// hardware.yaml, the same one changed since, or a report that records none.
-std::string hardware_problem(const CheckReportSummary& report, const std::string& limits_path);
+// Why the hardware limits export is held to (as read: their path, empty for
+// the defaults, and the digest of the bytes read) are not the ones the check
+// used (empty: they are): another hardware.yaml, the same one changed since,
+// or a report that records none.
+std::string hardware_problem(const CheckReportSummary& report, const retarget::HardwareLimits& limits);
 
 enum class ExportFormat { ginga_csv, unitree_csv, npz, ros_yaml, ros_json };
 // Unitree CSV and NPZ carry positions only; the others velocities and torques too.

@@ -519,11 +519,11 @@ void apply_controller(const retarget::HardwareLimits& hardware, SimOptions& o) {
 }
 
 namespace {
-// The hardware.yaml the options came from, hashed as the check reads it.
+// The hardware.yaml the options came from, hashed as it was read.
 void record_hardware(const SimOptions& opt, CheckReport& rep) {
   if (!opt.hardware || opt.hardware->path.empty()) return;
   rep.hardware_file = opt.hardware->path;
-  rep.hardware_sha256 = retarget::sha256_file(opt.hardware->path);
+  rep.hardware_sha256 = opt.hardware->sha256;
 }
 }  // namespace
 

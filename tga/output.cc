@@ -42,9 +42,13 @@ void release_slot(int slot) {
   if (slot >= 0) std::free(g_temp[slot].exchange(nullptr));
 }
 
-extern "C" void remove_temporaries_and_reraise(int sig) {
+void unlink_temporaries() {
   for (auto& slot : g_temp)
     if (char* p = slot.load()) ::unlink(p);
+}
+
+extern "C" void remove_temporaries_and_reraise(int sig) {
+  unlink_temporaries();
   std::signal(sig, SIG_DFL);
   std::raise(sig);
 }
@@ -239,6 +243,11 @@ ChildInputPipe::~ChildInputPipe() { close(); }
 
 void remove_temporaries_on_signal() {
   for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, remove_temporaries_and_reraise);
+}
+
+void remove_temporaries_and_exit(int code) {
+  unlink_temporaries();
+  std::_Exit(code);
 }
 
 }  // namespace tga

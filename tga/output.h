@@ -76,5 +76,8 @@ class ChildInputPipe {
 // removed when the process gets SIGINT, SIGTERM or SIGHUP; the signal then
 // takes its default effect. Installed once, by main().
 void remove_temporaries_on_signal();
+// The same for an error that cannot unwind (MuJoCo's mju_error, called
+// from C): temporaries removed, then _Exit(code).
+[[noreturn]] void remove_temporaries_and_exit(int code);
 
 }  // namespace tga

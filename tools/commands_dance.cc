@@ -2,6 +2,7 @@
 // command (tools/app/dance.h), then a video, an export or the window.
 #include <cstdio>
 #include <filesystem>
+#include <set>
 
 #include "sim/sim.h"
 #include "tools/app/dance.h"
@@ -133,6 +134,19 @@ int run_dance_command(const DanceOptions& o) {
   return finish(o, job, job_path, kept);
 }
 
+// A replay dances what its job file says: an option that would change the
+// dance is refused, not silently ignored.
+void refuse_dance_options_with_job(const CLI::App* cmd) {
+  static const std::set<std::string> kept_with_job = {"--job",    "--render", "--view",      "--width", "--height",
+                                                      "--export", "--format", "--overwrite", "--help"};
+  for (const CLI::Option* opt : cmd->get_options()) {
+    if (opt->count() == 0 || opt->get_name().empty() || kept_with_job.count(opt->get_name())) continue;
+    throw CLI::ValidationError(opt->get_name(),
+                               "--job replays the run its job file describes: edit the job file "
+                               "(or dance from the RECORDING) to change it");
+  }
+}
+
 }  // namespace
 
 void add_dance_command(CLI::App& app, Action& action) {
@@ -179,6 +193,7 @@ void add_dance_command(CLI::App& app, Action& action) {
       "Feet: planted (default), follow, or stepping (the dancer's steps; experimental: docs/method.md s.8.4)");
   cmd->callback([=, &action] {
     o->mode_given = mode->count() > 0;
+    if (!o->job.empty()) refuse_dance_options_with_job(cmd);
     if (o->job.empty() && o->request.recording.empty())
       throw CLI::ValidationError("dance", "give a RECORDING, or --job FILE to replay one");
     if (o->video.width % 2 || o->video.height % 2)

@@ -68,7 +68,7 @@ int run_export(const ExportRequest& q) {
   const retarget::HardwareLimits limits = export_limits(q, t);
   std::string problem = sim::validation_problem(report, t);
   if (problem.empty()) problem = sim::controller_problem(report, *format);
-  if (problem.empty()) problem = sim::hardware_problem(report, limits.path);
+  if (problem.empty()) problem = sim::hardware_problem(report, limits);
   if (!problem.empty()) {
     if (!q.force) {
       std::fprintf(stderr, "ginga: export refused: %s; nothing written (--force writes it marked UNVALIDATED)\n",

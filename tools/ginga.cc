@@ -35,6 +35,15 @@ void print_mujoco_warning(const char* text) {
   if (seen.insert(text).second) std::fprintf(stderr, "ginga: MuJoCo warning: %s\n", text);
 }
 
+// MuJoCo's errors (mju_error: e.g. a scene whose arena is too small for a
+// step) must not return to MuJoCo and cannot unwind through its C frames:
+// one line naming MuJoCo, the temporaries removed, exit 2 (the input
+// cannot run), instead of MuJoCo's exit 1 that reads as a failed check.
+[[noreturn]] void exit_on_mujoco_error(const char* text) {
+  std::fprintf(stderr, "ginga: error: MuJoCo: %s\n", text);
+  tga::remove_temporaries_and_exit(kExitUsage);
+}
+
 }  // namespace
 
 }  // namespace ginga_cli
@@ -42,6 +51,7 @@ void print_mujoco_warning(const char* text) {
 int main(int argc, char** argv) {
   using namespace ginga_cli;
   mju_user_warning = print_mujoco_warning;
+  mju_user_error = exit_on_mujoco_error;
   tga::remove_temporaries_on_signal();  // no *.ginga-tmp.XXXXXX left by Ctrl-C or a kill
   CLI::App app{"ginga: dance motion capture -> beat-synchronous, physically checked humanoid trajectories"};
   app.require_subcommand(1);

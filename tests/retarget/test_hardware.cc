@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include "retarget/hardware.h"
+#include "retarget/retarget.h"
 #include "test_util.h"
 
 using namespace retarget;
@@ -26,4 +27,15 @@ TEST_CASE("Hardware limits: the shipped files load, bad ones are clear errors", 
   CHECK_THAT(err("robot: x\njoint_velocity_limit_rad_s: fast\n"),
              Catch::Contains("hardware.yaml:2:") && Catch::Contains("joint_velocity_limit_rad_s"));
   CHECK_THAT(err("margins:\n  torque_share: 3\n"), Catch::Contains("margins.torque_share"));
+}
+
+TEST_CASE("Hardware limits carry the digest of the bytes they were read from", "[job]") {
+  const auto dir = test_util::temp_dir("hardware_digest");
+  const std::string path = (dir / "hardware.yaml").string();
+  std::ofstream(path) << "robot: x\ncontrol_rate_hz: 500\n";
+  const HardwareLimits read = load_hardware_limits(path);
+  CHECK(read.sha256 == sha256_hex("robot: x\ncontrol_rate_hz: 500\n"));
+  // Edited after it was read (as during a long check): the limits in use keep the old digest.
+  std::ofstream(path) << "robot: x\ncontrol_rate_hz: 1000\n";
+  CHECK(read.sha256 != sha256_file(path));
 }

@@ -69,7 +69,7 @@ TEST_CASE("Export refuses hardware limits other than the ones the check used", "
   const std::string used = std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/hardware.yaml";
   REQUIRE(r.hardware_recorded);
   REQUIRE(std::filesystem::equivalent(r.hardware_file, used));
-  CHECK(hardware_problem(r, r.hardware_file).empty());
+  CHECK(hardware_problem(r, retarget::load_hardware_limits(r.hardware_file)).empty());
   // A copy with one margin loosened: refused, the file named.
   std::string yaml = tga::read_file(used);
   const auto at = yaml.find("torque_share: 0.8");
@@ -77,22 +77,24 @@ TEST_CASE("Export refuses hardware limits other than the ones the check used", "
   yaml.replace(at, 17, "torque_share: 0.9");
   const std::string looser = (c.dir / "looser.yaml").string();
   tga::write_file_atomic(looser, yaml);
-  CHECK_THAT(hardware_problem(r, looser), Catch::Contains(looser) && Catch::Contains("not the ones the check used"));
+  CHECK_THAT(hardware_problem(r, retarget::load_hardware_limits(looser)),
+             Catch::Contains(looser) && Catch::Contains("not the ones the check used"));
   // The check's own file edited after the check (a report naming the copy, hashed before the edit).
   CheckReportSummary edited = r;
   edited.hardware_file = looser;
   edited.hardware_sha256 = retarget::sha256_file(looser);
-  CHECK(hardware_problem(edited, looser).empty());
+  CHECK(hardware_problem(edited, retarget::load_hardware_limits(looser)).empty());
   tga::write_file_atomic(looser, yaml + "# edited\n");
-  CHECK_THAT(hardware_problem(edited, looser), Catch::Contains("changed since the check"));
+  CHECK_THAT(hardware_problem(edited, retarget::load_hardware_limits(looser)),
+             Catch::Contains("changed since the check"));
   // The defaults where the check had a file, a file where it had the defaults, a report that does not say.
-  CHECK_FALSE(hardware_problem(r, "").empty());
+  CHECK_FALSE(hardware_problem(r, retarget::HardwareLimits{}).empty());
   CheckReportSummary defaults = r;
   defaults.hardware_file.clear(), defaults.hardware_sha256.clear();
-  CHECK(hardware_problem(defaults, "").empty());
-  CHECK_THAT(hardware_problem(defaults, used), Catch::Contains("default limits"));
+  CHECK(hardware_problem(defaults, retarget::HardwareLimits{}).empty());
+  CHECK_THAT(hardware_problem(defaults, retarget::load_hardware_limits(used)), Catch::Contains("default limits"));
   defaults.hardware_recorded = false;
-  CHECK_THAT(hardware_problem(defaults, ""), Catch::Contains("check again"));
+  CHECK_THAT(hardware_problem(defaults, retarget::HardwareLimits{}), Catch::Contains("check again"));
 }
 
 TEST_CASE("The trajectory digest survives the JSON round trip", "[sim][export]") {

@@ -170,6 +170,45 @@ hostile("noise.wav" beats "${W}/noise.wav" -o "${W}/never.txt")
 hostile("--mode: 1 not in {planted,follow,stepping}" retarget --job "${SRC}/scenes/samba_mini.yaml" --mode 1 -o "${W}/never.json")
 hostile("--continue: 0 not in {walk,stop}" synth "${SRC}/scenes/samba_mini.yaml" --continue 0 -o "${W}/never.csv")
 
+# A replay dances its job file: an option that would change the dance is
+# refused, not silently ignored.
+hostile("--amplitude: --job replays the run its job file describes" dance --job "${SRC}/scenes/samba_mini.yaml" --amplitude 0.5 -o "${W}/never")
+hostile("--mode: --job replays the run its job file describes" dance --job "${SRC}/scenes/samba_mini.yaml" --mode stepping)
+
+# MuJoCo's own errors mid-run (mju_error: here its arena overflows once the
+# feet touch the floor; the smallest arenas already fail at load): one line
+# naming MuJoCo and exit 2, never MuJoCo's default handler (exit 1, which
+# reads as a failed check, after waiting for Enter). The arena a step needs
+# depends on MuJoCo's version: sizes are tried until one fails mid-run.
+file(READ "${SRC}/scenes/ginga_mini_floor.xml" floor)
+string(REPLACE "../models/ginga_mini/" "" floor "${floor}")
+file(COPY "${SRC}/models/ginga_mini/ginga_mini.xml" DESTINATION "${W}")
+execute_process(COMMAND ${GINGA} version OUTPUT_VARIABLE version)
+set(mid_run_errors 0)
+foreach(nstack RANGE 2200 2800 100)
+  string(REPLACE "<visual>" "<size nstack=\"${nstack}\"/>\n  <visual>" small "${floor}")
+  file(WRITE "${W}/small_arena.xml" "${small}")
+  file(REMOVE "${W}/arena.check.json")
+  execute_process(COMMAND ${GINGA} check "${W}/t.json" --robot "${W}/small_arena.xml" --nominal --report "${W}/arena.check.json"
+                  RESULT_VARIABLE code OUTPUT_QUIET ERROR_VARIABLE err INPUT_FILE /dev/null TIMEOUT 60)
+  string(FIND "${err}" "ginga: error: MuJoCo: " mid_run)
+  if(NOT mid_run EQUAL -1)
+    math(EXPR mid_run_errors "${mid_run_errors} + 1")
+    if(NOT code EQUAL 2)
+      message(FATAL_ERROR "nstack ${nstack}: MuJoCo's error exited ${code}, expected 2: ${err}")
+    endif()
+    if(EXISTS "${W}/arena.check.json")
+      message(FATAL_ERROR "nstack ${nstack}: a check that MuJoCo stopped wrote its report")
+    endif()
+  elseif(NOT code EQUAL 0 AND NOT code EQUAL 2)
+    message(FATAL_ERROR "nstack ${nstack}: exit ${code}: ${err}")
+  endif()
+endforeach()
+if(mid_run_errors EQUAL 0 AND version MATCHES "MuJoCo 2\\.")
+  message(FATAL_ERROR "no arena from nstack 2200 to 2800 overflowed mid-run: the test no longer reaches mju_error")
+endif()
+message(STATUS "MuJoCo errors mid-run: ${mid_run_errors} arena sizes, each exit 2")
+
 # Nothing written by any refused run.
 file(GLOB never "${W}/never*")
 if(never)
