@@ -107,4 +107,12 @@ std::string model_digest(const std::string& mjcf_path) {
   return sha256_hex(listing);
 }
 
+ModelPtr load_model_with_digest(const std::string& mjcf_path, std::string& sha256) {
+  sha256 = model_digest(mjcf_path);
+  ModelPtr m = load_model(mjcf_path);
+  if (model_digest(mjcf_path) != sha256)
+    throw tga::InputError(mjcf_path, 0, "changed while MuJoCo read it (it or a file it includes): run again");
+  return m;
+}
+
 }  // namespace retarget

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "retarget/robot.h"
+
 namespace retarget {
 
 // The model file first, then includes and assets in the order MuJoCo
@@ -19,5 +21,10 @@ std::vector<std::string> model_files(const std::string& mjcf_path);
 
 // SHA-256 over every file of the model (name and contents), hex.
 std::string model_digest(const std::string& mjcf_path);
+
+// The model loaded (load_model) with its digest as MuJoCo read it: hashed
+// before and after loading, tga::InputError if a file changed in between.
+// A certificate names this digest, not one taken when its run ends.
+ModelPtr load_model_with_digest(const std::string& mjcf_path, std::string& sha256);
 
 }  // namespace retarget

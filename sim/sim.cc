@@ -679,7 +679,7 @@ std::string format_report_json(const CheckReport& r, const retarget::TrajectoryF
   j["version"] = CheckReport::kSchemaVersion;
   j["kind"] = check_kind_name(r.kind);
   j["pass"] = r.pass;
-  j["scene"] = {{"file", scene}, {"sha256", scene.empty() ? "" : retarget::model_digest(scene)}};
+  j["scene"] = {{"file", scene}, {"sha256", r.scene_sha256}};
   j["job"] = r.job;
   j["thresholds"] = thresholds_json(r.thresholds);
   for (const auto& g : r.gains)

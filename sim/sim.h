@@ -171,6 +171,9 @@ struct CheckReport {
   // The hardware.yaml the check held the robot to (empty: none, the
   // defaults) and its SHA-256 when the check read it: export refuses other limits.
   std::string hardware_file, hardware_sha256;
+  // The scene's digest when it was loaded (retarget::load_model_with_digest),
+  // not when the report is written: a scene edited during the check differs.
+  std::string scene_sha256;
 };
 
 // PD gains per actuator (docs/method.md (23)-(24); motor actuators use them; position actuators have

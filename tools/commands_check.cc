@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "retarget/model_files.h"
 #include "sim/robustness.h"
 #include "sim/sim.h"
 #include "tools/app/input_kind.h"
@@ -88,7 +89,7 @@ struct CheckRequest {
 struct CheckInput {
   retarget::TrajectoryFile trajectory;
   retarget::ModelPtr scene;
-  std::string scene_path, job;
+  std::string scene_path, scene_sha256, job;  // the digest as the scene was loaded
   sim::SimOptions options;
 };
 
@@ -103,13 +104,13 @@ CheckInput load_check_input(const CheckRequest& q) {
     ginga_app::Job job = ginga_app::load_job(q.input);
     if (!in.scene_path.empty()) job.scene = in.scene_path;
     in.scene_path = job.scene, in.job = q.input;
-    in.scene = ginga_app::load_scene(job);
+    in.scene = ginga_app::load_scene(job, &in.scene_sha256);
     in.options = ginga_app::options_of_job(job);
     in.trajectory = retarget_dance(request_of_job(job)).file;
   } else {
     if (in.scene_path.empty()) throw CLI::ValidationError("--robot", "give the scene holding the robot");
     in.trajectory = sim::read_trajectory_json(q.input);
-    in.scene = retarget::load_model(in.scene_path);
+    in.scene = retarget::load_model_with_digest(in.scene_path, in.scene_sha256);
     in.options = sim::options_for_robot(in.trajectory.robot_path, in.trajectory.map_path);
   }
   // The command line over the job's and the robot's.
@@ -169,7 +170,7 @@ void add_check_command(CLI::App& app, Action& action) {
       if (!q->report.empty()) tga::require_writable_output(q->report, q->overwrite);
       const CheckInput in = load_check_input(*q);
       sim::CheckReport r = run_check(*q, in);
-      r.job = in.job;
+      r.job = in.job, r.scene_sha256 = in.scene_sha256;
       print_check_report(q->input, r);
       print_rollouts(r);
       if (!q->report.empty())

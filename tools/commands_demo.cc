@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "retarget/model_files.h"
 #include "sim/sim.h"
 #include "tools/commands.h"
 
@@ -92,9 +93,11 @@ int demo_robot(const fs::path& dir, const std::string& model_path, uint64_t seed
       "\n== 7. the certificate: PD tracking in MuJoCo on the floor over 16 perturbed rollouts: balance, "
       "self-collision, limits\n");
   const std::string scene = (fs::path(scenes_dir()) / "ginga_mini_floor.xml").string();
-  const retarget::ModelPtr sm = retarget::load_model(scene);
-  const sim::CheckReport report =
+  std::string scene_sha256;
+  const retarget::ModelPtr sm = retarget::load_model_with_digest(scene, scene_sha256);
+  sim::CheckReport report =
       robust_check_with_progress(sm.get(), run.file, sim::options_for_robot(rq.robot), sim::RobustnessOptions{});
+  report.scene_sha256 = scene_sha256;
   print_check_report(scene, report);
   const std::string report_path = (dir / "samba.ginga_mini.check.json").string();
   tga::write_file_atomic(report_path, sim::format_report_json(report, run.file, scene));

@@ -11,6 +11,7 @@
 #include <regex>
 
 #include "retarget/actuator.h"
+#include "retarget/model_files.h"
 #include "retarget/pipeline.h"
 #include "sim/check_util.h"
 #include "sim/export.h"
@@ -246,8 +247,12 @@ TEST_CASE("Export refuses an edited, kinematic, nominal or position-mismatched r
         std::regex_replace(read(kSrc + "/scenes/ginga_mini_floor.xml"),
                            std::regex("\\.\\./models/ginga_mini/ginga_mini\\.xml"), "ginga_mini.xml"));
   const std::string scene = (dir / "scene.xml").string();
-  CheckReport r = track_and_check(s.scene.get(), s.t, options_of_job(s.job));
+  std::string loaded_sha256;
+  const retarget::ModelPtr loaded = retarget::load_model_with_digest(scene, loaded_sha256);
+  CHECK(loaded_sha256 == retarget::model_digest(scene));
+  CheckReport r = track_and_check(loaded.get(), s.t, options_of_job(s.job));
   REQUIRE(r.pass);
+  r.scene_sha256 = loaded_sha256;
   auto problem_of = [&](const CheckReport& rep, const std::function<void(nlohmann::json&)>& edit = {}) {
     std::string text = format_report_json(rep, s.t, scene);
     if (edit) {
@@ -284,6 +289,9 @@ TEST_CASE("Export refuses an edited, kinematic, nominal or position-mismatched r
   // The scene's included robot edited after the check (one comment).
   std::ofstream(dir / "ginga_mini.xml", std::ios::app) << "<!-- edited -->\n";
   CHECK_THAT(validation_problem(summary, s.t), Catch::Contains("changed since the check"));
+  // Edited while the check ran (after the load, before the report): the
+  // report names what was simulated, so export still refuses the edit.
+  CHECK_THAT(problem_of(r), Catch::Contains("changed since the check"));
 }
 
 TEST_CASE("A fixed-base robot proves no balance, a root jump to 1e300 is refused", "[sim][certificate]") {

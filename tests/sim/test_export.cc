@@ -29,10 +29,12 @@ struct Checked {
     retarget::RetargetRequest q = ginga_app::request_of_job(job);
     q.seconds = 4;
     t = retarget::retarget_dance(q).file;
-    const retarget::ModelPtr scene = retarget::load_model(job.scene);
+    std::string scene_sha256;
+    const retarget::ModelPtr scene = retarget::load_model_with_digest(job.scene, scene_sha256);
     RobustnessOptions ro;
     ro.threads = 2;
     report = robust_check(scene.get(), t, options_of_job(job), ro).worst;
+    report.scene_sha256 = scene_sha256;
     m = retarget::load_model(t.robot_path);
     report_path = (dir / "report.json").string();
     tga::write_file_atomic(report_path, format_report_json(report, t, job.scene));

@@ -104,7 +104,8 @@ DanceAttempt attempt_at(const retarget::RetargetRequest& request, const mjModel*
 std::vector<DanceAttempt> run_dance(const ginga_app::Job& job, bool search, const DanceProgress& progress) {
   const retarget::RetargetRequest request = ginga_app::request_of_job(job);
   if (progress.analysed) progress.analysed(request.beat_notes);
-  const retarget::ModelPtr scene = ginga_app::load_scene(job);
+  std::string scene_sha256;
+  const retarget::ModelPtr scene = ginga_app::load_scene(job, &scene_sha256);
   const sim::SimOptions options = ginga_app::options_of_job(job);
   std::vector<double> amplitudes{job.amplitude};
   if (search)
@@ -114,6 +115,7 @@ std::vector<DanceAttempt> run_dance(const ginga_app::Job& job, bool search, cons
   for (size_t i = 0; i < amplitudes.size(); ++i) {
     if (progress.attempt) progress.attempt(amplitudes[i], static_cast<int>(i));
     attempts.push_back(attempt_at(request, scene.get(), options, amplitudes[i], progress));
+    attempts.back().report.scene_sha256 = scene_sha256;
     if (progress.attempted) progress.attempted(attempts.back());
     if (attempts.back().balanced && attempts.back().report.pass) break;
   }

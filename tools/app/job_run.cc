@@ -103,9 +103,11 @@ retarget::RetargetRequest request_of_job(const Job& job) {
   return q;
 }
 
-retarget::ModelPtr load_scene(const Job& job) {
+retarget::ModelPtr load_scene(const Job& job, std::string* scene_sha256) {
   if (job.scene.empty()) throw tga::InputError(job.path, 0, "missing field 'scene' (an MJCF scene holding the robot)");
-  retarget::ModelPtr m = retarget::load_model(job.scene);
+  std::string digest;
+  retarget::ModelPtr m = retarget::load_model_with_digest(job.scene, digest);
+  if (scene_sha256) *scene_sha256 = digest;
   if (job.timestep_s > 0) m->opt.timestep = job.timestep_s;
   if (job.integrator) m->opt.integrator = mj_integrator(*job.integrator);
   if (job.solver) m->opt.solver = mj_solver(*job.solver);
@@ -144,8 +146,12 @@ std::vector<sim::JobResult> run_jobs(const std::vector<Job>& jobs, const std::ve
   // One mjModel per distinct scene and physics, loaded before the threads
   // start; a scene that does not load is its jobs' input error.
   using SceneKey = std::tuple<std::string, double, std::optional<Integrator>, std::optional<Solver>, int>;
-  std::map<SceneKey, retarget::ModelPtr> scenes;
-  std::vector<const mjModel*> scene_of(jobs.size(), nullptr);
+  struct LoadedScene {
+    retarget::ModelPtr model;
+    std::string sha256;
+  };
+  std::map<SceneKey, LoadedScene> scenes;
+  std::vector<const LoadedScene*> scene_of(jobs.size(), nullptr);
   std::vector<std::exception_ptr> scene_error(jobs.size());
   std::vector<std::string> named(jobs.size());
   for (size_t i = 0; i < jobs.size(); ++i) {
@@ -154,9 +160,13 @@ std::vector<sim::JobResult> run_jobs(const std::vector<Job>& jobs, const std::ve
     const SceneKey key{j.scene, j.timestep_s, j.integrator, j.solver, j.solver_iterations};
     try {
       auto it = scenes.find(key);
-      if (it == scenes.end()) it = scenes.emplace(key, load_scene(j)).first;
-      require_gains_in_scene(j, it->second.get());  // each job's own, also on a scene loaded for another
-      scene_of[i] = it->second.get();
+      if (it == scenes.end()) {
+        LoadedScene s;
+        s.model = load_scene(j, &s.sha256);
+        it = scenes.emplace(key, std::move(s)).first;
+      }
+      require_gains_in_scene(j, it->second.model.get());  // each job's own, also on a scene loaded for another
+      scene_of[i] = &it->second;
     } catch (const tga::InputError&) {
       scene_error[i] = std::current_exception();
     }
@@ -165,8 +175,8 @@ std::vector<sim::JobResult> run_jobs(const std::vector<Job>& jobs, const std::ve
     if (scene_error[i]) std::rethrow_exception(scene_error[i]);
     sim::SweepRun r;
     r.trajectory = retarget::retarget_dance(request_of_job(jobs[i])).file;
-    r.report = sim::track_and_check(scene_of[i], r.trajectory, options_of_job(jobs[i]));
-    r.report.job = jobs[i].path;
+    r.report = sim::track_and_check(scene_of[i]->model.get(), r.trajectory, options_of_job(jobs[i]));
+    r.report.job = jobs[i].path, r.report.scene_sha256 = scene_of[i]->sha256;
     return r;
   };
   return sim::run_sweep(named, threads, run_one, progress);

@@ -20,8 +20,9 @@ retarget::RetargetRequest request_of_job(const Job& job);
 
 // The job's scene with its physics options applied (timestep, integrator,
 // solver, iterations); tga::InputError for a job without a scene or with
-// gains for a joint or actuator the scene does not have.
-retarget::ModelPtr load_scene(const Job& job);
+// gains for a joint or actuator the scene does not have. `scene_sha256`:
+// the scene's digest as it was loaded, for the check report.
+retarget::ModelPtr load_scene(const Job& job, std::string* scene_sha256 = nullptr);
 // tga::InputError naming `gains.NAME` for a gain on a joint or actuator
 // the scene does not have (it would be ignored).
 void require_gains_in_scene(const Job& job, const mjModel* scene);
