@@ -61,10 +61,10 @@ struct Problem {
   }
 
   // Gauss-Newton normal equations at q: h = J'WJ + posture, g = J'We + posture.
+  // The kinematics and the errors are the last cost()'s, which was at q:
+  // running them again would give the same numbers, bit for bit.
   void normal_equations(const std::vector<double>& q, Eigen::MatrixXd& h, Eigen::VectorXd& g) {
-    config.update(q);
     mj_comPos(m, d);  // mj_jac reads cdof and the subtree COMs
-    measure();
     const int nv = m->nv, na = static_cast<int>(dofs.size());
     Eigen::MatrixXd jac(3 * static_cast<int>(errors.size()), na);
     Eigen::VectorXd e(jac.rows());
@@ -135,6 +135,7 @@ IkResult descend(Configuration& config, const IkTargets& t, const std::vector<do
   Eigen::VectorXd dq = Eigen::VectorXd::Zero(m->nv);
   double lambda = opt.damping, current = pb.cost(out.qpos);
   std::vector<double> trial;
+  bool at_result = true;  // config (and pb.errors) at out.qpos: the last cost() was there
   for (out.iterations = 0; out.iterations < opt.max_iterations && !pb.dofs.empty(); ++out.iterations) {
     pb.normal_equations(out.qpos, h, g);
     bool accepted = false;
@@ -149,6 +150,7 @@ IkResult descend(Configuration& config, const IkTargets& t, const std::vector<do
       project_into_limits(morph, trial);
       const double c = pb.cost(trial);
       accepted = c <= current;
+      at_result = accepted;
       if (accepted)
         out.qpos = trial, current = c, lambda = std::max(lambda / 3, 1e-9);
       else
@@ -157,7 +159,7 @@ IkResult descend(Configuration& config, const IkTargets& t, const std::vector<do
     if (!accepted || step.lpNorm<Eigen::Infinity>() < opt.tolerance || before - current <= opt.cost_tolerance * before)
       break;
   }
-  config.update(out.qpos);
+  if (!at_result) config.update(out.qpos);
   for (int j = 0; j < tga::kTga20JointCount; ++j)
     if (t.weight[static_cast<size_t>(j)] > 0)
       out.residual_m[static_cast<size_t>(j)] = (t.position[static_cast<size_t>(j)] - config.landmark(j)).norm();

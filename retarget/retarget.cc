@@ -151,9 +151,10 @@ std::array<FootSole, 2> foot_soles(const RobotModel& robot) {
       if (std::find(sole.bodies.begin(), sole.bodies.end(), b) == sole.bodies.end()) sole.bodies.push_back(b);
     }
     std::vector<Eigen::Vector2d> pts;
+    // The foot's own geoms first: collides_with_floor scans every geom.
     for (int g = 0; g < m->ngeom; ++g)
-      if (collides_with_floor(m, g) &&
-          std::find(sole.bodies.begin(), sole.bodies.end(), m->geom_bodyid[g]) != sole.bodies.end())
+      if (std::find(sole.bodies.begin(), sole.bodies.end(), m->geom_bodyid[g]) != sole.bodies.end() &&
+          collides_with_floor(m, g))
         geom_footprint(m, stand.data(), g, pts);
     sole.hull = convex_hull(pts);
     if (sole.hull.size() < 3)
@@ -293,8 +294,10 @@ std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& model, const tga:
     // other): MuJoCo's collision detection on the solved pose; every contact
     // pushes the landmarks of the limb involved out along the contact normal.
     for (int pass = 0; pass <= opt.avoidance_passes; ++pass) {
-      mju_copy(d->qpos, kp.qpos.data(), m->nq);
-      mj_fwdPosition(m, d);
+      // config is at kp.qpos (the last solve left it there): its kinematics
+      // are what mj_fwdPosition would compute again, and the contacts need
+      // nothing else of it.
+      mj_collision(m, d);
       kp.self_contacts = 0;
       bool moved = false;
       for (int c = 0; c < d->ncon; ++c) {

@@ -153,6 +153,33 @@ std::optional<ExportFormat> parse_export_format(const std::string& s) {
   return std::nullopt;
 }
 
+namespace {
+
+// Resampled at its own knots a natural cubic spline evaluates, knot by knot,
+// 1 * y_i + 0 * y_i+1 + 0 * (its curvature terms): y_i bit for bit while
+// every y is finite and none is zero (a zero could come back with the other
+// sign). Such values are taken as they are, without the spline.
+bool spline_returns_knots(const std::vector<double>& knots, const std::vector<double>& times,
+                          const Eigen::MatrixXd& values) {
+  return knots == times && values.allFinite() && (values.array() != 0).all() &&
+         values.cwiseAbs().maxCoeff() < 1e100;  // nor so large that the curvature terms overflow
+}
+
+// The qpos rows at the times: retarget::spline_qpos, or the rows themselves
+// where it would return them (quaternions sign-aligned and renormalised as it does).
+Eigen::MatrixXd resample_qpos(const mjModel* m, const std::vector<double>& knots, Eigen::MatrixXd q,
+                              const std::vector<double>& times) {
+  if (!spline_returns_knots(knots, times, q)) return retarget::spline_qpos(m, knots, std::move(q), times);
+  for (int a : retarget::quaternion_qpos(m)) {
+    for (Eigen::Index i = 1; i < q.rows(); ++i)
+      if (q.row(i).segment(a, 4).dot(q.row(i - 1).segment(a, 4)) < 0) q.row(i).segment(a, 4) *= -1;
+    for (Eigen::Index i = 0; i < q.rows(); ++i) q.row(i).segment(a, 4).normalize();
+  }
+  return q;
+}
+
+}  // namespace
+
 HardwareTrajectory resample_for_hardware(const mjModel* m, const retarget::TrajectoryFile& t, double rate_hz) {
   const auto& src = t.trajectory;
   if (src.frames < 2) throw tga::InputError(t.robot_path, 0, "the trajectory has fewer than 2 frames");
@@ -169,7 +196,7 @@ HardwareTrajectory resample_for_hardware(const mjModel* m, const retarget::Traje
   const double duration = knots.back();
   h.frames = static_cast<int>(std::floor(duration * rate_hz + 1e-9)) + 1;
   for (int f = 0; f < h.frames; ++f) h.time.push_back(std::min(duration, f / rate_hz));
-  const Eigen::MatrixXd s = retarget::spline_qpos(m, knots, q, h.time);
+  const Eigen::MatrixXd s = resample_qpos(m, knots, std::move(q), h.time);
   retarget::JointTrajectory jt;
   jt.rate_hz = rate_hz;
   jt.frames = h.frames;
@@ -183,7 +210,7 @@ HardwareTrajectory resample_for_hardware(const mjModel* m, const retarget::Traje
     Eigen::MatrixXd tf(src.frames, nu);
     for (int f = 0; f < src.frames; ++f)
       for (int a = 0; a < nu; ++a) tf(f, a) = src.tau_ff[static_cast<size_t>(f * nu + a)];
-    tau = tga::NaturalCubicSpline(knots, tf).sample(h.time);
+    tau = spline_returns_knots(knots, h.time, tf) ? tf : tga::NaturalCubicSpline(knots, tf).sample(h.time);
   }
   for (int a = 0; a < nu; ++a) {
     const char* n = mj_id2name(m, mjOBJ_ACTUATOR, a);

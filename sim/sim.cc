@@ -13,6 +13,7 @@
 #include "sim/export.h"
 #include "sim/foot_slip.h"
 #include "sim/json_file.h"
+#include "sim/lowest_point.h"
 #include "sim/tracker.h"
 #include "tga/error.h"
 
@@ -105,39 +106,45 @@ double best_lag(const std::vector<std::vector<double>>& ref, const std::vector<s
       for (double& x : v) x -= mean;
     }
   // Each lag's score summed in the same order as one lag at a time (joint
-  // by joint, t rising), four lags per sweep: their independent sums
-  // overlap in the CPU instead of waiting on one another. The same scores.
+  // by joint, t rising), eight consecutive lags per sweep: their sums are
+  // independent, so they overlap in the CPU (two to a vector register)
+  // instead of waiting on one another. The same scores, bit for bit.
+  constexpr int kBlock = 8;
   const int lags = 2 * k_max + 1;
-  auto lag_of = [](int i) { return (i + 1) / 2 * (i % 2 ? 1 : -1); };
-  std::vector<double> score(static_cast<size_t>(lags), 0.0);
-  for (int i0 = 0; i0 < lags; i0 += 4) {
-    const int count = std::min(4, lags - i0);
-    int k[4] = {0, 0, 0, 0}, lo = 0, hi = n;  // [lo, hi): where every lag of the four has both samples
-    for (int c = 0; c < count; ++c) k[c] = lag_of(i0 + c), lo = std::max(lo, -k[c]), hi = std::min(hi, n - k[c]);
-    hi = std::max(hi, lo);
-    double s[4] = {0, 0, 0, 0};
+  std::vector<double> by_lag(static_cast<size_t>(lags), 0.0);  // index: lag + k_max
+  for (int k0 = -k_max; k0 <= k_max; k0 += kBlock) {
+    const int count = std::min(kBlock, k_max - k0 + 1);
+    // [lo, hi): where every lag of the block has both samples.
+    const int lo = std::max(0, -k0), hi = std::max(lo, std::min(n, n - (k0 + count - 1)));
+    double s[kBlock] = {};
     for (size_t j = 0; j < r.size(); ++j) {
       const double* rj = r[j].data();
       const double* gj = g[j].data();
       for (int c = 0; c < count; ++c)
-        for (int t = std::max(0, -k[c]); t < std::min({lo, n, n - k[c]}); ++t) s[c] += rj[t] * gj[t + k[c]];
-      if (count == 4)
-        for (int t = lo; t < hi; ++t)
-          s[0] += rj[t] * gj[t + k[0]], s[1] += rj[t] * gj[t + k[1]], s[2] += rj[t] * gj[t + k[2]],
-              s[3] += rj[t] * gj[t + k[3]];
-      else
+        for (int t = std::max(0, -(k0 + c)); t < std::min({lo, n, n - (k0 + c)}); ++t) s[c] += rj[t] * gj[t + k0 + c];
+      if (count == kBlock) {
+        double a[kBlock];  // in registers, not the array the edge loops index
+        std::copy(s, s + kBlock, a);
+        for (int t = lo; t < hi; ++t) {
+          const double x = rj[t], *y = gj + t + k0;
+          for (int c = 0; c < kBlock; ++c) a[c] += x * y[c];
+        }
+        std::copy(a, a + kBlock, s);
+      } else
         for (int c = 0; c < count; ++c)
-          for (int t = lo; t < hi; ++t) s[c] += rj[t] * gj[t + k[c]];
+          for (int t = lo; t < hi; ++t) s[c] += rj[t] * gj[t + k0 + c];
       for (int c = 0; c < count; ++c)
-        for (int t = std::max(hi, -k[c]); t < std::min(n, n - k[c]); ++t) s[c] += rj[t] * gj[t + k[c]];
+        for (int t = std::max(hi, -(k0 + c)); t < std::min(n, n - (k0 + c)); ++t) s[c] += rj[t] * gj[t + k0 + c];
     }
-    for (int c = 0; c < count; ++c) score[static_cast<size_t>(i0 + c)] = s[c];
+    for (int c = 0; c < count; ++c) by_lag[static_cast<size_t>(k0 + c + k_max)] = s[c];
   }
   double best = -INFINITY;
   int best_k = 0;
-  // k = 0 first: a reference that does not move has no lag.
-  for (int i = 0; i < lags; ++i)
-    if (score[static_cast<size_t>(i)] > best) best = score[static_cast<size_t>(i)], best_k = lag_of(i);
+  // k = 0 first, then 1, -1, 2, -2...: a reference that does not move has no lag.
+  for (int i = 0; i < lags; ++i) {
+    const int k = (i + 1) / 2 * (i % 2 ? 1 : -1);
+    if (by_lag[static_cast<size_t>(k + k_max)] > best) best = by_lag[static_cast<size_t>(k + k_max)], best_k = k;
+  }
   return best_k * dt;
 }
 
@@ -306,19 +313,17 @@ std::vector<Check> reference_checks(const mjModel* m_in, const retarget::Traject
   Check height("reference root height", Bound::at_least, th.min_root_height_share, "share");
   Spell off;
   const double dt = 1 / tr.rate_hz;
-  // The floor-colliding geoms found once (collides_with_floor scans every
-  // geom pair: per frame it cost more than the kinematics); the same minimum
-  // as lowest_geom_z over the same geoms, every frame.
-  std::vector<int> floor_geoms;
+  // The same minimum as lowest_geom_z, every frame, placing only the bodies
+  // that can hold it (the feet's chains first: those it stands on in the
+  // first frame).
+  const std::vector<char> standing = standing_geoms(m, d.get());
+  std::vector<int> feet;
   for (int g = 0; g < m->ngeom; ++g)
-    if (retarget::collides_with_floor(m, g)) floor_geoms.push_back(g);
+    if (standing[static_cast<size_t>(g)]) feet.push_back(m->geom_bodyid[g]);
+  LowestPoint lowest_point(m, feet);
   for (int f = 0; f < tr.frames; ++f) {
     const double t = f * dt, *q = &tr.qpos[static_cast<size_t>(f * m->nq)];
-    mju_copy(d->qpos, q, m->nq);
-    mj_kinematics(m, d.get());
-    double lowest = INFINITY;
-    for (int g : floor_geoms) lowest = std::min(lowest, retarget::geom_bottom_z(m, d.get(), g));
-    lowest += lift;
+    const double lowest = lowest_point(q) + lift;
     off.add(std::abs(lowest) > th.reference_floor_tolerance_m, dt);
     airborne.observe(off.current, t, [&] { return "its lowest point " + mm(lowest) + " from the floor"; });
     const double w = q[rq + 3], x = q[rq + 4], y = q[rq + 5], z = q[rq + 6], n2 = w * w + x * x + y * y + z * z;

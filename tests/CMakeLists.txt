@@ -91,3 +91,4 @@ add_test(NAME sweep_shard COMMAND ${CMAKE_COMMAND} -DGINGA=$<TARGET_FILE:ginga> 
 set_tests_properties(sweep_shard PROPERTIES LABELS "cli")
 # The sweep's shards and their merge on hand-built summaries.
 target_sources(test_sim PRIVATE sim/test_sweep.cc)
+target_sources(test_sim PRIVATE sim/test_lowest_point.cc)
