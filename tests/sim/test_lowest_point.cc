@@ -96,9 +96,10 @@ TEST_CASE("the lowest point with a slide joint, a ball joint and a floating arm"
         <body name="hand" pos="0.1 0 0"><joint type="ball" pos="0.01 0 0"/><geom type="ellipsoid" size="0.02 0.03 0.05"/></body>
       </body>
     </body></worldbody></mujoco>)";
-  const std::string path = (test_util::temp_dir("lowest-point") / "slide.xml").string();
-  tga::write_file_atomic(path, xml);
-  const retarget::ModelPtr m = retarget::load_model(path);
+  const auto dir = test_util::temp_dir("lowest-point");
+  tga::write_file_atomic((dir / "slide.xml").string(), xml);
+  const retarget::ModelPtr m = retarget::load_model((dir / "slide.xml").string());
+  std::filesystem::remove_all(dir);
   const retarget::DataPtr d = retarget::make_data(m.get());
   const int foot = mj_name2id(m.get(), mjOBJ_BODY, "foot");
   sim::LowestPoint lowest(m.get(), {foot});
