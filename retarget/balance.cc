@@ -142,19 +142,35 @@ void base_inverse_dynamics(const mjModel* m, mjData* d, const JointTrajectory& t
 
 }  // namespace
 
-std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m_in, const JointTrajectory& tr, double floor_z) {
+namespace {
+
+// The wrench on the floating base per frame (constraints off: the whole
+// ground wrench the motion needs) and the robot's weight.
+struct BaseWrenches {
+  std::vector<BaseWrench> frames;
+  double weight = 0;
+};
+BaseWrenches base_wrenches(const mjModel* m_in, const JointTrajectory& tr) {
   const int fj = free_joint_of(m_in);
   if (fj < 0) throw tga::InputError("", 0, "the ZMP needs a floating base (free joint)");
   const ModelPtr m = inverse_model(m_in);
   DataPtr d = make_data(m.get());
-  std::vector<Eigen::Vector2d> out(static_cast<size_t>(tr.frames));
-  double weight = 0;
-  for (int b = 1; b < m->nbody; ++b) weight += m->body_mass[b] * -m->opt.gravity[2];
+  BaseWrenches out;
+  for (int b = 1; b < m->nbody; ++b) out.weight += m->body_mass[b] * -m->opt.gravity[2];
   const bool newton_euler = newton_euler_suffices(m.get(), fj);
   for (int f = 0; f < tr.frames; ++f) {
     base_inverse_dynamics(m.get(), d.get(), tr, f, newton_euler);
-    out[static_cast<size_t>(f)] = zmp_of(base_wrench(m.get(), d.get(), fj), floor_z, 0.01 * weight);
+    out.frames.push_back(base_wrench(m.get(), d.get(), fj));
   }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m, const JointTrajectory& tr, double floor_z) {
+  const BaseWrenches w = base_wrenches(m, tr);
+  std::vector<Eigen::Vector2d> out;
+  for (const BaseWrench& f : w.frames) out.push_back(zmp_of(f, floor_z, 0.01 * w.weight));
   return out;
 }
 
@@ -297,28 +313,145 @@ void scale_amplitude(const mjModel* m, JointTrajectory& tr, const std::vector<do
 
 namespace {
 
+using Vec2 = Eigen::Vector2d;
+
 // Stepping: each frame's support polygon (the hull of the soles in stance
-// at their footprints) and its ZMP margin target.
+// at their footprints), its ZMP margin target, each sole's centre at its
+// pose, and the one sole in stance (0 left, 1 right; -1 in double support).
 struct FramePolygons {
-  std::vector<std::vector<Eigen::Vector2d>> hull;
+  std::vector<std::vector<Vec2>> hull;
   std::vector<double> margin;
+  std::vector<std::array<Vec2, 2>> centre;
+  std::vector<int> single;
 };
 FramePolygons frame_polygons(const RobotModel& model, const FootTrack& track, double share) {
   const auto soles = foot_soles(model);
   FramePolygons out;
   for (const auto& poses : track) {
-    std::vector<Eigen::Vector2d> pts;
+    std::vector<Vec2> pts;
+    std::array<Vec2, 2> centre;
     for (size_t side = 0; side < 2; ++side) {
-      if (!poses[side].stance) continue;
-      const Eigen::Vector2d ankle =
-          model.morphology.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
+      const Vec2 ankle = model.morphology.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
       const Eigen::Rotation2Dd turn(poses[side].footprint.yaw_rad);
-      for (const auto& p : soles[side].hull) pts.push_back(poses[side].footprint.at + turn * (p - ankle));
+      const auto place = [&](const Vec2& p) { return Vec2(poses[side].footprint.at + turn * (p - ankle)); };
+      centre[side] = place(soles[side].centre);
+      if (poses[side].stance)
+        for (const auto& p : soles[side].hull) pts.push_back(place(p));
     }
     out.hull.push_back(convex_hull(pts));
     out.margin.push_back(share * polygon_inner_radius(out.hull.back()));
+    out.centre.push_back(centre);
+    out.single.push_back(poses[0].stance == poses[1].stance ? -1 : poses[0].stance ? 0 : 1);
   }
   return out;
+}
+
+double smooth_step(double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  return u * u * u * (10 - 15 * u + 6 * u * u);
+}
+
+// Double support beside single support (docs/method.md (21c)): the
+// single-support frames before and after a frame (-1: none) and the weights
+// by which its ZMP target moves onto theirs, 1 next to them and 0 transfer_s
+// away (smooth step), their sum at most 1. Zero in single support.
+struct Transfer {
+  int prev = -1, next = -1;
+  double w_prev = 0, w_next = 0;
+};
+std::vector<Transfer> transfers(const std::vector<int>& single, double dt, double transfer_s) {
+  const int n = static_cast<int>(single.size());
+  std::vector<Transfer> out(static_cast<size_t>(n));
+  for (int f = 0, last = -1; f < n; ++f)
+    last = single[static_cast<size_t>(f)] >= 0 ? f : last, out[static_cast<size_t>(f)].prev = last;
+  for (int f = n - 1, next = -1; f >= 0; --f)
+    next = single[static_cast<size_t>(f)] >= 0 ? f : next, out[static_cast<size_t>(f)].next = next;
+  for (int f = 0; f < n; ++f) {
+    Transfer& t = out[static_cast<size_t>(f)];
+    if (single[static_cast<size_t>(f)] >= 0) continue;
+    if (t.prev >= 0) t.w_prev = smooth_step(1 - (f - t.prev) * dt / transfer_s);
+    if (t.next >= 0) t.w_next = smooth_step(1 - (t.next - f) * dt / transfer_s);
+    const double sum = t.w_prev + t.w_next;
+    if (sum > 1) t.w_prev /= sum, t.w_next /= sum;
+  }
+  return out;
+}
+
+// A frame's point moved onto the single-support frames' points as its transfer asks.
+Vec2 blend(const Transfer& t, const Vec2& own, const std::vector<Vec2>& at) {
+  Vec2 q = own;
+  if (t.w_prev > 0) q += t.w_prev * (at[static_cast<size_t>(t.prev)] - own);
+  if (t.w_next > 0) q += t.w_next * (at[static_cast<size_t>(t.next)] - own);
+  return q;
+}
+
+// Stepping's ZMP reference (21c): in single support the point of the stance
+// sole shrunk by its margin nearest the motion's ZMP (the sole's centre
+// where there is no ZMP); in double support the nearest point of both
+// soles' shrunk hull, moved onto the single-support references beside it.
+// NaN where neither is defined (no ZMP in double support, no sole down).
+std::vector<Vec2> step_reference(const FramePolygons& fp, const std::vector<Transfer>& tr, const std::vector<Vec2>& zmp) {
+  const size_t n = zmp.size();
+  std::vector<Vec2> own(n), out(n);
+  for (size_t f = 0; f < n; ++f) {
+    const int s = fp.single[f];
+    if (zmp[f].allFinite() && fp.hull[f].size() >= 3)
+      own[f] = clamp_into(fp.hull[f], fp.margin[f], zmp[f]);
+    else
+      own[f] = s >= 0 ? fp.centre[f][static_cast<size_t>(s)] : Vec2(NAN, NAN);
+  }
+  for (size_t f = 0; f < n; ++f) out[f] = blend(tr[f], own[f], own);
+  return out;
+}
+
+// The pelvis shift the steps themselves ask (21d): the nominal reference
+// (the stance sole's centre, blended in double support as (21c)) from the
+// feet's midpoint, per frame.
+std::vector<double> step_shifts(const FramePolygons& fp, const std::vector<Transfer>& tr) {
+  const size_t n = fp.single.size();
+  std::vector<Vec2> mid(n), nominal(n);
+  for (size_t f = 0; f < n; ++f) {
+    mid[f] = 0.5 * (fp.centre[f][0] + fp.centre[f][1]);
+    nominal[f] = fp.single[f] >= 0 ? fp.centre[f][static_cast<size_t>(fp.single[f])] : mid[f];
+  }
+  std::vector<double> out(n);
+  for (size_t f = 0; f < n; ++f) out[f] = (blend(tr[f], nominal[f], nominal) - mid[f]).norm();
+  return out;
+}
+
+// Stepping (21e): where the floor would carry under min_share of the weight
+// (the dancer's hop: no ZMP, or hardly one), the pelvis height is smoothed
+// (its mean over window_s, blended in and out over window_s) and the legs
+// re-solved, up to `passes` times: the height's downward acceleration
+// lowered until the floor carries that share. Returns the time still under it.
+double soften_hops(const RobotModel& model, JointTrajectory& tr, const FootTrack& steps, double min_share,
+                   double window_s, int passes) {
+  const mjModel* m = model.m;
+  const int nq = m->nq, qz = m->jnt_qposadr[model.morphology.free_joint] + 2, n = tr.frames;
+  const int half = std::max(1, static_cast<int>(std::lround(0.5 * window_s * tr.rate_hz)));
+  for (int pass = 0;; ++pass) {
+    const BaseWrenches w = base_wrenches(m, tr);
+    std::vector<double> weight(static_cast<size_t>(n), 0.0);
+    double under_s = 0;
+    for (int f = 0; f < n; ++f) {
+      if (w.frames[static_cast<size_t>(f)].force.z() >= min_share * w.weight) continue;
+      under_s += 1 / tr.rate_hz;
+      for (int g = std::max(0, f - 2 * half); g < std::min(n, f + 2 * half + 1); ++g)
+        weight[static_cast<size_t>(g)] = std::max(
+            weight[static_cast<size_t>(g)], smooth_step(1 - std::max(0, std::abs(g - f) - half) / double(half)));
+    }
+    if (under_s == 0 || pass == passes) return under_s;
+    std::vector<double> z(static_cast<size_t>(n));
+    for (int f = 0; f < n; ++f) z[static_cast<size_t>(f)] = tr.qpos[static_cast<size_t>(f * nq + qz)];
+    for (int f = 0; f < n; ++f) {
+      if (weight[static_cast<size_t>(f)] == 0) continue;
+      const int a = std::max(0, f - half), b = std::min(n - 1, f + half);
+      double mean = 0;
+      for (int g = a; g <= b; ++g) mean += z[static_cast<size_t>(g)] / (b - a + 1);
+      tr.qpos[static_cast<size_t>(f * nq + qz)] += weight[static_cast<size_t>(f)] * (mean - z[static_cast<size_t>(f)]);
+    }
+    plant_feet(model, tr, &steps);
+  }
 }
 
 }  // namespace
@@ -338,6 +471,20 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
   const double floor_z = lowest_geom_z(m, config.data(), robot.stand_qpos.data());
   const int nq = m->nq, qa = m->jnt_qposadr[robot.free_joint];
   const double dt = 1 / tr.rate_hz;
+  // COM height above the floor, mean over the dance: the cart-table's z.
+  double z_com = 0;
+  for (int f = 0; f < tr.frames; ++f) {
+    config.update(&tr.qpos[static_cast<size_t>(f * nq)]);
+    mj_comPos(m, config.data());
+    z_com += (config.data()->subtree_com[3 * robot.root_body + 2] - floor_z) / tr.frames;
+  }
+  const double k = z_com / 9.81 / (dt * dt);
+  std::vector<Transfer> transfer;
+  std::vector<double> allowance(static_cast<size_t>(tr.frames), 0.0);  // planted: no step asks a shift
+  if (steps) {
+    transfer = transfers(frames.single, dt, opt.transfer_time_constants * std::sqrt(z_com / 9.81));
+    allowance = step_shifts(frames, transfer);
+  }
   // An undefined ZMP counts as outside (no shift of the pelvis brings it in).
   auto measure = [&](const JointTrajectory& t, std::vector<Eigen::Vector2d>& excess, double& min_margin,
                      double& outside) {
@@ -358,17 +505,13 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       // Stepping: each frame against its own target, reported on the stand's scale.
       min_margin = std::min(min_margin, steps ? mg - frames.margin[f] + margin : mg);
       if (mg < 0) outside += dt;
-      excess[f] = clamp_into(h, steps ? frames.margin[f] : margin, zmp[f]) - zmp[f];
+      excess[f] = clamp_into(h, margin, zmp[f]) - zmp[f];
     }
+    if (!steps) return;
+    const auto ref = step_reference(frames, transfer, zmp);  // (21c): not only the excess
+    for (size_t f = 0; f < zmp.size(); ++f)
+      excess[f] = ref[f].allFinite() && zmp[f].allFinite() ? Eigen::Vector2d(ref[f] - zmp[f]) : Eigen::Vector2d::Zero();
   };
-  // COM height above the floor, mean over the dance: the cart-table's z.
-  double z_com = 0;
-  for (int f = 0; f < tr.frames; ++f) {
-    config.update(&tr.qpos[static_cast<size_t>(f * nq)]);
-    mj_comPos(m, config.data());
-    z_com += (config.data()->subtree_com[3 * robot.root_body + 2] - floor_z) / tr.frames;
-  }
-  const double k = z_com / 9.81 / (dt * dt);
   std::vector<Eigen::Vector2d> excess;
   measure(tr, excess, res.zmp_margin_before_m, res.outside_before_s);
   const JointTrajectory original = tr;
@@ -385,6 +528,9 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       }
       plant_feet(model, tr, steps);
     }
+    if (steps)
+      res.hops_left_s =
+          soften_hops(model, tr, *steps, opt.min_load_share, opt.hop_window_s, opt.hop_passes);
     res.amplitude = amplitude;
     res.passes = 0;
     measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
@@ -414,12 +560,16 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       }
       res.passes = pass + 1;
     }
+    // The shift beyond what the steps ask (21d; planted: none) is the dance too big for the feet.
     res.max_shift_m = 0;
-    for (int f = 0; f < tr.frames; ++f)
-      res.max_shift_m =
-          std::max(res.max_shift_m, std::hypot(total_x[static_cast<size_t>(f)], total_y[static_cast<size_t>(f)]));
+    bool within = true;
+    for (int f = 0; f < tr.frames; ++f) {
+      const double shift = std::hypot(total_x[static_cast<size_t>(f)], total_y[static_cast<size_t>(f)]);
+      res.max_shift_m = std::max(res.max_shift_m, shift);
+      within = within && shift <= max_shift + allowance[static_cast<size_t>(f)];
+    }
     res.reached = res.zmp_margin_after_m >= margin - 1e-3 && res.zmp_undefined_s == 0;
-    if ((res.reached && res.max_shift_m <= max_shift) || amplitude <= opt.min_amplitude) break;
+    if ((res.reached && within) || amplitude <= opt.min_amplitude) break;
   }
   return res;
 }

@@ -42,6 +42,15 @@ struct BalanceFilterOptions {
   // the filter run again, down to min_amplitude.
   double max_shift_share = 0.5;
   double amplitude_step = 0.8, min_amplitude = 0.3;
+  // Stepping (docs/method.md s.8.4): the ZMP moved onto the stance sole over
+  // this many cart-table time constants sqrt(z_com / g) before a lift-off
+  // (and off it after a touch-down); the shift allowed grows by what the
+  // steps ask; where the floor would carry under min_load_share of the
+  // weight (a hop) the pelvis height is smoothed over hop_window_s, up to
+  // hop_passes times.
+  double transfer_time_constants = 2;
+  double min_load_share = 0.2, hop_window_s = 0.3;
+  int hop_passes = 6;
 };
 struct BalanceFilterResult {
   double zmp_margin_target_m = 0;
@@ -50,6 +59,7 @@ struct BalanceFilterResult {
   double outside_before_s = 0, outside_after_s = 0;  // time with the ZMP outside the polygon
   double max_shift_m = 0;                            // largest horizontal pelvis correction
   double zmp_undefined_s = 0;  // after: frames where the floor carries (almost) nothing: no ZMP (counted outside)
+  double hops_left_s = 0;      // stepping: time the floor still carries under min_load_share after the softening
   double amplitude = 1;        // share of the dance's amplitude kept
   int passes = 0;
   bool reached = false;  // the ZMP margin was met
@@ -73,7 +83,10 @@ void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, const std::v
 // support: the hull of both soles at their footprints; single support: the
 // stance sole), its margin target that polygon's share; the margins are
 // reported as the worst frame's excess over its target plus
-// zmp_margin_target_m (the stand's), so `reached` means the same.
+// zmp_margin_target_m (the stand's), so `reached` means the same. The error
+// e is then the ZMP's distance to a reference (21c) that moves onto each
+// stance sole before its lift-off (not only the excess), the pelvis shift
+// allowed grows by what the steps ask (21d), and hops are softened (21e).
 BalanceFilterResult balance_filter(const RobotModel& robot, JointTrajectory& trajectory,
                                    const BalanceFilterOptions& options, const FootTrack* steps = nullptr);
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace retarget {
 
@@ -41,8 +43,22 @@ std::vector<std::pair<int, int>> raw_stances(const std::vector<double>& t, const
   return out;
 }
 
+// The mean ankle place and yaw over samples [a, b].
+Footprint mean_footprint(const std::vector<FootSample>& foot, int a, int b) {
+  Footprint out;
+  const double ref = foot_yaw(foot[static_cast<size_t>(a)]);
+  for (int i = a; i <= b; ++i)
+    out.at += foot[static_cast<size_t>(i)].ankle.head<2>() / (b - a + 1),
+        out.yaw_rad += wrap(foot_yaw(foot[static_cast<size_t>(i)]) - ref) / (b - a + 1);
+  out.yaw_rad += ref;
+  return out;
+}
+
 // One foot's stances: short touches dropped, the first from the start and
 // the last to the end, footprints moved from the stand as the dancer's move.
+// A footprint is the mean over the samples the foot was found down, not
+// over those the first and last stances are stretched to (the foot may be
+// in the air there).
 std::vector<Stance> foot_stances(const std::vector<double>& t, const std::vector<FootSample>& foot,
                                  const std::vector<double>& floor_z, const Footprint& stand, const StepOptions& o) {
   std::vector<std::pair<int, int>> ranges;
@@ -50,25 +66,18 @@ std::vector<Stance> foot_stances(const std::vector<double>& t, const std::vector
     if (t[static_cast<size_t>(r.second)] - t[static_cast<size_t>(r.first)] >= o.min_stance_s) ranges.push_back(r);
   const int n = static_cast<int>(t.size());
   if (ranges.empty()) ranges.emplace_back(0, n - 1);  // never still: danced on the spot
-  ranges.front().first = 0, ranges.back().second = n - 1;
   std::vector<Stance> out;
-  Vec2 first_at = Vec2::Zero();
-  double first_yaw = 0;
+  Footprint first;
   for (const auto& [a, b] : ranges) {
-    Vec2 at = Vec2::Zero();
-    double yaw = 0;
-    const double ref = foot_yaw(foot[static_cast<size_t>(a)]);
-    for (int i = a; i <= b; ++i)
-      at += foot[static_cast<size_t>(i)].ankle.head<2>() / (b - a + 1),
-          yaw += wrap(foot_yaw(foot[static_cast<size_t>(i)]) - ref) / (b - a + 1);
-    yaw += ref;
-    if (out.empty()) first_at = at, first_yaw = yaw;
+    const Footprint mean = mean_footprint(foot, a, b);
+    if (out.empty()) first = mean;
     Stance s;
     s.start_s = t[static_cast<size_t>(a)], s.end_s = t[static_cast<size_t>(b)];
-    s.footprint.at = stand.at + (at - first_at);
-    s.footprint.yaw_rad = stand.yaw_rad + wrap(yaw - first_yaw);
+    s.footprint.at = stand.at + (mean.at - first.at);
+    s.footprint.yaw_rad = stand.yaw_rad + wrap(mean.yaw_rad - first.yaw_rad);
     out.push_back(s);
   }
+  out.front().start_s = t.front(), out.back().end_s = t.back();
   return out;
 }
 
@@ -91,11 +100,18 @@ double mean_height(const std::vector<double>& t, const std::vector<FootSample>& 
   return n ? sum / n : 0;
 }
 
-// Foot k waits on the floor until `until`, then swings for at least min_swing_s.
+// Foot k waits on the floor until `until`, then swings for at least
+// min_swing_s. A stance the landing would pass is skipped (the foot swings
+// on to the next); past the last one the foot stays down to the end.
 void wait_then_swing(std::vector<Stance>& s, size_t k, double until, const StepOptions& o) {
+  const double land = until + o.min_swing_s;
+  while (k + 1 < s.size() && land > s[k + 1].end_s) {
+    if (k + 2 == s.size()) s[k].end_s = s[k + 1].end_s;
+    s.erase(s.begin() + static_cast<std::ptrdiff_t>(k + 1));
+  }
+  if (k + 1 == s.size()) return;
   s[k].end_s = until;
-  s[k + 1].start_s = std::max(s[k + 1].start_s, until + o.min_swing_s);
-  s[k + 1].end_s = std::max(s[k + 1].end_s, s[k + 1].start_s);
+  s[k + 1].start_s = std::max(s[k + 1].start_s, land);
 }
 
 // The first pair of swings (left k, right k) in the air together; false if none.
@@ -111,13 +127,21 @@ bool first_overlap(const ContactSchedule& c, std::array<size_t, 2>& at) {
   return false;
 }
 
+// Stance i and i + 1 of one foot made one: the foot stays on footprint i.
+void merge_stances(std::vector<Stance>& s, size_t i) {
+  s[i].end_s = s[i + 1].end_s;
+  s.erase(s.begin() + static_cast<std::ptrdiff_t>(i + 1));
+}
+
 // Never both feet in the air: the lower foot is kept down (a jump is danced
 // with one foot on the floor). The foot that lifted first lands when the
 // other lifts if it has the time for a swing; else the later one waits.
+// Overlaps left after overlap_passes of that: the later-lifting foot stays
+// down through the other's swing (each removes a swing, so it ends).
 void one_foot_down(ContactSchedule& c, const std::vector<double>& t, const std::array<std::vector<FootSample>, 2>& feet,
                    const StepOptions& o) {
   std::array<size_t, 2> k{};
-  for (int guard = 0; guard < 10000 && first_overlap(c, k); ++guard) {
+  for (int pass = 0; pass < o.overlap_passes && first_overlap(c, k); ++pass) {
     std::array<double, 2> lift{c.feet[0][k[0]].end_s, c.feet[1][k[1]].end_s},
         land{c.feet[0][k[0] + 1].start_s, c.feet[1][k[1] + 1].start_s};
     const double a = std::max(lift[0], lift[1]), b = std::min(land[0], land[1]);
@@ -130,6 +154,10 @@ void one_foot_down(ContactSchedule& c, const std::vector<double>& t, const std::
       wait_then_swing(c.feet[static_cast<size_t>(other)], k[static_cast<size_t>(other)], land[kept], o);
     else
       wait_then_swing(s, i, land[other], o);
+  }
+  while (first_overlap(c, k)) {
+    const int later = c.feet[1][k[1]].end_s > c.feet[0][k[0]].end_s ? 1 : 0;
+    merge_stances(c.feet[static_cast<size_t>(later)], k[static_cast<size_t>(later)]);
   }
 }
 
@@ -152,13 +180,17 @@ void keep_apart(ContactSchedule& c, const StepOptions& o) {
     const double heading = other->footprint.yaw_rad + 0.5 * wrap(s.footprint.yaw_rad - other->footprint.yaw_rad);
     const Vec2 left(-std::sin(heading), std::cos(heading));
     const double sign = side == 0 ? 1 : -1;  // the left foot on the left
-    const double beside = sign * (s.footprint.at - other->footprint.at).dot(left);
-    if (beside < o.min_lateral_m) s.footprint.at += sign * (o.min_lateral_m - beside) * left;
     const double splay = wrap(s.footprint.yaw_rad - other->footprint.yaw_rad);
     if (std::abs(splay) > o.max_splay_rad)
       s.footprint.yaw_rad = other->footprint.yaw_rad + std::copysign(o.max_splay_rad, splay);
-    const Vec2 d = s.footprint.at - other->footprint.at;
-    if (d.norm() > o.max_stride_m) s.footprint.at = other->footprint.at + o.max_stride_m * d.normalized();
+    // Beside the other foot first, then the stride shortened within reach
+    // along the heading only (scaling the whole offset would bring the feet
+    // closer than min_lateral_m).
+    const Vec2 ahead(std::cos(heading), std::sin(heading)), d = s.footprint.at - other->footprint.at;
+    const double beside = std::min(std::max(sign * d.dot(left), o.min_lateral_m), o.max_stride_m);
+    const double reach = std::sqrt(o.max_stride_m * o.max_stride_m - beside * beside);
+    const double forward = std::clamp(d.dot(ahead), -reach, reach);
+    s.footprint.at = other->footprint.at + forward * ahead + sign * beside * left;
   }
 }
 
@@ -179,7 +211,26 @@ ContactSchedule contact_schedule(const std::vector<double>& t, const std::array<
   }
   one_foot_down(c, t, feet, o);
   keep_apart(c, o);
+  if (const std::string why = schedule_problem(c, t.front(), t.back()); !why.empty())
+    throw std::logic_error("contact schedule: " + why);
   return c;
+}
+
+std::string schedule_problem(const ContactSchedule& c, double start_s, double end_s) {
+  for (size_t f = 0; f < 2; ++f) {
+    const auto& s = c.feet[f];
+    const std::string foot = f ? "right" : "left";
+    if (s.empty()) return foot + " foot: no stance";
+    if (s.front().start_s != start_s || s.back().end_s != end_s)
+      return foot + " foot: the stances do not run from the dance's start to its end";
+    for (size_t k = 0; k < s.size(); ++k)
+      if (s[k].end_s < s[k].start_s || (k + 1 < s.size() && s[k + 1].start_s < s[k].end_s))
+        return foot + " foot: stance " + std::to_string(k) + " out of time order";
+  }
+  std::array<size_t, 2> k{};
+  if (first_overlap(c, k))
+    return "both feet in the air (left swing " + std::to_string(k[0]) + ", right swing " + std::to_string(k[1]) + ")";
+  return {};
 }
 
 FootPose foot_pose(const std::vector<Stance>& s, double t, double lift_m) {

@@ -7,6 +7,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <array>
+#include <string>
 #include <vector>
 
 namespace retarget {
@@ -49,6 +50,9 @@ struct StepOptions {
   double min_lateral_m = 0.12;  // a foot's ankle at least this far beside the other's (no crossing)
   double max_stride_m = 0.7;    // ankle to ankle at most this far (the robot's reach)
   double max_splay_rad = 0.5;   // one foot turned from the other at most this much (the hips' yaw)
+  // Passes that resolve overlapping swings by moving lift-off and landing;
+  // what overlaps after them is resolved by keeping a foot down.
+  int overlap_passes = 10000;
   // The robot's feet where it stands: the dancer's first footprints map
   // onto these, later ones move from them as the dancer's do.
   std::array<Footprint, 2> stand;
@@ -57,6 +61,12 @@ struct StepOptions {
 // times: key-pose times; feet[side][i]: the dancer's foot at times[i].
 ContactSchedule contact_schedule(const std::vector<double>& times, const std::array<std::vector<FootSample>, 2>& feet,
                                  const StepOptions& options);
+
+// Empty when the schedule keeps what contact_schedule promises (which
+// throws std::logic_error when it does not): per foot at least one stance,
+// the first from start_s, the last to end_s, in time order; never both feet
+// in the air. Else what is wrong, in words.
+std::string schedule_problem(const ContactSchedule& schedule, double start_s, double end_s);
 
 // A foot's pose at a time: in a stance its footprint, on the floor; in a
 // swing from footprint to footprint (quintic smooth step: zero velocity at

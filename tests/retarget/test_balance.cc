@@ -221,3 +221,74 @@ TEST_CASE("A spring tendon from the world to the robot sends the ZMP through mj_
   inner_forced->dof_armature[inner_forced->jnt_dofadr[fj]] = 1e-300;
   CHECK(largest_gap(zero_moment_points(inner.get(), tr, 0), zero_moment_points(inner_forced.get(), tr, 0)) < 1e-9);
 }
+
+namespace {
+// A schedule for the mini robot standing where it stands over `seconds`,
+// the left foot lifted (and put back) over [lift_s, land_s] if lift_s < land_s.
+ContactSchedule stamp(const Mini& r, double seconds, double lift_s, double land_s) {
+  ContactSchedule c;
+  for (size_t side = 0; side < 2; ++side) {
+    Stance s;
+    s.end_s = seconds;
+    s.footprint.at = r.mo.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
+    c.feet[side].push_back(s);
+  }
+  if (lift_s < land_s) {
+    Stance after = c.feet[0][0];
+    c.feet[0][0].end_s = lift_s, after.start_s = land_s;
+    c.feet[0].push_back(after);
+  }
+  return c;
+}
+// The right sole where it stands (the stance sole of stamp's step).
+std::vector<Eigen::Vector2d> right_sole(const Mini& r) { return convex_hull(foot_soles(r.model())[1].hull); }
+}  // namespace
+
+TEST_CASE("Stepping: the ZMP is on the stance sole before the lift-off, the amplitude kept", "[retarget][balance]") {
+  // Standing still (the ZMP between the feet) with the left foot lifted over
+  // 1.0-1.5 s: the COM must travel over the right foot first. Only the ZMP's
+  // excess corrected, the ZMP would stay between the feet up to the
+  // lift-off; a shift limited by the stand's inner radius would lower the
+  // amplitude.
+  const Mini r;
+  JointTrajectory tr = sway(r, 2.5, 0.0, 1.0);
+  const ContactSchedule c = stamp(r, 2.5, 1.0, 1.5);
+  const FootTrack track = foot_track(c, tr, 0.015, 0);
+  plant_feet(r.model(), tr, &track);
+  const auto sole = right_sole(r);
+  const int lift = 200;  // 1.0 s at 200 Hz: the last frame both feet stand
+  REQUIRE(polygon_margin(sole, zero_moment_points(r.m.get(), tr, floor_of(r))[lift]) < 0);
+  const BalanceFilterResult res = balance_filter(r.model(), tr, BalanceFilterOptions{}, &track);
+  CHECK(res.reached);
+  CHECK(res.amplitude == 1);
+  CHECK(res.max_shift_m > 0.5 * 0.048);  // over the stand's shift limit: the step asked it
+  const auto zmp = zero_moment_points(r.m.get(), tr, floor_of(r));
+  CHECK(polygon_margin(sole, zmp[lift]) > 0);
+  for (int f = lift + 1; f < 300; ++f) REQUIRE(polygon_margin(sole, zmp[static_cast<size_t>(f)]) > 0);
+}
+
+TEST_CASE("Stepping: a hop the floor cannot carry is softened until it carries a share of the weight",
+          "[retarget][balance]") {
+  // The pelvis rises 30 mm and drops back (Gaussian, sigma 0.045 s): at the
+  // top its acceleration is -A / sigma^2 = -15 m/s^2, the floor carries nothing.
+  const Mini r;
+  JointTrajectory tr = sway(r, 2.0, 0.0, 1.0);
+  const int qz = r.m->jnt_qposadr[r.mo.free_joint] + 2, nq = r.m->nq;
+  for (int f = 0; f < tr.frames; ++f) {
+    const double u = (f / tr.rate_hz - 1.0) / 0.045;
+    tr.qpos[static_cast<size_t>(f * nq + qz)] += -0.02 + 0.03 * std::exp(-0.5 * u * u);
+  }
+  const ContactSchedule c = stamp(r, 2.0, 0, 0);
+  const FootTrack track = foot_track(c, tr, 0.015, 0);
+  plant_feet(r.model(), tr, &track);
+  int undefined = 0;
+  for (const auto& p : zero_moment_points(r.m.get(), tr, floor_of(r))) undefined += !p.allFinite();
+  REQUIRE(undefined > 0);
+  const BalanceFilterResult res = balance_filter(r.model(), tr, BalanceFilterOptions{}, &track);
+  CHECK(res.hops_left_s == 0);
+  CHECK(res.zmp_undefined_s == 0);
+  CHECK(res.reached);
+  for (const auto& p : zero_moment_points(r.m.get(), tr, floor_of(r))) REQUIRE(p.allFinite());
+  // Still a rise, lower: the height's peak kept in part.
+  CHECK(tr.qpos[static_cast<size_t>(200 * nq + qz)] > tr.qpos[static_cast<size_t>(100 * nq + qz)] + 0.002);
+}

@@ -146,11 +146,120 @@ TEST_CASE("A foot crossing the other is kept the minimum distance beside it", "[
 }
 
 TEST_CASE("A step beyond the robot's reach is shortened to it", "[retarget][steps]") {
-  // Forward 0.8: (0.8, 0.1) is 0.82 from the right foot at (0, -0.1).
+  // Forward 0.8: (0.8, 0.1) is 0.82 from the right foot at (0, -0.1); the
+  // stride shortened along the heading, 0.2 beside kept: sqrt(0.6^2 - 0.2^2) ahead.
   const ContactSchedule c = schedule_of({{0, 1.0, 1.5, Eigen::Vector2d(0.8, 0.15)}});
   REQUIRE(c.feet[0].size() == 2);
-  const Eigen::Vector2d d = Eigen::Vector2d(0.8, 0.2).normalized() * 0.6;
-  check_stance(c.feet[0][1], 1.5, 3, d.x(), -0.1 + d.y());
+  check_stance(c.feet[0][1], 1.5, 3, std::sqrt(0.36 - 0.04), 0.1);
+}
+
+TEST_CASE("The reach clamp keeps the feet the minimum distance apart", "[retarget][steps]") {
+  // Forward 1.0 and onto the robot y = 0: 0.1 beside the right foot (the
+  // minimum). Scaling the whole offset to 0.6 would put it 0.06 beside.
+  const ContactSchedule c = schedule_of({{0, 1.0, 1.5, Eigen::Vector2d(1.0, 0.05)}});
+  REQUIRE(c.feet[0].size() == 2);
+  check_stance(c.feet[0][1], 1.5, 3, std::sqrt(0.36 - 0.01), 0.0);
+  CHECK((c.feet[0][1].footprint.at - c.feet[1][0].footprint.at).norm() == Approx(0.6));
+}
+
+namespace {
+
+// The hand-built dancer's feet, checked against what the schedule promises:
+// every swing at least the minimum, schedule_problem finding nothing.
+ContactSchedule checked_schedule(const std::vector<Move>& moves, const StepOptions& o) {
+  const Dancer d(moves);
+  const ContactSchedule c = contact_schedule(d.t, d.feet, o);
+  CHECK(schedule_problem(c, 0, 3).empty());
+  for (const auto& foot : c.feet)
+    for (size_t k = 0; k + 1 < foot.size(); ++k) CHECK(foot[k + 1].start_s - foot[k].end_s >= o.min_swing_s - 1e-9);
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("A foot that must wait past the dance's end for its swing stays down", "[retarget][steps]") {
+  // The left (lower) foot swings 1.0-1.5 while the right is up 0.9-2.65: it
+  // waits for the right to land; with a 0.5 s swing it would land at 3.15,
+  // after the dance: it stays down to the end.
+  StepOptions o = options();
+  o.min_swing_s = 0.5;
+  Move right{1, 0.9, 2.65, Eigen::Vector2d(0.3, -0.15)};
+  right.lift = 0.2;
+  const ContactSchedule c = checked_schedule({{0, 1.0, 1.5, Eigen::Vector2d(0.3, 0.15)}, right}, o);
+  REQUIRE(c.feet[0].size() == 1);
+  check_stance(c.feet[0][0], 0, 3, 0, 0.1);
+  REQUIRE(c.feet[1].size() == 2);
+}
+
+TEST_CASE("A foot whose wait passes its next stance swings on to the one after", "[retarget][steps]") {
+  // The left foot steps 1.0-1.5 and 2.0-2.5; the right (higher) is up
+  // 0.9-2.2: the left waits until 2.2, and landing at 2.4 would leave its
+  // middle stance (1.5-2.0) behind: it swings from the first to the last.
+  Move right{1, 0.9, 2.2, Eigen::Vector2d(0.3, -0.15)};
+  right.lift = 0.2;
+  const ContactSchedule c = checked_schedule(
+      {{0, 1.0, 1.5, Eigen::Vector2d(0.3, 0.15)}, {0, 2.0, 2.5, Eigen::Vector2d(0.6, 0.15)}, right}, options());
+  REQUIRE(c.feet[0].size() == 2);
+  check_stance(c.feet[0][0], 0, 2.2, 0, 0.1);
+  check_stance(c.feet[0][1], 2.5, 3, 0.6, 0.1);
+}
+
+TEST_CASE("Overlapping swings the passes leave are resolved by keeping a foot down", "[retarget][steps]") {
+  // The jump of the test above with no resolving passes: the left foot, the
+  // later to lift (lower, it counts as down a sample longer), stays down.
+  StepOptions o = options();
+  o.overlap_passes = 0;
+  Move left{0, 1.0, 1.5, Eigen::Vector2d(0.2, 0.15)}, right{1, 1.0, 1.5, Eigen::Vector2d(0.2, -0.15)};
+  right.lift = 0.2;
+  const ContactSchedule c = checked_schedule({left, right}, o);
+  REQUIRE(c.feet[0].size() == 1);
+  check_stance(c.feet[0][0], 0, 3, 0, 0.1);
+  REQUIRE(c.feet[1].size() == 2);
+}
+
+TEST_CASE("schedule_problem finds what a schedule must not do", "[retarget][steps]") {
+  ContactSchedule c;
+  for (auto& foot : c.feet) foot.resize(2);
+  c.feet[0][0].end_s = 1, c.feet[0][1].start_s = 1.5, c.feet[0][1].end_s = 3;
+  c.feet[1][0].end_s = 2, c.feet[1][1].start_s = 2.5, c.feet[1][1].end_s = 3;
+  CHECK(schedule_problem(c, 0, 3).empty());
+  CHECK_FALSE(schedule_problem(c, 0, 4).empty());  // not to the end
+  ContactSchedule both = c;
+  both.feet[1][0].end_s = 1.2;  // right up 1.2-2.5 while the left is up 1-1.5
+  CHECK(schedule_problem(both, 0, 3).find("both feet") != std::string::npos);
+  ContactSchedule order = c;
+  order.feet[0][1].start_s = 0.5;  // the second stance before the first ends
+  CHECK(schedule_problem(order, 0, 3).find("order") != std::string::npos);
+  ContactSchedule none = c;
+  none.feet[1].clear();
+  CHECK_FALSE(schedule_problem(none, 0, 3).empty());
+}
+
+TEST_CASE("The first and last footprints are where the foot was down, not where it flew", "[retarget][steps]") {
+  // The left foot in the air (10 cm up) until 0.5 s coming from x = -0.5, down
+  // at x = 0 0.5-1.5, up to x = 0.3 (down 2.0-2.5), then up and away to x = 0.8.
+  std::vector<double> t;
+  std::array<std::vector<FootSample>, 2> feet;
+  for (int i = 0; i <= 60; ++i) {
+    const double s = i * 0.05;
+    double x = 0, z = 0;
+    if (s < 0.5) x = -0.5 + s, z = 0.1;
+    if (s > 1.5 && s < 2.0) x = 0.3 * (s - 1.5) / 0.5, z = 0.1;
+    if (s >= 2.0) x = 0.3;
+    if (s > 2.5) x = 0.3 + (s - 2.5), z = 0.1;
+    t.push_back(s);
+    for (int side = 0; side < 2; ++side) {
+      const Eigen::Vector2d at = side ? Eigen::Vector2d(0, -0.15) : Eigen::Vector2d(x, 0.15);
+      const double lift = side ? 0 : z;
+      FootSample f;
+      f.ankle = Eigen::Vector3d(at.x(), at.y(), 0.05 + lift), f.toe = Eigen::Vector3d(at.x() + 0.1, at.y(), lift);
+      feet[static_cast<size_t>(side)].push_back(f);
+    }
+  }
+  const ContactSchedule c = contact_schedule(t, feet, options());
+  REQUIRE(c.feet[0].size() == 2);
+  check_stance(c.feet[0][0], 0, 1.5, 0, 0.1);
+  check_stance(c.feet[0][1], 2.05, 3, 0.3, 0.1);  // still from 2.05
 }
 
 TEST_CASE("A swing lifts the foot from footprint to footprint with zero velocity at both ends", "[retarget][steps]") {
