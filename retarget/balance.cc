@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "retarget/contact_wrench.h"
 #include "retarget/mujoco_compat.h"
@@ -423,12 +424,16 @@ std::vector<double> step_shifts(const FramePolygons& fp, const std::vector<Trans
 // (the dancer's hop: no ZMP, or hardly one), the pelvis height is smoothed
 // (its mean over window_s, blended in and out over window_s) and the legs
 // re-solved, up to `passes` times: the height's downward acceleration
-// lowered until the floor carries that share. Returns the time still under it.
-double soften_hops(const RobotModel& model, JointTrajectory& tr, const FootTrack& steps, double min_share,
+// lowered until the floor carries that share. The time under it before and after.
+struct Hops {
+  double before_s = 0, left_s = 0;
+};
+Hops soften_hops(const RobotModel& model, JointTrajectory& tr, const FootTrack& steps, double min_share,
                    double window_s, int passes) {
   const mjModel* m = model.m;
   const int nq = m->nq, qz = m->jnt_qposadr[model.morphology.free_joint] + 2, n = tr.frames;
   const int half = std::max(1, static_cast<int>(std::lround(0.5 * window_s * tr.rate_hz)));
+  Hops out;
   for (int pass = 0;; ++pass) {
     const BaseWrenches w = base_wrenches(m, tr);
     std::vector<double> weight(static_cast<size_t>(n), 0.0);
@@ -440,7 +445,9 @@ double soften_hops(const RobotModel& model, JointTrajectory& tr, const FootTrack
         weight[static_cast<size_t>(g)] = std::max(
             weight[static_cast<size_t>(g)], smooth_step(1 - std::max(0, std::abs(g - f) - half) / double(half)));
     }
-    if (under_s == 0 || pass == passes) return under_s;
+    if (pass == 0) out.before_s = under_s;
+    out.left_s = under_s;
+    if (under_s == 0 || pass == passes) return out;
     std::vector<double> z(static_cast<size_t>(n));
     for (int f = 0; f < n; ++f) z[static_cast<size_t>(f)] = tr.qpos[static_cast<size_t>(f * nq + qz)];
     for (int f = 0; f < n; ++f) {
@@ -528,9 +535,9 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       }
       plant_feet(model, tr, steps);
     }
-    if (steps)
-      res.hops_left_s =
-          soften_hops(model, tr, *steps, opt.min_load_share, opt.hop_window_s, opt.hop_passes);
+    Hops hops;
+    if (steps) hops = soften_hops(model, tr, *steps, opt.min_load_share, opt.hop_window_s, opt.hop_passes);
+    res.hops_left_s = hops.left_s;
     res.amplitude = amplitude;
     res.passes = 0;
     measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
@@ -569,7 +576,17 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       within = within && shift <= max_shift + allowance[static_cast<size_t>(f)];
     }
     res.reached = res.zmp_margin_after_m >= margin - 1e-3 && res.zmp_undefined_s == 0;
-    if ((res.reached && within) || amplitude <= opt.min_amplitude) break;
+    if ((res.reached && within) || amplitude <= opt.min_amplitude) {
+      if (hops.before_s > 0) {
+        char note[200];
+        std::snprintf(note, sizeof note,
+                      "hops: the floor would carry under %.0f %% of the weight for %.2f s; the pelvis height smoothed "
+                      "there, %.2f s left",
+                      100 * opt.min_load_share, hops.before_s, hops.left_s);
+        tr.scaled.emplace_back(note);
+      }
+      break;
+    }
   }
   return res;
 }
