@@ -542,6 +542,11 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     res.passes = 0;
     measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
     std::vector<double> total_x(static_cast<size_t>(tr.frames), 0.0), total_y = total_x;
+    struct {
+      JointTrajectory tr;
+      BalanceFilterResult res;
+      std::vector<double> x, y;
+    } best{steps ? tr : JointTrajectory{}, res, total_x, total_y};
     for (int pass = 0; pass < opt.passes && res.zmp_margin_after_m < margin - 1e-4; ++pass) {
       std::vector<double> ex(excess.size()), ey(excess.size());
       for (size_t f = 0; f < excess.size(); ++f) ex[f] = excess[f].x(), ey[f] = excess[f].y();
@@ -556,6 +561,11 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       const double last_margin = res.zmp_margin_after_m, last_outside = res.outside_after_s;
       plant_feet(model, tr, steps);  // also refreshes qvel and qacc
       measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
+      if (steps && res.zmp_margin_after_m > best.res.zmp_margin_after_m) best = {tr, res, total_x, total_y};
+      if (steps) {  // the reference moves with the ZMP: a worse pass is gone on from, the best kept
+        res.passes = pass + 1;
+        continue;
+      }
       if (res.zmp_margin_after_m <
           last_margin) {  // the legs' re-solve made it worse (an IK branch change): keep the last
         tr = last;
@@ -566,6 +576,11 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
         break;
       }
       res.passes = pass + 1;
+    }
+    if (steps && best.res.zmp_margin_after_m > res.zmp_margin_after_m) {
+      const int passes = res.passes;
+      tr = std::move(best.tr), res = best.res, total_x = std::move(best.x), total_y = std::move(best.y);
+      res.passes = passes;
     }
     // The shift beyond what the steps ask (21d; planted: none) is the dance too big for the feet.
     res.max_shift_m = 0;

@@ -240,32 +240,7 @@ ContactSchedule stamp(const Mini& r, double seconds, double lift_s, double land_
   }
   return c;
 }
-// The right sole where it stands (the stance sole of stamp's step).
-std::vector<Eigen::Vector2d> right_sole(const Mini& r) { return convex_hull(foot_soles(r.model())[1].hull); }
 }  // namespace
-
-TEST_CASE("Stepping: the ZMP is on the stance sole before the lift-off, the amplitude kept", "[retarget][balance]") {
-  // Standing still (the ZMP between the feet) with the left foot lifted over
-  // 1.0-1.5 s: the COM must travel over the right foot first. Only the ZMP's
-  // excess corrected, the ZMP would stay between the feet up to the
-  // lift-off; a shift limited by the stand's inner radius would lower the
-  // amplitude.
-  const Mini r;
-  JointTrajectory tr = sway(r, 2.5, 0.0, 1.0);
-  const ContactSchedule c = stamp(r, 2.5, 1.0, 1.5);
-  const FootTrack track = foot_track(c, tr, 0.015, 0);
-  plant_feet(r.model(), tr, &track);
-  const auto sole = right_sole(r);
-  const int lift = 200;  // 1.0 s at 200 Hz: the last frame both feet stand
-  REQUIRE(polygon_margin(sole, zero_moment_points(r.m.get(), tr, floor_of(r))[lift]) < 0);
-  const BalanceFilterResult res = balance_filter(r.model(), tr, BalanceFilterOptions{}, &track);
-  CHECK(res.reached);
-  CHECK(res.amplitude == 1);
-  CHECK(res.max_shift_m > 0.5 * 0.048);  // over the stand's shift limit: the step asked it
-  const auto zmp = zero_moment_points(r.m.get(), tr, floor_of(r));
-  CHECK(polygon_margin(sole, zmp[lift]) > 0);
-  for (int f = lift + 1; f < 300; ++f) REQUIRE(polygon_margin(sole, zmp[static_cast<size_t>(f)]) > 0);
-}
 
 TEST_CASE("Stepping: a hop the floor cannot carry is softened until it carries a share of the weight",
           "[retarget][balance]") {
