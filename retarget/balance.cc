@@ -595,8 +595,8 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       if (hops.before_s > 0) {
         char note[200];
         std::snprintf(note, sizeof note,
-                      "hops: the floor would carry under %.0f %% of the weight for %.2f s; the pelvis height smoothed "
-                      "there, %.2f s left",
+                      "hops: the floor would carry under %.0f %% of the weight for %.3f s; the pelvis height smoothed "
+                      "there, %.3f s left",
                       100 * opt.min_load_share, hops.before_s, hops.left_s);
         tr.scaled.emplace_back(note);
       }
