@@ -205,23 +205,17 @@ PlantedSoles planted_soles(const mjData* d, const std::array<SoleFrame, 2>& sole
 // centre of pressure (split_ground_wrench, docs/method.md s.8a). A ZMP
 // outside the soles is moved to the nearest point they can reach: the floor
 // gives no more. No ZMP (the floor carries nothing): no ground wrench.
-void subtract_sole_loads(const mjModel* m, mjData* d, const std::array<SoleFrame, 2>& soles, GroundWrench wrench,
+void subtract_sole_loads(const mjModel* m, mjData* d, const std::array<SoleFrame, 2>& soles, const GroundWrench& wrench,
                          double floor_z, std::vector<double>& qfrc) {
   const PlantedSoles planted = planted_soles(d, soles, floor_z);
-  // No minimum load: the floor's soft contacts give a flat sole the load its
-  // depth gives (both soles at the reference's depth: each CoP at its centre,
-  // the share by where the ZMP lies between them); a feed-forward that asks
-  // another share fights them, and its PD error walks the base off the
-  // reference (docs/method.md s.8a, measured).
+  // No minimum load on the lesser-loaded sole: the floor's soft contacts give
+  // a flat sole the load its depth gives (both soles at the reference's
+  // depth: each CoP at its centre, the share by where the ZMP lies between
+  // them); a feed-forward that asks another share fights them, and its PD
+  // error walks the base off the reference (docs/method.md s.8a, measured).
   ContactWrenchOptions o;
-  o.min_share = 0;
-  ContactWrenchSplit split = split_ground_wrench(wrench, planted.polygons, o);
-  if (split.status == WrenchSplitStatus::zmp_outside) {
-    std::vector<Eigen::Vector2d> all;
-    for (const auto& p : planted.polygons) all.insert(all.end(), p.begin(), p.end());
-    wrench.zmp = nearest_in_polygon(convex_hull(all), wrench.zmp);
-    split = split_ground_wrench(wrench, planted.polygons, o);
-  }
+  o.outside = OutsideZmp::nearest;
+  const ContactWrenchSplit split = split_ground_wrench(wrench, planted.polygons, o);
   if (split.status != WrenchSplitStatus::split) return;
   const int nv = m->nv;
   std::vector<double> jacp(static_cast<size_t>(3 * nv)), jacr(static_cast<size_t>(3 * nv)),

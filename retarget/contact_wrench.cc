@@ -27,6 +27,17 @@ GroundWrench ground_wrench(const Eigen::Vector3d& force, const Eigen::Vector3d& 
   return w;
 }
 
+GroundWrench moved_zmp(const GroundWrench& w, const Eigen::Vector2d& to) {
+  // The vertical moment about `to`: n_z + ((p - to) x f).z, so the loads at
+  // `to` still give n_z about p (only the horizontal moment, which the
+  // floor cannot give there, is dropped).
+  GroundWrench out = w;
+  const Eigen::Vector2d r = w.zmp - to;
+  out.zmp = to;
+  out.yaw_moment = w.yaw_moment + r.x() * w.force.y() - r.y() * w.force.x();
+  return out;
+}
+
 namespace {
 
 constexpr double kTolerance = 1e-12;
@@ -39,12 +50,6 @@ Polygon counter_clockwise(Polygon p) {
   }
   if (area2 < 0) std::reverse(p.begin(), p.end());
   return p;
-}
-
-Eigen::Vector2d centre_of(const Polygon& p) {
-  Eigen::Vector2d c = Eigen::Vector2d::Zero();
-  for (const auto& v : p) c += v / static_cast<double>(p.size());
-  return c;
 }
 
 // Outward unit normal of the edge from p[i] (counter-clockwise); zero for a degenerate edge.
@@ -137,7 +142,12 @@ std::pair<Eigen::Vector2d, Eigen::Vector2d> cops(const Shrunk& s, double share, 
     if (n.squaredNorm() > 0) reach = clip(reach, n, n.dot(b_image[i]) + 1e-9);
   }
   const Eigen::Vector2d offset = p - (share * centre_a + (1 - share) * centre_b);
-  const Eigen::Vector2d ca = nearest_in_polygon(reach.empty() ? s.a : reach, centre_a + offset);
+  Eigen::Vector2d ca = nearest_in_polygon(reach.empty() ? s.a : reach, centre_a + offset);
+  // The share at an end of its interval (a ZMP on the hull's edge) leaves
+  // the cut a point that rounding can lose: then the point of a nearest to
+  // b's image (alternating projections between the two convex sets), so c_b
+  // stays in b but for that rounding, where a itself would put it anywhere.
+  for (int i = 0; reach.empty() && i < 200; ++i) ca = nearest_in_polygon(s.a, nearest_in_polygon(b_image, ca));
   return {ca, (p - share * ca) / (1 - share)};
 }
 
@@ -182,16 +192,14 @@ ContactWrenchSplit split_two(const GroundWrench& w, const Polygon& a, const Poly
     }
     t = lo;
   }
-  const Eigen::Vector2d ca = centre_of(a), cb = centre_of(b);
+  const Eigen::Vector2d ca = polygon_centre(a), cb = polygon_centre(b);
   // Where the ZMP lies between the centres (Kajita et al. 4.4): both CoPs at
-  // their centres when that share is kept; clamped to the minimum load.
+  // their centres when that share is kept.
   const double between = std::clamp((p - cb).dot(ca - cb) / std::max((ca - cb).squaredNorm(), kTolerance), 0.0, 1.0);
-  const double preferred = std::clamp(between, o.min_share, 1 - o.min_share);
-  const double share = std::clamp(preferred, s->shares.first, s->shares.second);
+  const double share = std::clamp(between, s->shares.first, s->shares.second);
   const auto [cop_a, cop_b] = cops(*s, share, ca, cb, p);
   out.status = WrenchSplitStatus::split;
   out.cop_margin_share = t * o.cop_margin_share;
-  out.min_share_met = share >= o.min_share - 1e-9 && share <= 1 - o.min_share + 1e-9;
   out.soles = {load(w, share, cop_a), load(w, 1 - share, cop_b)};
   return out;
 }
@@ -225,7 +233,17 @@ ContactWrenchSplit split_ground_wrench(const GroundWrench& wrench, const std::ve
     out.status = WrenchSplitStatus::zmp_undefined;
     return out;
   }
-  return soles.size() == 1 ? split_one(wrench, soles[0], options) : split_two(wrench, soles[0], soles[1], options);
+  const auto split = [&](const GroundWrench& w) {
+    return soles.size() == 1 ? split_one(w, soles[0], options) : split_two(w, soles[0], soles[1], options);
+  };
+  out = split(wrench);
+  if (out.status != WrenchSplitStatus::zmp_outside || options.outside != OutsideZmp::nearest) return out;
+  Polygon all;
+  for (const auto& s : soles) all.insert(all.end(), s.begin(), s.end());
+  const GroundWrench moved = moved_zmp(wrench, nearest_in_polygon(convex_hull(all), wrench.zmp));
+  out = split(moved);
+  out.zmp_moved_m = (moved.zmp - wrench.zmp).norm();
+  return out;
 }
 
 }  // namespace retarget

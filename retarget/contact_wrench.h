@@ -1,9 +1,8 @@
 // The ground wrench a motion needs, shared between the soles on the floor
 // (docs/method.md s.8a): per sole a normal-force share and a centre of
 // pressure (CoP) such that the soles' forces add up to the wrench, every
-// CoP inside its own sole, every planted sole carrying at least a minimum
-// share of the weight where the geometry allows it. Plain data (no MuJoCo):
-// soles are convex polygons in world x, y at floor height.
+// CoP inside its own sole. Plain data (no MuJoCo): soles are convex
+// polygons in world x, y at floor height.
 #pragma once
 #include <Eigen/Core>
 #include <vector>
@@ -23,6 +22,11 @@ struct GroundWrench {
 GroundWrench ground_wrench(const Eigen::Vector3d& force, const Eigen::Vector3d& moment, const Eigen::Vector3d& point,
                            double floor_z);
 
+// The wrench with its ZMP put at `to` (a point the soles reach), the same
+// force, and the vertical moment about `to` that keeps its vertical moment
+// about the old ZMP.
+GroundWrench moved_zmp(const GroundWrench& wrench, const Eigen::Vector2d& to);
+
 struct SoleLoad {
   double share = 0;                                 // of the normal force (and of the whole force)
   Eigen::Vector3d force = Eigen::Vector3d::Zero();  // share * the wrench's force
@@ -37,31 +41,33 @@ enum class WrenchSplitStatus {
   no_sole,        // no sole on the floor
 };
 
+// What a ZMP outside the soles' hull gets.
+enum class OutsideZmp {
+  report,   // zmp_outside: no split can give the wrench
+  nearest,  // moved to the hull's nearest point (the floor gives no more), the vertical moment kept about the ZMP asked
+};
+
 struct ContactWrenchOptions {
-  // Each planted sole's normal force at least this share of the total (two
-  // soles): a 20 % load holds a foot down through a 10 % mass error, a push
-  // and a control period of latency; reduced only as far as the ZMP's place
-  // forces it.
-  double min_share = 0.2;
   // Each CoP at least this share of its sole's inner radius inside the sole,
   // reduced (the same share for both soles) only as far as needed for the
   // ZMP to be reachable.
   double cop_margin_share = 0.25;
+  OutsideZmp outside = OutsideZmp::report;
 };
 
 struct ContactWrenchSplit {
   WrenchSplitStatus status = WrenchSplitStatus::no_sole;
   std::vector<SoleLoad> soles;  // one per sole given, in order (empty unless split)
   double cop_margin_share = 0;  // the margin share kept (<= the option's)
-  bool min_share_met = true;    // every sole's share within [min_share, 1 - min_share] (two soles)
+  double zmp_moved_m = 0;       // OutsideZmp::nearest: how far the ZMP was moved onto the soles' hull
 };
 
 // The split of `wrench` between one or two soles (convex polygons, at least
 // 3 corners, either orientation). Two soles: the share s of the first is the
-// one nearest to where the ZMP lies between the soles' centres (clamped into
-// [min_share, 1 - min_share]) among the shares for which the ZMP lies in
-// s S0 (+) (1 - s) S1 (the Minkowski sum of the soles shrunk by the margin);
-// then the CoPs nearest to the sole centres moved by one common offset.
+// one nearest to where the ZMP lies between the soles' centres
+// (polygon_centre) among the shares for which the ZMP lies in s S0 (+)
+// (1 - s) S1 (the Minkowski sum of the soles shrunk by the margin); then the
+// CoPs nearest to the sole centres moved by one common offset.
 ContactWrenchSplit split_ground_wrench(const GroundWrench& wrench,
                                        const std::vector<std::vector<Eigen::Vector2d>>& soles,
                                        const ContactWrenchOptions& options = {});

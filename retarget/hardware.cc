@@ -28,7 +28,7 @@ HardwareLimits read_hardware_limits(const std::string& path) {
   };
   tga::require_known_keys(root,
                           {"robot", "control_rate_hz", "joint_velocity_limit_rad_s", "joint_acceleration_limit_rad_s2",
-                           "torque_limit_nm", "continuous_torque_nm", "no_load_speed_rad_s", "margins", "controller"},
+                           "torque_limit_nm", "continuous_torque_nm", "no_load_speed_rad_s", "margins", "controller", "balance"},
                           path);
   if (root["robot"]) h.robot = root["robot"].as<std::string>();
   if (root["joint_acceleration_limit_rad_s2"])
@@ -79,6 +79,11 @@ HardwareLimits read_hardware_limits(const std::string& path) {
     if (m["position_rad"]) h.position_margin_rad = number(m["position_rad"], "margins.position_rad", 0, 1);
     if (m["velocity_share"]) h.velocity_share = number(m["velocity_share"], "margins.velocity_share", 0.01, 1);
     if (m["torque_share"]) h.torque_share = number(m["torque_share"], "margins.torque_share", 0.01, 1);
+  }
+  if (const YAML::Node b = root["balance"]) {
+    tga::require_known_keys(b, {"zmp_margin_share"}, path, "balance.");
+    if (b["zmp_margin_share"])
+      h.zmp_margin_share = number(b["zmp_margin_share"], "balance.zmp_margin_share", 0.01, 0.95);
   }
   return h;
 }

@@ -32,6 +32,10 @@ struct HardwareLimits {
   // joint's torque limit.
   double no_load_speed_rad_s = 0;
   double position_margin_rad = 0, velocity_share = 1, torque_share = 1;
+  // The ZMP filter's margin as a share of the support's inner radius
+  // (hardware.yaml `balance:`; 0: the filter's default): what the robot's
+  // servos and feet need kept free for their tracking error.
+  double zmp_margin_share = 0;
   // The torque the envelope allows at joint speed v while driving (torque
   // and speed of one sign); braking is bounded by the stall torque alone.
   double envelope_torque_nm(double stall_nm, double torque_nm, double speed) const {

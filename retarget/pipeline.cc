@@ -286,6 +286,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     if (ro.mode != FootMode::follow) {
       plant_feet(model, t, stepping ? &track : nullptr);
       BalanceFilterOptions bo;
+      if (hardware && hardware->zmp_margin_share > 0) bo.zmp_margin_share = hardware->zmp_margin_share;
       if (!q.zmp_filter || !ladder) bo.min_amplitude = 1;
       if (!q.zmp_filter) bo.passes = 0;  // measure only
       f.zmp = balance_filter(model, t, bo, stepping ? &track : nullptr);

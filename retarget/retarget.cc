@@ -160,7 +160,7 @@ std::array<FootSole, 2> foot_soles(const RobotModel& robot) {
       throw tga::InputError(robot.morphology.path, 0,
                             std::string("the ") + (side ? "right" : "left") +
                                 " foot has no floor-colliding geoms to stand on (on the ankle and toe bodies)");
-    for (const auto& p : sole.hull) sole.centre += p / static_cast<double>(sole.hull.size());
+    sole.centre = polygon_centre(sole.hull);
   }
   return soles;
 }
@@ -183,10 +183,12 @@ double polygon_margin(const std::vector<Eigen::Vector2d>& h, const Eigen::Vector
   return margin;
 }
 
-double polygon_inner_radius(const std::vector<Eigen::Vector2d>& hull) {
+double polygon_inner_radius(const std::vector<Eigen::Vector2d>& hull) { return polygon_margin(hull, polygon_centre(hull)); }
+
+Eigen::Vector2d polygon_centre(const std::vector<Eigen::Vector2d>& corners) {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  for (const auto& p : hull) centre += p / static_cast<double>(hull.size());
-  return polygon_margin(hull, centre);
+  for (const auto& p : corners) centre += p / static_cast<double>(corners.size());
+  return centre;
 }
 
 std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& model, const tga::KeyPoses& k,

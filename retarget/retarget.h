@@ -77,6 +77,8 @@ double polygon_margin(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vec
 // The margin of the mean of the hull's corners: how far inside a point
 // can be (the inner radius, for the rectangles feet make).
 double polygon_inner_radius(const std::vector<Eigen::Vector2d>& hull);
+// A polygon's centre: the mean of its corners (a sole's, FootSole::centre).
+Eigen::Vector2d polygon_centre(const std::vector<Eigen::Vector2d>& corners);
 
 // Every frame of a TGA-20 recording as a key-pose (frame-by-frame
 // retargeting, to compare with the TGA model's): centroid-relative, each

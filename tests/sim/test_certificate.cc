@@ -401,8 +401,11 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
     }
   const auto& tr = t.trajectory;
   REQUIRE(tr.tau_ff.size() == static_cast<size_t>(tr.frames * m->nu));
-  int loaded = 0, light = 0;
-  double worst_margin = INFINITY, worst_sum_error = 0;
+  int loaded = 0, light = 0, pulled = 0;
+  double worst_margin = INFINITY, worst_sum_error = 0, worst_light_excess = -INFINITY;
+  std::array<double, 2> reach{0, 0};  // each sole's farthest corner from its centre
+  for (size_t s = 0; s < 2; ++s)
+    for (const auto& c : soles[s].hull) reach[s] = std::max(reach[s], (c - soles[s].centre).norm());
   std::vector<double> residual(static_cast<size_t>(m->nv));
   for (int f = 0; f < tr.frames; f += 5) {
     mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * m->nq)], m->nq);
@@ -425,8 +428,14 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
       }
       centre.z() = floor_z;
       const auto w = implied_foot_wrench(free_model.get(), d.get(), b, centre, residual, base_force);
-      if (w(2) < 0.02 * weight) {  // (almost) unloaded: no CoP to speak of
-        light += w(2) > -1e-6 * weight;
+      if (w(2) < -1e-6 * weight) {  // the floor asked to pull the foot down: never
+        ++pulled;
+        continue;
+      }
+      if (w(2) < 0.02 * weight) {  // (almost) unloaded: its CoP is ill-conditioned, but
+        // its moment about the centre is no more than its load gives at the sole's farthest corner
+        ++light;
+        worst_light_excess = std::max(worst_light_excess, std::hypot(w(3), w(4)) - w(2) * reach[s]);
         continue;
       }
       ++loaded;
@@ -439,8 +448,12 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
           std::max(worst_sum_error,
                    (base_force - Eigen::Map<const Eigen::Matrix<double, 6, 1>>(d->qfrc_inverse)).norm() / weight);
   }
-  INFO("loaded foot-frames " << loaded << ", light " << light << ", worst CoP margin " << worst_margin
-                             << " m, worst sum error " << worst_sum_error << " of the weight");
+  INFO("loaded foot-frames " << loaded << ", light " << light << ", pulled " << pulled << ", worst CoP margin "
+                             << worst_margin << " m, worst sum error " << worst_sum_error
+                             << " of the weight, worst light-foot moment beyond its load's reach " << worst_light_excess
+                             << " N m");
+  CHECK(pulled == 0);
+  CHECK(worst_light_excess <= 1e-6 * weight);
   CHECK(worst_sum_error < 1e-6);
   CHECK(loaded > tr.frames / 5);
   CHECK(worst_margin >= -1e-6);  // inside the sole (its 25 % margin is given up only where the ZMP needs it)
