@@ -26,4 +26,11 @@ TEST_CASE("Hardware limits: the shipped files load, bad ones are clear errors", 
   CHECK_THAT(err("robot: x\njoint_velocity_limit_rad_s: fast\n"),
              Catch::Contains("hardware.yaml:2:") && Catch::Contains("joint_velocity_limit_rad_s"));
   CHECK_THAT(err("margins:\n  torque_share: 3\n"), Catch::Contains("margins.torque_share"));
+  // The ZMP filter's margin for a robot (balance:), within (0, 1) of the inner radius.
+  CHECK(h.zmp_margin_share == 0);  // none given: the filter's default
+  std::ofstream(dir / "hardware.yaml") << "balance:\n  zmp_margin_share: 0.6\n";
+  CHECK(load_hardware_limits((dir / "hardware.yaml").string()).zmp_margin_share == 0.6);
+  CHECK_THAT(err("balance:\n  zmp_margin_share: 1.5\n"),
+             Catch::Contains("hardware.yaml:2:") && Catch::Contains("balance.zmp_margin_share"));
+  CHECK_THAT(err("balance:\n  zmp_share: 0.6\n"), Catch::Contains("zmp_share"));
 }

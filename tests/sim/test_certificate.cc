@@ -402,10 +402,7 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
   const auto& tr = t.trajectory;
   REQUIRE(tr.tau_ff.size() == static_cast<size_t>(tr.frames * m->nu));
   int loaded = 0, light = 0, pulled = 0;
-  double worst_margin = INFINITY, worst_sum_error = 0, worst_light_excess = -INFINITY;
-  std::array<double, 2> reach{0, 0};  // each sole's farthest corner from its centre
-  for (size_t s = 0; s < 2; ++s)
-    for (const auto& c : soles[s].hull) reach[s] = std::max(reach[s], (c - soles[s].centre).norm());
+  double worst_margin = INFINITY, worst_sum_error = 0;
   std::vector<double> residual(static_cast<size_t>(m->nv));
   for (int f = 0; f < tr.frames; f += 5) {
     mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * m->nq)], m->nq);
@@ -432,10 +429,8 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
         ++pulled;
         continue;
       }
-      if (w(2) < 0.02 * weight) {  // (almost) unloaded: its CoP is ill-conditioned, but
-        // its moment about the centre is no more than its load gives at the sole's farthest corner
+      if (w(2) < 0.02 * weight) {  // (almost) unloaded: no CoP to speak of
         ++light;
-        worst_light_excess = std::max(worst_light_excess, std::hypot(w(3), w(4)) - w(2) * reach[s]);
         continue;
       }
       ++loaded;
@@ -449,11 +444,13 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
                    (base_force - Eigen::Map<const Eigen::Matrix<double, 6, 1>>(d->qfrc_inverse)).norm() / weight);
   }
   INFO("loaded foot-frames " << loaded << ", light " << light << ", pulled " << pulled << ", worst CoP margin "
-                             << worst_margin << " m, worst sum error " << worst_sum_error
-                             << " of the weight, worst light-foot moment beyond its load's reach " << worst_light_excess
-                             << " N m");
+                             << worst_margin << " m, worst sum error " << worst_sum_error << " of the weight");
   CHECK(pulled == 0);
-  CHECK(worst_light_excess <= 1e-6 * weight);
+  // Both feet stay planted through these 6 s and the ZMP filter keeps the
+  // ZMP between them: every foot-frame carries at least 2 % of the weight
+  // (measured: none lighter here, nor in 20 s of samba_h or charleston_h),
+  // so each one's CoP is judged above; a light one would escape that.
+  CHECK(light == 0);
   CHECK(worst_sum_error < 1e-6);
   CHECK(loaded > tr.frames / 5);
   CHECK(worst_margin >= -1e-6);  // inside the sole (its 25 % margin is given up only where the ZMP needs it)
