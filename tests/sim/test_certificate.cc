@@ -409,7 +409,7 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
     }
   const auto& tr = t.trajectory;
   REQUIRE(tr.tau_ff.size() == static_cast<size_t>(tr.frames * m->nu));
-  int loaded = 0, light = 0;
+  int loaded = 0, light = 0, pulled = 0;
   double worst_margin = INFINITY, worst_sum_error = 0;
   std::vector<double> residual(static_cast<size_t>(m->nv));
   for (int f = 0; f < tr.frames; f += 5) {
@@ -433,8 +433,12 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
       }
       centre.z() = floor_z;
       const auto w = implied_foot_wrench(free_model.get(), d.get(), b, centre, residual, base_force);
+      if (w(2) < -1e-6 * weight) {  // the floor asked to pull the foot down: never
+        ++pulled;
+        continue;
+      }
       if (w(2) < 0.02 * weight) {  // (almost) unloaded: no CoP to speak of
-        light += w(2) > -1e-6 * weight;
+        ++light;
         continue;
       }
       ++loaded;
@@ -447,8 +451,14 @@ TEST_CASE("The feed-forward asks each planted foot only for a centre of pressure
           std::max(worst_sum_error,
                    (base_force - Eigen::Map<const Eigen::Matrix<double, 6, 1>>(d->qfrc_inverse)).norm() / weight);
   }
-  INFO("loaded foot-frames " << loaded << ", light " << light << ", worst CoP margin " << worst_margin
-                             << " m, worst sum error " << worst_sum_error << " of the weight");
+  INFO("loaded foot-frames " << loaded << ", light " << light << ", pulled " << pulled << ", worst CoP margin "
+                             << worst_margin << " m, worst sum error " << worst_sum_error << " of the weight");
+  CHECK(pulled == 0);
+  // Both feet stay planted through these 6 s and the ZMP filter keeps the
+  // ZMP between them: every foot-frame carries at least 2 % of the weight
+  // (measured: none lighter here, nor in 20 s of samba_h or charleston_h),
+  // so each one's CoP is judged above; a light one would escape that.
+  CHECK(light == 0);
   CHECK(worst_sum_error < 1e-6);
   CHECK(loaded > tr.frames / 5);
   CHECK(worst_margin >= -1e-6);  // inside the sole (its 25 % margin is given up only where the ZMP needs it)
