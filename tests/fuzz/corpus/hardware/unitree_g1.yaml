@@ -45,3 +45,15 @@ margins:
   position_rad: 0.05                 # as the shipped robots: keep this far from the range ends
   velocity_share: 0.8
   torque_share: 0.8
+# The ZMP filter's margin (docs/method.md s.8, s.9): the planned ZMP kept 0.6 of the support's inner
+# radius inside (51 mm of the 85 mm from the centre to the toe and heel sphere lines), not the default
+# 0.5 (42.5 mm). The G1 stands on four 5 mm spheres per foot: where the CoP reaches the line of two of
+# them the other two lift, and the check sees a foot on its edge. The robust check's push (0.1 m/s of
+# the whole robot) needs the CoP moved by its capture-point offset, v sqrt(z_com / g) = 0.1 m/s x
+# sqrt(0.69 m / 9.81 m/s^2) = 26 mm (the COM 0.69 m high standing), on top of the 15 mm the kp-500
+# servos' tracking error moves it nominally: 41 mm, plus the check's 2 mm, is more than 42.5 mm.
+# Measured (reference samba, amplitude 0.3, rollout 6: push at 9.00 s while the plan held the ZMP on
+# its 42.5 mm line): the CoP reached the toe spheres of both feet 44 mm beyond the planned ZMP (without
+# the push it stays 28 mm inside).
+balance:
+  zmp_margin_share: 0.6
