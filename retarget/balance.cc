@@ -385,7 +385,8 @@ Vec2 blend(const Transfer& t, const Vec2& own, const std::vector<Vec2>& at) {
 // where there is no ZMP); in double support the nearest point of both
 // soles' shrunk hull, moved onto the single-support references beside it.
 // NaN where neither is defined (no ZMP in double support, no sole down).
-std::vector<Vec2> step_reference(const FramePolygons& fp, const std::vector<Transfer>& tr, const std::vector<Vec2>& zmp) {
+std::vector<Vec2> step_reference(const FramePolygons& fp, const std::vector<Transfer>& tr,
+                                 const std::vector<Vec2>& zmp) {
   const size_t n = zmp.size();
   std::vector<Vec2> own(n), out(n);
   for (size_t f = 0; f < n; ++f) {
@@ -423,7 +424,7 @@ struct Hops {
   double before_s = 0, left_s = 0;
 };
 Hops soften_hops(const RobotModel& model, JointTrajectory& tr, const FootTrack& steps, double min_share,
-                   double window_s, int passes) {
+                 double window_s, int passes) {
   const mjModel* m = model.m;
   const int nq = m->nq, qz = m->jnt_qposadr[model.morphology.free_joint] + 2, n = tr.frames;
   const int half = std::max(1, static_cast<int>(std::lround(0.5 * window_s * tr.rate_hz)));
@@ -436,8 +437,8 @@ Hops soften_hops(const RobotModel& model, JointTrajectory& tr, const FootTrack& 
       if (w.frames[static_cast<size_t>(f)].force.z() >= min_share * w.weight) continue;
       under_s += 1 / tr.rate_hz;
       for (int g = std::max(0, f - 2 * half); g < std::min(n, f + 2 * half + 1); ++g)
-        weight[static_cast<size_t>(g)] = std::max(
-            weight[static_cast<size_t>(g)], smooth_step(1 - std::max(0, std::abs(g - f) - half) / double(half)));
+        weight[static_cast<size_t>(g)] = std::max(weight[static_cast<size_t>(g)],
+                                                  smooth_step(1 - std::max(0, std::abs(g - f) - half) / double(half)));
     }
     if (pass == 0) out.before_s = under_s;
     out.left_s = under_s;

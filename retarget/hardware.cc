@@ -29,10 +29,11 @@ HardwareLimits read_hardware_limits(const std::string& path) {
     if (!(v >= lo && v <= hi)) throw tga::InputError(path, tga::yaml_line(n), "field '" + field + "': out of range");
     return v;
   };
-  tga::require_known_keys(root,
-                          {"robot", "control_rate_hz", "joint_velocity_limit_rad_s", "joint_acceleration_limit_rad_s2",
-                           "torque_limit_nm", "continuous_torque_nm", "no_load_speed_rad_s", "margins", "controller", "balance"},
-                          path);
+  tga::require_known_keys(
+      root,
+      {"robot", "control_rate_hz", "joint_velocity_limit_rad_s", "joint_acceleration_limit_rad_s2", "torque_limit_nm",
+       "continuous_torque_nm", "no_load_speed_rad_s", "margins", "controller", "balance"},
+      path);
   if (root["robot"]) h.robot = root["robot"].as<std::string>();
   if (root["joint_acceleration_limit_rad_s2"])
     h.acceleration_limit_rad_s2 =

@@ -184,7 +184,9 @@ double polygon_margin(const std::vector<Eigen::Vector2d>& h, const Eigen::Vector
   return margin;
 }
 
-double polygon_inner_radius(const std::vector<Eigen::Vector2d>& hull) { return polygon_margin(hull, polygon_centre(hull)); }
+double polygon_inner_radius(const std::vector<Eigen::Vector2d>& hull) {
+  return polygon_margin(hull, polygon_centre(hull));
+}
 
 Eigen::Vector2d polygon_centre(const std::vector<Eigen::Vector2d>& corners) {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();

@@ -50,7 +50,7 @@ void subtree_reach_m(const mjModel* m, const std::vector<std::vector<int>>& floo
   const size_t nb = static_cast<size_t>(m->nbody);
   reach.assign(nb, 0.0);
   from_parent.assign(nb, 0.0);
-  std::vector<char> holds(nb, 0);  // the subtree has a floor-colliding geom
+  std::vector<char> holds(nb, 0);           // the subtree has a floor-colliding geom
   for (int b = m->nbody - 1; b > 0; --b) {  // children come after their parents: bottom up
     const size_t i = static_cast<size_t>(b);
     for (int g : floor_geoms[i]) reach[i] = std::max(reach[i], geom_reach_m(m, g)), holds[i] = 1;
@@ -59,7 +59,8 @@ void subtree_reach_m(const mjModel* m, const std::vector<std::vector<int>>& floo
     // anchor swinging it by at most twice the anchor's offset.
     double hop = mju_norm3(m->body_pos + 3 * b);
     for (int j = m->body_jntadr[b]; j < m->body_jntadr[b] + m->body_jntnum[b]; ++j)
-      hop += m->jnt_type[j] == mjJNT_HINGE || m->jnt_type[j] == mjJNT_BALL ? 2 * mju_norm3(m->jnt_pos + 3 * j) : INFINITY;
+      hop +=
+          m->jnt_type[j] == mjJNT_HINGE || m->jnt_type[j] == mjJNT_BALL ? 2 * mju_norm3(m->jnt_pos + 3 * j) : INFINITY;
     if (m->body_mocapid[b] >= 0) hop = INFINITY;
     from_parent[i] = (hop + reach[i]) * (1 + 1e-9);
     const size_t p = static_cast<size_t>(m->body_parentid[b]);
@@ -70,7 +71,10 @@ void subtree_reach_m(const mjModel* m, const std::vector<std::vector<int>>& floo
 }  // namespace
 
 LowestPoint::LowestPoint(const mjModel* m, const std::vector<int>& feet)
-    : m_(m), d_(retarget::make_data(m)), floor_geoms_(static_cast<size_t>(m->nbody)), skipped_(static_cast<size_t>(m->nbody), 0) {
+    : m_(m),
+      d_(retarget::make_data(m)),
+      floor_geoms_(static_cast<size_t>(m->nbody)),
+      skipped_(static_cast<size_t>(m->nbody), 0) {
   for (int g = 0; g < m->ngeom; ++g)
     if (retarget::collides_with_floor(m, g)) floor_geoms_[static_cast<size_t>(m->geom_bodyid[g])].push_back(g);
   subtree_reach_m(m, floor_geoms_, reach_m_, reach_from_parent_m_);

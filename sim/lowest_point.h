@@ -44,8 +44,8 @@ class LowestPoint {
   std::vector<double> geom_reach_m_;           // per body: its own geoms within this of its origin
   std::vector<int> first_, rest_;              // the feet's chains, the other bodies (each in index order)
   std::vector<int> feet_;
-  std::vector<char> is_foot_;                  // per body
-  std::vector<char> skipped_;                  // per body, this pose
+  std::vector<char> is_foot_;  // per body
+  std::vector<char> skipped_;  // per body, this pose
   bool partial_ = false;
   int placed_ = 0;
 };

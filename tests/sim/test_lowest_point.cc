@@ -46,7 +46,8 @@ std::vector<double> random_pose(const mjModel* m, std::mt19937_64& rng) {
       for (int k = 0; k < 3; ++k) x[k] += u(rng);
       for (int k = 3; k < 7; ++k) x[k] = u(rng);  // not normalised: mj_kinematics normalises it
     } else if (m->jnt_type[j] == mjJNT_HINGE) {
-      const double lo = m->jnt_limited[j] ? m->jnt_range[2 * j] : -2, hi = m->jnt_limited[j] ? m->jnt_range[2 * j + 1] : 2;
+      const double lo = m->jnt_limited[j] ? m->jnt_range[2 * j] : -2,
+                   hi = m->jnt_limited[j] ? m->jnt_range[2 * j + 1] : 2;
       x[0] = lo + (hi - lo) * (0.5 + 0.5 * u(rng));
     }
   }
@@ -110,7 +111,8 @@ TEST_CASE("the lowest point with a slide joint, a ball joint and a floating arm"
   for (int i = 0; i < 2000; ++i) {
     std::vector<double> q = random_pose(m.get(), rng);
     for (int j = 0; j < m->njnt; ++j)
-      if (m->jnt_type[j] == mjJNT_SLIDE) q[static_cast<size_t>(m->jnt_qposadr[j])] = 2 * u(rng);
+      if (m->jnt_type[j] == mjJNT_SLIDE)
+        q[static_cast<size_t>(m->jnt_qposadr[j])] = 2 * u(rng);
       else if (m->jnt_type[j] == mjJNT_BALL) {
         double* x = q.data() + m->jnt_qposadr[j];
         for (int k = 0; k < 4; ++k) x[k] = u(rng);

@@ -46,8 +46,8 @@ TEST_CASE("The Unitree G1 plans its ZMP with its hardware.yaml's margin", "[sim]
   const std::string map = std::string(GINGA_SOURCE_DIR) + "/models/unitree_g1/tga_map.yaml";
   const auto bare = test_util::temp_dir("g1-map");
   std::filesystem::copy_file(map, bare / "tga_map.yaml", std::filesystem::copy_options::overwrite_existing);
-  retarget::RetargetRequest q = ginga_app::request_of_job(
-      ginga_app::load_job(std::string(GINGA_SOURCE_DIR) + "/scenes/samba_h.yaml"));
+  retarget::RetargetRequest q =
+      ginga_app::request_of_job(ginga_app::load_job(std::string(GINGA_SOURCE_DIR) + "/scenes/samba_h.yaml"));
   q.robot = g1, q.seconds = 3, q.amplitude = 0.3;
   q.map = map;
   const retarget::RetargetRun with = retarget::retarget_dance(q);
