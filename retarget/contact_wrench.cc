@@ -147,7 +147,12 @@ std::pair<Eigen::Vector2d, Eigen::Vector2d> cops(const Shrunk& s, double share, 
   // the cut a point that rounding can lose: then the point of a nearest to
   // b's image (alternating projections between the two convex sets), so c_b
   // stays in b but for that rounding, where a itself would put it anywhere.
-  for (int i = 0; reach.empty() && i < 200; ++i) ca = nearest_in_polygon(s.a, nearest_in_polygon(b_image, ca));
+  for (int i = 0; reach.empty() && i < 200; ++i) {
+    const Eigen::Vector2d next = nearest_in_polygon(s.a, nearest_in_polygon(b_image, ca));
+    const bool settled = (next - ca).squaredNorm() < 1e-24;  // moved under a picometre: converged
+    ca = next;
+    if (settled) break;
+  }
   return {ca, (p - share * ca) / (1 - share)};
 }
 

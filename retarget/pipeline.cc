@@ -196,7 +196,8 @@ void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
 RetargetRun retarget_dance(const RetargetRequest& q) {
   RetargetRun run;
   const auto t0 = std::chrono::steady_clock::now();
-  const ModelPtr m = load_model(q.robot);
+  std::string robot_sha256;  // as loaded: a robot file edited during the solve is not the one named
+  const ModelPtr m = load_model_with_digest(q.robot, robot_sha256);
   const std::string map_path = q.map.empty() ? map_beside(q.robot) : q.map;
   if (map_path.empty()) throw tga::InputError(q.robot, 0, "no tga_map.yaml beside the robot: give --map FILE");
   const LandmarkMap map = load_landmark_map(map_path, m.get());
@@ -241,7 +242,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
 
   TrajectoryFile& f = run.file;
   f.robot_path = q.robot;
-  f.robot_sha256 = model_digest(q.robot);  // the file and every file it includes or loads
+  f.robot_sha256 = robot_sha256;  // the file and every file it includes or loads
   f.robot_name = robot.name;
   f.qpos_names = qpos_names(m.get());
   f.actuator_names = actuator_names(m.get());

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "tga/error.h"
+
 namespace retarget {
 
 namespace {
@@ -212,7 +214,7 @@ ContactSchedule contact_schedule(const std::vector<double>& t, const std::array<
   one_foot_down(c, t, feet, o);
   keep_apart(c, o);
   if (const std::string why = schedule_problem(c, t.front(), t.back()); !why.empty())
-    throw std::logic_error("contact schedule: " + why);
+    throw tga::InternalError("contact schedule: " + why);
   return c;
 }
 

@@ -63,7 +63,7 @@ ContactSchedule contact_schedule(const std::vector<double>& times, const std::ar
                                  const StepOptions& options);
 
 // Empty when the schedule keeps what contact_schedule promises (which
-// throws std::logic_error when it does not): per foot at least one stance,
+// throws tga::InternalError when it does not): per foot at least one stance,
 // the first from start_s, the last to end_s, in time order; never both feet
 // in the air. Else what is wrong, in words.
 std::string schedule_problem(const ContactSchedule& schedule, double start_s, double end_s);

@@ -34,7 +34,7 @@ class LowestPoint {
   void place_body(int b);
   bool matches_kinematics();
   double lowest_of(int b, double lowest) const;
-  // Body `of`'s ball (reach_m[of], about body origin's origin) lies above the lowest point.
+  // The ball of radius reach_m[of] about body `origin`'s origin lies above the lowest point.
   bool clears(int origin, const std::vector<double>& reach_m, double lowest, int of = -1) const;
   const mjModel* m_;
   retarget::DataPtr d_;

@@ -18,6 +18,13 @@ class InputError : public std::runtime_error {
   int line_;
 };
 
+// A broken invariant of ginga's own (not the input's fault): tools exit 3
+// asking for a report, instead of blaming the input.
+class InternalError : public std::logic_error {
+ public:
+  using std::logic_error::logic_error;
+};
+
 // The largest input file ginga reads (motion, models, jobs, maps, reports).
 inline constexpr unsigned long long kMaxInputFileBytes = 1ull << 30;
 

@@ -18,7 +18,7 @@
 
 namespace ginga_cli {
 
-inline constexpr int kExitOk = 0, kExitCheckFailed = 1, kExitUsage = 2;
+inline constexpr int kExitOk = 0, kExitCheckFailed = 1, kExitUsage = 2, kExitInternal = 3;
 
 // The selected subcommand's action; returns the exit code.
 using Action = std::function<int()>;

@@ -137,13 +137,16 @@ int run_dance_command(const DanceOptions& o) {
 // A replay dances what its job file says: an option that would change the
 // dance is refused, not silently ignored.
 void refuse_dance_options_with_job(const CLI::App* cmd) {
-  static const std::set<std::string> kept_with_job = {"--job",    "--render", "--view",      "--width", "--height",
-                                                      "--export", "--format", "--overwrite", "--help"};
+  static const std::set<std::string> kept_with_job = {"--job",    "--render", "--view",   "--width",
+                                                      "--height", "--export", "--format", "--overwrite"};
   for (const CLI::Option* opt : cmd->get_options()) {
-    if (opt->count() == 0 || opt->get_name().empty() || kept_with_job.count(opt->get_name())) continue;
-    throw CLI::ValidationError(opt->get_name(),
-                               "--job replays the run its job file describes: edit the job file "
-                               "(or dance from the RECORDING) to change it");
+    const std::string name = opt->get_name();
+    if (opt->count() == 0 || name.empty() || kept_with_job.count(name)) continue;
+    if (name == "--output-dir")
+      throw CLI::ValidationError(name, "a replay writes beside its job file (--job), not in another folder");
+    throw CLI::ValidationError(
+        name,
+        "--job replays the run its job file describes: edit the job file (or dance from the RECORDING) to change it");
   }
 }
 

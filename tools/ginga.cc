@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
@@ -40,7 +41,10 @@ void print_mujoco_warning(const char* text) {
 // one line naming MuJoCo, the temporaries removed, exit 2 (the input
 // cannot run), instead of MuJoCo's exit 1 that reads as a failed check.
 [[noreturn]] void exit_on_mujoco_error(const char* text) {
-  std::fprintf(stderr, "ginga: error: MuJoCo: %s\n", text);
+  std::fflush(stdout);  // the progress printed so far
+  std::fprintf(stderr, "ginga: error: MuJoCo: %s (%s)\n", text,
+               std::strstr(text, "tack") ? "a model of this run needs a larger arena: raise <size nstack> in its MJCF"
+                                         : "a model of this run cannot be simulated");
   tga::remove_temporaries_and_exit(kExitUsage);
 }
 
@@ -98,6 +102,9 @@ int main(int argc, char** argv) {
   } catch (const tga::BeatsNotFound& e) {  // the input is fine; the search found nothing
     std::cerr << "ginga: " << e.what() << "\n";
     return kExitCheckFailed;
+  } catch (const tga::InternalError& e) {  // an invariant of ginga's own broke: not the input's fault
+    std::cerr << "ginga: internal error: " << e.what() << " (please report it with the command line)\n";
+    return kExitInternal;
   } catch (const std::exception& e) {
     std::cerr << "ginga: error: " << e.what() << "\n";
     return kExitUsage;

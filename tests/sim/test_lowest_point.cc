@@ -83,6 +83,42 @@ TEST_CASE("the lowest point placing only the bodies that can hold it equals the 
   }
 }
 
+TEST_CASE("the lowest point on a robot of mesh geoms (the Unitree G1)", "[sim][g1]") {
+  // Its sole spheres collide, its links' meshes do not: the mesh branch of
+  // the reach bound is what keeps an arm mesh from being skipped wrongly.
+  const std::string g1 = test_util::shared_data("../robots/unitree_g1/g1.xml");
+  if (!std::filesystem::exists(g1)) {
+    WARN("skipped: " << g1 << " is absent (../shared/robots is not on this machine)");
+    return;
+  }
+  check_robot(g1, 500);
+}
+
+TEST_CASE("the lowest point falls back to the whole kinematics where it cannot reproduce them", "[sim]") {
+  // A mocap body is placed from mocap_pos, not from qpos: not reproduced,
+  // so every pose runs mj_kinematics, and the values are still its.
+  const char* xml = R"(<mujoco><worldbody><geom type="plane" size="1 1 0.1"/>
+    <body name="base" pos="0 0 0.5"><freejoint/><geom type="box" size="0.1 0.1 0.05"/>
+      <body name="foot" pos="0 0 -0.3"><joint type="hinge" axis="0 1 0"/><geom type="box" size="0.08 0.04 0.02"/></body>
+    </body>
+    <body name="marker" mocap="true" pos="0.3 0 -0.2"><geom type="sphere" size="0.05"/></body>
+    </worldbody></mujoco>)";
+  const auto dir = test_util::temp_dir("lowest-point-mocap");
+  tga::write_file_atomic((dir / "mocap.xml").string(), xml);
+  const retarget::ModelPtr m = retarget::load_model((dir / "mocap.xml").string());
+  std::filesystem::remove_all(dir);
+  const retarget::DataPtr d = retarget::make_data(m.get());
+  sim::LowestPoint lowest(m.get(), {mj_name2id(m.get(), mjOBJ_BODY, "foot")});
+  std::mt19937_64 rng(5);
+  int mismatches = 0;
+  for (int i = 0; i < 200; ++i) {
+    const std::vector<double> q = random_pose(m.get(), rng);
+    mismatches += !same_bits(lowest(q.data()), lowest_by_kinematics(m.get(), d.get(), q));
+  }
+  CHECK(mismatches == 0);
+  CHECK(lowest(m->qpos0) == Approx(-0.25));  // the mocap sphere's bottom, below the feet
+}
+
 TEST_CASE("the lowest point with a slide joint, a ball joint and a floating arm", "[sim]") {
   // A slide's reach is unbounded: its subtree is always placed; a ball joint
   // swings its anchor like a hinge.

@@ -56,4 +56,5 @@ TEST_CASE("The Unitree G1 plans its ZMP with its hardware.yaml's margin", "[sim]
   REQUIRE(without.file.zmp.zmp_margin_target_m > 0);
   CHECK(with.file.zmp.zmp_margin_target_m / without.file.zmp.zmp_margin_target_m == Approx(0.6 / 0.5));
   CHECK(with.file.zmp.zmp_margin_after_m >= with.file.zmp.zmp_margin_target_m - 1e-3);
+  std::filesystem::remove_all(bare);
 }

@@ -172,7 +172,8 @@ hostile("--continue: 0 not in {walk,stop}" synth "${SRC}/scenes/samba_mini.yaml"
 
 # A replay dances its job file: an option that would change the dance is
 # refused, not silently ignored.
-hostile("--amplitude: --job replays the run its job file describes" dance --job "${SRC}/scenes/samba_mini.yaml" --amplitude 0.5 -o "${W}/never")
+hostile("--amplitude: --job replays the run its job file describes" dance --job "${SRC}/scenes/samba_mini.yaml" --amplitude 0.5)
+hostile("--output-dir: a replay writes beside its job file" dance --job "${SRC}/scenes/samba_mini.yaml" -o "${W}/never")
 hostile("--mode: --job replays the run its job file describes" dance --job "${SRC}/scenes/samba_mini.yaml" --mode stepping)
 
 # MuJoCo's own errors mid-run (mju_error: here its arena overflows once the
@@ -192,10 +193,11 @@ foreach(nstack RANGE 2200 2800 100)
   execute_process(COMMAND ${GINGA} check "${W}/t.json" --robot "${W}/small_arena.xml" --nominal --report "${W}/arena.check.json"
                   RESULT_VARIABLE code OUTPUT_QUIET ERROR_VARIABLE err INPUT_FILE /dev/null TIMEOUT 60)
   string(FIND "${err}" "ginga: error: MuJoCo: " mid_run)
+  string(FIND "${err}" "nstack" names_field)
   if(NOT mid_run EQUAL -1)
     math(EXPR mid_run_errors "${mid_run_errors} + 1")
-    if(NOT code EQUAL 2)
-      message(FATAL_ERROR "nstack ${nstack}: MuJoCo's error exited ${code}, expected 2: ${err}")
+    if(NOT code EQUAL 2 OR names_field EQUAL -1)
+      message(FATAL_ERROR "nstack ${nstack}: MuJoCo's error exited ${code} (expected 2, naming <size nstack>): ${err}")
     endif()
     if(EXISTS "${W}/arena.check.json")
       message(FATAL_ERROR "nstack ${nstack}: a check that MuJoCo stopped wrote its report")
