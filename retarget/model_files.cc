@@ -108,7 +108,12 @@ std::string model_digest(const std::string& mjcf_path) {
 }
 
 ModelPtr load_model_with_digest(const std::string& mjcf_path, std::string& sha256) {
-  sha256 = model_digest(mjcf_path);
+  try {
+    sha256 = model_digest(mjcf_path);
+  } catch (const tga::InputError&) {
+    load_model(mjcf_path);  // MuJoCo's own message first where it cannot load the file either
+    throw;
+  }
   ModelPtr m = load_model(mjcf_path);
   if (model_digest(mjcf_path) != sha256)
     throw tga::InputError(mjcf_path, 0, "changed while MuJoCo read it (it or a file it includes): run again");
