@@ -507,7 +507,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       // Stepping: each frame against its own target, reported on the stand's scale.
       min_margin = std::min(min_margin, steps ? mg - frames.margin[f] + margin : mg);
       if (mg < 0) outside += dt;
-      excess[f] = clamp_into(h, margin, zmp[f]) - zmp[f];
+      if (!steps) excess[f] = clamp_into(h, margin, zmp[f]) - zmp[f];
     }
     if (!steps) return;
     const auto ref = step_reference(frames, transfer, zmp);  // (21c): not only the excess
