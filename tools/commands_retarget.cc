@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "retarget/trajectory_io.h"
+#include "tools/app/robot_choice.h"
 #include "tools/commands.h"
 
 namespace ginga_cli {
@@ -128,8 +129,9 @@ void add_source_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags)
   not_with_job(model_opt);
   not_with_job(
       add_ranged_option(cmd, "--frame-rate", q.frame_rate_hz, "Recording input: key-poses per second", 1.0, 500.0));
-  not_with_job(cmd->add_option("--robot", q.robot, "Robot MJCF (e.g. models/ginga_mini/ginga_mini.xml)")
-                   ->check(CLI::ExistingFile));
+  not_with_job(cmd->add_option("--robot", q.robot,
+                               "Robot: a name (ginga_mini, ginga_h, unitree_g1), a folder with a tga_map.yaml, or "
+                               "an MJCF file"));
   not_with_job(cmd->add_option("--map", q.map, "TGA-20 landmark map (default: tga_map.yaml beside the robot)")
                    ->check(CLI::ExistingFile));
   auto* b = cmd->add_option("--bpm", q.bpm, "Tempo (default: the model's)")->check(CLI::Range(10.0, 400.0));
@@ -175,6 +177,17 @@ void add_shaping_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags
                   "Joint velocity limit (rad/s); faster joints are scaled", 0.1, 100.0);
 }
 
+// --robot as ginga dance takes it: a name or a folder becomes its MJCF, and
+// its landmark map unless --map gives one. An MJCF file is taken as it is
+// (retargeting needs no floor scene, which resolve_robot would ask for).
+RetargetRequest robot_resolved(RetargetRequest q) {
+  if (fs::is_regular_file(q.robot)) return q;
+  const ginga_app::RobotChoice choice = ginga_app::resolve_robot(q.robot, models_dir(), scenes_dir());
+  q.robot = choice.robot;
+  if (q.map.empty()) q.map = choice.map;
+  return q;
+}
+
 // The request (the job's, with the shaping options and --mode given on
 // the command line over it) retargeted; written unless the ZMP target was missed.
 int run_retarget(const RetargetRequest& q, const RetargetFlags& flags) {
@@ -185,7 +198,7 @@ int run_retarget(const RetargetRequest& q, const RetargetFlags& flags) {
   const bool by_job = !flags.job.empty();
   if (!by_job && (q.model_path.empty() || q.robot.empty()))
     throw CLI::ValidationError("retarget", "give MODEL and --robot, or --job FILE");
-  RetargetRequest request = by_job ? request_of_job(ginga_app::load_job(flags.job)) : q;
+  RetargetRequest request = by_job ? request_of_job(ginga_app::load_job(flags.job)) : robot_resolved(q);
   if (by_job)
     for (const auto& over : flags.over_job) over(request, q);
   if (flags.no_zmp) request.zmp_filter = false;
