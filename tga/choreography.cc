@@ -278,20 +278,22 @@ void add_transitions(ChoreographyModel& model) {
     if (moves[u] > 0) model.units[u].turn_rad /= moves[u], model.units[u].travel /= moves[u];
 }
 
-// Greedy grouping in order: each segment joins the nearest group whose
-// first member is within `join`, else starts one.
+// Greedy grouping in order: each segment joins the nearest active group
+// whose first member is within `join`, else starts one.
 struct Grouping {
   std::vector<std::vector<const ScoreBar*>> members;
   std::vector<int> of;  // per segment, its group
 };
 
-Grouping group_segments(const std::vector<const ScoreBar*>& segments, double join, UnitSearch search) {
+Grouping group_segments(const std::vector<const ScoreBar*>& segments, double join, UnitSearch search,
+                        int active_units) {
   Grouping g;
   std::vector<Pose> exemplar_means;
   std::vector<const std::vector<Pose>*> poses;
   for (const ScoreBar* s : segments) poses.push_back(&s->poses);
   std::optional<UnitIndex> index;
   if (search == UnitSearch::indexed) index.emplace(poses, join);
+  ActiveUnits active(active_units);
   for (size_t i = 0; i < segments.size(); ++i) {
     const ScoreBar* s = segments[i];
     int best = -1;
@@ -306,12 +308,14 @@ Grouping group_segments(const std::vector<const ScoreBar*>& segments, double joi
       for (const UnitIndex::Candidate& c : index->candidates(i))
         if (!UnitIndex::rules_out(c.bound_m, best_d)) consider(static_cast<size_t>(c.unit));
     } else {
-      for (size_t u = 0; u < g.members.size(); ++u) consider(u);
+      for (int u : active.units()) consider(static_cast<size_t>(u));
     }
     if (best < 0) {
       best = static_cast<int>(g.members.size()), g.members.emplace_back(), exemplar_means.push_back(mean);
       if (index) index->add(i, best);
     }
+    const int closed = active.dance(best, i);
+    if (index && closed >= 0) index->remove(closed);
     g.members[static_cast<size_t>(best)].push_back(s);
     g.of.push_back(best);
   }
@@ -351,7 +355,7 @@ Sequences dance_sequences(const std::vector<Score>& scores, const Grouping& whol
 }  // namespace
 
 ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const std::string& style, double join_m,
-                                       UnitSearch search) {
+                                       UnitSearch search, int active_units) {
   if (scores.empty()) throw InputError(style, 0, "no recording to analyse");
   ChoreographyModel model;
   model.style = style;
@@ -377,8 +381,8 @@ ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const s
   model.source_bpm /= frames, model.centroid_height /= frames;
   for (double& l : model.segment_lengths) l /= frames;
   model.join_distance_m = join_m > 0 ? join_m : join_distance(all);
-  const Grouping whole = group_segments(bars, model.join_distance_m, search);
-  const Grouping half = group_segments(halves, model.join_distance_m, search);
+  const Grouping whole = group_segments(bars, model.join_distance_m, search, active_units);
+  const Grouping half = group_segments(halves, model.join_distance_m, search, active_units);
   const Sequences q = dance_sequences(scores, whole, half);
   // Units numbered by first appearance; groups no dance uses are dropped.
   const size_t n_whole = whole.members.size();

@@ -119,9 +119,17 @@ constexpr double kLocalVariabilityBeats = 1.0 / 32;
 constexpr double kJoinShare = 0.25;
 double join_distance(const std::vector<const Score*>& scores);
 
+// The active vocabulary: a segment is compared with the kActiveUnits units
+// danced most recently (matched or begun), in the order of the recordings;
+// a unit not danced while as many others were is closed, and a later bar
+// like it begins a new unit. It bounds the search's work per bar whatever
+// the dance's length (docs/method.md s.5a); a dance's own vocabulary is far
+// smaller (the shared dances: 30-110 units, halves included).
+constexpr int kActiveUnits = 512;
+
 // Units from the bars of one or more scores (same B and r): each bar joins
-// the nearest unit whose first occurrence is within join_distance, else
-// starts a new one. Where the meter splits, the half-bars are grouped the
+// the nearest active unit whose first occurrence is within join_distance,
+// else starts a new one. Where the meter splits, the half-bars are grouped the
 // same way, and a bar is danced as two half-bar units when no other bar is
 // within join_distance of it (its unit is its own) while each of its halves
 // is within join_distance of another half (anywhere in the recordings, its
@@ -130,13 +138,14 @@ double join_distance(const std::vector<const Score*>& scores);
 // Bars without halves (a score whose halves were cleared) stay bars.
 // join_distance_m <= 0: join_distance(scores).
 // The search for the nearest unit: `indexed` computes the distance only to
-// the units a lower bound cannot rule out (tga/unit_index.h); `exhaustive`
-// to every unit (the reference the index is checked against). Both find
-// the same units; both still grow with the square of the units, the
-// index's term several times smaller (docs/method.md s.5a).
+// the active units a lower bound cannot rule out (tga/unit_index.h);
+// `exhaustive` to every active unit (the reference the index is checked
+// against). Both find the same units, and both read at most active_units
+// units per segment: linear in the dance's length.
 enum class UnitSearch { indexed, exhaustive };
 ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const std::string& style,
-                                       double join_distance_m = 0, UnitSearch search = UnitSearch::indexed);
+                                       double join_distance_m = 0, UnitSearch search = UnitSearch::indexed,
+                                       int active_units = kActiveUnits);
 
 // How a vocabulary explains the bars of another score: per bar the nearest
 // bar unit, or the nearest pair of half-bar units (the RMS of the halves'

@@ -13,10 +13,9 @@ static_assert(sizeof(Pose) == 3 * kTga20JointCount * sizeof(double), "a pose is 
 
 // Components of the bound and of the grid; the segments sampled for them
 // (the components only set how much is pruned, so a sample serves).
-constexpr int kComponents = 12, kGridDims = 3, kSample = 64;
-// Cell coordinates are clamped to +-kCellLimit (21 bits each in a key);
-// clamping keeps neighbours neighbours.
-constexpr int64_t kCellLimit = (int64_t{1} << 20) - 2;
+constexpr int kComponents = 12, kGridDims = 4, kSample = 64;
+// The most cells a grid may number (a cell's key is its mixed-radix number).
+constexpr double kKeyCells = 0x1p62;
 
 Eigen::Map<const Eigen::VectorXd> flat(const std::vector<Pose>& poses) {
   return {poses.data()->data()->data(), static_cast<Eigen::Index>(poses.size() * 3 * kTga20JointCount)};
@@ -65,20 +64,33 @@ UnitIndex::UnitIndex(const std::vector<const std::vector<Pose>*>& segments, doub
         scale * basis.transpose() * (flat(*segments[i]) - mean);
   // Cells a little wider than the radius, so rounding cannot put two
   // segments within it two cells apart; no grid without a finite radius.
-  grid_dims_ = std::isfinite(radius) && radius > 0 ? std::min(kGridDims, components_) : 0;
-  cell_m_ = radius * (1 + 1e-9);
+  if (std::isfinite(radius) && radius > 0) make_grid(radius * (1 + 1e-9));
 }
 
-uint64_t UnitIndex::cell_key(size_t segment, const int* offset) const {
-  uint64_t key = 0;
-  for (int k = 0; k < grid_dims_; ++k) {
-    const double c =
-        std::floor(projection_[segment * static_cast<size_t>(components_) + static_cast<size_t>(k)] / cell_m_);
-    const int64_t cell =
-        static_cast<int64_t>(std::clamp(c, -static_cast<double>(kCellLimit), static_cast<double>(kCellLimit)));
-    key = key << 21 | static_cast<uint64_t>(cell + offset[k] + (kCellLimit + 2));
+void UnitIndex::make_grid(double cell_m) {
+  cell_m_ = cell_m;
+  const size_t n = projection_.size() / static_cast<size_t>(std::max(1, components_));
+  // Every component gets a grid dimension while the cells' numbers fit a
+  // key (all segments are known, so each dimension spans only their cells).
+  double cells = 1;
+  for (int k = 0; k < std::min(components_, kGridDims); ++k) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (size_t i = 0; i < n; ++i) {
+      const double c = std::floor(coordinate(i, k) / cell_m_);
+      lo = std::min(lo, c), hi = std::max(hi, c);
+    }
+    if (!(cells * (hi - lo + 1) < kKeyCells)) break;
+    cells *= hi - lo + 1;
+    lowest_cell_.push_back(lo);
+    extent_.push_back(static_cast<int64_t>(hi - lo + 1));
+    stride_.push_back(k == 0 ? 1 : stride_.back() * static_cast<uint64_t>(extent_[static_cast<size_t>(k) - 1]));
   }
-  return key;
+  grid_dims_ = static_cast<int>(extent_.size());
+  cell_.resize(n * static_cast<size_t>(grid_dims_));
+  for (size_t i = 0; i < n; ++i)
+    for (int k = 0; k < grid_dims_; ++k)
+      cell_[i * static_cast<size_t>(grid_dims_) + static_cast<size_t>(k)] = static_cast<int64_t>(
+          std::floor(coordinate(i, k) / cell_m_) - lowest_cell_[static_cast<size_t>(k)]);
 }
 
 double UnitIndex::bound(size_t a, size_t b, double limit2) const {
@@ -92,34 +104,75 @@ double UnitIndex::bound(size_t a, size_t b, double limit2) const {
   return std::sqrt(s);
 }
 
-const std::vector<UnitIndex::Candidate>& UnitIndex::candidates(size_t segment) {
-  found_.clear();
+void UnitIndex::visit(size_t segment, int k, uint64_t key, double gap2, double limit2) {
   UnitSearchCounts& counts = unit_search_counts();
-  ++counts.segments;
-  const double limit = radius_ * (1 + 1e-6) + 1e-12, limit2 = limit * limit;  // wider than rules_out's margin
-  int offset[kGridDims] = {};
-  int cells = 1;
-  for (int k = 0; k < grid_dims_; ++k) cells *= 3;
-  for (int c = 0; c < cells; ++c) {
-    for (int k = 0, rest = c; k < grid_dims_; ++k, rest /= 3) offset[k] = rest % 3 - 1;
-    const auto it = cells_.find(cell_key(segment, offset));
-    if (it == cells_.end()) continue;
+  if (k == grid_dims_) {
+    ++counts.cells;
+    const auto it = cells_.find(key);
+    if (it == cells_.end()) return;
     counts.bounds += static_cast<long>(it->second.size());
     for (int unit : it->second) {
       const double b = bound(segment, first_[static_cast<size_t>(unit)], limit2);
       if (!rules_out(b, radius_)) found_.push_back({unit, b});
     }
+    return;
   }
+  const size_t kk = static_cast<size_t>(k);
+  const int64_t c = cell_[segment * static_cast<size_t>(grid_dims_) + kk];
+  // How far the segment lies inside its cell from either side; a
+  // neighbouring cell is read only while the gaps so far stay within the
+  // reach (the squared gaps to a cell's box never exceed the squared
+  // distance to anything in it), shortened by a rounding margin.
+  const double x = coordinate(segment, k) - (lowest_cell_[kk] + static_cast<double>(c)) * cell_m_;
+  const double margin = 1e-9 * cell_m_;
+  for (int step = -1; step <= 1; ++step) {
+    const int64_t next = c + step;
+    if (next < 0 || next >= extent_[kk]) continue;
+    const double gap = step == 0 ? 0 : std::max(0.0, (step < 0 ? x : cell_m_ - x) - margin);
+    if (gap2 + gap * gap > limit2) continue;
+    visit(segment, k + 1, key + static_cast<uint64_t>(next) * stride_[kk], gap2 + gap * gap, limit2);
+  }
+}
+
+const std::vector<UnitIndex::Candidate>& UnitIndex::candidates(size_t segment) {
+  found_.clear();
+  ++unit_search_counts().segments;
+  const double limit = radius_ * (1 + 1e-6) + 1e-12;  // wider than rules_out's margin
+  visit(segment, 0, 0, 0, limit * limit);
   std::sort(found_.begin(), found_.end(), [](const Candidate& a, const Candidate& b) { return a.unit < b.unit; });
-  counts.candidates += static_cast<long>(found_.size());
+  unit_search_counts().candidates += static_cast<long>(found_.size());
   return found_;
 }
 
 void UnitIndex::add(size_t segment, int unit) {
   if (first_.size() <= static_cast<size_t>(unit)) first_.resize(static_cast<size_t>(unit) + 1);
   first_[static_cast<size_t>(unit)] = segment;
-  const int none[kGridDims] = {};
-  cells_[cell_key(segment, none)].push_back(unit);
+  uint64_t key = 0;
+  for (int k = 0; k < grid_dims_; ++k)
+    key += static_cast<uint64_t>(cell_[segment * static_cast<size_t>(grid_dims_) + static_cast<size_t>(k)]) *
+           stride_[static_cast<size_t>(k)];
+  cells_[key].push_back(unit);
+  key_.resize(first_.size());
+  key_[static_cast<size_t>(unit)] = key;
+}
+
+void UnitIndex::remove(int unit) {
+  std::vector<int>& cell = cells_.at(key_.at(static_cast<size_t>(unit)));
+  cell.erase(std::find(cell.begin(), cell.end(), unit));
+}
+
+int ActiveUnits::dance(int unit, size_t segment) {
+  const size_t u = static_cast<size_t>(unit);
+  if (last_.size() <= u) last_.resize(u + 1, SIZE_MAX);
+  if (units_.count(unit) != 0) by_recency_.erase({last_[u], unit});
+  last_[u] = segment;
+  units_.insert(unit);
+  by_recency_.insert({segment, unit});
+  if (units_.size() <= capacity_) return -1;
+  const int closed = by_recency_.begin()->second;  // danced least recently
+  by_recency_.erase(by_recency_.begin());
+  units_.erase(closed);
+  return closed;
 }
 
 }  // namespace tga

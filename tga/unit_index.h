@@ -15,8 +15,11 @@
 // The components only decide how much is pruned, never what is found:
 // the units found are those of the exhaustive search, bit for bit.
 #pragma once
+#include <algorithm>
 #include <cstdint>
+#include <set>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "tga/choreography.h"
@@ -27,6 +30,7 @@ namespace tga {
 // per thread): what makes it linear or not, measured without a clock.
 struct UnitSearchCounts {
   long segments = 0;    // candidate searches
+  long cells = 0;       // grid cells looked up
   long bounds = 0;      // lower bounds evaluated (units read from the grid's cells)
   long candidates = 0;  // units handed back: at most one exact distance each
 };
@@ -48,21 +52,54 @@ class UnitIndex {
   const std::vector<Candidate>& candidates(size_t segment);
   // Segment s is the first occurrence of a new unit.
   void add(size_t segment, int unit);
+  // The unit is no longer searched (closed: ActiveUnits).
+  void remove(int unit);
 
   int components() const { return components_; }
+  int grid_dims() const { return grid_dims_; }
   // True when `bound_m` proves the distance exceeds `distance_m`, rounding included.
   static bool rules_out(double bound_m, double distance_m) { return bound_m > distance_m * (1 + 1e-7) + 1e-12; }
 
  private:
-  uint64_t cell_key(size_t segment, const int* offset) const;
+  void make_grid(double cell_m);
+  double coordinate(size_t segment, int k) const {
+    return projection_[segment * static_cast<size_t>(components_) + static_cast<size_t>(k)];
+  }
   double bound(size_t a, size_t b, double limit2) const;  // INFINITY once its square exceeds limit2
+  // Reads the cells about the segment's own from grid dimension k on
+  // (key: the cell's number so far), the squared gaps so far `gap2`.
+  void visit(size_t segment, int k, uint64_t key, double gap2, double limit2);
 
   double radius_ = 0, cell_m_ = 0;
   int components_ = 0, grid_dims_ = 0;
   std::vector<double> projection_;  // per segment, `components_` coordinates (m)
+  // The grid: per dimension its least cell, its count of cells and its
+  // stride in a cell's number; per segment its cell in each dimension.
+  std::vector<double> lowest_cell_;
+  std::vector<int64_t> extent_, cell_;
+  std::vector<uint64_t> stride_;
   std::vector<size_t> first_;       // per unit, its first occurrence
   std::unordered_map<uint64_t, std::vector<int>> cells_;
+  std::vector<uint64_t> key_;  // per unit, its cell's number
   std::vector<Candidate> found_;
+};
+
+// The active vocabulary of the grouping (choreography.h): the `capacity`
+// units danced most recently, the only ones a segment is compared with.
+// Both searches keep it, so they still find the same units.
+class ActiveUnits {
+ public:
+  explicit ActiveUnits(int capacity) : capacity_(static_cast<size_t>(std::max(1, capacity))) {}
+  // The unit (new or matched) is danced by segment s, the segments in
+  // order; returns the unit closed to make room for it, or -1.
+  int dance(int unit, size_t segment);
+  const std::set<int>& units() const { return units_; }  // in increasing order
+
+ private:
+  size_t capacity_;
+  std::vector<size_t> last_;                       // per unit, the last segment that danced it
+  std::set<std::pair<size_t, int>> by_recency_;  // (last segment, unit) of the active units
+  std::set<int> units_;
 };
 
 }  // namespace tga
