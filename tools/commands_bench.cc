@@ -96,7 +96,7 @@ double best_time(int repeats, const std::function<void()>& f) {
 // recording, with the indexed unit search and the exhaustive one.
 struct ChoreographyTimes {
   double indexed_s = 0, exhaustive_s = 0;
-  size_t units = 0;
+  size_t bars = 0, units = 0;
   tga::UnitSearchCounts counts;  // of one indexed analysis
 };
 
@@ -106,6 +106,7 @@ ChoreographyTimes time_choreography(const tga::ReferenceDance& dance, const tga:
     (search == tga::UnitSearch::indexed ? t.indexed_s : t.exhaustive_s) = best_time(repeats, [&] {
       const auto score = tga::make_score(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, 2));
       tga::unit_search_counts() = {};
+      t.bars = score.bars.size();
       t.units = tga::analyse_choreography({score}, "bench", 0, search).units.size();
       if (search == tga::UnitSearch::indexed) t.counts = tga::unit_search_counts();
     });
@@ -116,18 +117,18 @@ ChoreographyTimes time_choreography(const tga::ReferenceDance& dance, const tga:
 // hour must not grow with length. Baseline: projecting the same grids
 // (interpolating every joint at every grid point), the least any analysis does.
 // The bone lengths are measured once per recording. Then the choreography
-// analysis, indexed and exhaustive; its linearity: the longest dance's time
-// over half its length's. Each figure the best of 3 runs.
+// analysis, indexed and exhaustive, with the search's work per bar
+// (counted); its linearity: each dance's time over half its length's. Each figure the best of 3 runs.
 int bench_analysis(double max_minutes) {
   constexpr int kRepeats = 3;
   std::printf(
       "bench analysis: reference samba at 100 Hz, resolutions 1, 2, 4 and 8, one core; choreography at resolution 2; "
       "best of %d\n",
       kRepeats);
-  std::printf("  %8s %10s %12s %12s %14s %10s %14s %8s %14s %14s %16s %16s\n", "minutes", "frames", "analysis s",
-              "baseline s", "s per hour", "x baseline", "choreography s", "units", "s per hour", "exhaustive s",
-              "bounds / search", "exact / search");
-  std::vector<double> choreo_s;
+  std::printf("  %8s %10s %12s %12s %14s %10s %14s %8s %8s %14s %14s %14s %16s %16s\n", "minutes", "frames",
+              "analysis s", "baseline s", "s per hour", "x baseline", "choreography s", "bars", "units", "s per hour",
+              "exhaustive s", "cells / search", "bounds / search", "exact / search");
+  std::vector<double> choreo_s, choreo_min;
   for (double minutes = max_minutes / 4; minutes <= max_minutes + 1e-9; minutes *= 2) {
     tga::ReferenceDanceSpec spec;
     spec.seconds = 60 * minutes;
@@ -151,16 +152,19 @@ int bench_analysis(double max_minutes) {
           kRepeats, [&] { sink = sink + tga::analyse_tga(rec, grid, "bench", lengths).joints[0].classes[0].radius; });
     }
     const ChoreographyTimes c = time_choreography(dance, rec, kRepeats);
-    choreo_s.push_back(c.indexed_s);
+    choreo_s.push_back(c.indexed_s), choreo_min.push_back(minutes);
     const double searches = static_cast<double>(std::max(1L, c.counts.segments));
-    std::printf("  %8.1f %10d %12.3f %12.4f %14.3f %10.1f %14.3f %8zu %14.3f %14.3f %16.1f %16.2f\n", minutes,
-                rec.frames(), t_analysis, t_base, t_analysis * 60 / minutes, t_analysis / t_base, c.indexed_s, c.units,
-                c.indexed_s * 60 / minutes, c.exhaustive_s, static_cast<double>(c.counts.bounds) / searches,
+    std::printf("  %8.1f %10d %12.3f %12.4f %14.3f %10.1f %14.3f %8zu %8zu %14.3f %14.3f %14.1f %16.1f %16.2f\n",
+                minutes, rec.frames(), t_analysis, t_base, t_analysis * 60 / minutes, t_analysis / t_base, c.indexed_s,
+                c.bars, c.units, c.indexed_s * 60 / minutes, c.exhaustive_s,
+                static_cast<double>(c.counts.cells) / searches, static_cast<double>(c.counts.bounds) / searches,
                 static_cast<double>(c.counts.candidates) / searches);
   }
-  if (choreo_s.size() >= 2)
-    std::printf("  choreography analysis, %.0f min over %.0f min: %.2fx (linear: 2x; the exhaustive search grows 4x)\n",
-                max_minutes, max_minutes / 2, choreo_s.back() / choreo_s[choreo_s.size() - 2]);
+  // Linear: each doubling of the dance doubles the time (the search reads
+  // at most the active vocabulary, tga::kActiveUnits units, per bar).
+  for (size_t i = 1; i < choreo_s.size(); ++i)
+    std::printf("  choreography analysis, %.0f min over %.0f min: %.2fx (linear: 2x)\n", choreo_min[i],
+                choreo_min[i - 1], choreo_s[i] / choreo_s[i - 1]);
   return kExitOk;
 }
 

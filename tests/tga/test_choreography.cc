@@ -143,6 +143,25 @@ TEST_CASE("A dance of 3 known units in a known order gives back 3 units and that
   for (const auto& c : m.units[0].joints[kLeftWrist].classes) CHECK(c.radius < 0.003);
 }
 
+TEST_CASE("The active vocabulary: a unit not danced while as many others were is closed", "[choreography]") {
+  // Two active units: the least recently danced one is closed when a third
+  // begins, and a later bar like it begins a new unit; dancing a unit keeps
+  // it active. Bars only (the halves cleared), both searches alike.
+  auto units_of = [](const std::vector<int>& order, int active, UnitSearch search) {
+    Score s = make_score(dance_of_units(order), make_metric_grid(beats_every(0.5, 4 * static_cast<int>(order.size())), 4, 2));
+    for (ScoreBar& b : s.bars) b.halves.clear();
+    return unit_sequence(analyse_choreography({s}, "units", 0, search, active));
+  };
+  for (UnitSearch search : {UnitSearch::indexed, UnitSearch::exhaustive}) {
+    CHECK(units_of({0, 1, 2, 0}, 3, search) == std::vector<int>{0, 1, 2, 0});
+    CHECK(units_of({0, 1, 2, 0}, 2, search) == std::vector<int>{0, 1, 2, 3});  // 0 closed when 2 began
+    CHECK(units_of({0, 1, 0, 2, 0}, 2, search) == std::vector<int>{0, 1, 0, 2, 0});  // 1 closed, not 0
+    CHECK(units_of({0, 1, 2, 1, 0}, 2, search) == std::vector<int>{0, 1, 2, 1, 3});
+    CHECK(units_of({0, 1, 2, 0}, 1, search) == std::vector<int>{0, 1, 2, 3});
+    CHECK(units_of({0, 0, 1, 1, 0}, 1, search) == std::vector<int>{0, 0, 1, 1, 2});
+  }
+}
+
 TEST_CASE("A bar made of two halves that recur elsewhere is danced as two half-bar units", "[choreography]") {
   // P = [0|1] and Q = [1|2] recur as bars; X = [0|2] is no other bar, but
   // its first half is P's and its second Q's.
@@ -391,6 +410,10 @@ TEST_CASE("Unit index: a lower bound of the bar distance, and the same model as 
     const ChoreographyModel m = same_model({s});
     INFO(dance_style_name(style) << ": " << m.units.size() << " units over " << s.bars.size() << " bars");
     CHECK(m.units.size() > s.bars.size() / 2);  // many units: the search is exercised
+    // A small active vocabulary: units are closed, the index drops them as the exhaustive search does.
+    CHECK(format_choreography_model(analyse_choreography({s}, "x", 0, UnitSearch::indexed, 8)) ==
+          format_choreography_model(analyse_choreography({s}, "x", 0, UnitSearch::exhaustive, 8)));
+    CHECK(analyse_choreography({s}, "x", 0, UnitSearch::indexed, 8).units.size() >= m.units.size());
     // Several recordings (the units' dance has the Charleston's meter) and
     // a wider join distance, so bars also join units.
     const std::vector<Score> several = {s, style == DanceStyle::charleston ? units : s};

@@ -1,11 +1,15 @@
 // The unit search's work, counted (tga/unit_index.h): on a vocabulary that
 // spreads out, the grid hands each search a bounded number of units
-// however long the dance, so the grouping is linear in its length.
+// however long the dance; on one that does not (a varied cycle, a unit per
+// bar), the active vocabulary bounds it; either way the grouping is linear
+// in the dance's length.
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <vector>
 
+#include "tga/choreography.h"
+#include "tga/random.h"
 #include "tga/unit_index.h"
 
 namespace {
@@ -71,4 +75,69 @@ TEST_CASE("Unit search: units within the join distance are all handed back", "[c
   std::vector<int> found;
   for (const auto& c : index.candidates(4)) found.push_back(c.unit);
   CHECK(found == std::vector<int>{2, 3, 4, 5, 6});
+}
+
+namespace {
+
+// A score like the bench's reference samba (2-beat bars, half-beat: 5
+// key-poses): every bar one cycle of 18 movements (each a few joints
+// swinging along a fixed direction, a phase of its own), their amplitudes
+// drawn per bar about 1 with a spread of 0.45 as the samba's gains are. No
+// bar lies within the join distance of another (a unit per bar), and all
+// lie within a few join distances of each other, so no grid separates them.
+tga::Score varied_cycle(int bars, uint64_t seed) {
+  constexpr int kMovements = 18, kPoses = 5;
+  tga::Rng rng(seed);
+  std::vector<tga::Vec3> direction(kMovements);
+  for (tga::Vec3& d : direction) d = tga::Vec3(rng.normal(), rng.normal(), rng.normal()).normalized() * 0.1;
+  tga::Score s;
+  s.beats_per_bar = 2, s.resolution = 2, s.source = "varied.csv";
+  for (int b = 0; b < bars; ++b) {
+    tga::ScoreBar bar;
+    std::vector<double> gain(kMovements);
+    for (double& g : gain) g = 1 + 0.45 * rng.normal();
+    for (int m = 0; m < kPoses; ++m) {
+      tga::Pose p;
+      for (int j = 0; j < tga::kTga20JointCount; ++j) p[static_cast<size_t>(j)] = tga::Vec3(0, 0, 0.05 * j);
+      for (int c = 0; c < kMovements; ++c)
+        for (int j = c % 10; j < tga::kTga20JointCount; j += 10)
+          p[static_cast<size_t>(j)] += gain[static_cast<size_t>(c)] * std::sin(M_PI * m / 2 + c) * direction[c];
+      bar.poses.push_back(p);
+      bar.centroid.push_back(tga::Vec3::Zero());
+    }
+    bar.start_s = b, bar.end_s = b + 1;
+    s.bars.push_back(bar);
+  }
+  return s;
+}
+
+// The bounds the grouping of the first `bars` bars evaluates.
+long bounds_of(const tga::Score& score, size_t bars, size_t* units = nullptr) {
+  tga::Score prefix = score;
+  prefix.bars.resize(bars);
+  tga::unit_search_counts() = {};
+  const size_t n = tga::analyse_choreography({prefix}, "varied", 0.0).units.size();
+  if (units) *units = n;
+  return tga::unit_search_counts().bounds;
+}
+
+}  // namespace
+
+TEST_CASE("Unit search: a unit per bar, and still the same work per bar however long the dance",
+          "[choreography][index]") {
+  // Four active vocabularies of bars: the work of the fourth quarter is
+  // that of the third (a search whose work grew with the vocabulary would
+  // do 7/5 of it: its units read in proportion to the bars before).
+  const int quarter = tga::kActiveUnits;
+  const tga::Score s = varied_cycle(4 * quarter, 7);
+  size_t units = 0;
+  const long half = bounds_of(s, 2 * quarter), three = bounds_of(s, 3 * quarter), all = bounds_of(s, 4 * quarter, &units);
+  INFO(units << " units; bounds " << half << ", " << three << ", " << all);
+  CHECK(units > static_cast<size_t>(3.6 * quarter));  // a unit per bar (nearly), as on the samba
+  CHECK(three - half > 0);
+  const double growth = static_cast<double>(all - three) / static_cast<double>(three - half);
+  CHECK(growth > 0.87);
+  CHECK(growth < 1.15);
+  // At most the active vocabulary is read per bar.
+  CHECK(all <= static_cast<long>(4 * quarter) * tga::kActiveUnits);
 }
