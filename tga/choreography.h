@@ -124,7 +124,7 @@ double join_distance(const std::vector<const Score*>& scores);
 // a unit not danced while as many others were is closed, and a later bar
 // like it begins a new unit. It bounds the search's work per bar whatever
 // the dance's length (docs/method.md s.5a); a dance's own vocabulary is far
-// smaller (the shared dances: 30-110 units, halves included).
+// smaller (the shared dances: 23-34 units each, 96 for three together).
 constexpr int kActiveUnits = 512;
 
 // Units from the bars of one or more scores (same B and r): each bar joins
