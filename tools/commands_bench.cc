@@ -82,12 +82,19 @@ int bench_io(double seconds, double rate_hz, int repeats) {
 
 // The best of `repeats` timings of f (the machine is shared: the least
 // disturbed run is the cost).
-double best_time(int repeats, const std::function<void()>& f) {
+// With thread_cpu, this thread's CPU time (what other processes on the
+// shared cores do not add to).
+double best_time(int repeats, const std::function<void()>& f, bool thread_cpu = false) {
+  auto now = [thread_cpu] {
+    timespec ts{};
+    clock_gettime(thread_cpu ? CLOCK_THREAD_CPUTIME_ID : CLOCK_MONOTONIC, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
   double best = 1e30;
   for (int i = 0; i < repeats; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = now();
     f();
-    best = std::min(best, seconds_since(t0));
+    best = std::min(best, now() - t0);
   }
   return best;
 }
@@ -95,21 +102,25 @@ double best_time(int repeats, const std::function<void()>& f) {
 // The choreography analysis (score and movement units, half-beat) of one
 // recording, with the indexed unit search and the exhaustive one.
 struct ChoreographyTimes {
-  double indexed_s = 0, exhaustive_s = 0;
+  double indexed_s = 0, indexed_cpu_s = 0, exhaustive_s = 0;
   size_t bars = 0, units = 0;
   tga::UnitSearchCounts counts;  // of one indexed analysis
 };
 
 ChoreographyTimes time_choreography(const tga::ReferenceDance& dance, const tga::Recording& rec, int repeats) {
   ChoreographyTimes t;
-  for (tga::UnitSearch search : {tga::UnitSearch::indexed, tga::UnitSearch::exhaustive})
-    (search == tga::UnitSearch::indexed ? t.indexed_s : t.exhaustive_s) = best_time(repeats, [&] {
+  auto analyse = [&](tga::UnitSearch search) {
+    return [&t, &dance, &rec, search] {
       const auto score = tga::make_score(rec, tga::make_metric_grid(dance.beats, dance.beats_per_bar, 2));
       tga::unit_search_counts() = {};
       t.bars = score.bars.size();
       t.units = tga::analyse_choreography({score}, "bench", 0, search).units.size();
       if (search == tga::UnitSearch::indexed) t.counts = tga::unit_search_counts();
-    });
+    };
+  };
+  t.indexed_s = best_time(repeats, analyse(tga::UnitSearch::indexed));
+  t.indexed_cpu_s = best_time(repeats, analyse(tga::UnitSearch::indexed), true);
+  t.exhaustive_s = best_time(repeats, analyse(tga::UnitSearch::exhaustive));
   return t;
 }
 
@@ -123,12 +134,12 @@ int bench_analysis(double max_minutes) {
   constexpr int kRepeats = 3;
   std::printf(
       "bench analysis: reference samba at 100 Hz, resolutions 1, 2, 4 and 8, one core; choreography at resolution 2; "
-      "best of %d\n",
-      kRepeats);
+      "best of %d (the choreography's of %d)\n",
+      kRepeats, 2 * kRepeats + 1);
   std::printf("  %8s %10s %12s %12s %14s %10s %14s %8s %8s %14s %14s %14s %16s %16s\n", "minutes", "frames",
               "analysis s", "baseline s", "s per hour", "x baseline", "choreography s", "bars", "units", "s per hour",
               "exhaustive s", "cells / search", "bounds / search", "exact / search");
-  std::vector<double> choreo_s, choreo_min;
+  std::vector<double> choreo_s, choreo_cpu_s, choreo_min;
   for (double minutes = max_minutes / 4; minutes <= max_minutes + 1e-9; minutes *= 2) {
     tga::ReferenceDanceSpec spec;
     spec.seconds = 60 * minutes;
@@ -151,8 +162,10 @@ int bench_analysis(double max_minutes) {
       t_analysis += best_time(
           kRepeats, [&] { sink = sink + tga::analyse_tga(rec, grid, "bench", lengths).joints[0].classes[0].radius; });
     }
-    const ChoreographyTimes c = time_choreography(dance, rec, kRepeats);
-    choreo_s.push_back(c.indexed_s), choreo_min.push_back(minutes);
+    // Its runs are short (a tenth of a second an hour), so the shared
+    // machine's disturbances weigh more: best of more of them.
+    const ChoreographyTimes c = time_choreography(dance, rec, 2 * kRepeats + 1);
+    choreo_s.push_back(c.indexed_s), choreo_cpu_s.push_back(c.indexed_cpu_s), choreo_min.push_back(minutes);
     const double searches = static_cast<double>(std::max(1L, c.counts.segments));
     std::printf("  %8.1f %10d %12.3f %12.4f %14.3f %10.1f %14.3f %8zu %8zu %14.3f %14.3f %14.1f %16.1f %16.2f\n",
                 minutes, rec.frames(), t_analysis, t_base, t_analysis * 60 / minutes, t_analysis / t_base, c.indexed_s,
@@ -163,8 +176,8 @@ int bench_analysis(double max_minutes) {
   // Linear: each doubling of the dance doubles the time (the search reads
   // at most the active vocabulary, tga::kActiveUnits units, per bar).
   for (size_t i = 1; i < choreo_s.size(); ++i)
-    std::printf("  choreography analysis, %.0f min over %.0f min: %.2fx (linear: 2x)\n", choreo_min[i],
-                choreo_min[i - 1], choreo_s[i] / choreo_s[i - 1]);
+    std::printf("  choreography analysis, %.0f min over %.0f min: %.2fx wall, %.2fx CPU (linear: 2x)\n",
+                choreo_min[i], choreo_min[i - 1], choreo_s[i] / choreo_s[i - 1], choreo_cpu_s[i] / choreo_cpu_s[i - 1]);
   return kExitOk;
 }
 
