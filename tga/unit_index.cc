@@ -89,8 +89,8 @@ void UnitIndex::make_grid(double cell_m) {
   cell_.resize(n * static_cast<size_t>(grid_dims_));
   for (size_t i = 0; i < n; ++i)
     for (int k = 0; k < grid_dims_; ++k)
-      cell_[i * static_cast<size_t>(grid_dims_) + static_cast<size_t>(k)] = static_cast<int64_t>(
-          std::floor(coordinate(i, k) / cell_m_) - lowest_cell_[static_cast<size_t>(k)]);
+      cell_[i * static_cast<size_t>(grid_dims_) + static_cast<size_t>(k)] =
+          static_cast<int64_t>(std::floor(coordinate(i, k) / cell_m_) - lowest_cell_[static_cast<size_t>(k)]);
 }
 
 double UnitIndex::bound(size_t a, size_t b, double limit2) const {

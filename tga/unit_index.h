@@ -1,17 +1,20 @@
 // The candidate search of the movement-unit grouping (choreography.h,
 // docs/method.md s.5a). Grouping compares each segment (a bar's or a
-// half-bar's key-poses) with the units' first occurrences; done against
-// every unit it grows with the square of the dance (a unit per bar on a
-// varied dance). Here the exact distance is computed only for the units
-// a cheap lower bound of it cannot rule out:
+// half-bar's key-poses) with the first occurrences of the active units
+// (ActiveUnits, below: at most kActiveUnits, so the work per segment is
+// bounded however long the dance; against a whole vocabulary that grows
+// a unit per bar, as on a varied dance, it would grow with the square of
+// the dance). Here the exact distance is computed only for the units a
+// cheap lower bound of it cannot rule out:
 // - the bound: the distance of the two segments' projections on a few
 //   principal components of the segments (an orthonormal projection
 //   never lengthens a difference, so it never exceeds the RMS distance);
-// - the index: units filed in a grid over the three leading components,
-//   cells one join distance wide, so a segment reads only the 3 x 3 x 3
-//   cells about its own, not the whole vocabulary (on a dance whose bars
-//   all lie within a few join distances of each other, still a share of
-//   it: docs/method.md s.5a).
+// - the index: units filed in a grid over the four leading components,
+//   cells one join distance wide, numbered within the segments' own
+//   range; a segment reads its own cell and a neighbour only while the
+//   squared gaps to the neighbours' boxes stay within the join distance
+//   (on a dance whose bars all lie within a few join distances of each
+//   other, still a share of the units: docs/method.md s.5a).
 // The components only decide how much is pruned, never what is found:
 // the units found are those of the exhaustive search, bit for bit.
 #pragma once
@@ -78,7 +81,7 @@ class UnitIndex {
   std::vector<double> lowest_cell_;
   std::vector<int64_t> extent_, cell_;
   std::vector<uint64_t> stride_;
-  std::vector<size_t> first_;       // per unit, its first occurrence
+  std::vector<size_t> first_;  // per unit, its first occurrence
   std::unordered_map<uint64_t, std::vector<int>> cells_;
   std::vector<uint64_t> key_;  // per unit, its cell's number
   std::vector<Candidate> found_;
@@ -97,7 +100,7 @@ class ActiveUnits {
 
  private:
   size_t capacity_;
-  std::vector<size_t> last_;                       // per unit, the last segment that danced it
+  std::vector<size_t> last_;                     // per unit, the last segment that danced it
   std::set<std::pair<size_t, int>> by_recency_;  // (last segment, unit) of the active units
   std::set<int> units_;
 };

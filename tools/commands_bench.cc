@@ -129,7 +129,8 @@ ChoreographyTimes time_choreography(const tga::ReferenceDance& dance, const tga:
 // (interpolating every joint at every grid point), the least any analysis does.
 // The bone lengths are measured once per recording. Then the choreography
 // analysis, indexed and exhaustive, with the search's work per bar
-// (counted); its linearity: each dance's time over half its length's. Each figure the best of 3 runs.
+// (counted); its linearity: each dance's time over half its length's.
+// Each figure the best of 3 runs (the choreography's of 7).
 int bench_analysis(double max_minutes) {
   constexpr int kRepeats = 3;
   std::printf(
@@ -176,8 +177,8 @@ int bench_analysis(double max_minutes) {
   // Linear: each doubling of the dance doubles the time (the search reads
   // at most the active vocabulary, tga::kActiveUnits units, per bar).
   for (size_t i = 1; i < choreo_s.size(); ++i)
-    std::printf("  choreography analysis, %.0f min over %.0f min: %.2fx wall, %.2fx CPU (linear: 2x)\n",
-                choreo_min[i], choreo_min[i - 1], choreo_s[i] / choreo_s[i - 1], choreo_cpu_s[i] / choreo_cpu_s[i - 1]);
+    std::printf("  choreography analysis, %.0f min over %.0f min: %.2fx wall, %.2fx CPU (linear: 2x)\n", choreo_min[i],
+                choreo_min[i - 1], choreo_s[i] / choreo_s[i - 1], choreo_cpu_s[i] / choreo_cpu_s[i - 1]);
   return kExitOk;
 }
 

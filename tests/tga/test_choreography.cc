@@ -148,13 +148,14 @@ TEST_CASE("The active vocabulary: a unit not danced while as many others were is
   // begins, and a later bar like it begins a new unit; dancing a unit keeps
   // it active. Bars only (the halves cleared), both searches alike.
   auto units_of = [](const std::vector<int>& order, int active, UnitSearch search) {
-    Score s = make_score(dance_of_units(order), make_metric_grid(beats_every(0.5, 4 * static_cast<int>(order.size())), 4, 2));
+    Score s =
+        make_score(dance_of_units(order), make_metric_grid(beats_every(0.5, 4 * static_cast<int>(order.size())), 4, 2));
     for (ScoreBar& b : s.bars) b.halves.clear();
     return unit_sequence(analyse_choreography({s}, "units", 0, search, active));
   };
   for (UnitSearch search : {UnitSearch::indexed, UnitSearch::exhaustive}) {
     CHECK(units_of({0, 1, 2, 0}, 3, search) == std::vector<int>{0, 1, 2, 0});
-    CHECK(units_of({0, 1, 2, 0}, 2, search) == std::vector<int>{0, 1, 2, 3});  // 0 closed when 2 began
+    CHECK(units_of({0, 1, 2, 0}, 2, search) == std::vector<int>{0, 1, 2, 3});        // 0 closed when 2 began
     CHECK(units_of({0, 1, 0, 2, 0}, 2, search) == std::vector<int>{0, 1, 0, 2, 0});  // 1 closed, not 0
     CHECK(units_of({0, 1, 2, 1, 0}, 2, search) == std::vector<int>{0, 1, 2, 1, 3});
     CHECK(units_of({0, 1, 2, 0}, 1, search) == std::vector<int>{0, 1, 2, 3});

@@ -131,7 +131,8 @@ TEST_CASE("Unit search: a unit per bar, and still the same work per bar however 
   const int quarter = tga::kActiveUnits;
   const tga::Score s = varied_cycle(4 * quarter, 7);
   size_t units = 0;
-  const long half = bounds_of(s, 2 * quarter), three = bounds_of(s, 3 * quarter), all = bounds_of(s, 4 * quarter, &units);
+  const long half = bounds_of(s, 2 * quarter), three = bounds_of(s, 3 * quarter),
+             all = bounds_of(s, 4 * quarter, &units);
   INFO(units << " units; bounds " << half << ", " << three << ", " << all);
   CHECK(units > static_cast<size_t>(3.6 * quarter));  // a unit per bar (nearly), as on the samba
   CHECK(three - half > 0);
