@@ -120,7 +120,8 @@ constexpr double kJoinShare = 0.25;
 double join_distance(const std::vector<const Score*>& scores);
 
 // The active vocabulary: a segment is compared with the kActiveUnits units
-// danced most recently (matched or begun), in the order of the recordings;
+// danced most recently (matched or begun), in the order of the recordings
+// (the bars and the half-bars each keep their own);
 // a unit not danced while as many others were is closed, and a later bar
 // like it begins a new unit. It bounds the search's work per bar whatever
 // the dance's length (docs/method.md s.5a); a dance's own vocabulary is far
