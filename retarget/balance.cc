@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <Eigen/SVD>
+
 #include "retarget/contact_wrench.h"
 #include "retarget/mujoco_compat.h"
 #include "tga/error.h"
@@ -456,6 +458,65 @@ Hops soften_hops(const RobotModel& model, JointTrajectory& tr, const FootTrack& 
   }
 }
 
+// Stepping (21f): the COM's sensitivity to the pelvis shift with the feet
+// held where the track puts them, per frame: G(t), column c the COM's
+// horizontal move per metre of pelvis shift along axis c, by finite
+// differences over delta_m with the legs re-solved as the filter re-solves
+// them (plant_feet). The legs' mass does not follow the pelvis all the way:
+// ginga_mini's G is 0.80 I (the cart-table model takes I).
+using ComSensitivity = std::vector<Eigen::Matrix2d>;
+ComSensitivity com_sensitivity(const RobotModel& model, const JointTrajectory& tr, const FootTrack& steps,
+                               double delta_m) {
+  const mjModel* m = model.m;
+  const int nq = m->nq, qa = m->jnt_qposadr[model.morphology.free_joint];
+  Configuration config(model);
+  const auto com_xy = [&](const JointTrajectory& t, int f) {
+    config.update(&t.qpos[static_cast<size_t>(f * nq)]);
+    mj_comPos(m, config.data());
+    const double* c = config.data()->subtree_com + 3 * model.morphology.root_body;
+    return Vec2(c[0], c[1]);
+  };
+  ComSensitivity out(static_cast<size_t>(tr.frames));
+  for (int axis = 0; axis < 2; ++axis) {
+    JointTrajectory moved = tr;
+    for (int f = 0; f < tr.frames; ++f) moved.qpos[static_cast<size_t>(f * nq + qa + axis)] += delta_m;
+    plant_feet(model, moved, &steps);
+    for (int f = 0; f < tr.frames; ++f)
+      out[static_cast<size_t>(f)].col(axis) = (com_xy(moved, f) - com_xy(tr, f)) / delta_m;
+  }
+  return out;
+}
+
+// G(t) averaged over +-half frames, twice (a triangle): the legs' solves
+// differ from frame to frame by their tolerance and knots, and the shift's
+// second difference would carry that jitter into the ZMP (C_2 on
+// ginga_mini: metres off) while the true G changes with the pose, slowly.
+void smooth_sensitivity(ComSensitivity& g, int half) {
+  const int n = static_cast<int>(g.size());
+  for (int round = 0; round < 2; ++round) {
+    std::vector<Eigen::Matrix2d> sum(static_cast<size_t>(n + 1), Eigen::Matrix2d::Zero());
+    for (int f = 0; f < n; ++f)
+      sum[static_cast<size_t>(f + 1)] = sum[static_cast<size_t>(f)] + g[static_cast<size_t>(f)];
+    for (int f = 0; f < n; ++f) {
+      const int a = std::max(0, f - half), b = std::min(n, f + half + 1);
+      g[static_cast<size_t>(f)] = (sum[static_cast<size_t>(b)] - sum[static_cast<size_t>(a)]) / (b - a);
+    }
+  }
+}
+
+// The pelvis shift s = G^-1 dc that moves the COM by the cart-table's
+// correction dc (21f), in place; G's singular values taken at least
+// min_gain (a leg near its reach: the COM hardly follows, and the shift
+// would run away).
+void pelvis_shift_of(const ComSensitivity& gain, double min_gain, std::vector<double>& dx, std::vector<double>& dy) {
+  for (size_t f = 0; f < dx.size(); ++f) {
+    const Eigen::JacobiSVD<Eigen::Matrix2d> svd(gain[f], Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::Vector2d sigma = svd.singularValues().cwiseMax(min_gain);
+    const Vec2 s = svd.matrixV() * sigma.cwiseInverse().asDiagonal() * svd.matrixU().transpose() * Vec2(dx[f], dy[f]);
+    dx[f] = s.x(), dy[f] = s.y();
+  }
+}
+
 }  // namespace
 
 BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr, const BalanceFilterOptions& opt,
@@ -536,6 +597,11 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     res.amplitude = amplitude;
     res.passes = 0;
     measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
+    ComSensitivity gain;  // stepping (21f), when a pass will use it
+    if (steps && opt.passes > 0 && res.zmp_margin_after_m < margin - 1e-4) {
+      gain = com_sensitivity(model, tr, *steps, opt.sensitivity_delta_m);
+      smooth_sensitivity(gain, static_cast<int>(std::lround(std::sqrt(z_com / 9.81) * tr.rate_hz / 2)));
+    }
     std::vector<double> total_x(static_cast<size_t>(tr.frames), 0.0), total_y = total_x;
     struct {
       JointTrajectory tr;
@@ -545,7 +611,8 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     for (int pass = 0; pass < opt.passes && res.zmp_margin_after_m < margin - 1e-4; ++pass) {
       std::vector<double> ex(excess.size()), ey(excess.size());
       for (size_t f = 0; f < excess.size(); ++f) ex[f] = excess[f].x(), ey[f] = excess[f].y();
-      const auto dx = solve_cart_table(ex, k), dy = solve_cart_table(ey, k);
+      auto dx = solve_cart_table(ex, k), dy = solve_cart_table(ey, k);
+      if (steps) pelvis_shift_of(gain, opt.min_com_gain, dx, dy);  // (21f): the COM's correction, not the pelvis's
       const JointTrajectory last = tr;
       for (int f = 0; f < tr.frames; ++f) {
         tr.qpos[static_cast<size_t>(f * nq + qa)] += dx[static_cast<size_t>(f)];

@@ -51,6 +51,11 @@ struct BalanceFilterOptions {
   double transfer_time_constants = 2;
   double min_load_share = 0.2, hop_window_s = 0.3;
   int hop_passes = 6;
+  // Stepping: the cart-table's correction is the COM's; the pelvis shift
+  // that makes it comes from the COM's sensitivity to the pelvis with the
+  // feet held (finite differences over this shift), its gain taken at
+  // least min_com_gain.
+  double sensitivity_delta_m = 0.005, min_com_gain = 0.3;
 };
 struct BalanceFilterResult {
   double zmp_margin_target_m = 0;
