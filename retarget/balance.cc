@@ -572,8 +572,12 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     }
     if (!steps) return;
     const auto ref = step_reference(frames, transfer, zmp);  // (21c): not only the excess
+    // (21g): the moment to correct is f_z e; the COM's weight m g makes it.
+    const BaseWrenches load = base_wrenches(m, t);
     for (size_t f = 0; f < zmp.size(); ++f)
-      excess[f] = ref[f].allFinite() && zmp[f].allFinite() ? Eigen::Vector2d(ref[f] - zmp[f]) : Eigen::Vector2d::Zero();
+      excess[f] = ref[f].allFinite() && zmp[f].allFinite()
+                      ? Eigen::Vector2d((ref[f] - zmp[f]) * std::min(1.0, load.frames[f].force.z() / load.weight))
+                      : Eigen::Vector2d::Zero();
   };
   std::vector<Eigen::Vector2d> excess;
   measure(tr, excess, res.zmp_margin_before_m, res.outside_before_s);
