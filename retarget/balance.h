@@ -90,8 +90,11 @@ void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, const std::v
 // reported as the worst frame's excess over its target plus
 // zmp_margin_target_m (the stand's), so `reached` means the same. The error
 // e is then the ZMP's distance to a reference (21c) that moves onto each
-// stance sole before its lift-off (not only the excess), the pelvis shift
-// allowed grows by what the steps ask (21d), and hops are softened (21e).
+// stance sole before its lift-off (not only the excess), weighed by the
+// floor's load (21g); the cart-table's correction is the COM's, made by the
+// pelvis shift G^-1 dc with G the COM's sensitivity to the pelvis (21f); the
+// pelvis shift allowed grows by what the steps ask (21d), and hops are
+// softened (21e).
 BalanceFilterResult balance_filter(const RobotModel& robot, JointTrajectory& trajectory,
                                    const BalanceFilterOptions& options, const FootTrack* steps = nullptr);
 
