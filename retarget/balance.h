@@ -51,6 +51,11 @@ struct BalanceFilterOptions {
   double transfer_time_constants = 2;
   double min_load_share = 0.2, hop_window_s = 0.3;
   int hop_passes = 6;
+  // Stepping: the cart-table's correction is the COM's; the pelvis shift
+  // that makes it comes from the COM's sensitivity to the pelvis with the
+  // feet held (finite differences over this shift), its gain taken at
+  // least min_com_gain.
+  double sensitivity_delta_m = 0.005, min_com_gain = 0.3;
 };
 struct BalanceFilterResult {
   double zmp_margin_target_m = 0;
@@ -85,8 +90,11 @@ void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, const std::v
 // reported as the worst frame's excess over its target plus
 // zmp_margin_target_m (the stand's), so `reached` means the same. The error
 // e is then the ZMP's distance to a reference (21c) that moves onto each
-// stance sole before its lift-off (not only the excess), the pelvis shift
-// allowed grows by what the steps ask (21d), and hops are softened (21e).
+// stance sole before its lift-off (not only the excess), weighed by the
+// floor's load (21g); the cart-table's correction is the COM's, made by the
+// pelvis shift G^-1 dc with G the COM's sensitivity to the pelvis (21f); the
+// pelvis shift allowed grows by what the steps ask (21d), and hops are
+// softened (21e).
 BalanceFilterResult balance_filter(const RobotModel& robot, JointTrajectory& trajectory,
                                    const BalanceFilterOptions& options, const FootTrack* steps = nullptr);
 
