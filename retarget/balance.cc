@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 
 #include "retarget/contact_wrench.h"
 #include "retarget/mujoco_compat.h"
+#include "retarget/velocity_limit.h"
 #include "tga/error.h"
 
 namespace retarget {
@@ -168,11 +170,110 @@ BaseWrenches base_wrenches(const mjModel* m_in, const JointTrajectory& tr) {
 
 }  // namespace
 
-std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m, const JointTrajectory& tr, double floor_z) {
-  const BaseWrenches w = base_wrenches(m, tr);
+namespace {
+
+std::vector<Eigen::Vector2d> zmps_of(const BaseWrenches& w, double floor_z) {
   std::vector<Eigen::Vector2d> out;
   for (const BaseWrench& f : w.frames) out.push_back(zmp_of(f, floor_z, 0.01 * w.weight));
   return out;
+}
+
+// Planted soles for (21y): points on each sole (a grid, in the stand
+// pose), their hulls, and the friction coefficient the plan counts on.
+struct SoleFriction {
+  std::array<std::vector<Eigen::Vector2d>, 2> points;
+  std::vector<std::vector<Eigen::Vector2d>> hulls;
+  double mu = 0;
+};
+SoleFriction sole_friction(const RobotModel& model, double share) {
+  const mjModel* m = model.m;
+  SoleFriction out;
+  double mu = INFINITY;
+  const auto soles = foot_soles(model);
+  for (size_t s = 0; s < 2; ++s) {
+    for (int b : soles[s].bodies)
+      for (int g = m->body_geomadr[b]; g >= 0 && g < m->body_geomadr[b] + m->body_geomnum[b]; ++g)
+        if (collides_with_floor(m, g)) mu = std::min(mu, static_cast<double>(m->geom_friction[3 * g]));
+    const auto& hull = soles[s].hull;
+    out.hulls.push_back(hull);
+    Eigen::Vector2d lo = hull.front(), hi = lo;
+    for (const auto& c : hull) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+    constexpr int kGrid = 12;
+    for (int i = 0; i < kGrid; ++i)
+      for (int j = 0; j < kGrid; ++j) {
+        const Eigen::Vector2d p =
+            lo + Eigen::Vector2d((i + 0.5) / kGrid * (hi - lo).x(), (j + 0.5) / kGrid * (hi - lo).y());
+        if (hull.size() >= 3 && polygon_margin(hull, p) >= 0) out.points[s].push_back(p);
+      }
+  }
+  out.mu = std::isfinite(mu) ? share * mu : 0;
+  return out;
+}
+
+// The torsional friction radius about the ZMP (21y): the wrench split
+// between the soles as the feed-forward splits it (s.8a: a share and a CoP
+// per sole), each sole's share pressing uniformly on its points whose
+// mirror image through its CoP is on it too (their centre: the CoP), all
+// turning about the ZMP. 0 where no split gives the wrench.
+double torsion_radius(const SoleFriction& soles, const GroundWrench& wrench) {
+  const ContactWrenchSplit split = split_ground_wrench(wrench, soles.hulls);
+  if (split.status != WrenchSplitStatus::split) return 0;
+  double rho = 0;
+  for (size_t s = 0; s < 2; ++s) {
+    const SoleLoad& load = split.soles[s];
+    double sum = 0;
+    int count = 0;
+    for (const auto& p : soles.points[s])
+      if (polygon_margin(soles.hulls[s], 2 * load.cop - p) >= 0) sum += (p - wrench.zmp).norm(), ++count;
+    if (count) rho += load.share * sum / count;
+  }
+  return rho;
+}
+
+std::vector<double> friction_use_of(const SoleFriction& soles, const BaseWrenches& w, double floor_z) {
+  std::vector<double> out;
+  for (const BaseWrench& f : w.frames) {
+    const GroundWrench g = ground_wrench(f.force, f.torque, f.origin, floor_z);
+    const double rho = g.zmp_defined() && g.force.z() > 0.01 * w.weight ? torsion_radius(soles, g) : 0;
+    const double carried = soles.mu * g.force.z();
+    out.push_back(carried > 0 && rho > 0 ? (g.force.head<2>().norm() + std::abs(g.yaw_moment) / rho) / carried
+                                         : INFINITY);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> zero_moment_points(const mjModel* m, const JointTrajectory& tr, double floor_z) {
+  return zmps_of(base_wrenches(m, tr), floor_z);
+}
+
+double turn_acceleration_limit(const RobotModel& model, double friction_share) {
+  const mjModel* m = model.m;
+  Configuration config(model);
+  config.update(model.morphology.stand_qpos.data());
+  mjData* d = config.data();
+  mj_comPos(m, d);
+  const Vec3 com(d->subtree_com[0], d->subtree_com[1], d->subtree_com[2]);  // the world's subtree: the robot
+  double inertia = 0, weight = 0;  // about the COM's vertical
+  for (int b = 1; b < m->nbody; ++b) {
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rot(d->ximat + 9 * b);
+    const Vec3 i(m->body_inertia[3 * b], m->body_inertia[3 * b + 1], m->body_inertia[3 * b + 2]);
+    const Vec3 at = Vec3(d->xipos[3 * b], d->xipos[3 * b + 1], d->xipos[3 * b + 2]) - com;
+    inertia += (rot * i.asDiagonal() * rot.transpose())(2, 2) + m->body_mass[b] * at.head<2>().squaredNorm();
+    weight += m->body_mass[b] * -m->opt.gravity[2];
+  }
+  const SoleFriction soles = sole_friction(model, friction_share);
+  GroundWrench still;
+  still.force = Vec3(0, 0, weight), still.zmp = com.head<2>();
+  const double rho = torsion_radius(soles, still);
+  return inertia > 0 && rho > 0 ? soles.mu * weight * rho / inertia : INFINITY;
+}
+
+std::vector<double> friction_use(const RobotModel& model, const JointTrajectory& tr, double friction_share) {
+  Configuration config(model);
+  const double floor_z = lowest_geom_z(model.m, config.data(), model.morphology.stand_qpos.data());
+  return friction_use_of(sole_friction(model, friction_share), base_wrenches(model.m, tr), floor_z);
 }
 
 namespace {
@@ -456,6 +557,66 @@ Hops soften_hops(const RobotModel& model, JointTrajectory& tr, const FootTrack& 
   }
 }
 
+// Planted (21z): what a rung measured per frame, against what the feet allow.
+struct PlantedMisses {
+  const std::vector<Eigen::Vector2d>& zmp;
+  const std::vector<Eigen::Vector2d>& excess;  // beyond the margin target (zero inside)
+  const std::vector<double>& shift;            // the pelvis shift
+  const std::vector<double>& use;              // of the soles' friction (21y)
+  Eigen::Vector2d centre;                      // the support polygon's
+  double max_shift = 0;
+};
+
+// The gain per frame for the next rung (21z): where a frame misses, the
+// share that would meet it if the miss scales with the motion (the ZMP's
+// offset from the polygon's centre, the shift, the friction used), between
+// max_step_down and amplitude_step of the gain it had, eased by
+// smooth_gain (never above the ask where it asked), at least floor_gain.
+// Whether any frame was lowered.
+bool lower_gain(const PlantedMisses& miss, const BalanceFilterOptions& opt, double floor_gain, int ease,
+                std::vector<double>& gain) {
+  const size_t n = gain.size();
+  Eigen::VectorXd ask = Eigen::Map<const Eigen::VectorXd>(gain.data(), static_cast<Eigen::Index>(n));
+  bool asked = false;
+  for (size_t f = 0; f < n; ++f) {
+    double share = 1;
+    if (!miss.zmp[f].allFinite()) {
+      share = 0;  // no ZMP: as far down as a rung goes
+    } else if (miss.excess[f].norm() > 1e-3) {
+      const double offset = (miss.zmp[f] - miss.centre).norm();
+      share = offset > 0 ? (offset - miss.excess[f].norm()) / offset : 0;
+    }
+    if (miss.shift[f] > miss.max_shift) share = std::min(share, miss.max_shift / miss.shift[f]);
+    if (opt.friction_ladder && miss.use[f] > 1) share = std::min(share, 1 / miss.use[f]);
+    if (share >= 1 || gain[f] <= floor_gain) continue;
+    ask(static_cast<Eigen::Index>(f)) = gain[f] * std::clamp(share, opt.max_step_down, opt.amplitude_step);
+    asked = true;
+  }
+  if (!asked) return false;
+  const Eigen::VectorXd eased = smooth_gain(ask, ease);
+  bool lowered = false;
+  for (size_t f = 0; f < n; ++f) {
+    // (Rounding in the box filters' sums leaves far frames untouched, bit for bit.)
+    if (eased(static_cast<Eigen::Index>(f)) > gain[f] - 1e-9) continue;
+    const double g = std::max(floor_gain, eased(static_cast<Eigen::Index>(f)));
+    lowered = lowered || g < gain[f];
+    gain[f] = std::min(gain[f], g);
+  }
+  return lowered;
+}
+
+// Planted: the soles' friction still overused (21y), said in the trajectory's notes.
+void note_friction(const std::vector<double>& use, double share, JointTrajectory& tr) {
+  const double peak = *std::max_element(use.begin(), use.end());
+  const auto over = std::count_if(use.begin(), use.end(), [](double u) { return u > 1; });
+  char note[220];
+  std::snprintf(note, sizeof note,
+                "soles' friction: the ground wrench uses up to %.0f %% of %.0f %% of the soles' friction, over it for "
+                "%.2f s (the feet may slip there)",
+                100 * peak, 100 * share, static_cast<double>(over) / tr.rate_hz);
+  tr.scaled.emplace_back(note);
+}
+
 }  // namespace
 
 BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr, const BalanceFilterOptions& opt,
@@ -487,10 +648,16 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     transfer = transfers(frames.single, dt, opt.transfer_time_constants * std::sqrt(z_com / 9.81));
     allowance = step_shifts(frames, transfer);
   }
+  // Planted: the soles' friction used per frame (21y), and the ZMP, as last measured.
+  const SoleFriction soles = steps ? SoleFriction{} : sole_friction(model, opt.friction_share);
+  std::vector<double> use;
+  std::vector<Eigen::Vector2d> zmp;
   // An undefined ZMP counts as outside (no shift of the pelvis brings it in).
   auto measure = [&](const JointTrajectory& t, std::vector<Eigen::Vector2d>& excess, double& min_margin,
                      double& outside) {
-    const auto zmp = zero_moment_points(m, t, floor_z);
+    const BaseWrenches wrenches = base_wrenches(m, t);
+    zmp = zmps_of(wrenches, floor_z);
+    if (!steps) use = friction_use_of(soles, wrenches, floor_z);
     min_margin = INFINITY, outside = 0, res.zmp_undefined_s = 0;
     excess.resize(zmp.size());
     for (size_t f = 0; f < zmp.size(); ++f) {
@@ -516,12 +683,20 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
   };
   std::vector<Eigen::Vector2d> excess;
   measure(tr, excess, res.zmp_margin_before_m, res.outside_before_s);
+  if (!steps) res.friction_use_before = *std::max_element(use.begin(), use.end());
   const JointTrajectory original = tr;
+  // Planted (21z): the share of the amplitude kept per frame, eased over the
+  // cart-table's time constant (a ZMP, a shift, answers the motion within it).
+  std::vector<double> gain(static_cast<size_t>(tr.frames), 1.0);
+  const int ease = std::max(1, static_cast<int>(std::lround(std::sqrt(z_com / 9.81) * tr.rate_hz)));
   for (double amplitude = 1;; amplitude *= opt.amplitude_step) {
     amplitude = std::max(amplitude, opt.min_amplitude);
     tr = original;
-    if (amplitude < 1) {
-      scale_amplitude(m, tr, amplitude);
+    if (steps ? amplitude < 1 : *std::min_element(gain.begin(), gain.end()) < 1) {
+      if (steps)
+        scale_amplitude(m, tr, amplitude);
+      else
+        scale_amplitude(m, tr, gain);
       if (steps) {  // the pelvis keeps the steps' travel
         for (int f = 0; f < tr.frames; ++f)
           for (int c = 0; c < 2; ++c)
@@ -533,7 +708,8 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     Hops hops;
     if (steps) hops = soften_hops(model, tr, *steps, opt.min_load_share, opt.hop_window_s, opt.hop_passes);
     res.hops_left_s = hops.left_s;
-    res.amplitude = amplitude;
+    res.amplitude = steps ? amplitude : *std::min_element(gain.begin(), gain.end());
+    res.mean_amplitude = steps ? amplitude : std::accumulate(gain.begin(), gain.end(), 0.0) / tr.frames;
     res.passes = 0;
     measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
     std::vector<double> total_x(static_cast<size_t>(tr.frames), 0.0), total_y = total_x;
@@ -554,6 +730,8 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
             total_y[static_cast<size_t>(f)] += dy[static_cast<size_t>(f)];
       }
       const double last_margin = res.zmp_margin_after_m, last_outside = res.outside_after_s;
+      const auto last_excess = excess, last_zmp = zmp;
+      const auto last_use = use;
       plant_feet(model, tr, steps);  // also refreshes qvel and qacc
       measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
       if (steps && res.zmp_margin_after_m > best.res.zmp_margin_after_m) best = {tr, res, total_x, total_y};
@@ -565,6 +743,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
           last_margin) {  // the legs' re-solve made it worse (an IK branch change): keep the last
         tr = last;
         res.zmp_margin_after_m = last_margin, res.outside_after_s = last_outside;
+        excess = last_excess, zmp = last_zmp, use = last_use;
         for (int f = 0; f < tr.frames; ++f)
           total_x[static_cast<size_t>(f)] -= dx[static_cast<size_t>(f)],
               total_y[static_cast<size_t>(f)] -= dy[static_cast<size_t>(f)];
@@ -580,13 +759,21 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     // The shift beyond what the steps ask (21d; planted: none) is the dance too big for the feet.
     res.max_shift_m = 0;
     bool within = true;
+    std::vector<double> shift(static_cast<size_t>(tr.frames));
     for (int f = 0; f < tr.frames; ++f) {
-      const double shift = std::hypot(total_x[static_cast<size_t>(f)], total_y[static_cast<size_t>(f)]);
-      res.max_shift_m = std::max(res.max_shift_m, shift);
-      within = within && shift <= max_shift + allowance[static_cast<size_t>(f)];
+      shift[static_cast<size_t>(f)] = std::hypot(total_x[static_cast<size_t>(f)], total_y[static_cast<size_t>(f)]);
+      res.max_shift_m = std::max(res.max_shift_m, shift[static_cast<size_t>(f)]);
+      within = within && shift[static_cast<size_t>(f)] <= max_shift + allowance[static_cast<size_t>(f)];
     }
     res.reached = res.zmp_margin_after_m >= margin - 1e-3 && res.zmp_undefined_s == 0;
-    if ((res.reached && within) || amplitude <= opt.min_amplitude) {
+    bool lowered = false;  // planted: a frame's gain lowered for the next rung
+    if (!steps) {
+      res.friction_use_after = *std::max_element(use.begin(), use.end());
+      const PlantedMisses misses{zmp, excess, shift, use, polygon_centre(hull), max_shift};
+      lowered = lower_gain(misses, opt, opt.min_amplitude < 1 ? opt.min_gain : 1, ease, gain);
+    }
+    if (steps ? (res.reached && within) || amplitude <= opt.min_amplitude : !lowered) {
+      if (!steps && res.friction_use_after > 1) note_friction(use, opt.friction_share, tr);
       if (hops.before_s > 0) {
         char note[200];
         std::snprintf(note, sizeof note,
@@ -598,6 +785,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       break;
     }
   }
+  if (!steps && res.amplitude < 1) res.gain = std::move(gain);
   return res;
 }
 

@@ -38,10 +38,20 @@ struct BalanceFilterOptions {
   double zmp_margin_share = 0.5;
   int passes = 5;  // ZMP -> pelvis shift -> legs re-planted, repeated
   // A pelvis shift beyond this share of the inner radius means the dance is
-  // too big for these feet: its amplitude is reduced (x amplitude_step) and
-  // the filter run again, down to min_amplitude.
+  // too big for these feet: its amplitude is reduced and the filter run
+  // again. Stepping: the whole dance x amplitude_step a rung, down to
+  // min_amplitude. Planted (docs/method.md (21z)): per frame, where the ZMP
+  // target, the shift or the soles' friction (friction_share of the soles'
+  // friction coefficient: the robust check's lowest draw) is missed, by the
+  // share that would meet it (between x max_step_down and x amplitude_step
+  // a rung), smoothed over the cart-table's time constant, down to
+  // min_gain. min_amplitude 1 turns the ladder off in either mode.
   double max_shift_share = 0.5;
   double amplitude_step = 0.8, min_amplitude = 0.3;
+  double min_gain = 0.2, max_step_down = 0.5, friction_share = 0.5;
+  // Planted: whether a frame over the soles' friction (21y) lowers its gain
+  // too (off: measured and reported only).
+  bool friction_ladder = true;
   // Stepping (docs/method.md s.8.4): the ZMP moved onto the stance sole over
   // this many cart-table time constants sqrt(z_com / g) before a lift-off
   // (and off it after a touch-down); the shift allowed grows by what the
@@ -60,7 +70,12 @@ struct BalanceFilterResult {
   double max_shift_m = 0;                            // largest horizontal pelvis correction
   double zmp_undefined_s = 0;  // after: frames where the floor carries (almost) nothing: no ZMP (counted outside)
   double hops_left_s = 0;      // stepping: time the floor still carries under min_load_share after the softening
-  double amplitude = 1;        // share of the dance's amplitude kept
+  double amplitude = 1;        // share of the dance's amplitude kept: the least over the frames
+  double mean_amplitude = 1;   // its mean over the frames (planted: kept per frame)
+  std::vector<double> gain;    // the share kept per frame (empty: all 1)
+  // Planted: the largest share of the soles' friction the ground wrench
+  // uses, before and after (docs/method.md (21y)); 0 when not measured.
+  double friction_use_before = 0, friction_use_after = 0;
   int passes = 0;
   bool reached = false;  // the ZMP margin was met
 };
@@ -72,6 +87,23 @@ void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, double ampli
 // The same with a gain per frame (frames values in (0, 1]): the motion kept
 // where the gain is 1, scaled down where it is lower.
 void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, const std::vector<double>& gain);
+
+// Planted feet (docs/method.md (21y)): per frame, the share of the soles'
+// friction the ground wrench uses, (|f_h| + |M_z| / rho) / (mu f_z): f_h
+// the horizontal force, M_z the vertical moment about the ZMP, mu
+// friction_share x the soles' friction coefficient, rho the torsional
+// friction radius about the ZMP with the wrench split between the soles as
+// the feed-forward splits it (each sole's share pressing uniformly on the
+// part of it symmetric about its CoP): 0.12 m for ginga_h with the ZMP
+// between the feet, 0.068 m over one sole's centre. Above 1 the soles slip
+// (turn or slide). Infinite where there is no ZMP or no split.
+std::vector<double> friction_use(const RobotModel& robot, const JointTrajectory& trajectory, double friction_share);
+
+// Planted feet: the yaw acceleration of the whole body standing that the
+// soles' friction carries (docs/method.md (21y)), mu f_z rho / I_z in the
+// stand pose (I_z about the COM's vertical): the pelvis turn's bound
+// (limit_pelvis_turn). ginga_h: 37 N m over its I_z.
+double turn_acceleration_limit(const RobotModel& robot, double friction_share);
 
 // Planted mode (docs/method.md (21)): shifts the pelvis horizontally by the cart-table correction
 // dc - (z_com / g) dc'' = e (e: the ZMP's excursion beyond the margin), a

@@ -277,11 +277,15 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   }
   // The hip yaw joints carry the pelvis turn: slower than them, with room
   // for the legs' own share of their speed.
-  if (ro.mode == FootMode::planted) limit_pelvis_turn(m.get(), robot, f.trajectory, 0.8 * velocity_limit);
-  // The ZMP filter may lower the amplitude (its ladder): the torque limit's
-  // passes start from the amplitude it chose, with the ladder off.
+  // Its acceleration within what the soles' friction carries (21y).
+  if (ro.mode == FootMode::planted)
+    limit_pelvis_turn(m.get(), robot, f.trajectory, 0.8 * velocity_limit,
+                      turn_acceleration_limit(model, BalanceFilterOptions{}.friction_share));
+  // The ZMP filter may lower the amplitude (its ladder, per frame when
+  // planted): the torque limit's passes start from what it kept, with the
+  // ladder off.
   bool ladder = true;
-  double ladder_amplitude = 1;
+  BalanceFilterResult kept;
   const auto balance = [&](JointTrajectory t) {
     if (stepping) keep_travel(m.get(), robot, travel, t);  // the torque limit's scaling kept off the travel
     if (ro.mode != FootMode::follow) {
@@ -291,20 +295,23 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
       if (!q.zmp_filter || !ladder) bo.min_amplitude = 1;
       if (!q.zmp_filter) bo.passes = 0;  // measure only
       f.zmp = balance_filter(model, t, bo, stepping ? &track : nullptr);
-      f.zmp.amplitude *= ladder_amplitude;
+      if (!ladder) f.zmp.amplitude = kept.amplitude, f.zmp.mean_amplitude = kept.mean_amplitude, f.zmp.gain = kept.gain;
     }
     t.tau_ff = feedforward_torques(model, t);
     return t;
   };
   JointTrajectory shaped = f.trajectory;
   f.trajectory = balance(shaped);
-  ladder = false;
+  ladder = false, kept = f.zmp;
   // With the balance filter off the dance is checked as it is: a torque
   // limit would balance it in the filter's place (docs/method.md s.7).
   if (hardware && q.zmp_filter) {
     const JointTrajectory unlimited = f.trajectory;
     const BalanceFilterResult unlimited_zmp = f.zmp;
-    if (f.zmp.amplitude < 1) scale_amplitude(m.get(), shaped, ladder_amplitude = f.zmp.amplitude);
+    if (!kept.gain.empty())
+      scale_amplitude(m.get(), shaped, kept.gain);
+    else if (kept.amplitude < 1)
+      scale_amplitude(m.get(), shaped, kept.amplitude);
     const TorqueLimitResult torque = limit_torque(m.get(), *hardware, shaped, balance, f.trajectory);
     if (unlimited_zmp.reached && !f.zmp.reached) {  // kept in torque at the cost of balance: not a trade to make
       f.trajectory = unlimited, f.zmp = unlimited_zmp;

@@ -418,21 +418,6 @@ void scale_about_mean(const mjModel* m, Eigen::MatrixXd& rows, const Eigen::Vect
   }
 }
 
-namespace {
-
-// The range is hard, but a sample cut at it makes the velocity jump (and
-// the acceleration and the feed-forward torque spike) where the spline
-// overshoots a key-pose at the limit: within `band` of an end the motion
-// is eased into it instead (identity up to the band, C1 there, never past
-// the end).
-double ease_into_range(double x, double lower, double upper, double band) {
-  if (x > upper - band) return upper - band * std::exp(-(x - (upper - band)) / band);
-  if (x < lower + band) return lower + band * std::exp(-((lower + band) - x) / band);
-  return x;
-}
-
-}  // namespace
-
 JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys,
                                  double rate_hz, double vlimit, double amplitude) {
   JointTrajectory tr;
@@ -449,15 +434,14 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
   std::vector<double> ts(static_cast<size_t>(tr.frames));
   for (int f = 0; f < tr.frames; ++f) ts[static_cast<size_t>(f)] = t.front() + f / rate_hz;
   Eigen::MatrixXd s = spline_qpos(m, t, v, ts);
-  // The spline may overshoot a key-pose that sits at a joint's limit: eased
-  // into the range. The amplitude is applied before the velocity limits, so
-  // they hold for the motion danced (and a scaled-down joint is not slowed twice).
+  // The spline may overshoot a key-pose that sits at a joint's limit: scaled
+  // back into the range there (limit_range; a pointwise easing turned a joint
+  // leaving its end at speed v at v^2 / band, hundreds of rad/s^2). The
+  // amplitude is applied before the velocity limits, so they hold for the
+  // motion danced (and a scaled-down joint is not slowed twice).
   for (const auto& jt : robot.joints)
-    if ((jt.type == mjJNT_HINGE || jt.type == mjJNT_SLIDE) && jt.upper > jt.lower) {
-      const double band = std::min(0.1, 0.25 * (jt.upper - jt.lower));
-      for (Eigen::Index f = 0; f < s.rows(); ++f)
-        s(f, jt.qpos) = ease_into_range(s(f, jt.qpos), jt.lower, jt.upper, band);
-    }
+    if ((jt.type == mjJNT_HINGE || jt.type == mjJNT_SLIDE) && jt.upper > jt.lower)
+      limit_range(s.col(jt.qpos), jt.lower, jt.upper, rate_hz);
   if (amplitude != 1) scale_about_mean(m, s, Eigen::VectorXd::Constant(s.rows(), amplitude));
   // Velocity limits: a hinge too fast is scaled about its mean where it is
   // too fast, keeping its timing (the beat cannot move), to 97 % of the
@@ -529,8 +513,9 @@ void spline_correction(const std::vector<int>& knots, const Eigen::MatrixXd& cor
 
 }  // namespace
 
-void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajectory& tr, double limit) {
-  if (robot.free_joint < 0 || tr.frames < 2) return;
+void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajectory& tr, double limit,
+                       double acceleration_limit) {
+  if (robot.free_joint < 0 || tr.frames < 3) return;
   const int nq = m->nq, qa = m->jnt_qposadr[robot.free_joint] + 3;
   // q = yaw(psi) * rest: the yaw unwrapped over the dance, the rest (tilt) kept.
   Eigen::VectorXd yaw(tr.frames);
@@ -544,8 +529,26 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
     rest[static_cast<size_t>(f)] = Eigen::Quaterniond(Eigen::AngleAxisd(-psi, Vec3::UnitZ())) * q;
   }
   const Eigen::VectorXd given = yaw;
+  char buf[200];
   const VelocityLimitResult v = limit_slew(yaw, tr.rate_hz, limit);
-  if (v.peak_before <= limit) return;
+  if (v.peak_before > limit) {
+    std::snprintf(
+        buf, sizeof buf,
+        "pelvis turn: peak %.2f rad/s over the %.2f rad/s the planted hips follow, slowed over %.0f %% of the dance",
+        v.peak_before, limit, 100 * v.scaled_share);
+    tr.scaled.emplace_back(buf);
+  }
+  // The soles' friction carries the whole body's yaw acceleration up to a
+  // bound (docs/method.md (21y)): a twist beyond it is danced smaller there.
+  const VelocityLimitResult a = limit_acceleration(yaw, tr.rate_hz, acceleration_limit);
+  if (a.peak_before > acceleration_limit) {
+    std::snprintf(buf, sizeof buf,
+                  "pelvis turn: peak %.0f rad/s^2 over the %.0f rad/s^2 the soles' friction carries, amplitude x %.2f "
+                  "at the least, %.0f %% of the dance scaled",
+                  a.peak_before, acceleration_limit, a.min_gain, 100 * a.scaled_share);
+    tr.scaled.emplace_back(buf);
+  }
+  if (yaw == given) return;
   for (int f = 0; f < tr.frames; ++f) {
     if (yaw(f) == given(f)) continue;  // untouched, bit for bit
     const Eigen::Quaterniond q =
@@ -553,12 +556,6 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
     double* w = &tr.qpos[static_cast<size_t>(f * nq + qa)];
     w[0] = q.w(), w[1] = q.x(), w[2] = q.y(), w[3] = q.z();
   }
-  char buf[200];
-  std::snprintf(
-      buf, sizeof buf,
-      "pelvis turn: peak %.2f rad/s over the %.2f rad/s the planted hips follow, slowed over %.0f %% of the dance",
-      v.peak_before, limit, 100 * v.scaled_share);
-  tr.scaled.emplace_back(buf);
   fill_derivatives(m, tr);
 }
 

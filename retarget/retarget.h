@@ -3,6 +3,7 @@
 // for the robot's joints (balance-aware), and a joint-space trajectory on
 // the music grid.
 #pragma once
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -149,9 +150,13 @@ void fill_derivatives(const mjModel* m, JointTrajectory& trajectory);
 
 // Planted mode: feet that stay where they stand cannot follow a turn, so
 // the pelvis turns no faster than the hips can follow: its yaw stretched
-// in time where it is faster (limit_slew) than `limit` rad/s, its tilt kept; noted in
-// trajectory.scaled. A turn the dancer steps through is danced on the spot.
-void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajectory& trajectory, double limit);
+// in time where it is faster (limit_slew) than `limit` rad/s, then scaled
+// about its mean where it accelerates harder (limit_acceleration) than
+// acceleration_limit rad/s^2 (what the soles' friction carries,
+// turn_acceleration_limit), its tilt kept; noted in trajectory.scaled. A
+// turn the dancer steps through is danced on the spot.
+void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajectory& trajectory, double limit,
+                       double acceleration_limit = INFINITY);
 
 // Planted mode between the key-poses: the legs re-solved so both feet stay
 // where they stand (ankle, toe and a point on the foot's side: position and

@@ -138,6 +138,9 @@ std::string format_trajectory_json(const TrajectoryFile& t) {
                    {"passes", t.zmp.passes},
                    {"target_mm", 1000 * t.zmp.zmp_margin_target_m},
                    {"amplitude", t.zmp.amplitude},
+                   {"amplitude_mean", t.zmp.mean_amplitude},
+                   {"friction_use_before", t.zmp.friction_use_before},
+                   {"friction_use", t.zmp.friction_use_after},
                    {"reached", t.zmp.reached}}}};
   auto rows = [&](const std::vector<double>& v, int width) {
     nlohmann::json a = nlohmann::json::array();

@@ -8,11 +8,19 @@ namespace retarget {
 
 namespace {
 
-double peak_speed(const Eigen::VectorXd& q, double rate_hz) {
+// |dq/dt| at sample f (backward differences; order 1) or |d2q/dt2| (central; order 2).
+double rate_at(const Eigen::VectorXd& q, Eigen::Index f, double rate_hz, int order) {
+  return order == 1 ? std::abs(q(f) - q(f - 1)) * rate_hz
+                    : std::abs(q(f + 1) - 2 * q(f) + q(f - 1)) * rate_hz * rate_hz;
+}
+
+double peak_rate(const Eigen::VectorXd& q, double rate_hz, int order) {
   double peak = 0;
-  for (Eigen::Index f = 1; f < q.size(); ++f) peak = std::max(peak, std::abs(q(f) - q(f - 1)) * rate_hz);
+  for (Eigen::Index f = 1; f + order - 1 < q.size(); ++f) peak = std::max(peak, rate_at(q, f, rate_hz, order));
   return peak;
 }
+
+double peak_speed(const Eigen::VectorXd& q, double rate_hz) { return peak_rate(q, rate_hz, 1); }
 
 // Minimum over [f - h, f + h], in O(n) (a monotonic deque).
 Eigen::VectorXd moving_min(const Eigen::VectorXd& x, int h) {
@@ -52,11 +60,15 @@ Eigen::VectorXd smooth_gain(const Eigen::VectorXd& ask, int half_width) {
   return moving_mean(moving_mean(moving_min(ask, 2 * half_width), half_width), half_width);
 }
 
-VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s) {
+namespace {
+
+// limit_velocity's way for the first (order 1) or second (order 2) derivative.
+VelocityLimitResult limit_rate(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s,
+                               int order) {
   VelocityLimitResult r;
   const Eigen::VectorXd given = q;
-  r.peak_before = r.peak_after = peak_speed(given, rate_hz);
-  if (r.peak_before <= limit || given.size() < 2) return r;
+  r.peak_before = r.peak_after = peak_rate(given, rate_hz, order);
+  if (r.peak_before <= limit || given.size() < order + 1) return r;
   const double mean = given.mean();
   const Eigen::VectorXd deviation = given.array() - mean;
   const int h = std::max(1, static_cast<int>(std::lround(half_width_s * rate_hz)));
@@ -65,26 +77,37 @@ VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz
   // it to 98 % of the limit, spread so the ask holds over the whole window
   // (min over 2h, then two means over h: the C1 gain never exceeds the ask
   // at the sample itself). The gain's own rate adds speed; the next pass sees it.
-  for (int pass = 0; pass < 8 && peak_speed(scaled, rate_hz) > limit; ++pass) {
+  for (int pass = 0; pass < 8 && peak_rate(scaled, rate_hz, order) > limit; ++pass) {
     Eigen::VectorXd ask = gain;
-    for (Eigen::Index f = 1; f < scaled.size(); ++f) {
-      const double v = std::abs(scaled(f) - scaled(f - 1)) * rate_hz;
+    for (Eigen::Index f = 1; f + order - 1 < scaled.size(); ++f) {
+      const double v = rate_at(scaled, f, rate_hz, order);
       if (v <= 0.98 * limit) continue;
       const double g = gain(f) * 0.98 * limit / v;
-      ask(f) = std::min(ask(f), g), ask(f - 1) = std::min(ask(f - 1), g);
+      for (Eigen::Index k = f - 1; k <= f + order - 1; ++k) ask(k) = std::min(ask(k), g);
     }
     gain = gain.cwiseMin(smooth_gain(ask, h));
     scaled = mean + (gain.array() * deviation.array());
   }
-  if (const double p = peak_speed(scaled, rate_hz); p > limit) {  // the guarantee
+  if (const double p = peak_rate(scaled, rate_hz, order); p > limit) {  // the guarantee
     gain *= limit / p;
     scaled = mean + (gain.array() * deviation.array());
   }
   q = scaled;
-  r.peak_after = peak_speed(scaled, rate_hz);
+  r.peak_after = peak_rate(scaled, rate_hz, order);
   r.min_gain = gain.minCoeff();
   r.scaled_share = static_cast<double>((gain.array() < 0.99).count()) / static_cast<double>(gain.size());
   return r;
+}
+
+}  // namespace
+
+VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s) {
+  return limit_rate(q, rate_hz, limit, half_width_s, 1);
+}
+
+VelocityLimitResult limit_acceleration(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit,
+                                       double half_width_s) {
+  return limit_rate(q, rate_hz, limit, half_width_s, 2);
 }
 
 namespace {
@@ -121,6 +144,30 @@ VelocityLimitResult limit_slew(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, do
   q = slew_mean(given + weight.cwiseProduct(smoothed - given), step);
   r.peak_after = peak_speed(q, rate_hz);
   r.scaled_share = static_cast<double>(((q - given).array().abs() > 1e-9).count()) / static_cast<double>(n);
+  return r;
+}
+
+RangeLimitResult limit_range(Eigen::Ref<Eigen::VectorXd> q, double lower, double upper, double rate_hz,
+                             double half_width_s) {
+  RangeLimitResult r;
+  const Eigen::Index n = q.size();
+  if (n == 0 || !(upper > lower)) return r;
+  r.overshoot_before = std::max({0.0, q.maxCoeff() - upper, lower - q.minCoeff()});
+  if (r.overshoot_before == 0) return r;
+  const Eigen::VectorXd given = q;
+  // Any centre strictly inside keeps a sample scaled towards it inside.
+  const double band = 0.05 * (upper - lower), mean = std::clamp(given.mean(), lower + band, upper - band);
+  Eigen::VectorXd ask = Eigen::VectorXd::Ones(n);
+  for (Eigen::Index f = 0; f < n; ++f) {
+    if (given(f) > upper) ask(f) = (upper - mean) / (given(f) - mean);
+    if (given(f) < lower) ask(f) = (lower - mean) / (given(f) - mean);
+  }
+  const int h = std::max(1, static_cast<int>(std::lround(half_width_s * rate_hz)));
+  const Eigen::VectorXd gain = smooth_gain(ask, h);
+  // smooth_gain is never above the ask where it asked: the clamp only rounds.
+  q = (mean + gain.array() * (given.array() - mean)).cwiseMax(lower).cwiseMin(upper);
+  r.min_gain = gain.minCoeff();
+  r.scaled_share = static_cast<double>((gain.array() < 0.99).count()) / static_cast<double>(n);
   return r;
 }
 

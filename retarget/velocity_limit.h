@@ -21,6 +21,11 @@ struct VelocityLimitResult {
 VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit,
                                    double half_width_s = 0.15);
 
+// The same for the acceleration (|d2q/dt2|, central differences, rad/s^2):
+// the motion scaled about its mean where it accelerates too hard.
+VelocityLimitResult limit_acceleration(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit,
+                                       double half_width_s = 0.15);
+
 // A smooth gain (C1: a minimum over [f - 2h, f + 2h], then two means over
 // [f - h, f + h]) from a per-sample ask in (0, 1]: never above the ask at
 // the sample that asked, easing in and out over about 4h samples.
@@ -34,5 +39,19 @@ Eigen::VectorXd smooth_gain(const Eigen::VectorXd& ask, int half_width);
 // headings before and after the turn are kept. Samples away from a fast
 // stretch are kept; scaled_share counts the samples changed.
 VelocityLimitResult limit_slew(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s = 0.05);
+
+struct RangeLimitResult {
+  double overshoot_before = 0;  // furthest a sample was beyond an end
+  double min_gain = 1, scaled_share = 0;
+};
+// A joint's range kept the velocity limit's way (docs/method.md s.7): where
+// the samples pass an end, the motion is scaled about its mean (held inside
+// the range) by the smooth gain of smooth_gain, each sample that passed
+// asking for the gain that puts it on the end. Timing kept, the range held
+// exactly, the acceleration bounded by the motion's own and the gain's
+// rate: an end met at speed v is not turned at v^2 / band, as a pointwise
+// easing into the range turns it. Untouched within the range.
+RangeLimitResult limit_range(Eigen::Ref<Eigen::VectorXd> q, double lower, double upper, double rate_hz,
+                             double half_width_s = 0.15);
 
 }  // namespace retarget

@@ -14,16 +14,27 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The amplitude kept per frame (planted): its mean beside the least.
+std::string kept_mean(const retarget::TrajectoryFile& f) {
+  if (f.zmp.mean_amplitude - f.zmp.amplitude < 0.005) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, " at the least, %.2f on average", f.amplitude_asked * f.zmp.mean_amplitude);
+  return buf;
+}
+
 void print_zmp_summary(const retarget::TrajectoryFile& f) {
   const auto& z = f.zmp;
   std::printf(
       "dynamics:   ZMP at least %s inside the feet (target %s; %s, %.2f s outside before the filter); amplitude asked "
-      "%.2f, kept %.2f; "
+      "%.2f, kept %.2f%s; "
       "pelvis shifted up to %.1f mm, %d passes%s\n",
       quantity(z.zmp_margin_after_m, "m").c_str(), quantity(z.zmp_margin_target_m, "m").c_str(),
       quantity(z.zmp_margin_before_m, "m").c_str(), z.outside_before_s, f.amplitude_asked,
-      f.amplitude_asked * z.amplitude, 1000 * z.max_shift_m, z.passes,
+      f.amplitude_asked * z.amplitude, kept_mean(f).c_str(), 1000 * z.max_shift_m, z.passes,
       z.reached ? "" : " (TARGET NOT MET: the dance is too fast for these feet)");
+  if (z.friction_use_before > 0)
+    std::printf("            soles' friction used up to %.0f %% (%.0f %% before the filter; 100 %%: the feet slip)\n",
+                100 * z.friction_use_after, 100 * z.friction_use_before);
   if (z.zmp_undefined_s > 0)
     std::printf(
         "            no ZMP for %.2f s: the motion asks the floor to carry almost nothing (it would lift the robot)\n",

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "retarget/balance.h"
 #include "retarget/mini_robot.h"
@@ -116,9 +117,112 @@ TEST_CASE("A sway too big for the feet is danced smaller until the ZMP fits", "[
   JointTrajectory tr = sway(r, 3, 0.04, 1.5);
   const BalanceFilterResult res = balance_filter(r.model(), tr, BalanceFilterOptions{});
   CHECK(res.amplitude < 1.0);
-  CHECK(res.amplitude >= BalanceFilterOptions{}.min_amplitude);
+  CHECK(res.amplitude >= BalanceFilterOptions{}.min_gain);  // planted: the least share kept per frame
   CHECK(res.reached);
   CHECK(res.max_shift_m <= 0.5 * 0.048 + 1e-9);  // half the inner radius of ginga_mini's feet
+}
+
+namespace {
+// The stand pose turned about the vertical through the pelvis by yaw(t).
+JointTrajectory turned(const Mini& r, double seconds, const std::function<double(double)>& yaw) {
+  JointTrajectory tr;
+  tr.rate_hz = 500;
+  tr.frames = static_cast<int>(seconds * tr.rate_hz) + 1;
+  const int qa = r.m->jnt_qposadr[r.mo.free_joint] + 3;
+  for (int f = 0; f < tr.frames; ++f) {
+    std::vector<double> q = r.mo.stand_qpos;
+    const Eigen::Quaterniond o = Eigen::Quaterniond(Eigen::AngleAxisd(yaw(f / tr.rate_hz), Vec3::UnitZ())) *
+                                 Eigen::Quaterniond(q[qa], q[qa + 1], q[qa + 2], q[qa + 3]);
+    q[qa] = o.w(), q[qa + 1] = o.x(), q[qa + 2] = o.y(), q[qa + 3] = o.z();
+    tr.qpos.insert(tr.qpos.end(), q.begin(), q.end());
+  }
+  fill_derivatives(r.m.get(), tr);
+  return tr;
+}
+}  // namespace
+
+TEST_CASE("The soles' friction a turn uses: its yaw moment over the torsional radius, against mu m g",
+          "[retarget][balance]") {
+  const Mini r;
+  // The whole robot starting to turn at 4 rad/s^2 (still at t = 0.1 s: no
+  // centripetal force yet).
+  const double alpha = 4;
+  const JointTrajectory tr = turned(r, 0.2, [&](double t) { return 0.5 * alpha * (t - 0.1) * (t - 0.1); });
+  const int f = 50;
+  const auto use = friction_use(r.model(), tr, 0.5);
+  // Independently: the whole body's yaw inertia about the vertical through
+  // the pelvis, the tangential force m alpha r of its COM, the ZMP where
+  // the COM stands (between the feet), and the torsional radius about it:
+  // at most the mean distance of both soles' area to it (both pressed all
+  // over), at least one sole's own about its centre (a fine grid).
+  DataPtr d = make_data(r.m.get());
+  mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * r.m->nq)], r.m->nq);
+  mj_kinematics(r.m.get(), d.get());
+  mj_comPos(r.m.get(), d.get());
+  const int root = r.mo.root_body;
+  const Vec3 o(d->xpos[3 * root], d->xpos[3 * root + 1], d->xpos[3 * root + 2]);
+  double inertia = 0, mass = 0;
+  for (int b = 1; b < r.m->nbody; ++b) {
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rot(d->ximat + 9 * b);
+    const Vec3 i(r.m->body_inertia[3 * b], r.m->body_inertia[3 * b + 1], r.m->body_inertia[3 * b + 2]);
+    const Vec3 at = Vec3(d->xipos[3 * b], d->xipos[3 * b + 1], d->xipos[3 * b + 2]) - o;
+    inertia += (rot * i.asDiagonal() * rot.transpose())(2, 2) + r.m->body_mass[b] * at.head<2>().squaredNorm();
+    mass += r.m->body_mass[b];
+  }
+  const Eigen::Vector2d com(d->subtree_com[3 * root], d->subtree_com[3 * root + 1]);
+  const double force = mass * alpha * (com - o.head<2>()).norm();
+  const auto soles = foot_soles(r.model());
+  double both = 0, own = 0;
+  int count = 0;
+  for (const auto& sole : soles) {
+    Eigen::Vector2d lo = sole.hull.front(), hi = lo;
+    for (const auto& c : sole.hull) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+    for (int i = 0; i < 200; ++i)
+      for (int j = 0; j < 200; ++j) {
+        const Eigen::Vector2d p = lo + Eigen::Vector2d((i + 0.5) / 200 * (hi - lo).x(), (j + 0.5) / 200 * (hi - lo).y());
+        if (polygon_margin(sole.hull, p) < 0) continue;
+        both += (p - com).norm(), own += (p - sole.centre).norm(), ++count;
+      }
+  }
+  both /= count, own /= count;
+  REQUIRE(own > 0.01);
+  REQUIRE(both > 1.5 * own);
+  // About the ZMP (the COM's vertical) the yaw moment is the one about the
+  // pelvis's vertical less the tangential force's: I_com alpha.
+  const double i_com = inertia - mass * (com - o.head<2>()).squaredNorm(), mu = 0.5 * r.m->geom_friction[0];
+  const double u = use[static_cast<size_t>(f)];
+  CHECK(u >= (force + i_com * alpha / both) / (mu * mass * 9.81));
+  CHECK(u <= (force + i_com * alpha / own) / (mu * mass * 9.81));
+  // Twice the turn's acceleration, twice the share (the force and moment
+  // scale with it).
+  const JointTrajectory faster = turned(r, 0.2, [&](double t) { return alpha * (t - 0.1) * (t - 0.1); });
+  CHECK(friction_use(r.model(), faster, 0.5)[static_cast<size_t>(f)] == Approx(2 * u).epsilon(1e-3));
+  // Standing still uses none of it.
+  const JointTrajectory still = turned(r, 0.2, [](double) { return 0.0; });
+  CHECK(friction_use(r.model(), still, 0.5)[50] == Approx(0).margin(1e-6));
+}
+
+TEST_CASE("A twist the soles' friction cannot hold is danced smaller there only", "[retarget][balance]") {
+  const Mini r;
+  // 6 s: the pelvis twisting +-0.1 rad at 1.5 Hz from 2.5 to 3.5 s, feet planted.
+  JointTrajectory tr = turned(r, 6, [](double t) {
+    return t > 2.5 && t < 3.5 ? 0.1 * std::sin(2 * M_PI * 1.5 * (t - 2.5)) : 0.0;
+  });
+  plant_feet(r.model(), tr);
+  const BalanceFilterResult res = balance_filter(r.model(), tr, BalanceFilterOptions{});
+  REQUIRE(res.friction_use_before > 1.5);  // the case is real: the feet would turn on the floor
+  CAPTURE(res.amplitude, res.mean_amplitude, res.friction_use_before, res.passes);
+  CHECK(res.friction_use_after <= 1);
+  CHECK(res.reached);
+  REQUIRE(res.gain.size() == static_cast<size_t>(tr.frames));
+  CHECK(res.amplitude < 1);
+  CHECK(res.amplitude >= BalanceFilterOptions{}.min_gain);
+  // A gain per frame: the dance away from the twist is kept whole.
+  CHECK(res.gain[static_cast<size_t>(0.5 * tr.rate_hz)] == 1);
+  CHECK(res.gain[static_cast<size_t>(5.5 * tr.rate_hz)] == 1);
+  CHECK(res.mean_amplitude > res.amplitude);
+  const auto use = friction_use(r.model(), tr, BalanceFilterOptions{}.friction_share);
+  CHECK(*std::max_element(use.begin(), use.end()) == Approx(res.friction_use_after));
 }
 
 TEST_CASE("Fading in and out starts and ends at rest and keeps the middle", "[retarget][balance]") {

@@ -128,8 +128,18 @@ TEST_CASE("Follow mode lets the feet dance, the trajectory is on the music grid"
   CHECK(tr.frames == static_cast<int>(std::floor((keys.back().time - keys.front().time) * 500 + 1e-9)) + 1);
   // The trajectory passes through the key-poses at the key-pose times, but
   // for the joints slowed to their velocity limit (listed as scaled) and
-  // those within 0.1 rad of a range end (eased into the range).
+  // those whose spline passes a range end (scaled back there, limit_range).
+  std::vector<double> knots, times;
+  Eigen::MatrixXd rows(static_cast<Eigen::Index>(keys.size()), r.m->nq);
+  for (size_t i = 0; i < keys.size(); ++i) {
+    knots.push_back(keys[i].time);
+    for (int c = 0; c < r.m->nq; ++c) rows(static_cast<Eigen::Index>(i), c) = keys[i].qpos[static_cast<size_t>(c)];
+  }
+  for (int f = 0; f < tr.frames; ++f) times.push_back(tr.start_s + f / 500.0);
+  const Eigen::MatrixXd spline = spline_qpos(r.m.get(), knots, rows, times);
   auto slowed = [&](const std::string& joint) {
+    const auto& j = *std::find_if(r.mo.joints.begin(), r.mo.joints.end(), [&](const auto& x) { return x.name == joint; });
+    if (spline.col(j.qpos).maxCoeff() > j.upper || spline.col(j.qpos).minCoeff() < j.lower) return true;
     return std::any_of(tr.scaled.begin(), tr.scaled.end(),
                        [&](const std::string& s) { return s.rfind(joint + ":", 0) == 0; });
   };
@@ -259,4 +269,48 @@ TEST_CASE("A spline overshooting a joint's range is eased into it: inside the ra
   // 0.25^2; a cut would add the velocity jump over one 2 ms sample (~1e3).
   const double range = jt.upper - r.mo.stand_qpos[static_cast<size_t>(jt.qpos)];
   CHECK(peak_acc < 2 * 6 * std::abs(range) / (0.25 * 0.25) + 50);
+}
+
+TEST_CASE("A joint leaving its range end at speed is kept in range without a turn at v^2 / band", "[retarget]") {
+  const Robot r("ginga_mini");
+  const auto& jt = *std::find_if(r.mo.joints.begin(), r.mo.joints.end(), [](const auto& j) {
+    return j.type == mjJNT_HINGE && j.upper - j.lower > 1.5;
+  });
+  // Rest, the joint at its upper end twice (the spline bulges past it), at
+  // its lower end a quarter second later (it leaves the upper end at
+  // several rad/s), rest.
+  const std::vector<double> at{r.mo.stand_qpos[static_cast<size_t>(jt.qpos)], jt.upper, jt.upper, jt.lower,
+                               r.mo.stand_qpos[static_cast<size_t>(jt.qpos)]};
+  std::vector<RobotKeyPose> keys(at.size());
+  std::vector<double> knots;
+  Eigen::MatrixXd rows(static_cast<Eigen::Index>(at.size()), r.m->nq);
+  for (size_t i = 0; i < at.size(); ++i) {
+    keys[i].time = 0.25 * static_cast<double>(i);
+    keys[i].qpos = r.mo.stand_qpos;
+    keys[i].qpos[static_cast<size_t>(jt.qpos)] = at[i];
+    knots.push_back(keys[i].time);
+    for (int c = 0; c < r.m->nq; ++c) rows(static_cast<Eigen::Index>(i), c) = keys[i].qpos[static_cast<size_t>(c)];
+  }
+  const JointTrajectory tr = joint_trajectory(r.m.get(), r.mo, keys, 500, 1e3);
+  // The spline through the key-poses as it is (past the range): its own acceleration.
+  std::vector<double> times;
+  for (int f = 0; f < tr.frames; ++f) times.push_back(f / 500.0);
+  const Eigen::VectorXd spline = spline_qpos(r.m.get(), knots, rows, times).col(jt.qpos);
+  REQUIRE(spline.maxCoeff() > jt.upper + 0.01);  // the case is real: the spline passes both ends
+  REQUIRE(spline.minCoeff() < jt.lower - 0.01);
+  double own = 0, peak_acc = 0, lowest = INFINITY, highest = -INFINITY;
+  for (int f = 1; f + 1 < tr.frames; ++f) {
+    own = std::max(own, std::abs(spline(f + 1) - 2 * spline(f) + spline(f - 1)) * 500 * 500);
+    peak_acc = std::max(peak_acc, std::abs(tr.qacc[static_cast<size_t>(f * r.m->nv + jt.dof)]));
+  }
+  for (int f = 0; f < tr.frames; ++f) {
+    lowest = std::min(lowest, tr.qpos[static_cast<size_t>(f * r.m->nq + jt.qpos)]);
+    highest = std::max(highest, tr.qpos[static_cast<size_t>(f * r.m->nq + jt.qpos)]);
+  }
+  CHECK(highest <= jt.upper);
+  CHECK(lowest >= jt.lower);
+  // Scaled back where it passes, not eased pointwise: its acceleration is
+  // the spline's own, give or take the gain's rate (a 0.1 rad band would
+  // turn it at its speed^2 / 0.1, several times that).
+  CHECK(peak_acc < 1.25 * own);
 }

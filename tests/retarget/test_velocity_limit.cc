@@ -70,3 +70,56 @@ TEST_CASE("the limit holds whatever the motion (the uniform fallback)", "[veloci
   CHECK(r.min_gain > 0);
   CHECK(r.peak_before > 100);
 }
+
+TEST_CASE("a joint passing its range end is scaled back there: the range held, timing kept, no turn at v^2/band",
+          "[velocity_limit]") {
+  // 4 s at 0.3 rad with one 1 rad bump at 2 s (0.25 s wide): it passes the
+  // upper end 1 at 3.3 rad/s, 0.15 s either side of the peak.
+  Eigen::VectorXd q(static_cast<Eigen::Index>(4 * kRate) + 1);
+  for (Eigen::Index f = 0; f < q.size(); ++f) {
+    const double u = (static_cast<double>(f) / kRate - 2) / 0.25;
+    q(f) = 0.3 + std::exp(-u * u);
+  }
+  const Eigen::VectorXd given = q;
+  const double mean = given.mean();
+  const auto r = limit_range(q, -1, 1, kRate);
+  CHECK(r.overshoot_before == Approx(0.3).margin(1e-6));
+  CHECK(q.maxCoeff() <= 1);
+  CHECK(q.maxCoeff() > 1 - 1e-3);  // the peak put on the end, not pulled in
+  for (Eigen::Index f = 0; f < q.size(); ++f) {
+    const double t = static_cast<double>(f) / kRate;
+    // The gain eases over +-0.6 s about the samples beyond the end (1.85-2.15 s).
+    if (std::abs(t - 2) > 0.8) REQUIRE(q(f) == Approx(given(f)).margin(1e-12));
+    REQUIRE((q(f) - mean) * (given(f) - mean) >= 0);
+  }
+  CHECK(r.min_gain == Approx((1 - mean) / (1.3 - mean)).epsilon(1e-6));
+  // The bump's own acceleration is at most 2 / 0.25^2 = 32 rad/s^2; a
+  // pointwise easing into a 0.1 rad band would turn it at 3.3^2 / 0.1 = 110.
+  CHECK(peak_acceleration(given) < 33);
+  CHECK(peak_acceleration(q) < 33);
+}
+
+TEST_CASE("a joint within its range is left exactly as it is", "[velocity_limit]") {
+  Eigen::VectorXd q = sway_with_flick();
+  const Eigen::VectorXd given = q;
+  const auto r = limit_range(q, -1, 1, kRate);
+  CHECK(r.overshoot_before == 0);
+  CHECK(q == given);
+}
+
+TEST_CASE("a joint accelerating too hard is scaled about its mean there, its timing kept", "[velocity_limit]") {
+  Eigen::VectorXd q = sway_with_flick();  // the flick: 0.3 (20 pi)^2 = 1184 rad/s^2
+  const Eigen::VectorXd given = q;
+  const double mean = given.mean();
+  const auto r = limit_acceleration(q, kRate, 100);
+  CHECK(r.peak_before == Approx(peak_acceleration(given)));
+  CHECK(r.peak_before > 1000);
+  CHECK(peak_acceleration(q) <= 100 * (1 + 1e-9));
+  for (Eigen::Index f = 0; f < q.size(); ++f) {
+    const double t = static_cast<double>(f) / kRate;
+    // The sway's own 0.5 (2 pi)^2 = 20 rad/s^2 is kept away from the flick.
+    if (t < 3.0 || t > 5.5) REQUIRE(q(f) == Approx(given(f)).margin(1e-12));
+    REQUIRE((q(f) - mean) * (given(f) - mean) >= 0);
+  }
+  CHECK(r.min_gain < 0.2);
+}
