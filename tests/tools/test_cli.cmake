@@ -199,9 +199,10 @@ foreach(flag "--robot;${SRC}/models/ginga_mini/ginga_mini.xml" "--map;${SRC}/mod
   list(GET flag 0 name)
   expect("--job excludes ${name}" "${ERR}")
 endforeach()
-# A dance too fast for the feet (Charleston at 200 BPM, eighth-beat key-poses): the
-# ZMP target is missed, so retarget exits 1 and writes nothing, unless asked.
-file(WRITE "${WORK}/ch8.yaml" "dance:\n  reference: charleston\n  seconds: 6\n  resolution: 8\n  seed: 1\n  bpm: 200\nrobot: ${SRC}/models/ginga_mini/ginga_mini.xml\nscene: ${SRC}/scenes/ginga_mini_floor.xml\nmode: planted\n")
+# A dance too fast for the feet (Charleston at 300 BPM, eighth-beat key-poses; at
+# 200 BPM the planted ladder's floor of 0.2 now meets it): the ZMP target is
+# missed, so retarget exits 1 and writes nothing, unless asked.
+file(WRITE "${WORK}/ch8.yaml" "dance:\n  reference: charleston\n  seconds: 6\n  resolution: 8\n  seed: 1\n  bpm: 300\nrobot: ${SRC}/models/ginga_mini/ginga_mini.xml\nscene: ${SRC}/scenes/ginga_mini_floor.xml\nmode: planted\n")
 run(1 retarget --job "${WORK}/ch8.yaml" -o "${WORK}/ch8.json")
 expect("TARGET NOT MET" "${OUT}")
 expect("nothing written" "${ERR}")
