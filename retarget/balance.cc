@@ -836,7 +836,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       res.max_shift_m = std::max(res.max_shift_m, shift[static_cast<size_t>(f)]);
       within = within && shift[static_cast<size_t>(f)] <= max_shift + allowance[static_cast<size_t>(f)];
     }
-    res.reached = res.zmp_margin_after_m >= margin - 1e-3 && res.zmp_undefined_s == 0;
+    res.reached = res.zmp_margin_after_m >= margin - kZmpMarginTolerance_m && res.zmp_undefined_s == 0;
     bool lowered = false;  // planted: a frame's gain lowered for the next rung
     if (!steps) {
       res.friction_use_after = *std::max_element(use.begin(), use.end());

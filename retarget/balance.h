@@ -67,6 +67,9 @@ struct BalanceFilterOptions {
   // least min_com_gain.
   double sensitivity_delta_m = 0.005, min_com_gain = 0.3;
 };
+// The margin target counts as reached this close below it (the legs' solve
+// and the 500 Hz ZMP move it by tenths of a millimetre from pass to pass).
+inline constexpr double kZmpMarginTolerance_m = 1e-3;
 struct BalanceFilterResult {
   double zmp_margin_target_m = 0;
   double zmp_margin_before_m = 0,

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "retarget/trajectory_io.h"
@@ -23,6 +24,14 @@ std::string kept_mean(const retarget::TrajectoryFile& f) {
   return buf;
 }
 
+// A margin just under its target that counts as reached says so.
+std::string within_tolerance() {
+  char buf[80];
+  std::snprintf(buf, sizeof buf, " (target met within its %.1f mm tolerance)",
+                1000 * retarget::kZmpMarginTolerance_m);
+  return buf;
+}
+
 void print_zmp_summary(const retarget::TrajectoryFile& f) {
   const auto& z = f.zmp;
   std::printf(
@@ -32,7 +41,9 @@ void print_zmp_summary(const retarget::TrajectoryFile& f) {
       quantity(z.zmp_margin_after_m, "m").c_str(), quantity(z.zmp_margin_target_m, "m").c_str(),
       quantity(z.zmp_margin_before_m, "m").c_str(), z.outside_before_s, f.amplitude_asked,
       f.amplitude_asked * z.amplitude, kept_mean(f).c_str(), 1000 * z.max_shift_m, z.passes,
-      z.reached ? "" : " (TARGET NOT MET: the dance is too fast for these feet)");
+      !z.reached                                  ? " (TARGET NOT MET: the dance is too fast for these feet)"
+      : z.zmp_margin_after_m < z.zmp_margin_target_m ? within_tolerance().c_str()
+                                                      : "");
   if (z.friction_use_before > 0)
     std::printf("            soles' friction used up to %.0f %% (%.0f %% before the filter; 100 %%: the feet slip)\n",
                 100 * z.friction_use_after, 100 * z.friction_use_before);

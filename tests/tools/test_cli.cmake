@@ -169,6 +169,8 @@ if(NOT EXISTS "${WORK}/traj.json" OR NOT EXISTS "${WORK}/traj.csv")
 endif()
 # --robot takes a name as ginga dance does: the same trajectory as the file's.
 run(0 retarget "${WORK}/m.yaml" --robot ginga_mini --seconds 3 -o "${WORK}/traj_by_name.json")
+# 23.9 mm against a 24.0 mm target counts as reached, and the line says why.
+expect("target met within its 1.0 mm tolerance" "${OUT}")
 file(SHA256 "${WORK}/traj.csv" by_file)
 file(SHA256 "${WORK}/traj_by_name.csv" by_name)
 if(NOT by_file STREQUAL by_name)
