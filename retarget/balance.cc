@@ -257,7 +257,7 @@ double turn_acceleration_limit(const RobotModel& model, double friction_share) {
   mjData* d = config.data();
   mj_comPos(m, d);
   const Vec3 com(d->subtree_com[0], d->subtree_com[1], d->subtree_com[2]);  // the world's subtree: the robot
-  double inertia = 0, weight = 0;  // about the COM's vertical
+  double inertia = 0, weight = 0;                                           // about the COM's vertical
   for (int b = 1; b < m->nbody; ++b) {
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rot(d->ximat + 9 * b);
     const Vec3 i(m->body_inertia[3 * b], m->body_inertia[3 * b + 1], m->body_inertia[3 * b + 2]);
@@ -643,7 +643,7 @@ bool lower_gain(const PlantedMisses& miss, const BalanceFilterOptions& opt, doub
     double share = 1;
     if (!miss.zmp[f].allFinite()) {
       share = 0;  // no ZMP: as far down as a rung goes
-    } else if (miss.excess[f].norm() > 1e-3) {
+    } else if (miss.excess[f].norm() > kZmpMarginTolerance_m) {
       const double offset = (miss.zmp[f] - miss.centre).norm();
       share = offset > 0 ? (offset - miss.excess[f].norm()) / offset : 0;
     }
@@ -668,13 +668,18 @@ bool lower_gain(const PlantedMisses& miss, const BalanceFilterOptions& opt, doub
 
 // Planted: the soles' friction still overused (21y), said in the trajectory's notes.
 void note_friction(const std::vector<double>& use, double share, JointTrajectory& tr) {
-  const double peak = *std::max_element(use.begin(), use.end());
+  double peak = 0;  // over the frames where it is bounded
+  for (const double u : use)
+    if (std::isfinite(u)) peak = std::max(peak, u);
   const auto over = std::count_if(use.begin(), use.end(), [](double u) { return u > 1; });
-  char note[220];
+  const auto unbounded = std::count_if(use.begin(), use.end(), [](double u) { return !std::isfinite(u); });
+  char note[300];
   std::snprintf(note, sizeof note,
-                "soles' friction: the ground wrench uses up to %.0f %% of %.0f %% of the soles' friction, over it for "
-                "%.2f s (the feet may slip there)",
-                100 * peak, 100 * share, static_cast<double>(over) / tr.rate_hz);
+                "soles' friction: the ground wrench uses up to %.0f %% of %.0f %% of the soles' friction where it is "
+                "bounded, over it for %.2f s (%.2f s of which unbounded: the ZMP outside the soles or undefined; the "
+                "feet may slip there)",
+                100 * peak, 100 * share, static_cast<double>(over) / tr.rate_hz,
+                static_cast<double>(unbounded) / tr.rate_hz);
   tr.scaled.emplace_back(note);
 }
 
@@ -741,10 +746,10 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     const auto ref = step_reference(frames, transfer, zmp);  // (21c): not only the excess
     // (21g): the moment to correct is f_z e; the COM's weight m g makes it.
     for (size_t f = 0; f < zmp.size(); ++f)
-      excess[f] = ref[f].allFinite() && zmp[f].allFinite()
-                      ? Eigen::Vector2d((ref[f] - zmp[f]) *
-                                        std::min(1.0, wrenches.frames[f].force.z() / wrenches.weight))
-                      : Eigen::Vector2d::Zero();
+      excess[f] =
+          ref[f].allFinite() && zmp[f].allFinite()
+              ? Eigen::Vector2d((ref[f] - zmp[f]) * std::min(1.0, wrenches.frames[f].force.z() / wrenches.weight))
+              : Eigen::Vector2d::Zero();
   };
   std::vector<Eigen::Vector2d> excess;
   measure(tr, excess, res.zmp_margin_before_m, res.outside_before_s);
@@ -800,7 +805,8 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
         total_x[static_cast<size_t>(f)] += dx[static_cast<size_t>(f)],
             total_y[static_cast<size_t>(f)] += dy[static_cast<size_t>(f)];
       }
-      const double last_margin = res.zmp_margin_after_m, last_outside = res.outside_after_s;
+      const double last_margin = res.zmp_margin_after_m, last_outside = res.outside_after_s,
+                   last_undefined = res.zmp_undefined_s;
       const auto last_excess = excess, last_zmp = zmp;
       const auto last_use = use;
       plant_feet(model, tr, steps);  // also refreshes qvel and qacc
@@ -813,7 +819,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       if (res.zmp_margin_after_m <
           last_margin) {  // the legs' re-solve made it worse (an IK branch change): keep the last
         tr = last;
-        res.zmp_margin_after_m = last_margin, res.outside_after_s = last_outside;
+        res.zmp_margin_after_m = last_margin, res.outside_after_s = last_outside, res.zmp_undefined_s = last_undefined;
         excess = last_excess, zmp = last_zmp, use = last_use;
         for (int f = 0; f < tr.frames; ++f)
           total_x[static_cast<size_t>(f)] -= dx[static_cast<size_t>(f)],

@@ -63,7 +63,8 @@ Eigen::VectorXd smooth_gain(const Eigen::VectorXd& ask, int half_width) {
 namespace {
 
 // limit_velocity's way for the first (order 1) or second (order 2) derivative.
-VelocityLimitResult limit_rate(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s,
+// (q by reference: the callers' Ref is the one written through.)
+VelocityLimitResult limit_rate(Eigen::Ref<Eigen::VectorXd>& q, double rate_hz, double limit, double half_width_s,
                                int order) {
   VelocityLimitResult r;
   const Eigen::VectorXd given = q;

@@ -27,8 +27,16 @@ std::string kept_mean(const retarget::TrajectoryFile& f) {
 // A margin just under its target that counts as reached says so.
 std::string within_tolerance() {
   char buf[80];
-  std::snprintf(buf, sizeof buf, " (target met within its %.1f mm tolerance)",
-                1000 * retarget::kZmpMarginTolerance_m);
+  std::snprintf(buf, sizeof buf, " (target met within its %.1f mm tolerance)", 1000 * retarget::kZmpMarginTolerance_m);
+  return buf;
+}
+
+// A share of the soles' friction; unbounded where some frame's ZMP is
+// outside both soles or undefined (no split of the wrench carries it).
+std::string friction_share(double use) {
+  if (!std::isfinite(use)) return "unbounded, where the ZMP is outside the soles or undefined,";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f %%", 100 * use);
   return buf;
 }
 
@@ -41,12 +49,12 @@ void print_zmp_summary(const retarget::TrajectoryFile& f) {
       quantity(z.zmp_margin_after_m, "m").c_str(), quantity(z.zmp_margin_target_m, "m").c_str(),
       quantity(z.zmp_margin_before_m, "m").c_str(), z.outside_before_s, f.amplitude_asked,
       f.amplitude_asked * z.amplitude, kept_mean(f).c_str(), 1000 * z.max_shift_m, z.passes,
-      !z.reached                                  ? " (TARGET NOT MET: the dance is too fast for these feet)"
+      !z.reached                                     ? " (TARGET NOT MET: the dance is too fast for these feet)"
       : z.zmp_margin_after_m < z.zmp_margin_target_m ? within_tolerance().c_str()
-                                                      : "");
+                                                     : "");
   if (z.friction_use_before > 0)
-    std::printf("            soles' friction used up to %.0f %% (%.0f %% before the filter; 100 %%: the feet slip)\n",
-                100 * z.friction_use_after, 100 * z.friction_use_before);
+    std::printf("            soles' friction used up to %s (%s before the filter; 100 %%: the feet slip)\n",
+                friction_share(z.friction_use_after).c_str(), friction_share(z.friction_use_before).c_str());
   if (z.zmp_undefined_s > 0)
     std::printf(
         "            no ZMP for %.2f s: the motion asks the floor to carry almost nothing (it would lift the robot)\n",

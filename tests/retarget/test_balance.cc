@@ -181,7 +181,8 @@ TEST_CASE("The soles' friction a turn uses: its yaw moment over the torsional ra
     for (const auto& c : sole.hull) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
     for (int i = 0; i < 200; ++i)
       for (int j = 0; j < 200; ++j) {
-        const Eigen::Vector2d p = lo + Eigen::Vector2d((i + 0.5) / 200 * (hi - lo).x(), (j + 0.5) / 200 * (hi - lo).y());
+        const Eigen::Vector2d p =
+            lo + Eigen::Vector2d((i + 0.5) / 200 * (hi - lo).x(), (j + 0.5) / 200 * (hi - lo).y());
         if (polygon_margin(sole.hull, p) < 0) continue;
         both += (p - com).norm(), own += (p - sole.centre).norm(), ++count;
       }
@@ -207,9 +208,8 @@ TEST_CASE("The soles' friction a turn uses: its yaw moment over the torsional ra
 TEST_CASE("A twist the soles' friction cannot hold is danced smaller there only", "[retarget][balance]") {
   const Mini r;
   // 6 s: the pelvis twisting +-0.1 rad at 1.5 Hz from 2.5 to 3.5 s, feet planted.
-  JointTrajectory tr = turned(r, 6, [](double t) {
-    return t > 2.5 && t < 3.5 ? 0.1 * std::sin(2 * M_PI * 1.5 * (t - 2.5)) : 0.0;
-  });
+  JointTrajectory tr =
+      turned(r, 6, [](double t) { return t > 2.5 && t < 3.5 ? 0.1 * std::sin(2 * M_PI * 1.5 * (t - 2.5)) : 0.0; });
   plant_feet(r.model(), tr);
   const BalanceFilterResult res = balance_filter(r.model(), tr, BalanceFilterOptions{});
   REQUIRE(res.friction_use_before > 1.5);  // the case is real: the feet would turn on the floor
