@@ -138,7 +138,8 @@ TEST_CASE("Follow mode lets the feet dance, the trajectory is on the music grid"
   for (int f = 0; f < tr.frames; ++f) times.push_back(tr.start_s + f / 500.0);
   const Eigen::MatrixXd spline = spline_qpos(r.m.get(), knots, rows, times);
   auto slowed = [&](const std::string& joint) {
-    const auto& j = *std::find_if(r.mo.joints.begin(), r.mo.joints.end(), [&](const auto& x) { return x.name == joint; });
+    const auto& j =
+        *std::find_if(r.mo.joints.begin(), r.mo.joints.end(), [&](const auto& x) { return x.name == joint; });
     if (spline.col(j.qpos).maxCoeff() > j.upper || spline.col(j.qpos).minCoeff() < j.lower) return true;
     return std::any_of(tr.scaled.begin(), tr.scaled.end(),
                        [&](const std::string& s) { return s.rfind(joint + ":", 0) == 0; });
@@ -273,9 +274,8 @@ TEST_CASE("A spline overshooting a joint's range is eased into it: inside the ra
 
 TEST_CASE("A joint leaving its range end at speed is kept in range without a turn at v^2 / band", "[retarget]") {
   const Robot r("ginga_mini");
-  const auto& jt = *std::find_if(r.mo.joints.begin(), r.mo.joints.end(), [](const auto& j) {
-    return j.type == mjJNT_HINGE && j.upper - j.lower > 1.5;
-  });
+  const auto& jt = *std::find_if(r.mo.joints.begin(), r.mo.joints.end(),
+                                 [](const auto& j) { return j.type == mjJNT_HINGE && j.upper - j.lower > 1.5; });
   // Rest, the joint at its upper end twice (the spline bulges past it), at
   // its lower end a quarter second later (it leaves the upper end at
   // several rad/s), rest.
