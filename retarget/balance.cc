@@ -577,13 +577,15 @@ ComSensitivity com_sensitivity(const RobotModel& model, const JointTrajectory& t
     const double* c = config.data()->subtree_com + 3 * model.morphology.root_body;
     return Vec2(c[0], c[1]);
   };
+  std::vector<Vec2> com(static_cast<size_t>(tr.frames));  // unshifted: the same for both axes
+  for (int f = 0; f < tr.frames; ++f) com[static_cast<size_t>(f)] = com_xy(tr, f);
   ComSensitivity out(static_cast<size_t>(tr.frames));
   for (int axis = 0; axis < 2; ++axis) {
     JointTrajectory moved = tr;
     for (int f = 0; f < tr.frames; ++f) moved.qpos[static_cast<size_t>(f * nq + qa + axis)] += delta_m;
     plant_feet(model, moved, &steps);
     for (int f = 0; f < tr.frames; ++f)
-      out[static_cast<size_t>(f)].col(axis) = (com_xy(moved, f) - com_xy(tr, f)) / delta_m;
+      out[static_cast<size_t>(f)].col(axis) = (com_xy(moved, f) - com[static_cast<size_t>(f)]) / delta_m;
   }
   return out;
 }
