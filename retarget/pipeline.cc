@@ -193,6 +193,17 @@ void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
 
 }  // namespace
 
+void note_amplitude_kept(const BalanceFilterResult& zmp, const std::vector<double>& torque_gain, TrajectoryFile& file) {
+  const int frames = file.trajectory.frames;
+  double least = INFINITY, sum = 0;
+  for (size_t f = 0; f < static_cast<size_t>(frames); ++f) {
+    const double kept = file.amplitude_asked * (zmp.gain.empty() ? zmp.amplitude : zmp.gain[f]) *
+                        (torque_gain.empty() ? 1 : torque_gain[f]);
+    least = std::min(least, kept), sum += kept;
+  }
+  file.amplitude_kept = least, file.amplitude_kept_mean = sum / frames;
+}
+
 RetargetRun retarget_dance(const RetargetRequest& q) {
   RetargetRun run;
   const auto t0 = std::chrono::steady_clock::now();
@@ -305,6 +316,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   ladder = false, kept = f.zmp;
   // With the balance filter off the dance is checked as it is: a torque
   // limit would balance it in the filter's place (docs/method.md s.7).
+  std::vector<double> torque_gain;  // the torque limit's, per frame (empty: not limited)
   if (hardware && q.zmp_filter) {
     const JointTrajectory unlimited = f.trajectory;
     const BalanceFilterResult unlimited_zmp = f.zmp;
@@ -318,8 +330,10 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
       f.trajectory.scaled.emplace_back("feed-forward torque: not limited (the limited dance missed the ZMP target)");
     } else {
       note_torque_limit(torque, f.trajectory);
+      torque_gain = torque.gain;
     }
   }
+  note_amplitude_kept(f.zmp, torque_gain, f);
   f.scaled = f.trajectory.scaled;
   f.min_com_margin_mm = 1e9;
   for (const auto& p : poses) {

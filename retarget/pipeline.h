@@ -65,6 +65,14 @@ struct RetargetRun {
   double step_lift_m = 0;             // stepping: how high a swing lifts the foot
 };
 
+// The amplitude kept (docs/formats.md, the trajectory's report): per
+// frame, everything that scaled the whole dance about its mean pose, the
+// amplitude asked x the ZMP ladder's gain (zmp.gain, or zmp.amplitude for
+// every frame when it is empty) x the torque limit's gain (empty: all 1);
+// file's amplitude_kept is the least over the frames, amplitude_kept_mean
+// the mean.
+void note_amplitude_kept(const BalanceFilterResult& zmp, const std::vector<double>& torque_gain, TrajectoryFile& file);
+
 // Throws tga::InputError for bad files. A model file is a TGA cycle model
 // or a choreography model (by its format field).
 RetargetRun retarget_dance(const RetargetRequest& request);

@@ -63,6 +63,7 @@ TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const
     share = torque_shares(m, hw, balanced);
     r.peak_share_after = peak_of(share);
   }
+  r.gain.assign(gain.data(), gain.data() + gain.size());
   r.min_gain = gain.minCoeff();
   r.scaled_share = static_cast<double>((gain.array() < 0.99).count()) / static_cast<double>(gain.size());
   return r;

@@ -25,6 +25,7 @@ struct TorqueLimitResult {
   double peak_share_before = 0, peak_share_after = 0;  // of the allowed torque
   std::string worst_joint;                             // the peak's, before
   double min_gain = 1, scaled_share = 0;               // least share of the motion kept; share of frames under 99 %
+  std::vector<double> gain;                            // the share of the motion kept per frame (empty: all 1)
   int passes = 0;
 };
 

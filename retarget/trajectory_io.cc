@@ -61,6 +61,9 @@ void validate_trajectory_file(const TrajectoryFile& t, const std::string& path) 
   if (t.beats_per_bar < 0 || t.beats_per_bar > lim::kMaxBeatsPerBar)
     throw tga::InputError(path, 0, "field 'beats_per_bar': expected 0 .. " + std::to_string(lim::kMaxBeatsPerBar));
   lim::require_range(t.amplitude_asked, 0, 10, path, 0, "field 'source.amplitude'", "", "amplitude limit");
+  lim::require_range(t.amplitude_kept, 0, 10, path, 0, "field 'report.amplitude_kept.least'", "", "amplitude limit");
+  lim::require_range(t.amplitude_kept_mean, 0, 10, path, 0, "field 'report.amplitude_kept.mean'", "",
+                     "amplitude limit");
   auto times = [&](const std::vector<double>& v, const char* field) {
     lim::require_count(static_cast<double>(v.size()), lim::kMaxBeats, path, 0, std::string("field '") + field + "'",
                        "times");
@@ -128,6 +131,7 @@ std::string format_trajectory_json(const TrajectoryFile& t) {
                  {"self_contact_key_poses", t.self_contact_key_poses},
                  {"max_pelvis_tilt_deg", t.max_pelvis_tilt_deg},
                  {"velocity_scaled", t.scaled},
+                 {"amplitude_kept", {{"least", t.amplitude_kept}, {"mean", t.amplitude_kept_mean}}},
                  {"zmp",
                   {{"min_margin_before_mm", mm_or_null(t.zmp.zmp_margin_before_m)},
                    {"min_margin_mm", mm_or_null(t.zmp.zmp_margin_after_m)},

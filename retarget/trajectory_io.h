@@ -27,7 +27,11 @@ struct TrajectoryFile {
   int self_contact_key_poses = 0;  // key-poses left touching themselves after avoidance
   double max_pelvis_tilt_deg = 0;
   BalanceFilterResult zmp;     // planted mode: the ZMP filter's before and after
-  double amplitude_asked = 1;  // the request's; kept: amplitude_asked x zmp.amplitude
+  double amplitude_asked = 1;  // the request's
+  // The share of the dance's motion about its mean pose kept: per frame,
+  // amplitude_asked x the ZMP ladder's gain x the torque limit's gain
+  // (note_amplitude_kept); the least and the mean over the frames.
+  double amplitude_kept = 1, amplitude_kept_mean = 1;
   JointTrajectory trajectory;
 };
 

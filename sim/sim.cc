@@ -266,6 +266,15 @@ retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
   if (j.has("report") && j.object("report").has("zmp")) {
     const JsonObject z = j.object("report").object("zmp");
     t.zmp.amplitude = z.number_or("amplitude", 1.0), t.zmp.reached = z.boolean_or("reached", true);
+    t.zmp.mean_amplitude = z.number_or("amplitude_mean", t.zmp.amplitude);
+  }
+  // A trajectory written before report.amplitude_kept: the amplitude asked x
+  // the ZMP filter's share (its torque limit's gain not recorded).
+  t.amplitude_kept = t.amplitude_asked * t.zmp.amplitude,
+  t.amplitude_kept_mean = t.amplitude_asked * t.zmp.mean_amplitude;
+  if (j.has("report") && j.object("report").has("amplitude_kept")) {
+    const JsonObject kept = j.object("report").object("amplitude_kept");
+    t.amplitude_kept = kept.number("least"), t.amplitude_kept_mean = kept.number("mean");
   }
   t.trajectory.rate_hz = j.number("rate_hz");
   t.trajectory.start_s = j.number("start_s");
@@ -695,7 +704,7 @@ std::string format_report_json(const CheckReport& r, const retarget::TrajectoryF
   j["trajectory"] = {
       {"sha256", retarget::trajectory_digest(t)}, {"frames", t.trajectory.frames}, {"rate_hz", t.trajectory.rate_hz}};
   j["seed"] = t.seed;
-  j["amplitude"] = {{"asked", t.amplitude_asked}, {"kept", t.amplitude_asked * t.zmp.amplitude}};
+  j["amplitude"] = {{"asked", t.amplitude_asked}, {"kept", t.amplitude_kept}, {"kept_mean", t.amplitude_kept_mean}};
   j["simulated_s"] = r.simulated_s;
   j["feedforward"] = r.feedforward;
   j["controller"] = {{"rate_hz", r.control_rate_hz},

@@ -60,7 +60,7 @@ std::vector<SweepRow> sweep_rows(const std::vector<JobResult>& results) {
         if (!c.pass) row.failed += (row.failed.empty() ? "" : "; ") + c.name;
       row.cop_mm = 1000 * r.report.min_cop_margin_m;
       row.zmp_mm = 1000 * r.trajectory.zmp.zmp_margin_after_m;
-      row.amplitude = r.trajectory.zmp.amplitude;
+      row.amplitude = r.trajectory.amplitude_kept;
       for (const auto& c : r.report.checks)
         if (c.name == "tracking") row.tracking_rad = c.value;
       row.torque_share = r.report.peak_torque_share;

@@ -44,7 +44,8 @@ struct SweepRow {
   std::string result;             // "pass", "FAIL", or "ERROR" (an input error, in `failed`)
   std::string failed;             // the failing checks, "; "-separated
   double cop_mm = 0, zmp_mm = 0;  // NaN: the run never had a margin
-  double amplitude = 1, tracking_rad = 0, torque_share = 0;
+  double amplitude = 1;           // kept: the least over the frames (the trajectory's amplitude_kept)
+  double tracking_rad = 0, torque_share = 0;
   double wall_s = 0;  // not in the tables: they compare across machines
 };
 std::vector<SweepRow> sweep_rows(const std::vector<JobResult>& results);

@@ -276,7 +276,7 @@ void bench_resynthesis(const std::vector<double>& ms_per_key, double seconds) {
           timed(CLOCK_THREAD_CPUTIME_ID, [&] { run = retarget::retarget_dance(ginga_app::request_of_job(job)); });
       const double keys_s = run.key_poses * ms_per_key[r] / 1000;
       std::printf("  %-11s %10.2f %8.2f %10.2f %10.2f %11d %14.1f\n", run.file.robot_name.c_str(), amplitude,
-                  amplitude * run.file.zmp.amplitude, t.wall_s, t.cpu_s, run.key_poses, t.cpu_s / keys_s);
+                  run.file.amplitude_kept, t.wall_s, t.cpu_s, run.key_poses, t.cpu_s / keys_s);
     }
   }
 }

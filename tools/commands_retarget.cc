@@ -16,12 +16,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The amplitude kept per frame (planted): its mean beside the least.
-std::string kept_mean(const retarget::TrajectoryFile& f) {
-  if (f.zmp.mean_amplitude - f.zmp.amplitude < 0.005) return "";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, " at the least, %.2f on average", f.amplitude_asked * f.zmp.mean_amplitude);
-  return buf;
+// The amplitude kept (docs/formats.md: per frame the asked x the ZMP
+// filter's share x the torque limit's gain): its mean beside the least
+// where they differ, and the ZMP filter's own share (the torque limit's is
+// on its `limits:` line).
+void print_amplitude_kept(const retarget::TrajectoryFile& f) {
+  std::printf("amplitude:  asked %.2f, kept %.2f", f.amplitude_asked, f.amplitude_kept);
+  if (f.amplitude_kept_mean - f.amplitude_kept >= 0.005)
+    std::printf(" at the least, %.2f on average", f.amplitude_kept_mean);
+  std::printf(" (per frame the asked x the ZMP filter's share, %.2f at the least, x the torque limit's gain)\n",
+              f.zmp.amplitude);
 }
 
 // A margin just under its target that counts as reached says so.
@@ -43,12 +47,10 @@ std::string friction_share(double use) {
 void print_zmp_summary(const retarget::TrajectoryFile& f) {
   const auto& z = f.zmp;
   std::printf(
-      "dynamics:   ZMP at least %s inside the feet (target %s; %s, %.2f s outside before the filter); amplitude asked "
-      "%.2f, kept %.2f%s; "
+      "dynamics:   ZMP at least %s inside the feet (target %s; %s, %.2f s outside before the filter); "
       "pelvis shifted up to %.1f mm, %d passes%s\n",
       quantity(z.zmp_margin_after_m, "m").c_str(), quantity(z.zmp_margin_target_m, "m").c_str(),
-      quantity(z.zmp_margin_before_m, "m").c_str(), z.outside_before_s, f.amplitude_asked,
-      f.amplitude_asked * z.amplitude, kept_mean(f).c_str(), 1000 * z.max_shift_m, z.passes,
+      quantity(z.zmp_margin_before_m, "m").c_str(), z.outside_before_s, 1000 * z.max_shift_m, z.passes,
       !z.reached                                     ? " (TARGET NOT MET: the dance is too fast for these feet)"
       : z.zmp_margin_after_m < z.zmp_margin_target_m ? within_tolerance().c_str()
                                                      : "");
@@ -89,6 +91,7 @@ void print_retarget_summary(const RetargetRun& run) {
   std::printf("balance:    COM projection at least %.1f mm inside the support polygon%s\n", f.min_com_margin_mm,
               f.min_com_margin_mm < 0 ? " (OUTSIDE: the dance leans beyond the feet)" : "");
   if (f.mode != "follow") print_zmp_summary(f);
+  print_amplitude_kept(f);
   if (run.mode == retarget::FootMode::stepping)
     std::printf("steps:      %d (the dancer's feet: stances low and still, swings lifted %.0f mm)\n", run.steps.steps(),
                 1000 * run.step_lift_m);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "retarget/pipeline.h"
 #include "retarget/retarget.h"
 #include "tga/reference_dancer.h"
 #include "tga/skeleton_map.h"
@@ -313,4 +314,22 @@ TEST_CASE("A joint leaving its range end at speed is kept in range without a tur
   // the spline's own, give or take the gain's rate (a 0.1 rad band would
   // turn it at its speed^2 / 0.1, several times that).
   CHECK(peak_acc < 1.25 * own);
+}
+
+TEST_CASE("The amplitude kept is the least and mean over the frames of the asked x the ZMP gain x the torque gain",
+          "[retarget]") {
+  TrajectoryFile f;
+  f.amplitude_asked = 0.8, f.trajectory.frames = 3;
+  BalanceFilterResult zmp;
+  zmp.gain = {1, 0.5, 0.9}, zmp.amplitude = 0.5;
+  // Per frame 0.8 x {0.6, 0.5, 0.9}: the least 0.4 (not 0.8 x 0.5 x 0.6,
+  // the product of the leasts), the mean 0.8 x 2 / 3.
+  note_amplitude_kept(zmp, {0.6, 1, 1}, f);
+  CHECK(f.amplitude_kept == Approx(0.4));
+  CHECK(f.amplitude_kept_mean == Approx(0.8 * 2.0 / 3));
+  // A ladder for the whole dance (stepping: no gain per frame), no torque limit.
+  zmp.gain.clear(), zmp.amplitude = 0.64;
+  note_amplitude_kept(zmp, {}, f);
+  CHECK(f.amplitude_kept == Approx(0.8 * 0.64));
+  CHECK(f.amplitude_kept_mean == Approx(0.8 * 0.64));
 }

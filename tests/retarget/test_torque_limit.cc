@@ -82,6 +82,7 @@ TEST_CASE("a motion within the torque limit is left as it is", "[torque_limit]")
   JointTrajectory balanced = with_torques(shaped);
   const auto r = limit_torque(m.get(), limits(100), shaped, with_torques, balanced);
   CHECK(r.passes == 0);
+  CHECK(r.gain.empty());  // all 1
   CHECK(balanced.qpos == shaped.qpos);
 }
 
@@ -102,6 +103,18 @@ TEST_CASE("a flick over the torque limit is scaled down there only", "[torque_li
   CHECK(r.min_gain > 0.25);
   const auto share = torque_shares(m.get(), hw, balanced);
   CHECK(*std::max_element(share.begin(), share.end()) == Approx(r.peak_share_after));
+  // The gain per frame is the one the motion was scaled by: the hinge's
+  // swing about the mean of the motion shaped, after over before.
+  REQUIRE(r.gain.size() == static_cast<size_t>(shaped.frames));
+  CHECK(*std::min_element(r.gain.begin(), r.gain.end()) == r.min_gain);
+  double mean = 0;
+  for (double q : shaped.qpos) mean += q / shaped.frames;
+  for (int f = 0; f < shaped.frames; ++f) {
+    const double before = shaped.qpos[static_cast<size_t>(f)] - mean;
+    if (std::abs(before) > 1e-3)
+      REQUIRE(r.gain[static_cast<size_t>(f)] ==
+              Approx((balanced.qpos[static_cast<size_t>(f)] - mean) / before).margin(1e-9));
+  }
   // Away from the flick (the gain eases over about 0.6 s), the dance is kept
   // about its mean, untouched.
   for (int f = 0; f < shaped.frames; ++f) {

@@ -17,6 +17,7 @@
 #include "sim/export.h"
 #include "sim/foot_slip.h"
 #include "sim/robustness.h"
+#include "sim/sweep.h"
 #include "test_util.h"
 #include "tools/app/job_run.h"
 
@@ -328,8 +329,78 @@ TEST_CASE("The amplitude asked and kept reach the check report", "[sim][certific
   CHECK(t.amplitude_asked == 2);
   const nlohmann::json j = nlohmann::json::parse(format_report_json(CheckReport{}, t, ""));
   CHECK(j["amplitude"]["asked"] == 2.0);
-  CHECK(j["amplitude"]["kept"].get<double>() == Approx(2 * t.zmp.amplitude));
+  CHECK(j["amplitude"]["kept"].get<double>() == t.amplitude_kept);
+  CHECK(j["amplitude"]["kept_mean"].get<double>() == t.amplitude_kept_mean);
   CHECK(t.zmp.amplitude < 1);  // twice the dance does not fit ginga_mini's feet
+  CHECK(t.amplitude_kept <= 2 * t.zmp.amplitude + 1e-12);
+}
+
+namespace {
+
+// The samba at twice its amplitude, 2 s, on a copy of ginga_mini whose
+// hardware.yaml allows 0.01 N m: standing alone needs far more, so the
+// torque limit's gain is at its floor (0.25, limit_torque) at every frame.
+struct WeakSamba {
+  retarget::TrajectoryFile t;
+  WeakSamba() {
+    const fs::path dir = test_util::temp_dir("weak-mini");
+    const fs::path mini = kSrc + "/models/ginga_mini";
+    for (const char* f : {"ginga_mini.xml", "tga_map.yaml"}) fs::copy_file(mini / f, dir / f);
+    write(dir / "hardware.yaml", std::regex_replace(read(mini / "hardware.yaml"), std::regex("torque_limit_nm: 2\\.5"),
+                                                    "torque_limit_nm: 0.01"));
+    retarget::RetargetRequest q = ginga_app::request_of_job(samba().job);
+    q.robot = (dir / "ginga_mini.xml").string(), q.map = "";
+    q.seconds = 2, q.amplitude = 2;
+    t = retarget::retarget_dance(q).file;
+  }
+};
+const WeakSamba& weak_samba() {
+  static const WeakSamba s;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("The amplitude kept counts the torque limit's gain beside the ZMP filter's and the amplitude asked",
+          "[sim][certificate]") {
+  const retarget::TrajectoryFile& t = weak_samba().t;
+  INFO(Catch::rangeToString(t.scaled));
+  REQUIRE(std::any_of(t.scaled.begin(), t.scaled.end(), [](const std::string& s) {
+    return s.rfind("feed-forward torque: peak", 0) == 0 &&
+           s.find("amplitude x 0.25 at the least, 100 %") != std::string::npos;
+  }));
+  REQUIRE(t.zmp.amplitude < 1);  // the ZMP ladder scaled it too
+  CHECK(t.amplitude_kept == Approx(2 * t.zmp.amplitude * 0.25));
+  CHECK(t.amplitude_kept_mean == Approx(2 * t.zmp.mean_amplitude * 0.25));
+  // The sweep's column is the amplitude kept.
+  JobResult r;
+  r.ran = true, r.trajectory = t;
+  CHECK(sweep_rows({r}).front().amplitude == Approx(2 * t.zmp.amplitude * 0.25));
+}
+
+TEST_CASE("The amplitude kept is read back from the trajectory and an older trajectory keeps the ZMP filter's",
+          "[sim][certificate]") {
+  const retarget::TrajectoryFile& t = weak_samba().t;
+  const fs::path dir = test_util::temp_dir("kept-read-back");
+  write(dir / "traj.json", retarget::format_trajectory_json(t));
+  const retarget::TrajectoryFile back = read_trajectory_json((dir / "traj.json").string());
+  CHECK(back.amplitude_kept == t.amplitude_kept);
+  CHECK(back.amplitude_kept_mean == t.amplitude_kept_mean);
+  CHECK(back.zmp.mean_amplitude == t.zmp.mean_amplitude);
+  const nlohmann::json report = nlohmann::json::parse(format_report_json(CheckReport{}, back, ""))["amplitude"];
+  CHECK(report["kept"].get<double>() == t.amplitude_kept);
+  CHECK(report["kept_mean"].get<double>() == t.amplitude_kept_mean);
+  // Written before report.amplitude_kept: the asked x the ZMP filter's share.
+  nlohmann::json old = nlohmann::json::parse(read(dir / "traj.json"));
+  old["report"].erase("amplitude_kept");
+  write(dir / "old.json", old.dump());
+  const retarget::TrajectoryFile was = read_trajectory_json((dir / "old.json").string());
+  CHECK(was.amplitude_kept == Approx(2 * t.zmp.amplitude));
+  CHECK(was.amplitude_kept_mean == Approx(2 * t.zmp.mean_amplitude));
+  // A kept amplitude out of range names its field.
+  old["report"]["amplitude_kept"] = {{"least", -1}, {"mean", 0.5}};
+  write(dir / "bad.json", old.dump());
+  CHECK_THROWS_WITH(read_trajectory_json((dir / "bad.json").string()), Catch::Contains("report.amplitude_kept.least"));
 }
 
 namespace {
