@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <optional>
+#include <stdexcept>
 
 #include "tga/error.h"
 #include "tga/limits.h"
@@ -283,7 +285,23 @@ void add_transitions(ChoreographyModel& model) {
 struct Grouping {
   std::vector<std::vector<const ScoreBar*>> members;
   std::vector<int> of;  // per segment, its group
+  int reopened = 0;     // segments that started one although a recently closed group was within `join`
 };
+
+// Whether a recently closed unit lies within the join distance of segment
+// s (`within`): the closed tier's candidates (indexed), or every recently
+// closed unit (exhaustive).
+template <typename Within>
+bool next_to_closed(UnitIndex& index, size_t s, const Within& within) {
+  for (const UnitIndex::Candidate& c : index.candidates(s, UnitIndex::Tier::closed))
+    if (within(static_cast<size_t>(c.unit))) return true;
+  return false;
+}
+template <typename Within>
+bool next_to_closed(const ActiveUnits& active, const Within& within) {
+  const std::deque<int>& closed = active.recently_closed();
+  return std::any_of(closed.begin(), closed.end(), [&](int u) { return within(static_cast<size_t>(u)); });
+}
 
 Grouping group_segments(const std::vector<const ScoreBar*>& segments, double join, UnitSearch search,
                         int active_units) {
@@ -299,11 +317,15 @@ Grouping group_segments(const std::vector<const ScoreBar*>& segments, double joi
     int best = -1;
     double best_d = join;
     const Pose mean = mean_pose(s->poses);
+    auto distance = [&](size_t u, double limit) -> double {  // INFINITY when more than `limit`
+      if (pose_rms(mean, exemplar_means[u]) > limit) return INFINITY;
+      return pose_distance(s->poses, g.members[u][0]->poses, limit);
+    };
     auto consider = [&](size_t u) {
-      if (pose_rms(mean, exemplar_means[u]) > best_d) return;
-      const double d = pose_distance(s->poses, g.members[u][0]->poses, best_d);
+      const double d = distance(u, best_d);
       if (d <= best_d) best_d = d, best = static_cast<int>(u);
     };
+    auto within = [&](size_t u) { return distance(u, join) <= join; };
     if (index) {  // the same units in the same order, less those the bound rules out
       for (const UnitIndex::Candidate& c : index->candidates(i))
         if (!UnitIndex::rules_out(c.bound_m, best_d)) consider(static_cast<size_t>(c.unit));
@@ -311,11 +333,14 @@ Grouping group_segments(const std::vector<const ScoreBar*>& segments, double joi
       for (int u : active.units()) consider(static_cast<size_t>(u));
     }
     if (best < 0) {
+      if (!active.recently_closed().empty())
+        g.reopened += index ? next_to_closed(*index, i, within) : next_to_closed(active, within);
       best = static_cast<int>(g.members.size()), g.members.emplace_back(), exemplar_means.push_back(mean);
       if (index) index->add(i, best);
     }
-    const int closed = active.dance(best, i);
-    if (index && closed >= 0) index->remove(closed);
+    const ActiveUnits::Change change = active.dance(best, i);
+    if (index && change.closed >= 0) index->close(change.closed);
+    if (index && change.forgotten >= 0) index->forget(change.forgotten);
     g.members[static_cast<size_t>(best)].push_back(s);
     g.of.push_back(best);
   }
@@ -357,8 +382,10 @@ Sequences dance_sequences(const std::vector<Score>& scores, const Grouping& whol
 ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const std::string& style, double join_m,
                                        UnitSearch search, int active_units) {
   if (scores.empty()) throw InputError(style, 0, "no recording to analyse");
+  if (active_units < 1) throw std::invalid_argument("analyse_choreography: active_units must be at least 1");
   ChoreographyModel model;
   model.style = style;
+  model.active_units = active_units;
   model.beats_per_bar = scores[0].beats_per_bar, model.resolution = scores[0].resolution;
   std::vector<const Score*> all;
   std::vector<const ScoreBar*> bars, halves;
@@ -383,6 +410,7 @@ ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const s
   model.join_distance_m = join_m > 0 ? join_m : join_distance(all);
   const Grouping whole = group_segments(bars, model.join_distance_m, search, active_units);
   const Grouping half = group_segments(halves, model.join_distance_m, search, active_units);
+  model.reopened_bars = whole.reopened, model.reopened_halves = half.reopened;
   const Sequences q = dance_sequences(scores, whole, half);
   // Units numbered by first appearance; groups no dance uses are dropped.
   const size_t n_whole = whole.members.size();
@@ -413,6 +441,20 @@ ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const s
   }
   add_transitions(model);
   return model;
+}
+
+std::string closed_units_note(const ChoreographyModel& m) {
+  if (m.reopened_bars + m.reopened_halves == 0) return "";
+  const std::string halves = meter_splits(m.beats_per_bar) ? " and " + std::to_string(m.reopened_halves) +
+                                                                 (m.reopened_halves == 1 ? " half-bar" : " half-bars")
+                                                           : "";
+  char buf[300];
+  std::snprintf(buf, sizeof buf,
+                "%d bar%s%s began a new unit within %.0f mm of one of the %d units closed last (a unit closes once %d "
+                "others were danced after it): the vocabulary holds duplicates",
+                m.reopened_bars, m.reopened_bars == 1 ? "" : "s", halves.c_str(), 1000 * m.join_distance_m,
+                m.active_units, m.active_units);
+  return buf;
 }
 
 namespace {
@@ -886,7 +928,8 @@ std::string format_choreography_model(const ChoreographyModel& m) {
   out += "style: " + yaml_quoted(m.style) + "\nbeats_per_bar: " + std::to_string(m.beats_per_bar) +
          "\nresolution: " + std::to_string(m.resolution) + "\nclasses: " + std::to_string(m.classes()) +
          "\nsource_bpm: " + exact_number(m.source_bpm) + "\ncentroid_height_m: " + exact_number(m.centroid_height) +
-         "\njoin_distance_m: " + exact_number(m.join_distance_m) + "\n" + format_segment_lengths(m.segment_lengths);
+         "\njoin_distance_m: " + exact_number(m.join_distance_m) + "\nactive_units: " + std::to_string(m.active_units) +
+         "\n" + format_segment_lengths(m.segment_lengths);
   out += "units:\n";
   for (const MovementUnit& u : m.units) emit_unit(out, u, m.resolution);
   out += "dances:\n";
@@ -914,10 +957,10 @@ ChoreographyModel parse_choreography_model(const std::string& text, const std::s
       root, "format", "format", [](const std::string& f) { return f == kChoreographyFormat; },
       std::string("'") + kChoreographyFormat + "'");
   const int version = r.value<int>(root, "version", "version");
-  if (version != 1 && version != ChoreographyModel::kSchemaVersion)
+  if (version < 1 || version > ChoreographyModel::kSchemaVersion)
     throw InputError(src, yaml_line(root["version"]),
                      "choreography model version " + std::to_string(version) +
-                         " is not supported (this ginga reads versions 1 and " +
+                         " is not supported (this ginga reads versions 1 to " +
                          std::to_string(ChoreographyModel::kSchemaVersion) + ")");
   ChoreographyModel m;
   m.style = r.value<std::string>(root, "style", "style");
@@ -937,6 +980,12 @@ ChoreographyModel parse_choreography_model(const std::string& text, const std::s
   limits::require_length_m(m.centroid_height, src, yaml_line(root["centroid_height_m"]), "field 'centroid_height_m'");
   m.join_distance_m = r.value<double>(root, "join_distance_m", "join_distance_m");
   limits::require_length_m(m.join_distance_m, src, yaml_line(root["join_distance_m"]), "field 'join_distance_m'");
+  // Versions 1 and 2 do not say: kActiveUnits, what ginga grouped with
+  // since the active vocabulary began (before it, with all units: the same
+  // units for any vocabulary of at most kActiveUnits).
+  if (version >= 3)
+    m.active_units = r.checked<int>(
+        root, "active_units", "active_units", [](int n) { return n >= 1; }, "an integer >= 1");
   const YAML::Node seg = r.require(root, "segment_lengths_m", "segment_lengths_m");
   for (int j = 1; j < kTga20JointCount; ++j) {
     const std::string name(tga20_name(j));

@@ -84,14 +84,29 @@ struct Dance {
   std::vector<DanceBar> bars;
 };
 
+// The active vocabulary: a segment is compared with the kActiveUnits units
+// danced most recently (matched or begun), in the order of the recordings
+// (the bars and the half-bars each keep their own);
+// a unit not danced while as many others were is closed, and a later bar
+// like it begins a new unit. It bounds the search's work per bar whatever
+// the dance's length (docs/method.md s.5a); a dance's own vocabulary is far
+// smaller (the shared dances: 23-34 units each, 96 for three together).
+constexpr int kActiveUnits = 512;
+
 struct ChoreographyModel {
-  // 2: units carry their beats (half-bar units); version 1 files (bar
-  // units only) are read as such.
-  static constexpr int kSchemaVersion = 2;
+  // 3: the active vocabulary's size recorded (active_units); versions 1
+  // (bar units only) and 2 (units carry their beats: half-bar units) are
+  // read as such, with kActiveUnits.
+  static constexpr int kSchemaVersion = 3;
   std::string style;
   int beats_per_bar = 0, resolution = 0;
   double source_bpm = 0, centroid_height = 0;
-  double join_distance_m = 0;  // bars closer than this to a unit's first occurrence joined it
+  double join_distance_m = 0;       // bars closer than this to a unit's first occurrence joined it
+  int active_units = kActiveUnits;  // the active vocabulary's size the units were grouped with
+  // Of the analysis, not stored (the model file has no report; 0 in a
+  // model read): the bars and the half-bars that began a new unit although
+  // a recently closed unit lay within the join distance (analyse_choreography).
+  int reopened_bars = 0, reopened_halves = 0;
   std::array<double, kTga20JointCount> segment_lengths{};
   std::vector<MovementUnit> units;
   std::vector<Dance> dances;  // one per recording analysed
@@ -119,15 +134,6 @@ constexpr double kLocalVariabilityBeats = 1.0 / 32;
 constexpr double kJoinShare = 0.25;
 double join_distance(const std::vector<const Score*>& scores);
 
-// The active vocabulary: a segment is compared with the kActiveUnits units
-// danced most recently (matched or begun), in the order of the recordings
-// (the bars and the half-bars each keep their own);
-// a unit not danced while as many others were is closed, and a later bar
-// like it begins a new unit. It bounds the search's work per bar whatever
-// the dance's length (docs/method.md s.5a); a dance's own vocabulary is far
-// smaller (the shared dances: 23-34 units each, 96 for three together).
-constexpr int kActiveUnits = 512;
-
 // Units from the bars of one or more scores (same B and r): each bar joins
 // the nearest active unit whose first occurrence is within join_distance,
 // else starts a new one. Where the meter splits, the half-bars are grouped the
@@ -142,11 +148,21 @@ constexpr int kActiveUnits = 512;
 // the active units a lower bound cannot rule out (tga/unit_index.h);
 // `exhaustive` to every active unit (the reference the index is checked
 // against). Both find the same units, and both read at most active_units
-// units per segment: linear in the dance's length.
+// units per segment: linear in the dance's length. A segment that begins a
+// unit is also compared with the active_units units closed most recently
+// (never danced again: after the active ones, those danced most recently),
+// to count it in the model's reopened_bars or reopened_halves when one lies
+// within join_distance (its unit is that closed unit's duplicate): exact
+// while at most active_units units have closed, a lower bound beyond, at
+// most as much work again. active_units < 1: std::invalid_argument.
 enum class UnitSearch { indexed, exhaustive };
 ChoreographyModel analyse_choreography(const std::vector<Score>& scores, const std::string& style,
                                        double join_distance_m = 0, UnitSearch search = UnitSearch::indexed,
                                        int active_units = kActiveUnits);
+
+// One line on the segments that began a unit next to a closed one (the
+// model's reopened_bars and reopened_halves), "" when there are none.
+std::string closed_units_note(const ChoreographyModel& model);
 
 // How a vocabulary explains the bars of another score: per bar the nearest
 // bar unit, or the nearest pair of half-bar units (the RMS of the halves'

@@ -104,12 +104,12 @@ double UnitIndex::bound(size_t a, size_t b, double limit2) const {
   return std::sqrt(s);
 }
 
-void UnitIndex::visit(size_t segment, int k, uint64_t key, double gap2, double limit2) {
+void UnitIndex::visit(const Cells& cells, size_t segment, int k, uint64_t key, double gap2, double limit2) {
   UnitSearchCounts& counts = unit_search_counts();
   if (k == grid_dims_) {
     ++counts.cells;
-    const auto it = cells_.find(key);
-    if (it == cells_.end()) return;
+    const auto it = cells.find(key);
+    if (it == cells.end()) return;
     counts.bounds += static_cast<long>(it->second.size());
     for (int unit : it->second) {
       const double b = bound(segment, first_[static_cast<size_t>(unit)], limit2);
@@ -130,15 +130,15 @@ void UnitIndex::visit(size_t segment, int k, uint64_t key, double gap2, double l
     if (next < 0 || next >= extent_[kk]) continue;
     const double gap = step == 0 ? 0 : std::max(0.0, (step < 0 ? x : cell_m_ - x) - margin);
     if (gap2 + gap * gap > limit2) continue;
-    visit(segment, k + 1, key + static_cast<uint64_t>(next) * stride_[kk], gap2 + gap * gap, limit2);
+    visit(cells, segment, k + 1, key + static_cast<uint64_t>(next) * stride_[kk], gap2 + gap * gap, limit2);
   }
 }
 
-const std::vector<UnitIndex::Candidate>& UnitIndex::candidates(size_t segment) {
+const std::vector<UnitIndex::Candidate>& UnitIndex::candidates(size_t segment, Tier tier) {
   found_.clear();
   ++unit_search_counts().segments;
   const double limit = radius_ * (1 + 1e-6) + 1e-12;  // wider than rules_out's margin
-  visit(segment, 0, 0, 0, limit * limit);
+  visit(cells(tier), segment, 0, 0, 0, limit * limit);
   std::sort(found_.begin(), found_.end(), [](const Candidate& a, const Candidate& b) { return a.unit < b.unit; });
   unit_search_counts().candidates += static_cast<long>(found_.size());
   return found_;
@@ -151,28 +151,38 @@ void UnitIndex::add(size_t segment, int unit) {
   for (int k = 0; k < grid_dims_; ++k)
     key += static_cast<uint64_t>(cell_[segment * static_cast<size_t>(grid_dims_) + static_cast<size_t>(k)]) *
            stride_[static_cast<size_t>(k)];
-  cells_[key].push_back(unit);
+  cells(Tier::active)[key].push_back(unit);
   key_.resize(first_.size());
   key_[static_cast<size_t>(unit)] = key;
 }
 
-void UnitIndex::remove(int unit) {
-  std::vector<int>& cell = cells_.at(key_.at(static_cast<size_t>(unit)));
+void UnitIndex::unfile(Tier tier, int unit) {
+  std::vector<int>& cell = cells(tier).at(key_.at(static_cast<size_t>(unit)));
   cell.erase(std::find(cell.begin(), cell.end(), unit));
 }
 
-int ActiveUnits::dance(int unit, size_t segment) {
+void UnitIndex::close(int unit) {
+  unfile(Tier::active, unit);
+  cells(Tier::closed)[key_[static_cast<size_t>(unit)]].push_back(unit);
+}
+
+void UnitIndex::forget(int unit) { unfile(Tier::closed, unit); }
+
+ActiveUnits::Change ActiveUnits::dance(int unit, size_t segment) {
   const size_t u = static_cast<size_t>(unit);
   if (last_.size() <= u) last_.resize(u + 1, SIZE_MAX);
   if (units_.count(unit) != 0) by_recency_.erase({last_[u], unit});
   last_[u] = segment;
   units_.insert(unit);
   by_recency_.insert({segment, unit});
-  if (units_.size() <= capacity_) return -1;
-  const int closed = by_recency_.begin()->second;  // danced least recently
+  Change change;
+  if (units_.size() <= capacity_) return change;
+  change.closed = by_recency_.begin()->second;  // danced least recently
   by_recency_.erase(by_recency_.begin());
-  units_.erase(closed);
-  return closed;
+  units_.erase(change.closed);
+  closed_.push_back(change.closed);
+  if (closed_.size() > capacity_) change.forgotten = closed_.front(), closed_.pop_front();
+  return change;
 }
 
 }  // namespace tga

@@ -19,7 +19,9 @@
 // the units found are those of the exhaustive search, bit for bit.
 #pragma once
 #include <algorithm>
+#include <array>
 #include <cstdint>
+#include <deque>
 #include <set>
 #include <unordered_map>
 #include <utility>
@@ -50,13 +52,19 @@ class UnitIndex {
     int unit = 0;
     double bound_m = 0;  // a lower bound of the RMS distance to the unit's first occurrence
   };
-  // The units whose bound from segment s does not exceed the radius (with
-  // a margin over rounding), in increasing order.
-  const std::vector<Candidate>& candidates(size_t segment);
-  // Segment s is the first occurrence of a new unit.
+  // The units filed: the active ones, searched for a segment's unit, and
+  // the recently closed ones, searched only to count the segments that
+  // begin a unit next to one (ActiveUnits).
+  enum class Tier { active, closed };
+  // The units of a tier whose bound from segment s does not exceed the
+  // radius (with a margin over rounding), in increasing order.
+  const std::vector<Candidate>& candidates(size_t segment, Tier tier = Tier::active);
+  // Segment s is the first occurrence of a new unit (active).
   void add(size_t segment, int unit);
-  // The unit is no longer searched (closed: ActiveUnits).
-  void remove(int unit);
+  // The active unit is closed (moves to the closed tier).
+  void close(int unit);
+  // The closed unit is no longer searched at all.
+  void forget(int unit);
 
   int components() const { return components_; }
   int grid_dims() const { return grid_dims_; }
@@ -71,7 +79,10 @@ class UnitIndex {
   double bound(size_t a, size_t b, double limit2) const;  // INFINITY once its square exceeds limit2
   // Reads the cells about the segment's own from grid dimension k on
   // (key: the cell's number so far), the squared gaps so far `gap2`.
-  void visit(size_t segment, int k, uint64_t key, double gap2, double limit2);
+  using Cells = std::unordered_map<uint64_t, std::vector<int>>;  // a cell's number: its units
+  void visit(const Cells& cells, size_t segment, int k, uint64_t key, double gap2, double limit2);
+  Cells& cells(Tier tier) { return cells_[tier == Tier::closed]; }
+  void unfile(Tier tier, int unit);  // the unit's cell in the tier no longer holds it
 
   double radius_ = 0, cell_m_ = 0;
   int components_ = 0, grid_dims_ = 0;
@@ -81,28 +92,37 @@ class UnitIndex {
   std::vector<double> lowest_cell_;
   std::vector<int64_t> extent_, cell_;
   std::vector<uint64_t> stride_;
-  std::vector<size_t> first_;  // per unit, its first occurrence
-  std::unordered_map<uint64_t, std::vector<int>> cells_;
-  std::vector<uint64_t> key_;  // per unit, its cell's number
+  std::vector<size_t> first_;   // per unit, its first occurrence
+  std::array<Cells, 2> cells_;  // per tier
+  std::vector<uint64_t> key_;   // per unit, its cell's number
   std::vector<Candidate> found_;
 };
 
 // The active vocabulary of the grouping (choreography.h): the `capacity`
-// units danced most recently, the only ones a segment is compared with.
-// Both searches keep it, so they still find the same units.
+// units danced most recently, the only ones a segment is compared with;
+// and the `capacity` units closed most recently (a closed unit is never
+// danced again), compared only with a segment that begins a unit, to
+// count those that begin one next to a closed unit. Both searches keep
+// it, so they still find the same units and count the same segments.
 class ActiveUnits {
  public:
   explicit ActiveUnits(int capacity) : capacity_(static_cast<size_t>(std::max(1, capacity))) {}
-  // The unit (new or matched) is danced by segment s, the segments in
-  // order; returns the unit closed to make room for it, or -1.
-  int dance(int unit, size_t segment);
-  const std::set<int>& units() const { return units_; }  // in increasing order
+  // What dancing a unit changed: the unit closed to make room for it, and
+  // the closed unit that closing it pushed out of the closed ones (-1: none).
+  struct Change {
+    int closed = -1, forgotten = -1;
+  };
+  // The unit (new or matched) is danced by segment s, the segments in order.
+  Change dance(int unit, size_t segment);
+  const std::set<int>& units() const { return units_; }               // in increasing order
+  const std::deque<int>& recently_closed() const { return closed_; }  // in the order they closed
 
  private:
   size_t capacity_;
   std::vector<size_t> last_;                     // per unit, the last segment that danced it
   std::set<std::pair<size_t, int>> by_recency_;  // (last segment, unit) of the active units
   std::set<int> units_;
+  std::deque<int> closed_;
 };
 
 }  // namespace tga

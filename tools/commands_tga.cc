@@ -52,6 +52,7 @@ void print_choreography_summary(const tga::ChoreographyModel& m, int captured_fr
   if (tga::meter_splits(m.beats_per_bar))
     std::printf("half-bars:  %d bars danced as two half-bar units of %d beats, from %d half-bar units\n", halves / 2,
                 m.beats_per_bar / 2, half_units);
+  if (const std::string note = tga::closed_units_note(m); !note.empty()) std::printf("closed:     %s\n", note.c_str());
   std::printf("numbers:    %d stored, %.1f %% of the %d of the 100 Hz recording%s\n", m.numbers_stored(),
               100.0 * m.numbers_stored() / (3.0 * tga::kTga20JointCount * captured_frames),
               3 * tga::kTga20JointCount * captured_frames, m.dances.size() > 1 ? "s" : "");

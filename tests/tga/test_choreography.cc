@@ -163,6 +163,61 @@ TEST_CASE("The active vocabulary: a unit not danced while as many others were is
   }
 }
 
+TEST_CASE("The active vocabulary: the bars that begin a unit next to a closed one are counted", "[choreography]") {
+  // Motions 0, 1, 2 danced twice with two active units, bars only. Hand
+  // count: 2 begins unit 2 and closes unit 0; 0 again begins unit 3 next to
+  // closed unit 0 (1), closing unit 1; 1 begins unit 4 next to it (2),
+  // closing 2; 2 begins unit 5 next to it (3). Closing alone counts
+  // nothing: in 0 1 2 1 2, unit 0 closes and no bar like it comes back.
+  auto analysed = [](const std::vector<int>& order, int active, UnitSearch search) {
+    Score s =
+        make_score(dance_of_units(order), make_metric_grid(beats_every(0.5, 4 * static_cast<int>(order.size())), 4, 2));
+    for (ScoreBar& b : s.bars) b.halves.clear();
+    return analyse_choreography({s}, "units", 0, search, active);
+  };
+  for (UnitSearch search : {UnitSearch::indexed, UnitSearch::exhaustive}) {
+    const ChoreographyModel twice = analysed({0, 1, 2, 0, 1, 2}, 2, search);
+    CHECK(unit_sequence(twice) == std::vector<int>{0, 1, 2, 3, 4, 5});
+    CHECK(twice.active_units == 2);
+    CHECK(twice.reopened_bars == 3);
+    CHECK(twice.reopened_halves == 0);
+    char mm[16];
+    std::snprintf(mm, sizeof mm, "%.0f", 1000 * twice.join_distance_m);
+    CHECK(closed_units_note(twice) == "3 bars and 0 half-bars began a new unit within " + std::string(mm) +
+                                          " mm of one of the 2 units closed last (a unit closes once 2 others were "
+                                          "danced after it): the vocabulary holds duplicates");
+    const ChoreographyModel back = analysed({0, 1, 2, 1, 2}, 2, search);
+    CHECK(unit_sequence(back) == std::vector<int>{0, 1, 2, 1, 2});
+    CHECK(back.reopened_bars == 0);
+    CHECK(closed_units_note(back).empty());
+    // Only the active_units units closed most recently are searched: with
+    // one active unit, unit 0 is pushed out of them (by unit 1) before the
+    // last bar begins unit 3 next to it, so that bar is not counted.
+    const ChoreographyModel one = analysed({0, 1, 2, 0}, 1, search);
+    CHECK(unit_sequence(one) == std::vector<int>{0, 1, 2, 3});
+    CHECK(one.reopened_bars == 0);
+    // All units active: nothing closes, nothing is counted.
+    CHECK(analysed({0, 1, 2, 0, 1, 2}, 3, search).reopened_bars == 0);
+  }
+  // The half-bars keep their own count: three bars of two motions each,
+  // [0|1] [2|0] [1|2], no two bars alike. With three active units each
+  // half recurs, so every bar is danced as two half-bar units; with two,
+  // the halves go as the bars did above (3 counted), none recurs, and the
+  // bars stay whole.
+  const Score halves =
+      make_score(dance_of_halves({{0, 1}, {2, 0}, {1, 2}}), make_metric_grid(beats_every(0.5, 12), 4, 2));
+  for (UnitSearch search : {UnitSearch::indexed, UnitSearch::exhaustive}) {
+    const ChoreographyModel all = analyse_choreography({halves}, "halves", 0, search, 3);
+    CHECK(unit_sequence(all) == std::vector<int>{0, 1, 2, 0, 1, 2});
+    CHECK(all.reopened_halves == 0);
+    const ChoreographyModel two = analyse_choreography({halves}, "halves", 0, search, 2);
+    CHECK(unit_sequence(two) == std::vector<int>{0, 1, 2});
+    CHECK(two.reopened_bars == 0);
+    CHECK(two.reopened_halves == 3);
+    CHECK_THAT(closed_units_note(two), Catch::StartsWith("0 bars and 3 half-bars began a new unit"));
+  }
+}
+
 TEST_CASE("A bar made of two halves that recur elsewhere is danced as two half-bar units", "[choreography]") {
   // P = [0|1] and Q = [1|2] recur as bars; X = [0|2] is no other bar, but
   // its first half is P's and its second Q's.
@@ -304,9 +359,24 @@ TEST_CASE("Choreography model file: format and version checked, reads back bit f
     t.replace(t.find(from), from.size(), to);
     return test_util::error_of([&] { parse_choreography_model(t, "m.yaml"); });
   };
-  CHECK_THAT(error("version: 2", "version: 3"), Catch::Contains("version 3 is not supported"));
-  // A version 1 file (bar units, no 'beats') reads as the same model.
-  std::string v1 = text;
+  CHECK_THAT(error("version: 3", "version: 4"), Catch::Contains("version 4 is not supported"));
+  // The active vocabulary's size: recorded, read back, checked.
+  CHECK(text.find("\nactive_units: 512\n") != std::string::npos);
+  const ChoreographyModel four = analyse_choreography({make_score(rec, make_metric_grid(beats_every(0.5, 16), 4, 2))},
+                                                      "units", 0, UnitSearch::indexed, 4);
+  CHECK(parse_choreography_model(format_choreography_model(four), "m.yaml").active_units == 4);
+  CHECK_THAT(error("active_units: 512", "active_units: 0"),
+             Catch::Contains("m.yaml") && Catch::Contains("field 'active_units': expected an integer >= 1"));
+  CHECK_THAT(error("active_units: 512", "active_units: many"), Catch::Contains("field 'active_units'"));
+  CHECK_THAT(error("active_units: 512\n", ""), Catch::Contains("missing field 'active_units'"));
+  // A version 2 file (no 'active_units') reads as the same model, grouped
+  // with the 512 units ginga's analysis used; a version 1 file (bar units,
+  // no 'beats') too.
+  std::string v2 = text;
+  v2.replace(v2.find("version: 3"), 10, "version: 2");
+  v2.erase(v2.find("active_units: 512\n"), 18);
+  CHECK(format_choreography_model(parse_choreography_model(v2, "v2.yaml")) == text);
+  std::string v1 = v2;
   v1.replace(v1.find("version: 2"), 10, "version: 1");
   for (size_t at; (at = v1.find("    beats: 4\n")) != std::string::npos;) v1.erase(at, 13);
   CHECK(format_choreography_model(parse_choreography_model(v1, "v1.yaml")) == text);

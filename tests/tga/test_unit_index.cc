@@ -139,6 +139,7 @@ TEST_CASE("Unit search: a unit per bar, and still the same work per bar however 
   const double growth = static_cast<double>(all - three) / static_cast<double>(three - half);
   CHECK(growth > 0.87);
   CHECK(growth < 1.15);
-  // At most the active vocabulary is read per bar.
-  CHECK(all <= static_cast<long>(4 * quarter) * tga::kActiveUnits);
+  // At most the active vocabulary is read per bar, and as many recently
+  // closed units for a bar that begins a unit (to count those next to one).
+  CHECK(all <= static_cast<long>(4 * quarter) * 2 * tga::kActiveUnits);
 }
