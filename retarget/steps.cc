@@ -57,26 +57,29 @@ Footprint mean_footprint(const std::vector<FootSample>& foot, int a, int b) {
 }
 
 // One foot's stances: short touches dropped, the first from the start and
-// the last to the end, footprints moved from the stand as the dancer's move.
-// A footprint is the mean over the samples the foot was found down, not
-// over those the first and last stances are stretched to (the foot may be
-// in the air there).
+// the last to the end. A footprint is the dancer's, moved by `shift` (one
+// move for both feet, so the travel between them is the dancer's: a foot
+// first found down after the dancer has travelled steps there), the mean
+// over the samples the foot was found down; its yaw turned from the
+// stand's as the dancer's foot turns from its first sample. The robot
+// starts in its stand: a first stance the dancer begins later is preceded
+// by one at the stand footprint at the start (the foot swings from there).
 std::vector<Stance> foot_stances(const std::vector<double>& t, const std::vector<FootSample>& foot,
-                                 const std::vector<double>& floor_z, const Footprint& stand, const StepOptions& o) {
+                                 const std::vector<double>& floor_z, const Footprint& stand, const Vec2& shift,
+                                 const StepOptions& o) {
   std::vector<std::pair<int, int>> ranges;
   for (auto r : raw_stances(t, foot, floor_z, o))
     if (t[static_cast<size_t>(r.second)] - t[static_cast<size_t>(r.first)] >= o.min_stance_s) ranges.push_back(r);
   const int n = static_cast<int>(t.size());
   if (ranges.empty()) ranges.emplace_back(0, n - 1);  // never still: danced on the spot
   std::vector<Stance> out;
-  Footprint first;
+  if (ranges.front().first > 0) out.push_back(Stance{t.front(), t.front(), stand});
+  const double first_yaw = foot_yaw(foot.front());
   for (const auto& [a, b] : ranges) {
     const Footprint mean = mean_footprint(foot, a, b);
-    if (out.empty()) first = mean;
     Stance s;
     s.start_s = t[static_cast<size_t>(a)], s.end_s = t[static_cast<size_t>(b)];
-    s.footprint.at = stand.at + (mean.at - first.at);
-    s.footprint.yaw_rad = stand.yaw_rad + wrap(mean.yaw_rad - first.yaw_rad);
+    s.footprint = out.empty() ? stand : Footprint{mean.at + shift, stand.yaw_rad + wrap(mean.yaw_rad - first_yaw)};
     out.push_back(s);
   }
   out.front().start_s = t.front(), out.back().end_s = t.back();
@@ -206,9 +209,11 @@ ContactSchedule contact_schedule(const std::vector<double>& t, const std::array<
   // both; in a flight phase the lower foot is taken as down).
   std::vector<double> floor_z(t.size());
   for (size_t i = 0; i < t.size(); ++i) floor_z[i] = std::min(lowest(feet[0][i]), lowest(feet[1][i]));
+  // The dancer's feet at the start onto the robot's stand (their middles).
+  const Vec2 shift = 0.5 * (o.stand[0].at + o.stand[1].at - feet[0][0].ankle.head<2>() - feet[1][0].ankle.head<2>());
   for (int f = 0; f < 2; ++f) {
     c.feet[static_cast<size_t>(f)] =
-        foot_stances(t, feet[static_cast<size_t>(f)], floor_z, o.stand[static_cast<size_t>(f)], o);
+        foot_stances(t, feet[static_cast<size_t>(f)], floor_z, o.stand[static_cast<size_t>(f)], shift, o);
     widen_swings(c.feet[static_cast<size_t>(f)], o);
   }
   one_foot_down(c, t, feet, o);

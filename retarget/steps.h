@@ -53,8 +53,9 @@ struct StepOptions {
   // Passes that resolve overlapping swings by moving lift-off and landing;
   // what overlaps after them is resolved by keeping a foot down.
   int overlap_passes = 10000;
-  // The robot's feet where it stands: the dancer's first footprints map
-  // onto these, later ones move from them as the dancer's do.
+  // The robot's feet where it stands, each foot's first footprint: the
+  // dancer's feet at the first sample map onto them (their middles), and
+  // the later footprints are the dancer's, moved by that one shift.
   std::array<Footprint, 2> stand;
 };
 
