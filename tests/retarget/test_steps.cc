@@ -237,7 +237,7 @@ TEST_CASE("schedule_problem finds what a schedule must not do", "[retarget][step
   CHECK_FALSE(schedule_problem(none, 0, 3).empty());
 }
 
-TEST_CASE("A foot in the air at the start steps from the stand; footprints are where it was down",
+TEST_CASE("A foot in the air at the start steps from the stand, its footprints where it was down",
           "[retarget][steps]") {
   // The left foot in the air (10 cm up) until 0.5 s coming from x = -0.5, down
   // at x = 0 0.5-1.5, up to x = 0.3 (down 2.0-2.5), then up and away to x = 0.8.
