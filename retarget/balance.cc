@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <stdexcept>
 
 #include <Eigen/SVD>
 
@@ -266,6 +267,10 @@ double turn_acceleration_limit(const RobotModel& model, double friction_share) {
     weight += m->body_mass[b] * -m->opt.gravity[2];
   }
   const SoleFriction soles = sole_friction(model, friction_share);
+  if (!(soles.mu > 0))
+    throw tga::InputError(model.morphology.path, 0,
+                          "the soles have no friction (no foot geom that collides with the floor has a sliding "
+                          "friction over 0): planted feet could carry no turn (docs/method.md (21w))");
   GroundWrench still;
   still.force = Vec3(0, 0, weight), still.zmp = com.head<2>();
   const double rho = torsion_radius(soles, still);
@@ -668,6 +673,16 @@ bool lower_gain(const PlantedMisses& miss, const BalanceFilterOptions& opt, doub
   return lowered;
 }
 
+// The ladders' options (BalanceFilterOptions): a rung must step down, by
+// no less than the predicted share allows (21z), and keep something.
+void check_ladder_options(const BalanceFilterOptions& opt) {
+  if (!(opt.max_step_down > 0 && opt.max_step_down <= opt.amplitude_step && opt.amplitude_step < 1))
+    throw std::invalid_argument("balance filter: expected 0 < max_step_down <= amplitude_step < 1");
+  if (!(opt.min_amplitude > 0 && opt.min_amplitude <= 1 && opt.min_gain > 0 && opt.min_gain <= 1))
+    throw std::invalid_argument("balance filter: expected min_amplitude and min_gain in (0, 1]");
+  if (!(opt.friction_share > 0)) throw std::invalid_argument("balance filter: expected friction_share over 0");
+}
+
 // Planted: the soles' friction still overused (21y), said in the trajectory's notes.
 void note_friction(const std::vector<double>& use, double share, JointTrajectory& tr) {
   double peak = 0;  // over the frames where it is bounded
@@ -691,6 +706,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
                                    const FootTrack* steps) {
   const mjModel* m = model.m;
   const Morphology& robot = model.morphology;
+  check_ladder_options(opt);
   BalanceFilterResult res;
   if (robot.free_joint < 0 || tr.frames < 3) return res;
   const auto hull = stand_support_polygon(model);
@@ -761,6 +777,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
   // cart-table's time constant (a ZMP, a shift, answers the motion within it).
   std::vector<double> gain(static_cast<size_t>(tr.frames), 1.0);
   const int ease = std::max(1, static_cast<int>(std::lround(std::sqrt(z_com / 9.81) * tr.rate_hz)));
+  int rungs = 0;  // planted: the gain lowered this many times
   for (double amplitude = 1;; amplitude *= opt.amplitude_step) {
     amplitude = std::max(amplitude, opt.min_amplitude);
     tr = original;
@@ -849,7 +866,16 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     if (!steps) {
       res.friction_use_after = *std::max_element(use.begin(), use.end());
       const PlantedMisses misses{zmp, excess, shift, use, polygon_centre(hull), max_shift};
+      const std::vector<double> danced = gain;
       lowered = lower_gain(misses, opt, opt.min_amplitude < 1 ? opt.min_gain : 1, ease, gain);
+      if (lowered && ++rungs == kMaxPlantedRungs) {  // the cap: this rung's dance is the one kept
+        gain = danced, lowered = false;
+        char note[200];
+        std::snprintf(note, sizeof note,
+                      "amplitude ladder: stopped at its cap of %d rungs, frames still missing (least gain %.2f)",
+                      kMaxPlantedRungs, res.amplitude);
+        tr.scaled.emplace_back(note);
+      }
     }
     if (steps ? (res.reached && within) || amplitude <= opt.min_amplitude : !lowered) {
       if (!steps && res.friction_use_after > 1) note_friction(use, opt.friction_share, tr);

@@ -45,7 +45,10 @@ struct BalanceFilterOptions {
   // friction coefficient: the robust check's lowest draw) is missed, by the
   // share that would meet it (between x max_step_down and x amplitude_step
   // a rung), smoothed over the cart-table's time constant, down to
-  // min_gain. min_amplitude 1 turns the ladder off in either mode.
+  // min_gain, at most kMaxPlantedRungs rungs. min_amplitude 1 turns the
+  // ladder off in either mode. balance_filter throws std::invalid_argument
+  // unless 0 < max_step_down <= amplitude_step < 1, min_amplitude and
+  // min_gain are in (0, 1] and friction_share is over 0.
   double max_shift_share = 0.5;
   double amplitude_step = 0.8, min_amplitude = 0.3;
   double min_gain = 0.2, max_step_down = 0.5, friction_share = 0.5;
@@ -70,6 +73,11 @@ struct BalanceFilterOptions {
 // The margin target counts as reached this close below it (the legs' solve
 // and the 500 Hz ZMP move it by tenths of a millimetre from pass to pass).
 inline constexpr double kZmpMarginTolerance_m = 1e-3;
+// Planted: the amplitude ladder's rungs at most (docs/method.md (21z)). At
+// the default steps a frame goes from 1 to min_gain in 8 rungs
+// (0.8^8 < 0.2); the frames that miss ask in turn as the misses move, so
+// three times that. A ladder cut there keeps its last rung and says so.
+inline constexpr int kMaxPlantedRungs = 24;
 struct BalanceFilterResult {
   double zmp_margin_target_m = 0;
   double zmp_margin_before_m = 0,
@@ -110,7 +118,10 @@ std::vector<double> friction_use(const RobotModel& robot, const JointTrajectory&
 // Planted feet: the yaw acceleration of the whole body standing that the
 // soles' friction carries (docs/method.md (21y)), mu f_z rho / I_z in the
 // stand pose (I_z about the COM's vertical): the pelvis turn's bound
-// (limit_pelvis_turn). ginga_h: 37 N m over its I_z.
+// (limit_pelvis_turn). ginga_h: 37 N m over its I_z. tga::InputError
+// naming the robot's file where the soles have no friction (no sole geom
+// that collides with the floor has any): the bound would be 0, every turn
+// frozen, and planted feet could carry no turn at all.
 double turn_acceleration_limit(const RobotModel& robot, double friction_share);
 
 // Planted mode (docs/method.md (21)): shifts the pelvis horizontally by the cart-table correction

@@ -276,11 +276,12 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     track = foot_track(run.steps, f.trajectory, run.step_lift_m, q.fade_s);
   }
   // The hip yaw joints carry the pelvis turn: slower than them, with room
-  // for the legs' own share of their speed.
-  // Its acceleration within what the soles' friction carries (21y).
+  // for the legs' own share of their speed. Its acceleration within what
+  // the soles' friction carries (21y): a balance measure, so off with the
+  // ZMP filter (the dance checked as it is); the hardware's slew stays.
   if (ro.mode == FootMode::planted)
     limit_pelvis_turn(m.get(), robot, f.trajectory, 0.8 * velocity_limit,
-                      turn_acceleration_limit(model, BalanceFilterOptions{}.friction_share));
+                      q.zmp_filter ? turn_acceleration_limit(model, BalanceFilterOptions{}.friction_share) : INFINITY);
   // The ZMP filter may lower the amplitude (its ladder, per frame when
   // planted): the torque limit's passes start from what it kept, with the
   // ladder off.

@@ -62,16 +62,16 @@ Eigen::VectorXd smooth_gain(const Eigen::VectorXd& ask, int half_width) {
 
 namespace {
 
-// limit_velocity's way for the first (order 1) or second (order 2) derivative.
+// limit_velocity's way for the first (order 1) or second (order 2)
+// derivative, the motion's deviation from `centre` scaled.
 // (q by reference: the callers' Ref is the one written through.)
 VelocityLimitResult limit_rate(Eigen::Ref<Eigen::VectorXd>& q, double rate_hz, double limit, double half_width_s,
-                               int order) {
+                               int order, const Eigen::VectorXd& centre) {
   VelocityLimitResult r;
   const Eigen::VectorXd given = q;
   r.peak_before = r.peak_after = peak_rate(given, rate_hz, order);
   if (r.peak_before <= limit || given.size() < order + 1) return r;
-  const double mean = given.mean();
-  const Eigen::VectorXd deviation = given.array() - mean;
+  const Eigen::VectorXd deviation = given - centre;
   const int h = std::max(1, static_cast<int>(std::lround(half_width_s * rate_hz)));
   Eigen::VectorXd gain = Eigen::VectorXd::Ones(given.size()), scaled = given;
   // Each pass asks, at every too-fast sample, for the gain that would bring
@@ -87,11 +87,13 @@ VelocityLimitResult limit_rate(Eigen::Ref<Eigen::VectorXd>& q, double rate_hz, d
       for (Eigen::Index k = f - 1; k <= f + order - 1; ++k) ask(k) = std::min(ask(k), g);
     }
     gain = gain.cwiseMin(smooth_gain(ask, h));
-    scaled = mean + (gain.array() * deviation.array());
+    scaled = centre.array() + gain.array() * deviation.array();
   }
-  if (const double p = peak_rate(scaled, rate_hz, order); p > limit) {  // the guarantee
-    gain *= limit / p;
-    scaled = mean + (gain.array() * deviation.array());
+  // The guarantee: the scaled deviation's rate brought within what the
+  // centre's own leaves of the limit (all of it about a constant mean).
+  if (const double p = peak_rate(scaled, rate_hz, order); p > limit) {
+    gain *= (limit - peak_rate(centre, rate_hz, order)) / peak_rate(gain.cwiseProduct(deviation), rate_hz, order);
+    scaled = centre.array() + gain.array() * deviation.array();
   }
   q = scaled;
   r.peak_after = peak_rate(scaled, rate_hz, order);
@@ -100,15 +102,32 @@ VelocityLimitResult limit_rate(Eigen::Ref<Eigen::VectorXd>& q, double rate_hz, d
   return r;
 }
 
+// The heading an acceleration bound scales about (docs/method.md (21w)):
+// the motion low-passed by two means over +-2h, so a turn is kept and only
+// the fast twist about it is scaled. A reference that itself accelerates
+// over half the limit (a turn too sharp for the bound) is low-passed over
+// twice the window, and so on up to the mean over the whole motion, about
+// which any bound can be met: half the limit is left to the twist.
+Eigen::VectorXd heading_of(const Eigen::VectorXd& q, double rate_hz, double limit, int h) {
+  for (Eigen::Index w = h; 2 * w < q.size(); w *= 2) {
+    Eigen::VectorXd heading = moving_mean(moving_mean(q, static_cast<int>(w)), static_cast<int>(w));
+    if (peak_rate(heading, rate_hz, 2) <= 0.5 * limit) return heading;
+  }
+  return Eigen::VectorXd::Constant(q.size(), q.mean());
+}
+
 }  // namespace
 
 VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s) {
-  return limit_rate(q, rate_hz, limit, half_width_s, 1);
+  const Eigen::VectorXd mean = Eigen::VectorXd::Constant(q.size(), q.mean());
+  return limit_rate(q, rate_hz, limit, half_width_s, 1, mean);
 }
 
 VelocityLimitResult limit_acceleration(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit,
                                        double half_width_s) {
-  return limit_rate(q, rate_hz, limit, half_width_s, 2);
+  const int h = std::max(1, static_cast<int>(std::lround(half_width_s * rate_hz)));
+  const Eigen::VectorXd heading = heading_of(q, rate_hz, limit, h);
+  return limit_rate(q, rate_hz, limit, half_width_s, 2, heading);
 }
 
 namespace {

@@ -21,8 +21,12 @@ struct VelocityLimitResult {
 VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit,
                                    double half_width_s = 0.15);
 
-// The same for the acceleration (|d2q/dt2|, central differences, rad/s^2):
-// the motion scaled about its mean where it accelerates too hard.
+// The same for the acceleration (|d2q/dt2|, central differences, rad/s^2),
+// the motion scaled where it accelerates too hard about its heading, not
+// its mean (docs/method.md (21w)): the motion low-passed by two means over
+// +-2 half_width_s (wider, up to the mean, where that heading itself
+// accelerates over half the limit). A turn is kept; the twist about it is
+// scaled. The limit always holds.
 VelocityLimitResult limit_acceleration(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit,
                                        double half_width_s = 0.15);
 

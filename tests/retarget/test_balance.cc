@@ -2,15 +2,18 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
 #include "retarget/balance.h"
 #include "retarget/mini_robot.h"
+#include "tga/error.h"
 
 using namespace retarget;
 
@@ -225,6 +228,55 @@ TEST_CASE("A twist the soles' friction cannot hold is danced smaller there only"
   CHECK(res.mean_amplitude > res.amplitude);
   const auto use = friction_use(r.model(), tr, BalanceFilterOptions{}.friction_share);
   CHECK(*std::max_element(use.begin(), use.end()) == Approx(res.friction_use_after));
+}
+
+TEST_CASE("Soles without friction are refused, naming the robot: the turn's bound would freeze every turn",
+          "[retarget][balance]") {
+  const Mini r;
+  CHECK(turn_acceleration_limit(r.model(), 0.5) > 0);
+  const ModelPtr slippery(mj_copyModel(nullptr, r.m.get()));
+  for (int g = 0; g < slippery->ngeom; ++g) slippery->geom_friction[3 * g] = 0;
+  const RobotModel model{slippery.get(), r.mo, r.map};
+  CHECK_THROWS_AS(turn_acceleration_limit(model, 0.5), tga::InputError);
+  CHECK_THROWS_WITH(turn_acceleration_limit(model, 0.5),
+                    Catch::Contains("ginga_mini.xml") && Catch::Contains("the soles have no friction"));
+}
+
+TEST_CASE("The amplitude ladder's options are checked: each rung must step down", "[retarget][balance]") {
+  const Mini r;
+  JointTrajectory tr = sway(r, 0.5, 0.001, 1);
+  const auto refused = [&](const std::function<void(BalanceFilterOptions&)>& set) {
+    BalanceFilterOptions opt;
+    set(opt);
+    JointTrajectory t = tr;
+    CHECK_THROWS_AS(balance_filter(r.model(), t, opt), std::invalid_argument);
+  };
+  refused([](BalanceFilterOptions& o) { o.max_step_down = 0.9; });  // over amplitude_step 0.8
+  refused([](BalanceFilterOptions& o) { o.max_step_down = 0; });
+  refused([](BalanceFilterOptions& o) { o.amplitude_step = 1, o.max_step_down = 0.5; });
+  refused([](BalanceFilterOptions& o) { o.min_gain = 0; });
+  refused([](BalanceFilterOptions& o) { o.min_amplitude = 1.5; });
+  refused([](BalanceFilterOptions& o) { o.friction_share = 0; });
+  BalanceFilterOptions equal;  // a rung of exactly the predicted share is fine
+  equal.max_step_down = equal.amplitude_step;
+  CHECK_NOTHROW(balance_filter(r.model(), tr, equal));
+}
+
+TEST_CASE("The planted amplitude ladder stops at its cap of rungs and says so", "[retarget][balance]") {
+  const Mini r;
+  JointTrajectory tr = sway(r, 3, 0.04, 1.5);  // too big for the feet: it takes x 0.8 rungs to fit
+  BalanceFilterOptions opt;
+  opt.amplitude_step = opt.max_step_down = 0.999;  // 0.1 % a rung: it fits near x 0.9, about 110 rungs down
+  opt.min_gain = 0.05;
+  const BalanceFilterResult res = balance_filter(r.model(), tr, opt);
+  // kMaxPlantedRungs dances tried: the gain lowered by 0.1 % at most each time, 23 times.
+  CHECK(res.amplitude >= std::pow(0.999, kMaxPlantedRungs - 1) - 1e-9);
+  CHECK(res.amplitude < 0.999);
+  REQUIRE(res.gain.size() == static_cast<size_t>(tr.frames));
+  CHECK(*std::min_element(res.gain.begin(), res.gain.end()) == res.amplitude);  // the gain danced, not the next
+  CHECK(std::any_of(tr.scaled.begin(), tr.scaled.end(), [](const std::string& s) {
+    return s.find("stopped at its cap of 24 rungs") != std::string::npos;
+  }));
 }
 
 TEST_CASE("Fading in and out starts and ends at rest and keeps the middle", "[retarget][balance]") {

@@ -244,6 +244,55 @@ TEST_CASE("Planted feet cannot follow a spin: the pelvis turns no faster than th
   CHECK(yaw_of(static_cast<int>(3.15 * 500)) == Approx(3.0).margin(0.02));
 }
 
+TEST_CASE("A planted half turn keeps its heading; the soles' bound scales only the twist about it", "[retarget]") {
+  const Robot r("ginga_mini");
+  const int nq = r.m->nq, qa = r.m->jnt_qposadr[r.mo.free_joint] + 3;
+  // 6 s: a half turn (quintic, 1.5 to 3 s: 3.9 rad/s, 8.1 rad/s^2 at the
+  // most) with a twist of up to 0.2 rad at 3 Hz from 1 to 4 s (75 rad/s^2),
+  // over a steady 0.1 rad lean forward; the bound 30 rad/s^2.
+  const auto heading = [](double t) {
+    const double s = std::clamp((t - 1.5) / 1.5, 0.0, 1.0);
+    return M_PI * s * s * s * (10 - 15 * s + 6 * s * s);
+  };
+  const auto twist = [](double t) {
+    return t > 1 && t < 4 ? 0.2 * std::pow(std::sin(M_PI * (t - 1) / 3), 2) * std::sin(2 * M_PI * 3 * (t - 1)) : 0.0;
+  };
+  JointTrajectory tr;
+  tr.rate_hz = 500;
+  tr.frames = 3001;
+  const Eigen::Quaterniond lean(Eigen::AngleAxisd(0.1, Vec3::UnitY()));
+  for (int f = 0; f < tr.frames; ++f) {
+    std::vector<double> q = r.mo.stand_qpos;
+    const double t = f / 500.0;
+    const Eigen::Quaterniond o = Eigen::Quaterniond(Eigen::AngleAxisd(heading(t) + twist(t), Vec3::UnitZ())) * lean;
+    q[static_cast<size_t>(qa)] = o.w(), q[static_cast<size_t>(qa + 1)] = o.x(), q[static_cast<size_t>(qa + 2)] = o.y(),
+    q[static_cast<size_t>(qa + 3)] = o.z();
+    tr.qpos.insert(tr.qpos.end(), q.begin(), q.end());
+  }
+  limit_pelvis_turn(r.m.get(), r.mo, tr, 10, 30);  // the slew over the 7.7 rad/s danced
+  REQUIRE(tr.scaled.size() == 1);                  // the acceleration bound acted, the slew did not
+  std::vector<double> yaw(static_cast<size_t>(tr.frames));
+  double off = 0, peak = 0;
+  for (int f = 0; f < tr.frames; ++f) {
+    const double* w = &tr.qpos[static_cast<size_t>(f * nq + qa)];
+    const Eigen::Matrix3d o = Eigen::Quaterniond(w[0], w[1], w[2], w[3]).toRotationMatrix();
+    CHECK(std::acos(o(2, 2)) == Approx(0.1).margin(1e-9));  // the tilt kept
+    const double psi = std::atan2(o(1, 0), o(0, 0));
+    yaw[static_cast<size_t>(f)] =
+        f == 0 ? psi : psi + 2 * M_PI * std::round((yaw[static_cast<size_t>(f - 1)] - psi) / (2 * M_PI));
+    off = std::max(off, std::abs(yaw[static_cast<size_t>(f)] - heading(f / 500.0)));
+    if (f >= 2)
+      peak = std::max(peak, std::abs(yaw[static_cast<size_t>(f)] - 2 * yaw[static_cast<size_t>(f - 1)] +
+                                     yaw[static_cast<size_t>(f - 2)]) *
+                                500 * 500);
+  }
+  CHECK(peak <= 30 * (1 + 1e-6));
+  // At every frame within the twist's own 0.2 rad of the heading (scaled
+  // about the dance's mean yaw the heading was pulled 0.88 rad towards it).
+  CHECK(off <= 0.2);
+  CHECK(yaw.back() == Approx(M_PI).margin(1e-9));
+}
+
 TEST_CASE("A spline overshooting a joint's range is eased into it: inside the range, no acceleration spike",
           "[retarget]") {
   const Robot r("ginga_mini");

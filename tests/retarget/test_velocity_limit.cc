@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "retarget/velocity_limit.h"
@@ -107,10 +108,9 @@ TEST_CASE("a joint within its range is left exactly as it is", "[velocity_limit]
   CHECK(q == given);
 }
 
-TEST_CASE("a joint accelerating too hard is scaled about its mean there, its timing kept", "[velocity_limit]") {
+TEST_CASE("a joint accelerating too hard is scaled there, its timing kept", "[velocity_limit]") {
   Eigen::VectorXd q = sway_with_flick();  // the flick: 0.3 (20 pi)^2 = 1184 rad/s^2
   const Eigen::VectorXd given = q;
-  const double mean = given.mean();
   const auto r = limit_acceleration(q, kRate, 100);
   CHECK(r.peak_before == Approx(peak_acceleration(given)));
   CHECK(r.peak_before > 1000);
@@ -119,7 +119,56 @@ TEST_CASE("a joint accelerating too hard is scaled about its mean there, its tim
     const double t = static_cast<double>(f) / kRate;
     // The sway's own 0.5 (2 pi)^2 = 20 rad/s^2 is kept away from the flick.
     if (t < 3.0 || t > 5.5) REQUIRE(q(f) == Approx(given(f)).margin(1e-12));
-    REQUIRE((q(f) - mean) * (given(f) - mean) >= 0);
   }
   CHECK(r.min_gain < 0.2);
+}
+
+TEST_CASE("a turn under the acceleration bound keeps its heading: only the twist about it is scaled",
+          "[velocity_limit]") {
+  // 6 s: a half turn (quintic, 1.5 to 3 s: 10 / sqrt(3) pi / 1.5^2 = 8.1
+  // rad/s^2 at the most) with a twist of up to 0.2 rad at 3 Hz from 1 to 4
+  // s (eased in and out: 75 rad/s^2 at the most), against a 30 rad/s^2
+  // bound (ginga_h's soles).
+  const auto heading = [](double t) {
+    const double s = std::clamp((t - 1.5) / 1.5, 0.0, 1.0);
+    return M_PI * s * s * s * (10 - 15 * s + 6 * s * s);
+  };
+  Eigen::VectorXd q(static_cast<Eigen::Index>(6 * kRate) + 1);
+  for (Eigen::Index f = 0; f < q.size(); ++f) {
+    const double t = static_cast<double>(f) / kRate;
+    const double ease = std::pow(std::sin(M_PI * (t - 1) / 3), 2);
+    q(f) = heading(t) + (t > 1 && t < 4 ? 0.2 * ease * std::sin(2 * M_PI * 3 * (t - 1)) : 0.0);
+  }
+  const Eigen::VectorXd given = q;
+  const auto r = limit_acceleration(q, kRate, 30);
+  REQUIRE(r.peak_before > 60);  // the case is real
+  CHECK(peak_acceleration(q) <= 30 * (1 + 1e-9));
+  CHECK(r.min_gain < 0.6);  // the twist is scaled
+  double off = 0;           // from the heading, at any frame
+  for (Eigen::Index f = 0; f < q.size(); ++f) off = std::max(off, std::abs(q(f) - heading(f / kRate)));
+  // Never further from the heading than the twist itself (scaled about the
+  // mean over the dance, pi / 2 away: 0.88 rad off at 1.8 s).
+  CHECK(off <= 0.2);
+  CHECK(q(0) == given(0));
+  CHECK(q(q.size() - 1) == Approx(M_PI).margin(1e-12));
+}
+
+TEST_CASE("a twist about a still heading is still scaled, towards that heading", "[velocity_limit]") {
+  // 5 s at 0.5 rad: a twist of up to 0.3 rad at 3 Hz from 2 to 3 s (eased
+  // in and out: 0.3 (6 pi)^2 = 107 rad/s^2 at the most), a 30 rad/s^2 bound.
+  Eigen::VectorXd q(static_cast<Eigen::Index>(5 * kRate) + 1);
+  for (Eigen::Index f = 0; f < q.size(); ++f) {
+    const double t = static_cast<double>(f) / kRate;
+    q(f) = 0.5 + (t > 2 && t < 3 ? 0.3 * std::pow(std::sin(M_PI * (t - 2)), 2) * std::sin(2 * M_PI * 3 * (t - 2)) : 0);
+  }
+  const Eigen::VectorXd given = q;
+  const auto r = limit_acceleration(q, kRate, 30);
+  REQUIRE(r.peak_before > 60);
+  CHECK(peak_acceleration(q) <= 30 * (1 + 1e-9));
+  CHECK(r.min_gain < 0.5);
+  for (Eigen::Index f = 0; f < q.size(); ++f) {
+    const double t = static_cast<double>(f) / kRate;
+    if (t < 1 || t > 4) REQUIRE(q(f) == given(f));
+    REQUIRE(std::abs(q(f) - 0.5) <= std::abs(given(f) - 0.5) + 0.01);
+  }
 }
