@@ -539,7 +539,8 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
     tr.scaled.emplace_back(buf);
   }
   // The soles' friction carries the whole body's yaw acceleration up to a
-  // bound (docs/method.md (21y)): a twist beyond it is danced smaller there.
+  // bound (docs/method.md (21y)): a twist beyond it is danced smaller there,
+  // about the heading (21w), so a turn is kept.
   const VelocityLimitResult a = limit_acceleration(yaw, tr.rate_hz, acceleration_limit);
   if (a.peak_before > acceleration_limit) {
     std::snprintf(buf, sizeof buf,

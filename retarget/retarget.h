@@ -150,11 +150,12 @@ void fill_derivatives(const mjModel* m, JointTrajectory& trajectory);
 
 // Planted mode: feet that stay where they stand cannot follow a turn, so
 // the pelvis turns no faster than the hips can follow: its yaw stretched
-// in time where it is faster (limit_slew) than `limit` rad/s, then scaled
-// about its mean where it accelerates harder (limit_acceleration) than
-// acceleration_limit rad/s^2 (what the soles' friction carries,
-// turn_acceleration_limit), its tilt kept; noted in trajectory.scaled. A
-// turn the dancer steps through is danced on the spot.
+// in time where it is faster (limit_slew) than `limit` rad/s, then its
+// twist about its heading scaled where it accelerates harder
+// (limit_acceleration, docs/method.md (21w)) than acceleration_limit
+// rad/s^2 (what the soles' friction carries, turn_acceleration_limit; the
+// heading kept), its tilt kept; noted in trajectory.scaled. A turn the
+// dancer steps through is danced on the spot.
 void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajectory& trajectory, double limit,
                        double acceleration_limit = INFINITY);
 
