@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "retarget/balance.h"
+#include "retarget/pipeline.h"
 #include "retarget/retarget.h"
 #include "tga/reference_dancer.h"
 #include "tga/skeleton_map.h"
@@ -244,7 +246,7 @@ TEST_CASE("Planted feet cannot follow a spin: the pelvis turns no faster than th
   CHECK(yaw_of(static_cast<int>(3.15 * 500)) == Approx(3.0).margin(0.02));
 }
 
-TEST_CASE("A planted half turn keeps its heading; the soles' bound scales only the twist about it", "[retarget]") {
+TEST_CASE("A planted half turn keeps its heading: the soles' bound scales only the twist about it", "[retarget]") {
   const Robot r("ginga_mini");
   const int nq = r.m->nq, qa = r.m->jnt_qposadr[r.mo.free_joint] + 3;
   // 6 s: a half turn (quintic, 1.5 to 3 s: 3.9 rad/s, 8.1 rad/s^2 at the
@@ -291,6 +293,36 @@ TEST_CASE("A planted half turn keeps its heading; the soles' bound scales only t
   // about the dance's mean yaw the heading was pulled 0.88 rad towards it).
   CHECK(off <= 0.2);
   CHECK(yaw.back() == Approx(M_PI).margin(1e-9));
+}
+
+TEST_CASE("Without the ZMP filter the pelvis twists as danced: the soles' bound is a balance measure", "[retarget]") {
+  const Robot r("ginga_h");
+  // CMU 05_20 retargeted frame by frame: its pelvis twists harder than
+  // ginga_h's soles carry (629 rad/s^2 at the most over the whole take).
+  RetargetRequest q;
+  q.model_path = std::string(GINGA_SHARED_DATA) + "/mocap/cmu/05_20-mb.bvh";
+  q.robot = r.path;
+  q.seconds = 4;
+  q.zmp_filter = false;
+  const JointTrajectory tr = retarget_dance(q).file.trajectory;
+  const int nq = r.m->nq, qa = r.m->jnt_qposadr[r.mo.free_joint] + 3;
+  std::vector<double> yaw(static_cast<size_t>(tr.frames));
+  double peak = 0;
+  for (int f = 0; f < tr.frames; ++f) {
+    const double* w = &tr.qpos[static_cast<size_t>(f * nq + qa)];
+    const Eigen::Matrix3d o = Eigen::Quaterniond(w[0], w[1], w[2], w[3]).toRotationMatrix();
+    const double psi = std::atan2(o(1, 0), o(0, 0));
+    yaw[static_cast<size_t>(f)] =
+        f == 0 ? psi : psi + 2 * M_PI * std::round((yaw[static_cast<size_t>(f - 1)] - psi) / (2 * M_PI));
+    if (f >= 2)
+      peak = std::max(peak, std::abs(yaw[static_cast<size_t>(f)] - 2 * yaw[static_cast<size_t>(f - 1)] +
+                                     yaw[static_cast<size_t>(f - 2)]) *
+                                tr.rate_hz * tr.rate_hz);
+  }
+  const double bound = turn_acceleration_limit(r.model(), BalanceFilterOptions{}.friction_share);
+  CAPTURE(peak, bound);
+  CHECK(peak > 2 * bound);  // the dance's own twist, not the bound's
+  for (const auto& note : tr.scaled) CHECK(note.find("the soles' friction carries") == std::string::npos);
 }
 
 TEST_CASE("A spline overshooting a joint's range is eased into it: inside the range, no acceleration spike",
