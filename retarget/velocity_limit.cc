@@ -103,17 +103,24 @@ VelocityLimitResult limit_rate(Eigen::Ref<Eigen::VectorXd>& q, double rate_hz, d
 }
 
 // The heading an acceleration bound scales about (docs/method.md (21w)):
-// the motion low-passed by two means over +-2h, so a turn is kept and only
-// the fast twist about it is scaled. A reference that itself accelerates
-// over half the limit (a turn too sharp for the bound) is low-passed over
-// twice the window, and so on up to the mean over the whole motion, about
-// which any bound can be met: half the limit is left to the twist.
+// the narrowest low-pass (two means over +-h, the gain's own time scale,
+// doubled while it accelerates over half the limit; the mean over the
+// whole motion as the last resort) that leaves half the limit to the twist
+// about it. As much of the motion as fits is kept (a turn, a slow sway
+// beside a flick); only the fast twist about it is scaled.
+// The motion is held at its ends beyond them (a dance fades to rest there):
+// a window clipped at an end would kink the heading's rate where it starts
+// to clip.
 Eigen::VectorXd heading_of(const Eigen::VectorXd& q, double rate_hz, double limit, int h) {
-  for (Eigen::Index w = h; 2 * w < q.size(); w *= 2) {
-    Eigen::VectorXd heading = moving_mean(moving_mean(q, static_cast<int>(w)), static_cast<int>(w));
+  const Eigen::Index n = q.size();
+  for (Eigen::Index w = h; 2 * w < n; w *= 2) {
+    Eigen::VectorXd held(n + 4 * w);
+    held << Eigen::VectorXd::Constant(2 * w, q(0)), q, Eigen::VectorXd::Constant(2 * w, q(n - 1));
+    const int width = static_cast<int>(w);
+    const Eigen::VectorXd heading = moving_mean(moving_mean(held, width), width).segment(2 * w, n);
     if (peak_rate(heading, rate_hz, 2) <= 0.5 * limit) return heading;
   }
-  return Eigen::VectorXd::Constant(q.size(), q.mean());
+  return Eigen::VectorXd::Constant(n, q.mean());
 }
 
 }  // namespace

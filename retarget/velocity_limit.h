@@ -24,7 +24,7 @@ VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz
 // The same for the acceleration (|d2q/dt2|, central differences, rad/s^2),
 // the motion scaled where it accelerates too hard about its heading, not
 // its mean (docs/method.md (21w)): the motion low-passed by two means over
-// +-2 half_width_s (wider, up to the mean, where that heading itself
+// +-half_width_s (wider, up to the mean, while that heading itself
 // accelerates over half the limit). A turn is kept; the twist about it is
 // scaled. The limit always holds.
 VelocityLimitResult limit_acceleration(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit,
