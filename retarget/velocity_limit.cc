@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <functional>
 
 namespace retarget {
 
@@ -63,14 +64,15 @@ Eigen::VectorXd smooth_gain(const Eigen::VectorXd& ask, int half_width) {
 namespace {
 
 // limit_velocity's way for the first (order 1) or second (order 2)
-// derivative, the motion's deviation from `centre` scaled.
+// derivative, the motion's deviation from centre_of(motion) scaled.
 // (q by reference: the callers' Ref is the one written through.)
 VelocityLimitResult limit_rate(Eigen::Ref<Eigen::VectorXd>& q, double rate_hz, double limit, double half_width_s,
-                               int order, const Eigen::VectorXd& centre) {
+                               int order, const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& centre_of) {
   VelocityLimitResult r;
   const Eigen::VectorXd given = q;
   r.peak_before = r.peak_after = peak_rate(given, rate_hz, order);
   if (r.peak_before <= limit || given.size() < order + 1) return r;
+  const Eigen::VectorXd centre = centre_of(given);
   const Eigen::VectorXd deviation = given - centre;
   const int h = std::max(1, static_cast<int>(std::lround(half_width_s * rate_hz)));
   Eigen::VectorXd gain = Eigen::VectorXd::Ones(given.size()), scaled = given;
@@ -90,9 +92,12 @@ VelocityLimitResult limit_rate(Eigen::Ref<Eigen::VectorXd>& q, double rate_hz, d
     scaled = centre.array() + gain.array() * deviation.array();
   }
   // The guarantee: the scaled deviation's rate brought within what the
-  // centre's own leaves of the limit (all of it about a constant mean).
+  // centre's own leaves of the limit (all of it about a constant mean,
+  // where the motion's peak is the deviation's).
   if (const double p = peak_rate(scaled, rate_hz, order); p > limit) {
-    gain *= (limit - peak_rate(centre, rate_hz, order)) / peak_rate(gain.cwiseProduct(deviation), rate_hz, order);
+    const double centre_peak = peak_rate(centre, rate_hz, order);
+    const double deviation_peak = centre_peak == 0 ? p : peak_rate(gain.cwiseProduct(deviation), rate_hz, order);
+    gain *= (limit - centre_peak) / deviation_peak;
     scaled = centre.array() + gain.array() * deviation.array();
   }
   q = scaled;
@@ -126,15 +131,15 @@ Eigen::VectorXd heading_of(const Eigen::VectorXd& q, double rate_hz, double limi
 }  // namespace
 
 VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s) {
-  const Eigen::VectorXd mean = Eigen::VectorXd::Constant(q.size(), q.mean());
-  return limit_rate(q, rate_hz, limit, half_width_s, 1, mean);
+  return limit_rate(q, rate_hz, limit, half_width_s, 1,
+                    [](const Eigen::VectorXd& given) { return Eigen::VectorXd::Constant(given.size(), given.mean()); });
 }
 
 VelocityLimitResult limit_acceleration(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit,
                                        double half_width_s) {
   const int h = std::max(1, static_cast<int>(std::lround(half_width_s * rate_hz)));
-  const Eigen::VectorXd heading = heading_of(q, rate_hz, limit, h);
-  return limit_rate(q, rate_hz, limit, half_width_s, 2, heading);
+  return limit_rate(q, rate_hz, limit, half_width_s, 2,
+                    [&](const Eigen::VectorXd& given) { return heading_of(given, rate_hz, limit, h); });
 }
 
 namespace {
