@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <functional>
 
 namespace retarget {
 
@@ -62,16 +63,17 @@ Eigen::VectorXd smooth_gain(const Eigen::VectorXd& ask, int half_width) {
 
 namespace {
 
-// limit_velocity's way for the first (order 1) or second (order 2) derivative.
+// limit_velocity's way for the first (order 1) or second (order 2)
+// derivative, the motion's deviation from centre_of(motion) scaled.
 // (q by reference: the callers' Ref is the one written through.)
 VelocityLimitResult limit_rate(Eigen::Ref<Eigen::VectorXd>& q, double rate_hz, double limit, double half_width_s,
-                               int order) {
+                               int order, const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& centre_of) {
   VelocityLimitResult r;
   const Eigen::VectorXd given = q;
   r.peak_before = r.peak_after = peak_rate(given, rate_hz, order);
   if (r.peak_before <= limit || given.size() < order + 1) return r;
-  const double mean = given.mean();
-  const Eigen::VectorXd deviation = given.array() - mean;
+  const Eigen::VectorXd centre = centre_of(given);
+  const Eigen::VectorXd deviation = given - centre;
   const int h = std::max(1, static_cast<int>(std::lround(half_width_s * rate_hz)));
   Eigen::VectorXd gain = Eigen::VectorXd::Ones(given.size()), scaled = given;
   // Each pass asks, at every too-fast sample, for the gain that would bring
@@ -87,11 +89,16 @@ VelocityLimitResult limit_rate(Eigen::Ref<Eigen::VectorXd>& q, double rate_hz, d
       for (Eigen::Index k = f - 1; k <= f + order - 1; ++k) ask(k) = std::min(ask(k), g);
     }
     gain = gain.cwiseMin(smooth_gain(ask, h));
-    scaled = mean + (gain.array() * deviation.array());
+    scaled = centre.array() + gain.array() * deviation.array();
   }
-  if (const double p = peak_rate(scaled, rate_hz, order); p > limit) {  // the guarantee
-    gain *= limit / p;
-    scaled = mean + (gain.array() * deviation.array());
+  // The guarantee: the scaled deviation's rate brought within what the
+  // centre's own leaves of the limit (all of it about a constant mean,
+  // where the motion's peak is the deviation's).
+  if (const double p = peak_rate(scaled, rate_hz, order); p > limit) {
+    const double centre_peak = peak_rate(centre, rate_hz, order);
+    const double deviation_peak = centre_peak == 0 ? p : peak_rate(gain.cwiseProduct(deviation), rate_hz, order);
+    gain *= (limit - centre_peak) / deviation_peak;
+    scaled = centre.array() + gain.array() * deviation.array();
   }
   q = scaled;
   r.peak_after = peak_rate(scaled, rate_hz, order);
@@ -100,15 +107,39 @@ VelocityLimitResult limit_rate(Eigen::Ref<Eigen::VectorXd>& q, double rate_hz, d
   return r;
 }
 
+// The heading an acceleration bound scales about (docs/method.md (21w)):
+// the narrowest low-pass (two means over +-h, the gain's own time scale,
+// doubled while it accelerates over half the limit; the mean over the
+// whole motion as the last resort) that leaves half the limit to the twist
+// about it. As much of the motion as fits is kept (a turn, a slow sway
+// beside a flick); only the fast twist about it is scaled.
+// The motion is held at its ends beyond them (a dance fades to rest there):
+// a window clipped at an end would kink the heading's rate where it starts
+// to clip.
+Eigen::VectorXd heading_of(const Eigen::VectorXd& q, double rate_hz, double limit, int h) {
+  const Eigen::Index n = q.size();
+  for (Eigen::Index w = h; 2 * w < n; w *= 2) {
+    Eigen::VectorXd held(n + 4 * w);
+    held << Eigen::VectorXd::Constant(2 * w, q(0)), q, Eigen::VectorXd::Constant(2 * w, q(n - 1));
+    const int width = static_cast<int>(w);
+    const Eigen::VectorXd heading = moving_mean(moving_mean(held, width), width).segment(2 * w, n);
+    if (peak_rate(heading, rate_hz, 2) <= 0.5 * limit) return heading;
+  }
+  return Eigen::VectorXd::Constant(n, q.mean());
+}
+
 }  // namespace
 
 VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit, double half_width_s) {
-  return limit_rate(q, rate_hz, limit, half_width_s, 1);
+  return limit_rate(q, rate_hz, limit, half_width_s, 1,
+                    [](const Eigen::VectorXd& given) { return Eigen::VectorXd::Constant(given.size(), given.mean()); });
 }
 
 VelocityLimitResult limit_acceleration(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit,
                                        double half_width_s) {
-  return limit_rate(q, rate_hz, limit, half_width_s, 2);
+  const int h = std::max(1, static_cast<int>(std::lround(half_width_s * rate_hz)));
+  return limit_rate(q, rate_hz, limit, half_width_s, 2,
+                    [&](const Eigen::VectorXd& given) { return heading_of(given, rate_hz, limit, h); });
 }
 
 namespace {
