@@ -269,8 +269,8 @@ double turn_acceleration_limit(const RobotModel& model, double friction_share) {
   const SoleFriction soles = sole_friction(model, friction_share);
   if (!(soles.mu > 0))
     throw tga::InputError(model.morphology.path, 0,
-                          "the soles have no friction (no foot geom that collides with the floor has a sliding "
-                          "friction over 0): planted feet could carry no turn (docs/method.md (21w))");
+                          "a foot geom that collides with the floor has no sliding friction (the soles' friction "
+                          "is taken as their least geom's): planted feet could carry no turn (docs/method.md (21y))");
   GroundWrench still;
   still.force = Vec3(0, 0, weight), still.zmp = com.head<2>();
   const double rho = torsion_radius(soles, still);

@@ -195,13 +195,13 @@ void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
 
 void note_amplitude_kept(const BalanceFilterResult& zmp, const std::vector<double>& torque_gain, TrajectoryFile& file) {
   const int frames = file.trajectory.frames;
-  double least = INFINITY, sum = 0;
+  double least = INFINITY, sum = 0;  // of the shares, x the asked after: exact when every share is 1
   for (size_t f = 0; f < static_cast<size_t>(frames); ++f) {
-    const double kept = file.amplitude_asked * (zmp.gain.empty() ? zmp.amplitude : zmp.gain[f]) *
-                        (torque_gain.empty() ? 1 : torque_gain[f]);
-    least = std::min(least, kept), sum += kept;
+    const double share = (zmp.gain.empty() ? zmp.amplitude : zmp.gain[f]) * (torque_gain.empty() ? 1 : torque_gain[f]);
+    least = std::min(least, share), sum += share;
   }
-  file.amplitude_kept = least, file.amplitude_kept_mean = sum / frames;
+  file.amplitude_kept = file.amplitude_asked * (frames > 0 ? least : 1);
+  file.amplitude_kept_mean = file.amplitude_asked * (frames > 0 ? sum / frames : 1);
 }
 
 RetargetRun retarget_dance(const RetargetRequest& q) {

@@ -544,7 +544,7 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
   const VelocityLimitResult a = limit_acceleration(yaw, tr.rate_hz, acceleration_limit);
   if (a.peak_before > acceleration_limit) {
     std::snprintf(buf, sizeof buf,
-                  "pelvis turn: peak %.0f rad/s^2 over the %.0f rad/s^2 the soles' friction carries, amplitude x %.2f "
+                  "pelvis turn: peak %.0f rad/s^2 over the %.0f rad/s^2 the soles' friction carries, twist x %.2f "
                   "at the least, %.0f %% of the dance scaled",
                   a.peak_before, acceleration_limit, a.min_gain, 100 * a.scaled_share);
     tr.scaled.emplace_back(buf);

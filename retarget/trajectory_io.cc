@@ -61,9 +61,16 @@ void validate_trajectory_file(const TrajectoryFile& t, const std::string& path) 
   if (t.beats_per_bar < 0 || t.beats_per_bar > lim::kMaxBeatsPerBar)
     throw tga::InputError(path, 0, "field 'beats_per_bar': expected 0 .. " + std::to_string(lim::kMaxBeatsPerBar));
   lim::require_range(t.amplitude_asked, 0, 10, path, 0, "field 'source.amplitude'", "", "amplitude limit");
-  lim::require_range(t.amplitude_kept, 0, 10, path, 0, "field 'report.amplitude_kept.least'", "", "amplitude limit");
-  lim::require_range(t.amplitude_kept_mean, 0, 10, path, 0, "field 'report.amplitude_kept.mean'", "",
-                     "amplitude limit");
+  if (!std::isnan(t.amplitude_kept) || !std::isnan(t.amplitude_kept_mean)) {  // NaN: not recorded (an older file)
+    lim::require_range(t.amplitude_kept, 0, 10, path, 0, "field 'report.amplitude_kept.least'", "", "amplitude limit");
+    lim::require_range(t.amplitude_kept_mean, 0, 10, path, 0, "field 'report.amplitude_kept.mean'", "",
+                       "amplitude limit");
+    // Each frame keeps at most the amplitude asked: least <= mean <= asked.
+    if (!(t.amplitude_kept <= t.amplitude_kept_mean + 1e-9 && t.amplitude_kept_mean <= t.amplitude_asked + 1e-9))
+      throw tga::InputError(path, 0,
+                            "field 'report.amplitude_kept': expected least <= mean <= the amplitude asked "
+                            "(source.amplitude)");
+  }
   auto times = [&](const std::vector<double>& v, const char* field) {
     lim::require_count(static_cast<double>(v.size()), lim::kMaxBeats, path, 0, std::string("field '") + field + "'",
                        "times");

@@ -268,10 +268,9 @@ retarget::TrajectoryFile read_trajectory_json(const std::string& path) {
     t.zmp.amplitude = z.number_or("amplitude", 1.0), t.zmp.reached = z.boolean_or("reached", true);
     t.zmp.mean_amplitude = z.number_or("amplitude_mean", t.zmp.amplitude);
   }
-  // A trajectory written before report.amplitude_kept: the amplitude asked x
-  // the ZMP filter's share (its torque limit's gain not recorded).
-  t.amplitude_kept = t.amplitude_asked * t.zmp.amplitude,
-  t.amplitude_kept_mean = t.amplitude_asked * t.zmp.mean_amplitude;
+  // A trajectory written before report.amplitude_kept: not known (its
+  // torque limit's gain was not recorded), NaN (null in the check report).
+  t.amplitude_kept = NAN, t.amplitude_kept_mean = NAN;
   if (j.has("report") && j.object("report").has("amplitude_kept")) {
     const JsonObject kept = j.object("report").object("amplitude_kept");
     t.amplitude_kept = kept.number("least"), t.amplitude_kept_mean = kept.number("mean");

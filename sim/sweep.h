@@ -74,7 +74,7 @@ struct SweepInputs {
   std::vector<std::pair<std::string, std::string>> files;  // (label, sha256)
 };
 struct SweepPart {
-  static constexpr int kSchemaVersion = 2;
+  static constexpr int kSchemaVersion = 3;
   SweepShard shard;
   size_t jobs_total = 0;
   std::string jobs_sha256;                        // a digest of the whole list: shards of one list agree

@@ -18,14 +18,17 @@ namespace {
 
 // The amplitude kept (docs/formats.md: per frame the asked x the ZMP
 // filter's share x the torque limit's gain): its mean beside the least
-// where they differ, and the ZMP filter's own share (the torque limit's is
-// on its `limits:` line).
+// where they differ, and the ZMP filter's own share where it lowered the
+// dance (the torque limit's is on its `limits:` line; follow mode and
+// --no-zmp-filter have no share).
 void print_amplitude_kept(const retarget::TrajectoryFile& f) {
   std::printf("amplitude:  asked %.2f, kept %.2f", f.amplitude_asked, f.amplitude_kept);
   if (f.amplitude_kept_mean - f.amplitude_kept >= 0.005)
     std::printf(" at the least, %.2f on average", f.amplitude_kept_mean);
-  std::printf(" (per frame the asked x the ZMP filter's share, %.2f at the least, x the torque limit's gain)\n",
-              f.zmp.amplitude);
+  if (f.zmp.amplitude < 1)
+    std::printf(" (per frame the asked x the ZMP filter's share, %.2f at the least, x the torque limit's gain)",
+                f.zmp.amplitude);
+  std::printf("\n");
 }
 
 // A margin just under its target that counts as reached says so.

@@ -239,7 +239,7 @@ TEST_CASE("Soles without friction are refused, naming the robot: the turn's boun
   const RobotModel model{slippery.get(), r.mo, r.map};
   CHECK_THROWS_AS(turn_acceleration_limit(model, 0.5), tga::InputError);
   CHECK_THROWS_WITH(turn_acceleration_limit(model, 0.5),
-                    Catch::Contains("ginga_mini.xml") && Catch::Contains("the soles have no friction"));
+                    Catch::Contains("ginga_mini.xml") && Catch::Contains("has no sliding friction"));
 }
 
 TEST_CASE("The amplitude ladder's options are checked: each rung must step down", "[retarget][balance]") {

@@ -412,4 +412,12 @@ TEST_CASE("The amplitude kept is the least and mean over the frames of the asked
   note_amplitude_kept(zmp, {}, f);
   CHECK(f.amplitude_kept == Approx(0.8 * 0.64));
   CHECK(f.amplitude_kept_mean == Approx(0.8 * 0.64));
+  // Nothing scaled over many frames: exactly the asked (a sum of the asked
+  // per frame drifts above it in the last bits; the file's reader refuses a
+  // mean over the asked).
+  f.amplitude_asked = 0.6, f.trajectory.frames = 10501;
+  zmp.amplitude = 1;
+  note_amplitude_kept(zmp, {}, f);
+  CHECK(f.amplitude_kept == 0.6);
+  CHECK(f.amplitude_kept_mean == 0.6);
 }

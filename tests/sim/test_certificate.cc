@@ -378,7 +378,7 @@ TEST_CASE("The amplitude kept counts the torque limit's gain beside the ZMP filt
   CHECK(sweep_rows({r}).front().amplitude == Approx(2 * t.zmp.amplitude * 0.25));
 }
 
-TEST_CASE("The amplitude kept is read back from the trajectory and an older trajectory keeps the ZMP filter's",
+TEST_CASE("The amplitude kept is read back from the trajectory and an older trajectory's is unknown",
           "[sim][certificate]") {
   const retarget::TrajectoryFile& t = weak_samba().t;
   const fs::path dir = test_util::temp_dir("kept-read-back");
@@ -390,17 +390,28 @@ TEST_CASE("The amplitude kept is read back from the trajectory and an older traj
   const nlohmann::json report = nlohmann::json::parse(format_report_json(CheckReport{}, back, ""))["amplitude"];
   CHECK(report["kept"].get<double>() == t.amplitude_kept);
   CHECK(report["kept_mean"].get<double>() == t.amplitude_kept_mean);
-  // Written before report.amplitude_kept: the asked x the ZMP filter's share.
+  // Written before report.amplitude_kept: its torque limit's gain was not
+  // recorded, so the amplitude kept is unknown (null in the check report),
+  // not the ZMP filter's share alone (here twice the true figure).
   nlohmann::json old = nlohmann::json::parse(read(dir / "traj.json"));
   old["report"].erase("amplitude_kept");
   write(dir / "old.json", old.dump());
   const retarget::TrajectoryFile was = read_trajectory_json((dir / "old.json").string());
-  CHECK(was.amplitude_kept == Approx(2 * t.zmp.amplitude));
-  CHECK(was.amplitude_kept_mean == Approx(2 * t.zmp.mean_amplitude));
-  // A kept amplitude out of range names its field.
-  old["report"]["amplitude_kept"] = {{"least", -1}, {"mean", 0.5}};
-  write(dir / "bad.json", old.dump());
-  CHECK_THROWS_WITH(read_trajectory_json((dir / "bad.json").string()), Catch::Contains("report.amplitude_kept.least"));
+  CHECK(std::isnan(was.amplitude_kept));
+  CHECK(std::isnan(was.amplitude_kept_mean));
+  const nlohmann::json unknown = nlohmann::json::parse(format_report_json(CheckReport{}, was, ""))["amplitude"];
+  CHECK(unknown["kept"].is_null());
+  CHECK(unknown["kept_mean"].is_null());
+  // A kept amplitude out of range names its field; so does one that no
+  // frame could keep (least over mean, or mean over the amplitude asked).
+  const auto refused = [&](double least, double mean, const char* says) {
+    old["report"]["amplitude_kept"] = {{"least", least}, {"mean", mean}};
+    write(dir / "bad.json", old.dump());
+    CHECK_THROWS_WITH(read_trajectory_json((dir / "bad.json").string()), Catch::Contains(says));
+  };
+  refused(-1, 0.5, "report.amplitude_kept.least");
+  refused(0.5, 0.1, "least <= mean <= the amplitude asked");
+  refused(0.5, 2.5, "least <= mean <= the amplitude asked");
 }
 
 namespace {

@@ -120,7 +120,7 @@ namespace {
 std::string one_job_summary(const std::string& fields, const std::string& total = "1") {
   std::string inputs = "[";
   for (int i = 0; i < std::stoi(total); ++i) inputs += std::string(i ? ", " : "") + R"({"name": "a", "files": []})";
-  return R"({"format": "ginga-sweep-summary", "version": 2, "shard": {"index": 1, "count": 1}, "jobs_sha256": "x",
+  return R"({"format": "ginga-sweep-summary", "version": 3, "shard": {"index": 1, "count": 1}, "jobs_sha256": "x",
             "jobs_total": )" +
          total + R"(, "jobs": [{)" + fields + R"(}], "inputs": )" + inputs + "]}";
 }
