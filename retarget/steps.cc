@@ -56,22 +56,53 @@ Footprint mean_footprint(const std::vector<FootSample>& foot, int a, int b) {
   return out;
 }
 
-// One foot's stances: short touches dropped, the first from the start and
-// the last to the end. A footprint is the dancer's, moved by `shift` (one
-// move for both feet, so the travel between them is the dancer's: a foot
-// first found down after the dancer has travelled steps there), the mean
-// over the samples the foot was found down; its yaw turned from the
-// stand's as the dancer's foot turns from its first sample. The robot
-// starts in its stand: a first stance the dancer begins later is preceded
-// by one at the stand footprint at the start (the foot swings from there).
-std::vector<Stance> foot_stances(const std::vector<double>& t, const std::vector<FootSample>& foot,
-                                 const std::vector<double>& floor_z, const Footprint& stand, const Vec2& shift,
-                                 const StepOptions& o) {
-  std::vector<std::pair<int, int>> ranges;
+using Ranges = std::vector<std::pair<int, int>>;
+
+// One foot's stances as sample ranges, short touches dropped (never still:
+// one range, danced on the spot).
+Ranges stance_ranges(const std::vector<double>& t, const std::vector<FootSample>& foot,
+                     const std::vector<double>& floor_z, const StepOptions& o) {
+  Ranges ranges;
   for (auto r : raw_stances(t, foot, floor_z, o))
     if (t[static_cast<size_t>(r.second)] - t[static_cast<size_t>(r.first)] >= o.min_stance_s) ranges.push_back(r);
-  const int n = static_cast<int>(t.size());
-  if (ranges.empty()) ranges.emplace_back(0, n - 1);  // never still: danced on the spot
+  if (ranges.empty()) ranges.emplace_back(0, static_cast<int>(t.size()) - 1);
+  return ranges;
+}
+
+// Where each foot's footprints go on the robot: the dancer's moved by an
+// offset. A foot down at the start moves from its stand footprint as the
+// dancer's foot moves from its first (a stamp in place lands where it
+// stood); a foot first down later by the mean offset of the feet down at
+// the start, so the travel between the feet is the dancer's (a foot first
+// found down after the dancer travelled steps there); with neither down at
+// the start, the dancer's ankles at the first key-pose onto the stand's.
+std::array<Vec2, 2> footprint_offsets(const std::array<std::vector<FootSample>, 2>& feet,
+                                      const std::array<Ranges, 2>& ranges, const StepOptions& o) {
+  std::array<Vec2, 2> offset;
+  Vec2 down_sum = Vec2::Zero();
+  int down = 0;
+  for (size_t f = 0; f < 2; ++f) {
+    if (ranges[f].front().first > 0) continue;
+    offset[f] = o.stand[f].at - mean_footprint(feet[f], 0, ranges[f].front().second).at;
+    down_sum += offset[f], ++down;
+  }
+  const Vec2 shared =
+      down ? Vec2(down_sum / down)
+           : Vec2(0.5 * (o.stand[0].at + o.stand[1].at - feet[0][0].ankle.head<2>() - feet[1][0].ankle.head<2>()));
+  for (size_t f = 0; f < 2; ++f)
+    if (ranges[f].front().first > 0) offset[f] = shared;
+  return offset;
+}
+
+// One foot's stances from its ranges, the first from the start and the
+// last to the end. A footprint is the dancer's, moved by `offset`
+// (footprint_offsets), the mean over the samples the foot was found down;
+// its yaw turned from the stand's as the dancer's foot turns from its
+// first sample. The robot starts in its stand: a first stance the dancer
+// begins later is preceded by one at the stand footprint at the start (the
+// foot swings from there).
+std::vector<Stance> foot_stances(const std::vector<double>& t, const std::vector<FootSample>& foot,
+                                 const Ranges& ranges, const Footprint& stand, const Vec2& offset) {
   std::vector<Stance> out;
   if (ranges.front().first > 0) out.push_back(Stance{t.front(), t.front(), stand});
   const double first_yaw = foot_yaw(foot.front());
@@ -79,7 +110,7 @@ std::vector<Stance> foot_stances(const std::vector<double>& t, const std::vector
     const Footprint mean = mean_footprint(foot, a, b);
     Stance s;
     s.start_s = t[static_cast<size_t>(a)], s.end_s = t[static_cast<size_t>(b)];
-    s.footprint = out.empty() ? stand : Footprint{mean.at + shift, stand.yaw_rad + wrap(mean.yaw_rad - first_yaw)};
+    s.footprint = out.empty() ? stand : Footprint{mean.at + offset, stand.yaw_rad + wrap(mean.yaw_rad - first_yaw)};
     out.push_back(s);
   }
   out.front().start_s = t.front(), out.back().end_s = t.back();
@@ -209,12 +240,11 @@ ContactSchedule contact_schedule(const std::vector<double>& t, const std::array<
   // both; in a flight phase the lower foot is taken as down).
   std::vector<double> floor_z(t.size());
   for (size_t i = 0; i < t.size(); ++i) floor_z[i] = std::min(lowest(feet[0][i]), lowest(feet[1][i]));
-  // The dancer's feet at the start onto the robot's stand (their middles).
-  const Vec2 shift = 0.5 * (o.stand[0].at + o.stand[1].at - feet[0][0].ankle.head<2>() - feet[1][0].ankle.head<2>());
-  for (int f = 0; f < 2; ++f) {
-    c.feet[static_cast<size_t>(f)] =
-        foot_stances(t, feet[static_cast<size_t>(f)], floor_z, o.stand[static_cast<size_t>(f)], shift, o);
-    widen_swings(c.feet[static_cast<size_t>(f)], o);
+  const std::array<Ranges, 2> ranges{stance_ranges(t, feet[0], floor_z, o), stance_ranges(t, feet[1], floor_z, o)};
+  const std::array<Vec2, 2> offset = footprint_offsets(feet, ranges, o);
+  for (size_t f = 0; f < 2; ++f) {
+    c.feet[f] = foot_stances(t, feet[f], ranges[f], o.stand[f], offset[f]);
+    widen_swings(c.feet[f], o);
   }
   one_foot_down(c, t, feet, o);
   keep_apart(c, o);

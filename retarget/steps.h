@@ -53,9 +53,10 @@ struct StepOptions {
   // Passes that resolve overlapping swings by moving lift-off and landing;
   // what overlaps after them is resolved by keeping a foot down.
   int overlap_passes = 10000;
-  // The robot's feet where it stands, each foot's first footprint: the
-  // dancer's feet at the first sample map onto them (their middles), and
-  // the later footprints are the dancer's, moved by that one shift.
+  // The robot's feet where it stands, each foot's first footprint: a foot
+  // down at the start moves from it as the dancer's foot moves; a foot
+  // first down later keeps its place beside those (docs/method.md s.8.4,
+  // Footprints).
   std::array<Footprint, 2> stand;
 };
 

@@ -85,14 +85,14 @@ TEST_CASE("Standing still is one stance per foot where the robot stands", "[reta
   check_stance(c.feet[1][0], 0, 3, 0, -0.1);
 }
 
-TEST_CASE("A side step: the robot starts in its stand and steps where the dancer's foot lands", "[retarget][steps]") {
-  // The dancer's feet at the start (middle at the origin) onto the robot's
-  // stand (middle at the origin too): the footprints after the first are the dancer's.
+TEST_CASE("A side step: the left foot's stance moves as the dancer's, from the stand", "[retarget][steps]") {
+  // Both feet down at the start: each moves from its stand footprint as the
+  // dancer's moves from its first (0.3 to the left, from 0.15 to 0.45).
   const ContactSchedule c = schedule_of({{0, 1.0, 1.5, Eigen::Vector2d(0, 0.45)}});
   CHECK(c.steps() == 1);
   REQUIRE(c.feet[0].size() == 2);
   check_stance(c.feet[0][0], 0, 1.0, 0, 0.1);
-  check_stance(c.feet[0][1], 1.5, 3, 0, 0.45);
+  check_stance(c.feet[0][1], 1.5, 3, 0, 0.4);
   REQUIRE(c.feet[1].size() == 1);
   check_stance(c.feet[1][0], 0, 3, 0, -0.1);
 }
@@ -103,8 +103,8 @@ TEST_CASE("A step forward and back is two steps, the middle stance forward", "[r
   CHECK(c.steps() == 2);
   REQUIRE(c.feet[0].size() == 3);
   check_stance(c.feet[0][0], 0, 1.0, 0, 0.1);
-  check_stance(c.feet[0][1], 1.5, 2.0, 0.3, 0.15);
-  check_stance(c.feet[0][2], 2.5, 3, 0, 0.15);
+  check_stance(c.feet[0][1], 1.5, 2.0, 0.3, 0.1);
+  check_stance(c.feet[0][2], 2.5, 3, 0, 0.1);
 }
 
 TEST_CASE("A stamp in place is a step onto the same footprint", "[retarget][steps]") {
@@ -112,7 +112,7 @@ TEST_CASE("A stamp in place is a step onto the same footprint", "[retarget][step
   CHECK(c.steps() == 1);
   REQUIRE(c.feet[1].size() == 2);
   check_stance(c.feet[1][0], 0, 1.0, 0, -0.1);
-  check_stance(c.feet[1][1], 1.5, 3, 0, -0.15);
+  check_stance(c.feet[1][1], 1.5, 3, 0, -0.1);
 }
 
 TEST_CASE("A touch shorter than the minimum stance is danced in the air", "[retarget][steps]") {
@@ -122,7 +122,7 @@ TEST_CASE("A touch shorter than the minimum stance is danced in the air", "[reta
   CHECK(c.steps() == 1);
   REQUIRE(c.feet[0].size() == 2);
   check_stance(c.feet[0][0], 0, 1.0, 0, 0.1);
-  check_stance(c.feet[0][1], 2.0, 3, 0.2, 0.15);
+  check_stance(c.feet[0][1], 2.0, 3, 0.2, 0.1);
 }
 
 TEST_CASE("A jump is danced with the lower foot kept down until the other lands", "[retarget][steps]") {
@@ -133,32 +133,32 @@ TEST_CASE("A jump is danced with the lower foot kept down until the other lands"
   REQUIRE(c.feet[0].size() == 2);
   REQUIRE(c.feet[1].size() == 2);
   check_stance(c.feet[1][0], 0, 1.0, 0, -0.1);
-  check_stance(c.feet[1][1], 1.5, 3, 0.2, -0.15);
+  check_stance(c.feet[1][1], 1.5, 3, 0.2, -0.1);
   // Waits for the right to land at 1.5, then the minimum swing (0.2 s).
   check_stance(c.feet[0][0], 0, 1.5, 0, 0.1);
-  check_stance(c.feet[0][1], 1.7, 3, 0.2, 0.15);
+  check_stance(c.feet[0][1], 1.7, 3, 0.2, 0.1);
 }
 
 TEST_CASE("A foot crossing the other is kept the minimum distance beside it", "[retarget][steps]") {
   // The left foot to y = -0.25 (0.1 right of the right foot): onto the robot
-  // y = -0.25, moved back to 0.1 left of the right foot's -0.1.
+  // y = 0.1 - 0.4 = -0.3, moved back to 0.1 left of the right foot's -0.1.
   const ContactSchedule c = schedule_of({{0, 1.0, 1.5, Eigen::Vector2d(0, -0.25)}});
   REQUIRE(c.feet[0].size() == 2);
   check_stance(c.feet[0][1], 1.5, 3, 0, 0.0);
 }
 
 TEST_CASE("A step beyond the robot's reach is shortened to it", "[retarget][steps]") {
-  // Forward 0.8: (0.8, 0.15) is 0.84 from the right foot at (0, -0.1); the
-  // stride shortened along the heading, 0.25 beside kept: sqrt(0.6^2 - 0.25^2) ahead.
+  // Forward 0.8: (0.8, 0.1) is 0.82 from the right foot at (0, -0.1); the
+  // stride shortened along the heading, 0.2 beside kept: sqrt(0.6^2 - 0.2^2) ahead.
   const ContactSchedule c = schedule_of({{0, 1.0, 1.5, Eigen::Vector2d(0.8, 0.15)}});
   REQUIRE(c.feet[0].size() == 2);
-  check_stance(c.feet[0][1], 1.5, 3, std::sqrt(0.36 - 0.0625), 0.15);
+  check_stance(c.feet[0][1], 1.5, 3, std::sqrt(0.36 - 0.04), 0.1);
 }
 
 TEST_CASE("The reach clamp keeps the feet the minimum distance apart", "[retarget][steps]") {
-  // Forward 1.0 to y = -0.05: 0.1 beside the right foot (the minimum).
-  // Scaling the whole offset to 0.6 would put it 0.06 beside.
-  const ContactSchedule c = schedule_of({{0, 1.0, 1.5, Eigen::Vector2d(1.0, -0.05)}});
+  // Forward 1.0 and onto the robot y = 0: 0.1 beside the right foot (the
+  // minimum). Scaling the whole offset to 0.6 would put it 0.06 beside.
+  const ContactSchedule c = schedule_of({{0, 1.0, 1.5, Eigen::Vector2d(1.0, 0.05)}});
   REQUIRE(c.feet[0].size() == 2);
   check_stance(c.feet[0][1], 1.5, 3, std::sqrt(0.36 - 0.01), 0.0);
   CHECK((c.feet[0][1].footprint.at - c.feet[1][0].footprint.at).norm() == Approx(0.6));
@@ -203,7 +203,7 @@ TEST_CASE("A foot whose wait passes its next stance swings on to the one after",
       {{0, 1.0, 1.5, Eigen::Vector2d(0.3, 0.15)}, {0, 2.0, 2.5, Eigen::Vector2d(0.6, 0.15)}, right}, options());
   REQUIRE(c.feet[0].size() == 2);
   check_stance(c.feet[0][0], 0, 2.2, 0, 0.1);
-  check_stance(c.feet[0][1], 2.5, 3, 0.6, 0.15);
+  check_stance(c.feet[0][1], 2.5, 3, 0.6, 0.1);
 }
 
 TEST_CASE("Overlapping swings the passes leave are resolved by keeping a foot down", "[retarget][steps]") {
@@ -241,8 +241,9 @@ TEST_CASE("A foot in the air at the start steps from the stand, its footprints w
           "[retarget][steps]") {
   // The left foot in the air (10 cm up) until 0.5 s coming from x = -0.5, down
   // at x = 0 0.5-1.5, up to x = 0.3 (down 2.0-2.5), then up and away to x = 0.8.
-  // The dancer's feet at the start (middle (-0.25, 0)) onto the stand's
-  // (middle (0, 0)): the dancer's footprints 0.25 ahead.
+  // The right foot down at the start: its offset onto the stand, (0, 0.05),
+  // moves the left's footprints too (the dancer's feet 0.3 apart when the
+  // left lands, the robot's too), not the airborne left foot's x = -0.5.
   std::vector<double> t;
   std::array<std::vector<FootSample>, 2> feet;
   for (int i = 0; i <= 60; ++i) {
@@ -263,30 +264,29 @@ TEST_CASE("A foot in the air at the start steps from the stand, its footprints w
   }
   const ContactSchedule c = contact_schedule(t, feet, options());
   REQUIRE(c.feet[0].size() == 3);
-  check_stance(c.feet[0][0], 0, 0, 0, 0.1);           // the robot's stand
-  check_stance(c.feet[0][1], 0.55, 1.5, 0.25, 0.15);  // still from 0.55
-  // Still from 2.05, not averaged over the flight after 2.5: (0.55, 0.15),
-  // 0.60 from the right foot, so shortened to the reach along the heading.
-  check_stance(c.feet[0][2], 2.05, 3, std::sqrt(0.36 - 0.0625), 0.15);
+  check_stance(c.feet[0][0], 0, 0, 0, 0.1);       // the robot's stand
+  check_stance(c.feet[0][1], 0.55, 1.5, 0, 0.2);  // still from 0.55, level with the right foot as the dancer's
+  // Still from 2.05, not averaged over the flight after 2.5.
+  check_stance(c.feet[0][2], 2.05, 3, 0.3, 0.2);
 }
 
 TEST_CASE("A walk keeps the dancer's travel between the feet: a foot first down late lands where it travelled",
           "[retarget][steps]") {
   // The right foot in the air at the start, landing 0.3 ahead at 0.5 s; the
-  // left steps to 0.6 (1.0-1.5), the right to 0.9 (2.0-2.5). Every footprint
-  // after the stand is the dancer's (the feet's middles coincide at the
-  // start): the right foot's first landing is a step, not the stand.
+  // left steps to 0.6 (1.0-1.5), the right to 0.9 (2.0-2.5). The left, down
+  // at the start, moves from its stand by (0, -0.05); the right by the same,
+  // so its first landing is a step 0.3 ahead of the left, not the stand.
   Move first{1, -0.05, 0.5, Eigen::Vector2d(0.3, -0.15)};
   const ContactSchedule c = checked_schedule(
       {first, {0, 1.0, 1.5, Eigen::Vector2d(0.6, 0.15)}, {1, 2.0, 2.5, Eigen::Vector2d(0.9, -0.15)}}, options());
   CHECK(c.steps() == 3);
   REQUIRE(c.feet[0].size() == 2);
   check_stance(c.feet[0][0], 0, 1.0, 0, 0.1);
-  check_stance(c.feet[0][1], 1.5, 3, 0.6, 0.15);
+  check_stance(c.feet[0][1], 1.5, 3, 0.6, 0.1);
   REQUIRE(c.feet[1].size() == 3);
   check_stance(c.feet[1][0], 0, 0, 0, -0.1);
-  check_stance(c.feet[1][1], 0.5, 2.0, 0.3, -0.15);
-  check_stance(c.feet[1][2], 2.5, 3, 0.9, -0.15);
+  check_stance(c.feet[1][1], 0.5, 2.0, 0.3, -0.2);
+  check_stance(c.feet[1][2], 2.5, 3, 0.9, -0.2);
 }
 
 TEST_CASE("A swing lifts the foot from footprint to footprint with zero velocity at both ends", "[retarget][steps]") {
