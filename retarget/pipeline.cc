@@ -336,7 +336,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   }
   note_amplitude_kept(f.zmp, torque_gain, f);
   f.scaled = f.trajectory.scaled;
-  f.min_com_margin_mm = 1e9;
+  f.min_com_margin_mm = poses.empty() || std::isnan(poses.front().com_margin_m) ? NAN : INFINITY;  // planted only
   for (const auto& p : poses) {
     for (int j = 0; j < tga::kTga20JointCount; ++j) {
       f.residual_mean_mm[static_cast<size_t>(j)] +=
@@ -344,7 +344,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
       f.residual_max_mm[static_cast<size_t>(j)] =
           std::max(f.residual_max_mm[static_cast<size_t>(j)], 1000 * p.residual_m[static_cast<size_t>(j)]);
     }
-    f.min_com_margin_mm = std::min(f.min_com_margin_mm, 1000 * p.com_margin_m);
+    f.min_com_margin_mm = std::fmin(f.min_com_margin_mm, 1000 * p.com_margin_m);
     f.self_contact_key_poses += p.self_contacts > 0;
     f.max_pelvis_tilt_deg = std::max(f.max_pelvis_tilt_deg, p.pelvis_tilt_rad * 180 / M_PI);
   }

@@ -263,8 +263,11 @@ std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& model, const tga:
       mj_comPos(m, d);
       const double* com = d->subtree_com + 3 * robot.root_body;
       const Eigen::Vector2d c(com[0], com[1]);
+      // Measured against the stand's polygon: planted mode's only (where the
+      // feet move, the ZMP against each frame's support is the measure).
+      if (opt.mode != FootMode::planted) break;
       kp.com_margin_m = polygon_margin(hull, c);
-      if (opt.mode != FootMode::planted || kp.com_margin_m >= com_margin) break;
+      if (kp.com_margin_m >= com_margin) break;
       // Move the body (not the feet) so the COM heads for the polygon's centre.
       const Eigen::Vector2d to_centre = hull_centre - c;
       shift += to_centre.normalized() * std::min(to_centre.norm(), com_margin - kp.com_margin_m + 1e-3);
@@ -447,15 +450,17 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
   // too fast, keeping its timing (the beat cannot move), to 97 % of the
   // limit: the feet re-planted afterwards and the check's derivatives move a
   // peak by up to about 1 %.
+  constexpr double kVelocityShare = 0.97;
   for (const auto& jt : robot.joints) {
     if (jt.type != mjJNT_HINGE) continue;
-    const VelocityLimitResult v = limit_velocity(s.col(jt.qpos), rate_hz, 0.97 * vlimit);
-    if (v.peak_before <= 0.97 * vlimit) continue;
-    char buf[200];
-    std::snprintf(
-        buf, sizeof buf,
-        "%s: peak %.2f rad/s over the %.2f rad/s limit, amplitude x %.2f at the least, %.0f %% of the dance scaled",
-        jt.name.c_str(), v.peak_before, vlimit, v.min_gain, 100 * v.scaled_share);
+    const VelocityLimitResult v = limit_velocity(s.col(jt.qpos), rate_hz, kVelocityShare * vlimit);
+    if (v.peak_before <= kVelocityShare * vlimit) continue;
+    char buf[240];
+    std::snprintf(buf, sizeof buf,
+                  "%s: peak %.2f rad/s over the %.2f rad/s it is kept under (%.0f %% of its %.2f rad/s limit), "
+                  "amplitude x %.2f at the least, %.0f %% of the dance scaled",
+                  jt.name.c_str(), v.peak_before, kVelocityShare * vlimit, 100 * kVelocityShare, vlimit, v.min_gain,
+                  100 * v.scaled_share);
     tr.scaled.emplace_back(buf);
   }
   tr.qpos.resize(static_cast<size_t>(tr.frames * nq));

@@ -55,8 +55,8 @@ struct RobotKeyPose {
   double time = 0;
   std::vector<double> qpos;
   std::array<double, tga::kTga20JointCount> residual_m{};
-  double com_margin_m = 0;  // signed distance of the COM projection to the support polygon edge (planted)
-  int self_contacts = 0;    // robot geoms still touching each other after the avoidance passes
+  double com_margin_m = NAN;  // signed distance of the COM projection to the stand polygon's edge (planted only)
+  int self_contacts = 0;      // robot geoms still touching each other after the avoidance passes
   double pelvis_tilt_rad = 0;
 };
 

@@ -136,7 +136,7 @@ void UnitIndex::visit(const Cells& cells, size_t segment, int k, uint64_t key, d
 
 const std::vector<UnitIndex::Candidate>& UnitIndex::candidates(size_t segment, Tier tier) {
   found_.clear();
-  ++unit_search_counts().segments;
+  ++(tier == Tier::active ? unit_search_counts().segments : unit_search_counts().closed_searches);
   const double limit = radius_ * (1 + 1e-6) + 1e-12;  // wider than rules_out's margin
   visit(cells(tier), segment, 0, 0, 0, limit * limit);
   std::sort(found_.begin(), found_.end(), [](const Candidate& a, const Candidate& b) { return a.unit < b.unit; });

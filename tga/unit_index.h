@@ -34,7 +34,9 @@ namespace tga {
 // The search's work, counted per thread (the analysis runs one grouping
 // per thread): what makes it linear or not, measured without a clock.
 struct UnitSearchCounts {
-  long segments = 0;    // candidate searches
+  long segments = 0;         // segments searched for their unit (the active tier's searches)
+  long closed_searches = 0;  // the closed tier's searches (segments that begin a unit)
+  // Over both tiers' searches:
   long cells = 0;       // grid cells looked up
   long bounds = 0;      // lower bounds evaluated (units read from the grid's cells)
   long candidates = 0;  // units handed back: at most one exact distance each

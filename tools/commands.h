@@ -56,6 +56,7 @@ using retarget::RetargetRequest;
 using retarget::RetargetRun;
 void print_retarget_summary(const RetargetRun& run);
 void print_check_report(const std::string& label, const sim::CheckReport& report);
+void print_amplitude_kept(const retarget::TrajectoryFile& f);  // the amplitude: line
 // A value for people: m as mm, share as %, "undefined" where not finite.
 std::string quantity(double value, const std::string& unit);
 // The robust check with a progress bar; the worst of the rollouts.

@@ -172,6 +172,7 @@ void add_check_command(CLI::App& app, Action& action) {
       sim::CheckReport r = run_check(*q, in);
       r.job = in.job, r.scene_sha256 = in.scene_sha256;
       print_check_report(q->input, r);
+      print_amplitude_kept(in.trajectory);
       print_rollouts(r);
       if (!q->report.empty())
         tga::write_file_atomic(q->report, sim::format_report_json(r, in.trajectory, in.scene_path));

@@ -14,15 +14,19 @@ namespace ginga_cli {
 
 namespace fs = std::filesystem;
 
-namespace {
-
 // The amplitude kept (docs/formats.md: per frame the asked x the ZMP
 // filter's share x the torque limit's gain): its mean beside the least
 // where they differ, and the ZMP filter's own share where it lowered the
 // dance (the torque limit's is on its `limits:` line; follow mode and
-// --no-zmp-filter have no share).
+// --no-zmp-filter have no share). A trajectory written before the figure
+// existed reads it as unknown.
 void print_amplitude_kept(const retarget::TrajectoryFile& f) {
-  std::printf("amplitude:  asked %.2f, kept %.2f", f.amplitude_asked, f.amplitude_kept);
+  std::printf("amplitude:  asked %.2f, ", f.amplitude_asked);
+  if (!std::isfinite(f.amplitude_kept)) {
+    std::printf("kept unknown (the trajectory was written before ginga recorded it)\n");
+    return;
+  }
+  std::printf("kept %.2f", f.amplitude_kept);
   if (f.amplitude_kept_mean - f.amplitude_kept >= 0.005)
     std::printf(" at the least, %.2f on average", f.amplitude_kept_mean);
   if (f.zmp.amplitude < 1)
@@ -30,6 +34,8 @@ void print_amplitude_kept(const retarget::TrajectoryFile& f) {
                 f.zmp.amplitude);
   std::printf("\n");
 }
+
+namespace {
 
 // A margin just under its target that counts as reached says so.
 std::string within_tolerance() {
@@ -91,8 +97,12 @@ void print_retarget_summary(const RetargetRun& run) {
               1000 * run.seconds_per_key_pose, f.mode.c_str(), f.variability ? "variability" : "fixed",
               static_cast<unsigned long long>(f.seed),
               f.variability ? (", " + std::to_string(run.forced) + " forced joints").c_str() : "");
-  std::printf("balance:    COM projection at least %.1f mm inside the support polygon%s\n", f.min_com_margin_mm,
-              f.min_com_margin_mm < 0 ? " (OUTSIDE: the dance leans beyond the feet)" : "");
+  if (std::isnan(f.min_com_margin_mm))
+    std::printf("balance:    COM projection not measured: the feet move (mode %s), the stand's polygon is not theirs\n",
+                f.mode.c_str());
+  else
+    std::printf("balance:    COM projection at least %.1f mm inside the support polygon%s\n", f.min_com_margin_mm,
+                f.min_com_margin_mm < 0 ? " (OUTSIDE: the dance leans beyond the feet)" : "");
   if (f.mode != "follow") print_zmp_summary(f);
   print_amplitude_kept(f);
   if (run.mode == retarget::FootMode::stepping)

@@ -75,7 +75,8 @@ TEST_CASE("Planted mode: feet flat and fixed and the COM over the feet at every 
     for (tga::DanceStyle style : {tga::DanceStyle::samba, tga::DanceStyle::charleston}) {
       INFO(name << " " << tga::dance_style_name(style));
       const Robot r(name);
-      const JointTrajectory tr = retarget_reference(r, style, FootMode::planted);
+      std::vector<RobotKeyPose> keys;
+      const JointTrajectory tr = retarget_reference(r, style, FootMode::planted, &keys);
       const auto feet = planted_feet(r.model());
       const auto hull = stand_support_polygon(r.model());
       DataPtr d = make_data(r.m.get());
@@ -106,6 +107,7 @@ TEST_CASE("Planted mode: feet flat and fixed and the COM over the feet at every 
       CHECK(worst_mm < 1.0);
       CHECK(worst_deg < 1.0);
       CHECK(min_margin > 0);
+      CHECK(std::all_of(keys.begin(), keys.end(), [](const RobotKeyPose& k) { return k.com_margin_m > 0; }));
       // Pelvis tilt within the bound at every sample (0.35 rad plus the spline's overshoot).
       double tilt = 0;
       for (int f = 0; f < tr.frames; ++f) {
@@ -159,6 +161,20 @@ TEST_CASE("Follow mode lets the feet dance, the trajectory is on the music grid"
     }
   }
   CHECK(checked >= static_cast<int>(r.mo.joints.size()));  // at least a whole key-pose
+  // A velocity note's peak is above the speed it names (the slowing acts
+  // from 97 % of the limit: a peak under the limit is slowed too).
+  int velocity_notes = 0;
+  for (const auto& note : tr.scaled) {
+    double peak = 0, kept_under = 0;
+    if (std::sscanf(note.c_str(), "%*[^:]: peak %lf rad/s over the %lf rad/s it is kept under", &peak, &kept_under) !=
+        2)
+      continue;
+    ++velocity_notes;
+    CHECK(peak > kept_under);
+  }
+  CHECK(velocity_notes > 0);
+  // The COM margin is the stand polygon's, planted mode's only: unmeasured here.
+  CHECK(std::all_of(keys.begin(), keys.end(), [](const RobotKeyPose& k) { return std::isnan(k.com_margin_m); }));
   // The kicks lift a foot: the feet are not held.
   double lift = 0;
   DataPtr d = make_data(r.m.get());

@@ -323,16 +323,22 @@ TEST_CASE("A fixed-base robot proves no balance, a root jump to 1e300 is refused
 }
 
 TEST_CASE("The amplitude asked and kept reach the check report", "[sim][certificate]") {
+  // Through the file `ginga check` reads: twice the samba does not fit
+  // ginga_mini's feet, and nothing else lowers it (its feed-forward stays
+  // within the motors), so the least kept is the asked x the ZMP ladder's
+  // least share, and the mean lies between that and the asked.
   retarget::RetargetRequest q = ginga_app::request_of_job(samba().job);
   q.seconds = 2, q.amplitude = 2;
-  const retarget::TrajectoryFile t = retarget::retarget_dance(q).file;
-  CHECK(t.amplitude_asked == 2);
+  const retarget::TrajectoryFile made = retarget::retarget_dance(q).file;
+  const fs::path path = test_util::temp_dir("amplitude-report") / "t.json";
+  write(path, retarget::format_trajectory_json(made));
+  const retarget::TrajectoryFile t = read_trajectory_json(path.string());
   const nlohmann::json j = nlohmann::json::parse(format_report_json(CheckReport{}, t, ""));
+  REQUIRE(t.zmp.amplitude < 1);
   CHECK(j["amplitude"]["asked"] == 2.0);
-  CHECK(j["amplitude"]["kept"].get<double>() == t.amplitude_kept);
-  CHECK(j["amplitude"]["kept_mean"].get<double>() == t.amplitude_kept_mean);
-  CHECK(t.zmp.amplitude < 1);  // twice the dance does not fit ginga_mini's feet
-  CHECK(t.amplitude_kept <= 2 * t.zmp.amplitude + 1e-12);
+  CHECK(j["amplitude"]["kept"].get<double>() == Approx(2 * t.zmp.amplitude).epsilon(1e-9));
+  CHECK(j["amplitude"]["kept_mean"].get<double>() > j["amplitude"]["kept"].get<double>());
+  CHECK(j["amplitude"]["kept_mean"].get<double>() < 2.0);
 }
 
 namespace {

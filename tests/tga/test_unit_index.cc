@@ -64,6 +64,26 @@ TEST_CASE("Unit search: a repeating dance finds its units, one candidate per sea
   CHECK(c.candidates == 390);  // every repeat: exactly its own unit
 }
 
+TEST_CASE("Unit search: the closed tier's searches are counted apart from the segments'", "[choreography][index]") {
+  // The bench reads the work per segment: a segment that begins a unit
+  // also searches the closed units, which must not count as a second
+  // segment.
+  const auto segments = line_segments(4, 4, 3 * kJoin);
+  std::vector<const std::vector<tga::Pose>*> ptrs;
+  for (const auto& s : segments) ptrs.push_back(&s);
+  tga::UnitIndex index(ptrs, kJoin);
+  index.add(0, 0);
+  index.close(0);
+  tga::unit_search_counts() = {};
+  CHECK(index.candidates(1).empty());
+  CHECK(index.candidates(0, tga::UnitIndex::Tier::closed).size() == 1);
+  CHECK(index.candidates(1, tga::UnitIndex::Tier::closed).empty());
+  const tga::UnitSearchCounts c = tga::unit_search_counts();
+  CHECK(c.segments == 1);
+  CHECK(c.closed_searches == 2);
+  CHECK(c.candidates == 1);
+}
+
 TEST_CASE("Unit search: units within the join distance are all handed back", "[choreography][index]") {
   // Spaced half a join distance: each segment's neighbours within the join
   // distance are candidates (the bound never exceeds the distance).

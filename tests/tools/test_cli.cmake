@@ -192,7 +192,7 @@ expect("ginga_mini" "${OUT}")
 run(0 retarget --job "${SRC}/scenes/samba_mini.yaml" --seconds 2 --mode follow --variability --seed 7 --rate 250
     --velocity-limit 0.5 --fade 0 -o "${WORK}/job_over.json")
 expect("mode follow; variability, seed 7" "${OUT}")
-expect("over the 0.50 rad/s limit" "${OUT}")
+expect("(97 % of its 0.50 rad/s limit)" "${OUT}")
 file(READ "${WORK}/job_over.json" job_over)
 expect("\"rate_hz\":250.0" "${job_over}")
 # A job with variability: true switched off on the command line.
@@ -242,6 +242,7 @@ endif()
 # (exit 0); the kinematic pre-check too; the report names the robot's hash.
 run(0 check "${SRC}/scenes/samba_mini.yaml" --report "${WORK}/samba_mini.check.json")
 expect("PASS" "${OUT}")
+expect("amplitude:  asked 0.60, kept 0.60" "${OUT}")  # the job's 0.6 fits the feet and the motors
 file(READ "${WORK}/samba_mini.check.json" report)
 expect("\"sha256\"" "${report}")
 run(0 check "${SRC}/scenes/samba_mini.yaml" --kinematic-only)
