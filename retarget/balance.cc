@@ -399,19 +399,56 @@ std::vector<double> feedforward_torques(const RobotModel& model, const JointTraj
   return tau;
 }
 
-void scale_amplitude(const mjModel* m, JointTrajectory& tr, double k) {
+void scale_amplitude(const mjModel* m, JointTrajectory& tr, double k, const FootTrack* steps) {
   if (tr.frames == 0 || k == 1) return;
-  scale_amplitude(m, tr, std::vector<double>(static_cast<size_t>(tr.frames), k));
+  scale_amplitude(m, tr, std::vector<double>(static_cast<size_t>(tr.frames), k), steps);
 }
 
-void scale_amplitude(const mjModel* m, JointTrajectory& tr, const std::vector<double>& gain) {
+void scale_amplitude(const mjModel* m, JointTrajectory& tr, const std::vector<double>& gain, const FootTrack* steps) {
   const int nq = m->nq, n = tr.frames;
   if (n == 0) return;
+  const std::vector<Eigen::Vector2d> pelvis = steps ? root_path(m, tr) : std::vector<Eigen::Vector2d>{};
   Eigen::MatrixXd rows =
       Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(tr.qpos.data(), n, nq);
   scale_about_mean(m, rows, Eigen::Map<const Eigen::VectorXd>(gain.data(), n));
   Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(tr.qpos.data(), n, nq) = rows;
+  if (steps) pelvis_about_feet(m, pelvis, gain, *steps, tr);
   fill_derivatives(m, tr);
+}
+
+namespace {
+
+int free_joint_qpos(const mjModel* m) {
+  for (int j = 0; j < m->njnt; ++j)
+    if (m->jnt_type[j] == mjJNT_FREE) return m->jnt_qposadr[j];
+  return -1;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> root_path(const mjModel* m, const JointTrajectory& tr) {
+  std::vector<Eigen::Vector2d> out;
+  const int qa = free_joint_qpos(m);
+  if (qa < 0) return out;
+  for (int f = 0; f < tr.frames; ++f)
+    out.emplace_back(tr.qpos[static_cast<size_t>(f * m->nq + qa)], tr.qpos[static_cast<size_t>(f * m->nq + qa + 1)]);
+  return out;
+}
+
+void pelvis_about_feet(const mjModel* m, const std::vector<Eigen::Vector2d>& pelvis, const std::vector<double>& gain,
+                       const FootTrack& steps, JointTrajectory& tr) {
+  const int qa = free_joint_qpos(m);
+  const size_t n = std::min({pelvis.size(), gain.size(), steps.size(), static_cast<size_t>(tr.frames)});
+  if (qa < 0 || n == 0) return;
+  const auto feet = [&](size_t f) {
+    return Eigen::Vector2d(0.5 * (steps[f][0].footprint.at + steps[f][1].footprint.at));
+  };
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+  for (size_t f = 0; f < n; ++f) offset += (pelvis[f] - feet(f)) / static_cast<double>(n);
+  for (size_t f = 0; f < n; ++f) {
+    const Eigen::Vector2d centre = feet(f) + offset, p = centre + gain[f] * (pelvis[f] - centre);
+    for (int c = 0; c < 2; ++c) tr.qpos[f * static_cast<size_t>(m->nq) + static_cast<size_t>(qa + c)] = p(c);
+  }
 }
 
 namespace {
@@ -783,15 +820,9 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     tr = original;
     if (steps ? amplitude < 1 : *std::min_element(gain.begin(), gain.end()) < 1) {
       if (steps)
-        scale_amplitude(m, tr, amplitude);
+        scale_amplitude(m, tr, amplitude, steps);  // the pelvis keeps the steps' travel
       else
         scale_amplitude(m, tr, gain);
-      if (steps) {  // the pelvis keeps the steps' travel
-        for (int f = 0; f < tr.frames; ++f)
-          for (int c = 0; c < 2; ++c)
-            tr.qpos[static_cast<size_t>(f * nq + qa + c)] = original.qpos[static_cast<size_t>(f * nq + qa + c)];
-        fill_derivatives(m, tr);
-      }
       plant_feet(model, tr, steps);
     }
     Hops hops;

@@ -99,10 +99,23 @@ struct BalanceFilterResult {
 // The motion scaled about its mean pose (joint space: hinge and slide
 // offsets, the root's position; the root's orientation towards its mean)
 // by `amplitude`, timing kept; then qvel and qacc recomputed.
-void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, double amplitude);
+// Stepping (`steps`, the feet's targets per frame): the root's horizontal
+// path is scaled about the feet's instead (pelvis_about_feet): the steps'
+// travel kept, the sway about them scaled.
+void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, double amplitude, const FootTrack* steps = nullptr);
 // The same with a gain per frame (frames values in (0, 1]): the motion kept
 // where the gain is 1, scaled down where it is lower.
-void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, const std::vector<double>& gain);
+void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, const std::vector<double>& gain,
+                     const FootTrack* steps = nullptr);
+// The root's horizontal place per frame (empty for a fixed base).
+std::vector<Eigen::Vector2d> root_path(const mjModel* m, const JointTrajectory& trajectory);
+// Stepping (docs/method.md s.8.4, Foot targets): the trajectory's root
+// placed at c(t) + gain(t) (pelvis(t) - c(t)), c(t) the midpoint of the
+// feet's targets plus the mean over the frames of pelvis - that midpoint
+// (with the feet still, c is pelvis's mean: the scaling about the mean).
+// qvel and qacc are left to the caller.
+void pelvis_about_feet(const mjModel* m, const std::vector<Eigen::Vector2d>& pelvis, const std::vector<double>& gain,
+                       const FootTrack& steps, JointTrajectory& trajectory);
 
 // Planted feet (docs/method.md (21y)): per frame, the share of the soles'
 // friction the ground wrench uses, (|f_h| + |M_z| / rho) / (mu f_z): f_h

@@ -160,26 +160,6 @@ DanceFidelity dance_fidelity(Configuration& robot, const JointTrajectory& tr, co
 
 namespace {
 
-// The pelvis's horizontal path, frames x (x, y).
-std::vector<double> root_travel(const mjModel* m, const Morphology& robot, const JointTrajectory& tr) {
-  std::vector<double> xy;
-  if (robot.free_joint < 0) return xy;  // a fixed base has no travel
-  const int qa = m->jnt_qposadr[robot.free_joint];
-  for (int f = 0; f < tr.frames; ++f)
-    for (int c = 0; c < 2; ++c) xy.push_back(tr.qpos[static_cast<size_t>(f * m->nq + qa + c)]);
-  return xy;
-}
-
-// A scaled trajectory given back the pelvis's horizontal path (stepping:
-// the feet's travel is not scaled), qvel and qacc recomputed.
-void keep_travel(const mjModel* m, const Morphology& robot, const std::vector<double>& xy, JointTrajectory& tr) {
-  if (xy.empty()) return;
-  const int qa = m->jnt_qposadr[robot.free_joint];
-  for (int f = 0; f < tr.frames && 2 * static_cast<size_t>(f) + 1 < xy.size(); ++f)
-    for (int c = 0; c < 2; ++c) tr.qpos[static_cast<size_t>(f * m->nq + qa + c)] = xy[static_cast<size_t>(2 * f + c)];
-  fill_derivatives(m, tr);
-}
-
 void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
   if (r.passes == 0) return;
   char buf[240];
@@ -273,19 +253,17 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     velocity_limit = std::min(velocity_limit, hardware->velocity_share * hardware->velocity_limit_rad_s);
   f.trajectory = joint_trajectory(m.get(), robot, poses, q.rate_hz, velocity_limit, q.amplitude);
   const bool stepping = ro.mode == FootMode::stepping;
-  // Stepping: the pelvis's travel is the steps', whatever the amplitude.
-  std::vector<double> travel;
-  if (stepping && q.amplitude != 1) {
-    travel = root_travel(m.get(), robot, joint_trajectory(m.get(), robot, poses, q.rate_hz, velocity_limit, 1));
-    keep_travel(m.get(), robot, travel, f.trajectory);
-  }
+  if (stepping) run.step_lift_m = step_lift_m(robot);
+  // Stepping: the amplitude asked scales the pelvis's sway about the steps,
+  // not their travel (the dance's whole path, unscaled, about the feet's).
+  if (stepping && q.amplitude != 1)
+    pelvis_about_feet(m.get(),
+                      root_path(m.get(), joint_trajectory(m.get(), robot, poses, q.rate_hz, velocity_limit, 1)),
+                      std::vector<double>(static_cast<size_t>(f.trajectory.frames), q.amplitude),
+                      foot_track(run.steps, f.trajectory, run.step_lift_m, 0), f.trajectory);
   fade_in_out(m.get(), f.trajectory, q.fade_s);
-  if (stepping) travel = root_travel(m.get(), robot, f.trajectory);
   FootTrack track;
-  if (stepping) {
-    run.step_lift_m = step_lift_m(robot);
-    track = foot_track(run.steps, f.trajectory, run.step_lift_m, q.fade_s);
-  }
+  if (stepping) track = foot_track(run.steps, f.trajectory, run.step_lift_m, q.fade_s);
   // The hip yaw joints carry the pelvis turn: slower than them, with room
   // for the legs' own share of their speed. Its acceleration within what
   // the soles' friction carries (21y): a balance measure, so off with the
@@ -299,7 +277,6 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   bool ladder = true;
   BalanceFilterResult kept;
   const auto balance = [&](JointTrajectory t) {
-    if (stepping) keep_travel(m.get(), robot, travel, t);  // the torque limit's scaling kept off the travel
     if (ro.mode != FootMode::follow) {
       plant_feet(model, t, stepping ? &track : nullptr);
       BalanceFilterOptions bo;
@@ -324,8 +301,9 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     if (!kept.gain.empty())
       scale_amplitude(m.get(), shaped, kept.gain);
     else if (kept.amplitude < 1)
-      scale_amplitude(m.get(), shaped, kept.amplitude);
-    const TorqueLimitResult torque = limit_torque(m.get(), *hardware, shaped, balance, f.trajectory);
+      scale_amplitude(m.get(), shaped, kept.amplitude, stepping ? &track : nullptr);
+    const TorqueLimitResult torque =
+        limit_torque(m.get(), *hardware, shaped, balance, f.trajectory, stepping ? &track : nullptr);
     if (unlimited_zmp.reached && !f.zmp.reached) {  // kept in torque at the cost of balance: not a trade to make
       f.trajectory = unlimited, f.zmp = unlimited_zmp;
       f.trajectory.scaled.emplace_back("feed-forward torque: not limited (the limited dance missed the ZMP target)");

@@ -39,7 +39,8 @@ double peak_of(const std::vector<double>& v) { return v.empty() ? 0 : *std::max_
 
 TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const JointTrajectory& shaped,
                                const std::function<JointTrajectory(const JointTrajectory&)>& balance,
-                               JointTrajectory& balanced, double target_share, int max_passes, double min_gain) {
+                               JointTrajectory& balanced, const FootTrack* steps, double target_share, int max_passes,
+                               double min_gain) {
   TorqueLimitResult r;
   std::vector<double> share = torque_shares(m, hw, balanced, &r.worst_joint);
   r.peak_share_before = r.peak_share_after = peak_of(share);
@@ -58,7 +59,7 @@ TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const
         ask(f) *= std::pow(target_share / share[static_cast<size_t>(f)], 2);
     gain = gain.cwiseMin(smooth_gain(ask, h)).cwiseMax(min_gain);
     JointTrajectory scaled = shaped;
-    scale_amplitude(m, scaled, std::vector<double>(gain.data(), gain.data() + gain.size()));
+    scale_amplitude(m, scaled, std::vector<double>(gain.data(), gain.data() + gain.size()), steps);
     balanced = balance(scaled);
     share = torque_shares(m, hw, balanced);
     r.peak_share_after = peak_of(share);

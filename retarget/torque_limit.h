@@ -34,11 +34,12 @@ struct TorqueLimitResult {
 // target_share (+ 0.02) of the allowed torque, the gain there is lowered in
 // proportion, shaped is scaled by it (scale_amplitude) and balanced again,
 // up to max_passes times, the gain never under min_gain (a dance that
-// needs less is too hard for these motors, not one to freeze). Not a
+// needs less is too hard for these motors, not one to freeze). Stepping
+// (`steps`): the pelvis's sway is scaled about the feet's travel. Not a
 // guarantee: the check verifies the result.
 TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hardware, const JointTrajectory& shaped,
                                const std::function<JointTrajectory(const JointTrajectory&)>& balance,
-                               JointTrajectory& balanced, double target_share = 0.95, int max_passes = 4,
-                               double min_gain = 0.25);
+                               JointTrajectory& balanced, const FootTrack* steps = nullptr, double target_share = 0.95,
+                               int max_passes = 4, double min_gain = 0.25);
 
 }  // namespace retarget

@@ -491,3 +491,37 @@ TEST_CASE("Stepping: standing on the left foot with the right lifted, the ZMP st
   for (int f = 0; f < tr.frames; f += 20)
     REQUIRE((ankle_at(f, tga::kLeftAnkle) - r.mo.stand_landmarks[tga::kLeftAnkle]).norm() < 1e-3);
 }
+
+TEST_CASE("Stepping: the amplitude scales the pelvis's sway about the feet's travel and keeps the travel",
+          "[retarget][balance]") {
+  const Mini r;
+  JointTrajectory tr = sway(r, 2, 0.01, 1.0);  // 10 mm sideways at 1 Hz
+  const int qa = r.m->jnt_qposadr[r.mo.free_joint];
+  FootTrack travelling(static_cast<size_t>(tr.frames)), still(static_cast<size_t>(tr.frames));
+  for (int f = 0; f < tr.frames; ++f) {
+    const double x = 0.1 * f / tr.rate_hz;  // both feet and the pelvis travel 0.1 m/s forward
+    tr.qpos[static_cast<size_t>(f * r.m->nq + qa)] += x;
+    for (size_t side = 0; side < 2; ++side) {
+      const Eigen::Vector2d ankle = r.mo.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
+      still[static_cast<size_t>(f)][side].footprint.at = ankle;
+      travelling[static_cast<size_t>(f)][side].footprint.at = ankle + Eigen::Vector2d(x, 0);
+    }
+  }
+  const JointTrajectory original = tr;
+  scale_amplitude(r.m.get(), tr, 0.5, &travelling);
+  double mean_y = 0;
+  for (int f = 0; f < tr.frames; ++f) mean_y += original.qpos[static_cast<size_t>(f * r.m->nq + qa + 1)] / tr.frames;
+  for (int f = 0; f < tr.frames; f += 7) {
+    const size_t at = static_cast<size_t>(f * r.m->nq + qa);
+    CHECK(tr.qpos[at] == Approx(original.qpos[at]).margin(1e-12));                                    // the travel kept
+    CHECK(tr.qpos[at + 1] == Approx(mean_y + 0.5 * (original.qpos[at + 1] - mean_y)).margin(1e-12));  // sway halved
+  }
+  // With the feet still, the pelvis is scaled about its mean, as planted.
+  JointTrajectory about_still = original, about_mean = original;
+  scale_amplitude(r.m.get(), about_still, 0.5, &still);
+  scale_amplitude(r.m.get(), about_mean, 0.5);
+  double worst = 0;
+  for (size_t i = 0; i < about_mean.qpos.size(); ++i)
+    worst = std::max(worst, std::abs(about_still.qpos[i] - about_mean.qpos[i]));
+  CHECK(worst < 1e-12);
+}
