@@ -239,6 +239,15 @@ struct JointLimitScan {
   double sq_torque = 0;
 };
 
+// A value over what is allowed, as its share ("100.2 % of"): a value just
+// over reads as over, not as equal at two decimals.
+std::string share_of(double value, double allowed) {
+  if (!(allowed > 0)) return "over";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f %% of", 100 * value / allowed);
+  return buf;
+}
+
 void scan_frame(JointLimitScan& s, const HardwareTrajectory& h, const retarget::HardwareLimits& lim, size_t i, double t,
                 std::vector<std::string>& out) {
   char buf[256];
@@ -251,8 +260,9 @@ void scan_frame(JointLimitScan& s, const HardwareTrajectory& h, const retarget::
     out.emplace_back(buf), s.pos = true;
   }
   if (!s.vel && s.vmax > 0 && std::abs(v) > s.vmax) {
-    std::snprintf(buf, sizeof buf, "%s at %.2f rad/s (t %.3f s): over %.2f rad/s (%.0f %% of its limit)",
-                  s.joint.c_str(), std::abs(v), t, s.vmax, 100 * lim.velocity_share);
+    std::snprintf(buf, sizeof buf, "%s at %.2f rad/s (t %.3f s): %s the %.2f rad/s allowed (%.0f %% of its limit)",
+                  s.joint.c_str(), std::abs(v), t, share_of(std::abs(v), s.vmax).c_str(), s.vmax,
+                  100 * lim.velocity_share);
     out.emplace_back(buf), s.vel = true;
   }
   if (!s.acc && s.amax > 0 && acc > s.amax) {
@@ -263,9 +273,10 @@ void scan_frame(JointLimitScan& s, const HardwareTrajectory& h, const retarget::
   const double allowed = lim.allowed_torque_nm(s.stall, tau, v);
   if (!s.tq && std::abs(tau) > allowed) {
     std::snprintf(buf, sizeof buf,
-                  "%s feed-forward %.2f N m at %.2f rad/s (t %.3f s): over %.2f N m (%.0f %% of what the servo gives "
-                  "at that speed)",
-                  s.joint.c_str(), std::abs(tau), v, t, allowed, 100 * lim.torque_share);
+                  "%s feed-forward %.2f N m at %.2f rad/s (t %.3f s): %s the %.2f N m allowed (%.0f %% of what the "
+                  "servo gives at that speed)",
+                  s.joint.c_str(), std::abs(tau), v, t, share_of(std::abs(tau), allowed).c_str(), allowed,
+                  100 * lim.torque_share);
     out.emplace_back(buf), s.tq = true;
   }
 }

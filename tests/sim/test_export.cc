@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -126,6 +127,10 @@ TEST_CASE("Resampling keeps the values at shared instants and stays within the h
   const auto v = verify_hardware_limits(c.m.get(), h, slow);
   REQUIRE_FALSE(v.empty());
   CHECK_THAT(v.front(), Catch::Contains("rad/s"));
+  // Named as its share of what is allowed: over 100 %, however close.
+  double share = 0;
+  REQUIRE(std::sscanf(v.front().c_str(), "%*[^)]): %lf %% of the", &share) == 1);
+  CHECK(share > 100);
 }
 
 TEST_CASE("ginga's CSV export reads back exactly", "[sim][export]") {
