@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "retarget/configuration.h"
 #include "retarget/velocity_limit.h"
 #include "tga/error.h"
 #include "tga/spline.h"
@@ -511,6 +512,52 @@ void spline_correction(const std::vector<int>& knots, const Eigen::MatrixXd& cor
     }
 }
 
+// Stepping: the knee bend the legs keep at least (docs/method.md (21h)).
+// Near straight a knee's angle follows the hip-to-ankle distance d as
+// acos(d / L): a millimetre closer to L moves it by tenths of a radian.
+constexpr double kReachKneeBendRad = 0.4;
+
+// Stepping (docs/method.md (21h)): the pelvis lowered where a leg would
+// reach its foot's target (the track's ankle, from the hip landmark) with
+// the knee bent less than kReachKneeBendRad, by the least that gives that
+// bend, at most to the key-poses' lowest pelvis (RetargetOptions'
+// max_pelvis_drop); the drop is a smooth envelope of what each frame
+// needs (smooth_gain over the cart-table's time constant at the stand's
+// pelvis height), so it is never less than a frame needs and its
+// acceleration stays bounded.
+void lower_pelvis_to_reach(const RobotModel& model, JointTrajectory& tr, const FootTrack& track) {
+  const mjModel* m = model.m;
+  const Morphology& robot = model.morphology;
+  if (robot.free_joint < 0 || tr.frames < 2) return;
+  const int nq = m->nq, qz = m->jnt_qposadr[robot.free_joint] + 2, n = tr.frames;
+  const double stand_z = robot.stand_qpos[static_cast<size_t>(qz)];
+  const double legs = robot.segment_lengths[tga::kLeftKnee] + robot.segment_lengths[tga::kLeftAnkle];
+  const double lowest = stand_z - RetargetOptions{}.max_pelvis_drop * legs;
+  Configuration config(model);
+  Eigen::VectorXd need = Eigen::VectorXd::Zero(n);
+  for (int f = 0; f < n; ++f) {
+    config.update(&tr.qpos[static_cast<size_t>(f * nq)]);
+    for (size_t side = 0; side < 2; ++side) {
+      const int hip = side ? tga::kRightHip : tga::kLeftHip, knee = side ? tga::kRightKnee : tga::kLeftKnee,
+                ankle = side ? tga::kRightAnkle : tga::kLeftAnkle;
+      const double a = robot.segment_lengths[static_cast<size_t>(knee)],
+                   b = robot.segment_lengths[static_cast<size_t>(ankle)];
+      const double reach = std::sqrt(a * a + b * b + 2 * a * b * std::cos(kReachKneeBendRad));
+      const FootPose& p = track[static_cast<size_t>(f)][side];
+      const Vec3 from = config.landmark(hip), to(p.footprint.at.x(), p.footprint.at.y(),
+                                                 robot.stand_landmarks[static_cast<size_t>(ankle)].z() + p.lift_m);
+      const double across = (from - to).head<2>().norm();
+      const double height = std::sqrt(std::max(0.0, reach * reach - across * across));
+      need(f) = std::max(need(f), from.z() - to.z() - height);
+    }
+    need(f) = std::clamp(need(f), 0.0, std::max(0.0, tr.qpos[static_cast<size_t>(f * nq + qz)] - lowest));
+  }
+  if (need.maxCoeff() <= 0) return;
+  const int half = std::max(1, static_cast<int>(std::lround(std::sqrt(stand_z / 9.81) * tr.rate_hz)));
+  const Eigen::VectorXd drop = -smooth_gain(-need, half);
+  for (int f = 0; f < n; ++f) tr.qpos[static_cast<size_t>(f * nq + qz)] -= drop(f);
+}
+
 }  // namespace
 
 void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajectory& tr, double limit,
@@ -563,6 +610,7 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
 void plant_feet(const RobotModel& model, JointTrajectory& tr, const FootTrack* track) {
   const mjModel* m = model.m;
   const Morphology& robot = model.morphology;
+  if (track) lower_pelvis_to_reach(model, tr, *track);
   const std::vector<PointTarget> planted = planted_feet(model);
   std::vector<PointTarget> moved;
   // The feet's targets at frame f: where they stand, or the track's.

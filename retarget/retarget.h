@@ -164,7 +164,10 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
 // orientation), then qvel and qacc recomputed. Solved at 50 Hz and splined
 // between; an interval where a foot drifts over 0.2 mm is halved until it
 // does not, so the cost follows the dance's length, not the control rate.
-// With a foot track (stepping) the feet are solved onto its poses per frame.
+// With a foot track (stepping) the feet are solved onto its poses per frame,
+// the pelvis first lowered where a leg would reach its foot's target with
+// the knee straighter than 0.4 rad (docs/method.md (21h)): near straight
+// the knee's solve jumps with every millimetre and stops at its range end.
 void plant_feet(const RobotModel& robot, JointTrajectory& trajectory, const FootTrack* track = nullptr);
 
 // The limbs' joints found from the kinematic tree, not from names: those on

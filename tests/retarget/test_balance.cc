@@ -428,20 +428,15 @@ TEST_CASE("Stepping: a hop the floor cannot carry is softened until it carries a
 
 namespace {
 // ginga_mini standing, the pelvis 20 mm low, for `seconds` at 200 Hz,
-// nothing else moving: the weight shift is the filter's to make. Its stand
-// pose has straight knees: the legs start bent (the IK from a straight knee
-// is at a singularity, where lowering the pelvis has no gradient and the
-// feet end 20 mm under their targets).
+// nothing else moving: the weight shift is the filter's to make. The legs
+// start bent (the IK from a straight knee is at a singularity, where
+// lowering the pelvis has no gradient and the feet end 20 mm under their
+// targets).
 JointTrajectory stand(const Mini& r, double seconds) {
   JointTrajectory tr;
   tr.rate_hz = 200;
   tr.frames = static_cast<int>(std::lround(seconds * tr.rate_hz)) + 1;
-  std::vector<double> q = r.mo.stand_qpos;
-  q[static_cast<size_t>(r.m->jnt_qposadr[r.mo.free_joint] + 2)] -= 0.02;
-  for (const std::string side : {"l_", "r_"})
-    for (const auto& [joint, rad] :
-         {std::pair{"hip_pitch", -0.4}, std::pair{"knee", 0.8}, std::pair{"ankle_pitch", -0.4}})
-      q[static_cast<size_t>(r.m->jnt_qposadr[mj_name2id(r.m.get(), mjOBJ_JOINT, (side + joint).c_str())])] = rad;
+  const std::vector<double> q = r.bent_stand();
   for (int f = 0; f < tr.frames; ++f) tr.qpos.insert(tr.qpos.end(), q.begin(), q.end());
   return tr;
 }
@@ -490,4 +485,41 @@ TEST_CASE("Stepping: standing on the left foot with the right lifted, the ZMP st
         Approx(lift_m).margin(1e-3));
   for (int f = 0; f < tr.frames; f += 20)
     REQUIRE((ankle_at(f, tga::kLeftAnkle) - r.mo.stand_landmarks[tga::kLeftAnkle]).norm() < 1e-3);
+}
+
+TEST_CASE("Stepping: a step the leg reaches only straight lowers the pelvis, the knee keeps its bend",
+          "[retarget][balance][steps]") {
+  // The right foot steps 0.1 m forward over [1, 1.5] s, the pelvis held
+  // where it stands 20 mm low: hip to ankle sqrt(0.2^2 + 0.1^2) = 0.224 m,
+  // beyond the 0.22 m straight leg. Lowered to the reach of a knee bent
+  // 0.4 rad, 0.22 cos(0.2) = 0.2156 m, the leg lands with that bend instead
+  // of snapping straight at the knee's range end (docs/method.md (21h)).
+  const Mini r;
+  const double seconds = 2.5, stride_m = 0.1;
+  JointTrajectory tr = stand(r, seconds);
+  ContactSchedule c = stamp(r, seconds, 1.0, 1.5, 1);
+  c.feet[1][1].footprint.at.x() += stride_m;
+  const FootTrack track = foot_track(c, tr, 0.018, 0);
+  plant_feet(r.model(), tr, &track);
+  const int nq = r.m->nq, nv = r.m->nv;
+  const int knee = r.m->jnt_qposadr[mj_name2id(r.m.get(), mjOBJ_JOINT, "r_knee")],
+            knee_dof = r.m->jnt_dofadr[mj_name2id(r.m.get(), mjOBJ_JOINT, "r_knee")];
+  Configuration config(r.model());
+  const double reach = 0.22 * std::cos(0.2);
+  double least_bend = INFINITY, worst_reach = 0, worst_foot = 0, peak_acc = 0;
+  for (int f = 0; f < tr.frames; ++f) {
+    config.update(&tr.qpos[static_cast<size_t>(f * nq)]);
+    least_bend = std::min(least_bend, tr.qpos[static_cast<size_t>(f * nq + knee)]);
+    worst_reach = std::max(worst_reach, (config.landmark(tga::kRightHip) - config.landmark(tga::kRightAnkle)).norm());
+    const FootPose& p = track[static_cast<size_t>(f)][1];
+    const Vec3 target(p.footprint.at.x(), p.footprint.at.y(), r.mo.stand_landmarks[tga::kRightAnkle].z() + p.lift_m);
+    worst_foot = std::max(worst_foot, (config.landmark(tga::kRightAnkle) - target).norm());
+    peak_acc = std::max(peak_acc, std::abs(tr.qacc[static_cast<size_t>(f * nv + knee_dof)]));
+  }
+  CHECK(worst_reach <= reach + 1e-3);
+  CHECK(least_bend >= 0.4 - 0.05);
+  CHECK(worst_foot < 1e-3);  // the foot lands where the step puts it
+  // Snapping straight, the knee stops at its range end within a few frames:
+  // 708 rad/s^2 (the foot 4 mm short); bent, 70.
+  CHECK(peak_acc < 150);  // rad/s^2
 }

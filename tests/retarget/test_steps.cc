@@ -311,13 +311,14 @@ using test_util::MiniRobot;
 
 TEST_CASE("plant_feet solves the legs onto a step's per-frame foot targets", "[retarget][steps]") {
   const MiniRobot r;
-  // 1 s at 100 Hz: the pelvis 15 mm forward; the left
-  // foot steps 30 mm forward between 0.3 s and 0.7 s.
+  // 1 s at 100 Hz: the pelvis 15 mm forward; the left foot steps 30 mm
+  // forward between 0.3 s and 0.7 s. The legs bent: stepping keeps a knee
+  // bend (docs/method.md (21h)), which a straight knee's solve cannot find.
   JointTrajectory tr;
   tr.rate_hz = 100, tr.frames = 101;
   const int qa = r.m->jnt_qposadr[r.mo.free_joint];
   for (int f = 0; f < tr.frames; ++f) {
-    std::vector<double> q = r.mo.stand_qpos;
+    std::vector<double> q = r.bent_stand();
     q[static_cast<size_t>(qa)] += 0.015 * f / 100.0;
     tr.qpos.insert(tr.qpos.end(), q.begin(), q.end());
   }
