@@ -341,10 +341,13 @@ ContactSchedule dance_steps(const RobotModel& model, const tga::KeyPoses& k, dou
       feet[side].push_back({dancer_at(k, dance, i, ends[side][0]), dancer_at(k, dance, i, ends[side][1])});
   const double leg = robot.segment_lengths[tga::kLeftKnee] + robot.segment_lengths[tga::kLeftAnkle];
   StepOptions o;
-  o.low_on_m *= leg, o.low_off_m *= leg, o.still_on_m_s *= leg, o.still_off_m_s *= leg;
+  o.low_on_m *= leg, o.low_off_m *= leg, o.still_radius_m *= leg;
   o.max_stride_m *= leg;
-  o.min_stance_s = 0.5 * beat_s;
+  // Half a beat, less the tracked beats' jitter (two intervals of key-poses
+  // at quarter beats span 0.49 to 0.51 beat on DANCE_C_2).
+  o.min_stance_s = 0.45 * beat_s;
   o.min_swing_s = std::max(o.min_swing_s, 0.5 * beat_s);
+  o.max_swing_s = 1.5 * beat_s;
   for (size_t side = 0; side < 2; ++side)
     o.stand[side].at = robot.stand_landmarks[static_cast<size_t>(ends[side][0])].head<2>();
   // Beside the other foot by most of the stand's width: no crossing, no touching.

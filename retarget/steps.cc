@@ -22,27 +22,115 @@ double foot_yaw(const FootSample& s) {
 
 double lowest(const FootSample& s) { return std::min(s.ankle.z(), s.toe.z()); }
 
-// Stances as index ranges [first, last] of the samples: low (above the
-// lower foot at that key-pose) and still, with hysteresis.
-std::vector<std::pair<int, int>> raw_stances(const std::vector<double>& t, const std::vector<FootSample>& foot,
-                                             const std::vector<double>& floor_z, const StepOptions& o) {
+// A foot's lowest point at sample i above the floor there (floor_z: the
+// lower foot's, as the body's bounce moves both).
+double height(const std::vector<FootSample>& foot, const std::vector<double>& floor_z, int i) {
+  return lowest(foot[static_cast<size_t>(i)]) - floor_z[static_cast<size_t>(i)];
+}
+
+using Ranges = std::vector<std::pair<int, int>>;
+
+// How far the foot's contact point has moved over samples [a, b] from where
+// it was at a: of the ankle (the heel) and the toe the one that moved less,
+// as the point a planted foot turns about does not slide (a foot rolling
+// heel to toe keeps its toe down, one landing on its heel keeps its heel).
+double contact_travel(const std::vector<FootSample>& foot, int a, int b) {
+  double ankle = 0, toe = 0;
+  for (int i = a + 1; i <= b; ++i) {
+    const FootSample &s = foot[static_cast<size_t>(i)], &first = foot[static_cast<size_t>(a)];
+    ankle = std::max(ankle, (s.ankle - first.ankle).head<2>().norm());
+    toe = std::max(toe, (s.toe - first.toe).head<2>().norm());
+  }
+  return std::min(ankle, toe);
+}
+
+// Whether the foot's contact point moves from sample i to j slower than
+// would take it out of the radius within a minimum stance: a foot moving
+// faster is coming down or lifting off, not yet (or no longer) on the floor.
+bool settled(const std::vector<double>& t, const std::vector<FootSample>& foot, int i, int j, const StepOptions& o) {
+  return contact_travel(foot, i, j) * o.min_stance_s <=
+         o.still_radius_m * (t[static_cast<size_t>(j)] - t[static_cast<size_t>(i)]);
+}
+
+// Stances as index ranges [first, last] of the samples (docs/method.md
+// s.8.4): the foot low (with hysteresis) and its contact point within
+// still_radius_m of where it was when it came down (settled at both ends),
+// for at least min_stance_s. A foot that slides on the floor is down while
+// it stays within the radius: a slide across the floor is danced as short
+// steps.
+Ranges raw_stances(const std::vector<double>& t, const std::vector<FootSample>& foot,
+                   const std::vector<double>& floor_z, const StepOptions& o) {
   const int n = static_cast<int>(t.size());
-  std::vector<std::pair<int, int>> out;
-  bool down = false;
-  for (int i = 0; i < n; ++i) {
-    const int a = std::max(0, i - 1), b = std::min(n - 1, i + 1);
-    const auto mid = [&](int k) { return Vec2(0.5 * (foot[k].ankle.head<2>() + foot[k].toe.head<2>())); };
-    const double speed = b > a ? (mid(b) - mid(a)).norm() / (t[b] - t[a]) : 0;
-    const double h = lowest(foot[i]) - floor_z[static_cast<size_t>(i)];
-    if (down && (h > o.low_off_m || speed > o.still_off_m_s)) down = false;
-    const bool starts =
-        !down && (i == 0 ? h <= o.low_off_m && speed <= o.still_off_m_s : h < o.low_on_m && speed < o.still_on_m_s);
-    if (starts)
-      out.emplace_back(i, i), down = true;
-    else if (down)
-      out.back().second = i;
+  Ranges out;
+  for (int a = 0; a < n;) {
+    if (height(foot, floor_z, a) >= (a == 0 ? o.low_off_m : o.low_on_m) ||
+        (a + 1 < n && !settled(t, foot, a, a + 1, o))) {
+      ++a;
+      continue;
+    }
+    int b = a;
+    while (b + 1 < n && height(foot, floor_z, b + 1) <= o.low_off_m &&
+           contact_travel(foot, a, b + 1) <= o.still_radius_m)
+      ++b;
+    while (b > a && !settled(t, foot, b - 1, b, o)) --b;
+    if (t[static_cast<size_t>(b)] - t[static_cast<size_t>(a)] >= o.min_stance_s) {
+      out.emplace_back(a, b);
+      a = b + 1;
+    } else {
+      ++a;
+    }
   }
   return out;
+}
+
+// A swing longer than max_swing_s is a stance the test missed (the dancer
+// does not hold a foot in the air for seconds): it is cut at a key-pose
+// into a stance held while the contact point stays within the radius and
+// at least min_stance_s where both swings keep min_swing_s, until no swing
+// is longer (docs/method.md s.8.4). The cut is where the foot is lowest
+// (below low_on_m all count as down: there where its contact point moves
+// least), among the key-poses that leave both sides of the swing between
+// min_swing_s and max_swing_s long, else at least min_swing_s, else any. A
+// foot the dancer first puts down late swings from the stand at the start
+// (foot_stances), and that swing is cut the same way.
+void cap_swings(Ranges& ranges, const std::vector<double>& t, const std::vector<FootSample>& foot,
+                const std::vector<double>& floor_z, const StepOptions& o) {
+  const auto at = [&](int i) { return t[static_cast<size_t>(i)]; };
+  const auto worse = [&](int i, int j) {  // whether key-pose i is a worse cut than j
+    const auto low = [&](int k) { return std::max(o.low_on_m, height(foot, floor_z, k)); };
+    const auto speed = [&](int k) { return contact_travel(foot, k - 1, k + 1) / (at(k + 1) - at(k - 1)); };
+    return low(i) != low(j) ? low(i) > low(j) : speed(i) > speed(j);
+  };
+  for (size_t k = 0; k < ranges.size();) {
+    const int from = k ? ranges[k - 1].second : 0, to = ranges[k].first;
+    if (to - from < 2 || at(to) - at(from) <= o.max_swing_s) {
+      ++k;
+      continue;
+    }
+    // Pass 0: both sides a swing within the cap; 1: both at least a swing; 2: any.
+    const auto fits = [&](int i, int pass) {
+      const double before = at(i) - at(from), after = at(to) - at(i);
+      return pass == 2 ||
+             (std::min(before, after) >= o.min_swing_s && (pass == 1 || std::max(before, after) <= o.max_swing_s));
+    };
+    int cut = -1;
+    for (int pass = 0; pass < 3 && cut < 0; ++pass)
+      for (int i = from + 1; i < to; ++i)
+        if (fits(i, pass) && (cut < 0 || worse(cut, i))) cut = i;
+    int a = cut, b = cut;
+    while (a - 1 > from && contact_travel(foot, a - 1, b) <= o.still_radius_m) --a;
+    while (b + 1 < to && contact_travel(foot, a, b + 1) <= o.still_radius_m) ++b;
+    while (at(b) - at(a) < o.min_stance_s) {  // towards the side with more room, a whole swing left there
+      const bool earlier = a - 1 > from && at(a - 1) - at(from) >= o.min_swing_s,
+                 later = b + 1 < to && at(to) - at(b + 1) >= o.min_swing_s;
+      if (!earlier && !later) break;
+      if (earlier && (!later || at(a) - at(from) > at(to) - at(b)))
+        --a;
+      else
+        ++b;
+    }
+    ranges.insert(ranges.begin() + static_cast<std::ptrdiff_t>(k), {a, b});  // k's swing looked at again
+  }
 }
 
 // The mean ankle place and yaw over samples [a, b].
@@ -56,16 +144,13 @@ Footprint mean_footprint(const std::vector<FootSample>& foot, int a, int b) {
   return out;
 }
 
-using Ranges = std::vector<std::pair<int, int>>;
-
-// One foot's stances as sample ranges, short touches dropped (never still:
-// one range, danced on the spot).
+// One foot's stances as sample ranges, long swings cut (never down: one
+// range, danced on the spot).
 Ranges stance_ranges(const std::vector<double>& t, const std::vector<FootSample>& foot,
                      const std::vector<double>& floor_z, const StepOptions& o) {
-  Ranges ranges;
-  for (auto r : raw_stances(t, foot, floor_z, o))
-    if (t[static_cast<size_t>(r.second)] - t[static_cast<size_t>(r.first)] >= o.min_stance_s) ranges.push_back(r);
+  Ranges ranges = raw_stances(t, foot, floor_z, o);
   if (ranges.empty()) ranges.emplace_back(0, static_cast<int>(t.size()) - 1);
+  cap_swings(ranges, t, foot, floor_z, o);
   return ranges;
 }
 

@@ -1,9 +1,10 @@
 // Steps (docs/method.md s.8.4): a dance in which the dancer moves a foot
 // danced by the robot with steps. From the dancer's feet over the key-poses
-// a contact schedule: per foot its stances (the foot low and still) and the
-// swings between them, never both feet in the air, each stance's footprint
-// where the dance puts it, kept within the robot's reach and beside the
-// other foot. Free functions over plain data (axes: x forward, y left, z up).
+// a contact schedule: per foot its stances (the foot low, its contact point
+// within a small radius) and the swings between them, none long, never both
+// feet in the air, each stance's footprint where the dance puts it, kept
+// within the robot's reach and beside the other foot. Free functions over
+// plain data (axes: x forward, y left, z up).
 #pragma once
 #include <Eigen/Core>
 #include <array>
@@ -40,13 +41,15 @@ struct ContactSchedule {
 // Thresholds in metres and seconds (the defaults suit a leg of 1 m: the
 // caller scales them to the robot's leg).
 struct StepOptions {
-  // Foot height (its lowest point above the lower foot's) and the speed
-  // of its middle: a stance begins below the `on` values and ends above the
-  // `off` ones (hysteresis).
+  // Foot height (its lowest point above the lower foot's): a stance begins
+  // below low_on_m and ends above low_off_m (hysteresis).
   double low_on_m = 0.06, low_off_m = 0.12;
-  double still_on_m_s = 0.3, still_off_m_s = 0.6;
+  // A stance ends when the foot's contact point (of ankle and toe the one
+  // that moved less) is this far from where it was when it came down.
+  double still_radius_m = 0.1;
   double min_stance_s = 0.25;   // about half a beat: shorter touches are danced in the air
   double min_swing_s = 0.3;     // a swing the robot can make (and the check sees as a step)
+  double max_swing_s = 0.75;    // about 1.5 beats: a longer swing is cut into a stance where the foot is lowest
   double min_lateral_m = 0.12;  // a foot's ankle at least this far beside the other's (no crossing)
   double max_stride_m = 0.7;    // ankle to ankle at most this far (the robot's reach)
   double max_splay_rad = 0.5;   // one foot turned from the other at most this much (the hips' yaw)

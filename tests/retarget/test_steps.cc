@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "retarget/mini_robot.h"
 #include "retarget/retarget.h"
@@ -55,7 +56,8 @@ struct Dancer {
 
 StepOptions options() {
   StepOptions o;
-  o.low_on_m = 0.02, o.low_off_m = 0.04, o.still_on_m_s = 0.2, o.still_off_m_s = 0.4;
+  o.low_on_m = 0.02, o.low_off_m = 0.04, o.still_radius_m = 0.05;
+  o.max_swing_s = 10;  // no swing cut but where a test asks for it
   o.min_stance_s = 0.25, o.min_swing_s = 0.2, o.min_lateral_m = 0.1, o.max_stride_m = 0.6;
   o.stand[0].at = Eigen::Vector2d(0, 0.1), o.stand[1].at = Eigen::Vector2d(0, -0.1);
   return o;
@@ -264,10 +266,10 @@ TEST_CASE("A foot in the air at the start steps from the stand, its footprints w
   }
   const ContactSchedule c = contact_schedule(t, feet, options());
   REQUIRE(c.feet[0].size() == 3);
-  check_stance(c.feet[0][0], 0, 0, 0, 0.1);       // the robot's stand
-  check_stance(c.feet[0][1], 0.55, 1.5, 0, 0.2);  // still from 0.55, level with the right foot as the dancer's
-  // Still from 2.05, not averaged over the flight after 2.5.
-  check_stance(c.feet[0][2], 2.05, 3, 0.3, 0.2);
+  check_stance(c.feet[0][0], 0, 0, 0, 0.1);      // the robot's stand
+  check_stance(c.feet[0][1], 0.5, 1.5, 0, 0.2);  // down from 0.5, level with the right foot as the dancer's
+  // Down from 2.0, not averaged over the flight after 2.5.
+  check_stance(c.feet[0][2], 2.0, 3, 0.3, 0.2);
 }
 
 TEST_CASE("A walk keeps the dancer's travel between the feet: a foot first down late lands where it travelled",
@@ -287,6 +289,86 @@ TEST_CASE("A walk keeps the dancer's travel between the feet: a foot first down 
   check_stance(c.feet[1][0], 0, 0, 0, -0.1);
   check_stance(c.feet[1][1], 0.5, 2.0, 0.3, -0.2);
   check_stance(c.feet[1][2], 2.5, 3, 0.9, -0.2);
+}
+
+namespace {
+
+// The hand-built dancer's feet at 20 Hz over 3 s: the right foot standing
+// as in Dancer, the left foot's samples from `left` (its time in seconds).
+Dancer with_left(const std::function<FootSample(double)>& left) {
+  Dancer d({});
+  for (size_t i = 0; i < d.t.size(); ++i) d.feet[0][i] = left(d.t[i]);
+  return d;
+}
+
+// The left foot standing where Dancer puts it, its ankle then toe moved by `by`.
+FootSample left_foot(const Eigen::Vector3d& by = Eigen::Vector3d::Zero()) {
+  FootSample f;
+  f.ankle = Eigen::Vector3d(0, 0.15, 0.05) + by, f.toe = Eigen::Vector3d(0.1, 0.15, 0) + by;
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("A foot that rolls heel to toe while planted is one stance", "[retarget][steps]") {
+  // 1.0-1.4 s the left foot rises onto its toe and down again (the heel 1.1
+  // rad about the toe, a sample up and a sample down): the toe stays, the
+  // ankle moves 0.1 forward in 0.05 s, its middle 0.05 (1 m/s: no foot's
+  // middle was still through that).
+  const Dancer d = with_left([](double s) {
+    FootSample f = left_foot();
+    const double up = s > 1.02 && s < 1.38 ? 1.1 : 0, r = std::hypot(0.1, 0.05), rest = std::atan2(0.05, 0.1);
+    f.ankle.x() = f.toe.x() - r * std::cos(rest + up), f.ankle.z() = r * std::sin(rest + up);
+    return f;
+  });
+  const ContactSchedule c = contact_schedule(d.t, d.feet, options());
+  CHECK(c.steps() == 0);
+  REQUIRE(c.feet[0].size() == 1);
+  check_stance(c.feet[0][0], 0, 3, 0, 0.1);
+}
+
+TEST_CASE("A foot sliding on the floor is danced as short steps, not one stance", "[retarget][steps]") {
+  // The left foot slides 0.3 forward at 0.15 m/s from 0.5 to 2.5 s, on the
+  // floor (below the radius's 0.05 m per minimum stance: settled). Each
+  // stance lasts while the foot stays within the radius: at most 0.05 of
+  // slide each and a sample's 0.0075 to the next, so at least 0.3 / 0.0575
+  // steps; the last where the slide ends.
+  const Dancer d =
+      with_left([](double s) { return left_foot(Eigen::Vector3d(0.15 * std::clamp(s - 0.5, 0.0, 2.0), 0, 0)); });
+  const ContactSchedule c = contact_schedule(d.t, d.feet, options());
+  CHECK(schedule_problem(c, 0, 3).empty());
+  const auto& left = c.feet[0];
+  CHECK(c.steps() >= 5);
+  for (size_t k = 0; k + 1 < left.size(); ++k) {
+    CHECK(left[k + 1].footprint.at.x() > left[k].footprint.at.x());
+    CHECK(left[k + 1].footprint.at.x() - left[k].footprint.at.x() <= 2 * options().still_radius_m);
+  }
+  CHECK(left.back().footprint.at.x() == Approx(0.3).margin(0.5 * options().still_radius_m));
+}
+
+TEST_CASE("A long low hover is cut into stances where the foot is lowest", "[retarget][steps]") {
+  // The left foot hovers 0.5-2.5 s, 45 mm up at 1.5 s and higher away from
+  // it (above the 40 mm a stance ends at), drifting 0.1 m/s forward: a 2 s
+  // swing, longer than the cap of 0.75 s. Cut first at 1.5 s (the lowest),
+  // the stance held back to 1.0 s (0.05 m, the radius); the swing after it
+  // then 1.0 s long, cut at the key-pose nearest 1.5 s that leaves both
+  // swings within the cap, 1.75 s, the stance held from 1.55 to 2.05 s
+  // (0.05 m); the swing of a sample between them widened to 0.2 s.
+  StepOptions o = options();
+  o.max_swing_s = 0.75;
+  const Dancer d = with_left([](double s) {
+    const bool up = s > 0.52 && s < 2.48;
+    return left_foot(
+        Eigen::Vector3d(0.1 * std::clamp(s - 0.5, 0.0, 2.0), 0, up ? 0.045 + 0.02 * std::abs(s - 1.5) : 0));
+  });
+  const ContactSchedule c = contact_schedule(d.t, d.feet, o);
+  CHECK(schedule_problem(c, 0, 3).empty());
+  const auto& left = c.feet[0];
+  REQUIRE(left.size() == 4);
+  for (size_t k = 0; k + 1 < left.size(); ++k) CHECK(left[k + 1].start_s - left[k].end_s <= o.max_swing_s + 1e-9);
+  check_stance(left[1], 1.0, 1.425, 0.075, 0.1);  // the mean of x = 0.05 to 0.1
+  check_stance(left[2], 1.625, 2.05, 0.13, 0.1);  // of 0.105 to 0.155
+  check_stance(left[3], 2.5, 3, 0.2, 0.1);
 }
 
 TEST_CASE("A swing lifts the foot from footprint to footprint with zero velocity at both ends", "[retarget][steps]") {
