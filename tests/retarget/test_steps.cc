@@ -313,8 +313,8 @@ FootSample left_foot(const Eigen::Vector3d& by = Eigen::Vector3d::Zero()) {
 TEST_CASE("A foot that rolls heel to toe while planted is one stance", "[retarget][steps]") {
   // 1.0-1.4 s the left foot rises onto its toe and down again (the heel 1.1
   // rad about the toe, a sample up and a sample down): the toe stays, the
-  // ankle moves 0.1 forward in 0.05 s, its middle 0.05 (1 m/s: no foot's
-  // middle was still through that).
+  // ankle moves 0.1 forward in 0.05 s, the foot's middle 0.05 (1 m/s: a
+  // test on the middle's speed takes the roll for a step).
   const Dancer d = with_left([](double s) {
     FootSample f = left_foot();
     const double up = s > 1.02 && s < 1.38 ? 1.1 : 0, r = std::hypot(0.1, 0.05), rest = std::atan2(0.05, 0.1);
