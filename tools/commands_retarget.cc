@@ -106,8 +106,9 @@ void print_retarget_summary(const RetargetRun& run) {
   if (f.mode != "follow") print_zmp_summary(f);
   print_amplitude_kept(f);
   if (run.mode == retarget::FootMode::stepping)
-    std::printf("steps:      %d (the dancer's feet: stances low and still, swings lifted %.0f mm)\n", run.steps.steps(),
-                1000 * run.step_lift_m);
+    std::printf(
+        "steps:      %d (the dancer's feet: stances low with the contact point settled, swings lifted %.0f mm)\n",
+        run.steps.steps(), 1000 * run.step_lift_m);
   std::printf("self-contact: %d key-poses still touching after avoidance; pelvis tilt at most %.1f deg\n",
               f.self_contact_key_poses, f.max_pelvis_tilt_deg);
   std::printf("residual per landmark (mm, mean / max):\n");
