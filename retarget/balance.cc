@@ -419,9 +419,8 @@ void scale_amplitude(const mjModel* m, JointTrajectory& tr, const std::vector<do
 namespace {
 
 int free_joint_qpos(const mjModel* m) {
-  for (int j = 0; j < m->njnt; ++j)
-    if (m->jnt_type[j] == mjJNT_FREE) return m->jnt_qposadr[j];
-  return -1;
+  const int j = free_joint_of(m);
+  return j < 0 ? -1 : m->jnt_qposadr[j];
 }
 
 }  // namespace
@@ -820,7 +819,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     tr = original;
     if (steps ? amplitude < 1 : *std::min_element(gain.begin(), gain.end()) < 1) {
       if (steps)
-        scale_amplitude(m, tr, amplitude, steps);  // the pelvis keeps the steps' travel
+        scale_amplitude(m, tr, amplitude, steps);  // the sway about the steps scaled, their travel kept
       else
         scale_amplitude(m, tr, gain);
       plant_feet(model, tr, steps);

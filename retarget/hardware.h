@@ -15,6 +15,10 @@ namespace retarget {
 enum class CommandKind { full, position_only };
 const char* command_kind_name(CommandKind kind);  // "position+velocity+torque", "position"
 
+// value / allowed in percent, rounded up to 0.1 %: a value just over what
+// is allowed never prints as 100.0 % (or as equal at two decimals).
+inline double share_rounded_up(double value, double allowed) { return std::ceil(1000 * value / allowed) / 10; }
+
 struct HardwareLimits {
   std::string path, robot;
   std::string sha256;  // of the bytes these limits were read from (a file edited later has another)

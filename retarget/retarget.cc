@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "retarget/configuration.h"
+#include "retarget/hardware.h"
 #include "retarget/velocity_limit.h"
 #include "tga/error.h"
 #include "tga/spline.h"
@@ -351,7 +352,9 @@ ContactSchedule dance_steps(const RobotModel& model, const tga::KeyPoses& k, dou
   // at quarter beats span 0.49 to 0.51 beat on DANCE_C_2).
   o.min_stance_s = 0.45 * beat_s;
   o.min_swing_s = std::max(o.min_swing_s, 0.5 * beat_s);
-  o.max_swing_s = 1.5 * beat_s;
+  // A swing of 1.5 beats (six quarter-beat intervals) is within the cap
+  // whatever the tracked beats' jitter.
+  o.max_swing_s = 1.6 * beat_s;
   for (size_t side = 0; side < 2; ++side)
     o.stand[side].at = robot.stand_landmarks[static_cast<size_t>(ends[side][0])].head<2>();
   // Beside the other foot by most of the stand's width: no crossing, no touching.
@@ -461,10 +464,10 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
     if (v.peak_before <= kVelocityShare * vlimit) continue;
     char buf[240];
     std::snprintf(buf, sizeof buf,
-                  "%s: peak %.2f rad/s over the %.2f rad/s it is kept under (%.0f %% of its %.2f rad/s limit), "
-                  "amplitude x %.2f at the least, %.0f %% of the dance scaled",
-                  jt.name.c_str(), v.peak_before, kVelocityShare * vlimit, 100 * kVelocityShare, vlimit, v.min_gain,
-                  100 * v.scaled_share);
+                  "%s: peak %.2f rad/s, %.1f %% of the %.2f rad/s it is kept under (%.0f %% of its %.2f rad/s "
+                  "limit), amplitude x %.2f at the least, %.0f %% of the dance scaled",
+                  jt.name.c_str(), v.peak_before, share_rounded_up(v.peak_before, kVelocityShare * vlimit),
+                  kVelocityShare * vlimit, 100 * kVelocityShare, vlimit, v.min_gain, 100 * v.scaled_share);
     tr.scaled.emplace_back(buf);
   }
   tr.qpos.resize(static_cast<size_t>(tr.frames * nq));
@@ -522,7 +525,8 @@ void spline_correction(const std::vector<int>& knots, const Eigen::MatrixXd& cor
 
 // Stepping: the knee bend the legs keep at least (docs/method.md (21h)).
 // Near straight a knee's angle follows the hip-to-ankle distance d as
-// acos(d / L): a millimetre closer to L moves it by tenths of a radian.
+// 2 acos(d / L) (thigh and shin alike): a millimetre closer to L moves it
+// by tenths of a radian.
 constexpr double kReachKneeBendRad = 0.4;
 
 // Stepping (docs/method.md (21h)): the pelvis lowered where a leg would
@@ -563,7 +567,9 @@ void lower_pelvis_to_reach(const RobotModel& model, JointTrajectory& tr, const F
   if (need.maxCoeff() <= 0) return;
   const int half = std::max(1, static_cast<int>(std::lround(std::sqrt(stand_z / 9.81) * tr.rate_hz)));
   const Eigen::VectorXd drop = -smooth_gain(-need, half);
-  for (int f = 0; f < n; ++f) tr.qpos[static_cast<size_t>(f * nq + qz)] -= drop(f);
+  for (int f = 0; f < n; ++f)  // the envelope of a neighbour's need kept above the lowest pelvis too
+    tr.qpos[static_cast<size_t>(f * nq + qz)] -=
+        std::min(drop(f), std::max(0.0, tr.qpos[static_cast<size_t>(f * nq + qz)] - lowest));
 }
 
 }  // namespace

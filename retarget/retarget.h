@@ -96,7 +96,7 @@ std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& robot, const tga:
 // The dance's steps onto the robot: the scaled dancer's ankles and toes
 // over the key-poses (in the robot's axes, as the IK targets are), the
 // robot's feet where it stands first; thresholds scaled to the robot's leg,
-// the minimum stance half a beat of beat_s, the longest swing 1.5 beats.
+// the minimum stance half a beat of beat_s, the longest swing 1.6 beats.
 ContactSchedule dance_steps(const RobotModel& robot, const tga::KeyPoses& keys, double beat_s);
 // How high a swing lifts the foot: a few cm for a human-sized leg.
 double step_lift_m(const Morphology& robot);

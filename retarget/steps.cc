@@ -83,53 +83,75 @@ Ranges raw_stances(const std::vector<double>& t, const std::vector<FootSample>& 
   return out;
 }
 
+// Where a long swing (from, to) is cut: the key-pose where the foot is
+// lowest (below low_on_m all count as down: there where its contact point
+// moves least), among those that leave both sides between min_swing_s and
+// max_swing_s long, else at least min_swing_s; -1 where none does. `tail`:
+// the swing runs to the dance's end, which the stance cut there is held
+// to (no swing after it).
+int swing_cut(int from, int to, bool tail, const std::vector<double>& t, const std::vector<FootSample>& foot,
+              const std::vector<double>& floor_z, const StepOptions& o) {
+  const auto at = [&](int i) { return t[static_cast<size_t>(i)]; };
+  const auto low = [&](int k) { return std::max(o.low_on_m, height(foot, floor_z, k)); };
+  const auto speed = [&](int k) { return contact_travel(foot, k - 1, k + 1) / (at(k + 1) - at(k - 1)); };
+  const auto worse = [&](int i, int j) { return low(i) != low(j) ? low(i) > low(j) : speed(i) > speed(j); };
+  const auto fits = [&](int i, bool within_cap) {
+    const double before = at(i) - at(from), after = tail ? o.min_swing_s : at(to) - at(i);
+    return std::min(before, after) >= o.min_swing_s &&
+           (!within_cap || std::max(before, tail ? 0.0 : after) <= o.max_swing_s);
+  };
+  int cut = -1;
+  for (int pass = 0; pass < 2 && cut < 0; ++pass)
+    for (int i = from + 1; i < to; ++i)
+      if (fits(i, pass == 0) && (cut < 0 || worse(cut, i))) cut = i;
+  return cut;
+}
+
+// The stance cut at key-pose `cut` of the swing (from, to): held while the
+// contact point stays within the radius, then to at least min_stance_s,
+// each side keeping a whole swing (`tail`: none after it).
+std::pair<int, int> cut_stance(int cut, int from, int to, bool tail, const std::vector<double>& t,
+                               const std::vector<FootSample>& foot, const StepOptions& o) {
+  const auto at = [&](int i) { return t[static_cast<size_t>(i)]; };
+  const auto room_before = [&](int a) { return a > from && at(a) - at(from) >= o.min_swing_s; };
+  const auto room_after = [&](int b) { return tail ? b <= to : b < to && at(to) - at(b) >= o.min_swing_s; };
+  int a = cut, b = cut;
+  while (room_before(a - 1) && contact_travel(foot, a - 1, b) <= o.still_radius_m) --a;
+  while (room_after(b + 1) && contact_travel(foot, a, b + 1) <= o.still_radius_m) ++b;
+  while (at(b) - at(a) < o.min_stance_s) {  // towards the side with more room
+    const bool earlier = room_before(a - 1), later = room_after(b + 1);
+    if (!earlier && !later) break;
+    if (earlier && (!later || at(a) - at(from) > at(to) - at(b)))
+      --a;
+    else
+      ++b;
+  }
+  return {a, b};
+}
+
 // A swing longer than max_swing_s is a stance the test missed (the dancer
-// does not hold a foot in the air for seconds): it is cut at a key-pose
-// into a stance held while the contact point stays within the radius and
-// at least min_stance_s where both swings keep min_swing_s, until no swing
-// is longer (docs/method.md s.8.4). The cut is where the foot is lowest
-// (below low_on_m all count as down: there where its contact point moves
-// least), among the key-poses that leave both sides of the swing between
-// min_swing_s and max_swing_s long, else at least min_swing_s, else any. A
-// foot the dancer first puts down late swings from the stand at the start
-// (foot_stances), and that swing is cut the same way.
+// does not hold a foot in the air for seconds): it is cut into a stance
+// (swing_cut, cut_stance) until no swing is longer, where there is room for
+// a stance of min_stance_s with a whole swing beside it (docs/method.md
+// s.8.4). A foot the dancer first puts down late swings from the stand at
+// the start (foot_stances), one last lifted early swings to the end (its
+// last stance is held there), and one never found down swings throughout:
+// each is cut the same way.
 void cap_swings(Ranges& ranges, const std::vector<double>& t, const std::vector<FootSample>& foot,
                 const std::vector<double>& floor_z, const StepOptions& o) {
-  const auto at = [&](int i) { return t[static_cast<size_t>(i)]; };
-  const auto worse = [&](int i, int j) {  // whether key-pose i is a worse cut than j
-    const auto low = [&](int k) { return std::max(o.low_on_m, height(foot, floor_z, k)); };
-    const auto speed = [&](int k) { return contact_travel(foot, k - 1, k + 1) / (at(k + 1) - at(k - 1)); };
-    return low(i) != low(j) ? low(i) > low(j) : speed(i) > speed(j);
-  };
-  for (size_t k = 0; k < ranges.size();) {
-    const int from = k ? ranges[k - 1].second : 0, to = ranges[k].first;
-    if (to - from < 2 || at(to) - at(from) <= o.max_swing_s) {
+  const int last = static_cast<int>(t.size()) - 1;
+  for (size_t k = 0; k <= ranges.size();) {
+    const bool tail = k == ranges.size();
+    const int from = k ? ranges[k - 1].second : 0, to = tail ? last : ranges[k].first;
+    const double room = (tail ? 1 : 2) * o.min_swing_s + o.min_stance_s,
+                 span = t[static_cast<size_t>(to)] - t[static_cast<size_t>(from)];
+    const int cut =
+        to - from >= 2 && span > o.max_swing_s && span >= room ? swing_cut(from, to, tail, t, foot, floor_z, o) : -1;
+    if (cut < 0) {
       ++k;
       continue;
     }
-    // Pass 0: both sides a swing within the cap; 1: both at least a swing; 2: any.
-    const auto fits = [&](int i, int pass) {
-      const double before = at(i) - at(from), after = at(to) - at(i);
-      return pass == 2 ||
-             (std::min(before, after) >= o.min_swing_s && (pass == 1 || std::max(before, after) <= o.max_swing_s));
-    };
-    int cut = -1;
-    for (int pass = 0; pass < 3 && cut < 0; ++pass)
-      for (int i = from + 1; i < to; ++i)
-        if (fits(i, pass) && (cut < 0 || worse(cut, i))) cut = i;
-    int a = cut, b = cut;
-    while (a - 1 > from && contact_travel(foot, a - 1, b) <= o.still_radius_m) --a;
-    while (b + 1 < to && contact_travel(foot, a, b + 1) <= o.still_radius_m) ++b;
-    while (at(b) - at(a) < o.min_stance_s) {  // towards the side with more room, a whole swing left there
-      const bool earlier = a - 1 > from && at(a - 1) - at(from) >= o.min_swing_s,
-                 later = b + 1 < to && at(to) - at(b + 1) >= o.min_swing_s;
-      if (!earlier && !later) break;
-      if (earlier && (!later || at(a) - at(from) > at(to) - at(b)))
-        --a;
-      else
-        ++b;
-    }
-    ranges.insert(ranges.begin() + static_cast<std::ptrdiff_t>(k), {a, b});  // k's swing looked at again
+    ranges.insert(ranges.begin() + static_cast<std::ptrdiff_t>(k), cut_stance(cut, from, to, tail, t, foot, o));
   }
 }
 
@@ -144,13 +166,13 @@ Footprint mean_footprint(const std::vector<FootSample>& foot, int a, int b) {
   return out;
 }
 
-// One foot's stances as sample ranges, long swings cut (never down: one
-// range, danced on the spot).
+// One foot's stances as sample ranges, long swings cut (never down, in a
+// dance too short to cut: one range, danced on the spot).
 Ranges stance_ranges(const std::vector<double>& t, const std::vector<FootSample>& foot,
                      const std::vector<double>& floor_z, const StepOptions& o) {
   Ranges ranges = raw_stances(t, foot, floor_z, o);
-  if (ranges.empty()) ranges.emplace_back(0, static_cast<int>(t.size()) - 1);
   cap_swings(ranges, t, foot, floor_z, o);
+  if (ranges.empty()) ranges.emplace_back(0, static_cast<int>(t.size()) - 1);
   return ranges;
 }
 

@@ -1,10 +1,11 @@
 // Steps (docs/method.md s.8.4): a dance in which the dancer moves a foot
 // danced by the robot with steps. From the dancer's feet over the key-poses
 // a contact schedule: per foot its stances (the foot low, its contact point
-// within a small radius) and the swings between them, none long, never both
-// feet in the air, each stance's footprint where the dance puts it, kept
-// within the robot's reach and beside the other foot. Free functions over
-// plain data (axes: x forward, y left, z up).
+// within a small radius) and the swings between them, a long one cut where
+// there is room (cap_swings), never both feet in the air, each stance's
+// footprint where the dance puts it, kept within the robot's reach and
+// beside the other foot. Free functions over plain data (axes: x forward,
+// y left, z up).
 #pragma once
 #include <Eigen/Core>
 #include <array>
@@ -49,7 +50,7 @@ struct StepOptions {
   double still_radius_m = 0.1;
   double min_stance_s = 0.25;   // about half a beat: shorter touches are danced in the air
   double min_swing_s = 0.3;     // a swing the robot can make (and the check sees as a step)
-  double max_swing_s = 0.75;    // about 1.5 beats: a longer swing is cut into a stance where the foot is lowest
+  double max_swing_s = 0.8;     // about 1.6 beats: a longer swing is cut into a stance where the foot is lowest
   double min_lateral_m = 0.12;  // a foot's ankle at least this far beside the other's (no crossing)
   double max_stride_m = 0.7;    // ankle to ankle at most this far (the robot's reach)
   double max_splay_rad = 0.5;   // one foot turned from the other at most this much (the hips' yaw)

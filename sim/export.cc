@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "retarget/actuator.h"
+#include "retarget/hardware.h"
 #include "retarget/model_files.h"
 #include "sim/json_file.h"
 #include "tga/error.h"
@@ -244,7 +245,7 @@ struct JointLimitScan {
 std::string share_of(double value, double allowed) {
   if (!(allowed > 0)) return "over";
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f %% of", 100 * value / allowed);
+  std::snprintf(buf, sizeof buf, "%.1f %% of", retarget::share_rounded_up(value, allowed));
   return buf;
 }
 

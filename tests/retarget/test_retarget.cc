@@ -165,12 +165,13 @@ TEST_CASE("Follow mode lets the feet dance, the trajectory is on the music grid"
   // from 97 % of the limit: a peak under the limit is slowed too).
   int velocity_notes = 0;
   for (const auto& note : tr.scaled) {
-    double peak = 0, kept_under = 0;
-    if (std::sscanf(note.c_str(), "%*[^:]: peak %lf rad/s over the %lf rad/s it is kept under", &peak, &kept_under) !=
-        2)
+    double peak = 0, share = 0, kept_under = 0;
+    if (std::sscanf(note.c_str(), "%*[^:]: peak %lf rad/s, %lf %% of the %lf rad/s it is kept under", &peak, &share,
+                    &kept_under) != 3)
       continue;
     ++velocity_notes;
-    CHECK(peak > kept_under);
+    CHECK(share > 100);  // rounded up: over, however close
+    CHECK(peak > kept_under - 0.01);  // the printed peak is over the speed, but for rounding
   }
   CHECK(velocity_notes > 0);
   // The COM margin is the stand polygon's, planted mode's only: unmeasured here.

@@ -349,11 +349,12 @@ TEST_CASE("A foot sliding on the floor is danced as short steps, not one stance"
 TEST_CASE("A long low hover is cut into stances where the foot is lowest", "[retarget][steps]") {
   // The left foot hovers 0.5-2.5 s, 45 mm up at 1.5 s and higher away from
   // it (above the 40 mm a stance ends at), drifting 0.1 m/s forward: a 2 s
-  // swing, longer than the cap of 0.75 s. Cut first at 1.5 s (the lowest),
-  // the stance held back to 1.0 s (0.05 m, the radius); the swing after it
-  // then 1.0 s long, cut at the key-pose nearest 1.5 s that leaves both
-  // swings within the cap, 1.75 s, the stance held from 1.55 to 2.05 s
-  // (0.05 m); the swing of a sample between them widened to 0.2 s.
+  // swing, longer than the cap of 0.75 s. No cut leaves both sides within
+  // the cap, so it is cut at the lowest key-pose leaving both a whole swing
+  // (0.2 s), 1.5 s, the stance held back to 1.0 s (0.05 m, the radius). The
+  // swing after it, 1.0 s, is cut at the key-pose nearest 1.5 s that leaves
+  // both within the cap, 1.75 s, the stance held back to 1.7 s (a whole
+  // swing after 1.5 s) and on to 2.2 s (0.05 m; 0.3 s before the landing).
   StepOptions o = options();
   o.max_swing_s = 0.75;
   const Dancer d = with_left([](double s) {
@@ -366,9 +367,45 @@ TEST_CASE("A long low hover is cut into stances where the foot is lowest", "[ret
   const auto& left = c.feet[0];
   REQUIRE(left.size() == 4);
   for (size_t k = 0; k + 1 < left.size(); ++k) CHECK(left[k + 1].start_s - left[k].end_s <= o.max_swing_s + 1e-9);
-  check_stance(left[1], 1.0, 1.425, 0.075, 0.1);  // the mean of x = 0.05 to 0.1
-  check_stance(left[2], 1.625, 2.05, 0.13, 0.1);  // of 0.105 to 0.155
+  check_stance(left[1], 1.0, 1.5, 0.075, 0.1);  // the mean of x = 0.05 to 0.1
+  check_stance(left[2], 1.7, 2.2, 0.145, 0.1);  // of 0.12 to 0.17
   check_stance(left[3], 2.5, 3, 0.2, 0.1);
+}
+
+TEST_CASE("A foot lifted early and hovering to the end is cut into stances as a long swing is", "[retarget][steps]") {
+  // Down to 0.5 s, then 45 mm up (above the 40 mm a stance ends at) to the
+  // dance's end, drifting 0.1 m/s forward: its last stance would hold it
+  // where it stood for 2.5 s while the dancer's foot travels 0.25 m.
+  StepOptions o = options();
+  o.max_swing_s = 0.75;
+  const Dancer d = with_left(
+      [](double s) { return left_foot(Eigen::Vector3d(0.1 * std::max(0.0, s - 0.5), 0, s > 0.52 ? 0.045 : 0)); });
+  const ContactSchedule c = contact_schedule(d.t, d.feet, o);
+  CHECK(schedule_problem(c, 0, 3).empty());
+  const auto& left = c.feet[0];
+  REQUIRE(left.size() >= 4);  // 2.5 s of hover in swings of at most 0.75 s
+  for (size_t k = 0; k + 1 < left.size(); ++k) {
+    CHECK(left[k + 1].start_s - left[k].end_s <= o.max_swing_s + 1e-9);
+    CHECK(left[k + 1].start_s - left[k].end_s >= o.min_swing_s - 1e-9);
+  }
+  CHECK(left.back().footprint.at.x() > 0.15);  // it travels with the dancer's
+}
+
+TEST_CASE("A swing too short for a stance with a whole swing on each side is not cut", "[retarget][steps]") {
+  // A 0.9 s swing over a cap of 0.75 s where a swing lasts at least 0.4 s
+  // and a stance 0.25 s: no cut leaves a stance between two whole swings
+  // (1.05 s), so it stays one swing rather than a touch of no length.
+  StepOptions o = options();
+  o.max_swing_s = 0.75, o.min_swing_s = 0.4;
+  const Dancer d = with_left([](double s) {
+    const bool up = s > 1.02 && s < 1.88;
+    return left_foot(Eigen::Vector3d(0.2 * std::clamp(s - 1.0, 0.0, 0.9) / 0.9, 0, up ? 0.045 : 0));
+  });
+  const ContactSchedule c = contact_schedule(d.t, d.feet, o);
+  CHECK(schedule_problem(c, 0, 3).empty());
+  const auto& left = c.feet[0];
+  REQUIRE(left.size() == 2);
+  CHECK(left[1].start_s - left[0].end_s >= o.min_swing_s - 1e-9);
 }
 
 TEST_CASE("A swing lifts the foot from footprint to footprint with zero velocity at both ends", "[retarget][steps]") {
