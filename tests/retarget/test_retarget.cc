@@ -170,7 +170,7 @@ TEST_CASE("Follow mode lets the feet dance, the trajectory is on the music grid"
                     &kept_under) != 3)
       continue;
     ++velocity_notes;
-    CHECK(share > 100);  // rounded up: over, however close
+    CHECK(share > 100);               // rounded up: over, however close
     CHECK(peak > kept_under - 0.01);  // the printed peak is over the speed, but for rounding
   }
   CHECK(velocity_notes > 0);
