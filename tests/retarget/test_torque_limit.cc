@@ -6,6 +6,8 @@
 #include <cmath>
 #include <fstream>
 
+#include "retarget/balance.h"
+#include "retarget/mini_robot.h"
 #include "retarget/robot.h"
 #include "retarget/torque_limit.h"
 #include "test_util.h"
@@ -133,4 +135,46 @@ TEST_CASE("a flick far over the torque limit is not frozen into passing: the gai
   CHECK(r.min_gain == Approx(0.25));
   CHECK(r.peak_share_after > 1);  // left for the check to fail
   CHECK(r.passes == 4);
+}
+
+TEST_CASE("stepping: the torque limit scales the pelvis's sway about the feet and keeps their travel",
+          "[torque_limit]") {
+  // ginga_mini travelling 0.1 m/s forward with its feet, swaying 10 mm
+  // sideways at 1 Hz; a stand-in balance whose first actuator needs
+  // torque in proportion to the sway (0.1 N m at its widest, 0.05 allowed).
+  const test_util::MiniRobot r;
+  const mjModel* m = r.m.get();
+  const int qa = m->jnt_qposadr[r.mo.free_joint], nq = m->nq, nu = m->nu;
+  JointTrajectory shaped;
+  shaped.rate_hz = 200, shaped.frames = 401;
+  FootTrack track(static_cast<size_t>(shaped.frames));
+  for (int f = 0; f < shaped.frames; ++f) {
+    const double s = f / shaped.rate_hz;
+    std::vector<double> q = r.mo.stand_qpos;
+    q[static_cast<size_t>(qa)] += 0.1 * s, q[static_cast<size_t>(qa + 1)] += 0.01 * std::sin(2 * M_PI * s);
+    shaped.qpos.insert(shaped.qpos.end(), q.begin(), q.end());
+    for (size_t side = 0; side < 2; ++side)
+      track[static_cast<size_t>(f)][side].footprint.at =
+          r.mo.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>() + Eigen::Vector2d(0.1 * s, 0);
+  }
+  fill_derivatives(m, shaped);
+  const double y0 = r.mo.stand_qpos[static_cast<size_t>(qa + 1)];
+  const auto balance = [&](JointTrajectory t) {
+    t.tau_ff.assign(static_cast<size_t>(t.frames * nu), 0.0);
+    for (int f = 0; f < t.frames; ++f)
+      t.tau_ff[static_cast<size_t>(f * nu)] =
+          10 * std::abs(t.qpos[static_cast<size_t>(f * nq + qa + 1)] - y0) / m->actuator_gear[0];
+    return t;
+  };
+  JointTrajectory balanced = balance(shaped);
+  const auto res = limit_torque(m, limits(0.0625), shaped, balance, balanced, &track);
+  REQUIRE(res.min_gain < 0.9);
+  double widest_before = 0, widest_after = 0;
+  for (int f = 0; f < shaped.frames; ++f) {
+    const size_t x = static_cast<size_t>(f * nq + qa);
+    CHECK(balanced.qpos[x] == Approx(shaped.qpos[x]).margin(1e-9));  // the travel kept
+    widest_before = std::max(widest_before, std::abs(shaped.qpos[x + 1] - y0));
+    widest_after = std::max(widest_after, std::abs(balanced.qpos[x + 1] - y0));
+  }
+  CHECK(widest_after < 0.9 * widest_before);  // the sway scaled
 }
