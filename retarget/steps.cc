@@ -30,18 +30,37 @@ double height(const std::vector<FootSample>& foot, const std::vector<double>& fl
 
 using Ranges = std::vector<std::pair<int, int>>;
 
-// How far the foot's contact point has moved over samples [a, b] from where
-// it was at a: of the ankle (the heel) and the toe the one that moved less,
-// as the point a planted foot turns about does not slide (a foot rolling
-// heel to toe keeps its toe down, one landing on its heel keeps its heel).
-double contact_travel(const std::vector<FootSample>& foot, int a, int b) {
-  double ankle = 0, toe = 0;
-  for (int i = a + 1; i <= b; ++i) {
-    const FootSample &s = foot[static_cast<size_t>(i)], &first = foot[static_cast<size_t>(a)];
-    ankle = std::max(ankle, (s.ankle - first.ankle).head<2>().norm());
-    toe = std::max(toe, (s.toe - first.toe).head<2>().norm());
+// How far the foot's contact point has moved from where it was at sample
+// `from`, over the samples added: of the ankle (the heel) and the toe the
+// one that moved less, as the point a planted foot turns about does not
+// slide (a foot rolling heel to toe keeps its toe down, one landing on its
+// heel keeps its heel). Grown a sample at a time, so a stance's growth
+// reads each sample once.
+class ContactTravel {
+ public:
+  ContactTravel(const std::vector<FootSample>& foot, int from) : foot_(foot), first_(foot[static_cast<size_t>(from)]) {}
+  double with(int i) const {  // the travel were sample i added
+    const FootSample& s = foot_[static_cast<size_t>(i)];
+    return std::min(std::max(ankle_, (s.ankle - first_.ankle).head<2>().norm()),
+                    std::max(toe_, (s.toe - first_.toe).head<2>().norm()));
   }
-  return std::min(ankle, toe);
+  void add(int i) {
+    const FootSample& s = foot_[static_cast<size_t>(i)];
+    ankle_ = std::max(ankle_, (s.ankle - first_.ankle).head<2>().norm());
+    toe_ = std::max(toe_, (s.toe - first_.toe).head<2>().norm());
+  }
+
+ private:
+  const std::vector<FootSample>& foot_;
+  const FootSample& first_;
+  double ankle_ = 0, toe_ = 0;
+};
+
+// The contact point's travel over samples [a, b] from where it was at a.
+double contact_travel(const std::vector<FootSample>& foot, int a, int b) {
+  ContactTravel travel(foot, a);
+  for (int i = a + 1; i < b; ++i) travel.add(i);
+  return b > a ? travel.with(b) : 0;
 }
 
 // Whether the foot's contact point moves from sample i to j slower than
@@ -69,9 +88,9 @@ Ranges raw_stances(const std::vector<double>& t, const std::vector<FootSample>& 
       continue;
     }
     int b = a;
-    while (b + 1 < n && height(foot, floor_z, b + 1) <= o.low_off_m &&
-           contact_travel(foot, a, b + 1) <= o.still_radius_m)
-      ++b;
+    ContactTravel travel(foot, a);
+    while (b + 1 < n && height(foot, floor_z, b + 1) <= o.low_off_m && travel.with(b + 1) <= o.still_radius_m)
+      travel.add(++b);
     while (b > a && !settled(t, foot, b - 1, b, o)) --b;
     if (t[static_cast<size_t>(b)] - t[static_cast<size_t>(a)] >= o.min_stance_s) {
       out.emplace_back(a, b);
@@ -117,7 +136,9 @@ std::pair<int, int> cut_stance(int cut, int from, int to, bool tail, const std::
   const auto room_after = [&](int b) { return tail ? b <= to : b < to && at(to) - at(b) >= o.min_swing_s; };
   int a = cut, b = cut;
   while (room_before(a - 1) && contact_travel(foot, a - 1, b) <= o.still_radius_m) --a;
-  while (room_after(b + 1) && contact_travel(foot, a, b + 1) <= o.still_radius_m) ++b;
+  ContactTravel travel(foot, a);
+  for (int i = a + 1; i <= b; ++i) travel.add(i);
+  while (room_after(b + 1) && travel.with(b + 1) <= o.still_radius_m) travel.add(++b);
   while (at(b) - at(a) < o.min_stance_s) {  // towards the side with more room
     const bool earlier = room_before(a - 1), later = room_after(b + 1);
     if (!earlier && !later) break;
