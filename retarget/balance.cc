@@ -778,7 +778,12 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     const BaseWrenches wrenches = base_wrenches(m, t);
     zmp = zmps_of(wrenches, floor_z);
     if (!steps) use = friction_use_of(soles, wrenches, floor_z);
-    min_margin = INFINITY, outside = 0, res.zmp_undefined_s = 0;
+    min_margin = INFINITY, outside = 0, res.zmp_undefined_s = 0, res.worst_at_s = res.worst_load_share = NAN;
+    const auto worst = [&](size_t f, double m) {
+      if (m >= min_margin) return;
+      min_margin = m, res.worst_at_s = static_cast<double>(f) * dt;
+      res.worst_load_share = wrenches.frames[f].force.z() / wrenches.weight;
+    };
     excess.resize(zmp.size());
     for (size_t f = 0; f < zmp.size(); ++f) {
       if (!zmp[f].allFinite()) {
@@ -787,12 +792,12 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       }
       const auto& h = steps ? frames.hull[f] : hull;
       if (steps && h.size() < 3) {  // no sole in stance (a gap in the schedule): nothing holds the ZMP
-        outside += dt, min_margin = -INFINITY, excess[f].setZero();
+        outside += dt, worst(f, -INFINITY), excess[f].setZero();
         continue;
       }
       const double mg = polygon_margin(h, zmp[f]);
       // Stepping: each frame against its own target, reported on the stand's scale.
-      min_margin = std::min(min_margin, steps ? mg - frames.margin[f] + margin : mg);
+      worst(f, steps ? mg - frames.margin[f] + margin : mg);
       if (mg < 0) outside += dt;
       if (!steps) excess[f] = clamp_into(h, margin, zmp[f]) - zmp[f];
     }
@@ -855,7 +860,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
             total_y[static_cast<size_t>(f)] += dy[static_cast<size_t>(f)];
       }
       const double last_margin = res.zmp_margin_after_m, last_outside = res.outside_after_s,
-                   last_undefined = res.zmp_undefined_s;
+                   last_undefined = res.zmp_undefined_s, last_at = res.worst_at_s, last_load = res.worst_load_share;
       const auto last_excess = excess, last_zmp = zmp;
       const auto last_use = use;
       plant_feet(model, tr, steps);  // also refreshes qvel and qacc
@@ -869,6 +874,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
           last_margin) {  // the legs' re-solve made it worse (an IK branch change): keep the last
         tr = last;
         res.zmp_margin_after_m = last_margin, res.outside_after_s = last_outside, res.zmp_undefined_s = last_undefined;
+        res.worst_at_s = last_at, res.worst_load_share = last_load;
         excess = last_excess, zmp = last_zmp, use = last_use;
         for (int f = 0; f < tr.frames; ++f)
           total_x[static_cast<size_t>(f)] -= dx[static_cast<size_t>(f)],

@@ -3,6 +3,7 @@
 // cart-table model). Kinematic COM margins are not enough: a dance fast
 // enough to be worth watching pushes the ZMP well beyond the COM. docs/method.md s.8.
 #pragma once
+#include <cmath>
 #include <vector>
 
 #include "retarget/floor.h"
@@ -83,6 +84,11 @@ struct BalanceFilterResult {
   double zmp_margin_before_m = 0,
          zmp_margin_after_m = 0;  // minimum over frames where defined, signed (negative: outside); +inf if none
   double outside_before_s = 0, outside_after_s = 0;  // time with the ZMP outside the polygon
+  // Where zmp_margin_after_m is: the frame's time (s from the trajectory's
+  // first frame) and the floor's load there, its vertical force over the
+  // weight (a load near 0 is a hop: the ZMP moves far on a small moment).
+  // NaN where no frame has a ZMP.
+  double worst_at_s = NAN, worst_load_share = NAN;
   double max_shift_m = 0;                            // largest horizontal pelvis correction
   double zmp_undefined_s = 0;  // after: frames where the floor carries (almost) nothing: no ZMP (counted outside)
   double hops_left_s = 0;      // stepping: time the floor still carries under min_load_share after the softening

@@ -39,7 +39,8 @@ std::vector<std::string> actuator_names(const mjModel* m) {
 namespace {
 
 // A margin in mm, null where undefined (no ZMP, or none measured).
-nlohmann::json mm_or_null(double m) { return std::isfinite(m) ? nlohmann::json(1000 * m) : nlohmann::json(nullptr); }
+nlohmann::json or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json mm_or_null(double m) { return or_null(1000 * m); }
 
 }  // namespace
 
@@ -144,6 +145,8 @@ std::string format_trajectory_json(const TrajectoryFile& t) {
                    {"min_margin_mm", mm_or_null(t.zmp.zmp_margin_after_m)},
                    {"outside_before_s", t.zmp.outside_before_s},
                    {"outside_s", t.zmp.outside_after_s},
+                   {"min_margin_at_s", or_null(t.zmp.worst_at_s)},
+                   {"load_share_there", or_null(t.zmp.worst_load_share)},
                    {"undefined_s", t.zmp.zmp_undefined_s},
                    {"max_pelvis_shift_mm", 1000 * t.zmp.max_shift_m},
                    {"passes", t.zmp.passes},

@@ -53,12 +53,22 @@ std::string friction_share(double use) {
   return buf;
 }
 
+// Where the least ZMP margin is, and how much the floor carries there: a
+// margin of metres at a frame the floor hardly loads is a hop, not a lean.
+std::string worst_frame(const retarget::BalanceFilterResult& z) {
+  if (!std::isfinite(z.worst_at_s)) return "";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "; least at %.2f s, the floor carrying %.0f %% of the weight", z.worst_at_s,
+                100 * z.worst_load_share);
+  return buf;
+}
+
 void print_zmp_summary(const retarget::TrajectoryFile& f) {
   const auto& z = f.zmp;
   std::printf(
-      "dynamics:   ZMP at least %s inside the feet (target %s; %s, %.2f s outside before the filter); "
+      "dynamics:   ZMP at least %s inside the feet (target %s%s; %s, %.2f s outside before the filter); "
       "pelvis shifted up to %.1f mm, %d passes%s\n",
-      quantity(z.zmp_margin_after_m, "m").c_str(), quantity(z.zmp_margin_target_m, "m").c_str(),
+      quantity(z.zmp_margin_after_m, "m").c_str(), quantity(z.zmp_margin_target_m, "m").c_str(), worst_frame(z).c_str(),
       quantity(z.zmp_margin_before_m, "m").c_str(), z.outside_before_s, 1000 * z.max_shift_m, z.passes,
       !z.reached                                     ? " (TARGET NOT MET: the dance is too fast for these feet)"
       : z.zmp_margin_after_m < z.zmp_margin_target_m ? within_tolerance().c_str()

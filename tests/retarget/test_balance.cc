@@ -54,6 +54,13 @@ TEST_CASE("The ZMP of a pose held still is the COM's ground projection", "[retar
   const double* com = d->subtree_com + 3 * r.mo.root_body;
   CHECK(zmp[5].x() == Approx(com[0]).margin(1e-4));
   CHECK(zmp[5].y() == Approx(com[1]).margin(1e-4));
+  // Measured only: the floor carries the whole weight, at every frame.
+  BalanceFilterOptions measure;
+  measure.passes = 0;
+  const BalanceFilterResult res = balance_filter(r.model(), tr, measure);
+  CHECK(res.worst_load_share == Approx(1).epsilon(1e-6));
+  CHECK(res.worst_at_s >= 0);
+  CHECK(res.worst_at_s <= (tr.frames - 1) / tr.rate_hz);
 }
 
 TEST_CASE("A fast sway puts the ZMP beyond the COM, as the cart-table model predicts", "[retarget][balance]") {
@@ -111,6 +118,14 @@ TEST_CASE("The balance filter brings the ZMP inside the feet with its margin", "
   for (const auto& p : zero_moment_points(r.m.get(), tr, floor_of(r))) after = std::min(after, polygon_margin(hull, p));
   CHECK(res.zmp_margin_before_m == Approx(before).margin(1e-9));
   CHECK(after == Approx(res.zmp_margin_after_m).margin(1e-9));
+  // The least margin's frame, found again: its time; a sideways sway of
+  // 15 mm keeps the floor's load within a few per cent of the weight.
+  const auto zmp = zero_moment_points(r.m.get(), tr, floor_of(r));
+  size_t least = 0;
+  for (size_t f = 1; f < zmp.size(); ++f)
+    if (polygon_margin(hull, zmp[f]) < polygon_margin(hull, zmp[least])) least = f;
+  CHECK(res.worst_at_s == Approx(static_cast<double>(least) / tr.rate_hz).margin(1e-12));
+  CHECK(res.worst_load_share == Approx(1).margin(0.05));
   CHECK(res.reached);
   for (double q : tr.qpos) REQUIRE(std::isfinite(q));
   CHECK(after >= res.zmp_margin_target_m - 1e-3);
