@@ -1,5 +1,5 @@
 find_package(OpenSSL REQUIRED)
 find_package(tinyxml2 REQUIRED)
-add_library(retarget robot.cc configuration.cc floor.cc actuator.cc model_files.cc robot_inspect.cc ik.cc velocity_limit.cc torque_limit.cc retarget.cc balance.cc contact_wrench.cc trajectory_io.cc pipeline.cc hardware.cc steps.cc)
+add_library(retarget robot.cc configuration.cc floor.cc actuator.cc model_files.cc robot_inspect.cc ik.cc velocity_limit.cc torque_limit.cc retarget.cc pelvis_turn.cc balance.cc contact_wrench.cc trajectory_io.cc pipeline.cc hardware.cc steps.cc)
 target_include_directories(retarget PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(retarget PUBLIC tga mujoco::mujoco Eigen3::Eigen PRIVATE tinyxml2::tinyxml2 yaml-cpp OpenSSL::Crypto nlohmann_json::nlohmann_json)

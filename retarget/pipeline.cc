@@ -10,6 +10,7 @@
 #include "retarget/balance.h"
 #include "retarget/hardware.h"
 #include "retarget/model_files.h"
+#include "retarget/pelvis_turn.h"
 #include "retarget/torque_limit.h"
 #include "tga/beat_source.h"
 #include "tga/tga.h"
@@ -264,10 +265,12 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   fade_in_out(m.get(), f.trajectory, q.fade_s);
   FootTrack track;
   if (stepping) track = foot_track(run.steps, f.trajectory, run.step_lift_m, q.fade_s);
-  // The hip yaw joints carry the pelvis turn: slower than them, with room
-  // for the legs' own share of their speed. Its acceleration within what
-  // the soles' friction carries (21y): a balance measure, so off with the
-  // ZMP filter (the dance checked as it is); the hardware's slew stays.
+  // The hip yaw joints carry the pelvis turn: stepping, no further than
+  // they reach from the feet; planted, slower than them, with room for the
+  // legs' own share of their speed. Its acceleration within what the soles'
+  // friction carries (21y): a balance measure, so off with the ZMP filter
+  // (the dance checked as it is); the hardware's slew stays.
+  if (stepping) keep_turn_within_legs(model, f.trajectory, track, 0.8 * velocity_limit);
   if (ro.mode == FootMode::planted)
     limit_pelvis_turn(m.get(), robot, f.trajectory, 0.8 * velocity_limit,
                       q.zmp_filter ? turn_acceleration_limit(model, BalanceFilterOptions{}.friction_share) : INFINITY);

@@ -574,53 +574,6 @@ void lower_pelvis_to_reach(const RobotModel& model, JointTrajectory& tr, const F
 
 }  // namespace
 
-void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajectory& tr, double limit,
-                       double acceleration_limit) {
-  if (robot.free_joint < 0 || tr.frames < 3) return;
-  const int nq = m->nq, qa = m->jnt_qposadr[robot.free_joint] + 3;
-  // q = yaw(psi) * rest: the yaw unwrapped over the dance, the rest (tilt) kept.
-  Eigen::VectorXd yaw(tr.frames);
-  std::vector<Eigen::Quaterniond> rest(static_cast<size_t>(tr.frames));
-  for (int f = 0; f < tr.frames; ++f) {
-    const double* w = &tr.qpos[static_cast<size_t>(f * nq + qa)];
-    const Eigen::Quaterniond q(w[0], w[1], w[2], w[3]);
-    double psi = std::atan2(2 * (q.w() * q.z() + q.x() * q.y()), 1 - 2 * (q.y() * q.y() + q.z() * q.z()));
-    if (f > 0) psi += 2 * M_PI * std::round((yaw(f - 1) - psi) / (2 * M_PI));
-    yaw(f) = psi;
-    rest[static_cast<size_t>(f)] = Eigen::Quaterniond(Eigen::AngleAxisd(-psi, Vec3::UnitZ())) * q;
-  }
-  const Eigen::VectorXd given = yaw;
-  char buf[200];
-  const VelocityLimitResult v = limit_slew(yaw, tr.rate_hz, limit);
-  if (v.peak_before > limit) {
-    std::snprintf(
-        buf, sizeof buf,
-        "pelvis turn: peak %.2f rad/s over the %.2f rad/s the planted hips follow, slowed over %.0f %% of the dance",
-        v.peak_before, limit, 100 * v.scaled_share);
-    tr.scaled.emplace_back(buf);
-  }
-  // The soles' friction carries the whole body's yaw acceleration up to a
-  // bound (docs/method.md (21y)): a twist beyond it is danced smaller there,
-  // about the heading (21w), so a turn is kept.
-  const VelocityLimitResult a = limit_acceleration(yaw, tr.rate_hz, acceleration_limit);
-  if (a.peak_before > acceleration_limit) {
-    std::snprintf(buf, sizeof buf,
-                  "pelvis turn: peak %.0f rad/s^2 over the %.0f rad/s^2 the soles' friction carries, twist x %.2f "
-                  "at the least, %.0f %% of the dance scaled",
-                  a.peak_before, acceleration_limit, a.min_gain, 100 * a.scaled_share);
-    tr.scaled.emplace_back(buf);
-  }
-  if (yaw == given) return;
-  for (int f = 0; f < tr.frames; ++f) {
-    if (yaw(f) == given(f)) continue;  // untouched, bit for bit
-    const Eigen::Quaterniond q =
-        Eigen::Quaterniond(Eigen::AngleAxisd(yaw(f), Vec3::UnitZ())) * rest[static_cast<size_t>(f)];
-    double* w = &tr.qpos[static_cast<size_t>(f * nq + qa)];
-    w[0] = q.w(), w[1] = q.x(), w[2] = q.y(), w[3] = q.z();
-  }
-  fill_derivatives(m, tr);
-}
-
 void plant_feet(const RobotModel& model, JointTrajectory& tr, const FootTrack* track) {
   const mjModel* m = model.m;
   const Morphology& robot = model.morphology;

@@ -148,17 +148,6 @@ void fade_in_out(const mjModel* m, JointTrajectory& trajectory, double seconds);
 // qvel and qacc of a trajectory from its qpos (central differences).
 void fill_derivatives(const mjModel* m, JointTrajectory& trajectory);
 
-// Planted mode: feet that stay where they stand cannot follow a turn, so
-// the pelvis turns no faster than the hips can follow: its yaw stretched
-// in time where it is faster (limit_slew) than `limit` rad/s, then its
-// twist about its heading scaled where it accelerates harder
-// (limit_acceleration, docs/method.md (21w)) than acceleration_limit
-// rad/s^2 (what the soles' friction carries, turn_acceleration_limit; the
-// heading kept), its tilt kept; noted in trajectory.scaled. A turn the
-// dancer steps through is danced on the spot.
-void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajectory& trajectory, double limit,
-                       double acceleration_limit = INFINITY);
-
 // Planted mode between the key-poses: the legs re-solved so both feet stay
 // where they stand (ankle, toe and a point on the foot's side: position and
 // orientation), then qvel and qacc recomputed. Solved at 50 Hz and splined

@@ -19,7 +19,7 @@ add_executable(test_choreography tga/test_choreography.cc tga/test_unit_index.cc
 # Retargeting (MuJoCo).
 add_executable(test_retarget tga/test_choreography_retarget.cc retarget/test_robot.cc retarget/test_robot_inspect.cc retarget/test_ik.cc retarget/test_retarget.cc
   retarget/test_balance.cc retarget/test_hardware.cc retarget/test_limbs.cc retarget/test_configuration.cc retarget/test_velocity_limit.cc
-  retarget/test_torque_limit.cc retarget/test_contact_wrench.cc retarget/test_steps.cc mujoco_warnings.cc)
+  retarget/test_torque_limit.cc retarget/test_contact_wrench.cc retarget/test_steps.cc retarget/test_pelvis_turn.cc mujoco_warnings.cc)
 
 # Simulation (MuJoCo).
 add_executable(test_sim sim/test_sim.cc sim/test_reference_dances.cc sim/test_export.cc sim/test_certificate.cc

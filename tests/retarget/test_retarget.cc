@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "retarget/balance.h"
+#include "retarget/pelvis_turn.h"
 #include "retarget/pipeline.h"
 #include "retarget/retarget.h"
 #include "tga/reference_dancer.h"

@@ -1,0 +1,151 @@
+#include "retarget/pelvis_turn.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "retarget/configuration.h"
+#include "retarget/velocity_limit.h"
+
+namespace retarget {
+
+namespace {
+
+// The pelvis's orientation per frame as q = yaw(psi) * rest: the yaw
+// unwrapped over the dance, the rest (tilt) kept apart.
+struct PelvisYaw {
+  Eigen::VectorXd yaw;
+  std::vector<Eigen::Quaterniond> rest;
+};
+
+double yaw_of(const Eigen::Quaterniond& q) {
+  return std::atan2(2 * (q.w() * q.z() + q.x() * q.y()), 1 - 2 * (q.y() * q.y() + q.z() * q.z()));
+}
+
+PelvisYaw pelvis_yaw(const mjModel* m, const Morphology& robot, const JointTrajectory& tr) {
+  const int nq = m->nq, qa = m->jnt_qposadr[robot.free_joint] + 3;
+  PelvisYaw out{Eigen::VectorXd(tr.frames), std::vector<Eigen::Quaterniond>(static_cast<size_t>(tr.frames))};
+  for (int f = 0; f < tr.frames; ++f) {
+    const double* w = &tr.qpos[static_cast<size_t>(f * nq + qa)];
+    const Eigen::Quaterniond q(w[0], w[1], w[2], w[3]);
+    double psi = yaw_of(q);
+    if (f > 0) psi += 2 * M_PI * std::round((out.yaw(f - 1) - psi) / (2 * M_PI));
+    out.yaw(f) = psi;
+    out.rest[static_cast<size_t>(f)] = Eigen::Quaterniond(Eigen::AngleAxisd(-psi, Vec3::UnitZ())) * q;
+  }
+  return out;
+}
+
+// The frames whose yaw differs from `given`'s set to it (the others
+// untouched, bit for bit), then qvel and qacc recomputed; false if none.
+bool set_pelvis_yaw(const mjModel* m, const Morphology& robot, const PelvisYaw& given, const Eigen::VectorXd& yaw,
+                    JointTrajectory& tr) {
+  if (yaw == given.yaw) return false;
+  const int nq = m->nq, qa = m->jnt_qposadr[robot.free_joint] + 3;
+  for (int f = 0; f < tr.frames; ++f) {
+    if (yaw(f) == given.yaw(f)) continue;
+    const Eigen::Quaterniond q =
+        Eigen::Quaterniond(Eigen::AngleAxisd(yaw(f), Vec3::UnitZ())) * given.rest[static_cast<size_t>(f)];
+    double* w = &tr.qpos[static_cast<size_t>(f * nq + qa)];
+    w[0] = q.w(), w[1] = q.x(), w[2] = q.y(), w[3] = q.z();
+  }
+  fill_derivatives(m, tr);
+  return true;
+}
+
+// Whether body b is `ancestor` or hangs from it.
+bool hangs_from(const mjModel* m, int b, int ancestor) {
+  for (; b > 0; b = m->body_parentid[b])
+    if (b == ancestor) return true;
+  return false;
+}
+
+}  // namespace
+
+void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajectory& tr, double limit,
+                       double acceleration_limit) {
+  if (robot.free_joint < 0 || tr.frames < 3) return;
+  const PelvisYaw given = pelvis_yaw(m, robot, tr);
+  Eigen::VectorXd yaw = given.yaw;
+  char buf[200];
+  const VelocityLimitResult v = limit_slew(yaw, tr.rate_hz, limit);
+  if (v.peak_before > limit) {
+    std::snprintf(buf, sizeof buf,
+                  "pelvis turn: peak %.2f rad/s over the %.2f rad/s the planted hips follow, slowed over %.0f %% of the "
+                  "dance",
+                  v.peak_before, limit, 100 * v.scaled_share);
+    tr.scaled.emplace_back(buf);
+  }
+  // The soles' friction carries the whole body's yaw acceleration up to a
+  // bound (docs/method.md (21y)): a twist beyond it is danced smaller there,
+  // about the heading (21w), so a turn is kept.
+  const VelocityLimitResult a = limit_acceleration(yaw, tr.rate_hz, acceleration_limit);
+  if (a.peak_before > acceleration_limit) {
+    std::snprintf(buf, sizeof buf,
+                  "pelvis turn: peak %.0f rad/s^2 over the %.0f rad/s^2 the soles' friction carries, twist x %.2f "
+                  "at the least, %.0f %% of the dance scaled",
+                  a.peak_before, acceleration_limit, a.min_gain, 100 * a.scaled_share);
+    tr.scaled.emplace_back(buf);
+  }
+  set_pelvis_yaw(m, robot, given, yaw, tr);
+}
+
+std::array<Eigen::Vector2d, 2> leg_yaw_ranges(const RobotModel& model) {
+  const mjModel* m = model.m;
+  const Configuration stand(model);
+  const mjData* d = stand.data();
+  const int feet[2] = {landmark_body(m, model.landmark(tga::kLeftAnkle)),
+                       landmark_body(m, model.landmark(tga::kRightAnkle))};
+  std::array<Eigen::Vector2d, 2> out{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  for (int k : limb_joints(model, Limbs::legs)) {
+    const JointInfo& j = model.morphology.joints[static_cast<size_t>(k)];
+    const double up = d->xaxis[3 * j.id + 2];
+    if (j.type != mjJNT_HINGE || std::abs(up) < std::cos(M_PI / 6)) continue;
+    const double at = model.morphology.stand_qpos[static_cast<size_t>(j.qpos)];
+    const Eigen::Vector2d range = up > 0 ? Eigen::Vector2d(j.lower - at, j.upper - at)
+                                         : Eigen::Vector2d(at - j.upper, at - j.lower);
+    for (size_t side = 0; side < 2; ++side)
+      if (hangs_from(m, feet[side], m->jnt_bodyid[j.id])) out[side] += range;
+  }
+  return out;
+}
+
+void keep_turn_within_legs(const RobotModel& model, JointTrajectory& tr, const FootTrack& track, double max_rate_rad_s,
+                           double margin_rad) {
+  const mjModel* m = model.m;
+  const Morphology& robot = model.morphology;
+  if (robot.free_joint < 0 || tr.frames < 3 || track.size() < static_cast<size_t>(tr.frames)) return;
+  const auto ranges = leg_yaw_ranges(model);
+  const double* w = &robot.stand_qpos[static_cast<size_t>(m->jnt_qposadr[robot.free_joint] + 3)];
+  const double stand_yaw = yaw_of(Eigen::Quaterniond(w[0], w[1], w[2], w[3]));
+  const PelvisYaw given = pelvis_yaw(m, robot, tr);
+  Eigen::VectorXd yaw = given.yaw;
+  double worst = 0, last = given.yaw(0) - stand_yaw;  // the kept yaw, from the stand's
+  const auto near = [](double a, double to) { return to + std::remainder(a - to, 2 * M_PI); };
+  for (int f = 0; f < tr.frames; ++f) {
+    // Foot yaw - pelvis yaw within each leg's range: the pelvis's bounds,
+    // taken on the turn nearest the last frame's kept yaw.
+    double lo = -INFINITY, hi = INFINITY;
+    for (size_t side = 0; side < 2; ++side) {
+      const double foot = near(track[static_cast<size_t>(f)][side].footprint.yaw_rad, last);
+      lo = std::max(lo, foot - ranges[side].y() + margin_rad), hi = std::min(hi, foot - ranges[side].x() - margin_rad);
+    }
+    if (lo > hi) lo = hi = 0.5 * (lo + hi);  // the feet splayed wider than the hips turn: between them
+    const double danced = near(given.yaw(f) - stand_yaw, last), kept = std::clamp(danced, lo, hi);
+    worst = std::max(worst, std::abs(kept - danced));
+    // A spin past a bound by half a turn comes in from the other bound: a
+    // jump no wider than the bounds' span, slewed below.
+    last = kept;
+    if (kept != danced) yaw(f) = given.yaw(f) + (kept - danced);
+  }
+  if (worst == 0) return;
+  limit_slew(yaw, tr.rate_hz, max_rate_rad_s);
+  set_pelvis_yaw(m, robot, given, yaw, tr);
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "pelvis turn: kept where the hips reach the feet's yaw (%.2f rad inside their range), up to %.2f rad "
+                "from the dancer's facing",
+                margin_rad, worst);
+  tr.scaled.emplace_back(buf);
+}
+
+}  // namespace retarget

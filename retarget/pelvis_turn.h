@@ -1,0 +1,47 @@
+// The pelvis's turn (its yaw about the vertical) kept to what the legs can
+// follow: planted feet turn no faster than the hips; stepping feet turn the
+// body no further than the hips' yaw reaches from each foot.
+#pragma once
+#include <array>
+#include <cmath>
+
+#include "retarget/retarget.h"
+
+namespace retarget {
+
+// Planted mode: feet that stay where they stand cannot follow a turn, so
+// the pelvis turns no faster than the hips can follow: its yaw stretched
+// in time where it is faster (limit_slew) than `limit` rad/s, then its
+// twist about its heading scaled where it accelerates harder
+// (limit_acceleration, docs/method.md (21w)) than acceleration_limit
+// rad/s^2 (what the soles' friction carries, turn_acceleration_limit; the
+// heading kept), its tilt kept; noted in trajectory.scaled. A turn the
+// dancer steps through is danced on the spot.
+void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajectory& trajectory, double limit,
+                       double acceleration_limit = INFINITY);
+
+// Per leg (left, right): how far the foot turns about the vertical from
+// its stand yaw relative to the pelvis, lower and upper (rad): the sums of
+// the ranges, less their stand angles, of the leg's hinges whose axis is
+// within 30 deg of the vertical in the stand pose (the hip's yaw; signed by
+// the axis' direction).
+std::array<Eigen::Vector2d, 2> leg_yaw_ranges(const RobotModel& robot);
+
+// Stepping (docs/method.md s.8.4, Turns): the pelvis's yaw per frame kept
+// where both hips reach their foot's yaw in the track (stance or swing),
+// margin_rad inside each leg's yaw range, then no faster than
+// max_rate_rad_s (limit_slew): a dancer's spin on one foot, which a flat
+// footprint cannot pivot through, is danced as far as the hips turn (a
+// spin past a bound by half a turn comes in from the other bound). The
+// margin is wide because the legs' solve meets the hip yaw's range end
+// before the foot's yaw does (bent knees turn the foot with the rolls
+// too): C_2 30 s onto ginga_mini, whose pelvis faces 0.46 rad off its
+// feet from the first frame, had the stance foot tilted 0.2-0.5 rad on
+// its edge for seconds and fell in its nominal rollout at 2.7 s; kept
+// 0.15 rad inside it fell at 3.2 s, 0.3-0.4 at 7.1 s, 0.55 and 0.7 at
+// 8.6 s. Its tilt kept; noted in trajectory.scaled; qvel and qacc
+// recomputed when anything changed.
+void keep_turn_within_legs(const RobotModel& robot, JointTrajectory& trajectory, const FootTrack& track,
+                           double max_rate_rad_s, double margin_rad = 0.55);
+
+}  // namespace retarget
