@@ -89,7 +89,7 @@ struct BalanceFilterResult {
   // weight (a load near 0 is a hop: the ZMP moves far on a small moment).
   // NaN where no frame has a ZMP.
   double worst_at_s = NAN, worst_load_share = NAN;
-  double max_shift_m = 0;                            // largest horizontal pelvis correction
+  double max_shift_m = 0;      // largest horizontal pelvis correction
   double zmp_undefined_s = 0;  // after: frames where the floor carries (almost) nothing: no ZMP (counted outside)
   double hops_left_s = 0;      // stepping: time the floor still carries under min_load_share after the softening
   double amplitude = 1;        // share of the dance's amplitude kept: the least over the frames

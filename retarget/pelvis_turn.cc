@@ -69,10 +69,11 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
   char buf[200];
   const VelocityLimitResult v = limit_slew(yaw, tr.rate_hz, limit);
   if (v.peak_before > limit) {
-    std::snprintf(buf, sizeof buf,
-                  "pelvis turn: peak %.2f rad/s over the %.2f rad/s the planted hips follow, slowed over %.0f %% of the "
-                  "dance",
-                  v.peak_before, limit, 100 * v.scaled_share);
+    std::snprintf(
+        buf, sizeof buf,
+        "pelvis turn: peak %.2f rad/s over the %.2f rad/s the planted hips follow, slowed over %.0f %% of the "
+        "dance",
+        v.peak_before, limit, 100 * v.scaled_share);
     tr.scaled.emplace_back(buf);
   }
   // The soles' friction carries the whole body's yaw acceleration up to a
@@ -101,8 +102,8 @@ std::array<Eigen::Vector2d, 2> leg_yaw_ranges(const RobotModel& model) {
     const double up = d->xaxis[3 * j.id + 2];
     if (j.type != mjJNT_HINGE || std::abs(up) < std::cos(M_PI / 6)) continue;
     const double at = model.morphology.stand_qpos[static_cast<size_t>(j.qpos)];
-    const Eigen::Vector2d range = up > 0 ? Eigen::Vector2d(j.lower - at, j.upper - at)
-                                         : Eigen::Vector2d(at - j.upper, at - j.lower);
+    const Eigen::Vector2d range =
+        up > 0 ? Eigen::Vector2d(j.lower - at, j.upper - at) : Eigen::Vector2d(at - j.upper, at - j.lower);
     for (size_t side = 0; side < 2; ++side)
       if (hangs_from(m, feet[side], m->jnt_bodyid[j.id])) out[side] += range;
   }

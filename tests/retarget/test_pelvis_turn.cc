@@ -16,7 +16,7 @@ constexpr double kHipYaw = M_PI / 4;  // ginga_mini's hip yaw range, +-45 deg
 // ginga_mini standing, its pelvis turned by yaw(t) (rad, about the stand's
 // facing) over a 0.1 rad lean, at 500 Hz for `seconds`.
 JointTrajectory turning(const test_util::MiniRobot& r, double seconds, const std::function<double(double)>& yaw) {
-  const int nq = r.m->nq, qa = r.m->jnt_qposadr[r.mo.free_joint] + 3;
+  const int qa = r.m->jnt_qposadr[r.mo.free_joint] + 3;
   JointTrajectory tr;
   tr.rate_hz = 500;
   tr.frames = static_cast<int>(std::lround(seconds * 500)) + 1;
@@ -62,8 +62,7 @@ TEST_CASE("The legs' yaw range: the hips' vertical hinges, on ginga_mini and the
   // The G1's hip yaw comes after its pitch and roll: still vertical at the
   // stand; range +-2.7576 rad in its file, 0 at the stand.
   const ModelPtr m = load_model(g1);
-  const LandmarkMap map =
-      load_landmark_map(std::string(GINGA_SOURCE_DIR) + "/models/unitree_g1/tga_map.yaml", m.get());
+  const LandmarkMap map = load_landmark_map(std::string(GINGA_SOURCE_DIR) + "/models/unitree_g1/tga_map.yaml", m.get());
   const Morphology robot = describe_robot(m.get(), map, g1);
   for (const Eigen::Vector2d& range : leg_yaw_ranges({m.get(), robot, map})) {
     CHECK(range.x() == Approx(-2.7576));
@@ -92,7 +91,7 @@ TEST_CASE("A spin on still feet is kept within the hips' reach, the facing dance
     if (f > 0) jumps += std::abs(yaw - yaw_at(r, tr, f - 1)) > 1;
   }
   CHECK(jumps == 1);
-  CHECK(yaw_at(r, tr, 250) == Approx(bound));  // 0.5 s: pi/2 danced, held at the bound
+  CHECK(yaw_at(r, tr, 250) == Approx(bound));   // 0.5 s: pi/2 danced, held at the bound
   CHECK(yaw_at(r, tr, 750) == Approx(-bound));  // 1.5 s: -pi/2 danced, at the other bound
   // Untouched frames bit for bit.
   CHECK(std::equal(given.qpos.begin(), given.qpos.begin() + r.m->nq, tr.qpos.begin()));
