@@ -779,9 +779,9 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     zmp = zmps_of(wrenches, floor_z);
     if (!steps) use = friction_use_of(soles, wrenches, floor_z);
     min_margin = INFINITY, outside = 0, res.zmp_undefined_s = 0, res.worst_at_s = res.worst_load_share = NAN;
-    const auto worst = [&](size_t f, double m) {
-      if (m >= min_margin) return;
-      min_margin = m, res.worst_at_s = static_cast<double>(f) * dt;
+    const auto worst = [&](size_t f, double margin_m) {
+      if (margin_m >= min_margin) return;
+      min_margin = margin_m, res.worst_at_s = static_cast<double>(f) * dt;
       res.worst_load_share = wrenches.frames[f].force.z() / wrenches.weight;
     };
     excess.resize(zmp.size());

@@ -43,9 +43,12 @@ bool set_pelvis_yaw(const mjModel* m, const Morphology& robot, const PelvisYaw& 
   const int nq = m->nq, qa = m->jnt_qposadr[robot.free_joint] + 3;
   for (int f = 0; f < tr.frames; ++f) {
     if (yaw(f) == given.yaw(f)) continue;
-    const Eigen::Quaterniond q =
+    Eigen::Quaterniond q =
         Eigen::Quaterniond(Eigen::AngleAxisd(yaw(f), Vec3::UnitZ())) * given.rest[static_cast<size_t>(f)];
     double* w = &tr.qpos[static_cast<size_t>(f * nq + qa)];
+    // A yaw whole turns off the given one is its rotation with the sign
+    // flipped: kept on the given quaternion's hemisphere.
+    if (q.w() * w[0] + q.x() * w[1] + q.y() * w[2] + q.z() * w[3] < 0) q.coeffs() *= -1;
     w[0] = q.w(), w[1] = q.x(), w[2] = q.y(), w[3] = q.z();
   }
   fill_derivatives(m, tr);
@@ -116,6 +119,10 @@ void keep_turn_within_legs(const RobotModel& model, JointTrajectory& tr, const F
   const Morphology& robot = model.morphology;
   if (robot.free_joint < 0 || tr.frames < 3 || track.size() < static_cast<size_t>(tr.frames)) return;
   const auto ranges = leg_yaw_ranges(model);
+  // A narrow range keeps some room whatever the margin asked.
+  std::array<double, 2> margin{};
+  for (size_t side = 0; side < 2; ++side)
+    margin[side] = std::min(margin_rad, 0.35 * (ranges[side].y() - ranges[side].x()));
   const double* w = &robot.stand_qpos[static_cast<size_t>(m->jnt_qposadr[robot.free_joint] + 3)];
   const double stand_yaw = yaw_of(Eigen::Quaterniond(w[0], w[1], w[2], w[3]));
   const PelvisYaw given = pelvis_yaw(m, robot, tr);
@@ -128,25 +135,36 @@ void keep_turn_within_legs(const RobotModel& model, JointTrajectory& tr, const F
     double lo = -INFINITY, hi = INFINITY;
     for (size_t side = 0; side < 2; ++side) {
       const double foot = near(track[static_cast<size_t>(f)][side].footprint.yaw_rad, last);
-      lo = std::max(lo, foot - ranges[side].y() + margin_rad), hi = std::min(hi, foot - ranges[side].x() - margin_rad);
+      lo = std::max(lo, foot - ranges[side].y() + margin[side]);
+      hi = std::min(hi, foot - ranges[side].x() - margin[side]);
     }
     if (lo > hi) lo = hi = 0.5 * (lo + hi);  // the feet splayed wider than the hips turn: between them
     const double danced = near(given.yaw(f) - stand_yaw, last), kept = std::clamp(danced, lo, hi);
     worst = std::max(worst, std::abs(kept - danced));
-    // A spin past a bound by half a turn comes in from the other bound: a
-    // jump no wider than the bounds' span, slewed below.
+    // The output follows the kept yaw's own path, whole turns apart from
+    // the dancer's: a spin past a bound by half a turn comes in from the
+    // other bound through the range the hips reach, not round the back.
+    const double out = given.yaw(f) + (kept - danced);
+    yaw(f) = f == 0 ? out : out + 2 * M_PI * std::round((yaw(f - 1) + (kept - last) - out) / (2 * M_PI));
     last = kept;
-    if (kept != danced) yaw(f) = given.yaw(f) + (kept - danced);
   }
-  if (worst == 0) return;
-  limit_slew(yaw, tr.rate_hz, max_rate_rad_s);
-  set_pelvis_yaw(m, robot, given, yaw, tr);
   char buf[200];
-  std::snprintf(buf, sizeof buf,
-                "pelvis turn: kept where the hips reach the feet's yaw (%.2f rad inside their range), up to %.2f rad "
-                "from the dancer's facing",
-                margin_rad, worst);
-  tr.scaled.emplace_back(buf);
+  if (worst > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "pelvis turn: kept where the hips reach the feet's yaw (%.2f rad inside their range), up to %.2f "
+                  "rad from the dancer's facing",
+                  std::min(margin[0], margin[1]), worst);
+    tr.scaled.emplace_back(buf);
+  }
+  // The stance hip carries the turn: no faster than it follows.
+  const VelocityLimitResult v = limit_slew(yaw, tr.rate_hz, max_rate_rad_s);
+  if (v.peak_before > max_rate_rad_s) {
+    std::snprintf(buf, sizeof buf,
+                  "pelvis turn: peak %.2f rad/s over the %.2f rad/s the hips follow, slowed over %.0f %% of the dance",
+                  v.peak_before, max_rate_rad_s, 100 * v.scaled_share);
+    tr.scaled.emplace_back(buf);
+  }
+  set_pelvis_yaw(m, robot, given, yaw, tr);
 }
 
 }  // namespace retarget

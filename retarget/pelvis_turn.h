@@ -29,17 +29,14 @@ std::array<Eigen::Vector2d, 2> leg_yaw_ranges(const RobotModel& robot);
 
 // Stepping (docs/method.md s.8.4, Turns): the pelvis's yaw per frame kept
 // where both hips reach their foot's yaw in the track (stance or swing),
-// margin_rad inside each leg's yaw range, then no faster than
-// max_rate_rad_s (limit_slew): a dancer's spin on one foot, which a flat
-// footprint cannot pivot through, is danced as far as the hips turn (a
-// spin past a bound by half a turn comes in from the other bound). The
-// margin is wide because the legs' solve meets the hip yaw's range end
-// before the foot's yaw does (bent knees turn the foot with the rolls
-// too): C_2 30 s onto ginga_mini, whose pelvis faces 0.46 rad off its
-// feet from the first frame, had the stance foot tilted 0.2-0.5 rad on
-// its edge for seconds and fell in its nominal rollout at 2.7 s; kept
-// 0.15 rad inside it fell at 3.2 s, 0.3-0.4 at 7.1 s, 0.55 and 0.7 at
-// 8.6 s. Its tilt kept; noted in trajectory.scaled; qvel and qacc
+// margin_rad inside each leg's yaw range (at most 0.35 of it): a dancer's
+// spin on one foot, which a flat footprint cannot pivot through, is danced
+// as far as the hips turn, a spin past a bound by half a turn coming in
+// from the other bound through the range. Then the whole yaw no faster
+// than max_rate_rad_s (limit_slew): the stance hip carries it. The margin
+// is wide because the legs' solve meets the hip yaw's range end before the
+// foot's yaw does (bent knees turn the foot with the rolls too); measured
+// in s.8.4. Its tilt kept; noted in trajectory.scaled; qvel and qacc
 // recomputed when anything changed.
 void keep_turn_within_legs(const RobotModel& robot, JointTrajectory& trajectory, const FootTrack& track,
                            double max_rate_rad_s, double margin_rad = 0.55);

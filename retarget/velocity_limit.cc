@@ -41,8 +41,7 @@ Eigen::VectorXd moving_min(const Eigen::VectorXd& x, int h) {
   return out;
 }
 
-}  // namespace
-
+// Mean over [f - h, f + h] (clipped at the ends), from prefix sums.
 Eigen::VectorXd moving_mean(const Eigen::VectorXd& x, int h) {
   const Eigen::Index n = x.size();
   Eigen::VectorXd sum(n + 1);
@@ -55,6 +54,8 @@ Eigen::VectorXd moving_mean(const Eigen::VectorXd& x, int h) {
   }
   return out;
 }
+
+}  // namespace
 
 Eigen::VectorXd smooth_gain(const Eigen::VectorXd& ask, int half_width) {
   return moving_mean(moving_mean(moving_min(ask, 2 * half_width), half_width), half_width);

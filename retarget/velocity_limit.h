@@ -30,9 +30,6 @@ VelocityLimitResult limit_velocity(Eigen::Ref<Eigen::VectorXd> q, double rate_hz
 VelocityLimitResult limit_acceleration(Eigen::Ref<Eigen::VectorXd> q, double rate_hz, double limit,
                                        double half_width_s = 0.15);
 
-// Mean over [f - h, f + h] (clipped at the ends), from prefix sums: O(n).
-Eigen::VectorXd moving_mean(const Eigen::VectorXd& x, int h);
-
 // A smooth gain (C1: a minimum over [f - 2h, f + 2h], then two means over
 // [f - h, f + h]) from a per-sample ask in (0, 1]: never above the ask at
 // the sample that asked, easing in and out over about 4h samples.

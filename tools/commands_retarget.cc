@@ -58,8 +58,8 @@ std::string friction_share(double use) {
 std::string worst_frame(const retarget::BalanceFilterResult& z) {
   if (!std::isfinite(z.worst_at_s)) return "";
   char buf[96];
-  std::snprintf(buf, sizeof buf, "; least at %.2f s, the floor carrying %.0f %% of the weight", z.worst_at_s,
-                100 * z.worst_load_share);
+  std::snprintf(buf, sizeof buf, "; least %.2f s into the trajectory, the floor carrying %.0f %% of the weight",
+                z.worst_at_s, 100 * z.worst_load_share);
   return buf;
 }
 

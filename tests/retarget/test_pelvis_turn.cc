@@ -2,6 +2,7 @@
 // stepping's bound from the hips' yaw range about each foot.
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <functional>
 
 #include "mini_robot.h"
 #include "retarget/pelvis_turn.h"
@@ -93,8 +94,8 @@ TEST_CASE("A spin on still feet is kept within the hips' reach, the facing dance
   CHECK(jumps == 1);
   CHECK(yaw_at(r, tr, 250) == Approx(bound));   // 0.5 s: pi/2 danced, held at the bound
   CHECK(yaw_at(r, tr, 750) == Approx(-bound));  // 1.5 s: -pi/2 danced, at the other bound
-  // Untouched frames bit for bit.
-  CHECK(std::equal(given.qpos.begin(), given.qpos.begin() + r.m->nq, tr.qpos.begin()));
+  // Before the first clamp (pi t reaches the bound at 0.2 s) untouched, bit for bit.
+  CHECK(std::equal(given.qpos.begin(), given.qpos.begin() + 100 * r.m->nq, tr.qpos.begin()));
 }
 
 TEST_CASE("The spin's jump to the other bound is slewed at the rate asked", "[retarget][turn]") {
@@ -106,6 +107,12 @@ TEST_CASE("The spin's jump to the other bound is slewed at the rate asked", "[re
     peak = std::max(peak, std::abs(std::remainder(yaw_at(r, tr, f) - yaw_at(r, tr, f - 1), 2 * M_PI)) * 500);
   CHECK(peak <= 3.0 * 1.001);  // unslewed: the 1.27 rad jump in one frame
   CHECK(peak > 2.5);
+  // Through the range the hips reach, not round the back: the jump's
+  // middle (the dancer at bound + pi, 1.2 s) faces ahead, and every frame
+  // stays near the bounds (the slew lags the spin by little).
+  const double bound = kHipYaw - 0.15;
+  CHECK(std::abs(yaw_at(r, tr, 601)) < 0.3);
+  for (int f = 0; f < tr.frames; ++f) CHECK(std::abs(yaw_at(r, tr, f)) <= bound + 0.1);
 }
 
 TEST_CASE("The pelvis's bound turns with the feet, and sits between feet splayed wider than the hips",
