@@ -10,6 +10,7 @@
 
 #include "retarget/contact_wrench.h"
 #include "retarget/mujoco_compat.h"
+#include "retarget/pelvis_turn.h"
 #include "retarget/velocity_limit.h"
 #include "tga/error.h"
 
@@ -407,7 +408,7 @@ void scale_amplitude(const mjModel* m, JointTrajectory& tr, double k, const Foot
 void scale_amplitude(const mjModel* m, JointTrajectory& tr, const std::vector<double>& gain, const FootTrack* steps) {
   const int nq = m->nq, n = tr.frames;
   if (n == 0) return;
-  const std::vector<Eigen::Vector2d> pelvis = steps ? root_path(m, tr) : std::vector<Eigen::Vector2d>{};
+  const RootPath pelvis = steps ? root_path(m, tr) : RootPath{};
   Eigen::MatrixXd rows =
       Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(tr.qpos.data(), n, nq);
   scale_about_mean(m, rows, Eigen::Map<const Eigen::VectorXd>(gain.data(), n));
@@ -425,29 +426,46 @@ int free_joint_qpos(const mjModel* m) {
 
 }  // namespace
 
-std::vector<Eigen::Vector2d> root_path(const mjModel* m, const JointTrajectory& tr) {
-  std::vector<Eigen::Vector2d> out;
+RootPath root_path(const mjModel* m, const JointTrajectory& tr) {
+  RootPath out;
   const int qa = free_joint_qpos(m);
   if (qa < 0) return out;
   for (int f = 0; f < tr.frames; ++f)
-    out.emplace_back(tr.qpos[static_cast<size_t>(f * m->nq + qa)], tr.qpos[static_cast<size_t>(f * m->nq + qa + 1)]);
+    out.xy.emplace_back(tr.qpos[static_cast<size_t>(f * m->nq + qa)], tr.qpos[static_cast<size_t>(f * m->nq + qa + 1)]);
+  out.yaw_rad = pelvis_yaw(m, tr).yaw;
   return out;
 }
 
-void pelvis_about_feet(const mjModel* m, const std::vector<Eigen::Vector2d>& pelvis, const std::vector<double>& gain,
+void pelvis_about_feet(const mjModel* m, const RootPath& pelvis, const std::vector<double>& gain,
                        const FootTrack& steps, JointTrajectory& tr) {
   const int qa = free_joint_qpos(m);
-  const size_t n = std::min({pelvis.size(), gain.size(), steps.size(), static_cast<size_t>(tr.frames)});
+  const size_t n = std::min({pelvis.xy.size(), gain.size(), steps.size(), static_cast<size_t>(tr.frames)});
   if (qa < 0 || n == 0) return;
   const auto feet = [&](size_t f) {
     return Eigen::Vector2d(0.5 * (steps[f][0].footprint.at + steps[f][1].footprint.at));
   };
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();
-  for (size_t f = 0; f < n; ++f) offset += (pelvis[f] - feet(f)) / static_cast<double>(n);
+  for (size_t f = 0; f < n; ++f) offset += (pelvis.xy[f] - feet(f)) / static_cast<double>(n);
   for (size_t f = 0; f < n; ++f) {
-    const Eigen::Vector2d centre = feet(f) + offset, p = centre + gain[f] * (pelvis[f] - centre);
+    const Eigen::Vector2d centre = feet(f) + offset, p = centre + gain[f] * (pelvis.xy[f] - centre);
     for (int c = 0; c < 2; ++c) tr.qpos[f * static_cast<size_t>(m->nq) + static_cast<size_t>(qa + c)] = p(c);
   }
+  // The yaw about the feet's mean yaw (unwrapped along the frames).
+  const auto near = [](double a, double to) { return to + std::remainder(a - to, 2 * M_PI); };
+  Eigen::VectorXd feet_yaw(static_cast<Eigen::Index>(n));
+  for (size_t f = 0; f < n; ++f) {
+    const double left = steps[f][0].footprint.yaw_rad, mid = 0.5 * (left + near(steps[f][1].footprint.yaw_rad, left));
+    feet_yaw(static_cast<Eigen::Index>(f)) = f == 0 ? mid : near(mid, feet_yaw(static_cast<Eigen::Index>(f - 1)));
+  }
+  const Eigen::Index k = static_cast<Eigen::Index>(n);
+  const double twist_mean = (pelvis.yaw_rad.head(k) - feet_yaw).mean();
+  const PelvisYaw now = pelvis_yaw(m, tr);
+  Eigen::VectorXd yaw = now.yaw;
+  for (Eigen::Index f = 0; f < k; ++f) {
+    const double centre = feet_yaw(f) + twist_mean;
+    yaw(f) = near(centre + gain[static_cast<size_t>(f)] * (pelvis.yaw_rad(f) - centre), now.yaw(f));
+  }
+  set_pelvis_yaw(m, now, yaw, tr);
 }
 
 namespace {

@@ -106,21 +106,29 @@ struct BalanceFilterResult {
 // offsets, the root's position; the root's orientation towards its mean)
 // by `amplitude`, timing kept; then qvel and qacc recomputed.
 // Stepping (`steps`, the feet's targets per frame): the root's horizontal
-// path is scaled about the feet's instead (pelvis_about_feet): the steps'
-// travel kept, the sway about them scaled.
+// path and its yaw are scaled about the feet's instead (pelvis_about_feet):
+// the steps' travel and turns kept, the sway and twist about them scaled.
 void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, double amplitude, const FootTrack* steps = nullptr);
 // The same with a gain per frame (frames values in (0, 1]): the motion kept
 // where the gain is 1, scaled down where it is lower.
 void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, const std::vector<double>& gain,
                      const FootTrack* steps = nullptr);
-// The root's horizontal place per frame (empty for a fixed base).
-std::vector<Eigen::Vector2d> root_path(const mjModel* m, const JointTrajectory& trajectory);
+// The root's horizontal place and its yaw (unwrapped) per frame (empty
+// for a fixed base).
+struct RootPath {
+  std::vector<Eigen::Vector2d> xy;
+  Eigen::VectorXd yaw_rad;
+};
+RootPath root_path(const mjModel* m, const JointTrajectory& trajectory);
 // Stepping (docs/method.md s.8.4, Foot targets): the trajectory's root
 // placed at c(t) + gain(t) (pelvis(t) - c(t)), c(t) the midpoint of the
 // feet's targets plus the mean over the frames of pelvis - that midpoint
-// (with the feet still, c is pelvis's mean: the scaling about the mean).
-// qvel and qacc are left to the caller.
-void pelvis_about_feet(const mjModel* m, const std::vector<Eigen::Vector2d>& pelvis, const std::vector<double>& gain,
+// (with the feet still, c is pelvis's mean: the scaling about the mean);
+// its yaw likewise about the mean of the feet's yaws (Turns: a rung of the
+// ladder would otherwise pull a pelvis that turned with the feet back
+// towards the dance's mean facing, out of the hips' reach), its tilt as
+// the trajectory has it. qvel and qacc are left to the caller.
+void pelvis_about_feet(const mjModel* m, const RootPath& pelvis, const std::vector<double>& gain,
                        const FootTrack& steps, JointTrajectory& trajectory);
 
 // Planted feet (docs/method.md (21y)): per frame, the share of the soles'

@@ -10,19 +10,14 @@ namespace retarget {
 
 namespace {
 
-// The pelvis's orientation per frame as q = yaw(psi) * rest: the yaw
-// unwrapped over the dance, the rest (tilt) kept apart.
-struct PelvisYaw {
-  Eigen::VectorXd yaw;
-  std::vector<Eigen::Quaterniond> rest;
-};
-
 double yaw_of(const Eigen::Quaterniond& q) {
   return std::atan2(2 * (q.w() * q.z() + q.x() * q.y()), 1 - 2 * (q.y() * q.y() + q.z() * q.z()));
 }
 
-PelvisYaw pelvis_yaw(const mjModel* m, const Morphology& robot, const JointTrajectory& tr) {
-  const int nq = m->nq, qa = m->jnt_qposadr[robot.free_joint] + 3;
+}  // namespace
+
+PelvisYaw pelvis_yaw(const mjModel* m, const JointTrajectory& tr) {
+  const int nq = m->nq, qa = m->jnt_qposadr[free_joint_of(m)] + 3;
   PelvisYaw out{Eigen::VectorXd(tr.frames), std::vector<Eigen::Quaterniond>(static_cast<size_t>(tr.frames))};
   for (int f = 0; f < tr.frames; ++f) {
     const double* w = &tr.qpos[static_cast<size_t>(f * nq + qa)];
@@ -35,12 +30,9 @@ PelvisYaw pelvis_yaw(const mjModel* m, const Morphology& robot, const JointTraje
   return out;
 }
 
-// The frames whose yaw differs from `given`'s set to it (the others
-// untouched, bit for bit), then qvel and qacc recomputed; false if none.
-bool set_pelvis_yaw(const mjModel* m, const Morphology& robot, const PelvisYaw& given, const Eigen::VectorXd& yaw,
-                    JointTrajectory& tr) {
+bool set_pelvis_yaw(const mjModel* m, const PelvisYaw& given, const Eigen::VectorXd& yaw, JointTrajectory& tr) {
   if (yaw == given.yaw) return false;
-  const int nq = m->nq, qa = m->jnt_qposadr[robot.free_joint] + 3;
+  const int nq = m->nq, qa = m->jnt_qposadr[free_joint_of(m)] + 3;
   for (int f = 0; f < tr.frames; ++f) {
     if (yaw(f) == given.yaw(f)) continue;
     Eigen::Quaterniond q =
@@ -51,9 +43,10 @@ bool set_pelvis_yaw(const mjModel* m, const Morphology& robot, const PelvisYaw& 
     if (q.w() * w[0] + q.x() * w[1] + q.y() * w[2] + q.z() * w[3] < 0) q.coeffs() *= -1;
     w[0] = q.w(), w[1] = q.x(), w[2] = q.y(), w[3] = q.z();
   }
-  fill_derivatives(m, tr);
   return true;
 }
+
+namespace {
 
 // Whether body b is `ancestor` or hangs from it.
 bool hangs_from(const mjModel* m, int b, int ancestor) {
@@ -67,7 +60,7 @@ bool hangs_from(const mjModel* m, int b, int ancestor) {
 void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajectory& tr, double limit,
                        double acceleration_limit) {
   if (robot.free_joint < 0 || tr.frames < 3) return;
-  const PelvisYaw given = pelvis_yaw(m, robot, tr);
+  const PelvisYaw given = pelvis_yaw(m, tr);
   Eigen::VectorXd yaw = given.yaw;
   char buf[200];
   const VelocityLimitResult v = limit_slew(yaw, tr.rate_hz, limit);
@@ -90,7 +83,7 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
                   a.peak_before, acceleration_limit, a.min_gain, 100 * a.scaled_share);
     tr.scaled.emplace_back(buf);
   }
-  set_pelvis_yaw(m, robot, given, yaw, tr);
+  if (set_pelvis_yaw(m, given, yaw, tr)) fill_derivatives(m, tr);
 }
 
 std::array<Eigen::Vector2d, 2> leg_yaw_ranges(const RobotModel& model) {
@@ -125,7 +118,7 @@ void keep_turn_within_legs(const RobotModel& model, JointTrajectory& tr, const F
     margin[side] = std::min(margin_rad, 0.35 * (ranges[side].y() - ranges[side].x()));
   const double* w = &robot.stand_qpos[static_cast<size_t>(m->jnt_qposadr[robot.free_joint] + 3)];
   const double stand_yaw = yaw_of(Eigen::Quaterniond(w[0], w[1], w[2], w[3]));
-  const PelvisYaw given = pelvis_yaw(m, robot, tr);
+  const PelvisYaw given = pelvis_yaw(m, tr);
   Eigen::VectorXd yaw = given.yaw;
   double worst = 0, last = given.yaw(0) - stand_yaw;  // the kept yaw, from the stand's
   const auto near = [](double a, double to) { return to + std::remainder(a - to, 2 * M_PI); };
@@ -164,7 +157,7 @@ void keep_turn_within_legs(const RobotModel& model, JointTrajectory& tr, const F
                   v.peak_before, max_rate_rad_s, 100 * v.scaled_share);
     tr.scaled.emplace_back(buf);
   }
-  set_pelvis_yaw(m, robot, given, yaw, tr);
+  if (set_pelvis_yaw(m, given, yaw, tr)) fill_derivatives(m, tr);
 }
 
 }  // namespace retarget

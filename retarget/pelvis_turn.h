@@ -4,10 +4,25 @@
 #pragma once
 #include <array>
 #include <cmath>
+#include <vector>
+
+#include <Eigen/Geometry>
 
 #include "retarget/retarget.h"
 
 namespace retarget {
+
+// The root's orientation per frame as q = yaw(psi) * rest: the yaw
+// unwrapped over the dance, the rest (tilt) kept apart. A free joint required.
+struct PelvisYaw {
+  Eigen::VectorXd yaw;
+  std::vector<Eigen::Quaterniond> rest;
+};
+PelvisYaw pelvis_yaw(const mjModel* m, const JointTrajectory& trajectory);
+// The frames whose yaw differs from `given`'s set to yaw(f) over their rest
+// (the others untouched, bit for bit; each on the given quaternion's
+// hemisphere); false if none changed. qvel and qacc are left to the caller.
+bool set_pelvis_yaw(const mjModel* m, const PelvisYaw& given, const Eigen::VectorXd& yaw, JointTrajectory& trajectory);
 
 // Planted mode: feet that stay where they stand cannot follow a turn, so
 // the pelvis turns no faster than the hips can follow: its yaw stretched

@@ -536,6 +536,38 @@ TEST_CASE("Stepping: the amplitude scales the pelvis's sway about the feet's tra
   CHECK(worst < 1e-12);
 }
 
+TEST_CASE("Stepping: the amplitude scales the pelvis's twist about the feet's turn and keeps the turn",
+          "[retarget][balance]") {
+  // The feet turn 1 rad over 2 s and the pelvis with them, twisting 0.2 rad
+  // at 1 Hz about them: halved, the twist about its mean is halved and the
+  // turn kept (scaled about the dance's mean facing instead, the pelvis
+  // would turn half as far as its feet and leave the hips' reach).
+  const Mini r;
+  JointTrajectory tr = sway(r, 2, 0.0, 1.0);
+  const int qa = r.m->jnt_qposadr[r.mo.free_joint] + 3;
+  const auto turn = [](double t) { return 0.5 * t; };
+  const auto twist = [](double t) { return 0.2 * std::sin(2 * M_PI * t); };
+  FootTrack turning(static_cast<size_t>(tr.frames));
+  for (int f = 0; f < tr.frames; ++f) {
+    const double t = f / tr.rate_hz;
+    double* w = &tr.qpos[static_cast<size_t>(f * r.m->nq + qa)];
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(turn(t) + twist(t), Vec3::UnitZ()));
+    w[0] = q.w(), w[1] = q.x(), w[2] = q.y(), w[3] = q.z();
+    for (size_t side = 0; side < 2; ++side) turning[static_cast<size_t>(f)][side].footprint.yaw_rad = turn(t);
+  }
+  double mean_twist = 0;
+  for (int f = 0; f < tr.frames; ++f) mean_twist += twist(f / tr.rate_hz) / tr.frames;
+  scale_amplitude(r.m.get(), tr, 0.5, &turning);
+  for (int f = 0; f < tr.frames; f += 7) {
+    const double t = f / tr.rate_hz;
+    const double* w = &tr.qpos[static_cast<size_t>(f * r.m->nq + qa)];
+    const Eigen::Matrix3d o = Eigen::Quaterniond(w[0], w[1], w[2], w[3]).toRotationMatrix();
+    const double want = turn(t) + mean_twist + 0.5 * (twist(t) - mean_twist);
+    CHECK(std::remainder(std::atan2(o(1, 0), o(0, 0)) - want, 2 * M_PI) == Approx(0).margin(1e-9));
+    CHECK(o(2, 2) == Approx(1).margin(1e-9));  // no tilt made
+  }
+}
+
 TEST_CASE("Stepping: a step the leg reaches only straight lowers the pelvis, the knee keeps its bend",
           "[retarget][balance][steps]") {
   // The right foot steps 0.1 m forward over [1, 1.5] s, the pelvis held
