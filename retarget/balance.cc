@@ -451,11 +451,11 @@ void pelvis_about_feet(const mjModel* m, const RootPath& pelvis, const std::vect
     for (int c = 0; c < 2; ++c) tr.qpos[f * static_cast<size_t>(m->nq) + static_cast<size_t>(qa + c)] = p(c);
   }
   // The yaw about the feet's mean yaw (unwrapped along the frames).
-  const auto near = [](double a, double to) { return to + std::remainder(a - to, 2 * M_PI); };
   Eigen::VectorXd feet_yaw(static_cast<Eigen::Index>(n));
   for (size_t f = 0; f < n; ++f) {
-    const double left = steps[f][0].footprint.yaw_rad, mid = 0.5 * (left + near(steps[f][1].footprint.yaw_rad, left));
-    feet_yaw(static_cast<Eigen::Index>(f)) = f == 0 ? mid : near(mid, feet_yaw(static_cast<Eigen::Index>(f - 1)));
+    const double left = steps[f][0].footprint.yaw_rad,
+                 mid = 0.5 * (left + yaw_near(steps[f][1].footprint.yaw_rad, left));
+    feet_yaw(static_cast<Eigen::Index>(f)) = f == 0 ? mid : yaw_near(mid, feet_yaw(static_cast<Eigen::Index>(f - 1)));
   }
   const Eigen::Index k = static_cast<Eigen::Index>(n);
   const double twist_mean = (pelvis.yaw_rad.head(k) - feet_yaw).mean();
@@ -463,7 +463,7 @@ void pelvis_about_feet(const mjModel* m, const RootPath& pelvis, const std::vect
   Eigen::VectorXd yaw = now.yaw;
   for (Eigen::Index f = 0; f < k; ++f) {
     const double centre = feet_yaw(f) + twist_mean;
-    yaw(f) = near(centre + gain[static_cast<size_t>(f)] * (pelvis.yaw_rad(f) - centre), now.yaw(f));
+    yaw(f) = yaw_near(centre + gain[static_cast<size_t>(f)] * (pelvis.yaw_rad(f) - centre), now.yaw(f));
   }
   set_pelvis_yaw(m, now, yaw, tr);
 }

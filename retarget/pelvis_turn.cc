@@ -48,6 +48,18 @@ bool set_pelvis_yaw(const mjModel* m, const PelvisYaw& given, const Eigen::Vecto
 
 namespace {
 
+// The pelvis's yaw no faster than `limit` rad/s (limit_slew), noted when
+// it was faster than what `follower` follows.
+void slew_turn(Eigen::VectorXd& yaw, double limit, const char* follower, JointTrajectory& tr) {
+  const VelocityLimitResult v = limit_slew(yaw, tr.rate_hz, limit);
+  if (v.peak_before <= limit) return;
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "pelvis turn: peak %.2f rad/s over the %.2f rad/s %s follow, slowed over %.0f %% of the dance",
+                v.peak_before, limit, follower, 100 * v.scaled_share);
+  tr.scaled.emplace_back(buf);
+}
+
 // Whether body b is `ancestor` or hangs from it.
 bool hangs_from(const mjModel* m, int b, int ancestor) {
   for (; b > 0; b = m->body_parentid[b])
@@ -62,16 +74,8 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
   if (robot.free_joint < 0 || tr.frames < 3) return;
   const PelvisYaw given = pelvis_yaw(m, tr);
   Eigen::VectorXd yaw = given.yaw;
+  slew_turn(yaw, limit, "the planted hips", tr);
   char buf[200];
-  const VelocityLimitResult v = limit_slew(yaw, tr.rate_hz, limit);
-  if (v.peak_before > limit) {
-    std::snprintf(
-        buf, sizeof buf,
-        "pelvis turn: peak %.2f rad/s over the %.2f rad/s the planted hips follow, slowed over %.0f %% of the "
-        "dance",
-        v.peak_before, limit, 100 * v.scaled_share);
-    tr.scaled.emplace_back(buf);
-  }
   // The soles' friction carries the whole body's yaw acceleration up to a
   // bound (docs/method.md (21y)): a twist beyond it is danced smaller there,
   // about the heading (21w), so a turn is kept.
@@ -121,18 +125,17 @@ void keep_turn_within_legs(const RobotModel& model, JointTrajectory& tr, const F
   const PelvisYaw given = pelvis_yaw(m, tr);
   Eigen::VectorXd yaw = given.yaw;
   double worst = 0, last = given.yaw(0) - stand_yaw;  // the kept yaw, from the stand's
-  const auto near = [](double a, double to) { return to + std::remainder(a - to, 2 * M_PI); };
   for (int f = 0; f < tr.frames; ++f) {
     // Foot yaw - pelvis yaw within each leg's range: the pelvis's bounds,
     // taken on the turn nearest the last frame's kept yaw.
     double lo = -INFINITY, hi = INFINITY;
     for (size_t side = 0; side < 2; ++side) {
-      const double foot = near(track[static_cast<size_t>(f)][side].footprint.yaw_rad, last);
+      const double foot = yaw_near(track[static_cast<size_t>(f)][side].footprint.yaw_rad, last);
       lo = std::max(lo, foot - ranges[side].y() + margin[side]);
       hi = std::min(hi, foot - ranges[side].x() - margin[side]);
     }
     if (lo > hi) lo = hi = 0.5 * (lo + hi);  // the feet splayed wider than the hips turn: between them
-    const double danced = near(given.yaw(f) - stand_yaw, last), kept = std::clamp(danced, lo, hi);
+    const double danced = yaw_near(given.yaw(f) - stand_yaw, last), kept = std::clamp(danced, lo, hi);
     worst = std::max(worst, std::abs(kept - danced));
     // The output follows the kept yaw's own path, whole turns apart from
     // the dancer's: a spin past a bound by half a turn comes in from the
@@ -149,14 +152,7 @@ void keep_turn_within_legs(const RobotModel& model, JointTrajectory& tr, const F
                   std::min(margin[0], margin[1]), worst);
     tr.scaled.emplace_back(buf);
   }
-  // The stance hip carries the turn: no faster than it follows.
-  const VelocityLimitResult v = limit_slew(yaw, tr.rate_hz, max_rate_rad_s);
-  if (v.peak_before > max_rate_rad_s) {
-    std::snprintf(buf, sizeof buf,
-                  "pelvis turn: peak %.2f rad/s over the %.2f rad/s the hips follow, slowed over %.0f %% of the dance",
-                  v.peak_before, max_rate_rad_s, 100 * v.scaled_share);
-    tr.scaled.emplace_back(buf);
-  }
+  slew_turn(yaw, max_rate_rad_s, "the hips", tr);  // the stance hip carries the turn
   if (set_pelvis_yaw(m, given, yaw, tr)) fill_derivatives(m, tr);
 }
 
