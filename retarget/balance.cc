@@ -436,18 +436,46 @@ RootPath root_path(const mjModel* m, const JointTrajectory& tr) {
   return out;
 }
 
+std::vector<Eigen::Vector2d> support_path(const mjModel* m, const FootTrack& steps, const JointTrajectory& tr) {
+  const size_t n = std::min(steps.size(), static_cast<size_t>(tr.frames));
+  std::vector<Eigen::Vector2d> out(n);
+  if (n == 0) return out;
+  for (size_t f = 0; f < n; ++f) {
+    const auto& [left, right] = steps[f];
+    out[f] = left.stance == right.stance ? Eigen::Vector2d(0.5 * (left.footprint.at + right.footprint.at))
+                                         : (left.stance ? left.footprint : right.footprint).at;
+  }
+  const Eigen::Vector2d first = out.front(), last = out.back();
+  const auto line = [&](size_t f) {
+    return Eigen::Vector2d(first +
+                           (last - first) * (n > 1 ? static_cast<double>(f) / static_cast<double>(n - 1) : 0.0));
+  };
+  // The cart-table's z: the first frame's COM above its lowest point.
+  const DataPtr d = make_data(m);
+  const double floor_z = lowest_geom_z(m, d.get(), tr.qpos.data());
+  mj_comPos(m, d.get());
+  const int root = m->jnt_bodyid[free_joint_of(m)];
+  const double z_com = std::max(1e-3, d->subtree_com[3 * root + 2] - floor_z);
+  // (21) about the line between the ends (c = s there; a straight travel is its own path).
+  const double k = z_com / 9.81 * tr.rate_hz * tr.rate_hz;
+  std::array<std::vector<double>, 2> off;
+  for (int c = 0; c < 2; ++c)
+    for (size_t f = 0; f < n; ++f) off[static_cast<size_t>(c)].push_back(out[f](c) - line(f)(c));
+  const std::vector<double> x = solve_cart_table(off[0], k), y = solve_cart_table(off[1], k);
+  for (size_t f = 0; f < n; ++f) out[f] = line(f) + Eigen::Vector2d(x[f], y[f]);
+  return out;
+}
+
 void pelvis_about_feet(const mjModel* m, const RootPath& pelvis, const std::vector<double>& gain,
                        const FootTrack& steps, JointTrajectory& tr) {
   const int qa = free_joint_qpos(m);
   const size_t n = std::min({pelvis.xy.size(), gain.size(), steps.size(), static_cast<size_t>(tr.frames)});
   if (qa < 0 || n == 0) return;
-  const auto feet = [&](size_t f) {
-    return Eigen::Vector2d(0.5 * (steps[f][0].footprint.at + steps[f][1].footprint.at));
-  };
+  const std::vector<Eigen::Vector2d> feet = support_path(m, steps, tr);
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();
-  for (size_t f = 0; f < n; ++f) offset += (pelvis.xy[f] - feet(f)) / static_cast<double>(n);
+  for (size_t f = 0; f < n; ++f) offset += (pelvis.xy[f] - feet[f]) / static_cast<double>(n);
   for (size_t f = 0; f < n; ++f) {
-    const Eigen::Vector2d centre = feet(f) + offset, p = centre + gain[f] * (pelvis.xy[f] - centre);
+    const Eigen::Vector2d centre = feet[f] + offset, p = centre + gain[f] * (pelvis.xy[f] - centre);
     for (int c = 0; c < 2; ++c) tr.qpos[f * static_cast<size_t>(m->nq) + static_cast<size_t>(qa + c)] = p(c);
   }
   // The yaw about the feet's mean yaw (unwrapped along the frames).

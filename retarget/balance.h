@@ -120,10 +120,17 @@ struct RootPath {
   Eigen::VectorXd yaw_rad;
 };
 RootPath root_path(const mjModel* m, const JointTrajectory& trajectory);
+// Stepping (docs/method.md s.8.4, Foot targets): the support the pelvis
+// is scaled about, per frame: s(t) the stance foot's footprint (both down:
+// their midpoint), and returned the COM path whose cart-table ZMP is s,
+// c - T^2 c'' = s with T = sqrt(z_c / g) (z_c the first frame's COM
+// height): s convolved with exp(-|t| / T) / 2T. So a pelvis scaled towards
+// it stands over the stance foot, not between it and the swinging one.
+std::vector<Eigen::Vector2d> support_path(const mjModel* m, const FootTrack& steps, const JointTrajectory& trajectory);
 // Stepping (docs/method.md s.8.4, Foot targets): the trajectory's root
-// placed at c(t) + gain(t) (pelvis(t) - c(t)), c(t) the midpoint of the
-// feet's targets plus the mean over the frames of pelvis - that midpoint
-// (with the feet still, c is pelvis's mean: the scaling about the mean);
+// placed at c(t) + gain(t) (pelvis(t) - c(t)), c(t) support_path's plus
+// the mean over the frames of pelvis - that path (with the feet still, c
+// is pelvis's mean: the scaling about the mean);
 // its yaw likewise about the mean of the feet's yaws (Turns: a rung of the
 // ladder would otherwise pull a pelvis that turned with the feet back
 // towards the dance's mean facing, out of the hips' reach), its tilt as

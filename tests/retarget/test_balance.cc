@@ -604,3 +604,44 @@ TEST_CASE("Stepping: a step the leg reaches only straight lowers the pelvis, the
   // 708 rad/s^2 (the foot 4 mm short); bent, 70.
   CHECK(peak_acc < 150);  // rad/s^2
 }
+
+TEST_CASE("Stepping: the pelvis is scaled about the cart-table COM path over the stance foot, not between the feet",
+          "[retarget][balance][steps]") {
+  // Stand 1 s, the right foot up for 0.5 s, stand 1.5 s: the support is the
+  // feet's midpoint, then the left ankle, then the midpoint again. The COM
+  // path whose cart-table ZMP is that pulse of height h on [t1, t2] is,
+  // analytically (T = sqrt(z_c / g)), mid + h P(t) with
+  //   P = 1 - (e^-(t - t1)/T + e^-(t2 - t)/T) / 2        inside,
+  //   P = (e^-|t - t1|/T - e^-|t - t2|/T) / 2 sign       outside.
+  const Mini r;
+  const double seconds = 3, t1 = 1, t2 = 1.5;
+  JointTrajectory tr = stand(r, seconds);
+  const FootTrack track = foot_track(stamp(r, seconds, t1, t2, 1), tr, 0.03, 0);
+  const Eigen::Vector2d left = r.mo.stand_landmarks[tga::kLeftAnkle].head<2>(),
+                        mid = 0.5 * (left + r.mo.stand_landmarks[tga::kRightAnkle].head<2>()), h = left - mid;
+  REQUIRE(h.norm() > 0.02);
+  Configuration config(r.model());
+  config.update(tr.qpos.data());
+  mj_comPos(r.m.get(), config.data());
+  const double T = std::sqrt((config.data()->subtree_com[3 * r.mo.root_body + 2] - floor_of(r)) / 9.81);
+  REQUIRE(T > 0.05);
+  const auto pulse = [&](double t) {
+    const double a = std::exp(-std::abs(t - t1) / T), b = std::exp(-std::abs(t - t2) / T);
+    return t >= t1 && t <= t2 ? 1 - 0.5 * (a + b) : 0.5 * (a - b) * (t < t1 ? 1 : -1);
+  };
+  const std::vector<Eigen::Vector2d> c = support_path(r.m.get(), track, tr);
+  REQUIRE(c.size() == static_cast<size_t>(tr.frames));
+  double worst = 0;
+  for (int f = 0; f < tr.frames; ++f)
+    worst = std::max(worst, (c[static_cast<size_t>(f)] - (mid + pulse(f / tr.rate_hz) * h)).norm());
+  CHECK(worst < 0.01 * h.norm());
+  // Scaled to nothing, the pelvis follows that path (its mean offset from it
+  // kept): halfway through the single support it stands over the left foot
+  // by 1 - e^(-0.25 s / T) of the way from the feet's midpoint.
+  const RootPath still = root_path(r.m.get(), tr);
+  pelvis_about_feet(r.m.get(), still, std::vector<double>(static_cast<size_t>(tr.frames), 0.0), track, tr);
+  const RootPath moved = root_path(r.m.get(), tr);
+  const size_t at = static_cast<size_t>(std::lround(0.5 * (t1 + t2) * tr.rate_hz));
+  const double toward_left = (moved.xy[at] - moved.xy[0]).dot(h) / h.squaredNorm();
+  CHECK(toward_left == Approx(1 - std::exp(-0.25 / T)).margin(0.01));
+}
