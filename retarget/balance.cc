@@ -436,11 +436,25 @@ RootPath root_path(const mjModel* m, const JointTrajectory& tr) {
   return out;
 }
 
+double mean_com_height(const mjModel* m, mjData* d, const JointTrajectory& tr, double floor_z) {
+  const int free_joint = free_joint_of(m), root = free_joint >= 0 ? m->jnt_bodyid[free_joint] : 0;
+  double z = 0;
+  for (int f = 0; f < tr.frames; ++f) {
+    mju_copy(d->qpos, &tr.qpos[static_cast<size_t>(f * m->nq)], m->nq);
+    mj_kinematics(m, d);
+    mj_comPos(m, d);
+    z += (d->subtree_com[3 * root + 2] - floor_z) / tr.frames;
+  }
+  return z;
+}
+
 std::vector<Eigen::Vector2d> support_path(const mjModel* m, const FootTrack& steps, const JointTrajectory& tr) {
   const size_t n = std::min(steps.size(), static_cast<size_t>(tr.frames));
   std::vector<Eigen::Vector2d> out(n);
   if (n == 0) return out;
   for (size_t f = 0; f < n; ++f) {
+    // Both down (or, never in a schedule, both up): between them. The ankle
+    // stands for the sole: their offset is what the mean offset takes up.
     const auto& [left, right] = steps[f];
     out[f] = left.stance == right.stance ? Eigen::Vector2d(0.5 * (left.footprint.at + right.footprint.at))
                                          : (left.stance ? left.footprint : right.footprint).at;
@@ -450,17 +464,15 @@ std::vector<Eigen::Vector2d> support_path(const mjModel* m, const FootTrack& ste
     return Eigen::Vector2d(first +
                            (last - first) * (n > 1 ? static_cast<double>(f) / static_cast<double>(n - 1) : 0.0));
   };
-  // The cart-table's z: the first frame's COM above its lowest point.
+  // The cart-table's z as the filter's (21), the floor under the first
+  // frame (the stand's is not known here; the dance starts on the floor).
   const DataPtr d = make_data(m);
-  const double floor_z = lowest_geom_z(m, d.get(), tr.qpos.data());
-  mj_comPos(m, d.get());
-  const int root = m->jnt_bodyid[free_joint_of(m)];
-  const double z_com = std::max(1e-3, d->subtree_com[3 * root + 2] - floor_z);
+  const double z_com = std::max(1e-3, mean_com_height(m, d.get(), tr, lowest_geom_z(m, d.get(), tr.qpos.data())));
   // (21) about the line between the ends (c = s there; a straight travel is its own path).
   const double k = z_com / 9.81 * tr.rate_hz * tr.rate_hz;
   std::array<std::vector<double>, 2> off;
-  for (int c = 0; c < 2; ++c)
-    for (size_t f = 0; f < n; ++f) off[static_cast<size_t>(c)].push_back(out[f](c) - line(f)(c));
+  for (Eigen::Index axis = 0; axis < 2; ++axis)
+    for (size_t f = 0; f < n; ++f) off[static_cast<size_t>(axis)].push_back(out[f](axis) - line(f)(axis));
   const std::vector<double> x = solve_cart_table(off[0], k), y = solve_cart_table(off[1], k);
   for (size_t f = 0; f < n; ++f) out[f] = line(f) + Eigen::Vector2d(x[f], y[f]);
   return out;
@@ -471,14 +483,15 @@ void pelvis_about_feet(const mjModel* m, const RootPath& pelvis, const std::vect
   const int qa = free_joint_qpos(m);
   const size_t n = std::min({pelvis.xy.size(), gain.size(), steps.size(), static_cast<size_t>(tr.frames)});
   if (qa < 0 || n == 0) return;
-  const std::vector<Eigen::Vector2d> feet = support_path(m, steps, tr);
+  const std::vector<Eigen::Vector2d> support = support_path(m, steps, tr);
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();
-  for (size_t f = 0; f < n; ++f) offset += (pelvis.xy[f] - feet[f]) / static_cast<double>(n);
+  for (size_t f = 0; f < n; ++f) offset += (pelvis.xy[f] - support[f]) / static_cast<double>(n);
   for (size_t f = 0; f < n; ++f) {
-    const Eigen::Vector2d centre = feet[f] + offset, p = centre + gain[f] * (pelvis.xy[f] - centre);
+    const Eigen::Vector2d centre = support[f] + offset, p = centre + gain[f] * (pelvis.xy[f] - centre);
     for (int c = 0; c < 2; ++c) tr.qpos[f * static_cast<size_t>(m->nq) + static_cast<size_t>(qa + c)] = p(c);
   }
-  // The yaw about the feet's mean yaw (unwrapped along the frames).
+  // The yaw about the feet's mean yaw (unwrapped along the frames), the
+  // swinging foot's too: both hips must reach their feet (Turns).
   Eigen::VectorXd feet_yaw(static_cast<Eigen::Index>(n));
   for (size_t f = 0; f < n; ++f) {
     const double left = steps[f][0].footprint.yaw_rad,
@@ -800,13 +813,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
   const double floor_z = lowest_geom_z(m, config.data(), robot.stand_qpos.data());
   const int nq = m->nq, qa = m->jnt_qposadr[robot.free_joint];
   const double dt = 1 / tr.rate_hz;
-  // COM height above the floor, mean over the dance: the cart-table's z.
-  double z_com = 0;
-  for (int f = 0; f < tr.frames; ++f) {
-    config.update(&tr.qpos[static_cast<size_t>(f * nq)]);
-    mj_comPos(m, config.data());
-    z_com += (config.data()->subtree_com[3 * robot.root_body + 2] - floor_z) / tr.frames;
-  }
+  const double z_com = mean_com_height(m, config.data(), tr, floor_z);
   const double k = z_com / 9.81 / (dt * dt);
   std::vector<Transfer> transfer;
   std::vector<double> allowance(static_cast<size_t>(tr.frames), 0.0);  // planted: no step asks a shift

@@ -123,10 +123,15 @@ RootPath root_path(const mjModel* m, const JointTrajectory& trajectory);
 // Stepping (docs/method.md s.8.4, Foot targets): the support the pelvis
 // is scaled about, per frame: s(t) the stance foot's footprint (both down:
 // their midpoint), and returned the COM path whose cart-table ZMP is s,
-// c - T^2 c'' = s with T = sqrt(z_c / g) (z_c the first frame's COM
-// height): s convolved with exp(-|t| / T) / 2T. So a pelvis scaled towards
+// c - T^2 c'' = s with T = sqrt(z_c / g) (z_c mean_com_height above the
+// first frame's lowest point), c = s at the ends: about the line between
+// the ends, s convolved with exp(-|t| / T) / 2T. So a pelvis scaled towards
 // it stands over the stance foot, not between it and the swinging one.
 std::vector<Eigen::Vector2d> support_path(const mjModel* m, const FootTrack& steps, const JointTrajectory& trajectory);
+// The cart-table's z (21): the COM's height above floor_z, mean over the
+// trajectory's frames (d: scratch data of m; the whole model's COM for a
+// fixed base).
+double mean_com_height(const mjModel* m, mjData* d, const JointTrajectory& trajectory, double floor_z);
 // Stepping (docs/method.md s.8.4, Foot targets): the trajectory's root
 // placed at c(t) + gain(t) (pelvis(t) - c(t)), c(t) support_path's plus
 // the mean over the frames of pelvis - that path (with the feet still, c

@@ -621,9 +621,9 @@ TEST_CASE("Stepping: the pelvis is scaled about the cart-table COM path over the
                         mid = 0.5 * (left + r.mo.stand_landmarks[tga::kRightAnkle].head<2>()), h = left - mid;
   REQUIRE(h.norm() > 0.02);
   Configuration config(r.model());
-  config.update(tr.qpos.data());
+  const double floor_z = lowest_geom_z(r.m.get(), config.data(), tr.qpos.data());  // and its kinematics
   mj_comPos(r.m.get(), config.data());
-  const double T = std::sqrt((config.data()->subtree_com[3 * r.mo.root_body + 2] - floor_of(r)) / 9.81);
+  const double T = std::sqrt((config.data()->subtree_com[3 * r.mo.root_body + 2] - floor_z) / 9.81);
   REQUIRE(T > 0.05);
   const auto pulse = [&](double t) {
     const double a = std::exp(-std::abs(t - t1) / T), b = std::exp(-std::abs(t - t2) / T);
@@ -644,4 +644,24 @@ TEST_CASE("Stepping: the pelvis is scaled about the cart-table COM path over the
   const size_t at = static_cast<size_t>(std::lround(0.5 * (t1 + t2) * tr.rate_hz));
   const double toward_left = (moved.xy[at] - moved.xy[0]).dot(h) / h.squaredNorm();
   CHECK(toward_left == Approx(1 - std::exp(-0.25 / T)).margin(0.01));
+}
+
+TEST_CASE("Stepping: a straight travel with both feet down is its own support path", "[retarget][balance][steps]") {
+  // Both feet down, moving 0.1 m/s forward and 0.02 m/s left: no
+  // acceleration, so the cart-table's COM path is the feet's midpoint itself.
+  const Mini r;
+  const JointTrajectory tr = stand(r, 2);
+  FootTrack track(static_cast<size_t>(tr.frames));
+  const Eigen::Vector2d velocity(0.1, 0.02);
+  for (int f = 0; f < tr.frames; ++f)
+    for (size_t side = 0; side < 2; ++side)
+      track[static_cast<size_t>(f)][side].footprint.at =
+          r.mo.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>() + velocity * f / tr.rate_hz;
+  const std::vector<Eigen::Vector2d> c = support_path(r.m.get(), track, tr);
+  double worst = 0;
+  for (int f = 0; f < tr.frames; ++f) {
+    const auto& feet = track[static_cast<size_t>(f)];
+    worst = std::max(worst, (c[static_cast<size_t>(f)] - 0.5 * (feet[0].footprint.at + feet[1].footprint.at)).norm());
+  }
+  CHECK(worst < 1e-9);
 }
