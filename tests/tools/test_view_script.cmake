@@ -239,11 +239,11 @@ endfunction()
 # body while paused): Ctrl + right drag carries the robot with the head,
 # the clock and the physics frozen; the selection and its joints stay; play
 # on and the dance goes on from there (a 80-pixel slide on a flat floor:
-# it does not fall). The physics keeps to the wall clock only as far as the
-# machine lets it: 100 frames of play read 0.12-0.20 s of playback on a
-# loaded CI machine, so 300 frames for the 0.2 s asked.
+# it does not fall). A script's frame is 1/60 s of the view's clock (on
+# the wall clock, 300 frames read 0.15 s on a fast machine and 100 frames
+# 0.12-0.20 s on a loaded one): 30 frames for the 0.2 s asked.
 file(WRITE "${WORK}/paused.txt" "key space\nkey home\nsettle\ndoubleclick ${hx} ${hy}\nstate\n"
-     "press right ctrl\nmove ${push_x} ${hy}\nwait 3\nstate\nrelease right\nstate\nkey space\nwait 300\nstate\n")
+     "press right ctrl\nmove ${push_x} ${hy}\nwait 3\nstate\nrelease right\nstate\nkey space\nwait 30\nstate\n")
 view_script(paused.txt 4 "${WORK}/samba6.json" --simulate --script "${WORK}/paused.txt")
 field(selected 0 selected)
 field(playing 0 playing)

@@ -8,7 +8,9 @@
 //   drag left|right|middle X0 Y0 X1 Y1 [shift] [ctrl]   over 10 frames
 //   move X Y | press BUTTON [shift] [ctrl] | release BUTTON   the parts of a drag
 //   scroll DY
-//   wait FRAMES                    let frames pass
+//   wait FRAMES                    let frames pass (each 1/60 s of the
+//                                  view's clock when playing, whatever
+//                                  the machine's drawing speed)
 //   settle                         frames pass until the simulation has
 //                                  reached the view's time (at most 2000)
 //   state                          print the view's state on stdout

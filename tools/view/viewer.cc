@@ -105,10 +105,13 @@ Viewer::~Viewer() {
 }
 
 int Viewer::run() {
+  // A script's frames each move the clock by kScriptFrame_s: what a test
+  // sees depends on its frames, not on how fast the machine draws them.
+  constexpr double kScriptFrame_s = 1.0 / 60;
   auto last = Clock::now();
   while (!window_.should_close()) {
     const auto now = Clock::now();
-    frame(std::chrono::duration<double>(now - last).count());
+    frame(script_.empty() ? std::chrono::duration<double>(now - last).count() : kScriptFrame_s);
     last = now;
   }
   std::printf("view: closed at %.2f s\n", state_.time_s);
