@@ -470,10 +470,9 @@ std::vector<Eigen::Vector2d> support_path(const mjModel* m, const FootTrack& ste
   const double z_com = std::max(1e-3, mean_com_height(m, d.get(), tr, lowest_geom_z(m, d.get(), tr.qpos.data())));
   // (21) about the line between the ends (c = s there; a straight travel is its own path).
   const double k = z_com / 9.81 * tr.rate_hz * tr.rate_hz;
-  std::array<std::vector<double>, 2> off;
-  for (Eigen::Index axis = 0; axis < 2; ++axis)
-    for (size_t f = 0; f < n; ++f) off[static_cast<size_t>(axis)].push_back(out[f](axis) - line(f)(axis));
-  const std::vector<double> x = solve_cart_table(off[0], k), y = solve_cart_table(off[1], k);
+  std::vector<double> x(n), y(n);
+  for (size_t f = 0; f < n; ++f) x[f] = out[f].x() - line(f).x(), y[f] = out[f].y() - line(f).y();
+  x = solve_cart_table(x, k), y = solve_cart_table(y, k);
   for (size_t f = 0; f < n; ++f) out[f] = line(f) + Eigen::Vector2d(x[f], y[f]);
   return out;
 }

@@ -12,11 +12,11 @@
 
 namespace retarget {
 
-// The root's orientation per frame as q = yaw(psi) * rest: the yaw
-// unwrapped over the dance, the rest (tilt) kept apart. A free joint required.
 // The angle a (rad) whole turns away, put within half a turn of `to`.
 inline double yaw_near(double a, double to) { return to + std::remainder(a - to, 2 * M_PI); }
 
+// The root's orientation per frame as q = yaw(psi) * rest: the yaw
+// unwrapped over the dance, the rest (tilt) kept apart. A free joint required.
 struct PelvisYaw {
   Eigen::VectorXd yaw;
   std::vector<Eigen::Quaterniond> rest;
