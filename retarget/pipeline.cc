@@ -170,6 +170,11 @@ void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
                 100 * r.peak_share_before, r.worst_joint.c_str(), 100 * r.peak_share_after, r.passes, r.min_gain,
                 100 * r.scaled_share);
   tr.scaled.emplace_back(buf);
+  if (r.held_min_gain < 1) {
+    std::snprintf(buf, sizeof buf, "feed-forward torque: the arms and head by their own gain, x %.2f at the least",
+                  r.held_min_gain);
+    tr.scaled.emplace_back(buf);
+  }
 }
 
 }  // namespace
@@ -301,12 +306,13 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   if (hardware && q.zmp_filter) {
     const JointTrajectory unlimited = f.trajectory;
     const BalanceFilterResult unlimited_zmp = f.zmp;
+    const HeldJoints held{stepping ? arm_and_head_qpos(robot) : std::vector<int>{}, {}};  // as the ZMP filter's
     if (!kept.gain.empty())
-      scale_amplitude(m.get(), shaped, kept.gain);
+      scale_amplitude(m.get(), shaped, kept.gain, nullptr, &held);
     else if (kept.amplitude < 1)
-      scale_amplitude(m.get(), shaped, kept.amplitude, stepping ? &track : nullptr);
+      scale_amplitude(m.get(), shaped, kept.amplitude, stepping ? &track : nullptr, &held);
     const TorqueLimitResult torque =
-        limit_torque(m.get(), *hardware, shaped, balance, f.trajectory, stepping ? &track : nullptr);
+        limit_torque(m.get(), *hardware, shaped, balance, f.trajectory, stepping ? &track : nullptr, held.qpos);
     if (unlimited_zmp.reached && !f.zmp.reached) {  // kept in torque at the cost of balance: not a trade to make
       f.trajectory = unlimited, f.zmp = unlimited_zmp;
       f.trajectory.scaled.emplace_back("feed-forward torque: not limited (the limited dance missed the ZMP target)");

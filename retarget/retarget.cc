@@ -417,15 +417,33 @@ Eigen::MatrixXd spline_qpos(const mjModel* m, const std::vector<double>& knots, 
   return s;
 }
 
-void scale_about_mean(const mjModel* m, Eigen::MatrixXd& rows, const Eigen::VectorXd& gain) {
+void scale_about_mean(const mjModel* m, Eigen::MatrixXd& rows, const Eigen::VectorXd& gain,
+                      const std::vector<int>& held) {
   if (rows.rows() == 0) return;
   Eigen::RowVectorXd mean = rows.colwise().mean();
   const std::vector<int> quats = quaternion_qpos(m);
   for (int a : quats) mean.segment(a, 4).normalize();
   for (Eigen::Index f = 0; f < rows.rows(); ++f) {
-    rows.row(f) = mean + gain(f) * (rows.row(f) - mean);
+    const Eigen::RowVectorXd danced = rows.row(f);
+    rows.row(f) = mean + gain(f) * (danced - mean);
     for (int a : quats) rows.row(f).segment(a, 4).normalize();  // nlerp towards the mean
+    for (int a : held) rows(f, a) = danced(a);
   }
+}
+
+std::vector<int> arm_and_head_qpos(const Morphology& robot) {
+  std::vector<int> out;
+  for (const Chain& c : robot.chains) {
+    const int end = c.landmarks.back();
+    if (end != tga::kHead && end != tga::kLeftFinger && end != tga::kRightFinger) continue;
+    for (int k : c.joints) {
+      const JointInfo& j = robot.joints[static_cast<size_t>(k)];
+      if (j.type == mjJNT_HINGE || j.type == mjJNT_SLIDE) out.push_back(j.qpos);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys,

@@ -130,7 +130,15 @@ Eigen::MatrixXd spline_qpos(const mjModel* m, const std::vector<double>& knots, 
 
 // qpos rows scaled about their mean pose by a gain per row (hinge and slide
 // offsets, the root's position; quaternions nlerped towards their mean).
-void scale_about_mean(const mjModel* m, Eigen::MatrixXd& rows, const Eigen::VectorXd& gain);
+// `held`: qpos addresses left as they are.
+void scale_about_mean(const mjModel* m, Eigen::MatrixXd& rows, const Eigen::VectorXd& gain,
+                      const std::vector<int>& held = {});
+
+// qpos addresses of the hinges and slides on the head's and the arms'
+// chains: light ends, and most of what a dance looks like. Stepping, the
+// balance ladder and the torque limit scale the rest of the body and give
+// these their own gain (docs/method.md s.7).
+std::vector<int> arm_and_head_qpos(const Morphology& robot);
 
 // The key-poses splined at rate_hz, eased into the joint ranges, scaled by
 // `amplitude` about the mean pose, then each hinge too fast slowed where it

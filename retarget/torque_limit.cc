@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "retarget/actuator.h"
@@ -10,62 +11,81 @@
 
 namespace retarget {
 
-std::vector<double> torque_shares(const mjModel* m, const HardwareLimits& hw, const JointTrajectory& tr,
-                                  std::string* worst) {
+namespace {
+
+// Per frame, the largest share over the actuators of the body (out[0]) and
+// over those of the joints at `held` qpos addresses (out[1]).
+std::array<std::vector<double>, 2> shares_by_part(const mjModel* m, const HardwareLimits& hw, const JointTrajectory& tr,
+                                                  const std::vector<int>& held, std::string* worst) {
   const int nu = m->nu, nv = m->nv;
-  std::vector<double> share(static_cast<size_t>(tr.frames), 0.0);
+  std::array<std::vector<double>, 2> share;
+  share.fill(std::vector<double>(static_cast<size_t>(tr.frames), 0.0));
   if (static_cast<int>(tr.tau_ff.size()) != tr.frames * nu) return share;
   double peak = 0;
   for (int a = 0; a < nu; ++a) {
     if (m->actuator_trntype[a] != mjTRN_JOINT) continue;
     const double stall = joint_torque_limit_nm(m, a, hw.torque_limit_nm), gear = m->actuator_gear[6 * a];
-    const int dof = m->jnt_dofadr[m->actuator_trnid[2 * a]];
+    const int joint = m->actuator_trnid[2 * a], dof = m->jnt_dofadr[joint];
+    auto& part = share[std::binary_search(held.begin(), held.end(), m->jnt_qposadr[joint]) ? 1 : 0];
     for (int f = 0; f < tr.frames; ++f) {
       const double tau = gear * tr.tau_ff[static_cast<size_t>(f * nu + a)];
       const double allowed = hw.allowed_torque_nm(stall, tau, tr.qvel[static_cast<size_t>(f * nv + dof)]);
       const double s = allowed > 0 ? std::abs(tau) / allowed : (tau != 0 ? INFINITY : 0);
-      share[static_cast<size_t>(f)] = std::max(share[static_cast<size_t>(f)], s);
+      part[static_cast<size_t>(f)] = std::max(part[static_cast<size_t>(f)], s);
       if (worst && s > peak) peak = s, *worst = actuator_name(m, a);
     }
   }
   return share;
 }
 
-namespace {
-
 double peak_of(const std::vector<double>& v) { return v.empty() ? 0 : *std::max_element(v.begin(), v.end()); }
+
+// Where a frame needs more than target_share, its gain lowered in
+// proportion, squared: the mean pose's gravity load does not scale with
+// the motion, so the share falls more slowly than the gain (docs/method.md
+// s.7); eased over h frames.
+void lower_gain(const std::vector<double>& share, double target_share, int h, double min_gain, Eigen::VectorXd& gain) {
+  Eigen::VectorXd ask = gain;
+  for (Eigen::Index f = 0; f < gain.size(); ++f)
+    if (share[static_cast<size_t>(f)] > target_share)
+      ask(f) *= std::pow(target_share / share[static_cast<size_t>(f)], 2);
+  gain = gain.cwiseMin(smooth_gain(ask, h)).cwiseMax(min_gain);
+}
+
+std::vector<double> values(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
 
 }  // namespace
 
+std::vector<double> torque_shares(const mjModel* m, const HardwareLimits& hw, const JointTrajectory& tr,
+                                  std::string* worst) {
+  return shares_by_part(m, hw, tr, {}, worst)[0];
+}
+
 TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const JointTrajectory& shaped,
                                const std::function<JointTrajectory(const JointTrajectory&)>& balance,
-                               JointTrajectory& balanced, const FootTrack* steps, double target_share, int max_passes,
-                               double min_gain) {
+                               JointTrajectory& balanced, const FootTrack* steps, const std::vector<int>& held_qpos,
+                               double target_share, int max_passes, double min_gain) {
   TorqueLimitResult r;
-  std::vector<double> share = torque_shares(m, hw, balanced, &r.worst_joint);
-  r.peak_share_before = r.peak_share_after = peak_of(share);
+  auto share = shares_by_part(m, hw, balanced, held_qpos, &r.worst_joint);
+  r.peak_share_before = r.peak_share_after = std::max(peak_of(share[0]), peak_of(share[1]));
   // Asked for target_share, done within 2 % of it (the passes' gains barely move closer).
   const double done = target_share + 0.02;
   if (r.peak_share_before <= done || shaped.frames < 2) return r;
   // Eased over about a beat, as the velocity limit's gain.
   const int h = std::max(1, static_cast<int>(std::lround(0.15 * shaped.rate_hz)));
-  Eigen::VectorXd gain = Eigen::VectorXd::Ones(shaped.frames);
+  Eigen::VectorXd gain = Eigen::VectorXd::Ones(shaped.frames), held_gain = gain;
   for (; r.passes < max_passes && r.peak_share_after > done; ++r.passes) {
-    // Squared: the mean pose's gravity load does not scale with the motion,
-    // so the share falls more slowly than the gain (docs/method.md s.7).
-    Eigen::VectorXd ask = gain;
-    for (int f = 0; f < shaped.frames; ++f)
-      if (share[static_cast<size_t>(f)] > target_share)
-        ask(f) *= std::pow(target_share / share[static_cast<size_t>(f)], 2);
-    gain = gain.cwiseMin(smooth_gain(ask, h)).cwiseMax(min_gain);
+    lower_gain(share[0], target_share, h, min_gain, gain);
+    lower_gain(share[1], target_share, h, min_gain, held_gain);
     JointTrajectory scaled = shaped;
-    scale_amplitude(m, scaled, std::vector<double>(gain.data(), gain.data() + gain.size()), steps);
+    const HeldJoints held{held_qpos, values(held_gain)};
+    scale_amplitude(m, scaled, values(gain), steps, &held);
     balanced = balance(scaled);
-    share = torque_shares(m, hw, balanced);
-    r.peak_share_after = peak_of(share);
+    share = shares_by_part(m, hw, balanced, held_qpos, nullptr);
+    r.peak_share_after = std::max(peak_of(share[0]), peak_of(share[1]));
   }
-  r.gain.assign(gain.data(), gain.data() + gain.size());
-  r.min_gain = gain.minCoeff();
+  r.gain = values(gain), r.held_gain = values(held_gain);
+  r.min_gain = gain.minCoeff(), r.held_min_gain = held_gain.minCoeff();
   r.scaled_share = static_cast<double>((gain.array() < 0.99).count()) / static_cast<double>(gain.size());
   return r;
 }

@@ -1,7 +1,8 @@
 // Feed-forward torque limits that keep the dance (docs/method.md s.7):
 // where the torque the dance needs passes hardware.yaml's envelope (less
-// its margin), the whole body's motion about its mean pose is scaled down
-// there only, by a smooth gain, and the balance made again; a quick squat
+// its margin), the body's motion about its mean pose is scaled down there
+// only, by a smooth gain (the arms' and head's by their own), and the
+// balance made again; a quick squat
 // or one arm flick does not shrink the whole dance, as the amplitude
 // ladder would.
 #pragma once
@@ -26,6 +27,8 @@ struct TorqueLimitResult {
   std::string worst_joint;                             // the peak's, before
   double min_gain = 1, scaled_share = 0;               // least share of the motion kept; share of frames under 99 %
   std::vector<double> gain;                            // the share of the motion kept per frame (empty: all 1)
+  double held_min_gain = 1;                            // the held joints' (arms', head's) own, where theirs are over
+  std::vector<double> held_gain;
   int passes = 0;
 };
 
@@ -35,11 +38,14 @@ struct TorqueLimitResult {
 // proportion, shaped is scaled by it (scale_amplitude) and balanced again,
 // up to max_passes times, the gain never under min_gain (a dance that
 // needs less is too hard for these motors, not one to freeze). Stepping
-// (`steps`): the pelvis's sway is scaled about the feet's travel. Not a
-// guarantee: the check verifies the result.
+// (`steps`): the pelvis's sway is scaled about the feet's travel. The
+// joints at held_qpos (arm_and_head_qpos) have a gain of their own, lowered
+// only where their own actuators are over. Not a guarantee: the check
+// verifies the result.
 TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hardware, const JointTrajectory& shaped,
                                const std::function<JointTrajectory(const JointTrajectory&)>& balance,
-                               JointTrajectory& balanced, const FootTrack* steps = nullptr, double target_share = 0.95,
-                               int max_passes = 4, double min_gain = 0.25);
+                               JointTrajectory& balanced, const FootTrack* steps = nullptr,
+                               const std::vector<int>& held_qpos = {}, double target_share = 0.95, int max_passes = 4,
+                               double min_gain = 0.25);
 
 }  // namespace retarget

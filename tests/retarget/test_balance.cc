@@ -142,6 +142,73 @@ TEST_CASE("A sway too big for the feet is danced smaller until the ZMP fits", "[
   CHECK(res.max_shift_m <= 0.5 * 0.048 + 1e-9);  // half the inner radius of ginga_mini's feet
 }
 
+TEST_CASE("The arms and the head are their chains' hinges: no leg joint, no root", "[retarget][balance]") {
+  const Mini r;
+  std::vector<int> named;
+  for (const char* n : {"neck_yaw", "neck_pitch", "l_shoulder_pitch", "l_shoulder_roll", "l_elbow", "r_shoulder_pitch",
+                        "r_shoulder_roll", "r_elbow"})
+    named.push_back(r.m->jnt_qposadr[mj_name2id(r.m.get(), mjOBJ_JOINT, n)]);
+  std::sort(named.begin(), named.end());
+  CHECK(arm_and_head_qpos(r.mo) == named);
+}
+
+namespace {
+// The sway with the left shoulder swinging 0.6 rad at 1.5 Hz; its joint's qpos address.
+std::pair<JointTrajectory, int> sway_and_swing(const Mini& r, double seconds, double amplitude, double hz) {
+  JointTrajectory tr = sway(r, seconds, amplitude, hz);
+  const int shoulder = r.m->jnt_qposadr[mj_name2id(r.m.get(), mjOBJ_JOINT, "l_shoulder_pitch")];
+  for (int f = 0; f < tr.frames; ++f)
+    tr.qpos[static_cast<size_t>(f * r.m->nq + shoulder)] += 0.6 * std::sin(2 * M_PI * 1.5 * f / tr.rate_hz);
+  fill_derivatives(r.m.get(), tr);
+  return {tr, shoulder};
+}
+
+double swing_of(const JointTrajectory& tr, int nq, int qpos) {
+  double mean = 0, peak = 0;
+  for (int f = 0; f < tr.frames; ++f) mean += tr.qpos[static_cast<size_t>(f * nq + qpos)] / tr.frames;
+  for (int f = 0; f < tr.frames; ++f)
+    peak = std::max(peak, std::abs(tr.qpos[static_cast<size_t>(f * nq + qpos)] - mean));
+  return peak;
+}
+}  // namespace
+
+TEST_CASE("Planted, the amplitude ladder scales the arms' swing with the body's sway", "[retarget][balance]") {
+  const Mini r;
+  auto [tr, shoulder] = sway_and_swing(r, 3, 0.04, 1.5);
+  const JointTrajectory danced = tr;
+  const BalanceFilterResult res = balance_filter(r.model(), tr, BalanceFilterOptions{});
+  REQUIRE(res.amplitude < 0.9);
+  const int pelvis_y = r.m->jnt_qposadr[r.mo.free_joint] + 1;
+  CHECK(swing_of(tr, r.m->nq, pelvis_y) < 0.9 * swing_of(danced, r.m->nq, pelvis_y));
+  CHECK(swing_of(tr, r.m->nq, shoulder) < 0.9 * swing_of(danced, r.m->nq, shoulder));
+}
+
+TEST_CASE("Stepping's scaling leaves the arms and the head as danced, or scales them by their own gain",
+          "[retarget][balance]") {
+  const Mini r;
+  auto [tr, shoulder] = sway_and_swing(r, 2, 0.01, 1.0);
+  FootTrack still(static_cast<size_t>(tr.frames));
+  for (auto& feet : still)
+    for (size_t side = 0; side < 2; ++side)
+      feet[side].footprint.at = r.mo.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
+  const HeldJoints held{arm_and_head_qpos(r.mo), {}};
+  JointTrajectory kept = tr, own = tr, whole = tr;
+  scale_amplitude(r.m.get(), kept, 0.5, &still, &held);
+  const HeldJoints halved{held.qpos, std::vector<double>(static_cast<size_t>(tr.frames), 0.5)};
+  scale_amplitude(r.m.get(), own, 0.5, &still, &halved);
+  scale_amplitude(r.m.get(), whole, 0.5, &still);
+  const std::vector<int> legs = {r.m->jnt_qposadr[r.mo.free_joint] + 1,
+                                 r.m->jnt_qposadr[mj_name2id(r.m.get(), mjOBJ_JOINT, "l_knee")]};
+  for (int f = 0; f < tr.frames; ++f) {
+    const size_t at = static_cast<size_t>(f * r.m->nq);
+    for (int q : held.qpos) REQUIRE(kept.qpos[at + static_cast<size_t>(q)] == tr.qpos[at + static_cast<size_t>(q)]);
+    for (int q : legs) REQUIRE(kept.qpos[at + static_cast<size_t>(q)] == whole.qpos[at + static_cast<size_t>(q)]);
+  }
+  // Their own gain of 0.5: the whole body's scaling.
+  for (size_t i = 0; i < whole.qpos.size(); ++i) REQUIRE(own.qpos[i] == Approx(whole.qpos[i]).margin(1e-12));
+  CHECK(swing_of(kept, r.m->nq, shoulder) == Approx(0.6).epsilon(0.01));
+}
+
 namespace {
 // The stand pose turned about the vertical through the pelvis by yaw(t).
 JointTrajectory turned(const Mini& r, double seconds, const std::function<double(double)>& yaw) {

@@ -126,6 +126,21 @@ TEST_CASE("a flick over the torque limit is scaled down there only", "[torque_li
   }
 }
 
+TEST_CASE("a flick of a held joint (an arm) is scaled by its own gain, the body's left at 1", "[torque_limit]") {
+  const ModelPtr m = pendulum();
+  const JointTrajectory shaped = sway_with_flick(m.get());
+  const HardwareLimits hw = limits(40);
+  JointTrajectory whole = with_torques(shaped), held = whole;
+  const auto as_body = limit_torque(m.get(), hw, shaped, with_torques, whole);
+  const auto as_arm = limit_torque(m.get(), hw, shaped, with_torques, held, nullptr, {m->jnt_qposadr[0]});
+  REQUIRE(as_body.min_gain < 0.8);
+  CHECK(as_arm.min_gain == 1);  // no body joint over
+  CHECK(as_arm.held_min_gain == Approx(as_body.min_gain).margin(1e-12));
+  CHECK(as_arm.peak_share_after == Approx(as_body.peak_share_after).margin(1e-12));
+  for (int f = 0; f < shaped.frames; ++f)
+    REQUIRE(held.qpos[static_cast<size_t>(f)] == Approx(whole.qpos[static_cast<size_t>(f)]).margin(1e-12));
+}
+
 TEST_CASE("a flick far over the torque limit is not frozen into passing: the gain stops at its floor",
           "[torque_limit]") {
   const ModelPtr m = pendulum();
