@@ -400,27 +400,30 @@ std::vector<double> feedforward_torques(const RobotModel& model, const JointTraj
   return tau;
 }
 
-void scale_amplitude(const mjModel* m, JointTrajectory& tr, double k, const FootTrack* steps, const HeldJoints* held) {
-  if (tr.frames == 0 || (k == 1 && !(held && !held->gain.empty()))) return;
-  scale_amplitude(m, tr, std::vector<double>(static_cast<size_t>(tr.frames), k), steps, held);
+ArmsAndHead arms_and_head_apart(const Morphology& robot, bool stepping) {
+  return {stepping ? arm_and_head_qpos(robot) : std::vector<int>{}, {}};
+}
+
+void scale_amplitude(const mjModel* m, JointTrajectory& tr, double k, const FootTrack* steps,
+                     const ArmsAndHead* arms_and_head) {
+  if (tr.frames == 0 || (k == 1 && !(arms_and_head && !arms_and_head->gain.empty()))) return;
+  scale_amplitude(m, tr, std::vector<double>(static_cast<size_t>(tr.frames), k), steps, arms_and_head);
 }
 
 void scale_amplitude(const mjModel* m, JointTrajectory& tr, const std::vector<double>& gain, const FootTrack* steps,
-                     const HeldJoints* held) {
+                     const ArmsAndHead* arms_and_head) {
   const int nq = m->nq, n = tr.frames;
   if (n == 0) return;
   const RootPath pelvis = steps ? root_path(m, tr) : RootPath{};
   Eigen::MatrixXd rows =
       Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(tr.qpos.data(), n, nq);
-  scale_about_mean(m, rows, Eigen::Map<const Eigen::VectorXd>(gain.data(), n), held ? held->qpos : std::vector<int>{});
-  if (held && !held->qpos.empty() && !held->gain.empty()) {  // the held joints alone by their own gain
+  const std::vector<int> apart = arms_and_head ? arms_and_head->qpos : std::vector<int>{};
+  scale_about_mean(m, rows, Eigen::Map<const Eigen::VectorXd>(gain.data(), n), apart);
+  if (!apart.empty() && !arms_and_head->gain.empty()) {  // the arms and head alone, by their own gain
     std::vector<int> body;
-    for (int c = 0, h = 0; c < nq; ++c)
-      if (h < static_cast<int>(held->qpos.size()) && held->qpos[static_cast<size_t>(h)] == c)
-        ++h;
-      else
-        body.push_back(c);
-    scale_about_mean(m, rows, Eigen::Map<const Eigen::VectorXd>(held->gain.data(), n), body);
+    for (int c = 0; c < nq; ++c)
+      if (!std::binary_search(apart.begin(), apart.end(), c)) body.push_back(c);
+    scale_about_mean(m, rows, Eigen::Map<const Eigen::VectorXd>(arms_and_head->gain.data(), n), body);
   }
   Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(tr.qpos.data(), n, nq) = rows;
   if (steps) pelvis_about_feet(m, pelvis, gain, *steps, tr);
@@ -876,9 +879,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
   measure(tr, excess, res.zmp_margin_before_m, res.outside_before_s);
   if (!steps) res.friction_use_before = *std::max_element(use.begin(), use.end());
   const JointTrajectory original = tr;
-  // Stepping: the arms and the head at the amplitude asked (docs/method.md
-  // s.7); planted, kept so, they pushed ginga_h's ladder lower.
-  const HeldJoints held{steps ? arm_and_head_qpos(robot) : std::vector<int>{}, {}};
+  const ArmsAndHead arms_and_head = arms_and_head_apart(robot, steps != nullptr);  // at the amplitude asked
   // Planted (21z): the share of the amplitude kept per frame, eased over the
   // cart-table's time constant (a ZMP, a shift, answers the motion within it).
   std::vector<double> gain(static_cast<size_t>(tr.frames), 1.0);
@@ -889,9 +890,9 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     tr = original;
     if (steps ? amplitude < 1 : *std::min_element(gain.begin(), gain.end()) < 1) {
       if (steps)
-        scale_amplitude(m, tr, amplitude, steps, &held);  // the sway about the steps scaled, their travel kept
+        scale_amplitude(m, tr, amplitude, steps, &arms_and_head);  // the sway about the steps scaled, their travel kept
       else
-        scale_amplitude(m, tr, gain, nullptr, &held);
+        scale_amplitude(m, tr, gain, nullptr, &arms_and_head);
       plant_feet(model, tr, steps);
     }
     Hops hops;

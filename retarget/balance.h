@@ -40,8 +40,8 @@ struct BalanceFilterOptions {
   int passes = 5;  // ZMP -> pelvis shift -> legs re-planted, repeated
   // A pelvis shift beyond this share of the inner radius means the dance is
   // too big for these feet: its amplitude is reduced (stepping: the
-  // body's, the arms and the head keep theirs, arm_and_head_qpos) and the
-  // filter run again. Stepping: the whole dance x amplitude_step a rung, down to
+  // body's, the arms and the head keep theirs, arms_and_head_apart) and the
+  // filter run again. Stepping: the body's x amplitude_step a rung, down to
   // min_amplitude. Planted (docs/method.md (21z)): per frame, where the ZMP
   // target, the shift or the soles' friction (friction_share of the soles'
   // friction coefficient: the robust check's lowest draw) is missed, by the
@@ -103,12 +103,17 @@ struct BalanceFilterResult {
   bool reached = false;  // the ZMP margin was met
 };
 
-// The arms' and head's joints (arm_and_head_qpos) and their own gain per
-// frame (empty: not scaled) where the body has another.
-struct HeldJoints {
+// The arms' and head's joints (arm_and_head_qpos: qpos addresses,
+// ascending, hinges and slides) and their own gain, one per frame (empty:
+// left as they are), where the body has another.
+struct ArmsAndHead {
   std::vector<int> qpos;
   std::vector<double> gain;
 };
+// Those the balance ladder and the torque limit give their own gain:
+// stepping, the arms' and head's; planted, none (kept so there, ginga_h's
+// arms pushed the per-frame ladder lower; docs/method.md s.7).
+ArmsAndHead arms_and_head_apart(const Morphology& robot, bool stepping);
 // The motion scaled about its mean pose (joint space: hinge and slide
 // offsets, the root's position; the root's orientation towards its mean)
 // by `amplitude`, timing kept; then qvel and qacc recomputed.
@@ -116,12 +121,12 @@ struct HeldJoints {
 // path and its yaw are scaled about the feet's instead (pelvis_about_feet):
 // the steps' travel and turns kept, the sway and twist about them scaled.
 void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, double amplitude, const FootTrack* steps = nullptr,
-                     const HeldJoints* held = nullptr);
+                     const ArmsAndHead* arms_and_head = nullptr);
 // The same with a gain per frame (frames values in (0, 1]): the motion kept
-// where the gain is 1, scaled down where it is lower. `held`'s joints
+// where the gain is 1, scaled down where it is lower. `arms_and_head`
 // (either overload) by their own gain.
 void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, const std::vector<double>& gain,
-                     const FootTrack* steps = nullptr, const HeldJoints* held = nullptr);
+                     const FootTrack* steps = nullptr, const ArmsAndHead* arms_and_head = nullptr);
 // The root's horizontal place and its yaw (unwrapped) per frame (empty
 // for a fixed base).
 struct RootPath {

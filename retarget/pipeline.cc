@@ -170,20 +170,22 @@ void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
                 100 * r.peak_share_before, r.worst_joint.c_str(), 100 * r.peak_share_after, r.passes, r.min_gain,
                 100 * r.scaled_share);
   tr.scaled.emplace_back(buf);
-  if (r.held_min_gain < 1) {
+  if (!r.arms_and_head_gain.empty()) {
     std::snprintf(buf, sizeof buf, "feed-forward torque: the arms and head by their own gain, x %.2f at the least",
-                  r.held_min_gain);
+                  *std::min_element(r.arms_and_head_gain.begin(), r.arms_and_head_gain.end()));
     tr.scaled.emplace_back(buf);
   }
 }
 
 }  // namespace
 
-void note_amplitude_kept(const BalanceFilterResult& zmp, const std::vector<double>& torque_gain, TrajectoryFile& file) {
+void note_amplitude_kept(const BalanceFilterResult& zmp, const std::vector<double>& torque_gain, TrajectoryFile& file,
+                         const std::vector<double>& arms_and_head_gain) {
   const int frames = file.trajectory.frames;
   double least = INFINITY, sum = 0;  // of the shares, x the asked after: exact when every share is 1
   for (size_t f = 0; f < static_cast<size_t>(frames); ++f) {
-    const double share = (zmp.gain.empty() ? zmp.amplitude : zmp.gain[f]) * (torque_gain.empty() ? 1 : torque_gain[f]);
+    const double body = (zmp.gain.empty() ? zmp.amplitude : zmp.gain[f]) * (torque_gain.empty() ? 1 : torque_gain[f]);
+    const double share = arms_and_head_gain.empty() ? body : std::min(body, arms_and_head_gain[f]);
     least = std::min(least, share), sum += share;
   }
   file.amplitude_kept = file.amplitude_asked * (frames > 0 ? least : 1);
@@ -302,26 +304,26 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   ladder = false, kept = f.zmp;
   // With the balance filter off the dance is checked as it is: a torque
   // limit would balance it in the filter's place (docs/method.md s.7).
-  std::vector<double> torque_gain;  // the torque limit's, per frame (empty: not limited)
+  std::vector<double> torque_gain, arms_and_head_gain;  // the torque limit's, per frame (empty: not limited)
   if (hardware && q.zmp_filter) {
     const JointTrajectory unlimited = f.trajectory;
     const BalanceFilterResult unlimited_zmp = f.zmp;
-    const HeldJoints held{stepping ? arm_and_head_qpos(robot) : std::vector<int>{}, {}};  // as the ZMP filter's
+    const ArmsAndHead arms_and_head = arms_and_head_apart(robot, stepping);
     if (!kept.gain.empty())
-      scale_amplitude(m.get(), shaped, kept.gain, nullptr, &held);
+      scale_amplitude(m.get(), shaped, kept.gain);  // planted (its ladder is per frame): all of it
     else if (kept.amplitude < 1)
-      scale_amplitude(m.get(), shaped, kept.amplitude, stepping ? &track : nullptr, &held);
-    const TorqueLimitResult torque =
-        limit_torque(m.get(), *hardware, shaped, balance, f.trajectory, stepping ? &track : nullptr, held.qpos);
+      scale_amplitude(m.get(), shaped, kept.amplitude, stepping ? &track : nullptr, &arms_and_head);
+    const TorqueLimitResult torque = limit_torque(m.get(), *hardware, shaped, balance, f.trajectory,
+                                                  stepping ? &track : nullptr, arms_and_head.qpos);
     if (unlimited_zmp.reached && !f.zmp.reached) {  // kept in torque at the cost of balance: not a trade to make
       f.trajectory = unlimited, f.zmp = unlimited_zmp;
       f.trajectory.scaled.emplace_back("feed-forward torque: not limited (the limited dance missed the ZMP target)");
     } else {
       note_torque_limit(torque, f.trajectory);
-      torque_gain = torque.gain;
+      torque_gain = torque.gain, arms_and_head_gain = torque.arms_and_head_gain;
     }
   }
-  note_amplitude_kept(f.zmp, torque_gain, f);
+  note_amplitude_kept(f.zmp, torque_gain, f, arms_and_head_gain);
   f.scaled = f.trajectory.scaled;
   f.min_com_margin_mm = poses.empty() || std::isnan(poses.front().com_margin_m) ? NAN : INFINITY;  // planted only
   for (const auto& p : poses) {

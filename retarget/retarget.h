@@ -135,9 +135,10 @@ void scale_about_mean(const mjModel* m, Eigen::MatrixXd& rows, const Eigen::Vect
                       const std::vector<int>& held = {});
 
 // qpos addresses of the hinges and slides on the head's and the arms'
-// chains: light ends, and most of what a dance looks like. Stepping, the
-// balance ladder and the torque limit scale the rest of the body and give
-// these their own gain (docs/method.md s.7).
+// chains (ascending; a ball joint there is the body's): light ends, and
+// most of what a dance looks like. Stepping, the balance ladder leaves
+// them at the amplitude asked and the torque limit gives them their own
+// gain (arms_and_head_apart, docs/method.md s.7).
 std::vector<int> arm_and_head_qpos(const Morphology& robot);
 
 // The key-poses splined at rate_hz, eased into the joint ranges, scaled by

@@ -14,9 +14,9 @@ namespace retarget {
 namespace {
 
 // Per frame, the largest share over the actuators of the body (out[0]) and
-// over those of the joints at `held` qpos addresses (out[1]).
+// over those of the joints at `apart` qpos addresses, ascending (out[1]).
 std::array<std::vector<double>, 2> shares_by_part(const mjModel* m, const HardwareLimits& hw, const JointTrajectory& tr,
-                                                  const std::vector<int>& held, std::string* worst) {
+                                                  const std::vector<int>& apart, std::string* worst) {
   const int nu = m->nu, nv = m->nv;
   std::array<std::vector<double>, 2> share;
   share.fill(std::vector<double>(static_cast<size_t>(tr.frames), 0.0));
@@ -26,7 +26,7 @@ std::array<std::vector<double>, 2> shares_by_part(const mjModel* m, const Hardwa
     if (m->actuator_trntype[a] != mjTRN_JOINT) continue;
     const double stall = joint_torque_limit_nm(m, a, hw.torque_limit_nm), gear = m->actuator_gear[6 * a];
     const int joint = m->actuator_trnid[2 * a], dof = m->jnt_dofadr[joint];
-    auto& part = share[std::binary_search(held.begin(), held.end(), m->jnt_qposadr[joint]) ? 1 : 0];
+    auto& part = share[std::binary_search(apart.begin(), apart.end(), m->jnt_qposadr[joint]) ? 1 : 0];
     for (int f = 0; f < tr.frames; ++f) {
       const double tau = gear * tr.tau_ff[static_cast<size_t>(f * nu + a)];
       const double allowed = hw.allowed_torque_nm(stall, tau, tr.qvel[static_cast<size_t>(f * nv + dof)]);
@@ -44,7 +44,8 @@ double peak_of(const std::vector<double>& v) { return v.empty() ? 0 : *std::max_
 // proportion, squared: the mean pose's gravity load does not scale with
 // the motion, so the share falls more slowly than the gain (docs/method.md
 // s.7); eased over h frames.
-void lower_gain(const std::vector<double>& share, double target_share, int h, double min_gain, Eigen::VectorXd& gain) {
+void lower_where_over(const std::vector<double>& share, double target_share, int h, double min_gain,
+                      Eigen::VectorXd& gain) {
   Eigen::VectorXd ask = gain;
   for (Eigen::Index f = 0; f < gain.size(); ++f)
     if (share[static_cast<size_t>(f)] > target_share)
@@ -63,29 +64,30 @@ std::vector<double> torque_shares(const mjModel* m, const HardwareLimits& hw, co
 
 TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const JointTrajectory& shaped,
                                const std::function<JointTrajectory(const JointTrajectory&)>& balance,
-                               JointTrajectory& balanced, const FootTrack* steps, const std::vector<int>& held_qpos,
+                               JointTrajectory& balanced, const FootTrack* steps, const std::vector<int>& apart_qpos,
                                double target_share, int max_passes, double min_gain) {
   TorqueLimitResult r;
-  auto share = shares_by_part(m, hw, balanced, held_qpos, &r.worst_joint);
+  auto share = shares_by_part(m, hw, balanced, apart_qpos, &r.worst_joint);
   r.peak_share_before = r.peak_share_after = std::max(peak_of(share[0]), peak_of(share[1]));
   // Asked for target_share, done within 2 % of it (the passes' gains barely move closer).
   const double done = target_share + 0.02;
   if (r.peak_share_before <= done || shaped.frames < 2) return r;
   // Eased over about a beat, as the velocity limit's gain.
   const int h = std::max(1, static_cast<int>(std::lround(0.15 * shaped.rate_hz)));
-  Eigen::VectorXd gain = Eigen::VectorXd::Ones(shaped.frames), held_gain = gain;
+  Eigen::VectorXd gain = Eigen::VectorXd::Ones(shaped.frames), apart_gain = gain;
   for (; r.passes < max_passes && r.peak_share_after > done; ++r.passes) {
-    lower_gain(share[0], target_share, h, min_gain, gain);
-    lower_gain(share[1], target_share, h, min_gain, held_gain);
+    lower_where_over(share[0], target_share, h, min_gain, gain);
+    lower_where_over(share[1], target_share, h, min_gain, apart_gain);
     JointTrajectory scaled = shaped;
-    const HeldJoints held{held_qpos, values(held_gain)};
-    scale_amplitude(m, scaled, values(gain), steps, &held);
+    // An all-1 gain: left exactly as they are.
+    const ArmsAndHead arms_and_head{apart_qpos, apart_gain.minCoeff() < 1 ? values(apart_gain) : std::vector<double>{}};
+    scale_amplitude(m, scaled, values(gain), steps, &arms_and_head);
     balanced = balance(scaled);
-    share = shares_by_part(m, hw, balanced, held_qpos, nullptr);
+    share = shares_by_part(m, hw, balanced, apart_qpos, nullptr);
     r.peak_share_after = std::max(peak_of(share[0]), peak_of(share[1]));
   }
-  r.gain = values(gain), r.held_gain = values(held_gain);
-  r.min_gain = gain.minCoeff(), r.held_min_gain = held_gain.minCoeff();
+  r.gain = values(gain), r.min_gain = gain.minCoeff();
+  if (apart_gain.minCoeff() < 1) r.arms_and_head_gain = values(apart_gain);
   r.scaled_share = static_cast<double>((gain.array() < 0.99).count()) / static_cast<double>(gain.size());
   return r;
 }

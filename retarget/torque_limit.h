@@ -19,6 +19,7 @@ namespace retarget {
 
 // Per frame, the largest |feed-forward torque| / allowed torque over the
 // joint actuators (1: at the limit); `worst` gets the joint of the peak.
+// What the torque limit measures, for a caller to measure the same.
 std::vector<double> torque_shares(const mjModel* m, const HardwareLimits& hardware, const JointTrajectory& trajectory,
                                   std::string* worst = nullptr);
 
@@ -27,8 +28,7 @@ struct TorqueLimitResult {
   std::string worst_joint;                             // the peak's, before
   double min_gain = 1, scaled_share = 0;               // least share of the motion kept; share of frames under 99 %
   std::vector<double> gain;                            // the share of the motion kept per frame (empty: all 1)
-  double held_min_gain = 1;                            // the held joints' (arms', head's) own, where theirs are over
-  std::vector<double> held_gain;
+  std::vector<double> arms_and_head_gain;              // apart_qpos's own, per frame (empty: all 1)
   int passes = 0;
 };
 
@@ -39,13 +39,14 @@ struct TorqueLimitResult {
 // up to max_passes times, the gain never under min_gain (a dance that
 // needs less is too hard for these motors, not one to freeze). Stepping
 // (`steps`): the pelvis's sway is scaled about the feet's travel. The
-// joints at held_qpos (arm_and_head_qpos) have a gain of their own, lowered
-// only where their own actuators are over. Not a guarantee: the check
-// verifies the result.
+// joints at apart_qpos (arms_and_head_apart; ascending) have a gain of
+// their own, lowered only where their own actuators are over: the body's
+// gain answers the body's actuators, whatever loads them. Not a guarantee:
+// the check verifies the result.
 TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hardware, const JointTrajectory& shaped,
                                const std::function<JointTrajectory(const JointTrajectory&)>& balance,
                                JointTrajectory& balanced, const FootTrack* steps = nullptr,
-                               const std::vector<int>& held_qpos = {}, double target_share = 0.95, int max_passes = 4,
+                               const std::vector<int>& apart_qpos = {}, double target_share = 0.95, int max_passes = 4,
                                double min_gain = 0.25);
 
 }  // namespace retarget

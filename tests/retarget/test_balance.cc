@@ -142,16 +142,6 @@ TEST_CASE("A sway too big for the feet is danced smaller until the ZMP fits", "[
   CHECK(res.max_shift_m <= 0.5 * 0.048 + 1e-9);  // half the inner radius of ginga_mini's feet
 }
 
-TEST_CASE("The arms and the head are their chains' hinges: no leg joint, no root", "[retarget][balance]") {
-  const Mini r;
-  std::vector<int> named;
-  for (const char* n : {"neck_yaw", "neck_pitch", "l_shoulder_pitch", "l_shoulder_roll", "l_elbow", "r_shoulder_pitch",
-                        "r_shoulder_roll", "r_elbow"})
-    named.push_back(r.m->jnt_qposadr[mj_name2id(r.m.get(), mjOBJ_JOINT, n)]);
-  std::sort(named.begin(), named.end());
-  CHECK(arm_and_head_qpos(r.mo) == named);
-}
-
 namespace {
 // The sway with the left shoulder swinging 0.6 rad at 1.5 Hz; its joint's qpos address.
 std::pair<JointTrajectory, int> sway_and_swing(const Mini& r, double seconds, double amplitude, double hz) {
@@ -191,21 +181,23 @@ TEST_CASE("Stepping's scaling leaves the arms and the head as danced, or scales 
   for (auto& feet : still)
     for (size_t side = 0; side < 2; ++side)
       feet[side].footprint.at = r.mo.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
-  const HeldJoints held{arm_and_head_qpos(r.mo), {}};
-  JointTrajectory kept = tr, own = tr, whole = tr;
-  scale_amplitude(r.m.get(), kept, 0.5, &still, &held);
-  const HeldJoints halved{held.qpos, std::vector<double>(static_cast<size_t>(tr.frames), 0.5)};
-  scale_amplitude(r.m.get(), own, 0.5, &still, &halved);
+  const ArmsAndHead apart = arms_and_head_apart(r.mo, true);
+  REQUIRE(arms_and_head_apart(r.mo, false).qpos.empty());  // planted: scaled with the body
+  JointTrajectory kept = tr, own = tr, whole = tr, arms = tr;
+  scale_amplitude(r.m.get(), kept, 0.5, &still, &apart);
+  const ArmsAndHead at_08{apart.qpos, std::vector<double>(static_cast<size_t>(tr.frames), 0.8)};
+  scale_amplitude(r.m.get(), own, 0.5, &still, &at_08);
   scale_amplitude(r.m.get(), whole, 0.5, &still);
-  const std::vector<int> legs = {r.m->jnt_qposadr[r.mo.free_joint] + 1,
-                                 r.m->jnt_qposadr[mj_name2id(r.m.get(), mjOBJ_JOINT, "l_knee")]};
+  scale_amplitude(r.m.get(), arms, 0.8, &still);
   for (int f = 0; f < tr.frames; ++f) {
     const size_t at = static_cast<size_t>(f * r.m->nq);
-    for (int q : held.qpos) REQUIRE(kept.qpos[at + static_cast<size_t>(q)] == tr.qpos[at + static_cast<size_t>(q)]);
-    for (int q : legs) REQUIRE(kept.qpos[at + static_cast<size_t>(q)] == whole.qpos[at + static_cast<size_t>(q)]);
+    for (int c = 0; c < r.m->nq; ++c) {
+      const size_t i = at + static_cast<size_t>(c);
+      const bool arm = std::binary_search(apart.qpos.begin(), apart.qpos.end(), c);
+      REQUIRE(kept.qpos[i] == (arm ? tr.qpos[i] : whole.qpos[i]));                       // as danced / as the body's
+      REQUIRE(own.qpos[i] == Approx(arm ? arms.qpos[i] : whole.qpos[i]).margin(1e-12));  // x 0.8 / x 0.5
+    }
   }
-  // Their own gain of 0.5: the whole body's scaling.
-  for (size_t i = 0; i < whole.qpos.size(); ++i) REQUIRE(own.qpos[i] == Approx(whole.qpos[i]).margin(1e-12));
   CHECK(swing_of(kept, r.m->nq, shoulder) == Approx(0.6).epsilon(0.01));
 }
 
@@ -731,4 +723,20 @@ TEST_CASE("Stepping: a straight travel with both feet down is its own support pa
     worst = std::max(worst, (c[static_cast<size_t>(f)] - 0.5 * (feet[0].footprint.at + feet[1].footprint.at)).norm());
   }
   CHECK(worst < 1e-9);
+}
+
+TEST_CASE("Stepping, the amplitude ladder scales the body's sway and leaves the arms' swing as danced",
+          "[retarget][balance][steps]") {
+  const Mini r;
+  auto [tr, shoulder] = sway_and_swing(r, 3, 0.04, 1.5);
+  const FootTrack both_down = foot_track(stamp(r, 3, 1, 1), tr, 0.03, 0);  // no lift: both feet in stance
+  plant_feet(r.model(), tr, &both_down);
+  const JointTrajectory danced = tr;
+  const BalanceFilterResult res = balance_filter(r.model(), tr, BalanceFilterOptions{}, &both_down);
+  REQUIRE(res.amplitude < 0.9);
+  const int pelvis_y = r.m->jnt_qposadr[r.mo.free_joint] + 1;
+  CHECK(swing_of(tr, r.m->nq, pelvis_y) < 0.9 * swing_of(danced, r.m->nq, pelvis_y));
+  for (int f = 0; f < tr.frames; ++f)
+    REQUIRE(tr.qpos[static_cast<size_t>(f * r.m->nq + shoulder)] ==
+            danced.qpos[static_cast<size_t>(f * r.m->nq + shoulder)]);
 }

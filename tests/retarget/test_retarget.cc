@@ -430,6 +430,10 @@ TEST_CASE("The amplitude kept is the least and mean over the frames of the asked
   note_amplitude_kept(zmp, {}, f);
   CHECK(f.amplitude_kept == Approx(0.8 * 0.64));
   CHECK(f.amplitude_kept_mean == Approx(0.8 * 0.64));
+  // Stepping, the arms' own torque gain where it is under the body's share.
+  note_amplitude_kept(zmp, {1, 1, 1}, f, {1, 0.25, 0.9});
+  CHECK(f.amplitude_kept == Approx(0.8 * 0.25));
+  CHECK(f.amplitude_kept_mean == Approx(0.8 * (0.64 + 0.25 + 0.64) / 3));
   // Nothing scaled over many frames: exactly the asked (a sum of the asked
   // per frame drifts above it in the last bits; the file's reader refuses a
   // mean over the asked).
@@ -438,4 +442,23 @@ TEST_CASE("The amplitude kept is the least and mean over the frames of the asked
   note_amplitude_kept(zmp, {}, f);
   CHECK(f.amplitude_kept == 0.6);
   CHECK(f.amplitude_kept_mean == 0.6);
+}
+
+TEST_CASE("The arms and the head are their chains' hinges: no leg joint, no spine joint, no root", "[retarget]") {
+  const auto arms_and_head_of = [](const std::string& robot, const std::vector<std::string>& names) {
+    const std::string path = std::string(GINGA_SOURCE_DIR) + "/models/" + robot + "/" + robot + ".xml";
+    const ModelPtr m = load_model(path);
+    const LandmarkMap map =
+        load_landmark_map(std::string(GINGA_SOURCE_DIR) + "/models/" + robot + "/tga_map.yaml", m.get());
+    std::vector<int> named;
+    for (const auto& n : names) named.push_back(m->jnt_qposadr[mj_name2id(m.get(), mjOBJ_JOINT, n.c_str())]);
+    std::sort(named.begin(), named.end());
+    CHECK(arm_and_head_qpos(describe_robot(m.get(), map, path)) == named);
+  };
+  arms_and_head_of("ginga_mini", {"neck_yaw", "neck_pitch", "l_shoulder_pitch", "l_shoulder_roll", "l_elbow",
+                                  "r_shoulder_pitch", "r_shoulder_roll", "r_elbow"});
+  // ginga_h's waist_yaw is on the spine, between the pelvis and the neck: the body's.
+  arms_and_head_of(
+      "ginga_h", {"neck_yaw", "neck_pitch", "l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",
+                  "l_wrist_roll", "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow", "r_wrist_roll"});
 }

@@ -126,19 +126,65 @@ TEST_CASE("a flick over the torque limit is scaled down there only", "[torque_li
   }
 }
 
-TEST_CASE("a flick of a held joint (an arm) is scaled by its own gain, the body's left at 1", "[torque_limit]") {
-  const ModelPtr m = pendulum();
-  const JointTrajectory shaped = sway_with_flick(m.get());
-  const HardwareLimits hw = limits(40);
-  JointTrajectory whole = with_torques(shaped), held = whole;
-  const auto as_body = limit_torque(m.get(), hw, shaped, with_torques, whole);
-  const auto as_arm = limit_torque(m.get(), hw, shaped, with_torques, held, nullptr, {m->jnt_qposadr[0]});
-  REQUIRE(as_body.min_gain < 0.8);
-  CHECK(as_arm.min_gain == 1);  // no body joint over
-  CHECK(as_arm.held_min_gain == Approx(as_body.min_gain).margin(1e-12));
-  CHECK(as_arm.peak_share_after == Approx(as_body.peak_share_after).margin(1e-12));
-  for (int f = 0; f < shaped.frames; ++f)
-    REQUIRE(held.qpos[static_cast<size_t>(f)] == Approx(whole.qpos[static_cast<size_t>(f)]).margin(1e-12));
+namespace {
+
+// Two of the pendulums side by side, "body" and "arm", each its motor.
+ModelPtr two_pendulums() {
+  const auto path = test_util::temp_dir("torque_limit") / "two_pendulums.xml";
+  std::ofstream(path) << R"(<mujoco><option gravity="0 0 -9.81"/><worldbody>
+    <body><joint name="body" type="hinge" axis="0 -1 0" damping="0" armature="0"/>
+    <geom type="sphere" size="0.01" pos="0.5 0 0" mass="1" contype="0" conaffinity="0"/></body>
+    <body pos="0 1 0"><joint name="arm" type="hinge" axis="0 -1 0" damping="0" armature="0"/>
+    <geom type="sphere" size="0.01" pos="0.5 0 0" mass="1" contype="0" conaffinity="0"/></body>
+    </worldbody><actuator><motor name="body" joint="body"/><motor name="arm" joint="arm"/></actuator></mujoco>)";
+  return load_model(path.string());
+}
+
+JointTrajectory two_with_torques(JointTrajectory t) {
+  t.tau_ff.resize(static_cast<size_t>(2 * t.frames));
+  for (size_t i = 0; i < t.tau_ff.size(); ++i)
+    t.tau_ff[i] = kMass * kLength * kLength * t.qacc[i] + kMass * kGravity * kLength * std::cos(t.qpos[i]);
+  return t;
+}
+
+// Joint `flicking` sways with the flick, the other sways only.
+JointTrajectory one_flicks(const mjModel* m, int flicking) {
+  const JointTrajectory with = sway_with_flick(m), without = [&] {
+    JointTrajectory t = with;
+    for (int f = 0; f < t.frames; ++f) t.qpos[static_cast<size_t>(f)] = -M_PI / 2 + 0.2 * std::sin(M_PI * f / kRate);
+    return t;
+  }();
+  JointTrajectory t;
+  t.rate_hz = kRate, t.frames = with.frames;
+  for (int f = 0; f < t.frames; ++f)
+    for (int j = 0; j < 2; ++j) t.qpos.push_back((j == flicking ? with : without).qpos[static_cast<size_t>(f)]);
+  fill_derivatives(m, t);
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("the arms' and head's joints have a gain of their own, asked by their own actuators only", "[torque_limit]") {
+  const ModelPtr m = two_pendulums();
+  const HardwareLimits hw = limits(40);  // 32 N m allowed: the flick over it, the sway under
+  const std::vector<int> arm = {m->jnt_qposadr[1]};
+  for (int flicking = 0; flicking < 2; ++flicking) {
+    const JointTrajectory shaped = one_flicks(m.get(), flicking);
+    JointTrajectory balanced = two_with_torques(shaped);
+    const auto r = limit_torque(m.get(), hw, shaped, two_with_torques, balanced, nullptr, arm);
+    CHECK(r.peak_share_after <= 0.97);
+    const int still = 1 - flicking;  // the joint under the limit: exactly as shaped
+    for (int f = 0; f < shaped.frames; ++f)
+      REQUIRE(balanced.qpos[static_cast<size_t>(2 * f + still)] == shaped.qpos[static_cast<size_t>(2 * f + still)]);
+    if (flicking == 0) {  // the body's flick: its gain lowered, the arm's left at 1
+      CHECK(r.min_gain < 0.8);
+      CHECK(r.arms_and_head_gain.empty());
+    } else {  // the arm's flick: the body's gain at 1, the arm's lowered
+      CHECK(r.min_gain == 1);
+      REQUIRE(!r.arms_and_head_gain.empty());
+      CHECK(*std::min_element(r.arms_and_head_gain.begin(), r.arms_and_head_gain.end()) < 0.8);
+    }
+  }
 }
 
 TEST_CASE("a flick far over the torque limit is not frozen into passing: the gain stops at its floor",
