@@ -418,15 +418,19 @@ void scale_amplitude(const mjModel* m, JointTrajectory& tr, const std::vector<do
   Eigen::MatrixXd rows =
       Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(tr.qpos.data(), n, nq);
   const std::vector<int> apart = arms_and_head ? arms_and_head->qpos : std::vector<int>{};
-  scale_about_mean(m, rows, Eigen::Map<const Eigen::VectorXd>(gain.data(), n), apart);
-  if (!apart.empty() && !arms_and_head->gain.empty()) {  // the arms and head alone, by their own gain
-    std::vector<int> body;
+  const bool arms_own = !apart.empty() && !arms_and_head->gain.empty();
+  // Only the arms' own gain below 1 (the torque limit's, its body within
+  // the limit): the body left exactly as it is.
+  const bool body = !arms_own || *std::min_element(gain.begin(), gain.end()) < 1;
+  if (body) scale_about_mean(m, rows, Eigen::Map<const Eigen::VectorXd>(gain.data(), n), apart);
+  if (arms_own) {
+    std::vector<int> body_qpos;
     for (int c = 0; c < nq; ++c)
-      if (!std::binary_search(apart.begin(), apart.end(), c)) body.push_back(c);
-    scale_about_mean(m, rows, Eigen::Map<const Eigen::VectorXd>(arms_and_head->gain.data(), n), body);
+      if (!std::binary_search(apart.begin(), apart.end(), c)) body_qpos.push_back(c);
+    scale_about_mean(m, rows, Eigen::Map<const Eigen::VectorXd>(arms_and_head->gain.data(), n), body_qpos);
   }
   Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(tr.qpos.data(), n, nq) = rows;
-  if (steps) pelvis_about_feet(m, pelvis, gain, *steps, tr);
+  if (steps && body) pelvis_about_feet(m, pelvis, gain, *steps, tr);
   fill_derivatives(m, tr);
 }
 

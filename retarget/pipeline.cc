@@ -179,8 +179,8 @@ void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
 
 }  // namespace
 
-void note_amplitude_kept(const BalanceFilterResult& zmp, const std::vector<double>& torque_gain, TrajectoryFile& file,
-                         const std::vector<double>& arms_and_head_gain) {
+void note_amplitude_kept(const BalanceFilterResult& zmp, const std::vector<double>& torque_gain,
+                         const std::vector<double>& arms_and_head_gain, TrajectoryFile& file) {
   const int frames = file.trajectory.frames;
   double least = INFINITY, sum = 0;  // of the shares, x the asked after: exact when every share is 1
   for (size_t f = 0; f < static_cast<size_t>(frames); ++f) {
@@ -310,7 +310,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     const BalanceFilterResult unlimited_zmp = f.zmp;
     const ArmsAndHead arms_and_head = arms_and_head_apart(robot, stepping);
     if (!kept.gain.empty())
-      scale_amplitude(m.get(), shaped, kept.gain);  // planted (its ladder is per frame): all of it
+      scale_amplitude(m.get(), shaped, kept.gain, nullptr, &arms_and_head);
     else if (kept.amplitude < 1)
       scale_amplitude(m.get(), shaped, kept.amplitude, stepping ? &track : nullptr, &arms_and_head);
     const TorqueLimitResult torque = limit_torque(m.get(), *hardware, shaped, balance, f.trajectory,
@@ -323,7 +323,7 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
       torque_gain = torque.gain, arms_and_head_gain = torque.arms_and_head_gain;
     }
   }
-  note_amplitude_kept(f.zmp, torque_gain, f, arms_and_head_gain);
+  note_amplitude_kept(f.zmp, torque_gain, arms_and_head_gain, f);
   f.scaled = f.trajectory.scaled;
   f.min_com_margin_mm = poses.empty() || std::isnan(poses.front().com_margin_m) ? NAN : INFINITY;  // planted only
   for (const auto& p : poses) {

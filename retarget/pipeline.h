@@ -67,13 +67,14 @@ struct RetargetRun {
 
 // The amplitude kept (docs/formats.md, the trajectory's report): per
 // frame, everything that scaled the dance about its mean pose, the
-// amplitude asked x the ZMP ladder's gain (zmp.gain, or zmp.amplitude for
-// every frame when it is empty) x the torque limit's gain (empty: all 1),
-// or, where less, the arms' and head's own gain (stepping; empty: all 1);
-// file's amplitude_kept is the least over the frames, amplitude_kept_mean
-// the mean.
-void note_amplitude_kept(const BalanceFilterResult& zmp, const std::vector<double>& torque_gain, TrajectoryFile& file,
-                         const std::vector<double>& arms_and_head_gain = {});
+// amplitude asked x min(the body's share, the arms' and head's), the
+// body's the ZMP ladder's gain (zmp.gain, or zmp.amplitude for every frame
+// when it is empty) x the torque limit's gain, the arms' and head's their
+// own torque gain (stepping); an empty gain is all 1. file's
+// amplitude_kept is the least over the frames, amplitude_kept_mean the
+// mean.
+void note_amplitude_kept(const BalanceFilterResult& zmp, const std::vector<double>& torque_gain,
+                         const std::vector<double>& arms_and_head_gain, TrajectoryFile& file);
 
 // Throws tga::InputError for bad files. A model file is a TGA cycle model
 // or a choreography model (by its format field).

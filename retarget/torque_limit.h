@@ -26,9 +26,12 @@ std::vector<double> torque_shares(const mjModel* m, const HardwareLimits& hardwa
 struct TorqueLimitResult {
   double peak_share_before = 0, peak_share_after = 0;  // of the allowed torque
   std::string worst_joint;                             // the peak's, before
-  double min_gain = 1, scaled_share = 0;               // least share of the motion kept; share of frames under 99 %
-  std::vector<double> gain;                            // the share of the motion kept per frame (empty: all 1)
-  std::vector<double> arms_and_head_gain;              // apart_qpos's own, per frame (empty: all 1)
+  // The body's (all but apart_qpos): its least share of the motion kept,
+  // the share of frames under 99 %, the share kept per frame (empty: not
+  // limited).
+  double min_gain = 1, scaled_share = 0;
+  std::vector<double> gain;
+  std::vector<double> arms_and_head_gain;  // apart_qpos's own, per frame (empty: all 1)
   int passes = 0;
 };
 

@@ -414,24 +414,26 @@ TEST_CASE("A joint leaving its range end at speed is kept in range without a tur
   CHECK(peak_acc < 1.25 * own);
 }
 
-TEST_CASE("The amplitude kept is the least and mean over the frames of the asked x the ZMP gain x the torque gain",
-          "[retarget]") {
+TEST_CASE(
+    "The amplitude kept is the least and mean over the frames of the asked x the ZMP gain x the torque gain, or the "
+    "arms' own",
+    "[retarget]") {
   TrajectoryFile f;
   f.amplitude_asked = 0.8, f.trajectory.frames = 3;
   BalanceFilterResult zmp;
   zmp.gain = {1, 0.5, 0.9}, zmp.amplitude = 0.5;
   // Per frame 0.8 x {0.6, 0.5, 0.9}: the least 0.4 (not 0.8 x 0.5 x 0.6,
   // the product of the leasts), the mean 0.8 x 2 / 3.
-  note_amplitude_kept(zmp, {0.6, 1, 1}, f);
+  note_amplitude_kept(zmp, {0.6, 1, 1}, {}, f);
   CHECK(f.amplitude_kept == Approx(0.4));
   CHECK(f.amplitude_kept_mean == Approx(0.8 * 2.0 / 3));
   // A ladder for the whole dance (stepping: no gain per frame), no torque limit.
   zmp.gain.clear(), zmp.amplitude = 0.64;
-  note_amplitude_kept(zmp, {}, f);
+  note_amplitude_kept(zmp, {}, {}, f);
   CHECK(f.amplitude_kept == Approx(0.8 * 0.64));
   CHECK(f.amplitude_kept_mean == Approx(0.8 * 0.64));
   // Stepping, the arms' own torque gain where it is under the body's share.
-  note_amplitude_kept(zmp, {1, 1, 1}, f, {1, 0.25, 0.9});
+  note_amplitude_kept(zmp, {1, 1, 1}, {1, 0.25, 0.9}, f);
   CHECK(f.amplitude_kept == Approx(0.8 * 0.25));
   CHECK(f.amplitude_kept_mean == Approx(0.8 * (0.64 + 0.25 + 0.64) / 3));
   // Nothing scaled over many frames: exactly the asked (a sum of the asked
@@ -439,7 +441,7 @@ TEST_CASE("The amplitude kept is the least and mean over the frames of the asked
   // mean over the asked).
   f.amplitude_asked = 0.6, f.trajectory.frames = 10501;
   zmp.amplitude = 1;
-  note_amplitude_kept(zmp, {}, f);
+  note_amplitude_kept(zmp, {}, {}, f);
   CHECK(f.amplitude_kept == 0.6);
   CHECK(f.amplitude_kept_mean == 0.6);
 }

@@ -39,19 +39,22 @@ JointTrajectory with_torques(JointTrajectory t) {
   return t;
 }
 
-// 8 s hanging down (q = -pi/2: no gravity torque) swaying +-0.2 rad at
-// 0.5 Hz, with a 4 Hz flick of up to 0.3 rad from 4 to 4.5 s (windowed by
+// 8 s of frames: a sway of +-0.2 rad at 0.5 Hz about `centre`, with a
+// 4 Hz flick of up to 0.3 rad from 4 to 4.5 s when `flick` (windowed by
 // sin^2: the acceleration stays continuous).
+double sway_rad(double s, double centre, bool flick) {
+  const bool on = flick && s >= 4 && s < 4.5;
+  return centre + 0.2 * std::sin(M_PI * s) +
+         (on ? 0.3 * std::sin(2 * M_PI * 4 * (s - 4)) * std::pow(std::sin(2 * M_PI * (s - 4)), 2) : 0.0);
+}
+constexpr int kSwayFrames = static_cast<int>(8 * kRate) + 1;
+
+// Hanging down (q = -pi/2: no gravity torque), swaying, with the flick.
 JointTrajectory sway_with_flick(const mjModel* m) {
   JointTrajectory t;
   t.rate_hz = kRate;
-  t.frames = static_cast<int>(8 * kRate) + 1;
-  for (int f = 0; f < t.frames; ++f) {
-    const double s = f / kRate;
-    t.qpos.push_back(
-        -M_PI / 2 + 0.2 * std::sin(M_PI * s) +
-        (s >= 4 && s < 4.5 ? 0.3 * std::sin(2 * M_PI * 4 * (s - 4)) * std::pow(std::sin(2 * M_PI * (s - 4)), 2) : 0.0));
-  }
+  t.frames = kSwayFrames;
+  for (int f = 0; f < t.frames; ++f) t.qpos.push_back(sway_rad(f / kRate, -M_PI / 2, true));
   fill_derivatives(m, t);
   return t;
 }
@@ -147,17 +150,16 @@ JointTrajectory two_with_torques(JointTrajectory t) {
   return t;
 }
 
-// Joint `flicking` sways with the flick, the other sways only.
+// Joint `flicking` hangs swaying with the flick (as sway_with_flick); the
+// other sways about 0.05 rad, across 0 (x - mean there is not exact in
+// floating point: a scaling by 1 would show in its last bits).
 JointTrajectory one_flicks(const mjModel* m, int flicking) {
-  const JointTrajectory with = sway_with_flick(m), without = [&] {
-    JointTrajectory t = with;
-    for (int f = 0; f < t.frames; ++f) t.qpos[static_cast<size_t>(f)] = -M_PI / 2 + 0.2 * std::sin(M_PI * f / kRate);
-    return t;
-  }();
   JointTrajectory t;
-  t.rate_hz = kRate, t.frames = with.frames;
+  t.rate_hz = kRate;
+  t.frames = kSwayFrames;
   for (int f = 0; f < t.frames; ++f)
-    for (int j = 0; j < 2; ++j) t.qpos.push_back((j == flicking ? with : without).qpos[static_cast<size_t>(f)]);
+    for (int j = 0; j < 2; ++j)
+      t.qpos.push_back(j == flicking ? sway_rad(f / kRate, -M_PI / 2, true) : sway_rad(f / kRate, 0.05, false));
   fill_derivatives(m, t);
   return t;
 }
