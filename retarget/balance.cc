@@ -417,7 +417,8 @@ void scale_amplitude(const mjModel* m, JointTrajectory& tr, const std::vector<do
   const RootPath pelvis = steps ? root_path(m, tr) : RootPath{};
   Eigen::MatrixXd rows =
       Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(tr.qpos.data(), n, nq);
-  const std::vector<int> apart = arms_and_head ? arms_and_head->qpos : std::vector<int>{};
+  static const std::vector<int> kNone;
+  const std::vector<int>& apart = arms_and_head ? arms_and_head->qpos : kNone;
   const bool arms_own = !apart.empty() && !arms_and_head->gain.empty();
   // Only the arms' own gain below 1 (the torque limit's, its body within
   // the limit): the body left exactly as it is.

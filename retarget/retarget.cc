@@ -423,11 +423,12 @@ void scale_about_mean(const mjModel* m, Eigen::MatrixXd& rows, const Eigen::Vect
   Eigen::RowVectorXd mean = rows.colwise().mean();
   const std::vector<int> quats = quaternion_qpos(m);
   for (int a : quats) mean.segment(a, 4).normalize();
+  std::vector<double> danced(held.size());
   for (Eigen::Index f = 0; f < rows.rows(); ++f) {
-    const Eigen::RowVectorXd danced = rows.row(f);
-    rows.row(f) = mean + gain(f) * (danced - mean);
+    for (size_t i = 0; i < held.size(); ++i) danced[i] = rows(f, held[i]);
+    rows.row(f) = mean + gain(f) * (rows.row(f) - mean);
     for (int a : quats) rows.row(f).segment(a, 4).normalize();  // nlerp towards the mean
-    for (int a : held) rows(f, a) = danced(a);
+    for (size_t i = 0; i < held.size(); ++i) rows(f, held[i]) = danced[i];
   }
 }
 
