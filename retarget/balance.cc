@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 
 #include <Eigen/SVD>
@@ -620,18 +621,24 @@ std::vector<Vec2> step_reference(const FramePolygons& fp, const std::vector<Tran
   return out;
 }
 
-// The pelvis shift the steps themselves ask (21d): the nominal reference
-// (the stance sole's centre, blended in double support as (21c)) from the
-// feet's midpoint, per frame.
-std::vector<double> step_shifts(const FramePolygons& fp, const std::vector<Transfer>& tr) {
+// The steps' nominal ZMP reference per frame: the stance sole's centre,
+// the feet's midpoint in double support, blended there as (21c). Where the
+// ZMP of a body standing still over the steps would be.
+std::vector<Vec2> step_nominal(const FramePolygons& fp, const std::vector<Transfer>& tr) {
   const size_t n = fp.single.size();
-  std::vector<Vec2> mid(n), nominal(n);
-  for (size_t f = 0; f < n; ++f) {
-    mid[f] = 0.5 * (fp.centre[f][0] + fp.centre[f][1]);
-    nominal[f] = fp.single[f] >= 0 ? fp.centre[f][static_cast<size_t>(fp.single[f])] : mid[f];
-  }
-  std::vector<double> out(n);
-  for (size_t f = 0; f < n; ++f) out[f] = (blend(tr[f], nominal[f], nominal) - mid[f]).norm();
+  std::vector<Vec2> nominal(n), out(n);
+  for (size_t f = 0; f < n; ++f)
+    nominal[f] = fp.single[f] >= 0 ? fp.centre[f][static_cast<size_t>(fp.single[f])]
+                                   : Vec2(0.5 * (fp.centre[f][0] + fp.centre[f][1]));
+  for (size_t f = 0; f < n; ++f) out[f] = blend(tr[f], nominal[f], nominal);
+  return out;
+}
+
+// The pelvis shift the steps themselves ask (21d): the nominal reference
+// from the feet's midpoint, per frame.
+std::vector<double> step_shifts(const FramePolygons& fp, const std::vector<Vec2>& nominal) {
+  std::vector<double> out(nominal.size());
+  for (size_t f = 0; f < out.size(); ++f) out[f] = (nominal[f] - 0.5 * (fp.centre[f][0] + fp.centre[f][1])).norm();
   return out;
 }
 
@@ -737,24 +744,25 @@ void pelvis_shift_of(const ComSensitivity& gain, double min_gain, std::vector<do
   }
 }
 
-// Planted (21z): what a rung measured per frame, against what the feet allow.
-struct PlantedMisses {
+// What a rung measured per frame, against what the feet allow (21z).
+struct Misses {
   const std::vector<Eigen::Vector2d>& zmp;
-  const std::vector<Eigen::Vector2d>& excess;  // beyond the margin target (zero inside)
-  const std::vector<double>& shift;            // the pelvis shift
-  const std::vector<double>& use;              // of the soles' friction (21y)
-  Eigen::Vector2d centre;                      // the support polygon's
-  double max_shift = 0;
+  const std::vector<Eigen::Vector2d>& beyond;  // the ZMP's excess over its margin target (zero inside)
+  // Where the ZMP would be with the body still: the support polygon's
+  // centre; stepping, the steps' nominal reference (step_nominal).
+  const std::vector<Eigen::Vector2d>& still;
+  const std::vector<double>& shift;          // the pelvis shift
+  const std::vector<double>& allowed_shift;  // (21d)
+  const std::vector<double>& use;            // of the soles' friction (21y; empty: not measured)
 };
 
 // The gain per frame for the next rung (21z): where a frame misses, the
 // share that would meet it if the miss scales with the motion (the ZMP's
-// offset from the polygon's centre, the shift, the friction used), between
-// max_step_down and amplitude_step of the gain it had, eased by
-// smooth_gain (never above the ask where it asked), at least floor_gain.
+// offset from where it would be still, the shift, the friction used),
+// between max_step_down and amplitude_step of the gain it had, eased by
+// smooth_gain (never above the ask where it asked), at least min_gain.
 // Whether any frame was lowered.
-bool lower_gain(const PlantedMisses& miss, const BalanceFilterOptions& opt, double floor_gain, int ease,
-                std::vector<double>& gain) {
+bool lower_gain(const Misses& miss, const BalanceFilterOptions& opt, int ease, std::vector<double>& gain) {
   const size_t n = gain.size();
   Eigen::VectorXd ask = Eigen::Map<const Eigen::VectorXd>(gain.data(), static_cast<Eigen::Index>(n));
   bool asked = false;
@@ -762,13 +770,13 @@ bool lower_gain(const PlantedMisses& miss, const BalanceFilterOptions& opt, doub
     double share = 1;
     if (!miss.zmp[f].allFinite()) {
       share = 0;  // no ZMP: as far down as a rung goes
-    } else if (miss.excess[f].norm() > kZmpMarginTolerance_m) {
-      const double offset = (miss.zmp[f] - miss.centre).norm();
-      share = offset > 0 ? (offset - miss.excess[f].norm()) / offset : 0;
+    } else if (miss.beyond[f].norm() > kZmpMarginTolerance_m) {
+      const double offset = (miss.zmp[f] - miss.still[f]).norm();
+      share = offset > 0 ? (offset - miss.beyond[f].norm()) / offset : 0;
     }
-    if (miss.shift[f] > miss.max_shift) share = std::min(share, miss.max_shift / miss.shift[f]);
-    if (opt.friction_ladder && miss.use[f] > 1) share = std::min(share, 1 / miss.use[f]);
-    if (share >= 1 || gain[f] <= floor_gain) continue;
+    if (miss.shift[f] > miss.allowed_shift[f]) share = std::min(share, miss.allowed_shift[f] / miss.shift[f]);
+    if (opt.friction_ladder && !miss.use.empty() && miss.use[f] > 1) share = std::min(share, 1 / miss.use[f]);
+    if (share >= 1 || gain[f] <= opt.min_gain) continue;
     ask(static_cast<Eigen::Index>(f)) = gain[f] * std::clamp(share, opt.max_step_down, opt.amplitude_step);
     asked = true;
   }
@@ -778,11 +786,18 @@ bool lower_gain(const PlantedMisses& miss, const BalanceFilterOptions& opt, doub
   for (size_t f = 0; f < n; ++f) {
     // (Rounding in the box filters' sums leaves far frames untouched, bit for bit.)
     if (eased(static_cast<Eigen::Index>(f)) > gain[f] - 1e-9) continue;
-    const double g = std::max(floor_gain, eased(static_cast<Eigen::Index>(f)));
+    const double g = std::max(opt.min_gain, eased(static_cast<Eigen::Index>(f)));
     lowered = lowered || g < gain[f];
     gain[f] = std::min(gain[f], g);
   }
   return lowered;
+}
+
+// Whether a rung's balance is better than the last one's: the margin met
+// where it was not, or the least margin raised by more than the tolerance.
+bool buys_balance(const BalanceFilterResult& rung, const BalanceFilterResult& last) {
+  if (rung.reached != last.reached) return rung.reached;
+  return rung.zmp_margin_after_m > last.zmp_margin_after_m + kZmpMarginTolerance_m;
 }
 
 // The ladders' options (BalanceFilterOptions): a rung must step down, by
@@ -790,8 +805,8 @@ bool lower_gain(const PlantedMisses& miss, const BalanceFilterOptions& opt, doub
 void check_ladder_options(const BalanceFilterOptions& opt) {
   if (!(opt.max_step_down > 0 && opt.max_step_down <= opt.amplitude_step && opt.amplitude_step < 1))
     throw std::invalid_argument("balance filter: expected 0 < max_step_down <= amplitude_step < 1");
-  if (!(opt.min_amplitude > 0 && opt.min_amplitude <= 1 && opt.min_gain > 0 && opt.min_gain <= 1))
-    throw std::invalid_argument("balance filter: expected min_amplitude and min_gain in (0, 1]");
+  if (!(opt.min_gain > 0 && opt.min_gain <= 1))
+    throw std::invalid_argument("balance filter: expected min_gain in (0, 1]");
   if (!(opt.friction_share > 0)) throw std::invalid_argument("balance filter: expected friction_share over 0");
 }
 
@@ -833,15 +848,19 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
   const double z_com = mean_com_height(m, config.data(), tr, floor_z);
   const double k = z_com / 9.81 / (dt * dt);
   std::vector<Transfer> transfer;
-  std::vector<double> allowance(static_cast<size_t>(tr.frames), 0.0);  // planted: no step asks a shift
+  // Where the ZMP would be with the body still; the pelvis shift allowed (21d).
+  std::vector<Eigen::Vector2d> still(static_cast<size_t>(tr.frames), polygon_centre(hull));
+  std::vector<double> allowed_shift(static_cast<size_t>(tr.frames), max_shift);
   if (steps) {
     transfer = transfers(frames.single, dt, opt.transfer_time_constants * std::sqrt(z_com / 9.81));
-    allowance = step_shifts(frames, transfer);
+    still = step_nominal(frames, transfer);
+    const auto asked = step_shifts(frames, still);
+    for (size_t f = 0; f < asked.size(); ++f) allowed_shift[f] += asked[f];
   }
   // Planted: the soles' friction used per frame (21y), and the ZMP, as last measured.
   const SoleFriction soles = steps ? SoleFriction{} : sole_friction(model, opt.friction_share);
   std::vector<double> use;
-  std::vector<Eigen::Vector2d> zmp;
+  std::vector<Eigen::Vector2d> zmp, beyond;  // beyond: the excess over each frame's margin target
   // An undefined ZMP counts as outside (no shift of the pelvis brings it in).
   auto measure = [&](const JointTrajectory& t, std::vector<Eigen::Vector2d>& excess, double& min_margin,
                      double& outside) {
@@ -855,13 +874,15 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       res.worst_load_share = wrenches.frames[f].force.z() / wrenches.weight;
     };
     excess.resize(zmp.size());
+    beyond.assign(zmp.size(), Eigen::Vector2d::Zero());
     for (size_t f = 0; f < zmp.size(); ++f) {
       if (!zmp[f].allFinite()) {
         outside += dt, res.zmp_undefined_s += dt, excess[f].setZero();
         continue;
       }
       const auto& h = steps ? frames.hull[f] : hull;
-      if (steps && h.size() < 3) {  // no sole in stance (a gap in the schedule): nothing holds the ZMP
+      // No sole in stance (a gap in the schedule): nothing holds the ZMP, no amplitude brings it in.
+      if (steps && h.size() < 3) {
         outside += dt, worst(f, -INFINITY), excess[f].setZero();
         continue;
       }
@@ -869,7 +890,8 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       // Stepping: each frame against its own target, reported on the stand's scale.
       worst(f, steps ? mg - frames.margin[f] + margin : mg);
       if (mg < 0) outside += dt;
-      if (!steps) excess[f] = clamp_into(h, margin, zmp[f]) - zmp[f];
+      beyond[f] = clamp_into(h, steps ? frames.margin[f] : margin, zmp[f]) - zmp[f];
+      if (!steps) excess[f] = beyond[f];
     }
     if (!steps) return;
     const auto ref = step_reference(frames, transfer, zmp);  // (21c): not only the excess
@@ -885,26 +907,32 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
   if (!steps) res.friction_use_before = *std::max_element(use.begin(), use.end());
   const JointTrajectory original = tr;
   const ArmsAndHead arms_and_head = arms_and_head_apart(robot, steps != nullptr);  // at the amplitude asked
-  // Planted (21z): the share of the amplitude kept per frame, eased over the
+  // The share of the amplitude kept per frame (21z), eased over the
   // cart-table's time constant (a ZMP, a shift, answers the motion within it).
   std::vector<double> gain(static_cast<size_t>(tr.frames), 1.0);
   const int ease = std::max(1, static_cast<int>(std::lround(std::sqrt(z_com / 9.81) * tr.rate_hz)));
-  int rungs = 0;  // planted: the gain lowered this many times
-  for (double amplitude = 1;; amplitude *= opt.amplitude_step) {
-    amplitude = std::max(amplitude, opt.min_amplitude);
+  // Stepping: a rung is kept only for the balance it buys (docs/method.md
+  // s.8.4): with the steps, the swings and the arms as asked, the ZMP's
+  // miss does not shrink with the body's amplitude as it does planted.
+  struct Rung {
+    JointTrajectory tr;
+    BalanceFilterResult res;
+    std::vector<double> gain;
+    Hops hops;
+  };
+  std::optional<Rung> best_rung;
+  for (int rungs = 0;;) {  // rungs: the gain lowered this many times
     tr = original;
-    if (steps ? amplitude < 1 : *std::min_element(gain.begin(), gain.end()) < 1) {
-      if (steps)
-        scale_amplitude(m, tr, amplitude, steps, &arms_and_head);  // the sway about the steps scaled, their travel kept
-      else
-        scale_amplitude(m, tr, gain, nullptr, &arms_and_head);
+    if (*std::min_element(gain.begin(), gain.end()) < 1) {
+      // Stepping: the sway about the steps scaled, their travel kept.
+      scale_amplitude(m, tr, gain, steps, &arms_and_head);
       plant_feet(model, tr, steps);
     }
     Hops hops;
     if (steps) hops = soften_hops(model, tr, *steps, opt.min_load_share, opt.hop_window_s, opt.hop_passes);
     res.hops_left_s = hops.left_s;
-    res.amplitude = steps ? amplitude : *std::min_element(gain.begin(), gain.end());
-    res.mean_amplitude = steps ? amplitude : std::accumulate(gain.begin(), gain.end(), 0.0) / tr.frames;
+    res.amplitude = *std::min_element(gain.begin(), gain.end());
+    res.mean_amplitude = std::accumulate(gain.begin(), gain.end(), 0.0) / tr.frames;
     res.passes = 0;
     measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
     ComSensitivity com_gain;  // stepping (21f), when a pass will use it
@@ -917,7 +945,8 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       JointTrajectory tr;
       BalanceFilterResult res;
       std::vector<double> x, y;
-    } best{steps ? tr : JointTrajectory{}, res, total_x, total_y};
+      std::vector<Eigen::Vector2d> zmp, beyond;  // what the ladder reads of the pass
+    } best{steps ? tr : JointTrajectory{}, res, total_x, total_y, zmp, beyond};
     for (int pass = 0; pass < opt.passes && res.zmp_margin_after_m < margin - 1e-4; ++pass) {
       std::vector<double> ex(excess.size()), ey(excess.size());
       for (size_t f = 0; f < excess.size(); ++f) ex[f] = excess[f].x(), ey[f] = excess[f].y();
@@ -932,11 +961,12 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       }
       const double last_margin = res.zmp_margin_after_m, last_outside = res.outside_after_s,
                    last_undefined = res.zmp_undefined_s, last_at = res.worst_at_s, last_load = res.worst_load_share;
-      const auto last_excess = excess, last_zmp = zmp;
+      const auto last_excess = excess, last_beyond = beyond, last_zmp = zmp;
       const auto last_use = use;
       plant_feet(model, tr, steps);  // also refreshes qvel and qacc
       measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
-      if (steps && res.zmp_margin_after_m > best.res.zmp_margin_after_m) best = {tr, res, total_x, total_y};
+      if (steps && res.zmp_margin_after_m > best.res.zmp_margin_after_m)
+        best = {tr, res, total_x, total_y, zmp, beyond};
       if (steps) {  // the reference moves with the ZMP: a worse pass is gone on from, the best kept
         res.passes = pass + 1;
         continue;
@@ -946,7 +976,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
         tr = last;
         res.zmp_margin_after_m = last_margin, res.outside_after_s = last_outside, res.zmp_undefined_s = last_undefined;
         res.worst_at_s = last_at, res.worst_load_share = last_load;
-        excess = last_excess, zmp = last_zmp, use = last_use;
+        excess = last_excess, beyond = last_beyond, zmp = last_zmp, use = last_use;
         for (int f = 0; f < tr.frames; ++f)
           total_x[static_cast<size_t>(f)] -= dx[static_cast<size_t>(f)],
               total_y[static_cast<size_t>(f)] -= dy[static_cast<size_t>(f)];
@@ -957,34 +987,34 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     if (steps && best.res.zmp_margin_after_m > res.zmp_margin_after_m) {
       const int passes = res.passes;
       tr = std::move(best.tr), res = best.res, total_x = std::move(best.x), total_y = std::move(best.y);
+      zmp = std::move(best.zmp), beyond = std::move(best.beyond);
       res.passes = passes;
     }
     // The shift beyond what the steps ask (21d; planted: none) is the dance too big for the feet.
-    res.max_shift_m = 0;
-    bool within = true;
     std::vector<double> shift(static_cast<size_t>(tr.frames));
-    for (int f = 0; f < tr.frames; ++f) {
+    for (int f = 0; f < tr.frames; ++f)
       shift[static_cast<size_t>(f)] = std::hypot(total_x[static_cast<size_t>(f)], total_y[static_cast<size_t>(f)]);
-      res.max_shift_m = std::max(res.max_shift_m, shift[static_cast<size_t>(f)]);
-      within = within && shift[static_cast<size_t>(f)] <= max_shift + allowance[static_cast<size_t>(f)];
-    }
+    res.max_shift_m = *std::max_element(shift.begin(), shift.end());
     res.reached = res.zmp_margin_after_m >= margin - kZmpMarginTolerance_m && res.zmp_undefined_s == 0;
-    bool lowered = false;  // planted: a frame's gain lowered for the next rung
-    if (!steps) {
-      res.friction_use_after = *std::max_element(use.begin(), use.end());
-      const PlantedMisses misses{zmp, excess, shift, use, polygon_centre(hull), max_shift};
+    if (!steps) res.friction_use_after = *std::max_element(use.begin(), use.end());
+    bool lowered = false;
+    if (best_rung && !buys_balance(res, best_rung->res)) {  // the last rung kept
+      tr = std::move(best_rung->tr), res = best_rung->res, gain = std::move(best_rung->gain), hops = best_rung->hops;
+    } else {
+      if (steps) best_rung = Rung{tr, res, gain, hops};
       const std::vector<double> danced = gain;
-      lowered = lower_gain(misses, opt, opt.min_amplitude < 1 ? opt.min_gain : 1, ease, gain);
-      if (lowered && ++rungs == kMaxPlantedRungs) {  // the cap: this rung's dance is the one kept
+      lowered =
+          opt.amplitude_ladder && lower_gain(Misses{zmp, beyond, still, shift, allowed_shift, use}, opt, ease, gain);
+      if (lowered && ++rungs == kMaxRungs) {  // the cap: this rung's dance is the one kept
         gain = danced, lowered = false;
         char note[200];
         std::snprintf(note, sizeof note,
                       "amplitude ladder: stopped at its cap of %d rungs, frames still missing (least gain %.2f)",
-                      kMaxPlantedRungs, res.amplitude);
+                      kMaxRungs, res.amplitude);
         tr.scaled.emplace_back(note);
       }
     }
-    if (steps ? (res.reached && within) || amplitude <= opt.min_amplitude : !lowered) {
+    if (!lowered) {
       if (!steps && res.friction_use_after > 1) note_friction(use, opt.friction_share, tr);
       if (hops.before_s > 0) {
         char note[200];
@@ -997,7 +1027,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       break;
     }
   }
-  if (!steps && res.amplitude < 1) res.gain = std::move(gain);
+  if (res.amplitude < 1) res.gain = std::move(gain);
   return res;
 }
 

@@ -38,22 +38,21 @@ struct BalanceFilterOptions {
   // centre's distance to the nearest edge) inside: room for tracking error.
   double zmp_margin_share = 0.5;
   int passes = 5;  // ZMP -> pelvis shift -> legs re-planted, repeated
-  // A pelvis shift beyond this share of the inner radius means the dance is
-  // too big for these feet: its amplitude is reduced (stepping: the
-  // body's, the arms and the head keep theirs, arms_and_head_apart) and the
-  // filter run again. Stepping: the body's x amplitude_step a rung, down to
-  // min_amplitude. Planted (docs/method.md (21z)): per frame, where the ZMP
-  // target, the shift or the soles' friction (friction_share of the soles'
-  // friction coefficient: the robust check's lowest draw) is missed, by the
-  // share that would meet it (between x max_step_down and x amplitude_step
-  // a rung), smoothed over the cart-table's time constant, down to
-  // min_gain, at most kMaxPlantedRungs rungs. min_amplitude 1 turns the
-  // ladder off in either mode. balance_filter throws std::invalid_argument
-  // unless 0 < max_step_down <= amplitude_step < 1, min_amplitude and
-  // min_gain are in (0, 1] and friction_share is over 0.
+  // A pelvis shift beyond this share of the inner radius (stepping: plus
+  // what the steps ask, (21d)) means the dance is too big for these feet:
+  // its amplitude is reduced (stepping: the body's, the arms and the head
+  // keep theirs, arms_and_head_apart) and the filter run again. Per frame
+  // (docs/method.md (21z)): where the ZMP target, the shift or the soles'
+  // friction (planted; friction_share of the soles' friction coefficient:
+  // the robust check's lowest draw) is missed, by the share that would meet
+  // it (between x max_step_down and x amplitude_step a rung), smoothed over
+  // the cart-table's time constant, down to min_gain, at most kMaxRungs
+  // rungs. amplitude_ladder false turns the ladder off. balance_filter
+  // throws std::invalid_argument unless 0 < max_step_down <= amplitude_step
+  // < 1, min_gain is in (0, 1] and friction_share is over 0.
   double max_shift_share = 0.5;
-  double amplitude_step = 0.8, min_amplitude = 0.3;
-  double min_gain = 0.2, max_step_down = 0.5, friction_share = 0.5;
+  bool amplitude_ladder = true;
+  double amplitude_step = 0.8, min_gain = 0.2, max_step_down = 0.5, friction_share = 0.5;
   // Planted: whether a frame over the soles' friction (21y) lowers its gain
   // too (off: measured and reported only).
   bool friction_ladder = true;
@@ -75,11 +74,11 @@ struct BalanceFilterOptions {
 // The margin target counts as reached this close below it (the legs' solve
 // and the 500 Hz ZMP move it by tenths of a millimetre from pass to pass).
 inline constexpr double kZmpMarginTolerance_m = 1e-3;
-// Planted: the amplitude ladder's rungs at most (docs/method.md (21z)). At
+// The amplitude ladder's rungs at most (docs/method.md (21z)). At
 // the default steps a frame goes from 1 to min_gain in 8 rungs
 // (0.8^8 < 0.2); the frames that miss ask in turn as the misses move, so
 // three times that. A ladder cut there keeps its last rung and says so.
-inline constexpr int kMaxPlantedRungs = 24;
+inline constexpr int kMaxRungs = 24;
 struct BalanceFilterResult {
   double zmp_margin_target_m = 0;
   double zmp_margin_before_m = 0,
@@ -94,7 +93,7 @@ struct BalanceFilterResult {
   double zmp_undefined_s = 0;  // after: frames where the floor carries (almost) nothing: no ZMP (counted outside)
   double hops_left_s = 0;      // stepping: time the floor still carries under min_load_share after the softening
   double amplitude = 1;        // share of the dance's amplitude kept: the least over the frames
-  double mean_amplitude = 1;   // its mean over the frames (planted: kept per frame)
+  double mean_amplitude = 1;   // its mean over the frames
   std::vector<double> gain;    // the share kept per frame (empty: all 1)
   // Planted: the largest share of the soles' friction the ground wrench
   // uses, before and after (docs/method.md (21y)); 0 when not measured.

@@ -164,10 +164,23 @@ namespace {
 void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
   if (r.passes == 0) return;
   char buf[240];
+  if (r.kept_pass == 0) {
+    std::snprintf(buf, sizeof buf,
+                  "feed-forward torque: peak %.0f %% of what %s may use; %d passes of a lower amplitude did not lower "
+                  "it: not limited",
+                  100 * r.peak_share_before, r.worst_joint.c_str(), r.passes);
+    tr.scaled.emplace_back(buf);
+    return;
+  }
+  char after[40];
+  if (r.kept_pass == r.passes)
+    std::snprintf(after, sizeof after, "after %d passes", r.passes);
+  else
+    std::snprintf(after, sizeof after, "at pass %d of %d, the lowest", r.kept_pass, r.passes);
   std::snprintf(buf, sizeof buf,
-                "feed-forward torque: peak %.0f %% of what %s may use, %.0f %% after %d passes; amplitude x %.2f at "
-                "the least, %.0f %% of the dance scaled",
-                100 * r.peak_share_before, r.worst_joint.c_str(), 100 * r.peak_share_after, r.passes, r.min_gain,
+                "feed-forward torque: peak %.0f %% of what %s may use, %.0f %% %s; amplitude x %.2f at the least, "
+                "%.0f %% of the dance scaled",
+                100 * r.peak_share_before, r.worst_joint.c_str(), 100 * r.peak_share_after, after, r.min_gain,
                 100 * r.scaled_share);
   tr.scaled.emplace_back(buf);
   if (!r.arms_and_head_gain.empty()) {
@@ -281,20 +294,21 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   if (ro.mode == FootMode::planted)
     limit_pelvis_turn(m.get(), robot, f.trajectory, 0.8 * velocity_limit,
                       q.zmp_filter ? turn_acceleration_limit(model, BalanceFilterOptions{}.friction_share) : INFINITY);
-  // The ZMP filter may lower the amplitude (its ladder, per frame when
-  // planted): the torque limit's passes start from what it kept, with the
-  // ladder off.
+  // The ZMP filter may lower the amplitude (its ladder, per frame): the
+  // torque limit's passes start from what it kept, with the ladder off.
   bool ladder = true;
   BalanceFilterResult kept;
+  std::vector<BalanceFilterResult> zmp_of_pass;  // the torque limit's passes' (0: the first balance)
   const auto balance = [&](JointTrajectory t) {
     if (ro.mode != FootMode::follow) {
       plant_feet(model, t, stepping ? &track : nullptr);
       BalanceFilterOptions bo;
       if (hardware && hardware->zmp_margin_share > 0) bo.zmp_margin_share = hardware->zmp_margin_share;
-      if (!q.zmp_filter || !ladder) bo.min_amplitude = 1;
+      if (!q.zmp_filter || !ladder) bo.amplitude_ladder = false;
       if (!q.zmp_filter) bo.passes = 0;  // measure only
       f.zmp = balance_filter(model, t, bo, stepping ? &track : nullptr);
       if (!ladder) f.zmp.amplitude = kept.amplitude, f.zmp.mean_amplitude = kept.mean_amplitude, f.zmp.gain = kept.gain;
+      zmp_of_pass.push_back(f.zmp);
     }
     t.tau_ff = feedforward_torques(model, t);
     return t;
@@ -309,12 +323,10 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     const JointTrajectory unlimited = f.trajectory;
     const BalanceFilterResult unlimited_zmp = f.zmp;
     const ArmsAndHead arms_and_head = arms_and_head_apart(robot, stepping);
-    if (!kept.gain.empty())
-      scale_amplitude(m.get(), shaped, kept.gain, nullptr, &arms_and_head);
-    else if (kept.amplitude < 1)
-      scale_amplitude(m.get(), shaped, kept.amplitude, stepping ? &track : nullptr, &arms_and_head);
+    if (!kept.gain.empty()) scale_amplitude(m.get(), shaped, kept.gain, stepping ? &track : nullptr, &arms_and_head);
     const TorqueLimitResult torque = limit_torque(m.get(), *hardware, shaped, balance, f.trajectory,
                                                   stepping ? &track : nullptr, arms_and_head.qpos);
+    if (!zmp_of_pass.empty()) f.zmp = zmp_of_pass[static_cast<size_t>(torque.kept_pass)];
     if (unlimited_zmp.reached && !f.zmp.reached) {  // kept in torque at the cost of balance: not a trade to make
       f.trajectory = unlimited, f.zmp = unlimited_zmp;
       f.trajectory.scaled.emplace_back("feed-forward torque: not limited (the limited dance missed the ZMP target)");

@@ -75,7 +75,16 @@ TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const
   // Eased over about a beat, as the velocity limit's gain.
   const int h = std::max(1, static_cast<int>(std::lround(0.15 * shaped.rate_hz)));
   Eigen::VectorXd gain = Eigen::VectorXd::Ones(shaped.frames), apart_gain = gain;
-  for (; r.passes < max_passes && r.peak_share_after > done; ++r.passes) {
+  // The pass with the lowest peak is kept: where the peak is not the
+  // motion's (stepping's swings and travel are kept as asked), a lower
+  // gain may not lower it (docs/method.md s.7).
+  struct Pass {
+    JointTrajectory balanced;
+    Eigen::VectorXd gain, apart_gain;
+    double peak = 0;
+    int pass = 0;
+  } best{balanced, gain, apart_gain, r.peak_share_before, 0};
+  for (double peak = r.peak_share_before; r.passes < max_passes && peak > done;) {
     lower_where_over(share[0], target_share, h, min_gain, gain);
     lower_where_over(share[1], target_share, h, min_gain, apart_gain);
     JointTrajectory scaled = shaped;
@@ -83,12 +92,17 @@ TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const
     const ArmsAndHead arms_and_head{apart_qpos, apart_gain.minCoeff() < 1 ? values(apart_gain) : std::vector<double>{}};
     scale_amplitude(m, scaled, values(gain), steps, &arms_and_head);
     balanced = balance(scaled);
+    ++r.passes;
     share = shares_by_part(m, hw, balanced, apart_qpos, nullptr);
-    r.peak_share_after = std::max(peak_of(share[0]), peak_of(share[1]));
+    peak = std::max(peak_of(share[0]), peak_of(share[1]));
+    if (peak < best.peak) best = {balanced, gain, apart_gain, peak, r.passes};
   }
-  r.gain = values(gain), r.min_gain = gain.minCoeff();
-  if (apart_gain.minCoeff() < 1) r.arms_and_head_gain = values(apart_gain);
-  r.scaled_share = static_cast<double>((gain.array() < 0.99).count()) / static_cast<double>(gain.size());
+  if (best.pass != r.passes) balanced = std::move(best.balanced);
+  r.kept_pass = best.pass, r.peak_share_after = best.peak;
+  if (best.pass == 0) return r;  // no pass lowered the peak: the dance as given
+  r.gain = values(best.gain), r.min_gain = best.gain.minCoeff();
+  if (best.apart_gain.minCoeff() < 1) r.arms_and_head_gain = values(best.apart_gain);
+  r.scaled_share = static_cast<double>((best.gain.array() < 0.99).count()) / static_cast<double>(best.gain.size());
   return r;
 }
 

@@ -329,7 +329,7 @@ TEST_CASE("The amplitude ladder's options are checked: each rung must step down"
   refused([](BalanceFilterOptions& o) { o.max_step_down = 0; });
   refused([](BalanceFilterOptions& o) { o.amplitude_step = 1, o.max_step_down = 0.5; });
   refused([](BalanceFilterOptions& o) { o.min_gain = 0; });
-  refused([](BalanceFilterOptions& o) { o.min_amplitude = 1.5; });
+  refused([](BalanceFilterOptions& o) { o.min_gain = 1.5; });
   refused([](BalanceFilterOptions& o) { o.friction_share = 0; });
   BalanceFilterOptions equal;  // a rung of exactly the predicted share is fine
   equal.max_step_down = equal.amplitude_step;
@@ -343,8 +343,8 @@ TEST_CASE("The planted amplitude ladder stops at its cap of rungs and says so", 
   opt.amplitude_step = opt.max_step_down = 0.999;  // 0.1 % a rung: it fits near x 0.9, about 110 rungs down
   opt.min_gain = 0.05;
   const BalanceFilterResult res = balance_filter(r.model(), tr, opt);
-  // kMaxPlantedRungs dances tried: the gain lowered by 0.1 % at most each time, 23 times.
-  CHECK(res.amplitude >= std::pow(0.999, kMaxPlantedRungs - 1) - 1e-9);
+  // kMaxRungs dances tried: the gain lowered by 0.1 % at most each time, 23 times.
+  CHECK(res.amplitude >= std::pow(0.999, kMaxRungs - 1) - 1e-9);
   CHECK(res.amplitude < 0.999);
   REQUIRE(res.gain.size() == static_cast<size_t>(tr.frames));
   CHECK(*std::min_element(res.gain.begin(), res.gain.end()) == res.amplitude);  // the gain danced, not the next
@@ -534,7 +534,7 @@ TEST_CASE("Stepping: standing on the left foot with the right lifted, the ZMP st
   // mass does not: 0.8 on ginga_mini) leaves a fifth of the weight shift.
   JointTrajectory once = planted;
   BalanceFilterOptions one_pass;
-  one_pass.passes = 1, one_pass.min_amplitude = 1;
+  one_pass.passes = 1, one_pass.amplitude_ladder = false;
   CHECK(balance_filter(r.model(), once, one_pass, &track).reached);
   // Independently of the filter's own measure: the left sole (the stand's,
   // the foot does not move), shrunk by half its inner radius, holds the ZMP
@@ -728,15 +728,37 @@ TEST_CASE("Stepping: a straight travel with both feet down is its own support pa
 TEST_CASE("Stepping, the amplitude ladder scales the body's sway and leaves the arms' swing as danced",
           "[retarget][balance][steps]") {
   const Mini r;
-  auto [tr, shoulder] = sway_and_swing(r, 3, 0.04, 1.5);
+  // A sway the passes alone leave 48 mm outside; at half of it they meet the target.
+  auto [tr, shoulder] = sway_and_swing(r, 3, 0.06, 1.5);
   const FootTrack both_down = foot_track(stamp(r, 3, 1, 1), tr, 0.03, 0);  // no lift: both feet in stance
   plant_feet(r.model(), tr, &both_down);
   const JointTrajectory danced = tr;
   const BalanceFilterResult res = balance_filter(r.model(), tr, BalanceFilterOptions{}, &both_down);
   REQUIRE(res.amplitude < 0.9);
+  CHECK(res.reached);
   const int pelvis_y = r.m->jnt_qposadr[r.mo.free_joint] + 1;
   CHECK(swing_of(tr, r.m->nq, pelvis_y) < 0.9 * swing_of(danced, r.m->nq, pelvis_y));
   for (int f = 0; f < tr.frames; ++f)
     REQUIRE(tr.qpos[static_cast<size_t>(f * r.m->nq + shoulder)] ==
             danced.qpos[static_cast<size_t>(f * r.m->nq + shoulder)]);
+}
+
+TEST_CASE("Stepping, a rung of the amplitude ladder that buys no balance is not kept", "[retarget][balance][steps]") {
+  // The passes leave the ZMP 3.2 mm out; the first rung, the sway halved
+  // where frames miss and eased between, 3.9 mm (the gain's own rate moves
+  // the pelvis too).
+  const Mini r;
+  JointTrajectory tr = sway_and_swing(r, 3, 0.04, 1.5).first;
+  const FootTrack both_down = foot_track(stamp(r, 3, 1, 1), tr, 0.03, 0);
+  plant_feet(r.model(), tr, &both_down);
+  JointTrajectory no_ladder = tr;
+  BalanceFilterOptions off;
+  off.amplitude_ladder = false;
+  const BalanceFilterResult without = balance_filter(r.model(), no_ladder, off, &both_down);
+  REQUIRE_FALSE(without.reached);
+  const BalanceFilterResult res = balance_filter(r.model(), tr, BalanceFilterOptions{}, &both_down);
+  CHECK(res.amplitude == 1);
+  CHECK(res.gain.empty());
+  CHECK(res.zmp_margin_after_m == without.zmp_margin_after_m);
+  CHECK(tr.qpos == no_ladder.qpos);  // the dance as the passes left it at the amplitude asked
 }

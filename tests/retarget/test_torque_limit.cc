@@ -200,6 +200,33 @@ TEST_CASE("a flick far over the torque limit is not frozen into passing: the gai
   CHECK(r.passes == 4);
 }
 
+TEST_CASE("a peak that a lower amplitude does not lower is left to the check, the dance as given", "[torque_limit]") {
+  // A stand-in balance whose 40 N m spike at 2 s is not the motion's: it
+  // grows as the sway shrinks (as stepping's pelvis corrections can).
+  const ModelPtr m = pendulum();
+  const JointTrajectory shaped = sway_with_flick(m.get());
+  const auto swing = [](const JointTrajectory& t) {
+    const auto [lo, hi] = std::minmax_element(t.qpos.begin(), t.qpos.end());
+    return *hi - *lo;
+  };
+  const double danced = swing(shaped);
+  const auto balance = [&](const JointTrajectory& t) {
+    JointTrajectory b = with_torques(t);
+    b.tau_ff[static_cast<size_t>(2 * kRate)] += 40 * danced / swing(t);
+    return b;
+  };
+  JointTrajectory balanced = balance(shaped);
+  const auto r = limit_torque(m.get(), limits(40), shaped, balance, balanced);  // 32 N m allowed
+  REQUIRE(r.peak_share_before > 1.2);
+  CHECK(r.passes == 4);  // each pass lowered the gain and found the peak higher
+  CHECK(r.kept_pass == 0);
+  CHECK(r.peak_share_after == r.peak_share_before);
+  CHECK(r.gain.empty());
+  CHECK(r.min_gain == 1);
+  CHECK(balanced.qpos == shaped.qpos);
+  CHECK(balanced.tau_ff == balance(shaped).tau_ff);
+}
+
 TEST_CASE("stepping: the torque limit scales the pelvis's sway about the feet and keeps their travel",
           "[torque_limit]") {
   // ginga_mini travelling 0.1 m/s forward with its feet, swaying 10 mm
