@@ -793,11 +793,23 @@ bool lower_gain(const Misses& miss, const BalanceFilterOptions& opt, int ease, s
   return lowered;
 }
 
-// Whether a rung's balance is better than the last one's: the margin met
-// where it was not, or the least margin raised by more than the tolerance.
-bool buys_balance(const BalanceFilterResult& rung, const BalanceFilterResult& last) {
-  if (rung.reached != last.reached) return rung.reached;
-  return rung.zmp_margin_after_m > last.zmp_margin_after_m + kZmpMarginTolerance_m;
+// What a rung's balance is judged by (21z, stepping): the filter's result
+// and the largest pelvis shift over its bound (21d; 0 within).
+struct RungBalance {
+  BalanceFilterResult res;
+  double shift_over_m = 0;
+};
+// Whether a rung's balance is better than the last kept one's, in this
+// order: the target met where it was not; less time without a ZMP (by more
+// than a frame); the least margin raised by more than the tolerance; with
+// the margin within it either way, the shift's excess lowered by more.
+bool buys_balance(const RungBalance& rung, const RungBalance& last, double dt) {
+  const BalanceFilterResult &a = rung.res, &b = last.res;
+  if (a.reached != b.reached) return a.reached;
+  if (std::abs(a.zmp_undefined_s - b.zmp_undefined_s) > 1.5 * dt) return a.zmp_undefined_s < b.zmp_undefined_s;
+  if (std::abs(a.zmp_margin_after_m - b.zmp_margin_after_m) > kZmpMarginTolerance_m)
+    return a.zmp_margin_after_m > b.zmp_margin_after_m;
+  return rung.shift_over_m < last.shift_over_m - kZmpMarginTolerance_m;
 }
 
 // The ladders' options (BalanceFilterOptions): a rung must step down, by
@@ -911,16 +923,16 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
   // cart-table's time constant (a ZMP, a shift, answers the motion within it).
   std::vector<double> gain(static_cast<size_t>(tr.frames), 1.0);
   const int ease = std::max(1, static_cast<int>(std::lround(std::sqrt(z_com / 9.81) * tr.rate_hz)));
-  // Stepping: a rung is kept only for the balance it buys (docs/method.md
-  // s.8.4): with the steps, the swings and the arms as asked, the ZMP's
-  // miss does not shrink with the body's amplitude as it does planted.
+  // Stepping: a rung is kept only for the balance it buys (21z): with the
+  // steps, the swings and the arms as asked, the ZMP's miss does not shrink
+  // with the body's amplitude as it does planted.
   struct Rung {
     JointTrajectory tr;
-    BalanceFilterResult res;
+    RungBalance balance;
     std::vector<double> gain;
     Hops hops;
   };
-  std::optional<Rung> best_rung;
+  std::optional<Rung> kept_rung;
   for (int rungs = 0;;) {  // rungs: the gain lowered this many times
     tr = original;
     if (*std::min_element(gain.begin(), gain.end()) < 1) {
@@ -946,7 +958,12 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       BalanceFilterResult res;
       std::vector<double> x, y;
       std::vector<Eigen::Vector2d> zmp, beyond;  // what the ladder reads of the pass
-    } best{steps ? tr : JointTrajectory{}, res, total_x, total_y, zmp, beyond};
+    } best{steps ? tr : JointTrajectory{},
+           res,
+           total_x,
+           total_y,
+           steps ? zmp : std::vector<Eigen::Vector2d>{},
+           steps ? beyond : std::vector<Eigen::Vector2d>{}};
     for (int pass = 0; pass < opt.passes && res.zmp_margin_after_m < margin - 1e-4; ++pass) {
       std::vector<double> ex(excess.size()), ey(excess.size());
       for (size_t f = 0; f < excess.size(); ++f) ex[f] = excess[f].x(), ey[f] = excess[f].y();
@@ -990,18 +1007,22 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       zmp = std::move(best.zmp), beyond = std::move(best.beyond);
       res.passes = passes;
     }
-    // The shift beyond what the steps ask (21d; planted: none) is the dance too big for the feet.
+    // The pelvis shift, against what the feet allow (21d): beyond it the dance is too big for the feet.
     std::vector<double> shift(static_cast<size_t>(tr.frames));
-    for (int f = 0; f < tr.frames; ++f)
-      shift[static_cast<size_t>(f)] = std::hypot(total_x[static_cast<size_t>(f)], total_y[static_cast<size_t>(f)]);
+    double shift_over = 0;
+    for (size_t f = 0; f < shift.size(); ++f) {
+      shift[f] = std::hypot(total_x[f], total_y[f]);
+      shift_over = std::max(shift_over, shift[f] - allowed_shift[f]);
+    }
     res.max_shift_m = *std::max_element(shift.begin(), shift.end());
     res.reached = res.zmp_margin_after_m >= margin - kZmpMarginTolerance_m && res.zmp_undefined_s == 0;
     if (!steps) res.friction_use_after = *std::max_element(use.begin(), use.end());
     bool lowered = false;
-    if (best_rung && !buys_balance(res, best_rung->res)) {  // the last rung kept
-      tr = std::move(best_rung->tr), res = best_rung->res, gain = std::move(best_rung->gain), hops = best_rung->hops;
+    if (kept_rung && !buys_balance({res, shift_over}, kept_rung->balance, dt)) {  // the last kept rung danced
+      tr = std::move(kept_rung->tr), res = kept_rung->balance.res, gain = std::move(kept_rung->gain);
+      hops = kept_rung->hops;
     } else {
-      if (steps) best_rung = Rung{tr, res, gain, hops};
+      if (steps && opt.amplitude_ladder) kept_rung = Rung{tr, {res, shift_over}, gain, hops};
       const std::vector<double> danced = gain;
       lowered =
           opt.amplitude_ladder && lower_gain(Misses{zmp, beyond, still, shift, allowed_shift, use}, opt, ease, gain);

@@ -47,7 +47,9 @@ struct BalanceFilterOptions {
   // the robust check's lowest draw) is missed, by the share that would meet
   // it (between x max_step_down and x amplitude_step a rung), smoothed over
   // the cart-table's time constant, down to min_gain, at most kMaxRungs
-  // rungs. amplitude_ladder false turns the ladder off. balance_filter
+  // rungs; stepping keeps a rung only for the balance it buys (docs/method.md
+  // (21z): the ladder stops at the first that buys none, the last kept one
+  // danced). amplitude_ladder false turns the ladder off. balance_filter
   // throws std::invalid_argument unless 0 < max_step_down <= amplitude_step
   // < 1, min_gain is in (0, 1] and friction_share is over 0.
   double max_shift_share = 0.5;

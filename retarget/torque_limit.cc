@@ -85,8 +85,10 @@ TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const
     int pass = 0;
   } best{balanced, gain, apart_gain, r.peak_share_before, 0};
   for (double peak = r.peak_share_before; r.passes < max_passes && peak > done;) {
+    const Eigen::VectorXd last = gain, last_apart = apart_gain;
     lower_where_over(share[0], target_share, h, min_gain, gain);
     lower_where_over(share[1], target_share, h, min_gain, apart_gain);
+    if (gain == last && apart_gain == last_apart) break;  // at the floor where over: the same pass again
     JointTrajectory scaled = shaped;
     // An all-1 gain: left exactly as they are.
     const ArmsAndHead arms_and_head{apart_qpos, apart_gain.minCoeff() < 1 ? values(apart_gain) : std::vector<double>{}};

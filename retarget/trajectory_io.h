@@ -26,7 +26,7 @@ struct TrajectoryFile {
   double min_com_margin_mm = 0;
   int self_contact_key_poses = 0;  // key-poses left touching themselves after avoidance
   double max_pelvis_tilt_deg = 0;
-  BalanceFilterResult zmp;     // planted mode: the ZMP filter's before and after
+  BalanceFilterResult zmp;     // the ZMP filter's before and after (follow mode: not run)
   double amplitude_asked = 1;  // the request's
   // The share of the dance's motion about its mean pose kept: per frame,
   // amplitude_asked x the ZMP ladder's gain x the torque limit's gain

@@ -736,6 +736,9 @@ TEST_CASE("Stepping, the amplitude ladder scales the body's sway and leaves the 
   const BalanceFilterResult res = balance_filter(r.model(), tr, BalanceFilterOptions{}, &both_down);
   REQUIRE(res.amplitude < 0.9);
   CHECK(res.reached);
+  // A gain per frame (here the sway misses everywhere: the same at each).
+  REQUIRE(res.gain.size() == static_cast<size_t>(tr.frames));
+  CHECK(*std::min_element(res.gain.begin(), res.gain.end()) == res.amplitude);
   const int pelvis_y = r.m->jnt_qposadr[r.mo.free_joint] + 1;
   CHECK(swing_of(tr, r.m->nq, pelvis_y) < 0.9 * swing_of(danced, r.m->nq, pelvis_y));
   for (int f = 0; f < tr.frames; ++f)

@@ -427,7 +427,7 @@ TEST_CASE(
   note_amplitude_kept(zmp, {0.6, 1, 1}, {}, f);
   CHECK(f.amplitude_kept == Approx(0.4));
   CHECK(f.amplitude_kept_mean == Approx(0.8 * 2.0 / 3));
-  // A ladder for the whole dance (stepping: no gain per frame), no torque limit.
+  // One share for the whole dance (no gain per frame), no torque limit.
   zmp.gain.clear(), zmp.amplitude = 0.64;
   note_amplitude_kept(zmp, {}, {}, f);
   CHECK(f.amplitude_kept == Approx(0.8 * 0.64));

@@ -227,6 +227,29 @@ TEST_CASE("a peak that a lower amplitude does not lower is left to the check, th
   CHECK(balanced.tau_ff == balance(shaped).tau_ff);
 }
 
+TEST_CASE("the torque limit keeps the pass with the lowest peak, not the last", "[torque_limit]") {
+  // A stand-in balance whose spike at 2 s, not the motion's, is lowest at
+  // its second pass (32 N m allowed; the gain's floor out of the way).
+  const ModelPtr m = pendulum();
+  const JointTrajectory shaped = sway_with_flick(m.get());
+  const std::vector<double> spike_nm{40, 36, 34, 38, 39};  // by call: the dance given, then passes 1-4
+  std::vector<JointTrajectory> made;
+  const auto balance = [&](const JointTrajectory& t) {
+    JointTrajectory b = with_torques(t);
+    b.tau_ff[static_cast<size_t>(2 * kRate)] = spike_nm.at(made.size());
+    made.push_back(b);
+    return b;
+  };
+  JointTrajectory balanced = balance(shaped);
+  const auto r = limit_torque(m.get(), limits(40), shaped, balance, balanced, nullptr, {}, 0.95, 4, 0.01);
+  REQUIRE(r.passes == 4);
+  CHECK(r.kept_pass == 2);
+  CHECK(r.peak_share_after == Approx(34 / 32.0));
+  CHECK(balanced.qpos == made[2].qpos);
+  CHECK(balanced.tau_ff == made[2].tau_ff);
+  CHECK(r.min_gain < 1);
+}
+
 TEST_CASE("stepping: the torque limit scales the pelvis's sway about the feet and keeps their travel",
           "[torque_limit]") {
   // ginga_mini travelling 0.1 m/s forward with its feet, swaying 10 mm

@@ -11,6 +11,8 @@
 #include <regex>
 
 #include "retarget/actuator.h"
+#include "retarget/balance.h"
+#include "retarget/mini_robot.h"
 #include "retarget/model_files.h"
 #include "retarget/pipeline.h"
 #include "sim/check_util.h"
@@ -382,6 +384,17 @@ TEST_CASE("The amplitude kept counts the torque limit's gain beside the ZMP filt
   JobResult r;
   r.ran = true, r.trajectory = t;
   CHECK(sweep_rows({r}).front().amplitude == Approx(2 * t.zmp.amplitude * 0.25));
+}
+
+TEST_CASE("The ZMP reported is the trajectory's, whichever torque-limit pass was kept", "[sim][certificate]") {
+  const retarget::TrajectoryFile& t = weak_samba().t;
+  const test_util::MiniRobot r;  // the same robot but for its hardware.yaml
+  retarget::JointTrajectory again = t.trajectory;
+  retarget::BalanceFilterOptions measure_only;
+  measure_only.passes = 0, measure_only.amplitude_ladder = false;
+  const retarget::BalanceFilterResult res = retarget::balance_filter(r.model(), again, measure_only);
+  CHECK(res.zmp_margin_before_m == t.zmp.zmp_margin_after_m);
+  CHECK(res.outside_before_s == t.zmp.outside_after_s);
 }
 
 TEST_CASE("The amplitude kept is read back from the trajectory and an older trajectory's is unknown",
