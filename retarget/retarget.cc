@@ -586,9 +586,15 @@ void lower_pelvis_to_reach(const RobotModel& model, JointTrajectory& tr, const F
   if (need.maxCoeff() <= 0) return;
   const int half = std::max(1, static_cast<int>(std::lround(std::sqrt(stand_z / 9.81) * tr.rate_hz)));
   const Eigen::VectorXd drop = -smooth_gain(-need, half);
-  for (int f = 0; f < n; ++f)  // the envelope of a neighbour's need kept above the lowest pelvis too
-    tr.qpos[static_cast<size_t>(f * nq + qz)] -=
-        std::min(drop(f), std::max(0.0, tr.qpos[static_cast<size_t>(f * nq + qz)] - lowest));
+  // Where the envelope of a neighbour's need would take the pelvis under
+  // the lowest, as much of the drop given back, by an envelope of its own:
+  // a pointwise clamp there held the pelvis flat at the lowest and let it
+  // go with a jump in its speed (ginga_h on C_2: 0 -> 0.57 m/s in a frame).
+  Eigen::VectorXd under(n);
+  for (int f = 0; f < n; ++f)
+    under(f) = std::clamp(lowest - (tr.qpos[static_cast<size_t>(f * nq + qz)] - drop(f)), 0.0, drop(f));
+  const Eigen::VectorXd back = -smooth_gain(-under, half);
+  for (int f = 0; f < n; ++f) tr.qpos[static_cast<size_t>(f * nq + qz)] += back(f) - drop(f);
 }
 
 }  // namespace

@@ -664,6 +664,38 @@ TEST_CASE("Stepping: a step the leg reaches only straight lowers the pelvis, the
   CHECK(peak_acc < 150);  // rad/s^2
 }
 
+TEST_CASE("Stepping: the pelvis lowered for a step stops at its lowest without a jump in its speed",
+          "[retarget][balance][steps]") {
+  // The pelvis 40 mm over its lowest until 1.2 s, then within 0.4 s down to
+  // 2 mm over it; the right foot steps 0.2 m forward over [1, 1.5] s, which
+  // the leg reaches only with the pelvis lowered by more than it has left.
+  // The drop's envelope, eased over the cart-table's time constant, reaches
+  // into the low frames after 1.2 s: there it must stop at the lowest
+  // smoothly, not flat against it and off again at a kink.
+  const Mini r;
+  const double seconds = 2.5;
+  JointTrajectory tr = stand(r, seconds);
+  const int nq = r.m->nq, nv = r.m->nv, qz = r.m->jnt_qposadr[r.mo.free_joint] + 2;
+  const double legs = r.mo.segment_lengths[tga::kLeftKnee] + r.mo.segment_lengths[tga::kLeftAnkle];
+  const double lowest = r.mo.stand_qpos[static_cast<size_t>(qz)] - RetargetOptions{}.max_pelvis_drop * legs;
+  for (int f = 0; f < tr.frames; ++f) {
+    const double u = std::clamp((f / tr.rate_hz - 1.2) / 0.4, 0.0, 1.0);
+    tr.qpos[static_cast<size_t>(f * nq + qz)] = lowest + 0.04 - 0.038 * u * u * u * (10 - 15 * u + 6 * u * u);
+  }
+  ContactSchedule c = stamp(r, seconds, 1.0, 1.5, 1);
+  c.feet[1][1].footprint.at.x() += 0.2;
+  const FootTrack track = foot_track(c, tr, 0.018, 0);
+  plant_feet(r.model(), tr, &track);
+  double least_z = INFINITY, peak_acc = 0;
+  for (int f = 0; f < tr.frames; ++f) {
+    least_z = std::min(least_z, tr.qpos[static_cast<size_t>(f * nq + qz)]);
+    peak_acc = std::max(peak_acc, std::abs(tr.qacc[static_cast<size_t>(f * nv + 2)]));
+  }
+  CHECK(least_z >= lowest - 1e-9);
+  // The descent's own 1.4 m/s^2 and the drop's; clamped flat and let go, 15.7.
+  CHECK(peak_acc < 3);  // m/s^2
+}
+
 TEST_CASE("Stepping: the pelvis is scaled about the cart-table COM path over the stance foot, not between the feet",
           "[retarget][balance][steps]") {
   // Stand 1 s, the right foot up for 0.5 s, stand 1.5 s: the support is the
