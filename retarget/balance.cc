@@ -800,15 +800,18 @@ struct RungBalance {
   double shift_over_m = 0;
 };
 // Whether a rung's balance is better than the last kept one's, in this
-// order: the target met where it was not; less time without a ZMP (by more
-// than a frame); the least margin raised by more than the tolerance; with
-// the margin within it either way, the shift's excess lowered by more.
+// order: the target met where it was not; less time without a ZMP (by two
+// frames or more: the times are sums of dt); the least margin, counted up
+// to its target, raised by more than the tolerance; with that within the
+// tolerance either way, the shift's excess lowered by more than a
+// millimetre too (the legs' solve moves both by tenths of one).
 bool buys_balance(const RungBalance& rung, const RungBalance& last, double dt) {
   const BalanceFilterResult &a = rung.res, &b = last.res;
   if (a.reached != b.reached) return a.reached;
   if (std::abs(a.zmp_undefined_s - b.zmp_undefined_s) > 1.5 * dt) return a.zmp_undefined_s < b.zmp_undefined_s;
-  if (std::abs(a.zmp_margin_after_m - b.zmp_margin_after_m) > kZmpMarginTolerance_m)
-    return a.zmp_margin_after_m > b.zmp_margin_after_m;
+  const double margin_a = std::min(a.zmp_margin_after_m, a.zmp_margin_target_m),
+               margin_b = std::min(b.zmp_margin_after_m, b.zmp_margin_target_m);
+  if (std::abs(margin_a - margin_b) > kZmpMarginTolerance_m) return margin_a > margin_b;
   return rung.shift_over_m < last.shift_over_m - kZmpMarginTolerance_m;
 }
 

@@ -174,7 +174,7 @@ void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
   }
   char after[40];
   if (r.kept_pass == r.passes)
-    std::snprintf(after, sizeof after, "after %d passes", r.passes);
+    std::snprintf(after, sizeof after, "after %d pass%s", r.passes, r.passes == 1 ? "" : "es");
   else
     std::snprintf(after, sizeof after, "at pass %d of %d, the lowest", r.kept_pass, r.passes);
   std::snprintf(buf, sizeof buf,
@@ -298,43 +298,42 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   // torque limit's passes start from what it kept, with the ladder off.
   bool ladder = true;
   BalanceFilterResult kept;
-  std::vector<BalanceFilterResult> zmp_of_pass;  // the torque limit's passes' (0: the first balance)
   const auto balance = [&](JointTrajectory t) {
+    BalanceFilterResult zmp;
     if (ro.mode != FootMode::follow) {
       plant_feet(model, t, stepping ? &track : nullptr);
       BalanceFilterOptions bo;
       if (hardware && hardware->zmp_margin_share > 0) bo.zmp_margin_share = hardware->zmp_margin_share;
       if (!q.zmp_filter || !ladder) bo.amplitude_ladder = false;
       if (!q.zmp_filter) bo.passes = 0;  // measure only
-      f.zmp = balance_filter(model, t, bo, stepping ? &track : nullptr);
-      if (!ladder) f.zmp.amplitude = kept.amplitude, f.zmp.mean_amplitude = kept.mean_amplitude, f.zmp.gain = kept.gain;
-      zmp_of_pass.push_back(f.zmp);
+      zmp = balance_filter(model, t, bo, stepping ? &track : nullptr);
+      if (!ladder) zmp.amplitude = kept.amplitude, zmp.mean_amplitude = kept.mean_amplitude, zmp.gain = kept.gain;
     }
     t.tau_ff = feedforward_torques(model, t);
-    return t;
+    return Balanced{std::move(t), zmp};
   };
   JointTrajectory shaped = f.trajectory;
-  f.trajectory = balance(shaped);
-  ladder = false, kept = f.zmp;
+  Balanced balanced = balance(shaped);
+  ladder = false, kept = balanced.zmp;
   // With the balance filter off the dance is checked as it is: a torque
   // limit would balance it in the filter's place (docs/method.md s.7).
   std::vector<double> torque_gain, arms_and_head_gain;  // the torque limit's, per frame (empty: not limited)
   if (hardware && q.zmp_filter) {
-    const JointTrajectory unlimited = f.trajectory;
-    const BalanceFilterResult unlimited_zmp = f.zmp;
+    const Balanced unlimited = balanced;
     const ArmsAndHead arms_and_head = arms_and_head_apart(robot, stepping);
     if (!kept.gain.empty()) scale_amplitude(m.get(), shaped, kept.gain, stepping ? &track : nullptr, &arms_and_head);
-    const TorqueLimitResult torque = limit_torque(m.get(), *hardware, shaped, balance, f.trajectory,
-                                                  stepping ? &track : nullptr, arms_and_head.qpos);
-    if (!zmp_of_pass.empty()) f.zmp = zmp_of_pass[static_cast<size_t>(torque.kept_pass)];
-    if (unlimited_zmp.reached && !f.zmp.reached) {  // kept in torque at the cost of balance: not a trade to make
-      f.trajectory = unlimited, f.zmp = unlimited_zmp;
-      f.trajectory.scaled.emplace_back("feed-forward torque: not limited (the limited dance missed the ZMP target)");
+    const TorqueLimitResult torque =
+        limit_torque(m.get(), *hardware, shaped, balance, balanced, stepping ? &track : nullptr, arms_and_head.qpos);
+    if (unlimited.zmp.reached && !balanced.zmp.reached) {  // kept in torque at the cost of balance: not a trade to make
+      balanced = unlimited;
+      balanced.trajectory.scaled.emplace_back(
+          "feed-forward torque: not limited (the limited dance missed the ZMP target)");
     } else {
-      note_torque_limit(torque, f.trajectory);
+      note_torque_limit(torque, balanced.trajectory);
       torque_gain = torque.gain, arms_and_head_gain = torque.arms_and_head_gain;
     }
   }
+  f.trajectory = std::move(balanced.trajectory), f.zmp = balanced.zmp;
   note_amplitude_kept(f.zmp, torque_gain, arms_and_head_gain, f);
   f.scaled = f.trajectory.scaled;
   f.min_com_margin_mm = poses.empty() || std::isnan(poses.front().com_margin_m) ? NAN : INFINITY;  // planted only

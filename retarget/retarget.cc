@@ -590,10 +590,15 @@ void lower_pelvis_to_reach(const RobotModel& model, JointTrajectory& tr, const F
   // the lowest, as much of the drop given back, by an envelope of its own:
   // a pointwise clamp there held the pelvis flat at the lowest and let it
   // go with a jump in its speed (ginga_h on C_2: 0 -> 0.57 m/s in a frame).
+  // Never what a frame's own reach needs: at most a smooth lower envelope
+  // of drop - need; where that and the lowest both bind, the pelvis passes
+  // the lowest a little rather than turn at a kink or leave the reach.
   Eigen::VectorXd under(n);
   for (int f = 0; f < n; ++f)
     under(f) = std::clamp(lowest - (tr.qpos[static_cast<size_t>(f * nq + qz)] - drop(f)), 0.0, drop(f));
-  const Eigen::VectorXd back = -smooth_gain(-under, half);
+  const Eigen::VectorXd back =
+      under.maxCoeff() > 0 ? Eigen::VectorXd((-smooth_gain(-under, half)).cwiseMin(smooth_gain(drop - need, half)))
+                           : Eigen::VectorXd::Zero(n);
   for (int f = 0; f < n; ++f) tr.qpos[static_cast<size_t>(f * nq + qz)] += back(f) - drop(f);
 }
 

@@ -63,11 +63,11 @@ std::vector<double> torque_shares(const mjModel* m, const HardwareLimits& hw, co
 }
 
 TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const JointTrajectory& shaped,
-                               const std::function<JointTrajectory(const JointTrajectory&)>& balance,
-                               JointTrajectory& balanced, const FootTrack* steps, const std::vector<int>& apart_qpos,
-                               double target_share, int max_passes, double min_gain) {
+                               const std::function<Balanced(const JointTrajectory&)>& balance, Balanced& balanced,
+                               const FootTrack* steps, const std::vector<int>& apart_qpos, double target_share,
+                               int max_passes, double min_gain) {
   TorqueLimitResult r;
-  auto share = shares_by_part(m, hw, balanced, apart_qpos, &r.worst_joint);
+  auto share = shares_by_part(m, hw, balanced.trajectory, apart_qpos, &r.worst_joint);
   r.peak_share_before = r.peak_share_after = std::max(peak_of(share[0]), peak_of(share[1]));
   // Asked for target_share, done within 2 % of it (the passes' gains barely move closer).
   const double done = target_share + 0.02;
@@ -79,7 +79,7 @@ TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const
   // motion's (stepping's swings and travel are kept as asked), a lower
   // gain may not lower it (docs/method.md s.7).
   struct Pass {
-    JointTrajectory balanced;
+    Balanced balanced;
     Eigen::VectorXd gain, apart_gain;
     double peak = 0;
     int pass = 0;
@@ -95,7 +95,7 @@ TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const
     scale_amplitude(m, scaled, values(gain), steps, &arms_and_head);
     balanced = balance(scaled);
     ++r.passes;
-    share = shares_by_part(m, hw, balanced, apart_qpos, nullptr);
+    share = shares_by_part(m, hw, balanced.trajectory, apart_qpos, nullptr);
     peak = std::max(peak_of(share[0]), peak_of(share[1]));
     if (peak < best.peak) best = {balanced, gain, apart_gain, peak, r.passes};
   }

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "retarget/balance.h"
 #include "retarget/hardware.h"
 #include "retarget/retarget.h"
 
@@ -38,8 +39,14 @@ struct TorqueLimitResult {
   int kept_pass = 0;
 };
 
-// `balanced` is balance(shaped) (feet planted, balance filtered,
-// feed-forward torques filled in). While a frame needs more than
+// A trajectory balanced (feet planted, balance filtered, feed-forward
+// torques filled in) and its balance filter's result, together.
+struct Balanced {
+  JointTrajectory trajectory;
+  BalanceFilterResult zmp;
+};
+
+// `balanced` is balance(shaped). While a frame needs more than
 // target_share (+ 0.02) of the allowed torque, the gain there is lowered in
 // proportion, shaped is scaled by it (scale_amplitude) and balanced again,
 // up to max_passes times, the gain never under min_gain (a dance that
@@ -51,9 +58,8 @@ struct TorqueLimitResult {
 // gain answers the body's actuators, whatever loads them. Not a guarantee:
 // the check verifies the result.
 TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hardware, const JointTrajectory& shaped,
-                               const std::function<JointTrajectory(const JointTrajectory&)>& balance,
-                               JointTrajectory& balanced, const FootTrack* steps = nullptr,
-                               const std::vector<int>& apart_qpos = {}, double target_share = 0.95, int max_passes = 4,
-                               double min_gain = 0.25);
+                               const std::function<Balanced(const JointTrajectory&)>& balance, Balanced& balanced,
+                               const FootTrack* steps = nullptr, const std::vector<int>& apart_qpos = {},
+                               double target_share = 0.95, int max_passes = 4, double min_gain = 0.25);
 
 }  // namespace retarget

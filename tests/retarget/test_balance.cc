@@ -666,12 +666,12 @@ TEST_CASE("Stepping: a step the leg reaches only straight lowers the pelvis, the
 
 TEST_CASE("Stepping: the pelvis lowered for a step stops at its lowest without a jump in its speed",
           "[retarget][balance][steps]") {
-  // The pelvis 40 mm over its lowest until 1.2 s, then within 0.4 s down to
-  // 2 mm over it; the right foot steps 0.2 m forward over [1, 1.5] s, which
-  // the leg reaches only with the pelvis lowered by more than it has left.
-  // The drop's envelope, eased over the cart-table's time constant, reaches
-  // into the low frames after 1.2 s: there it must stop at the lowest
-  // smoothly, not flat against it and off again at a kink.
+  // The pelvis 40 mm over its lowest until 1.15 s, then within 0.3 s down to
+  // 2 mm over it; the right foot steps 0.12 m forward over [0.6, 1.1] s,
+  // which the leg reaches only with the pelvis lowered. The drop's
+  // envelope, eased over the cart-table's time constant, reaches into the
+  // low frames after 1.2 s: there it must stop at the lowest smoothly, not
+  // flat against it and off again at a kink, and the step keep its reach.
   const Mini r;
   const double seconds = 2.5;
   JointTrajectory tr = stand(r, seconds);
@@ -679,20 +679,31 @@ TEST_CASE("Stepping: the pelvis lowered for a step stops at its lowest without a
   const double legs = r.mo.segment_lengths[tga::kLeftKnee] + r.mo.segment_lengths[tga::kLeftAnkle];
   const double lowest = r.mo.stand_qpos[static_cast<size_t>(qz)] - RetargetOptions{}.max_pelvis_drop * legs;
   for (int f = 0; f < tr.frames; ++f) {
-    const double u = std::clamp((f / tr.rate_hz - 1.2) / 0.4, 0.0, 1.0);
+    const double u = std::clamp((f / tr.rate_hz - 1.15) / 0.3, 0.0, 1.0);
     tr.qpos[static_cast<size_t>(f * nq + qz)] = lowest + 0.04 - 0.038 * u * u * u * (10 - 15 * u + 6 * u * u);
   }
-  ContactSchedule c = stamp(r, seconds, 1.0, 1.5, 1);
-  c.feet[1][1].footprint.at.x() += 0.2;
+  ContactSchedule c = stamp(r, seconds, 0.6, 1.1, 1);
+  c.feet[1][1].footprint.at.x() += 0.12;
   const FootTrack track = foot_track(c, tr, 0.018, 0);
+  const JointTrajectory danced = tr;
   plant_feet(r.model(), tr, &track);
-  double least_z = INFINITY, peak_acc = 0;
+  const int vz = r.m->jnt_dofadr[r.mo.free_joint] + 2;
+  Configuration config(r.model());
+  double least_z = INFINITY, peak_acc = 0, rise = -INFINITY, worst_reach = 0;
   for (int f = 0; f < tr.frames; ++f) {
-    least_z = std::min(least_z, tr.qpos[static_cast<size_t>(f * nq + qz)]);
-    peak_acc = std::max(peak_acc, std::abs(tr.qacc[static_cast<size_t>(f * nv + 2)]));
+    const size_t z = static_cast<size_t>(f * nq + qz);
+    config.update(&tr.qpos[z - 2]);
+    worst_reach = std::max(worst_reach, (config.landmark(tga::kRightHip) - config.landmark(tga::kRightAnkle)).norm());
+    least_z = std::min(least_z, tr.qpos[z]);
+    rise = std::max(rise, tr.qpos[z] - danced.qpos[z]);
+    peak_acc = std::max(peak_acc, std::abs(tr.qacc[static_cast<size_t>(f * nv + vz)]));
   }
-  CHECK(least_z >= lowest - 1e-9);
-  // The descent's own 1.4 m/s^2 and the drop's; clamped flat and let go, 15.7.
+  // Where the step's reach and the lowest both bind, the lowest gives (0.9
+  // mm), not the reach nor the pelvis's speed.
+  CHECK(least_z >= lowest - 2e-3);
+  CHECK(rise <= 1e-9);                                // lowered, never raised over the dance's own height
+  CHECK(worst_reach <= 0.22 * std::cos(0.2) + 1e-3);  // the knee bent 0.4 rad at the step's reach
+  // The descent's own 2.4 m/s^2; clamped flat at the lowest and let go, 6.0.
   CHECK(peak_acc < 3);  // m/s^2
 }
 
@@ -770,7 +781,7 @@ TEST_CASE("Stepping, the amplitude ladder scales the body's sway and leaves the 
   CHECK(res.reached);
   // A gain per frame (here the sway misses everywhere: the same at each).
   REQUIRE(res.gain.size() == static_cast<size_t>(tr.frames));
-  CHECK(*std::min_element(res.gain.begin(), res.gain.end()) == res.amplitude);
+  CHECK(*std::max_element(res.gain.begin(), res.gain.end()) == Approx(res.amplitude).margin(1e-9));
   const int pelvis_y = r.m->jnt_qposadr[r.mo.free_joint] + 1;
   CHECK(swing_of(tr, r.m->nq, pelvis_y) < 0.9 * swing_of(danced, r.m->nq, pelvis_y));
   for (int f = 0; f < tr.frames; ++f)

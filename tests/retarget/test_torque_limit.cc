@@ -29,14 +29,14 @@ ModelPtr pendulum() {
   return load_model(path.string());
 }
 
-// Exact inverse dynamics of the pendulum, at every frame.
-JointTrajectory with_torques(JointTrajectory t) {
+// Exact inverse dynamics of the pendulum, at every frame (no balance filter).
+Balanced with_torques(JointTrajectory t) {
   t.tau_ff.resize(static_cast<size_t>(t.frames));
   for (int f = 0; f < t.frames; ++f) {
     const double q = t.qpos[static_cast<size_t>(f)], qdd = t.qacc[static_cast<size_t>(f)];
     t.tau_ff[static_cast<size_t>(f)] = kMass * kLength * kLength * qdd + kMass * kGravity * kLength * std::cos(q);
   }
-  return t;
+  return {t, {}};
 }
 
 // 8 s of frames: a sway of +-0.2 rad at 0.5 Hz about `centre`, with a
@@ -73,7 +73,7 @@ TEST_CASE("torque shares are the feed-forward torque over the allowed torque", "
   t.frames = 2;
   t.qpos = {0.0, -M_PI / 2};  // held level (m g l), then hanging (no torque)
   t.qvel = t.qacc = {0.0, 0.0};
-  t = with_torques(t);
+  t = with_torques(t).trajectory;
   std::string worst;
   const auto share = torque_shares(m.get(), limits(5), t, &worst);
   CHECK(share[0] == Approx(kMass * kGravity * kLength / (0.8 * 5)));
@@ -84,21 +84,21 @@ TEST_CASE("torque shares are the feed-forward torque over the allowed torque", "
 TEST_CASE("a motion within the torque limit is left as it is", "[torque_limit]") {
   const ModelPtr m = pendulum();
   const JointTrajectory shaped = sway_with_flick(m.get());
-  JointTrajectory balanced = with_torques(shaped);
+  Balanced balanced = with_torques(shaped);
   const auto r = limit_torque(m.get(), limits(100), shaped, with_torques, balanced);
   CHECK(r.passes == 0);
   CHECK(r.gain.empty());  // all 1
-  CHECK(balanced.qpos == shaped.qpos);
+  CHECK(balanced.trajectory.qpos == shaped.qpos);
 }
 
 TEST_CASE("a flick over the torque limit is scaled down there only", "[torque_limit]") {
   const ModelPtr m = pendulum();
   const JointTrajectory shaped = sway_with_flick(m.get());
-  JointTrajectory balanced = with_torques(shaped);
+  Balanced balanced = with_torques(shaped);
   // The flick needs up to about m l^2 (2 pi 4)^2 0.3 = 47 N m, the sway
   // under 3 N m.
   const HardwareLimits hw = limits(40);  // 32 N m allowed
-  const auto shares_before = torque_shares(m.get(), hw, balanced);
+  const auto shares_before = torque_shares(m.get(), hw, balanced.trajectory);
   const double before = *std::max_element(shares_before.begin(), shares_before.end());
   REQUIRE(before > 1.3);
   const auto r = limit_torque(m.get(), hw, shaped, with_torques, balanced);
@@ -106,7 +106,7 @@ TEST_CASE("a flick over the torque limit is scaled down there only", "[torque_li
   CHECK(r.peak_share_after <= 0.97);
   CHECK(r.min_gain < 0.8);
   CHECK(r.min_gain > 0.25);
-  const auto share = torque_shares(m.get(), hw, balanced);
+  const auto share = torque_shares(m.get(), hw, balanced.trajectory);
   CHECK(*std::max_element(share.begin(), share.end()) == Approx(r.peak_share_after));
   // The gain per frame is the one the motion was scaled by: the hinge's
   // swing about the mean of the motion shaped, after over before.
@@ -118,14 +118,15 @@ TEST_CASE("a flick over the torque limit is scaled down there only", "[torque_li
     const double before = shaped.qpos[static_cast<size_t>(f)] - mean;
     if (std::abs(before) > 1e-3)
       REQUIRE(r.gain[static_cast<size_t>(f)] ==
-              Approx((balanced.qpos[static_cast<size_t>(f)] - mean) / before).margin(1e-9));
+              Approx((balanced.trajectory.qpos[static_cast<size_t>(f)] - mean) / before).margin(1e-9));
   }
   // Away from the flick (the gain eases over about 0.6 s), the dance is kept
   // about its mean, untouched.
   for (int f = 0; f < shaped.frames; ++f) {
     const double s = f / kRate;
     if (s < 3.2 || s > 5.3)
-      REQUIRE(balanced.qpos[static_cast<size_t>(f)] == Approx(shaped.qpos[static_cast<size_t>(f)]).margin(1e-12));
+      REQUIRE(balanced.trajectory.qpos[static_cast<size_t>(f)] ==
+              Approx(shaped.qpos[static_cast<size_t>(f)]).margin(1e-12));
   }
 }
 
@@ -143,11 +144,11 @@ ModelPtr two_pendulums() {
   return load_model(path.string());
 }
 
-JointTrajectory two_with_torques(JointTrajectory t) {
+Balanced two_with_torques(JointTrajectory t) {
   t.tau_ff.resize(static_cast<size_t>(2 * t.frames));
   for (size_t i = 0; i < t.tau_ff.size(); ++i)
     t.tau_ff[i] = kMass * kLength * kLength * t.qacc[i] + kMass * kGravity * kLength * std::cos(t.qpos[i]);
-  return t;
+  return {t, {}};
 }
 
 // Joint `flicking` hangs swaying with the flick (as sway_with_flick); the
@@ -172,12 +173,13 @@ TEST_CASE("the arms' and head's joints have a gain of their own, asked by their 
   const std::vector<int> arm = {m->jnt_qposadr[1]};
   for (int flicking = 0; flicking < 2; ++flicking) {
     const JointTrajectory shaped = one_flicks(m.get(), flicking);
-    JointTrajectory balanced = two_with_torques(shaped);
+    Balanced balanced = two_with_torques(shaped);
     const auto r = limit_torque(m.get(), hw, shaped, two_with_torques, balanced, nullptr, arm);
     CHECK(r.peak_share_after <= 0.97);
     const int still = 1 - flicking;  // the joint under the limit: exactly as shaped
     for (int f = 0; f < shaped.frames; ++f)
-      REQUIRE(balanced.qpos[static_cast<size_t>(2 * f + still)] == shaped.qpos[static_cast<size_t>(2 * f + still)]);
+      REQUIRE(balanced.trajectory.qpos[static_cast<size_t>(2 * f + still)] ==
+              shaped.qpos[static_cast<size_t>(2 * f + still)]);
     if (flicking == 0) {  // the body's flick: its gain lowered, the arm's left at 1
       CHECK(r.min_gain < 0.8);
       CHECK(r.arms_and_head_gain.empty());
@@ -193,7 +195,7 @@ TEST_CASE("a flick far over the torque limit is not frozen into passing: the gai
           "[torque_limit]") {
   const ModelPtr m = pendulum();
   const JointTrajectory shaped = sway_with_flick(m.get());
-  JointTrajectory balanced = with_torques(shaped);
+  Balanced balanced = with_torques(shaped);
   const auto r = limit_torque(m.get(), limits(10), shaped, with_torques, balanced);  // 8 N m allowed: x6 over
   CHECK(r.min_gain == Approx(0.25));
   CHECK(r.peak_share_after > 1);  // left for the check to fail
@@ -211,11 +213,11 @@ TEST_CASE("a peak that a lower amplitude does not lower is left to the check, th
   };
   const double danced = swing(shaped);
   const auto balance = [&](const JointTrajectory& t) {
-    JointTrajectory b = with_torques(t);
-    b.tau_ff[static_cast<size_t>(2 * kRate)] += 40 * danced / swing(t);
+    Balanced b = with_torques(t);
+    b.trajectory.tau_ff[static_cast<size_t>(2 * kRate)] += 40 * danced / swing(t);
     return b;
   };
-  JointTrajectory balanced = balance(shaped);
+  Balanced balanced = balance(shaped);
   const auto r = limit_torque(m.get(), limits(40), shaped, balance, balanced);  // 32 N m allowed
   REQUIRE(r.peak_share_before > 1.2);
   CHECK(r.passes == 4);  // each pass lowered the gain and found the peak higher
@@ -223,8 +225,25 @@ TEST_CASE("a peak that a lower amplitude does not lower is left to the check, th
   CHECK(r.peak_share_after == r.peak_share_before);
   CHECK(r.gain.empty());
   CHECK(r.min_gain == 1);
-  CHECK(balanced.qpos == shaped.qpos);
-  CHECK(balanced.tau_ff == balance(shaped).tau_ff);
+  CHECK(balanced.trajectory.qpos == shaped.qpos);
+  CHECK(balanced.trajectory.tau_ff == balance(shaped).trajectory.tau_ff);
+}
+
+TEST_CASE("the torque limit stops where its gain no longer changes", "[torque_limit]") {
+  // A stand-in needing 10 N m at every frame whatever the motion, 8 allowed:
+  // the gain x (0.95 / 1.25)^2 a pass, 0.58, 0.33, then its floor 0.25; a
+  // fourth pass would dance the third again.
+  const ModelPtr m = pendulum();
+  const JointTrajectory shaped = sway_with_flick(m.get());
+  const auto balance = [](const JointTrajectory& t) {
+    Balanced b = with_torques(t);
+    std::fill(b.trajectory.tau_ff.begin(), b.trajectory.tau_ff.end(), 10.0);
+    return b;
+  };
+  Balanced balanced = balance(shaped);
+  const auto r = limit_torque(m.get(), limits(10), shaped, balance, balanced);
+  CHECK(r.passes == 3);
+  CHECK(r.kept_pass == 0);  // none lowered the peak
 }
 
 TEST_CASE("the torque limit keeps the pass with the lowest peak, not the last", "[torque_limit]") {
@@ -233,20 +252,22 @@ TEST_CASE("the torque limit keeps the pass with the lowest peak, not the last", 
   const ModelPtr m = pendulum();
   const JointTrajectory shaped = sway_with_flick(m.get());
   const std::vector<double> spike_nm{40, 36, 34, 38, 39};  // by call: the dance given, then passes 1-4
-  std::vector<JointTrajectory> made;
+  std::vector<Balanced> made;
   const auto balance = [&](const JointTrajectory& t) {
-    JointTrajectory b = with_torques(t);
-    b.tau_ff[static_cast<size_t>(2 * kRate)] = spike_nm.at(made.size());
+    Balanced b = with_torques(t);
+    b.trajectory.tau_ff[static_cast<size_t>(2 * kRate)] = spike_nm.at(made.size());
+    b.zmp.passes = static_cast<int>(made.size());  // which call made it
     made.push_back(b);
     return b;
   };
-  JointTrajectory balanced = balance(shaped);
+  Balanced balanced = balance(shaped);
   const auto r = limit_torque(m.get(), limits(40), shaped, balance, balanced, nullptr, {}, 0.95, 4, 0.01);
   REQUIRE(r.passes == 4);
   CHECK(r.kept_pass == 2);
   CHECK(r.peak_share_after == Approx(34 / 32.0));
-  CHECK(balanced.qpos == made[2].qpos);
-  CHECK(balanced.tau_ff == made[2].tau_ff);
+  CHECK(balanced.trajectory.qpos == made[2].trajectory.qpos);
+  CHECK(balanced.trajectory.tau_ff == made[2].trajectory.tau_ff);
+  CHECK(balanced.zmp.passes == 2);  // the balance filter's result travels with its trajectory
   CHECK(r.min_gain < 1);
 }
 
@@ -277,17 +298,17 @@ TEST_CASE("stepping: the torque limit scales the pelvis's sway about the feet an
     for (int f = 0; f < t.frames; ++f)
       t.tau_ff[static_cast<size_t>(f * nu)] =
           10 * std::abs(t.qpos[static_cast<size_t>(f * nq + qa + 1)] - y0) / m->actuator_gear[0];
-    return t;
+    return Balanced{t, {}};
   };
-  JointTrajectory balanced = balance(shaped);
+  Balanced balanced = balance(shaped);
   const auto res = limit_torque(m, limits(0.0625), shaped, balance, balanced, &track);
   REQUIRE(res.min_gain < 0.9);
   double widest_before = 0, widest_after = 0;
   for (int f = 0; f < shaped.frames; ++f) {
     const size_t x = static_cast<size_t>(f * nq + qa);
-    CHECK(balanced.qpos[x] == Approx(shaped.qpos[x]).margin(1e-9));  // the travel kept
+    CHECK(balanced.trajectory.qpos[x] == Approx(shaped.qpos[x]).margin(1e-9));  // the travel kept
     widest_before = std::max(widest_before, std::abs(shaped.qpos[x + 1] - y0));
-    widest_after = std::max(widest_after, std::abs(balanced.qpos[x + 1] - y0));
+    widest_after = std::max(widest_after, std::abs(balanced.trajectory.qpos[x + 1] - y0));
   }
   CHECK(widest_after < 0.9 * widest_before);  // the sway scaled
 }
