@@ -405,12 +405,6 @@ ArmsAndHead arms_and_head_apart(const Morphology& robot, bool stepping) {
   return {stepping ? arm_and_head_qpos(robot) : std::vector<int>{}, {}};
 }
 
-void scale_amplitude(const mjModel* m, JointTrajectory& tr, double k, const FootTrack* steps,
-                     const ArmsAndHead* arms_and_head) {
-  if (tr.frames == 0 || (k == 1 && !(arms_and_head && !arms_and_head->gain.empty()))) return;
-  scale_amplitude(m, tr, std::vector<double>(static_cast<size_t>(tr.frames), k), steps, arms_and_head);
-}
-
 void scale_amplitude(const mjModel* m, JointTrajectory& tr, const std::vector<double>& gain, const FootTrack* steps,
                      const ArmsAndHead* arms_and_head) {
   const int nq = m->nq, n = tr.frames;
@@ -875,10 +869,11 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
   // Planted: the soles' friction used per frame (21y), and the ZMP, as last measured.
   const SoleFriction soles = steps ? SoleFriction{} : sole_friction(model, opt.friction_share);
   std::vector<double> use;
-  std::vector<Eigen::Vector2d> zmp, beyond;  // beyond: the excess over each frame's margin target
+  // beyond: the ZMP's excess over each frame's margin target, the error
+  // planted's passes correct; error: stepping's, (21c) and (21g).
+  std::vector<Eigen::Vector2d> zmp, beyond, error;
   // An undefined ZMP counts as outside (no shift of the pelvis brings it in).
-  auto measure = [&](const JointTrajectory& t, std::vector<Eigen::Vector2d>& excess, double& min_margin,
-                     double& outside) {
+  auto measure = [&](const JointTrajectory& t, double& min_margin, double& outside) {
     const BaseWrenches wrenches = base_wrenches(m, t);
     zmp = zmps_of(wrenches, floor_z);
     if (!steps) use = friction_use_of(soles, wrenches, floor_z);
@@ -888,17 +883,16 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       min_margin = margin_m, res.worst_at_s = static_cast<double>(f) * dt;
       res.worst_load_share = wrenches.frames[f].force.z() / wrenches.weight;
     };
-    excess.resize(zmp.size());
     beyond.assign(zmp.size(), Eigen::Vector2d::Zero());
     for (size_t f = 0; f < zmp.size(); ++f) {
       if (!zmp[f].allFinite()) {
-        outside += dt, res.zmp_undefined_s += dt, excess[f].setZero();
+        outside += dt, res.zmp_undefined_s += dt;
         continue;
       }
       const auto& h = steps ? frames.hull[f] : hull;
       // No sole in stance (a gap in the schedule): nothing holds the ZMP, no amplitude brings it in.
       if (steps && h.size() < 3) {
-        outside += dt, worst(f, -INFINITY), excess[f].setZero();
+        outside += dt, worst(f, -INFINITY);
         continue;
       }
       const double mg = polygon_margin(h, zmp[f]);
@@ -906,19 +900,18 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       worst(f, steps ? mg - frames.margin[f] + margin : mg);
       if (mg < 0) outside += dt;
       beyond[f] = clamp_into(h, steps ? frames.margin[f] : margin, zmp[f]) - zmp[f];
-      if (!steps) excess[f] = beyond[f];
     }
     if (!steps) return;
     const auto ref = step_reference(frames, transfer, zmp);  // (21c): not only the excess
     // (21g): the moment to correct is f_z e; the COM's weight m g makes it.
+    error.resize(zmp.size());
     for (size_t f = 0; f < zmp.size(); ++f)
-      excess[f] =
+      error[f] =
           ref[f].allFinite() && zmp[f].allFinite()
               ? Eigen::Vector2d((ref[f] - zmp[f]) * std::min(1.0, wrenches.frames[f].force.z() / wrenches.weight))
               : Eigen::Vector2d::Zero();
   };
-  std::vector<Eigen::Vector2d> excess;
-  measure(tr, excess, res.zmp_margin_before_m, res.outside_before_s);
+  measure(tr, res.zmp_margin_before_m, res.outside_before_s);
   if (!steps) res.friction_use_before = *std::max_element(use.begin(), use.end());
   const JointTrajectory original = tr;
   const ArmsAndHead arms_and_head = arms_and_head_apart(robot, steps != nullptr);  // at the amplitude asked
@@ -949,54 +942,50 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     res.amplitude = *std::min_element(gain.begin(), gain.end());
     res.mean_amplitude = std::accumulate(gain.begin(), gain.end(), 0.0) / tr.frames;
     res.passes = 0;
-    measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
+    measure(tr, res.zmp_margin_after_m, res.outside_after_s);
     ComSensitivity com_gain;  // stepping (21f), when a pass will use it
     if (steps && opt.passes > 0 && res.zmp_margin_after_m < margin - 1e-4) {
       com_gain = com_sensitivity(model, tr, *steps, opt.sensitivity_delta_m);
       smooth_sensitivity(com_gain, static_cast<int>(std::lround(std::sqrt(z_com / 9.81) * tr.rate_hz / 2)));
     }
     std::vector<double> total_x(static_cast<size_t>(tr.frames), 0.0), total_y = total_x;
-    struct {
+    // A pass's state: stepping, the best pass's (the one danced); planted,
+    // the last's (a pass made worse is undone).
+    struct PassState {
       JointTrajectory tr;
       BalanceFilterResult res;
       std::vector<double> x, y;
       std::vector<Eigen::Vector2d> zmp, beyond;  // what the ladder reads of the pass
-    } best{steps ? tr : JointTrajectory{},
-           res,
-           total_x,
-           total_y,
-           steps ? zmp : std::vector<Eigen::Vector2d>{},
-           steps ? beyond : std::vector<Eigen::Vector2d>{}};
+      std::vector<double> use;
+    };
+    std::optional<PassState> best;
+    if (steps) best = PassState{tr, res, total_x, total_y, zmp, beyond, {}};
     for (int pass = 0; pass < opt.passes && res.zmp_margin_after_m < margin - 1e-4; ++pass) {
-      std::vector<double> ex(excess.size()), ey(excess.size());
-      for (size_t f = 0; f < excess.size(); ++f) ex[f] = excess[f].x(), ey[f] = excess[f].y();
+      const std::vector<Eigen::Vector2d>& e = steps ? error : beyond;
+      std::vector<double> ex(e.size()), ey(e.size());
+      for (size_t f = 0; f < e.size(); ++f) ex[f] = e[f].x(), ey[f] = e[f].y();
       auto dx = solve_cart_table(ex, k), dy = solve_cart_table(ey, k);
       if (steps) pelvis_shift_of(com_gain, opt.min_com_gain, dx, dy);  // (21f): the COM's correction, not the pelvis's
-      const JointTrajectory last = tr;
+      std::optional<PassState> last;
+      if (!steps) last = PassState{tr, res, {}, {}, zmp, beyond, use};
       for (int f = 0; f < tr.frames; ++f) {
         tr.qpos[static_cast<size_t>(f * nq + qa)] += dx[static_cast<size_t>(f)];
         tr.qpos[static_cast<size_t>(f * nq + qa + 1)] += dy[static_cast<size_t>(f)];
         total_x[static_cast<size_t>(f)] += dx[static_cast<size_t>(f)],
             total_y[static_cast<size_t>(f)] += dy[static_cast<size_t>(f)];
       }
-      const double last_margin = res.zmp_margin_after_m, last_outside = res.outside_after_s,
-                   last_undefined = res.zmp_undefined_s, last_at = res.worst_at_s, last_load = res.worst_load_share;
-      const auto last_excess = excess, last_beyond = beyond, last_zmp = zmp;
-      const auto last_use = use;
       plant_feet(model, tr, steps);  // also refreshes qvel and qacc
-      measure(tr, excess, res.zmp_margin_after_m, res.outside_after_s);
-      if (steps && res.zmp_margin_after_m > best.res.zmp_margin_after_m)
-        best = {tr, res, total_x, total_y, zmp, beyond};
+      measure(tr, res.zmp_margin_after_m, res.outside_after_s);
+      if (steps && res.zmp_margin_after_m > best->res.zmp_margin_after_m)
+        best = PassState{tr, res, total_x, total_y, zmp, beyond, {}};
       if (steps) {  // the reference moves with the ZMP: a worse pass is gone on from, the best kept
         res.passes = pass + 1;
         continue;
       }
-      if (res.zmp_margin_after_m <
-          last_margin) {  // the legs' re-solve made it worse (an IK branch change): keep the last
-        tr = last;
-        res.zmp_margin_after_m = last_margin, res.outside_after_s = last_outside, res.zmp_undefined_s = last_undefined;
-        res.worst_at_s = last_at, res.worst_load_share = last_load;
-        excess = last_excess, beyond = last_beyond, zmp = last_zmp, use = last_use;
+      // The legs' re-solve made it worse (an IK branch change): keep the last.
+      if (res.zmp_margin_after_m < last->res.zmp_margin_after_m) {
+        tr = std::move(last->tr), res = last->res;
+        beyond = std::move(last->beyond), zmp = std::move(last->zmp), use = std::move(last->use);
         for (int f = 0; f < tr.frames; ++f)
           total_x[static_cast<size_t>(f)] -= dx[static_cast<size_t>(f)],
               total_y[static_cast<size_t>(f)] -= dy[static_cast<size_t>(f)];
@@ -1004,10 +993,10 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       }
       res.passes = pass + 1;
     }
-    if (steps && best.res.zmp_margin_after_m > res.zmp_margin_after_m) {
+    if (steps && best->res.zmp_margin_after_m > res.zmp_margin_after_m) {
       const int passes = res.passes;
-      tr = std::move(best.tr), res = best.res, total_x = std::move(best.x), total_y = std::move(best.y);
-      zmp = std::move(best.zmp), beyond = std::move(best.beyond);
+      tr = std::move(best->tr), res = best->res, total_x = std::move(best->x), total_y = std::move(best->y);
+      zmp = std::move(best->zmp), beyond = std::move(best->beyond);
       res.passes = passes;
     }
     // The pelvis shift, against what the feet allow (21d): beyond it the dance is too big for the feet.

@@ -117,15 +117,12 @@ struct ArmsAndHead {
 ArmsAndHead arms_and_head_apart(const Morphology& robot, bool stepping);
 // The motion scaled about its mean pose (joint space: hinge and slide
 // offsets, the root's position; the root's orientation towards its mean)
-// by `amplitude`, timing kept; then qvel and qacc recomputed.
-// Stepping (`steps`, the feet's targets per frame): the root's horizontal
-// path and its yaw are scaled about the feet's instead (pelvis_about_feet):
-// the steps' travel and turns kept, the sway and twist about them scaled.
-void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, double amplitude, const FootTrack* steps = nullptr,
-                     const ArmsAndHead* arms_and_head = nullptr);
-// The same with a gain per frame (frames values in (0, 1]): the motion kept
-// where the gain is 1, scaled down where it is lower. `arms_and_head`
-// (either overload) by their own gain.
+// by a gain per frame (frames values in (0, 1]: the motion kept where it
+// is 1), timing kept; then qvel and qacc recomputed. Stepping (`steps`,
+// the feet's targets per frame): the root's horizontal path and its yaw
+// are scaled about the feet's instead (pelvis_about_feet): the steps'
+// travel and turns kept, the sway and twist about them scaled.
+// `arms_and_head` by their own gain.
 void scale_amplitude(const mjModel* m, JointTrajectory& trajectory, const std::vector<double>& gain,
                      const FootTrack* steps = nullptr, const ArmsAndHead* arms_and_head = nullptr);
 // The root's horizontal place and its yaw (unwrapped) per frame (empty

@@ -144,6 +144,12 @@ TEST_CASE("A sway too big for the feet is danced smaller until the ZMP fits", "[
 
 namespace {
 // The sway with the left shoulder swinging 0.6 rad at 1.5 Hz; its joint's qpos address.
+// The whole trajectory scaled by one gain.
+void scale_uniformly(const mjModel* m, JointTrajectory& tr, double k, const FootTrack* steps = nullptr,
+                     const ArmsAndHead* arms_and_head = nullptr) {
+  scale_amplitude(m, tr, std::vector<double>(static_cast<size_t>(tr.frames), k), steps, arms_and_head);
+}
+
 std::pair<JointTrajectory, int> sway_and_swing(const Mini& r, double seconds, double amplitude, double hz) {
   JointTrajectory tr = sway(r, seconds, amplitude, hz);
   const int shoulder = r.m->jnt_qposadr[mj_name2id(r.m.get(), mjOBJ_JOINT, "l_shoulder_pitch")];
@@ -184,11 +190,11 @@ TEST_CASE("Stepping's scaling leaves the arms and the head as danced, or scales 
   const ArmsAndHead apart = arms_and_head_apart(r.mo, true);
   REQUIRE(arms_and_head_apart(r.mo, false).qpos.empty());  // planted: scaled with the body
   JointTrajectory kept = tr, own = tr, whole = tr, arms = tr;
-  scale_amplitude(r.m.get(), kept, 0.5, &still, &apart);
+  scale_uniformly(r.m.get(), kept, 0.5, &still, &apart);
   const ArmsAndHead at_08{apart.qpos, std::vector<double>(static_cast<size_t>(tr.frames), 0.8)};
-  scale_amplitude(r.m.get(), own, 0.5, &still, &at_08);
-  scale_amplitude(r.m.get(), whole, 0.5, &still);
-  scale_amplitude(r.m.get(), arms, 0.8, &still);
+  scale_uniformly(r.m.get(), own, 0.5, &still, &at_08);
+  scale_uniformly(r.m.get(), whole, 0.5, &still);
+  scale_uniformly(r.m.get(), arms, 0.8, &still);
   for (int f = 0; f < tr.frames; ++f) {
     const size_t at = static_cast<size_t>(f * r.m->nq);
     for (int c = 0; c < r.m->nq; ++c) {
@@ -577,7 +583,7 @@ TEST_CASE("Stepping: the amplitude scales the pelvis's sway about the feet's tra
     }
   }
   const JointTrajectory original = tr;
-  scale_amplitude(r.m.get(), tr, 0.5, &travelling);
+  scale_uniformly(r.m.get(), tr, 0.5, &travelling);
   double mean_y = 0;
   for (int f = 0; f < tr.frames; ++f) mean_y += original.qpos[static_cast<size_t>(f * r.m->nq + qa + 1)] / tr.frames;
   for (int f = 0; f < tr.frames; f += 7) {
@@ -587,8 +593,8 @@ TEST_CASE("Stepping: the amplitude scales the pelvis's sway about the feet's tra
   }
   // With the feet still, the pelvis is scaled about its mean, as planted.
   JointTrajectory about_still = original, about_mean = original;
-  scale_amplitude(r.m.get(), about_still, 0.5, &still);
-  scale_amplitude(r.m.get(), about_mean, 0.5);
+  scale_uniformly(r.m.get(), about_still, 0.5, &still);
+  scale_uniformly(r.m.get(), about_mean, 0.5);
   double worst = 0;
   for (size_t i = 0; i < about_mean.qpos.size(); ++i)
     worst = std::max(worst, std::abs(about_still.qpos[i] - about_mean.qpos[i]));
@@ -616,7 +622,7 @@ TEST_CASE("Stepping: the amplitude scales the pelvis's twist about the feet's tu
   }
   double mean_twist = 0;
   for (int f = 0; f < tr.frames; ++f) mean_twist += twist(f / tr.rate_hz) / tr.frames;
-  scale_amplitude(r.m.get(), tr, 0.5, &turning);
+  scale_uniformly(r.m.get(), tr, 0.5, &turning);
   for (int f = 0; f < tr.frames; f += 7) {
     const double t = f / tr.rate_hz;
     const double* w = &tr.qpos[static_cast<size_t>(f * r.m->nq + qa)];
