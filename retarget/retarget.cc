@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 
 #include "retarget/configuration.h"
@@ -366,25 +367,62 @@ double step_lift_m(const Morphology& robot) {
   return 0.08 * (robot.segment_lengths[tga::kLeftKnee] + robot.segment_lengths[tga::kLeftAnkle]);
 }
 
+namespace {
+
+// fade_in_out's weight `frames` frames from the end it fades from: a
+// quintic smooth step over `fade` frames.
+double fade_weight(int frames, int fade) {
+  if (frames >= fade) return 1;
+  const double s = std::max(0, frames) / static_cast<double>(fade);
+  return s * s * s * (10 - 15 * s + 6 * s * s);
+}
+
+// The schedule faded as the motion is (docs/method.md s.8.4, Foot targets):
+// a stance's footprint moved towards the foot's first by the fade in's
+// weight at its landing, towards its last by the fade out's at its lift-off,
+// so a foot on the floor stays put. The first and last stances, where the
+// dance starts and ends, stay where they are.
+ContactSchedule faded_schedule(const ContactSchedule& steps, const std::function<double(double)>& fade_in,
+                               const std::function<double(double)>& fade_out) {
+  ContactSchedule out = steps;
+  for (auto& stances : out.feet) {
+    if (stances.size() < 3) continue;
+    const Footprint first = stances.front().footprint, last = stances.back().footprint;
+    const auto towards = [](const Footprint& end, double w, Footprint& p) {
+      p.at = end.at + w * (p.at - end.at), p.yaw_rad = end.yaw_rad + w * (p.yaw_rad - end.yaw_rad);
+    };
+    for (size_t k = 1; k + 1 < stances.size(); ++k) {
+      towards(first, fade_in(stances[k].start_s), stances[k].footprint);
+      towards(last, fade_out(stances[k].end_s), stances[k].footprint);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 FootTrack foot_track(const ContactSchedule& steps, const JointTrajectory& tr, double lift_m, double fade_s) {
-  FootTrack track(static_cast<size_t>(tr.frames));
-  for (int f = 0; f < tr.frames; ++f)
-    for (size_t side = 0; side < 2; ++side)
-      track[static_cast<size_t>(f)][side] = foot_pose(steps.feet[side], tr.start_s + f / tr.rate_hz, lift_m);
-  // Faded as fade_in_out fades the motion: the same weights.
   const int n = tr.frames, fade = std::min(n / 2, static_cast<int>(std::lround(fade_s * tr.rate_hz)));
-  if (fade < 2) return track;
-  const auto first = track.front(), last = track.back();
-  for (int i = 0; i < fade; ++i) {
-    const double s = static_cast<double>(i) / fade, w = s * s * s * (10 - 15 * s + 6 * s * s);
-    for (auto [frame, end] : {std::pair{i, &first}, std::pair{n - 1 - i, &last}})
-      for (size_t side = 0; side < 2; ++side) {
-        FootPose& p = track[static_cast<size_t>(frame)][side];
-        const FootPose& e = (*end)[side];
-        p.footprint.at = e.footprint.at + w * (p.footprint.at - e.footprint.at);
-        p.footprint.yaw_rad = e.footprint.yaw_rad + w * (p.footprint.yaw_rad - e.footprint.yaw_rad);
-        p.lift_m *= w;
+  const auto frame = [&](double t) { return static_cast<int>(std::lround((t - tr.start_s) * tr.rate_hz)); };
+  const auto fade_in = [&](double t) { return fade < 2 ? 1.0 : fade_weight(frame(t), fade); };
+  const auto fade_out = [&](double t) { return fade < 2 ? 1.0 : fade_weight(n - 1 - frame(t), fade); };
+  const ContactSchedule faded = faded_schedule(steps, fade_in, fade_out);
+  FootTrack track(static_cast<size_t>(n));
+  for (size_t side = 0; side < 2; ++side) {
+    const auto& stances = faded.feet[side];
+    size_t next = 0;  // the first stance after t
+    for (int f = 0; f < n; ++f) {
+      const double t = tr.start_s + f / tr.rate_hz;
+      while (next < stances.size() && stances[next].start_s <= t) ++next;
+      FootPose p = foot_pose(stances, t, lift_m);
+      // A swing lifts as far as the body's weight shift is faded, at its
+      // middle: a full lift where the body barely shifts falls.
+      if (!p.stance && next > 0 && next < stances.size()) {
+        const double middle = 0.5 * (stances[next - 1].end_s + stances[next].start_s);
+        p.lift_m *= fade_in(middle) * fade_out(middle);
       }
+      track[static_cast<size_t>(f)][side] = p;
+    }
   }
   return track;
 }

@@ -101,8 +101,9 @@ ContactSchedule dance_steps(const RobotModel& robot, const tga::KeyPoses& keys, 
 // How high a swing lifts the foot: a few cm for a human-sized leg.
 double step_lift_m(const Morphology& robot);
 // Each foot's pose at every frame of a trajectory (left, right): the
-// schedule's, faded from the first and to the last frame's over fade_s as
-// fade_in_out fades the motion.
+// schedule's, faded over fade_s with fade_in_out's weights step by step (a
+// stance's footprint by the weight at its landing or lift-off, a swing's
+// lift by the weight at its middle): a foot on the floor never slides.
 using FootTrack = std::vector<std::array<FootPose, 2>>;
 struct JointTrajectory;
 FootTrack foot_track(const ContactSchedule& steps, const JointTrajectory& trajectory, double lift_m, double fade_s);

@@ -488,3 +488,40 @@ TEST_CASE("The check's foot slip: a step re-anchors the swing foot, a dragged st
   CHECK(swing_slip == 0);                          // the step moved the foot 50 mm: no slip
   CHECK(drag_slip == Approx(0.02).margin(0.002));  // over the check's 10 mm bound
 }
+
+TEST_CASE("The fade moves no foot on the floor: a stance faded by the weight at its landing and lift-off",
+          "[retarget][steps]") {
+  // 4 s at 100 Hz faded over 1.5 s at each end: the left foot steps 0.2 m
+  // forward (landing at 0.8 s, in the fade in) and on to 0.3 m (lifting
+  // off at 2.8 s, in the fade out); the right foot stands.
+  JointTrajectory tr;
+  tr.rate_hz = 100, tr.frames = 401;
+  ContactSchedule c;
+  const auto stance = [](double start, double end, double x, double y) {
+    Stance s;
+    s.start_s = start, s.end_s = end, s.footprint.at = Eigen::Vector2d(x, y);
+    return s;
+  };
+  c.feet[0] = {stance(0, 0.5, 0, 0.1), stance(0.8, 2.8, 0.2, 0.1), stance(3.1, 4, 0.3, 0.1)};
+  c.feet[1] = {stance(0, 4, 0, -0.1)};
+  const double lift = 0.02;
+  const FootTrack track = foot_track(c, tr, lift, 1.5);
+  // fade_in_out's weight, frames from the end it fades from (150 frames).
+  const auto w = [](int frames) {
+    const double s = std::min(1.0, frames / 150.0);
+    return s * s * s * (10 - 15 * s + 6 * s * s);
+  };
+  const double in = w(80), out = w(400 - 280);
+  const double middle_x = 0.3 + out * (in * 0.2 - 0.3);
+  for (int f = 80; f <= 280; ++f) {
+    const FootPose& p = track[static_cast<size_t>(f)][0];
+    CHECK(p.stance);
+    CHECK(p.footprint.at.x() == Approx(middle_x).margin(1e-12));  // a per-frame fade slid it 94 mm
+  }
+  CHECK(track.front()[0].footprint.at.x() == 0);
+  CHECK(track.back()[0].footprint.at.x() == Approx(0.3));
+  for (const auto& feet : track) CHECK(feet[1].footprint.at == Eigen::Vector2d(0, -0.1));
+  // The first swing (0.5-0.8 s) lifts as far as the fade in weighs its middle.
+  CHECK(track[65][0].lift_m == Approx(lift * w(65)));
+  CHECK(track[295][0].lift_m == Approx(lift * w(400 - 295)));
+}
