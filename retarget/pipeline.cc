@@ -190,6 +190,16 @@ void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
   }
 }
 
+void note_speed_excess(const SpeedExcess& e, double limit_rad_s, TrajectoryFile& file) {
+  if (e.joints_over == 0) return;
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "joint speed: %d hinges over the %.2f rad/s the dance is kept under, %.2f s in all; the fastest %s, "
+                "%.2f rad/s at %.2f s (TARGET NOT MET: the legs' re-solve onto the feet moves them faster)",
+                e.joints_over, limit_rad_s, e.joint_seconds_over, e.fastest_joint.c_str(), e.peak_rad_s, e.peak_at_s);
+  file.scaled.emplace_back(buf);
+}
+
 }  // namespace
 
 void note_amplitude_kept(const BalanceFilterResult& zmp, const std::vector<double>& torque_gain,
@@ -336,6 +346,9 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.trajectory = std::move(balanced.trajectory), f.zmp = balanced.zmp;
   note_amplitude_kept(f.zmp, torque_gain, arms_and_head_gain, f);
   f.scaled = f.trajectory.scaled;
+  // Measured on what is written: the legs' re-solve moved them after the limit.
+  run.speed = speed_excess(robot, f.trajectory, velocity_limit);
+  note_speed_excess(run.speed, velocity_limit, f);
   f.min_com_margin_mm = poses.empty() || std::isnan(poses.front().com_margin_m) ? NAN : INFINITY;  // planted only
   for (const auto& p : poses) {
     for (int j = 0; j < tga::kTga20JointCount; ++j) {

@@ -63,6 +63,8 @@ struct RetargetRun {
   FootMode mode = FootMode::planted;  // the mode danced (the request's, or the one chosen)
   ContactSchedule steps;              // stepping: the dance's steps
   double step_lift_m = 0;             // stepping: how high a swing lifts the foot
+  SpeedExcess speed;                  // the written trajectory's hinges over the velocity limit
+  bool speed_kept() const { return speed.joints_over == 0; }
 };
 
 // The amplitude kept (docs/formats.md, the trajectory's report): per

@@ -534,6 +534,24 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
   return tr;
 }
 
+SpeedExcess speed_excess(const Morphology& robot, const JointTrajectory& tr, double limit_rad_s) {
+  SpeedExcess out;
+  const size_t nv = tr.frames > 0 ? tr.qvel.size() / static_cast<size_t>(tr.frames) : 0;
+  for (const auto& jt : robot.joints) {
+    if (jt.type != mjJNT_HINGE) continue;
+    int over = 0;
+    for (int f = 0; f < tr.frames; ++f) {
+      const double v = std::abs(tr.qvel[static_cast<size_t>(f) * nv + static_cast<size_t>(jt.dof)]);
+      if (v > limit_rad_s) ++over;
+      if (v > out.peak_rad_s)
+        out.peak_rad_s = v, out.peak_at_s = tr.start_s + f / tr.rate_hz, out.fastest_joint = jt.name;
+    }
+    out.joints_over += over > 0;
+    out.joint_seconds_over += over / tr.rate_hz;
+  }
+  return out;
+}
+
 namespace {
 
 // Planting is solved on this grid and splined between (docs/method.md s.8):

@@ -148,6 +148,18 @@ std::vector<int> arm_and_head_qpos(const Morphology& robot);
 JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, const std::vector<RobotKeyPose>& keys,
                                  double rate_hz, double velocity_limit_rad_s, double amplitude = 1);
 
+// The written trajectory's hinges against the speed joint_trajectory keeps
+// the dance under: the legs' re-solve onto the feet (plant_feet) and the
+// balance filter move them after it, stepping most (docs/method.md s.7,
+// Joint speed). The fastest hinge and how long the hinges spend over.
+struct SpeedExcess {
+  std::string fastest_joint;
+  double peak_rad_s = 0, peak_at_s = 0;
+  double joint_seconds_over = 0;  // summed over the hinges
+  int joints_over = 0;
+};
+SpeedExcess speed_excess(const Morphology& robot, const JointTrajectory& trajectory, double limit_rad_s);
+
 // The motion faded in from rest at the first pose and out to rest at the
 // last over `seconds` each (quintic smooth step on the offset from that
 // pose: position, velocity and acceleration continuous, zero velocity and

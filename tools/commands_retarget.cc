@@ -221,7 +221,8 @@ void add_shaping_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags
   cmd->add_flag("--no-zmp-filter", flags.no_zmp, "Planted mode without the ZMP filter (the ZMP is only measured)");
   cmd->add_flag(
       "--write-unbalanced", flags.write_unbalanced,
-      "Write the trajectory even when the ZMP target is not met (marked reached: false; exit 1 all the same)");
+      "Write the trajectory even when the ZMP or joint speed target is not met (marked: the ZMP's reached: false, "
+      "the speed's note; exit 1 all the same)");
   ranged_over_job(cmd, q, flags, "--fade", &R::fade_s, "Seconds to fade the dance in from rest and out to rest", 0.0,
                   10.0);
   over_job(flags,
@@ -261,11 +262,14 @@ int run_retarget(const RetargetRequest& q, const RetargetFlags& flags) {
   if (flags.no_zmp) request.zmp_filter = false;
   const RetargetRun run = retarget_dance(request);
   print_retarget_summary(run);
-  const bool missed = run.mode != retarget::FootMode::follow && request.zmp_filter && !run.file.zmp.reached;
+  const bool zmp_missed = run.mode != retarget::FootMode::follow && request.zmp_filter && !run.file.zmp.reached;
+  const bool missed = zmp_missed || !run.speed_kept();
   if (missed && !flags.write_unbalanced) {
     std::fprintf(stderr,
-                 "ginga: retarget: the ZMP target was not met; nothing written (--write-unbalanced writes it anyway, "
-                 "marked)\n");
+                 "ginga: retarget: the %s not met; nothing written (--write-unbalanced writes it anyway, marked)\n",
+                 zmp_missed && !run.speed_kept() ? "ZMP and joint speed targets were"
+                 : zmp_missed                    ? "ZMP target was"
+                                                 : "joint speed target was");
     return kExitCheckFailed;
   }
   write_trajectory(run, flags.out);

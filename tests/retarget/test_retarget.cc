@@ -464,3 +464,30 @@ TEST_CASE("The arms and the head are their chains' hinges: no leg joint, no spin
       "ginga_h", {"neck_yaw", "neck_pitch", "l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",
                   "l_wrist_roll", "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow", "r_wrist_roll"});
 }
+
+TEST_CASE("The written trajectory's joint speed: the fastest hinge and the time hinges spend over the limit",
+          "[retarget]") {
+  const std::string path = std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/ginga_mini.xml";
+  const ModelPtr m = load_model(path);
+  const Morphology robot = describe_robot(
+      m.get(), load_landmark_map(std::string(GINGA_SOURCE_DIR) + "/models/ginga_mini/tga_map.yaml", m.get()), path);
+  JointTrajectory tr;
+  tr.rate_hz = 100, tr.frames = 200, tr.start_s = 0.5;
+  tr.qvel.assign(static_cast<size_t>(tr.frames * m->nv), 3.0);  // every hinge at 3 rad/s
+  for (int f = 0; f < tr.frames; ++f)                           // the root's dofs at 9 (m/s, rad/s): no hinge's
+    for (int v = 0; v < 6; ++v) tr.qvel[static_cast<size_t>(f * m->nv + v)] = 9;
+  const auto dof = [&](const char* joint) { return m->jnt_dofadr[mj_name2id(m.get(), mjOBJ_JOINT, joint)]; };
+  // l_knee at -5 rad/s over frames 50-79 (0.3 s), 6 at frame 60; r_elbow at 4.5 over 10 frames.
+  for (int f = 50; f < 80; ++f) tr.qvel[static_cast<size_t>(f * m->nv + dof("l_knee"))] = f == 60 ? 6 : -5;
+  for (int f = 100; f < 110; ++f) tr.qvel[static_cast<size_t>(f * m->nv + dof("r_elbow"))] = 4.5;
+  const SpeedExcess e = speed_excess(robot, tr, 4.0);
+  CHECK(e.joints_over == 2);
+  CHECK(e.joint_seconds_over == Approx(0.3 + 0.1));
+  CHECK(e.fastest_joint == "l_knee");
+  CHECK(e.peak_rad_s == 6);
+  CHECK(e.peak_at_s == Approx(0.5 + 0.6));
+  // Within the limit: nothing over.
+  const SpeedExcess none = speed_excess(robot, tr, 6.0);
+  CHECK(none.joints_over == 0);
+  CHECK(none.joint_seconds_over == 0);
+}
