@@ -190,6 +190,19 @@ void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
   }
 }
 
+// A foot off its target by the check's penetration bound is a missed target.
+constexpr double kFeetToleranceM = 0.005;
+
+void note_feet_off_target(const FeetOffTarget& e, TrajectoryFile& file) {
+  if (e.seconds_over == 0) return;
+  char buf[240];
+  std::snprintf(buf, sizeof buf,
+                "feet: off their targets by up to %.1f mm at %.2f s, over %.0f mm for %.2f s (TARGET NOT MET: a leg "
+                "cannot put its foot there, a joint at its range end or the leg at full reach)",
+                1000 * e.worst_m, e.worst_at_s, 1000 * kFeetToleranceM, e.seconds_over);
+  file.scaled.emplace_back(buf);
+}
+
 void note_speed_excess(const SpeedExcess& e, double limit_rad_s, TrajectoryFile& file) {
   if (e.joints_over == 0) return;
   char buf[320];
@@ -349,6 +362,10 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   // Measured on what is written: the legs' re-solve moved them after the limit.
   run.speed = speed_excess(robot, f.trajectory, velocity_limit);
   note_speed_excess(run.speed, velocity_limit, f);
+  if (ro.mode != FootMode::follow) {
+    run.feet = feet_off_target(model, f.trajectory, stepping ? &track : nullptr, kFeetToleranceM);
+    note_feet_off_target(run.feet, f);
+  }
   f.min_com_margin_mm = poses.empty() || std::isnan(poses.front().com_margin_m) ? NAN : INFINITY;  // planted only
   for (const auto& p : poses) {
     for (int j = 0; j < tga::kTga20JointCount; ++j) {

@@ -64,7 +64,9 @@ struct RetargetRun {
   ContactSchedule steps;              // stepping: the dance's steps
   double step_lift_m = 0;             // stepping: how high a swing lifts the foot
   SpeedExcess speed;                  // the written trajectory's hinges over the velocity limit
+  FeetOffTarget feet;                 // its feet off their targets (not measured in follow mode)
   bool speed_kept() const { return speed.joints_over == 0; }
+  bool feet_kept() const { return feet.seconds_over == 0; }
 };
 
 // The amplitude kept (docs/formats.md, the trajectory's report): per

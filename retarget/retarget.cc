@@ -723,6 +723,21 @@ void plant_feet(const RobotModel& model, JointTrajectory& tr, const FootTrack* t
   fill_derivatives(m, tr);
 }
 
+FeetOffTarget feet_off_target(const RobotModel& model, const JointTrajectory& tr, const FootTrack* track,
+                              double tolerance_m) {
+  FeetOffTarget out;
+  const std::vector<PointTarget> planted = planted_feet(model);
+  Configuration config(model);
+  const size_t nq = static_cast<size_t>(model.m->nq);
+  for (int f = 0; f < tr.frames; ++f) {
+    const double e = foot_error(config, track ? feet_at(model, planted, (*track)[static_cast<size_t>(f)]) : planted,
+                                &tr.qpos[static_cast<size_t>(f) * nq]);
+    if (e > out.worst_m) out.worst_m = e, out.worst_at_s = tr.start_s + f / tr.rate_hz;
+    if (e > tolerance_m) out.seconds_over += 1 / tr.rate_hz;
+  }
+  return out;
+}
+
 std::vector<int> limb_joints(const RobotModel& robot, Limbs limbs) {
   const mjModel* m = robot.m;
   using Ends = std::array<std::array<int, 2>, 2>;  // per side, left first: the limb's end landmarks

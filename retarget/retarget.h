@@ -181,6 +181,16 @@ void fill_derivatives(const mjModel* m, JointTrajectory& trajectory);
 // the knee's solve jumps with every millimetre and stops at its range end.
 void plant_feet(const RobotModel& robot, JointTrajectory& trajectory, const FootTrack* track = nullptr);
 
+// How far the trajectory's feet are from plant_feet's targets (their
+// points: position and orientation), every frame: where a leg meets a
+// joint's range end the solve leaves its foot off, tilted or sliding.
+struct FeetOffTarget {
+  double worst_m = 0, worst_at_s = 0;
+  double seconds_over = 0;  // frames with a foot off by more than the tolerance asked
+};
+FeetOffTarget feet_off_target(const RobotModel& robot, const JointTrajectory& trajectory, const FootTrack* track,
+                              double tolerance_m);
+
 // The limbs' joints found from the kinematic tree, not from names: those on
 // the tree's path from the body both limbs hang from (the deepest body that
 // holds both feet, or both hands) to each foot's (hand's) bodies, the

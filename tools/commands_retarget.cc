@@ -119,6 +119,9 @@ void print_retarget_summary(const RetargetRun& run) {
     std::printf(
         "steps:      %d (the dancer's feet: stances low with the contact point settled, swings lifted %.0f mm)\n",
         run.steps.steps(), 1000 * run.step_lift_m);
+  if (run.mode != retarget::FootMode::follow && run.feet_kept())  // else its limits line says how far off
+    std::printf("feet:       on their targets within %.2f mm (the legs re-solved onto them)\n",
+                1000 * run.feet.worst_m);
   std::printf("self-contact: %d key-poses still touching after avoidance; pelvis tilt at most %.1f deg\n",
               f.self_contact_key_poses, f.max_pelvis_tilt_deg);
   std::printf("residual per landmark (mm, mean / max):\n");
@@ -221,8 +224,8 @@ void add_shaping_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags
   cmd->add_flag("--no-zmp-filter", flags.no_zmp, "Planted mode without the ZMP filter (the ZMP is only measured)");
   cmd->add_flag(
       "--write-unbalanced", flags.write_unbalanced,
-      "Write the trajectory even when the ZMP or joint speed target is not met (marked: the ZMP's reached: false, "
-      "the speed's note; exit 1 all the same)");
+      "Write the trajectory even when its ZMP, joint speed or feet target is not met (marked: the ZMP's reached: "
+      "false, the others' notes; exit 1 all the same)");
   ranged_over_job(cmd, q, flags, "--fade", &R::fade_s, "Seconds to fade the dance in from rest and out to rest", 0.0,
                   10.0);
   over_job(flags,
@@ -263,17 +266,19 @@ int run_retarget(const RetargetRequest& q, const RetargetFlags& flags) {
   const RetargetRun run = retarget_dance(request);
   print_retarget_summary(run);
   const bool zmp_missed = run.mode != retarget::FootMode::follow && request.zmp_filter && !run.file.zmp.reached;
-  const bool missed = zmp_missed || !run.speed_kept();
-  if (missed && !flags.write_unbalanced) {
+  std::string targets;  // the targets missed, in words
+  for (const auto& [missed, name] :
+       {std::pair{zmp_missed, "ZMP"}, std::pair{!run.speed_kept(), "joint speed"}, std::pair{!run.feet_kept(), "feet"}})
+    if (missed) targets += (targets.empty() ? "" : ", ") + std::string(name);
+  if (!targets.empty() && !flags.write_unbalanced) {
     std::fprintf(stderr,
-                 "ginga: retarget: the %s not met; nothing written (--write-unbalanced writes it anyway, marked)\n",
-                 zmp_missed && !run.speed_kept() ? "ZMP and joint speed targets were"
-                 : zmp_missed                    ? "ZMP target was"
-                                                 : "joint speed target was");
+                 "ginga: retarget: target not met (%s); nothing written (--write-unbalanced writes it anyway, "
+                 "marked)\n",
+                 targets.c_str());
     return kExitCheckFailed;
   }
   write_trajectory(run, flags.out);
-  return missed ? kExitCheckFailed : kExitOk;
+  return targets.empty() ? kExitOk : kExitCheckFailed;
 }
 
 }  // namespace

@@ -525,3 +525,27 @@ TEST_CASE("The fade moves no foot on the floor: a stance faded by the weight at 
   CHECK(track[65][0].lift_m == Approx(lift * w(65)));
   CHECK(track[295][0].lift_m == Approx(lift * w(400 - 295)));
 }
+
+TEST_CASE("The feet off their targets: none on the stand, a footprint moved 20 mm is 20 mm off for its frames",
+          "[retarget][steps]") {
+  const MiniRobot r;
+  JointTrajectory tr;
+  tr.rate_hz = 100, tr.frames = 50, tr.start_s = 1;
+  for (int f = 0; f < tr.frames; ++f) tr.qpos.insert(tr.qpos.end(), r.mo.stand_qpos.begin(), r.mo.stand_qpos.end());
+  const FeetOffTarget planted = feet_off_target(r.model(), tr, nullptr, 0.005);
+  CHECK(planted.worst_m < 1e-9);
+  CHECK(planted.seconds_over == 0);
+  // A track with both feet where they stand, the left's footprint 20 mm
+  // forward over frames 10-19: a pure translation, every point 20 mm off.
+  FootTrack track(static_cast<size_t>(tr.frames));
+  for (auto& feet : track)
+    for (size_t side = 0; side < 2; ++side)
+      feet[side].footprint.at = r.mo.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
+  for (int f = 10; f < 20; ++f) track[static_cast<size_t>(f)][0].footprint.at.x() += 0.02;
+  const FeetOffTarget moved = feet_off_target(r.model(), tr, &track, 0.005);
+  CHECK(moved.worst_m == Approx(0.02).margin(1e-9));
+  CHECK(moved.worst_at_s >= 1.1);
+  CHECK(moved.worst_at_s <= 1.19 + 1e-9);
+  CHECK(moved.seconds_over == Approx(0.1));
+  CHECK(feet_off_target(r.model(), tr, &track, 0.03).seconds_over == 0);
+}
