@@ -183,11 +183,12 @@ std::vector<Eigen::Vector2d> zmps_of(const BaseWrenches& w, double floor_z) {
   return out;
 }
 
-// Planted soles for (21y): points on each sole (a grid, in the stand
-// pose), their hulls, and the friction coefficient the plan counts on.
+// The soles on the floor for (21y): points on each (a grid), their hulls,
+// and the friction coefficient the plan counts on. sole_friction gives both
+// in the stand pose; on_footprints a frame's stance soles where its steps
+// put them.
 struct SoleFriction {
-  std::array<std::vector<Eigen::Vector2d>, 2> points;
-  std::vector<std::vector<Eigen::Vector2d>> hulls;
+  std::vector<std::vector<Eigen::Vector2d>> points, hulls;  // one per sole, in the same order
   double mu = 0;
 };
 SoleFriction sole_friction(const RobotModel& model, double share) {
@@ -201,6 +202,7 @@ SoleFriction sole_friction(const RobotModel& model, double share) {
         if (collides_with_floor(m, g)) mu = std::min(mu, static_cast<double>(m->geom_friction[3 * g]));
     const auto& hull = soles[s].hull;
     out.hulls.push_back(hull);
+    out.points.emplace_back();
     Eigen::Vector2d lo = hull.front(), hi = lo;
     for (const auto& c : hull) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
     constexpr int kGrid = 12;
@@ -208,10 +210,29 @@ SoleFriction sole_friction(const RobotModel& model, double share) {
       for (int j = 0; j < kGrid; ++j) {
         const Eigen::Vector2d p =
             lo + Eigen::Vector2d((i + 0.5) / kGrid * (hi - lo).x(), (j + 0.5) / kGrid * (hi - lo).y());
-        if (hull.size() >= 3 && polygon_margin(hull, p) >= 0) out.points[s].push_back(p);
+        if (hull.size() >= 3 && polygon_margin(hull, p) >= 0) out.points.back().push_back(p);
       }
   }
   out.mu = std::isfinite(mu) ? share * mu : 0;
+  return out;
+}
+
+// The stance soles of one frame of a foot track, the stand's soles turned
+// and moved onto their footprints as frame_polygons places them.
+SoleFriction on_footprints(const SoleFriction& stand, const RobotModel& model, const std::array<FootPose, 2>& poses) {
+  SoleFriction out;
+  out.mu = stand.mu;
+  for (size_t side = 0; side < 2; ++side) {
+    if (!poses[side].stance) continue;
+    const Eigen::Vector2d ankle = model.morphology.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
+    const Eigen::Rotation2Dd turn(poses[side].footprint.yaw_rad);
+    const auto place = [&](std::vector<Eigen::Vector2d> v) {
+      for (auto& p : v) p = poses[side].footprint.at + turn * (p - ankle);
+      return v;
+    };
+    out.hulls.push_back(place(stand.hulls[side]));
+    out.points.push_back(place(stand.points[side]));
+  }
   return out;
 }
 
@@ -224,7 +245,7 @@ double torsion_radius(const SoleFriction& soles, const GroundWrench& wrench) {
   const ContactWrenchSplit split = split_ground_wrench(wrench, soles.hulls);
   if (split.status != WrenchSplitStatus::split) return 0;
   double rho = 0;
-  for (size_t s = 0; s < 2; ++s) {
+  for (size_t s = 0; s < soles.hulls.size(); ++s) {
     const SoleLoad& load = split.soles[s];
     double sum = 0;
     int count = 0;
@@ -235,15 +256,19 @@ double torsion_radius(const SoleFriction& soles, const GroundWrench& wrench) {
   return rho;
 }
 
-std::vector<double> friction_use_of(const SoleFriction& soles, const BaseWrenches& w, double floor_z) {
-  std::vector<double> out;
-  for (const BaseWrench& f : w.frames) {
+// (21y) per frame: on the stand's soles, or with a foot track on each
+// frame's stance soles.
+std::vector<double> friction_use_of(const SoleFriction& soles, const BaseWrenches& w, double floor_z,
+                                    const RobotModel& model, const FootTrack* track) {
+  const auto use_on = [&](const SoleFriction& on, const BaseWrench& f) {
     const GroundWrench g = ground_wrench(f.force, f.torque, f.origin, floor_z);
-    const double rho = g.zmp_defined() && g.force.z() > 0.01 * w.weight ? torsion_radius(soles, g) : 0;
-    const double carried = soles.mu * g.force.z();
-    out.push_back(carried > 0 && rho > 0 ? (g.force.head<2>().norm() + std::abs(g.yaw_moment) / rho) / carried
-                                         : INFINITY);
-  }
+    const double rho = g.zmp_defined() && g.force.z() > 0.01 * w.weight ? torsion_radius(on, g) : 0;
+    const double carried = on.mu * g.force.z();
+    return carried > 0 && rho > 0 ? (g.force.head<2>().norm() + std::abs(g.yaw_moment) / rho) / carried : INFINITY;
+  };
+  std::vector<double> out;
+  for (size_t f = 0; f < w.frames.size(); ++f)
+    out.push_back(track ? use_on(on_footprints(soles, model, (*track)[f]), w.frames[f]) : use_on(soles, w.frames[f]));
   return out;
 }
 
@@ -279,10 +304,11 @@ double turn_acceleration_limit(const RobotModel& model, double friction_share) {
   return inertia > 0 && rho > 0 ? soles.mu * weight * rho / inertia : INFINITY;
 }
 
-std::vector<double> friction_use(const RobotModel& model, const JointTrajectory& tr, double friction_share) {
+std::vector<double> friction_use(const RobotModel& model, const JointTrajectory& tr, double friction_share,
+                                 const FootTrack* steps) {
   Configuration config(model);
   const double floor_z = lowest_geom_z(model.m, config.data(), model.morphology.stand_qpos.data());
-  return friction_use_of(sole_friction(model, friction_share), base_wrenches(model.m, tr), floor_z);
+  return friction_use_of(sole_friction(model, friction_share), base_wrenches(model.m, tr), floor_z, model, steps);
 }
 
 namespace {
@@ -866,7 +892,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     const auto asked = step_shifts(frames, still);
     for (size_t f = 0; f < asked.size(); ++f) allowed_shift[f] += asked[f];
   }
-  // Planted: the soles' friction used per frame (21y), and the ZMP, as last measured.
+  // Planted: the soles' friction used per frame (21y), and the ZMP, as last measured (stepping's friction: below).
   const SoleFriction soles = steps ? SoleFriction{} : sole_friction(model, opt.friction_share);
   std::vector<double> use;
   // beyond: the ZMP's excess over each frame's margin target, the error
@@ -876,7 +902,7 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
   auto measure = [&](const JointTrajectory& t, double& min_margin, double& outside) {
     const BaseWrenches wrenches = base_wrenches(m, t);
     zmp = zmps_of(wrenches, floor_z);
-    if (!steps) use = friction_use_of(soles, wrenches, floor_z);
+    if (!steps) use = friction_use_of(soles, wrenches, floor_z, model, nullptr);
     min_margin = INFINITY, outside = 0, res.zmp_undefined_s = 0, res.worst_at_s = res.worst_load_share = NAN;
     const auto worst = [&](size_t f, double margin_m) {
       if (margin_m >= min_margin) return;
@@ -1039,6 +1065,16 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
       }
       break;
     }
+  }
+  // Stepping: measured on each frame's stance soles, not acted on (the
+  // passes move the pelvis for the ZMP only).
+  if (steps) {
+    const SoleFriction stand = sole_friction(model, opt.friction_share);
+    const auto most = [&](const JointTrajectory& t) {
+      const auto u = friction_use_of(stand, base_wrenches(m, t), floor_z, model, steps);
+      return *std::max_element(u.begin(), u.end());
+    };
+    res.friction_use_before = most(original), res.friction_use_after = most(tr);
   }
   if (res.amplitude < 1) res.gain = std::move(gain);
   return res;

@@ -97,8 +97,9 @@ struct BalanceFilterResult {
   double amplitude = 1;        // share of the dance's amplitude kept: the least over the frames
   double mean_amplitude = 1;   // its mean over the frames
   std::vector<double> gain;    // the share kept per frame (empty: all 1)
-  // Planted: the largest share of the soles' friction the ground wrench
-  // uses, before and after (docs/method.md (21y)); 0 when not measured.
+  // The largest share of the soles' friction the ground wrench uses,
+  // before and after (docs/method.md (21y)); stepping, on each frame's
+  // stance soles, measured only; 0 when not measured.
   double friction_use_before = 0, friction_use_after = 0;
   int passes = 0;
   bool reached = false;  // the ZMP margin was met
@@ -164,7 +165,9 @@ void pelvis_about_feet(const mjModel* m, const RootPath& pelvis, const std::vect
 // part of it symmetric about its CoP): 0.12 m for ginga_h with the ZMP
 // between the feet, 0.068 m over one sole's centre. Above 1 the soles slip
 // (turn or slide). Infinite where there is no ZMP or no split.
-std::vector<double> friction_use(const RobotModel& robot, const JointTrajectory& trajectory, double friction_share);
+// With a foot track (stepping) each frame's stance soles, where its steps put them.
+std::vector<double> friction_use(const RobotModel& robot, const JointTrajectory& trajectory, double friction_share,
+                                 const FootTrack* steps = nullptr);
 
 // Planted feet: the yaw acceleration of the whole body standing that the
 // soles' friction carries (docs/method.md (21y)), mu f_z rho / I_z in the

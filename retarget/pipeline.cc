@@ -190,16 +190,18 @@ void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
   }
 }
 
-// A foot off its target by the check's penetration bound is a missed target.
+// A stance foot off its target by the check's penetration bound (a sole
+// 5 mm into, above or along the floor) is a missed target.
 constexpr double kFeetToleranceM = 0.005;
 
 void note_feet_off_target(const FeetOffTarget& e, TrajectoryFile& file) {
   if (e.seconds_over == 0) return;
   char buf[240];
-  std::snprintf(buf, sizeof buf,
-                "feet: off their targets by up to %.1f mm at %.2f s, over %.0f mm for %.2f s (TARGET NOT MET: a leg "
-                "cannot put its foot there, a joint at its range end or the leg at full reach)",
-                1000 * e.worst_m, e.worst_at_s, 1000 * kFeetToleranceM, e.seconds_over);
+  std::snprintf(
+      buf, sizeof buf,
+      "feet: a stance foot off its target by up to %.1f mm at %.2f s, over %.0f mm for %.2f s (TARGET NOT MET: a leg "
+      "cannot put its foot there, a joint at its range end or the leg at full reach)",
+      1000 * e.worst_m, e.worst_at_s, 1000 * kFeetToleranceM, e.seconds_over);
   file.scaled.emplace_back(buf);
 }
 
@@ -208,7 +210,8 @@ void note_speed_excess(const SpeedExcess& e, double limit_rad_s, TrajectoryFile&
   char buf[320];
   std::snprintf(buf, sizeof buf,
                 "joint speed: %d hinges over the %.2f rad/s the dance is kept under, %.2f s in all; the fastest %s, "
-                "%.2f rad/s at %.2f s (TARGET NOT MET: the legs' re-solve onto the feet moves them faster)",
+                "%.2f rad/s at %.2f s (TARGET NOT MET: moved faster after the limit, by the fade, the pelvis turn, the "
+                "legs' re-solve onto the feet or the balance filter)",
                 e.joints_over, limit_rad_s, e.joint_seconds_over, e.fastest_joint.c_str(), e.peak_rad_s, e.peak_at_s);
   file.scaled.emplace_back(buf);
 }
@@ -226,6 +229,14 @@ void note_amplitude_kept(const BalanceFilterResult& zmp, const std::vector<doubl
   }
   file.amplitude_kept = file.amplitude_asked * (frames > 0 ? least : 1);
   file.amplitude_kept_mean = file.amplitude_asked * (frames > 0 ? sum / frames : 1);
+}
+
+std::vector<std::string> RetargetRun::targets_missed(bool zmp_filter) const {
+  std::vector<std::string> out;
+  if (mode != FootMode::follow && zmp_filter && !file.zmp.reached) out.emplace_back("ZMP");
+  if (speed.joints_over > 0) out.emplace_back("joint speed");
+  if (feet.seconds_over > 0) out.emplace_back("feet");
+  return out;
 }
 
 RetargetRun retarget_dance(const RetargetRequest& q) {

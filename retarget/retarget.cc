@@ -389,7 +389,7 @@ ContactSchedule faded_schedule(const ContactSchedule& steps, const std::function
     if (stances.size() < 3) continue;
     const Footprint first = stances.front().footprint, last = stances.back().footprint;
     const auto towards = [](const Footprint& end, double w, Footprint& p) {
-      p.at = end.at + w * (p.at - end.at), p.yaw_rad = end.yaw_rad + w * (p.yaw_rad - end.yaw_rad);
+      p.at += (1 - w) * (end.at - p.at), p.yaw_rad += (1 - w) * (end.yaw_rad - p.yaw_rad);  // exact at w = 1
     };
     for (size_t k = 1; k + 1 < stances.size(); ++k) {
       towards(first, fade_in(stances[k].start_s), stances[k].footprint);
@@ -407,6 +407,15 @@ FootTrack foot_track(const ContactSchedule& steps, const JointTrajectory& tr, do
   const auto fade_in = [&](double t) { return fade < 2 ? 1.0 : fade_weight(frame(t), fade); };
   const auto fade_out = [&](double t) { return fade < 2 ? 1.0 : fade_weight(n - 1 - frame(t), fade); };
   const ContactSchedule faded = faded_schedule(steps, fade_in, fade_out);
+  // A swing lifts as far as the body's weight shift is faded, by the weight
+  // at its middle: a full lift where the body barely shifts falls (and a
+  // lift by the step's faded share of its stride, ginga_mini's C_2 at 3.2 s
+  // against 7.8 s: docs/measurements.md).
+  const auto lift_share = [&](size_t side, size_t next) {
+    const auto& given = steps.feet[side];
+    const double middle = 0.5 * (given[next - 1].end_s + given[next].start_s);
+    return fade_in(middle) * fade_out(middle);
+  };
   FootTrack track(static_cast<size_t>(n));
   for (size_t side = 0; side < 2; ++side) {
     const auto& stances = faded.feet[side];
@@ -415,12 +424,7 @@ FootTrack foot_track(const ContactSchedule& steps, const JointTrajectory& tr, do
       const double t = tr.start_s + f / tr.rate_hz;
       while (next < stances.size() && stances[next].start_s <= t) ++next;
       FootPose p = foot_pose(stances, t, lift_m);
-      // A swing lifts as far as the body's weight shift is faded, at its
-      // middle: a full lift where the body barely shifts falls.
-      if (!p.stance && next > 0 && next < stances.size()) {
-        const double middle = 0.5 * (stances[next - 1].end_s + stances[next].start_s);
-        p.lift_m *= fade_in(middle) * fade_out(middle);
-      }
+      if (!p.stance && next > 0 && next < stances.size()) p.lift_m *= lift_share(side, next);
       track[static_cast<size_t>(f)][side] = p;
     }
   }
@@ -536,7 +540,10 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
 
 SpeedExcess speed_excess(const Morphology& robot, const JointTrajectory& tr, double limit_rad_s) {
   SpeedExcess out;
-  const size_t nv = tr.frames > 0 ? tr.qvel.size() / static_cast<size_t>(tr.frames) : 0;
+  if (tr.frames <= 0) return out;
+  if (tr.qvel.size() % static_cast<size_t>(tr.frames) != 0)
+    throw tga::InternalError("speed_excess: qvel is not frames rows");
+  const size_t nv = tr.qvel.size() / static_cast<size_t>(tr.frames);
   for (const auto& jt : robot.joints) {
     if (jt.type != mjJNT_HINGE) continue;
     int over = 0;
@@ -727,11 +734,16 @@ FeetOffTarget feet_off_target(const RobotModel& model, const JointTrajectory& tr
                               double tolerance_m) {
   FeetOffTarget out;
   const std::vector<PointTarget> planted = planted_feet(model);
+  const size_t per_foot = planted.size() / 2;  // planted_feet: the left foot's points, then the right's
   Configuration config(model);
   const size_t nq = static_cast<size_t>(model.m->nq);
+  std::vector<PointTarget> stance;
   for (int f = 0; f < tr.frames; ++f) {
-    const double e = foot_error(config, track ? feet_at(model, planted, (*track)[static_cast<size_t>(f)]) : planted,
-                                &tr.qpos[static_cast<size_t>(f) * nq]);
+    const std::vector<PointTarget> all = track ? feet_at(model, planted, (*track)[static_cast<size_t>(f)]) : planted;
+    stance.clear();
+    for (size_t i = 0; i < all.size(); ++i)
+      if (!track || (*track)[static_cast<size_t>(f)][i / per_foot].stance) stance.push_back(all[i]);
+    const double e = foot_error(config, stance, &tr.qpos[static_cast<size_t>(f) * nq]);
     if (e > out.worst_m) out.worst_m = e, out.worst_at_s = tr.start_s + f / tr.rate_hz;
     if (e > tolerance_m) out.seconds_over += 1 / tr.rate_hz;
   }
@@ -794,7 +806,7 @@ void fade_in_out(const mjModel* m, JointTrajectory& tr, double seconds) {
   if (k < 2) return;
   const std::vector<double> first(tr.qpos.begin(), tr.qpos.begin() + nq), last(tr.qpos.end() - nq, tr.qpos.end());
   for (int i = 0; i < k; ++i) {
-    const double s = static_cast<double>(i) / k, w = s * s * s * (10 - 15 * s + 6 * s * s);
+    const double w = fade_weight(i, k);
     for (int c = 0; c < nq; ++c) {
       double& head = tr.qpos[static_cast<size_t>(i * nq + c)];
       double& tail = tr.qpos[static_cast<size_t>((n - 1 - i) * nq + c)];

@@ -181,12 +181,13 @@ void fill_derivatives(const mjModel* m, JointTrajectory& trajectory);
 // the knee's solve jumps with every millimetre and stops at its range end.
 void plant_feet(const RobotModel& robot, JointTrajectory& trajectory, const FootTrack* track = nullptr);
 
-// How far the trajectory's feet are from plant_feet's targets (their
-// points: position and orientation), every frame: where a leg meets a
-// joint's range end the solve leaves its foot off, tilted or sliding.
+// How far the trajectory's stance feet (planted: both, always) are from
+// plant_feet's targets (their points: position and orientation), every
+// frame: where a leg meets a joint's range end or its full reach the solve
+// leaves its foot off, tilted or sliding on the floor.
 struct FeetOffTarget {
   double worst_m = 0, worst_at_s = 0;
-  double seconds_over = 0;  // frames with a foot off by more than the tolerance asked
+  double seconds_over = 0;  // frames with a stance foot off by more than the tolerance asked
 };
 FeetOffTarget feet_off_target(const RobotModel& robot, const JointTrajectory& trajectory, const FootTrack* track,
                               double tolerance_m);

@@ -27,8 +27,11 @@ struct DanceOptions {
 };
 
 void print_attempt(const ginga_app::DanceAttempt& a) {
-  if (!a.balanced) {
-    std::printf("   amplitude %.2f: the ZMP target was not met (the dance is too fast for these feet)\n", a.amplitude);
+  if (!a.targets_met()) {
+    std::string missed;
+    for (const auto& t : a.missed) missed += (missed.empty() ? "" : ", ") + t;
+    std::printf("   amplitude %.2f: the retargeting missed its target (%s): not checked\n", a.amplitude,
+                missed.c_str());
     return;
   }
   std::string failed;
@@ -69,9 +72,10 @@ std::string write_run(ginga_app::Job job, const std::string& job_path, const gin
   write_trajectory(kept.run, files.trajectory);
   sim::CheckReport report = kept.report;
   report.job = job_path;
-  if (kept.balanced) tga::write_file_atomic(files.report, sim::format_report_json(report, kept.run.file, job.scene));
+  if (kept.targets_met())
+    tga::write_file_atomic(files.report, sim::format_report_json(report, kept.run.file, job.scene));
   std::printf("-> %s (replay: ginga dance --job %s)\n%s", job_path.c_str(), job_path.c_str(),
-              kept.balanced ? ("-> " + files.report + "\n").c_str() : "");
+              kept.targets_met() ? ("-> " + files.report + "\n").c_str() : "");
   return files.report;
 }
 
@@ -79,7 +83,7 @@ int finish(const DanceOptions& o, const ginga_app::Job& job, const std::string& 
            const ginga_app::DanceAttempt& kept) {
   const ginga_app::DanceFiles files = ginga_app::dance_files(job_path);
   const std::string song = tga::is_audio_file(job.beats) ? job.beats : "";
-  const bool passed = kept.balanced && kept.report.pass;
+  const bool passed = kept.targets_met() && kept.report.pass;
   if (!o.render.empty()) {
     VideoRequest v = o.video;
     v.trajectory = files.trajectory, v.scene = job.scene, v.song = song, v.output = o.render, v.overwrite = o.overwrite;
@@ -129,7 +133,7 @@ int run_dance_command(const DanceOptions& o) {
   std::printf("%s\n", ginga_app::feet_line(kept).c_str());
   std::printf("\n");
   print_retarget_summary(kept.run);
-  if (kept.balanced) print_check_report(job_path, kept.report);
+  if (kept.targets_met()) print_check_report(job_path, kept.report);
   write_run(job, job_path, kept);
   return finish(o, job, job_path, kept);
 }

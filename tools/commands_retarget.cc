@@ -47,7 +47,7 @@ std::string within_tolerance() {
 // A share of the soles' friction; unbounded where some frame's ZMP is
 // outside both soles or undefined (no split of the wrench carries it).
 std::string friction_share(double use) {
-  if (!std::isfinite(use)) return "unbounded, where the ZMP is outside the soles or undefined,";
+  if (!std::isfinite(use)) return "unbounded";
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.0f %%", 100 * use);
   return buf;
@@ -74,8 +74,11 @@ void print_zmp_summary(const retarget::TrajectoryFile& f) {
       : z.zmp_margin_after_m < z.zmp_margin_target_m ? within_tolerance().c_str()
                                                      : "");
   if (z.friction_use_before > 0)
-    std::printf("            soles' friction used up to %s (%s before the filter; 100 %%: the feet slip)\n",
-                friction_share(z.friction_use_after).c_str(), friction_share(z.friction_use_before).c_str());
+    std::printf("            soles' friction used up to %s (%s before the filter; 100 %%: the feet slip%s)\n",
+                friction_share(z.friction_use_after).c_str(), friction_share(z.friction_use_before).c_str(),
+                std::isfinite(z.friction_use_after) && std::isfinite(z.friction_use_before)
+                    ? ""
+                    : "; unbounded: a frame's ZMP outside the soles or undefined");
   if (z.zmp_undefined_s > 0)
     std::printf(
         "            no ZMP for %.2f s: the motion asks the floor to carry almost nothing (it would lift the robot)\n",
@@ -119,7 +122,7 @@ void print_retarget_summary(const RetargetRun& run) {
     std::printf(
         "steps:      %d (the dancer's feet: stances low with the contact point settled, swings lifted %.0f mm)\n",
         run.steps.steps(), 1000 * run.step_lift_m);
-  if (run.mode != retarget::FootMode::follow && run.feet_kept())  // else its limits line says how far off
+  if (run.mode != retarget::FootMode::follow && run.feet.seconds_over == 0)  // else its limits line says how far off
     std::printf("feet:       on their targets within %.2f mm (the legs re-solved onto them)\n",
                 1000 * run.feet.worst_m);
   std::printf("self-contact: %d key-poses still touching after avoidance; pelvis tilt at most %.1f deg\n",
@@ -265,11 +268,8 @@ int run_retarget(const RetargetRequest& q, const RetargetFlags& flags) {
   if (flags.no_zmp) request.zmp_filter = false;
   const RetargetRun run = retarget_dance(request);
   print_retarget_summary(run);
-  const bool zmp_missed = run.mode != retarget::FootMode::follow && request.zmp_filter && !run.file.zmp.reached;
   std::string targets;  // the targets missed, in words
-  for (const auto& [missed, name] :
-       {std::pair{zmp_missed, "ZMP"}, std::pair{!run.speed_kept(), "joint speed"}, std::pair{!run.feet_kept(), "feet"}})
-    if (missed) targets += (targets.empty() ? "" : ", ") + std::string(name);
+  for (const auto& t : run.targets_missed(request.zmp_filter)) targets += (targets.empty() ? "" : ", ") + t;
   if (!targets.empty() && !flags.write_unbalanced) {
     std::fprintf(stderr,
                  "ginga: retarget: target not met (%s); nothing written (--write-unbalanced writes it anyway, "

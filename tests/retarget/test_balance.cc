@@ -286,6 +286,17 @@ TEST_CASE("The soles' friction a turn uses: its yaw moment over the torsional ra
   // Standing still uses none of it.
   const JointTrajectory still = turned(r, 0.2, [](double) { return 0.0; });
   CHECK(friction_use(r.model(), still, 0.5)[50] == Approx(0).margin(1e-6));
+  // Stepping: the same turn on a foot track whose one stance sole, the
+  // left, is centred under the COM (the right in the air): one sole's own
+  // torsional radius carries the moment.
+  FootTrack track(static_cast<size_t>(tr.frames));
+  const Eigen::Vector2d ankle = r.mo.stand_landmarks[tga::kLeftAnkle].head<2>();
+  for (auto& feet : track) {
+    feet[0].footprint.at = ankle + (com - soles[0].centre);
+    feet[1].stance = false;
+  }
+  CHECK(friction_use(r.model(), tr, 0.5, &track)[static_cast<size_t>(f)] ==
+        Approx((force + i_com * alpha / own) / (mu * mass * 9.81)).epsilon(0.02));
 }
 
 TEST_CASE("A twist the soles' friction cannot hold is danced smaller there only", "[retarget][balance]") {

@@ -493,7 +493,8 @@ TEST_CASE("The fade moves no foot on the floor: a stance faded by the weight at 
           "[retarget][steps]") {
   // 4 s at 100 Hz faded over 1.5 s at each end: the left foot steps 0.2 m
   // forward (landing at 0.8 s, in the fade in) and on to 0.3 m (lifting
-  // off at 2.8 s, in the fade out); the right foot stands.
+  // off at 2.8 s, in the fade out); the right foot steps once, 0.1 m
+  // forward at 0.2-0.5 s, from its first stance onto its last.
   JointTrajectory tr;
   tr.rate_hz = 100, tr.frames = 401;
   ContactSchedule c;
@@ -503,7 +504,7 @@ TEST_CASE("The fade moves no foot on the floor: a stance faded by the weight at 
     return s;
   };
   c.feet[0] = {stance(0, 0.5, 0, 0.1), stance(0.8, 2.8, 0.2, 0.1), stance(3.1, 4, 0.3, 0.1)};
-  c.feet[1] = {stance(0, 4, 0, -0.1)};
+  c.feet[1] = {stance(0, 0.2, 0, -0.1), stance(0.5, 4, 0.1, -0.1)};
   const double lift = 0.02;
   const FootTrack track = foot_track(c, tr, lift, 1.5);
   // fade_in_out's weight, frames from the end it fades from (150 frames).
@@ -520,13 +521,18 @@ TEST_CASE("The fade moves no foot on the floor: a stance faded by the weight at 
   }
   CHECK(track.front()[0].footprint.at.x() == 0);
   CHECK(track.back()[0].footprint.at.x() == Approx(0.3));
-  for (const auto& feet : track) CHECK(feet[1].footprint.at == Eigen::Vector2d(0, -0.1));
-  // The first swing (0.5-0.8 s) lifts as far as the fade in weighs its middle.
-  CHECK(track[65][0].lift_m == Approx(lift * w(65)));
+  // A swing lifts by the fade's weight at its middle, all along it: the
+  // left's first at 0.55 s (u = 1/6: 64 u^3 (1 - u)^3 of the lift) by the
+  // weight at 0.65 s, its second, at the fade out's 2.95 s.
+  const double u = 1.0 / 6;
+  CHECK(track[55][0].lift_m == Approx(lift * 64 * std::pow(u * (1 - u), 3) * w(65)));
   CHECK(track[295][0].lift_m == Approx(lift * w(400 - 295)));
+  // The right foot's stances are its first and last: they stay.
+  CHECK(track[10][1].footprint.at.x() == 0);
+  CHECK(track[60][1].footprint.at.x() == 0.1);
 }
 
-TEST_CASE("The feet off their targets: none on the stand, a footprint moved 20 mm is 20 mm off for its frames",
+TEST_CASE("The stance feet off their targets: none on the stand, a footprint moved 20 mm is 20 mm off for its frames",
           "[retarget][steps]") {
   const MiniRobot r;
   JointTrajectory tr;
@@ -542,6 +548,11 @@ TEST_CASE("The feet off their targets: none on the stand, a footprint moved 20 m
     for (size_t side = 0; side < 2; ++side)
       feet[side].footprint.at = r.mo.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
   for (int f = 10; f < 20; ++f) track[static_cast<size_t>(f)][0].footprint.at.x() += 0.02;
+  // A swing's path is not a stance's target: 30 mm off there does not count.
+  for (int f = 30; f < 40; ++f) {
+    track[static_cast<size_t>(f)][0].footprint.at.x() += 0.03;
+    track[static_cast<size_t>(f)][0].stance = false;
+  }
   const FeetOffTarget moved = feet_off_target(r.model(), tr, &track, 0.005);
   CHECK(moved.worst_m == Approx(0.02).margin(1e-9));
   CHECK(moved.worst_at_s >= 1.1);

@@ -89,8 +89,8 @@ DanceAttempt attempt_at(const retarget::RetargetRequest& request, const mjModel*
   retarget::RetargetRequest q = request;
   q.amplitude = amplitude;
   a.run = retarget::retarget_dance(q);
-  a.balanced = a.run.mode == retarget::FootMode::follow || !q.zmp_filter || a.run.file.zmp.reached;
-  if (!a.balanced) return a;  // the retargeting already failed: no check proves it balanced
+  a.missed = a.run.targets_missed(q.zmp_filter);
+  if (!a.targets_met()) return a;  // the retargeting already failed: no check proves it
   // The nominal rollout first: a dance that falls unperturbed needs no 16.
   a.report = sim::track_and_check(scene, a.run.file, options);
   if (a.report.pass)
@@ -117,7 +117,7 @@ std::vector<DanceAttempt> run_dance(const ginga_app::Job& job, bool search, cons
     attempts.push_back(attempt_at(request, scene.get(), options, amplitudes[i], progress));
     attempts.back().report.scene_sha256 = scene_sha256;
     if (progress.attempted) progress.attempted(attempts.back());
-    if (attempts.back().balanced && attempts.back().report.pass) break;
+    if (attempts.back().targets_met() && attempts.back().report.pass) break;
   }
   return attempts;
 }

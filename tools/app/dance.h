@@ -51,7 +51,8 @@ struct DanceAttempt {
   double amplitude = 1;
   retarget::RetargetRun run;
   sim::CheckReport report;
-  bool balanced = false;  // the retargeting reached its ZMP target
+  std::vector<std::string> missed;  // the retargeting's targets missed (RetargetRun::targets_missed)
+  bool targets_met() const { return missed.empty(); }
 };
 
 // Called once the recording is analysed (how its beats were found), before
