@@ -582,11 +582,6 @@ FramePolygons frame_polygons(const RobotModel& model, const FootTrack& track, do
   return out;
 }
 
-double smooth_step(double u) {
-  u = std::clamp(u, 0.0, 1.0);
-  return u * u * u * (10 - 15 * u + 6 * u * u);
-}
-
 // Double support beside single support (docs/method.md (21c)): the
 // single-support frames before and after a frame (-1: none) and the weights
 // by which its ZMP target moves onto theirs, 1 next to them and 0 transfer_s

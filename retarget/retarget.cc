@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <stdexcept>
 
 #include "retarget/configuration.h"
@@ -369,31 +368,34 @@ double step_lift_m(const Morphology& robot) {
 
 namespace {
 
-// fade_in_out's weight `frames` frames from the end it fades from: a
-// quintic smooth step over `fade` frames.
-double fade_weight(int frames, int fade) {
-  if (frames >= fade) return 1;
-  const double s = std::max(0, frames) / static_cast<double>(fade);
-  return s * s * s * (10 - 15 * s + 6 * s * s);
-}
+// fade_in_out's weights over a trajectory: the quintic smooth step over
+// `fade` frames from the end it fades from, 1 between (and everywhere when
+// fade < 2: no fade).
+struct FadeWeights {
+  int frames = 0, fade = 0;
+  double start_s = 0, rate_hz = 1;
+  double of(int from_end) const { return fade < 2 ? 1.0 : smooth_step(from_end / static_cast<double>(fade)); }
+  int frame(double t) const { return static_cast<int>(std::lround((t - start_s) * rate_hz)); }
+  double in(double t) const { return of(frame(t)); }
+  double out(double t) const { return of(frames - 1 - frame(t)); }
+};
 
 // The schedule faded as the motion is (docs/method.md s.8.4, Foot targets):
 // a stance's footprint moved towards the foot's first by the fade in's
 // weight at its landing, towards its last by the fade out's at its lift-off,
 // so a foot on the floor stays put. The first and last stances, where the
 // dance starts and ends, stay where they are.
-ContactSchedule faded_schedule(const ContactSchedule& steps, const std::function<double(double)>& fade_in,
-                               const std::function<double(double)>& fade_out) {
+ContactSchedule faded_schedule(const ContactSchedule& steps, const FadeWeights& w) {
   ContactSchedule out = steps;
   for (auto& stances : out.feet) {
-    if (stances.size() < 3) continue;
+    if (stances.size() < 3) continue;  // only a first and a last stance
     const Footprint first = stances.front().footprint, last = stances.back().footprint;
-    const auto towards = [](const Footprint& end, double w, Footprint& p) {
-      p.at += (1 - w) * (end.at - p.at), p.yaw_rad += (1 - w) * (end.yaw_rad - p.yaw_rad);  // exact at w = 1
+    const auto towards = [](const Footprint& end, double weight, Footprint& p) {
+      p.at += (1 - weight) * (end.at - p.at), p.yaw_rad += (1 - weight) * (end.yaw_rad - p.yaw_rad);  // exact at 1
     };
     for (size_t k = 1; k + 1 < stances.size(); ++k) {
-      towards(first, fade_in(stances[k].start_s), stances[k].footprint);
-      towards(last, fade_out(stances[k].end_s), stances[k].footprint);
+      towards(first, w.in(stances[k].start_s), stances[k].footprint);
+      towards(last, w.out(stances[k].end_s), stances[k].footprint);
     }
   }
   return out;
@@ -402,20 +404,9 @@ ContactSchedule faded_schedule(const ContactSchedule& steps, const std::function
 }  // namespace
 
 FootTrack foot_track(const ContactSchedule& steps, const JointTrajectory& tr, double lift_m, double fade_s) {
-  const int n = tr.frames, fade = std::min(n / 2, static_cast<int>(std::lround(fade_s * tr.rate_hz)));
-  const auto frame = [&](double t) { return static_cast<int>(std::lround((t - tr.start_s) * tr.rate_hz)); };
-  const auto fade_in = [&](double t) { return fade < 2 ? 1.0 : fade_weight(frame(t), fade); };
-  const auto fade_out = [&](double t) { return fade < 2 ? 1.0 : fade_weight(n - 1 - frame(t), fade); };
-  const ContactSchedule faded = faded_schedule(steps, fade_in, fade_out);
-  // A swing lifts as far as the body's weight shift is faded, by the weight
-  // at its middle: a full lift where the body barely shifts falls (and a
-  // lift by the step's faded share of its stride, ginga_mini's C_2 at 3.2 s
-  // against 7.8 s: docs/measurements.md).
-  const auto lift_share = [&](size_t side, size_t next) {
-    const auto& given = steps.feet[side];
-    const double middle = 0.5 * (given[next - 1].end_s + given[next].start_s);
-    return fade_in(middle) * fade_out(middle);
-  };
+  const int n = tr.frames;
+  const FadeWeights w{n, std::min(n / 2, static_cast<int>(std::lround(fade_s * tr.rate_hz))), tr.start_s, tr.rate_hz};
+  const ContactSchedule faded = faded_schedule(steps, w);
   FootTrack track(static_cast<size_t>(n));
   for (size_t side = 0; side < 2; ++side) {
     const auto& stances = faded.feet[side];
@@ -424,7 +415,14 @@ FootTrack foot_track(const ContactSchedule& steps, const JointTrajectory& tr, do
       const double t = tr.start_s + f / tr.rate_hz;
       while (next < stances.size() && stances[next].start_s <= t) ++next;
       FootPose p = foot_pose(stances, t, lift_m);
-      if (!p.stance && next > 0 && next < stances.size()) p.lift_m *= lift_share(side, next);
+      // A swing lifts as far as the body's weight shift is faded, by the
+      // weight at its middle: a full lift where the body barely shifts
+      // falls (and a lift by the step's faded share of its stride fell at
+      // 3.2 s on ginga_mini's C_2, against 7.8 s: docs/measurements.md).
+      if (!p.stance && next > 0 && next < stances.size()) {
+        const double middle = 0.5 * (stances[next - 1].end_s + stances[next].start_s);
+        p.lift_m *= w.in(middle)*w.out(middle);
+      }
       track[static_cast<size_t>(f)][side] = p;
     }
   }
@@ -737,9 +735,10 @@ FeetOffTarget feet_off_target(const RobotModel& model, const JointTrajectory& tr
   const size_t per_foot = planted.size() / 2;  // planted_feet: the left foot's points, then the right's
   Configuration config(model);
   const size_t nq = static_cast<size_t>(model.m->nq);
-  std::vector<PointTarget> stance;
+  std::vector<PointTarget> moved, stance;
   for (int f = 0; f < tr.frames; ++f) {
-    const std::vector<PointTarget> all = track ? feet_at(model, planted, (*track)[static_cast<size_t>(f)]) : planted;
+    if (track) moved = feet_at(model, planted, (*track)[static_cast<size_t>(f)]);
+    const std::vector<PointTarget>& all = track ? moved : planted;
     stance.clear();
     for (size_t i = 0; i < all.size(); ++i)
       if (!track || (*track)[static_cast<size_t>(f)][i / per_foot].stance) stance.push_back(all[i]);
@@ -806,7 +805,7 @@ void fade_in_out(const mjModel* m, JointTrajectory& tr, double seconds) {
   if (k < 2) return;
   const std::vector<double> first(tr.qpos.begin(), tr.qpos.begin() + nq), last(tr.qpos.end() - nq, tr.qpos.end());
   for (int i = 0; i < k; ++i) {
-    const double w = fade_weight(i, k);
+    const double w = smooth_step(static_cast<double>(i) / k);
     for (int c = 0; c < nq; ++c) {
       double& head = tr.qpos[static_cast<size_t>(i * nq + c)];
       double& tail = tr.qpos[static_cast<size_t>((n - 1 - i) * nq + c)];

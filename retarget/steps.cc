@@ -406,7 +406,7 @@ FootPose foot_pose(const std::vector<Stance>& s, double t, double lift_m) {
   p.footprint = s[k].footprint;
   if (t <= s[k].end_s || k + 1 == s.size()) return p;
   const Stance &a = s[k], &b = s[k + 1];
-  const double u = (t - a.end_s) / std::max(b.start_s - a.end_s, 1e-9), w = u * u * u * (10 - 15 * u + 6 * u * u);
+  const double u = (t - a.end_s) / std::max(b.start_s - a.end_s, 1e-9), w = smooth_step(u);
   p.footprint.at = a.footprint.at + w * (b.footprint.at - a.footprint.at);
   p.footprint.yaw_rad = a.footprint.yaw_rad + w * wrap(b.footprint.yaw_rad - a.footprint.yaw_rad);
   p.lift_m = lift_m * 64 * std::pow(u * (1 - u), 3);

@@ -8,6 +8,7 @@
 // y left, z up).
 #pragma once
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <string>
 #include <vector>
@@ -73,6 +74,13 @@ ContactSchedule contact_schedule(const std::vector<double>& times, const std::ar
 // the first from start_s, the last to end_s, in time order; never both feet
 // in the air. Else what is wrong, in words.
 std::string schedule_problem(const ContactSchedule& schedule, double start_s, double end_s);
+
+// The quintic smooth step of u clamped to [0, 1]: 0 to 1 with zero
+// velocity and acceleration at both ends (swings, fades, ZMP transfers).
+inline double smooth_step(double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  return u * u * u * (10 - 15 * u + 6 * u * u);
+}
 
 // A foot's pose at a time: in a stance its footprint, on the floor; in a
 // swing from footprint to footprint (quintic smooth step: zero velocity at
