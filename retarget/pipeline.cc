@@ -231,11 +231,12 @@ void note_amplitude_kept(const BalanceFilterResult& zmp, const std::vector<doubl
   file.amplitude_kept_mean = file.amplitude_asked * (frames > 0 ? sum / frames : 1);
 }
 
-std::vector<std::string> RetargetRun::targets_missed(bool zmp_filter) const {
-  std::vector<std::string> out;
-  if (mode != FootMode::follow && zmp_filter && !file.zmp.reached) out.emplace_back("ZMP");
-  if (speed.joints_over > 0) out.emplace_back("joint speed");
-  if (feet.seconds_over > 0) out.emplace_back("feet");
+std::string RetargetRun::targets_missed(bool zmp_filter) const {
+  std::string out;
+  for (const auto& [missed, name] :
+       {std::pair{mode != FootMode::follow && zmp_filter && !file.zmp.reached, "ZMP"},
+        std::pair{speed.joints_over > 0, "joint speed"}, std::pair{feet.seconds_over > 0, "feet"}})
+    if (missed) out += (out.empty() ? "" : ", ") + std::string(name);
   return out;
 }
 
@@ -370,7 +371,8 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.trajectory = std::move(balanced.trajectory), f.zmp = balanced.zmp;
   note_amplitude_kept(f.zmp, torque_gain, arms_and_head_gain, f);
   f.scaled = f.trajectory.scaled;
-  // Measured on what is written: the legs' re-solve moved them after the limit.
+  // Measured on what is written: the fade, the pelvis turn, the legs'
+  // re-solve and the filter move joints after the velocity limit.
   run.speed = speed_excess(robot, f.trajectory, velocity_limit);
   note_speed_excess(run.speed, velocity_limit, f);
   if (ro.mode != FootMode::follow) {

@@ -65,9 +65,9 @@ struct RetargetRun {
   double step_lift_m = 0;             // stepping: how high a swing lifts the foot
   SpeedExcess speed;                  // the written trajectory's hinges over the velocity limit
   FeetOffTarget feet;                 // its stance feet off their targets (not measured in follow mode)
-  // The retargeting's targets it missed, in words ("ZMP", "joint speed",
-  // "feet"; the ZMP's only with the filter on): empty when all are met.
-  std::vector<std::string> targets_missed(bool zmp_filter) const;
+  // The retargeting's targets it missed, in words ("ZMP, joint speed,
+  // feet"; the ZMP's only with the filter on): empty when all are met.
+  std::string targets_missed(bool zmp_filter) const;
 };
 
 // The amplitude kept (docs/formats.md, the trajectory's report): per

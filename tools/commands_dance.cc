@@ -28,10 +28,8 @@ struct DanceOptions {
 
 void print_attempt(const ginga_app::DanceAttempt& a) {
   if (!a.targets_met()) {
-    std::string missed;
-    for (const auto& t : a.missed) missed += (missed.empty() ? "" : ", ") + t;
     std::printf("   amplitude %.2f: the retargeting missed its target (%s): not checked\n", a.amplitude,
-                missed.c_str());
+                a.missed.c_str());
     return;
   }
   std::string failed;

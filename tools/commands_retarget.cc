@@ -268,8 +268,7 @@ int run_retarget(const RetargetRequest& q, const RetargetFlags& flags) {
   if (flags.no_zmp) request.zmp_filter = false;
   const RetargetRun run = retarget_dance(request);
   print_retarget_summary(run);
-  std::string targets;  // the targets missed, in words
-  for (const auto& t : run.targets_missed(request.zmp_filter)) targets += (targets.empty() ? "" : ", ") + t;
+  const std::string targets = run.targets_missed(request.zmp_filter);
   if (!targets.empty() && !flags.write_unbalanced) {
     std::fprintf(stderr,
                  "ginga: retarget: target not met (%s); nothing written (--write-unbalanced writes it anyway, "

@@ -491,3 +491,17 @@ TEST_CASE("The written trajectory's joint speed: the fastest hinge and the time 
   CHECK(none.joints_over == 0);
   CHECK(none.joint_seconds_over == 0);
 }
+
+TEST_CASE("The targets a retargeting missed, in words: the ZMP's only with the filter on and the feet not followed",
+          "[retarget]") {
+  RetargetRun run;
+  run.mode = FootMode::planted, run.file.zmp.reached = true;
+  CHECK(run.targets_missed(true).empty());
+  run.file.zmp.reached = false;
+  CHECK(run.targets_missed(true) == "ZMP");
+  CHECK(run.targets_missed(false).empty());
+  run.speed.joints_over = 2, run.feet.seconds_over = 0.1;
+  CHECK(run.targets_missed(true) == "ZMP, joint speed, feet");
+  run.mode = FootMode::follow;
+  CHECK(run.targets_missed(true) == "joint speed, feet");
+}

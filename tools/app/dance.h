@@ -51,7 +51,7 @@ struct DanceAttempt {
   double amplitude = 1;
   retarget::RetargetRun run;
   sim::CheckReport report;
-  std::vector<std::string> missed;  // the retargeting's targets missed (RetargetRun::targets_missed)
+  std::string missed;  // the retargeting's targets missed, in words (RetargetRun::targets_missed)
   bool targets_met() const { return missed.empty(); }
 };
 
