@@ -390,8 +390,12 @@ ContactSchedule faded_schedule(const ContactSchedule& steps, const FadeWeights& 
   for (auto& stances : out.feet) {
     if (stances.size() < 3) continue;  // only a first and a last stance
     const Footprint first = stances.front().footprint, last = stances.back().footprint;
+    // Exact at 1; the yaw the short way round (the schedule's yaws are
+    // within half a turn of the first's: the last's may be a whole turn
+    // from one beside it).
     const auto towards = [](const Footprint& end, double weight, Footprint& p) {
-      p.at += (1 - weight) * (end.at - p.at), p.yaw_rad += (1 - weight) * (end.yaw_rad - p.yaw_rad);  // exact at 1
+      p.at += (1 - weight) * (end.at - p.at);
+      p.yaw_rad += (1 - weight) * std::remainder(end.yaw_rad - p.yaw_rad, 2 * M_PI);
     };
     for (size_t k = 1; k + 1 < stances.size(); ++k) {
       towards(first, w.in(stances[k].start_s), stances[k].footprint);

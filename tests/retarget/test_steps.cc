@@ -532,6 +532,34 @@ TEST_CASE("The fade moves no foot on the floor: a stance faded by the weight at 
   CHECK(track[60][1].footprint.at.x() == 0.1);
 }
 
+TEST_CASE("The fade turns a footprint the short way round: a dance past half a turn fades out forwards",
+          "[retarget][steps]") {
+  // 8 s at 100 Hz faded over 1.5 s: the left foot's middle stance faces
+  // 3.0 rad and lifts off at 6.8 s, in the fade out (120 frames from the
+  // end), towards its last, turned on to 3.28 rad, which the schedule
+  // writes within half a turn of the first: -3.0 rad.
+  JointTrajectory tr;
+  tr.rate_hz = 100, tr.frames = 801;
+  ContactSchedule c;
+  const auto stance = [](double start, double end, double yaw) {
+    Stance s;
+    s.start_s = start, s.end_s = end, s.footprint.at = Eigen::Vector2d(0, 0.1), s.footprint.yaw_rad = yaw;
+    return s;
+  };
+  c.feet[0] = {stance(0, 1.5, 0), stance(2.0, 6.8, 3.0), stance(7.2, 8, -3.0)};
+  c.feet[1] = {stance(0, 8, 0)};
+  const FootTrack track = foot_track(c, tr, 0.02, 1.5);
+  const double s = 120 / 150.0, out = s * s * s * (10 - 15 * s + 6 * s * s);
+  // 3.0 + (1 - out) x 0.28 forwards; the long way round was 3.0 - (1 - out) x 6.0.
+  const double faded = 3.0 + (1 - out) * (2 * M_PI - 6.0);
+  for (int f = 200; f <= 680; f += 40) {
+    const FootPose& p = track[static_cast<size_t>(f)][0];
+    REQUIRE(p.stance);
+    CHECK(std::remainder(p.footprint.yaw_rad - faded, 2 * M_PI) == Approx(0).margin(1e-12));
+  }
+  CHECK(std::remainder(track.back()[0].footprint.yaw_rad + 3.0, 2 * M_PI) == Approx(0).margin(1e-12));
+}
+
 TEST_CASE("The stance feet off their targets: none on the stand, a footprint moved 20 mm is 20 mm off for its frames",
           "[retarget][steps]") {
   const MiniRobot r;
