@@ -63,10 +63,9 @@ struct RetargetRun {
   FootMode mode = FootMode::planted;  // the mode danced (the request's, or the one chosen)
   ContactSchedule steps;              // stepping: the dance's steps
   double step_lift_m = 0;             // stepping: how high a swing lifts the foot
-  SpeedExcess speed;                  // the written trajectory's hinges over the velocity limit
-  FeetOffTarget feet;                 // its stance feet off their targets (not measured in follow mode)
   // The retargeting's targets it missed, in words ("ZMP, joint speed,
-  // feet"; the ZMP's only with the filter on): empty when all are met.
+  // feet"; the ZMP's only with the filter on; the speed and the feet as
+  // file.speed and file.feet measured them): empty when all are met.
   std::string targets_missed(bool zmp_filter) const;
 };
 

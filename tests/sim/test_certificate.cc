@@ -397,6 +397,41 @@ TEST_CASE("The ZMP reported is the trajectory's, whichever torque-limit pass was
   CHECK(res.outside_before_s == t.zmp.outside_after_s);
 }
 
+TEST_CASE("The joint speed and the feet, as retargeting measured them, are in the trajectory's report, reached or not",
+          "[sim][certificate]") {
+  retarget::TrajectoryFile t = weak_samba().t;
+  const auto report = [&] { return nlohmann::json::parse(retarget::format_trajectory_json(t))["report"]; };
+  nlohmann::json r = report();
+  // As measured: the velocity limit the dance is kept under and the feet's 5 mm.
+  REQUIRE(std::isfinite(t.speed_limit_rad_s));
+  CHECK(r["speed"]["limit_rad_s"] == t.speed_limit_rad_s);
+  CHECK(r["speed"]["joints_over"] == t.speed.joints_over);
+  CHECK(r["speed"]["peak_rad_s"] == t.speed.peak_rad_s);
+  CHECK(r["speed"]["reached"] == (t.speed.joints_over == 0));
+  CHECK(r["feet"]["tolerance_mm"] == Approx(5));
+  CHECK(r["feet"]["worst_mm"].get<double>() == Approx(1000 * t.feet.worst_m));
+  CHECK(r["feet"]["reached"] == (t.feet.seconds_over == 0));
+  // Each target missed reads as missed, whatever the others.
+  t.speed = {"l_knee", 9.5, 1.25, 0.4, 2}, t.feet = {0.012, 1.5, 0.1};
+  r = report();
+  CHECK(r["speed"]["reached"] == false);
+  CHECK(r["speed"]["fastest_joint"] == "l_knee");
+  CHECK(r["speed"]["joint_seconds_over"] == 0.4);
+  CHECK(r["feet"]["reached"] == false);
+  CHECK(r["feet"]["worst_mm"].get<double>() == Approx(12));
+  CHECK(r["feet"]["seconds_over"] == 0.1);
+  t.speed = {}, t.feet.seconds_over = 0;
+  r = report();
+  CHECK(r["speed"]["reached"] == true);
+  CHECK(r["speed"]["fastest_joint"].is_null());  // no hinge ever moved
+  CHECK(r["feet"]["reached"] == true);
+  // Not measured (follow mode has no feet targets): null, not a pass.
+  t.feet_tolerance_m = NAN, t.speed_limit_rad_s = NAN;
+  r = report();
+  CHECK(r["feet"].is_null());
+  CHECK(r["speed"].is_null());
+}
+
 TEST_CASE("The amplitude kept is read back from the trajectory and an older trajectory's is unknown",
           "[sim][certificate]") {
   const retarget::TrajectoryFile& t = weak_samba().t;
