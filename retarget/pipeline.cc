@@ -195,27 +195,26 @@ void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
 constexpr double kFeetToleranceM = 0.005;
 
 void note_feet_off_target(TrajectoryFile& file) {
-  const FeetOffTarget& e = file.feet;
-  if (e.seconds_over == 0) return;
+  const FeetOffTarget& e = *file.feet;
+  if (e.reached()) return;
   char buf[240];
   std::snprintf(
       buf, sizeof buf,
       "feet: a stance foot off its target by up to %.1f mm at %.2f s, over %.0f mm for %.2f s (TARGET NOT MET: a leg "
       "cannot put its foot there, a joint at its range end or the leg at full reach)",
-      1000 * e.worst_m, e.worst_at_s, 1000 * file.feet_tolerance_m, e.seconds_over);
+      1000 * e.worst_m, e.worst_at_s, 1000 * e.tolerance_m, e.seconds_over);
   file.scaled.emplace_back(buf);
 }
 
 void note_speed_excess(TrajectoryFile& file) {
-  const SpeedExcess& e = file.speed;
-  if (e.joints_over == 0) return;
+  const SpeedExcess& e = *file.speed;
+  if (e.reached()) return;
   char buf[320];
   std::snprintf(buf, sizeof buf,
                 "joint speed: %d hinges over the %.2f rad/s the dance is kept under, %.2f s in all; the fastest %s, "
                 "%.2f rad/s at %.2f s (TARGET NOT MET: moved faster after the limit, by the fade, the pelvis turn, the "
                 "legs' re-solve onto the feet or the balance filter)",
-                e.joints_over, file.speed_limit_rad_s, e.joint_seconds_over, e.fastest_joint.c_str(), e.peak_rad_s,
-                e.peak_at_s);
+                e.joints_over, e.limit_rad_s, e.joint_seconds_over, e.fastest_joint.c_str(), e.peak_rad_s, e.peak_at_s);
   file.scaled.emplace_back(buf);
 }
 
@@ -236,9 +235,9 @@ void note_amplitude_kept(const BalanceFilterResult& zmp, const std::vector<doubl
 
 std::string RetargetRun::targets_missed(bool zmp_filter) const {
   std::string out;
-  for (const auto& [missed, name] :
-       {std::pair{mode != FootMode::follow && zmp_filter && !file.zmp.reached, "ZMP"},
-        std::pair{file.speed.joints_over > 0, "joint speed"}, std::pair{file.feet.seconds_over > 0, "feet"}})
+  for (const auto& [missed, name] : {std::pair{mode != FootMode::follow && zmp_filter && !file.zmp.reached, "ZMP"},
+                                     std::pair{file.speed && !file.speed->reached(), "joint speed"},
+                                     std::pair{file.feet && !file.feet->reached(), "feet"}})
     if (missed) out += (out.empty() ? "" : ", ") + std::string(name);
   return out;
 }
@@ -376,11 +375,10 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.scaled = f.trajectory.scaled;
   // Measured on what is written: the fade, the pelvis turn, the legs'
   // re-solve and the filter move joints after the velocity limit.
-  f.speed = speed_excess(robot, f.trajectory, velocity_limit), f.speed_limit_rad_s = velocity_limit;
+  f.speed = speed_excess(robot, f.trajectory, velocity_limit);
   note_speed_excess(f);
   if (ro.mode != FootMode::follow) {
     f.feet = feet_off_target(model, f.trajectory, stepping ? &track : nullptr, kFeetToleranceM);
-    f.feet_tolerance_m = kFeetToleranceM;
     note_feet_off_target(f);
   }
   f.min_com_margin_mm = poses.empty() || std::isnan(poses.front().com_margin_m) ? NAN : INFINITY;  // planted only

@@ -391,8 +391,8 @@ ContactSchedule faded_schedule(const ContactSchedule& steps, const FadeWeights& 
     if (stances.size() < 3) continue;  // only a first and a last stance
     const Footprint first = stances.front().footprint, last = stances.back().footprint;
     // Exact at 1; the yaw the short way round (the schedule's yaws are
-    // within half a turn of the first's: the last's may be a whole turn
-    // from one beside it).
+    // about within half a turn of the first's: the last's may be a whole
+    // turn from one beside it).
     const auto towards = [](const Footprint& end, double weight, Footprint& p) {
       p.at += (1 - weight) * (end.at - p.at);
       p.yaw_rad += (1 - weight) * std::remainder(end.yaw_rad - p.yaw_rad, 2 * M_PI);
@@ -542,6 +542,7 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
 
 SpeedExcess speed_excess(const Morphology& robot, const JointTrajectory& tr, double limit_rad_s) {
   SpeedExcess out;
+  out.limit_rad_s = limit_rad_s;
   if (tr.frames <= 0) return out;
   if (tr.qvel.size() % static_cast<size_t>(tr.frames) != 0)
     throw tga::InternalError("speed_excess: qvel is not frames rows");
@@ -735,6 +736,7 @@ void plant_feet(const RobotModel& model, JointTrajectory& tr, const FootTrack* t
 FeetOffTarget feet_off_target(const RobotModel& model, const JointTrajectory& tr, const FootTrack* track,
                               double tolerance_m) {
   FeetOffTarget out;
+  out.tolerance_m = tolerance_m;
   const std::vector<PointTarget> planted = planted_feet(model);
   const size_t per_foot = planted.size() / 2;  // planted_feet: the left foot's points, then the right's
   Configuration config(model);

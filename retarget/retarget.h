@@ -151,12 +151,16 @@ JointTrajectory joint_trajectory(const mjModel* m, const Morphology& robot, cons
 // The written trajectory's hinges against the speed joint_trajectory keeps
 // the dance under: the legs' re-solve onto the feet (plant_feet) and the
 // balance filter move them after it, stepping most (docs/method.md s.7,
-// Joint speed). The fastest hinge and how long the hinges spend over.
+// Joint speed). The fastest hinge (empty: none moved) and how long the
+// hinges spend over; times on the trajectory's clock (start_s at its first
+// frame).
 struct SpeedExcess {
+  double limit_rad_s = 0;
   std::string fastest_joint;
   double peak_rad_s = 0, peak_at_s = 0;
   double joint_seconds_over = 0;  // summed over the hinges
   int joints_over = 0;
+  bool reached() const { return joints_over == 0; }  // the target: no hinge over the limit
 };
 SpeedExcess speed_excess(const Morphology& robot, const JointTrajectory& trajectory, double limit_rad_s);
 
@@ -184,10 +188,13 @@ void plant_feet(const RobotModel& robot, JointTrajectory& trajectory, const Foot
 // How far the trajectory's stance feet (planted: both, always) are from
 // plant_feet's targets (their points: position and orientation), every
 // frame: where a leg meets a joint's range end or its full reach the solve
-// leaves its foot off, tilted or sliding on the floor.
+// leaves its foot off, tilted or sliding on the floor. Times on the
+// trajectory's clock.
 struct FeetOffTarget {
+  double tolerance_m = 0;
   double worst_m = 0, worst_at_s = 0;
-  double seconds_over = 0;  // frames with a stance foot off by more than the tolerance asked
+  double seconds_over = 0;                            // frames with a stance foot off by more than the tolerance
+  bool reached() const { return seconds_over == 0; }  // the target: no frame over
 };
 FeetOffTarget feet_off_target(const RobotModel& robot, const JointTrajectory& trajectory, const FootTrack* track,
                               double tolerance_m);

@@ -43,25 +43,24 @@ nlohmann::json or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) :
 nlohmann::json mm_or_null(double m) { return or_null(1000 * m); }
 
 // report.speed and report.feet (docs/formats.md): null where not measured.
-nlohmann::json speed_report(const TrajectoryFile& t) {
-  if (std::isnan(t.speed_limit_rad_s)) return nullptr;
-  const SpeedExcess& e = t.speed;
-  return {{"limit_rad_s", t.speed_limit_rad_s},
-          {"joints_over", e.joints_over},
-          {"joint_seconds_over", e.joint_seconds_over},
-          {"fastest_joint", e.fastest_joint.empty() ? nlohmann::json(nullptr) : nlohmann::json(e.fastest_joint)},
-          {"peak_rad_s", e.peak_rad_s},
-          {"peak_at_s", e.peak_at_s},
-          {"reached", e.joints_over == 0}};
+nlohmann::json speed_report(const std::optional<SpeedExcess>& e) {
+  if (!e) return nullptr;
+  const bool moved = !e->fastest_joint.empty();
+  return {{"limit_rad_s", e->limit_rad_s},
+          {"joints_over", e->joints_over},
+          {"joint_seconds_over", e->joint_seconds_over},
+          {"fastest_joint", moved ? nlohmann::json(e->fastest_joint) : nlohmann::json(nullptr)},
+          {"peak_rad_s", e->peak_rad_s},
+          {"peak_at_s", moved ? nlohmann::json(e->peak_at_s) : nlohmann::json(nullptr)},
+          {"reached", e->reached()}};
 }
-nlohmann::json feet_report(const TrajectoryFile& t) {
-  if (std::isnan(t.feet_tolerance_m)) return nullptr;
-  const FeetOffTarget& e = t.feet;
-  return {{"tolerance_mm", 1000 * t.feet_tolerance_m},
-          {"worst_mm", 1000 * e.worst_m},
-          {"worst_at_s", e.worst_at_s},
-          {"seconds_over", e.seconds_over},
-          {"reached", e.seconds_over == 0}};
+nlohmann::json feet_report(const std::optional<FeetOffTarget>& e) {
+  if (!e) return nullptr;
+  return {{"tolerance_mm", 1000 * e->tolerance_m},
+          {"worst_mm", 1000 * e->worst_m},
+          {"worst_at_s", e->worst_at_s},
+          {"seconds_over", e->seconds_over},
+          {"reached", e->reached()}};
 }
 
 }  // namespace
@@ -178,8 +177,8 @@ std::string format_trajectory_json(const TrajectoryFile& t) {
                    {"friction_use_before", t.zmp.friction_use_before},
                    {"friction_use", t.zmp.friction_use_after},
                    {"reached", t.zmp.reached}}},
-                 {"speed", speed_report(t)},
-                 {"feet", feet_report(t)}};
+                 {"speed", speed_report(t.speed)},
+                 {"feet", feet_report(t.feet)}};
   auto rows = [&](const std::vector<double>& v, int width) {
     nlohmann::json a = nlohmann::json::array();
     for (int f = 0; f < t.trajectory.frames; ++f)

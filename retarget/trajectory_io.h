@@ -1,7 +1,7 @@
 // The trajectory file ginga hands to simulation and hardware: JSON (all of
 // it) and CSV (time + qpos).
 #pragma once
-#include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,13 +35,10 @@ struct TrajectoryFile {
   double amplitude_kept = 1, amplitude_kept_mean = 1;
   // The written trajectory against the retargeting's targets beside the
   // ZMP's (docs/formats.md, report.speed and report.feet): its hinges
-  // against the velocity limit it is kept under (NAN: not measured), its
-  // stance feet against their targets within feet_tolerance_m (NAN: not
-  // measured, as in follow mode).
-  SpeedExcess speed;
-  double speed_limit_rad_s = NAN;
-  FeetOffTarget feet;
-  double feet_tolerance_m = NAN;
+  // against the velocity limit it is kept under, its stance feet against
+  // their targets (none: not measured; the feet in follow mode).
+  std::optional<SpeedExcess> speed;
+  std::optional<FeetOffTarget> feet;
   JointTrajectory trajectory;
 };
 

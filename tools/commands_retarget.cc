@@ -122,8 +122,8 @@ void print_retarget_summary(const RetargetRun& run) {
     std::printf(
         "steps:      %d (the dancer's feet: stances low with the contact point settled, swings lifted %.0f mm)\n",
         run.steps.steps(), 1000 * run.step_lift_m);
-  if (run.mode != retarget::FootMode::follow && f.feet.seconds_over == 0)  // else its limits line says how far off
-    std::printf("feet:       on their targets within %.2g mm (the legs re-solved onto them)\n", 1000 * f.feet.worst_m);
+  if (f.feet && f.feet->reached())  // else its limits line says how far off (follow mode: no feet targets)
+    std::printf("feet:       on their targets within %.2g mm (the legs re-solved onto them)\n", 1000 * f.feet->worst_m);
   std::printf("self-contact: %d key-poses still touching after avoidance; pelvis tilt at most %.1f deg\n",
               f.self_contact_key_poses, f.max_pelvis_tilt_deg);
   std::printf("residual per landmark (mm, mean / max):\n");

@@ -500,7 +500,9 @@ TEST_CASE("The targets a retargeting missed, in words: the ZMP's only with the f
   run.file.zmp.reached = false;
   CHECK(run.targets_missed(true) == "ZMP");
   CHECK(run.targets_missed(false).empty());
-  run.file.speed.joints_over = 2, run.file.feet.seconds_over = 0.1;
+  run.file.speed = SpeedExcess{}, run.file.feet = FeetOffTarget{};
+  CHECK(run.targets_missed(true) == "ZMP");
+  run.file.speed->joints_over = 2, run.file.feet->seconds_over = 0.1;
   CHECK(run.targets_missed(true) == "ZMP, joint speed, feet");
   run.mode = FootMode::follow;
   CHECK(run.targets_missed(true) == "joint speed, feet");

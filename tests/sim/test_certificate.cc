@@ -402,17 +402,19 @@ TEST_CASE("The joint speed and the feet, as retargeting measured them, are in th
   retarget::TrajectoryFile t = weak_samba().t;
   const auto report = [&] { return nlohmann::json::parse(retarget::format_trajectory_json(t))["report"]; };
   nlohmann::json r = report();
-  // As measured: the velocity limit the dance is kept under and the feet's 5 mm.
-  REQUIRE(std::isfinite(t.speed_limit_rad_s));
-  CHECK(r["speed"]["limit_rad_s"] == t.speed_limit_rad_s);
-  CHECK(r["speed"]["joints_over"] == t.speed.joints_over);
-  CHECK(r["speed"]["peak_rad_s"] == t.speed.peak_rad_s);
-  CHECK(r["speed"]["reached"] == (t.speed.joints_over == 0));
-  CHECK(r["feet"]["tolerance_mm"] == Approx(5));
-  CHECK(r["feet"]["worst_mm"].get<double>() == Approx(1000 * t.feet.worst_m));
-  CHECK(r["feet"]["reached"] == (t.feet.seconds_over == 0));
+  // As measured: the dance kept under the hardware's 0.8 x its 5.5 rad/s
+  // (under the request's 6), the feet within 5 mm.
+  REQUIRE(t.speed);
+  REQUIRE(t.feet);
+  CHECK(r["speed"]["limit_rad_s"].get<double>() == Approx(0.8 * 5.5));
+  CHECK(r["speed"]["joints_over"] == t.speed->joints_over);
+  CHECK(r["speed"]["reached"] == (t.speed->joints_over == 0));
+  CHECK(r["feet"]["tolerance_mm"].get<double>() == Approx(5));
+  CHECK(r["feet"]["worst_mm"].get<double>() == Approx(1000 * t.feet->worst_m));
+  CHECK(r["feet"]["reached"] == (t.feet->seconds_over == 0));
   // Each target missed reads as missed, whatever the others.
-  t.speed = {"l_knee", 9.5, 1.25, 0.4, 2}, t.feet = {0.012, 1.5, 0.1};
+  t.speed = retarget::SpeedExcess{4.4, "l_knee", 9.5, 1.25, 0.4, 2};
+  t.feet = retarget::FeetOffTarget{0.005, 0.012, 1.5, 0.1};
   r = report();
   CHECK(r["speed"]["reached"] == false);
   CHECK(r["speed"]["fastest_joint"] == "l_knee");
@@ -420,16 +422,20 @@ TEST_CASE("The joint speed and the feet, as retargeting measured them, are in th
   CHECK(r["feet"]["reached"] == false);
   CHECK(r["feet"]["worst_mm"].get<double>() == Approx(12));
   CHECK(r["feet"]["seconds_over"] == 0.1);
-  t.speed = {}, t.feet.seconds_over = 0;
+  t.speed = retarget::SpeedExcess{}, t.speed->limit_rad_s = 4.4, t.feet->seconds_over = 0;
   r = report();
   CHECK(r["speed"]["reached"] == true);
-  CHECK(r["speed"]["fastest_joint"].is_null());  // no hinge ever moved
+  CHECK(r["speed"]["fastest_joint"].is_null());  // no hinge moved: no time either
+  CHECK(r["speed"]["peak_at_s"].is_null());
   CHECK(r["feet"]["reached"] == true);
-  // Not measured (follow mode has no feet targets): null, not a pass.
-  t.feet_tolerance_m = NAN, t.speed_limit_rad_s = NAN;
-  r = report();
-  CHECK(r["feet"].is_null());
-  CHECK(r["speed"].is_null());
+  // Follow mode has no feet targets: null, not a pass; its speed is measured.
+  retarget::RetargetRequest q = ginga_app::request_of_job(samba().job);
+  q.seconds = 2, q.mode = retarget::FootMode::follow;
+  const retarget::TrajectoryFile followed = retarget::retarget_dance(q).file;
+  const nlohmann::json f = nlohmann::json::parse(retarget::format_trajectory_json(followed))["report"];
+  CHECK(f["feet"].is_null());
+  CHECK(f["speed"]["limit_rad_s"].get<double>() == Approx(0.8 * 5.5));
+  CHECK(f["speed"]["fastest_joint"].is_string());
 }
 
 TEST_CASE("The amplitude kept is read back from the trajectory and an older trajectory's is unknown",
