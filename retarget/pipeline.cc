@@ -242,30 +242,27 @@ std::string RetargetRun::targets_missed(bool zmp_filter) const {
   return out;
 }
 
-RetargetRun retarget_dance(const RetargetRequest& q) {
-  RetargetRun run;
-  const auto t0 = std::chrono::steady_clock::now();
-  std::string robot_sha256;  // as loaded: a robot file edited during the solve is not the one named
-  const ModelPtr m = load_model_with_digest(q.robot, robot_sha256);
-  const std::string map_path = q.map.empty() ? map_beside(q.robot) : q.map;
-  if (map_path.empty()) throw tga::InputError(q.robot, 0, "no tga_map.yaml beside the robot: give --map FILE");
-  const LandmarkMap map = load_landmark_map(map_path, m.get());
-  const std::optional<HardwareLimits> hardware = hardware_limits_beside(q.robot, map_path);
-  const Morphology robot =
-      within_margin(describe_robot(m.get(), map, q.robot), hardware ? hardware->position_margin_rad : 0);
+namespace {
+
+// The dance's key-poses on the robot's scale and the beats they are on:
+// synthesised from a choreography or a TGA model on the request's grid,
+// or a recording sampled frame by frame (no beats). What the model is
+// goes into run.
+struct DanceKeys {
   tga::KeyPoses keys;
   std::vector<double> beat_times;
+};
+DanceKeys dance_keys(const RetargetRequest& q, const Morphology& robot, RetargetRun& run) {
+  DanceKeys out;
   const std::string ext = fs::path(q.model_path).extension().string();
   const bool model_file = !q.model_data && (ext == ".yaml" || ext == ".yml");
-  const RobotModel model{m.get(), robot, map};
-  run.mode = q.mode;
   if (q.choreography_data || (model_file && is_choreography_file(q.model_path))) {
     const tga::ChoreographyModel scaled =
         rescale_choreography(q.choreography_data ? *q.choreography_data : tga::load_choreography_model(q.model_path),
                              robot, q.mode == FootMode::planted);
     const tga::MetricGrid grid = target_grid(q, scaled.beats_per_bar, scaled.resolution, scaled.source_bpm);
-    keys = tga::synthesize_choreography(scaled, grid, synthesis_options<tga::ChoreographySynthesisOptions>(q));
-    beat_times = grid.beat_times;
+    out.keys = tga::synthesize_choreography(scaled, grid, synthesis_options<tga::ChoreographySynthesisOptions>(q));
+    out.beat_times = grid.beat_times;
     run.robot_model = tga::cycle_view(scaled);
     run.file.beats_per_bar = scaled.beats_per_bar;
     run.choreography = true;
@@ -273,77 +270,90 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     const tga::TgaModel model = q.model_data ? *q.model_data : tga::load_tga_model(q.model_path);
     const tga::TgaModel scaled = rescale_model(model, robot);
     const tga::MetricGrid grid = target_grid(q, model.beats_per_bar, model.resolution, model.source_bpm);
-    keys = tga::synthesize_key_poses(scaled, grid, synthesis_options<tga::SynthesisOptions>(q));
-    beat_times = grid.beat_times;
+    out.keys = tga::synthesize_key_poses(scaled, grid, synthesis_options<tga::SynthesisOptions>(q));
+    out.beat_times = grid.beat_times;
     run.robot_model = scaled;
     run.file.beats_per_bar = model.beats_per_bar;
   } else {  // a recording: frame by frame, for comparison with the model
     tga::Recording rec = tga::import_motion(q.model_path, tga::ImportOptions{}).tga20;
     const int frames = std::min(rec.frames(), static_cast<int>(std::lround(q.seconds * rec.frame_rate_hz)) + 1);
     rec.positions.resize(static_cast<size_t>(frames) * tga::kTga20JointCount);
-    keys = key_poses_of_recording(rec, robot, q.frame_rate_hz);
+    out.keys = key_poses_of_recording(rec, robot, q.frame_rate_hz);
   }
-  RetargetOptions ro;
-  ro.mode = run.mode;
-  if (ro.mode == FootMode::stepping) run.steps = dance_steps(model, keys, beat_period(beat_times));
-  const auto poses = retarget_key_poses(model, keys, ro, &run.steps);
-  const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
 
-  TrajectoryFile& f = run.file;
+// What the trajectory file says of its robot and its source.
+void describe_source(const RetargetRequest& q, const RobotModel& model, const std::string& robot_sha256,
+                     const std::string& map_path, const DanceKeys& dance, FootMode mode, TrajectoryFile& f) {
   f.robot_path = q.robot;
   f.robot_sha256 = robot_sha256;  // the file and every file it includes or loads
-  f.robot_name = robot.name;
-  f.qpos_names = qpos_names(m.get());
-  f.actuator_names = actuator_names(m.get());
-  f.nq = m->nq;
-  f.nv = m->nv;
-  f.mode = kFootModeNames.name(ro.mode);
+  f.robot_name = model.morphology.name;
+  f.qpos_names = qpos_names(model.m);
+  f.actuator_names = actuator_names(model.m);
+  f.nq = model.m->nq;
+  f.nv = model.m->nv;
+  f.mode = kFootModeNames.name(mode);
   f.seed = q.seed;
   f.amplitude_asked = q.amplitude;
   f.map_path = map_path;
   f.variability = q.variability;
   f.model_path = q.model_label.empty() ? q.model_path : q.model_label;
-  f.beat_times = beat_times;
-  f.key_times = keys.times;
-  // The velocity limit: the request's, within the hardware's (with its margin).
-  double velocity_limit = q.velocity_limit;
-  if (hardware && hardware->velocity_limit_rad_s > 0)
-    velocity_limit = std::min(velocity_limit, hardware->velocity_share * hardware->velocity_limit_rad_s);
-  f.trajectory = joint_trajectory(m.get(), robot, poses, q.rate_hz, velocity_limit, q.amplitude);
-  const bool stepping = ro.mode == FootMode::stepping;
+  f.beat_times = dance.beat_times;
+  f.key_times = dance.keys.times;
+}
+
+// The joint trajectory through the key-poses at the amplitude asked,
+// within the velocity limit, faded in and out, its pelvis turn within
+// what the legs follow; stepping, the feet's track it is danced on
+// (empty otherwise).
+FootTrack shape_trajectory(const RobotModel& model, const std::vector<RobotKeyPose>& poses, const RetargetRequest& q,
+                           double velocity_limit, RetargetRun& run) {
+  const mjModel* m = model.m;
+  const Morphology& robot = model.morphology;
+  JointTrajectory& tr = run.file.trajectory;
+  tr = joint_trajectory(m, robot, poses, q.rate_hz, velocity_limit, q.amplitude);
+  const bool stepping = run.mode == FootMode::stepping;
   if (stepping) run.step_lift_m = step_lift_m(robot);
   // Stepping: the amplitude asked scales the pelvis's sway about the steps,
   // not their travel (the dance's whole path, unscaled, about the feet's).
   if (stepping && q.amplitude != 1)
-    pelvis_about_feet(m.get(),
-                      root_path(m.get(), joint_trajectory(m.get(), robot, poses, q.rate_hz, velocity_limit, 1)),
-                      std::vector<double>(static_cast<size_t>(f.trajectory.frames), q.amplitude),
-                      foot_track(run.steps, f.trajectory, run.step_lift_m, 0), f.trajectory);
-  fade_in_out(m.get(), f.trajectory, q.fade_s);
+    pelvis_about_feet(m, root_path(m, joint_trajectory(m, robot, poses, q.rate_hz, velocity_limit, 1)),
+                      std::vector<double>(static_cast<size_t>(tr.frames), q.amplitude),
+                      foot_track(run.steps, tr, run.step_lift_m, 0), tr);
+  fade_in_out(m, tr, q.fade_s);
   FootTrack track;
-  if (stepping) track = foot_track(run.steps, f.trajectory, run.step_lift_m, q.fade_s);
+  if (stepping) track = foot_track(run.steps, tr, run.step_lift_m, q.fade_s);
   // The hip yaw joints carry the pelvis turn: stepping, no further than
   // they reach from the feet; planted, slower than them, with room for the
   // legs' own share of their speed. Its acceleration within what the soles'
   // friction carries (21y): a balance measure, so off with the ZMP filter
   // (the dance checked as it is); the hardware's slew stays.
-  if (stepping) keep_turn_within_legs(model, f.trajectory, track, 0.8 * velocity_limit);
-  if (ro.mode == FootMode::planted)
-    limit_pelvis_turn(m.get(), robot, f.trajectory, 0.8 * velocity_limit,
+  if (stepping) keep_turn_within_legs(model, tr, track, 0.8 * velocity_limit);
+  if (run.mode == FootMode::planted)
+    limit_pelvis_turn(m, robot, tr, 0.8 * velocity_limit,
                       q.zmp_filter ? turn_acceleration_limit(model, BalanceFilterOptions{}.friction_share) : INFINITY);
+  return track;
+}
+
+// The feet planted (or put on the track), the ZMP filter, the feed-forward
+// torques and the hardware's torque limit on file.trajectory; the amplitude
+// kept and the notes into the file.
+void balance_and_limit(const RobotModel& model, const RetargetRequest& q, const std::optional<HardwareLimits>& hardware,
+                       FootMode mode, const FootTrack* track, TrajectoryFile& f) {
   // The ZMP filter may lower the amplitude (its ladder, per frame): the
   // torque limit's passes start from what it kept, with the ladder off.
   bool ladder = true;
   BalanceFilterResult kept;
   const auto balance = [&](JointTrajectory t) {
     BalanceFilterResult zmp;
-    if (ro.mode != FootMode::follow) {
-      plant_feet(model, t, stepping ? &track : nullptr);
+    if (mode != FootMode::follow) {
+      plant_feet(model, t, track);
       BalanceFilterOptions bo;
       if (hardware && hardware->zmp_margin_share > 0) bo.zmp_margin_share = hardware->zmp_margin_share;
       if (!q.zmp_filter || !ladder) bo.amplitude_ladder = false;
       if (!q.zmp_filter) bo.passes = 0;  // measure only
-      zmp = balance_filter(model, t, bo, stepping ? &track : nullptr);
+      zmp = balance_filter(model, t, bo, track);
       if (!ladder) zmp.amplitude = kept.amplitude, zmp.mean_amplitude = kept.mean_amplitude, zmp.gain = kept.gain;
     }
     t.tau_ff = feedforward_torques(model, t);
@@ -357,10 +367,10 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   std::vector<double> torque_gain, arms_and_head_gain;  // the torque limit's, per frame (empty: not limited)
   if (hardware && q.zmp_filter) {
     const Balanced unlimited = balanced;
-    const ArmsAndHead arms_and_head = arms_and_head_apart(robot, stepping);
-    if (!kept.gain.empty()) scale_amplitude(m.get(), shaped, kept.gain, stepping ? &track : nullptr, &arms_and_head);
+    const ArmsAndHead arms_and_head = arms_and_head_apart(model.morphology, track != nullptr);
+    if (!kept.gain.empty()) scale_amplitude(model.m, shaped, kept.gain, track, &arms_and_head);
     const TorqueLimitResult torque =
-        limit_torque(m.get(), *hardware, shaped, balance, balanced, stepping ? &track : nullptr, arms_and_head.qpos);
+        limit_torque(model.m, *hardware, shaped, balance, balanced, track, arms_and_head.qpos);
     if (unlimited.zmp.reached && !balanced.zmp.reached) {  // kept in torque at the cost of balance: not a trade to make
       balanced = unlimited;
       balanced.trajectory.scaled.emplace_back(
@@ -373,12 +383,17 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
   f.trajectory = std::move(balanced.trajectory), f.zmp = balanced.zmp;
   note_amplitude_kept(f.zmp, torque_gain, arms_and_head_gain, f);
   f.scaled = f.trajectory.scaled;
-  // Measured on what is written: the fade, the pelvis turn, the legs'
-  // re-solve and the filter move joints after the velocity limit.
-  f.speed = speed_excess(robot, f.trajectory, velocity_limit);
+}
+
+// Measured on what is written (the fade, the pelvis turn, the legs'
+// re-solve and the filter move joints after the velocity limit), and the
+// key-poses' own figures.
+void measure_written(const RobotModel& model, const std::vector<RobotKeyPose>& poses, double velocity_limit,
+                     FootMode mode, const FootTrack* track, TrajectoryFile& f) {
+  f.speed = speed_excess(model.morphology, f.trajectory, velocity_limit);
   note_speed_excess(f);
-  if (ro.mode != FootMode::follow) {
-    f.feet = feet_off_target(model, f.trajectory, stepping ? &track : nullptr, kFeetToleranceM);
+  if (mode != FootMode::follow) {
+    f.feet = feet_off_target(model, f.trajectory, track, kFeetToleranceM);
     note_feet_off_target(f);
   }
   f.min_com_margin_mm = poses.empty() || std::isnan(poses.front().com_margin_m) ? NAN : INFINITY;  // planted only
@@ -393,12 +408,46 @@ RetargetRun retarget_dance(const RetargetRequest& q) {
     f.self_contact_key_poses += p.self_contacts > 0;
     f.max_pelvis_tilt_deg = std::max(f.max_pelvis_tilt_deg, p.pelvis_tilt_rad * 180 / M_PI);
   }
+}
+
+}  // namespace
+
+RetargetRun retarget_dance(const RetargetRequest& q) {
+  RetargetRun run;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string robot_sha256;  // as loaded: a robot file edited during the solve is not the one named
+  const ModelPtr m = load_model_with_digest(q.robot, robot_sha256);
+  const std::string map_path = q.map.empty() ? map_beside(q.robot) : q.map;
+  if (map_path.empty()) throw tga::InputError(q.robot, 0, "no tga_map.yaml beside the robot: give --map FILE");
+  const LandmarkMap map = load_landmark_map(map_path, m.get());
+  const std::optional<HardwareLimits> hardware = hardware_limits_beside(q.robot, map_path);
+  const Morphology robot =
+      within_margin(describe_robot(m.get(), map, q.robot), hardware ? hardware->position_margin_rad : 0);
+  const RobotModel model{m.get(), robot, map};
+  run.mode = q.mode;
+  DanceKeys dance = dance_keys(q, robot, run);
+  RetargetOptions ro;
+  ro.mode = run.mode;
+  if (ro.mode == FootMode::stepping) run.steps = dance_steps(model, dance.keys, beat_period(dance.beat_times));
+  const auto poses = retarget_key_poses(model, dance.keys, ro, &run.steps);
+  const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  TrajectoryFile& f = run.file;
+  describe_source(q, model, robot_sha256, map_path, dance, ro.mode, f);
+  // The velocity limit: the request's, within the hardware's (with its margin).
+  double velocity_limit = q.velocity_limit;
+  if (hardware && hardware->velocity_limit_rad_s > 0)
+    velocity_limit = std::min(velocity_limit, hardware->velocity_share * hardware->velocity_limit_rad_s);
+  const FootTrack track = shape_trajectory(model, poses, q, velocity_limit, run);
+  const FootTrack* steps = ro.mode == FootMode::stepping ? &track : nullptr;
+  balance_and_limit(model, q, hardware, ro.mode, steps, f);
+  measure_written(model, poses, velocity_limit, ro.mode, steps, f);
   Configuration state(model);
-  run.fidelity = dance_fidelity(state, f.trajectory, keys);
+  run.fidelity = dance_fidelity(state, f.trajectory, dance.keys);
   run.key_poses = static_cast<int>(poses.size());
   run.seconds_per_key_pose = solve_s / std::max<size_t>(1, poses.size());
-  run.forced = keys.forced;
-  run.keys = std::move(keys);
+  run.forced = dance.keys.forced;
+  run.keys = std::move(dance.keys);
   return run;
 }
 
