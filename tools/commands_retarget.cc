@@ -276,6 +276,9 @@ int run_retarget(const RetargetRequest& q, const RetargetFlags& flags) {
     return kExitCheckFailed;
   }
   write_trajectory(run, flags.out);
+  if (!targets.empty())
+    std::fprintf(stderr, "ginga: retarget: target not met (%s); written anyway, marked (--write-unbalanced)\n",
+                 targets.c_str());
   return targets.empty() ? kExitOk : kExitCheckFailed;
 }
 
