@@ -887,8 +887,8 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
     const auto asked = step_shifts(frames, still);
     for (size_t f = 0; f < asked.size(); ++f) allowed_shift[f] += asked[f];
   }
-  // Planted: the soles' friction used per frame (21y), and the ZMP, as last measured (stepping's friction: below).
-  const SoleFriction soles = steps ? SoleFriction{} : sole_friction(model, opt.friction_share);
+  // The soles' friction (21y): planted, its use per frame as last measured (stepping's: below, measured only).
+  const SoleFriction soles = sole_friction(model, opt.friction_share);
   std::vector<double> use;
   // beyond: the ZMP's excess over each frame's margin target, the error
   // planted's passes correct; error: stepping's, (21c) and (21g).
@@ -1064,9 +1064,8 @@ BalanceFilterResult balance_filter(const RobotModel& model, JointTrajectory& tr,
   // Stepping: measured on each frame's stance soles, not acted on (the
   // passes move the pelvis for the ZMP only).
   if (steps) {
-    const SoleFriction stand = sole_friction(model, opt.friction_share);
     const auto most = [&](const JointTrajectory& t) {
-      const auto u = friction_use_of(stand, base_wrenches(m, t), floor_z, model, steps);
+      const auto u = friction_use_of(soles, base_wrenches(m, t), floor_z, model, steps);
       return *std::max_element(u.begin(), u.end());
     };
     res.friction_use_before = most(original), res.friction_use_after = most(tr);

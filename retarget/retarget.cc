@@ -376,8 +376,8 @@ struct FadeWeights {
   double start_s = 0, rate_hz = 1;
   double of(int from_end) const { return fade < 2 ? 1.0 : smooth_step(from_end / static_cast<double>(fade)); }
   int frame(double t) const { return static_cast<int>(std::lround((t - start_s) * rate_hz)); }
-  double in(double t) const { return of(frame(t)); }
-  double out(double t) const { return of(frames - 1 - frame(t)); }
+  double at_start(double t) const { return of(frame(t)); }
+  double at_end(double t) const { return of(frames - 1 - frame(t)); }
 };
 
 // The schedule faded as the motion is (docs/method.md s.8.4, Foot targets):
@@ -398,8 +398,8 @@ ContactSchedule faded_schedule(const ContactSchedule& steps, const FadeWeights& 
       p.yaw_rad += (1 - weight) * std::remainder(end.yaw_rad - p.yaw_rad, 2 * M_PI);
     };
     for (size_t k = 1; k + 1 < stances.size(); ++k) {
-      towards(first, w.in(stances[k].start_s), stances[k].footprint);
-      towards(last, w.out(stances[k].end_s), stances[k].footprint);
+      towards(first, w.at_start(stances[k].start_s), stances[k].footprint);
+      towards(last, w.at_end(stances[k].end_s), stances[k].footprint);
     }
   }
   return out;
@@ -425,7 +425,7 @@ FootTrack foot_track(const ContactSchedule& steps, const JointTrajectory& tr, do
       // 3.2 s on ginga_mini's C_2, against 7.8 s: docs/measurements.md).
       if (!p.stance && next > 0 && next < stances.size()) {
         const double middle = 0.5 * (stances[next - 1].end_s + stances[next].start_s);
-        p.lift_m *= w.in(middle)*w.out(middle);
+        p.lift_m *= w.at_start(middle) * w.at_end(middle);
       }
       track[static_cast<size_t>(f)][side] = p;
     }

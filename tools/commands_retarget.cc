@@ -226,8 +226,8 @@ void add_shaping_options(CLI::App* cmd, RetargetRequest& q, RetargetFlags& flags
   cmd->add_flag("--no-zmp-filter", flags.no_zmp, "Planted mode without the ZMP filter (the ZMP is only measured)");
   cmd->add_flag(
       "--write-unbalanced", flags.write_unbalanced,
-      "Write the trajectory even when its ZMP, joint speed or feet target is not met (marked: the ZMP's reached: "
-      "false, the others' notes; exit 1 all the same)");
+      "Write the trajectory even when its ZMP, joint speed or feet target is not met (marked reached: false in "
+      "report.zmp, report.speed or report.feet; exit 1 all the same)");
   ranged_over_job(cmd, q, flags, "--fade", &R::fade_s, "Seconds to fade the dance in from rest and out to rest", 0.0,
                   10.0);
   over_job(flags,

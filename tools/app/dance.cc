@@ -128,8 +128,8 @@ std::string feet_line(const DanceAttempt& a) {
     return "feet: stepping, " + std::to_string(run.steps.steps()) +
            " steps where the dancer moves a foot (--mode planted dances it on the spot)";
   if (run.mode == retarget::FootMode::planted && run.choreography)
-    return "feet: planted, the dance on the spot (--mode stepping makes the dancer's steps: the ZMP filter does not "
-           "balance single support yet, docs/method.md s.8.4)";
+    return "feet: planted, the dance on the spot (--mode stepping makes the dancer's steps; no stepping dance passes "
+           "the check yet, docs/method.md s.8.4)";
   return std::string("feet: ") + retarget::kFootModeNames.name(run.mode);
 }
 
