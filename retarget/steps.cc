@@ -15,11 +15,6 @@ using Vec2 = Eigen::Vector2d;
 
 double wrap(double a) { return std::remainder(a, 2 * M_PI); }
 
-double foot_yaw(const FootSample& s) {
-  const Eigen::Vector3d d = s.toe - s.ankle;
-  return std::atan2(d.y(), d.x());
-}
-
 double lowest(const FootSample& s) { return std::min(s.ankle.z(), s.toe.z()); }
 
 // A foot's lowest point at sample i above the floor there (floor_z: the
@@ -176,14 +171,19 @@ void cap_swings(Ranges& ranges, const std::vector<double>& t, const std::vector<
   }
 }
 
-// The mean ankle place and yaw over samples [a, b].
+// The mean ankle place over samples [a, b], and the yaw of the foot's
+// mean direction on the floor (toe from ankle, flattened): a foot pointed
+// down is short on the floor and turns it little, where the mean of its
+// toe's directions read it up to half a turn off (docs/method.md s.8.4,
+// Footprints).
 Footprint mean_footprint(const std::vector<FootSample>& foot, int a, int b) {
   Footprint out;
-  const double ref = foot_yaw(foot[static_cast<size_t>(a)]);
-  for (int i = a; i <= b; ++i)
-    out.at += foot[static_cast<size_t>(i)].ankle.head<2>() / (b - a + 1),
-        out.yaw_rad += wrap(foot_yaw(foot[static_cast<size_t>(i)]) - ref) / (b - a + 1);
-  out.yaw_rad += ref;
+  Vec2 along = Vec2::Zero();
+  for (int i = a; i <= b; ++i) {
+    const FootSample& s = foot[static_cast<size_t>(i)];
+    out.at += s.ankle.head<2>() / (b - a + 1), along += (s.toe - s.ankle).head<2>();
+  }
+  out.yaw_rad = std::atan2(along.y(), along.x());
   return out;
 }
 
@@ -226,14 +226,14 @@ std::array<Vec2, 2> footprint_offsets(const std::array<std::vector<FootSample>, 
 // last to the end. A footprint is the dancer's, moved by `offset`
 // (footprint_offsets), the mean over the samples the foot was found down;
 // its yaw turned from the stand's as the dancer's foot turns from its
-// first sample. The robot starts in its stand: a first stance the dancer
-// begins later is preceded by one at the stand footprint at the start (the
-// foot swings from there).
+// first stance (mean_footprint). The robot starts in its stand: a first
+// stance the dancer begins later is preceded by one at the stand
+// footprint at the start (the foot swings from there).
 std::vector<Stance> foot_stances(const std::vector<double>& t, const std::vector<FootSample>& foot,
                                  const Ranges& ranges, const Footprint& stand, const Vec2& offset) {
   std::vector<Stance> out;
   if (ranges.front().first > 0) out.push_back(Stance{t.front(), t.front(), stand});
-  const double first_yaw = foot_yaw(foot.front());
+  const double first_yaw = mean_footprint(foot, ranges.front().first, ranges.front().second).yaw_rad;
   for (const auto& [a, b] : ranges) {
     const Footprint mean = mean_footprint(foot, a, b);
     Stance s;
@@ -341,12 +341,14 @@ void keep_apart(ContactSchedule& c, const StepOptions& o) {
     const Stance* other = &others.front();
     for (const auto& x : others)
       if (x.start_s <= s.start_s) other = &x;
-    const double heading = other->footprint.yaw_rad + 0.5 * wrap(s.footprint.yaw_rad - other->footprint.yaw_rad);
-    const Vec2 left(-std::sin(heading), std::cos(heading));
-    const double sign = side == 0 ? 1 : -1;  // the left foot on the left
+    // The splay first: a heading halfway to a foot turned half a turn
+    // away is sideways, and "beside" in it would be ahead or behind.
     const double splay = wrap(s.footprint.yaw_rad - other->footprint.yaw_rad);
     if (std::abs(splay) > o.max_splay_rad)
       s.footprint.yaw_rad = other->footprint.yaw_rad + std::copysign(o.max_splay_rad, splay);
+    const double heading = other->footprint.yaw_rad + 0.5 * wrap(s.footprint.yaw_rad - other->footprint.yaw_rad);
+    const Vec2 left(-std::sin(heading), std::cos(heading));
+    const double sign = side == 0 ? 1 : -1;  // the left foot on the left
     // Beside the other foot first, then the stride shortened within reach
     // along the heading only (scaling the whole offset would bring the feet
     // closer than min_lateral_m).

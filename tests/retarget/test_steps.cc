@@ -109,6 +109,62 @@ TEST_CASE("A step forward and back is two steps, the middle stance forward", "[r
   check_stance(c.feet[0][2], 2.5, 3, 0, 0.1);
 }
 
+TEST_CASE("A footprint turns as the foot does on the floor, not as a pointed toe points", "[retarget][steps]") {
+  // A stamp in place, the left foot landing turned 0.3 rad left; every
+  // third sample of that stance it is rolled onto its toe, the toe below
+  // the ankle and 5 mm behind it (a foot pointed or rolled reads its toe's
+  // direction half a turn off). Flattened, the rolled samples are 1/20 of
+  // a flat one: the footprint turns 0.3 rad, to within 0.03 (the mean of
+  // the toe's directions read 1.25).
+  Dancer d({{0, 1.0, 1.5, Eigen::Vector2d(0, 0.15)}});
+  for (size_t i = 0; i < d.t.size(); ++i) {
+    if (d.t[i] < 1.5) continue;
+    FootSample& f = d.feet[0][i];
+    f.toe = f.ankle + (i % 3 ? Eigen::Vector3d(0.1 * std::cos(0.3), 0.1 * std::sin(0.3), -0.05)
+                             : Eigen::Vector3d(-0.005, 0, -0.05));
+  }
+  const ContactSchedule c = contact_schedule(d.t, d.feet, options());
+  REQUIRE(c.feet[0].size() == 2);
+  CHECK(c.feet[0][0].footprint.yaw_rad == Approx(0).margin(1e-12));
+  CHECK(c.feet[0][1].footprint.yaw_rad == Approx(0.3).margin(0.03));
+}
+
+TEST_CASE("The feet turn from their first stance, not from the first sample", "[retarget][steps]") {
+  // The left foot's first sample is pointed sideways (its toe below the
+  // ankle, 5 mm to the left): turning from that sample put every later
+  // footprint of the foot a quarter turn off. From the first stance's
+  // mean the stamp in place lands straight.
+  Dancer d({{0, 1.0, 1.5, Eigen::Vector2d(0, 0.15)}});
+  d.feet[0][0].toe = d.feet[0][0].ankle + Eigen::Vector3d(0, 0.005, -0.05);
+  const ContactSchedule c = contact_schedule(d.t, d.feet, options());
+  REQUIRE(c.feet[0].size() == 2);
+  CHECK(c.feet[0][1].footprint.yaw_rad == Approx(0).margin(0.01));
+}
+
+TEST_CASE("A foot landing turned half a turn from the other is still put beside it", "[retarget][steps]") {
+  // The right foot crosses over to the left foot's left (a cross step),
+  // landing turned 3 rad (the dancer's foot flicked behind, its toe behind
+  // its ankle). Its yaw is clamped to 0.5 rad from the left foot's, and it
+  // lands on the left foot's right: halfway to the unclamped yaw the
+  // heading was sideways, "beside" in it was along x, and the foot stayed
+  // across (at y 0.24, the left foot at 0.1).
+  Dancer d({{1, 1.0, 1.5, Eigen::Vector2d(0, 0.2)}});
+  for (size_t i = 0; i < d.t.size(); ++i)
+    if (d.t[i] >= 1.5)
+      d.feet[1][i].toe = d.feet[1][i].ankle + Eigen::Vector3d(0.1 * std::cos(3.0), 0.1 * std::sin(3.0), -0.05);
+  const StepOptions o = options();
+  const ContactSchedule c = contact_schedule(d.t, d.feet, o);
+  REQUIRE(c.feet[1].size() == 2);
+  const Stance& right = c.feet[1][1];
+  CHECK(right.footprint.yaw_rad == Approx(0.5).margin(1e-12));
+  // In the feet's mean heading (0.25) the right foot is beside the left by
+  // at least the minimum, and within the cross step's offset along it.
+  const Eigen::Vector2d d_lr = c.feet[0][0].footprint.at - right.footprint.at;
+  const Eigen::Vector2d left_dir(-std::sin(0.25), std::cos(0.25)), ahead(std::cos(0.25), std::sin(0.25));
+  CHECK(d_lr.dot(left_dir) >= o.min_lateral_m - 1e-12);
+  CHECK(std::abs(d_lr.dot(ahead)) < 0.06);
+}
+
 TEST_CASE("A stamp in place is a step onto the same footprint", "[retarget][steps]") {
   const ContactSchedule c = schedule_of({{1, 1.0, 1.5, Eigen::Vector2d(0, -0.15)}});
   CHECK(c.steps() == 1);
