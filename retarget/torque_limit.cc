@@ -75,15 +75,18 @@ TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const
   // Eased over about a beat, as the velocity limit's gain.
   const int h = std::max(1, static_cast<int>(std::lround(0.15 * shaped.rate_hz)));
   Eigen::VectorXd gain = Eigen::VectorXd::Ones(shaped.frames), apart_gain = gain;
-  // The pass with the lowest peak is kept: where the peak is not the
-  // motion's (stepping's swings and travel are kept as asked), a lower
-  // gain may not lower it (docs/method.md s.7).
+  // A pass is kept only once it is within the limit: a lower amplitude
+  // still over it buys neither the hardware nor the check (whose hardware
+  // limits fail any feed-forward over what is allowed), and where the peak
+  // is not the motion's a lower gain need not lower it (docs/method.md
+  // s.7). The lowest peak a pass reached is reported either way.
   struct Pass {
     Balanced balanced;
     Eigen::VectorXd gain, apart_gain;
     double peak = 0;
     int pass = 0;
-  } best{balanced, gain, apart_gain, r.peak_share_before, 0};
+  } kept{{}, gain, apart_gain, r.peak_share_before, 0};  // pass 0: the dance as given, in `balanced`
+  r.lowest_tried_share = r.peak_share_before;
   for (double peak = r.peak_share_before; r.passes < max_passes && peak > done;) {
     const Eigen::VectorXd last = gain, last_apart = apart_gain;
     lower_where_over(share[0], target_share, h, min_gain, gain);
@@ -93,18 +96,19 @@ TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const
     // An all-1 gain: left exactly as they are.
     const ArmsAndHead arms_and_head{apart_qpos, apart_gain.minCoeff() < 1 ? values(apart_gain) : std::vector<double>{}};
     scale_amplitude(m, scaled, values(gain), steps, &arms_and_head);
-    balanced = balance(scaled);
+    Balanced tried = balance(scaled);
     ++r.passes;
-    share = shares_by_part(m, hw, balanced.trajectory, apart_qpos, nullptr);
+    share = shares_by_part(m, hw, tried.trajectory, apart_qpos, nullptr);
     peak = std::max(peak_of(share[0]), peak_of(share[1]));
-    if (peak < best.peak) best = {balanced, gain, apart_gain, peak, r.passes};
+    r.lowest_tried_share = std::min(r.lowest_tried_share, peak);
+    if (peak <= done) kept = {std::move(tried), gain, apart_gain, peak, r.passes};
   }
-  if (best.pass != r.passes) balanced = std::move(best.balanced);
-  r.kept_pass = best.pass, r.peak_share_after = best.peak;
-  if (best.pass == 0) return r;  // no pass lowered the peak: the dance as given
-  r.gain = values(best.gain), r.min_gain = best.gain.minCoeff();
-  if (best.apart_gain.minCoeff() < 1) r.arms_and_head_gain = values(best.apart_gain);
-  r.scaled_share = static_cast<double>((best.gain.array() < 0.99).count()) / static_cast<double>(best.gain.size());
+  r.kept_pass = kept.pass, r.peak_share_after = kept.peak;
+  if (kept.pass == 0) return r;  // no pass within the limit: the dance as given
+  balanced = std::move(kept.balanced);
+  r.gain = values(kept.gain), r.min_gain = kept.gain.minCoeff();
+  if (kept.apart_gain.minCoeff() < 1) r.arms_and_head_gain = values(kept.apart_gain);
+  r.scaled_share = static_cast<double>((kept.gain.array() < 0.99).count()) / static_cast<double>(kept.gain.size());
   return r;
 }
 

@@ -191,15 +191,25 @@ TEST_CASE("the arms' and head's joints have a gain of their own, asked by their 
   }
 }
 
-TEST_CASE("a flick far over the torque limit is not frozen into passing: the gain stops at its floor",
+TEST_CASE("a flick far over the torque limit is not frozen into passing: no pass within it, the dance as given",
           "[torque_limit]") {
+  // 8 N m allowed, x6 over: the gain reaches its floor (0.25) and the
+  // flick is still over. A quarter of the flick still over the limit buys
+  // neither the hardware nor the check: the dance is left as given, for
+  // the check to fail, and the lowest peak tried is reported.
   const ModelPtr m = pendulum();
   const JointTrajectory shaped = sway_with_flick(m.get());
   Balanced balanced = with_torques(shaped);
-  const auto r = limit_torque(m.get(), limits(10), shaped, with_torques, balanced);  // 8 N m allowed: x6 over
-  CHECK(r.min_gain == Approx(0.25));
-  CHECK(r.peak_share_after > 1);  // left for the check to fail
+  const auto r = limit_torque(m.get(), limits(10), shaped, with_torques, balanced);
   CHECK(r.passes == 4);
+  CHECK(r.kept_pass == 0);
+  CHECK(r.min_gain == 1);
+  CHECK(r.gain.empty());
+  CHECK(r.peak_share_after == r.peak_share_before);
+  CHECK(r.peak_share_after > 1);  // left for the check to fail
+  CHECK(r.lowest_tried_share > 1);
+  CHECK(r.lowest_tried_share < 0.5 * r.peak_share_before);  // the passes lowered it, not enough
+  CHECK(balanced.trajectory.qpos == shaped.qpos);
 }
 
 TEST_CASE("a peak that a lower amplitude does not lower is left to the check, the dance as given", "[torque_limit]") {
@@ -223,6 +233,7 @@ TEST_CASE("a peak that a lower amplitude does not lower is left to the check, th
   CHECK(r.passes == 4);  // each pass lowered the gain and found the peak higher
   CHECK(r.kept_pass == 0);
   CHECK(r.peak_share_after == r.peak_share_before);
+  CHECK(r.lowest_tried_share == r.peak_share_before);
   CHECK(r.gain.empty());
   CHECK(r.min_gain == 1);
   CHECK(balanced.trajectory.qpos == shaped.qpos);
@@ -246,29 +257,41 @@ TEST_CASE("the torque limit stops where its gain no longer changes", "[torque_li
   CHECK(r.kept_pass == 0);  // none lowered the peak
 }
 
-TEST_CASE("the torque limit keeps the pass with the lowest peak, not the last", "[torque_limit]") {
-  // A stand-in balance whose spike at 2 s, not the motion's, is lowest at
-  // its second pass (32 N m allowed; the gain's floor out of the way).
+TEST_CASE("the torque limit keeps the first pass within the limit, and none over it", "[torque_limit]") {
+  // A stand-in balance whose spike at 2 s, not the motion's, is set per
+  // call (32 N m allowed; the gain's floor out of the way).
   const ModelPtr m = pendulum();
   const JointTrajectory shaped = sway_with_flick(m.get());
-  const std::vector<double> spike_nm{40, 36, 34, 38, 39};  // by call: the dance given, then passes 1-4
-  std::vector<Balanced> made;
-  const auto balance = [&](const JointTrajectory& t) {
-    Balanced b = with_torques(t);
-    b.trajectory.tau_ff[static_cast<size_t>(2 * kRate)] = spike_nm.at(made.size());
-    b.zmp.passes = static_cast<int>(made.size());  // which call made it
-    made.push_back(b);
-    return b;
-  };
-  Balanced balanced = balance(shaped);
-  const auto r = limit_torque(m.get(), limits(40), shaped, balance, balanced, nullptr, {}, 0.95, 4, 0.01);
-  REQUIRE(r.passes == 4);
-  CHECK(r.kept_pass == 2);
-  CHECK(r.peak_share_after == Approx(34 / 32.0));
-  CHECK(balanced.trajectory.qpos == made[2].trajectory.qpos);
-  CHECK(balanced.trajectory.tau_ff == made[2].trajectory.tau_ff);
-  CHECK(balanced.zmp.passes == 2);  // the balance filter's result travels with its trajectory
-  CHECK(r.min_gain < 1);
+  for (const bool reached : {false, true}) {
+    // by call: the dance given, then passes 1-4; the second pass at 30 N m
+    // is within the 97 % asked (0.94), at 34 N m it is over (1.06)
+    const std::vector<double> spike_nm =
+        reached ? std::vector<double>{40, 36, 30, 38, 39} : std::vector<double>{40, 36, 34, 38, 39};
+    std::vector<Balanced> made;
+    const auto balance = [&](const JointTrajectory& t) {
+      Balanced b = with_torques(t);
+      b.trajectory.tau_ff[static_cast<size_t>(2 * kRate)] = spike_nm.at(made.size());
+      b.zmp.passes = static_cast<int>(made.size());  // which call made it
+      made.push_back(b);
+      return b;
+    };
+    Balanced balanced = balance(shaped);
+    const auto r = limit_torque(m.get(), limits(40), shaped, balance, balanced, nullptr, {}, 0.95, 4, 0.01);
+    if (reached) {
+      CHECK(r.passes == 2);  // done once within
+      CHECK(r.kept_pass == 2);
+      CHECK(r.peak_share_after == Approx(30 / 32.0));
+      CHECK(balanced.trajectory.qpos == made[2].trajectory.qpos);
+      CHECK(balanced.trajectory.tau_ff == made[2].trajectory.tau_ff);
+      CHECK(balanced.zmp.passes == 2);  // the balance filter's result travels with its trajectory
+    } else {
+      CHECK(r.passes == 4);
+      CHECK(r.kept_pass == 0);  // the lowest, 1.06 at pass 2, still over
+      CHECK(r.lowest_tried_share == Approx(34 / 32.0));
+      CHECK(balanced.trajectory.qpos == shaped.qpos);
+      CHECK(balanced.zmp.passes == 0);
+    }
+  }
 }
 
 TEST_CASE("stepping: the torque limit scales the pelvis's sway about the feet and keeps their travel",

@@ -346,48 +346,68 @@ TEST_CASE("The amplitude asked and kept reach the check report", "[sim][certific
 namespace {
 
 // The samba at twice its amplitude, 2 s, on a copy of ginga_mini whose
-// hardware.yaml allows 0.01 N m: standing alone needs far more, so the
-// torque limit's gain is at its floor (0.25, limit_torque) at every frame.
+// hardware.yaml allows `torque_nm`: at 2 N m the torque limit is within
+// after its passes (x 0.62 at the least over the whole dance), at 0.01
+// standing alone needs far more and no pass is within (limit_torque).
 struct WeakSamba {
   retarget::TrajectoryFile t;
-  WeakSamba() {
-    const fs::path dir = test_util::temp_dir("weak-mini");
+  explicit WeakSamba(const std::string& torque_nm) {
+    const fs::path dir = test_util::temp_dir("weak-mini-" + torque_nm);
     const fs::path mini = kSrc + "/models/ginga_mini";
     for (const char* f : {"ginga_mini.xml", "tga_map.yaml"}) fs::copy_file(mini / f, dir / f);
     write(dir / "hardware.yaml", std::regex_replace(read(mini / "hardware.yaml"), std::regex("torque_limit_nm: 2\\.5"),
-                                                    "torque_limit_nm: 0.01"));
+                                                    "torque_limit_nm: " + torque_nm));
     retarget::RetargetRequest q = ginga_app::request_of_job(samba().job);
     q.robot = (dir / "ginga_mini.xml").string(), q.map = "";
     q.seconds = 2, q.amplitude = 2;
     t = retarget::retarget_dance(q).file;
   }
 };
-const WeakSamba& weak_samba() {
-  static const WeakSamba s;
+const WeakSamba& limited_samba() {
+  static const WeakSamba s("2.0");
   return s;
+}
+const WeakSamba& too_weak_samba() {
+  static const WeakSamba s("0.01");
+  return s;
+}
+
+bool has_note(const retarget::TrajectoryFile& t, const std::string& start, const std::string& part) {
+  return std::any_of(t.scaled.begin(), t.scaled.end(),
+                     [&](const std::string& s) { return s.rfind(start, 0) == 0 && s.find(part) != std::string::npos; });
 }
 
 }  // namespace
 
 TEST_CASE("The amplitude kept counts the torque limit's gain beside the ZMP filter's and the amplitude asked",
           "[sim][certificate]") {
-  const retarget::TrajectoryFile& t = weak_samba().t;
+  const retarget::TrajectoryFile& t = limited_samba().t;
   INFO(Catch::rangeToString(t.scaled));
-  REQUIRE(std::any_of(t.scaled.begin(), t.scaled.end(), [](const std::string& s) {
-    return s.rfind("feed-forward torque: peak", 0) == 0 &&
-           s.find("amplitude x 0.25 at the least, 100 %") != std::string::npos;
-  }));
+  REQUIRE(has_note(t, "feed-forward torque: peak", "100 % of the dance scaled"));
+  // Per frame the asked x the ZMP filter's share x the torque limit's gain,
+  // under 1 at every frame: the least under the ZMP filter's alone, and at
+  // least the product of the two least (the torque gain's floor 0.25).
   REQUIRE(t.zmp.amplitude < 1);  // the ZMP ladder scaled it too
-  CHECK(t.amplitude_kept == Approx(2 * t.zmp.amplitude * 0.25));
-  CHECK(t.amplitude_kept_mean == Approx(2 * t.zmp.mean_amplitude * 0.25));
+  CHECK(t.amplitude_kept < 2 * t.zmp.amplitude);
+  CHECK(t.amplitude_kept >= 2 * t.zmp.amplitude * 0.25);
+  CHECK(t.amplitude_kept_mean < 2 * t.zmp.mean_amplitude);
   // The sweep's column is the amplitude kept.
   JobResult r;
   r.ran = true, r.trajectory = t;
-  CHECK(sweep_rows({r}).front().amplitude == Approx(2 * t.zmp.amplitude * 0.25));
+  CHECK(sweep_rows({r}).front().amplitude == t.amplitude_kept);
+}
+
+TEST_CASE("A torque limit no pass gets within leaves the dance as given, the amplitude kept the ZMP filter's",
+          "[sim][certificate]") {
+  const retarget::TrajectoryFile& t = too_weak_samba().t;
+  INFO(Catch::rangeToString(t.scaled));
+  CHECK(has_note(t, "feed-forward torque: peak", "not within the limit: not limited"));
+  CHECK(t.amplitude_kept == Approx(2 * t.zmp.amplitude).epsilon(1e-12));
+  CHECK(t.amplitude_kept_mean == Approx(2 * t.zmp.mean_amplitude).epsilon(1e-12));
 }
 
 TEST_CASE("The ZMP reported is the trajectory's, whichever torque-limit pass was kept", "[sim][certificate]") {
-  const retarget::TrajectoryFile& t = weak_samba().t;
+  const retarget::TrajectoryFile& t = limited_samba().t;
   const test_util::MiniRobot r;  // the same robot but for its hardware.yaml
   retarget::JointTrajectory again = t.trajectory;
   retarget::BalanceFilterOptions measure_only;
@@ -399,7 +419,7 @@ TEST_CASE("The ZMP reported is the trajectory's, whichever torque-limit pass was
 
 TEST_CASE("The joint speed and the feet, as retargeting measured them, are in the trajectory's report, reached or not",
           "[sim][certificate]") {
-  retarget::TrajectoryFile t = weak_samba().t;
+  retarget::TrajectoryFile t = limited_samba().t;
   const auto report = [&] { return nlohmann::json::parse(retarget::format_trajectory_json(t))["report"]; };
   nlohmann::json r = report();
   // As measured: the dance kept under the hardware's 0.8 x its 5.5 rad/s
@@ -440,7 +460,7 @@ TEST_CASE("The joint speed and the feet, as retargeting measured them, are in th
 
 TEST_CASE("The amplitude kept is read back from the trajectory and an older trajectory's is unknown",
           "[sim][certificate]") {
-  const retarget::TrajectoryFile& t = weak_samba().t;
+  const retarget::TrajectoryFile& t = limited_samba().t;
   const fs::path dir = test_util::temp_dir("kept-read-back");
   write(dir / "traj.json", retarget::format_trajectory_json(t));
   const retarget::TrajectoryFile back = read_trajectory_json((dir / "traj.json").string());

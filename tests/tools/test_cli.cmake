@@ -212,7 +212,9 @@ foreach(flag "--robot;${SRC}/models/ginga_mini/ginga_mini.xml" "--map;${SRC}/mod
 endforeach()
 # A dance too fast for the feet (Charleston at 300 BPM, eighth-beat key-poses; at
 # 200 BPM the planted ladder's floor of 0.2 now meets it): the ZMP target is
-# missed, so retarget exits 1 and writes nothing, unless asked.
+# missed, and the joint speed's (the torque limit, 260 % over at its
+# lowest, leaves it as given), so retarget exits 1 and writes nothing,
+# unless asked.
 file(WRITE "${WORK}/ch8.yaml" "dance:\n  reference: charleston\n  seconds: 6\n  resolution: 8\n  seed: 1\n  bpm: 300\nrobot: ${SRC}/models/ginga_mini/ginga_mini.xml\nscene: ${SRC}/scenes/ginga_mini_floor.xml\nmode: planted\n")
 run(1 retarget --job "${WORK}/ch8.yaml" -o "${WORK}/ch8.json")
 expect("TARGET NOT MET" "${OUT}")
@@ -221,7 +223,7 @@ if(EXISTS "${WORK}/ch8.json")
   message(FATAL_ERROR "retarget wrote a trajectory that missed its ZMP target")
 endif()
 run(1 retarget --job "${WORK}/ch8.yaml" --write-unbalanced -o "${WORK}/ch8.json")
-expect("target not met (ZMP); written anyway, marked" "${ERR}")
+expect("target not met (ZMP, joint speed); written anyway, marked" "${ERR}")
 file(READ "${WORK}/ch8.json" ch8)
 expect("\"reached\":false" "${ch8}")
 run(2 retarget -o "${WORK}/none.json")
