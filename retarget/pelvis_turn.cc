@@ -110,16 +110,29 @@ std::array<Eigen::Vector2d, 2> leg_yaw_ranges(const RobotModel& model) {
   return out;
 }
 
+std::array<double, 2> leg_yaw_margins(const std::array<Eigen::Vector2d, 2>& ranges, double margin_rad) {
+  // A narrow range keeps some room whatever the margin asked.
+  std::array<double, 2> margin{};
+  for (size_t side = 0; side < 2; ++side)
+    margin[side] = std::min(margin_rad, 0.35 * (ranges[side].y() - ranges[side].x()));
+  return margin;
+}
+
+double hips_yaw_room(const RobotModel& model, double margin_rad) {
+  const auto ranges = leg_yaw_ranges(model);
+  const auto margin = leg_yaw_margins(ranges, margin_rad);
+  double room = INFINITY;
+  for (size_t side = 0; side < 2; ++side) room = std::min(room, ranges[side].y() - ranges[side].x() - 2 * margin[side]);
+  return room;
+}
+
 void keep_turn_within_legs(const RobotModel& model, JointTrajectory& tr, const FootTrack& track, double max_rate_rad_s,
                            double margin_rad) {
   const mjModel* m = model.m;
   const Morphology& robot = model.morphology;
   if (robot.free_joint < 0 || tr.frames < 3 || track.size() < static_cast<size_t>(tr.frames)) return;
   const auto ranges = leg_yaw_ranges(model);
-  // A narrow range keeps some room whatever the margin asked.
-  std::array<double, 2> margin{};
-  for (size_t side = 0; side < 2; ++side)
-    margin[side] = std::min(margin_rad, 0.35 * (ranges[side].y() - ranges[side].x()));
+  const auto margin = leg_yaw_margins(ranges, margin_rad);
   const double* w = &robot.stand_qpos[static_cast<size_t>(m->jnt_qposadr[robot.free_joint] + 3)];
   const double stand_yaw = yaw_of(Eigen::Quaterniond(w[0], w[1], w[2], w[3]));
   const PelvisYaw given = pelvis_yaw(m, tr);

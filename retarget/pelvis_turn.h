@@ -45,6 +45,15 @@ void limit_pelvis_turn(const mjModel* m, const Morphology& robot, JointTrajector
 // the axis' direction).
 std::array<Eigen::Vector2d, 2> leg_yaw_ranges(const RobotModel& robot);
 
+// How far inside each leg's yaw range keep_turn_within_legs keeps the
+// pelvis by default (rad), and, with that margin, the pelvis's room
+// between two feet turned alike: the narrower leg's range less its margin
+// at both ends (a margin at most 0.35 of a range). Feet splayed by more
+// than that pin the pelvis between them.
+constexpr double kLegYawMarginRad = 0.55;
+std::array<double, 2> leg_yaw_margins(const std::array<Eigen::Vector2d, 2>& ranges, double margin_rad);
+double hips_yaw_room(const RobotModel& robot, double margin_rad = kLegYawMarginRad);
+
 // Stepping (docs/method.md s.8.4, Turns): the pelvis's yaw per frame kept
 // where both hips reach their foot's yaw in the track (stance or swing),
 // margin_rad inside each leg's yaw range (at most 0.35 of it): a dancer's
@@ -57,6 +66,6 @@ std::array<Eigen::Vector2d, 2> leg_yaw_ranges(const RobotModel& robot);
 // in s.8.4. Its tilt kept; noted in trajectory.scaled; qvel and qacc
 // recomputed when anything changed.
 void keep_turn_within_legs(const RobotModel& robot, JointTrajectory& trajectory, const FootTrack& track,
-                           double max_rate_rad_s, double margin_rad = 0.55);
+                           double max_rate_rad_s, double margin_rad = kLegYawMarginRad);
 
 }  // namespace retarget

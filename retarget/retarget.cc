@@ -9,6 +9,7 @@
 
 #include "retarget/configuration.h"
 #include "retarget/hardware.h"
+#include "retarget/pelvis_turn.h"
 #include "retarget/velocity_limit.h"
 #include "tga/error.h"
 #include "tga/spline.h"
@@ -359,6 +360,10 @@ ContactSchedule dance_steps(const RobotModel& model, const tga::KeyPoses& k, dou
     o.stand[side].at = robot.stand_landmarks[static_cast<size_t>(ends[side][0])].head<2>();
   // Beside the other foot by most of the stand's width: no crossing, no touching.
   o.min_lateral_m = 0.8 * std::abs(o.stand[0].at.y() - o.stand[1].at.y());
+  // Turned from each other by at most half the room the hips leave the
+  // pelvis between them: the other half for the dancer's own twist
+  // (keep_turn_within_legs; docs/method.md s.8.4, Footprints).
+  o.max_splay_rad = std::min(o.max_splay_rad, 0.5 * hips_yaw_room(model));
   return contact_schedule(k.times, feet, o);
 }
 

@@ -71,6 +71,22 @@ TEST_CASE("The legs' yaw range: the hips' vertical hinges, on ginga_mini and the
   }
 }
 
+TEST_CASE("The hips' yaw room: the narrower leg's range less its margin at both ends, what pins the pelvis",
+          "[retarget][turn]") {
+  const test_util::MiniRobot r;
+  // Each margin at most 0.35 of the range: the default 0.55 is 0.5498 on
+  // a range of pi / 2, as 1.0 is.
+  CHECK(hips_yaw_room(r.model()) == Approx(0.3 * 2 * kHipYaw));
+  CHECK(hips_yaw_room(r.model(), 1.0) == Approx(0.3 * 2 * kHipYaw));
+  CHECK(hips_yaw_room(r.model(), 0.15) == Approx(2 * kHipYaw - 0.3));
+  // Feet splayed by exactly the room leave the pelvis one yaw, between
+  // them: a pelvis turning 0.5 rad over them is held there.
+  const double room = hips_yaw_room(r.model(), 0.15);
+  JointTrajectory tr = turning(r, 1, [](double t) { return 0.5 * t; });
+  keep_turn_within_legs(r.model(), tr, feet_turned(tr.frames, 0.5 * room + 0.2, -0.5 * room + 0.2), INFINITY, 0.15);
+  for (int f = 0; f < tr.frames; f += 50) CHECK(yaw_at(r, tr, f) == Approx(0.2).margin(1e-9));
+}
+
 TEST_CASE("A spin on still feet is kept within the hips' reach, the facing danced where they reach it",
           "[retarget][turn]") {
   // The pelvis spins a whole turn (pi rad/s) over feet that stay facing
