@@ -176,11 +176,16 @@ void note_torque_limit(const TorqueLimitResult& r, JointTrajectory& tr) {
     tr.scaled.emplace_back(buf);
     return;
   }
+  char after[60];
+  if (r.kept_pass == r.passes)
+    std::snprintf(after, sizeof after, "after %d pass%s", r.passes, r.passes == 1 ? "" : "es");
+  else
+    std::snprintf(after, sizeof after, "at pass %d of %d, the lowest within what is allowed", r.kept_pass, r.passes);
   std::snprintf(buf, sizeof buf,
-                "feed-forward torque: peak %.0f %% of what %s may use, %.0f %% after %d pass%s; amplitude x %.2f at "
-                "the least, %.0f %% of the dance scaled",
-                100 * r.peak_share_before, r.worst_joint.c_str(), 100 * r.peak_share_after, r.kept_pass,
-                r.kept_pass == 1 ? "" : "es", r.min_gain, 100 * r.scaled_share);
+                "feed-forward torque: peak %.0f %% of what %s may use, %.0f %% %s; amplitude x %.2f at the least, "
+                "%.0f %% of the dance scaled",
+                100 * r.peak_share_before, r.worst_joint.c_str(), 100 * r.peak_share_after, after, r.min_gain,
+                100 * r.scaled_share);
   tr.scaled.emplace_back(buf);
   if (!r.arms_and_head_gain.empty()) {
     std::snprintf(buf, sizeof buf, "feed-forward torque: the arms and head by their own gain, x %.2f at the least",

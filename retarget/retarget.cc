@@ -338,13 +338,17 @@ std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& model, const tga:
 }
 
 ContactSchedule dance_steps(const RobotModel& model, const tga::KeyPoses& k, double beat_s) {
-  const Morphology& robot = model.morphology;
   const Mat3 dance = dance_frame(k);
   std::array<std::vector<FootSample>, 2> feet;
   const int ends[2][2] = {{tga::kLeftAnkle, tga::kLeftToe}, {tga::kRightAnkle, tga::kRightToe}};
   for (size_t i = 0; i < k.poses.size(); ++i)
     for (size_t side = 0; side < 2; ++side)
       feet[side].push_back({dancer_at(k, dance, i, ends[side][0]), dancer_at(k, dance, i, ends[side][1])});
+  return contact_schedule(k.times, feet, step_options(model, beat_s));
+}
+
+StepOptions step_options(const RobotModel& model, double beat_s) {
+  const Morphology& robot = model.morphology;
   const double leg = robot.segment_lengths[tga::kLeftKnee] + robot.segment_lengths[tga::kLeftAnkle];
   StepOptions o;
   o.low_on_m *= leg, o.low_off_m *= leg, o.still_radius_m *= leg;
@@ -357,14 +361,14 @@ ContactSchedule dance_steps(const RobotModel& model, const tga::KeyPoses& k, dou
   // whatever the tracked beats' jitter.
   o.max_swing_s = 1.6 * beat_s;
   for (size_t side = 0; side < 2; ++side)
-    o.stand[side].at = robot.stand_landmarks[static_cast<size_t>(ends[side][0])].head<2>();
+    o.stand[side].at = robot.stand_landmarks[side ? tga::kRightAnkle : tga::kLeftAnkle].head<2>();
   // Beside the other foot by most of the stand's width: no crossing, no touching.
   o.min_lateral_m = 0.8 * std::abs(o.stand[0].at.y() - o.stand[1].at.y());
   // Turned from each other by at most half the room the hips leave the
   // pelvis between them: the other half for the dancer's own twist
   // (keep_turn_within_legs; docs/method.md s.8.4, Footprints).
   o.max_splay_rad = std::min(o.max_splay_rad, 0.5 * hips_yaw_room(model));
-  return contact_schedule(k.times, feet, o);
+  return o;
 }
 
 double step_lift_m(const Morphology& robot) {

@@ -98,6 +98,10 @@ std::vector<RobotKeyPose> retarget_key_poses(const RobotModel& robot, const tga:
 // robot's feet where it stands first; thresholds scaled to the robot's leg,
 // the minimum stance half a beat of beat_s, the longest swing 1.6 beats.
 ContactSchedule dance_steps(const RobotModel& robot, const tga::KeyPoses& keys, double beat_s);
+// Those thresholds (dance_steps' StepOptions): the robot's stand, its leg's
+// scale, the beat's, and the feet turned from each other by at most half
+// the room the hips leave the pelvis (hips_yaw_room).
+StepOptions step_options(const RobotModel& robot, double beat_s);
 // How high a swing lifts the foot: a few cm for a human-sized leg.
 double step_lift_m(const Morphology& robot);
 // Each foot's pose at every frame of a trajectory (left, right): the

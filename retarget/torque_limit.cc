@@ -68,25 +68,25 @@ TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const
                                int max_passes, double min_gain) {
   TorqueLimitResult r;
   auto share = shares_by_part(m, hw, balanced.trajectory, apart_qpos, &r.worst_joint);
-  r.peak_share_before = r.peak_share_after = std::max(peak_of(share[0]), peak_of(share[1]));
+  r.peak_share_before = r.peak_share_after = r.lowest_tried_share = std::max(peak_of(share[0]), peak_of(share[1]));
   // Asked for target_share, done within 2 % of it (the passes' gains barely move closer).
   const double done = target_share + 0.02;
   if (r.peak_share_before <= done || shaped.frames < 2) return r;
   // Eased over about a beat, as the velocity limit's gain.
   const int h = std::max(1, static_cast<int>(std::lround(0.15 * shaped.rate_hz)));
   Eigen::VectorXd gain = Eigen::VectorXd::Ones(shaped.frames), apart_gain = gain;
-  // A pass is kept only once it is within the limit: a lower amplitude
-  // still over it buys neither the hardware nor the check (whose hardware
-  // limits fail any feed-forward over what is allowed), and where the peak
-  // is not the motion's a lower gain need not lower it (docs/method.md
-  // s.7). The lowest peak a pass reached is reported either way.
+  // A pass is kept only within what is allowed (a share of 1: the check's
+  // hardware limits fail any feed-forward over it), the lowest such: a
+  // lower amplitude still over it buys neither the hardware nor the check,
+  // and where the peak is not the motion's a lower gain need not lower it
+  // (docs/method.md s.7). The lowest peak a pass reached is reported
+  // either way.
   struct Pass {
     Balanced balanced;
     Eigen::VectorXd gain, apart_gain;
     double peak = 0;
     int pass = 0;
   } kept{{}, gain, apart_gain, r.peak_share_before, 0};  // pass 0: the dance as given, in `balanced`
-  r.lowest_tried_share = r.peak_share_before;
   for (double peak = r.peak_share_before; r.passes < max_passes && peak > done;) {
     const Eigen::VectorXd last = gain, last_apart = apart_gain;
     lower_where_over(share[0], target_share, h, min_gain, gain);
@@ -101,7 +101,7 @@ TorqueLimitResult limit_torque(const mjModel* m, const HardwareLimits& hw, const
     share = shares_by_part(m, hw, tried.trajectory, apart_qpos, nullptr);
     peak = std::max(peak_of(share[0]), peak_of(share[1]));
     r.lowest_tried_share = std::min(r.lowest_tried_share, peak);
-    if (peak <= done) kept = {std::move(tried), gain, apart_gain, peak, r.passes};
+    if (peak <= 1 && (kept.pass == 0 || peak < kept.peak)) kept = {std::move(tried), gain, apart_gain, peak, r.passes};
   }
   r.kept_pass = kept.pass, r.peak_share_after = kept.peak;
   if (kept.pass == 0) return r;  // no pass within the limit: the dance as given

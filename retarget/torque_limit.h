@@ -34,9 +34,9 @@ struct TorqueLimitResult {
   std::vector<double> gain;
   std::vector<double> arms_and_head_gain;  // apart_qpos's own, per frame (empty: all 1)
   int passes = 0;
-  // The pass kept, the first within the limit: 1..passes, or 0 when none
-  // was (balanced left as given; gain empty, min_gain 1, peak_share_after
-  // the dance's own).
+  // The pass kept, the lowest within what is allowed (a share of 1):
+  // 1..passes, or 0 when none was (balanced left as given; gain empty,
+  // min_gain 1, peak_share_after the dance's own).
   int kept_pass = 0;
   double lowest_tried_share = 0;  // the lowest peak a pass reached (the given's without passes)
 };
@@ -52,9 +52,10 @@ struct Balanced {
 // target_share (+ 0.02) of the allowed torque, the gain there is lowered in
 // proportion, shaped is scaled by it (scale_amplitude) and balanced again,
 // up to max_passes times, the gain never under min_gain (a dance that
-// needs less is too hard for these motors, not one to freeze); the first
-// pass within the limit is kept (kept_pass), else the dance as given (a
-// lower amplitude still over the limit is not a trade to make). Stepping
+// needs less is too hard for these motors, not one to freeze); the lowest
+// pass within what is allowed (a share of 1) is kept (kept_pass), else the
+// dance as given (a lower amplitude still over it is not a trade to
+// make). Stepping
 // (`steps`): the pelvis's sway is scaled about the feet's travel. The
 // joints at apart_qpos (arms_and_head_apart; ascending) have a gain of
 // their own, lowered only where their own actuators are over: the body's

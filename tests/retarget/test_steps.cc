@@ -165,6 +165,25 @@ TEST_CASE("A foot landing turned half a turn from the other is still put beside 
   CHECK(std::abs(d_lr.dot(ahead)) < 0.06);
 }
 
+TEST_CASE("ginga_mini's feet turn from each other by at most half the room its hips leave the pelvis",
+          "[retarget][steps]") {
+  // The left foot stamps in place and lands turned 0.5 rad: on ginga_mini
+  // (+-45 deg hips, the turn's margin 0.35 of that range at each end) the
+  // pelvis has 0.3 x pi / 2 between two feet turned alike, and the
+  // footprint turns half that from the right foot: wider would pin the
+  // pelvis between them (keep_turn_within_legs).
+  const test_util::MiniRobot r;
+  Dancer d({{0, 1.0, 1.5, Eigen::Vector2d(0, 0.15)}});
+  for (size_t i = 0; i < d.t.size(); ++i)
+    if (d.t[i] >= 1.5)
+      d.feet[0][i].toe = d.feet[0][i].ankle + Eigen::Vector3d(0.1 * std::cos(0.5), 0.1 * std::sin(0.5), -0.05);
+  StepOptions o = step_options(r.model(), 0.5);
+  o.low_on_m = 0.02, o.low_off_m = 0.04, o.still_radius_m = 0.05;  // the hand-built dancer's scale
+  const ContactSchedule c = contact_schedule(d.t, d.feet, o);
+  REQUIRE(c.feet[0].size() == 2);
+  CHECK(c.feet[0][1].footprint.yaw_rad == Approx(0.5 * 0.3 * M_PI / 2).margin(1e-9));
+}
+
 TEST_CASE("A stamp in place is a step onto the same footprint", "[retarget][steps]") {
   const ContactSchedule c = schedule_of({{1, 1.0, 1.5, Eigen::Vector2d(0, -0.15)}});
   CHECK(c.steps() == 1);

@@ -254,19 +254,21 @@ TEST_CASE("the torque limit stops where its gain no longer changes", "[torque_li
   Balanced balanced = balance(shaped);
   const auto r = limit_torque(m.get(), limits(10), shaped, balance, balanced);
   CHECK(r.passes == 3);
-  CHECK(r.kept_pass == 0);  // none lowered the peak
+  CHECK(r.kept_pass == 0);  // none within what is allowed
 }
 
-TEST_CASE("the torque limit keeps the first pass within the limit, and none over it", "[torque_limit]") {
+TEST_CASE("the torque limit keeps the lowest pass within what is allowed, and none over it", "[torque_limit]") {
   // A stand-in balance whose spike at 2 s, not the motion's, is set per
   // call (32 N m allowed; the gain's floor out of the way).
   const ModelPtr m = pendulum();
   const JointTrajectory shaped = sway_with_flick(m.get());
-  for (const bool reached : {false, true}) {
-    // by call: the dance given, then passes 1-4; the second pass at 30 N m
-    // is within the 97 % asked (0.94), at 34 N m it is over (1.06)
-    const std::vector<double> spike_nm =
-        reached ? std::vector<double>{40, 36, 30, 38, 39} : std::vector<double>{40, 36, 34, 38, 39};
+  for (const double second_pass_nm : {34.0, 31.5, 30.0}) {
+    // By call: the dance given, then passes 1-4. The second pass at 34 N m
+    // is over what is allowed (1.06): none kept; at 31.5 it is allowed
+    // (0.98) but not the 97 % asked, so the passes go on and it is kept as
+    // the lowest; at 30 it is within the 97 % (0.94) and the passes stop.
+    const bool reached = second_pass_nm <= 32;
+    const std::vector<double> spike_nm{40, 36, second_pass_nm, 38, 39};
     std::vector<Balanced> made;
     const auto balance = [&](const JointTrajectory& t) {
       Balanced b = with_torques(t);
@@ -278,9 +280,9 @@ TEST_CASE("the torque limit keeps the first pass within the limit, and none over
     Balanced balanced = balance(shaped);
     const auto r = limit_torque(m.get(), limits(40), shaped, balance, balanced, nullptr, {}, 0.95, 4, 0.01);
     if (reached) {
-      CHECK(r.passes == 2);  // done once within
+      CHECK(r.passes == (second_pass_nm == 30 ? 2 : 4));  // done once within the 97 %
       CHECK(r.kept_pass == 2);
-      CHECK(r.peak_share_after == Approx(30 / 32.0));
+      CHECK(r.peak_share_after == Approx(second_pass_nm / 32));
       CHECK(balanced.trajectory.qpos == made[2].trajectory.qpos);
       CHECK(balanced.trajectory.tau_ff == made[2].trajectory.tau_ff);
       CHECK(balanced.zmp.passes == 2);  // the balance filter's result travels with its trajectory

@@ -346,9 +346,9 @@ TEST_CASE("The amplitude asked and kept reach the check report", "[sim][certific
 namespace {
 
 // The samba at twice its amplitude, 2 s, on a copy of ginga_mini whose
-// hardware.yaml allows `torque_nm`: at 2 N m the torque limit is within
-// after its passes (x 0.62 at the least over the whole dance), at 0.01
-// standing alone needs far more and no pass is within (limit_torque).
+// hardware.yaml allows `torque_nm`: at 2 N m the torque limit gets within
+// after its passes, lowering the whole dance, at 0.01 standing alone needs
+// far more and no pass is within (limit_torque).
 struct WeakSamba {
   retarget::TrajectoryFile t;
   explicit WeakSamba(const std::string& torque_nm) {
@@ -472,7 +472,7 @@ TEST_CASE("The amplitude kept is read back from the trajectory and an older traj
   CHECK(report["kept_mean"].get<double>() == t.amplitude_kept_mean);
   // Written before report.amplitude_kept: its torque limit's gain was not
   // recorded, so the amplitude kept is unknown (null in the check report),
-  // not the ZMP filter's share alone (here twice the true figure).
+  // not the ZMP filter's share alone (here over the true figure).
   nlohmann::json old = nlohmann::json::parse(read(dir / "traj.json"));
   old["report"].erase("amplitude_kept");
   write(dir / "old.json", old.dump());
