@@ -110,13 +110,18 @@ std::array<Eigen::Vector2d, 2> leg_yaw_ranges(const RobotModel& model) {
   return out;
 }
 
+namespace {
+
+// Each leg's margin inside its yaw range: a narrow range keeps some room
+// whatever the margin asked.
 std::array<double, 2> leg_yaw_margins(const std::array<Eigen::Vector2d, 2>& ranges, double margin_rad) {
-  // A narrow range keeps some room whatever the margin asked.
   std::array<double, 2> margin{};
   for (size_t side = 0; side < 2; ++side)
     margin[side] = std::min(margin_rad, 0.35 * (ranges[side].y() - ranges[side].x()));
   return margin;
 }
+
+}  // namespace
 
 double hips_yaw_room(const RobotModel& model, double margin_rad) {
   const auto ranges = leg_yaw_ranges(model);

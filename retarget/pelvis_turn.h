@@ -51,7 +51,6 @@ std::array<Eigen::Vector2d, 2> leg_yaw_ranges(const RobotModel& robot);
 // at both ends (a margin at most 0.35 of a range). Feet splayed by more
 // than that pin the pelvis between them.
 constexpr double kLegYawMarginRad = 0.55;
-std::array<double, 2> leg_yaw_margins(const std::array<Eigen::Vector2d, 2>& ranges, double margin_rad);
 double hips_yaw_room(const RobotModel& robot, double margin_rad = kLegYawMarginRad);
 
 // Stepping (docs/method.md s.8.4, Turns): the pelvis's yaw per frame kept

@@ -54,6 +54,12 @@ struct Dancer {
   }
 };
 
+// A foot's toe 0.1 ahead of its ankle and 0.05 below it, turned yaw_rad
+// about the vertical (the Dancer's feet at yaw 0).
+Eigen::Vector3d toe_turned(const FootSample& f, double yaw_rad) {
+  return f.ankle + Eigen::Vector3d(0.1 * std::cos(yaw_rad), 0.1 * std::sin(yaw_rad), -0.05);
+}
+
 StepOptions options() {
   StepOptions o;
   o.low_on_m = 0.02, o.low_off_m = 0.04, o.still_radius_m = 0.05;
@@ -120,8 +126,7 @@ TEST_CASE("A footprint turns as the foot does on the floor, not as a pointed toe
   for (size_t i = 0; i < d.t.size(); ++i) {
     if (d.t[i] < 1.5) continue;
     FootSample& f = d.feet[0][i];
-    f.toe = f.ankle + (i % 3 ? Eigen::Vector3d(0.1 * std::cos(0.3), 0.1 * std::sin(0.3), -0.05)
-                             : Eigen::Vector3d(-0.005, 0, -0.05));
+    f.toe = i % 3 ? toe_turned(f, 0.3) : Eigen::Vector3d(f.ankle + Eigen::Vector3d(-0.005, 0, -0.05));
   }
   const ContactSchedule c = contact_schedule(d.t, d.feet, options());
   REQUIRE(c.feet[0].size() == 2);
@@ -150,8 +155,7 @@ TEST_CASE("A foot landing turned half a turn from the other is still put beside 
   // across (at y 0.24, the left foot at 0.1).
   Dancer d({{1, 1.0, 1.5, Eigen::Vector2d(0, 0.2)}});
   for (size_t i = 0; i < d.t.size(); ++i)
-    if (d.t[i] >= 1.5)
-      d.feet[1][i].toe = d.feet[1][i].ankle + Eigen::Vector3d(0.1 * std::cos(3.0), 0.1 * std::sin(3.0), -0.05);
+    if (d.t[i] >= 1.5) d.feet[1][i].toe = toe_turned(d.feet[1][i], 3.0);
   const StepOptions o = options();
   const ContactSchedule c = contact_schedule(d.t, d.feet, o);
   REQUIRE(c.feet[1].size() == 2);
@@ -175,8 +179,7 @@ TEST_CASE("ginga_mini's feet turn from each other by at most half the room its h
   const test_util::MiniRobot r;
   Dancer d({{0, 1.0, 1.5, Eigen::Vector2d(0, 0.15)}});
   for (size_t i = 0; i < d.t.size(); ++i)
-    if (d.t[i] >= 1.5)
-      d.feet[0][i].toe = d.feet[0][i].ankle + Eigen::Vector3d(0.1 * std::cos(0.5), 0.1 * std::sin(0.5), -0.05);
+    if (d.t[i] >= 1.5) d.feet[0][i].toe = toe_turned(d.feet[0][i], 0.5);
   StepOptions o = step_options(r.model(), 0.5);
   o.low_on_m = 0.02, o.low_off_m = 0.04, o.still_radius_m = 0.05;  // the hand-built dancer's scale
   const ContactSchedule c = contact_schedule(d.t, d.feet, o);
